@@ -1,0 +1,47 @@
+// Errors thrown by hexdual. Every message names where the problem is: the file and
+// line for input errors, the entity (hex, face, vertex) for topology errors.
+#pragma once
+
+#include <cstdint>
+#include <stdexcept>
+#include <string>
+
+namespace hexdual {
+
+/// Base of every hexdual error; what() is a complete one-line message.
+class Error : public std::runtime_error {
+ public:
+  using std::runtime_error::runtime_error;
+};
+
+/// A file could not be read or parsed. what() is "FILE:LINE: message" (LINE omitted when 0).
+class ParseError : public Error {
+ public:
+  ParseError(std::string file, std::size_t line, const std::string& message)
+      : Error(file + (line ? ":" + std::to_string(line) : std::string()) + ": " + message),
+        file_(std::move(file)),
+        line_(line) {}
+  [[nodiscard]] const std::string& file() const { return file_; }
+  [[nodiscard]] std::size_t line() const { return line_; }
+
+ private:
+  std::string file_;
+  std::size_t line_;
+};
+
+/// The cells do not form a valid hex mesh. kind() says which rule broke;
+/// hex() names the first offending hex (by its index in the input cell list).
+class TopologyError : public Error {
+ public:
+  enum class Kind { NodeCount, IdOutOfRange, RepeatedNode, FaceOverShared, InconsistentOrientation, NotAHexMesh };
+  TopologyError(Kind kind, std::uint32_t hex, const std::string& message)
+      : Error(message), kind_(kind), hex_(hex) {}
+  [[nodiscard]] Kind kind() const { return kind_; }
+  [[nodiscard]] std::uint32_t hex() const { return hex_; }
+
+ private:
+  Kind kind_;
+  std::uint32_t hex_;
+};
+
+}  // namespace hexdual

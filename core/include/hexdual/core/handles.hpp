@@ -1,0 +1,55 @@
+// Small value handles for the entities of a hex mesh.
+//
+// A handle is a 32-bit index with a tag type, so that a HexId cannot be passed
+// where a FaceId is expected (OpenMesh's idea, without its virtual base). The
+// invalid handle is all ones; handles compare and hash like their index.
+#pragma once
+
+#include <cstdint>
+#include <functional>
+#include <limits>
+
+namespace hexdual {
+
+inline constexpr std::uint32_t kInvalidIndex = std::numeric_limits<std::uint32_t>::max();
+
+template <class Tag>
+struct Handle {
+  std::uint32_t value = kInvalidIndex;
+
+  constexpr Handle() = default;
+  constexpr explicit Handle(std::uint32_t v) : value(v) {}
+
+  [[nodiscard]] constexpr std::uint32_t idx() const { return value; }
+  [[nodiscard]] constexpr bool is_valid() const { return value != kInvalidIndex; }
+  constexpr explicit operator bool() const { return is_valid(); }
+
+  friend constexpr bool operator==(Handle a, Handle b) = default;
+  friend constexpr auto operator<=>(Handle a, Handle b) = default;
+};
+
+struct VertexTag {};
+struct EdgeTag {};
+struct FaceTag {};
+struct HexTag {};
+struct HalfFaceTag {};
+
+using VertexId = Handle<VertexTag>;
+using EdgeId = Handle<EdgeTag>;
+using FaceId = Handle<FaceTag>;
+using HexId = Handle<HexTag>;
+/// A half-face is one side of a face, seen from one hex: id = 6 * hex + local face.
+using HalfFaceId = Handle<HalfFaceTag>;
+
+[[nodiscard]] constexpr HalfFaceId half_face(HexId h, int local_face) {
+  return HalfFaceId(h.value * 6u + static_cast<std::uint32_t>(local_face));
+}
+[[nodiscard]] constexpr HexId hex_of(HalfFaceId hf) { return HexId(hf.value / 6u); }
+[[nodiscard]] constexpr int local_face_of(HalfFaceId hf) { return static_cast<int>(hf.value % 6u); }
+
+}  // namespace hexdual
+
+template <class Tag>
+struct std::hash<hexdual::Handle<Tag>> {
+  std::size_t operator()(hexdual::Handle<Tag> h) const noexcept { return std::hash<std::uint32_t>{}(h.value); }
+};

@@ -1,0 +1,38 @@
+# One Catch2 executable per layer; each test case is registered with CTest.
+find_package(Catch2 REQUIRED)
+include(Catch)
+
+add_library(hexdual_catch_main STATIC catch_main.cpp)
+target_link_libraries(hexdual_catch_main PUBLIC Catch2::Catch2)
+
+# Test fixtures and shared data are reached through these paths.
+set(HEXDUAL_TEST_DATA ${CMAKE_CURRENT_SOURCE_DIR}/data)
+get_filename_component(HEXDUAL_SHARED_DATA ${CMAKE_SOURCE_DIR}/../shared/data ABSOLUTE)
+
+function(hexdual_add_tests layer)
+  file(GLOB_RECURSE srcs CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/${layer}/*.cpp)
+  if(NOT srcs)
+    return()
+  endif()
+  add_executable(test_${layer} ${srcs})
+  target_link_libraries(test_${layer} PRIVATE hexdual_catch_main ${ARGN} hexdual_warnings)
+  target_compile_definitions(test_${layer} PRIVATE HEXDUAL_TEST_DATA="${HEXDUAL_TEST_DATA}"
+                             HEXDUAL_SHARED_DATA="${HEXDUAL_SHARED_DATA}"
+                             HEXDUAL_TEMPLATE_DATA="${CMAKE_SOURCE_DIR}/templates/data"
+                             HEXDUAL_EXAMPLES="${CMAKE_SOURCE_DIR}/tools/examples"
+                             HEXDUAL_CLI="$<TARGET_FILE:hexdual>")
+  add_dependencies(test_${layer} hexdual)
+  catch_discover_tests(test_${layer} WORKING_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR})
+endfunction()
+
+hexdual_add_tests(core hexdual::core)
+if(TARGET hexdual_dual)
+  hexdual_add_tests(dual hexdual::dual hexdual::core)
+endif()
+if(TARGET hexdual_templates)
+  hexdual_add_tests(templates hexdual::templates hexdual::dual hexdual::core)
+endif()
+if(TARGET hexdual_refine)
+  hexdual_add_tests(refine hexdual::refine hexdual::templates hexdual::dual hexdual::core)
+endif()
+hexdual_add_tests(tools hexdual::core)

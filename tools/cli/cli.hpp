@@ -1,0 +1,101 @@
+// The hexdual CLI's small framework: subcommand registry, argument parsing, JSON output.
+//
+// Each subcommand lives in its own cmd_*.cpp and registers itself with
+// HEXDUAL_COMMAND; main.cpp dispatches. A command throws hexdual::Error (or
+// UsageError) on bad input; main prints "hexdual NAME: message" and exits 1 (2 for usage).
+#pragma once
+
+#include <cstdio>
+#include <functional>
+#include <map>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "hexdual/core/error.hpp"
+
+namespace hexdual::cli {
+
+/// Wrong command-line usage (unknown option, missing value): exit code 2.
+class UsageError : public Error {
+ public:
+  using Error::Error;
+};
+
+/// Parsed arguments: positionals, --key value options (repeatable), --flags.
+class Args {
+ public:
+  /// `flags` lists the options that take no value (besides --help and --json).
+  Args(int argc, char** argv, const std::vector<std::string>& flags);
+
+  [[nodiscard]] bool help() const { return has("help"); }
+  [[nodiscard]] bool has(const std::string& key) const { return options_.count(key) > 0; }
+  /// The value of --key, or nullopt. Throws UsageError if given more than once.
+  [[nodiscard]] std::optional<std::string> get(const std::string& key) const;
+  [[nodiscard]] std::string require(const std::string& key) const;
+  [[nodiscard]] std::vector<std::string> all(const std::string& key) const;
+  [[nodiscard]] const std::vector<std::string>& positional() const { return positional_; }
+  /// Throws UsageError naming the first option not in `known`.
+  void allow(const std::vector<std::string>& known) const;
+
+ private:
+  std::multimap<std::string, std::string> options_;
+  std::vector<std::string> positional_;
+};
+
+/// Parses "NXxNYxNZ" (or with ','), each >= 1.
+std::vector<long> parse_dims(const std::string& text, std::size_t count, const std::string& what);
+/// Parses a list of numbers separated by ','.
+std::vector<double> parse_numbers(const std::string& text, const std::string& what);
+
+/// Minimal streaming JSON writer: obj.key("x").value(3); arrays with begin_array().
+class Json {
+ public:
+  Json& begin_object();
+  Json& end_object();
+  Json& begin_array();
+  Json& end_array();
+  Json& key(const std::string& k);
+  Json& value(const std::string& s);
+  Json& value(const char* s) { return value(std::string(s)); }
+  Json& value(double d);
+  Json& value(long long i);
+  Json& value(int i) { return value(static_cast<long long>(i)); }
+  Json& value(std::size_t i) { return value(static_cast<long long>(i)); }
+  Json& value(bool b);
+  Json& null();
+  [[nodiscard]] const std::string& str() const { return out_; }
+
+ private:
+  void sep();
+  void write_string(const std::string& s);
+  std::string out_;
+  std::vector<bool> first_{true};
+  bool after_key_ = false;
+};
+
+struct Command {
+  std::string name;
+  std::string summary;
+  std::function<int(int argc, char** argv)> run;
+};
+
+/// The registry of subcommands, filled by HEXDUAL_COMMAND at static-init time.
+std::vector<Command>& commands();
+
+struct Registrar {
+  Registrar(std::string name, std::string summary, std::function<int(int, char**)> run) {
+    commands().push_back({std::move(name), std::move(summary), std::move(run)});
+  }
+};
+
+#define HEXDUAL_CONCAT2(a, b) a##b
+#define HEXDUAL_CONCAT(a, b) HEXDUAL_CONCAT2(a, b)
+/// HEXDUAL_COMMAND("name", "one-line summary", function taking (int argc, char** argv))
+#define HEXDUAL_COMMAND(name, summary, fn) \
+  static const ::hexdual::cli::Registrar HEXDUAL_CONCAT(hexdual_registrar_, __LINE__)(name, summary, fn)
+
+/// Prints `text` (a command's help) to stdout and returns 0.
+int print_help(const std::string& text);
+
+}  // namespace hexdual::cli
