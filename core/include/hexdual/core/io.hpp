@@ -1,0 +1,44 @@
+// Reading and writing hex meshes.
+//
+// Formats: VTK legacy (.vtk: 3.0/4.2/5.1 headers, ASCII and binary), VTU (.vtu: ASCII,
+// inline base64 binary, appended raw/base64, uncompressed or zlib-compressed), MEDIT
+// (.mesh), Gmsh (.msh 2.2 and 4.1 ASCII) and OpenVolumeMesh (.ovm ASCII). The format is
+// chosen from the extension unless given.
+//
+// Hex attributes go out as cell data and vertex attributes as point data, and come back
+// the same way (integer arrays as int32, floating arrays as float64).
+//
+// Contract: read_mesh either returns a valid HexMesh or throws ParseError naming the file
+// and line (or TopologyError from the kernel, prefixed with the file name). write_mesh
+// writes to a temporary file beside the target and renames it, so a failed write never
+// leaves a half-written file behind.
+#pragma once
+
+#include <string>
+
+#include "hexdual/core/hex_mesh.hpp"
+
+namespace hexdual {
+
+enum class MeshFormat { Auto, VtkLegacy, Vtu, Medit, Gmsh22, Gmsh41, Ovm };
+
+struct WriteOptions {
+  MeshFormat format = MeshFormat::Auto;
+  /// Binary payload where the format has one (VTK legacy binary, VTU base64 / appended).
+  bool binary = false;
+  /// VTU: zlib-compress binary blocks (as ParaView writes by default).
+  bool compress = false;
+  /// VTK legacy header version written: "3.0" (default, widest viewer support), "4.2" or "5.1".
+  std::string vtk_version = "3.0";
+};
+
+/// The format named by a file's extension (.vtk .vtu .mesh .msh .ovm); throws Error otherwise.
+/// ".msh" means Gmsh 4.1 for writing; reading detects the version from the file.
+[[nodiscard]] MeshFormat format_from_path(const std::string& path);
+/// Parses a format name: vtk, vtu, mesh, msh2, msh4 (or msh), ovm.
+[[nodiscard]] MeshFormat format_from_name(const std::string& name);
+
+[[nodiscard]] HexMesh read_mesh(const std::string& path, MeshFormat format = MeshFormat::Auto);
+void write_mesh(const HexMesh& mesh, const std::string& path, const WriteOptions& options = {});
+
+}  // namespace hexdual
