@@ -83,6 +83,9 @@ void HexMesh::build() {
     const HexCell& c = cells_[h];
     for (int f = 0; f < 6; ++f) {
       const std::size_t hf = 6 * h + static_cast<std::size_t>(f);
+      // Matched already by a lower hex. A third hex on the same face is caught when
+      // that lower hex scans: it finds two partners above it.
+      if (opposite_[hf] != kUnset) continue;
       const std::uint32_t a = c[hex::kFaceCorners[f][0]], b = c[hex::kFaceCorners[f][1]];
       const std::uint32_t cc = c[hex::kFaceCorners[f][2]], d = c[hex::kFaceCorners[f][3]];
       std::uint32_t found = kInvalidIndex;
@@ -105,22 +108,13 @@ void HexMesh::build() {
                                     " share face (" + std::to_string(a) + " " + std::to_string(b) + " " +
                                     std::to_string(cc) + " " + std::to_string(d) +
                                     ") with the same orientation: one of them has its nodes in mirrored order");
-          if (found != kInvalidIndex || opposite_[hf] != kUnset || opposite_[hf2] != kUnset)
+          if (found != kInvalidIndex || opposite_[hf2] != kUnset)
             throw TopologyError(TopologyError::Kind::FaceOverShared, static_cast<std::uint32_t>(h),
                                 "face (" + std::to_string(a) + " " + std::to_string(b) + " " + std::to_string(cc) +
                                     " " + std::to_string(d) + ") is used by more than two hexes (hex " +
                                     std::to_string(h) + ", hex " + std::to_string(*it) + " and another)");
           found = static_cast<std::uint32_t>(hf2);
         }
-      }
-      if (opposite_[hf] != kUnset) {
-        if (found != kInvalidIndex)
-          throw TopologyError(TopologyError::Kind::FaceOverShared, static_cast<std::uint32_t>(h),
-                              "face (" + std::to_string(a) + " " + std::to_string(b) + " " + std::to_string(cc) + " " +
-                                  std::to_string(d) + ") is used by more than two hexes (hex " + std::to_string(h) +
-                                  ", hex " + std::to_string(found / 6) + " and hex " +
-                                  std::to_string(opposite_[hf] / 6) + ")");
-        continue;
       }
       opposite_[hf] = found;
       if (found != kInvalidIndex) opposite_[found] = static_cast<std::uint32_t>(hf);
@@ -135,40 +129,49 @@ void HexMesh::build() {
   }
   face_primary_.finish();
 
-  // 3. Edges.
+  // 3. Edges. A hex first copies the edge ids of every face it shares with a lower
+  // hex (the face's corners correspond in reverse cyclic order); an edge left open is
+  // looked for in the lower hexes at one endpoint (neighbours across an edge only),
+  // and opens a new id when no lower hex has it.
   hex_edge_.assign(12 * nh, kInvalidIndex);
   edge_primary_.assign(12 * nh);
   std::uint32_t next_edge = 0;
   for (std::size_t h = 0; h < nh; ++h) {
     const HexCell& c = cells_[h];
+    std::uint32_t* ids = hex_edge_.data() + 12 * h;
+    for (int f = 0; f < 6; ++f) {
+      const std::uint32_t o = opposite_[6 * h + static_cast<std::size_t>(f)];
+      if (o == kInvalidIndex || o / 6 >= h) continue;
+      const HexCell& c2 = cells_[o / 6];
+      const auto& fc2 = hex::kFaceCorners[o % 6];
+      const auto& fe2 = hex::kFaceEdges[o % 6];
+      const std::uint32_t* ids2 = hex_edge_.data() + 12 * std::size_t{o / 6};
+      const std::uint32_t v0 = c[hex::kFaceCorners[f][0]];
+      int p = 0;
+      while (c2[fc2[p]] != v0) ++p;
+      // Edge i of face f joins corners i, i+1; in the neighbour's face the same two
+      // vertices are at p-i and p-i-1 (reverse order), i.e. its edge (p-i-1) mod 4.
+      for (int i = 0; i < 4; ++i) ids[hex::kFaceEdges[f][i]] = ids2[fe2[(p - i + 7) % 4]];
+    }
     for (int e = 0; e < 12; ++e) {
+      if (ids[e] != kInvalidIndex) continue;
       const std::uint32_t a = c[hex::kEdgeCorners[e][0]], b = c[hex::kEdgeCorners[e][1]];
       std::uint32_t id = kInvalidIndex;
-      // Fast path: a lower face neighbour holds the edge.
-      for (int k = 0; k < 2 && id == kInvalidIndex; ++k) {
-        const std::uint32_t o = opposite_[6 * h + static_cast<std::size_t>(hex::kEdgeFaces[e][k])];
-        if (o == kInvalidIndex || o / 6 >= h) continue;
-        const HexCell& c2 = cells_[o / 6];
-        const int e2 = hex::edge_between(corner_of(c2, a), corner_of(c2, b));
-        id = hex_edge_[12 * (o / 6) + static_cast<std::size_t>(e2)];
-      }
-      if (id == kInvalidIndex) {
-        for (std::uint32_t h2 : vertex_hexes(VertexId(a))) {
-          if (h2 >= h) break;
-          const HexCell& c2 = cells_[h2];
-          const int cb = corner_of(c2, b);
-          if (cb < 0) continue;
-          const int e2 = hex::edge_between(corner_of(c2, a), cb);
-          if (e2 < 0) continue;
-          id = hex_edge_[12 * std::size_t{h2} + static_cast<std::size_t>(e2)];
-          break;
-        }
+      for (std::uint32_t h2 : vertex_hexes(VertexId(a))) {
+        if (h2 >= h) break;
+        const HexCell& c2 = cells_[h2];
+        const int cb = corner_of(c2, b);
+        if (cb < 0) continue;
+        const int e2 = hex::kCornerPairEdge[corner_of(c2, a)][cb];
+        if (e2 < 0) continue;
+        id = hex_edge_[12 * std::size_t{h2} + static_cast<std::size_t>(e2)];
+        break;
       }
       if (id == kInvalidIndex) {
         id = next_edge++;
         edge_primary_.set(12 * h + static_cast<std::size_t>(e));
       }
-      hex_edge_[12 * h + static_cast<std::size_t>(e)] = id;
+      ids[e] = id;
     }
   }
   edge_primary_.finish();

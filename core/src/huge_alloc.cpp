@@ -1,30 +1,74 @@
+// Huge-page backed storage for the kernel's big arrays, with a small cache of
+// released blocks.
+//
+// Fresh memory costs a page fault and a kernel-side zeroing per page; on the virtual
+// machines hexdual is measured on, that is ~1 GB/s, as slow as the whole build. Two
+// things keep it off the hot path: blocks of >= 2 MiB are 2 MiB-aligned and advised
+// MADV_HUGEPAGE (1 fault per 2 MiB instead of 512), and released blocks are kept (up
+// to kRetainBytes in all) for the next allocation of the same rounded size, as
+// jemalloc retains extents. A refinement loop that builds mesh after mesh, or a
+// benchmark, then reuses warm pages.
 #include "hexdual/core/detail/huge_alloc.hpp"
 
 #include <sys/mman.h>
 
 #include <cstdint>
+#include <mutex>
+#include <vector>
 
 namespace hexdual::detail {
 
 namespace {
 constexpr std::size_t kHuge = std::size_t{2} << 20;
+constexpr std::size_t kRetainBytes = std::size_t{2} << 30;  // 2 GiB of released blocks at most
 std::size_t round_up(std::size_t n) { return (n + kHuge - 1) / kHuge * kHuge; }
-}  // namespace
 
-void* huge_allocate(std::size_t bytes) {
-  if (bytes < kHuge) return ::operator new(bytes);
+struct Cache {
+  std::mutex mutex;
+  std::vector<std::pair<void*, std::size_t>> blocks;
+  std::size_t bytes = 0;
+  ~Cache() {
+    for (auto& [p, n] : blocks) munmap(p, n);
+  }
+};
+Cache& cache() {
+  static Cache c;
+  return c;
+}
+
+void* map_aligned(std::size_t len) {
   // Map one extra huge page so that the block can start on a 2 MiB boundary.
-  const std::size_t len = round_up(bytes) + kHuge;
-  void* raw = mmap(nullptr, len, PROT_READ | PROT_WRITE, MAP_PRIVATE | MAP_ANONYMOUS, -1, 0);
+  const std::size_t total = len + kHuge;
+  void* raw = mmap(nullptr, total, PROT_READ | PROT_WRITE, MAP_PRIVATE | MAP_ANONYMOUS, -1, 0);
   if (raw == MAP_FAILED) throw std::bad_alloc();
   const auto base = reinterpret_cast<std::uintptr_t>(raw);
   const std::uintptr_t aligned = (base + kHuge - 1) / kHuge * kHuge;
   if (aligned > base) munmap(raw, aligned - base);
-  const std::uintptr_t end = base + len, used_end = aligned + round_up(bytes);
+  const std::uintptr_t end = base + total, used_end = aligned + len;
   if (end > used_end) munmap(reinterpret_cast<void*>(used_end), end - used_end);
   void* p = reinterpret_cast<void*>(aligned);
-  madvise(p, round_up(bytes), MADV_HUGEPAGE);
+  madvise(p, len, MADV_HUGEPAGE);
   return p;
+}
+}  // namespace
+
+void* huge_allocate(std::size_t bytes) {
+  if (bytes < kHuge) return ::operator new(bytes);
+  const std::size_t len = round_up(bytes);
+  {
+    Cache& c = cache();
+    std::lock_guard lock(c.mutex);
+    for (std::size_t i = 0; i < c.blocks.size(); ++i) {
+      if (c.blocks[i].second == len) {
+        void* p = c.blocks[i].first;
+        c.blocks[i] = c.blocks.back();
+        c.blocks.pop_back();
+        c.bytes -= len;
+        return p;
+      }
+    }
+  }
+  return map_aligned(len);
 }
 
 void huge_deallocate(void* p, std::size_t bytes) noexcept {
@@ -33,7 +77,21 @@ void huge_deallocate(void* p, std::size_t bytes) noexcept {
     ::operator delete(p);
     return;
   }
-  munmap(p, round_up(bytes));
+  const std::size_t len = round_up(bytes);
+  Cache& c = cache();
+  {
+    std::lock_guard lock(c.mutex);
+    if (c.bytes + len <= kRetainBytes) {
+      try {
+        c.blocks.emplace_back(p, len);
+        c.bytes += len;
+        return;
+      } catch (...) {
+        // no room to remember it: give it back below
+      }
+    }
+  }
+  munmap(p, len);
 }
 
 }  // namespace hexdual::detail

@@ -74,6 +74,19 @@ inline constexpr std::array<std::array<std::int8_t, 2>, 12> kEdgeCorners{{
 }
 
 namespace detail {
+constexpr std::array<std::array<std::int8_t, 8>, 8> make_corner_pair_edge() {
+  std::array<std::array<std::int8_t, 8>, 8> t{};
+  for (int a = 0; a < kCorners; ++a)
+    for (int b = 0; b < kCorners; ++b) t[a][b] = static_cast<std::int8_t>(edge_between(a, b));
+  return t;
+}
+}  // namespace detail
+
+/// kCornerPairEdge[a][b]: the local edge joining corners a and b, or -1 (a table
+/// lookup for edge_between on hot paths).
+inline constexpr auto kCornerPairEdge = detail::make_corner_pair_edge();
+
+namespace detail {
 constexpr std::array<std::array<std::int8_t, 4>, 6> make_face_edges() {
   std::array<std::array<std::int8_t, 4>, 6> t{};
   for (int f = 0; f < kFaces; ++f)

@@ -1,0 +1,16 @@
+#!/usr/bin/env bash
+# Installs what hexdual needs on Debian 12 (as root, or through sudo), then configures
+# and builds it in ./build. Safe to run again.
+set -euo pipefail
+cd "$(dirname "$0")/.."
+pkgs=(cmake g++ make libopenmesh-dev libboost-graph-dev catch2 zlib1g-dev libbenchmark-dev)
+missing=()
+for p in "${pkgs[@]}"; do dpkg -s "$p" >/dev/null 2>&1 || missing+=("$p"); done
+if [ ${#missing[@]} -gt 0 ]; then
+  SUDO=""; [ "$(id -u)" = 0 ] || SUDO=sudo
+  echo "setup: installing ${missing[*]}"
+  $SUDO apt-get update -q
+  DEBIAN_FRONTEND=noninteractive $SUDO apt-get install -y -q --no-install-recommends "${missing[@]}"
+fi
+cmake -S . -B build -DCMAKE_BUILD_TYPE=Release -DHEXDUAL_WERROR="${HEXDUAL_WERROR:-OFF}" >/dev/null
+cmake --build build -j"$(nproc)"
