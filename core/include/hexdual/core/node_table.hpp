@@ -1,0 +1,44 @@
+// Reader for the thesis's template tables (../shared/data/thesis-*-template.txt): the node
+// and hex tables of Appendices B and D as text.
+//
+// Format: '#' comment lines and blank lines anywhere; "nodes N" then N lines "id x y z"
+// (ids 1..N, each once, any order; a coordinate may be "nan" where the thesis does not
+// give it); "hexes M" then M lines "id n1 ... n8" (ids 1..M, node ids 1-based).
+//
+// Node order. The tables say "nodes 1-4 one face, 5-8 the opposite face". Checked on both
+// tables (tests/core/test_node_table.cpp): only the reading "1-2-3-4 cyclic, 5 above 1,
+// 6 above 2, ..." (VTK's) makes the hexes share faces (three-concave: 456 shared faces
+// and 288 boundary faces; the 7 other cyclic matchings of 5-8 to 1-4 give 103 to 257
+// shared); with it every pair of neighbours already sees its shared face oppositely, and
+// all 177 hexes of the three-concave table with coordinates have positive volume. So the
+// printed order is VTK order with the right-handed orientation. The reader does not
+// rely on that: it flips any hex whose orientation disagrees with its neighbours (mirror
+// 0<->1, 2<->3, 4<->5, 6<->7) and then flips the whole mesh if most hexes with coordinates
+// have negative volume, and reports what it did.
+#pragma once
+
+#include <string>
+#include <vector>
+
+#include "hexdual/core/hex_mesh.hpp"
+
+namespace hexdual {
+
+struct NodeTable {
+  HexMesh mesh;                     ///< vertex i = node id i+1, hex j = hex id j+1
+  std::vector<HexId> complete;      ///< hexes whose 8 nodes all have coordinates
+  std::size_t nodes_without_coordinates = 0;
+  std::size_t flipped_hexes = 0;    ///< hexes mirrored to agree with their neighbours
+  bool flipped_globally = false;    ///< every hex mirrored for positive volumes
+};
+
+/// Reads a node table. Throws ParseError "FILE:LINE: ..." for malformed lines, missing,
+/// repeated or out-of-range ids, wrong counts; and for hexes whose orientations cannot
+/// be made consistent (a non-orientable arrangement) or any kernel build error, with
+/// the hex's line.
+[[nodiscard]] NodeTable read_node_table(const std::string& path);
+
+/// True for a path the CLI reads as a node table (".txt").
+[[nodiscard]] bool is_node_table_path(const std::string& path);
+
+}  // namespace hexdual

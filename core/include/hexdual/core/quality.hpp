@@ -1,0 +1,71 @@
+// Element quality: the scaled Jacobian of a hex exactly as Verdict defines it, and the
+// per-mesh summaries the thesis reports (# Elements, Ave, Std Dev, Min, Max), a histogram,
+// and the per-hex values as a hex attribute for output files.
+#pragma once
+
+#include <cstddef>
+#include <cstdint>
+#include <span>
+#include <string>
+#include <vector>
+
+#include "hexdual/core/geometry.hpp"
+#include "hexdual/core/handles.hpp"
+
+namespace hexdual {
+
+class HexMesh;
+
+/// Verdict's VERDICT_DBL_MAX: the value returned for a hex with a zero-length vector.
+inline constexpr double kVerdictDblMax = 1.0e30;
+/// Verdict's VERDICT_DBL_MIN: a squared vector length at or below it counts as zero.
+inline constexpr double kVerdictDblMin = 1.0e-30;
+
+/// The scaled Jacobian of a hex (corners in VTK order): the minimum over the centre and
+/// the 8 corners of a.(b x c) / (|a||b||c|). 1 for a cube, 0 for a flat corner, negative
+/// when inverted; kVerdictDblMax if any of the 27 vectors has zero length (as Verdict);
+/// NaN if a coordinate is not finite.
+[[nodiscard]] double scaled_jacobian(const HexPoints& p);
+
+/// The thesis's quality table over a set of hexes.
+struct QualityTable {
+  std::size_t elements = 0;
+  double ave = 0;
+  double std = 0;  ///< sample standard deviation (n - 1); 0 for fewer than 2 elements
+  double min = 0;
+  double max = 0;
+  std::size_t inverted = 0;    ///< hexes with a negative scaled Jacobian
+  std::size_t degenerate = 0;  ///< hexes with a zero-length vector (value kVerdictDblMax)
+  std::size_t undefined = 0;   ///< NaN values (hexes with missing coordinates): not in the statistics
+};
+
+/// Summary of given values (one per hex).
+[[nodiscard]] QualityTable quality_table(std::span<const double> values);
+/// Scaled Jacobian of every hex of the mesh, by hex id.
+[[nodiscard]] std::vector<double> scaled_jacobians(const HexMesh& mesh);
+[[nodiscard]] QualityTable quality_table(const HexMesh& mesh);
+/// Over a subset of hexes only (e.g. those whose nodes all have coordinates).
+[[nodiscard]] QualityTable quality_table(const HexMesh& mesh, std::span<const HexId> subset);
+
+/// Counts of values in equal bins over [lo, hi]; values outside go to below/above
+/// (a value equal to hi falls in the last bin).
+struct QualityHistogram {
+  double lo = -1, hi = 1;
+  std::vector<std::size_t> counts;
+  std::size_t below = 0, above = 0;
+};
+[[nodiscard]] QualityHistogram quality_histogram(std::span<const double> values, int bins = 20, double lo = -1,
+                                                 double hi = 1);
+
+/// Adds (or overwrites) the hex attribute "scaled_jacobian" (1 float64 per hex) and
+/// returns the values.
+std::span<double> store_scaled_jacobian(HexMesh& mesh);
+
+/// The table in the thesis's columns, header line and value line:
+///   "# Elements  Ave     Std Dev   Min     Max"
+///   "200         0.1708  2.92E-01  0.0000  0.9221"
+[[nodiscard]] std::string format_quality_table(const QualityTable& t);
+/// One line per bin: "[-1.00, -0.90)  count  bar".
+[[nodiscard]] std::string format_histogram(const QualityHistogram& h);
+
+}  // namespace hexdual

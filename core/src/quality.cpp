@@ -1,0 +1,182 @@
+// The Verdict scaled Jacobian of a hex and the per-mesh quality summaries.
+//
+// What Verdict does (read in sandialabs/verdict, V_HexMetric.cpp, hex_scaled_jacobian,
+// and verdict.h; reproduced here from that reading, not copied):
+//  - it evaluates the centre first, with the principal axes X1, X2, X3 (sums of the four
+//    edge vectors of each direction), then the 8 corners with the edge triples of the
+//    design (corner 0: 1,3,4; corner 1: 2,0,5; ... corner 7: 6,4,3);
+//  - at every one of those 9 points, if any of the three vectors has a squared length
+//    <= VERDICT_DBL_MIN (1e-30), the whole function returns VERDICT_DBL_MAX (1e30) at once:
+//    a zero-length vector does not just spoil its own term, it makes the hex report 1e30;
+//  - otherwise it returns the minimum of det / (|a||b||c|), clamped only to
+//    [-VERDICT_DBL_MAX, VERDICT_DBL_MAX]; there is no clamp to [-1, 1] (Hadamard's
+//    inequality bounds each term by 1 in magnitude anyway).
+// We follow that exactly. A flat corner (three non-zero coplanar vectors) gives 0; two
+// coincident nodes give 1e30, which QualityTable counts as "degenerate" so that it does
+// not pass unnoticed in an average.
+#include "hexdual/core/quality.hpp"
+
+#include <algorithm>
+#include <array>
+#include <cmath>
+#include <cstdio>
+
+#include "hexdual/core/hex_mesh.hpp"
+
+namespace hexdual {
+
+namespace {
+
+// Corner c and the three corners its vectors point to (a right-handed triple for a
+// positive hex): the +x, +y, +z neighbours of corner 0 and their rotations.
+constexpr std::array<std::array<int, 4>, 8> kCornerTriples{{
+    {0, 1, 3, 4}, {1, 2, 0, 5}, {2, 3, 1, 6}, {3, 0, 2, 7},
+    {4, 7, 5, 0}, {5, 4, 6, 1}, {6, 5, 7, 2}, {7, 6, 4, 3},
+}};
+
+// One term; returns false if a vector has zero length.
+bool scaled_term(Vec3 a, Vec3 b, Vec3 c, double& out) {
+  const double la = dot(a, a), lb = dot(b, b), lc = dot(c, c);
+  if (la <= kVerdictDblMin || lb <= kVerdictDblMin || lc <= kVerdictDblMin) return false;
+  out = dot(a, cross(b, c)) / std::sqrt(la * lb * lc);
+  return true;
+}
+
+}  // namespace
+
+double scaled_jacobian(const HexPoints& p) {
+  for (const Vec3& q : p)
+    if (!std::isfinite(q.x) || !std::isfinite(q.y) || !std::isfinite(q.z)) return std::nan("");
+
+  const Vec3 x1 = (p[1] - p[0]) + (p[2] - p[3]) + (p[5] - p[4]) + (p[6] - p[7]);
+  const Vec3 x2 = (p[3] - p[0]) + (p[2] - p[1]) + (p[7] - p[4]) + (p[6] - p[5]);
+  const Vec3 x3 = (p[4] - p[0]) + (p[5] - p[1]) + (p[6] - p[2]) + (p[7] - p[3]);
+  double best = kVerdictDblMax, term = 0;
+  if (!scaled_term(x1, x2, x3, term)) return kVerdictDblMax;
+  best = std::min(best, term);
+  for (const auto& t : kCornerTriples) {
+    const Vec3 o = p[t[0]];
+    if (!scaled_term(p[t[1]] - o, p[t[2]] - o, p[t[3]] - o, term)) return kVerdictDblMax;
+    best = std::min(best, term);
+  }
+  return std::clamp(best, -kVerdictDblMax, kVerdictDblMax);
+}
+
+QualityTable quality_table(std::span<const double> values) {
+  QualityTable t;
+  // Two passes (mean, then squared deviations) keep the variance accurate when all
+  // values are close to each other, as on a near-uniform grid.
+  double sum = 0;
+  for (double v : values) {
+    if (std::isnan(v)) {
+      ++t.undefined;
+      continue;
+    }
+    if (t.elements == 0) t.min = t.max = v;
+    t.min = std::min(t.min, v);
+    t.max = std::max(t.max, v);
+    ++t.elements;
+    sum += v;
+    if (v < 0) ++t.inverted;
+    if (v >= kVerdictDblMax) ++t.degenerate;
+  }
+  if (t.elements == 0) return t;
+  t.ave = sum / static_cast<double>(t.elements);
+  if (t.elements > 1) {
+    double ss = 0;
+    for (double v : values)
+      if (!std::isnan(v)) ss += (v - t.ave) * (v - t.ave);
+    t.std = std::sqrt(ss / static_cast<double>(t.elements - 1));
+  }
+  return t;
+}
+
+std::vector<double> scaled_jacobians(const HexMesh& mesh) {
+  std::vector<double> q(mesh.n_hexes());
+  for (std::size_t h = 0; h < q.size(); ++h) q[h] = scaled_jacobian(mesh.hex_points(HexId(static_cast<std::uint32_t>(h))));
+  return q;
+}
+
+QualityTable quality_table(const HexMesh& mesh) { return quality_table(scaled_jacobians(mesh)); }
+
+QualityTable quality_table(const HexMesh& mesh, std::span<const HexId> subset) {
+  std::vector<double> q;
+  q.reserve(subset.size());
+  for (HexId h : subset) {
+    if (h.idx() >= mesh.n_hexes()) throw Error("quality_table: hex " + std::to_string(h.idx()) + " out of range");
+    q.push_back(scaled_jacobian(mesh.hex_points(h)));
+  }
+  return quality_table(q);
+}
+
+QualityHistogram quality_histogram(std::span<const double> values, int bins, double lo, double hi) {
+  if (bins < 1 || !(hi > lo)) throw Error("quality_histogram: need bins >= 1 and lo < hi");
+  QualityHistogram h;
+  h.lo = lo;
+  h.hi = hi;
+  h.counts.assign(static_cast<std::size_t>(bins), 0);
+  const double width = (hi - lo) / bins;
+  for (double v : values) {
+    if (std::isnan(v)) continue;
+    if (v < lo) {
+      ++h.below;
+    } else if (v > hi) {
+      ++h.above;
+    } else {
+      auto b = static_cast<std::size_t>((v - lo) / width);
+      if (b >= h.counts.size()) b = h.counts.size() - 1;  // v == hi, or rounding at the top
+      ++h.counts[b];
+    }
+  }
+  return h;
+}
+
+std::span<double> store_scaled_jacobian(HexMesh& mesh) {
+  const std::vector<double> q = scaled_jacobians(mesh);
+  auto values = mesh.hex_attributes().add<double>("scaled_jacobian", 1);
+  std::copy(q.begin(), q.end(), values.begin());
+  return values;
+}
+
+std::string format_quality_table(const QualityTable& t) {
+  // Elements with thousands separators as the thesis prints them ("4,320").
+  const std::string digits = std::to_string(t.elements);
+  std::string n;
+  for (std::size_t i = 0; i < digits.size(); ++i) {
+    if (i > 0 && (digits.size() - i) % 3 == 0) n.push_back(',');
+    n.push_back(digits[i]);
+  }
+  char line[160];
+  std::snprintf(line, sizeof line, "%-12s%-10.4f%-11.2E%-10.4f%.4f", n.c_str(), t.ave, t.std, t.min, t.max);
+  std::string out = "# Elements  Ave       Std Dev    Min       Max\n";
+  out += line;
+  out += '\n';
+  return out;
+}
+
+std::string format_histogram(const QualityHistogram& h) {
+  std::string out;
+  std::size_t peak = 1;
+  for (std::size_t c : h.counts) peak = std::max(peak, c);
+  const double width = (h.hi - h.lo) / static_cast<double>(h.counts.size());
+  char line[128];
+  if (h.below) {
+    std::snprintf(line, sizeof line, "       < %5.2f  %8zu\n", h.lo, h.below);
+    out += line;
+  }
+  for (std::size_t b = 0; b < h.counts.size(); ++b) {
+    const double a = h.lo + width * static_cast<double>(b);
+    const bool last = b + 1 == h.counts.size();
+    std::snprintf(line, sizeof line, "[%5.2f, %5.2f%c  %8zu  ", a, a + width, last ? ']' : ')', h.counts[b]);
+    out += line;
+    out += std::string(h.counts[b] * 40 / peak, '#');
+    out += '\n';
+  }
+  if (h.above) {
+    std::snprintf(line, sizeof line, "       > %5.2f  %8zu\n", h.hi, h.above);
+    out += line;
+  }
+  return out;
+}
+
+}  // namespace hexdual
