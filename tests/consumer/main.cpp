@@ -18,6 +18,13 @@ int main() {
                          id(i + 1, j, k + 1), id(i + 1, j + 1, k + 1), id(i, j + 1, k + 1)});
   const HexMesh mesh(std::move(pts), std::move(cells));
   std::printf("consumer: %zu hexes, %zu faces, %zu edges\n", mesh.n_hexes(), mesh.n_faces(), mesh.n_edges());
+  // The hexes around the block's central vertical edge (edge 11 of hex 0 runs from its
+  // corner 2 at (1,1,0) to corner 6 at (1,1,1)): all four bottom hexes, in order.
+  std::size_t around = 0;
+  for (const FanStep& s : mesh.edge_fan(mesh.edge(HexId(0), 11))) {
+    std::printf("hex %u\n", s.hex.idx());
+    ++around;
+  }
   // 2x2x2: faces 3*3*2*2 = 36, edges 3*2*3*3 = 54
-  return (mesh.n_hexes() == 8 && mesh.n_faces() == 36 && mesh.n_edges() == 54) ? 0 : 1;
+  return (mesh.n_hexes() == 8 && mesh.n_faces() == 36 && mesh.n_edges() == 54 && around == 4) ? 0 : 1;
 }
