@@ -22,6 +22,13 @@ namespace hexdual {
 
 enum class MeshFormat { Auto, VtkLegacy, Vtu, Medit, Gmsh22, Gmsh41, Ovm };
 
+/// How binary VTU data is laid out (when WriteOptions::binary or compress is set).
+enum class VtuBinary {
+  AppendedRaw,     ///< one <AppendedData encoding="raw"> block (ParaView's default)
+  AppendedBase64,  ///< <AppendedData encoding="base64">
+  Inline,          ///< base64 inside each DataArray (format="binary")
+};
+
 struct WriteOptions {
   MeshFormat format = MeshFormat::Auto;
   /// Binary payload where the format has one (VTK legacy binary, VTU base64 / appended).
@@ -30,6 +37,8 @@ struct WriteOptions {
   bool compress = false;
   /// VTK legacy header version written: "3.0" (default, widest viewer support), "4.2" or "5.1".
   std::string vtk_version = "3.0";
+  /// VTU binary layout.
+  VtuBinary vtu_binary = VtuBinary::AppendedRaw;
 };
 
 /// The format named by a file's extension (.vtk .vtu .mesh .msh .ovm); throws Error otherwise.

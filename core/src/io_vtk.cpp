@@ -1,0 +1,462 @@
+// VTK legacy (.vtk) reader and writer: "# vtk DataFile Version 3.0 / 4.2 / 5.1",
+// ASCII or BINARY (big-endian, as the legacy format specifies), DATASET
+// UNSTRUCTURED_GRID with hexahedra (cell type 12). Version 5.1 stores cells as
+// OFFSETS + CONNECTIVITY arrays instead of "count id id ..." rows.
+// POINT_DATA / CELL_DATA: SCALARS (any component count), VECTORS, NORMALS, TENSORS,
+// GLOBAL_IDS, PEDIGREE_IDS and FIELD arrays become attributes (integer types int32,
+// floating types float64); LOOKUP_TABLE, COLOR_SCALARS, TEXTURE_COORDINATES and
+// METADATA blocks are skipped.
+#include <cmath>
+#include <limits>
+
+#include "io_common.hpp"
+
+namespace hexdual::io {
+namespace {
+
+bool scalar_from_vtk(std::string_view t, Scalar& s) {
+  if (t == "unsigned_char") s = Scalar::UInt8;
+  else if (t == "char" || t == "vtktypeint8") s = Scalar::Int8;
+  else if (t == "unsigned_short" || t == "vtktypeuint16") s = Scalar::UInt16;
+  else if (t == "short" || t == "vtktypeint16") s = Scalar::Int16;
+  else if (t == "unsigned_int" || t == "vtktypeuint32") s = Scalar::UInt32;
+  else if (t == "int" || t == "vtktypeint32") s = Scalar::Int32;
+  // VTK writes long as the platform's long: 8 bytes on the LP64 systems hexdual targets.
+  else if (t == "unsigned_long" || t == "vtktypeuint64") s = Scalar::UInt64;
+  else if (t == "long" || t == "vtktypeint64" || t == "vtkIdType") s = Scalar::Int64;
+  else if (t == "float" || t == "vtktypefloat32") s = Scalar::Float32;
+  else if (t == "double" || t == "vtktypefloat64") s = Scalar::Float64;
+  else return false;
+  return true;
+}
+
+class VtkReader {
+ public:
+  VtkReader(const std::string& path, std::string_view data) : r_(path, data) {}
+
+  HexMesh read() {
+    header();
+    while (true) {
+      const auto kw = r_.next();
+      if (kw.empty()) break;
+      if (kw == "POINTS") points();
+      else if (kw == "CELLS") cells();
+      else if (kw == "CELL_TYPES") cell_types();
+      else if (kw == "POINT_DATA") data_section(true);
+      else if (kw == "CELL_DATA") data_section(false);
+      else if (kw == "FIELD") field(current_);  // dataset-level FIELD (before any *_DATA) is dropped
+      else if (kw == "METADATA") metadata();
+      else if (current_ && data_keyword(kw)) continue;
+      else r_.fail("unexpected keyword '" + std::string(kw.substr(0, 40)) + "'");
+    }
+    if (!have_points_) r_.fail_here("no POINTS section");
+    if (!have_cells_) r_.fail_here("no CELLS section");
+    if (!have_types_) r_.fail_here("no CELL_TYPES section");
+    return assemble(r_.file(), std::move(raw_));
+  }
+
+ private:
+  void header() {
+    const auto l1 = r_.rest_of_line();
+    constexpr std::string_view magic = "# vtk DataFile Version";
+    if (l1.substr(0, magic.size()) != magic) r_.fail("not a VTK legacy file (expected '# vtk DataFile Version x.y')");
+    auto ver = l1.substr(magic.size());
+    while (!ver.empty() && ver.front() == ' ') ver.remove_prefix(1);
+    double v = 0;
+    const auto sp = ver.find(' ');
+    if (!parse_double(ver.substr(0, sp), v) || v < 1.0 || v >= 6.0)
+      r_.fail("unsupported VTK legacy version '" + std::string(ver.substr(0, 20)) + "'");
+    v51_ = v >= 5.0;
+    (void)r_.rest_of_line();  // title
+    const auto fmt = r_.expect_token("ASCII or BINARY");
+    if (fmt == "ASCII") binary_ = false;
+    else if (fmt == "BINARY") binary_ = true;
+    else r_.fail("expected ASCII or BINARY, found '" + std::string(fmt.substr(0, 40)) + "'");
+    r_.expect("DATASET");
+    const auto ds = r_.expect_token("dataset type");
+    if (ds != "UNSTRUCTURED_GRID")
+      r_.fail("dataset '" + std::string(ds.substr(0, 40)) + "' is not supported (only UNSTRUCTURED_GRID)");
+  }
+
+  Scalar type_token() {
+    const auto t = r_.expect_token("data type");
+    Scalar s;
+    if (!scalar_from_vtk(t, s)) r_.fail("unsupported data type '" + std::string(t.substr(0, 40)) + "'");
+    return s;
+  }
+
+  /// Reads `count` values of type s (ASCII tokens, or big-endian bytes after the header line).
+  template <class T>
+  void values(std::uint64_t count, Scalar s, const char* what, std::vector<T>& out) {
+    out.clear();
+    if (binary_) {
+      r_.skip_to_next_line();
+      const std::size_t w = scalar_size(s);
+      if (count > r_.remaining() / w)
+        throw ParseError(r_.file(), r_.token_line(),
+                         std::string("binary ") + what + " at byte offset " + std::to_string(r_.pos()) + ": " +
+                             std::to_string(count) + " values cannot fit in the " + std::to_string(r_.remaining()) +
+                             " bytes left (truncated or corrupt count)");
+      const auto b = r_.bytes(count * w, what);
+      if constexpr (std::is_same_v<T, double>) decode_scalars(b.data(), count, s, true, out);
+      else decode_ints(b.data(), count, s, true, out);
+      return;
+    }
+    r_.check_fits(count, 2, what);
+    out.reserve(count);
+    const bool fl = scalar_is_float(s);
+    for (std::uint64_t i = 0; i < count; ++i) {
+      const auto t = r_.expect_token(what);
+      if constexpr (std::is_same_v<T, double>) {
+        double d;
+        std::int64_t k;
+        if (fl ? !parse_double(t, d) : !(parse_int(t, k) && (d = static_cast<double>(k), true)))
+          r_.fail(std::string("bad value '") + std::string(t.substr(0, 40)) + "' in " + what);
+        out.push_back(d);
+      } else {
+        std::int64_t k;
+        if (!parse_int(t, k)) r_.fail(std::string("bad integer '") + std::string(t.substr(0, 40)) + "' in " + what);
+        out.push_back(k);
+      }
+    }
+  }
+
+  void points() {
+    if (have_points_) r_.fail("second POINTS section");
+    const auto n = r_.next_count("number of points");
+    const Scalar s = type_token();
+    r_.check_fits(n, 6, "points");  // at least "0 0 0\n" (ASCII) or 12 bytes (binary) each
+    if (n > std::numeric_limits<std::uint32_t>::max() - 1) r_.fail("too many points");
+    std::vector<double> v;
+    values(3 * n, s, "POINTS", v);
+    raw_.points.resize(n);
+    for (std::size_t i = 0; i < n; ++i) raw_.points[i] = {v[3 * i], v[3 * i + 1], v[3 * i + 2]};
+    have_points_ = true;
+  }
+
+  void check_ids(const std::vector<std::int64_t>& ids, std::size_t line) {
+    if (!have_points_) throw ParseError(r_.file(), line, "CELLS before POINTS");
+    const auto np = static_cast<std::int64_t>(raw_.points.size());
+    for (std::size_t i = 0; i < ids.size(); ++i)
+      if (ids[i] < 0 || ids[i] >= np)
+        throw ParseError(r_.file(), line,
+                         "cell " + std::to_string(i / 8) + " refers to point " + std::to_string(ids[i]) +
+                             ", out of range [0, " + std::to_string(np) + ")");
+  }
+
+  void cells() {
+    if (have_cells_) r_.fail("second CELLS section");
+    const std::size_t line = r_.token_line();
+    const auto a = r_.next_count("number of cells");
+    const auto b = r_.next_count("cell list size");
+    std::vector<std::int64_t> conn;
+    if (v51_) {
+      // CELLS noffsets nconnectivity, then OFFSETS and CONNECTIVITY arrays.
+      if (a == 0) r_.fail("CELLS needs at least one offset");
+      r_.expect("OFFSETS");
+      const std::size_t oline = r_.token_line();
+      const Scalar os = type_token();
+      if (scalar_is_float(os)) r_.fail("OFFSETS must be an integer array");
+      std::vector<std::int64_t> off;
+      values(a, os, "OFFSETS", off);
+      r_.expect("CONNECTIVITY");
+      const std::size_t cline = r_.token_line();
+      const Scalar cs = type_token();
+      if (scalar_is_float(cs)) r_.fail("CONNECTIVITY must be an integer array");
+      values(b, cs, "CONNECTIVITY", conn);
+      if (off[0] != 0) throw ParseError(r_.file(), oline, "OFFSETS must start at 0");
+      for (std::size_t i = 1; i < off.size(); ++i)
+        if (off[i] - off[i - 1] != 8)
+          throw ParseError(r_.file(), oline,
+                           "cell " + std::to_string(i - 1) + " has " + std::to_string(off[i] - off[i - 1]) +
+                               " nodes; only 8-node hexahedra are supported");
+      if (off.back() != static_cast<std::int64_t>(conn.size()))
+        throw ParseError(r_.file(), oline, "last offset " + std::to_string(off.back()) +
+                                               " does not match the connectivity size " + std::to_string(conn.size()));
+      check_ids(conn, cline);
+      raw_.cells.resize(a - 1);
+    } else {
+      // CELLS ncells size, then rows "8 i0 ... i7".
+      if (b != 9 * a) r_.fail("CELLS size " + std::to_string(b) + " is not 9 x " + std::to_string(a) +
+                              " cells: only 8-node hexahedra are supported");
+      std::vector<std::int64_t> list;
+      values(b, Scalar::Int32, "CELLS", list);
+      conn.reserve(8 * a);
+      for (std::size_t c = 0; c < a; ++c) {
+        if (list[9 * c] != 8)
+          throw ParseError(r_.file(), binary_ ? line : line + 1 + c,
+                           "cell " + std::to_string(c) + " has " + std::to_string(list[9 * c]) +
+                               " nodes; only 8-node hexahedra are supported");
+        conn.insert(conn.end(), list.begin() + static_cast<std::ptrdiff_t>(9 * c + 1),
+                    list.begin() + static_cast<std::ptrdiff_t>(9 * c + 9));
+      }
+      check_ids(conn, line);
+      raw_.cells.resize(a);
+    }
+    for (std::size_t c = 0; c < raw_.cells.size(); ++c)
+      for (int k = 0; k < 8; ++k) raw_.cells[c][k] = static_cast<std::uint32_t>(conn[8 * c + k]);
+    have_cells_ = true;
+  }
+
+  void cell_types() {
+    if (!have_cells_) r_.fail("CELL_TYPES before CELLS");
+    const std::size_t line = r_.token_line();
+    const auto n = r_.next_count("number of cell types");
+    if (n != raw_.cells.size())
+      r_.fail("CELL_TYPES has " + std::to_string(n) + " entries for " + std::to_string(raw_.cells.size()) + " cells");
+    std::vector<std::int64_t> t;
+    values(n, Scalar::Int32, "CELL_TYPES", t);
+    for (std::size_t i = 0; i < t.size(); ++i)
+      if (t[i] != 12)
+        throw ParseError(r_.file(), binary_ ? line : line + 1 + i,
+                         "cell " + std::to_string(i) + " has VTK cell type " + std::to_string(t[i]) +
+                             "; only hexahedra (12) are supported");
+    have_types_ = true;
+  }
+
+  void data_section(bool point) {
+    const auto n = r_.next_count("number of values");
+    const std::size_t want = point ? raw_.points.size() : raw_.cells.size();
+    if ((point && !have_points_) || (!point && !have_cells_))
+      r_.fail(std::string(point ? "POINT_DATA before POINTS" : "CELL_DATA before CELLS"));
+    if (n != want)
+      r_.fail(std::string(point ? "POINT_DATA" : "CELL_DATA") + " has " + std::to_string(n) + " entries for " +
+              std::to_string(want) + (point ? " points" : " cells"));
+    current_ = point ? &raw_.point_data : &raw_.cell_data;
+    current_n_ = n;
+  }
+
+  void add(std::vector<Attribute>* into, std::string name, int comps, Scalar s, std::vector<double>& v) {
+    if (!into) return;
+    Attribute a;
+    a.name = unescape_name(name);
+    a.components = comps;
+    std::vector<std::int32_t> iv;
+    if (!scalar_is_float(s) && to_int32(v, iv)) a.values = std::move(iv);
+    else a.values = std::move(v);
+    std::erase_if(*into, [&](const Attribute& x) { return x.name == a.name; });
+    into->push_back(std::move(a));
+  }
+
+  /// One attribute keyword inside POINT_DATA / CELL_DATA; false if kw is not one.
+  bool data_keyword(std::string_view kw) {
+    std::vector<double> v;
+    if (kw == "SCALARS" || kw == "GLOBAL_IDS" || kw == "PEDIGREE_IDS") {
+      const std::string name(r_.expect_token("array name"));
+      const Scalar s = type_token();
+      std::int64_t comps = 1;
+      // The component count is optional and on the same line.
+      if (kw == "SCALARS" && r_.more_on_line()) comps = r_.next_int("number of components");
+      if (comps < 1 || comps > 1024) r_.fail("bad number of components " + std::to_string(comps));
+      if (kw == "SCALARS" && r_.peek() == "LOOKUP_TABLE") {
+        (void)r_.next();
+        (void)r_.expect_token("lookup table name");
+      }
+      values(current_n_ * static_cast<std::uint64_t>(comps), s, "SCALARS", v);
+      add(current_, name, static_cast<int>(comps), s, v);
+      return true;
+    }
+    if (kw == "VECTORS" || kw == "NORMALS" || kw == "TENSORS") {
+      const std::string name(r_.expect_token("array name"));
+      const Scalar s = type_token();
+      const int comps = kw == "TENSORS" ? 9 : 3;
+      values(current_n_ * static_cast<std::uint64_t>(comps), s, "data array", v);
+      add(current_, name, comps, s, v);
+      return true;
+    }
+    if (kw == "FIELD") {
+      field(current_);
+      return true;
+    }
+    if (kw == "LOOKUP_TABLE") {
+      (void)r_.expect_token("lookup table name");
+      const auto n = r_.next_count("lookup table size");
+      values(4 * n, binary_ ? Scalar::UInt8 : Scalar::Float32, "LOOKUP_TABLE", v);
+      return true;
+    }
+    if (kw == "COLOR_SCALARS") {
+      (void)r_.expect_token("array name");
+      const auto k = r_.next_count("number of values");
+      values(current_n_ * k, binary_ ? Scalar::UInt8 : Scalar::Float32, "COLOR_SCALARS", v);
+      return true;
+    }
+    if (kw == "TEXTURE_COORDINATES") {
+      (void)r_.expect_token("array name");
+      const auto k = r_.next_count("dimension");
+      const Scalar s = type_token();
+      values(current_n_ * k, s, "TEXTURE_COORDINATES", v);
+      return true;
+    }
+    return false;
+  }
+
+  /// FIELD name n, then n arrays "name components tuples type" with their values.
+  /// At dataset level (into == nullptr) the arrays are read and dropped.
+  void field(std::vector<Attribute>* into) {
+    (void)r_.expect_token("field name");
+    const auto n = r_.next_count("number of arrays");
+    r_.check_fits(n, 8, "FIELD arrays");
+    for (std::uint64_t i = 0; i < n; ++i) {
+      if (r_.peek() == "METADATA") {
+        (void)r_.next();
+        metadata();
+      }
+      const std::string name(r_.expect_token("array name"));
+      const auto comps = r_.next_count("number of components");
+      const auto tuples = r_.next_count("number of tuples");
+      const Scalar s = type_token();
+      if (comps < 1 || comps > 1024) r_.fail("bad number of components " + std::to_string(comps));
+      if (into && tuples != current_n_)
+        r_.fail("field array '" + name + "' has " + std::to_string(tuples) + " tuples, expected " +
+                std::to_string(current_n_));
+      if (tuples > std::numeric_limits<std::uint64_t>::max() / comps) r_.fail("field array too large");
+      std::vector<double> v;
+      values(comps * tuples, s, "FIELD array", v);
+      add(into, name, static_cast<int>(comps), s, v);
+    }
+  }
+
+  /// VTK 5.1 METADATA blocks (INFORMATION / COMPONENT_NAMES) end at an empty line.
+  void metadata() {
+    r_.skip_line();
+    while (r_.remaining() > 0) {
+      const auto l = r_.rest_of_line();
+      if (l.find_first_not_of(" \t\r") == std::string_view::npos) break;
+    }
+  }
+
+  Reader r_;
+  RawMesh raw_;
+  bool binary_ = false, v51_ = false;
+  bool have_points_ = false, have_cells_ = false, have_types_ = false;
+  std::vector<Attribute>* current_ = nullptr;
+  std::uint64_t current_n_ = 0;
+};
+
+class VtkWriter {
+ public:
+  VtkWriter(const HexMesh& mesh, Sink& out, const WriteOptions& o)
+      : m_(mesh), out_(out), binary_(o.binary), v51_(o.vtk_version == "5.1"), version_(o.vtk_version) {}
+
+  void write() {
+    out_ << "# vtk DataFile Version " << version_ << "\nhexdual mesh\n" << (binary_ ? "BINARY\n" : "ASCII\n")
+         << "DATASET UNSTRUCTURED_GRID\n";
+    const auto n = static_cast<std::uint64_t>(m_.n_vertices());
+    const auto c = static_cast<std::uint64_t>(m_.n_hexes());
+    out_ << "POINTS " << n << " double\n";
+    if (binary_) {
+      bin_.clear();
+      for (const Vec3& p : m_.points())
+        for (int i = 0; i < 3; ++i) store<double>(bin_, p[i], true);
+      end_binary();
+    } else {
+      for (const Vec3& p : m_.points()) out_ << p.x << ' ' << p.y << ' ' << p.z << '\n';
+    }
+    if (v51_) {
+      out_ << "CELLS " << c + 1 << ' ' << 8 * c << "\nOFFSETS vtktypeint64\n";
+      if (binary_) {
+        bin_.clear();
+        for (std::uint64_t i = 0; i <= c; ++i) store<std::int64_t>(bin_, static_cast<std::int64_t>(8 * i), true);
+        end_binary();
+      } else {
+        for (std::uint64_t i = 0; i <= c; ++i) out_ << 8 * i << '\n';
+      }
+      out_ << "CONNECTIVITY vtktypeint64\n";
+      if (binary_) {
+        bin_.clear();
+        for (const HexCell& h : m_.cells())
+          for (auto v : h) store<std::int64_t>(bin_, static_cast<std::int64_t>(v), true);
+        end_binary();
+      } else {
+        for (const HexCell& h : m_.cells()) row(h);
+      }
+    } else {
+      out_ << "CELLS " << c << ' ' << 9 * c << '\n';
+      if (binary_) {
+        bin_.clear();
+        for (const HexCell& h : m_.cells()) {
+          store<std::int32_t>(bin_, 8, true);
+          for (auto v : h) store<std::int32_t>(bin_, static_cast<std::int32_t>(v), true);
+        }
+        end_binary();
+      } else {
+        for (const HexCell& h : m_.cells()) {
+          out_ << "8 ";
+          row(h);
+        }
+      }
+    }
+    out_ << "CELL_TYPES " << c << '\n';
+    if (binary_) {
+      bin_.clear();
+      for (std::uint64_t i = 0; i < c; ++i) store<std::int32_t>(bin_, 12, true);
+      end_binary();
+    } else {
+      for (std::uint64_t i = 0; i < c; ++i) out_ << "12\n";
+    }
+    data("CELL_DATA", c, m_.hex_attributes());
+    data("POINT_DATA", n, m_.vertex_attributes());
+  }
+
+ private:
+  void row(const HexCell& h) {
+    for (int k = 0; k < 8; ++k) out_ << h[k] << (k == 7 ? '\n' : ' ');
+  }
+  void end_binary() {
+    out_.raw(bin_);
+    out_ << '\n';
+  }
+
+  void array_values(const Attribute& a) {
+    const auto k = static_cast<std::size_t>(a.components);
+    std::visit(
+        [&](const auto& v) {
+          using T = typename std::decay_t<decltype(v)>::value_type;
+          if (binary_) {
+            bin_.clear();
+            for (const T x : v) store<T>(bin_, x, true);
+            end_binary();
+          } else {
+            for (std::size_t i = 0; i < v.size(); ++i) out_ << v[i] << ((i + 1) % k == 0 ? '\n' : ' ');
+          }
+        },
+        a.values);
+  }
+
+  void data(const char* section, std::uint64_t n, const AttributeSet& set) {
+    if (set.empty() || n == 0) return;
+    out_ << section << ' ' << n << '\n';
+    std::vector<const Attribute*> wide;
+    for (const Attribute& a : set.all()) {
+      // SCALARS allows 1..4 components; wider arrays go into a FIELD below.
+      if (a.components > 4) {
+        wide.push_back(&a);
+        continue;
+      }
+      out_ << "SCALARS " << escape_name(a.name) << (a.is_int() ? " int " : " double ")
+           << static_cast<std::int64_t>(a.components) << "\nLOOKUP_TABLE default\n";
+      array_values(a);
+    }
+    if (wide.empty()) return;
+    out_ << "FIELD FieldData " << static_cast<std::uint64_t>(wide.size()) << '\n';
+    for (const Attribute* a : wide) {
+      out_ << escape_name(a->name) << ' ' << static_cast<std::int64_t>(a->components) << ' ' << n
+           << (a->is_int() ? " int\n" : " double\n");
+      array_values(*a);
+    }
+  }
+
+  const HexMesh& m_;
+  Sink& out_;
+  bool binary_, v51_;
+  std::string version_;
+  std::string bin_;
+};
+
+}  // namespace
+
+HexMesh read_vtk(const std::string& path, std::string_view data) { return VtkReader(path, data).read(); }
+
+void write_vtk(const HexMesh& mesh, Sink& out, const WriteOptions& options) { VtkWriter(mesh, out, options).write(); }
+
+}  // namespace hexdual::io
