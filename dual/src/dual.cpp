@@ -1,0 +1,441 @@
+// Sheet and chord extraction and classification (see dual.hpp for the definitions).
+//
+// Sheets: one union-find pass over the edges. Each (hex, axis) slot unites its 4
+// parallel edges (3 links); the links of all slots generate "opposite in a quad face",
+// because a face's two opposite edges are parallel edges of both hexes sharing it.
+// The union-find always links the larger root under the smaller, so every parent id is
+// lower than its child's and the root of a class is its lowest edge: one ascending pass
+// then turns the parent array into sheet labels in place, numbered by lowest edge.
+//
+// Chords: no union-find is needed. Each (hex, axis) slot has at most two chord
+// neighbours (across its two faces normal to the axis), so chords are the paths and
+// cycles of a graph of degree <= 2; walking them labels the slots and yields the ordered
+// sequence in the same linear pass. Open chords are walked from a boundary end first,
+// then the remaining slots form closed chords.
+#include "hexdual/dual/dual.hpp"
+
+#include <algorithm>
+#include <numeric>
+
+namespace hexdual {
+
+namespace {
+
+/// Flat union-find over 0..n-1 with path halving; a root is the lowest id of its class.
+class MinUnionFind {
+ public:
+  explicit MinUnionFind(std::size_t n) : parent_(n) { std::iota(parent_.begin(), parent_.end(), 0u); }
+  std::uint32_t find(std::uint32_t x) {
+    while (parent_[x] != x) {
+      parent_[x] = parent_[parent_[x]];
+      x = parent_[x];
+    }
+    return x;
+  }
+  /// Unites the classes of the roots ra and x; returns the new root.
+  std::uint32_t unite_root(std::uint32_t ra, std::uint32_t x) {
+    const std::uint32_t rb = find(x);
+    if (ra == rb) return ra;
+    if (ra < rb) {
+      parent_[rb] = ra;
+      return ra;
+    }
+    parent_[ra] = rb;
+    return rb;
+  }
+  std::vector<std::uint32_t>& parents() { return parent_; }
+
+ private:
+  std::vector<std::uint32_t> parent_;
+};
+
+/// Union-find with a parity bit per element relative to its parent: used to decide
+/// whether edge directions can be chosen consistently (orientability).
+class ParityUnionFind {
+ public:
+  explicit ParityUnionFind(std::size_t n) : parent_(n), parity_(n, 0) { std::iota(parent_.begin(), parent_.end(), 0u); }
+  /// Root of x; `par` receives x's parity relative to the root.
+  std::uint32_t find(std::uint32_t x, std::uint8_t& par) {
+    std::uint8_t p = 0;
+    // Two passes: first find the root and total parity, then compress the path.
+    std::uint32_t r = x;
+    while (parent_[r] != r) {
+      p ^= parity_[r];
+      r = parent_[r];
+    }
+    par = p;
+    std::uint32_t y = x;
+    while (parent_[y] != r && parent_[y] != y) {
+      const std::uint32_t next = parent_[y];
+      const std::uint8_t py = parity_[y];
+      parent_[y] = r;
+      parity_[y] = p;
+      p ^= py;
+      y = next;
+    }
+    return r;
+  }
+  /// Requires parity(a) ^ parity(b) == rel; returns false on a contradiction.
+  bool unite(std::uint32_t a, std::uint32_t b, std::uint8_t rel) {
+    std::uint8_t pa = 0, pb = 0;
+    const std::uint32_t ra = find(a, pa), rb = find(b, pb);
+    if (ra == rb) return (pa ^ pb) == rel;
+    if (ra < rb) {
+      parent_[rb] = ra;
+      parity_[rb] = static_cast<std::uint8_t>(pa ^ pb ^ rel);
+    } else {
+      parent_[ra] = rb;
+      parity_[ra] = static_cast<std::uint8_t>(pa ^ pb ^ rel);
+    }
+    return true;
+  }
+
+ private:
+  std::vector<std::uint32_t> parent_;
+  std::vector<std::uint8_t> parity_;
+};
+
+/// The two axes tangent to a face normal to `axis`, ascending.
+constexpr std::array<int, 2> tangent_axes(int axis) {
+  return axis == 0 ? std::array<int, 2>{1, 2} : (axis == 1 ? std::array<int, 2>{0, 2} : std::array<int, 2>{0, 1});
+}
+
+/// Counting sort of items by key into CSR (offsets, values); items keep their order.
+template <class Out, class KeyFn, class ValFn>
+void bucket(std::size_t n_keys, std::size_t n_items, KeyFn key, ValFn val, std::vector<std::uint32_t>& off,
+            std::vector<Out>& out) {
+  off.assign(n_keys + 1, 0);
+  for (std::size_t i = 0; i < n_items; ++i) ++off[key(i) + 1];
+  std::partial_sum(off.begin(), off.end(), off.begin());
+  out.resize(off.back());
+  std::vector<std::uint32_t> fill(off.begin(), off.end() - 1);
+  for (std::size_t i = 0; i < n_items; ++i) out[fill[key(i)]++] = val(i);
+}
+
+}  // namespace
+
+struct DualBuilder {
+  const HexMesh& mesh;
+  DualStructure d;
+
+  void sheets();
+  void sheet_lists();
+  void chords();
+  void classify();
+};
+
+void DualBuilder::sheets() {
+  const std::size_t nh = mesh.n_hexes();
+  MinUnionFind uf(mesh.n_edges());
+  for (std::uint32_t h = 0; h < nh; ++h) {
+    const HexId hid(h);
+    for (int a = 0; a < 3; ++a) {
+      std::uint32_t r = uf.find(mesh.edge(hid, 4 * a).idx());
+      for (int j = 1; j < 4; ++j) r = uf.unite_root(r, mesh.edge(hid, 4 * a + j).idx());
+    }
+  }
+  // Parents are lower than children: label in one ascending pass, in place.
+  std::vector<std::uint32_t>& lab = uf.parents();
+  std::uint32_t next = 0;
+  for (std::size_t e = 0; e < lab.size(); ++e) lab[e] = (lab[e] == e) ? next++ : lab[lab[e]];
+  d.edge_sheet_ = std::move(lab);
+  d.sheets_.assign(next, Sheet{});
+  d.hex_sheet_.resize(3 * nh);
+  for (std::uint32_t h = 0; h < nh; ++h)
+    for (int a = 0; a < 3; ++a) d.hex_sheet_[3 * h + static_cast<std::uint32_t>(a)] = d.edge_sheet_[mesh.edge(HexId(h), 4 * a).idx()];
+}
+
+void DualBuilder::sheet_lists() {
+  const std::size_t nh = mesh.n_hexes(), ns = d.sheets_.size();
+  auto& S = d.sheets_;
+  // Edges, ascending within each sheet.
+  bucket(ns, d.edge_sheet_.size(), [&](std::size_t e) { return d.edge_sheet_[e]; },
+         [](std::size_t e) { return EdgeId(static_cast<std::uint32_t>(e)); }, d.sheet_edge_off_, d.sheet_edges_);
+  // Hexes: each distinct sheet of a hex once; a repeated one is a self-intersection.
+  d.sheet_hex_off_.assign(ns + 1, 0);
+  for (std::size_t h = 0; h < nh; ++h) {
+    const std::uint32_t* s = &d.hex_sheet_[3 * h];
+    ++S[s[0]].n_quads, ++S[s[1]].n_quads, ++S[s[2]].n_quads;
+    ++d.sheet_hex_off_[s[0] + 1];
+    if (s[1] != s[0]) ++d.sheet_hex_off_[s[1] + 1];
+    else S[s[0]].self_intersecting = true;
+    if (s[2] != s[0] && s[2] != s[1]) ++d.sheet_hex_off_[s[2] + 1];
+    else S[s[2]].self_intersecting = true;
+  }
+  std::partial_sum(d.sheet_hex_off_.begin(), d.sheet_hex_off_.end(), d.sheet_hex_off_.begin());
+  d.sheet_hexes_.resize(d.sheet_hex_off_.back());
+  {
+    std::vector<std::uint32_t> fill(d.sheet_hex_off_.begin(), d.sheet_hex_off_.end() - 1);
+    for (std::uint32_t h = 0; h < nh; ++h) {
+      const std::uint32_t* s = &d.hex_sheet_[3 * std::size_t{h}];
+      d.sheet_hexes_[fill[s[0]]++] = HexId(h);
+      if (s[1] != s[0]) d.sheet_hexes_[fill[s[1]]++] = HexId(h);
+      if (s[2] != s[0] && s[2] != s[1]) d.sheet_hexes_[fill[s[2]]++] = HexId(h);
+    }
+  }
+  // Faces: walk the primary half-faces in order, so the face id is a running count.
+  d.sheet_face_off_.assign(ns + 1, 0);
+  const std::size_t nhf = mesh.n_half_faces();
+  auto for_faces = [&](auto&& fn) {
+    std::uint32_t fid = 0;
+    for (std::size_t hf = 0; hf < nhf; ++hf) {
+      const HalfFaceId hid(static_cast<std::uint32_t>(hf));
+      const HalfFaceId o = mesh.opposite(hid);
+      if (o.is_valid() && o.idx() < hf) continue;
+      const std::size_t h = hf / 6;
+      const auto ta = tangent_axes(hex::face_axis(static_cast<int>(hf % 6)));
+      fn(fid++, d.hex_sheet_[3 * h + static_cast<std::size_t>(ta[0])], d.hex_sheet_[3 * h + static_cast<std::size_t>(ta[1])],
+         !o.is_valid());
+    }
+  };
+  for_faces([&](std::uint32_t, std::uint32_t s0, std::uint32_t s1, bool boundary) {
+    ++S[s0].n_links, ++S[s1].n_links;
+    ++d.sheet_face_off_[s0 + 1];
+    if (s1 != s0) ++d.sheet_face_off_[s1 + 1];
+    if (boundary) S[s0].open = S[s1].open = true;
+  });
+  std::partial_sum(d.sheet_face_off_.begin(), d.sheet_face_off_.end(), d.sheet_face_off_.begin());
+  d.sheet_faces_.resize(d.sheet_face_off_.back());
+  {
+    std::vector<std::uint32_t> fill(d.sheet_face_off_.begin(), d.sheet_face_off_.end() - 1);
+    for_faces([&](std::uint32_t f, std::uint32_t s0, std::uint32_t s1, bool) {
+      d.sheet_faces_[fill[s0]++] = FaceId(f);
+      if (s1 != s0) d.sheet_faces_[fill[s1]++] = FaceId(f);
+    });
+  }
+  for (std::size_t s = 0; s < ns; ++s) {
+    S[s].n_edges = d.sheet_edge_off_[s + 1] - d.sheet_edge_off_[s];
+    S[s].n_faces = d.sheet_face_off_[s + 1] - d.sheet_face_off_[s];
+    S[s].n_hexes = d.sheet_hex_off_[s + 1] - d.sheet_hex_off_[s];
+    S[s].euler = static_cast<std::int64_t>(S[s].n_edges) - S[s].n_links + S[s].n_quads;
+  }
+}
+
+void DualBuilder::chords() {
+  const std::uint32_t nh = static_cast<std::uint32_t>(mesh.n_hexes());
+  d.hex_chord_.assign(3 * std::size_t{nh}, kInvalidIndex);
+  d.chord_entries_.clear();
+  d.chord_entries_.reserve(3 * std::size_t{nh});
+  d.chord_off_.assign(1, 0);
+  auto& slot = d.hex_chord_;
+  // Walks one chord entering hex h through local face f; stops at the boundary or on
+  // returning to the first slot. Postcondition: every slot on the walk is labelled c.
+  auto walk = [&](std::uint32_t h, int f) {
+    const std::uint32_t c = static_cast<std::uint32_t>(d.chords_.size());
+    Chord ch;
+    const std::uint32_t first = 3 * h + static_cast<std::uint32_t>(f >> 1);
+    for (;;) {
+      const std::uint32_t a = static_cast<std::uint32_t>(f >> 1);
+      const std::uint32_t* hs = &slot[3 * h];
+      // Another axis of this hex already on the chord: it passes the hex twice.
+      if (hs[0] == c || hs[1] == c || hs[2] == c) ch.self_intersecting = true;
+      slot[3 * h + a] = c;
+      d.chord_entries_.push_back(half_face(HexId(h), f));
+      ++ch.length;
+      const HalfFaceId o = mesh.opposite(half_face(HexId(h), f ^ 1));
+      if (!o.is_valid()) break;
+      h = hex_of(o).idx();
+      f = local_face_of(o);
+      if (3 * h + static_cast<std::uint32_t>(f >> 1) == first) {
+        ch.closed = true;
+        break;
+      }
+    }
+    const HalfFaceId e0 = d.chord_entries_[d.chord_off_.back()];
+    const auto ta = tangent_axes(hex::face_axis(local_face_of(e0)));
+    const std::uint32_t s0 = d.hex_sheet_[3 * std::size_t{hex_of(e0).idx()} + static_cast<std::size_t>(ta[0])];
+    const std::uint32_t s1 = d.hex_sheet_[3 * std::size_t{hex_of(e0).idx()} + static_cast<std::size_t>(ta[1])];
+    ch.sheets = {SheetId(std::min(s0, s1)), SheetId(std::max(s0, s1))};
+    d.chords_.push_back(ch);
+    d.chord_off_.push_back(static_cast<std::uint32_t>(d.chord_entries_.size()));
+  };
+  for (std::uint32_t h = 0; h < nh; ++h)
+    for (int a = 0; a < 3; ++a) {
+      if (slot[3 * h + static_cast<std::uint32_t>(a)] != kInvalidIndex) continue;
+      if (mesh.is_boundary(half_face(HexId(h), 2 * a))) walk(h, 2 * a);
+      else if (mesh.is_boundary(half_face(HexId(h), 2 * a + 1))) walk(h, 2 * a + 1);
+    }
+  for (std::uint32_t h = 0; h < nh; ++h)
+    for (int a = 0; a < 3; ++a)
+      if (slot[3 * h + static_cast<std::uint32_t>(a)] == kInvalidIndex) walk(h, 2 * a);
+}
+
+void DualBuilder::classify() {
+  const std::size_t nh = mesh.n_hexes(), ne = mesh.n_edges();
+  auto& S = d.sheets_;
+  const auto& cells = mesh.cells();
+
+  // Orientability: direct each edge from its lower to its higher vertex id; within a
+  // (hex, axis) slot the 4 edges must keep their relative directions.
+  {
+    ParityUnionFind uf(ne);
+    for (std::size_t h = 0; h < nh; ++h) {
+      const HexCell& c = cells[h];
+      for (int a = 0; a < 3; ++a) {
+        const int le0 = 4 * a;
+        const auto flip = [&](int le) {
+          return static_cast<std::uint8_t>(c[hex::kEdgeCorners[le][0]] > c[hex::kEdgeCorners[le][1]]);
+        };
+        const std::uint32_t e0 = mesh.edge(HexId(static_cast<std::uint32_t>(h)), le0).idx();
+        const std::uint8_t f0 = flip(le0);
+        for (int j = 1; j < 4; ++j) {
+          const int le = le0 + j;
+          if (!uf.unite(e0, mesh.edge(HexId(static_cast<std::uint32_t>(h)), le).idx(), static_cast<std::uint8_t>(f0 ^ flip(le))))
+            S[d.edge_sheet_[e0]].orientable = false;
+        }
+      }
+    }
+  }
+
+  // Boundary loops: unite the opposite edges of every boundary face; each class of
+  // boundary edges is one loop. Also count boundary faces per edge: more than 2 means
+  // several open fans, a non-manifold edge.
+  {
+    MinUnionFind uf(ne);
+    std::vector<std::uint8_t> bfaces(ne, 0);
+    for (std::size_t hf = 0; hf < mesh.n_half_faces(); ++hf) {
+      const HalfFaceId hid(static_cast<std::uint32_t>(hf));
+      if (!mesh.is_boundary(hid)) continue;
+      const HexId h = hex_of(hid);
+      const auto& fe = hex::kFaceEdges[local_face_of(hid)];
+      std::array<std::uint32_t, 4> e{};
+      for (int i = 0; i < 4; ++i) {
+        e[i] = mesh.edge(h, fe[i]).idx();
+        if (bfaces[e[i]] < 255) ++bfaces[e[i]];
+      }
+      uf.unite_root(uf.find(e[0]), e[2]);
+      uf.unite_root(uf.find(e[1]), e[3]);
+    }
+    for (std::uint32_t e = 0; e < ne; ++e) {
+      if (bfaces[e] == 0) continue;
+      if (bfaces[e] != 2) S[d.edge_sheet_[e]].manifold = false;
+      if (uf.find(e) == e) ++S[d.edge_sheet_[e]].boundary_loops;
+    }
+  }
+
+  // Interior edges whose valence is not 4 are rare: there the kernel's fan walk is
+  // affordable and tells whether all hexes at the edge form one fan.
+  {
+    std::vector<std::uint32_t> val(ne, 0);
+    for (std::size_t h = 0; h < nh; ++h)
+      for (int le = 0; le < 12; ++le) ++val[mesh.edge(HexId(static_cast<std::uint32_t>(h)), le).idx()];
+    for (std::uint32_t e = 0; e < ne; ++e) {
+      if (val[e] == 4 || !S[d.edge_sheet_[e]].manifold) continue;
+      const EdgeId eid(e);
+      if (mesh.edge_fan(eid).size() != val[e]) S[d.edge_sheet_[e]].manifold = false;
+    }
+  }
+
+  // Self-touching: at each vertex, the sheet edges there, grouped by sheet; two
+  // distinct edges of one sheet must share a hex at that vertex.
+  {
+    struct Item {
+      std::uint32_t sheet, edge, hex;
+    };
+    std::vector<Item> items;
+    for (std::uint32_t v = 0; v < mesh.n_vertices(); ++v) {
+      items.clear();
+      for (std::uint32_t h : mesh.vertex_hexes(VertexId(v))) {
+        const HexCell& c = cells[h];
+        int corner = 0;
+        while (c[corner] != v) ++corner;
+        for (int a = 0; a < 3; ++a)
+          items.push_back({d.hex_sheet_[3 * std::size_t{h} + static_cast<std::size_t>(a)],
+                           mesh.edge(HexId(h), hex::kCornerEdges[corner][a]).idx(), h});
+      }
+      std::sort(items.begin(), items.end(), [](const Item& x, const Item& y) {
+        return x.sheet != y.sheet ? x.sheet < y.sheet : (x.edge != y.edge ? x.edge < y.edge : x.hex < y.hex);
+      });
+      for (std::size_t i = 0; i < items.size();) {
+        std::size_t j = i;
+        while (j < items.size() && items[j].sheet == items[i].sheet) ++j;
+        // [i, j): one sheet. Distinct edges in it, each with its hexes (sorted).
+        if (items[j - 1].edge != items[i].edge && !S[items[i].sheet].self_touching) {
+          for (std::size_t p = i; p < j && !S[items[i].sheet].self_touching; ++p) {
+            if (p > i && items[p].edge == items[p - 1].edge) continue;  // first item of each edge
+            for (std::size_t q = p + 1; q < j; ++q) {
+              if (items[q].edge == items[p].edge || items[q].edge == items[q - 1].edge) continue;
+              // Do the edges items[p].edge and items[q].edge share a hex?
+              bool share = false;
+              for (std::size_t x = p; x < j && items[x].edge == items[p].edge && !share; ++x)
+                for (std::size_t y = q; y < j && items[y].edge == items[q].edge; ++y)
+                  if (items[x].hex == items[y].hex) share = true;
+              if (!share) {
+                S[items[i].sheet].self_touching = true;
+                break;
+              }
+            }
+          }
+        }
+        i = j;
+      }
+    }
+  }
+
+  for (Sheet& s : S) {
+    const std::int64_t k = 2 - s.euler - static_cast<std::int64_t>(s.boundary_loops);
+    if (s.orientable) {
+      s.genus = static_cast<int>(k / 2);
+      s.crosscaps = 0;
+    } else {
+      s.genus = -1;
+      s.crosscaps = static_cast<int>(k);
+    }
+  }
+}
+
+DualStructure compute_dual(const HexMesh& mesh, const DualOptions& options) {
+  DualBuilder b{mesh, {}};
+  b.sheets();
+  b.sheet_lists();
+  b.chords();
+  if (options.classify) b.classify();
+  return std::move(b.d);
+}
+
+std::array<SheetId, 2> DualStructure::sheets_of(HalfFaceId hf) const {
+  const auto ta = tangent_axes(hex::face_axis(local_face_of(hf)));
+  return {sheet_of(hex_of(hf), ta[0]), sheet_of(hex_of(hf), ta[1])};
+}
+
+std::vector<HexId> DualStructure::chord_hexes(ChordId c) const {
+  std::vector<HexId> out;
+  for (HalfFaceId hf : chord_entries(c)) out.push_back(hex_of(hf));
+  return out;
+}
+
+std::array<HalfFaceId, 2> DualStructure::chord_ends(ChordId c) const {
+  if (chords_[c.idx()].closed) return {};
+  const auto e = chord_entries(c);
+  return {e.front(), HalfFaceId(e.back().idx() ^ 1u)};
+}
+
+std::size_t DualStructure::memory_bytes() const {
+  auto b = [](const auto& v) { return v.capacity() * sizeof(v[0]); };
+  return b(sheets_) + b(chords_) + b(hex_sheet_) + b(hex_chord_) + b(edge_sheet_) + b(sheet_edge_off_) +
+         b(sheet_face_off_) + b(sheet_hex_off_) + b(chord_off_) + b(sheet_edges_) + b(sheet_faces_) +
+         b(sheet_hexes_) + b(chord_entries_);
+}
+
+EdgeValences edge_valences(const HexMesh& mesh) {
+  EdgeValences r;
+  const std::size_t ne = mesh.n_edges();
+  r.valence.assign(ne, 0);
+  r.boundary.assign(ne, false);
+  for (std::uint32_t h = 0; h < mesh.n_hexes(); ++h)
+    for (int le = 0; le < 12; ++le) ++r.valence[mesh.edge(HexId(h), le).idx()];
+  for (std::uint32_t hf = 0; hf < mesh.n_half_faces(); ++hf) {
+    const HalfFaceId hid(hf);
+    if (!mesh.is_boundary(hid)) continue;
+    for (int le : hex::kFaceEdges[local_face_of(hid)]) r.boundary[mesh.edge(hex_of(hid), le).idx()] = true;
+  }
+  for (std::uint32_t e = 0; e < ne; ++e) {
+    auto& hist = r.boundary[e] ? r.boundary_histogram : r.interior_histogram;
+    if (hist.size() <= r.valence[e]) hist.resize(r.valence[e] + 1, 0);
+    ++hist[r.valence[e]];
+    if (r.valence[e] != (r.boundary[e] ? 2u : 4u)) r.singular.push_back(EdgeId(e));
+  }
+  return r;
+}
+
+}  // namespace hexdual
