@@ -374,8 +374,10 @@ Template parse_template(std::string_view text, const std::string& source) {
   (void)have_pattern;
   const auto problems = check_template(t);
   if (!problems.empty()) {
-    const bool about_pattern = problems.front().find("pattern") != std::string::npos ||
-                               problems.front().find("face") != std::string::npos;
+    // Problems with the declared pattern point at its line, the others at the hexes.
+    const std::string& first = problems.front();
+    const bool about_pattern = first.rfind("declared pattern", 0) == 0 || first.rfind("face ", 0) == 0 ||
+                               first.rfind("cube face", 0) == 0 || first.rfind("the pattern", 0) == 0;
     throw ParseError(source, about_pattern ? pattern_line : hexes_line, "template '" + t.name + "': " + problems.front() +
                      (problems.size() > 1 ? " (and " + std::to_string(problems.size() - 1) + " more)" : ""));
   }
