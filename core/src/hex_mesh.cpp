@@ -89,32 +89,46 @@ void HexMesh::build() {
       const std::uint32_t a = c[hex::kFaceCorners[f][0]], b = c[hex::kFaceCorners[f][1]];
       const std::uint32_t cc = c[hex::kFaceCorners[f][2]], d = c[hex::kFaceCorners[f][3]];
       std::uint32_t found = kInvalidIndex;
-      const auto inc = vertex_hexes(VertexId(a));
-      // Only hexes above h: a lower hex would already have matched this face.
-      for (auto it = std::upper_bound(inc.begin(), inc.end(), static_cast<std::uint32_t>(h)); it != inc.end(); ++it) {
-        const HexCell& c2 = cells_[*it];
-        const int ca = corner_of(c2, a);
-        for (int axis = 0; axis < 3; ++axis) {
-          const int f2 = hex::kCornerFaces[ca][axis];
-          const int pa = hex::corner_in_face(f2, ca);
-          const auto& fc = hex::kFaceCorners[f2];
-          if (c2[fc[(pa + 2) % 4]] != cc) continue;
-          const std::uint32_t n1 = c2[fc[(pa + 1) % 4]], n3 = c2[fc[(pa + 3) % 4]];
-          if (!((n1 == b && n3 == d) || (n1 == d && n3 == b))) continue;
-          const std::size_t hf2 = 6 * static_cast<std::size_t>(*it) + static_cast<std::size_t>(f2);
-          if (n1 == b)  // same cyclic order seen from both hexes: one of them is turned inside out
-            throw TopologyError(TopologyError::Kind::InconsistentOrientation, static_cast<std::uint32_t>(h),
-                                "hexes " + std::to_string(h) + " and " + std::to_string(*it) +
-                                    " share face (" + std::to_string(a) + " " + std::to_string(b) + " " +
-                                    std::to_string(cc) + " " + std::to_string(d) +
-                                    ") with the same orientation: one of them has its nodes in mirrored order");
-          if (found != kInvalidIndex || opposite_[hf2] != kUnset)
-            throw TopologyError(TopologyError::Kind::FaceOverShared, static_cast<std::uint32_t>(h),
-                                "face (" + std::to_string(a) + " " + std::to_string(b) + " " + std::to_string(cc) +
-                                    " " + std::to_string(d) + ") is used by more than two hexes (hex " +
-                                    std::to_string(h) + ", hex " + std::to_string(*it) + " and another)");
-          found = static_cast<std::uint32_t>(hf2);
+      // A hex sharing this face contains both ends of its diagonal a-cc: intersect
+      // the two ascending incidence lists above h (usually one candidate remains).
+      const auto ia = vertex_hexes(VertexId(a)), ic = vertex_hexes(VertexId(cc));
+      // The lists are short (8 in a grid): a linear skip beats a binary search.
+      auto pa_it = ia.begin(), pc_it = ic.begin();
+      while (pa_it != ia.end() && *pa_it <= h) ++pa_it;
+      while (pc_it != ic.end() && *pc_it <= h) ++pc_it;
+      while (pa_it != ia.end() && pc_it != ic.end()) {
+        if (*pa_it < *pc_it) {
+          ++pa_it;
+          continue;
         }
+        if (*pc_it < *pa_it) {
+          ++pc_it;
+          continue;
+        }
+        const std::uint32_t h2 = *pa_it;
+        ++pa_it;
+        ++pc_it;
+        const HexCell& c2 = cells_[h2];
+        const int ca = corner_of(c2, a), ccc = corner_of(c2, cc);
+        const int f2 = hex::kDiagonalFace[ca][ccc];
+        if (f2 < 0) continue;  // a-cc is an edge or a body diagonal there
+        const auto& fc = hex::kFaceCorners[f2];
+        const int pa = hex::corner_in_face(f2, ca);
+        const std::uint32_t n1 = c2[fc[(pa + 1) & 3]], n3 = c2[fc[(pa + 3) & 3]];
+        if (!((n1 == b && n3 == d) || (n1 == d && n3 == b))) continue;
+        const std::size_t hf2 = 6 * static_cast<std::size_t>(h2) + static_cast<std::size_t>(f2);
+        if (n1 == b)  // same cyclic order seen from both hexes: one of them is turned inside out
+          throw TopologyError(TopologyError::Kind::InconsistentOrientation, static_cast<std::uint32_t>(h),
+                              "hexes " + std::to_string(h) + " and " + std::to_string(h2) + " share face (" +
+                                  std::to_string(a) + " " + std::to_string(b) + " " + std::to_string(cc) + " " +
+                                  std::to_string(d) +
+                                  ") with the same orientation: one of them has its nodes in mirrored order");
+        if (found != kInvalidIndex || opposite_[hf2] != kUnset)
+          throw TopologyError(TopologyError::Kind::FaceOverShared, static_cast<std::uint32_t>(h),
+                              "face (" + std::to_string(a) + " " + std::to_string(b) + " " + std::to_string(cc) + " " +
+                                  std::to_string(d) + ") is used by more than two hexes (hex " + std::to_string(h) +
+                                  ", hex " + std::to_string(h2) + " and another)");
+        found = static_cast<std::uint32_t>(hf2);
       }
       opposite_[hf] = found;
       if (found != kInvalidIndex) opposite_[found] = static_cast<std::uint32_t>(hf);
@@ -151,21 +165,31 @@ void HexMesh::build() {
       while (c2[fc2[p]] != v0) ++p;
       // Edge i of face f joins corners i, i+1; in the neighbour's face the same two
       // vertices are at p-i and p-i-1 (reverse order), i.e. its edge (p-i-1) mod 4.
-      for (int i = 0; i < 4; ++i) ids[hex::kFaceEdges[f][i]] = ids2[fe2[(p - i + 7) % 4]];
+      for (int i = 0; i < 4; ++i) ids[hex::kFaceEdges[f][i]] = ids2[fe2[(p - i + 7) & 3]];
     }
     for (int e = 0; e < 12; ++e) {
       if (ids[e] != kInvalidIndex) continue;
       const std::uint32_t a = c[hex::kEdgeCorners[e][0]], b = c[hex::kEdgeCorners[e][1]];
       std::uint32_t id = kInvalidIndex;
-      for (std::uint32_t h2 : vertex_hexes(VertexId(a))) {
-        if (h2 >= h) break;
-        const HexCell& c2 = cells_[h2];
-        const int cb = corner_of(c2, b);
-        if (cb < 0) continue;
-        const int e2 = hex::kCornerPairEdge[corner_of(c2, a)][cb];
-        if (e2 < 0) continue;
-        id = hex_edge_[12 * std::size_t{h2} + static_cast<std::size_t>(e2)];
-        break;
+      // Lower hexes holding both endpoints: merge the two ascending incidence lists.
+      const auto ia = vertex_hexes(VertexId(a)), ib = vertex_hexes(VertexId(b));
+      for (auto pa_it = ia.begin(), pb_it = ib.begin();
+           pa_it != ia.end() && pb_it != ib.end() && *pa_it < h && *pb_it < h;) {
+        if (*pa_it < *pb_it) {
+          ++pa_it;
+        } else if (*pb_it < *pa_it) {
+          ++pb_it;
+        } else {
+          const std::uint32_t h2 = *pa_it;
+          const HexCell& c2 = cells_[h2];
+          const int e2 = hex::kCornerPairEdge[corner_of(c2, a)][corner_of(c2, b)];
+          if (e2 >= 0) {
+            id = hex_edge_[12 * std::size_t{h2} + static_cast<std::size_t>(e2)];
+            break;
+          }
+          ++pa_it;
+          ++pb_it;
+        }
       }
       if (id == kInvalidIndex) {
         id = next_edge++;

@@ -82,6 +82,19 @@ constexpr std::array<std::array<std::int8_t, 8>, 8> make_corner_pair_edge() {
 }
 }  // namespace detail
 
+namespace detail {
+constexpr std::array<std::array<std::int8_t, 8>, 8> make_diagonal_face() {
+  std::array<std::array<std::int8_t, 8>, 8> t{};
+  for (auto& row : t) row.fill(-1);
+  for (int f = 0; f < 6; ++f)
+    for (int i = 0; i < 4; ++i) t[kFaceCorners[f][i]][kFaceCorners[f][(i + 2) % 4]] = static_cast<std::int8_t>(f);
+  return t;
+}
+}  // namespace detail
+
+/// kDiagonalFace[a][b]: the face in which corners a and b are diagonally opposite, or -1.
+inline constexpr auto kDiagonalFace = detail::make_diagonal_face();
+
 /// kCornerPairEdge[a][b]: the local edge joining corners a and b, or -1 (a table
 /// lookup for edge_between on hot paths).
 inline constexpr auto kCornerPairEdge = detail::make_corner_pair_edge();
