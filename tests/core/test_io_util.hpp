@@ -158,4 +158,20 @@ inline double min_volume(const HexMesh& m) {
   return v;
 }
 
+/// The 2-hex fixture used by every format: points on a 3x2x2 lattice, x fastest.
+inline const std::uint32_t kTwoHex[2][8] = {{0, 1, 4, 3, 6, 7, 10, 9}, {1, 2, 5, 4, 7, 8, 11, 10}};
+inline Vec3 two_hex_point(int i) { return {double(i % 3), double((i / 3) % 2), double(i / 6)}; }
+
+/// Checks counts, coordinates, connectivity and orientation of the 2-hex fixture.
+inline void check_two_hex(const HexMesh& m) {
+  REQUIRE(m.n_hexes() == 2);
+  REQUIRE(m.n_vertices() == 12);
+  for (int i = 0; i < 12; ++i) CHECK(m.points()[i] == two_hex_point(i));
+  for (int h = 0; h < 2; ++h)
+    for (int k = 0; k < 8; ++k) CHECK(m.cells()[h][k] == kTwoHex[h][k]);
+  CHECK(min_volume(m) == Approx(1.0));
+  CHECK(m.n_faces() == 11);
+}
+
+
 }  // namespace iotest

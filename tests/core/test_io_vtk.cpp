@@ -26,10 +26,6 @@ void bed(std::string& s, double d) {
   be64(s, u);
 }
 
-const std::uint32_t kTwoHex[2][8] = {{0, 1, 4, 3, 6, 7, 10, 9}, {1, 2, 5, 4, 7, 8, 11, 10}};
-
-Vec3 two_hex_point(int i) { return {double(i % 3), double((i / 3) % 2), double(i / 6)}; }
-
 /// A 2-hex BINARY legacy file (version 3.0 rows, or 5.1 offsets/connectivity).
 std::string binary_two_hex(bool v51) {
   std::string s = std::string("# vtk DataFile Version ") + (v51 ? "5.1" : "3.0") + "\nbinary by hand\nBINARY\nDATASET UNSTRUCTURED_GRID\nPOINTS 12 float\n";
@@ -64,16 +60,6 @@ std::string binary_two_hex(bool v51) {
   bed(s, 0.75);
   s += "\n";
   return s;
-}
-
-void check_two_hex(const HexMesh& m) {
-  REQUIRE(m.n_hexes() == 2);
-  REQUIRE(m.n_vertices() == 12);
-  for (int i = 0; i < 12; ++i) CHECK(m.points()[i] == two_hex_point(i));
-  for (int h = 0; h < 2; ++h)
-    for (int k = 0; k < 8; ++k) CHECK(m.cells()[h][k] == kTwoHex[h][k]);
-  CHECK(min_volume(m) == Approx(1.0));
-  CHECK(m.n_faces() == 11);
 }
 
 }  // namespace

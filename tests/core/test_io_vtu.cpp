@@ -1,0 +1,108 @@
+// VTU reader/writer: a hand-written ASCII fixture, binary fixtures generated from the
+// specification by tests/data/io/gen_vtu_fixtures.py (appended raw zlib with UInt32
+// headers and several blocks, inline base64, big-endian inline zlib), round trips in
+// every layout, malformed and truncated input.
+#include "test_io_util.hpp"
+
+using namespace iotest;
+
+namespace {
+void check_fixture_data(const HexMesh& m) {
+  check_two_hex(m);
+  const auto mat = m.hex_attributes().get<std::int32_t>("material");
+  CHECK(mat[0] == 7);
+  CHECK(mat[1] == -3);
+  const auto q = m.hex_attributes().get<double>("quality");
+  CHECK(q[0] == 0.25);
+  CHECK(q[1] == 0.75);
+  const auto h = m.vertex_attributes().get<double>("height");
+  for (int i = 0; i < 12; ++i) CHECK(h[i] == two_hex_point(i).z);
+}
+}  // namespace
+
+TEST_CASE("VTU fixtures: ascii, inline base64, appended raw zlib, big-endian zlib", "[core][io][vtu]") {
+  for (const char* name : {"two_hex_ascii.vtu", "two_hex_inline_b64.vtu", "two_hex_appended_zlib.vtu", "two_hex_inline_zlib_be.vtu"}) {
+    INFO(name);
+    const HexMesh m = read_mesh(fixture(name));
+    check_fixture_data(m);
+  }
+  const HexMesh a = read_mesh(fixture("two_hex_ascii.vtu"));
+  const Attribute* ijk = a.hex_attributes().find("ijk");
+  REQUIRE(ijk);
+  CHECK(ijk->components == 3);
+  CHECK(ijk->is_int());
+}
+
+TEST_CASE("VTU round trips: ascii, appended raw/base64, inline, each with and without zlib", "[core][io][vtu]") {
+  const HexMesh m = attributed_lattice(4, 3, 2);
+  struct Case {
+    bool binary, compress;
+    VtuBinary layout;
+  };
+  const Case cases[] = {{false, false, VtuBinary::AppendedRaw},   {true, false, VtuBinary::AppendedRaw},
+                        {true, true, VtuBinary::AppendedRaw},     {true, false, VtuBinary::AppendedBase64},
+                        {true, true, VtuBinary::AppendedBase64},  {true, false, VtuBinary::Inline},
+                        {true, true, VtuBinary::Inline}};
+  int i = 0;
+  for (const Case& c : cases) {
+    INFO("case " << i << " binary=" << c.binary << " compress=" << c.compress);
+    WriteOptions o;
+    o.binary = c.binary;
+    o.compress = c.compress;
+    o.vtu_binary = c.layout;
+    const std::string path = tmp("rt" + std::to_string(i++) + ".vtu");
+    write_mesh(m, path, o);
+    const HexMesh r = read_mesh(path);
+    check_same_geometry(m, r);
+    for (const char* a : {"material", "quality", "ijk"}) check_attribute(m.hex_attributes(), r.hex_attributes(), a);
+    for (const char* a : {"temperature", "vid"}) check_attribute(m.vertex_attributes(), r.vertex_attributes(), a);
+    const std::string text = read_text(path);
+    CHECK((text.find("vtkZLibDataCompressor") != std::string::npos) == c.compress);
+  }
+}
+
+TEST_CASE("VTU compressed round trip of a mesh spanning several zlib blocks", "[core][io][vtu]") {
+  const HexMesh m = attributed_lattice(20, 20, 12);  // points: 21*21*13*24 bytes > 32 KiB
+  WriteOptions o;
+  o.compress = true;
+  const std::string path = tmp("big.vtu");
+  write_mesh(m, path, o);
+  const HexMesh r = read_mesh(path);
+  check_same_geometry(m, r);
+  check_attribute(m.hex_attributes(), r.hex_attributes(), "quality");
+}
+
+TEST_CASE("VTU malformed and truncated input fails cleanly", "[core][io][vtu][errors]") {
+  for (const char* name : {"two_hex_ascii.vtu", "two_hex_inline_b64.vtu", "two_hex_appended_zlib.vtu", "two_hex_inline_zlib_be.vtu"}) {
+    INFO(name);
+    truncation_sweep(read_text(fixture(name)), ".vtu");
+  }
+  const std::string ascii = read_text(fixture("two_hex_ascii.vtu"));
+  const std::string path = tmp("bad.vtu");
+  auto bad = [&](std::string text, const std::string& from, const std::string& to, const std::string& expect) {
+    const auto at = text.find(from);
+    REQUIRE(at != std::string::npos);
+    text.replace(at, from.size(), to);
+    write_text(path, text);
+    const std::string msg = expect_read_error(path, true);
+    CHECK(msg.find(path + ":") != std::string::npos);
+    CHECK(msg.find(expect) != std::string::npos);
+  };
+  bad(ascii, "12 12</DataArray>", "12 10</DataArray>", "cell type 10");
+  bad(ascii, "1 2 5 4 7 8 11 10", "1 2 5 4 7 8 11 12", "out of range");
+  bad(ascii, "NumberOfPoints=\"12\"", "NumberOfPoints=\"1000000000000\"", "cannot fit");
+  bad(ascii, "NumberOfCells=\"2\"", "NumberOfCells=\"3\"", "entries");
+  bad(ascii, "8 16</DataArray>", "8 15</DataArray>", "8 nodes");
+  bad(ascii, "</Points>", "</Pointz>", "does not match");
+  bad(ascii, "type=\"UnstructuredGrid\"", "type=\"PolyData\"", "UnstructuredGrid");
+  bad(ascii, "0.25 0.75", "0.25 x", "bad number");
+  bad(ascii, "<Cells>", "<Cellz>", "");
+
+  // Corrupt the zlib payload of the appended fixture: the reader must report the array.
+  std::string z = read_text(fixture("two_hex_appended_zlib.vtu"));
+  const auto us = z.find('_', z.find("<AppendedData"));
+  REQUIRE(us != std::string::npos);
+  for (std::size_t k = us + 20; k < us + 40 && k < z.size(); ++k) z[k] = static_cast<char>(z[k] ^ 0x5a);
+  write_text(path, z);
+  (void)expect_read_error(path, true);
+}
