@@ -1,0 +1,193 @@
+// The thesis's template tables: node order, orientation, Table D-1's quality shape,
+// and the reader's errors.
+#include <catch2/catch.hpp>
+
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <map>
+#include <set>
+#include <sstream>
+
+#include "hexdual/core/error.hpp"
+#include "hexdual/core/node_table.hpp"
+#include "hexdual/core/quality.hpp"
+
+using namespace hexdual;
+
+namespace {
+
+const std::string three = std::string(HEXDUAL_SHARED_DATA) + "/thesis-three-concave-template.txt";
+const std::string two = std::string(HEXDUAL_SHARED_DATA) + "/thesis-two-concave-template.txt";
+
+// The raw tables, read here with a few lines of independent parsing.
+struct Raw {
+  std::map<int, bool> has_coords;  // node id -> all three coordinates given
+  std::vector<std::array<int, 8>> hexes;
+};
+Raw raw(const std::string& path) {
+  std::ifstream in(path);
+  Raw r;
+  std::string line, mode;
+  while (std::getline(in, line)) {
+    if (line.empty() || line[0] == '#') continue;
+    std::istringstream ss(line);
+    std::string first;
+    ss >> first;
+    if (first == "nodes" || first == "hexes") {
+      mode = first;
+      continue;
+    }
+    if (mode == "nodes") {
+      std::string x, y, z;
+      ss >> x >> y >> z;
+      r.has_coords[std::stoi(first)] = x != "nan" && y != "nan" && z != "nan";
+    } else {
+      std::array<int, 8> h{};
+      for (int& v : h) ss >> v;
+      r.hexes.push_back(h);
+    }
+  }
+  return r;
+}
+
+// Number of faces shared by two hexes when node k+4 (k = 0..3) of each hex is taken to
+// lie above node (k*dir + rot) mod 4 of the first face.
+std::size_t shared_faces(const Raw& r, int rot, int dir) {
+  std::map<std::set<int>, int> count;
+  for (const auto& h : r.hexes) {
+    int top[4];
+    for (int k = 0; k < 4; ++k) top[(rot + dir * k + 8) % 4] = h[4 + k];
+    ++count[{h[0], h[1], h[2], h[3]}];
+    ++count[{h[4], h[5], h[6], h[7]}];
+    for (int k = 0; k < 4; ++k) ++count[{h[k], h[(k + 1) % 4], top[(k + 1) % 4], top[k]}];
+  }
+  std::size_t shared = 0;
+  for (const auto& [f, n] : count) shared += n == 2 ? 1 : 0;
+  return shared;
+}
+
+std::string write_temp(const std::string& name, const std::string& text) {
+  const auto p = std::filesystem::temp_directory_path() / ("hexdual_test_" + name);
+  std::ofstream(p) << text;
+  return p.string();
+}
+
+}  // namespace
+
+TEST_CASE("the thesis's node order is VTK order", "[core][node_table]") {
+  // Of the 8 ways to put nodes 5-8 above a cyclic 1-2-3-4, only "5 above 1, 6 above 2"
+  // makes the hexes fit together: 456 shared faces (+288 boundary = 6*200).
+  const Raw r = raw(three);
+  REQUIRE(r.hexes.size() == 200);
+  // top[(rot + dir*k) % 4] = node 5+k, i.e. node 5+k above node 1+((rot + dir*k) % 4)
+  CHECK(shared_faces(r, 0, 1) == 456);
+  for (int rot = 0; rot < 4; ++rot)
+    for (int dir : {1, -1})
+      if (rot != 0 || dir != 1) CHECK(shared_faces(r, rot, dir) < 300);
+  CHECK(shared_faces(raw(two), 0, 1) == 39);
+}
+
+TEST_CASE("three-concave table: mesh, orientation and Table D-1", "[core][node_table]") {
+  const NodeTable t = read_node_table(three);
+  CHECK(t.mesh.n_hexes() == 200);
+  CHECK(t.mesh.n_vertices() == 369);
+  CHECK(t.mesh.n_boundary_faces() == 288);
+  CHECK(t.mesh.n_faces() == 456 + 288);
+  // As printed, the hexes are already consistent and right-handed.
+  CHECK(t.flipped_hexes == 0);
+  CHECK_FALSE(t.flipped_globally);
+
+  // Hexes with all 8 coordinates, counted independently in the file.
+  const Raw r = raw(three);
+  std::size_t complete = 0;
+  for (const auto& h : r.hexes) {
+    bool ok = true;
+    for (int v : h) ok = ok && r.has_coords.at(v);
+    complete += ok ? 1 : 0;
+  }
+  CHECK(complete == 177);
+  REQUIRE(t.complete.size() == complete);
+  CHECK(t.nodes_without_coordinates == 31);  // nodes 330-360 are missing from Table D-2
+
+  // Table D-1 (200 elements): Ave 0.1708, Std Dev 2.92E-1, Min 0.0000, Max 0.9221.
+  // Over the 177 hexes we can evaluate: Ave 0.1596, Std Dev 0.2799, Min 0, Max 0.9198.
+  // The 23 hexes that use nodes 330-360 are missing, and the coordinates are printed
+  // with two decimals, so the shape (low average, flat corners at 0, a best hex near
+  // 0.92) is reproduced, not the digits.
+  const QualityTable q = quality_table(t.mesh, t.complete);
+  CHECK(q.elements == 177);
+  CHECK(q.ave == Approx(0.1596).margin(5e-4));
+  CHECK(q.ave == Approx(0.1708).margin(0.02));
+  CHECK(q.std == Approx(0.2799).margin(5e-4));
+  CHECK(q.min == Approx(0.0).margin(1e-12));
+  CHECK(q.max == Approx(0.9198).margin(5e-4));
+  CHECK(q.max == Approx(0.9221).margin(0.01));
+  CHECK(q.inverted == 0);
+  CHECK(q.degenerate == 0);
+  for (HexId h : t.complete) CHECK(hex_volume(t.mesh.hex_points(h)) > 0);
+}
+
+TEST_CASE("two-concave table reads topologically", "[core][node_table]") {
+  const NodeTable t = read_node_table(two);
+  CHECK(t.mesh.n_hexes() == 21);
+  CHECK(t.mesh.n_vertices() == 54);
+  CHECK(t.mesh.n_faces() == 39 + 48);
+  CHECK(t.mesh.n_boundary_faces() == 48);
+  CHECK(t.complete.empty());  // no hex has all 8 of nodes 43-54
+  CHECK(t.nodes_without_coordinates == 42);
+  CHECK(quality_table(t.mesh).undefined == 21);
+}
+
+TEST_CASE("the reader mends mirrored hexes and a mirrored table", "[core][node_table]") {
+  // Two unit cubes side by side along x; the second is written mirrored (x flipped).
+  const std::string nodes =
+      "nodes 12\n1 0 0 0\n2 1 0 0\n3 1 1 0\n4 0 1 0\n5 0 0 1\n6 1 0 1\n7 1 1 1\n8 0 1 1\n"
+      "9 2 0 0\n10 2 1 0\n11 2 0 1\n12 2 1 1\n";
+  SECTION("one mirrored hex") {
+    const auto p = write_temp("mirror1.txt", "# two hexes\n" + nodes + "hexes 2\n1 1 2 3 4 5 6 7 8\n2 9 2 3 10 11 6 7 12\n");
+    const NodeTable t = read_node_table(p);
+    CHECK(t.flipped_hexes == 1);
+    CHECK_FALSE(t.flipped_globally);
+    for (std::uint32_t h = 0; h < 2; ++h) CHECK(hex_volume(t.mesh.hex_points(HexId(h))) == Approx(1.0));
+    CHECK(t.mesh.n_boundary_faces() == 10);
+  }
+  SECTION("all hexes mirrored") {
+    const auto p = write_temp("mirror2.txt", nodes + "hexes 2\n1 2 1 4 3 6 5 8 7\n2 9 2 3 10 11 6 7 12\n");
+    const NodeTable t = read_node_table(p);
+    CHECK(t.flipped_hexes == 0);
+    CHECK(t.flipped_globally);
+    for (std::uint32_t h = 0; h < 2; ++h) CHECK(hex_volume(t.mesh.hex_points(HexId(h))) == Approx(1.0));
+  }
+}
+
+TEST_CASE("node table errors name file and line", "[core][node_table]") {
+  struct Case {
+    const char* name;
+    const char* text;
+    std::size_t line;
+    const char* words;
+  };
+  const Case cases[] = {
+      {"e1.txt", "nodes 2\n1 0 0 0\n2 0 x 0\n", 3, "not a coordinate"},
+      {"e2.txt", "nodes 1\n1 0 0\n", 2, "'id x y z'"},
+      {"e3.txt", "# c\nnodes 1\n1 0 0 0\nhexes 1\n1 1 1 1 1 1 1 1 9\n", 5, "out of range"},
+      {"e4.txt", "nodes 1\n1 0 0 0\n1 0 0 0\n", 3, "expected 'hexes COUNT'"},
+      {"e5.txt", "nodes 2\n1 0 0 0\n1 0 0 0\n", 3, "given twice"},
+      {"e6.txt", "points 2\n", 1, "expected 'nodes COUNT'"},
+      {"e7.txt", "nodes 8\n1 0 0 0\n2 0 0 0\n3 0 0 0\n4 0 0 0\n5 0 0 0\n6 0 0 0\n7 0 0 0\n8 0 0 0\nhexes 1\n"
+                 "1 1 2 3 4 5 6 7 7\n", 11, "repeated"},
+  };
+  for (const auto& c : cases) {
+    INFO(c.name);
+    const auto p = write_temp(c.name, c.text);
+    try {
+      (void)read_node_table(p);
+      FAIL("no error");
+    } catch (const ParseError& e) {
+      CHECK(e.line() == c.line);
+      CHECK(std::string(e.what()).find(p + ":" + std::to_string(c.line) + ": ") == 0);
+      CHECK(std::string(e.what()).find(c.words) != std::string::npos);
+    }
+  }
+}

@@ -1,0 +1,188 @@
+// The Verdict scaled Jacobian on hand-computed hexes and against an independent
+// evaluation; the quality table, histogram and the "scaled_jacobian" attribute.
+#include <catch2/catch.hpp>
+
+#include <cmath>
+#include <random>
+
+#include "hexdual/core/grid.hpp"
+#include "hexdual/core/hex_mesh.hpp"
+#include "hexdual/core/quality.hpp"
+
+using namespace hexdual;
+
+namespace {
+
+HexPoints unit_cube() {
+  return {Vec3{0, 0, 0}, {1, 0, 0}, {1, 1, 0}, {0, 1, 0}, {0, 0, 1}, {1, 0, 1}, {1, 1, 1}, {0, 1, 1}};
+}
+
+// Independent evaluation of Verdict's formula through the trilinear map: at the corners
+// the columns of its Jacobian matrix dX/du, dX/dv, dX/dw are the edge vectors along +u,
+// +v, +w (the corner triples of Verdict are those three up to order and sign, with the
+// same determinant); at the centre they are X1/4, X2/4, X3/4. The determinant is
+// expanded by cofactors of an explicit 3x3 matrix.
+double det3(const double m[3][3]) {
+  return m[0][0] * (m[1][1] * m[2][2] - m[1][2] * m[2][1]) - m[0][1] * (m[1][0] * m[2][2] - m[1][2] * m[2][0]) +
+         m[0][2] * (m[1][0] * m[2][1] - m[1][1] * m[2][0]);
+}
+
+double reference_scaled_jacobian(const HexPoints& p) {
+  // Shape-function derivatives of the trilinear map at (u,v,w), corner c at kCornerCoords.
+  const int cc[8][3] = {{0, 0, 0}, {1, 0, 0}, {1, 1, 0}, {0, 1, 0}, {0, 0, 1}, {1, 0, 1}, {1, 1, 1}, {0, 1, 1}};
+  auto jac = [&](double u, double v, double w, double m[3][3]) {
+    const double x[3] = {u, v, w};
+    for (int r = 0; r < 3; ++r)
+      for (int col = 0; col < 3; ++col) m[r][col] = 0;
+    for (int c = 0; c < 8; ++c) {
+      double f[3];
+      for (int a = 0; a < 3; ++a) f[a] = cc[c][a] ? x[a] : 1 - x[a];
+      const double d[3] = {(cc[c][0] ? 1 : -1) * f[1] * f[2], (cc[c][1] ? 1 : -1) * f[0] * f[2],
+                           (cc[c][2] ? 1 : -1) * f[0] * f[1]};
+      for (int col = 0; col < 3; ++col) {
+        m[0][col] += d[col] * p[c].x;
+        m[1][col] += d[col] * p[c].y;
+        m[2][col] += d[col] * p[c].z;
+      }
+    }
+  };
+  double best = 1e300;
+  const double pts[9][3] = {{0.5, 0.5, 0.5}, {0, 0, 0}, {1, 0, 0}, {1, 1, 0}, {0, 1, 0},
+                            {0, 0, 1},       {1, 0, 1}, {1, 1, 1}, {0, 1, 1}};
+  for (const auto& q : pts) {
+    double m[3][3];
+    jac(q[0], q[1], q[2], m);
+    double len = 1;
+    for (int col = 0; col < 3; ++col) len *= std::sqrt(m[0][col] * m[0][col] + m[1][col] * m[1][col] + m[2][col] * m[2][col]);
+    best = std::min(best, det3(m) / len);
+  }
+  return best;
+}
+
+}  // namespace
+
+TEST_CASE("scaled Jacobian of hand-computed hexes", "[core][quality]") {
+  SECTION("unit cube and a scaled, translated box: 1") {
+    CHECK(scaled_jacobian(unit_cube()) == Approx(1.0));
+    HexPoints p = unit_cube();
+    for (Vec3& q : p) q = Vec3{3 * q.x + 5, 0.5 * q.y - 2, 7 * q.z};
+    CHECK(scaled_jacobian(p) == Approx(1.0));
+  }
+  SECTION("sheared hex") {
+    // x' = x + z, y' = y + z/2: an affine map, so at every corner and at the centre the
+    // three vectors are +-a, +-b, +-c with a = (1,0,0), b = (0,1,0), c = (1, 1/2, 1) (the
+    // image of the z edge); det = 1 everywhere and |a| = |b| = 1, |c| = sqrt(1 + 1/4 + 1)
+    // = 3/2, so the scaled Jacobian is 1 / (3/2) = 2/3.
+    HexPoints p = unit_cube();
+    for (Vec3& q : p) q = Vec3{q.x + q.z, q.y + 0.5 * q.z, q.z};
+    CHECK(scaled_jacobian(p) == Approx(2.0 / 3.0).epsilon(1e-14));
+  }
+  SECTION("degenerate (flat) corner: 0") {
+    // Node 0 moved to (1/2, 1/2, 0), the midpoint of 1-3: its vectors to 1 and 3 are
+    // (1/2,-1/2,0) and (-1/2,1/2,0), antiparallel, so the corner's triple product is
+    // exactly 0; every other corner and the centre stay positive (e.g. corner 1:
+    // (0,1,0).((-1/2,1/2,0) x (0,0,1)) = 1/2; centre 4 * (3.5^2 - 0.5^2) = 48).
+    HexPoints p = unit_cube();
+    p[0] = {0.5, 0.5, 0};
+    CHECK(scaled_jacobian(p) == 0.0);
+  }
+  SECTION("inverted hexes are negative") {
+    HexPoints p = unit_cube();
+    for (Vec3& q : p) q.z = -q.z;  // mirrored: every term is -1
+    CHECK(scaled_jacobian(p) == Approx(-1.0));
+    HexPoints r = unit_cube();
+    r[6] = {0.2, 0.2, 0.2};  // node 6 pushed through the hex: corner 6 inverted
+    CHECK(scaled_jacobian(r) < 0);
+  }
+  SECTION("zero-length vector: Verdict's 1e30 for the whole hex") {
+    HexPoints p = unit_cube();
+    p[1] = p[0];
+    CHECK(scaled_jacobian(p) == kVerdictDblMax);
+  }
+  SECTION("non-finite coordinates give NaN") {
+    HexPoints p = unit_cube();
+    p[3].y = std::nan("");
+    CHECK(std::isnan(scaled_jacobian(p)));
+  }
+}
+
+TEST_CASE("scaled Jacobian matches an independent evaluation on random hexes", "[core][quality]") {
+  std::mt19937 rng(20261213);
+  std::uniform_real_distribution<double> jitter(-1, 1), scale(0.2, 5.0);
+  int inverted = 0;
+  for (int n = 0; n < 40; ++n) {
+    HexPoints p = unit_cube();
+    const double sx = scale(rng), sy = scale(rng), sz = scale(rng);
+    // every third hex is perturbed strongly enough to invert some corners
+    const double amp = n % 3 == 0 ? 0.6 : 0.3;
+    for (Vec3& q : p)
+      q = Vec3{sx * (q.x + amp * jitter(rng)), sy * (q.y + amp * jitter(rng)), sz * (q.z + amp * jitter(rng))};
+    const double ours = scaled_jacobian(p), ref = reference_scaled_jacobian(p);
+    INFO("hex " << n);
+    CHECK(ours == Approx(ref).epsilon(1e-12).margin(1e-14));
+    CHECK(ours <= 1.0 + 1e-15);
+    CHECK(ours >= -1.0 - 1e-15);
+    inverted += ours < 0 ? 1 : 0;
+  }
+  // The jitter is large enough that some hexes have an inverted corner.
+  CHECK(inverted > 0);
+}
+
+TEST_CASE("quality table, histogram and the scaled_jacobian attribute", "[core][quality]") {
+  SECTION("table of given values (sample std, n - 1)") {
+    const std::vector<double> v{0.5, 1.0, -0.25, 0.75};
+    const QualityTable t = quality_table(v);
+    CHECK(t.elements == 4);
+    CHECK(t.ave == Approx(0.5));
+    // deviations 0, .5, -.75, .25: squares sum 0.875, / 3
+    CHECK(t.std == Approx(std::sqrt(0.875 / 3)));
+    CHECK(t.min == -0.25);
+    CHECK(t.max == 1.0);
+    CHECK(t.inverted == 1);
+    const QualityTable one = quality_table(std::vector<double>{0.3});
+    CHECK(one.std == 0);
+    const QualityTable none = quality_table(std::vector<double>{});
+    CHECK(none.elements == 0);
+    const QualityTable nan = quality_table(std::vector<double>{0.3, std::nan("")});
+    CHECK(nan.elements == 1);
+    CHECK(nan.undefined == 1);
+  }
+  SECTION("formatted in the thesis's columns") {
+    QualityTable t;
+    t.elements = 4320;
+    t.ave = 0.9233;
+    t.std = 0.0977;
+    t.min = 0.3796;
+    t.max = 0.9998;
+    const std::string s = format_quality_table(t);
+    CHECK(s.find("# Elements") == 0);
+    CHECK(s.find("Std Dev") != std::string::npos);
+    CHECK(s.find("4,320") != std::string::npos);
+    CHECK(s.find("0.9233") != std::string::npos);
+    CHECK(s.find("9.77E-02") != std::string::npos);
+    CHECK(s.find("0.3796") != std::string::npos);
+    CHECK(s.find("0.9998") != std::string::npos);
+  }
+  SECTION("histogram over [-1, 1]") {
+    const std::vector<double> v{-1.0, -0.95, 0.0, 0.99, 1.0, 1.5};
+    const QualityHistogram h = quality_histogram(v, 20);
+    REQUIRE(h.counts.size() == 20);
+    CHECK(h.counts[0] == 2);
+    CHECK(h.counts[10] == 1);
+    CHECK(h.counts[19] == 2);  // 0.99 and 1.0 (the top edge belongs to the last bin)
+    CHECK(h.above == 1);
+    CHECK(format_histogram(h).find("[ 0.90,  1.00]") != std::string::npos);
+  }
+  SECTION("a box grid: all 1, stored as a hex attribute; a subset") {
+    HexMesh m = box_grid({3, 2, 2}, {3, 2, 2});
+    const QualityTable t = quality_table(m);
+    CHECK(t.elements == 12);
+    CHECK(t.min == Approx(1.0));
+    CHECK(t.std == Approx(0.0).margin(1e-15));
+    const auto stored = store_scaled_jacobian(m);
+    REQUIRE(stored.size() == 12);
+    CHECK(m.hex_attributes().get<double>("scaled_jacobian")[5] == Approx(1.0));
+    const std::vector<HexId> sub{HexId(0), HexId(7)};
+    CHECK(quality_table(m, sub).elements == 2);
+  }
+}
