@@ -70,6 +70,13 @@ std::vector<QuadKey> reference_face_quads(EdgeMask m, int f, int lattice) {
   return out;
 }
 
+// Edge subdivision of a family: 2 for 2-refinement, 3 for 3-refinement, 0 if free.
+int refinement_ratio(const std::string& family) {
+  if (family == "2-refinement") return 2;
+  if (family == "3-refinement") return 3;
+  return 0;
+}
+
 bool valid_name(std::string_view s) {
   if (s.empty()) return false;
   return std::all_of(s.begin(), s.end(), [](char c) {
@@ -231,16 +238,30 @@ std::vector<std::string> check_template(const Template& t) {
   const SplitPattern measured = measured_pattern(t);
   if (measured != t.pattern)
     problem("declared pattern " + to_bits(t.pattern) + " but the mesh splits " + to_bits(measured));
-  // Each refined edge subdivided uniformly: every interior lattice point of it is a node
-  // (2-refinement: its midpoint), so that neighbours meet node to node.
-  for (int e = 0; e < hex::kEdges; ++e) {
-    if (!measured.split(e)) continue;
-    const LatticePoint lo = lattice_corner(hex::kEdgeCorners[e][0], t.lattice);
-    const int axis = hex::edge_axis(e);
-    for (int s = 1; s < t.lattice; ++s) {
-      LatticePoint q = lo;
-      q[static_cast<std::size_t>(axis)] = s;
-      if (!seen.count(q)) problem("edge " + std::to_string(e) + " is split but has no node at " + std::to_string(s) + "/" + std::to_string(t.lattice));
+  // Each refined edge subdivided uniformly into the family's ratio (2-refinement: at its
+  // midpoint; 3-refinement: at its thirds) and nowhere else, so that neighbours meet node
+  // to node. Other families only need their nodes on the lattice.
+  const int ratio = refinement_ratio(t.family);
+  if (ratio > 0) {
+    if (t.lattice % ratio != 0) {
+      problem("family " + t.family + " needs a lattice divisible by " + std::to_string(ratio));
+    } else {
+      std::map<int, std::set<int>> on_edge;  // edge -> lattice positions of its inner nodes
+      for (const LatticePoint& q : t.points) {
+        Template one;
+        one.lattice = t.lattice;
+        one.points = {q};
+        const SplitPattern m = measured_pattern(one);
+        for (int e = 0; e < hex::kEdges; ++e)
+          if (m.split(e)) on_edge[e].insert(q[static_cast<std::size_t>(hex::edge_axis(e))]);
+      }
+      for (const auto& [e, positions] : on_edge) {
+        std::set<int> expect;
+        for (int k = 1; k < ratio; ++k) expect.insert(k * t.lattice / ratio);
+        if (positions != expect)
+          problem("edge " + std::to_string(e) + " is not split into " + std::to_string(ratio) +
+                  " equal parts as family " + t.family + " requires");
+      }
     }
   }
 

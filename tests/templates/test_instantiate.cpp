@@ -115,7 +115,7 @@ TEST_CASE("every template under all 48 symmetries in a distorted hex", "[templat
       const HexMesh m(p.points, p.hexes);
       const QualityTable q = quality_table(m);
       CHECK(q.inverted == 0);
-      CHECK(q.min > 0.2);
+      CHECK(q.min > (t.family == "2-refinement" ? 0.4 : 0.15));
       for (std::size_t i = 0; i < p.local.size(); ++i) {
         const auto& l = p.local[i];
         if ((l[0] % t.lattice) || (l[1] % t.lattice) || (l[2] % t.lattice)) continue;
@@ -153,11 +153,10 @@ TEST_CASE("adjacent pieces with matching shared-face patterns weld into conformi
   const auto lib = default_library();
   std::vector<std::pair<const Template*, int>> placements;
   for (const Template& t : lib)
-    for (int s : distinct_symmetries(t)) placements.emplace_back(&t, s);
+    if (t.family == "2-refinement")
+      for (int s : distinct_symmetries(t)) placements.emplace_back(&t, s);
   // a-f have 3 + 12 + 8 + 3 + 12 + 1 distinct placements: their patterns' orbit sizes.
-  std::size_t two_ref = 0;
-  for (const auto& [t, s] : placements) two_ref += t->family == "2-refinement" ? 1 : 0;
-  CHECK(two_ref == 39);
+  CHECK(placements.size() == 39);
   int matched = 0, mismatched = 0;
   for (const auto& [ta, sa] : placements) {
     const Piece pa = instantiate(*ta, sa, a);

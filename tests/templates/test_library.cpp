@@ -106,3 +106,33 @@ TEST_CASE("templates round-trip through their text form", "[templates][library]"
   CHECK(load_template(path).points == t.points);
   std::remove(path.c_str());
 }
+
+TEST_CASE("3-refinement baseline: full 1-to-27 and the 13-hex face transition", "[templates][library]") {
+  const auto lib = default_library();
+  const Template* full = find_template(lib, "full-27");
+  const Template* face = find_template(lib, "face-13");
+  REQUIRE(full != nullptr);
+  REQUIRE(face != nullptr);
+  CHECK(full->family == "3-refinement");
+  CHECK(full->hexes.size() == 27);
+  CHECK(full->pattern.mask == kAllEdges);
+  CHECK(face->hexes.size() == 13);
+  // The refined face is z+ (5): its 4 edges, split in thirds.
+  CHECK(face->pattern.mask == face_mask(kAllEdges, 5));
+  for (const Template* t : {full, face}) {
+    INFO(t->name);
+    CHECK(check_template(*t).empty());
+    const ConformityReport r = check_conformity(t->mesh());
+    CHECK(r.conforming);
+    CHECK(r.inverted == 0);
+    CHECK(r.domain_boundary_euler == 2);
+  }
+  // The thesis's Figure 3-2: 0.3077 for the common 3-refinement templates; with the side
+  // faces' inner nodes at half height the face transition's worst hex is exactly 4/13.
+  const QualityTable q = quality_table(face->mesh());
+  CHECK(q.min == Approx(4.0 / 13.0).epsilon(1e-6));
+  CHECK(q.ave == Approx(0.5791).epsilon(1e-3));
+  CHECK(quality_table(full->mesh()).min == Approx(1.0));
+  // Its side faces carry 4 quads (the 2-D one-edge template), the refined face 9, the far face 1.
+  CHECK(check_conformity(face->mesh()).boundary_faces == 9 + 4 * 4 + 1);
+}

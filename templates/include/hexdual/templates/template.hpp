@@ -79,7 +79,8 @@ void save_template(const Template& t, const std::string& path);
 ///   lattice and points in range, no repeated or unused point, the kernel accepts the
 ///   cells (no face over-shared, consistent orientation), every hex of positive volume,
 ///   volumes summing to the cube's, every boundary face on the cube's boundary and
-///   covering it, measured_pattern == pattern, each refined edge uniformly subdivided;
+///   covering it, measured_pattern == pattern, each refined edge split into equal parts
+///   (2-refinement: halves, 3-refinement: thirds, at nodes and nowhere else);
 ///   for family 2-refinement also: every face a valid 2-D pattern, even parity, and each
 ///   cube face subdivided exactly as its 2-D pattern (Figure A-1) on the half lattice.
 [[nodiscard]] std::vector<std::string> check_template(const Template& t);
