@@ -7,15 +7,20 @@
 // lower than its child's and the root of a class is its lowest edge: one ascending pass
 // then turns the parent array into sheet labels in place, numbered by lowest edge.
 //
-// Chords: no union-find is needed. Each (hex, axis) slot has at most two chord
-// neighbours (across its two faces normal to the axis), so chords are the paths and
-// cycles of a graph of degree <= 2; walking them labels the slots and yields the ordered
-// sequence in the same linear pass. Open chords are walked from a boundary end first,
-// then the remaining slots form closed chords.
+// Chords: each (hex, axis) slot has at most two chord neighbours (across its two faces
+// normal to the axis), so chords are the paths and cycles of a graph of degree <= 2.
+// A plain walk would label them and order them at once, but it is one dependent cache
+// miss per step (measured: 42 ms for 10^6 hexes). So the labels come from the same
+// min-root union-find as sheets (independent loads), which also gives each chord's
+// length, and then the ordered walks run 8 at a time, each into its known CSR range.
 #include "hexdual/dual/dual.hpp"
 
 #include <algorithm>
 #include <numeric>
+#ifdef HEXDUAL_DUAL_PROFILE
+#include <cstdio>
+#include <ctime>
+#endif
 
 namespace hexdual {
 
@@ -25,6 +30,7 @@ namespace {
 class MinUnionFind {
  public:
   explicit MinUnionFind(std::size_t n) : parent_(n) { std::iota(parent_.begin(), parent_.end(), 0u); }
+  using Storage = detail::BigVector<std::uint32_t>;
   std::uint32_t find(std::uint32_t x) {
     while (parent_[x] != x) {
       parent_[x] = parent_[parent_[x]];
@@ -43,10 +49,10 @@ class MinUnionFind {
     parent_[ra] = rb;
     return rb;
   }
-  std::vector<std::uint32_t>& parents() { return parent_; }
+  Storage& parents() { return parent_; }
 
  private:
-  std::vector<std::uint32_t> parent_;
+  Storage parent_;
 };
 
 /// Union-find with a parity bit per element relative to its parent: used to decide
@@ -100,23 +106,12 @@ constexpr std::array<int, 2> tangent_axes(int axis) {
   return axis == 0 ? std::array<int, 2>{1, 2} : (axis == 1 ? std::array<int, 2>{0, 2} : std::array<int, 2>{0, 1});
 }
 
-/// Counting sort of items by key into CSR (offsets, values); items keep their order.
-template <class Out, class KeyFn, class ValFn>
-void bucket(std::size_t n_keys, std::size_t n_items, KeyFn key, ValFn val, std::vector<std::uint32_t>& off,
-            std::vector<Out>& out) {
-  off.assign(n_keys + 1, 0);
-  for (std::size_t i = 0; i < n_items; ++i) ++off[key(i) + 1];
-  std::partial_sum(off.begin(), off.end(), off.begin());
-  out.resize(off.back());
-  std::vector<std::uint32_t> fill(off.begin(), off.end() - 1);
-  for (std::size_t i = 0; i < n_items; ++i) out[fill[key(i)]++] = val(i);
-}
-
 }  // namespace
 
 struct DualBuilder {
   const HexMesh& mesh;
   DualStructure d;
+  std::vector<std::uint32_t> self_intersecting_hexes;  // hexes carrying a sheet twice
 
   void sheets();
   void sheet_lists();
@@ -134,38 +129,61 @@ void DualBuilder::sheets() {
       for (int j = 1; j < 4; ++j) r = uf.unite_root(r, mesh.edge(hid, 4 * a + j).idx());
     }
   }
-  // Parents are lower than children: label in one ascending pass, in place.
-  std::vector<std::uint32_t>& lab = uf.parents();
+  // Parents are lower than children: label in one ascending pass, in place, counting
+  // each sheet's edges on the way (the CSR offsets of sheet_edges).
+  MinUnionFind::Storage& lab = uf.parents();
+  auto& eoff = d.sheet_edge_off_;
+  eoff.assign(1, 0);
   std::uint32_t next = 0;
-  for (std::size_t e = 0; e < lab.size(); ++e) lab[e] = (lab[e] == e) ? next++ : lab[lab[e]];
+  for (std::size_t e = 0; e < lab.size(); ++e) {
+    if (lab[e] == e) {
+      lab[e] = next++;
+      eoff.push_back(0);
+    } else {
+      lab[e] = lab[lab[e]];
+    }
+    ++eoff[lab[e] + 1];
+  }
   d.edge_sheet_ = std::move(lab);
   d.sheets_.assign(next, Sheet{});
+  // Per hex: its 3 sheets, the quads and distinct hexes of each sheet.
+  auto& S = d.sheets_;
+  auto& hoff = d.sheet_hex_off_;
+  hoff.assign(std::size_t{next} + 1, 0);
   d.hex_sheet_.resize(3 * nh);
-  for (std::uint32_t h = 0; h < nh; ++h)
-    for (int a = 0; a < 3; ++a) d.hex_sheet_[3 * h + static_cast<std::uint32_t>(a)] = d.edge_sheet_[mesh.edge(HexId(h), 4 * a).idx()];
+  for (std::uint32_t h = 0; h < nh; ++h) {
+    std::uint32_t* s = &d.hex_sheet_[3 * std::size_t{h}];
+    for (int a = 0; a < 3; ++a) s[a] = d.edge_sheet_[mesh.edge(HexId(h), 4 * a).idx()];
+    ++S[s[0]].n_quads, ++S[s[1]].n_quads, ++S[s[2]].n_quads;
+    ++hoff[s[0] + 1];
+    if (s[1] != s[0]) ++hoff[s[1] + 1];
+    if (s[2] != s[0] && s[2] != s[1]) ++hoff[s[2] + 1];
+    if (s[0] == s[1] || s[0] == s[2] || s[1] == s[2]) {
+      self_intersecting_hexes.push_back(h);
+      if (s[0] == s[1] || s[0] == s[2]) S[s[0]].self_intersecting = true;
+      if (s[1] == s[2]) S[s[1]].self_intersecting = true;
+    }
+  }
 }
 
 void DualBuilder::sheet_lists() {
   const std::size_t nh = mesh.n_hexes(), ns = d.sheets_.size();
   auto& S = d.sheets_;
-  // Edges, ascending within each sheet.
-  bucket(ns, d.edge_sheet_.size(), [&](std::size_t e) { return d.edge_sheet_[e]; },
-         [](std::size_t e) { return EdgeId(static_cast<std::uint32_t>(e)); }, d.sheet_edge_off_, d.sheet_edges_);
-  // Hexes: each distinct sheet of a hex once; a repeated one is a self-intersection.
-  d.sheet_hex_off_.assign(ns + 1, 0);
-  for (std::size_t h = 0; h < nh; ++h) {
-    const std::uint32_t* s = &d.hex_sheet_[3 * h];
-    ++S[s[0]].n_quads, ++S[s[1]].n_quads, ++S[s[2]].n_quads;
-    ++d.sheet_hex_off_[s[0] + 1];
-    if (s[1] != s[0]) ++d.sheet_hex_off_[s[1] + 1];
-    else S[s[0]].self_intersecting = true;
-    if (s[2] != s[0] && s[2] != s[1]) ++d.sheet_hex_off_[s[2] + 1];
-    else S[s[2]].self_intersecting = true;
-  }
-  std::partial_sum(d.sheet_hex_off_.begin(), d.sheet_hex_off_.end(), d.sheet_hex_off_.begin());
-  d.sheet_hexes_.resize(d.sheet_hex_off_.back());
+  // Edges, ascending within each sheet (offsets counted while labelling).
+  auto& eoff = d.sheet_edge_off_;
+  std::partial_sum(eoff.begin(), eoff.end(), eoff.begin());
+  d.sheet_edges_.resize(eoff.back());
   {
-    std::vector<std::uint32_t> fill(d.sheet_hex_off_.begin(), d.sheet_hex_off_.end() - 1);
+    detail::BigVector<std::uint32_t> fill(eoff.begin(), eoff.end() - 1);
+    for (std::size_t e = 0; e < d.edge_sheet_.size(); ++e)
+      d.sheet_edges_[fill[d.edge_sheet_[e]]++] = EdgeId(static_cast<std::uint32_t>(e));
+  }
+  // Hexes: each distinct sheet of a hex once.
+  auto& hoff = d.sheet_hex_off_;
+  std::partial_sum(hoff.begin(), hoff.end(), hoff.begin());
+  d.sheet_hexes_.resize(hoff.back());
+  {
+    detail::BigVector<std::uint32_t> fill(hoff.begin(), hoff.end() - 1);
     for (std::uint32_t h = 0; h < nh; ++h) {
       const std::uint32_t* s = &d.hex_sheet_[3 * std::size_t{h}];
       d.sheet_hexes_[fill[s[0]]++] = HexId(h);
@@ -173,91 +191,146 @@ void DualBuilder::sheet_lists() {
       if (s[2] != s[0] && s[2] != s[1]) d.sheet_hexes_[fill[s[2]]++] = HexId(h);
     }
   }
-  // Faces: walk the primary half-faces in order, so the face id is a running count.
-  d.sheet_face_off_.assign(ns + 1, 0);
+  // Faces. Counting them needs no pass over all faces: every quad has 4 links (faces
+  // tangent to its axis), an interior link is seen by 2 quads and a boundary one by 1,
+  // so links = (4 quads + boundary links) / 2; and faces = links - faces crossed twice,
+  // which lie in self-intersecting hexes only.
+  std::vector<std::uint64_t> blinks(ns, 0), doubles(ns, 0);
   const std::size_t nhf = mesh.n_half_faces();
-  auto for_faces = [&](auto&& fn) {
-    std::uint32_t fid = 0;
-    for (std::size_t hf = 0; hf < nhf; ++hf) {
-      const HalfFaceId hid(static_cast<std::uint32_t>(hf));
-      const HalfFaceId o = mesh.opposite(hid);
-      if (o.is_valid() && o.idx() < hf) continue;
-      const std::size_t h = hf / 6;
-      const auto ta = tangent_axes(hex::face_axis(static_cast<int>(hf % 6)));
-      fn(fid++, d.hex_sheet_[3 * h + static_cast<std::size_t>(ta[0])], d.hex_sheet_[3 * h + static_cast<std::size_t>(ta[1])],
-         !o.is_valid());
-    }
-  };
-  for_faces([&](std::uint32_t, std::uint32_t s0, std::uint32_t s1, bool boundary) {
-    ++S[s0].n_links, ++S[s1].n_links;
-    ++d.sheet_face_off_[s0 + 1];
-    if (s1 != s0) ++d.sheet_face_off_[s1 + 1];
-    if (boundary) S[s0].open = S[s1].open = true;
-  });
-  std::partial_sum(d.sheet_face_off_.begin(), d.sheet_face_off_.end(), d.sheet_face_off_.begin());
-  d.sheet_faces_.resize(d.sheet_face_off_.back());
-  {
-    std::vector<std::uint32_t> fill(d.sheet_face_off_.begin(), d.sheet_face_off_.end() - 1);
-    for_faces([&](std::uint32_t f, std::uint32_t s0, std::uint32_t s1, bool) {
-      d.sheet_faces_[fill[s0]++] = FaceId(f);
-      if (s1 != s0) d.sheet_faces_[fill[s1]++] = FaceId(f);
-    });
+  for (std::size_t hf = 0; hf < nhf; ++hf) {
+    const HalfFaceId hid(static_cast<std::uint32_t>(hf));
+    if (!mesh.is_boundary(hid)) continue;
+    const auto ta = tangent_axes(hex::face_axis(static_cast<int>(hf % 6)));
+    const std::uint32_t* s = &d.hex_sheet_[3 * (hf / 6)];
+    ++blinks[s[ta[0]]], ++blinks[s[ta[1]]];
+    S[s[ta[0]]].open = S[s[ta[1]]].open = true;
   }
+  for (std::uint32_t h : self_intersecting_hexes) {
+    const std::uint32_t* s = &d.hex_sheet_[3 * std::size_t{h}];
+    for (int f = 0; f < 6; ++f) {
+      const auto ta = tangent_axes(hex::face_axis(f));
+      const HalfFaceId hid = half_face(HexId(h), f);
+      const HalfFaceId o = mesh.opposite(hid);
+      if (s[ta[0]] == s[ta[1]] && (!o.is_valid() || o.idx() > hid.idx())) ++doubles[s[ta[0]]];
+    }
+  }
+  auto& foff = d.sheet_face_off_;
+  foff.assign(ns + 1, 0);
   for (std::size_t s = 0; s < ns; ++s) {
-    S[s].n_edges = d.sheet_edge_off_[s + 1] - d.sheet_edge_off_[s];
-    S[s].n_faces = d.sheet_face_off_[s + 1] - d.sheet_face_off_[s];
-    S[s].n_hexes = d.sheet_hex_off_[s + 1] - d.sheet_hex_off_[s];
+    S[s].n_links = static_cast<std::uint32_t>((4 * std::uint64_t{S[s].n_quads} + blinks[s]) / 2);
+    S[s].n_faces = static_cast<std::uint32_t>(S[s].n_links - doubles[s]);
+    S[s].n_edges = eoff[s + 1] - eoff[s];
+    S[s].n_hexes = hoff[s + 1] - hoff[s];
     S[s].euler = static_cast<std::int64_t>(S[s].n_edges) - S[s].n_links + S[s].n_quads;
+    foff[s + 1] = foff[s] + S[s].n_faces;
+  }
+  // Fill: walk the primary half-faces in order, so the face id is a running count.
+  d.sheet_faces_.resize(foff.back());
+  detail::BigVector<std::uint32_t> fill(foff.begin(), foff.end() - 1);
+  std::uint32_t fid = 0;
+  for (std::size_t h = 0; h < nh; ++h) {
+    const std::uint32_t* s = &d.hex_sheet_[3 * h];
+    for (int f = 0; f < 6; ++f) {
+      const HalfFaceId hid(static_cast<std::uint32_t>(6 * h + static_cast<std::size_t>(f)));
+      const HalfFaceId o = mesh.opposite(hid);
+      if (o.is_valid() && o.idx() < hid.idx()) continue;
+      const auto ta = tangent_axes(hex::face_axis(f));
+      const std::uint32_t s0 = s[ta[0]], s1 = s[ta[1]];
+      d.sheet_faces_[fill[s0]++] = FaceId(fid);
+      if (s1 != s0) d.sheet_faces_[fill[s1]++] = FaceId(fid);
+      ++fid;
+    }
   }
 }
 
 void DualBuilder::chords() {
   const std::uint32_t nh = static_cast<std::uint32_t>(mesh.n_hexes());
-  d.hex_chord_.assign(3 * std::size_t{nh}, kInvalidIndex);
-  d.chord_entries_.clear();
-  d.chord_entries_.reserve(3 * std::size_t{nh});
-  d.chord_off_.assign(1, 0);
-  auto& slot = d.hex_chord_;
-  // Walks one chord entering hex h through local face f; stops at the boundary or on
-  // returning to the first slot. Postcondition: every slot on the walk is labelled c.
-  auto walk = [&](std::uint32_t h, int f) {
-    const std::uint32_t c = static_cast<std::uint32_t>(d.chords_.size());
-    Chord ch;
-    const std::uint32_t first = 3 * h + static_cast<std::uint32_t>(f >> 1);
-    for (;;) {
-      const std::uint32_t a = static_cast<std::uint32_t>(f >> 1);
-      const std::uint32_t* hs = &slot[3 * h];
-      // Another axis of this hex already on the chord: it passes the hex twice.
-      if (hs[0] == c || hs[1] == c || hs[2] == c) ch.self_intersecting = true;
-      slot[3 * h + a] = c;
-      d.chord_entries_.push_back(half_face(HexId(h), f));
-      ++ch.length;
-      const HalfFaceId o = mesh.opposite(half_face(HexId(h), f ^ 1));
-      if (!o.is_valid()) break;
-      h = hex_of(o).idx();
-      f = local_face_of(o);
-      if (3 * h + static_cast<std::uint32_t>(f >> 1) == first) {
-        ch.closed = true;
-        break;
-      }
-    }
-    const HalfFaceId e0 = d.chord_entries_[d.chord_off_.back()];
-    const auto ta = tangent_axes(hex::face_axis(local_face_of(e0)));
-    const std::uint32_t s0 = d.hex_sheet_[3 * std::size_t{hex_of(e0).idx()} + static_cast<std::size_t>(ta[0])];
-    const std::uint32_t s1 = d.hex_sheet_[3 * std::size_t{hex_of(e0).idx()} + static_cast<std::size_t>(ta[1])];
-    ch.sheets = {SheetId(std::min(s0, s1)), SheetId(std::max(s0, s1))};
-    d.chords_.push_back(ch);
-    d.chord_off_.push_back(static_cast<std::uint32_t>(d.chord_entries_.size()));
-  };
+  const std::size_t nslots = 3 * std::size_t{nh};
+  // 1. Labels: unite each (hex, axis) slot with the slot across each of its two faces
+  //    normal to the axis, each interior face once. Unlike a walk, the loads of different
+  //    iterations are independent, so the CPU overlaps their cache misses.
+  MinUnionFind uf(nslots);
   for (std::uint32_t h = 0; h < nh; ++h)
+    for (int f = 0; f < 6; ++f) {
+      const HalfFaceId hf = half_face(HexId(h), f);
+      const HalfFaceId o = mesh.opposite(hf);
+      if (!o.is_valid() || o.idx() < hf.idx()) continue;
+      const std::uint32_t a = 3 * h + static_cast<std::uint32_t>(f >> 1);
+      const std::uint32_t b = 3 * hex_of(o).idx() + static_cast<std::uint32_t>(local_face_of(o) >> 1);
+      uf.unite_root(uf.find(a), b);
+    }
+  MinUnionFind::Storage& lab = uf.parents();
+  auto& off = d.chord_off_;
+  off.assign(1, 0);
+  std::uint32_t next = 0;
+  for (std::size_t x = 0; x < nslots; ++x) {
+    if (lab[x] == x) {
+      lab[x] = next++;
+      off.push_back(0);
+    } else {
+      lab[x] = lab[lab[x]];
+    }
+    ++off[lab[x] + 1];
+  }
+  d.hex_chord_ = std::move(lab);
+  std::partial_sum(off.begin(), off.end(), off.begin());
+  d.chords_.assign(next, Chord{});
+  auto& C = d.chords_;
+  // 2. Starts: an open chord from its first boundary end in slot order, a closed one
+  //    (no end found) from its lowest slot through its lower face.
+  std::vector<std::uint32_t> start(next, kInvalidIndex);  // entering half-face
+  for (std::uint32_t h = 0; h < nh; ++h) {
+    const std::uint32_t* c = &d.hex_chord_[3 * std::size_t{h}];
+    if (c[0] == c[1] || c[0] == c[2]) C[c[0]].self_intersecting = true;
+    if (c[1] == c[2]) C[c[1]].self_intersecting = true;
     for (int a = 0; a < 3; ++a) {
-      if (slot[3 * h + static_cast<std::uint32_t>(a)] != kInvalidIndex) continue;
-      if (mesh.is_boundary(half_face(HexId(h), 2 * a))) walk(h, 2 * a);
-      else if (mesh.is_boundary(half_face(HexId(h), 2 * a + 1))) walk(h, 2 * a + 1);
+      std::uint32_t& st = start[c[a]];
+      if (st != kInvalidIndex && !C[c[a]].closed) continue;  // closed doubles as "no end yet"
+      if (mesh.is_boundary(half_face(HexId(h), 2 * a))) st = half_face(HexId(h), 2 * a).idx(), C[c[a]].closed = false;
+      else if (mesh.is_boundary(half_face(HexId(h), 2 * a + 1))) st = half_face(HexId(h), 2 * a + 1).idx(), C[c[a]].closed = false;
+      else if (st == kInvalidIndex) st = half_face(HexId(h), 2 * a).idx(), C[c[a]].closed = true;
     }
-  for (std::uint32_t h = 0; h < nh; ++h)
-    for (int a = 0; a < 3; ++a)
-      if (slot[3 * h + static_cast<std::uint32_t>(a)] == kInvalidIndex) walk(h, 2 * a);
+  }
+  // 3. Walks, 8 at a time so that their dependent loads overlap. Each chord's length and
+  //    place in the CSR are known, so each walk writes its own range.
+  d.chord_entries_.resize(nslots);
+  HalfFaceId* out = d.chord_entries_.data();
+  struct Lane {
+    std::uint32_t hf = 0, left = 0;
+    HalfFaceId* out = nullptr;
+  };
+  constexpr int kLanes = 8;
+  std::array<Lane, kLanes> lanes{};
+  std::uint32_t next_chord = 0;
+  auto refill = [&](Lane& l) {
+    if (next_chord >= next) return false;
+    const std::uint32_t c = next_chord++;
+    l = {start[c], off[c + 1] - off[c], out + off[c]};
+    return true;
+  };
+  int active = 0;
+  for (Lane& l : lanes) active += refill(l) ? 1 : 0;
+  for (int i = active; i < kLanes; ++i) lanes[i].left = 0;
+  while (active > 0) {
+    for (Lane& l : lanes) {
+      if (l.left == 0) continue;
+      *l.out++ = HalfFaceId(l.hf);
+      if (--l.left == 0) {
+        if (!refill(l)) --active;
+        continue;
+      }
+      l.hf = mesh.opposite(HalfFaceId(l.hf ^ 1u)).idx();
+    }
+  }
+  for (std::uint32_t c = 0; c < next; ++c) {
+    Chord& ch = C[c];
+    ch.length = off[c + 1] - off[c];
+    const HalfFaceId e0 = d.chord_entries_[off[c]];
+    const auto ta = tangent_axes(hex::face_axis(local_face_of(e0)));
+    const std::uint32_t* hs = &d.hex_sheet_[3 * std::size_t{hex_of(e0).idx()}];
+    const std::uint32_t s0 = hs[ta[0]], s1 = hs[ta[1]];
+    ch.sheets = {SheetId(std::min(s0, s1)), SheetId(std::max(s0, s1))};
+  }
 }
 
 void DualBuilder::classify() {
@@ -385,11 +458,24 @@ void DualBuilder::classify() {
 }
 
 DualStructure compute_dual(const HexMesh& mesh, const DualOptions& options) {
-  DualBuilder b{mesh, {}};
+  DualBuilder b{mesh, {}, {}};
+#ifdef HEXDUAL_DUAL_PROFILE  // phase timings for tuning (CPU time), off in normal builds
+  auto t = [c = std::clock()](const char* what) mutable {
+    const auto n = std::clock();
+    std::fprintf(stderr, "  %s %.1f ms\n", what, 1000.0 * double(n - c) / CLOCKS_PER_SEC);
+    c = n;
+  };
+#else
+  auto t = [](const char*) {};
+#endif
   b.sheets();
+  t("sheets");
   b.sheet_lists();
+  t("sheet lists");
   b.chords();
+  t("chords");
   if (options.classify) b.classify();
+  t("classify");
   return std::move(b.d);
 }
 

@@ -30,6 +30,7 @@
 #include <span>
 #include <vector>
 
+#include "hexdual/core/detail/huge_alloc.hpp"
 #include "hexdual/core/handles.hpp"
 #include "hexdual/core/hex_mesh.hpp"
 
@@ -96,9 +97,10 @@ struct DualOptions {
 /// Sheets and chords of one mesh. Valid as long as the mesh's topology is not edited
 /// (it holds no reference to the mesh).
 ///
-/// Numbering: sheets in increasing order of their lowest edge id; chords: open chords in
-/// increasing order of their first (hex, axis) slot found at a boundary, then closed
-/// chords in increasing order of their lowest slot.
+/// Numbering: sheets in increasing order of their lowest edge id; chords in increasing
+/// order of their lowest (hex, axis) slot 3*hex+axis. An open chord's walk starts at its
+/// boundary end in the lowest slot; a closed chord's at its lowest slot, entering
+/// through that hex's lower face of the axis.
 /// Lists: sheet_edges/faces/hexes are ascending; chord_entries is the walk order.
 class DualStructure {
  public:
@@ -147,21 +149,25 @@ class DualStructure {
  private:
   friend struct DualBuilder;  // dual.cpp fills the arrays
 
+  // Big arrays use the kernel's huge-page allocator: on the VMs we measure on, first-touch
+  // page faults of fresh 4 KiB pages cost more than the extraction itself.
   template <class T>
-  static std::span<const T> csr(const std::vector<std::uint32_t>& off, const std::vector<T>& v, std::uint32_t i) {
+  using Big = detail::BigVector<T>;
+  template <class T>
+  static std::span<const T> csr(const Big<std::uint32_t>& off, const Big<T>& v, std::uint32_t i) {
     return {v.data() + off[i], v.data() + off[i + 1]};
   }
 
   std::vector<Sheet> sheets_;
   std::vector<Chord> chords_;
-  std::vector<std::uint32_t> hex_sheet_;  // 3 per hex
-  std::vector<std::uint32_t> hex_chord_;  // 3 per hex
-  std::vector<std::uint32_t> edge_sheet_;
-  std::vector<std::uint32_t> sheet_edge_off_, sheet_face_off_, sheet_hex_off_, chord_off_;
-  std::vector<EdgeId> sheet_edges_;
-  std::vector<FaceId> sheet_faces_;
-  std::vector<HexId> sheet_hexes_;
-  std::vector<HalfFaceId> chord_entries_;
+  Big<std::uint32_t> hex_sheet_;  // 3 per hex
+  Big<std::uint32_t> hex_chord_;  // 3 per hex
+  Big<std::uint32_t> edge_sheet_;
+  Big<std::uint32_t> sheet_edge_off_, sheet_face_off_, sheet_hex_off_, chord_off_;
+  Big<EdgeId> sheet_edges_;
+  Big<FaceId> sheet_faces_;
+  Big<HexId> sheet_hexes_;
+  Big<HalfFaceId> chord_entries_;
 };
 
 /// Sheets and chords of a mesh in linear time.

@@ -1,0 +1,132 @@
+// Benchmarks of the dual extraction: sheets + chords of box grids (100^3, 200^3), with
+// and without classification, and the sheet union-find pass itself with the hand-rolled
+// min-root union-find against boost::disjoint_sets (the choice dual.cpp made).
+// Counter "hexes/s" is hexes processed per second of one core.
+#include <benchmark/benchmark.h>
+
+#include <boost/pending/disjoint_sets.hpp>
+#include <map>
+#include <memory>
+#include <numeric>
+
+#include "hexdual/core/hex_mesh.hpp"
+#include "hexdual/dual/dual.hpp"
+
+namespace {
+
+using namespace hexdual;
+
+/// An n^3 unit grid (own lattice builder: vertex i + (n+1)(j + (n+1)k), hex i-fastest).
+std::unique_ptr<HexMesh> make_grid(int n) {
+  const auto m = static_cast<std::uint32_t>(n) + 1;
+  std::vector<Vec3> pts;
+  pts.reserve(std::size_t{m} * m * m);
+  for (std::uint32_t k = 0; k < m; ++k)
+    for (std::uint32_t j = 0; j < m; ++j)
+      for (std::uint32_t i = 0; i < m; ++i) pts.push_back({double(i), double(j), double(k)});
+  std::vector<HexCell> cells;
+  cells.reserve(std::size_t(n) * std::size_t(n) * std::size_t(n));
+  for (std::uint32_t k = 0; k + 1 < m; ++k)
+    for (std::uint32_t j = 0; j + 1 < m; ++j)
+      for (std::uint32_t i = 0; i + 1 < m; ++i) {
+        HexCell c{};
+        for (int q = 0; q < 8; ++q) {
+          const auto& cc = hex::kCornerCoords[q];
+          c[q] = (i + std::uint32_t(cc[0])) + m * ((j + std::uint32_t(cc[1])) + m * (k + std::uint32_t(cc[2])));
+        }
+        cells.push_back(c);
+      }
+  return std::make_unique<HexMesh>(std::move(pts), std::move(cells));
+}
+
+/// Grids are expensive to build: keep one per size for the whole run.
+const HexMesh& grid(int n) {
+  static std::map<int, std::unique_ptr<HexMesh>> cache;
+  auto& p = cache[n];
+  if (!p) p = make_grid(n);
+  return *p;
+}
+
+void set_counters(benchmark::State& state, const HexMesh& m) {
+  state.counters["hexes"] = static_cast<double>(m.n_hexes());
+  state.counters["hexes/s"] =
+      benchmark::Counter(static_cast<double>(m.n_hexes()) * static_cast<double>(state.iterations()), benchmark::Counter::kIsRate);
+}
+
+void BM_Extract(benchmark::State& state) {
+  const HexMesh& m = grid(static_cast<int>(state.range(0)));
+  std::size_t sheets = 0;
+  for (auto _ : state) {
+    DualStructure d = compute_dual(m, DualOptions{.classify = false});
+    sheets = d.n_sheets();
+    benchmark::DoNotOptimize(d);
+  }
+  state.counters["sheets"] = static_cast<double>(sheets);
+  set_counters(state, m);
+}
+
+void BM_ExtractAndClassify(benchmark::State& state) {
+  const HexMesh& m = grid(static_cast<int>(state.range(0)));
+  for (auto _ : state) {
+    DualStructure d = compute_dual(m);
+    benchmark::DoNotOptimize(d);
+  }
+  set_counters(state, m);
+}
+
+/// The sheet pass alone with boost::disjoint_sets (rank + path compression), to compare
+/// with the hand-rolled min-root union-find inside compute_dual.
+void BM_SheetUnionBoost(benchmark::State& state) {
+  const HexMesh& m = grid(static_cast<int>(state.range(0)));
+  const std::size_t ne = m.n_edges();
+  for (auto _ : state) {
+    std::vector<std::uint32_t> rank(ne, 0), parent(ne);
+    std::iota(parent.begin(), parent.end(), 0u);
+    boost::disjoint_sets<std::uint32_t*, std::uint32_t*> ds(rank.data(), parent.data());
+    for (std::uint32_t h = 0; h < m.n_hexes(); ++h)
+      for (int a = 0; a < 3; ++a) {
+        const std::uint32_t e0 = m.edge(HexId(h), 4 * a).idx();
+        for (int j = 1; j < 4; ++j) ds.union_set(e0, m.edge(HexId(h), 4 * a + j).idx());
+      }
+    std::size_t roots = 0;
+    for (std::uint32_t e = 0; e < ne; ++e) roots += ds.find_set(e) == e ? 1 : 0;
+    benchmark::DoNotOptimize(roots);
+  }
+  set_counters(state, m);
+}
+
+/// The same pass with a flat min-root union-find and path halving (as in dual.cpp).
+void BM_SheetUnionFlat(benchmark::State& state) {
+  const HexMesh& m = grid(static_cast<int>(state.range(0)));
+  const std::size_t ne = m.n_edges();
+  for (auto _ : state) {
+    std::vector<std::uint32_t> p(ne);
+    std::iota(p.begin(), p.end(), 0u);
+    auto find = [&](std::uint32_t x) {
+      while (p[x] != x) x = p[x] = p[p[x]];
+      return x;
+    };
+    for (std::uint32_t h = 0; h < m.n_hexes(); ++h)
+      for (int a = 0; a < 3; ++a) {
+        std::uint32_t r = find(m.edge(HexId(h), 4 * a).idx());
+        for (int j = 1; j < 4; ++j) {
+          const std::uint32_t s = find(m.edge(HexId(h), 4 * a + j).idx());
+          if (s < r) p[r] = s, r = s;
+          else if (r < s) p[s] = r;
+        }
+      }
+    std::uint32_t next = 0;
+    for (std::size_t e = 0; e < ne; ++e) p[e] = p[e] == e ? next++ : p[p[e]];
+    benchmark::DoNotOptimize(next);
+  }
+  set_counters(state, m);
+}
+
+}  // namespace
+
+BENCHMARK(BM_Extract)->Arg(100)->Arg(200)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_ExtractAndClassify)->Arg(100)->Arg(200)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_SheetUnionFlat)->Arg(100)->Arg(200)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_SheetUnionBoost)->Arg(100)->Arg(200)->Unit(benchmark::kMillisecond);
+
+BENCHMARK_MAIN();
