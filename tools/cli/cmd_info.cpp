@@ -1,0 +1,90 @@
+// hexdual info: counts, bounding box and whether a mesh is one structured block.
+// Reads every mesh format of read_mesh, and the thesis's node tables (.txt).
+#include <iostream>
+#include <sstream>
+
+#include "cli.hpp"
+#include "hexdual/core/grid.hpp"
+#include "hexdual/core/io.hpp"
+#include "hexdual/core/node_table.hpp"
+
+namespace {
+
+using namespace hexdual;
+
+constexpr const char* kHelp =
+    "usage: hexdual info MESH [--json] [--format NAME]\n"
+    "\n"
+    "Prints the numbers of hexes, vertices, faces, edges and boundary faces, the bounding box,\n"
+    "and whether MESH is one structured block (box topology: then its cell counts NXxNYxNZ,\n"
+    "matched to the coordinate axes where the geometry allows).\n"
+    "MESH is any format read_mesh knows (.vtk .vtu .mesh .msh .ovm, or --format NAME), or a\n"
+    "thesis node table (.txt: \"nodes N\" / \"hexes M\" tables); for a table the bounding box\n"
+    "covers the nodes that have coordinates, and the hexes with all 8 are counted.\n"
+    "--json prints {\"hexes\",\"vertices\",\"faces\",\"edges\",\"boundary_faces\",\n"
+    "\"bbox\":[[xmin,ymin,zmin],[xmax,ymax,zmax]] or null,\"structured\":[nx,ny,nz] or null}\n"
+    "(and for tables \"complete_hexes\", \"nodes_without_coordinates\").\n";
+
+int run(int argc, char** argv) {
+  const cli::Args args(argc, argv, {});
+  if (args.help()) return cli::print_help(kHelp);
+  args.allow({"format"});
+  if (args.positional().size() != 1) throw cli::UsageError("expected one MESH");
+  const std::string& path = args.positional()[0];
+
+  HexMesh mesh;
+  bool table = false;
+  std::size_t complete = 0, no_coords = 0;
+  if (!args.has("format") && is_node_table_path(path)) {
+    NodeTable t = read_node_table(path);
+    table = true;
+    complete = t.complete.size();
+    no_coords = t.nodes_without_coordinates;
+    mesh = std::move(t.mesh);
+  } else {
+    mesh = read_mesh(path, args.has("format") ? format_from_name(*args.get("format")) : MeshFormat::Auto);
+  }
+  const BoundingBox bb = bounding_box(mesh.points());
+  const auto structured = recognise_structured(mesh);
+
+  if (args.has("json")) {
+    cli::Json j;
+    j.begin_object();
+    j.key("hexes").value(mesh.n_hexes()).key("vertices").value(mesh.n_vertices());
+    j.key("faces").value(mesh.n_faces()).key("edges").value(mesh.n_edges());
+    j.key("boundary_faces").value(mesh.n_boundary_faces());
+    j.key("bbox");
+    if (bb.empty()) {
+      j.null();
+    } else {
+      j.begin_array();
+      for (const Vec3& p : {bb.min, bb.max}) j.begin_array().value(p.x).value(p.y).value(p.z).end_array();
+      j.end_array();
+    }
+    j.key("structured");
+    if (structured) j.begin_array().value((*structured)[0]).value((*structured)[1]).value((*structured)[2]).end_array();
+    else j.null();
+    if (table) j.key("complete_hexes").value(complete).key("nodes_without_coordinates").value(no_coords);
+    j.end_object();
+    std::cout << j.str() << '\n';
+    return 0;
+  }
+  std::ostringstream os;
+  os << path << ": " << mesh.n_hexes() << " hexes, " << mesh.n_vertices() << " vertices, " << mesh.n_faces()
+     << " faces, " << mesh.n_edges() << " edges, " << mesh.n_boundary_faces() << " boundary faces\n";
+  if (bb.empty()) os << "bounding box: none (no coordinates)\n";
+  else
+    os << "bounding box: [" << bb.min.x << ", " << bb.min.y << ", " << bb.min.z << "] - [" << bb.max.x << ", "
+       << bb.max.y << ", " << bb.max.z << "]\n";
+  if (structured) os << "structured block: " << (*structured)[0] << "x" << (*structured)[1] << "x" << (*structured)[2] << '\n';
+  else os << "structured block: no\n";
+  if (table)
+    os << "node table: " << complete << " of " << mesh.n_hexes() << " hexes have all 8 coordinates ("
+       << mesh.n_hexes() - complete << " skipped by quality), " << no_coords << " nodes without coordinates\n";
+  std::cout << os.str();
+  return 0;
+}
+
+}  // namespace
+
+HEXDUAL_COMMAND("info", "counts, bounding box and structured-block recognition of a mesh", run);
