@@ -1,7 +1,157 @@
-// MEDIT .mesh reader and writer.
+// MEDIT .mesh (ASCII, as INRIA's libMeshb writes it) reader and writer.
+//
+// MeshVersionFormatted 1|2|3, Dimension 3, Vertices (x y z ref), Hexahedra (8 one-based
+// vertex ids + ref), End. The hex refs become the hex attribute "medit_ref" and the
+// vertex refs the vertex attribute "medit_ref". Surface and edge keywords (Edges,
+// Triangles, Quadrilaterals, Corners, Ridges, Required*, Normals, ...) are skipped by
+// their counts; other 3-D elements (Tetrahedra, Prisms, Pyramids) are refused, since a
+// hexdual mesh is hex-only. MEDIT's hex node order is VTK's.
+#include <cctype>
+#include <limits>
+
 #include "io_common.hpp"
 
 namespace hexdual::io {
-HexMesh read_medit(const std::string& path, std::string_view) { throw Error(path + ": MEDIT not implemented yet"); }
-void write_medit(const HexMesh&, Sink&) { throw Error("MEDIT not implemented yet"); }
+namespace {
+
+std::string upper(std::string_view s) {
+  std::string u(s);
+  for (char& c : u) c = static_cast<char>(std::toupper(static_cast<unsigned char>(c)));
+  return u;
+}
+
+/// Keywords skipped by count: number of integers and reals per entry.
+struct Skip {
+  const char* name;
+  int ints, reals;
+};
+constexpr Skip kSkipped[] = {
+    {"EDGES", 3, 0},          {"TRIANGLES", 4, 0},       {"QUADRILATERALS", 5, 0},
+    {"CORNERS", 1, 0},        {"RIDGES", 1, 0},          {"REQUIREDVERTICES", 1, 0},
+    {"REQUIREDEDGES", 1, 0},  {"REQUIREDTRIANGLES", 1, 0}, {"REQUIREDQUADRILATERALS", 1, 0},
+    {"NORMALS", 0, 3},        {"TANGENTS", 0, 3},        {"NORMALATVERTICES", 2, 0},
+    {"NORMALATTRIANGLEVERTICES", 3, 0}, {"NORMALATQUADRILATERALVERTICES", 3, 0}, {"TANGENTATEDGES", 3, 0},
+    {"TANGENTATVERTICES", 2, 0},
+};
+constexpr const char* kRefused[] = {"TETRAHEDRA", "PRISMS", "PYRAMIDS", "HEXAHEDRAQ2", "TETRAHEDRAP2", "HEXAHEDRA27"};
+
+}  // namespace
+
+HexMesh read_medit(const std::string& path, std::string_view data) {
+  Reader r(path, data);
+  r.set_comment_char('#');
+  RawMesh raw;
+  std::vector<std::int32_t> vref, href;
+  bool have_version = false, have_vertices = false, have_hexes = false, ended = false;
+  int dim = 0;
+  while (!ended) {
+    const auto tok = r.next();
+    if (tok.empty()) break;
+    const std::string kw = upper(tok);
+    if (kw == "MESHVERSIONFORMATTED") {
+      const auto v = r.next_int("mesh version");
+      if (v < 1 || v > 4) r.fail("unsupported MeshVersionFormatted " + std::to_string(v));
+      have_version = true;
+    } else if (kw == "DIMENSION") {
+      dim = static_cast<int>(r.next_int("dimension"));
+      if (dim != 3) r.fail("Dimension " + std::to_string(dim) + ": only 3-D meshes are supported");
+    } else if (kw == "VERTICES") {
+      if (!have_version) r.fail("Vertices before MeshVersionFormatted");
+      if (dim != 3) r.fail("Vertices before 'Dimension 3'");
+      if (have_vertices) r.fail("second Vertices section");
+      const auto n = r.next_count("number of vertices");
+      r.check_fits(n, 8, "vertices");
+      if (n >= std::numeric_limits<std::uint32_t>::max()) r.fail("too many vertices");
+      raw.points.resize(n);
+      vref.resize(n);
+      for (std::size_t i = 0; i < n; ++i) {
+        raw.points[i].x = r.next_double("x");
+        raw.points[i].y = r.next_double("y");
+        raw.points[i].z = r.next_double("z");
+        const auto ref = r.next_int("vertex reference");
+        if (ref < std::numeric_limits<std::int32_t>::min() || ref > std::numeric_limits<std::int32_t>::max())
+          r.fail("vertex reference out of the int32 range");
+        vref[i] = static_cast<std::int32_t>(ref);
+      }
+      have_vertices = true;
+    } else if (kw == "HEXAHEDRA") {
+      if (!have_vertices) r.fail("Hexahedra before Vertices");
+      if (have_hexes) r.fail("second Hexahedra section");
+      const auto n = r.next_count("number of hexahedra");
+      r.check_fits(n, 18, "hexahedra");
+      raw.cells.resize(n);
+      href.resize(n);
+      const auto nv = static_cast<std::int64_t>(raw.points.size());
+      for (std::size_t h = 0; h < n; ++h) {
+        for (int k = 0; k < 8; ++k) {
+          const auto v = r.next_int("vertex index");
+          if (v < 1 || v > nv)
+            r.fail("hexahedron " + std::to_string(h + 1) + " refers to vertex " + std::to_string(v) + ", out of range [1, " +
+                   std::to_string(nv) + "]");
+          raw.cells[h][k] = static_cast<std::uint32_t>(v - 1);
+        }
+        const auto ref = r.next_int("hexahedron reference");
+        if (ref < std::numeric_limits<std::int32_t>::min() || ref > std::numeric_limits<std::int32_t>::max())
+          r.fail("hexahedron reference out of the int32 range");
+        href[h] = static_cast<std::int32_t>(ref);
+      }
+      have_hexes = true;
+    } else if (kw == "END") {
+      ended = true;
+    } else {
+      bool known = false;
+      for (const Skip& s : kSkipped) {
+        if (kw != s.name) continue;
+        known = true;
+        const auto n = r.next_count("number of entries");
+        const auto per = static_cast<std::uint64_t>(s.ints + s.reals);
+        r.check_fits(n, 2 * per, "entries");
+        for (std::uint64_t i = 0; i < n * per; ++i) (void)r.expect_token("entry value");
+      }
+      if (!known) {
+        for (const char* k : kRefused)
+          if (kw == k) {
+            const auto n = r.next_count("number of elements");
+            if (n == 0) {
+              known = true;
+              break;
+            }
+            r.fail(std::string(tok) + ": " + std::to_string(n) + " non-hexahedral 3-D elements; hexdual reads hex-only meshes");
+          }
+      }
+      if (!known) r.fail("unknown keyword '" + std::string(tok.substr(0, 40)) + "'");
+    }
+  }
+  if (!have_version) r.fail_here("not a MEDIT file: no MeshVersionFormatted");
+  if (!have_vertices) r.fail_here("no Vertices section");
+  if (!have_hexes) r.fail_here("no Hexahedra section");
+  if (!ended) r.fail_here("missing End (truncated file?)");
+  Attribute va{"medit_ref", 1, std::move(vref)};
+  Attribute ha{"medit_ref", 1, std::move(href)};
+  raw.point_data.push_back(std::move(va));
+  raw.cell_data.push_back(std::move(ha));
+  return assemble(path, std::move(raw));
+}
+
+void write_medit(const HexMesh& mesh, Sink& out) {
+  const auto ref_of = [](const AttributeSet& set) -> const std::vector<std::int32_t>* {
+    const Attribute* a = set.find("medit_ref");
+    if (!a || !a->is_int() || a->components != 1) return nullptr;
+    return &std::get<std::vector<std::int32_t>>(a->values);
+  };
+  const auto* vref = ref_of(mesh.vertex_attributes());
+  const auto* href = ref_of(mesh.hex_attributes());
+  out << "MeshVersionFormatted 2\n\nDimension 3\n\nVertices\n" << static_cast<std::uint64_t>(mesh.n_vertices()) << '\n';
+  for (std::size_t i = 0; i < mesh.n_vertices(); ++i) {
+    const Vec3& p = mesh.points()[i];
+    out << p.x << ' ' << p.y << ' ' << p.z << ' ' << (vref ? (*vref)[i] : 0) << '\n';
+  }
+  out << "\nHexahedra\n" << static_cast<std::uint64_t>(mesh.n_hexes()) << '\n';
+  for (std::size_t h = 0; h < mesh.n_hexes(); ++h) {
+    for (auto v : mesh.cells()[h]) out << v + 1 << ' ';
+    out << (href ? (*href)[h] : 0) << '\n';
+  }
+  out << "\nEnd\n";
+}
+
 }  // namespace hexdual::io
