@@ -1,0 +1,184 @@
+// Sheet operations on hex meshes: insert a sheet by pillowing, dice a sheet into two,
+// extract (collapse) a sheet, collapse a chord. Each takes a mesh (and, optionally, its
+// DualStructure), never edits it in place, and returns the new mesh with what changed.
+// Invalid requests are refused with a SheetOpError carrying a Reason and a message that
+// names the offending entity; a refused operation has no effect.
+//
+// The dual of the result. DualStructure has no incremental update (its arrays are built
+// by compute_dual only), so every operation recomputes the dual of its result with
+// compute_dual, which is linear; the change in sheets and chords is therefore exactly
+// that of a rebuild. What each operation does to the sheets is stated below and
+// reported in SheetOpResult (new_sheets).
+//
+// Attributes: hex attributes are carried (a new hex takes the values of the hex it was
+// made from: the shrink-set hex for a pillow hex, the split hex for both halves of a
+// diced hex), vertex attributes too (a copied vertex takes its original's values, a
+// merged vertex those of its lower-id original, an edge midpoint those of the edge's
+// lower vertex). Face and edge attributes are dropped (the kernel renumbers them).
+#pragma once
+
+#include <cstdint>
+#include <span>
+#include <string>
+#include <vector>
+
+#include "hexdual/core/error.hpp"
+#include "hexdual/core/hex_mesh.hpp"
+#include "hexdual/dual/dual.hpp"
+
+namespace hexdual {
+
+class SheetOpError : public Error {
+ public:
+  enum class Reason {
+    EmptySet,              ///< pillow: no hex given
+    HexOutOfRange,         ///< pillow: a hex id >= n_hexes
+    FaceNotOnSetBoundary,  ///< pillow_faces: a half-face not of a set hex, or between two set hexes
+    NothingToPillow,       ///< pillow: the set has no face to pillow (e.g. it is the whole mesh)
+    UncoveredFace,         ///< pillow_faces: a set hex's face towards a hex outside the set has a
+                           ///< pillowed vertex but is not pillowed itself
+    NonManifoldEdge,       ///< pillow: more than 2 pillowed faces at an edge
+    NonManifoldVertex,     ///< pillow: the pillowed faces at a vertex form several fans
+    BadParameter,          ///< pillow: shrink not in (0, 1); collapse_chord: diagonal not 0 or 1
+    SheetOutOfRange,       ///< dice/extract: sheet id >= n_sheets
+    SelfIntersecting,      ///< dice/extract: a hex carries the sheet on two axes
+    SelfTouching,          ///< extract: two sheet edges share a vertex outside a common hex
+    ChordOutOfRange,       ///< collapse_chord: chord id >= n_chords
+    ChordSelfIntersecting, ///< collapse_chord: the chord passes a hex twice
+    ChordTwisted,          ///< collapse_chord: a closed chord comes back with the other diagonal
+    InvalidResult,         ///< the result would not be a valid mesh (kernel refusal, empty,
+                           ///< or a non-manifold boundary where the input had none)
+  };
+  SheetOpError(Reason reason, const std::string& message) : Error(message), reason_(reason) {}
+  [[nodiscard]] Reason reason() const { return reason_; }
+
+ private:
+  Reason reason_;
+};
+
+/// What an operation produced.
+struct SheetOpResult {
+  HexMesh mesh;
+  DualStructure dual;  ///< of `mesh` (recomputed, see the file comment)
+  /// Old hex -> new hex (kInvalidIndex when deleted). A diced hex maps to its lower half.
+  std::vector<std::uint32_t> new_hex_of_old;
+  /// New hex -> the old hex it was made from or is (kInvalidIndex never occurs: every new
+  /// hex comes from one old hex).
+  std::vector<std::uint32_t> origin_of_new;
+  /// Old vertex -> new vertex (kInvalidIndex when it disappeared; merged vertices map to
+  /// the same new vertex).
+  std::vector<std::uint32_t> new_vertex_of_old;
+  /// Hexes that are new (pillow hexes; the upper halves of diced hexes), ascending.
+  std::vector<HexId> created;
+  /// Sheets of the result that the operation created: pillow: the inserted sheet;
+  /// dice: the two halves (lower first). Empty for extract and collapse.
+  std::vector<SheetId> new_sheets;
+};
+
+struct PillowOptions {
+  /// How far each copied node moves inward, as a fraction of its inward direction (an
+  /// edge length in a grid: 1/3 puts the new nodes at a third of the set's edges).
+  /// Must be in (0, 1). 0.5 puts the copies at edge midpoints (the half lattice of the
+  /// 2-refinement templates); it is only safe where the set is not pillowed from two
+  /// sides of a one-hex-thick layer (the copies would meet: degenerate hexes).
+  double shrink = 1.0 / 3.0;
+  /// pillow() only: also pillow the set's faces on the domain boundary, so the sheet
+  /// closes around the set inside the domain boundary instead of meeting it.
+  bool pillow_domain_boundary = false;
+};
+
+/// Sheet insertion by pillowing the shrink set `set` (hex ids; duplicates ignored).
+/// The pillowed faces P are the set's boundary faces: half-faces of set hexes whose
+/// neighbour is not in the set, and by default NOT its faces on the domain boundary
+/// (the standard choice: the new sheet then meets the domain boundary where the set
+/// does; with options.pillow_domain_boundary they are pillowed too). Equivalent to
+/// pillow_faces(mesh, set, P).
+/// Refuses: EmptySet, HexOutOfRange, NothingToPillow (P empty), BadParameter, and the
+/// manifold constraints of pillow_faces (two set hexes sharing only an edge or only a
+/// vertex, or two hexes outside the set meeting the set so — e.g. 6 of the 8 hexes at a
+/// vertex with the 2 others opposite — would make the sheet non-manifold).
+/// Postconditions: hexes + |P|; one new sheet per connected component of the pillowed
+/// surface (new_sheets, ascending): one for a set whose interface with the rest is
+/// connected, two for e.g. a slab cutting the domain in two. It is closed when the set
+/// does not touch the domain boundary (or pillow_domain_boundary), a sphere for a
+/// ball-shaped set; every other sheet is kept, extended by the new hexes it crosses.
+/// A conforming input gives a conforming result.
+[[nodiscard]] SheetOpResult pillow(const HexMesh& mesh, std::span<const HexId> set, const PillowOptions& options = {});
+
+/// The general pillowing primitive: inserts one hex on each half-face of `faces`,
+/// between the set hex owning it (shrunk) and what is outside that face.
+/// Every vertex of a pillowed face gets one copy; every set hex uses the copies in
+/// place of the originals; each pillowed half-face (c0 c1 c2 c3, counter-clockwise from
+/// outside its hex) gets the new hex (c0' c1' c2' c3' c0 c1 c2 c3), right-handed.
+/// Placement: the copy of v is v + shrink * d, where d is the offset that moves v by h
+/// (the mean length of the set hexes' edges at v) away from each pillowed face plane at
+/// v: the inward normals of the pillowed faces at v are clustered into directions m_j
+/// (within ~25 degrees) and d solves d.m_j = h in their span, so in a grid d is one
+/// lattice step along each pillowed axis (face: 1, edge: the diagonal (1,1), corner:
+/// (1,1,1), and the same for concave edges and corners). If that system is singular —
+/// at a saddle point of the set, where pillowed faces at v face opposite ways — d is
+/// 2 * (centroid of the set hexes at v - v). When v is also on unpillowed domain-boundary
+/// faces of the set, d is projected onto them (the plane of one, the line of two), so a
+/// flat domain boundary stays flat. The placement is local: at saddle points no offset
+/// keeps every new hex positive, and the result (topologically valid and conforming) may
+/// have inverted hexes there, to be smoothed.
+/// Preconditions (each refused with its Reason):
+///   FaceNotOnSetBoundary: each half-face belongs to a set hex and its neighbour (if any)
+///     is not in the set;
+///   UncoveredFace: a set hex's face whose neighbour is outside the set and which has a
+///     pillowed vertex must be pillowed (it would otherwise have the copy on one side and
+///     the original on the other); set faces on the domain boundary may stay unpillowed;
+///   NonManifoldEdge: at most 2 pillowed faces at any edge;
+///   NonManifoldVertex: the pillowed faces at each vertex form one fan (connected through
+///     the edges at that vertex);
+///   InvalidResult: the kernel accepts the result.
+/// Use: the single-hex templates pillow chosen faces of one hex whose other faces are on
+/// the domain boundary (face, edge and vertex pillows).
+[[nodiscard]] SheetOpResult pillow_faces(const HexMesh& mesh, std::span<const HexId> set,
+                                         std::span<const HalfFaceId> faces, const PillowOptions& options = {});
+
+/// Dicing: splits every hex of sheet s in two across its sheet axis (the axis whose 4
+/// edges are in s), each edge of s at its midpoint; the two halves keep the hex's corner
+/// order (lower half first in id order: new_hex_of_old gives the lower half, `created`
+/// the upper halves).
+/// Refuses: SheetOutOfRange, SelfIntersecting (a hex carrying s on two axes would have
+/// to be split four ways).
+/// Postconditions: hexes + |hexes of s|; sheet s is replaced by two parallel sheets
+/// (new_sheets): sheets + 1; every chord lying in s is doubled, the chords crossing s
+/// are lengthened by one step per crossing. Conforming input -> conforming result.
+[[nodiscard]] SheetOpResult dice(const HexMesh& mesh, const DualStructure& dual, SheetId s);
+[[nodiscard]] SheetOpResult dice(const HexMesh& mesh, SheetId s);
+
+/// Sheet extraction: collapses the layer of hexes of sheet s: each edge of s is merged
+/// into one vertex at its midpoint, the hexes of s are deleted, unused vertices dropped.
+/// Refuses: SheetOutOfRange; SelfIntersecting; SelfTouching (merging would glue more than
+/// two vertices together); InvalidResult when the kernel refuses the result (e.g. a hex
+/// outside the sheet would get a repeated node, or a face would be used three times),
+/// when no hex would remain, or when the result's boundary is non-manifold and the
+/// input's was not.
+/// Postconditions: hexes - |hexes of s|; sheets - 1 for a sheet whose collapse merges no
+/// two other sheets (e.g. grid sheets, pillow sheets); the chords lying in s disappear,
+/// the chords crossing it get shorter. Extracting the sheet made by pillow() restores the
+/// original topology (node positions move to the midpoints).
+[[nodiscard]] SheetOpResult extract_sheet(const HexMesh& mesh, const DualStructure& dual, SheetId s);
+[[nodiscard]] SheetOpResult extract_sheet(const HexMesh& mesh, SheetId s);
+
+/// Chord collapse: in every hex of chord c, the two faces the chord passes through are
+/// collapsed along a diagonal: the chord's first entry face's corners 0 and 2 (diagonal
+/// 0) or 1 and 3 (diagonal 1) in kFaceCorners order, carried along the chord by the
+/// hexes' edges parallel to it. Each diagonal's two vertices merge at its midpoint and
+/// the chord's hexes are deleted; the hexes around the chord then share the faces that
+/// met at the collapsed corners.
+/// Valid when (else refused): the chord exists (ChordOutOfRange); it does not pass a hex
+/// twice (ChordSelfIntersecting); a closed chord comes back to its first face with the
+/// same diagonal (ChordTwisted); every merged class has exactly 2 vertices (two diagonals
+/// of the chord touching: SelfTouching); the kernel accepts the result, some hex remains
+/// and the boundary stays manifold (InvalidResult). For a chord ending on the boundary,
+/// the boundary quads at its ends are collapsed too.
+/// Postconditions: hexes - length of c; chords - 1 (the two sheets crossing along c are
+/// re-joined, their number is unchanged in a grid: each becomes two bent halves joined
+/// with the other's).
+[[nodiscard]] SheetOpResult collapse_chord(const HexMesh& mesh, const DualStructure& dual, ChordId c, int diagonal = 0);
+[[nodiscard]] SheetOpResult collapse_chord(const HexMesh& mesh, ChordId c, int diagonal = 0);
+
+}  // namespace hexdual
