@@ -1,0 +1,642 @@
+// The hand-built template checker (checker.hpp): the block's geometry, the boundary
+// pattern against Figure A-1 on the half lattice, the dual signature, quality and the
+// equivalent library template of a user's mesh.
+#include "hexdual/templates/checker.hpp"
+
+#include <algorithm>
+#include <cctype>
+#include <cmath>
+#include <iterator>
+#include <map>
+#include <set>
+#include <sstream>
+#include <unordered_map>
+
+#include "hexdual/core/error.hpp"
+#include "hexdual/core/io.hpp"
+#include "hexdual/core/node_table.hpp"
+#include "hexdual/dual/dual.hpp"
+#include "hexdual/templates/library.hpp"
+
+namespace hexdual::templates {
+
+namespace {
+
+constexpr std::array<const char*, 6> kSideNames{"x-", "x+", "y-", "y+", "z-", "z+"};
+constexpr double kRelTol = 1e-9;
+
+bool finite(const Vec3& p) { return std::isfinite(p.x) && std::isfinite(p.y) && std::isfinite(p.z); }
+
+std::string fmt(double v) {
+  std::ostringstream os;
+  os.precision(12);
+  os << v;
+  return os.str();
+}
+
+template <class T, class F>
+std::string join(const std::vector<T>& v, F&& fn, std::size_t max = 12) {
+  std::string out;
+  for (std::size_t i = 0; i < v.size() && i < max; ++i) {
+    if (i) out += ' ';
+    out += fn(v[i]);
+  }
+  if (v.size() > max) out += " ... (" + std::to_string(v.size()) + " in all)";
+  return out;
+}
+
+std::string cell_str(const std::array<int, 3>& c) {
+  std::string s(1, '(');
+  for (int a = 0; a < 3; ++a) {
+    if (a) s += ',';
+    s += std::to_string(c[a]);
+  }
+  s += ')';
+  return s;
+}
+
+// Half-lattice points (twice the block coordinates, integers) packed into one key; the
+// block is small, so 21 bits per axis with an offset is plenty.
+std::uint64_t pack(const std::array<std::int64_t, 3>& k) {
+  constexpr std::int64_t off = 1 << 20;
+  return static_cast<std::uint64_t>(k[0] + off) | (static_cast<std::uint64_t>(k[1] + off) << 21) |
+         (static_cast<std::uint64_t>(k[2] + off) << 42);
+}
+
+using QuadKey = std::array<std::uint64_t, 4>;
+
+QuadKey sorted(QuadKey q) {
+  std::sort(q.begin(), q.end());
+  return q;
+}
+
+// Figure A-1 subdivisions of the face [0,2]^2 (half units) for the split edges
+// s_u0 (along u at v=0), s_u1 (along u at v=2), s_v0 (along v at u=0), s_v1 (along v at u=2).
+std::vector<std::array<std::array<int, 2>, 4>> figure_quads(bool su0, bool su1, bool sv0, bool sv1) {
+  using Q = std::array<std::array<int, 2>, 4>;
+  const int n = int(su0) + int(su1) + int(sv0) + int(sv1);
+  if (n == 0) return {Q{{{0, 0}, {2, 0}, {2, 2}, {0, 2}}}};
+  if (n == 4)
+    return {Q{{{0, 0}, {1, 0}, {1, 1}, {0, 1}}}, Q{{{1, 0}, {2, 0}, {2, 1}, {1, 1}}},
+            Q{{{0, 1}, {1, 1}, {1, 2}, {0, 2}}}, Q{{{1, 1}, {2, 1}, {2, 2}, {1, 2}}}};
+  if (n != 2) return {};
+  if (su0 && su1) return {Q{{{0, 0}, {1, 0}, {1, 2}, {0, 2}}}, Q{{{1, 0}, {2, 0}, {2, 2}, {1, 2}}}};
+  if (sv0 && sv1) return {Q{{{0, 0}, {2, 0}, {2, 1}, {0, 1}}}, Q{{{0, 1}, {2, 1}, {2, 2}, {0, 2}}}};
+  // Adjacent: drawn for the corner (0,0) between the edges u0 and v0, then reflected so
+  // that the corner is the one the two split edges share.
+  const bool flip_u = sv1, flip_v = su1;
+  std::vector<Q> qs{Q{{{0, 0}, {1, 0}, {1, 1}, {0, 1}}}, Q{{{1, 0}, {2, 0}, {2, 2}, {1, 1}}},
+                    Q{{{0, 1}, {1, 1}, {2, 2}, {0, 2}}}};
+  for (Q& q : qs)
+    for (auto& p : q) {
+      if (flip_u) p[0] = 2 - p[0];
+      if (flip_v) p[1] = 2 - p[1];
+    }
+  return qs;
+}
+
+// Deterministic points in general position for vertices without coordinates, far from
+// the known ones, so that the conformity checker's geometric searches find nothing there.
+Vec3 placeholder(std::size_t v, const BoundingBox& known) {
+  const double x = static_cast<double>(v) + 1.0;
+  auto frac = [](double t) { return t - std::floor(t); };
+  Vec3 base{0, 0, 0};
+  double scale = 1;
+  if (!known.empty()) {
+    base = known.max;
+    scale = std::max({known.max.x - known.min.x, known.max.y - known.min.y, known.max.z - known.min.z, 1.0});
+  }
+  return base + Vec3{scale * (10 + 97 * frac(x * 0.6180339887498949)), scale * (10 + 89 * frac(x * 0.4142135623730951)),
+                     scale * (10 + 83 * frac(x * 0.7320508075688772))};
+}
+
+bool on_block_boundary(const CoarseEdge& e, const std::array<int, 3>& n) {
+  if (e.axis < 0 || e.axis > 2) return false;
+  for (int a = 0; a < 3; ++a) {
+    const int hi = n[a] - (a == e.axis ? 1 : 0);
+    if (e.start[a] < 0 || e.start[a] > hi) return false;
+  }
+  for (int a = 0; a < 3; ++a)
+    if (a != e.axis && (e.start[a] == 0 || e.start[a] == n[a])) return true;
+  return false;
+}
+
+void add_conformity_reasons(const ConformityReport& c, TemplateReport& r) {
+  if (c.nonmanifold_boundary() > 0)
+    r.reasons.push_back("the boundary is not a 2-manifold: " + std::to_string(c.nonmanifold_edges) +
+                        " non-manifold edge(s), " + std::to_string(c.nonmanifold_vertices) + " non-manifold vertex(es)");
+  if (c.boundary_components != 1 || c.boundary_euler != 2)
+    r.reasons.push_back("the boundary is not one closed sphere: Euler characteristic " +
+                        std::to_string(c.boundary_euler) + " (2 expected), " + std::to_string(c.boundary_components) +
+                        " component(s)");
+  if (c.interface_faces > 0)
+    r.reasons.push_back(std::to_string(c.interface_faces) + " boundary face(s) on non-conforming interfaces inside the mesh");
+  if (c.hanging_nodes > 0)
+    r.reasons.push_back(std::to_string(c.hanging_nodes) + " hanging node(s): " +
+                        join(c.hanging_node_list, [](VertexId v) { return std::to_string(v.idx()); }));
+  if (c.dangling_chords > 0) r.reasons.push_back(std::to_string(c.dangling_chords) + " dangling chord(s)");
+}
+
+}  // namespace
+
+// ---- coarse edges ----
+
+std::string to_string(const CoarseEdge& e) {
+  return std::string(1, "xyz"[std::clamp(e.axis, 0, 2)]) + "@" + std::to_string(e.start[0]) + "," +
+         std::to_string(e.start[1]) + "," + std::to_string(e.start[2]);
+}
+
+std::vector<CoarseEdge> parse_coarse_edges(const std::string& text) {
+  std::vector<CoarseEdge> out;
+  std::string item;
+  auto flush = [&] {
+    if (item.empty()) return;
+    CoarseEdge e;
+    const char a = item[0];
+    e.axis = a == 'x' || a == 'X' ? 0 : a == 'y' || a == 'Y' ? 1 : a == 'z' || a == 'Z' ? 2 : -1;
+    bool ok = e.axis >= 0 && item.size() > 2 && item[1] == '@';
+    if (ok) {
+      std::istringstream is(item.substr(2));
+      char c1 = 0, c2 = 0;
+      ok = static_cast<bool>(is >> e.start[0] >> c1 >> e.start[1] >> c2 >> e.start[2]) && c1 == ',' && c2 == ',';
+      std::string rest;
+      if (ok && (is >> rest)) ok = false;
+    }
+    if (!ok) throw Error("bad coarse edge '" + item + "': expected AXIS@I,J,K such as x@0,1,0");
+    out.push_back(e);
+    item.clear();
+  };
+  for (char ch : text) {
+    if (ch == ';' || std::isspace(static_cast<unsigned char>(ch))) flush();
+    else item += ch;
+  }
+  flush();
+  std::sort(out.begin(), out.end());
+  out.erase(std::unique(out.begin(), out.end()), out.end());
+  return out;
+}
+
+std::string format_coarse_edges(std::span<const CoarseEdge> edges) {
+  std::vector<CoarseEdge> v(edges.begin(), edges.end());
+  std::sort(v.begin(), v.end());
+  std::string out;
+  for (std::size_t i = 0; i < v.size(); ++i) {
+    if (i) out += ';';
+    out += to_string(v[i]);
+  }
+  return out;
+}
+
+std::vector<CoarseEdge> coarse_edges_of(SplitPattern p) {
+  std::vector<CoarseEdge> out;
+  for (int e = 0; e < hex::kEdges; ++e) {
+    if (!p.split(e)) continue;
+    const auto& c = hex::kCornerCoords[hex::kEdgeCorners[e][0]];
+    out.push_back({hex::edge_axis(e), {c[0], c[1], c[2]}});
+  }
+  std::sort(out.begin(), out.end());
+  return out;
+}
+
+const char* side_name(int side) { return side >= 0 && side < 6 ? kSideNames[static_cast<std::size_t>(side)] : "inside"; }
+
+// ---- the checker ----
+
+TemplateReport check_hand_template(const HexMesh& mesh, const CheckOptions& opt) {
+  const auto& n = opt.block;
+  for (int a = 0; a < 3; ++a)
+    if (n[a] < 1) throw Error("block dimensions must be >= 1");
+  const bool one_cell = n[0] == 1 && n[1] == 1 && n[2] == 1;
+  if (opt.pattern && !one_cell)
+    throw Error("a 12-bit pattern describes a 1x1x1 block; give a larger block's split edges as AXIS@I,J,K;...");
+
+  TemplateReport r;
+  r.kernel_ok = true;
+  r.block = n;
+  r.hexes = mesh.n_hexes();
+  r.vertices = mesh.n_vertices();
+  r.boundary_quads = mesh.n_boundary_faces();
+  const double tol = opt.tolerance;
+
+  // Intended pattern, in coarse edges.
+  std::optional<std::vector<CoarseEdge>> intended;
+  if (opt.pattern) {
+    intended = coarse_edges_of(*opt.pattern);
+    const SplitPattern p = *opt.pattern;
+    for (int f = 0; f < hex::kFaces; ++f)
+      if (p.face(f) == FacePattern::Invalid)
+        r.reasons.push_back("intended pattern " + to_bits(p) + ": face " + side_name(f) + " has " +
+                            std::to_string(std::popcount(static_cast<unsigned>(face_mask(p.mask, f)))) +
+                            " split edges (0, 2 or 4 allowed)");
+    if (p.faces_valid() && !p.even_parity())
+      r.reasons.push_back("intended pattern " + to_bits(p) + " has an odd number of boundary quads (" +
+                          std::to_string(p.boundary_quads()) + ") under Figure A-1: no hex mesh can fill it");
+  }
+  if (opt.split_edges) {
+    for (const CoarseEdge& e : *opt.split_edges)
+      if (!on_block_boundary(e, n)) throw Error("coarse edge " + to_string(e) + " is not on the block's boundary");
+    auto v = *opt.split_edges;
+    std::sort(v.begin(), v.end());
+    v.erase(std::unique(v.begin(), v.end()), v.end());
+    if (intended && *intended != v)
+      throw Error("--pattern and the split edge list disagree");
+    intended = std::move(v);
+  }
+
+  if (mesh.n_hexes() == 0) {
+    r.reasons.push_back("the mesh has no hexes");
+    return r;
+  }
+
+  // Which vertices are used, which lack positions.
+  std::vector<char> used(mesh.n_vertices(), 0);
+  for (const HexCell& c : mesh.cells())
+    for (std::uint32_t v : c) used[v] = 1;
+  BoundingBox bb;
+  for (std::size_t v = 0; v < mesh.n_vertices(); ++v) {
+    if (!used[v]) continue;
+    if (finite(mesh.points()[v])) bb.add(mesh.points()[v]);
+    else ++r.missing_positions;
+  }
+
+  // Conformity (topology always; its geometric parts on placeholders where positions miss).
+  if (r.missing_positions == 0) {
+    r.conformity = check_conformity(mesh);
+  } else {
+    std::vector<Vec3> pts(mesh.points().begin(), mesh.points().end());
+    for (std::size_t v = 0; v < pts.size(); ++v)
+      if (!finite(pts[v])) pts[v] = placeholder(v, bb);
+    r.conformity = check_conformity(HexMesh(std::move(pts), std::vector<HexCell>(mesh.cells().begin(), mesh.cells().end())));
+  }
+  add_conformity_reasons(r.conformity, r);
+
+  // Quality on the mesh's own coordinates; NaN (missing positions) stays out of the table.
+  const std::vector<double> sj = scaled_jacobians(mesh);
+  r.quality = quality_table(sj);
+  r.min_scaled_jacobian = r.quality.min;
+  for (std::size_t h = 0; h < sj.size(); ++h) {
+    if (std::isnan(sj[h])) continue;
+    if (sj[h] >= kVerdictDblMax) r.degenerate.push_back(HexId(static_cast<std::uint32_t>(h)));
+    else if (sj[h] <= 0) r.inverted.push_back(HexId(static_cast<std::uint32_t>(h)));
+  }
+  auto hex_list = [](const std::vector<HexId>& v) { return join(v, [](HexId h) { return std::to_string(h.idx()); }); };
+  if (!r.inverted.empty())
+    r.reasons.push_back(std::to_string(r.inverted.size()) + " inverted hex(es) (scaled Jacobian <= 0): " + hex_list(r.inverted));
+  if (!r.degenerate.empty())
+    r.reasons.push_back(std::to_string(r.degenerate.size()) + " degenerate hex(es) (a zero-length edge): " + hex_list(r.degenerate));
+
+  // Dual structure: per (hex, axis) sheets and chords.
+  const DualStructure dual = compute_dual(mesh);
+  r.sheets = dual.n_sheets();
+  r.chords = dual.n_chords();
+  for (std::size_t s = 0; s < dual.n_sheets(); ++s) {
+    const Sheet& sh = dual.sheets()[s];
+    if (!sh.open) ++r.closed_sheets;
+    r.sheet_list.push_back({static_cast<std::uint32_t>(s), sh.open, sh.self_intersecting, sh.n_hexes, {}});
+  }
+  for (std::size_t c = 0; c < dual.n_chords(); ++c) {
+    const Chord& ch = dual.chords()[c];
+    if (ch.closed) ++r.closed_chords;
+    r.chord_list.push_back({static_cast<std::uint32_t>(c), ch.closed, ch.length, {-1, -1}});
+  }
+
+  // Boundary half-faces.
+  std::vector<HalfFaceId> bfaces;
+  for (std::uint32_t h = 0; h < mesh.n_hexes(); ++h)
+    for (int f = 0; f < hex::kFaces; ++f)
+      if (mesh.is_boundary(half_face(HexId(h), f))) bfaces.push_back(half_face(HexId(h), f));
+  r.parity_even = bfaces.size() % 2 == 0;  // refined below once the block's sides are known
+
+  if (r.missing_positions > 0) {
+    r.reasons.push_back("positions missing for " + std::to_string(r.missing_positions) +
+                        " nodes: geometric checks skipped");
+    r.notes.push_back("topology only: " + std::to_string(bfaces.size()) + " boundary quads (" +
+                      (r.parity_even ? "even" : "odd") + "), " + std::to_string(r.sheets) + " sheets (" +
+                      std::to_string(r.closed_sheets) + " closed), " + std::to_string(r.chords) + " chords (" +
+                      std::to_string(r.closed_chords) + " closed); quality over the " +
+                      std::to_string(r.quality.elements) + " hexes with positions");
+    if (intended) r.notes.push_back("the intended pattern cannot be compared without positions");
+    r.valid = false;
+    return r;
+  }
+
+  // ---- the block ----
+  r.geometry_checked = true;
+  Vec3 ext = bb.max - bb.min;
+  for (int a = 0; a < 3; ++a)
+    if (!(ext[a] > 0)) {
+      r.reasons.push_back(std::string("the mesh is flat along ") + "xyz"[a] + ": no block to fill");
+      r.geometry_checked = false;
+      return r;
+    }
+  r.origin = bb.min;
+  if (opt.cell) {
+    r.cell = *opt.cell;
+    for (int a = 0; a < 3; ++a)
+      if (!(r.cell[a] > 0)) throw Error("cell sizes must be > 0");
+  } else if (one_cell) {
+    r.cell = ext;
+  } else {
+    double h = 0;
+    for (int a = 0; a < 3; ++a) h = std::max(h, ext[a] / n[a]);
+    r.cell = {h, h, h};
+  }
+  std::vector<Vec3> q(mesh.n_vertices());
+  for (std::size_t v = 0; v < q.size(); ++v)
+    for (int a = 0; a < 3; ++a) q[v][a] = (mesh.points()[v][a] - r.origin[a]) / r.cell[a];
+  for (int a = 0; a < 3; ++a)
+    if (bb.max[a] > r.origin[a] + r.cell[a] * n[a] * (1 + kRelTol) + tol * r.cell[a])
+      r.reasons.push_back(std::string("the mesh reaches beyond the block along ") + "xyz"[a]);
+
+  // Volume in block units.
+  r.block_volume = static_cast<double>(n[0]) * n[1] * n[2];
+  for (std::uint32_t h = 0; h < mesh.n_hexes(); ++h) {
+    HexPoints p{};
+    for (int c = 0; c < 8; ++c) p[c] = q[mesh.cell(HexId(h))[c]];
+    r.volume += hex_volume(p);
+  }
+  if (std::abs(r.volume - r.block_volume) > kRelTol * r.block_volume) {
+    if (r.volume < r.block_volume)
+      r.reasons.push_back("hex volumes sum to " + fmt(r.volume) + ", short of the block's " + fmt(r.block_volume) +
+                          " (in coarse cells): the template does not fill its block");
+    else
+      r.reasons.push_back("hex volumes sum to " + fmt(r.volume) + ", more than the block's " + fmt(r.block_volume) +
+                          " (in coarse cells): hexes overlap or leave the block");
+  }
+
+  // Half-lattice nodes by key.
+  std::unordered_map<std::uint64_t, std::uint32_t> lattice;
+  std::vector<std::optional<std::uint64_t>> key_of(q.size());
+  for (std::size_t v = 0; v < q.size(); ++v) {
+    if (!used[v]) continue;
+    std::array<std::int64_t, 3> k{};
+    bool on = true;
+    for (int a = 0; a < 3; ++a) {
+      const double t = 2 * q[v][a];
+      const double rt = std::round(t);
+      if (std::abs(t - rt) > 2 * tol || std::abs(rt) > double(1 << 19)) on = false;
+      k[a] = static_cast<std::int64_t>(rt);
+    }
+    if (!on) continue;
+    key_of[v] = pack(k);
+    lattice.emplace(*key_of[v], static_cast<std::uint32_t>(v));
+  }
+
+  // Boundary faces onto block sides and coarse faces.
+  struct Bucket {
+    std::vector<HalfFaceId> faces;
+  };
+  std::map<std::pair<int, std::array<int, 3>>, Bucket> buckets;
+  std::vector<int> side_of_hf(mesh.n_half_faces(), -1);
+  std::array<double, 6> area{};
+  for (HalfFaceId hf : bfaces) {
+    const auto fv = mesh.face_vertices(hf);
+    int side = -1;
+    for (int a = 0; a < 3 && side < 0; ++a)
+      for (int s = 0; s < 2 && side < 0; ++s) {
+        const double target = s ? n[a] : 0;
+        bool all = true;
+        for (VertexId v : fv) all = all && std::abs(q[v.idx()][a] - target) <= tol;
+        if (all) side = hex::face_of(a, s);
+      }
+    if (side < 0) {
+      r.interior_boundary_faces.push_back(hf);
+      continue;
+    }
+    side_of_hf[hf.idx()] = side;
+    ++r.block_boundary_quads;
+    const Vec3 d1 = q[fv[2].idx()] - q[fv[0].idx()], d2 = q[fv[3].idx()] - q[fv[1].idx()];
+    area[static_cast<std::size_t>(side)] += 0.5 * norm(cross(d1, d2));
+    const int a = hex::face_axis(side);
+    Vec3 cen{};
+    for (VertexId v : fv) cen += 0.25 * q[v.idx()];
+    std::array<int, 3> cell{};
+    for (int b = 0; b < 3; ++b)
+      cell[b] = b == a ? (hex::face_side(side) ? n[a] - 1 : 0)
+                       : std::clamp(static_cast<int>(std::floor(cen[b])), 0, n[b] - 1);
+    buckets[{side, cell}].faces.push_back(hf);
+  }
+  if (!r.interior_boundary_faces.empty())
+    r.reasons.push_back(std::to_string(r.interior_boundary_faces.size()) +
+                        " boundary face(s) inside the block (a hole): " +
+                        join(r.interior_boundary_faces, [](HalfFaceId hf) {
+                          return "hex " + std::to_string(hex_of(hf).idx()) + " face " + side_name(local_face_of(hf));
+                        }));
+  for (int s = 0; s < 6; ++s) {
+    const int a = hex::face_axis(s);
+    const double want = static_cast<double>(n[(a + 1) % 3]) * n[(a + 2) % 3];
+    if (std::abs(area[static_cast<std::size_t>(s)] - want) > kRelTol * want)
+      r.reasons.push_back(std::string("side ") + side_name(s) + " of the block: boundary faces cover an area of " +
+                          fmt(area[static_cast<std::size_t>(s)]) + " of " + fmt(want) +
+                          (area[static_cast<std::size_t>(s)] < want ? " (a hole)" : " (faces overlap)"));
+  }
+
+  // Each coarse face: split edges, pattern, Figure A-1 subdivision, signature.
+  std::set<CoarseEdge> measured;
+  r.faces_valid = true;
+  r.sides.resize(6);
+  for (int s = 0; s < 6; ++s) {
+    const int a = hex::face_axis(s), b = (a + 1) % 3, c = (a + 2) % 3;
+    const int level = hex::face_side(s) ? n[a] : 0;
+    std::set<std::uint32_t> side_chords, side_sheets;
+    SideSignature& sig = r.sides[static_cast<std::size_t>(s)];
+    sig.side = s;
+    for (int u = 0; u < n[b]; ++u)
+      for (int v = 0; v < n[c]; ++v) {
+        BlockFaceReport fr;
+        fr.side = s;
+        fr.cell[a] = hex::face_side(s) ? n[a] - 1 : 0;
+        fr.cell[b] = u;
+        fr.cell[c] = v;
+        // Half-lattice key of face-local (i, j) in [0,2]^2.
+        auto key = [&](int i, int j) {
+          std::array<std::int64_t, 3> k{};
+          k[a] = 2 * level;
+          k[b] = 2 * u + i;
+          k[c] = 2 * v + j;
+          return pack(k);
+        };
+        auto edge = [&](int axis, int ob, int oc) {
+          CoarseEdge e;
+          e.axis = axis;
+          e.start[a] = level;
+          e.start[b] = u + ob;
+          e.start[c] = v + oc;
+          return e;
+        };
+        const bool su0 = lattice.count(key(1, 0)) > 0, su1 = lattice.count(key(1, 2)) > 0;
+        const bool sv0 = lattice.count(key(0, 1)) > 0, sv1 = lattice.count(key(2, 1)) > 0;
+        if (su0) measured.insert(edge(b, 0, 0));
+        if (su1) measured.insert(edge(b, 0, 1));
+        if (sv0) measured.insert(edge(c, 0, 0));
+        if (sv1) measured.insert(edge(c, 1, 0));
+        fr.split_edges = int(su0) + int(su1) + int(sv0) + int(sv1);
+        if (fr.split_edges == 0) fr.pattern = FacePattern::None;
+        else if (fr.split_edges == 4) fr.pattern = FacePattern::All;
+        else if (fr.split_edges != 2) fr.pattern = FacePattern::Invalid;
+        else fr.pattern = (su0 && su1) || (sv0 && sv1) ? FacePattern::Opposite : FacePattern::Adjacent;
+
+        std::vector<QuadKey> want;
+        for (const auto& quad : figure_quads(su0, su1, sv0, sv1))
+          want.push_back(sorted({key(quad[0][0], quad[0][1]), key(quad[1][0], quad[1][1]), key(quad[2][0], quad[2][1]),
+                                 key(quad[3][0], quad[3][1])}));
+        std::vector<QuadKey> have;
+        std::set<std::uint32_t> chords, sheets, off;
+        const auto it = buckets.find({s, fr.cell});
+        if (it != buckets.end())
+          for (HalfFaceId hf : it->second.faces) {
+            ++fr.quads;
+            chords.insert(dual.chord_of(hf).idx());
+            for (SheetId sh : dual.sheets_of(hf)) sheets.insert(sh.idx());
+            QuadKey k{};
+            bool ok = true;
+            const auto fv = mesh.face_vertices(hf);
+            for (int i = 0; i < 4; ++i) {
+              if (!key_of[fv[static_cast<std::size_t>(i)].idx()]) {
+                ok = false;
+                off.insert(fv[static_cast<std::size_t>(i)].idx());
+              } else {
+                k[static_cast<std::size_t>(i)] = *key_of[fv[static_cast<std::size_t>(i)].idx()];
+              }
+            }
+            if (ok) have.push_back(sorted(k));
+          }
+        fr.off_lattice_nodes = off.size();
+        std::sort(want.begin(), want.end());
+        std::sort(have.begin(), have.end());
+        fr.matches_figure = fr.pattern != FacePattern::Invalid && off.empty() && want == have;
+        fr.chords = chords.size();
+        fr.sheets.assign(sheets.begin(), sheets.end());
+        side_chords.insert(chords.begin(), chords.end());
+        side_sheets.insert(sheets.begin(), sheets.end());
+        sig.quads += fr.quads;
+
+        const std::string where = std::string("face ") + side_name(s) + " of cell " + cell_str(fr.cell);
+        if (fr.pattern == FacePattern::Invalid) {
+          r.faces_valid = false;
+          r.reasons.push_back(where + ": " + std::to_string(fr.split_edges) +
+                              " split edges (Figure A-1 allows 0, 2 or 4)");
+        } else {
+          r.figure_quads += face_quads(fr.pattern);
+          if (!fr.matches_figure) {
+            std::string why = std::to_string(fr.quads) + " mesh quad(s) there";
+            if (!off.empty()) why += ", " + std::to_string(off.size()) + " node(s) off the half lattice";
+            r.reasons.push_back(where + ": '" + std::string(to_string(fr.pattern)) + "' pattern (" +
+                                std::to_string(fr.split_edges) + " split edges) but not subdivided as Figure A-1 (" +
+                                std::to_string(face_quads(fr.pattern)) + " quads expected; " + why + ")");
+          }
+        }
+        r.faces.push_back(std::move(fr));
+      }
+    sig.chords = side_chords.size();
+    sig.sheets.assign(side_sheets.begin(), side_sheets.end());
+    for (std::uint32_t sh : side_sheets) r.sheet_list[sh].sides.push_back(s);
+  }
+  for (ChordSignature& cs : r.chord_list) {
+    if (cs.closed) continue;
+    const auto ends = dual.chord_ends(ChordId(cs.id));
+    for (int k = 0; k < 2; ++k)
+      if (ends[static_cast<std::size_t>(k)].is_valid())
+        cs.ends[static_cast<std::size_t>(k)] = side_of_hf[ends[static_cast<std::size_t>(k)].idx()];
+  }
+
+  r.measured_edges.assign(measured.begin(), measured.end());
+  if (one_cell) {
+    EdgeMask m = 0;
+    for (int e = 0; e < hex::kEdges; ++e) {
+      const auto& c0 = hex::kCornerCoords[hex::kEdgeCorners[e][0]];
+      if (measured.count(CoarseEdge{hex::edge_axis(e), {c0[0], c0[1], c0[2]}}))
+        m = static_cast<EdgeMask>(m | (1u << e));
+    }
+    r.pattern = SplitPattern(m);
+  }
+
+  // Parity: the quads on the block's sides, and the pattern's Figure A-1 count.
+  r.parity_even = r.block_boundary_quads % 2 == 0 && (!r.faces_valid || r.figure_quads % 2 == 0);
+  if (r.block_boundary_quads % 2 != 0)
+    r.reasons.push_back("odd number of boundary quads on the block's boundary (" + std::to_string(r.block_boundary_quads) +
+                        "): no hex mesh of the block has such a boundary");
+  if (r.faces_valid && r.figure_quads % 2 != 0)
+    r.reasons.push_back("the measured pattern has an odd number of boundary quads under Figure A-1 (" +
+                        std::to_string(r.figure_quads) + "): no hex mesh can fill it");
+
+  const std::string measured_text = r.pattern ? to_bits(*r.pattern) : format_coarse_edges(r.measured_edges);
+  if (intended && *intended != r.measured_edges) {
+    std::vector<CoarseEdge> only_mesh, only_intended;
+    std::set_difference(r.measured_edges.begin(), r.measured_edges.end(), intended->begin(), intended->end(),
+                        std::back_inserter(only_mesh));
+    std::set_difference(intended->begin(), intended->end(), r.measured_edges.begin(), r.measured_edges.end(),
+                        std::back_inserter(only_intended));
+    const std::string intended_text = opt.pattern ? to_bits(*opt.pattern) : format_coarse_edges(*intended);
+    r.reasons.push_back("measured pattern " + (measured_text.empty() ? std::string("(none)") : measured_text) +
+                        " differs from the intended " + (intended_text.empty() ? std::string("(none)") : intended_text) +
+                        " (split only in the mesh: " + (only_mesh.empty() ? "-" : format_coarse_edges(only_mesh)) +
+                        "; only intended: " + (only_intended.empty() ? "-" : format_coarse_edges(only_intended)) + ")");
+  }
+
+  // Equivalence with a library template (one-cell templates only).
+  if (!one_cell) {
+    r.notes.push_back("the library holds one-cell templates: no equivalence for a " + std::to_string(n[0]) + "x" +
+                      std::to_string(n[1]) + "x" + std::to_string(n[2]) + " block");
+  } else if (r.pattern && r.faces_valid) {
+    const std::span<const Template> lib = opt.library ? *opt.library : default_library();
+    if (r.pattern->mask == 0) {
+      r.notes.push_back("no edge is split: the pattern of an unrefined hex");
+    } else if (const Template* t = find_template_for(lib, *r.pattern)) {
+      r.equivalent_to = t->name;
+      r.symmetry = find_symmetry(t->pattern.mask, r.pattern->mask);
+      r.notes.push_back("equivalent to library template " + t->name + (t->label.empty() ? "" : " (" + t->label + ")") +
+                        " under cube symmetry " + std::to_string(r.symmetry));
+    } else {
+      r.notes.push_back("no library template has this pattern's class (canonical " +
+                        to_bits(canonical(*r.pattern)) + ")");
+    }
+  }
+
+  r.valid = r.reasons.empty();
+  return r;
+}
+
+TemplateReport check_hand_template(std::span<const Vec3> points, std::span<const HexCell> cells,
+                                   const CheckOptions& options) {
+  try {
+    const HexMesh mesh(std::vector<Vec3>(points.begin(), points.end()), std::vector<HexCell>(cells.begin(), cells.end()));
+    return check_hand_template(mesh, options);
+  } catch (const TopologyError& e) {
+    TemplateReport r;
+    r.block = options.block;
+    r.hexes = cells.size();
+    r.vertices = points.size();
+    r.reasons.push_back(std::string("the kernel refuses the cells: ") + e.what());
+    try {
+      r.conformity = check_cells(points, cells);
+      r.notes.push_back("as raw cells: " + std::to_string(r.conformity.faces_over_shared) +
+                        " face(s) used by three or more hexes, " + std::to_string(r.conformity.orientation_conflicts) +
+                        " orientation conflict(s) between neighbours");
+    } catch (const TopologyError&) {
+      // Not hexes at all (an id out of range, a repeated node): the kernel's reason says so.
+    }
+    return r;
+  }
+}
+
+TemplateReport check_hand_template_file(const std::string& path, const CheckOptions& options) {
+  try {
+    if (is_node_table_path(path)) {
+      NodeTable t = read_node_table(path);
+      TemplateReport r = check_hand_template(t.mesh, options);
+      if (t.flipped_hexes || t.flipped_globally)
+        r.notes.push_back("node table: " + std::to_string(t.flipped_hexes) + " hex(es) mirrored to agree with their neighbours" +
+                          (t.flipped_globally ? ", then the whole mesh mirrored" : ""));
+      return r;
+    }
+    return check_hand_template(read_mesh(path), options);
+  } catch (const TopologyError& e) {
+    TemplateReport r;
+    r.block = options.block;
+    r.reasons.push_back(std::string("the kernel refuses the cells: ") + e.what());
+    return r;
+  }
+}
+
+}  // namespace hexdual::templates

@@ -1,0 +1,289 @@
+// hexdual check-template: the verdict on a hand-built template (templates/checker.hpp),
+// as a human report or one JSON object. Exit status 0 only for a valid template.
+#ifdef HEXDUAL_HAVE_templates
+
+#include <iostream>
+#include <sstream>
+
+#include "cli.hpp"
+#include "hexdual/templates/checker.hpp"
+
+namespace hexdual::cli {
+namespace {
+
+using namespace hexdual::templates;
+
+constexpr const char* kHelp =
+    "usage: hexdual check-template FILE [--block NX,NY,NZ] [--cell HX,HY,HZ] [--pattern P] [--json]\n"
+    "\n"
+    "Checks a hand-built template: FILE is a mesh in any supported format (.vtk .vtu .mesh\n"
+    ".msh .ovm) or a thesis node table (.txt), meant to fill a block of NX x NY x NZ coarse\n"
+    "cells (default 1,1,1: the mesh's bounding box is the one cell; for a larger block the\n"
+    "cells are cubes of edge max(extent / N), anchored at the bounding box's minimum, unless\n"
+    "--cell gives the cell size).\n"
+    "\n"
+    "Checked: the kernel builds the cells (faces used at most twice, consistent orientation);\n"
+    "no hex with scaled Jacobian <= 0; volumes sum to the block's; every boundary face lies\n"
+    "on the block's boundary and covers it; the boundary is a closed 2-manifold with Euler\n"
+    "characteristic 2, without hanging nodes or dangling chords; every coarse face of the\n"
+    "block carries a 2-D pattern of the thesis's Figure A-1 on the half lattice (0, 2 or 4\n"
+    "split edges, subdivided into 1, 2, 3 or 4 quads as drawn); the number of boundary\n"
+    "quads is even; the measured pattern equals --pattern if given.\n"
+    "Reported besides: the dual signature (per block side: boundary quads = chord ends,\n"
+    "chords, sheets meeting it; closed sheets inside the block vs open ones), the quality\n"
+    "table, and the library template the pattern is equivalent to under the 48 cube\n"
+    "symmetries.\n"
+    "\n"
+    "--pattern P: for a 1x1x1 block, 12 characters 0/1, character e = local edge e split\n"
+    "  (edges 0-3 along x, 4-7 along y, 8-11 along z); for any block, the split boundary\n"
+    "  coarse edges as AXIS@I,J,K separated by ';' (the edge from coarse lattice point\n"
+    "  (I,J,K) one cell along AXIS), e.g. \"x@0,0,0;x@1,0,0\"; \"\" for no split edge.\n"
+    "--json: {\"valid\",\"reasons\",\"pattern\",\"equivalent_to\",\"notes\",\"parity\",\"faces\",\n"
+    "  \"signature\",\"quality\",\"inverted\",...}; \"pattern\" is the measured pattern in the\n"
+    "  --pattern syntax of the block (null when positions are missing or the kernel refused).\n"
+    "Nodes without coordinates (nan in node tables): the topological checks run, the\n"
+    "geometric ones are skipped and the template is not valid.\n"
+    "Exit status: 0 for a valid template, 1 otherwise.\n";
+
+constexpr std::size_t kListMax = 200;
+
+std::string pattern_text(const TemplateReport& r) {
+  if (r.pattern) return to_bits(*r.pattern);
+  return format_coarse_edges(r.measured_edges);
+}
+
+void id_list(Json& j, const std::vector<std::uint32_t>& v) {
+  j.begin_array();
+  for (std::uint32_t x : v) j.value(static_cast<long long>(x));
+  j.end_array();
+}
+
+void cell_json(Json& j, const std::array<int, 3>& c) { j.begin_array().value(c[0]).value(c[1]).value(c[2]).end_array(); }
+
+std::string to_json(const std::string& path, const TemplateReport& r) {
+  Json j;
+  j.begin_object();
+  j.key("file").value(path);
+  j.key("valid").value(r.valid);
+  j.key("reasons").begin_array();
+  for (const auto& s : r.reasons) j.value(s);
+  j.end_array();
+  j.key("pattern");
+  if (r.geometry_checked) j.value(pattern_text(r));
+  else j.null();
+  j.key("equivalent_to");
+  if (r.equivalent_to.empty()) j.null();
+  else j.value(r.equivalent_to);
+  j.key("symmetry").value(r.symmetry);
+  j.key("notes").begin_array();
+  for (const auto& s : r.notes) j.value(s);
+  j.end_array();
+  j.key("kernel_ok").value(r.kernel_ok);
+  j.key("geometry_checked").value(r.geometry_checked);
+  j.key("missing_positions").value(r.missing_positions);
+  j.key("block");
+  cell_json(j, r.block);
+  j.key("hexes").value(r.hexes);
+  j.key("vertices").value(r.vertices);
+  j.key("boundary_quads").value(r.boundary_quads);
+  j.key("volume").value(r.volume);
+  j.key("block_volume").value(r.block_volume);
+  j.key("interior_boundary_faces").value(r.interior_boundary_faces.size());
+  j.key("parity").begin_object();
+  j.key("even").value(r.parity_even);
+  j.key("block_boundary_quads").value(r.block_boundary_quads);
+  j.key("figure_quads").value(r.figure_quads);
+  j.key("faces_valid").value(r.faces_valid);
+  j.end_object();
+  j.key("conformity").begin_object();
+  j.key("conforming").value(r.conformity.conforming);
+  j.key("boundary_euler").value(static_cast<long long>(r.conformity.boundary_euler));
+  j.key("boundary_components").value(r.conformity.boundary_components);
+  j.key("nonmanifold_boundary").value(r.conformity.nonmanifold_boundary());
+  j.key("hanging_nodes").value(r.conformity.hanging_nodes);
+  j.key("dangling_chords").value(r.conformity.dangling_chords);
+  j.key("faces_over_shared").value(r.conformity.faces_over_shared);
+  j.key("orientation_conflicts").value(r.conformity.orientation_conflicts);
+  j.end_object();
+  j.key("faces").begin_array();
+  for (const auto& f : r.faces) {
+    j.begin_object();
+    j.key("side").value(side_name(f.side));
+    j.key("cell");
+    cell_json(j, f.cell);
+    j.key("split_edges").value(f.split_edges);
+    j.key("pattern").value(std::string(to_string(f.pattern)));
+    j.key("quads").value(f.quads);
+    j.key("figure_a1").value(f.matches_figure);
+    j.key("off_lattice_nodes").value(f.off_lattice_nodes);
+    j.key("chords").value(f.chords);
+    j.key("sheets");
+    id_list(j, f.sheets);
+    j.end_object();
+  }
+  j.end_array();
+  j.key("signature").begin_object();
+  j.key("sheets").value(r.sheets);
+  j.key("closed_sheets").value(r.closed_sheets);
+  j.key("chords").value(r.chords);
+  j.key("closed_chords").value(r.closed_chords);
+  j.key("sides").begin_array();
+  for (const auto& s : r.sides) {
+    j.begin_object();
+    j.key("side").value(side_name(s.side));
+    j.key("quads").value(s.quads);
+    j.key("chord_ends").value(s.quads);
+    j.key("chords").value(s.chords);
+    j.key("sheets");
+    id_list(j, s.sheets);
+    j.end_object();
+  }
+  j.end_array();
+  j.key("sheet_list").begin_array();
+  for (std::size_t i = 0; i < r.sheet_list.size() && i < kListMax; ++i) {
+    const auto& s = r.sheet_list[i];
+    j.begin_object();
+    j.key("id").value(static_cast<long long>(s.id));
+    j.key("closed").value(!s.open);
+    j.key("self_intersecting").value(s.self_intersecting);
+    j.key("hexes").value(static_cast<long long>(s.hexes));
+    j.key("sides").begin_array();
+    for (int side : s.sides) j.value(side_name(side));
+    j.end_array();
+    j.end_object();
+  }
+  j.end_array();
+  j.key("chord_list").begin_array();
+  for (std::size_t i = 0; i < r.chord_list.size() && i < kListMax; ++i) {
+    const auto& c = r.chord_list[i];
+    j.begin_object();
+    j.key("id").value(static_cast<long long>(c.id));
+    j.key("closed").value(c.closed);
+    j.key("hexes").value(static_cast<long long>(c.length));
+    j.key("ends").begin_array();
+    if (!c.closed)
+      for (int e : c.ends) j.value(r.geometry_checked ? side_name(e) : "unknown");
+    j.end_array();
+    j.end_object();
+  }
+  j.end_array();
+  j.end_object();
+  j.key("quality").begin_object();
+  j.key("elements").value(r.quality.elements);
+  j.key("ave").value(r.quality.ave);
+  j.key("std").value(r.quality.std);
+  j.key("min").value(r.quality.min);
+  j.key("max").value(r.quality.max);
+  j.key("inverted").value(r.inverted.size());
+  j.key("degenerate").value(r.degenerate.size());
+  j.key("undefined").value(r.quality.undefined);
+  j.end_object();
+  j.key("inverted").begin_array();
+  for (std::size_t i = 0; i < r.inverted.size() && i < kListMax; ++i) j.value(static_cast<long long>(r.inverted[i].idx()));
+  j.end_array();
+  j.end_object();
+  return j.str();
+}
+
+std::string sides_str(const std::vector<int>& sides) {
+  std::string s;
+  for (int x : sides) {
+    if (!s.empty()) s += ' ';
+    s += side_name(x);
+  }
+  return s.empty() ? "-" : s;
+}
+
+void human(const std::string& path, const TemplateReport& r) {
+  std::ostream& os = std::cout;
+  os << path << ": " << (r.valid ? "VALID template" : "NOT a valid template") << " of a " << r.block[0] << "x"
+     << r.block[1] << "x" << r.block[2] << " block; " << r.hexes << " hexes, " << r.vertices << " nodes, "
+     << r.boundary_quads << " boundary quads\n";
+  if (!r.reasons.empty()) {
+    os << "reasons:\n";
+    for (const auto& s : r.reasons) os << "  - " << s << '\n';
+  }
+  for (const auto& s : r.notes) os << "note: " << s << '\n';
+  if (!r.kernel_ok) return;
+  if (r.geometry_checked) {
+    const std::string p = pattern_text(r);
+    os << "pattern: " << (p.empty() ? "(no split edge)" : p) << "  (" << r.measured_edges.size()
+       << " split coarse edges; Figure A-1 quads " << r.figure_quads << ", block boundary quads "
+       << r.block_boundary_quads << ", parity " << (r.parity_even ? "even" : "ODD") << ")\n";
+    os << "volume: " << r.volume << " of " << r.block_volume << " coarse cells\n";
+    os << "block faces:\n";
+    for (const auto& f : r.faces) {
+      os << "  " << side_name(f.side) << " of cell (" << f.cell[0] << "," << f.cell[1] << "," << f.cell[2]
+         << "): " << f.split_edges << " split, " << to_string(f.pattern) << ", " << f.quads << " quads"
+         << (f.matches_figure ? "" : " (NOT Figure A-1)") << ", " << f.chords << " chords ending\n";
+    }
+  }
+  os << "dual signature: " << r.sheets << " sheets (" << r.closed_sheets << " closed inside the block, "
+     << r.sheets - r.closed_sheets << " crossing its boundary), " << r.chords << " chords (" << r.closed_chords
+     << " closed)\n";
+  for (const auto& s : r.sides) {
+    os << "  side " << side_name(s.side) << ": " << s.quads << " quads = chord ends, " << s.chords << " chords, sheets";
+    for (auto id : s.sheets) os << ' ' << id;
+    os << '\n';
+  }
+  for (std::size_t i = 0; i < r.sheet_list.size() && i < 40; ++i) {
+    const auto& s = r.sheet_list[i];
+    os << "  sheet " << s.id << ": " << (s.open ? "open" : "closed") << ", " << s.hexes << " hexes"
+       << (s.self_intersecting ? ", self-intersecting" : "") << (s.open && r.geometry_checked ? std::string(", sides ").append(sides_str(s.sides)) : std::string())
+       << '\n';
+  }
+  if (r.sheet_list.size() > 40) os << "  ... " << r.sheet_list.size() - 40 << " more sheets\n";
+  os << "quality (scaled Jacobian):\n" << format_quality_table(r.quality);
+  if (r.quality.undefined) os << "  (" << r.quality.undefined << " hexes without positions not in the table)\n";
+  os << "inverted hexes: " << r.inverted.size();
+  for (std::size_t i = 0; i < r.inverted.size() && i < 20; ++i) os << ' ' << r.inverted[i].idx();
+  os << '\n';
+  os << "equivalent to: " << (r.equivalent_to.empty() ? "(no library template)" : r.equivalent_to) << '\n';
+}
+
+int run(int argc, char** argv) {
+  const Args args(argc, argv, {});
+  if (args.help()) return print_help(kHelp);
+  args.allow({"block", "cell", "pattern"});
+  if (args.positional().size() != 1) throw UsageError("expected one FILE");
+  const std::string& path = args.positional()[0];
+
+  CheckOptions opt;
+  if (const auto b = args.get("block")) {
+    const auto d = parse_dims(*b, 3, "--block");
+    for (int a = 0; a < 3; ++a) opt.block[static_cast<std::size_t>(a)] = static_cast<int>(d[static_cast<std::size_t>(a)]);
+  }
+  if (const auto c = args.get("cell")) {
+    const auto v = parse_numbers(*c, "--cell");
+    if (v.size() != 3 || !(v[0] > 0 && v[1] > 0 && v[2] > 0)) throw UsageError("--cell expects three sizes > 0");
+    opt.cell = Vec3{v[0], v[1], v[2]};
+  }
+  if (const auto p = args.get("pattern")) {
+    const bool one_cell = opt.block == std::array<int, 3>{1, 1, 1};
+    const bool bits = p->size() == 12 && p->find_first_not_of("01") == std::string::npos;
+    try {
+      if (bits) {
+        if (!one_cell) throw UsageError("a 12-bit --pattern is for a 1x1x1 block; use AXIS@I,J,K;... for larger blocks");
+        opt.pattern = pattern_from_bits(*p);
+      } else {
+        opt.split_edges = parse_coarse_edges(*p);
+      }
+    } catch (const UsageError&) {
+      throw;
+    } catch (const Error& e) {
+      throw UsageError(std::string("--pattern: ") + e.what());
+    }
+  }
+  const TemplateReport r = check_hand_template_file(path, opt);
+  if (args.has("json")) std::cout << to_json(path, r) << '\n';
+  else human(path, r);
+  return r.valid ? 0 : 1;
+}
+
+}  // namespace
+}  // namespace hexdual::cli
+
+HEXDUAL_COMMAND("check-template", "verdict on a hand-built template: block, Figure A-1 patterns, dual signature, quality",
+                hexdual::cli::run);
+
+#endif  // HEXDUAL_HAVE_templates
