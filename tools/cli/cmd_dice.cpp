@@ -1,0 +1,54 @@
+// hexdual dice: splits one sheet into two parallel sheets (dual/sheet_ops.hpp).
+#include <cstdlib>
+#include <iostream>
+
+#include "cli.hpp"
+#include "hexdual/core/io.hpp"
+#include "hexdual/dual/sheet_ops.hpp"
+
+namespace {
+
+using namespace hexdual;
+
+constexpr const char* kHelp =
+    "usage: hexdual dice MESH --sheet N -o OUT [--json]\n"
+    "\n"
+    "Splits every hex of sheet N (numbered as `hexdual dual` lists them) in two across the\n"
+    "sheet, each of its edges at the midpoint: the sheet becomes two parallel sheets.\n"
+    "Refused (exit 1, no OUT written) with the reason: N out of range or a self-intersecting sheet.\n"
+    "Prints \"wrote OUT: H hexes (+N), S sheets\"; --json prints {\"hexes\",\"added_hexes\",\"sheets\",\n"
+    "\"new_sheets\":[ids]}.\n";
+
+int run(int argc, char** argv) {
+  const cli::Args args(argc, argv, {});
+  if (args.help()) return cli::print_help(kHelp);
+  args.allow({"sheet", "o"});
+  if (args.positional().size() != 1) throw cli::UsageError("expected one MESH");
+  const std::string text = args.require("sheet");
+  char* end = nullptr;
+  const long long n = std::strtoll(text.c_str(), &end, 10);
+  if (text.empty() || *end != '\0' || n < 0 || n >= static_cast<long long>(kInvalidIndex))
+    throw cli::UsageError("--sheet: '" + text + "' is not a sheet id");
+  const std::string out = args.require("o");
+  (void)format_from_path(out);
+
+  const HexMesh mesh = read_mesh(args.positional()[0]);
+  const SheetOpResult r = dice(mesh, SheetId(static_cast<std::uint32_t>(n)));
+  write_mesh(r.mesh, out);
+  if (args.has("json")) {
+    cli::Json j;
+    j.begin_object().key("hexes").value(r.mesh.n_hexes()).key("added_hexes").value(r.created.size());
+    j.key("sheets").value(r.dual.n_sheets()).key("new_sheets").begin_array();
+    for (SheetId s : r.new_sheets) j.value(static_cast<long long>(s.idx()));
+    j.end_array().end_object();
+    std::cout << j.str() << '\n';
+  } else {
+    std::cout << "wrote " << out << ": " << r.mesh.n_hexes() << " hexes (+" << r.created.size() << "), "
+              << r.dual.n_sheets() << " sheets\n";
+  }
+  return 0;
+}
+
+}  // namespace
+
+HEXDUAL_COMMAND("dice", "split a sheet into two parallel sheets", run);

@@ -1,0 +1,53 @@
+// hexdual extract-sheet: collapses one sheet's layer of hexes (dual/sheet_ops.hpp).
+#include <cstdlib>
+#include <iostream>
+
+#include "cli.hpp"
+#include "hexdual/core/io.hpp"
+#include "hexdual/dual/sheet_ops.hpp"
+
+namespace {
+
+using namespace hexdual;
+
+constexpr const char* kHelp =
+    "usage: hexdual extract-sheet MESH --sheet N -o OUT [--json]\n"
+    "\n"
+    "Removes sheet N (numbered as `hexdual dual` lists them): its hexes are deleted and each\n"
+    "of its edges collapses to its midpoint.\n"
+    "Refused (exit 1, no OUT written) with the reason: N out of range, a self-intersecting or\n"
+    "self-touching sheet, or a result that would not be a valid mesh.\n"
+    "Prints \"wrote OUT: H hexes (-N), S sheets\"; --json prints {\"hexes\",\"removed_hexes\",\"sheets\"}.\n";
+
+int run(int argc, char** argv) {
+  const cli::Args args(argc, argv, {});
+  if (args.help()) return cli::print_help(kHelp);
+  args.allow({"sheet", "o"});
+  if (args.positional().size() != 1) throw cli::UsageError("expected one MESH");
+  const std::string text = args.require("sheet");
+  char* end = nullptr;
+  const long long n = std::strtoll(text.c_str(), &end, 10);
+  if (text.empty() || *end != '\0' || n < 0 || n >= static_cast<long long>(kInvalidIndex))
+    throw cli::UsageError("--sheet: '" + text + "' is not a sheet id");
+  const std::string out = args.require("o");
+  (void)format_from_path(out);
+
+  const HexMesh mesh = read_mesh(args.positional()[0]);
+  const SheetOpResult r = extract_sheet(mesh, SheetId(static_cast<std::uint32_t>(n)));
+  write_mesh(r.mesh, out);
+  const std::size_t removed = mesh.n_hexes() - r.mesh.n_hexes();
+  if (args.has("json")) {
+    cli::Json j;
+    j.begin_object().key("hexes").value(r.mesh.n_hexes()).key("removed_hexes").value(removed);
+    j.key("sheets").value(r.dual.n_sheets()).end_object();
+    std::cout << j.str() << '\n';
+  } else {
+    std::cout << "wrote " << out << ": " << r.mesh.n_hexes() << " hexes (-" << removed << "), " << r.dual.n_sheets()
+              << " sheets\n";
+  }
+  return 0;
+}
+
+}  // namespace
+
+HEXDUAL_COMMAND("extract-sheet", "collapse a sheet's layer of hexes", run);

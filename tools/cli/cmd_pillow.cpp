@@ -1,0 +1,74 @@
+// hexdual pillow: sheet insertion by pillowing a shrink set of hexes (dual/sheet_ops.hpp).
+#include <cstdlib>
+#include <iostream>
+#include <sstream>
+
+#include "cli.hpp"
+#include "hexdual/core/io.hpp"
+#include "hexdual/dual/sheet_ops.hpp"
+
+namespace {
+
+using namespace hexdual;
+
+constexpr const char* kHelp =
+    "usage: hexdual pillow MESH --cells ID,ID,... -o OUT [--shrink T] [--domain-boundary] [--json]\n"
+    "\n"
+    "Inserts a new sheet around the shrink set (the hexes ID,...; 0-based, duplicates ignored):\n"
+    "every face between a set hex and a hex outside the set gets a new hex, and the set is\n"
+    "shrunk by moving its copies of those faces' nodes inward by T (default 1/3) of a local\n"
+    "edge length. Faces of the set on the domain boundary are not pillowed (the sheet meets\n"
+    "the boundary there) unless --domain-boundary is given.\n"
+    "Refused (exit 1, no OUT written) with the reason: an empty set, an id out of range, a set\n"
+    "that is the whole mesh, or one whose boundary is non-manifold (set hexes, or hexes\n"
+    "outside it, meeting only along an edge or at a vertex).\n"
+    "Prints \"wrote OUT: H hexes (+N), S sheets (+K)\"; --json prints {\"hexes\",\"added_hexes\",\n"
+    "\"sheets\",\"new_sheets\":[ids]}.\n";
+
+std::vector<HexId> parse_ids(const std::string& text) {
+  std::vector<HexId> out;
+  std::stringstream ss(text);
+  std::string item;
+  while (std::getline(ss, item, ',')) {
+    char* end = nullptr;
+    const long long v = std::strtoll(item.c_str(), &end, 10);
+    if (item.empty() || *end != '\0' || v < 0 || v >= static_cast<long long>(kInvalidIndex))
+      throw cli::UsageError("--cells: '" + item + "' is not a hex id");
+    out.push_back(HexId(static_cast<std::uint32_t>(v)));
+  }
+  return out;
+}
+
+int run(int argc, char** argv) {
+  const cli::Args args(argc, argv, {"domain-boundary"});
+  if (args.help()) return cli::print_help(kHelp);
+  args.allow({"cells", "o", "shrink", "domain-boundary"});
+  if (args.positional().size() != 1) throw cli::UsageError("expected one MESH");
+  const std::vector<HexId> set = parse_ids(args.require("cells"));
+  const std::string out = args.require("o");
+  PillowOptions o;
+  if (auto t = args.get("shrink")) o.shrink = cli::parse_numbers(*t, "--shrink").at(0);
+  o.pillow_domain_boundary = args.has("domain-boundary");
+  (void)format_from_path(out);  // a bad output name fails before any work
+
+  const HexMesh mesh = read_mesh(args.positional()[0]);
+  const std::size_t sheets_before = compute_dual(mesh, {false}).n_sheets();
+  const SheetOpResult r = pillow(mesh, set, o);
+  write_mesh(r.mesh, out);
+  if (args.has("json")) {
+    cli::Json j;
+    j.begin_object().key("hexes").value(r.mesh.n_hexes()).key("added_hexes").value(r.created.size());
+    j.key("sheets").value(r.dual.n_sheets()).key("new_sheets").begin_array();
+    for (SheetId s : r.new_sheets) j.value(static_cast<long long>(s.idx()));
+    j.end_array().end_object();
+    std::cout << j.str() << '\n';
+  } else {
+    std::cout << "wrote " << out << ": " << r.mesh.n_hexes() << " hexes (+" << r.created.size() << "), "
+              << r.dual.n_sheets() << " sheets (+" << r.dual.n_sheets() - sheets_before << ")\n";
+  }
+  return 0;
+}
+
+}  // namespace
+
+HEXDUAL_COMMAND("pillow", "insert a sheet by pillowing a shrink set of hexes", run);
