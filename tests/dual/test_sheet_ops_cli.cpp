@@ -1,0 +1,119 @@
+// The check / pillow / extract-sheet / dice commands end to end: exit codes, JSON keys,
+// and no output file when an operation is refused.
+#include <catch2/catch.hpp>
+
+#include <cstdio>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+#include <string>
+
+#include "hexdual/core/io.hpp"
+#include "test_dual_fixtures.hpp"
+
+namespace fs = std::filesystem;
+
+namespace {
+
+struct Run {
+  int code = -1;
+  std::string out;
+};
+
+Run run(const std::string& args, const fs::path& dir) {
+  const fs::path out = dir / "stdout.txt";
+  const std::string cmd = std::string(HEXDUAL_CLI) + " " + args + " > " + out.string() + " 2>&1";
+  const int status = std::system(cmd.c_str());
+  Run r;
+  r.code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+  std::ifstream in(out);
+  std::stringstream ss;
+  ss << in.rdbuf();
+  r.out = ss.str();
+  return r;
+}
+
+fs::path scratch(const std::string& name) {
+  const fs::path d = fs::temp_directory_path() / ("hexdual_sheet_ops_cli_" + name);
+  fs::remove_all(d);
+  fs::create_directories(d);
+  return d;
+}
+
+bool has(const std::string& s, const std::string& part) { return s.find(part) != std::string::npos; }
+
+}  // namespace
+
+TEST_CASE("cli: check, pillow, extract-sheet, dice", "[dual][cli]") {
+  const fs::path d = scratch("ops");
+  const std::string grid = (d / "g.vtk").string();
+  hexdual::write_mesh(fixtures::grid(3, 3, 3), grid);
+
+  Run r = run("check " + grid + " --json", d);
+  CHECK(r.code == 0);
+  for (const char* key : {"\"conforming\":true", "\"dangling_chords\":0", "\"hanging_nodes\":0", "\"faces_over_shared\":0",
+                          "\"nonmanifold_boundary\":0", "\"boundary_euler\":2", "\"inverted\":0"})
+    CHECK(has(r.out, key));
+
+  const std::string pillowed = (d / "p.vtk").string();
+  r = run("pillow " + grid + " --cells 13 -o " + pillowed, d);
+  CHECK(r.code == 0);
+  CHECK(has(r.out, "33 hexes (+6), 10 sheets (+1)"));
+  CHECK(run("check " + pillowed, d).code == 0);
+
+  const std::string extracted = (d / "e.vtk").string();
+  r = run("extract-sheet " + pillowed + " --sheet 9 -o " + extracted + " --json", d);
+  CHECK(r.code == 0);
+  CHECK(has(r.out, "\"hexes\":27"));
+  CHECK(has(r.out, "\"sheets\":9"));
+
+  const std::string diced = (d / "d.vtk").string();
+  r = run("dice " + grid + " --sheet 0 -o " + diced + " --json", d);
+  CHECK(r.code == 0);
+  CHECK(has(r.out, "\"hexes\":36"));
+  CHECK(has(r.out, "\"sheets\":10"));
+  CHECK(run("check " + diced, d).code == 0);
+
+  SECTION("refusals: exit 1, the reason, no output file") {
+    const fs::path bad = d / "bad.vtk";
+    r = run("pillow " + grid + " --cells 0,13 -o " + bad.string(), d);
+    CHECK(r.code == 1);
+    CHECK(has(r.out, "non-manifold"));
+    CHECK_FALSE(fs::exists(bad));
+    r = run("extract-sheet " + grid + " --sheet 99 -o " + bad.string(), d);
+    CHECK(r.code == 1);
+    CHECK(has(r.out, "out of range"));
+    CHECK_FALSE(fs::exists(bad));
+    r = run("dice " + grid + " --sheet x -o " + bad.string(), d);
+    CHECK(r.code == 2);
+    CHECK_FALSE(fs::exists(bad));
+  }
+  SECTION("help") {
+    for (const char* cmd : {"check", "pillow", "extract-sheet", "dice"}) {
+      r = run(std::string(cmd) + " --help", d);
+      CHECK(r.code == 0);
+      CHECK(has(r.out, "usage: hexdual"));
+    }
+  }
+}
+
+TEST_CASE("cli: check reports a non-conforming mesh and a face used three times", "[dual][cli]") {
+  const fs::path d = scratch("check");
+  // A 2x2 refinement interface built by hand: the 1-to-8 fixture is in test_conformity;
+  // here the over-shared file, which the kernel refuses, goes through the raw fallback.
+  const std::string over = (d / "over.vtk").string();
+  {
+    std::ofstream f(over);
+    f << "# vtk DataFile Version 3.0\nover\nASCII\nDATASET UNSTRUCTURED_GRID\nPOINTS 16 double\n"
+         "0 0 0 1 0 0 1 1 0 0 1 0 0 0 1 1 0 1 1 1 1 0 1 1\n"
+         "0 0 2 1 0 2 1 1 2 0 1 2 2 0 2 3 0 2 3 1 2 2 1 2\n"
+         "CELLS 3 27\n8 0 1 2 3 4 5 6 7\n8 4 5 6 7 8 9 10 11\n8 4 5 6 7 12 13 14 15\n"
+         "CELL_TYPES 3\n12 12 12\n";
+  }
+  const Run r = run("check " + over + " --json", d);
+  CHECK(r.code == 1);
+  CHECK(has(r.out, "\"faces_over_shared\":1"));
+  CHECK(has(r.out, "\"conforming\":false"));
+  CHECK(has(r.out, "\"kernel_refused\":true"));
+}
