@@ -199,6 +199,52 @@ TEST_CASE("collapse a chord of a grid", "[dual][sheet_ops]") {
   require_valid(r.mesh);
 }
 
+TEST_CASE("collapse chords on the boundary of a grid", "[dual][sheet_ops]") {
+  const HexMesh m = fixtures::grid(3, 3, 3);
+  const DualStructure d = compute_dual(m);
+  SECTION("a chord on a boundary face: like the interior one") {
+    const SheetOpResult r = collapse_chord(m, d, d.chord_of(HexId(cell_id(3, 3, 1, 0, 0)), 2), 0);
+    CHECK(r.mesh.n_hexes() == 24);
+    CHECK(r.dual.n_chords() == 26);
+    CHECK(r.dual.n_sheets() == 9);
+    require_valid(r.mesh);
+  }
+  SECTION("the corner column, along the diagonal avoiding the domain corner") {
+    // Corners (1,0) and (0,1) of the column merge; hexes (1,0,k) and (0,1,k) are glued
+    // through their x- and y- faces. Per level k the x-chord of row j = 0 runs on into
+    // the y-chord of column i = 0: 3 fewer chords, and the collapsed one: 27 - 4 = 23.
+    // The glued face identifies y-edges of (1,0,k) (sheet of layer j = 0) with x-edges of
+    // (0,1,k) (sheet of layer i = 0): those two sheets become one, 9 - 1 = 8.
+    const SheetOpResult r = collapse_chord(m, d, d.chord_of(HexId(0), 2), 1);
+    CHECK(r.mesh.n_hexes() == 24);
+    CHECK(r.dual.n_chords() == 23);
+    CHECK(r.dual.n_sheets() == 8);
+    require_valid(r.mesh);
+  }
+  SECTION("a boundary sheet extracted: a 2x3x3 grid") {
+    const SheetOpResult r = extract_sheet(m, d, d.sheet_of(HexId(0), 0));
+    CHECK(r.mesh.n_hexes() == 18);
+    CHECK(r.dual.n_sheets() == grid_sheets(2, 3, 3));
+    CHECK(r.dual.n_chords() == grid_chords(2, 3, 3));
+    require_valid(r.mesh);
+  }
+}
+
+TEST_CASE("dice the pillow sheet", "[dual][sheet_ops]") {
+  // The pillow layer around the centre of 3x3x3 has 6 hexes; its tangential chords are
+  // 3 closed rings of 4 hexes (one around each axis), doubled by dicing: chords 30 + 3.
+  const HexMesh m = fixtures::grid(3, 3, 3);
+  const SheetOpResult p = pillow(m, std::vector<HexId>{HexId(13)});
+  REQUIRE(p.dual.n_chords() == 30);
+  const SheetOpResult r = dice(p.mesh, p.dual, p.new_sheets.at(0));
+  CHECK(r.mesh.n_hexes() == 33 + 6);
+  CHECK(r.dual.n_sheets() == 11);
+  CHECK(r.dual.n_chords() == 33);
+  REQUIRE(r.new_sheets.size() == 2);
+  for (SheetId s : r.new_sheets) CHECK(r.dual.sheet(s).closed());
+  require_valid(r.mesh);
+}
+
 TEST_CASE("sheet operations refuse with the reason", "[dual][sheet_ops][errors]") {
   std::string msg;
   const HexMesh g = fixtures::grid(3, 3, 3);
@@ -222,6 +268,21 @@ TEST_CASE("sheet operations refuse with the reason", "[dual][sheet_ops][errors]"
     REQUIRE(bad.is_valid());
     CHECK(refusal([&] { (void)extract_sheet(band, d, bad); }, msg) == SheetOpError::Reason::SelfTouching);
     CHECK(contains(msg, "self-touching"));
+  }
+  SECTION("collapsing a chord that closes with the other diagonal, or leaves nothing") {
+    const HexMesh ring = fixtures::twisted_ring(6, 1).mesh();
+    const DualStructure d = compute_dual(ring);
+    ChordId closed;
+    for (std::uint32_t c = 0; c < d.n_chords(); ++c)
+      if (d.chord(ChordId(c)).closed) closed = ChordId(c);
+    REQUIRE(closed.is_valid());
+    CHECK(refusal([&] { (void)collapse_chord(ring, d, closed); }, msg) == SheetOpError::Reason::ChordTwisted);
+    CHECK(contains(msg, "other diagonal"));
+    const HexMesh column = fixtures::grid(1, 1, 3);
+    const DualStructure dc = compute_dual(column);
+    CHECK(refusal([&] { (void)collapse_chord(column, dc, dc.chord_of(HexId(0), 2)); }, msg) ==
+          SheetOpError::Reason::InvalidResult);
+    CHECK(contains(msg, "no hexes"));
   }
   SECTION("out-of-range sheet and chord") {
     CHECK(refusal([&] { (void)extract_sheet(g, SheetId(99)); }, msg) == SheetOpError::Reason::SheetOutOfRange);

@@ -175,9 +175,12 @@ struct PillowOptions {
 /// of the chord touching: SelfTouching); the kernel accepts the result, some hex remains
 /// and the boundary stays manifold (InvalidResult). For a chord ending on the boundary,
 /// the boundary quads at its ends are collapsed too.
-/// Postconditions: hexes - length of c; chords - 1 (the two sheets crossing along c are
-/// re-joined, their number is unchanged in a grid: each becomes two bent halves joined
-/// with the other's).
+/// Postconditions: hexes - length of c. The sheet and chord counts depend on where c is:
+/// for a chord of a grid not on a corner column (interior, or on a boundary face), chords
+/// - 1 and sheets unchanged (the two sheets crossing along c are re-joined: each half of
+/// one continues into a half of the other); collapsing a corner column of a grid along
+/// the diagonal that avoids the domain corner merges its two sheets (3x3x3: sheets 9 -> 8,
+/// chords 27 -> 23). The result's dual (recomputed) has the exact numbers.
 [[nodiscard]] SheetOpResult collapse_chord(const HexMesh& mesh, const DualStructure& dual, ChordId c, int diagonal = 0);
 [[nodiscard]] SheetOpResult collapse_chord(const HexMesh& mesh, ChordId c, int diagonal = 0);
 
