@@ -476,6 +476,8 @@ Piece instantiate(const Template& t, int symmetry, const HexPoints& corners) {
     out.local[i] = q;
     out.points[i] = trilinear(corners, Vec3{q[0] / d, q[1] / d, q[2] / d});
   }
+  for (int e : t.directional_edges) out.directional_edges.push_back(s.edge[static_cast<std::size_t>(e)]);
+  for (int c : t.directional_nodes) out.directional_nodes.push_back(s.corner[static_cast<std::size_t>(c)]);
   out.hexes.reserve(t.hexes.size());
   for (const HexCell& c : t.hexes) {
     if (s.preserves_orientation) {

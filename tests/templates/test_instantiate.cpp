@@ -111,6 +111,23 @@ TEST_CASE("every template under all 48 symmetries in a distorted hex", "[templat
       mapped.pattern = p.pattern;
       CHECK(measured_pattern(mapped) == p.pattern);
       CHECK(check_template(mapped).empty());
+      // Directional entities travel with the pattern (thesis: the shaded edges and nodes
+      // that orient a template): b and e split the edges touching their directional edge,
+      // c the edges at its directional node, a the edges touching exactly one of its two.
+      if (t.name == "edge-pillow" || t.name == "one-to-six") {
+        REQUIRE(p.directional_edges.size() == 1);
+        const int e = p.directional_edges[0];
+        CHECK((p.pattern.mask & edges_touching(e)) == edges_touching(e));
+        CHECK(p.pattern.split(e) == (t.name == "one-to-six"));
+      }
+      if (t.name == "vertex-pillow") {
+        REQUIRE(p.directional_nodes.size() == 1);
+        CHECK(p.pattern.mask == corner_edges(p.directional_nodes[0]));
+      }
+      if (t.name == "face-pillow") {
+        REQUIRE(p.directional_edges.size() == 2);
+        CHECK(p.pattern.mask == (edges_touching(p.directional_edges[0]) ^ edges_touching(p.directional_edges[1])));
+      }
       // Placed: positive, and the corners of the cube land on the hex's corners.
       const HexMesh m(p.points, p.hexes);
       const QualityTable q = quality_table(m);

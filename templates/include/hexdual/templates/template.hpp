@@ -95,6 +95,8 @@ struct Piece {
   std::vector<LatticePoint> local;    ///< lattice coordinates in the target hex's frame
   std::vector<Vec3> points;           ///< placed by the hex's trilinear map
   std::vector<HexCell> hexes;         ///< indices into points, positive orientation
+  std::vector<int> directional_edges; ///< the template's, mapped into the target's local edges
+  std::vector<int> directional_nodes; ///< the template's, mapped into the target's local corners
 };
 
 /// Places t under symmetry s into the hex with corners `corners` (VTK order): points are
