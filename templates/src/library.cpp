@@ -57,4 +57,40 @@ const Template* find_template_for(std::span<const Template> library, SplitPatter
   return nullptr;
 }
 
+PlacementTable::PlacementTable(std::span<const Template> library, const std::string& family) {
+  index_.fill(-1);
+  HexPoints unit{};
+  for (int c = 0; c < hex::kCorners; ++c)
+    unit[static_cast<std::size_t>(c)] = {double(hex::kCornerCoords[c][0]), double(hex::kCornerCoords[c][1]),
+                                         double(hex::kCornerCoords[c][2])};
+  for (const Template& t : library) {
+    if (t.family != family) continue;
+    // Orientation-preserving symmetries first, so that a mask reached by both gets a
+    // placement without mirrored cells.
+    for (int pass = 0; pass < 2; ++pass)
+      for (int s = 0; s < hex::kSymmetries; ++s) {
+        if (hex::kCubeSymmetries[static_cast<std::size_t>(s)].preserves_orientation != (pass == 0)) continue;
+        const EdgeMask m = apply_symmetry(s, t.pattern.mask);
+        if (index_[m] >= 0) continue;
+        Piece piece = instantiate(t, s, unit);
+        Placement p;
+        p.tmpl = &t;
+        p.symmetry = s;
+        p.pattern = piece.pattern;
+        p.local = std::move(piece.local);
+        p.uvw = std::move(piece.points);  // the unit cube's trilinear map is the identity
+        p.hexes = std::move(piece.hexes);
+        p.directional_edges = std::move(piece.directional_edges);
+        p.directional_nodes = std::move(piece.directional_nodes);
+        index_[m] = static_cast<int>(placements_.size());
+        placements_.push_back(std::move(p));
+      }
+  }
+}
+
+void PlacementTable::place(const Placement& p, const HexPoints& corners, std::span<Vec3> out) {
+  if (out.size() != p.uvw.size()) throw Error("PlacementTable::place: output has the wrong size");
+  for (std::size_t i = 0; i < p.uvw.size(); ++i) out[i] = trilinear(corners, p.uvw[i]);
+}
+
 }  // namespace hexdual::templates

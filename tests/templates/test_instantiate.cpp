@@ -257,3 +257,32 @@ TEST_CASE("welder keys are exact lattice keys", "[templates][instantiate]") {
   const Piece p = instantiate(*find_template(default_library(), "face-pillow"), 0, cell_points(g, dims, 0, 0, 0));
   CHECK_THROWS_AS(w3.add(p, {0, 0, 0}), Error);
 }
+
+TEST_CASE("placement table: every mask of the a-f orbits, placed as instantiate does", "[templates][instantiate]") {
+  const auto lib = default_library();
+  const PlacementTable table(lib);
+  // Orbit sizes 3 + 12 + 8 + 3 + 12 + 1.
+  CHECK(table.size() == 39);
+  const HexPoints cell = cell_points(distorted_grid({3, 3, 3}, 0.12), {3, 3, 3}, 1, 1, 1);
+  std::size_t found = 0;
+  for (unsigned mm = 0; mm <= kAllEdges; ++mm) {
+    const auto m = static_cast<EdgeMask>(mm);
+    const Placement* p = table.find(m);
+    const Template* t = find_template_for(lib, SplitPattern(m));
+    CHECK((p != nullptr) == (t != nullptr && m != 0));
+    if (!p) continue;
+    ++found;
+    INFO(to_bits(SplitPattern(m)));
+    CHECK(p->pattern.mask == m);
+    CHECK(p->tmpl == t);
+    CHECK(hex::kCubeSymmetries[static_cast<std::size_t>(p->symmetry)].preserves_orientation);
+    const Piece ref = instantiate(*t, p->symmetry, cell);
+    std::vector<Vec3> pts(p->uvw.size());
+    PlacementTable::place(*p, cell, pts);
+    for (std::size_t i = 0; i < pts.size(); ++i) CHECK(norm(pts[i] - ref.points[i]) < 1e-12);
+    CHECK(p->hexes == ref.hexes);
+    CHECK(p->local == ref.local);
+  }
+  CHECK(found == 39);
+  CHECK(table.find(0x001) == nullptr);
+}
