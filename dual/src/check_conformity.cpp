@@ -67,16 +67,14 @@ struct FaceKey {
   std::array<std::uint32_t, 4> v;
   friend bool operator==(const FaceKey&, const FaceKey&) = default;
 };
-struct FaceKeyHash {
-  std::size_t operator()(const FaceKey& k) const noexcept {
-    std::uint64_t h = 0x9e3779b97f4a7c15ull;
-    for (std::uint32_t x : k.v) {
-      h ^= x + 0x9e3779b97f4a7c15ull + (h << 6) + (h >> 2);
-      h *= 0xff51afd7ed558ccdull;
-    }
-    return static_cast<std::size_t>(h ^ (h >> 33));
-  }
-};
+
+std::uint64_t hash_key(const FaceKey& k) {
+  std::uint64_t h = (static_cast<std::uint64_t>(k.v[0]) << 32 | k.v[1]) * 0x9e3779b97f4a7c15ull;
+  h ^= (static_cast<std::uint64_t>(k.v[2]) << 32 | k.v[3]) * 0xc2b2ae3d27d4eb4full;
+  h ^= h >> 31;
+  h *= 0xff51afd7ed558ccdull;
+  return h ^ (h >> 29);
+}
 
 /// The face's cycle started at its lowest id, run in the direction that makes the
 /// second id lower than the fourth; `reversed` says whether that direction is the
@@ -108,29 +106,42 @@ FaceTable faces_from_cells(std::span<const Vec3> points, std::span<const HexCell
   }
   FaceTable t;
   t.face_of_hf.resize(6 * nh);
-  std::unordered_map<FaceKey, std::uint32_t, FaceKeyHash> ids;
-  ids.reserve(4 * nh);
+  // Open addressing (linear probing) over face ids; a slot's key is recomputed from
+  // the face's first half-face, so the table is 4 bytes a slot.
+  std::size_t cap = 16;
+  while (cap < 8 * nh) cap <<= 1;
+  std::vector<std::uint32_t> table(cap, kInvalidIndex);
   std::vector<char> first_reversed;
-  for (std::size_t h = 0; h < nh; ++h) {
-    for (int f = 0; f < 6; ++f) {
-      std::array<std::uint32_t, 4> q{};
-      for (int i = 0; i < 4; ++i) q[i] = cells[h][hex::kFaceCorners[f][i]];
-      bool rev = false;
-      const FaceKey key = canonical_face(q, rev);
-      const auto [it, fresh] = ids.try_emplace(key, static_cast<std::uint32_t>(t.uses.size()));
-      const std::uint32_t id = it->second;
-      const auto hf = static_cast<std::uint32_t>(6 * h + static_cast<std::size_t>(f));
-      if (fresh) {
-        t.uses.push_back(0);
-        t.first_hf.push_back(hf);
-        t.conflict.push_back(0);
-        first_reversed.push_back(rev ? 1 : 0);
-      } else if ((first_reversed[id] != 0) == rev) {
-        t.conflict[id] = 1;  // the same cycle seen from two hexes: one is mirrored
+  auto key_of = [&](std::size_t hf, bool& rev) {
+    const HexCell& c = cells[hf / 6];
+    const auto& fc = hex::kFaceCorners[hf % 6];
+    return canonical_face({c[fc[0]], c[fc[1]], c[fc[2]], c[fc[3]]}, rev);
+  };
+  for (std::size_t hf = 0; hf < 6 * nh; ++hf) {
+    bool rev = false;
+    const FaceKey key = key_of(hf, rev);
+    std::size_t at = static_cast<std::size_t>(hash_key(key)) & (cap - 1);
+    std::uint32_t id = kInvalidIndex;
+    while (table[at] != kInvalidIndex) {
+      bool other_rev = false;
+      if (key_of(t.first_hf[table[at]], other_rev) == key) {
+        id = table[at];
+        break;
       }
-      ++t.uses[id];
-      t.face_of_hf[hf] = id;
+      at = (at + 1) & (cap - 1);
     }
+    if (id == kInvalidIndex) {
+      id = static_cast<std::uint32_t>(t.uses.size());
+      table[at] = id;
+      t.uses.push_back(0);
+      t.first_hf.push_back(static_cast<std::uint32_t>(hf));
+      t.conflict.push_back(0);
+      first_reversed.push_back(rev ? 1 : 0);
+    } else if ((first_reversed[id] != 0) == rev) {
+      t.conflict[id] = 1;  // the same cycle seen from two hexes: one is mirrored
+    }
+    ++t.uses[id];
+    t.face_of_hf[hf] = id;
   }
   return t;
 }
