@@ -1,10 +1,5 @@
 // ESRI ASCII grid reader and terrain-conforming hex grids (see dem.hpp for the format
 // and the projection used for geographic grids).
-// GCC 12 raises a false -Wrestrict (GCC bug 105329) inside the inlined string
-// concatenation of ParseError's constructor (error.hpp); it is not in our code.
-#if defined(__GNUC__) && !defined(__clang__) && __GNUC__ == 12
-#pragma GCC diagnostic ignored "-Wrestrict"
-#endif
 #include "hexdual/core/dem.hpp"
 
 #include <algorithm>
@@ -204,8 +199,8 @@ EsriGrid read_esri_ascii(const std::string& path) {
     for (std::size_t c = 0; c < nc; ++c) {
       double v = 0;
       if (!parse_number(tok[c], v))
-        fail(path, at, "'" + std::string(tok[c]) + "' is not a number (row " + std::to_string(rows + 1) +
-                                       ", column " + std::to_string(c + 1) + ")");
+        fail(path, at, std::string(1, '\'').append(tok[c]).append("' is not a number (row ") +
+                           std::to_string(rows + 1) + ", column " + std::to_string(c + 1) + ")");
       g.z[c + nc * r] = v;
       if (v == g.nodata) valid[c + nc * r] = 0;
     }

@@ -1,10 +1,5 @@
 // Reader for the thesis's node/hex tables, with consistent hex orientation (see
 // node_table.hpp for the format and what the tables' node order turned out to be).
-// GCC 12 raises a false -Wrestrict (GCC bug 105329) inside the inlined string
-// concatenation of ParseError's constructor (error.hpp); it is not in our code.
-#if defined(__GNUC__) && !defined(__clang__) && __GNUC__ == 12
-#pragma GCC diagnostic ignored "-Wrestrict"
-#endif
 #include "hexdual/core/node_table.hpp"
 
 #include <algorithm>

@@ -18,13 +18,19 @@ class Error : public std::runtime_error {
 class ParseError : public Error {
  public:
   ParseError(std::string file, std::size_t line, const std::string& message)
-      : Error(file + (line ? ":" + std::to_string(line) : std::string()) + ": " + message),
-        file_(std::move(file)),
-        line_(line) {}
+      : Error(format(file, line, message)), file_(std::move(file)), line_(line) {}
   [[nodiscard]] const std::string& file() const { return file_; }
   [[nodiscard]] std::size_t line() const { return line_; }
 
  private:
+  // Built with append(): GCC 12 warns falsely (-Wrestrict, bug 105329) on the inlined
+  // operator+ chain when optimising.
+  static std::string format(const std::string& file, std::size_t line, const std::string& message) {
+    std::string s = file;
+    if (line) s.append(":").append(std::to_string(line));
+    s.append(": ").append(message);
+    return s;
+  }
   std::string file_;
   std::size_t line_;
 };
