@@ -231,7 +231,8 @@ class PointGrid {
  private:
   [[nodiscard]] std::int64_t cell_coord(double c, int axis) const {
     const double t = std::floor((c - bb_.min[axis]) / h_);
-    return static_cast<std::int64_t>(std::clamp(t, 0.0, double((1 << 21) - 1)));
+    if (!(t >= 0)) return 0;  // also NaN: nodes without coordinates (thesis tables) go to cell 0
+    return static_cast<std::int64_t>(std::min(t, double((1 << 21) - 1)));
   }
   static std::uint64_t pack(std::int64_t x, std::int64_t y, std::int64_t z) {
     return static_cast<std::uint64_t>(x) | (static_cast<std::uint64_t>(y) << 21) | (static_cast<std::uint64_t>(z) << 42);

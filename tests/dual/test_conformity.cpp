@@ -9,6 +9,7 @@
 #include "hexdual/core/error.hpp"
 #include "hexdual/core/hex_mesh.hpp"
 #include "hexdual/dual/conformity.hpp"
+#include "test_dual_fixtures.hpp"
 
 using namespace hexdual;
 
@@ -315,4 +316,24 @@ TEST_CASE("check_cells refuses cells that are not hexes", "[dual][conformity][ra
   CHECK_THROWS_AS(check_cells(pts, bad), TopologyError);
   std::vector<HexCell> rep{{0, 1, 2, 3, 4, 5, 6, 6}};
   CHECK_THROWS_AS(check_cells(pts, rep), TopologyError);
+}
+
+TEST_CASE("thesis template tables: closed manifold boundaries", "[dual][conformity][thesis]") {
+  // Both tables are hex meshes of a ball (../shared/README.md): boundary chi 2, one
+  // component, every face used at most twice; nodes without coordinates (nan) take part
+  // in the topology only and never make a hanging node.
+  for (const char* name : {"two", "three"}) {
+    const std::string path = std::string(HEXDUAL_SHARED_DATA) + "/thesis-" + name + "-concave-template.txt";
+    const fixtures::Cells g = fixtures::read_thesis_table(path);
+    const auto r = check_cells(g.points, g.cells);
+    INFO(name);
+    CHECK(r.faces_over_shared == 0);
+    CHECK(r.orientation_conflicts == 0);
+    CHECK(r.boundary_euler == 2);
+    CHECK(r.boundary_components == 1);
+    CHECK(r.nonmanifold_boundary() == 0);
+    CHECK(r.hanging_nodes == 0);
+    CHECK(r.dangling_chords == 0);
+    CHECK(r.conforming);
+  }
 }

@@ -13,6 +13,7 @@
 #include "cli.hpp"
 #include "hexdual/core/error.hpp"
 #include "hexdual/core/io.hpp"
+#include "hexdual/core/node_table.hpp"
 #include "hexdual/dual/conformity.hpp"
 
 namespace {
@@ -31,6 +32,8 @@ constexpr const char* kHelp =
     "--json prints one JSON object with the keys conforming, dangling_chords, hanging_nodes,\n"
     "faces_over_shared, nonmanifold_boundary, boundary_euler, inverted and more; id lists are\n"
     "truncated to 100 entries.\n"
+    "MESH is any format read_mesh knows, or a thesis node table (.txt; nodes without\n"
+    "coordinates take part in the topology only).\n"
     "Exit status: 0 when conforming and nothing is inverted, 1 otherwise.\n";
 
 constexpr std::size_t kListMax = 100;
@@ -209,7 +212,7 @@ int run(int argc, char** argv) {
   ConformityReport r;
   bool refused = false;
   try {
-    r = check_conformity(read_mesh(path));
+    r = check_conformity(is_node_table_path(path) ? read_node_table(path).mesh : read_mesh(path));
   } catch (const TopologyError& e) {
     if (e.kind() != TopologyError::Kind::FaceOverShared && e.kind() != TopologyError::Kind::InconsistentOrientation)
       throw;
