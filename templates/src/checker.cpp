@@ -98,16 +98,24 @@ std::vector<std::array<std::array<int, 2>, 4>> figure_quads(bool su0, bool su1, 
 // Deterministic points in general position for vertices without coordinates, far from
 // the known ones, so that the conformity checker's geometric searches find nothing there.
 Vec3 placeholder(std::size_t v, const BoundingBox& known) {
-  const double x = static_cast<double>(v) + 1.0;
-  auto frac = [](double t) { return t - std::floor(t); };
+  // splitmix64 per coordinate: a linear sequence (v * irrational mod 1) would put
+  // consecutive nodes on one line, which the hanging-node search would then see.
+  auto mix = [](std::uint64_t z) {
+    z += 0x9e3779b97f4a7c15ull;
+    z = (z ^ (z >> 30)) * 0xbf58476d1ce4e5b9ull;
+    z = (z ^ (z >> 27)) * 0x94d049bb133111ebull;
+    return z ^ (z >> 31);
+  };
+  auto unit = [&](std::uint64_t salt) {
+    return static_cast<double>(mix(3 * static_cast<std::uint64_t>(v) + salt) >> 11) * 0x1.0p-53;
+  };
   Vec3 base{0, 0, 0};
   double scale = 1;
   if (!known.empty()) {
     base = known.max;
     scale = std::max({known.max.x - known.min.x, known.max.y - known.min.y, known.max.z - known.min.z, 1.0});
   }
-  return base + Vec3{scale * (10 + 97 * frac(x * 0.6180339887498949)), scale * (10 + 89 * frac(x * 0.4142135623730951)),
-                     scale * (10 + 83 * frac(x * 0.7320508075688772))};
+  return base + Vec3{scale * (10 + 100 * unit(0)), scale * (10 + 100 * unit(1)), scale * (10 + 100 * unit(2))};
 }
 
 bool on_block_boundary(const CoarseEdge& e, const std::array<int, 3>& n) {
@@ -220,16 +228,17 @@ TemplateReport check_hand_template(const HexMesh& mesh, const CheckOptions& opt)
 
   // Intended pattern, in coarse edges.
   std::optional<std::vector<CoarseEdge>> intended;
+  std::vector<std::string> intended_reasons;  // reported after the mesh's own
   if (opt.pattern) {
     intended = coarse_edges_of(*opt.pattern);
     const SplitPattern p = *opt.pattern;
     for (int f = 0; f < hex::kFaces; ++f)
       if (p.face(f) == FacePattern::Invalid)
-        r.reasons.push_back("intended pattern " + to_bits(p) + ": face " + side_name(f) + " has " +
+        intended_reasons.push_back("intended pattern " + to_bits(p) + ": face " + side_name(f) + " has " +
                             std::to_string(std::popcount(static_cast<unsigned>(face_mask(p.mask, f)))) +
                             " split edges (0, 2 or 4 allowed)");
     if (p.faces_valid() && !p.even_parity())
-      r.reasons.push_back("intended pattern " + to_bits(p) + " has an odd number of boundary quads (" +
+      intended_reasons.push_back("intended pattern " + to_bits(p) + " has an odd number of boundary quads (" +
                           std::to_string(p.boundary_quads()) + ") under Figure A-1: no hex mesh can fill it");
   }
   if (opt.split_edges) {
@@ -243,9 +252,14 @@ TemplateReport check_hand_template(const HexMesh& mesh, const CheckOptions& opt)
     intended = std::move(v);
   }
 
+  auto finish = [&] {
+    r.reasons.insert(r.reasons.end(), intended_reasons.begin(), intended_reasons.end());
+    r.valid = r.reasons.empty();
+    return r;
+  };
   if (mesh.n_hexes() == 0) {
     r.reasons.push_back("the mesh has no hexes");
-    return r;
+    return finish();
   }
 
   // Which vertices are used, which lack positions.
@@ -277,11 +291,15 @@ TemplateReport check_hand_template(const HexMesh& mesh, const CheckOptions& opt)
   for (std::size_t h = 0; h < sj.size(); ++h) {
     if (std::isnan(sj[h])) continue;
     if (sj[h] >= kVerdictDblMax) r.degenerate.push_back(HexId(static_cast<std::uint32_t>(h)));
-    else if (sj[h] <= 0) r.inverted.push_back(HexId(static_cast<std::uint32_t>(h)));
+    else if (sj[h] < 0) r.inverted.push_back(HexId(static_cast<std::uint32_t>(h)));
+    else if (sj[h] == 0) r.flat.push_back(HexId(static_cast<std::uint32_t>(h)));
   }
   auto hex_list = [](const std::vector<HexId>& v) { return join(v, [](HexId h) { return std::to_string(h.idx()); }); };
   if (!r.inverted.empty())
-    r.reasons.push_back(std::to_string(r.inverted.size()) + " inverted hex(es) (scaled Jacobian <= 0): " + hex_list(r.inverted));
+    r.reasons.push_back(std::to_string(r.inverted.size()) + " inverted hex(es) (scaled Jacobian < 0): " + hex_list(r.inverted));
+  if (!r.flat.empty())
+    r.reasons.push_back(std::to_string(r.flat.size()) + " flat hex(es) (scaled Jacobian = 0: a corner with coplanar edges): " +
+                        hex_list(r.flat));
   if (!r.degenerate.empty())
     r.reasons.push_back(std::to_string(r.degenerate.size()) + " degenerate hex(es) (a zero-length edge): " + hex_list(r.degenerate));
 
@@ -316,8 +334,7 @@ TemplateReport check_hand_template(const HexMesh& mesh, const CheckOptions& opt)
                       std::to_string(r.closed_chords) + " closed); quality over the " +
                       std::to_string(r.quality.elements) + " hexes with positions");
     if (intended) r.notes.push_back("the intended pattern cannot be compared without positions");
-    r.valid = false;
-    return r;
+    return finish();
   }
 
   // ---- the block ----
@@ -327,7 +344,7 @@ TemplateReport check_hand_template(const HexMesh& mesh, const CheckOptions& opt)
     if (!(ext[a] > 0)) {
       r.reasons.push_back(std::string("the mesh is flat along ") + "xyz"[a] + ": no block to fill");
       r.geometry_checked = false;
-      return r;
+      return finish();
     }
   r.origin = bb.min;
   if (opt.cell) {
@@ -431,8 +448,11 @@ TemplateReport check_hand_template(const HexMesh& mesh, const CheckOptions& opt)
                           (area[static_cast<std::size_t>(s)] < want ? " (a hole)" : " (faces overlap)"));
   }
 
+  r.mesh_valid = r.reasons.empty();
+
   // Each coarse face: split edges, pattern, Figure A-1 subdivision, signature.
   std::set<CoarseEdge> measured;
+  std::set<std::uint32_t> off_lattice;
   r.faces_valid = true;
   r.sides.resize(6);
   for (int s = 0; s < 6; ++s) {
@@ -502,6 +522,7 @@ TemplateReport check_hand_template(const HexMesh& mesh, const CheckOptions& opt)
             if (ok) have.push_back(sorted(k));
           }
         fr.off_lattice_nodes = off.size();
+        off_lattice.insert(off.begin(), off.end());
         std::sort(want.begin(), want.end());
         std::sort(have.begin(), have.end());
         fr.matches_figure = fr.pattern != FacePattern::Invalid && off.empty() && want == have;
@@ -593,8 +614,11 @@ TemplateReport check_hand_template(const HexMesh& mesh, const CheckOptions& opt)
     }
   }
 
-  r.valid = r.reasons.empty();
-  return r;
+  if (r.mesh_valid && !off_lattice.empty())
+    r.notes.push_back("a valid hex mesh of the block, but " + std::to_string(off_lattice.size()) +
+                      " of its boundary nodes are off the half lattice: not a 2-refinement template (Figure A-1 "
+                      "patterns are those of 2-refinement; 3-refinement transitions are outside them)");
+  return finish();
 }
 
 TemplateReport check_hand_template(std::span<const Vec3> points, std::span<const HexCell> cells,

@@ -175,11 +175,15 @@ std::string to_json(const std::string& path, const TemplateReport& r) {
   j.key("min").value(r.quality.min);
   j.key("max").value(r.quality.max);
   j.key("inverted").value(r.inverted.size());
+  j.key("flat").value(r.flat.size());
   j.key("degenerate").value(r.degenerate.size());
   j.key("undefined").value(r.quality.undefined);
   j.end_object();
   j.key("inverted").begin_array();
   for (std::size_t i = 0; i < r.inverted.size() && i < kListMax; ++i) j.value(static_cast<long long>(r.inverted[i].idx()));
+  j.end_array();
+  j.key("flat").begin_array();
+  for (std::size_t i = 0; i < r.flat.size() && i < kListMax; ++i) j.value(static_cast<long long>(r.flat[i].idx()));
   j.end_array();
   j.end_object();
   return j.str();
@@ -238,6 +242,7 @@ void human(const std::string& path, const TemplateReport& r) {
   os << "inverted hexes: " << r.inverted.size();
   for (std::size_t i = 0; i < r.inverted.size() && i < 20; ++i) os << ' ' << r.inverted[i].idx();
   os << '\n';
+  if (!r.flat.empty()) os << "flat hexes (scaled Jacobian 0): " << r.flat.size() << '\n';
   os << "equivalent to: " << (r.equivalent_to.empty() ? "(no library template)" : r.equivalent_to) << '\n';
 }
 

@@ -19,8 +19,9 @@
 //     - the kernel builds the cells (reason: "the kernel refuses the cells: ..." with the
 //       kernel's own message: a face used by more than two hexes, neighbours with mirrored
 //       node order, ...);
-//     - no hex with scaled Jacobian <= 0 (named: "inverted hexes (scaled Jacobian <= 0):
-//       3 7"), none degenerate (a zero-length edge vector);
+//     - no hex with scaled Jacobian <= 0, named: "2 inverted hex(es) (scaled Jacobian < 0):
+//       3 7" and "1 flat hex(es) (scaled Jacobian = 0 ...): 5"; none degenerate (a
+//       zero-length edge vector, Verdict's 1e30);
 //     - signed hex volumes sum to the block's volume ("... short of the block's ...: the
 //       template does not fill its block" / "... exceed ...: hexes overlap");
 //     - every boundary face of the mesh lies on the block's boundary ("boundary faces
@@ -50,6 +51,10 @@
 //     of family 2-refinement whose pattern is in the orbit of the measured one under the
 //     48 cube symmetries (find_template_for), and a symmetry taking its pattern to the
 //     measured one. Not being equivalent to a library template is not a failure.
+//
+// The checker is for 2-refinement templates (the half lattice, Figure A-1); the
+// library's 3-refinement baseline templates are valid hex meshes of their cube (mesh_valid)
+// but fail the pattern checks, with a note saying why.
 //
 // Missing positions (thesis tables with nan coordinates): when some vertex used by a hex
 // has a non-finite coordinate, the geometric checks (block, volumes, boundary placement,
@@ -157,6 +162,11 @@ struct TemplateReport {
   std::vector<std::string> notes;    ///< informational lines (equivalence, skipped parts)
 
   bool kernel_ok = false;            ///< the cells form a HexMesh
+  /// Check 1 passed: a valid hex mesh of the block (kernel, no inverted/flat/degenerate hex,
+  /// volume, boundary on and covering the block, closed sphere, conforming). Only set when
+  /// the geometry was checked. A mesh can be this and still fail the pattern checks (e.g.
+  /// a 3-refinement transition, whose nodes are off the half lattice: noted).
+  bool mesh_valid = false;
   std::size_t hexes = 0, vertices = 0, boundary_quads = 0;
   std::array<int, 3> block{1, 1, 1};
   Vec3 origin{}, cell{};             ///< the block's min corner and coarse cell size
@@ -184,7 +194,8 @@ struct TemplateReport {
   std::vector<ChordSignature> chord_list;
 
   QualityTable quality;
-  std::vector<HexId> inverted;    ///< scaled Jacobian <= 0
+  std::vector<HexId> inverted;    ///< scaled Jacobian < 0
+  std::vector<HexId> flat;        ///< scaled Jacobian exactly 0 (a corner with coplanar edges)
   std::vector<HexId> degenerate;  ///< a zero-length edge vector
   double min_scaled_jacobian = 0;
 
