@@ -6,7 +6,15 @@
 // chosen from the extension unless given.
 //
 // Hex attributes go out as cell data and vertex attributes as point data, and come back
-// the same way (integer arrays as int32, floating arrays as float64).
+// the same way (integer arrays as int32, floating arrays as float64). What each format
+// can carry: VTK legacy and VTU every attribute; OVM attributes of 1-4 components (as
+// vprop/cprop properties); Gmsh attributes of 1, 3 or 9 components as $NodeData /
+// $ElementData, which are real-valued, so int32 attributes come back as float64 with
+// the same values, and the hex attributes "gmsh_physical" / "gmsh_entity" as the
+// elements' tags; MEDIT only the int32 "medit_ref" of vertices and hexes.
+// Reading Gmsh: 0-2D elements are skipped, other 3-D elements refused. Reading OVM:
+// hexes are rebuilt from the six half-faces of each polyhedron, which OVM orients
+// inward (see io_ovm.cpp for how that was established).
 //
 // Contract: read_mesh either returns a valid HexMesh or throws ParseError naming the file
 // and line (or TopologyError from the kernel, prefixed with the file name). write_mesh
