@@ -33,7 +33,16 @@ int run(int argc, char** argv) {
   (void)format_from_path(out);
 
   const HexMesh mesh = read_mesh(args.positional()[0]);
-  const SheetOpResult r = extract_sheet(mesh, SheetId(static_cast<std::uint32_t>(n)));
+  const SheetOpResult r = [&] {
+    try {
+      return extract_sheet(mesh, SheetId(static_cast<std::uint32_t>(n)));
+    } catch (const SheetOpError& e) {
+      // main() names the command already: drop the library's "op: " prefix.
+      const std::string m = e.what();
+      const auto colon = m.find(": ");
+      throw Error(colon == std::string::npos ? m : m.substr(colon + 2));
+    }
+  }();
   write_mesh(r.mesh, out);
   const std::size_t removed = mesh.n_hexes() - r.mesh.n_hexes();
   if (args.has("json")) {
