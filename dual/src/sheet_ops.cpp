@@ -96,6 +96,20 @@ Vec3 unit(Vec3 v) {
   return n > 0 ? (1.0 / n) * v : v;
 }
 
+/// Fills the old -> new sheet and chord maps through the surviving hexes.
+void map_dual(const DualStructure& old, SheetOpResult& r) {
+  r.new_sheet_of_old.assign(old.n_sheets(), kInvalidIndex);
+  r.new_chord_of_old.assign(old.n_chords(), kInvalidIndex);
+  for (std::uint32_t h = 0; h < r.new_hex_of_old.size(); ++h) {
+    const std::uint32_t n = r.new_hex_of_old[h];
+    if (n == kInvalidIndex) continue;
+    for (int a = 0; a < 3; ++a) {
+      r.new_sheet_of_old[old.sheet_of(HexId(h), a).idx()] = r.dual.sheet_of(HexId(n), a).idx();
+      r.new_chord_of_old[old.chord_of(HexId(h), a).idx()] = r.dual.chord_of(HexId(n), a).idx();
+    }
+  }
+}
+
 /// Deletes `dead` hexes and merges the vertex classes of `uf` (each at its centroid);
 /// used by extraction and chord collapse.
 SheetOpResult collapse(const HexMesh& mesh, const std::string& op, VertexUnion& uf, const std::vector<char>& dead) {
@@ -458,6 +472,7 @@ SheetOpResult dice(const HexMesh& mesh, const DualStructure& dual, SheetId s) {
     r.new_sheets.push_back(a);
     if (b != a) r.new_sheets.push_back(b);  // equal only for a non-orientable sheet (its double cover)
   }
+  map_dual(dual, r);
   return r;
 }
 
@@ -493,7 +508,9 @@ SheetOpResult extract_sheet(const HexMesh& mesh, const DualStructure& dual, Shee
   }
   std::vector<char> dead(mesh.n_hexes(), 0);
   for (HexId h : dual.sheet_hexes(s)) dead[h.idx()] = 1;
-  return collapse(mesh, op, uf, dead);
+  SheetOpResult r = collapse(mesh, op, uf, dead);
+  map_dual(dual, r);
+  return r;
 }
 
 SheetOpResult extract_sheet(const HexMesh& mesh, SheetId s) { return extract_sheet(mesh, compute_dual(mesh), s); }
@@ -540,7 +557,9 @@ SheetOpResult collapse_chord(const HexMesh& mesh, const DualStructure& dual, Cho
         throw SheetOpError(Reason::SelfTouching, op + ": the collapsed diagonals of chord " + std::to_string(c.idx()) +
                                                      " touch at vertex " + std::to_string(v) + " (" +
                                                      std::to_string(uf.size(v)) + " vertices would merge)");
-  return collapse(mesh, op, uf, dead);
+  SheetOpResult r = collapse(mesh, op, uf, dead);
+  map_dual(dual, r);
+  return r;
 }
 
 SheetOpResult collapse_chord(const HexMesh& mesh, ChordId c, int diagonal) {

@@ -158,6 +158,13 @@ TEST_CASE("extract a grid sheet", "[dual][sheet_ops]") {
   CHECK(r.dual.n_sheets() == grid_sheets(4, 4, 4) - 1);
   CHECK(r.dual.n_chords() == grid_chords(3, 4, 4));
   CHECK(r.new_hex_of_old[cell_id(4, 4, 1, 0, 0)] == kInvalidIndex);
+  // Sheet map: the extracted sheet has no image, the 11 others map one-to-one.
+  CHECK(r.new_sheet_of_old[s.idx()] == kInvalidIndex);
+  std::set<std::uint32_t> images;
+  for (std::uint32_t o = 0; o < d.n_sheets(); ++o)
+    if (o != s.idx()) images.insert(r.new_sheet_of_old[o]);
+  CHECK(images.size() == 11);
+  CHECK(images.count(kInvalidIndex) == 0);
   require_valid(r.mesh);
 }
 
@@ -219,6 +226,9 @@ TEST_CASE("collapse chords on the boundary of a grid", "[dual][sheet_ops]") {
     CHECK(r.mesh.n_hexes() == 24);
     CHECK(r.dual.n_chords() == 23);
     CHECK(r.dual.n_sheets() == 8);
+    // The two merged sheets (layers i = 0 and j = 0) have one image.
+    CHECK(r.new_sheet_of_old[d.sheet_of(HexId(cell_id(3, 3, 0, 2, 0)), 0).idx()] ==
+          r.new_sheet_of_old[d.sheet_of(HexId(cell_id(3, 3, 2, 0, 0)), 1).idx()]);
     require_valid(r.mesh);
   }
   SECTION("a boundary sheet extracted: a 2x3x3 grid") {

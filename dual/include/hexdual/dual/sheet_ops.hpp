@@ -70,9 +70,16 @@ struct SheetOpResult {
   std::vector<std::uint32_t> new_vertex_of_old;
   /// Hexes that are new (pillow hexes; the upper halves of diced hexes), ascending.
   std::vector<HexId> created;
-  /// Sheets of the result that the operation created: pillow: the inserted sheet;
+  /// Sheets of the result that the operation created: pillow: the inserted sheet(s);
   /// dice: the two halves (lower first). Empty for extract and collapse.
   std::vector<SheetId> new_sheets;
+  /// Old sheet -> its sheet in the result, and old chord -> its chord (kInvalidIndex when
+  /// no hex of it survives, e.g. the extracted sheet). Filled by dice, extract_sheet and
+  /// collapse_chord, which have the input's dual; empty for pillow. Every surviving hex
+  /// keeps its corner order, so the image of old sheet_of(h, a) is
+  /// dual.sheet_of(new_hex_of_old[h], a): two old sheets merged by the operation map to the
+  /// same new sheet; the diced sheet maps to the sheet of its lower halves.
+  std::vector<std::uint32_t> new_sheet_of_old, new_chord_of_old;
 };
 
 struct PillowOptions {
