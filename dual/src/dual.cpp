@@ -12,7 +12,7 @@
 // A plain walk would label them and order them at once, but it is one dependent cache
 // miss per step (measured: 42 ms for 10^6 hexes). So the labels come from the same
 // min-root union-find as sheets (independent loads), which also gives each chord's
-// length, and then the ordered walks run 8 at a time, each into its known CSR range.
+// length, and then the ordered walks run 16 at a time, each into its known CSR range.
 #include "hexdual/dual/dual.hpp"
 
 #include <algorithm>
@@ -50,6 +50,8 @@ class MinUnionFind {
     return rb;
   }
   Storage& parents() { return parent_; }
+  /// Hints that x's parent will be needed soon (the loads of a union pass are random).
+  void prefetch(std::uint32_t x) const { __builtin_prefetch(parent_.data() + x); }
 
  private:
   Storage parent_;
@@ -122,8 +124,11 @@ struct DualBuilder {
 void DualBuilder::sheets() {
   const std::size_t nh = mesh.n_hexes();
   MinUnionFind uf(mesh.n_edges());
+  constexpr std::uint32_t kAhead = 8;  // prefetch distance in hexes
   for (std::uint32_t h = 0; h < nh; ++h) {
     const HexId hid(h);
+    if (h + kAhead < nh)
+      for (int le = 0; le < 12; ++le) uf.prefetch(mesh.edge(HexId(h + kAhead), le).idx());
     for (int a = 0; a < 3; ++a) {
       std::uint32_t r = uf.find(mesh.edge(hid, 4 * a).idx());
       for (int j = 1; j < 4; ++j) r = uf.unite_root(r, mesh.edge(hid, 4 * a + j).idx());
@@ -250,7 +255,13 @@ void DualBuilder::chords() {
   //    normal to the axis, each interior face once. Unlike a walk, the loads of different
   //    iterations are independent, so the CPU overlaps their cache misses.
   MinUnionFind uf(nslots);
-  for (std::uint32_t h = 0; h < nh; ++h)
+  constexpr std::uint32_t kAhead = 16;  // prefetch distance in hexes
+  for (std::uint32_t h = 0; h < nh; ++h) {
+    if (h + kAhead < nh)
+      for (int f = 1; f < 6; f += 2) {
+        const HalfFaceId o = mesh.opposite(half_face(HexId(h + kAhead), f));
+        if (o.is_valid()) uf.prefetch(3 * hex_of(o).idx());
+      }
     for (int f = 0; f < 6; ++f) {
       const HalfFaceId hf = half_face(HexId(h), f);
       const HalfFaceId o = mesh.opposite(hf);
@@ -259,6 +270,7 @@ void DualBuilder::chords() {
       const std::uint32_t b = 3 * hex_of(o).idx() + static_cast<std::uint32_t>(local_face_of(o) >> 1);
       uf.unite_root(uf.find(a), b);
     }
+  }
   MinUnionFind::Storage& lab = uf.parents();
   auto& off = d.chord_off_;
   off.assign(1, 0);
@@ -291,7 +303,7 @@ void DualBuilder::chords() {
       else if (st == kInvalidIndex) st = half_face(HexId(h), 2 * a).idx(), C[c[a]].closed = true;
     }
   }
-  // 3. Walks, 8 at a time so that their dependent loads overlap. Each chord's length and
+  // 3. Walks, 16 at a time so that their dependent loads overlap. Each chord's length and
   //    place in the CSR are known, so each walk writes its own range.
   d.chord_entries_.resize(nslots);
   HalfFaceId* out = d.chord_entries_.data();
@@ -299,7 +311,7 @@ void DualBuilder::chords() {
     std::uint32_t hf = 0, left = 0;
     HalfFaceId* out = nullptr;
   };
-  constexpr int kLanes = 8;
+  constexpr int kLanes = 16;  // measured on 100^3: 8 lanes 16 ms, 16 lanes 11 ms, 32 lanes 13 ms
   std::array<Lane, kLanes> lanes{};
   std::uint32_t next_chord = 0;
   auto refill = [&](Lane& l) {
@@ -363,9 +375,9 @@ void DualBuilder::classify() {
   // Boundary loops: unite the opposite edges of every boundary face; each class of
   // boundary edges is one loop. Also count boundary faces per edge: more than 2 means
   // several open fans, a non-manifold edge.
+  std::vector<std::uint8_t> bfaces(ne, 0);  // boundary faces at each edge (saturating)
   {
     MinUnionFind uf(ne);
-    std::vector<std::uint8_t> bfaces(ne, 0);
     for (std::size_t hf = 0; hf < mesh.n_half_faces(); ++hf) {
       const HalfFaceId hid(static_cast<std::uint32_t>(hf));
       if (!mesh.is_boundary(hid)) continue;
@@ -387,13 +399,14 @@ void DualBuilder::classify() {
   }
 
   // Interior edges whose valence is not 4 are rare: there the kernel's fan walk is
-  // affordable and tells whether all hexes at the edge form one fan.
+  // affordable and tells whether all hexes at the edge form one fan. (A boundary edge
+  // with 2 boundary faces and a further closed fan is not detected.)
   {
     std::vector<std::uint32_t> val(ne, 0);
     for (std::size_t h = 0; h < nh; ++h)
       for (int le = 0; le < 12; ++le) ++val[mesh.edge(HexId(static_cast<std::uint32_t>(h)), le).idx()];
     for (std::uint32_t e = 0; e < ne; ++e) {
-      if (val[e] == 4 || !S[d.edge_sheet_[e]].manifold) continue;
+      if (val[e] == 4 || bfaces[e] != 0 || !S[d.edge_sheet_[e]].manifold) continue;
       const EdgeId eid(e);
       if (mesh.edge_fan(eid).size() != val[e]) S[d.edge_sheet_[e]].manifold = false;
     }
@@ -415,6 +428,24 @@ void DualBuilder::classify() {
         for (int a = 0; a < 3; ++a)
           items.push_back({d.hex_sheet_[3 * std::size_t{h} + static_cast<std::size_t>(a)],
                            mesh.edge(HexId(h), hex::kCornerEdges[corner][a]).idx(), h});
+      }
+      // Fast path: the distinct edges at v all have different sheets (always so in a
+      // grid-like neighbourhood), so no sheet meets v twice.
+      {
+        constexpr int kSmall = 32;
+        std::array<std::array<std::uint32_t, 2>, kSmall> small;
+        int k = 0;
+        bool clash = false;
+        for (const Item& it : items) {
+          int i = 0;
+          while (i < k && small[i][0] != it.edge) ++i;
+          if (i < k) continue;
+          for (int j = 0; j < k && !clash; ++j) clash = small[j][1] == it.sheet;
+          if (k == kSmall) clash = true;
+          if (clash) break;
+          small[k++] = {it.edge, it.sheet};
+        }
+        if (!clash) continue;
       }
       std::sort(items.begin(), items.end(), [](const Item& x, const Item& y) {
         return x.sheet != y.sheet ? x.sheet < y.sheet : (x.edge != y.edge ? x.edge < y.edge : x.hex < y.hex);
