@@ -61,8 +61,10 @@ struct Sheet {
   /// that in every (hex, axis) slot the 4 parallel edges point the same way.
   bool orientable = true;
   /// Every sheet edge has a single fan of hexes around it (so the sheet surface is a
-  /// 2-manifold with boundary). Detected by counts: an edge with more than one open fan,
-  /// or with boundary faces but a face count inconsistent with one fan, is non-manifold.
+  /// 2-manifold with boundary). Detected as: a boundary edge with other than 2 boundary
+  /// faces (several open fans), or an interior edge of valence != 4 whose fan walk does
+  /// not reach all its hexes. Not detected: a second, closed fan at a boundary edge or at
+  /// an interior edge of valence 4.
   bool manifold = true;
   std::int64_t euler = 0;            ///< V - E + F of the sheet surface (see the file comment)
   std::uint32_t boundary_loops = 0;  ///< components of the surface's boundary (0 when closed)
