@@ -535,8 +535,9 @@ TemplateReport check_hand_template(const HexMesh& mesh, const CheckOptions& opt)
         const std::string where = std::string("face ") + side_name(s) + " of cell " + cell_str(fr.cell);
         if (fr.pattern == FacePattern::Invalid) {
           r.faces_valid = false;
-          r.reasons.push_back(where + ": " + std::to_string(fr.split_edges) +
-                              " split edges (Figure A-1 allows 0, 2 or 4)");
+          r.reasons.push_back(where + ": " + std::to_string(fr.split_edges) + " split edges (Figure A-1 allows 0, 2 or 4)" +
+                              (off.empty() ? std::string()
+                                           : "; " + std::to_string(off.size()) + " node(s) there off the half lattice"));
         } else {
           r.figure_quads += face_quads(fr.pattern);
           if (!fr.matches_figure) {

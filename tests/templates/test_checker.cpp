@@ -494,6 +494,16 @@ TEST_CASE("hexdual check-template end to end", "[templates][checker][cli]") {
   CHECK(out.find("does not fill its block") != std::string::npos);
   CHECK(out.find("\"equivalent_to\":null") != std::string::npos);
 
+  // --cell: the unit-cube 1-to-8 read as two cells of 0.5 x 1 x 1 is a valid 2x1x1 block
+  // (no x edge split, every y and z boundary edge split).
+  const fs::path eight = temp_dir() / "cli_one_to_eight.vtk";
+  write_mesh(lib_template("one-to-eight").mesh(), eight.string());
+  CHECK(run_cli("check-template \"" + eight.string() + "\" --block 2,1,1 --cell 0.5,1,1 --json", out) == 0);
+  CHECK(out.find("\"block\":[2,1,1]") != std::string::npos);
+  CHECK(out.find("\"pattern\":\"y@0,0,0;") != std::string::npos);
+  CHECK(run_cli("check-template \"" + eight.string() + "\" --block 2,1,1 --cell 0.5,1,1 --pattern \"x@0,0,0\"", out) == 1);
+  CHECK(out.find("only intended: x@0,0,0") != std::string::npos);
+
   // Refused by the kernel: a reason, not a crash.
   Cells c = cells_of(lib_template("one-to-eight"));
   c.cells.push_back(c.cells.back());
