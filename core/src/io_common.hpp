@@ -87,6 +87,10 @@ class Reader {
 
   void set_comment_char(char c) { comment_ = c; }
   void seek(std::size_t pos) { pos_ = pos; }
+  void seek(std::size_t pos, std::size_t line) {
+    pos_ = pos;
+    line_ = token_line_ = line;
+  }
 
  private:
   std::string file_;

@@ -134,19 +134,40 @@ class VtkReader {
     have_points_ = true;
   }
 
-  void check_ids(const std::vector<std::int64_t>& ids, std::size_t line) {
-    if (!have_points_) throw ParseError(r_.file(), line, "CELLS before POINTS");
+  /// Where an array's values start (just after its header token), to locate a bad value.
+  struct Mark {
+    std::size_t pos, line;
+  };
+  [[nodiscard]] Mark mark() const { return {r_.pos(), r_.line()}; }
+
+  /// A ParseError at value `index` of the array starting at m: its line in ASCII, the
+  /// header line and the byte offset in binary. The array is re-scanned only on error.
+  [[noreturn]] void fail_at(Mark m, std::size_t index, std::size_t width, const std::string& msg) const {
+    Reader scan(r_.file(), r_.data());
+    scan.seek(m.pos, m.line);
+    if (binary_) {
+      scan.skip_to_next_line();
+      throw ParseError(r_.file(), m.line, msg + " (binary value at byte offset " + std::to_string(scan.pos() + index * width) + ")");
+    }
+    for (std::size_t i = 0; i <= index; ++i) (void)scan.next();
+    throw ParseError(r_.file(), scan.token_line(), msg);
+  }
+
+  void check_ids(const std::vector<std::int64_t>& ids, Mark m, std::size_t width, std::size_t stride) {
     const auto np = static_cast<std::int64_t>(raw_.points.size());
     for (std::size_t i = 0; i < ids.size(); ++i)
-      if (ids[i] < 0 || ids[i] >= np)
-        throw ParseError(r_.file(), line,
-                         "cell " + std::to_string(i / 8) + " refers to point " + std::to_string(ids[i]) +
-                             ", out of range [0, " + std::to_string(np) + ")");
+      if (ids[i] < 0 || ids[i] >= np) {
+        // In the legacy layout each row has a count first: value i is at i + i/8 + 1.
+        const std::size_t at = stride == 9 ? i + i / 8 + 1 : i;
+        fail_at(m, at, width,
+                "cell " + std::to_string(i / 8) + " refers to point " + std::to_string(ids[i]) + ", out of range [0, " +
+                    std::to_string(np) + ")");
+      }
   }
 
   void cells() {
     if (have_cells_) r_.fail("second CELLS section");
-    const std::size_t line = r_.token_line();
+    if (!have_points_) r_.fail("CELLS before POINTS");
     const auto a = r_.next_count("number of cells");
     const auto b = r_.next_count("cell list size");
     std::vector<std::int64_t> conn;
@@ -160,9 +181,9 @@ class VtkReader {
       std::vector<std::int64_t> off;
       values(a, os, "OFFSETS", off);
       r_.expect("CONNECTIVITY");
-      const std::size_t cline = r_.token_line();
       const Scalar cs = type_token();
       if (scalar_is_float(cs)) r_.fail("CONNECTIVITY must be an integer array");
+      const Mark cm = mark();
       values(b, cs, "CONNECTIVITY", conn);
       if (off[0] != 0) throw ParseError(r_.file(), oline, "OFFSETS must start at 0");
       for (std::size_t i = 1; i < off.size(); ++i)
@@ -173,24 +194,25 @@ class VtkReader {
       if (off.back() != static_cast<std::int64_t>(conn.size()))
         throw ParseError(r_.file(), oline, "last offset " + std::to_string(off.back()) +
                                                " does not match the connectivity size " + std::to_string(conn.size()));
-      check_ids(conn, cline);
+      check_ids(conn, cm, scalar_size(cs), 8);
       raw_.cells.resize(a - 1);
     } else {
       // CELLS ncells size, then rows "8 i0 ... i7".
       if (b != 9 * a) r_.fail("CELLS size " + std::to_string(b) + " is not 9 x " + std::to_string(a) +
                               " cells: only 8-node hexahedra are supported");
       std::vector<std::int64_t> list;
+      const Mark m = mark();
       values(b, Scalar::Int32, "CELLS", list);
       conn.reserve(8 * a);
       for (std::size_t c = 0; c < a; ++c) {
         if (list[9 * c] != 8)
-          throw ParseError(r_.file(), binary_ ? line : line + 1 + c,
-                           "cell " + std::to_string(c) + " has " + std::to_string(list[9 * c]) +
-                               " nodes; only 8-node hexahedra are supported");
+          fail_at(m, 9 * c, 4,
+                  "cell " + std::to_string(c) + " has " + std::to_string(list[9 * c]) +
+                      " nodes; only 8-node hexahedra are supported");
         conn.insert(conn.end(), list.begin() + static_cast<std::ptrdiff_t>(9 * c + 1),
                     list.begin() + static_cast<std::ptrdiff_t>(9 * c + 9));
       }
-      check_ids(conn, line);
+      check_ids(conn, m, 4, 9);
       raw_.cells.resize(a);
     }
     for (std::size_t c = 0; c < raw_.cells.size(); ++c)
@@ -200,17 +222,17 @@ class VtkReader {
 
   void cell_types() {
     if (!have_cells_) r_.fail("CELL_TYPES before CELLS");
-    const std::size_t line = r_.token_line();
     const auto n = r_.next_count("number of cell types");
     if (n != raw_.cells.size())
       r_.fail("CELL_TYPES has " + std::to_string(n) + " entries for " + std::to_string(raw_.cells.size()) + " cells");
     std::vector<std::int64_t> t;
+    const Mark m = mark();
     values(n, Scalar::Int32, "CELL_TYPES", t);
     for (std::size_t i = 0; i < t.size(); ++i)
       if (t[i] != 12)
-        throw ParseError(r_.file(), binary_ ? line : line + 1 + i,
-                         "cell " + std::to_string(i) + " has VTK cell type " + std::to_string(t[i]) +
-                             "; only hexahedra (12) are supported");
+        fail_at(m, i, 4,
+                "cell " + std::to_string(i) + " has VTK cell type " + std::to_string(t[i]) +
+                    "; only hexahedra (12) are supported");
     have_types_ = true;
   }
 

@@ -1,5 +1,6 @@
 // VTK legacy reader/writer: hand-written fixtures (5.1 offsets/connectivity, 4.2 rows,
 // a big-endian BINARY file assembled byte by byte here), round trips, malformed input.
+#include <algorithm>
 #include <cstring>
 
 #include "test_io_util.hpp"
@@ -175,4 +176,31 @@ TEST_CASE("VTK malformed and truncated input fails cleanly", "[core][io][vtk][er
   bad(binary_two_hex(false), "POINTS 12 float", "POINTS 4000000000 float", "byte offset");
   // Non-hex mesh topology from the kernel is reported with the file name.
   bad(ascii42, "8 1 2 5 4 7 8 11 10", "8 1 1 5 4 7 8 11 10", "");
+
+  // Bad values are located on their own line (ASCII) or by byte offset (binary).
+  auto line_of = [](const std::string& text, const std::string& what) {
+    const auto at = text.find(what);
+    return static_cast<std::size_t>(std::count(text.begin(), text.begin() + static_cast<std::ptrdiff_t>(at), '\n')) + 1;
+  };
+  auto error_line = [&](std::string text, const std::string& from, const std::string& to) -> std::size_t {
+    text.replace(text.find(from), from.size(), to);
+    write_text(path, text);
+    try {
+      (void)read_mesh(path);
+    } catch (const ParseError& e) {
+      return e.line();
+    }
+    return 0;
+  };
+  CHECK(error_line(ascii42, "8 1 2 5 4 7 8 11 10", "8 1 2 5 4 7 8 11 12") == line_of(ascii42, "8 1 2 5 4 7 8 11 10"));
+  CHECK(error_line(ascii51, "1 2 5 4 7 8 11 10", "1 2 5 4 7 8 11 12") == line_of(ascii51, "1 2 5 4 7 8 11 10"));
+  CHECK(error_line(ascii42, "12 12\nCELL_DATA", "12 11\nCELL_DATA") == line_of(ascii42, "12 12\nCELL_DATA"));
+  {
+    std::string b = binary_two_hex(false);
+    const auto at = b.find("CELLS 2 18\n") + 11 + 4 * (9 + 8);  // last id of the second hex
+    b[at + 3] = 99;
+    write_text(path, b);
+    const std::string msg = expect_read_error(path, true);
+    CHECK(msg.find("byte offset " + std::to_string(at)) != std::string::npos);
+  }
 }
