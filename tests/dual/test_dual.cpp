@@ -351,3 +351,29 @@ TEST_CASE("grid edge valences", "[dual]") {
   REQUIRE(v.interior_histogram.size() == 5);
   CHECK(v.interior_histogram[4] == m.n_edges() - std::accumulate(v.boundary_histogram.begin(), v.boundary_histogram.end(), std::uint64_t{0}));
 }
+
+TEST_CASE("an empty mesh has no sheets and no chords", "[dual]") {
+  const HexMesh m;
+  const DualStructure d = compute_dual(m);
+  CHECK(d.n_sheets() == 0);
+  CHECK(d.n_chords() == 0);
+  CHECK(edge_valences(m).singular.empty());
+}
+
+TEST_CASE("a single hex: three disk sheets, three chords of length 1", "[dual]") {
+  const HexMesh m = fixtures::grid(1, 1, 1);
+  const DualStructure d = compute_dual(m);
+  REQUIRE(d.n_sheets() == 3);
+  REQUIRE(d.n_chords() == 3);
+  for (const Sheet& s : d.sheets()) {
+    CHECK(s.n_edges == 4);
+    CHECK(s.n_faces == 4);
+    CHECK(s.n_hexes == 1);
+    CHECK(s.euler == 1);
+  }
+  for (std::uint32_t c = 0; c < 3; ++c) {
+    const auto ends = d.chord_ends(ChordId(c));
+    CHECK(hex::opposite_face(local_face_of(ends[0])) == local_face_of(ends[1]));
+    CHECK(d.chord_hexes(ChordId(c)) == std::vector<HexId>{HexId(0)});
+  }
+}
