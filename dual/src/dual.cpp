@@ -99,8 +99,8 @@ class ParityUnionFind {
   }
 
  private:
-  std::vector<std::uint32_t> parent_;
-  std::vector<std::uint8_t> parity_;
+  detail::BigVector<std::uint32_t> parent_;
+  detail::BigVector<std::uint8_t> parity_;
 };
 
 /// The two axes tangent to a face normal to `axis`, ascending.
@@ -375,7 +375,7 @@ void DualBuilder::classify() {
   // Boundary loops: unite the opposite edges of every boundary face; each class of
   // boundary edges is one loop. Also count boundary faces per edge: more than 2 means
   // several open fans, a non-manifold edge.
-  std::vector<std::uint8_t> bfaces(ne, 0);  // boundary faces at each edge (saturating)
+  detail::BigVector<std::uint8_t> bfaces(ne, 0);  // boundary faces at each edge (saturating)
   {
     MinUnionFind uf(ne);
     for (std::size_t hf = 0; hf < mesh.n_half_faces(); ++hf) {
@@ -402,7 +402,7 @@ void DualBuilder::classify() {
   // affordable and tells whether all hexes at the edge form one fan. (A boundary edge
   // with 2 boundary faces and a further closed fan is not detected.)
   {
-    std::vector<std::uint32_t> val(ne, 0);
+    detail::BigVector<std::uint32_t> val(ne, 0);
     for (std::size_t h = 0; h < nh; ++h)
       for (int le = 0; le < 12; ++le) ++val[mesh.edge(HexId(static_cast<std::uint32_t>(h)), le).idx()];
     for (std::uint32_t e = 0; e < ne; ++e) {
@@ -412,6 +412,43 @@ void DualBuilder::classify() {
     }
   }
 
+  // Self-touching needs two distinct edges of one sheet at a vertex. Prefilter: list
+  // each edge once (at its first hex slot) as (endpoint, sheet) for both endpoints,
+  // bucket by vertex, and keep the vertices where a sheet repeats: rare, and only
+  // those get the exact test below. (Visiting every vertex's hexes instead cost ~150 ns
+  // per vertex.) The temporaries use the huge-page allocator: fresh 4 KiB pages cost
+  // more than this pass on the VMs we measure on.
+  std::vector<std::uint32_t> candidates;
+  {
+    const std::size_t nv = mesh.n_vertices();
+    detail::BigVector<std::uint64_t> seen((ne + 63) / 64, 0);
+    detail::BigVector<std::array<std::uint32_t, 2>> rec;  // (vertex, sheet)
+    rec.reserve(2 * ne);
+    for (std::size_t h = 0; h < nh; ++h) {
+      const HexCell& c = cells[h];
+      for (int le = 0; le < 12; ++le) {
+        const std::uint32_t e = mesh.edge(HexId(static_cast<std::uint32_t>(h)), le).idx();
+        if ((seen[e >> 6] >> (e & 63)) & 1u) continue;
+        seen[e >> 6] |= std::uint64_t{1} << (e & 63);
+        const std::uint32_t sh = d.edge_sheet_[e];
+        rec.push_back({c[hex::kEdgeCorners[le][0]], sh});
+        rec.push_back({c[hex::kEdgeCorners[le][1]], sh});
+      }
+    }
+    detail::BigVector<std::uint32_t> off(nv + 1, 0), sheets_at(rec.size());
+    for (const auto& r : rec) ++off[r[0] + 1];
+    std::partial_sum(off.begin(), off.end(), off.begin());
+    {
+      detail::BigVector<std::uint32_t> fill(off.begin(), off.end() - 1);
+      for (const auto& r : rec) sheets_at[fill[r[0]]++] = r[1];
+    }
+    for (std::uint32_t v = 0; v < nv; ++v) {
+      bool repeat = false;
+      for (std::uint32_t i = off[v]; i < off[v + 1] && !repeat; ++i)
+        for (std::uint32_t j = off[v]; j < i && !repeat; ++j) repeat = sheets_at[i] == sheets_at[j];
+      if (repeat) candidates.push_back(v);
+    }
+  }
   // Self-touching: at each vertex, the sheet edges there, grouped by sheet; two
   // distinct edges of one sheet must share a hex at that vertex.
   {
@@ -419,7 +456,7 @@ void DualBuilder::classify() {
       std::uint32_t sheet, edge, hex;
     };
     std::vector<Item> items;
-    for (std::uint32_t v = 0; v < mesh.n_vertices(); ++v) {
+    for (std::uint32_t v : candidates) {
       items.clear();
       for (std::uint32_t h : mesh.vertex_hexes(VertexId(v))) {
         const HexCell& c = cells[h];
@@ -428,24 +465,6 @@ void DualBuilder::classify() {
         for (int a = 0; a < 3; ++a)
           items.push_back({d.hex_sheet_[3 * std::size_t{h} + static_cast<std::size_t>(a)],
                            mesh.edge(HexId(h), hex::kCornerEdges[corner][a]).idx(), h});
-      }
-      // Fast path: the distinct edges at v all have different sheets (always so in a
-      // grid-like neighbourhood), so no sheet meets v twice.
-      {
-        constexpr int kSmall = 32;
-        std::array<std::array<std::uint32_t, 2>, kSmall> small;
-        int k = 0;
-        bool clash = false;
-        for (const Item& it : items) {
-          int i = 0;
-          while (i < k && small[i][0] != it.edge) ++i;
-          if (i < k) continue;
-          for (int j = 0; j < k && !clash; ++j) clash = small[j][1] == it.sheet;
-          if (k == kSmall) clash = true;
-          if (clash) break;
-          small[k++] = {it.edge, it.sheet};
-        }
-        if (!clash) continue;
       }
       std::sort(items.begin(), items.end(), [](const Item& x, const Item& y) {
         return x.sheet != y.sheet ? x.sheet < y.sheet : (x.edge != y.edge ? x.edge < y.edge : x.hex < y.hex);
