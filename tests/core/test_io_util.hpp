@@ -21,14 +21,18 @@ namespace iotest {
 using namespace hexdual;
 namespace fs = std::filesystem;
 
-/// A fresh directory per test process (removed by the OS's tmp cleaning; tests remove files).
+/// A fresh directory per test process, removed when the process exits.
 inline const fs::path& scratch() {
-  static const fs::path dir = [] {
-    fs::path d = fs::temp_directory_path() / ("hexdual_io_test_" + std::to_string(::getpid()));
-    fs::create_directories(d);
-    return d;
-  }();
-  return dir;
+  struct Dir {
+    fs::path path;
+    Dir() : path(fs::temp_directory_path() / ("hexdual_io_test_" + std::to_string(::getpid()))) { fs::create_directories(path); }
+    ~Dir() {
+      std::error_code ec;
+      fs::remove_all(path, ec);
+    }
+  };
+  static const Dir dir;
+  return dir.path;
 }
 
 inline std::string tmp(const std::string& name) { return (scratch() / name).string(); }
