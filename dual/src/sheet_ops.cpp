@@ -286,6 +286,7 @@ SheetOpResult pillow_faces(const HexMesh& mesh, std::span<const HexId> set, std:
     double edge_sum = 0;
     int n_set = 0, n_edges = 0;
     std::vector<Vec3> boundary_normals;  // unpillowed domain-boundary faces of the set at v
+    std::vector<std::array<Vec3, 3>> set_edges;  // the 3 edge vectors from v of each set hex at v
     for (std::uint32_t h : mesh.vertex_hexes(v)) {
       if (!in_set[h]) continue;
       const HexCell& c = mesh.cells()[h];
@@ -294,8 +295,10 @@ SheetOpResult pillow_faces(const HexMesh& mesh, std::span<const HexId> set, std:
       for (std::uint32_t w : c) hc += mesh.point(VertexId(w));
       centroid += 0.125 * hc;
       ++n_set;
+      std::array<Vec3, 3> ev{};
       for (int axis = 0; axis < 3; ++axis) {
-        edge_sum += norm(mesh.point(VertexId(c[other_corner(cv, axis)])) - pv);
+        ev[axis] = mesh.point(VertexId(c[other_corner(cv, axis)])) - pv;
+        edge_sum += norm(ev[axis]);
         ++n_edges;
         const HalfFaceId hf = half_face(HexId(h), hex::kCornerFaces[cv][axis]);
         if (mesh.is_boundary(hf) && !is_p[hf.idx()]) {
@@ -306,10 +309,14 @@ SheetOpResult pillow_faces(const HexMesh& mesh, std::span<const HexId> set, std:
             boundary_normals.push_back(n);
         }
       }
+      set_edges.push_back(ev);
     }
     const double h = n_edges > 0 ? edge_sum / n_edges : 0.0;
     // Cluster the pillowed faces' normals into at most 3 directions (averaging those
-    // within ~25 degrees), then solve d . m_j = h for each direction m_j in their span.
+    // within ~25 degrees), then solve d . m_j = h_j for each direction m_j in their span,
+    // h_j the thinnest extent of the set hexes at v along m_j (on a uniform grid, the
+    // edge length). A single length h for all directions inverts flat cells: terrain
+    // layers 90 m thick under 750 m wide columns were crossed by a 1/3 * 500 m move.
     std::vector<Vec3> dirs, sums;
     for (Vec3 n : p_normals[k]) {
       std::size_t j = 0;
@@ -330,6 +337,16 @@ SheetOpResult pillow_faces(const HexMesh& mesh, std::span<const HexId> set, std:
       double g[3][3] = {{1, 0, 0}, {0, 1, 0}, {0, 0, 1}};
       for (std::size_t a = 0; a < n; ++a)
         for (std::size_t b = 0; b < n; ++b) g[a][b] = dot(dirs[a], dirs[b]);
+      double hj[3] = {h, h, h};
+      for (std::size_t a = 0; a < n; ++a) {
+        double thinnest = HUGE_VAL;
+        for (const auto& ev : set_edges) {
+          double extent = 0;
+          for (const Vec3& e : ev) extent = std::fmax(extent, dot(e, dirs[a]));
+          thinnest = std::fmin(thinnest, extent);
+        }
+        if (thinnest > 0 && thinnest < HUGE_VAL) hj[a] = thinnest;
+      }
       auto det3 = [](const double m[3][3]) {
         return m[0][0] * (m[1][1] * m[2][2] - m[1][2] * m[2][1]) - m[0][1] * (m[1][0] * m[2][2] - m[1][2] * m[2][0]) +
                m[0][2] * (m[1][0] * m[2][1] - m[1][1] * m[2][0]);
@@ -339,7 +356,8 @@ SheetOpResult pillow_faces(const HexMesh& mesh, std::span<const HexId> set, std:
         for (std::size_t j = 0; j < n; ++j) {
           double m[3][3];
           for (int a = 0; a < 3; ++a)
-            for (int b = 0; b < 3; ++b) m[a][b] = (static_cast<std::size_t>(b) == j) ? (static_cast<std::size_t>(a) < n ? h : 0.0) : g[a][b];
+            for (int b = 0; b < 3; ++b)
+              m[a][b] = (static_cast<std::size_t>(b) == j) ? (static_cast<std::size_t>(a) < n ? hj[a] : 0.0) : g[a][b];
           d += (det3(m) / det) * dirs[j];
         }
         solved = true;

@@ -95,6 +95,23 @@ TEST_CASE("pillow a 2x2x2 block inside a 4x4x4 grid", "[dual][sheet_ops]") {
   require_valid(r.mesh);
 }
 
+TEST_CASE("pillow a 2x2x2 block of flat cells: the copies move by a fraction of each cell's thickness",
+          "[dual][sheet_ops]") {
+  // Cells 2 x 2 x 0.25 (as terrain layers under wide columns). Moving the copies by 1/3 of
+  // a mean edge length (~1.4) would cross a 0.25 layer and invert every new hex; moving
+  // them by 1/3 of the thickness along each pillowed face's normal keeps all positive.
+  HexMesh m = fixtures::grid(4, 4, 4);
+  for (Vec3& p : m.points_mutable()) p = {2 * p.x, 2 * p.y, 0.25 * p.z};
+  std::vector<HexId> set;
+  for (int k = 1; k < 3; ++k)
+    for (int j = 1; j < 3; ++j)
+      for (int i = 1; i < 3; ++i) set.push_back(HexId(cell_id(4, 4, i, j, k)));
+  const SheetOpResult r = pillow(m, set);
+  CHECK(r.mesh.n_hexes() == 64 + 24);
+  require_valid(r.mesh);
+  for (std::uint32_t h = 0; h < r.mesh.n_hexes(); ++h) CHECK(hex_volume(r.mesh.hex_points(HexId(h))) > 0);
+}
+
 TEST_CASE("pillow a set on the domain boundary: the sheet meets it", "[dual][sheet_ops]") {
   const HexMesh m = fixtures::grid(3, 3, 3);
   SECTION("corner hex: 3 faces pillowed, open sheet") {
