@@ -430,7 +430,7 @@ MeshFormat format_from_name(const std::string& name) {
   throw Error("unknown mesh format '" + name + "' (vtk, vtu, mesh, msh2, msh4, ovm)");
 }
 
-HexMesh read_mesh(const std::string& path, MeshFormat format) {
+RawMesh read_raw_mesh(const std::string& path, MeshFormat format) {
   if (format == MeshFormat::Auto) format = format_from_path(path);
   const std::string data = io::read_file(path);
   switch (format) {
@@ -443,6 +443,10 @@ HexMesh read_mesh(const std::string& path, MeshFormat format) {
     case MeshFormat::Auto: break;
   }
   throw Error(path + ": no format");
+}
+
+HexMesh read_mesh(const std::string& path, MeshFormat format) {
+  return io::assemble(path, read_raw_mesh(path, format));
 }
 
 void write_mesh(const HexMesh& mesh, const std::string& path, const WriteOptions& options) {

@@ -182,14 +182,6 @@ void append_double(std::string& out, double v);
 void write_atomically(const std::string& path, const std::function<void(Sink&)>& body);
 
 // ---- mesh assembly ----
-/// Arrays read from a file, before the mesh is built.
-struct RawMesh {
-  std::vector<Vec3> points;
-  std::vector<HexCell> cells;
-  std::vector<Attribute> point_data;
-  std::vector<Attribute> cell_data;
-};
-
 /// Builds the mesh; kernel TopologyErrors are rethrown with the file name prefixed,
 /// attribute size mismatches as ParseError.
 HexMesh assemble(const std::string& file, RawMesh raw);
@@ -202,15 +194,15 @@ std::string escape_name(const std::string& name);
 std::string unescape_name(std::string_view name);
 
 // ---- the formats ----
-HexMesh read_vtk(const std::string& path, std::string_view data);
+RawMesh read_vtk(const std::string& path, std::string_view data);
 void write_vtk(const HexMesh& mesh, Sink& out, const WriteOptions& options);
-HexMesh read_vtu(const std::string& path, std::string_view data);
+RawMesh read_vtu(const std::string& path, std::string_view data);
 void write_vtu(const HexMesh& mesh, Sink& out, const WriteOptions& options);
-HexMesh read_medit(const std::string& path, std::string_view data);
+RawMesh read_medit(const std::string& path, std::string_view data);
 void write_medit(const HexMesh& mesh, Sink& out);
-HexMesh read_gmsh(const std::string& path, std::string_view data);
+RawMesh read_gmsh(const std::string& path, std::string_view data);
 void write_gmsh(const HexMesh& mesh, Sink& out, bool v41);
-HexMesh read_ovm(const std::string& path, std::string_view data);
+RawMesh read_ovm(const std::string& path, std::string_view data);
 void write_ovm(const HexMesh& mesh, Sink& out);
 
 }  // namespace hexdual::io

@@ -51,7 +51,7 @@ class GmshReader {
  public:
   GmshReader(const std::string& path, std::string_view data) : r_(path, data) {}
 
-  HexMesh read() {
+  RawMesh read() {
     r_.expect("$MeshFormat");
     const auto ver = r_.expect_token("version");
     double v = 0;
@@ -86,7 +86,7 @@ class GmshReader {
     raw_.cell_data.insert(raw_.cell_data.begin(), Attribute{"gmsh_physical", 1, std::move(physical_)});
     for (auto& [name, a] : node_data_) raw_.point_data.push_back(std::move(a));
     for (auto& [name, a] : elem_data_) raw_.cell_data.push_back(std::move(a));
-    return assemble(r_.file(), std::move(raw_));
+    return std::move(raw_);
   }
 
  private:
@@ -376,7 +376,7 @@ void write_data(Sink& out, const AttributeSet& set, bool nodal, std::size_t n) {
 
 }  // namespace
 
-HexMesh read_gmsh(const std::string& path, std::string_view data) { return GmshReader(path, data).read(); }
+RawMesh read_gmsh(const std::string& path, std::string_view data) { return GmshReader(path, data).read(); }
 
 void write_gmsh(const HexMesh& mesh, Sink& out, bool v41) {
   const std::size_t nh = mesh.n_hexes(), nv = mesh.n_vertices();

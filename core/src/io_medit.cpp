@@ -37,7 +37,7 @@ constexpr const char* kRefused[] = {"TETRAHEDRA", "PRISMS", "PYRAMIDS", "HEXAHED
 
 }  // namespace
 
-HexMesh read_medit(const std::string& path, std::string_view data) {
+RawMesh read_medit(const std::string& path, std::string_view data) {
   Reader r(path, data);
   r.set_comment_char('#');
   RawMesh raw;
@@ -130,7 +130,7 @@ HexMesh read_medit(const std::string& path, std::string_view data) {
   Attribute ha{"medit_ref", 1, std::move(href)};
   raw.point_data.push_back(std::move(va));
   raw.cell_data.push_back(std::move(ha));
-  return assemble(path, std::move(raw));
+  return raw;
 }
 
 void write_medit(const HexMesh& mesh, Sink& out) {

@@ -52,7 +52,7 @@ class OvmReader {
  public:
   OvmReader(const std::string& path, std::string_view data) : r_(path, data) { r_.set_comment_char('#'); }
 
-  HexMesh read() {
+  RawMesh read() {
     const auto magic = r_.expect_token("OVM header");
     if (lower(magic) != "ovm") r_.fail("not an OpenVolumeMesh file (expected 'OVM ASCII')");
     const auto kind = lower(r_.expect_token("ASCII or BINARY"));
@@ -127,7 +127,7 @@ class OvmReader {
         r_.fail("polyhedron " + std::to_string(c) + " is not a consistently oriented hexahedron");
     }
     properties();
-    return assemble(r_.file(), std::move(raw_));
+    return std::move(raw_);
   }
 
  private:
@@ -266,7 +266,7 @@ void write_props(Sink& out, const char* ent, const AttributeSet& set) {
 
 }  // namespace
 
-HexMesh read_ovm(const std::string& path, std::string_view data) { return OvmReader(path, data).read(); }
+RawMesh read_ovm(const std::string& path, std::string_view data) { return OvmReader(path, data).read(); }
 
 void write_ovm(const HexMesh& mesh, Sink& out) {
   const std::size_t nh = mesh.n_hexes(), nf = mesh.n_faces(), ne = mesh.n_edges();

@@ -34,7 +34,7 @@ class VtkReader {
  public:
   VtkReader(const std::string& path, std::string_view data) : r_(path, data) {}
 
-  HexMesh read() {
+  RawMesh read() {
     header();
     while (true) {
       const auto kw = r_.next();
@@ -52,7 +52,7 @@ class VtkReader {
     if (!have_points_) r_.fail_here("no POINTS section");
     if (!have_cells_) r_.fail_here("no CELLS section");
     if (!have_types_) r_.fail_here("no CELL_TYPES section");
-    return assemble(r_.file(), std::move(raw_));
+    return std::move(raw_);
   }
 
  private:
@@ -477,7 +477,7 @@ class VtkWriter {
 
 }  // namespace
 
-HexMesh read_vtk(const std::string& path, std::string_view data) { return VtkReader(path, data).read(); }
+RawMesh read_vtk(const std::string& path, std::string_view data) { return VtkReader(path, data).read(); }
 
 void write_vtk(const HexMesh& mesh, Sink& out, const WriteOptions& options) { VtkWriter(mesh, out, options).write(); }
 

@@ -214,7 +214,7 @@ class VtuReader {
  public:
   VtuReader(const std::string& path, std::string_view data) : file_(path), d_(data), xml_(file_, data) {}
 
-  HexMesh read() {
+  RawMesh read() {
     xml_.parse();
     const XmlNode& root = xml_.nodes[0];
     if (root.name != "VTKFile") fail(root, "root element is <" + root.name + ">, expected <VTKFile>");
@@ -258,7 +258,7 @@ class VtuReader {
     return static_cast<std::uint64_t>(k);
   }
 
-  HexMesh read_piece(const XmlNode& piece) {
+  RawMesh read_piece(const XmlNode& piece) {
     const auto np = count_attr(piece, "NumberOfPoints");
     const auto nc = count_attr(piece, "NumberOfCells");
     // Every point and cell needs at least a byte of data somewhere (even compressed).
@@ -314,7 +314,7 @@ class VtuReader {
     }
     data_arrays(child(piece, "PointData"), np, raw.point_data);
     data_arrays(child(piece, "CellData"), nc, raw.cell_data);
-    return assemble(file_, std::move(raw));
+    return raw;
   }
 
   void data_arrays(const XmlNode* section, std::uint64_t n, std::vector<Attribute>& out) {
@@ -673,7 +673,7 @@ class VtuWriter {
 
 }  // namespace
 
-HexMesh read_vtu(const std::string& path, std::string_view data) { return VtuReader(path, data).read(); }
+RawMesh read_vtu(const std::string& path, std::string_view data) { return VtuReader(path, data).read(); }
 
 void write_vtu(const HexMesh& mesh, Sink& out, const WriteOptions& options) { VtuWriter(mesh, out, options).write(); }
 

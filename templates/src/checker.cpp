@@ -657,10 +657,16 @@ TemplateReport check_hand_template_file(const std::string& path, const CheckOpti
     }
     return check_hand_template(read_mesh(path), options);
   } catch (const TopologyError& e) {
-    TemplateReport r;
-    r.block = options.block;
-    r.reasons.push_back(std::string("the kernel refuses the cells: ") + e.what());
-    return r;
+    if (is_node_table_path(path)) {
+      TemplateReport r;
+      r.block = options.block;
+      r.reasons.push_back(std::string("the kernel refuses the cells: ") + e.what());
+      return r;
+    }
+    // Read the cells again without building them, so the report can count what the
+    // kernel refused (over-shared faces, orientation conflicts) and name it.
+    const RawMesh raw = read_raw_mesh(path);
+    return check_hand_template(std::span<const Vec3>(raw.points), std::span<const HexCell>(raw.cells), options);
   }
 }
 

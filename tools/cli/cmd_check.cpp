@@ -2,11 +2,8 @@
 // Exit status 0 only for a conforming mesh with no inverted hex.
 //
 // Files the kernel refuses (a face used by three hexes, mirrored neighbours) are still
-// checked: read_mesh throws a TopologyError for them, and core/io has no raw reader yet,
-// so for ASCII VTK legacy files the points and cells are re-read here by a minimal
-// parser and handed to check_cells. Other formats report the kernel's error.
-#include <cctype>
-#include <fstream>
+// checked: read_mesh throws a TopologyError for them, so the file is read again raw
+// (read_raw_mesh, any format) and its points and cells go to check_cells.
 #include <iostream>
 #include <sstream>
 
@@ -37,78 +34,6 @@ constexpr const char* kHelp =
     "Exit status: 0 when conforming and nothing is inverted, 1 otherwise.\n";
 
 constexpr std::size_t kListMax = 100;
-
-struct RawCells {
-  std::vector<Vec3> points;
-  std::vector<HexCell> cells;
-};
-
-/// ASCII VTK legacy points and hex cells only (the fallback for kernel-refused files).
-bool read_vtk_ascii_raw(const std::string& path, RawCells& out) {
-  std::ifstream in(path);
-  if (!in) return false;
-  std::string line;
-  for (int i = 0; i < 3 && std::getline(in, line); ++i)
-    if (i == 2 && line.find("ASCII") == std::string::npos) return false;
-  std::string tok;
-  std::vector<std::uint64_t> offsets, conn, rows;
-  std::vector<long> types;
-  bool v51 = false;
-  while (in >> tok) {
-    if (tok == "POINTS") {
-      std::size_t n = 0;
-      in >> n >> tok;
-      out.points.resize(n);
-      for (auto& p : out.points) in >> p.x >> p.y >> p.z;
-    } else if (tok == "CELLS") {
-      std::size_t a = 0, b = 0;
-      in >> a >> b;
-      std::string next;
-      const auto pos = in.tellg();
-      in >> next;
-      if (next == "OFFSETS") {
-        v51 = true;
-        in >> tok;
-        offsets.resize(a);
-        for (auto& o : offsets) in >> o;
-        in >> tok >> tok;  // CONNECTIVITY type
-        conn.resize(b);
-        for (auto& c : conn) in >> c;
-      } else {
-        in.seekg(pos);
-        rows.resize(b);
-        for (auto& r : rows) in >> r;
-      }
-    } else if (tok == "CELL_TYPES") {
-      std::size_t n = 0;
-      in >> n;
-      types.resize(n);
-      for (auto& t : types) in >> t;
-    } else if (tok == "POINT_DATA" || tok == "CELL_DATA") {
-      break;
-    }
-    if (!in) return false;
-  }
-  std::size_t at = 0;
-  for (std::size_t c = 0; c < types.size(); ++c) {
-    std::vector<std::uint64_t> ids;
-    if (v51) {
-      if (c + 1 >= offsets.size()) return false;
-      ids.assign(conn.begin() + static_cast<std::ptrdiff_t>(offsets[c]), conn.begin() + static_cast<std::ptrdiff_t>(offsets[c + 1]));
-    } else {
-      if (at >= rows.size()) return false;
-      const std::size_t k = rows[at++];
-      if (at + k > rows.size()) return false;
-      ids.assign(rows.begin() + static_cast<std::ptrdiff_t>(at), rows.begin() + static_cast<std::ptrdiff_t>(at + k));
-      at += k;
-    }
-    if (types[c] != 12 || ids.size() != 8) return false;
-    HexCell h{};
-    for (int i = 0; i < 8; ++i) h[i] = static_cast<std::uint32_t>(ids[static_cast<std::size_t>(i)]);
-    out.cells.push_back(h);
-  }
-  return !out.cells.empty() || !out.points.empty();
-}
 
 template <class T, class F>
 void list(cli::Json& j, const std::string& key, const std::vector<T>& v, F&& fn) {
@@ -216,9 +141,8 @@ int run(int argc, char** argv) {
   } catch (const TopologyError& e) {
     if (e.kind() != TopologyError::Kind::FaceOverShared && e.kind() != TopologyError::Kind::InconsistentOrientation)
       throw;
-    RawCells raw;
-    if (!read_vtk_ascii_raw(path, raw))
-      throw Error(std::string(e.what()) + " (raw re-reading for the checker is only available for ASCII VTK legacy files)");
+    if (is_node_table_path(path)) throw;
+    const RawMesh raw = read_raw_mesh(path);
     r = check_cells(raw.points, raw.cells);
     refused = true;
   }

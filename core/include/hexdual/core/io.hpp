@@ -56,6 +56,19 @@ struct WriteOptions {
 [[nodiscard]] MeshFormat format_from_name(const std::string& name);
 
 [[nodiscard]] HexMesh read_mesh(const std::string& path, MeshFormat format = MeshFormat::Auto);
+
+/// What a file holds, parsed but not yet built into a mesh: points, 8-node cells (VTK
+/// order) and point/cell data. For checkers that
+/// must report what the kernel would refuse (a face used three times, mirrored
+/// neighbours) instead of failing on it. read_mesh(path) == building this.
+struct RawMesh {
+  std::vector<Vec3> points;
+  std::vector<HexCell> cells;
+  std::vector<Attribute> point_data;
+  std::vector<Attribute> cell_data;
+};
+/// Throws ParseError (file:line) like read_mesh, but no TopologyError.
+[[nodiscard]] RawMesh read_raw_mesh(const std::string& path, MeshFormat format = MeshFormat::Auto);
 void write_mesh(const HexMesh& mesh, const std::string& path, const WriteOptions& options = {});
 
 }  // namespace hexdual
