@@ -30,7 +30,7 @@ namespace {
 class MinUnionFind {
  public:
   explicit MinUnionFind(std::size_t n) : parent_(n) { std::iota(parent_.begin(), parent_.end(), 0u); }
-  using Storage = detail::BigVector<std::uint32_t>;
+  using Storage = std::vector<std::uint32_t, detail::NoInitAllocator<std::uint32_t>>;  // iota fills it
   std::uint32_t find(std::uint32_t x) {
     while (parent_[x] != x) {
       parent_[x] = parent_[parent_[x]];
@@ -114,6 +114,7 @@ struct DualBuilder {
   const HexMesh& mesh;
   DualStructure d;
   std::vector<std::uint32_t> self_intersecting_hexes;  // hexes carrying a sheet twice
+  std::vector<std::uint64_t> blinks, doubles;           // per sheet: boundary links, faces crossed twice
 
   void sheets();
   void sheet_lists();
@@ -156,6 +157,10 @@ void DualBuilder::sheets() {
   auto& hoff = d.sheet_hex_off_;
   hoff.assign(std::size_t{next} + 1, 0);
   d.hex_sheet_.resize(3 * nh);
+  // Face counts (see sheet_lists()): boundary links and faces crossed twice per sheet,
+  // counted here while each hex's sheets are at hand.
+  blinks.assign(next, 0);
+  doubles.assign(next, 0);
   for (std::uint32_t h = 0; h < nh; ++h) {
     std::uint32_t* s = &d.hex_sheet_[3 * std::size_t{h}];
     for (int a = 0; a < 3; ++a) s[a] = d.edge_sheet_[mesh.edge(HexId(h), 4 * a).idx()];
@@ -163,10 +168,22 @@ void DualBuilder::sheets() {
     ++hoff[s[0] + 1];
     if (s[1] != s[0]) ++hoff[s[1] + 1];
     if (s[2] != s[0] && s[2] != s[1]) ++hoff[s[2] + 1];
+    for (int f = 0; f < 6; ++f) {
+      if (!mesh.is_boundary(half_face(HexId(h), f))) continue;
+      const auto ta = tangent_axes(hex::face_axis(f));
+      ++blinks[s[ta[0]]], ++blinks[s[ta[1]]];
+      S[s[ta[0]]].open = S[s[ta[1]]].open = true;
+    }
     if (s[0] == s[1] || s[0] == s[2] || s[1] == s[2]) {
       self_intersecting_hexes.push_back(h);
       if (s[0] == s[1] || s[0] == s[2]) S[s[0]].self_intersecting = true;
       if (s[1] == s[2]) S[s[1]].self_intersecting = true;
+      for (int f = 0; f < 6; ++f) {
+        const auto ta = tangent_axes(hex::face_axis(f));
+        const HalfFaceId hid = half_face(HexId(h), f);
+        const HalfFaceId o = mesh.opposite(hid);
+        if (s[ta[0]] == s[ta[1]] && (!o.is_valid() || o.idx() > hid.idx())) ++doubles[s[ta[0]]];
+      }
     }
   }
 }
@@ -187,38 +204,10 @@ void DualBuilder::sheet_lists() {
   auto& hoff = d.sheet_hex_off_;
   std::partial_sum(hoff.begin(), hoff.end(), hoff.begin());
   d.sheet_hexes_.resize(hoff.back());
-  {
-    detail::BigVector<std::uint32_t> fill(hoff.begin(), hoff.end() - 1);
-    for (std::uint32_t h = 0; h < nh; ++h) {
-      const std::uint32_t* s = &d.hex_sheet_[3 * std::size_t{h}];
-      d.sheet_hexes_[fill[s[0]]++] = HexId(h);
-      if (s[1] != s[0]) d.sheet_hexes_[fill[s[1]]++] = HexId(h);
-      if (s[2] != s[0] && s[2] != s[1]) d.sheet_hexes_[fill[s[2]]++] = HexId(h);
-    }
-  }
   // Faces. Counting them needs no pass over all faces: every quad has 4 links (faces
   // tangent to its axis), an interior link is seen by 2 quads and a boundary one by 1,
   // so links = (4 quads + boundary links) / 2; and faces = links - faces crossed twice,
-  // which lie in self-intersecting hexes only.
-  std::vector<std::uint64_t> blinks(ns, 0), doubles(ns, 0);
-  const std::size_t nhf = mesh.n_half_faces();
-  for (std::size_t hf = 0; hf < nhf; ++hf) {
-    const HalfFaceId hid(static_cast<std::uint32_t>(hf));
-    if (!mesh.is_boundary(hid)) continue;
-    const auto ta = tangent_axes(hex::face_axis(static_cast<int>(hf % 6)));
-    const std::uint32_t* s = &d.hex_sheet_[3 * (hf / 6)];
-    ++blinks[s[ta[0]]], ++blinks[s[ta[1]]];
-    S[s[ta[0]]].open = S[s[ta[1]]].open = true;
-  }
-  for (std::uint32_t h : self_intersecting_hexes) {
-    const std::uint32_t* s = &d.hex_sheet_[3 * std::size_t{h}];
-    for (int f = 0; f < 6; ++f) {
-      const auto ta = tangent_axes(hex::face_axis(f));
-      const HalfFaceId hid = half_face(HexId(h), f);
-      const HalfFaceId o = mesh.opposite(hid);
-      if (s[ta[0]] == s[ta[1]] && (!o.is_valid() || o.idx() > hid.idx())) ++doubles[s[ta[0]]];
-    }
-  }
+  // which lie in self-intersecting hexes only (both counted in sheets()).
   auto& foff = d.sheet_face_off_;
   foff.assign(ns + 1, 0);
   for (std::size_t s = 0; s < ns; ++s) {
@@ -229,12 +218,18 @@ void DualBuilder::sheet_lists() {
     S[s].euler = static_cast<std::int64_t>(S[s].n_edges) - S[s].n_links + S[s].n_quads;
     foff[s + 1] = foff[s] + S[s].n_faces;
   }
-  // Fill: walk the primary half-faces in order, so the face id is a running count.
+  // Fill faces and hexes in one hex pass: walk the primary half-faces in order, so the
+  // face id is a running count.
   d.sheet_faces_.resize(foff.back());
   detail::BigVector<std::uint32_t> fill(foff.begin(), foff.end() - 1);
+  detail::BigVector<std::uint32_t> hfill(hoff.begin(), hoff.end() - 1);
   std::uint32_t fid = 0;
   for (std::size_t h = 0; h < nh; ++h) {
     const std::uint32_t* s = &d.hex_sheet_[3 * h];
+    const HexId hh(static_cast<std::uint32_t>(h));
+    d.sheet_hexes_[hfill[s[0]]++] = hh;
+    if (s[1] != s[0]) d.sheet_hexes_[hfill[s[1]]++] = hh;
+    if (s[2] != s[0] && s[2] != s[1]) d.sheet_hexes_[hfill[s[2]]++] = hh;
     for (int f = 0; f < 6; ++f) {
       const HalfFaceId hid(static_cast<std::uint32_t>(6 * h + static_cast<std::size_t>(f)));
       const HalfFaceId o = mesh.opposite(hid);
@@ -508,7 +503,7 @@ void DualBuilder::classify() {
 }
 
 DualStructure compute_dual(const HexMesh& mesh, const DualOptions& options) {
-  DualBuilder b{mesh, {}, {}};
+  DualBuilder b{mesh, {}, {}, {}, {}};
 #ifdef HEXDUAL_DUAL_PROFILE  // phase timings for tuning (CPU time), off in normal builds
   auto t = [c = std::clock()](const char* what) mutable {
     const auto n = std::clock();
