@@ -27,13 +27,14 @@ struct Cache {
   std::mutex mutex;
   std::vector<std::pair<void*, std::size_t>> blocks;
   std::size_t bytes = 0;
-  ~Cache() {
-    for (auto& [p, n] : blocks) munmap(p, n);
-  }
 };
+// Never destroyed: a static object elsewhere (a mesh held in a function-local static)
+// may release its arrays after this cache would have been destroyed at exit, and would
+// then write into a dead vector (seen as a double free at exit). The process's exit
+// returns the retained blocks to the system anyway.
 Cache& cache() {
-  static Cache c;
-  return c;
+  static Cache* c = new Cache;
+  return *c;
 }
 
 void* map_aligned(std::size_t len) {
