@@ -17,30 +17,14 @@
 #include "hexdual/core/quality.hpp"
 #include "hexdual/dual/conformity.hpp"
 
+#include "union_find.hpp"
+
 namespace hexdual {
 
 namespace {
 
 /// Union-find with path halving; enough for the checker's component counts.
-class UnionFind {
- public:
-  explicit UnionFind(std::size_t n) : parent_(n) { std::iota(parent_.begin(), parent_.end(), 0u); }
-  std::uint32_t find(std::uint32_t x) {
-    while (parent_[x] != x) {
-      parent_[x] = parent_[parent_[x]];
-      x = parent_[x];
-    }
-    return x;
-  }
-  void unite(std::uint32_t a, std::uint32_t b) {
-    a = find(a);
-    b = find(b);
-    if (a != b) parent_[std::max(a, b)] = std::min(a, b);
-  }
-
- private:
-  std::vector<std::uint32_t> parent_;
-};
+using UnionFind = detail::MinUnionFind;
 
 struct FaceTable {
   std::vector<std::uint32_t> face_of_hf;  // per half-face

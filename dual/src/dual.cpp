@@ -14,6 +14,7 @@
 // min-root union-find as sheets (independent loads), which also gives each chord's
 // length, and then the ordered walks run 16 at a time, each into its known CSR range.
 #include "hexdual/dual/dual.hpp"
+#include "union_find.hpp"
 
 #include <algorithm>
 #include <numeric>
@@ -26,36 +27,7 @@ namespace hexdual {
 
 namespace {
 
-/// Flat union-find over 0..n-1 with path halving; a root is the lowest id of its class.
-class MinUnionFind {
- public:
-  explicit MinUnionFind(std::size_t n) : parent_(n) { std::iota(parent_.begin(), parent_.end(), 0u); }
-  using Storage = std::vector<std::uint32_t, detail::NoInitAllocator<std::uint32_t>>;  // iota fills it
-  std::uint32_t find(std::uint32_t x) {
-    while (parent_[x] != x) {
-      parent_[x] = parent_[parent_[x]];
-      x = parent_[x];
-    }
-    return x;
-  }
-  /// Unites the classes of the roots ra and x; returns the new root.
-  std::uint32_t unite_root(std::uint32_t ra, std::uint32_t x) {
-    const std::uint32_t rb = find(x);
-    if (ra == rb) return ra;
-    if (ra < rb) {
-      parent_[rb] = ra;
-      return ra;
-    }
-    parent_[ra] = rb;
-    return rb;
-  }
-  Storage& parents() { return parent_; }
-  /// Hints that x's parent will be needed soon (the loads of a union pass are random).
-  void prefetch(std::uint32_t x) const { __builtin_prefetch(parent_.data() + x); }
-
- private:
-  Storage parent_;
-};
+using detail::MinUnionFind;
 
 /// Union-find with a parity bit per element relative to its parent: used to decide
 /// whether edge directions can be chosen consistently (orientability).

@@ -7,6 +7,8 @@
 // vertex pairs (a union-find over vertices) and delete hexes, sharing one routine.
 #include "hexdual/dual/sheet_ops.hpp"
 
+#include "union_find.hpp"
+
 #include <algorithm>
 #include <cmath>
 #include <numeric>
@@ -21,29 +23,22 @@ namespace {
 
 using Reason = SheetOpError::Reason;
 
+/// Vertex merging: the shared min-root union-find plus the size of each class.
 class VertexUnion {
  public:
-  explicit VertexUnion(std::size_t n) : parent_(n), size_(n, 1) { std::iota(parent_.begin(), parent_.end(), 0u); }
-  std::uint32_t find(std::uint32_t x) {
-    while (parent_[x] != x) {
-      parent_[x] = parent_[parent_[x]];
-      x = parent_[x];
-    }
-    return x;
-  }
-  /// The root is always the lower id, so a class is represented by its lowest vertex.
+  explicit VertexUnion(std::size_t n) : uf_(n), size_(n, 1) {}
+  std::uint32_t find(std::uint32_t x) { return uf_.find(x); }
   void unite(std::uint32_t a, std::uint32_t b) {
     a = find(a);
     b = find(b);
     if (a == b) return;
-    if (b < a) std::swap(a, b);
-    parent_[b] = a;
-    size_[a] += size_[b];
+    size_[uf_.unite_root(a, b)] = size_[a] + size_[b];
   }
   std::uint32_t size(std::uint32_t x) { return size_[find(x)]; }
 
  private:
-  std::vector<std::uint32_t> parent_, size_;
+  detail::MinUnionFind uf_;
+  std::vector<std::uint32_t> size_;
 };
 
 int corner_of(const HexCell& c, std::uint32_t v) {

@@ -3,6 +3,7 @@
 #include <iostream>
 
 #include "cli.hpp"
+#include "sheet_op_cli.hpp"
 #include "hexdual/core/io.hpp"
 #include "hexdual/dual/sheet_ops.hpp"
 
@@ -24,25 +25,12 @@ int run(int argc, char** argv) {
   if (args.help()) return cli::print_help(kHelp);
   args.allow({"sheet", "o"});
   if (args.positional().size() != 1) throw cli::UsageError("expected one MESH");
-  const std::string text = args.require("sheet");
-  char* end = nullptr;
-  const long long n = std::strtoll(text.c_str(), &end, 10);
-  if (text.empty() || *end != '\0' || n < 0 || n >= static_cast<long long>(kInvalidIndex))
-    throw cli::UsageError("--sheet: '" + text + "' is not a sheet id");
+  const SheetId sheet = cli::parse_sheet_id(args.require("sheet"));
   const std::string out = args.require("o");
   (void)format_from_path(out);
 
   const HexMesh mesh = read_mesh(args.positional()[0]);
-  const SheetOpResult r = [&] {
-    try {
-      return extract_sheet(mesh, SheetId(static_cast<std::uint32_t>(n)));
-    } catch (const SheetOpError& e) {
-      // main() names the command already: drop the library's "op: " prefix.
-      const std::string m = e.what();
-      const auto colon = m.find(": ");
-      throw Error(colon == std::string::npos ? m : m.substr(colon + 2));
-    }
-  }();
+  const SheetOpResult r = cli::run_sheet_op([&] { return extract_sheet(mesh, sheet); });
   write_mesh(r.mesh, out);
   const std::size_t removed = mesh.n_hexes() - r.mesh.n_hexes();
   if (args.has("json")) {

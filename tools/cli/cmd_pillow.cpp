@@ -4,6 +4,7 @@
 #include <sstream>
 
 #include "cli.hpp"
+#include "sheet_op_cli.hpp"
 #include "hexdual/core/io.hpp"
 #include "hexdual/dual/sheet_ops.hpp"
 
@@ -53,16 +54,7 @@ int run(int argc, char** argv) {
 
   const HexMesh mesh = read_mesh(args.positional()[0]);
   const std::size_t sheets_before = compute_dual(mesh, {false}).n_sheets();
-  const SheetOpResult r = [&] {
-    try {
-      return pillow(mesh, set, o);
-    } catch (const SheetOpError& e) {
-      // main() names the command already: drop the library's "op: " prefix.
-      const std::string m = e.what();
-      const auto colon = m.find(": ");
-      throw Error(colon == std::string::npos ? m : m.substr(colon + 2));
-    }
-  }();
+  const SheetOpResult r = cli::run_sheet_op([&] { return pillow(mesh, set, o); });
   write_mesh(r.mesh, out);
   if (args.has("json")) {
     cli::Json j;
