@@ -16,15 +16,17 @@ $hd info out/jacksboro.vtu
 echo "== quality (scaled Jacobian)"
 $hd quality out/jacksboro.vtu
 echo "== dual: sheets and chords (first lines)"
-$hd dual out/jacksboro.vtu --export-sheets out/jacksboro_sheets --sheet-format vtk | head -n 12
+# (sed, not head: under pipefail a closed pipe would fail the script)
+$hd dual out/jacksboro.vtu --export-sheets out/jacksboro_sheets --sheet-format vtk | sed -n 1,12p
 echo "== conformity"
 $hd check out/jacksboro.vtu
-echo "== a sheet inserted by pillowing a 2x2x2 block of cells under the surface, then checked"
-# ids of cells (i,j,k) with i,j in {20,21} and k in {8,9}: i + 40*(j + 34*k)
-cells=$(for k in 8 9; do for j in 20 21; do for i in 20 21; do printf "%d," $((i + 40 * (j + 34 * k))); done; done; done)
+echo "== a sheet inserted by pillowing a 2x2x2 block of cells, then checked"
+# ids of cells (i,j,k) with i,j in {10,11} and k in {1,2}: i + 40*(j + 34*k)
+cells=$(for k in 1 2; do for j in 10 11; do for i in 10 11; do printf "%d," $((i + 40 * (j + 34 * k))); done; done; done)
 $hd pillow out/jacksboro.vtu --cells "${cells%,}" -o out/jacksboro_pillowed.vtu
-$hd check out/jacksboro_pillowed.vtu | head -n 1
+$hd check out/jacksboro_pillowed.vtu | sed -n 1p
+$hd quality out/jacksboro_pillowed.vtu
 echo "== the 2-refinement templates (thesis Figure 3-1) and the Appendix A enumeration"
 $hd templates list
-$hd templates enumerate | tail -n 16
+$hd templates enumerate | tail -n 17
 echo "quickstart: wrote out/jacksboro.vtu, out/jacksboro.vtk, out/jacksboro_pillowed.vtu and out/jacksboro_sheets/ (open in ParaView)"
