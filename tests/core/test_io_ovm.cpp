@@ -166,16 +166,7 @@ TEST_CASE("OVM malformed and truncated input fails cleanly", "[core][io][ovm][er
   const std::string t = read_text(fixture("two_hex.ovm"));
   truncation_sweep(t, ".ovm");
   auto bad = [&](const std::string& from, const std::string& to, const std::string& expect) {
-    std::string text = t;
-    const auto at = text.find(from);
-    REQUIRE(at != std::string::npos);
-    text.replace(at, from.size(), to);
-    const std::string path = tmp("bad.ovm");
-    write_text(path, text);
-    const std::string msg = expect_read_error(path, true);
-    INFO(msg);
-    CHECK(msg.find(path + ":") != std::string::npos);
-    CHECK(msg.find(expect) != std::string::npos);
+    expect_corruption_error(t, from, to, tmp("bad.ovm"), expect);
   };
   bad("6 12 14 17 19 10 20", "6 12 14 17 19 10 22", "out of range");
   bad("6 12 14 17 19 10 20", "6 12 14 17 19 10 21", "not a consistently oriented hexahedron");

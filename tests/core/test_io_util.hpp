@@ -138,6 +138,20 @@ inline std::string expect_read_error(const std::string& path, bool line_expected
   return {};
 }
 
+/// Replaces the first `from` in `text` by `to`, writes it to `path`, and checks that
+/// reading fails with an error naming "path:" (a line) and containing `expect`.
+inline void expect_corruption_error(std::string text, const std::string& from, const std::string& to,
+                                    const std::string& path, const std::string& expect) {
+  const auto at = text.find(from);
+  REQUIRE(at != std::string::npos);
+  text.replace(at, from.size(), to);
+  write_text(path, text);
+  const std::string msg = expect_read_error(path, true);
+  INFO(msg);
+  CHECK(msg.find(path + ":") != std::string::npos);
+  CHECK(msg.find(expect) != std::string::npos);
+}
+
 /// Cuts `text` at many offsets and checks each prefix fails cleanly (or, rarely, parses:
 /// a prefix that is a complete file is allowed, e.g. cut inside a trailing section).
 inline void truncation_sweep(const std::string& text, const std::string& ext, MeshFormat f = MeshFormat::Auto,

@@ -149,15 +149,8 @@ TEST_CASE("VTK malformed and truncated input fails cleanly", "[core][io][vtk][er
   truncation_sweep(binary_two_hex(true), ".vtk");
 
   const std::string path = tmp("bad.vtk");
-  auto bad = [&](std::string text, const std::string& from, const std::string& to, const std::string& expect_in_msg) {
-    const auto at = text.find(from);
-    REQUIRE(at != std::string::npos);
-    text.replace(at, from.size(), to);
-    write_text(path, text);
-    const std::string msg = expect_read_error(path, true);
-    INFO(msg);
-    CHECK(msg.find(path + ":") != std::string::npos);
-    CHECK(msg.find(expect_in_msg) != std::string::npos);
+  auto bad = [&](const std::string& text, const std::string& from, const std::string& to, const std::string& expect) {
+    expect_corruption_error(text, from, to, path, expect);
   };
   bad(ascii42, "12 12\nCELL_DATA", "12 10\nCELL_DATA", "cell type 10");
   bad(ascii42, "8 1 2 5 4 7 8 11 10", "8 1 2 5 4 7 8 11 12", "out of range");

@@ -79,14 +79,8 @@ TEST_CASE("VTU malformed and truncated input fails cleanly", "[core][io][vtu][er
   }
   const std::string ascii = read_text(fixture("two_hex_ascii.vtu"));
   const std::string path = tmp("bad.vtu");
-  auto bad = [&](std::string text, const std::string& from, const std::string& to, const std::string& expect) {
-    const auto at = text.find(from);
-    REQUIRE(at != std::string::npos);
-    text.replace(at, from.size(), to);
-    write_text(path, text);
-    const std::string msg = expect_read_error(path, true);
-    CHECK(msg.find(path + ":") != std::string::npos);
-    CHECK(msg.find(expect) != std::string::npos);
+  auto bad = [&](const std::string& text, const std::string& from, const std::string& to, const std::string& expect) {
+    expect_corruption_error(text, from, to, path, expect);
   };
   bad(ascii, "12 12</DataArray>", "12 10</DataArray>", "cell type 10");
   bad(ascii, "1 2 5 4 7 8 11 10", "1 2 5 4 7 8 11 12", "out of range");
