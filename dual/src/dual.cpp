@@ -88,9 +88,12 @@ struct DualBuilder {
   std::vector<std::uint32_t> self_intersecting_hexes;  // hexes carrying a sheet twice
   std::vector<std::uint64_t> blinks, doubles;           // per sheet: boundary links, faces crossed twice
 
+  // Phases, in order. sheets() and chord_labels() are the two label passes; the others
+  // read only their outputs (edge/hex labels, per-sheet counts and flags, chord offsets).
   void sheets();
   void sheet_lists();
-  void chords();
+  void chord_labels();
+  void chord_walks();
   void classify();
 };
 
@@ -215,7 +218,7 @@ void DualBuilder::sheet_lists() {
   }
 }
 
-void DualBuilder::chords() {
+void DualBuilder::chord_labels() {
   const std::uint32_t nh = static_cast<std::uint32_t>(mesh.n_hexes());
   const std::size_t nslots = 3 * std::size_t{nh};
   // 1. Labels: unite each (hex, axis) slot with the slot across each of its two faces
@@ -254,6 +257,13 @@ void DualBuilder::chords() {
   d.hex_chord_ = std::move(lab);
   std::partial_sum(off.begin(), off.end(), off.begin());
   d.chords_.assign(next, Chord{});
+}
+
+void DualBuilder::chord_walks() {
+  const std::uint32_t nh = static_cast<std::uint32_t>(mesh.n_hexes());
+  const std::size_t nslots = 3 * std::size_t{nh};
+  const auto& off = d.chord_off_;
+  const auto next = static_cast<std::uint32_t>(d.chords_.size());
   auto& C = d.chords_;
   // 2. Starts: an open chord from its first boundary end in slot order, a closed one
   //    (no end found) from its lowest slot through its lower face.
@@ -489,7 +499,8 @@ DualStructure compute_dual(const HexMesh& mesh, const DualOptions& options) {
   t("sheets");
   b.sheet_lists();
   t("sheet lists");
-  b.chords();
+  b.chord_labels();
+  b.chord_walks();
   t("chords");
   if (options.classify) b.classify();
   t("classify");
