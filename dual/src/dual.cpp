@@ -14,6 +14,7 @@
 // min-root union-find as sheets (independent loads), which also gives each chord's
 // length, and then the ordered walks run 16 at a time, each into its known CSR range.
 #include "hexdual/dual/dual.hpp"
+#include "dual_builder.hpp"
 #include "union_find.hpp"
 
 #include <algorithm>
@@ -75,29 +76,9 @@ class ParityUnionFind {
   detail::BigVector<std::uint8_t> parity_;
 };
 
-/// The two axes tangent to a face normal to `axis`, ascending.
-constexpr std::array<int, 2> tangent_axes(int axis) {
-  return axis == 0 ? std::array<int, 2>{1, 2} : (axis == 1 ? std::array<int, 2>{0, 2} : std::array<int, 2>{0, 1});
-}
-
 }  // namespace
 
-struct DualBuilder {
-  const HexMesh& mesh;
-  DualStructure d;
-  std::vector<std::uint32_t> self_intersecting_hexes;  // hexes carrying a sheet twice
-  std::vector<std::uint64_t> blinks, doubles;           // per sheet: boundary links, faces crossed twice
-
-  // Phases, in order. sheets() and chord_labels() are the two label passes; the others
-  // read only their outputs (edge/hex labels, per-sheet counts and flags, chord offsets).
-  void sheets();
-  void sheet_lists();
-  void chord_labels();
-  void chord_walks();
-  void classify();
-};
-
-void DualBuilder::sheets() {
+void DualBuilder::sheet_labels() {
   const std::size_t nh = mesh.n_hexes();
   MinUnionFind uf(mesh.n_edges());
   constexpr std::uint32_t kAhead = 8;  // prefetch distance in hexes
@@ -127,18 +108,24 @@ void DualBuilder::sheets() {
   }
   d.edge_sheet_ = std::move(lab);
   d.sheets_.assign(next, Sheet{});
-  // Per hex: its 3 sheets, the quads and distinct hexes of each sheet.
+  d.hex_sheet_.resize(3 * nh);
+  for (std::uint32_t h = 0; h < nh; ++h)
+    for (int a = 0; a < 3; ++a) d.hex_sheet_[3 * std::size_t{h} + std::size_t(a)] = d.edge_sheet_[mesh.edge(HexId(h), 4 * a).idx()];
+}
+
+void DualBuilder::sheet_counts() {
+  const std::size_t nh = mesh.n_hexes(), ns = d.sheets_.size();
+  // Per hex: the quads and distinct hexes of each of its 3 sheets.
   auto& S = d.sheets_;
   auto& hoff = d.sheet_hex_off_;
-  hoff.assign(std::size_t{next} + 1, 0);
-  d.hex_sheet_.resize(3 * nh);
+  hoff.assign(ns + 1, 0);
   // Face counts (see sheet_lists()): boundary links and faces crossed twice per sheet,
   // counted here while each hex's sheets are at hand.
-  blinks.assign(next, 0);
-  doubles.assign(next, 0);
+  blinks.assign(ns, 0);
+  doubles.assign(ns, 0);
+  self_intersecting_hexes.clear();
   for (std::uint32_t h = 0; h < nh; ++h) {
-    std::uint32_t* s = &d.hex_sheet_[3 * std::size_t{h}];
-    for (int a = 0; a < 3; ++a) s[a] = d.edge_sheet_[mesh.edge(HexId(h), 4 * a).idx()];
+    const std::uint32_t* s = &d.hex_sheet_[3 * std::size_t{h}];
     ++S[s[0]].n_quads, ++S[s[1]].n_quads, ++S[s[2]].n_quads;
     ++hoff[s[0] + 1];
     if (s[1] != s[0]) ++hoff[s[1] + 1];
@@ -322,18 +309,36 @@ void DualBuilder::chord_walks() {
   }
 }
 
-void DualBuilder::classify() {
+void DualBuilder::classify(const SheetSubset* sub) {
   const std::size_t nh = mesh.n_hexes(), ne = mesh.n_edges();
   auto& S = d.sheets_;
   const auto& cells = mesh.cells();
+  d.classified_ = true;
+  // Every pass below visits hexes and edges only through these, so that a subset (the
+  // sheets an edit touched, update_dual) costs what its hexes cost. Every hex crossing a
+  // sheet edge carries that sheet, so the subset's hexes see everything its sheets need.
+  const auto member = [&](std::uint32_t sheet) { return sub == nullptr || sub->member[sheet] != 0; };
+  const auto for_hexes = [&](auto&& f) {
+    if (sub == nullptr)
+      for (std::size_t h = 0; h < nh; ++h) f(h);
+    else
+      for (std::uint32_t h : sub->hexes) f(std::size_t{h});
+  };
+  const auto for_edges = [&](auto&& f) {
+    if (sub == nullptr)
+      for (std::uint32_t e = 0; e < ne; ++e) f(e);
+    else
+      for (std::uint32_t e : sub->edges) f(e);
+  };
 
   // Orientability: direct each edge from its lower to its higher vertex id; within a
   // (hex, axis) slot the 4 edges must keep their relative directions.
   {
     ParityUnionFind uf(ne);
-    for (std::size_t h = 0; h < nh; ++h) {
+    for_hexes([&](std::size_t h) {
       const HexCell& c = cells[h];
       for (int a = 0; a < 3; ++a) {
+        if (!member(d.hex_sheet_[3 * h + std::size_t(a)])) continue;
         const int le0 = 4 * a;
         const auto flip = [&](int le) {
           return static_cast<std::uint8_t>(c[hex::kEdgeCorners[le][0]] > c[hex::kEdgeCorners[le][1]]);
@@ -346,7 +351,7 @@ void DualBuilder::classify() {
             S[d.edge_sheet_[e0]].orientable = false;
         }
       }
-    }
+    });
   }
 
   // Boundary loops: unite the opposite edges of every boundary face; each class of
@@ -355,24 +360,25 @@ void DualBuilder::classify() {
   detail::BigVector<std::uint8_t> bfaces(ne, 0);  // boundary faces at each edge (saturating)
   {
     MinUnionFind uf(ne);
-    for (std::size_t hf = 0; hf < mesh.n_half_faces(); ++hf) {
-      const HalfFaceId hid(static_cast<std::uint32_t>(hf));
-      if (!mesh.is_boundary(hid)) continue;
-      const HexId h = hex_of(hid);
-      const auto& fe = hex::kFaceEdges[local_face_of(hid)];
-      std::array<std::uint32_t, 4> e{};
-      for (int i = 0; i < 4; ++i) {
-        e[i] = mesh.edge(h, fe[i]).idx();
-        if (bfaces[e[i]] < 255) ++bfaces[e[i]];
+    for_hexes([&](std::size_t hh) {
+      for (int f = 0; f < 6; ++f) {
+        const HexId h(static_cast<std::uint32_t>(hh));
+        if (!mesh.is_boundary(half_face(h, f))) continue;
+        const auto& fe = hex::kFaceEdges[f];
+        std::array<std::uint32_t, 4> e{};
+        for (int i = 0; i < 4; ++i) {
+          e[i] = mesh.edge(h, fe[i]).idx();
+          if (bfaces[e[i]] < 255) ++bfaces[e[i]];
+        }
+        uf.unite_root(uf.find(e[0]), e[2]);
+        uf.unite_root(uf.find(e[1]), e[3]);
       }
-      uf.unite_root(uf.find(e[0]), e[2]);
-      uf.unite_root(uf.find(e[1]), e[3]);
-    }
-    for (std::uint32_t e = 0; e < ne; ++e) {
-      if (bfaces[e] == 0) continue;
+    });
+    for_edges([&](std::uint32_t e) {
+      if (bfaces[e] == 0) return;
       if (bfaces[e] != 2) S[d.edge_sheet_[e]].manifold = false;
       if (uf.find(e) == e) ++S[d.edge_sheet_[e]].boundary_loops;
-    }
+    });
   }
 
   // Interior edges whose valence is not 4 are rare: there the kernel's fan walk is
@@ -380,13 +386,14 @@ void DualBuilder::classify() {
   // with 2 boundary faces and a further closed fan is not detected.)
   {
     detail::BigVector<std::uint32_t> val(ne, 0);
-    for (std::size_t h = 0; h < nh; ++h)
+    for_hexes([&](std::size_t h) {
       for (int le = 0; le < 12; ++le) ++val[mesh.edge(HexId(static_cast<std::uint32_t>(h)), le).idx()];
-    for (std::uint32_t e = 0; e < ne; ++e) {
-      if (val[e] == 4 || bfaces[e] != 0 || !S[d.edge_sheet_[e]].manifold) continue;
+    });
+    for_edges([&](std::uint32_t e) {
+      if (val[e] == 4 || bfaces[e] != 0 || !S[d.edge_sheet_[e]].manifold) return;
       const EdgeId eid(e);
       if (mesh.edge_fan(eid).size() != val[e]) S[d.edge_sheet_[e]].manifold = false;
-    }
+    });
   }
 
   // Self-touching needs two distinct edges of one sheet at a vertex. Prefilter: list
@@ -400,18 +407,19 @@ void DualBuilder::classify() {
     const std::size_t nv = mesh.n_vertices();
     detail::BigVector<std::uint64_t> seen((ne + 63) / 64, 0);
     detail::BigVector<std::array<std::uint32_t, 2>> rec;  // (vertex, sheet)
-    rec.reserve(2 * ne);
-    for (std::size_t h = 0; h < nh; ++h) {
+    rec.reserve(2 * (sub == nullptr ? ne : sub->edges.size()));
+    for_hexes([&](std::size_t h) {
       const HexCell& c = cells[h];
       for (int le = 0; le < 12; ++le) {
         const std::uint32_t e = mesh.edge(HexId(static_cast<std::uint32_t>(h)), le).idx();
         if ((seen[e >> 6] >> (e & 63)) & 1u) continue;
         seen[e >> 6] |= std::uint64_t{1} << (e & 63);
         const std::uint32_t sh = d.edge_sheet_[e];
+        if (!member(sh)) continue;
         rec.push_back({c[hex::kEdgeCorners[le][0]], sh});
         rec.push_back({c[hex::kEdgeCorners[le][1]], sh});
       }
-    }
+    });
     detail::BigVector<std::uint32_t> off(nv + 1, 0), sheets_at(rec.size());
     for (const auto& r : rec) ++off[r[0] + 1];
     std::partial_sum(off.begin(), off.end(), off.begin());
@@ -450,7 +458,7 @@ void DualBuilder::classify() {
         std::size_t j = i;
         while (j < items.size() && items[j].sheet == items[i].sheet) ++j;
         // [i, j): one sheet. Distinct edges in it, each with its hexes (sorted).
-        if (items[j - 1].edge != items[i].edge && !S[items[i].sheet].self_touching) {
+        if (member(items[i].sheet) && items[j - 1].edge != items[i].edge && !S[items[i].sheet].self_touching) {
           for (std::size_t p = i; p < j && !S[items[i].sheet].self_touching; ++p) {
             if (p > i && items[p].edge == items[p - 1].edge) continue;  // first item of each edge
             for (std::size_t q = p + 1; q < j; ++q) {
@@ -472,7 +480,9 @@ void DualBuilder::classify() {
     }
   }
 
-  for (Sheet& s : S) {
+  for (std::uint32_t si = 0; si < S.size(); ++si) {
+    if (!member(si)) continue;
+    Sheet& s = S[si];
     const std::int64_t k = 2 - s.euler - static_cast<std::int64_t>(s.boundary_loops);
     if (s.orientable) {
       s.genus = static_cast<int>(k / 2);
@@ -485,7 +495,7 @@ void DualBuilder::classify() {
 }
 
 DualStructure compute_dual(const HexMesh& mesh, const DualOptions& options) {
-  DualBuilder b{mesh, {}, {}, {}, {}};
+  DualBuilder b(mesh);
 #ifdef HEXDUAL_DUAL_PROFILE  // phase timings for tuning (CPU time), off in normal builds
   auto t = [c = std::clock()](const char* what) mutable {
     const auto n = std::clock();
@@ -495,7 +505,8 @@ DualStructure compute_dual(const HexMesh& mesh, const DualOptions& options) {
 #else
   auto t = [](const char*) {};
 #endif
-  b.sheets();
+  b.sheet_labels();
+  b.sheet_counts();
   t("sheets");
   b.sheet_lists();
   t("sheet lists");

@@ -82,8 +82,21 @@ SheetOpResult assemble(const HexMesh& in, const std::string& op, std::vector<Vec
   ha.gather(hex_origin);
   r.mesh.hex_attributes() = std::move(ha);
   r.origin_of_new = hex_origin;
-  r.dual = compute_dual(r.mesh);
   return r;
+}
+
+/// The result's dual, once its hex and vertex maps are set: updated from the input's
+/// dual when the caller gave it (only the touched sheets and chords are recomputed),
+/// computed whole otherwise.
+void finish_dual(SheetOpResult& r, const HexMesh& in, const DualStructure* in_dual) {
+  if (in_dual == nullptr) {
+    r.dual = compute_dual(r.mesh);
+    return;
+  }
+  DualUpdate u = update_dual(*in_dual, in, r.mesh, MeshChange{r.new_hex_of_old, r.new_vertex_of_old});
+  r.dual = std::move(u.dual);
+  r.updated_sheets = std::move(u.updated_sheets);
+  r.updated_chords = std::move(u.updated_chords);
 }
 
 Vec3 unit(Vec3 v) {
@@ -144,12 +157,10 @@ SheetOpResult collapse(const HexMesh& mesh, const std::string& op, VertexUnion& 
   return r;
 }
 
-}  // namespace
-
 // ---------------------------------------------------------------- pillowing
 
-SheetOpResult pillow_faces(const HexMesh& mesh, std::span<const HexId> set, std::span<const HalfFaceId> faces,
-                           const PillowOptions& options) {
+SheetOpResult pillow_faces_impl(const HexMesh& mesh, const DualStructure* dual, std::span<const HexId> set,
+                                std::span<const HalfFaceId> faces, const PillowOptions& options) {
   const std::string op = "pillow";
   const std::size_t nh = mesh.n_hexes(), nv = mesh.n_vertices();
   if (!(options.shrink > 0 && options.shrink < 1))
@@ -391,15 +402,18 @@ SheetOpResult pillow_faces(const HexMesh& mesh, std::span<const HexId> set, std:
   r.new_vertex_of_old.resize(nv);
   std::iota(r.new_vertex_of_old.begin(), r.new_vertex_of_old.end(), 0u);
   for (std::size_t i = 0; i < P.size(); ++i) r.created.push_back(HexId(static_cast<std::uint32_t>(nh + i)));
+  finish_dual(r, mesh, dual);
   // The new sheets: the edges joining originals and copies, axis 2 of every pillow hex
   // (one sheet per component of the pillowed surface).
   for (HexId h : r.created) r.new_sheets.push_back(r.dual.sheet_of(h, 2));
   std::sort(r.new_sheets.begin(), r.new_sheets.end());
   r.new_sheets.erase(std::unique(r.new_sheets.begin(), r.new_sheets.end()), r.new_sheets.end());
+  if (dual != nullptr) map_dual(*dual, r);
   return r;
 }
 
-SheetOpResult pillow(const HexMesh& mesh, std::span<const HexId> set, const PillowOptions& options) {
+SheetOpResult pillow_impl(const HexMesh& mesh, const DualStructure* dual, std::span<const HexId> set,
+                          const PillowOptions& options) {
   const std::size_t nh = mesh.n_hexes();
   if (set.empty()) throw SheetOpError(Reason::EmptySet, "pillow: the shrink set is empty");
   std::vector<char> in_set(nh, 0);
@@ -424,7 +438,28 @@ SheetOpResult pillow(const HexMesh& mesh, std::span<const HexId> set, const Pill
     throw SheetOpError(Reason::NothingToPillow,
                        "pillow: the shrink set has no face towards the rest of the mesh (it is the whole mesh, or a "
                        "component of it); use pillow_domain_boundary to pillow its boundary");
-  return pillow_faces(mesh, hexes, faces, options);
+  return pillow_faces_impl(mesh, dual, hexes, faces, options);
+}
+
+}  // namespace
+
+SheetOpResult pillow_faces(const HexMesh& mesh, std::span<const HexId> set, std::span<const HalfFaceId> faces,
+                           const PillowOptions& options) {
+  return pillow_faces_impl(mesh, nullptr, set, faces, options);
+}
+
+SheetOpResult pillow_faces(const HexMesh& mesh, const DualStructure& dual, std::span<const HexId> set,
+                           std::span<const HalfFaceId> faces, const PillowOptions& options) {
+  return pillow_faces_impl(mesh, &dual, set, faces, options);
+}
+
+SheetOpResult pillow(const HexMesh& mesh, std::span<const HexId> set, const PillowOptions& options) {
+  return pillow_impl(mesh, nullptr, set, options);
+}
+
+SheetOpResult pillow(const HexMesh& mesh, const DualStructure& dual, std::span<const HexId> set,
+                     const PillowOptions& options) {
+  return pillow_impl(mesh, &dual, set, options);
 }
 
 // ---------------------------------------------------------------- dicing
@@ -480,6 +515,7 @@ SheetOpResult dice(const HexMesh& mesh, const DualStructure& dual, SheetId s) {
   std::iota(r.new_hex_of_old.begin(), r.new_hex_of_old.end(), 0u);
   r.new_vertex_of_old.resize(nv);
   std::iota(r.new_vertex_of_old.begin(), r.new_vertex_of_old.end(), 0u);
+  finish_dual(r, mesh, &dual);
   if (first_lower.is_valid()) {
     const SheetId a = r.dual.sheet_of(first_lower, first_axis), b = r.dual.sheet_of(first_upper, first_axis);
     r.new_sheets.push_back(a);
@@ -522,6 +558,7 @@ SheetOpResult extract_sheet(const HexMesh& mesh, const DualStructure& dual, Shee
   std::vector<char> dead(mesh.n_hexes(), 0);
   for (HexId h : dual.sheet_hexes(s)) dead[h.idx()] = 1;
   SheetOpResult r = collapse(mesh, op, uf, dead);
+  finish_dual(r, mesh, &dual);
   map_dual(dual, r);
   return r;
 }
@@ -571,6 +608,7 @@ SheetOpResult collapse_chord(const HexMesh& mesh, const DualStructure& dual, Cho
                                                      " touch at vertex " + std::to_string(v) + " (" +
                                                      std::to_string(uf.size(v)) + " vertices would merge)");
   SheetOpResult r = collapse(mesh, op, uf, dead);
+  finish_dual(r, mesh, &dual);
   map_dual(dual, r);
   return r;
 }

@@ -108,6 +108,7 @@ struct Sheet {
   int crosscaps = 0;
 
   [[nodiscard]] bool closed() const { return !open; }
+  friend bool operator==(const Sheet&, const Sheet&) = default;
 };
 
 /// Classification of one chord.
@@ -121,6 +122,7 @@ struct Chord {
   /// The two sheets the chord lies in (equal where a sheet meets itself along the chord),
   /// lower id first.
   std::array<SheetId, 2> sheets{};
+  friend bool operator==(const Chord&, const Chord&) = default;
 };
 
 struct DualOptions {
@@ -180,10 +182,17 @@ class DualStructure {
   /// The boundary half-faces where an open chord starts and ends (invalid when closed).
   [[nodiscard]] std::array<HalfFaceId, 2> chord_ends(ChordId c) const;
 
+  /// Whether the classification fields were computed (DualOptions::classify).
+  [[nodiscard]] bool classified() const { return classified_; }
+
   [[nodiscard]] std::size_t memory_bytes() const;
 
+  /// Same sheets, chords, records and lists, element by element (what update_dual
+  /// promises against compute_dual).
+  friend bool operator==(const DualStructure&, const DualStructure&) = default;
+
  private:
-  friend struct DualBuilder;  // dual.cpp fills the arrays
+  friend struct DualBuilder;  // dual.cpp and dual_update.cpp fill the arrays
 
   // Big arrays use the kernel's huge-page allocator: on the VMs we measure on, first-touch
   // page faults of fresh 4 KiB pages cost more than the extraction itself.
@@ -206,6 +215,7 @@ class DualStructure {
   Big<FaceId> sheet_faces_;
   Big<HexId> sheet_hexes_;
   Big<HalfFaceId> chord_entries_;
+  bool classified_ = false;
 };
 
 /// Sheets and chords of a mesh in linear time.
@@ -214,6 +224,45 @@ class DualStructure {
 /// Postcondition: every edge has a sheet, every (hex, axis) a sheet and a chord, the
 /// lists partition the edges and the (hex, axis) slots.
 [[nodiscard]] DualStructure compute_dual(const HexMesh& mesh, const DualOptions& options = {});
+
+/// How an edit turned one mesh into another, in the terms update_dual needs: where each
+/// old hex and each old vertex went. A new hex that is nobody's image is new.
+struct MeshChange {
+  std::span<const std::uint32_t> new_hex_of_old;     ///< old hex -> new hex, kInvalidIndex when deleted
+  std::span<const std::uint32_t> new_vertex_of_old;  ///< old vertex -> new vertex, kInvalidIndex when gone
+};
+
+/// The dual of an edited mesh and what the update had to recompute.
+struct DualUpdate {
+  DualStructure dual;
+  /// Sheets of the result that were recomputed (ascending): those through a new, deleted
+  /// or edited hex. Every other sheet was carried over from the old dual.
+  std::vector<SheetId> updated_sheets;
+  /// Chords of the result that were recomputed (ascending), likewise.
+  std::vector<ChordId> updated_chords;
+};
+
+/// Updates the dual of `old_mesh` after an edit that produced `mesh`: only the sheets and
+/// chords touched by the edit are recomputed (labels, and with options.classify their
+/// classification); the others are carried over with their records.
+///
+/// A new hex is *clean* when it is the image of an old hex whose corners map, in order,
+/// to its corners, each new corner the image of exactly one old vertex. Two clean hexes
+/// share an edge (a face) in `mesh` exactly when their originals did, so a sheet (chord)
+/// whose old class had no deleted or unclean hex and that no unclean hex joins is the
+/// old one unchanged; every other class is found again by a walk from the unclean hexes
+/// (an old class the walk reaches, e.g. where a new hex is glued on, is taken in whole).
+///
+/// Cost: the walk is proportional to the size of the touched sheets and chords; the rest
+/// is linear passes without union-find (the kernel renumbers edges and faces, so every
+/// list is rewritten) and the classification of the touched sheets only.
+/// Preconditions: `old_dual` is the dual of `old_mesh`; `change` maps its hexes (injective)
+/// and vertices into `mesh`. Violations that are seen (sizes, ranges, a hex mapped twice)
+/// throw hexdual::Error; unseen ones give a wrong dual.
+/// Postcondition: result.dual == compute_dual(mesh, options), element by element. When
+/// options.classify is set but old_dual is not classified, every sheet is classified.
+[[nodiscard]] DualUpdate update_dual(const DualStructure& old_dual, const HexMesh& old_mesh, const HexMesh& mesh,
+                                     const MeshChange& change, const DualOptions& options = {});
 
 /// Edge valences of a mesh: how many hexes share each edge.
 struct EdgeValences {

@@ -4,11 +4,13 @@
 // Invalid requests are refused with a SheetOpError carrying a Reason and a message that
 // names the offending entity; a refused operation has no effect.
 //
-// The dual of the result. DualStructure has no incremental update (its arrays are built
-// by compute_dual only), so every operation recomputes the dual of its result with
-// compute_dual, which is linear; the change in sheets and chords is therefore exactly
-// that of a rebuild. What each operation does to the sheets is stated below and
-// reported in SheetOpResult (new_sheets).
+// The dual of the result. An operation given the input's DualStructure (every overload
+// that takes one; the others compute it first, except pillow/pillow_faces without it)
+// updates it with update_dual: only the sheets and chords through new, deleted or edited
+// hexes are recomputed (SheetOpResult::updated_sheets/updated_chords), the others are
+// carried over with their classification. The result is element by element what
+// compute_dual of the new mesh gives. What each operation does to the sheets is stated
+// below and reported in SheetOpResult (new_sheets).
 //
 // Attributes: hex attributes are carried (a new hex takes the values of the hex it was
 // made from: the shrink-set hex for a pillow hex, the split hex for both halves of a
@@ -59,7 +61,7 @@ class SheetOpError : public Error {
 /// What an operation produced.
 struct SheetOpResult {
   HexMesh mesh;
-  DualStructure dual;  ///< of `mesh` (recomputed, see the file comment)
+  DualStructure dual;  ///< of `mesh` (updated, see the file comment)
   /// Old hex -> new hex (kInvalidIndex when deleted). A diced hex maps to its lower half.
   std::vector<std::uint32_t> new_hex_of_old;
   /// New hex -> the old hex it was made from or is (kInvalidIndex never occurs: every new
@@ -73,9 +75,14 @@ struct SheetOpResult {
   /// Sheets of the result that the operation created: pillow: the inserted sheet(s);
   /// dice: the two halves (lower first). Empty for extract and collapse.
   std::vector<SheetId> new_sheets;
+  /// Sheets and chords of the result that the dual update recomputed, ascending (those
+  /// through a new, deleted or edited hex); every other one was carried over. Empty when
+  /// the input's dual was not given (pillow without it): then the dual is computed whole.
+  std::vector<SheetId> updated_sheets;
+  std::vector<ChordId> updated_chords;
   /// Old sheet -> its sheet in the result, and old chord -> its chord (kInvalidIndex when
-  /// no hex of it survives, e.g. the extracted sheet). Filled by dice, extract_sheet and
-  /// collapse_chord, which have the input's dual; empty for pillow. Every surviving hex
+  /// no hex of it survives, e.g. the extracted sheet). Filled when the input's dual was
+  /// given (always for dice, extract_sheet and collapse_chord); empty for pillow without it. Every surviving hex
   /// keeps its corner order, so the image of old sheet_of(h, a) is
   /// dual.sheet_of(new_hex_of_old[h], a): two old sheets merged by the operation map to the
   /// same new sheet; the diced sheet maps to the sheet of its lower halves.
@@ -111,6 +118,9 @@ struct PillowOptions {
 /// ball-shaped set; every other sheet is kept, extended by the new hexes it crosses.
 /// A conforming input gives a conforming result.
 [[nodiscard]] SheetOpResult pillow(const HexMesh& mesh, std::span<const HexId> set, const PillowOptions& options = {});
+/// The same, updating `dual` (the dual of `mesh`) instead of computing the result's dual.
+[[nodiscard]] SheetOpResult pillow(const HexMesh& mesh, const DualStructure& dual, std::span<const HexId> set,
+                                   const PillowOptions& options = {});
 
 /// The general pillowing primitive: inserts one hex on each half-face of `faces`,
 /// between the set hex owning it (shrunk) and what is outside that face.
@@ -142,6 +152,9 @@ struct PillowOptions {
 /// Use: the single-hex templates pillow chosen faces of one hex whose other faces are on
 /// the domain boundary (face, edge and vertex pillows).
 [[nodiscard]] SheetOpResult pillow_faces(const HexMesh& mesh, std::span<const HexId> set,
+                                         std::span<const HalfFaceId> faces, const PillowOptions& options = {});
+/// The same, updating `dual` (the dual of `mesh`) instead of computing the result's dual.
+[[nodiscard]] SheetOpResult pillow_faces(const HexMesh& mesh, const DualStructure& dual, std::span<const HexId> set,
                                          std::span<const HalfFaceId> faces, const PillowOptions& options = {});
 
 /// Dicing: splits every hex of sheet s in two across its sheet axis (the axis whose 4
@@ -187,7 +200,7 @@ struct PillowOptions {
 /// - 1 and sheets unchanged (the two sheets crossing along c are re-joined: each half of
 /// one continues into a half of the other); collapsing a corner column of a grid along
 /// the diagonal that avoids the domain corner merges its two sheets (3x3x3: sheets 9 -> 8,
-/// chords 27 -> 23). The result's dual (recomputed) has the exact numbers.
+/// chords 27 -> 23). The result's dual has the exact numbers.
 [[nodiscard]] SheetOpResult collapse_chord(const HexMesh& mesh, const DualStructure& dual, ChordId c, int diagonal = 0);
 [[nodiscard]] SheetOpResult collapse_chord(const HexMesh& mesh, ChordId c, int diagonal = 0);
 

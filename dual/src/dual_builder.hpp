@@ -1,0 +1,58 @@
+// DualBuilder: the phases that fill a DualStructure, shared by compute_dual (dual.cpp,
+// every phase over the whole mesh) and update_dual (dual_update.cpp, which makes the
+// labels itself and classifies only the touched sheets). Internal to dual/.
+//
+// Phase contracts, in order:
+//   sheet_labels()  edge_sheet_ (sheets numbered by lowest edge), sheet_edge_off_ counts
+//                   (per sheet at s+1, not summed), sheets_ sized, hex_sheet_.
+//   sheet_counts()  from hex_sheet_: n_quads, open, self_intersecting, sheet_hex_off_
+//                   counts (distinct hexes per sheet at s+1, not summed), blinks, doubles.
+//   sheet_lists()   prefix sums, n_edges/n_links/n_faces/n_hexes/euler, the three lists.
+//   chord_labels()  hex_chord_ (chords numbered by lowest slot), chord_off_ summed,
+//                   chords_ sized.
+//   chord_walks()   starts, closed/self_intersecting, ordered entries, length, sheets.
+//   classify(sub)   orientable, manifold, self_touching, boundary_loops, genus,
+//                   crosscaps of the sheets of `sub` (all sheets when sub is null).
+#pragma once
+
+#include <array>
+#include <cstdint>
+#include <vector>
+
+#include "hexdual/dual/dual.hpp"
+
+namespace hexdual {
+
+/// The two axes tangent to a face normal to `axis`, ascending.
+constexpr std::array<int, 2> tangent_axes(int axis) {
+  return axis == 0 ? std::array<int, 2>{1, 2} : (axis == 1 ? std::array<int, 2>{0, 2} : std::array<int, 2>{0, 1});
+}
+
+/// A set of sheets to classify: a flag per sheet, the distinct hexes crossing any of
+/// them, and their edges (each edge once).
+struct SheetSubset {
+  std::vector<char> member;
+  std::vector<std::uint32_t> hexes, edges;
+};
+
+struct DualBuilder {
+  const HexMesh& mesh;
+  DualStructure d;
+  std::vector<std::uint32_t> self_intersecting_hexes;  // hexes carrying a sheet twice
+  std::vector<std::uint64_t> blinks, doubles;           // per sheet: boundary links, faces crossed twice
+
+  explicit DualBuilder(const HexMesh& m) : mesh(m) {}
+
+  void sheet_labels();
+  void sheet_counts();
+  void sheet_lists();
+  void chord_labels();
+  void chord_walks();
+  void classify(const SheetSubset* sub = nullptr);
+
+  /// update_dual (dual_update.cpp): fills d for `mesh` from the old mesh's dual.
+  DualUpdate update(const DualStructure& old, const HexMesh& old_mesh, const MeshChange& change,
+                    const DualOptions& options);
+};
+
+}  // namespace hexdual

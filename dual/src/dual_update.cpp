@@ -1,0 +1,261 @@
+// update_dual: the dual of an edited mesh from the dual of the mesh before the edit,
+// recomputing only the sheets and chords the edit touched (see dual.hpp for the
+// contract and the argument why the other classes are unchanged).
+//
+// Outline:
+//  1. Clean hexes: images of old hexes with the same corners, each corner the image of
+//     exactly one old vertex (so their edges and faces are those of their originals).
+//  2. Touched old classes: the sheets and chords of deleted and unclean old hexes.
+//  3. Labels: a clean slot of an untouched old class keeps that class as a provisional
+//     label; every other slot is labelled by a walk over its new class (sheets: across
+//     shared edges, chords: across shared faces). A walk that reaches a carried-over
+//     class (a new hex glued onto unchanged ones) takes that class in whole.
+//  4. Canonical numbering, exactly as compute_dual's: sheets by lowest edge, chords by
+//     lowest slot; then compute_dual's own list and walk phases (DualBuilder) run on the
+//     labels, and classification runs on the touched sheets only, the records of the
+//     others being copied.
+// Edge and face ids are ranks in the rebuilt kernel, so step 4 is linear in the mesh; it
+// replaces the two union-find passes and the classification of untouched sheets, which
+// are what compute_dual spends its time on.
+#include <algorithm>
+#include <string>
+
+#include "dual_builder.hpp"
+#include "hexdual/core/error.hpp"
+
+namespace hexdual {
+
+namespace {
+
+/// Labels every slot whose label is kInvalidIndex with a fresh label per class, walking
+/// each class with `neighbours(slot, push)`; returns the next free label. Labels below
+/// `first` are carried-over old classes: a walk that reaches one (a new hex glued to an
+/// unchanged region: the old class grows) takes it in whole with `absorb(label, push)`,
+/// which pushes all its slots and marks it touched.
+template <class Neighbours, class Absorb>
+std::uint32_t label_touched(std::vector<std::uint32_t>& label, std::uint32_t first, Neighbours&& neighbours,
+                            Absorb&& absorb) {
+  std::uint32_t next = first;
+  std::vector<std::uint32_t> stack;
+  for (std::size_t x = 0; x < label.size(); ++x) {
+    if (label[x] != kInvalidIndex) continue;
+    const std::uint32_t l = next++;
+    const auto push = [&](std::uint32_t z) {
+      if (label[z] == l) return;
+      if (label[z] != kInvalidIndex) {
+        absorb(label[z], [&](std::uint32_t y) {
+          label[y] = l;
+          stack.push_back(y);
+        });
+        return;
+      }
+      label[z] = l;
+      stack.push_back(z);
+    };
+    push(static_cast<std::uint32_t>(x));
+    while (!stack.empty()) {
+      const std::uint32_t y = stack.back();
+      stack.pop_back();
+      neighbours(y, push);
+    }
+  }
+  return next;
+}
+
+}  // namespace
+
+DualUpdate update_dual(const DualStructure& old, const HexMesh& old_mesh, const HexMesh& mesh, const MeshChange& change,
+                       const DualOptions& options) {
+  return DualBuilder(mesh).update(old, old_mesh, change, options);
+}
+
+DualUpdate DualBuilder::update(const DualStructure& old, const HexMesh& old_mesh, const MeshChange& change,
+                               const DualOptions& options) {
+  const std::size_t onh = old_mesh.n_hexes(), nh = mesh.n_hexes(), nv = mesh.n_vertices();
+  if (old.n_hexes() != onh)
+    throw Error("update_dual: the old dual has " + std::to_string(old.n_hexes()) + " hexes, the old mesh " +
+                std::to_string(onh));
+  if (change.new_hex_of_old.size() != onh || change.new_vertex_of_old.size() != old_mesh.n_vertices())
+    throw Error("update_dual: the change maps " + std::to_string(change.new_hex_of_old.size()) + " hexes and " +
+                std::to_string(change.new_vertex_of_old.size()) + " vertices, the old mesh has " +
+                std::to_string(onh) + " and " + std::to_string(old_mesh.n_vertices()));
+
+  // 1. Clean hexes.
+  std::vector<std::uint32_t> old_of_new(nh, kInvalidIndex);
+  for (std::uint32_t h = 0; h < onh; ++h) {
+    const std::uint32_t n = change.new_hex_of_old[h];
+    if (n == kInvalidIndex) continue;
+    if (n >= nh || old_of_new[n] != kInvalidIndex)
+      throw Error("update_dual: old hex " + std::to_string(h) + " maps to new hex " + std::to_string(n) +
+                  (n >= nh ? ", out of range" : ", which another old hex maps to"));
+    old_of_new[n] = h;
+  }
+  std::vector<std::uint8_t> preimages(nv, 0);  // saturating at 2
+  for (std::uint32_t v : change.new_vertex_of_old) {
+    if (v == kInvalidIndex) continue;
+    if (v >= nv) throw Error("update_dual: an old vertex maps to vertex " + std::to_string(v) + ", out of range");
+    if (preimages[v] < 2) ++preimages[v];
+  }
+  std::vector<char> clean(nh, 0);
+  for (std::size_t h = 0; h < nh; ++h) {
+    const std::uint32_t o = old_of_new[h];
+    if (o == kInvalidIndex) continue;
+    const HexCell& c = mesh.cells()[h];
+    const HexCell& oc = old_mesh.cells()[o];
+    bool same = true;
+    for (int i = 0; i < 8 && same; ++i) same = c[i] == change.new_vertex_of_old[oc[i]] && preimages[c[i]] == 1;
+    clean[h] = same ? 1 : 0;
+  }
+
+  // 2. Touched old sheets and chords.
+  std::vector<char> old_sheet_touched(old.n_sheets(), 0), old_chord_touched(old.n_chords(), 0);
+  for (std::uint32_t h = 0; h < onh; ++h) {
+    const std::uint32_t n = change.new_hex_of_old[h];
+    if (n != kInvalidIndex && clean[n]) continue;
+    for (int a = 0; a < 3; ++a) {
+      old_sheet_touched[old.sheet_of(HexId(h), a).idx()] = 1;
+      old_chord_touched[old.chord_of(HexId(h), a).idx()] = 1;
+    }
+  }
+
+  // 3. Provisional labels: old ids for carried-over classes, fresh ones from the walks.
+  const std::size_t nslots = 3 * nh;
+  std::vector<std::uint32_t> sheet_label(nslots, kInvalidIndex), chord_label(nslots, kInvalidIndex);
+  for (std::size_t h = 0; h < nh; ++h) {
+    if (!clean[h]) continue;
+    const HexId o(old_of_new[h]);
+    for (int a = 0; a < 3; ++a) {
+      const std::uint32_t s = old.sheet_of(o, a).idx(), c = old.chord_of(o, a).idx();
+      if (!old_sheet_touched[s]) sheet_label[3 * h + std::size_t(a)] = s;
+      if (!old_chord_touched[c]) chord_label[3 * h + std::size_t(a)] = c;
+    }
+  }
+  const auto old_ns = static_cast<std::uint32_t>(old.n_sheets()), old_nc = static_cast<std::uint32_t>(old.n_chords());
+  // Sheets: slot (h, a) meets every slot holding one of its 4 edges; the hexes at an edge
+  // are among those at its first vertex, and there the edge is one of 3 corner edges.
+  std::vector<std::uint64_t> edge_done((mesh.n_edges() + 63) / 64, 0);
+  const auto absorb_sheet = [&](std::uint32_t c, auto&& set) {
+    old_sheet_touched[c] = 1;
+    for (HexId h : old.sheet_hexes(SheetId(c)))
+      for (int a = 0; a < 3; ++a)
+        if (old.sheet_of(h, a).idx() == c) set(3 * change.new_hex_of_old[h.idx()] + static_cast<std::uint32_t>(a));
+  };
+  const auto absorb_chord = [&](std::uint32_t c, auto&& set) {
+    old_chord_touched[c] = 1;
+    for (HalfFaceId hf : old.chord_entries(ChordId(c)))
+      set(3 * change.new_hex_of_old[hex_of(hf).idx()] + static_cast<std::uint32_t>(hex::face_axis(local_face_of(hf))));
+  };
+  const std::uint32_t sheet_labels_end = label_touched(sheet_label, old_ns, [&](std::uint32_t x, auto&& push) {
+    const HexId h(x / 3);
+    const int a = static_cast<int>(x % 3);
+    const HexCell& c = mesh.cell(h);
+    for (int j = 0; j < 4; ++j) {
+      const int le = 4 * a + j;
+      const std::uint32_t e = mesh.edge(h, le).idx();
+      if ((edge_done[e >> 6] >> (e & 63)) & 1u) continue;
+      edge_done[e >> 6] |= std::uint64_t{1} << (e & 63);
+      const std::uint32_t v = c[hex::kEdgeCorners[le][0]];
+      for (std::uint32_t h2 : mesh.vertex_hexes(VertexId(v))) {
+        const HexCell& c2 = mesh.cells()[h2];
+        int corner = 0;
+        while (c2[corner] != v) ++corner;
+        for (int k = 0; k < 3; ++k) {
+          const int le2 = hex::kCornerEdges[corner][k];
+          if (mesh.edge(HexId(h2), le2).idx() == e) push(3 * h2 + static_cast<std::uint32_t>(hex::edge_axis(le2)));
+        }
+      }
+    }
+  }, absorb_sheet);
+  // Chords: slot (h, a) meets the slots across h's two faces normal to a.
+  const std::uint32_t chord_labels_end = label_touched(chord_label, old_nc, [&](std::uint32_t x, auto&& push) {
+    const HexId h(x / 3);
+    const int a = static_cast<int>(x % 3);
+    for (int f = 2 * a; f < 2 * a + 2; ++f) {
+      const HalfFaceId o = mesh.opposite(half_face(h, f));
+      if (o.is_valid()) push(3 * hex_of(o).idx() + static_cast<std::uint32_t>(hex::face_axis(local_face_of(o))));
+    }
+  }, absorb_chord);
+
+  // 4. Canonical numbering. Edge ids are ranks of each edge's first slot 12*hex+le, so a
+  //    scan of the slots meets the edges first in increasing id order: numbering sheets
+  //    by first sight there is numbering them by lowest edge.
+  std::vector<std::uint32_t> sheet_id(sheet_labels_end, kInvalidIndex);
+  const std::size_t ne = mesh.n_edges();
+  d.edge_sheet_.resize(ne);
+  d.sheet_edge_off_.assign(1, 0);
+  std::uint32_t n_sheets = 0, next_edge = 0;
+  for (std::uint32_t h = 0; h < nh; ++h)
+    for (int le = 0; le < 12; ++le) {
+      if (mesh.edge(HexId(h), le).idx() != next_edge) continue;
+      std::uint32_t& s = sheet_id[sheet_label[3 * std::size_t{h} + std::size_t(hex::edge_axis(le))]];
+      if (s == kInvalidIndex) {
+        s = n_sheets++;
+        d.sheet_edge_off_.push_back(0);
+      }
+      d.edge_sheet_[next_edge++] = s;
+      ++d.sheet_edge_off_[s + 1];
+    }
+  d.sheets_.assign(n_sheets, Sheet{});
+  d.hex_sheet_.resize(nslots);
+  for (std::size_t x = 0; x < nslots; ++x) d.hex_sheet_[x] = sheet_id[sheet_label[x]];
+
+  std::vector<std::uint32_t> chord_id(chord_labels_end, kInvalidIndex);
+  std::uint32_t n_chords = 0;
+  d.hex_chord_.resize(nslots);
+  d.chord_off_.assign(1, 0);
+  for (std::size_t x = 0; x < nslots; ++x) {
+    std::uint32_t& c = chord_id[chord_label[x]];
+    if (c == kInvalidIndex) {
+      c = n_chords++;
+      d.chord_off_.push_back(0);
+    }
+    d.hex_chord_[x] = c;
+    ++d.chord_off_[c + 1];
+  }
+  for (std::uint32_t c = 0; c < n_chords; ++c) d.chord_off_[c + 1] += d.chord_off_[c];
+  d.chords_.assign(n_chords, Chord{});
+
+  sheet_counts();
+  sheet_lists();
+  chord_walks();
+
+  DualUpdate r;
+  for (std::uint32_t l = old_ns; l < sheet_labels_end; ++l) r.updated_sheets.push_back(SheetId(sheet_id[l]));
+  for (std::uint32_t l = old_nc; l < chord_labels_end; ++l) r.updated_chords.push_back(ChordId(chord_id[l]));
+  std::sort(r.updated_sheets.begin(), r.updated_sheets.end());
+  std::sort(r.updated_chords.begin(), r.updated_chords.end());
+
+  if (options.classify) {
+    if (!old.classified()) {
+      classify();
+    } else {
+      // Carried-over sheets keep their classification; the touched ones are classified
+      // over their own hexes and edges.
+      for (std::uint32_t s = 0; s < old_ns; ++s) {
+        if (old_sheet_touched[s] || sheet_id[s] == kInvalidIndex) continue;
+        Sheet& to = d.sheets_[sheet_id[s]];
+        const Sheet& from = old.sheet(SheetId(s));
+        to.orientable = from.orientable;
+        to.manifold = from.manifold;
+        to.self_touching = from.self_touching;
+        to.boundary_loops = from.boundary_loops;
+        to.genus = from.genus;
+        to.crosscaps = from.crosscaps;
+      }
+      SheetSubset sub;
+      sub.member.assign(n_sheets, 0);
+      for (SheetId s : r.updated_sheets) sub.member[s.idx()] = 1;
+      std::vector<char> hex_in(nh, 0);
+      for (SheetId s : r.updated_sheets) {
+        for (HexId h : d.sheet_hexes(s))
+          if (!hex_in[h.idx()]) hex_in[h.idx()] = 1, sub.hexes.push_back(h.idx());
+        for (EdgeId e : d.sheet_edges(s)) sub.edges.push_back(e.idx());
+      }
+      classify(&sub);
+    }
+  }
+  r.dual = std::move(d);
+  return r;
+}
+
+}  // namespace hexdual
