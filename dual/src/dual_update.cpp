@@ -7,9 +7,9 @@
 //     exactly one old vertex (so their edges and faces are those of their originals).
 //  2. Touched old classes: the sheets and chords of deleted and unclean old hexes.
 //  3. Labels: a clean slot of an untouched old class keeps that class as a provisional
-//     label; every other slot is labelled by a walk over its new class (sheets: across
-//     shared edges, chords: across shared faces). A walk that reaches a carried-over
-//     class (a new hex glued onto unchanged ones) takes that class in whole.
+//     label; the other slots (the region) are labelled by their new class: sheets by a
+//     union-find over the region's edges, chords by walks across shared faces. An old
+//     class that the region reaches (a new hex glued onto unchanged ones) joins it whole.
 //  4. Canonical numbering, exactly as compute_dual's: sheets by lowest edge, chords by
 //     lowest slot; then compute_dual's own list and walk phases (DualBuilder) run on the
 //     labels, and classification runs on the touched sheets only, the records of the
@@ -21,6 +21,7 @@
 #include <string>
 
 #include "dual_builder.hpp"
+#include "union_find.hpp"
 #include "hexdual/core/error.hpp"
 
 namespace hexdual {
@@ -33,7 +34,7 @@ namespace {
 /// unchanged region: the old class grows) takes it in whole with `absorb(label, push)`,
 /// which pushes all its slots and marks it touched.
 template <class Neighbours, class Absorb>
-std::uint32_t label_touched(std::vector<std::uint32_t>& label, std::uint32_t first, Neighbours&& neighbours,
+std::uint32_t label_touched(detail::BigVector<std::uint32_t>& label, std::uint32_t first, Neighbours&& neighbours,
                             Absorb&& absorb) {
   std::uint32_t next = first;
   std::vector<std::uint32_t> stack;
@@ -81,7 +82,7 @@ DualUpdate DualBuilder::update(const DualStructure& old, const HexMesh& old_mesh
                 std::to_string(onh) + " and " + std::to_string(old_mesh.n_vertices()));
 
   // 1. Clean hexes.
-  std::vector<std::uint32_t> old_of_new(nh, kInvalidIndex);
+  detail::BigVector<std::uint32_t> old_of_new(nh, kInvalidIndex);
   for (std::uint32_t h = 0; h < onh; ++h) {
     const std::uint32_t n = change.new_hex_of_old[h];
     if (n == kInvalidIndex) continue;
@@ -90,21 +91,24 @@ DualUpdate DualBuilder::update(const DualStructure& old, const HexMesh& old_mesh
                   (n >= nh ? ", out of range" : ", which another old hex maps to"));
     old_of_new[n] = h;
   }
-  std::vector<std::uint8_t> preimages(nv, 0);  // saturating at 2
+  detail::BigVector<std::uint8_t> preimages(nv, 0);  // saturating at 2
   for (std::uint32_t v : change.new_vertex_of_old) {
     if (v == kInvalidIndex) continue;
     if (v >= nv) throw Error("update_dual: an old vertex maps to vertex " + std::to_string(v) + ", out of range");
     if (preimages[v] < 2) ++preimages[v];
   }
-  std::vector<char> clean(nh, 0);
+  detail::BigVector<std::uint8_t> clean(nh, 0);
+  std::vector<std::uint32_t> dirty;  // the unclean new hexes
   for (std::size_t h = 0; h < nh; ++h) {
     const std::uint32_t o = old_of_new[h];
-    if (o == kInvalidIndex) continue;
-    const HexCell& c = mesh.cells()[h];
-    const HexCell& oc = old_mesh.cells()[o];
-    bool same = true;
-    for (int i = 0; i < 8 && same; ++i) same = c[i] == change.new_vertex_of_old[oc[i]] && preimages[c[i]] == 1;
+    bool same = o != kInvalidIndex;
+    if (same) {
+      const HexCell& c = mesh.cells()[h];
+      const HexCell& oc = old_mesh.cells()[o];
+      for (int i = 0; i < 8; ++i) same &= (c[i] == change.new_vertex_of_old[oc[i]]) & (preimages[c[i]] == 1);
+    }
     clean[h] = same ? 1 : 0;
+    if (!same) dirty.push_back(static_cast<std::uint32_t>(h));
   }
 
   // 2. Touched old sheets and chords.
@@ -120,7 +124,7 @@ DualUpdate DualBuilder::update(const DualStructure& old, const HexMesh& old_mesh
 
   // 3. Provisional labels: old ids for carried-over classes, fresh ones from the walks.
   const std::size_t nslots = 3 * nh;
-  std::vector<std::uint32_t> sheet_label(nslots, kInvalidIndex), chord_label(nslots, kInvalidIndex);
+  detail::BigVector<std::uint32_t> sheet_label(nslots, kInvalidIndex), chord_label(nslots, kInvalidIndex);
   for (std::size_t h = 0; h < nh; ++h) {
     if (!clean[h]) continue;
     const HexId o(old_of_new[h]);
@@ -131,41 +135,54 @@ DualUpdate DualBuilder::update(const DualStructure& old, const HexMesh& old_mesh
     }
   }
   const auto old_ns = static_cast<std::uint32_t>(old.n_sheets()), old_nc = static_cast<std::uint32_t>(old.n_chords());
-  // Sheets: slot (h, a) meets every slot holding one of its 4 edges; the hexes at an edge
-  // are among those at its first vertex, and there the edge is one of 3 corner edges.
-  std::vector<std::uint64_t> edge_done((mesh.n_edges() + 63) / 64, 0);
-  const auto absorb_sheet = [&](std::uint32_t c, auto&& set) {
-    old_sheet_touched[c] = 1;
-    for (HexId h : old.sheet_hexes(SheetId(c)))
-      for (int a = 0; a < 3; ++a)
-        if (old.sheet_of(h, a).idx() == c) set(3 * change.new_hex_of_old[h.idx()] + static_cast<std::uint32_t>(a));
+  // Sheets. The region is every slot without a carried label. A carried class can share
+  // an edge only with a slot of an unclean hex (two clean slots sharing an edge shared it
+  // before, so were in one old class): such a glued-on class joins the region whole, and
+  // its hexes are around the unclean hexes' vertices. The region's classes are then its
+  // edge classes, from a union-find over the region's slots only.
+  const std::size_t ne = mesh.n_edges();
+  const auto edge_of = [&](std::size_t x, int j) {
+    return mesh.edge(HexId(static_cast<std::uint32_t>(x / 3)), 4 * int(x % 3) + j).idx();
   };
+  {
+    detail::BigVector<std::uint64_t> dirty_edge((ne + 63) / 64, 0);
+    const auto marked = [&](std::uint32_t e) { return ((dirty_edge[e >> 6] >> (e & 63)) & 1u) != 0; };
+    for (std::uint32_t h : dirty)
+      for (int le = 0; le < 12; ++le) {
+        const std::uint32_t e = mesh.edge(HexId(h), le).idx();
+        dirty_edge[e >> 6] |= std::uint64_t{1} << (e & 63);
+      }
+    for (std::uint32_t h : dirty)
+      for (std::uint32_t v : mesh.cell(HexId(h)))
+        for (std::uint32_t h2 : mesh.vertex_hexes(VertexId(v)))
+          for (int a = 0; a < 3; ++a) {
+            const std::size_t x = 3 * std::size_t{h2} + std::size_t(a);
+            const std::uint32_t c = sheet_label[x];
+            if (c == kInvalidIndex || !(marked(edge_of(x, 0)) || marked(edge_of(x, 1)) || marked(edge_of(x, 2)) || marked(edge_of(x, 3))))
+              continue;
+            old_sheet_touched[c] = 1;
+            for (HexId ho : old.sheet_hexes(SheetId(c)))
+              for (int b = 0; b < 3; ++b)
+                if (old.sheet_of(ho, b).idx() == c) sheet_label[3 * std::size_t{change.new_hex_of_old[ho.idx()]} + std::size_t(b)] = kInvalidIndex;
+          }
+  }
+  {
+    std::vector<std::uint32_t> region;
+    for (std::size_t x = 0; x < nslots; ++x)
+      if (sheet_label[x] == kInvalidIndex) region.push_back(static_cast<std::uint32_t>(x));
+    detail::MinUnionFind edge_uf(ne);
+    for (std::uint32_t x : region) {
+      std::uint32_t r = edge_uf.find(edge_of(x, 0));
+      for (int j = 1; j < 4; ++j) r = edge_uf.unite_root(r, edge_of(x, j));
+    }
+    for (std::uint32_t x : region) sheet_label[x] = old_ns + edge_uf.find(edge_of(x, 0));
+  }
+  const std::uint32_t sheet_labels_end = old_ns + static_cast<std::uint32_t>(ne);
   const auto absorb_chord = [&](std::uint32_t c, auto&& set) {
     old_chord_touched[c] = 1;
     for (HalfFaceId hf : old.chord_entries(ChordId(c)))
       set(3 * change.new_hex_of_old[hex_of(hf).idx()] + static_cast<std::uint32_t>(hex::face_axis(local_face_of(hf))));
   };
-  const std::uint32_t sheet_labels_end = label_touched(sheet_label, old_ns, [&](std::uint32_t x, auto&& push) {
-    const HexId h(x / 3);
-    const int a = static_cast<int>(x % 3);
-    const HexCell& c = mesh.cell(h);
-    for (int j = 0; j < 4; ++j) {
-      const int le = 4 * a + j;
-      const std::uint32_t e = mesh.edge(h, le).idx();
-      if ((edge_done[e >> 6] >> (e & 63)) & 1u) continue;
-      edge_done[e >> 6] |= std::uint64_t{1} << (e & 63);
-      const std::uint32_t v = c[hex::kEdgeCorners[le][0]];
-      for (std::uint32_t h2 : mesh.vertex_hexes(VertexId(v))) {
-        const HexCell& c2 = mesh.cells()[h2];
-        int corner = 0;
-        while (c2[corner] != v) ++corner;
-        for (int k = 0; k < 3; ++k) {
-          const int le2 = hex::kCornerEdges[corner][k];
-          if (mesh.edge(HexId(h2), le2).idx() == e) push(3 * h2 + static_cast<std::uint32_t>(hex::edge_axis(le2)));
-        }
-      }
-    }
-  }, absorb_sheet);
   // Chords: slot (h, a) meets the slots across h's two faces normal to a.
   const std::uint32_t chord_labels_end = label_touched(chord_label, old_nc, [&](std::uint32_t x, auto&& push) {
     const HexId h(x / 3);
@@ -179,17 +196,19 @@ DualUpdate DualBuilder::update(const DualStructure& old, const HexMesh& old_mesh
   // 4. Canonical numbering. Edge ids are ranks of each edge's first slot 12*hex+le, so a
   //    scan of the slots meets the edges first in increasing id order: numbering sheets
   //    by first sight there is numbering them by lowest edge.
-  std::vector<std::uint32_t> sheet_id(sheet_labels_end, kInvalidIndex);
-  const std::size_t ne = mesh.n_edges();
+  detail::BigVector<std::uint32_t> sheet_id(sheet_labels_end, kInvalidIndex);
   d.edge_sheet_.resize(ne);
   d.sheet_edge_off_.assign(1, 0);
   std::uint32_t n_sheets = 0, next_edge = 0;
+  std::vector<std::uint32_t> label_of_sheet;  // canonical id -> provisional label
   for (std::uint32_t h = 0; h < nh; ++h)
     for (int le = 0; le < 12; ++le) {
       if (mesh.edge(HexId(h), le).idx() != next_edge) continue;
-      std::uint32_t& s = sheet_id[sheet_label[3 * std::size_t{h} + std::size_t(hex::edge_axis(le))]];
+      const std::uint32_t l = sheet_label[3 * std::size_t{h} + std::size_t(hex::edge_axis(le))];
+      std::uint32_t& s = sheet_id[l];
       if (s == kInvalidIndex) {
         s = n_sheets++;
+        label_of_sheet.push_back(l);
         d.sheet_edge_off_.push_back(0);
       }
       d.edge_sheet_[next_edge++] = s;
@@ -199,7 +218,7 @@ DualUpdate DualBuilder::update(const DualStructure& old, const HexMesh& old_mesh
   d.hex_sheet_.resize(nslots);
   for (std::size_t x = 0; x < nslots; ++x) d.hex_sheet_[x] = sheet_id[sheet_label[x]];
 
-  std::vector<std::uint32_t> chord_id(chord_labels_end, kInvalidIndex);
+  detail::BigVector<std::uint32_t> chord_id(chord_labels_end, kInvalidIndex);
   std::uint32_t n_chords = 0;
   d.hex_chord_.resize(nslots);
   d.chord_off_.assign(1, 0);
@@ -220,9 +239,9 @@ DualUpdate DualBuilder::update(const DualStructure& old, const HexMesh& old_mesh
   chord_walks();
 
   DualUpdate r;
-  for (std::uint32_t l = old_ns; l < sheet_labels_end; ++l) r.updated_sheets.push_back(SheetId(sheet_id[l]));
+  for (std::uint32_t s = 0; s < n_sheets; ++s)
+    if (label_of_sheet[s] >= old_ns) r.updated_sheets.push_back(SheetId(s));
   for (std::uint32_t l = old_nc; l < chord_labels_end; ++l) r.updated_chords.push_back(ChordId(chord_id[l]));
-  std::sort(r.updated_sheets.begin(), r.updated_sheets.end());
   std::sort(r.updated_chords.begin(), r.updated_chords.end());
 
   if (options.classify) {
@@ -245,12 +264,14 @@ DualUpdate DualBuilder::update(const DualStructure& old, const HexMesh& old_mesh
       SheetSubset sub;
       sub.member.assign(n_sheets, 0);
       for (SheetId s : r.updated_sheets) sub.member[s.idx()] = 1;
-      std::vector<char> hex_in(nh, 0);
-      for (SheetId s : r.updated_sheets) {
-        for (HexId h : d.sheet_hexes(s))
-          if (!hex_in[h.idx()]) hex_in[h.idx()] = 1, sub.hexes.push_back(h.idx());
-        for (EdgeId e : d.sheet_edges(s)) sub.edges.push_back(e.idx());
+      // Ascending hex and edge lists: the classification passes then walk the mesh in
+      // order (a sheet-by-sheet order made classifying a diced 100^3 grid 2.5x slower).
+      for (std::size_t x = 0; x < nslots; x += 3) {
+        const std::uint32_t* hs = &d.hex_sheet_[x];
+        if (sub.member[hs[0]] || sub.member[hs[1]] || sub.member[hs[2]]) sub.hexes.push_back(static_cast<std::uint32_t>(x / 3));
       }
+      for (std::uint32_t e = 0; e < ne; ++e)
+        if (sub.member[d.edge_sheet_[e]]) sub.edges.push_back(e);
       classify(&sub);
     }
   }

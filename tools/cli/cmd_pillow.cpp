@@ -23,8 +23,9 @@ constexpr const char* kHelp =
     "Refused (exit 1, no OUT written) with the reason: an empty set, an id out of range, a set\n"
     "that is the whole mesh, or one whose boundary is non-manifold (set hexes, or hexes\n"
     "outside it, meeting only along an edge or at a vertex).\n"
-    "Prints \"wrote OUT: H hexes (+N), S sheets (+K)\"; --json prints {\"hexes\",\"added_hexes\",\n"
-    "\"sheets\",\"new_sheets\":[ids]}.\n";
+    "Prints \"wrote OUT: H hexes (+N), S sheets (+K), U of them recomputed, the others carried\n"
+    "over\" (U: the sheets through the set and the new ones; the dual is updated, not rebuilt);\n"
+    "--json prints {\"hexes\",\"added_hexes\",\"sheets\",\"new_sheets\":[ids],\"updated_sheets\"}.\n";
 
 std::vector<HexId> parse_ids(const std::string& text) {
   std::vector<HexId> out;
@@ -53,19 +54,20 @@ int run(int argc, char** argv) {
   (void)format_from_path(out);  // a bad output name fails before any work
 
   const HexMesh mesh = read_mesh(args.positional()[0]);
-  const std::size_t sheets_before = compute_dual(mesh, {false}).n_sheets();
-  const SheetOpResult r = cli::run_sheet_op([&] { return pillow(mesh, set, o); });
+  const DualStructure before = compute_dual(mesh);
+  const SheetOpResult r = cli::run_sheet_op([&] { return pillow(mesh, before, set, o); });
   write_mesh(r.mesh, out);
   if (args.has("json")) {
     cli::Json j;
     j.begin_object().key("hexes").value(r.mesh.n_hexes()).key("added_hexes").value(r.created.size());
     j.key("sheets").value(r.dual.n_sheets()).key("new_sheets").begin_array();
     for (SheetId s : r.new_sheets) j.value(static_cast<long long>(s.idx()));
-    j.end_array().end_object();
+    j.end_array().key("updated_sheets").value(r.updated_sheets.size()).end_object();
     std::cout << j.str() << '\n';
   } else {
     std::cout << "wrote " << out << ": " << r.mesh.n_hexes() << " hexes (+" << r.created.size() << "), "
-              << r.dual.n_sheets() << " sheets (+" << r.dual.n_sheets() - sheets_before << ")\n";
+              << r.dual.n_sheets() << " sheets (+" << r.dual.n_sheets() - before.n_sheets() << "), "
+              << r.updated_sheets.size() << " of them recomputed, the others carried over\n";
   }
   return 0;
 }
