@@ -1,5 +1,5 @@
-// The check / pillow / extract-sheet / dice commands end to end: exit codes, JSON keys,
-// and no output file when an operation is refused.
+// The check / pillow / extract-sheet / dice / collapse-chord commands end to end: exit
+// codes, JSON keys, and no output file when an operation is refused.
 #include <catch2/catch.hpp>
 
 #include <cstdio>
@@ -10,6 +10,7 @@
 #include <string>
 
 #include "hexdual/core/io.hpp"
+#include "hexdual/dual/dual.hpp"
 #include "test_dual_fixtures.hpp"
 
 namespace fs = std::filesystem;
@@ -90,10 +91,81 @@ TEST_CASE("cli: check, pillow, extract-sheet, dice", "[dual][cli]") {
     CHECK_FALSE(fs::exists(bad));
   }
   SECTION("help") {
-    for (const char* cmd : {"check", "pillow", "extract-sheet", "dice"}) {
+    for (const char* cmd : {"check", "pillow", "extract-sheet", "dice", "collapse-chord"}) {
       r = run(std::string(cmd) + " --help", d);
       CHECK(r.code == 0);
       CHECK(has(r.out, "usage: hexdual"));
+    }
+  }
+}
+
+TEST_CASE("cli: collapse-chord", "[dual][cli]") {
+  const fs::path d = scratch("collapse");
+  const std::string grid = (d / "g.vtk").string();
+  const hexdual::HexMesh m = fixtures::grid(3, 3, 3);
+  hexdual::write_mesh(m, grid);
+  // The interior z-chord at (i, j) = (1, 1), numbered as `hexdual dual` numbers it (by
+  // lowest slot 3*hex+axis: chord 9, entered first in hex (1,1,0)); its 3 hexes go.
+  // sheet_ops.hpp: a grid chord not on a corner column gives chords - 1 and the same
+  // sheets: 27 -> 24 hexes, 27 -> 26 chords (3*3*3 grid: 3*9), 9 -> 9 sheets.
+  const hexdual::DualStructure dual = hexdual::compute_dual(m);
+  const hexdual::ChordId interior = dual.chord_of(hexdual::HexId(4 + 9), 2);
+  REQUIRE(interior.idx() == 9);
+  REQUIRE(dual.chord(interior).length == 3);
+  REQUIRE(dual.n_chords() == 27);
+  REQUIRE(dual.n_sheets() == 9);
+
+  for (const char* diagonal : {"", " --diagonal 0", " --diagonal 1"}) {
+    INFO("diagonal: '" << diagonal << "'");
+    const std::string out = (d / "c.vtk").string();
+    fs::remove(out);
+    Run r = run("collapse-chord " + grid + " --chord 9" + diagonal + " -o " + out, d);
+    CHECK(r.code == 0);
+    CHECK(has(r.out, "24 hexes (-3), 9 sheets (+0), 26 chords (-1)"));
+    CHECK(run("check " + out, d).code == 0);
+    r = run("info " + out + " --json", d);
+    CHECK(has(r.out, "\"hexes\":24"));
+  }
+  // --json, and another output format by extension.
+  const std::string vtu = (d / "c.vtu").string();
+  Run r = run("collapse-chord " + grid + " --chord 9 --json -o " + vtu, d);
+  CHECK(r.code == 0);
+  for (const char* key : {"\"hexes\":24", "\"removed_hexes\":3", "\"sheets\":9", "\"chords\":26",
+                          "\"sheets_before\":9", "\"chords_before\":27"})
+    CHECK(has(r.out, key));
+  CHECK(run("check " + vtu, d).code == 0);
+  r = run("dual " + vtu + " --json", d);
+  CHECK(has(r.out, "\"sheets\":9"));
+  CHECK(has(r.out, "\"chords\":26"));
+
+  SECTION("bad input: the error names it, exit != 0, no output file") {
+    const fs::path bad = d / "bad.vtk";
+    struct Case {
+      std::string args;
+      int code;
+      std::string message;
+    };
+    const fs::path missing = d / "missing.vtk";
+    const fs::path junk = d / "junk.vtk";
+    {
+      std::ofstream f(junk);
+      f << "not a mesh\n";
+    }
+    for (const Case& c : {Case{grid + " --chord 27", 1, "chord 27 is out of range (27 chords)"},
+                          Case{grid + " --chord 1000000", 1, "chord 1000000 is out of range"},
+                          Case{grid + " --chord -1", 2, "--chord: '-1' is not a chord id"},
+                          Case{grid + " --chord x", 2, "--chord: 'x' is not a chord id"},
+                          Case{grid + " --chord 9 --diagonal 2", 2, "--diagonal: '2' is not 0 or 1"},
+                          Case{grid + " --chord 9 --diagonal x", 2, "--diagonal: 'x' is not 0 or 1"},
+                          Case{grid, 2, "missing option --chord"},
+                          Case{missing.string() + " --chord 0", 1, "missing.vtk: cannot open"},
+                          Case{junk.string() + " --chord 0", 1, "junk.vtk:1:"}}) {
+      INFO(c.args);
+      r = run("collapse-chord " + c.args + " -o " + bad.string(), d);
+      CHECK(r.code == c.code);
+      CHECK(has(r.out, "hexdual collapse-chord: "));
+      CHECK(has(r.out, c.message));
+      CHECK_FALSE(fs::exists(bad));
     }
   }
 }

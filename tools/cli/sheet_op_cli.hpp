@@ -1,4 +1,4 @@
-// Pieces shared by the sheet-operation commands (pillow, dice, extract-sheet).
+// Pieces shared by the sheet-operation commands (pillow, dice, extract-sheet, collapse-chord).
 #pragma once
 
 #include <cstdint>
@@ -24,13 +24,19 @@ SheetOpResult run_sheet_op(F&& op) {
   }
 }
 
-/// Parses the value of --sheet.
-inline SheetId parse_sheet_id(const std::string& text) {
+/// Parses a non-negative id given as --`option` (`what` names it in the error).
+inline std::uint32_t parse_id(const std::string& text, const std::string& option, const std::string& what) {
   char* end = nullptr;
   const long long n = std::strtoll(text.c_str(), &end, 10);
   if (text.empty() || *end != '\0' || n < 0 || n >= static_cast<long long>(kInvalidIndex))
-    throw UsageError("--sheet: '" + text + "' is not a sheet id");
-  return SheetId(static_cast<std::uint32_t>(n));
+    throw UsageError("--" + option + ": '" + text + "' is not a " + what + " id");
+  return static_cast<std::uint32_t>(n);
 }
+
+/// Parses the value of --sheet.
+inline SheetId parse_sheet_id(const std::string& text) { return SheetId(parse_id(text, "sheet", "sheet")); }
+
+/// Parses the value of --chord.
+inline ChordId parse_chord_id(const std::string& text) { return ChordId(parse_id(text, "chord", "chord")); }
 
 }  // namespace hexdual::cli

@@ -1,0 +1,78 @@
+// hexdual collapse-chord: collapses one chord's column of hexes (dual/sheet_ops.hpp).
+#include <cstdlib>
+#include <iostream>
+#include <sstream>
+
+#include "cli.hpp"
+#include "sheet_op_cli.hpp"
+#include "hexdual/core/io.hpp"
+#include "hexdual/dual/sheet_ops.hpp"
+
+namespace {
+
+using namespace hexdual;
+
+constexpr const char* kHelp =
+    "usage: hexdual collapse-chord MESH --chord N [--diagonal 0|1] -o OUT [--json]\n"
+    "\n"
+    "Collapses chord N (numbered as `hexdual dual` lists them): in every hex of the chord the\n"
+    "two faces it passes through are collapsed along a diagonal (--diagonal 0, the default:\n"
+    "corners 0 and 2 of the chord's first entry face; 1: corners 1 and 3), each diagonal's\n"
+    "two nodes merging at its midpoint, and the chord's hexes are deleted.\n"
+    "Refused (exit 1, no OUT written) with the reason: N out of range, a chord passing a hex\n"
+    "twice, a closed chord coming back with the other diagonal, diagonals of the chord that\n"
+    "touch, or a result that would not be a valid mesh. A --diagonal other than 0 or 1 is a\n"
+    "usage error (exit 2).\n"
+    "Prints \"wrote OUT: H hexes (-N), S sheets (+-K), C chords (+-M)\" (changes from MESH);\n"
+    "--json prints {\"hexes\",\"removed_hexes\",\"sheets\",\"chords\",\"sheets_before\",\"chords_before\"}.\n";
+
+int parse_diagonal(const std::string& text) {
+  if (text == "0") return 0;
+  if (text == "1") return 1;
+  throw cli::UsageError("--diagonal: '" + text + "' is not 0 or 1");
+}
+
+/// "+K" or "-K": the change from `before` to `after`.
+std::string signed_change(std::size_t after, std::size_t before) {
+  std::ostringstream s;
+  if (after >= before)
+    s << '+' << after - before;
+  else
+    s << '-' << before - after;
+  return s.str();
+}
+
+int run(int argc, char** argv) {
+  const cli::Args args(argc, argv, {});
+  if (args.help()) return cli::print_help(kHelp);
+  args.allow({"chord", "diagonal", "o"});
+  if (args.positional().size() != 1) throw cli::UsageError("expected one MESH");
+  const ChordId chord = cli::parse_chord_id(args.require("chord"));
+  const int diagonal = parse_diagonal(args.get("diagonal").value_or("0"));
+  const std::string out = args.require("o");
+  (void)format_from_path(out);  // a bad output name fails before any work
+
+  const HexMesh mesh = read_mesh(args.positional()[0]);
+  // Chord closed / self_intersecting, which the collapse needs, are computed without the
+  // classification.
+  const DualStructure before = compute_dual(mesh, {false});
+  const SheetOpResult r = cli::run_sheet_op([&] { return collapse_chord(mesh, before, chord, diagonal); });
+  write_mesh(r.mesh, out);
+  const std::size_t removed = mesh.n_hexes() - r.mesh.n_hexes();
+  if (args.has("json")) {
+    cli::Json j;
+    j.begin_object().key("hexes").value(r.mesh.n_hexes()).key("removed_hexes").value(removed);
+    j.key("sheets").value(r.dual.n_sheets()).key("chords").value(r.dual.n_chords());
+    j.key("sheets_before").value(before.n_sheets()).key("chords_before").value(before.n_chords()).end_object();
+    std::cout << j.str() << '\n';
+  } else {
+    std::cout << "wrote " << out << ": " << r.mesh.n_hexes() << " hexes (-" << removed << "), " << r.dual.n_sheets()
+              << " sheets (" << signed_change(r.dual.n_sheets(), before.n_sheets()) << "), " << r.dual.n_chords()
+              << " chords (" << signed_change(r.dual.n_chords(), before.n_chords()) << ")\n";
+  }
+  return 0;
+}
+
+}  // namespace
+
+HEXDUAL_COMMAND("collapse-chord", "collapse a chord's column of hexes", run);
