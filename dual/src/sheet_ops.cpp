@@ -265,13 +265,23 @@ SheetOpResult pillow_faces(const HexMesh& mesh, std::span<const HexId> set, std:
     }
   }
 
-  // Positions of the copies: v' = v + shrink * d, d the offset that moves v by one local
-  // edge length h away from each pillowed plane at v (see pillow_faces in the header).
-  std::vector<std::vector<Vec3>> p_normals(pillowed.size());  // inward unit normals of the pillowed faces at v
+  // Positions of the copies: v' = v + shrink * d, d the offset that moves v away from
+  // each pillowed plane at v by the thickness of the set there (see pillow_faces in the
+  // header).
+  struct PillowedAt {
+    Vec3 inward;  ///< unit inward normal of a pillowed face at v
+    Vec3 edge;    ///< its hex's edge from v that leaves the face (v to the far corner)
+  };
+  std::vector<std::vector<PillowedAt>> p_faces(pillowed.size());
   for (HalfFaceId hf : P) {
     const auto fv = mesh.face_vertices(hf);
     const Vec3 inward = unit(cross(mesh.point(fv[3]) - mesh.point(fv[1]), mesh.point(fv[2]) - mesh.point(fv[0])));
-    for (VertexId v : fv) p_normals[copy_of[v.idx()] - nv].push_back(inward);
+    const HexCell& c = mesh.cell(hex_of(hf));
+    const int axis = hex::face_axis(local_face_of(hf));
+    for (VertexId v : fv) {
+      const Vec3 edge = mesh.point(VertexId(c[other_corner(corner_of(c, v.idx()), axis)])) - mesh.point(v);
+      p_faces[copy_of[v.idx()] - nv].push_back({inward, edge});
+    }
   }
   std::vector<Vec3> pts(mesh.points().begin(), mesh.points().end());
   for (std::uint32_t k = 0; k < pillowed.size(); ++k) {
@@ -281,7 +291,6 @@ SheetOpResult pillow_faces(const HexMesh& mesh, std::span<const HexId> set, std:
     double edge_sum = 0;
     int n_set = 0, n_edges = 0;
     std::vector<Vec3> boundary_normals;  // unpillowed domain-boundary faces of the set at v
-    std::vector<std::array<Vec3, 3>> set_edges;  // the 3 edge vectors from v of each set hex at v
     for (std::uint32_t h : mesh.vertex_hexes(v)) {
       if (!in_set[h]) continue;
       const HexCell& c = mesh.cells()[h];
@@ -290,10 +299,8 @@ SheetOpResult pillow_faces(const HexMesh& mesh, std::span<const HexId> set, std:
       for (std::uint32_t w : c) hc += mesh.point(VertexId(w));
       centroid += 0.125 * hc;
       ++n_set;
-      std::array<Vec3, 3> ev{};
       for (int axis = 0; axis < 3; ++axis) {
-        ev[axis] = mesh.point(VertexId(c[other_corner(cv, axis)])) - pv;
-        edge_sum += norm(ev[axis]);
+        edge_sum += norm(mesh.point(VertexId(c[other_corner(cv, axis)])) - pv);
         ++n_edges;
         const HalfFaceId hf = half_face(HexId(h), hex::kCornerFaces[cv][axis]);
         if (mesh.is_boundary(hf) && !is_p[hf.idx()]) {
@@ -304,16 +311,22 @@ SheetOpResult pillow_faces(const HexMesh& mesh, std::span<const HexId> set, std:
             boundary_normals.push_back(n);
         }
       }
-      set_edges.push_back(ev);
     }
     const double h = n_edges > 0 ? edge_sum / n_edges : 0.0;
     // Cluster the pillowed faces' normals into at most 3 directions (averaging those
     // within ~25 degrees), then solve d . m_j = h_j for each direction m_j in their span,
-    // h_j the thinnest extent of the set hexes at v along m_j (on a uniform grid, the
-    // edge length). A single length h for all directions inverts flat cells: terrain
-    // layers 90 m thick under 750 m wide columns were crossed by a 1/3 * 500 m move.
+    // h_j the thickness of the set along m_j at v: the thinnest, over the pillowed faces
+    // of cluster j at v, of their hex's edge leaving the face at v, projected on m_j (on
+    // a grid, the cell's edge length along that axis). A single length h for all
+    // directions inverts flat cells (terrain layers 90 m thick under 750 m wide columns
+    // were crossed by a 1/3 * 500 m move) and misplaces unequal ones (the 1/2 x 1 x 1
+    // halves of a diced unit hex, pillowed at shrink 1/2, had their copies at 7/12, not
+    // 1/2: 1/2 * 5/6 with h = 5/6 the mean of 1/2, 1, 1). Only the hexes owning the
+    // faces count: at a concave edge another set hex at v has no extent along m_j.
     std::vector<Vec3> dirs, sums;
-    for (Vec3 n : p_normals[k]) {
+    std::vector<std::size_t> cluster(p_faces[k].size());
+    for (std::size_t i = 0; i < p_faces[k].size(); ++i) {
+      const Vec3 n = p_faces[k][i].inward;
       std::size_t j = 0;
       while (j < dirs.size() && dot(dirs[j], n) < 0.9) ++j;
       if (j == dirs.size()) {
@@ -323,6 +336,7 @@ SheetOpResult pillow_faces(const HexMesh& mesh, std::span<const HexId> set, std:
         sums[j] += n;
         dirs[j] = unit(sums[j]);
       }
+      cluster[i] = j;
     }
     Vec3 d{};
     bool solved = false;
@@ -335,12 +349,9 @@ SheetOpResult pillow_faces(const HexMesh& mesh, std::span<const HexId> set, std:
       double hj[3] = {h, h, h};
       for (std::size_t a = 0; a < n; ++a) {
         double thinnest = HUGE_VAL;
-        for (const auto& ev : set_edges) {
-          double extent = 0;
-          for (const Vec3& e : ev) extent = std::fmax(extent, dot(e, dirs[a]));
-          thinnest = std::fmin(thinnest, extent);
-        }
-        if (thinnest > 0 && thinnest < HUGE_VAL) hj[a] = thinnest;
+        for (std::size_t i = 0; i < p_faces[k].size(); ++i)
+          if (cluster[i] == a) thinnest = std::fmin(thinnest, dot(p_faces[k][i].edge, dirs[a]));
+        if (thinnest > 0 && thinnest < HUGE_VAL) hj[a] = thinnest;  // else an inverted input hex: h
       }
       auto det3 = [](const double m[3][3]) {
         return m[0][0] * (m[1][1] * m[2][2] - m[1][2] * m[2][1]) - m[0][1] * (m[1][0] * m[2][2] - m[1][2] * m[2][0]) +

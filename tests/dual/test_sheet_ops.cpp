@@ -3,6 +3,7 @@
 // shrink set counted here on the lattice), plus the refusals with their reasons.
 #include <catch2/catch.hpp>
 
+#include <algorithm>
 #include <numeric>
 #include <random>
 #include <set>
@@ -112,6 +113,54 @@ TEST_CASE("pillow a 2x2x2 block of flat cells: the copies move by a fraction of 
   for (std::uint32_t h = 0; h < r.mesh.n_hexes(); ++h) CHECK(hex_volume(r.mesh.hex_points(HexId(h))) > 0);
 }
 
+TEST_CASE("pillow placement commutes with scaling the axes, also at concave edges", "[dual][sheet_ops]") {
+  // Each copy moves by a fraction of the thickness of the hex owning each pillowed face,
+  // along that face's normal: scaling the grid by (2, 2, 1/4) scales every copy the same
+  // way. One mean edge length per vertex does not (it mixes the axes: the 7/12 of the
+  // slab test), nor does taking the thickness over every set hex at the vertex: at a
+  // concave edge one of them has no extent inward and the mean came back (10 of 238
+  // hexes inverted for the L below in x-z, against the unit grid's 4 flat ones).
+  const Vec3 scale{2, 2, 0.25};
+  const HexMesh unit = fixtures::grid(6, 6, 6);
+  HexMesh flat = unit;
+  for (Vec3& p : flat.points_mutable()) p = {scale.x * p.x, scale.y * p.y, scale.z * p.z};
+  struct Case {
+    const char* name;
+    int skip_i, skip_j, skip_k;  // cells of the 2x2x2 block (i, j, k in {2, 3}) left out, -1: any
+  };
+  for (const Case& c : {Case{"2x2x2 block", -1, -1, -1}, Case{"L in x-y (concave edge along z)", 3, 3, -1},
+                        Case{"L in x-z (concave edge along y)", 3, -1, 3}, Case{"block minus a corner", 3, 3, 3}}) {
+    INFO(c.name);
+    // Left out: the cells matching every given index (a column, a row or one cell).
+    auto left_out = [&](int i, int j, int k) {
+      if (c.skip_i < 0 && c.skip_j < 0 && c.skip_k < 0) return false;
+      return (c.skip_i < 0 || i == c.skip_i) && (c.skip_j < 0 || j == c.skip_j) && (c.skip_k < 0 || k == c.skip_k);
+    };
+    std::vector<HexId> set;
+    for (int k = 2; k < 4; ++k)
+      for (int j = 2; j < 4; ++j)
+        for (int i = 2; i < 4; ++i)
+          if (!left_out(i, j, k)) set.push_back(HexId(cell_id(6, 6, i, j, k)));
+    for (double shrink : {0.25, 1.0 / 3.0}) {
+      PillowOptions o;
+      o.shrink = shrink;
+      const SheetOpResult a = pillow(unit, set, o), b = pillow(flat, set, o);
+      REQUIRE(a.mesh.n_vertices() == b.mesh.n_vertices());
+      double worst = 0;
+      for (std::uint32_t v = 0; v < a.mesh.n_vertices(); ++v) {
+        const Vec3 p = a.mesh.point(VertexId(v)), q = b.mesh.point(VertexId(v));
+        worst = std::fmax(worst, norm(Vec3{scale.x * p.x, scale.y * p.y, scale.z * p.z} - q));
+      }
+      INFO("shrink " << shrink);
+      CHECK(worst < 1e-12);
+      if (shrink < 0.3) {
+        // At 1/4 every new hex is positive on the unit grid, hence on the flat one.
+        for (std::uint32_t h = 0; h < b.mesh.n_hexes(); ++h) CHECK(hex_volume(b.mesh.hex_points(HexId(h))) > 0);
+      }
+    }
+  }
+}
+
 TEST_CASE("pillow a set on the domain boundary: the sheet meets it", "[dual][sheet_ops]") {
   const HexMesh m = fixtures::grid(3, 3, 3);
   SECTION("corner hex: 3 faces pillowed, open sheet") {
@@ -162,6 +211,50 @@ TEST_CASE("pillow_faces on one hex: face, edge and vertex pillows", "[dual][shee
     CHECK(p[6].x == Approx(0.5));
     CHECK(p[6].y == Approx(c.faces.size() >= 2 ? 0.5 : 1.0));
     CHECK(p[6].z == Approx(c.faces.size() >= 3 ? 0.5 : 1.0));
+  }
+}
+
+TEST_CASE("pillow_faces on a 2-hex slab: the copies move by half of each pillowed edge", "[dual][sheet_ops]") {
+  // The unit hex diced once along x: hexes A = [0,1/2]x[0,1]x[0,1] and B = [1/2,1]x[0,1]x[0,1]
+  // (the first step of template e). Pillow faces y+ and z+ of both, shrink 1/2. By hand:
+  // - the pillowed vertices are the 9 with y = 1 or z = 1 (x in {0, 1/2, 1});
+  // - a vertex on the y+ faces only, (x, 1, 0), moves by 1/2 * (A's or B's edge along y,
+  //   length 1) in -y: its copy is at (x, 1/2, 0); likewise (x, 0, 1) -> (x, 0, 1/2);
+  // - a vertex on both, (x, 1, 1), moves by 1/2 in -y and 1/2 in -z: (x, 1/2, 1/2);
+  // - no copy moves in x: x = 0 and x = 1 are unpillowed domain boundary (kept flat), and
+  //   no pillowed face at x = 1/2 faces along x.
+  // The hexes' edge lengths at a vertex are 1/2 (along x) and 1, 1; their mean is 5/6:
+  // moving by 1/2 * 5/6 = 5/12 (one mean length for every direction) put the copies at
+  // 7/12 instead of 1/2.
+  const HexMesh unit = fixtures::grid(1, 1, 1);
+  const HexMesh slab = dice(unit, compute_dual(unit).sheet_of(HexId(0), 0)).mesh;
+  REQUIRE(slab.n_hexes() == 2);
+  const std::vector<HexId> set{HexId(0), HexId(1)};
+  std::vector<HalfFaceId> faces;
+  for (HexId h : set)
+    for (int f : {3, 5}) faces.push_back(half_face(h, f));  // y+, z+
+  PillowOptions half;
+  half.shrink = 0.5;
+  const SheetOpResult r = pillow_faces(slab, set, faces, half);
+  CHECK(r.mesh.n_hexes() == 2 + 4);
+  require_valid(r.mesh);
+  REQUIRE(r.mesh.n_vertices() == slab.n_vertices() + 9);
+  std::vector<Vec3> expected;
+  for (double x : {0.0, 0.5, 1.0})
+    for (Vec3 p : {Vec3{x, 0.5, 0.0}, Vec3{x, 0.0, 0.5}, Vec3{x, 0.5, 0.5}}) expected.push_back(p);
+  // The copies are the vertices after the slab's (numbered after the originals).
+  for (std::uint32_t v = static_cast<std::uint32_t>(slab.n_vertices()); v < r.mesh.n_vertices(); ++v) {
+    const Vec3 p = r.mesh.point(VertexId(v));
+    INFO("copy " << v << " at (" << p.x << ", " << p.y << ", " << p.z << ")");
+    CHECK(std::any_of(expected.begin(), expected.end(), [&](Vec3 e) { return norm(p - e) < 1e-12; }));
+  }
+  // And each expected position is taken (9 copies, 9 distinct positions).
+  for (Vec3 e : expected) {
+    INFO("expected (" << e.x << ", " << e.y << ", " << e.z << ")");
+    bool found = false;
+    for (std::uint32_t v = static_cast<std::uint32_t>(slab.n_vertices()); v < r.mesh.n_vertices(); ++v)
+      found = found || norm(r.mesh.point(VertexId(v)) - e) < 1e-12;
+    CHECK(found);
   }
 }
 

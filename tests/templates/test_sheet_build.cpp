@@ -99,6 +99,19 @@ TEST_CASE("e: an edge pillow diced along its directional edge is the 1-to-6", "[
   CHECK(lattice_hexes(dice_axis(b, 0)) == stored("one-to-six"));
 }
 
+TEST_CASE("e: the design's order, a slab whose two halves are each edge-pillowed, is the 1-to-6",
+          "[templates][sheets]") {
+  // Dice the x-sheet (two hexes x <= 1/2, x >= 1/2), then pillow the y+ and z+ faces of
+  // both halves at once (one sheet around the halves of edge 0). Each copy moves by 1/2
+  // of the half's edge along each pillowed normal, so every node lands on the half
+  // lattice (a single mean edge length of 5/6 put them at 7/12).
+  const HexMesh slab = dice_axis(unit_hex(), 0);
+  REQUIRE(slab.n_hexes() == 2);
+  const HexMesh e = pillow_local_faces(slab, {HexId(0), HexId(1)}, {3, 5});
+  REQUIRE(e.n_hexes() == 6);
+  CHECK(lattice_hexes(e) == stored("one-to-six"));
+}
+
 TEST_CASE("f: dicing the three sheets gives the 1-to-8", "[templates][sheets]") {
   CHECK(lattice_hexes(dice_axis(dice_axis(dice_axis(unit_hex(), 0), 1), 2)) == stored("one-to-eight"));
 }

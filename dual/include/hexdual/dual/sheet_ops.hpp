@@ -117,18 +117,25 @@ struct PillowOptions {
 /// Every vertex of a pillowed face gets one copy; every set hex uses the copies in
 /// place of the originals; each pillowed half-face (c0 c1 c2 c3, counter-clockwise from
 /// outside its hex) gets the new hex (c0' c1' c2' c3' c0 c1 c2 c3), right-handed.
-/// Placement: the copy of v is v + shrink * d, where d is the offset that moves v by h
-/// (the mean length of the set hexes' edges at v) away from each pillowed face plane at
-/// v: the inward normals of the pillowed faces at v are clustered into directions m_j
-/// (within ~25 degrees) and d solves d.m_j = h in their span, so in a grid d is one
-/// lattice step along each pillowed axis (face: 1, edge: the diagonal (1,1), corner:
-/// (1,1,1), and the same for concave edges and corners). If that system is singular —
-/// at a saddle point of the set, where pillowed faces at v face opposite ways — d is
-/// 2 * (centroid of the set hexes at v - v). When v is also on unpillowed domain-boundary
-/// faces of the set, d is projected onto them (the plane of one, the line of two), so a
-/// flat domain boundary stays flat. The placement is local: at saddle points no offset
-/// keeps every new hex positive, and the result (topologically valid and conforming) may
-/// have inverted hexes there, to be smoothed.
+/// Placement: the copy of v is v + shrink * d, where d is the offset that moves v away
+/// from each pillowed face plane at v by the set's thickness there: the inward normals
+/// of the pillowed faces at v are clustered into directions m_j (within ~25 degrees) and
+/// d solves d.m_j = h_j in their span, h_j the thinnest, over the pillowed faces of
+/// direction j at v, of their hex's edge leaving the face at v projected on m_j (h, the
+/// mean length of the set hexes' edges at v, if an input hex is inverted there). So in
+/// a grid of any cell sizes d is one cell step along each pillowed axis (face: 1, edge:
+/// the diagonal (1,1), corner: (1,1,1), in cell units, and the same for concave edges
+/// and corners), and scaling the mesh along the axes scales the copies alike: the
+/// halves of a diced unit hex pillowed at shrink 1/2 get their copies on the half
+/// lattice. If that system is singular — at a saddle point of the set, where pillowed
+/// faces at v face opposite ways — d is 2 * (centroid of the set hexes at v - v). When v
+/// is also on unpillowed domain-boundary faces of the set, d is projected onto them (the
+/// plane of one, the line of two), so a flat domain boundary stays flat. The placement
+/// is local: at saddle points no offset keeps every new hex positive, and at a concave
+/// edge of the set the set hex inside the bend is flat for shrink 1/3 and inverted above
+/// (its copy at the edge moves by (1,1) * shrink, its neighbours' by one step); the
+/// result (topologically valid and conforming) may have inverted hexes there, to be
+/// smoothed.
 /// Preconditions (each refused with its Reason):
 ///   FaceNotOnSetBoundary: each half-face belongs to a set hex and its neighbour (if any)
 ///     is not in the set;
