@@ -5,7 +5,8 @@
 //            (+1 new);
 //   extract  the pillow sheet again: touches the 12 sheets of the hexes at its merged
 //            vertices (4 layers per axis);
-//   dice     a grid sheet: global, every hex of one layer, touching 201 of 300 sheets.
+//   dice     a grid sheet: global, every hex of one layer: 202 of the result's 301 sheets
+//            are recomputed (the two halves and the 200 sheets crossing the layer).
 // Counter "hexes/s" is hexes of the result processed per second of one core.
 #include <benchmark/benchmark.h>
 
