@@ -133,7 +133,8 @@ struct DualOptions {
 };
 
 /// Sheets and chords of one mesh. Valid as long as the mesh's topology is not edited
-/// (it holds no reference to the mesh).
+/// (it holds no reference to the mesh); after an edit, update_dual gives the new mesh's
+/// dual from this one.
 ///
 /// Numbering: sheets in increasing order of their lowest edge id; chords in increasing
 /// order of their lowest (hex, axis) slot 3*hex+axis. An open chord's walk starts at its
