@@ -15,6 +15,7 @@
 #include <string>
 #include <unordered_map>
 
+#include "hexdual/core/quality.hpp"
 #include "hexdual/dual/conformity.hpp"
 
 namespace hexdual {
@@ -158,6 +159,55 @@ SheetOpResult collapse(const HexMesh& mesh, const std::string& op, VertexUnion& 
 }
 
 // ---------------------------------------------------------------- pillowing
+
+/// Pillow placement is local and exact on box cells, but where the set is one cell thick
+/// at a concave edge the hex inside the bend comes out flat at shrink 1/3 (its copies at
+/// the concave edge and at its own pillowed faces line up), and sheared cells (terrain
+/// block corners) can come out near flat or inverted. Where a hex using copies (a set hex
+/// or a pillow hex, `cells` from index `nh` on; copy k is vertex nv + k of originals[k]) has scaled
+/// Jacobian below kFlat while the input hex it comes from was fine, its copies are moved
+/// halfway back towards their originals, as long as that raises the worst such hex
+/// (at most 8 rounds). Hexes not involved keep the exact placement.
+void back_off_flat_hexes(const HexMesh& mesh, std::vector<Vec3>& pts, const std::vector<HexCell>& cells, std::size_t nh,
+                         std::span<const std::uint32_t> originals) {
+  const std::size_t nv = mesh.n_vertices();
+  constexpr double kFlat = 0.05;
+  const auto sj = [&](const HexCell& c) {
+    HexPoints p{};
+    for (int i = 0; i < 8; ++i) p[i] = pts[c[i]];
+    return scaled_jacobian(p);
+  };
+  // The watched hexes: cells using a copy whose input hex (the set hex, or the hex owning
+  // a pillowed face) was positive.
+  std::vector<std::uint32_t> watch;
+  for (std::uint32_t h = 0; h < cells.size(); ++h) {
+    const bool uses_copy = std::any_of(cells[h].begin(), cells[h].end(), [&](std::uint32_t v) { return v >= nv; });
+    if (uses_copy && (h >= nh || scaled_jacobian(mesh.hex_points(HexId(h))) > 0)) watch.push_back(h);
+  }
+  std::vector<Vec3> origin;
+  for (std::uint32_t v : originals) origin.push_back(mesh.point(VertexId(v)));
+  for (int round = 0; round < 8; ++round) {
+    std::vector<char> back(origin.size(), 0);
+    double worst = HUGE_VAL;
+    for (std::uint32_t h : watch) {
+      const double q = sj(cells[h]);
+      worst = std::fmin(worst, q);
+      if (q < kFlat)
+        for (std::uint32_t v : cells[h])
+          if (v >= nv) back[v - nv] = 1;
+    }
+    if (worst >= kFlat) return;
+    std::vector<Vec3> saved(pts.begin() + static_cast<std::ptrdiff_t>(nv), pts.end());
+    for (std::size_t k = 0; k < back.size(); ++k)
+      if (back[k]) pts[nv + k] = 0.5 * (pts[nv + k] + origin[k]);
+    double after = HUGE_VAL;
+    for (std::uint32_t h : watch) after = std::fmin(after, sj(cells[h]));
+    if (after <= worst) {  // no better: keep the previous round's positions
+      std::copy(saved.begin(), saved.end(), pts.begin() + static_cast<std::ptrdiff_t>(nv));
+      return;
+    }
+  }
+}
 
 SheetOpResult pillow_faces_impl(const HexMesh& mesh, const DualStructure* dual, std::span<const HexId> set,
                                 std::span<const HalfFaceId> faces, const PillowOptions& options) {
@@ -403,6 +453,7 @@ SheetOpResult pillow_faces_impl(const HexMesh& mesh, const DualStructure* dual, 
                      vs[0].idx(), vs[1].idx(), vs[2].idx(), vs[3].idx()});
     hex_origin.push_back(hex_of(hf).idx());
   }
+  back_off_flat_hexes(mesh, pts, cells, nh, pillowed);
   std::vector<std::uint32_t> vertex_origin(nv);
   std::iota(vertex_origin.begin(), vertex_origin.end(), 0u);
   vertex_origin.insert(vertex_origin.end(), pillowed.begin(), pillowed.end());

@@ -9,6 +9,7 @@
 #include <set>
 #include <sstream>
 
+#include "hexdual/core/quality.hpp"
 #include "hexdual/dual/conformity.hpp"
 #include "hexdual/dual/dual.hpp"
 #include "hexdual/dual/sheet_ops.hpp"
@@ -159,6 +160,29 @@ TEST_CASE("pillow placement commutes with scaling the axes, also at concave edge
       }
     }
   }
+}
+
+TEST_CASE("pillow backs off where the exact placement is flat: an L-shaped set at shrink 1/3", "[dual][sheet_ops]") {
+  // 4x4x3 unit grid, set = cells (1,1,1), (2,1,1), (1,2,1): an L in x-y, one cell thick,
+  // concave edge along z at x = y = 2. By hand, in the section z = const: the bend cell
+  // (1,1,1) gets its y- face copy of (2,1) at (2, 1+s), its x- face copy of (1,2) at
+  // (1+s, 2), and the concave-edge copy of (2,2) at (2-s, 2-s). For s = 1/3 the three lie
+  // on x + y = 10/3: the cell is flat (scaled Jacobian 0). The placement must back off
+  // there, and keep the exact positions away from the bend.
+  const HexMesh m = fixtures::grid(4, 4, 3);
+  const std::vector<HexId> set{HexId(cell_id(4, 4, 1, 1, 1)), HexId(cell_id(4, 4, 2, 1, 1)),
+                               HexId(cell_id(4, 4, 1, 2, 1))};
+  const SheetOpResult r = pillow(m, set);
+  require_valid(r.mesh);
+  double worst = 1;
+  for (std::uint32_t h = 0; h < r.mesh.n_hexes(); ++h) worst = std::fmin(worst, scaled_jacobian(r.mesh.hex_points(HexId(h))));
+  CHECK(worst > 0.05);
+  // Away from the bend: the copy of the convex corner (3,1,1) of cell (2,1,1) sits one
+  // third of a cell inward along each pillowed axis, exactly.
+  const Vec3 expect{3 - 1.0 / 3, 1 + 1.0 / 3, 1 + 1.0 / 3};
+  bool found = false;
+  for (const Vec3& p : r.mesh.points()) found = found || norm(p - expect) < 1e-12;
+  CHECK(found);
 }
 
 TEST_CASE("pillow a set on the domain boundary: the sheet meets it", "[dual][sheet_ops]") {

@@ -140,12 +140,16 @@ struct PillowOptions {
 /// lattice. If that system is singular — at a saddle point of the set, where pillowed
 /// faces at v face opposite ways — d is 2 * (centroid of the set hexes at v - v). When v
 /// is also on unpillowed domain-boundary faces of the set, d is projected onto them (the
-/// plane of one, the line of two), so a flat domain boundary stays flat. The placement
-/// is local: at saddle points no offset keeps every new hex positive, and at a concave
-/// edge of the set the set hex inside the bend is flat for shrink 1/3 and inverted above
-/// (its copy at the edge moves by (1,1) * shrink, its neighbours' by one step); the
-/// result (topologically valid and conforming) may have inverted hexes there, to be
-/// smoothed.
+/// plane of one, the line of two), so a flat domain boundary stays flat. This placement
+/// is local and can fail: at a concave edge of a one-cell-thick set the set hex inside
+/// the bend is flat for shrink 1/3 and inverted above (its copy at the edge moves by
+/// (1,1) * shrink, its neighbours' by one step), sheared cells can fold, and at saddle
+/// points no offset keeps every new hex positive. So where a hex using copies comes out
+/// with scaled Jacobian below 0.05 although the hex it comes from was positive, its
+/// copies are moved halfway back to their originals, round after round (at most 8) while
+/// that raises the worst such hex; all other copies keep the placement above. The result
+/// (topologically valid and conforming) may still have inverted hexes where backing off
+/// does not help (terrain: 4 of 13,624 for one 2x2x2 block), to be smoothed.
 /// Preconditions (each refused with its Reason):
 ///   FaceNotOnSetBoundary: each half-face belongs to a set hex and its neighbour (if any)
 ///     is not in the set;
