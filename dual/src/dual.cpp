@@ -113,7 +113,7 @@ void DualBuilder::sheet_labels() {
     for (int a = 0; a < 3; ++a) d.hex_sheet_[3 * std::size_t{h} + std::size_t(a)] = d.edge_sheet_[mesh.edge(HexId(h), 4 * a).idx()];
 }
 
-void DualBuilder::sheet_counts() {
+void DualBuilder::sheet_counts(const SheetSubset* sub) {
   const std::size_t nh = mesh.n_hexes(), ns = d.sheets_.size();
   // Per hex: the quads and distinct hexes of each of its 3 sheets.
   auto& S = d.sheets_;
@@ -123,30 +123,34 @@ void DualBuilder::sheet_counts() {
   // counted here while each hex's sheets are at hand.
   blinks.assign(ns, 0);
   doubles.assign(ns, 0);
-  self_intersecting_hexes.clear();
-  for (std::uint32_t h = 0; h < nh; ++h) {
+  const auto count = [&](std::uint32_t h, auto member) {
     const std::uint32_t* s = &d.hex_sheet_[3 * std::size_t{h}];
-    ++S[s[0]].n_quads, ++S[s[1]].n_quads, ++S[s[2]].n_quads;
-    ++hoff[s[0] + 1];
-    if (s[1] != s[0]) ++hoff[s[1] + 1];
-    if (s[2] != s[0] && s[2] != s[1]) ++hoff[s[2] + 1];
+    for (int a = 0; a < 3; ++a)
+      if (member(s[a])) ++S[s[a]].n_quads;
+    if (member(s[0])) ++hoff[s[0] + 1];
+    if (s[1] != s[0] && member(s[1])) ++hoff[s[1] + 1];
+    if (s[2] != s[0] && s[2] != s[1] && member(s[2])) ++hoff[s[2] + 1];
     for (int f = 0; f < 6; ++f) {
       if (!mesh.is_boundary(half_face(HexId(h), f))) continue;
       const auto ta = tangent_axes(hex::face_axis(f));
-      ++blinks[s[ta[0]]], ++blinks[s[ta[1]]];
-      S[s[ta[0]]].open = S[s[ta[1]]].open = true;
+      for (int t : ta)
+        if (member(s[t])) ++blinks[s[t]], S[s[t]].open = true;
     }
     if (s[0] == s[1] || s[0] == s[2] || s[1] == s[2]) {
-      self_intersecting_hexes.push_back(h);
-      if (s[0] == s[1] || s[0] == s[2]) S[s[0]].self_intersecting = true;
-      if (s[1] == s[2]) S[s[1]].self_intersecting = true;
+      if ((s[0] == s[1] || s[0] == s[2]) && member(s[0])) S[s[0]].self_intersecting = true;
+      if (s[1] == s[2] && member(s[1])) S[s[1]].self_intersecting = true;
       for (int f = 0; f < 6; ++f) {
         const auto ta = tangent_axes(hex::face_axis(f));
         const HalfFaceId hid = half_face(HexId(h), f);
         const HalfFaceId o = mesh.opposite(hid);
-        if (s[ta[0]] == s[ta[1]] && (!o.is_valid() || o.idx() > hid.idx())) ++doubles[s[ta[0]]];
+        if (s[ta[0]] == s[ta[1]] && member(s[ta[0]]) && (!o.is_valid() || o.idx() > hid.idx())) ++doubles[s[ta[0]]];
       }
     }
+  };
+  if (sub == nullptr) {
+    for (std::uint32_t h = 0; h < nh; ++h) count(h, [](std::uint32_t) { return true; });
+  } else {
+    for (std::uint32_t h : sub->hexes) count(h, [&](std::uint32_t sh) { return sub->member[sh] != 0; });
   }
 }
 

@@ -6,7 +6,8 @@
 //   sheet_labels()  edge_sheet_ (sheets numbered by lowest edge), sheet_edge_off_ counts
 //                   (per sheet at s+1, not summed), sheets_ sized, hex_sheet_.
 //   sheet_counts()  from hex_sheet_: n_quads, open, self_intersecting, sheet_hex_off_
-//                   counts (distinct hexes per sheet at s+1, not summed), blinks, doubles.
+//                   counts (distinct hexes per sheet at s+1, not summed), blinks, doubles;
+//                   with a subset, of its sheets only (the caller sets the others').
 //   sheet_lists()   prefix sums, n_edges/n_links/n_faces/n_hexes/euler, the three lists.
 //   chord_labels()  hex_chord_ (chords numbered by lowest slot), chord_off_ summed,
 //                   chords_ sized.
@@ -38,13 +39,12 @@ struct SheetSubset {
 struct DualBuilder {
   const HexMesh& mesh;
   DualStructure d;
-  std::vector<std::uint32_t> self_intersecting_hexes;  // hexes carrying a sheet twice
   std::vector<std::uint64_t> blinks, doubles;           // per sheet: boundary links, faces crossed twice
 
   explicit DualBuilder(const HexMesh& m) : mesh(m) {}
 
   void sheet_labels();
-  void sheet_counts();
+  void sheet_counts(const SheetSubset* sub = nullptr);
   void sheet_lists();
   void chord_labels();
   void chord_walks();

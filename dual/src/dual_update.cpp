@@ -234,42 +234,53 @@ DualUpdate DualBuilder::update(const DualStructure& old, const HexMesh& old_mesh
   for (std::uint32_t c = 0; c < n_chords; ++c) d.chord_off_[c + 1] += d.chord_off_[c];
   d.chords_.assign(n_chords, Chord{});
 
-  sheet_counts();
-  sheet_lists();
-  chord_walks();
-
   DualUpdate r;
   for (std::uint32_t s = 0; s < n_sheets; ++s)
     if (label_of_sheet[s] >= old_ns) r.updated_sheets.push_back(SheetId(s));
   for (std::uint32_t l = old_nc; l < chord_labels_end; ++l) r.updated_chords.push_back(ChordId(chord_id[l]));
   std::sort(r.updated_chords.begin(), r.updated_chords.end());
 
+  // The touched sheets, with their hexes and edges in ascending order: the count and
+  // classification passes then walk the mesh in order (a sheet-by-sheet order made
+  // classifying a diced 100^3 grid 2.5x slower).
+  SheetSubset sub;
+  sub.member.assign(n_sheets, 0);
+  for (SheetId s : r.updated_sheets) sub.member[s.idx()] = 1;
+  for (std::size_t x = 0; x < nslots; x += 3) {
+    const std::uint32_t* hs = &d.hex_sheet_[x];
+    if (sub.member[hs[0]] || sub.member[hs[1]] || sub.member[hs[2]]) sub.hexes.push_back(static_cast<std::uint32_t>(x / 3));
+  }
+  // Counts: the touched sheets' from their hexes; a carried-over sheet has its old
+  // record's (the per-sheet face counts follow from it: links = (4 quads + boundary
+  // links) / 2, faces = links - faces crossed twice, see sheet_lists()).
+  sheet_counts(&sub);
+  for (std::uint32_t s = 0; s < old_ns; ++s) {
+    if (old_sheet_touched[s] || sheet_id[s] == kInvalidIndex) continue;
+    const std::uint32_t n = sheet_id[s];
+    const Sheet& from = old.sheet(SheetId(s));
+    Sheet& to = d.sheets_[n];
+    to.n_quads = from.n_quads;
+    to.open = from.open;
+    to.self_intersecting = from.self_intersecting;
+    d.sheet_hex_off_[n + 1] = from.n_hexes;
+    blinks[n] = 2 * std::uint64_t{from.n_links} - 4 * std::uint64_t{from.n_quads};
+    doubles[n] = from.n_links - from.n_faces;
+    if (options.classify && old.classified()) {  // and the classification
+      to.orientable = from.orientable;
+      to.manifold = from.manifold;
+      to.self_touching = from.self_touching;
+      to.boundary_loops = from.boundary_loops;
+      to.genus = from.genus;
+      to.crosscaps = from.crosscaps;
+    }
+  }
+  sheet_lists();
+  chord_walks();
+
   if (options.classify) {
     if (!old.classified()) {
       classify();
     } else {
-      // Carried-over sheets keep their classification; the touched ones are classified
-      // over their own hexes and edges.
-      for (std::uint32_t s = 0; s < old_ns; ++s) {
-        if (old_sheet_touched[s] || sheet_id[s] == kInvalidIndex) continue;
-        Sheet& to = d.sheets_[sheet_id[s]];
-        const Sheet& from = old.sheet(SheetId(s));
-        to.orientable = from.orientable;
-        to.manifold = from.manifold;
-        to.self_touching = from.self_touching;
-        to.boundary_loops = from.boundary_loops;
-        to.genus = from.genus;
-        to.crosscaps = from.crosscaps;
-      }
-      SheetSubset sub;
-      sub.member.assign(n_sheets, 0);
-      for (SheetId s : r.updated_sheets) sub.member[s.idx()] = 1;
-      // Ascending hex and edge lists: the classification passes then walk the mesh in
-      // order (a sheet-by-sheet order made classifying a diced 100^3 grid 2.5x slower).
-      for (std::size_t x = 0; x < nslots; x += 3) {
-        const std::uint32_t* hs = &d.hex_sheet_[x];
-        if (sub.member[hs[0]] || sub.member[hs[1]] || sub.member[hs[2]]) sub.hexes.push_back(static_cast<std::uint32_t>(x / 3));
-      }
       for (std::uint32_t e = 0; e < ne; ++e)
         if (sub.member[d.edge_sheet_[e]]) sub.edges.push_back(e);
       classify(&sub);
