@@ -250,7 +250,7 @@ void DualBuilder::chord_labels() {
   d.chords_.assign(next, Chord{});
 }
 
-void DualBuilder::chord_walks() {
+void DualBuilder::chord_walks(const ChordCarry* carry) {
   const std::uint32_t nh = static_cast<std::uint32_t>(mesh.n_hexes());
   const std::size_t nslots = 3 * std::size_t{nh};
   const auto& off = d.chord_off_;
@@ -283,10 +283,13 @@ void DualBuilder::chord_walks() {
   std::array<Lane, kLanes> lanes{};
   std::uint32_t next_chord = 0;
   auto refill = [&](Lane& l) {
-    if (next_chord >= next) return false;
-    const std::uint32_t c = next_chord++;
-    l = {start[c], off[c + 1] - off[c], out + off[c]};
-    return true;
+    while (next_chord < next) {
+      const std::uint32_t c = next_chord++;
+      if (carry != nullptr && carry->copy(c, start[c], out + off[c])) continue;
+      l = {start[c], off[c + 1] - off[c], out + off[c]};
+      return true;
+    }
+    return false;
   };
   int active = 0;
   for (Lane& l : lanes) active += refill(l) ? 1 : 0;

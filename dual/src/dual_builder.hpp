@@ -11,13 +11,15 @@
 //   sheet_lists()   prefix sums, n_edges/n_links/n_faces/n_hexes/euler, the three lists.
 //   chord_labels()  hex_chord_ (chords numbered by lowest slot), chord_off_ summed,
 //                   chords_ sized.
-//   chord_walks()   starts, closed/self_intersecting, ordered entries, length, sheets.
+//   chord_walks()   starts, closed/self_intersecting, ordered entries, length, sheets;
+//                   carried-over chords' entries copied from the old dual when given.
 //   classify(sub)   orientable, manifold, self_touching, boundary_loops, genus,
 //                   crosscaps of the sheets of `sub` (all sheets when sub is null).
 #pragma once
 
 #include <array>
 #include <cstdint>
+#include <span>
 #include <vector>
 
 #include "hexdual/dual/dual.hpp"
@@ -36,6 +38,26 @@ struct SheetSubset {
   std::vector<std::uint32_t> hexes, edges;
 };
 
+/// The chords update_dual carries over: per new chord its old id (kInvalidIndex: walk
+/// it). copy() writes the old walk, hexes mapped, when it starts where the new walk
+/// would (always, unless the hex map reorders the chord's hexes).
+struct ChordCarry {
+  const DualStructure& old;
+  std::span<const std::uint32_t> new_hex_of_old;
+  std::vector<std::uint32_t> old_chord;
+  bool copy(std::uint32_t c, std::uint32_t start, HalfFaceId* out) const {
+    const std::uint32_t oc = old_chord[c];
+    if (oc == kInvalidIndex) return false;
+    const auto walk = old.chord_entries(ChordId(oc));
+    const auto mapped = [&](HalfFaceId hf) {
+      return HalfFaceId(6 * new_hex_of_old[hex_of(hf).idx()] + static_cast<std::uint32_t>(local_face_of(hf)));
+    };
+    if (mapped(walk.front()).idx() != start) return false;
+    for (HalfFaceId hf : walk) *out++ = mapped(hf);
+    return true;
+  }
+};
+
 struct DualBuilder {
   const HexMesh& mesh;
   DualStructure d;
@@ -47,7 +69,7 @@ struct DualBuilder {
   void sheet_counts(const SheetSubset* sub = nullptr);
   void sheet_lists();
   void chord_labels();
-  void chord_walks();
+  void chord_walks(const ChordCarry* carry = nullptr);
   void classify(const SheetSubset* sub = nullptr);
 
   /// update_dual (dual_update.cpp): fills d for `mesh` from the old mesh's dual.

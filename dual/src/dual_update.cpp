@@ -275,7 +275,10 @@ DualUpdate DualBuilder::update(const DualStructure& old, const HexMesh& old_mesh
     }
   }
   sheet_lists();
-  chord_walks();
+  ChordCarry carry{old, change.new_hex_of_old, std::vector<std::uint32_t>(n_chords, kInvalidIndex)};
+  for (std::uint32_t l = 0; l < old_nc; ++l)
+    if (chord_id[l] != kInvalidIndex) carry.old_chord[chord_id[l]] = l;
+  chord_walks(&carry);
 
   if (options.classify) {
     if (!old.classified()) {
