@@ -97,19 +97,23 @@ DualUpdate DualBuilder::update(const DualStructure& old, const HexMesh& old_mesh
     if (v >= nv) throw Error("update_dual: an old vertex maps to vertex " + std::to_string(v) + ", out of range");
     if (preimages[v] < 2) ++preimages[v];
   }
+  // Same corners, in order; then the hexes at vertices with other than one preimage
+  // (new or merged ones: few) are unclean too.
   detail::BigVector<std::uint8_t> clean(nh, 0);
-  std::vector<std::uint32_t> dirty;  // the unclean new hexes
   for (std::size_t h = 0; h < nh; ++h) {
     const std::uint32_t o = old_of_new[h];
-    bool same = o != kInvalidIndex;
-    if (same) {
-      const HexCell& c = mesh.cells()[h];
-      const HexCell& oc = old_mesh.cells()[o];
-      for (int i = 0; i < 8; ++i) same &= (c[i] == change.new_vertex_of_old[oc[i]]) & (preimages[c[i]] == 1);
-    }
-    clean[h] = same ? 1 : 0;
-    if (!same) dirty.push_back(static_cast<std::uint32_t>(h));
+    if (o == kInvalidIndex) continue;
+    const HexCell& oc = old_mesh.cells()[o];
+    HexCell mapped;
+    for (int i = 0; i < 8; ++i) mapped[i] = change.new_vertex_of_old[oc[i]];
+    clean[h] = mapped == mesh.cells()[h] ? 1 : 0;
   }
+  for (std::uint32_t v = 0; v < nv; ++v)
+    if (preimages[v] != 1)
+      for (std::uint32_t h : mesh.vertex_hexes(VertexId(v))) clean[h] = 0;
+  std::vector<std::uint32_t> dirty;  // the unclean new hexes
+  for (std::uint32_t h = 0; h < nh; ++h)
+    if (!clean[h]) dirty.push_back(h);
 
   // 2. Touched old sheets and chords.
   std::vector<char> old_sheet_touched(old.n_sheets(), 0), old_chord_touched(old.n_chords(), 0);
