@@ -98,18 +98,40 @@ struct DualBuilder {
 };
 
 void DualBuilder::sheets() {
-  const std::size_t nh = mesh.n_hexes();
+  const std::uint32_t nh = static_cast<std::uint32_t>(mesh.n_hexes());
   MinUnionFind uf(mesh.n_edges());
-  constexpr std::uint32_t kAhead = 8;  // prefetch distance in hexes
-  for (std::uint32_t h = 0; h < nh; ++h) {
-    const HexId hid(h);
-    if (h + kAhead < nh)
-      for (int le = 0; le < 12; ++le) uf.prefetch(mesh.edge(HexId(h + kAhead), le).idx());
+  // Union pass. Per (hex, axis) slot, e0 is linked to the other 3 edges with
+  // unite_near(), which needs no find in the two common cases: the edge already hangs
+  // from e0's parent (the link was made from a neighbouring hex), or the edge is seen
+  // for the first time (edge ids grow with the first hex using them, so a hex's new
+  // edges are fresh roots) and is hung under e0's parent. Callgrind on 60^3: sheets()
+  // 314 -> 275 instructions/hex against find(e0) + unite_root() x 3 (408 before this
+  // rework in all). Rem's interleaved union (splicing) was ~15 fewer on grids but 30%
+  // slower on a randomly ordered grid (it hangs under non-roots, so trees got deeper).
+  // Each slot's e0 is kept in hex_sheet_ (relabelled below), so the count pass reads 12
+  // bytes per hex instead of the 48 of hex_edge_ again.
+  d.hex_sheet_.resize(3 * std::size_t{nh});
+  std::uint32_t* hs = d.hex_sheet_.data();
+  const auto unite_hex = [&](std::uint32_t h) {
     for (int a = 0; a < 3; ++a) {
-      std::uint32_t r = uf.find(mesh.edge(hid, 4 * a).idx());
-      for (int j = 1; j < 4; ++j) r = uf.unite_root(r, mesh.edge(hid, 4 * a + j).idx());
+      const HexId hid(h);
+      const std::uint32_t e0 = mesh.edge(hid, 4 * a).idx();
+      uf.unite_near(e0, mesh.edge(hid, 4 * a + 1).idx());
+      uf.unite_near(e0, mesh.edge(hid, 4 * a + 2).idx());
+      uf.unite_near(e0, mesh.edge(hid, 4 * a + 3).idx());
+      hs[3 * std::size_t{h} + static_cast<std::size_t>(a)] = e0;
     }
+  };
+  // Prefetching the parents of a hex 8 ahead costs ~25 instructions/hex and ~3% on
+  // grids (whose edges stay in a window that fits L2) but saves ~15% of this pass on a
+  // randomly ordered 60^3 grid, so it stays.
+  constexpr std::uint32_t kAhead = 8;  // prefetch distance in hexes
+  std::uint32_t hu = 0;
+  for (; hu + kAhead < nh; ++hu) {
+    for (int le = 0; le < 12; ++le) uf.prefetch(mesh.edge(HexId(hu + kAhead), le).idx());
+    unite_hex(hu);
   }
+  for (; hu < nh; ++hu) unite_hex(hu);
   // Parents are lower than children: label in one ascending pass, in place, counting
   // each sheet's edges on the way (the CSR offsets of sheet_edges).
   MinUnionFind::Storage& lab = uf.parents();
@@ -131,35 +153,46 @@ void DualBuilder::sheets() {
   auto& S = d.sheets_;
   auto& hoff = d.sheet_hex_off_;
   hoff.assign(std::size_t{next} + 1, 0);
-  d.hex_sheet_.resize(3 * nh);
   // Face counts (see sheet_lists()): boundary links and faces crossed twice per sheet,
   // counted here while each hex's sheets are at hand.
   blinks.assign(next, 0);
   doubles.assign(next, 0);
+  const auto& es = d.edge_sheet_;
   for (std::uint32_t h = 0; h < nh; ++h) {
-    std::uint32_t* s = &d.hex_sheet_[3 * std::size_t{h}];
-    for (int a = 0; a < 3; ++a) s[a] = d.edge_sheet_[mesh.edge(HexId(h), 4 * a).idx()];
-    ++S[s[0]].n_quads, ++S[s[1]].n_quads, ++S[s[2]].n_quads;
-    ++hoff[s[0] + 1];
-    if (s[1] != s[0]) ++hoff[s[1] + 1];
-    if (s[2] != s[0] && s[2] != s[1]) ++hoff[s[2] + 1];
+    const HexId hid(h);
+    std::uint32_t* s = hs + 3 * std::size_t{h};  // an edge per axis -> its sheet
+    const std::uint32_t s0 = es[s[0]], s1 = es[s[1]], s2 = es[s[2]];
+    s[0] = s0, s[1] = s1, s[2] = s2;
+    // Distinct sheets of the hex, without branches. A sheet's quads are its distinct
+    // hexes plus the repeats of self-intersecting hexes (added below), so n_quads is
+    // summed per sheet at the end instead of 3 more increments per hex.
+    const bool new1 = s1 != s0, new2 = s2 != s0 && s2 != s1;
+    ++hoff[s0 + 1];
+    hoff[s1 + 1] += new1 ? 1u : 0u;
+    hoff[s2 + 1] += new2 ? 1u : 0u;
+    // (open is set from blinks at the end.)
     for (int f = 0; f < 6; ++f) {
-      if (!mesh.is_boundary(half_face(HexId(h), f))) continue;
+      if (!mesh.is_boundary(half_face(hid, f))) continue;
       const auto ta = tangent_axes(hex::face_axis(f));
       ++blinks[s[ta[0]]], ++blinks[s[ta[1]]];
-      S[s[ta[0]]].open = S[s[ta[1]]].open = true;
     }
-    if (s[0] == s[1] || s[0] == s[2] || s[1] == s[2]) {
+    if (!(new1 && new2)) {  // a sheet repeats in h
       self_intersecting_hexes.push_back(h);
-      if (s[0] == s[1] || s[0] == s[2]) S[s[0]].self_intersecting = true;
-      if (s[1] == s[2]) S[s[1]].self_intersecting = true;
+      if (s0 == s1 || s0 == s2) S[s0].self_intersecting = true;
+      if (s1 == s2) S[s1].self_intersecting = true;
+      if (s1 == s0) ++S[s0].n_quads;
+      if (s2 == s0 || s2 == s1) ++S[s2].n_quads;
       for (int f = 0; f < 6; ++f) {
         const auto ta = tangent_axes(hex::face_axis(f));
-        const HalfFaceId hid = half_face(HexId(h), f);
-        const HalfFaceId o = mesh.opposite(hid);
-        if (s[ta[0]] == s[ta[1]] && (!o.is_valid() || o.idx() > hid.idx())) ++doubles[s[ta[0]]];
+        const HalfFaceId hf = half_face(hid, f);
+        const HalfFaceId o = mesh.opposite(hf);
+        if (s[ta[0]] == s[ta[1]] && (!o.is_valid() || o.idx() > hf.idx())) ++doubles[s[ta[0]]];
       }
     }
+  }
+  for (std::uint32_t sh = 0; sh < next; ++sh) {
+    S[sh].n_quads += hoff[sh + 1];
+    S[sh].open = blinks[sh] != 0;
   }
 }
 
@@ -224,22 +257,15 @@ void DualBuilder::chord_labels() {
   // 1. Labels: unite each (hex, axis) slot with the slot across each of its two faces
   //    normal to the axis, each interior face once. Unlike a walk, the loads of different
   //    iterations are independent, so the CPU overlaps their cache misses.
+  //    The slot of half-face hf = 6*hex + f is 3*hex + f/2 = hf/2, so a link is
+  //    (hf/2, opposite(hf)/2) straight off the half-face array (no division by 6), and
+  //    unite_near() makes the usual link (the next slot of the chord, a fresh root) a
+  //    store. Callgrind on 60^3, chord_labels(): 238 -> 128 instructions/hex. No
+  //    prefetch: it measured no faster, even on a randomly ordered 60^3 grid.
   MinUnionFind uf(nslots);
-  constexpr std::uint32_t kAhead = 16;  // prefetch distance in hexes
-  for (std::uint32_t h = 0; h < nh; ++h) {
-    if (h + kAhead < nh)
-      for (int f = 1; f < 6; f += 2) {
-        const HalfFaceId o = mesh.opposite(half_face(HexId(h + kAhead), f));
-        if (o.is_valid()) uf.prefetch(3 * hex_of(o).idx());
-      }
-    for (int f = 0; f < 6; ++f) {
-      const HalfFaceId hf = half_face(HexId(h), f);
-      const HalfFaceId o = mesh.opposite(hf);
-      if (!o.is_valid() || o.idx() < hf.idx()) continue;
-      const std::uint32_t a = 3 * h + static_cast<std::uint32_t>(f >> 1);
-      const std::uint32_t b = 3 * hex_of(o).idx() + static_cast<std::uint32_t>(local_face_of(o) >> 1);
-      uf.unite_root(uf.find(a), b);
-    }
+  for (std::uint32_t hf = 0; hf < 6 * nh; ++hf) {
+    const std::uint32_t o = mesh.opposite(HalfFaceId(hf)).idx();
+    if (o + 1u > hf + 1u) uf.unite_near(hf >> 1, o >> 1);  // o > hf, and not boundary (o + 1 = 0)
   }
   MinUnionFind::Storage& lab = uf.parents();
   auto& off = d.chord_off_;

@@ -25,6 +25,7 @@ class MinUnionFind {
   }
   /// Unites the classes of the root ra and of x; returns the new root.
   std::uint32_t unite_root(std::uint32_t ra, std::uint32_t x) {
+    if (parent_[x] == ra) return ra;  // the common case in a mesh pass: x hangs from ra
     const std::uint32_t rb = find(x);
     if (ra == rb) return ra;
     if (ra < rb) {
@@ -36,6 +37,19 @@ class MinUnionFind {
   }
   /// Unites the classes of a and b; returns the new root.
   std::uint32_t unite(std::uint32_t a, std::uint32_t b) { return unite_root(find(a), b); }
+  /// unite(), with two shortcuts that need no find: x and y already share their parent,
+  /// or y is a root above x's parent (y is then hung under x's parent: a valid link, as
+  /// every element of y's class is >= y). In a mesh pass these are the common cases:
+  /// a link already made from the other side, and an element seen for the first time.
+  void unite_near(std::uint32_t x, std::uint32_t y) {
+    const std::uint32_t px = parent_[x], py = parent_[y];
+    if (px == py) return;
+    if (py == y && px < y) {
+      parent_[y] = px;
+      return;
+    }
+    unite_root(find(px), py);
+  }
   Storage& parents() { return parent_; }
   /// Hints that x's parent will be needed soon (the loads of a union pass are random).
   void prefetch(std::uint32_t x) const { __builtin_prefetch(parent_.data() + x); }
