@@ -1,6 +1,7 @@
-// Benchmarks of the dual extraction: sheets + chords of box grids (100^3, 200^3), with
-// and without classification, and the sheet union-find pass itself with the hand-rolled
-// min-root union-find against boost::disjoint_sets (the choice dual.cpp made).
+// Benchmarks of the dual extraction: sheets + chords of box grids (100^3, 200^3) and of a
+// refined (non-grid) mesh, with and without classification, and the sheet union-find
+// pass itself with the hand-rolled min-root union-find against boost::disjoint_sets (the
+// choice dual.cpp made).
 // Counter "hexes/s" is hexes processed per second of one core.
 #include <benchmark/benchmark.h>
 
@@ -11,6 +12,7 @@
 
 #include "hexdual/core/hex_mesh.hpp"
 #include "hexdual/dual/dual.hpp"
+#include "hexdual/dual/sheet_ops.hpp"
 
 namespace {
 
@@ -47,6 +49,34 @@ const HexMesh& grid(int n) {
   return *p;
 }
 
+/// An n^3 grid refined by sheet insertion: the central (n/2)^3 box of hexes is pillowed
+/// (a closed sheet around it, singular edges of valence 3 and 5 along the box's edges and
+/// corners), that new sheet is diced into two parallel closed sheets, and then the grid
+/// sheet of x-edges through the centre is diced (crossing both pillow layers). The new
+/// hexes are appended after the grid's, so the hex order is no longer a lattice order.
+/// n = 80: 512000 grid hexes + 9600 pillow + 9600 + 6720 diced = 537920 hexes.
+std::unique_ptr<HexMesh> make_refined(int n) {
+  const std::unique_ptr<HexMesh> g = make_grid(n);
+  std::vector<HexId> box;
+  const int lo = n / 4, hi = n - n / 4;
+  for (int k = lo; k < hi; ++k)
+    for (int j = lo; j < hi; ++j)
+      for (int i = lo; i < hi; ++i) box.push_back(HexId(static_cast<std::uint32_t>(i + n * (j + n * k))));
+  SheetOpResult p = pillow(*g, box);
+  SheetOpResult d1 = dice(p.mesh, p.dual, p.new_sheets.at(0));
+  const auto centre = static_cast<std::uint32_t>(n / 2 + n * (n / 2 + n * (n / 2)));
+  const HexId c(d1.new_hex_of_old[p.new_hex_of_old[centre]]);
+  SheetOpResult d2 = dice(d1.mesh, d1.dual, d1.dual.sheet_of(c, 0));
+  return std::make_unique<HexMesh>(std::move(d2.mesh));
+}
+
+const HexMesh& refined(int n) {
+  static std::map<int, std::unique_ptr<HexMesh>> cache;
+  auto& p = cache[n];
+  if (!p) p = make_refined(n);
+  return *p;
+}
+
 void set_counters(benchmark::State& state, const HexMesh& m) {
   state.counters["hexes"] = static_cast<double>(m.n_hexes());
   state.counters["hexes/s"] =
@@ -67,6 +97,27 @@ void BM_Extract(benchmark::State& state) {
 
 void BM_ExtractAndClassify(benchmark::State& state) {
   const HexMesh& m = grid(static_cast<int>(state.range(0)));
+  for (auto _ : state) {
+    DualStructure d = compute_dual(m);
+    benchmark::DoNotOptimize(d);
+  }
+  set_counters(state, m);
+}
+
+void BM_ExtractRefined(benchmark::State& state) {
+  const HexMesh& m = refined(static_cast<int>(state.range(0)));
+  std::size_t sheets = 0;
+  for (auto _ : state) {
+    DualStructure d = compute_dual(m, DualOptions{.classify = false});
+    sheets = d.n_sheets();
+    benchmark::DoNotOptimize(d);
+  }
+  state.counters["sheets"] = static_cast<double>(sheets);
+  set_counters(state, m);
+}
+
+void BM_ExtractAndClassifyRefined(benchmark::State& state) {
+  const HexMesh& m = refined(static_cast<int>(state.range(0)));
   for (auto _ : state) {
     DualStructure d = compute_dual(m);
     benchmark::DoNotOptimize(d);
@@ -126,6 +177,8 @@ void BM_SheetUnionFlat(benchmark::State& state) {
 
 BENCHMARK(BM_Extract)->Arg(100)->Arg(200)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_ExtractAndClassify)->Arg(100)->Arg(200)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_ExtractRefined)->Arg(80)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_ExtractAndClassifyRefined)->Arg(80)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_SheetUnionFlat)->Arg(100)->Arg(200)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_SheetUnionBoost)->Arg(100)->Arg(200)->Unit(benchmark::kMillisecond);
 
