@@ -106,8 +106,8 @@ void DualBuilder::sheets() {
   // for the first time (edge ids grow with the first hex using them, so a hex's new
   // edges are fresh roots) and is hung under e0's parent. Callgrind on 60^3: sheets()
   // 314 -> 275 instructions/hex against find(e0) + unite_root() x 3 (408 before this
-  // rework in all). Rem's interleaved union (splicing) was ~15 fewer on grids but 30%
-  // slower on a randomly ordered grid (it hangs under non-roots, so trees got deeper).
+  // rework in all). Rem's union with splicing lies in between on grids, and made this
+  // pass 30% slower on a randomly ordered 60^3 grid.
   // Each slot's e0 is kept in hex_sheet_ (relabelled below), so the count pass reads 12
   // bytes per hex instead of the 48 of hex_edge_ again.
   d.hex_sheet_.resize(3 * std::size_t{nh});
@@ -122,9 +122,9 @@ void DualBuilder::sheets() {
       hs[3 * std::size_t{h} + static_cast<std::size_t>(a)] = e0;
     }
   };
-  // Prefetching the parents of a hex 8 ahead costs ~25 instructions/hex and ~3% on
-  // grids (whose edges stay in a window that fits L2) but saves ~15% of this pass on a
-  // randomly ordered 60^3 grid, so it stays.
+  // Prefetching the parents of a hex 8 ahead costs ~25 instructions/hex and ~2% of the
+  // extraction on grids (whose edges stay in a window that fits L2) but saves ~15% of
+  // this pass on a randomly ordered 60^3 grid, so it stays.
   constexpr std::uint32_t kAhead = 8;  // prefetch distance in hexes
   std::uint32_t hu = 0;
   for (; hu + kAhead < nh; ++hu) {
