@@ -170,79 +170,102 @@ DualUpdate DualBuilder::update(const DualStructure& old, const HexMesh& old_mesh
                 if (old.sheet_of(ho, b).idx() == c) sheet_label[3 * std::size_t{change.new_hex_of_old[ho.idx()]} + std::size_t(b)] = kInvalidIndex;
           }
   }
-  {
-    std::vector<std::uint32_t> region;
+  // The region, and whether relabelling it costs less than relabelling everything (an
+  // edit whose sheets cross most of the mesh, e.g. dicing a grid sheet: measured on
+  // 100^3, the region's union-find and walks then took 129 ms against 71 ms for the
+  // whole label passes).
+  std::vector<std::uint32_t> region;
+  for (std::size_t x = 0; x < nslots; ++x)
+    if (sheet_label[x] == kInvalidIndex) region.push_back(static_cast<std::uint32_t>(x));
+  const bool relabel_all = static_cast<double>(region.size()) > options.update_relabel_above * static_cast<double>(nslots);
+  std::vector<std::uint32_t> carried_sheet(old_ns, kInvalidIndex);  // carried old sheet -> its new id
+  ChordCarry carry{old, change.new_hex_of_old, {}};
+  if (relabel_all) {
+    sheet_labels();
+    chord_labels();
     for (std::size_t x = 0; x < nslots; ++x)
-      if (sheet_label[x] == kInvalidIndex) region.push_back(static_cast<std::uint32_t>(x));
+      if (sheet_label[x] != kInvalidIndex) carried_sheet[sheet_label[x]] = d.hex_sheet_[x];
+  } else {
     detail::MinUnionFind edge_uf(ne);
     for (std::uint32_t x : region) {
       std::uint32_t r = edge_uf.find(edge_of(x, 0));
       for (int j = 1; j < 4; ++j) r = edge_uf.unite_root(r, edge_of(x, j));
     }
     for (std::uint32_t x : region) sheet_label[x] = old_ns + edge_uf.find(edge_of(x, 0));
-  }
-  const std::uint32_t sheet_labels_end = old_ns + static_cast<std::uint32_t>(ne);
-  const auto absorb_chord = [&](std::uint32_t c, auto&& set) {
-    old_chord_touched[c] = 1;
-    for (HalfFaceId hf : old.chord_entries(ChordId(c)))
-      set(3 * change.new_hex_of_old[hex_of(hf).idx()] + static_cast<std::uint32_t>(hex::face_axis(local_face_of(hf))));
-  };
-  // Chords: slot (h, a) meets the slots across h's two faces normal to a.
-  const std::uint32_t chord_labels_end = label_touched(chord_label, old_nc, [&](std::uint32_t x, auto&& push) {
-    const HexId h(x / 3);
-    const int a = static_cast<int>(x % 3);
-    for (int f = 2 * a; f < 2 * a + 2; ++f) {
-      const HalfFaceId o = mesh.opposite(half_face(h, f));
-      if (o.is_valid()) push(3 * hex_of(o).idx() + static_cast<std::uint32_t>(hex::face_axis(local_face_of(o))));
-    }
-  }, absorb_chord);
-
-  // 4. Canonical numbering. Edge ids are ranks of each edge's first slot 12*hex+le, so a
-  //    scan of the slots meets the edges first in increasing id order: numbering sheets
-  //    by first sight there is numbering them by lowest edge.
-  detail::BigVector<std::uint32_t> sheet_id(sheet_labels_end, kInvalidIndex);
-  d.edge_sheet_.resize(ne);
-  d.sheet_edge_off_.assign(1, 0);
-  std::uint32_t n_sheets = 0, next_edge = 0;
-  std::vector<std::uint32_t> label_of_sheet;  // canonical id -> provisional label
-  for (std::uint32_t h = 0; h < nh; ++h)
-    for (int le = 0; le < 12; ++le) {
-      if (mesh.edge(HexId(h), le).idx() != next_edge) continue;
-      const std::uint32_t l = sheet_label[3 * std::size_t{h} + std::size_t(hex::edge_axis(le))];
-      std::uint32_t& s = sheet_id[l];
-      if (s == kInvalidIndex) {
-        s = n_sheets++;
-        label_of_sheet.push_back(l);
-        d.sheet_edge_off_.push_back(0);
+    const std::uint32_t sheet_labels_end = old_ns + static_cast<std::uint32_t>(ne);
+    const auto absorb_chord = [&](std::uint32_t c, auto&& set) {
+      old_chord_touched[c] = 1;
+      for (HalfFaceId hf : old.chord_entries(ChordId(c)))
+        set(3 * change.new_hex_of_old[hex_of(hf).idx()] + static_cast<std::uint32_t>(hex::face_axis(local_face_of(hf))));
+    };
+    // Chords: slot (h, a) meets the slots across h's two faces normal to a.
+    const std::uint32_t chord_labels_end = label_touched(chord_label, old_nc, [&](std::uint32_t x, auto&& push) {
+      const HexId h(x / 3);
+      const int a = static_cast<int>(x % 3);
+      for (int f = 2 * a; f < 2 * a + 2; ++f) {
+        const HalfFaceId o = mesh.opposite(half_face(h, f));
+        if (o.is_valid()) push(3 * hex_of(o).idx() + static_cast<std::uint32_t>(hex::face_axis(local_face_of(o))));
       }
-      d.edge_sheet_[next_edge++] = s;
-      ++d.sheet_edge_off_[s + 1];
-    }
-  d.sheets_.assign(n_sheets, Sheet{});
-  d.hex_sheet_.resize(nslots);
-  for (std::size_t x = 0; x < nslots; ++x) d.hex_sheet_[x] = sheet_id[sheet_label[x]];
+    }, absorb_chord);
 
-  detail::BigVector<std::uint32_t> chord_id(chord_labels_end, kInvalidIndex);
-  std::uint32_t n_chords = 0;
-  d.hex_chord_.resize(nslots);
-  d.chord_off_.assign(1, 0);
-  for (std::size_t x = 0; x < nslots; ++x) {
-    std::uint32_t& c = chord_id[chord_label[x]];
-    if (c == kInvalidIndex) {
-      c = n_chords++;
-      d.chord_off_.push_back(0);
+    // 4. Canonical numbering. Edge ids are ranks of each edge's first slot 12*hex+le, so
+    //    a scan of the slots meets the edges first in increasing id order: numbering
+    //    sheets by first sight there is numbering them by lowest edge.
+    detail::BigVector<std::uint32_t> sheet_id(sheet_labels_end, kInvalidIndex);
+    d.edge_sheet_.resize(ne);
+    d.sheet_edge_off_.assign(1, 0);
+    std::uint32_t n_sheets = 0, next_edge = 0;
+    for (std::uint32_t h = 0; h < nh; ++h)
+      for (int le = 0; le < 12; ++le) {
+        if (mesh.edge(HexId(h), le).idx() != next_edge) continue;
+        std::uint32_t& sh = sheet_id[sheet_label[3 * std::size_t{h} + std::size_t(hex::edge_axis(le))]];
+        if (sh == kInvalidIndex) {
+          sh = n_sheets++;
+          d.sheet_edge_off_.push_back(0);
+        }
+        d.edge_sheet_[next_edge++] = sh;
+        ++d.sheet_edge_off_[sh + 1];
+      }
+    d.sheets_.assign(n_sheets, Sheet{});
+    d.hex_sheet_.resize(nslots);
+    for (std::size_t x = 0; x < nslots; ++x) d.hex_sheet_[x] = sheet_id[sheet_label[x]];
+    for (std::uint32_t l = 0; l < old_ns; ++l) carried_sheet[l] = sheet_id[l];
+
+    detail::BigVector<std::uint32_t> chord_id(chord_labels_end, kInvalidIndex);
+    std::uint32_t n_chords = 0;
+    d.hex_chord_.resize(nslots);
+    d.chord_off_.assign(1, 0);
+    for (std::size_t x = 0; x < nslots; ++x) {
+      std::uint32_t& c = chord_id[chord_label[x]];
+      if (c == kInvalidIndex) {
+        c = n_chords++;
+        d.chord_off_.push_back(0);
+      }
+      d.hex_chord_[x] = c;
+      ++d.chord_off_[c + 1];
     }
-    d.hex_chord_[x] = c;
-    ++d.chord_off_[c + 1];
+    for (std::uint32_t c = 0; c < n_chords; ++c) d.chord_off_[c + 1] += d.chord_off_[c];
+    d.chords_.assign(n_chords, Chord{});
+    carry.old_chord.assign(n_chords, kInvalidIndex);
+    for (std::uint32_t l = 0; l < old_nc; ++l)
+      if (chord_id[l] != kInvalidIndex) carry.old_chord[chord_id[l]] = l;
   }
-  for (std::uint32_t c = 0; c < n_chords; ++c) d.chord_off_[c + 1] += d.chord_off_[c];
-  d.chords_.assign(n_chords, Chord{});
+  const std::size_t n_sheets = d.sheets_.size(), n_chords = d.chords_.size();
 
+  // Updated: the classes holding a slot without a carried label (a glued-on old class
+  // holds the unclean slot it is glued to).
   DualUpdate r;
-  for (std::uint32_t s = 0; s < n_sheets; ++s)
-    if (label_of_sheet[s] >= old_ns) r.updated_sheets.push_back(SheetId(s));
-  for (std::uint32_t l = old_nc; l < chord_labels_end; ++l) r.updated_chords.push_back(ChordId(chord_id[l]));
-  std::sort(r.updated_chords.begin(), r.updated_chords.end());
+  {
+    std::vector<char> us(n_sheets, 0), uc(n_chords, 0);
+    for (std::size_t x = 0; x < nslots; ++x) {
+      if (sheet_label[x] == kInvalidIndex || sheet_label[x] >= old_ns) us[d.hex_sheet_[x]] = 1;
+      if (chord_label[x] == kInvalidIndex || chord_label[x] >= old_nc) uc[d.hex_chord_[x]] = 1;
+    }
+    for (std::uint32_t i = 0; i < n_sheets; ++i)
+      if (us[i]) r.updated_sheets.push_back(SheetId(i));
+    for (std::uint32_t i = 0; i < n_chords; ++i)
+      if (uc[i]) r.updated_chords.push_back(ChordId(i));
+  }
 
   // The touched sheets, with their hexes and edges in ascending order: the count and
   // classification passes then walk the mesh in order (a sheet-by-sheet order made
@@ -259,8 +282,8 @@ DualUpdate DualBuilder::update(const DualStructure& old, const HexMesh& old_mesh
   // links) / 2, faces = links - faces crossed twice, see sheet_lists()).
   sheet_counts(&sub);
   for (std::uint32_t s = 0; s < old_ns; ++s) {
-    if (old_sheet_touched[s] || sheet_id[s] == kInvalidIndex) continue;
-    const std::uint32_t n = sheet_id[s];
+    if (old_sheet_touched[s] || carried_sheet[s] == kInvalidIndex) continue;
+    const std::uint32_t n = carried_sheet[s];
     const Sheet& from = old.sheet(SheetId(s));
     Sheet& to = d.sheets_[n];
     to.n_quads = from.n_quads;
@@ -279,10 +302,7 @@ DualUpdate DualBuilder::update(const DualStructure& old, const HexMesh& old_mesh
     }
   }
   sheet_lists();
-  ChordCarry carry{old, change.new_hex_of_old, std::vector<std::uint32_t>(n_chords, kInvalidIndex)};
-  for (std::uint32_t l = 0; l < old_nc; ++l)
-    if (chord_id[l] != kInvalidIndex) carry.old_chord[chord_id[l]] = l;
-  chord_walks(&carry);
+  chord_walks(relabel_all ? nullptr : &carry);
 
   if (options.classify) {
     if (!old.classified()) {

@@ -197,10 +197,19 @@ TEST_CASE("update_dual equals compute_dual over random sheet operations on rando
             break;
         }
         check_update(dual, r);
-        // The same edit through update_dual directly, unclassified.
-        const DualUpdate plain = update_dual(dual, mesh, r.mesh, MeshChange{r.new_hex_of_old, r.new_vertex_of_old},
-                                             DualOptions{.classify = false});
+        // The same edit through update_dual directly, unclassified, and with either way
+        // of labelling forced (incremental always / whole always): the same duals, and
+        // the same touched sheets and chords.
+        const MeshChange change{r.new_hex_of_old, r.new_vertex_of_old};
+        const DualUpdate plain = update_dual(dual, mesh, r.mesh, change, DualOptions{.classify = false});
         require_same(plain.dual, compute_dual(r.mesh, DualOptions{.classify = false}));
+        for (double above : {0.0, 1.0}) {
+          INFO("update_relabel_above " << above);
+          const DualUpdate forced = update_dual(dual, mesh, r.mesh, change, DualOptions{.update_relabel_above = above});
+          require_same(forced.dual, r.dual);
+          CHECK(forced.updated_sheets == r.updated_sheets);
+          CHECK(forced.updated_chords == r.updated_chords);
+        }
         if (r.updated_sheets.size() < r.dual.n_sheets()) ++partial;
         ++done;
         if (r.mesh.n_hexes() > 3000) break;  // keep the test fast

@@ -130,6 +130,11 @@ struct DualOptions {
   /// chord closed/self_intersecting/sheets, which are always computed). Off: only the
   /// extraction (labels and lists), which is what refinement needs most of the time.
   bool classify = true;
+  /// update_dual only: when the slots to relabel (those of the touched sheets) are more
+  /// than this fraction of all (hex, axis) slots, the labels are computed whole, as
+  /// compute_dual does (cheaper then); the classification of untouched sheets is still
+  /// carried over. The result is the same either way.
+  double update_relabel_above = 0.25;
 };
 
 /// Sheets and chords of one mesh. Valid as long as the mesh's topology is not edited
