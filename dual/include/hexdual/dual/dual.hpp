@@ -261,7 +261,9 @@ struct DualUpdate {
 ///
 /// Cost: the walk is proportional to the size of the touched sheets and chords; the rest
 /// is linear passes without union-find (the kernel renumbers edges and faces, so every
-/// list is rewritten) and the classification of the touched sheets only.
+/// list is rewritten) and the classification of the touched sheets only. Measured on a
+/// 2x2x2 pillow in 100^3 (bench_dual_update): half of compute_dual's time with
+/// classification, but more than compute_dual without it: for labels only, recompute.
 /// Preconditions: `old_dual` is the dual of `old_mesh`; `change` maps its hexes (injective)
 /// and vertices into `mesh`. Violations that are seen (sizes, ranges, a hex mapped twice)
 /// throw hexdual::Error; unseen ones give a wrong dual.
