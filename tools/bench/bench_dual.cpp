@@ -83,11 +83,11 @@ void set_counters(benchmark::State& state, const HexMesh& m) {
       benchmark::Counter(static_cast<double>(m.n_hexes()) * static_cast<double>(state.iterations()), benchmark::Counter::kIsRate);
 }
 
-void BM_Extract(benchmark::State& state) {
-  const HexMesh& m = grid(static_cast<int>(state.range(0)));
+/// compute_dual of `m` per iteration, with or without classification.
+void extract(benchmark::State& state, const HexMesh& m, bool classify) {
   std::size_t sheets = 0;
   for (auto _ : state) {
-    DualStructure d = compute_dual(m, DualOptions{.classify = false});
+    DualStructure d = compute_dual(m, DualOptions{.classify = classify});
     sheets = d.n_sheets();
     benchmark::DoNotOptimize(d);
   }
@@ -95,34 +95,11 @@ void BM_Extract(benchmark::State& state) {
   set_counters(state, m);
 }
 
-void BM_ExtractAndClassify(benchmark::State& state) {
-  const HexMesh& m = grid(static_cast<int>(state.range(0)));
-  for (auto _ : state) {
-    DualStructure d = compute_dual(m);
-    benchmark::DoNotOptimize(d);
-  }
-  set_counters(state, m);
-}
-
-void BM_ExtractRefined(benchmark::State& state) {
-  const HexMesh& m = refined(static_cast<int>(state.range(0)));
-  std::size_t sheets = 0;
-  for (auto _ : state) {
-    DualStructure d = compute_dual(m, DualOptions{.classify = false});
-    sheets = d.n_sheets();
-    benchmark::DoNotOptimize(d);
-  }
-  state.counters["sheets"] = static_cast<double>(sheets);
-  set_counters(state, m);
-}
-
+void BM_Extract(benchmark::State& state) { extract(state, grid(static_cast<int>(state.range(0))), false); }
+void BM_ExtractAndClassify(benchmark::State& state) { extract(state, grid(static_cast<int>(state.range(0))), true); }
+void BM_ExtractRefined(benchmark::State& state) { extract(state, refined(static_cast<int>(state.range(0))), false); }
 void BM_ExtractAndClassifyRefined(benchmark::State& state) {
-  const HexMesh& m = refined(static_cast<int>(state.range(0)));
-  for (auto _ : state) {
-    DualStructure d = compute_dual(m);
-    benchmark::DoNotOptimize(d);
-  }
-  set_counters(state, m);
+  extract(state, refined(static_cast<int>(state.range(0))), true);
 }
 
 /// The sheet pass alone with boost::disjoint_sets (rank + path compression), to compare
