@@ -164,10 +164,10 @@ SheetOpResult collapse(const HexMesh& mesh, const std::string& op, VertexUnion& 
 /// at a concave edge the hex inside the bend comes out flat at shrink 1/3 (its copies at
 /// the concave edge and at its own pillowed faces line up), and sheared cells (terrain
 /// block corners) can come out near flat or inverted. Where a hex using copies (a set hex
-/// or a pillow hex, `cells` from index `nh` on; copy k is vertex nv + k of originals[k]) has scaled
-/// Jacobian below kFlat while the input hex it comes from was fine, its copies are moved
-/// halfway back towards their originals, as long as that raises the worst such hex
-/// (at most 8 rounds). Hexes not involved keep the exact placement.
+/// that was positive in the input, or a pillow hex: `cells` from index `nh` on) has
+/// scaled Jacobian below kFlat, its copies (vertex nv + k is the copy of originals[k])
+/// are moved halfway back towards their originals, as long as that raises the worst such
+/// hex (at most 8 rounds). Hexes not involved keep the exact placement.
 void back_off_flat_hexes(const HexMesh& mesh, std::vector<Vec3>& pts, const std::vector<HexCell>& cells, std::size_t nh,
                          std::span<const std::uint32_t> originals) {
   const std::size_t nv = mesh.n_vertices();
@@ -177,8 +177,8 @@ void back_off_flat_hexes(const HexMesh& mesh, std::vector<Vec3>& pts, const std:
     for (int i = 0; i < 8; ++i) p[i] = pts[c[i]];
     return scaled_jacobian(p);
   };
-  // The watched hexes: cells using a copy whose input hex (the set hex, or the hex owning
-  // a pillowed face) was positive.
+  // The watched hexes: set hexes using a copy that were positive in the input (an inverted
+  // input hex stays inverted whatever the copies do), and the pillow hexes.
   std::vector<std::uint32_t> watch;
   for (std::uint32_t h = 0; h < cells.size(); ++h) {
     const bool uses_copy = std::any_of(cells[h].begin(), cells[h].end(), [&](std::uint32_t v) { return v >= nv; });

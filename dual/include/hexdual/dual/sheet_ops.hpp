@@ -82,8 +82,8 @@ struct SheetOpResult {
   std::vector<ChordId> updated_chords;
   /// Old sheet -> its sheet in the result, and old chord -> its chord (kInvalidIndex when
   /// no hex of it survives, e.g. the extracted sheet). Filled when the input's dual was
-  /// given (always for dice, extract_sheet and collapse_chord); empty for pillow without it. Every surviving hex
-  /// keeps its corner order, so the image of old sheet_of(h, a) is
+  /// given (always for dice, extract_sheet and collapse_chord); empty for pillow without
+  /// it. Every surviving hex keeps its corner order, so the image of old sheet_of(h, a) is
   /// dual.sheet_of(new_hex_of_old[h], a): two old sheets merged by the operation map to the
   /// same new sheet; the diced sheet maps to the sheet of its lower halves.
   std::vector<std::uint32_t> new_sheet_of_old, new_chord_of_old;
