@@ -40,7 +40,9 @@ struct SheetSubset {
 
 /// The chords update_dual carries over: per new chord its old id (kInvalidIndex: walk
 /// it). copy() writes the old walk, hexes mapped, when it starts where the new walk
-/// would (always, unless the hex map reorders the chord's hexes).
+/// would (always, unless the hex map reorders the chord's hexes). The copy has no
+/// dependent loads: after a 2x2x2 pillow in 100^3, update_dual took 65-68 ms with it and
+/// 69-74 ms walking every chord (same instruction count).
 struct ChordCarry {
   const DualStructure& old;
   std::span<const std::uint32_t> new_hex_of_old;

@@ -20,20 +20,11 @@ struct Cells {
   std::vector<HexCell> cells;
 };
 
-// An nx*ny*nz unit lattice, built here (vertex (i,j,k) -> i + (nx+1)*(j + (ny+1)*k),
-// hex (i,j,k) -> i + nx*(j + ny*k)).
+// An nx*ny*nz unit lattice (fixtures::grid_cells: vertex (i,j,k) -> i + (nx+1)*(j +
+// (ny+1)*k), hex (i,j,k) -> i + nx*(j + ny*k)).
 Cells lattice(int nx, int ny, int nz) {
-  Cells c;
-  for (int k = 0; k <= nz; ++k)
-    for (int j = 0; j <= ny; ++j)
-      for (int i = 0; i <= nx; ++i) c.pts.push_back({double(i), double(j), double(k)});
-  auto id = [&](int i, int j, int k) { return static_cast<std::uint32_t>(i + (nx + 1) * (j + (ny + 1) * k)); };
-  for (int k = 0; k < nz; ++k)
-    for (int j = 0; j < ny; ++j)
-      for (int i = 0; i < nx; ++i)
-        c.cells.push_back({id(i, j, k), id(i + 1, j, k), id(i + 1, j + 1, k), id(i, j + 1, k), id(i, j, k + 1),
-                           id(i + 1, j, k + 1), id(i + 1, j + 1, k + 1), id(i, j + 1, k + 1)});
-  return c;
+  fixtures::Cells g = fixtures::grid_cells(nx, ny, nz);
+  return {std::move(g.points), std::move(g.cells)};
 }
 
 // Replaces hex h (an axis-aligned cell) by n^3 hexes of a uniform subdivision; new

@@ -21,6 +21,15 @@ namespace {
 
 std::uint32_t cell_id(int nx, int ny, int i, int j, int k) { return static_cast<std::uint32_t>(i + nx * (j + ny * k)); }
 
+/// The hexes (i, j, k) with lo <= i, j, k < hi of a 4x4x4 grid.
+std::vector<HexId> block_of_4x4x4(int lo, int hi) {
+  std::vector<HexId> set;
+  for (int k = lo; k < hi; ++k)
+    for (int j = lo; j < hi; ++j)
+      for (int i = lo; i < hi; ++i) set.push_back(HexId(cell_id(4, 4, i, j, k)));
+  return set;
+}
+
 std::size_t grid_sheets(int nx, int ny, int nz) { return static_cast<std::size_t>(nx + ny + nz); }
 std::size_t grid_chords(int nx, int ny, int nz) { return static_cast<std::size_t>(nx * ny + ny * nz + nx * nz); }
 
@@ -82,10 +91,7 @@ TEST_CASE("pillow one interior hex of a 3x3x3 grid", "[dual][sheet_ops]") {
 
 TEST_CASE("pillow a 2x2x2 block inside a 4x4x4 grid", "[dual][sheet_ops]") {
   const HexMesh m = fixtures::grid(4, 4, 4);
-  std::vector<HexId> set;
-  for (int k = 1; k < 3; ++k)
-    for (int j = 1; j < 3; ++j)
-      for (int i = 1; i < 3; ++i) set.push_back(HexId(cell_id(4, 4, i, j, k)));
+  const std::vector<HexId> set = block_of_4x4x4(1, 3);
   const SheetOpResult r = pillow(m, set);
   // boundary quads of the block: 6 sides x 2x2 = 24
   CHECK(r.mesh.n_hexes() == 64 + 24);
@@ -104,10 +110,7 @@ TEST_CASE("pillow a 2x2x2 block of flat cells: the copies move by a fraction of 
   // them by 1/3 of the thickness along each pillowed face's normal keeps all positive.
   HexMesh m = fixtures::grid(4, 4, 4);
   for (Vec3& p : m.points_mutable()) p = {2 * p.x, 2 * p.y, 0.25 * p.z};
-  std::vector<HexId> set;
-  for (int k = 1; k < 3; ++k)
-    for (int j = 1; j < 3; ++j)
-      for (int i = 1; i < 3; ++i) set.push_back(HexId(cell_id(4, 4, i, j, k)));
+  const std::vector<HexId> set = block_of_4x4x4(1, 3);
   const SheetOpResult r = pillow(m, set);
   CHECK(r.mesh.n_hexes() == 64 + 24);
   require_valid(r.mesh);

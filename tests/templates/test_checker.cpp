@@ -15,6 +15,7 @@
 #include "hexdual/core/io.hpp"
 #include "hexdual/templates/checker.hpp"
 #include "hexdual/templates/library.hpp"
+#include "../dual/test_dual_fixtures.hpp"
 
 using namespace hexdual;
 using namespace hexdual::templates;
@@ -55,19 +56,12 @@ struct Cells {
 
 Cells cells_of(const Template& t) { return {t.unit_points(), t.hexes}; }
 
-/// A structured grid of nx*ny*nz hexes of edge h (VTK order, positive orientation).
+/// A structured grid of nx*ny*nz hexes of edge h (the dual tests' lattice builder, VTK
+/// order, positive orientation).
 Cells grid(int nx, int ny, int nz, double h) {
-  Cells c;
-  auto id = [&](int i, int j, int k) { return static_cast<std::uint32_t>(i + (nx + 1) * (j + (ny + 1) * k)); };
-  for (int k = 0; k <= nz; ++k)
-    for (int j = 0; j <= ny; ++j)
-      for (int i = 0; i <= nx; ++i) c.points.push_back({h * i, h * j, h * k});
-  for (int k = 0; k < nz; ++k)
-    for (int j = 0; j < ny; ++j)
-      for (int i = 0; i < nx; ++i)
-        c.cells.push_back({id(i, j, k), id(i + 1, j, k), id(i + 1, j + 1, k), id(i, j + 1, k), id(i, j, k + 1),
-                           id(i + 1, j, k + 1), id(i + 1, j + 1, k + 1), id(i, j + 1, k + 1)});
-  return c;
+  fixtures::Cells g = fixtures::grid_cells(nx, ny, nz);
+  for (Vec3& p : g.points) p = {h * p.x, h * p.y, h * p.z};
+  return {std::move(g.points), std::move(g.cells)};
 }
 
 /// Index of the point at p (exact: the fixtures are on the half lattice).

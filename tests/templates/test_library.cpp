@@ -10,6 +10,7 @@
 #include "hexdual/dual/conformity.hpp"
 #include "hexdual/templates/enumerate.hpp"
 #include "hexdual/templates/library.hpp"
+#include "test_templates_common.hpp"
 
 using namespace hexdual;
 using namespace hexdual::templates;
@@ -41,12 +42,7 @@ TEST_CASE("a-f are conforming meshes of the cube with min scaled Jacobian >= 0.5
     INFO(n.name);
     const Template& t = *find_template(lib, std::string(n.name));
     const HexMesh mesh = t.mesh();
-    const ConformityReport r = check_conformity(mesh);
-    CHECK(r.conforming);
-    CHECK(r.dangling_chords == 0);
-    CHECK(r.hanging_nodes == 0);
-    CHECK(r.inverted == 0);
-    CHECK(r.domain_boundary_euler == 2);
+    const ConformityReport r = templates_test::check_refinement_result(mesh);
     CHECK(r.boundary_faces == static_cast<std::size_t>(t.pattern.boundary_quads()));
     const QualityTable q = quality_table(mesh);
     CHECK(q.inverted == 0);

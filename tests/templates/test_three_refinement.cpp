@@ -12,6 +12,7 @@
 #include "hexdual/core/quality.hpp"
 #include "hexdual/dual/conformity.hpp"
 #include "hexdual/templates/library.hpp"
+#include "test_templates_common.hpp"
 
 using namespace hexdual;
 using namespace hexdual::templates;
@@ -85,12 +86,7 @@ TEST_CASE("edge-5: the 3-refinement edge transition loads and checks", "[templat
 TEST_CASE("edge-5 is a conforming mesh of the cube: 12 boundary quads, no inversion", "[templates][three-refinement]") {
   const Template& e = *find_template(default_library(), "edge-5");
   const HexMesh mesh = e.mesh();
-  const ConformityReport r = check_conformity(mesh);
-  CHECK(r.conforming);
-  CHECK(r.dangling_chords == 0);
-  CHECK(r.hanging_nodes == 0);
-  CHECK(r.inverted == 0);
-  CHECK(r.domain_boundary_euler == 2);
+  const ConformityReport r = templates_test::check_refinement_result(mesh);
   // The two faces along the split edge carry 4 quads each (face-13's side face), the others 1.
   CHECK(r.boundary_faces == 2 * 4 + 4 * 1);
   const QualityTable q = quality_table(mesh);
@@ -147,12 +143,7 @@ TEST_CASE("edge-5 welds with two face-13 neighbours and a full-27 into a conform
   w.add(pf, {1, 0, 1});
   const HexMesh mesh = w.build();
   CHECK(mesh.n_hexes() == 5 + 13 + 13 + 27);
-  const ConformityReport r = check_conformity(mesh);
-  CHECK(r.conforming);
-  CHECK(r.dangling_chords == 0);
-  CHECK(r.hanging_nodes == 0);
-  CHECK(r.inverted == 0);
-  CHECK(r.domain_boundary_euler == 2);
+  (void)templates_test::check_refinement_result(mesh);
   const QualityTable q = quality_table(mesh);
   CHECK(q.inverted == 0);
   CHECK(q.min == Approx(4.0 / 13.0).epsilon(1e-6));  // the face transitions' worst hex

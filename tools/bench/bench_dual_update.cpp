@@ -33,6 +33,15 @@ constexpr int kN = 100;
 
 std::uint32_t cell(int i, int j, int k) { return static_cast<std::uint32_t>(i + kN * (j + kN * k)); }
 
+/// The 2x2x2 block at the centre of the grid.
+std::vector<HexId> centre_block() {
+  std::vector<HexId> set;
+  for (int k = 49; k < 51; ++k)
+    for (int j = 49; j < 51; ++j)
+      for (int i = 49; i < 51; ++i) set.push_back(HexId(cell(i, j, k)));
+  return set;
+}
+
 /// The three edits, built once.
 const Edit& edit(int which) {
   static std::map<int, std::unique_ptr<Edit>> cache;
@@ -41,22 +50,14 @@ const Edit& edit(int which) {
   p = std::make_unique<Edit>();
   HexMesh grid = box_grid({kN, kN, kN}, {double(kN), double(kN), double(kN)});
   if (which == 1) {  // extract: the input is the pillowed grid
-    std::vector<HexId> set;
-    for (int k = 49; k < 51; ++k)
-      for (int j = 49; j < 51; ++j)
-        for (int i = 49; i < 51; ++i) set.push_back(HexId(cell(i, j, k)));
-    SheetOpResult r = pillow(grid, set);
+    SheetOpResult r = pillow(grid, centre_block());
     grid = std::move(r.mesh);
   }
   p->before = std::move(grid);
   p->dual_before = compute_dual(p->before);
   p->plain_before = compute_dual(p->before, DualOptions{.classify = false});
   if (which == 0) {
-    std::vector<HexId> set;
-    for (int k = 49; k < 51; ++k)
-      for (int j = 49; j < 51; ++j)
-        for (int i = 49; i < 51; ++i) set.push_back(HexId(cell(i, j, k)));
-    p->after = pillow(p->before, p->dual_before, set);
+    p->after = pillow(p->before, p->dual_before, centre_block());
   } else if (which == 1) {
     // The pillow sheet is the only closed one.
     SheetId s;
