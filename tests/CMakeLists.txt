@@ -7,7 +7,6 @@ target_link_libraries(hexdual_catch_main PUBLIC Catch2::Catch2)
 
 # Test fixtures and shared data are reached through these paths.
 set(HEXDUAL_TEST_DATA ${CMAKE_CURRENT_SOURCE_DIR}/data)
-get_filename_component(HEXDUAL_SHARED_DATA ${CMAKE_SOURCE_DIR}/../shared/data ABSOLUTE)
 
 function(hexdual_add_tests layer)
   file(GLOB_RECURSE srcs CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/${layer}/*.cpp)
@@ -17,7 +16,6 @@ function(hexdual_add_tests layer)
   add_executable(test_${layer} ${srcs})
   target_link_libraries(test_${layer} PRIVATE hexdual_catch_main ${ARGN} hexdual_warnings)
   target_compile_definitions(test_${layer} PRIVATE HEXDUAL_TEST_DATA="${HEXDUAL_TEST_DATA}"
-                             HEXDUAL_SHARED_DATA="${HEXDUAL_SHARED_DATA}"
                              HEXDUAL_TEMPLATE_DATA="${CMAKE_SOURCE_DIR}/templates/data"
                              HEXDUAL_EXAMPLES="${CMAKE_SOURCE_DIR}/tools/examples"
                              HEXDUAL_CLI="$<TARGET_FILE:hexdual>")
@@ -36,3 +34,9 @@ if(TARGET hexdual_refine)
   hexdual_add_tests(refine hexdual::refine hexdual::templates hexdual::dual hexdual::core)
 endif()
 hexdual_add_tests(tools hexdual::core)
+
+# The stand-alone guard of tools/test.sh: it passes on this tree and fails on a tree
+# with one tracked file that refers to the folder beside the checkout.
+add_test(NAME standalone_guard_passes_on_the_repository COMMAND bash ${CMAKE_SOURCE_DIR}/tools/check_standalone.sh ${CMAKE_SOURCE_DIR})
+add_test(NAME standalone_guard_catches_an_outside_reference
+         COMMAND bash -c "set -e; d=$(mktemp -d); trap 'rm -rf $d' EXIT; git -C $d init -q; printf 'see ../%s/data/x.txt\\n' shared > $d/notes.md; git -C $d add notes.md; ! bash ${CMAKE_SOURCE_DIR}/tools/check_standalone.sh $d")

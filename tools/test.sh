@@ -1,9 +1,11 @@
 #!/usr/bin/env bash
 # Sets up, builds with warnings as errors, and runs every test: the Catch2 suites
 # (Release), the same suites under AddressSanitizer + UndefinedBehaviorSanitizer, and a
-# consumer project built against the installed package. CI runs exactly this.
+# consumer project built against the installed package. First it checks that no tracked
+# file refers to files outside the repository. CI runs exactly this.
 set -euo pipefail
 cd "$(dirname "$0")/.."
+tools/check_standalone.sh
 HEXDUAL_WERROR=ON tools/setup.sh
 ctest --test-dir build --output-on-failure -j"$(nproc)"
 

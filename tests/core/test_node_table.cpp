@@ -17,8 +17,8 @@ using namespace hexdual;
 
 namespace {
 
-const std::string three = std::string(HEXDUAL_SHARED_DATA) + "/thesis-three-concave-template.txt";
-const std::string two = std::string(HEXDUAL_SHARED_DATA) + "/thesis-two-concave-template.txt";
+const std::string three = std::string(HEXDUAL_EXAMPLES) + "/thesis-three-concave-template.txt";
+const std::string two = std::string(HEXDUAL_EXAMPLES) + "/thesis-two-concave-template.txt";
 
 // The raw tables, read here with a few lines of independent parsing.
 struct Raw {

@@ -310,11 +310,11 @@ TEST_CASE("check_cells refuses cells that are not hexes", "[dual][conformity][ra
 }
 
 TEST_CASE("thesis template tables: closed manifold boundaries", "[dual][conformity][thesis]") {
-  // Both tables are hex meshes of a ball (../shared/README.md): boundary chi 2, one
+  // Both tables are hex meshes of a ball (tools/examples/README.md): boundary chi 2, one
   // component, every face used at most twice; nodes without coordinates (nan) take part
   // in the topology only and never make a hanging node.
   for (const char* name : {"two", "three"}) {
-    const std::string path = std::string(HEXDUAL_SHARED_DATA) + "/thesis-" + name + "-concave-template.txt";
+    const std::string path = std::string(HEXDUAL_EXAMPLES) + "/thesis-" + name + "-concave-template.txt";
     const fixtures::Cells g = fixtures::read_thesis_table(path);
     const auto r = check_cells(g.points, g.cells);
     INFO(name);

@@ -284,7 +284,7 @@ TEST_CASE("a spiral band has one self-touching sheet", "[dual]") {
 
 TEST_CASE("thesis template tables: sheet and chord counts", "[dual][thesis]") {
   for (const char* name : {"two", "three"}) {
-    const std::string path = std::string(HEXDUAL_SHARED_DATA) + "/thesis-" + name + "-concave-template.txt";
+    const std::string path = std::string(HEXDUAL_EXAMPLES) + "/thesis-" + name + "-concave-template.txt";
     const fixtures::Cells g = fixtures::read_thesis_table(path);
     const HexMesh m = g.mesh();
     const DualStructure d = compute_dual(m);

@@ -154,8 +154,8 @@ TEST_CASE("a pinched mesh gives a non-manifold sheet whose vertex is split", "[s
 TEST_CASE("boundary surfaces are closed spheres", "[surfaces]") {
   const HexMesh grid = fixtures::grid(2, 3, 4);
   const HexMesh pillow = fixtures::pillowed_centre().mesh();
-  const HexMesh three = fixtures::read_thesis_table(std::string(HEXDUAL_SHARED_DATA) + "/thesis-three-concave-template.txt").mesh();
-  const HexMesh two = fixtures::read_thesis_table(std::string(HEXDUAL_SHARED_DATA) + "/thesis-two-concave-template.txt").mesh();
+  const HexMesh three = fixtures::read_thesis_table(std::string(HEXDUAL_EXAMPLES) + "/thesis-three-concave-template.txt").mesh();
+  const HexMesh two = fixtures::read_thesis_table(std::string(HEXDUAL_EXAMPLES) + "/thesis-two-concave-template.txt").mesh();
   for (const HexMesh* m : {&grid, &pillow, &three, &two}) {
     const BoundarySurface b = boundary_surface(*m);
     CHECK(b.manifold);

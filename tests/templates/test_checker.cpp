@@ -421,7 +421,7 @@ TEST_CASE("checker on multi-cell blocks: coarse edge patterns", "[templates][che
 
 TEST_CASE("checker on the thesis's concave templates: topology only", "[templates][checker][thesis]") {
   SECTION("two-concave (Appendix B): 21 hexes, nodes 1-42 without coordinates") {
-    const TemplateReport r = check_hand_template_file(std::string(HEXDUAL_SHARED_DATA) + "/thesis-two-concave-template.txt");
+    const TemplateReport r = check_hand_template_file(std::string(HEXDUAL_EXAMPLES) + "/thesis-two-concave-template.txt");
     INFO(all_reasons(r));
     CHECK(r.kernel_ok);
     CHECK_FALSE(r.valid);
@@ -439,7 +439,7 @@ TEST_CASE("checker on the thesis's concave templates: topology only", "[template
     CHECK(r.quality.elements == 0);
   }
   SECTION("three-concave (Appendix D): 200 hexes, 177 with all coordinates") {
-    const TemplateReport r = check_hand_template_file(std::string(HEXDUAL_SHARED_DATA) + "/thesis-three-concave-template.txt");
+    const TemplateReport r = check_hand_template_file(std::string(HEXDUAL_EXAMPLES) + "/thesis-three-concave-template.txt");
     INFO(all_reasons(r));
     CHECK(r.kernel_ok);
     CHECK_FALSE(r.valid);
@@ -509,6 +509,6 @@ TEST_CASE("hexdual check-template end to end", "[templates][checker][cli]") {
   CHECK(out.find("\"pattern\":null") != std::string::npos);
 
   // A thesis table: topological report.
-  CHECK(run_cli(std::string("check-template \"") + HEXDUAL_SHARED_DATA + "/thesis-two-concave-template.txt\"", out) == 1);
+  CHECK(run_cli(std::string("check-template \"") + HEXDUAL_EXAMPLES + "/thesis-two-concave-template.txt\"", out) == 1);
   CHECK(out.find("positions missing for 42 nodes: geometric checks skipped") != std::string::npos);
 }

@@ -57,7 +57,7 @@ double json_number(const std::string& json, const std::string& key) {
 bool has(const std::string& s, const std::string& part) { return s.find(part) != std::string::npos; }
 
 const std::string jacksboro = std::string(HEXDUAL_EXAMPLES) + "/jacksboro_fault_dem.asc";
-const std::string three_concave = std::string(HEXDUAL_SHARED_DATA) + "/thesis-three-concave-template.txt";
+const std::string three_concave = std::string(HEXDUAL_EXAMPLES) + "/thesis-three-concave-template.txt";
 const std::string dem_dir = std::string(HEXDUAL_TEST_DATA) + "/dem/";
 
 }  // namespace

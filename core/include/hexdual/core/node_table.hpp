@@ -1,4 +1,4 @@
-// Reader for the thesis's template tables (../shared/data/thesis-*-template.txt): the node
+// Reader for the thesis's template tables (tools/examples/thesis-*-template.txt): the node
 // and hex tables of Appendices B and D as text.
 //
 // Format: '#' comment lines and blank lines anywhere; "nodes N" then N lines "id x y z"
