@@ -81,6 +81,13 @@ bool step(const HexMesh& m, HexId h, const Frame& f, int axis, HexId& next, Fram
 struct Block {
   GridDims dims{};
   std::vector<std::int32_t> ijk;  // 3 per hex
+  // How the walk's block axes became the coordinate-matched ones: walk axis a is final
+  // axis perm[a], reversed when flip[a]; walk_dims are the walk's own cell counts.
+  GridDims walk_dims{};
+  std::array<int, 3> perm{0, 1, 2};
+  std::array<bool, 3> flip{false, false, false};
+  std::vector<std::uint32_t> cell_hex;  // walk cell (grid_hex of walk_dims) -> hex
+  std::vector<std::uint32_t> lattice;   // walk lattice point -> vertex
 };
 
 std::optional<Block> walk_block(const HexMesh& m) {
@@ -181,6 +188,9 @@ std::optional<Block> walk_block(const HexMesh& m) {
     if (!(len > 0) || !std::isfinite(len)) usable = false;
     else d[a] = (1.0 / len) * d[a];
   }
+  b.walk_dims = dims;
+  b.cell_hex = std::move(cell_hex);
+  b.lattice = std::move(lattice);
   if (!usable) return b;
   std::array<int, 3> perm{0, 1, 2}, best{0, 1, 2};
   double best_score = -1;
@@ -199,6 +209,8 @@ std::optional<Block> walk_block(const HexMesh& m) {
       b.ijk[3 * h + std::size_t(best[a])] = d[a][best[a]] < 0 ? dims[a] - 1 - old[a] : old[a];
   }
   b.dims = nd;
+  b.perm = best;
+  for (int a = 0; a < 3; ++a) b.flip[a] = d[a][best[a]] < 0;
   return b;
 }
 
@@ -256,6 +268,57 @@ std::optional<GridDims> recognise_structured(const HexMesh& mesh) {
   auto b = walk_block(mesh);
   if (!b) return std::nullopt;
   return b->dims;
+}
+
+std::optional<StructuredBlock> structured_block(const HexMesh& mesh) {
+  auto b = walk_block(mesh);
+  if (!b) return std::nullopt;
+  StructuredBlock out;
+  const GridDims& d = b->dims;
+  const std::size_t n = std::size_t(d[0]) * std::size_t(d[1]) * std::size_t(d[2]);
+  // Corners of final cell (i,j,k): final corner offset q' is walk offset q with
+  // q[a] = flip[a] ? 1 - q'[perm[a]] : q'[perm[a]], likewise for the cell index.
+  auto build = [&](const std::array<bool, 3>& flip) {
+    out.dims = d;
+    out.hex.assign(n, kUnset);
+    out.corners.assign(n, HexCell{});
+    for (int k = 0; k < d[2]; ++k)
+      for (int j = 0; j < d[1]; ++j)
+        for (int i = 0; i < d[0]; ++i) {
+          const int fin[3] = {i, j, k};
+          int walk[3];
+          for (int a = 0; a < 3; ++a) {
+            const int v = fin[b->perm[a]];
+            walk[a] = flip[a] ? b->walk_dims[a] - 1 - v : v;
+          }
+          const std::uint32_t id = grid_hex(d, i, j, k);
+          out.hex[id] = b->cell_hex[grid_hex(b->walk_dims, walk[0], walk[1], walk[2])];
+          for (int c = 0; c < 8; ++c) {
+            int q[3];
+            for (int a = 0; a < 3; ++a) {
+              const int v = hex::kCornerCoords[c][b->perm[a]];
+              q[a] = walk[a] + (flip[a] ? 1 - v : v);
+            }
+            out.corners[id][c] = b->lattice[grid_vertex(b->walk_dims, q[0], q[1], q[2])];
+          }
+        }
+  };
+  build(b->flip);
+  // The corner lists must keep the hexes' own orientation (a walk without usable
+  // coordinates, or a mirrored block, can give a left-handed frame): compare with hex
+  // 0's own corners and, if mirrored, reverse the first walk axis.
+  const HexCell& own = mesh.cell(HexId(out.hex[0]));
+  std::array<std::int8_t, 8> map{};
+  for (int c = 0; c < 8; ++c) map[c] = static_cast<std::int8_t>(local_corner(own, out.corners[0][c]));
+  bool preserving = true;
+  for (const auto& s : hex::kCubeSymmetries)
+    if (s.corner == map) preserving = s.preserves_orientation;
+  if (!preserving) {
+    auto flip = b->flip;
+    flip[0] = !flip[0];
+    build(flip);
+  }
+  return out;
 }
 
 std::optional<GridDims> assign_structured_ijk(HexMesh& mesh) {

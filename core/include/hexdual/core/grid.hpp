@@ -50,6 +50,19 @@ using GridDims = std::array<int, 3>;
 /// dims), otherwise dims are known up to axis order.
 [[nodiscard]] std::optional<GridDims> recognise_structured(const HexMesh& mesh);
 
+/// A structured block seen as a grid: for each cell (i,j,k), in grid_hex order, the mesh
+/// hex that fills it and that hex's vertices at the cell's lattice corners, in VTK order
+/// of the block's axes (corner c at (i,j,k) + kCornerCoords[c]). Axes are matched to the
+/// coordinate axes as recognise_structured does (so dims are its dims), and the corner
+/// lists keep the hexes' own orientation. A box_grid gives hex[id] == id and corners ==
+/// its own cells. nullopt when the mesh is not one structured block.
+struct StructuredBlock {
+  GridDims dims{};
+  std::vector<std::uint32_t> hex;  ///< per cell: the hex id
+  std::vector<HexCell> corners;    ///< per cell: vertex ids in the grid's VTK order
+};
+[[nodiscard]] std::optional<StructuredBlock> structured_block(const HexMesh& mesh);
+
 /// recognise_structured, and on success stores the hex attribute "ijk" (3 int32 per hex,
 /// replacing an existing one) in the recognised directions.
 std::optional<GridDims> assign_structured_ijk(HexMesh& mesh);

@@ -1,0 +1,173 @@
+// Closure and planning: 2-refinement as planned sheet insertions (DESIGN.md, refine/).
+//
+// Refining a hex 1-to-8 inserts a new sheet parallel to each of its three sheets. Inside
+// a box B of marked cells (the uniform refinement zone, URZ) these new sheets are pieces
+// whose borders lie on B's faces: they dangle unless each ends on the domain boundary or
+// is joined to a neighbouring piece by a U-turn outside B. The plan holds those sheets as
+// data, family by family (family a = the new sheets normal to lattice axis a), in an
+// order f1, f2, f3:
+//   1. The pieces of family f are the planes f = p + 1/2 for the cell layers p of B; their
+//      borders lie on B's faces normal to the other two axes (the border axes).
+//   2. Family f's region is B grown by one cell layer along each border axis whose faces
+//      an earlier family already uses for its first-layer U-turns (f1: none, f2: one,
+//      f3: two). Cells of region \ B get a slab of f: their 4 edges parallel to f split.
+//   3. Pieces pair up along f; the rows lie between the pairs. A row is the plane f = r on
+//      the region's faces normal to the border axes that are interior to the domain. An
+//      odd count is allowed only against the domain boundary: the lone piece's row lies on
+//      it and that sheet leaves the domain. The pairing is a 2-colouring (on/off) of the
+//      planes of B along f, in which a plane at an end of B inside the domain must be off:
+//      as a graph (planes in a path, interior ends joined to one "on" vertex) it is
+//      bipartite exactly when the pairing rule holds (boost::is_bipartite).
+//   4. Every hex outside the region that has a node of a row gets split each of its
+//      edges with exactly one end on the row: that is the U-turn (an edge pillow around
+//      a row edge, a vertex pillow where the row turns a corner of the region).
+//   5. No edge may be split by two families. Every hex's split set (its 12-bit mask) is
+//      then one of the templates a-f up to symmetry (templates/library.hpp, PlacementTable),
+//      which gives its template and orientation.
+// The order is chosen per zone: fewest output hexes, then the best minimum template
+// quality, then the first in the list xyz, xzy, yxz, yzx, zxy, zyx.
+//
+// Closure grows the marked cells until they can be planned, rule by rule, to a fixpoint:
+//   "box"      every 26-connected component of marked cells grows to its bounding box;
+//   "merge"    boxes whose transition zones (the box grown by two layers) share a cell
+//              merge into their joint bounding box;
+//   "pairing"  a box with an odd number of cell layers along an axis and no end on the
+//              domain boundary grows by one layer (on its high side, else its low side);
+//   "fine cells" (resolution >= 1, repeated levels) the transition of a box must lie in
+//              cells of the finest lattice: a box whose one-layer neighbourhood on a side
+//              is not all finest cells loses that side's layer (it shrinks), and the
+//              pairing rule is applied again.
+// With closure off, a region that any rule would change is refused, naming the rule and
+// the cells.
+#pragma once
+
+#include <array>
+#include <optional>
+#include <span>
+#include <string>
+#include <vector>
+
+#include "hexdual/refine/lattice.hpp"
+#include "hexdual/templates/library.hpp"
+
+namespace hexdual::refine {
+
+using templates::EdgeMask;
+using templates::kAllEdges;
+
+/// What closure did, rule by rule.
+struct ClosureStep {
+  std::string rule;       ///< "box", "merge", "pairing", "fine cells"
+  std::int64_t added = 0;   ///< cells added by this step (negative: removed)
+  std::string detail;     ///< e.g. "box 2-5,0-3,1-1 grew along z to 2-5,0-3,1-2"
+};
+struct ClosureReport {
+  std::size_t marked = 0;       ///< cells marked by the region specs
+  std::size_t refined = 0;      ///< cells in the URZ boxes after closure
+  std::int64_t added = 0;       ///< refined - marked
+  std::vector<ClosureStep> steps;
+};
+
+/// The URZ boxes of the marked cells after closure, in the finest lattice's coordinates.
+/// With allow_growth false, throws RefineError naming the first rule that would change the
+/// region and its cells. Throws RefineError when nothing is left to refine.
+[[nodiscard]] std::vector<CellBox> close_region(const LatticeMesh& lm, std::span<const char> marked, bool allow_growth,
+                                                ClosureReport& report);
+
+/// A refinement request that cannot be planned or whose result fails the checks.
+class RefineError : public Error {
+ public:
+  using Error::Error;
+};
+
+/// One row of a family: the plane f = plane where two pieces (or a piece and the domain
+/// boundary) are joined by a U-turn around the region.
+struct Row {
+  int plane = 0;
+  bool on_domain_boundary = false;  ///< the lone piece's sheet leaves the domain here
+  /// The region's border faces carrying the row (border axis a, side s: bit 2*i + s for
+  /// the i-th border axis), only those inside the domain.
+  int faces = 0;
+  bool closed = false;  ///< the row closes on itself around the region (all 4 faces)
+  std::size_t nodes = 0;  ///< lattice nodes on the row
+};
+
+/// The new sheets of one family of one zone.
+struct SheetFamily {
+  int axis = 0;   ///< the sheets are normal to this lattice axis
+  int rank = 0;   ///< 1, 2, 3: the thesis's priority (position in the order)
+  CellBox region;  ///< the URZ grown as step 2 says
+  std::array<bool, 3> grown{false, false, false};  ///< border axes the region was grown along
+  std::vector<int> pieces;  ///< cell layers p of the URZ along axis: the piece is the plane p + 1/2
+  std::vector<Row> rows;
+  std::size_t slab_cells = 0;   ///< cells of region \ URZ (the sheets pass straight through)
+  std::size_t uturn_hexes = 0;  ///< hexes outside the region with an edge split by this family
+  /// Planes of the URZ along axis (lo .. hi + 1) coloured by the pairing: true = on (a row).
+  std::vector<char> on;
+};
+
+/// One zone: a URZ box with its three families.
+struct Zone {
+  CellBox urz;
+  std::array<int, 3> order{0, 1, 2};  ///< axes of f1, f2, f3
+  std::array<SheetFamily, 3> families;  ///< in order: families[0] is f1
+  std::size_t output_hexes = 0;  ///< hexes the zone's templates make (URZ and transition)
+  double min_template_quality = 1;  ///< lowest min scaled Jacobian of the templates it uses (unit cube)
+  /// Every order tried: its output hexes (SIZE_MAX when some mask has no template) and
+  /// minimum template quality.
+  struct Tried {
+    std::array<int, 3> order;
+    std::size_t hexes;
+    double min_quality;
+  };
+  std::vector<Tried> tried;
+};
+
+/// Something wrong with a plan, with where it is.
+struct PlanProblem {
+  std::string rule;    ///< "template", "two families", "dangling", "pairing"
+  std::string where;   ///< e.g. "hex 17 (cell 3,0,1)" or "family z, row 4, cell 2,2,3"
+  std::string detail;
+};
+
+struct PlanOptions {
+  /// Family order for every zone ("xyz" = {0,1,2}); default: the best order per zone.
+  std::optional<std::array<int, 3>> order;
+};
+
+/// The plan: zones, their sheets, and from them each hex's split-edge mask.
+struct RefinementPlan {
+  int resolution = 0;
+  GridDims dims{};                 ///< the domain in cells of the finest lattice
+  std::vector<Zone> zones;
+  std::vector<EdgeMask> mask;      ///< per hex: split local edges (0 = unchanged)
+  std::size_t refined_hexes = 0;   ///< hexes with a non-zero mask
+  std::size_t output_hexes = 0;    ///< hexes of the refined mesh
+  /// Per library template (index in default_library()): hexes it is placed in.
+  std::vector<std::size_t> template_uses;
+  /// Edges split by two families, found while marking (reported by validate_plan).
+  std::vector<PlanProblem> conflicts;
+
+  /// The placement of hex h (nullptr for an unchanged hex or an unfillable mask).
+  [[nodiscard]] const templates::Placement* placement(HexId h) const;
+};
+
+/// Plans the zones (close_region's boxes) on lm. Never throws for an unplannable mask:
+/// validate_plan reports it. Throws Error for zones outside the finest lattice.
+[[nodiscard]] RefinementPlan plan_refinement(const LatticeMesh& lm, std::span<const CellBox> zones,
+                                             const PlanOptions& options = {});
+
+/// Checks a plan before any hex is replaced: every mask filled by a library template;
+/// no edge split by two families; every piece paired through a row or with the domain
+/// boundary (a dangling piece is named by family, plane and a cell of it); the pairing
+/// graph of every family bipartite. Empty when the plan is sound.
+[[nodiscard]] std::vector<PlanProblem> validate_plan(const LatticeMesh& lm, const RefinementPlan& plan);
+
+/// The 2-refinement placement table (a-f) shared by planning and instantiation.
+[[nodiscard]] const templates::PlacementTable& refinement_table();
+
+/// "xyz"-style name of an order, and its parse (Error unless a permutation of x, y, z).
+[[nodiscard]] std::string order_name(const std::array<int, 3>& order);
+[[nodiscard]] std::array<int, 3> parse_order(const std::string& text);
+
+}  // namespace hexdual::refine

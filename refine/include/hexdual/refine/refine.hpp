@@ -1,0 +1,82 @@
+// 2-refinement of structured grids: mark -> close -> plan -> validate the plan ->
+// instantiate the templates -> validate the mesh, once per level.
+//
+// Instantiation replaces each planned hex by its oriented template (PlacementTable by
+// the hex's mask), placed by the hex's trilinear map, so refined cells follow a DEM
+// grid's sheared columns and nodes on the boundary stay on its faces. Shared nodes are
+// welded by an exact key, never by distance: a template node at a corner of its parent
+// is that corner's vertex, at an edge midpoint the parent mesh's edge, at a face centre
+// its face, at the centre the parent hex. Hex attributes of the result:
+//   level        0 for an input cell left unchanged; L for every hex a template of level L made
+//   source_cell  the input cell (hex id of the input grid) the hex lies in
+//   template     0 for an unchanged hex, else 1 + the index in templates::default_library()
+//                of the template that made it (a-f: 1-6, as `hexdual templates list` orders them)
+// and every hex attribute of the input carried from parent to children (the input grid's
+// "ijk" becomes "source_ijk": the refined mesh is no longer a grid).
+//
+// The result of every level is checked with the dual/ conformity checker: 0 dangling
+// chords, every face used at most twice, a closed 2-manifold boundary with the input's
+// Euler characteristic, 0 inverted hexes. A result that fails is a RefineError, never an
+// output.
+#pragma once
+
+#include <cstddef>
+#include <functional>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "hexdual/core/quality.hpp"
+#include "hexdual/dual/conformity.hpp"
+#include "hexdual/refine/plan.hpp"
+#include "hexdual/refine/region.hpp"
+
+namespace hexdual::refine {
+
+/// Replaces every hex of lm with a non-zero mask by its template. Preconditions:
+/// validate_plan(lm, plan) is empty. The result's finest lattice has resolution + 1 and
+/// consists of the cells of the 1-to-8 templates (URZ).
+[[nodiscard]] LatticeMesh instantiate_plan(const LatticeMesh& lm, const RefinementPlan& plan, int level);
+
+/// The dual/ checks of a refinement result against its input's boundary Euler
+/// characteristic. Throws RefineError listing what failed (dangling chords, over-shared
+/// faces, non-manifold boundary, Euler characteristic, inverted hexes) with the first
+/// offending entities.
+ConformityReport check_refined(const HexMesh& result, std::int64_t input_boundary_euler, int level);
+
+struct RefineOptions {
+  std::vector<RegionSpec> regions;
+  int levels = 1;              ///< refinement iterations; each evaluates the regions again
+  bool closure = true;         ///< false: refuse a region closure would change
+  PlanOptions plan;
+  /// Called with a phase name and a fraction in [0, 1] (progress reporting).
+  std::function<void(const std::string&, double)> progress;
+};
+
+/// One refinement iteration's record.
+struct IterationReport {
+  int level = 0;
+  QualityTable quality;        ///< of the mesh after this level (iteration 0: the input)
+  ClosureReport closure;
+  RefinementPlan plan;         ///< masks dropped after instantiation (summary kept)
+  ConformityReport check;
+  double seconds_plan = 0, seconds_instantiate = 0, seconds_check = 0;
+};
+
+struct RefineResult {
+  HexMesh mesh;
+  std::vector<IterationReport> iterations;  ///< [0] is the input
+};
+
+/// Refines `grid` (one structured block; Error naming `what` otherwise) `levels` times.
+[[nodiscard]] RefineResult refine(HexMesh grid, const RefineOptions& options, const std::string& what = "the mesh");
+
+/// Plans the first level only (no mesh is built): closure, plan and its validation.
+struct PlanOnly {
+  ClosureReport closure;
+  RefinementPlan plan;
+  std::vector<PlanProblem> problems;
+};
+[[nodiscard]] PlanOnly plan_only(HexMesh grid, const RefineOptions& options, const std::string& what = "the mesh");
+
+}  // namespace hexdual::refine

@@ -1,0 +1,215 @@
+// Closure: grows the marked cells into URZ boxes that the planning rule can refine
+// (plan.hpp: the rules "box", "merge", "pairing", "fine cells").
+#include <algorithm>
+#include <deque>
+
+#include "hexdual/refine/plan.hpp"
+
+namespace hexdual::refine {
+
+namespace {
+
+constexpr const char* kAxisName[3] = {"x", "y", "z"};
+
+std::string cell_str(const Cell& c) {
+  return std::to_string(c[0]) + "," + std::to_string(c[1]) + "," + std::to_string(c[2]);
+}
+
+// 6-connected components of the marked cells, as bounding boxes with their cell counts.
+// (Boxes closer than their transition zones merge afterwards, so diagonal contact needs
+// no 26-connectivity here.)
+std::vector<std::pair<CellBox, std::size_t>> components(const LatticeMesh& lm, std::span<const char> marked) {
+  std::vector<std::pair<CellBox, std::size_t>> out;
+  // Fast path: the marked cells fill their bounding box.
+  CellBox all;
+  std::size_t count = 0;
+  for (std::size_t h = 0; h < marked.size(); ++h)
+    if (marked[h]) {
+      all = all.joined(CellBox{lm.cell[h], lm.cell[h]});
+      ++count;
+    }
+  if (count == 0) return out;
+  if (static_cast<std::size_t>(all.volume()) == count) {
+    out.emplace_back(all, count);
+    return out;
+  }
+  std::vector<char> seen(marked.size(), 0);
+  std::deque<std::uint32_t> queue;
+  for (std::uint32_t h0 = 0; h0 < marked.size(); ++h0) {
+    if (!marked[h0] || seen[h0]) continue;
+    CellBox box{lm.cell[h0], lm.cell[h0]};
+    std::size_t n = 0;
+    seen[h0] = 1;
+    queue.push_back(h0);
+    while (!queue.empty()) {
+      const std::uint32_t h = queue.front();
+      queue.pop_front();
+      ++n;
+      const Cell c = lm.cell[h];
+      box = box.joined(CellBox{c, c});
+      for (int a = 0; a < 3; ++a)
+        for (int d = -1; d <= 1; d += 2) {
+          Cell nb = c;
+          nb[a] += d;
+          const HexId o = lm.hex_at(nb);
+          if (o.is_valid() && marked[o.idx()] && !seen[o.idx()]) {
+            seen[o.idx()] = 1;
+            queue.push_back(o.idx());
+          }
+        }
+    }
+    out.emplace_back(box, n);
+  }
+  return out;
+}
+
+// A cell of the box that is not a cell of the finest lattice, if any.
+std::optional<Cell> non_finest_cell(const LatticeMesh& lm, const CellBox& b) {
+  for (int k = b.lo[2]; k <= b.hi[2]; ++k)
+    for (int j = b.lo[1]; j <= b.hi[1]; ++j)
+      for (int i = b.lo[0]; i <= b.hi[0]; ++i)
+        if (!lm.hex_at({i, j, k}).is_valid()) return Cell{i, j, k};
+  return std::nullopt;
+}
+
+}  // namespace
+
+std::vector<CellBox> close_region(const LatticeMesh& lm, std::span<const char> marked, bool allow_growth,
+                                  ClosureReport& report) {
+  const GridDims D = lm.dims();
+  report = ClosureReport{};
+  for (char m : marked) report.marked += m != 0;
+  auto refuse = [&](const std::string& rule, const std::string& what) {
+    throw RefineError("closure rule '" + rule + "': " + what + "; refused (--no-closure: the region must already satisfy it)");
+  };
+
+  std::vector<CellBox> boxes;
+  for (const auto& [box, n] : components(lm, marked)) {
+    const std::int64_t extra = box.volume() - static_cast<std::int64_t>(n);
+    if (extra > 0) {
+      if (!allow_growth) {
+        // Name a cell of the bounding box that is not marked.
+        Cell hole = box.lo;
+        for (int k = box.lo[2]; k <= box.hi[2]; ++k)
+          for (int j = box.lo[1]; j <= box.hi[1]; ++j)
+            for (int i = box.lo[0]; i <= box.hi[0]; ++i) {
+              const HexId h = lm.hex_at({i, j, k});
+              if (!h.is_valid() || !marked[h.idx()]) {
+                hole = {i, j, k};
+                k = box.hi[2] + 1, j = box.hi[1] + 1, i = box.hi[0] + 1;
+              }
+            }
+        refuse("box", "the marked cells around cell " + cell_str(box.lo) + " are not a box: their bounding box " +
+                          box.str() + " has " + std::to_string(extra) + " unmarked cells (e.g. cell " + cell_str(hole) + ")");
+      }
+      report.steps.push_back({"box", extra, "cells " + box.str() + ": a component of " + std::to_string(n) +
+                                                " marked cells grew to its bounding box"});
+    }
+    boxes.push_back(box);
+  }
+
+  const int r = lm.resolution;
+  for (int round = 0; round < 1000; ++round) {
+    bool changed = false;
+    // merge: transition zones (two layers) must not share a cell.
+    for (std::size_t i = 0; i < boxes.size() && !changed; ++i)
+      for (std::size_t j = i + 1; j < boxes.size() && !changed; ++j) {
+        if (!boxes[i].grown(2).intersects(boxes[j].grown(2))) continue;
+        const CellBox m = boxes[i].joined(boxes[j]);
+        if (!allow_growth)
+          refuse("merge", "boxes " + boxes[i].str() + " and " + boxes[j].str() +
+                              " are closer than their two-layer transition zones allow (they would merge into " + m.str() + ")");
+        report.steps.push_back({"merge", m.volume() - boxes[i].volume() - boxes[j].volume(),
+                                "boxes " + boxes[i].str() + " and " + boxes[j].str() + " merged into " + m.str() +
+                                    " (their transition zones overlap)"});
+        boxes[i] = m;
+        boxes.erase(boxes.begin() + static_cast<std::ptrdiff_t>(j));
+        changed = true;
+      }
+    if (changed) continue;
+    // pairing: an odd count only against the domain boundary.
+    for (CellBox& b : boxes) {
+      for (int a = 0; a < 3; ++a) {
+        if (b.size(a) % 2 == 0 || b.lo[a] == 0 || b.hi[a] == D[a] - 1) continue;
+        CellBox g = b;
+        // Grow on the high side unless that layer is not all finest cells (levels >= 2).
+        CellBox layer = b;
+        layer.lo[a] = layer.hi[a] = b.hi[a] + 1;
+        if (r > 0 && non_finest_cell(lm, layer)) --g.lo[a];
+        else ++g.hi[a];
+        if (!allow_growth)
+          refuse("pairing", "box " + b.str() + " has " + std::to_string(b.size(a)) + " cell layers along " + kAxisName[a] +
+                                " and neither end on the domain boundary, so one new sheet has no partner (cells " +
+                                cell_str(b.lo) + " .. " + cell_str(b.hi) + "; closure would grow it to " + g.str() + ")");
+        report.steps.push_back({"pairing", g.volume() - b.volume(),
+                                "box " + b.str() + " grew along " + kAxisName[a] + " to " + g.str() + " (" +
+                                    std::to_string(b.size(a)) + " layers, no end on the domain boundary)"});
+        b = g;
+        changed = true;
+      }
+    }
+    if (changed) continue;
+    // fine cells: at resolution >= 1 the transition must lie in cells of the finest lattice.
+    if (r > 0) {
+      for (std::size_t i = 0; i < boxes.size(); ++i) {
+        CellBox& b = boxes[i];
+        if (const auto bad = non_finest_cell(lm, b))
+          throw RefineError("level " + std::to_string(r + 1) + ": the region's box " + b.str() + " holds cell " +
+                            cell_str(*bad) + ", which is not a cell of the finest lattice (refine it at an earlier level)");
+        const CellBox near = b.grown(1).clipped(D);
+        for (int a = 0; a < 3; ++a)
+          for (int s = 0; s < 2; ++s) {
+            CellBox layer = near;
+            if (s == 0) {
+              if (b.lo[a] == 0) continue;
+              layer.lo[a] = layer.hi[a] = b.lo[a] - 1;
+            } else {
+              if (b.hi[a] == D[a] - 1) continue;
+              layer.lo[a] = layer.hi[a] = b.hi[a] + 1;
+            }
+            const auto bad = non_finest_cell(lm, layer);
+            if (!bad) continue;
+            CellBox g = b;
+            (s == 0 ? g.lo[a] : g.hi[a]) += s == 0 ? 1 : -1;
+            if (!allow_growth)
+              refuse("fine cells", "box " + b.str() + ": its transition would reach cell " + cell_str(*bad) +
+                                       ", which is not a cell of the finest lattice (closure would shrink it to " +
+                                       (g.empty() ? std::string("nothing") : g.str()) + ")");
+            report.steps.push_back({"fine cells", g.volume() - b.volume(),
+                                    "box " + b.str() + " shrank to " + (g.empty() ? std::string("nothing") : g.str()) +
+                                        ": its transition on the " + (s ? "+" : "-") + kAxisName[a] +
+                                        " side would reach cell " + cell_str(*bad) + ", not a cell of the finest lattice"});
+            b = g;
+            changed = true;
+            a = 3;
+            break;
+          }
+        if (changed) break;
+      }
+      if (changed) {
+        std::erase_if(boxes, [](const CellBox& b) { return b.empty(); });
+        // A shrunk box with an odd interior count must not grow back: shrink it once more.
+        for (CellBox& b : boxes)
+          for (int a = 0; a < 3; ++a)
+            if (b.size(a) % 2 == 1 && b.lo[a] > 0 && b.hi[a] < D[a] - 1 && b.size(a) >= 1) {
+              CellBox g = b;
+              --g.hi[a];
+              report.steps.push_back({"fine cells", g.volume() - b.volume(),
+                                      "box " + b.str() + " shrank to " + (g.empty() ? std::string("nothing") : g.str()) +
+                                          " to keep an even number of layers along " + kAxisName[a]});
+              b = g;
+            }
+        std::erase_if(boxes, [](const CellBox& b) { return b.empty(); });
+        continue;
+      }
+    }
+    break;
+  }
+  if (boxes.empty()) throw RefineError("nothing left to refine after closure (every box shrank away)");
+  std::sort(boxes.begin(), boxes.end(), [](const CellBox& x, const CellBox& y) { return x.lo < y.lo; });
+  for (const CellBox& b : boxes) report.refined += static_cast<std::size_t>(b.volume());
+  report.added = static_cast<std::int64_t>(report.refined) - static_cast<std::int64_t>(report.marked);
+  return boxes;
+}
+
+}  // namespace hexdual::refine

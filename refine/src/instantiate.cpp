@@ -1,0 +1,254 @@
+// Instantiation: every planned hex replaced by its oriented template, nodes welded by
+// exact keys (the parent mesh entity a node sits on), positions by the trilinear map.
+//
+// A template point has half-lattice coordinates (a,b,c) in {0,1,2}^3 of its parent hex;
+// the number of 1s says which entity of the parent it lies on: 0 a corner (the parent's
+// vertex), 1 an edge midpoint (the parent mesh's edge), 2 a face centre (its face), 3 the
+// centre (the parent hex itself). Two parents sharing that entity make the same node, so
+// the welding is exact and needs no search: one array per entity kind.
+#include <algorithm>
+#include <mutex>
+
+#include "hexdual/core/error.hpp"
+#include "hexdual/refine/refine.hpp"
+
+namespace hexdual::refine {
+
+namespace {
+
+enum class On : std::uint8_t { Corner, Edge, Face, Centre };
+
+struct NodeRef {
+  On on;
+  std::int8_t local;  // corner, local edge or local face of the parent
+};
+
+/// Per placement (by mask): where each template point lies in its parent.
+struct PlacementNodes {
+  std::vector<NodeRef> refs;
+  /// For the 1-to-8 placement: per child hex, its corner order along the lattice axes and
+  /// its octant (offset 0/1 per axis inside the parent).
+  std::vector<std::array<std::int8_t, 8>> child_order;
+  std::vector<Cell> child_offset;
+};
+
+NodeRef classify(const templates::LatticePoint& q) {
+  int ones = 0, one_axis = -1, flat_axis = -1;
+  for (int a = 0; a < 3; ++a) {
+    if (q[static_cast<std::size_t>(a)] == 1) {
+      ++ones;
+      one_axis = a;
+    } else {
+      flat_axis = a;
+    }
+  }
+  switch (ones) {
+    case 0: return {On::Corner, static_cast<std::int8_t>(hex::corner_at(q[0] / 2, q[1] / 2, q[2] / 2))};
+    case 1: {
+      int lo[3];
+      for (int a = 0; a < 3; ++a) lo[a] = a == one_axis ? 0 : q[static_cast<std::size_t>(a)] / 2;
+      return {On::Edge, hex::kCornerEdges[hex::corner_at(lo[0], lo[1], lo[2])][one_axis]};
+    }
+    case 2: return {On::Face, static_cast<std::int8_t>(hex::face_of(flat_axis, q[static_cast<std::size_t>(flat_axis)] / 2))};
+    default: return {On::Centre, 0};
+  }
+}
+
+const PlacementNodes& nodes_of(EdgeMask m) {
+  static std::array<PlacementNodes, 4096> cache;
+  static std::array<std::once_flag, 4096> once;
+  std::call_once(once[m], [m] {
+    const templates::Placement* p = refinement_table().find(m);
+    PlacementNodes& pn = cache[m];
+    for (const auto& q : p->local) {
+      for (int a = 0; a < 3; ++a)
+        if (q[static_cast<std::size_t>(a)] < 0 || q[static_cast<std::size_t>(a)] > 2)
+          throw Error("refine: template '" + p->tmpl->name + "' has a point off the half lattice");
+      pn.refs.push_back(classify(q));
+    }
+    if (m == kAllEdges) {
+      for (const HexCell& c : p->hexes) {
+        templates::LatticePoint lo{2, 2, 2};
+        for (auto v : c)
+          for (std::size_t a = 0; a < 3; ++a) lo[a] = std::min(lo[a], p->local[v][a]);
+        std::array<std::int8_t, 8> order{};
+        for (int k = 0; k < 8; ++k) {
+          templates::LatticePoint want{lo[0] + hex::kCornerCoords[k][0], lo[1] + hex::kCornerCoords[k][1],
+                                       lo[2] + hex::kCornerCoords[k][2]};
+          int found = -1;
+          for (int i = 0; i < 8; ++i)
+            if (p->local[c[static_cast<std::size_t>(i)]] == want) found = i;
+          if (found < 0) throw Error("refine: the 1-to-8 template's hexes are not the 8 octants");
+          order[static_cast<std::size_t>(k)] = static_cast<std::int8_t>(found);
+        }
+        pn.child_order.push_back(order);
+        pn.child_offset.push_back({lo[0], lo[1], lo[2]});
+      }
+    }
+  });
+  return cache[m];
+}
+
+}  // namespace
+
+LatticeMesh instantiate_plan(const LatticeMesh& lm, const RefinementPlan& plan, int level) {
+  const HexMesh& in = lm.mesh;
+  const std::size_t nh = in.n_hexes();
+  if (plan.mask.size() != nh) throw Error("instantiate_plan: the plan is for another mesh");
+  const auto& table = refinement_table();
+  const auto lib = templates::default_library();
+
+  std::vector<Vec3> points(in.points().begin(), in.points().end());
+  points.reserve(points.size() + plan.output_hexes);  // a generous guess: about one node per hex
+  std::vector<std::uint32_t> node_of_edge(in.n_edges(), kInvalidIndex), node_of_face(in.n_faces(), kInvalidIndex);
+  std::vector<HexCell> cells;
+  cells.reserve(plan.output_hexes);
+  std::vector<std::uint32_t> parent;  // per output hex
+  parent.reserve(plan.output_hexes);
+  std::vector<std::int32_t> tmpl_id;
+  tmpl_id.reserve(plan.output_hexes);
+  std::vector<Cell> out_cell;
+  out_cell.reserve(plan.output_hexes);
+  // For vertex attributes: each new node's parent hex and its parametric position.
+  std::vector<std::pair<std::uint32_t, Vec3>> new_node_origin;
+  const bool vertex_attrs = !in.vertex_attributes().empty();
+
+  std::vector<std::uint32_t> ids;
+  for (std::uint32_t h = 0; h < nh; ++h) {
+    const EdgeMask m = plan.mask[h];
+    const HexId hid(h);
+    if (m == 0) {
+      cells.push_back(in.cell(hid));
+      parent.push_back(h);
+      tmpl_id.push_back(-1);
+      out_cell.push_back({kNoCell, kNoCell, kNoCell});
+      continue;
+    }
+    const templates::Placement* p = table.find(m);
+    if (!p) throw RefineError("refine: hex " + std::to_string(h) + " has split mask " +
+                              templates::to_bits(templates::SplitPattern(m)) + ", which no template fills");
+    const PlacementNodes& pn = nodes_of(m);
+    const HexCell& corners = in.cell(hid);
+    HexPoints hp{};
+    bool have_hp = false;
+    ids.resize(pn.refs.size());
+    for (std::size_t i = 0; i < pn.refs.size(); ++i) {
+      const NodeRef r = pn.refs[i];
+      std::uint32_t* slot = nullptr;
+      std::uint32_t centre = kInvalidIndex;
+      switch (r.on) {
+        case On::Corner: ids[i] = corners[static_cast<std::size_t>(r.local)]; continue;
+        case On::Edge: slot = &node_of_edge[in.edge(hid, r.local).idx()]; break;
+        case On::Face: slot = &node_of_face[in.face(hid, r.local).idx()]; break;
+        case On::Centre: slot = &centre; break;
+      }
+      if (*slot == kInvalidIndex) {
+        if (!have_hp) {
+          hp = in.hex_points(hid);
+          have_hp = true;
+        }
+        *slot = static_cast<std::uint32_t>(points.size());
+        points.push_back(trilinear(hp, p->uvw[i]));
+        if (vertex_attrs) new_node_origin.emplace_back(h, p->uvw[i]);
+      }
+      ids[i] = *slot;
+    }
+    const auto tid = static_cast<std::int32_t>(p->tmpl - lib.data());
+    for (std::size_t c = 0; c < p->hexes.size(); ++c) {
+      const HexCell& tc = p->hexes[c];
+      HexCell out{};
+      if (m == kAllEdges) {
+        // Children of the URZ are cells of the next lattice: corners along its axes.
+        const auto& order = pn.child_order[c];
+        for (int k = 0; k < 8; ++k) out[static_cast<std::size_t>(k)] = ids[tc[static_cast<std::size_t>(order[static_cast<std::size_t>(k)])]];
+        const Cell& pc = lm.cell[h];
+        const Cell& off = pn.child_offset[c];
+        out_cell.push_back({2 * pc[0] + off[0], 2 * pc[1] + off[1], 2 * pc[2] + off[2]});
+      } else {
+        for (int k = 0; k < 8; ++k) out[static_cast<std::size_t>(k)] = ids[tc[static_cast<std::size_t>(k)]];
+        out_cell.push_back({kNoCell, kNoCell, kNoCell});
+      }
+      cells.push_back(out);
+      parent.push_back(h);
+      tmpl_id.push_back(tid);
+    }
+  }
+
+  // Hex attributes: the input's, carried from parent to children; then level, template.
+  AttributeSet hex_attrs;
+  const std::size_t nout = cells.size();
+  hex_attrs.resize(nout);
+  for (const Attribute& a : in.hex_attributes().all()) {
+    if (a.name == "scaled_jacobian") continue;  // stale once the hexes change
+    Attribute b;
+    b.name = a.name == "ijk" ? "source_ijk" : a.name;
+    b.components = a.components;
+    const auto w = static_cast<std::size_t>(a.components);
+    std::visit(
+        [&](const auto& src) {
+          using V = std::decay_t<decltype(src)>;
+          V dst(nout * w);
+          for (std::size_t i = 0; i < nout; ++i)
+            for (std::size_t k = 0; k < w; ++k) dst[i * w + k] = src[parent[i] * w + k];
+          b.values = std::move(dst);
+        },
+        a.values);
+    if (b.name == "level" || b.name == "template") {
+      auto& v = std::get<std::vector<std::int32_t>>(b.values);
+      for (std::size_t i = 0; i < nout; ++i)
+        if (tmpl_id[i] >= 0) v[i * w] = b.name == "level" ? level : tmpl_id[i] + 1;
+    }
+    hex_attrs.insert(std::move(b));
+  }
+
+  // Vertex attributes: input vertices keep theirs; a new node takes the trilinear
+  // interpolation of its parent's corner values (float64) or 0 (int32).
+  AttributeSet vertex_attrs_out;
+  if (vertex_attrs) {
+    const std::size_t nv_in = in.n_vertices(), nv = points.size();
+    vertex_attrs_out.resize(nv);
+    for (const Attribute& a : in.vertex_attributes().all()) {
+      Attribute b;
+      b.name = a.name;
+      b.components = a.components;
+      const auto w = static_cast<std::size_t>(a.components);
+      if (a.is_int()) {
+        const auto& src = std::get<0>(a.values);
+        std::vector<std::int32_t> dst(nv * w, 0);
+        std::copy(src.begin(), src.end(), dst.begin());
+        b.values = std::move(dst);
+      } else {
+        const auto& src = std::get<1>(a.values);
+        std::vector<double> dst(nv * w, 0.0);
+        std::copy(src.begin(), src.end(), dst.begin());
+        for (std::size_t i = 0; i < new_node_origin.size(); ++i) {
+          const auto& [h, uvw] = new_node_origin[i];
+          const HexCell& c = in.cell(HexId(h));
+          for (std::size_t k = 0; k < w; ++k) {
+            HexPoints vals{};
+            for (int q = 0; q < 8; ++q) vals[static_cast<std::size_t>(q)] = {src[c[static_cast<std::size_t>(q)] * w + k], 0, 0};
+            dst[(nv_in + i) * w + k] = trilinear(vals, uvw).x;
+          }
+        }
+        b.values = std::move(dst);
+      }
+      vertex_attrs_out.insert(std::move(b));
+    }
+  }
+
+  LatticeMesh out;
+  out.base_dims = lm.base_dims;
+  out.resolution = lm.resolution + 1;
+  try {
+    out.mesh = HexMesh(std::move(points), std::move(cells));
+  } catch (const TopologyError& e) {
+    throw RefineError(std::string("refine: the templates do not fit together (") + e.what() + ")");
+  }
+  out.mesh.hex_attributes() = std::move(hex_attrs);
+  if (vertex_attrs) out.mesh.vertex_attributes() = std::move(vertex_attrs_out);
+  out.cell = std::move(out_cell);
+  out.index_cells();
+  return out;
+}
+
+}  // namespace hexdual::refine

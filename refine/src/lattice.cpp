@@ -1,0 +1,133 @@
+// The lattice view: cell boxes, the cell -> hex index, and the view of a structured grid.
+#include "hexdual/refine/lattice.hpp"
+
+#include <algorithm>
+
+#include "hexdual/core/error.hpp"
+
+namespace hexdual::refine {
+
+CellBox CellBox::clipped(const GridDims& dims) const {
+  CellBox b = *this;
+  for (int a = 0; a < 3; ++a) {
+    b.lo[a] = std::max(b.lo[a], 0);
+    b.hi[a] = std::min(b.hi[a], dims[a] - 1);
+  }
+  return b;
+}
+
+bool CellBox::intersects(const CellBox& o) const {
+  if (empty() || o.empty()) return false;
+  for (int a = 0; a < 3; ++a)
+    if (hi[a] < o.lo[a] || o.hi[a] < lo[a]) return false;
+  return true;
+}
+
+CellBox CellBox::joined(const CellBox& o) const {
+  if (empty()) return o;
+  if (o.empty()) return *this;
+  CellBox b;
+  for (int a = 0; a < 3; ++a) {
+    b.lo[a] = std::min(lo[a], o.lo[a]);
+    b.hi[a] = std::max(hi[a], o.hi[a]);
+  }
+  return b;
+}
+
+std::string CellBox::str() const {
+  std::string s;
+  for (int a = 0; a < 3; ++a) {
+    if (a) s += ',';
+    s += std::to_string(lo[a]) + "-" + std::to_string(hi[a]);
+  }
+  return s;
+}
+
+namespace {
+std::uint64_t cell_key(const Cell& c) {
+  return (static_cast<std::uint64_t>(static_cast<std::uint32_t>(c[0])) << 42) ^
+         (static_cast<std::uint64_t>(static_cast<std::uint32_t>(c[1])) << 21) ^ static_cast<std::uint64_t>(static_cast<std::uint32_t>(c[2]));
+}
+}  // namespace
+
+void LatticeMesh::index_cells() {
+  bounds_ = CellBox{};
+  n_cells_ = 0;
+  for (const Cell& c : cell) {
+    if (c[0] == kNoCell) continue;
+    ++n_cells_;
+    bounds_ = bounds_.joined(CellBox{c, c});
+  }
+  dense_.clear();
+  sparse_.clear();
+  if (n_cells_ == 0) return;
+  const std::uint64_t vol = static_cast<std::uint64_t>(bounds_.volume());
+  // Dense when the box is not much larger than the cells in it (one zone, or a grid);
+  // far-apart zones of a deep level use the hash map instead of a huge mostly-empty box.
+  if (vol <= 8 * static_cast<std::uint64_t>(n_cells_) + (std::uint64_t{1} << 22)) {
+    dense_.assign(vol, kInvalidIndex);
+    for (std::uint32_t h = 0; h < cell.size(); ++h) {
+      const Cell& c = cell[h];
+      if (c[0] == kNoCell) continue;
+      dense_[static_cast<std::size_t>(c[0] - bounds_.lo[0]) +
+             static_cast<std::size_t>(bounds_.size(0)) *
+                 (static_cast<std::size_t>(c[1] - bounds_.lo[1]) +
+                  static_cast<std::size_t>(bounds_.size(1)) * static_cast<std::size_t>(c[2] - bounds_.lo[2]))] = h;
+    }
+  } else {
+    sparse_.reserve(n_cells_);
+    for (std::uint32_t h = 0; h < cell.size(); ++h)
+      if (cell[h][0] != kNoCell) sparse_.emplace(cell_key(cell[h]), h);
+  }
+}
+
+HexId LatticeMesh::hex_at(const Cell& c) const {
+  if (!bounds_.contains(c)) return HexId();
+  if (!dense_.empty()) {
+    const std::uint32_t h = dense_[static_cast<std::size_t>(c[0] - bounds_.lo[0]) +
+                                   static_cast<std::size_t>(bounds_.size(0)) *
+                                       (static_cast<std::size_t>(c[1] - bounds_.lo[1]) +
+                                        static_cast<std::size_t>(bounds_.size(1)) * static_cast<std::size_t>(c[2] - bounds_.lo[2]))];
+    return h == kInvalidIndex ? HexId() : HexId(h);
+  }
+  const auto it = sparse_.find(cell_key(c));
+  return it == sparse_.end() ? HexId() : HexId(it->second);
+}
+
+LatticeMesh lattice_of_grid(HexMesh grid, const std::string& what) {
+  if (grid.n_hexes() == 0) throw Error(what + ": the mesh has no hexes");
+  const auto block = structured_block(grid);
+  if (!block)
+    throw Error(what + ": not a structured grid (refinement needs one structured block: every hex a cell of an "
+                       "nx x ny x nz lattice, every interior edge in 4 hexes)");
+  LatticeMesh lm;
+  lm.base_dims = block->dims;
+  lm.resolution = 0;
+  lm.cell.assign(grid.n_hexes(), Cell{kNoCell, kNoCell, kNoCell});
+  bool canonical = true;
+  const GridDims& d = block->dims;
+  for (int k = 0; k < d[2]; ++k)
+    for (int j = 0; j < d[1]; ++j)
+      for (int i = 0; i < d[0]; ++i) {
+        const std::uint32_t id = grid_hex(d, i, j, k);
+        const std::uint32_t h = block->hex[id];
+        lm.cell[h] = {i, j, k};
+        if (grid.cell(HexId(h)) != block->corners[id]) canonical = false;
+      }
+  if (canonical) {
+    lm.mesh = std::move(grid);
+  } else {
+    // Same hexes and ids, corners listed along the grid's axes.
+    std::vector<HexCell> cells(grid.n_hexes());
+    for (std::size_t id = 0; id < block->hex.size(); ++id) cells[block->hex[id]] = block->corners[id];
+    std::vector<Vec3> pts(grid.points().begin(), grid.points().end());
+    HexMesh m(std::move(pts), std::move(cells));
+    m.hex_attributes() = grid.hex_attributes();
+    m.vertex_attributes() = grid.vertex_attributes();
+    lm.mesh = std::move(m);
+  }
+  lm.index_cells();
+  return lm;
+}
+
+}  // namespace hexdual::refine

@@ -1,0 +1,492 @@
+// Planning: the new sheets of each zone, family by family, marked as split edges, and
+// from them every hex's split mask (plan.hpp gives the rule).
+//
+// Edges are marked in one array over the mesh's edge ids, each with its owner (zone and
+// family), so that an edge split by two families is found where it happens. Only the
+// transition shell is marked: the URZ's own edges are all split by definition, and only
+// its surface edges are needed by the hexes around it. So planning costs time in the
+// surface of the URZ, not its volume, and trying the six family orders is cheap.
+#include <algorithm>
+#include <limits>
+
+#include <boost/graph/adjacency_list.hpp>
+#include <boost/graph/bipartite.hpp>
+
+#include "hexdual/core/error.hpp"
+#include "hexdual/core/quality.hpp"
+#include "hexdual/refine/plan.hpp"
+
+namespace hexdual::refine {
+
+const templates::PlacementTable& refinement_table() {
+  static const templates::PlacementTable table(templates::default_library(), "2-refinement");
+  return table;
+}
+
+const templates::Placement* RefinementPlan::placement(HexId h) const {
+  const EdgeMask m = mask[h.idx()];
+  return m == 0 ? nullptr : refinement_table().find(m);
+}
+
+std::string order_name(const std::array<int, 3>& order) {
+  std::string s;
+  for (int a : order) s += "xyz"[a];
+  return s;
+}
+
+std::array<int, 3> parse_order(const std::string& text) {
+  std::array<int, 3> o{};
+  bool seen[3] = {false, false, false};
+  if (text.size() != 3) throw Error("order '" + text + "': expected a permutation of x, y, z such as xyz or zxy");
+  for (int i = 0; i < 3; ++i) {
+    const char c = text[static_cast<std::size_t>(i)];
+    if (c < 'x' || c > 'z' || seen[c - 'x'])
+      throw Error("order '" + text + "': expected a permutation of x, y, z such as xyz or zxy");
+    seen[c - 'x'] = true;
+    o[static_cast<std::size_t>(i)] = c - 'x';
+  }
+  return o;
+}
+
+namespace {
+
+constexpr const char* kAxisName[3] = {"x", "y", "z"};
+
+std::string cell_str(const Cell& c) {
+  return std::to_string(c[0]) + "," + std::to_string(c[1]) + "," + std::to_string(c[2]);
+}
+
+/// Minimum scaled Jacobian of each library template on the unit cube (index = library index).
+const std::vector<double>& template_quality() {
+  static const std::vector<double> q = [] {
+    std::vector<double> out;
+    for (const templates::Template& t : templates::default_library()) out.push_back(quality_table(t.mesh()).min);
+    return out;
+  }();
+  return q;
+}
+
+std::size_t library_index(const templates::Template* t) {
+  return static_cast<std::size_t>(t - templates::default_library().data());
+}
+
+/// Split-edge bookkeeping shared by the zones of one plan.
+class Marker {
+ public:
+  Marker(const LatticeMesh& lm, std::vector<PlanProblem>* conflicts)
+      : lm_(lm), owner_(lm.mesh.n_edges(), 0), vstamp_(lm.mesh.n_vertices(), 0), hstamp_(lm.mesh.n_hexes(), 0),
+        conflicts_(conflicts) {}
+
+  static std::uint32_t token(std::size_t zone, int axis) { return static_cast<std::uint32_t>(zone * 4 + static_cast<std::size_t>(axis) + 1); }
+
+  /// Marks local edge e of hex h as split by `owner`.
+  void mark(HexId h, int e, std::uint32_t owner) {
+    const std::uint32_t id = lm_.mesh.edge(h, e).idx();
+    std::uint32_t& o = owner_[id];
+    if (o == 0) {
+      o = owner;
+      touched_.push_back(id);
+      first_hex_.push_back(h.idx());
+    } else if (o != owner && conflicts_) {
+      const auto ev = lm_.mesh.edge_vertices(EdgeId(id));
+      conflicts_->push_back({"two families",
+                             "edge " + std::to_string(id) + " (vertices " + std::to_string(ev[0].idx()) + "-" +
+                                 std::to_string(ev[1].idx()) + ", local edge " + std::to_string(e) + " of hex " +
+                                 std::to_string(h.idx()) + where(h) + ")",
+                             "split by family " + name(o) + " and by family " + name(owner)});
+    }
+  }
+  [[nodiscard]] bool split(HexId h, int e) const { return owner_[lm_.mesh.edge(h, e).idx()] != 0; }
+
+  /// Clears every mark made since `from` (touched-list position).
+  void unmark(std::size_t from) {
+    for (std::size_t i = from; i < touched_.size(); ++i) owner_[touched_[i]] = 0;
+    touched_.resize(from);
+    first_hex_.resize(from);
+  }
+  [[nodiscard]] std::size_t n_touched() const { return touched_.size(); }
+  [[nodiscard]] std::uint32_t touched_hex(std::size_t i) const { return first_hex_[i]; }
+  [[nodiscard]] std::uint32_t touched_edge(std::size_t i) const { return touched_[i]; }
+
+  std::uint32_t new_stamp() { return ++stamp_; }
+  std::vector<std::uint32_t>& vstamp() { return vstamp_; }
+  std::vector<std::uint32_t>& hstamp() { return hstamp_; }
+
+  std::string where(HexId h) const {
+    const Cell& c = lm_.cell[h.idx()];
+    return c[0] == kNoCell ? std::string() : ", cell " + cell_str(c);
+  }
+  static std::string name(std::uint32_t owner) {
+    const std::uint32_t t = owner - 1;
+    return std::string(kAxisName[t % 4]) + " of zone " + std::to_string(t / 4);
+  }
+
+ private:
+  const LatticeMesh& lm_;
+  std::vector<std::uint32_t> owner_;
+  std::vector<std::uint32_t> touched_;
+  std::vector<std::uint32_t> first_hex_;  // a hex holding each touched edge
+  std::vector<std::uint32_t> vstamp_, hstamp_;
+  std::uint32_t stamp_ = 0;
+  std::vector<PlanProblem>* conflicts_;
+};
+
+/// The pairing of family axis f's planes lo..hi+1 of the URZ as a 2-colouring: planes in
+/// a path, each interior end plane joined to a vertex standing for "on" (so it is off).
+/// Returns false when the graph is not bipartite (an odd cycle: the pairing rule broken).
+bool colour_planes(const CellBox& urz, int f, const GridDims& D, std::vector<char>& on) {
+  using Graph = boost::adjacency_list<boost::vecS, boost::vecS, boost::undirectedS>;
+  const int n = urz.hi[f] - urz.lo[f] + 1;  // pieces
+  const int planes = n + 1;
+  Graph g(static_cast<std::size_t>(planes + 1));
+  const auto ground = static_cast<std::size_t>(planes);
+  for (int p = 0; p + 1 < planes; ++p) boost::add_edge(static_cast<std::size_t>(p), static_cast<std::size_t>(p + 1), g);
+  const bool lo_inside = urz.lo[f] > 0, hi_inside = urz.hi[f] + 1 < D[f];
+  if (lo_inside) boost::add_edge(0, ground, g);
+  if (hi_inside) boost::add_edge(static_cast<std::size_t>(planes - 1), ground, g);
+  std::vector<boost::default_color_type> colour(static_cast<std::size_t>(planes + 1));
+  const auto cmap = boost::make_iterator_property_map(colour.begin(), boost::get(boost::vertex_index, g));
+  const bool ok = boost::is_bipartite(g, boost::get(boost::vertex_index, g), cmap);
+  on.assign(static_cast<std::size_t>(planes), 0);
+  if (!ok) {
+    // Still give the planes a marking (rows at lo+1, lo+3, ...) so the plan can be reported.
+    for (int p = 1; p < planes; p += 2) on[static_cast<std::size_t>(p)] = 1;
+    return false;
+  }
+  if (lo_inside || hi_inside) {
+    for (int p = 0; p < planes; ++p) on[static_cast<std::size_t>(p)] = colour[static_cast<std::size_t>(p)] == colour[ground];
+  } else {
+    // Both ends on the domain boundary: the end plane lo is off, so the rows lie between
+    // pairs starting at lo (and, for an odd count, the last one on the boundary at hi + 1).
+    for (int p = 0; p < planes; ++p) on[static_cast<std::size_t>(p)] = colour[static_cast<std::size_t>(p)] != colour[0];
+  }
+  return true;
+}
+
+struct ZoneResult {
+  Zone zone;
+  std::size_t hexes = 0;        // SIZE_MAX when some mask has no template
+  double min_quality = 1;
+  std::vector<std::pair<std::uint32_t, EdgeMask>> shell;  // hexes outside the URZ with a split edge
+  bool pairing_ok = true;
+};
+
+/// Marks one zone's sheets with the given order (marks stay in `mk`) and computes the
+/// masks of the hexes around its URZ.
+ZoneResult plan_zone(const LatticeMesh& lm, const CellBox& B, std::size_t zone_index, const std::array<int, 3>& order,
+                     Marker& mk) {
+  const HexMesh& mesh = lm.mesh;
+  const GridDims D = lm.dims();
+  ZoneResult out;
+  Zone& z = out.zone;
+  z.urz = B;
+  z.order = order;
+  const std::size_t first_touched = mk.n_touched();
+
+  auto in_box = [&](HexId h, const CellBox& box) {
+    const Cell& c = lm.cell[h.idx()];
+    return c[0] != kNoCell && box.contains(c);
+  };
+  auto face_inside = [&](const CellBox& box, int a, int s) { return s == 0 ? box.lo[a] > 0 : box.hi[a] + 1 < D[a]; };
+
+  // The URZ's surface edges: every edge of B is split (by the family of its axis); only
+  // those on B's faces inside the domain are shared with hexes outside B.
+  for (int a = 0; a < 3; ++a)
+    for (int s = 0; s < 2; ++s) {
+      if (!face_inside(B, a, s)) continue;
+      CellBox layer = B;
+      layer.lo[a] = layer.hi[a] = s == 0 ? B.lo[a] : B.hi[a];
+      const int f = hex::face_of(a, s);
+      for (int k = layer.lo[2]; k <= layer.hi[2]; ++k)
+        for (int j = layer.lo[1]; j <= layer.hi[1]; ++j)
+          for (int i = layer.lo[0]; i <= layer.hi[0]; ++i) {
+            const HexId h = lm.hex_at({i, j, k});
+            for (int q = 0; q < 4; ++q) {
+              const int e = hex::kFaceEdges[f][q];
+              mk.mark(h, e, Marker::token(zone_index, hex::edge_axis(e)));
+            }
+          }
+    }
+
+  // used[a][s]: B's face (axis a, side s) carries an earlier family's first-layer U-turns.
+  bool used[3][2] = {{false, false}, {false, false}, {false, false}};
+  for (int rank = 0; rank < 3; ++rank) {
+    const int f = order[static_cast<std::size_t>(rank)];
+    SheetFamily& fam = z.families[static_cast<std::size_t>(rank)];
+    fam.axis = f;
+    fam.rank = rank + 1;
+    const std::uint32_t tok = Marker::token(zone_index, f);
+    const int border[2] = {(f + 1) % 3 < (f + 2) % 3 ? (f + 1) % 3 : (f + 2) % 3,
+                           (f + 1) % 3 < (f + 2) % 3 ? (f + 2) % 3 : (f + 1) % 3};
+    // Step 2: the region.
+    CellBox R = B;
+    bool grown_side[3][2] = {{false, false}, {false, false}, {false, false}};
+    for (int x : border)
+      for (int s = 0; s < 2; ++s)
+        if (used[x][s] && face_inside(B, x, s)) {
+          (s == 0 ? R.lo[x] : R.hi[x]) += s == 0 ? -1 : 1;
+          grown_side[x][s] = true;
+          fam.grown[static_cast<std::size_t>(x)] = true;
+        }
+    fam.region = R;
+    // Slabs: cells of R \ B get their 4 edges parallel to f split.
+    if (!(R == B)) {
+      for (int k = R.lo[2]; k <= R.hi[2]; ++k)
+        for (int j = R.lo[1]; j <= R.hi[1]; ++j)
+          for (int i = R.lo[0]; i <= R.hi[0]; ++i) {
+            const Cell c{i, j, k};
+            if (B.contains(c)) continue;
+            const HexId h = lm.hex_at(c);
+            ++fam.slab_cells;
+            for (int q = 0; q < 4; ++q) mk.mark(h, 4 * f + q, tok);
+          }
+    }
+    // Step 1 and 3: pieces and their pairing.
+    for (int p = B.lo[f]; p <= B.hi[f]; ++p) fam.pieces.push_back(p);
+    if (!colour_planes(B, f, D, fam.on)) out.pairing_ok = false;
+    // Step 4: rows and U-turns.
+    const std::uint32_t vs = mk.new_stamp();
+    const std::uint32_t hs = mk.new_stamp();
+    auto& vstamp = mk.vstamp();
+    std::vector<std::uint32_t> row_nodes;
+    for (std::size_t pi = 0; pi < fam.on.size(); ++pi) {
+      if (!fam.on[pi]) continue;
+      Row row;
+      row.plane = B.lo[f] + static_cast<int>(pi);
+      row.on_domain_boundary = row.plane == 0 || row.plane == D[f];
+      const std::size_t before = row_nodes.size();
+      for (int bi = 0; bi < 2; ++bi) {
+        const int x = border[bi], c = border[1 - bi];
+        for (int s = 0; s < 2; ++s) {
+          if (!face_inside(R, x, s)) continue;
+          row.faces |= 1 << (2 * bi + s);
+          for (int t = R.lo[c]; t <= R.hi[c] + 1; ++t) {
+            Cell P{};
+            P[f] = row.plane;
+            P[x] = s == 0 ? R.lo[x] : R.hi[x] + 1;
+            P[c] = t;
+            Cell C{}, off{};
+            for (int a = 0; a < 3; ++a) {
+              C[a] = std::max(R.lo[a], std::min(P[a], R.hi[a]));
+              off[a] = P[a] - C[a];
+            }
+            const HexId h = lm.hex_at(C);
+            const std::uint32_t v = mesh.cell(h)[hex::corner_at(off[0], off[1], off[2])];
+            if (vstamp[v] != vs) {
+              vstamp[v] = vs;
+              row_nodes.push_back(v);
+            }
+          }
+        }
+      }
+      row.closed = row.faces == 15;
+      row.nodes = row_nodes.size() - before;
+      fam.rows.push_back(row);
+    }
+    auto& hstamp = mk.hstamp();
+    for (std::uint32_t v : row_nodes)
+      for (std::uint32_t hh : mesh.vertex_hexes(VertexId(v))) {
+        const HexId h(hh);
+        if (in_box(h, R)) continue;
+        const HexCell& cell = mesh.cell(h);
+        bool any = false;
+        for (int e = 0; e < hex::kEdges; ++e) {
+          const int ends = (vstamp[cell[hex::kEdgeCorners[e][0]]] == vs) + (vstamp[cell[hex::kEdgeCorners[e][1]]] == vs);
+          if (ends == 1) {
+            mk.mark(h, e, tok);
+            any = true;
+          }
+        }
+        if (any && hstamp[hh] != hs) {
+          hstamp[hh] = hs;
+          ++fam.uturn_hexes;
+        }
+      }
+    // The faces this family's first-layer U-turns use.
+    for (int x : border)
+      for (int s = 0; s < 2; ++s)
+        if (face_inside(B, x, s) && !grown_side[x][s]) used[x][s] = true;
+  }
+
+  // Masks of the hexes around the URZ: every hex holding a touched edge, outside B.
+  const std::uint32_t hs = mk.new_stamp();
+  auto& hstamp = mk.hstamp();
+  const auto& table = refinement_table();
+  const auto& tq = template_quality();
+  std::size_t hexes = 0;
+  double qmin = 1;
+  bool fillable = true;
+  for (std::size_t i = first_touched; i < mk.n_touched(); ++i) {
+    const auto ev = mesh.edge_vertices(EdgeId(mk.touched_edge(i)));
+    for (std::uint32_t hh : mesh.vertex_hexes(ev[0])) {
+      if (hstamp[hh] == hs) continue;
+      const HexId h(hh);
+      if (in_box(h, B)) continue;
+      EdgeMask m = 0;
+      for (int e = 0; e < hex::kEdges; ++e)
+        if (mk.split(h, e)) m = static_cast<EdgeMask>(m | (1u << e));
+      if (m == 0) continue;  // shares only the edge's end vertex
+      hstamp[hh] = hs;
+      out.shell.emplace_back(hh, m);
+      const templates::Placement* p = table.find(m);
+      if (!p) {
+        fillable = false;
+        continue;
+      }
+      hexes += p->hexes.size();
+      qmin = std::min(qmin, tq[library_index(p->tmpl)]);
+    }
+  }
+  const templates::Placement* full = table.find(kAllEdges);
+  hexes += static_cast<std::size_t>(B.volume()) * full->hexes.size();
+  qmin = std::min(qmin, tq[library_index(full->tmpl)]);
+  out.hexes = fillable ? hexes : std::numeric_limits<std::size_t>::max();
+  out.min_quality = qmin;
+  z.output_hexes = hexes;
+  z.min_template_quality = qmin;
+  return out;
+}
+
+constexpr std::array<std::array<int, 3>, 6> kOrders{{{0, 1, 2}, {0, 2, 1}, {1, 0, 2}, {1, 2, 0}, {2, 0, 1}, {2, 1, 0}}};
+
+}  // namespace
+
+RefinementPlan plan_refinement(const LatticeMesh& lm, std::span<const CellBox> zones, const PlanOptions& options) {
+  RefinementPlan plan;
+  plan.resolution = lm.resolution;
+  plan.dims = lm.dims();
+  const GridDims D = plan.dims;
+  for (const CellBox& b : zones) {
+    if (b.empty() || !(b.clipped(D) == b)) throw Error("plan: zone " + b.str() + " is outside the domain");
+    for (int k = b.lo[2]; k <= b.hi[2]; ++k)
+      for (int j = b.lo[1]; j <= b.hi[1]; ++j)
+        for (int i = b.lo[0]; i <= b.hi[0]; ++i)
+          if (!lm.hex_at({i, j, k}).is_valid())
+            throw Error("plan: zone " + b.str() + " holds cell " + cell_str({i, j, k}) + ", not a cell of the finest lattice");
+  }
+  Marker mk(lm, &plan.conflicts);
+  // Choose each zone's order on its own (zones do not interact: closure keeps their
+  // transition zones apart), then mark all zones with their orders.
+  std::vector<std::array<int, 3>> chosen(zones.size());
+  std::vector<std::vector<Zone::Tried>> tried(zones.size());
+  {
+    Marker trial(lm, nullptr);
+    for (std::size_t zi = 0; zi < zones.size(); ++zi) {
+      if (options.order) {
+        chosen[zi] = *options.order;
+        continue;
+      }
+      std::size_t best_hexes = std::numeric_limits<std::size_t>::max();
+      double best_q = -2;
+      chosen[zi] = kOrders[0];
+      for (const auto& o : kOrders) {
+        const std::size_t mark0 = trial.n_touched();
+        const ZoneResult r = plan_zone(lm, zones[zi], zi, o, trial);
+        trial.unmark(mark0);
+        tried[zi].push_back({o, r.hexes, r.min_quality});
+        if (r.hexes < best_hexes || (r.hexes == best_hexes && r.min_quality > best_q + 1e-12)) {
+          best_hexes = r.hexes;
+          best_q = r.min_quality;
+          chosen[zi] = o;
+        }
+      }
+    }
+  }
+  plan.mask.assign(lm.mesh.n_hexes(), 0);
+  const auto& table = refinement_table();
+  plan.template_uses.assign(templates::default_library().size(), 0);
+  std::vector<std::pair<std::uint32_t, EdgeMask>> shell;
+  for (std::size_t zi = 0; zi < zones.size(); ++zi) {
+    ZoneResult r = plan_zone(lm, zones[zi], zi, chosen[zi], mk);
+    r.zone.tried = std::move(tried[zi]);
+    if (!r.pairing_ok) {
+      for (const SheetFamily& f : r.zone.families) {
+        const int n = static_cast<int>(f.pieces.size());
+        if (n % 2 == 1 && zones[zi].lo[f.axis] > 0 && zones[zi].hi[f.axis] + 1 < D[f.axis])
+          plan.conflicts.push_back({"pairing", "zone " + zones[zi].str() + ", family " + kAxisName[f.axis],
+                                    std::to_string(n) + " pieces and no end on the domain boundary: an odd cycle in the pairing graph"});
+      }
+    }
+    plan.zones.push_back(std::move(r.zone));
+  }
+  // Masks: URZ cells all 12 edges; then every hex around a touched edge, from the marks
+  // of all zones together.
+  for (const CellBox& b : zones)
+    for (int k = b.lo[2]; k <= b.hi[2]; ++k)
+      for (int j = b.lo[1]; j <= b.hi[1]; ++j)
+        for (int i = b.lo[0]; i <= b.hi[0]; ++i) plan.mask[lm.hex_at({i, j, k}).idx()] = kAllEdges;
+  for (std::size_t t = 0; t < mk.n_touched(); ++t) {
+    const auto ev = lm.mesh.edge_vertices(EdgeId(mk.touched_edge(t)));
+    for (std::uint32_t hh : lm.mesh.vertex_hexes(ev[0])) {
+      if (plan.mask[hh] == kAllEdges) continue;
+      EdgeMask m = 0;
+      for (int e = 0; e < hex::kEdges; ++e)
+        if (mk.split(HexId(hh), e)) m = static_cast<EdgeMask>(m | (1u << e));
+      plan.mask[hh] = m;
+    }
+  }
+  for (std::size_t h = 0; h < plan.mask.size(); ++h) {
+    const EdgeMask m = plan.mask[h];
+    if (m == 0) {
+      ++plan.output_hexes;
+      continue;
+    }
+    ++plan.refined_hexes;
+    if (const templates::Placement* p = table.find(m)) {
+      plan.output_hexes += p->hexes.size();
+      ++plan.template_uses[library_index(p->tmpl)];
+    }
+  }
+  return plan;
+}
+
+std::vector<PlanProblem> validate_plan(const LatticeMesh& lm, const RefinementPlan& plan) {
+  std::vector<PlanProblem> out = plan.conflicts;
+  const auto& table = refinement_table();
+  std::size_t unfillable = 0;
+  for (std::size_t h = 0; h < plan.mask.size(); ++h) {
+    const EdgeMask m = plan.mask[h];
+    if (m == 0 || table.find(m)) continue;
+    if (++unfillable > 20) continue;  // the first 20 are named, the rest counted
+    const Cell& c = lm.cell[h];
+    out.push_back({"template", "hex " + std::to_string(h) + (c[0] == kNoCell ? std::string() : " (cell " + cell_str(c) + ")"),
+                   "split mask " + templates::to_bits(templates::SplitPattern(m)) + " is filled by no library template"});
+  }
+  if (unfillable > 20)
+    out.push_back({"template", std::to_string(unfillable - 20) + " more hexes", "masks filled by no library template"});
+  // Every piece paired: each piece p of family f must have exactly one of its planes
+  // (p, p + 1) on, and an on plane inside the domain must have pieces on both sides.
+  const GridDims D = plan.dims;
+  for (const Zone& z : plan.zones)
+    for (const SheetFamily& f : z.families) {
+      const int lo = z.urz.lo[f.axis];
+      auto on = [&](int plane) {
+        const int i = plane - lo;
+        return i >= 0 && i < static_cast<int>(f.on.size()) && f.on[static_cast<std::size_t>(i)] != 0;
+      };
+      for (int p : f.pieces) {
+        const int joins = int(on(p)) + int(on(p + 1));
+        if (joins == 1) continue;
+        Cell c = z.urz.lo;
+        c[f.axis] = p;
+        out.push_back({"dangling", std::string("family ") + kAxisName[f.axis] + ", piece at plane " + std::to_string(p) +
+                                       "+1/2, cell " + cell_str(c),
+                       joins == 0 ? "no row joins this piece to a partner or to the domain boundary"
+                                  : "two rows claim this piece"});
+      }
+      for (const Row& r : f.rows) {
+        const bool boundary = r.plane == 0 || r.plane == D[f.axis];
+        const bool both = r.plane - 1 >= z.urz.lo[f.axis] && r.plane <= z.urz.hi[f.axis];
+        if (!both && !boundary) {
+          Cell c = z.urz.lo;
+          c[f.axis] = std::min(std::max(r.plane, z.urz.lo[f.axis]), z.urz.hi[f.axis]);
+          out.push_back({"dangling", std::string("family ") + kAxisName[f.axis] + ", row " + std::to_string(r.plane) +
+                                         ", cell " + cell_str(c),
+                         "the row lies at an end of the URZ inside the domain: its U-turn has one piece"});
+        }
+      }
+    }
+  return out;
+}
+
+}  // namespace hexdual::refine

@@ -1,0 +1,146 @@
+// Region specs: parsing and marking on the finest lattice.
+#include "hexdual/refine/region.hpp"
+
+#include <charconv>
+
+#include "hexdual/core/error.hpp"
+
+namespace hexdual::refine {
+
+namespace {
+
+[[noreturn]] void bad(std::string_view spec, const std::string& why) {
+  throw Error("region '" + std::string(spec) + "': " + why);
+}
+
+long parse_int(std::string_view spec, std::string_view s, const char* what) {
+  long v = 0;
+  const auto* end = s.data() + s.size();
+  const auto r = std::from_chars(s.data(), end, v);
+  if (s.empty() || r.ec != std::errc() || r.ptr != end)
+    bad(spec, std::string(what) + " '" + std::string(s) + "' is not an integer");
+  return v;
+}
+
+}  // namespace
+
+RegionSpec parse_region(std::string_view spec) {
+  RegionSpec r;
+  r.text = std::string(spec);
+  const auto colon = spec.find(':');
+  if (colon == std::string_view::npos)
+    bad(spec, "expected box:I0-I1,J0-J1,K0-K1, top:N or field:NAME");
+  const std::string_view kind = spec.substr(0, colon), rest = spec.substr(colon + 1);
+  if (kind == "box") {
+    r.kind = RegionSpec::Kind::Box;
+    std::size_t start = 0;
+    for (int a = 0; a < 3; ++a) {
+      const auto comma = rest.find(',', start);
+      if ((a < 2) != (comma != std::string_view::npos))
+        bad(spec, "a box needs exactly three ranges I0-I1,J0-J1,K0-K1");
+      const std::string_view range = rest.substr(start, comma == std::string_view::npos ? std::string_view::npos : comma - start);
+      const auto dash = range.find('-');
+      static constexpr const char* kAxis[3] = {"I", "J", "K"};
+      if (dash == std::string_view::npos) {
+        // A single index "I" is the range I-I.
+        const long v = parse_int(spec, range, kAxis[a]);
+        r.lo[a] = r.hi[a] = static_cast<std::int32_t>(v);
+        if (v < 0 || v > (1L << 30)) bad(spec, std::string(kAxis[a]) + " index " + std::to_string(v) + " out of range");
+      } else {
+        const long lo = parse_int(spec, range.substr(0, dash), kAxis[a]);
+        const long hi = parse_int(spec, range.substr(dash + 1), kAxis[a]);
+        if (lo < 0 || hi < 0 || lo > (1L << 30) || hi > (1L << 30))
+          bad(spec, std::string(kAxis[a]) + " range " + std::string(range) + " out of range");
+        if (hi < lo) bad(spec, std::string(kAxis[a]) + " range " + std::string(range) + " ends before it starts");
+        r.lo[a] = static_cast<std::int32_t>(lo);
+        r.hi[a] = static_cast<std::int32_t>(hi);
+      }
+      start = comma == std::string_view::npos ? rest.size() : comma + 1;
+    }
+  } else if (kind == "top") {
+    r.kind = RegionSpec::Kind::Top;
+    const long n = parse_int(spec, rest, "the layer count");
+    if (n < 1 || n > (1L << 30)) bad(spec, "the layer count must be >= 1");
+    r.layers = static_cast<int>(n);
+  } else if (kind == "field") {
+    r.kind = RegionSpec::Kind::Field;
+    if (rest.empty()) bad(spec, "field: needs an attribute name");
+    r.field = std::string(rest);
+  } else {
+    bad(spec, "unknown kind '" + std::string(kind) + "' (box, top or field)");
+  }
+  return r;
+}
+
+std::vector<char> mark_region(const LatticeMesh& lm, std::span<const RegionSpec> specs) {
+  const std::size_t nh = lm.mesh.n_hexes();
+  std::vector<char> marked(nh, 0);
+  const int r = lm.resolution;
+  const GridDims dims = lm.dims();
+  for (const RegionSpec& s : specs) {
+    std::size_t hits = 0;
+    switch (s.kind) {
+      case RegionSpec::Kind::Box: {
+        for (int a = 0; a < 3; ++a)
+          if (s.hi[a] >= lm.base_dims[a])
+            throw Error("region '" + s.text + "': " + "IJK"[a] + " range " + std::to_string(s.lo[a]) + "-" +
+                        std::to_string(s.hi[a]) + " is outside the grid's cells 0-" + std::to_string(lm.base_dims[a] - 1));
+        for (std::size_t h = 0; h < nh; ++h) {
+          const Cell& c = lm.cell[h];
+          if (c[0] == kNoCell) continue;
+          bool in = true;
+          for (int a = 0; a < 3 && in; ++a) in = (c[a] >> r) >= s.lo[a] && (c[a] >> r) <= s.hi[a];
+          if (in) {
+            hits += !marked[h];
+            marked[h] = 1;
+          }
+        }
+        break;
+      }
+      case RegionSpec::Kind::Top: {
+        if (s.layers > dims[2])
+          throw Error("region '" + s.text + "': the grid has only " + std::to_string(dims[2]) + " cell layers" +
+                      (r ? " at this level" : ""));
+        const int k0 = dims[2] - s.layers;
+        for (std::size_t h = 0; h < nh; ++h) {
+          const Cell& c = lm.cell[h];
+          if (c[0] != kNoCell && c[2] >= k0) {
+            hits += !marked[h];
+            marked[h] = 1;
+          }
+        }
+        break;
+      }
+      case RegionSpec::Kind::Field: {
+        const Attribute* a = lm.mesh.hex_attributes().find(s.field);
+        if (!a) {
+          std::string names;
+          for (const Attribute& x : lm.mesh.hex_attributes().all()) names += (names.empty() ? "" : ", ") + x.name;
+          throw Error("region '" + s.text + "': the mesh has no hex attribute '" + s.field + "'" +
+                      (names.empty() ? std::string(" (it has none)") : " (it has: " + names + ")"));
+        }
+        const std::size_t w = static_cast<std::size_t>(a->components);
+        for (std::size_t h = 0; h < nh; ++h) {
+          if (lm.cell[h][0] == kNoCell) continue;
+          const bool nonzero = a->is_int() ? std::get<0>(a->values)[h * w] != 0 : std::get<1>(a->values)[h * w] != 0.0;
+          if (nonzero) {
+            hits += !marked[h];
+            marked[h] = 1;
+          }
+        }
+        break;
+      }
+    }
+    (void)hits;
+  }
+  std::size_t total = 0;
+  for (char m : marked) total += m != 0;
+  if (total == 0) {
+    std::string all;
+    for (const RegionSpec& s : specs) all += (all.empty() ? "" : " ") + s.text;
+    throw Error("region '" + all + "' selects no cell" + (r ? " of the finest lattice (level " + std::to_string(r + 1) + ")" : ""));
+  }
+  return marked;
+}
+
+}  // namespace hexdual::refine

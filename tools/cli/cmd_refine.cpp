@@ -1,0 +1,312 @@
+// hexdual refine: conforming 2-refinement of a structured grid (refine/refine.hpp),
+// the thesis-style quality table per iteration, or the plan alone (--plan).
+#include <chrono>
+#include <cstdio>
+#include <iostream>
+#include <unistd.h>
+
+#include "cli.hpp"
+#include "hexdual/core/dem.hpp"
+#include "hexdual/core/grid.hpp"
+#include "hexdual/core/io.hpp"
+#include "hexdual/core/quality.hpp"
+#include "hexdual/refine/refine.hpp"
+
+namespace {
+
+using namespace hexdual;
+using namespace hexdual::refine;
+
+constexpr const char* kHelp =
+    "usage: hexdual refine (MESH | --grid NXxNYxNZ | --dem FILE.asc --columns CXxCY --layers N [--depth D])\n"
+    "                      --region SPEC [--region SPEC ...] [--levels N] [--no-closure] [--order xyz]\n"
+    "                      [--plan] -o OUT [--binary] [--format NAME] [--json] [--quiet]\n"
+    "\n"
+    "Conforming 2-refinement (each refined hex split 1 to 8) of a structured grid, with a\n"
+    "two-layer transition of the templates a-f (hexdual templates list), planned as sheet\n"
+    "insertions and checked (0 dangling chords, every face in at most two hexes, a closed\n"
+    "manifold boundary, 0 inverted hexes) before anything is written.\n"
+    "\n"
+    "The grid: MESH (a file holding one structured block), or a box grid of unit cells\n"
+    "(--grid), or a terrain grid from an ESRI ASCII DEM (--dem, as `hexdual grid --dem`).\n"
+    "\n"
+    "SPEC (several --region are united):\n"
+    "  box:I0-I1,J0-J1,K0-K1   input cells I0..I1 x J0..J1 x K0..K1 (inclusive, 0-based)\n"
+    "  top:N                   the N cell layers under the +z boundary (on a DEM: the terrain)\n"
+    "  field:NAME              cells whose cell data NAME is not 0\n"
+    "With --levels N the region is evaluated again on the finest cells of the latest level and\n"
+    "refined again (top:N counts layers of the finest cells; a box is the region its input\n"
+    "cells cover).\n"
+    "\n"
+    "Closure grows the marked cells until they can be refined, and reports what it added:\n"
+    "each connected part to its bounding box, parts whose transitions would overlap merged,\n"
+    "an odd number of layers along an axis grown by one unless it ends on the domain\n"
+    "boundary; at later levels a box shrinks where its transition would leave the finest\n"
+    "cells. --no-closure refuses such a region instead, naming the rule and the cells.\n"
+    "--order xyz  the family order f1 f2 f3 (default: per zone, fewest hexes, then the best\n"
+    "             template quality)\n"
+    "--plan       print the plan (sheets per family: pieces, rows, U-turns, slabs; template\n"
+    "             counts) and build nothing; no -o needed\n"
+    "--binary     binary payload where the format has one; --format NAME: vtk, vtu, mesh,\n"
+    "             msh2, msh4, ovm (default from OUT's extension)\n"
+    "--quiet      no progress on stderr (it is shown only on a terminal, for runs over a second)\n"
+    "\n"
+    "Prints the thesis's table per iteration (Iteration, # Elements, Ave, Std Dev, Min, Max of\n"
+    "the scaled Jacobian; iteration 0 is the input), the closure report and the family orders.\n"
+    "--json: {\"iterations\":[{\"elements\",\"ave\",\"std\",\"min\",\"max\",\"inverted\"}],\"closure_added\",\n"
+    "\"levels\":[{\"level\",\"closure\":{...},\"zones\":[...],\"template_counts\":{...},\"seconds\"}],\"output\"}.\n"
+    "Cell data of OUT: level, source_cell, template (1-6 = a-f, 0 = unchanged), scaled_jacobian,\n"
+    "and the input's cell data carried to the children (ijk as source_ijk).\n"
+    "Exit 1 with a one-line reason and no OUT for: a region outside the grid, an empty region,\n"
+    "a malformed SPEC, a mesh that is not a structured grid, a region --no-closure refuses.\n";
+
+constexpr const char* kAxis[3] = {"x", "y", "z"};
+
+std::string with_commas(std::size_t v) {
+  const std::string d = std::to_string(v);
+  std::string n;
+  for (std::size_t i = 0; i < d.size(); ++i) {
+    if (i > 0 && (d.size() - i) % 3 == 0) n.push_back(',');
+    n.push_back(d[i]);
+  }
+  return n;
+}
+
+std::string table_row(int iteration, const QualityTable& t) {
+  char line[200];
+  std::snprintf(line, sizeof line, "%-11d%-12s%-10.4f%-11.2E%-10.4f%.4f", iteration, with_commas(t.elements).c_str(),
+                t.ave, t.std, t.min, t.max);
+  return line;
+}
+
+void zone_json(cli::Json& j, const Zone& z) {
+  j.begin_object().key("urz").value(z.urz.str()).key("order").value(order_name(z.order));
+  j.key("output_hexes").value(z.output_hexes).key("min_template_quality").value(z.min_template_quality);
+  j.key("families").begin_array();
+  for (const SheetFamily& f : z.families) {
+    j.begin_object().key("axis").value(kAxis[f.axis]).key("rank").value(f.rank).key("region").value(f.region.str());
+    j.key("grown").begin_array();
+    for (int a = 0; a < 3; ++a)
+      if (f.grown[static_cast<std::size_t>(a)]) j.value(kAxis[a]);
+    j.end_array();
+    j.key("pieces").value(f.pieces.size()).key("piece_planes").begin_array();
+    for (int p : f.pieces) j.value(p);
+    j.end_array();
+    j.key("rows").begin_array();
+    for (const Row& r : f.rows) {
+      j.begin_object().key("plane").value(r.plane).key("on_domain_boundary").value(r.on_domain_boundary);
+      j.key("closed").value(r.closed).key("faces").value(r.faces).key("nodes").value(r.nodes).end_object();
+    }
+    j.end_array();
+    j.key("slab_cells").value(f.slab_cells).key("uturn_hexes").value(f.uturn_hexes).end_object();
+  }
+  j.end_array();
+  j.key("orders_tried").begin_array();
+  for (const Zone::Tried& t : z.tried) {
+    j.begin_object().key("order").value(order_name(t.order));
+    if (t.hexes == static_cast<std::size_t>(-1)) j.key("hexes").null();
+    else j.key("hexes").value(t.hexes);
+    j.key("min_template_quality").value(t.min_quality).end_object();
+  }
+  j.end_array().end_object();
+}
+
+void closure_json(cli::Json& j, const ClosureReport& c) {
+  j.begin_object().key("marked").value(c.marked).key("refined").value(c.refined).key("added").value(static_cast<long long>(c.added));
+  j.key("steps").begin_array();
+  for (const ClosureStep& s : c.steps)
+    j.begin_object().key("rule").value(s.rule).key("cells").value(static_cast<long long>(s.added)).key("detail").value(s.detail).end_object();
+  j.end_array().end_object();
+}
+
+void template_counts_json(cli::Json& j, const RefinementPlan& p) {
+  const auto lib = templates::default_library();
+  j.begin_object();
+  for (std::size_t i = 0; i < p.template_uses.size(); ++i)
+    if (p.template_uses[i]) j.key(lib[i].name).value(p.template_uses[i]);
+  j.end_object();
+}
+
+std::string closure_text(const ClosureReport& c) {
+  std::string s = "closure: " + with_commas(c.marked) + " cells marked, " + with_commas(c.refined) + " refined (" +
+                  (c.added >= 0 ? "+" : "") + std::to_string(c.added) + ")";
+  if (c.steps.empty()) s += ": the region was already refinable";
+  s += "\n";
+  for (const ClosureStep& st : c.steps)
+    s += "  " + st.rule + ": " + (st.added >= 0 ? "+" : "") + std::to_string(st.added) + " cells, " + st.detail + "\n";
+  return s;
+}
+
+std::string plan_text(const RefinementPlan& p) {
+  std::string s;
+  for (const Zone& z : p.zones) {
+    s += "zone " + z.urz.str() + ": family order " + order_name(z.order) + " (" + with_commas(z.output_hexes) +
+         " hexes, templates' min scaled Jacobian " + std::to_string(z.min_template_quality).substr(0, 6) + ")\n";
+    for (const SheetFamily& f : z.families) {
+      s += std::string("  family ") + kAxis[f.axis] + " (priority " + std::to_string(f.rank) + "): " +
+           std::to_string(f.pieces.size()) + " pieces, region " + f.region.str();
+      if (f.slab_cells) s += " (" + with_commas(f.slab_cells) + " slab cells)";
+      s += ", rows at";
+      for (const Row& r : f.rows) {
+        s.append(" ").append(std::to_string(r.plane));
+        if (r.on_domain_boundary) s.append("(boundary)");
+        if (r.closed) s.append("(closed)");
+      }
+      if (f.rows.empty()) s += " none";
+      s += ", " + with_commas(f.uturn_hexes) + " U-turn hexes\n";
+    }
+  }
+  const auto lib = templates::default_library();
+  s += "templates:";
+  for (std::size_t i = 0; i < p.template_uses.size(); ++i)
+    if (p.template_uses[i]) s += " " + lib[i].name + " (" + lib[i].label + ") x" + with_commas(p.template_uses[i]);
+  s += "\n";
+  return s;
+}
+
+int run(int argc, char** argv) {
+  const cli::Args args(argc, argv, {"no-closure", "plan", "binary", "quiet"});
+  if (args.help()) return cli::print_help(kHelp);
+  args.allow({"grid", "dem", "columns", "layers", "depth", "region", "levels", "no-closure", "order", "plan", "o", "binary",
+              "format", "quiet"});
+  const bool plan_mode = args.has("plan");
+  const int sources = int(!args.positional().empty()) + int(args.has("grid")) + int(args.has("dem"));
+  if (sources != 1 || args.positional().size() > 1) throw cli::UsageError("give exactly one of MESH, --grid and --dem");
+  RefineOptions o;
+  for (const std::string& s : args.all("region")) o.regions.push_back(parse_region(s));
+  if (o.regions.empty()) throw cli::UsageError("give at least one --region SPEC");
+  if (auto l = args.get("levels")) {
+    const auto v = cli::parse_dims(*l, 1, "--levels");
+    if (v[0] > 12) throw cli::UsageError("--levels: at most 12");
+    o.levels = static_cast<int>(v[0]);
+  }
+  o.closure = !args.has("no-closure");
+  if (auto ord = args.get("order")) o.plan.order = parse_order(*ord);
+  std::string out;
+  WriteOptions wo;
+  if (!plan_mode) {
+    out = args.require("o");
+    wo.format = args.get("format") ? format_from_name(*args.get("format")) : format_from_path(out);
+    wo.binary = args.has("binary");
+  }
+
+  HexMesh grid;
+  std::string what;
+  if (args.has("grid")) {
+    for (const char* k : {"columns", "layers", "depth"})
+      if (args.has(k)) throw cli::UsageError(std::string("--") + k + " belongs to --dem");
+    const auto d = cli::parse_dims(*args.get("grid"), 3, "--grid");
+    for (long v : d)
+      if (v > 4096) throw cli::UsageError("--grid: cell counts must be at most 4096");
+    grid = box_grid({int(d[0]), int(d[1]), int(d[2])}, {double(d[0]), double(d[1]), double(d[2])});
+    what = "--grid " + *args.get("grid");
+  } else if (args.has("dem")) {
+    const auto c = cli::parse_dims(args.require("columns"), 2, "--columns");
+    const auto l = cli::parse_dims(args.require("layers"), 1, "--layers");
+    if (c[0] > 20000 || c[1] > 20000 || l[0] > 20000) throw cli::UsageError("--columns/--layers: at most 20000");
+    TerrainOptions t;
+    t.columns_x = int(c[0]);
+    t.columns_y = int(c[1]);
+    t.layers = int(l[0]);
+    if (args.has("depth")) {
+      const auto dv = cli::parse_numbers(*args.get("depth"), "--depth");
+      if (dv.size() != 1 || !(dv[0] > 0)) throw cli::UsageError("--depth: expected one positive number");
+      t.depth = dv[0];
+    }
+    grid = terrain_grid(read_esri_ascii(*args.get("dem")), t).mesh;
+    what = *args.get("dem");
+  } else {
+    for (const char* k : {"columns", "layers", "depth"})
+      if (args.has(k)) throw cli::UsageError(std::string("--") + k + " belongs to --dem");
+    what = args.positional()[0];
+    grid = read_mesh(what);
+  }
+
+  if (plan_mode) {
+    const PlanOnly p = plan_only(std::move(grid), o, what);
+    if (args.has("json")) {
+      cli::Json j;
+      j.begin_object().key("closure");
+      closure_json(j, p.closure);
+      j.key("closure_added").value(static_cast<long long>(p.closure.added));
+      j.key("zones").begin_array();
+      for (const Zone& z : p.plan.zones) zone_json(j, z);
+      j.end_array();
+      j.key("template_counts");
+      template_counts_json(j, p.plan);
+      j.key("refined_hexes").value(p.plan.refined_hexes).key("output_hexes").value(p.plan.output_hexes);
+      j.key("sound").value(p.problems.empty()).key("problems").begin_array();
+      for (const PlanProblem& q : p.problems)
+        j.begin_object().key("rule").value(q.rule).key("where").value(q.where).key("detail").value(q.detail).end_object();
+      j.end_array().end_object();
+      std::cout << j.str() << '\n';
+    } else {
+      std::cout << closure_text(p.closure) << plan_text(p.plan) << "refined hexes " << with_commas(p.plan.refined_hexes)
+                << ", output hexes " << with_commas(p.plan.output_hexes) << "\n";
+      if (p.problems.empty()) std::cout << "plan: sound (every mask has a template, every piece is paired)\n";
+      for (const PlanProblem& q : p.problems) std::cout << "problem: " << q.rule << ": " << q.where << ": " << q.detail << '\n';
+    }
+    return p.problems.empty() ? 0 : 1;
+  }
+
+  (void)format_from_path(out);
+  const bool show_progress = !args.has("quiet") && isatty(STDERR_FILENO);
+  const auto t_start = std::chrono::steady_clock::now();
+  if (show_progress)
+    o.progress = [&](const std::string& phase, double f) {
+      const double s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t_start).count();
+      if (s > 1.0) std::fprintf(stderr, "\rrefine: %3.0f%% %-48s", 100 * f, phase.c_str());
+    };
+  RefineResult r = hexdual::refine::refine(std::move(grid), o, what);
+  if (show_progress && std::chrono::duration<double>(std::chrono::steady_clock::now() - t_start).count() > 1.0)
+    std::fprintf(stderr, "\rrefine: writing %-52s\r", out.c_str());
+  store_scaled_jacobian(r.mesh);
+  write_mesh(r.mesh, out, wo);
+  if (show_progress) std::fprintf(stderr, "%-70s\r", "");
+
+  if (args.has("json")) {
+    cli::Json j;
+    j.begin_object().key("iterations").begin_array();
+    for (const IterationReport& it : r.iterations) {
+      j.begin_object().key("elements").value(it.quality.elements).key("ave").value(it.quality.ave);
+      j.key("std").value(it.quality.std).key("min").value(it.quality.min).key("max").value(it.quality.max);
+      j.key("inverted").value(it.quality.inverted).end_object();
+    }
+    j.end_array();
+    long long added = 0;
+    for (std::size_t i = 1; i < r.iterations.size(); ++i) added += r.iterations[i].closure.added;
+    j.key("closure_added").value(added);
+    j.key("levels").begin_array();
+    for (std::size_t i = 1; i < r.iterations.size(); ++i) {
+      const IterationReport& it = r.iterations[i];
+      j.begin_object().key("level").value(it.level).key("closure");
+      closure_json(j, it.closure);
+      j.key("zones").begin_array();
+      for (const Zone& z : it.plan.zones) zone_json(j, z);
+      j.end_array().key("template_counts");
+      template_counts_json(j, it.plan);
+      j.key("check").begin_object().key("conforming").value(it.check.conforming).key("dangling_chords").value(it.check.dangling_chords);
+      j.key("boundary_euler").value(static_cast<long long>(it.check.boundary_euler)).key("inverted").value(it.check.inverted).end_object();
+      j.key("seconds").begin_object().key("plan").value(it.seconds_plan).key("instantiate").value(it.seconds_instantiate);
+      j.key("check").value(it.seconds_check).end_object().end_object();
+    }
+    j.end_array().key("output").value(out).end_object();
+    std::cout << j.str() << '\n';
+  } else {
+    for (std::size_t i = 1; i < r.iterations.size(); ++i) {
+      const IterationReport& it = r.iterations[i];
+      std::cout << "level " << it.level << ": " << closure_text(it.closure) << plan_text(it.plan)
+                << "check: conforming, 0 dangling chords, boundary Euler characteristic " << it.check.boundary_euler
+                << ", " << it.check.inverted << " inverted\n";
+    }
+    std::cout << "Iteration  # Elements  Ave       Std Dev    Min       Max\n";
+    for (std::size_t i = 0; i < r.iterations.size(); ++i) std::cout << table_row(int(i), r.iterations[i].quality) << '\n';
+    std::cout << "wrote " << out << ": " << with_commas(r.mesh.n_hexes()) << " hexes, " << with_commas(r.mesh.n_vertices())
+              << " vertices\n";
+  }
+  return 0;
+}
+
+}  // namespace
+
+HEXDUAL_COMMAND("refine", "conforming 2-refinement of a structured grid (one-, two-, three-directional, levels)", run);
