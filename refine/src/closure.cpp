@@ -74,42 +74,18 @@ std::optional<Cell> non_finest_cell(const LatticeMesh& lm, const CellBox& b) {
 
 }  // namespace
 
-std::vector<CellBox> close_region(const LatticeMesh& lm, std::span<const char> marked, bool allow_growth,
-                                  ClosureReport& report) {
-  const GridDims D = lm.dims();
-  report = ClosureReport{};
-  for (char m : marked) report.marked += m != 0;
+namespace {
+
+/// The rules after "box", to a fixpoint: merge, pairing and (with a mesh at resolution
+/// >= 1) fine cells. `lm` may be null: then the boxes are abstract (cells of a lattice of
+/// `D` cells that need not exist yet) and the fine-cells rule does not apply.
+void close_boxes_impl(const LatticeMesh* lm, const GridDims& D, std::vector<CellBox>& boxes, bool allow_growth,
+                      ClosureReport& report) {
   auto refuse = [&](const std::string& rule, const std::string& what) {
     throw RefineError("closure rule '" + rule + "': " + what + "; refused (--no-closure: the region must already satisfy it)");
   };
-
-  std::vector<CellBox> boxes;
-  for (const auto& [box, n] : components(lm, marked)) {
-    const std::int64_t extra = box.volume() - static_cast<std::int64_t>(n);
-    if (extra > 0) {
-      if (!allow_growth) {
-        // Name a cell of the bounding box that is not marked.
-        Cell hole = box.lo;
-        for (int k = box.lo[2]; k <= box.hi[2]; ++k)
-          for (int j = box.lo[1]; j <= box.hi[1]; ++j)
-            for (int i = box.lo[0]; i <= box.hi[0]; ++i) {
-              const HexId h = lm.hex_at({i, j, k});
-              if (!h.is_valid() || !marked[h.idx()]) {
-                hole = {i, j, k};
-                k = box.hi[2] + 1, j = box.hi[1] + 1, i = box.hi[0] + 1;
-              }
-            }
-        refuse("box", "the marked cells around cell " + cell_str(box.lo) + " are not a box: their bounding box " +
-                          box.str() + " has " + std::to_string(extra) + " unmarked cells (e.g. cell " + cell_str(hole) + ")");
-      }
-      report.steps.push_back({"box", extra, "cells " + box.str() + ": a component of " + std::to_string(n) +
-                                                " marked cells grew to its bounding box"});
-    }
-    boxes.push_back(box);
-  }
-
-  const int r = lm.resolution;
-  for (int round = 0; round < 1000; ++round) {
+  const int r = lm ? lm->resolution : 0;
+  for (int round = 0; round < 100000; ++round) {
     bool changed = false;
     // merge: transition zones (two layers) must not share a cell.
     for (std::size_t i = 0; i < boxes.size() && !changed; ++i)
@@ -119,7 +95,13 @@ std::vector<CellBox> close_region(const LatticeMesh& lm, std::span<const char> m
         if (!allow_growth)
           refuse("merge", "boxes " + boxes[i].str() + " and " + boxes[j].str() +
                               " are closer than their two-layer transition zones allow (they would merge into " + m.str() + ")");
-        report.steps.push_back({"merge", m.volume() - boxes[i].volume() - boxes[j].volume(),
+        // Cells the two boxes already share are not added twice.
+        CellBox both = boxes[i];
+        for (int a = 0; a < 3; ++a) {
+          both.lo[a] = std::max(boxes[i].lo[a], boxes[j].lo[a]);
+          both.hi[a] = std::min(boxes[i].hi[a], boxes[j].hi[a]);
+        }
+        report.steps.push_back({"merge", m.volume() - boxes[i].volume() - boxes[j].volume() + both.volume(),
                                 "boxes " + boxes[i].str() + " and " + boxes[j].str() + " merged into " + m.str() +
                                     " (their transition zones overlap)"});
         boxes[i] = m;
@@ -135,7 +117,7 @@ std::vector<CellBox> close_region(const LatticeMesh& lm, std::span<const char> m
         // Grow on the high side unless that layer is not all finest cells (levels >= 2).
         CellBox layer = b;
         layer.lo[a] = layer.hi[a] = b.hi[a] + 1;
-        if (r > 0 && non_finest_cell(lm, layer)) --g.lo[a];
+        if (lm && r > 0 && non_finest_cell(*lm, layer)) --g.lo[a];
         else ++g.hi[a];
         if (!allow_growth)
           refuse("pairing", "box " + b.str() + " has " + std::to_string(b.size(a)) + " cell layers along " + kAxisName[a] +
@@ -150,15 +132,15 @@ std::vector<CellBox> close_region(const LatticeMesh& lm, std::span<const char> m
     }
     if (changed) continue;
     // fine cells: at resolution >= 1 the transition must lie in cells of the finest lattice.
-    if (r > 0) {
-      for (std::size_t i = 0; i < boxes.size(); ++i) {
+    if (lm && r > 0) {
+      for (std::size_t i = 0; i < boxes.size() && !changed; ++i) {
         CellBox& b = boxes[i];
-        if (const auto bad = non_finest_cell(lm, b))
+        if (const auto bad = non_finest_cell(*lm, b))
           throw RefineError("level " + std::to_string(r + 1) + ": the region's box " + b.str() + " holds cell " +
                             cell_str(*bad) + ", which is not a cell of the finest lattice (refine it at an earlier level)");
         const CellBox near = b.grown(1).clipped(D);
-        for (int a = 0; a < 3; ++a)
-          for (int s = 0; s < 2; ++s) {
+        for (int a = 0; a < 3 && !changed; ++a)
+          for (int s = 0; s < 2 && !changed; ++s) {
             CellBox layer = near;
             if (s == 0) {
               if (b.lo[a] == 0) continue;
@@ -167,10 +149,17 @@ std::vector<CellBox> close_region(const LatticeMesh& lm, std::span<const char> m
               if (b.hi[a] == D[a] - 1) continue;
               layer.lo[a] = layer.hi[a] = b.hi[a] + 1;
             }
-            const auto bad = non_finest_cell(lm, layer);
+            const auto bad = non_finest_cell(*lm, layer);
             if (!bad) continue;
+            // Shrink that side; keep an even count when the box stays inside the domain
+            // along this axis (the pairing rule would grow it back otherwise).
             CellBox g = b;
-            (s == 0 ? g.lo[a] : g.hi[a]) += s == 0 ? 1 : -1;
+            if (s == 0) ++g.lo[a];
+            else --g.hi[a];
+            if (!g.empty() && g.size(a) % 2 == 1 && g.lo[a] > 0 && g.hi[a] < D[a] - 1) {
+              if (s == 0) ++g.lo[a];
+              else --g.hi[a];
+            }
             if (!allow_growth)
               refuse("fine cells", "box " + b.str() + ": its transition would reach cell " + cell_str(*bad) +
                                        ", which is not a cell of the finest lattice (closure would shrink it to " +
@@ -181,30 +170,58 @@ std::vector<CellBox> close_region(const LatticeMesh& lm, std::span<const char> m
                                         " side would reach cell " + cell_str(*bad) + ", not a cell of the finest lattice"});
             b = g;
             changed = true;
-            a = 3;
-            break;
           }
-        if (changed) break;
       }
-      if (changed) {
-        std::erase_if(boxes, [](const CellBox& b) { return b.empty(); });
-        // A shrunk box with an odd interior count must not grow back: shrink it once more.
-        for (CellBox& b : boxes)
-          for (int a = 0; a < 3; ++a)
-            if (b.size(a) % 2 == 1 && b.lo[a] > 0 && b.hi[a] < D[a] - 1 && b.size(a) >= 1) {
-              CellBox g = b;
-              --g.hi[a];
-              report.steps.push_back({"fine cells", g.volume() - b.volume(),
-                                      "box " + b.str() + " shrank to " + (g.empty() ? std::string("nothing") : g.str()) +
-                                          " to keep an even number of layers along " + kAxisName[a]});
-              b = g;
-            }
-        std::erase_if(boxes, [](const CellBox& b) { return b.empty(); });
-        continue;
-      }
+      std::erase_if(boxes, [](const CellBox& b) { return b.empty(); });
+      if (changed) continue;
     }
     break;
   }
+}
+
+}  // namespace
+
+std::vector<CellBox> component_boxes(const LatticeMesh& lm, std::span<const char> marked) {
+  std::vector<CellBox> out;
+  for (const auto& [box, n] : components(lm, marked)) out.push_back(box);
+  return out;
+}
+
+std::vector<CellBox> close_boxes(const GridDims& dims, std::vector<CellBox> boxes, ClosureReport& report) {
+  close_boxes_impl(nullptr, dims, boxes, true, report);
+  std::sort(boxes.begin(), boxes.end(), [](const CellBox& x, const CellBox& y) { return x.lo < y.lo; });
+  return boxes;
+}
+
+std::vector<CellBox> close_region(const LatticeMesh& lm, std::span<const char> marked, bool allow_growth,
+                                  ClosureReport& report) {
+  const GridDims D = lm.dims();
+  report = ClosureReport{};
+  for (char m : marked) report.marked += m != 0;
+  std::vector<CellBox> boxes;
+  for (const auto& [box, n] : components(lm, marked)) {
+    const std::int64_t extra = box.volume() - static_cast<std::int64_t>(n);
+    if (extra > 0) {
+      if (!allow_growth) {
+        // Name a cell of the bounding box that is not marked.
+        std::optional<Cell> hole;
+        for (int k = box.lo[2]; k <= box.hi[2] && !hole; ++k)
+          for (int j = box.lo[1]; j <= box.hi[1] && !hole; ++j)
+            for (int i = box.lo[0]; i <= box.hi[0] && !hole; ++i) {
+              const HexId h = lm.hex_at({i, j, k});
+              if (!h.is_valid() || !marked[h.idx()]) hole = Cell{i, j, k};
+            }
+        throw RefineError("closure rule 'box': the marked cells around cell " + cell_str(box.lo) +
+                          " are not a box: their bounding box " + box.str() + " has " + std::to_string(extra) +
+                          " unmarked cells (e.g. cell " + cell_str(hole.value_or(box.lo)) +
+                          "); refused (--no-closure: the region must already satisfy it)");
+      }
+      report.steps.push_back({"box", extra, "cells " + box.str() + ": a component of " + std::to_string(n) +
+                                                " marked cells grew to its bounding box"});
+    }
+    boxes.push_back(box);
+  }
+  close_boxes_impl(&lm, D, boxes, allow_growth, report);
   if (boxes.empty()) throw RefineError("nothing left to refine after closure (every box shrank away)");
   std::sort(boxes.begin(), boxes.end(), [](const CellBox& x, const CellBox& y) { return x.lo < y.lo; });
   for (const CellBox& b : boxes) report.refined += static_cast<std::size_t>(b.volume());

@@ -31,6 +31,27 @@ LatticeMesh start(HexMesh grid, const std::string& what) {
   return lm;
 }
 
+/// Marks the cells of the nesting boxes (levels still to come need them refined);
+/// returns how many were not marked already. With closure off, refuses instead.
+std::int64_t add_nesting(const LatticeMesh& lm, const std::vector<CellBox>& boxes, std::vector<char>& marked, bool allow,
+                         int level) {
+  std::int64_t added = 0;
+  for (const CellBox& b : boxes)
+    for (int k = b.lo[2]; k <= b.hi[2]; ++k)
+      for (int j = b.lo[1]; j <= b.hi[1]; ++j)
+        for (int i = b.lo[0]; i <= b.hi[0]; ++i) {
+          const HexId h = lm.hex_at({i, j, k});
+          if (!h.is_valid() || marked[h.idx()]) continue;
+          if (!allow)
+            throw RefineError("closure rule 'nesting': level " + std::to_string(level) + " must also refine cell " +
+                              std::to_string(i) + "," + std::to_string(j) + "," + std::to_string(k) + " (box " + b.str() +
+                              ") so that the next level's transition lies in refined cells; refused (--no-closure)");
+          marked[h.idx()] = 1;
+          ++added;
+        }
+  return added;
+}
+
 std::string problems_text(const std::vector<PlanProblem>& problems) {
   std::string s;
   const std::size_t shown = std::min<std::size_t>(problems.size(), 8);
@@ -38,6 +59,57 @@ std::string problems_text(const std::vector<PlanProblem>& problems) {
     s += "\n  " + problems[i].rule + ": " + problems[i].where + ": " + problems[i].detail;
   if (problems.size() > shown) s += "\n  ... and " + std::to_string(problems.size() - shown) + " more";
   return s;
+}
+
+/// The specs' regions as boxes of the lattice of resolution r over the input grid: a
+/// box and top:N exactly, a field as the bounding boxes of its input cells' components.
+std::vector<CellBox> spec_boxes(const LatticeMesh& input, std::span<const RegionSpec> specs, int r) {
+  std::vector<CellBox> out;
+  const GridDims D{input.base_dims[0] << r, input.base_dims[1] << r, input.base_dims[2] << r};
+  for (const RegionSpec& s : specs) {
+    switch (s.kind) {
+      case RegionSpec::Kind::Box:
+        out.push_back({{s.lo[0] << r, s.lo[1] << r, s.lo[2] << r},
+                       {((s.hi[0] + 1) << r) - 1, ((s.hi[1] + 1) << r) - 1, ((s.hi[2] + 1) << r) - 1}});
+        break;
+      case RegionSpec::Kind::Top:
+        out.push_back({{0, 0, std::max(0, D[2] - s.layers)}, {D[0] - 1, D[1] - 1, D[2] - 1}});
+        break;
+      case RegionSpec::Kind::Field: {
+        const RegionSpec one[1] = {s};
+        for (const CellBox& b : component_boxes(input, mark_region(input, one)))
+          out.push_back({{b.lo[0] << r, b.lo[1] << r, b.lo[2] << r},
+                         {((b.hi[0] + 1) << r) - 1, ((b.hi[1] + 1) << r) - 1, ((b.hi[2] + 1) << r) - 1}});
+        break;
+      }
+    }
+  }
+  return out;
+}
+
+/// For each level L < levels, the URZ boxes (resolution L-1) it must refine so that every
+/// later level's transition lies in refined cells: planned from the last level down, each
+/// level's boxes are its own region and the parents of the next level's boxes grown by one
+/// layer, closed by the merge and pairing rules. nest[L] for L = 1 .. levels-1.
+std::vector<std::vector<CellBox>> nesting_boxes(const LatticeMesh& input, std::span<const RegionSpec> specs, int levels) {
+  std::vector<std::vector<CellBox>> nest(static_cast<std::size_t>(levels) + 1);
+  if (levels < 2) return nest;
+  ClosureReport scratch;
+  auto dims = [&](int r) {
+    return GridDims{input.base_dims[0] << r, input.base_dims[1] << r, input.base_dims[2] << r};
+  };
+  std::vector<CellBox> upper = close_boxes(dims(levels - 1), spec_boxes(input, specs, levels - 1), scratch);
+  for (int L = levels - 1; L >= 1; --L) {
+    const int r = L - 1;
+    std::vector<CellBox> demand = spec_boxes(input, specs, r);
+    for (const CellBox& b : upper) {
+      const CellBox g = b.grown(1).clipped(dims(r + 1));
+      demand.push_back({{g.lo[0] / 2, g.lo[1] / 2, g.lo[2] / 2}, {g.hi[0] / 2, g.hi[1] / 2, g.hi[2] / 2}});
+    }
+    upper = close_boxes(dims(r), std::move(demand), scratch);
+    nest[static_cast<std::size_t>(L)] = upper;
+  }
+  return nest;
 }
 
 }  // namespace
@@ -75,14 +147,27 @@ RefineResult refine(HexMesh grid, const RefineOptions& options, const std::strin
   IterationReport first;
   first.quality = quality_table(lm.mesh);
   out.iterations.push_back(std::move(first));
+  const auto nest = nesting_boxes(lm, options.regions, options.levels);
   for (int level = 1; level <= options.levels; ++level) {
     const double base = double(level - 1) / options.levels, step = 1.0 / options.levels;
     IterationReport it;
     it.level = level;
     auto t0 = std::chrono::steady_clock::now();
     progress("level " + std::to_string(level) + ": planning", base);
-    const std::vector<char> marked = mark_region(lm, options.regions);
+    std::vector<char> marked = mark_region(lm, options.regions);
+    const std::int64_t nested = add_nesting(lm, nest[static_cast<std::size_t>(level)], marked, options.closure, level);
     const std::vector<CellBox> boxes = close_region(lm, marked, options.closure, it.closure);
+    if (nested > 0) {
+      it.closure.marked -= static_cast<std::size_t>(nested);
+      it.closure.added += nested;
+      std::string list;
+      for (const CellBox& b : nest[static_cast<std::size_t>(level)]) {
+        if (!list.empty()) list.append(" ");
+        list.append(b.str());
+      }
+      it.closure.steps.insert(it.closure.steps.begin(),
+                              {"nesting", nested, "cells " + list + ": the later levels' transitions need them refined"});
+    }
     it.plan = plan_refinement(lm, boxes, options.plan);
     const auto problems = validate_plan(lm, it.plan);
     if (!problems.empty())

@@ -74,6 +74,13 @@ struct ClosureReport {
 [[nodiscard]] std::vector<CellBox> close_region(const LatticeMesh& lm, std::span<const char> marked, bool allow_growth,
                                                 ClosureReport& report);
 
+/// Bounding boxes of the 6-connected components of the marked cells.
+[[nodiscard]] std::vector<CellBox> component_boxes(const LatticeMesh& lm, std::span<const char> marked);
+
+/// The rules "merge" and "pairing" on boxes of a lattice of `dims` cells that need not
+/// exist yet (used to plan ahead for later levels); steps are appended to `report`.
+[[nodiscard]] std::vector<CellBox> close_boxes(const GridDims& dims, std::vector<CellBox> boxes, ClosureReport& report);
+
 /// A refinement request that cannot be planned or whose result fails the checks.
 class RefineError : public Error {
  public:
