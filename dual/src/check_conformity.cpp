@@ -269,7 +269,8 @@ bool link_is_one_cycle(std::span<const std::array<std::uint32_t, 2>> link) {
   return steps == k;
 }
 
-ConformityReport run_checks(std::span<const Vec3> pts, std::span<const HexCell> cells, const FaceTable& ft) {
+ConformityReport run_checks(std::span<const Vec3> pts, std::span<const HexCell> cells, const FaceTable& ft,
+                            std::span<const double> sj = {}) {
   ConformityReport r;
   const std::size_t nh = cells.size(), nv = pts.size(), nf = ft.uses.size();
   r.hexes = nh;
@@ -287,6 +288,10 @@ ConformityReport run_checks(std::span<const Vec3> pts, std::span<const HexCell> 
 
   // ---- inverted hexes ----
   for (std::size_t h = 0; h < nh; ++h) {
+    if (!sj.empty()) {
+      if (sj[h] < 0) r.inverted_list.push_back(HexId(static_cast<std::uint32_t>(h)));
+      continue;
+    }
     HexPoints p;
     for (int i = 0; i < 8; ++i) p[i] = pts[cells[h][i]];
     if (scaled_jacobian(p) < 0) r.inverted_list.push_back(HexId(static_cast<std::uint32_t>(h)));
@@ -552,6 +557,13 @@ ConformityReport run_checks(std::span<const Vec3> pts, std::span<const HexCell> 
 
 ConformityReport check_conformity(const HexMesh& mesh) {
   return run_checks(mesh.points(), mesh.cells(), faces_from_mesh(mesh));
+}
+
+ConformityReport check_conformity(const HexMesh& mesh, std::span<const double> scaled_jacobians) {
+  if (scaled_jacobians.size() != mesh.n_hexes())
+    throw Error("check_conformity: " + std::to_string(scaled_jacobians.size()) + " scaled Jacobians for " +
+                std::to_string(mesh.n_hexes()) + " hexes");
+  return run_checks(mesh.points(), mesh.cells(), faces_from_mesh(mesh), scaled_jacobians);
 }
 
 ConformityReport check_cells(std::span<const Vec3> points, std::span<const HexCell> cells) {

@@ -114,8 +114,9 @@ std::vector<std::vector<CellBox>> nesting_boxes(const LatticeMesh& input, std::s
 
 }  // namespace
 
-ConformityReport check_refined(const HexMesh& result, std::int64_t input_boundary_euler, int level) {
-  ConformityReport r = check_conformity(result);
+ConformityReport check_refined(const HexMesh& result, std::span<const double> scaled_jacobians,
+                               std::int64_t input_boundary_euler, int level) {
+  ConformityReport r = check_conformity(result, scaled_jacobians);
   std::string bad;
   auto add = [&](const std::string& s) { bad += (bad.empty() ? "" : "; ") + s; };
   if (r.dangling_chords) {
@@ -134,7 +135,7 @@ ConformityReport check_refined(const HexMesh& result, std::int64_t input_boundar
   return r;
 }
 
-RefineResult refine(HexMesh grid, const RefineOptions& options, const std::string& what) {
+RefineResult refine_grid(HexMesh grid, const RefineOptions& options, const std::string& what) {
   if (options.levels < 1) throw Error("refine: levels must be >= 1");
   if (options.regions.empty()) throw Error("refine: no region given");
   auto progress = [&](const std::string& phase, double f) {
@@ -179,8 +180,13 @@ RefineResult refine(HexMesh grid, const RefineOptions& options, const std::strin
     it.seconds_instantiate = seconds_since(t0);
     t0 = std::chrono::steady_clock::now();
     progress("level " + std::to_string(level) + ": checking the result", base + 0.7 * step);
-    it.check = check_refined(lm.mesh, kBallEuler, level);
-    it.quality = quality_table(lm.mesh);
+    {
+      auto sj = lm.mesh.hex_attributes().add<double>("scaled_jacobian", 1, 0.0);
+      const std::vector<double> values = scaled_jacobians(lm.mesh);
+      std::copy(values.begin(), values.end(), sj.begin());
+      it.check = check_refined(lm.mesh, values, kBallEuler, level);
+      it.quality = quality_table(values);
+    }
     it.seconds_check = seconds_since(t0);
     it.plan.mask.clear();
     it.plan.mask.shrink_to_fit();
@@ -191,7 +197,7 @@ RefineResult refine(HexMesh grid, const RefineOptions& options, const std::strin
   return out;
 }
 
-PlanOnly plan_only(HexMesh grid, const RefineOptions& options, const std::string& what) {
+PlanOnly plan_grid(HexMesh grid, const RefineOptions& options, const std::string& what) {
   if (options.regions.empty()) throw Error("refine: no region given");
   LatticeMesh lm = start(std::move(grid), what);
   PlanOnly out;

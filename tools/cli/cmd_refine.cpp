@@ -223,7 +223,7 @@ int run(int argc, char** argv) {
   }
 
   if (plan_mode) {
-    const PlanOnly p = plan_only(std::move(grid), o, what);
+    const PlanOnly p = plan_grid(std::move(grid), o, what);
     if (args.has("json")) {
       cli::Json j;
       j.begin_object().key("closure");
@@ -257,10 +257,9 @@ int run(int argc, char** argv) {
       const double s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t_start).count();
       if (s > 1.0) std::fprintf(stderr, "\rrefine: %3.0f%% %-48s", 100 * f, phase.c_str());
     };
-  RefineResult r = hexdual::refine::refine(std::move(grid), o, what);
+  RefineResult r = hexdual::refine::refine_grid(std::move(grid), o, what);
   if (show_progress && std::chrono::duration<double>(std::chrono::steady_clock::now() - t_start).count() > 1.0)
     std::fprintf(stderr, "\rrefine: writing %-52s\r", out.c_str());
-  store_scaled_jacobian(r.mesh);
   write_mesh(r.mesh, out, wo);
   if (show_progress) std::fprintf(stderr, "%-70s\r", "");
 

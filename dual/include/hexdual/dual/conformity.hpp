@@ -133,6 +133,12 @@ struct ConformityReport {
 /// Linear time for meshes of bounded grading.
 [[nodiscard]] ConformityReport check_conformity(const HexMesh& mesh);
 
+/// The same, with the hexes' scaled Jacobians already computed (scaled_jacobians(mesh),
+/// one per hex): inverted hexes are those with a negative value, so a caller that needs
+/// the values anyway (a quality table) does not compute them twice. Throws Error on a
+/// size mismatch.
+[[nodiscard]] ConformityReport check_conformity(const HexMesh& mesh, std::span<const double> scaled_jacobians);
+
 /// Checks a raw cell list, which need not be a valid HexMesh: faces are matched by their
 /// own hashing, so faces used three or more times and orientation conflicts are counted
 /// instead of refused, and all other counts are still computed (an over-shared face is

@@ -11,6 +11,8 @@
 //   source_cell  the input cell (hex id of the input grid) the hex lies in
 //   template     0 for an unchanged hex, else 1 + the index in templates::default_library()
 //                of the template that made it (a-f: 1-6, as `hexdual templates list` orders them)
+//   scaled_jacobian  the hex's Verdict scaled Jacobian (refine() stores it; it is computed
+//                once for the quality table and the inverted-hex check)
 // and every hex attribute of the input carried from parent to children (the input grid's
 // "ijk" becomes "source_ijk": the refined mesh is no longer a grid).
 //
@@ -23,6 +25,7 @@
 #include <cstddef>
 #include <functional>
 #include <optional>
+#include <span>
 #include <string>
 #include <vector>
 
@@ -39,10 +42,12 @@ namespace hexdual::refine {
 [[nodiscard]] LatticeMesh instantiate_plan(const LatticeMesh& lm, const RefinementPlan& plan, int level);
 
 /// The dual/ checks of a refinement result against its input's boundary Euler
-/// characteristic. Throws RefineError listing what failed (dangling chords, over-shared
-/// faces, non-manifold boundary, Euler characteristic, inverted hexes) with the first
-/// offending entities.
-ConformityReport check_refined(const HexMesh& result, std::int64_t input_boundary_euler, int level);
+/// characteristic; `scaled_jacobians` are the result's (one per hex), from which inverted
+/// hexes are counted. Throws RefineError listing what failed (dangling chords, hanging
+/// nodes, over-shared faces, non-manifold boundary, Euler characteristic, inverted hexes)
+/// with the first offending entities.
+ConformityReport check_refined(const HexMesh& result, std::span<const double> scaled_jacobians,
+                               std::int64_t input_boundary_euler, int level);
 
 struct RefineOptions {
   std::vector<RegionSpec> regions;
@@ -69,7 +74,7 @@ struct RefineResult {
 };
 
 /// Refines `grid` (one structured block; Error naming `what` otherwise) `levels` times.
-[[nodiscard]] RefineResult refine(HexMesh grid, const RefineOptions& options, const std::string& what = "the mesh");
+[[nodiscard]] RefineResult refine_grid(HexMesh grid, const RefineOptions& options, const std::string& what = "the mesh");
 
 /// Plans the first level only (no mesh is built): closure, plan and its validation.
 struct PlanOnly {
@@ -77,6 +82,6 @@ struct PlanOnly {
   RefinementPlan plan;
   std::vector<PlanProblem> problems;
 };
-[[nodiscard]] PlanOnly plan_only(HexMesh grid, const RefineOptions& options, const std::string& what = "the mesh");
+[[nodiscard]] PlanOnly plan_grid(HexMesh grid, const RefineOptions& options, const std::string& what = "the mesh");
 
 }  // namespace hexdual::refine

@@ -1,0 +1,89 @@
+// Helpers of the refine/ tests: one refinement level run step by step (so the tests can
+// look at the plan and the result together), and independent checks of a result.
+#pragma once
+
+#include <catch2/catch.hpp>
+
+#include <cmath>
+#include <map>
+#include <string>
+#include <unordered_set>
+#include <vector>
+
+#include "hexdual/core/grid.hpp"
+#include "hexdual/core/quality.hpp"
+#include "hexdual/refine/refine.hpp"
+
+namespace rfx {
+
+using namespace hexdual;
+using namespace hexdual::refine;
+
+inline std::vector<RegionSpec> specs(std::initializer_list<const char*> texts) {
+  std::vector<RegionSpec> out;
+  for (const char* t : texts) out.push_back(parse_region(t));
+  return out;
+}
+
+/// Output hexes of one refinement of a box grid of unit cells.
+inline std::size_t refined_hexes(GridDims dims, std::initializer_list<const char*> regions,
+                                 std::optional<std::array<int, 3>> order = std::nullopt, int levels = 1) {
+  RefineOptions o;
+  o.regions = specs(regions);
+  o.plan.order = order;
+  o.levels = levels;
+  return refine_grid(box_grid(dims, {double(dims[0]), double(dims[1]), double(dims[2])}), o).mesh.n_hexes();
+}
+
+/// One level by hand: the input, its plan and the result.
+struct Level {
+  LatticeMesh input;
+  std::vector<CellBox> zones;
+  ClosureReport closure;
+  RefinementPlan plan;
+  std::vector<PlanProblem> problems;
+  LatticeMesh output;
+};
+
+inline Level one_level(HexMesh grid, const std::vector<RegionSpec>& regions, bool closure = true,
+                       PlanOptions po = {}) {
+  Level l;
+  l.input = lattice_of_grid(std::move(grid));
+  const auto marked = mark_region(l.input, regions);
+  l.zones = close_region(l.input, marked, closure, l.closure);
+  l.plan = plan_refinement(l.input, l.zones, po);
+  l.problems = validate_plan(l.input, l.plan);
+  if (l.problems.empty()) l.output = instantiate_plan(l.input, l.plan, 1);
+  return l;
+}
+
+inline double total_volume(const HexMesh& m) {
+  double v = 0;
+  for (std::uint32_t h = 0; h < m.n_hexes(); ++h) v += hex_volume(m.hex_points(HexId(h)));
+  return v;
+}
+
+/// Position key for exact lookups of points whose coordinates are multiples of 1/4.
+inline std::uint64_t quarter_key(const Vec3& p) {
+  auto q = [](double x) { return static_cast<std::uint64_t>(std::llround(x * 4.0) + (1 << 20)) & 0x1FFFFF; };
+  return (q(p.x) << 42) | (q(p.y) << 21) | q(p.z);
+}
+
+/// The split mask of every input hex as the result shows it: local edge e of input hex
+/// h is split when the result has a vertex at its midpoint. On a box grid of integer
+/// points the midpoints are exact, and no other node of a 2-refinement lies there.
+inline std::vector<EdgeMask> measured_masks(const HexMesh& input, const HexMesh& result) {
+  std::unordered_set<std::uint64_t> at;
+  for (const Vec3& p : result.points()) at.insert(quarter_key(p));
+  std::vector<EdgeMask> out(input.n_hexes(), 0);
+  for (std::uint32_t h = 0; h < input.n_hexes(); ++h) {
+    const HexPoints p = input.hex_points(HexId(h));
+    for (int e = 0; e < 12; ++e) {
+      const Vec3 mid = 0.5 * (p[hex::kEdgeCorners[e][0]] + p[hex::kEdgeCorners[e][1]]);
+      if (at.count(quarter_key(mid))) out[h] = static_cast<EdgeMask>(out[h] | (1u << e));
+    }
+  }
+  return out;
+}
+
+}  // namespace rfx
