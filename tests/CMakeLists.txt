@@ -19,6 +19,9 @@ function(hexdual_add_tests layer)
                              HEXDUAL_TEMPLATE_DATA="${CMAKE_SOURCE_DIR}/templates/data"
                              HEXDUAL_EXAMPLES="${CMAKE_SOURCE_DIR}/tools/examples"
                              HEXDUAL_CLI="$<TARGET_FILE:hexdual>")
+  if(HEXDUAL_SANITIZE)
+    target_compile_definitions(test_${layer} PRIVATE HEXDUAL_TEST_SANITIZED)
+  endif()
   add_dependencies(test_${layer} hexdual)
   catch_discover_tests(test_${layer} WORKING_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR})
 endfunction()

@@ -14,8 +14,9 @@ double seconds_since(std::chrono::steady_clock::time_point t0) {
   return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
 }
 
-/// The input as a lattice mesh with the attributes refinement keeps per hex.
-LatticeMesh start(HexMesh grid, const std::string& what) {
+}  // namespace
+
+LatticeMesh start_refinement(HexMesh grid, const std::string& what) {
   LatticeMesh lm = lattice_of_grid(std::move(grid), what);
   AttributeSet& ha = lm.mesh.hex_attributes();
   for (const char* name : {"level", "source_cell", "template"}) {
@@ -30,6 +31,8 @@ LatticeMesh start(HexMesh grid, const std::string& what) {
   std::fill(tmpl.begin(), tmpl.end(), 0);
   return lm;
 }
+
+namespace {
 
 /// Marks the cells of the nesting boxes (levels still to come need them refined);
 /// returns how many were not marked already. With closure off, refuses instead.
@@ -141,7 +144,7 @@ RefineResult refine_grid(HexMesh grid, const RefineOptions& options, const std::
   auto progress = [&](const std::string& phase, double f) {
     if (options.progress) options.progress(phase, f);
   };
-  LatticeMesh lm = start(std::move(grid), what);
+  LatticeMesh lm = start_refinement(std::move(grid), what);
   // A structured block is a ball: its boundary is a sphere, Euler characteristic 2.
   constexpr std::int64_t kBallEuler = 2;
   RefineResult out;
@@ -199,7 +202,7 @@ RefineResult refine_grid(HexMesh grid, const RefineOptions& options, const std::
 
 PlanOnly plan_grid(HexMesh grid, const RefineOptions& options, const std::string& what) {
   if (options.regions.empty()) throw Error("refine: no region given");
-  LatticeMesh lm = start(std::move(grid), what);
+  LatticeMesh lm = start_refinement(std::move(grid), what);
   PlanOnly out;
   const std::vector<char> marked = mark_region(lm, options.regions);
   const std::vector<CellBox> boxes = close_region(lm, marked, options.closure, out.closure);

@@ -48,7 +48,7 @@ struct Level {
 inline Level one_level(HexMesh grid, const std::vector<RegionSpec>& regions, bool closure = true,
                        PlanOptions po = {}) {
   Level l;
-  l.input = lattice_of_grid(std::move(grid));
+  l.input = start_refinement(std::move(grid));
   const auto marked = mark_region(l.input, regions);
   l.zones = close_region(l.input, marked, closure, l.closure);
   l.plan = plan_refinement(l.input, l.zones, po);

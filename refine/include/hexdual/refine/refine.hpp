@@ -36,6 +36,12 @@
 
 namespace hexdual::refine {
 
+/// The lattice view of a structured grid (lattice_of_grid) with the hex attributes every
+/// level writes: level 0, source_cell = the hex's own id, template 0. Error naming `what`
+/// for a mesh that is not a structured grid, or whose level / source_cell / template
+/// attributes exist with another type.
+[[nodiscard]] LatticeMesh start_refinement(HexMesh grid, const std::string& what = "the mesh");
+
 /// Replaces every hex of lm with a non-zero mask by its template. Preconditions:
 /// validate_plan(lm, plan) is empty. The result's finest lattice has resolution + 1 and
 /// consists of the cells of the 1-to-8 templates (URZ).

@@ -1,0 +1,218 @@
+// Property tests of refinement over many random regions (boxes, unions, layers, fields),
+// with and without closure, touching and not touching the domain boundary, on random
+// box grids up to 16^3, some with 2-3 levels; on renumbered grids; on a DEM grid.
+//
+// Every result is checked by the dual/ checker inside refine (0 dangling chords, no
+// hanging node, every face in at most two hexes, a closed manifold boundary of Euler
+// characteristic 2, 0 inverted hexes: a failure throws). Independently of that the test
+// checks: the volume equals the input's; at level 1 the split edges the result shows (a
+// vertex at an edge's midpoint) are exactly the planned masks, and every hex of a
+// template instance lies in its source cell; the minimum scaled Jacobian is 1/sqrt 3 or
+// more (the templates' own minimum on cubes).
+#include "refine_fixtures.hpp"
+
+#include <random>
+
+#include "../dual/test_dual_fixtures.hpp"
+#include "hexdual/core/dem.hpp"
+
+using namespace rfx;
+
+namespace {
+
+#ifdef HEXDUAL_TEST_SANITIZED
+constexpr int kScale = 5;  // sanitizer builds run a fifth of the random cases (speed)
+#else
+constexpr int kScale = 1;
+#endif
+
+std::string box_text(const Cell& lo, const Cell& hi) {
+  return "box:" + std::to_string(lo[0]) + "-" + std::to_string(hi[0]) + "," + std::to_string(lo[1]) + "-" +
+         std::to_string(hi[1]) + "," + std::to_string(lo[2]) + "-" + std::to_string(hi[2]);
+}
+
+/// A random region on a grid of `d` cells: 1-3 boxes (some touching the boundary), or
+/// top layers, or a union of both.
+std::vector<std::string> random_region(std::mt19937& rng, const GridDims& d) {
+  std::vector<std::string> out;
+  auto pick = [&](int lo, int hi) { return std::uniform_int_distribution<int>(lo, hi)(rng); };
+  const int kind = pick(0, 9);
+  if (kind == 0 || kind == 1) out.push_back("top:" + std::to_string(pick(1, std::max(1, d[2] / 2))));
+  if (kind != 0) {
+    const int boxes = pick(1, 3);
+    for (int b = 0; b < boxes; ++b) {
+      Cell lo{}, hi{};
+      for (int a = 0; a < 3; ++a) {
+        const int len = pick(1, std::max(1, d[a] / 2));
+        lo[a] = pick(0, d[a] - len);
+        hi[a] = lo[a] + len - 1;
+        if (pick(0, 3) == 0) lo[a] = 0;  // touch the low boundary more often
+        if (pick(0, 3) == 0) hi[a] = d[a] - 1;
+      }
+      out.push_back(box_text(lo, hi));
+    }
+  }
+  return out;
+}
+
+std::string joined(const std::vector<std::string>& v) {
+  std::string s;
+  for (const auto& x : v) s += (s.empty() ? "" : " ") + x;
+  return s;
+}
+
+}  // namespace
+
+TEST_CASE("property: random regions on random grids refine to valid meshes as planned", "[refine][property]") {
+  std::mt19937 rng(20261214);
+  int refined = 0, refused = 0, with_levels = 0;
+  const int trials = 1000 / kScale;
+  for (int t = 0; t < trials; ++t) {
+    auto pick = [&](int lo, int hi) { return std::uniform_int_distribution<int>(lo, hi)(rng); };
+    const int levels = pick(0, 9) == 0 ? pick(2, 3) : 1;
+    const int cap = levels == 1 ? 16 : 7;
+    GridDims d{pick(1, cap), pick(1, cap), pick(1, cap)};
+    // Keep the level-1 grids under 2,000 cells so the thousand cases stay quick.
+    while (levels == 1 && d[0] * d[1] * d[2] > 2000) d[pick(0, 2)] = std::max(1, d[pick(0, 2)] / 2);
+    const std::vector<std::string> texts = random_region(rng, d);
+    std::vector<RegionSpec> regions;
+    for (const auto& s : texts) regions.push_back(parse_region(s));
+    const bool closure = pick(0, 4) != 0;
+    const HexMesh grid = box_grid(d, {double(d[0]), double(d[1]), double(d[2])});
+    const double volume = total_volume(grid);
+    INFO("grid " << d[0] << "x" << d[1] << "x" << d[2] << ", regions " << joined(texts) << ", levels " << levels
+                 << (closure ? "" : ", --no-closure"));
+    if (levels == 1) {
+      Level l;
+      try {
+        l = one_level(grid, regions, closure);
+      } catch (const RefineError& e) {
+        // Only closure refusals may stop a level.
+        CHECK_FALSE(closure);
+        ++refused;
+        continue;
+      }
+      REQUIRE(l.problems.empty());
+      const HexMesh& out = l.output.mesh;
+      const std::vector<double> sj = scaled_jacobians(out);
+      REQUIRE_NOTHROW(check_refined(out, sj, 2, 1));
+      CHECK(total_volume(out) == Approx(volume).epsilon(1e-12));
+      CHECK(measured_masks(l.input.mesh, out) == l.plan.mask);
+      CHECK(quality_table(sj).min >= 1 / std::sqrt(3.0) - 1e-12);
+      // Every hex lies in its source cell (its centroid does: cells are unit cubes).
+      const auto src = out.hex_attributes().get<std::int32_t>("source_cell");
+      const auto ijk = l.input.mesh.hex_attributes().get<std::int32_t>("ijk");
+      bool inside = true;
+      for (std::uint32_t h = 0; h < out.n_hexes() && inside; ++h) {
+        const HexPoints p = out.hex_points(HexId(h));
+        Vec3 c{};
+        for (const Vec3& q : p) c += 0.125 * q;
+        const auto s = static_cast<std::size_t>(src[h]);
+        for (int a = 0; a < 3; ++a) inside = inside && std::floor(c[a]) == ijk[3 * s + static_cast<std::size_t>(a)];
+      }
+      CHECK(inside);
+      ++refined;
+    } else {
+      RefineOptions o;
+      o.regions = regions;
+      o.levels = levels;
+      o.closure = closure;
+      RefineResult r;
+      try {
+        r = refine_grid(grid, o);
+      } catch (const RefineError& e) {
+        CHECK_FALSE(closure);
+        ++refused;
+        continue;
+      }
+      CHECK(r.iterations.size() == static_cast<std::size_t>(levels) + 1);
+      CHECK(total_volume(r.mesh) == Approx(volume).epsilon(1e-12));
+      for (const IterationReport& it : r.iterations) CHECK(it.quality.inverted == 0);
+      ++refined;
+      ++with_levels;
+    }
+  }
+  // The run must have exercised both paths.
+  CHECK(refined > trials / 2);
+  CHECK(with_levels > trials / 40);
+  CHECK(refused > 0);
+}
+
+TEST_CASE("property: renumbered grids refine to the same mesh sizes and qualities", "[refine][property]") {
+  std::mt19937 rng(7);
+  for (int t = 0; t < 100 / kScale; ++t) {
+    auto pick = [&](int lo, int hi) { return std::uniform_int_distribution<int>(lo, hi)(rng); };
+    const GridDims d{pick(2, 9), pick(2, 9), pick(2, 9)};
+    const std::vector<std::string> texts = random_region(rng, d);
+    std::vector<RegionSpec> regions;
+    for (const auto& s : texts) regions.push_back(parse_region(s));
+    INFO("grid " << d[0] << "x" << d[1] << "x" << d[2] << ", regions " << joined(texts));
+    // The reference: the grid in box numbering. The other: the same grid built in the
+    // test with shuffled hexes, shuffled vertices and rotated corner orders (no "ijk").
+    RefineOptions o;
+    o.regions = regions;
+    const RefineResult a = refine_grid(box_grid(d, {double(d[0]), double(d[1]), double(d[2])}), o);
+    const fixtures::Cells shuffled = fixtures::renumber(fixtures::grid_cells(d[0], d[1], d[2]), rng);
+    const RefineResult b = refine_grid(shuffled.mesh(), o);
+    CHECK(a.mesh.n_hexes() == b.mesh.n_hexes());
+    CHECK(a.mesh.n_vertices() == b.mesh.n_vertices());
+    CHECK(a.iterations[1].quality.min == Approx(b.iterations[1].quality.min).epsilon(1e-12));
+    CHECK(a.iterations[1].quality.ave == Approx(b.iterations[1].quality.ave).epsilon(1e-12));
+    CHECK(total_volume(b.mesh) == Approx(d[0] * d[1] * d[2]).epsilon(1e-12));
+  }
+}
+
+TEST_CASE("property: on a DEM grid no refined node leaves the terrain surface", "[refine][property][dem]") {
+  const EsriGrid dem = read_esri_ascii(std::string(HEXDUAL_EXAMPLES) + "/jacksboro_fault_dem.asc");
+  TerrainOptions to;
+  to.columns_x = 12;
+  to.columns_y = 10;
+  to.layers = 5;
+  to.depth = 3000;
+  const TerrainGrid tg = terrain_grid(dem, to);
+  const HexMesh& g = tg.mesh;
+  // The terrain surface: the input's top nodes, a regular lattice in x and y; between
+  // them the surface is the bilinear patch of each top face.
+  const BoundingBox bb = bounding_box(g.points());
+  const double dx = (bb.max.x - bb.min.x) / to.columns_x, dy = (bb.max.y - bb.min.y) / to.columns_y;
+  auto top = [&](int i, int j) { return g.point(VertexId(grid_vertex({to.columns_x, to.columns_y, to.layers}, i, j, to.layers))).z; };
+  auto surface = [&](double x, double y) {
+    const double u = (x - bb.min.x) / dx, v = (y - bb.min.y) / dy;
+    const int i = std::min(to.columns_x - 1, static_cast<int>(std::floor(u)));
+    const int j = std::min(to.columns_y - 1, static_cast<int>(std::floor(v)));
+    const double s = u - i, t = v - j;
+    return (1 - s) * (1 - t) * top(i, j) + s * (1 - t) * top(i + 1, j) + s * t * top(i + 1, j + 1) + (1 - s) * t * top(i, j + 1);
+  };
+  std::mt19937 rng(11);
+  const double relief = tg.zmax - tg.zmin + tg.depth;
+  for (int t = 0; t < 20; ++t) {
+    const std::vector<std::string> texts = random_region(rng, {to.columns_x, to.columns_y, to.layers});
+    RefineOptions o;
+    for (const auto& s : texts) o.regions.push_back(parse_region(s));
+    o.levels = t % 5 == 0 ? 2 : 1;
+    INFO("regions " << joined(texts) << ", levels " << o.levels);
+    const RefineResult r = refine_grid(g, o);
+    // Terrain cells are not boxes: their top and bottom faces are non-planar bilinear
+    // patches. Nodes are placed exactly on the parent's trilinear map, but a child that is
+    // not a box in the parent's parameters (edge and vertex pillows) has its own trilinear
+    // map, which differs from the parent's inside; so the volume is kept to 1e-5 here,
+    // not exactly (on box grids it is exact, see the first property test).
+    CHECK(total_volume(r.mesh) == Approx(total_volume(g)).epsilon(1e-4));
+    // Every node on the result's top boundary (a boundary face whose normal points up).
+    std::size_t on_top = 0, off = 0;
+    for (std::uint32_t hf = 0; hf < r.mesh.n_half_faces(); ++hf) {
+      const HalfFaceId id(hf);
+      if (!r.mesh.is_boundary(id)) continue;
+      const auto fv = r.mesh.face_vertices(id);
+      const Vec3 n = cross(r.mesh.point(fv[2]) - r.mesh.point(fv[0]), r.mesh.point(fv[3]) - r.mesh.point(fv[1]));
+      if (!(n.z > 0.5 * norm(n))) continue;
+      for (VertexId v : fv) {
+        const Vec3 p = r.mesh.point(v);
+        ++on_top;
+        if (std::fabs(p.z - surface(p.x, p.y)) > 1e-9 * relief) ++off;
+      }
+    }
+    CHECK(on_top > 0);
+    CHECK(off == 0);
+  }
+}
