@@ -1,0 +1,114 @@
+// hexdual refine end to end: the thesis-style table, the JSON keys, --plan, and the
+// refusals (exit 1, one line naming the fault, no output file).
+#include <catch2/catch.hpp>
+
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+#include <string>
+
+#include "hexdual/core/grid.hpp"
+#include "hexdual/core/io.hpp"
+
+namespace fs = std::filesystem;
+
+namespace {
+
+struct Run {
+  int code = -1;
+  std::string out;
+};
+
+Run run(const std::string& args, const fs::path& dir) {
+  const fs::path out = dir / "stdout.txt";
+  const std::string cmd = std::string(HEXDUAL_CLI) + " " + args + " > " + out.string() + " 2>&1";
+  const int status = std::system(cmd.c_str());
+  Run r;
+  r.code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+  std::ifstream in(out);
+  std::stringstream ss;
+  ss << in.rdbuf();
+  r.out = ss.str();
+  return r;
+}
+
+fs::path scratch(const std::string& name) {
+  const fs::path d = fs::temp_directory_path() / ("hexdual_refine_cli_" + name);
+  fs::remove_all(d);
+  fs::create_directories(d);
+  return d;
+}
+
+bool has(const std::string& s, const std::string& part) { return s.find(part) != std::string::npos; }
+
+}  // namespace
+
+TEST_CASE("cli refine: the table per iteration and the written mesh", "[refine][cli]") {
+  const fs::path d = scratch("table");
+  const std::string out = (d / "r.vtu").string();
+  Run r = run("refine --grid 20x12x4 --region top:1 --levels 2 -o " + out, d);
+  REQUIRE(r.code == 0);
+  CHECK(has(r.out, "Iteration  # Elements  Ave"));
+  CHECK(has(r.out, "\n0          960 "));
+  CHECK(has(r.out, "\n1          4,320 "));
+  CHECK(has(r.out, "\n2          17,760 "));
+  CHECK(has(r.out, "family order"));
+  CHECK(has(r.out, "closure: "));
+  const hexdual::HexMesh m = hexdual::read_mesh(out);
+  CHECK(m.n_hexes() == 17760);
+  for (const char* name : {"level", "source_cell", "template", "scaled_jacobian", "source_ijk"})
+    CHECK(m.hex_attributes().has(name));
+}
+
+TEST_CASE("cli refine --json and --plan --json carry the documented keys", "[refine][cli]") {
+  const fs::path d = scratch("json");
+  Run r = run("refine --grid 6x6x6 --region box:2-3,2-3,2-3 -o " + (d / "r.vtk").string() + " --json", d);
+  REQUIRE(r.code == 0);
+  for (const char* key : {"\"iterations\":[{\"elements\":216,", "\"ave\":", "\"std\":", "\"min\":", "\"max\":",
+                          "\"closure_added\":0", "\"levels\":[", "\"zones\":[", "\"order\":", "\"template_counts\":",
+                          "\"check\":{\"conforming\":true,\"dangling_chords\":0", "\"output\":"})
+    CHECK(has(r.out, key));
+  r = run("refine --grid 4x4x4 --region box:0-1,0-1,0-1 --order xyz --plan --json", d);
+  REQUIRE(r.code == 0);
+  for (const char* key : {"\"closure\":", "\"zones\":[{\"urz\":\"0-1,0-1,0-1\",\"order\":\"xyz\"", "\"families\":[",
+                          "\"pieces\":2", "\"rows\":[{\"plane\":1,", "\"slab_cells\":4", "\"uturn_hexes\":",
+                          "\"template_counts\":{\"face-pillow\":2,\"edge-pillow\":18,\"vertex-pillow\":6,\"one-to-six\":12,\"one-to-eight\":8}",
+                          "\"output_hexes\":236", "\"sound\":true"})
+    CHECK(has(r.out, key));
+}
+
+TEST_CASE("cli refine: bad input exits 1 naming the fault and writes nothing", "[refine][cli]") {
+  const fs::path d = scratch("bad");
+  const std::string out = (d / "never.vtu").string();
+  const std::string unstructured = (d / "pillowed.vtk").string();
+  // A mesh that is not a structured grid: a grid with one hex pillowed.
+  REQUIRE(run("grid --box 3x3x3 -o " + (d / "g.vtk").string(), d).code == 0);
+  REQUIRE(run("pillow " + (d / "g.vtk").string() + " --cells 13 -o " + unstructured, d).code == 0);
+  struct Case {
+    std::string args, expect;
+    int code;
+  };
+  const Case cases[] = {
+      {"--grid 4x4x4 --region box:0-4,0-1,0-1", "outside the grid's cells 0-3", 1},
+      {"--grid 4x4x4 --region box:0-1,0-1", "a box needs exactly three ranges", 1},
+      {"--grid 4x4x4 --region cube:1", "unknown kind 'cube'", 1},
+      {"--grid 4x4x4 --region field:rock", "no hex attribute 'rock'", 1},
+      {"--grid 4x4x4 --region top:9", "only 4 cell layers", 1},
+      {unstructured + " --region box:0-1,0-1,0-1", "not a structured grid", 1},
+      {"--grid 6x6x6 --region box:2-2,2-3,2-3 --no-closure", "closure rule 'pairing'", 1},
+      {"--grid 4x4x4 --region top:1 --order xxy", "order 'xxy'", 1},
+      {"--grid 4x4x4", "give at least one --region", 2},
+      {"--grid 4x4x4 --region top:1 --levels 0", "--levels", 2},
+  };
+  for (const Case& c : cases) {
+    INFO(c.args);
+    const Run r = run("refine " + c.args + " -o " + out, d);
+    CHECK(r.code == c.code);
+    CHECK(has(r.out, c.expect));
+    CHECK_FALSE(fs::exists(out));
+  }
+  const Run h = run("refine --help", d);
+  CHECK(h.code == 0);
+  CHECK(has(h.out, "box:I0-I1,J0-J1,K0-K1"));
+}
