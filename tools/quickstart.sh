@@ -1,13 +1,25 @@
 #!/usr/bin/env bash
 # The main job on the bundled example: sets up and builds hexdual, then builds a
-# terrain-conforming hex grid from the USGS Jacksboro fault DEM, writes it for ParaView,
-# and reports its size, quality, dual and conformity. Outputs go to out/.
+# terrain-conforming geology grid from the USGS Jacksboro fault DEM and refines it:
+# one-directionally under the terrain, and three-directionally in a block around the
+# highest peak, twice (the thesis's Chapter 4 cases); then the dual, a pillowed block,
+# and the template library. Outputs go to out/ (VTU for ParaView).
 set -euo pipefail
 cd "$(dirname "$0")/.."
 tools/setup.sh
 hd=build/tools/hexdual
 mkdir -p out
 dem=tools/examples/jacksboro_fault_dem.asc
+echo "== 2-refinement of a geology grid (40x34 columns, 10 layers down to 7 km under the lowest point)"
+# A deep model like the thesis's Y-Mount one (cells about as tall as wide): flat cells
+# make flat templates (see the README's known limits).
+$hd grid --dem "$dem" --columns 40x34 --layers 10 --depth 7000 -o out/geology.vtu
+echo "-- one-directional: the top two cell layers, under the terrain"
+$hd refine out/geology.vtu --region top:2 -o out/geology_top.vtu --binary | sed -n '/^Iteration/,$p'
+$hd check out/geology_top.vtu | sed -n 1p
+echo "-- three-directional: a block of 4x4x4 cells around the highest peak (column 21,6), two levels"
+$hd refine out/geology.vtu --region box:19-22,4-7,6-9 --levels 2 -o out/geology_peak.vtu --binary | sed -n '/^Iteration/,$p'
+$hd check out/geology_peak.vtu | sed -n 1p
 echo "== terrain grid from $dem"
 $hd grid --dem "$dem" --columns 40x34 --layers 10 -o out/jacksboro.vtu
 $hd convert out/jacksboro.vtu out/jacksboro.vtk
@@ -29,4 +41,4 @@ $hd quality out/jacksboro_pillowed.vtu
 echo "== the 2-refinement templates (thesis Figure 3-1) and the Appendix A enumeration"
 $hd templates list
 $hd templates enumerate | tail -n 17
-echo "quickstart: wrote out/jacksboro.vtu, out/jacksboro.vtk, out/jacksboro_pillowed.vtu and out/jacksboro_sheets/ (open in ParaView)"
+echo "quickstart: wrote out/geology_top.vtu, out/geology_peak.vtu (cell data level, template, scaled_jacobian), out/jacksboro.vtu, out/jacksboro.vtk, out/jacksboro_pillowed.vtu and out/jacksboro_sheets/ (open in ParaView)"

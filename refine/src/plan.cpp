@@ -347,6 +347,24 @@ ZoneResult plan_zone(const LatticeMesh& lm, const CellBox& B, std::size_t zone_i
   return out;
 }
 
+/// The lowest scaled Jacobian of the templates placed in the shell's hexes (their
+/// geometry: on a sheared or flat cell it is lower than on the unit cube).
+double placed_quality(const HexMesh& mesh, const std::vector<std::pair<std::uint32_t, EdgeMask>>& shell) {
+  const auto& table = refinement_table();
+  double q = 1;
+  for (const auto& [h, m] : shell) {
+    const templates::Placement* p = table.find(m);
+    if (!p) continue;
+    const HexPoints hp = mesh.hex_points(HexId(h));
+    for (const HexCell& c : p->hexes) {
+      HexPoints pts{};
+      for (int k = 0; k < 8; ++k) pts[static_cast<std::size_t>(k)] = trilinear(hp, p->uvw[c[static_cast<std::size_t>(k)]]);
+      q = std::min(q, scaled_jacobian(pts));
+    }
+  }
+  return q;
+}
+
 constexpr std::array<std::array<int, 3>, 6> kOrders{{{0, 1, 2}, {0, 2, 1}, {1, 0, 2}, {1, 2, 0}, {2, 0, 1}, {2, 1, 0}}};
 
 }  // namespace
@@ -376,19 +394,28 @@ RefinementPlan plan_refinement(const LatticeMesh& lm, std::span<const CellBox> z
         chosen[zi] = *options.order;
         continue;
       }
+      // Fewest hexes first; among those, the best minimum quality of the templates as
+      // placed in the zone's transition hexes (computed only for the orders that tie).
+      std::vector<ZoneResult> results;
       std::size_t best_hexes = std::numeric_limits<std::size_t>::max();
-      double best_q = -2;
-      chosen[zi] = kOrders[0];
       for (const auto& o : kOrders) {
         const std::size_t mark0 = trial.n_touched();
-        const ZoneResult r = plan_zone(lm, zones[zi], zi, o, trial);
+        results.push_back(plan_zone(lm, zones[zi], zi, o, trial));
         trial.unmark(mark0);
-        tried[zi].push_back({o, r.hexes, r.min_quality});
-        if (r.hexes < best_hexes || (r.hexes == best_hexes && r.min_quality > best_q + 1e-12)) {
-          best_hexes = r.hexes;
-          best_q = r.min_quality;
-          chosen[zi] = o;
+        best_hexes = std::min(best_hexes, results.back().hexes);
+      }
+      double best_q = -std::numeric_limits<double>::infinity();
+      chosen[zi] = kOrders[0];
+      for (std::size_t k = 0; k < kOrders.size(); ++k) {
+        ZoneResult& r = results[k];
+        if (r.hexes == best_hexes && best_hexes != std::numeric_limits<std::size_t>::max()) {
+          r.min_quality = std::min(r.min_quality, placed_quality(lm.mesh, r.shell));
+          if (r.min_quality > best_q + 1e-12) {
+            best_q = r.min_quality;
+            chosen[zi] = kOrders[k];
+          }
         }
+        tried[zi].push_back({kOrders[k], r.hexes, r.min_quality});
       }
     }
   }
@@ -398,6 +425,7 @@ RefinementPlan plan_refinement(const LatticeMesh& lm, std::span<const CellBox> z
   std::vector<std::pair<std::uint32_t, EdgeMask>> shell;
   for (std::size_t zi = 0; zi < zones.size(); ++zi) {
     ZoneResult r = plan_zone(lm, zones[zi], zi, chosen[zi], mk);
+    r.zone.min_template_quality = std::min(r.zone.min_template_quality, placed_quality(lm.mesh, r.shell));
     r.zone.tried = std::move(tried[zi]);
     if (!r.pairing_ok) {
       for (const SheetFamily& f : r.zone.families) {

@@ -140,8 +140,10 @@ std::string closure_text(const ClosureReport& c) {
 std::string plan_text(const RefinementPlan& p) {
   std::string s;
   for (const Zone& z : p.zones) {
-    s += "zone " + z.urz.str() + ": family order " + order_name(z.order) + " (" + with_commas(z.output_hexes) +
-         " hexes, templates' min scaled Jacobian " + std::to_string(z.min_template_quality).substr(0, 6) + ")\n";
+    char q[32];
+    std::snprintf(q, sizeof q, "%.4f", z.min_template_quality);
+    s += "zone " + z.urz.str() + ": family order " + order_name(z.order) + " (its templates make " +
+         with_commas(z.output_hexes) + " hexes; the lowest scaled Jacobian of the transition templates as placed: " + q + ")\n";
     for (const SheetFamily& f : z.families) {
       s += std::string("  family ") + kAxis[f.axis] + " (priority " + std::to_string(f.rank) + "): " +
            std::to_string(f.pieces.size()) + " pieces, region " + f.region.str();

@@ -24,8 +24,9 @@
 //   5. No edge may be split by two families. Every hex's split set (its 12-bit mask) is
 //      then one of the templates a-f up to symmetry (templates/library.hpp, PlacementTable),
 //      which gives its template and orientation.
-// The order is chosen per zone: fewest output hexes, then the best minimum template
-// quality, then the first in the list xyz, xzy, yxz, yzx, zxy, zyx.
+// The order is chosen per zone: fewest output hexes, then the best minimum scaled
+// Jacobian of the templates as placed in the zone's hexes, then the first in the list
+// xyz, xzy, yxz, yzx, zxy, zyx.
 //
 // Closure grows the marked cells until they can be planned, rule by rule, to a fixpoint:
 //   "box"      every 26-connected component of marked cells grows to its bounding box;
@@ -119,9 +120,12 @@ struct Zone {
   std::array<int, 3> order{0, 1, 2};  ///< axes of f1, f2, f3
   std::array<SheetFamily, 3> families;  ///< in order: families[0] is f1
   std::size_t output_hexes = 0;  ///< hexes the zone's templates make (URZ and transition)
-  double min_template_quality = 1;  ///< lowest min scaled Jacobian of the templates it uses (unit cube)
+  /// Lowest scaled Jacobian of its templates: on the unit cube, and as placed in the
+  /// transition hexes (the URZ's 1-to-8 children are not evaluated).
+  double min_template_quality = 1;
   /// Every order tried: its output hexes (SIZE_MAX when some mask has no template) and
-  /// minimum template quality.
+  /// minimum template quality (as placed, for the orders tied on the fewest hexes; on
+  /// the unit cube for the others).
   struct Tried {
     std::array<int, 3> order;
     std::size_t hexes;
