@@ -39,8 +39,13 @@ FaceTable faces_from_mesh(const HexMesh& m) {
   t.uses.assign(m.n_faces(), 0);
   t.first_hf.assign(m.n_faces(), kInvalidIndex);
   t.conflict.assign(m.n_faces(), 0);
+  // Face ids are the ranks of the primary half-faces (the lower of a pair, or the only
+  // one): in one ascending pass a primary takes the next id and the other half-face of a
+  // pair copies its partner's, so no rank query is needed (m.face(hf) gives the same).
+  std::uint32_t next = 0;
   for (std::uint32_t hf = 0; hf < m.n_half_faces(); ++hf) {
-    const std::uint32_t f = m.face(HalfFaceId(hf)).idx();
+    const HalfFaceId o = m.opposite(HalfFaceId(hf));
+    const std::uint32_t f = (!o.is_valid() || o.idx() > hf) ? next++ : t.face_of_hf[o.idx()];
     t.face_of_hf[hf] = f;
     if (t.uses[f]++ == 0) t.first_hf[f] = hf;
   }
