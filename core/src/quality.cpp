@@ -22,7 +22,6 @@
 #include <cstdio>
 
 #include "hexdual/core/hex_mesh.hpp"
-#include "hexdual/core/hex_tables.hpp"
 
 namespace hexdual {
 
@@ -55,29 +54,9 @@ double scaled_jacobian(const HexPoints& p) {
   double best = kVerdictDblMax, term = 0;
   if (!scaled_term(x1, x2, x3, term)) return kVerdictDblMax;
   best = std::min(best, term);
-  // The 12 edge vectors and their squared lengths once (each corner uses three of them,
-  // possibly reversed). Reversing a vector negates the triple product exactly and leaves
-  // its squared length unchanged, so every term is bit for bit the one computed from the
-  // corner's own differences p[t] - p[corner] (as Verdict does).
-  std::array<Vec3, 12> e;
-  std::array<double, 12> l2;
-  for (int i = 0; i < 12; ++i) {
-    e[static_cast<std::size_t>(i)] = p[hex::kEdgeCorners[i][1]] - p[hex::kEdgeCorners[i][0]];
-    l2[static_cast<std::size_t>(i)] = dot(e[static_cast<std::size_t>(i)], e[static_cast<std::size_t>(i)]);
-    if (l2[static_cast<std::size_t>(i)] <= kVerdictDblMin) return kVerdictDblMax;
-  }
   for (const auto& t : kCornerTriples) {
-    // The three edges from corner t[0] to t[1], t[2], t[3], and whether each points away.
-    std::array<Vec3, 3> v;
-    double lprod = 1;
-    for (int k = 0; k < 3; ++k) {
-      const int ei = hex::kCornerPairEdge[t[0]][t[k + 1]];
-      const bool away = hex::kEdgeCorners[ei][0] == t[0];
-      const Vec3& ev = e[static_cast<std::size_t>(ei)];
-      v[static_cast<std::size_t>(k)] = away ? ev : Vec3{-ev.x, -ev.y, -ev.z};
-      lprod = k == 0 ? l2[static_cast<std::size_t>(ei)] : lprod * l2[static_cast<std::size_t>(ei)];
-    }
-    term = dot(v[0], cross(v[1], v[2])) / std::sqrt(lprod);
+    const Vec3 o = p[t[0]];
+    if (!scaled_term(p[t[1]] - o, p[t[2]] - o, p[t[3]] - o, term)) return kVerdictDblMax;
     best = std::min(best, term);
   }
   return std::clamp(best, -kVerdictDblMax, kVerdictDblMax);

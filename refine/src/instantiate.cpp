@@ -7,8 +7,8 @@
 // centre (the parent hex itself). Two parents sharing that entity make the same node, so
 // the welding is exact and needs no search: one array per entity kind.
 #include <algorithm>
-#include <mutex>
 
+#include "hexdual/core/detail/huge_alloc.hpp"
 #include "hexdual/core/error.hpp"
 #include "hexdual/refine/refine.hpp"
 
@@ -54,44 +54,51 @@ NodeRef classify(const templates::LatticePoint& q) {
   }
 }
 
-const PlacementNodes& nodes_of(EdgeMask m) {
-  static std::array<PlacementNodes, 4096> cache;
-  static std::array<std::once_flag, 4096> once;
-  std::call_once(once[m], [m] {
-    const templates::Placement* p = refinement_table().find(m);
-    PlacementNodes& pn = cache[m];
-    for (const auto& q : p->local) {
-      for (int a = 0; a < 3; ++a)
-        if (q[static_cast<std::size_t>(a)] < 0 || q[static_cast<std::size_t>(a)] > 2)
-          throw Error("refine: template '" + p->tmpl->name + "' has a point off the half lattice");
-      pn.refs.push_back(classify(q));
-    }
-    if (m == kAllEdges) {
-      for (const HexCell& c : p->hexes) {
-        templates::LatticePoint lo{2, 2, 2};
-        for (auto v : c)
-          for (std::size_t a = 0; a < 3; ++a) lo[a] = std::min(lo[a], p->local[v][a]);
-        std::array<std::int8_t, 8> order{};
-        for (int k = 0; k < 8; ++k) {
-          templates::LatticePoint want{lo[0] + hex::kCornerCoords[k][0], lo[1] + hex::kCornerCoords[k][1],
-                                       lo[2] + hex::kCornerCoords[k][2]};
-          int found = -1;
-          for (int i = 0; i < 8; ++i)
-            if (p->local[c[static_cast<std::size_t>(i)]] == want) found = i;
-          if (found < 0) throw Error("refine: the 1-to-8 template's hexes are not the 8 octants");
-          order[static_cast<std::size_t>(k)] = static_cast<std::int8_t>(found);
-        }
-        pn.child_order.push_back(order);
-        pn.child_offset.push_back({lo[0], lo[1], lo[2]});
+PlacementNodes make_nodes(EdgeMask m) {
+  const templates::Placement* p = refinement_table().find(m);
+  PlacementNodes pn;
+  for (const auto& q : p->local) {
+    for (int a = 0; a < 3; ++a)
+      if (q[static_cast<std::size_t>(a)] < 0 || q[static_cast<std::size_t>(a)] > 2)
+        throw Error("refine: template '" + p->tmpl->name + "' has a point off the half lattice");
+    pn.refs.push_back(classify(q));
+  }
+  if (m == kAllEdges) {
+    for (const HexCell& c : p->hexes) {
+      templates::LatticePoint lo{2, 2, 2};
+      for (auto v : c)
+        for (std::size_t a = 0; a < 3; ++a) lo[a] = std::min(lo[a], p->local[v][a]);
+      std::array<std::int8_t, 8> order{};
+      for (int k = 0; k < 8; ++k) {
+        templates::LatticePoint want{lo[0] + hex::kCornerCoords[k][0], lo[1] + hex::kCornerCoords[k][1],
+                                     lo[2] + hex::kCornerCoords[k][2]};
+        int found = -1;
+        for (int i = 0; i < 8; ++i)
+          if (p->local[c[static_cast<std::size_t>(i)]] == want) found = i;
+        if (found < 0) throw Error("refine: the 1-to-8 template's hexes are not the 8 octants");
+        order[static_cast<std::size_t>(k)] = static_cast<std::int8_t>(found);
       }
+      pn.child_order.push_back(order);
+      pn.child_offset.push_back({lo[0], lo[1], lo[2]});
     }
-  });
-  return cache[m];
+  }
+  return pn;
+}
+
+/// Where the points of every placement lie in their parent, for all masks, made once.
+const std::array<PlacementNodes, 4096>& all_nodes() {
+  static const std::array<PlacementNodes, 4096> table = [] {
+    std::array<PlacementNodes, 4096> t;
+    for (unsigned m = 1; m < 4096; ++m)
+      if (refinement_table().find(static_cast<EdgeMask>(m))) t[m] = make_nodes(static_cast<EdgeMask>(m));
+    return t;
+  }();
+  return table;
 }
 
 }  // namespace
 
-LatticeMesh instantiate_plan(const LatticeMesh& lm, const RefinementPlan& plan, int level) {
+RefinedCells instantiate_cells(const LatticeMesh& lm, const RefinementPlan& plan, int level) {
   const HexMesh& in = lm.mesh;
   const std::size_t nh = in.n_hexes();
   if (plan.mask.size() != nh) throw Error("instantiate_plan: the plan is for another mesh");
@@ -100,12 +107,13 @@ LatticeMesh instantiate_plan(const LatticeMesh& lm, const RefinementPlan& plan, 
 
   std::vector<Vec3> points(in.points().begin(), in.points().end());
   points.reserve(points.size() + plan.output_hexes);  // a generous guess: about one node per hex
-  std::vector<std::uint32_t> node_of_edge(in.n_edges(), kInvalidIndex), node_of_face(in.n_faces(), kInvalidIndex);
+  // Huge-page arrays: first touches of fresh 4 KiB pages would cost more than the work.
+  detail::BigVector<std::uint32_t> node_of_edge(in.n_edges(), kInvalidIndex), node_of_face(in.n_faces(), kInvalidIndex);
   std::vector<HexCell> cells;
   cells.reserve(plan.output_hexes);
-  std::vector<std::uint32_t> parent;  // per output hex
+  detail::BigVector<std::uint32_t> parent;  // per output hex
   parent.reserve(plan.output_hexes);
-  std::vector<std::int32_t> tmpl_id;
+  detail::BigVector<std::int32_t> tmpl_id;
   tmpl_id.reserve(plan.output_hexes);
   std::vector<Cell> out_cell;
   out_cell.reserve(plan.output_hexes);
@@ -113,6 +121,7 @@ LatticeMesh instantiate_plan(const LatticeMesh& lm, const RefinementPlan& plan, 
   std::vector<std::pair<std::uint32_t, Vec3>> new_node_origin;
   const bool vertex_attrs = !in.vertex_attributes().empty();
 
+  const auto& nodes = all_nodes();
   std::vector<std::uint32_t> ids;
   for (std::uint32_t h = 0; h < nh; ++h) {
     const EdgeMask m = plan.mask[h];
@@ -127,7 +136,7 @@ LatticeMesh instantiate_plan(const LatticeMesh& lm, const RefinementPlan& plan, 
     const templates::Placement* p = table.find(m);
     if (!p) throw RefineError("refine: hex " + std::to_string(h) + " has split mask " +
                               templates::to_bits(templates::SplitPattern(m)) + ", which no template fills");
-    const PlacementNodes& pn = nodes_of(m);
+    const PlacementNodes& pn = nodes[m];
     const HexCell& corners = in.cell(hid);
     HexPoints hp{};
     bool have_hp = false;
@@ -236,19 +245,36 @@ LatticeMesh instantiate_plan(const LatticeMesh& lm, const RefinementPlan& plan, 
     }
   }
 
-  LatticeMesh out;
+  RefinedCells out;
   out.base_dims = lm.base_dims;
   out.resolution = lm.resolution + 1;
+  out.points = std::move(points);
+  out.cells = std::move(cells);
+  out.hex_attributes = std::move(hex_attrs);
+  out.vertex_attributes = std::move(vertex_attrs_out);
+  out.cell = std::move(out_cell);
+  return out;
+}
+
+LatticeMesh build_lattice_mesh(RefinedCells cells) {
+  LatticeMesh out;
+  out.base_dims = cells.base_dims;
+  out.resolution = cells.resolution;
+  const std::size_t nv = cells.points.size();
   try {
-    out.mesh = HexMesh(std::move(points), std::move(cells));
+    out.mesh = HexMesh(std::move(cells.points), std::move(cells.cells));
   } catch (const TopologyError& e) {
     throw RefineError(std::string("refine: the templates do not fit together (") + e.what() + ")");
   }
-  out.mesh.hex_attributes() = std::move(hex_attrs);
-  if (vertex_attrs) out.mesh.vertex_attributes() = std::move(vertex_attrs_out);
-  out.cell = std::move(out_cell);
+  out.mesh.hex_attributes() = std::move(cells.hex_attributes);
+  if (cells.vertex_attributes.size() == nv) out.mesh.vertex_attributes() = std::move(cells.vertex_attributes);
+  out.cell = std::move(cells.cell);
   out.index_cells();
   return out;
+}
+
+LatticeMesh instantiate_plan(const LatticeMesh& lm, const RefinementPlan& plan, int level) {
+  return build_lattice_mesh(instantiate_cells(lm, plan, level));
 }
 
 }  // namespace hexdual::refine

@@ -7,11 +7,14 @@
 // its surface edges are needed by the hexes around it. So planning costs time in the
 // surface of the URZ, not its volume, and trying the six family orders is cheap.
 #include <algorithm>
+#include <cstring>
 #include <limits>
+#include <unordered_map>
 
 #include <boost/graph/adjacency_list.hpp>
 #include <boost/graph/bipartite.hpp>
 
+#include "hexdual/core/detail/huge_alloc.hpp"
 #include "hexdual/core/error.hpp"
 #include "hexdual/core/quality.hpp"
 #include "hexdual/refine/plan.hpp"
@@ -67,7 +70,8 @@ const std::vector<double>& template_quality() {
 }
 
 std::size_t library_index(const templates::Template* t) {
-  return static_cast<std::size_t>(t - templates::default_library().data());
+  static const templates::Template* const first = templates::default_library().data();
+  return static_cast<std::size_t>(t - first);
 }
 
 /// Split-edge bookkeeping shared by the zones of one plan.
@@ -87,6 +91,7 @@ class Marker {
       o = owner;
       touched_.push_back(id);
       first_hex_.push_back(h.idx());
+      first_corner_.push_back(static_cast<std::uint8_t>(hex::kEdgeCorners[e][0]));
     } else if (o != owner && conflicts_) {
       const auto ev = lm_.mesh.edge_vertices(EdgeId(id));
       conflicts_->push_back({"two families",
@@ -103,14 +108,17 @@ class Marker {
     for (std::size_t i = from; i < touched_.size(); ++i) owner_[touched_[i]] = 0;
     touched_.resize(from);
     first_hex_.resize(from);
+    first_corner_.resize(from);
   }
   [[nodiscard]] std::size_t n_touched() const { return touched_.size(); }
   [[nodiscard]] std::uint32_t touched_hex(std::size_t i) const { return first_hex_[i]; }
   [[nodiscard]] std::uint32_t touched_edge(std::size_t i) const { return touched_[i]; }
+  /// An end vertex of touched edge i (every hex holding the edge holds it).
+  [[nodiscard]] VertexId touched_vertex(std::size_t i) const { return lm_.mesh.vertex(HexId(first_hex_[i]), first_corner_[i]); }
 
   std::uint32_t new_stamp() { return ++stamp_; }
-  std::vector<std::uint32_t>& vstamp() { return vstamp_; }
-  std::vector<std::uint32_t>& hstamp() { return hstamp_; }
+  detail::BigVector<std::uint32_t>& vstamp() { return vstamp_; }
+  detail::BigVector<std::uint32_t>& hstamp() { return hstamp_; }
 
   std::string where(HexId h) const {
     const Cell& c = lm_.cell[h.idx()];
@@ -123,10 +131,13 @@ class Marker {
 
  private:
   const LatticeMesh& lm_;
-  std::vector<std::uint32_t> owner_;
+  // Per mesh entity, so allocated with huge pages (first touches of fresh 4 KiB pages
+  // cost as much as the planning itself on a virtual machine).
+  detail::BigVector<std::uint32_t> owner_;
   std::vector<std::uint32_t> touched_;
-  std::vector<std::uint32_t> first_hex_;  // a hex holding each touched edge
-  std::vector<std::uint32_t> vstamp_, hstamp_;
+  std::vector<std::uint32_t> first_hex_;      // a hex holding each touched edge
+  std::vector<std::uint8_t> first_corner_;    // and the corner of that hex at one of its ends
+  detail::BigVector<std::uint32_t> vstamp_, hstamp_;
   std::uint32_t stamp_ = 0;
   std::vector<PlanProblem>* conflicts_;
 };
@@ -286,21 +297,21 @@ ZoneResult plan_zone(const LatticeMesh& lm, const CellBox& B, std::size_t zone_i
     auto& hstamp = mk.hstamp();
     for (std::uint32_t v : row_nodes)
       for (std::uint32_t hh : mesh.vertex_hexes(VertexId(v))) {
+        if (hstamp[hh] == hs) continue;  // a hex with several row nodes is done once
+        hstamp[hh] = hs;
         const HexId h(hh);
         if (in_box(h, R)) continue;
         const HexCell& cell = mesh.cell(h);
+        bool on[8];
+        for (int c = 0; c < 8; ++c) on[c] = vstamp[cell[static_cast<std::size_t>(c)]] == vs;
         bool any = false;
         for (int e = 0; e < hex::kEdges; ++e) {
-          const int ends = (vstamp[cell[hex::kEdgeCorners[e][0]]] == vs) + (vstamp[cell[hex::kEdgeCorners[e][1]]] == vs);
-          if (ends == 1) {
+          if (on[hex::kEdgeCorners[e][0]] != on[hex::kEdgeCorners[e][1]]) {
             mk.mark(h, e, tok);
             any = true;
           }
         }
-        if (any && hstamp[hh] != hs) {
-          hstamp[hh] = hs;
-          ++fam.uturn_hexes;
-        }
+        fam.uturn_hexes += any ? 1 : 0;
       }
     // The faces this family's first-layer U-turns use.
     for (int x : border)
@@ -317,16 +328,15 @@ ZoneResult plan_zone(const LatticeMesh& lm, const CellBox& B, std::size_t zone_i
   double qmin = 1;
   bool fillable = true;
   for (std::size_t i = first_touched; i < mk.n_touched(); ++i) {
-    const auto ev = mesh.edge_vertices(EdgeId(mk.touched_edge(i)));
-    for (std::uint32_t hh : mesh.vertex_hexes(ev[0])) {
+    for (std::uint32_t hh : mesh.vertex_hexes(mk.touched_vertex(i))) {
       if (hstamp[hh] == hs) continue;
+      hstamp[hh] = hs;
       const HexId h(hh);
       if (in_box(h, B)) continue;
       EdgeMask m = 0;
       for (int e = 0; e < hex::kEdges; ++e)
         if (mk.split(h, e)) m = static_cast<EdgeMask>(m | (1u << e));
       if (m == 0) continue;  // shares only the edge's end vertex
-      hstamp[hh] = hs;
       out.shell.emplace_back(hh, m);
       const templates::Placement* p = table.find(m);
       if (!p) {
@@ -348,22 +358,62 @@ ZoneResult plan_zone(const LatticeMesh& lm, const CellBox& B, std::size_t zone_i
 }
 
 /// The lowest scaled Jacobian of the templates placed in the shell's hexes (their
-/// geometry: on a sheared or flat cell it is lower than on the unit cube).
-double placed_quality(const HexMesh& mesh, const std::vector<std::pair<std::uint32_t, EdgeMask>>& shell) {
-  const auto& table = refinement_table();
-  double q = 1;
-  for (const auto& [h, m] : shell) {
-    const templates::Placement* p = table.find(m);
-    if (!p) continue;
-    const HexPoints hp = mesh.hex_points(HexId(h));
-    for (const HexCell& c : p->hexes) {
-      HexPoints pts{};
-      for (int k = 0; k < 8; ++k) pts[static_cast<std::size_t>(k)] = trilinear(hp, p->uvw[c[static_cast<std::size_t>(k)]]);
-      q = std::min(q, scaled_jacobian(pts));
+/// geometry: on a sheared or flat cell it is lower than on the unit cube). A placement's
+/// quality depends only on the mask and the hex's shape (its corners relative to corner
+/// 0), so the values are kept per (mask, shape): on a grid of equal cells each mask is
+/// placed once.
+class PlacedQuality {
+ public:
+  explicit PlacedQuality(const HexMesh& mesh) : mesh_(mesh) {}
+  double operator()(const std::vector<std::pair<std::uint32_t, EdgeMask>>& shell) {
+    const auto& table = refinement_table();
+    double q = 1;
+    for (const auto& [h, m] : shell) {
+      const templates::Placement* p = table.find(m);
+      if (!p) continue;
+      const HexPoints hp = mesh_.hex_points(HexId(h));
+      Key key{};
+      key.mask = m;
+      for (std::size_t c = 1; c < 8; ++c) key.shape[c - 1] = hp[c] - hp[0];
+      auto it = memo_.find(key);
+      if (it == memo_.end()) {
+        std::vector<Vec3> pts(p->uvw.size());
+        for (std::size_t i = 0; i < pts.size(); ++i) pts[i] = trilinear(hp, p->uvw[i]);
+        double v = 1;
+        for (const HexCell& c : p->hexes) {
+          HexPoints hx{};
+          for (std::size_t k = 0; k < 8; ++k) hx[k] = pts[c[k]];
+          v = std::min(v, scaled_jacobian(hx));
+        }
+        it = memo_.emplace(key, v).first;
+      }
+      q = std::min(q, it->second);
     }
+    return q;
   }
-  return q;
-}
+
+ private:
+  struct Key {
+    EdgeMask mask = 0;
+    std::array<Vec3, 7> shape{};
+    bool operator==(const Key&) const = default;
+  };
+  struct KeyHash {
+    std::size_t operator()(const Key& k) const {
+      std::uint64_t h = k.mask;
+      for (const Vec3& v : k.shape)
+        for (int a = 0; a < 3; ++a) {
+          std::uint64_t bits = 0;
+          const double x = v[a];
+          std::memcpy(&bits, &x, sizeof bits);
+          h = (h ^ bits) * 0x9e3779b97f4a7c15ull;
+        }
+      return static_cast<std::size_t>(h ^ (h >> 29));
+    }
+  };
+  const HexMesh& mesh_;
+  std::unordered_map<Key, double, KeyHash> memo_;
+};
 
 constexpr std::array<std::array<int, 3>, 6> kOrders{{{0, 1, 2}, {0, 2, 1}, {1, 0, 2}, {1, 2, 0}, {2, 0, 1}, {2, 1, 0}}};
 
@@ -383,6 +433,7 @@ RefinementPlan plan_refinement(const LatticeMesh& lm, std::span<const CellBox> z
             throw Error("plan: zone " + b.str() + " holds cell " + cell_str({i, j, k}) + ", not a cell of the finest lattice");
   }
   Marker mk(lm, &plan.conflicts);
+  PlacedQuality placed_quality(lm.mesh);
   // Choose each zone's order on its own (zones do not interact: closure keeps their
   // transition zones apart), then mark all zones with their orders.
   std::vector<std::array<int, 3>> chosen(zones.size());
@@ -409,7 +460,7 @@ RefinementPlan plan_refinement(const LatticeMesh& lm, std::span<const CellBox> z
       for (std::size_t k = 0; k < kOrders.size(); ++k) {
         ZoneResult& r = results[k];
         if (r.hexes == best_hexes && best_hexes != std::numeric_limits<std::size_t>::max()) {
-          r.min_quality = std::min(r.min_quality, placed_quality(lm.mesh, r.shell));
+          r.min_quality = std::min(r.min_quality, placed_quality(r.shell));
           if (r.min_quality > best_q + 1e-12) {
             best_q = r.min_quality;
             chosen[zi] = kOrders[k];
@@ -425,7 +476,7 @@ RefinementPlan plan_refinement(const LatticeMesh& lm, std::span<const CellBox> z
   std::vector<std::pair<std::uint32_t, EdgeMask>> shell;
   for (std::size_t zi = 0; zi < zones.size(); ++zi) {
     ZoneResult r = plan_zone(lm, zones[zi], zi, chosen[zi], mk);
-    r.zone.min_template_quality = std::min(r.zone.min_template_quality, placed_quality(lm.mesh, r.shell));
+    r.zone.min_template_quality = std::min(r.zone.min_template_quality, placed_quality(r.shell));
     r.zone.tried = std::move(tried[zi]);
     if (!r.pairing_ok) {
       for (const SheetFamily& f : r.zone.families) {
@@ -443,10 +494,12 @@ RefinementPlan plan_refinement(const LatticeMesh& lm, std::span<const CellBox> z
     for (int k = b.lo[2]; k <= b.hi[2]; ++k)
       for (int j = b.lo[1]; j <= b.hi[1]; ++j)
         for (int i = b.lo[0]; i <= b.hi[0]; ++i) plan.mask[lm.hex_at({i, j, k}).idx()] = kAllEdges;
+  const std::uint32_t done = mk.new_stamp();
+  auto& seen = mk.hstamp();
   for (std::size_t t = 0; t < mk.n_touched(); ++t) {
-    const auto ev = lm.mesh.edge_vertices(EdgeId(mk.touched_edge(t)));
-    for (std::uint32_t hh : lm.mesh.vertex_hexes(ev[0])) {
-      if (plan.mask[hh] == kAllEdges) continue;
+    for (std::uint32_t hh : lm.mesh.vertex_hexes(mk.touched_vertex(t))) {
+      if (seen[hh] == done || plan.mask[hh] == kAllEdges) continue;
+      seen[hh] = done;
       EdgeMask m = 0;
       for (int e = 0; e < hex::kEdges; ++e)
         if (mk.split(HexId(hh), e)) m = static_cast<EdgeMask>(m | (1u << e));

@@ -149,7 +149,8 @@ RefineResult refine_grid(HexMesh grid, const RefineOptions& options, const std::
   constexpr std::int64_t kBallEuler = 2;
   RefineResult out;
   IterationReport first;
-  first.quality = quality_table(lm.mesh);
+  if (options.input_quality) first.quality = quality_table(lm.mesh);
+  else first.quality.elements = lm.mesh.n_hexes();
   out.iterations.push_back(std::move(first));
   const auto nest = nesting_boxes(lm, options.regions, options.levels);
   for (int level = 1; level <= options.levels; ++level) {

@@ -4,9 +4,11 @@
 // cells (one-directional: the top n/8 layers; two-directional: a centred column of
 // round(n/sqrt 8)^2 cells through the grid; three-directional: the centred (n/2)^3 block).
 //
-// Timed: refine() without reading or writing files: the lattice view of the grid, marking,
-// closure, planning (6 family orders), plan validation, template instantiation with the
-// kernel build of the result, the dual/ conformity check and the quality table. Counters:
+// BM_Refine*: refine_grid() without reading or writing files: the lattice view of the
+// grid, marking, closure, planning (6 family orders), plan validation, template
+// instantiation with the kernel build of the result, the dual/ conformity check and the
+// quality table (of the input too when the second argument is 1). BM_Refine*ToCells: the
+// refinement proper, up to the welded points and cells (no kernel, no checks). Counters:
 // output hexes per second, the phases' seconds, and the process's peak resident memory
 // (getrusage) after the runs, which includes the input grid.
 //   ./build/tools/bench_refine --benchmark_counters_tabular=true
@@ -28,10 +30,20 @@ RegionSpec box_spec(int i0, int i1, int j0, int j1, int k0, int k1) {
                       std::to_string(j1) + "," + std::to_string(k0) + "-" + std::to_string(k1));
 }
 
+void report(benchmark::State& state, std::size_t out) {
+  state.counters["out_hexes"] = static_cast<double>(out);
+  state.counters["out_hexes/s"] = benchmark::Counter(static_cast<double>(out), benchmark::Counter::kIsIterationInvariantRate);
+  rusage ru{};
+  getrusage(RUSAGE_SELF, &ru);
+  state.counters["peak_MiB"] = static_cast<double>(ru.ru_maxrss) / 1024.0;
+}
+
+/// The whole of refine_grid (state.range(1) = 1: with the input's quality table).
 void run(benchmark::State& state, int n, const RegionSpec& spec) {
   const HexMesh grid = box_grid({n, n, n}, {double(n), double(n), double(n)});
   RefineOptions o;
   o.regions = {spec};
+  o.input_quality = state.range(1) != 0;
   double plan = 0, inst = 0, check = 0;
   std::size_t out = 0;
   for (auto _ : state) {
@@ -48,42 +60,71 @@ void run(benchmark::State& state, int n, const RegionSpec& spec) {
     state.ResumeTiming();
   }
   const double it = static_cast<double>(state.iterations());
-  state.counters["out_hexes"] = static_cast<double>(out);
-  state.counters["out_hexes/s"] = benchmark::Counter(static_cast<double>(out), benchmark::Counter::kIsIterationInvariantRate);
   state.counters["plan_s"] = plan / it;
   state.counters["inst_s"] = inst / it;
   state.counters["check_s"] = check / it;
-  rusage ru{};
-  getrusage(RUSAGE_SELF, &ru);
-  state.counters["peak_MiB"] = static_cast<double>(ru.ru_maxrss) / 1024.0;
+  report(state, out);
 }
 
-void BM_RefineCentredBlock(benchmark::State& state) {
-  const int n = static_cast<int>(state.range(0)), q = n / 4;
-  run(state, n, box_spec(q, n - q - 1, q, n - q - 1, q, n - q - 1));
+/// Refinement proper: lattice view, marking, closure, planning (6 orders), validation and
+/// the templates placed and welded into points and cells; no kernel build, no checks.
+void run_to_cells(benchmark::State& state, int n, const RegionSpec& spec) {
+  const HexMesh grid = box_grid({n, n, n}, {double(n), double(n), double(n)});
+  const RegionSpec specs[1] = {spec};
+  std::size_t out = 0;
+  for (auto _ : state) {
+    state.PauseTiming();
+    HexMesh copy = grid;
+    state.ResumeTiming();
+    const LatticeMesh lm = start_refinement(std::move(copy));
+    const auto marked = mark_region(lm, specs);
+    ClosureReport cr;
+    const auto zones = close_region(lm, marked, true, cr);
+    const RefinementPlan plan = plan_refinement(lm, zones);
+    if (!validate_plan(lm, plan).empty()) state.SkipWithError("plan not sound");
+    RefinedCells cells = instantiate_cells(lm, plan, 1);
+    out = cells.cells.size();
+    state.PauseTiming();
+    { RefinedCells drop = std::move(cells); }
+    state.ResumeTiming();
+  }
+  report(state, out);
 }
 
-void BM_RefineOneDirectional(benchmark::State& state) {
-  const int n = static_cast<int>(state.range(0));
-  run(state, n, parse_region("top:" + std::to_string(n / 8)));
+RegionSpec centred_block(int n) {
+  const int q = n / 4;
+  return box_spec(q, n - q - 1, q, n - q - 1, q, n - q - 1);
 }
-
-void BM_RefineTwoDirectional(benchmark::State& state) {
-  const int n = static_cast<int>(state.range(0));
+RegionSpec top_layers(int n) { return parse_region("top:" + std::to_string(n / 8)); }
+RegionSpec column(int n) {
   const int w = static_cast<int>(std::lround(n / std::sqrt(8.0)));
   const int lo = (n - w) / 2;
-  run(state, n, box_spec(lo, lo + w - 1, lo, lo + w - 1, 0, n - 1));
+  return box_spec(lo, lo + w - 1, lo, lo + w - 1, 0, n - 1);
 }
 
-void BM_RefineThreeDirectional(benchmark::State& state) {
-  const int n = static_cast<int>(state.range(0)), q = n / 4;
-  run(state, n, box_spec(q, n - q - 1, q, n - q - 1, q, n - q - 1));
-}
+// The design's cases: 64^3 with a centred 32^3 block, 128^3 with a centred 64^3 block.
+void BM_RefineCentredBlock(benchmark::State& state) { run(state, static_cast<int>(state.range(0)), centred_block(static_cast<int>(state.range(0)))); }
+void BM_RefineCentredBlockToCells(benchmark::State& state) { run_to_cells(state, static_cast<int>(state.range(0)), centred_block(static_cast<int>(state.range(0)))); }
+// Zones of 1/8 of the cells: one-directional (top n/8 layers), two-directional (a centred
+// column of round(n/sqrt 8)^2 cells through the grid), three-directional (the centred
+// (n/2)^3 block).
+void BM_RefineOneDirectional(benchmark::State& state) { run(state, static_cast<int>(state.range(0)), top_layers(static_cast<int>(state.range(0)))); }
+void BM_RefineTwoDirectional(benchmark::State& state) { run(state, static_cast<int>(state.range(0)), column(static_cast<int>(state.range(0)))); }
+void BM_RefineThreeDirectional(benchmark::State& state) { run(state, static_cast<int>(state.range(0)), centred_block(static_cast<int>(state.range(0)))); }
+void BM_RefineOneDirectionalToCells(benchmark::State& state) { run_to_cells(state, static_cast<int>(state.range(0)), top_layers(static_cast<int>(state.range(0)))); }
+void BM_RefineTwoDirectionalToCells(benchmark::State& state) { run_to_cells(state, static_cast<int>(state.range(0)), column(static_cast<int>(state.range(0)))); }
+void BM_RefineThreeDirectionalToCells(benchmark::State& state) { run_to_cells(state, static_cast<int>(state.range(0)), centred_block(static_cast<int>(state.range(0)))); }
 
 }  // namespace
 
-BENCHMARK(BM_RefineCentredBlock)->Arg(64)->Arg(128)->Unit(benchmark::kMillisecond)->Iterations(3);
-BENCHMARK(BM_RefineOneDirectional)->Arg(100)->Arg(200)->Unit(benchmark::kMillisecond)->Iterations(2);
-BENCHMARK(BM_RefineTwoDirectional)->Arg(100)->Arg(200)->Unit(benchmark::kMillisecond)->Iterations(2);
-BENCHMARK(BM_RefineThreeDirectional)->Arg(100)->Arg(200)->Unit(benchmark::kMillisecond)->Iterations(2);
+// Args: grid size n, and for the whole refine_grid whether the input's quality table is
+// computed (1, as the CLI does) or not (0).
+BENCHMARK(BM_RefineCentredBlock)->Args({64, 1})->Args({64, 0})->Args({128, 1})->Args({128, 0})->Unit(benchmark::kMillisecond)->Iterations(3);
+BENCHMARK(BM_RefineCentredBlockToCells)->Arg(64)->Arg(128)->Unit(benchmark::kMillisecond)->Iterations(3);
+BENCHMARK(BM_RefineOneDirectional)->Args({100, 0})->Args({200, 0})->Unit(benchmark::kMillisecond)->Iterations(2);
+BENCHMARK(BM_RefineTwoDirectional)->Args({100, 0})->Args({200, 0})->Unit(benchmark::kMillisecond)->Iterations(2);
+BENCHMARK(BM_RefineThreeDirectional)->Args({100, 0})->Args({200, 0})->Unit(benchmark::kMillisecond)->Iterations(2);
+BENCHMARK(BM_RefineOneDirectionalToCells)->Arg(100)->Arg(200)->Unit(benchmark::kMillisecond)->Iterations(2);
+BENCHMARK(BM_RefineTwoDirectionalToCells)->Arg(100)->Arg(200)->Unit(benchmark::kMillisecond)->Iterations(2);
+BENCHMARK(BM_RefineThreeDirectionalToCells)->Arg(100)->Arg(200)->Unit(benchmark::kMillisecond)->Iterations(2);
 BENCHMARK_MAIN();

@@ -42,6 +42,23 @@ namespace hexdual::refine {
 /// attributes exist with another type.
 [[nodiscard]] LatticeMesh start_refinement(HexMesh grid, const std::string& what = "the mesh");
 
+/// The refined mesh as arrays, before the kernel is built: points (the input's first, in
+/// their order), cells, the hex and vertex attributes, and per hex its cell of the new
+/// finest lattice (kNoCell unless it is a child of a 1-to-8 template).
+struct RefinedCells {
+  GridDims base_dims{};
+  int resolution = 0;
+  std::vector<Vec3> points;
+  std::vector<HexCell> cells;
+  AttributeSet hex_attributes, vertex_attributes;
+  std::vector<Cell> cell;
+};
+/// The first half of instantiate_plan: every planned hex's template placed and welded,
+/// no topology built (for callers with their own mesh structure, and for measuring).
+[[nodiscard]] RefinedCells instantiate_cells(const LatticeMesh& lm, const RefinementPlan& plan, int level);
+/// The second half: the kernel built from the arrays (RefineError if the cells do not fit).
+[[nodiscard]] LatticeMesh build_lattice_mesh(RefinedCells cells);
+
 /// Replaces every hex of lm with a non-zero mask by its template. Preconditions:
 /// validate_plan(lm, plan) is empty. The result's finest lattice has resolution + 1 and
 /// consists of the cells of the 1-to-8 templates (URZ).
@@ -59,6 +76,7 @@ struct RefineOptions {
   std::vector<RegionSpec> regions;
   int levels = 1;              ///< refinement iterations; each evaluates the regions again
   bool closure = true;         ///< false: refuse a region closure would change
+  bool input_quality = true;   ///< compute iteration 0's quality table (the input's)
   PlanOptions plan;
   /// Called with a phase name and a fraction in [0, 1] (progress reporting).
   std::function<void(const std::string&, double)> progress;
