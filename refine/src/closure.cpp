@@ -138,39 +138,49 @@ void close_boxes_impl(const LatticeMesh* lm, const GridDims& D, std::vector<Cell
         if (const auto bad = non_finest_cell(*lm, b))
           throw RefineError("level " + std::to_string(r + 1) + ": the region's box " + b.str() + " holds cell " +
                             cell_str(*bad) + ", which is not a cell of the finest lattice (refine it at an earlier level)");
+        // The families' regions are the box grown by one layer along some axes: first every
+        // face-adjacent layer must be finest cells, then (for the regions grown along two
+        // axes) the cells along the box's edges. A failing cell is charged to a side it
+        // lies beyond, and that side loses a layer.
         const CellBox near = b.grown(1).clipped(D);
-        for (int a = 0; a < 3 && !changed; ++a)
-          for (int s = 0; s < 2 && !changed; ++s) {
-            CellBox layer = near;
-            if (s == 0) {
-              if (b.lo[a] == 0) continue;
-              layer.lo[a] = layer.hi[a] = b.lo[a] - 1;
-            } else {
-              if (b.hi[a] == D[a] - 1) continue;
-              layer.lo[a] = layer.hi[a] = b.hi[a] + 1;
-            }
-            const auto bad = non_finest_cell(*lm, layer);
-            if (!bad) continue;
-            // Shrink that side; keep an even count when the box stays inside the domain
-            // along this axis (the pairing rule would grow it back otherwise).
-            CellBox g = b;
-            if (s == 0) ++g.lo[a];
-            else --g.hi[a];
-            if (!g.empty() && g.size(a) % 2 == 1 && g.lo[a] > 0 && g.hi[a] < D[a] - 1) {
-              if (s == 0) ++g.lo[a];
-              else --g.hi[a];
-            }
-            if (!allow_growth)
-              refuse("fine cells", "box " + b.str() + ": its transition would reach cell " + cell_str(*bad) +
-                                       ", which is not a cell of the finest lattice (closure would shrink it to " +
-                                       (g.empty() ? std::string("nothing") : g.str()) + ")");
-            report.steps.push_back({"fine cells", g.volume() - b.volume(),
-                                    "box " + b.str() + " shrank to " + (g.empty() ? std::string("nothing") : g.str()) +
-                                        ": its transition on the " + (s ? "+" : "-") + kAxisName[a] +
-                                        " side would reach cell " + cell_str(*bad) + ", not a cell of the finest lattice"});
-            b = g;
-            changed = true;
+        std::optional<Cell> bad;
+        int side_axis = -1, side = 0;
+        for (int a = 0; a < 3 && !bad; ++a)
+          for (int sd = 0; sd < 2 && !bad; ++sd) {
+            if (sd == 0 ? b.lo[a] == 0 : b.hi[a] == D[a] - 1) continue;
+            CellBox layer = b;
+            layer.lo[a] = layer.hi[a] = sd == 0 ? b.lo[a] - 1 : b.hi[a] + 1;
+            if ((bad = non_finest_cell(*lm, layer))) side_axis = a, side = sd;
           }
+        if (!bad && (bad = non_finest_cell(*lm, near))) {
+          for (int a = 0; a < 3 && side_axis < 0; ++a) {
+            if ((*bad)[a] < b.lo[a]) side_axis = a, side = 0;
+            else if ((*bad)[a] > b.hi[a]) side_axis = a, side = 1;
+          }
+        }
+        if (!bad) continue;
+        {
+          const int a = side_axis, sd = side;
+          // Shrink that side; keep an even count when the box stays inside the domain
+          // along this axis (the pairing rule would grow it back otherwise).
+          CellBox g = b;
+          if (sd == 0) ++g.lo[a];
+          else --g.hi[a];
+          if (!g.empty() && g.size(a) % 2 == 1 && g.lo[a] > 0 && g.hi[a] < D[a] - 1) {
+            if (sd == 0) ++g.lo[a];
+            else --g.hi[a];
+          }
+          if (!allow_growth)
+            refuse("fine cells", "box " + b.str() + ": its transition would reach cell " + cell_str(*bad) +
+                                     ", which is not a cell of the finest lattice (closure would shrink it to " +
+                                     (g.empty() ? std::string("nothing") : g.str()) + ")");
+          report.steps.push_back({"fine cells", g.volume() - b.volume(),
+                                  "box " + b.str() + " shrank to " + (g.empty() ? std::string("nothing") : g.str()) +
+                                      ": its transition on the " + (sd ? "+" : "-") + kAxisName[a] +
+                                      " side would reach cell " + cell_str(*bad) + ", not a cell of the finest lattice"});
+          b = g;
+          changed = true;
+        }
       }
       std::erase_if(boxes, [](const CellBox& b) { return b.empty(); });
       if (changed) continue;

@@ -152,7 +152,8 @@ RefineResult refine_grid(HexMesh grid, const RefineOptions& options, const std::
   if (options.input_quality) first.quality = quality_table(lm.mesh);
   else first.quality.elements = lm.mesh.n_hexes();
   out.iterations.push_back(std::move(first));
-  const auto nest = nesting_boxes(lm, options.regions, options.levels);
+  const auto nest = options.nest_by_growing ? nesting_boxes(lm, options.regions, options.levels)
+                                            : std::vector<std::vector<CellBox>>(static_cast<std::size_t>(options.levels) + 1);
   for (int level = 1; level <= options.levels; ++level) {
     const double base = double(level - 1) / options.levels, step = 1.0 / options.levels;
     IterationReport it;

@@ -19,7 +19,8 @@ using namespace hexdual::refine;
 
 constexpr const char* kHelp =
     "usage: hexdual refine (MESH | --grid NXxNYxNZ | --dem FILE.asc --columns CXxCY --layers N [--depth D])\n"
-    "                      --region SPEC [--region SPEC ...] [--levels N] [--no-closure] [--order xyz]\n"
+    "                      --region SPEC [--region SPEC ...] [--levels N] [--nesting grow|shrink]\n"
+    "                      [--no-closure] [--order xyz]\n"
     "                      [--plan] -o OUT [--binary] [--format NAME] [--json] [--quiet]\n"
     "\n"
     "Conforming 2-refinement (each refined hex split 1 to 8) of a structured grid, with a\n"
@@ -43,6 +44,10 @@ constexpr const char* kHelp =
     "an odd number of layers along an axis grown by one unless it ends on the domain\n"
     "boundary; at later levels a box shrinks where its transition would leave the finest\n"
     "cells. --no-closure refuses such a region instead, naming the rule and the cells.\n"
+    "--nesting grow|shrink  how --levels nest: grow (default) makes each level also refine what\n"
+    "             the later levels' transitions need; shrink refines each level's region only\n"
+    "             and lets a later box lose the layers whose transition would leave the\n"
+    "             previous level's refined cells\n"
     "--order xyz  the family order f1 f2 f3 (default: per zone, fewest hexes, then the best\n"
     "             template quality)\n"
     "--plan       print the plan (sheets per family: pieces, rows, U-turns, slabs; template\n"
@@ -170,7 +175,7 @@ int run(int argc, char** argv) {
   const cli::Args args(argc, argv, {"no-closure", "plan", "binary", "quiet"});
   if (args.help()) return cli::print_help(kHelp);
   args.allow({"grid", "dem", "columns", "layers", "depth", "region", "levels", "no-closure", "order", "plan", "o", "binary",
-              "format", "quiet"});
+              "format", "quiet", "nesting"});
   const bool plan_mode = args.has("plan");
   const int sources = int(!args.positional().empty()) + int(args.has("grid")) + int(args.has("dem"));
   if (sources != 1 || args.positional().size() > 1) throw cli::UsageError("give exactly one of MESH, --grid and --dem");
@@ -183,6 +188,10 @@ int run(int argc, char** argv) {
     o.levels = static_cast<int>(v[0]);
   }
   o.closure = !args.has("no-closure");
+  if (auto n = args.get("nesting")) {
+    if (*n != "grow" && *n != "shrink") throw cli::UsageError("--nesting: expected grow or shrink, got '" + *n + "'");
+    o.nest_by_growing = *n == "grow";
+  }
   if (auto ord = args.get("order")) o.plan.order = parse_order(*ord);
   std::string out;
   WriteOptions wo;

@@ -77,6 +77,12 @@ struct RefineOptions {
   int levels = 1;              ///< refinement iterations; each evaluates the regions again
   bool closure = true;         ///< false: refuse a region closure would change
   bool input_quality = true;   ///< compute iteration 0's quality table (the input's)
+  /// How levels nest. Grow (true): each level refines, besides its region, what the later
+  /// levels' transitions need, so every later level refines its whole region. Shrink
+  /// (false): each level refines its region only, and a later level's box loses the layers
+  /// whose transition would leave the previous level's refined cells (closure rule "fine
+  /// cells").
+  bool nest_by_growing = true;
   PlanOptions plan;
   /// Called with a phase name and a fraction in [0, 1] (progress reporting).
   std::function<void(const std::string&, double)> progress;
