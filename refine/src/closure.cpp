@@ -25,8 +25,12 @@ std::vector<std::pair<CellBox, std::size_t>> components(const LatticeMesh& lm, s
   std::size_t count = 0;
   for (std::size_t h = 0; h < marked.size(); ++h)
     if (marked[h]) {
-      all = all.joined(CellBox{lm.cell[h], lm.cell[h]});
-      ++count;
+      const Cell& c = lm.cell[h];
+      if (count++ == 0) all = CellBox{c, c};
+      for (int a = 0; a < 3; ++a) {
+        all.lo[a] = std::min(all.lo[a], c[a]);
+        all.hi[a] = std::max(all.hi[a], c[a]);
+      }
     }
   if (count == 0) return out;
   if (static_cast<std::size_t>(all.volume()) == count) {

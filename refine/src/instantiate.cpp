@@ -157,7 +157,26 @@ RefinedCells instantiate_cells(const LatticeMesh& lm, const RefinementPlan& plan
           have_hp = true;
         }
         *slot = static_cast<std::uint32_t>(points.size());
-        points.push_back(trilinear(hp, p->uvw[i]));
+        // The trilinear map at a half-lattice point is the mean of the corners of the
+        // entity it lies on (edge, face or the hex): the same point, far fewer operations.
+        Vec3 q{};
+        switch (r.on) {
+          case On::Edge: {
+            const auto& ec = hex::kEdgeCorners[static_cast<std::size_t>(r.local)];
+            q = 0.5 * (hp[static_cast<std::size_t>(ec[0])] + hp[static_cast<std::size_t>(ec[1])]);
+            break;
+          }
+          case On::Face: {
+            const auto& fc = hex::kFaceCorners[static_cast<std::size_t>(r.local)];
+            q = 0.25 * ((hp[static_cast<std::size_t>(fc[0])] + hp[static_cast<std::size_t>(fc[2])]) +
+                        (hp[static_cast<std::size_t>(fc[1])] + hp[static_cast<std::size_t>(fc[3])]));
+            break;
+          }
+          default:
+            q = 0.125 * (((hp[0] + hp[6]) + (hp[1] + hp[7])) + ((hp[2] + hp[4]) + (hp[3] + hp[5])));
+            break;
+        }
+        points.push_back(q);
         if (vertex_attrs) new_node_origin.emplace_back(h, p->uvw[i]);
       }
       ids[i] = *slot;
@@ -197,15 +216,26 @@ RefinedCells instantiate_cells(const LatticeMesh& lm, const RefinementPlan& plan
         [&](const auto& src) {
           using V = std::decay_t<decltype(src)>;
           V dst(nout * w);
-          for (std::size_t i = 0; i < nout; ++i)
-            for (std::size_t k = 0; k < w; ++k) dst[i * w + k] = src[parent[i] * w + k];
+          if (w == 1) {
+            for (std::size_t i = 0; i < nout; ++i) dst[i] = src[parent[i]];
+          } else if (w == 3) {
+            for (std::size_t i = 0; i < nout; ++i)
+              for (std::size_t k = 0; k < 3; ++k) dst[3 * i + k] = src[3 * parent[i] + k];
+          } else {
+            for (std::size_t i = 0; i < nout; ++i)
+              for (std::size_t k = 0; k < w; ++k) dst[i * w + k] = src[parent[i] * w + k];
+          }
           b.values = std::move(dst);
         },
         a.values);
-    if (b.name == "level" || b.name == "template") {
+    if (b.name == "level") {
       auto& v = std::get<std::vector<std::int32_t>>(b.values);
       for (std::size_t i = 0; i < nout; ++i)
-        if (tmpl_id[i] >= 0) v[i * w] = b.name == "level" ? level : tmpl_id[i] + 1;
+        if (tmpl_id[i] >= 0) v[i] = level;
+    } else if (b.name == "template") {
+      auto& v = std::get<std::vector<std::int32_t>>(b.values);
+      for (std::size_t i = 0; i < nout; ++i)
+        if (tmpl_id[i] >= 0) v[i] = tmpl_id[i] + 1;
     }
     hex_attrs.insert(std::move(b));
   }

@@ -56,8 +56,11 @@ void LatticeMesh::index_cells() {
   n_cells_ = 0;
   for (const Cell& c : cell) {
     if (c[0] == kNoCell) continue;
-    ++n_cells_;
-    bounds_ = bounds_.joined(CellBox{c, c});
+    if (n_cells_++ == 0) bounds_ = CellBox{c, c};
+    for (int a = 0; a < 3; ++a) {
+      bounds_.lo[a] = std::min(bounds_.lo[a], c[a]);
+      bounds_.hi[a] = std::max(bounds_.hi[a], c[a]);
+    }
   }
   dense_.clear();
   sparse_.clear();
