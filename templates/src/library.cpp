@@ -1,4 +1,5 @@
-// The template library on disk: templates/data/*.tmpl, read once.
+// The template library: templates/data/*.tmpl, compiled in (embedded_templates.cpp,
+// generated at build time) or read from $HEXDUAL_TEMPLATE_DIR; parsed once.
 #include "hexdual/templates/library.hpp"
 
 #include <algorithm>
@@ -13,6 +14,15 @@
 #endif
 
 namespace hexdual::templates {
+
+namespace detail {
+struct EmbeddedTemplate {
+  const char* file;
+  const char* text;
+};
+extern const EmbeddedTemplate kEmbeddedTemplates[];
+extern const std::size_t kEmbeddedTemplateCount;
+}  // namespace detail
 
 std::string template_dir() {
   if (const char* env = std::getenv("HEXDUAL_TEMPLATE_DIR"); env && *env) return env;
@@ -37,10 +47,25 @@ std::vector<Template> load_library(const std::string& dir) {
   return out;
 }
 
+std::vector<Template> embedded_library() {
+  std::vector<Template> out;
+  for (std::size_t i = 0; i < detail::kEmbeddedTemplateCount; ++i) {
+    const auto& e = detail::kEmbeddedTemplates[i];
+    Template t = parse_template(e.text, std::string("templates/data/") + e.file + " (compiled in)");
+    for (const Template& o : out)
+      if (o.name == t.name) throw Error(std::string(e.file) + ": template name '" + t.name + "' is used twice");
+    out.push_back(std::move(t));
+  }
+  return out;
+}
+
 std::span<const Template> default_library() {
   static std::once_flag once;
   static std::vector<Template> lib;
-  std::call_once(once, [] { lib = load_library(template_dir()); });
+  std::call_once(once, [] {
+    const char* env = std::getenv("HEXDUAL_TEMPLATE_DIR");
+    lib = (env && *env) ? load_library(env) : embedded_library();
+  });
   return lib;
 }
 

@@ -26,8 +26,8 @@ constexpr const char* kHelp =
     "           (scaled Jacobian on the unit cube)\n"
     "export     one template as a mesh of the unit cube (any mesh format, or .tmpl text)\n\n"
     "Patterns are 12 characters, character e = 1 when local edge e is split (edges 0-3\n"
-    "along x, 4-7 along y, 8-11 along z). The library is read from $HEXDUAL_TEMPLATE_DIR\n"
-    "or the built-in templates/data.\n";
+    "along x, 4-7 along y, 8-11 along z). The library is compiled in (templates/data at\n"
+    "build time); $HEXDUAL_TEMPLATE_DIR, if set, is read instead.\n";
 
 std::string fmt(double v, int digits = 4) {
   char buf[32];

@@ -14,15 +14,20 @@
 
 namespace hexdual::templates {
 
-/// The directory the library is read from: $HEXDUAL_TEMPLATE_DIR if set, else the
-/// source tree's templates/data compiled in.
+/// The template directory of this source tree (templates/data), or $HEXDUAL_TEMPLATE_DIR
+/// if set: where the library's files are edited. default_library() does not need it.
 [[nodiscard]] std::string template_dir();
 
 /// Every *.tmpl of `dir`, sorted by file name; throws ParseError on a bad file, Error on a
 /// missing directory or a name used twice.
 [[nodiscard]] std::vector<Template> load_library(const std::string& dir);
 
-/// load_library(template_dir()), read once (thread-safe).
+/// The templates compiled into the library (templates/data/*.tmpl at build time), in file
+/// name order; parse errors name the file.
+[[nodiscard]] std::vector<Template> embedded_library();
+
+/// load_library($HEXDUAL_TEMPLATE_DIR) if that is set, else embedded_library(); read once
+/// (thread-safe). So an installed hexdual needs no template files at run time.
 [[nodiscard]] std::span<const Template> default_library();
 
 /// The template named `name` in `library`, or nullptr.
