@@ -2,7 +2,11 @@
 // of io.hpp: format selection, read_mesh and write_mesh.
 #include "io_common.hpp"
 
+#include <fcntl.h>
+#include <sys/mman.h>
+#include <sys/stat.h>
 #include <unistd.h>
+#include <zlib.h>
 
 #include <algorithm>
 #include <atomic>
@@ -12,58 +16,119 @@
 
 namespace hexdual::io {
 
-std::string read_file(const std::string& path) {
-  std::FILE* f = std::fopen(path.c_str(), "rb");
-  if (!f) throw ParseError(path, 0, std::string("cannot open: ") + std::strerror(errno));
-  std::string out;
+// ---- Input ----
+
+Input Input::open(const std::string& path) {
+  const int fd = ::open(path.c_str(), O_RDONLY | O_CLOEXEC);
+  if (fd < 0) throw ParseError(path, 0, std::string("cannot open: ") + std::strerror(errno));
+  struct stat st {};
+  if (::fstat(fd, &st) != 0) {
+    const int e = errno;
+    ::close(fd);
+    throw ParseError(path, 0, std::string("cannot stat: ") + std::strerror(e));
+  }
+  if (S_ISDIR(st.st_mode)) {
+    ::close(fd);
+    throw ParseError(path, 0, "read error (is a directory)");
+  }
+  Input in;
+  if (S_ISREG(st.st_mode) && st.st_size > 0) {
+    const auto size = static_cast<std::size_t>(st.st_size);
+    void* p = ::mmap(nullptr, size, PROT_READ, MAP_PRIVATE, fd, 0);
+    if (p != MAP_FAILED) {
+      ::close(fd);
+      in.map_ = p;
+      in.map_size_ = size;
+      in.data_ = std::string_view(static_cast<const char*>(p), size);
+      return in;
+    }
+  }
+  // Pipes, character devices, or a failed mapping: read it.
   char buf[1 << 16];
-  std::size_t n;
-  while ((n = std::fread(buf, 1, sizeof buf, f)) > 0) out.append(buf, n);
-  const bool bad = std::ferror(f) != 0;
-  std::fclose(f);
-  if (bad) throw ParseError(path, 0, "read error (is it a directory?)");
-  return out;
+  while (true) {
+    const ssize_t n = ::read(fd, buf, sizeof buf);
+    if (n == 0) break;
+    if (n < 0) {
+      if (errno == EINTR) continue;
+      const int e = errno;
+      ::close(fd);
+      throw ParseError(path, 0, std::string("read error: ") + std::strerror(e));
+    }
+    in.owned_.append(buf, static_cast<std::size_t>(n));
+  }
+  ::close(fd);
+  in.data_ = in.owned_;
+  return in;
+}
+
+Input Input::buffer(std::string_view data) {
+  Input in;
+  in.data_ = data;
+  return in;
+}
+
+Input::Input(Input&& o) noexcept
+    : data_(o.data_), map_(o.map_), map_size_(o.map_size_), owned_(std::move(o.owned_)) {
+  if (!map_ && !owned_.empty()) data_ = owned_;
+  o.map_ = nullptr;
+  o.map_size_ = 0;
+  o.data_ = {};
+}
+
+Input::~Input() {
+  if (map_) ::munmap(map_, map_size_);
+}
+
+void Input::release(std::size_t lo, std::size_t hi) const {
+  if (!map_) return;
+  static const auto page = static_cast<std::size_t>(::sysconf(_SC_PAGESIZE));
+  lo = (lo + page - 1) / page * page;
+  hi = std::min(hi, map_size_) / page * page;
+  if (hi > lo) ::madvise(static_cast<char*>(map_) + lo, hi - lo, MADV_DONTNEED);
+}
+
+void advise_huge(void* p, std::size_t bytes) {
+  constexpr std::uintptr_t kHuge = std::uintptr_t{2} << 20;
+  const auto b = reinterpret_cast<std::uintptr_t>(p);
+  const std::uintptr_t lo = (b + kHuge - 1) / kHuge * kHuge, hi = (b + bytes) / kHuge * kHuge;
+  if (hi > lo) ::madvise(reinterpret_cast<void*>(lo), hi - lo, MADV_HUGEPAGE);
 }
 
 // ---- Reader ----
 
-void Reader::skip_space() {
-  while (pos_ < data_.size()) {
-    const char c = data_[pos_];
-    if (c == '\n') {
-      ++line_;
-      ++pos_;
-    } else if (c == ' ' || c == '\t' || c == '\r' || c == '\f' || c == '\v') {
-      ++pos_;
-    } else if (comment_ != '\0' && c == comment_) {
-      while (pos_ < data_.size() && data_[pos_] != '\n') ++pos_;
-    } else {
-      break;
+std::size_t Reader::line_at(std::size_t pos) const {
+  pos = std::min(pos, data_.size());
+  const char* d = data_.data();
+  if (pos >= line_pos_) {
+    std::size_t n = line_no_;
+    const char* p = d + line_pos_;
+    const char* e = d + pos;
+    while ((p = static_cast<const char*>(std::memchr(p, '\n', static_cast<std::size_t>(e - p))))) {
+      ++n;
+      if (++p >= e) break;
     }
+    line_pos_ = pos;
+    line_no_ = n;
+    return n;
   }
+  std::size_t back = 0;
+  for (std::size_t i = pos; i < line_pos_; ++i) back += d[i] == '\n';
+  return line_no_ - back;
 }
 
 std::string_view Reader::next() {
   skip_space();
-  token_line_ = line_;
-  const std::size_t start = pos_;
-  while (pos_ < data_.size()) {
-    const char c = data_[pos_];
-    if (c == ' ' || c == '\t' || c == '\r' || c == '\n' || c == '\f' || c == '\v') break;
-    ++pos_;
-  }
-  return data_.substr(start, pos_ - start);
+  token_ = pos_;
+  while (pos_ < data_.size() && !is_space(data_[pos_])) ++pos_;
+  return data_.substr(token_, pos_ - token_);
 }
 
 std::string_view Reader::peek() {
-  const auto p = pos_;
-  const auto l = line_;
-  const auto tl = token_line_;
-  const auto t = next();
+  const auto p = pos_, t = token_;
+  const auto tok = next();
   pos_ = p;
-  line_ = l;
-  token_line_ = tl;
-  return t;
+  token_ = t;
+  return tok;
 }
 
 std::string_view Reader::expect_token(const char* what) {
@@ -75,27 +140,36 @@ std::string_view Reader::expect_token(const char* what) {
 void Reader::expect(std::string_view word) {
   const auto t = next();
   if (t != word)
-    fail("expected '" + std::string(word) + "', found " + (t.empty() ? std::string("end of file") : "'" + std::string(t) + "'"));
+    fail("expected '" + std::string(word) + "', found " + (t.empty() ? std::string("end of file") : "'" + std::string(t.substr(0, 40)) + "'"));
 }
 
 std::string_view Reader::rest_of_line() {
-  token_line_ = line_;
+  token_ = pos_;
   const std::size_t start = pos_;
-  while (pos_ < data_.size() && data_[pos_] != '\n') ++pos_;
+  const void* nl = pos_ < data_.size() ? std::memchr(data_.data() + pos_, '\n', data_.size() - pos_) : nullptr;
+  pos_ = nl ? static_cast<std::size_t>(static_cast<const char*>(nl) - data_.data()) : data_.size();
   std::string_view s = data_.substr(start, pos_ - start);
-  if (pos_ < data_.size()) {
-    ++pos_;
-    ++line_;
-  }
+  if (pos_ < data_.size()) ++pos_;
   if (!s.empty() && s.back() == '\r') s.remove_suffix(1);
   return s;
 }
 
-std::int64_t Reader::next_int(const char* what) {
-  const auto t = expect_token(what);
-  std::int64_t v;
-  if (!parse_int(t, v)) fail(std::string("expected an integer (") + what + "), found '" + std::string(t.substr(0, 40)) + "'");
-  return v;
+void Reader::bad_number(const char* what, bool integer, bool overflow) {
+  std::size_t e = token_;
+  while (e < data_.size() && !is_space(data_[e])) ++e;
+  const std::string tok(data_.substr(token_, std::min<std::size_t>(e - token_, 40)));
+  if (tok.empty()) fail(std::string("unexpected end of file, expected ") + what);
+  if (overflow)
+    fail(std::string(integer ? "integer '" : "number '") + tok + "' (" + what + ") overflows " +
+         (integer ? "a 64-bit integer" : "a double"));
+  fail(std::string(integer ? "expected an integer (" : "expected a number (") + what + "), found '" + tok + "'");
+}
+
+void Reader::non_finite(std::uint64_t point) const {
+  std::size_t e = token_;
+  while (e < data_.size() && !is_space(data_[e])) ++e;
+  fail("point " + std::to_string(point) + " has a non-finite coordinate '" +
+       std::string(data_.substr(token_, std::min<std::size_t>(e - token_, 40))) + "'");
 }
 
 std::uint64_t Reader::next_count(const char* what) {
@@ -104,34 +178,35 @@ std::uint64_t Reader::next_count(const char* what) {
   return static_cast<std::uint64_t>(v);
 }
 
-double Reader::next_double(const char* what) {
-  const auto t = expect_token(what);
-  double v;
-  if (!parse_double(t, v)) fail(std::string("expected a number (") + what + "), found '" + std::string(t.substr(0, 40)) + "'");
-  return v;
-}
-
 void Reader::check_fits(std::uint64_t count, std::uint64_t min_bytes, const char* what) const {
   const std::uint64_t rest = data_.size() - pos_;
   if (min_bytes == 0) min_bytes = 1;
   if (count > rest / min_bytes)
     fail(std::to_string(count) + " " + what + " cannot fit in the " + std::to_string(rest) +
-         " bytes left after byte offset " + std::to_string(pos_) + " (truncated or corrupt count)");
+         " bytes left after byte offset " + std::to_string(base_ + pos_) + " (truncated or corrupt count)");
+}
+
+void Reader::check_points(std::uint64_t n) const {
+  if (n > kMaxPoints)
+    fail(std::to_string(n) + " points: more than hexdual's 32-bit vertex ids can number (at most " +
+         std::to_string(kMaxPoints) + ")");
+}
+
+void Reader::check_hexes(std::uint64_t n) const {
+  if (n > kMaxHexes)
+    fail(std::to_string(n) + " cells: more than hexdual's 32-bit ids can number (at most " + std::to_string(kMaxHexes) +
+         " hexes, 12 edge slots each)");
 }
 
 void Reader::skip_to_next_line() {
-  while (pos_ < data_.size() && data_[pos_] != '\n') ++pos_;
-  if (pos_ < data_.size()) {
-    ++pos_;
-    ++line_;
-  }
+  const void* nl = pos_ < data_.size() ? std::memchr(data_.data() + pos_, '\n', data_.size() - pos_) : nullptr;
+  pos_ = nl ? static_cast<std::size_t>(static_cast<const char*>(nl) - data_.data()) + 1 : data_.size();
 }
 
 std::string_view Reader::bytes(std::uint64_t n, const char* what) {
   if (n > data_.size() - pos_)
-    throw ParseError(file_, token_line_,
-                     std::string("binary ") + what + " at byte offset " + std::to_string(pos_) + " needs " +
-                         std::to_string(n) + " bytes, only " + std::to_string(data_.size() - pos_) + " left (truncated)");
+    fail(std::string("binary ") + what + " at byte offset " + std::to_string(base_ + pos_) + " needs " + std::to_string(n) +
+         " bytes, only " + std::to_string(data_.size() - pos_) + " left (truncated)");
   const auto s = data_.substr(pos_, n);
   pos_ += n;
   return s;
@@ -147,7 +222,6 @@ bool parse_double(std::string_view s, double& out) {
   if (!s.empty() && s.front() == '+') s.remove_prefix(1);
   if (s.empty()) return false;
   const auto r = std::from_chars(s.data(), s.data() + s.size(), out);
-  if (r.ec == std::errc::result_out_of_range) return false;
   return r.ec == std::errc() && r.ptr == s.data() + s.size();
 }
 
@@ -165,60 +239,492 @@ std::size_t scalar_size(Scalar s) {
 
 bool scalar_is_float(Scalar s) { return s == Scalar::Float32 || s == Scalar::Float64; }
 
-template <class Out>
-static void decode_as(const char* p, std::size_t count, Scalar s, bool be, std::vector<Out>& out) {
-  const std::size_t w = scalar_size(s);
-  out.reserve(out.size() + count);
-  for (std::size_t i = 0; i < count; ++i, p += w) {
-    switch (s) {
-      case Scalar::Int8: out.push_back(static_cast<Out>(static_cast<std::int8_t>(*p))); break;
-      case Scalar::UInt8: out.push_back(static_cast<Out>(static_cast<std::uint8_t>(*p))); break;
-      case Scalar::Int16: out.push_back(static_cast<Out>(load<std::int16_t>(p, be))); break;
-      case Scalar::UInt16: out.push_back(static_cast<Out>(load<std::uint16_t>(p, be))); break;
-      case Scalar::Int32: out.push_back(static_cast<Out>(load<std::int32_t>(p, be))); break;
-      case Scalar::UInt32: out.push_back(static_cast<Out>(load<std::uint32_t>(p, be))); break;
-      case Scalar::Int64: out.push_back(static_cast<Out>(load<std::int64_t>(p, be))); break;
-      case Scalar::UInt64: {
-        // Values beyond int64 are clamped to a value every index check refuses.
-        const auto u = load<std::uint64_t>(p, be);
-        out.push_back(u > static_cast<std::uint64_t>(std::numeric_limits<std::int64_t>::max())
-                          ? static_cast<Out>(std::numeric_limits<std::int64_t>::max())
-                          : static_cast<Out>(u));
-        break;
-      }
-      case Scalar::Float32: {
-        const double d = load<float>(p, be);
-        if constexpr (std::is_integral_v<Out>) {
-          out.push_back(std::isfinite(d) && std::fabs(d) < 9e18 ? static_cast<Out>(d) : std::numeric_limits<Out>::max());
-        } else {
-          out.push_back(d);
-        }
-        break;
-      }
-      case Scalar::Float64: {
-        const double d = load<double>(p, be);
-        if constexpr (std::is_integral_v<Out>) {
-          out.push_back(std::isfinite(d) && std::fabs(d) < 9e18 ? static_cast<Out>(d) : std::numeric_limits<Out>::max());
-        } else {
-          out.push_back(d);
-        }
-        break;
-      }
+const char* scalar_name(Scalar s) {
+  switch (s) {
+    case Scalar::Int8: return "Int8";
+    case Scalar::UInt8: return "UInt8";
+    case Scalar::Int16: return "Int16";
+    case Scalar::UInt16: return "UInt16";
+    case Scalar::Int32: return "Int32";
+    case Scalar::UInt32: return "UInt32";
+    case Scalar::Int64: return "Int64";
+    case Scalar::UInt64: return "UInt64";
+    case Scalar::Float32: return "Float32";
+    case Scalar::Float64: return "Float64";
+  }
+  return "?";
+}
+
+namespace {
+
+// The range of an integer type, for values read as text.
+void int_range(Scalar s, std::int64_t& lo, std::int64_t& hi) {
+  switch (s) {
+    case Scalar::Int8: lo = -128; hi = 127; return;
+    case Scalar::UInt8: lo = 0; hi = 255; return;
+    case Scalar::Int16: lo = -32768; hi = 32767; return;
+    case Scalar::UInt16: lo = 0; hi = 65535; return;
+    case Scalar::Int32: lo = std::numeric_limits<std::int32_t>::min(); hi = std::numeric_limits<std::int32_t>::max(); return;
+    case Scalar::UInt32: lo = 0; hi = std::numeric_limits<std::uint32_t>::max(); return;
+    case Scalar::UInt64: lo = 0; hi = std::numeric_limits<std::int64_t>::max(); return;
+    default: lo = std::numeric_limits<std::int64_t>::min(); hi = std::numeric_limits<std::int64_t>::max(); return;
+  }
+}
+
+template <class Src, class Out>
+void convert_as(const char* p, std::size_t n, bool swap, Out* out) {
+  for (std::size_t i = 0; i < n; ++i, p += sizeof(Src)) {
+    Src v;
+    std::memcpy(&v, p, sizeof(Src));
+    if (swap) v = byteswap_value(v);
+    if constexpr (std::is_integral_v<Out> && std::is_floating_point_v<Src>) {
+      // Index arrays refuse float types before they get here; a NaN or a huge value
+      // still maps to a value every range check refuses.
+      out[i] = std::isfinite(v) && std::fabs(v) < 9e18 ? static_cast<Out>(v) : std::numeric_limits<Out>::max();
+    } else if constexpr (std::is_same_v<Src, std::uint64_t> && std::is_integral_v<Out>) {
+      out[i] = v > static_cast<std::uint64_t>(std::numeric_limits<std::int64_t>::max()) ? std::numeric_limits<Out>::max()
+                                                                                          : static_cast<Out>(v);
+    } else {
+      out[i] = static_cast<Out>(v);
     }
   }
 }
 
-void decode_scalars(const char* p, std::size_t count, Scalar s, bool big_endian, std::vector<double>& out) {
-  decode_as(p, count, s, big_endian, out);
+template <class Out>
+void convert(const char* p, std::size_t n, Scalar s, bool swap, Out* out) {
+  if constexpr (std::is_same_v<Out, double>) {
+    if (s == Scalar::Float64 && !swap) {
+      std::memcpy(out, p, n * sizeof(double));
+      return;
+    }
+  }
+  switch (s) {
+    case Scalar::Int8: convert_as<std::int8_t>(p, n, swap, out); break;
+    case Scalar::UInt8: convert_as<std::uint8_t>(p, n, swap, out); break;
+    case Scalar::Int16: convert_as<std::int16_t>(p, n, swap, out); break;
+    case Scalar::UInt16: convert_as<std::uint16_t>(p, n, swap, out); break;
+    case Scalar::Int32: convert_as<std::int32_t>(p, n, swap, out); break;
+    case Scalar::UInt32: convert_as<std::uint32_t>(p, n, swap, out); break;
+    case Scalar::Int64: convert_as<std::int64_t>(p, n, swap, out); break;
+    case Scalar::UInt64: convert_as<std::uint64_t>(p, n, swap, out); break;
+    case Scalar::Float32: convert_as<float>(p, n, swap, out); break;
+    case Scalar::Float64: convert_as<double>(p, n, swap, out); break;
+  }
 }
 
-void decode_ints(const char* p, std::size_t count, Scalar s, bool big_endian, std::vector<std::int64_t>& out) {
-  decode_as(p, count, s, big_endian, out);
+// ---- byte sources ----
+
+class RawBytes final : public ByteSource {
+ public:
+  RawBytes(const Input* in, std::string_view data, std::size_t begin, std::uint64_t n)
+      : in_(in), data_(data), begin_(begin), n_(n), released_(begin) {}
+  ~RawBytes() override {
+    if (in_) in_->release(released_, begin_ + static_cast<std::size_t>(pos_));
+  }
+  std::string_view next(std::size_t max) override {
+    const auto k = static_cast<std::size_t>(std::min<std::uint64_t>(max, n_ - pos_));
+    const std::size_t at = begin_ + static_cast<std::size_t>(pos_);
+    // This array's bytes before this chunk are decoded: hand them back every 16 MiB.
+    if (in_ && at > released_ + (std::size_t{16} << 20)) {
+      in_->release(released_, at);
+      released_ = at;
+    }
+    pos_ += k;
+    return data_.substr(at, k);
+  }
+  [[nodiscard]] std::uint64_t size() const override { return n_; }
+  [[nodiscard]] std::string where(std::uint64_t offset) const override {
+    return "byte offset " + std::to_string(begin_ + offset) + " of the file";
+  }
+
+ private:
+  const Input* in_;
+  std::string_view data_;
+  std::size_t begin_;
+  std::uint64_t n_, pos_ = 0;
+  std::size_t released_;
+};
+
+class Base64Bytes final : public ByteSource {
+ public:
+  Base64Bytes(Base64Decoder dec, std::uint64_t n) : dec_(dec), n_(n), start_(dec.pos()) {}
+  std::string_view next(std::size_t max) override {
+    const auto k = static_cast<std::size_t>(std::min<std::uint64_t>({max, n_ - pos_, sizeof buf_}));
+    if (k == 0) return {};
+    const std::size_t got = dec_.read(buf_, k);
+    if (got < k) throw Error("base64 data ends after " + std::to_string(pos_ + got) + " of " + std::to_string(n_) + " bytes (truncated)");
+    pos_ += got;
+    return {buf_, got};
+  }
+  [[nodiscard]] std::uint64_t size() const override { return n_; }
+  [[nodiscard]] std::string where(std::uint64_t offset) const override {
+    return "decoded byte " + std::to_string(offset) + " of the base64 data at byte offset " + std::to_string(start_);
+  }
+
+ private:
+  Base64Decoder dec_;
+  std::uint64_t n_, pos_ = 0;
+  std::size_t start_;
+  char buf_[1 << 16];
+};
+
+class ZlibBlocks final : public ByteSource {
+ public:
+  ZlibBlocks(std::unique_ptr<ByteSource> in, std::vector<std::uint64_t> cs, std::uint64_t bsize, std::uint64_t last)
+      : in_(std::move(in)), cs_(std::move(cs)), bsize_(bsize), last_(last) {
+    total_ = cs_.empty() ? 0 : (cs_.size() - 1) * bsize_ + last_;
+    buf_.resize(static_cast<std::size_t>(cs_.empty() ? 0 : bsize_));
+    if (inflateInit(&z_) != Z_OK) throw Error("zlib initialisation failed");
+  }
+  ~ZlibBlocks() override { inflateEnd(&z_); }
+  std::string_view next(std::size_t max) override {
+    if (at_ == have_) {
+      if (block_ == cs_.size()) return {};
+      inflate_block();
+    }
+    const std::size_t k = std::min(max, have_ - at_);
+    const std::string_view s(buf_.data() + at_, k);
+    at_ += k;
+    pos_ += k;
+    return s;
+  }
+  [[nodiscard]] std::uint64_t size() const override { return total_; }
+  [[nodiscard]] std::string where(std::uint64_t offset) const override {
+    return "uncompressed byte " + std::to_string(offset) + " (zlib block " + std::to_string(offset / std::max<std::uint64_t>(bsize_, 1)) + ")";
+  }
+
+ private:
+  void inflate_block() {
+    const std::size_t want = static_cast<std::size_t>(block_ + 1 == cs_.size() ? last_ : bsize_);
+    inflateReset(&z_);
+    z_.next_out = reinterpret_cast<Bytef*>(buf_.data());
+    z_.avail_out = static_cast<uInt>(want);
+    std::uint64_t left = cs_[block_];
+    int rc = Z_OK;
+    while (left > 0 && rc == Z_OK) {
+      const auto chunk = in_->next(static_cast<std::size_t>(std::min<std::uint64_t>(left, 1 << 20)));
+      if (chunk.empty()) throw Error("zlib block " + std::to_string(block_) + " is truncated");
+      left -= chunk.size();
+      z_.next_in = reinterpret_cast<Bytef*>(const_cast<char*>(chunk.data()));
+      z_.avail_in = static_cast<uInt>(chunk.size());
+      rc = inflate(&z_, Z_NO_FLUSH);
+      if (rc == Z_STREAM_END && (z_.avail_in != 0 || left != 0)) rc = Z_DATA_ERROR;  // data after the stream's end
+    }
+    const std::size_t got = want - z_.avail_out;
+    if (rc != Z_STREAM_END || got != want)
+      throw Error("zlib block " + std::to_string(block_) + " is corrupt (" +
+                  (rc == Z_STREAM_END || rc == Z_OK ? std::string("wrong size") : std::string(zError(rc))) + ")");
+    ++block_;
+    at_ = 0;
+    have_ = want;
+  }
+  std::unique_ptr<ByteSource> in_;
+  std::vector<std::uint64_t> cs_;
+  std::uint64_t bsize_, last_, total_ = 0, pos_ = 0;
+  std::vector<char> buf_;
+  std::size_t block_ = 0, at_ = 0, have_ = 0;
+  z_stream z_{};
+};
+
+// ---- values ----
+
+class BinaryValues final : public Values {
+ public:
+  BinaryValues(std::unique_ptr<ByteSource> b, Scalar s, bool be, std::string file, std::size_t line, std::string name)
+      : b_(std::move(b)), s_(s), w_(scalar_size(s)), swap_((std::endian::native == std::endian::big) != be),
+        file_(std::move(file)), line_(line), name_(std::move(name)) {}
+  std::size_t next(double* out, std::size_t max) override { return get(out, max); }
+  std::size_t next(std::int64_t* out, std::size_t max) override { return get(out, max); }
+  [[noreturn]] void fail_at(std::uint64_t index, const std::string& message) override {
+    throw ParseError(file_, line_, message + " (" + name_ + " value " + std::to_string(index) + ", at " + b_->where(index * w_) + ")");
+  }
+  [[nodiscard]] std::uint64_t count() const override { return b_->size() / w_; }
+
+ private:
+  template <class Out>
+  std::size_t get(Out* out, std::size_t max) {
+    std::size_t got = 0;
+    while (got < max) {
+      if (ncarry_ > 0) {
+        // A value split between two chunks.
+        while (ncarry_ < w_) {
+          const auto s = b_->next(w_ - ncarry_);
+          if (s.empty()) return got;  // a partial value at the end: the caller's count check reports it
+          std::memcpy(carry_ + ncarry_, s.data(), s.size());
+          ncarry_ += s.size();
+        }
+        convert(carry_, 1, s_, swap_, out + got);
+        ++got;
+        ncarry_ = 0;
+        continue;
+      }
+      const auto s = b_->next((max - got) * w_);
+      if (s.empty()) break;
+      const std::size_t k = s.size() / w_;
+      convert(s.data(), k, s_, swap_, out + got);
+      got += k;
+      ncarry_ = s.size() - k * w_;
+      std::memcpy(carry_, s.data() + k * w_, ncarry_);
+    }
+    consumed_ += got;
+    return got;
+  }
+  std::unique_ptr<ByteSource> b_;
+  Scalar s_;
+  std::size_t w_;
+  bool swap_;
+  std::string file_;
+  std::size_t line_;
+  std::string name_;
+  char carry_[8] = {};
+  std::size_t ncarry_ = 0;
+};
+
+class TextValues final : public Values {
+ public:
+  TextValues(Reader& r, Scalar s, std::uint64_t limit, std::string name)
+      : r_(r), s_(s), limit_(limit), name_(std::move(name)), start_(r.pos()) {
+    int_range(s, lo_, hi_);
+  }
+  std::size_t next(double* out, std::size_t max) override {
+    std::size_t got = 0;
+    if (scalar_is_float(s_)) {
+      for (; got < max && consumed_ < limit_; ++got, ++consumed_) {
+        if (limit_ == UINT64_MAX && r_.at_end()) break;
+        out[got] = r_.next_double(name_.c_str());
+      }
+    } else {
+      for (; got < max && consumed_ < limit_; ++got, ++consumed_) {
+        if (limit_ == UINT64_MAX && r_.at_end()) break;
+        out[got] = static_cast<double>(next_int());
+      }
+    }
+    r_.release();
+    return got;
+  }
+  std::size_t next(std::int64_t* out, std::size_t max) override {
+    if (scalar_is_float(s_)) r_.fail(name_ + " must be an integer array");
+    std::size_t got = 0;
+    for (; got < max && consumed_ < limit_; ++got, ++consumed_) {
+      if (limit_ == UINT64_MAX && r_.at_end()) break;
+      out[got] = next_int();
+    }
+    r_.release();
+    return got;
+  }
+  [[noreturn]] void fail_at(std::uint64_t index, const std::string& message) override {
+    Reader scan(r_.file(), r_.data());
+    scan.seek(start_);
+    for (std::uint64_t i = 0; i <= index; ++i)
+      if (scan.next().empty()) break;
+    scan.fail(message);
+  }
+  [[nodiscard]] std::uint64_t count() const override { return UINT64_MAX; }
+
+ private:
+  std::int64_t next_int() {
+    const std::int64_t v = r_.next_int(name_.c_str());
+    if (v < lo_ || v > hi_)
+      r_.fail("value " + std::to_string(v) + " in " + name_ + " does not fit its type " + scalar_name(s_));
+    return v;
+  }
+  Reader& r_;
+  Scalar s_;
+  std::uint64_t limit_;
+  std::string name_;
+  std::size_t start_;
+  std::int64_t lo_ = 0, hi_ = 0;
+};
+
+constexpr std::size_t kBatch = 8192;
+
+}  // namespace
+
+std::unique_ptr<ByteSource> raw_bytes(const Input* input, std::string_view data, std::size_t begin, std::uint64_t n) {
+  return std::make_unique<RawBytes>(input, data, begin, n);
+}
+std::unique_ptr<ByteSource> base64_bytes(Base64Decoder dec, std::uint64_t n) { return std::make_unique<Base64Bytes>(dec, n); }
+std::unique_ptr<ByteSource> zlib_blocks(std::unique_ptr<ByteSource> compressed, std::vector<std::uint64_t> block_sizes,
+                                        std::uint64_t block_size, std::uint64_t last_size) {
+  return std::make_unique<ZlibBlocks>(std::move(compressed), std::move(block_sizes), block_size, last_size);
+}
+std::unique_ptr<Values> binary_values(std::unique_ptr<ByteSource> bytes, Scalar s, bool big_endian, std::string file,
+                                      std::size_t line, std::string name) {
+  return std::make_unique<BinaryValues>(std::move(bytes), s, big_endian, std::move(file), line, std::move(name));
+}
+std::unique_ptr<Values> text_values(Reader& r, Scalar s, std::uint64_t limit, std::string name) {
+  return std::make_unique<TextValues>(r, s, limit, std::move(name));
+}
+
+namespace {
+/// Exactly n values into out (any T), or an error naming how many there were.
+template <class T>
+void fill(Values& v, T* out, std::uint64_t n, const char* what) {
+  std::uint64_t got = 0;
+  while (got < n) {
+    const std::size_t k = v.next(out + got, static_cast<std::size_t>(std::min<std::uint64_t>(n - got, kBatch)));
+    if (k == 0)
+      v.fail_at(got, std::string(what) + ": " + std::to_string(got) + " values, expected " + std::to_string(n) + " (truncated?)");
+    got += k;
+  }
+}
+}  // namespace
+
+void read_points(Values& v, std::uint64_t n, std::vector<Vec3>& out, Progress* progress) {
+  static_assert(sizeof(Vec3) == 3 * sizeof(double));
+  resize_huge(out, static_cast<std::size_t>(n));
+  double* d = n ? &out[0].x : nullptr;
+  const std::uint64_t total = 3 * n;
+  std::uint64_t got = 0;
+  while (got < total) {
+    const std::size_t k = v.next(d + got, static_cast<std::size_t>(std::min<std::uint64_t>(total - got, 3 * kBatch)));
+    if (k == 0)
+      v.fail_at(got, "points: " + std::to_string(got) + " coordinates, expected 3 x " + std::to_string(n) + " (truncated?)");
+    for (std::size_t i = 0; i < k; ++i)
+      if (!std::isfinite(d[got + i])) {
+        const double x = d[got + i];
+        v.fail_at(got + i, "point " + std::to_string((got + i) / 3) + " has a non-finite coordinate (" +
+                               (std::isnan(x) ? "nan" : x > 0 ? "inf" : "-inf") + ")");
+      }
+    got += k;
+    if (progress) progress->advance(k / 3);
+  }
+}
+
+void read_cells(Values& v, std::uint64_t n_cells, std::uint64_t n_points, std::int64_t base, int lead, bool lead_check,
+                std::int64_t lead_value, std::vector<HexCell>& out, Progress* progress) {
+  resize_huge(out, static_cast<std::size_t>(n_cells));
+  const std::size_t stride = static_cast<std::size_t>(lead) + 8;
+  constexpr std::size_t kCells = 1024;
+  std::vector<std::int64_t> buf(kCells * stride);
+  const std::int64_t hi = base + static_cast<std::int64_t>(n_points);
+  for (std::uint64_t c0 = 0; c0 < n_cells; c0 += kCells) {
+    const auto nc = static_cast<std::size_t>(std::min<std::uint64_t>(kCells, n_cells - c0));
+    std::uint64_t got = 0;
+    while (got < nc * stride) {
+      const std::size_t k = v.next(buf.data() + got, nc * stride - got);
+      if (k == 0)
+        v.fail_at(c0 * stride + got, "cells: " + std::to_string(c0 * stride + got) + " values, expected " +
+                                         std::to_string(n_cells * stride) + " (truncated?)");
+      got += k;
+    }
+    for (std::size_t c = 0; c < nc; ++c) {
+      const std::int64_t* row = buf.data() + c * stride;
+      if (lead_check && row[0] != lead_value)
+        v.fail_at((c0 + c) * stride, "cell " + std::to_string(c0 + c) + " has " + std::to_string(row[0]) +
+                                         " nodes; only 8-node hexahedra are supported");
+      HexCell& h = out[c0 + c];
+      for (int k = 0; k < 8; ++k) {
+        const std::int64_t x = row[lead + k];
+        if (x < base || x >= hi)
+          v.fail_at((c0 + c) * stride + static_cast<std::size_t>(lead + k),
+                    "cell " + std::to_string(c0 + c) + " refers to point " + std::to_string(x) + ", out of range [" +
+                        std::to_string(base) + ", " + std::to_string(hi) + ")");
+        h[k] = static_cast<std::uint32_t>(x - base);
+      }
+    }
+    if (progress) progress->advance(nc);
+  }
+}
+
+void check_sequence(Values& v, std::uint64_t n, std::int64_t first, std::int64_t step,
+                    const std::function<std::string(std::uint64_t, std::int64_t)>& what) {
+  std::int64_t buf[kBatch];
+  std::uint64_t i = 0;
+  std::int64_t want = first;
+  while (i < n) {
+    const std::size_t k = v.next(buf, static_cast<std::size_t>(std::min<std::uint64_t>(n - i, kBatch)));
+    if (k == 0) v.fail_at(i, what(i, -1) + ": only " + std::to_string(i) + " of " + std::to_string(n) + " values (truncated?)");
+    for (std::size_t j = 0; j < k; ++j, want += step)
+      if (buf[j] != want) v.fail_at(i + j, what(i + j, buf[j]));
+    i += k;
+  }
+}
+
+Attribute read_attribute(Values& v, std::string name, int components, std::uint64_t n, bool integral) {
+  Attribute a;
+  a.name = std::move(name);
+  a.components = components;
+  const std::uint64_t total = n * static_cast<std::uint64_t>(components);
+  if (!integral) {
+    std::vector<double> d;
+    resize_huge(d, static_cast<std::size_t>(total));
+    fill(v, d.data(), total, a.name.c_str());
+    a.values = std::move(d);
+    return a;
+  }
+  std::vector<std::int32_t> iv;
+  resize_huge(iv, static_cast<std::size_t>(total));
+  std::int64_t buf[kBatch];
+  std::uint64_t got = 0;
+  while (got < total) {
+    const std::size_t k = v.next(buf, static_cast<std::size_t>(std::min<std::uint64_t>(total - got, kBatch)));
+    if (k == 0)
+      v.fail_at(got, a.name + ": " + std::to_string(got) + " values, expected " + std::to_string(total) + " (truncated?)");
+    for (std::size_t j = 0; j < k; ++j) {
+      if (buf[j] < std::numeric_limits<std::int32_t>::min() || buf[j] > std::numeric_limits<std::int32_t>::max()) {
+        // Wider than int32: the attribute is kept as float64 (exact up to 2^53).
+        std::vector<double> d(iv.begin(), iv.begin() + static_cast<std::ptrdiff_t>(got + j));
+        d.reserve(static_cast<std::size_t>(total));
+        for (std::size_t r = j; r < k; ++r) d.push_back(static_cast<double>(buf[r]));
+        d.resize(static_cast<std::size_t>(total));
+        iv = {};
+        const std::uint64_t done = got + k;
+        if (done < total) fill(v, d.data() + done, total - done, a.name.c_str());
+        a.values = std::move(d);
+        return a;
+      }
+      iv[static_cast<std::size_t>(got + j)] = static_cast<std::int32_t>(buf[j]);
+    }
+    got += k;
+  }
+  a.values = std::move(iv);
+  return a;
+}
+
+void skip_values(Values& v, std::uint64_t n) {
+  double buf[kBatch];
+  std::uint64_t got = 0;
+  while (got < n) {
+    const std::size_t k = v.next(buf, static_cast<std::size_t>(std::min<std::uint64_t>(n - got, kBatch)));
+    if (k == 0) {
+      if (n == UINT64_MAX) return;
+      v.fail_at(got, std::to_string(got) + " values, expected " + std::to_string(n) + " (truncated?)");
+    }
+    got += k;
+  }
+}
+
+void read_all(Values& v, std::uint64_t n, std::vector<std::int64_t>& out) {
+  out.clear();
+  std::int64_t buf[kBatch];
+  while (out.size() < n) {
+    const std::size_t k = v.next(buf, static_cast<std::size_t>(std::min<std::uint64_t>(n - out.size(), kBatch)));
+    if (k == 0) {
+      if (n == UINT64_MAX) return;
+      v.fail_at(out.size(), std::to_string(out.size()) + " values, expected " + std::to_string(n) + " (truncated?)");
+    }
+    out.insert(out.end(), buf, buf + k);
+  }
 }
 
 // ---- base64 ----
 
 static constexpr char kB64[] = "ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz0123456789+/";
+
+namespace {
+// 0-63: a digit; 64: '='; 65: whitespace; 66: anything else.
+struct B64Table {
+  unsigned char v[256];
+  constexpr B64Table() : v() {
+    for (auto& x : v) x = 66;
+    for (int i = 0; i < 64; ++i) v[static_cast<unsigned char>(kB64[i])] = static_cast<unsigned char>(i);
+    v[static_cast<unsigned char>('=')] = 64;
+    for (char c : {' ', '\n', '\r', '\t'}) v[static_cast<unsigned char>(c)] = 65;
+  }
+};
+constexpr B64Table kB64Table;
+}  // namespace
 
 void base64_encode(std::string_view bytes, std::string& out) {
   out.reserve(out.size() + (bytes.size() + 2) / 3 * 4);
@@ -242,45 +748,66 @@ void base64_encode(std::string_view bytes, std::string& out) {
   }
 }
 
-static int b64_value(char c) {
-  if (c >= 'A' && c <= 'Z') return c - 'A';
-  if (c >= 'a' && c <= 'z') return c - 'a' + 26;
-  if (c >= '0' && c <= '9') return c - '0' + 52;
-  if (c == '+') return 62;
-  if (c == '/') return 63;
-  if (c == '=') return 64;
-  return -1;
+std::size_t Base64Decoder::read(char* out, std::size_t want) {
+  std::size_t got = 0;
+  while (got < want && carry_at_ < ncarry_) out[got++] = static_cast<char>(carry_[carry_at_++]);
+  const auto* t = reinterpret_cast<const unsigned char*>(text_.data());
+  const std::size_t n = text_.size();
+  while (got < want) {
+    // Fast path: four digits in a row, none of them padding or whitespace.
+    if (pos_ + 4 <= n && want - got >= 3) {
+      const unsigned a = kB64Table.v[t[pos_]], b = kB64Table.v[t[pos_ + 1]], c = kB64Table.v[t[pos_ + 2]],
+                     d = kB64Table.v[t[pos_ + 3]];
+      if ((a | b | c | d) < 64) {
+        const std::uint32_t v = (a << 18) | (b << 12) | (c << 6) | d;
+        out[got] = static_cast<char>(v >> 16);
+        out[got + 1] = static_cast<char>((v >> 8) & 0xff);
+        out[got + 2] = static_cast<char>(v & 0xff);
+        got += 3;
+        pos_ += 4;
+        continue;
+      }
+    }
+    unsigned q[4];
+    int k = 0;
+    while (k < 4 && pos_ < n) {
+      const unsigned v = kB64Table.v[t[pos_]];
+      if (v == 65) {
+        ++pos_;
+        continue;
+      }
+      if (v == 66) {
+        if (k == 0) return got;  // the end of the encoded text (e.g. '<')
+        throw Error("invalid base64 character at byte offset " + std::to_string(pos_));
+      }
+      q[k++] = v;
+      ++pos_;
+    }
+    if (k == 0) return got;
+    if (k < 4) throw Error("truncated base64 group at byte offset " + std::to_string(pos_));
+    if (q[0] == 64 || q[1] == 64 || (q[2] == 64 && q[3] != 64))
+      throw Error("misplaced base64 padding before byte offset " + std::to_string(pos_));
+    const std::uint32_t v = (q[0] << 18) | (q[1] << 12) | ((q[2] & 63) << 6) | (q[3] & 63);
+    unsigned char bytes[3] = {static_cast<unsigned char>(v >> 16), static_cast<unsigned char>((v >> 8) & 0xff),
+                              static_cast<unsigned char>(v & 0xff)};
+    const int nb = q[2] == 64 ? 1 : q[3] == 64 ? 2 : 3;
+    int i = 0;
+    while (i < nb && got < want) out[got++] = static_cast<char>(bytes[i++]);
+    ncarry_ = 0;
+    carry_at_ = 0;
+    while (i < nb) carry_[ncarry_++] = bytes[i++];
+  }
+  return got;
 }
 
 std::size_t base64_decode(std::string_view text, std::size_t pos, std::size_t want, std::string& out) {
-  while (out.size() < want) {
-    int q[4];
-    int got = 0;
-    while (got < 4 && pos < text.size()) {
-      const char c = text[pos];
-      if (c == ' ' || c == '\n' || c == '\r' || c == '\t') {
-        ++pos;
-        continue;
-      }
-      const int v = b64_value(c);
-      if (v < 0) {
-        if (got == 0) return pos;  // the end of the encoded text (e.g. '<')
-        throw Error("invalid base64 character at byte offset " + std::to_string(pos));
-      }
-      q[got++] = v;
-      ++pos;
-    }
-    if (got == 0) break;
-    if (got < 4) throw Error("truncated base64 group at byte offset " + std::to_string(pos));
-    if (q[0] == 64 || q[1] == 64 || (q[2] == 64 && q[3] != 64))
-      throw Error("misplaced base64 padding before byte offset " + std::to_string(pos));
-    const std::uint32_t v = (static_cast<std::uint32_t>(q[0]) << 18) | (static_cast<std::uint32_t>(q[1]) << 12) |
-                            (static_cast<std::uint32_t>(q[2] & 63) << 6) | static_cast<std::uint32_t>(q[3] & 63);
-    out.push_back(static_cast<char>((v >> 16) & 0xff));
-    if (q[2] != 64) out.push_back(static_cast<char>((v >> 8) & 0xff));
-    if (q[3] != 64) out.push_back(static_cast<char>(v & 0xff));
-  }
-  return pos;
+  if (out.size() >= want) return pos;
+  Base64Decoder dec(text, pos);
+  const std::size_t old = out.size();
+  out.resize(want);
+  const std::size_t got = dec.read(out.data() + old, want - old);
+  out.resize(old + got);
+  return dec.pos();
 }
 
 // ---- output ----
@@ -291,43 +818,159 @@ void append_double(std::string& out, double v) {
   out.append(buf, r.ptr);
 }
 
-Sink& Sink::operator<<(double v) {
-  append_double(buf_, v);
-  if (buf_.size() >= (1u << 20)) flush();
-  return *this;
-}
+Sink::Sink(int fd) : fd_(fd), buf_(new char[kBuffer]) {}
+Sink::~Sink() { delete[] buf_; }
 
-Sink& Sink::operator<<(std::int64_t v) {
-  char buf[24];
-  const auto r = std::to_chars(buf, buf + sizeof buf, v);
-  buf_.append(buf, r.ptr);
-  if (buf_.size() >= (1u << 20)) flush();
-  return *this;
+void Sink::write(const char* p, std::size_t n) {
+  if (n >= kBuffer) {
+    // Large blocks go straight to the file, without a copy into the buffer.
+    flush();
+    while (n > 0) {
+      const ssize_t w = ::write(fd_, p, n);
+      if (w < 0) {
+        if (errno == EINTR) continue;
+        throw Error(std::string("write failed: ") + std::strerror(errno));
+      }
+      p += w;
+      n -= static_cast<std::size_t>(w);
+      flushed_ += static_cast<std::uint64_t>(w);
+      if (progress) progress->advance(static_cast<std::uint64_t>(w));
+    }
+    return;
+  }
+  while (n > 0) {
+    if (len_ == kBuffer) flush();
+    const std::size_t k = std::min(n, kBuffer - len_);
+    std::memcpy(buf_ + len_, p, k);
+    len_ += k;
+    p += k;
+    n -= k;
+  }
 }
 
 void Sink::flush() {
-  if (!buf_.empty() && std::fwrite(buf_.data(), 1, buf_.size(), f_) != buf_.size())
-    throw Error(std::string("write failed: ") + std::strerror(errno));
-  buf_.clear();
+  std::size_t at = 0;
+  while (at < len_) {
+    const ssize_t w = ::write(fd_, buf_ + at, len_ - at);
+    if (w < 0) {
+      if (errno == EINTR) continue;
+      throw Error(std::string("write failed: ") + std::strerror(errno));
+    }
+    at += static_cast<std::size_t>(w);
+  }
+  if (progress) progress->advance(len_);
+  flushed_ += len_;
+  len_ = 0;
+}
+
+void Sink::patch(std::uint64_t offset, std::string_view s) {
+  if (offset + s.size() > tell()) throw Error("internal: patch past the written data");
+  while (!s.empty() && offset < flushed_) {
+    const auto k = static_cast<std::size_t>(std::min<std::uint64_t>(s.size(), flushed_ - offset));
+    const ssize_t w = ::pwrite(fd_, s.data(), k, static_cast<off_t>(offset));
+    if (w < 0) {
+      if (errno == EINTR) continue;
+      throw Error(std::string("write failed: ") + std::strerror(errno));
+    }
+    s.remove_prefix(static_cast<std::size_t>(w));
+    offset += static_cast<std::uint64_t>(w);
+  }
+  if (!s.empty()) std::memcpy(buf_ + (offset - flushed_), s.data(), s.size());
+}
+
+void Base64Out::write(const char* p, std::size_t n) {
+  const auto* u = reinterpret_cast<const unsigned char*>(p);
+  auto emit = [&](std::uint32_t v) {
+    if (tlen_ + 4 > sizeof text_) {
+      down_.write(text_, tlen_);
+      tlen_ = 0;
+    }
+    text_[tlen_] = kB64[(v >> 18) & 63];
+    text_[tlen_ + 1] = kB64[(v >> 12) & 63];
+    text_[tlen_ + 2] = kB64[(v >> 6) & 63];
+    text_[tlen_ + 3] = kB64[v & 63];
+    tlen_ += 4;
+  };
+  while (n > 0 && ncarry_ > 0) {
+    carry_[ncarry_++] = *u++;
+    --n;
+    if (ncarry_ == 3) {
+      emit((std::uint32_t{carry_[0]} << 16) | (std::uint32_t{carry_[1]} << 8) | carry_[2]);
+      ncarry_ = 0;
+    }
+  }
+  for (; n >= 3; n -= 3, u += 3) emit((std::uint32_t{u[0]} << 16) | (std::uint32_t{u[1]} << 8) | u[2]);
+  while (n > 0) {
+    carry_[ncarry_++] = *u++;
+    --n;
+  }
+}
+
+void Base64Out::finish() {
+  if (ncarry_ > 0) {
+    std::uint32_t v = std::uint32_t{carry_[0]} << 16;
+    if (ncarry_ == 2) v |= std::uint32_t{carry_[1]} << 8;
+    if (tlen_ + 4 > sizeof text_) {
+      down_.write(text_, tlen_);
+      tlen_ = 0;
+    }
+    text_[tlen_++] = kB64[(v >> 18) & 63];
+    text_[tlen_++] = kB64[(v >> 12) & 63];
+    text_[tlen_++] = ncarry_ == 2 ? kB64[(v >> 6) & 63] : '=';
+    text_[tlen_++] = '=';
+    ncarry_ = 0;
+  }
+  if (tlen_) down_.write(text_, tlen_);
+  tlen_ = 0;
+}
+
+ZlibOut::ZlibOut(ByteOut& down) : down_(down), in_(kBlock), out_(compressBound(kBlock)) {}
+ZlibOut::~ZlibOut() = default;
+
+void ZlibOut::write(const char* p, std::size_t n) {
+  total_ += n;
+  while (n > 0) {
+    const std::size_t k = std::min(n, kBlock - len_);
+    std::memcpy(in_.data() + len_, p, k);
+    len_ += k;
+    p += k;
+    n -= k;
+    if (len_ == kBlock) compress_block();
+  }
+}
+
+void ZlibOut::compress_block() {
+  uLongf cap = static_cast<uLongf>(out_.size());
+  if (compress2(reinterpret_cast<Bytef*>(out_.data()), &cap, reinterpret_cast<const Bytef*>(in_.data()),
+                static_cast<uLong>(len_), Z_DEFAULT_COMPRESSION) != Z_OK)
+    throw Error("zlib compression failed");
+  down_.write(out_.data(), cap);
+  sizes_.push_back(cap);
+  len_ = 0;
+}
+
+void ZlibOut::finish() {
+  if (len_ > 0) compress_block();
 }
 
 void write_atomically(const std::string& path, const std::function<void(Sink&)>& body) {
   static std::atomic<unsigned> counter{0};
   const std::string tmp = path + ".tmp-" + std::to_string(::getpid()) + "-" + std::to_string(counter++);
-  // "x": never clobber an existing file of that name.
-  std::FILE* f = std::fopen(tmp.c_str(), "wbx");
-  if (!f) throw Error(path + ": cannot create a temporary file beside it: " + std::strerror(errno));
+  // O_EXCL: never clobber an existing file of that name.
+  int fd = ::open(tmp.c_str(), O_WRONLY | O_CREAT | O_EXCL | O_CLOEXEC, 0666);
+  if (fd < 0) throw Error(path + ": cannot create a temporary file beside it: " + std::strerror(errno));
   try {
-    Sink sink(f);
-    body(sink);
-    sink.flush();
-    if (std::fflush(f) != 0) throw Error(std::string("write failed: ") + std::strerror(errno));
-    const int rc = std::fclose(f);
-    f = nullptr;
+    {
+      Sink sink(fd);
+      body(sink);
+      sink.flush();
+    }
+    const int rc = ::close(fd);
+    fd = -1;
     if (rc != 0) throw Error(std::string("write failed: ") + std::strerror(errno));
     if (std::rename(tmp.c_str(), path.c_str()) != 0) throw Error(std::string("cannot rename into place: ") + std::strerror(errno));
   } catch (const std::exception& e) {
-    if (f) std::fclose(f);
+    if (fd >= 0) ::close(fd);
     std::remove(tmp.c_str());
     const std::string msg = e.what();
     if (msg.rfind(path, 0) == 0) throw;
@@ -430,23 +1073,37 @@ MeshFormat format_from_name(const std::string& name) {
   throw Error("unknown mesh format '" + name + "' (vtk, vtu, mesh, msh2, msh4, ovm)");
 }
 
-RawMesh read_raw_mesh(const std::string& path, MeshFormat format) {
-  if (format == MeshFormat::Auto) format = format_from_path(path);
-  const std::string data = io::read_file(path);
+static RawMesh read_input(const std::string& name, const io::Input& in, MeshFormat format) {
   switch (format) {
-    case MeshFormat::VtkLegacy: return io::read_vtk(path, data);
-    case MeshFormat::Vtu: return io::read_vtu(path, data);
-    case MeshFormat::Medit: return io::read_medit(path, data);
+    case MeshFormat::VtkLegacy: return io::read_vtk(name, in);
+    case MeshFormat::Vtu: return io::read_vtu(name, in);
+    case MeshFormat::Medit: return io::read_medit(name, in);
     case MeshFormat::Gmsh22:
-    case MeshFormat::Gmsh41: return io::read_gmsh(path, data);
-    case MeshFormat::Ovm: return io::read_ovm(path, data);
+    case MeshFormat::Gmsh41: return io::read_gmsh(name, in);
+    case MeshFormat::Ovm: return io::read_ovm(name, in);
     case MeshFormat::Auto: break;
   }
-  throw Error(path + ": no format");
+  throw Error(name + ": no format");
+}
+
+RawMesh read_raw_mesh(const std::string& path, MeshFormat format) {
+  if (format == MeshFormat::Auto) format = format_from_path(path);
+  const io::Input in = io::Input::open(path);
+  return read_input(path, in, format);
+}
+
+RawMesh read_raw_mesh_buffer(std::string_view data, MeshFormat format, const std::string& name) {
+  if (format == MeshFormat::Auto) format = format_from_path(name);
+  const io::Input in = io::Input::buffer(data);
+  return read_input(name, in, format);
 }
 
 HexMesh read_mesh(const std::string& path, MeshFormat format) {
   return io::assemble(path, read_raw_mesh(path, format));
+}
+
+HexMesh read_mesh_buffer(std::string_view data, MeshFormat format, const std::string& name) {
+  return io::assemble(name, read_raw_mesh_buffer(data, format, name));
 }
 
 void write_mesh(const HexMesh& mesh, const std::string& path, const WriteOptions& options) {
@@ -455,15 +1112,23 @@ void write_mesh(const HexMesh& mesh, const std::string& path, const WriteOptions
       options.vtk_version != "5.1")
     throw Error(path + ": VTK legacy version must be 3.0, 4.2 or 5.1, not '" + options.vtk_version + "'");
   io::write_atomically(path, [&](io::Sink& out) {
+    // Progress in bytes written, estimated from the size of a binary VTU of the mesh.
+    std::unique_ptr<Progress> progress;
+    if (mesh.n_hexes() >= 1'000'000 && Progress::enabled()) {
+      progress = std::make_unique<Progress>("writing " + path, 45 * mesh.n_hexes() + 24 * mesh.n_vertices());
+      out.progress = progress.get();
+    }
     switch (format) {
       case MeshFormat::VtkLegacy: io::write_vtk(mesh, out, options); break;
       case MeshFormat::Vtu: io::write_vtu(mesh, out, options); break;
       case MeshFormat::Medit: io::write_medit(mesh, out); break;
-      case MeshFormat::Gmsh22: io::write_gmsh(mesh, out, false); break;
-      case MeshFormat::Gmsh41: io::write_gmsh(mesh, out, true); break;
+      case MeshFormat::Gmsh22: io::write_gmsh(mesh, out, false, options.binary); break;
+      case MeshFormat::Gmsh41: io::write_gmsh(mesh, out, true, options.binary); break;
       case MeshFormat::Ovm: io::write_ovm(mesh, out); break;
       case MeshFormat::Auto: break;
     }
+    out.flush();
+    out.progress = nullptr;
   });
 }
 

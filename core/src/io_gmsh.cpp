@@ -1,15 +1,22 @@
-// Gmsh .msh reader (ASCII 2.2 and 4.1, version detected from $MeshFormat) and writer.
+// Gmsh .msh reader (2.2 ASCII, 4.1 ASCII and binary, version detected from
+// $MeshFormat) and writer (the same; binary 4.1 is what `gmsh -bin` writes).
 //
 // 4.1 stores nodes and elements in entity blocks: "$Nodes" holds per block the node
 // tags, then their coordinates; "$Elements" per block (dim, entity, type, count) the
 // element rows; "$Entities" gives each volume's physical tags. Node and element tags may
 // be sparse and unordered: they are remapped to 0-based ids in order of appearance.
-// Element type 5 (8-node hexahedron) has VTK's node order. 0-2D elements (points, lines,
-// triangles, quads, any order) are skipped; any other 3-D element is a ParseError. Each
-// hex gets its physical tag ("gmsh_physical", 0 if none) and elementary entity tag
-// ("gmsh_entity"). $NodeData / $ElementData (latest time step per name) become float64
-// attributes, and other attributes are written that way (Gmsh data is real-valued, so
-// int32 attributes come back as float64 with the same values).
+// Binary 4.1 (file type 1, data size 8): after "$MeshFormat" the int 1 tells the byte
+// order; each section's numbers are then binary (int for dimensions, entity tags and
+// element types, size_t for counts and node/element tags, double for coordinates), the
+// section headers and $NodeData string/real/integer tags stay text, and data records
+// are (int tag, doubles), as Gmsh's own reader (PViewDataGModelIO.cpp) and meshio read
+// them. Element type 5 (8-node hexahedron) has VTK's node order. 0-2D elements (points,
+// lines, triangles, quads, any order) are skipped; any other 3-D element is a
+// ParseError. Each hex gets its physical tag ("gmsh_physical", 0 if none) and elementary
+// entity tag ("gmsh_entity"). $NodeData / $ElementData (latest time step per name)
+// become attributes. Gmsh data is real-valued: an int32 attribute NAME is written as the
+// view "NAME:int32", and a view so named whose values are all integers in the int32
+// range reads back as the int32 attribute NAME (see io.hpp).
 #include <algorithm>
 #include <limits>
 #include <map>
@@ -47,9 +54,37 @@ int gmsh_dim(std::int64_t type) {
   }
 }
 
+/// Tag -> 0-based id: a direct table for tags below a bound (Gmsh numbers densely from
+/// 1 as a rule), a hash map for the others.
+class TagIndex {
+ public:
+  void reserve(std::uint64_t n) { dense_.assign(static_cast<std::size_t>(std::min<std::uint64_t>(2 * n + 16, std::uint64_t{1} << 31)), kInvalidIndex); }
+  /// false if the tag is already there.
+  bool add(std::int64_t tag, std::uint32_t id) {
+    if (tag >= 0 && static_cast<std::uint64_t>(tag) < dense_.size()) {
+      auto& d = dense_[static_cast<std::size_t>(tag)];
+      if (d != kInvalidIndex) return false;
+      d = id;
+      return true;
+    }
+    return sparse_.emplace(tag, id).second;
+  }
+  [[nodiscard]] std::uint32_t find(std::int64_t tag) const {
+    if (tag >= 0 && static_cast<std::uint64_t>(tag) < dense_.size()) return dense_[static_cast<std::size_t>(tag)];
+    const auto it = sparse_.find(tag);
+    return it == sparse_.end() ? kInvalidIndex : it->second;
+  }
+
+ private:
+  std::vector<std::uint32_t> dense_;
+  std::unordered_map<std::int64_t, std::uint32_t> sparse_;
+};
+
+constexpr std::string_view kIntSuffix = ":int32";
+
 class GmshReader {
  public:
-  GmshReader(const std::string& path, std::string_view data) : r_(path, data) {}
+  GmshReader(const std::string& path, const Input& in) : r_(path, in.data(), &in) {}
 
   RawMesh read() {
     r_.expect("$MeshFormat");
@@ -60,8 +95,18 @@ class GmshReader {
     else if (v >= 4.1 && v < 5.0) v4_ = true;
     else r_.fail("unsupported Gmsh version " + std::string(ver) + " (2.2 and 4.1 are supported)");
     const auto ftype = r_.next_int("file type");
-    if (ftype != 0) r_.fail("binary Gmsh files are not supported (file type " + std::to_string(ftype) + ")");
-    (void)r_.next_int("data size");
+    if (ftype != 0 && ftype != 1) r_.fail("unknown Gmsh file type " + std::to_string(ftype) + " (0 ASCII, 1 binary)");
+    const auto dsize = r_.next_int("data size");
+    if (ftype == 1) {
+      if (!v4_) r_.fail("binary Gmsh 2.2 files are not supported (binary 4.1 is: gmsh -format msh41 -bin)");
+      if (dsize != 8) r_.fail("binary Gmsh with data size " + std::to_string(dsize) + " is not supported (8: 64-bit size_t)");
+      binary_ = true;
+      r_.skip_to_next_line();
+      const auto one = r_.bytes(4, "byte-order word");
+      if (load<std::int32_t>(one.data(), false) == 1) big_ = false;
+      else if (load<std::int32_t>(one.data(), true) == 1) big_ = true;
+      else r_.fail("binary Gmsh byte-order word is not 1 in either byte order");
+    }
     r_.expect("$EndMeshFormat");
     while (true) {
       const auto t = r_.next();
@@ -91,13 +136,32 @@ class GmshReader {
 
  private:
   void skip_section(const std::string& sec) {
+    // Found as text, so that binary payloads are skipped too.
     const std::string end = "$End" + sec;
-    while (true) {
-      const auto t = r_.next();
-      if (t.empty()) r_.fail("unexpected end of file inside $" + sec + " (no " + end + ")");
-      if (t == end) return;
-    }
+    const auto at = r_.data().find(end, r_.pos());
+    if (at == std::string_view::npos) r_.fail("unexpected end of file inside $" + sec + " (no " + end + ")");
+    r_.seek(at + end.size());
   }
+
+  // ---- binary numbers ----
+  template <class T>
+  T bin(const char* what) {
+    return load<T>(r_.bytes(sizeof(T), what).data(), big_);
+  }
+  std::int64_t bin_int(const char* what) { return bin<std::int32_t>(what); }
+  std::uint64_t bin_size(const char* what) { return bin<std::uint64_t>(what); }
+  /// A size_t tag, as the int64 the tag maps use (larger ones cannot be remapped).
+  std::int64_t bin_tag(const char* what) {
+    const auto v = bin<std::uint64_t>(what);
+    if (v > static_cast<std::uint64_t>(std::numeric_limits<std::int64_t>::max()))
+      r_.fail(std::string(what) + " " + std::to_string(v) + " overflows a 64-bit integer");
+    return static_cast<std::int64_t>(v);
+  }
+  // The same call in either encoding.
+  std::int64_t int_(const char* what) { return binary_ ? bin_int(what) : r_.next_int(what); }
+  std::uint64_t size_(const char* what) { return binary_ ? bin_size(what) : r_.next_count(what); }
+  std::int64_t tag_(const char* what) { return binary_ ? bin_tag(what) : r_.next_int(what); }
+  double double_(const char* what) { return binary_ ? bin<double>(what) : r_.next_double(what); }
 
   std::int32_t int32(std::int64_t v, const char* what) {
     if (v < std::numeric_limits<std::int32_t>::min() || v > std::numeric_limits<std::int32_t>::max())
@@ -106,93 +170,129 @@ class GmshReader {
   }
 
   void entities() {
+    if (binary_) r_.skip_to_next_line();
     std::uint64_t n[4];
-    for (auto& k : n) k = r_.next_count("number of entities");
+    for (auto& k : n) k = size_("number of entities");
     for (int dim = 0; dim < 4; ++dim) {
       r_.check_fits(n[dim], 8, "entities");
       for (std::uint64_t i = 0; i < n[dim]; ++i) {
-        const auto tag = r_.next_int("entity tag");
-        for (int k = 0; k < (dim == 0 ? 3 : 6); ++k) (void)r_.next_double("entity coordinate");
-        const auto nphys = r_.next_count("number of physical tags");
-        r_.check_fits(nphys, 2, "physical tags");
+        const auto tag = int_("entity tag");
+        for (int k = 0; k < (dim == 0 ? 3 : 6); ++k) (void)double_("entity coordinate");
+        const auto nphys = size_("number of physical tags");
+        r_.check_fits(nphys, binary_ ? 4 : 2, "physical tags");
         std::int64_t first = 0;
         for (std::uint64_t p = 0; p < nphys; ++p) {
-          const auto ph = r_.next_int("physical tag");
+          const auto ph = int_("physical tag");
           if (p == 0) first = ph;
         }
         if (dim == 3) volume_physical_[tag] = int32(first, "physical tag");
         if (dim > 0) {
-          const auto nb = r_.next_count("number of bounding entities");
-          r_.check_fits(nb, 2, "bounding entities");
-          for (std::uint64_t b = 0; b < nb; ++b) (void)r_.next_int("bounding entity tag");
+          const auto nb = size_("number of bounding entities");
+          r_.check_fits(nb, binary_ ? 4 : 2, "bounding entities");
+          for (std::uint64_t b = 0; b < nb; ++b) (void)int_("bounding entity tag");
         }
       }
     }
   }
 
   std::uint32_t add_node_tag(std::int64_t tag) {
-    const auto id = static_cast<std::uint32_t>(node_of_tag_.size());
-    if (!node_of_tag_.emplace(tag, id).second) r_.fail("node tag " + std::to_string(tag) + " appears twice");
+    const auto id = static_cast<std::uint32_t>(n_nodes_++);
+    if (!node_of_tag_.add(tag, id)) r_.fail("node tag " + std::to_string(tag) + " appears twice");
     return id;
   }
 
   std::uint32_t node(std::int64_t tag) {
-    const auto it = node_of_tag_.find(tag);
-    if (it == node_of_tag_.end()) r_.fail("element refers to node " + std::to_string(tag) + ", which is not defined");
-    return it->second;
+    const auto id = node_of_tag_.find(tag);
+    if (id == kInvalidIndex) r_.fail("element refers to node " + std::to_string(tag) + ", which is not defined");
+    return id;
   }
 
   void nodes2() {
     if (have_nodes_) r_.fail("second $Nodes section");
     const auto n = r_.next_count("number of nodes");
+    r_.check_points(n);
     r_.check_fits(n, 8, "nodes");
-    if (n >= std::numeric_limits<std::uint32_t>::max()) r_.fail("too many nodes");
-    raw_.points.resize(n);
+    start_progress(n);
+    resize_huge(raw_.points, n);
     node_of_tag_.reserve(n);
     for (std::size_t i = 0; i < n; ++i) {
       add_node_tag(r_.next_int("node tag"));
-      raw_.points[i] = {r_.next_double("x"), r_.next_double("y"), r_.next_double("z")};
+      raw_.points[i] = {r_.next_coord(i), r_.next_coord(i), r_.next_coord(i)};
+      tick(i);
     }
     have_nodes_ = true;
   }
 
   void nodes4() {
     if (have_nodes_) r_.fail("second $Nodes section");
-    const auto blocks = r_.next_count("number of node blocks");
-    const auto n = r_.next_count("number of nodes");
-    (void)r_.next_int("min node tag");
-    (void)r_.next_int("max node tag");
-    r_.check_fits(n, 8, "nodes");
-    r_.check_fits(blocks, 8, "node blocks");
-    if (n >= std::numeric_limits<std::uint32_t>::max()) r_.fail("too many nodes");
-    raw_.points.reserve(n);
+    if (binary_) r_.skip_to_next_line();
+    const auto blocks = size_("number of node blocks");
+    const auto n = size_("number of nodes");
+    (void)size_("min node tag");
+    (void)size_("max node tag");
+    r_.check_points(n);
+    r_.check_fits(n, binary_ ? 32 : 8, "nodes");
+    r_.check_fits(blocks, binary_ ? 20 : 8, "node blocks");
+    start_progress(n);
+    resize_huge(raw_.points, n);
     node_of_tag_.reserve(n);
+    std::uint64_t have = 0;
     for (std::uint64_t b = 0; b < blocks; ++b) {
-      const auto dim = r_.next_int("entity dimension");
-      (void)r_.next_int("entity tag");
-      const auto parametric = r_.next_int("parametric flag");
-      const auto count = r_.next_count("number of nodes in block");
+      const auto dim = int_("entity dimension");
+      (void)int_("entity tag");
+      const auto parametric = int_("parametric flag");
+      const auto count = size_("number of nodes in block");
       if (dim < 0 || dim > 3) r_.fail("bad entity dimension " + std::to_string(dim));
-      if (count > n - raw_.points.size()) r_.fail("node blocks hold more than the " + std::to_string(n) + " nodes announced");
-      const std::size_t first = raw_.points.size();
-      for (std::uint64_t i = 0; i < count; ++i) add_node_tag(r_.next_int("node tag"));
-      raw_.points.resize(first + count);
+      if (count > n - have) r_.fail("node blocks hold more than the " + std::to_string(n) + " nodes announced");
+      const auto first = static_cast<std::size_t>(have);
+      for (std::uint64_t i = 0; i < count; ++i) add_node_tag(tag_("node tag"));
       const int extra = parametric ? static_cast<int>(dim) : 0;
-      for (std::uint64_t i = 0; i < count; ++i) {
-        raw_.points[first + i] = {r_.next_double("x"), r_.next_double("y"), r_.next_double("z")};
-        for (int k = 0; k < extra; ++k) (void)r_.next_double("parametric coordinate");
+      if (binary_) {
+        const std::size_t per = 3 + static_cast<std::size_t>(extra);
+        r_.check_fits(count, 8 * per, "node coordinates");
+        const auto bytes = r_.bytes(8 * per * count, "node coordinates");
+        for (std::uint64_t i = 0; i < count; ++i) {
+          const char* p = bytes.data() + 8 * per * i;
+          Vec3& q = raw_.points[first + i];
+          q = {load<double>(p, big_), load<double>(p + 8, big_), load<double>(p + 16, big_)};
+          if (!std::isfinite(q.x) || !std::isfinite(q.y) || !std::isfinite(q.z))
+            r_.fail("point " + std::to_string(first + i) + " (node tag of block entry " + std::to_string(i) +
+                    ") has a non-finite coordinate (binary, at byte offset " +
+                    std::to_string(static_cast<std::size_t>(p - r_.data().data())) + ")");
+        }
+        r_.release();
+      } else {
+        for (std::uint64_t i = 0; i < count; ++i) {
+          const std::size_t k = first + static_cast<std::size_t>(i);
+          raw_.points[k] = {r_.next_coord(k), r_.next_coord(k), r_.next_coord(k)};
+          for (int e = 0; e < extra; ++e) (void)r_.next_double("parametric coordinate");
+          tick(k);
+        }
       }
+      if (progress_) progress_->advance(count);
+      have += count;
     }
-    if (raw_.points.size() != n)
-      r_.fail("$Nodes announces " + std::to_string(n) + " nodes, the blocks hold " + std::to_string(raw_.points.size()));
+    if (have != n) r_.fail("$Nodes announces " + std::to_string(n) + " nodes, the blocks hold " + std::to_string(have));
     have_nodes_ = true;
+  }
+
+  void start_progress(std::uint64_t n) {
+    // Progress in nodes and elements; a hex mesh has about as many of each.
+    if (r_.data().size() >= kProgressBytes) progress_ = std::make_unique<Progress>("reading " + r_.file(), 2 * n);
+  }
+  void tick(std::uint64_t i) {
+    if ((i & 4095) == 4095) {
+      r_.release();
+      if (progress_ && !binary_) progress_->advance(4096);
+    }
   }
 
   void add_hex(std::int64_t elem_tag, const std::int64_t* tags, std::int32_t phys, std::int32_t ent) {
     HexCell c;
     for (int k = 0; k < 8; ++k) c[k] = node(tags[k]);
-    if (!hex_of_tag_.emplace(elem_tag, static_cast<std::uint32_t>(raw_.cells.size())).second)
+    if (!hex_of_tag_.add(elem_tag, static_cast<std::uint32_t>(raw_.cells.size())))
       r_.fail("element tag " + std::to_string(elem_tag) + " appears twice");
+    if (raw_.cells.size() >= kMaxHexes) r_.check_hexes(raw_.cells.size() + 1);
     raw_.cells.push_back(c);
     physical_.push_back(phys);
     entity_.push_back(ent);
@@ -209,7 +309,10 @@ class GmshReader {
     if (have_elements_) r_.fail("second $Elements section");
     const auto n = r_.next_count("number of elements");
     r_.check_fits(n, 8, "elements");
+    hex_of_tag_.reserve(n);
+    reserve_cells(n);
     for (std::uint64_t e = 0; e < n; ++e) {
+      tick(e);
       const auto tag = r_.next_int("element tag");
       const auto type = r_.next_int("element type");
       const auto ntags = r_.next_count("number of tags");
@@ -233,27 +336,42 @@ class GmshReader {
     have_elements_ = true;
   }
 
+  void reserve_cells(std::uint64_t n) {
+    raw_.cells.reserve(static_cast<std::size_t>(n));
+    advise_huge(raw_.cells.data(), static_cast<std::size_t>(n) * sizeof(HexCell));
+    physical_.reserve(static_cast<std::size_t>(n));
+    entity_.reserve(static_cast<std::size_t>(n));
+  }
+
   void elements4() {
     if (!have_nodes_) r_.fail("$Elements before $Nodes");
     if (have_elements_) r_.fail("second $Elements section");
-    const auto blocks = r_.next_count("number of element blocks");
-    const auto n = r_.next_count("number of elements");
-    (void)r_.next_int("min element tag");
-    (void)r_.next_int("max element tag");
-    r_.check_fits(n, 4, "elements");
-    r_.check_fits(blocks, 8, "element blocks");
+    if (binary_) r_.skip_to_next_line();
+    const auto blocks = size_("number of element blocks");
+    const auto n = size_("number of elements");
+    (void)size_("min element tag");
+    (void)size_("max element tag");
+    r_.check_fits(n, binary_ ? 16 : 4, "elements");
+    r_.check_fits(blocks, binary_ ? 20 : 8, "element blocks");
+    hex_of_tag_.reserve(n);
+    reserve_cells(n);
     std::uint64_t seen = 0;
     for (std::uint64_t b = 0; b < blocks; ++b) {
-      const auto dim = r_.next_int("entity dimension");
-      const auto ent = r_.next_int("entity tag");
-      const auto type = r_.next_int("element type");
-      const auto count = r_.next_count("number of elements in block");
+      const auto dim = int_("entity dimension");
+      const auto ent = int_("entity tag");
+      const auto type = int_("element type");
+      const auto count = size_("number of elements in block");
       if (count > n - seen) r_.fail("element blocks hold more than the " + std::to_string(n) + " elements announced");
       seen += count;
       if (dim < 0 || dim > 3) r_.fail("bad entity dimension " + std::to_string(dim));
       if (dim < 3) {
         // Lower-dimensional blocks are skipped whatever their type: one element per row.
         const int per = gmsh_nodes(type);
+        if (binary_) {
+          if (per < 0) r_.fail("element type " + std::to_string(type) + " is not a known Gmsh element type (its size is unknown)");
+          (void)r_.bytes(r_.product(count, 8 * static_cast<std::uint64_t>(per + 1), "element block size"), "element block");
+          continue;
+        }
         if (per < 0) {
           r_.check_fits(count, 2, "element rows");
           r_.skip_line();  // the rest of the block header
@@ -268,15 +386,36 @@ class GmshReader {
       const auto it = volume_physical_.find(ent);
       const std::int32_t phys = it == volume_physical_.end() ? 0 : it->second;
       const std::int32_t ent32 = int32(ent, "entity tag");
+      if (binary_) {
+        const auto bytes = r_.bytes(r_.product(count, 72, "element block size"), "hexahedra");
+        for (std::uint64_t e = 0; e < count; ++e) {
+          const char* p = bytes.data() + 72 * e;
+          std::int64_t nodes[8];
+          for (int k = 0; k < 8; ++k) nodes[k] = tag_value(load<std::uint64_t>(p + 8 * (k + 1), big_), "node tag");
+          add_hex(tag_value(load<std::uint64_t>(p, big_), "element tag"), nodes, phys, ent32);
+          if ((e & 4095) == 4095) {
+            r_.release();
+            if (progress_) progress_->advance(4096);
+          }
+        }
+        continue;
+      }
       for (std::uint64_t e = 0; e < count; ++e) {
         const auto tag = r_.next_int("element tag");
         std::int64_t nodes[8];
         for (auto& x : nodes) x = r_.next_int("node tag");
         add_hex(tag, nodes, phys, ent32);
+        tick(e);
       }
     }
     if (seen != n) r_.fail("$Elements announces " + std::to_string(n) + " elements, the blocks hold " + std::to_string(seen));
     have_elements_ = true;
+  }
+
+  std::int64_t tag_value(std::uint64_t v, const char* what) {
+    if (v > static_cast<std::uint64_t>(std::numeric_limits<std::int64_t>::max()))
+      r_.fail(std::string(what) + " " + std::to_string(v) + " overflows a 64-bit integer");
+    return static_cast<std::int64_t>(v);
   }
 
   /// $NodeData / $ElementData: string tags (name), real tags, integer tags
@@ -309,38 +448,47 @@ class GmshReader {
     const auto count = it[2];
     if (comps < 1 || comps > 1024) r_.fail("bad number of components " + std::to_string(comps));
     if (count < 0) r_.fail("negative entity count");
-    r_.check_fits(static_cast<std::uint64_t>(count), 4, "data rows");
+    r_.check_fits(static_cast<std::uint64_t>(count), binary_ ? 4 + 8 * static_cast<std::uint64_t>(comps) : 4, "data rows");
     const std::size_t n = nodal ? raw_.points.size() : raw_.cells.size();
     Attribute a;
     a.name = name;
     a.components = static_cast<int>(comps);
     std::vector<double> vals(n * static_cast<std::size_t>(comps), 0.0);
+    if (binary_) r_.skip_to_next_line();
     for (std::int64_t row = 0; row < count; ++row) {
-      const auto tag = r_.next_int("entity tag");
+      const auto tag = binary_ ? bin_int("entity tag") : r_.next_int("entity tag");
       std::size_t idx = kInvalidIndex;
       if (nodal) {
-        const auto f = node_of_tag_.find(tag);
-        if (f == node_of_tag_.end()) r_.fail("$NodeData refers to node " + std::to_string(tag) + ", which is not defined");
-        idx = f->second;
+        idx = node_of_tag_.find(tag);
+        if (idx == kInvalidIndex) r_.fail("$NodeData refers to node " + std::to_string(tag) + ", which is not defined");
       } else {
         // Data on skipped (non-hex) elements is dropped.
-        const auto f = hex_of_tag_.find(tag);
-        if (f != hex_of_tag_.end()) idx = f->second;
+        idx = hex_of_tag_.find(tag);
       }
       for (std::int64_t k = 0; k < comps; ++k) {
-        const double x = r_.next_double("data value");
+        const double x = binary_ ? bin<double>("data value") : r_.next_double("data value");
         if (idx != kInvalidIndex) vals[idx * static_cast<std::size_t>(comps) + static_cast<std::size_t>(k)] = x;
       }
     }
     r_.expect(end);
-    a.values = std::move(vals);
-    (nodal ? node_data_ : elem_data_)[name] = std::move(a);
+    // "NAME:int32" views of integers are int32 attributes named NAME (see the writer).
+    std::vector<std::int32_t> iv;
+    if (name.size() > kIntSuffix.size() && name.compare(name.size() - kIntSuffix.size(), kIntSuffix.size(), kIntSuffix) == 0 &&
+        to_int32(vals, iv)) {
+      a.name = name.substr(0, name.size() - kIntSuffix.size());
+      a.values = std::move(iv);
+    } else {
+      a.values = std::move(vals);
+    }
+    (nodal ? node_data_ : elem_data_)[a.name] = std::move(a);
   }
 
   Reader r_;
   RawMesh raw_;
-  bool v4_ = false, have_nodes_ = false, have_elements_ = false;
-  std::unordered_map<std::int64_t, std::uint32_t> node_of_tag_, hex_of_tag_;
+  std::unique_ptr<Progress> progress_;
+  bool v4_ = false, binary_ = false, big_ = false, have_nodes_ = false, have_elements_ = false;
+  std::size_t n_nodes_ = 0;
+  TagIndex node_of_tag_, hex_of_tag_;
   std::unordered_map<std::int64_t, std::int32_t> volume_physical_;
   std::vector<std::int32_t> physical_, entity_;
   std::map<std::string, Attribute> node_data_, elem_data_;
@@ -352,33 +500,43 @@ const std::vector<std::int32_t>* int_attr(const AttributeSet& set, const char* n
   return &std::get<std::vector<std::int32_t>>(a->values);
 }
 
-void write_data(Sink& out, const AttributeSet& set, bool nodal, std::size_t n) {
+constexpr bool kNativeBig = std::endian::native == std::endian::big;
+
+void write_data(Sink& out, const AttributeSet& set, bool nodal, std::size_t n, bool binary) {
   for (const Attribute& a : set.all()) {
     if (a.name == "gmsh_physical" || a.name == "gmsh_entity") continue;
     // Gmsh views hold scalars, vectors or tensors only.
     if (a.components != 1 && a.components != 3 && a.components != 9) continue;
     out << (nodal ? "$NodeData\n" : "$ElementData\n") << "1\n\"";
     for (char c : a.name) out << (c == '"' || c == '\n' ? '_' : c);
+    if (a.is_int()) out << kIntSuffix;
     out << "\"\n1\n0\n3\n0\n" << static_cast<std::int64_t>(a.components) << '\n' << static_cast<std::uint64_t>(n) << '\n';
     const auto k = static_cast<std::size_t>(a.components);
     std::visit(
         [&](const auto& v) {
           for (std::size_t i = 0; i < n; ++i) {
+            if (binary) {
+              out.put<std::int32_t>(static_cast<std::int32_t>(i + 1), kNativeBig);
+              for (std::size_t j = 0; j < k; ++j) out.put<double>(static_cast<double>(v[i * k + j]), kNativeBig);
+              continue;
+            }
             out << static_cast<std::uint64_t>(i + 1);
             for (std::size_t j = 0; j < k; ++j) out << ' ' << static_cast<double>(v[i * k + j]);
             out << '\n';
           }
         },
         a.values);
+    if (binary) out << '\n';
     out << (nodal ? "$EndNodeData\n" : "$EndElementData\n");
   }
 }
 
 }  // namespace
 
-RawMesh read_gmsh(const std::string& path, std::string_view data) { return GmshReader(path, data).read(); }
+RawMesh read_gmsh(const std::string& path, const Input& in) { return GmshReader(path, in).read(); }
 
-void write_gmsh(const HexMesh& mesh, Sink& out, bool v41) {
+void write_gmsh(const HexMesh& mesh, Sink& out, bool v41, bool binary) {
+  if (binary && !v41) throw Error("binary Gmsh is written as version 4.1 only (msh4), not 2.2");
   const std::size_t nh = mesh.n_hexes(), nv = mesh.n_vertices();
   const auto* phys_attr = int_attr(mesh.hex_attributes(), "gmsh_physical");
   const auto* ent_attr = int_attr(mesh.hex_attributes(), "gmsh_entity");
@@ -398,10 +556,22 @@ void write_gmsh(const HexMesh& mesh, Sink& out, bool v41) {
   }
   std::int32_t next = 1;
   for (auto& [key, tag] : tag_of_pair) tag = keep ? key.first : next++;
-  std::vector<std::int32_t> hex_tag(nh);
-  for (std::size_t h = 0; h < nh; ++h) hex_tag[h] = tag_of_pair[{ent(h), phys(h)}];
+  // The common case, one entity for every hex, needs no table.
+  const bool one_entity = tag_of_pair.size() <= 1;
+  const std::int32_t only_tag = tag_of_pair.empty() ? 1 : tag_of_pair.begin()->second;
+  std::vector<std::int32_t> hex_tag;
+  if (!one_entity) {
+    hex_tag.resize(nh);
+    for (std::size_t h = 0; h < nh; ++h) hex_tag[h] = tag_of_pair[{ent(h), phys(h)}];
+  }
+  const auto tag_of = [&](std::size_t h) { return one_entity ? only_tag : hex_tag[h]; };
 
-  out << "$MeshFormat\n" << (v41 ? "4.1" : "2.2") << " 0 8\n$EndMeshFormat\n";
+  out << "$MeshFormat\n" << (v41 ? "4.1" : "2.2") << (binary ? " 1 8\n" : " 0 8\n");
+  if (binary) {
+    out.put<std::int32_t>(1, kNativeBig);
+    out << '\n';
+  }
+  out << "$EndMeshFormat\n";
   if (!v41) {
     out << "$Nodes\n" << static_cast<std::uint64_t>(nv) << '\n';
     for (std::size_t i = 0; i < nv; ++i) {
@@ -410,57 +580,105 @@ void write_gmsh(const HexMesh& mesh, Sink& out, bool v41) {
     }
     out << "$EndNodes\n$Elements\n" << static_cast<std::uint64_t>(nh) << '\n';
     for (std::size_t h = 0; h < nh; ++h) {
-      out << static_cast<std::uint64_t>(h + 1) << " 5 2 " << phys(h) << ' ' << hex_tag[h];
+      out << static_cast<std::uint64_t>(h + 1) << " 5 2 " << phys(h) << ' ' << tag_of(h);
       for (auto v : mesh.cells()[h]) out << ' ' << v + 1;
       out << '\n';
     }
     out << "$EndElements\n";
   } else {
+    const auto size = [&](std::uint64_t v) {
+      if (binary) out.put<std::uint64_t>(v, kNativeBig);
+      else out << v;
+    };
+    const auto integer = [&](std::int32_t v) {
+      if (binary) out.put<std::int32_t>(v, kNativeBig);
+      else out << v;
+    };
+    const auto real = [&](double v) {
+      if (binary) out.put<double>(v, kNativeBig);
+      else out << v;
+    };
+    // Separators and line ends exist in the ASCII form only.
+    const auto sp = [&] {
+      if (!binary) out << ' ';
+    };
+    const auto nl = [&] {
+      if (!binary) out << '\n';
+    };
     // Bounding boxes of the volume entities.
     std::map<std::int32_t, BoundingBox> box;
-    for (std::size_t h = 0; h < nh; ++h)
-      for (auto v : mesh.cells()[h]) box[hex_tag[h]].add(mesh.points()[v]);
+    if (one_entity) {
+      if (nh) box[only_tag] = bounding_box(mesh.points());
+    } else {
+      for (std::size_t h = 0; h < nh; ++h)
+        for (auto v : mesh.cells()[h]) box[tag_of(h)].add(mesh.points()[v]);
+    }
     std::map<std::int32_t, std::int32_t> phys_of_tag;
     for (const auto& [key, tag] : tag_of_pair) phys_of_tag[tag] = key.second;
     const std::int32_t node_entity = box.empty() ? 1 : box.begin()->first;
-    out << "$Entities\n0 0 0 " << static_cast<std::uint64_t>(box.size()) << '\n';
+    out << "$Entities\n";
+    size(0), sp(), size(0), sp(), size(0), sp(), size(box.size()), nl();
     for (const auto& [tag, b] : box) {
-      out << tag << ' ' << b.min.x << ' ' << b.min.y << ' ' << b.min.z << ' ' << b.max.x << ' ' << b.max.y << ' ' << b.max.z;
+      integer(tag);
+      for (double x : {b.min.x, b.min.y, b.min.z, b.max.x, b.max.y, b.max.z}) sp(), real(x);
       const auto p = phys_of_tag[tag];
-      if (p != 0) out << " 1 " << p;
-      else out << " 0";
-      out << " 0\n";
+      sp(), size(p != 0 ? 1 : 0);
+      if (p != 0) sp(), integer(p);
+      sp(), size(0), nl();
     }
+    if (binary) out << '\n';
     out << "$EndEntities\n";
     // All nodes in one block of the first volume (Gmsh accepts nodes of any entity there).
-    out << "$Nodes\n" << static_cast<std::uint64_t>(nv ? 1 : 0) << ' ' << static_cast<std::uint64_t>(nv) << " 1 "
-        << static_cast<std::uint64_t>(nv) << '\n';
+    out << "$Nodes\n";
+    size(nv ? 1 : 0), sp(), size(nv), sp(), size(1), sp(), size(nv), nl();
     if (nv) {
-      out << "3 " << node_entity << " 0 " << static_cast<std::uint64_t>(nv) << '\n';
-      for (std::size_t i = 0; i < nv; ++i) out << static_cast<std::uint64_t>(i + 1) << '\n';
-      for (const Vec3& p : mesh.points()) out << p.x << ' ' << p.y << ' ' << p.z << '\n';
+      integer(3), sp(), integer(node_entity), sp(), integer(0), sp(), size(nv), nl();
+      if (binary) {
+        {
+          BinaryOut<std::uint64_t> b(out, kNativeBig);
+          for (std::size_t i = 0; i < nv; ++i) b(i + 1);
+        }
+        out.write(reinterpret_cast<const char*>(mesh.points().data()), 24 * nv);
+      } else {
+        for (std::size_t i = 0; i < nv; ++i) out << static_cast<std::uint64_t>(i + 1) << '\n';
+        for (const Vec3& p : mesh.points()) out << p.x << ' ' << p.y << ' ' << p.z << '\n';
+      }
     }
+    if (binary) out << '\n';
     out << "$EndNodes\n";
     // One block per run of consecutive hexes of the same entity keeps the hex order.
     std::vector<std::pair<std::size_t, std::size_t>> runs;
-    for (std::size_t h = 0; h < nh; ++h) {
-      if (runs.empty() || hex_tag[runs.back().first] != hex_tag[h]) runs.push_back({h, h});
-      runs.back().second = h + 1;
+    if (one_entity) {
+      if (nh) runs.push_back({0, nh});
+    } else {
+      for (std::size_t h = 0; h < nh; ++h) {
+        if (runs.empty() || tag_of(runs.back().first) != tag_of(h)) runs.push_back({h, h});
+        runs.back().second = h + 1;
+      }
     }
-    out << "$Elements\n" << static_cast<std::uint64_t>(runs.size()) << ' ' << static_cast<std::uint64_t>(nh) << " 1 "
-        << static_cast<std::uint64_t>(nh) << '\n';
+    out << "$Elements\n";
+    size(runs.size()), sp(), size(nh), sp(), size(1), sp(), size(nh), nl();
     for (const auto& [b, e] : runs) {
-      out << "3 " << hex_tag[b] << " 5 " << static_cast<std::uint64_t>(e - b) << '\n';
+      integer(3), sp(), integer(tag_of(b)), sp(), integer(5), sp(), size(e - b), nl();
+      if (binary) {
+        BinaryOut<std::uint64_t> o(out, kNativeBig);
+        for (std::size_t h = b; h < e; ++h) {
+          o(h + 1);
+          for (auto v : mesh.cells()[h]) o(std::uint64_t{v} + 1);
+        }
+        continue;
+      }
       for (std::size_t h = b; h < e; ++h) {
         out << static_cast<std::uint64_t>(h + 1);
         for (auto v : mesh.cells()[h]) out << ' ' << v + 1;
         out << '\n';
       }
     }
+    if (binary) out << '\n';
     out << "$EndElements\n";
   }
-  write_data(out, mesh.vertex_attributes(), true, nv);
-  write_data(out, mesh.hex_attributes(), false, nh);
+  write_data(out, mesh.vertex_attributes(), true, nv, binary);
+  write_data(out, mesh.hex_attributes(), false, nh, binary);
 }
 
 }  // namespace hexdual::io

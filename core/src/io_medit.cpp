@@ -37,8 +37,9 @@ constexpr const char* kRefused[] = {"TETRAHEDRA", "PRISMS", "PYRAMIDS", "HEXAHED
 
 }  // namespace
 
-RawMesh read_medit(const std::string& path, std::string_view data) {
-  Reader r(path, data);
+RawMesh read_medit(const std::string& path, const Input& in) {
+  Reader r(path, in.data(), &in);
+  std::unique_ptr<Progress> progress;
   r.set_comment_char('#');
   RawMesh raw;
   std::vector<std::int32_t> vref, href;
@@ -60,27 +61,33 @@ RawMesh read_medit(const std::string& path, std::string_view data) {
       if (dim != 3) r.fail("Vertices before 'Dimension 3'");
       if (have_vertices) r.fail("second Vertices section");
       const auto n = r.next_count("number of vertices");
+      r.check_points(n);
       r.check_fits(n, 8, "vertices");
-      if (n >= std::numeric_limits<std::uint32_t>::max()) r.fail("too many vertices");
-      raw.points.resize(n);
-      vref.resize(n);
+      if (in.data().size() >= kProgressBytes) progress = std::make_unique<Progress>("reading " + path, 2 * n);
+      resize_huge(raw.points, n);
+      resize_huge(vref, n);
       for (std::size_t i = 0; i < n; ++i) {
-        raw.points[i].x = r.next_double("x");
-        raw.points[i].y = r.next_double("y");
-        raw.points[i].z = r.next_double("z");
+        raw.points[i].x = r.next_coord(i);
+        raw.points[i].y = r.next_coord(i);
+        raw.points[i].z = r.next_coord(i);
         const auto ref = r.next_int("vertex reference");
         if (ref < std::numeric_limits<std::int32_t>::min() || ref > std::numeric_limits<std::int32_t>::max())
           r.fail("vertex reference out of the int32 range");
         vref[i] = static_cast<std::int32_t>(ref);
+        if ((i & 4095) == 4095) {
+          r.release();
+          if (progress) progress->advance(4096);
+        }
       }
       have_vertices = true;
     } else if (kw == "HEXAHEDRA") {
       if (!have_vertices) r.fail("Hexahedra before Vertices");
       if (have_hexes) r.fail("second Hexahedra section");
       const auto n = r.next_count("number of hexahedra");
+      r.check_hexes(n);
       r.check_fits(n, 18, "hexahedra");
-      raw.cells.resize(n);
-      href.resize(n);
+      resize_huge(raw.cells, n);
+      resize_huge(href, n);
       const auto nv = static_cast<std::int64_t>(raw.points.size());
       for (std::size_t h = 0; h < n; ++h) {
         for (int k = 0; k < 8; ++k) {
@@ -94,6 +101,10 @@ RawMesh read_medit(const std::string& path, std::string_view data) {
         if (ref < std::numeric_limits<std::int32_t>::min() || ref > std::numeric_limits<std::int32_t>::max())
           r.fail("hexahedron reference out of the int32 range");
         href[h] = static_cast<std::int32_t>(ref);
+        if ((h & 4095) == 4095) {
+          r.release();
+          if (progress) progress->advance(4096);
+        }
       }
       have_hexes = true;
     } else if (kw == "END") {
@@ -105,7 +116,7 @@ RawMesh read_medit(const std::string& path, std::string_view data) {
         known = true;
         const auto n = r.next_count("number of entries");
         const auto per = static_cast<std::uint64_t>(s.ints + s.reals);
-        r.check_fits(n, 2 * per, "entries");
+        r.check_fits(r.product(n, per, "entry count"), 2, "entries");
         for (std::uint64_t i = 0; i < n * per; ++i) (void)r.expect_token("entry value");
       }
       if (!known) {

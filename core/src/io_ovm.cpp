@@ -50,7 +50,7 @@ constexpr int kOvmFaceOrder[6] = {4, 5, 3, 2, 0, 1};
 
 class OvmReader {
  public:
-  OvmReader(const std::string& path, std::string_view data) : r_(path, data) { r_.set_comment_char('#'); }
+  OvmReader(const std::string& path, const Input& in) : r_(path, in.data(), &in) { r_.set_comment_char('#'); }
 
   RawMesh read() {
     const auto magic = r_.expect_token("OVM header");
@@ -60,10 +60,13 @@ class OvmReader {
     if (kind != "ascii") r_.fail("expected 'OVM ASCII'");
     section("vertices");
     const auto nv = r_.next_count("number of vertices");
+    r_.check_points(nv);
     r_.check_fits(nv, 6, "vertices");
-    if (nv >= std::numeric_limits<std::uint32_t>::max()) r_.fail("too many vertices");
-    raw_.points.resize(nv);
-    for (auto& p : raw_.points) p = {r_.next_double("x"), r_.next_double("y"), r_.next_double("z")};
+    resize_huge(raw_.points, nv);
+    for (std::size_t i = 0; i < nv; ++i) {
+      raw_.points[i] = {r_.next_coord(i), r_.next_coord(i), r_.next_coord(i)};
+      if ((i & 4095) == 4095) r_.release();
+    }
 
     section("edges");
     const auto ne = r_.next_count("number of edges");
@@ -106,8 +109,9 @@ class OvmReader {
 
     section("polyhedra");
     const auto nc = r_.next_count("number of polyhedra");
+    r_.check_hexes(nc);
     r_.check_fits(nc, 14, "polyhedra");
-    raw_.cells.resize(nc);
+    resize_huge(raw_.cells, nc);
     for (std::size_t c = 0; c < nc; ++c) {
       const auto d = r_.next_count("polyhedron valence");
       if (d != 6) r_.fail("polyhedron " + std::to_string(c) + " has " + std::to_string(d) + " half-faces; only hexahedra (6) are supported");
@@ -266,7 +270,7 @@ void write_props(Sink& out, const char* ent, const AttributeSet& set) {
 
 }  // namespace
 
-RawMesh read_ovm(const std::string& path, std::string_view data) { return OvmReader(path, data).read(); }
+RawMesh read_ovm(const std::string& path, const Input& in) { return OvmReader(path, in).read(); }
 
 void write_ovm(const HexMesh& mesh, Sink& out) {
   const std::size_t nh = mesh.n_hexes(), nf = mesh.n_faces(), ne = mesh.n_edges();

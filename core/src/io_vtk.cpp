@@ -32,7 +32,7 @@ bool scalar_from_vtk(std::string_view t, Scalar& s) {
 
 class VtkReader {
  public:
-  VtkReader(const std::string& path, std::string_view data) : r_(path, data) {}
+  VtkReader(const std::string& path, const Input& in) : r_(path, in.data(), &in) {}
 
   RawMesh read() {
     header();
@@ -85,84 +85,38 @@ class VtkReader {
     return s;
   }
 
-  /// Reads `count` values of type s (ASCII tokens, or big-endian bytes after the header line).
-  template <class T>
-  void values(std::uint64_t count, Scalar s, const char* what, std::vector<T>& out) {
-    out.clear();
+  /// The next `count` values of type s: ASCII tokens, or big-endian bytes after the
+  /// header line (the reader moves past them at once; the values are decoded from the
+  /// mapped file as they are consumed).
+  std::unique_ptr<Values> values(std::uint64_t count, Scalar s, const char* what) {
     if (binary_) {
+      const std::size_t line = r_.token_line();
       r_.skip_to_next_line();
       const std::size_t w = scalar_size(s);
       if (count > r_.remaining() / w)
-        throw ParseError(r_.file(), r_.token_line(),
+        throw ParseError(r_.file(), line,
                          std::string("binary ") + what + " at byte offset " + std::to_string(r_.pos()) + ": " +
                              std::to_string(count) + " values cannot fit in the " + std::to_string(r_.remaining()) +
                              " bytes left (truncated or corrupt count)");
-      const auto b = r_.bytes(count * w, what);
-      if constexpr (std::is_same_v<T, double>) decode_scalars(b.data(), count, s, true, out);
-      else decode_ints(b.data(), count, s, true, out);
-      return;
+      const std::size_t at = r_.pos();
+      r_.seek(at + static_cast<std::size_t>(count * w));
+      return binary_values(raw_bytes(r_.input(), r_.data(), at, count * w), s, true, r_.file(), line, what);
     }
     r_.check_fits(count, 2, what);
-    out.reserve(count);
-    const bool fl = scalar_is_float(s);
-    for (std::uint64_t i = 0; i < count; ++i) {
-      const auto t = r_.expect_token(what);
-      if constexpr (std::is_same_v<T, double>) {
-        double d;
-        std::int64_t k;
-        if (fl ? !parse_double(t, d) : !(parse_int(t, k) && (d = static_cast<double>(k), true)))
-          r_.fail(std::string("bad value '") + std::string(t.substr(0, 40)) + "' in " + what);
-        out.push_back(d);
-      } else {
-        std::int64_t k;
-        if (!parse_int(t, k)) r_.fail(std::string("bad integer '") + std::string(t.substr(0, 40)) + "' in " + what);
-        out.push_back(k);
-      }
-    }
+    return text_values(r_, s, count, what);
   }
 
   void points() {
     if (have_points_) r_.fail("second POINTS section");
     const auto n = r_.next_count("number of points");
+    r_.check_points(n);
     const Scalar s = type_token();
     r_.check_fits(n, 6, "points");  // at least "0 0 0\n" (ASCII) or 12 bytes (binary) each
-    if (n > std::numeric_limits<std::uint32_t>::max() - 1) r_.fail("too many points");
-    std::vector<double> v;
-    values(3 * n, s, "POINTS", v);
-    raw_.points.resize(n);
-    for (std::size_t i = 0; i < n; ++i) raw_.points[i] = {v[3 * i], v[3 * i + 1], v[3 * i + 2]};
+    // Progress in points and cells; a hex mesh has about as many of each.
+    if (r_.data().size() >= kProgressBytes) progress_ = std::make_unique<Progress>("reading " + r_.file(), 2 * n);
+    const auto v = values(3 * n, s, "POINTS");
+    read_points(*v, n, raw_.points, progress_.get());
     have_points_ = true;
-  }
-
-  /// Where an array's values start (just after its header token), to locate a bad value.
-  struct Mark {
-    std::size_t pos, line;
-  };
-  [[nodiscard]] Mark mark() const { return {r_.pos(), r_.line()}; }
-
-  /// A ParseError at value `index` of the array starting at m: its line in ASCII, the
-  /// header line and the byte offset in binary. The array is re-scanned only on error.
-  [[noreturn]] void fail_at(Mark m, std::size_t index, std::size_t width, const std::string& msg) const {
-    Reader scan(r_.file(), r_.data());
-    scan.seek(m.pos, m.line);
-    if (binary_) {
-      scan.skip_to_next_line();
-      throw ParseError(r_.file(), m.line, msg + " (binary value at byte offset " + std::to_string(scan.pos() + index * width) + ")");
-    }
-    for (std::size_t i = 0; i <= index; ++i) (void)scan.next();
-    throw ParseError(r_.file(), scan.token_line(), msg);
-  }
-
-  void check_ids(const std::vector<std::int64_t>& ids, Mark m, std::size_t width, std::size_t stride) {
-    const auto np = static_cast<std::int64_t>(raw_.points.size());
-    for (std::size_t i = 0; i < ids.size(); ++i)
-      if (ids[i] < 0 || ids[i] >= np) {
-        // In the legacy layout each row has a count first: value i is at i + i/8 + 1.
-        const std::size_t at = stride == 9 ? i + i / 8 + 1 : i;
-        fail_at(m, at, width,
-                "cell " + std::to_string(i / 8) + " refers to point " + std::to_string(ids[i]) + ", out of range [0, " +
-                    std::to_string(np) + ")");
-      }
   }
 
   void cells() {
@@ -170,53 +124,37 @@ class VtkReader {
     if (!have_points_) r_.fail("CELLS before POINTS");
     const auto a = r_.next_count("number of cells");
     const auto b = r_.next_count("cell list size");
-    std::vector<std::int64_t> conn;
+    const std::uint64_t np = raw_.points.size();
     if (v51_) {
       // CELLS noffsets nconnectivity, then OFFSETS and CONNECTIVITY arrays.
       if (a == 0) r_.fail("CELLS needs at least one offset");
+      r_.check_hexes(a - 1);
       r_.expect("OFFSETS");
-      const std::size_t oline = r_.token_line();
       const Scalar os = type_token();
       if (scalar_is_float(os)) r_.fail("OFFSETS must be an integer array");
-      std::vector<std::int64_t> off;
-      values(a, os, "OFFSETS", off);
+      {
+        const auto off = values(a, os, "OFFSETS");
+        check_sequence(*off, a, 0, 8, [](std::uint64_t i, std::int64_t o) {
+          if (i == 0) return std::string("OFFSETS must start at 0");
+          return "cell " + std::to_string(i - 1) + " does not have 8 nodes (offset " + std::to_string(o) +
+                 "); only 8-node hexahedra are supported";
+        });
+      }
       r_.expect("CONNECTIVITY");
+      if (b != 8 * (a - 1))
+        r_.fail("last offset " + std::to_string(8 * (a - 1)) + " does not match the connectivity size " + std::to_string(b));
       const Scalar cs = type_token();
       if (scalar_is_float(cs)) r_.fail("CONNECTIVITY must be an integer array");
-      const Mark cm = mark();
-      values(b, cs, "CONNECTIVITY", conn);
-      if (off[0] != 0) throw ParseError(r_.file(), oline, "OFFSETS must start at 0");
-      for (std::size_t i = 1; i < off.size(); ++i)
-        if (off[i] - off[i - 1] != 8)
-          throw ParseError(r_.file(), oline,
-                           "cell " + std::to_string(i - 1) + " has " + std::to_string(off[i] - off[i - 1]) +
-                               " nodes; only 8-node hexahedra are supported");
-      if (off.back() != static_cast<std::int64_t>(conn.size()))
-        throw ParseError(r_.file(), oline, "last offset " + std::to_string(off.back()) +
-                                               " does not match the connectivity size " + std::to_string(conn.size()));
-      check_ids(conn, cm, scalar_size(cs), 8);
-      raw_.cells.resize(a - 1);
+      const auto conn = values(b, cs, "CONNECTIVITY");
+      read_cells(*conn, a - 1, np, 0, 0, false, 0, raw_.cells, progress_.get());
     } else {
       // CELLS ncells size, then rows "8 i0 ... i7".
+      r_.check_hexes(a);
       if (b != 9 * a) r_.fail("CELLS size " + std::to_string(b) + " is not 9 x " + std::to_string(a) +
                               " cells: only 8-node hexahedra are supported");
-      std::vector<std::int64_t> list;
-      const Mark m = mark();
-      values(b, Scalar::Int32, "CELLS", list);
-      conn.reserve(8 * a);
-      for (std::size_t c = 0; c < a; ++c) {
-        if (list[9 * c] != 8)
-          fail_at(m, 9 * c, 4,
-                  "cell " + std::to_string(c) + " has " + std::to_string(list[9 * c]) +
-                      " nodes; only 8-node hexahedra are supported");
-        conn.insert(conn.end(), list.begin() + static_cast<std::ptrdiff_t>(9 * c + 1),
-                    list.begin() + static_cast<std::ptrdiff_t>(9 * c + 9));
-      }
-      check_ids(conn, m, 4, 9);
-      raw_.cells.resize(a);
+      const auto list = values(b, Scalar::Int32, "CELLS");
+      read_cells(*list, a, np, 0, 1, true, 8, raw_.cells, progress_.get());
     }
-    for (std::size_t c = 0; c < raw_.cells.size(); ++c)
-      for (int k = 0; k < 8; ++k) raw_.cells[c][k] = static_cast<std::uint32_t>(conn[8 * c + k]);
     have_cells_ = true;
   }
 
@@ -225,14 +163,10 @@ class VtkReader {
     const auto n = r_.next_count("number of cell types");
     if (n != raw_.cells.size())
       r_.fail("CELL_TYPES has " + std::to_string(n) + " entries for " + std::to_string(raw_.cells.size()) + " cells");
-    std::vector<std::int64_t> t;
-    const Mark m = mark();
-    values(n, Scalar::Int32, "CELL_TYPES", t);
-    for (std::size_t i = 0; i < t.size(); ++i)
-      if (t[i] != 12)
-        fail_at(m, i, 4,
-                "cell " + std::to_string(i) + " has VTK cell type " + std::to_string(t[i]) +
-                    "; only hexahedra (12) are supported");
+    const auto t = values(n, Scalar::Int32, "CELL_TYPES");
+    check_sequence(*t, n, 12, 0, [](std::uint64_t i, std::int64_t v) {
+      return "cell " + std::to_string(i) + " has VTK cell type " + std::to_string(v) + "; only hexahedra (12) are supported";
+    });
     have_types_ = true;
   }
 
@@ -248,21 +182,25 @@ class VtkReader {
     current_n_ = n;
   }
 
-  void add(std::vector<Attribute>* into, std::string name, int comps, Scalar s, std::vector<double>& v) {
-    if (!into) return;
-    Attribute a;
-    a.name = unescape_name(name);
-    a.components = comps;
-    std::vector<std::int32_t> iv;
-    if (!scalar_is_float(s) && to_int32(v, iv)) a.values = std::move(iv);
-    else a.values = std::move(v);
+  /// An attribute array of n x comps values (dropped when `into` is null).
+  void add(std::vector<Attribute>* into, std::string name, int comps, Scalar s, std::uint64_t n, const char* what) {
+    const auto v = values(n * static_cast<std::uint64_t>(comps), s, what);
+    if (!into) {
+      skip_values(*v, n * static_cast<std::uint64_t>(comps));
+      return;
+    }
+    Attribute a = read_attribute(*v, unescape_name(name), comps, n, !scalar_is_float(s));
     std::erase_if(*into, [&](const Attribute& x) { return x.name == a.name; });
     into->push_back(std::move(a));
   }
 
+  void skip(std::uint64_t n, Scalar s, const char* what) {
+    const auto v = values(n, s, what);
+    skip_values(*v, n);
+  }
+
   /// One attribute keyword inside POINT_DATA / CELL_DATA; false if kw is not one.
   bool data_keyword(std::string_view kw) {
-    std::vector<double> v;
     if (kw == "SCALARS" || kw == "GLOBAL_IDS" || kw == "PEDIGREE_IDS") {
       const std::string name(r_.expect_token("array name"));
       const Scalar s = type_token();
@@ -274,16 +212,14 @@ class VtkReader {
         (void)r_.next();
         (void)r_.expect_token("lookup table name");
       }
-      values(current_n_ * static_cast<std::uint64_t>(comps), s, "SCALARS", v);
-      add(current_, name, static_cast<int>(comps), s, v);
+      add(current_, name, static_cast<int>(comps), s, current_n_, "SCALARS");
       return true;
     }
     if (kw == "VECTORS" || kw == "NORMALS" || kw == "TENSORS") {
       const std::string name(r_.expect_token("array name"));
       const Scalar s = type_token();
       const int comps = kw == "TENSORS" ? 9 : 3;
-      values(current_n_ * static_cast<std::uint64_t>(comps), s, "data array", v);
-      add(current_, name, comps, s, v);
+      add(current_, name, comps, s, current_n_, "data array");
       return true;
     }
     if (kw == "FIELD") {
@@ -293,20 +229,20 @@ class VtkReader {
     if (kw == "LOOKUP_TABLE") {
       (void)r_.expect_token("lookup table name");
       const auto n = r_.next_count("lookup table size");
-      values(4 * n, binary_ ? Scalar::UInt8 : Scalar::Float32, "LOOKUP_TABLE", v);
+      skip(r_.product(4, n, "LOOKUP_TABLE size"), binary_ ? Scalar::UInt8 : Scalar::Float32, "LOOKUP_TABLE");
       return true;
     }
     if (kw == "COLOR_SCALARS") {
       (void)r_.expect_token("array name");
       const auto k = r_.next_count("number of values");
-      values(current_n_ * k, binary_ ? Scalar::UInt8 : Scalar::Float32, "COLOR_SCALARS", v);
+      skip(r_.product(current_n_, k, "COLOR_SCALARS size"), binary_ ? Scalar::UInt8 : Scalar::Float32, "COLOR_SCALARS");
       return true;
     }
     if (kw == "TEXTURE_COORDINATES") {
       (void)r_.expect_token("array name");
       const auto k = r_.next_count("dimension");
       const Scalar s = type_token();
-      values(current_n_ * k, s, "TEXTURE_COORDINATES", v);
+      skip(r_.product(current_n_, k, "TEXTURE_COORDINATES size"), s, "TEXTURE_COORDINATES");
       return true;
     }
     return false;
@@ -332,9 +268,7 @@ class VtkReader {
         r_.fail("field array '" + name + "' has " + std::to_string(tuples) + " tuples, expected " +
                 std::to_string(current_n_));
       if (tuples > std::numeric_limits<std::uint64_t>::max() / comps) r_.fail("field array too large");
-      std::vector<double> v;
-      values(comps * tuples, s, "FIELD array", v);
-      add(into, name, static_cast<int>(comps), s, v);
+      add(into, name, static_cast<int>(comps), s, tuples, "FIELD array");
     }
   }
 
@@ -349,6 +283,7 @@ class VtkReader {
 
   Reader r_;
   RawMesh raw_;
+  std::unique_ptr<Progress> progress_;
   bool binary_ = false, v51_ = false;
   bool have_points_ = false, have_cells_ = false, have_types_ = false;
   std::vector<Attribute>* current_ = nullptr;
@@ -360,6 +295,8 @@ class VtkWriter {
   VtkWriter(const HexMesh& mesh, Sink& out, const WriteOptions& o)
       : m_(mesh), out_(out), binary_(o.binary), v51_(o.vtk_version == "5.1"), version_(o.vtk_version) {}
 
+  // Binary values are big-endian, as the legacy format specifies; everything streams
+  // through the Sink's buffer.
   void write() {
     out_ << "# vtk DataFile Version " << version_ << "\nhexdual mesh\n" << (binary_ ? "BINARY\n" : "ASCII\n")
          << "DATASET UNSTRUCTURED_GRID\n";
@@ -367,40 +304,51 @@ class VtkWriter {
     const auto c = static_cast<std::uint64_t>(m_.n_hexes());
     out_ << "POINTS " << n << " double\n";
     if (binary_) {
-      bin_.clear();
-      for (const Vec3& p : m_.points())
-        for (int i = 0; i < 3; ++i) store<double>(bin_, p[i], true);
-      end_binary();
+      {
+        BinaryOut<double> b(out_, true);
+        for (const Vec3& p : m_.points()) {
+          b(p.x);
+          b(p.y);
+          b(p.z);
+        }
+      }
+      out_ << '\n';
     } else {
       for (const Vec3& p : m_.points()) out_ << p.x << ' ' << p.y << ' ' << p.z << '\n';
     }
     if (v51_) {
       out_ << "CELLS " << c + 1 << ' ' << 8 * c << "\nOFFSETS vtktypeint64\n";
       if (binary_) {
-        bin_.clear();
-        for (std::uint64_t i = 0; i <= c; ++i) store<std::int64_t>(bin_, static_cast<std::int64_t>(8 * i), true);
-        end_binary();
+        {
+          BinaryOut<std::int64_t> b(out_, true);
+          for (std::uint64_t i = 0; i <= c; ++i) b(static_cast<std::int64_t>(8 * i));
+        }
+        out_ << '\n';
       } else {
         for (std::uint64_t i = 0; i <= c; ++i) out_ << 8 * i << '\n';
       }
       out_ << "CONNECTIVITY vtktypeint64\n";
       if (binary_) {
-        bin_.clear();
-        for (const HexCell& h : m_.cells())
-          for (auto v : h) store<std::int64_t>(bin_, static_cast<std::int64_t>(v), true);
-        end_binary();
+        {
+          BinaryOut<std::int64_t> b(out_, true);
+          for (const HexCell& h : m_.cells())
+            for (auto v : h) b(static_cast<std::int64_t>(v));
+        }
+        out_ << '\n';
       } else {
         for (const HexCell& h : m_.cells()) row(h);
       }
     } else {
       out_ << "CELLS " << c << ' ' << 9 * c << '\n';
       if (binary_) {
-        bin_.clear();
-        for (const HexCell& h : m_.cells()) {
-          store<std::int32_t>(bin_, 8, true);
-          for (auto v : h) store<std::int32_t>(bin_, static_cast<std::int32_t>(v), true);
+        {
+          BinaryOut<std::int32_t> b(out_, true);
+          for (const HexCell& h : m_.cells()) {
+            b(8);
+            for (auto v : h) b(static_cast<std::int32_t>(v));
+          }
         }
-        end_binary();
+        out_ << '\n';
       } else {
         for (const HexCell& h : m_.cells()) {
           out_ << "8 ";
@@ -410,9 +358,11 @@ class VtkWriter {
     }
     out_ << "CELL_TYPES " << c << '\n';
     if (binary_) {
-      bin_.clear();
-      for (std::uint64_t i = 0; i < c; ++i) store<std::int32_t>(bin_, 12, true);
-      end_binary();
+      {
+        BinaryOut<std::int32_t> b(out_, true);
+        for (std::uint64_t i = 0; i < c; ++i) b(12);
+      }
+      out_ << '\n';
     } else {
       for (std::uint64_t i = 0; i < c; ++i) out_ << "12\n";
     }
@@ -424,10 +374,6 @@ class VtkWriter {
   void row(const HexCell& h) {
     for (int k = 0; k < 8; ++k) out_ << h[k] << (k == 7 ? '\n' : ' ');
   }
-  void end_binary() {
-    out_.raw(bin_);
-    out_ << '\n';
-  }
 
   void array_values(const Attribute& a) {
     const auto k = static_cast<std::size_t>(a.components);
@@ -435,9 +381,11 @@ class VtkWriter {
         [&](const auto& v) {
           using T = typename std::decay_t<decltype(v)>::value_type;
           if (binary_) {
-            bin_.clear();
-            for (const T x : v) store<T>(bin_, x, true);
-            end_binary();
+            {
+              BinaryOut<T> b(out_, true);
+              for (const T x : v) b(x);
+            }
+            out_ << '\n';
           } else {
             for (std::size_t i = 0; i < v.size(); ++i) out_ << v[i] << ((i + 1) % k == 0 ? '\n' : ' ');
           }
@@ -472,12 +420,11 @@ class VtkWriter {
   Sink& out_;
   bool binary_, v51_;
   std::string version_;
-  std::string bin_;
 };
 
 }  // namespace
 
-RawMesh read_vtk(const std::string& path, std::string_view data) { return VtkReader(path, data).read(); }
+RawMesh read_vtk(const std::string& path, const Input& in) { return VtkReader(path, in).read(); }
 
 void write_vtk(const HexMesh& mesh, Sink& out, const WriteOptions& options) { VtkWriter(mesh, out, options).write(); }
 

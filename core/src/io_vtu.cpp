@@ -5,11 +5,14 @@
 // block headers, little or big endian, uncompressed or vtkZLibDataCompressor
 // (header: nblocks, uncompressed block size, uncompressed size of the last block, then
 // the compressed size of each block). A small XML tokenizer is enough for this subset;
-// the appended section holds raw bytes, so tokenizing stops at its '_' marker.
+// the appended section holds raw bytes, so tokenizing stops at its '_' marker. Each
+// array is decoded where it lies in the mapped file (zlib and base64 block by block)
+// straight into the point, cell and attribute arrays.
 // Writes ASCII by default, or binary as appended raw (ParaView's default), appended
-// base64 or inline base64, optionally zlib-compressed, with UInt64 headers.
-#include <zlib.h>
-
+// base64 or inline base64, optionally zlib-compressed, with UInt64 headers, Int32
+// connectivity and offsets when the counts fit (as ParaView writes them) and UInt8
+// types. Everything is streamed through the Sink; the appended offsets and the zlib
+// block sizes are written as placeholders and patched in place, as vtkXMLWriter does.
 #include <algorithm>
 #include <limits>
 
@@ -200,19 +203,18 @@ bool scalar_from_vtu(std::string_view t, Scalar& s) {
   return true;
 }
 
-/// One DataArray's values, decoded as doubles and (for index arrays) int64.
-struct ArrayData {
+/// One DataArray's declared type, width and name, and its values in whatever encoding.
+struct Array {
   Scalar type = Scalar::Float64;
   int components = 1;
   std::string name;
-  std::vector<double> d;
-  std::vector<std::int64_t> i;
-  [[nodiscard]] std::size_t size() const { return scalar_is_float(type) ? d.size() : i.size(); }
+  std::unique_ptr<Reader> text;  // for format="ascii"
+  std::unique_ptr<Values> values;
 };
 
 class VtuReader {
  public:
-  VtuReader(const std::string& path, std::string_view data) : file_(path), d_(data), xml_(file_, data) {}
+  VtuReader(const std::string& path, const Input& in) : file_(path), in_(in), d_(in.data()), xml_(file_, d_) {}
 
   RawMesh read() {
     xml_.parse();
@@ -254,29 +256,68 @@ class VtuReader {
   std::uint64_t count_attr(const XmlNode& n, const char* key) const {
     const auto* v = n.attr(key);
     std::int64_t k = 0;
-    if (!v || !parse_int(*v, k) || k < 0) fail(n, std::string("missing or bad ") + key);
+    if (!v) fail(n, std::string("missing ") + key);
+    std::string_view t = *v;
+    while (!t.empty() && t.back() == ' ') t.remove_suffix(1);
+    while (!t.empty() && t.front() == ' ') t.remove_prefix(1);
+    if (!parse_int(t, k)) {
+      std::uint64_t u = 0;
+      const auto r = std::from_chars(t.data(), t.data() + t.size(), u);
+      if (r.ec == std::errc::result_out_of_range) fail(n, std::string(key) + " '" + *v + "' overflows a 64-bit integer");
+      fail(n, std::string("bad ") + key + " '" + v->substr(0, 40) + "'");
+    }
+    if (k < 0) fail(n, std::string("negative ") + key + " " + std::to_string(k));
     return static_cast<std::uint64_t>(k);
+  }
+
+  /// Runs f, turning the byte-level errors of the decoders into a ParseError at the array.
+  template <class F>
+  void at_array(const XmlNode& a, const std::string& name, F&& f) {
+    try {
+      f();
+    } catch (const ParseError&) {
+      throw;
+    } catch (const Error& e) {
+      throw ParseError(file_, a.line, "DataArray '" + name + "': " + e.what());
+    }
+  }
+
+  /// Exactly `n` values, or an error: binary arrays know their count in advance, text
+  /// arrays are checked for leftovers after reading.
+  void check_count(const XmlNode& a, Array& v, std::uint64_t n, const std::string& what) {
+    const std::uint64_t c = v.values->count();
+    if (c != UINT64_MAX && c != n)
+      fail(a, what + " has " + std::to_string(c) + " values, expected " + std::to_string(n));
+  }
+  void check_no_more(const XmlNode& a, Array& v, std::uint64_t n, const std::string& what) {
+    double extra;
+    if (v.values->next(&extra, 1) != 0)
+      fail(a, what + " has more than the " + std::to_string(n) + " values expected");
   }
 
   RawMesh read_piece(const XmlNode& piece) {
     const auto np = count_attr(piece, "NumberOfPoints");
     const auto nc = count_attr(piece, "NumberOfCells");
+    if (np > kMaxPoints)
+      fail(piece, "NumberOfPoints " + std::to_string(np) + ": more than hexdual's 32-bit vertex ids can number (at most " +
+                      std::to_string(kMaxPoints) + ")");
+    if (nc > kMaxHexes)
+      fail(piece, "NumberOfCells " + std::to_string(nc) + ": more than hexdual's 32-bit ids can number (at most " +
+                      std::to_string(kMaxHexes) + " hexes)");
     // Every point and cell needs at least a byte of data somewhere (even compressed).
     if (np > d_.size() * 1100 || nc > d_.size() * 1100) fail(piece, "NumberOfPoints/NumberOfCells cannot fit in this file");
-    if (np >= std::numeric_limits<std::uint32_t>::max()) fail(piece, "too many points");
+    std::unique_ptr<Progress> progress;
+    if (d_.size() >= kProgressBytes) progress = std::make_unique<Progress>("reading " + file_, np + nc);
     RawMesh raw;
     const XmlNode* pts = child(piece, "Points");
     if (!pts || pts->children.empty()) fail(piece, "no <Points> DataArray");
     {
       const XmlNode& a = xml_.nodes[pts->children[0]];
-      ArrayData v = array(a);
+      Array v = open(a);
       if (v.components != 3) fail(a, "Points must have 3 components");
-      if (v.size() != 3 * np) fail(a, "Points has " + std::to_string(v.size()) + " values for " + std::to_string(np) + " points");
-      if (!scalar_is_float(v.type)) {
-        v.d.assign(v.i.begin(), v.i.end());
-      }
-      raw.points.resize(np);
-      for (std::size_t k = 0; k < np; ++k) raw.points[k] = {v.d[3 * k], v.d[3 * k + 1], v.d[3 * k + 2]};
+      check_count(a, v, 3 * np, "Points");
+      at_array(a, v.name, [&] { read_points(*v.values, np, raw.points, progress.get()); });
+      check_no_more(a, v, 3 * np, "Points");
     }
     const XmlNode* cells = child(piece, "Cells");
     if (!cells) fail(piece, "no <Cells>");
@@ -291,26 +332,31 @@ class VtuReader {
       else if (*name == "faces" || *name == "faceoffsets") fail(a, "polyhedral cells are not supported");
     }
     if (!conn_n || !off_n || !types_n) fail(*cells, "<Cells> needs connectivity, offsets and types arrays");
-    const ArrayData off = index_array(*off_n);
-    const ArrayData types = index_array(*types_n);
-    const ArrayData conn = index_array(*conn_n);
-    if (off.i.size() != nc) fail(*off_n, "offsets has " + std::to_string(off.i.size()) + " entries for " + std::to_string(nc) + " cells");
-    if (types.i.size() != nc) fail(*types_n, "types has " + std::to_string(types.i.size()) + " entries for " + std::to_string(nc) + " cells");
-    for (std::size_t c = 0; c < nc; ++c) {
-      if (types.i[c] != 12)
-        fail(*types_n, "cell " + std::to_string(c) + " has VTK cell type " + std::to_string(types.i[c]) +
-                           "; only hexahedra (12) are supported");
-      if (off.i[c] != static_cast<std::int64_t>(8 * (c + 1)))
-        fail(*off_n, "cell " + std::to_string(c) + " does not have 8 nodes (offset " + std::to_string(off.i[c]) + ")");
+    {
+      Array v = index_array(*types_n);
+      check_count(*types_n, v, nc, "types");
+      at_array(*types_n, v.name, [&] {
+        check_sequence(*v.values, nc, 12, 0, [](std::uint64_t c, std::int64_t t) {
+          return "cell " + std::to_string(c) + " has VTK cell type " + std::to_string(t) + "; only hexahedra (12) are supported";
+        });
+      });
+      check_no_more(*types_n, v, nc, "types");
     }
-    if (conn.i.size() != 8 * nc) fail(*conn_n, "connectivity has " + std::to_string(conn.i.size()) + " entries for " + std::to_string(nc) + " hexes");
-    raw.cells.resize(nc);
-    for (std::size_t k = 0; k < conn.i.size(); ++k) {
-      const auto v = conn.i[k];
-      if (v < 0 || v >= static_cast<std::int64_t>(np))
-        fail(*conn_n, "cell " + std::to_string(k / 8) + " refers to point " + std::to_string(v) + ", out of range [0, " +
-                          std::to_string(np) + ")");
-      raw.cells[k / 8][k % 8] = static_cast<std::uint32_t>(v);
+    {
+      Array v = index_array(*off_n);
+      check_count(*off_n, v, nc, "offsets");
+      at_array(*off_n, v.name, [&] {
+        check_sequence(*v.values, nc, 8, 8, [](std::uint64_t c, std::int64_t o) {
+          return "cell " + std::to_string(c) + " does not have 8 nodes (offset " + std::to_string(o) + ")";
+        });
+      });
+      check_no_more(*off_n, v, nc, "offsets");
+    }
+    {
+      Array v = index_array(*conn_n);
+      check_count(*conn_n, v, 8 * nc, "connectivity");
+      at_array(*conn_n, v.name, [&] { read_cells(*v.values, nc, np, 0, 0, false, 0, raw.cells, progress.get()); });
+      check_no_more(*conn_n, v, 8 * nc, "connectivity");
     }
     data_arrays(child(piece, "PointData"), np, raw.point_data);
     data_arrays(child(piece, "CellData"), nc, raw.cell_data);
@@ -322,98 +368,24 @@ class VtuReader {
     for (auto c : section->children) {
       const XmlNode& a = xml_.nodes[c];
       if (a.name != "DataArray") continue;
-      ArrayData v = array(a);
-      if (v.size() != n * static_cast<std::uint64_t>(v.components))
-        fail(a, "DataArray '" + v.name + "' has " + std::to_string(v.size()) + " values, expected " +
-                    std::to_string(n) + " x " + std::to_string(v.components));
+      Array v = open(a);
+      const std::string name = v.name.empty() ? std::string("array") + std::to_string(out.size()) : v.name;
+      const std::uint64_t want = n * static_cast<std::uint64_t>(v.components);
+      const std::uint64_t have = v.values->count();
+      if (have != UINT64_MAX && have != want)
+        fail(a, "DataArray '" + v.name + "' has " + std::to_string(have) + " values, expected " + std::to_string(n) +
+                    " x " + std::to_string(v.components));
       Attribute at;
-      at.name = v.name.empty() ? std::string("array") + std::to_string(out.size()) : v.name;
-      at.components = v.components;
-      std::vector<std::int32_t> iv;
-      bool is_int = !scalar_is_float(v.type);
-      if (is_int) {
-        iv.reserve(v.i.size());
-        for (auto x : v.i) {
-          if (x < std::numeric_limits<std::int32_t>::min() || x > std::numeric_limits<std::int32_t>::max()) {
-            is_int = false;
-            break;
-          }
-          iv.push_back(static_cast<std::int32_t>(x));
-        }
-      }
-      if (is_int) at.values = std::move(iv);
-      else if (scalar_is_float(v.type)) at.values = std::move(v.d);
-      else at.values = std::vector<double>(v.i.begin(), v.i.end());
+      at_array(a, v.name, [&] { at = read_attribute(*v.values, name, v.components, n, !scalar_is_float(v.type)); });
+      check_no_more(a, v, want, "DataArray '" + v.name + "'");
       std::erase_if(out, [&](const Attribute& x) { return x.name == at.name; });
       out.push_back(std::move(at));
     }
   }
 
-  ArrayData index_array(const XmlNode& a) {
-    ArrayData v = array(a);
+  Array index_array(const XmlNode& a) {
+    Array v = open(a);
     if (scalar_is_float(v.type)) fail(a, "DataArray '" + v.name + "' must have an integer type");
-    return v;
-  }
-
-  /// Decodes one DataArray in any of the supported encodings.
-  ArrayData array(const XmlNode& a) {
-    if (a.name != "DataArray") fail(a, "expected <DataArray>, found <" + a.name + ">");
-    ArrayData v;
-    const auto* type = a.attr("type");
-    if (!type || !scalar_from_vtu(*type, v.type)) fail(a, "DataArray has missing or unsupported type '" + (type ? *type : std::string()) + "'");
-    if (const auto* nm = a.attr("Name")) v.name = *nm;
-    if (a.attr("NumberOfComponents")) {
-      const auto k = count_attr(a, "NumberOfComponents");
-      if (k < 1 || k > 1024) fail(a, "bad NumberOfComponents");
-      v.components = static_cast<int>(k);
-    }
-    const std::string format = a.attr("format") ? *a.attr("format") : std::string("ascii");
-    if (format == "ascii") {
-      // Line numbers continue from the element's line.
-      Reader counted(file_, d_.substr(a.content_begin, a.content_end - a.content_begin));
-      const bool fl = scalar_is_float(v.type);
-      while (true) {
-        const auto t = counted.next();
-        if (t.empty()) break;
-        const std::size_t line = a.line + counted.token_line() - 1;
-        if (fl) {
-          double x;
-          if (!parse_double(t, x)) throw ParseError(file_, line, "bad number '" + std::string(t.substr(0, 40)) + "' in DataArray '" + v.name + "'");
-          v.d.push_back(x);
-        } else {
-          std::int64_t x;
-          if (!parse_int(t, x)) throw ParseError(file_, line, "bad integer '" + std::string(t.substr(0, 40)) + "' in DataArray '" + v.name + "'");
-          v.i.push_back(x);
-        }
-      }
-      return v;
-    }
-    std::string bytes;
-    std::size_t where = 0;
-    try {
-      if (format == "binary") {
-        where = a.content_begin;
-        bytes = block_from_base64(d_.substr(0, a.content_end), a.content_begin);
-      } else if (format == "appended") {
-        if (xml_.appended_begin == std::string::npos) fail(a, "format=\"appended\" but the file has no <AppendedData>");
-        const auto off = count_attr(a, "offset");
-        if (off > d_.size() - xml_.appended_begin) fail(a, "appended offset " + std::to_string(off) + " is past the end of the file");
-        where = xml_.appended_begin + off;
-        if (xml_.appended_encoding == "base64") bytes = block_from_base64(d_, where);
-        else if (xml_.appended_encoding == "raw") bytes = block_from_raw(where);
-        else fail(a, "unsupported AppendedData encoding '" + xml_.appended_encoding + "'");
-      } else {
-        fail(a, "unsupported DataArray format '" + format + "'");
-      }
-    } catch (const ParseError&) {
-      throw;
-    } catch (const Error& e) {
-      throw ParseError(file_, a.line, "DataArray '" + v.name + "' (data at byte offset " + std::to_string(where) + "): " + e.what());
-    }
-    const std::size_t w = scalar_size(v.type);
-    if (bytes.size() % w != 0) fail(a, "DataArray '" + v.name + "' has " + std::to_string(bytes.size()) + " bytes, not a multiple of " + std::to_string(w));
-    if (scalar_is_float(v.type)) decode_scalars(bytes.data(), bytes.size() / w, v.type, big_, v.d);
-    else decode_ints(bytes.data(), bytes.size() / w, v.type, big_, v.i);
     return v;
   }
 
@@ -424,92 +396,126 @@ class VtuReader {
   /// Decompressed sizes beyond this cannot come from this file (zlib's ratio is < 1100).
   [[nodiscard]] std::uint64_t max_bytes() const { return std::max<std::uint64_t>(1 << 20, 1100 * static_cast<std::uint64_t>(d_.size())); }
 
+  /// Opens one DataArray in any of the supported encodings.
+  Array open(const XmlNode& a) {
+    if (a.name != "DataArray") fail(a, "expected <DataArray>, found <" + a.name + ">");
+    Array v;
+    const auto* type = a.attr("type");
+    if (!type || !scalar_from_vtu(*type, v.type)) fail(a, "DataArray has missing or unsupported type '" + (type ? *type : std::string()) + "'");
+    if (const auto* nm = a.attr("Name")) v.name = *nm;
+    if (a.attr("NumberOfComponents")) {
+      const auto k = count_attr(a, "NumberOfComponents");
+      if (k < 1 || k > 1024) fail(a, "bad NumberOfComponents");
+      v.components = static_cast<int>(k);
+    }
+    const std::string format = a.attr("format") ? *a.attr("format") : std::string("ascii");
+    if (format == "ascii") {
+      // A reader over the file up to the element's end: line numbers are the file's.
+      v.text = std::make_unique<Reader>(file_, d_.substr(0, a.content_end), &in_);
+      v.text->seek(a.content_begin);
+      v.values = text_values(*v.text, v.type, UINT64_MAX, "DataArray '" + v.name + "'");
+      return v;
+    }
+    std::size_t where = 0;
+    std::unique_ptr<ByteSource> bytes;
+    try {
+      if (format == "binary") {
+        where = a.content_begin;
+        bytes = from_base64(d_.substr(0, a.content_end), a.content_begin);
+      } else if (format == "appended") {
+        if (xml_.appended_begin == std::string::npos) fail(a, "format=\"appended\" but the file has no <AppendedData>");
+        const auto off = count_attr(a, "offset");
+        if (off > d_.size() - xml_.appended_begin) fail(a, "appended offset " + std::to_string(off) + " is past the end of the file");
+        where = xml_.appended_begin + static_cast<std::size_t>(off);
+        if (xml_.appended_encoding == "base64") bytes = from_base64(d_, where);
+        else if (xml_.appended_encoding == "raw") bytes = from_raw(where);
+        else fail(a, "unsupported AppendedData encoding '" + xml_.appended_encoding + "'");
+      } else {
+        fail(a, "unsupported DataArray format '" + format + "'");
+      }
+    } catch (const ParseError&) {
+      throw;
+    } catch (const Error& e) {
+      throw ParseError(file_, a.line, "DataArray '" + v.name + "' (data at byte offset " + std::to_string(where) + "): " + e.what());
+    }
+    const std::size_t w = scalar_size(v.type);
+    if (bytes->size() % w != 0)
+      fail(a, "DataArray '" + v.name + "' has " + std::to_string(bytes->size()) + " bytes, not a multiple of " + std::to_string(w));
+    v.values = binary_values(std::move(bytes), v.type, big_, file_, a.line, "DataArray '" + v.name + "'");
+    return v;
+  }
+
+  /// The compressed-block layout after its first three header words: checks the sizes
+  /// against what the file can hold. `room` is the bytes the payload can take at most.
+  void check_blocks(std::uint64_t nblocks, std::uint64_t bsize, std::uint64_t last, std::uint64_t room) const {
+    if (nblocks > room / hsize()) throw Error("compressed block count " + std::to_string(nblocks) + " cannot fit (truncated)");
+    if (nblocks == 0) return;
+    const std::uint64_t last_size = last == 0 ? bsize : last;
+    if (last_size > bsize) throw Error("last block size " + std::to_string(last_size) + " exceeds the block size");
+    if (bsize > max_bytes() || (nblocks - 1) > max_bytes() / std::max<std::uint64_t>(bsize, 1) ||
+        (nblocks - 1) * bsize + last_size > max_bytes())
+      throw Error("uncompressed size is implausibly large for this file");
+  }
+
   /// A block (header + payload) stored as raw bytes at `pos`.
-  std::string block_from_raw(std::size_t pos) {
+  std::unique_ptr<ByteSource> from_raw(std::size_t pos) {
     auto take = [&](std::uint64_t n) -> std::string_view {
       if (n > d_.size() - pos) throw Error("needs " + std::to_string(n) + " bytes, only " + std::to_string(d_.size() - pos) + " left (truncated)");
-      const auto s = d_.substr(pos, n);
-      pos += n;
+      const auto s = d_.substr(pos, static_cast<std::size_t>(n));
+      pos += static_cast<std::size_t>(n);
       return s;
     };
     if (!zlib_) {
       const auto n = word(take(hsize()).data());
-      return std::string(take(n));
+      if (n > d_.size() - pos) throw Error("needs " + std::to_string(n) + " bytes, only " + std::to_string(d_.size() - pos) + " left (truncated)");
+      return raw_bytes(&in_, d_, pos, n);
     }
     const auto h = take(3 * hsize());
-    const auto nblocks = word(h.data());
-    if (nblocks > (d_.size() - pos) / hsize()) throw Error("compressed block count " + std::to_string(nblocks) + " cannot fit (truncated)");
+    const auto nblocks = word(h.data()), bsize = word(h.data() + hsize()), last = word(h.data() + 2 * hsize());
+    check_blocks(nblocks, bsize, last, d_.size() - pos);
     const auto sizes = take(nblocks * hsize());
-    std::vector<std::uint64_t> cs(nblocks);
+    std::vector<std::uint64_t> cs(static_cast<std::size_t>(nblocks));
     std::uint64_t total = 0;
     for (std::size_t b = 0; b < nblocks; ++b) {
       cs[b] = word(sizes.data() + b * hsize());
       if (cs[b] > d_.size()) throw Error("compressed block size past the end of the file");
       total += cs[b];
     }
-    const auto payload = take(total);
-    return inflate_blocks(h, cs, payload);
+    if (total > d_.size() - pos) throw Error("compressed data needs " + std::to_string(total) + " bytes, only " + std::to_string(d_.size() - pos) + " left (truncated)");
+    return zlib_blocks(raw_bytes(&in_, d_, pos, total), std::move(cs), bsize, last == 0 ? bsize : last);
   }
 
   /// A block stored as base64 at `pos` (header and payload encoded together or apart).
-  std::string block_from_base64(std::string_view text, std::size_t pos) {
-    std::string out;
-    pos = base64_decode(text, pos, hsize(), out);
-    if (out.size() < hsize()) throw Error("truncated base64 block header");
+  std::unique_ptr<ByteSource> from_base64(std::string_view text, std::size_t pos) {
+    Base64Decoder dec(text, pos);
+    const std::uint64_t room = (text.size() - pos) / 4 * 3 + 3;  // bytes the rest of the text can encode
+    char h[24];
+    auto header = [&](std::size_t n) {
+      if (dec.read(h, n) < n) throw Error("truncated base64 block header");
+    };
     if (!zlib_) {
-      const auto n = word(out.data());
-      if (n > text.size()) throw Error("block size " + std::to_string(n) + " is larger than the file");
-      base64_decode(text, pos, hsize() + n, out);
-      if (out.size() < hsize() + n) throw Error("base64 data shorter than its header says (truncated)");
-      return out.substr(hsize(), n);
+      header(hsize());
+      const auto n = word(h);
+      if (n > room) throw Error("block size " + std::to_string(n) + " is larger than the file");
+      return base64_bytes(dec, n);
     }
-    pos = base64_decode(text, pos, 3 * hsize(), out);
-    if (out.size() < 3 * hsize()) throw Error("truncated compressed block header");
-    const auto nblocks = word(out.data());
-    if (nblocks > text.size() / hsize()) throw Error("compressed block count " + std::to_string(nblocks) + " cannot fit (truncated)");
-    const std::size_t hbytes = (3 + nblocks) * hsize();
-    pos = base64_decode(text, pos, hbytes, out);
-    if (out.size() < hbytes) throw Error("truncated compressed block header");
-    std::vector<std::uint64_t> cs(nblocks);
+    header(3 * hsize());
+    const auto nblocks = word(h), bsize = word(h + hsize()), last = word(h + 2 * hsize());
+    check_blocks(nblocks, bsize, last, room);
+    std::vector<std::uint64_t> cs(static_cast<std::size_t>(nblocks));
     std::uint64_t total = 0;
-    for (std::size_t b = 0; b < nblocks; ++b) {
-      cs[b] = word(out.data() + (3 + b) * hsize());
-      if (cs[b] > text.size()) throw Error("compressed block size past the end of the file");
-      total += cs[b];
+    for (auto& c : cs) {
+      header(hsize());
+      c = word(h);
+      if (c > room) throw Error("compressed block size past the end of the file");
+      total += c;
     }
-    base64_decode(text, pos, hbytes + total, out);
-    if (out.size() < hbytes + total) throw Error("base64 data shorter than its header says (truncated)");
-    const std::string header = out.substr(0, 3 * hsize());
-    return inflate_blocks(header, cs, std::string_view(out).substr(hbytes, total));
-  }
-
-  std::string inflate_blocks(std::string_view header, const std::vector<std::uint64_t>& cs, std::string_view payload) {
-    const auto nblocks = word(header.data());
-    const auto bsize = word(header.data() + hsize());
-    const auto last = word(header.data() + 2 * hsize());
-    if (nblocks == 0) return {};
-    const std::uint64_t last_size = last == 0 ? bsize : last;
-    if (last_size > bsize) throw Error("last block size " + std::to_string(last_size) + " exceeds the block size");
-    if (bsize > max_bytes() || (nblocks - 1) > max_bytes() / std::max<std::uint64_t>(bsize, 1))
-      throw Error("uncompressed size is implausibly large for this file");
-    const std::uint64_t total = (nblocks - 1) * bsize + last_size;
-    if (total > max_bytes()) throw Error("uncompressed size is implausibly large for this file");
-    std::string out(total, '\0');
-    std::size_t in = 0, at = 0;
-    for (std::size_t b = 0; b < nblocks; ++b) {
-      const std::uint64_t want = b + 1 == nblocks ? last_size : bsize;
-      uLongf got = static_cast<uLongf>(want);
-      const int rc = uncompress(reinterpret_cast<Bytef*>(out.data() + at), &got,
-                                reinterpret_cast<const Bytef*>(payload.data() + in), static_cast<uLong>(cs[b]));
-      if (rc != Z_OK || got != want)
-        throw Error("zlib block " + std::to_string(b) + " is corrupt (" + (rc == Z_OK ? "wrong size" : zError(rc)) + ")");
-      in += cs[b];
-      at += want;
-    }
-    return out;
+    if (total > room) throw Error("base64 data shorter than its header says (truncated)");
+    return zlib_blocks(base64_bytes(dec, total), std::move(cs), bsize, last == 0 ? bsize : last);
   }
 
   const std::string& file_;
+  const Input& in_;
   std::string_view d_;
   XmlParser xml_;
   bool big_ = false, header64_ = false, zlib_ = false;
@@ -518,7 +524,6 @@ class VtuReader {
 // ---- writer ----
 
 constexpr bool kNativeBig = std::endian::native == std::endian::big;
-constexpr std::size_t kBlock = 1 << 15;
 
 std::string xml_escape(const std::string& s) {
   std::string out;
@@ -532,148 +537,204 @@ std::string xml_escape(const std::string& s) {
   return out;
 }
 
+/// One array to write: its type, and how to produce its bytes (binary, native order)
+/// or its text.
+struct OutArray {
+  const char* type;
+  std::string name;
+  int components;
+  std::uint64_t bytes;
+  std::function<void(ByteOut&)> binary;
+  std::function<void(Sink&)> ascii;
+  std::uint64_t patch_at = 0;  // where its offset="" placeholder is (appended)
+};
+
 class VtuWriter {
  public:
   VtuWriter(const HexMesh& m, Sink& out, const WriteOptions& o)
       : m_(m), out_(out), binary_(o.binary || o.compress), zlib_(o.compress), layout_(o.vtu_binary) {}
 
   void write() {
+    const std::uint64_t nv = m_.n_vertices(), nh = m_.n_hexes();
     out_ << "<?xml version=\"1.0\"?>\n<VTKFile type=\"UnstructuredGrid\" version=\"1.0\" byte_order=\""
          << (kNativeBig ? "BigEndian" : "LittleEndian") << "\" header_type=\"UInt64\""
          << (zlib_ ? " compressor=\"vtkZLibDataCompressor\"" : "") << ">\n  <UnstructuredGrid>\n"
-         << "    <Piece NumberOfPoints=\"" << static_cast<std::uint64_t>(m_.n_vertices()) << "\" NumberOfCells=\""
-         << static_cast<std::uint64_t>(m_.n_hexes()) << "\">\n";
-    section("PointData", m_.vertex_attributes());
-    section("CellData", m_.hex_attributes());
+         << "    <Piece NumberOfPoints=\"" << nv << "\" NumberOfCells=\"" << nh << "\">\n";
+    std::vector<OutArray> arrays;
+    section("PointData", m_.vertex_attributes(), arrays);
+    section("CellData", m_.hex_attributes(), arrays);
     out_ << "      <Points>\n";
-    {
-      std::string b;
-      for (const Vec3& p : m_.points())
-        for (int i = 0; i < 3; ++i) store<double>(b, p[i], kNativeBig);
-      array("Float64", "Points", 3, b, [&] {
-        for (const Vec3& p : m_.points()) out_ << p.x << ' ' << p.y << ' ' << p.z << '\n';
-      });
-    }
+    arrays.push_back({"Float64", "Points", 3, 24 * nv,
+                      [&](ByteOut& o) { o.write(reinterpret_cast<const char*>(m_.points().data()), 24 * m_.n_vertices()); },
+                      [&](Sink& o) {
+                        for (const Vec3& p : m_.points()) o << p.x << ' ' << p.y << ' ' << p.z << '\n';
+                      }});
+    declare(arrays.back());
     out_ << "      </Points>\n      <Cells>\n";
-    {
-      std::string b;
-      for (const HexCell& h : m_.cells())
-        for (auto v : h) store<std::int64_t>(b, static_cast<std::int64_t>(v), kNativeBig);
-      array("Int64", "connectivity", 1, b, [&] {
-        for (const HexCell& h : m_.cells())
-          for (int k = 0; k < 8; ++k) out_ << h[k] << (k == 7 ? '\n' : ' ');
-      });
-      b.clear();
-      for (std::size_t c = 0; c < m_.n_hexes(); ++c) store<std::int64_t>(b, static_cast<std::int64_t>(8 * (c + 1)), kNativeBig);
-      array("Int64", "offsets", 1, b, [&] {
-        for (std::size_t c = 0; c < m_.n_hexes(); ++c) out_ << static_cast<std::uint64_t>(8 * (c + 1)) << '\n';
-      });
-      b.assign(m_.n_hexes(), static_cast<char>(12));
-      array("UInt8", "types", 1, b, [&] {
-        for (std::size_t c = 0; c < m_.n_hexes(); ++c) out_ << "12\n";
-      });
-    }
+    // Int32 where every value fits, as ParaView writes them: half the size of Int64.
+    const bool conn32 = nv <= static_cast<std::uint64_t>(std::numeric_limits<std::int32_t>::max());
+    const bool off32 = 8 * nh <= static_cast<std::uint64_t>(std::numeric_limits<std::int32_t>::max());
+    arrays.push_back({conn32 ? "Int32" : "Int64", "connectivity", 1, 8 * nh * (conn32 ? 4 : 8),
+                      [&, conn32](ByteOut& o) {
+                        // HexCell is 8 uint32 below 2^31 here: the bytes of an Int32 array.
+                        if (conn32) {
+                          o.write(reinterpret_cast<const char*>(m_.cells().data()), 32 * m_.n_hexes());
+                          return;
+                        }
+                        BinaryOut<std::int64_t> b(o, kNativeBig);
+                        for (const HexCell& h : m_.cells())
+                          for (auto v : h) b(static_cast<std::int64_t>(v));
+                      },
+                      [&](Sink& o) {
+                        for (const HexCell& h : m_.cells())
+                          for (int k = 0; k < 8; ++k) o << h[k] << (k == 7 ? '\n' : ' ');
+                      }});
+    declare(arrays.back());
+    arrays.push_back({off32 ? "Int32" : "Int64", "offsets", 1, nh * (off32 ? 4 : 8),
+                      [&, off32, nh](ByteOut& o) {
+                        if (off32) {
+                          BinaryOut<std::int32_t> b(o, kNativeBig);
+                          for (std::uint64_t c = 1; c <= nh; ++c) b(static_cast<std::int32_t>(8 * c));
+                        } else {
+                          BinaryOut<std::int64_t> b(o, kNativeBig);
+                          for (std::uint64_t c = 1; c <= nh; ++c) b(static_cast<std::int64_t>(8 * c));
+                        }
+                      },
+                      [nh](Sink& o) {
+                        for (std::uint64_t c = 1; c <= nh; ++c) o << 8 * c << '\n';
+                      }});
+    declare(arrays.back());
+    arrays.push_back({"UInt8", "types", 1, nh,
+                      [nh](ByteOut& o) {
+                        static const std::string twelves(1 << 14, static_cast<char>(12));
+                        for (std::uint64_t c = 0; c < nh; c += twelves.size())
+                          o.write(twelves.data(), static_cast<std::size_t>(std::min<std::uint64_t>(twelves.size(), nh - c)));
+                      },
+                      [nh](Sink& o) {
+                        for (std::uint64_t c = 0; c < nh; ++c) o << "12\n";
+                      }});
+    declare(arrays.back());
     out_ << "      </Cells>\n    </Piece>\n  </UnstructuredGrid>\n";
-    if (!appended_.empty()) {
-      out_ << "  <AppendedData encoding=\"" << (layout_ == VtuBinary::AppendedBase64 ? "base64" : "raw") << "\">\n   _";
-      out_.raw(appended_);
+    if (binary_ && layout_ != VtuBinary::Inline) {
+      const bool b64 = layout_ == VtuBinary::AppendedBase64;
+      out_ << "  <AppendedData encoding=\"" << (b64 ? "base64" : "raw") << "\">\n   _";
+      const std::uint64_t start = out_.tell();
+      for (OutArray& a : arrays) {
+        const std::string off = std::to_string(out_.tell() - start) + "\"";
+        out_.patch(a.patch_at, off);
+        block(a, b64);
+      }
       out_ << "\n  </AppendedData>\n";
     }
     out_ << "</VTKFile>\n";
   }
 
  private:
-  void section(const char* name, const AttributeSet& set) {
+  static constexpr std::size_t kOffsetWidth = 22;  // 20 digits, the quote, a space
+
+  void section(const char* name, const AttributeSet& set, std::vector<OutArray>& arrays) {
     if (set.empty()) return;
     out_ << "      <" << name << ">\n";
     for (const Attribute& a : set.all()) {
       std::visit(
           [&](const auto& v) {
             using T = typename std::decay_t<decltype(v)>::value_type;
-            std::string b;
-            for (const T x : v) store<T>(b, x, kNativeBig);
             const auto k = static_cast<std::size_t>(a.components);
-            array(a.is_int() ? "Int32" : "Float64", a.name, a.components, b, [&] {
-              for (std::size_t i = 0; i < v.size(); ++i) out_ << v[i] << ((i + 1) % k == 0 ? '\n' : ' ');
-            });
+            arrays.push_back({a.is_int() ? "Int32" : "Float64", a.name, a.components, v.size() * sizeof(T),
+                              [&v](ByteOut& o) { o.write(reinterpret_cast<const char*>(v.data()), v.size() * sizeof(T)); },
+                              [&v, k](Sink& o) {
+                                for (std::size_t i = 0; i < v.size(); ++i) o << v[i] << ((i + 1) % k == 0 ? '\n' : ' ');
+                              }});
           },
           a.values);
+      declare(arrays.back());
     }
     out_ << "      </" << name << ">\n";
   }
 
-  /// The block of one array as stored: header words then payload, or zlib blocks.
-  [[nodiscard]] std::pair<std::string, std::string> block(const std::string& bytes) const {
-    std::string header, payload;
-    if (!zlib_) {
-      store<std::uint64_t>(header, bytes.size(), kNativeBig);
-      return {header, bytes};
-    }
-    const std::size_t nblocks = (bytes.size() + kBlock - 1) / kBlock;
-    store<std::uint64_t>(header, nblocks, kNativeBig);
-    store<std::uint64_t>(header, kBlock, kNativeBig);
-    store<std::uint64_t>(header, nblocks ? bytes.size() - (nblocks - 1) * kBlock : 0, kNativeBig);
-    std::string buf;
-    for (std::size_t b = 0; b < nblocks; ++b) {
-      const std::size_t n = std::min(kBlock, bytes.size() - b * kBlock);
-      uLongf cap = compressBound(static_cast<uLong>(n));
-      buf.resize(cap);
-      if (compress2(reinterpret_cast<Bytef*>(buf.data()), &cap, reinterpret_cast<const Bytef*>(bytes.data() + b * kBlock),
-                    static_cast<uLong>(n), Z_DEFAULT_COMPRESSION) != Z_OK)
-        throw Error("zlib compression failed");
-      store<std::uint64_t>(header, cap, kNativeBig);
-      payload.append(buf.data(), cap);
-    }
-    return {header, payload};
-  }
-
-  template <class Ascii>
-  void array(const char* type, const std::string& name, int comps, const std::string& bytes, Ascii&& ascii) {
-    out_ << "        <DataArray type=\"" << type << "\" Name=\"" << xml_escape(name) << "\" NumberOfComponents=\""
-         << static_cast<std::int64_t>(comps) << "\" format=\"";
+  /// The DataArray element, with its data unless it goes to the appended section.
+  void declare(OutArray& a) {
+    out_ << "        <DataArray type=\"" << a.type << "\" Name=\"" << xml_escape(a.name) << "\" NumberOfComponents=\""
+         << static_cast<std::int64_t>(a.components) << "\" format=\"";
     if (!binary_) {
       out_ << "ascii\">\n";
-      ascii();
+      a.ascii(out_);
       out_ << "        </DataArray>\n";
       return;
     }
-    const auto [header, payload] = block(bytes);
     if (layout_ == VtuBinary::Inline) {
-      // As VTK does: one base64 stream for header+data when uncompressed, two when compressed.
-      std::string text;
-      if (zlib_) {
-        base64_encode(header, text);
-        base64_encode(payload, text);
-      } else {
-        base64_encode(header + payload, text);
-      }
-      out_ << "binary\">\n          " << text << "\n        </DataArray>\n";
+      out_ << "binary\">\n          ";
+      block(a, true);
+      out_ << "\n        </DataArray>\n";
       return;
     }
-    out_ << "appended\" offset=\"" << static_cast<std::uint64_t>(appended_.size()) << "\"/>\n";
-    if (layout_ == VtuBinary::AppendedBase64) {
-      if (zlib_) {
-        base64_encode(header, appended_);
-        base64_encode(payload, appended_);
+    // The offset is known once the arrays before it are written: reserve room for it.
+    out_ << "appended\" offset=\"";
+    a.patch_at = out_.tell();
+    out_ << std::string_view("0\"                    ", kOffsetWidth) << "/>\n";
+  }
+
+  /// The block of one array as stored (header words then payload, or zlib blocks), raw
+  /// or base64. As VTK does: one base64 stream for header+data when uncompressed, two
+  /// when compressed (the header is patched once the block sizes are known).
+  void block(const OutArray& a, bool b64) {
+    const std::uint64_t n = a.bytes;
+    if (!zlib_) {
+      if (b64) {
+        Base64Out e(out_);
+        const std::uint64_t hw = n;  // native order, as byte_order declares
+        e.write(reinterpret_cast<const char*>(&hw), 8);
+        a.binary(e);
+        e.finish();
       } else {
-        base64_encode(header + payload, appended_);
+        out_.put<std::uint64_t>(n, kNativeBig);
+        a.binary(out_);
       }
-    } else {
-      appended_ += header;
-      appended_ += payload;
+      return;
     }
+    const std::uint64_t nb = (n + ZlibOut::kBlock - 1) / ZlibOut::kBlock;
+    const std::uint64_t hbytes = (3 + nb) * 8;
+    const std::uint64_t at = out_.tell();
+    const std::uint64_t hlen = b64 ? Base64Out::encoded_size(hbytes) : hbytes;
+    for (std::uint64_t i = 0; i < hlen; ++i) out_ << (b64 ? 'A' : '\0');
+    std::vector<std::uint64_t> sizes;
+    if (b64) {
+      Base64Out e(out_);
+      ZlibOut z(e);
+      a.binary(z);
+      z.finish();
+      e.finish();
+      sizes = z.block_sizes();
+    } else {
+      ZlibOut z(out_);
+      a.binary(z);
+      z.finish();
+      sizes = z.block_sizes();
+    }
+    if (sizes.size() != nb) throw Error("internal: " + std::to_string(sizes.size()) + " zlib blocks, expected " + std::to_string(nb));
+    std::string header;
+    store<std::uint64_t>(header, nb, kNativeBig);
+    store<std::uint64_t>(header, ZlibOut::kBlock, kNativeBig);
+    store<std::uint64_t>(header, nb ? n - (nb - 1) * ZlibOut::kBlock : 0, kNativeBig);
+    for (auto s : sizes) store<std::uint64_t>(header, s, kNativeBig);
+    if (!b64) {
+      out_.patch(at, header);
+      return;
+    }
+    std::string text;
+    base64_encode(header, text);
+    out_.patch(at, text);
   }
 
   const HexMesh& m_;
   Sink& out_;
   bool binary_, zlib_;
   VtuBinary layout_;
-  std::string appended_;
 };
 
 }  // namespace
 
-RawMesh read_vtu(const std::string& path, std::string_view data) { return VtuReader(path, data).read(); }
+RawMesh read_vtu(const std::string& path, const Input& in) { return VtuReader(path, in).read(); }
 
 void write_vtu(const HexMesh& mesh, Sink& out, const WriteOptions& options) { VtuWriter(mesh, out, options).write(); }
 

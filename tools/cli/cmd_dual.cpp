@@ -8,6 +8,7 @@
 #include "cli.hpp"
 #include "hexdual/core/io.hpp"
 #include "hexdual/core/node_table.hpp"
+#include "hexdual/core/progress.hpp"
 #include "hexdual/dual/dual.hpp"
 #include "hexdual/dual/surfaces.hpp"
 
@@ -71,7 +72,11 @@ int run(int argc, char** argv) {
     throw cli::UsageError("--sheet-format must be obj, ply, off or vtk, not '" + ext + "'");
   const std::string& path = args.positional()[0];
   const HexMesh mesh = load(args, path);
+  // A big mesh takes seconds: say so on a terminal (silent otherwise, and with --quiet).
+  std::optional<Progress> progress;
+  if (mesh.n_hexes() >= 1'000'000) progress.emplace("computing the dual of " + path, 0);
   const DualStructure d = compute_dual(mesh);
+  progress.reset();
   const EdgeValences val = edge_valences(mesh);
   if (auto dir = args.get("export-sheets")) {
     // OpenMesh's writers announce themselves on stdout; keep stdout for the report.

@@ -3,14 +3,18 @@
 #include <exception>
 #include <iostream>
 #include <string>
+#include <vector>
 
 #include "cli.hpp"
+#include "hexdual/core/progress.hpp"
 
 namespace {
 
 void usage(std::ostream& os) {
   os << "hexdual - dual topology of all-hex meshes and conforming adaptive 2-refinement\n\n"
-        "usage: hexdual COMMAND [ARGS] (hexdual COMMAND --help for each)\n\ncommands:\n";
+        "usage: hexdual [--quiet] COMMAND [ARGS] (hexdual COMMAND --help for each)\n"
+        "--quiet (anywhere on the line): no progress lines on stderr (they are shown only on a\n"
+        "terminal, for long reads, writes and dual computations)\n\ncommands:\n";
   auto cmds = hexdual::cli::commands();
   std::sort(cmds.begin(), cmds.end(), [](const auto& a, const auto& b) { return a.name < b.name; });
   for (const auto& c : cmds) {
@@ -23,6 +27,13 @@ void usage(std::ostream& os) {
 }  // namespace
 
 int main(int argc, char** argv) {
+  // --quiet is global: every command accepts it, before or after its name.
+  std::vector<char*> args(argv, argv + argc);
+  std::erase_if(args, [](const char* a) { return std::string(a) == "--quiet"; });
+  if (static_cast<int>(args.size()) != argc) hexdual::Progress::set_quiet(true);
+  argc = static_cast<int>(args.size());
+  args.push_back(nullptr);
+  argv = args.data();
   if (argc < 2) {
     usage(std::cerr);
     return 2;

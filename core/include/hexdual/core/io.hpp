@@ -23,6 +23,7 @@
 #pragma once
 
 #include <string>
+#include <string_view>
 
 #include "hexdual/core/hex_mesh.hpp"
 
@@ -69,6 +70,11 @@ struct RawMesh {
 };
 /// Throws ParseError (file:line) like read_mesh, but no TopologyError.
 [[nodiscard]] RawMesh read_raw_mesh(const std::string& path, MeshFormat format = MeshFormat::Auto);
+/// The same from bytes in memory (for fuzzers and callers that hold the file): `name`
+/// stands for the file in errors and, with MeshFormat::Auto, gives the format by its
+/// extension. The buffer must outlive the call only.
+[[nodiscard]] RawMesh read_raw_mesh_buffer(std::string_view data, MeshFormat format, const std::string& name);
+[[nodiscard]] HexMesh read_mesh_buffer(std::string_view data, MeshFormat format, const std::string& name);
 void write_mesh(const HexMesh& mesh, const std::string& path, const WriteOptions& options = {});
 
 }  // namespace hexdual
