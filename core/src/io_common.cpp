@@ -154,10 +154,14 @@ std::string_view Reader::rest_of_line() {
   return s;
 }
 
-void Reader::bad_number(const char* what, bool integer, bool overflow) {
+std::string Reader::token_text() const {
   std::size_t e = token_;
-  while (e < data_.size() && !is_space(data_[e])) ++e;
-  const std::string tok(data_.substr(token_, std::min<std::size_t>(e - token_, 40)));
+  while (e < data_.size() && !is_space(data_[e]) && e - token_ < 40) ++e;
+  return std::string(data_.substr(token_, e - token_));
+}
+
+void Reader::bad_number(const char* what, bool integer, bool overflow) {
+  const std::string tok = token_text();
   if (tok.empty()) fail(std::string("unexpected end of file, expected ") + what);
   if (overflow)
     fail(std::string(integer ? "integer '" : "number '") + tok + "' (" + what + ") overflows " +
@@ -491,7 +495,8 @@ class TextValues final : public Values {
     if (scalar_is_float(s_)) {
       for (; got < max && consumed_ < limit_; ++got, ++consumed_) {
         if (limit_ == UINT64_MAX && r_.at_end()) break;
-        out[got] = r_.next_double(name_.c_str());
+        bool overflow;
+        if (!r_.try_double(out[got], overflow)) bad(overflow ? "overflows a double" : "expected a number");
       }
     } else {
       for (; got < max && consumed_ < limit_; ++got, ++consumed_) {
@@ -522,8 +527,15 @@ class TextValues final : public Values {
   [[nodiscard]] std::uint64_t count() const override { return UINT64_MAX; }
 
  private:
+  [[noreturn]] void bad(const char* why) {
+    const std::string t = r_.token_text();
+    if (t.empty()) r_.fail("unexpected end of file in " + name_ + " after " + std::to_string(consumed_) + " values");
+    r_.fail("bad value '" + t + "' in " + name_ + " (" + why + ")");
+  }
   std::int64_t next_int() {
-    const std::int64_t v = r_.next_int(name_.c_str());
+    std::int64_t v;
+    bool overflow;
+    if (!r_.try_int(v, overflow)) bad(overflow ? "overflows a 64-bit integer" : "expected an integer");
     if (v < lo_ || v > hi_)
       r_.fail("value " + std::to_string(v) + " in " + name_ + " does not fit its type " + scalar_name(s_));
     return v;
@@ -627,14 +639,14 @@ void read_cells(Values& v, std::uint64_t n_cells, std::uint64_t n_points, std::i
   }
 }
 
-void check_sequence(Values& v, std::uint64_t n, std::int64_t first, std::int64_t step,
+void check_sequence(Values& v, std::uint64_t n, std::int64_t first, std::int64_t step, const std::string& name,
                     const std::function<std::string(std::uint64_t, std::int64_t)>& what) {
   std::int64_t buf[kBatch];
   std::uint64_t i = 0;
   std::int64_t want = first;
   while (i < n) {
     const std::size_t k = v.next(buf, static_cast<std::size_t>(std::min<std::uint64_t>(n - i, kBatch)));
-    if (k == 0) v.fail_at(i, what(i, -1) + ": only " + std::to_string(i) + " of " + std::to_string(n) + " values (truncated?)");
+    if (k == 0) v.fail_at(i, name + " has only " + std::to_string(i) + " of its " + std::to_string(n) + " entries (truncated?)");
     for (std::size_t j = 0; j < k; ++j, want += step)
       if (buf[j] != want) v.fail_at(i + j, what(i + j, buf[j]));
     i += k;

@@ -143,37 +143,49 @@ class Reader {
   /// Skips the rest of the current line.
   void skip_line() { (void)rest_of_line(); }
 
-  /// Numbers, parsed in place with from_chars; a value that overflows its type, or a
-  /// token that is not entirely a number, is a ParseError naming `what`.
-  std::int64_t next_int(const char* what) {
+  /// The next token as a number, parsed in place with from_chars: false if it is not
+  /// entirely one (`overflow` tells one that is out of its type's range).
+  bool try_int(std::int64_t& v, bool& overflow) {
     skip_space();
     token_ = pos_;
-    std::int64_t v;
     const char* b = data_.data() + pos_;
     const char* e = data_.data() + data_.size();
     if (b < e && *b == '+') ++b;
     const auto r = std::from_chars(b, e, v);
-    if (r.ec == std::errc() && (r.ptr == e || is_space(*r.ptr))) {
-      pos_ = static_cast<std::size_t>(r.ptr - data_.data());
-      return v;
-    }
-    bad_number(what, true, r.ec == std::errc::result_out_of_range);
+    overflow = r.ec == std::errc::result_out_of_range;
+    if (r.ec != std::errc() || (r.ptr != e && !is_space(*r.ptr))) return false;
+    pos_ = static_cast<std::size_t>(r.ptr - data_.data());
+    return true;
+  }
+  bool try_double(double& v, bool& overflow) {
+    skip_space();
+    token_ = pos_;
+    const char* b = data_.data() + pos_;
+    const char* e = data_.data() + data_.size();
+    if (b < e && *b == '+') ++b;
+    const auto r = std::from_chars(b, e, v);
+    overflow = r.ec == std::errc::result_out_of_range;
+    if (r.ec != std::errc() || (r.ptr != e && !is_space(*r.ptr))) return false;
+    pos_ = static_cast<std::size_t>(r.ptr - data_.data());
+    return true;
+  }
+  /// The token try_int / try_double looked at (for messages), at most 40 characters.
+  [[nodiscard]] std::string token_text() const;
+  /// Numbers; a value that overflows its type, or a token that is not entirely a
+  /// number, is a ParseError naming `what`.
+  std::int64_t next_int(const char* what) {
+    std::int64_t v;
+    bool overflow;
+    if (!try_int(v, overflow)) bad_number(what, true, overflow);
+    return v;
+  }
+  double next_double(const char* what) {
+    double v;
+    bool overflow;
+    if (!try_double(v, overflow)) bad_number(what, false, overflow);
+    return v;
   }
   std::uint64_t next_count(const char* what);
-  double next_double(const char* what) {
-    skip_space();
-    token_ = pos_;
-    double v;
-    const char* b = data_.data() + pos_;
-    const char* e = data_.data() + data_.size();
-    if (b < e && *b == '+') ++b;
-    const auto r = std::from_chars(b, e, v);
-    if (r.ec == std::errc() && (r.ptr == e || is_space(*r.ptr))) {
-      pos_ = static_cast<std::size_t>(r.ptr - data_.data());
-      return v;
-    }
-    bad_number(what, false, r.ec == std::errc::result_out_of_range);
-  }
   /// A coordinate: a finite number. `point` names the point in the error.
   double next_coord(std::uint64_t point) {
     const double v = next_double("coordinate");
@@ -337,8 +349,8 @@ void read_points(Values& v, std::uint64_t n, std::vector<Vec3>& out, Progress* p
 void read_cells(Values& v, std::uint64_t n_cells, std::uint64_t n_points, std::int64_t base, int lead,
                 bool lead_check, std::int64_t lead_value, std::vector<HexCell>& out, Progress* progress = nullptr);
 /// Checks that the next n values are first, first + step, first + 2 step, ...;
-/// `what(i, value)` words the error for value i (value -1: missing).
-void check_sequence(Values& v, std::uint64_t n, std::int64_t first, std::int64_t step,
+/// `what(i, value)` words the error for value i; `name` names the array when values are missing.
+void check_sequence(Values& v, std::uint64_t n, std::int64_t first, std::int64_t step, const std::string& name,
                     const std::function<std::string(std::uint64_t, std::int64_t)>& what);
 /// An attribute of n * components values: int32 if the type is integral and every value
 /// fits, float64 otherwise.

@@ -134,7 +134,7 @@ class VtkReader {
       if (scalar_is_float(os)) r_.fail("OFFSETS must be an integer array");
       {
         const auto off = values(a, os, "OFFSETS");
-        check_sequence(*off, a, 0, 8, [](std::uint64_t i, std::int64_t o) {
+        check_sequence(*off, a, 0, 8, "OFFSETS", [](std::uint64_t i, std::int64_t o) {
           if (i == 0) return std::string("OFFSETS must start at 0");
           return "cell " + std::to_string(i - 1) + " does not have 8 nodes (offset " + std::to_string(o) +
                  "); only 8-node hexahedra are supported";
@@ -164,7 +164,7 @@ class VtkReader {
     if (n != raw_.cells.size())
       r_.fail("CELL_TYPES has " + std::to_string(n) + " entries for " + std::to_string(raw_.cells.size()) + " cells");
     const auto t = values(n, Scalar::Int32, "CELL_TYPES");
-    check_sequence(*t, n, 12, 0, [](std::uint64_t i, std::int64_t v) {
+    check_sequence(*t, n, 12, 0, "CELL_TYPES", [](std::uint64_t i, std::int64_t v) {
       return "cell " + std::to_string(i) + " has VTK cell type " + std::to_string(v) + "; only hexahedra (12) are supported";
     });
     have_types_ = true;

@@ -287,12 +287,12 @@ class VtuReader {
   void check_count(const XmlNode& a, Array& v, std::uint64_t n, const std::string& what) {
     const std::uint64_t c = v.values->count();
     if (c != UINT64_MAX && c != n)
-      fail(a, what + " has " + std::to_string(c) + " values, expected " + std::to_string(n));
+      fail(a, what + " has " + std::to_string(c) + " entries, expected " + std::to_string(n));
   }
   void check_no_more(const XmlNode& a, Array& v, std::uint64_t n, const std::string& what) {
     double extra;
     if (v.values->next(&extra, 1) != 0)
-      fail(a, what + " has more than the " + std::to_string(n) + " values expected");
+      fail(a, what + " has more than the " + std::to_string(n) + " entries expected");
   }
 
   RawMesh read_piece(const XmlNode& piece) {
@@ -336,7 +336,7 @@ class VtuReader {
       Array v = index_array(*types_n);
       check_count(*types_n, v, nc, "types");
       at_array(*types_n, v.name, [&] {
-        check_sequence(*v.values, nc, 12, 0, [](std::uint64_t c, std::int64_t t) {
+        check_sequence(*v.values, nc, 12, 0, "types", [](std::uint64_t c, std::int64_t t) {
           return "cell " + std::to_string(c) + " has VTK cell type " + std::to_string(t) + "; only hexahedra (12) are supported";
         });
       });
@@ -346,7 +346,7 @@ class VtuReader {
       Array v = index_array(*off_n);
       check_count(*off_n, v, nc, "offsets");
       at_array(*off_n, v.name, [&] {
-        check_sequence(*v.values, nc, 8, 8, [](std::uint64_t c, std::int64_t o) {
+        check_sequence(*v.values, nc, 8, 8, "offsets", [](std::uint64_t c, std::int64_t o) {
           return "cell " + std::to_string(c) + " does not have 8 nodes (offset " + std::to_string(o) + ")";
         });
       });

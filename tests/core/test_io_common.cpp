@@ -48,7 +48,7 @@ TEST_CASE("every format and encoding round-trips points, cells and data", "[core
   struct Case {
     std::string ext;
     WriteOptions o;
-    bool data_as_double;  // Gmsh data is real-valued
+    bool data_as_double;  // data that comes back as float64 (none now: Gmsh keeps int32 as NAME:int32)
     bool has_data;        // MEDIT carries refs only
   };
   std::vector<Case> cases;
@@ -70,7 +70,12 @@ TEST_CASE("every format and encoding round-trips points, cells and data", "[core
   for (MeshFormat f : {MeshFormat::Gmsh22, MeshFormat::Gmsh41}) {
     WriteOptions o;
     o.format = f;
-    cases.push_back({".msh", o, true, true});
+    cases.push_back({".msh", o, false, true});
+  }
+  {
+    WriteOptions o;
+    o.binary = true;  // binary Gmsh 4.1
+    cases.push_back({".msh", o, false, true});
   }
   cases.push_back({".mesh", {}, false, false});
   cases.push_back({".ovm", {}, false, true});

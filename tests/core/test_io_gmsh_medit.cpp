@@ -60,9 +60,10 @@ TEST_CASE("Gmsh round trips (2.2 and 4.1) keep points, cells, tags and data", "[
     const HexMesh r = read_mesh(path);
     check_same_geometry(m, r);
     check_attribute(m.hex_attributes(), r.hex_attributes(), "gmsh_physical");
-    // Gmsh data is real-valued: int attributes come back as float64 with the same values.
-    for (const char* a : {"material", "quality", "ijk"}) check_attribute(m.hex_attributes(), r.hex_attributes(), a, true);
-    for (const char* a : {"temperature", "vid"}) check_attribute(m.vertex_attributes(), r.vertex_attributes(), a, true);
+    // Gmsh data is real-valued; int32 attributes travel as "NAME:int32" views and come
+    // back as int32 with the same values (io.hpp).
+    for (const char* a : {"material", "quality", "ijk"}) check_attribute(m.hex_attributes(), r.hex_attributes(), a);
+    for (const char* a : {"temperature", "vid"}) check_attribute(m.vertex_attributes(), r.vertex_attributes(), a);
     const auto re = r.hex_attributes().get<std::int32_t>("gmsh_entity");
     for (std::size_t h = 0; h < m.n_hexes(); ++h) CHECK(re[h] == ent[h]);
   }
@@ -125,7 +126,7 @@ TEST_CASE("MEDIT malformed and truncated input fails cleanly", "[core][io][medit
   truncation_sweep(t, ".mesh");
   bad_case(".mesh", t, "2 3 6 5 8 9 12 11 -3", "2 3 6 5 8 9 13 11 -3", "out of range");
   bad_case(".mesh", t, "2 3 6 5 8 9 12 11 -3", "0 3 6 5 8 9 12 11 -3", "out of range");
-  bad_case(".mesh", t, "Hexahedra\n2\n", "Hexahedra\n2000000000000\n", "cannot fit");
+  bad_case(".mesh", t, "Hexahedra\n2\n", "Hexahedra\n300000000\n", "cannot fit");
   bad_case(".mesh", t, "Triangles\n0", "Tetrahedra\n1\n1 2 3 4 0", "non-hexahedral");
   bad_case(".mesh", t, "Corners", "Cornerz", "unknown keyword");
   bad_case(".mesh", t, "Dimension\n3", "Dimension\n2", "3-D");

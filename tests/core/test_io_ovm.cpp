@@ -175,7 +175,7 @@ TEST_CASE("OVM malformed and truncated input fails cleanly", "[core][io][ovm][er
   bad("4 32 26 39 21", "4 32 26 39 20", "cycle");
   bad("4 32 26 39 21", "4 32 26 39 41", "out of range");
   bad("5 11\n", "5 12\n", "out of range");
-  bad("Polyhedra\n2\n", "Polyhedra\n2000000000000\n", "cannot fit");
+  bad("Polyhedra\n2\n", "Polyhedra\n300000000\n", "cannot fit");
   bad("Faces\n11", "Facez\n11", "faces");
   bad("OVM ASCII", "OVM BINARY", "binary");
   bad("cprop int", "xprop int", "property entity");

@@ -155,7 +155,7 @@ TEST_CASE("VTK malformed and truncated input fails cleanly", "[core][io][vtk][er
   bad(ascii42, "12 12\nCELL_DATA", "12 10\nCELL_DATA", "cell type 10");
   bad(ascii42, "8 1 2 5 4 7 8 11 10", "8 1 2 5 4 7 8 11 12", "out of range");
   bad(ascii42, "8 1 2 5 4 7 8 11 10", "8 1 2 5 4 7 8 11 -1", "out of range");
-  bad(ascii42, "POINTS 12 double", "POINTS 1000000000000 double", "cannot fit");
+  bad(ascii42, "POINTS 12 double", "POINTS 1000000000 double", "cannot fit");
   bad(ascii42, "CELLS 2 18", "CELLS 2 17", "only 8-node");
   bad(ascii42, "8 1 2 5 4 7 8 11 10", "4 1 2 5 4 7 8 11 10", "only 8-node");
   bad(ascii42, "CELL_DATA 2", "CELL_DATA 3", "CELL_DATA");
