@@ -276,32 +276,45 @@ void int_range(Scalar s, std::int64_t& lo, std::int64_t& hi) {
 }
 
 template <class Src, class Out>
+Out convert_one(Src v) {
+  if constexpr (std::is_integral_v<Out> && std::is_floating_point_v<Src>) {
+    // Index arrays refuse float types before they get here; a NaN or a huge value
+    // still maps to a value every range check refuses.
+    return std::isfinite(v) && std::fabs(v) < 9e18 ? static_cast<Out>(v) : std::numeric_limits<Out>::max();
+  } else if constexpr (std::is_same_v<Src, std::uint64_t> && std::is_integral_v<Out>) {
+    return v > static_cast<std::uint64_t>(std::numeric_limits<std::int64_t>::max()) ? std::numeric_limits<Out>::max()
+                                                                                    : static_cast<Out>(v);
+  } else {
+    return static_cast<Out>(v);
+  }
+}
+
+template <class Src, class Out>
 void convert_as(const char* p, std::size_t n, bool swap, Out* out) {
+  if constexpr (std::is_same_v<Src, Out>) {
+    if (!swap) {
+      std::memcpy(out, p, n * sizeof(Src));
+      return;
+    }
+  }
+  // Two loops, so that neither tests the byte order per value.
+  if (swap) {
+    for (std::size_t i = 0; i < n; ++i, p += sizeof(Src)) {
+      Src v;
+      std::memcpy(&v, p, sizeof(Src));
+      out[i] = convert_one<Src, Out>(byteswap_value(v));
+    }
+    return;
+  }
   for (std::size_t i = 0; i < n; ++i, p += sizeof(Src)) {
     Src v;
     std::memcpy(&v, p, sizeof(Src));
-    if (swap) v = byteswap_value(v);
-    if constexpr (std::is_integral_v<Out> && std::is_floating_point_v<Src>) {
-      // Index arrays refuse float types before they get here; a NaN or a huge value
-      // still maps to a value every range check refuses.
-      out[i] = std::isfinite(v) && std::fabs(v) < 9e18 ? static_cast<Out>(v) : std::numeric_limits<Out>::max();
-    } else if constexpr (std::is_same_v<Src, std::uint64_t> && std::is_integral_v<Out>) {
-      out[i] = v > static_cast<std::uint64_t>(std::numeric_limits<std::int64_t>::max()) ? std::numeric_limits<Out>::max()
-                                                                                          : static_cast<Out>(v);
-    } else {
-      out[i] = static_cast<Out>(v);
-    }
+    out[i] = convert_one<Src, Out>(v);
   }
 }
 
 template <class Out>
 void convert(const char* p, std::size_t n, Scalar s, bool swap, Out* out) {
-  if constexpr (std::is_same_v<Out, double>) {
-    if (s == Scalar::Float64 && !swap) {
-      std::memcpy(out, p, n * sizeof(double));
-      return;
-    }
-  }
   switch (s) {
     case Scalar::Int8: convert_as<std::int8_t>(p, n, swap, out); break;
     case Scalar::UInt8: convert_as<std::uint8_t>(p, n, swap, out); break;
@@ -1124,10 +1137,16 @@ void write_mesh(const HexMesh& mesh, const std::string& path, const WriteOptions
       options.vtk_version != "5.1")
     throw Error(path + ": VTK legacy version must be 3.0, 4.2 or 5.1, not '" + options.vtk_version + "'");
   io::write_atomically(path, [&](io::Sink& out) {
-    // Progress in bytes written, estimated from the size of a binary VTU of the mesh.
+    // Progress in bytes written, against an estimate of the file's size: binary VTU's
+    // (37 bytes a hex, 24 a point, the attributes' bytes), 2.5 times that for text.
     std::unique_ptr<Progress> progress;
     if (mesh.n_hexes() >= 1'000'000 && Progress::enabled()) {
-      progress = std::make_unique<Progress>("writing " + path, 45 * mesh.n_hexes() + 24 * mesh.n_vertices());
+      std::uint64_t bytes = 37 * mesh.n_hexes() + 24 * mesh.n_vertices();
+      for (const AttributeSet* set : {&mesh.hex_attributes(), &mesh.vertex_attributes()})
+        for (const Attribute& a : set->all()) bytes += a.size() * (a.is_int() ? 4 : 8);
+      const bool text = !(options.binary || options.compress) || format == MeshFormat::Medit || format == MeshFormat::Ovm ||
+                        format == MeshFormat::Gmsh22;
+      progress = std::make_unique<Progress>("writing " + path, text ? bytes * 5 / 2 : bytes);
       out.progress = progress.get();
     }
     switch (format) {

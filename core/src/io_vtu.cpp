@@ -50,7 +50,9 @@ class XmlParser {
     while (true) {
       const auto lt = find('<');
       if (lt == std::string::npos) break;
-      // Text before a tag is content of the open element (recorded by its start).
+      // Text before a tag is content of the open element (recorded by its start); its
+      // lines still count for the elements after it.
+      line_ += static_cast<std::size_t>(std::count(d_.begin() + static_cast<std::ptrdiff_t>(pos_), d_.begin() + static_cast<std::ptrdiff_t>(lt), '\n'));
       pos_ = lt;
       if (starts("<?")) {
         skip_past("?>");

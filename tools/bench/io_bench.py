@@ -118,6 +118,15 @@ def main():
                     results.setdefault((name, label), ([], []))
                     results[(name, label)][0].append(w)
                     results[(name, label)][1].append(m)
+            bench_io = os.path.join(os.path.dirname(binaries[0][1]), "bench_io")
+            if os.path.exists(bench_io):
+                # hexdual's read alone, timed inside a fresh process as VTK's is below.
+                for f in ("g.vtu", "g.vtk"):
+                    w, m, out = timed([bench_io, "read", f], d)
+                    key = ("read_raw_mesh %s (read alone; bench_io read)" % f, "new")
+                    results.setdefault(key, ([], []))
+                    results[key][0].append(float(out.split()[0]))
+                    results[key][1].append(m)
             if vtk_ok:
                 for f in ("g.vtu", "g.vtk"):
                     w, m, out = timed(["/usr/bin/python3", "-c", VTK_READ, f], d)

@@ -2,24 +2,40 @@
 //
 // Formats: VTK legacy (.vtk: 3.0/4.2/5.1 headers, ASCII and binary), VTU (.vtu: ASCII,
 // inline base64 binary, appended raw/base64, uncompressed or zlib-compressed), MEDIT
-// (.mesh), Gmsh (.msh 2.2 and 4.1 ASCII) and OpenVolumeMesh (.ovm ASCII). The format is
-// chosen from the extension unless given.
+// (.mesh), Gmsh (.msh 2.2 ASCII, 4.1 ASCII and binary) and OpenVolumeMesh (.ovm ASCII).
+// The format is chosen from the extension unless given.
 //
 // Hex attributes go out as cell data and vertex attributes as point data, and come back
-// the same way (integer arrays as int32, floating arrays as float64). What each format
-// can carry: VTK legacy and VTU every attribute; OVM attributes of 1-4 components (as
-// vprop/cprop properties); Gmsh attributes of 1, 3 or 9 components as $NodeData /
-// $ElementData, which are real-valued, so int32 attributes come back as float64 with
-// the same values, and the hex attributes "gmsh_physical" / "gmsh_entity" as the
-// elements' tags; MEDIT only the int32 "medit_ref" of vertices and hexes.
+// the same way (integer arrays as int32 when every value fits, else float64; floating
+// arrays as float64). What each format can carry: VTK legacy and VTU every attribute;
+// OVM attributes of 1-4 components (as vprop/cprop properties); Gmsh attributes of 1, 3
+// or 9 components as $NodeData / $ElementData views, and the hex attributes
+// "gmsh_physical" / "gmsh_entity" as the elements' tags; MEDIT only the int32
+// "medit_ref" of vertices and hexes.
+// Gmsh integer data: Gmsh views are real-valued, so an int32 attribute NAME is written
+// as the view "NAME:int32"; on reading, a view named "NAME:int32" whose values are all
+// integers in the int32 range becomes the int32 attribute NAME (any other view stays
+// float64 under its own name). Gmsh and meshio read such a view as a view of that name.
 // Reading Gmsh: 0-2D elements are skipped, other 3-D elements refused. Reading OVM:
 // hexes are rebuilt from the six half-faces of each polyhedron, which OVM orients
-// inward (see io_ovm.cpp for how that was established).
+// inward (see io_ovm.cpp for how that was established). WriteOptions::binary writes
+// VTK legacy BINARY, VTU appended raw data (with Int32 connectivity and offsets when
+// the counts fit, UInt8 types, as ParaView writes them) and binary Gmsh 4.1 (what
+// `gmsh -bin` writes; 2.2 is written as text only).
 //
 // Contract: read_mesh either returns a valid HexMesh or throws ParseError naming the file
-// and line (or TopologyError from the kernel, prefixed with the file name). write_mesh
-// writes to a temporary file beside the target and renames it, so a failed write never
-// leaves a half-written file behind.
+// and line (or TopologyError from the kernel, prefixed with the file name). Refused
+// with a ParseError, before anything is sized from them: a coordinate that is not finite
+// (NaN, inf; the error names the point, and the line in text or the byte offset in
+// binary), counts beyond 32-bit ids (more than 2^32 - 2 points, or more hexes than the
+// kernel's 12 edge slots per hex can number in 32 bits), counts the rest of the file
+// cannot hold, and numbers that overflow their type (an integer beyond 64 bits, a value
+// outside its array's declared type such as 300 in an unsigned_char array) -- never
+// wrapped. Reading maps the file and decodes it where it lies, straight into the mesh's
+// arrays, handing parsed pages back as it goes; write_mesh streams through a fixed
+// buffer into a temporary file beside the target and renames it, so a failed write
+// never leaves a half-written file behind. On a terminal, reading and writing files of
+// over about a million hexes report progress on stderr (hexdual/core/progress.hpp).
 #pragma once
 
 #include <string>
