@@ -1138,7 +1138,8 @@ void write_mesh(const HexMesh& mesh, const std::string& path, const WriteOptions
     throw Error(path + ": VTK legacy version must be 3.0, 4.2 or 5.1, not '" + options.vtk_version + "'");
   io::write_atomically(path, [&](io::Sink& out) {
     // Progress in bytes written, against an estimate of the file's size: binary VTU's
-    // (37 bytes a hex, 24 a point, the attributes' bytes), 2.5 times that for text.
+    // (37 bytes a hex, 24 a point, the attributes' bytes), 1.3 times that for text
+    // (a 200x200x100 grid: 294 MB binary VTU, 347 MB ASCII VTK; the bar stops at 100%).
     std::unique_ptr<Progress> progress;
     if (mesh.n_hexes() >= 1'000'000 && Progress::enabled()) {
       std::uint64_t bytes = 37 * mesh.n_hexes() + 24 * mesh.n_vertices();
@@ -1146,7 +1147,7 @@ void write_mesh(const HexMesh& mesh, const std::string& path, const WriteOptions
         for (const Attribute& a : set->all()) bytes += a.size() * (a.is_int() ? 4 : 8);
       const bool text = !(options.binary || options.compress) || format == MeshFormat::Medit || format == MeshFormat::Ovm ||
                         format == MeshFormat::Gmsh22;
-      progress = std::make_unique<Progress>("writing " + path, text ? bytes * 5 / 2 : bytes);
+      progress = std::make_unique<Progress>("writing " + path, text ? bytes * 13 / 10 : bytes);
       out.progress = progress.get();
     }
     switch (format) {

@@ -4,7 +4,10 @@
 // Gmsh 4.8.4, Gmsh integer data kept integral, the VTU element types written, progress
 // silence off a terminal, and the CLI's global --quiet.
 #include <fcntl.h>
+#include <sys/resource.h>
 #include <unistd.h>
+
+#include <csignal>
 #include <zlib.h>
 
 #include <chrono>
@@ -150,6 +153,40 @@ TEST_CASE("Sink patches bytes already written out and bytes still buffered", "[c
   CHECK(text.substr(0, 6) == "BBAAxx");
   CHECK(text.substr(io::Sink::kBuffer + 4, 3) == "yyx");
   CHECK(text.substr(text.size() - 5) == "xTAil");
+}
+
+TEST_CASE("a write that fails midway (file size limit) leaves the old file and no temporary", "[core][io][stream]") {
+  // The writers stream: by the time the limit is hit, megabytes are already in the
+  // temporary file. RLIMIT_FSIZE makes write() fail with EFBIG there (SIGXFSZ ignored).
+  const HexMesh m = attributed_lattice(30, 30, 30);  // ~2.5 MB as binary VTU
+  const fs::path d = scratch() / "fsize";
+  fs::remove_all(d);
+  fs::create_directories(d);
+  const std::string target = (d / "out.vtu").string();
+  write_text(target, "old content");
+  rlimit old{};
+  REQUIRE(::getrlimit(RLIMIT_FSIZE, &old) == 0);
+  const auto old_handler = std::signal(SIGXFSZ, SIG_IGN);
+  rlimit small = old;
+  small.rlim_cur = 1 << 20;
+  REQUIRE(::setrlimit(RLIMIT_FSIZE, &small) == 0);
+  std::string msg;
+  WriteOptions o;
+  o.binary = true;
+  try {
+    write_mesh(m, target, o);
+  } catch (const Error& e) {
+    msg = e.what();
+  }
+  ::setrlimit(RLIMIT_FSIZE, &old);
+  std::signal(SIGXFSZ, old_handler);
+  INFO(msg);
+  CHECK(msg.find(target) != std::string::npos);
+  CHECK(msg.find("write failed") != std::string::npos);
+  CHECK(read_text(target) == "old content");
+  std::size_t files = 0;
+  for ([[maybe_unused]] const auto& e : fs::directory_iterator(d)) ++files;
+  CHECK(files == 1);
 }
 
 TEST_CASE("read_mesh_buffer reads what read_mesh reads", "[core][io][stream]") {

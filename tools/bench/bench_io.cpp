@@ -1,9 +1,10 @@
 // Mesh file reading and writing.
 //
 //   ./build/tools/bench_io read FILE     one cold read in this fresh process: prints
-//                                        "read_s build_s hexes" (read_raw_mesh, then the
-//                                        kernel build), as tools/bench/io_bench.py runs it
-//                                        next to VTK's reader
+//                                        "read_s build_s hexes mesh_bytes" (read_raw_mesh,
+//                                        then the kernel build; the mesh's own bytes:
+//                                        kernel, points and attributes), as
+//                                        tools/bench/io_bench.py runs it next to VTK's reader
 //   ./build/tools/bench_io [--benchmark_...]   warm, in-memory: read and write a 100^3
 //                                        grid as binary VTU (appended raw) from/to a file
 //                                        in /tmp, many iterations
@@ -63,10 +64,13 @@ int main(int argc, char** argv) {
       const auto t0 = Clock::now();
       RawMesh raw = read_raw_mesh(argv[2]);
       const auto t1 = Clock::now();
+      std::size_t attr_bytes = 0;
+      for (const auto* v : {&raw.point_data, &raw.cell_data})
+        for (const Attribute& a : *v) attr_bytes += a.size() * (a.is_int() ? 4 : 8);
       const HexMesh mesh(std::move(raw.points), std::move(raw.cells));
       const auto t2 = Clock::now();
-      std::printf("%.6f %.6f %zu\n", std::chrono::duration<double>(t1 - t0).count(),
-                  std::chrono::duration<double>(t2 - t1).count(), mesh.n_hexes());
+      std::printf("%.6f %.6f %zu %zu\n", std::chrono::duration<double>(t1 - t0).count(),
+                  std::chrono::duration<double>(t2 - t1).count(), mesh.n_hexes(), mesh.memory_bytes() + attr_bytes);
       return 0;
     } catch (const std::exception& e) {
       std::fprintf(stderr, "bench_io: %s\n", e.what());

@@ -87,6 +87,7 @@ def main():
     os.makedirs(a.dir, exist_ok=True)
 
     rows = []  # (size label, hexes, command, binary label, [wall], [rss])
+    mesh_mb = {}  # the mesh's own bytes (kernel, points, attributes), from bench_io
     for size in a.sizes.split(","):
         nx, ny, nz = SIZES[size]
         hexes = nx * ny * nz
@@ -127,6 +128,7 @@ def main():
                     results.setdefault(key, ([], []))
                     results[key][0].append(float(out.split()[0]))
                     results[key][1].append(m)
+                    mesh_mb[size] = int(out.split()[3]) / 2**20
             if vtk_ok:
                 for f in ("g.vtu", "g.vtk"):
                     w, m, out = timed(["/usr/bin/python3", "-c", VTK_READ, f], d)
@@ -149,6 +151,9 @@ def main():
         mrss = statistics.median(rss)
         print("| %s (%d hexes, %.0f MB VTU) | `%s` | %s | %d | %.3f | %.3f | %.0f | %.0f | %.0f |" %
               (size, hexes, mb, name, label, len(walls), min(walls), med, 1e9 * med / hexes, mrss, mrss * 2**20 / hexes))
+    print()
+    for size, m in mesh_mb.items():
+        print("%s: the mesh itself (HexMesh::memory_bytes() + attributes) is %.0f MB" % (size, m))
 
 
 if __name__ == "__main__":
