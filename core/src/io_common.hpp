@@ -76,8 +76,6 @@ class Input {
 
 /// Sizes the vector to n elements, asking for transparent huge pages first (the
 /// kernel's arrays do the same, see huge_alloc.hpp): fewer first-touch page faults.
-template <class T>
-void resize_huge(std::vector<T>& v, std::size_t n);
 void advise_huge(void* p, std::size_t bytes);
 template <class T>
 void resize_huge(std::vector<T>& v, std::size_t n) {

@@ -54,14 +54,15 @@ def ensure_vtk():
 
 
 def timed(cmd, cwd):
-    """Runs cmd under /usr/bin/time; returns (wall seconds, peak RSS in MB, stdout)."""
+    """Runs cmd under /usr/bin/time; returns (wall seconds, peak RSS in MB, stdout, CPU seconds)."""
     fd, tf = tempfile.mkstemp()
     os.close(fd)
     try:
-        p = subprocess.run(["/usr/bin/time", "-f", "%e %M", "-o", tf] + cmd, cwd=cwd, capture_output=True, text=True)
+        p = subprocess.run(["/usr/bin/time", "-f", "%e %M %U %S", "-o", tf] + cmd, cwd=cwd, capture_output=True, text=True)
         if p.returncode != 0:
             raise RuntimeError("failed: %s\n%s" % (" ".join(cmd), p.stderr))
-        wall, rss = open(tf).read().split()[-2:]
+        wall, rss, user, system = open(tf).read().split()[-4:]
+        timed.cpu = float(user) + float(system)
         return float(wall), int(rss) / 1024.0, p.stdout
     finally:
         os.remove(tf)
@@ -116,16 +117,17 @@ def main():
                     except RuntimeError as e:
                         print("io_bench: %s" % e, file=sys.stderr)
                         continue
-                    results.setdefault((name, label), ([], []))
+                    results.setdefault((name, label), ([], [], []))
                     results[(name, label)][0].append(w)
                     results[(name, label)][1].append(m)
+                    results[(name, label)][2].append(timed.cpu)
             bench_io = os.path.join(os.path.dirname(binaries[0][1]), "bench_io")
             if os.path.exists(bench_io):
                 # hexdual's read alone, timed inside a fresh process as VTK's is below.
                 for f in ("g.vtu", "g.vtk"):
                     w, m, out = timed([bench_io, "read", f], d)
                     key = ("read_raw_mesh %s (read alone; bench_io read)" % f, "new")
-                    results.setdefault(key, ([], []))
+                    results.setdefault(key, ([], [], []))
                     results[key][0].append(float(out.split()[0]))
                     results[key][1].append(m)
                     mesh_mb[size] = int(out.split()[3]) / 2**20
@@ -134,23 +136,27 @@ def main():
                     w, m, out = timed(["/usr/bin/python3", "-c", VTK_READ, f], d)
                     reader = "vtkXMLUnstructuredGridReader" if f.endswith(".vtu") else "vtkUnstructuredGridReader"
                     key = ("%s %s (read alone)" % (reader, f), "VTK 9")
-                    results.setdefault(key, ([], []))
+                    results.setdefault(key, ([], [], []))
                     results[key][0].append(float(out.split()[0]))
                     results[key][1].append(m)
-        for (name, label), (walls, rss) in results.items():
-            rows.append((size, hexes, mb, name, label, walls, rss))
+        for (name, label), (walls, rss, cpu) in results.items():
+            rows.append((size, hexes, mb, name, label, walls, rss, cpu))
         for f in ("c.vtu", "c.vtk", "c.msh"):
             p = os.path.join(d, f)
             if os.path.exists(p):
                 os.remove(p)
 
-    print("| size | command | binary | runs | min s | median s | ns/hex (median) | peak RSS MB (median) | B/hex |")
-    print("|---|---|---|---|---|---|---|---|---|")
-    for size, hexes, mb, name, label, walls, rss in rows:
+    # CPU time (user + system) is given for whole processes: on a shared machine it is
+    # what wall time would be without the other load. The read-alone rows time the read
+    # inside the process, so their CPU column is left empty.
+    print("| size | command | binary | runs | min s | median s | ns/hex (median) | CPU s (median) | peak RSS MB (median) | B/hex |")
+    print("|---|---|---|---|---|---|---|---|---|---|")
+    for size, hexes, mb, name, label, walls, rss, cpu in rows:
         med = statistics.median(walls)
         mrss = statistics.median(rss)
-        print("| %s (%d hexes, %.0f MB VTU) | `%s` | %s | %d | %.3f | %.3f | %.0f | %.0f | %.0f |" %
-              (size, hexes, mb, name, label, len(walls), min(walls), med, 1e9 * med / hexes, mrss, mrss * 2**20 / hexes))
+        c = "%.3f" % statistics.median(cpu) if cpu else ""
+        print("| %s (%d hexes, %.0f MB VTU) | `%s` | %s | %d | %.3f | %.3f | %.0f | %s | %.0f | %.0f |" %
+              (size, hexes, mb, name, label, len(walls), min(walls), med, 1e9 * med / hexes, c, mrss, mrss * 2**20 / hexes))
     print()
     for size, m in mesh_mb.items():
         print("%s: the mesh itself (HexMesh::memory_bytes() + attributes) is %.0f MB" % (size, m))
