@@ -33,6 +33,19 @@ TEST_CASE("VTU fixtures: ascii, inline base64, appended raw zlib, big-endian zli
   CHECK(ijk->is_int());
 }
 
+TEST_CASE("VTU files written by VTK 9.1's own writer", "[core][io][vtu]") {
+  // tests/data/io/vtk91_writer.py: two_hex_ascii.vtu read and written again by
+  // vtkXMLUnstructuredGridWriter in its layouts (appended raw + zlib with UInt64 headers,
+  // ParaView's default; appended raw with UInt32 headers; appended base64 + zlib; inline
+  // base64 with and without zlib). The same mesh and data must come back.
+  for (const char* name : {"vtk91_appended_zlib.vtu", "vtk91_appended_raw32.vtu", "vtk91_appended_b64_zlib.vtu",
+                           "vtk91_inline_zlib.vtu", "vtk91_inline.vtu"}) {
+    INFO(name);
+    check_fixture_data(read_mesh(fixture(name)));
+    truncation_sweep(read_text(fixture(name)), ".vtu", MeshFormat::Auto, 5);
+  }
+}
+
 TEST_CASE("VTU round trips: ascii, appended raw/base64, inline, each with and without zlib", "[core][io][vtu]") {
   const HexMesh m = attributed_lattice(4, 3, 2);
   struct Case {
