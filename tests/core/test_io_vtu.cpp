@@ -33,6 +33,19 @@ TEST_CASE("VTU fixtures: ascii, inline base64, appended raw zlib, big-endian zli
   CHECK(ijk->is_int());
 }
 
+TEST_CASE("VTU files written by VTK 9.1's own writer", "[core][io][vtu]") {
+  // tests/data/io/vtk91_writer.py: two_hex_ascii.vtu read and written again by
+  // vtkXMLUnstructuredGridWriter in its layouts (appended raw + zlib with UInt64 headers,
+  // ParaView's default; appended raw with UInt32 headers; appended base64 + zlib; inline
+  // base64 with and without zlib). The same mesh and data must come back.
+  for (const char* name : {"vtk91_appended_zlib.vtu", "vtk91_appended_raw32.vtu", "vtk91_appended_b64_zlib.vtu",
+                           "vtk91_inline_zlib.vtu", "vtk91_inline.vtu"}) {
+    INFO(name);
+    check_fixture_data(read_mesh(fixture(name)));
+    truncation_sweep(read_text(fixture(name)), ".vtu", MeshFormat::Auto, 5);
+  }
+}
+
 TEST_CASE("VTU round trips: ascii, appended raw/base64, inline, each with and without zlib", "[core][io][vtu]") {
   const HexMesh m = attributed_lattice(4, 3, 2);
   struct Case {
@@ -84,12 +97,12 @@ TEST_CASE("VTU malformed and truncated input fails cleanly", "[core][io][vtu][er
   };
   bad(ascii, "12 12</DataArray>", "12 10</DataArray>", "cell type 10");
   bad(ascii, "1 2 5 4 7 8 11 10", "1 2 5 4 7 8 11 12", "out of range");
-  bad(ascii, "NumberOfPoints=\"12\"", "NumberOfPoints=\"1000000000000\"", "cannot fit");
+  bad(ascii, "NumberOfPoints=\"12\"", "NumberOfPoints=\"1000000000\"", "cannot fit");
   bad(ascii, "NumberOfCells=\"2\"", "NumberOfCells=\"3\"", "entries");
   bad(ascii, "8 16</DataArray>", "8 15</DataArray>", "8 nodes");
   bad(ascii, "</Points>", "</Pointz>", "does not match");
   bad(ascii, "type=\"UnstructuredGrid\"", "type=\"PolyData\"", "UnstructuredGrid");
-  bad(ascii, "0.25 0.75", "0.25 x", "bad number");
+  bad(ascii, "0.25 0.75", "0.25 x", "bad value 'x'");
   bad(ascii, "<Cells>", "<Cellz>", "");
 
   // Corrupt the zlib payload of the appended fixture: the reader must report the array.
