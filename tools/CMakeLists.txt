@@ -1,15 +1,25 @@
-# tools/: the hexdual command-line tool and the benchmarks.
-file(GLOB cli_srcs CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/cli/*.cpp)
-add_executable(hexdual ${cli_srcs})
-target_include_directories(hexdual PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/cli)
-target_link_libraries(hexdual PRIVATE hexdual::core hexdual_warnings)
+# tools/: the hexdual command-line tool, the Python module, the fuzz targets and the
+# benchmarks.
+
+# The CLI's framework (arguments, JSON writer) and the JSON forms of the reports, shared by
+# the CLI and the Python module so that both give the same keys.
+add_library(hexdual_cli_common STATIC ${CMAKE_CURRENT_SOURCE_DIR}/cli/cli.cpp ${CMAKE_CURRENT_SOURCE_DIR}/cli/reports.cpp)
+target_include_directories(hexdual_cli_common PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/cli)
+target_link_libraries(hexdual_cli_common PUBLIC hexdual::core PRIVATE hexdual_warnings)
 foreach(layer dual templates refine)
   if(TARGET hexdual_${layer})
-    target_link_libraries(hexdual PRIVATE hexdual::${layer})
-    target_compile_definitions(hexdual PRIVATE HEXDUAL_HAVE_${layer})
+    target_link_libraries(hexdual_cli_common PUBLIC hexdual::${layer})
+    target_compile_definitions(hexdual_cli_common PUBLIC HEXDUAL_HAVE_${layer})
   endif()
 endforeach()
+
+file(GLOB cli_srcs CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/cli/cmd_*.cpp)
+add_executable(hexdual ${CMAKE_CURRENT_SOURCE_DIR}/cli/main.cpp ${cli_srcs})
+target_link_libraries(hexdual PRIVATE hexdual_cli_common hexdual_warnings)
 install(TARGETS hexdual RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+
+add_subdirectory(python)
+add_subdirectory(fuzz)
 
 if(HEXDUAL_BUILD_BENCH)
   find_package(benchmark QUIET)

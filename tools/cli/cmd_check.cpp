@@ -8,6 +8,7 @@
 #include <sstream>
 
 #include "cli.hpp"
+#include "reports.hpp"
 #include "hexdual/core/error.hpp"
 #include "hexdual/core/io.hpp"
 #include "hexdual/core/node_table.hpp"
@@ -34,58 +35,6 @@ constexpr const char* kHelp =
     "Exit status: 0 when conforming and nothing is inverted, 1 otherwise.\n";
 
 constexpr std::size_t kListMax = 100;
-
-template <class T, class F>
-void list(cli::Json& j, const std::string& key, const std::vector<T>& v, F&& fn) {
-  j.key(key).begin_array();
-  for (std::size_t i = 0; i < v.size() && i < kListMax; ++i) fn(v[i]);
-  j.end_array();
-}
-
-void half_face(cli::Json& j, HalfFaceId hf) {
-  j.begin_array().value(static_cast<long long>(hex_of(hf).idx())).value(local_face_of(hf)).end_array();
-}
-
-std::string to_json(const ConformityReport& r, bool kernel_refused) {
-  cli::Json j;
-  j.begin_object();
-  j.key("conforming").value(r.conforming);
-  j.key("dangling_chords").value(r.dangling_chords);
-  j.key("hanging_nodes").value(r.hanging_nodes);
-  j.key("faces_over_shared").value(r.faces_over_shared);
-  j.key("nonmanifold_boundary").value(r.nonmanifold_boundary());
-  j.key("boundary_euler").value(static_cast<long long>(r.boundary_euler));
-  j.key("inverted").value(r.inverted);
-  j.key("hexes").value(r.hexes);
-  j.key("vertices").value(r.vertices);
-  j.key("boundary_faces").value(r.boundary_faces);
-  j.key("boundary_components").value(r.boundary_components);
-  j.key("domain_boundary_euler").value(static_cast<long long>(r.domain_boundary_euler));
-  j.key("domain_boundary_components").value(r.domain_boundary_components);
-  j.key("nonmanifold_edges").value(r.nonmanifold_edges);
-  j.key("nonmanifold_vertices").value(r.nonmanifold_vertices);
-  j.key("orientation_conflicts").value(r.orientation_conflicts);
-  j.key("interface_faces").value(r.interface_faces);
-  j.key("patterns_2x2").value(r.patterns_2x2);
-  j.key("patterns_3x3").value(r.patterns_3x3);
-  j.key("coincident_pairs").value(r.coincident_pairs);
-  j.key("unmatched_faces").value(r.unmatched_faces);
-  j.key("chords").value(r.chords);
-  j.key("kernel_refused").value(kernel_refused);
-  // Faces as [hex, local face]; edges as [vertex, vertex].
-  list(j, "hanging_node_list", r.hanging_node_list, [&](VertexId v) { j.value(static_cast<long long>(v.idx())); });
-  list(j, "dangling_chord_ends", r.dangling_chord_ends, [&](HalfFaceId hf) { half_face(j, hf); });
-  list(j, "unmatched_list", r.unmatched_list, [&](HalfFaceId hf) { half_face(j, hf); });
-  list(j, "over_shared_list", r.over_shared_list, [&](HalfFaceId hf) { half_face(j, hf); });
-  list(j, "orientation_conflict_list", r.orientation_conflict_list, [&](HalfFaceId hf) { half_face(j, hf); });
-  list(j, "nonmanifold_edge_list", r.nonmanifold_edge_list, [&](const std::array<VertexId, 2>& e) {
-    j.begin_array().value(static_cast<long long>(e[0].idx())).value(static_cast<long long>(e[1].idx())).end_array();
-  });
-  list(j, "nonmanifold_vertex_list", r.nonmanifold_vertex_list, [&](VertexId v) { j.value(static_cast<long long>(v.idx())); });
-  list(j, "inverted_list", r.inverted_list, [&](HexId h) { j.value(static_cast<long long>(h.idx())); });
-  j.end_object();
-  return j.str();
-}
 
 template <class T, class F>
 std::string ids(const std::vector<T>& v, F&& fn) {
@@ -134,19 +83,8 @@ int run(int argc, char** argv) {
   if (args.positional().size() != 1) throw cli::UsageError("expected one MESH");
   const std::string& path = args.positional()[0];
 
-  ConformityReport r;
-  bool refused = false;
-  try {
-    r = check_conformity(is_node_table_path(path) ? read_node_table(path).mesh : read_mesh(path));
-  } catch (const TopologyError& e) {
-    if (e.kind() != TopologyError::Kind::FaceOverShared && e.kind() != TopologyError::Kind::InconsistentOrientation)
-      throw;
-    if (is_node_table_path(path)) throw;
-    const RawMesh raw = read_raw_mesh(path);
-    r = check_cells(raw.points, raw.cells);
-    refused = true;
-  }
-  if (args.has("json")) std::cout << to_json(r, refused) << '\n';
+  const auto [r, refused] = cli::check_file(path);
+  if (args.has("json")) std::cout << cli::conformity_json(r, refused, kListMax) << '\n';
   else human(path, r, refused);
   return r.conforming && r.inverted == 0 ? 0 : 1;
 }

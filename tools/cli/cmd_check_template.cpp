@@ -6,6 +6,7 @@
 #include <sstream>
 
 #include "cli.hpp"
+#include "reports.hpp"
 #include "hexdual/templates/checker.hpp"
 
 namespace hexdual::cli {
@@ -47,148 +48,6 @@ constexpr const char* kHelp =
 
 constexpr std::size_t kListMax = 200;
 
-std::string pattern_text(const TemplateReport& r) {
-  if (r.pattern) return to_bits(*r.pattern);
-  return format_coarse_edges(r.measured_edges);
-}
-
-void id_list(Json& j, const std::vector<std::uint32_t>& v) {
-  j.begin_array();
-  for (std::uint32_t x : v) j.value(static_cast<long long>(x));
-  j.end_array();
-}
-
-void cell_json(Json& j, const std::array<int, 3>& c) { j.begin_array().value(c[0]).value(c[1]).value(c[2]).end_array(); }
-
-std::string to_json(const std::string& path, const TemplateReport& r) {
-  Json j;
-  j.begin_object();
-  j.key("file").value(path);
-  j.key("valid").value(r.valid);
-  j.key("reasons").begin_array();
-  for (const auto& s : r.reasons) j.value(s);
-  j.end_array();
-  j.key("pattern");
-  if (r.geometry_checked) j.value(pattern_text(r));
-  else j.null();
-  j.key("equivalent_to");
-  if (r.equivalent_to.empty()) j.null();
-  else j.value(r.equivalent_to);
-  j.key("symmetry").value(r.symmetry);
-  j.key("notes").begin_array();
-  for (const auto& s : r.notes) j.value(s);
-  j.end_array();
-  j.key("kernel_ok").value(r.kernel_ok);
-  j.key("geometry_checked").value(r.geometry_checked);
-  j.key("missing_positions").value(r.missing_positions);
-  j.key("block");
-  cell_json(j, r.block);
-  j.key("hexes").value(r.hexes);
-  j.key("vertices").value(r.vertices);
-  j.key("boundary_quads").value(r.boundary_quads);
-  j.key("volume").value(r.volume);
-  j.key("block_volume").value(r.block_volume);
-  j.key("interior_boundary_faces").value(r.interior_boundary_faces.size());
-  j.key("parity").begin_object();
-  j.key("even").value(r.parity_even);
-  j.key("block_boundary_quads").value(r.block_boundary_quads);
-  j.key("figure_quads").value(r.figure_quads);
-  j.key("faces_valid").value(r.faces_valid);
-  j.end_object();
-  j.key("conformity").begin_object();
-  j.key("conforming").value(r.conformity.conforming);
-  j.key("boundary_euler").value(static_cast<long long>(r.conformity.boundary_euler));
-  j.key("boundary_components").value(r.conformity.boundary_components);
-  j.key("nonmanifold_boundary").value(r.conformity.nonmanifold_boundary());
-  j.key("hanging_nodes").value(r.conformity.hanging_nodes);
-  j.key("dangling_chords").value(r.conformity.dangling_chords);
-  j.key("faces_over_shared").value(r.conformity.faces_over_shared);
-  j.key("orientation_conflicts").value(r.conformity.orientation_conflicts);
-  j.end_object();
-  j.key("faces").begin_array();
-  for (const auto& f : r.faces) {
-    j.begin_object();
-    j.key("side").value(side_name(f.side));
-    j.key("cell");
-    cell_json(j, f.cell);
-    j.key("split_edges").value(f.split_edges);
-    j.key("pattern").value(std::string(to_string(f.pattern)));
-    j.key("quads").value(f.quads);
-    j.key("figure_a1").value(f.matches_figure);
-    j.key("off_lattice_nodes").value(f.off_lattice_nodes);
-    j.key("chords").value(f.chords);
-    j.key("sheets");
-    id_list(j, f.sheets);
-    j.end_object();
-  }
-  j.end_array();
-  j.key("signature").begin_object();
-  j.key("sheets").value(r.sheets);
-  j.key("closed_sheets").value(r.closed_sheets);
-  j.key("chords").value(r.chords);
-  j.key("closed_chords").value(r.closed_chords);
-  j.key("sides").begin_array();
-  for (const auto& s : r.sides) {
-    j.begin_object();
-    j.key("side").value(side_name(s.side));
-    j.key("quads").value(s.quads);
-    j.key("chord_ends").value(s.quads);
-    j.key("chords").value(s.chords);
-    j.key("sheets");
-    id_list(j, s.sheets);
-    j.end_object();
-  }
-  j.end_array();
-  j.key("sheet_list").begin_array();
-  for (std::size_t i = 0; i < r.sheet_list.size() && i < kListMax; ++i) {
-    const auto& s = r.sheet_list[i];
-    j.begin_object();
-    j.key("id").value(static_cast<long long>(s.id));
-    j.key("closed").value(!s.open);
-    j.key("self_intersecting").value(s.self_intersecting);
-    j.key("hexes").value(static_cast<long long>(s.hexes));
-    j.key("sides").begin_array();
-    for (int side : s.sides) j.value(side_name(side));
-    j.end_array();
-    j.end_object();
-  }
-  j.end_array();
-  j.key("chord_list").begin_array();
-  for (std::size_t i = 0; i < r.chord_list.size() && i < kListMax; ++i) {
-    const auto& c = r.chord_list[i];
-    j.begin_object();
-    j.key("id").value(static_cast<long long>(c.id));
-    j.key("closed").value(c.closed);
-    j.key("hexes").value(static_cast<long long>(c.length));
-    j.key("ends").begin_array();
-    if (!c.closed)
-      for (int e : c.ends) j.value(r.geometry_checked ? side_name(e) : "unknown");
-    j.end_array();
-    j.end_object();
-  }
-  j.end_array();
-  j.end_object();
-  j.key("quality").begin_object();
-  j.key("elements").value(r.quality.elements);
-  j.key("ave").value(r.quality.ave);
-  j.key("std").value(r.quality.std);
-  j.key("min").value(r.quality.min);
-  j.key("max").value(r.quality.max);
-  j.key("inverted").value(r.inverted.size());
-  j.key("flat").value(r.flat.size());
-  j.key("degenerate").value(r.degenerate.size());
-  j.key("undefined").value(r.quality.undefined);
-  j.end_object();
-  j.key("inverted").begin_array();
-  for (std::size_t i = 0; i < r.inverted.size() && i < kListMax; ++i) j.value(static_cast<long long>(r.inverted[i].idx()));
-  j.end_array();
-  j.key("flat").begin_array();
-  for (std::size_t i = 0; i < r.flat.size() && i < kListMax; ++i) j.value(static_cast<long long>(r.flat[i].idx()));
-  j.end_array();
-  j.end_object();
-  return j.str();
-}
-
 std::string sides_str(const std::vector<int>& sides) {
   std::string s;
   for (int x : sides) {
@@ -210,7 +69,7 @@ void human(const std::string& path, const TemplateReport& r) {
   for (const auto& s : r.notes) os << "note: " << s << '\n';
   if (!r.kernel_ok) return;
   if (r.geometry_checked) {
-    const std::string p = pattern_text(r);
+    const std::string p = template_pattern_text(r);
     os << "pattern: " << (p.empty() ? "(no split edge)" : p) << "  (" << r.measured_edges.size()
        << " split coarse edges; Figure A-1 quads " << r.figure_quads << ", block boundary quads "
        << r.block_boundary_quads << ", parity " << (r.parity_even ? "even" : "ODD") << ")\n";
@@ -280,7 +139,7 @@ int run(int argc, char** argv) {
     }
   }
   const TemplateReport r = check_hand_template_file(path, opt);
-  if (args.has("json")) std::cout << to_json(path, r) << '\n';
+  if (args.has("json")) std::cout << template_report_json(path, r, kListMax) << '\n';
   else human(path, r);
   return r.valid ? 0 : 1;
 }

@@ -1,11 +1,11 @@
 // hexdual dual: the sheets and chords of a mesh with their classification, as a table or
 // JSON, and optionally every sheet (and the boundary) exported as a surface file.
 #include <cstdio>
-#include <filesystem>
 #include <iostream>
 #include <sstream>
 
 #include "cli.hpp"
+#include "reports.hpp"
 #include "hexdual/core/io.hpp"
 #include "hexdual/core/node_table.hpp"
 #include "hexdual/dual/dual.hpp"
@@ -41,26 +41,6 @@ HexMesh load(const cli::Args& args, const std::string& path) {
   return read_mesh(path, args.has("format") ? format_from_name(*args.get("format")) : MeshFormat::Auto);
 }
 
-void export_sheets(const HexMesh& mesh, const DualStructure& d, const std::string& dir, const std::string& ext) {
-  std::error_code ec;
-  std::filesystem::create_directories(dir, ec);
-  if (ec) throw Error(dir + ": cannot create directory: " + ec.message());
-  std::vector<SheetId> all;
-  for (std::uint32_t s = 0; s < d.n_sheets(); ++s) {
-    const SheetId sid(s);
-    all.push_back(sid);
-    write_surface(sheet_surface(mesh, d, sid), (std::filesystem::path(dir) / ("sheet_" + std::to_string(s) + "." + ext)).string());
-  }
-  write_surface(boundary_surface(mesh), (std::filesystem::path(dir) / ("boundary." + ext)).string());
-  write_sheets_vtk(mesh, d, all, (std::filesystem::path(dir) / "sheets.vtk").string());
-}
-
-void histogram_json(cli::Json& j, const std::vector<std::uint64_t>& h) {
-  j.begin_array();
-  for (std::uint64_t v : h) j.value(static_cast<long long>(v));
-  j.end_array();
-}
-
 int run(int argc, char** argv) {
   const cli::Args args(argc, argv, {});
   if (args.help()) return cli::print_help(kHelp);
@@ -78,59 +58,20 @@ int run(int argc, char** argv) {
     std::fflush(stdout);
     std::streambuf* saved = std::cout.rdbuf(std::cerr.rdbuf());
     try {
-      export_sheets(mesh, d, *dir, ext);
+      cli::export_sheets(mesh, d, *dir, ext);
     } catch (...) {
       std::cout.rdbuf(saved);
       throw;
     }
     std::cout.rdbuf(saved);
   }
+  if (args.has("json")) {
+    std::cout << cli::dual_json(d, val) << '\n';
+    return 0;
+  }
   std::size_t closed_sheets = 0, closed_chords = 0;
   for (const Sheet& s : d.sheets()) closed_sheets += s.closed() ? 1 : 0;
   for (const Chord& c : d.chords()) closed_chords += c.closed ? 1 : 0;
-
-  if (args.has("json")) {
-    cli::Json j;
-    j.begin_object();
-    j.key("sheets").value(d.n_sheets()).key("chords").value(d.n_chords());
-    j.key("closed_sheets").value(closed_sheets).key("closed_chords").value(closed_chords);
-    j.key("singular_edges").value(val.singular.size());
-    j.key("valence_histogram").begin_object();
-    j.key("interior");
-    histogram_json(j, val.interior_histogram);
-    j.key("boundary");
-    histogram_json(j, val.boundary_histogram);
-    j.end_object();
-    j.key("sheet_list").begin_array();
-    for (std::uint32_t i = 0; i < d.n_sheets(); ++i) {
-      const Sheet& s = d.sheet(SheetId(i));
-      j.begin_object();
-      j.key("id").value(static_cast<long long>(i)).key("edges").value(static_cast<long long>(s.n_edges));
-      j.key("faces").value(static_cast<long long>(s.n_faces)).key("hexes").value(static_cast<long long>(s.n_hexes));
-      j.key("closed").value(s.closed()).key("self_intersecting").value(s.self_intersecting);
-      j.key("self_touching").value(s.self_touching).key("orientable").value(s.orientable);
-      j.key("manifold").value(s.manifold).key("euler").value(static_cast<long long>(s.euler));
-      j.key("boundary_loops").value(static_cast<long long>(s.boundary_loops));
-      j.key("genus");
-      if (s.orientable) j.value(s.genus);
-      else j.null().key("crosscaps").value(s.crosscaps);
-      j.end_object();
-    }
-    j.end_array();
-    j.key("chord_list").begin_array();
-    for (std::uint32_t i = 0; i < d.n_chords(); ++i) {
-      const Chord& c = d.chord(ChordId(i));
-      j.begin_object();
-      j.key("id").value(static_cast<long long>(i)).key("hexes").value(static_cast<long long>(c.length));
-      j.key("closed").value(c.closed).key("self_intersecting").value(c.self_intersecting);
-      j.key("sheets").begin_array().value(static_cast<long long>(c.sheets[0].idx())).value(static_cast<long long>(c.sheets[1].idx())).end_array();
-      j.end_object();
-    }
-    j.end_array();
-    j.end_object();
-    std::cout << j.str() << '\n';
-    return 0;
-  }
 
   std::ostringstream os;
   os << path << ": " << mesh.n_hexes() << " hexes, " << d.n_sheets() << " sheets (" << closed_sheets << " closed), "

@@ -4,6 +4,7 @@
 #include <sstream>
 
 #include "cli.hpp"
+#include "reports.hpp"
 #include "hexdual/core/grid.hpp"
 #include "hexdual/core/io.hpp"
 #include "hexdual/core/node_table.hpp"
@@ -44,31 +45,12 @@ int run(int argc, char** argv) {
   } else {
     mesh = read_mesh(path, args.has("format") ? format_from_name(*args.get("format")) : MeshFormat::Auto);
   }
-  const BoundingBox bb = bounding_box(mesh.points());
-  const auto structured = recognise_structured(mesh);
-
   if (args.has("json")) {
-    cli::Json j;
-    j.begin_object();
-    j.key("hexes").value(mesh.n_hexes()).key("vertices").value(mesh.n_vertices());
-    j.key("faces").value(mesh.n_faces()).key("edges").value(mesh.n_edges());
-    j.key("boundary_faces").value(mesh.n_boundary_faces());
-    j.key("bbox");
-    if (bb.empty()) {
-      j.null();
-    } else {
-      j.begin_array();
-      for (const Vec3& p : {bb.min, bb.max}) j.begin_array().value(p.x).value(p.y).value(p.z).end_array();
-      j.end_array();
-    }
-    j.key("structured");
-    if (structured) j.begin_array().value((*structured)[0]).value((*structured)[1]).value((*structured)[2]).end_array();
-    else j.null();
-    if (table) j.key("complete_hexes").value(complete).key("nodes_without_coordinates").value(no_coords);
-    j.end_object();
-    std::cout << j.str() << '\n';
+    std::cout << cli::info_json(mesh, table ? std::optional(std::pair(complete, no_coords)) : std::nullopt) << '\n';
     return 0;
   }
+  const BoundingBox bb = bounding_box(mesh.points());
+  const auto structured = recognise_structured(mesh);
   std::ostringstream os;
   os << path << ": " << mesh.n_hexes() << " hexes, " << mesh.n_vertices() << " vertices, " << mesh.n_faces()
      << " faces, " << mesh.n_edges() << " edges, " << mesh.n_boundary_faces() << " boundary faces\n";

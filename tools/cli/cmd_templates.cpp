@@ -8,6 +8,7 @@
 #include <string>
 
 #include "cli.hpp"
+#include "reports.hpp"
 #include "hexdual/core/io.hpp"
 #include "hexdual/core/quality.hpp"
 #include "hexdual/templates/enumerate.hpp"
@@ -44,40 +45,7 @@ int run_enumerate(const Args& args) {
   args.allow({});
   const templates::Enumeration en = templates::enumerate_patterns();
   if (args.has("json")) {
-    Json j;
-    j.begin_object();
-    j.key("masks").value(en.masks);
-    j.key("valid_face_masks").value(en.valid_face_masks);
-    j.key("valid_face_classes").value(en.valid_face_classes);
-    j.key("odd_parity").value(en.odd_parity);
-    j.key("acceptable").value(en.acceptable);
-    j.key("filled").value(en.filled);
-    j.key("classes").begin_array();
-    for (const auto& c : en.classes) {
-      j.begin_object();
-      j.key("pattern").value(templates::to_bits(templates::SplitPattern(c.representative)));
-      j.key("mask").value(static_cast<int>(c.representative));
-      j.key("orbit").value(c.orbit_size);
-      j.key("split_edges").value(c.split_edges);
-      j.key("faces").begin_object();
-      j.key("none").value(c.face_counts[0]);
-      j.key("opposite").value(c.face_counts[1]);
-      j.key("adjacent").value(c.face_counts[2]);
-      j.key("all").value(c.face_counts[3]);
-      j.end_object();
-      j.key("boundary_quads").value(c.boundary_quads);
-      j.key("parity").value(c.even ? "even" : "odd");
-      j.key("acceptable").value(c.even && c.representative != 0);
-      j.key("trace_loops").value(c.trace_loops);
-      j.key("label").value(c.label);
-      j.key("name").value(c.design_name);
-      j.key("filled").value(c.filled);
-      j.key("template").value(c.template_name);
-      j.end_object();
-    }
-    j.end_array();
-    j.end_object();
-    std::cout << j.str() << '\n';
+    std::cout << enumeration_json(en) << '\n';
     return 0;
   }
   std::cout << "pattern       edges orbit none opp adj all quads parity loops label name / template\n";
@@ -102,32 +70,7 @@ int run_list(const Args& args) {
   args.allow({});
   const auto lib = templates::default_library();
   if (args.has("json")) {
-    Json j;
-    j.begin_object().key("templates").begin_array();
-    for (const auto& t : lib) {
-      const QualityTable q = quality_table(t.mesh());
-      j.begin_object();
-      j.key("name").value(t.name);
-      j.key("family").value(t.family);
-      j.key("label").value(t.label);
-      j.key("hexes").value(t.hexes.size());
-      j.key("vertices").value(t.points.size());
-      j.key("pattern").value(templates::to_bits(t.pattern));
-      j.key("min").value(q.min);
-      j.key("ave").value(q.ave);
-      j.key("std").value(q.std);
-      j.key("max").value(q.max);
-      j.key("directional_edges").begin_array();
-      for (int e : t.directional_edges) j.value(e);
-      j.end_array();
-      j.key("directional_nodes").begin_array();
-      for (int c : t.directional_nodes) j.value(c);
-      j.end_array();
-      j.key("sheets").value(t.sheets.size());
-      j.end_object();
-    }
-    j.end_array().end_object();
-    std::cout << j.str() << '\n';
+    std::cout << template_list_json(lib) << '\n';
     return 0;
   }
   std::cout << "name            family        label hexes vertices pattern       min     ave\n";

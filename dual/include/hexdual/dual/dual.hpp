@@ -171,6 +171,11 @@ class DualStructure {
   /// The two sheets crossing a half-face's face: those of the two axes tangent to it,
   /// in increasing axis order (may be equal).
   [[nodiscard]] std::array<SheetId, 2> sheets_of(HalfFaceId hf) const;
+  /// The arrays behind sheet_of and chord_of, for views without copies (the Python
+  /// module's hex_sheets, hex_chords, edge_sheets): 3 ids per hex, entry 3*h+axis; one per edge.
+  [[nodiscard]] std::span<const std::uint32_t> hex_sheet_ids() const { return {hex_sheet_.data(), hex_sheet_.size()}; }
+  [[nodiscard]] std::span<const std::uint32_t> hex_chord_ids() const { return {hex_chord_.data(), hex_chord_.size()}; }
+  [[nodiscard]] std::span<const std::uint32_t> edge_sheet_ids() const { return {edge_sheet_.data(), edge_sheet_.size()}; }
 
   // ---- per sheet (CSR lists, ascending ids) ----
   [[nodiscard]] std::span<const EdgeId> sheet_edges(SheetId s) const { return csr(sheet_edge_off_, sheet_edges_, s.idx()); }

@@ -1,0 +1,59 @@
+// The JSON forms of hexdual's reports, one place for the keys that scripts rely on (the
+// README's JSON-keys table): the CLI prints them with --json and the Python module returns
+// them as dicts (json.loads of the same text), so both always agree.
+#pragma once
+
+#include <cstddef>
+#include <optional>
+#include <span>
+#include <string>
+#include <utility>
+
+#include "hexdual/core/hex_mesh.hpp"
+
+#include "hexdual/dual/conformity.hpp"
+#include "hexdual/dual/dual.hpp"
+
+#ifdef HEXDUAL_HAVE_templates
+#include "hexdual/templates/checker.hpp"
+#include "hexdual/templates/enumerate.hpp"
+#include "hexdual/templates/template.hpp"
+#endif
+
+namespace hexdual::cli {
+
+/// `hexdual info --json`: counts, bounding box, structured block; for a node table also
+/// complete_hexes and nodes_without_coordinates (`table` = those two numbers).
+[[nodiscard]] std::string info_json(const HexMesh& mesh, std::optional<std::pair<std::size_t, std::size_t>> table);
+
+/// What `hexdual check` checks for a file: check_conformity of the mesh (a node table for
+/// ".txt"), or, when the kernel refuses the file for a face used three times or mirrored
+/// neighbours, check_cells of its raw cells (second = true then).
+[[nodiscard]] std::pair<ConformityReport, bool> check_file(const std::string& path);
+
+/// `hexdual check --json`: the conformity report; id lists are cut at `list_max` entries.
+/// kernel_refused: the file was checked as raw cells (check_cells) because the kernel
+/// refused it.
+[[nodiscard]] std::string conformity_json(const ConformityReport& r, bool kernel_refused, std::size_t list_max);
+
+/// `hexdual dual --json`: counts, valence histograms, and every sheet's and chord's record.
+[[nodiscard]] std::string dual_json(const DualStructure& d, const EdgeValences& valences);
+
+/// `hexdual dual --export-sheets DIR`: DIR/sheet_<id>.<ext> for every sheet, DIR/boundary.<ext>
+/// and DIR/sheets.vtk (all sheets, cell data sheet_id); ext is obj, ply, off or vtk.
+void export_sheets(const HexMesh& mesh, const DualStructure& d, const std::string& dir, const std::string& ext);
+
+#ifdef HEXDUAL_HAVE_templates
+/// `hexdual check-template --json` for the file `path`; lists cut at `list_max` entries.
+[[nodiscard]] std::string template_report_json(const std::string& path, const templates::TemplateReport& r,
+                                               std::size_t list_max);
+/// The measured pattern in the --pattern syntax of the block: 12 bits for a 1x1x1 block,
+/// else the split coarse edges "x@i,j,k;...".
+[[nodiscard]] std::string template_pattern_text(const templates::TemplateReport& r);
+/// `hexdual templates list --json`: every template with its quality on the unit cube.
+[[nodiscard]] std::string template_list_json(std::span<const templates::Template> library);
+/// `hexdual templates enumerate --json`: the Appendix A enumeration.
+[[nodiscard]] std::string enumeration_json(const templates::Enumeration& en);
+#endif
+
+}  // namespace hexdual::cli

@@ -1,0 +1,84 @@
+// Shared pieces of the Python module: NumPy conversions (views without copies where the
+// layout allows), JSON reports as dicts, and the per-layer registration functions.
+//
+// Layout contracts the views rely on (checked by static_asserts in convert.cpp):
+// Vec3 is three packed doubles, HexCell eight packed uint32, and the id handles one uint32.
+#pragma once
+
+#include <pybind11/numpy.h>
+#include <pybind11/pybind11.h>
+#include <pybind11/stl.h>
+
+#include <cstdint>
+#include <span>
+#include <string>
+#include <vector>
+
+#include "hexdual/core/attributes.hpp"
+#include "hexdual/core/geometry.hpp"
+#include "hexdual/core/hex_mesh.hpp"
+
+namespace py = pybind11;
+
+namespace hexdual::python {
+
+/// A read-only (or writable) NumPy view of `count` rows of `cols` T at `data`, keeping
+/// `owner` alive while the array lives. cols == 0 gives a 1-D array.
+template <class T>
+py::array view(const T* data, std::size_t count, std::size_t cols, py::handle owner, bool writable = false) {
+  std::vector<py::ssize_t> shape{static_cast<py::ssize_t>(count)};
+  std::vector<py::ssize_t> strides{static_cast<py::ssize_t>(sizeof(T) * (cols ? cols : 1))};
+  if (cols) {
+    shape.push_back(static_cast<py::ssize_t>(cols));
+    strides.push_back(static_cast<py::ssize_t>(sizeof(T)));
+  }
+  py::array a(py::dtype::of<T>(), shape, strides, data, owner);
+  if (!writable) a.attr("setflags")(py::arg("write") = false);
+  return a;
+}
+
+/// A NumPy array that takes over `v` (no copy): rows of `cols` values (0: 1-D).
+template <class T>
+py::array take(std::vector<T>&& v, std::size_t cols = 0) {
+  auto* heap = new std::vector<T>(std::move(v));
+  py::capsule owner(heap, [](void* p) { delete static_cast<std::vector<T>*>(p); });
+  const std::size_t n = cols ? heap->size() / cols : heap->size();
+  return view<T>(heap->data(), n, cols, owner, true);
+}
+
+/// Ids (EdgeId, HexId, ... or plain uint32) as a new uint32 array.
+template <class H>
+py::array ids(std::span<const H> v) {
+  std::vector<std::uint32_t> out(v.size());
+  for (std::size_t i = 0; i < v.size(); ++i) {
+    if constexpr (std::is_same_v<H, std::uint32_t>) out[i] = v[i];
+    else out[i] = v[i].idx();
+  }
+  return take(std::move(out));
+}
+template <class H>
+py::array ids(const std::vector<H>& v) {
+  return ids(std::span<const H>(v));
+}
+
+/// Points from an (n,3) array of numbers (copied into the kernel's layout).
+std::vector<Vec3> points_from(const py::handle& points);
+/// Cells from an (m,8) array of non-negative integers below 2^32 (copied).
+std::vector<HexCell> cells_from(const py::handle& cells);
+/// Hex ids (or other uint32 ids) from a sequence or 1-D array of non-negative integers.
+std::vector<std::uint32_t> index_list(const py::handle& values, const char* what);
+/// One attribute from an array of n or (n,k) numbers: integer dtypes become int32 (range
+/// checked), others float64.
+Attribute attribute_from(const std::string& name, const py::handle& values, std::size_t entities);
+/// An attribute as a new NumPy array: (n,) for one component, (n,k) otherwise.
+py::array attribute_array(const Attribute& a);
+/// All attributes of a set (or a list) as a dict name -> array.
+py::dict attribute_dict(std::span<const Attribute> attrs);
+
+/// json.loads(text): the CLI's --json reports as Python objects.
+py::object json_loads(const std::string& text);
+
+/// Registers hexdual.Error and its subclasses and translates the C++ exceptions to them.
+void register_errors(py::module_& m);
+
+}  // namespace hexdual::python

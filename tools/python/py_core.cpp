@@ -1,0 +1,399 @@
+// hexdual's core layer for Python: the hex mesh kernel (hexdual.Mesh), file formats, box
+// and terrain grids, and the scaled Jacobian quality.
+#include <optional>
+
+#include "hexdual/core/dem.hpp"
+#include "hexdual/core/error.hpp"
+#include "hexdual/core/grid.hpp"
+#include "hexdual/core/io.hpp"
+#include "hexdual/core/node_table.hpp"
+#include "hexdual/core/quality.hpp"
+#include "hexdual_py.hpp"
+#include "reports.hpp"
+
+namespace hexdual::python {
+namespace {
+
+constexpr const char* kMeshDoc =
+    "A hex mesh: points, 8-node cells in VTK corner order, and the half-face topology built on them "
+    "(C++ hexdual::HexMesh, core/include/hexdual/core/hex_mesh.hpp).\n\n"
+    "Mesh(points, cells, cell_data=None, point_data=None)\n"
+    "  points: (n, 3) numbers; cells: (m, 8) vertex ids (uint32 is taken as it is, other integer\n"
+    "  types are range-checked); cell_data / point_data: dicts name -> (m,) or (m, k) arrays\n"
+    "  (integer arrays are stored as int32, others as float64).\n"
+    "The topology is built in O(n). Refused with hexdual.TopologyError naming the hex: a vertex id\n"
+    "out of range, a vertex repeated within a hex, a face used by more than two hexes, two hexes\n"
+    "seeing a shared face with the same orientation. Inverted hexes are accepted (quality reports\n"
+    "them). Points and cells are copied once into the kernel; .points and .cells are views of it.";
+
+MeshFormat format_arg(const std::optional<std::string>& name) {
+  return name ? format_from_name(*name) : MeshFormat::Auto;
+}
+
+VtuBinary vtu_binary_arg(const std::string& s) {
+  if (s == "appended_raw" || s == "appended-raw") return VtuBinary::AppendedRaw;
+  if (s == "appended_base64" || s == "appended-base64") return VtuBinary::AppendedBase64;
+  if (s == "inline") return VtuBinary::Inline;
+  throw py::value_error("vtu_binary must be 'appended_raw', 'appended_base64' or 'inline', not '" + s + "'");
+}
+
+HexMesh make_mesh(const py::handle& points, const py::handle& cells, const py::object& cell_data,
+                  const py::object& point_data) {
+  HexMesh mesh(points_from(points), cells_from(cells));
+  if (!cell_data.is_none())
+    for (auto [k, v] : cell_data.cast<py::dict>())
+      mesh.hex_attributes().insert(attribute_from(k.cast<std::string>(), v, mesh.n_hexes()));
+  if (!point_data.is_none())
+    for (auto [k, v] : point_data.cast<py::dict>())
+      mesh.vertex_attributes().insert(attribute_from(k.cast<std::string>(), v, mesh.n_vertices()));
+  return mesh;
+}
+
+py::dict quality_dict(const QualityTable& t) {
+  py::dict d;
+  d["elements"] = t.elements;
+  d["ave"] = t.ave;
+  d["std"] = t.std;
+  d["min"] = t.min;
+  d["max"] = t.max;
+  d["inverted"] = t.inverted;
+  d["degenerate"] = t.degenerate;
+  d["undefined"] = t.undefined;
+  return d;
+}
+
+QualityTable table_from_dict(const py::dict& d) {
+  QualityTable t;
+  t.elements = d["elements"].cast<std::size_t>();
+  t.ave = d["ave"].cast<double>();
+  t.std = d["std"].cast<double>();
+  t.min = d["min"].cast<double>();
+  t.max = d["max"].cast<double>();
+  return t;
+}
+
+/// Values from a Mesh (its scaled Jacobians) or from a 1-D array of numbers.
+std::vector<double> values_of(const py::object& x) {
+  if (py::isinstance<HexMesh>(x)) return scaled_jacobians(x.cast<const HexMesh&>());
+  const auto a = py::array_t<double, py::array::c_style | py::array::forcecast>::ensure(
+      py::module_::import("numpy").attr("asarray")(x));
+  if (!a || a.ndim() != 1) throw py::value_error("expected a Mesh or a 1-D array of values");
+  return {a.data(), a.data() + a.size()};
+}
+
+py::dict histogram_dict(const QualityHistogram& h) {
+  py::dict d;
+  d["lo"] = h.lo;
+  d["hi"] = h.hi;
+  std::vector<std::int64_t> counts(h.counts.begin(), h.counts.end());
+  d["counts"] = take(std::move(counts));
+  d["below"] = h.below;
+  d["above"] = h.above;
+  return d;
+}
+
+}  // namespace
+
+void register_core(py::module_& m) {
+  py::class_<HexMesh> mesh(m, "Mesh", kMeshDoc);
+  mesh.def(py::init(&make_mesh), py::arg("points"), py::arg("cells"), py::arg("cell_data") = py::none(),
+           py::arg("point_data") = py::none());
+  mesh.def_property_readonly(
+      "points", [](py::object self) {
+        auto& me = self.cast<HexMesh&>();
+        return view(&me.points_mutable().data()->x, me.n_vertices(), 3, self, true);
+      },
+      "(n, 3) float64 view of the vertex positions (no copy; writable: positions may be edited "
+      "freely, the topology is not affected).");
+  mesh.def_property_readonly(
+      "cells", [](py::object self) {
+        const auto& me = self.cast<const HexMesh&>();
+        return view(me.cells().data()->data(), me.n_hexes(), 8, self);
+      },
+      "(m, 8) uint32 read-only view of the cells' vertex ids, VTK corner order (no copy).");
+  mesh.def_property_readonly("n_vertices", &HexMesh::n_vertices);
+  mesh.def_property_readonly("n_hexes", &HexMesh::n_hexes);
+  mesh.def_property_readonly("n_faces", &HexMesh::n_faces, "Distinct faces (a shared face once).");
+  mesh.def_property_readonly("n_edges", &HexMesh::n_edges);
+  mesh.def_property_readonly("n_boundary_faces", &HexMesh::n_boundary_faces);
+  mesh.def("__len__", &HexMesh::n_hexes);
+  mesh.def("__repr__", [](const HexMesh& me) {
+    return "<hexdual.Mesh: " + std::to_string(me.n_hexes()) + " hexes, " + std::to_string(me.n_vertices()) + " vertices>";
+  });
+  mesh.def_property_readonly(
+      "cell_data", [](const HexMesh& me) { return attribute_dict(me.hex_attributes().all()); },
+      "The hex attributes (cell data) as a dict name -> array ((m,) or (m, k); copies). Grids carry "
+      "'ijk' (3 int32 per hex).");
+  mesh.def_property_readonly(
+      "point_data", [](const HexMesh& me) { return attribute_dict(me.vertex_attributes().all()); },
+      "The vertex attributes (point data) as a dict name -> array (copies).");
+  mesh.def(
+      "set_cell_data",
+      [](HexMesh& me, const std::string& name, const py::handle& values) {
+        me.hex_attributes().remove(name);
+        me.hex_attributes().insert(attribute_from(name, values, me.n_hexes()));
+      },
+      py::arg("name"), py::arg("values"),
+      "Adds or replaces the hex attribute `name`: one row per hex, integers stored as int32, other "
+      "numbers as float64. Written as cell data by write().");
+  mesh.def(
+      "set_point_data",
+      [](HexMesh& me, const std::string& name, const py::handle& values) {
+        me.vertex_attributes().remove(name);
+        me.vertex_attributes().insert(attribute_from(name, values, me.n_vertices()));
+      },
+      py::arg("name"), py::arg("values"), "Adds or replaces the vertex attribute `name` (see set_cell_data).");
+  mesh.def(
+      "remove_cell_data", [](HexMesh& me, const std::string& name) { me.hex_attributes().remove(name); },
+      py::arg("name"));
+  mesh.def(
+      "remove_point_data", [](HexMesh& me, const std::string& name) { me.vertex_attributes().remove(name); },
+      py::arg("name"));
+  mesh.def(
+      "info", [](const HexMesh& me) { return json_loads(cli::info_json(me, std::nullopt)); },
+      "What `hexdual info --json` reports: hexes, vertices, faces, edges, boundary_faces, bbox "
+      "([[min], [max]] or None) and structured ([nx, ny, nz] when the mesh is one structured block "
+      "(box topology), else None).");
+  mesh.def(
+      "neighbours",
+      [](const HexMesh& me) {
+        std::vector<std::int64_t> out(6 * me.n_hexes());
+        for (std::uint32_t h = 0; h < me.n_hexes(); ++h)
+          for (int f = 0; f < 6; ++f) {
+            const HexId n = me.neighbour(HexId(h), f);
+            out[6 * h + static_cast<std::uint32_t>(f)] = n.is_valid() ? n.idx() : -1;
+          }
+        return take(std::move(out), 6);
+      },
+      "(m, 6) int64: the hex across each local face (hex_tables.hpp face order x-, x+, y-, y+, z-, "
+      "z+), -1 on the boundary.");
+  mesh.def(
+      "copy", [](const HexMesh& me) { return HexMesh(me); }, "A deep copy (topology, points, attributes).");
+
+  m.def("read", [](const std::string& path, std::optional<std::string> format) {
+        if (!format && is_node_table_path(path)) return read_node_table(path).mesh;
+        return read_mesh(path, format_arg(format));
+      },
+        py::arg("path"), py::arg("format") = py::none(),
+        "Reads a mesh: VTK legacy (.vtk, 3.0/4.2/5.1, ASCII or binary), VTU (.vtu: ASCII, base64, "
+        "appended raw/base64, zlib), MEDIT (.mesh), Gmsh (.msh 2.2 and 4.1 ASCII), OpenVolumeMesh "
+        "(.ovm ASCII), or a thesis node table (.txt). The format comes from the extension unless "
+        "`format` names it (vtk, vtu, mesh, msh2, msh4, msh, ovm). Cell and point data come back as "
+        "the mesh's cell_data / point_data.\n"
+        "Raises hexdual.ParseError naming the file and line, or hexdual.TopologyError (prefixed with "
+        "the file name) when the cells are not a valid hex mesh.");
+  m.def(
+      "read_raw",
+      [](const std::string& path, std::optional<std::string> format) {
+        RawMesh r = read_raw_mesh(path, format_arg(format));
+        py::dict d;
+        d["points"] = take(std::vector<double>(&r.points.data()->x, &r.points.data()->x + 3 * r.points.size()), 3);
+        std::vector<std::uint32_t> c(8 * r.cells.size());
+        for (std::size_t i = 0; i < r.cells.size(); ++i) std::copy(r.cells[i].begin(), r.cells[i].end(), c.begin() + 8 * i);
+        d["cells"] = take(std::move(c), 8);
+        d["point_data"] = attribute_dict(r.point_data);
+        d["cell_data"] = attribute_dict(r.cell_data);
+        return d;
+      },
+      py::arg("path"), py::arg("format") = py::none(),
+      "What a file holds, parsed but not built into a mesh: a dict with points (n, 3), cells (m, 8) "
+      "uint32 (VTK order), point_data and cell_data. For files the kernel refuses (a face used three "
+      "times, mirrored neighbours): check_cells() reports on them. Raises hexdual.ParseError like read().");
+  m.def(
+      "write",
+      [](const HexMesh& me, const std::string& path, std::optional<std::string> format, bool binary, bool compress,
+         const std::string& vtk_version, const std::string& vtu_binary) {
+        WriteOptions o;
+        o.format = format_arg(format);
+        o.binary = binary;
+        o.compress = compress;
+        o.vtk_version = vtk_version;
+        o.vtu_binary = vtu_binary_arg(vtu_binary);
+        write_mesh(me, path, o);
+      },
+      py::arg("mesh"), py::arg("path"), py::arg("format") = py::none(), py::arg("binary") = false,
+      py::arg("compress") = false, py::arg("vtk_version") = "3.0", py::arg("vtu_binary") = "appended_raw",
+      "Writes a mesh with its cell and point data. Format from the extension (.vtk .vtu .mesh .msh .ovm; "
+      ".msh is Gmsh 4.1) unless `format` names it (vtk, vtu, mesh, msh2, msh4, ovm).\n"
+      "binary: binary payload where the format has one (VTK legacy binary, VTU base64/appended); "
+      "compress: VTU zlib-compressed blocks (as ParaView writes); vtk_version: '3.0', '4.2' or '5.1'; "
+      "vtu_binary: 'appended_raw' (ParaView's default), 'appended_base64' or 'inline'.\n"
+      "What each format carries: VTK and VTU every attribute; OVM attributes of 1-4 components; Gmsh "
+      "attributes of 1, 3 or 9 components (read back as float64); MEDIT only the int32 'medit_ref'.\n"
+      "The file is written to a temporary file and renamed, so an error never leaves a half-written file.");
+
+  py::class_<NodeTable>(m, "NodeTable", "A thesis node/hex table (core/include/hexdual/core/node_table.hpp).")
+      .def_property_readonly("mesh", [](const NodeTable& t) -> const HexMesh& { return t.mesh; },
+                             py::return_value_policy::reference_internal,
+                             "The mesh: vertex i = node id i+1, hex j = hex id j+1 (nan where a node has no coordinates).")
+      .def_property_readonly("complete", [](const NodeTable& t) { return ids(t.complete); },
+                             "Hexes whose 8 nodes all have coordinates.")
+      .def_readonly("nodes_without_coordinates", &NodeTable::nodes_without_coordinates)
+      .def_readonly("flipped_hexes", &NodeTable::flipped_hexes, "Hexes mirrored to agree with their neighbours.")
+      .def_readonly("flipped_globally", &NodeTable::flipped_globally, "Every hex mirrored for positive volumes.");
+  m.def("read_node_table", &read_node_table, py::arg("path"),
+        "Reads a thesis node table ('nodes N' then 'id x y z' lines, a coordinate may be nan; 'hexes M' "
+        "then 'id n1 ... n8', 1-based). Hexes whose orientation disagrees with their neighbours are "
+        "mirrored, and the whole mesh if most have negative volume. Raises hexdual.ParseError "
+        "'FILE:LINE: ...' for malformed lines, missing, repeated or out-of-range ids, wrong counts, and "
+        "orientations that cannot be made consistent.");
+
+  m.def(
+      "grid_box",
+      [](int nx, int ny, int nz, std::optional<std::array<double, 3>> extent,
+         std::optional<std::array<double, 3>> spacing, std::array<double, 3> origin) {
+        if (extent && spacing) throw py::value_error("extent and spacing exclude each other");
+        const GridDims dims{nx, ny, nz};
+        const Vec3 o{origin[0], origin[1], origin[2]};
+        if (spacing) return box_grid_spacing(dims, {(*spacing)[0], (*spacing)[1], (*spacing)[2]}, o);
+        if (extent) return box_grid(dims, {(*extent)[0], (*extent)[1], (*extent)[2]}, o);
+        return box_grid_spacing(dims, {1, 1, 1}, o);
+      },
+      py::arg("nx"), py::arg("ny"), py::arg("nz"), py::kw_only(), py::arg("extent") = py::none(),
+      py::arg("spacing") = py::none(), py::arg("origin") = std::array<double, 3>{0, 0, 0},
+      "An axis-aligned box grid of nx x ny x nz hexes over [origin, origin + extent] (default: unit "
+      "cells, as `hexdual grid --box`), or with the cell size `spacing`. Vertex (i,j,k) is "
+      "i + (nx+1)*(j + (ny+1)*k), hex (i,j,k) is i + nx*(j + ny*k); corner 1 along +i, 3 along +j, 4 "
+      "along +k (positive volumes). Carries the cell data 'ijk'. Raises hexdual.Error for non-positive "
+      "dims or more entities than 32-bit ids hold.");
+  m.def(
+      "assign_structured_ijk",
+      [](HexMesh& me) -> py::object {
+        const auto d = assign_structured_ijk(me);
+        if (!d) return py::none();
+        return py::make_tuple((*d)[0], (*d)[1], (*d)[2]);
+      },
+      py::arg("mesh"),
+      "If the mesh is one structured block (isomorphic to a box grid), stores its 'ijk' cell data "
+      "(replacing any) and returns (nx, ny, nz); else None. Dims are matched to the coordinate axes "
+      "where the geometry allows.");
+
+  py::class_<EsriGrid>(m, "Dem", "An ESRI ASCII grid (core/include/hexdual/core/dem.hpp).")
+      .def_readonly("path", &EsriGrid::path)
+      .def_readonly("ncols", &EsriGrid::ncols)
+      .def_readonly("nrows", &EsriGrid::nrows)
+      .def_readonly("xll", &EsriGrid::xll, "Lower-left corner of the lower-left cell (xllcenter converted).")
+      .def_readonly("yll", &EsriGrid::yll)
+      .def_readonly("cellsize", &EsriGrid::cellsize)
+      .def_readonly("nodata", &EsriGrid::nodata)
+      .def_readonly("nodata_filled", &EsriGrid::nodata_filled, "NODATA cells filled from their neighbours.")
+      .def_readonly("geographic", &EsriGrid::geographic, "Degrees (a .prj with GEOGCS, or header ranges).")
+      .def_readonly("geographic_reason", &EsriGrid::geographic_reason)
+      .def_property_readonly(
+          "z",
+          [](py::object self) {
+            const auto& g = self.cast<const EsriGrid&>();
+            return view(g.z.data(), static_cast<std::size_t>(g.nrows), static_cast<std::size_t>(g.ncols), self);
+          },
+          "(nrows, ncols) float64 view of the elevations, row 0 the southernmost (the file's last row).")
+      .def("sample", &EsriGrid::sample, py::arg("x"), py::arg("y"),
+           "Bilinear interpolation of the cell-centre values at (x, y), clamped to the outer cell centres.");
+  m.def("read_dem", &read_esri_ascii, py::arg("path"),
+        "Reads an ESRI ASCII grid (.asc). NODATA cells are filled from their nearest valid neighbours. "
+        "Raises hexdual.ParseError naming the file and line for a missing, repeated, unknown or "
+        "malformed header key, a non-number, a short row, too many values or rows, too few rows, or "
+        "when every cell is NODATA.");
+
+  py::class_<TerrainGrid>(m, "TerrainGrid", "A terrain-conforming hex grid on a DEM (hexdual grid --dem).")
+      .def_property_readonly("mesh", [](const TerrainGrid& t) -> const HexMesh& { return t.mesh; },
+                             py::return_value_policy::reference_internal, "The structured mesh (cell data 'ijk', k = 0 at the base).")
+      .def_readonly("geographic", &TerrainGrid::geographic)
+      .def_readonly("metres_per_degree_x", &TerrainGrid::metres_per_degree_x)
+      .def_readonly("metres_per_degree_y", &TerrainGrid::metres_per_degree_y)
+      .def_readonly("centre_latitude", &TerrainGrid::centre_latitude)
+      .def_readonly("zmin", &TerrainGrid::zmin)
+      .def_readonly("zmax", &TerrainGrid::zmax)
+      .def_readonly("base", &TerrainGrid::base)
+      .def_readonly("depth", &TerrainGrid::depth)
+      .def_readonly("extent_x", &TerrainGrid::extent_x)
+      .def_readonly("extent_y", &TerrainGrid::extent_y);
+  m.def(
+      "grid_dem",
+      [](const py::object& dem, std::array<int, 2> columns, int layers, std::optional<double> depth) {
+        TerrainOptions o;
+        o.columns_x = columns[0];
+        o.columns_y = columns[1];
+        o.layers = layers;
+        o.depth = depth;
+        if (py::isinstance<EsriGrid>(dem)) return terrain_grid(dem.cast<const EsriGrid&>(), o);
+        return terrain_grid(read_esri_ascii(dem.cast<std::string>()), o);
+      },
+      py::arg("dem"), py::arg("columns"), py::arg("layers"), py::arg("depth") = py::none(),
+      "A terrain-conforming grid (hexdual grid --dem): `dem` a Dem or the path of an .asc file, "
+      "resampled (bilinear on cell centres) to columns = (cx, cy) columns over its full extent, `layers` "
+      "hexes per column from the surface down to a flat base at min elevation - depth (default: the "
+      "relief, max - min). Geographic DEMs are converted to metres (local equirectangular projection "
+      "at the centre latitude, WGS84). Returns a TerrainGrid; raises hexdual.Error on bad options.");
+
+  m.def(
+      "scaled_jacobian",
+      [](const py::handle& corners) {
+        const std::vector<Vec3> p = points_from(corners);
+        if (p.size() != 8) throw py::value_error("scaled_jacobian expects the 8 corners of one hex, (8, 3)");
+        HexPoints hp;
+        std::copy(p.begin(), p.end(), hp.begin());
+        return scaled_jacobian(hp);
+      },
+      py::arg("corners"),
+      "The scaled Jacobian of one hex (corners (8, 3), VTK order) exactly as Verdict defines it: the "
+      "minimum over the centre and the 8 corners of a.(b x c) / (|a||b||c|). 1 for a cube, 0 for a flat "
+      "corner, negative when inverted; 1e30 if any of the 27 vectors has zero length (as Verdict); NaN "
+      "if a coordinate is not finite.");
+  m.def(
+      "scaled_jacobians", [](const HexMesh& me) { return take(scaled_jacobians(me)); }, py::arg("mesh"),
+      "(m,) float64: the scaled Jacobian of every hex, by hex id (see scaled_jacobian).");
+  m.def(
+      "store_scaled_jacobian", [](HexMesh& me) { (void)store_scaled_jacobian(me); return attribute_array(*me.hex_attributes().find("scaled_jacobian")); },
+      py::arg("mesh"), "Adds (or overwrites) the cell data 'scaled_jacobian' and returns the values.");
+  m.def(
+      "quality_table",
+      [](const py::object& x, const py::object& subset) {
+        if (!subset.is_none()) {
+          if (!py::isinstance<HexMesh>(x)) throw py::type_error("subset needs a Mesh");
+          const auto& me = x.cast<const HexMesh&>();
+          std::vector<HexId> s;
+          for (std::uint32_t h : index_list(subset, "subset")) {
+            if (h >= me.n_hexes()) throw py::value_error("subset: hex " + std::to_string(h) + " out of range");
+            s.push_back(HexId(h));
+          }
+          return quality_dict(quality_table(me, s));
+        }
+        return quality_dict(quality_table(values_of(x)));
+      },
+      py::arg("mesh_or_values"), py::arg("subset") = py::none(),
+      "The thesis's quality table over a Mesh's scaled Jacobians (or given values, one per hex; or a "
+      "subset of a mesh's hexes): dict elements, ave, std (sample, n-1; 0 for fewer than 2), min, max, "
+      "inverted (negative), degenerate (1e30: a zero-length vector), undefined (NaN values, not in the "
+      "statistics). `hexdual quality` prints the same numbers.");
+  m.def(
+      "quality_histogram",
+      [](const py::object& x, int bins, double lo, double hi) {
+        if (bins < 1) throw py::value_error("bins must be at least 1");
+        return histogram_dict(quality_histogram(values_of(x), bins, lo, hi));
+      },
+      py::arg("mesh_or_values"), py::arg("bins") = 20, py::arg("lo") = -1.0, py::arg("hi") = 1.0,
+      "Counts of values in `bins` equal bins over [lo, hi] (a value equal to hi falls in the last bin; "
+      "values outside go to below/above): dict lo, hi, counts (int64 array), below, above. The numbers "
+      "of `hexdual quality --histogram`.");
+  m.def(
+      "format_quality_table", [](const py::dict& t) { return format_quality_table(table_from_dict(t)); },
+      py::arg("table"),
+      "The table in the thesis's columns (header line and value line: '# Elements  Ave  Std Dev  Min  "
+      "Max'), from a quality_table() dict.");
+  m.def(
+      "format_histogram",
+      [](const py::dict& h) {
+        QualityHistogram q;
+        q.lo = h["lo"].cast<double>();
+        q.hi = h["hi"].cast<double>();
+        q.counts = h["counts"].cast<std::vector<std::size_t>>();
+        q.below = h["below"].cast<std::size_t>();
+        q.above = h["above"].cast<std::size_t>();
+        return format_histogram(q);
+      },
+      py::arg("histogram"), "One line per bin ('[-1.00, -0.90)  count  bar'), from a quality_histogram() dict.");
+
+  m.attr("FORMATS") = py::make_tuple("vtk", "vtu", "mesh", "msh2", "msh4", "ovm");
+}
+
+}  // namespace hexdual::python
