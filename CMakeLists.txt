@@ -17,6 +17,7 @@ option(HEXDUAL_WERROR "Treat warnings as errors" OFF)
 option(HEXDUAL_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
 option(HEXDUAL_BUILD_TESTS "Build the Catch2 tests" ON)
 option(HEXDUAL_BUILD_BENCH "Build the Google Benchmark benchmarks" ON)
+option(HEXDUAL_FUZZ "Build the libFuzzer targets of tools/fuzz (clang): every library is instrumented" OFF)
 
 include(GNUInstallDirs)
 
@@ -32,6 +33,12 @@ if(HEXDUAL_SANITIZE)
   target_compile_options(hexdual_warnings INTERFACE -fsanitize=address,undefined -fno-omit-frame-pointer
                          -fno-sanitize-recover=undefined)
   target_link_options(hexdual_warnings INTERFACE -fsanitize=address,undefined)
+endif()
+
+if(HEXDUAL_FUZZ)
+  # Coverage for libFuzzer and ASan + UBSan in every library the targets link (tools/fuzz).
+  add_compile_options(-fsanitize=fuzzer-no-link,address,undefined -fno-sanitize-recover=undefined -fno-omit-frame-pointer)
+  add_link_options(-fsanitize=address,undefined)
 endif()
 
 find_package(ZLIB REQUIRED)

@@ -228,7 +228,9 @@ std::array<VertexId, 2> HexMesh::edge_vertices(EdgeId e) const {
 
 std::vector<FanStep> HexMesh::edge_fan(EdgeId e) const {
   const HexEdge start = edge_anchor(e);
-  const auto [va, vb] = edge_vertices(e);
+  // Not a structured binding: clang before 16 (the fuzz build's) cannot capture one in a lambda.
+  const std::array<VertexId, 2> ends = edge_vertices(e);
+  const VertexId va = ends[0], vb = ends[1];
   // Step across half-face `exit` of the current hex; returns the next slot and the
   // local face through which it was entered, or an invalid hex at the boundary.
   auto cross = [&](HalfFaceId exit, int& entered_face) -> HexEdge {

@@ -1,5 +1,24 @@
-# libFuzzer targets: configured only with -DHEXDUAL_FUZZ=ON and clang (see tools/fuzz/README.md).
-option(HEXDUAL_FUZZ "Build the libFuzzer targets (clang only)" OFF)
+# libFuzzer targets (tools/fuzz/README.md): one executable per tools/fuzz/fuzz_*.cpp, each
+# linked with every layer library that exists, built only with -DHEXDUAL_FUZZ=ON and clang.
+# tools/fuzz/run.sh configures that build, runs the targets and reports their executions.
 if(NOT HEXDUAL_FUZZ)
   return()
 endif()
+if(NOT CMAKE_CXX_COMPILER_ID MATCHES "Clang")
+  message(FATAL_ERROR "HEXDUAL_FUZZ needs clang (libFuzzer): -DCMAKE_CXX_COMPILER=clang++")
+endif()
+
+file(GLOB fuzz_srcs CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/fuzz_*.cpp)
+add_custom_target(fuzz_targets)
+foreach(src ${fuzz_srcs})
+  get_filename_component(name ${src} NAME_WE)
+  add_executable(${name} ${src})
+  target_link_options(${name} PRIVATE -fsanitize=fuzzer)
+  target_link_libraries(${name} PRIVATE hexdual::core hexdual_warnings)
+  foreach(layer dual templates refine)
+    if(TARGET hexdual_${layer})
+      target_link_libraries(${name} PRIVATE hexdual::${layer})
+    endif()
+  endforeach()
+  add_dependencies(fuzz_targets ${name})
+endforeach()
