@@ -161,7 +161,7 @@ void register_core(py::module_& m) {
         for (std::uint32_t h = 0; h < me.n_hexes(); ++h)
           for (int f = 0; f < 6; ++f) {
             const HexId n = me.neighbour(HexId(h), f);
-            out[6 * h + static_cast<std::uint32_t>(f)] = n.is_valid() ? n.idx() : -1;
+            out[6 * h + static_cast<std::uint32_t>(f)] = n.is_valid() ? static_cast<std::int64_t>(n.idx()) : -1;
           }
         return take(std::move(out), 6);
       },
