@@ -369,8 +369,11 @@ class VtuReader {
     }
     const std::string format = a.attr("format") ? *a.attr("format") : std::string("ascii");
     if (format == "ascii") {
-      // Line numbers continue from the element's line.
-      Reader counted(file_, d_.substr(a.content_begin, a.content_end - a.content_begin));
+      // Line numbers continue from the element's line. The values end at the first child
+      // element: VTK's writer puts <InformationKey> elements (value ranges) after them.
+      std::string_view text = d_.substr(a.content_begin, a.content_end - a.content_begin);
+      text = text.substr(0, std::min(text.size(), text.find('<')));
+      Reader counted(file_, text);
       const bool fl = scalar_is_float(v.type);
       while (true) {
         const auto t = counted.next();
