@@ -368,6 +368,9 @@ def render_histogram(values, out, bins=20, size=(800, 600), title=None, lo=-1.0,
     outside = ""
     if h["below"] or h["above"]:
         outside = "; %d below, %d above" % (h["below"], h["above"])
+    undefined = int(np.sum(np.isnan(np.asarray(values, dtype=np.float64))))
+    if undefined:
+        outside += "; %d without coordinates" % undefined
     bottom.SetTitle("scaled Jacobian (%d bins over [%g, %g]%s)" % (bins, lo, hi, outside))
     left.SetTitle("hexes")
     bottom.SetBehavior(vtk.vtkAxis.FIXED)
@@ -393,7 +396,8 @@ def render_histogram(values, out, bins=20, size=(800, 600), title=None, lo=-1.0,
         chart.GetTitleProperties().BoldOn()
     win.Render()
     save_png(win, out)
-    return {"bins": bins, "counts": counts.astype(int).tolist(), "below": h["below"], "above": h["above"]}
+    return {"bins": bins, "counts": counts.astype(int).tolist(), "below": h["below"], "above": h["above"],
+            "undefined": undefined}
 
 
 def main(argv=None):

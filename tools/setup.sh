@@ -1,9 +1,11 @@
 #!/usr/bin/env bash
 # Installs what hexdual needs on Debian 12 (as root, or through sudo), then configures
-# and builds it in ./build. Safe to run again.
+# and builds it in ./build (the library, the CLI, the benchmarks and the Python module,
+# build/python/hexdual*.so, for Debian's /usr/bin/python3). Safe to run again.
 set -euo pipefail
 cd "$(dirname "$0")/.."
-pkgs=(cmake g++ make libopenmesh-dev libboost-graph-dev catch2 zlib1g-dev libbenchmark-dev)
+pkgs=(cmake g++ make libopenmesh-dev libboost-graph-dev catch2 zlib1g-dev libbenchmark-dev
+      pybind11-dev python3-dev python3-numpy)
 missing=()
 for p in "${pkgs[@]}"; do dpkg -s "$p" >/dev/null 2>&1 || missing+=("$p"); done
 if [ ${#missing[@]} -gt 0 ]; then

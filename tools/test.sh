@@ -1,12 +1,28 @@
 #!/usr/bin/env bash
-# Sets up, builds with warnings as errors, and runs every test: the Catch2 suites
-# (Release), the same suites under AddressSanitizer + UndefinedBehaviorSanitizer, and a
-# consumer project built against the installed package. First it checks that no tracked
-# file refers to files outside the repository. CI runs exactly this.
+# Sets up, builds with warnings as errors, and runs every test: the Catch2 suites and the
+# Python tests (Release; the Python tests read and write files with VTK, meshio and Gmsh),
+# the Catch2 suites under AddressSanitizer + UndefinedBehaviorSanitizer, a consumer project
+# and the Python module from the installed package, and every fuzz target for
+# HEXDUAL_FUZZ_SECONDS (default 20) each. First it checks that no tracked file refers to
+# files outside the repository. CI runs exactly this.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 tools/check_standalone.sh
 HEXDUAL_WERROR=ON tools/setup.sh
+
+# What only the tests need: pytest, the clients that read our files (VTK, meshio, Gmsh and
+# its Python API), Xvfb for VTK's offscreen rendering (tools/render.py), clang's libFuzzer.
+test_pkgs=(python3-pytest python3-vtk9 python3-meshio gmsh python3-gmsh xvfb xauth clang libclang-rt-14-dev)
+missing=()
+for p in "${test_pkgs[@]}"; do dpkg -s "$p" >/dev/null 2>&1 || missing+=("$p"); done
+if [ ${#missing[@]} -gt 0 ]; then
+  SUDO=""; [ "$(id -u)" = 0 ] || SUDO=sudo
+  echo "test: installing ${missing[*]}"
+  $SUDO apt-get update -q
+  DEBIAN_FRONTEND=noninteractive $SUDO apt-get install -y -q --no-install-recommends "${missing[@]}" >/dev/null
+fi
+# A client package that is missing fails its tests here instead of skipping them.
+export HEXDUAL_REQUIRE_CLIENTS=1
 ctest --test-dir build --output-on-failure -j"$(nproc)"
 
 echo "== sanitizers (ASan + UBSan)"
@@ -20,3 +36,11 @@ cmake --install build --prefix "$PWD/build-install" >/dev/null
 cmake -S tests/consumer -B build-consumer -DCMAKE_PREFIX_PATH="$PWD/build-install" >/dev/null
 cmake --build build-consumer -j"$(nproc)" >/dev/null
 build-consumer/consumer
+site="$(find build-install -name 'hexdual*.so' -printf '%h\n' | head -n 1)"
+(cd /tmp && PYTHONPATH="$OLDPWD/$site" /usr/bin/python3 -c \
+  "import hexdual, os; assert os.path.dirname(hexdual.__file__).endswith('$site'); m = hexdual.grid_box(4,4,4); print('installed module:', hexdual.__file__, hexdual.compute_dual(m).n_sheets, 'sheets')")
+# The README's Python line, with whatever python3 comes first on PATH.
+PYTHONPATH="$PWD/build/python" python3 -c "import hexdual; m = hexdual.grid_box(4,4,4); print(hexdual.compute_dual(m).n_sheets)"
+
+echo "== fuzzing: every reader and the kernel, ${HEXDUAL_FUZZ_SECONDS:-20} s each (tools/fuzz/run.sh)"
+tools/fuzz/run.sh "${HEXDUAL_FUZZ_SECONDS:-20}"

@@ -352,3 +352,18 @@ def test_help_says_what_the_header_says():
                  "scaled_jacobians", "quality_table", "quality_histogram", "compute_dual", "check_conformity",
                  "pillow", "dice", "extract_sheet", "collapse_chord", "sheet_surface", "boundary_surface"):
         assert len(getattr(hexdual, name).__doc__) > 80, name
+
+
+def test_the_python_example_runs(tmp_path):
+    # tools/examples/python_example.py: a 3x3x3 grid (9 sheets, 27 chords), its centre hex
+    # pillowed (6 new hexes, a closed sheet of 8 edges, 6 hexes: a sphere, euler 2).
+    import subprocess
+    import sys
+    from conftest import ROOT
+    out = tmp_path / "p.vtu"
+    r = subprocess.run([sys.executable, os.path.join(ROOT, "tools", "examples", "python_example.py"), str(out)],
+                       capture_output=True, text=True)
+    assert r.returncode == 0, r.stderr
+    assert "sheets: 9 chords: 27" in r.stdout and "after pillowing: 33 hexes" in r.stdout
+    assert "'euler': 2" in r.stdout and "conforming: True" in r.stdout
+    assert hexdual.read(str(out)).n_hexes == 33

@@ -137,12 +137,20 @@ constexpr const char* kDualDoc =
     "walk order. Arrays from a Dual are views of it (no copies); the Dual stays valid as long as the "
     "mesh's topology is not edited.";
 
-}  // namespace
-
-void register_dual(py::module_& m) {
+/// The NumPy dtypes of the sheet and chord records, registered on first use: importing
+/// hexdual does not import NumPy (an interpreter without it can still run what needs no array).
+void record_dtypes() {
+  static bool done = false;
+  if (done) return;
   PYBIND11_NUMPY_DTYPE(Sheet, n_edges, n_faces, n_hexes, n_quads, n_links, open, self_intersecting, self_touching,
                        orientable, manifold, euler, boundary_loops, genus, crosscaps);
   PYBIND11_NUMPY_DTYPE(ChordRecord, length, closed, self_intersecting, sheet0, sheet1);
+  done = true;
+}
+
+}  // namespace
+
+void register_dual(py::module_& m) {
   py::class_<DualStructure> dual(m, "Dual", kDualDoc);
   dual.def_property_readonly("n_sheets", &DualStructure::n_sheets)
       .def_property_readonly("n_chords", &DualStructure::n_chords)
@@ -178,6 +186,7 @@ void register_dual(py::module_& m) {
       .def_property_readonly(
           "sheets",
           [](py::object self) {
+            record_dtypes();
             const auto& d = self.cast<const DualStructure&>();
             return view(d.sheets().data(), d.n_sheets(), 0, self);
           },
@@ -190,6 +199,7 @@ void register_dual(py::module_& m) {
       .def_property_readonly(
           "chords",
           [](const DualStructure& d) {
+            record_dtypes();
             py::array_t<ChordRecord> a(static_cast<py::ssize_t>(d.n_chords()));
             auto* p = a.mutable_data();
             for (std::size_t i = 0; i < d.n_chords(); ++i) {

@@ -1,0 +1,100 @@
+"""tools/render.py: the pictures it writes have the asked size and show what was asked
+(the PNG is read back with VTK and its pixels counted), and bad requests are refused."""
+import os
+import subprocess
+import sys
+
+import numpy as np
+import pytest
+
+import hexdual
+from conftest import EXAMPLES, ROOT, require
+
+RENDER = os.path.join(ROOT, "tools", "render.py")
+
+
+def run(*args):
+    env = dict(os.environ)
+    return subprocess.run([sys.executable, RENDER, *map(str, args)], capture_output=True, text=True, env=env)
+
+
+def pixels(path):
+    vtk = require("vtk")
+    from vtk.util.numpy_support import vtk_to_numpy
+    r = vtk.vtkPNGReader()
+    r.SetFileName(str(path))
+    r.Update()
+    img = r.GetOutput()
+    w, h, _ = img.GetDimensions()
+    a = vtk_to_numpy(img.GetPointData().GetScalars()).reshape(h, w, -1)[:, :, :3]
+    return w, h, a
+
+
+def count_colour(a, rgb, tol=40):
+    return int(np.sum(np.all(np.abs(a.astype(int) - np.array(rgb)) < tol, axis=2)))
+
+
+@pytest.fixture(scope="module")
+def pillowed(tmp_path_factory):
+    require("vtk")
+    d = tmp_path_factory.mktemp("render")
+    g = hexdual.grid_box(4, 4, 4)
+    r = hexdual.pillow(g, [21, 22, 25, 26, 37, 38, 41, 42])
+    p = d / "p.vtu"
+    hexdual.write(r.mesh, str(p))
+    return d, p, int(r.new_sheets[0])
+
+
+def test_sheet_picture(pillowed):
+    d, p, s = pillowed
+    out = d / "sheet.png"
+    r = run(p, out, "--sheet", s, "--size", "640x480", "--title", "pillow")
+    assert r.returncode == 0, r.stderr
+    assert "sheet_quads 24" in r.stdout  # the pillow sheet of a 2x2x2 block: 24 quads
+    w, h, a = pixels(out)
+    assert (w, h) == (640, 480)
+    # The sheet is drawn in its own green, over a white background.
+    assert count_colour(a, (51, 173, 82)) > 2000
+    assert count_colour(a, (255, 255, 255), tol=3) > 0.3 * w * h
+
+
+def test_cut_and_colour_by_sheet(pillowed):
+    d, p, s = pillowed
+    out = d / "cut.png"
+    r = run(p, out, "--cut", "z", "--color", "sheet", "--sheet", s)
+    assert r.returncode == 0, r.stderr
+    # Cut at the middle of z: the hexes with centre z <= 2: half of the 64 + 24.
+    assert "hexes 44" in r.stdout
+    w, h, a = pixels(out)
+    assert (w, h) == (800, 600)
+    # categorical colours: grey (not in the sheet) and red-orange (in it)
+    assert count_colour(a, (204, 204, 204), tol=30) > 1000 and count_colour(a, (230, 89, 51), tol=45) > 200
+
+
+def test_histogram_picture(tmp_path):
+    out = tmp_path / "h.png"
+    # The three-concave table: 177 of its 200 hexes have coordinates (README), 129 of
+    # them flat (scaled Jacobian 0: the bin [0, 0.2)).
+    r = run(os.path.join(EXAMPLES, "thesis-three-concave-template.txt"), out, "--histogram", "--bins", "10")
+    assert r.returncode == 0, r.stderr
+    assert "undefined 23" in r.stdout
+    counts = eval(r.stdout.split("counts ")[1].split("]")[0] + "]")
+    assert sum(counts) == 177 and counts[5] >= 129
+    w, h, a = pixels(out)
+    assert (w, h) == (800, 600)
+    assert count_colour(a, (60, 76, 190)) > 500  # the bars
+
+
+def test_refused_requests(pillowed, tmp_path):
+    d, p, s = pillowed
+    r = run(p, tmp_path / "x.png", "--color", "nonesuch")
+    assert r.returncode != 0 and "no such cell data" in r.stderr and "ijk" in r.stderr
+    r = run(p, tmp_path / "x.png", "--sheet", 999)
+    assert r.returncode != 0 and "sheets" in r.stderr
+    r = run(p, tmp_path / "x.png", "--color", "sheet")
+    assert r.returncode != 0 and "--sheet" in r.stderr
+    r = run(tmp_path / "missing.vtu", tmp_path / "x.png")
+    assert r.returncode != 0 and "missing.vtu" in r.stderr
+    r = run(p, tmp_path / "x.jpg")
+    assert r.returncode != 0 and ".png" in r.stderr
+    assert not any(f.endswith(".png") for f in os.listdir(tmp_path))
