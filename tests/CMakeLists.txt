@@ -40,3 +40,13 @@ hexdual_add_tests(tools hexdual::core)
 add_test(NAME standalone_guard_passes_on_the_repository COMMAND bash ${CMAKE_SOURCE_DIR}/tools/check_standalone.sh ${CMAKE_SOURCE_DIR})
 add_test(NAME standalone_guard_catches_an_outside_reference
          COMMAND bash -c "set -e; d=$(mktemp -d); trap 'rm -rf $d' EXIT; git -C $d init -q; printf 'see ../%s/data/x.txt\\n' shared > $d/notes.md; git -C $d add notes.md; ! bash ${CMAKE_SOURCE_DIR}/tools/check_standalone.sh $d")
+
+# The Python module's tests (tests/python, pytest), with the module from the build tree and
+# the CLI to compare with; tools/test.sh installs the packages they need.
+get_property(_python GLOBAL PROPERTY HEXDUAL_PYTHON_EXECUTABLE)
+if(TARGET hexdual_python AND _python)
+  add_test(NAME python_pytest
+           COMMAND ${CMAKE_COMMAND} -E env PYTHONPATH=${CMAKE_BINARY_DIR}/python HEXDUAL_CLI=$<TARGET_FILE:hexdual>
+                   "${_python}" -m pytest -q -p no:cacheprovider ${CMAKE_CURRENT_SOURCE_DIR}/python
+           WORKING_DIRECTORY ${CMAKE_SOURCE_DIR})
+endif()

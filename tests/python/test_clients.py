@@ -151,8 +151,7 @@ def test_we_read_what_vtk_writes(tmp_path, kind, mode, extra):
 
 # ---------------------------------------------------------------- meshio
 
-MESHIO_OURS = [("m.vtk", dict(vtk_version=v, binary=b)) for v in ("4.2", "5.1") for b in (False, True)] + \
-              [("m.vtk", dict(vtk_version="3.0"))] + [("m.vtu", kw) for kw in VTU] + \
+MESHIO_OURS = [("m.vtk", kw) for kw in VTK_LEGACY] + [("m.vtu", kw) for kw in VTU] + \
               [("m.mesh", {}), ("m.msh", dict(format="msh2")), ("m.msh", dict(format="msh4"))]
 
 

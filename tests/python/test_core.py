@@ -367,3 +367,60 @@ def test_the_python_example_runs(tmp_path):
     assert "sheets: 9 chords: 27" in r.stdout and "after pillowing: 33 hexes" in r.stdout
     assert "'euler': 2" in r.stdout and "conforming: True" in r.stdout
     assert hexdual.read(str(out)).n_hexes == 33
+
+
+def test_dem_fields_and_sampling():
+    # tiny.asc: 3 x 2 cells of 10 m, rows north to south "1 2 3" / "4 5 16", so the cell
+    # centres (5,5), (15,5), (25,5) hold 4, 5, 16 and (5,15), (15,15), (25,15) hold 1, 2, 3.
+    g = hexdual.read_dem(os.path.join(DATA, "dem", "tiny.asc"))
+    assert (g.ncols, g.nrows, g.cellsize, g.xll, g.yll, g.nodata) == (3, 2, 10.0, 0.0, 0.0, -9999.0)
+    assert g.z.tolist() == [[4, 5, 16], [1, 2, 3]] and not g.geographic and g.geographic_reason == ""
+    assert g.sample(15, 5) == 5.0
+    assert g.sample(10, 10) == (4 + 5 + 1 + 2) / 4  # bilinear between four centres
+    assert g.sample(-100, 5) == 4.0                  # clamped to the outer centres
+    # nodata.asc: "10 X 30 / X X X / 70 X 90": 5 cells filled, the centre the mean 50.
+    n = hexdual.read_dem(os.path.join(DATA, "dem", "nodata.asc"))
+    assert n.nodata_filled == 5 and n.z[1, 1] == 50.0
+    j = hexdual.read_dem(os.path.join(EXAMPLES, "jacksboro_fault_dem.asc"))
+    assert (j.xll, j.yll, j.cellsize) == (-84.41375, 36.44625, 0.0008333333)
+    assert j.geographic and j.geographic_reason == "header ranges"
+
+
+def test_terrain_grid_fields_agree_with_the_cli(tmp_path):
+    p = os.path.join(EXAMPLES, "jacksboro_fault_dem.asc")
+    t = hexdual.grid_dem(p, columns=(8, 6), layers=3, depth=100.0)
+    ref = cli_json("grid", "--dem", p, "--columns", "8x6", "--layers", "3", "--depth", "100", "-o", tmp_path / "t.vtu")
+    assert math.isclose(t.centre_latitude, ref["centre_latitude"], abs_tol=1e-9)
+    assert [t.metres_per_degree_x, t.metres_per_degree_y] == pytest.approx(ref["metres_per_degree"], rel=1e-9)
+    assert (t.zmin, t.zmax, t.depth) == (ref["zmin"], ref["zmax"], 100.0) and t.base == ref["zmin"] - 100.0
+    # The extent is the DEM's in degrees times the metres per degree.
+    d = hexdual.read_dem(p)
+    assert t.extent_x == pytest.approx(d.ncols * d.cellsize * t.metres_per_degree_x, rel=1e-12)
+    assert t.extent_y == pytest.approx(d.nrows * d.cellsize * t.metres_per_degree_y, rel=1e-12)
+    assert t.mesh.info()["bbox"][1][:2] == pytest.approx([t.extent_x, t.extent_y], rel=1e-9)
+
+
+def test_formats_tuple_names_every_writable_format(tmp_path):
+    m = hexdual.grid_box(2, 1, 1)
+    for f in hexdual.FORMATS:
+        p = str(tmp_path / ("m." + f))
+        hexdual.write(m, p, format=f)
+        assert hexdual.read(p, format=f).n_hexes == 2, f
+
+
+def test_node_table_fields():
+    # README / tools/examples/README.md: 31 of the three-concave table's 369 nodes and 42 of
+    # the two-concave's 54 have no coordinates; the printed node order is already consistent
+    # (node_table.hpp), so nothing is flipped.
+    t = hexdual.read_node_table(os.path.join(EXAMPLES, "thesis-three-concave-template.txt"))
+    assert t.mesh.n_vertices == 369 and t.nodes_without_coordinates == 31
+    assert t.flipped_hexes == 0 and not t.flipped_globally
+    t = hexdual.read_node_table(os.path.join(EXAMPLES, "thesis-two-concave-template.txt"))
+    assert (t.mesh.n_vertices, t.nodes_without_coordinates, len(t.complete)) == (54, 42, 0)
+
+
+def test_remove_point_data():
+    m = hexdual.grid_box(1, 1, 1)
+    m.set_point_data("h", np.zeros(8))
+    m.remove_point_data("h")
+    assert m.point_data == {}

@@ -275,3 +275,18 @@ def test_pillow_faces_builds_a_face_pillow_template():
     r = hexdual.pillow_faces(m, [0], [1], shrink=0.5)
     assert r.mesh.n_hexes == 2
     assert hexdual.templates.check(r.mesh)["equivalent_to"] == "face-pillow"
+
+
+def test_result_chord_maps():
+    # Collapsing chord c removes it: its image is 2^32-1; the other 47 chords map onto the
+    # 47 of the result, each once.
+    m = hexdual.grid_box(4, 4, 4)
+    d = hexdual.compute_dual(m)
+    c = int(d.hex_chords[21, 0])  # the chord along x through hex (1,1,1): interior column
+    r = hexdual.collapse_chord(m, c, dual=d)
+    inv = 2**32 - 1
+    assert r.new_chord_of_old[c] == inv
+    rest = np.delete(r.new_chord_of_old, c)
+    assert sorted(rest.tolist()) == list(range(47))
+    assert len(r.updated_chords) > 0 and np.all(np.diff(r.updated_chords.astype(np.int64)) > 0)
+    assert isinstance(r, hexdual.SheetOpResult) and isinstance(r.dual, hexdual.Dual)

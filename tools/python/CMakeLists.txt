@@ -68,9 +68,5 @@ set(HEXDUAL_PYTHON_INSTALL_DIR "${_site}" CACHE STRING "Where cmake --install pu
 install(TARGETS hexdual_python LIBRARY DESTINATION ${HEXDUAL_PYTHON_INSTALL_DIR})
 message(STATUS "hexdual: Python module for ${Python_EXECUTABLE} (${Python_VERSION}), installed to ${HEXDUAL_PYTHON_INSTALL_DIR}")
 
-if(HEXDUAL_BUILD_TESTS)
-  add_test(NAME python_pytest
-           COMMAND ${CMAKE_COMMAND} -E env PYTHONPATH=${CMAKE_BINARY_DIR}/python HEXDUAL_CLI=$<TARGET_FILE:hexdual>
-                   "${Python_EXECUTABLE}" -m pytest -q -p no:cacheprovider ${PROJECT_SOURCE_DIR}/tests/python
-           WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
-endif()
+# tests/CMakeLists.txt registers the pytest suite (after enable_testing) with this interpreter.
+set_property(GLOBAL PROPERTY HEXDUAL_PYTHON_EXECUTABLE "${Python_EXECUTABLE}")
