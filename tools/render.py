@@ -83,17 +83,38 @@ def add_cell_scalars(grid, name, values):
     grid.GetCellData().SetActiveScalars(name)
 
 
+CATEGORY_COLOURS = [(0.62, 0.62, 0.62), (0.90, 0.35, 0.20), (0.20, 0.55, 0.85), (0.30, 0.70, 0.35),
+                    (0.95, 0.75, 0.20), (0.60, 0.40, 0.75), (0.20, 0.75, 0.75), (0.85, 0.45, 0.65),
+                    (0.55, 0.35, 0.20), (0.10, 0.30, 0.55)]
+
+
+def category_labels(color, values):
+    """Names of the integer values of a categorical colouring: template ids are 0 for an
+    unchanged hex, else 1 + the index in the template library (refine.hpp)."""
+    if color == "template":
+        import hexdual
+        names = hexdual.templates.list()["templates"]
+        def name(v):
+            if v == 0:
+                return "0 unchanged"
+            t = names[v - 1] if 0 < v <= len(names) else None
+            return "%d %s" % (v, (t["label"] + " " if t and t["label"] else "") + (t["name"] if t else "?"))
+        return {v: name(v) for v in values}
+    if color == "sheet":
+        return {0: "other hexes", 1: "in the sheet"}
+    return {v: "%s %d" % (color, v) for v in values}
+
+
 def lookup_table(lo, hi, categorical=False, n=256):
     import vtk
     lut = vtk.vtkLookupTable()
     if categorical:
-        # Distinct colours for small integer values (levels, templates, sheet membership).
-        colours = [(0.80, 0.80, 0.80), (0.90, 0.35, 0.20), (0.20, 0.55, 0.85), (0.30, 0.70, 0.35),
-                   (0.95, 0.75, 0.20), (0.60, 0.40, 0.75), (0.20, 0.75, 0.75), (0.85, 0.45, 0.65)]
+        # Distinct colours for small integer values (levels, templates, sheet membership),
+        # named by a legend (legend_actor).
         k = int(hi - lo) + 1
         lut.SetNumberOfTableValues(k)
         for i in range(k):
-            r, g, b = colours[i % len(colours)]
+            r, g, b = CATEGORY_COLOURS[(int(lo) + i) % len(CATEGORY_COLOURS)]
             lut.SetTableValue(i, r, g, b, 1.0)
         lut.SetTableRange(lo - 0.5, hi + 0.5)
     else:
@@ -129,6 +150,30 @@ def scalar_bar(lut, title, categorical):
         prop.SetFontSize(16)
     bar.GetTitleTextProperty().BoldOn()
     return bar
+
+
+def legend_actor(title, labels):
+    """A legend of named categories (value -> text): a coloured square and the name each."""
+    import vtk
+    square = vtk.vtkPlaneSource()
+    square.Update()
+    box = vtk.vtkLegendBoxActor()
+    box.SetNumberOfEntries(len(labels) + 1)
+    box.SetEntry(0, square.GetOutput(), title, [0.1, 0.1, 0.1])
+    for i, (v, text) in enumerate(sorted(labels.items()), start=1):
+        box.SetEntry(i, square.GetOutput(), text, list(CATEGORY_COLOURS[int(v) % len(CATEGORY_COLOURS)]))
+    box.GetPositionCoordinate().SetCoordinateSystemToNormalizedViewport()
+    box.GetPositionCoordinate().SetValue(0.02, 0.5 - 0.0275 * (len(labels) + 1))
+    box.GetPosition2Coordinate().SetCoordinateSystemToNormalizedViewport()
+    box.GetPosition2Coordinate().SetValue(0.96, 0.055 * (len(labels) + 1))  # the text scales with the box
+    box.BorderOff()
+    box.UseBackgroundOff()
+    prop = box.GetEntryTextProperty()
+    prop.SetColor(0.1, 0.1, 0.1)
+    prop.SetFontSize(15)
+    prop.ShadowOff()
+    prop.ItalicOff()
+    return box
 
 
 def title_actor(text, size):
@@ -294,6 +339,7 @@ def render_mesh(mesh, out, color="scaled_jacobian", cut=None, sheet=None, zscale
 
     grid = vtk_grid(mesh, keep, zscale)
     add_cell_scalars(grid, color, values[keep])
+    labels = category_labels(color, sorted(set(int(v) for v in values[keep]))) if categorical else None
     lut = lookup_table(lo, hi, categorical)
     win, ren = new_renderer(size)
     drawn = {"hexes": int(len(keep)), "color": color, "range": (lo, hi)}
@@ -305,11 +351,12 @@ def render_mesh(mesh, out, color="scaled_jacobian", cut=None, sheet=None, zscale
     else:
         ren.AddActor(surface_actor(grid, lut))
     # The colour bar gets the right strip of the window, so the mesh never covers it.
-    ren.SetViewport(0.0, 0.0, 0.86, 1.0)
+    split = 0.72 if labels else 0.86  # named categories need room for their names
+    ren.SetViewport(0.0, 0.0, split, 1.0)
     side = vtk.vtkRenderer()
     side.SetBackground(1, 1, 1)
-    side.SetViewport(0.86, 0.0, 1.0, 1.0)
-    side.AddActor2D(scalar_bar(lut, bar_title, categorical))
+    side.SetViewport(split, 0.0, 1.0, 1.0)
+    side.AddActor2D(legend_actor(bar_title, labels) if labels else scalar_bar(lut, bar_title, categorical))
     win.AddRenderer(side)
     if title:
         ren.AddActor2D(title_actor(title, size))

@@ -68,7 +68,7 @@ def test_cut_and_colour_by_sheet(pillowed):
     w, h, a = pixels(out)
     assert (w, h) == (800, 600)
     # categorical colours: grey (not in the sheet) and red-orange (in it)
-    assert count_colour(a, (204, 204, 204), tol=30) > 1000 and count_colour(a, (230, 89, 51), tol=45) > 200
+    assert count_colour(a, (158, 158, 158), tol=25) > 1000 and count_colour(a, (230, 89, 51), tol=45) > 200
 
 
 def test_histogram_picture(tmp_path):
