@@ -98,3 +98,22 @@ def test_refused_requests(pillowed, tmp_path):
     r = run(p, tmp_path / "x.jpg")
     assert r.returncode != 0 and ".png" in r.stderr
     assert not any(f.endswith(".png") for f in os.listdir(tmp_path))
+
+
+def test_gallery_script_makes_every_picture(tmp_path):
+    # tools/gallery.py regenerates the README's pictures: five 800x600 PNGs, and its
+    # printed numbers are the ones the README captions give.
+    require("vtk")
+    r = subprocess.run([sys.executable, os.path.join(ROOT, "tools", "gallery.py"), str(tmp_path)],
+                       capture_output=True, text=True)
+    assert r.returncode == 0, r.stderr
+    names = sorted(os.listdir(tmp_path))
+    assert names == sorted(os.listdir(os.path.join(ROOT, "tools", "gallery")))
+    assert len(names) == 5
+    for n in names:
+        w, h, a = pixels(tmp_path / n)
+        assert (w, h) == (800, 600), n
+        assert len(np.unique(a.reshape(-1, 3), axis=0)) > 50, n  # not a blank picture
+    assert "scaled Jacobian min 0.8640 ave 0.9916" in r.stdout
+    assert "pillowed_block.png: sheet 18, 24 quads drawn, closed True, euler 2" in r.stdout
+    assert "three_concave_sheet.png: sheet 6 of 24, 22 quads, 177 of 200 hexes" in r.stdout
