@@ -412,8 +412,11 @@ class VtuReader {
     }
     const std::string format = a.attr("format") ? *a.attr("format") : std::string("ascii");
     if (format == "ascii") {
-      // A reader over the file up to the element's end: line numbers are the file's.
-      v.text = std::make_unique<Reader>(file_, d_.substr(0, a.content_end), &in_);
+      // A reader over the file up to the element's end: line numbers are the file's. The
+      // values end at the first child element: VTK's writer puts <InformationKey> elements
+      // (value ranges) after them.
+      const std::size_t child = d_.substr(0, a.content_end).find('<', a.content_begin);
+      v.text = std::make_unique<Reader>(file_, d_.substr(0, std::min(a.content_end, child)), &in_);
       v.text->seek(a.content_begin);
       v.values = text_values(*v.text, v.type, UINT64_MAX, "DataArray '" + v.name + "'");
       return v;
