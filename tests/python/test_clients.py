@@ -190,17 +190,20 @@ def test_meshio_reads_our_files(tmp_path, name, kw):
     if name.endswith(".mesh"):
         return  # MEDIT carries only references
     for k in ("ijk", "scaled_jacobian"):
-        got = np.asarray(r.cell_data[k][0])
+        # Gmsh data is real-valued; hexdual names an int32 attribute's view NAME:int32.
+        key = k + ":int32" if name.endswith(".msh") and m.cell_data[k].dtype.kind == "i" else k
+        got = np.asarray(r.cell_data[key][0])
         np.testing.assert_array_equal(got.reshape(m.cell_data[k].shape), m.cell_data[k], err_msg=k)
     np.testing.assert_array_equal(np.asarray(r.point_data["height"]).ravel(), m.point_data["height"])
 
 
-# meshio's writers: format name, options, file name. Binary Gmsh is read once the io
-# layer has it: then add ("gmsh", {"binary": True}, "w.msh") and ("gmsh22", {"binary": True}, "w.msh").
+# meshio's writers: format name, options, file name. Binary Gmsh 2.2 is refused by
+# hexdual (clearly: only binary 4.1 is read), so meshio's binary 2.2 is not in the list.
 MESHIO_WRITES = [("vtk42", {"binary": False}, "w.vtk"), ("vtk42", {"binary": True}, "w.vtk"),
                  ("vtk51", {"binary": False}, "w.vtk"), ("vtk51", {"binary": True}, "w.vtk"),
                  ("vtu", {"binary": False}, "w.vtu"), ("vtu", {"binary": True}, "w.vtu"),
-                 ("medit", {}, "w.mesh"), ("gmsh22", {"binary": False}, "w.msh"), ("gmsh", {"binary": False}, "w.msh")]
+                 ("medit", {}, "w.mesh"), ("gmsh22", {"binary": False}, "w.msh"), ("gmsh", {"binary": False}, "w.msh"),
+                 ("gmsh", {"binary": True}, "w.msh")]
 
 
 @pytest.mark.parametrize("fmt, opts, name", MESHIO_WRITES, ids=lambda x: str(x))
@@ -251,12 +254,10 @@ def test_meshio_reads_our_sheet_surfaces(tmp_path):
 
 # ---------------------------------------------------------------- Gmsh
 
-# Our Gmsh writes: (format, options). Binary 4.1 is one more line once the io layer has
-# it: ("msh4", {"binary": True}).
-GMSH_OURS = [("msh2", {}), ("msh4", {})]
-# What Gmsh writes, read back by hexdual: (Mesh.MshFileVersion, Mesh.Binary). Binary 4.1:
-# add (4.1, 1) once the io layer reads it.
-GMSH_WRITES = [(2.2, 0), (4.1, 0)]
+# Our Gmsh writes: (format, options), ASCII 2.2 and 4.1 and binary 4.1.
+GMSH_OURS = [("msh2", {}), ("msh4", {}), ("msh4", {"binary": True})]
+# What Gmsh writes, read back by hexdual: (Mesh.MshFileVersion, Mesh.Binary).
+GMSH_WRITES = [(2.2, 0), (4.1, 0), (4.1, 1)]
 
 
 def gmsh_api():
@@ -284,7 +285,9 @@ def test_gmsh_reads_our_files(tmp_path, fmt, kw):
         np.testing.assert_array_equal(cells - 1, m.cells.astype(np.int64))
         views = {gmsh.option.getString("View[%d].Name" % gmsh.view.getIndex(v)): v for v in gmsh.view.getTags()}
         for name in ("ijk", "scaled_jacobian"):
-            kind, etag, data, _, nc = gmsh.view.getModelData(views[name], 0)
+            # hexdual names an int32 attribute's view NAME:int32 (Gmsh data is real-valued).
+            view = name + ":int32" if m.cell_data[name].dtype.kind == "i" else name
+            kind, etag, data, _, nc = gmsh.view.getModelData(views[view], 0)
             assert kind == "ElementData"
             vals = np.array([np.asarray(x) for x in data])[np.argsort(etag)]
             np.testing.assert_array_equal(vals.reshape(m.cell_data[name].shape), m.cell_data[name])
