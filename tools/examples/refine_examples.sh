@@ -1,0 +1,28 @@
+#!/usr/bin/env bash
+# The thesis's Chapter 4 kinds of 2-refinement on the bundled DEM (its Y-Mount model is not
+# available; the Jacksboro fault DEM stands in, with the thesis's cell counts), each over
+# three levels, writing VTU for ParaView (cell data level, template, scaled_jacobian) and
+# printing the thesis-style table per iteration:
+#   4.1 one-directional: 20x12x4 columns/layers (Table 4-1's 960 cells), under the terrain;
+#       the model reaches 8 km under the lowest point, the others about as deep as wide (cells
+#       near cubes)
+#   4.2 two-directional: 18x15x12 (Table 4-2's 3,240 cells), a 4x4 column through the grid
+#   4.4 three-directional: 16x16x12 (Table 4-4's 3,072 cells), a 4x4x4 block under the
+#       highest peak (column 8,3)
+# Run from the repository after tools/setup.sh:  tools/examples/refine_examples.sh [OUTDIR]
+set -euo pipefail
+cd "$(dirname "$0")/../.."
+hd=build/tools/hexdual
+out="${1:-out/examples}"
+mkdir -p "$out"
+dem=tools/examples/jacksboro_fault_dem.asc
+run() {
+  local name=$1
+  shift
+  echo "== $name"
+  $hd refine "$@" -o "$out/$name.vtu" --binary | sed -n '/^Iteration/,$p'
+  $hd check "$out/$name.vtu" | sed -n 1p
+}
+run one_directional --dem "$dem" --columns 20x12 --layers 4 --depth 8000 --region top:1 --levels 3
+run two_directional --dem "$dem" --columns 18x15 --layers 12 --depth 19000 --region box:7-10,6-9,0-11 --levels 3
+run three_directional --dem "$dem" --columns 16x16 --layers 12 --depth 22000 --region box:6-9,1-4,8-11 --levels 3
