@@ -36,6 +36,7 @@ cmake --install build --prefix "$PWD/build-install" >/dev/null
 cmake -S tests/consumer -B build-consumer -DCMAKE_PREFIX_PATH="$PWD/build-install" >/dev/null
 cmake --build build-consumer -j"$(nproc)" >/dev/null
 build-consumer/consumer
+build-consumer/consumer_refine
 site="$(find build-install -name 'hexdual*.so' -printf '%h\n' | head -n 1)"
 (cd /tmp && PYTHONPATH="$OLDPWD/$site" /usr/bin/python3 -c \
   "import hexdual, os; assert os.path.dirname(hexdual.__file__).endswith('$site'); m = hexdual.grid_box(4,4,4); print('installed module:', hexdual.__file__, hexdual.compute_dual(m).n_sheets, 'sheets')")
