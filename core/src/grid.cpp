@@ -13,6 +13,7 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <optional>
 #include <string>
 
 #include "hexdual/core/error.hpp"
@@ -214,6 +215,38 @@ std::optional<Block> walk_block(const HexMesh& m) {
   return b;
 }
 
+/// The dims of a mesh numbered as structured_grid numbers it: hex attribute "ijk", vertex
+/// ids grid_vertex(ijk + corner), corners along the grid's axes (what `hexdual grid`
+/// writes and reads back). Then the mesh is that grid and the walk can be skipped.
+/// Checked in O(n); nullopt otherwise.
+std::optional<GridDims> box_numbering(const HexMesh& m) {
+  const Attribute* a = m.hex_attributes().find("ijk");
+  if (!a || !a->is_int() || a->components != 3 || m.n_hexes() == 0) return std::nullopt;
+  const auto& ijk = std::get<std::vector<std::int32_t>>(a->values);
+  GridDims d{0, 0, 0};
+  for (std::size_t i = 0; i < ijk.size(); ++i) {
+    if (ijk[i] < 0) return std::nullopt;
+    d[i % 3] = std::max(d[i % 3], ijk[i] + 1);
+  }
+  const std::size_t nh = m.n_hexes();
+  if (std::size_t(d[0]) * std::size_t(d[1]) * std::size_t(d[2]) != nh ||
+      std::size_t(d[0] + 1) * std::size_t(d[1] + 1) * std::size_t(d[2] + 1) != m.n_vertices())
+    return std::nullopt;
+  std::vector<char> seen(nh, 0);
+  for (std::size_t h = 0; h < nh; ++h) {
+    const int i = ijk[3 * h], j = ijk[3 * h + 1], k = ijk[3 * h + 2];
+    const std::uint32_t id = grid_hex(d, i, j, k);
+    if (seen[id]) return std::nullopt;
+    seen[id] = 1;
+    const HexCell& c = m.cell(HexId(static_cast<std::uint32_t>(h)));
+    for (int q = 0; q < 8; ++q)
+      if (c[static_cast<std::size_t>(q)] != grid_vertex(d, i + hex::kCornerCoords[q][0], j + hex::kCornerCoords[q][1],
+                                                         k + hex::kCornerCoords[q][2]))
+        return std::nullopt;
+  }
+  return d;
+}
+
 }  // namespace
 
 HexMesh structured_grid(const GridDims& dims, std::vector<Vec3> points) {
@@ -265,12 +298,26 @@ HexMesh box_grid(const GridDims& dims, Vec3 extent, Vec3 origin) {
 }
 
 std::optional<GridDims> recognise_structured(const HexMesh& mesh) {
+  if (auto d = box_numbering(mesh)) return d;
   auto b = walk_block(mesh);
   if (!b) return std::nullopt;
   return b->dims;
 }
 
 std::optional<StructuredBlock> structured_block(const HexMesh& mesh) {
+  if (auto d = box_numbering(mesh)) {
+    StructuredBlock out;
+    out.dims = *d;
+    const auto& ijk = mesh.hex_attributes().get<std::int32_t>("ijk");
+    out.hex.resize(mesh.n_hexes());
+    out.corners.resize(mesh.n_hexes());
+    for (std::uint32_t h = 0; h < mesh.n_hexes(); ++h) {
+      const std::uint32_t id = grid_hex(*d, ijk[3 * h], ijk[3 * h + 1], ijk[3 * h + 2]);
+      out.hex[id] = h;
+      out.corners[id] = mesh.cell(HexId(h));
+    }
+    return out;
+  }
   auto b = walk_block(mesh);
   if (!b) return std::nullopt;
   StructuredBlock out;

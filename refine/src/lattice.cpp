@@ -98,53 +98,8 @@ HexId LatticeMesh::hex_at(const Cell& c) const {
   return it == sparse_.end() ? HexId() : HexId(it->second);
 }
 
-namespace {
-
-/// The cells of a mesh numbered as box_grid numbers them (hex attribute "ijk", vertex ids
-/// grid_vertex(ijk + corner), corners along the grid's axes): then it is that grid, and
-/// the walk over the block can be skipped. Checked in O(n); nullopt otherwise.
-std::optional<GridDims> box_numbering(const HexMesh& m) {
-  const Attribute* a = m.hex_attributes().find("ijk");
-  if (!a || !a->is_int() || a->components != 3) return std::nullopt;
-  const auto& ijk = std::get<std::vector<std::int32_t>>(a->values);
-  GridDims d{0, 0, 0};
-  for (std::size_t i = 0; i < ijk.size(); ++i) {
-    if (ijk[i] < 0) return std::nullopt;
-    d[i % 3] = std::max(d[i % 3], ijk[i] + 1);
-  }
-  const std::size_t nh = m.n_hexes();
-  if (std::size_t(d[0]) * std::size_t(d[1]) * std::size_t(d[2]) != nh ||
-      std::size_t(d[0] + 1) * std::size_t(d[1] + 1) * std::size_t(d[2] + 1) != m.n_vertices())
-    return std::nullopt;
-  std::vector<char> seen(nh, 0);
-  for (std::size_t h = 0; h < nh; ++h) {
-    const int i = ijk[3 * h], j = ijk[3 * h + 1], k = ijk[3 * h + 2];
-    const std::uint32_t id = grid_hex(d, i, j, k);
-    if (seen[id]) return std::nullopt;
-    seen[id] = 1;
-    const HexCell& c = m.cell(HexId(static_cast<std::uint32_t>(h)));
-    for (int q = 0; q < 8; ++q)
-      if (c[static_cast<std::size_t>(q)] != grid_vertex(d, i + hex::kCornerCoords[q][0], j + hex::kCornerCoords[q][1],
-                                                         k + hex::kCornerCoords[q][2]))
-        return std::nullopt;
-  }
-  return d;
-}
-
-}  // namespace
-
 LatticeMesh lattice_of_grid(HexMesh grid, const std::string& what) {
   if (grid.n_hexes() == 0) throw Error(what + ": the mesh has no hexes");
-  if (const auto d = box_numbering(grid)) {
-    LatticeMesh lm;
-    lm.base_dims = *d;
-    const auto& ijk = grid.hex_attributes().get<std::int32_t>("ijk");
-    lm.cell.resize(grid.n_hexes());
-    for (std::size_t h = 0; h < lm.cell.size(); ++h) lm.cell[h] = {ijk[3 * h], ijk[3 * h + 1], ijk[3 * h + 2]};
-    lm.mesh = std::move(grid);
-    lm.index_cells();
-    return lm;
-  }
   const auto block = structured_block(grid);
   if (!block)
     throw Error(what + ": not a structured grid (refinement needs one structured block: every hex a cell of an "

@@ -44,8 +44,10 @@ using GridDims = std::array<int, 3>;
 
 /// If the mesh is one structured block (isomorphic to a box grid: every hex a cell, every
 /// lattice point one vertex), its cell counts along the three block directions, else
-/// nullopt. O(n): walks from a corner hex along the three directions across half-faces
-/// and checks every hex's corners against the lattice. The directions are matched to
+/// nullopt. O(n): a mesh numbered as structured_grid numbers it (hex attribute "ijk",
+/// vertices and corners in grid order, as `hexdual grid` writes it) is recognised from
+/// that numbering at once; any other walks from a corner hex along the three directions
+/// across half-faces and checks every hex's corners against the lattice. The directions are matched to
 /// the coordinate axes when the geometry allows (so a box grid read back gives its own
 /// dims), otherwise dims are known up to axis order.
 [[nodiscard]] std::optional<GridDims> recognise_structured(const HexMesh& mesh);
