@@ -1,14 +1,13 @@
 // hexdual refine: conforming 2-refinement of a structured grid (refine/refine.hpp),
 // the thesis-style quality table per iteration, or the plan alone (--plan).
-#include <chrono>
 #include <cstdio>
 #include <iostream>
-#include <unistd.h>
 
 #include "cli.hpp"
 #include "hexdual/core/dem.hpp"
 #include "hexdual/core/grid.hpp"
 #include "hexdual/core/io.hpp"
+#include "hexdual/core/progress.hpp"
 #include "hexdual/core/quality.hpp"
 #include "hexdual/refine/refine.hpp"
 
@@ -21,7 +20,7 @@ constexpr const char* kHelp =
     "usage: hexdual refine (MESH | --grid NXxNYxNZ | --dem FILE.asc --columns CXxCY --layers N [--depth D])\n"
     "                      --region SPEC [--region SPEC ...] [--levels N] [--nesting grow|shrink]\n"
     "                      [--no-closure] [--order xyz]\n"
-    "                      [--plan] -o OUT [--binary] [--format NAME] [--json] [--quiet]\n"
+    "                      [--plan] -o OUT [--binary] [--format NAME] [--json]\n"
     "\n"
     "Conforming 2-refinement (each refined hex split 1 to 8) of a structured grid, with a\n"
     "two-layer transition of the templates a-f (hexdual templates list), planned as sheet\n"
@@ -54,7 +53,7 @@ constexpr const char* kHelp =
     "             counts) and build nothing; no -o needed\n"
     "--binary     binary payload where the format has one; --format NAME: vtk, vtu, mesh,\n"
     "             msh2, msh4, ovm (default from OUT's extension)\n"
-    "--quiet      no progress on stderr (it is shown only on a terminal, for runs over a second)\n"
+    "Progress goes to stderr on a terminal for runs over half a second (hexdual --quiet: none).\n"
     "\n"
     "Prints the thesis's table per iteration (Iteration, # Elements, Ave, Std Dev, Min, Max of\n"
     "the scaled Jacobian; iteration 0 is the input), the closure report and the family orders.\n"
@@ -172,10 +171,10 @@ std::string plan_text(const RefinementPlan& p) {
 }
 
 int run(int argc, char** argv) {
-  const cli::Args args(argc, argv, {"no-closure", "plan", "binary", "quiet"});
+  const cli::Args args(argc, argv, {"no-closure", "plan", "binary"});
   if (args.help()) return cli::print_help(kHelp);
   args.allow({"grid", "dem", "columns", "layers", "depth", "region", "levels", "no-closure", "order", "plan", "o", "binary",
-              "format", "quiet", "nesting"});
+              "format", "nesting"});
   const bool plan_mode = args.has("plan");
   const int sources = int(!args.positional().empty()) + int(args.has("grid")) + int(args.has("dem"));
   if (sources != 1 || args.positional().size() > 1) throw cli::UsageError("give exactly one of MESH, --grid and --dem");
@@ -261,18 +260,19 @@ int run(int argc, char** argv) {
   }
 
   (void)format_from_path(out);
-  const bool show_progress = !args.has("quiet") && isatty(STDERR_FILENO);
-  const auto t_start = std::chrono::steady_clock::now();
-  if (show_progress)
-    o.progress = [&](const std::string& phase, double f) {
-      const double s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t_start).count();
-      if (s > 1.0) std::fprintf(stderr, "\rrefine: %3.0f%% %-48s", 100 * f, phase.c_str());
+  // Progress on stderr (a terminal only, after half a second, not with --quiet): the
+  // levels' phases as thousandths of the whole run.
+  RefineResult r;
+  {
+    Progress progress("refining " + what, 1000);
+    std::uint64_t shown = 0;
+    o.progress = [&](const std::string&, double f) {
+      const auto at = static_cast<std::uint64_t>(f * 1000);
+      if (at > shown) progress.advance(at - shown), shown = at;
     };
-  RefineResult r = hexdual::refine::refine_grid(std::move(grid), o, what);
-  if (show_progress && std::chrono::duration<double>(std::chrono::steady_clock::now() - t_start).count() > 1.0)
-    std::fprintf(stderr, "\rrefine: writing %-52s\r", out.c_str());
+    r = hexdual::refine::refine_grid(std::move(grid), o, what);
+  }
   write_mesh(r.mesh, out, wo);
-  if (show_progress) std::fprintf(stderr, "%-70s\r", "");
 
   if (args.has("json")) {
     cli::Json j;
