@@ -84,7 +84,7 @@ namespace {
 /// >= 1) fine cells. `lm` may be null: then the boxes are abstract (cells of a lattice of
 /// `D` cells that need not exist yet) and the fine-cells rule does not apply.
 void close_boxes_impl(const LatticeMesh* lm, const GridDims& D, std::vector<CellBox>& boxes, bool allow_growth,
-                      ClosureReport& report) {
+                      ClosureReport& report, bool pairing = true) {
   auto refuse = [&](const std::string& rule, const std::string& what) {
     throw RefineError("closure rule '" + rule + "': " + what + "; refused (--no-closure: the region must already satisfy it)");
   };
@@ -115,6 +115,7 @@ void close_boxes_impl(const LatticeMesh* lm, const GridDims& D, std::vector<Cell
     if (changed) continue;
     // pairing: an odd count only against the domain boundary.
     for (CellBox& b : boxes) {
+      if (!pairing) break;
       for (int a = 0; a < 3; ++a) {
         if (b.size(a) % 2 == 0 || b.lo[a] == 0 || b.hi[a] == D[a] - 1) continue;
         CellBox g = b;
@@ -208,7 +209,7 @@ std::vector<CellBox> close_boxes(const GridDims& dims, std::vector<CellBox> boxe
 }
 
 std::vector<CellBox> close_region(const LatticeMesh& lm, std::span<const char> marked, bool allow_growth,
-                                  ClosureReport& report) {
+                                  ClosureReport& report, bool pairing) {
   const GridDims D = lm.dims();
   report = ClosureReport{};
   for (char m : marked) report.marked += m != 0;
@@ -235,7 +236,7 @@ std::vector<CellBox> close_region(const LatticeMesh& lm, std::span<const char> m
     }
     boxes.push_back(box);
   }
-  close_boxes_impl(&lm, D, boxes, allow_growth, report);
+  close_boxes_impl(&lm, D, boxes, allow_growth, report, pairing);
   if (boxes.empty()) throw RefineError("nothing left to refine after closure (every box shrank away)");
   std::sort(boxes.begin(), boxes.end(), [](const CellBox& x, const CellBox& y) { return x.lo < y.lo; });
   for (const CellBox& b : boxes) report.refined += static_cast<std::size_t>(b.volume());

@@ -138,8 +138,18 @@ ConformityReport check_refined(const HexMesh& result, std::span<const double> sc
   return r;
 }
 
+std::string method_name(Method m) { return m == Method::TwoRefinement ? "2-refinement" : "3-refinement"; }
+
+Method parse_method(const std::string& text) {
+  if (text == "2-refinement") return Method::TwoRefinement;
+  if (text == "3-refinement") return Method::ThreeRefinement;
+  throw Error("method '" + text + "': expected 2-refinement or 3-refinement");
+}
+
 RefineResult refine_grid(HexMesh grid, const RefineOptions& options, const std::string& what) {
   if (options.levels < 1) throw Error("refine: levels must be >= 1");
+  if (options.method == Method::ThreeRefinement && options.levels != 1)
+    throw Error("refine: 3-refinement is done for one level (its cells are thirds, not a 2^L lattice)");
   if (options.regions.empty()) throw Error("refine: no region given");
   auto progress = [&](const std::string& phase, double f) {
     if (options.progress) options.progress(phase, f);
@@ -160,6 +170,31 @@ RefineResult refine_grid(HexMesh grid, const RefineOptions& options, const std::
     it.level = level;
     auto t0 = std::chrono::steady_clock::now();
     progress("level " + std::to_string(level) + ": planning", base);
+    if (options.method == Method::ThreeRefinement) {
+      const std::vector<char> marked3 = mark_region(lm, options.regions);
+      const std::vector<CellBox> boxes = close_region(lm, marked3, options.closure, it.closure, false);
+      it.plan.resolution = lm.resolution;
+      it.plan.dims = lm.dims();
+      for (const CellBox& b : boxes) {
+        Zone z;
+        z.urz = b;
+        it.plan.zones.push_back(z);
+      }
+      it.seconds_plan = seconds_since(t0);
+      t0 = std::chrono::steady_clock::now();
+      lm = refine_three(lm, boxes, level, it.plan.template_uses);
+      it.plan.output_hexes = lm.mesh.n_hexes();
+      it.seconds_instantiate = seconds_since(t0);
+      t0 = std::chrono::steady_clock::now();
+      auto sj = lm.mesh.hex_attributes().add<double>("scaled_jacobian", 1, 0.0);
+      const std::vector<double> values = scaled_jacobians(lm.mesh);
+      std::copy(values.begin(), values.end(), sj.begin());
+      it.check = check_refined(lm.mesh, values, kBallEuler, level);
+      it.quality = quality_table(values);
+      it.seconds_check = seconds_since(t0);
+      out.iterations.push_back(std::move(it));
+      continue;
+    }
     std::vector<char> marked = mark_region(lm, options.regions);
     const std::int64_t nested = add_nesting(lm, nest[static_cast<std::size_t>(level)], marked, options.closure, level);
     const std::vector<CellBox> boxes = close_region(lm, marked, options.closure, it.closure);

@@ -19,7 +19,7 @@ using namespace hexdual::refine;
 constexpr const char* kHelp =
     "usage: hexdual refine (MESH | --grid NXxNYxNZ | --dem FILE.asc --columns CXxCY --layers N [--depth D])\n"
     "                      --region SPEC [--region SPEC ...] [--levels N] [--nesting grow|shrink]\n"
-    "                      [--no-closure] [--order xyz]\n"
+    "                      [--no-closure] [--order xyz] [--method 2-refinement|3-refinement]\n"
     "                      [--plan] -o OUT [--binary] [--format NAME] [--json]\n"
     "\n"
     "Conforming 2-refinement (each refined hex split 1 to 8) of a structured grid, with a\n"
@@ -47,6 +47,9 @@ constexpr const char* kHelp =
     "             the later levels' transitions need; shrink refines each level's region only\n"
     "             and lets a later box lose the layers whose transition would leave the\n"
     "             previous level's refined cells\n"
+    "--method     2-refinement (default: the thesis's, templates a-f, two transition layers) or\n"
+    "             3-refinement (the baseline it compares with: 1 to 27, one layer of the\n"
+    "             13-hex face and 5-hex edge transitions; one level, no pairing rule)\n"
     "--order xyz  the family order f1 f2 f3 (default: per zone, fewest hexes, then the best\n"
     "             template quality)\n"
     "--plan       print the plan (sheets per family: pieces, rows, U-turns, slabs; template\n"
@@ -141,9 +144,13 @@ std::string closure_text(const ClosureReport& c) {
   return s;
 }
 
-std::string plan_text(const RefinementPlan& p) {
+std::string plan_text(const RefinementPlan& p, Method method = Method::TwoRefinement) {
   std::string s;
   for (const Zone& z : p.zones) {
+    if (method == Method::ThreeRefinement) {
+      s += "zone " + z.urz.str() + ": 3-refinement (1 to 27; 13-hex face and 5-hex edge transitions, one layer)\n";
+      continue;
+    }
     char q[32];
     std::snprintf(q, sizeof q, "%.4f", z.min_template_quality);
     s += "zone " + z.urz.str() + ": family order " + order_name(z.order) + " (its templates make " +
@@ -165,7 +172,9 @@ std::string plan_text(const RefinementPlan& p) {
   const auto lib = templates::default_library();
   s += "templates:";
   for (std::size_t i = 0; i < p.template_uses.size(); ++i)
-    if (p.template_uses[i]) s += " " + lib[i].name + " (" + lib[i].label + ") x" + with_commas(p.template_uses[i]);
+    if (p.template_uses[i])
+      s += " " + lib[i].name + (lib[i].label.empty() ? std::string() : " (" + lib[i].label + ")") + " x" +
+           with_commas(p.template_uses[i]);
   s += "\n";
   return s;
 }
@@ -174,7 +183,7 @@ int run(int argc, char** argv) {
   const cli::Args args(argc, argv, {"no-closure", "plan", "binary"});
   if (args.help()) return cli::print_help(kHelp);
   args.allow({"grid", "dem", "columns", "layers", "depth", "region", "levels", "no-closure", "order", "plan", "o", "binary",
-              "format", "nesting"});
+              "format", "nesting", "method"});
   const bool plan_mode = args.has("plan");
   const int sources = int(!args.positional().empty()) + int(args.has("grid")) + int(args.has("dem"));
   if (sources != 1 || args.positional().size() > 1) throw cli::UsageError("give exactly one of MESH, --grid and --dem");
@@ -187,6 +196,14 @@ int run(int argc, char** argv) {
     o.levels = static_cast<int>(v[0]);
   }
   o.closure = !args.has("no-closure");
+  if (auto m = args.get("method")) {
+    try {
+      o.method = parse_method(*m);
+    } catch (const Error& e) {
+      throw cli::UsageError(std::string("--method: ") + e.what());
+    }
+    if (o.method == Method::ThreeRefinement && plan_mode) throw cli::UsageError("--plan plans 2-refinement (the 3-refinement baseline has no sheets to plan)");
+  }
   if (auto n = args.get("nesting")) {
     if (*n != "grow" && *n != "shrink") throw cli::UsageError("--nesting: expected grow or shrink, got '" + *n + "'");
     o.nest_by_growing = *n == "grow";
@@ -305,7 +322,7 @@ int run(int argc, char** argv) {
   } else {
     for (std::size_t i = 1; i < r.iterations.size(); ++i) {
       const IterationReport& it = r.iterations[i];
-      std::cout << "level " << it.level << ": " << closure_text(it.closure) << plan_text(it.plan)
+      std::cout << "level " << it.level << ": " << closure_text(it.closure) << plan_text(it.plan, o.method)
                 << "check: conforming, 0 dangling chords, boundary Euler characteristic " << it.check.boundary_euler
                 << ", " << it.check.inverted << " inverted\n";
     }

@@ -72,8 +72,10 @@ struct ClosureReport {
 /// The URZ boxes of the marked cells after closure, in the finest lattice's coordinates.
 /// With allow_growth false, throws RefineError naming the first rule that would change the
 /// region and its cells. Throws RefineError when nothing is left to refine.
+/// With pairing false (the 3-refinement baseline, which has no pairing rule) the
+/// "pairing" rule is skipped.
 [[nodiscard]] std::vector<CellBox> close_region(const LatticeMesh& lm, std::span<const char> marked, bool allow_growth,
-                                                ClosureReport& report);
+                                                ClosureReport& report, bool pairing = true);
 
 /// Bounding boxes of the 6-connected components of the marked cells.
 [[nodiscard]] std::vector<CellBox> component_boxes(const LatticeMesh& lm, std::span<const char> marked);

@@ -72,7 +72,24 @@ struct RefinedCells {
 ConformityReport check_refined(const HexMesh& result, std::span<const double> scaled_jacobians,
                                std::int64_t input_boundary_euler, int level);
 
+/// The 3-refinement baseline (thesis Figure 3-2): every cell of the zones split 1 to 27
+/// (template full-27), cells sharing a face with a zone get the 13-hex face transition
+/// (face-13), cells sharing only an edge the 5-hex edge transition (edge-5): one transition
+/// layer, no pairing rule; nodes welded exactly by parent entity and position. `uses`
+/// counts the hexes each library template went into. RefineError if a hex's split edges
+/// fit no template (zones closer than closure allows).
+[[nodiscard]] LatticeMesh refine_three(const LatticeMesh& lm, std::span<const CellBox> zones, int level,
+                                       std::vector<std::size_t>& uses);
+
+/// Refinement methods: the thesis's 2-refinement (templates a-f, two transition layers)
+/// and the 3-refinement baseline it compares with.
+enum class Method { TwoRefinement, ThreeRefinement };
+[[nodiscard]] std::string method_name(Method m);
+/// "2-refinement" or "3-refinement"; Error otherwise.
+[[nodiscard]] Method parse_method(const std::string& text);
+
 struct RefineOptions {
+  Method method = Method::TwoRefinement;  ///< 3-refinement: one level only
   std::vector<RegionSpec> regions;
   int levels = 1;              ///< refinement iterations; each evaluates the regions again
   bool closure = true;         ///< false: refuse a region closure would change

@@ -1,0 +1,187 @@
+// The 3-refinement baseline (thesis Figure 3-2, Schneiders-style): every URZ cell split
+// 1 to 27, every cell sharing a face with the URZ gets the 13-hex face transition, every
+// cell sharing only an edge the 5-hex edge transition; one transition layer, no pairing
+// rule. Templates come from the library's family "3-refinement" by split mask (edges split
+// in thirds), placed by the parent's trilinear map and welded by exact keys: the parent
+// entity a node lies on and its position there in a canonical frame (an edge from its
+// lower vertex id; a face from its lowest vertex id towards the lower of that corner's two
+// neighbours), on a lattice of twelfths.
+#include <algorithm>
+#include <numeric>
+#include <unordered_map>
+
+#include "hexdual/core/error.hpp"
+#include "hexdual/refine/refine.hpp"
+
+namespace hexdual::refine {
+
+namespace {
+
+constexpr int kL = 12;  // common lattice: twelfths hold the templates' thirds and halves
+
+const templates::PlacementTable& three_table() {
+  static const templates::PlacementTable table(templates::default_library(), "3-refinement");
+  return table;
+}
+
+/// Exact key of a template point in its parent: what entity it lies on and where.
+std::uint64_t node_key(const HexMesh& m, HexId h, const std::array<int, 3>& q, std::uint32_t interior_index,
+                       std::uint64_t& interior_counter, bool& corner, VertexId& corner_vertex) {
+  corner = false;
+  int on[3], bound = 0;
+  for (int a = 0; a < 3; ++a) {
+    on[a] = (q[static_cast<std::size_t>(a)] == 0 || q[static_cast<std::size_t>(a)] == kL) ? 1 : 0;
+    bound += on[a];
+  }
+  const HexCell& c = m.cell(h);
+  auto corner_of = [&](int x, int y, int z) { return hex::corner_at(x, y, z); };
+  if (bound == 3) {
+    corner = true;
+    corner_vertex = VertexId(c[static_cast<std::size_t>(corner_of(q[0] / kL, q[1] / kL, q[2] / kL))]);
+    return 0;
+  }
+  if (bound == 2) {
+    int axis = 0;
+    while (on[axis]) ++axis;
+    int lo[3];
+    for (int a = 0; a < 3; ++a) lo[a] = a == axis ? 0 : q[static_cast<std::size_t>(a)] / kL;
+    const int cl = corner_of(lo[0], lo[1], lo[2]);
+    int hi[3] = {lo[0], lo[1], lo[2]};
+    hi[axis] = 1;
+    const int ch = corner_of(hi[0], hi[1], hi[2]);
+    const int e = hex::kCornerEdges[cl][axis];
+    int t = q[static_cast<std::size_t>(axis)];
+    if (c[static_cast<std::size_t>(cl)] > c[static_cast<std::size_t>(ch)]) t = kL - t;
+    return (std::uint64_t{1} << 62) | (std::uint64_t{m.edge(h, e).idx()} << 10) | static_cast<std::uint64_t>(t);
+  }
+  if (bound == 1) {
+    int axis = 0;
+    while (!on[axis]) ++axis;
+    const int f = hex::face_of(axis, q[static_cast<std::size_t>(axis)] / kL);
+    // Canonical frame: origin at the face corner with the lowest vertex id, u towards the
+    // lower-id one of its two neighbours in the face.
+    const auto& fc = hex::kFaceCorners[static_cast<std::size_t>(f)];
+    int o = 0;
+    for (int i = 1; i < 4; ++i)
+      if (c[static_cast<std::size_t>(fc[static_cast<std::size_t>(i)])] < c[static_cast<std::size_t>(fc[static_cast<std::size_t>(o)])]) o = i;
+    const int n1 = fc[static_cast<std::size_t>((o + 1) % 4)], n3 = fc[static_cast<std::size_t>((o + 3) % 4)];
+    const int origin = fc[static_cast<std::size_t>(o)];
+    const int towards = c[static_cast<std::size_t>(n1)] < c[static_cast<std::size_t>(n3)] ? n1 : n3;
+    int u_axis = 0;
+    while (hex::kCornerCoords[origin][u_axis] == hex::kCornerCoords[towards][u_axis]) ++u_axis;
+    const int v_axis = 3 - axis - u_axis;
+    const int u = std::abs(q[static_cast<std::size_t>(u_axis)] - hex::kCornerCoords[origin][u_axis] * kL);
+    const int v = std::abs(q[static_cast<std::size_t>(v_axis)] - hex::kCornerCoords[origin][v_axis] * kL);
+    return (std::uint64_t{2} << 62) | (std::uint64_t{m.face(h, f).idx()} << 10) | static_cast<std::uint64_t>(u * 32 + v);
+  }
+  (void)interior_index;
+  return (std::uint64_t{3} << 62) | interior_counter++;
+}
+
+}  // namespace
+
+LatticeMesh refine_three(const LatticeMesh& lm, std::span<const CellBox> zones, int level, std::vector<std::size_t>& uses) {
+  const HexMesh& in = lm.mesh;
+  const auto& table = three_table();
+  const auto lib = templates::default_library();
+  uses.assign(lib.size(), 0);
+  // Split edges: every edge of a URZ cell (in thirds).
+  std::vector<char> split(in.n_edges(), 0);
+  std::vector<char> urz(in.n_hexes(), 0);
+  for (const CellBox& b : zones)
+    for (int k = b.lo[2]; k <= b.hi[2]; ++k)
+      for (int j = b.lo[1]; j <= b.hi[1]; ++j)
+        for (int i = b.lo[0]; i <= b.hi[0]; ++i) {
+          const HexId h = lm.hex_at({i, j, k});
+          if (!h.is_valid()) throw Error("refine: zone " + b.str() + " holds a cell that is not of the finest lattice");
+          urz[h.idx()] = 1;
+          for (int e = 0; e < hex::kEdges; ++e) split[in.edge(h, e).idx()] = 1;
+        }
+  std::vector<Vec3> points(in.points().begin(), in.points().end());
+  std::vector<HexCell> cells;
+  std::vector<std::uint32_t> parent;
+  std::vector<std::int32_t> tmpl;
+  std::unordered_map<std::uint64_t, std::uint32_t> nodes;
+  std::uint64_t interior = 0;
+  for (std::uint32_t hh = 0; hh < in.n_hexes(); ++hh) {
+    const HexId h(hh);
+    EdgeMask m = 0;
+    for (int e = 0; e < hex::kEdges; ++e)
+      if (split[in.edge(h, e).idx()]) m = static_cast<EdgeMask>(m | (1u << e));
+    if (m == 0) {
+      cells.push_back(in.cell(h));
+      parent.push_back(hh);
+      tmpl.push_back(-1);
+      continue;
+    }
+    const templates::Placement* p = table.find(m);
+    if (!p)
+      throw RefineError("refine (3-refinement): hex " + std::to_string(hh) + " has split mask " +
+                        templates::to_bits(templates::SplitPattern(m)) +
+                        ", which no 3-refinement template fills (boxes too close together?)");
+    const int scale = kL / p->tmpl->lattice;
+    const HexPoints hp = in.hex_points(h);
+    std::vector<std::uint32_t> ids(p->local.size());
+    for (std::size_t i = 0; i < p->local.size(); ++i) {
+      const std::array<int, 3> q{p->local[i][0] * scale, p->local[i][1] * scale, p->local[i][2] * scale};
+      bool corner = false;
+      VertexId cv;
+      const std::uint64_t key = node_key(in, h, q, static_cast<std::uint32_t>(i), interior, corner, cv);
+      if (corner) {
+        ids[i] = cv.idx();
+        continue;
+      }
+      auto [it, fresh] = nodes.try_emplace(key, static_cast<std::uint32_t>(points.size()));
+      if (fresh) points.push_back(trilinear(hp, p->uvw[i]));
+      ids[i] = it->second;
+    }
+    const auto tid = static_cast<std::int32_t>(p->tmpl - lib.data());
+    ++uses[static_cast<std::size_t>(tid)];
+    for (const HexCell& tc : p->hexes) {
+      HexCell out{};
+      for (std::size_t k = 0; k < 8; ++k) out[k] = ids[tc[k]];
+      cells.push_back(out);
+      parent.push_back(hh);
+      tmpl.push_back(tid);
+    }
+  }
+  // Hex attributes as instantiate_plan carries them.
+  AttributeSet attrs;
+  attrs.resize(cells.size());
+  for (const Attribute& a : in.hex_attributes().all()) {
+    if (a.name == "scaled_jacobian") continue;
+    Attribute b;
+    b.name = a.name == "ijk" ? "source_ijk" : a.name;
+    b.components = a.components;
+    const auto w = static_cast<std::size_t>(a.components);
+    std::visit(
+        [&](const auto& src) {
+          std::decay_t<decltype(src)> dst(cells.size() * w);
+          for (std::size_t i = 0; i < cells.size(); ++i)
+            for (std::size_t k = 0; k < w; ++k) dst[i * w + k] = src[parent[i] * w + k];
+          b.values = std::move(dst);
+        },
+        a.values);
+    if (b.name == "level" || b.name == "template") {
+      auto& v = std::get<std::vector<std::int32_t>>(b.values);
+      for (std::size_t i = 0; i < cells.size(); ++i)
+        if (tmpl[i] >= 0) v[i] = b.name == "level" ? level : tmpl[i] + 1;
+    }
+    attrs.insert(std::move(b));
+  }
+  LatticeMesh out;
+  out.base_dims = lm.base_dims;
+  out.resolution = lm.resolution;
+  try {
+    out.mesh = HexMesh(std::move(points), std::move(cells));
+  } catch (const TopologyError& e) {
+    throw RefineError(std::string("refine (3-refinement): the templates do not fit together (") + e.what() + ")");
+  }
+  out.mesh.hex_attributes() = std::move(attrs);
+  // The result is not a lattice at a power of two: no cell of it is a lattice cell.
+  out.cell.assign(out.mesh.n_hexes(), Cell{kNoCell, kNoCell, kNoCell});
+  out.index_cells();
+  return out;
+}
+
+}  // namespace hexdual::refine
