@@ -283,6 +283,9 @@ RefinedCells instantiate_cells(const LatticeMesh& lm, const RefinementPlan& plan
   out.hex_attributes = std::move(hex_attrs);
   out.vertex_attributes = std::move(vertex_attrs_out);
   out.cell = std::move(out_cell);
+  out.parent.assign(parent.begin(), parent.end());
+  out.unchanged.resize(nout);
+  for (std::size_t i = 0; i < nout; ++i) out.unchanged[i] = tmpl_id[i] < 0 ? 1 : 0;
   return out;
 }
 

@@ -159,8 +159,15 @@ RefineResult refine_grid(HexMesh grid, const RefineOptions& options, const std::
   constexpr std::int64_t kBallEuler = 2;
   RefineResult out;
   IterationReport first;
-  if (options.input_quality) first.quality = quality_table(lm.mesh);
-  else first.quality.elements = lm.mesh.n_hexes();
+  // The scaled Jacobian of every hex of the current mesh: an unchanged hex keeps its value
+  // from level to level, so each level computes it for its new hexes only.
+  std::vector<double> sj_now;
+  if (options.input_quality) {
+    sj_now = scaled_jacobians(lm.mesh);
+    first.quality = quality_table(sj_now);
+  } else {
+    first.quality.elements = lm.mesh.n_hexes();
+  }
   out.iterations.push_back(std::move(first));
   const auto nest = options.nest_by_growing ? nesting_boxes(lm, options.regions, options.levels)
                                             : std::vector<std::vector<CellBox>>(static_cast<std::size_t>(options.levels) + 1);
@@ -193,6 +200,7 @@ RefineResult refine_grid(HexMesh grid, const RefineOptions& options, const std::
       it.quality = quality_table(values);
       it.seconds_check = seconds_since(t0);
       out.iterations.push_back(std::move(it));
+      sj_now = values;
       continue;
     }
     std::vector<char> marked = mark_region(lm, options.regions);
@@ -216,16 +224,22 @@ RefineResult refine_grid(HexMesh grid, const RefineOptions& options, const std::
     it.seconds_plan = seconds_since(t0);
     t0 = std::chrono::steady_clock::now();
     progress("level " + std::to_string(level) + ": instantiating templates", base + 0.3 * step);
-    lm = instantiate_plan(lm, it.plan, level);
+    RefinedCells cells = instantiate_cells(lm, it.plan, level);
+    const std::vector<std::uint32_t> parent = std::move(cells.parent);
+    const std::vector<char> unchanged = std::move(cells.unchanged);
+    lm = build_lattice_mesh(std::move(cells));
     it.seconds_instantiate = seconds_since(t0);
     t0 = std::chrono::steady_clock::now();
     progress("level " + std::to_string(level) + ": checking the result", base + 0.7 * step);
     {
+      std::vector<double> values(lm.mesh.n_hexes());
+      for (std::uint32_t h = 0; h < values.size(); ++h)
+        values[h] = (unchanged[h] && !sj_now.empty()) ? sj_now[parent[h]] : scaled_jacobian(lm.mesh.hex_points(HexId(h)));
       auto sj = lm.mesh.hex_attributes().add<double>("scaled_jacobian", 1, 0.0);
-      const std::vector<double> values = scaled_jacobians(lm.mesh);
       std::copy(values.begin(), values.end(), sj.begin());
       it.check = check_refined(lm.mesh, values, kBallEuler, level);
       it.quality = quality_table(values);
+      sj_now = std::move(values);
     }
     it.seconds_check = seconds_since(t0);
     it.plan.mask.clear();

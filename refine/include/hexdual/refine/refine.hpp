@@ -52,6 +52,10 @@ struct RefinedCells {
   std::vector<HexCell> cells;
   AttributeSet hex_attributes, vertex_attributes;
   std::vector<Cell> cell;
+  /// Per output hex: the input hex it lies in, and whether it is that hex copied unchanged
+  /// (same corners, same positions: its quality need not be computed again).
+  std::vector<std::uint32_t> parent;
+  std::vector<char> unchanged;
 };
 /// The first half of instantiate_plan: every planned hex's template placed and welded,
 /// no topology built (for callers with their own mesh structure, and for measuring).
