@@ -417,6 +417,10 @@ ConformityReport run_checks(std::span<const Vec3> pts, std::span<const HexCell> 
     std::vector<std::uint32_t> inside_vertices;
     grid.for_each_near(lo, hi, [&](std::uint32_t w) {
       if (w == ids[0] || w == ids[1] || w == ids[2] || w == ids[3]) return;
+      // The patch lies in its corners' box, so a vertex outside the box grown by the
+      // tolerance cannot be on it: the cheap test spares the Newton solve.
+      const Vec3& pw = pts[w];
+      if (pw.x < lo.x || pw.x > hi.x || pw.y < lo.y || pw.y > hi.y || pw.z < lo.z || pw.z > hi.z) return;
       double u = 0, v = 0;
       const int at = where(w, u, v);
       if (at < 0) return;
