@@ -12,6 +12,8 @@
 #include "hexdual/core/error.hpp"
 #include "hexdual/refine/refine.hpp"
 
+#include "carry.hpp"
+
 namespace hexdual::refine {
 
 namespace {
@@ -97,6 +99,47 @@ const std::array<PlacementNodes, 4096>& all_nodes() {
 }
 
 }  // namespace
+
+AttributeSet impl::carry_hex_attributes(const AttributeSet& in, std::span<const std::uint32_t> parent,
+                                          std::span<const std::int32_t> tmpl, int level) {
+  const std::size_t nout = parent.size();
+  AttributeSet out;
+  out.resize(nout);
+  for (const Attribute& a : in.all()) {
+    if (a.name == "scaled_jacobian") continue;  // stale once the hexes change
+    Attribute b;
+    b.name = a.name == "ijk" ? "source_ijk" : a.name;
+    b.components = a.components;
+    const auto w = static_cast<std::size_t>(a.components);
+    std::visit(
+        [&](const auto& src) {
+          using V = std::decay_t<decltype(src)>;
+          V dst(nout * w);
+          if (w == 1) {
+            for (std::size_t i = 0; i < nout; ++i) dst[i] = src[parent[i]];
+          } else if (w == 3) {
+            for (std::size_t i = 0; i < nout; ++i)
+              for (std::size_t k = 0; k < 3; ++k) dst[3 * i + k] = src[3 * parent[i] + k];
+          } else {
+            for (std::size_t i = 0; i < nout; ++i)
+              for (std::size_t k = 0; k < w; ++k) dst[i * w + k] = src[parent[i] * w + k];
+          }
+          b.values = std::move(dst);
+        },
+        a.values);
+    if (b.name == "level") {
+      auto& v = std::get<std::vector<std::int32_t>>(b.values);
+      for (std::size_t i = 0; i < nout; ++i)
+        if (tmpl[i] >= 0) v[i] = level;
+    } else if (b.name == "template") {
+      auto& v = std::get<std::vector<std::int32_t>>(b.values);
+      for (std::size_t i = 0; i < nout; ++i)
+        if (tmpl[i] >= 0) v[i] = tmpl[i] + 1;
+    }
+    out.insert(std::move(b));
+  }
+  return out;
+}
 
 RefinedCells instantiate_cells(const LatticeMesh& lm, const RefinementPlan& plan, int level) {
   const HexMesh& in = lm.mesh;
@@ -203,42 +246,8 @@ RefinedCells instantiate_cells(const LatticeMesh& lm, const RefinementPlan& plan
   }
 
   // Hex attributes: the input's, carried from parent to children; then level, template.
-  AttributeSet hex_attrs;
   const std::size_t nout = cells.size();
-  hex_attrs.resize(nout);
-  for (const Attribute& a : in.hex_attributes().all()) {
-    if (a.name == "scaled_jacobian") continue;  // stale once the hexes change
-    Attribute b;
-    b.name = a.name == "ijk" ? "source_ijk" : a.name;
-    b.components = a.components;
-    const auto w = static_cast<std::size_t>(a.components);
-    std::visit(
-        [&](const auto& src) {
-          using V = std::decay_t<decltype(src)>;
-          V dst(nout * w);
-          if (w == 1) {
-            for (std::size_t i = 0; i < nout; ++i) dst[i] = src[parent[i]];
-          } else if (w == 3) {
-            for (std::size_t i = 0; i < nout; ++i)
-              for (std::size_t k = 0; k < 3; ++k) dst[3 * i + k] = src[3 * parent[i] + k];
-          } else {
-            for (std::size_t i = 0; i < nout; ++i)
-              for (std::size_t k = 0; k < w; ++k) dst[i * w + k] = src[parent[i] * w + k];
-          }
-          b.values = std::move(dst);
-        },
-        a.values);
-    if (b.name == "level") {
-      auto& v = std::get<std::vector<std::int32_t>>(b.values);
-      for (std::size_t i = 0; i < nout; ++i)
-        if (tmpl_id[i] >= 0) v[i] = level;
-    } else if (b.name == "template") {
-      auto& v = std::get<std::vector<std::int32_t>>(b.values);
-      for (std::size_t i = 0; i < nout; ++i)
-        if (tmpl_id[i] >= 0) v[i] = tmpl_id[i] + 1;
-    }
-    hex_attrs.insert(std::move(b));
-  }
+  AttributeSet hex_attrs = impl::carry_hex_attributes(in.hex_attributes(), parent, tmpl_id, level);
 
   // Vertex attributes: input vertices keep theirs; a new node takes the trilinear
   // interpolation of its parent's corner values (float64) or 0 (int32).

@@ -13,6 +13,8 @@
 #include "hexdual/core/error.hpp"
 #include "hexdual/refine/refine.hpp"
 
+#include "carry.hpp"
+
 namespace hexdual::refine {
 
 namespace {
@@ -145,30 +147,7 @@ LatticeMesh refine_three(const LatticeMesh& lm, std::span<const CellBox> zones, 
       tmpl.push_back(tid);
     }
   }
-  // Hex attributes as instantiate_plan carries them.
-  AttributeSet attrs;
-  attrs.resize(cells.size());
-  for (const Attribute& a : in.hex_attributes().all()) {
-    if (a.name == "scaled_jacobian") continue;
-    Attribute b;
-    b.name = a.name == "ijk" ? "source_ijk" : a.name;
-    b.components = a.components;
-    const auto w = static_cast<std::size_t>(a.components);
-    std::visit(
-        [&](const auto& src) {
-          std::decay_t<decltype(src)> dst(cells.size() * w);
-          for (std::size_t i = 0; i < cells.size(); ++i)
-            for (std::size_t k = 0; k < w; ++k) dst[i * w + k] = src[parent[i] * w + k];
-          b.values = std::move(dst);
-        },
-        a.values);
-    if (b.name == "level" || b.name == "template") {
-      auto& v = std::get<std::vector<std::int32_t>>(b.values);
-      for (std::size_t i = 0; i < cells.size(); ++i)
-        if (tmpl[i] >= 0) v[i] = b.name == "level" ? level : tmpl[i] + 1;
-    }
-    attrs.insert(std::move(b));
-  }
+  AttributeSet attrs = impl::carry_hex_attributes(in.hex_attributes(), parent, tmpl, level);
   LatticeMesh out;
   out.base_dims = lm.base_dims;
   out.resolution = lm.resolution;

@@ -2,6 +2,8 @@
 // refusals (exit 1, one line naming the fault, no output file).
 #include <catch2/catch.hpp>
 
+#include "../cli_run.hpp"
+
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
@@ -13,35 +15,12 @@
 
 namespace fs = std::filesystem;
 
+using cli_test::has;
+using cli_test::run;
+using cli_test::Run;
+
 namespace {
-
-struct Run {
-  int code = -1;
-  std::string out;
-};
-
-Run run(const std::string& args, const fs::path& dir) {
-  const fs::path out = dir / "stdout.txt";
-  const std::string cmd = std::string(HEXDUAL_CLI) + " " + args + " > " + out.string() + " 2>&1";
-  const int status = std::system(cmd.c_str());
-  Run r;
-  r.code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-  std::ifstream in(out);
-  std::stringstream ss;
-  ss << in.rdbuf();
-  r.out = ss.str();
-  return r;
-}
-
-fs::path scratch(const std::string& name) {
-  const fs::path d = fs::temp_directory_path() / ("hexdual_refine_cli_" + name);
-  fs::remove_all(d);
-  fs::create_directories(d);
-  return d;
-}
-
-bool has(const std::string& s, const std::string& part) { return s.find(part) != std::string::npos; }
-
+std::filesystem::path scratch(const std::string& name) { return cli_test::scratch("refine_" + name); }
 }  // namespace
 
 TEST_CASE("cli refine: the table per iteration and the written mesh", "[refine][cli]") {
