@@ -138,18 +138,26 @@ ConformityReport check_refined(const HexMesh& result, std::span<const double> sc
   return r;
 }
 
-std::string method_name(Method m) { return m == Method::TwoRefinement ? "2-refinement" : "3-refinement"; }
+std::string method_name(Method m) {
+  switch (m) {
+    case Method::TwoRefinement: return "2-refinement";
+    case Method::ThreeRefinement: return "3-refinement";
+    case Method::Pillow1: return "pillow1";
+    case Method::Pillow2: return "pillow2";
+  }
+  return "?";
+}
 
 Method parse_method(const std::string& text) {
-  if (text == "2-refinement") return Method::TwoRefinement;
-  if (text == "3-refinement") return Method::ThreeRefinement;
-  throw Error("method '" + text + "': expected 2-refinement or 3-refinement");
+  for (Method m : {Method::TwoRefinement, Method::ThreeRefinement, Method::Pillow1, Method::Pillow2})
+    if (text == method_name(m)) return m;
+  throw Error("method '" + text + "': expected 2-refinement, 3-refinement, pillow1 or pillow2");
 }
 
 RefineResult refine_grid(HexMesh grid, const RefineOptions& options, const std::string& what) {
   if (options.levels < 1) throw Error("refine: levels must be >= 1");
-  if (options.method == Method::ThreeRefinement && options.levels != 1)
-    throw Error("refine: 3-refinement is done for one level (its cells are thirds, not a 2^L lattice)");
+  if (options.method != Method::TwoRefinement && options.levels != 1)
+    throw Error("refine: the " + method_name(options.method) + " baseline is done for one level");
   if (options.regions.empty()) throw Error("refine: no region given");
   auto progress = [&](const std::string& phase, double f) {
     if (options.progress) options.progress(phase, f);
@@ -177,9 +185,11 @@ RefineResult refine_grid(HexMesh grid, const RefineOptions& options, const std::
     it.level = level;
     auto t0 = std::chrono::steady_clock::now();
     progress("level " + std::to_string(level) + ": planning", base);
-    if (options.method == Method::ThreeRefinement) {
+    if (options.method != Method::TwoRefinement) {
       const std::vector<char> marked3 = mark_region(lm, options.regions);
-      const std::vector<CellBox> boxes = close_region(lm, marked3, options.closure, it.closure, false);
+      // 3-refinement has no pairing rule; pillowing pairs layers as 2-refinement does.
+      const std::vector<CellBox> boxes =
+          close_region(lm, marked3, options.closure, it.closure, options.method != Method::ThreeRefinement);
       it.plan.resolution = lm.resolution;
       it.plan.dims = lm.dims();
       for (const CellBox& b : boxes) {
@@ -189,7 +199,14 @@ RefineResult refine_grid(HexMesh grid, const RefineOptions& options, const std::
       }
       it.seconds_plan = seconds_since(t0);
       t0 = std::chrono::steady_clock::now();
-      lm = refine_three(lm, boxes, level, it.plan.template_uses);
+      if (options.method == Method::ThreeRefinement) {
+        lm = refine_three(lm, boxes, level, it.plan.template_uses);
+      } else {
+        std::size_t pillows = 0;
+        lm = refine_by_pillowing(lm, boxes, options.method == Method::Pillow1 ? 1 : 2, level, pillows);
+        it.plan.template_uses.assign(templates::default_library().size(), 0);
+        it.plan.refined_hexes = pillows;  // the number of pillow operations
+      }
       it.plan.output_hexes = lm.mesh.n_hexes();
       it.seconds_instantiate = seconds_since(t0);
       t0 = std::chrono::steady_clock::now();

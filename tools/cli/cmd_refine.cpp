@@ -19,7 +19,7 @@ using namespace hexdual::refine;
 constexpr const char* kHelp =
     "usage: hexdual refine (MESH | --grid NXxNYxNZ | --dem FILE.asc --columns CXxCY --layers N [--depth D])\n"
     "                      --region SPEC [--region SPEC ...] [--levels N] [--nesting grow|shrink]\n"
-    "                      [--no-closure] [--order xyz] [--method 2-refinement|3-refinement]\n"
+    "                      [--no-closure] [--order xyz] [--method 2-refinement|3-refinement|pillow1|pillow2]\n"
     "                      [--plan] -o OUT [--binary] [--format NAME] [--json]\n"
     "\n"
     "Conforming 2-refinement (each refined hex split 1 to 8) of a structured grid, with a\n"
@@ -47,9 +47,11 @@ constexpr const char* kHelp =
     "             the later levels' transitions need; shrink refines each level's region only\n"
     "             and lets a later box lose the layers whose transition would leave the\n"
     "             previous level's refined cells\n"
-    "--method     2-refinement (default: the thesis's, templates a-f, two transition layers) or\n"
-    "             3-refinement (the baseline it compares with: 1 to 27, one layer of the\n"
-    "             13-hex face and 5-hex edge transitions; one level, no pairing rule)\n"
+    "--method     2-refinement (default: the thesis's, templates a-f, two transition layers), or\n"
+    "             a baseline it compares with, one level: 3-refinement (1 to 27, one layer of\n"
+    "             the 13-hex face and 5-hex edge transitions, no pairing rule), pillow1 or\n"
+    "             pillow2 (2-refinement by pillowing alone, the sheets turning in one or two\n"
+    "             transition layers)\n"
     "--order xyz  the family order f1 f2 f3 (default: per zone, fewest hexes, then the best\n"
     "             template quality)\n"
     "--plan       print the plan (sheets per family: pieces, rows, U-turns, slabs; template\n"
@@ -151,6 +153,10 @@ std::string plan_text(const RefinementPlan& p, Method method = Method::TwoRefine
       s += "zone " + z.urz.str() + ": 3-refinement (1 to 27; 13-hex face and 5-hex edge transitions, one layer)\n";
       continue;
     }
+    if (method == Method::Pillow1 || method == Method::Pillow2) {
+      s += "zone " + z.urz.str() + ": refined by pillowing, " + (method == Method::Pillow1 ? "one transition layer" : "two transition layers") + "\n";
+      continue;
+    }
     char q[32];
     std::snprintf(q, sizeof q, "%.4f", z.min_template_quality);
     s += "zone " + z.urz.str() + ": family order " + order_name(z.order) + " (its templates make " +
@@ -170,6 +176,7 @@ std::string plan_text(const RefinementPlan& p, Method method = Method::TwoRefine
     }
   }
   const auto lib = templates::default_library();
+  if (method == Method::Pillow1 || method == Method::Pillow2) return s + std::to_string(p.refined_hexes) + " pillows\n";
   s += "templates:";
   for (std::size_t i = 0; i < p.template_uses.size(); ++i)
     if (p.template_uses[i])
@@ -202,7 +209,7 @@ int run(int argc, char** argv) {
     } catch (const Error& e) {
       throw cli::UsageError(std::string("--method: ") + e.what());
     }
-    if (o.method == Method::ThreeRefinement && plan_mode) throw cli::UsageError("--plan plans 2-refinement (the 3-refinement baseline has no sheets to plan)");
+    if (o.method != Method::TwoRefinement && plan_mode) throw cli::UsageError("--plan plans 2-refinement (the baselines are not planned)");
   }
   if (auto n = args.get("nesting")) {
     if (*n != "grow" && *n != "shrink") throw cli::UsageError("--nesting: expected grow or shrink, got '" + *n + "'");

@@ -85,15 +85,25 @@ ConformityReport check_refined(const HexMesh& result, std::span<const double> sc
 [[nodiscard]] LatticeMesh refine_three(const LatticeMesh& lm, std::span<const CellBox> zones, int level,
                                        std::vector<std::size_t>& uses);
 
+/// The pillowing baseline (thesis Section 2.2, Appendix E): the zones refined 1 to 8 by
+/// sheet insertion alone. Axis by axis, each pair of neighbouring cell layers of a zone (a
+/// lone layer against the domain boundary), grown by `layers` (1 or 2) cells beyond the
+/// zone along the other axes, is pillowed with its copies at the cells' midpoints: the new
+/// sheet splits those layers along the axis and turns in the transition layers. Input: a
+/// grid (resolution 0) prepared by start_refinement. `pillows` counts the operations.
+[[nodiscard]] LatticeMesh refine_by_pillowing(const LatticeMesh& lm, std::span<const CellBox> zones, int layers, int level,
+                                              std::size_t& pillows);
+
 /// Refinement methods: the thesis's 2-refinement (templates a-f, two transition layers)
-/// and the 3-refinement baseline it compares with.
-enum class Method { TwoRefinement, ThreeRefinement };
+/// and the baselines it compares with: 3-refinement, and refinement by pillowing with one
+/// or two transition layers.
+enum class Method { TwoRefinement, ThreeRefinement, Pillow1, Pillow2 };
 [[nodiscard]] std::string method_name(Method m);
-/// "2-refinement" or "3-refinement"; Error otherwise.
+/// "2-refinement", "3-refinement", "pillow1" or "pillow2"; Error otherwise.
 [[nodiscard]] Method parse_method(const std::string& text);
 
 struct RefineOptions {
-  Method method = Method::TwoRefinement;  ///< 3-refinement: one level only
+  Method method = Method::TwoRefinement;  ///< the baselines: one level only
   std::vector<RegionSpec> regions;
   int levels = 1;              ///< refinement iterations; each evaluates the regions again
   bool closure = true;         ///< false: refuse a region closure would change
