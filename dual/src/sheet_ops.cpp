@@ -16,6 +16,7 @@
 #include <unordered_map>
 
 #include "hexdual/core/quality.hpp"
+#include "hexdual/core/smooth.hpp"
 #include "hexdual/dual/conformity.hpp"
 
 namespace hexdual {
@@ -163,50 +164,19 @@ SheetOpResult collapse(const HexMesh& mesh, const std::string& op, VertexUnion& 
 /// Pillow placement is local and exact on box cells, but where the set is one cell thick
 /// at a concave edge the hex inside the bend comes out flat at shrink 1/3 (its copies at
 /// the concave edge and at its own pillowed faces line up), and sheared cells (terrain
-/// block corners) can come out near flat or inverted. Where a hex using copies (a set hex
-/// that was positive in the input, or a pillow hex: `cells` from index `nh` on) has
-/// scaled Jacobian below kFlat, its copies (vertex nv + k is the copy of originals[k])
-/// are moved halfway back towards their originals, as long as that raises the worst such
-/// hex (at most 8 rounds). Hexes not involved keep the exact placement.
-void back_off_flat_hexes(const HexMesh& mesh, std::vector<Vec3>& pts, const std::vector<HexCell>& cells, std::size_t nh,
-                         std::span<const std::uint32_t> originals) {
+/// block corners) can come out near flat or inverted. The hexes to watch for that: those
+/// using copies (vertex nv + k is the copy of an original), i.e. the set hexes that were
+/// positive in the input (an inverted input hex stays inverted whatever the copies do)
+/// and the pillow hexes (`cells` from index nh on). Smoothing's back_off_flat moves the
+/// copies of the flat ones back towards their originals (core/smooth.hpp).
+std::vector<std::uint32_t> hexes_to_watch(const HexMesh& mesh, const std::vector<HexCell>& cells, std::size_t nh) {
   const std::size_t nv = mesh.n_vertices();
-  constexpr double kFlat = 0.05;
-  const auto sj = [&](const HexCell& c) {
-    HexPoints p{};
-    for (int i = 0; i < 8; ++i) p[i] = pts[c[i]];
-    return scaled_jacobian(p);
-  };
-  // The watched hexes: set hexes using a copy that were positive in the input (an inverted
-  // input hex stays inverted whatever the copies do), and the pillow hexes.
   std::vector<std::uint32_t> watch;
   for (std::uint32_t h = 0; h < cells.size(); ++h) {
     const bool uses_copy = std::any_of(cells[h].begin(), cells[h].end(), [&](std::uint32_t v) { return v >= nv; });
     if (uses_copy && (h >= nh || scaled_jacobian(mesh.hex_points(HexId(h))) > 0)) watch.push_back(h);
   }
-  std::vector<Vec3> origin;
-  for (std::uint32_t v : originals) origin.push_back(mesh.point(VertexId(v)));
-  for (int round = 0; round < 8; ++round) {
-    std::vector<char> back(origin.size(), 0);
-    double worst = HUGE_VAL;
-    for (std::uint32_t h : watch) {
-      const double q = sj(cells[h]);
-      worst = std::fmin(worst, q);
-      if (q < kFlat)
-        for (std::uint32_t v : cells[h])
-          if (v >= nv) back[v - nv] = 1;
-    }
-    if (worst >= kFlat) return;
-    std::vector<Vec3> saved(pts.begin() + static_cast<std::ptrdiff_t>(nv), pts.end());
-    for (std::size_t k = 0; k < back.size(); ++k)
-      if (back[k]) pts[nv + k] = 0.5 * (pts[nv + k] + origin[k]);
-    double after = HUGE_VAL;
-    for (std::uint32_t h : watch) after = std::fmin(after, sj(cells[h]));
-    if (after <= worst) {  // no better: keep the previous round's positions
-      std::copy(saved.begin(), saved.end(), pts.begin() + static_cast<std::ptrdiff_t>(nv));
-      return;
-    }
-  }
+  return watch;
 }
 
 SheetOpResult pillow_faces_impl(const HexMesh& mesh, const DualStructure* dual, std::span<const HexId> set,
@@ -453,12 +423,19 @@ SheetOpResult pillow_faces_impl(const HexMesh& mesh, const DualStructure* dual, 
                      vs[0].idx(), vs[1].idx(), vs[2].idx(), vs[3].idx()});
     hex_origin.push_back(hex_of(hf).idx());
   }
-  back_off_flat_hexes(mesh, pts, cells, nh, pillowed);
+  const std::vector<std::uint32_t> watch = hexes_to_watch(mesh, cells, nh);
   std::vector<std::uint32_t> vertex_origin(nv);
   std::iota(vertex_origin.begin(), vertex_origin.end(), 0u);
   vertex_origin.insert(vertex_origin.end(), pillowed.begin(), pillowed.end());
 
   SheetOpResult r = assemble(mesh, op, std::move(pts), std::move(cells), vertex_origin, hex_origin, false);
+  // The topology is built; the one place that moves nodes takes over the placement repair.
+  std::vector<std::uint32_t> copies(pillowed.size());
+  std::iota(copies.begin(), copies.end(), static_cast<std::uint32_t>(nv));
+  std::vector<Vec3> anchors;
+  anchors.reserve(pillowed.size());
+  for (std::uint32_t v : pillowed) anchors.push_back(mesh.point(VertexId(v)));
+  back_off_flat(r.mesh, copies, anchors, watch);
   r.new_hex_of_old.resize(nh);
   std::iota(r.new_hex_of_old.begin(), r.new_hex_of_old.end(), 0u);
   r.new_vertex_of_old.resize(nv);

@@ -1,11 +1,14 @@
 // hexdual pillow: sheet insertion by pillowing a shrink set of hexes (dual/sheet_ops.hpp).
 #include <cstdlib>
 #include <iostream>
+#include <optional>
 #include <sstream>
 
 #include "cli.hpp"
 #include "sheet_op_cli.hpp"
+#include "smooth_cli.hpp"
 #include "hexdual/core/io.hpp"
+#include "hexdual/core/smooth.hpp"
 #include "hexdual/dual/sheet_ops.hpp"
 
 namespace {
@@ -13,19 +16,24 @@ namespace {
 using namespace hexdual;
 
 constexpr const char* kHelp =
-    "usage: hexdual pillow MESH --cells ID,ID,... -o OUT [--shrink T] [--domain-boundary] [--json]\n"
+    "usage: hexdual pillow MESH --cells ID,ID,... -o OUT [--shrink T] [--domain-boundary]\n"
+    "                      [--smooth [--iterations N]] [--json]\n"
     "\n"
     "Inserts a new sheet around the shrink set (the hexes ID,...; 0-based, duplicates ignored):\n"
     "every face between a set hex and a hex outside the set gets a new hex, and the set is\n"
     "shrunk by moving its copies of those faces' nodes inward by T (default 1/3) of the set's\n"
     "thickness there (the owning hex's edge leaving each pillowed face). Faces of the set on the domain boundary are not pillowed (the sheet meets\n"
     "the boundary there) unless --domain-boundary is given.\n"
+    "--smooth  then smooths the result as hexdual smooth does (N rounds, default 10: every\n"
+    "          node may move, boundary nodes on their boundary; the minimum scaled Jacobian\n"
+    "          never goes down) and prints the quality table before and after.\n"
     "Refused (exit 1, no OUT written) with the reason: an empty set, an id out of range, a set\n"
     "that is the whole mesh, or one whose boundary is non-manifold (set hexes, or hexes\n"
     "outside it, meeting only along an edge or at a vertex).\n"
     "Prints \"wrote OUT: H hexes (+N), S sheets (+K), U of them recomputed, the others carried\n"
     "over\" (U: the sheets through the set and the new ones; the dual is updated, not rebuilt);\n"
-    "--json prints {\"hexes\",\"added_hexes\",\"sheets\",\"new_sheets\":[ids],\"updated_sheets\"}.\n";
+    "--json prints {\"hexes\",\"added_hexes\",\"sheets\",\"new_sheets\":[ids],\"updated_sheets\"}, with\n"
+    "--smooth also \"smooth\":{\"before\",\"after\",\"iterations\",\"moved\",...} as hexdual smooth --json.\n";
 
 std::vector<HexId> parse_ids(const std::string& text) {
   std::vector<HexId> out;
@@ -42,32 +50,48 @@ std::vector<HexId> parse_ids(const std::string& text) {
 }
 
 int run(int argc, char** argv) {
-  const cli::Args args(argc, argv, {"domain-boundary"});
+  const cli::Args args(argc, argv, {"domain-boundary", "smooth"});
   if (args.help()) return cli::print_help(kHelp);
-  args.allow({"cells", "o", "shrink", "domain-boundary"});
+  args.allow({"cells", "o", "shrink", "domain-boundary", "smooth", "iterations"});
   if (args.positional().size() != 1) throw cli::UsageError("expected one MESH");
   const std::vector<HexId> set = parse_ids(args.require("cells"));
   const std::string out = args.require("o");
   PillowOptions o;
   if (auto t = args.get("shrink")) o.shrink = cli::parse_numbers(*t, "--shrink").at(0);
   o.pillow_domain_boundary = args.has("domain-boundary");
+  SmoothOptions so;
+  if (auto n = args.get("iterations")) {
+    if (!args.has("smooth")) throw cli::UsageError("--iterations needs --smooth");
+    so.iterations = cli::parse_iterations(*n);
+  }
   (void)format_from_path(out);  // a bad output name fails before any work
 
   const HexMesh mesh = read_mesh(args.positional()[0]);
   const DualStructure before = compute_dual(mesh);
-  const SheetOpResult r = cli::run_sheet_op([&] { return pillow(mesh, before, set, o); });
+  SheetOpResult r = cli::run_sheet_op([&] { return pillow(mesh, before, set, o); });
+  std::optional<SmoothReport> smoothed;
+  if (args.has("smooth")) smoothed = smooth(r.mesh, so);
   write_mesh(r.mesh, out);
   if (args.has("json")) {
     cli::Json j;
     j.begin_object().key("hexes").value(r.mesh.n_hexes()).key("added_hexes").value(r.created.size());
     j.key("sheets").value(r.dual.n_sheets()).key("new_sheets").begin_array();
     for (SheetId s : r.new_sheets) j.value(static_cast<long long>(s.idx()));
-    j.end_array().key("updated_sheets").value(r.updated_sheets.size()).end_object();
+    j.end_array().key("updated_sheets").value(r.updated_sheets.size());
+    if (smoothed) {
+      j.key("smooth").begin_object();
+      cli::json_smooth_members(j, *smoothed);
+      j.end_object();
+    }
+    j.end_object();
     std::cout << j.str() << '\n';
   } else {
     std::cout << "wrote " << out << ": " << r.mesh.n_hexes() << " hexes (+" << r.created.size() << "), "
               << r.dual.n_sheets() << " sheets (+" << r.dual.n_sheets() - before.n_sheets() << "), "
               << r.updated_sheets.size() << " of them recomputed, the others carried over\n";
+    if (smoothed)
+      std::cout << "smoothed: " << smoothed->iterations << " iterations, " << smoothed->moved << " nodes moved; scaled Jacobian\n"
+                << cli::format_before_after(*smoothed);
   }
   return 0;
 }

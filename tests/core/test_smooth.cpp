@@ -1,0 +1,353 @@
+// Smoothing: hand-checked moves (a displaced node back on its lattice point, the
+// back-off rounds), the frozen mask from "level", bad options, and properties over many
+// random perturbed grids (the minimum scaled Jacobian never goes down, frozen nodes never
+// move, boundary nodes stay on their box planes and lines) and a terrain grid (moved
+// top nodes stay on the input terrain surface).
+#include <catch2/catch.hpp>
+
+#include <algorithm>
+#include <cmath>
+#include <random>
+
+#include "hexdual/core/dem.hpp"
+#include "hexdual/core/grid.hpp"
+#include "hexdual/core/hex_mesh.hpp"
+#include "hexdual/core/quality.hpp"
+#include "hexdual/core/smooth.hpp"
+
+using namespace hexdual;
+
+namespace {
+
+const std::string jacksboro = std::string(HEXDUAL_EXAMPLES) + "/jacksboro_fault_dem.asc";
+
+double min_sj(const HexMesh& m) { return quality_table(m).min; }
+
+/// Which of the box's 6 planes (x = 0, x = X, y = 0, ...) a lattice point (i,j,k) of a
+/// grid of dims lies on, as a bit mask (bit 2a for the low side of axis a, 2a+1 high).
+int box_sides(const GridDims& d, int i, int j, int k) {
+  const int ijk[3] = {i, j, k};
+  int mask = 0;
+  for (int a = 0; a < 3; ++a) {
+    if (ijk[a] == 0) mask |= 1 << (2 * a);
+    if (ijk[a] == d[a]) mask |= 1 << (2 * a + 1);
+  }
+  return mask;
+}
+
+int popcount(int m) {
+  int n = 0;
+  for (; m; m &= m - 1) ++n;
+  return n;
+}
+
+}  // namespace
+
+TEST_CASE("smooth: a displaced interior node goes back to its lattice point", "[core][smooth]") {
+  // 4x4x4 unit grid, node (2,2,2) displaced by (0.3, -0.2, 0.25): its 8 hexes are
+  // distorted (scaled Jacobian < 1), all others are unit cubes. The mean of its 6 edge
+  // neighbours (2 +- 1, 2, 2), ... is (2, 2, 2) exactly, and there every hex is a unit
+  // cube again: scaled Jacobian 1 (det 1 over lengths 1), so the Laplacian move is kept.
+  const GridDims d{4, 4, 4};
+  HexMesh m = box_grid(d, {4, 4, 4});
+  const std::uint32_t v = grid_vertex(d, 2, 2, 2);
+  m.points_mutable()[v] = Vec3{2.3, 1.8, 2.25};
+  REQUIRE(min_sj(m) < 0.95);
+
+  SECTION("everything else frozen: one Laplacian move, exactly") {
+    SmoothOptions o;
+    o.frozen.assign(m.n_vertices(), 1);
+    o.frozen[v] = 0;
+    o.iterations = 1;
+    const SmoothReport r = smooth(m, o);
+    CHECK(m.point(VertexId(v)) == Vec3{2, 2, 2});
+    CHECK(r.after.min == 1.0);
+    CHECK(r.after.max == 1.0);
+    CHECK(r.moved == 1);
+    CHECK(r.frozen == m.n_vertices() - 1);
+  }
+  SECTION("nothing frozen: back to the unit grid") {
+    const SmoothReport r = smooth(m);
+    CHECK(r.after.min >= r.before.min);
+    CHECK(r.after.min > 0.999);
+    CHECK(norm(m.point(VertexId(v)) - Vec3{2, 2, 2}) < 1e-2);
+  }
+}
+
+TEST_CASE("smooth: a unit grid is left as it is", "[core][smooth]") {
+  // Every Laplacian target is the node itself (interior: mean of 6 lattice neighbours;
+  // face: of its 4 boundary neighbours; edge: of its 2 line neighbours) and no hex is
+  // below 1: nothing moves, and the run stops after one round.
+  HexMesh m = box_grid({3, 4, 5}, {3, 4, 5});
+  const std::vector<Vec3> before(m.points().begin(), m.points().end());
+  const SmoothReport r = smooth(m);
+  CHECK(r.moved == 0);
+  CHECK(r.iterations == 1);
+  CHECK(std::equal(before.begin(), before.end(), m.points().begin()));
+  // Boundary classes of a 3x4x5 box: corners 8 fixed; edge-interior nodes 4*(2+3+4) = 36
+  // on lines; face-interior nodes 2*(2*3 + 2*4 + 3*4) = 52 in planes.
+  CHECK(r.boundary.fixed == 8);
+  CHECK(r.boundary.line == 36);
+  CHECK(r.boundary.plane == 52);
+  CHECK(r.boundary.surface == 0);
+}
+
+TEST_CASE("smooth: an inverted hex is untangled", "[core][smooth]") {
+  // 3x3x3 unit grid; interior node (1,1,1) pulled to (0.2, 0.2, 0.2), inside the hex
+  // (0,0,0) whose corner 6 it is. There the vectors to corners 5, 7, 2 are a = (0.8,
+  // -0.2, 0.8), b = (-0.2, 0.8, 0.8), c = (0.8, 0.8, -0.2); b x c = (-0.8, 0.6, -0.8) and
+  // a.(b x c) = -1.4 < 0: that hex is inverted. The quality pass alone must untangle it.
+  const GridDims d{3, 3, 3};
+  HexMesh m = box_grid(d, {3, 3, 3});
+  m.points_mutable()[grid_vertex(d, 1, 1, 1)] = Vec3{0.2, 0.2, 0.2};
+  const QualityTable before = quality_table(m);
+  REQUIRE(before.inverted > 0);
+  SmoothOptions o;
+  o.laplacian = false;  // the quality pass alone
+  const SmoothReport r = smooth(m, o);
+  CHECK(r.before.inverted == before.inverted);
+  CHECK(r.after.inverted == 0);
+  CHECK(r.after.min > 0.5);
+}
+
+TEST_CASE("property: smoothing random perturbed grids never lowers the minimum, keeps frozen and boundary nodes",
+          "[core][smooth][property]") {
+  // 150 grids of 2..6 cells per axis, every node displaced by up to `amp` of a cell
+  // (interior nodes in 3-D, face nodes in their plane, edge nodes along their line,
+  // corners not at all: the input is then a box with the same boundary planes), a
+  // random fifth of the nodes frozen, random options. After smoothing: the minimum
+  // scaled Jacobian is not below the input's; frozen nodes and corners are exactly where
+  // they were; every node of a box plane still has that coordinate exactly (0 or the
+  // box size): face nodes slide in their plane, edge nodes along their line.
+  std::mt19937 rng(20261214);
+  std::size_t boundary_moved = 0, interior_moved = 0, raised = 0, untangled = 0;
+  for (int trial = 0; trial < 150; ++trial) {
+    std::uniform_int_distribution<int> dim(2, 6);
+    const GridDims d{dim(rng), dim(rng), dim(rng)};
+    const Vec3 size{double(d[0]), double(d[1]) * 0.7, double(d[2]) * 1.3};
+    HexMesh m = box_grid(d, size);
+    const double amp = std::uniform_real_distribution<double>(0.05, 0.45)(rng);
+    std::uniform_real_distribution<double> u(-amp, amp);
+    const Vec3 cell{size.x / d[0], size.y / d[1], size.z / d[2]};
+    auto pts = m.points_mutable();
+    std::vector<int> sides(m.n_vertices());
+    for (int k = 0; k <= d[2]; ++k)
+      for (int j = 0; j <= d[1]; ++j)
+        for (int i = 0; i <= d[0]; ++i) {
+          const std::uint32_t v = grid_vertex(d, i, j, k);
+          sides[v] = box_sides(d, i, j, k);
+          for (int a = 0; a < 3; ++a)
+            if (!(sides[v] & (3 << (2 * a)))) pts[v][a] += u(rng) * cell[a];
+        }
+    SmoothOptions o;
+    o.frozen.assign(m.n_vertices(), 0);
+    for (char& f : o.frozen) f = std::uniform_int_distribution<int>(0, 4)(rng) == 0 ? 1 : 0;
+    o.iterations = std::uniform_int_distribution<int>(0, 4)(rng);
+    o.laplacian = rng() % 4 != 0;
+    o.boundary = rng() % 5 == 0 ? BoundaryMode::Fixed : BoundaryMode::Slide;
+    o.search_evaluations = std::uniform_int_distribution<int>(1, 40)(rng);
+    o.quality_passes = std::uniform_int_distribution<int>(1, 3)(rng);
+    const std::vector<Vec3> before(pts.begin(), pts.end());
+    const std::vector<HexCell> cells(m.cells().begin(), m.cells().end());
+    const double min_before = min_sj(m);
+    const std::size_t inverted_before = quality_table(m).inverted;
+
+    const SmoothReport r = smooth(m, o);
+    INFO("trial " << trial << " dims " << d[0] << "x" << d[1] << "x" << d[2] << " amp " << amp);
+    const double min_after = min_sj(m);
+    CHECK(min_after >= min_before);
+    CHECK(r.before.min == min_before);
+    CHECK(r.after.min == min_after);
+    CHECK(std::equal(cells.begin(), cells.end(), m.cells().begin()));
+    raised += min_after > min_before ? 1 : 0;
+    untangled += inverted_before > 0 && r.after.inverted == 0 ? 1 : 0;
+    std::size_t moved = 0;
+    for (std::uint32_t v = 0; v < m.n_vertices(); ++v) {
+      const Vec3 p = m.point(VertexId(v));
+      const bool moved_v = !(p == before[v]);
+      moved += moved_v ? 1 : 0;
+      if (o.frozen[v] || popcount(sides[v]) == 3 || (sides[v] && o.boundary == BoundaryMode::Fixed)) {
+        CHECK(p == before[v]);
+        continue;
+      }
+      for (int a = 0; a < 3; ++a) {
+        if (sides[v] & (1 << (2 * a))) CHECK(p[a] == 0.0);
+        if (sides[v] & (2 << (2 * a))) CHECK(p[a] == size[a]);
+      }
+      if (moved_v) ++(sides[v] ? boundary_moved : interior_moved);
+    }
+    CHECK(r.moved == moved);
+  }
+  // The properties are not vacuous: boundary and interior nodes moved, minima rose and
+  // inverted grids came out untangled.
+  CHECK(boundary_moved > 1000);
+  CHECK(interior_moved > 1000);
+  CHECK(raised > 75);
+  CHECK(untangled > 10);
+}
+
+TEST_CASE("smooth: terrain nodes stay on the input terrain surface", "[core][smooth][dem]") {
+  // A 12x10x4 terrain grid of the bundled DEM, every node between the base and the top
+  // displaced vertically at random by up to 15% of its two layers (wall nodes stay in
+  // their wall). The grid's top faces project onto the rectangles of the column
+  // lattice, so the input surface's height at (x, y) is the bilinear interpolation of the
+  // four corner heights of the column containing (x, y) (computed here from the input
+  // nodes). After smoothing, every top node either did not move or has exactly (to 1e-9
+  // relative) that height at its new (x, y); side nodes keep their wall coordinate.
+  const EsriGrid dem = read_esri_ascii(jacksboro);
+  TerrainOptions to;
+  to.columns_x = 12;
+  to.columns_y = 10;
+  to.layers = 4;
+  TerrainGrid t = terrain_grid(dem, to);
+  HexMesh& m = t.mesh;
+  const GridDims d{12, 10, 4};
+  std::mt19937 rng(5);
+  auto pts = m.points_mutable();
+  for (int k = 1; k < d[2]; ++k)
+    for (int j = 0; j <= d[1]; ++j)
+      for (int i = 0; i <= d[0]; ++i) {
+        const std::uint32_t v = grid_vertex(d, i, j, k);
+        const double layer = pts[grid_vertex(d, i, j, k + 1)].z - pts[grid_vertex(d, i, j, k - 1)].z;
+        pts[v].z += std::uniform_real_distribution<double>(-0.15, 0.15)(rng) * layer;
+      }
+  const std::vector<Vec3> input(pts.begin(), pts.end());
+  const double min_before = min_sj(m);
+  const SmoothReport r = smooth(m);
+  CHECK(min_sj(m) >= min_before);
+  CHECK(r.boundary.surface > 0);
+
+  // Column lattice lines in x and y, from the input top nodes.
+  std::vector<double> xs, ys;
+  for (int i = 0; i <= d[0]; ++i) xs.push_back(input[grid_vertex(d, i, 0, d[2])].x);
+  for (int j = 0; j <= d[1]; ++j) ys.push_back(input[grid_vertex(d, 0, j, d[2])].y);
+  auto height = [&](double x, double y) {
+    const auto ci = std::min<std::ptrdiff_t>(std::upper_bound(xs.begin(), xs.end(), x) - xs.begin() - 1, d[0] - 1);
+    const auto cj = std::min<std::ptrdiff_t>(std::upper_bound(ys.begin(), ys.end(), y) - ys.begin() - 1, d[1] - 1);
+    const int i = static_cast<int>(std::max<std::ptrdiff_t>(ci, 0)), j = static_cast<int>(std::max<std::ptrdiff_t>(cj, 0));
+    const double s = (x - xs[i]) / (xs[i + 1] - xs[i]), w = (y - ys[j]) / (ys[j + 1] - ys[j]);
+    const auto z = [&](int a, int b) { return input[grid_vertex(d, a, b, d[2])].z; };
+    return (1 - s) * (1 - w) * z(i, j) + s * (1 - w) * z(i + 1, j) + s * w * z(i + 1, j + 1) + (1 - s) * w * z(i, j + 1);
+  };
+  std::size_t top_moved = 0, wall_moved = 0;
+  for (int k = 0; k <= d[2]; ++k)
+    for (int j = 0; j <= d[1]; ++j)
+      for (int i = 0; i <= d[0]; ++i) {
+        const std::uint32_t v = grid_vertex(d, i, j, k);
+        const Vec3 p = m.point(VertexId(v));
+        if (p == input[v]) continue;
+        if (i == 0 || i == d[0]) CHECK(p.x == input[v].x);
+        if (j == 0 || j == d[1]) CHECK(p.y == input[v].y);
+        if (k == 0) CHECK(p.z == input[v].z);
+        if (k == d[2]) {
+          ++top_moved;
+          INFO("top node (" << i << "," << j << ") at " << p.x << " " << p.y << " " << p.z);
+          CHECK(std::fabs(p.z - height(p.x, p.y)) <= 1e-9 * std::fabs(height(p.x, p.y)));
+        } else if (i == 0 || j == 0 || i == d[0] || j == d[1]) {
+          ++wall_moved;
+        }
+      }
+  CHECK(top_moved > 20);
+  CHECK(wall_moved > 20);
+}
+
+TEST_CASE("unrefined_vertices: the nodes of level-0 hexes", "[core][smooth]") {
+  // A 3x1x1 row of hexes with level {0, 1, 1}: hex 0's 8 nodes are frozen, the 4 nodes at
+  // x = 2 and x = 3 are not (x = 1 belongs to hex 0 too).
+  HexMesh m = box_grid({3, 1, 1}, {3, 1, 1});
+  auto level = m.hex_attributes().add<std::int32_t>("level");
+  level[1] = level[2] = 1;
+  const std::vector<char> f = unrefined_vertices(m);
+  REQUIRE(f.size() == m.n_vertices());
+  std::size_t n = 0;
+  for (std::uint32_t v = 0; v < m.n_vertices(); ++v) {
+    CHECK(static_cast<bool>(f[v]) == (m.point(VertexId(v)).x <= 1.0));
+    n += f[v] ? 1 : 0;
+  }
+  CHECK(n == 8);
+  SECTION("as float64 cell data, as a file may give it") {
+    m.hex_attributes().remove("level");
+    auto lv = m.hex_attributes().add<double>("level");
+    lv[0] = 1;
+    lv[1] = 0;
+    lv[2] = 1;
+    const std::vector<char> g = unrefined_vertices(m);
+    CHECK(std::count(g.begin(), g.end(), 1) == 8);
+  }
+  SECTION("no level attribute: refused") {
+    m.hex_attributes().remove("level");
+    CHECK_THROWS_WITH(unrefined_vertices(m), Catch::Contains("no hex attribute 'level'"));
+  }
+}
+
+TEST_CASE("smooth: bad options are refused", "[core][smooth][errors]") {
+  HexMesh m = box_grid({2, 2, 2});
+  SmoothOptions o;
+  o.frozen.assign(5, 0);
+  CHECK_THROWS_WITH(smooth(m, o), Catch::Contains("frozen mask has 5 entries, the mesh 27 vertices"));
+  o.frozen.clear();
+  o.iterations = -1;
+  CHECK_THROWS_WITH(smooth(m, o), Catch::Contains("iterations must be >= 0"));
+  o.iterations = 1;
+  o.search_evaluations = 0;
+  CHECK_THROWS_WITH(smooth(m, o), Catch::Contains("search_evaluations"));
+  o.search_evaluations = 8;
+  o.feature_angle_degrees = 180;
+  CHECK_THROWS_WITH(smooth(m, o), Catch::Contains("feature_angle_degrees"));
+  o.feature_angle_degrees = 30;
+  m.points_mutable()[13].y = std::nan("");
+  CHECK_THROWS_WITH(smooth(m, o), Catch::Contains("vertex 13 has a non-finite coordinate"));
+}
+
+TEST_CASE("back_off_flat: copies move halfway back while that helps", "[core][smooth]") {
+  // One unit cube whose corner 6 (anchor (1,1,1)) sits at (0.3,0.3,0.3): the hex is
+  // folded. Each round moves it halfway to the anchor: 0.65, 0.825, 0.9125, ... while its
+  // scaled Jacobian is below 0.05 and the round raised it. The expected position is found
+  // here by evaluating the scaled Jacobian at those points.
+  const std::vector<Vec3> cube{{0, 0, 0}, {1, 0, 0}, {1, 1, 0}, {0, 1, 0}, {0, 0, 1}, {1, 0, 1}, {1, 1, 1}, {0, 1, 1}};
+  const std::vector<HexCell> one{{0, 1, 2, 3, 4, 5, 6, 7}};
+  auto sj_at = [&](Vec3 p) {
+    HexPoints h{};
+    for (int i = 0; i < 8; ++i) h[i] = cube[i];
+    h[6] = p;
+    return scaled_jacobian(h);
+  };
+  Vec3 p{0.3, 0.3, 0.3};
+  int rounds = 0;
+  for (double q = sj_at(p); q < 0.05 && rounds < 8; ++rounds) {
+    const Vec3 next = 0.5 * (p + Vec3{1, 1, 1});
+    if (sj_at(next) <= q) break;
+    p = next;
+    q = sj_at(p);
+  }
+  REQUIRE(rounds >= 2);  // the test exercises more than one round
+
+  std::vector<Vec3> pts = cube;
+  pts[6] = Vec3{0.3, 0.3, 0.3};
+  HexMesh m(pts, one);
+  const std::vector<std::uint32_t> vertices{6}, watched{0};
+  const std::vector<Vec3> anchors{{1, 1, 1}};
+  CHECK(back_off_flat(m, vertices, anchors, watched) == rounds);
+  CHECK(m.point(VertexId(6)) == p);
+  CHECK(scaled_jacobian(m.hex_points(HexId(0))) >= 0.05);
+
+  SECTION("a vertex that does not help is not moved") {
+    // The cube flattened by corner 0 (a vertex not listed); the listed corner 6 moving
+    // towards its anchor (2,2,2) does not raise the hex, so the round is undone.
+    std::vector<Vec3> q = cube;
+    q[0] = Vec3{0.9, 0.9, 0.9};
+    HexMesh f(q, one);
+    const double sj0 = scaled_jacobian(f.hex_points(HexId(0)));
+    const std::vector<Vec3> far{{2, 2, 2}};
+    const int kept = back_off_flat(f, vertices, far, watched);
+    if (kept == 0) CHECK(f.point(VertexId(6)) == Vec3{1, 1, 1});
+    CHECK(scaled_jacobian(f.hex_points(HexId(0))) >= sj0);
+  }
+  SECTION("bad arguments") {
+    const std::vector<Vec3> two{{1, 1, 1}, {1, 1, 1}};
+    CHECK_THROWS_WITH(back_off_flat(m, vertices, two, watched), Catch::Contains("1 vertices but 2 anchors"));
+    const std::vector<std::uint32_t> bad{8};
+    CHECK_THROWS_WITH(back_off_flat(m, bad, anchors, watched), Catch::Contains("vertex 8 out of range"));
+    CHECK_THROWS_WITH(back_off_flat(m, vertices, anchors, bad), Catch::Contains("hex 8 out of range"));
+  }
+}

@@ -1,0 +1,74 @@
+// hexdual smooth: moves the nodes of a mesh to raise its quality (core/smooth.hpp) and
+// prints the scaled Jacobian table before and after.
+#include <iostream>
+
+#include "cli.hpp"
+#include "smooth_cli.hpp"
+#include "hexdual/core/io.hpp"
+#include "hexdual/core/smooth.hpp"
+
+namespace {
+
+using namespace hexdual;
+
+constexpr const char* kHelp =
+    "usage: hexdual smooth MESH -o OUT [--iterations N] [--freeze-unrefined] [--fixed-boundary] [--json]\n"
+    "\n"
+    "Moves the nodes (the topology is untouched) in N rounds (default 10; fewer if a round\n"
+    "moves nothing) of: a Laplacian pass (each node towards the mean of its neighbours) and a\n"
+    "quality pass (each node of a hex with scaled Jacobian below 0.5, worst first, moved to\n"
+    "maximise the minimum scaled Jacobian of its hexes; this also untangles inverted hexes).\n"
+    "A move is kept only if the minimum scaled Jacobian of the node's hexes does not go down\n"
+    "(Laplacian) or rises (quality pass), so the mesh minimum never goes down.\n"
+    "Boundary nodes stay on the input boundary: in their plane (box faces), on their line\n"
+    "(box edges), or on the input boundary faces (a curved surface such as a DEM's terrain);\n"
+    "corners and feature curves (faces meeting at more than 30 degrees) stay fixed.\n"
+    "--freeze-unrefined  the nodes of hexes whose cell data \"level\" is 0 (input cells a\n"
+    "                    refinement left untouched) do not move; refused if MESH has no \"level\"\n"
+    "--fixed-boundary    no boundary node moves\n"
+    "Prints the table before and after in the thesis's columns (# Elements, Ave, Std Dev,\n"
+    "Min, Max) and the inverted counts; --json prints {\"before\":{\"elements\",\"ave\",\"std\",\n"
+    "\"min\",\"max\",\"inverted\",\"degenerate\"},\"after\":{...},\"iterations\",\"moved\",\"frozen\",\n"
+    "\"boundary\":{\"plane\",\"line\",\"surface\",\"fixed\"},\"output\"}.\n";
+
+int run(int argc, char** argv) {
+  const cli::Args args(argc, argv, {"freeze-unrefined", "fixed-boundary"});
+  if (args.help()) return cli::print_help(kHelp);
+  args.allow({"o", "iterations", "freeze-unrefined", "fixed-boundary"});
+  if (args.positional().size() != 1) throw cli::UsageError("expected one MESH");
+  const std::string& path = args.positional()[0];
+  const std::string out = args.require("o");
+  SmoothOptions o;
+  if (auto n = args.get("iterations")) o.iterations = cli::parse_iterations(*n);
+  if (args.has("fixed-boundary")) o.boundary = BoundaryMode::Fixed;
+  (void)format_from_path(out);  // a bad output name fails before any work
+
+  HexMesh mesh = read_mesh(path);
+  if (args.has("freeze-unrefined")) {
+    if (!mesh.hex_attributes().has("level"))
+      throw Error(path + ": no cell data \"level\" (refinement writes it, 0 = an untouched input cell), which "
+                         "--freeze-unrefined needs");
+    o.frozen = unrefined_vertices(mesh);
+  }
+  const SmoothReport r = smooth(mesh, o);
+  write_mesh(mesh, out);
+  if (args.has("json")) {
+    cli::Json j;
+    j.begin_object();
+    cli::json_smooth_members(j, r);
+    j.key("output").value(out).end_object();
+    std::cout << j.str() << '\n';
+    return 0;
+  }
+  std::cout << path << " -> " << out << ": " << r.iterations << " iterations, " << r.moved << " of "
+            << mesh.n_vertices() << " nodes moved";
+  if (r.frozen) std::cout << " (" << r.frozen << " frozen)";
+  std::cout << "; boundary nodes: " << r.boundary.plane << " in a plane, " << r.boundary.line << " on a line, "
+            << r.boundary.surface << " on a surface, " << r.boundary.fixed << " fixed\n";
+  std::cout << "scaled Jacobian\n" << cli::format_before_after(r);
+  return 0;
+}
+
+}  // namespace
+
+HEXDUAL_COMMAND("smooth", "move nodes to raise the scaled Jacobian; before/after table", run);

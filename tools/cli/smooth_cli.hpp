@@ -1,0 +1,61 @@
+// Pieces shared by the commands that smooth (smooth, pillow --smooth, and refine --smooth):
+// the --iterations value, the before/after quality table and its JSON object.
+#pragma once
+
+#include <cstdlib>
+#include <string>
+
+#include "cli.hpp"
+#include "hexdual/core/quality.hpp"
+#include "hexdual/core/smooth.hpp"
+
+namespace hexdual::cli {
+
+/// Parses --iterations: an integer in [0, 100000].
+inline int parse_iterations(const std::string& text) {
+  char* end = nullptr;
+  const long n = std::strtol(text.c_str(), &end, 10);
+  if (text.empty() || *end != '\0' || n < 0 || n > 100000)
+    throw UsageError("--iterations: '" + text + "' is not an integer in [0, 100000]");
+  return static_cast<int>(n);
+}
+
+/// The before/after table in the thesis's columns (format_quality_table's), one labelled
+/// row each, and the inverted counts:
+///           # Elements  Ave       Std Dev    Min       Max
+///   before  13,624      0.9905    3.10E-02   0.0502    1.0000
+///   after   13,624      ...
+///   inverted: 0 -> 0
+inline std::string format_before_after(const SmoothReport& r) {
+  const std::string b = format_quality_table(r.before), a = format_quality_table(r.after);
+  const auto nl = b.find('\n');
+  std::string out = "        " + b.substr(0, nl + 1);
+  out += "before  " + b.substr(nl + 1);
+  out += "after   " + a.substr(a.find('\n') + 1);
+  out += "inverted: " + std::to_string(r.before.inverted) + " -> " + std::to_string(r.after.inverted);
+  if (r.before.degenerate || r.after.degenerate)
+    out += ", degenerate: " + std::to_string(r.before.degenerate) + " -> " + std::to_string(r.after.degenerate);
+  out += '\n';
+  return out;
+}
+
+/// {"elements","ave","std","min","max","inverted","degenerate"}
+inline void json_quality(Json& j, const QualityTable& t) {
+  j.begin_object().key("elements").value(t.elements).key("ave").value(t.ave).key("std").value(t.std);
+  j.key("min").value(t.min).key("max").value(t.max).key("inverted").value(t.inverted);
+  j.key("degenerate").value(t.degenerate).end_object();
+}
+
+/// The members "before", "after", "iterations", "moved", "frozen", "boundary" of a smoothing
+/// report, into the object being written.
+inline void json_smooth_members(Json& j, const SmoothReport& r) {
+  j.key("before");
+  json_quality(j, r.before);
+  j.key("after");
+  json_quality(j, r.after);
+  j.key("iterations").value(r.iterations).key("moved").value(r.moved).key("frozen").value(r.frozen);
+  j.key("boundary").begin_object().key("plane").value(r.boundary.plane).key("line").value(r.boundary.line);
+  j.key("surface").value(r.boundary.surface).key("fixed").value(r.boundary.fixed).end_object();
+}
+
+}  // namespace hexdual::cli
