@@ -86,6 +86,23 @@ Vec3 closest_on_bilinear(const std::array<Vec3, 4>& q, Vec3 p) {
   return bilinear(q, u, v);
 }
 
+/// A small deterministic generator (splitmix64) for the search's random rotations, seeded
+/// by the node and the pass, so that a run is reproducible.
+class Random {
+ public:
+  Random(std::uint32_t a, std::uint32_t b) : s_((std::uint64_t(a) << 32) ^ b ^ 0x9e3779b97f4a7c15ull) {}
+  double uniform() {  // in [0, 1)
+    std::uint64_t z = (s_ += 0x9e3779b97f4a7c15ull);
+    z = (z ^ (z >> 30)) * 0xbf58476d1ce4e5b9ull;
+    z = (z ^ (z >> 27)) * 0x94d049bb133111ebull;
+    z ^= z >> 31;
+    return static_cast<double>(z >> 11) * 0x1.0p-53;
+  }
+
+ private:
+  std::uint64_t s_;
+};
+
 enum class Kind : std::uint8_t { Free, Frozen, Plane, Line, Surface, Fixed };
 
 /// A sliding boundary node's constraint, from the input positions.
@@ -491,6 +508,24 @@ class Smoother {
     for (int m = 0; m < 4; ++m) out.push_back(((m & 1) ? r : -r) * s.t1 + ((m & 2) ? r : -r) * s.t2);
   }
 
+  /// Turns the direction set by a random rotation: about a random axis for an interior
+  /// node, about the normal for a plane or surface node (a line node keeps its two).
+  void rotate(std::uint32_t v, std::vector<Vec3>& dirs, Random& rng) const {
+    const Kind k = kind_[v];
+    if (k == Kind::Line) return;
+    const double angle = 2 * std::numbers::pi * rng.uniform();
+    Vec3 axis;
+    if (k == Kind::Free) {
+      // A uniform random axis: z uniform in [-1, 1], azimuth uniform.
+      const double z = 2 * rng.uniform() - 1, phi = 2 * std::numbers::pi * rng.uniform(), r = std::sqrt(1 - z * z);
+      axis = {r * std::cos(phi), r * std::sin(phi), z};
+    } else {
+      axis = slides_[slide_of_[v]].n;
+    }
+    const double c = std::cos(angle), sn = std::sin(angle);
+    for (Vec3& d : dirs) d = c * d + sn * cross(axis, d) + (1 - c) * dot(axis, d) * axis;  // Rodrigues
+  }
+
   /// Compass search from v's position for a higher local minimum: polls the directions
   /// (from the last successful one) at a fraction of their length, 1/4 at first, doubled
   /// (up to 1/2) after a success and halved after a failed poll, down to 1e-4; commits the
@@ -504,6 +539,7 @@ class Smoother {
     double step = 0.25;
     int evals = 0;
     std::size_t first = 0;
+    Random rng(v, epoch_);
     while (evals < o_.search_evaluations && step > 1e-4) {
       bool improved = false;
       for (std::size_t i = 0; i < dirs.size() && evals < o_.search_evaluations; ++i) {
@@ -521,6 +557,7 @@ class Smoother {
         }
       }
       step = improved ? std::min(2 * step, 0.5) : 0.5 * step;
+      if (!improved) rotate(v, dirs, rng);
     }
     if (p == start) return false;
     commit(v, p);

@@ -2,17 +2,24 @@
 // Every command that moves existing nodes (hexdual smooth, pillow --smooth, refine --smooth,
 // and pillowing's back-off of flat copies) goes through this module.
 //
-// smooth() runs `iterations` rounds, each of two passes over the free nodes:
+// smooth() runs `iterations` rounds, each of a Laplacian pass and quality passes:
 //  1. Laplacian: each free node is moved to the mean of its edge neighbours (a boundary
-//     node: of its neighbours along boundary edges, then put back on its boundary, below),
-//     or, if that is refused, a half or a quarter of the way there. A move is kept only if
-//     it does not lower the minimum scaled Jacobian of the node's incident hexes.
-//  2. Quality: for every hex whose scaled Jacobian is below `optimise_below` (worst first),
-//     each of its free nodes is moved by a compass search (the node's allowed directions
-//     and their diagonals, step halved on failure, at most `search_evaluations` trials) to
-//     maximise the minimum scaled Jacobian of its incident hexes; a move is kept only if
-//     that minimum rises. Started from an inverted hex (negative scaled Jacobian) this
-//     untangles where one node's move can.
+//     node: of its neighbours along boundary edges, a line node: of its two neighbours on
+//     the line; then put back on its boundary, below), or, if that is refused, a half or a
+//     quarter of the way there. A move is kept only if it lowers neither the minimum nor
+//     the mean of the scaled Jacobians of the node's incident hexes.
+//  2. Quality (`quality_passes` times, or until one moves nothing): for every hex whose
+//     scaled Jacobian is below `optimise_below`, worst first, each of its free nodes is
+//     moved by a compass search to maximise the minimum scaled Jacobian of its incident
+//     hexes. The search polls 14 directions (axes and cube diagonals; 8 in a boundary
+//     plane, 2 along a line) a mean edge length long, at a step of 1/4, doubled after a
+//     success (up to 1/2), halved after a failed poll down to 1e-4, at most
+//     `search_evaluations` trials; after each failed poll the directions are turned by a
+//     random rotation (seeded by node and pass: runs are reproducible), because a fixed
+//     set stalls at the kinks of a minimum (on 22 pillowed terrain blocks the worst
+//     result was 0.12 with a fixed set, 0.65 with rotations). A move is kept only if that
+//     minimum rises. Started from an inverted hex (negative scaled Jacobian) this
+//     untangles where one node's moves can.
 // Each kept move leaves every incident hex at or above the old minimum of those hexes,
 // and no other hex changes, so the mesh minimum never goes down.
 //
@@ -25,7 +32,7 @@
 //    the union of its input boundary faces;
 //  - line:   its faces planar, in exactly two planes (a box edge): slides along their
 //    intersection, between its two input neighbours on that line;
-//  - surface: its faces in three or more planes (or not planar: terrain) with no feature
+//  - surface: otherwise (faces in three or more planes, or not planar: terrain) if no feature
 //    edge at the node (two boundary faces at an edge whose normals differ by more than
 //    `feature_angle_degrees`): slides on its input boundary faces, every position being
 //    the closest point of those faces (bilinear patches of their input corners) to the
@@ -35,8 +42,9 @@
 // With BoundaryMode::Fixed every boundary node is fixed.
 //
 // Cost: each pass is linear in the mesh size: incident hexes come from the kernel's
-// vertex -> hex CSR, neighbours from the hex corners, and each node's trials are bounded
-// (one Laplacian with 3 step lengths, at most `search_evaluations` compass trials).
+// vertex -> hex CSR, neighbours from the hex corners, the worst hexes are ordered by a
+// counting sort, and each node's trials are bounded (3 step lengths for the Laplacian, at
+// most `search_evaluations` compass trials).
 #pragma once
 
 #include <cstddef>
@@ -66,13 +74,13 @@ struct SmoothOptions {
   BoundaryMode boundary = BoundaryMode::Slide;
   /// Run the Laplacian pass (off: the quality pass alone).
   bool laplacian = true;
-  /// The quality pass works on the nodes of the hexes with scaled Jacobian below this.
-  double optimise_below = 0.5;
+  /// The quality passes work on the nodes of the hexes with scaled Jacobian below this.
+  double optimise_below = 0.8;
   /// Compass-search trials per node and pass (>= 1).
   int search_evaluations = 64;
   /// Quality passes per round (>= 1; fewer when one moves nothing): they only visit the
   /// hexes below optimise_below, so repeating them costs little against the Laplacian pass.
-  int quality_passes = 10;
+  int quality_passes = 3;
   /// Boundary edges whose two faces' normals differ by more than this are feature edges
   /// (their nodes are fixed unless they lie on two planes); in (0, 180).
   double feature_angle_degrees = 30;
