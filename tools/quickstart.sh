@@ -25,8 +25,10 @@ echo "== a sheet inserted by pillowing a 2x2x2 block of cells, then checked"
 cells=$(for k in 1 2; do for j in 10 11; do for i in 10 11; do printf "%d," $((i + 40 * (j + 34 * k))); done; done; done)
 $hd pillow out/jacksboro.vtu --cells "${cells%,}" -o out/jacksboro_pillowed.vtu
 $hd check out/jacksboro_pillowed.vtu | sed -n 1p
-$hd quality out/jacksboro_pillowed.vtu
+echo "== the pillowed mesh smoothed: scaled Jacobian before and after, then checked"
+$hd smooth out/jacksboro_pillowed.vtu -o out/jacksboro_smoothed.vtu
+$hd check out/jacksboro_smoothed.vtu | sed -n 1p
 echo "== the 2-refinement templates (thesis Figure 3-1) and the Appendix A enumeration"
 $hd templates list
 $hd templates enumerate | tail -n 17
-echo "quickstart: wrote out/jacksboro.vtu, out/jacksboro.vtk, out/jacksboro_pillowed.vtu and out/jacksboro_sheets/ (open in ParaView)"
+echo "quickstart: wrote out/jacksboro.vtu, out/jacksboro.vtk, out/jacksboro_pillowed.vtu, out/jacksboro_smoothed.vtu and out/jacksboro_sheets/ (open in ParaView)"
