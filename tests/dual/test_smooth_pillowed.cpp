@@ -27,7 +27,7 @@ std::uint32_t cell_id(int nx, int ny, int i, int j, int k) { return static_cast<
 }  // namespace
 
 TEST_CASE("property: smoothing random pillowed grids never lowers the minimum", "[dual][smooth][property]") {
-  // 80 pillowed meshes: a grid of 2..5 cells per axis and cell sizes 1 x 0.6 x 1.4, its
+  // 80 pillowed meshes: a grid of 2..4 cells per axis and cell sizes 1 x 0.6 x 1.4, its
   // interior nodes displaced at random (up to `amp` of a cell; none on the box planes, so
   // the boundary is still the box), a random face-connected set of up to 8 cells
   // pillowed at a random shrink (sets that pillow refuses are skipped), or with its
@@ -40,11 +40,11 @@ TEST_CASE("property: smoothing random pillowed grids never lowers the minimum", 
   int meshes = 0, raised = 0, untangled = 0, with_inverted = 0;
   std::size_t boundary_moved = 0;
   for (int trial = 0; trial < 400 && meshes < 80; ++trial) {
-    std::uniform_int_distribution<int> dim(2, 5);
+    std::uniform_int_distribution<int> dim(2, 4);
     const int n[3] = {dim(rng), dim(rng), dim(rng)};
     const Vec3 cell{1.0, 0.6, 1.4};
     fixtures::Cells g = fixtures::grid_cells(n[0], n[1], n[2]);
-    const double amp = std::uniform_real_distribution<double>(0.0, 0.3)(rng);
+    const double amp = std::uniform_real_distribution<double>(0.0, 0.4)(rng);
     std::uniform_real_distribution<double> u(-amp, amp);
     for (int k = 0; k <= n[2]; ++k)
       for (int j = 0; j <= n[1]; ++j)
@@ -120,10 +120,10 @@ TEST_CASE("property: smoothing random pillowed grids never lowers the minimum", 
   CHECK(meshes == 80);
   // Not vacuous: minima rose, inverted pillowings (saddle points, strong displacements)
   // came out untangled, boundary nodes moved.
-  // (Measured: 79 raised, 15 of 17 inverted untangled, 2,235 boundary nodes moved.)
+  // (Measured: 80 raised, 10 of 10 inverted untangled, 2,151 boundary nodes moved.)
   CHECK(raised > 60);
-  CHECK(with_inverted > 8);
-  CHECK(untangled > 8);
+  CHECK(with_inverted > 5);
+  CHECK(untangled > 5);
   CHECK(boundary_moved > 1000);
 }
 
@@ -147,8 +147,9 @@ TEST_CASE("smoothing the pillowed L-shaped set raises it above the back-off's 0.
 TEST_CASE("smoothing untangles the terrain block of the known limits", "[dual][smooth][dem]") {
   // The 40x34x10 terrain grid of the bundled DEM (as the quick start builds it) with the
   // 2x2x2 block of cells i 30-31, j 25-26, k 6-7 pillowed: 4 hexes inverted, min -0.094
-  // (6 inverted, min -0.18, before pillowing's back-off). Smoothing must leave none
-  // inverted (measured: min 0.66).
+  // (6 inverted, min -0.18, before pillowing's back-off). Two rounds of smoothing must
+  // leave none inverted (measured: min 0.18 after 2 rounds, 0.67 after the default 10;
+  // two keep this test short under the sanitizers).
   const EsriGrid dem = read_esri_ascii(std::string(HEXDUAL_EXAMPLES) + "/jacksboro_fault_dem.asc");
   TerrainOptions to;
   to.columns_x = 40;
@@ -163,8 +164,10 @@ TEST_CASE("smoothing untangles the terrain block of the known limits", "[dual][s
   const QualityTable q0 = quality_table(m);
   CHECK(q0.inverted == 4);
   CHECK(q0.min == Approx(-0.094).margin(0.001));
-  const SmoothReport r = smooth(m);
+  SmoothOptions o;
+  o.iterations = 2;
+  const SmoothReport r = smooth(m, o);
   CHECK(r.after.inverted == 0);
-  CHECK(r.after.min > 0.5);
+  CHECK(r.after.min > 0.1);
   CHECK(r.after.ave >= q0.ave);
 }

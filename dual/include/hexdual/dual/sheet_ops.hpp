@@ -147,9 +147,11 @@ struct PillowOptions {
 /// points no offset keeps every new hex positive. So where a hex using copies comes out
 /// with scaled Jacobian below 0.05 although the hex it comes from was positive, its
 /// copies are moved halfway back to their originals, round after round (at most 8) while
-/// that raises the worst such hex; all other copies keep the placement above. The result
-/// (topologically valid and conforming) may still have inverted hexes where backing off
-/// does not help (terrain: 4 of 13,624 for one 2x2x2 block), to be smoothed.
+/// that raises the worst such hex (back_off_flat of core/smooth.hpp, the one place that
+/// moves existing nodes, on the built result); all other copies keep the placement above.
+/// The result (topologically valid and conforming) may still have inverted hexes where
+/// backing off does not help (terrain: 4 of 13,624 for one 2x2x2 block): smooth() of
+/// core/smooth.hpp is what repairs them (it untangles that block).
 /// Preconditions (each refused with its Reason):
 ///   FaceNotOnSetBoundary: each half-face belongs to a set hex and its neighbour (if any)
 ///     is not in the set;
