@@ -65,8 +65,8 @@ enum class BoundaryMode {
 };
 
 struct SmoothOptions {
-  /// Rounds of (Laplacian pass, quality pass); >= 0. Smoothing stops early after a round
-  /// that moves no node.
+  /// Rounds of (Laplacian pass, quality passes); >= 0. Smoothing stops early after a
+  /// round that moves no node.
   int iterations = 10;
   /// Per vertex, nonzero: the node never moves. Empty: none frozen; otherwise its size
   /// must be the mesh's vertex count.
@@ -104,7 +104,8 @@ struct SmoothReport {
 /// Smooths `mesh` in place (positions only, through points_mutable()).
 /// Preconditions, each an Error naming the offending entity or option:
 ///   options.frozen empty or of size n_vertices(); iterations >= 0; search_evaluations >= 1;
-///   feature_angle_degrees in (0, 180); every coordinate finite.
+///   quality_passes >= 1; optimise_below not NaN; feature_angle_degrees in (0, 180); every
+///   coordinate finite.
 /// Postconditions: topology and attributes unchanged; frozen and fixed nodes exactly where
 /// they were; boundary nodes on their boundary as the file comment says;
 /// report.min_score_after >= report.min_score_before (the mesh minimum scaled Jacobian does
