@@ -6,6 +6,7 @@
 #include <unistd.h>
 
 #include "cli.hpp"
+#include "reports.hpp"
 #include "hexdual/core/dem.hpp"
 #include "hexdual/core/grid.hpp"
 #include "hexdual/core/io.hpp"
@@ -82,54 +83,6 @@ std::string table_row(int iteration, const QualityTable& t) {
   std::snprintf(line, sizeof line, "%-11d%-12s%-10.4f%-11.2E%-10.4f%.4f", iteration, with_commas(t.elements).c_str(),
                 t.ave, t.std, t.min, t.max);
   return line;
-}
-
-void zone_json(cli::Json& j, const Zone& z) {
-  j.begin_object().key("urz").value(z.urz.str()).key("order").value(order_name(z.order));
-  j.key("output_hexes").value(z.output_hexes).key("min_template_quality").value(z.min_template_quality);
-  j.key("families").begin_array();
-  for (const SheetFamily& f : z.families) {
-    j.begin_object().key("axis").value(kAxis[f.axis]).key("rank").value(f.rank).key("region").value(f.region.str());
-    j.key("grown").begin_array();
-    for (int a = 0; a < 3; ++a)
-      if (f.grown[static_cast<std::size_t>(a)]) j.value(kAxis[a]);
-    j.end_array();
-    j.key("pieces").value(f.pieces.size()).key("piece_planes").begin_array();
-    for (int p : f.pieces) j.value(p);
-    j.end_array();
-    j.key("rows").begin_array();
-    for (const Row& r : f.rows) {
-      j.begin_object().key("plane").value(r.plane).key("on_domain_boundary").value(r.on_domain_boundary);
-      j.key("closed").value(r.closed).key("faces").value(r.faces).key("nodes").value(r.nodes).end_object();
-    }
-    j.end_array();
-    j.key("slab_cells").value(f.slab_cells).key("uturn_hexes").value(f.uturn_hexes).end_object();
-  }
-  j.end_array();
-  j.key("orders_tried").begin_array();
-  for (const Zone::Tried& t : z.tried) {
-    j.begin_object().key("order").value(order_name(t.order));
-    if (t.hexes == static_cast<std::size_t>(-1)) j.key("hexes").null();
-    else j.key("hexes").value(t.hexes);
-    j.key("min_template_quality").value(t.min_quality).end_object();
-  }
-  j.end_array().end_object();
-}
-
-void closure_json(cli::Json& j, const ClosureReport& c) {
-  j.begin_object().key("marked").value(c.marked).key("refined").value(c.refined).key("added").value(static_cast<long long>(c.added));
-  j.key("steps").begin_array();
-  for (const ClosureStep& s : c.steps)
-    j.begin_object().key("rule").value(s.rule).key("cells").value(static_cast<long long>(s.added)).key("detail").value(s.detail).end_object();
-  j.end_array().end_object();
-}
-
-void template_counts_json(cli::Json& j, const RefinementPlan& p) {
-  const auto lib = templates::default_library();
-  j.begin_object();
-  for (std::size_t i = 0; i < p.template_uses.size(); ++i)
-    if (p.template_uses[i]) j.key(lib[i].name).value(p.template_uses[i]);
-  j.end_object();
 }
 
 std::string closure_text(const ClosureReport& c) {
@@ -236,21 +189,7 @@ int run(int argc, char** argv) {
   if (plan_mode) {
     const PlanOnly p = plan_grid(std::move(grid), o, what);
     if (args.has("json")) {
-      cli::Json j;
-      j.begin_object().key("closure");
-      closure_json(j, p.closure);
-      j.key("closure_added").value(static_cast<long long>(p.closure.added));
-      j.key("zones").begin_array();
-      for (const Zone& z : p.plan.zones) zone_json(j, z);
-      j.end_array();
-      j.key("template_counts");
-      template_counts_json(j, p.plan);
-      j.key("refined_hexes").value(p.plan.refined_hexes).key("output_hexes").value(p.plan.output_hexes);
-      j.key("sound").value(p.problems.empty()).key("problems").begin_array();
-      for (const PlanProblem& q : p.problems)
-        j.begin_object().key("rule").value(q.rule).key("where").value(q.where).key("detail").value(q.detail).end_object();
-      j.end_array().end_object();
-      std::cout << j.str() << '\n';
+      std::cout << cli::refine_plan_json(p) << '\n';
     } else {
       std::cout << closure_text(p.closure) << plan_text(p.plan) << "refined hexes " << with_commas(p.plan.refined_hexes)
                 << ", output hexes " << with_commas(p.plan.output_hexes) << "\n";
@@ -275,33 +214,7 @@ int run(int argc, char** argv) {
   if (show_progress) std::fprintf(stderr, "%-70s\r", "");
 
   if (args.has("json")) {
-    cli::Json j;
-    j.begin_object().key("iterations").begin_array();
-    for (const IterationReport& it : r.iterations) {
-      j.begin_object().key("elements").value(it.quality.elements).key("ave").value(it.quality.ave);
-      j.key("std").value(it.quality.std).key("min").value(it.quality.min).key("max").value(it.quality.max);
-      j.key("inverted").value(it.quality.inverted).end_object();
-    }
-    j.end_array();
-    long long added = 0;
-    for (std::size_t i = 1; i < r.iterations.size(); ++i) added += r.iterations[i].closure.added;
-    j.key("closure_added").value(added);
-    j.key("levels").begin_array();
-    for (std::size_t i = 1; i < r.iterations.size(); ++i) {
-      const IterationReport& it = r.iterations[i];
-      j.begin_object().key("level").value(it.level).key("closure");
-      closure_json(j, it.closure);
-      j.key("zones").begin_array();
-      for (const Zone& z : it.plan.zones) zone_json(j, z);
-      j.end_array().key("template_counts");
-      template_counts_json(j, it.plan);
-      j.key("check").begin_object().key("conforming").value(it.check.conforming).key("dangling_chords").value(it.check.dangling_chords);
-      j.key("boundary_euler").value(static_cast<long long>(it.check.boundary_euler)).key("inverted").value(it.check.inverted).end_object();
-      j.key("seconds").begin_object().key("plan").value(it.seconds_plan).key("instantiate").value(it.seconds_instantiate);
-      j.key("check").value(it.seconds_check).end_object().end_object();
-    }
-    j.end_array().key("output").value(out).end_object();
-    std::cout << j.str() << '\n';
+    std::cout << cli::refine_json(r.iterations, out) << '\n';
   } else {
     for (std::size_t i = 1; i < r.iterations.size(); ++i) {
       const IterationReport& it = r.iterations[i];

@@ -20,6 +20,10 @@
 #include "hexdual/templates/template.hpp"
 #endif
 
+#ifdef HEXDUAL_HAVE_refine
+#include "hexdual/refine/refine.hpp"
+#endif
+
 namespace hexdual::cli {
 
 /// `hexdual info --json`: counts, bounding box, structured block; for a node table also
@@ -54,6 +58,18 @@ void export_sheets(const HexMesh& mesh, const DualStructure& d, const std::strin
 [[nodiscard]] std::string template_list_json(std::span<const templates::Template> library);
 /// `hexdual templates enumerate --json`: the Appendix A enumeration.
 [[nodiscard]] std::string enumeration_json(const templates::Enumeration& en);
+#endif
+
+#ifdef HEXDUAL_HAVE_refine
+/// `hexdual refine --json`: the quality table per iteration ([0] the input), closure_added
+/// (summed over the levels), and per level its closure, zones (URZ, family order, the
+/// families' regions, pieces, rows, slabs and U-turns, the orders tried), template counts,
+/// the dual/ check and the seconds per phase; `output` is the file written (null: none).
+[[nodiscard]] std::string refine_json(std::span<const refine::IterationReport> iterations,
+                                      const std::optional<std::string>& output);
+/// `hexdual refine --plan --json`: the first level's closure, zones and template counts,
+/// refined and output hexes, and whether the plan is sound (its problems otherwise).
+[[nodiscard]] std::string refine_plan_json(const refine::PlanOnly& plan);
 #endif
 
 }  // namespace hexdual::cli
