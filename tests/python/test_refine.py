@@ -1,0 +1,234 @@
+"""hexdual.refine / plan / parse_region: conforming 2-refinement from Python, against the
+thesis's Table 4-1, counts derived hex by hex, the CLI's --json for the same input (a
+second path through the library), and the refusals with their messages."""
+import os
+
+import numpy as np
+import pytest
+
+import hexdual
+from conftest import EXAMPLES, cli, cli_json
+
+NAMES = hexdual.templates.names()
+TID = {name: NAMES.index(name) + 1 for name in NAMES}  # cell data 'template': 1 + library index
+
+
+def comparable(report):
+    """A refine report without what differs between two runs of the same input: the
+    timings, and the output file (the CLI's path, None from Python)."""
+    out = dict(report)
+    out.pop("output")
+    out["levels"] = [{k: v for k, v in level.items() if k != "seconds"} for level in report["levels"]]
+    return out
+
+
+def test_table_4_1_three_levels_and_the_cli(tmp_path):
+    # The thesis's Table 4-1: a 20x12x4 grid refined under its top, three times:
+    # 960 -> 4,320 -> 17,760 -> 71,520 hexes.
+    g = hexdual.grid_box(20, 12, 4)
+    m, r = hexdual.refine(g, "top:1", levels=3)
+    assert [it["elements"] for it in r["iterations"]] == [960, 4320, 17760, 71520]
+    assert m.n_hexes == 71520 and len(r["levels"]) == 3
+    assert all(lv["check"]["conforming"] and lv["check"]["dangling_chords"] == 0 and lv["check"]["inverted"] == 0
+               and lv["check"]["boundary_euler"] == 2 for lv in r["levels"])
+    assert r["output"] is None
+    assert g.n_hexes == 960 and "level" not in g.cell_data  # the mesh given is left as it was
+    # The same dict as `hexdual refine --json` for the same grid (--grid makes unit cells too).
+    out = tmp_path / "t41.vtu"
+    c = cli_json("refine", "--grid", "20x12x4", "--region", "top:1", "--levels", "3", "-o", out)
+    assert c["output"] == str(out)
+    assert comparable(r) == comparable(c)
+    # ... and the same mesh: its cells and cell data as the CLI wrote them.
+    back = hexdual.read(str(out))
+    np.testing.assert_array_equal(back.cells, m.cells)
+    np.testing.assert_allclose(back.points, m.points)
+    for name in ("level", "template", "source_cell"):
+        np.testing.assert_array_equal(back.cell_data[name], m.cell_data[name])
+
+
+def test_corner_block_templates_and_cell_data():
+    # A 2x2x2 corner block of a 4x4x4 grid, order xyz: 236 hexes (README, derived hex by hex
+    # in tests/refine/test_refine_counts.cpp) from templates a x2, b x18, c x6, e x12, f x8
+    # (46 refined hexes; 64 - 46 = 18 unchanged).
+    g = hexdual.grid_box(4, 4, 4)
+    m, r = hexdual.refine(g, ["box:0-1,0-1,0-1"], order="xyz")
+    lv = r["levels"][0]
+    counts = {"face-pillow": 2, "edge-pillow": 18, "vertex-pillow": 6, "one-to-six": 12, "one-to-eight": 8}
+    assert m.n_hexes == 236 and lv["template_counts"] == counts
+    assert lv["zones"][0]["urz"] == "0-1,0-1,0-1" and lv["zones"][0]["order"] == "xyz"
+    cd = m.cell_data
+    for name in ("level", "source_cell", "template", "scaled_jacobian", "source_ijk"):
+        assert len(cd[name]) == 236, name
+    level, template, source = cd["level"], cd["template"], cd["source_cell"]
+    # Output hexes per template = parents x the template's hexes: a 2x2, b 18x3, c 6x4,
+    # e 12x6, f 8x8; the 18 unchanged input cells keep template 0 (two-slabs, d, unused).
+    expect = {0: 18, TID["face-pillow"]: 4, TID["edge-pillow"]: 54, TID["vertex-pillow"]: 24,
+              TID["one-to-six"]: 72, TID["one-to-eight"]: 64}
+    assert {int(t): int(n) for t, n in zip(*np.unique(template, return_counts=True))} == expect
+    # level 0 exactly where the hex is an unchanged input cell, 1 elsewhere.
+    np.testing.assert_array_equal(level == 0, template == 0)
+    assert set(np.unique(level)) == {0, 1}
+    # source_cell: every hex lies in its input cell (unit cells: the floor of its centre).
+    centre = np.asarray(m.points)[np.asarray(m.cells)].mean(axis=1)
+    ijk = np.floor(centre).astype(int)
+    np.testing.assert_array_equal(source, ijk[:, 0] + 4 * (ijk[:, 1] + 4 * ijk[:, 2]))
+    np.testing.assert_array_equal(cd["source_ijk"], ijk)
+    # Each refined input cell's children count is its template's hex count; the 1-to-8
+    # cells are the block's 8.
+    f = np.unique(source[template == TID["one-to-eight"]], return_counts=True)
+    assert sorted(f[0].tolist()) == sorted(i + 4 * (j + 4 * k) for i in (0, 1) for j in (0, 1) for k in (0, 1))
+    assert set(f[1].tolist()) == {8}
+    # scaled_jacobian is the hexes' own; the lowest is the vertex pillow's 1/sqrt(3).
+    np.testing.assert_allclose(cd["scaled_jacobian"], hexdual.scaled_jacobians(m))
+    assert abs(cd["scaled_jacobian"].min() - 1 / np.sqrt(3)) < 1e-9
+    assert abs(r["iterations"][1]["min"] - 1 / np.sqrt(3)) < 1e-9
+
+
+def test_plan_equals_the_cli_and_the_refinement():
+    g = hexdual.grid_box(4, 4, 4)
+    p = hexdual.plan(g, "box:0-1,0-1,0-1", order="xyz")
+    assert p == cli_json("refine", "--grid", "4x4x4", "--region", "box:0-1,0-1,0-1", "--order", "xyz", "--plan")
+    # 46 refined hexes (the 8 of the block and 38 transition hexes), 236 output hexes.
+    assert (p["refined_hexes"], p["output_hexes"], p["sound"], p["problems"]) == (46, 236, True, [])
+    fam = p["zones"][0]["families"]
+    assert [f["axis"] for f in fam] == ["x", "y", "z"] and [f["rank"] for f in fam] == [1, 2, 3]
+    assert [f["pieces"] for f in fam] == [2, 2, 2] and [f["slab_cells"] for f in fam] == [0, 4, 10]
+    _, r = hexdual.refine(g, "box:0-1,0-1,0-1", order="xyz")
+    assert p["template_counts"] == r["levels"][0]["template_counts"]
+    assert p["zones"] == r["levels"][0]["zones"]
+
+
+def test_nesting_grow_and_shrink():
+    # A centred 2x2x2 box of 8x8x8, two levels. grow: level 1 also refines the box grown by
+    # one input cell (4x4x4: +56 cells, rule "nesting") so that level 2's transition lies
+    # in level 1's cells: 1,888 hexes after level 1 (the design's centred 4^3 of 8^3).
+    m, r = hexdual.refine(hexdual.grid_box(8, 8, 8), "box:3-4,3-4,3-4", levels=2)
+    c = r["levels"][0]["closure"]
+    assert (c["marked"], c["refined"], c["added"]) == (8, 64, 56)
+    assert [s["rule"] for s in c["steps"]] == ["nesting"]
+    assert r["iterations"][1]["elements"] == 1888
+    assert r["levels"][1]["closure"]["marked"] == 64  # the box's 4^3 finest cells at level 2
+    # shrink: level 1 refines the 2x2x2 box only, and level 2's box of 4^3 finest cells
+    # loses the layers whose transition would leave them: nothing is left.
+    with pytest.raises(hexdual.RefineError, match="shrank away"):
+        hexdual.refine(hexdual.grid_box(8, 8, 8), "box:3-4,3-4,3-4", levels=2, nesting="shrink")
+
+
+def test_field_region_equals_the_box_it_marks():
+    # field:NAME marks the cells whose cell data is not 0: the corner block's 8 cells give
+    # the same refinement as box:0-1,0-1,0-1.
+    g = hexdual.grid_box(4, 4, 4)
+    ijk = g.cell_data["ijk"]
+    g.set_cell_data("rock", np.all(ijk <= 1, axis=1).astype(np.int32))
+    m, r = hexdual.refine(g, "field:rock", order="xyz")
+    assert m.n_hexes == 236 and r["levels"][0]["closure"]["marked"] == 8
+    # the field is carried to the children: 1 exactly in the hexes made inside the block
+    assert set(np.unique(m.cell_data["rock"][m.cell_data["template"] == TID["one-to-eight"]])) == {1}
+
+
+def test_dem_grid_as_the_quick_start(tmp_path):
+    # README quick start: the 40x34x10 geology grid (depth 7 km), its two cell layers under
+    # the terrain refined: 13,600 -> 42,160 hexes; from the TerrainGrid, and from its file
+    # with the CLI's report.
+    t = hexdual.grid_dem(os.path.join(EXAMPLES, "jacksboro_fault_dem.asc"), columns=(40, 34), layers=10, depth=7000)
+    m, r = hexdual.refine(t, "top:2")
+    assert [it["elements"] for it in r["iterations"]] == [13600, 42160]
+    assert r["levels"][0]["check"]["inverted"] == 0
+    path = tmp_path / "geology.vtu"
+    hexdual.write(t.mesh, str(path))
+    m2, r2 = hexdual.refine(path, "top:2")  # a path (os.PathLike) works too
+    assert comparable(r2) == comparable(cli_json("refine", path, "--region", "top:2", "-o", tmp_path / "o.vtu"))
+    assert m2.n_hexes == 42160
+    # Nodes follow the terrain: the refined mesh's top is the grid's top surface.
+    assert np.asarray(m.points)[:, 2].max() == pytest.approx(np.asarray(t.mesh.points)[:, 2].max())
+
+
+def test_parse_region():
+    b = hexdual.parse_region("box:0-1,2-3,4-4")
+    assert (b.kind, b.lo, b.hi, b.layers, b.field, str(b)) == ("box", (0, 2, 4), (1, 3, 4), None, None, "box:0-1,2-3,4-4")
+    t = hexdual.parse_region("top:2")
+    assert (t.kind, t.layers, t.lo) == ("top", 2, None)
+    assert hexdual.parse_region("field:rock").field == "rock"
+    # a parsed spec is accepted where a SPEC string is: 2 x 2 x 1 cells of a 6x6x6 grid
+    _, r = hexdual.refine(hexdual.grid_box(6, 6, 6), [b, "box:0-0,0-0,0-0"])
+    assert r["levels"][0]["closure"]["marked"] == 4 + 1
+
+
+@pytest.mark.parametrize("spec,message", [
+    ("box:0-1,0-1", "a box needs exactly three ranges"),
+    ("cube:1", "unknown kind 'cube'"),
+    ("top:0", "region 'top:0'"),
+    ("box:1-0,0-1,0-1", "region 'box:1-0,0-1,0-1'"),
+    ("field:", "region 'field:'"),
+])
+def test_malformed_spec_raises_with_the_message(spec, message):
+    with pytest.raises(hexdual.Error, match=message) as e:
+        hexdual.parse_region(spec)
+    assert not isinstance(e.value, hexdual.RefineError)
+    with pytest.raises(hexdual.Error, match=message):
+        hexdual.refine(hexdual.grid_box(4, 4, 4), spec)
+    # The CLI says the same, exit 1.
+    c = cli("refine", "--grid", "4x4x4", "--region", spec, "--plan")
+    assert c.returncode == 1 and message in c.stderr
+
+
+def test_refusals_raise_with_the_message(tmp_path):
+    g = hexdual.grid_box(4, 4, 4)
+    with pytest.raises(hexdual.Error, match="outside the grid's cells 0-3"):
+        hexdual.refine(g, "box:0-4,0-1,0-1")
+    with pytest.raises(hexdual.Error, match="no hex attribute 'rock'"):
+        hexdual.refine(g, "field:rock")
+    with pytest.raises(hexdual.Error, match="only 4 cell layers"):
+        hexdual.plan(g, "top:9")
+    with pytest.raises(hexdual.Error, match="order 'xxy'"):
+        hexdual.refine(g, "top:1", order="xxy")
+    # A mesh that is not a structured grid: one hex of a grid pillowed.
+    p = hexdual.pillow(hexdual.grid_box(3, 3, 3), [13]).mesh
+    with pytest.raises(hexdual.Error, match="not a structured grid"):
+        hexdual.refine(p, "box:0-1,0-1,0-1")
+    f = tmp_path / "pillowed.vtk"
+    hexdual.write(p, str(f))
+    with pytest.raises(hexdual.Error, match="pillowed.vtk.*not a structured grid"):
+        hexdual.plan(str(f), "box:0-1,0-1,0-1")
+    # closure=False: a box of one cell layer along x inside the domain has a lone sheet
+    # with no partner (rule "pairing"); closure would grow it to 2 layers.
+    g6 = hexdual.grid_box(6, 6, 6)
+    with pytest.raises(hexdual.RefineError, match="closure rule 'pairing'.*2-2,2-3,2-3"):
+        hexdual.refine(g6, "box:2-2,2-3,2-3", closure=False)
+    with pytest.raises(hexdual.RefineError, match="closure rule 'pairing'"):
+        hexdual.plan(g6, "box:2-2,2-3,2-3", closure=False)
+    # ... which closure grows by one layer: the 2x2x2 box.
+    _, r = hexdual.refine(g6, "box:2-2,2-3,2-3")
+    c = r["levels"][0]["closure"]
+    assert (c["marked"], c["refined"], [s["rule"] for s in c["steps"]]) == (4, 8, ["pairing"])
+    assert issubclass(hexdual.RefineError, hexdual.Error) and "dual/ checks" in hexdual.RefineError.__doc__
+
+
+def test_argument_errors():
+    g = hexdual.grid_box(2, 2, 2)
+    with pytest.raises(ValueError, match="levels must be at least 1"):
+        hexdual.refine(g, "top:1", levels=0)
+    with pytest.raises(ValueError, match="at most 12"):
+        hexdual.refine(g, "top:1", levels=13)
+    with pytest.raises(ValueError, match="nesting must be 'grow' or 'shrink'"):
+        hexdual.refine(g, "top:1", nesting="deep")
+    with pytest.raises(TypeError, match="SPEC strings or RegionSpec"):
+        hexdual.refine(g, [1])
+    with pytest.raises(TypeError, match="hexdual.Mesh"):
+        hexdual.refine(42, "top:1")
+    with pytest.raises(hexdual.Error, match="no region given"):
+        hexdual.refine(g, [])
+
+
+def test_progress_callback():
+    seen = []
+    hexdual.refine(hexdual.grid_box(3, 3, 3), "top:1", levels=2, progress=lambda phase, f: seen.append((phase, f)))
+    fractions = [f for _, f in seen]
+    assert fractions == sorted(fractions) and fractions[0] == 0.0 and seen[-1] == ("done", 1.0)
+    assert any(p.startswith("level 2:") for p, _ in seen)
+
+    def stop(phase, f):
+        raise KeyError("stopped at " + phase)
+    # The callback's exception stops the refinement and reaches the caller as it is.
+    with pytest.raises(KeyError, match="stopped at level 1: planning"):
+        hexdual.refine(hexdual.grid_box(3, 3, 3), "top:1", progress=stop)
