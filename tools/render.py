@@ -2,7 +2,7 @@
 """Pictures of hex meshes with VTK's offscreen rendering.
 
 usage: tools/render.py MESH OUT.png [--color scaled_jacobian|level|template|sheet|NAME]
-                       [--cut x|y|z] [--sheet N] [--zscale S] [--size WxH] [--title TEXT]
+                       [--cut x|y|z [--cut-at V]] [--sheet N] [--zscale S] [--size WxH] [--title TEXT]
        tools/render.py MESH OUT.png --histogram [--bins N] [--size WxH] [--title TEXT]
 
 MESH is any file hexdual reads (.vtk .vtu .mesh .msh .ovm, or a thesis node table .txt).
@@ -11,7 +11,7 @@ MESH is any file hexdual reads (.vtk .vtu .mesh .msh .ovm, or a thesis node tabl
                sheet (the hexes crossed by sheet --sheet, against the others), or any other
                one-component cell data of the file. A colour bar names the values.
   --cut AXIS   cut the mesh open: keep the hexes whose centre lies below the middle of the
-               bounding box along AXIS, so the inside shows.
+               bounding box along AXIS, so the inside shows; --cut-at V: below V instead.
   --sheet N    draw sheet N's dual surface (its quads through the midpoints of its edges),
                opaque, with the hexes translucent around it.
   --zscale S   stretch z by S for the picture (terrain: its relief is small beside its extent).
@@ -165,7 +165,10 @@ def legend_actor(title, labels):
     box.GetPositionCoordinate().SetCoordinateSystemToNormalizedViewport()
     box.GetPositionCoordinate().SetValue(0.02, 0.5 - 0.0275 * (len(labels) + 1))
     box.GetPosition2Coordinate().SetCoordinateSystemToNormalizedViewport()
-    box.GetPosition2Coordinate().SetValue(0.96, 0.055 * (len(labels) + 1))  # the text scales with the box
+    # The text scales with the box: its width follows the longest name, so that short names
+    # ("level 1") come out as large as long ones ("6 f one-to-eight"), not larger.
+    longest = max(len(t) for t in [title, *labels.values()])
+    box.GetPosition2Coordinate().SetValue(min(0.96, max(0.45, 0.06 * longest)), 0.055 * (len(labels) + 1))
     box.BorderOff()
     box.UseBackgroundOff()
     prop = box.GetEntryTextProperty()
@@ -268,6 +271,7 @@ def save_png(win, out):
     w2i.ReadFrontBufferOff()
     w2i.Update()
     writer = vtk.vtkPNGWriter()
+    writer.SetCompressionLevel(9)  # the committed pictures: smallest files, same pixels
     writer.SetFileName(out)
     writer.SetInputConnection(w2i.GetOutputPort())
     writer.Write()
@@ -289,18 +293,26 @@ def place_camera(ren, azimuth=-35.0, elevation=28.0, zoom=1.15):
 # ---------------------------------------------------------------- the two kinds of picture
 
 def render_mesh(mesh, out, color="scaled_jacobian", cut=None, sheet=None, zscale=1.0, size=(800, 600),
-                title=None, azimuth=-35.0, elevation=28.0, zoom=1.15):
-    """Writes a picture of `mesh` (a hexdual.Mesh) to `out`; returns what it drew."""
+                title=None, azimuth=-35.0, elevation=28.0, zoom=1.15, cut_at=None, select=None):
+    """Writes a picture of `mesh` (a hexdual.Mesh) to `out`; returns what it drew.
+    cut_at: where the cut lies along the cut axis (the mesh's coordinate, before zscale);
+    default the middle of the selected hex centres' range. select: the hexes to draw (ids
+    or a boolean mask; default all), before the cut; the camera frames what is drawn."""
     import vtk
     import hexdual
     n = mesh.n_hexes
     keep = np.arange(n)
+    if select is not None:
+        sel = np.asarray(select)
+        keep = np.nonzero(sel)[0] if sel.dtype == bool else np.unique(sel.astype(np.int64))
     if cut:
         axis = "xyz".index(cut)
-        centres = np.asarray(mesh.points)[np.asarray(mesh.cells)].mean(axis=1)[:, axis]
+        centres = np.full(n, np.nan)
+        centres[keep] = np.asarray(mesh.points)[np.asarray(mesh.cells)[keep]].mean(axis=1)[:, axis]
         finite = np.isfinite(centres)
         lo, hi = np.nanmin(centres), np.nanmax(centres)
-        keep = np.nonzero(finite & (centres <= (lo + hi) / 2 + 1e-12 * max(1.0, abs(hi))))[0]
+        at = (lo + hi) / 2 if cut_at is None else cut_at
+        keep = np.nonzero(finite & (centres <= at + 1e-12 * max(1.0, abs(hi))))[0]
     # Hexes with a corner without coordinates (node tables) cannot be drawn.
     corners_ok = np.all(np.isfinite(np.asarray(mesh.points)[np.asarray(mesh.cells)[keep]]).reshape(len(keep), -1), axis=1)
     keep = keep[corners_ok]
@@ -359,7 +371,13 @@ def render_mesh(mesh, out, color="scaled_jacobian", cut=None, sheet=None, zscale
     side.AddActor2D(legend_actor(bar_title, labels) if labels else scalar_bar(lut, bar_title, categorical))
     win.AddRenderer(side)
     if title:
-        ren.AddActor2D(title_actor(title, size))
+        # Over the whole window (a second layer), so a long title is not cut at the mesh's viewport.
+        over = vtk.vtkRenderer()
+        over.SetLayer(1)
+        over.InteractiveOff()
+        win.SetNumberOfLayers(2)
+        over.AddActor2D(title_actor(title, size))
+        win.AddRenderer(over)
     if cut:
         # Look at the cut face: from the + side of the cut axis (the default view is from -y).
         azimuth += {"x": 90.0, "y": 180.0, "z": 0.0}[cut]
@@ -454,6 +472,7 @@ def main(argv=None):
     ap.add_argument("out")
     ap.add_argument("--color", default="scaled_jacobian")
     ap.add_argument("--cut", choices=["x", "y", "z"])
+    ap.add_argument("--cut-at", type=float, help="where the cut lies along its axis (default: the middle)")
     ap.add_argument("--sheet", type=int)
     ap.add_argument("--zscale", type=float, default=1.0)
     ap.add_argument("--size", type=parse_size, default=(800, 600))
@@ -474,7 +493,9 @@ def main(argv=None):
     if a.histogram:
         got = render_histogram(hexdual.scaled_jacobians(mesh), a.out, a.bins, a.size, a.title, *a.range)
     else:
-        got = render_mesh(mesh, a.out, a.color, a.cut, a.sheet, a.zscale, a.size, a.title)
+        if a.cut_at is not None and not a.cut:
+            ap.error("--cut-at needs --cut")
+        got = render_mesh(mesh, a.out, a.color, a.cut, a.sheet, a.zscale, a.size, a.title, cut_at=a.cut_at)
     print("render.py: wrote %s (%s)" % (a.out, ", ".join("%s %s" % kv for kv in got.items())))
     return 0
 

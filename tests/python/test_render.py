@@ -71,6 +71,30 @@ def test_cut_and_colour_by_sheet(pillowed):
     assert count_colour(a, (158, 158, 158), tol=25) > 1000 and count_colour(a, (230, 89, 51), tol=45) > 200
 
 
+def test_refined_mesh_cut_at_a_plane(tmp_path):
+    # The corner block of 4x4x4 refined (hexdual.refine), cut at x = 1: every hex of the
+    # input cells i = 0 has its centre at x <= 1, every other hex beyond it (the children of
+    # a cell lie in it), so the hexes drawn are those whose source cell has i = 0.
+    m, _ = hexdual.refine(hexdual.grid_box(4, 4, 4), "box:0-1,0-1,0-1", order="xyz")
+    p = tmp_path / "r.vtu"
+    hexdual.write(m, str(p))
+    expect = int(np.sum(m.cell_data["source_ijk"][:, 0] == 0))
+    out = tmp_path / "r.png"
+    r = run(p, out, "--color", "level", "--cut", "x", "--cut-at", "1.0")
+    assert r.returncode == 0, r.stderr
+    assert "hexes %d," % expect in r.stdout
+    w, h, a = pixels(out)
+    # level 0 grey and level 1 red-orange (render.py's category colours 0 and 1), as lit:
+    # by hue, not by value (the faces are shaded by their angle to the light).
+    r_, g_, b_ = (a[:, :, i].astype(int) for i in range(3))
+    grey = (abs(r_ - g_) < 6) & (abs(g_ - b_) < 6) & (r_ > 60) & (r_ < 200)
+    orange = (r_ - g_ > 60) & (g_ > b_)
+    # The cut face: 3 of its 16 input cells are unchanged (the grey corner), 13 refined.
+    assert grey.sum() > 10000 and orange.sum() > 3 * grey.sum()
+    r = run(p, tmp_path / "x.png", "--cut-at", "1.0")
+    assert r.returncode != 0 and "--cut-at needs --cut" in r.stderr
+
+
 def test_histogram_picture(tmp_path):
     out = tmp_path / "h.png"
     # The three-concave table: 177 of its 200 hexes have coordinates (README), 129 of
@@ -101,7 +125,7 @@ def test_refused_requests(pillowed, tmp_path):
 
 
 def test_gallery_script_makes_every_picture(tmp_path):
-    # tools/gallery.py regenerates the README's pictures: five 800x600 PNGs, and its
+    # tools/gallery.py regenerates the README's pictures: thirteen 800x600 PNGs, and its
     # printed numbers are the ones the README captions give.
     require("vtk")
     r = subprocess.run([sys.executable, os.path.join(ROOT, "tools", "gallery.py"), str(tmp_path)],
@@ -109,7 +133,7 @@ def test_gallery_script_makes_every_picture(tmp_path):
     assert r.returncode == 0, r.stderr
     names = sorted(os.listdir(tmp_path))
     assert names == sorted(os.listdir(os.path.join(ROOT, "tools", "gallery")))
-    assert len(names) == 5
+    assert len(names) == 13
     for n in names:
         w, h, a = pixels(tmp_path / n)
         assert (w, h) == (800, 600), n
@@ -117,3 +141,13 @@ def test_gallery_script_makes_every_picture(tmp_path):
     assert "scaled Jacobian min 0.8640 ave 0.9916" in r.stdout
     assert "pillowed_block.png: sheet 18, 24 quads drawn, closed True, euler 2" in r.stdout
     assert "three_concave_sheet.png: sheet 6 of 24, 22 quads, 177 of 200 hexes" in r.stdout
+    # The refinement pictures. Figure 3-3: 9 columns, each a 1-to-8 (f) over a 1-to-6 (e)
+    # over an edge pillow (b): 9 x (8 + 6 + 3) = 153.
+    assert "refine_fig3_3.png: 27 -> 153 hexes, templates b 9, e 9, f 9;" in r.stdout
+    # Figure 3-6 and 3-10: the README's comparison table (99 with z first; 236, order xyz).
+    assert "refine_fig3_6.png: 27 -> 99 hexes, order zxy," in r.stdout
+    assert "refine_fig3_10.png: 64 -> 236 hexes, templates a 2, b 18, c 6, e 12, f 8;" in r.stdout
+    # The quick start's numbers (README) and the thesis's Table 4-1.
+    assert "refine_dem_top: 13,600 -> 42,160 hexes" in r.stdout
+    assert "refine_dem_peak: 13,600 -> 16,168 -> 22,296 hexes" in r.stdout
+    assert "refine_table4_1.png: 960 -> 4,320 -> 17,760 -> 71,520 hexes" in r.stdout
