@@ -113,7 +113,7 @@ void register_errors(py::module_& m) {
 PYBIND11_MODULE(hexdual, m) {
   m.doc() =
       "hexdual: the dual topology of all-hexahedral meshes (sheets, chords, sheet operations, conformity "
-      "checks) and conforming 2-refinement templates.\n\n"
+      "checks), the 2-refinement templates, and conforming 2-refinement of structured grids (refine, plan).\n\n"
       "Meshes go in and out as NumPy arrays: points (n, 3) float64, cells (m, 8) uint32 in VTK corner "
       "order. Reports that the command line prints with --json come back as the same dicts.";
   m.attr("__version__") = "0.1.0";

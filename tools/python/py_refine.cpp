@@ -76,8 +76,6 @@ RefineOptions options_from(const py::handle& regions, int levels, bool closure, 
 }
 
 constexpr const char* kRefineDoc =
-    "refine(mesh, regions, *, levels=1, closure=True, order=None, nesting='grow', progress=None)\n"
-    "    -> (Mesh, dict)\n\n"
     "Conforming 2-refinement of a structured grid, as `hexdual refine` (C++ refine_grid, "
     "refine/include/hexdual/refine/refine.hpp): each refined hex is split 1 to 8, with a two-layer "
     "transition of the templates a-f (hexdual.templates), planned as sheet insertions, once per level: "
@@ -103,7 +101,7 @@ constexpr const char* kRefineDoc =
     "so every later level refines its whole region. 'shrink': each level refines its region only, and a "
     "later box loses the layers whose transition would leave the previous level's refined cells.\n"
     "progress: called as progress(phase, fraction) between the phases (fraction in [0, 1]).\n\n"
-    "Returns the refined Mesh and the report: the dict `hexdual refine --json` prints (iterations [0] "
+    "Returns (mesh, report): the refined Mesh, and the dict `hexdual refine --json` prints (iterations [0] "
     "the input: elements, ave, std, min, max, inverted of the scaled Jacobian; closure_added; levels: "
     "level, closure {marked, refined, added, steps}, zones, template_counts, check {conforming, "
     "dangling_chords, boundary_euler, inverted}, seconds {plan, instantiate, check}; output: None, no "
@@ -121,16 +119,15 @@ constexpr const char* kRefineDoc =
     "region that cannot be planned or that closure=False refuses; ValueError for bad levels or nesting.";
 
 constexpr const char* kPlanDoc =
-    "plan(mesh, regions, *, levels=1, closure=True, order=None, nesting='grow') -> dict\n\n"
     "The plan of the first level only, no mesh built, as `hexdual refine --plan --json` (C++ plan_grid): "
     "closure, the plan (per zone: the URZ box, the family order, and per family the sheets normal to its "
     "axis: region, pieces, the rows pairing them, slab cells, U-turn hexes; the orders tried) and its "
     "validation (every mask filled by a template, no edge split by two families, every piece paired "
     "through a row or with the domain boundary, each family's pairing graph bipartite).\n"
-    "Arguments as refine(). Returns the dict: closure {marked, refined, added, steps [{rule, cells, "
-    "detail}]}, closure_added, zones, template_counts (template name -> hexes), refined_hexes, "
-    "output_hexes, sound, problems [{rule, where, detail}]. An unsound plan is reported (sound False), "
-    "not raised.";
+    "Arguments as refine() (levels and nesting as `--plan --levels N --nesting ...` takes them). Returns "
+    "the dict: closure {marked, refined, added, steps [{rule, cells, detail}]}, closure_added, zones, "
+    "template_counts (template name -> hexes), refined_hexes, output_hexes, sound, problems [{rule, where, "
+    "detail}]. An unsound plan is reported (sound False), not raised.";
 
 }  // namespace
 
@@ -176,7 +173,7 @@ void register_refine(py::module_& m) {
 
   m.def(
       "refine",
-      [](const py::handle& mesh, const py::handle& regions, int levels, bool closure, std::optional<std::string> order,
+      [](const py::object& mesh, const py::object& regions, int levels, bool closure, std::optional<std::string> order,
          const std::string& nesting, const py::object& progress) {
         RefineOptions o = options_from(regions, levels, closure, order, nesting);
         auto [grid, what] = grid_from(mesh);
@@ -199,7 +196,7 @@ void register_refine(py::module_& m) {
 
   m.def(
       "plan",
-      [](const py::handle& mesh, const py::handle& regions, int levels, bool closure, std::optional<std::string> order,
+      [](const py::object& mesh, const py::object& regions, int levels, bool closure, std::optional<std::string> order,
          const std::string& nesting) {
         const RefineOptions o = options_from(regions, levels, closure, order, nesting);
         auto [grid, what] = grid_from(mesh);
