@@ -232,3 +232,29 @@ def test_progress_callback():
     # The callback's exception stops the refinement and reaches the caller as it is.
     with pytest.raises(KeyError, match="stopped at level 1: planning"):
         hexdual.refine(hexdual.grid_box(3, 3, 3), "top:1", progress=stop)
+
+
+def test_baseline_methods_on_the_same_box(tmp_path):
+    # A 4x4x4 corner block of a 12^3 grid (cells 4-7): the README's side-by-side counts.
+    # 3-refinement by hand: 64 x 27 + 6 faces x 16 x 13 + 12 edges x 4 x 5 + 8 corners kept
+    # + (1728 - 64 - 96 - 48 - 8) = 1728 + 1248 + 240 + 8 + 1512 = 4,736; its worst hex is
+    # the face-13 template's 4/13 (thesis Figure 3-1: 0.3077).
+    g = hexdual.grid_box(12, 12, 12)
+    m, r = hexdual.refine(g, "box:4-7,4-7,4-7", method="3-refinement")
+    assert r["method"] == "3-refinement" and m.n_hexes == 4736
+    assert r["iterations"][1]["min"] == pytest.approx(4 / 13)
+    assert r["levels"][0]["zones"] == [{"urz": "4-7,4-7,4-7"}]
+    m2, r2 = hexdual.refine(g, "box:4-7,4-7,4-7")
+    assert r2["method"] == "2-refinement" and r2["iterations"][1]["min"] == pytest.approx(3 ** -0.5)
+    for method in ("pillow1", "pillow2"):
+        mp, rp = hexdual.refine(g, "box:4-7,4-7,4-7", method=method)
+        assert rp["method"] == method and rp["levels"][0]["check"]["conforming"]
+        assert rp["levels"][0]["check"]["inverted"] == 0
+        # the same count as the CLI
+        c = cli_json("refine", "--grid", "12x12x12", "--region", "box:4-7,4-7,4-7", "--method", method,
+                     "-o", tmp_path / (method + ".vtu"))
+        assert c["iterations"][1]["elements"] == mp.n_hexes
+    with pytest.raises(hexdual.Error, match="method 'octree'"):
+        hexdual.refine(g, "box:4-7,4-7,4-7", method="octree")
+    with pytest.raises(hexdual.Error, match="one level"):
+        hexdual.refine(g, "box:4-7,4-7,4-7", method="pillow1", levels=2)

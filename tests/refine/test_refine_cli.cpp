@@ -57,6 +57,21 @@ TEST_CASE("cli refine --json and --plan --json carry the documented keys", "[ref
     CHECK(has(r.out, key));
 }
 
+TEST_CASE("cli refine --json names the method; a baseline's zones are its boxes, without sheet families", "[refine][cli]") {
+  const fs::path d = scratch("json_method");
+  Run r = run("refine --grid 6x6x6 --region box:2-3,2-3,2-3 -o " + (d / "r.vtk").string() + " --json", d);
+  REQUIRE(r.code == 0);
+  CHECK(has(r.out, "{\"method\":\"2-refinement\","));
+  // 4x4x4 corner block 0-1: 8 cells x 27 + 3 faces x 4 cells x 13 + 3 edges x 2 cells x 5
+  // + 1 vertex cell kept + (64 - 8 - 12 - 6 - 1) = 216 + 156 + 30 + 1 + 37 = 440.
+  r = run("refine --grid 4x4x4 --region box:0-1,0-1,0-1 --method 3-refinement -o " + (d / "t.vtk").string() + " --json", d);
+  REQUIRE(r.code == 0);
+  CHECK(has(r.out, "{\"method\":\"3-refinement\","));
+  CHECK(has(r.out, "\"elements\":440,"));
+  CHECK(has(r.out, "\"zones\":[{\"urz\":\"0-1,0-1,0-1\"}]"));
+  CHECK_FALSE(has(r.out, "\"families\""));
+}
+
 TEST_CASE("cli refine: bad input exits 1 naming the fault and writes nothing", "[refine][cli]") {
   const fs::path d = scratch("bad");
   const std::string out = (d / "never.vtu").string();

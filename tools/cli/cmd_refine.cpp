@@ -238,7 +238,7 @@ int run(int argc, char** argv) {
   write_mesh(r.mesh, out, wo);
 
   if (args.has("json")) {
-    std::cout << cli::refine_json(r.iterations, out) << '\n';
+    std::cout << cli::refine_json(r.iterations, out, o.method) << '\n';
   } else {
     for (std::size_t i = 1; i < r.iterations.size(); ++i) {
       const IterationReport& it = r.iterations[i];

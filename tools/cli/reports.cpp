@@ -430,9 +430,12 @@ void zone_json(Json& j, const Zone& z) {
   j.end_array().end_object();
 }
 
-void zones_json(Json& j, const RefinementPlan& p) {
+void zones_json(Json& j, const RefinementPlan& p, Method method = Method::TwoRefinement) {
   j.key("zones").begin_array();
-  for (const Zone& z : p.zones) zone_json(j, z);
+  for (const Zone& z : p.zones) {
+    if (method == Method::TwoRefinement) zone_json(j, z);
+    else j.begin_object().key("urz").value(z.urz.str()).end_object();
+  }
   j.end_array();
 }
 
@@ -454,9 +457,10 @@ void template_counts_json(Json& j, const RefinementPlan& p) {
 
 }  // namespace
 
-std::string refine_json(std::span<const refine::IterationReport> iterations, const std::optional<std::string>& output) {
+std::string refine_json(std::span<const refine::IterationReport> iterations, const std::optional<std::string>& output,
+                        refine::Method method) {
   Json j;
-  j.begin_object().key("iterations").begin_array();
+  j.begin_object().key("method").value(refine::method_name(method)).key("iterations").begin_array();
   for (const refine::IterationReport& it : iterations) {
     j.begin_object().key("elements").value(it.quality.elements).key("ave").value(it.quality.ave);
     j.key("std").value(it.quality.std).key("min").value(it.quality.min).key("max").value(it.quality.max);
@@ -471,7 +475,7 @@ std::string refine_json(std::span<const refine::IterationReport> iterations, con
     const refine::IterationReport& it = iterations[i];
     j.begin_object().key("level").value(it.level).key("closure");
     closure_json(j, it.closure);
-    zones_json(j, it.plan);
+    zones_json(j, it.plan, method);
     template_counts_json(j, it.plan);
     j.key("check").begin_object().key("conforming").value(it.check.conforming).key("dangling_chords").value(it.check.dangling_chords);
     j.key("boundary_euler").value(static_cast<long long>(it.check.boundary_euler)).key("inverted").value(it.check.inverted).end_object();

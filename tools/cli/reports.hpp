@@ -65,8 +65,11 @@ void export_sheets(const HexMesh& mesh, const DualStructure& d, const std::strin
 /// (summed over the levels), and per level its closure, zones (URZ, family order, the
 /// families' regions, pieces, rows, slabs and U-turns, the orders tried), template counts,
 /// the dual/ check and the seconds per phase; `output` is the file written (null: none).
+/// `method` is named; the baselines (3-refinement, pillowing) plan no sheet families, so
+/// their zones are the refined boxes only.
 [[nodiscard]] std::string refine_json(std::span<const refine::IterationReport> iterations,
-                                      const std::optional<std::string>& output);
+                                      const std::optional<std::string>& output,
+                                      refine::Method method = refine::Method::TwoRefinement);
 /// `hexdual refine --plan --json`: the first level's closure, zones and template counts,
 /// refined and output hexes, and whether the plan is sound (its problems otherwise).
 [[nodiscard]] std::string refine_plan_json(const refine::PlanOnly& plan);

@@ -100,6 +100,9 @@ constexpr const char* kRefineDoc =
     "nesting: how levels nest. 'grow': each level also refines what the later levels' transitions need, "
     "so every later level refines its whole region. 'shrink': each level refines its region only, and a "
     "later box loses the layers whose transition would leave the previous level's refined cells.\n"
+    "method: '2-refinement' (default), or a baseline on the same boxes, one level only: "
+    "'3-refinement' (1 to 27, face-13 and edge-5 transitions), 'pillow1' / 'pillow2' (1 to 8, then "
+    "pillowing with one or two transition layers).\n"
     "progress: called as progress(phase, fraction) between the phases (fraction in [0, 1]).\n\n"
     "Returns (mesh, report): the refined Mesh, and the dict `hexdual refine --json` prints (iterations [0] "
     "the input: elements, ave, std, min, max, inverted of the scaled Jacobian; closure_added; levels: "
@@ -174,8 +177,9 @@ void register_refine(py::module_& m) {
   m.def(
       "refine",
       [](const py::object& mesh, const py::object& regions, int levels, bool closure, std::optional<std::string> order,
-         const std::string& nesting, const py::object& progress) {
+         const std::string& nesting, const std::string& method, const py::object& progress) {
         RefineOptions o = options_from(regions, levels, closure, order, nesting);
+        o.method = parse_method(method);
         auto [grid, what] = grid_from(mesh);
         // Ctrl-C stops a long refinement at the next phase; the callback runs with the GIL.
         o.progress = [&progress](const std::string& phase, double fraction) {
@@ -188,11 +192,12 @@ void register_refine(py::module_& m) {
           py::gil_scoped_release release;
           r = refine_grid(std::move(grid), o, what);
         }
-        py::object report = json_loads(cli::refine_json(r.iterations, std::nullopt));
+        py::object report = json_loads(cli::refine_json(r.iterations, std::nullopt, o.method));
         return py::make_tuple(py::cast(std::move(r.mesh)), report);
       },
       py::arg("mesh"), py::arg("regions"), py::kw_only(), py::arg("levels") = 1, py::arg("closure") = true,
-      py::arg("order") = py::none(), py::arg("nesting") = "grow", py::arg("progress") = py::none(), kRefineDoc);
+      py::arg("order") = py::none(), py::arg("nesting") = "grow", py::arg("method") = "2-refinement",
+      py::arg("progress") = py::none(), kRefineDoc);
 
   m.def(
       "plan",
