@@ -23,7 +23,9 @@ function(hexdual_add_tests layer)
     target_compile_definitions(test_${layer} PRIVATE HEXDUAL_TEST_SANITIZED)
   endif()
   add_dependencies(test_${layer} hexdual)
-  catch_discover_tests(test_${layer} WORKING_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR})
+  # --warn NoTests: a CTest entry whose filter matches no test case fails instead of
+  # passing empty (a ';' in a TEST_CASE name splits the CMake list and did that).
+  catch_discover_tests(test_${layer} WORKING_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR} EXTRA_ARGS --warn NoTests)
 endfunction()
 
 hexdual_add_tests(core hexdual::core)

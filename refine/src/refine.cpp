@@ -263,6 +263,18 @@ RefineResult refine_grid(HexMesh grid, const RefineOptions& options, const std::
     it.plan.mask.shrink_to_fit();
     out.iterations.push_back(std::move(it));
   }
+  if (options.smooth) {
+    progress("smoothing", 0.95);
+    SmoothOptions so = *options.smooth;
+    so.frozen.clear();
+    if (options.freeze_unrefined) so.frozen = unrefined_vertices(lm.mesh);
+    out.smoothing = smooth(lm.mesh, so);
+    // Positions moved: the stored quality and the inverted-hex check follow them.
+    std::vector<double> values = scaled_jacobians(lm.mesh);
+    auto sj = lm.mesh.hex_attributes().get<double>("scaled_jacobian");
+    std::copy(values.begin(), values.end(), sj.begin());
+    out.smoothed_check = check_refined(lm.mesh, values, kBallEuler, options.levels);
+  }
   progress("done", 1.0);
   out.mesh = std::move(lm.mesh);
   return out;

@@ -159,7 +159,7 @@ TEST_CASE("failed writes leave no file behind", "[core][io][errors]") {
   }
 }
 
-TEST_CASE("read errors name the file; missing files too", "[core][io][errors]") {
+TEST_CASE("read errors name the file, missing files too", "[core][io][errors]") {
   const std::string missing = tmp("does_not_exist.vtk");
   const std::string msg = expect_read_error(missing, false);
   CHECK(msg.find("cannot open") != std::string::npos);

@@ -4,6 +4,8 @@
 
 #include "../cli_run.hpp"
 
+#include <algorithm>
+#include <cmath>
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
@@ -12,6 +14,7 @@
 
 #include "hexdual/core/grid.hpp"
 #include "hexdual/core/io.hpp"
+#include "hexdual/core/quality.hpp"
 
 namespace fs = std::filesystem;
 
@@ -57,7 +60,7 @@ TEST_CASE("cli refine --json and --plan --json carry the documented keys", "[ref
     CHECK(has(r.out, key));
 }
 
-TEST_CASE("cli refine --json names the method; a baseline's zones are its boxes, without sheet families", "[refine][cli]") {
+TEST_CASE("cli refine --json names the method, and a baseline names its boxes as zones without sheet families", "[refine][cli]") {
   const fs::path d = scratch("json_method");
   Run r = run("refine --grid 6x6x6 --region box:2-3,2-3,2-3 -o " + (d / "r.vtk").string() + " --json", d);
   REQUIRE(r.code == 0);
@@ -94,6 +97,10 @@ TEST_CASE("cli refine: bad input exits 1 naming the fault and writes nothing", "
       {"--grid 4x4x4 --region top:1 --order xxy", "order 'xxy'", 1},
       {"--grid 4x4x4", "give at least one --region", 2},
       {"--grid 4x4x4 --region top:1 --levels 0", "--levels", 2},
+      {"--grid 4x4x4 --region top:1 --iterations 3", "--iterations needs --smooth", 2},
+      {"--grid 4x4x4 --region top:1 --freeze-unrefined", "--freeze-unrefined needs --smooth", 2},
+      {"--grid 4x4x4 --region top:1 --smooth --iterations many", "--iterations: 'many'", 2},
+      {"--grid 4x4x4 --region top:1 --smooth --plan", "--plan builds none", 2},
   };
   for (const Case& c : cases) {
     INFO(c.args);
@@ -105,4 +112,52 @@ TEST_CASE("cli refine: bad input exits 1 naming the fault and writes nothing", "
   const Run h = run("refine --help", d);
   CHECK(h.code == 0);
   CHECK(has(h.out, "box:I0-I1,J0-J1,K0-K1"));
+}
+
+TEST_CASE("cli refine --smooth raises the minimum, checks the result again and keeps frozen nodes", "[refine][cli][smooth]") {
+  const fs::path d = scratch("smooth");
+  // 3-refinement of a 4^3 block in a 12^3 grid: its face-13 transitions start at 4/13.
+  const std::string out = (d / "s.vtu").string();
+  Run r = run("refine --grid 12x12x12 --region box:4-7,4-7,4-7 --method 3-refinement --smooth --iterations 4 -o " + out +
+                  " --json",
+              d);
+  REQUIRE(r.code == 0);
+  CHECK(has(r.out, "\"smooth\":{\"before\":{\"elements\":4736,"));
+  CHECK(has(r.out, "\"smoothed_check\":{\"conforming\":true,\"dangling_chords\":0,\"boundary_euler\":2,\"inverted\":0}"));
+  const hexdual::HexMesh m = hexdual::read_mesh(out);
+  REQUIRE(m.n_hexes() == 4736);
+  // The stored scaled_jacobian is the smoothed mesh's, and its minimum is above 4/13.
+  const auto sj = m.hex_attributes().get<double>("scaled_jacobian");
+  double lo = 2;
+  for (std::uint32_t h = 0; h < m.n_hexes(); ++h) {
+    const double v = hexdual::scaled_jacobian(m.hex_points(hexdual::HexId(h)));
+    CHECK(v == Approx(sj[h]).margin(1e-12));
+    lo = std::min(lo, v);
+  }
+  CHECK(lo > 4.0 / 13.0 + 0.1);
+
+  // --freeze-unrefined on unit cells: every node of a level-0 hex keeps its integer
+  // grid position, while nodes elsewhere move (the table says how many).
+  const std::string fout = (d / "f.vtu").string();
+  r = run("refine --grid 10x10x10 --region box:3-6,3-6,3-6 --method pillow2 --smooth --freeze-unrefined -o " + fout, d);
+  REQUIRE(r.code == 0);
+  CHECK(has(r.out, "nodes of unrefined cells frozen"));
+  CHECK(has(r.out, "check after smoothing: conforming, 0 dangling chords, 0 inverted"));
+  const hexdual::HexMesh f = hexdual::read_mesh(fout);
+  const auto level = f.hex_attributes().get<std::int32_t>("level");
+  std::size_t level0 = 0, off_lattice = 0;
+  for (std::uint32_t h = 0; h < f.n_hexes(); ++h) {
+    const auto p = f.hex_points(hexdual::HexId(h));
+    bool integral = true;
+    for (const auto& x : p)
+      for (double c : {x.x, x.y, x.z}) integral = integral && c == std::round(c);
+    if (level[h] == 0) {
+      ++level0;
+      CHECK(integral);
+    } else if (!integral) {
+      ++off_lattice;
+    }
+  }
+  CHECK(level0 > 0);
+  CHECK(off_lattice > 0);
 }

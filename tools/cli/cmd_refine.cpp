@@ -5,6 +5,7 @@
 
 #include "cli.hpp"
 #include "reports.hpp"
+#include "smooth_cli.hpp"
 #include "hexdual/core/dem.hpp"
 #include "hexdual/core/grid.hpp"
 #include "hexdual/core/io.hpp"
@@ -21,6 +22,7 @@ constexpr const char* kHelp =
     "usage: hexdual refine (MESH | --grid NXxNYxNZ | --dem FILE.asc --columns CXxCY --layers N [--depth D])\n"
     "                      --region SPEC [--region SPEC ...] [--levels N] [--nesting grow|shrink]\n"
     "                      [--no-closure] [--order xyz] [--method 2-refinement|3-refinement|pillow1|pillow2]\n"
+    "                      [--smooth [--iterations N] [--freeze-unrefined]]\n"
     "                      [--plan] -o OUT [--binary] [--format NAME] [--json]\n"
     "\n"
     "Conforming 2-refinement (each refined hex split 1 to 8) of a structured grid, with a\n"
@@ -55,6 +57,10 @@ constexpr const char* kHelp =
     "             transition layers)\n"
     "--order xyz  the family order f1 f2 f3 (default: per zone, fewest hexes, then the best\n"
     "             template quality)\n"
+    "--smooth     after the last level, smooth the result as hexdual smooth does (N rounds,\n"
+    "             default 10; the minimum scaled Jacobian never goes down, boundary nodes stay\n"
+    "             on the box's planes or the terrain) and check it again; prints the table before\n"
+    "             and after. --freeze-unrefined: the nodes of cells no level touched stay put\n"
     "--plan       print the plan (sheets per family: pieces, rows, U-turns, slabs; template\n"
     "             counts) and build nothing; no -o needed\n"
     "--binary     binary payload where the format has one; --format NAME: vtk, vtu, mesh,\n"
@@ -64,7 +70,8 @@ constexpr const char* kHelp =
     "Prints the thesis's table per iteration (Iteration, # Elements, Ave, Std Dev, Min, Max of\n"
     "the scaled Jacobian; iteration 0 is the input), the closure report and the family orders.\n"
     "--json: {\"iterations\":[{\"elements\",\"ave\",\"std\",\"min\",\"max\",\"inverted\"}],\"closure_added\",\n"
-    "\"levels\":[{\"level\",\"closure\":{...},\"zones\":[...],\"template_counts\":{...},\"seconds\"}],\"output\"}.\n"
+    "\"levels\":[{\"level\",\"closure\":{...},\"zones\":[...],\"template_counts\":{...},\"seconds\"}],\"output\"};\n"
+    "with --smooth also \"smooth\":{\"before\",\"after\",\"iterations\",\"moved\",...} and \"smoothed_check\".\n"
     "Cell data of OUT: level, source_cell, template (1-6 = a-f, 0 = unchanged), scaled_jacobian,\n"
     "and the input's cell data carried to the children (ijk as source_ijk).\n"
     "Exit 1 with a one-line reason and no OUT for: a region outside the grid, an empty region,\n"
@@ -140,10 +147,10 @@ std::string plan_text(const RefinementPlan& p, Method method = Method::TwoRefine
 }
 
 int run(int argc, char** argv) {
-  const cli::Args args(argc, argv, {"no-closure", "plan", "binary"});
+  const cli::Args args(argc, argv, {"no-closure", "plan", "binary", "smooth", "freeze-unrefined"});
   if (args.help()) return cli::print_help(kHelp);
   args.allow({"grid", "dem", "columns", "layers", "depth", "region", "levels", "no-closure", "order", "plan", "o", "binary",
-              "format", "nesting", "method"});
+              "format", "nesting", "method", "smooth", "iterations", "freeze-unrefined"});
   const bool plan_mode = args.has("plan");
   const int sources = int(!args.positional().empty()) + int(args.has("grid")) + int(args.has("dem"));
   if (sources != 1 || args.positional().size() > 1) throw cli::UsageError("give exactly one of MESH, --grid and --dem");
@@ -169,6 +176,16 @@ int run(int argc, char** argv) {
     o.nest_by_growing = *n == "grow";
   }
   if (auto ord = args.get("order")) o.plan.order = parse_order(*ord);
+  if (args.has("smooth")) {
+    if (plan_mode) throw cli::UsageError("--smooth moves nodes of a built mesh; --plan builds none");
+    SmoothOptions so;
+    if (auto n = args.get("iterations")) so.iterations = cli::parse_iterations(*n);
+    o.smooth = so;
+    o.freeze_unrefined = args.has("freeze-unrefined");
+  } else {
+    for (const char* k : {"iterations", "freeze-unrefined"})
+      if (args.has(k)) throw cli::UsageError(std::string("--") + k + " needs --smooth");
+  }
   std::string out;
   WriteOptions wo;
   if (!plan_mode) {
@@ -238,7 +255,7 @@ int run(int argc, char** argv) {
   write_mesh(r.mesh, out, wo);
 
   if (args.has("json")) {
-    std::cout << cli::refine_json(r.iterations, out, o.method) << '\n';
+    std::cout << cli::refine_json(r, out, o.method) << '\n';
   } else {
     for (std::size_t i = 1; i < r.iterations.size(); ++i) {
       const IterationReport& it = r.iterations[i];
@@ -248,6 +265,13 @@ int run(int argc, char** argv) {
     }
     std::cout << "Iteration  # Elements  Ave       Std Dev    Min       Max\n";
     for (std::size_t i = 0; i < r.iterations.size(); ++i) std::cout << table_row(int(i), r.iterations[i].quality) << '\n';
+    if (r.smoothing) {
+      std::cout << "smoothed: " << r.smoothing->iterations << " iterations, " << with_commas(r.smoothing->moved) << " nodes moved"
+                << (o.freeze_unrefined ? " (" + with_commas(r.smoothing->frozen) + " nodes of unrefined cells frozen)" : "")
+                << "; scaled Jacobian\n"
+                << cli::format_before_after(*r.smoothing) << "check after smoothing: conforming, 0 dangling chords, "
+                << r.smoothed_check.inverted << " inverted\n";
+    }
     std::cout << "wrote " << out << ": " << with_commas(r.mesh.n_hexes()) << " hexes, " << with_commas(r.mesh.n_vertices())
               << " vertices\n";
   }

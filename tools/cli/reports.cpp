@@ -1,5 +1,7 @@
 #include "reports.hpp"
 
+#include "smooth_cli.hpp"
+
 #include <cstdint>
 #include <filesystem>
 #include <vector>
@@ -457,8 +459,9 @@ void template_counts_json(Json& j, const RefinementPlan& p) {
 
 }  // namespace
 
-std::string refine_json(std::span<const refine::IterationReport> iterations, const std::optional<std::string>& output,
+std::string refine_json(const refine::RefineResult& result, const std::optional<std::string>& output,
                         refine::Method method) {
+  const std::span<const refine::IterationReport> iterations = result.iterations;
   Json j;
   j.begin_object().key("method").value(refine::method_name(method)).key("iterations").begin_array();
   for (const refine::IterationReport& it : iterations) {
@@ -482,7 +485,16 @@ std::string refine_json(std::span<const refine::IterationReport> iterations, con
     j.key("seconds").begin_object().key("plan").value(it.seconds_plan).key("instantiate").value(it.seconds_instantiate);
     j.key("check").value(it.seconds_check).end_object().end_object();
   }
-  j.end_array().key("output");
+  j.end_array();
+  if (result.smoothing) {
+    j.key("smooth").begin_object();
+    json_smooth_members(j, *result.smoothing);
+    j.end_object();
+    const ConformityReport& c = result.smoothed_check;
+    j.key("smoothed_check").begin_object().key("conforming").value(c.conforming).key("dangling_chords").value(c.dangling_chords);
+    j.key("boundary_euler").value(static_cast<long long>(c.boundary_euler)).key("inverted").value(c.inverted).end_object();
+  }
+  j.key("output");
   if (output) j.value(*output);
   else j.null();
   j.end_object();

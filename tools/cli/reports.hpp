@@ -67,8 +67,9 @@ void export_sheets(const HexMesh& mesh, const DualStructure& d, const std::strin
 /// the dual/ check and the seconds per phase; `output` is the file written (null: none).
 /// `method` is named; the baselines (3-refinement, pillowing) plan no sheet families, so
 /// their zones are the refined boxes only.
-[[nodiscard]] std::string refine_json(std::span<const refine::IterationReport> iterations,
-                                      const std::optional<std::string>& output,
+/// With smoothing: "smooth" (as `hexdual smooth --json`: before, after, iterations, moved,
+/// frozen, boundary) and "smoothed_check" (the dual/ check of the smoothed mesh).
+[[nodiscard]] std::string refine_json(const refine::RefineResult& result, const std::optional<std::string>& output,
                                       refine::Method method = refine::Method::TwoRefinement);
 /// `hexdual refine --plan --json`: the first level's closure, zones and template counts,
 /// refined and output hexes, and whether the plan is sound (its problems otherwise).

@@ -192,7 +192,7 @@ void register_refine(py::module_& m) {
           py::gil_scoped_release release;
           r = refine_grid(std::move(grid), o, what);
         }
-        py::object report = json_loads(cli::refine_json(r.iterations, std::nullopt, o.method));
+        py::object report = json_loads(cli::refine_json(r, std::nullopt, o.method));
         return py::make_tuple(py::cast(std::move(r.mesh)), report);
       },
       py::arg("mesh"), py::arg("regions"), py::kw_only(), py::arg("levels") = 1, py::arg("closure") = true,

@@ -31,6 +31,7 @@
 
 #include "hexdual/core/quality.hpp"
 #include "hexdual/dual/conformity.hpp"
+#include "hexdual/core/smooth.hpp"
 #include "hexdual/refine/plan.hpp"
 #include "hexdual/refine/region.hpp"
 
@@ -115,6 +116,11 @@ struct RefineOptions {
   /// cells").
   bool nest_by_growing = true;
   PlanOptions plan;
+  /// After the last level: smooth the result (core/smooth.hpp; the thesis smooths its
+  /// concave and pillowed results), then check it again. `smooth->frozen` is ignored; with
+  /// freeze_unrefined the nodes of the hexes no level touched (level 0) do not move.
+  std::optional<SmoothOptions> smooth;
+  bool freeze_unrefined = false;
   /// Called with a phase name and a fraction in [0, 1] (progress reporting).
   std::function<void(const std::string&, double)> progress;
 };
@@ -132,6 +138,11 @@ struct IterationReport {
 struct RefineResult {
   HexMesh mesh;
   std::vector<IterationReport> iterations;  ///< [0] is the input
+  /// With RefineOptions::smooth: the smoothing report (before = the last iteration's
+  /// quality) and the dual/ check of the smoothed mesh (its scaled_jacobian attribute is
+  /// the smoothed one).
+  std::optional<SmoothReport> smoothing;
+  ConformityReport smoothed_check;
 };
 
 /// Refines `grid` (one structured block; Error naming `what` otherwise) `levels` times.
