@@ -258,3 +258,22 @@ def test_baseline_methods_on_the_same_box(tmp_path):
         hexdual.refine(g, "box:4-7,4-7,4-7", method="octree")
     with pytest.raises(hexdual.Error, match="one level"):
         hexdual.refine(g, "box:4-7,4-7,4-7", method="pillow1", levels=2)
+
+
+def test_refine_smooth_matches_the_cli(tmp_path):
+    # Pillowing with one transition layer starts at 0.3464 on this box; smoothing raises
+    # the minimum (never lowers it), the result is checked again, and the numbers are the
+    # CLI's for the same input.
+    g = hexdual.grid_box(12, 12, 12)
+    m, r = hexdual.refine(g, "box:4-7,4-7,4-7", method="pillow1", smooth=4, freeze_unrefined=True)
+    assert r["smooth"]["before"]["min"] == pytest.approx(r["iterations"][1]["min"])
+    assert r["smooth"]["after"]["min"] > r["smooth"]["before"]["min"] + 0.1
+    assert r["smoothed_check"] == {"conforming": True, "dangling_chords": 0, "boundary_euler": 2, "inverted": 0}
+    sj = hexdual.scaled_jacobians(m)
+    np.testing.assert_allclose(m.cell_data["scaled_jacobian"], sj, atol=1e-12)
+    assert sj.min() == pytest.approx(r["smooth"]["after"]["min"])
+    c = cli_json("refine", "--grid", "12x12x12", "--region", "box:4-7,4-7,4-7", "--method", "pillow1", "--smooth",
+                 "--iterations", "4", "--freeze-unrefined", "-o", tmp_path / "s.vtu")
+    assert c["smooth"]["after"] == r["smooth"]["after"]
+    with pytest.raises(hexdual.Error, match="freeze_unrefined needs smooth"):
+        hexdual.refine(g, "box:4-7,4-7,4-7", freeze_unrefined=True)

@@ -103,6 +103,10 @@ constexpr const char* kRefineDoc =
     "method: '2-refinement' (default), or a baseline on the same boxes, one level only: "
     "'3-refinement' (1 to 27, face-13 and edge-5 transitions), 'pillow1' / 'pillow2' (1 to 8, then "
     "pillowing with one or two transition layers).\n"
+    "smooth: None (default), or N: after the last level smooth the result N rounds (as hexdual.smooth / "
+    "`refine --smooth --iterations N`; the minimum never goes down) and check it again; the report then "
+    "has 'smooth' (before, after, iterations, moved, frozen, boundary) and 'smoothed_check'. "
+    "freeze_unrefined: the nodes of cells no level touched stay put.\n"
     "progress: called as progress(phase, fraction) between the phases (fraction in [0, 1]).\n\n"
     "Returns (mesh, report): the refined Mesh, and the dict `hexdual refine --json` prints (iterations [0] "
     "the input: elements, ave, std, min, max, inverted of the scaled Jacobian; closure_added; levels: "
@@ -177,9 +181,19 @@ void register_refine(py::module_& m) {
   m.def(
       "refine",
       [](const py::object& mesh, const py::object& regions, int levels, bool closure, std::optional<std::string> order,
-         const std::string& nesting, const std::string& method, const py::object& progress) {
+         const std::string& nesting, const std::string& method, const py::object& smooth_rounds,
+         bool freeze_unrefined, const py::object& progress) {
         RefineOptions o = options_from(regions, levels, closure, order, nesting);
         o.method = parse_method(method);
+        if (!smooth_rounds.is_none()) {
+          SmoothOptions so;
+          so.iterations = smooth_rounds.cast<int>();
+          if (so.iterations < 0) throw Error("refine: smooth must be a number of rounds >= 0");
+          o.smooth = so;
+          o.freeze_unrefined = freeze_unrefined;
+        } else if (freeze_unrefined) {
+          throw Error("refine: freeze_unrefined needs smooth=N");
+        }
         auto [grid, what] = grid_from(mesh);
         // Ctrl-C stops a long refinement at the next phase; the callback runs with the GIL.
         o.progress = [&progress](const std::string& phase, double fraction) {
@@ -197,7 +211,7 @@ void register_refine(py::module_& m) {
       },
       py::arg("mesh"), py::arg("regions"), py::kw_only(), py::arg("levels") = 1, py::arg("closure") = true,
       py::arg("order") = py::none(), py::arg("nesting") = "grow", py::arg("method") = "2-refinement",
-      py::arg("progress") = py::none(), kRefineDoc);
+      py::arg("smooth") = py::none(), py::arg("freeze_unrefined") = false, py::arg("progress") = py::none(), kRefineDoc);
 
   m.def(
       "plan",
