@@ -1,17 +1,21 @@
-// The pillowing baseline (thesis Section 2.2 and Appendix E): 2-refinement of the URZ
-// boxes by sheet insertion alone. The dual of refining a box 1 to 8 is a new sheet beside
-// every sheet through it, whose pieces must be closed outside the box; pillowing a shrink
-// set inserts exactly one closed sheet around it. So, axis by axis, for every pair of
-// neighbouring cell layers of the box along that axis (a lone layer where the box ends on
-// the domain boundary), the set of cells in those layers, grown by `layers` cells beyond
-// the box along the other two axes, is pillowed with the copies at the cells' midpoints:
-// its sheet runs through the two layers (splitting them along the axis) and turns in the
-// transition layers. Three axes give every URZ cell 8 children; the transition is made of
-// the pillows' turns, one or two layers thick. Each pillow is a dual/ sheet operation
-// (checked and conforming by construction); sets are found by the input cell each hex
-// lies in (the "source_cell" attribute, carried by every pillow), so no geometry is used.
+// The pillowing baseline (thesis Section 2.2 and Appendix E): 2-refinement of a region of
+// cells by sheet insertion alone. The dual of refining a cell 1 to 8 is a new sheet beside
+// every sheet through it, whose pieces must be closed outside the region; pillowing a
+// shrink set inserts exactly one closed sheet around it. So, axis by axis, the layers of
+// cells along that axis are taken in pairs (a lone layer only against the domain
+// boundary), and for every pair the region's cells in it, their footprint grown by
+// `layers` cells along the other two axes, are pillowed with the copies at the cells'
+// midpoints: the sheet runs through the two layers (splitting them along the axis) and
+// turns in the transition layers. Three axes give every region cell 8 children; the
+// transition is made of the pillows' turns, one or two layers thick. A footprint may have
+// any shape (an L, a ring: the region's concave edges and corners need no template of
+// their own), which is why this baseline takes a cell set where 2-refinement needs boxes.
+// Each pillow is a dual/ sheet operation (checked and conforming by construction); sets
+// are found by the input cell each hex lies in (the "source_cell" attribute, carried by
+// every pillow), so no geometry is used.
 #include <algorithm>
 #include <cmath>
+#include <string>
 
 #include "hexdual/core/error.hpp"
 #include "hexdual/dual/sheet_ops.hpp"
@@ -19,102 +23,156 @@
 
 namespace hexdual::refine {
 
-LatticeMesh refine_by_pillowing(const LatticeMesh& lm, std::span<const CellBox> zones, int layers, int level,
-                                std::size_t& pillows) {
-  if (lm.resolution != 0) throw Error("refine: the pillowing baseline refines an input grid (one level)");
-  if (layers < 1 || layers > 2) throw Error("refine: the pillowing baseline has 1 or 2 transition layers");
+namespace {
+
+constexpr const char* kAxisName[3] = {"x", "y", "z"};
+
+/// The other layer of x's pair along an axis whose pairs are {o + 2q, o + 2q + 1}.
+int partner(int x, int o) { return ((x - o) & 1) == 0 ? x + 1 : x - 1; }
+
+/// Cells of `set` (one flag per hex of lm) whose pair partner along a (parity o) lies in
+/// the domain but not in the set.
+std::size_t unpaired(const LatticeMesh& lm, std::span<const char> set, int a, int o) {
+  const int n = lm.dims()[static_cast<std::size_t>(a)];
+  std::size_t count = 0;
+  for (std::uint32_t h = 0; h < set.size(); ++h) {
+    if (!set[h]) continue;
+    Cell c = lm.cell[h];
+    c[static_cast<std::size_t>(a)] = partner(c[static_cast<std::size_t>(a)], o);
+    const int p = c[static_cast<std::size_t>(a)];
+    if (p >= 0 && p < n && !set[lm.hex_at(c).idx()]) ++count;
+  }
+  return count;
+}
+
+/// The pairs of layers along an axis of n layers with parity o: [p0, p1], lone layers
+/// (p0 == p1) only at 0 and n - 1.
+std::vector<std::pair<int, int>> layer_pairs(int n, int o) {
+  std::vector<std::pair<int, int>> out;
+  int p = 0;
+  if (o == 1) out.emplace_back(0, 0), p = 1;
+  for (; p < n; p += 2) out.emplace_back(p, std::min(p + 1, n - 1));
+  return out;
+}
+
+
+/// Pillows `region` (one flag per input hex of lm) into the running mesh and dual, axis by
+/// axis, pair by pair (the file comment); `pillows` counts the operations.
+void pillow_region(const LatticeMesh& lm, std::span<const char> region, int layers, HexMesh& mesh, DualStructure& dual,
+                   std::size_t& pillows) {
+  if (region.size() != lm.mesh.n_hexes()) throw Error("refine_by_pillowing: one flag per hex expected");
   const GridDims D = lm.dims();
-  HexMesh mesh = lm.mesh;
-  DualStructure dual = compute_dual(mesh);
   const auto source = [&](const HexMesh& m) { return m.hex_attributes().get<std::int32_t>("source_cell"); };
   // The input cell of each input hex (source_cell = input hex id) as lattice coordinates.
-  const std::vector<Cell> cell_of_input = lm.cell;
-  pillows = 0;
-  for (const CellBox& B : zones)
-    for (int a = 0; a < 3; ++a) {
-      const int b1 = (a + 1) % 3, b2 = (a + 2) % 3;
-      // Layers of B along a in pairs from the low end; a lone last layer only against the
-      // domain boundary (closure has made the count even otherwise), else from the high end.
-      std::vector<std::pair<int, int>> pairs;
-      const int n = B.hi[a] - B.lo[a] + 1;
-      const bool lone_low = n % 2 == 1 && B.hi[a] != D[a] - 1;
-      int p = B.lo[a];
-      if (lone_low) pairs.emplace_back(p, p), ++p;
-      for (; p + 1 <= B.hi[a]; p += 2) pairs.emplace_back(p, p + 1);
-      if (p == B.hi[a]) pairs.emplace_back(p, p);
-      for (const auto& [p0, p1] : pairs) {
-        CellBox S = B;
-        S.lo[a] = p0;
-        S.hi[a] = p1;
-        for (int x : {b1, b2}) {
-          S.lo[x] -= layers;
-          S.hi[x] += layers;
-        }
-        S = S.clipped(D);
-        const auto src = source(mesh);
-        std::vector<HexId> set;
-        std::vector<char> in_set(mesh.n_hexes(), 0);
-        for (std::uint32_t h = 0; h < mesh.n_hexes(); ++h)
-          if (S.contains(cell_of_input[static_cast<std::size_t>(src[h])])) {
-            set.push_back(HexId(h));
-            in_set[h] = 1;
-          }
-        // The pillowed faces: the set's faces towards hexes outside it, and of its faces on
-        // the domain boundary those normal to `a` (a pair's sheet runs along them, so the
-        // layer there is split too; faces along the other axes are not: the sheet leaves
-        // the domain there). A boundary face's side is the side of its input cell whose
-        // face centre is nearest to the face's centre.
-        std::vector<HalfFaceId> faces;
-        const bool lone = p0 == p1;
-        const bool lone_inside = p0 > 0 || p1 + 1 < D[a];
-        for (HexId h : set)
-          for (int f = 0; f < hex::kFaces; ++f) {
-            const HalfFaceId hf = half_face(h, f);
-            const HalfFaceId o = mesh.opposite(hf);
-            if (o.is_valid()) {
-              if (!in_set[hex_of(o).idx()]) faces.push_back(hf);
-              continue;
-            }
-            const auto fv = mesh.face_vertices(hf);
-            Vec3 c{};
-            for (VertexId v : fv) c += 0.25 * mesh.point(v);
-            const std::uint32_t sc = static_cast<std::uint32_t>(src[h.idx()]);
-            const HexPoints cp = lm.mesh.hex_points(HexId(sc));
-            int side = 0;
-            double best = HUGE_VAL;
-            for (int g = 0; g < hex::kFaces; ++g) {
-              Vec3 gc{};
-              for (int k = 0; k < 4; ++k) gc += 0.25 * cp[static_cast<std::size_t>(hex::kFaceCorners[g][static_cast<std::size_t>(k)])];
-              const double d = norm(gc - c);
-              if (d < best) best = d, side = g;
-            }
-            if (hex::face_axis(side) != a) continue;
-            // A lone layer needs one sheet through its middle: one of its two faces along a
-            // is pillowed (at half its thickness), the one inside the domain if there is one
-            // (pillowed above), else the low one.
-            if (lone && (lone_inside || hex::face_side(side) != 0)) continue;
-            faces.push_back(hf);
-          }
-        PillowOptions o;
-        o.shrink = 0.5;
-        SheetOpResult r = pillow_faces(mesh, dual, set, faces, o);
-        mesh = std::move(r.mesh);
-        dual = std::move(r.dual);
-        ++pillows;
-      }
+  const std::vector<Cell>& cell_of_input = lm.cell;
+  for (int a = 0; a < 3; ++a) {
+    const auto A = static_cast<std::size_t>(a);
+    const int b1 = (a + 1) % 3, b2 = (a + 2) % 3;
+    const auto B1 = static_cast<std::size_t>(b1), B2 = static_cast<std::size_t>(b2);
+    // The parity along a: of those that pair every region cell, the one with fewer pairs
+    // (fewer lone layers), 0 on a tie.
+    int parity = -1;
+    std::size_t best_pairs = 0;
+    for (int cand = 0; cand < 2; ++cand) {
+      if (unpaired(lm, region, a, cand) != 0) continue;
+      const std::size_t n = layer_pairs(D[A], cand).size();
+      if (parity < 0 || n < best_pairs) parity = cand, best_pairs = n;
     }
-  // Every hex in a pillowed input cell is level `level`; there is no template.
-  std::vector<char> touched(lm.mesh.n_hexes(), 0);
-  for (const CellBox& B : zones) {
-    CellBox Z = B.grown(layers).clipped(D);
-    for (std::uint32_t h = 0; h < lm.mesh.n_hexes(); ++h)
-      if (Z.contains(cell_of_input[h])) touched[h] = 1;
+    if (parity < 0)
+      throw Error(std::string("refine_by_pillowing: the region is not pair-closed along ") + kAxisName[a] +
+                  " (close_for_pillowing makes it so)");
+    const std::size_t plane = static_cast<std::size_t>(D[B1]) * static_cast<std::size_t>(D[B2]);
+    for (const auto& [p0, p1] : layer_pairs(D[A], parity)) {
+      // The pair's footprint in the (b1, b2) plane, grown by `layers` cells (Chebyshev).
+      std::vector<char> foot(plane, 0), grown(plane, 0);
+      bool any = false;
+      for (std::uint32_t h = 0; h < region.size(); ++h) {
+        const Cell& c = cell_of_input[h];
+        if (region[h] && c[A] >= p0 && c[A] <= p1) {
+          foot[static_cast<std::size_t>(c[B1]) + static_cast<std::size_t>(D[B1]) * static_cast<std::size_t>(c[B2])] = 1;
+          any = true;
+        }
+      }
+      if (!any) continue;
+      for (int v = 0; v < D[B2]; ++v)
+        for (int u = 0; u < D[B1]; ++u) {
+          if (!foot[static_cast<std::size_t>(u) + static_cast<std::size_t>(D[B1]) * static_cast<std::size_t>(v)]) continue;
+          for (int dv = -layers; dv <= layers; ++dv)
+            for (int du = -layers; du <= layers; ++du) {
+              const int x = u + du, y = v + dv;
+              if (x >= 0 && x < D[B1] && y >= 0 && y < D[B2])
+                grown[static_cast<std::size_t>(x) + static_cast<std::size_t>(D[B1]) * static_cast<std::size_t>(y)] = 1;
+            }
+        }
+      auto in_pillow = [&](const Cell& c) {
+        return c[A] >= p0 && c[A] <= p1 &&
+               grown[static_cast<std::size_t>(c[B1]) + static_cast<std::size_t>(D[B1]) * static_cast<std::size_t>(c[B2])];
+      };
+      const auto src = source(mesh);
+      std::vector<HexId> set;
+      std::vector<char> in_set(mesh.n_hexes(), 0);
+      for (std::uint32_t h = 0; h < mesh.n_hexes(); ++h)
+        if (in_pillow(cell_of_input[static_cast<std::size_t>(src[h])])) {
+          set.push_back(HexId(h));
+          in_set[h] = 1;
+        }
+      // The pillowed faces: the set's faces towards hexes outside it, and of its faces on
+      // the domain boundary those normal to `a` (a pair's sheet runs along them, so the
+      // layer there is split too; faces along the other axes are not: the sheet leaves
+      // the domain there). A boundary face's side is the side of its input cell whose
+      // face centre is nearest to the face's centre.
+      std::vector<HalfFaceId> faces;
+      const bool lone = p0 == p1;
+      const bool lone_inside = p0 > 0 || p1 + 1 < D[a];
+      for (HexId h : set)
+        for (int f = 0; f < hex::kFaces; ++f) {
+          const HalfFaceId hf = half_face(h, f);
+          const HalfFaceId o = mesh.opposite(hf);
+          if (o.is_valid()) {
+            if (!in_set[hex_of(o).idx()]) faces.push_back(hf);
+            continue;
+          }
+          const auto fv = mesh.face_vertices(hf);
+          Vec3 c{};
+          for (VertexId v : fv) c += 0.25 * mesh.point(v);
+          const std::uint32_t sc = static_cast<std::uint32_t>(src[h.idx()]);
+          const HexPoints cp = lm.mesh.hex_points(HexId(sc));
+          int side = 0;
+          double best = HUGE_VAL;
+          for (int g = 0; g < hex::kFaces; ++g) {
+            Vec3 gc{};
+            for (int k = 0; k < 4; ++k) gc += 0.25 * cp[static_cast<std::size_t>(hex::kFaceCorners[g][static_cast<std::size_t>(k)])];
+            const double d = norm(gc - c);
+            if (d < best) best = d, side = g;
+          }
+          if (hex::face_axis(side) != a) continue;
+          // A lone layer needs one sheet through its middle: one of its two faces along a
+          // is pillowed (at half its thickness), the one inside the domain if there is one
+          // (pillowed above), else the low one.
+          if (lone && (lone_inside || hex::face_side(side) != 0)) continue;
+          faces.push_back(hf);
+        }
+      PillowOptions po;
+      po.shrink = 0.5;
+      SheetOpResult r = pillow_faces(mesh, dual, set, faces, po);
+      mesh = std::move(r.mesh);
+      dual = std::move(r.dual);
+      ++pillows;
+    }
   }
+}
+
+/// Levels, the renamed ijk attribute and the lattice bookkeeping of a pillowed mesh.
+LatticeMesh finish(const LatticeMesh& lm, HexMesh mesh, int level) {
+  // Every input cell a pillow went through (split into more than one hex) is level
+  // `level`; there is no template.
   {
-    const auto src = source(mesh);
+    const auto src = mesh.hex_attributes().get<std::int32_t>("source_cell");
+    std::vector<std::uint32_t> children(lm.mesh.n_hexes(), 0);
+    for (std::uint32_t h = 0; h < mesh.n_hexes(); ++h) ++children[static_cast<std::size_t>(src[h])];
     auto lv = mesh.hex_attributes().get<std::int32_t>("level");
     for (std::uint32_t h = 0; h < mesh.n_hexes(); ++h)
-      if (touched[static_cast<std::size_t>(src[h])]) lv[h] = level;
+      if (children[static_cast<std::size_t>(src[h])] > 1) lv[h] = level;
   }
   if (Attribute* ijk = mesh.hex_attributes().find("ijk")) ijk->name = "source_ijk";
   LatticeMesh out;
@@ -124,6 +182,38 @@ LatticeMesh refine_by_pillowing(const LatticeMesh& lm, std::span<const CellBox> 
   out.cell.assign(out.mesh.n_hexes(), Cell{kNoCell, kNoCell, kNoCell});
   out.index_cells();
   return out;
+}
+
+void check_input(const LatticeMesh& lm, int layers) {
+  if (lm.resolution != 0) throw Error("refine: the pillowing baseline refines an input grid (one level)");
+  if (layers < 1 || layers > 2) throw Error("refine: the pillowing baseline has 1 or 2 transition layers");
+}
+
+}  // namespace
+
+LatticeMesh refine_by_pillowing(const LatticeMesh& lm, std::span<const char> region, int layers, int level,
+                                std::size_t& pillows) {
+  check_input(lm, layers);
+  HexMesh mesh = lm.mesh;
+  DualStructure dual = compute_dual(mesh);
+  pillows = 0;
+  pillow_region(lm, region, layers, mesh, dual, pillows);
+  return finish(lm, std::move(mesh), level);
+}
+
+LatticeMesh refine_by_pillowing(const LatticeMesh& lm, std::span<const CellBox> zones, int layers, int level,
+                                std::size_t& pillows) {
+  check_input(lm, layers);
+  HexMesh mesh = lm.mesh;
+  DualStructure dual = compute_dual(mesh);
+  pillows = 0;
+  // Zone by zone (closure keeps their transitions apart), each with its own layer parity.
+  for (const CellBox& b : zones) {
+    std::vector<char> region(lm.mesh.n_hexes(), 0);
+    for (std::uint32_t h = 0; h < region.size(); ++h) region[h] = b.contains(lm.cell[h]) ? 1 : 0;
+    pillow_region(lm, region, layers, mesh, dual, pillows);
+  }
+  return finish(lm, std::move(mesh), level);
 }
 
 }  // namespace hexdual::refine

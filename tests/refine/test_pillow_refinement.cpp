@@ -52,3 +52,41 @@ TEST_CASE("pillowing baseline: random boxes, one and two transition layers, pass
     CHECK(r.iterations[1].quality.min > 0);
   }
 }
+
+TEST_CASE("pillowing a cell set: every region cell into 8, boxes as zone by zone, a set not pair-closed refused", "[refine][pillow]") {
+  const GridDims d{6, 5, 4};
+  const LatticeMesh lm = start_refinement(box_grid(d, {6.0, 5.0, 4.0}));
+  const CellBox box{{1, 1, 0}, {4, 2, 1}};  // 4 x 2 x 2, on the low z boundary
+  std::vector<char> region(lm.mesh.n_hexes(), 0);
+  std::size_t n_region = 0;
+  for (std::uint32_t h = 0; h < region.size(); ++h)
+    if (box.contains(lm.cell[h])) region[h] = 1, ++n_region;
+  REQUIRE(n_region == 16);
+  std::size_t pillows_set = 0, pillows_box = 0;
+  const LatticeMesh by_set = refine_by_pillowing(lm, region, 1, 1, pillows_set);
+  const CellBox zones[] = {box};
+  const LatticeMesh by_box = refine_by_pillowing(lm, zones, 1, 1, pillows_box);
+  // One pillow per pair of layers and axis: 2 along x, 1 along y, 1 along z.
+  CHECK(pillows_set == 4);
+  CHECK(pillows_box == pillows_set);
+  CHECK(by_set.mesh.n_hexes() == by_box.mesh.n_hexes());
+  // Each region cell holds 8 hexes of an eighth of its volume (unit cells: cubes of 1/8).
+  const auto src = by_set.mesh.hex_attributes().get<std::int32_t>("source_cell");
+  std::vector<int> children(lm.mesh.n_hexes(), 0);
+  for (std::uint32_t h = 0; h < by_set.mesh.n_hexes(); ++h) {
+    ++children[static_cast<std::size_t>(src[h])];
+    if (region[static_cast<std::size_t>(src[h])])
+      CHECK(scaled_jacobian(by_set.mesh.hex_points(HexId(h))) == Approx(1.0));
+  }
+  for (std::uint32_t h = 0; h < region.size(); ++h)
+    if (region[h]) CHECK(children[h] == 8);
+  CHECK(total_volume(by_set.mesh) == Approx(120.0).epsilon(1e-12));
+  // A lone layer inside the domain has no partner along x: refused.
+  std::vector<char> odd(lm.mesh.n_hexes(), 0);
+  for (std::uint32_t h = 0; h < odd.size(); ++h) {
+    const Cell& c = lm.cell[h];
+    odd[h] = c[0] >= 1 && c[0] <= 3 && c[1] >= 1 && c[1] <= 2 && c[2] <= 1;  // 3 layers along x
+  }
+  std::size_t unused = 0;
+  CHECK_THROWS_WITH(refine_by_pillowing(lm, odd, 1, 1, unused), Catch::Contains("not pair-closed along x"));
+}

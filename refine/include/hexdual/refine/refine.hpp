@@ -86,12 +86,22 @@ ConformityReport check_refined(const HexMesh& result, std::span<const double> sc
 [[nodiscard]] LatticeMesh refine_three(const LatticeMesh& lm, std::span<const CellBox> zones, int level,
                                        std::vector<std::size_t>& uses);
 
-/// The pillowing baseline (thesis Section 2.2, Appendix E): the zones refined 1 to 8 by
-/// sheet insertion alone. Axis by axis, each pair of neighbouring cell layers of a zone (a
-/// lone layer against the domain boundary), grown by `layers` (1 or 2) cells beyond the
-/// zone along the other axes, is pillowed with its copies at the cells' midpoints: the new
-/// sheet splits those layers along the axis and turns in the transition layers. Input: a
-/// grid (resolution 0) prepared by start_refinement. `pillows` counts the operations.
+/// The pillowing baseline (thesis Section 2.2, Appendix E): a region of cells refined 1 to
+/// 8 by sheet insertion alone. Axis by axis, each pair of neighbouring cell layers (a lone
+/// layer only against the domain boundary): the region's cells in those layers, their
+/// footprint grown by `layers` (1 or 2) cells along the other two axes, are pillowed with
+/// the copies at the cells' midpoints: the new sheet splits those layers along the axis
+/// and turns in the transition layers. Input: a grid (resolution 0) prepared by
+/// start_refinement; `region` one flag per hex, pair-closed along every axis (each
+/// region cell's partner layer is in it, for one parity per axis; Error otherwise).
+/// Postconditions: every region cell is split into 8 hexes; the input cells the pillows
+/// went through get `level`; no check is run (check_refined does that). On boxes the
+/// result passes the checks; on unions with concave edges the copies placed at half
+/// thickness invert hexes at the concave corners (found on 8^3 grids: 1-10 inverted), so
+/// refine_grid does not use it there yet. `pillows` counts the operations.
+[[nodiscard]] LatticeMesh refine_by_pillowing(const LatticeMesh& lm, std::span<const char> region, int layers, int level,
+                                              std::size_t& pillows);
+/// The same zone by zone (closure's boxes, transitions apart), each with its own parity.
 [[nodiscard]] LatticeMesh refine_by_pillowing(const LatticeMesh& lm, std::span<const CellBox> zones, int layers, int level,
                                               std::size_t& pillows);
 
