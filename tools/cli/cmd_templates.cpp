@@ -2,7 +2,10 @@
 // enumeration of one-hex split patterns (thesis Appendix A).
 #ifdef HEXDUAL_HAVE_templates
 
+#include <algorithm>
+#include <cmath>
 #include <cstdio>
+#include <optional>
 #include <iostream>
 #include <sstream>
 #include <string>
@@ -11,8 +14,13 @@
 #include "reports.hpp"
 #include "hexdual/core/io.hpp"
 #include "hexdual/core/quality.hpp"
+#include "hexdual/core/node_table.hpp"
+#include "hexdual/core/smooth.hpp"
+#include "hexdual/templates/block.hpp"
+#include "hexdual/templates/complete.hpp"
 #include "hexdual/templates/enumerate.hpp"
 #include "hexdual/templates/library.hpp"
+#include "smooth_cli.hpp"
 
 namespace hexdual::cli {
 namespace {
@@ -20,12 +28,22 @@ namespace {
 constexpr const char* kHelp =
     "usage: hexdual templates enumerate [--json]\n"
     "       hexdual templates list [--json]\n"
-    "       hexdual templates export NAME -o OUT [--format vtk|vtu|mesh|msh2|msh4|ovm|tmpl] [--binary]\n\n"
+    "       hexdual templates export NAME -o OUT [--format vtk|vtu|mesh|msh2|msh4|ovm|tmpl] [--binary]\n"
+    "       hexdual templates complete TABLE.txt --name NAME --cell S -o OUT.tmpl [--smooth-all]\n"
+    "                 [--iterations N] [--label L] [--description TEXT] [--json]\n\n"
     "enumerate  all 2^12 split-edge sets of one hex: those whose faces carry 2-D patterns,\n"
     "           their classes under the 48 cube symmetries, parity, and which the library fills\n"
     "list       the library's templates with hex and node counts, pattern and quality\n"
     "           (scaled Jacobian on the unit cube)\n"
-    "export     one template as a mesh of the unit cube (any mesh format, or .tmpl text)\n\n"
+    "export     one template as a mesh of the unit cube (any mesh format, or .tmpl text);\n"
+    "           a block template (two-concave, three-concave) as a mesh of its block\n"
+    "complete   a thesis node table with missing positions (nan) completed from its topology\n"
+    "           and block geometry, then smoothed (templates/README.md: the method), written\n"
+    "           as a block template: S = table units per coarse cell. The table's own nodes\n"
+    "           stay where it puts them unless --smooth-all, which then smooths every node\n"
+    "           (boundary nodes in their block planes). Prints the scaled Jacobian per stage\n"
+    "           in the thesis's columns: table (hexes with all positions given), completed,\n"
+    "           smoothed (--smooth-all)\n\n"
     "Patterns are 12 characters, character e = 1 when local edge e is split (edges 0-3\n"
     "along x, 4-7 along y, 8-11 along z). The library is compiled in (templates/data at\n"
     "build time); $HEXDUAL_TEMPLATE_DIR, if set, is read instead.\n";
@@ -80,6 +98,158 @@ int run_list(const Args& args) {
               << pad(std::to_string(t.points.size()), 9) << pad(templates::to_bits(t.pattern), 14) << pad(fmt(q.min), 8)
               << fmt(q.ave) << '\n';
   }
+  const auto blocks = templates::block_library();
+  if (!blocks.empty()) {
+    std::cout << "\nblock templates (several coarse cells; not placed by split mask)\n"
+              << "name            family        label hexes vertices block    min     ave     std       max\n";
+    for (const auto& t : blocks) {
+      const QualityTable q = quality_table(t.mesh());
+      char std_text[32];
+      std::snprintf(std_text, sizeof std_text, "%.2E", q.std);
+      std::cout << pad(t.name, 16) << pad(t.family, 14) << pad(t.label, 6) << pad(std::to_string(t.hexes.size()), 6)
+                << pad(std::to_string(t.points.size()), 9)
+                << pad(std::to_string(t.block[0]) + "x" + std::to_string(t.block[1]) + "x" + std::to_string(t.block[2]), 9)
+                << pad(fmt(q.min), 8) << pad(fmt(q.ave), 8) << pad(std_text, 10) << fmt(q.max) << '\n';
+    }
+  }
+  return 0;
+}
+
+int export_block(const Args& args, const templates::BlockTemplate& t, const std::string& out,
+                 const std::optional<std::string>& format) {
+  const bool tmpl = format ? *format == "tmpl" : out.size() >= 5 && out.compare(out.size() - 5, 5, ".tmpl") == 0;
+  if (tmpl) {
+    templates::save_block_template(t, out);
+  } else {
+    HexMesh mesh = t.mesh();
+    store_scaled_jacobian(mesh);
+    WriteOptions opt;
+    if (format) opt.format = format_from_name(*format);
+    opt.binary = args.has("binary");
+    write_mesh(mesh, out, opt);
+  }
+  if (args.has("json")) {
+    Json j;
+    j.begin_object().key("name").value(t.name).key("output").value(out).key("hexes").value(t.hexes.size());
+    j.key("vertices").value(t.points.size()).end_object();
+    std::cout << j.str() << '\n';
+  }
+  return 0;
+}
+
+// One row of the thesis's table with a stage name in the Iteration column.
+std::string stage_row(const std::string& stage, const QualityTable& t) {
+  char line[200];
+  std::snprintf(line, sizeof line, "%-11s%-12zu%-10.4f%-11.2E%-10.4f%.4f", stage.c_str(), t.elements, t.ave, t.std, t.min,
+                t.max);
+  return line;
+}
+
+int run_complete(const Args& args) {
+  args.allow({"name", "cell", "o", "smooth-all", "iterations", "label", "description", "family"});
+  if (args.positional().size() != 2) throw UsageError("complete needs one node table TABLE.txt");
+  const std::string path = args.positional()[1];
+  const std::string out = args.require("o");
+  const std::string name = args.require("name");
+  const std::string cell_text = args.require("cell");
+  char* end = nullptr;
+  const double cell = std::strtod(cell_text.c_str(), &end);
+  if (cell_text.empty() || *end != '\0' || !(cell > 0)) throw UsageError("--cell: '" + cell_text + "' is not a positive number");
+  const bool smooth_all = args.has("smooth-all");
+  templates::CompletionOptions co;
+  if (const auto it = args.get("iterations")) co.smooth.iterations = parse_iterations(*it);
+
+  NodeTable table = read_node_table(path);
+  std::vector<char> known(table.mesh.n_vertices(), 0);
+  for (std::size_t v = 0; v < known.size(); ++v) {
+    const Vec3 p = table.mesh.point(VertexId(static_cast<std::uint32_t>(v)));
+    known[v] = std::isfinite(p.x) && std::isfinite(p.y) && std::isfinite(p.z);
+  }
+  const QualityTable given = quality_table(table.mesh, table.complete);
+  HexMesh mesh = table.mesh;
+  co.smooth_all = smooth_all;
+  const templates::CompletionReport rep = templates::complete_positions(mesh, known, co);
+  const QualityTable completed = rep.untangle.after;
+  std::optional<SmoothReport> all;
+  if (smooth_all) all = rep.smoothed;
+
+  templates::BlockTemplate t;
+  t.name = name;
+  t.family = args.get("family").value_or("2-refinement");
+  t.label = args.get("label").value_or("");
+  t.description = args.get("description").value_or("");
+  t.cell = cell;
+  const BoundingBox bb = bounding_box(mesh.points());
+  for (int a = 0; a < 3; ++a) {
+    const double cells = (bb.max[a] - bb.min[a]) / cell;
+    const long rounded = std::lround(cells);
+    if (std::abs(bb.min[a]) > 1e-9 || std::abs(cells - static_cast<double>(rounded)) > 1e-6 || rounded < 1)
+      throw Error(path + ": the completed mesh's bounding box is not [0, n * " + cell_text + "] on axis " + std::to_string(a));
+    t.block[static_cast<std::size_t>(a)] = static_cast<int>(rounded);
+  }
+  for (const Vec3& p : mesh.points()) t.points.push_back(p * (1.0 / cell));
+  t.hexes.assign(mesh.cells().begin(), mesh.cells().end());
+  for (std::uint32_t v = 0; v < known.size(); ++v)
+    if (known[v]) t.known.push_back(v);
+  t.sources.push_back(std::to_string(rep.completed) + " of " + std::to_string(mesh.n_vertices()) +
+                      " positions completed by hexdual templates complete (templates/README.md)" +
+                      (smooth_all ? ", then every node smoothed" : ", the table's positions kept"));
+
+  if (!args.has("json")) {
+    std::cout << path << ": " << mesh.n_hexes() << " hexes, " << mesh.n_vertices() << " nodes, " << rep.completed
+              << " positions completed (" << rep.completed_by_planes[3] << " corners, " << rep.completed_by_planes[2]
+              << " on block edges, " << rep.completed_by_planes[1] << " on block faces, " << rep.completed_by_planes[0]
+              << " inside)\n";
+    std::cout << "block planes: " << rep.planes.size() << "; boundary faces: " << rep.boundary_quads.size() << " ("
+              << rep.quads_by_known << " by their known nodes, " << rep.quads_propagated << " by propagation, "
+              << rep.quads_searched << " by search)\n";
+    std::cout << "Iteration  # Elements  Ave       Std Dev    Min       Max\n";
+    std::cout << stage_row("table", given) << "   (hexes whose 8 positions the table gives)\n";
+    std::cout << stage_row("laplacian", rep.laplacian) << "   (" << rep.laplacian.inverted << " inverted)\n";
+    std::cout << stage_row("completed", completed) << "   (table positions kept; ours untangled and smoothed)\n";
+    if (all) std::cout << stage_row("smoothed", all->after) << "   (every node smoothed, boundary in its planes)\n";
+    const auto forced = templates::forced_flat_hexes(mesh);
+    std::size_t flat = 0, inverted = 0;
+    std::vector<char> is_forced(mesh.n_hexes(), 0);
+    for (HexId h : forced) is_forced[h.idx()] = 1;
+    double min_free = 2;
+    const auto sj = scaled_jacobians(mesh);
+    for (std::size_t h = 0; h < sj.size(); ++h) {
+      const double v = sj[h];
+      if (v < -1e-12) ++inverted;
+      else if (v <= 1e-12) ++flat;
+      if (!is_forced[h]) min_free = std::min(min_free, v);
+    }
+    std::cout << "minimum over the hexes not forced flat: " << fmt(min_free) << '\n';
+    std::cout << "flat hexes: " << flat << " (" << forced.size() << " forced flat by the block planes), inverted: "
+              << inverted << '\n' << std::flush;
+  }
+  // The result must be a valid block template; nothing is written otherwise.
+  const auto problems = templates::check_block_template(t);
+  if (!problems.empty()) throw Error(path + ": the completed template is not valid: " + problems.front());
+  templates::save_block_template(t, out);
+  if (args.has("json")) {
+    Json j;
+    j.begin_object().key("name").value(name).key("output").value(out).key("hexes").value(mesh.n_hexes());
+    j.key("vertices").value(mesh.n_vertices()).key("completed").value(rep.completed);
+    j.key("planes").value(rep.planes.size()).key("quads_by_known").value(rep.quads_by_known);
+    j.key("quads_propagated").value(rep.quads_propagated).key("quads_searched").value(rep.quads_searched);
+    j.key("table");
+    json_quality(j, given);
+    j.key("laplacian");
+    json_quality(j, rep.laplacian);
+    j.key("completed");
+    json_quality(j, completed);
+    if (all) {
+      j.key("smoothed");
+      json_quality(j, all->after);
+    }
+    j.end_object();
+    std::cout << j.str() << '\n';
+    return 0;
+  }
+  std::cout << "wrote " << out << ": block " << t.block[0] << "x" << t.block[1] << "x" << t.block[2] << " of cell " << cell_text
+            << "\n";
   return 0;
 }
 
@@ -90,12 +260,15 @@ int run_export(const Args& args) {
   const std::string out = args.require("o");
   const auto lib = templates::default_library();
   const templates::Template* t = templates::find_template(lib, name);
+  const auto format = args.get("format");
   if (!t) {
+    if (const templates::BlockTemplate* b = templates::find_block_template(templates::block_library(), name))
+      return export_block(args, *b, out, format);
     std::string names;
     for (const auto& x : lib) names += (names.empty() ? "" : ", ") + x.name;
+    for (const auto& x : templates::block_library()) names += ", " + x.name;
     throw Error("no template named '" + name + "' (library: " + names + ")");
   }
-  const auto format = args.get("format");
   const bool tmpl = format ? *format == "tmpl" : out.size() >= 5 && out.compare(out.size() - 5, 5, ".tmpl") == 0;
   if (tmpl) {
     templates::save_template(*t, out);
@@ -117,7 +290,7 @@ int run_export(const Args& args) {
 }
 
 int run_templates(int argc, char** argv) {
-  const Args args(argc, argv, {"binary"});
+  const Args args(argc, argv, {"binary", "smooth-all"});
   if (args.positional().empty()) {
     if (args.help()) return print_help(kHelp);
     throw UsageError("missing sub-command: enumerate, list or export");
@@ -129,7 +302,8 @@ int run_templates(int argc, char** argv) {
     return sub == "enumerate" ? run_enumerate(args) : run_list(args);
   }
   if (sub == "export") return run_export(args);
-  throw UsageError("unknown sub-command '" + sub + "' (enumerate, list, export)");
+  if (sub == "complete") return run_complete(args);
+  throw UsageError("unknown sub-command '" + sub + "' (enumerate, list, export, complete)");
 }
 
 }  // namespace

@@ -1,0 +1,90 @@
+// Block templates: templates that fill a block of several coarse cells with free (real)
+// node positions, such as the thesis's two-concave template (Appendix B: 21 hexes in a
+// 2x1x2 block of coarse cells) and three-concave template (Appendix D: 200 hexes in a
+// tripod of 2x2x2 pieces). They are not one-hex refinement patterns, so they are kept
+// apart from the one-hex library (library.hpp): the placement table and the pattern
+// searches never see them. Their node positions were completed from the thesis's partial
+// tables by complete.hpp and smoothed (`hexdual templates complete`).
+//
+// File format (templates/data/blocks/*.tmpl), one item per line, '#' starts a comment:
+//
+//   hexdual-block-template 1     header, version 1
+//   name two-concave             [A-Za-z0-9_-]+
+//   family 2-refinement          the refinement it belongs to
+//   label B                      optional: the thesis's appendix
+//   description free text        optional
+//   source free text             optional, repeatable: where the positions came from
+//   block 2 1 2                  coarse cells of the block's bounding box along x, y, z
+//   cell 2                       table units per coarse cell (the thesis table's scale)
+//   known 42 43 ...              optional: points (0-based) whose positions are the table's
+//   points N                     then N lines "x y z": block units (a coarse cell = 1)
+//   hexes M                      then M lines of 8 point ids in VTK order
+#pragma once
+
+#include <array>
+#include <span>
+#include <string>
+#include <string_view>
+#include <vector>
+
+#include "hexdual/core/geometry.hpp"
+#include "hexdual/core/hex_mesh.hpp"
+
+namespace hexdual::templates {
+
+inline constexpr int kBlockTemplateFormatVersion = 1;
+
+struct BlockTemplate {
+  std::string name;
+  std::string family;
+  std::string label;
+  std::string description;
+  std::vector<std::string> sources;
+  std::array<int, 3> block{1, 1, 1};  ///< coarse cells of the bounding box
+  double cell = 1;                    ///< table units per coarse cell
+  std::vector<std::uint32_t> known;   ///< points whose positions are the source table's, ascending
+  std::vector<Vec3> points;           ///< block units, in [0, block]
+  std::vector<HexCell> hexes;         ///< VTK order, positive orientation
+
+  /// The template as a mesh in block units (a coarse cell = 1).
+  [[nodiscard]] HexMesh mesh() const;
+  /// The same in the source table's units (points * cell).
+  [[nodiscard]] HexMesh table_mesh() const;
+};
+
+/// The hexes that are flat whatever the positions, as long as the boundary stays on the
+/// block's planes: a corner of the hex and its three neighbours in the hex are boundary
+/// nodes in one axis plane (as when two faces of the hex that share an edge lie in one
+/// block plane), so that corner's edges stay coplanar (scaled Jacobian 0).
+/// The three-concave template has such hexes by design (thesis Section 3.3: "hexes with
+/// faces being forced into the same plane"); inside a mesh those faces are interior and the
+/// hexes can be smoothed, in the template alone they cannot. Ascending hex ids.
+[[nodiscard]] std::vector<HexId> forced_flat_hexes(const HexMesh& mesh, double tolerance = 1e-9);
+
+/// Everything wrong with a block template, one line each (empty when valid): block >= 1
+/// and cell > 0, points finite and inside [0, block] (tolerance 1e-9), known ids in range,
+/// no unused point, the kernel builds the cells, no inverted or degenerate hex (scaled
+/// Jacobian below -1e-12; flat hexes, 0 within 1e-12, are allowed: the thesis's
+/// three-concave template has 129 by design, to be smoothed inside a mesh), every boundary face
+/// in one axis plane at a multiple of 1/2 block units, the boundary one closed 2-manifold
+/// with Euler characteristic 2, no hanging node (dual/ check_conformity).
+[[nodiscard]] std::vector<std::string> check_block_template(const BlockTemplate& t);
+
+/// Parses the text form (`source` names it in errors); throws ParseError (source:line)
+/// for syntax errors and for a template that fails check_block_template.
+[[nodiscard]] BlockTemplate parse_block_template(std::string_view text, const std::string& source);
+[[nodiscard]] BlockTemplate load_block_template(const std::string& path);
+/// The text form; points with 17 significant digits, so parsing it gives the same doubles.
+[[nodiscard]] std::string format_block_template(const BlockTemplate& t);
+/// Writes the text form through a temporary file and a rename.
+void save_block_template(const BlockTemplate& t, const std::string& path);
+
+/// The block templates compiled into the library (templates/data/blocks/*.tmpl at build
+/// time), or those of $HEXDUAL_TEMPLATE_DIR/blocks if that is set; read once (thread-safe).
+[[nodiscard]] std::span<const BlockTemplate> block_library();
+/// Every *.tmpl of `dir`, sorted by file name (a missing directory is an empty library).
+[[nodiscard]] std::vector<BlockTemplate> load_block_library(const std::string& dir);
+/// The block template named `name`, or nullptr.
+[[nodiscard]] const BlockTemplate* find_block_template(std::span<const BlockTemplate> library, const std::string& name);
+
+}  // namespace hexdual::templates

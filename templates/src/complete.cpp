@@ -1,0 +1,591 @@
+// Completing missing node positions from topology and block geometry (complete.hpp).
+#include "hexdual/templates/complete.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <map>
+#include <set>
+#include <string>
+#include <unordered_map>
+
+#include "hexdual/core/error.hpp"
+#include "hexdual/core/geometry.hpp"
+#include "hexdual/core/hex_tables.hpp"
+#include "hexdual/templates/block.hpp"
+
+namespace hexdual::templates {
+
+namespace {
+
+using Quad = std::array<std::uint32_t, 4>;
+
+std::uint64_t edge_key(std::uint32_t a, std::uint32_t b) {
+  if (a > b) std::swap(a, b);
+  return (std::uint64_t{a} << 32) | b;
+}
+
+constexpr double kInfinite = 1e12;
+
+// The boundary surface with what the labelling needs.
+struct Surface {
+  std::vector<Quad> quads;
+  struct Edge {
+    std::uint32_t q0 = 0, q1 = 0;  // the two boundary quads at the edge
+    std::uint32_t valence = 0;     // hexes at the edge
+  };
+  std::vector<Edge> edges;
+  std::vector<std::vector<std::uint32_t>> quad_edges;   // per quad: its 4 edges
+  std::vector<std::vector<std::uint32_t>> vertex_quads;  // per vertex
+  std::vector<std::uint32_t> vertex_hexes;               // hexes at each vertex
+  std::vector<std::uint32_t> boundary_vertices;
+};
+
+Surface build_surface(const HexMesh& mesh) {
+  Surface s;
+  const std::size_t nv = mesh.n_vertices();
+  std::unordered_map<std::uint64_t, std::uint32_t> valence;
+  s.vertex_hexes.assign(nv, 0);
+  for (std::uint32_t h = 0; h < mesh.n_hexes(); ++h) {
+    const HexCell& c = mesh.cell(HexId(h));
+    for (int e = 0; e < hex::kEdges; ++e)
+      ++valence[edge_key(c[static_cast<std::size_t>(hex::kEdgeCorners[e][0])], c[static_cast<std::size_t>(hex::kEdgeCorners[e][1])])];
+    for (int k = 0; k < 8; ++k) ++s.vertex_hexes[c[static_cast<std::size_t>(k)]];
+    for (int f = 0; f < hex::kFaces; ++f) {
+      const HalfFaceId hf = half_face(HexId(h), f);
+      if (!mesh.is_boundary(hf)) continue;
+      const auto fv = mesh.face_vertices(hf);
+      s.quads.push_back({fv[0].idx(), fv[1].idx(), fv[2].idx(), fv[3].idx()});
+    }
+  }
+  std::unordered_map<std::uint64_t, std::uint32_t> edge_index;
+  s.quad_edges.resize(s.quads.size());
+  s.vertex_quads.resize(nv);
+  for (std::uint32_t q = 0; q < s.quads.size(); ++q) {
+    for (int i = 0; i < 4; ++i) {
+      const std::uint32_t a = s.quads[q][static_cast<std::size_t>(i)], b = s.quads[q][static_cast<std::size_t>((i + 1) % 4)];
+      const std::uint64_t k = edge_key(a, b);
+      auto [it, fresh] = edge_index.emplace(k, static_cast<std::uint32_t>(s.edges.size()));
+      if (fresh) {
+        s.edges.push_back({q, std::numeric_limits<std::uint32_t>::max(), valence[k]});
+      } else {
+        Surface::Edge& e = s.edges[it->second];
+        if (e.q1 != std::numeric_limits<std::uint32_t>::max())
+          throw Error("complete_positions: boundary edge " + std::to_string(a) + "-" + std::to_string(b) +
+                      " is in more than two boundary faces (the boundary is not a 2-manifold)");
+        e.q1 = q;
+      }
+      s.quad_edges[q].push_back(it->second);
+      s.vertex_quads[a].push_back(q);
+    }
+  }
+  for (const Surface::Edge& e : s.edges)
+    if (e.q1 == std::numeric_limits<std::uint32_t>::max())
+      throw Error("complete_positions: a boundary edge of boundary face " + std::to_string(e.q0) +
+                  " is in one boundary face only (the boundary is not closed)");
+  for (std::uint32_t v = 0; v < nv; ++v)
+    if (!s.vertex_quads[v].empty()) s.boundary_vertices.push_back(v);
+  return s;
+}
+
+// The labelling score of complete.hpp step 2c (lower is better).
+class Scorer {
+ public:
+  Scorer(const Surface& s, const std::vector<BlockPlane>& planes) : s_(s), planes_(planes) {}
+
+  double operator()(const std::vector<int>& label) const {
+    double score = 0;
+    for (const Surface::Edge& e : s_.edges) {
+      const int a = label[e.q0], b = label[e.q1];
+      if (a == b) {
+        if (e.valence == 1) score += 4;
+      } else if (planes_[static_cast<std::size_t>(a)].axis == planes_[static_cast<std::size_t>(b)].axis) {
+        return kInfinite;  // two parallel planes meet at an edge
+      } else if (e.valence == 2) {
+        score += 1;
+      }
+    }
+    std::vector<std::array<int, 3>>& on = planes_of_;
+    on.assign(s_.vertex_hexes.size(), {-1, -1, -1});
+    std::set<std::array<int, 3>> corners;
+    for (std::uint32_t v : s_.boundary_vertices) {
+      std::array<int, 3>& value_of = on[v];
+      int axes = 0;
+      for (std::uint32_t q : s_.vertex_quads[v]) {
+        const int l = label[q];
+        const auto a = static_cast<std::size_t>(planes_[static_cast<std::size_t>(l)].axis);
+        if (value_of[a] < 0) {
+          value_of[a] = l;
+          ++axes;
+        } else if (value_of[a] != l) {
+          return kInfinite;  // parallel planes at a vertex
+        }
+      }
+      if (axes == 3 && !corners.insert(value_of).second) return kInfinite;  // two nodes at one corner
+      const std::uint32_t nh = s_.vertex_hexes[v];
+      const int expected = nh == 1 ? 3 : (nh == 2 ? 2 : 1);
+      score += 2.0 * std::abs(axes - expected);
+    }
+    // A quad whose four nodes share two planes (all on one box edge) is degenerate.
+    for (const Quad& q : s_.quads) {
+      int shared = 0;
+      for (std::size_t k = 0; k < 3; ++k) {
+        const int l = on[q[0]][k];
+        if (l >= 0 && on[q[1]][k] == l && on[q[2]][k] == l && on[q[3]][k] == l) ++shared;
+      }
+      if (shared >= 2) return kInfinite;
+    }
+    // One connected region per plane.
+    std::vector<int> seen(label.size(), 0);
+    std::vector<int> regions(planes_.size(), 0);
+    std::vector<std::uint32_t> stack;
+    for (std::uint32_t q = 0; q < label.size(); ++q) {
+      if (seen[q]) continue;
+      ++regions[static_cast<std::size_t>(label[q])];
+      seen[q] = 1;
+      stack.assign(1, q);
+      while (!stack.empty()) {
+        const std::uint32_t x = stack.back();
+        stack.pop_back();
+        for (std::uint32_t ei : s_.quad_edges[x]) {
+          const Surface::Edge& e = s_.edges[ei];
+          const std::uint32_t y = e.q0 == x ? e.q1 : e.q0;
+          if (!seen[y] && label[y] == label[x]) {
+            seen[y] = 1;
+            stack.push_back(y);
+          }
+        }
+      }
+    }
+    for (int r : regions)
+      if (r > 1) score += 100.0 * (r - 1);
+    return score;
+  }
+
+ private:
+  const Surface& s_;
+  const std::vector<BlockPlane>& planes_;
+  mutable std::vector<std::array<int, 3>> planes_of_;  // per vertex: its plane per axis (-1: none)
+};
+
+// Enumerates every combination of the units' candidates (odometer order: deterministic)
+// and keeps the best labelling; ties keep the first.
+double search(std::vector<int>& label, const std::vector<std::vector<std::uint32_t>>& units,
+              const std::vector<std::vector<int>>& candidates, const Scorer& score, std::size_t max_labellings) {
+  double combos = 1;
+  for (const auto& c : candidates) combos *= static_cast<double>(c.size());
+  if (combos > static_cast<double>(max_labellings))
+    throw Error("complete_positions: the boundary planes are too ambiguous: " + std::to_string(units.size()) +
+                " undecided groups of boundary faces, " + std::to_string(combos) + " labellings (limit " +
+                std::to_string(max_labellings) + ")");
+  std::vector<std::size_t> pick(units.size(), 0);
+  std::vector<int> best = label;
+  double best_score = std::numeric_limits<double>::infinity();
+  for (;;) {
+    for (std::size_t u = 0; u < units.size(); ++u)
+      for (std::uint32_t q : units[u]) label[q] = candidates[u][pick[u]];
+    const double s = score(label);
+    if (s < best_score) {
+      best_score = s;
+      best = label;
+    }
+    std::size_t u = 0;
+    for (; u < units.size(); ++u) {
+      if (++pick[u] < candidates[u].size()) break;
+      pick[u] = 0;
+    }
+    if (u == units.size()) break;
+  }
+  label = best;
+  return best_score;
+}
+
+// Step 4a (complete.hpp): moves `nodes` (in their free coordinates: `fixed` holds the
+// coordinates their block planes fix, NaN where free) by a compass search to raise the
+// minimum scaled Jacobian over their hexes that are not forced flat, never letting a
+// forced flat hex go below 0. core smooth() cannot do this: it keeps a move only if the
+// minimum of the node's hexes rises, which a forced flat neighbour pins at 0.
+// Deterministic: fixed directions, nodes in the given order.
+void lift_against_flat(HexMesh& mesh, const std::vector<std::uint32_t>& nodes,
+                       const std::vector<std::array<double, 3>>& fixed, const std::vector<std::vector<std::uint32_t>>& nb) {
+  std::span<Vec3> P = mesh.points_mutable();
+  const std::vector<HexId> forced = forced_flat_hexes(mesh);
+  std::vector<char> is_forced(mesh.n_hexes(), 0);
+  for (HexId h : forced) is_forced[h.idx()] = 1;
+  auto objective = [&](std::uint32_t v, bool& ok) {
+    double m = 2;
+    ok = true;
+    for (std::uint32_t h : mesh.vertex_hexes(VertexId(v))) {
+      const double q = scaled_jacobian(mesh.hex_points(HexId(h)));
+      if (is_forced[h]) {
+        if (!(q >= -1e-12)) ok = false;
+      } else {
+        m = std::min(m, q > 1.5 ? -3.0 : q);
+      }
+    }
+    return m;
+  };
+  for (int round = 0; round < 50; ++round) {
+    bool any = false;
+    for (std::uint32_t v : nodes) {
+      int free_axes = 0;
+      for (int a = 0; a < 3; ++a) free_axes += std::isnan(fixed[v][static_cast<std::size_t>(a)]) ? 1 : 0;
+      if (free_axes == 0 || nb[v].empty()) continue;
+      double len = 0;
+      for (std::uint32_t u : nb[v]) len += norm(P[u] - P[v]);
+      len /= static_cast<double>(nb[v].size());
+      bool ok = false;
+      double best = objective(v, ok);
+      if (!ok || best >= 0.2) continue;  // only the bad ones: smooth() does the rest
+      std::vector<Vec3> dirs;
+      for (int a = 0; a < 3; ++a)
+        for (int b = a; b < 3; ++b)
+          for (int sa = -1; sa <= 1; sa += 2)
+            for (int sb = -1; sb <= 1; sb += 2) {
+              if (a == b && sb < 0) continue;
+              if (!std::isnan(fixed[v][static_cast<std::size_t>(a)]) || !std::isnan(fixed[v][static_cast<std::size_t>(b)])) continue;
+              Vec3 d{0, 0, 0};
+              d[a] += sa;
+              if (b != a) d[b] += sb;
+              dirs.push_back(d * (1.0 / norm(d)));
+            }
+      for (double step = 0.25 * len; step > 1e-10 * len; step *= 0.5) {
+        bool improved = true;
+        while (improved) {
+          improved = false;
+          for (const Vec3& d : dirs) {
+            const Vec3 old = P[v];
+            P[v] = old + d * step;
+            bool fine = false;
+            const double q = objective(v, fine);
+            if (fine && q > best + 1e-12) {
+              best = q;
+              improved = any = true;
+            } else {
+              P[v] = old;
+            }
+          }
+        }
+      }
+    }
+    if (!any) break;
+  }
+}
+
+}  // namespace
+
+CompletionReport complete_positions(HexMesh& mesh, std::span<const char> known, const CompletionOptions& options) {
+  const std::size_t nv = mesh.n_vertices();
+  if (known.size() != nv)
+    throw Error("complete_positions: 'known' has " + std::to_string(known.size()) + " entries for " + std::to_string(nv) +
+                " vertices");
+  std::span<Vec3> P = mesh.points_mutable();
+  const double tol = options.tolerance;
+  std::size_t n_known = 0;
+  for (std::size_t v = 0; v < nv; ++v) {
+    if (!known[v]) continue;
+    ++n_known;
+    if (!std::isfinite(P[v].x) || !std::isfinite(P[v].y) || !std::isfinite(P[v].z))
+      throw Error("complete_positions: known vertex " + std::to_string(v) + " has a non-finite coordinate");
+  }
+  if (n_known == 0) throw Error("complete_positions: no vertex has a known position");
+  auto coord = [&](std::size_t v, int a) { return a == 0 ? P[v].x : (a == 1 ? P[v].y : P[v].z); };
+  auto set_coord = [&](std::size_t v, int a, double x) { (a == 0 ? P[v].x : (a == 1 ? P[v].y : P[v].z)) = x; };
+
+  CompletionReport rep;
+  const Surface s = build_surface(mesh);
+  rep.boundary_quads = s.quads;
+
+  // 1. Block planes: the known nodes' bounding box, and the planes of fully known quads.
+  auto add_plane = [&](int axis, double value) {
+    for (const BlockPlane& p : rep.planes)
+      if (p.axis == axis && std::abs(p.value - value) <= tol) return;
+    rep.planes.push_back({axis, value});
+  };
+  for (int a = 0; a < 3; ++a) {
+    double lo = std::numeric_limits<double>::infinity(), hi = -lo;
+    for (std::size_t v = 0; v < nv; ++v)
+      if (known[v]) {
+        lo = std::min(lo, coord(v, a));
+        hi = std::max(hi, coord(v, a));
+      }
+    add_plane(a, lo);
+    add_plane(a, hi);
+  }
+  for (const Quad& q : s.quads) {
+    if (!std::all_of(q.begin(), q.end(), [&](std::uint32_t v) { return known[v] != 0; })) continue;
+    for (int a = 0; a < 3; ++a)
+      if (std::all_of(q.begin(), q.end(), [&](std::uint32_t v) { return std::abs(coord(v, a) - coord(q[0], a)) <= tol; }))
+        add_plane(a, coord(q[0], a));
+  }
+  std::sort(rep.planes.begin(), rep.planes.end(),
+            [](const BlockPlane& x, const BlockPlane& y) { return x.axis != y.axis ? x.axis < y.axis : x.value < y.value; });
+
+  // 2a. Candidates and the quads their known nodes decide.
+  const std::size_t nq = s.quads.size();
+  std::vector<std::vector<int>> cand(nq);
+  std::vector<int> label(nq, -1);
+  for (std::size_t q = 0; q < nq; ++q) {
+    for (std::size_t p = 0; p < rep.planes.size(); ++p) {
+      const BlockPlane& pl = rep.planes[p];
+      if (std::all_of(s.quads[q].begin(), s.quads[q].end(),
+                      [&](std::uint32_t v) { return !known[v] || std::abs(coord(v, pl.axis) - pl.value) <= tol; }))
+        cand[q].push_back(static_cast<int>(p));
+    }
+    if (cand[q].empty())
+      throw Error("complete_positions: the known nodes of boundary face " + std::to_string(q) + " (vertices " +
+                  std::to_string(s.quads[q][0]) + " " + std::to_string(s.quads[q][1]) + " " + std::to_string(s.quads[q][2]) +
+                  " " + std::to_string(s.quads[q][3]) + ") lie on no block plane");
+    if (cand[q].size() == 1) {
+      label[q] = cand[q][0];
+      ++rep.quads_by_known;
+    }
+  }
+  auto other = [&](std::uint32_t ei, std::uint32_t q) { return s.edges[ei].q0 == q ? s.edges[ei].q1 : s.edges[ei].q0; };
+
+  // A label fits a quad if no labelled quad at one of its vertices lies on a parallel
+  // plane (opposite sides of the block do not touch).
+  auto fits = [&](std::uint32_t q, int l) {
+    const BlockPlane& pl = rep.planes[static_cast<std::size_t>(l)];
+    for (std::uint32_t v : s.quads[q])
+      for (std::uint32_t o : s.vertex_quads[v]) {
+        if (label[o] < 0 || label[o] == l) continue;
+        if (rep.planes[static_cast<std::size_t>(label[o])].axis == pl.axis) return false;
+      }
+    return true;
+  };
+
+  // 2b. Unanimous propagation across non-convex edges, in rounds (a round's decisions use
+  // the previous round's labels, checked again as they are applied in quad order).
+  for (;;) {
+    std::vector<std::pair<std::uint32_t, int>> decided;
+    for (std::uint32_t q = 0; q < nq; ++q) {
+      if (label[q] >= 0) continue;
+      std::set<int> votes;
+      for (std::uint32_t ei : s.quad_edges[q]) {
+        const std::uint32_t o = other(ei, q);
+        if (s.edges[ei].valence != 1 && label[o] >= 0) votes.insert(label[o]);
+      }
+      if (votes.size() == 1 && std::find(cand[q].begin(), cand[q].end(), *votes.begin()) != cand[q].end() &&
+          fits(q, *votes.begin()))
+        decided.emplace_back(q, *votes.begin());
+    }
+    std::size_t applied = 0;
+    for (auto [q, l] : decided)
+      if (fits(q, l)) {  // again: an earlier decision of this round may have ruled it out
+        label[q] = l;
+        ++applied;
+      }
+    if (applied == 0) break;
+    rep.quads_propagated += applied;
+  }
+
+  // 2c. Patches of what is left, scored as wholes, then quad by quad where small.
+  const Scorer scorer(s, rep.planes);
+  std::vector<std::vector<std::uint32_t>> patches;
+  {
+    std::vector<int> seen(nq, 0);
+    for (std::uint32_t q = 0; q < nq; ++q) {
+      if (label[q] >= 0 || seen[q]) continue;
+      std::vector<std::uint32_t> patch{q}, stack{q};
+      seen[q] = 1;
+      while (!stack.empty()) {
+        const std::uint32_t x = stack.back();
+        stack.pop_back();
+        for (std::uint32_t ei : s.quad_edges[x]) {
+          const std::uint32_t y = other(ei, x);
+          if (s.edges[ei].valence != 1 && label[y] < 0 && !seen[y]) {
+            seen[y] = 1;
+            patch.push_back(y);
+            stack.push_back(y);
+          }
+        }
+      }
+      std::sort(patch.begin(), patch.end());
+      patches.push_back(std::move(patch));
+    }
+  }
+  if (!patches.empty()) {
+    rep.quads_searched = 0;
+    std::vector<std::vector<int>> patch_cand;
+    for (const auto& patch : patches) {
+      rep.quads_searched += patch.size();
+      std::vector<int> c = cand[patch[0]];
+      for (std::uint32_t q : patch) {
+        std::vector<int> keep;
+        std::set_intersection(c.begin(), c.end(), cand[q].begin(), cand[q].end(), std::back_inserter(keep));
+        c = std::move(keep);
+      }
+      // A patch whose known nodes admit no common plane straddles a box edge: it is
+      // decided quad by quad below; start it on its first quad's planes.
+      if (c.empty()) c = cand[patch[0]];
+      patch_cand.push_back(std::move(c));
+    }
+    // Undecided quads start on their first candidate so that every labelling is complete.
+    for (std::size_t i = 0; i < patches.size(); ++i)
+      for (std::uint32_t q : patches[i]) label[q] = patch_cand[i][0];
+    rep.labelling_score = search(label, patches, patch_cand, scorer, options.max_labellings);
+    // Then quad by quad inside the small patches, jointly (a patch that straddles a box
+    // edge is decided here; patches next to each other are decided together), each quad
+    // on the planes its known nodes allow that its patch or its neighbours carry.
+    std::vector<std::vector<std::uint32_t>> units;
+    std::vector<std::vector<int>> unit_cand;
+    double combos = 1;
+    for (std::size_t i = 0; i < patches.size(); ++i) {
+      const auto& patch = patches[i];
+      if (patch.size() > 12) {
+        units.push_back(patch);
+        unit_cand.push_back({label[patch[0]]});
+        continue;
+      }
+      for (std::uint32_t q : patch) {
+        std::set<int> near(patch_cand[i].begin(), patch_cand[i].end());
+        for (std::uint32_t v : s.quads[q])
+          for (std::uint32_t o : s.vertex_quads[v]) near.insert(label[o]);
+        std::vector<int> c;
+        for (int l : cand[q])
+          if (near.count(l)) c.push_back(l);
+        if (c.empty()) c = cand[q];
+        combos *= static_cast<double>(c.size());
+        units.push_back({q});
+        unit_cand.push_back(std::move(c));
+      }
+    }
+    if (combos <= static_cast<double>(options.max_labellings)) {
+      std::vector<int> trial = label;
+      const double sc = search(trial, units, unit_cand, scorer, options.max_labellings);
+      if (sc < rep.labelling_score) {
+        label = std::move(trial);
+        rep.labelling_score = sc;
+      }
+    }
+    if (rep.labelling_score >= kInfinite)
+      throw Error("complete_positions: no labelling of the boundary faces by block planes is consistent (" +
+                  std::to_string(rep.quads_searched) + " faces undecided after the known nodes)");
+  }
+  rep.quad_plane = label;
+
+  // 3. Positions: planes first, then the Laplacian.
+  std::vector<std::array<double, 3>> fixed(nv, {std::nan(""), std::nan(""), std::nan("")});
+  std::vector<int> n_planes(nv, 0);
+  for (std::uint32_t v : s.boundary_vertices) {
+    for (std::uint32_t q : s.vertex_quads[v]) {
+      const BlockPlane& pl = rep.planes[static_cast<std::size_t>(label[q])];
+      double& slot = fixed[v][static_cast<std::size_t>(pl.axis)];
+      if (std::isnan(slot)) {
+        slot = pl.value;
+        ++n_planes[v];
+      } else if (slot != pl.value) {
+        throw Error("complete_positions: vertex " + std::to_string(v) + " lies on two parallel block planes");
+      }
+    }
+    if (known[v])
+      for (int a = 0; a < 3; ++a)
+        if (!std::isnan(fixed[v][static_cast<std::size_t>(a)]) && std::abs(coord(v, a) - fixed[v][static_cast<std::size_t>(a)]) > tol)
+          throw Error("complete_positions: known vertex " + std::to_string(v) + " is off the block plane its boundary faces lie on");
+  }
+  // Neighbours: boundary ones along boundary edges, all ones along hex edges.
+  std::vector<std::vector<std::uint32_t>> nb(nv), bnb(nv);
+  {
+    std::set<std::uint64_t> seen;
+    for (std::uint32_t h = 0; h < mesh.n_hexes(); ++h) {
+      const HexCell& c = mesh.cell(HexId(h));
+      for (int e = 0; e < hex::kEdges; ++e) {
+        const std::uint32_t a = c[static_cast<std::size_t>(hex::kEdgeCorners[e][0])], b = c[static_cast<std::size_t>(hex::kEdgeCorners[e][1])];
+        if (!seen.insert(edge_key(a, b)).second) continue;
+        nb[a].push_back(b);
+        nb[b].push_back(a);
+      }
+    }
+    for (const Quad& q : s.quads)
+      for (int i = 0; i < 4; ++i) {
+        const std::uint32_t a = q[static_cast<std::size_t>(i)], b = q[static_cast<std::size_t>((i + 1) % 4)];
+        if (a < b) {  // each boundary edge is in two quads, once in each direction
+          bnb[a].push_back(b);
+          bnb[b].push_back(a);
+        }
+      }
+    for (auto& l : nb) std::sort(l.begin(), l.end());
+    for (auto& l : bnb) {
+      std::sort(l.begin(), l.end());
+      l.erase(std::unique(l.begin(), l.end()), l.end());
+    }
+  }
+  // Each unknown node's Laplacian stencil.
+  std::vector<std::vector<std::uint32_t>> stencil(nv);
+  Vec3 centroid{0, 0, 0};
+  for (std::size_t v = 0; v < nv; ++v)
+    if (known[v]) centroid = centroid + P[v];
+  centroid = centroid * (1.0 / static_cast<double>(n_known));
+  std::vector<std::uint32_t> unknown;
+  for (std::uint32_t v = 0; v < nv; ++v) {
+    if (known[v]) continue;
+    if (nb[v].empty()) continue;  // unused vertex: nothing to place it by
+    unknown.push_back(v);
+    ++rep.completed;
+    ++rep.completed_by_planes[static_cast<std::size_t>(n_planes[v])];
+    P[v] = centroid;
+    for (int a = 0; a < 3; ++a)
+      if (!std::isnan(fixed[v][static_cast<std::size_t>(a)])) set_coord(v, a, fixed[v][static_cast<std::size_t>(a)]);
+    if (n_planes[v] == 0) {
+      stencil[v] = nb[v];
+    } else if (n_planes[v] == 1) {
+      stencil[v] = bnb[v];
+    } else if (n_planes[v] == 2) {
+      // Neighbours on the same box edge: on both of its planes.
+      for (std::uint32_t u : bnb[v]) {
+        bool same = true;
+        for (int a = 0; a < 3; ++a) {
+          const double fv = fixed[v][static_cast<std::size_t>(a)];
+          if (!std::isnan(fv) && !(fixed[u][static_cast<std::size_t>(a)] == fv)) same = false;
+        }
+        if (same) stencil[v].push_back(u);
+      }
+      if (stencil[v].empty()) stencil[v] = bnb[v];
+    }
+  }
+  {
+    const BoundingBox bb = bounding_box(std::span<const Vec3>(P.data(), P.size()));
+    const double diag = norm(bb.max - bb.min);
+    for (int sweep = 0; sweep < options.laplacian_sweeps; ++sweep) {
+      double moved = 0;
+      for (std::uint32_t v : unknown) {
+        if (stencil[v].empty()) continue;  // a corner: placed by its planes
+        Vec3 m{0, 0, 0};
+        for (std::uint32_t u : stencil[v]) m = m + P[u];
+        m = m * (1.0 / static_cast<double>(stencil[v].size()));
+        for (int a = 0; a < 3; ++a)
+          if (!std::isnan(fixed[v][static_cast<std::size_t>(a)])) (a == 0 ? m.x : (a == 1 ? m.y : m.z)) = fixed[v][static_cast<std::size_t>(a)];
+        moved = std::max(moved, norm(m - P[v]));
+        P[v] = m;
+      }
+      if (moved <= options.laplacian_tolerance * diag) break;
+    }
+  }
+  rep.laplacian = quality_table(mesh);
+
+  // 4a. Untangle the completed nodes against the hexes the block's planes force flat.
+  lift_against_flat(mesh, unknown, fixed, nb);
+
+  // 4b. Smooth with the known nodes frozen.
+  SmoothOptions so = options.smooth;
+  so.frozen.assign(nv, 0);
+  for (std::size_t v = 0; v < nv; ++v) so.frozen[v] = known[v] ? 1 : 0;
+  rep.untangle = smooth(mesh, so);
+
+  // 5. Optionally every node: the same two steps with nothing frozen but the corners.
+  if (options.smooth_all) {
+    std::vector<std::uint32_t> all;
+    for (std::uint32_t v = 0; v < nv; ++v)
+      if (!nb[v].empty()) all.push_back(v);
+    const QualityTable before = quality_table(mesh);
+    lift_against_flat(mesh, all, fixed, nb);
+    SmoothOptions free = options.smooth;
+    free.frozen.clear();
+    rep.smoothed = smooth(mesh, free);
+    rep.smoothed.before = before;
+  }
+  return rep;
+}
+
+}  // namespace hexdual::templates

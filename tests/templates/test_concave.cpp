@@ -1,0 +1,289 @@
+// The thesis's concave templates (Appendices B and D) completed from their partial node
+// tables (complete.hpp) and stored as block templates (block.hpp): topology and the
+// table's positions unchanged, a valid hex mesh of the block, the dual signature, the
+// quality beside the thesis's Table B-1, and the library, CLI and bad input.
+#include <catch2/catch.hpp>
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <sstream>
+#include <string>
+#include <vector>
+
+#include "hexdual/core/error.hpp"
+#include "hexdual/core/io.hpp"
+#include "hexdual/core/node_table.hpp"
+#include "hexdual/core/quality.hpp"
+#include "hexdual/dual/conformity.hpp"
+#include "hexdual/dual/dual.hpp"
+#include "hexdual/templates/block.hpp"
+#include "hexdual/templates/checker.hpp"
+#include "hexdual/templates/complete.hpp"
+#include "../cli_run.hpp"
+
+using namespace hexdual;
+using namespace hexdual::templates;
+
+namespace {
+
+const std::string kTwo = std::string(HEXDUAL_EXAMPLES) + "/thesis-two-concave-template.txt";
+const std::string kThree = std::string(HEXDUAL_EXAMPLES) + "/thesis-three-concave-template.txt";
+
+std::vector<char> known_of(const HexMesh& m) {
+  std::vector<char> k(m.n_vertices(), 0);
+  for (std::size_t v = 0; v < k.size(); ++v) {
+    const Vec3 p = m.points()[v];
+    k[v] = std::isfinite(p.x) && std::isfinite(p.y) && std::isfinite(p.z);
+  }
+  return k;
+}
+
+std::size_t count(const std::vector<char>& k) { return static_cast<std::size_t>(std::count(k.begin(), k.end(), 1)); }
+
+// The bounding box of the table's known nodes.
+BoundingBox known_box(const HexMesh& m, const std::vector<char>& known) {
+  std::vector<Vec3> pts;
+  for (std::size_t v = 0; v < known.size(); ++v)
+    if (known[v]) pts.push_back(m.points()[v]);
+  return bounding_box(pts);
+}
+
+// Every boundary face with its four nodes in one axis plane of the box.
+bool boundary_on_box(const HexMesh& m, const BoundingBox& bb) {
+  for (std::uint32_t h = 0; h < m.n_hexes(); ++h)
+    for (int f = 0; f < 6; ++f) {
+      const HalfFaceId hf = half_face(HexId(h), f);
+      if (!m.is_boundary(hf)) continue;
+      const auto fv = m.face_vertices(hf);
+      bool on = false;
+      for (int a = 0; a < 3 && !on; ++a)
+        for (double side : {bb.min[a], bb.max[a]})
+          on = on || std::all_of(fv.begin(), fv.end(), [&](VertexId v) { return std::abs(m.point(v)[a] - side) <= 1e-9; });
+      if (!on) return false;
+    }
+  return true;
+}
+
+}  // namespace
+
+TEST_CASE("two-concave table: completion keeps topology and the table's positions", "[templates][concave]") {
+  const NodeTable table = read_node_table(kTwo);
+  REQUIRE(table.flipped_hexes == 0);
+  REQUIRE_FALSE(table.flipped_globally);
+  const std::vector<char> known = known_of(table.mesh);
+  REQUIRE(count(known) == 12);  // Table B-2 prints nodes 43-54 only
+  HexMesh mesh = table.mesh;
+  const CompletionReport rep = complete_positions(mesh, known);
+  CHECK(rep.completed == 54 - 12);
+  CHECK(rep.completed_by_planes[0] + rep.completed_by_planes[1] + rep.completed_by_planes[2] + rep.completed_by_planes[3] ==
+        rep.completed);
+  // The block's six planes are the known nodes' bounding box (the box [0,4]x[0,2]x[0,4]).
+  const BoundingBox bb = known_box(table.mesh, known);
+  REQUIRE(rep.planes.size() == 6);
+  for (const BlockPlane& p : rep.planes) CHECK((p.value == bb.min[p.axis] || p.value == bb.max[p.axis]));
+  // Connectivity cell for cell, the table's positions bit for bit.
+  REQUIRE(mesh.n_hexes() == 21);
+  for (std::uint32_t h = 0; h < 21; ++h) CHECK(mesh.cell(HexId(h)) == table.mesh.cell(HexId(h)));
+  for (std::size_t v = 0; v < known.size(); ++v) {
+    if (known[v]) {
+      CHECK(mesh.points()[v] == table.mesh.points()[v]);
+    } else {
+      CHECK(std::isfinite(mesh.points()[v].x + mesh.points()[v].y + mesh.points()[v].z));
+    }
+  }
+  // A valid hex mesh of its box: boundary faces on the box's planes, nothing inverted,
+  // faces used at most twice, one closed boundary of Euler characteristic 2.
+  CHECK(boundary_on_box(mesh, bb));
+  const QualityTable q = quality_table(mesh);
+  CHECK(q.elements == 21);
+  CHECK(q.inverted == 0);
+  CHECK(q.min > 0);
+  const ConformityReport c = check_conformity(mesh);
+  CHECK(c.conforming);
+  CHECK(c.faces_over_shared == 0);
+  CHECK(c.boundary_components == 1);
+  CHECK(c.boundary_euler == 2);
+  CHECK(c.hanging_nodes == 0);
+  CHECK(c.dangling_chords == 0);
+  // The dual is the table's (8 sheets, 24 chords: tests/templates/test_checker.cpp).
+  const DualStructure before = compute_dual(table.mesh), after = compute_dual(mesh);
+  CHECK(before.n_sheets() == 8);
+  CHECK(before.n_chords() == 24);
+  CHECK(after.n_sheets() == before.n_sheets());
+  CHECK(after.n_chords() == before.n_chords());
+  // Smoothing (step 4) raised the minimum above the Laplacian solve's.
+  CHECK(rep.untangle.after.min >= rep.laplacian.min);
+  CHECK(rep.untangle.after.min == Approx(q.min));
+  // Deterministic: the same table gives the same positions, bit for bit.
+  HexMesh again = table.mesh;
+  (void)complete_positions(again, known);
+  for (std::size_t v = 0; v < known.size(); ++v) CHECK(again.points()[v] == mesh.points()[v]);
+}
+
+TEST_CASE("two-concave in the library: the completion, valid, beside Table B-1", "[templates][concave]") {
+  const BlockTemplate* t = find_block_template(block_library(), "two-concave");
+  REQUIRE(t != nullptr);
+  CHECK(check_block_template(*t).empty());
+  const NodeTable table = read_node_table(kTwo);
+  const std::vector<char> known = known_of(table.mesh);
+  // Cell for cell the thesis's Table B-3, node ids 0-based.
+  REQUIRE(t->hexes.size() == table.mesh.n_hexes());
+  for (std::uint32_t h = 0; h < t->hexes.size(); ++h) CHECK(t->hexes[h] == table.mesh.cell(HexId(h)));
+  // The known points are the table's nodes 43-54, at the table's positions.
+  std::vector<std::uint32_t> ids;
+  for (std::uint32_t v = 0; v < known.size(); ++v)
+    if (known[v]) ids.push_back(v);
+  CHECK(t->known == ids);
+  const HexMesh stored = t->table_mesh();
+  for (std::uint32_t v : ids) {
+    const Vec3 a = stored.points()[v], b = table.mesh.points()[v];
+    CHECK(std::abs(a.x - b.x) + std::abs(a.y - b.y) + std::abs(a.z - b.z) <= 1e-12);
+  }
+  // The stored positions are what complete_positions computes from the table.
+  HexMesh mesh = table.mesh;
+  (void)complete_positions(mesh, known);
+  for (std::size_t v = 0; v < known.size(); ++v) {
+    const Vec3 a = stored.points()[v], b = mesh.points()[v];
+    CHECK(std::abs(a.x - b.x) + std::abs(a.y - b.y) + std::abs(a.z - b.z) <= 1e-12);
+  }
+  // The block: the known nodes' box over the cell size (2 table units per coarse cell).
+  const BoundingBox bb = known_box(table.mesh, known);
+  for (int a = 0; a < 3; ++a) CHECK(t->block[static_cast<std::size_t>(a)] == std::lround((bb.max[a] - bb.min[a]) / t->cell));
+  CHECK(t->block[0] * t->block[1] * t->block[2] == 4);  // "four total hexes in a two by two by one arrangement"
+  // The hand-template checker: a valid hex mesh of its 2x1x2 block (volume, boundary on and
+  // covering the block, closed sphere, conforming, 0 inverted), but its Figure A-1 pattern
+  // checks cannot judge it: smoothing slides boundary nodes in their planes off the half
+  // lattice (as the thesis's own nodes 46 and 48 are), so every reason is a face pattern.
+  CheckOptions opt;
+  opt.block = t->block;
+  const TemplateReport r = check_hand_template(t->mesh(), opt);
+  CHECK(r.kernel_ok);
+  CHECK(r.mesh_valid);
+  CHECK(r.inverted.empty());
+  CHECK(r.conformity.boundary_euler == 2);
+  CHECK(r.sheets == 8);
+  CHECK(r.chords == 24);
+  CHECK_FALSE(r.valid);
+  for (const std::string& why : r.reasons) CHECK(why.rfind("face ", 0) == 0);
+  std::size_t off = 0;
+  for (const BlockFaceReport& f : r.faces) off += f.off_lattice_nodes;
+  CHECK(off > 0);
+  // Quality: after smoothing, at least the thesis's Table B-1 minimum (0.5177), nothing
+  // inverted; the smoothing raised the minimum of the Laplacian completion.
+  const QualityTable q = quality_table(t->mesh());
+  CHECK(q.inverted == 0);
+  CHECK(q.min >= 0.5177);
+  const CompletionReport rep = [&] {
+    HexMesh m = table.mesh;
+    return complete_positions(m, known);
+  }();
+  CHECK(q.min > rep.laplacian.min);
+}
+
+TEST_CASE("three-concave table: completion keeps topology and positions; the capstone's planes are not yet found",
+          "[templates][concave]") {
+  const NodeTable table = read_node_table(kThree);
+  const std::vector<char> known = known_of(table.mesh);
+  REQUIRE(count(known) == 369 - 31);
+  HexMesh mesh = table.mesh;
+  const CompletionReport rep = complete_positions(mesh, known);
+  CHECK(rep.completed == 31);
+  for (std::uint32_t h = 0; h < mesh.n_hexes(); ++h) CHECK(mesh.cell(HexId(h)) == table.mesh.cell(HexId(h)));
+  for (std::size_t v = 0; v < known.size(); ++v)
+    if (known[v]) CHECK(mesh.points()[v] == table.mesh.points()[v]);
+  const DualStructure d = compute_dual(mesh);
+  CHECK(d.n_sheets() == 24);
+  CHECK(d.n_chords() == 144);
+  // Over all 200 hexes now (the thesis's Table D-1 counts 200; the table gives 177).
+  CHECK(quality_table(mesh).elements == 200);
+  // What is missing: the completed boundary folds at the x leg's capstone (the 31 missing
+  // nodes are its far end), so the checker finds hanging nodes and the CLI refuses to
+  // store the result.
+  const ConformityReport c = check_conformity(mesh);
+  CHECK(c.boundary_euler == 2);
+  CHECK(c.hanging_nodes > 0);
+  CHECK(find_block_template(block_library(), "three-concave") == nullptr);
+  const auto dir = cli_test::scratch("concave_three");
+  const auto run = cli_test::run("templates complete \"" + kThree + "\" --name three-concave --cell 1.25 -o " +
+                                     (dir / "t.tmpl").string(), dir);
+  CHECK(run.code == 1);
+  CHECK(cli_test::has(run.out, "hanging node"));
+  CHECK(cli_test::has(run.out, "Iteration  # Elements"));
+  CHECK_FALSE(std::filesystem::exists(dir / "t.tmpl"));
+}
+
+TEST_CASE("concave templates on the command line", "[templates][concave][cli]") {
+  const auto dir = cli_test::scratch("concave_cli");
+  const BlockTemplate* t = find_block_template(block_library(), "two-concave");
+  REQUIRE(t != nullptr);
+  const QualityTable q = quality_table(t->mesh());
+  char row[64];
+  std::snprintf(row, sizeof row, "%.4f  %.4f", q.min, q.ave);
+  const auto list = cli_test::run("templates list", dir);
+  CHECK(list.code == 0);
+  CHECK(cli_test::has(list.out, "two-concave"));
+  CHECK(cli_test::has(list.out, row));
+  // export as a mesh of the block, and as the block template's text.
+  const auto vtu = cli_test::run("templates export two-concave -o " + (dir / "x.vtu").string(), dir);
+  REQUIRE(vtu.code == 0);
+  const HexMesh back = read_mesh((dir / "x.vtu").string());
+  CHECK(back.n_hexes() == 21);
+  CHECK(quality_table(back).min == Approx(q.min));
+  REQUIRE(cli_test::run("templates export two-concave -o " + (dir / "x.tmpl").string(), dir).code == 0);
+  const BlockTemplate again = load_block_template((dir / "x.tmpl").string());
+  CHECK(again.points == t->points);
+  CHECK(again.hexes == t->hexes);
+  // complete reproduces the library's file from the thesis table, and prints the table.
+  const auto done = cli_test::run("templates complete \"" + kTwo + "\" --name two-concave --cell 2 -o " +
+                                      (dir / "c.tmpl").string(), dir);
+  REQUIRE(done.code == 0);
+  CHECK(cli_test::has(done.out, "Iteration  # Elements  Ave       Std Dev    Min       Max"));
+  CHECK(cli_test::has(done.out, "42 positions completed"));
+  const BlockTemplate made = load_block_template((dir / "c.tmpl").string());
+  CHECK(made.points == t->points);
+  CHECK(made.hexes == t->hexes);
+  CHECK(made.known == t->known);
+  // Bad usage and bad input.
+  CHECK(cli_test::run("templates complete \"" + kTwo + "\" --name x -o " + (dir / "y.tmpl").string(), dir).code == 2);
+  CHECK(cli_test::run("templates complete \"" + kTwo + "\" --name x --cell -1 -o " + (dir / "y.tmpl").string(), dir).code == 2);
+  const auto bad = cli_test::run("templates complete " + (dir / "missing.txt").string() + " --name x --cell 2 -o " +
+                                     (dir / "y.tmpl").string(), dir);
+  CHECK(bad.code == 1);
+  CHECK(cli_test::has(bad.out, "missing.txt"));
+}
+
+TEST_CASE("completion and block templates refuse bad input", "[templates][concave]") {
+  const NodeTable table = read_node_table(kTwo);
+  HexMesh mesh = table.mesh;
+  CHECK_THROWS_AS(complete_positions(mesh, std::vector<char>(3, 1)), Error);
+  CHECK_THROWS_WITH(complete_positions(mesh, std::vector<char>(mesh.n_vertices(), 0)), Catch::Contains("no vertex has a known position"));
+  std::vector<char> all_known(mesh.n_vertices(), 1);
+  CHECK_THROWS_WITH(complete_positions(mesh, all_known), Catch::Contains("non-finite"));
+  // A known node off every plane of the block: one of the box's corners pulled inside.
+  HexMesh moved = table.mesh;
+  std::vector<char> known = known_of(moved);
+  moved.points_mutable()[42] = {0.5, 0.5, 0.5};  // node 43, the corner (0,0,0)
+  CHECK_THROWS_AS(complete_positions(moved, known), Error);
+
+  const BlockTemplate* t = find_block_template(block_library(), "two-concave");
+  REQUIRE(t != nullptr);
+  BlockTemplate b = *t;
+  b.points[0] = {5, 0, 0};
+  CHECK_FALSE(check_block_template(b).empty());
+  std::string text = format_block_template(*t);
+  CHECK_NOTHROW(parse_block_template(text, "ok"));
+  CHECK_THROWS_AS(parse_block_template("hexdual-template 1\n", "bad"), ParseError);
+  CHECK_THROWS_WITH(parse_block_template(text.substr(0, text.find("hexes")), "cut"), Catch::Contains("missing 'hexes'"));
+  std::string flipped = text;
+  const auto at = flipped.find("\nhexes 21\n") + 10;
+  const auto eol = flipped.find('\n', at);
+  std::string first = flipped.substr(at, eol - at);  // reverse the first hex's two faces
+  std::vector<std::string> ids;
+  std::istringstream is(first);
+  for (std::string s; is >> s;) ids.push_back(s);
+  flipped.replace(at, eol - at, ids[4] + " " + ids[5] + " " + ids[6] + " " + ids[7] + " " + ids[0] + " " + ids[1] + " " + ids[2] +
+                                    " " + ids[3]);
+  CHECK_THROWS_AS(parse_block_template(flipped, "flipped"), ParseError);
+}
