@@ -231,7 +231,7 @@ int run_complete(const Args& args) {
   if (args.has("json")) {
     Json j;
     j.begin_object().key("name").value(name).key("output").value(out).key("hexes").value(mesh.n_hexes());
-    j.key("vertices").value(mesh.n_vertices()).key("completed").value(rep.completed);
+    j.key("vertices").value(mesh.n_vertices()).key("completed_nodes").value(rep.completed);
     j.key("planes").value(rep.planes.size()).key("quads_by_known").value(rep.quads_by_known);
     j.key("quads_propagated").value(rep.quads_propagated).key("quads_searched").value(rep.quads_searched);
     j.key("table");
