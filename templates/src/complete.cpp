@@ -272,9 +272,86 @@ void lift_against_flat(HexMesh& mesh, const std::vector<std::uint32_t>& nodes,
   }
 }
 
+// Step 0 (complete.hpp): the images of the unknown vertices under one axis permutation of
+// the block, found by the topology. `perm` maps a point p to q with q[a] = p[perm[a]].
+// Seeds: known vertices whose permuted position is a known vertex's (within `tol`); then,
+// hex by hex, a hex with 3 to 7 corners mapped is matched to the one hex holding their
+// images under the one corner correspondence (of the 48 cube symmetries) that agrees with
+// them and sends its other corners to vertices not yet an image; repeated until nothing
+// changes. Returns per vertex its image (-1: none).
+std::vector<std::int64_t> symmetric_images(const HexMesh& mesh, std::span<const char> known, std::array<int, 3> perm,
+                                           double tol) {
+  const std::size_t nv = mesh.n_vertices();
+  const auto P = mesh.points();
+  auto key = [&](const Vec3& p) {
+    return std::array<long long, 3>{std::llround(p.x / tol), std::llround(p.y / tol), std::llround(p.z / tol)};
+  };
+  std::map<std::array<long long, 3>, std::uint32_t> at;
+  for (std::uint32_t v = 0; v < nv; ++v)
+    if (known[v]) at.emplace(key(P[v]), v);
+  std::vector<std::int64_t> image(nv, -1);
+  std::vector<char> used(nv, 0);
+  for (std::uint32_t v = 0; v < nv; ++v) {
+    if (!known[v]) continue;
+    const Vec3 q{P[v][perm[0]], P[v][perm[1]], P[v][perm[2]]};
+    const auto it = at.find(key(q));
+    if (it != at.end() && !used[it->second]) {
+      image[v] = it->second;
+      used[it->second] = 1;
+    }
+  }
+  for (bool changed = true; changed;) {
+    changed = false;
+    for (std::uint32_t h = 0; h < mesh.n_hexes(); ++h) {
+      const HexCell& hx = mesh.cell(HexId(h));
+      int mapped = 0, first = -1;
+      for (int i = 0; i < 8; ++i)
+        if (image[hx[static_cast<std::size_t>(i)]] >= 0) {
+          ++mapped;
+          if (first < 0) first = i;
+        }
+      if (mapped < 3 || mapped == 8) continue;
+      int solutions = 0;
+      std::uint32_t sol_hex = 0;
+      int sol_sym = -1;
+      const auto img0 = static_cast<std::uint32_t>(image[hx[static_cast<std::size_t>(first)]]);
+      for (std::uint32_t c : mesh.vertex_hexes(VertexId(img0))) {
+        const HexCell& hy = mesh.cell(HexId(c));
+        for (int sidx = 0; sidx < hex::kSymmetries; ++sidx) {
+          const auto& corner = hex::kCubeSymmetries[static_cast<std::size_t>(sidx)].corner;
+          bool ok = true;
+          for (int i = 0; i < 8 && ok; ++i) {
+            const std::uint32_t y = hy[static_cast<std::size_t>(corner[static_cast<std::size_t>(i)])];
+            const std::int64_t m = image[hx[static_cast<std::size_t>(i)]];
+            ok = m >= 0 ? m == static_cast<std::int64_t>(y) : !used[y];
+          }
+          if (ok) {
+            ++solutions;
+            sol_hex = c;
+            sol_sym = sidx;
+          }
+        }
+      }
+      if (solutions != 1) continue;
+      const HexCell& hy = mesh.cell(HexId(sol_hex));
+      const auto& corner = hex::kCubeSymmetries[static_cast<std::size_t>(sol_sym)].corner;
+      for (int i = 0; i < 8; ++i) {
+        const std::uint32_t x = hx[static_cast<std::size_t>(i)];
+        if (image[x] >= 0) continue;
+        const std::uint32_t y = hy[static_cast<std::size_t>(corner[static_cast<std::size_t>(i)])];
+        image[x] = y;
+        used[y] = 1;
+        changed = true;
+      }
+    }
+  }
+  return image;
+}
+
 }  // namespace
 
-CompletionReport complete_positions(HexMesh& mesh, std::span<const char> known, const CompletionOptions& options) {
+CompletionReport complete_positions(HexMesh& mesh, std::span<const char> known_in, const CompletionOptions& options) {
+  std::span<const char> known = known_in;
   const std::size_t nv = mesh.n_vertices();
   if (known.size() != nv)
     throw Error("complete_positions: 'known' has " + std::to_string(known.size()) + " entries for " + std::to_string(nv) +
@@ -293,6 +370,54 @@ CompletionReport complete_positions(HexMesh& mesh, std::span<const char> known, 
   auto set_coord = [&](std::size_t v, int a, double x) { (a == 0 ? P[v].x : (a == 1 ? P[v].y : P[v].z)) = x; };
 
   CompletionReport rep;
+
+  // 0. Copies by the block's symmetry: of the five axis permutations, the one whose images
+  // (symmetric_images) place the most unknown vertices at the permuted position of a
+  // known one with no hex of all-given positions inverted; those vertices count as known
+  // from here on (the thesis's capstones are identical, Section 3.3).
+  std::vector<char> given(known.begin(), known.end());
+  if (options.use_symmetry) {
+    const std::array<std::array<int, 3>, 5> perms{{{1, 0, 2}, {0, 2, 1}, {2, 1, 0}, {1, 2, 0}, {2, 0, 1}}};
+    std::size_t best_count = 0;
+    std::vector<Vec3> best_pos;
+    std::vector<char> best_given;
+    for (const auto& perm : perms) {
+      const std::vector<std::int64_t> image = symmetric_images(mesh, known, perm, tol);
+      std::vector<Vec3> pos(P.begin(), P.end());
+      std::vector<char> g(known.begin(), known.end());
+      std::size_t count = 0;
+      for (std::size_t v = 0; v < nv; ++v) {
+        if (known[v] || image[v] < 0 || !known[static_cast<std::size_t>(image[v])]) continue;
+        const Vec3 q = P[static_cast<std::size_t>(image[v])];
+        Vec3 p{};
+        for (int a = 0; a < 3; ++a) p[perm[static_cast<std::size_t>(a)]] = q[a];
+        pos[v] = p;
+        g[v] = 1;
+        ++count;
+      }
+      if (count <= best_count) continue;
+      bool inverted = false;
+      for (std::uint32_t h = 0; h < mesh.n_hexes() && !inverted; ++h) {
+        const HexCell& c = mesh.cell(HexId(h));
+        if (!std::all_of(c.begin(), c.end(), [&](std::uint32_t v) { return g[v] != 0; })) continue;
+        HexPoints hp{};
+        for (std::size_t k = 0; k < 8; ++k) hp[k] = pos[c[k]];
+        inverted = scaled_jacobian(hp) < -options.tolerance;
+      }
+      if (inverted) continue;
+      best_count = count;
+      best_pos = std::move(pos);
+      best_given = std::move(g);
+      rep.symmetry = perm;
+    }
+    if (best_count > 0) {
+      for (std::size_t v = 0; v < nv; ++v) P[v] = best_pos[v];
+      given = std::move(best_given);
+      rep.by_symmetry = best_count;
+    }
+  }
+  known = given;
+  n_known = static_cast<std::size_t>(std::count(given.begin(), given.end(), 1));
   const Surface s = build_surface(mesh);
   rep.boundary_quads = s.quads;
 

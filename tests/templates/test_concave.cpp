@@ -182,36 +182,85 @@ TEST_CASE("two-concave in the library: the completion, valid, beside Table B-1",
   CHECK(q.min > rep.laplacian.min);
 }
 
-TEST_CASE("three-concave table: completion keeps topology and positions; the capstone's planes are not yet found",
-          "[templates][concave]") {
+TEST_CASE("three-concave table: the capstone by symmetry, Table D-1, the stored smoothed template", "[templates][concave]") {
   const NodeTable table = read_node_table(kThree);
   const std::vector<char> known = known_of(table.mesh);
-  REQUIRE(count(known) == 369 - 31);
+  REQUIRE(count(known) == 369 - 31);  // Table D-2 lacks nodes 330-360
   HexMesh mesh = table.mesh;
   const CompletionReport rep = complete_positions(mesh, known);
-  CHECK(rep.completed == 31);
+  CHECK(rep.by_symmetry + rep.completed == 31);
+  CHECK(rep.by_symmetry > 0);
+  // The copies: each copied node sits at the permuted position of a given node.
+  const std::array<int, 3> perm = rep.symmetry;
+  std::size_t copies = 0;
+  for (std::size_t v = 0; v < known.size(); ++v) {
+    if (known[v]) continue;
+    const Vec3 p = mesh.points()[v];
+    const Vec3 q{p[perm[0]], p[perm[1]], p[perm[2]]};
+    for (std::size_t u = 0; u < known.size(); ++u)
+      if (known[u] && table.mesh.points()[u] == q) {
+        ++copies;
+        break;
+      }
+  }
+  CHECK(copies >= rep.by_symmetry);
+  // Topology and the table's positions unchanged; the dual is the table's.
   for (std::uint32_t h = 0; h < mesh.n_hexes(); ++h) CHECK(mesh.cell(HexId(h)) == table.mesh.cell(HexId(h)));
   for (std::size_t v = 0; v < known.size(); ++v)
     if (known[v]) CHECK(mesh.points()[v] == table.mesh.points()[v]);
   const DualStructure d = compute_dual(mesh);
   CHECK(d.n_sheets() == 24);
   CHECK(d.n_chords() == 144);
-  // Over all 200 hexes now (the thesis's Table D-1 counts 200; the table gives 177).
-  CHECK(quality_table(mesh).elements == 200);
-  // What is missing: the completed boundary folds at the x leg's capstone (the 31 missing
-  // nodes are its far end), so the checker finds hanging nodes and the CLI refuses to
-  // store the result.
+  // A valid hex mesh of its tripod: faces used at most twice, one closed boundary of
+  // Euler characteristic 2, nothing inverted, every boundary face on a block plane.
   const ConformityReport c = check_conformity(mesh);
+  CHECK(c.conforming);
+  CHECK(c.faces_over_shared == 0);
+  CHECK(c.boundary_components == 1);
   CHECK(c.boundary_euler == 2);
-  CHECK(c.hanging_nodes > 0);
-  CHECK(find_block_template(block_library(), "three-concave") == nullptr);
-  const auto dir = cli_test::scratch("concave_three");
-  const auto run = cli_test::run("templates complete \"" + kThree + "\" --name three-concave --cell 1.25 -o " +
-                                     (dir / "t.tmpl").string(), dir);
-  CHECK(run.code == 1);
-  CHECK(cli_test::has(run.out, "hanging node"));
-  CHECK(cli_test::has(run.out, "Iteration  # Elements"));
-  CHECK_FALSE(std::filesystem::exists(dir / "t.tmpl"));
+  CHECK(c.hanging_nodes == 0);
+  const QualityTable q = quality_table(mesh);
+  CHECK(q.elements == 200);
+  CHECK(q.inverted == 0);
+  // Table D-1 (before smoothing, 200 hexes): Ave 0.1708, Std Dev 2.92E-01, Min 0, Max 0.9221.
+  CHECK(q.ave == Approx(0.1708).margin(0.005));
+  CHECK(q.std == Approx(0.292).margin(0.005));
+  CHECK(q.min == Approx(0.0).margin(1e-9));
+  CHECK(q.max == Approx(0.9221).margin(0.005));
+
+  // The library's three-concave: the same completion with every node smoothed.
+  const BlockTemplate* t = find_block_template(block_library(), "three-concave");
+  REQUIRE(t != nullptr);
+  CHECK(check_block_template(*t).empty());
+  REQUIRE(t->hexes.size() == 200);
+  for (std::uint32_t h = 0; h < 200; ++h) CHECK(t->hexes[h] == table.mesh.cell(HexId(h)));
+  CompletionOptions all;
+  all.smooth_all = true;
+  HexMesh smoothed = table.mesh;
+  const CompletionReport rs = complete_positions(smoothed, known, all);
+  const HexMesh stored = t->table_mesh();
+  for (std::size_t v = 0; v < known.size(); ++v) {
+    const Vec3 a = stored.points()[v], b = smoothed.points()[v];
+    CHECK(std::abs(a.x - b.x) + std::abs(a.y - b.y) + std::abs(a.z - b.z) <= 1e-12);
+  }
+  // Smoothing raised the average and kept the minimum (0: the hexes the block's planes
+  // force flat cannot be smoothed in the template alone), nothing inverted.
+  const QualityTable qs = quality_table(t->mesh());
+  CHECK(qs.inverted == 0);
+  CHECK(qs.ave > q.ave);
+  CHECK(qs.min >= q.min - 1e-12);
+  CHECK(rs.smoothed.after.ave == Approx(qs.ave));
+  std::size_t flat = 0;
+  for (double v : scaled_jacobians(t->mesh())) flat += std::abs(v) <= 1e-12 ? 1 : 0;
+  CHECK(forced_flat_hexes(t->mesh()).size() <= flat);
+  CHECK_FALSE(forced_flat_hexes(t->mesh()).empty());
+  // The hand-template checker: its block is a box, the tripod fills part of it.
+  CheckOptions opt;
+  opt.block = t->block;
+  const TemplateReport r = check_hand_template(t->mesh(), opt);
+  CHECK(r.kernel_ok);
+  CHECK_FALSE(r.valid);
+  CHECK(r.volume < r.block_volume);
 }
 
 TEST_CASE("concave templates on the command line", "[templates][concave][cli]") {

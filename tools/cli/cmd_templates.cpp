@@ -191,13 +191,14 @@ int run_complete(const Args& args) {
   t.hexes.assign(mesh.cells().begin(), mesh.cells().end());
   for (std::uint32_t v = 0; v < known.size(); ++v)
     if (known[v]) t.known.push_back(v);
-  t.sources.push_back(std::to_string(rep.completed) + " of " + std::to_string(mesh.n_vertices()) +
+  t.sources.push_back(std::to_string(rep.completed + rep.by_symmetry) + " of " + std::to_string(mesh.n_vertices()) +
                       " positions completed by hexdual templates complete (templates/README.md)" +
                       (smooth_all ? ", then every node smoothed" : ", the table's positions kept"));
 
   if (!args.has("json")) {
-    std::cout << path << ": " << mesh.n_hexes() << " hexes, " << mesh.n_vertices() << " nodes, " << rep.completed
-              << " positions completed (" << rep.completed_by_planes[3] << " corners, " << rep.completed_by_planes[2]
+    std::cout << path << ": " << mesh.n_hexes() << " hexes, " << mesh.n_vertices() << " nodes, "
+              << rep.completed + rep.by_symmetry << " positions completed (" << rep.by_symmetry << " by the block's symmetry "
+              << "xyz"[rep.symmetry[0]] << "xyz"[rep.symmetry[1]] << "xyz"[rep.symmetry[2]] << "; of the others: " << rep.completed_by_planes[3] << " corners, " << rep.completed_by_planes[2]
               << " on block edges, " << rep.completed_by_planes[1] << " on block faces, " << rep.completed_by_planes[0]
               << " inside)\n";
     std::cout << "block planes: " << rep.planes.size() << "; boundary faces: " << rep.boundary_quads.size() << " ("
@@ -231,7 +232,8 @@ int run_complete(const Args& args) {
   if (args.has("json")) {
     Json j;
     j.begin_object().key("name").value(name).key("output").value(out).key("hexes").value(mesh.n_hexes());
-    j.key("vertices").value(mesh.n_vertices()).key("completed_nodes").value(rep.completed);
+    j.key("vertices").value(mesh.n_vertices()).key("completed_nodes").value(rep.completed + rep.by_symmetry);
+    j.key("by_symmetry").value(rep.by_symmetry);
     j.key("planes").value(rep.planes.size()).key("quads_by_known").value(rep.quads_by_known);
     j.key("quads_propagated").value(rep.quads_propagated).key("quads_searched").value(rep.quads_searched);
     j.key("table");

@@ -2,6 +2,14 @@
 // D tables, tools/examples/thesis-*-template.txt, print only some coordinates) from the
 // mesh's topology and the block's geometry. Nothing is typed in: the method is
 //
+//  0. Symmetry. The three-concave template's three capstones are identical (thesis
+//     Section 3.3) and the missing nodes are one capstone's: of the five axis
+//     permutations of the block, the one that places the most unknown nodes at the
+//     permuted position of a known node, found by the topology (symmetric_images in
+//     complete.cpp: seeds are known nodes whose permuted position is a known node's, then
+//     hex by hex the one hex and corner correspondence that fits), without inverting a hex
+//     whose positions are all given, gives those nodes their positions; they count as
+//     known from then on. The two-concave table has no such seeds: nothing is copied.
 //  1. Block planes. The block is a union of axis-aligned boxes (a box for the two-concave
 //     piece, a tripod of 2x2x2 pieces for the three-concave one); its faces lie on the
 //     planes of the known nodes' bounding box and on the axis planes of the boundary quads
@@ -70,18 +78,22 @@ struct CompletionOptions {
   std::size_t max_labellings = std::size_t{1} << 22;
   /// The untangling smooth (step 4); its `frozen` is replaced by the known nodes.
   SmoothOptions smooth;
+  /// Step 0: copy positions by an axis permutation of the block where the topology allows.
+  bool use_symmetry = true;
   /// Step 5: then smooth every node as step 4 does (boundary nodes in their planes and on
   /// their edges, corners fixed): the table's own positions move too.
   bool smooth_all = false;
 };
 
 struct CompletionReport {
+  std::size_t by_symmetry = 0;          ///< nodes placed by step 0
+  std::array<int, 3> symmetry{0, 1, 2}; ///< step 0's permutation: q[a] = p[symmetry[a]]
   std::vector<BlockPlane> planes;       ///< the block's planes (step 1), by axis and value
   std::vector<int> quad_plane;          ///< per boundary quad (in boundary_quads order): index into planes
   std::vector<std::array<std::uint32_t, 4>> boundary_quads;
   std::size_t quads_by_known = 0, quads_propagated = 0, quads_searched = 0;
   double labelling_score = 0;           ///< the score of step 2c's best labelling (0: no search)
-  std::size_t completed = 0;            ///< nodes that got a position
+  std::size_t completed = 0;            ///< nodes that got a position in steps 1-3 (not counting step 0's)
   /// Completed nodes by the number of planes they lie on: 0 interior, 1 face, 2 edge, 3 corner.
   std::array<std::size_t, 4> completed_by_planes{};
   QualityTable laplacian;               ///< after step 3
