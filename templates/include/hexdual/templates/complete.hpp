@@ -25,8 +25,9 @@
 //        on) is scored, then every quad of a small patch separately, and the best kept.
 //        The score: infinite if a vertex gets two parallel planes (opposite sides of the
 //        block do not touch), two vertices the same three planes (one corner), or the
-//        four nodes of a quad the same two planes (a quad on a line); 4 per convex edge inside one plane; 1 per two-hex edge
-//        between two planes (a box edge split by a face at 45 degrees); per boundary
+//        four nodes of a quad the same two planes (a quad on a line); 4 per convex edge
+//        inside one plane; 1 per two-hex edge between two planes (a box edge split by a
+//        face at 45 degrees); per boundary
 //        vertex |planes - expected|, expected = 3 for a vertex in one hex (a corner), 2 in
 //        two hexes (an edge), 1 otherwise (the ideal solid angle: a hex corner fills an
 //        eighth of the sphere), doubled; 100 per extra connected region of a plane.
@@ -36,13 +37,12 @@
 //     boundary neighbours, an edge node of its neighbours on the same box edge, an
 //     interior node of all its edge neighbours; known nodes stay where the table puts
 //     them, planes keep their coordinates.
-//  4. Untangling: core smooth() with the known nodes frozen and the boundary nodes
-//     sliding in their planes and along their box edges (smooth.hpp), which never lowers
-//     the minimum scaled Jacobian and untangles what one node's moves can; through
-//     first (4a) a compass search moves each completed node in its free coordinates to
-//     raise the minimum over its hexes that the block's planes do not force flat
-//     (block.hpp forced_flat_hexes), which smooth() cannot: a forced flat neighbour pins
-//     its minimum at 0.
+//  4. Untangling and smoothing, the known nodes frozen: (4a) a compass search moves each
+//     completed node in its free coordinates to raise the minimum over its hexes that the
+//     block's planes do not force flat (block.hpp forced_flat_hexes), which smooth()
+//     cannot: a forced flat neighbour pins its minimum at 0; (4b) core smooth() with the
+//     boundary nodes sliding in their planes and along their box edges (smooth.hpp),
+//     which never lowers the minimum scaled Jacobian.
 //  5. Optionally (smooth_all) steps 4a and 4b again with every node free but the corners.
 //
 // Every step is deterministic (fixed orders, smooth()'s seeded search), so the same table
@@ -102,7 +102,8 @@ struct CompletionReport {
 };
 
 /// Completes the positions of `mesh`'s vertices whose `known` entry is 0 (their input
-/// coordinates are ignored; NaN is fine). Known vertices never move.
+/// coordinates are ignored; NaN is fine). Known vertices never move, unless
+/// options.smooth_all (step 5), which smooths every node.
 /// Errors (hexdual::Error, naming the entity): known of the wrong size, a known vertex
 /// with a non-finite coordinate, no known vertex, a boundary that is not a closed
 /// 2-manifold (a boundary edge not in exactly two boundary quads), a boundary quad whose
