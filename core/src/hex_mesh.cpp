@@ -1,17 +1,36 @@
 // Building the half-face kernel in linear time.
 //
-// 1. vertex -> hex incidence by counting sort (hex ids come out ascending);
-// 2. half-face matching: a face of hex h is looked for only in hexes h2 > h that
-//    contain its first corner, so each pair is found once, by its lower hex;
-// 3. edges: a hex-local edge takes the id of the same edge in a lower hex if one
-//    exists (found first through the two face neighbours, else through the incidence
-//    of one endpoint); otherwise the slot is primary and opens a new id.
+// 1. one pass over the cells validates their ids (SSE2 where available) and counts the
+//    vertex -> hex incidences; a second fills the CSR (hex ids come out ascending);
+// 2. one pass over the hexes, in order, does the rest for hex h:
+//    - its edges: a slot that did not receive an id from a lower face neighbour (see
+//      below) looks for the edge in the lower hexes at its endpoints, or opens a new id;
+//    - its open faces (not matched by a lower hex) are matched with hexes above h.
+//      Faces 1, 3, 5 all contain corner 6, faces 0, 2, 4 corner 0, so one walk down
+//      the incidence list of each of those two vertices (from its end to h) meets
+//      every candidate once. A candidate shares face f only if it holds the corner of
+//      f diagonal to 6 (or 0): the four diagonal-and-corner ids are looked up in its
+//      8 ids at once, and the whole face is verified only on a hit. A match hands the
+//      face's 4 edge ids to the upper hex, which therefore never searches for them;
+//    - its faces' primary bits: a face still open now is on the boundary.
+//    Anything out of the ordinary for a valid conforming mesh (a face seen from three
+//    hexes, a mirrored neighbour) abandons this pass for the general one below, which
+//    is the original algorithm and raises the precise error. Both give the same arrays
+//    (tests/core/test_hex_mesh_build.cpp compares them with an independent copy of it).
+// The general pass:
+//   - half-face matching: a face of hex h is looked for only in hexes h2 > h that
+//     contain the two ends of its diagonal, so each pair is found once, by its lower hex;
+//   - edges: a hex-local edge takes the id of the same edge in a lower hex if one exists
+//     (found first through the face neighbours, else through the incidence of its
+//     endpoints); otherwise the slot is primary and opens a new id.
 #include "hexdual/core/hex_mesh.hpp"
 
 #include <algorithm>
+#include <bit>
 #include <numeric>
 #include <string>
 
+#include "hexdual/core/detail/cell_match.hpp"
 #include "hexdual/core/error.hpp"
 
 namespace hexdual {
@@ -32,6 +51,88 @@ int corner_of(const HexCell& c, std::uint32_t v) {
   return -1;
 }
 
+/// Throws the TopologyError for the first bad id of cell h, if it has one.
+void check_cell(const HexCell& c, std::size_t h, std::size_t nv) {
+  for (int i = 0; i < 8; ++i) {
+    if (c[i] >= nv)
+      throw TopologyError(TopologyError::Kind::IdOutOfRange, static_cast<std::uint32_t>(h),
+                          "hex " + std::to_string(h) + ": vertex id " + std::to_string(c[i]) + " at corner " +
+                              std::to_string(i) + " is out of range (" + std::to_string(nv) + " vertices)");
+    for (int j = 0; j < i; ++j)
+      if (c[j] == c[i])
+        throw TopologyError(TopologyError::Kind::RepeatedNode, static_cast<std::uint32_t>(h),
+                            "hex " + std::to_string(h) + " " + cell_str(c) + ": vertex " + std::to_string(c[i]) +
+                                " repeated at corners " + std::to_string(j) + " and " + std::to_string(i));
+  }
+}
+
+/// kCornerInFace[f][c]: position of corner c in face f's corner list, or -1.
+constexpr auto kCornerInFace = [] {
+  std::array<std::array<std::int8_t, 8>, 6> t{};
+  for (int f = 0; f < 6; ++f)
+    for (int c = 0; c < 8; ++c) t[f][c] = static_cast<std::int8_t>(hex::corner_in_face(f, c));
+  return t;
+}();
+
+/// kFaceEdgeMasks[s]: the local edges of the faces in the 6-bit set s.
+constexpr auto kFaceEdgeMasks = [] {
+  std::array<std::uint32_t, 64> t{};
+  for (unsigned s = 0; s < 64; ++s)
+    for (int f = 0; f < 6; ++f)
+      if ((s >> f) & 1u)
+        for (int i = 0; i < 4; ++i) t[s] |= 1u << hex::kFaceEdges[f][i];
+  return t;
+}();
+
+/// A face (a b cc d) of one hex seen from a neighbour that holds a at corner pa and
+/// cc at corner pc (kFaceByDiagonal[pa][pc]): the neighbour's face with that diagonal
+/// (or -1), its corners that must hold d (after a in its own cycle: the cycles are
+/// opposite) and b, and its local edge for each edge i = (i, i+1) of the face.
+struct FaceByDiagonal {
+  std::int8_t face = -1, after = 0, before = 0;
+  std::array<std::int8_t, 4> edge{};
+};
+constexpr auto kFaceByDiagonal = [] {
+  std::array<std::array<FaceByDiagonal, 8>, 8> t{};
+  for (int pa = 0; pa < 8; ++pa)
+    for (int pc = 0; pc < 8; ++pc) {
+      const int f2 = hex::kDiagonalFace[pa][pc];
+      if (f2 < 0) continue;
+      const auto& fc = hex::kFaceCorners[f2];
+      const int r = hex::corner_in_face(f2, pa);
+      FaceByDiagonal& e = t[pa][pc];
+      e.face = static_cast<std::int8_t>(f2);
+      e.after = fc[(r + 1) & 3];
+      e.before = fc[(r + 3) & 3];
+      // Corner i of the face is at position r - i of the neighbour's cycle, so edge
+      // (i, i+1) is its edge (r - i - 1) mod 4, joining positions r-i-1 and r-i.
+      for (int i = 0; i < 4; ++i) e.edge[i] = hex::kFaceEdges[f2][(r - i + 7) & 3];
+    }
+  return t;
+}();
+
+/// The id of edge a-b in a hex below h that has it, or kInvalidIndex: merges the two
+/// ascending incidence lists [ia, ia_end) and [ib, ib_end) below h.
+std::uint32_t lower_edge_id(const HexCell* cells, const std::uint32_t* hex_edge, const std::uint32_t* ia,
+                            const std::uint32_t* ia_end, const std::uint32_t* ib, const std::uint32_t* ib_end,
+                            std::uint32_t a, std::uint32_t b, std::size_t h) {
+  while (ia != ia_end && ib != ib_end && *ia < h && *ib < h) {
+    if (*ia < *ib) {
+      ++ia;
+    } else if (*ib < *ia) {
+      ++ib;
+    } else {
+      const std::uint32_t h2 = *ia;
+      const HexCell& c2 = cells[h2];
+      const int e2 = hex::kCornerPairEdge[corner_of(c2, a)][corner_of(c2, b)];
+      if (e2 >= 0) return hex_edge[12 * std::size_t{h2} + static_cast<std::size_t>(e2)];
+      ++ia;
+      ++ib;
+    }
+  }
+  return kInvalidIndex;
+}
+
 }  // namespace
 
 HexMesh::HexMesh(std::vector<Vec3> points, std::vector<HexCell> cells)
@@ -49,35 +150,134 @@ void HexMesh::build() {
   if (nh >= (kInvalidIndex - 1) / 12)
     throw TopologyError(TopologyError::Kind::NotAHexMesh, 0, "too many hexes for 32-bit ids: " + std::to_string(nh));
 
-  // Validate ids and repeated nodes.
+  // 1. Validate ids and repeated nodes, and count the incidences of each vertex in
+  // vertex_hex_offsets_[v + 1]. (With 2^32 or more vertices every 32-bit id is in
+  // range; the quick test then flags the largest id and check_cell clears it.)
+  vertex_hex_offsets_.assign(nv + 1, 0);
+  std::uint32_t* off = vertex_hex_offsets_.data();
+  const auto nv32 = static_cast<std::uint32_t>(std::min<std::size_t>(nv, kInvalidIndex));
   for (std::size_t h = 0; h < nh; ++h) {
     const HexCell& c = cells_[h];
-    for (int i = 0; i < 8; ++i) {
-      if (c[i] >= nv)
-        throw TopologyError(TopologyError::Kind::IdOutOfRange, static_cast<std::uint32_t>(h),
-                            "hex " + std::to_string(h) + ": vertex id " + std::to_string(c[i]) + " at corner " +
-                                std::to_string(i) + " is out of range (" + std::to_string(nv) + " vertices)");
-      for (int j = 0; j < i; ++j)
-        if (c[j] == c[i])
-          throw TopologyError(TopologyError::Kind::RepeatedNode, static_cast<std::uint32_t>(h),
-                              "hex " + std::to_string(h) + " " + cell_str(c) + ": vertex " + std::to_string(c[i]) +
-                                  " repeated at corners " + std::to_string(j) + " and " + std::to_string(i));
-    }
+    if (!detail::cell_ids_valid(c, nv32)) check_cell(c, h, nv);
+    for (std::uint32_t v : c) ++off[std::size_t{v} + 1];
   }
-
-  // 1. Vertex -> hex CSR.
-  vertex_hex_offsets_.assign(nv + 1, 0);
-  for (const HexCell& c : cells_)
-    for (std::uint32_t v : c) ++vertex_hex_offsets_[v + 1];
-  std::partial_sum(vertex_hex_offsets_.begin(), vertex_hex_offsets_.end(), vertex_hex_offsets_.begin());
+  // Exclusive prefix sum: off[v + 1] = start of v's row. Filling the rows advances it
+  // to the end of v's row, which is the start of v + 1's: the offsets are then final.
+  std::uint32_t sum = 0;
+  for (std::size_t v = 0; v < nv; ++v) {
+    const std::uint32_t n = off[v + 1];
+    off[v + 1] = sum;
+    sum += n;
+  }
   vertex_hex_.resize(8 * nh);
   {
-    std::vector<std::uint32_t> fill(vertex_hex_offsets_.begin(), vertex_hex_offsets_.end() - 1);
+    std::uint32_t* vh = vertex_hex_.data();
     for (std::size_t h = 0; h < nh; ++h)
-      for (std::uint32_t v : cells_[h]) vertex_hex_[fill[v]++] = static_cast<std::uint32_t>(h);
+      for (std::uint32_t v : cells_[h]) vh[off[std::size_t{v} + 1]++] = static_cast<std::uint32_t>(h);
   }
 
-  // 2. Half-face matching.
+  if (!build_faces_and_edges_fast()) build_faces_and_edges_general();
+}
+
+bool HexMesh::build_faces_and_edges_fast() {
+  const std::size_t nh = cells_.size();
+  opposite_.assign(6 * nh, kUnset);
+  hex_edge_.resize(12 * nh);  // every slot is written below (BigBuffer: no fill)
+  face_primary_.assign(6 * nh);
+  edge_primary_.assign(12 * nh);
+  const HexCell* cells = cells_.data();
+  const std::uint32_t* vh = vertex_hex_.data();
+  const std::uint32_t* off = vertex_hex_offsets_.data();
+  std::uint32_t* opposite = opposite_.data();
+  std::uint32_t* hex_edge = hex_edge_.data();
+  std::uint32_t next_edge = 0;
+  std::size_t n_boundary = 0;
+  for (std::uint32_t h = 0; h < nh; ++h) {
+    const HexCell& c = cells[h];
+    const std::size_t hf0 = 6 * std::size_t{h};
+    std::uint32_t* opp = opposite + hf0;
+    std::uint32_t* ids = hex_edge + 12 * std::size_t{h};
+    // The faces matched by lower hexes, which also handed over their edges' ids.
+    const unsigned open = detail::equal_mask6(opp, kUnset);
+
+    // Edges not received: an id from a lower hex at both endpoints, or a new one.
+    std::uint32_t new_edges = 0;
+    for (std::uint32_t todo = ~kFaceEdgeMasks[open ^ 0x3fu] & 0xfffu; todo != 0; todo &= todo - 1) {
+      const int e = std::countr_zero(todo);
+      const std::uint32_t a = c[hex::kEdgeCorners[e][0]], b = c[hex::kEdgeCorners[e][1]];
+      const std::uint32_t *ia = vh + off[a], *ib = vh + off[b];
+      std::uint32_t id = kInvalidIndex;
+      // Both rows start with their lowest hex; one at or above h settles it.
+      if (*ia < h && *ib < h) id = lower_edge_id(cells, hex_edge, ia, vh + off[a + 1], ib, vh + off[b + 1], a, b, h);
+      if (id == kInvalidIndex) {
+        id = next_edge++;
+        new_edges |= 1u << e;
+      }
+      ids[e] = id;
+    }
+    edge_primary_.set_bits(12 * std::size_t{h}, new_edges);
+
+    // Open faces: matched with hexes above h. A face still open after that is on the
+    // boundary (hexes above h look only above themselves); the open faces are exactly
+    // h's primary half-faces (the lower of a pair, or a boundary face).
+    unsigned found = 0;
+    for (unsigned rest = open; rest != 0; rest &= rest - 1) {
+      const int f = std::countr_zero(rest);
+      const auto& fc = hex::kFaceCorners[f];
+      const std::uint32_t a = c[fc[0]];
+      const detail::Id1 id_a(a), id_cc(c[fc[2]]);
+      // A hex sharing the face holds a: walk a's row from its top down to h (which is
+      // in it). Corner fc[0] is the lowest of the face in a grid's own numbering, the
+      // vertex with the fewest hexes above h.
+      const std::uint32_t* p = vh + off[std::size_t{a} + 1];
+      bool matched = false;
+      for (std::uint32_t h2; (h2 = *--p) > h;) {
+        const HexCell& c2 = cells[h2];
+        const std::uint32_t at_cc = detail::corner_mask(c2, id_cc);
+        if (at_cc == 0) continue;
+        const FaceByDiagonal& t =
+            kFaceByDiagonal[std::countr_zero(detail::corner_mask(c2, id_a))][std::countr_zero(at_cc)];
+        if (t.face < 0) continue;  // a-cc is an edge or a body diagonal in h2
+        // The face of h2 with diagonal a-cc must hold d after a (the two hexes see the
+        // face's cycle in opposite directions) and b before it: else it is another
+        // face, or h2 is mirrored (which the general pass reports).
+        const std::uint32_t n1 = c2[t.after], n3 = c2[t.before];
+        const std::uint32_t b = c[fc[1]], d = c[fc[3]];
+        if (n1 != d || n3 != b) {
+          if (n1 == b && n3 == d) return false;
+          continue;
+        }
+        const std::size_t hf2 = 6 * std::size_t{h2} + static_cast<std::size_t>(t.face);
+        // Taken already (by a lower hex, or by another hex above h): three hexes on one face.
+        if (opposite[hf2] != kUnset || matched) return false;
+        matched = true;
+        opp[f] = static_cast<std::uint32_t>(hf2);
+        opposite[hf2] = static_cast<std::uint32_t>(hf0 + static_cast<std::size_t>(f));
+        std::uint32_t* ids2 = hex_edge + 12 * std::size_t{h2};
+        const auto& fe = hex::kFaceEdges[f];
+        ids2[t.edge[0]] = ids[fe[0]];
+        ids2[t.edge[1]] = ids[fe[1]];
+        ids2[t.edge[2]] = ids[fe[2]];
+        ids2[t.edge[3]] = ids[fe[3]];
+      }
+      if (matched) {
+        found |= 1u << f;
+      } else {
+        opp[f] = kInvalidIndex;
+        ++n_boundary;
+      }
+    }
+    face_primary_.set_bits(hf0, open);
+  }
+  face_primary_.finish();
+  edge_primary_.finish();
+  n_boundary_faces_ = n_boundary;
+  return true;
+}
+
+void HexMesh::build_faces_and_edges_general() {
+  const std::size_t nh = cells_.size();
+  // Half-face matching.
   opposite_.assign(6 * nh, kUnset);
   for (std::size_t h = 0; h < nh; ++h) {
     const HexCell& c = cells_[h];
@@ -113,7 +313,7 @@ void HexMesh::build() {
         const int f2 = hex::kDiagonalFace[ca][ccc];
         if (f2 < 0) continue;  // a-cc is an edge or a body diagonal there
         const auto& fc = hex::kFaceCorners[f2];
-        const int pa = hex::corner_in_face(f2, ca);
+        const int pa = kCornerInFace[f2][ca];
         const std::uint32_t n1 = c2[fc[(pa + 1) & 3]], n3 = c2[fc[(pa + 3) & 3]];
         if (!((n1 == b && n3 == d) || (n1 == d && n3 == b))) continue;
         const std::size_t hf2 = 6 * static_cast<std::size_t>(h2) + static_cast<std::size_t>(f2);
@@ -143,9 +343,9 @@ void HexMesh::build() {
   }
   face_primary_.finish();
 
-  // 3. Edges. A hex first copies the edge ids of every face it shares with a lower
+  // Edges. A hex first copies the edge ids of every face it shares with a lower
   // hex (the face's corners correspond in reverse cyclic order); an edge left open is
-  // looked for in the lower hexes at one endpoint (neighbours across an edge only),
+  // looked for in the lower hexes at its endpoints (neighbours across an edge only),
   // and opens a new id when no lower hex has it.
   hex_edge_.assign(12 * nh, kInvalidIndex);
   edge_primary_.assign(12 * nh);
@@ -170,27 +370,9 @@ void HexMesh::build() {
     for (int e = 0; e < 12; ++e) {
       if (ids[e] != kInvalidIndex) continue;
       const std::uint32_t a = c[hex::kEdgeCorners[e][0]], b = c[hex::kEdgeCorners[e][1]];
-      std::uint32_t id = kInvalidIndex;
-      // Lower hexes holding both endpoints: merge the two ascending incidence lists.
       const auto ia = vertex_hexes(VertexId(a)), ib = vertex_hexes(VertexId(b));
-      for (auto pa_it = ia.begin(), pb_it = ib.begin();
-           pa_it != ia.end() && pb_it != ib.end() && *pa_it < h && *pb_it < h;) {
-        if (*pa_it < *pb_it) {
-          ++pa_it;
-        } else if (*pb_it < *pa_it) {
-          ++pb_it;
-        } else {
-          const std::uint32_t h2 = *pa_it;
-          const HexCell& c2 = cells_[h2];
-          const int e2 = hex::kCornerPairEdge[corner_of(c2, a)][corner_of(c2, b)];
-          if (e2 >= 0) {
-            id = hex_edge_[12 * std::size_t{h2} + static_cast<std::size_t>(e2)];
-            break;
-          }
-          ++pa_it;
-          ++pb_it;
-        }
-      }
+      std::uint32_t id = lower_edge_id(cells_.data(), hex_edge_.data(), ia.data(), ia.data() + ia.size(), ib.data(),
+                                       ib.data() + ib.size(), a, b, h);
       if (id == kInvalidIndex) {
         id = next_edge++;
         edge_primary_.set(12 * h + static_cast<std::size_t>(e));

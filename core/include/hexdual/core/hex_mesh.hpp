@@ -147,13 +147,18 @@ class HexMesh {
 
  private:
   void build();
+  // The face and edge numbering after the CSR: a fast pass for valid meshes that gives
+  // up (false) on anything unusual, and the general pass that then redoes it and
+  // raises the precise TopologyError (hex_mesh.cpp).
+  bool build_faces_and_edges_fast();
+  void build_faces_and_edges_general();
 
   std::vector<Vec3> points_;
   std::vector<HexCell> cells_;
   detail::BigVector<std::uint32_t> opposite_;   // 6 per hex
-  detail::BigVector<std::uint32_t> hex_edge_;   // 12 per hex
+  detail::BigBuffer<std::uint32_t> hex_edge_;   // 12 per hex
   detail::BigVector<std::uint32_t> vertex_hex_offsets_;
-  detail::BigVector<std::uint32_t> vertex_hex_;
+  detail::BigBuffer<std::uint32_t> vertex_hex_;
   detail::RankSelectBits face_primary_;   // over half-faces
   detail::RankSelectBits edge_primary_;   // over hex-local edge slots
   std::size_t n_boundary_faces_ = 0;

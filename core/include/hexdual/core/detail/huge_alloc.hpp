@@ -9,6 +9,7 @@
 
 #include <cstddef>
 #include <new>
+#include <utility>
 #include <vector>
 
 namespace hexdual::detail {
@@ -33,5 +34,34 @@ struct HugeAllocator {
 /// A std::vector whose storage uses huge pages when large.
 template <class T>
 using BigVector = std::vector<T, HugeAllocator<T>>;
+
+/// HugeAllocator whose value-less construct default-initialises: resize() of a
+/// trivial element type leaves the new elements unwritten, for arrays that are
+/// about to be overwritten completely (the kernel build fills them in one pass).
+template <class T>
+struct HugeAllocatorNoInit {
+  using value_type = T;
+  HugeAllocatorNoInit() = default;
+  template <class U>
+  constexpr HugeAllocatorNoInit(const HugeAllocatorNoInit<U>&) noexcept {}
+  T* allocate(std::size_t n) { return static_cast<T*>(huge_allocate(n * sizeof(T))); }
+  void deallocate(T* p, std::size_t n) noexcept { huge_deallocate(p, n * sizeof(T)); }
+  template <class U>
+  void construct(U* p) {
+    ::new (static_cast<void*>(p)) U;
+  }
+  template <class U, class... Args>
+  void construct(U* p, Args&&... args) {
+    ::new (static_cast<void*>(p)) U(std::forward<Args>(args)...);
+  }
+  template <class U>
+  friend bool operator==(const HugeAllocatorNoInit&, const HugeAllocatorNoInit<U>&) {
+    return true;
+  }
+};
+
+/// A BigVector whose resize(n) does not initialise trivial elements.
+template <class T>
+using BigBuffer = std::vector<T, HugeAllocatorNoInit<T>>;
 
 }  // namespace hexdual::detail

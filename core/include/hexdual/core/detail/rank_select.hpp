@@ -23,6 +23,16 @@ class RankSelectBits {
     samples_.clear();
   }
   void set(std::size_t i) { bits_[i >> 6] |= std::uint64_t{1} << (i & 63); }
+  /// Sets the bits of v (below 2^32) at positions i, i+1, ...: bit k of v to bit i+k.
+  void set_bits(std::size_t i, std::uint32_t v) {
+    const unsigned s = i & 63;
+    bits_[i >> 6] |= std::uint64_t{v} << s;
+    // The part of v beyond this word (zero unless s > 32), kept off the last word's end.
+    if (s > 32) {
+      const std::uint64_t high = std::uint64_t{v} >> (64 - s);
+      if (high != 0) bits_[(i >> 6) + 1] |= high;
+    }
+  }
   [[nodiscard]] bool test(std::size_t i) const { return (bits_[i >> 6] >> (i & 63)) & 1u; }
   [[nodiscard]] std::size_t size() const { return n_bits_; }
 
