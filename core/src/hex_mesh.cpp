@@ -5,18 +5,24 @@
 // 2. one pass over the hexes, in order, does the rest for hex h:
 //    - its edges: a slot that did not receive an id from a lower face neighbour (see
 //      below) looks for the edge in the lower hexes at its endpoints, or opens a new id;
-//    - its open faces (not matched by a lower hex) are matched with hexes above h.
-//      Faces 1, 3, 5 all contain corner 6, faces 0, 2, 4 corner 0, so one walk down
-//      the incidence list of each of those two vertices (from its end to h) meets
-//      every candidate once. A candidate shares face f only if it holds the corner of
-//      f diagonal to 6 (or 0): the four diagonal-and-corner ids are looked up in its
-//      8 ids at once, and the whole face is verified only on a hit. A match hands the
-//      face's 4 edge ids to the upper hex, which therefore never searches for them;
-//    - its faces' primary bits: a face still open now is on the boundary.
+//    - its open faces (not matched by a lower hex) are matched with hexes above h: a
+//      hex sharing face f holds its corner a = fc[0], so the walk down a's incidence
+//      row (from its end to h) meets every candidate once. A candidate shares f only
+//      if it also holds the diagonal corner cc = fc[2] with a-cc a face diagonal there
+//      (one SSE2 compare of its 8 ids per corner), and the face's two other corners in
+//      the reverse cycle. A match hands the face's 4 edge ids to the upper hex, which
+//      therefore never searches for them. In a grid's own numbering the open faces
+//      are 1, 3 and 5, and their corners a (1, 3, 4) have 1, 2 and 4 hexes above h:
+//      7 candidates per hex in all;
+//    - its faces' primary bits (the open ones); a face still open after the walk is on
+//      the boundary.
 //    Anything out of the ordinary for a valid conforming mesh (a face seen from three
 //    hexes, a mirrored neighbour) abandons this pass for the general one below, which
-//    is the original algorithm and raises the precise error. Both give the same arrays
-//    (tests/core/test_hex_mesh_build.cpp compares them with an independent copy of it).
+//    is the original algorithm and raises the precise error, in its order. Both give
+//    the same arrays: they test the same candidates for each face, and in both an edge
+//    slot gets the id of its vertex pair, opened at the pair's lowest slot in slot
+//    order (tests/core/test_hex_mesh_build.cpp checks both against a naive model of
+//    the contract, tests/core/kernel_reference.hpp).
 // The general pass:
 //   - half-face matching: a face of hex h is looked for only in hexes h2 > h that
 //     contain the two ends of its diagonal, so each pair is found once, by its lower hex;

@@ -1,12 +1,10 @@
 // Small searches inside one hex's 8 vertex ids, for the kernel build's hot loops.
 //
-// `positions2` / `positions4` find where two / four ids sit in a cell (one 8-bit
-// corner mask per id);
+// `corner_mask` finds where an id sits in a cell (an 8-bit corner mask);
 // `cell_ids_valid` checks that a cell's 8 ids are below n and pairwise distinct;
 // `equal_mask6` tells which of a hex's 6 half-face slots hold a value. On
-// x86-64 they use SSE2 (part of the x86-64 baseline): 8 compares and 3 packs give all
-// 32 corner bits of positions4 at once, 8 compares after 5 shuffles cover the 28 pairs
-// of a cell.
+// x86-64 they use SSE2 (part of the x86-64 baseline): 2 compares and 2 packs give the
+// corner mask, 8 compares after 5 shuffles cover the 28 pairs of a cell.
 // Elsewhere the portable versions below are used; they are always compiled, and the
 // tests check that both agree.
 #pragma once
@@ -19,31 +17,6 @@
 #endif
 
 namespace hexdual::detail {
-
-/// Byte k of the result: bit i set iff cell[i] == x[k] (so at most one bit per byte
-/// when the cell's ids are distinct).
-[[nodiscard]] inline std::uint32_t positions4_portable(const std::array<std::uint32_t, 8>& cell, std::uint32_t x0,
-                                                       std::uint32_t x1, std::uint32_t x2, std::uint32_t x3) {
-  std::uint32_t r = 0;
-  for (unsigned i = 0; i < 8; ++i) {
-    r |= static_cast<std::uint32_t>(cell[i] == x0) << i;
-    r |= static_cast<std::uint32_t>(cell[i] == x1) << (8 + i);
-    r |= static_cast<std::uint32_t>(cell[i] == x2) << (16 + i);
-    r |= static_cast<std::uint32_t>(cell[i] == x3) << (24 + i);
-  }
-  return r;
-}
-
-/// Bits 0..7: the corners of cell holding x; bits 8..15: those holding y.
-[[nodiscard]] inline std::uint32_t positions2_portable(const std::array<std::uint32_t, 8>& cell, std::uint32_t x,
-                                                       std::uint32_t y) {
-  std::uint32_t r = 0;
-  for (unsigned i = 0; i < 8; ++i) {
-    r |= static_cast<std::uint32_t>(cell[i] == x) << i;
-    r |= static_cast<std::uint32_t>(cell[i] == y) << (8 + i);
-  }
-  return r;
-}
 
 /// Bit i set iff cell[i] == x.
 [[nodiscard]] inline std::uint32_t corner_mask_portable(const std::array<std::uint32_t, 8>& cell, std::uint32_t x) {
@@ -84,41 +57,6 @@ struct Id1 {
   return static_cast<std::uint32_t>(_mm_movemask_epi8(_mm_packs_epi16(p, _mm_setzero_si128())));
 }
 
-/// The 4 ids broadcast once per hex (the searches then cost no shuffles).
-struct Ids4 {
-  __m128i x0, x1, x2, x3;
-  Ids4(std::uint32_t a, std::uint32_t b, std::uint32_t c, std::uint32_t d)
-      : x0(_mm_set1_epi32(static_cast<int>(a))),
-        x1(_mm_set1_epi32(static_cast<int>(b))),
-        x2(_mm_set1_epi32(static_cast<int>(c))),
-        x3(_mm_set1_epi32(static_cast<int>(d))) {}
-};
-
-[[nodiscard]] inline std::uint32_t positions4(const std::array<std::uint32_t, 8>& cell, const Ids4& x) {
-  const __m128i lo = _mm_loadu_si128(reinterpret_cast<const __m128i*>(cell.data()));
-  const __m128i hi = _mm_loadu_si128(reinterpret_cast<const __m128i*>(cell.data() + 4));
-  // packs keeps the all-ones / zero lanes (signed saturation), in lane order: the
-  // 16-bit lanes of p0 are corners 0..7 for x0, the bytes of q01 corners 0..7 for x0
-  // then x1.
-  const __m128i p0 = _mm_packs_epi32(_mm_cmpeq_epi32(lo, x.x0), _mm_cmpeq_epi32(hi, x.x0));
-  const __m128i p1 = _mm_packs_epi32(_mm_cmpeq_epi32(lo, x.x1), _mm_cmpeq_epi32(hi, x.x1));
-  const __m128i p2 = _mm_packs_epi32(_mm_cmpeq_epi32(lo, x.x2), _mm_cmpeq_epi32(hi, x.x2));
-  const __m128i p3 = _mm_packs_epi32(_mm_cmpeq_epi32(lo, x.x3), _mm_cmpeq_epi32(hi, x.x3));
-  const auto m01 = static_cast<std::uint32_t>(_mm_movemask_epi8(_mm_packs_epi16(p0, p1)));
-  const auto m23 = static_cast<std::uint32_t>(_mm_movemask_epi8(_mm_packs_epi16(p2, p3)));
-  return m01 | (m23 << 16);
-}
-
-[[nodiscard]] inline std::uint32_t positions2(const std::array<std::uint32_t, 8>& cell, std::uint32_t x,
-                                              std::uint32_t y) {
-  const __m128i lo = _mm_loadu_si128(reinterpret_cast<const __m128i*>(cell.data()));
-  const __m128i hi = _mm_loadu_si128(reinterpret_cast<const __m128i*>(cell.data() + 4));
-  const __m128i vx = _mm_set1_epi32(static_cast<int>(x)), vy = _mm_set1_epi32(static_cast<int>(y));
-  const __m128i px = _mm_packs_epi32(_mm_cmpeq_epi32(lo, vx), _mm_cmpeq_epi32(hi, vx));
-  const __m128i py = _mm_packs_epi32(_mm_cmpeq_epi32(lo, vy), _mm_cmpeq_epi32(hi, vy));
-  return static_cast<std::uint32_t>(_mm_movemask_epi8(_mm_packs_epi16(px, py)));
-}
-
 [[nodiscard]] inline unsigned equal_mask6(const std::uint32_t* p, std::uint32_t value) {
   const __m128i v = _mm_set1_epi32(static_cast<int>(value));
   const __m128i lo = _mm_cmpeq_epi32(_mm_loadu_si128(reinterpret_cast<const __m128i*>(p)), v);
@@ -157,20 +95,6 @@ struct Id1 {
 
 [[nodiscard]] inline std::uint32_t corner_mask(const std::array<std::uint32_t, 8>& cell, const Id1& x) {
   return corner_mask_portable(cell, x.x);
-}
-
-struct Ids4 {
-  std::uint32_t x0, x1, x2, x3;
-  Ids4(std::uint32_t a, std::uint32_t b, std::uint32_t c, std::uint32_t d) : x0(a), x1(b), x2(c), x3(d) {}
-};
-
-[[nodiscard]] inline std::uint32_t positions4(const std::array<std::uint32_t, 8>& cell, const Ids4& x) {
-  return positions4_portable(cell, x.x0, x.x1, x.x2, x.x3);
-}
-
-[[nodiscard]] inline std::uint32_t positions2(const std::array<std::uint32_t, 8>& cell, std::uint32_t x,
-                                              std::uint32_t y) {
-  return positions2_portable(cell, x, y);
 }
 
 [[nodiscard]] inline unsigned equal_mask6(const std::uint32_t* p, std::uint32_t value) {
