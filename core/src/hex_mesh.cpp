@@ -11,9 +11,9 @@
 //      if it also holds the diagonal corner cc = fc[2] with a-cc a face diagonal there
 //      (one SSE2 compare of its 8 ids per corner), and the face's two other corners in
 //      the reverse cycle. A match hands the face's 4 edge ids to the upper hex, which
-//      therefore never searches for them. In a grid's own numbering the open faces
-//      are 1, 3 and 5, and their corners a (1, 3, 4) have 1, 2 and 4 hexes above h:
-//      7 candidates per hex in all;
+//      therefore never searches for them. The first match ends the walk (see there
+//      why a third hex on the face is still caught): in a grid's own numbering the
+//      open faces are 1, 3 and 5, each matched at its first candidate;
 //    - its faces' primary bits (the open ones); a face still open after the walk is on
 //      the boundary.
 //    Anything out of the ordinary for a valid conforming mesh (a face seen from three
@@ -226,17 +226,15 @@ bool HexMesh::build_faces_and_edges_fast() {
     // Open faces: matched with hexes above h. A face still open after that is on the
     // boundary (hexes above h look only above themselves); the open faces are exactly
     // h's primary half-faces (the lower of a pair, or a boundary face).
-    unsigned found = 0;
     for (unsigned rest = open; rest != 0; rest &= rest - 1) {
       const int f = std::countr_zero(rest);
       const auto& fc = hex::kFaceCorners[f];
       const std::uint32_t a = c[fc[0]];
       const detail::Id1 id_a(a), id_cc(c[fc[2]]);
       // A hex sharing the face holds a: walk a's row from its top down to h (which is
-      // in it). Corner fc[0] is the lowest of the face in a grid's own numbering, the
-      // vertex with the fewest hexes above h.
+      // in it).
       const std::uint32_t* p = vh + off[std::size_t{a} + 1];
-      bool matched = false;
+      std::uint32_t match = kInvalidIndex;
       for (std::uint32_t h2; (h2 = *--p) > h;) {
         const HexCell& c2 = cells[h2];
         const std::uint32_t at_cc = detail::corner_mask(c2, id_cc);
@@ -254,10 +252,9 @@ bool HexMesh::build_faces_and_edges_fast() {
           continue;
         }
         const std::size_t hf2 = 6 * std::size_t{h2} + static_cast<std::size_t>(t.face);
-        // Taken already (by a lower hex, or by another hex above h): three hexes on one face.
-        if (opposite[hf2] != kUnset || matched) return false;
-        matched = true;
-        opp[f] = static_cast<std::uint32_t>(hf2);
+        // Taken already by a lower hex: three hexes on one face.
+        if (opposite[hf2] != kUnset) return false;
+        match = static_cast<std::uint32_t>(hf2);
         opposite[hf2] = static_cast<std::uint32_t>(hf0 + static_cast<std::size_t>(f));
         std::uint32_t* ids2 = hex_edge + 12 * std::size_t{h2};
         const auto& fe = hex::kFaceEdges[f];
@@ -265,13 +262,15 @@ bool HexMesh::build_faces_and_edges_fast() {
         ids2[t.edge[1]] = ids[fe[1]];
         ids2[t.edge[2]] = ids[fe[2]];
         ids2[t.edge[3]] = ids[fe[3]];
+        // The walk stops at its first match h2, the highest hex on the face. Another
+        // hex on it lies between h and h2 and meets h2 first in its own walk: taken, or
+        // mirrored (two hexes on the face from the same side). So a face of three or
+        // more hexes still abandons this pass, and in a grid's own numbering the walks
+        // of faces 1, 3, 5 visit 1 candidate each instead of 1, 2 and 4.
+        break;
       }
-      if (matched) {
-        found |= 1u << f;
-      } else {
-        opp[f] = kInvalidIndex;
-        ++n_boundary;
-      }
+      opp[f] = match;
+      if (match == kInvalidIndex) ++n_boundary;
     }
     face_primary_.set_bits(hf0, open);
   }
