@@ -4,6 +4,9 @@
 // grid's cells are made once per size outside the timed loop; each iteration copies
 // them (untimed) and builds a fresh HexMesh (timed).
 //   ./build/tools/bench_core --benchmark_counters_tabular=true
+// 60^3 is the size to count instructions on (README):
+//   valgrind --tool=callgrind --toggle-collect='hexdual::HexMesh::HexMesh*' ./build/tools/bench_core --benchmark_filter=BM_BuildKernel/60
+// collects the 6 timed builds only (the copies are outside the constructor): Ir / 1,296,000.
 #include <benchmark/benchmark.h>
 
 #include "hexdual/core/hex_mesh.hpp"
@@ -56,5 +59,5 @@ void BM_BuildKernel(benchmark::State& state) {
 
 }  // namespace
 
-BENCHMARK(BM_BuildKernel)->Arg(100)->Arg(200)->Unit(benchmark::kMillisecond)->Iterations(6);
+BENCHMARK(BM_BuildKernel)->Arg(60)->Arg(100)->Arg(200)->Unit(benchmark::kMillisecond)->Iterations(6);
 BENCHMARK_MAIN();
