@@ -161,7 +161,7 @@ TEST_CASE("build: box grids equal the model", "[core][mesh][build]") {
   CHECK(r.n_boundary == std::size_t(2 * (3 * 4 + 4 * 5 + 3 * 5)));
 }
 
-TEST_CASE("build: renumbered vertices, shuffled hexes, rotated local numbering", "[core][mesh][build]") {
+TEST_CASE("build: renumbered vertices and shuffled hexes and rotated local numbering", "[core][mesh][build]") {
   std::mt19937 rng(12345);
   for (int trial = 0; trial < 20; ++trial) {
     Cells g = grid(4 + trial % 3, 3, 5 - trial % 2);
@@ -305,7 +305,7 @@ TEST_CASE("build: bad input gives the documented errors", "[core][mesh][build][e
   }
 }
 
-TEST_CASE("build: random meshes, valid and broken (property)", "[core][mesh][build][property]") {
+TEST_CASE("build: random meshes valid and broken (property)", "[core][mesh][build][property]") {
   std::mt19937 rng(2026);
   std::size_t n_errors = 0, n_valid = 0;
   for (int trial = 0; trial < 300; ++trial) {
