@@ -196,6 +196,52 @@ void close_boxes_impl(const LatticeMesh* lm, const GridDims& D, std::vector<Cell
 
 }  // namespace
 
+std::vector<char> close_for_pillowing(const LatticeMesh& lm, std::span<const char> marked, bool allow_growth,
+                                      ClosureReport& report) {
+  if (marked.size() != lm.mesh.n_hexes()) throw Error("closure: one flag per hex expected");
+  if (lm.resolution != 0) throw RefineError("closure for pillowing: the pillowing baseline refines an input grid");
+  report = ClosureReport{};
+  std::vector<char> set(marked.begin(), marked.end());
+  for (char m : set) report.marked += m != 0;
+  if (report.marked == 0) throw RefineError("nothing to refine: the region marks no cell");
+  const GridDims D = lm.dims();
+  for (int a = 0; a < 3; ++a) {
+    const auto A = static_cast<std::size_t>(a);
+    // The cells each parity would add (partners inside the domain that are not in the set).
+    std::vector<std::uint32_t> add[2];
+    for (int o = 0; o < 2; ++o) {
+      std::vector<char> queued(set.size(), 0);
+      for (std::uint32_t h = 0; h < set.size(); ++h) {
+        if (!set[h]) continue;
+        Cell c = lm.cell[h];
+        c[A] += ((c[A] - o) & 1) == 0 ? 1 : -1;
+        if (c[A] < 0 || c[A] >= D[A]) continue;
+        const std::uint32_t p = lm.hex_at(c).idx();
+        if (!set[p] && !queued[p]) queued[p] = 1, add[o].push_back(p);
+      }
+    }
+    const int o = add[1].size() < add[0].size() ? 1 : 0;
+    if (add[o].empty()) continue;
+    if (!allow_growth) {
+      // Name a marked cell whose partner is missing (the partner of the first added cell).
+      Cell c = lm.cell[add[o].front()];
+      const Cell missing = c;
+      c[A] += ((c[A] - o) & 1) == 0 ? 1 : -1;
+      throw RefineError("closure rule 'pairing': cell " + cell_str(c) + " has no partner layer along " + kAxisName[a] +
+                        " (cell " + cell_str(missing) + " is not in the region, for either pairing of the layers: " +
+                        std::to_string(add[0].size()) + " or " + std::to_string(add[1].size()) +
+                        " cells missing); refused (--no-closure: the region must already satisfy it)");
+    }
+    for (std::uint32_t p : add[o]) set[p] = 1;
+    report.steps.push_back({"pairing", static_cast<std::int64_t>(add[o].size()),
+                            std::to_string(add[o].size()) + " cells added along " + kAxisName[a] + " (layers paired from " +
+                                std::to_string(o) + "): each marked cell's partner layer"});
+  }
+  for (char m : set) report.refined += m != 0;
+  report.added = static_cast<std::int64_t>(report.refined) - static_cast<std::int64_t>(report.marked);
+  return set;
+}
+
 std::vector<CellBox> component_boxes(const LatticeMesh& lm, std::span<const char> marked) {
   std::vector<CellBox> out;
   for (const auto& [box, n] : components(lm, marked)) out.push_back(box);

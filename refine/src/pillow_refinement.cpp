@@ -12,9 +12,14 @@
 // their own), which is why this baseline takes a cell set where 2-refinement needs boxes.
 // Each pillow is a dual/ sheet operation (checked and conforming by construction); sets
 // are found by the input cell each hex lies in (the "source_cell" attribute, carried by
-// every pillow), so no geometry is used.
+// every pillow), so no geometry is used to choose them. Placement is the one place
+// geometry matters: at a concave corner of a grown footprint, and in the cells at the
+// region's concave edges and corners where the three axes' pillows turn, it needs the
+// repair after each pillow (repair() below).
 #include <algorithm>
 #include <cmath>
+#include "hexdual/core/quality.hpp"
+#include "hexdual/core/smooth.hpp"
 #include <string>
 
 #include "hexdual/core/error.hpp"
@@ -55,6 +60,43 @@ std::vector<std::pair<int, int>> layer_pairs(int n, int o) {
   return out;
 }
 
+
+/// Below this scaled Jacobian a hex left by a pillow is repaired (untangle).
+constexpr double kRepairBelow = 0.3;
+
+/// The repair after a pillow: where the pillow left hexes below kRepairBelow (on the box
+/// 4-7^3 of 12^3 none: its worst is 0.3464 with one layer, 0.4 with two), core's smoother
+/// moves the nodes of those hexes and of the hexes sharing a node with them (Laplacian
+/// moves and compass search on the hexes below kRepairBelow; every other node frozen).
+/// Why: at a concave edge of a pillow's set (a concave corner of its grown footprint, or
+/// the region's own concave edges and corners, where three pillows turn in one cell) the
+/// copy moves by (1, 1) * 1/2 onto the diagonal of the hex inside the bend, which comes
+/// out flat; the back-off of flat copies (dual/ pillow_faces) halves them round after
+/// round, leaving pillow hexes 1/500 of a cell thick, and the next pillow's placement,
+/// which reads the thickness of the set's hexes, reaches its saddle fallback there and
+/// inverts hexes (8^3, region 0-3^3 minus its octant 2-3^3: 3 inverted with one layer, 3
+/// with two, all in the last pillow). Repairing after each pillow gives the next one
+/// sound hexes to measure. The smoother never lowers the minimum of the hexes it moves.
+void repair(HexMesh& mesh) {
+  std::vector<char> hot(mesh.n_hexes(), 0);
+  bool any = false;
+  for (std::uint32_t h = 0; h < mesh.n_hexes(); ++h)
+    if (scaled_jacobian(mesh.hex_points(HexId(h))) < kRepairBelow) hot[h] = 1, any = true;
+  if (!any) return;
+  SmoothOptions so;
+  so.optimise_below = kRepairBelow;
+  so.iterations = 4;
+  so.frozen.assign(mesh.n_vertices(), 1);
+  std::vector<char> near(mesh.n_vertices(), 0);
+  for (std::uint32_t h = 0; h < mesh.n_hexes(); ++h)
+    if (hot[h])
+      for (std::uint32_t v : mesh.cells()[h]) near[v] = 1;
+  for (std::uint32_t v = 0; v < mesh.n_vertices(); ++v)
+    if (near[v])
+      for (std::uint32_t h : mesh.vertex_hexes(VertexId(v)))
+        for (std::uint32_t w : mesh.cells()[h]) so.frozen[w] = 0;
+  (void)smooth(mesh, so);
+}
 
 /// Pillows `region` (one flag per input hex of lm) into the running mesh and dual, axis by
 /// axis, pair by pair (the file comment); `pillows` counts the operations.
@@ -104,6 +146,25 @@ void pillow_region(const LatticeMesh& lm, std::span<const char> region, int laye
                 grown[static_cast<std::size_t>(x) + static_cast<std::size_t>(D[B1]) * static_cast<std::size_t>(y)] = 1;
             }
         }
+      // Two cells of the grown footprint meeting only at a corner (a 2x2 block with the
+      // other two outside) would make the sheet non-manifold along that edge of the
+      // slab: one of the two others is added (it becomes a transition cell), until no
+      // such block is left. Footprints of boxes apart, or of a union's parts, can meet so.
+      for (bool changed = true; changed;) {
+        changed = false;
+        for (int v = 0; v + 1 < D[B2]; ++v)
+          for (int u = 0; u + 1 < D[B1]; ++u) {
+            const auto at = [&](int x, int y) -> char& {
+              return grown[static_cast<std::size_t>(x) + static_cast<std::size_t>(D[B1]) * static_cast<std::size_t>(y)];
+            };
+            const char a00 = at(u, v), a10 = at(u + 1, v), a01 = at(u, v + 1), a11 = at(u + 1, v + 1);
+            if (a00 == a11 && a10 == a01 && a00 != a10) {
+              if (a00) at(u + 1, v) = 1;
+              else at(u, v) = 1;
+              changed = true;
+            }
+          }
+      }
       auto in_pillow = [&](const Cell& c) {
         return c[A] >= p0 && c[A] <= p1 &&
                grown[static_cast<std::size_t>(c[B1]) + static_cast<std::size_t>(D[B1]) * static_cast<std::size_t>(c[B2])];
@@ -158,6 +219,7 @@ void pillow_region(const LatticeMesh& lm, std::span<const char> region, int laye
       mesh = std::move(r.mesh);
       dual = std::move(r.dual);
       ++pillows;
+      repair(mesh);
     }
   }
 }

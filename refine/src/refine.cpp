@@ -187,23 +187,43 @@ RefineResult refine_grid(HexMesh grid, const RefineOptions& options, const std::
     progress("level " + std::to_string(level) + ": planning", base);
     if (options.method != Method::TwoRefinement) {
       const std::vector<char> marked3 = mark_region(lm, options.regions);
-      // 3-refinement has no pairing rule; pillowing pairs layers as 2-refinement does.
-      const std::vector<CellBox> boxes =
-          close_region(lm, marked3, options.closure, it.closure, options.method != Method::ThreeRefinement);
       it.plan.resolution = lm.resolution;
       it.plan.dims = lm.dims();
-      for (const CellBox& b : boxes) {
-        Zone z;
-        z.urz = b;
-        it.plan.zones.push_back(z);
-      }
-      it.seconds_plan = seconds_since(t0);
-      t0 = std::chrono::steady_clock::now();
       if (options.method == Method::ThreeRefinement) {
+        // 3-refinement has no pairing rule and needs boxes.
+        const std::vector<CellBox> boxes = close_region(lm, marked3, options.closure, it.closure, false);
+        for (const CellBox& b : boxes) {
+          Zone z;
+          z.urz = b;
+          it.plan.zones.push_back(z);
+        }
+        it.seconds_plan = seconds_since(t0);
+        t0 = std::chrono::steady_clock::now();
         lm = refine_three(lm, boxes, level, it.plan.template_uses);
       } else {
+        // Pillowing refines any pair-closed cell set: a concave union stays concave (no
+        // zones: the plan's zone list is empty for these methods).
+        const int layers = options.method == Method::Pillow1 ? 1 : 2;
+        const std::vector<char> region = close_for_pillowing(lm, marked3, options.closure, it.closure);
+        it.seconds_plan = seconds_since(t0);
+        t0 = std::chrono::steady_clock::now();
         std::size_t pillows = 0;
-        lm = refine_by_pillowing(lm, boxes, options.method == Method::Pillow1 ? 1 : 2, level, pillows);
+        LatticeMesh pillowed = refine_by_pillowing(lm, region, layers, level, pillows);
+        // The cell-set result can still fail the checks (random unions of 2-4 boxes on
+        // grids up to 10^3: about 3 in 100, a pillow hex on the domain boundary placed
+        // with zero thickness that no node move repairs); then closure's boxes, whose
+        // pillows have no concave edge, are pillowed instead, and the closure report says so.
+        try {
+          (void)check_refined(pillowed.mesh, scaled_jacobians(pillowed.mesh), kBallEuler, level);
+        } catch (const RefineError& e) {
+          const std::size_t cells = it.closure.refined;
+          const std::vector<CellBox> boxes = close_region(lm, marked3, options.closure, it.closure, true);
+          it.closure.steps.push_back({"box", static_cast<std::int64_t>(it.closure.refined) - static_cast<std::int64_t>(cells),
+                                      std::string("the pillowed cell set (") + std::to_string(cells) +
+                                          " cells) failed the checks (" + e.what() + "): closure's boxes instead"});
+          pillowed = refine_by_pillowing(lm, boxes, layers, level, pillows);
+        }
+        lm = std::move(pillowed);
         it.plan.template_uses.assign(templates::default_library().size(), 0);
         it.plan.refined_hexes = pillows;  // the number of pillow operations
       }

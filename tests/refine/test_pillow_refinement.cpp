@@ -90,3 +90,149 @@ TEST_CASE("pillowing a cell set: every region cell into 8, boxes as zone by zone
   std::size_t unused = 0;
   CHECK_THROWS_WITH(refine_by_pillowing(lm, odd, 1, 1, unused), Catch::Contains("not pair-closed along x"));
 }
+
+namespace {
+
+#ifdef HEXDUAL_TEST_SANITIZED
+constexpr int kUnions = 24;  // sanitizer builds run a fraction of the random cases (speed)
+#else
+constexpr int kUnions = 120;
+#endif
+
+std::string box_spec(const Cell& lo, const Cell& hi) {
+  return "box:" + std::to_string(lo[0]) + "-" + std::to_string(hi[0]) + "," + std::to_string(lo[1]) + "-" +
+         std::to_string(hi[1]) + "," + std::to_string(lo[2]) + "-" + std::to_string(hi[2]);
+}
+
+/// A random union of 2-4 boxes on a grid of d cells: kind 0 boxes anywhere; 1 an L (a box
+/// minus a block at one of its edges: a concave edge); 2 a T (a box with a narrower one on
+/// a side: two concave edges); 3 a box minus a block at a corner (three concave edges
+/// meeting in a concave corner). Kinds 1-3 need 2 cells along each axis (d >= 2); m is
+/// then in (lo, hi].
+std::vector<std::string> random_union(std::mt19937& rng, const GridDims& d, int kind) {
+  auto pick = [&](int lo, int hi) { return std::uniform_int_distribution<int>(lo, hi)(rng); };
+  std::vector<std::string> out;
+  if (kind == 0) {
+    const int n = pick(2, 4);
+    for (int i = 0; i < n; ++i) {
+      Cell lo{}, hi{};
+      for (int a = 0; a < 3; ++a) {
+        lo[a] = pick(0, d[a] - 1);
+        hi[a] = pick(lo[a], std::min(d[a] - 1, lo[a] + 4));
+      }
+      out.push_back(box_spec(lo, hi));
+    }
+    return out;
+  }
+  // The big box [lo, hi] and the split m (lo < m <= hi): the block removed is c >= m
+  // along the chosen axes.
+  // Along an axis of 4 or more cells, in 3 of 4 regions the parts are whole layer pairs
+  // (even lo, even part sizes), so closure keeps the notch; else anywhere (closure may fill it).
+  Cell lo{}, hi{}, m{};
+  const bool aligned = pick(0, 3) != 0;
+  for (int a = 0; a < 3; ++a) {
+    const auto A = static_cast<std::size_t>(a);
+    if (aligned && d[A] >= 4) {
+      const int pairs = d[A] / 2;
+      const int l = pick(0, pairs - 2), h = pick(l + 1, pairs - 1);
+      lo[A] = 2 * l;
+      m[A] = 2 * pick(l + 1, h);
+      hi[A] = 2 * h + 1;
+    } else {
+      lo[A] = pick(0, d[A] - 2);
+      hi[A] = pick(lo[A] + 1, d[A] - 1);
+      m[A] = pick(lo[A] + 1, hi[A]);
+    }
+  }
+  const int a = pick(0, 2), b = (a + 1 + pick(0, 1)) % 3, c = 3 - a - b;
+  const auto A = static_cast<std::size_t>(a), B = static_cast<std::size_t>(b);
+  if (kind == 1) {  // L: {c_a < m_a} and {c_a >= m_a, c_b < m_b}
+    Cell h1 = hi, l2 = lo, h2 = hi;
+    h1[A] = m[A] - 1;
+    l2[A] = m[A];
+    h2[B] = m[B] - 1;
+    out = {box_spec(lo, h1), box_spec(l2, h2)};
+  } else if (kind == 2) {  // T: the box {c_b < m_b}, and on its side a part of it along a
+    Cell h1 = hi, l2 = lo, h2 = hi;
+    h1[B] = m[B] - 1;
+    l2[B] = m[B];
+    l2[A] = pick(lo[A], hi[A]);
+    h2[A] = pick(l2[A], hi[A]);
+    out = {box_spec(lo, h1), box_spec(l2, h2)};
+  } else {  // the box minus its corner block {c >= m}: three boxes
+    const auto C = static_cast<std::size_t>(c);
+    Cell h1 = hi, l2 = lo, h2 = hi, l3 = lo, h3 = hi;
+    h1[A] = m[A] - 1;
+    l2[A] = m[A], h2[B] = m[B] - 1;
+    l3[A] = m[A], l3[B] = m[B], h3[C] = m[C] - 1;
+    out = {box_spec(lo, h1), box_spec(l2, h2), box_spec(l3, h3)};
+  }
+  return out;
+}
+
+}  // namespace
+
+TEST_CASE("pillowing unions of boxes: concave edges and corners kept, every region cell into 8, the checks pass",
+          "[refine][pillow][property]") {
+  std::mt19937 rng(11);
+  int concave_kept = 0, fallbacks = 0;
+  for (int t = 0; t < kUnions; ++t) {
+    auto pick = [&](int lo, int hi) { return std::uniform_int_distribution<int>(lo, hi)(rng); };
+    const int kind = t % 4;
+    const GridDims d{pick(2, 10), pick(2, 10), pick(2, 10)};
+    const std::vector<std::string> boxes = random_union(rng, d, kind);
+    const Method m = (t / 4) % 2 ? Method::Pillow2 : Method::Pillow1;
+    std::string text;
+    for (const std::string& b : boxes) text += " " + b;
+    INFO(d[0] << "x" << d[1] << "x" << d[2] << text << " " << method_name(m));
+    RefineOptions o;
+    for (const std::string& b : boxes) o.regions.push_back(parse_region(b));
+    o.method = m;
+    const HexMesh grid = box_grid(d, {double(d[0]), double(d[1]), double(d[2])});
+    // The region after closure, computed here from the same marking.
+    const LatticeMesh lm = start_refinement(grid);
+    const std::vector<char> marked = mark_region(lm, o.regions);
+    ClosureReport cr;
+    const std::vector<char> region = close_for_pillowing(lm, marked, true, cr);
+    const RefineResult r = refine_grid(grid, o);  // the dual/ checks run inside (a failure throws)
+    CHECK(r.iterations[1].check.conforming);
+    CHECK(r.iterations[1].check.dangling_chords == 0);
+    CHECK(r.iterations[1].quality.inverted == 0);
+    CHECK(r.iterations[1].quality.min > 0);
+    CHECK(total_volume(r.mesh) == Approx(double(d[0]) * d[1] * d[2]).epsilon(1e-9));
+    // refine_grid falls back to closure's boxes when the cell set fails the checks.
+    const auto& steps = r.iterations[1].closure.steps;
+    const bool fell_back = !steps.empty() && steps.back().rule == "box";
+    if (fell_back) {
+      ++fallbacks;
+      UNSCOPED_INFO("fell back: " << steps.back().detail);
+      continue;
+    }
+    CHECK(r.iterations[1].closure.refined == cr.refined);
+    std::vector<std::size_t> children(lm.mesh.n_hexes(), 0);
+    const auto src = r.mesh.hex_attributes().get<std::int32_t>("source_cell");
+    for (std::uint32_t h = 0; h < r.mesh.n_hexes(); ++h) ++children[static_cast<std::size_t>(src[h])];
+    std::size_t bad = 0, n_region = 0, bbox_lo[3] = {99, 99, 99}, bbox_hi[3] = {0, 0, 0};
+    for (std::uint32_t h = 0; h < region.size(); ++h) {
+      if (marked[h] && !region[h]) ++bad;  // closure only adds
+      if (!region[h]) continue;
+      ++n_region;
+      if (children[h] != 8) ++bad;
+      for (int a = 0; a < 3; ++a) {
+        const auto c = static_cast<std::size_t>(lm.cell[h][static_cast<std::size_t>(a)]);
+        bbox_lo[a] = std::min(bbox_lo[a], c);
+        bbox_hi[a] = std::max(bbox_hi[a], c);
+      }
+    }
+    CHECK(bad == 0);
+    // A concave region that stayed concave (closure did not fill its bounding box).
+    if (kind != 0 &&
+        n_region < (bbox_hi[0] - bbox_lo[0] + 1) * (bbox_hi[1] - bbox_lo[1] + 1) * (bbox_hi[2] - bbox_lo[2] + 1))
+      ++concave_kept;
+  }
+  // Most L, T and corner regions keep their concave edges (those not aligned to layer
+  // pairs may be filled by pairing: a notch one layer thick inside the domain).
+  CHECK(concave_kept >= kUnions / 3);
+  // The fallback is rare (measured: about 3 in 100 random unions).
+  CHECK(fallbacks <= kUnions / 10);
+}

@@ -77,6 +77,20 @@ struct ClosureReport {
 [[nodiscard]] std::vector<CellBox> close_region(const LatticeMesh& lm, std::span<const char> marked, bool allow_growth,
                                                 ClosureReport& report, bool pairing = true);
 
+/// Closure for the pillowing baseline, which refines any pair-closed cell set (concave
+/// unions stay as they are; close_region would grow them to their bounding boxes). Axis
+/// by axis, the parity of the layer pairs ({o + 2q, o + 2q + 1}) is the one needing fewer
+/// added cells (0 on a tie), and every marked cell's partner along that axis is added (a
+/// partner beyond the domain boundary is not needed: a lone layer there is split by one
+/// sheet). Closing y and z keeps x closed (each added cell's x partner is added along
+/// with it), so one pass over the axes suffices. Added cells are reported as rule
+/// "pairing", one step per axis. With allow_growth false: RefineError naming the first
+/// cell whose partner is missing. On a box this is the box rule "pairing" of
+/// close_region: an odd box inside the domain grows by one layer (on the low side here,
+/// the same count), one ending on the domain boundary does not.
+[[nodiscard]] std::vector<char> close_for_pillowing(const LatticeMesh& lm, std::span<const char> marked, bool allow_growth,
+                                                    ClosureReport& report);
+
 /// Bounding boxes of the 6-connected components of the marked cells.
 [[nodiscard]] std::vector<CellBox> component_boxes(const LatticeMesh& lm, std::span<const char> marked);
 

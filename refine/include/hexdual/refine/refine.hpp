@@ -95,10 +95,14 @@ ConformityReport check_refined(const HexMesh& result, std::span<const double> sc
 /// start_refinement; `region` one flag per hex, pair-closed along every axis (each
 /// region cell's partner layer is in it, for one parity per axis; Error otherwise).
 /// Postconditions: every region cell is split into 8 hexes; the input cells the pillows
-/// went through get `level`; no check is run (check_refined does that). On boxes the
-/// result passes the checks; on unions with concave edges the copies placed at half
-/// thickness invert hexes at the concave corners (found on 8^3 grids: 1-10 inverted), so
-/// refine_grid does not use it there yet. `pillows` counts the operations.
+/// went through get `level`; no check is run (check_refined does that). After each
+/// pillow the hexes it left below scaled Jacobian 0.3 (none on boxes) are repaired by
+/// core's smoother, their nodes and their neighbours' only: at concave edges and corners
+/// the copies placed at half thickness make the hex inside the bend flat, and the
+/// back-off of flat copies leaves pillow hexes too thin for the next pillow's placement
+/// (pillow_refinement.cpp). Unions of boxes then pass the checks but for about 3 in 100
+/// (a zero-thickness pillow hex on the domain boundary); refine_grid falls back to
+/// closure's boxes for those. `pillows` counts the operations.
 [[nodiscard]] LatticeMesh refine_by_pillowing(const LatticeMesh& lm, std::span<const char> region, int layers, int level,
                                               std::size_t& pillows);
 /// The same zone by zone (closure's boxes, transitions apart), each with its own parity.
