@@ -32,6 +32,38 @@ TEST_CASE("pillowing baseline: hand counts", "[refine][pillow]") {
   CHECK(pillowed({4, 1, 1}, "box:0-1,0-0,0-0", Method::Pillow1).mesh.n_hexes() == 24);
 }
 
+TEST_CASE("pillowing baseline: a hand count for an L (one concave edge)", "[refine][pillow]") {
+  // 4x4x1, region L = cells x 0-3, y 0-1 and x 0-1, y 2-3 (12 cells; (2-3, 2-3) left out,
+  // the concave edge at x = y = 2). Layers pair from 0 along x and y (every cell
+  // paired), z is one lone layer. 16 hexes, then (pillowed faces = new hexes):
+  //   x 0-1: footprint y 0-3 (grown: all), set 8 cells; faces x = 0 (4) and x = 2 (4): +8 = 24
+  //   x 2-3: footprint y 0-1 grown to y 0-2, set 6 cells; faces x = 2 (3), y = 3 (2),
+  //          x = 4 (3): +8 = 32 (cell (2,2) now 3 hexes, (3,2) 3, (2,0) (2,1) (3,0) (3,1) 2)
+  //   y 0-1: footprint x 0-3, set 16 hexes; faces y = 0 (8) and y = 2 (8): +16 = 48
+  //   y 2-3: footprint x 0-1 grown to x 0-2, set 12 hexes (cells (0-1, 2-3): 8, (2,2): 3,
+  //          (2,3): 1); faces y = 4 (4 + 1), y = 2 (2 + 2 + 2), x = 3 ((2,2): 2, (2,3): 1):
+  //          +14 = 62 (per cell: 12 region cells x 4, (2,2) 7, (2,3) 3, (3,2) 3, (3,3) 1)
+  //   z: footprint all but (3,3) (no region cell within one of it), set 61 hexes; their
+  //          low z faces (61) and the faces towards (3,3) ((2,3): 1, (3,2): only its y
+  //          pillow hex, 1): +63 = 125.
+  // Every region cell: 4 x 2 = 8 hexes; closure adds nothing (the L stays an L).
+  const RefineResult r = refine_grid(box_grid({4, 4, 1}, {4.0, 4.0, 1.0}), [] {
+    RefineOptions o;
+    o.regions = specs({"box:0-3,0-1,0-0", "box:0-1,2-3,0-0"});
+    o.method = Method::Pillow1;
+    return o;
+  }());
+  CHECK(r.mesh.n_hexes() == 125);
+  CHECK(r.iterations[1].closure.refined == 12);
+  CHECK(r.iterations[1].plan.refined_hexes == 5);  // pillows
+  const auto src = r.mesh.hex_attributes().get<std::int32_t>("source_cell");
+  std::vector<int> children(16, 0);
+  for (std::uint32_t h = 0; h < r.mesh.n_hexes(); ++h) ++children[static_cast<std::size_t>(src[h])];
+  // Cell x + 4 y: the footprint cells doubled by z, (3,2) and (2,3) one more each.
+  const std::vector<int> expect = {8, 8, 8, 8, 8, 8, 8, 8, 8, 8, 14, 7, 8, 8, 7, 1};
+  CHECK(children == expect);
+}
+
 TEST_CASE("pillowing baseline: random boxes, one and two transition layers, pass the checks", "[refine][pillow][property]") {
   std::mt19937 rng(5);
   for (int t = 0; t < 40; ++t) {
@@ -205,7 +237,7 @@ TEST_CASE("pillowing unions of boxes: concave edges and corners kept, every regi
     const bool fell_back = !steps.empty() && steps.back().rule == "box";
     if (fell_back) {
       ++fallbacks;
-      UNSCOPED_INFO("fell back: " << steps.back().detail);
+      UNSCOPED_INFO("case " << t << " fell back: " << steps.back().detail);
       continue;
     }
     CHECK(r.iterations[1].closure.refined == cr.refined);
@@ -233,6 +265,35 @@ TEST_CASE("pillowing unions of boxes: concave edges and corners kept, every regi
   // Most L, T and corner regions keep their concave edges (those not aligned to layer
   // pairs may be filled by pairing: a notch one layer thick inside the domain).
   CHECK(concave_kept >= kUnions / 3);
-  // The fallback is rare (measured: about 3 in 100 random unions).
-  CHECK(fallbacks <= kUnions / 10);
+  // The fallback is rare (measured: cases 5, 21, 96 and 112 of these 120; 2 of the first
+  // 24, the sanitizer builds' share).
+  CHECK(fallbacks <= kUnions / 10 + 1);
+}
+
+TEST_CASE("closure for pillowing: partner layers added per axis, an L kept, refused without closure", "[refine][pillow]") {
+  const LatticeMesh lm = start_refinement(box_grid({8, 8, 8}, {8.0, 8.0, 8.0}));
+  // Cells x 1-3: pairing from 0 adds layer 0, from 1 adds layer 4; 4 cells either way
+  // (2 x 2 along y, z), the tie goes to 0.
+  const std::vector<char> odd = mark_region(lm, specs({"box:1-3,0-1,0-1"}));
+  ClosureReport cr;
+  const std::vector<char> closed = close_for_pillowing(lm, odd, true, cr);
+  CHECK(cr.marked == 12);
+  CHECK(cr.refined == 16);
+  REQUIRE(cr.steps.size() == 1);
+  CHECK(cr.steps[0].rule == "pairing");
+  CHECK(cr.steps[0].added == 4);
+  CHECK(closed[lm.hex_at({0, 1, 1}).idx()]);
+  CHECK_FALSE(closed[lm.hex_at({4, 1, 1}).idx()]);
+  CHECK_THROWS_WITH(close_for_pillowing(lm, odd, false, cr),
+                    Catch::Contains("cell 1,0,0 has no partner layer along x"));
+  // An L of whole layer pairs (0-3 x 0-3 x 0-1 minus 2-3 x 2-3 x 0-1) needs nothing: 24
+  // cells, not the 32 of its bounding box.
+  const std::vector<char> ell = mark_region(lm, specs({"box:0-3,0-1,0-1", "box:0-1,2-3,0-1"}));
+  const std::vector<char> ell_closed = close_for_pillowing(lm, ell, false, cr);
+  CHECK(cr.refined == 24);
+  CHECK(cr.steps.empty());
+  CHECK(ell_closed == ell);
+  // At the domain boundary a lone layer needs no partner: x 0-2 pairs from 1 (0 alone).
+  (void)close_for_pillowing(lm, mark_region(lm, specs({"box:0-2,0-1,0-1"})), false, cr);
+  CHECK(cr.refined == 12);
 }
