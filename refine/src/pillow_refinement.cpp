@@ -17,6 +17,7 @@
 // region's concave edges and corners where the three axes' pillows turn, it needs the
 // repair after each pillow (repair() below).
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include "hexdual/core/quality.hpp"
 #include "hexdual/core/smooth.hpp"
@@ -202,8 +203,17 @@ void pillow_region(const LatticeMesh& lm, std::span<const char> region, int laye
           double best = HUGE_VAL;
           for (int g = 0; g < hex::kFaces; ++g) {
             Vec3 gc{};
-            for (int k = 0; k < 4; ++k) gc += 0.25 * cp[static_cast<std::size_t>(hex::kFaceCorners[g][static_cast<std::size_t>(k)])];
-            const double d = norm(gc - c);
+            std::array<Vec3, 4> q{};
+            for (std::size_t k = 0; k < 4; ++k) {
+              q[k] = cp[static_cast<std::size_t>(hex::kFaceCorners[g][k])];
+              gc += 0.25 * q[k];
+            }
+            // Distance to the plane of the input face: the face lies in it. (The nearest
+            // face centre, used before, picks a neighbouring face for a small face near a
+            // cell edge once pillows have split the boundary, and pillowing a face of the
+            // wrong side left a hex of zero thickness on the domain boundary.)
+            const Vec3 n = cross(q[2] - q[0], q[3] - q[1]);
+            const double d = std::fabs(dot(c - gc, n)) / norm(n);
             if (d < best) best = d, side = g;
           }
           if (hex::face_axis(side) != a) continue;

@@ -265,8 +265,9 @@ TEST_CASE("pillowing unions of boxes: concave edges and corners kept, every regi
   // Most L, T and corner regions keep their concave edges (those not aligned to layer
   // pairs may be filled by pairing: a notch one layer thick inside the domain).
   CHECK(concave_kept >= kUnions / 3);
-  // The fallback is rare (measured: cases 5, 21, 96 and 112 of these 120; 2 of the first
-  // 24, the sanitizer builds' share).
+  // The fallback is rare (measured: cases 5 and 21 of these 120, both inside the first
+  // 24, the sanitizer builds' share; 96 and 112 too before boundary faces were given
+  // their side by plane).
   CHECK(fallbacks <= kUnions / 10 + 1);
 }
 

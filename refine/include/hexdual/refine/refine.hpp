@@ -100,9 +100,9 @@ ConformityReport check_refined(const HexMesh& result, std::span<const double> sc
 /// core's smoother, their nodes and their neighbours' only: at concave edges and corners
 /// the copies placed at half thickness make the hex inside the bend flat, and the
 /// back-off of flat copies leaves pillow hexes too thin for the next pillow's placement
-/// (pillow_refinement.cpp). Unions of boxes then pass the checks but for about 3 in 100
-/// (a zero-thickness pillow hex on the domain boundary); refine_grid falls back to
-/// closure's boxes for those. `pillows` counts the operations.
+/// (pillow_refinement.cpp). Unions of boxes then pass the checks but for about 1 in 100
+/// (inverted hexes the repair does not undo); refine_grid falls back to closure's boxes
+/// for those. `pillows` counts the operations.
 [[nodiscard]] LatticeMesh refine_by_pillowing(const LatticeMesh& lm, std::span<const char> region, int layers, int level,
                                               std::size_t& pillows);
 /// The same zone by zone (closure's boxes, transitions apart), each with its own parity.
