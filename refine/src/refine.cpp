@@ -210,9 +210,9 @@ RefineResult refine_grid(HexMesh grid, const RefineOptions& options, const std::
         std::size_t pillows = 0;
         LatticeMesh pillowed = refine_by_pillowing(lm, region, layers, level, pillows);
         // The cell-set result can still fail the checks (random unions of 2-4 boxes on
-        // grids up to 10^3: about 1 in 100, inverted hexes the repair does not undo, seen
-        // on grids two cells thick); then closure's boxes, whose pillows have no concave
-        // edge, are pillowed instead, and the closure report says so.
+        // grids up to 10^3: about 1 in 100, inverted hexes the repair does not undo);
+        // then closure's boxes, whose pillows have no concave edge, are pillowed
+        // instead, and the closure report says so.
         try {
           (void)check_refined(pillowed.mesh, scaled_jacobians(pillowed.mesh), kBallEuler, level);
         } catch (const RefineError& e) {

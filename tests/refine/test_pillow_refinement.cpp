@@ -237,7 +237,8 @@ TEST_CASE("pillowing unions of boxes: concave edges and corners kept, every regi
     const bool fell_back = !steps.empty() && steps.back().rule == "box";
     if (fell_back) {
       ++fallbacks;
-      UNSCOPED_INFO("case " << t << " fell back: " << steps.back().detail);
+      UNSCOPED_INFO("case " << t << " (" << d[0] << "x" << d[1] << "x" << d[2] << text << " " << method_name(m)
+                                 << ") fell back: " << steps.back().detail);
       continue;
     }
     CHECK(r.iterations[1].closure.refined == cr.refined);
