@@ -8,6 +8,7 @@
 #include <sstream>
 #include <string>
 #include <sys/wait.h>
+#include <unistd.h>
 
 namespace cli_test {
 
@@ -30,9 +31,11 @@ inline Run run(const std::string& args, const std::filesystem::path& dir) {
   return r;
 }
 
-/// An empty folder under the temporary directory, named after the test.
+/// An empty folder under the temporary directory, named after the test and the process
+/// (two test runs at once, e.g. in two clones, must not share it).
 inline std::filesystem::path scratch(const std::string& name) {
-  const std::filesystem::path d = std::filesystem::temp_directory_path() / ("hexdual_cli_" + name);
+  const std::filesystem::path d =
+      std::filesystem::temp_directory_path() / ("hexdual_cli_" + name + "_" + std::to_string(::getpid()));
   std::filesystem::remove_all(d);
   std::filesystem::create_directories(d);
   return d;

@@ -51,12 +51,6 @@ std::string cell_str(const HexCell& c) {
   return s + ")";
 }
 
-int corner_of(const HexCell& c, std::uint32_t v) {
-  for (int i = 0; i < 8; ++i)
-    if (c[i] == v) return i;
-  return -1;
-}
-
 /// Throws the TopologyError for the first bad id of cell h, if it has one.
 void check_cell(const HexCell& c, std::size_t h, std::size_t nv) {
   for (int i = 0; i < 8; ++i) {

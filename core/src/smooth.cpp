@@ -37,17 +37,6 @@ Vec3 unit(Vec3 v) {
   return n > 0 ? (1.0 / n) * v : v;
 }
 
-int corner_of(const HexCell& c, std::uint32_t v) {
-  for (int i = 0; i < 8; ++i)
-    if (c[i] == v) return i;
-  return -1;
-}
-
-int other_corner(int c, int axis) {
-  const int e = hex::kCornerEdges[c][axis];
-  return hex::kEdgeCorners[e][0] == c ? hex::kEdgeCorners[e][1] : hex::kEdgeCorners[e][0];
-}
-
 /// Two unit vectors spanning the plane normal to the unit vector n. For an axis normal
 /// they are exact axes (so sliding in x = 0 keeps x exactly 0).
 std::array<Vec3, 2> tangent_basis(Vec3 n) {
@@ -427,7 +416,7 @@ class Smoother {
       for (std::uint32_t h : mesh_.vertex_hexes(VertexId(v))) {
         const HexCell& c = cells_[h];
         const int cv = corner_of(c, v);
-        for (int a = 0; a < 3; ++a) out.push_back(c[other_corner(cv, a)]);
+        for (int a = 0; a < 3; ++a) out.push_back(c[hex::corner_along(cv, a)]);
       }
     } else {
       const Slide& s = slides_[slide_of_[v]];
@@ -480,7 +469,7 @@ class Smoother {
     for (std::uint32_t h : mesh_.vertex_hexes(VertexId(v))) {
       const HexCell& c = cells_[h];
       const int cv = corner_of(c, v);
-      for (int a = 0; a < 3; ++a) nb.push_back(c[other_corner(cv, a)]);
+      for (int a = 0; a < 3; ++a) nb.push_back(c[hex::corner_along(cv, a)]);
     }
     double len = 0;
     for (std::uint32_t w : nb) len += norm(pts_[w] - pts_[v]);

@@ -43,17 +43,6 @@ class VertexUnion {
   std::vector<std::uint32_t> size_;
 };
 
-int corner_of(const HexCell& c, std::uint32_t v) {
-  for (int i = 0; i < 8; ++i)
-    if (c[i] == v) return i;
-  return -1;
-}
-
-int other_corner(int c, int axis) {
-  const int e = hex::kCornerEdges[c][axis];
-  return hex::kEdgeCorners[e][0] == c ? hex::kEdgeCorners[e][1] : hex::kEdgeCorners[e][0];
-}
-
 std::string hf_name(HalfFaceId hf) {
   return "face " + std::to_string(local_face_of(hf)) + " of hex " + std::to_string(hex_of(hf).idx());
 }
@@ -310,7 +299,7 @@ SheetOpResult pillow_faces_impl(const HexMesh& mesh, const DualStructure* dual, 
     const HexCell& c = mesh.cell(hex_of(hf));
     const int axis = hex::face_axis(local_face_of(hf));
     for (VertexId v : fv) {
-      const Vec3 edge = mesh.point(VertexId(c[other_corner(corner_of(c, v.idx()), axis)])) - mesh.point(v);
+      const Vec3 edge = mesh.point(VertexId(c[hex::corner_along(corner_of(c, v.idx()), axis)])) - mesh.point(v);
       p_faces[copy_of[v.idx()] - nv].push_back({inward, edge});
     }
   }
@@ -331,7 +320,7 @@ SheetOpResult pillow_faces_impl(const HexMesh& mesh, const DualStructure* dual, 
       centroid += 0.125 * hc;
       ++n_set;
       for (int axis = 0; axis < 3; ++axis) {
-        edge_sum += norm(mesh.point(VertexId(c[other_corner(cv, axis)])) - pv);
+        edge_sum += norm(mesh.point(VertexId(c[hex::corner_along(cv, axis)])) - pv);
         ++n_edges;
         const HalfFaceId hf = half_face(HexId(h), hex::kCornerFaces[cv][axis]);
         if (mesh.is_boundary(hf) && !is_p[hf.idx()]) {
@@ -632,8 +621,8 @@ SheetOpResult collapse_chord(const HexMesh& mesh, const DualStructure& dual, Cho
     if (ca < 0 || cb < 0)  // cannot happen for a chord walk: its faces are shared
       throw SheetOpError(Reason::InvalidResult, op + ": chord walk lost its diagonal at hex " + std::to_string(h.idx()));
     uf.unite(va, vb);
-    va = cell[other_corner(ca, axis)];
-    vb = cell[other_corner(cb, axis)];
+    va = cell[hex::corner_along(ca, axis)];
+    vb = cell[hex::corner_along(cb, axis)];
     uf.unite(va, vb);
     dead[h.idx()] = 1;
   }

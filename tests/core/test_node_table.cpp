@@ -1,5 +1,6 @@
 // The thesis's template tables: node order, orientation, Table D-1's quality shape,
 // and the reader's errors.
+#include <unistd.h>
 #include <catch2/catch.hpp>
 
 #include <cmath>
@@ -68,7 +69,7 @@ std::size_t shared_faces(const Raw& r, int rot, int dir) {
 }
 
 std::string write_temp(const std::string& name, const std::string& text) {
-  const auto p = std::filesystem::temp_directory_path() / ("hexdual_test_" + name);
+  const auto p = std::filesystem::temp_directory_path() / ("hexdual_test_" + name + "_" + std::to_string(::getpid()));
   std::ofstream(p) << text;
   return p.string();
 }

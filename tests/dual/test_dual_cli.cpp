@@ -1,5 +1,6 @@
 // hexdual dual end to end: a grid written with write_mesh, the JSON report's keys and
 // counts, and --export-sheets.
+#include <unistd.h>
 #include <catch2/catch.hpp>
 #include <cstdio>
 #include <cstdlib>
@@ -24,7 +25,7 @@ std::string run(const std::string& cmd, int& status) {
 }  // namespace
 
 TEST_CASE("hexdual dual reports sheets and chords", "[dual][cli]") {
-  const auto dir = std::filesystem::temp_directory_path() / "hexdual-test-dual-cli";
+  const auto dir = std::filesystem::temp_directory_path() / ("hexdual-test-dual-cli-" + std::to_string(::getpid()));
   std::filesystem::remove_all(dir);
   std::filesystem::create_directories(dir);
   const std::string mesh = (dir / "grid.vtk").string();

@@ -1,5 +1,6 @@
 // OpenMesh surface views of sheets and of the boundary: counts against the dual's
 // classification, orientation and double covers, vertex splitting, export and re-import.
+#include <unistd.h>
 #include <OpenMesh/Core/IO/MeshIO.hh>
 
 #include <catch2/catch.hpp>
@@ -17,7 +18,7 @@ using namespace hexdual;
 namespace {
 
 std::filesystem::path temp_dir(const std::string& name) {
-  auto p = std::filesystem::temp_directory_path() / ("hexdual-test-surfaces-" + name);
+  auto p = std::filesystem::temp_directory_path() / ("hexdual-test-surfaces-" + name + "-" + std::to_string(::getpid()));
   std::filesystem::remove_all(p);
   std::filesystem::create_directories(p);
   return p;

@@ -247,7 +247,7 @@ def test_node_table_errors(tmp_path):
     assert e.value.line == 3
 
 
-def test_dem_and_terrain_grid():
+def test_dem_and_terrain_grid(tmp_path):
     p = os.path.join(EXAMPLES, "jacksboro_fault_dem.asc")
     dem = hexdual.read_dem(p)
     # The header: 403 columns, 344 rows; geographic (degrees).
@@ -260,9 +260,10 @@ def test_dem_and_terrain_grid():
     t = hexdual.grid_dem(dem, columns=(40, 34), layers=10)
     assert t.mesh.n_hexes == 40 * 34 * 10 and t.mesh.n_vertices == 41 * 35 * 11
     assert t.geographic and t.mesh.info()["structured"] == [40, 34, 10]
-    ref = cli_json("grid", "--dem", p, "--columns", "40x34", "--layers", "10", "-o", "/tmp/hexdual-pytest-dem.vtu")
+    out = str(tmp_path / "dem.vtu")  # not a fixed /tmp name: two test runs at once would share it
+    ref = cli_json("grid", "--dem", p, "--columns", "40x34", "--layers", "10", "-o", out)
     assert ref["hexes"] == t.mesh.n_hexes and math.isclose(ref["zmin"], t.zmin) and math.isclose(ref["base"], t.base)
-    np.testing.assert_array_equal(hexdual.read("/tmp/hexdual-pytest-dem.vtu").points, t.mesh.points)
+    np.testing.assert_array_equal(hexdual.read(out).points, t.mesh.points)
     assert hexdual.grid_dem(p, columns=(4, 4), layers=2).mesh.n_hexes == 32
     with pytest.raises(hexdual.Error):
         hexdual.grid_dem(dem, columns=(0, 4), layers=2)

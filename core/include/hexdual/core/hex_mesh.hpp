@@ -37,6 +37,13 @@ namespace hexdual {
 /// One hex as 8 vertex indices in VTK order.
 using HexCell = std::array<std::uint32_t, 8>;
 
+/// The corner (0-7) at which cell c holds vertex v, or -1.
+[[nodiscard]] constexpr int corner_of(const HexCell& c, std::uint32_t v) {
+  for (int i = 0; i < 8; ++i)
+    if (c[static_cast<std::size_t>(i)] == v) return i;
+  return -1;
+}
+
 /// One hex-local edge: hex and local edge 0..11.
 struct HexEdge {
   HexId hex;

@@ -140,6 +140,11 @@ inline constexpr auto kEdgeFaces = detail::make_edge_faces();
 inline constexpr auto kCornerEdges = detail::make_corner_edges();
 /// The face at each corner normal to each axis: kCornerFaces[c][axis].
 inline constexpr auto kCornerFaces = detail::make_corner_faces();
+/// The corner joined to corner c by its edge along `axis`.
+[[nodiscard]] constexpr int corner_along(int c, int axis) {
+  const auto& ec = kEdgeCorners[static_cast<std::size_t>(kCornerEdges[static_cast<std::size_t>(c)][static_cast<std::size_t>(axis)])];
+  return ec[0] == c ? ec[1] : ec[0];
+}
 
 /// The corner diagonally opposite c in the hex.
 [[nodiscard]] constexpr int opposite_corner(int c) {
