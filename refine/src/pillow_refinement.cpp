@@ -166,8 +166,10 @@ void pillow_region(const LatticeMesh& lm, std::span<const char> region, int laye
             }
           }
       }
+      // (Copies of the pair: clang 14 cannot capture structured bindings.)
+      const int lo = p0, hi = p1;
       auto in_pillow = [&](const Cell& c) {
-        return c[A] >= p0 && c[A] <= p1 &&
+        return c[A] >= lo && c[A] <= hi &&
                grown[static_cast<std::size_t>(c[B1]) + static_cast<std::size_t>(D[B1]) * static_cast<std::size_t>(c[B2])];
       };
       const auto src = source(mesh);

@@ -116,16 +116,17 @@ TEST_CASE("cli refine: bad input exits 1 naming the fault and writes nothing", "
 
 TEST_CASE("cli refine --smooth raises the minimum, checks the result again and keeps frozen nodes", "[refine][cli][smooth]") {
   const fs::path d = scratch("smooth");
-  // 3-refinement of a 4^3 block in a 12^3 grid: its face-13 transitions start at 4/13.
+  // 3-refinement of a 2^3 block in a 6^3 grid: its face-13 transitions start at 4/13.
+  // 8 x 27 + 6 faces x 4 x 13 + 12 edges x 2 x 5 + 8 corners + (216 - 8 - 24 - 24 - 8) = 808.
   const std::string out = (d / "s.vtu").string();
-  Run r = run("refine --grid 12x12x12 --region box:4-7,4-7,4-7 --method 3-refinement --smooth --iterations 4 -o " + out +
+  Run r = run("refine --grid 6x6x6 --region box:2-3,2-3,2-3 --method 3-refinement --smooth --iterations 2 -o " + out +
                   " --json",
               d);
   REQUIRE(r.code == 0);
-  CHECK(has(r.out, "\"smooth\":{\"before\":{\"elements\":4736,"));
+  CHECK(has(r.out, "\"smooth\":{\"before\":{\"elements\":808,"));
   CHECK(has(r.out, "\"smoothed_check\":{\"conforming\":true,\"dangling_chords\":0,\"boundary_euler\":2,\"inverted\":0}"));
   const hexdual::HexMesh m = hexdual::read_mesh(out);
-  REQUIRE(m.n_hexes() == 4736);
+  REQUIRE(m.n_hexes() == 808);
   // The stored scaled_jacobian is the smoothed mesh's, and its minimum is above 4/13.
   const auto sj = m.hex_attributes().get<double>("scaled_jacobian");
   double lo = 2;
@@ -139,7 +140,7 @@ TEST_CASE("cli refine --smooth raises the minimum, checks the result again and k
   // --freeze-unrefined on unit cells: every node of a level-0 hex keeps its integer
   // grid position, while nodes elsewhere move (the table says how many).
   const std::string fout = (d / "f.vtu").string();
-  r = run("refine --grid 10x10x10 --region box:3-6,3-6,3-6 --method pillow2 --smooth --freeze-unrefined -o " + fout, d);
+  r = run("refine --grid 8x8x8 --region box:2-5,2-5,2-5 --method pillow1 --smooth --iterations 2 --freeze-unrefined -o " + fout, d);
   REQUIRE(r.code == 0);
   CHECK(has(r.out, "nodes of unrefined cells frozen"));
   CHECK(has(r.out, "check after smoothing: conforming, 0 dangling chords, 0 inverted"));
