@@ -6,6 +6,7 @@
 
 #include <cmath>
 #include <map>
+#include <random>
 #include <string>
 #include <unordered_set>
 #include <vector>
@@ -84,6 +85,28 @@ inline std::vector<EdgeMask> measured_masks(const HexMesh& input, const HexMesh&
     }
   }
   return out;
+}
+
+/// A random grid of 1..max_side cells per axis and a random box of its cells (the grid's
+/// dims and the box as a region SPEC), for the baselines' property tests.
+struct RandomBox {
+  GridDims dims;
+  std::string spec;
+};
+inline RandomBox random_box(std::mt19937& rng, int max_side) {
+  auto pick = [&](int lo, int hi) { return std::uniform_int_distribution<int>(lo, hi)(rng); };
+  RandomBox b;
+  b.dims = {pick(1, max_side), pick(1, max_side), pick(1, max_side)};
+  b.spec = "box:";
+  for (int a = 0; a < 3; ++a) {
+    const int lo = pick(0, b.dims[static_cast<std::size_t>(a)] - 1);
+    const int hi = pick(lo, b.dims[static_cast<std::size_t>(a)] - 1);
+    if (a > 0) b.spec += ',';
+    b.spec += std::to_string(lo);
+    b.spec += '-';
+    b.spec += std::to_string(hi);
+  }
+  return b;
 }
 
 }  // namespace rfx

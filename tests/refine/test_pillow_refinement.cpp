@@ -67,15 +67,9 @@ TEST_CASE("pillowing baseline: a hand count for an L (one concave edge)", "[refi
 TEST_CASE("pillowing baseline: random boxes, one and two transition layers, pass the checks", "[refine][pillow][property]") {
   std::mt19937 rng(5);
   for (int t = 0; t < 40; ++t) {
-    auto pick = [&](int lo, int hi) { return std::uniform_int_distribution<int>(lo, hi)(rng); };
-    const GridDims d{pick(1, 8), pick(1, 8), pick(1, 8)};
-    Cell lo{}, hi{};
-    for (int a = 0; a < 3; ++a) {
-      lo[a] = pick(0, d[a] - 1);
-      hi[a] = pick(lo[a], d[a] - 1);
-    }
-    const std::string box = "box:" + std::to_string(lo[0]) + "-" + std::to_string(hi[0]) + "," + std::to_string(lo[1]) +
-                            "-" + std::to_string(hi[1]) + "," + std::to_string(lo[2]) + "-" + std::to_string(hi[2]);
+    const RandomBox rb = random_box(rng, 8);
+    const GridDims d = rb.dims;
+    const std::string& box = rb.spec;
     const Method m = t % 2 ? Method::Pillow2 : Method::Pillow1;
     INFO(d[0] << "x" << d[1] << "x" << d[2] << " " << box << " " << method_name(m));
     const RefineResult r = pillowed(d, box.c_str(), m);  // the dual/ checks run inside

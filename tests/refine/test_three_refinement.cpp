@@ -46,15 +46,9 @@ TEST_CASE("3-refinement's minimum is 4/13, 2-refinement's 1/sqrt 3, on the same 
 TEST_CASE("3-refinement of random boxes passes the dual checks, volumes kept", "[refine][three][property]") {
   std::mt19937 rng(3);
   for (int t = 0; t < 60; ++t) {
-    auto pick = [&](int lo, int hi) { return std::uniform_int_distribution<int>(lo, hi)(rng); };
-    const GridDims d{pick(1, 9), pick(1, 9), pick(1, 9)};
-    Cell lo{}, hi{};
-    for (int a = 0; a < 3; ++a) {
-      lo[a] = pick(0, d[a] - 1);
-      hi[a] = pick(lo[a], d[a] - 1);
-    }
-    const std::string box = "box:" + std::to_string(lo[0]) + "-" + std::to_string(hi[0]) + "," + std::to_string(lo[1]) +
-                            "-" + std::to_string(hi[1]) + "," + std::to_string(lo[2]) + "-" + std::to_string(hi[2]);
+    const RandomBox rb = random_box(rng, 9);
+    const GridDims d = rb.dims;
+    const std::string& box = rb.spec;
     INFO(d[0] << "x" << d[1] << "x" << d[2] << " " << box);
     RefineOptions o;
     o.regions = {parse_region(box)};
