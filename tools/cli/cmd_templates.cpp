@@ -115,11 +115,14 @@ int run_list(const Args& args) {
   return 0;
 }
 
-int export_block(const Args& args, const templates::BlockTemplate& t, const std::string& out,
-                 const std::optional<std::string>& format) {
+/// Writes a library or block template: in its own .tmpl text (`save`, for OUT.tmpl or
+/// --format tmpl), else as a mesh with its scaled Jacobian; --json names what was written.
+template <class Tmpl, class Save>
+int export_template(const Args& args, const Tmpl& t, const std::string& out, const std::optional<std::string>& format,
+                    Save save) {
   const bool tmpl = format ? *format == "tmpl" : out.size() >= 5 && out.compare(out.size() - 5, 5, ".tmpl") == 0;
   if (tmpl) {
-    templates::save_block_template(t, out);
+    save(t, out);
   } else {
     HexMesh mesh = t.mesh();
     store_scaled_jacobian(mesh);
@@ -265,30 +268,16 @@ int run_export(const Args& args) {
   const auto format = args.get("format");
   if (!t) {
     if (const templates::BlockTemplate* b = templates::find_block_template(templates::block_library(), name))
-      return export_block(args, *b, out, format);
+      return export_template(args, *b, out, format, [](const templates::BlockTemplate& x, const std::string& o) {
+        templates::save_block_template(x, o);
+      });
     std::string names;
     for (const auto& x : lib) names += (names.empty() ? "" : ", ") + x.name;
     for (const auto& x : templates::block_library()) names += ", " + x.name;
     throw Error("no template named '" + name + "' (library: " + names + ")");
   }
-  const bool tmpl = format ? *format == "tmpl" : out.size() >= 5 && out.compare(out.size() - 5, 5, ".tmpl") == 0;
-  if (tmpl) {
-    templates::save_template(*t, out);
-  } else {
-    HexMesh mesh = t->mesh();
-    store_scaled_jacobian(mesh);
-    WriteOptions opt;
-    if (format) opt.format = format_from_name(*format);
-    opt.binary = args.has("binary");
-    write_mesh(mesh, out, opt);
-  }
-  if (args.has("json")) {
-    Json j;
-    j.begin_object().key("name").value(t->name).key("output").value(out).key("hexes").value(t->hexes.size());
-    j.key("vertices").value(t->points.size()).end_object();
-    std::cout << j.str() << '\n';
-  }
-  return 0;
+  return export_template(args, *t, out, format,
+                         [](const templates::Template& x, const std::string& o) { templates::save_template(x, o); });
 }
 
 int run_templates(int argc, char** argv) {
