@@ -7,6 +7,8 @@
 // centre (the parent hex itself). Two parents sharing that entity make the same node, so
 // the welding is exact and needs no search: one array per entity kind.
 #include <algorithm>
+#include <cmath>
+#include <unordered_map>
 
 #include "hexdual/core/detail/huge_alloc.hpp"
 #include "hexdual/core/error.hpp"
@@ -98,6 +100,114 @@ const std::array<PlacementNodes, 4096>& all_nodes() {
   return table;
 }
 
+/// Places the block templates of a plan (concave zones). A block point on the half
+/// lattice of its cells welds like a one-hex template's (the parent cell's vertex, edge,
+/// face; a cell centre is the block's own); a point inside a face the block shares with
+/// the next block along its concave edge welds by (edge, lattice plane, template point),
+/// which the mirrored neighbour has at the same place; any other point is the block's own.
+/// Positions: the trilinear map of the cell the point lies in.
+class BlockWelder {
+ public:
+  BlockWelder(const LatticeMesh& lm, const RefinementPlan& plan, std::vector<Vec3>& points, std::vector<HexCell>& cells,
+              detail::BigVector<std::uint32_t>& parent, detail::BigVector<std::int32_t>& tmpl_id, std::vector<Cell>& out_cell,
+              detail::BigVector<std::uint32_t>& node_of_edge, detail::BigVector<std::uint32_t>& node_of_face,
+              std::vector<std::pair<std::uint32_t, Vec3>>* origins)
+      : lm_(lm), plan_(plan), points_(points), cells_(cells), parent_(parent), tmpl_id_(tmpl_id), out_cell_(out_cell),
+        node_of_edge_(node_of_edge), node_of_face_(node_of_face), origins_(origins), done_(plan.blocks.size(), 0) {}
+
+  void place(std::size_t b) {
+    if (done_[b]) return;
+    done_[b] = 1;
+    const BlockPlacement& bp = plan_.blocks[b];
+    const templates::BlockTemplate& t = *bp.tmpl;
+    const HexMesh& in = lm_.mesh;
+    CellBox cellbox{lm_.cell[bp.hexes.front()], lm_.cell[bp.hexes.front()]};
+    for (std::uint32_t h : bp.hexes) cellbox = cellbox.joined(CellBox{lm_.cell[h], lm_.cell[h]});
+    std::vector<std::uint32_t> ids(t.points.size());
+    std::vector<std::uint32_t> home(t.points.size());  // the cell each point lies in
+    for (std::size_t i = 0; i < t.points.size(); ++i) {
+      const Vec3& q = t.points[i];
+      Vec3 L{};
+      for (std::size_t k = 0; k < 3; ++k)
+        L[bp.axis[k]] = bp.origin[static_cast<std::size_t>(bp.axis[k])] + bp.sign[k] * q[static_cast<int>(k)];
+      Cell c{};
+      Vec3 local{};
+      bool half = true;
+      templates::LatticePoint hq{};
+      for (int a = 0; a < 3; ++a) {
+        c[a] = std::clamp(static_cast<std::int32_t>(std::floor(L[a])), cellbox.lo[a], cellbox.hi[a]);
+        local[a] = L[a] - c[a];
+        const double twice = 2 * local[a];
+        hq[static_cast<std::size_t>(a)] = static_cast<int>(std::lround(twice));
+        if (std::abs(twice - hq[static_cast<std::size_t>(a)]) > 1e-9) half = false;
+      }
+      const HexId h = lm_.hex_at(c);
+      home[i] = h.idx();
+      std::uint32_t* slot = nullptr;
+      std::uint32_t own = kInvalidIndex;
+      if (half) {
+        const NodeRef r = classify(hq);
+        switch (r.on) {
+          case On::Corner: ids[i] = in.cell(h)[static_cast<std::size_t>(r.local)]; continue;
+          case On::Edge: slot = &node_of_edge_[in.edge(h, r.local).idx()]; break;
+          case On::Face: slot = &node_of_face_[in.face(h, r.local).idx()]; break;
+          case On::Centre: slot = &own; break;
+        }
+      } else if (std::abs(q[1]) < 1e-12 || std::abs(q[1] - t.block[1]) < 1e-12) {
+        const auto plane = static_cast<std::uint64_t>(std::lround(L[bp.axis[1]]));
+        const std::uint64_t key = (static_cast<std::uint64_t>(bp.edge) << 40) | (plane << 16) | i;
+        slot = &shared_.try_emplace(key, kInvalidIndex).first->second;
+      } else {
+        slot = &own;
+      }
+      if (*slot == kInvalidIndex) {
+        *slot = static_cast<std::uint32_t>(points_.size());
+        points_.push_back(trilinear(in.hex_points(h), local));
+        if (origins_) origins_->emplace_back(h.idx(), local);
+      }
+      ids[i] = *slot;
+    }
+    // The map's orientation: a mirror image needs its hexes' corners reordered.
+    int det_sign = bp.sign[0] * bp.sign[1] * bp.sign[2];
+    for (int x = 0; x < 3; ++x)
+      for (int y = x + 1; y < 3; ++y)
+        if (bp.axis[static_cast<std::size_t>(x)] > bp.axis[static_cast<std::size_t>(y)]) det_sign = -det_sign;
+    const auto lib_size = static_cast<std::int32_t>(templates::default_library().size());
+    for (const HexCell& tc : t.hexes) {
+      HexCell out{};
+      for (std::size_t k = 0; k < 8; ++k) out[k] = ids[tc[k]];
+      if (det_sign < 0) out = {out[0], out[3], out[2], out[1], out[4], out[7], out[6], out[5]};
+      // Its parent: the cell holding its centroid.
+      Vec3 centroid{};
+      for (auto vtx : tc) centroid = centroid + t.points[vtx];
+      centroid = centroid * 0.125;
+      Cell c{};
+      for (std::size_t k = 0; k < 3; ++k) {
+        const double L = bp.origin[static_cast<std::size_t>(bp.axis[k])] + bp.sign[k] * centroid[static_cast<int>(k)];
+        c[bp.axis[k]] = std::clamp(static_cast<std::int32_t>(std::floor(L)), cellbox.lo[bp.axis[k]], cellbox.hi[bp.axis[k]]);
+      }
+      cells_.push_back(out);
+      parent_.push_back(lm_.hex_at(c).idx());
+      tmpl_id_.push_back(lib_size + static_cast<std::int32_t>(bp.library_index));
+      out_cell_.push_back({kNoCell, kNoCell, kNoCell});
+    }
+  }
+
+ private:
+  const LatticeMesh& lm_;
+  const RefinementPlan& plan_;
+  std::vector<Vec3>& points_;
+  std::vector<HexCell>& cells_;
+  detail::BigVector<std::uint32_t>& parent_;
+  detail::BigVector<std::int32_t>& tmpl_id_;
+  std::vector<Cell>& out_cell_;
+  detail::BigVector<std::uint32_t>& node_of_edge_;
+  detail::BigVector<std::uint32_t>& node_of_face_;
+  std::vector<std::pair<std::uint32_t, Vec3>>* origins_;
+  std::vector<char> done_;
+  std::unordered_map<std::uint64_t, std::uint32_t> shared_;
+};
+
 }  // namespace
 
 AttributeSet impl::carry_hex_attributes(const AttributeSet& in, std::span<const std::uint32_t> parent,
@@ -166,9 +276,15 @@ RefinedCells instantiate_cells(const LatticeMesh& lm, const RefinementPlan& plan
 
   const auto& nodes = all_nodes();
   std::vector<std::uint32_t> ids;
+  BlockWelder blocks(lm, plan, points, cells, parent, tmpl_id, out_cell, node_of_edge, node_of_face,
+                     vertex_attrs ? &new_node_origin : nullptr);
   for (std::uint32_t h = 0; h < nh; ++h) {
     const EdgeMask m = plan.mask[h];
     const HexId hid(h);
+    if (!plan.block_of.empty() && plan.block_of[h] >= 0) {
+      blocks.place(static_cast<std::size_t>(plan.block_of[h]));  // once per block, at its first cell
+      continue;
+    }
     if (m == 0) {
       cells.push_back(in.cell(hid));
       parent.push_back(h);

@@ -19,6 +19,9 @@
 #include "hexdual/core/quality.hpp"
 #include "hexdual/refine/plan.hpp"
 
+#include "concave.hpp"
+#include "marker.hpp"
+
 namespace hexdual::refine {
 
 const templates::PlacementTable& refinement_table() {
@@ -53,94 +56,11 @@ std::array<int, 3> parse_order(const std::string& text) {
 
 namespace {
 
-constexpr const char* kAxisName[3] = {"x", "y", "z"};
-
-std::string cell_str(const Cell& c) {
-  return std::to_string(c[0]) + "," + std::to_string(c[1]) + "," + std::to_string(c[2]);
-}
-
-/// Minimum scaled Jacobian of each library template on the unit cube (index = library index).
-const std::vector<double>& template_quality() {
-  static const std::vector<double> q = [] {
-    std::vector<double> out;
-    for (const templates::Template& t : templates::default_library()) out.push_back(quality_table(t.mesh()).min);
-    return out;
-  }();
-  return q;
-}
-
-std::size_t library_index(const templates::Template* t) {
-  static const templates::Template* const first = templates::default_library().data();
-  return static_cast<std::size_t>(t - first);
-}
-
-/// Split-edge bookkeeping shared by the zones of one plan.
-class Marker {
- public:
-  Marker(const LatticeMesh& lm, std::vector<PlanProblem>* conflicts)
-      : lm_(lm), owner_(lm.mesh.n_edges(), 0), vstamp_(lm.mesh.n_vertices(), 0), hstamp_(lm.mesh.n_hexes(), 0),
-        conflicts_(conflicts) {}
-
-  static std::uint32_t token(std::size_t zone, int axis) { return static_cast<std::uint32_t>(zone * 4 + static_cast<std::size_t>(axis) + 1); }
-
-  /// Marks local edge e of hex h as split by `owner`.
-  void mark(HexId h, int e, std::uint32_t owner) {
-    const std::uint32_t id = lm_.mesh.edge(h, e).idx();
-    std::uint32_t& o = owner_[id];
-    if (o == 0) {
-      o = owner;
-      touched_.push_back(id);
-      first_hex_.push_back(h.idx());
-      first_corner_.push_back(static_cast<std::uint8_t>(hex::kEdgeCorners[e][0]));
-    } else if (o != owner && conflicts_) {
-      const auto ev = lm_.mesh.edge_vertices(EdgeId(id));
-      conflicts_->push_back({"two families",
-                             "edge " + std::to_string(id) + " (vertices " + std::to_string(ev[0].idx()) + "-" +
-                                 std::to_string(ev[1].idx()) + ", local edge " + std::to_string(e) + " of hex " +
-                                 std::to_string(h.idx()) + where(h) + ")",
-                             "split by family " + name(o) + " and by family " + name(owner)});
-    }
-  }
-  [[nodiscard]] bool split(HexId h, int e) const { return owner_[lm_.mesh.edge(h, e).idx()] != 0; }
-
-  /// Clears every mark made since `from` (touched-list position).
-  void unmark(std::size_t from) {
-    for (std::size_t i = from; i < touched_.size(); ++i) owner_[touched_[i]] = 0;
-    touched_.resize(from);
-    first_hex_.resize(from);
-    first_corner_.resize(from);
-  }
-  [[nodiscard]] std::size_t n_touched() const { return touched_.size(); }
-  [[nodiscard]] std::uint32_t touched_hex(std::size_t i) const { return first_hex_[i]; }
-  [[nodiscard]] std::uint32_t touched_edge(std::size_t i) const { return touched_[i]; }
-  /// An end vertex of touched edge i (every hex holding the edge holds it).
-  [[nodiscard]] VertexId touched_vertex(std::size_t i) const { return lm_.mesh.vertex(HexId(first_hex_[i]), first_corner_[i]); }
-
-  std::uint32_t new_stamp() { return ++stamp_; }
-  detail::BigVector<std::uint32_t>& vstamp() { return vstamp_; }
-  detail::BigVector<std::uint32_t>& hstamp() { return hstamp_; }
-
-  std::string where(HexId h) const {
-    const Cell& c = lm_.cell[h.idx()];
-    return c[0] == kNoCell ? std::string() : ", cell " + cell_str(c);
-  }
-  static std::string name(std::uint32_t owner) {
-    const std::uint32_t t = owner - 1;
-    return std::string(kAxisName[t % 4]) + " of zone " + std::to_string(t / 4);
-  }
-
- private:
-  const LatticeMesh& lm_;
-  // Per mesh entity, so allocated with huge pages (first touches of fresh 4 KiB pages
-  // cost as much as the planning itself on a virtual machine).
-  detail::BigVector<std::uint32_t> owner_;
-  std::vector<std::uint32_t> touched_;
-  std::vector<std::uint32_t> first_hex_;      // a hex holding each touched edge
-  std::vector<std::uint8_t> first_corner_;    // and the corner of that hex at one of its ends
-  detail::BigVector<std::uint32_t> vstamp_, hstamp_;
-  std::uint32_t stamp_ = 0;
-  std::vector<PlanProblem>* conflicts_;
-};
+using impl::cell_str;
+using impl::kAxisName;
+using impl::library_index;
+using impl::Marker;
+using impl::template_quality;
 
 /// The pairing of family axis f's planes lo..hi+1 of the URZ as a 2-colouring: planes in
 /// a path, each interior end plane joined to a vertex standing for "on" (so it is off).
@@ -420,6 +340,11 @@ constexpr std::array<std::array<int, 3>, 6> kOrders{{{0, 1, 2}, {0, 2, 1}, {1, 0
 }  // namespace
 
 RefinementPlan plan_refinement(const LatticeMesh& lm, std::span<const CellBox> zones, const PlanOptions& options) {
+  return plan_refinement(lm, zones, {}, options);
+}
+
+RefinementPlan plan_refinement(const LatticeMesh& lm, std::span<const CellBox> zones,
+                               std::span<const ConcaveRegion> concave, const PlanOptions& options) {
   RefinementPlan plan;
   plan.resolution = lm.resolution;
   plan.dims = lm.dims();
@@ -488,17 +413,84 @@ RefinementPlan plan_refinement(const LatticeMesh& lm, std::span<const CellBox> z
     }
     plan.zones.push_back(std::move(r.zone));
   }
+  // Concave zones (concave.cpp): family e = the concave edges' axis first; of the two
+  // orders that allow, the one with fewer hexes, then the better template quality.
+  std::vector<std::uint32_t> block_cells;
+  std::uint32_t next_edge = 0;
+  for (std::size_t ci = 0; ci < concave.size(); ++ci) {
+    const ConcaveRegion& reg = concave[ci];
+    const std::size_t zi = zones.size() + ci;
+    const int e = reg.axis, a = (e + 1) % 3, b = (e + 2) % 3;
+    std::vector<std::array<int, 3>> orders{{e, std::min(a, b), std::max(a, b)}, {e, std::max(a, b), std::min(a, b)}};
+    if (options.order) orders = {*options.order};
+    std::array<int, 3> best = orders.front();
+    std::vector<Zone::Tried> tried_here;
+    if (orders.size() > 1) {
+      Marker trial(lm, nullptr);
+      std::size_t best_hexes = std::numeric_limits<std::size_t>::max();
+      double best_q = -1;
+      for (const auto& o : orders) {
+        const std::size_t mark0 = trial.n_touched();
+        const impl::ConcavePlan r = impl::plan_concave_zone(lm, reg, zi, o, trial, next_edge);
+        trial.unmark(mark0);
+        tried_here.push_back({o, r.hexes, r.min_quality});
+        if (r.hexes < best_hexes || (r.hexes == best_hexes && r.min_quality > best_q + 1e-12)) {
+          best_hexes = r.hexes;
+          best_q = r.min_quality;
+          best = o;
+        }
+      }
+    }
+    impl::ConcavePlan r = impl::plan_concave_zone(lm, reg, zi, best, mk, next_edge);
+    next_edge += static_cast<std::uint32_t>(r.zone.concave_edges);
+    r.zone.tried = std::move(tried_here);
+    for (PlanProblem& pr : r.problems) plan.conflicts.push_back(std::move(pr));
+    for (BlockPlacement& bp : r.blocks) plan.blocks.push_back(std::move(bp));
+    block_cells.insert(block_cells.end(), r.block_cells.begin(), r.block_cells.end());
+    plan.zones.push_back(std::move(r.zone));
+  }
+  if (!plan.blocks.empty()) {
+    plan.block_of.assign(lm.mesh.n_hexes(), -1);
+    plan.block_uses.assign(templates::block_library().size(), 0);
+    for (std::size_t bi = 0; bi < plan.blocks.size(); ++bi) {
+      for (std::uint32_t h : plan.blocks[bi].hexes) plan.block_of[h] = static_cast<std::int32_t>(bi);
+      ++plan.block_uses[plan.blocks[bi].library_index];
+    }
+    // Two families meet inside the blocks (that is why they are there): those edges are
+    // the template's business, not conflicts. An edge on a hex outside the blocks stays one.
+    std::vector<char> drop(plan.conflicts.size(), 0);
+    for (const auto& [index, edge] : mk.conflict_edges()) {
+      const auto ev = lm.mesh.edge_vertices(EdgeId(edge));
+      bool outside = false;
+      for (std::uint32_t hh : lm.mesh.vertex_hexes(ev[0])) {
+        if (plan.block_of[hh] >= 0) continue;
+        for (int le = 0; le < hex::kEdges && !outside; ++le)
+          if (lm.mesh.edge(HexId(hh), le).idx() == edge) outside = true;
+      }
+      if (!outside) drop[index] = 1;
+    }
+    std::vector<PlanProblem> kept;
+    for (std::size_t i = 0; i < plan.conflicts.size(); ++i)
+      if (!drop[i]) kept.push_back(std::move(plan.conflicts[i]));
+    plan.conflicts = std::move(kept);
+  }
   // Masks: URZ cells all 12 edges; then every hex around a touched edge, from the marks
-  // of all zones together.
+  // of all zones together (a block's cells keep mask 0: the block replaces them).
   for (const CellBox& b : zones)
     for (int k = b.lo[2]; k <= b.hi[2]; ++k)
       for (int j = b.lo[1]; j <= b.hi[1]; ++j)
         for (int i = b.lo[0]; i <= b.hi[0]; ++i) plan.mask[lm.hex_at({i, j, k}).idx()] = kAllEdges;
+  for (const ConcaveRegion& reg : concave)
+    for (const CellBox& b : reg.parts)
+      for (int k = b.lo[2]; k <= b.hi[2]; ++k)
+        for (int j = b.lo[1]; j <= b.hi[1]; ++j)
+          for (int i = b.lo[0]; i <= b.hi[0]; ++i) plan.mask[lm.hex_at({i, j, k}).idx()] = kAllEdges;
   const std::uint32_t done = mk.new_stamp();
   auto& seen = mk.hstamp();
   for (std::size_t t = 0; t < mk.n_touched(); ++t) {
     for (std::uint32_t hh : lm.mesh.vertex_hexes(mk.touched_vertex(t))) {
       if (seen[hh] == done || plan.mask[hh] == kAllEdges) continue;
+      if (!plan.block_of.empty() && plan.block_of[hh] >= 0) continue;
       seen[hh] = done;
       EdgeMask m = 0;
       for (int e = 0; e < hex::kEdges; ++e)
@@ -509,7 +501,8 @@ RefinementPlan plan_refinement(const LatticeMesh& lm, std::span<const CellBox> z
   for (std::size_t h = 0; h < plan.mask.size(); ++h) {
     const EdgeMask m = plan.mask[h];
     if (m == 0) {
-      ++plan.output_hexes;
+      if (plan.block_of.empty() || plan.block_of[h] < 0) ++plan.output_hexes;
+      else ++plan.refined_hexes;
       continue;
     }
     ++plan.refined_hexes;
@@ -518,6 +511,7 @@ RefinementPlan plan_refinement(const LatticeMesh& lm, std::span<const CellBox> z
       ++plan.template_uses[library_index(p->tmpl)];
     }
   }
+  for (const BlockPlacement& bp : plan.blocks) plan.output_hexes += bp.tmpl->hexes.size();
   return plan;
 }
 
@@ -540,6 +534,7 @@ std::vector<PlanProblem> validate_plan(const LatticeMesh& lm, const RefinementPl
   const GridDims D = plan.dims;
   for (const Zone& z : plan.zones)
     for (const SheetFamily& f : z.families) {
+      if (!z.parts.empty()) break;  // a concave zone: its pairing is checked as it is planned
       const int lo = z.urz.lo[f.axis];
       auto on = [&](int plane) {
         const int i = plane - lo;

@@ -49,6 +49,7 @@
 #include <vector>
 
 #include "hexdual/refine/lattice.hpp"
+#include "hexdual/templates/block.hpp"
 #include "hexdual/templates/library.hpp"
 
 namespace hexdual::refine {
@@ -130,9 +131,14 @@ struct SheetFamily {
   std::vector<char> on;
 };
 
-/// One zone: a URZ box with its three families.
+/// One zone: a URZ box with its three families, or a concave union of boxes (parts).
 struct Zone {
-  CellBox urz;
+  CellBox urz;  ///< the URZ box; for a concave zone the parts' bounding box
+  /// A concave zone (concave.hpp): the disjoint boxes whose union is the URZ (empty for a
+  /// box zone), the axis its concave edges run along, and how many there are.
+  std::vector<CellBox> parts;
+  int concave_axis = -1;
+  std::size_t concave_edges = 0;
   std::array<int, 3> order{0, 1, 2};  ///< axes of f1, f2, f3
   std::array<SheetFamily, 3> families;  ///< in order: families[0] is f1
   std::size_t output_hexes = 0;  ///< hexes the zone's templates make (URZ and transition)
@@ -162,6 +168,20 @@ struct PlanOptions {
   std::optional<std::array<int, 3>> order;
 };
 
+/// A block template placed over several cells: template point q (block units) lies at
+/// lattice position origin[axis[t]] + sign[t] * q[t] along lattice axis axis[t].
+struct BlockPlacement {
+  const templates::BlockTemplate* tmpl = nullptr;  ///< as fitted to the half lattice
+  std::size_t library_index = 0;                   ///< in templates::block_library()
+  std::array<int, 3> axis{0, 1, 2};
+  std::array<int, 3> sign{1, 1, 1};
+  Cell origin{0, 0, 0};
+  std::vector<std::uint32_t> hexes;  ///< the cells it replaces
+  /// Its concave edge (one per run of blocks along an edge): with the lattice plane, the
+  /// key of the nodes inside the faces it shares with its neighbours along the edge.
+  std::uint32_t edge = 0;
+};
+
 /// The plan: zones, their sheets, and from them each hex's split-edge mask.
 struct RefinementPlan {
   int resolution = 0;
@@ -174,15 +194,33 @@ struct RefinementPlan {
   std::vector<std::size_t> template_uses;
   /// Edges split by two families, found while marking (reported by validate_plan).
   std::vector<PlanProblem> conflicts;
+  /// Block templates (concave zones): their placements, per hex the placement replacing
+  /// it (-1: none; empty when there is no block), per block library template its uses.
+  std::vector<BlockPlacement> blocks;
+  std::vector<std::int32_t> block_of;
+  std::vector<std::size_t> block_uses;
 
   /// The placement of hex h (nullptr for an unchanged hex or an unfillable mask).
   [[nodiscard]] const templates::Placement* placement(HexId h) const;
+};
+
+/// A URZ that is a union of boxes with two-concave edges, all along `axis`: a prism
+/// through the whole domain along axis (every cell's column along it is in the URZ) whose
+/// cross-section has concave corners. concave.hpp says how it is planned.
+struct ConcaveRegion {
+  int axis = 0;
+  std::vector<CellBox> parts;  ///< disjoint boxes, their union the URZ
 };
 
 /// Plans the zones (close_region's boxes) on lm. Never throws for an unplannable mask:
 /// validate_plan reports it. Throws Error for zones outside the finest lattice.
 [[nodiscard]] RefinementPlan plan_refinement(const LatticeMesh& lm, std::span<const CellBox> zones,
                                              const PlanOptions& options = {});
+/// The same with concave zones after the boxes (their zone indices follow the boxes').
+/// A concave zone that cannot be planned is reported by validate_plan with rule
+/// "concave" and where = "concave zone N".
+[[nodiscard]] RefinementPlan plan_refinement(const LatticeMesh& lm, std::span<const CellBox> zones,
+                                             std::span<const ConcaveRegion> concave, const PlanOptions& options = {});
 
 /// Checks a plan before any hex is replaced: every mask filled by a library template;
 /// no edge split by two families; every piece paired through a row or with the domain

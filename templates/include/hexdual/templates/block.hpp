@@ -70,6 +70,15 @@ struct BlockTemplate {
 /// with Euler characteristic 2, no hanging node (dual/ check_conformity).
 [[nodiscard]] std::vector<std::string> check_block_template(const BlockTemplate& t);
 
+/// The template with the nodes on its block faces normal to the axes in `snap` moved onto
+/// the half lattice of its coarse cells (the positions where the one-hex templates a-f
+/// put their nodes, so that it welds exactly to them), and every other node not in
+/// `known` completed again from those (complete.hpp). A node inside a box edge keeps its
+/// order along the edge; one inside a face goes to the nearest half-lattice point. Throws
+/// Error when the nodes do not fit (an edge with more nodes than half-lattice positions,
+/// two nodes snapped to one point).
+[[nodiscard]] BlockTemplate fit_to_half_lattice(const BlockTemplate& t, std::array<bool, 3> snap);
+
 /// Parses the text form (`source` names it in errors); throws ParseError (source:line)
 /// for syntax errors and for a template that fails check_block_template.
 [[nodiscard]] BlockTemplate parse_block_template(std::string_view text, const std::string& source);

@@ -1,0 +1,36 @@
+// Internal to refine/: planning a concave zone (plan.hpp: ConcaveRegion), used by
+// plan_refinement. concave.cpp gives the rule.
+#pragma once
+
+#include <array>
+#include <vector>
+
+#include "hexdual/refine/plan.hpp"
+
+#include "marker.hpp"
+
+namespace hexdual::refine::impl {
+
+struct ConcavePlan {
+  Zone zone;
+  std::vector<BlockPlacement> blocks;
+  std::vector<std::uint32_t> block_cells;  ///< the hexes the blocks replace
+  std::vector<PlanProblem> problems;       ///< empty: the zone can be built
+  std::size_t hexes = 0;                   ///< output hexes (SIZE_MAX when a problem)
+  double min_quality = 1;                  ///< lowest template quality on the unit cube
+};
+
+/// Marks the sheets of concave zone `zone_index` (plan.hpp's box rule on cell sets) with
+/// the family order `order` (order[0] must be region.axis) in `mk`, and places the
+/// two-concave template along its concave edges. `first_edge` numbers its concave edges
+/// (BlockPlacement::edge).
+[[nodiscard]] ConcavePlan plan_concave_zone(const LatticeMesh& lm, const ConcaveRegion& region, std::size_t zone_index,
+                                            const std::array<int, 3>& order, Marker& mk, std::uint32_t first_edge);
+
+/// The two-concave template as placed: the library's, fitted to the half lattice on its
+/// faces across the edge (block.hpp: fit_to_half_lattice), made once.
+[[nodiscard]] const templates::BlockTemplate& placed_two_concave();
+/// Its index in templates::block_library().
+[[nodiscard]] std::size_t two_concave_index();
+
+}  // namespace hexdual::refine::impl
