@@ -2,6 +2,7 @@
 // (plan.hpp: the rules "box", "merge", "pairing", "fine cells").
 #include <algorithm>
 #include <deque>
+#include <optional>
 
 #include "hexdual/refine/plan.hpp"
 
@@ -18,7 +19,9 @@ std::string cell_str(const Cell& c) {
 // 6-connected components of the marked cells, as bounding boxes with their cell counts.
 // (Boxes closer than their transition zones merge afterwards, so diagonal contact needs
 // no 26-connectivity here.)
-std::vector<std::pair<CellBox, std::size_t>> components(const LatticeMesh& lm, std::span<const char> marked) {
+// With `cells`, also each component's hexes.
+std::vector<std::pair<CellBox, std::size_t>> components(const LatticeMesh& lm, std::span<const char> marked,
+                                                         std::vector<std::vector<std::uint32_t>>* cells = nullptr) {
   std::vector<std::pair<CellBox, std::size_t>> out;
   // Fast path: the marked cells fill their bounding box.
   CellBox all;
@@ -33,7 +36,7 @@ std::vector<std::pair<CellBox, std::size_t>> components(const LatticeMesh& lm, s
       }
     }
   if (count == 0) return out;
-  if (static_cast<std::size_t>(all.volume()) == count) {
+  if (static_cast<std::size_t>(all.volume()) == count && !cells) {
     out.emplace_back(all, count);
     return out;
   }
@@ -43,12 +46,14 @@ std::vector<std::pair<CellBox, std::size_t>> components(const LatticeMesh& lm, s
     if (!marked[h0] || seen[h0]) continue;
     CellBox box{lm.cell[h0], lm.cell[h0]};
     std::size_t n = 0;
+    if (cells) cells->emplace_back();
     seen[h0] = 1;
     queue.push_back(h0);
     while (!queue.empty()) {
       const std::uint32_t h = queue.front();
       queue.pop_front();
       ++n;
+      if (cells) cells->back().push_back(h);
       const Cell c = lm.cell[h];
       box = box.joined(CellBox{c, c});
       for (int a = 0; a < 3; ++a)
@@ -288,6 +293,164 @@ std::vector<CellBox> close_region(const LatticeMesh& lm, std::span<const char> m
   for (const CellBox& b : boxes) report.refined += static_cast<std::size_t>(b.volume());
   report.added = static_cast<std::int64_t>(report.refined) - static_cast<std::int64_t>(report.marked);
   return boxes;
+}
+
+ConcaveClosure close_region_concave(const LatticeMesh& lm, std::span<const char> marked, bool allow_growth,
+                                    ClosureReport& report, std::span<const CellBox> not_concave) {
+  const GridDims D = lm.dims();
+  std::vector<std::vector<std::uint32_t>> comp_cells;
+  const auto comps = components(lm, marked, &comp_cells);
+  std::vector<char> excluded(comps.size(), 0);
+  for (int round = 0;; ++round) {
+    ConcaveClosure out;
+    std::vector<std::size_t> kept;  // component of each concave region
+    std::vector<std::int64_t> kept_added;  // cells its pairing added
+    std::vector<std::string> kept_pairing;
+    std::vector<char> rest(marked.size(), 0);
+    for (std::size_t ci = 0; ci < comps.size(); ++ci) {
+      const auto& [box, n] = comps[ci];
+      int axis = -1;
+      const bool refused =
+          excluded[ci] || std::find(not_concave.begin(), not_concave.end(), box) != not_concave.end();
+      if (static_cast<std::size_t>(box.volume()) != n && !refused) {
+        // A prism through the domain along e: every column along e is full.
+        for (int e = 0; e < 3 && axis < 0; ++e) {
+          if (box.lo[e] != 0 || box.hi[e] != D[e] - 1) continue;
+          const int u = (e + 1) % 3, v = (e + 2) % 3;
+          std::vector<std::int32_t> column(static_cast<std::size_t>(box.size(u) * box.size(v)), 0);
+          for (std::uint32_t h : comp_cells[ci]) {
+            const Cell& c = lm.cell[h];
+            ++column[static_cast<std::size_t>((c[u] - box.lo[u]) * box.size(v) + (c[v] - box.lo[v]))];
+          }
+          if (std::all_of(column.begin(), column.end(), [&](std::int32_t k) { return k == 0 || k == D[e]; })) axis = e;
+        }
+      }
+      if (axis < 0) {
+        for (std::uint32_t h : comp_cells[ci]) rest[h] = 1;
+        continue;
+      }
+      // The pairing rule in the cross-section: along u and along v the columns pair up
+      // ({o + 2q, o + 2q + 1}, the parity o adding fewer columns), a partner beyond the
+      // domain boundary not needed; then every end of the region inside the domain is at
+      // a plane of parity o, and every concave corner has whole pairs around it. Closing
+      // v keeps u closed (an added column's u partner is added with it).
+      const int e = axis, u = (e + 1) % 3, v = (e + 2) % 3;
+      CellBox grown = box;
+      for (int a : {u, v}) {
+        if (grown.lo[a] > 0) --grown.lo[a];
+        if (grown.hi[a] < D[a] - 1) ++grown.hi[a];
+      }
+      const auto nu = static_cast<std::size_t>(grown.size(u)), nv = static_cast<std::size_t>(grown.size(v));
+      std::vector<char> in(nu * nv, 0), used(nu * nv, 0);
+      for (std::uint32_t h : comp_cells[ci]) {
+        const Cell& c = lm.cell[h];
+        in[static_cast<std::size_t>(c[u] - grown.lo[u]) * nv + static_cast<std::size_t>(c[v] - grown.lo[v])] = 1;
+      }
+      std::size_t added_columns = 0;
+      std::string pairing;
+      for (int a : {u, v}) {
+        std::vector<std::size_t> add[2];
+        for (int o = 0; o < 2; ++o) {
+          std::vector<char> queued(in.size(), 0);
+          for (std::size_t i = 0; i < nu; ++i)
+            for (std::size_t j = 0; j < nv; ++j) {
+              if (!in[i * nv + j]) continue;
+              std::array<int, 2> q{grown.lo[u] + static_cast<int>(i), grown.lo[v] + static_cast<int>(j)};
+              int& x = q[a == u ? 0 : 1];
+              x += ((x - o) & 1) == 0 ? 1 : -1;
+              if (x < 0 || x >= D[a]) continue;
+              const std::size_t k = static_cast<std::size_t>(q[0] - grown.lo[u]) * nv + static_cast<std::size_t>(q[1] - grown.lo[v]);
+              if (!in[k] && !queued[k]) queued[k] = 1, add[o].push_back(k);
+            }
+        }
+        const int o = add[1].size() < add[0].size() ? 1 : 0;
+        for (std::size_t k : add[o]) in[k] = 1;
+        added_columns += add[o].size();
+        if (!add[o].empty())
+          pairing += std::string(pairing.empty() ? "" : ", ") + std::to_string(add[o].size()) + " along " + kAxisName[a];
+      }
+      if (added_columns > 0 && !allow_growth) {
+        for (std::uint32_t h : comp_cells[ci]) rest[h] = 1;  // close_region names what it refuses
+        continue;
+      }
+      ConcaveRegion reg;
+      reg.axis = e;
+      reg.component = box;
+      for (std::size_t i = 0; i < nu; ++i)
+        for (std::size_t j = 0; j < nv; ++j) {
+          if (!in[i * nv + j] || used[i * nv + j]) continue;
+          std::size_t i1 = i;
+          while (i1 + 1 < nu && in[(i1 + 1) * nv + j] && !used[(i1 + 1) * nv + j]) ++i1;
+          std::size_t j1 = j;
+          auto row_ok = [&](std::size_t jj) {
+            for (std::size_t ii = i; ii <= i1; ++ii)
+              if (!in[ii * nv + jj] || used[ii * nv + jj]) return false;
+            return true;
+          };
+          while (j1 + 1 < nv && row_ok(j1 + 1)) ++j1;
+          for (std::size_t ii = i; ii <= i1; ++ii)
+            for (std::size_t jj = j; jj <= j1; ++jj) used[ii * nv + jj] = 1;
+          CellBox part;
+          part.lo[e] = 0;
+          part.hi[e] = D[e] - 1;
+          part.lo[u] = grown.lo[u] + static_cast<int>(i);
+          part.hi[u] = grown.lo[u] + static_cast<int>(i1);
+          part.lo[v] = grown.lo[v] + static_cast<int>(j);
+          part.hi[v] = grown.lo[v] + static_cast<int>(j1);
+          reg.parts.push_back(part);
+        }
+      out.concave.push_back(std::move(reg));
+      kept.push_back(ci);
+      kept_added.push_back(static_cast<std::int64_t>(added_columns) * D[e]);
+      kept_pairing.push_back(pairing);
+    }
+    ClosureReport rep;
+    if (std::any_of(rest.begin(), rest.end(), [](char c) { return c != 0; }))
+      out.boxes = close_region(lm, rest, allow_growth, rep);
+    // A concave zone's transition must stay clear of every other zone's.
+    std::optional<std::size_t> clash;
+    for (std::size_t k = 0; k < out.concave.size() && !clash; ++k) {
+      auto near = [&](const CellBox& b) {
+        for (const CellBox& p : out.concave[k].parts)
+          if (p.grown(2).intersects(b.grown(2))) return true;
+        return false;
+      };
+      for (const CellBox& b : out.boxes)
+        if (near(b)) clash = k;
+      for (std::size_t j = 0; j < k && !clash; ++j)
+        for (const CellBox& p : out.concave[j].parts)
+          if (near(p)) clash = k;
+    }
+    if (clash) {
+      excluded[kept[*clash]] = 1;
+      continue;
+    }
+    report = std::move(rep);
+    report.marked = 0;
+    for (char m : marked) report.marked += m != 0;
+    for (std::size_t k = 0; k < out.concave.size(); ++k) {
+      const std::size_t n = comps[kept[k]].second;
+      report.refined += n + static_cast<std::size_t>(kept_added[k]);
+      if (kept_added[k] > 0)
+        report.steps.push_back({"pairing", kept_added[k], "cells " + comps[kept[k]].first.str() + ": the concave region's columns paired (" +
+                                                              kept_pairing[k] + " columns of " + std::to_string(D[out.concave[k].axis]) + " cells)"});
+      std::string parts;
+      for (const CellBox& p : out.concave[k].parts) {
+        if (!parts.empty()) parts += ' ';
+        parts += p.str();
+      }
+      report.steps.push_back({"concave", 0, "cells " + comps[kept[k]].first.str() + ": a component of " + std::to_string(n) +
+                                                 " marked cells, a prism along " + kAxisName[out.concave[k].axis] +
+                                                 " through the domain, kept as it is (parts " + parts + ")"});
+    }
+    for (std::size_t ci = 0; ci < comps.size(); ++ci)
+      if (excluded[ci])
+        report.steps.push_back({"concave", 0, "cells " + comps[ci].first.str() +
+                                                  ": not kept concave, its transition zone would meet another zone's"});
+    report.added = static_cast<std::int64_t>(report.refined) - static_cast<std::int64_t>(report.marked);
+    if (out.boxes.empty() && out.concave.empty()) throw RefineError("nothing to refine: the region marks no cell");
+    return out;
+  }
 }
 
 }  // namespace hexdual::refine

@@ -37,6 +37,7 @@
 #include <cmath>
 #include <limits>
 #include <map>
+#include <optional>
 
 #include "hexdual/core/error.hpp"
 
@@ -286,7 +287,16 @@ ConcavePlan plan_concave_zone(const LatticeMesh& lm, const ConcaveRegion& region
         fam.grown[static_cast<std::size_t>(x)] = true;
       }
     CellBox rb = bounds;
-    R.each([&](const Cell& c) { rb = rb.joined(CellBox{c, c}); });
+    std::optional<Cell> coarse;
+    R.each([&](const Cell& c) {
+      rb = rb.joined(CellBox{c, c});
+      if (!coarse && !lm.hex_at(c).is_valid()) coarse = c;
+    });
+    if (coarse) {
+      fail("family " + std::string(kAxisName[f]) + "'s transition would reach cell " + cell_str(*coarse) +
+           ", which is not a cell of the finest lattice (fine cells)");
+      return out;
+    }
     fam.region = rb;
     R.each([&](const Cell& c) {
       if (U.has(c)) return;

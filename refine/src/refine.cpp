@@ -2,6 +2,7 @@
 // check, and the checks of a result.
 #include "hexdual/refine/refine.hpp"
 
+#include <algorithm>
 #include <chrono>
 
 #include "hexdual/core/error.hpp"
@@ -62,6 +63,51 @@ std::string problems_text(const std::vector<PlanProblem>& problems) {
     s += "\n  " + problems[i].rule + ": " + problems[i].where + ": " + problems[i].detail;
   if (problems.size() > shown) s += "\n  ... and " + std::to_string(problems.size() - shown) + " more";
   return s;
+}
+
+/// Closure, planning and validation of one 2-refinement level. Concave prisms stay as
+/// they are (close_region_concave) unless their plan has a problem: then, with closure
+/// on, that component goes back to closure as a box and everything is planned again
+/// (the report says why); with closure off the problem is the error.
+struct Planned {
+  ClosureReport closure;
+  RefinementPlan plan;
+  std::vector<PlanProblem> problems;
+};
+Planned close_and_plan(const LatticeMesh& lm, std::span<const char> marked, const RefineOptions& options) {
+  Planned out;
+  if (!options.concave) {
+    const std::vector<CellBox> boxes = close_region(lm, marked, options.closure, out.closure);
+    out.plan = plan_refinement(lm, boxes, options.plan);
+    out.problems = validate_plan(lm, out.plan);
+    return out;
+  }
+  std::vector<CellBox> not_concave;
+  std::vector<ClosureStep> why;
+  for (;;) {
+    const ConcaveClosure cc = close_region_concave(lm, marked, options.closure, out.closure, not_concave);
+    out.plan = plan_refinement(lm, cc.boxes, cc.concave, options.plan);
+    out.problems = validate_plan(lm, out.plan);
+    bool retry = false;
+    for (const PlanProblem& p : out.problems) {
+      const std::string prefix = "concave zone ";
+      if (p.rule != "concave" || p.where.rfind(prefix, 0) != 0) continue;
+      const std::size_t zi = std::stoul(p.where.substr(prefix.size()));
+      const ConcaveRegion& reg = cc.concave.at(zi - cc.boxes.size());
+      CellBox bounds = reg.parts.front();
+      for (const CellBox& b : reg.parts) bounds = bounds.joined(b);
+      if (!options.closure)
+        throw RefineError("closure rule 'concave': the concave region " + bounds.str() + " cannot be refined as it is (" +
+                          p.detail + "); refused (--no-closure: it would grow to its bounding box)");
+      if (std::find(not_concave.begin(), not_concave.end(), reg.component) != not_concave.end()) continue;
+      not_concave.push_back(reg.component);
+      why.push_back({"concave", 0, "cells " + bounds.str() + ": not kept concave (" + p.detail + ")"});
+      retry = true;
+    }
+    if (!retry) break;
+  }
+  out.closure.steps.insert(out.closure.steps.end(), why.begin(), why.end());
+  return out;
 }
 
 /// The specs' regions as boxes of the lattice of resolution r over the input grid: a
@@ -242,7 +288,8 @@ RefineResult refine_grid(HexMesh grid, const RefineOptions& options, const std::
     }
     std::vector<char> marked = mark_region(lm, options.regions);
     const std::int64_t nested = add_nesting(lm, nest[static_cast<std::size_t>(level)], marked, options.closure, level);
-    const std::vector<CellBox> boxes = close_region(lm, marked, options.closure, it.closure);
+    Planned planned = close_and_plan(lm, marked, options);
+    it.closure = std::move(planned.closure);
     if (nested > 0) {
       it.closure.marked -= static_cast<std::size_t>(nested);
       it.closure.added += nested;
@@ -254,8 +301,8 @@ RefineResult refine_grid(HexMesh grid, const RefineOptions& options, const std::
       it.closure.steps.insert(it.closure.steps.begin(),
                               {"nesting", nested, "cells " + list + ": the later levels' transitions need them refined"});
     }
-    it.plan = plan_refinement(lm, boxes, options.plan);
-    const auto problems = validate_plan(lm, it.plan);
+    it.plan = std::move(planned.plan);
+    const auto& problems = planned.problems;
     if (!problems.empty())
       throw RefineError("refine: the level " + std::to_string(level) + " plan is not sound:" + problems_text(problems));
     it.seconds_plan = seconds_since(t0);
@@ -305,9 +352,10 @@ PlanOnly plan_grid(HexMesh grid, const RefineOptions& options, const std::string
   LatticeMesh lm = start_refinement(std::move(grid), what);
   PlanOnly out;
   const std::vector<char> marked = mark_region(lm, options.regions);
-  const std::vector<CellBox> boxes = close_region(lm, marked, options.closure, out.closure);
-  out.plan = plan_refinement(lm, boxes, options.plan);
-  out.problems = validate_plan(lm, out.plan);
+  Planned planned = close_and_plan(lm, marked, options);
+  out.closure = std::move(planned.closure);
+  out.plan = std::move(planned.plan);
+  out.problems = std::move(planned.problems);
   return out;
 }
 

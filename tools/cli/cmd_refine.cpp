@@ -21,7 +21,8 @@ using namespace hexdual::refine;
 constexpr const char* kHelp =
     "usage: hexdual refine (MESH | --grid NXxNYxNZ | --dem FILE.asc --columns CXxCY --layers N [--depth D])\n"
     "                      --region SPEC [--region SPEC ...] [--levels N] [--nesting grow|shrink]\n"
-    "                      [--no-closure] [--order xyz] [--method 2-refinement|3-refinement|pillow1|pillow2]\n"
+    "                      [--no-closure] [--no-concave] [--order xyz]\n"
+    "                      [--method 2-refinement|3-refinement|pillow1|pillow2]\n"
     "                      [--smooth [--iterations N] [--freeze-unrefined]]\n"
     "                      [--plan] -o OUT [--binary] [--format NAME] [--json]\n"
     "\n"
@@ -42,10 +43,17 @@ constexpr const char* kHelp =
     "cells cover).\n"
     "\n"
     "Closure grows the marked cells until they can be refined, and reports what it added:\n"
-    "each connected part to its bounding box, parts whose transitions would overlap merged,\n"
+    "each connected part to its bounding box (except a concave part, below), parts whose\n"
+    "transitions would overlap merged,\n"
     "an odd number of layers along an axis grown by one unless it ends on the domain\n"
     "boundary; at later levels a box shrinks where its transition would leave the finest\n"
     "cells. --no-closure refuses such a region instead, naming the rule and the cells.\n"
+    "A concave part (a union of boxes that runs through the whole grid along one axis, such\n"
+    "as an L, a T or a cross in cross-section, e.g. top:2 with a column through the grid)\n"
+    "is refined as it is: the thesis's two-concave template fills each concave edge's 2x2\n"
+    "cells per layer. It needs 2x2 cells outside the region at each concave edge and its\n"
+    "ends along each axis at planes of one parity; otherwise it grows to its bounding box\n"
+    "and the report says why. --no-concave grows every part to its bounding box.\n"
     "--nesting grow|shrink  how --levels nest: grow (default) makes each level also refine what\n"
     "             the later levels' transitions need; shrink refines each level's region only\n"
     "             and lets a later box lose the layers whose transition would leave the\n"
@@ -119,6 +127,12 @@ std::string plan_text(const RefinementPlan& p, Method method = Method::TwoRefine
     }
     char q[32];
     std::snprintf(q, sizeof q, "%.4f", z.min_template_quality);
+    if (!z.parts.empty()) {
+      s += "zone " + z.urz.str() + " (concave: the union of";
+      for (const CellBox& b : z.parts) s += " " + b.str();
+      s.append(", ").append(std::to_string(z.concave_edges)).append(" concave edges along ");
+      s.append(kAxis[z.concave_axis]).append(", two-concave templates along them)\n");
+    }
     s += "zone " + z.urz.str() + ": family order " + order_name(z.order) + " (its templates make " +
          with_commas(z.output_hexes) + " hexes; the lowest scaled Jacobian of the transition templates as placed: " + q + ")\n";
     for (const SheetFamily& f : z.families) {
@@ -142,14 +156,19 @@ std::string plan_text(const RefinementPlan& p, Method method = Method::TwoRefine
     if (p.template_uses[i])
       s += " " + lib[i].name + (lib[i].label.empty() ? std::string() : " (" + lib[i].label + ")") + " x" +
            with_commas(p.template_uses[i]);
+  const auto blocks = templates::block_library();
+  for (std::size_t i = 0; i < p.block_uses.size(); ++i)
+    if (p.block_uses[i])
+      s += " " + blocks[i].name + (blocks[i].label.empty() ? std::string() : " (" + blocks[i].label + ")") + " x" +
+           with_commas(p.block_uses[i]);
   s += "\n";
   return s;
 }
 
 int run(int argc, char** argv) {
-  const cli::Args args(argc, argv, {"no-closure", "plan", "binary", "smooth", "freeze-unrefined"});
+  const cli::Args args(argc, argv, {"no-closure", "no-concave", "plan", "binary", "smooth", "freeze-unrefined"});
   if (args.help()) return cli::print_help(kHelp);
-  args.allow({"grid", "dem", "columns", "layers", "depth", "region", "levels", "no-closure", "order", "plan", "o", "binary",
+  args.allow({"grid", "dem", "columns", "layers", "depth", "region", "levels", "no-closure", "no-concave", "order", "plan", "o", "binary",
               "format", "nesting", "method", "smooth", "iterations", "freeze-unrefined"});
   const bool plan_mode = args.has("plan");
   const int sources = int(!args.positional().empty()) + int(args.has("grid")) + int(args.has("dem"));
@@ -163,6 +182,7 @@ int run(int argc, char** argv) {
     o.levels = static_cast<int>(v[0]);
   }
   o.closure = !args.has("no-closure");
+  o.concave = !args.has("no-concave");
   if (auto m = args.get("method")) {
     try {
       o.method = parse_method(*m);

@@ -402,6 +402,12 @@ constexpr const char* kAxis[3] = {"x", "y", "z"};
 
 void zone_json(Json& j, const Zone& z) {
   j.begin_object().key("urz").value(z.urz.str()).key("order").value(order_name(z.order));
+  if (!z.parts.empty()) {
+    j.key("parts").begin_array();
+    for (const CellBox& b : z.parts) j.value(b.str());
+    j.end_array();
+    j.key("concave_axis").value(kAxis[z.concave_axis]).key("concave_edges").value(z.concave_edges);
+  }
   j.key("output_hexes").value(z.output_hexes).key("min_template_quality").value(z.min_template_quality);
   j.key("families").begin_array();
   for (const SheetFamily& f : z.families) {
@@ -454,6 +460,9 @@ void template_counts_json(Json& j, const RefinementPlan& p) {
   j.key("template_counts").begin_object();
   for (std::size_t i = 0; i < p.template_uses.size(); ++i)
     if (p.template_uses[i]) j.key(lib[i].name).value(p.template_uses[i]);
+  const auto blocks = templates::block_library();
+  for (std::size_t i = 0; i < p.block_uses.size(); ++i)
+    if (p.block_uses[i]) j.key(blocks[i].name).value(p.block_uses[i]);
   j.end_object();
 }
 

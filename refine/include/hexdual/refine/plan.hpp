@@ -204,13 +204,30 @@ struct RefinementPlan {
   [[nodiscard]] const templates::Placement* placement(HexId h) const;
 };
 
+
 /// A URZ that is a union of boxes with two-concave edges, all along `axis`: a prism
 /// through the whole domain along axis (every cell's column along it is in the URZ) whose
 /// cross-section has concave corners. concave.hpp says how it is planned.
 struct ConcaveRegion {
   int axis = 0;
   std::vector<CellBox> parts;  ///< disjoint boxes, their union the URZ
+  CellBox component;           ///< the bounding box of the marked cells it was closed from
 };
+
+/// Closure that keeps concave components: a 6-connected component of the marked cells
+/// that is not a box but a prism along an axis e through the whole domain (every column
+/// of cells along e either full or empty) stays as it is, as a ConcaveRegion (its
+/// cross-section cut into rectangles); every other component goes through close_region.
+/// A concave region whose transition zone (its parts grown by two layers) would meet
+/// another zone's, and every component whose bounding box is in `not_concave` (a plan
+/// that failed), goes through close_region too. Steps: close_region's, and one "concave"
+/// step (0 cells) per region kept or not kept. Throws as close_region does.
+struct ConcaveClosure {
+  std::vector<CellBox> boxes;
+  std::vector<ConcaveRegion> concave;
+};
+[[nodiscard]] ConcaveClosure close_region_concave(const LatticeMesh& lm, std::span<const char> marked, bool allow_growth,
+                                                  ClosureReport& report, std::span<const CellBox> not_concave = {});
 
 /// Plans the zones (close_region's boxes) on lm. Never throws for an unplannable mask:
 /// validate_plan reports it. Throws Error for zones outside the finest lattice.

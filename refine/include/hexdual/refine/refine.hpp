@@ -122,6 +122,9 @@ struct RefineOptions {
   std::vector<RegionSpec> regions;
   int levels = 1;              ///< refinement iterations; each evaluates the regions again
   bool closure = true;         ///< false: refuse a region closure would change
+  /// 2-refinement: keep concave prisms (close_region_concave) and refine them with the
+  /// two-concave template; false: every component grows to its bounding box.
+  bool concave = true;
   bool input_quality = true;   ///< compute iteration 0's quality table (the input's)
   /// How levels nest. Grow (true): each level refines, besides its region, what the later
   /// levels' transitions need, so every later level refines its whole region. Shrink
