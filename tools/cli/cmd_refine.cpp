@@ -129,7 +129,7 @@ std::string plan_text(const RefinementPlan& p, Method method = Method::TwoRefine
     std::snprintf(q, sizeof q, "%.4f", z.min_template_quality);
     if (!z.parts.empty()) {
       s += "zone " + z.urz.str() + " (concave: the union of";
-      for (const CellBox& b : z.parts) s += " " + b.str();
+      for (const CellBox& b : z.parts) s.append(" ").append(b.str());
       s.append(", ").append(std::to_string(z.concave_edges)).append(" concave edges along ");
       s.append(kAxis[z.concave_axis]).append(", two-concave templates along them)\n");
     }

@@ -1,0 +1,274 @@
+// Concave regions under 2-refinement: a union of boxes that runs through the grid along
+// one axis (an L, T, cross or staircase in cross-section) is refined as it is, with the
+// thesis's two-concave template (Appendix B, C) along each concave edge, instead of
+// growing to its bounding box. Counts derived by hand; closure's pairing and refusals;
+// a property test over a thousand random concave prisms; a DEM grid.
+#include "refine_fixtures.hpp"
+
+#include <random>
+#include <set>
+
+#include "hexdual/core/dem.hpp"
+#include "hexdual/refine/plan.hpp"
+#include "hexdual/templates/block.hpp"
+
+using namespace rfx;
+
+namespace {
+
+#ifdef HEXDUAL_TEST_SANITIZED
+constexpr int kScale = 5;  // sanitizer builds run a fifth of the random cases (speed)
+#else
+constexpr int kScale = 1;
+#endif
+
+RefineResult refine_box_grid(const GridDims& d, const std::vector<RegionSpec>& regions, bool concave = true,
+                             bool closure = true) {
+  RefineOptions o;
+  o.regions = regions;
+  o.concave = concave;
+  o.closure = closure;
+  return refine_grid(box_grid(d, {double(d[0]), double(d[1]), double(d[2])}), o);
+}
+
+std::size_t count_template(const HexMesh& m, const std::string& block_name) {
+  const auto blocks = templates::block_library();
+  const auto id = static_cast<std::int32_t>(templates::default_library().size() + 1 +
+                                            static_cast<std::size_t>(templates::find_block_template(blocks, block_name) - blocks.data()));
+  const auto t = m.hex_attributes().get<std::int32_t>("template");
+  return static_cast<std::size_t>(std::count(t.begin(), t.end(), id));
+}
+
+bool has_concave_zone(const RefinementPlan& p) {
+  return std::any_of(p.zones.begin(), p.zones.end(), [](const Zone& z) { return !z.parts.empty(); });
+}
+
+}  // namespace
+
+TEST_CASE("concave: an L prism through the grid is refined as it is, counts derived by hand", "[refine][concave]") {
+  // 12^3 grid; the L runs along y through the grid: the lower arm x 2-9, z 2-5 and the
+  // right arm x 6-9, z 6-9 (cross-section in x, z). Its ends along x are at planes 2, 6,
+  // 10 and along z at 2, 6, 10: one parity each, so closure adds nothing.
+  // Family order y, x, z (y = the concave edge's axis goes first). Per layer of y (12):
+  //  - the URZ: 8*4 + 4*4 = 48 cells, 8 hexes each (f);
+  //  - the concave corner at node (6, 6) in (x, z): its 2 x 2 block is x 4-5, z 6-7, one
+  //    two-concave template of 21 hexes per layer;
+  //  - first transition layer (a face neighbour of the URZ, outside the block): below the
+  //    lower arm 8, left of it 4, right of the L (x = 10) 8, above the right arm 4, above
+  //    the lower arm x 2-3 (x 4-5 are the block) 2, left of the right arm z 8-9 2: 28
+  //    one-to-six templates (e, 6 hexes); the 5 convex corners' diagonal cells are vertex
+  //    pillows (c, 4 hexes);
+  //  - second layer: family x turns around its rows x = 3, 5, 7, 9 on the z faces of its
+  //    region (the L grown by one layer along z): below z = 1 the cells x 2-9 (8), above
+  //    z = 7 for x 2-3 (2; x 4-5 are the block), above z = 11 for x 6-9 (4): 14; family z
+  //    the same way on the x faces: 14. Each an edge pillow (b, 3 hexes).
+  // Hexes: 12 * (48*8 + 21 + 28*6 + 5*4 + 28*3) = 12 * 677 = 8,124 from templates, and
+  // the cells left as they are: 1,728 - 12 * (48 + 4 + 28 + 5 + 28) = 372. Total 8,496.
+  const auto regions = specs({"box:2-9,0-11,2-5", "box:6-9,0-11,6-9"});
+  const RefineResult r = refine_box_grid({12, 12, 12}, regions);
+  CHECK(r.mesh.n_hexes() == 8496);
+  CHECK(count_template(r.mesh, "two-concave") == 12 * 21);
+  const IterationReport& it = r.iterations[1];
+  REQUIRE(it.plan.zones.size() == 1);
+  CHECK(it.plan.zones[0].parts.size() == 2);
+  CHECK(it.plan.zones[0].concave_axis == 1);
+  CHECK(it.plan.zones[0].concave_edges == 1);
+  CHECK(order_name(it.plan.zones[0].order).front() == 'y');
+  CHECK(it.closure.added == 0);
+  const auto lib = templates::default_library();
+  std::map<std::string, std::size_t> uses;
+  for (std::size_t i = 0; i < it.plan.template_uses.size(); ++i)
+    if (it.plan.template_uses[i]) uses[lib[i].name] = it.plan.template_uses[i];
+  CHECK(uses == std::map<std::string, std::size_t>{
+                    {"one-to-eight", 576}, {"one-to-six", 336}, {"vertex-pillow", 60}, {"edge-pillow", 336}});
+  // The templates' own minimum (1/sqrt 3 for a-f on cubes; the fitted two-concave
+  // template is above it), no inverted hex; the dual checks ran inside refine.
+  CHECK(it.quality.min == Approx(1 / std::sqrt(3.0)).epsilon(1e-9));
+  CHECK(it.check.dangling_chords == 0);
+  CHECK(total_volume(r.mesh) == Approx(1728).epsilon(1e-12));
+  // Grown to its bounding box (--no-concave) the same region makes more hexes.
+  const RefineResult boxed = refine_box_grid({12, 12, 12}, regions, false);
+  CHECK(boxed.iterations[1].plan.zones[0].parts.empty());
+  CHECK(boxed.mesh.n_hexes() > r.mesh.n_hexes());
+}
+
+TEST_CASE("concave: closure pairs the columns of a concave prism; --no-closure refuses what it would add", "[refine][concave]") {
+  // x 2-8 (7 columns) along x and z 2-4 along z: the arm ends along x at 2 and 9 and along
+  // z at 2 and 5, so pairing adds one column layer along each (the side that adds fewer).
+  const auto regions = specs({"box:2-8,0-5,2-4", "box:6-8,0-5,5-9"});
+  const RefineResult r = refine_box_grid({12, 6, 12}, regions);
+  const IterationReport& it = r.iterations[1];
+  CHECK(has_concave_zone(it.plan));
+  bool paired = false;
+  for (const ClosureStep& s : it.closure.steps) paired = paired || s.rule == "pairing";
+  CHECK(paired);
+  CHECK(it.closure.added > 0);
+  CHECK(it.closure.refined == it.closure.marked + static_cast<std::size_t>(it.closure.added));
+  CHECK_THROWS_AS(refine_box_grid({12, 6, 12}, regions, true, false), RefineError);
+  // Already paired, --no-closure refines it as it is.
+  const RefineResult same = refine_box_grid({12, 12, 12}, specs({"box:2-9,0-11,2-5", "box:6-9,0-11,6-9"}), true, false);
+  CHECK(same.mesh.n_hexes() == 8496);
+}
+
+TEST_CASE("concave: a concave corner without room for its 2x2 block grows to the bounding box, and says why", "[refine][concave]") {
+  // 9 x 4 x 10 grid: x 0-8 z 0-5 and x 0-7 z 6-9, through the grid along y. The concave
+  // corner at (x, z) = (8, 6) has its free quadrant x >= 8, z >= 6, one column wide
+  // against the domain boundary at x = 9 (pairing leaves a lone layer there as it is):
+  // no room for the 2 x 2 block.
+  const auto regions = specs({"box:0-8,0-3,0-5", "box:0-7,0-3,6-9"});
+  const RefineResult r = refine_box_grid({9, 4, 10}, regions);
+  const IterationReport& it = r.iterations[1];
+  // Closure falls back to the bounding box and reports why.
+  CHECK_FALSE(has_concave_zone(it.plan));
+  bool why = false;
+  for (const ClosureStep& s : it.closure.steps) why = why || (s.rule == "concave" && s.detail.find("not kept concave") != std::string::npos);
+  CHECK(why);
+  // With --no-closure that is an error naming the rule.
+  try {
+    (void)refine_box_grid({9, 4, 10}, regions, true, false);
+    FAIL("expected a refusal");
+  } catch (const RefineError& e) {
+    CHECK(std::string(e.what()).find("concave") != std::string::npos);
+  }
+}
+
+TEST_CASE("property: a thousand random concave prisms refine to valid meshes as planned", "[refine][concave][property]") {
+  std::mt19937 rng(20261215);
+  auto pick = [&](int lo, int hi) { return std::uniform_int_distribution<int>(lo, hi)(rng); };
+  int kept = 0, boxed = 0;
+  std::size_t blocks = 0;
+  const int trials = 1000 / kScale;
+  for (int t = 0; t < trials; ++t) {
+    GridDims d{pick(4, 12), pick(4, 12), pick(4, 12)};
+    const int e = pick(0, 2);
+    d[static_cast<std::size_t>(e)] = pick(1, 6);
+    // A connected cross-section: 2-4 rectangles, each overlapping or touching the previous.
+    const int u = (e + 1) % 3, v = (e + 2) % 3;
+    std::vector<std::string> texts;
+    int au = pick(0, d[u] - 1), av = pick(0, d[v] - 1);  // an anchor cell of the union
+    const int n = pick(2, 4);
+    for (int k = 0; k < n; ++k) {
+      Cell lo{}, hi{};
+      lo[e] = 0;
+      hi[e] = d[e] - 1;
+      for (int a : {u, v}) {
+        const int anchor = a == u ? au : av;
+        const int len = pick(1, std::max(1, d[a] / 2));
+        lo[a] = std::max(0, anchor - pick(0, len - 1));
+        hi[a] = std::min(d[a] - 1, lo[a] + len - 1);
+      }
+      texts.push_back("box:" + std::to_string(lo[0]) + "-" + std::to_string(hi[0]) + "," + std::to_string(lo[1]) + "-" +
+                      std::to_string(hi[1]) + "," + std::to_string(lo[2]) + "-" + std::to_string(hi[2]));
+      au = pick(lo[u], hi[u]);
+      av = pick(lo[v], hi[v]);
+    }
+    std::vector<RegionSpec> regions;
+    for (const auto& s : texts) regions.push_back(parse_region(s));
+    std::string all;
+    for (const auto& s : texts) all += s + " ";
+    INFO("grid " << d[0] << "x" << d[1] << "x" << d[2] << ", regions " << all);
+    const HexMesh grid = box_grid(d, {double(d[0]), double(d[1]), double(d[2])});
+    RefineOptions o;
+    o.regions = regions;
+    o.input_quality = false;
+    // The result passed the dual checks inside refine (a failure throws): 0 dangling
+    // chords, no hanging node, every face in at most two hexes, a closed manifold
+    // boundary of Euler characteristic 2, 0 inverted hexes.
+    const RefineResult r = refine_grid(grid, o);
+    const PlanOnly p = plan_grid(grid, o);
+    REQUIRE(p.problems.empty());
+    CHECK(r.mesh.n_hexes() == p.plan.output_hexes);
+    CHECK(total_volume(r.mesh) == Approx(total_volume(grid)).epsilon(1e-12));
+    CHECK(r.iterations[1].quality.min >= 1 / std::sqrt(3.0) - 1e-12);
+    // Outside the blocks the result splits exactly the planned edges.
+    const LatticeMesh in = start_refinement(grid);
+    const std::vector<EdgeMask> measured = measured_masks(in.mesh, r.mesh);
+    bool masks_ok = true;
+    for (std::size_t h = 0; h < measured.size(); ++h)
+      if (p.plan.block_of.empty() || p.plan.block_of[h] < 0) masks_ok = masks_ok && measured[h] == p.plan.mask[h];
+    CHECK(masks_ok);
+    // The blocks: 21 hexes each, every one inside one of the block's cells.
+    CHECK(count_template(r.mesh, "two-concave") == 21 * p.plan.blocks.size());
+    if (has_concave_zone(p.plan)) {
+      ++kept;
+      blocks += p.plan.blocks.size();
+    } else {
+      ++boxed;
+    }
+  }
+  // Most random unions pair into refinable concave prisms; some need more room than the
+  // grid has, or meet another zone, and grow to their bounding boxes.
+  CHECK(kept > trials / 3);
+  CHECK(boxed > 0);
+  CHECK(blocks >= static_cast<std::size_t>(kept));
+  WARN("concave prisms kept: " << kept << " of " << trials << ", " << blocks << " two-concave blocks");
+}
+
+TEST_CASE("concave: a T under the terrain of the DEM, nodes on the terrain", "[refine][concave][dem]") {
+  const EsriGrid dem = read_esri_ascii(std::string(HEXDUAL_EXAMPLES) + "/jacksboro_fault_dem.asc");
+  TerrainOptions to;
+  to.columns_x = 16;
+  to.columns_y = 6;
+  to.layers = 8;
+  to.depth = 3000;
+  const TerrainGrid tg = terrain_grid(dem, to);
+  // The top two layers, and a wall x 6-9 down to the bottom, through the grid along y.
+  RefineOptions o;
+  o.regions = specs({"top:2", "box:6-9,0-5,0-7"});
+  const RefineResult r = refine_grid(tg.mesh, o);
+  const IterationReport& it = r.iterations[1];
+  REQUIRE(has_concave_zone(it.plan));
+  CHECK(it.plan.zones[0].concave_edges == 2);
+  CHECK(count_template(r.mesh, "two-concave") == 2 * 6 * 21);
+  CHECK(it.quality.inverted == 0);
+  CHECK(total_volume(r.mesh) == Approx(total_volume(tg.mesh)).epsilon(1e-4));
+  // The top boundary's nodes: on the input's top faces (bilinear patches), to 1e-9.
+  const HexMesh& g = tg.mesh;
+  const BoundingBox bb = bounding_box(g.points());
+  const double dx = (bb.max.x - bb.min.x) / to.columns_x, dy = (bb.max.y - bb.min.y) / to.columns_y;
+  auto top = [&](int i, int j) { return g.point(VertexId(grid_vertex({to.columns_x, to.columns_y, to.layers}, i, j, to.layers))).z; };
+  std::size_t off = 0, on_top = 0;
+  for (std::uint32_t hf = 0; hf < r.mesh.n_half_faces(); ++hf) {
+    const HalfFaceId id(hf);
+    if (!r.mesh.is_boundary(id)) continue;
+    const auto fv = r.mesh.face_vertices(id);
+    const Vec3 n = cross(r.mesh.point(fv[2]) - r.mesh.point(fv[0]), r.mesh.point(fv[3]) - r.mesh.point(fv[1]));
+    if (!(n.z > 0.5 * norm(n))) continue;
+    for (VertexId vtx : fv) {
+      const Vec3 q = r.mesh.point(vtx);
+      const double uu = (q.x - bb.min.x) / dx, vv = (q.y - bb.min.y) / dy;
+      const int i = std::min(to.columns_x - 1, static_cast<int>(std::floor(uu)));
+      const int j = std::min(to.columns_y - 1, static_cast<int>(std::floor(vv)));
+      const double s = uu - i, w = vv - j;
+      const double z = (1 - s) * (1 - w) * top(i, j) + s * (1 - w) * top(i + 1, j) + s * w * top(i + 1, j + 1) + (1 - s) * w * top(i, j + 1);
+      ++on_top;
+      if (std::fabs(q.z - z) > 1e-9 * (tg.zmax - tg.zmin + tg.depth)) ++off;
+    }
+  }
+  CHECK(on_top > 0);
+  CHECK(off == 0);
+}
+
+TEST_CASE("concave: the two-concave template fitted to the half lattice", "[refine][concave][templates]") {
+  const templates::BlockTemplate* t = templates::find_block_template(templates::block_library(), "two-concave");
+  REQUIRE(t);
+  const templates::BlockTemplate f = templates::fit_to_half_lattice(*t, {true, false, true});
+  CHECK(templates::check_block_template(f).empty());
+  CHECK(f.hexes == t->hexes);
+  // Every node on a face across the edge (x or z at 0 or 2) is on the half lattice, and
+  // they are where the one-hex templates put theirs: the refined faces x = 2 and z = 0
+  // have all 15 half-lattice points of a 1 x 2 face split four ways per cell.
+  std::set<std::array<double, 3>> on_x2, on_z0;
+  for (const Vec3& p : f.points) {
+    const bool outer = p.x == 0 || p.x == 2 || p.z == 0 || p.z == 2;
+    if (outer)
+      for (int a = 0; a < 3; ++a) CHECK(2 * p[a] == std::round(2 * p[a]));
+    if (p.x == 2) on_x2.insert({p.x, p.y, p.z});
+    if (p.z == 0) on_z0.insert({p.x, p.y, p.z});
+  }
+  CHECK(on_x2.size() == 15);
+  CHECK(on_z0.size() == 15);
+  // Its quality with those faces fixed: above the one-hex templates' 1/sqrt 3.
+  CHECK(quality_table(f.mesh()).min > 1 / std::sqrt(3.0));
+  CHECK(quality_table(f.mesh()).inverted == 0);
+}
