@@ -29,12 +29,8 @@ namespace {
 
 constexpr double kOnPlane = 1e-9;
 
-/// Which block plane of axis a the point lies on: 0 (low), 1 (high) or -1 (neither).
-int plane_side(const BlockTemplate& t, const Vec3& p, int a) {
-  if (std::abs(p[a]) <= kOnPlane) return 0;
-  if (std::abs(p[a] - t.block[static_cast<std::size_t>(a)]) <= kOnPlane) return 1;
-  return -1;
-}
+// "Not on a plane of this axis" (plane values are multiples of 1/2).
+constexpr double kNoPlane = -1e300;
 
 /// The half-lattice positions 0, 1/2, ..., n for the sorted values `v` on a box edge of
 /// length n whose ends are in `v`: every integer is taken (a coarse vertex is a node of
@@ -66,49 +62,75 @@ std::vector<double> fit_edge(const std::vector<double>& v, int n) {
 
 BlockTemplate fit_to_half_lattice(const BlockTemplate& t, std::array<bool, 3> snap) {
   const std::size_t n = t.points.size();
-  std::vector<std::array<int, 3>> side(n);
+  // Each node's block planes: those of the boundary quads it is in (a tripod has planes
+  // inside its bounding box, and a node can lie on a plane's value without being on it).
+  const HexMesh topo(t.points, std::vector<HexCell>(t.hexes.begin(), t.hexes.end()));
+  std::vector<std::array<double, 3>> plane(n, {kNoPlane, kNoPlane, kNoPlane});
+  for (std::uint32_t hf = 0; hf < topo.n_half_faces(); ++hf) {
+    const HalfFaceId id(hf);
+    if (!topo.is_boundary(id)) continue;
+    const auto fv = topo.face_vertices(id);
+    for (int a = 0; a < 3; ++a) {
+      const double w = t.points[fv[0].idx()][a];
+      bool flat = true;
+      for (VertexId v : fv) flat = flat && std::abs(t.points[v.idx()][a] - w) <= kOnPlane;
+      if (!flat) continue;
+      for (VertexId v : fv) plane[v.idx()][static_cast<std::size_t>(a)] = std::round(2 * w) / 2;
+    }
+  }
+  auto planes_of = [&](std::size_t i) {
+    int k = 0;
+    for (double w : plane[i]) k += w != kNoPlane ? 1 : 0;
+    return k;
+  };
   std::vector<char> outer(n, 0);
   for (std::size_t i = 0; i < n; ++i)
-    for (int a = 0; a < 3; ++a) {
-      side[i][static_cast<std::size_t>(a)] = plane_side(t, t.points[i], a);
-      if (side[i][static_cast<std::size_t>(a)] >= 0 && snap[static_cast<std::size_t>(a)]) outer[i] = 1;
-    }
-  std::vector<Vec3> snapped = t.points;
-  // Box edges of the block: nodes on exactly two block planes, grouped by those planes.
-  std::map<std::array<int, 3>, std::vector<std::size_t>> edges;
-  for (std::size_t i = 0; i < n; ++i) {
-    if (!outer[i]) continue;
-    int planes = 0;
-    for (int s : side[i]) planes += s >= 0 ? 1 : 0;
-    if (planes == 2) edges[side[i]].push_back(i);
-  }
-  for (const auto& [sides, ids] : edges) {
-    int free_axis = 0;
     for (int a = 0; a < 3; ++a)
-      if (sides[static_cast<std::size_t>(a)] < 0) free_axis = a;
-    const int len = t.block[static_cast<std::size_t>(free_axis)];
-    std::vector<std::pair<double, std::size_t>> order;
-    for (std::size_t i : ids) order.emplace_back(t.points[i][free_axis], i);
-    std::sort(order.begin(), order.end());
-    std::vector<double> values{0.0};
-    for (const auto& o : order) values.push_back(o.first);
-    values.push_back(len);
-    const std::vector<double> fit = fit_edge(values, len);
-    if (fit.empty())
-      throw Error("fit_to_half_lattice: template '" + t.name + "': the " + std::to_string(ids.size()) +
-                  " nodes inside a box edge of the block along axis " + std::to_string(free_axis) +
-                  " do not fit the half lattice of an edge " + std::to_string(len) + " cells long");
-    for (std::size_t k = 0; k < order.size(); ++k) snapped[order[k].second][free_axis] = fit[k + 1];
-  }
+      if (plane[i][static_cast<std::size_t>(a)] != kNoPlane && snap[static_cast<std::size_t>(a)]) outer[i] = 1;
+  std::vector<Vec3> snapped = t.points;
+  for (std::size_t i = 0; i < n; ++i)
+    for (int a = 0; a < 3; ++a)
+      if (plane[i][static_cast<std::size_t>(a)] != kNoPlane) snapped[i][a] = plane[i][static_cast<std::size_t>(a)];
+  // Box edges: the nodes on two planes, by line; its corners (nodes on three planes) cut
+  // a line into segments whose inner nodes keep their order.
+  std::map<std::array<double, 3>, std::vector<std::size_t>> lines;  // plane values, the free axis as kNoPlane
   for (std::size_t i = 0; i < n; ++i) {
-    if (!outer[i]) continue;
-    int planes = 0;
-    for (int s : side[i]) planes += s >= 0 ? 1 : 0;
-    for (int a = 0; a < 3; ++a) {
-      const int s = side[i][static_cast<std::size_t>(a)];
-      if (s >= 0) snapped[i][a] = s == 0 ? 0.0 : t.block[static_cast<std::size_t>(a)];
-      else if (planes == 1) snapped[i][a] = std::round(2 * t.points[i][a]) / 2;  // inside a face
+    if (!outer[i] || planes_of(i) < 2) continue;
+    for (int f = 0; f < 3; ++f) {
+      if (planes_of(i) == 2 && plane[i][static_cast<std::size_t>(f)] != kNoPlane) continue;
+      std::array<double, 3> key = plane[i];
+      key[static_cast<std::size_t>(f)] = kNoPlane;
+      lines[key].push_back(i);
     }
+  }
+  for (auto& [key, ids] : lines) {
+    int f = 0;
+    for (int a = 0; a < 3; ++a)
+      if (key[static_cast<std::size_t>(a)] == kNoPlane) f = a;
+    std::sort(ids.begin(), ids.end(), [&](std::size_t x, std::size_t y) { return t.points[x][f] < t.points[y][f]; });
+    std::size_t start = ids.size();
+    for (std::size_t k = 0; k < ids.size(); ++k) {
+      if (planes_of(ids[k]) < 3) continue;  // not a corner
+      if (start < k) {
+        const double lo = snapped[ids[start]][f], hi = snapped[ids[k]][f];
+        const long len = std::lround(hi - lo);
+        std::vector<double> values;
+        for (std::size_t q = start; q <= k; ++q) values.push_back(q == start ? 0.0 : q == k ? double(len) : t.points[ids[q]][f] - lo);
+        const std::vector<double> fit = std::abs(hi - lo - double(len)) < kOnPlane ? fit_edge(values, static_cast<int>(len)) : std::vector<double>{};
+        if (fit.empty())
+          throw Error("fit_to_half_lattice: template '" + t.name + "': the " + std::to_string(k - start - 1) +
+                      " nodes inside a box edge along axis " + std::to_string(f) + " from " + std::to_string(lo) + " to " +
+                      std::to_string(hi) + " do not fit its half lattice");
+        for (std::size_t q = start + 1; q < k; ++q) snapped[ids[q]][f] = lo + fit[q - start];
+      }
+      start = k;
+    }
+  }
+  // A node inside a face: the nearest half-lattice point in that face.
+  for (std::size_t i = 0; i < n; ++i) {
+    if (!outer[i] || planes_of(i) != 1) continue;
+    for (int a = 0; a < 3; ++a)
+      if (plane[i][static_cast<std::size_t>(a)] == kNoPlane) snapped[i][a] = std::round(2 * t.points[i][a]) / 2;
   }
   std::set<std::array<double, 3>> taken;
   for (std::size_t i = 0; i < n; ++i)

@@ -92,7 +92,7 @@ TEST_CASE("concave: an L prism through the grid is refined as it is, counts deri
   CHECK(boxed.mesh.n_hexes() > r.mesh.n_hexes());
 }
 
-TEST_CASE("concave: closure pairs the columns of a concave prism; --no-closure refuses what it would add", "[refine][concave]") {
+TEST_CASE("concave: closure pairs the columns of a concave prism, and --no-closure refuses what it would add", "[refine][concave]") {
   // x 2-8 (7 columns) along x and z 2-4 along z: the arm ends along x at 2 and 9 and along
   // z at 2 and 5, so pairing adds one column layer along each (the side that adds fewer).
   const auto regions = specs({"box:2-8,0-5,2-4", "box:6-8,0-5,5-9"});

@@ -72,11 +72,15 @@ struct BlockTemplate {
 
 /// The template with the nodes on its block faces normal to the axes in `snap` moved onto
 /// the half lattice of its coarse cells (the positions where the one-hex templates a-f
-/// put their nodes, so that it welds exactly to them), and every other node not in
-/// `known` completed again from those (complete.hpp). A node inside a box edge keeps its
-/// order along the edge; one inside a face goes to the nearest half-lattice point. Throws
-/// Error when the nodes do not fit (an edge with more nodes than half-lattice positions,
-/// two nodes snapped to one point).
+/// put their nodes, so that it welds exactly to them), and every other node smoothed
+/// with those fixed (smooth.hpp; nodes on the other faces slide in their planes). A
+/// node's planes are those of the boundary quads it is in; a node inside a box edge
+/// keeps its order along the edge between the edge's corners (every integer position is
+/// a node, the halves that fit best are taken), one inside a face goes to the nearest
+/// half-lattice point. Throws Error when the nodes do not fit (an edge with more nodes
+/// than half-lattice positions, two nodes snapped to one point). The thesis's
+/// two-concave template fitted on its faces across the edge (x and z): min scaled
+/// Jacobian 0.6667, ave 0.7277.
 [[nodiscard]] BlockTemplate fit_to_half_lattice(const BlockTemplate& t, std::array<bool, 3> snap);
 
 /// Parses the text form (`source` names it in errors); throws ParseError (source:line)
