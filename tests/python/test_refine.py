@@ -277,3 +277,23 @@ def test_refine_smooth_matches_the_cli(tmp_path):
     assert c["smooth"]["after"] == r["smooth"]["after"]
     with pytest.raises(hexdual.Error, match="freeze_unrefined needs smooth"):
         hexdual.refine(g, "box:4-7,4-7,4-7", freeze_unrefined=True)
+
+
+def test_concave_l_kept_and_the_cli(tmp_path):
+    # The L of tests/refine/test_concave_refine.cpp (counts derived there): 8,496 hexes
+    # with 12 two-concave blocks; concave=False grows it to its bounding box.
+    g = hexdual.grid_box(12, 12, 12)
+    regions = ["box:2-9,0-11,2-5", "box:6-9,0-11,6-9"]
+    m, r = hexdual.refine(g, regions)
+    assert m.n_hexes == 8496
+    zone = r["levels"][0]["zones"][0]
+    assert zone["parts"] == ["2-9,0-11,2-5", "6-9,0-11,6-9"]
+    assert zone["concave_axis"] == "y" and zone["concave_edges"] == 1
+    assert r["levels"][0]["template_counts"]["two-concave"] == 12
+    c = cli_json("refine", "--grid", "12x12x12", "--region", regions[0], "--region", regions[1], "-o", tmp_path / "l.vtu")
+    assert comparable(r) == comparable(c)
+    boxed, rb = hexdual.refine(g, regions, concave=False)
+    assert "parts" not in rb["levels"][0]["zones"][0] and boxed.n_hexes > m.n_hexes
+    p = hexdual.plan(g, regions)
+    assert p["output_hexes"] == 8496 and p["sound"]
+    assert hexdual.plan(g, regions, concave=False)["output_hexes"] == boxed.n_hexes

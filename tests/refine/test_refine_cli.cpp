@@ -60,6 +60,25 @@ TEST_CASE("cli refine --json and --plan --json carry the documented keys", "[ref
     CHECK(has(r.out, key));
 }
 
+TEST_CASE("cli refine: a concave L is kept, its zone and two-concave blocks reported; --no-concave grows it", "[refine][cli][concave]") {
+  const fs::path d = scratch("concave");
+  const std::string regions = " --region box:2-9,0-11,2-5 --region box:6-9,0-11,6-9";
+  Run r = run("refine --grid 12x12x12" + regions + " -o " + (d / "l.vtu").string() + " --json", d);
+  REQUIRE(r.code == 0);
+  for (const char* key : {"\"parts\":[\"2-9,0-11,2-5\",\"6-9,0-11,6-9\"]", "\"concave_axis\":\"y\"", "\"concave_edges\":1",
+                          "\"two-concave\":12", "\"elements\":8496"})
+    CHECK(has(r.out, key));
+  r = run("refine --grid 12x12x12" + regions + " --plan", d);
+  REQUIRE(r.code == 0);
+  CHECK(has(r.out, "(concave: the union of 2-9,0-11,2-5 6-9,0-11,6-9, 1 concave edges along y"));
+  CHECK(has(r.out, "two-concave (B) x12"));
+  CHECK(has(r.out, "concave: +0 cells"));
+  r = run("refine --grid 12x12x12" + regions + " --no-concave -o " + (d / "b.vtu").string() + " --json", d);
+  REQUIRE(r.code == 0);
+  CHECK_FALSE(has(r.out, "\"parts\""));
+  CHECK_FALSE(has(r.out, "two-concave"));
+}
+
 TEST_CASE("cli refine --json names the method, and a baseline names its boxes as zones without sheet families", "[refine][cli]") {
   const fs::path d = scratch("json_method");
   Run r = run("refine --grid 6x6x6 --region box:2-3,2-3,2-3 -o " + (d / "r.vtk").string() + " --json", d);

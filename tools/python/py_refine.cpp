@@ -61,8 +61,9 @@ std::pair<HexMesh, std::string> grid_from(const py::handle& mesh) {
 }
 
 RefineOptions options_from(const py::handle& regions, int levels, bool closure, const std::optional<std::string>& order,
-                           const std::string& nesting) {
+                           const std::string& nesting, bool concave) {
   RefineOptions o;
+  o.concave = concave;
   o.regions = regions_from(regions);
   if (levels < 1) throw py::value_error("levels must be at least 1, not " + std::to_string(levels));
   if (levels > kMaxLevels) throw py::value_error("levels: at most " + std::to_string(kMaxLevels));
@@ -95,6 +96,9 @@ constexpr const char* kRefineDoc =
     "unless it ends on the domain boundary; at later levels a box shrinks where its transition would "
     "leave the finest cells). False: refuse a region closure would change (RefineError naming the rule "
     "and the cells).\n"
+    "concave: keep a concave part (a union of boxes through the whole grid along one axis: an L, T or "
+    "cross in cross-section) as it is, the two-concave template along each concave edge (default True); "
+    "False: every part grows to its bounding box.\n"
     "order: the family order f1 f2 f3 for every zone, e.g. 'xyz' (default: per zone, fewest hexes, "
     "then the best minimum scaled Jacobian of the templates as placed).\n"
     "nesting: how levels nest. 'grow': each level also refines what the later levels' transitions need, "
@@ -182,8 +186,8 @@ void register_refine(py::module_& m) {
       "refine",
       [](const py::object& mesh, const py::object& regions, int levels, bool closure, std::optional<std::string> order,
          const std::string& nesting, const std::string& method, const py::object& smooth_rounds,
-         bool freeze_unrefined, const py::object& progress) {
-        RefineOptions o = options_from(regions, levels, closure, order, nesting);
+         bool freeze_unrefined, const py::object& progress, bool concave) {
+        RefineOptions o = options_from(regions, levels, closure, order, nesting, concave);
         o.method = parse_method(method);
         if (!smooth_rounds.is_none()) {
           SmoothOptions so;
@@ -211,13 +215,14 @@ void register_refine(py::module_& m) {
       },
       py::arg("mesh"), py::arg("regions"), py::kw_only(), py::arg("levels") = 1, py::arg("closure") = true,
       py::arg("order") = py::none(), py::arg("nesting") = "grow", py::arg("method") = "2-refinement",
-      py::arg("smooth") = py::none(), py::arg("freeze_unrefined") = false, py::arg("progress") = py::none(), kRefineDoc);
+      py::arg("smooth") = py::none(), py::arg("freeze_unrefined") = false, py::arg("progress") = py::none(),
+      py::arg("concave") = true, kRefineDoc);
 
   m.def(
       "plan",
       [](const py::object& mesh, const py::object& regions, int levels, bool closure, std::optional<std::string> order,
-         const std::string& nesting) {
-        const RefineOptions o = options_from(regions, levels, closure, order, nesting);
+         const std::string& nesting, bool concave) {
+        const RefineOptions o = options_from(regions, levels, closure, order, nesting, concave);
         auto [grid, what] = grid_from(mesh);
         PlanOnly p;
         {
@@ -227,7 +232,7 @@ void register_refine(py::module_& m) {
         return json_loads(cli::refine_plan_json(p));
       },
       py::arg("mesh"), py::arg("regions"), py::kw_only(), py::arg("levels") = 1, py::arg("closure") = true,
-      py::arg("order") = py::none(), py::arg("nesting") = "grow", kPlanDoc);
+      py::arg("order") = py::none(), py::arg("nesting") = "grow", py::arg("concave") = true, kPlanDoc);
 }
 
 }  // namespace hexdual::python
