@@ -9,6 +9,10 @@
 #   4.2 two-directional: 18x15x12 (Table 4-2's 3,240 cells), a 4x4 column through the grid
 #   4.4 three-directional: 16x16x12 (Table 4-4's 3,072 cells), a 4x4x4 block under the
 #       highest peak (column 8,3)
+#   4.3 two-concave, one level each (concave zones are refined as they are, with the
+#       two-concave template along their concave edges): the top two layers and both
+#       x sides (18x15x12, "the top and sides" of Section 4.3), and the top two layers with
+#       a wall through the grid (16x16x12, a T)
 # Run from the repository after tools/setup.sh:  tools/examples/refine_examples.sh [OUTDIR]
 set -euo pipefail
 cd "$(dirname "$0")/../.."
@@ -26,3 +30,6 @@ run() {
 run one_directional --dem "$dem" --columns 20x12 --layers 4 --depth 8000 --region top:1 --levels 3
 run two_directional --dem "$dem" --columns 18x15 --layers 12 --depth 19000 --region box:7-10,6-9,0-11 --levels 3
 run three_directional --dem "$dem" --columns 16x16 --layers 12 --depth 22000 --region box:6-9,1-4,8-11 --levels 3
+run two_concave_top_and_sides --dem "$dem" --columns 18x15 --layers 12 --depth 19000 --region top:2 \
+  --region box:0-1,0-14,0-11 --region box:16-17,0-14,0-11
+run two_concave_t --dem "$dem" --columns 16x16 --layers 12 --depth 22000 --region top:2 --region box:6-9,0-15,0-11
