@@ -325,6 +325,54 @@ ConcaveClosure close_region_concave(const LatticeMesh& lm, std::span<const char>
           if (std::all_of(column.begin(), column.end(), [&](std::int32_t k) { return k == 0 || k == D[e]; })) axis = e;
         }
       }
+      if (axis < 0 && static_cast<std::size_t>(box.volume()) != n && !refused) {
+        // Not a prism: a concave zone with three-concave corners (a notch) if its plan
+        // finds one; cut into boxes (greedy: runs along x, grown along y, then z).
+        const auto nx = static_cast<std::size_t>(box.size(0)), ny = static_cast<std::size_t>(box.size(1)),
+                   nz = static_cast<std::size_t>(box.size(2));
+        std::vector<char> in(nx * ny * nz, 0), used(nx * ny * nz, 0);
+        auto idx = [&](std::size_t i, std::size_t j, std::size_t k) { return (k * ny + j) * nx + i; };
+        for (std::uint32_t h : comp_cells[ci]) {
+          const Cell& c = lm.cell[h];
+          in[idx(static_cast<std::size_t>(c[0] - box.lo[0]), static_cast<std::size_t>(c[1] - box.lo[1]),
+                 static_cast<std::size_t>(c[2] - box.lo[2]))] = 1;
+        }
+        auto free_cell = [&](std::size_t i, std::size_t j, std::size_t k) { return in[idx(i, j, k)] && !used[idx(i, j, k)]; };
+        ConcaveRegion reg;
+        reg.axis = -1;
+        reg.component = box;
+        for (std::size_t k = 0; k < nz; ++k)
+          for (std::size_t j = 0; j < ny; ++j)
+            for (std::size_t i = 0; i < nx; ++i) {
+              if (!free_cell(i, j, k)) continue;
+              std::size_t i1 = i, j1 = j, k1 = k;
+              while (i1 + 1 < nx && free_cell(i1 + 1, j, k)) ++i1;
+              auto row = [&](std::size_t jj, std::size_t kk) {
+                for (std::size_t ii = i; ii <= i1; ++ii)
+                  if (!free_cell(ii, jj, kk)) return false;
+                return true;
+              };
+              while (j1 + 1 < ny && row(j1 + 1, k)) ++j1;
+              auto slab = [&](std::size_t kk) {
+                for (std::size_t jj = j; jj <= j1; ++jj)
+                  if (!row(jj, kk)) return false;
+                return true;
+              };
+              while (k1 + 1 < nz && slab(k1 + 1)) ++k1;
+              for (std::size_t kk = k; kk <= k1; ++kk)
+                for (std::size_t jj = j; jj <= j1; ++jj)
+                  for (std::size_t ii = i; ii <= i1; ++ii) used[idx(ii, jj, kk)] = 1;
+              CellBox part;
+              part.lo = {box.lo[0] + static_cast<int>(i), box.lo[1] + static_cast<int>(j), box.lo[2] + static_cast<int>(k)};
+              part.hi = {box.lo[0] + static_cast<int>(i1), box.lo[1] + static_cast<int>(j1), box.lo[2] + static_cast<int>(k1)};
+              reg.parts.push_back(part);
+            }
+        out.concave.push_back(std::move(reg));
+        kept.push_back(ci);
+        kept_added.push_back(0);
+        kept_pairing.emplace_back();
+        continue;
+      }
       if (axis < 0) {
         for (std::uint32_t h : comp_cells[ci]) rest[h] = 1;
         continue;
@@ -439,9 +487,12 @@ ConcaveClosure close_region_concave(const LatticeMesh& lm, std::span<const char>
         if (!parts.empty()) parts += ' ';
         parts += p.str();
       }
+      const int ax = out.concave[k].axis;
       report.steps.push_back({"concave", 0, "cells " + comps[kept[k]].first.str() + ": a component of " + std::to_string(n) +
-                                                 " marked cells, a prism along " + kAxisName[out.concave[k].axis] +
-                                                 " through the domain, kept as it is (parts " + parts + ")"});
+                                                 " marked cells, " +
+                                                 (ax >= 0 ? std::string("a prism along ") + kAxisName[ax] + " through the domain"
+                                                          : std::string("a union with three-concave corners")) +
+                                                 ", kept as it is (parts " + parts + ")"});
     }
     for (std::size_t ci = 0; ci < comps.size(); ++ci)
       if (excluded[ci])

@@ -38,26 +38,39 @@
 #include <limits>
 #include <map>
 #include <optional>
+#include <span>
+#include <unordered_map>
 
 #include "hexdual/core/error.hpp"
 
 namespace hexdual::refine::impl {
 
+namespace {
+
+const templates::BlockTemplate& library_block(const char* name) {
+  const templates::BlockTemplate* t = templates::find_block_template(templates::block_library(), name);
+  if (!t) throw Error(std::string("refine: the block library has no '") + name + "' template");
+  return *t;
+}
+
+}  // namespace
+
 const templates::BlockTemplate& placed_two_concave() {
-  static const templates::BlockTemplate t = [] {
-    const templates::BlockTemplate* lib = templates::find_block_template(templates::block_library(), "two-concave");
-    if (!lib) throw Error("refine: the block library has no 'two-concave' template");
-    // The template's concave edge runs along its y axis (block 2 x 1 x 2); its faces
-    // across the edge (normal to x and z) meet the one-hex templates.
-    return templates::fit_to_half_lattice(*lib, {true, false, true});
-  }();
+  // The template's concave edge runs along its y axis (block 2 x 1 x 2); its faces across
+  // the edge (normal to x and z) meet the one-hex templates, those along it the next block.
+  static const templates::BlockTemplate t = templates::fit_to_half_lattice(library_block("two-concave"), {true, false, true});
   return t;
 }
 
-std::size_t two_concave_index() {
+const templates::BlockTemplate& placed_three_concave() {
+  // Every face of the tripod meets one-hex templates (or the URZ).
+  static const templates::BlockTemplate t = templates::fit_to_half_lattice(library_block("three-concave"), {true, true, true});
+  return t;
+}
+
+std::size_t block_index(const templates::BlockTemplate& placed) {
   const auto lib = templates::block_library();
-  const templates::BlockTemplate* t = templates::find_block_template(lib, "two-concave");
-  return static_cast<std::size_t>(t - lib.data());
+  return static_cast<std::size_t>(&library_block(placed.name.c_str()) - lib.data());
 }
 
 namespace {
@@ -108,39 +121,92 @@ CellSet grown_along(const CellSet& s, int x, const GridDims& D) {
   return out;
 }
 
-/// A unit edge of the template block on its faces across the edge, and whether the
-/// template splits it (has a node at its midpoint).
+/// A unit edge on the template's outer faces (those normal to the axes it is fitted on),
+/// and whether the template splits it (has a node at its midpoint).
 struct OuterEdge {
   std::array<int, 3> p;  ///< lower end, block units
   int axis;
   bool split;
 };
 
+std::vector<OuterEdge> make_outer_edges(const templates::BlockTemplate& t, std::array<bool, 3> outer_axes) {
+  const std::array<int, 3> B = t.block;
+  // The coarse cells the template fills (its hexes' centroids).
+  std::vector<char> filled(static_cast<std::size_t>(B[0] * B[1] * B[2]), 0);
+  auto at = [&](int x, int y, int z) -> char {
+    if (x < 0 || y < 0 || z < 0 || x >= B[0] || y >= B[1] || z >= B[2]) return 0;
+    return filled[static_cast<std::size_t>((z * B[1] + y) * B[0] + x)];
+  };
+  for (const HexCell& h : t.hexes) {
+    Vec3 c{};
+    for (auto v : h) c = c + t.points[v] * 0.125;
+    filled[static_cast<std::size_t>((static_cast<int>(c.z) * B[1] + static_cast<int>(c.y)) * B[0] + static_cast<int>(c.x))] = 1;
+  }
+  auto has_point = [&](const Vec3& q) {
+    for (const Vec3& p : t.points)
+      if (std::abs(p.x - q.x) < 1e-9 && std::abs(p.y - q.y) < 1e-9 && std::abs(p.z - q.z) < 1e-9) return true;
+    return false;
+  };
+  std::vector<OuterEdge> out;
+  for (int z = 0; z <= B[2]; ++z)
+    for (int y = 0; y <= B[1]; ++y)
+      for (int x = 0; x <= B[0]; ++x)
+        for (int a = 0; a < 3; ++a) {
+          const std::array<int, 3> p{x, y, z};
+          if (p[static_cast<std::size_t>(a)] + 1 > B[static_cast<std::size_t>(a)]) continue;
+          // The four cells around the edge; a face between a filled and an empty one is a
+          // boundary face, normal to the axis they differ along.
+          const int b = (a + 1) % 3, c = (a + 2) % 3;
+          char around[2][2];
+          for (int i = 0; i < 2; ++i)
+            for (int j = 0; j < 2; ++j) {
+              std::array<int, 3> q = p;
+              q[static_cast<std::size_t>(b)] += i - 1;
+              q[static_cast<std::size_t>(c)] += j - 1;
+              around[i][j] = at(q[0], q[1], q[2]);
+            }
+          const bool on_b = (around[0][0] != around[1][0]) || (around[0][1] != around[1][1]);  // faces normal to b
+          const bool on_c = (around[0][0] != around[0][1]) || (around[1][0] != around[1][1]);
+          if (!((on_b && outer_axes[static_cast<std::size_t>(b)]) || (on_c && outer_axes[static_cast<std::size_t>(c)]))) continue;
+          Vec3 mid{static_cast<double>(x), static_cast<double>(y), static_cast<double>(z)};
+          mid[a] += 0.5;
+          out.push_back({p, a, has_point(mid)});
+        }
+  return out;
+}
+
 const std::vector<OuterEdge>& outer_edges() {
-  static const std::vector<OuterEdge> edges = [] {
-    const templates::BlockTemplate& t = placed_two_concave();
-    std::vector<OuterEdge> out;
-    auto has_point = [&](const Vec3& q) {
-      for (const Vec3& p : t.points)
-        if (std::abs(p.x - q.x) < 1e-9 && std::abs(p.y - q.y) < 1e-9 && std::abs(p.z - q.z) < 1e-9) return true;
-      return false;
-    };
-    for (int z = 0; z <= t.block[2]; ++z)
-      for (int y = 0; y <= t.block[1]; ++y)
-        for (int x = 0; x <= t.block[0]; ++x)
-          for (int a = 0; a < 3; ++a) {
-            const std::array<int, 3> p{x, y, z};
-            if (p[static_cast<std::size_t>(a)] + 1 > t.block[static_cast<std::size_t>(a)]) continue;
-            const bool on_x = a != 0 && (x == 0 || x == t.block[0]);
-            const bool on_z = a != 2 && (z == 0 || z == t.block[2]);
-            if (!on_x && !on_z) continue;
-            Vec3 mid{static_cast<double>(x), static_cast<double>(y), static_cast<double>(z)};
-            mid[a] += 0.5;
-            out.push_back({p, a, has_point(mid)});
-          }
-    return out;
-  }();
+  static const std::vector<OuterEdge> edges = make_outer_edges(placed_two_concave(), {true, false, true});
   return edges;
+}
+
+const std::vector<OuterEdge>& tripod_edges() {
+  static const std::vector<OuterEdge> edges = make_outer_edges(placed_three_concave(), {true, true, true});
+  return edges;
+}
+
+/// The lattice edge of a block's outer edge under placement bp: a hex of `cells` holding
+/// it and its local edge (hex invalid when none of them holds it).
+std::pair<HexId, int> placed_edge(const LatticeMesh& lm, const BlockPlacement& bp, const OuterEdge& oe,
+                                  std::span<const std::uint32_t> cells) {
+  Cell p0{}, p1{};
+  for (int t = 0; t < 3; ++t) {
+    const int la = bp.axis[static_cast<std::size_t>(t)];
+    const int q0 = oe.p[static_cast<std::size_t>(t)], q1 = q0 + (t == oe.axis ? 1 : 0);
+    p0[la] = bp.origin[la] + bp.sign[static_cast<std::size_t>(t)] * q0;
+    p1[la] = bp.origin[la] + bp.sign[static_cast<std::size_t>(t)] * q1;
+  }
+  for (std::uint32_t hh : cells) {
+    const Cell& c = lm.cell[hh];
+    bool holds = true;
+    for (int a = 0; a < 3; ++a)
+      if (std::min(p0[a], p1[a]) < c[a] || std::max(p0[a], p1[a]) > c[a] + 1) holds = false;
+    if (!holds) continue;
+    const int c0 = hex::corner_at(p0[0] - c[0], p0[1] - c[1], p0[2] - c[2]);
+    const int c1 = hex::corner_at(p1[0] - c[0], p1[1] - c[1], p1[2] - c[2]);
+    return {HexId(hh), hex::edge_between(c0, c1)};
+  }
+  return {HexId(), -1};
 }
 
 /// Marks U's sheets (the rule at the top of this file) in `mk` with the family order
@@ -289,8 +355,338 @@ std::string mark_sheets(const LatticeMesh& lm, const CellSet& U, const CellBox& 
 
 }  // namespace
 
+/// Search for the split edges around three-concave templates: every hex outside U and the
+/// blocks within three cells of a block must get a mask a one-hex template fills (or 0),
+/// with the blocks' outer edges as the template splits them and U's edges split; the
+/// edges within three cells start as planned and are flipped only where needed
+/// (depth-first, the planned value tried first). Returns false when no assignment is found
+/// within the node budget; on success the values are in `value`.
+class EdgeSearch {
+ public:
+  EdgeSearch(const LatticeMesh& lm, const Marker& mk, std::span<const std::uint32_t> free_hexes,
+             const std::unordered_map<std::uint32_t, bool>& fixed, const std::vector<char>& variable_hex)
+      : lm_(lm) {
+    for (unsigned m = 0; m < 4096; ++m)
+      if (m == 0 || refinement_table().find(static_cast<EdgeMask>(m))) fillable_.push_back(static_cast<EdgeMask>(m));
+    for (std::uint32_t h : free_hexes) {
+      for (int e = 0; e < hex::kEdges; ++e) {
+        const std::uint32_t id = lm.mesh.edge(HexId(h), e).idx();
+        auto [it, fresh] = index_.try_emplace(id, static_cast<std::uint32_t>(value_.size()));
+        if (fresh) {
+          const auto f = fixed.find(id);
+          value_.push_back(f != fixed.end() ? f->second : mk.split(HexId(h), e));
+          known_.push_back(f != fixed.end() || !variable_hex[h] ? 1 : 0);
+          hexes_of_.emplace_back();
+          if (!known_.back()) vars_.push_back(it->second);
+        } else if (variable_hex[h] && !fixed.count(id) && known_[it->second]) {
+          // An edge of a hex near the blocks is a variable even if a farther hex listed it first.
+          known_[it->second] = 0;
+          vars_.push_back(it->second);
+        }
+        hexes_of_[it->second].push_back(h);
+      }
+      hexes_.push_back(h);
+    }
+  }
+
+  bool solve(std::size_t budget) {
+    for (std::uint32_t h : hexes_)
+      if (!consistent(h)) return false;
+    std::size_t nodes = 0;
+    return dfs(0, nodes, budget);
+  }
+  /// (hex, local edge, split) for every edge the search decided.
+  template <class F>
+  void each(F&& f) const {
+    for (std::uint32_t h : hexes_)
+      for (int e = 0; e < hex::kEdges; ++e) {
+        const std::uint32_t i = index_.at(lm_.mesh.edge(HexId(h), e).idx());
+        f(HexId(h), e, value_[i] != 0);
+      }
+  }
+
+ private:
+  bool consistent(std::uint32_t h) const {
+    unsigned known = 0, value = 0;
+    for (int e = 0; e < hex::kEdges; ++e) {
+      const std::uint32_t i = index_.at(lm_.mesh.edge(HexId(h), e).idx());
+      if (known_[i]) {
+        known |= 1u << e;
+        if (value_[i]) value |= 1u << e;
+      }
+    }
+    for (EdgeMask m : fillable_)
+      if ((m & known) == value) return true;
+    return false;
+  }
+  bool dfs(std::size_t k, std::size_t& nodes, std::size_t budget) {
+    if (k == vars_.size()) return true;
+    if (++nodes > budget) return false;
+    const std::uint32_t i = vars_[k];
+    const char planned = value_[i];
+    for (int t = 0; t < 2; ++t) {
+      value_[i] = t == 0 ? planned : static_cast<char>(1 - planned);
+      known_[i] = 1;
+      bool ok = true;
+      for (std::uint32_t h : hexes_of_[i])
+        if (!consistent(h)) {
+          ok = false;
+          break;
+        }
+      if (ok && dfs(k + 1, nodes, budget)) return true;
+      known_[i] = 0;
+    }
+    value_[i] = planned;
+    return false;
+  }
+
+  const LatticeMesh& lm_;
+  std::vector<EdgeMask> fillable_;
+  std::unordered_map<std::uint32_t, std::uint32_t> index_;  // mesh edge -> slot
+  std::vector<char> value_, known_;
+  std::vector<std::vector<std::uint32_t>> hexes_of_;
+  std::vector<std::uint32_t> vars_, hexes_;
+};
+
+/// A concave zone with three-concave corners (a notch): plan_concave_zone for axis -1.
+ConcavePlan plan_notched_zone(const LatticeMesh& lm, const ConcaveRegion& region, std::size_t zone_index,
+                              const std::array<int, 3>& order, Marker& mk) {
+  const HexMesh& mesh = lm.mesh;
+  const GridDims D = lm.dims();
+  ConcavePlan out;
+  Zone& z = out.zone;
+  z.parts = region.parts;
+  z.concave_axis = -1;
+  z.order = order;
+  CellBox bounds = region.parts.front();
+  for (const CellBox& b : region.parts) bounds = bounds.joined(b);
+  z.urz = bounds;
+  auto fail = [&](const std::string& detail) {
+    out.problems.push_back({"concave", "concave zone " + std::to_string(zone_index), detail});
+    out.hexes = std::numeric_limits<std::size_t>::max();
+    return out;
+  };
+  const CellBox W = bounds.grown(8).clipped(D);
+  CellSet U(W);
+  std::size_t n_urz = 0;
+  for (const CellBox& b : region.parts)
+    for (int k = b.lo[2]; k <= b.hi[2]; ++k)
+      for (int j = b.lo[1]; j <= b.hi[1]; ++j)
+        for (int i = b.lo[0]; i <= b.hi[0]; ++i) {
+          if (!U.has({i, j, k})) ++n_urz;
+          U.set({i, j, k});
+        }
+  // Three-concave corners: a node with 7 of its 8 cells in U; the tripod of the template
+  // (a 2 x 2 x 2 centre and an arm of two 2 x 2 x 2 pieces along each axis) goes into the
+  // free octant.
+  struct Corner {
+    Cell node;
+    std::array<int, 3> s;
+  };
+  std::vector<Corner> corners;
+  for (int k = std::max(1, bounds.lo[2]); k <= std::min(D[2] - 1, bounds.hi[2] + 1); ++k)
+    for (int j = std::max(1, bounds.lo[1]); j <= std::min(D[1] - 1, bounds.hi[1] + 1); ++j)
+      for (int i = std::max(1, bounds.lo[0]); i <= std::min(D[0] - 1, bounds.hi[0] + 1); ++i) {
+        int n = 0;
+        Cell missing{};
+        for (int d = 0; d < 8; ++d) {
+          const Cell c{i - 1 + hex::kCornerCoords[static_cast<std::size_t>(d)][0], j - 1 + hex::kCornerCoords[static_cast<std::size_t>(d)][1],
+                       k - 1 + hex::kCornerCoords[static_cast<std::size_t>(d)][2]};
+          if (U.has(c)) ++n;
+          else missing = c;
+        }
+        if (n != 7) continue;
+        const Cell node{i, j, k};
+        corners.push_back({node, {missing[0] == i ? 1 : -1, missing[1] == j ? 1 : -1, missing[2] == k ? 1 : -1}});
+      }
+  if (corners.empty()) return fail("the region has concave edges but no three-concave corner, and is no prism through the domain");
+  const templates::BlockTemplate& tmpl = placed_three_concave();
+  std::unordered_map<std::uint32_t, std::size_t> block_cell;
+  std::vector<std::vector<std::uint32_t>> corner_cells(corners.size());
+  for (std::size_t ci = 0; ci < corners.size(); ++ci) {
+    const Corner& k = corners[ci];
+    for (int tz = 0; tz < tmpl.block[2]; ++tz)
+      for (int ty = 0; ty < tmpl.block[1]; ++ty)
+        for (int tx = 0; tx < tmpl.block[0]; ++tx) {
+          if ((tx >= 2) + (ty >= 2) + (tz >= 2) > 1) continue;  // not in the tripod
+          const std::array<int, 3> t{tx, ty, tz};
+          Cell c{};
+          for (int a = 0; a < 3; ++a)
+            c[a] = k.s[static_cast<std::size_t>(a)] > 0 ? k.node[a] + t[static_cast<std::size_t>(a)] : k.node[a] - 1 - t[static_cast<std::size_t>(a)];
+          const HexId h = in_domain(c, D) ? lm.hex_at(c) : HexId();
+          if (!h.is_valid() || U.has(c))
+            return fail("the three-concave corner at node " + cell_str(k.node) +
+                        " needs its template's tripod of cells outside the region, of the finest lattice; cell " + cell_str(c) + " is not");
+          if (!block_cell.emplace(h.idx(), ci).second)
+            return fail("the three-concave templates of two corners overlap in cell " + cell_str(c));
+          corner_cells[ci].push_back(h.idx());
+        }
+  }
+  // Every concave edge (three of its four cells in U) must be one of the tripods'.
+  for (int k = std::max(0, bounds.lo[2] - 1); k <= std::min(D[2], bounds.hi[2] + 2); ++k)
+    for (int j = std::max(0, bounds.lo[1] - 1); j <= std::min(D[1], bounds.hi[1] + 2); ++j)
+      for (int i = std::max(0, bounds.lo[0] - 1); i <= std::min(D[0], bounds.hi[0] + 2); ++i)
+        for (int a = 0; a < 3; ++a) {
+          const Cell P{i, j, k};
+          if (P[a] >= D[a]) continue;
+          const int b = (a + 1) % 3, c = (a + 2) % 3;
+          if (P[b] < 1 || P[b] >= D[b] || P[c] < 1 || P[c] >= D[c]) continue;
+          int n = 0;
+          Cell missing{};
+          for (int db = 0; db < 2; ++db)
+            for (int dc = 0; dc < 2; ++dc) {
+              Cell q = P;
+              q[b] += db - 1;
+              q[c] += dc - 1;
+              if (U.has(q)) ++n;
+              else missing = q;
+            }
+          if (n == 2) {
+            Cell q00 = P, q01 = P, q10 = P;
+            q00[b] -= 1;
+            q00[c] -= 1;
+            q01[b] -= 1;
+            q10[c] -= 1;
+            if (U.has(q00) == U.has(P) && U.has(q01) == U.has(q10) && U.has(q00) != U.has(q01))
+              return fail("two parts touch only along the edge at node " + cell_str(P));
+          }
+          if (n == 3 && !block_cell.count(lm.hex_at(missing).idx()))
+            return fail("the concave edge at node " + cell_str(P) + " along " + kAxisName[a] +
+                        " is not one of a three-concave template's (nor does the region run through the domain along it)");
+        }
+  z.concave_edges = 3 * corners.size();
+
+  const std::size_t first_touched = mk.n_touched();
+  std::array<int, 3> end_parity{0, 0, 0};
+  if (const std::string why = mark_sheets(lm, U, bounds, zone_index, order, mk, z, end_parity); !why.empty()) return fail(why);
+
+  // The search region: lattice cells outside U and the blocks within three cells of one.
+  CellBox near{};
+  bool any = false;
+  for (const auto& [h, ci] : block_cell) {
+    const Cell& c = lm.cell[h];
+    near = any ? near.joined(CellBox{c, c}) : CellBox{c, c};
+    any = true;
+  }
+  const CellBox reach = near.grown(4).clipped(D);
+  std::vector<std::uint32_t> free_hexes;
+  std::vector<char> variable_hex(mesh.n_hexes(), 0);
+  for (int k = reach.lo[2]; k <= reach.hi[2]; ++k)
+    for (int j = reach.lo[1]; j <= reach.hi[1]; ++j)
+      for (int i = reach.lo[0]; i <= reach.hi[0]; ++i) {
+        const Cell c{i, j, k};
+        const HexId h = lm.hex_at(c);
+        if (!h.is_valid()) return fail("the cells around a three-concave template must be of the finest lattice; cell " + cell_str(c) + " is not");
+        if (U.has(c) || block_cell.count(h.idx())) continue;
+        int dist = 99;
+        for (const auto& [bh, ci] : block_cell) {
+          const Cell& bc = lm.cell[bh];
+          int d = 0;
+          for (int a = 0; a < 3; ++a) d = std::max(d, std::abs(bc[a] - c[a]));
+          dist = std::min(dist, d);
+        }
+        if (dist > 4) continue;
+        free_hexes.push_back(h.idx());
+        variable_hex[h.idx()] = dist <= 3 ? 1 : 0;
+      }
+  // The tripod's axis permutation: the first (in kPermutations order) for which the search
+  // finds the edges around every tripod.
+  static constexpr std::array<std::array<int, 3>, 6> kPermutations{{{0, 1, 2}, {0, 2, 1}, {1, 0, 2}, {1, 2, 0}, {2, 0, 1}, {2, 1, 0}}};
+  const auto& edges = tripod_edges();
+  bool solved = false;
+  for (const auto& perm : kPermutations) {
+    std::vector<BlockPlacement> placed;
+    std::unordered_map<std::uint32_t, bool> fixed;
+    for (std::size_t ci = 0; ci < corners.size(); ++ci) {
+      BlockPlacement bp;
+      bp.tmpl = &tmpl;
+      bp.library_index = block_index(tmpl);
+      bp.hexes = corner_cells[ci];
+      for (std::size_t t = 0; t < 3; ++t) {
+        const int la = perm[t];
+        bp.axis[t] = la;
+        bp.sign[t] = corners[ci].s[static_cast<std::size_t>(la)];
+        bp.origin[la] = corners[ci].node[la];
+      }
+      for (const OuterEdge& oe : edges) {
+        const auto [hh, local] = placed_edge(lm, bp, oe, bp.hexes);
+        if (!hh.is_valid()) throw Error("plan_notched_zone: a tripod edge outside its cells");
+        fixed[mesh.edge(hh, local).idx()] = oe.split;
+      }
+      placed.push_back(std::move(bp));
+    }
+    // U's edges are split.
+    for (std::uint32_t h : free_hexes)
+      for (int e = 0; e < hex::kEdges; ++e) {
+        const std::uint32_t id = mesh.edge(HexId(h), e).idx();
+        if (fixed.count(id)) continue;
+        const auto ev = mesh.edge_vertices(EdgeId(id));
+        for (std::uint32_t hh : mesh.vertex_hexes(ev[0])) {
+          const Cell& c = lm.cell[hh];
+          if (c[0] == kNoCell || !U.has(c)) continue;
+          for (int le = 0; le < hex::kEdges; ++le)
+            if (mesh.edge(HexId(hh), le).idx() == id) fixed[id] = true;
+        }
+      }
+    EdgeSearch search(lm, mk, free_hexes, fixed, variable_hex);
+    if (!search.solve(400000)) continue;
+    const std::uint32_t tok = Marker::token(zone_index, order[0]);
+    search.each([&](HexId h, int e, bool split) {
+      if (mk.split(h, e) != split) out.forced_edges.push_back(mesh.edge(h, e).idx());
+      mk.force(h, e, split, tok);
+    });
+    for (const auto& [id, split] : fixed) out.forced_edges.push_back(id);
+    out.blocks = std::move(placed);
+    solved = true;
+    break;
+  }
+  if (!solved)
+    return fail("no split edges around the three-concave template(s) let one-hex templates fill every cell there "
+                "(searched the cells within three of the templates, for each orientation)");
+  for (const auto& [h, ci] : block_cell) out.block_cells.push_back(h);
+  std::sort(out.block_cells.begin(), out.block_cells.end());
+
+  // Masks of the hexes around U, except the blocks' cells.
+  const std::uint32_t hs = mk.new_stamp();
+  auto& hstamp = mk.hstamp();
+  const auto& table = refinement_table();
+  const auto& tq = template_quality();
+  std::size_t hexes = 0;
+  double qmin = 1;
+  std::size_t unfillable = 0;
+  auto in_u = [&](std::uint32_t h) {
+    const Cell& c = lm.cell[h];
+    return c[0] != kNoCell && U.has(c);
+  };
+  for (std::size_t i = first_touched; i < mk.n_touched(); ++i)
+    for (std::uint32_t hh : mesh.vertex_hexes(mk.touched_vertex(i))) {
+      if (hstamp[hh] == hs) continue;
+      hstamp[hh] = hs;
+      if (in_u(hh) || block_cell.count(hh)) continue;
+      EdgeMask m = 0;
+      for (int edge = 0; edge < hex::kEdges; ++edge)
+        if (mk.split(HexId(hh), edge)) m = static_cast<EdgeMask>(m | (1u << edge));
+      if (m == 0) continue;
+      const templates::Placement* pl = table.find(m);
+      if (!pl) {
+        ++unfillable;
+        continue;
+      }
+      hexes += pl->hexes.size();
+      qmin = std::min(qmin, tq[library_index(pl->tmpl)]);
+    }
+  if (unfillable) return fail(std::to_string(unfillable) + " hexes around the region have split masks no one-hex template fills");
+  hexes += n_urz * table.find(kAllEdges)->hexes.size() + out.blocks.size() * tmpl.hexes.size();
+  out.hexes = hexes;
+  out.min_quality = std::min(qmin, 0.0);  // the tripod has hexes its planes force flat (smoothed in the mesh)
+  z.output_hexes = hexes;
+  z.min_template_quality = out.min_quality;
+  return out;
+}
+
 ConcavePlan plan_concave_zone(const LatticeMesh& lm, const ConcaveRegion& region, std::size_t zone_index,
                               const std::array<int, 3>& order, Marker& mk, std::uint32_t first_edge) {
+  if (region.axis < 0) return plan_notched_zone(lm, region, zone_index, order, mk);
   const HexMesh& mesh = lm.mesh;
   const GridDims D = lm.dims();
   ConcavePlan out;
@@ -406,7 +802,7 @@ ConcavePlan plan_concave_zone(const LatticeMesh& lm, const ConcaveRegion& region
   // The blocks: orientation, mirror, and the check of the edges on their faces across
   // the edge against the marks.
   const templates::BlockTemplate& tmpl = placed_two_concave();
-  const std::size_t tmpl_index = two_concave_index();
+  const std::size_t tmpl_index = block_index(tmpl);
   const auto& edges = outer_edges();
   auto on_e = [&](int r) { return ((r - end_parity[static_cast<std::size_t>(e)]) & 1) != 0; };
   for (const Pending& p : pending) {
@@ -445,32 +841,12 @@ ConcavePlan plan_concave_zone(const LatticeMesh& lm, const ConcaveRegion& region
       bp.origin[az] = cz;
       bool match = true;
       for (const OuterEdge& oe : edges) {
-        // The edge's two ends in the lattice, and a block cell holding it.
-        Cell p0{}, p1{};
-        for (int t = 0; t < 3; ++t) {
-          const int la = bp.axis[static_cast<std::size_t>(t)];
-          int q0 = oe.p[static_cast<std::size_t>(t)], q1 = q0 + (t == oe.axis ? 1 : 0);
-          p0[la] = bp.origin[la] + bp.sign[static_cast<std::size_t>(t)] * q0;
-          p1[la] = bp.origin[la] + bp.sign[static_cast<std::size_t>(t)] * q1;
-        }
-        bool found = false;
-        for (std::uint32_t hh : p.hexes) {
-          const Cell& c = lm.cell[hh];
-          bool holds = true;
-          for (int a = 0; a < 3; ++a) {
-            const int lo = std::min(p0[a], p1[a]), hi = std::max(p0[a], p1[a]);
-            if (lo < c[a] || hi > c[a] + 1) holds = false;
-          }
-          if (!holds) continue;
-          const int c0 = hex::corner_at(p0[0] - c[0], p0[1] - c[1], p0[2] - c[2]);
-          const int c1 = hex::corner_at(p1[0] - c[0], p1[1] - c[1], p1[2] - c[2]);
-          const int local = hex::edge_between(c0, c1);
-          found = true;
-          if (mk.split(HexId(hh), local) != oe.split) match = false;
+        const auto [hh, local] = placed_edge(lm, bp, oe, p.hexes);
+        if (!hh.is_valid()) throw Error("plan_concave_zone: a block edge outside its cells");
+        if (mk.split(hh, local) != oe.split) {
+          match = false;
           break;
         }
-        if (!found) throw Error("plan_concave_zone: a block edge outside its cells");
-        if (!match) break;
       }
       placed = match;
     }

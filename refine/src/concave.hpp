@@ -15,6 +15,7 @@ struct ConcavePlan {
   Zone zone;
   std::vector<BlockPlacement> blocks;
   std::vector<std::uint32_t> block_cells;  ///< the hexes the blocks replace
+  std::vector<std::uint32_t> forced_edges;  ///< edges set around three-concave templates
   std::vector<PlanProblem> problems;       ///< empty: the zone can be built
   std::size_t hexes = 0;                   ///< output hexes (SIZE_MAX when a problem)
   double min_quality = 1;                  ///< lowest template quality on the unit cube
@@ -30,7 +31,9 @@ struct ConcavePlan {
 /// The two-concave template as placed: the library's, fitted to the half lattice on its
 /// faces across the edge (block.hpp: fit_to_half_lattice), made once.
 [[nodiscard]] const templates::BlockTemplate& placed_two_concave();
-/// Its index in templates::block_library().
-[[nodiscard]] std::size_t two_concave_index();
+/// The three-concave template as placed: fitted to the half lattice on all its faces.
+[[nodiscard]] const templates::BlockTemplate& placed_three_concave();
+/// The index in templates::block_library() of a placed template's source.
+[[nodiscard]] std::size_t block_index(const templates::BlockTemplate& placed);
 
 }  // namespace hexdual::refine::impl

@@ -9,6 +9,7 @@
 #include <algorithm>
 #include <cmath>
 #include <unordered_map>
+#include <unordered_set>
 
 #include "hexdual/core/detail/huge_alloc.hpp"
 #include "hexdual/core/error.hpp"
@@ -121,8 +122,30 @@ class BlockWelder {
     const BlockPlacement& bp = plan_.blocks[b];
     const templates::BlockTemplate& t = *bp.tmpl;
     const HexMesh& in = lm_.mesh;
-    CellBox cellbox{lm_.cell[bp.hexes.front()], lm_.cell[bp.hexes.front()]};
-    for (std::uint32_t h : bp.hexes) cellbox = cellbox.joined(CellBox{lm_.cell[h], lm_.cell[h]});
+    std::unordered_set<std::uint32_t> mine(bp.hexes.begin(), bp.hexes.end());
+    // The block cell a lattice position lies in (on a shared face, edge or corner: one of
+    // those around it that is the block's).
+    auto cell_of = [&](const Vec3& L) -> Cell {
+      Cell base{};
+      std::array<bool, 3> on_plane{};
+      for (int a = 0; a < 3; ++a) {
+        base[a] = static_cast<std::int32_t>(std::floor(L[a] + 1e-9));
+        on_plane[static_cast<std::size_t>(a)] = std::abs(L[a] - std::round(L[a])) < 1e-9;
+      }
+      for (int d = 0; d < 8; ++d) {
+        Cell c = base;
+        bool skip = false;
+        for (int a = 0; a < 3; ++a)
+          if (hex::kCornerCoords[static_cast<std::size_t>(d)][static_cast<std::size_t>(a)]) {
+            if (!on_plane[static_cast<std::size_t>(a)]) skip = true;
+            --c[a];
+          }
+        if (skip) continue;
+        const HexId h = lm_.hex_at(c);
+        if (h.is_valid() && mine.count(h.idx())) return c;
+      }
+      throw Error("refine: a block template point outside its cells");
+    };
     std::vector<std::uint32_t> ids(t.points.size());
     std::vector<std::uint32_t> home(t.points.size());  // the cell each point lies in
     for (std::size_t i = 0; i < t.points.size(); ++i) {
@@ -130,12 +153,11 @@ class BlockWelder {
       Vec3 L{};
       for (std::size_t k = 0; k < 3; ++k)
         L[bp.axis[k]] = bp.origin[static_cast<std::size_t>(bp.axis[k])] + bp.sign[k] * q[static_cast<int>(k)];
-      Cell c{};
+      const Cell c = cell_of(L);
       Vec3 local{};
       bool half = true;
       templates::LatticePoint hq{};
       for (int a = 0; a < 3; ++a) {
-        c[a] = std::clamp(static_cast<std::int32_t>(std::floor(L[a])), cellbox.lo[a], cellbox.hi[a]);
         local[a] = L[a] - c[a];
         const double twice = 2 * local[a];
         hq[static_cast<std::size_t>(a)] = static_cast<int>(std::lround(twice));
@@ -181,13 +203,11 @@ class BlockWelder {
       Vec3 centroid{};
       for (auto vtx : tc) centroid = centroid + t.points[vtx];
       centroid = centroid * 0.125;
-      Cell c{};
-      for (std::size_t k = 0; k < 3; ++k) {
-        const double L = bp.origin[static_cast<std::size_t>(bp.axis[k])] + bp.sign[k] * centroid[static_cast<int>(k)];
-        c[bp.axis[k]] = std::clamp(static_cast<std::int32_t>(std::floor(L)), cellbox.lo[bp.axis[k]], cellbox.hi[bp.axis[k]]);
-      }
+      Vec3 Lc{};
+      for (std::size_t k = 0; k < 3; ++k)
+        Lc[bp.axis[k]] = bp.origin[static_cast<std::size_t>(bp.axis[k])] + bp.sign[k] * centroid[static_cast<int>(k)];
       cells_.push_back(out);
-      parent_.push_back(lm_.hex_at(c).idx());
+      parent_.push_back(lm_.hex_at(cell_of(Lc)).idx());
       tmpl_id_.push_back(lib_size + static_cast<std::int32_t>(bp.library_index));
       out_cell_.push_back({kNoCell, kNoCell, kNoCell});
     }

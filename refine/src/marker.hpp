@@ -63,6 +63,13 @@ class Marker {
   }
   /// (index in the conflict list, edge id) of every conflict this marker reported.
   [[nodiscard]] const std::vector<std::pair<std::size_t, std::uint32_t>>& conflict_edges() const { return conflict_edges_; }
+  /// Sets local edge e of hex h split (owned by `owner`) or not, whatever marked it before
+  /// (around a three-concave template its faces and a search decide those edges).
+  void force(HexId h, int e, bool split, std::uint32_t owner) {
+    const std::uint32_t id = lm_.mesh.edge(h, e).idx();
+    if (!split) owner_[id] = 0;
+    else if (owner_[id] == 0) mark(h, e, owner);
+  }
   [[nodiscard]] bool split(HexId h, int e) const { return owner_[lm_.mesh.edge(h, e).idx()] != 0; }
 
   /// Clears every mark made since `from` (touched-list position).

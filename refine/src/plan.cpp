@@ -10,6 +10,7 @@
 #include <cstring>
 #include <limits>
 #include <unordered_map>
+#include <unordered_set>
 
 #include <boost/graph/adjacency_list.hpp>
 #include <boost/graph/bipartite.hpp>
@@ -416,12 +417,14 @@ RefinementPlan plan_refinement(const LatticeMesh& lm, std::span<const CellBox> z
   // Concave zones (concave.cpp): family e = the concave edges' axis first; of the two
   // orders that allow, the one with fewer hexes, then the better template quality.
   std::vector<std::uint32_t> block_cells;
+  std::unordered_set<std::uint32_t> forced;  // edges set by the search around three-concave templates
   std::uint32_t next_edge = 0;
   for (std::size_t ci = 0; ci < concave.size(); ++ci) {
     const ConcaveRegion& reg = concave[ci];
     const std::size_t zi = zones.size() + ci;
     const int e = reg.axis, a = (e + 1) % 3, b = (e + 2) % 3;
     std::vector<std::array<int, 3>> orders{{e, std::min(a, b), std::max(a, b)}, {e, std::max(a, b), std::min(a, b)}};
+    if (e < 0) orders.assign(kOrders.begin(), kOrders.end());  // a notch: any order
     if (options.order) orders = {*options.order};
     std::array<int, 3> best = orders.front();
     std::vector<Zone::Tried> tried_here;
@@ -447,6 +450,7 @@ RefinementPlan plan_refinement(const LatticeMesh& lm, std::span<const CellBox> z
     for (PlanProblem& pr : r.problems) plan.conflicts.push_back(std::move(pr));
     for (BlockPlacement& bp : r.blocks) plan.blocks.push_back(std::move(bp));
     block_cells.insert(block_cells.end(), r.block_cells.begin(), r.block_cells.end());
+    forced.insert(r.forced_edges.begin(), r.forced_edges.end());
     plan.zones.push_back(std::move(r.zone));
   }
   if (!plan.blocks.empty()) {
@@ -460,6 +464,10 @@ RefinementPlan plan_refinement(const LatticeMesh& lm, std::span<const CellBox> z
     // the template's business, not conflicts. An edge on a hex outside the blocks stays one.
     std::vector<char> drop(plan.conflicts.size(), 0);
     for (const auto& [index, edge] : mk.conflict_edges()) {
+      if (forced.count(edge)) {
+        drop[index] = 1;  // the search around a three-concave template decided it
+        continue;
+      }
       const auto ev = lm.mesh.edge_vertices(EdgeId(edge));
       bool outside = false;
       for (std::uint32_t hh : lm.mesh.vertex_hexes(ev[0])) {

@@ -272,3 +272,36 @@ TEST_CASE("concave: the two-concave template fitted to the half lattice", "[refi
   CHECK(quality_table(f.mesh()).min > 1 / std::sqrt(3.0));
   CHECK(quality_table(f.mesh()).inverted == 0);
 }
+
+TEST_CASE("concave: Table E-1, the three-concave corner refined with the thesis's template", "[refine][concave][three-concave]") {
+  // The thesis's Appendix E: an 8^3 grid whose region has a 4x4x4 three-concave corner;
+  // read as the 6^3 box at a grid corner minus its far 4^3 octant (152 cells, README).
+  // The three-concave template's tripod (56 cells: a 2^3 centre and two 2^3 pieces along
+  // each axis) fills the notch's transition, and the edges around it are found by search.
+  const auto regions = specs({"box:0-5,0-5,0-1", "box:0-1,0-5,2-5", "box:2-5,0-1,2-5"});
+  RefineOptions o;
+  o.regions = regions;
+  o.plan.order = parse_order("xyz");
+  const HexMesh grid = box_grid({8, 8, 8}, {8, 8, 8});
+  const RefineResult r = refine_grid(grid, o);
+  const IterationReport& it = r.iterations[1];
+  REQUIRE(has_concave_zone(it.plan));
+  CHECK(it.plan.zones[0].concave_axis == -1);
+  CHECK(count_template(r.mesh, "three-concave") == 200);
+  // Table E-1 (i), three-directional 2-refinement with the templates: 2,320 elements.
+  CHECK(r.mesh.n_hexes() == 2320);
+  CHECK(it.check.dangling_chords == 0);
+  CHECK(it.quality.inverted == 0);
+  CHECK(total_volume(r.mesh) == Approx(512).epsilon(1e-12));
+  // After smoothing (the thesis smooths this template in the mesh): min 0.4531 there; ours
+  // must reach at least 0.45.
+  o.smooth = SmoothOptions{};
+  const RefineResult s = refine_grid(grid, o);
+  REQUIRE(s.smoothing);
+  CHECK(s.smoothing->after.min >= 0.45);
+  CHECK(s.smoothed_check.inverted == 0);
+  // The default order (fewest hexes) makes 2,316.
+  o.plan.order.reset();
+  o.smooth.reset();
+  CHECK(refine_grid(grid, o).mesh.n_hexes() == 2316);
+}

@@ -228,24 +228,26 @@ TEST_CASE("three-concave table: the capstone by symmetry, Table D-1, the stored 
   CHECK(q.min == Approx(0.0).margin(1e-9));
   CHECK(q.max == Approx(0.9221).margin(0.005));
 
-  // The library's three-concave: the same completion with every node smoothed.
+  // The library's three-concave: this completion, the table's positions kept (so that its
+  // faces sit on the half lattice to the table's two decimals, and refine can fit it
+  // there: refine/src/concave.cpp).
   const BlockTemplate* t = find_block_template(block_library(), "three-concave");
   REQUIRE(t != nullptr);
   CHECK(check_block_template(*t).empty());
   REQUIRE(t->hexes.size() == 200);
   for (std::uint32_t h = 0; h < 200; ++h) CHECK(t->hexes[h] == table.mesh.cell(HexId(h)));
+  const HexMesh stored = t->table_mesh();
+  for (std::size_t v = 0; v < known.size(); ++v) {
+    const Vec3 a = stored.points()[v], b = mesh.points()[v];
+    CHECK(std::abs(a.x - b.x) + std::abs(a.y - b.y) + std::abs(a.z - b.z) <= 1e-12);
+  }
+  // Smoothing every node (--smooth-all) raises the average and keeps the minimum (0: the
+  // hexes the block's planes force flat cannot be smoothed in the template alone).
   CompletionOptions all;
   all.smooth_all = true;
   HexMesh smoothed = table.mesh;
   const CompletionReport rs = complete_positions(smoothed, known, all);
-  const HexMesh stored = t->table_mesh();
-  for (std::size_t v = 0; v < known.size(); ++v) {
-    const Vec3 a = stored.points()[v], b = smoothed.points()[v];
-    CHECK(std::abs(a.x - b.x) + std::abs(a.y - b.y) + std::abs(a.z - b.z) <= 1e-12);
-  }
-  // Smoothing raised the average and kept the minimum (0: the hexes the block's planes
-  // force flat cannot be smoothed in the template alone), nothing inverted.
-  const QualityTable qs = quality_table(t->mesh());
+  const QualityTable qs = quality_table(smoothed);
   CHECK(qs.inverted == 0);
   CHECK(qs.ave > q.ave);
   CHECK(qs.min >= q.min - 1e-12);

@@ -130,8 +130,12 @@ std::string plan_text(const RefinementPlan& p, Method method = Method::TwoRefine
     if (!z.parts.empty()) {
       s += "zone " + z.urz.str() + " (concave: the union of";
       for (const CellBox& b : z.parts) s.append(" ").append(b.str());
-      s.append(", ").append(std::to_string(z.concave_edges)).append(" concave edges along ");
-      s.append(kAxis[z.concave_axis]).append(", two-concave templates along them)\n");
+      if (z.concave_axis >= 0) {
+        s.append(", ").append(std::to_string(z.concave_edges)).append(" concave edges along ");
+        s.append(kAxis[z.concave_axis]).append(", two-concave templates along them)\n");
+      } else {
+        s.append(", ").append(std::to_string(z.concave_edges / 3)).append(" three-concave corners, a three-concave template at each)\n");
+      }
     }
     s += "zone " + z.urz.str() + ": family order " + order_name(z.order) + " (its templates make " +
          with_commas(z.output_hexes) + " hexes; the lowest scaled Jacobian of the transition templates as placed: " + q + ")\n";

@@ -406,7 +406,9 @@ void zone_json(Json& j, const Zone& z) {
     j.key("parts").begin_array();
     for (const CellBox& b : z.parts) j.value(b.str());
     j.end_array();
-    j.key("concave_axis").value(kAxis[z.concave_axis]).key("concave_edges").value(z.concave_edges);
+    if (z.concave_axis >= 0) j.key("concave_axis").value(kAxis[z.concave_axis]);
+    else j.key("concave_axis").null();
+    j.key("concave_edges").value(z.concave_edges);
   }
   j.key("output_hexes").value(z.output_hexes).key("min_template_quality").value(z.min_template_quality);
   j.key("families").begin_array();
