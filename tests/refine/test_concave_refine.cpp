@@ -305,3 +305,71 @@ TEST_CASE("concave: Table E-1, the three-concave corner refined with the thesis'
   o.smooth.reset();
   CHECK(refine_grid(grid, o).mesh.n_hexes() == 2316);
 }
+
+TEST_CASE("property: boxes with a three-concave notch refine to valid meshes", "[refine][concave][three-concave][property]") {
+  // A box of sides 6 or 8 minus a 4^3 octant at one of its eight corners (the notch's
+  // concave edges as long as the template's legs), in a grid with 0-3 cells of room
+  // around it (2-3 beyond the notch), so that the tripod sometimes reaches the domain
+  // boundary and sometimes not, and the box sometimes touches it.
+  std::mt19937 rng(20261216);
+  auto pick = [&](int lo, int hi) { return std::uniform_int_distribution<int>(lo, hi)(rng); };
+  int kept = 0;
+  const int trials = 20 / kScale;  // about a second each (six orders, each with its edge search)
+  for (int t = 0; t < trials; ++t) {
+    Cell lo{}, hi{}, nlo{}, nhi{};
+    GridDims d{};
+    for (int a = 0; a < 3; ++a) {
+      // Even sides (the pairing rule), and two cells of room on the notch's side for the
+      // template's capstones (which end there, at the domain boundary or inside).
+      const bool far = pick(0, 1) == 1;
+      const int side = 2 * pick(3, 4), before = far ? pick(0, 3) : pick(2, 3), after = far ? pick(2, 3) : pick(0, 3);
+      lo[a] = before;
+      hi[a] = before + side - 1;
+      d[static_cast<std::size_t>(a)] = before + side + after;
+      nlo[a] = far ? hi[a] - 3 : lo[a];
+      nhi[a] = far ? hi[a] : lo[a] + 3;
+    }
+    // The box minus the notch, as three boxes.
+    std::vector<std::string> texts;
+    auto box_text = [](const Cell& l, const Cell& h) {
+      return "box:" + std::to_string(l[0]) + "-" + std::to_string(h[0]) + "," + std::to_string(l[1]) + "-" +
+             std::to_string(h[1]) + "," + std::to_string(l[2]) + "-" + std::to_string(h[2]);
+    };
+    Cell l0 = lo, h0 = hi;  // the part beside the notch along x
+    if (nlo[0] == lo[0]) l0[0] = nhi[0] + 1;
+    else h0[0] = nlo[0] - 1;
+    texts.push_back(box_text(l0, h0));
+    Cell l1 = lo, h1 = hi;  // above/below it along y, within the notch's x range
+    l1[0] = nlo[0];
+    h1[0] = nhi[0];
+    if (nlo[1] == lo[1]) l1[1] = nhi[1] + 1;
+    else h1[1] = nlo[1] - 1;
+    texts.push_back(box_text(l1, h1));
+    Cell l2 = nlo, h2 = nhi;  // and along z, within the notch's x and y ranges
+    l2[2] = lo[2];
+    h2[2] = hi[2];
+    if (nlo[2] == lo[2]) l2[2] = nhi[2] + 1;
+    else h2[2] = nlo[2] - 1;
+    texts.push_back(box_text(l2, h2));
+    std::string all;
+    for (const auto& s : texts) all += s + " ";
+    INFO("grid " << d[0] << "x" << d[1] << "x" << d[2] << ", regions " << all);
+    RefineOptions o;
+    for (const auto& s : texts) o.regions.push_back(parse_region(s));
+    o.input_quality = false;
+    const HexMesh grid = box_grid(d, {double(d[0]), double(d[1]), double(d[2])});
+    const RefineResult r = refine_grid(grid, o);  // checked inside: a failure throws
+    CHECK(total_volume(r.mesh) == Approx(total_volume(grid)).epsilon(1e-12));
+    CHECK(r.iterations[1].quality.inverted == 0);
+    const std::size_t blocks = count_template(r.mesh, "three-concave");
+    CHECK(blocks % 200 == 0);
+    if (has_concave_zone(r.iterations[1].plan)) {
+      ++kept;
+      CHECK(blocks == 200);
+    } else {
+      for (const ClosureStep& st : r.iterations[1].closure.steps) UNSCOPED_INFO(st.rule << ": " << st.detail);
+    }
+  }
+  CHECK(kept > trials / 2);
+  WARN("three-concave notches kept: " << kept << " of " << trials);
+}

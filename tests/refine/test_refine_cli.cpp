@@ -60,7 +60,7 @@ TEST_CASE("cli refine --json and --plan --json carry the documented keys", "[ref
     CHECK(has(r.out, key));
 }
 
-TEST_CASE("cli refine: a concave L is kept, its zone and two-concave blocks reported; --no-concave grows it", "[refine][cli][concave]") {
+TEST_CASE("cli refine: a concave L is kept, its zone and two-concave blocks reported, and --no-concave grows it", "[refine][cli][concave]") {
   const fs::path d = scratch("concave");
   const std::string regions = " --region box:2-9,0-11,2-5 --region box:6-9,0-11,6-9";
   Run r = run("refine --grid 12x12x12" + regions + " -o " + (d / "l.vtu").string() + " --json", d);
