@@ -297,3 +297,17 @@ def test_concave_l_kept_and_the_cli(tmp_path):
     p = hexdual.plan(g, regions)
     assert p["output_hexes"] == 8496 and p["sound"]
     assert hexdual.plan(g, regions, concave=False)["output_hexes"] == boxed.n_hexes
+
+
+def test_table_e1_three_concave_notch():
+    # Table E-1 (i): the 6^3 box minus its far 4^3 octant in an 8^3 grid, refined with the
+    # thesis's three-concave template: 2,320 elements with the family order xyz (the
+    # thesis's count; tests/refine/test_concave_refine.cpp), smoothed min above 0.45.
+    g = hexdual.grid_box(8, 8, 8)
+    regions = ["box:0-5,0-5,0-1", "box:0-1,0-5,2-5", "box:2-5,0-1,2-5"]
+    m, r = hexdual.refine(g, regions, order="xyz", smooth=10)
+    assert m.n_hexes == 2320
+    zone = r["levels"][0]["zones"][0]
+    assert zone["concave_axis"] is None and zone["concave_edges"] == 3
+    assert r["levels"][0]["template_counts"]["three-concave"] == 1
+    assert r["smooth"]["after"]["min"] >= 0.45
