@@ -244,8 +244,7 @@ std::string mark_sheets(const LatticeMesh& lm, const CellSet& U, const CellBox& 
     fam.axis = f;
     fam.rank = rank + 1;
     const std::uint32_t tok = Marker::token(zone_index, f);
-    const int border[2] = {(f + 1) % 3 < (f + 2) % 3 ? (f + 1) % 3 : (f + 2) % 3,
-                           (f + 1) % 3 < (f + 2) % 3 ? (f + 2) % 3 : (f + 1) % 3};
+    const std::array<int, 2> border = border_axes(f);
     CellSet R = U;
     for (int x : border)
       if (used[x]) {
@@ -355,6 +354,63 @@ std::string mark_sheets(const LatticeMesh& lm, const CellSet& U, const CellBox& 
 
 }  // namespace
 
+/// The URZ of a concave zone as a cell set over its bounding box grown by `margin` (and
+/// clipped to the domain), with its bounding box and its number of cells.
+struct ZoneCells {
+  CellBox bounds;
+  CellSet U;
+  std::size_t cells = 0;
+};
+ZoneCells zone_cells(const ConcaveRegion& region, const GridDims& D, int margin) {
+  CellBox bounds = region.parts.front();
+  for (const CellBox& b : region.parts) bounds = bounds.joined(b);
+  ZoneCells z{bounds, CellSet(bounds.grown(margin).clipped(D)), 0};
+  for (const CellBox& b : region.parts)
+    for (int k = b.lo[2]; k <= b.hi[2]; ++k)
+      for (int j = b.lo[1]; j <= b.hi[1]; ++j)
+        for (int i = b.lo[0]; i <= b.hi[0]; ++i) {
+          if (!z.U.has({i, j, k})) ++z.cells;
+          z.U.set({i, j, k});
+        }
+  return z;
+}
+
+/// The output hexes of the one-hex templates around U (every hex holding an edge marked
+/// since `first_touched`, outside U and the blocks), their lowest template quality, and
+/// how many have a mask no template fills.
+struct Shell {
+  std::size_t hexes = 0;
+  double min_quality = 1;
+  std::size_t unfillable = 0;
+};
+template <class Blocks>
+Shell shell_hexes(const LatticeMesh& lm, Marker& mk, std::size_t first_touched, const CellSet& U, const Blocks& block_cell) {
+  Shell out;
+  const std::uint32_t hs = mk.new_stamp();
+  auto& hstamp = mk.hstamp();
+  const auto& table = refinement_table();
+  const auto& tq = template_quality();
+  for (std::size_t i = first_touched; i < mk.n_touched(); ++i)
+    for (std::uint32_t hh : lm.mesh.vertex_hexes(mk.touched_vertex(i))) {
+      if (hstamp[hh] == hs) continue;
+      hstamp[hh] = hs;
+      const Cell& c = lm.cell[hh];
+      if ((c[0] != kNoCell && U.has(c)) || block_cell.count(hh)) continue;
+      EdgeMask m = 0;
+      for (int edge = 0; edge < hex::kEdges; ++edge)
+        if (mk.split(HexId(hh), edge)) m = static_cast<EdgeMask>(m | (1u << edge));
+      if (m == 0) continue;
+      const templates::Placement* pl = table.find(m);
+      if (!pl) {
+        ++out.unfillable;
+        continue;
+      }
+      out.hexes += pl->hexes.size();
+      out.min_quality = std::min(out.min_quality, tq[library_index(pl->tmpl)]);
+    }
+  return out;
+}
+
 /// Search for the split edges around three-concave templates: every hex outside U and the
 /// blocks within three cells of a block must get a mask a one-hex template fills (or 0),
 /// with the blocks' outer edges as the template splits them and U's edges split; the
@@ -458,24 +514,16 @@ ConcavePlan plan_notched_zone(const LatticeMesh& lm, const ConcaveRegion& region
   z.parts = region.parts;
   z.concave_axis = -1;
   z.order = order;
-  CellBox bounds = region.parts.front();
-  for (const CellBox& b : region.parts) bounds = bounds.joined(b);
+  const ZoneCells zc = zone_cells(region, D, 8);
+  const CellBox& bounds = zc.bounds;
+  const CellSet& U = zc.U;
+  const std::size_t n_urz = zc.cells;
   z.urz = bounds;
   auto fail = [&](const std::string& detail) {
     out.problems.push_back({"concave", "concave zone " + std::to_string(zone_index), detail});
     out.hexes = std::numeric_limits<std::size_t>::max();
     return out;
   };
-  const CellBox W = bounds.grown(8).clipped(D);
-  CellSet U(W);
-  std::size_t n_urz = 0;
-  for (const CellBox& b : region.parts)
-    for (int k = b.lo[2]; k <= b.hi[2]; ++k)
-      for (int j = b.lo[1]; j <= b.hi[1]; ++j)
-        for (int i = b.lo[0]; i <= b.hi[0]; ++i) {
-          if (!U.has({i, j, k})) ++n_urz;
-          U.set({i, j, k});
-        }
   // Three-concave corners: a node with 7 of its 8 cells in U; the tripod of the template
   // (a 2 x 2 x 2 centre and an arm of two 2 x 2 x 2 pieces along each axis) goes into the
   // free octant.
@@ -647,38 +695,12 @@ ConcavePlan plan_notched_zone(const LatticeMesh& lm, const ConcaveRegion& region
   std::sort(out.block_cells.begin(), out.block_cells.end());
 
   // Masks of the hexes around U, except the blocks' cells.
-  const std::uint32_t hs = mk.new_stamp();
-  auto& hstamp = mk.hstamp();
+  const Shell sh = shell_hexes(lm, mk, first_touched, U, block_cell);
   const auto& table = refinement_table();
-  const auto& tq = template_quality();
-  std::size_t hexes = 0;
-  double qmin = 1;
-  std::size_t unfillable = 0;
-  auto in_u = [&](std::uint32_t h) {
-    const Cell& c = lm.cell[h];
-    return c[0] != kNoCell && U.has(c);
-  };
-  for (std::size_t i = first_touched; i < mk.n_touched(); ++i)
-    for (std::uint32_t hh : mesh.vertex_hexes(mk.touched_vertex(i))) {
-      if (hstamp[hh] == hs) continue;
-      hstamp[hh] = hs;
-      if (in_u(hh) || block_cell.count(hh)) continue;
-      EdgeMask m = 0;
-      for (int edge = 0; edge < hex::kEdges; ++edge)
-        if (mk.split(HexId(hh), edge)) m = static_cast<EdgeMask>(m | (1u << edge));
-      if (m == 0) continue;
-      const templates::Placement* pl = table.find(m);
-      if (!pl) {
-        ++unfillable;
-        continue;
-      }
-      hexes += pl->hexes.size();
-      qmin = std::min(qmin, tq[library_index(pl->tmpl)]);
-    }
-  if (unfillable) return fail(std::to_string(unfillable) + " hexes around the region have split masks no one-hex template fills");
-  hexes += n_urz * table.find(kAllEdges)->hexes.size() + out.blocks.size() * tmpl.hexes.size();
+  if (sh.unfillable) return fail(std::to_string(sh.unfillable) + " hexes around the region have split masks no one-hex template fills");
+  const std::size_t hexes = sh.hexes + n_urz * table.find(kAllEdges)->hexes.size() + out.blocks.size() * tmpl.hexes.size();
   out.hexes = hexes;
-  out.min_quality = std::min(qmin, 0.0);  // the tripod has hexes its planes force flat (smoothed in the mesh)
+  out.min_quality = std::min(sh.min_quality, 0.0);  // the tripod has hexes its planes force flat (smoothed in the mesh)
   z.output_hexes = hexes;
   z.min_template_quality = out.min_quality;
   return out;
@@ -687,18 +709,18 @@ ConcavePlan plan_notched_zone(const LatticeMesh& lm, const ConcaveRegion& region
 ConcavePlan plan_concave_zone(const LatticeMesh& lm, const ConcaveRegion& region, std::size_t zone_index,
                               const std::array<int, 3>& order, Marker& mk, std::uint32_t first_edge) {
   if (region.axis < 0) return plan_notched_zone(lm, region, zone_index, order, mk);
-  const HexMesh& mesh = lm.mesh;
   const GridDims D = lm.dims();
   ConcavePlan out;
   Zone& z = out.zone;
   const int e = region.axis;
-  const int u = (e + 1) % 3 < (e + 2) % 3 ? (e + 1) % 3 : (e + 2) % 3;
-  const int v = 3 - e - u;
+  const int u = border_axes(e)[0], v = border_axes(e)[1];
   z.parts = region.parts;
   z.concave_axis = e;
   z.order = order;
-  CellBox bounds = region.parts.front();
-  for (const CellBox& b : region.parts) bounds = bounds.joined(b);
+  const ZoneCells zc = zone_cells(region, D, 3);
+  const CellBox& bounds = zc.bounds;
+  const CellSet& U = zc.U;
+  const std::size_t n_urz = zc.cells;
   z.urz = bounds;
   auto fail = [&](const std::string& detail) {
     out.problems.push_back({"concave", "concave zone " + std::to_string(zone_index), detail});
@@ -708,20 +730,6 @@ ConcavePlan plan_concave_zone(const LatticeMesh& lm, const ConcaveRegion& region
     fail(std::string("the family order must start with the concave edges' axis ") + kAxisName[e]);
     return out;
   }
-  const CellBox W = bounds.grown(3).clipped(D);
-  CellSet U(W);
-  std::size_t n_urz = 0;
-  for (const CellBox& b : region.parts)
-    for (int k = b.lo[2]; k <= b.hi[2]; ++k)
-      for (int j = b.lo[1]; j <= b.hi[1]; ++j)
-        for (int i = b.lo[0]; i <= b.hi[0]; ++i) {
-          if (!U.has({i, j, k})) ++n_urz;
-          U.set({i, j, k});
-        }
-  auto in_set = [&](const CellSet& s, std::uint32_t h) {
-    const Cell& c = lm.cell[h];
-    return c[0] != kNoCell && s.has(c);
-  };
 
   // The concave corners of the cross-section (U is the same in every layer along e) and
   // their 2 x 2 blocks of cells, outside U.
@@ -860,37 +868,16 @@ ConcavePlan plan_concave_zone(const LatticeMesh& lm, const ConcaveRegion& region
   for (const auto& [h, b] : block_cell) out.block_cells.push_back(h);
 
   // Masks of the hexes around U, except the blocks' cells.
-  const std::uint32_t hs = mk.new_stamp();
-  auto& hstamp = mk.hstamp();
+  const Shell sh = shell_hexes(lm, mk, first_touched, U, block_cell);
   const auto& table = refinement_table();
   const auto& tq = template_quality();
-  std::size_t hexes = 0;
-  double qmin = 1;
-  std::size_t unfillable = 0;
-  for (std::size_t i = first_touched; i < mk.n_touched(); ++i)
-    for (std::uint32_t hh : mesh.vertex_hexes(mk.touched_vertex(i))) {
-      if (hstamp[hh] == hs) continue;
-      hstamp[hh] = hs;
-      if (in_set(U, hh) || block_cell.count(hh)) continue;
-      EdgeMask m = 0;
-      for (int edge = 0; edge < hex::kEdges; ++edge)
-        if (mk.split(HexId(hh), edge)) m = static_cast<EdgeMask>(m | (1u << edge));
-      if (m == 0) continue;
-      const templates::Placement* pl = table.find(m);
-      if (!pl) {
-        ++unfillable;
-        continue;
-      }
-      hexes += pl->hexes.size();
-      qmin = std::min(qmin, tq[library_index(pl->tmpl)]);
-    }
-  if (unfillable) {
-    fail(std::to_string(unfillable) + " hexes around the region have split masks no one-hex template fills");
+  if (sh.unfillable) {
+    fail(std::to_string(sh.unfillable) + " hexes around the region have split masks no one-hex template fills");
     return out;
   }
   const templates::Placement* full = table.find(kAllEdges);
-  hexes += n_urz * full->hexes.size() + out.blocks.size() * tmpl.hexes.size();
-  qmin = std::min(qmin, tq[library_index(full->tmpl)]);
+  const std::size_t hexes = sh.hexes + n_urz * full->hexes.size() + out.blocks.size() * tmpl.hexes.size();
+  double qmin = std::min(sh.min_quality, tq[library_index(full->tmpl)]);
   if (!out.blocks.empty()) {
     static const double block_quality = quality_table(tmpl.mesh()).min;
     qmin = std::min(qmin, block_quality);

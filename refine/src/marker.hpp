@@ -2,6 +2,8 @@
 // shared by the box planner (plan.cpp) and the union planner (concave.cpp).
 #pragma once
 
+#include <algorithm>
+#include <array>
 #include <string>
 #include <vector>
 
@@ -13,6 +15,12 @@
 namespace hexdual::refine::impl {
 
 inline constexpr const char* kAxisName[3] = {"x", "y", "z"};
+
+/// The border axes of family f (the new sheets normal to axis f): the other two, ascending.
+inline std::array<int, 2> border_axes(int f) {
+  const int a = (f + 1) % 3, b = (f + 2) % 3;
+  return {std::min(a, b), std::max(a, b)};
+}
 
 inline std::string cell_str(const Cell& c) {
   return std::to_string(c[0]) + "," + std::to_string(c[1]) + "," + std::to_string(c[2]);

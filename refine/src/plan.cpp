@@ -57,6 +57,7 @@ std::array<int, 3> parse_order(const std::string& text) {
 
 namespace {
 
+using impl::border_axes;
 using impl::cell_str;
 using impl::kAxisName;
 using impl::library_index;
@@ -148,8 +149,7 @@ ZoneResult plan_zone(const LatticeMesh& lm, const CellBox& B, std::size_t zone_i
     fam.axis = f;
     fam.rank = rank + 1;
     const std::uint32_t tok = Marker::token(zone_index, f);
-    const int border[2] = {(f + 1) % 3 < (f + 2) % 3 ? (f + 1) % 3 : (f + 2) % 3,
-                           (f + 1) % 3 < (f + 2) % 3 ? (f + 2) % 3 : (f + 1) % 3};
+    const std::array<int, 2> border = border_axes(f);
     // Step 2: the region.
     CellBox R = B;
     bool grown_side[3][2] = {{false, false}, {false, false}, {false, false}};

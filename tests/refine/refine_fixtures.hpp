@@ -11,6 +11,7 @@
 #include <unordered_set>
 #include <vector>
 
+#include "hexdual/core/dem.hpp"
 #include "hexdual/core/grid.hpp"
 #include "hexdual/core/quality.hpp"
 #include "hexdual/refine/refine.hpp"
@@ -19,6 +20,18 @@ namespace rfx {
 
 using namespace hexdual;
 using namespace hexdual::refine;
+
+#ifdef HEXDUAL_TEST_SANITIZED
+inline constexpr int kScale = 5;  // sanitizer builds run a fifth of the random cases (speed)
+#else
+inline constexpr int kScale = 1;
+#endif
+
+/// The region SPEC of the box of cells lo..hi.
+inline std::string box_text(const Cell& lo, const Cell& hi) {
+  return "box:" + std::to_string(lo[0]) + "-" + std::to_string(hi[0]) + "," + std::to_string(lo[1]) + "-" +
+         std::to_string(hi[1]) + "," + std::to_string(lo[2]) + "-" + std::to_string(hi[2]);
+}
 
 inline std::vector<RegionSpec> specs(std::initializer_list<const char*> texts) {
   std::vector<RegionSpec> out;
@@ -111,6 +124,41 @@ inline RandomBox random_box(std::mt19937& rng, int max_side) {
     b.spec += std::to_string(hi);
   }
   return b;
+}
+
+/// The nodes of `result`'s top boundary (boundary faces whose normal points up) and how
+/// many of them are off the terrain surface of `tg` (the bilinear patches of the input's
+/// top faces, a regular lattice in x and y) by more than 1e-9 of the relief.
+struct TopNodes {
+  std::size_t on_top = 0, off = 0;
+};
+inline TopNodes top_nodes_off_terrain(const HexMesh& result, const TerrainGrid& tg, const TerrainOptions& to) {
+  const HexMesh& g = tg.mesh;
+  const BoundingBox bb = bounding_box(g.points());
+  const double dx = (bb.max.x - bb.min.x) / to.columns_x, dy = (bb.max.y - bb.min.y) / to.columns_y;
+  auto top = [&](int i, int j) { return g.point(VertexId(grid_vertex({to.columns_x, to.columns_y, to.layers}, i, j, to.layers))).z; };
+  auto surface = [&](double x, double y) {
+    const double u = (x - bb.min.x) / dx, v = (y - bb.min.y) / dy;
+    const int i = std::min(to.columns_x - 1, static_cast<int>(std::floor(u)));
+    const int j = std::min(to.columns_y - 1, static_cast<int>(std::floor(v)));
+    const double s = u - i, t = v - j;
+    return (1 - s) * (1 - t) * top(i, j) + s * (1 - t) * top(i + 1, j) + s * t * top(i + 1, j + 1) + (1 - s) * t * top(i, j + 1);
+  };
+  const double relief = tg.zmax - tg.zmin + tg.depth;
+  TopNodes out;
+  for (std::uint32_t hf = 0; hf < result.n_half_faces(); ++hf) {
+    const HalfFaceId id(hf);
+    if (!result.is_boundary(id)) continue;
+    const auto fv = result.face_vertices(id);
+    const Vec3 n = cross(result.point(fv[2]) - result.point(fv[0]), result.point(fv[3]) - result.point(fv[1]));
+    if (!(n.z > 0.5 * norm(n))) continue;
+    for (VertexId v : fv) {
+      const Vec3 p = result.point(v);
+      ++out.on_top;
+      if (std::fabs(p.z - surface(p.x, p.y)) > 1e-9 * relief) ++out.off;
+    }
+  }
+  return out;
 }
 
 }  // namespace rfx

@@ -16,12 +16,6 @@ using namespace rfx;
 
 namespace {
 
-#ifdef HEXDUAL_TEST_SANITIZED
-constexpr int kScale = 5;  // sanitizer builds run a fifth of the random cases (speed)
-#else
-constexpr int kScale = 1;
-#endif
-
 RefineResult refine_box_grid(const GridDims& d, const std::vector<RegionSpec>& regions, bool concave = true,
                              bool closure = true) {
   RefineOptions o;
@@ -157,8 +151,7 @@ TEST_CASE("property: a thousand random concave prisms refine to valid meshes as 
         lo[a] = std::max(0, anchor - pick(0, len - 1));
         hi[a] = std::min(d[a] - 1, lo[a] + len - 1);
       }
-      texts.push_back("box:" + std::to_string(lo[0]) + "-" + std::to_string(hi[0]) + "," + std::to_string(lo[1]) + "-" +
-                      std::to_string(hi[1]) + "," + std::to_string(lo[2]) + "-" + std::to_string(hi[2]));
+      texts.push_back(box_text(lo, hi));
       au = pick(lo[u], hi[u]);
       av = pick(lo[v], hi[v]);
     }
@@ -223,30 +216,9 @@ TEST_CASE("concave: a T under the terrain of the DEM, nodes on the terrain", "[r
   CHECK(it.quality.inverted == 0);
   CHECK(total_volume(r.mesh) == Approx(total_volume(tg.mesh)).epsilon(1e-4));
   // The top boundary's nodes: on the input's top faces (bilinear patches), to 1e-9.
-  const HexMesh& g = tg.mesh;
-  const BoundingBox bb = bounding_box(g.points());
-  const double dx = (bb.max.x - bb.min.x) / to.columns_x, dy = (bb.max.y - bb.min.y) / to.columns_y;
-  auto top = [&](int i, int j) { return g.point(VertexId(grid_vertex({to.columns_x, to.columns_y, to.layers}, i, j, to.layers))).z; };
-  std::size_t off = 0, on_top = 0;
-  for (std::uint32_t hf = 0; hf < r.mesh.n_half_faces(); ++hf) {
-    const HalfFaceId id(hf);
-    if (!r.mesh.is_boundary(id)) continue;
-    const auto fv = r.mesh.face_vertices(id);
-    const Vec3 n = cross(r.mesh.point(fv[2]) - r.mesh.point(fv[0]), r.mesh.point(fv[3]) - r.mesh.point(fv[1]));
-    if (!(n.z > 0.5 * norm(n))) continue;
-    for (VertexId vtx : fv) {
-      const Vec3 q = r.mesh.point(vtx);
-      const double uu = (q.x - bb.min.x) / dx, vv = (q.y - bb.min.y) / dy;
-      const int i = std::min(to.columns_x - 1, static_cast<int>(std::floor(uu)));
-      const int j = std::min(to.columns_y - 1, static_cast<int>(std::floor(vv)));
-      const double s = uu - i, w = vv - j;
-      const double z = (1 - s) * (1 - w) * top(i, j) + s * (1 - w) * top(i + 1, j) + s * w * top(i + 1, j + 1) + (1 - s) * w * top(i, j + 1);
-      ++on_top;
-      if (std::fabs(q.z - z) > 1e-9 * (tg.zmax - tg.zmin + tg.depth)) ++off;
-    }
-  }
-  CHECK(on_top > 0);
-  CHECK(off == 0);
+  const TopNodes t = top_nodes_off_terrain(r.mesh, tg, to);
+  CHECK(t.on_top > 0);
+  CHECK(t.off == 0);
 }
 
 TEST_CASE("concave: the two-concave template fitted to the half lattice", "[refine][concave][templates]") {
@@ -331,10 +303,6 @@ TEST_CASE("property: boxes with a three-concave notch refine to valid meshes", "
     }
     // The box minus the notch, as three boxes.
     std::vector<std::string> texts;
-    auto box_text = [](const Cell& l, const Cell& h) {
-      return "box:" + std::to_string(l[0]) + "-" + std::to_string(h[0]) + "," + std::to_string(l[1]) + "-" +
-             std::to_string(h[1]) + "," + std::to_string(l[2]) + "-" + std::to_string(h[2]);
-    };
     Cell l0 = lo, h0 = hi;  // the part beside the notch along x
     if (nlo[0] == lo[0]) l0[0] = nhi[0] + 1;
     else h0[0] = nlo[0] - 1;

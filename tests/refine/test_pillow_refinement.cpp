@@ -125,11 +125,6 @@ constexpr int kUnions = 24;  // sanitizer builds run a fraction of the random ca
 constexpr int kUnions = 120;
 #endif
 
-std::string box_spec(const Cell& lo, const Cell& hi) {
-  return "box:" + std::to_string(lo[0]) + "-" + std::to_string(hi[0]) + "," + std::to_string(lo[1]) + "-" +
-         std::to_string(hi[1]) + "," + std::to_string(lo[2]) + "-" + std::to_string(hi[2]);
-}
-
 /// A random union of 2-4 boxes on a grid of d cells: kind 0 boxes anywhere; 1 an L (a box
 /// minus a block at one of its edges: a concave edge); 2 a T (a box with a narrower one on
 /// a side: two concave edges); 3 a box minus a block at a corner (three concave edges
@@ -146,7 +141,7 @@ std::vector<std::string> random_union(std::mt19937& rng, const GridDims& d, int 
         lo[a] = pick(0, d[a] - 1);
         hi[a] = pick(lo[a], std::min(d[a] - 1, lo[a] + 4));
       }
-      out.push_back(box_spec(lo, hi));
+      out.push_back(box_text(lo, hi));
     }
     return out;
   }
@@ -177,21 +172,21 @@ std::vector<std::string> random_union(std::mt19937& rng, const GridDims& d, int 
     h1[A] = m[A] - 1;
     l2[A] = m[A];
     h2[B] = m[B] - 1;
-    out = {box_spec(lo, h1), box_spec(l2, h2)};
+    out = {box_text(lo, h1), box_text(l2, h2)};
   } else if (kind == 2) {  // T: the box {c_b < m_b}, and on its side a part of it along a
     Cell h1 = hi, l2 = lo, h2 = hi;
     h1[B] = m[B] - 1;
     l2[B] = m[B];
     l2[A] = pick(lo[A], hi[A]);
     h2[A] = pick(l2[A], hi[A]);
-    out = {box_spec(lo, h1), box_spec(l2, h2)};
+    out = {box_text(lo, h1), box_text(l2, h2)};
   } else {  // the box minus its corner block {c >= m}: three boxes
     const auto C = static_cast<std::size_t>(c);
     Cell h1 = hi, l2 = lo, h2 = hi, l3 = lo, h3 = hi;
     h1[A] = m[A] - 1;
     l2[A] = m[A], h2[B] = m[B] - 1;
     l3[A] = m[A], l3[B] = m[B], h3[C] = m[C] - 1;
-    out = {box_spec(lo, h1), box_spec(l2, h2), box_spec(l3, h3)};
+    out = {box_text(lo, h1), box_text(l2, h2), box_text(l3, h3)};
   }
   return out;
 }

@@ -20,17 +20,6 @@ using namespace rfx;
 
 namespace {
 
-#ifdef HEXDUAL_TEST_SANITIZED
-constexpr int kScale = 5;  // sanitizer builds run a fifth of the random cases (speed)
-#else
-constexpr int kScale = 1;
-#endif
-
-std::string box_text(const Cell& lo, const Cell& hi) {
-  return "box:" + std::to_string(lo[0]) + "-" + std::to_string(hi[0]) + "," + std::to_string(lo[1]) + "-" +
-         std::to_string(hi[1]) + "," + std::to_string(lo[2]) + "-" + std::to_string(hi[2]);
-}
-
 /// A random region on a grid of `d` cells: 1-3 boxes (some touching the boundary), or
 /// top layers, or a union of both.
 std::vector<std::string> random_region(std::mt19937& rng, const GridDims& d) {
@@ -171,20 +160,7 @@ TEST_CASE("property: on a DEM grid no refined node leaves the terrain surface", 
   to.depth = 3000;
   const TerrainGrid tg = terrain_grid(dem, to);
   const HexMesh& g = tg.mesh;
-  // The terrain surface: the input's top nodes, a regular lattice in x and y; between
-  // them the surface is the bilinear patch of each top face.
-  const BoundingBox bb = bounding_box(g.points());
-  const double dx = (bb.max.x - bb.min.x) / to.columns_x, dy = (bb.max.y - bb.min.y) / to.columns_y;
-  auto top = [&](int i, int j) { return g.point(VertexId(grid_vertex({to.columns_x, to.columns_y, to.layers}, i, j, to.layers))).z; };
-  auto surface = [&](double x, double y) {
-    const double u = (x - bb.min.x) / dx, v = (y - bb.min.y) / dy;
-    const int i = std::min(to.columns_x - 1, static_cast<int>(std::floor(u)));
-    const int j = std::min(to.columns_y - 1, static_cast<int>(std::floor(v)));
-    const double s = u - i, t = v - j;
-    return (1 - s) * (1 - t) * top(i, j) + s * (1 - t) * top(i + 1, j) + s * t * top(i + 1, j + 1) + (1 - s) * t * top(i, j + 1);
-  };
   std::mt19937 rng(11);
-  const double relief = tg.zmax - tg.zmin + tg.depth;
   for (int t = 0; t < 20; ++t) {
     const std::vector<std::string> texts = random_region(rng, {to.columns_x, to.columns_y, to.layers});
     RefineOptions o;
@@ -199,20 +175,8 @@ TEST_CASE("property: on a DEM grid no refined node leaves the terrain surface", 
     // not exactly (on box grids it is exact, see the first property test).
     CHECK(total_volume(r.mesh) == Approx(total_volume(g)).epsilon(1e-4));
     // Every node on the result's top boundary (a boundary face whose normal points up).
-    std::size_t on_top = 0, off = 0;
-    for (std::uint32_t hf = 0; hf < r.mesh.n_half_faces(); ++hf) {
-      const HalfFaceId id(hf);
-      if (!r.mesh.is_boundary(id)) continue;
-      const auto fv = r.mesh.face_vertices(id);
-      const Vec3 n = cross(r.mesh.point(fv[2]) - r.mesh.point(fv[0]), r.mesh.point(fv[3]) - r.mesh.point(fv[1]));
-      if (!(n.z > 0.5 * norm(n))) continue;
-      for (VertexId v : fv) {
-        const Vec3 p = r.mesh.point(v);
-        ++on_top;
-        if (std::fabs(p.z - surface(p.x, p.y)) > 1e-9 * relief) ++off;
-      }
-    }
-    CHECK(on_top > 0);
-    CHECK(off == 0);
+    const TopNodes top = top_nodes_off_terrain(r.mesh, tg, to);
+    CHECK(top.on_top > 0);
+    CHECK(top.off == 0);
   }
 }
