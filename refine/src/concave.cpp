@@ -420,60 +420,74 @@ Shell shell_hexes(const LatticeMesh& lm, Marker& mk, std::size_t first_touched, 
 class EdgeSearch {
  public:
   EdgeSearch(const LatticeMesh& lm, const Marker& mk, std::span<const std::uint32_t> free_hexes,
-             const std::unordered_map<std::uint32_t, bool>& fixed, const std::vector<char>& variable_hex)
-      : lm_(lm) {
-    for (unsigned m = 0; m < 4096; ++m)
-      if (m == 0 || refinement_table().find(static_cast<EdgeMask>(m))) fillable_.push_back(static_cast<EdgeMask>(m));
+             const std::unordered_map<std::uint32_t, bool>& fixed, const std::vector<char>& variable_hex) {
+    std::unordered_map<std::uint32_t, std::uint32_t> index;  // mesh edge -> slot
     for (std::uint32_t h : free_hexes) {
+      std::array<std::uint32_t, 12> slots{};
       for (int e = 0; e < hex::kEdges; ++e) {
         const std::uint32_t id = lm.mesh.edge(HexId(h), e).idx();
-        auto [it, fresh] = index_.try_emplace(id, static_cast<std::uint32_t>(value_.size()));
+        auto [it, fresh] = index.try_emplace(id, static_cast<std::uint32_t>(value_.size()));
+        const std::uint32_t i = it->second;
         if (fresh) {
           const auto f = fixed.find(id);
           value_.push_back(f != fixed.end() ? f->second : mk.split(HexId(h), e));
           known_.push_back(f != fixed.end() || !variable_hex[h] ? 1 : 0);
           hexes_of_.emplace_back();
-          if (!known_.back()) vars_.push_back(it->second);
-        } else if (variable_hex[h] && !fixed.count(id) && known_[it->second]) {
+          if (!known_.back()) vars_.push_back(i);
+        } else if (variable_hex[h] && !fixed.count(id) && known_[i]) {
           // An edge of a hex near the blocks is a variable even if a farther hex listed it first.
-          known_[it->second] = 0;
-          vars_.push_back(it->second);
+          known_[i] = 0;
+          vars_.push_back(i);
         }
-        hexes_of_[it->second].push_back(h);
+        hexes_of_[i].push_back(static_cast<std::uint32_t>(hexes_.size()));
+        slots[static_cast<std::size_t>(e)] = i;
       }
       hexes_.push_back(h);
+      slots_.push_back(slots);
     }
   }
 
   bool solve(std::size_t budget) {
-    for (std::uint32_t h : hexes_)
-      if (!consistent(h)) return false;
+    for (std::uint32_t k = 0; k < hexes_.size(); ++k)
+      if (!consistent(k)) return false;
     std::size_t nodes = 0;
     return dfs(0, nodes, budget);
   }
   /// (hex, local edge, split) for every edge the search decided.
   template <class F>
   void each(F&& f) const {
-    for (std::uint32_t h : hexes_)
-      for (int e = 0; e < hex::kEdges; ++e) {
-        const std::uint32_t i = index_.at(lm_.mesh.edge(HexId(h), e).idx());
-        f(HexId(h), e, value_[i] != 0);
-      }
+    for (std::size_t k = 0; k < hexes_.size(); ++k)
+      for (int e = 0; e < hex::kEdges; ++e) f(HexId(hexes_[k]), e, value_[slots_[k][static_cast<std::size_t>(e)]] != 0);
   }
 
  private:
-  bool consistent(std::uint32_t h) const {
+  /// Bit (known * 4096 + value): some mask a one-hex template fills (or 0) has `value` on
+  /// the edges in `known`. 2 MiB, made once.
+  static const std::vector<std::uint64_t>& consistent_table() {
+    static const std::vector<std::uint64_t> bits = [] {
+      std::vector<std::uint64_t> t(4096u * 4096u / 64u, 0);
+      for (unsigned m = 0; m < 4096; ++m) {
+        if (m != 0 && !refinement_table().find(static_cast<EdgeMask>(m))) continue;
+        for (unsigned known = 0; known < 4096; ++known) {
+          const unsigned i = known * 4096u + (m & known);
+          t[i / 64] |= std::uint64_t{1} << (i % 64);
+        }
+      }
+      return t;
+    }();
+    return bits;
+  }
+  bool consistent(std::uint32_t k) const {
     unsigned known = 0, value = 0;
     for (int e = 0; e < hex::kEdges; ++e) {
-      const std::uint32_t i = index_.at(lm_.mesh.edge(HexId(h), e).idx());
+      const std::uint32_t i = slots_[k][static_cast<std::size_t>(e)];
       if (known_[i]) {
         known |= 1u << e;
         if (value_[i]) value |= 1u << e;
       }
     }
-    for (EdgeMask m : fillable_)
-      if ((m & known) == value) return true;
-    return false;
+    const unsigned bit = known * 4096u + value;
+    return (consistent_table()[bit / 64] >> (bit % 64) & 1u) != 0;
   }
   bool dfs(std::size_t k, std::size_t& nodes, std::size_t budget) {
     if (k == vars_.size()) return true;
@@ -496,12 +510,10 @@ class EdgeSearch {
     return false;
   }
 
-  const LatticeMesh& lm_;
-  std::vector<EdgeMask> fillable_;
-  std::unordered_map<std::uint32_t, std::uint32_t> index_;  // mesh edge -> slot
-  std::vector<char> value_, known_;
-  std::vector<std::vector<std::uint32_t>> hexes_of_;
+  std::vector<char> value_, known_;                  // per edge slot
+  std::vector<std::vector<std::uint32_t>> hexes_of_;  // per edge slot: positions in hexes_
   std::vector<std::uint32_t> vars_, hexes_;
+  std::vector<std::array<std::uint32_t, 12>> slots_;  // per hex: its edges' slots
 };
 
 /// A concave zone with three-concave corners (a notch): plan_concave_zone for axis -1.
@@ -677,7 +689,7 @@ ConcavePlan plan_notched_zone(const LatticeMesh& lm, const ConcaveRegion& region
         }
       }
     EdgeSearch search(lm, mk, free_hexes, fixed, variable_hex);
-    if (!search.solve(400000)) continue;
+    if (!search.solve(20000)) continue;
     const std::uint32_t tok = Marker::token(zone_index, order[0]);
     search.each([&](HexId h, int e, bool split) {
       if (mk.split(h, e) != split) out.forced_edges.push_back(mesh.edge(h, e).idx());
