@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <chrono>
+#include <optional>
 
 #include "hexdual/core/error.hpp"
 
@@ -63,6 +64,28 @@ std::string problems_text(const std::vector<PlanProblem>& problems) {
     s += "\n  " + problems[i].rule + ": " + problems[i].where + ": " + problems[i].detail;
   if (problems.size() > shown) s += "\n  ... and " + std::to_string(problems.size() - shown) + " more";
   return s;
+}
+
+/// The three-concave template's hexes that its planes force flat are flat as placed (on
+/// sheared cells, folded); the thesis smooths them in the mesh. Its nodes that are not
+/// input vertices move (core smooth: never lowers the minimum over the hexes they touch
+/// once positive, untangles where one node's moves can); every other node stays, so the
+/// hexes left as they were keep their quality. False when the plan has no such template.
+bool smooth_three_concave(HexMesh& mesh, const RefinementPlan& plan, std::size_t input_vertices) {
+  const auto blocks = templates::block_library();
+  const templates::BlockTemplate* t3 = templates::find_block_template(blocks, "three-concave");
+  if (!t3 || plan.block_uses.empty() || plan.block_uses[static_cast<std::size_t>(t3 - blocks.data())] == 0) return false;
+  const auto id = static_cast<std::int32_t>(templates::default_library().size() + 1 + static_cast<std::size_t>(t3 - blocks.data()));
+  const auto tmpl = mesh.hex_attributes().get<std::int32_t>("template");
+  SmoothOptions so;
+  so.frozen.assign(mesh.n_vertices(), 1);
+  for (std::uint32_t h = 0; h < mesh.n_hexes(); ++h)
+    if (tmpl[h] == id)
+      for (std::uint32_t v : mesh.cell(HexId(h)))
+        if (v >= input_vertices) so.frozen[v] = 0;
+  so.iterations = 20;
+  (void)smooth(mesh, so);
+  return true;
 }
 
 /// Closure, planning and validation of one 2-refinement level. Concave prisms stay as
@@ -288,42 +311,72 @@ RefineResult refine_grid(HexMesh grid, const RefineOptions& options, const std::
     }
     std::vector<char> marked = mark_region(lm, options.regions);
     const std::int64_t nested = add_nesting(lm, nest[static_cast<std::size_t>(level)], marked, options.closure, level);
-    Planned planned = close_and_plan(lm, marked, options);
-    it.closure = std::move(planned.closure);
-    if (nested > 0) {
-      it.closure.marked -= static_cast<std::size_t>(nested);
-      it.closure.added += nested;
-      std::string list;
-      for (const CellBox& b : nest[static_cast<std::size_t>(level)]) {
-        if (!list.empty()) list.append(" ");
-        list.append(b.str());
+    // A level with concave zones whose result fails the checks is planned again with every
+    // part grown to its bounding box (the report says so); with closure off it is the error.
+    std::optional<std::string> concave_failed;
+    for (int attempt = 0;; ++attempt) {
+      RefineOptions opt = options;
+      if (attempt > 0) opt.concave = false;
+      Planned planned = close_and_plan(lm, marked, opt);
+      it.closure = std::move(planned.closure);
+      if (concave_failed)
+        it.closure.steps.push_back({"concave", 0, "the concave zones' result failed the checks (" + *concave_failed +
+                                                      "): every part grown to its bounding box instead"});
+      if (nested > 0) {
+        it.closure.marked -= static_cast<std::size_t>(nested);
+        it.closure.added += nested;
+        std::string list;
+        for (const CellBox& b : nest[static_cast<std::size_t>(level)]) {
+          if (!list.empty()) list.append(" ");
+          list.append(b.str());
+        }
+        it.closure.steps.insert(it.closure.steps.begin(),
+                                {"nesting", nested, "cells " + list + ": the later levels' transitions need them refined"});
       }
-      it.closure.steps.insert(it.closure.steps.begin(),
-                              {"nesting", nested, "cells " + list + ": the later levels' transitions need them refined"});
-    }
-    it.plan = std::move(planned.plan);
-    const auto& problems = planned.problems;
-    if (!problems.empty())
-      throw RefineError("refine: the level " + std::to_string(level) + " plan is not sound:" + problems_text(problems));
-    it.seconds_plan = seconds_since(t0);
-    t0 = std::chrono::steady_clock::now();
-    progress("level " + std::to_string(level) + ": instantiating templates", base + 0.3 * step);
-    RefinedCells cells = instantiate_cells(lm, it.plan, level);
-    const std::vector<std::uint32_t> parent = std::move(cells.parent);
-    const std::vector<char> unchanged = std::move(cells.unchanged);
-    lm = build_lattice_mesh(std::move(cells));
-    it.seconds_instantiate = seconds_since(t0);
-    t0 = std::chrono::steady_clock::now();
-    progress("level " + std::to_string(level) + ": checking the result", base + 0.7 * step);
-    {
-      std::vector<double> values(lm.mesh.n_hexes());
-      for (std::uint32_t h = 0; h < values.size(); ++h)
-        values[h] = (unchanged[h] && !sj_now.empty()) ? sj_now[parent[h]] : scaled_jacobian(lm.mesh.hex_points(HexId(h)));
-      auto sj = lm.mesh.hex_attributes().add<double>("scaled_jacobian", 1, 0.0);
+      it.plan = std::move(planned.plan);
+      const auto& problems = planned.problems;
+      if (!problems.empty())
+        throw RefineError("refine: the level " + std::to_string(level) + " plan is not sound:" + problems_text(problems));
+      it.seconds_plan = seconds_since(t0);
+      t0 = std::chrono::steady_clock::now();
+      progress("level " + std::to_string(level) + ": instantiating templates", base + 0.3 * step);
+      RefinedCells cells = instantiate_cells(lm, it.plan, level);
+      const std::vector<std::uint32_t> parent = std::move(cells.parent);
+      const std::vector<char> unchanged = std::move(cells.unchanged);
+      const std::size_t input_vertices = lm.mesh.n_vertices();
+      LatticeMesh next = build_lattice_mesh(std::move(cells));
+      it.seconds_instantiate = seconds_since(t0);
+      t0 = std::chrono::steady_clock::now();
+      progress("level " + std::to_string(level) + ": checking the result", base + 0.7 * step);
+      std::vector<double> values(next.mesh.n_hexes());
+      auto measure = [&] {
+        for (std::uint32_t h = 0; h < values.size(); ++h)
+          values[h] = (unchanged[h] && !sj_now.empty()) ? sj_now[parent[h]] : scaled_jacobian(next.mesh.hex_points(HexId(h)));
+      };
+      measure();
+      // On sheared cells the three-concave template's forced-flat hexes can come out
+      // folded: then its nodes are smoothed first (only then: on box grids they are flat,
+      // not folded, and a later --smooth does better from the template's own positions).
+      if (std::any_of(values.begin(), values.end(), [](double v) { return v < 0; }) &&
+          smooth_three_concave(next.mesh, it.plan, input_vertices))
+        measure();
+      const bool concave = std::any_of(it.plan.zones.begin(), it.plan.zones.end(), [](const Zone& z) { return !z.parts.empty(); });
+      try {
+        it.check = check_refined(next.mesh, values, kBallEuler, level);
+      } catch (const RefineError& e) {
+        if (!concave || attempt > 0) throw;
+        if (!options.closure)
+          throw RefineError(std::string("closure rule 'concave': ") + e.what() +
+                            "; refused (--no-closure: the concave zones would grow to their bounding boxes)");
+        concave_failed = e.what();
+        continue;
+      }
+      auto sj = next.mesh.hex_attributes().add<double>("scaled_jacobian", 1, 0.0);
       std::copy(values.begin(), values.end(), sj.begin());
-      it.check = check_refined(lm.mesh, values, kBallEuler, level);
       it.quality = quality_table(values);
       sj_now = std::move(values);
+      lm = std::move(next);
+      break;
     }
     it.seconds_check = seconds_since(t0);
     it.plan.mask.clear();

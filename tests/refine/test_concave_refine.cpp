@@ -341,3 +341,25 @@ TEST_CASE("property: boxes with a three-concave notch refine to valid meshes", "
   CHECK(kept > trials / 2);
   WARN("three-concave notches kept: " << kept << " of " << trials);
 }
+
+TEST_CASE("concave: a three-concave notch under the DEM's terrain", "[refine][concave][three-concave][dem]") {
+  // The 6^3 box x, y, z 2-7 minus its far 4^3 octant, under the terrain of a 16x16x12 DEM
+  // grid. On the sheared cells the template's forced-flat hexes come out folded as
+  // placed; its nodes are smoothed before the checks (refine.cpp), which then pass.
+  const EsriGrid dem = read_esri_ascii(std::string(HEXDUAL_EXAMPLES) + "/jacksboro_fault_dem.asc");
+  TerrainOptions to;
+  to.columns_x = 16;
+  to.columns_y = 16;
+  to.layers = 12;
+  to.depth = 22000;
+  const TerrainGrid tg = terrain_grid(dem, to);
+  RefineOptions o;
+  o.regions = specs({"box:2-7,2-7,2-3", "box:2-3,2-7,4-7", "box:4-7,2-3,4-7"});
+  const RefineResult r = refine_grid(tg.mesh, o);
+  const IterationReport& it = r.iterations[1];
+  REQUIRE(has_concave_zone(it.plan));
+  CHECK(count_template(r.mesh, "three-concave") == 200);
+  CHECK(it.quality.inverted == 0);
+  CHECK(it.check.dangling_chords == 0);
+  CHECK(total_volume(r.mesh) == Approx(total_volume(tg.mesh)).epsilon(1e-4));
+}

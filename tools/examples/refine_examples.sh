@@ -13,6 +13,8 @@
 #       two-concave template along their concave edges): the top two layers and both
 #       x sides (18x15x12, "the top and sides" of Section 4.3), and the top two layers with
 #       a wall through the grid (16x16x12, a T)
+#   E-1 three-concave: a 6x6x6 box under the terrain minus its far 4x4x4 octant (16x16x12),
+#       the three-concave template in the notch, smoothed
 # Run from the repository after tools/setup.sh:  tools/examples/refine_examples.sh [OUTDIR]
 set -euo pipefail
 cd "$(dirname "$0")/../.."
@@ -33,3 +35,6 @@ run three_directional --dem "$dem" --columns 16x16 --layers 12 --depth 22000 --r
 run two_concave_top_and_sides --dem "$dem" --columns 18x15 --layers 12 --depth 19000 --region top:2 \
   --region box:0-1,0-14,0-11 --region box:16-17,0-14,0-11
 run two_concave_t --dem "$dem" --columns 16x16 --layers 12 --depth 22000 --region top:2 --region box:6-9,0-15,0-11
+run three_concave_notch --dem "$dem" --columns 16x16 --layers 12 --depth 22000 --region box:2-7,2-7,2-3 \
+  --region box:2-3,2-7,4-7 --region box:4-7,2-3,4-7 --smooth
+
