@@ -20,6 +20,7 @@
 #include <array>
 #include <cmath>
 #include <cstdio>
+#include <cstring>
 
 #include "hexdual/core/hex_mesh.hpp"
 
@@ -62,6 +63,72 @@ double scaled_jacobian(const HexPoints& p) {
   return std::clamp(best, -kVerdictDblMax, kVerdictDblMax);
 }
 
+// The memo's argument that a hit is exact. scaled_jacobian(p) reads p only through the
+// differences q - r of the two corners of each of the 12 edges, in both directions (the
+// corner vectors, and X1, X2, X3 as sums of the forward ones). The key is the 12 forward
+// differences. A backward difference is the exact negation of the forward one (IEEE
+// rounding is symmetric) unless it is zero, where its sign depends on the signs of the
+// zero coordinates; without -0.0 among the coordinates x - x is +0.0 both ways. So a hex
+// without -0.0 coordinates and with finite forward differences (then its coordinates are
+// finite too: inf - x and NaN - x are never finite) gets the same bits as any other such
+// hex with the same key. Hexes that are not such are computed directly.
+
+namespace {
+
+constexpr std::size_t kMemoSlots = 1024;
+constexpr std::uint64_t kEmptyKey = 0xfff8000000000000ull;  // a NaN: no finite difference has these bits
+constexpr std::uint64_t kMinusZero = 0x8000000000000000ull;
+constexpr std::uint64_t kExponent = 0x7ff0000000000000ull;
+
+}  // namespace
+
+ScaledJacobianMemo::ScaledJacobianMemo() : table_(kMemoSlots) {
+  for (Entry& e : table_) e.key[0] = kEmptyKey;
+}
+
+double ScaledJacobianMemo::operator()(const HexPoints& p) {
+  if (!on_) return scaled_jacobian(p);
+  std::uint64_t pb[24];
+  std::memcpy(pb, p.data(), sizeof pb);
+  // (x - 1) & ~x has its top bit set exactly when x is 0: the loop has no branch and no
+  // 64-bit compare (which SSE2 lacks), so it vectorises.
+  std::uint64_t zero = 0;
+  for (std::uint64_t b : pb) {
+    const std::uint64_t x = b ^ kMinusZero;
+    zero |= (x - 1) & ~x;
+  }
+  if (zero >> 63) return scaled_jacobian(p);
+  const Vec3 d[12] = {p[1] - p[0], p[2] - p[3], p[5] - p[4], p[6] - p[7], p[3] - p[0], p[2] - p[1],
+                      p[7] - p[4], p[6] - p[5], p[4] - p[0], p[5] - p[1], p[6] - p[2], p[7] - p[3]};
+  std::array<std::uint64_t, 36> key;
+  std::memcpy(key.data(), d, sizeof key);
+  // Four independent multiply chains (a short dependency chain), then mixed.
+  std::uint64_t h0 = 0, h1 = 0, h2 = 0, h3 = 0;
+  for (std::size_t i = 0; i < 36; i += 4) {
+    h0 = (h0 ^ key[i]) * 0x9e3779b97f4a7c15ull;
+    h1 = (h1 ^ key[i + 1]) * 0xc2b2ae3d27d4eb4full;
+    h2 = (h2 ^ key[i + 2]) * 0x165667b19e3779f9ull;
+    h3 = (h3 ^ key[i + 3]) * 0xff51afd7ed558ccdull;
+  }
+  std::uint64_t h = h0 ^ (h1 >> 17) ^ (h2 >> 31) ^ (h3 >> 43);
+  h ^= h >> 29;
+  Entry& e = table_[static_cast<std::size_t>(h * 0x9e3779b97f4a7c15ull >> 54) & (kMemoSlots - 1)];
+  // Every 4096 lookups: fewer than 1 in 16 hits means the hexes do not repeat.
+  if ((++lookups_ & 4095) == 0 && hits_ * 16 < lookups_) on_ = false;
+  if (e.key == key) {
+    ++hits_;
+    return e.value;
+  }
+  const double v = scaled_jacobian(p);
+  bool finite = true;
+  for (std::uint64_t b : key) finite &= (b & kExponent) != kExponent;
+  if (finite) {
+    e.key = key;
+    e.value = v;
+  }
+  return v;
+}
+
 QualityTable quality_table(std::span<const double> values) {
   QualityTable t;
   // Two passes (mean, then squared deviations) keep the variance accurate when all
@@ -93,7 +160,12 @@ QualityTable quality_table(std::span<const double> values) {
 
 std::vector<double> scaled_jacobians(const HexMesh& mesh) {
   std::vector<double> q(mesh.n_hexes());
-  for (std::size_t h = 0; h < q.size(); ++h) q[h] = scaled_jacobian(mesh.hex_points(HexId(static_cast<std::uint32_t>(h))));
+  if (q.size() < kMemoSlots) {  // too few hexes to pay for the memo's table
+    for (std::size_t h = 0; h < q.size(); ++h) q[h] = scaled_jacobian(mesh.hex_points(HexId(static_cast<std::uint32_t>(h))));
+    return q;
+  }
+  ScaledJacobianMemo memo;
+  for (std::size_t h = 0; h < q.size(); ++h) q[h] = memo(mesh.hex_points(HexId(static_cast<std::uint32_t>(h))));
   return q;
 }
 

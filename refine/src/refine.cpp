@@ -270,8 +270,9 @@ RefineResult refine_grid(HexMesh grid, const RefineOptions& options, const std::
     progress("level " + std::to_string(level) + ": checking the result", base + 0.7 * step);
     {
       std::vector<double> values(lm.mesh.n_hexes());
+      ScaledJacobianMemo memo;  // the children of equal parents repeat (box grids)
       for (std::uint32_t h = 0; h < values.size(); ++h)
-        values[h] = (unchanged[h] && !sj_now.empty()) ? sj_now[parent[h]] : scaled_jacobian(lm.mesh.hex_points(HexId(h)));
+        values[h] = (unchanged[h] && !sj_now.empty()) ? sj_now[parent[h]] : memo(lm.mesh.hex_points(HexId(h)));
       auto sj = lm.mesh.hex_attributes().add<double>("scaled_jacobian", 1, 0.0);
       std::copy(values.begin(), values.end(), sj.begin());
       it.check = check_refined(lm.mesh, values, kBallEuler, level);

@@ -1,8 +1,10 @@
 // The Verdict scaled Jacobian on hand-computed hexes and against an independent
-// evaluation; the quality table, histogram and the "scaled_jacobian" attribute.
+// evaluation; the memo (bitwise the direct value); the quality table, histogram and the
+// "scaled_jacobian" attribute.
 #include <catch2/catch.hpp>
 
 #include <cmath>
+#include <cstring>
 #include <random>
 
 #include "hexdual/core/grid.hpp"
@@ -184,5 +186,91 @@ TEST_CASE("quality table, histogram and the scaled_jacobian attribute", "[core][
     CHECK(m.hex_attributes().get<double>("scaled_jacobian")[5] == Approx(1.0));
     const std::vector<HexId> sub{HexId(0), HexId(7)};
     CHECK(quality_table(m, sub).elements == 2);
+  }
+}
+
+namespace {
+
+std::uint64_t bits_of(double x) {
+  std::uint64_t b = 0;
+  std::memcpy(&b, &x, sizeof b);
+  return b;
+}
+
+/// Every hex of `mesh` through one memo, in order, against scaled_jacobian bit for bit;
+/// returns how many hexes were checked.
+std::size_t check_memo_on(const HexMesh& mesh) {
+  ScaledJacobianMemo memo;
+  for (std::uint32_t h = 0; h < mesh.n_hexes(); ++h) {
+    const HexPoints p = mesh.hex_points(HexId(h));
+    INFO("hex " << h);
+    REQUIRE(bits_of(memo(p)) == bits_of(scaled_jacobian(p)));
+  }
+  const std::vector<double> all = scaled_jacobians(mesh);
+  for (std::uint32_t h = 0; h < mesh.n_hexes(); ++h) REQUIRE(bits_of(all[h]) == bits_of(scaled_jacobian(mesh.hex_points(HexId(h)))));
+  return mesh.n_hexes();
+}
+
+}  // namespace
+
+TEST_CASE("the scaled Jacobian memo gives scaled_jacobian's bits", "[core][quality]") {
+  SECTION("box grids: integer, non-dyadic and offset spacings (translates round differently)") {
+    check_memo_on(box_grid({12, 11, 10}, {12, 11, 10}));
+    check_memo_on(box_grid_spacing({12, 11, 10}, {0.1, 0.3, 0.7}, {1e3, -2.5e2, 0.3}));
+    check_memo_on(box_grid_spacing({9, 9, 9}, {1e-7, 3e5, 1.0 / 3.0}));
+  }
+  SECTION("sheared DEM-like columns (every hex its own shape) and random grids") {
+    std::mt19937 rng(20261215);
+    std::uniform_real_distribution<double> u(-0.3, 0.3);
+    const GridDims d{20, 18, 12};  // > 4096 hexes: the memo sees its hits stay rare and stops
+    std::vector<Vec3> pts;
+    std::vector<double> ground((d[0] + 1) * (d[1] + 1));
+    for (double& g : ground) g = 40 * u(rng);
+    for (int k = 0; k <= d[2]; ++k)
+      for (int j = 0; j <= d[1]; ++j)
+        for (int i = 0; i <= d[0]; ++i) {
+          const double top = 100 + ground[static_cast<std::size_t>(i + (d[0] + 1) * j)];
+          pts.push_back({10.0 * i + 3.0 * j, 10.0 * j, top * k / d[2]});
+        }
+    check_memo_on(structured_grid(d, pts));
+    for (Vec3& p : pts) p = p + Vec3{u(rng), u(rng), u(rng)};
+    check_memo_on(structured_grid(d, pts));
+  }
+  SECTION("repeated random hexes, translated, with zero edges, -0.0, inf and NaN") {
+    std::mt19937 rng(7);
+    std::uniform_real_distribution<double> jitter(-0.4, 0.4);
+    std::vector<HexPoints> shapes;
+    for (int n = 0; n < 40; ++n) {
+      HexPoints p = unit_cube();
+      for (Vec3& q : p) q = q + Vec3{jitter(rng), jitter(rng), jitter(rng)};
+      shapes.push_back(p);
+    }
+    HexPoints flat = unit_cube();
+    flat[6] = flat[5];  // a zero-length edge: Verdict's 1e30
+    shapes.push_back(flat);
+    HexPoints signed_zero = unit_cube();
+    signed_zero[1].y = -0.0;  // x - x differs in the sign of 0 by direction
+    signed_zero[2].z = -0.0;
+    shapes.push_back(signed_zero);
+    HexPoints inf = unit_cube();
+    inf[3].x = HUGE_VAL;
+    shapes.push_back(inf);
+    HexPoints nan = unit_cube();
+    nan[7].z = std::nan("");
+    shapes.push_back(nan);
+    HexPoints huge = unit_cube();  // finite points whose differences overflow
+    huge[0].x = -1.7e308;
+    huge[1].x = 1.7e308;
+    shapes.push_back(huge);
+    ScaledJacobianMemo memo;
+    std::uniform_int_distribution<std::size_t> pick(0, shapes.size() - 1);
+    std::uniform_int_distribution<int> shift(-3, 3);
+    for (int n = 0; n < 20000; ++n) {
+      HexPoints p = shapes[pick(rng)];
+      const Vec3 t{0.5 * shift(rng), 0.25 * shift(rng), 1e-3 * shift(rng)};
+      if (n % 2) for (Vec3& q : p) q = q + t;
+      INFO("draw " << n);
+      REQUIRE(bits_of(memo(p)) == bits_of(scaled_jacobian(p)));
+    }
   }
 }

@@ -3,6 +3,7 @@
 // and the per-hex values as a hex attribute for output files.
 #pragma once
 
+#include <array>
 #include <cstddef>
 #include <cstdint>
 #include <span>
@@ -27,6 +28,28 @@ inline constexpr double kVerdictDblMin = 1.0e-30;
 /// NaN if a coordinate is not finite.
 [[nodiscard]] double scaled_jacobian(const HexPoints& p);
 
+/// scaled_jacobian with a memo, for many hexes of few shapes. The value is a function of
+/// the hex's 12 edge vectors (each the difference of its two corners, as scaled_jacobian
+/// computes them), so a hex whose edge vectors are bitwise those of an earlier one takes
+/// that one's value: on a box grid every cell, and the same child of the same template
+/// in every parent cell, is computed once. The result is always bitwise the value of
+/// scaled_jacobian(p). A direct-mapped table (a new shape evicts the one in its slot);
+/// when hits stay rare (sheared DEM columns: every hex its own shape) it stops looking.
+class ScaledJacobianMemo {
+ public:
+  ScaledJacobianMemo();
+  [[nodiscard]] double operator()(const HexPoints& p);
+
+ private:
+  struct Entry {
+    std::array<std::uint64_t, 36> key;  // the bits of the 12 forward edge vectors (quality.cpp)
+    double value;
+  };
+  std::vector<Entry> table_;
+  std::size_t lookups_ = 0, hits_ = 0;
+  bool on_ = true;
+};
+
 /// The thesis's quality table over a set of hexes.
 struct QualityTable {
   std::size_t elements = 0;
@@ -41,7 +64,7 @@ struct QualityTable {
 
 /// Summary of given values (one per hex).
 [[nodiscard]] QualityTable quality_table(std::span<const double> values);
-/// Scaled Jacobian of every hex of the mesh, by hex id.
+/// Scaled Jacobian of every hex of the mesh, by hex id (through ScaledJacobianMemo).
 [[nodiscard]] std::vector<double> scaled_jacobians(const HexMesh& mesh);
 [[nodiscard]] QualityTable quality_table(const HexMesh& mesh);
 /// Over a subset of hexes only (e.g. those whose nodes all have coordinates).
