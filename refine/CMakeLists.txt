@@ -3,5 +3,7 @@
 # (conformity checker, Boost.Graph) and core/.
 hexdual_add_layer(refine)
 if(TARGET hexdual_refine)
-  target_link_libraries(hexdual_refine PUBLIC hexdual_templates hexdual_dual hexdual_core)
+  # std::async: refine_grid runs its quality passes on a second thread (RefineOptions::threads).
+  find_package(Threads REQUIRED)
+  target_link_libraries(hexdual_refine PUBLIC hexdual_templates hexdual_dual hexdual_core Threads::Threads)
 endif()

@@ -136,7 +136,20 @@ std::uint32_t lower_edge_id(const HexCell* cells, const std::uint32_t* hex_edge,
 }  // namespace
 
 HexMesh::HexMesh(std::vector<Vec3> points, std::vector<HexCell> cells)
+    : points_(points.begin(), points.end()) {
+  // Each source is released once copied: the copies' peak is one array, not both.
+  std::vector<Vec3>().swap(points);
+  cells_.assign(cells.begin(), cells.end());
+  std::vector<HexCell>().swap(cells);
+  finish_construction();
+}
+
+HexMesh::HexMesh(detail::BigVector<Vec3> points, detail::BigVector<HexCell> cells)
     : points_(std::move(points)), cells_(std::move(cells)) {
+  finish_construction();
+}
+
+void HexMesh::finish_construction() {
   build();
   vertex_attrs_.resize(points_.size());
   hex_attrs_.resize(cells_.size());
@@ -492,7 +505,7 @@ std::vector<std::uint32_t> HexMesh::replace_hexes(std::span<const HexId> remove,
   }
   std::vector<std::uint32_t> new_of_old(nh, kInvalidIndex), old_of_new;
   old_of_new.reserve(nh + add.size());
-  std::vector<HexCell> cells;
+  detail::BigVector<HexCell> cells;
   cells.reserve(nh - remove.size() + add.size());
   for (std::size_t h = 0; h < nh; ++h) {
     if (removed[h]) continue;
@@ -514,14 +527,14 @@ std::vector<std::uint32_t> HexMesh::remove_unused_vertices() {
   std::vector<std::uint32_t> new_of_old(points_.size(), kInvalidIndex), old_of_new;
   for (const HexCell& c : cells_)
     for (std::uint32_t v : c) new_of_old[v] = 0;
-  std::vector<Vec3> pts;
+  detail::BigVector<Vec3> pts;
   for (std::size_t v = 0; v < points_.size(); ++v) {
     if (new_of_old[v] == kInvalidIndex) continue;
     new_of_old[v] = static_cast<std::uint32_t>(pts.size());
     old_of_new.push_back(static_cast<std::uint32_t>(v));
     pts.push_back(points_[v]);
   }
-  std::vector<HexCell> cells = cells_;
+  detail::BigVector<HexCell> cells = cells_;
   for (HexCell& c : cells)
     for (std::uint32_t& v : c) v = new_of_old[v];
   AttributeSet hexes = hex_attrs_, verts = vertex_attrs_;

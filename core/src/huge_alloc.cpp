@@ -7,11 +7,15 @@
 // MADV_HUGEPAGE (1 fault per 2 MiB instead of 512), and released blocks are kept (up
 // to kRetainBytes in all) for the next allocation of the same rounded size, as
 // jemalloc retains extents. A refinement loop that builds mesh after mesh, or a
-// benchmark, then reuses warm pages.
+// benchmark, then reuses warm pages. When a release would exceed the limit, the oldest
+// kept blocks are returned first: blocks of sizes a program no longer asks for (an
+// earlier, other-sized mesh) would otherwise fill the cache for good, and every block
+// of the sizes now in use would then be fresh.
 #include "hexdual/core/detail/huge_alloc.hpp"
 
 #include <sys/mman.h>
 
+#include <cstddef>
 #include <cstdint>
 #include <mutex>
 #include <vector>
@@ -59,11 +63,11 @@ void* huge_allocate(std::size_t bytes) {
   {
     Cache& c = cache();
     std::lock_guard lock(c.mutex);
-    for (std::size_t i = 0; i < c.blocks.size(); ++i) {
+    // The most recently released block of the size (blocks are kept oldest first).
+    for (std::size_t i = c.blocks.size(); i-- > 0;) {
       if (c.blocks[i].second == len) {
         void* p = c.blocks[i].first;
-        c.blocks[i] = c.blocks.back();
-        c.blocks.pop_back();
+        c.blocks.erase(c.blocks.begin() + static_cast<std::ptrdiff_t>(i));
         c.bytes -= len;
         return p;
       }
@@ -82,7 +86,12 @@ void huge_deallocate(void* p, std::size_t bytes) noexcept {
   Cache& c = cache();
   {
     std::lock_guard lock(c.mutex);
-    if (c.bytes + len <= kRetainBytes) {
+    if (len <= kRetainBytes) {
+      while (c.bytes + len > kRetainBytes) {  // the oldest go back to the system
+        munmap(c.blocks.front().first, c.blocks.front().second);
+        c.bytes -= c.blocks.front().second;
+        c.blocks.erase(c.blocks.begin());
+      }
       try {
         c.blocks.emplace_back(p, len);
         c.bytes += len;

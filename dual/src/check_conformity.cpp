@@ -13,6 +13,7 @@
 #include <string>
 #include <unordered_map>
 
+#include "hexdual/core/detail/huge_alloc.hpp"
 #include "hexdual/core/error.hpp"
 #include "hexdual/core/quality.hpp"
 #include "hexdual/dual/conformity.hpp"
@@ -26,11 +27,17 @@ namespace {
 /// Union-find with path halving; enough for the checker's component counts.
 using UnionFind = detail::MinUnionFind;
 
+// The per-entity arrays are huge-page storage (core/detail/huge_alloc.hpp): a check of
+// a 4 M-hex refinement result needs ~0.4 GB of them, whose first touch on fresh pages
+// costs more than the checks; released blocks are reused by the next check.
+template <class T>
+using Big = detail::BigVector<T>;
+
 struct FaceTable {
-  std::vector<std::uint32_t> face_of_hf;  // per half-face
-  std::vector<std::uint32_t> uses;        // per face
-  std::vector<std::uint32_t> first_hf;    // per face
-  std::vector<char> conflict;             // per face: two uses with the same orientation
+  detail::BigBuffer<std::uint32_t> face_of_hf;  // per half-face (every slot written)
+  Big<std::uint32_t> uses;                      // per face
+  Big<std::uint32_t> first_hf;                  // per face
+  Big<char> conflict;                           // per face: two uses with the same orientation
 };
 
 FaceTable faces_from_mesh(const HexMesh& m) {
@@ -99,8 +106,8 @@ FaceTable faces_from_cells(std::span<const Vec3> points, std::span<const HexCell
   // the face's first half-face, so the table is 4 bytes a slot.
   std::size_t cap = 16;
   while (cap < 8 * nh) cap <<= 1;
-  std::vector<std::uint32_t> table(cap, kInvalidIndex);
-  std::vector<char> first_reversed;
+  Big<std::uint32_t> table(cap, kInvalidIndex);
+  Big<char> first_reversed;
   auto key_of = [&](std::size_t hf, bool& rev) {
     const HexCell& c = cells[hf / 6];
     const auto& fc = hex::kFaceCorners[hf % 6];
@@ -274,8 +281,27 @@ bool link_is_one_cycle(std::span<const std::array<std::uint32_t, 2>> link) {
   return steps == k;
 }
 
+/// The hexes with a negative scaled Jacobian: from `sj` (one per hex) when given, else
+/// computed here.
+void find_inverted(ConformityReport& r, std::span<const Vec3> pts, std::span<const HexCell> cells,
+                   std::span<const double> sj) {
+  r.inverted_list.clear();
+  const std::size_t nh = sj.empty() ? cells.size() : sj.size();
+  for (std::size_t h = 0; h < nh; ++h) {
+    if (!sj.empty()) {
+      if (sj[h] < 0) r.inverted_list.push_back(HexId(static_cast<std::uint32_t>(h)));
+      continue;
+    }
+    HexPoints p;
+    for (int i = 0; i < 8; ++i) p[i] = pts[cells[h][i]];
+    if (scaled_jacobian(p) < 0) r.inverted_list.push_back(HexId(static_cast<std::uint32_t>(h)));
+  }
+  r.inverted = r.inverted_list.size();
+}
+
+/// All checks; the inverted hexes (computed here) only with `inverted`.
 ConformityReport run_checks(std::span<const Vec3> pts, std::span<const HexCell> cells, const FaceTable& ft,
-                            std::span<const double> sj = {}) {
+                            bool inverted = true) {
   ConformityReport r;
   const std::size_t nh = cells.size(), nv = pts.size(), nf = ft.uses.size();
   r.hexes = nh;
@@ -292,16 +318,7 @@ ConformityReport run_checks(std::span<const Vec3> pts, std::span<const HexCell> 
   r.orientation_conflicts = r.orientation_conflict_list.size();
 
   // ---- inverted hexes ----
-  for (std::size_t h = 0; h < nh; ++h) {
-    if (!sj.empty()) {
-      if (sj[h] < 0) r.inverted_list.push_back(HexId(static_cast<std::uint32_t>(h)));
-      continue;
-    }
-    HexPoints p;
-    for (int i = 0; i < 8; ++i) p[i] = pts[cells[h][i]];
-    if (scaled_jacobian(p) < 0) r.inverted_list.push_back(HexId(static_cast<std::uint32_t>(h)));
-  }
-  r.inverted = r.inverted_list.size();
+  if (inverted) find_inverted(r, pts, cells, {});
 
   // ---- the boundary surface ----
   std::vector<std::uint32_t> bf;  // boundary half-faces, ascending
@@ -315,7 +332,7 @@ ConformityReport run_checks(std::span<const Vec3> pts, std::span<const HexCell> 
   };
 
   // vertex -> boundary faces (CSR), used for links and candidates
-  std::vector<std::uint32_t> vb_off(nv + 1, 0);
+  Big<std::uint32_t> vb_off(nv + 1, 0);
   for (std::uint32_t hf : bf)
     for (std::uint32_t v : corners(hf)) ++vb_off[v + 1];
   std::partial_sum(vb_off.begin(), vb_off.end(), vb_off.begin());
@@ -373,7 +390,8 @@ ConformityReport run_checks(std::span<const Vec3> pts, std::span<const HexCell> 
   }
 
   // ---- non-conforming interfaces ----
-  std::vector<char> interface(bf.size(), 0), matched(bf.size(), 0), unmatched(bf.size(), 0), hanging(nv, 0);
+  std::vector<char> interface(bf.size(), 0), matched(bf.size(), 0), unmatched(bf.size(), 0);
+  Big<char> hanging(nv, 0);
   const double cell = bedges.empty() ? 0.0 : edge_len_sum / static_cast<double>(bedges.size());
   const PointGrid grid(pts, bverts, cell);
   std::vector<std::uint32_t> cand_vertices, cand_faces;
@@ -517,7 +535,7 @@ ConformityReport run_checks(std::span<const Vec3> pts, std::span<const HexCell> 
 
   // ---- the domain boundary: boundary faces that are not interfaces ----
   {
-    std::vector<char> dv(nv, 0);
+    Big<char> dv(nv, 0);
     UnionFind uf(nv);
     std::int64_t faces = 0;
     for (std::uint32_t i = 0; i < bf.size(); ++i) {
@@ -545,7 +563,7 @@ ConformityReport run_checks(std::span<const Vec3> pts, std::span<const HexCell> 
     UnionFind uf(nf);
     for (std::size_t h = 0; h < nh; ++h)
       for (int a = 0; a < 3; ++a) uf.unite(ft.face_of_hf[6 * h + 2 * a], ft.face_of_hf[6 * h + 2 * a + 1]);
-    std::vector<char> dangling(nf, 0);
+    Big<char> dangling(nf, 0);
     for (std::uint32_t f = 0; f < nf; ++f) r.chords += uf.find(f) == f ? 1 : 0;
     for (std::uint32_t i = 0; i < bf.size(); ++i) {
       if (!interface[i]) continue;
@@ -569,10 +587,20 @@ ConformityReport check_conformity(const HexMesh& mesh) {
 }
 
 ConformityReport check_conformity(const HexMesh& mesh, std::span<const double> scaled_jacobians) {
-  if (scaled_jacobians.size() != mesh.n_hexes())
+  ConformityReport r = check_conformity_topology(mesh);
+  record_inverted(r, scaled_jacobians);
+  return r;
+}
+
+ConformityReport check_conformity_topology(const HexMesh& mesh) {
+  return run_checks(mesh.points(), mesh.cells(), faces_from_mesh(mesh), false);
+}
+
+void record_inverted(ConformityReport& r, std::span<const double> scaled_jacobians) {
+  if (scaled_jacobians.size() != r.hexes)
     throw Error("check_conformity: " + std::to_string(scaled_jacobians.size()) + " scaled Jacobians for " +
-                std::to_string(mesh.n_hexes()) + " hexes");
-  return run_checks(mesh.points(), mesh.cells(), faces_from_mesh(mesh), scaled_jacobians);
+                std::to_string(r.hexes) + " hexes");
+  find_inverted(r, {}, {}, scaled_jacobians);
 }
 
 ConformityReport check_cells(std::span<const Vec3> points, std::span<const HexCell> cells) {

@@ -148,17 +148,18 @@ RefinedCells instantiate_cells(const LatticeMesh& lm, const RefinementPlan& plan
   const auto& table = refinement_table();
   const auto lib = templates::default_library();
 
-  std::vector<Vec3> points(in.points().begin(), in.points().end());
-  points.reserve(points.size() + plan.output_hexes);  // a generous guess: about one node per hex
+  detail::BigVector<Vec3> points;
+  points.reserve(in.n_vertices() + plan.output_hexes);  // a generous guess: about one node per hex
+  points.assign(in.points().begin(), in.points().end());
   // Huge-page arrays: first touches of fresh 4 KiB pages would cost more than the work.
   detail::BigVector<std::uint32_t> node_of_edge(in.n_edges(), kInvalidIndex), node_of_face(in.n_faces(), kInvalidIndex);
-  std::vector<HexCell> cells;
+  detail::BigVector<HexCell> cells;
   cells.reserve(plan.output_hexes);
   detail::BigVector<std::uint32_t> parent;  // per output hex
   parent.reserve(plan.output_hexes);
   detail::BigVector<std::int32_t> tmpl_id;
   tmpl_id.reserve(plan.output_hexes);
-  std::vector<Cell> out_cell;
+  detail::BigVector<Cell> out_cell;
   out_cell.reserve(plan.output_hexes);
   // For vertex attributes: each new node's parent hex and its parametric position.
   std::vector<std::pair<std::uint32_t, Vec3>> new_node_origin;
@@ -292,7 +293,7 @@ RefinedCells instantiate_cells(const LatticeMesh& lm, const RefinementPlan& plan
   out.hex_attributes = std::move(hex_attrs);
   out.vertex_attributes = std::move(vertex_attrs_out);
   out.cell = std::move(out_cell);
-  out.parent.assign(parent.begin(), parent.end());
+  out.parent = std::move(parent);
   out.unchanged.resize(nout);
   for (std::size_t i = 0; i < nout; ++i) out.unchanged[i] = tmpl_id[i] < 0 ? 1 : 0;
   return out;

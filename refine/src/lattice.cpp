@@ -122,9 +122,9 @@ LatticeMesh lattice_of_grid(HexMesh grid, const std::string& what) {
     lm.mesh = std::move(grid);
   } else {
     // Same hexes and ids, corners listed along the grid's axes.
-    std::vector<HexCell> cells(grid.n_hexes());
+    detail::BigVector<HexCell> cells(grid.n_hexes());
     for (std::size_t id = 0; id < block->hex.size(); ++id) cells[block->hex[id]] = block->corners[id];
-    std::vector<Vec3> pts(grid.points().begin(), grid.points().end());
+    detail::BigVector<Vec3> pts(grid.points().begin(), grid.points().end());
     HexMesh m(std::move(pts), std::move(cells));
     m.hex_attributes() = grid.hex_attributes();
     m.vertex_attributes() = grid.vertex_attributes();

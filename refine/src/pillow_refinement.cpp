@@ -107,7 +107,7 @@ void pillow_region(const LatticeMesh& lm, std::span<const char> region, int laye
   const GridDims D = lm.dims();
   const auto source = [&](const HexMesh& m) { return m.hex_attributes().get<std::int32_t>("source_cell"); };
   // The input cell of each input hex (source_cell = input hex id) as lattice coordinates.
-  const std::vector<Cell>& cell_of_input = lm.cell;
+  const detail::BigVector<Cell>& cell_of_input = lm.cell;
   for (int a = 0; a < 3; ++a) {
     const auto A = static_cast<std::size_t>(a);
     const int b1 = (a + 1) % 3, b2 = (a + 2) % 3;

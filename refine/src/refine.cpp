@@ -3,6 +3,7 @@
 #include "hexdual/refine/refine.hpp"
 
 #include <chrono>
+#include <future>
 
 #include "hexdual/core/error.hpp"
 
@@ -117,9 +118,10 @@ std::vector<std::vector<CellBox>> nesting_boxes(const LatticeMesh& input, std::s
 
 }  // namespace
 
-ConformityReport check_refined(const HexMesh& result, std::span<const double> scaled_jacobians,
-                               std::int64_t input_boundary_euler, int level) {
-  ConformityReport r = check_conformity(result, scaled_jacobians);
+namespace {
+
+/// check_refined's verdict on a finished report: r, or the RefineError listing what failed.
+ConformityReport judged(ConformityReport r, std::int64_t input_boundary_euler, int level) {
   std::string bad;
   auto add = [&](const std::string& s) { bad += (bad.empty() ? "" : "; ") + s; };
   if (r.dangling_chords) {
@@ -136,6 +138,13 @@ ConformityReport check_refined(const HexMesh& result, std::span<const double> sc
   if (!r.conforming && bad.empty()) add("not conforming");
   if (!bad.empty()) throw RefineError("refine: level " + std::to_string(level) + " result fails the dual checks: " + bad);
   return r;
+}
+
+}  // namespace
+
+ConformityReport check_refined(const HexMesh& result, std::span<const double> scaled_jacobians,
+                               std::int64_t input_boundary_euler, int level) {
+  return judged(check_conformity(result, scaled_jacobians), input_boundary_euler, level);
 }
 
 std::string method_name(Method m) {
@@ -162,21 +171,30 @@ RefineResult refine_grid(HexMesh grid, const RefineOptions& options, const std::
   auto progress = [&](const std::string& phase, double f) {
     if (options.progress) options.progress(phase, f);
   };
+  // Passes that only read what the next steps also only read run beside them: on a
+  // second thread with threads > 1 (std::async), else on this one when their result is
+  // needed (deferred). Each computes the same values either way.
+  const std::launch beside = options.threads > 1 ? std::launch::async : std::launch::deferred;
   LatticeMesh lm = start_refinement(std::move(grid), what);
   // A structured block is a ball: its boundary is a sphere, Euler characteristic 2.
   constexpr std::int64_t kBallEuler = 2;
   RefineResult out;
   IterationReport first;
+  first.quality.elements = lm.mesh.n_hexes();
+  out.iterations.push_back(std::move(first));
   // The scaled Jacobian of every hex of the current mesh: an unchanged hex keeps its value
   // from level to level, so each level computes it for its new hexes only.
   std::vector<double> sj_now;
-  if (options.input_quality) {
-    sj_now = scaled_jacobians(lm.mesh);
-    first.quality = quality_table(sj_now);
-  } else {
-    first.quality.elements = lm.mesh.n_hexes();
-  }
-  out.iterations.push_back(std::move(first));
+  // The input's values, computed while level 1 is planned and instantiated (all of which
+  // read lm); settled before lm is replaced. Declared after lm: destroyed (and waited
+  // for) first when an exception leaves.
+  std::future<std::vector<double>> input_sj;
+  if (options.input_quality) input_sj = std::async(beside, [&lm] { return scaled_jacobians(lm.mesh); });
+  auto settle_input_quality = [&] {
+    if (!input_sj.valid()) return;
+    sj_now = input_sj.get();
+    out.iterations[0].quality = quality_table(sj_now);
+  };
   const auto nest = options.nest_by_growing ? nesting_boxes(lm, options.regions, options.levels)
                                             : std::vector<std::vector<CellBox>>(static_cast<std::size_t>(options.levels) + 1);
   for (int level = 1; level <= options.levels; ++level) {
@@ -199,7 +217,9 @@ RefineResult refine_grid(HexMesh grid, const RefineOptions& options, const std::
         }
         it.seconds_plan = seconds_since(t0);
         t0 = std::chrono::steady_clock::now();
-        lm = refine_three(lm, boxes, level, it.plan.template_uses);
+        LatticeMesh next = refine_three(lm, boxes, level, it.plan.template_uses);
+        settle_input_quality();
+        lm = std::move(next);
       } else {
         // Pillowing refines any pair-closed cell set: a concave union stays concave (no
         // zones: the plan's zone list is empty for these methods).
@@ -223,6 +243,7 @@ RefineResult refine_grid(HexMesh grid, const RefineOptions& options, const std::
                                           " cells) failed the checks (" + e.what() + "): closure's boxes instead"});
           pillowed = refine_by_pillowing(lm, boxes, layers, level, pillows);
         }
+        settle_input_quality();
         lm = std::move(pillowed);
         it.plan.template_uses.assign(templates::default_library().size(), 0);
         it.plan.refined_hexes = pillows;  // the number of pillow operations
@@ -262,21 +283,30 @@ RefineResult refine_grid(HexMesh grid, const RefineOptions& options, const std::
     t0 = std::chrono::steady_clock::now();
     progress("level " + std::to_string(level) + ": instantiating templates", base + 0.3 * step);
     RefinedCells cells = instantiate_cells(lm, it.plan, level);
-    const std::vector<std::uint32_t> parent = std::move(cells.parent);
-    const std::vector<char> unchanged = std::move(cells.unchanged);
-    lm = build_lattice_mesh(std::move(cells));
+    const detail::BigVector<std::uint32_t> parent = std::move(cells.parent);
+    const detail::BigVector<char> unchanged = std::move(cells.unchanged);
+    LatticeMesh next = build_lattice_mesh(std::move(cells));
+    settle_input_quality();
+    lm = std::move(next);
     it.seconds_instantiate = seconds_since(t0);
     t0 = std::chrono::steady_clock::now();
     progress("level " + std::to_string(level) + ": checking the result", base + 0.7 * step);
     {
+      // The new hexes' values and the quality table beside the topology checks (both
+      // read lm.mesh only); the inverted hexes are recorded from the values after.
       std::vector<double> values(lm.mesh.n_hexes());
-      ScaledJacobianMemo memo;  // the children of equal parents repeat (box grids)
-      for (std::uint32_t h = 0; h < values.size(); ++h)
-        values[h] = (unchanged[h] && !sj_now.empty()) ? sj_now[parent[h]] : memo(lm.mesh.hex_points(HexId(h)));
+      std::future<QualityTable> quality = std::async(beside, [&] {
+        ScaledJacobianMemo memo;  // the children of equal parents repeat (box grids)
+        for (std::uint32_t h = 0; h < values.size(); ++h)
+          values[h] = (unchanged[h] && !sj_now.empty()) ? sj_now[parent[h]] : memo(lm.mesh.hex_points(HexId(h)));
+        return quality_table(values);
+      });
+      ConformityReport report = check_conformity_topology(lm.mesh);
+      it.quality = quality.get();
+      record_inverted(report, values);
+      it.check = judged(std::move(report), kBallEuler, level);
       auto sj = lm.mesh.hex_attributes().add<double>("scaled_jacobian", 1, 0.0);
       std::copy(values.begin(), values.end(), sj.begin());
-      it.check = check_refined(lm.mesh, values, kBallEuler, level);
-      it.quality = quality_table(values);
       sj_now = std::move(values);
     }
     it.seconds_check = seconds_since(t0);

@@ -99,8 +99,8 @@ LatticeMesh refine_three(const LatticeMesh& lm, std::span<const CellBox> zones, 
           urz[h.idx()] = 1;
           for (int e = 0; e < hex::kEdges; ++e) split[in.edge(h, e).idx()] = 1;
         }
-  std::vector<Vec3> points(in.points().begin(), in.points().end());
-  std::vector<HexCell> cells;
+  detail::BigVector<Vec3> points(in.points().begin(), in.points().end());
+  detail::BigVector<HexCell> cells;
   std::vector<std::uint32_t> parent;
   std::vector<std::int32_t> tmpl;
   std::unordered_map<std::uint64_t, std::uint32_t> nodes;

@@ -7,7 +7,8 @@
 // BM_Refine*: refine_grid() without reading or writing files: the lattice view of the
 // grid, marking, closure, planning (6 family orders), plan validation, template
 // instantiation with the kernel build of the result, the dual/ conformity check and the
-// quality table (of the input too when the second argument is 1). BM_Refine*ToCells: the
+// quality table (of the input too when the second argument is 1), its quality passes on a
+// second thread (BM_RefineCentredBlock1T: all on one). BM_Refine*ToCells: the
 // refinement proper, up to the welded points and cells (no kernel, no checks). Counters:
 // output hexes per second, the phases' seconds, and the process's peak resident memory
 // (getrusage) after the runs, which includes the input grid.
@@ -38,12 +39,14 @@ void report(benchmark::State& state, std::size_t out) {
   state.counters["peak_MiB"] = static_cast<double>(ru.ru_maxrss) / 1024.0;
 }
 
-/// The whole of refine_grid (state.range(1) = 1: with the input's quality table).
-void run(benchmark::State& state, int n, const RegionSpec& spec) {
+/// The whole of refine_grid (state.range(1) = 1: with the input's quality table) on
+/// `threads` threads (RefineOptions::threads).
+void run(benchmark::State& state, int n, const RegionSpec& spec, int threads = RefineOptions{}.threads) {
   const HexMesh grid = box_grid({n, n, n}, {double(n), double(n), double(n)});
   RefineOptions o;
   o.regions = {spec};
   o.input_quality = state.range(1) != 0;
+  o.threads = threads;
   double plan = 0, inst = 0, check = 0;
   std::size_t out = 0;
   for (auto _ : state) {
@@ -104,6 +107,7 @@ RegionSpec column(int n) {
 
 // The design's cases: 64^3 with a centred 32^3 block, 128^3 with a centred 64^3 block.
 void BM_RefineCentredBlock(benchmark::State& state) { run(state, static_cast<int>(state.range(0)), centred_block(static_cast<int>(state.range(0)))); }
+void BM_RefineCentredBlock1T(benchmark::State& state) { run(state, static_cast<int>(state.range(0)), centred_block(static_cast<int>(state.range(0))), 1); }
 void BM_RefineCentredBlockToCells(benchmark::State& state) { run_to_cells(state, static_cast<int>(state.range(0)), centred_block(static_cast<int>(state.range(0)))); }
 // Zones of 1/8 of the cells: one-directional (top n/8 layers), two-directional (a centred
 // column of round(n/sqrt 8)^2 cells through the grid), three-directional (the centred
@@ -120,6 +124,8 @@ void BM_RefineThreeDirectionalToCells(benchmark::State& state) { run_to_cells(st
 // Args: grid size n, and for the whole refine_grid whether the input's quality table is
 // computed (1, as the CLI does) or not (0).
 BENCHMARK(BM_RefineCentredBlock)->Args({64, 1})->Args({64, 0})->Args({128, 1})->Args({128, 0})->Unit(benchmark::kMillisecond)->Iterations(3);
+// The same on one thread (RefineOptions::threads = 1; the rows above use the default 2).
+BENCHMARK(BM_RefineCentredBlock1T)->Args({64, 1})->Args({128, 1})->Unit(benchmark::kMillisecond)->Iterations(3);
 BENCHMARK(BM_RefineCentredBlockToCells)->Arg(64)->Arg(128)->Unit(benchmark::kMillisecond)->Iterations(3);
 BENCHMARK(BM_RefineOneDirectional)->Args({100, 0})->Args({200, 0})->Unit(benchmark::kMillisecond)->Iterations(2);
 BENCHMARK(BM_RefineTwoDirectional)->Args({100, 0})->Args({200, 0})->Unit(benchmark::kMillisecond)->Iterations(2);

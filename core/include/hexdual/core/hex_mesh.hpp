@@ -69,6 +69,10 @@ class HexMesh {
   ///   more than two hexes; two hexes sharing a face see it with opposite orientation.
   /// Inverted hexes are accepted (quality reports them).
   HexMesh(std::vector<Vec3> points, std::vector<HexCell> cells);
+  /// The same from huge-page arrays, which become the mesh's own without a copy (the
+  /// std::vector form copies into such arrays: a big mesh's points and cells on fresh
+  /// 4 KiB pages cost more to touch than to build, huge_alloc.hpp).
+  HexMesh(detail::BigVector<Vec3> points, detail::BigVector<HexCell> cells);
 
   // ---- counts ----
   [[nodiscard]] std::size_t n_vertices() const { return points_.size(); }
@@ -153,6 +157,7 @@ class HexMesh {
   [[nodiscard]] std::size_t memory_bytes() const;
 
  private:
+  void finish_construction();  // build(), then the attribute sets sized
   void build();
   // The face and edge numbering after the CSR: a fast pass for valid meshes that gives
   // up (false) on anything unusual, and the general pass that then redoes it and
@@ -160,8 +165,8 @@ class HexMesh {
   bool build_faces_and_edges_fast();
   void build_faces_and_edges_general();
 
-  std::vector<Vec3> points_;
-  std::vector<HexCell> cells_;
+  detail::BigVector<Vec3> points_;
+  detail::BigVector<HexCell> cells_;
   detail::BigVector<std::uint32_t> opposite_;   // 6 per hex
   detail::BigBuffer<std::uint32_t> hex_edge_;   // 12 per hex
   detail::BigVector<std::uint32_t> vertex_hex_offsets_;

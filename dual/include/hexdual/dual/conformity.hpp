@@ -139,6 +139,13 @@ struct ConformityReport {
 /// size mismatch.
 [[nodiscard]] ConformityReport check_conformity(const HexMesh& mesh, std::span<const double> scaled_jacobians);
 
+/// check_conformity in two parts, for a caller that computes the scaled Jacobians while
+/// the topology is checked: every check but the inverted hexes (inverted = 0, no list),
+/// then record_inverted adds those. check_conformity(mesh, sj) is the two in sequence.
+[[nodiscard]] ConformityReport check_conformity_topology(const HexMesh& mesh);
+/// Sets r.inverted and r.inverted_list from the values (one per hex, Error otherwise).
+void record_inverted(ConformityReport& r, std::span<const double> scaled_jacobians);
+
 /// Checks a raw cell list, which need not be a valid HexMesh: faces are matched by their
 /// own hashing, so faces used three or more times and orientation conflicts are counted
 /// instead of refused, and all other counts are still computed (an over-shared face is

@@ -56,8 +56,9 @@ struct LatticeMesh {
   HexMesh mesh;
   GridDims base_dims{};  ///< cell counts of the input grid
   int resolution = 0;    ///< finest lattice: 2^resolution cells per input cell and axis
-  /// Per hex: its cell of the finest lattice, or {kNoCell, ..} if it is none.
-  std::vector<Cell> cell;
+  /// Per hex: its cell of the finest lattice, or {kNoCell, ..} if it is none (huge-page
+  /// storage, as the mesh's arrays).
+  detail::BigVector<Cell> cell;
   /// The domain in cells of the finest lattice: base_dims * 2^resolution.
   [[nodiscard]] GridDims dims() const {
     return {base_dims[0] << resolution, base_dims[1] << resolution, base_dims[2] << resolution};

@@ -45,18 +45,19 @@ namespace hexdual::refine {
 
 /// The refined mesh as arrays, before the kernel is built: points (the input's first, in
 /// their order), cells, the hex and vertex attributes, and per hex its cell of the new
-/// finest lattice (kNoCell unless it is a child of a 1-to-8 template).
+/// finest lattice (kNoCell unless it is a child of a 1-to-8 template). The big arrays are
+/// huge-page storage (core/detail/huge_alloc.hpp), which the kernel takes without a copy.
 struct RefinedCells {
   GridDims base_dims{};
   int resolution = 0;
-  std::vector<Vec3> points;
-  std::vector<HexCell> cells;
+  detail::BigVector<Vec3> points;
+  detail::BigVector<HexCell> cells;
   AttributeSet hex_attributes, vertex_attributes;
-  std::vector<Cell> cell;
+  detail::BigVector<Cell> cell;
   /// Per output hex: the input hex it lies in, and whether it is that hex copied unchanged
   /// (same corners, same positions: its quality need not be computed again).
-  std::vector<std::uint32_t> parent;
-  std::vector<char> unchanged;
+  detail::BigVector<std::uint32_t> parent;
+  detail::BigVector<char> unchanged;
 };
 /// The first half of instantiate_plan: every planned hex's template placed and welded,
 /// no topology built (for callers with their own mesh structure, and for measuring).
@@ -135,6 +136,11 @@ struct RefineOptions {
   /// freeze_unrefined the nodes of the hexes no level touched (level 0) do not move.
   std::optional<SmoothOptions> smooth;
   bool freeze_unrefined = false;
+  /// Threads: 1 runs everything on the calling thread; 2 (or more) runs the quality
+  /// passes on a second thread, beside the work that needs no quality (the input's beside
+  /// planning, instantiation and the kernel build of level 1; each level's new hexes
+  /// beside the topology checks). The result is the same either way.
+  int threads = 2;
   /// Called with a phase name and a fraction in [0, 1] (progress reporting).
   std::function<void(const std::string&, double)> progress;
 };
