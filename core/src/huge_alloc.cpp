@@ -5,8 +5,8 @@
 // machines hexdual is measured on, that is ~1 GB/s, as slow as the whole build. Two
 // things keep it off the hot path: blocks of >= 2 MiB are 2 MiB-aligned and advised
 // MADV_HUGEPAGE (1 fault per 2 MiB instead of 512), and released blocks are kept (up
-// to kRetainBytes in all) for the next allocation of the same rounded size, as
-// jemalloc retains extents. A refinement loop that builds mesh after mesh, or a
+// to kRetainBytes in all) for the next allocations that fit in them, as jemalloc
+// retains extents. A refinement loop that builds mesh after mesh, or a
 // benchmark, then reuses warm pages. When a release would exceed the limit, the oldest
 // kept blocks are returned first: blocks of sizes a program no longer asks for (an
 // earlier, other-sized mesh) would otherwise fill the cache for good, and every block
@@ -63,14 +63,19 @@ void* huge_allocate(std::size_t bytes) {
   {
     Cache& c = cache();
     std::lock_guard lock(c.mutex);
-    // The most recently released block of the size (blocks are kept oldest first).
-    for (std::size_t i = c.blocks.size(); i-- > 0;) {
-      if (c.blocks[i].second == len) {
-        void* p = c.blocks[i].first;
-        c.blocks.erase(c.blocks.begin() + static_cast<std::ptrdiff_t>(i));
-        c.bytes -= len;
-        return p;
-      }
+    // The smallest kept block that fits, the most recently released among equals (blocks
+    // are kept oldest first); a larger one is cut to the size (its tail, 2 MiB-aligned as
+    // both sizes are multiples of 2 MiB, goes back to the system). So arrays of other
+    // sizes reuse warm pages too: the checker's tables those of the mesh refined before.
+    std::size_t best = c.blocks.size();
+    for (std::size_t i = c.blocks.size(); i-- > 0;)
+      if (c.blocks[i].second >= len && (best == c.blocks.size() || c.blocks[i].second < c.blocks[best].second)) best = i;
+    if (best != c.blocks.size()) {
+      auto [p, size] = c.blocks[best];
+      c.blocks.erase(c.blocks.begin() + static_cast<std::ptrdiff_t>(best));
+      c.bytes -= size;
+      if (size > len) munmap(static_cast<char*>(p) + len, size - len);
+      return p;
     }
   }
   return map_aligned(len);
