@@ -293,8 +293,10 @@ RefineResult refine_grid(HexMesh grid, const RefineOptions& options, const std::
     progress("level " + std::to_string(level) + ": checking the result", base + 0.7 * step);
     {
       // The new hexes' values and the quality table beside the topology checks (both
-      // read lm.mesh only); the inverted hexes are recorded from the values after.
-      std::vector<double> values(lm.mesh.n_hexes());
+      // read lm.mesh only; the values go straight into the result's attribute, as a
+      // second array of their size on fresh pages would cost about as much as they do);
+      // the inverted hexes are recorded from the values after.
+      const std::span<double> values = lm.mesh.hex_attributes().add<double>("scaled_jacobian", 1, 0.0);
       std::future<QualityTable> quality = std::async(beside, [&] {
         ScaledJacobianMemo memo;  // the children of equal parents repeat (box grids)
         for (std::uint32_t h = 0; h < values.size(); ++h)
@@ -305,9 +307,7 @@ RefineResult refine_grid(HexMesh grid, const RefineOptions& options, const std::
       it.quality = quality.get();
       record_inverted(report, values);
       it.check = judged(std::move(report), kBallEuler, level);
-      auto sj = lm.mesh.hex_attributes().add<double>("scaled_jacobian", 1, 0.0);
-      std::copy(values.begin(), values.end(), sj.begin());
-      sj_now = std::move(values);
+      if (level < options.levels) sj_now.assign(values.begin(), values.end());  // the next level's unchanged hexes
     }
     it.seconds_check = seconds_since(t0);
     it.plan.mask.clear();
