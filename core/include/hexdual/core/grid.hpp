@@ -60,8 +60,10 @@ using GridDims = std::array<int, 3>;
 /// its own cells. nullopt when the mesh is not one structured block.
 struct StructuredBlock {
   GridDims dims{};
-  std::vector<std::uint32_t> hex;  ///< per cell: the hex id
-  std::vector<HexCell> corners;    ///< per cell: vertex ids in the grid's VTK order
+  // Huge-page storage (huge_alloc.hpp): per-cell arrays of a big grid on fresh 4 KiB
+  // pages cost more to touch than to fill.
+  detail::BigVector<std::uint32_t> hex;  ///< per cell: the hex id
+  detail::BigVector<HexCell> corners;    ///< per cell: vertex ids in the grid's VTK order
 };
 [[nodiscard]] std::optional<StructuredBlock> structured_block(const HexMesh& mesh);
 
