@@ -64,12 +64,16 @@ void* huge_allocate(std::size_t bytes) {
     Cache& c = cache();
     std::lock_guard lock(c.mutex);
     // The smallest kept block that fits, the most recently released among equals (blocks
-    // are kept oldest first); a larger one is cut to the size (its tail, 2 MiB-aligned as
-    // both sizes are multiples of 2 MiB, goes back to the system). So arrays of other
-    // sizes reuse warm pages too: the checker's tables those of the mesh refined before.
+    // are kept oldest first); a larger one, up to twice the size, is cut to the size (its
+    // tail, 2 MiB-aligned as both sizes are multiples of 2 MiB, goes back to the system).
+    // So arrays of other sizes reuse warm pages too: the checker's tables those of the
+    // mesh refined before. A block more than twice the size is left for a request of its
+    // own size: cutting it would return more warm pages than it reuses.
     std::size_t best = c.blocks.size();
-    for (std::size_t i = c.blocks.size(); i-- > 0;)
-      if (c.blocks[i].second >= len && (best == c.blocks.size() || c.blocks[i].second < c.blocks[best].second)) best = i;
+    for (std::size_t i = c.blocks.size(); i-- > 0;) {
+      const std::size_t size = c.blocks[i].second;
+      if (size >= len && size / 2 <= len && (best == c.blocks.size() || size < c.blocks[best].second)) best = i;
+    }
     if (best != c.blocks.size()) {
       auto [p, size] = c.blocks[best];
       c.blocks.erase(c.blocks.begin() + static_cast<std::ptrdiff_t>(best));
