@@ -24,7 +24,7 @@ namespace hexdual::detail {
 
 namespace {
 constexpr std::size_t kHuge = std::size_t{2} << 20;
-constexpr std::size_t kRetainBytes = std::size_t{2} << 30;  // 2 GiB of released blocks at most
+constexpr std::size_t kRetainBytes = std::size_t{3} << 29;  // 1.5 GiB of released blocks at most
 std::size_t round_up(std::size_t n) { return (n + kHuge - 1) / kHuge * kHuge; }
 
 struct Cache {
