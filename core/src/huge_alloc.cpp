@@ -5,13 +5,17 @@
 // machines hexdual is measured on, that is ~1 GB/s, as slow as the whole build. Two
 // things keep it off the hot path: blocks of >= 2 MiB are 2 MiB-aligned and advised
 // MADV_HUGEPAGE (1 fault per 2 MiB instead of 512), and released blocks are kept (up
-// to kRetainBytes in all) for the next allocation of the same rounded size, as
-// jemalloc retains extents. A refinement loop that builds mesh after mesh, or a
-// benchmark, then reuses warm pages.
+// to kRetainBytes in all) for the next allocations that fit in them, as jemalloc
+// retains extents. A refinement loop that builds mesh after mesh, or a
+// benchmark, then reuses warm pages. When a release would exceed the limit, the oldest
+// kept blocks are returned first: blocks of sizes a program no longer asks for (an
+// earlier, other-sized mesh) would otherwise fill the cache for good, and every block
+// of the sizes now in use would then be fresh.
 #include "hexdual/core/detail/huge_alloc.hpp"
 
 #include <sys/mman.h>
 
+#include <cstddef>
 #include <cstdint>
 #include <mutex>
 #include <vector>
@@ -20,7 +24,7 @@ namespace hexdual::detail {
 
 namespace {
 constexpr std::size_t kHuge = std::size_t{2} << 20;
-constexpr std::size_t kRetainBytes = std::size_t{2} << 30;  // 2 GiB of released blocks at most
+constexpr std::size_t kRetainBytes = std::size_t{3} << 29;  // 1.5 GiB of released blocks at most
 std::size_t round_up(std::size_t n) { return (n + kHuge - 1) / kHuge * kHuge; }
 
 struct Cache {
@@ -59,14 +63,23 @@ void* huge_allocate(std::size_t bytes) {
   {
     Cache& c = cache();
     std::lock_guard lock(c.mutex);
-    for (std::size_t i = 0; i < c.blocks.size(); ++i) {
-      if (c.blocks[i].second == len) {
-        void* p = c.blocks[i].first;
-        c.blocks[i] = c.blocks.back();
-        c.blocks.pop_back();
-        c.bytes -= len;
-        return p;
-      }
+    // The smallest kept block that fits, the most recently released among equals (blocks
+    // are kept oldest first); a larger one, up to twice the size, is cut to the size (its
+    // tail, 2 MiB-aligned as both sizes are multiples of 2 MiB, goes back to the system).
+    // So arrays of other sizes reuse warm pages too: the checker's tables those of the
+    // mesh refined before. A block more than twice the size is left for a request of its
+    // own size: cutting it would return more warm pages than it reuses.
+    std::size_t best = c.blocks.size();
+    for (std::size_t i = c.blocks.size(); i-- > 0;) {
+      const std::size_t size = c.blocks[i].second;
+      if (size >= len && size / 2 <= len && (best == c.blocks.size() || size < c.blocks[best].second)) best = i;
+    }
+    if (best != c.blocks.size()) {
+      auto [p, size] = c.blocks[best];
+      c.blocks.erase(c.blocks.begin() + static_cast<std::ptrdiff_t>(best));
+      c.bytes -= size;
+      if (size > len) munmap(static_cast<char*>(p) + len, size - len);
+      return p;
     }
   }
   return map_aligned(len);
@@ -82,7 +95,12 @@ void huge_deallocate(void* p, std::size_t bytes) noexcept {
   Cache& c = cache();
   {
     std::lock_guard lock(c.mutex);
-    if (c.bytes + len <= kRetainBytes) {
+    if (len <= kRetainBytes) {
+      while (c.bytes + len > kRetainBytes) {  // the oldest go back to the system
+        munmap(c.blocks.front().first, c.blocks.front().second);
+        c.bytes -= c.blocks.front().second;
+        c.blocks.erase(c.blocks.begin());
+      }
       try {
         c.blocks.emplace_back(p, len);
         c.bytes += len;

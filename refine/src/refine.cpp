@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <chrono>
+#include <future>
 #include <optional>
 
 #include "hexdual/core/error.hpp"
@@ -71,10 +72,16 @@ std::string problems_text(const std::vector<PlanProblem>& problems) {
 /// input vertices move (core smooth: never lowers the minimum over the hexes they touch
 /// once positive, untangles where one node's moves can); every other node stays, so the
 /// hexes left as they were keep their quality. False when the plan has no such template.
-bool smooth_three_concave(HexMesh& mesh, const RefinementPlan& plan, std::size_t input_vertices) {
+bool smooth_three_concave_needed(const RefinementPlan& plan) {
   const auto blocks = templates::block_library();
   const templates::BlockTemplate* t3 = templates::find_block_template(blocks, "three-concave");
-  if (!t3 || plan.block_uses.empty() || plan.block_uses[static_cast<std::size_t>(t3 - blocks.data())] == 0) return false;
+  return t3 && !plan.block_uses.empty() && plan.block_uses[static_cast<std::size_t>(t3 - blocks.data())] > 0;
+}
+
+bool smooth_three_concave(HexMesh& mesh, const RefinementPlan& plan, std::size_t input_vertices) {
+  if (!smooth_three_concave_needed(plan)) return false;
+  const auto blocks = templates::block_library();
+  const templates::BlockTemplate* t3 = templates::find_block_template(blocks, "three-concave");
   const auto id = static_cast<std::int32_t>(templates::default_library().size() + 1 + static_cast<std::size_t>(t3 - blocks.data()));
   const auto tmpl = mesh.hex_attributes().get<std::int32_t>("template");
   SmoothOptions so;
@@ -186,9 +193,10 @@ std::vector<std::vector<CellBox>> nesting_boxes(const LatticeMesh& input, std::s
 
 }  // namespace
 
-ConformityReport check_refined(const HexMesh& result, std::span<const double> scaled_jacobians,
-                               std::int64_t input_boundary_euler, int level) {
-  ConformityReport r = check_conformity(result, scaled_jacobians);
+namespace {
+
+/// check_refined's verdict on a finished report: r, or the RefineError listing what failed.
+ConformityReport judged(ConformityReport r, std::int64_t input_boundary_euler, int level) {
   std::string bad;
   auto add = [&](const std::string& s) { bad += (bad.empty() ? "" : "; ") + s; };
   if (r.dangling_chords) {
@@ -205,6 +213,13 @@ ConformityReport check_refined(const HexMesh& result, std::span<const double> sc
   if (!r.conforming && bad.empty()) add("not conforming");
   if (!bad.empty()) throw RefineError("refine: level " + std::to_string(level) + " result fails the dual checks: " + bad);
   return r;
+}
+
+}  // namespace
+
+ConformityReport check_refined(const HexMesh& result, std::span<const double> scaled_jacobians,
+                               std::int64_t input_boundary_euler, int level) {
+  return judged(check_conformity(result, scaled_jacobians), input_boundary_euler, level);
 }
 
 std::string method_name(Method m) {
@@ -231,21 +246,30 @@ RefineResult refine_grid(HexMesh grid, const RefineOptions& options, const std::
   auto progress = [&](const std::string& phase, double f) {
     if (options.progress) options.progress(phase, f);
   };
+  // Passes that only read what the next steps also only read run beside them: on a
+  // second thread with threads > 1 (std::async), else on this one when their result is
+  // needed (deferred). Each computes the same values either way.
+  const std::launch beside = options.threads > 1 ? std::launch::async : std::launch::deferred;
   LatticeMesh lm = start_refinement(std::move(grid), what);
   // A structured block is a ball: its boundary is a sphere, Euler characteristic 2.
   constexpr std::int64_t kBallEuler = 2;
   RefineResult out;
   IterationReport first;
+  first.quality.elements = lm.mesh.n_hexes();
+  out.iterations.push_back(std::move(first));
   // The scaled Jacobian of every hex of the current mesh: an unchanged hex keeps its value
   // from level to level, so each level computes it for its new hexes only.
   std::vector<double> sj_now;
-  if (options.input_quality) {
-    sj_now = scaled_jacobians(lm.mesh);
-    first.quality = quality_table(sj_now);
-  } else {
-    first.quality.elements = lm.mesh.n_hexes();
-  }
-  out.iterations.push_back(std::move(first));
+  // The input's values, computed while level 1 is planned and instantiated (all of which
+  // read lm); settled before lm is replaced. Declared after lm: destroyed (and waited
+  // for) first when an exception leaves.
+  std::future<std::vector<double>> input_sj;
+  if (options.input_quality) input_sj = std::async(beside, [&lm] { return scaled_jacobians(lm.mesh); });
+  auto settle_input_quality = [&] {
+    if (!input_sj.valid()) return;
+    sj_now = input_sj.get();
+    out.iterations[0].quality = quality_table(sj_now);
+  };
   const auto nest = options.nest_by_growing ? nesting_boxes(lm, options.regions, options.levels)
                                             : std::vector<std::vector<CellBox>>(static_cast<std::size_t>(options.levels) + 1);
   for (int level = 1; level <= options.levels; ++level) {
@@ -268,7 +292,9 @@ RefineResult refine_grid(HexMesh grid, const RefineOptions& options, const std::
         }
         it.seconds_plan = seconds_since(t0);
         t0 = std::chrono::steady_clock::now();
-        lm = refine_three(lm, boxes, level, it.plan.template_uses);
+        LatticeMesh next = refine_three(lm, boxes, level, it.plan.template_uses);
+        settle_input_quality();
+        lm = std::move(next);
       } else {
         // Pillowing refines any pair-closed cell set: a concave union stays concave (no
         // zones: the plan's zone list is empty for these methods).
@@ -292,6 +318,7 @@ RefineResult refine_grid(HexMesh grid, const RefineOptions& options, const std::
                                           " cells) failed the checks (" + e.what() + "): closure's boxes instead"});
           pillowed = refine_by_pillowing(lm, boxes, layers, level, pillows);
         }
+        settle_input_quality();
         lm = std::move(pillowed);
         it.plan.template_uses.assign(templates::default_library().size(), 0);
         it.plan.refined_hexes = pillows;  // the number of pillow operations
@@ -341,28 +368,45 @@ RefineResult refine_grid(HexMesh grid, const RefineOptions& options, const std::
       t0 = std::chrono::steady_clock::now();
       progress("level " + std::to_string(level) + ": instantiating templates", base + 0.3 * step);
       RefinedCells cells = instantiate_cells(lm, it.plan, level);
-      const std::vector<std::uint32_t> parent = std::move(cells.parent);
-      const std::vector<char> unchanged = std::move(cells.unchanged);
+      const detail::BigVector<std::uint32_t> parent = std::move(cells.parent);
+      const detail::BigVector<char> unchanged = std::move(cells.unchanged);
       const std::size_t input_vertices = lm.mesh.n_vertices();
       LatticeMesh next = build_lattice_mesh(std::move(cells));
+      settle_input_quality();
       it.seconds_instantiate = seconds_since(t0);
       t0 = std::chrono::steady_clock::now();
       progress("level " + std::to_string(level) + ": checking the result", base + 0.7 * step);
-      std::vector<double> values(next.mesh.n_hexes());
+      // The new hexes' values and the quality table beside the topology checks (both read
+      // next.mesh only; the values go straight into the result's attribute, as a second
+      // array of their size on fresh pages would cost about as much as they do); the
+      // inverted hexes are recorded from the values after.
+      const std::span<double> values = next.mesh.hex_attributes().add<double>("scaled_jacobian", 1, 0.0);
       auto measure = [&] {
+        ScaledJacobianMemo memo;  // the children of equal parents repeat (box grids)
         for (std::uint32_t h = 0; h < values.size(); ++h)
-          values[h] = (unchanged[h] && !sj_now.empty()) ? sj_now[parent[h]] : scaled_jacobian(next.mesh.hex_points(HexId(h)));
+          values[h] = (unchanged[h] && !sj_now.empty()) ? sj_now[parent[h]] : memo(next.mesh.hex_points(HexId(h)));
+        return quality_table(values);
       };
-      measure();
-      // On sheared cells the three-concave template's forced-flat hexes can come out
-      // folded: then its nodes are smoothed first (only then: on box grids they are flat,
-      // not folded, and a later --smooth does better from the template's own positions).
-      if (std::any_of(values.begin(), values.end(), [](double v) { return v < 0; }) &&
-          smooth_three_concave(next.mesh, it.plan, input_vertices))
-        measure();
+      std::future<QualityTable> quality;
+      if (smooth_three_concave_needed(it.plan)) {
+        // On sheared cells the three-concave template's forced-flat hexes can come out
+        // folded: then its nodes are smoothed first (only then: on box grids they are
+        // flat, not folded, and a later --smooth does better from the template's own
+        // positions). The values are needed before the check here, so no second thread.
+        QualityTable q = measure();
+        if (q.inverted > 0 && smooth_three_concave(next.mesh, it.plan, input_vertices)) q = measure();
+        std::promise<QualityTable> done;
+        done.set_value(q);
+        quality = done.get_future();
+      } else {
+        quality = std::async(beside, measure);
+      }
+      ConformityReport report = check_conformity_topology(next.mesh);
+      it.quality = quality.get();
+      record_inverted(report, values);
       const bool concave = std::any_of(it.plan.zones.begin(), it.plan.zones.end(), [](const Zone& z) { return !z.parts.empty(); });
       try {
-        it.check = check_refined(next.mesh, values, kBallEuler, level);
+        it.check = judged(std::move(report), kBallEuler, level);
       } catch (const RefineError& e) {
         if (!concave || attempt > 0) throw;
         if (!options.closure)
@@ -371,10 +415,7 @@ RefineResult refine_grid(HexMesh grid, const RefineOptions& options, const std::
         concave_failed = e.what();
         continue;
       }
-      auto sj = next.mesh.hex_attributes().add<double>("scaled_jacobian", 1, 0.0);
-      std::copy(values.begin(), values.end(), sj.begin());
-      it.quality = quality_table(values);
-      sj_now = std::move(values);
+      if (level < options.levels) sj_now.assign(values.begin(), values.end());  // the next level's unchanged hexes
       lm = std::move(next);
       break;
     }
