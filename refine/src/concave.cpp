@@ -28,9 +28,20 @@
 // the edge: that is checked edge by edge before anything is built, and the result goes
 // through the dual checks like every refinement.
 //
+// A union that is no prism but has three-concave corners (a node with seven of its eight
+// cells in U: a notch, as in the thesis's Table E-1) gets the three-concave template
+// (Appendix D) at each: its tripod (a 2 x 2 x 2 centre and, along each axis, a leg and a
+// capstone) in the free octant, fitted to the half lattice on all its faces; every
+// concave edge of U must be one of a tripod's. The sheet rule above does not split
+// exactly the edges the tripod's faces split (the thesis re-marks rows near the corner),
+// so the edges of the cells within three cells of the tripods are set by a depth-first
+// search (EdgeSearch) that makes every hex there fillable by a one-hex template, with the
+// tripods' and U's edges fixed.
+//
 // What is refused (rule "concave", the zone then grows to its bounding box in closure):
-// a corner whose 2 x 2 block is not outside U and inside the domain, two blocks that
-// overlap, two cells of U touching only along an edge, and masks that do not match.
+// a corner whose block is not outside U and inside the domain, blocks that overlap, two
+// cells of U touching only along an edge, two parities, masks that do not match, a
+// search that finds nothing.
 #include "concave.hpp"
 
 #include <algorithm>
