@@ -126,6 +126,18 @@ inline RandomBox random_box(std::mt19937& rng, int max_side) {
   return b;
 }
 
+/// A terrain grid of the bundled Jacksboro DEM (tools/examples), as `hexdual grid --dem`.
+inline TerrainGrid jacksboro(int columns_x, int columns_y, int layers, double depth, TerrainOptions* options = nullptr) {
+  const EsriGrid dem = read_esri_ascii(std::string(HEXDUAL_EXAMPLES) + "/jacksboro_fault_dem.asc");
+  TerrainOptions to;
+  to.columns_x = columns_x;
+  to.columns_y = columns_y;
+  to.layers = layers;
+  to.depth = depth;
+  if (options) *options = to;
+  return terrain_grid(dem, to);
+}
+
 /// The nodes of `result`'s top boundary (boundary faces whose normal points up) and how
 /// many of them are off the terrain surface of `tg` (the bilinear patches of the input's
 /// top faces, a regular lattice in x and y) by more than 1e-9 of the relief.

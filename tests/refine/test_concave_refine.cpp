@@ -198,13 +198,8 @@ TEST_CASE("property: a thousand random concave prisms refine to valid meshes as 
 }
 
 TEST_CASE("concave: a T under the terrain of the DEM, nodes on the terrain", "[refine][concave][dem]") {
-  const EsriGrid dem = read_esri_ascii(std::string(HEXDUAL_EXAMPLES) + "/jacksboro_fault_dem.asc");
   TerrainOptions to;
-  to.columns_x = 16;
-  to.columns_y = 6;
-  to.layers = 8;
-  to.depth = 3000;
-  const TerrainGrid tg = terrain_grid(dem, to);
+  const TerrainGrid tg = jacksboro(16, 6, 8, 3000, &to);
   // The top two layers, and a wall x 6-9 down to the bottom, through the grid along y.
   RefineOptions o;
   o.regions = specs({"top:2", "box:6-9,0-5,0-7"});
@@ -346,13 +341,8 @@ TEST_CASE("concave: a three-concave notch under the DEM's terrain", "[refine][co
   // The 6^3 box x, y, z 2-7 minus its far 4^3 octant, under the terrain of a 16x16x12 DEM
   // grid. On the sheared cells the template's forced-flat hexes come out folded as
   // placed; its nodes are smoothed before the checks (refine.cpp), which then pass.
-  const EsriGrid dem = read_esri_ascii(std::string(HEXDUAL_EXAMPLES) + "/jacksboro_fault_dem.asc");
   TerrainOptions to;
-  to.columns_x = 16;
-  to.columns_y = 16;
-  to.layers = 12;
-  to.depth = 22000;
-  const TerrainGrid tg = terrain_grid(dem, to);
+  const TerrainGrid tg = jacksboro(16, 16, 12, 22000, &to);
   RefineOptions o;
   o.regions = specs({"box:2-7,2-7,2-3", "box:2-3,2-7,4-7", "box:4-7,2-3,4-7"});
   const RefineResult r = refine_grid(tg.mesh, o);

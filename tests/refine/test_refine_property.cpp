@@ -152,13 +152,8 @@ TEST_CASE("property: renumbered grids refine to the same mesh sizes and qualitie
 }
 
 TEST_CASE("property: on a DEM grid no refined node leaves the terrain surface", "[refine][property][dem]") {
-  const EsriGrid dem = read_esri_ascii(std::string(HEXDUAL_EXAMPLES) + "/jacksboro_fault_dem.asc");
   TerrainOptions to;
-  to.columns_x = 12;
-  to.columns_y = 10;
-  to.layers = 5;
-  to.depth = 3000;
-  const TerrainGrid tg = terrain_grid(dem, to);
+  const TerrainGrid tg = jacksboro(12, 10, 5, 3000, &to);
   const HexMesh& g = tg.mesh;
   std::mt19937 rng(11);
   for (int t = 0; t < 20; ++t) {
