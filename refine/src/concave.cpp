@@ -527,6 +527,19 @@ class EdgeSearch {
   std::vector<std::array<std::uint32_t, 12>> slots_;  // per hex: its edges' slots
 };
 
+/// The start of a concave zone's plan: its zone named after the region, and how a
+/// problem is recorded (the zone then cannot be built: hexes SIZE_MAX).
+void begin_zone(ConcavePlan& out, const ConcaveRegion& region, const std::array<int, 3>& order, const CellBox& bounds) {
+  out.zone.parts = region.parts;
+  out.zone.concave_axis = region.axis;
+  out.zone.order = order;
+  out.zone.urz = bounds;
+}
+void record_problem(ConcavePlan& out, std::size_t zone_index, const std::string& detail) {
+  out.problems.push_back({"concave", "concave zone " + std::to_string(zone_index), detail});
+  out.hexes = std::numeric_limits<std::size_t>::max();
+}
+
 /// A concave zone with three-concave corners (a notch): plan_concave_zone for axis -1.
 ConcavePlan plan_notched_zone(const LatticeMesh& lm, const ConcaveRegion& region, std::size_t zone_index,
                               const std::array<int, 3>& order, Marker& mk) {
@@ -534,17 +547,13 @@ ConcavePlan plan_notched_zone(const LatticeMesh& lm, const ConcaveRegion& region
   const GridDims D = lm.dims();
   ConcavePlan out;
   Zone& z = out.zone;
-  z.parts = region.parts;
-  z.concave_axis = -1;
-  z.order = order;
   const ZoneCells zc = zone_cells(region, D, 8);
   const CellBox& bounds = zc.bounds;
   const CellSet& U = zc.U;
   const std::size_t n_urz = zc.cells;
-  z.urz = bounds;
+  begin_zone(out, region, order, bounds);
   auto fail = [&](const std::string& detail) {
-    out.problems.push_back({"concave", "concave zone " + std::to_string(zone_index), detail});
-    out.hexes = std::numeric_limits<std::size_t>::max();
+    record_problem(out, zone_index, detail);
     return out;
   };
   // Three-concave corners: a node with 7 of its 8 cells in U; the tripod of the template
@@ -737,18 +746,12 @@ ConcavePlan plan_concave_zone(const LatticeMesh& lm, const ConcaveRegion& region
   Zone& z = out.zone;
   const int e = region.axis;
   const int u = border_axes(e)[0], v = border_axes(e)[1];
-  z.parts = region.parts;
-  z.concave_axis = e;
-  z.order = order;
   const ZoneCells zc = zone_cells(region, D, 3);
   const CellBox& bounds = zc.bounds;
   const CellSet& U = zc.U;
   const std::size_t n_urz = zc.cells;
-  z.urz = bounds;
-  auto fail = [&](const std::string& detail) {
-    out.problems.push_back({"concave", "concave zone " + std::to_string(zone_index), detail});
-    out.hexes = std::numeric_limits<std::size_t>::max();
-  };
+  begin_zone(out, region, order, bounds);
+  auto fail = [&](const std::string& detail) { record_problem(out, zone_index, detail); };
   if (order[0] != e) {
     fail(std::string("the family order must start with the concave edges' axis ") + kAxisName[e]);
     return out;
