@@ -5,7 +5,7 @@
 // machines hexdual is measured on, that is ~1 GB/s, as slow as the whole build. Two
 // things keep it off the hot path: blocks of >= 2 MiB are 2 MiB-aligned and advised
 // MADV_HUGEPAGE (1 fault per 2 MiB instead of 512), and released blocks are kept (up
-// to kRetainBytes in all) for the next allocations that fit in them, as jemalloc
+// to the retention limit in all, core/memory.hpp) for the next allocations that fit in them, as jemalloc
 // retains extents. A refinement loop that builds mesh after mesh, or a
 // benchmark, then reuses warm pages. When a release would exceed the limit, the oldest
 // kept blocks are returned first: blocks of sizes a program no longer asks for (an
@@ -15,22 +15,51 @@
 
 #include <sys/mman.h>
 
+#include <charconv>
 #include <cstddef>
 #include <cstdint>
+#include <cstdlib>
+#include <cstring>
 #include <mutex>
 #include <vector>
+
+#include "hexdual/core/memory.hpp"
 
 namespace hexdual::detail {
 
 namespace {
 constexpr std::size_t kHuge = std::size_t{2} << 20;
-constexpr std::size_t kRetainBytes = std::size_t{3} << 29;  // 1.5 GiB of released blocks at most
+constexpr std::size_t kDefaultRetainBytes = std::size_t{3} << 29;  // 1.5 GiB of released blocks
 std::size_t round_up(std::size_t n) { return (n + kHuge - 1) / kHuge * kHuge; }
+
+/// HEXDUAL_RETAIN_MIB if it is a whole number of MiB (anything else is ignored: a typo
+/// in an environment variable must not stop a program), else the default.
+std::size_t initial_limit() {
+  const char* env = std::getenv("HEXDUAL_RETAIN_MIB");
+  if (!env || !*env) return kDefaultRetainBytes;
+  std::size_t mib = 0;
+  const char* end = env + std::strlen(env);
+  const auto [ptr, ec] = std::from_chars(env, end, mib);
+  if (ec != std::errc() || ptr != end || mib > (std::size_t{1} << 30)) return kDefaultRetainBytes;
+  return mib << 20;
+}
 
 struct Cache {
   std::mutex mutex;
-  std::vector<std::pair<void*, std::size_t>> blocks;
+  std::vector<std::pair<void*, std::size_t>> blocks;  // oldest first
   std::size_t bytes = 0;
+  std::size_t limit = initial_limit();
+
+  /// Returns the oldest blocks to the system until `incoming` more bytes fit. Called
+  /// with the mutex held.
+  void make_room(std::size_t incoming) {
+    std::size_t drop = 0;
+    std::size_t left = bytes;
+    while (drop < blocks.size() && left + incoming > limit) left -= blocks[drop++].second;
+    for (std::size_t i = 0; i < drop; ++i) munmap(blocks[i].first, blocks[i].second);
+    blocks.erase(blocks.begin(), blocks.begin() + static_cast<std::ptrdiff_t>(drop));
+    bytes = left;
+  }
 };
 // Never destroyed: a static object elsewhere (a mesh held in a function-local static)
 // may release its arrays after this cache would have been destroyed at exit, and would
@@ -95,12 +124,8 @@ void huge_deallocate(void* p, std::size_t bytes) noexcept {
   Cache& c = cache();
   {
     std::lock_guard lock(c.mutex);
-    if (len <= kRetainBytes) {
-      while (c.bytes + len > kRetainBytes) {  // the oldest go back to the system
-        munmap(c.blocks.front().first, c.blocks.front().second);
-        c.bytes -= c.blocks.front().second;
-        c.blocks.erase(c.blocks.begin());
-      }
+    if (len <= c.limit) {
+      c.make_room(len);  // the oldest go back to the system
       try {
         c.blocks.emplace_back(p, len);
         c.bytes += len;
@@ -114,3 +139,26 @@ void huge_deallocate(void* p, std::size_t bytes) noexcept {
 }
 
 }  // namespace hexdual::detail
+
+namespace hexdual {
+
+std::size_t memory_retention_limit() {
+  detail::Cache& c = detail::cache();
+  std::lock_guard lock(c.mutex);
+  return c.limit;
+}
+
+void set_memory_retention_limit(std::size_t bytes) {
+  detail::Cache& c = detail::cache();
+  std::lock_guard lock(c.mutex);
+  c.limit = bytes;
+  c.make_room(0);
+}
+
+std::size_t retained_memory_bytes() {
+  detail::Cache& c = detail::cache();
+  std::lock_guard lock(c.mutex);
+  return c.bytes;
+}
+
+}  // namespace hexdual

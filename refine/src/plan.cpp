@@ -122,6 +122,31 @@ ZoneResult plan_zone(const LatticeMesh& lm, const CellBox& B, std::size_t zone_i
   };
   auto face_inside = [&](const CellBox& box, int a, int s) { return s == 0 ? box.lo[a] > 0 : box.hi[a] + 1 < D[a]; };
 
+  // Every hex this zone marks lies within two cells of B (slabs in R, R at most one cell
+  // beyond B, U-turn hexes hold a node of R's boundary). When that box is all cells of the
+  // finest lattice (always at level 1), they are found by their cells, in cell order;
+  // otherwise (coarser hexes there) through the kernel's vertex -> hex incidences.
+  CellBox near = B;
+  for (int a = 0; a < 3; ++a) {
+    near.lo[a] -= 2;
+    near.hi[a] += 2;
+  }
+  near = near.clipped(D);
+  auto for_each_near = [&](auto&& fn) {  // the cells of near \ B, in cell order
+    for (int k = near.lo[2]; k <= near.hi[2]; ++k)
+      for (int j = near.lo[1]; j <= near.hi[1]; ++j) {
+        const bool row_in_b = j >= B.lo[1] && j <= B.hi[1] && k >= B.lo[2] && k <= B.hi[2];
+        for (int i = near.lo[0]; i <= near.hi[0]; ++i) {
+          if (row_in_b && i == B.lo[0]) i = B.hi[0] + 1;  // skip the URZ's cells of this row
+          if (i > near.hi[0]) break;
+          fn(lm.hex_at({i, j, k}));
+        }
+      }
+  };
+  std::size_t lattice_cells = 0;  // (B's cells are lattice cells: plan_refinement checks)
+  for_each_near([&](HexId h) { lattice_cells += h.is_valid() ? 1 : 0; });
+  const bool near_is_lattice = lattice_cells == static_cast<std::size_t>(near.volume() - B.volume());
+
   // The URZ's surface edges: every edge of B is split (by the family of its axis); only
   // those on B's faces inside the domain are shared with hexes outside B.
   for (int a = 0; a < 3; ++a)
@@ -181,6 +206,7 @@ ZoneResult plan_zone(const LatticeMesh& lm, const CellBox& B, std::size_t zone_i
     const std::uint32_t hs = mk.new_stamp();
     auto& vstamp = mk.vstamp();
     std::vector<std::uint32_t> row_nodes;
+    std::vector<Cell> row_points;  // the row nodes' lattice points
     for (std::size_t pi = 0; pi < fam.on.size(); ++pi) {
       if (!fam.on[pi]) continue;
       Row row;
@@ -207,6 +233,7 @@ ZoneResult plan_zone(const LatticeMesh& lm, const CellBox& B, std::size_t zone_i
             if (vstamp[v] != vs) {
               vstamp[v] = vs;
               row_nodes.push_back(v);
+              row_points.push_back(P);
             }
           }
         }
@@ -216,57 +243,80 @@ ZoneResult plan_zone(const LatticeMesh& lm, const CellBox& B, std::size_t zone_i
       fam.rows.push_back(row);
     }
     auto& hstamp = mk.hstamp();
-    for (std::uint32_t v : row_nodes)
-      for (std::uint32_t hh : mesh.vertex_hexes(VertexId(v))) {
-        if (hstamp[hh] == hs) continue;  // a hex with several row nodes is done once
-        hstamp[hh] = hs;
-        const HexId h(hh);
-        if (in_box(h, R)) continue;
-        const HexCell& cell = mesh.cell(h);
-        bool on[8];
-        for (int c = 0; c < 8; ++c) on[c] = vstamp[cell[static_cast<std::size_t>(c)]] == vs;
-        bool any = false;
-        for (int e = 0; e < hex::kEdges; ++e) {
-          if (on[hex::kEdgeCorners[e][0]] != on[hex::kEdgeCorners[e][1]]) {
-            mk.mark(h, e, tok);
-            any = true;
-          }
+    auto uturn = [&](std::uint32_t hh) {
+      if (hstamp[hh] == hs) return;  // a hex with several row nodes is done once
+      hstamp[hh] = hs;
+      const HexId h(hh);
+      if (in_box(h, R)) return;
+      const HexCell& cell = mesh.cell(h);
+      bool on[8];
+      for (int c = 0; c < 8; ++c) on[c] = vstamp[cell[static_cast<std::size_t>(c)]] == vs;
+      bool any = false;
+      for (int e = 0; e < hex::kEdges; ++e) {
+        if (on[hex::kEdgeCorners[e][0]] != on[hex::kEdgeCorners[e][1]]) {
+          mk.mark(h, e, tok);
+          any = true;
         }
-        fam.uturn_hexes += any ? 1 : 0;
       }
+      fam.uturn_hexes += any ? 1 : 0;
+    };
+    if (near_is_lattice) {
+      for (const Cell& P : row_points)  // the cells around the node: P - (0 or 1) per axis
+        for (int d = 0; d < 8; ++d) {
+          Cell c = P;
+          bool inside = true;
+          for (int a = 0; a < 3; ++a) {
+            c[a] -= hex::kCornerCoords[static_cast<std::size_t>(d)][static_cast<std::size_t>(a)];
+            inside = inside && c[a] >= 0 && c[a] < D[a];
+          }
+          if (inside) uturn(lm.hex_at(c).idx());
+        }
+    } else {
+      for (std::uint32_t v : row_nodes)
+        for (std::uint32_t hh : mesh.vertex_hexes(VertexId(v))) uturn(hh);
+    }
     // The faces this family's first-layer U-turns use.
     for (int x : border)
       for (int s = 0; s < 2; ++s)
         if (face_inside(B, x, s) && !grown_side[x][s]) used[x][s] = true;
   }
 
-  // Masks of the hexes around the URZ: every hex holding a touched edge, outside B.
-  const std::uint32_t hs = mk.new_stamp();
-  auto& hstamp = mk.hstamp();
+  // Masks of the hexes around the URZ: every hex outside B holding an edge this zone
+  // split, scanned in cell order when the box near B is all lattice cells.
   const auto& table = refinement_table();
   const auto& tq = template_quality();
   std::size_t hexes = 0;
   double qmin = 1;
   bool fillable = true;
-  for (std::size_t i = first_touched; i < mk.n_touched(); ++i) {
-    for (std::uint32_t hh : mesh.vertex_hexes(mk.touched_vertex(i))) {
-      if (hstamp[hh] == hs) continue;
-      hstamp[hh] = hs;
-      const HexId h(hh);
-      if (in_box(h, B)) continue;
-      EdgeMask m = 0;
-      for (int e = 0; e < hex::kEdges; ++e)
-        if (mk.split(h, e)) m = static_cast<EdgeMask>(m | (1u << e));
-      if (m == 0) continue;  // shares only the edge's end vertex
-      out.shell.emplace_back(hh, m);
-      const templates::Placement* p = table.find(m);
-      if (!p) {
-        fillable = false;
-        continue;
+  auto visit = [&](HexId h) {
+    EdgeMask m = 0;
+    bool mine = false;
+    for (int e = 0; e < hex::kEdges; ++e)
+      if (const std::uint32_t o = mk.owner(h, e)) {
+        m = static_cast<EdgeMask>(m | (1u << e));
+        mine = mine || Marker::zone_of(o) == zone_index;
       }
-      hexes += p->hexes.size();
-      qmin = std::min(qmin, tq[library_index(p->tmpl)]);
+    if (!mine) return;  // no split edge, or only another zone's
+    out.shell.emplace_back(h.idx(), m);
+    const templates::Placement* p = table.find(m);
+    if (!p) {
+      fillable = false;
+      return;
     }
+    hexes += p->hexes.size();
+    qmin = std::min(qmin, tq[library_index(p->tmpl)]);
+  };
+  if (near_is_lattice) {
+    for_each_near(visit);
+  } else {
+    const std::uint32_t hs = mk.new_stamp();
+    auto& hstamp = mk.hstamp();
+    for (std::size_t i = first_touched; i < mk.n_touched(); ++i)
+      for (std::uint32_t hh : mesh.vertex_hexes(mk.touched_vertex(i))) {
+        if (hstamp[hh] == hs) continue;
+        hstamp[hh] = hs;
+        if (!in_box(HexId(hh), B)) visit(HexId(hh));
+      }
   }
   const templates::Placement* full = table.find(kAllEdges);
   hexes += static_cast<std::size_t>(B.volume()) * full->hexes.size();
@@ -399,10 +449,11 @@ RefinementPlan plan_refinement(const LatticeMesh& lm, std::span<const CellBox> z
   plan.mask.assign(lm.mesh.n_hexes(), 0);
   const auto& table = refinement_table();
   plan.template_uses.assign(templates::default_library().size(), 0);
-  std::vector<std::pair<std::uint32_t, EdgeMask>> shell;
+  std::vector<std::uint32_t> box_shells;  // the box zones' transition hexes (shells)
   for (std::size_t zi = 0; zi < zones.size(); ++zi) {
     ZoneResult r = plan_zone(lm, zones[zi], zi, chosen[zi], mk);
     r.zone.min_template_quality = std::min(r.zone.min_template_quality, placed_quality(r.shell));
+    for (const auto& [h, m] : r.shell) box_shells.push_back(h);
     r.zone.tried = std::move(tried[zi]);
     if (!r.pairing_ok) {
       for (const SheetFamily& f : r.zone.families) {
@@ -416,6 +467,7 @@ RefinementPlan plan_refinement(const LatticeMesh& lm, std::span<const CellBox> z
   }
   // Concave zones (concave.cpp): family e = the concave edges' axis first; of the two
   // orders that allow, the one with fewer hexes, then the better template quality.
+  const std::size_t concave_touched = mk.n_touched();  // the concave zones' marks start here
   std::vector<std::uint32_t> block_cells;
   std::unordered_set<std::uint32_t> forced;  // edges set by the search around three-concave templates
   std::uint32_t next_edge = 0;
@@ -482,8 +534,10 @@ RefinementPlan plan_refinement(const LatticeMesh& lm, std::span<const CellBox> z
       if (!drop[i]) kept.push_back(std::move(plan.conflicts[i]));
     plan.conflicts = std::move(kept);
   }
-  // Masks: URZ cells all 12 edges; then every hex around a touched edge, from the marks
-  // of all zones together (a block's cells keep mask 0: the block replaces them).
+  // Masks: URZ cells all 12 edges; then every hex holding a split edge, from the marks of
+  // all zones together (a block's cells keep mask 0: the block replaces them). Those are
+  // the box zones' shells (every hex outside a URZ that holds an edge its zone split) and
+  // the hexes around the concave zones' touched edges.
   for (const CellBox& b : zones)
     for (int k = b.lo[2]; k <= b.hi[2]; ++k)
       for (int j = b.lo[1]; j <= b.hi[1]; ++j)
@@ -495,17 +549,18 @@ RefinementPlan plan_refinement(const LatticeMesh& lm, std::span<const CellBox> z
           for (int i = b.lo[0]; i <= b.hi[0]; ++i) plan.mask[lm.hex_at({i, j, k}).idx()] = kAllEdges;
   const std::uint32_t done = mk.new_stamp();
   auto& seen = mk.hstamp();
-  for (std::size_t t = 0; t < mk.n_touched(); ++t) {
-    for (std::uint32_t hh : lm.mesh.vertex_hexes(mk.touched_vertex(t))) {
-      if (seen[hh] == done || plan.mask[hh] == kAllEdges) continue;
-      if (!plan.block_of.empty() && plan.block_of[hh] >= 0) continue;
-      seen[hh] = done;
-      EdgeMask m = 0;
-      for (int e = 0; e < hex::kEdges; ++e)
-        if (mk.split(HexId(hh), e)) m = static_cast<EdgeMask>(m | (1u << e));
-      plan.mask[hh] = m;
-    }
-  }
+  auto set_mask = [&](std::uint32_t hh) {
+    if (seen[hh] == done || plan.mask[hh] == kAllEdges) return;
+    if (!plan.block_of.empty() && plan.block_of[hh] >= 0) return;
+    seen[hh] = done;
+    EdgeMask m = 0;
+    for (int e = 0; e < hex::kEdges; ++e)
+      if (mk.split(HexId(hh), e)) m = static_cast<EdgeMask>(m | (1u << e));
+    plan.mask[hh] = m;
+  };
+  for (std::uint32_t hh : box_shells) set_mask(hh);
+  for (std::size_t t = concave_touched; t < mk.n_touched(); ++t)
+    for (std::uint32_t hh : lm.mesh.vertex_hexes(mk.touched_vertex(t))) set_mask(hh);
   for (std::size_t h = 0; h < plan.mask.size(); ++h) {
     const EdgeMask m = plan.mask[h];
     if (m == 0) {

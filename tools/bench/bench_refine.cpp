@@ -11,8 +11,13 @@
 // second thread (BM_RefineCentredBlock1T: all on one). BM_Refine*ToCells: the
 // refinement proper, up to the welded points and cells (no kernel, no checks). Counters:
 // output hexes per second, the phases' seconds, and the process's peak resident memory
-// (getrusage) after the runs, which includes the input grid.
+// (getrusage) after the runs, which includes the input grid; the ToCells rows also the
+// thread's user and system seconds (system: the kernel zeroing fresh pages) and the rate
+// per user second. Released big arrays are kept for reuse up to 1.5 GiB by default, which
+// holds the 64^3 and 128^3 working sets but not the 200^3 ones; HEXDUAL_RETAIN_MIB=8192
+// (core/memory.hpp) holds those too:
 //   ./build/tools/bench_refine --benchmark_counters_tabular=true
+//   HEXDUAL_RETAIN_MIB=8192 ./build/tools/bench_refine --benchmark_counters_tabular=true --benchmark_filter=ToCells
 #include <benchmark/benchmark.h>
 
 #include <cmath>
@@ -38,6 +43,36 @@ void report(benchmark::State& state, std::size_t out) {
   getrusage(RUSAGE_SELF, &ru);
   state.counters["peak_MiB"] = static_cast<double>(ru.ru_maxrss) / 1024.0;
 }
+
+/// The benchmark thread's user and system CPU seconds over the timed parts of a loop
+/// (getrusage RUSAGE_THREAD): system time is the kernel faulting in and zeroing fresh
+/// pages, which on a virtual machine can cost more than the work itself. Counters
+/// user_s / sys_s per iteration, and out_hexes/user_s: the rate of the work alone.
+class ThreadTimes {
+ public:
+  void start() { begin_ = now(); }
+  void stop() {
+    const auto [u, s] = now();
+    user_ += u - begin_.first;
+    sys_ += s - begin_.second;
+  }
+  void report(benchmark::State& state, std::size_t out) const {
+    const double it = static_cast<double>(state.iterations());
+    state.counters["user_s"] = user_ / it;
+    state.counters["sys_s"] = sys_ / it;
+    if (user_ > 0) state.counters["out/user_s"] = static_cast<double>(out) * it / user_;
+  }
+
+ private:
+  static std::pair<double, double> now() {
+    rusage ru{};
+    getrusage(RUSAGE_THREAD, &ru);
+    auto sec = [](const timeval& t) { return static_cast<double>(t.tv_sec) + 1e-6 * static_cast<double>(t.tv_usec); };
+    return {sec(ru.ru_utime), sec(ru.ru_stime)};
+  }
+  std::pair<double, double> begin_{};
+  double user_ = 0, sys_ = 0;
+};
 
 /// The whole of refine_grid (state.range(1) = 1: with the input's quality table) on
 /// `threads` threads (RefineOptions::threads).
@@ -74,23 +109,34 @@ void run(benchmark::State& state, int n, const RegionSpec& spec, int threads = R
 void run_to_cells(benchmark::State& state, int n, const RegionSpec& spec) {
   const HexMesh grid = box_grid({n, n, n}, {double(n), double(n), double(n)});
   const RegionSpec specs[1] = {spec};
-  std::size_t out = 0;
-  for (auto _ : state) {
-    state.PauseTiming();
-    HexMesh copy = grid;
-    state.ResumeTiming();
+  auto refine_to_cells = [&](HexMesh copy) {
     const LatticeMesh lm = start_refinement(std::move(copy));
     const auto marked = mark_region(lm, specs);
     ClosureReport cr;
     const auto zones = close_region(lm, marked, true, cr);
     const RefinementPlan plan = plan_refinement(lm, zones);
     if (!validate_plan(lm, plan).empty()) state.SkipWithError("plan not sound");
-    RefinedCells cells = instantiate_cells(lm, plan, 1);
+    return instantiate_cells(lm, plan, 1);
+  };
+  // One untimed run first: the iterations then find the blocks it released warm when the
+  // retention limit (core/memory.hpp) holds the working set, as in a program that refines
+  // mesh after mesh; with the default limit the 200^3 rows still touch fresh pages.
+  { RefinedCells warm = refine_to_cells(grid); }
+  std::size_t out = 0;
+  ThreadTimes times;
+  for (auto _ : state) {
+    state.PauseTiming();
+    HexMesh copy = grid;
+    times.start();
+    state.ResumeTiming();
+    RefinedCells cells = refine_to_cells(std::move(copy));
     out = cells.cells.size();
     state.PauseTiming();
+    times.stop();
     { RefinedCells drop = std::move(cells); }
     state.ResumeTiming();
   }
+  times.report(state, out);
   report(state, out);
 }
 
