@@ -222,7 +222,7 @@ std::optional<Block> walk_block(const HexMesh& m) {
 std::optional<GridDims> box_numbering(const HexMesh& m) {
   const Attribute* a = m.hex_attributes().find("ijk");
   if (!a || !a->is_int() || a->components != 3 || m.n_hexes() == 0) return std::nullopt;
-  const auto& ijk = std::get<std::vector<std::int32_t>>(a->values);
+  const auto& ijk = std::get<AttributeValues<std::int32_t>>(a->values);
   GridDims d{0, 0, 0};
   for (std::size_t i = 0; i < ijk.size(); ++i) {
     if (ijk[i] < 0) return std::nullopt;

@@ -672,13 +672,13 @@ Attribute read_attribute(Values& v, std::string name, int components, std::uint6
   a.components = components;
   const std::uint64_t total = n * static_cast<std::uint64_t>(components);
   if (!integral) {
-    std::vector<double> d;
+    AttributeValues<double> d;
     resize_huge(d, static_cast<std::size_t>(total));
     fill(v, d.data(), total, a.name.c_str());
     a.values = std::move(d);
     return a;
   }
-  std::vector<std::int32_t> iv;
+  AttributeValues<std::int32_t> iv;
   resize_huge(iv, static_cast<std::size_t>(total));
   std::int64_t buf[kBatch];
   std::uint64_t got = 0;
@@ -689,7 +689,7 @@ Attribute read_attribute(Values& v, std::string name, int components, std::uint6
     for (std::size_t j = 0; j < k; ++j) {
       if (buf[j] < std::numeric_limits<std::int32_t>::min() || buf[j] > std::numeric_limits<std::int32_t>::max()) {
         // Wider than int32: the attribute is kept as float64 (exact up to 2^53).
-        std::vector<double> d(iv.begin(), iv.begin() + static_cast<std::ptrdiff_t>(got + j));
+        AttributeValues<double> d(iv.begin(), iv.begin() + static_cast<std::ptrdiff_t>(got + j));
         d.reserve(static_cast<std::size_t>(total));
         for (std::size_t r = j; r < k; ++r) d.push_back(static_cast<double>(buf[r]));
         d.resize(static_cast<std::size_t>(total));
@@ -1030,7 +1030,7 @@ HexMesh assemble(const std::string& file, RawMesh raw) {
   return mesh;
 }
 
-bool to_int32(const std::vector<double>& v, std::vector<std::int32_t>& out) {
+bool to_int32(const AttributeValues<double>& v, AttributeValues<std::int32_t>& out) {
   out.clear();
   out.reserve(v.size());
   for (double d : v) {

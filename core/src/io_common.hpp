@@ -78,10 +78,10 @@ class Input {
 /// kernel's arrays do the same, see huge_alloc.hpp): fewer first-touch page faults.
 void advise_huge(void* p, std::size_t bytes);
 template <class T>
-void resize_huge(std::vector<T>& v, std::size_t n) {
+void resize_huge(T& v, std::size_t n) {
   v.clear();
   v.reserve(n);
-  advise_huge(v.data(), n * sizeof(T));
+  advise_huge(v.data(), n * sizeof(typename T::value_type));
   v.resize(n);
 }
 
@@ -517,7 +517,7 @@ void write_atomically(const std::string& path, const std::function<void(Sink&)>&
 HexMesh assemble(const std::string& file, RawMesh raw);
 
 /// Converts integral doubles to an int32 attribute (false if one is not an int32).
-bool to_int32(const std::vector<double>& v, std::vector<std::int32_t>& out);
+bool to_int32(const AttributeValues<double>& v, AttributeValues<std::int32_t>& out);
 
 /// Spaces in names cannot appear in whitespace-separated formats: written as %20.
 std::string escape_name(const std::string& name);

@@ -453,7 +453,7 @@ class GmshReader {
     Attribute a;
     a.name = name;
     a.components = static_cast<int>(comps);
-    std::vector<double> vals(n * static_cast<std::size_t>(comps), 0.0);
+    AttributeValues<double> vals(n * static_cast<std::size_t>(comps), 0.0);
     if (binary_) r_.skip_to_next_line();
     for (std::int64_t row = 0; row < count; ++row) {
       const auto tag = binary_ ? bin_int("entity tag") : r_.next_int("entity tag");
@@ -472,7 +472,7 @@ class GmshReader {
     }
     r_.expect(end);
     // "NAME:int32" views of integers are int32 attributes named NAME (see the writer).
-    std::vector<std::int32_t> iv;
+    AttributeValues<std::int32_t> iv;
     if (name.size() > kIntSuffix.size() && name.compare(name.size() - kIntSuffix.size(), kIntSuffix.size(), kIntSuffix) == 0 &&
         to_int32(vals, iv)) {
       a.name = name.substr(0, name.size() - kIntSuffix.size());
@@ -490,14 +490,14 @@ class GmshReader {
   std::size_t n_nodes_ = 0;
   TagIndex node_of_tag_, hex_of_tag_;
   std::unordered_map<std::int64_t, std::int32_t> volume_physical_;
-  std::vector<std::int32_t> physical_, entity_;
+  AttributeValues<std::int32_t> physical_, entity_;
   std::map<std::string, Attribute> node_data_, elem_data_;
 };
 
-const std::vector<std::int32_t>* int_attr(const AttributeSet& set, const char* name) {
+const AttributeValues<std::int32_t>* int_attr(const AttributeSet& set, const char* name) {
   const Attribute* a = set.find(name);
   if (!a || !a->is_int() || a->components != 1) return nullptr;
-  return &std::get<std::vector<std::int32_t>>(a->values);
+  return &std::get<AttributeValues<std::int32_t>>(a->values);
 }
 
 constexpr bool kNativeBig = std::endian::native == std::endian::big;

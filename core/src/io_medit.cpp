@@ -42,7 +42,7 @@ RawMesh read_medit(const std::string& path, const Input& in) {
   std::unique_ptr<Progress> progress;
   r.set_comment_char('#');
   RawMesh raw;
-  std::vector<std::int32_t> vref, href;
+  AttributeValues<std::int32_t> vref, href;
   bool have_version = false, have_vertices = false, have_hexes = false, ended = false;
   int dim = 0;
   while (!ended) {
@@ -145,10 +145,10 @@ RawMesh read_medit(const std::string& path, const Input& in) {
 }
 
 void write_medit(const HexMesh& mesh, Sink& out) {
-  const auto ref_of = [](const AttributeSet& set) -> const std::vector<std::int32_t>* {
+  const auto ref_of = [](const AttributeSet& set) -> const AttributeValues<std::int32_t>* {
     const Attribute* a = set.find("medit_ref");
     if (!a || !a->is_int() || a->components != 1) return nullptr;
-    return &std::get<std::vector<std::int32_t>>(a->values);
+    return &std::get<AttributeValues<std::int32_t>>(a->values);
   };
   const auto* vref = ref_of(mesh.vertex_attributes());
   const auto* href = ref_of(mesh.hex_attributes());

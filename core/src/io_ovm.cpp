@@ -228,13 +228,13 @@ class OvmReader {
         for (std::uint64_t i = 0; i < n; ++i) (void)r_.rest_of_line();
         continue;
       }
-      std::vector<double> v;
+      AttributeValues<double> v;
       v.reserve(n * static_cast<std::size_t>(comps));
       for (std::uint64_t i = 0; i < n * static_cast<std::uint64_t>(comps); ++i) v.push_back(r_.next_double("property value"));
       Attribute a;
       a.name = name;
       a.components = comps;
-      std::vector<std::int32_t> iv;
+      AttributeValues<std::int32_t> iv;
       if (is_int && to_int32(v, iv)) a.values = std::move(iv);
       else a.values = std::move(v);
       std::erase_if(*into, [&](const Attribute& x) { return x.name == a.name; });

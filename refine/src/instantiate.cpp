@@ -259,11 +259,11 @@ AttributeSet impl::carry_hex_attributes(const AttributeSet& in, std::span<const 
         },
         a.values);
     if (b.name == "level") {
-      auto& v = std::get<std::vector<std::int32_t>>(b.values);
+      auto& v = std::get<AttributeValues<std::int32_t>>(b.values);
       for (std::size_t i = 0; i < nout; ++i)
         if (tmpl[i] >= 0) v[i] = level;
     } else if (b.name == "template") {
-      auto& v = std::get<std::vector<std::int32_t>>(b.values);
+      auto& v = std::get<AttributeValues<std::int32_t>>(b.values);
       for (std::size_t i = 0; i < nout; ++i)
         if (tmpl[i] >= 0) v[i] = tmpl[i] + 1;
     }
@@ -400,12 +400,12 @@ RefinedCells instantiate_cells(const LatticeMesh& lm, const RefinementPlan& plan
       const auto w = static_cast<std::size_t>(a.components);
       if (a.is_int()) {
         const auto& src = std::get<0>(a.values);
-        std::vector<std::int32_t> dst(nv * w, 0);
+        AttributeValues<std::int32_t> dst(nv * w, 0);
         std::copy(src.begin(), src.end(), dst.begin());
         b.values = std::move(dst);
       } else {
         const auto& src = std::get<1>(a.values);
-        std::vector<double> dst(nv * w, 0.0);
+        AttributeValues<double> dst(nv * w, 0.0);
         std::copy(src.begin(), src.end(), dst.begin());
         for (std::size_t i = 0; i < new_node_origin.size(); ++i) {
           const auto& [h, uvw] = new_node_origin[i];

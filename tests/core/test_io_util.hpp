@@ -96,11 +96,11 @@ inline void check_attribute(const AttributeSet& a, const AttributeSet& b, const 
     return;
   }
   REQUIRE(!y->is_int());
-  const auto& yd = std::get<std::vector<double>>(y->values);
+  const auto& yd = std::get<AttributeValues<double>>(y->values);
   REQUIRE(yd.size() == x->size());
   for (std::size_t i = 0; i < yd.size(); ++i) {
-    const double xv = x->is_int() ? static_cast<double>(std::get<std::vector<std::int32_t>>(x->values)[i])
-                                  : std::get<std::vector<double>>(x->values)[i];
+    const double xv = x->is_int() ? static_cast<double>(std::get<AttributeValues<std::int32_t>>(x->values)[i])
+                                  : std::get<AttributeValues<double>>(x->values)[i];
     CHECK(xv == yd[i]);
   }
 }

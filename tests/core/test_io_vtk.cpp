@@ -77,14 +77,14 @@ TEST_CASE("VTK 5.1 ASCII fixture with OFFSETS/CONNECTIVITY", "[core][io][vtk]") 
   const Attribute* pair = m.hex_attributes().find("pair");
   REQUIRE(pair);
   CHECK(pair->components == 2);
-  CHECK(std::get<std::vector<double>>(pair->values) == std::vector<double>{1.5, 2.5, 3.5, 4.5});
+  CHECK(std::get<AttributeValues<double>>(pair->values) == AttributeValues<double>{1.5, 2.5, 3.5, 4.5});
   const auto height = m.vertex_attributes().get<double>("height");
   CHECK(height[0] == 0.0);
   CHECK(height[11] == 1.0);
   const Attribute* disp = m.vertex_attributes().find("disp");
   REQUIRE(disp);
   CHECK(disp->components == 3);
-  CHECK(std::get<std::vector<double>>(disp->values)[3 * 5] == 2.0);
+  CHECK(std::get<AttributeValues<double>>(disp->values)[3 * 5] == 2.0);
 }
 
 TEST_CASE("VTK 4.2 ASCII fixture with CELLS rows and a dataset FIELD", "[core][io][vtk]") {
@@ -95,7 +95,7 @@ TEST_CASE("VTK 4.2 ASCII fixture with CELLS rows and a dataset FIELD", "[core][i
   const Attribute* rgb = m.hex_attributes().find("rgb");
   REQUIRE(rgb);
   CHECK(rgb->components == 3);
-  CHECK(std::get<std::vector<double>>(rgb->values)[5] == 0.6);
+  CHECK(std::get<AttributeValues<double>>(rgb->values)[5] == 0.6);
 }
 
 TEST_CASE("VTK BINARY big-endian files assembled by hand", "[core][io][vtk]") {

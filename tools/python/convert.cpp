@@ -86,7 +86,7 @@ Attribute attribute_from(const std::string& name, const py::handle& values, std:
   if (out.components < 1) throw py::value_error("attribute '" + name + "' has no components");
   if (is_integer(a)) {
     const auto v = py::array_t<std::int64_t, py::array::c_style | py::array::forcecast>::ensure(a);
-    std::vector<std::int32_t> ints(static_cast<std::size_t>(v.size()));
+    AttributeValues<std::int32_t> ints(static_cast<std::size_t>(v.size()));
     for (std::size_t i = 0; i < ints.size(); ++i) {
       const std::int64_t x = v.data()[i];
       if (x < std::numeric_limits<std::int32_t>::min() || x > std::numeric_limits<std::int32_t>::max())
@@ -96,14 +96,14 @@ Attribute attribute_from(const std::string& name, const py::handle& values, std:
     out.values = std::move(ints);
   } else {
     const auto v = py::array_t<double, py::array::c_style | py::array::forcecast>::ensure(a);
-    out.values = std::vector<double>(v.data(), v.data() + v.size());
+    out.values = AttributeValues<double>(v.data(), v.data() + v.size());
   }
   return out;
 }
 
 py::array attribute_array(const Attribute& a) {
   const std::size_t cols = a.components == 1 ? 0 : static_cast<std::size_t>(a.components);
-  return std::visit([&](const auto& v) { return take(std::vector(v), cols); }, a.values);
+  return std::visit([&](const auto& v) { return take(std::decay_t<decltype(v)>(v), cols); }, a.values);
 }
 
 py::dict attribute_dict(std::span<const Attribute> attrs) {

@@ -38,10 +38,10 @@ py::array view(const T* data, std::size_t count, std::size_t cols, py::handle ow
 }
 
 /// A NumPy array that takes over `v` (no copy): rows of `cols` values (0: 1-D).
-template <class T>
-py::array take(std::vector<T>&& v, std::size_t cols = 0) {
-  auto* heap = new std::vector<T>(std::move(v));
-  py::capsule owner(heap, [](void* p) { delete static_cast<std::vector<T>*>(p); });
+template <class T, class A>
+py::array take(std::vector<T, A>&& v, std::size_t cols = 0) {
+  auto* heap = new std::vector<T, A>(std::move(v));
+  py::capsule owner(heap, [](void* p) { delete static_cast<std::vector<T, A>*>(p); });
   const std::size_t n = cols ? heap->size() / cols : heap->size();
   return view<T>(heap->data(), n, cols, owner, true);
 }

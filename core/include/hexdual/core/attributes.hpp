@@ -4,7 +4,9 @@
 // of components per entity (e.g. "ijk" has 3 int32 per hex). The mesh owns one
 // AttributeSet per entity kind and keeps its arrays the size of that kind, so that
 // editing (replace, compaction) carries the values along. File formats read and write
-// them as point or cell data.
+// them as point or cell data. The arrays are per entity, so as large as the mesh's own:
+// they use the kernel's huge-page storage (detail/huge_alloc.hpp), whose released blocks
+// are reused (core/memory.hpp) instead of fresh pages from the system each time.
 #pragma once
 
 #include <cstdint>
@@ -14,14 +16,19 @@
 #include <variant>
 #include <vector>
 
+#include "hexdual/core/detail/huge_alloc.hpp"
 #include "hexdual/core/error.hpp"
 
 namespace hexdual {
 
+/// The value array of an attribute of element type T (int32 or float64).
+template <class T>
+using AttributeValues = detail::BigVector<T>;
+
 struct Attribute {
   std::string name;
   int components = 1;
-  std::variant<std::vector<std::int32_t>, std::vector<double>> values;
+  std::variant<AttributeValues<std::int32_t>, AttributeValues<double>> values;
 
   [[nodiscard]] bool is_int() const { return values.index() == 0; }
   [[nodiscard]] std::size_t size() const {
@@ -38,25 +45,25 @@ class AttributeSet {
   std::span<T> add(const std::string& name, int components = 1, T init = T{}) {
     static_assert(std::is_same_v<T, std::int32_t> || std::is_same_v<T, double>);
     if (Attribute* a = find(name)) {
-      if (!std::holds_alternative<std::vector<T>>(a->values) || a->components != components)
+      if (!std::holds_alternative<AttributeValues<T>>(a->values) || a->components != components)
         throw Error("attribute '" + name + "' exists with another type or width");
-      return std::get<std::vector<T>>(a->values);
+      return std::get<AttributeValues<T>>(a->values);
     }
     Attribute a;
     a.name = name;
     a.components = components;
-    a.values = std::vector<T>(size_ * static_cast<std::size_t>(components), init);
+    a.values = AttributeValues<T>(size_ * static_cast<std::size_t>(components), init);
     attrs_.push_back(std::move(a));
-    return std::get<std::vector<T>>(attrs_.back().values);
+    return std::get<AttributeValues<T>>(attrs_.back().values);
   }
 
   /// The values of attribute `name`; throws if it is missing or of another type.
   template <class T>
   [[nodiscard]] std::span<T> get(const std::string& name) {
     Attribute* a = find(name);
-    if (!a || !std::holds_alternative<std::vector<T>>(a->values))
+    if (!a || !std::holds_alternative<AttributeValues<T>>(a->values))
       throw Error("no attribute '" + name + "' of the requested type");
-    return std::get<std::vector<T>>(a->values);
+    return std::get<AttributeValues<T>>(a->values);
   }
   template <class T>
   [[nodiscard]] std::span<const T> get(const std::string& name) const {
