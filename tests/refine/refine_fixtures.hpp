@@ -86,14 +86,14 @@ inline std::uint64_t quarter_key(const Vec3& p) {
 /// The split mask of every input hex as the result shows it: local edge e of input hex
 /// h is split when the result has a vertex at its midpoint. On a box grid of integer
 /// points the midpoints are exact, and no other node of a 2-refinement lies there.
-inline std::vector<EdgeMask> measured_masks(const HexMesh& input, const HexMesh& result) {
+inline detail::BigVector<EdgeMask> measured_masks(const HexMesh& input, const HexMesh& result) {
   std::unordered_set<std::uint64_t> at;
   // Only points exactly on the quarter lattice (a block template's free nodes are not,
   // and must not be rounded onto a midpoint).
   auto on_quarters = [](const Vec3& p) { return 4 * p.x == std::round(4 * p.x) && 4 * p.y == std::round(4 * p.y) && 4 * p.z == std::round(4 * p.z); };
   for (const Vec3& p : result.points())
     if (on_quarters(p)) at.insert(quarter_key(p));
-  std::vector<EdgeMask> out(input.n_hexes(), 0);
+  detail::BigVector<EdgeMask> out(input.n_hexes(), 0);
   for (std::uint32_t h = 0; h < input.n_hexes(); ++h) {
     const HexPoints p = input.hex_points(HexId(h));
     for (int e = 0; e < 12; ++e) {

@@ -175,7 +175,7 @@ TEST_CASE("property: a thousand random concave prisms refine to valid meshes as 
     CHECK(r.iterations[1].quality.min >= 1 / std::sqrt(3.0) - 1e-12);
     // Outside the blocks the result splits exactly the planned edges.
     const LatticeMesh in = start_refinement(grid);
-    const std::vector<EdgeMask> measured = measured_masks(in.mesh, r.mesh);
+    const auto measured = measured_masks(in.mesh, r.mesh);
     bool masks_ok = true;
     for (std::size_t h = 0; h < measured.size(); ++h)
       if (p.plan.block_of.empty() || p.plan.block_of[h] < 0) masks_ok = masks_ok && measured[h] == p.plan.mask[h];

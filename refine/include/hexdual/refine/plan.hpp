@@ -187,7 +187,7 @@ struct RefinementPlan {
   int resolution = 0;
   GridDims dims{};                 ///< the domain in cells of the finest lattice
   std::vector<Zone> zones;
-  std::vector<EdgeMask> mask;      ///< per hex: split local edges (0 = unchanged)
+  detail::BigVector<EdgeMask> mask;  ///< per hex: split local edges (0 = unchanged; huge pages: as large as the mesh)
   std::size_t refined_hexes = 0;   ///< hexes with a non-zero mask
   std::size_t output_hexes = 0;    ///< hexes of the refined mesh
   /// Per library template (index in default_library()): hexes it is placed in.
