@@ -426,41 +426,88 @@ Shell shell_hexes(const LatticeMesh& lm, Marker& mk, std::size_t first_touched, 
 /// blocks within three cells of a block must get a mask a one-hex template fills (or 0),
 /// with the blocks' outer edges as the template splits them and U's edges split; the
 /// edges within three cells start as planned and are flipped only where needed
-/// (depth-first, the planned value tried first). Returns false when no assignment is found
-/// within the node budget; on success the values are in `value`.
+/// (depth-first, the planned value tried first). solve returns false when no assignment
+/// is found within the node budget; on success each() gives the values.
+///
+/// The structure (the hexes' edge slots, which slots are variables, in what order, and
+/// the planned values) is built once per zone and order; solve is then called once per
+/// tripod orientation with that orientation's fixed edges. Each hex keeps the masks of its
+/// known edges and of their values, updated as the search sets and clears a slot, so a
+/// consistency test is one lookup in a table made once.
 class EdgeSearch {
  public:
-  EdgeSearch(const LatticeMesh& lm, const Marker& mk, std::span<const std::uint32_t> free_hexes,
-             const std::unordered_map<std::uint32_t, bool>& fixed, const std::vector<char>& variable_hex) {
-    std::unordered_map<std::uint32_t, std::uint32_t> index;  // mesh edge -> slot
-    for (std::uint32_t h : free_hexes) {
+  EdgeSearch(const LatticeMesh& lm, const Marker& mk, std::span<const std::uint32_t> free_hexes, const std::vector<char>& variable_hex)
+      : hexes_(free_hexes.begin(), free_hexes.end()) {
+    slots_.reserve(hexes_.size());
+    std::vector<std::vector<std::uint32_t>> refs;  // per slot: hex position * 16 + local edge
+    for (std::size_t k = 0; k < hexes_.size(); ++k) {
+      const std::uint32_t h = hexes_[k];
       std::array<std::uint32_t, 12> slots{};
       for (int e = 0; e < hex::kEdges; ++e) {
         const std::uint32_t id = lm.mesh.edge(HexId(h), e).idx();
-        auto [it, fresh] = index.try_emplace(id, static_cast<std::uint32_t>(value_.size()));
+        auto [it, fresh] = index_.try_emplace(id, static_cast<std::uint32_t>(edge_.size()));
         const std::uint32_t i = it->second;
         if (fresh) {
-          const auto f = fixed.find(id);
-          value_.push_back(f != fixed.end() ? f->second : mk.split(HexId(h), e));
-          known_.push_back(f != fixed.end() || !variable_hex[h] ? 1 : 0);
-          hexes_of_.emplace_back();
-          if (!known_.back()) vars_.push_back(i);
-        } else if (variable_hex[h] && !fixed.count(id) && known_[i]) {
-          // An edge of a hex near the blocks is a variable even if a farther hex listed it first.
-          known_[i] = 0;
-          vars_.push_back(i);
+          edge_.push_back(id);
+          planned_.push_back(mk.split(HexId(h), e) ? 1 : 0);
+          in_variable_hex_.push_back(0);
+          refs.emplace_back();
         }
-        hexes_of_[i].push_back(static_cast<std::uint32_t>(hexes_.size()));
+        if (variable_hex[h] && !in_variable_hex_[i]) {
+          // The slots in the order the search decides them: as a hex near the blocks first
+          // lists them (a farther hex may have listed the slot before).
+          in_variable_hex_[i] = 1;
+          var_order_.push_back(i);
+        }
+        refs[i].push_back(static_cast<std::uint32_t>(k * 16 + static_cast<std::size_t>(e)));
         slots[static_cast<std::size_t>(e)] = i;
       }
-      hexes_.push_back(h);
       slots_.push_back(slots);
     }
+    ref_start_.assign(1, 0);
+    for (const auto& r : refs) {
+      refs_.insert(refs_.end(), r.begin(), r.end());
+      ref_start_.push_back(static_cast<std::uint32_t>(refs_.size()));
+    }
+    value_.resize(edge_.size());
+    known_.resize(edge_.size());
+    fixed_.resize(edge_.size());
+    known_mask_.resize(hexes_.size());
+    value_mask_.resize(hexes_.size());
   }
 
-  bool solve(std::size_t budget) {
-    for (std::uint32_t k = 0; k < hexes_.size(); ++k)
-      if (!consistent(k)) return false;
+  /// The slot of mesh edge `id`, if one of the hexes holds it.
+  [[nodiscard]] std::optional<std::uint32_t> slot(std::uint32_t id) const {
+    const auto it = index_.find(id);
+    if (it == index_.end()) return std::nullopt;
+    return it->second;
+  }
+  [[nodiscard]] std::uint32_t n_slots() const { return static_cast<std::uint32_t>(edge_.size()); }
+  [[nodiscard]] std::uint32_t edge(std::uint32_t slot) const { return edge_[slot]; }
+
+  /// One search: `fixed` per slot (-1 free, 0 or 1 fixed to that value).
+  bool solve(const std::vector<signed char>& fixed, std::size_t budget) {
+    vars_.clear();
+    for (std::uint32_t i = 0; i < edge_.size(); ++i) {
+      fixed_[i] = fixed[i] >= 0 ? 1 : 0;
+      value_[i] = fixed[i] >= 0 ? static_cast<char>(fixed[i]) : planned_[i];
+      known_[i] = fixed[i] >= 0 || !in_variable_hex_[i] ? 1 : 0;
+    }
+    for (std::uint32_t i : var_order_)
+      if (!fixed_[i]) vars_.push_back(i);
+    for (std::size_t k = 0; k < hexes_.size(); ++k) {
+      unsigned known = 0, value = 0;
+      for (int e = 0; e < hex::kEdges; ++e) {
+        const std::uint32_t i = slots_[k][static_cast<std::size_t>(e)];
+        if (known_[i]) {
+          known |= 1u << e;
+          if (value_[i]) value |= 1u << e;
+        }
+      }
+      known_mask_[k] = static_cast<std::uint16_t>(known);
+      value_mask_[k] = static_cast<std::uint16_t>(value);
+      if (!consistent(static_cast<std::uint32_t>(k))) return false;
+    }
     std::size_t nodes = 0;
     return dfs(0, nodes, budget);
   }
@@ -488,43 +535,52 @@ class EdgeSearch {
     }();
     return bits;
   }
-  bool consistent(std::uint32_t k) const {
-    unsigned known = 0, value = 0;
-    for (int e = 0; e < hex::kEdges; ++e) {
-      const std::uint32_t i = slots_[k][static_cast<std::size_t>(e)];
-      if (known_[i]) {
-        known |= 1u << e;
-        if (value_[i]) value |= 1u << e;
-      }
-    }
-    const unsigned bit = known * 4096u + value;
-    return (consistent_table()[bit / 64] >> (bit % 64) & 1u) != 0;
+  [[nodiscard]] bool consistent(std::uint32_t k) const {
+    const unsigned known = known_mask_[k];
+    const unsigned bit = known * 4096u + (value_mask_[k] & known);
+    return (table_[bit / 64] >> (bit % 64) & 1u) != 0;
   }
   bool dfs(std::size_t k, std::size_t& nodes, std::size_t budget) {
     if (k == vars_.size()) return true;
     if (++nodes > budget) return false;
     const std::uint32_t i = vars_[k];
     const char planned = value_[i];
+    const std::uint32_t* r0 = refs_.data() + ref_start_[i];
+    const std::uint32_t* r1 = refs_.data() + ref_start_[i + 1];
     for (int t = 0; t < 2; ++t) {
-      value_[i] = t == 0 ? planned : static_cast<char>(1 - planned);
+      const char v = t == 0 ? planned : static_cast<char>(1 - planned);
+      value_[i] = v;
       known_[i] = 1;
       bool ok = true;
-      for (std::uint32_t h : hexes_of_[i])
-        if (!consistent(h)) {
-          ok = false;
-          break;
-        }
+      for (const std::uint32_t* r = r0; r != r1; ++r) {
+        const std::uint32_t h = *r >> 4;
+        const auto bit = static_cast<std::uint16_t>(1u << (*r & 15u));
+        known_mask_[h] = static_cast<std::uint16_t>(known_mask_[h] | bit);
+        value_mask_[h] = static_cast<std::uint16_t>(v ? (value_mask_[h] | bit) : (value_mask_[h] & ~bit));
+      }
+      for (const std::uint32_t* r = r0; r != r1 && ok; ++r) ok = consistent(*r >> 4);
       if (ok && dfs(k + 1, nodes, budget)) return true;
       known_[i] = 0;
+      for (const std::uint32_t* r = r0; r != r1; ++r) {
+        const std::uint32_t h = *r >> 4;
+        known_mask_[h] = static_cast<std::uint16_t>(known_mask_[h] & ~(1u << (*r & 15u)));
+      }
     }
     value_[i] = planned;
     return false;
   }
 
-  std::vector<char> value_, known_;                  // per edge slot
-  std::vector<std::vector<std::uint32_t>> hexes_of_;  // per edge slot: positions in hexes_
-  std::vector<std::uint32_t> vars_, hexes_;
+  const std::vector<std::uint64_t>& table_ = consistent_table();
+  std::vector<std::uint32_t> hexes_;
   std::vector<std::array<std::uint32_t, 12>> slots_;  // per hex: its edges' slots
+  std::unordered_map<std::uint32_t, std::uint32_t> index_;  // mesh edge -> slot
+  std::vector<std::uint32_t> edge_;                   // per slot: the mesh edge
+  std::vector<char> planned_, in_variable_hex_;       // per slot: as marked; held by a hex near the blocks
+  std::vector<std::uint32_t> var_order_;              // slots held by hexes near the blocks, in search order
+  std::vector<std::uint32_t> ref_start_, refs_;       // per slot: (hex position * 16 + local edge) of its hexes
+  std::vector<char> value_, known_, fixed_;           // per slot, in one search
+  std::vector<std::uint16_t> known_mask_, value_mask_;  // per hex, in one search
+  std::vector<std::uint32_t> vars_;
 };
 
 /// The start of a concave zone's plan: its zone named after the region, and how a
@@ -670,10 +726,35 @@ ConcavePlan plan_notched_zone(const LatticeMesh& lm, const ConcaveRegion& region
         variable_hex[h.idx()] = dist <= 3 ? 1 : 0;
       }
   // The tripod's axis permutation: the first (in kPermutations order) for which the search
-  // finds the edges around every tripod.
+  // finds the edges around every tripod. What does not depend on it is found once: the
+  // search's structure (with the planned values) and U's edges, which are split.
   static constexpr std::array<std::array<int, 3>, 6> kPermutations{{{0, 1, 2}, {0, 2, 1}, {1, 0, 2}, {1, 2, 0}, {2, 0, 1}, {2, 1, 0}}};
   const auto& edges = tripod_edges();
+  EdgeSearch search(lm, mk, free_hexes, variable_hex);
+  std::vector<char> u_edge(search.n_slots(), 0);  // per slot: an edge of a cell of U
+  for (std::uint32_t h : free_hexes) {
+    const Cell& c = lm.cell[h];
+    for (int e = 0; e < hex::kEdges; ++e) {
+      // The four cells around the edge (the free hexes are cells of the finest lattice, so
+      // a cell of U beside the edge holds it).
+      const int a = hex::edge_axis(e);
+      const int b = (a + 1) % 3, d = (a + 2) % 3;
+      Cell p = c;
+      p[b] += hex::kCornerCoords[static_cast<std::size_t>(hex::kEdgeCorners[e][0])][static_cast<std::size_t>(b)];
+      p[d] += hex::kCornerCoords[static_cast<std::size_t>(hex::kEdgeCorners[e][0])][static_cast<std::size_t>(d)];
+      bool in_u = false;
+      for (int db = -1; db <= 0 && !in_u; ++db)
+        for (int dd = -1; dd <= 0 && !in_u; ++dd) {
+          Cell q = p;
+          q[b] += db;
+          q[d] += dd;
+          in_u = U.has(q) && lm.hex_at(q).is_valid();
+        }
+      if (in_u) u_edge[*search.slot(mesh.edge(HexId(h), e).idx())] = 1;
+    }
+  }
   bool solved = false;
+  std::vector<signed char> fixed_slot(search.n_slots());
   for (const auto& perm : kPermutations) {
     std::vector<BlockPlacement> placed;
     std::unordered_map<std::uint32_t, bool> fixed;
@@ -695,27 +776,21 @@ ConcavePlan plan_notched_zone(const LatticeMesh& lm, const ConcaveRegion& region
       }
       placed.push_back(std::move(bp));
     }
-    // U's edges are split.
-    for (std::uint32_t h : free_hexes)
-      for (int e = 0; e < hex::kEdges; ++e) {
-        const std::uint32_t id = mesh.edge(HexId(h), e).idx();
-        if (fixed.count(id)) continue;
-        const auto ev = mesh.edge_vertices(EdgeId(id));
-        for (std::uint32_t hh : mesh.vertex_hexes(ev[0])) {
-          const Cell& c = lm.cell[hh];
-          if (c[0] == kNoCell || !U.has(c)) continue;
-          for (int le = 0; le < hex::kEdges; ++le)
-            if (mesh.edge(HexId(hh), le).idx() == id) fixed[id] = true;
-        }
-      }
-    EdgeSearch search(lm, mk, free_hexes, fixed, variable_hex);
-    if (!search.solve(20000)) continue;
+    // U's edges are split (unless a tripod's).
+    std::fill(fixed_slot.begin(), fixed_slot.end(), static_cast<signed char>(-1));
+    for (const auto& [id, split] : fixed)
+      if (const auto i = search.slot(id)) fixed_slot[*i] = split ? 1 : 0;
+    for (std::uint32_t i = 0; i < search.n_slots(); ++i)
+      if (u_edge[i] && fixed_slot[i] < 0) fixed_slot[i] = 1;
+    if (!search.solve(fixed_slot, 20000)) continue;
     const std::uint32_t tok = Marker::token(zone_index, order[0]);
     search.each([&](HexId h, int e, bool split) {
       if (mk.split(h, e) != split) out.forced_edges.push_back(mesh.edge(h, e).idx());
       mk.force(h, e, split, tok);
     });
     for (const auto& [id, split] : fixed) out.forced_edges.push_back(id);
+    for (std::uint32_t i = 0; i < search.n_slots(); ++i)
+      if (u_edge[i] && !fixed.count(search.edge(i))) out.forced_edges.push_back(search.edge(i));
     out.blocks = std::move(placed);
     solved = true;
     break;
