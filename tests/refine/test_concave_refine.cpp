@@ -5,6 +5,7 @@
 // a property test over a thousand random concave prisms; a DEM grid.
 #include "refine_fixtures.hpp"
 
+#include <cctype>
 #include <random>
 #include <set>
 
@@ -273,68 +274,253 @@ TEST_CASE("concave: Table E-1, the three-concave corner refined with the thesis'
   CHECK(refine_grid(grid, o).mesh.n_hexes() == 2316);
 }
 
-TEST_CASE("property: boxes with a three-concave notch refine to valid meshes", "[refine][concave][three-concave][property]") {
-  // A box of sides 6 or 8 minus a 4^3 octant at one of its eight corners (the notch's
-  // concave edges as long as the template's legs), in a grid with 0-3 cells of room
-  // around it (2-3 beyond the notch), so that the tripod sometimes reaches the domain
-  // boundary and sometimes not, and the box sometimes touches it.
-  std::mt19937 rng(20261216);
+namespace {
+
+/// A random union of boxes with three-concave corners, for the property test below: a box
+/// B (even sides 4-12, 0-4 cells of room on each side, so that it touches the domain
+/// boundary or not) minus a box S that reaches B's end along 3 axes (an octant notch at
+/// one of the 8 corners, 2, 4 or 6 cells deep per axis), along 2 (a groove along an edge,
+/// a three-concave corner at each of its ends) or along 1 (a pocket in a face, four); or
+/// minus two octants (two notches); or minus an octant with a box attached to B's face
+/// opposite the notch along one axis (two-concave edges that end inside the grid, which no
+/// planner keeps: the fallback to the bounding box). One case in twelve gets one odd side
+/// (two parities: also a fallback). The grid has at most 16 cells per axis.
+struct NotchCase {
+  GridDims d{};
+  std::vector<char> in;  ///< per cell of the grid, x fastest
+  int kind = 0;          ///< 0 octant, 1 groove, 2 pocket, 3 two octants, 4 octant and an attached box
+  [[nodiscard]] std::size_t at(int i, int j, int k) const {
+    return (static_cast<std::size_t>(k) * static_cast<std::size_t>(d[1]) + static_cast<std::size_t>(j)) * static_cast<std::size_t>(d[0]) +
+           static_cast<std::size_t>(i);
+  }
+  [[nodiscard]] bool has(int i, int j, int k) const {
+    return i >= 0 && j >= 0 && k >= 0 && i < d[0] && j < d[1] && k < d[2] && in[at(i, j, k)] != 0;
+  }
+  void fill(const Cell& lo, const Cell& hi, char v) {
+    for (int k = std::max(0, lo[2]); k <= std::min(d[2] - 1, hi[2]); ++k)
+      for (int j = std::max(0, lo[1]); j <= std::min(d[1] - 1, hi[1]); ++j)
+        for (int i = std::max(0, lo[0]); i <= std::min(d[0] - 1, hi[0]); ++i) in[at(i, j, k)] = v;
+  }
+  /// Nodes with 7 of their 8 cells in the union.
+  [[nodiscard]] int three_concave_corners() const {
+    int n = 0;
+    for (int k = 1; k < d[2]; ++k)
+      for (int j = 1; j < d[1]; ++j)
+        for (int i = 1; i < d[0]; ++i) {
+          int c = 0;
+          for (int q = 0; q < 8; ++q) c += has(i - 1 + (q & 1), j - 1 + (q >> 1 & 1), k - 1 + (q >> 2 & 1)) ? 1 : 0;
+          n += c == 7 ? 1 : 0;
+        }
+    return n;
+  }
+  /// The union as boxes (greedy: runs along x, grown along y, then z).
+  [[nodiscard]] std::vector<std::string> boxes() const {
+    std::vector<char> used(in.size(), 0);
+    auto free_cell = [&](int i, int j, int k) { return has(i, j, k) && !used[at(i, j, k)]; };
+    std::vector<std::string> out;
+    for (int k = 0; k < d[2]; ++k)
+      for (int j = 0; j < d[1]; ++j)
+        for (int i = 0; i < d[0]; ++i) {
+          if (!free_cell(i, j, k)) continue;
+          int i1 = i, j1 = j, k1 = k;
+          while (free_cell(i1 + 1, j, k)) ++i1;
+          auto row = [&](int jj, int kk) {
+            for (int ii = i; ii <= i1; ++ii)
+              if (!free_cell(ii, jj, kk)) return false;
+            return true;
+          };
+          while (row(j1 + 1, k)) ++j1;
+          auto slab = [&](int kk) {
+            for (int jj = j; jj <= j1; ++jj)
+              if (!row(jj, kk)) return false;
+            return true;
+          };
+          while (slab(k1 + 1)) ++k1;
+          for (int kk = k; kk <= k1; ++kk)
+            for (int jj = j; jj <= j1; ++jj)
+              for (int ii = i; ii <= i1; ++ii) used[at(ii, jj, kk)] = 1;
+          out.push_back(box_text({i, j, k}, {i1, j1, k1}));
+        }
+    return out;
+  }
+};
+
+NotchCase random_notch_case(std::mt19937& rng) {
   auto pick = [&](int lo, int hi) { return std::uniform_int_distribution<int>(lo, hi)(rng); };
-  int kept = 0;
-  const int trials = 20 / kScale;  // about a second each (six orders, each with its edge search)
-  for (int t = 0; t < trials; ++t) {
-    Cell lo{}, hi{}, nlo{}, nhi{};
-    GridDims d{};
+  for (;;) {
+    NotchCase c;
+    const int roll = pick(0, 99);
+    c.kind = roll < 70 ? 0 : roll < 76 ? 1 : roll < 80 ? 2 : roll < 90 ? 3 : 4;
+    // Per axis: the notch's end (far or near), its depth (4: the template's legs, or, in
+    // one case in ten, 2 or 6 on one axis), B's side (even, 6-12: the notch and at least
+    // 2 cells beside it), and the room beyond B on each side: usually at least the 2 cells
+    // the tripod's capstones need beyond the notch (0-1 in one case in ten).
+    std::array<int, 3> far{pick(0, 1), pick(0, 1), pick(0, 1)}, depth{4, 4, 4};
+    if (pick(0, 9) == 0) depth[static_cast<std::size_t>(pick(0, 2))] = pick(0, 1) ? 2 : 6;
+    const bool tight = pick(0, 9) == 0;
+    Cell lo{}, hi{};
     for (int a = 0; a < 3; ++a) {
-      // Even sides (the pairing rule), and two cells of room on the notch's side for the
-      // template's capstones (which end there, at the domain boundary or inside).
-      const bool far = pick(0, 1) == 1;
-      const int side = 2 * pick(3, 4), before = far ? pick(0, 3) : pick(2, 3), after = far ? pick(2, 3) : pick(0, 3);
+      const auto ua = static_cast<std::size_t>(a);
+      int side = std::max(depth[ua] + 2, 2 * pick(3, 6));
+      int notch_room = tight && a == 0 ? pick(0, 1) : pick(2, 4), other_room = pick(0, 4);
+      while (side + notch_room + other_room > 16) {  // at most 16 cells per axis
+        if (other_room > 0) --other_room;
+        else if (notch_room > 2) --notch_room;
+        else side -= 2;
+      }
+      const int before = far[ua] ? other_room : notch_room, after = far[ua] ? notch_room : other_room;
       lo[a] = before;
       hi[a] = before + side - 1;
-      d[static_cast<std::size_t>(a)] = before + side + after;
-      nlo[a] = far ? hi[a] - 3 : lo[a];
-      nhi[a] = far ? hi[a] : lo[a] + 3;
+      c.d[ua] = before + side + after;
     }
-    // The box minus the notch, as three boxes.
-    std::vector<std::string> texts;
-    Cell l0 = lo, h0 = hi;  // the part beside the notch along x
-    if (nlo[0] == lo[0]) l0[0] = nhi[0] + 1;
-    else h0[0] = nlo[0] - 1;
-    texts.push_back(box_text(l0, h0));
-    Cell l1 = lo, h1 = hi;  // above/below it along y, within the notch's x range
-    l1[0] = nlo[0];
-    h1[0] = nhi[0];
-    if (nlo[1] == lo[1]) l1[1] = nhi[1] + 1;
-    else h1[1] = nlo[1] - 1;
-    texts.push_back(box_text(l1, h1));
-    Cell l2 = nlo, h2 = nhi;  // and along z, within the notch's x and y ranges
-    l2[2] = lo[2];
-    h2[2] = hi[2];
-    if (nlo[2] == lo[2]) l2[2] = nhi[2] + 1;
-    else h2[2] = nlo[2] - 1;
-    texts.push_back(box_text(l2, h2));
+    if (pick(0, 11) == 0) {  // one odd side: two parities along that axis
+      const int a = pick(0, 2);
+      if (hi[a] + 1 < c.d[static_cast<std::size_t>(a)]) ++hi[a];
+      else --hi[a];
+    }
+    c.in.assign(static_cast<std::size_t>(c.d[0] * c.d[1] * c.d[2]), 0);
+    c.fill(lo, hi, 1);
+    // S reaches B's end along `ends` axes (the others: inside, even offset and length, at
+    // least 2 cells of B on either side).
+    auto cut = [&](int ends, const std::array<int, 3>& at_far) {
+      std::array<int, 3> axes{0, 1, 2};
+      std::shuffle(axes.begin(), axes.end(), rng);
+      Cell slo{}, shi{};
+      for (int r = 0; r < 3; ++r) {
+        const int a = axes[static_cast<std::size_t>(r)];
+        const auto ua = static_cast<std::size_t>(a);
+        const int side = hi[a] - lo[a] + 1;
+        if (r >= ends && side >= 6) {
+          const int off = 2 * pick(1, (side - 4) / 2), len = 2 * pick(1, (side - off - 2) / 2);
+          slo[a] = lo[a] + off;
+          shi[a] = slo[a] + len - 1;
+        } else {
+          const int dd = std::min(depth[ua], side - 2);
+          slo[a] = at_far[ua] ? hi[a] - dd + 1 : lo[a];
+          shi[a] = at_far[ua] ? hi[a] : lo[a] + dd - 1;
+        }
+      }
+      c.fill(slo, shi, 0);
+    };
+    cut(c.kind == 1 ? 2 : c.kind == 2 ? 1 : 3, far);
+    if (c.kind == 3) {  // a second octant at another corner
+      std::array<int, 3> other = far;
+      other[static_cast<std::size_t>(pick(0, 2))] ^= 1;
+      if (pick(0, 2) == 0) other[static_cast<std::size_t>(pick(0, 2))] ^= 1;
+      if (other == far) other[0] ^= 1;
+      cut(3, other);
+    }
+    if (c.kind == 4) {
+      // A box on B's face opposite the notch along axis a, 1-3 cells thick, over part of
+      // that face (or all of it); another case when the domain leaves no room there.
+      const int a = pick(0, 2);
+      const bool at_hi = far[static_cast<std::size_t>(a)] == 0;
+      Cell alo = lo, ahi = hi;
+      const int t = pick(1, 3);
+      if (at_hi) alo[a] = hi[a] + 1, ahi[a] = hi[a] + t;
+      else alo[a] = lo[a] - t, ahi[a] = lo[a] - 1;
+      for (int b : {(a + 1) % 3, (a + 2) % 3}) {
+        const int x0 = pick(lo[b], hi[b]), x1 = pick(lo[b], hi[b]);
+        alo[b] = std::min(x0, x1);
+        ahi[b] = std::max(x0, x1);
+      }
+      if (alo[a] < 0 || ahi[a] >= c.d[static_cast<std::size_t>(a)]) continue;
+      c.fill(alo, ahi, 1);
+    }
+    if (c.three_concave_corners() > 0) return c;
+  }
+}
+
+}  // namespace
+
+TEST_CASE("property: a thousand random unions with three-concave corners refine to valid meshes", "[refine][concave][three-concave][property]") {
+  // The cases: random_notch_case above (seed fixed). Each result went through the dual
+  // checks inside refine (a failure throws) and is checked again here: 0 dangling chords,
+  // 0 hanging nodes, no face in more than two hexes, a closed manifold boundary of Euler
+  // characteristic 2, 0 inverted hexes, the input's volume. A kept union (three-concave
+  // templates in the result) has one template at each of its three-concave corners; a
+  // union the notch planner refuses grows to its bounding box, with the reason in the
+  // closure report ("not kept concave (...)"), which is a valid outcome too.
+  // Quality of the kept results, before smoothing: outside the three-concave templates
+  // the one-hex templates a-f on unit cubes, min 1/sqrt 3 (measured: exactly that); in
+  // the templates the hexes their planes force flat, min 0 (measured 0, never below).
+  // Measured with this seed: 593 of 1,000 kept (583 of the 768 single octant notches,
+  // 10 of the 60 with two, none of the grooves, pockets or unions with an attached box),
+  // 407 grown; 30-45 s in Release on a loaded 2-core machine. Sanitizer builds run a
+  // fifth of the cases (kScale, the first 200 of the same sequence).
+  std::mt19937 rng(20261221);
+  const int trials = 1000 / kScale;
+  int kept = 0, grown = 0, kept_of[5] = {0, 0, 0, 0, 0}, of[5] = {0, 0, 0, 0, 0};
+  std::size_t templates3 = 0;
+  double min_all = 1, min_outside = 1;
+  std::map<std::string, int> reasons;
+  const auto blocks = templates::block_library();
+  const auto three_id = static_cast<std::int32_t>(templates::default_library().size() + 1 +
+                                                  static_cast<std::size_t>(templates::find_block_template(blocks, "three-concave") - blocks.data()));
+  for (int t = 0; t < trials; ++t) {
+    const NotchCase c = random_notch_case(rng);
+    const std::vector<std::string> texts = c.boxes();
     std::string all;
     for (const auto& s : texts) all += s + " ";
-    INFO("grid " << d[0] << "x" << d[1] << "x" << d[2] << ", regions " << all);
+    INFO("case " << t << ": grid " << c.d[0] << "x" << c.d[1] << "x" << c.d[2] << ", regions " << all);
     RefineOptions o;
     for (const auto& s : texts) o.regions.push_back(parse_region(s));
     o.input_quality = false;
-    const HexMesh grid = box_grid(d, {double(d[0]), double(d[1]), double(d[2])});
-    const RefineResult r = refine_grid(grid, o);  // checked inside: a failure throws
+    const HexMesh grid = box_grid(c.d, {double(c.d[0]), double(c.d[1]), double(c.d[2])});
+    const RefineResult r = refine_grid(grid, o);
+    const IterationReport& it = r.iterations[1];
+    CHECK(it.check.dangling_chords == 0);
+    CHECK(it.check.hanging_nodes == 0);
+    CHECK(it.check.faces_over_shared == 0);
+    CHECK(it.check.nonmanifold_boundary() == 0);
+    CHECK(it.check.boundary_euler == 2);
+    CHECK(it.check.inverted == 0);
     CHECK(total_volume(r.mesh) == Approx(total_volume(grid)).epsilon(1e-12));
-    CHECK(r.iterations[1].quality.inverted == 0);
-    const std::size_t blocks = count_template(r.mesh, "three-concave");
-    CHECK(blocks % 200 == 0);
-    if (has_concave_zone(r.iterations[1].plan)) {
+    const std::size_t n3 = count_template(r.mesh, "three-concave");
+    CHECK(n3 % 200 == 0);
+    ++of[c.kind];
+    if (n3 > 0) {
       ++kept;
-      CHECK(blocks == 200);
+      ++kept_of[c.kind];
+      templates3 += n3 / 200;
+      CHECK(n3 == 200 * static_cast<std::size_t>(c.three_concave_corners()));
+      double min_in = 1, min_out = 1;
+      const auto sj = r.mesh.hex_attributes().get<double>("scaled_jacobian");
+      const auto tm = r.mesh.hex_attributes().get<std::int32_t>("template");
+      for (std::size_t h = 0; h < sj.size(); ++h) {
+        double& m = tm[h] == three_id ? min_in : min_out;
+        m = std::min(m, sj[h]);
+      }
+      CHECK(min_in >= 0.0);
+      CHECK(min_out >= 1 / std::sqrt(3.0) - 1e-12);
+      min_all = std::min({min_all, min_in, min_out});
+      min_outside = std::min(min_outside, min_out);
     } else {
-      for (const ClosureStep& st : r.iterations[1].closure.steps) UNSCOPED_INFO(st.rule << ": " << st.detail);
+      ++grown;
+      std::string why;
+      for (const ClosureStep& st : it.closure.steps)
+        if (st.rule == "concave" && st.detail.find("not kept concave") != std::string::npos) why = st.detail;
+      CHECK_FALSE(why.empty());
+      const std::size_t p = why.find("not kept concave (");
+      if (p != std::string::npos) {
+        std::string key = why.substr(p + 18);  // the reason, its numbers left out
+        key.erase(std::remove_if(key.begin(), key.end(), [](char ch) { return std::isdigit(static_cast<unsigned char>(ch)) || ch == ','; }),
+                  key.end());
+        key.resize(std::min<std::size_t>(key.size(), 56));
+        ++reasons[key];
+      }
     }
   }
-  CHECK(kept > trials / 2);
-  WARN("three-concave notches kept: " << kept << " of " << trials);
+  CHECK(kept * 2 > trials);
+  CHECK(kept_of[0] * 3 > of[0] * 2);
+  CHECK(grown > 0);
+  std::string tally;
+  for (const auto& [why, n] : reasons) tally += "\n  " + std::to_string(n) + " x " + why + "...";
+  WARN("three-concave unions kept: " << kept << " of " << trials << " (" << templates3 << " three-concave templates; kept/cases by kind: octant "
+                                     << kept_of[0] << "/" << of[0] << ", groove " << kept_of[1] << "/" << of[1] << ", pocket " << kept_of[2]
+                                     << "/" << of[2] << ", two octants " << kept_of[3] << "/" << of[3] << ", with an attached box "
+                                     << kept_of[4] << "/" << of[4] << "), grown " << grown << "; min scaled Jacobian kept " << min_all
+                                     << ", outside the three-concave templates " << min_outside << tally);
 }
 
 TEST_CASE("concave: a three-concave notch under the DEM's terrain", "[refine][concave][three-concave][dem]") {
