@@ -436,7 +436,7 @@ Shell shell_hexes(const LatticeMesh& lm, Marker& mk, std::size_t first_touched, 
 /// consistency test is one lookup in a table made once.
 class EdgeSearch {
  public:
-  EdgeSearch(const LatticeMesh& lm, const Marker& mk, std::span<const std::uint32_t> free_hexes, const std::vector<char>& variable_hex)
+  EdgeSearch(const LatticeMesh& lm, std::span<const std::uint32_t> free_hexes, const std::vector<char>& variable_hex)
       : hexes_(free_hexes.begin(), free_hexes.end()) {
     slots_.reserve(hexes_.size());
     std::vector<std::vector<std::uint32_t>> refs;  // per slot: hex position * 16 + local edge
@@ -449,7 +449,7 @@ class EdgeSearch {
         const std::uint32_t i = it->second;
         if (fresh) {
           edge_.push_back(id);
-          planned_.push_back(mk.split(HexId(h), e) ? 1 : 0);
+          first_.emplace_back(h, e);
           in_variable_hex_.push_back(0);
           refs.emplace_back();
         }
@@ -476,6 +476,12 @@ class EdgeSearch {
     value_mask_.resize(hexes_.size());
   }
 
+  /// The planned values (as marked in mk) of the slots.
+  [[nodiscard]] std::vector<char> planned(const Marker& mk) const {
+    std::vector<char> out(edge_.size());
+    for (std::size_t i = 0; i < edge_.size(); ++i) out[i] = mk.split(HexId(first_[i].first), first_[i].second) ? 1 : 0;
+    return out;
+  }
   /// The slot of mesh edge `id`, if one of the hexes holds it.
   [[nodiscard]] std::optional<std::uint32_t> slot(std::uint32_t id) const {
     const auto it = index_.find(id);
@@ -485,12 +491,13 @@ class EdgeSearch {
   [[nodiscard]] std::uint32_t n_slots() const { return static_cast<std::uint32_t>(edge_.size()); }
   [[nodiscard]] std::uint32_t edge(std::uint32_t slot) const { return edge_[slot]; }
 
-  /// One search: `fixed` per slot (-1 free, 0 or 1 fixed to that value).
-  bool solve(const std::vector<signed char>& fixed, std::size_t budget) {
+  /// One search from the planned values `planned` (planned(mk)), with `fixed` per slot
+  /// (-1 free, 0 or 1 fixed to that value).
+  bool solve(const std::vector<char>& planned, const std::vector<signed char>& fixed, std::size_t budget) {
     vars_.clear();
     for (std::uint32_t i = 0; i < edge_.size(); ++i) {
       fixed_[i] = fixed[i] >= 0 ? 1 : 0;
-      value_[i] = fixed[i] >= 0 ? static_cast<char>(fixed[i]) : planned_[i];
+      value_[i] = fixed[i] >= 0 ? static_cast<char>(fixed[i]) : planned[i];
       known_[i] = fixed[i] >= 0 || !in_variable_hex_[i] ? 1 : 0;
     }
     for (std::uint32_t i : var_order_)
@@ -511,6 +518,10 @@ class EdgeSearch {
     std::size_t nodes = 0;
     return dfs(0, nodes, budget);
   }
+  /// The values of the last successful search, and setting them (a search repeated with
+  /// the same inputs has the same outcome).
+  [[nodiscard]] const std::vector<char>& values() const { return value_; }
+  void set_values(const std::vector<char>& v) { value_ = v; }
   /// (hex, local edge, split) for every edge the search decided.
   template <class F>
   void each(F&& f) const {
@@ -575,7 +586,8 @@ class EdgeSearch {
   std::vector<std::array<std::uint32_t, 12>> slots_;  // per hex: its edges' slots
   std::unordered_map<std::uint32_t, std::uint32_t> index_;  // mesh edge -> slot
   std::vector<std::uint32_t> edge_;                   // per slot: the mesh edge
-  std::vector<char> planned_, in_variable_hex_;       // per slot: as marked; held by a hex near the blocks
+  std::vector<std::pair<std::uint32_t, int>> first_;  // per slot: the first (hex, local edge) holding it
+  std::vector<char> in_variable_hex_;                 // per slot: held by a hex near the blocks
   std::vector<std::uint32_t> var_order_;              // slots held by hexes near the blocks, in search order
   std::vector<std::uint32_t> ref_start_, refs_;       // per slot: (hex position * 16 + local edge) of its hexes
   std::vector<char> value_, known_, fixed_;           // per slot, in one search
@@ -596,30 +608,57 @@ void record_problem(ConcavePlan& out, std::size_t zone_index, const std::string&
   out.hexes = std::numeric_limits<std::size_t>::max();
 }
 
-/// A concave zone with three-concave corners (a notch): plan_concave_zone for axis -1.
-ConcavePlan plan_notched_zone(const LatticeMesh& lm, const ConcaveRegion& region, std::size_t zone_index,
-                              const std::array<int, 3>& order, Marker& mk) {
-  const HexMesh& mesh = lm.mesh;
-  const GridDims D = lm.dims();
-  ConcavePlan out;
-  Zone& z = out.zone;
-  const ZoneCells zc = zone_cells(region, D, 8);
-  const CellBox& bounds = zc.bounds;
-  const CellSet& U = zc.U;
-  const std::size_t n_urz = zc.cells;
-  begin_zone(out, region, order, bounds);
-  auto fail = [&](const std::string& detail) {
-    record_problem(out, zone_index, detail);
-    return out;
-  };
-  // Three-concave corners: a node with 7 of its 8 cells in U; the tripod of the template
-  // (a 2 x 2 x 2 centre and an arm of two 2 x 2 x 2 pieces along each axis) goes into the
-  // free octant.
+/// What the plans of a notched zone share across the family orders (plan_refinement tries
+/// six): the corners and their tripods' cells, the search region and the search's
+/// structure, U's edges in it, per tripod orientation the blocks and their fixed edges, and
+/// every search run so far with its planned values and outcome (the same inputs give the
+/// same outcome, so it is not run again). Two problems do not depend on the order: one
+/// found before the sheets are marked (`before`) and one after (`after`), reported in the
+/// same sequence as when each plan found them itself.
+struct NotchShared {
   struct Corner {
     Cell node;
     std::array<int, 3> s;
   };
+  struct Orientation {
+    std::vector<BlockPlacement> placed;
+    std::unordered_map<std::uint32_t, bool> fixed;  // mesh edge -> split, the tripods' edges
+    std::vector<signed char> fixed_slot;            // per search slot: -1 free, else the value
+  };
+  struct Searched {
+    std::size_t perm;
+    std::vector<char> planned;
+    bool ok;
+    std::vector<char> values;
+  };
+  std::optional<ZoneCells> zc;
   std::vector<Corner> corners;
+  std::unordered_map<std::uint32_t, std::size_t> block_cell;
+  std::vector<std::vector<std::uint32_t>> corner_cells;
+  std::string before, after;
+  std::vector<std::uint32_t> free_hexes;
+  std::optional<EdgeSearch> search;
+  std::vector<char> u_edge;  // per slot: an edge of a cell of U
+  std::array<std::optional<Orientation>, 6> orientation;
+  std::vector<Searched> searched;
+};
+
+namespace {
+
+constexpr std::array<std::array<int, 3>, 6> kPermutations{{{0, 1, 2}, {0, 2, 1}, {1, 0, 2}, {1, 2, 0}, {2, 0, 1}, {2, 1, 0}}};
+
+/// The order-independent part of a notched zone's plan (NotchShared).
+void prepare_notch(const LatticeMesh& lm, const ConcaveRegion& region, NotchShared& ns) {
+  const HexMesh& mesh = lm.mesh;
+  const GridDims D = lm.dims();
+  ns.zc = zone_cells(region, D, 8);
+  const CellBox& bounds = ns.zc->bounds;
+  const CellSet& U = ns.zc->U;
+  auto& corners = ns.corners;
+  auto& block_cell = ns.block_cell;
+  // Three-concave corners: a node with 7 of its 8 cells in U; the tripod of the template
+  // (a 2 x 2 x 2 centre and an arm of two 2 x 2 x 2 pieces along each axis) goes into the
+  // free octant.
   for (int k = std::max(1, bounds.lo[2]); k <= std::min(D[2] - 1, bounds.hi[2] + 1); ++k)
     for (int j = std::max(1, bounds.lo[1]); j <= std::min(D[1] - 1, bounds.hi[1] + 1); ++j)
       for (int i = std::max(1, bounds.lo[0]); i <= std::min(D[0] - 1, bounds.hi[0] + 1); ++i) {
@@ -635,12 +674,14 @@ ConcavePlan plan_notched_zone(const LatticeMesh& lm, const ConcaveRegion& region
         const Cell node{i, j, k};
         corners.push_back({node, {missing[0] == i ? 1 : -1, missing[1] == j ? 1 : -1, missing[2] == k ? 1 : -1}});
       }
-  if (corners.empty()) return fail("the region has concave edges but no three-concave corner, and is no prism through the domain");
+  if (corners.empty()) {
+    ns.before = "the region has concave edges but no three-concave corner, and is no prism through the domain";
+    return;
+  }
   const templates::BlockTemplate& tmpl = placed_three_concave();
-  std::unordered_map<std::uint32_t, std::size_t> block_cell;
-  std::vector<std::vector<std::uint32_t>> corner_cells(corners.size());
+  ns.corner_cells.resize(corners.size());
   for (std::size_t ci = 0; ci < corners.size(); ++ci) {
-    const Corner& k = corners[ci];
+    const NotchShared::Corner& k = corners[ci];
     for (int tz = 0; tz < tmpl.block[2]; ++tz)
       for (int ty = 0; ty < tmpl.block[1]; ++ty)
         for (int tx = 0; tx < tmpl.block[0]; ++tx) {
@@ -650,12 +691,16 @@ ConcavePlan plan_notched_zone(const LatticeMesh& lm, const ConcaveRegion& region
           for (int a = 0; a < 3; ++a)
             c[a] = k.s[static_cast<std::size_t>(a)] > 0 ? k.node[a] + t[static_cast<std::size_t>(a)] : k.node[a] - 1 - t[static_cast<std::size_t>(a)];
           const HexId h = in_domain(c, D) ? lm.hex_at(c) : HexId();
-          if (!h.is_valid() || U.has(c))
-            return fail("the three-concave corner at node " + cell_str(k.node) +
-                        " needs its template's tripod of cells outside the region, of the finest lattice; cell " + cell_str(c) + " is not");
-          if (!block_cell.emplace(h.idx(), ci).second)
-            return fail("the three-concave templates of two corners overlap in cell " + cell_str(c));
-          corner_cells[ci].push_back(h.idx());
+          if (!h.is_valid() || U.has(c)) {
+            ns.before = "the three-concave corner at node " + cell_str(k.node) +
+                        " needs its template's tripod of cells outside the region, of the finest lattice; cell " + cell_str(c) + " is not";
+            return;
+          }
+          if (!block_cell.emplace(h.idx(), ci).second) {
+            ns.before = "the three-concave templates of two corners overlap in cell " + cell_str(c);
+            return;
+          }
+          ns.corner_cells[ci].push_back(h.idx());
         }
   }
   // Every concave edge (three of its four cells in U) must be one of the tripods'.
@@ -683,18 +728,17 @@ ConcavePlan plan_notched_zone(const LatticeMesh& lm, const ConcaveRegion& region
             q00[c] -= 1;
             q01[b] -= 1;
             q10[c] -= 1;
-            if (U.has(q00) == U.has(P) && U.has(q01) == U.has(q10) && U.has(q00) != U.has(q01))
-              return fail("two parts touch only along the edge at node " + cell_str(P));
+            if (U.has(q00) == U.has(P) && U.has(q01) == U.has(q10) && U.has(q00) != U.has(q01)) {
+              ns.before = "two parts touch only along the edge at node " + cell_str(P);
+              return;
+            }
           }
-          if (n == 3 && !block_cell.count(lm.hex_at(missing).idx()))
-            return fail("the concave edge at node " + cell_str(P) + " along " + kAxisName[a] +
-                        " is not one of a three-concave template's (nor does the region run through the domain along it)");
+          if (n == 3 && !block_cell.count(lm.hex_at(missing).idx())) {
+            ns.before = "the concave edge at node " + cell_str(P) + " along " + kAxisName[a] +
+                        " is not one of a three-concave template's (nor does the region run through the domain along it)";
+            return;
+          }
         }
-  z.concave_edges = 3 * corners.size();
-
-  const std::size_t first_touched = mk.n_touched();
-  std::array<int, 3> end_parity{0, 0, 0};
-  if (const std::string why = mark_sheets(lm, U, bounds, zone_index, order, mk, z, end_parity); !why.empty()) return fail(why);
 
   // The search region: lattice cells outside U and the blocks within three cells of one.
   CellBox near{};
@@ -705,14 +749,16 @@ ConcavePlan plan_notched_zone(const LatticeMesh& lm, const ConcaveRegion& region
     any = true;
   }
   const CellBox reach = near.grown(4).clipped(D);
-  std::vector<std::uint32_t> free_hexes;
   std::vector<char> variable_hex(mesh.n_hexes(), 0);
   for (int k = reach.lo[2]; k <= reach.hi[2]; ++k)
     for (int j = reach.lo[1]; j <= reach.hi[1]; ++j)
       for (int i = reach.lo[0]; i <= reach.hi[0]; ++i) {
         const Cell c{i, j, k};
         const HexId h = lm.hex_at(c);
-        if (!h.is_valid()) return fail("the cells around a three-concave template must be of the finest lattice; cell " + cell_str(c) + " is not");
+        if (!h.is_valid()) {
+          ns.after = "the cells around a three-concave template must be of the finest lattice; cell " + cell_str(c) + " is not";
+          return;
+        }
         if (U.has(c) || block_cell.count(h.idx())) continue;
         int dist = 99;
         for (const auto& [bh, ci] : block_cell) {
@@ -722,17 +768,13 @@ ConcavePlan plan_notched_zone(const LatticeMesh& lm, const ConcaveRegion& region
           dist = std::min(dist, d);
         }
         if (dist > 4) continue;
-        free_hexes.push_back(h.idx());
+        ns.free_hexes.push_back(h.idx());
         variable_hex[h.idx()] = dist <= 3 ? 1 : 0;
       }
-  // The tripod's axis permutation: the first (in kPermutations order) for which the search
-  // finds the edges around every tripod. What does not depend on it is found once: the
-  // search's structure (with the planned values) and U's edges, which are split.
-  static constexpr std::array<std::array<int, 3>, 6> kPermutations{{{0, 1, 2}, {0, 2, 1}, {1, 0, 2}, {1, 2, 0}, {2, 0, 1}, {2, 1, 0}}};
-  const auto& edges = tripod_edges();
-  EdgeSearch search(lm, mk, free_hexes, variable_hex);
-  std::vector<char> u_edge(search.n_slots(), 0);  // per slot: an edge of a cell of U
-  for (std::uint32_t h : free_hexes) {
+  ns.search.emplace(lm, ns.free_hexes, variable_hex);
+  const EdgeSearch& search = *ns.search;
+  ns.u_edge.assign(search.n_slots(), 0);
+  for (std::uint32_t h : ns.free_hexes) {
     const Cell& c = lm.cell[h];
     for (int e = 0; e < hex::kEdges; ++e) {
       // The four cells around the edge (the free hexes are cells of the finest lattice, so
@@ -750,48 +792,111 @@ ConcavePlan plan_notched_zone(const LatticeMesh& lm, const ConcaveRegion& region
           q[d] += dd;
           in_u = U.has(q) && lm.hex_at(q).is_valid();
         }
-      if (in_u) u_edge[*search.slot(mesh.edge(HexId(h), e).idx())] = 1;
+      if (in_u) ns.u_edge[*search.slot(mesh.edge(HexId(h), e).idx())] = 1;
     }
   }
-  bool solved = false;
-  std::vector<signed char> fixed_slot(search.n_slots());
-  for (const auto& perm : kPermutations) {
-    std::vector<BlockPlacement> placed;
-    std::unordered_map<std::uint32_t, bool> fixed;
-    for (std::size_t ci = 0; ci < corners.size(); ++ci) {
-      BlockPlacement bp;
-      bp.tmpl = &tmpl;
-      bp.library_index = block_index(tmpl);
-      bp.hexes = corner_cells[ci];
-      for (std::size_t t = 0; t < 3; ++t) {
-        const int la = perm[t];
-        bp.axis[t] = la;
-        bp.sign[t] = corners[ci].s[static_cast<std::size_t>(la)];
-        bp.origin[la] = corners[ci].node[la];
-      }
-      for (const OuterEdge& oe : edges) {
-        const auto [hh, local] = placed_edge(lm, bp, oe, bp.hexes);
-        if (!hh.is_valid()) throw Error("plan_notched_zone: a tripod edge outside its cells");
-        fixed[mesh.edge(hh, local).idx()] = oe.split;
-      }
-      placed.push_back(std::move(bp));
+}
+
+/// The blocks of orientation `pi` (kPermutations) and their fixed edges, with U's edges
+/// split (unless a tripod's).
+const NotchShared::Orientation& orientation(const LatticeMesh& lm, NotchShared& ns, std::size_t pi) {
+  if (ns.orientation[pi]) return *ns.orientation[pi];
+  const HexMesh& mesh = lm.mesh;
+  const templates::BlockTemplate& tmpl = placed_three_concave();
+  const auto& edges = tripod_edges();
+  const auto& perm = kPermutations[pi];
+  const EdgeSearch& search = *ns.search;
+  NotchShared::Orientation o;
+  for (std::size_t ci = 0; ci < ns.corners.size(); ++ci) {
+    BlockPlacement bp;
+    bp.tmpl = &tmpl;
+    bp.library_index = block_index(tmpl);
+    bp.hexes = ns.corner_cells[ci];
+    for (std::size_t t = 0; t < 3; ++t) {
+      const int la = perm[t];
+      bp.axis[t] = la;
+      bp.sign[t] = ns.corners[ci].s[static_cast<std::size_t>(la)];
+      bp.origin[la] = ns.corners[ci].node[la];
     }
-    // U's edges are split (unless a tripod's).
-    std::fill(fixed_slot.begin(), fixed_slot.end(), static_cast<signed char>(-1));
-    for (const auto& [id, split] : fixed)
-      if (const auto i = search.slot(id)) fixed_slot[*i] = split ? 1 : 0;
-    for (std::uint32_t i = 0; i < search.n_slots(); ++i)
-      if (u_edge[i] && fixed_slot[i] < 0) fixed_slot[i] = 1;
-    if (!search.solve(fixed_slot, 20000)) continue;
+    for (const OuterEdge& oe : edges) {
+      const auto [hh, local] = placed_edge(lm, bp, oe, bp.hexes);
+      if (!hh.is_valid()) throw Error("plan_notched_zone: a tripod edge outside its cells");
+      o.fixed[mesh.edge(hh, local).idx()] = oe.split;
+    }
+    o.placed.push_back(std::move(bp));
+  }
+  o.fixed_slot.assign(search.n_slots(), -1);
+  for (const auto& [id, split] : o.fixed)
+    if (const auto i = search.slot(id)) o.fixed_slot[*i] = split ? 1 : 0;
+  for (std::uint32_t i = 0; i < search.n_slots(); ++i)
+    if (ns.u_edge[i] && o.fixed_slot[i] < 0) o.fixed_slot[i] = 1;
+  ns.orientation[pi] = std::move(o);
+  return *ns.orientation[pi];
+}
+
+}  // namespace
+
+NotchCache::NotchCache() = default;
+NotchCache::~NotchCache() = default;
+
+/// A concave zone with three-concave corners (a notch): plan_concave_zone for axis -1.
+ConcavePlan plan_notched_zone(const LatticeMesh& lm, const ConcaveRegion& region, std::size_t zone_index,
+                              const std::array<int, 3>& order, Marker& mk, NotchCache* cache) {
+  const HexMesh& mesh = lm.mesh;
+  NotchCache local;
+  if (!cache) cache = &local;
+  if (!cache->shared) {
+    cache->shared = std::make_unique<NotchShared>();
+    prepare_notch(lm, region, *cache->shared);
+  }
+  NotchShared& ns = *cache->shared;
+  ConcavePlan out;
+  Zone& z = out.zone;
+  const CellBox& bounds = ns.zc->bounds;
+  const CellSet& U = ns.zc->U;
+  const std::size_t n_urz = ns.zc->cells;
+  const auto& block_cell = ns.block_cell;
+  const templates::BlockTemplate& tmpl = placed_three_concave();
+  begin_zone(out, region, order, bounds);
+  auto fail = [&](const std::string& detail) {
+    record_problem(out, zone_index, detail);
+    return out;
+  };
+  if (!ns.before.empty()) return fail(ns.before);
+  z.concave_edges = 3 * ns.corners.size();
+
+  const std::size_t first_touched = mk.n_touched();
+  std::array<int, 3> end_parity{0, 0, 0};
+  if (const std::string why = mark_sheets(lm, U, bounds, zone_index, order, mk, z, end_parity); !why.empty()) return fail(why);
+  if (!ns.after.empty()) return fail(ns.after);
+
+  // The tripod's axis permutation: the first (in kPermutations order) for which the search
+  // finds the edges around every tripod.
+  EdgeSearch& search = *ns.search;
+  const std::vector<char> planned = search.planned(mk);
+  bool solved = false;
+  for (std::size_t pi = 0; pi < kPermutations.size(); ++pi) {
+    const NotchShared::Orientation& o = orientation(lm, ns, pi);
+    const auto seen = std::find_if(ns.searched.begin(), ns.searched.end(),
+                                   [&](const NotchShared::Searched& q) { return q.perm == pi && q.planned == planned; });
+    bool ok = false;
+    if (seen != ns.searched.end()) {
+      ok = seen->ok;
+      if (ok) search.set_values(seen->values);
+    } else {
+      ok = search.solve(planned, o.fixed_slot, 20000);
+      ns.searched.push_back({pi, planned, ok, ok ? search.values() : std::vector<char>{}});
+    }
+    if (!ok) continue;
     const std::uint32_t tok = Marker::token(zone_index, order[0]);
     search.each([&](HexId h, int e, bool split) {
       if (mk.split(h, e) != split) out.forced_edges.push_back(mesh.edge(h, e).idx());
       mk.force(h, e, split, tok);
     });
-    for (const auto& [id, split] : fixed) out.forced_edges.push_back(id);
+    for (const auto& [id, split] : o.fixed) out.forced_edges.push_back(id);
     for (std::uint32_t i = 0; i < search.n_slots(); ++i)
-      if (u_edge[i] && !fixed.count(search.edge(i))) out.forced_edges.push_back(search.edge(i));
-    out.blocks = std::move(placed);
+      if (ns.u_edge[i] && !o.fixed.count(search.edge(i))) out.forced_edges.push_back(search.edge(i));
+    out.blocks = o.placed;
     solved = true;
     break;
   }
@@ -814,8 +919,8 @@ ConcavePlan plan_notched_zone(const LatticeMesh& lm, const ConcaveRegion& region
 }
 
 ConcavePlan plan_concave_zone(const LatticeMesh& lm, const ConcaveRegion& region, std::size_t zone_index,
-                              const std::array<int, 3>& order, Marker& mk, std::uint32_t first_edge) {
-  if (region.axis < 0) return plan_notched_zone(lm, region, zone_index, order, mk);
+                              const std::array<int, 3>& order, Marker& mk, std::uint32_t first_edge, NotchCache* cache) {
+  if (region.axis < 0) return plan_notched_zone(lm, region, zone_index, order, mk, cache);
   const GridDims D = lm.dims();
   ConcavePlan out;
   Zone& z = out.zone;

@@ -3,6 +3,7 @@
 #pragma once
 
 #include <array>
+#include <memory>
 #include <vector>
 
 #include "hexdual/refine/plan.hpp"
@@ -21,12 +22,28 @@ struct ConcavePlan {
   double min_quality = 1;                  ///< lowest template quality on the unit cube
 };
 
+struct NotchShared;
+/// What the plans of one notched zone (a union with three-concave corners) for several
+/// family orders share: the first plan_concave_zone call with it fills it, the next ones
+/// (the same region on the same mesh) reuse it: the tripods, the search region, and the
+/// searches already run with their inputs and outcomes. The results are those of plans
+/// made without it.
+struct NotchCache {
+  NotchCache();
+  ~NotchCache();
+  NotchCache(const NotchCache&) = delete;
+  NotchCache& operator=(const NotchCache&) = delete;
+  std::unique_ptr<NotchShared> shared;
+};
+
 /// Marks the sheets of concave zone `zone_index` (plan.hpp's box rule on cell sets) with
 /// the family order `order` (order[0] must be region.axis) in `mk`, and places the
 /// two-concave template along its concave edges. `first_edge` numbers its concave edges
-/// (BlockPlacement::edge).
+/// (BlockPlacement::edge). `cache` (optional) carries a notched zone's order-independent
+/// work from one call to the next for the same region and mesh.
 [[nodiscard]] ConcavePlan plan_concave_zone(const LatticeMesh& lm, const ConcaveRegion& region, std::size_t zone_index,
-                                            const std::array<int, 3>& order, Marker& mk, std::uint32_t first_edge);
+                                            const std::array<int, 3>& order, Marker& mk, std::uint32_t first_edge,
+                                            NotchCache* cache = nullptr);
 
 /// The two-concave template as placed: the library's, fitted to the half lattice on its
 /// faces across the edge (block.hpp: fit_to_half_lattice), made once.

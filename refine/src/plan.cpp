@@ -428,13 +428,14 @@ RefinementPlan plan_refinement(const LatticeMesh& lm, std::span<const CellBox> z
     if (options.order) orders = {*options.order};
     std::array<int, 3> best = orders.front();
     std::vector<Zone::Tried> tried_here;
+    impl::NotchCache notch;  // a notch's order-independent work, done once for all orders
     if (orders.size() > 1) {
       Marker trial(lm, nullptr);
       std::size_t best_hexes = std::numeric_limits<std::size_t>::max();
       double best_q = -1;
       for (const auto& o : orders) {
         const std::size_t mark0 = trial.n_touched();
-        const impl::ConcavePlan r = impl::plan_concave_zone(lm, reg, zi, o, trial, next_edge);
+        const impl::ConcavePlan r = impl::plan_concave_zone(lm, reg, zi, o, trial, next_edge, &notch);
         trial.unmark(mark0);
         tried_here.push_back({o, r.hexes, r.min_quality});
         if (r.hexes < best_hexes || (r.hexes == best_hexes && r.min_quality > best_q + 1e-12)) {
@@ -444,7 +445,7 @@ RefinementPlan plan_refinement(const LatticeMesh& lm, std::span<const CellBox> z
         }
       }
     }
-    impl::ConcavePlan r = impl::plan_concave_zone(lm, reg, zi, best, mk, next_edge);
+    impl::ConcavePlan r = impl::plan_concave_zone(lm, reg, zi, best, mk, next_edge, &notch);
     next_edge += static_cast<std::uint32_t>(r.zone.concave_edges);
     r.zone.tried = std::move(tried_here);
     for (PlanProblem& pr : r.problems) plan.conflicts.push_back(std::move(pr));
