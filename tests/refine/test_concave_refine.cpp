@@ -2,7 +2,9 @@
 // one axis (an L, T, cross or staircase in cross-section) is refined as it is, with the
 // thesis's two-concave template (Appendix B, C) along each concave edge, instead of
 // growing to its bounding box. Counts derived by hand; closure's pairing and refusals;
-// a property test over a thousand random concave prisms; a DEM grid.
+// a property test over a thousand random concave prisms; a DEM grid. Notches (unions with
+// three-concave corners) with the three-concave template: Table E-1, a property test
+// over a thousand random unions with three-concave corners, a DEM grid.
 #include "refine_fixtures.hpp"
 
 #include <cctype>
