@@ -45,6 +45,7 @@
 #include "concave.hpp"
 
 #include <algorithm>
+#include <bit>
 #include <cmath>
 #include <limits>
 #include <map>
@@ -431,9 +432,9 @@ Shell shell_hexes(const LatticeMesh& lm, Marker& mk, std::size_t first_touched, 
 ///
 /// The structure (the hexes' edge slots, which slots are variables, in what order, and
 /// the planned values) is built once per zone and order; solve is then called once per
-/// tripod orientation with that orientation's fixed edges. Each hex keeps the masks of its
-/// known edges and of their values, updated as the search sets and clears a slot, so a
-/// consistency test is one lookup in a table made once.
+/// tripod orientation with that orientation's fixed edges. Each hex keeps its state (per
+/// edge: unknown, known not split, known split, as one base-3 number), updated as the
+/// search sets and clears a slot, so a consistency test is one lookup in a table made once.
 class EdgeSearch {
  public:
   EdgeSearch(const LatticeMesh& lm, std::span<const std::uint32_t> free_hexes, const std::vector<char>& variable_hex)
@@ -472,8 +473,7 @@ class EdgeSearch {
     value_.resize(edge_.size());
     known_.resize(edge_.size());
     fixed_.resize(edge_.size());
-    known_mask_.resize(hexes_.size());
-    value_mask_.resize(hexes_.size());
+    state_.resize(hexes_.size());
   }
 
   /// The planned values (as marked in mk) of the slots.
@@ -503,16 +503,12 @@ class EdgeSearch {
     for (std::uint32_t i : var_order_)
       if (!fixed_[i]) vars_.push_back(i);
     for (std::size_t k = 0; k < hexes_.size(); ++k) {
-      unsigned known = 0, value = 0;
+      std::uint32_t state = 0;
       for (int e = 0; e < hex::kEdges; ++e) {
         const std::uint32_t i = slots_[k][static_cast<std::size_t>(e)];
-        if (known_[i]) {
-          known |= 1u << e;
-          if (value_[i]) value |= 1u << e;
-        }
+        if (known_[i]) state += (value_[i] ? 2u : 1u) * kPow3[static_cast<std::size_t>(e)];
       }
-      known_mask_[k] = static_cast<std::uint16_t>(known);
-      value_mask_[k] = static_cast<std::uint16_t>(value);
+      state_[k] = state;
       if (!consistent(static_cast<std::uint32_t>(k))) return false;
     }
     std::size_t nodes = 0;
@@ -530,15 +526,24 @@ class EdgeSearch {
   }
 
  private:
-  /// Bit (known * 4096 + value): some mask a one-hex template fills (or 0) has `value` on
-  /// the edges in `known`. 2 MiB, made once.
+  /// A hex's state in one search: per edge e, 3^e times 0 (unknown), 1 (known, not
+  /// split) or 2 (known, split).
+  static constexpr std::array<std::uint32_t, 12> kPow3{1, 3, 9, 27, 81, 243, 729, 2187, 6561, 19683, 59049, 177147};
+  /// Bit `state`: some mask a one-hex template fills (or 0) has the known edges' values.
+  /// 3^12 bits (65 KiB, so the search's lookups stay in cache), made once.
   static const std::vector<std::uint64_t>& consistent_table() {
     static const std::vector<std::uint64_t> bits = [] {
-      std::vector<std::uint64_t> t(4096u * 4096u / 64u, 0);
+      constexpr std::uint32_t n = 531441;  // 3^12
+      std::vector<std::uint64_t> t((n + 63) / 64, 0);
+      std::array<std::uint32_t, 4096> sum{};  // per edge set: the sum of 3^e over it
+      for (unsigned x = 1; x < 4096; ++x) {
+        const int e = std::countr_zero(x);
+        sum[x] = sum[x & (x - 1)] + kPow3[static_cast<std::size_t>(e)];
+      }
       for (unsigned m = 0; m < 4096; ++m) {
         if (m != 0 && !refinement_table().find(static_cast<EdgeMask>(m))) continue;
         for (unsigned known = 0; known < 4096; ++known) {
-          const unsigned i = known * 4096u + (m & known);
+          const std::uint32_t i = sum[known] + sum[known & m];
           t[i / 64] |= std::uint64_t{1} << (i % 64);
         }
       }
@@ -547,9 +552,8 @@ class EdgeSearch {
     return bits;
   }
   [[nodiscard]] bool consistent(std::uint32_t k) const {
-    const unsigned known = known_mask_[k];
-    const unsigned bit = known * 4096u + (value_mask_[k] & known);
-    return (table_[bit / 64] >> (bit % 64) & 1u) != 0;
+    const std::uint32_t i = state_[k];
+    return (table_[i / 64] >> (i % 64) & 1u) != 0;
   }
   bool dfs(std::size_t k, std::size_t& nodes, std::size_t budget) {
     if (k == vars_.size()) return true;
@@ -563,19 +567,12 @@ class EdgeSearch {
       value_[i] = v;
       known_[i] = 1;
       bool ok = true;
-      for (const std::uint32_t* r = r0; r != r1; ++r) {
-        const std::uint32_t h = *r >> 4;
-        const auto bit = static_cast<std::uint16_t>(1u << (*r & 15u));
-        known_mask_[h] = static_cast<std::uint16_t>(known_mask_[h] | bit);
-        value_mask_[h] = static_cast<std::uint16_t>(v ? (value_mask_[h] | bit) : (value_mask_[h] & ~bit));
-      }
+      const std::uint32_t weight = v ? 2u : 1u;
+      for (const std::uint32_t* r = r0; r != r1; ++r) state_[*r >> 4] += weight * kPow3[*r & 15u];
       for (const std::uint32_t* r = r0; r != r1 && ok; ++r) ok = consistent(*r >> 4);
       if (ok && dfs(k + 1, nodes, budget)) return true;
       known_[i] = 0;
-      for (const std::uint32_t* r = r0; r != r1; ++r) {
-        const std::uint32_t h = *r >> 4;
-        known_mask_[h] = static_cast<std::uint16_t>(known_mask_[h] & ~(1u << (*r & 15u)));
-      }
+      for (const std::uint32_t* r = r0; r != r1; ++r) state_[*r >> 4] -= weight * kPow3[*r & 15u];
     }
     value_[i] = planned;
     return false;
@@ -591,7 +588,7 @@ class EdgeSearch {
   std::vector<std::uint32_t> var_order_;              // slots held by hexes near the blocks, in search order
   std::vector<std::uint32_t> ref_start_, refs_;       // per slot: (hex position * 16 + local edge) of its hexes
   std::vector<char> value_, known_, fixed_;           // per slot, in one search
-  std::vector<std::uint16_t> known_mask_, value_mask_;  // per hex, in one search
+  std::vector<std::uint32_t> state_;                  // per hex, in one search (kPow3)
   std::vector<std::uint32_t> vars_;
 };
 
