@@ -448,10 +448,12 @@ TEST_CASE("property: a thousand random unions with three-concave corners refine 
   // the templates the hexes their planes force flat, min 0 (measured 0, never below).
   // Measured with this seed: 593 of 1,000 kept (583 of the 768 single octant notches,
   // 10 of the 60 with two, none of the grooves, pockets or unions with an attached box),
-  // 407 grown; 30-45 s in Release on a loaded 2-core machine. Sanitizer builds run a
-  // fifth of the cases (kScale, the first 200 of the same sequence).
+  // 407 grown. Release: about 20 s of CPU (30 s on a loaded 2-core machine). Sanitizer
+  // builds (HEXDUAL_TEST_SANITIZED, kScale > 1) run the first 50 cases of the same
+  // sequence, not a fifth as the other property tests: under ASan + UBSan each case costs
+  // about 0.75 s of CPU (200 cases took almost 4 minutes, too much for CI's budget).
   std::mt19937 rng(20261221);
-  const int trials = 1000 / kScale;
+  const int trials = kScale == 1 ? 1000 : 50;
   int kept = 0, grown = 0, kept_of[5] = {0, 0, 0, 0, 0}, of[5] = {0, 0, 0, 0, 0};
   std::size_t templates3 = 0;
   double min_all = 1, min_outside = 1;
