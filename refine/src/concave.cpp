@@ -45,6 +45,7 @@
 #include "concave.hpp"
 
 #include <algorithm>
+#include <bit>
 #include <cmath>
 #include <limits>
 #include <map>
@@ -426,44 +427,97 @@ Shell shell_hexes(const LatticeMesh& lm, Marker& mk, std::size_t first_touched, 
 /// blocks within three cells of a block must get a mask a one-hex template fills (or 0),
 /// with the blocks' outer edges as the template splits them and U's edges split; the
 /// edges within three cells start as planned and are flipped only where needed
-/// (depth-first, the planned value tried first). Returns false when no assignment is found
-/// within the node budget; on success the values are in `value`.
+/// (depth-first, the planned value tried first). solve returns false when no assignment
+/// is found within the node budget; on success each() gives the values.
+///
+/// The structure (the hexes' edge slots, which slots are variables, in what order, and
+/// the planned values) is built once per zone and order; solve is then called once per
+/// tripod orientation with that orientation's fixed edges. Each hex keeps its state (per
+/// edge: unknown, known not split, known split, as one base-3 number), updated as the
+/// search sets and clears a slot, so a consistency test is one lookup in a table made once.
 class EdgeSearch {
  public:
-  EdgeSearch(const LatticeMesh& lm, const Marker& mk, std::span<const std::uint32_t> free_hexes,
-             const std::unordered_map<std::uint32_t, bool>& fixed, const std::vector<char>& variable_hex) {
-    std::unordered_map<std::uint32_t, std::uint32_t> index;  // mesh edge -> slot
-    for (std::uint32_t h : free_hexes) {
+  EdgeSearch(const LatticeMesh& lm, std::span<const std::uint32_t> free_hexes, const std::vector<char>& variable_hex)
+      : hexes_(free_hexes.begin(), free_hexes.end()) {
+    slots_.reserve(hexes_.size());
+    std::vector<std::vector<std::uint32_t>> refs;  // per slot: hex position * 16 + local edge
+    for (std::size_t k = 0; k < hexes_.size(); ++k) {
+      const std::uint32_t h = hexes_[k];
       std::array<std::uint32_t, 12> slots{};
       for (int e = 0; e < hex::kEdges; ++e) {
         const std::uint32_t id = lm.mesh.edge(HexId(h), e).idx();
-        auto [it, fresh] = index.try_emplace(id, static_cast<std::uint32_t>(value_.size()));
+        auto [it, fresh] = index_.try_emplace(id, static_cast<std::uint32_t>(edge_.size()));
         const std::uint32_t i = it->second;
         if (fresh) {
-          const auto f = fixed.find(id);
-          value_.push_back(f != fixed.end() ? f->second : mk.split(HexId(h), e));
-          known_.push_back(f != fixed.end() || !variable_hex[h] ? 1 : 0);
-          hexes_of_.emplace_back();
-          if (!known_.back()) vars_.push_back(i);
-        } else if (variable_hex[h] && !fixed.count(id) && known_[i]) {
-          // An edge of a hex near the blocks is a variable even if a farther hex listed it first.
-          known_[i] = 0;
-          vars_.push_back(i);
+          edge_.push_back(id);
+          first_.emplace_back(h, e);
+          in_variable_hex_.push_back(0);
+          refs.emplace_back();
         }
-        hexes_of_[i].push_back(static_cast<std::uint32_t>(hexes_.size()));
+        if (variable_hex[h] && !in_variable_hex_[i]) {
+          // The slots in the order the search decides them: as a hex near the blocks first
+          // lists them (a farther hex may have listed the slot before).
+          in_variable_hex_[i] = 1;
+          var_order_.push_back(i);
+        }
+        refs[i].push_back(static_cast<std::uint32_t>(k * 16 + static_cast<std::size_t>(e)));
         slots[static_cast<std::size_t>(e)] = i;
       }
-      hexes_.push_back(h);
       slots_.push_back(slots);
     }
+    ref_start_.assign(1, 0);
+    for (const auto& r : refs) {
+      refs_.insert(refs_.end(), r.begin(), r.end());
+      ref_start_.push_back(static_cast<std::uint32_t>(refs_.size()));
+    }
+    value_.resize(edge_.size());
+    known_.resize(edge_.size());
+    fixed_.resize(edge_.size());
+    state_.resize(hexes_.size());
   }
 
-  bool solve(std::size_t budget) {
-    for (std::uint32_t k = 0; k < hexes_.size(); ++k)
-      if (!consistent(k)) return false;
+  /// The planned values (as marked in mk) of the slots.
+  [[nodiscard]] std::vector<char> planned(const Marker& mk) const {
+    std::vector<char> out(edge_.size());
+    for (std::size_t i = 0; i < edge_.size(); ++i) out[i] = mk.split(HexId(first_[i].first), first_[i].second) ? 1 : 0;
+    return out;
+  }
+  /// The slot of mesh edge `id`, if one of the hexes holds it.
+  [[nodiscard]] std::optional<std::uint32_t> slot(std::uint32_t id) const {
+    const auto it = index_.find(id);
+    if (it == index_.end()) return std::nullopt;
+    return it->second;
+  }
+  [[nodiscard]] std::uint32_t n_slots() const { return static_cast<std::uint32_t>(edge_.size()); }
+  [[nodiscard]] std::uint32_t edge(std::uint32_t slot) const { return edge_[slot]; }
+
+  /// One search from the planned values `planned` (planned(mk)), with `fixed` per slot
+  /// (-1 free, 0 or 1 fixed to that value).
+  bool solve(const std::vector<char>& planned, const std::vector<signed char>& fixed, std::size_t budget) {
+    vars_.clear();
+    for (std::uint32_t i = 0; i < edge_.size(); ++i) {
+      fixed_[i] = fixed[i] >= 0 ? 1 : 0;
+      value_[i] = fixed[i] >= 0 ? static_cast<char>(fixed[i]) : planned[i];
+      known_[i] = fixed[i] >= 0 || !in_variable_hex_[i] ? 1 : 0;
+    }
+    for (std::uint32_t i : var_order_)
+      if (!fixed_[i]) vars_.push_back(i);
+    for (std::size_t k = 0; k < hexes_.size(); ++k) {
+      std::uint32_t state = 0;
+      for (int e = 0; e < hex::kEdges; ++e) {
+        const std::uint32_t i = slots_[k][static_cast<std::size_t>(e)];
+        if (known_[i]) state += (value_[i] ? 2u : 1u) * kPow3[static_cast<std::size_t>(e)];
+      }
+      state_[k] = state;
+      if (!consistent(static_cast<std::uint32_t>(k))) return false;
+    }
     std::size_t nodes = 0;
     return dfs(0, nodes, budget);
   }
+  /// The values of the last successful search, and setting them (a search repeated with
+  /// the same inputs has the same outcome).
+  [[nodiscard]] const std::vector<char>& values() const { return value_; }
+  void set_values(const std::vector<char>& v) { value_ = v; }
   /// (hex, local edge, split) for every edge the search decided.
   template <class F>
   void each(F&& f) const {
@@ -472,15 +526,24 @@ class EdgeSearch {
   }
 
  private:
-  /// Bit (known * 4096 + value): some mask a one-hex template fills (or 0) has `value` on
-  /// the edges in `known`. 2 MiB, made once.
+  /// A hex's state in one search: per edge e, 3^e times 0 (unknown), 1 (known, not
+  /// split) or 2 (known, split).
+  static constexpr std::array<std::uint32_t, 12> kPow3{1, 3, 9, 27, 81, 243, 729, 2187, 6561, 19683, 59049, 177147};
+  /// Bit `state`: some mask a one-hex template fills (or 0) has the known edges' values.
+  /// 3^12 bits (65 KiB, so the search's lookups stay in cache), made once.
   static const std::vector<std::uint64_t>& consistent_table() {
     static const std::vector<std::uint64_t> bits = [] {
-      std::vector<std::uint64_t> t(4096u * 4096u / 64u, 0);
+      constexpr std::uint32_t n = 531441;  // 3^12
+      std::vector<std::uint64_t> t((n + 63) / 64, 0);
+      std::array<std::uint32_t, 4096> sum{};  // per edge set: the sum of 3^e over it
+      for (unsigned x = 1; x < 4096; ++x) {
+        const int e = std::countr_zero(x);
+        sum[x] = sum[x & (x - 1)] + kPow3[static_cast<std::size_t>(e)];
+      }
       for (unsigned m = 0; m < 4096; ++m) {
         if (m != 0 && !refinement_table().find(static_cast<EdgeMask>(m))) continue;
         for (unsigned known = 0; known < 4096; ++known) {
-          const unsigned i = known * 4096u + (m & known);
+          const std::uint32_t i = sum[known] + sum[known & m];
           t[i / 64] |= std::uint64_t{1} << (i % 64);
         }
       }
@@ -488,43 +551,45 @@ class EdgeSearch {
     }();
     return bits;
   }
-  bool consistent(std::uint32_t k) const {
-    unsigned known = 0, value = 0;
-    for (int e = 0; e < hex::kEdges; ++e) {
-      const std::uint32_t i = slots_[k][static_cast<std::size_t>(e)];
-      if (known_[i]) {
-        known |= 1u << e;
-        if (value_[i]) value |= 1u << e;
-      }
-    }
-    const unsigned bit = known * 4096u + value;
-    return (consistent_table()[bit / 64] >> (bit % 64) & 1u) != 0;
+  [[nodiscard]] bool consistent(std::uint32_t k) const {
+    const std::uint32_t i = state_[k];
+    return (table_[i / 64] >> (i % 64) & 1u) != 0;
   }
   bool dfs(std::size_t k, std::size_t& nodes, std::size_t budget) {
     if (k == vars_.size()) return true;
     if (++nodes > budget) return false;
     const std::uint32_t i = vars_[k];
     const char planned = value_[i];
+    const std::uint32_t* r0 = refs_.data() + ref_start_[i];
+    const std::uint32_t* r1 = refs_.data() + ref_start_[i + 1];
     for (int t = 0; t < 2; ++t) {
-      value_[i] = t == 0 ? planned : static_cast<char>(1 - planned);
+      const char v = t == 0 ? planned : static_cast<char>(1 - planned);
+      value_[i] = v;
       known_[i] = 1;
       bool ok = true;
-      for (std::uint32_t h : hexes_of_[i])
-        if (!consistent(h)) {
-          ok = false;
-          break;
-        }
+      const std::uint32_t weight = v ? 2u : 1u;
+      for (const std::uint32_t* r = r0; r != r1; ++r) state_[*r >> 4] += weight * kPow3[*r & 15u];
+      for (const std::uint32_t* r = r0; r != r1 && ok; ++r) ok = consistent(*r >> 4);
       if (ok && dfs(k + 1, nodes, budget)) return true;
       known_[i] = 0;
+      for (const std::uint32_t* r = r0; r != r1; ++r) state_[*r >> 4] -= weight * kPow3[*r & 15u];
     }
     value_[i] = planned;
     return false;
   }
 
-  std::vector<char> value_, known_;                  // per edge slot
-  std::vector<std::vector<std::uint32_t>> hexes_of_;  // per edge slot: positions in hexes_
-  std::vector<std::uint32_t> vars_, hexes_;
+  const std::vector<std::uint64_t>& table_ = consistent_table();
+  std::vector<std::uint32_t> hexes_;
   std::vector<std::array<std::uint32_t, 12>> slots_;  // per hex: its edges' slots
+  std::unordered_map<std::uint32_t, std::uint32_t> index_;  // mesh edge -> slot
+  std::vector<std::uint32_t> edge_;                   // per slot: the mesh edge
+  std::vector<std::pair<std::uint32_t, int>> first_;  // per slot: the first (hex, local edge) holding it
+  std::vector<char> in_variable_hex_;                 // per slot: held by a hex near the blocks
+  std::vector<std::uint32_t> var_order_;              // slots held by hexes near the blocks, in search order
+  std::vector<std::uint32_t> ref_start_, refs_;       // per slot: (hex position * 16 + local edge) of its hexes
+  std::vector<char> value_, known_, fixed_;           // per slot, in one search
+  std::vector<std::uint32_t> state_;                  // per hex, in one search (kPow3)
+  std::vector<std::uint32_t> vars_;
 };
 
 /// The start of a concave zone's plan: its zone named after the region, and how a
@@ -540,30 +605,57 @@ void record_problem(ConcavePlan& out, std::size_t zone_index, const std::string&
   out.hexes = std::numeric_limits<std::size_t>::max();
 }
 
-/// A concave zone with three-concave corners (a notch): plan_concave_zone for axis -1.
-ConcavePlan plan_notched_zone(const LatticeMesh& lm, const ConcaveRegion& region, std::size_t zone_index,
-                              const std::array<int, 3>& order, Marker& mk) {
-  const HexMesh& mesh = lm.mesh;
-  const GridDims D = lm.dims();
-  ConcavePlan out;
-  Zone& z = out.zone;
-  const ZoneCells zc = zone_cells(region, D, 8);
-  const CellBox& bounds = zc.bounds;
-  const CellSet& U = zc.U;
-  const std::size_t n_urz = zc.cells;
-  begin_zone(out, region, order, bounds);
-  auto fail = [&](const std::string& detail) {
-    record_problem(out, zone_index, detail);
-    return out;
-  };
-  // Three-concave corners: a node with 7 of its 8 cells in U; the tripod of the template
-  // (a 2 x 2 x 2 centre and an arm of two 2 x 2 x 2 pieces along each axis) goes into the
-  // free octant.
+/// What the plans of a notched zone share across the family orders (plan_refinement tries
+/// six): the corners and their tripods' cells, the search region and the search's
+/// structure, U's edges in it, per tripod orientation the blocks and their fixed edges, and
+/// every search run so far with its planned values and outcome (the same inputs give the
+/// same outcome, so it is not run again). Two problems do not depend on the order: one
+/// found before the sheets are marked (`before`) and one after (`after`), reported in the
+/// same sequence as when each plan found them itself.
+struct NotchShared {
   struct Corner {
     Cell node;
     std::array<int, 3> s;
   };
+  struct Orientation {
+    std::vector<BlockPlacement> placed;
+    std::unordered_map<std::uint32_t, bool> fixed;  // mesh edge -> split, the tripods' edges
+    std::vector<signed char> fixed_slot;            // per search slot: -1 free, else the value
+  };
+  struct Searched {
+    std::size_t perm;
+    std::vector<char> planned;
+    bool ok;
+    std::vector<char> values;
+  };
+  std::optional<ZoneCells> zc;
   std::vector<Corner> corners;
+  std::unordered_map<std::uint32_t, std::size_t> block_cell;
+  std::vector<std::vector<std::uint32_t>> corner_cells;
+  std::string before, after;
+  std::vector<std::uint32_t> free_hexes;
+  std::optional<EdgeSearch> search;
+  std::vector<char> u_edge;  // per slot: an edge of a cell of U
+  std::array<std::optional<Orientation>, 6> orientation;
+  std::vector<Searched> searched;
+};
+
+namespace {
+
+constexpr std::array<std::array<int, 3>, 6> kPermutations{{{0, 1, 2}, {0, 2, 1}, {1, 0, 2}, {1, 2, 0}, {2, 0, 1}, {2, 1, 0}}};
+
+/// The order-independent part of a notched zone's plan (NotchShared).
+void prepare_notch(const LatticeMesh& lm, const ConcaveRegion& region, NotchShared& ns) {
+  const HexMesh& mesh = lm.mesh;
+  const GridDims D = lm.dims();
+  ns.zc = zone_cells(region, D, 8);
+  const CellBox& bounds = ns.zc->bounds;
+  const CellSet& U = ns.zc->U;
+  auto& corners = ns.corners;
+  auto& block_cell = ns.block_cell;
+  // Three-concave corners: a node with 7 of its 8 cells in U; the tripod of the template
+  // (a 2 x 2 x 2 centre and an arm of two 2 x 2 x 2 pieces along each axis) goes into the
+  // free octant.
   for (int k = std::max(1, bounds.lo[2]); k <= std::min(D[2] - 1, bounds.hi[2] + 1); ++k)
     for (int j = std::max(1, bounds.lo[1]); j <= std::min(D[1] - 1, bounds.hi[1] + 1); ++j)
       for (int i = std::max(1, bounds.lo[0]); i <= std::min(D[0] - 1, bounds.hi[0] + 1); ++i) {
@@ -579,12 +671,14 @@ ConcavePlan plan_notched_zone(const LatticeMesh& lm, const ConcaveRegion& region
         const Cell node{i, j, k};
         corners.push_back({node, {missing[0] == i ? 1 : -1, missing[1] == j ? 1 : -1, missing[2] == k ? 1 : -1}});
       }
-  if (corners.empty()) return fail("the region has concave edges but no three-concave corner, and is no prism through the domain");
+  if (corners.empty()) {
+    ns.before = "the region has concave edges but no three-concave corner, and is no prism through the domain";
+    return;
+  }
   const templates::BlockTemplate& tmpl = placed_three_concave();
-  std::unordered_map<std::uint32_t, std::size_t> block_cell;
-  std::vector<std::vector<std::uint32_t>> corner_cells(corners.size());
+  ns.corner_cells.resize(corners.size());
   for (std::size_t ci = 0; ci < corners.size(); ++ci) {
-    const Corner& k = corners[ci];
+    const NotchShared::Corner& k = corners[ci];
     for (int tz = 0; tz < tmpl.block[2]; ++tz)
       for (int ty = 0; ty < tmpl.block[1]; ++ty)
         for (int tx = 0; tx < tmpl.block[0]; ++tx) {
@@ -594,12 +688,16 @@ ConcavePlan plan_notched_zone(const LatticeMesh& lm, const ConcaveRegion& region
           for (int a = 0; a < 3; ++a)
             c[a] = k.s[static_cast<std::size_t>(a)] > 0 ? k.node[a] + t[static_cast<std::size_t>(a)] : k.node[a] - 1 - t[static_cast<std::size_t>(a)];
           const HexId h = in_domain(c, D) ? lm.hex_at(c) : HexId();
-          if (!h.is_valid() || U.has(c))
-            return fail("the three-concave corner at node " + cell_str(k.node) +
-                        " needs its template's tripod of cells outside the region, of the finest lattice; cell " + cell_str(c) + " is not");
-          if (!block_cell.emplace(h.idx(), ci).second)
-            return fail("the three-concave templates of two corners overlap in cell " + cell_str(c));
-          corner_cells[ci].push_back(h.idx());
+          if (!h.is_valid() || U.has(c)) {
+            ns.before = "the three-concave corner at node " + cell_str(k.node) +
+                        " needs its template's tripod of cells outside the region, of the finest lattice; cell " + cell_str(c) + " is not";
+            return;
+          }
+          if (!block_cell.emplace(h.idx(), ci).second) {
+            ns.before = "the three-concave templates of two corners overlap in cell " + cell_str(c);
+            return;
+          }
+          ns.corner_cells[ci].push_back(h.idx());
         }
   }
   // Every concave edge (three of its four cells in U) must be one of the tripods'.
@@ -627,18 +725,17 @@ ConcavePlan plan_notched_zone(const LatticeMesh& lm, const ConcaveRegion& region
             q00[c] -= 1;
             q01[b] -= 1;
             q10[c] -= 1;
-            if (U.has(q00) == U.has(P) && U.has(q01) == U.has(q10) && U.has(q00) != U.has(q01))
-              return fail("two parts touch only along the edge at node " + cell_str(P));
+            if (U.has(q00) == U.has(P) && U.has(q01) == U.has(q10) && U.has(q00) != U.has(q01)) {
+              ns.before = "two parts touch only along the edge at node " + cell_str(P);
+              return;
+            }
           }
-          if (n == 3 && !block_cell.count(lm.hex_at(missing).idx()))
-            return fail("the concave edge at node " + cell_str(P) + " along " + kAxisName[a] +
-                        " is not one of a three-concave template's (nor does the region run through the domain along it)");
+          if (n == 3 && !block_cell.count(lm.hex_at(missing).idx())) {
+            ns.before = "the concave edge at node " + cell_str(P) + " along " + kAxisName[a] +
+                        " is not one of a three-concave template's (nor does the region run through the domain along it)";
+            return;
+          }
         }
-  z.concave_edges = 3 * corners.size();
-
-  const std::size_t first_touched = mk.n_touched();
-  std::array<int, 3> end_parity{0, 0, 0};
-  if (const std::string why = mark_sheets(lm, U, bounds, zone_index, order, mk, z, end_parity); !why.empty()) return fail(why);
 
   // The search region: lattice cells outside U and the blocks within three cells of one.
   CellBox near{};
@@ -649,14 +746,16 @@ ConcavePlan plan_notched_zone(const LatticeMesh& lm, const ConcaveRegion& region
     any = true;
   }
   const CellBox reach = near.grown(4).clipped(D);
-  std::vector<std::uint32_t> free_hexes;
   std::vector<char> variable_hex(mesh.n_hexes(), 0);
   for (int k = reach.lo[2]; k <= reach.hi[2]; ++k)
     for (int j = reach.lo[1]; j <= reach.hi[1]; ++j)
       for (int i = reach.lo[0]; i <= reach.hi[0]; ++i) {
         const Cell c{i, j, k};
         const HexId h = lm.hex_at(c);
-        if (!h.is_valid()) return fail("the cells around a three-concave template must be of the finest lattice; cell " + cell_str(c) + " is not");
+        if (!h.is_valid()) {
+          ns.after = "the cells around a three-concave template must be of the finest lattice; cell " + cell_str(c) + " is not";
+          return;
+        }
         if (U.has(c) || block_cell.count(h.idx())) continue;
         int dist = 99;
         for (const auto& [bh, ci] : block_cell) {
@@ -666,57 +765,135 @@ ConcavePlan plan_notched_zone(const LatticeMesh& lm, const ConcaveRegion& region
           dist = std::min(dist, d);
         }
         if (dist > 4) continue;
-        free_hexes.push_back(h.idx());
+        ns.free_hexes.push_back(h.idx());
         variable_hex[h.idx()] = dist <= 3 ? 1 : 0;
       }
+  ns.search.emplace(lm, ns.free_hexes, variable_hex);
+  const EdgeSearch& search = *ns.search;
+  ns.u_edge.assign(search.n_slots(), 0);
+  for (std::uint32_t h : ns.free_hexes) {
+    const Cell& c = lm.cell[h];
+    for (int e = 0; e < hex::kEdges; ++e) {
+      // The four cells around the edge (the free hexes are cells of the finest lattice, so
+      // a cell of U beside the edge holds it).
+      const int a = hex::edge_axis(e);
+      const int b = (a + 1) % 3, d = (a + 2) % 3;
+      Cell p = c;
+      p[b] += hex::kCornerCoords[static_cast<std::size_t>(hex::kEdgeCorners[e][0])][static_cast<std::size_t>(b)];
+      p[d] += hex::kCornerCoords[static_cast<std::size_t>(hex::kEdgeCorners[e][0])][static_cast<std::size_t>(d)];
+      bool in_u = false;
+      for (int db = -1; db <= 0 && !in_u; ++db)
+        for (int dd = -1; dd <= 0 && !in_u; ++dd) {
+          Cell q = p;
+          q[b] += db;
+          q[d] += dd;
+          in_u = U.has(q) && lm.hex_at(q).is_valid();
+        }
+      if (in_u) ns.u_edge[*search.slot(mesh.edge(HexId(h), e).idx())] = 1;
+    }
+  }
+}
+
+/// The blocks of orientation `pi` (kPermutations) and their fixed edges, with U's edges
+/// split (unless a tripod's).
+const NotchShared::Orientation& orientation(const LatticeMesh& lm, NotchShared& ns, std::size_t pi) {
+  if (ns.orientation[pi]) return *ns.orientation[pi];
+  const HexMesh& mesh = lm.mesh;
+  const templates::BlockTemplate& tmpl = placed_three_concave();
+  const auto& edges = tripod_edges();
+  const auto& perm = kPermutations[pi];
+  const EdgeSearch& search = *ns.search;
+  NotchShared::Orientation o;
+  for (std::size_t ci = 0; ci < ns.corners.size(); ++ci) {
+    BlockPlacement bp;
+    bp.tmpl = &tmpl;
+    bp.library_index = block_index(tmpl);
+    bp.hexes = ns.corner_cells[ci];
+    for (std::size_t t = 0; t < 3; ++t) {
+      const int la = perm[t];
+      bp.axis[t] = la;
+      bp.sign[t] = ns.corners[ci].s[static_cast<std::size_t>(la)];
+      bp.origin[la] = ns.corners[ci].node[la];
+    }
+    for (const OuterEdge& oe : edges) {
+      const auto [hh, local] = placed_edge(lm, bp, oe, bp.hexes);
+      if (!hh.is_valid()) throw Error("plan_notched_zone: a tripod edge outside its cells");
+      o.fixed[mesh.edge(hh, local).idx()] = oe.split;
+    }
+    o.placed.push_back(std::move(bp));
+  }
+  o.fixed_slot.assign(search.n_slots(), -1);
+  for (const auto& [id, split] : o.fixed)
+    if (const auto i = search.slot(id)) o.fixed_slot[*i] = split ? 1 : 0;
+  for (std::uint32_t i = 0; i < search.n_slots(); ++i)
+    if (ns.u_edge[i] && o.fixed_slot[i] < 0) o.fixed_slot[i] = 1;
+  ns.orientation[pi] = std::move(o);
+  return *ns.orientation[pi];
+}
+
+}  // namespace
+
+NotchCache::NotchCache() = default;
+NotchCache::~NotchCache() = default;
+
+/// A concave zone with three-concave corners (a notch): plan_concave_zone for axis -1.
+ConcavePlan plan_notched_zone(const LatticeMesh& lm, const ConcaveRegion& region, std::size_t zone_index,
+                              const std::array<int, 3>& order, Marker& mk, NotchCache* cache) {
+  const HexMesh& mesh = lm.mesh;
+  NotchCache local;
+  if (!cache) cache = &local;
+  if (!cache->shared) {
+    cache->shared = std::make_unique<NotchShared>();
+    prepare_notch(lm, region, *cache->shared);
+  }
+  NotchShared& ns = *cache->shared;
+  ConcavePlan out;
+  Zone& z = out.zone;
+  const CellBox& bounds = ns.zc->bounds;
+  const CellSet& U = ns.zc->U;
+  const std::size_t n_urz = ns.zc->cells;
+  const auto& block_cell = ns.block_cell;
+  const templates::BlockTemplate& tmpl = placed_three_concave();
+  begin_zone(out, region, order, bounds);
+  auto fail = [&](const std::string& detail) {
+    record_problem(out, zone_index, detail);
+    return out;
+  };
+  if (!ns.before.empty()) return fail(ns.before);
+  z.concave_edges = 3 * ns.corners.size();
+
+  const std::size_t first_touched = mk.n_touched();
+  std::array<int, 3> end_parity{0, 0, 0};
+  if (const std::string why = mark_sheets(lm, U, bounds, zone_index, order, mk, z, end_parity); !why.empty()) return fail(why);
+  if (!ns.after.empty()) return fail(ns.after);
+
   // The tripod's axis permutation: the first (in kPermutations order) for which the search
   // finds the edges around every tripod.
-  static constexpr std::array<std::array<int, 3>, 6> kPermutations{{{0, 1, 2}, {0, 2, 1}, {1, 0, 2}, {1, 2, 0}, {2, 0, 1}, {2, 1, 0}}};
-  const auto& edges = tripod_edges();
+  EdgeSearch& search = *ns.search;
+  const std::vector<char> planned = search.planned(mk);
   bool solved = false;
-  for (const auto& perm : kPermutations) {
-    std::vector<BlockPlacement> placed;
-    std::unordered_map<std::uint32_t, bool> fixed;
-    for (std::size_t ci = 0; ci < corners.size(); ++ci) {
-      BlockPlacement bp;
-      bp.tmpl = &tmpl;
-      bp.library_index = block_index(tmpl);
-      bp.hexes = corner_cells[ci];
-      for (std::size_t t = 0; t < 3; ++t) {
-        const int la = perm[t];
-        bp.axis[t] = la;
-        bp.sign[t] = corners[ci].s[static_cast<std::size_t>(la)];
-        bp.origin[la] = corners[ci].node[la];
-      }
-      for (const OuterEdge& oe : edges) {
-        const auto [hh, local] = placed_edge(lm, bp, oe, bp.hexes);
-        if (!hh.is_valid()) throw Error("plan_notched_zone: a tripod edge outside its cells");
-        fixed[mesh.edge(hh, local).idx()] = oe.split;
-      }
-      placed.push_back(std::move(bp));
+  for (std::size_t pi = 0; pi < kPermutations.size(); ++pi) {
+    const NotchShared::Orientation& o = orientation(lm, ns, pi);
+    const auto seen = std::find_if(ns.searched.begin(), ns.searched.end(),
+                                   [&](const NotchShared::Searched& q) { return q.perm == pi && q.planned == planned; });
+    bool ok = false;
+    if (seen != ns.searched.end()) {
+      ok = seen->ok;
+      if (ok) search.set_values(seen->values);
+    } else {
+      ok = search.solve(planned, o.fixed_slot, 20000);
+      ns.searched.push_back({pi, planned, ok, ok ? search.values() : std::vector<char>{}});
     }
-    // U's edges are split.
-    for (std::uint32_t h : free_hexes)
-      for (int e = 0; e < hex::kEdges; ++e) {
-        const std::uint32_t id = mesh.edge(HexId(h), e).idx();
-        if (fixed.count(id)) continue;
-        const auto ev = mesh.edge_vertices(EdgeId(id));
-        for (std::uint32_t hh : mesh.vertex_hexes(ev[0])) {
-          const Cell& c = lm.cell[hh];
-          if (c[0] == kNoCell || !U.has(c)) continue;
-          for (int le = 0; le < hex::kEdges; ++le)
-            if (mesh.edge(HexId(hh), le).idx() == id) fixed[id] = true;
-        }
-      }
-    EdgeSearch search(lm, mk, free_hexes, fixed, variable_hex);
-    if (!search.solve(20000)) continue;
+    if (!ok) continue;
     const std::uint32_t tok = Marker::token(zone_index, order[0]);
     search.each([&](HexId h, int e, bool split) {
       if (mk.split(h, e) != split) out.forced_edges.push_back(mesh.edge(h, e).idx());
       mk.force(h, e, split, tok);
     });
-    for (const auto& [id, split] : fixed) out.forced_edges.push_back(id);
-    out.blocks = std::move(placed);
+    for (const auto& [id, split] : o.fixed) out.forced_edges.push_back(id);
+    for (std::uint32_t i = 0; i < search.n_slots(); ++i)
+      if (ns.u_edge[i] && !o.fixed.count(search.edge(i))) out.forced_edges.push_back(search.edge(i));
+    out.blocks = o.placed;
     solved = true;
     break;
   }
@@ -739,8 +916,8 @@ ConcavePlan plan_notched_zone(const LatticeMesh& lm, const ConcaveRegion& region
 }
 
 ConcavePlan plan_concave_zone(const LatticeMesh& lm, const ConcaveRegion& region, std::size_t zone_index,
-                              const std::array<int, 3>& order, Marker& mk, std::uint32_t first_edge) {
-  if (region.axis < 0) return plan_notched_zone(lm, region, zone_index, order, mk);
+                              const std::array<int, 3>& order, Marker& mk, std::uint32_t first_edge, NotchCache* cache) {
+  if (region.axis < 0) return plan_notched_zone(lm, region, zone_index, order, mk, cache);
   const GridDims D = lm.dims();
   ConcavePlan out;
   Zone& z = out.zone;
