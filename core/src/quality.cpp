@@ -45,21 +45,33 @@ bool scaled_term(Vec3 a, Vec3 b, Vec3 c, double& out) {
 
 }  // namespace
 
-double scaled_jacobian(const HexPoints& p) {
-  for (const Vec3& q : p)
-    if (!std::isfinite(q.x) || !std::isfinite(q.y) || !std::isfinite(q.z)) return std::nan("");
-
+ScaledJacobianTerms scaled_jacobian_terms(const HexPoints& p) {
+  ScaledJacobianTerms t;
   const Vec3 x1 = (p[1] - p[0]) + (p[2] - p[3]) + (p[5] - p[4]) + (p[6] - p[7]);
   const Vec3 x2 = (p[3] - p[0]) + (p[2] - p[1]) + (p[7] - p[4]) + (p[6] - p[5]);
   const Vec3 x3 = (p[4] - p[0]) + (p[5] - p[1]) + (p[6] - p[2]) + (p[7] - p[3]);
-  double best = kVerdictDblMax, term = 0;
-  if (!scaled_term(x1, x2, x3, term)) return kVerdictDblMax;
-  best = std::min(best, term);
-  for (const auto& t : kCornerTriples) {
-    const Vec3 o = p[t[0]];
-    if (!scaled_term(p[t[1]] - o, p[t[2]] - o, p[t[3]] - o, term)) return kVerdictDblMax;
-    best = std::min(best, term);
+  if (!scaled_term(x1, x2, x3, t.term[0])) {
+    t.degenerate = true;
+    return t;
   }
+  for (std::size_t c = 0; c < 8; ++c) {
+    const auto& k = kCornerTriples[c];
+    const Vec3 o = p[k[0]];
+    if (!scaled_term(p[k[1]] - o, p[k[2]] - o, p[k[3]] - o, t.term[c + 1])) {
+      t.degenerate = true;
+      return t;
+    }
+  }
+  return t;
+}
+
+double scaled_jacobian(const HexPoints& p) {
+  for (const Vec3& q : p)
+    if (!std::isfinite(q.x) || !std::isfinite(q.y) || !std::isfinite(q.z)) return std::nan("");
+  const ScaledJacobianTerms t = scaled_jacobian_terms(p);
+  if (t.degenerate) return kVerdictDblMax;
+  double best = kVerdictDblMax;
+  for (const double term : t.term) best = std::min(best, term);
   return std::clamp(best, -kVerdictDblMax, kVerdictDblMax);
 }
 

@@ -32,6 +32,27 @@ double score(const HexPoints& p) {
   return (s >= kVerdictDblMax || std::isnan(s)) ? kDegenerateScore : s;
 }
 
+/// Terms of the scaled Jacobian within this of a node's local minimum count as at it (flat
+/// corners of templates come out as 0 or as rounding noise of either sign).
+constexpr double kTie = 1e-9;
+
+/// The quality pass's objective at a node, compared lexicographically (smooth.hpp):
+/// the minimum score of its incident hexes (higher is better), then how many of the terms
+/// it moves are within kTie of that minimum (fewer), then the lowest term it moves above
+/// that band (higher).
+struct Objective {
+  double min = HUGE_VAL;
+  std::size_t at_min = 0;
+  double next = HUGE_VAL;
+};
+
+/// a strictly better than b.
+bool better(const Objective& a, const Objective& b) {
+  if (a.min != b.min) return a.min > b.min;
+  if (a.at_min != b.at_min) return a.at_min < b.at_min;
+  return a.next > b.next;
+}
+
 Vec3 unit(Vec3 v) {
   const double n = norm(v);
   return n > 0 ? (1.0 / n) * v : v;
@@ -353,20 +374,6 @@ class Smoother {
 
   // ---------------------------------------------------------------- scores
 
-  /// The minimum score of v's incident hexes with v at p; stops early (returning a value
-  /// below stop_below) once one hex scores below stop_below.
-  double local_min(std::uint32_t v, Vec3 p, double stop_below) const {
-    double m = HUGE_VAL;
-    for (std::uint32_t h : mesh_.vertex_hexes(VertexId(v))) {
-      const HexCell& c = cells_[h];
-      HexPoints hp;
-      for (int i = 0; i < 8; ++i) hp[i] = c[i] == v ? p : pts_[c[i]];
-      m = std::min(m, score(hp));
-      if (m < stop_below) return m;
-    }
-    return m;
-  }
-
   /// The minimum and the sum of the scores of v's incident hexes with v at p (no early exit).
   std::pair<double, double> local_min_sum(std::uint32_t v, Vec3 p) const {
     double m = HUGE_VAL, sum = 0;
@@ -379,6 +386,46 @@ class Smoother {
       sum += q;
     }
     return {m, sum};
+  }
+
+  /// The quality pass's objective at v with v at p. The hexes' scores are the minima of
+  /// their 9 terms (scaled_jacobian_terms, as score()); the terms v moves are the centre's
+  /// and those of v's corner and its three edge neighbours (a degenerate hex: one term at
+  /// its score). Stops early (returning a min below floor) once a hex scores below floor.
+  Objective objective(std::uint32_t v, Vec3 p, double floor) {
+    Objective o;
+    moved_terms_.clear();
+    for (std::uint32_t h : mesh_.vertex_hexes(VertexId(v))) {
+      const HexCell& c = cells_[h];
+      HexPoints hp;
+      for (int i = 0; i < 8; ++i) hp[i] = c[i] == v ? p : pts_[c[i]];
+      const ScaledJacobianTerms t = scaled_jacobian_terms(hp);
+      double s = HUGE_VAL;
+      bool bad = t.degenerate;
+      for (const double x : t.term) {
+        s = std::min(s, x);
+        bad |= std::isnan(x);
+      }
+      if (bad) s = kDegenerateScore;
+      o.min = std::min(o.min, s);
+      if (o.min < floor) return o;
+      if (bad) {
+        moved_terms_.push_back(s);
+        continue;
+      }
+      const int cv = corner_of(c, v);
+      moved_terms_.push_back(t.term[0]);
+      moved_terms_.push_back(t.term[static_cast<std::size_t>(cv) + 1]);
+      for (int a = 0; a < 3; ++a) moved_terms_.push_back(t.term[static_cast<std::size_t>(hex::corner_along(cv, a)) + 1]);
+    }
+    const double band = o.min + kTie;
+    for (const double x : moved_terms_) {
+      if (x <= band)
+        ++o.at_min;
+      else
+        o.next = std::min(o.next, x);
+    }
+    return o;
   }
 
   [[nodiscard]] double current_sum(std::uint32_t v) const {
@@ -524,7 +571,7 @@ class Smoother {
     if (dirs.empty()) return false;
     const Vec3 start = pts_[v];
     Vec3 p = start;
-    double f = current_min(v);
+    Objective f = objective(v, p, -HUGE_VAL);
     double step = 0.25;
     int evals = 0;
     std::size_t first = 0;
@@ -536,8 +583,8 @@ class Smoother {
         Vec3 c = p + step * dirs[d];
         if (!constrain(v, c) || c == p) continue;
         ++evals;
-        const double fc = local_min(v, c, std::nextafter(f, HUGE_VAL));
-        if (fc > f) {
+        const Objective fc = objective(v, c, f.min);
+        if (better(fc, f)) {
           p = c;
           f = fc;
           first = d;
@@ -602,6 +649,7 @@ class Smoother {
   std::vector<char> moved_;
   std::vector<std::uint32_t> stamp_;
   std::uint32_t epoch_ = 0;
+  std::vector<double> moved_terms_;  // objective()'s scratch
 };
 
 }  // namespace

@@ -28,6 +28,17 @@ inline constexpr double kVerdictDblMin = 1.0e-30;
 /// NaN if a coordinate is not finite.
 [[nodiscard]] double scaled_jacobian(const HexPoints& p);
 
+/// The 9 terms whose minimum is the scaled Jacobian: term[0] at the centre (the principal
+/// axes), term[1 + c] at corner c (VTK order). Corner c's term depends only on corner c
+/// and its three edge neighbours, the centre's on all 8. `degenerate` when one of the 27
+/// vectors has zero length (scaled_jacobian then returns kVerdictDblMax; the terms from
+/// that one on are not computed). The coordinates must be finite (scaled_jacobian checks).
+struct ScaledJacobianTerms {
+  std::array<double, 9> term{};
+  bool degenerate = false;
+};
+[[nodiscard]] ScaledJacobianTerms scaled_jacobian_terms(const HexPoints& p);
+
 /// scaled_jacobian with a memo, for many hexes of few shapes. The value is a function of
 /// the hex's 12 edge vectors (each the difference of its two corners, as scaled_jacobian
 /// computes them), so a hex whose edge vectors are bitwise those of an earlier one takes
