@@ -3,6 +3,8 @@
 // "scaled_jacobian" attribute.
 #include <catch2/catch.hpp>
 
+#include <algorithm>
+#include <array>
 #include <cmath>
 #include <cstring>
 #include <random>
@@ -29,7 +31,8 @@ double det3(const double m[3][3]) {
          m[0][2] * (m[1][0] * m[2][1] - m[1][1] * m[2][0]);
 }
 
-double reference_scaled_jacobian(const HexPoints& p) {
+/// The normalised Jacobian at the centre (index 0) and at corner c (index 1 + c).
+std::array<double, 9> reference_terms(const HexPoints& p) {
   // Shape-function derivatives of the trilinear map at (u,v,w), corner c at kCornerCoords.
   const int cc[8][3] = {{0, 0, 0}, {1, 0, 0}, {1, 1, 0}, {0, 1, 0}, {0, 0, 1}, {1, 0, 1}, {1, 1, 1}, {0, 1, 1}};
   auto jac = [&](double u, double v, double w, double m[3][3]) {
@@ -48,17 +51,22 @@ double reference_scaled_jacobian(const HexPoints& p) {
       }
     }
   };
-  double best = 1e300;
+  std::array<double, 9> out{};
   const double pts[9][3] = {{0.5, 0.5, 0.5}, {0, 0, 0}, {1, 0, 0}, {1, 1, 0}, {0, 1, 0},
                             {0, 0, 1},       {1, 0, 1}, {1, 1, 1}, {0, 1, 1}};
-  for (const auto& q : pts) {
+  for (std::size_t i = 0; i < 9; ++i) {
     double m[3][3];
-    jac(q[0], q[1], q[2], m);
+    jac(pts[i][0], pts[i][1], pts[i][2], m);
     double len = 1;
     for (int col = 0; col < 3; ++col) len *= std::sqrt(m[0][col] * m[0][col] + m[1][col] * m[1][col] + m[2][col] * m[2][col]);
-    best = std::min(best, det3(m) / len);
+    out[i] = det3(m) / len;
   }
-  return best;
+  return out;
+}
+
+double reference_scaled_jacobian(const HexPoints& p) {
+  const std::array<double, 9> t = reference_terms(p);
+  return *std::min_element(t.begin(), t.end());
 }
 
 }  // namespace
@@ -128,6 +136,34 @@ TEST_CASE("scaled Jacobian matches an independent evaluation on random hexes", "
   }
   // The jitter is large enough that some hexes have an inverted corner.
   CHECK(inverted > 0);
+}
+
+TEST_CASE("scaled_jacobian_terms: the centre's and each corner's term, their minimum the scaled Jacobian",
+          "[core][quality]") {
+  std::mt19937 rng(20261221);
+  std::uniform_real_distribution<double> jitter(-0.5, 0.5);
+  for (int n = 0; n < 40; ++n) {
+    HexPoints p = unit_cube();
+    for (Vec3& q : p) q = q + Vec3{jitter(rng), jitter(rng), jitter(rng)};
+    const ScaledJacobianTerms t = scaled_jacobian_terms(p);
+    const std::array<double, 9> ref = reference_terms(p);
+    INFO("hex " << n);
+    REQUIRE_FALSE(t.degenerate);
+    for (std::size_t i = 0; i < 9; ++i) CHECK(t.term[i] == Approx(ref[i]).epsilon(1e-12).margin(1e-14));
+    CHECK(*std::min_element(t.term.begin(), t.term.end()) == scaled_jacobian(p));  // bitwise
+  }
+  // Corner 3 pulled onto the line of its neighbours 0 and 2 (on the cube's diagonal of
+  // the bottom face): its term is 0, the others are not.
+  HexPoints flat = unit_cube();
+  flat[3] = Vec3{0.5, 0.5, 0};
+  const ScaledJacobianTerms t = scaled_jacobian_terms(flat);
+  CHECK(t.term[1 + 3] == 0.0);
+  CHECK(t.term[1 + 0] > 0);
+  // A zero-length edge: degenerate, as scaled_jacobian's kVerdictDblMax.
+  HexPoints zero = unit_cube();
+  zero[1] = zero[0];
+  CHECK(scaled_jacobian_terms(zero).degenerate);
+  CHECK(scaled_jacobian(zero) == kVerdictDblMax);
 }
 
 TEST_CASE("quality table, histogram and the scaled_jacobian attribute", "[core][quality]") {

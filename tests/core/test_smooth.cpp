@@ -110,6 +110,65 @@ TEST_CASE("smooth: an inverted hex is untangled", "[core][smooth]") {
   CHECK(r.after.min > 0.5);
 }
 
+TEST_CASE("smooth: a hex with two flat corners at two free nodes is lifted", "[core][smooth]") {
+  // 4x4x4 unit grid; H is the cell (1,1,1), corners (1,1,1) .. (2,2,2), all 8 of them
+  // interior (free) nodes. Its corner 0, the node (1,1,1), goes to p0 = (1.25, 1.25, 1.5),
+  // in the plane x + y + z = 4 of its three edge neighbours (2,1,1), (1,2,1), (1,1,2): the
+  // vectors to them are a = (0.75, -0.25, -0.5), b = (-0.25, 0.75, -0.5), c = (-0.25,
+  // -0.25, 0.5), b x c = (0.25, 0.25, 0.25), a.(b x c) = 0 exactly (dyadic numbers).
+  // Its corner 6, the node (2,2,2), goes to the mirror image through H's centre,
+  // p6 = (1.75, 1.75, 1.5), in the plane x + y + z = 5 of (1,2,2), (2,1,2), (2,2,1): flat
+  // too. Every other hex is above 0 (0.6375 at least), so the mesh minimum is H's 0.
+  //
+  // The old rule (a move kept only if the minimum over the node's hexes rises) cannot
+  // lift H: corner 0's term depends on the nodes of corners 0, 1, 3, 4 only, corner 6's on
+  // 6, 5, 7, 2 only (and the centre's on all). No node is in both sets, so whatever one
+  // node of H does, one of the two terms stays 0, H stays at or below 0, and the minimum
+  // over that node's hexes (H among them) never rises: every move of every node of H is
+  // refused. (Measured with the previous smoother: the two nodes alone moved nothing, min
+  // 0; with every node free 7 nodes away from H moved and the min stayed 0.)
+  //
+  // The lexicographic rule counts a move of p0 that lifts corner 0 off 0 while H stays at
+  // 0 (corner 6) as progress: the minimum does not go down and one term fewer of the node's
+  // is at it. Then p6's move raises H itself. The Laplacian pass is off: it would move
+  // both nodes straight back to their lattice points here (the mean of their neighbours,
+  // where the minimum does not fall and the mean rises), which is not what is tested.
+  const GridDims d{4, 4, 4};
+  HexMesh m = box_grid(d, {4, 4, 4});
+  const std::uint32_t v0 = grid_vertex(d, 1, 1, 1), v6 = grid_vertex(d, 2, 2, 2);
+  const HexId h(grid_hex(d, 1, 1, 1));
+  m.points_mutable()[v0] = Vec3{1.25, 1.25, 1.5};
+  m.points_mutable()[v6] = Vec3{1.75, 1.75, 1.5};
+  const ScaledJacobianTerms t = scaled_jacobian_terms(m.hex_points(h));
+  REQUIRE_FALSE(t.degenerate);
+  REQUIRE(t.term[1 + 0] == 0.0);
+  REQUIRE(t.term[1 + 6] == 0.0);
+  for (int c : {1, 2, 3, 4, 5, 7}) REQUIRE(t.term[static_cast<std::size_t>(1 + c)] > 0.8);
+  REQUIRE(t.term[0] > 0.7);
+  REQUIRE(min_sj(m) == 0.0);
+  SmoothOptions o;
+  o.laplacian = false;
+
+  SECTION("only the two nodes free") {
+    // With the other 62 nodes at their lattice points each of the two has its best
+    // position at its own lattice point (every hex a unit cube there, 1); the compass
+    // search gets there to within a fraction of its step (measured: min 0.9619, H 0.9883).
+    o.frozen.assign(m.n_vertices(), 1);
+    o.frozen[v0] = o.frozen[v6] = 0;
+    const SmoothReport r = smooth(m, o);
+    CHECK(r.moved == 2);
+    CHECK(r.after.min > 0.9);
+    CHECK(scaled_jacobian(m.hex_points(h)) > 0.9);
+  }
+  SECTION("every node free") {
+    // The passes work on the hexes below optimise_below = 0.8 until a pass moves nothing,
+    // so they stop once every hex is just above 0.8 (measured: 0.8121).
+    const SmoothReport r = smooth(m, o);
+    CHECK(r.after.min > 0.75);
+    CHECK(r.after.inverted == 0);
+  }
+}
+
 TEST_CASE("property: smoothing random perturbed grids never lowers the minimum, keeps frozen and boundary nodes",
           "[core][smooth][property]") {
   // 150 grids of 2..5 cells per axis, every node displaced by up to `amp` of a cell

@@ -267,10 +267,19 @@ TEST_CASE("concave: Table E-1, the three-concave corner refined with the thesis'
   REQUIRE(s.smoothing);
   CHECK(s.smoothing->after.min >= 0.45);
   CHECK(s.smoothed_check.inverted == 0);
-  // The default order (fewest hexes) makes 2,316.
+  // The default order (fewest hexes) makes 2,316. Two of its tripod's hexes have two flat
+  // corners each at free interior nodes (one where a node lies on the straight segment of
+  // two edge neighbours, one where three neighbours lie in a plane with it): the previous
+  // smoother, keeping a move only if the lowest hex around the node rises, left them at 0;
+  // with the lexicographic rule (smooth.hpp) smoothing reaches the xyz order's 0.5774 too.
   o.plan.order.reset();
-  o.smooth.reset();
-  CHECK(refine_grid(grid, o).mesh.n_hexes() == 2316);
+  const RefineResult d = refine_grid(grid, o);
+  CHECK(d.mesh.n_hexes() == 2316);
+  REQUIRE(d.smoothing);
+  CHECK(d.smoothing->before.min == 0.0);
+  CHECK(d.smoothing->after.min >= 0.45);
+  CHECK(d.smoothed_check.inverted == 0);
+  CHECK(d.smoothed_check.dangling_chords == 0);
 }
 
 TEST_CASE("property: boxes with a three-concave notch refine to valid meshes", "[refine][concave][three-concave][property]") {
@@ -352,4 +361,15 @@ TEST_CASE("concave: a three-concave notch under the DEM's terrain", "[refine][co
   CHECK(it.quality.inverted == 0);
   CHECK(it.check.dangling_chords == 0);
   CHECK(total_volume(r.mesh) == Approx(total_volume(tg.mesh)).epsilon(1e-4));
+  // The template's forced-flat hexes stay flat as built (min 0). Smoothed (the README's
+  // example, --smooth), they are lifted: each has two flat corners at free interior nodes,
+  // which the lexicographic rule (smooth.hpp) lifts one node at a time (the previous
+  // smoother left 0; measured now: 0.5771).
+  CHECK(it.quality.min < 1e-12);
+  o.smooth = SmoothOptions{};
+  const RefineResult s = refine_grid(tg.mesh, o);
+  REQUIRE(s.smoothing);
+  CHECK(s.smoothing->after.min > 0.5);
+  CHECK(s.smoothed_check.inverted == 0);
+  CHECK(s.smoothed_check.dangling_chords == 0);
 }
