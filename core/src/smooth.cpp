@@ -1,11 +1,12 @@
 // Smoothing (smooth.hpp): a guarded Laplacian pass and a compass-search pass that
-// maximises the minimum scaled Jacobian around each node of the worst hexes, with boundary
+// improves the lexicographic objective of smooth.hpp (minimum scaled Jacobian, then the
+// number of the node's terms at it) around each node of the worst hexes, with boundary
 // nodes kept on their input boundary; and pillowing's back-off of flat copies.
 //
 // The per-hex scores (scaled Jacobian, degenerate = -3) are cached and refreshed around
 // every kept move, so a node's current local minimum costs one pass over its incident
 // hexes; trial positions are scored with an early exit as soon as one incident hex falls
-// below what the trial must reach.
+// below the minimum the trial may not go under.
 #include "hexdual/core/smooth.hpp"
 
 #include <algorithm>
@@ -25,32 +26,43 @@ namespace {
 
 constexpr double kDegenerateScore = -3;
 
-/// The smoother's quality of a hex: the scaled Jacobian, with a degenerate hex (Verdict's
-/// 1e30) and a non-finite value below every real one.
+/// The smoother's quality of a hex from its terms: their minimum (the scaled Jacobian),
+/// with a degenerate hex (Verdict's 1e30) and a non-finite term below every real value.
+/// The cached scores and the quality pass's trials both come from here, so they agree.
+double score_of(const ScaledJacobianTerms& t) {
+  if (t.degenerate) return kDegenerateScore;
+  double s = HUGE_VAL;
+  for (const double x : t.term) {
+    if (std::isnan(x)) return kDegenerateScore;
+    s = std::min(s, x);
+  }
+  return s;
+}
+
+bool finite(Vec3 p) { return std::isfinite(p.x) && std::isfinite(p.y) && std::isfinite(p.z); }
+
 double score(const HexPoints& p) {
-  const double s = scaled_jacobian(p);
-  return (s >= kVerdictDblMax || std::isnan(s)) ? kDegenerateScore : s;
+  for (const Vec3& q : p)
+    if (!finite(q)) return kDegenerateScore;
+  return score_of(scaled_jacobian_terms(p));
 }
 
 /// Terms of the scaled Jacobian within this of a node's local minimum count as at it (flat
 /// corners of templates come out as 0 or as rounding noise of either sign).
 constexpr double kTie = 1e-9;
 
-/// The quality pass's objective at a node, compared lexicographically (smooth.hpp):
-/// the minimum score of its incident hexes (higher is better), then how many of the terms
-/// it moves are within kTie of that minimum (fewer), then the lowest term it moves above
-/// that band (higher).
+/// The quality pass's objective at a node, compared lexicographically (smooth.hpp): the
+/// minimum score of its incident hexes (higher is better), then how many of the terms it
+/// moves are within kTie of that minimum (fewer is better).
 struct Objective {
   double min = HUGE_VAL;
   std::size_t at_min = 0;
-  double next = HUGE_VAL;
 };
 
 /// a strictly better than b.
 bool better(const Objective& a, const Objective& b) {
   if (a.min != b.min) return a.min > b.min;
-  if (a.at_min != b.at_min) return a.at_min < b.at_min;
-  return a.next > b.next;
+  return a.at_min < b.at_min;
 }
 
 Vec3 unit(Vec3 v) {
@@ -388,28 +400,24 @@ class Smoother {
     return {m, sum};
   }
 
-  /// The quality pass's objective at v with v at p. The hexes' scores are the minima of
-  /// their 9 terms (scaled_jacobian_terms, as score()); the terms v moves are the centre's
-  /// and those of v's corner and its three edge neighbours (a degenerate hex: one term at
-  /// its score). Stops early (returning a min below floor) once a hex scores below floor.
+  /// The quality pass's objective at v with v at p: the minimum of the incident hexes'
+  /// scores (score_of their 9 terms), and how many of the terms v moves (in each hex the
+  /// centre's and those of v's corner and its three edge neighbours; a degenerate hex: one,
+  /// at its score) are within kTie of it. Stops early (returning a min below floor) once a
+  /// hex scores below floor.
   Objective objective(std::uint32_t v, Vec3 p, double floor) {
     Objective o;
     moved_terms_.clear();
+    const bool p_finite = finite(p);  // the other nodes are (checked at the start, kept since)
     for (std::uint32_t h : mesh_.vertex_hexes(VertexId(v))) {
       const HexCell& c = cells_[h];
       HexPoints hp;
       for (int i = 0; i < 8; ++i) hp[i] = c[i] == v ? p : pts_[c[i]];
       const ScaledJacobianTerms t = scaled_jacobian_terms(hp);
-      double s = HUGE_VAL;
-      bool bad = t.degenerate;
-      for (const double x : t.term) {
-        s = std::min(s, x);
-        bad |= std::isnan(x);
-      }
-      if (bad) s = kDegenerateScore;
+      const double s = p_finite ? score_of(t) : kDegenerateScore;
       o.min = std::min(o.min, s);
       if (o.min < floor) return o;
-      if (bad) {
+      if (s == kDegenerateScore) {
         moved_terms_.push_back(s);
         continue;
       }
@@ -419,12 +427,7 @@ class Smoother {
       for (int a = 0; a < 3; ++a) moved_terms_.push_back(t.term[static_cast<std::size_t>(hex::corner_along(cv, a)) + 1]);
     }
     const double band = o.min + kTie;
-    for (const double x : moved_terms_) {
-      if (x <= band)
-        ++o.at_min;
-      else
-        o.next = std::min(o.next, x);
-    }
+    for (const double x : moved_terms_) o.at_min += x <= band ? 1 : 0;
     return o;
   }
 
@@ -562,7 +565,7 @@ class Smoother {
     for (Vec3& d : dirs) d = c * d + sn * cross(axis, d) + (1 - c) * dot(axis, d) * axis;  // Rodrigues
   }
 
-  /// Compass search from v's position for a higher local minimum: polls the directions
+  /// Compass search from v's position for a better objective (smooth.hpp): polls the directions
   /// (from the last successful one) at a fraction of their length, 1/4 at first, doubled
   /// (up to 1/2) after a success and halved after a failed poll, down to 1e-4; commits the
   /// best position found within search_evaluations trials.

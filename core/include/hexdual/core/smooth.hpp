@@ -10,16 +10,29 @@
 //     the mean of the scaled Jacobians of the node's incident hexes.
 //  2. Quality (`quality_passes` times, or until one moves nothing): for every hex whose
 //     scaled Jacobian is below `optimise_below`, worst first, each of its free nodes is
-//     moved by a compass search to maximise the minimum scaled Jacobian of its incident
-//     hexes. The search polls 14 directions (axes and cube diagonals; 8 in a boundary
+//     moved by a compass search to raise the minimum scaled Jacobian of its incident
+//     hexes (by the objective below). The search polls 14 directions (axes and cube diagonals; 8 in a boundary
 //     plane, 2 along a line) a mean edge length long, at a step of 1/4, doubled after a
 //     success (up to 1/2), halved after a failed poll down to 1e-4, at most
 //     `search_evaluations` trials; after each failed poll the directions are turned by a
 //     random rotation (seeded by node and pass: runs are reproducible), because a fixed
 //     set stalls at the kinks of a minimum (on 22 pillowed terrain blocks the worst
-//     result was 0.12 with a fixed set, 0.65 with rotations). A move is kept only if that
-//     minimum rises. Started from an inverted hex (negative scaled Jacobian) this
-//     untangles where one node's moves can.
+//     result was 0.12 with a fixed set, 0.65 with rotations). A trial position is kept
+//     if it improves, lexicographically, (a) the minimum score of the node's incident
+//     hexes, which may not go down, then (b) the number of the terms the node moves that
+//     lie within 1e-9 of that minimum (fewer is better). A hex's scaled Jacobian is the
+//     minimum of 9 terms (quality.hpp's scaled_jacobian_terms: the centre's and one per
+//     corner); the terms a node moves are, in each incident hex, the centre's and those
+//     of its own corner and its three edge neighbours. Why (b): a hex with two flat (or
+//     equally bad) corners whose terms no one node moves both (Table E-1's tripod, the
+//     DEM notch: the nodes are free, interior) stays at the other corner's value whatever
+//     one node does, so a rule asking (a) to rise refuses every move of every one of its
+//     nodes; by (b) lifting one of the two corners is progress, and the next node's move
+//     then raises the hex. (b) only counts terms at the minimum: a third criterion, the
+//     lowest moved term above it, was tried and made results worse (nodes drift to raise
+//     terms that bound no hex: the quick start's pillowed block 0.7255 -> 0.7089, and the
+//     three-concave template's --smooth-all failed its checks). Started from an inverted
+//     hex (negative scaled Jacobian) this untangles where one node's moves can.
 // Each kept move leaves every incident hex at or above the old minimum of those hexes,
 // and no other hex changes, so the mesh minimum never goes down.
 //
@@ -44,7 +57,7 @@
 // Cost: each pass is linear in the mesh size: incident hexes come from the kernel's
 // vertex -> hex CSR, neighbours from the hex corners, the worst hexes are ordered by a
 // counting sort, and each node's trials are bounded (3 step lengths for the Laplacian, at
-// most `search_evaluations` compass trials).
+// most `search_evaluations` compass trials, each scoring the node's incident hexes once).
 #pragma once
 
 #include <cstddef>
