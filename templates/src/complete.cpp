@@ -204,7 +204,9 @@ double search(std::vector<int>& label, const std::vector<std::vector<std::uint32
 // coordinates their block planes fix, NaN where free) by a compass search to raise the
 // minimum scaled Jacobian over their hexes that are not forced flat, never letting a
 // forced flat hex go below 0. core smooth() cannot do this: it keeps a move only if the
-// minimum of the node's hexes rises, which a forced flat neighbour pins at 0.
+// minimum of the node's hexes rises (or stays, with fewer of the node's terms at it),
+// and a forced flat neighbour pins that minimum at 0 (its flat corner and the corner's
+// three neighbours only slide in their block plane).
 // Deterministic: fixed directions, nodes in the given order.
 void lift_against_flat(HexMesh& mesh, const std::vector<std::uint32_t>& nodes,
                        const std::vector<std::array<double, 3>>& fixed, const std::vector<std::vector<std::uint32_t>>& nb) {
