@@ -29,10 +29,11 @@
 //     one node does, so a rule asking (a) to rise refuses every move of every one of its
 //     nodes; by (b) lifting one of the two corners is progress, and the next node's move
 //     then raises the hex. (b) only counts terms at the minimum: a third criterion, the
-//     lowest moved term above it, was tried and made results worse (nodes drift to raise
-//     terms that bound no hex: the quick start's pillowed block 0.7255 -> 0.7089, and the
-//     three-concave template's --smooth-all failed its checks). Started from an inverted
-//     hex (negative scaled Jacobian) this untangles where one node's moves can.
+//     lowest moved term above it, was tried and made results worse (the quick start's
+//     pillowed block 0.7255 -> 0.7089 with a lower average, Table E-1's averages lower,
+//     and the three-concave template's --smooth-all failed its checks, 19 hanging nodes).
+//     Started from an inverted hex (negative scaled Jacobian) this untangles where one
+//     node's moves can.
 // Each kept move leaves every incident hex at or above the old minimum of those hexes,
 // and no other hex changes, so the mesh minimum never goes down.
 //
