@@ -403,11 +403,14 @@ class Smoother {
   /// The quality pass's objective at v with v at p: the minimum of the incident hexes'
   /// scores (score_of their 9 terms), and how many of the terms v moves (in each hex the
   /// centre's and those of v's corner and its three edge neighbours; a degenerate hex: one,
-  /// at its score) are within kTie of it. Stops early (returning a min below floor) once a
-  /// hex scores below floor.
-  Objective objective(std::uint32_t v, Vec3 p, double floor) {
+  /// at its score) are within kTie of it. With `ref` (the objective to beat) it stops as
+  /// soon as the trial cannot beat it, returning an objective that does not: once a hex
+  /// scores below ref->min, or, at ref->min (then the final minimum is ref->min or lower,
+  /// and the band fixed), once as many terms are in the band as ref's.
+  Objective objective(std::uint32_t v, Vec3 p, const Objective* ref) {
     Objective o;
     moved_terms_.clear();
+    std::size_t counted = 0, tied = 0;
     const bool p_finite = finite(p);  // the other nodes are (checked at the start, kept since)
     for (std::uint32_t h : mesh_.vertex_hexes(VertexId(v))) {
       const HexCell& c = cells_[h];
@@ -416,15 +419,24 @@ class Smoother {
       const ScaledJacobianTerms t = scaled_jacobian_terms(hp);
       const double s = p_finite ? score_of(t) : kDegenerateScore;
       o.min = std::min(o.min, s);
-      if (o.min < floor) return o;
+      if (ref && o.min < ref->min) return o;
       if (s == kDegenerateScore) {
         moved_terms_.push_back(s);
-        continue;
+      } else {
+        const int cv = corner_of(c, v);
+        moved_terms_.push_back(t.term[0]);
+        moved_terms_.push_back(t.term[static_cast<std::size_t>(cv) + 1]);
+        for (int a = 0; a < 3; ++a)
+          moved_terms_.push_back(t.term[static_cast<std::size_t>(hex::corner_along(cv, a)) + 1]);
       }
-      const int cv = corner_of(c, v);
-      moved_terms_.push_back(t.term[0]);
-      moved_terms_.push_back(t.term[static_cast<std::size_t>(cv) + 1]);
-      for (int a = 0; a < 3; ++a) moved_terms_.push_back(t.term[static_cast<std::size_t>(hex::corner_along(cv, a)) + 1]);
+      if (ref && o.min == ref->min) {
+        const double band = ref->min + kTie;
+        for (; counted < moved_terms_.size(); ++counted) tied += moved_terms_[counted] <= band ? 1 : 0;
+        if (tied >= ref->at_min) {
+          o.at_min = tied;
+          return o;
+        }
+      }
     }
     const double band = o.min + kTie;
     for (const double x : moved_terms_) o.at_min += x <= band ? 1 : 0;
@@ -574,7 +586,7 @@ class Smoother {
     if (dirs.empty()) return false;
     const Vec3 start = pts_[v];
     Vec3 p = start;
-    Objective f = objective(v, p, -HUGE_VAL);
+    Objective f = objective(v, p, nullptr);
     double step = 0.25;
     int evals = 0;
     std::size_t first = 0;
@@ -586,7 +598,7 @@ class Smoother {
         Vec3 c = p + step * dirs[d];
         if (!constrain(v, c) || c == p) continue;
         ++evals;
-        const Objective fc = objective(v, c, f.min);
+        const Objective fc = objective(v, c, &f);
         if (better(fc, f)) {
           p = c;
           f = fc;
