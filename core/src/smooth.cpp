@@ -5,8 +5,9 @@
 //
 // The per-hex scores (scaled Jacobian, degenerate = -3) are cached and refreshed around
 // every kept move, so a node's current local minimum costs one pass over its incident
-// hexes; trial positions are scored with an early exit as soon as one incident hex falls
-// below the minimum the trial may not go under.
+// hexes; trial positions are scored with an early exit as soon as the trial cannot win:
+// one incident hex falls below the minimum it may not go under, or, tied with it, it has
+// as many terms at that minimum as the position it must beat.
 #include "hexdual/core/smooth.hpp"
 
 #include <algorithm>
