@@ -1,11 +1,13 @@
 // Smoothing (smooth.hpp): a guarded Laplacian pass and a compass-search pass that
-// maximises the minimum scaled Jacobian around each node of the worst hexes, with boundary
+// improves the lexicographic objective of smooth.hpp (minimum scaled Jacobian, then the
+// number of the node's terms at it) around each node of the worst hexes, with boundary
 // nodes kept on their input boundary; and pillowing's back-off of flat copies.
 //
 // The per-hex scores (scaled Jacobian, degenerate = -3) are cached and refreshed around
 // every kept move, so a node's current local minimum costs one pass over its incident
-// hexes; trial positions are scored with an early exit as soon as one incident hex falls
-// below what the trial must reach.
+// hexes; trial positions are scored with an early exit as soon as the trial cannot win:
+// one incident hex falls below the minimum it may not go under, or, tied with it, it has
+// as many terms at that minimum as the position it must beat.
 #include "hexdual/core/smooth.hpp"
 
 #include <algorithm>
@@ -25,11 +27,43 @@ namespace {
 
 constexpr double kDegenerateScore = -3;
 
-/// The smoother's quality of a hex: the scaled Jacobian, with a degenerate hex (Verdict's
-/// 1e30) and a non-finite value below every real one.
+/// The smoother's quality of a hex from its terms: their minimum (the scaled Jacobian),
+/// with a degenerate hex (Verdict's 1e30) and a non-finite term below every real value.
+/// The cached scores and the quality pass's trials both come from here, so they agree.
+double score_of(const ScaledJacobianTerms& t) {
+  if (t.degenerate) return kDegenerateScore;
+  double s = HUGE_VAL;
+  for (const double x : t.term) {
+    if (std::isnan(x)) return kDegenerateScore;
+    s = std::min(s, x);
+  }
+  return s;
+}
+
+bool finite(Vec3 p) { return std::isfinite(p.x) && std::isfinite(p.y) && std::isfinite(p.z); }
+
 double score(const HexPoints& p) {
-  const double s = scaled_jacobian(p);
-  return (s >= kVerdictDblMax || std::isnan(s)) ? kDegenerateScore : s;
+  for (const Vec3& q : p)
+    if (!finite(q)) return kDegenerateScore;
+  return score_of(scaled_jacobian_terms(p));
+}
+
+/// Terms of the scaled Jacobian within this of a node's local minimum count as at it (flat
+/// corners of templates come out as 0 or as rounding noise of either sign).
+constexpr double kTie = 1e-9;
+
+/// The quality pass's objective at a node, compared lexicographically (smooth.hpp): the
+/// minimum score of its incident hexes (higher is better), then how many of the terms it
+/// moves are within kTie of that minimum (fewer is better).
+struct Objective {
+  double min = HUGE_VAL;
+  std::size_t at_min = 0;
+};
+
+/// a strictly better than b.
+bool better(const Objective& a, const Objective& b) {
+  if (a.min != b.min) return a.min > b.min;
+  return a.at_min < b.at_min;
 }
 
 Vec3 unit(Vec3 v) {
@@ -353,20 +387,6 @@ class Smoother {
 
   // ---------------------------------------------------------------- scores
 
-  /// The minimum score of v's incident hexes with v at p; stops early (returning a value
-  /// below stop_below) once one hex scores below stop_below.
-  double local_min(std::uint32_t v, Vec3 p, double stop_below) const {
-    double m = HUGE_VAL;
-    for (std::uint32_t h : mesh_.vertex_hexes(VertexId(v))) {
-      const HexCell& c = cells_[h];
-      HexPoints hp;
-      for (int i = 0; i < 8; ++i) hp[i] = c[i] == v ? p : pts_[c[i]];
-      m = std::min(m, score(hp));
-      if (m < stop_below) return m;
-    }
-    return m;
-  }
-
   /// The minimum and the sum of the scores of v's incident hexes with v at p (no early exit).
   std::pair<double, double> local_min_sum(std::uint32_t v, Vec3 p) const {
     double m = HUGE_VAL, sum = 0;
@@ -379,6 +399,49 @@ class Smoother {
       sum += q;
     }
     return {m, sum};
+  }
+
+  /// The quality pass's objective at v with v at p: the minimum of the incident hexes'
+  /// scores (score_of their 9 terms), and how many of the terms v moves (in each hex the
+  /// centre's and those of v's corner and its three edge neighbours; a degenerate hex: one,
+  /// at its score) are within kTie of it. With `ref` (the objective to beat) it stops as
+  /// soon as the trial cannot beat it, returning an objective that does not: once a hex
+  /// scores below ref->min, or, at ref->min (then the final minimum is ref->min or lower,
+  /// and the band fixed), once as many terms are in the band as ref's.
+  Objective objective(std::uint32_t v, Vec3 p, const Objective* ref) {
+    Objective o;
+    moved_terms_.clear();
+    std::size_t counted = 0, tied = 0;
+    const bool p_finite = finite(p);  // the other nodes are (checked at the start, kept since)
+    for (std::uint32_t h : mesh_.vertex_hexes(VertexId(v))) {
+      const HexCell& c = cells_[h];
+      HexPoints hp;
+      for (int i = 0; i < 8; ++i) hp[i] = c[i] == v ? p : pts_[c[i]];
+      const ScaledJacobianTerms t = scaled_jacobian_terms(hp);
+      const double s = p_finite ? score_of(t) : kDegenerateScore;
+      o.min = std::min(o.min, s);
+      if (ref && o.min < ref->min) return o;
+      if (s == kDegenerateScore) {
+        moved_terms_.push_back(s);
+      } else {
+        const int cv = corner_of(c, v);
+        moved_terms_.push_back(t.term[0]);
+        moved_terms_.push_back(t.term[static_cast<std::size_t>(cv) + 1]);
+        for (int a = 0; a < 3; ++a)
+          moved_terms_.push_back(t.term[static_cast<std::size_t>(hex::corner_along(cv, a)) + 1]);
+      }
+      if (ref && o.min == ref->min) {
+        const double band = ref->min + kTie;
+        for (; counted < moved_terms_.size(); ++counted) tied += moved_terms_[counted] <= band ? 1 : 0;
+        if (tied >= ref->at_min) {
+          o.at_min = tied;
+          return o;
+        }
+      }
+    }
+    const double band = o.min + kTie;
+    for (const double x : moved_terms_) o.at_min += x <= band ? 1 : 0;
+    return o;
   }
 
   [[nodiscard]] double current_sum(std::uint32_t v) const {
@@ -515,7 +578,7 @@ class Smoother {
     for (Vec3& d : dirs) d = c * d + sn * cross(axis, d) + (1 - c) * dot(axis, d) * axis;  // Rodrigues
   }
 
-  /// Compass search from v's position for a higher local minimum: polls the directions
+  /// Compass search from v's position for a better objective (smooth.hpp): polls the directions
   /// (from the last successful one) at a fraction of their length, 1/4 at first, doubled
   /// (up to 1/2) after a success and halved after a failed poll, down to 1e-4; commits the
   /// best position found within search_evaluations trials.
@@ -524,7 +587,7 @@ class Smoother {
     if (dirs.empty()) return false;
     const Vec3 start = pts_[v];
     Vec3 p = start;
-    double f = current_min(v);
+    Objective f = objective(v, p, nullptr);
     double step = 0.25;
     int evals = 0;
     std::size_t first = 0;
@@ -536,8 +599,8 @@ class Smoother {
         Vec3 c = p + step * dirs[d];
         if (!constrain(v, c) || c == p) continue;
         ++evals;
-        const double fc = local_min(v, c, std::nextafter(f, HUGE_VAL));
-        if (fc > f) {
+        const Objective fc = objective(v, c, &f);
+        if (better(fc, f)) {
           p = c;
           f = fc;
           first = d;
@@ -602,6 +665,7 @@ class Smoother {
   std::vector<char> moved_;
   std::vector<std::uint32_t> stamp_;
   std::uint32_t epoch_ = 0;
+  std::vector<double> moved_terms_;  // objective()'s scratch
 };
 
 }  // namespace
