@@ -29,7 +29,7 @@ namespace hexdual::detail {
 
 namespace {
 constexpr std::size_t kHuge = std::size_t{2} << 20;
-constexpr std::size_t kDefaultRetainBytes = std::size_t{3} << 29;  // 1.5 GiB of released blocks
+constexpr std::size_t kDefaultRetainBytes = std::size_t{2} << 30;  // 2 GiB of released blocks
 std::size_t round_up(std::size_t n) { return (n + kHuge - 1) / kHuge * kHuge; }
 
 /// HEXDUAL_RETAIN_MIB if it is a whole number of MiB (anything else is ignored: a typo

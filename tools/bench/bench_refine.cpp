@@ -13,7 +13,7 @@
 // output hexes per second, the phases' seconds, and the process's peak resident memory
 // (getrusage) after the runs, which includes the input grid; the ToCells rows also the
 // thread's user and system seconds (system: the kernel zeroing fresh pages) and the rate
-// per user second. Released big arrays are kept for reuse up to 1.5 GiB by default, which
+// per user second. Released big arrays are kept for reuse up to 2 GiB by default, which
 // holds the 64^3 and 128^3 working sets but not the 200^3 ones; HEXDUAL_RETAIN_MIB=8192
 // (core/memory.hpp) holds those too:
 //   ./build/tools/bench_refine --benchmark_counters_tabular=true

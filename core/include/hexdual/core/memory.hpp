@@ -8,8 +8,9 @@
 // own code when the limit holds its working set; a program done with hexdual gives the
 // blocks back by lowering the limit to 0.
 //
-// The limit starts at 1.5 GiB, or at the environment variable HEXDUAL_RETAIN_MIB (a
-// whole number of MiB) when that is set at the first big allocation.
+// The limit starts at 2 GiB (it holds the working set of a 128^3 refinement, a 4 M-hex
+// result: at 1.5 GiB that ran 15-25% slower), or at the environment variable
+// HEXDUAL_RETAIN_MIB (a whole number of MiB) when that is set at the first big allocation.
 #pragma once
 
 #include <cstddef>
