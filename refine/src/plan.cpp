@@ -243,11 +243,11 @@ ZoneResult plan_zone(const LatticeMesh& lm, const CellBox& B, std::size_t zone_i
       fam.rows.push_back(row);
     }
     auto& hstamp = mk.hstamp();
-    auto uturn = [&](std::uint32_t hh) {
+    auto uturn = [&](std::uint32_t hh, bool outside_r) {
       if (hstamp[hh] == hs) return;  // a hex with several row nodes is done once
       hstamp[hh] = hs;
       const HexId h(hh);
-      if (in_box(h, R)) return;
+      if (!outside_r && in_box(h, R)) return;
       const HexCell& cell = mesh.cell(h);
       bool on[8];
       for (int c = 0; c < 8; ++c) on[c] = vstamp[cell[static_cast<std::size_t>(c)]] == vs;
@@ -269,11 +269,11 @@ ZoneResult plan_zone(const LatticeMesh& lm, const CellBox& B, std::size_t zone_i
             c[a] -= hex::kCornerCoords[static_cast<std::size_t>(d)][static_cast<std::size_t>(a)];
             inside = inside && c[a] >= 0 && c[a] < D[a];
           }
-          if (inside) uturn(lm.hex_at(c).idx());
+          if (inside && !R.contains(c)) uturn(lm.hex_at(c).idx(), true);  // R's cells: no stamp, no lookup
         }
     } else {
       for (std::uint32_t v : row_nodes)
-        for (std::uint32_t hh : mesh.vertex_hexes(VertexId(v))) uturn(hh);
+        for (std::uint32_t hh : mesh.vertex_hexes(VertexId(v))) uturn(hh, false);
     }
     // The faces this family's first-layer U-turns use.
     for (int x : border)
