@@ -556,10 +556,14 @@ TEST_CASE("concave: a three-concave notch under the DEM's terrain", "[refine][co
   // which the lexicographic rule (smooth.hpp) lifts one node at a time (the previous
   // smoother left 0; measured now: 0.5771).
   CHECK(it.quality.min < 1e-12);
+#ifndef HEXDUAL_TEST_SANITIZED
+  // Not under sanitizers: this smoothed run was most of the 3 minutes this case took in
+  // CI's ASan + UBSan build; the smoother runs there in the [smooth] cases.
   o.smooth = SmoothOptions{};
   const RefineResult s = refine_grid(tg.mesh, o);
   REQUIRE(s.smoothing);
   CHECK(s.smoothing->after.min > 0.5);
   CHECK(s.smoothed_check.inverted == 0);
   CHECK(s.smoothed_check.dangling_chords == 0);
+#endif
 }
