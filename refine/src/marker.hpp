@@ -78,9 +78,9 @@ class Marker {
     if (!split) owner_[id] = 0;
     else if (owner_[id] == 0) mark(h, e, owner);
   }
-  [[nodiscard]] bool split(HexId h, int e) const { return owner_[lm_.mesh.edge(h, e).idx()] != 0; }
   /// The token that split local edge e of hex h, 0 if none.
   [[nodiscard]] std::uint32_t owner(HexId h, int e) const { return owner_[lm_.mesh.edge(h, e).idx()]; }
+  [[nodiscard]] bool split(HexId h, int e) const { return owner(h, e) != 0; }
   /// The zone a token belongs to (token() inverted).
   static std::size_t zone_of(std::uint32_t token) { return (token - 1) / 4; }
 
