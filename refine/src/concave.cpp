@@ -30,18 +30,20 @@
 //
 // A union that is no prism but has three-concave corners (a node with seven of its eight
 // cells in U: a notch, as in the thesis's Table E-1) gets the three-concave template
-// (Appendix D) at each: its tripod (a 2 x 2 x 2 centre and, along each axis, a leg and a
+// (Appendix D) at each: its tripod (a 2 x 2 x 2 centre and, along each axis, legs and a
 // capstone) in the free octant, fitted to the half lattice on all its faces; every
-// concave edge of U must be one of a tripod's. The sheet rule above does not split
+// concave edge of U must be one of a tripod's. A concave edge 2 + 2n cells long gets n
+// legs (the library template has one; templates::repeat_slab repeats or removes it, as
+// the thesis repeats its legs along longer edges). The sheet rule above does not split
 // exactly the edges the tripod's faces split (the thesis re-marks rows near the corner),
-// so the edges of the cells within three cells of the tripods are set by a depth-first
-// search (EdgeSearch) that makes every hex there fillable by a one-hex template, with the
-// tripods' and U's edges fixed.
+// so the edges of the cells near the tripods (within 3 cells, or the longest concave
+// edge's length - 1) are set by a depth-first search (EdgeSearch) that makes every hex
+// there fillable by a one-hex template, with the tripods' and U's edges fixed.
 //
 // What is refused (rule "concave", the zone then grows to its bounding box in closure):
-// a corner whose block is not outside U and inside the domain, blocks that overlap, two
-// cells of U touching only along an edge, two parities, masks that do not match, a
-// search that finds nothing.
+// a corner whose block is not outside U and inside the domain, an odd concave edge at a
+// three-concave corner, blocks that overlap, two cells of U touching only along an edge,
+// two parities, masks that do not match, a search that finds nothing.
 #include "concave.hpp"
 
 #include <algorithm>
@@ -49,6 +51,8 @@
 #include <cmath>
 #include <limits>
 #include <map>
+#include <memory>
+#include <mutex>
 #include <optional>
 #include <span>
 #include <unordered_map>
@@ -74,10 +78,23 @@ const templates::BlockTemplate& placed_two_concave() {
   return t;
 }
 
-const templates::BlockTemplate& placed_three_concave() {
+const templates::BlockTemplate& placed_three_concave(std::array<int, 3> legs) {
   // Every face of the tripod meets one-hex templates (or the URZ).
-  static const templates::BlockTemplate t = templates::fit_to_half_lattice(library_block("three-concave"), {true, true, true});
-  return t;
+  static const templates::BlockTemplate base = templates::fit_to_half_lattice(library_block("three-concave"), {true, true, true});
+  if (legs == std::array<int, 3>{1, 1, 1}) return base;
+  static std::mutex mutex;
+  static std::map<std::array<int, 3>, std::unique_ptr<templates::BlockTemplate>> made;
+  std::lock_guard lock(mutex);
+  auto& slot = made[legs];
+  if (!slot) {
+    // The legs are the slabs 2-4 along each axis (the centre is 0-2, the capstone 4-6);
+    // lengthening one arm leaves the others' slabs where they were.
+    templates::BlockTemplate t = base;
+    for (int a = 0; a < 3; ++a)
+      if (legs[static_cast<std::size_t>(a)] != 1) t = templates::repeat_slab(t, a, 2, 4, legs[static_cast<std::size_t>(a)]);
+    slot = std::make_unique<templates::BlockTemplate>(std::move(t));
+  }
+  return *slot;
 }
 
 std::size_t block_index(const templates::BlockTemplate& placed) {
@@ -192,9 +209,13 @@ const std::vector<OuterEdge>& outer_edges() {
   return edges;
 }
 
-const std::vector<OuterEdge>& tripod_edges() {
-  static const std::vector<OuterEdge> edges = make_outer_edges(placed_three_concave(), {true, true, true});
-  return edges;
+const std::vector<OuterEdge>& tripod_edges(const templates::BlockTemplate& tripod) {
+  static std::mutex mutex;
+  static std::map<const templates::BlockTemplate*, std::vector<OuterEdge>> made;
+  std::lock_guard lock(mutex);
+  auto [it, fresh] = made.try_emplace(&tripod);
+  if (fresh) it->second = make_outer_edges(tripod, {true, true, true});
+  return it->second;
 }
 
 /// The lattice edge of a block's outer edge under placement bp: a hex of `cells` holding
@@ -615,7 +636,8 @@ void record_problem(ConcavePlan& out, std::size_t zone_index, const std::string&
 struct NotchShared {
   struct Corner {
     Cell node;
-    std::array<int, 3> s;
+    std::array<int, 3> s;     ///< the free octant's side along each axis
+    std::array<int, 3> legs;  ///< per lattice axis: the tripod's legs along it
   };
   struct Orientation {
     std::vector<BlockPlacement> placed;
@@ -643,6 +665,8 @@ struct NotchShared {
 namespace {
 
 constexpr std::array<std::array<int, 3>, 6> kPermutations{{{0, 1, 2}, {0, 2, 1}, {1, 0, 2}, {1, 2, 0}, {2, 0, 1}, {2, 1, 0}}};
+/// Steps of one edge search (EdgeSearch::solve) before it gives up.
+constexpr std::size_t kSearchSteps = 20000;
 
 /// The order-independent part of a notched zone's plan (NotchShared).
 void prepare_notch(const LatticeMesh& lm, const ConcaveRegion& region, NotchShared& ns) {
@@ -669,19 +693,44 @@ void prepare_notch(const LatticeMesh& lm, const ConcaveRegion& region, NotchShar
         }
         if (n != 7) continue;
         const Cell node{i, j, k};
-        corners.push_back({node, {missing[0] == i ? 1 : -1, missing[1] == j ? 1 : -1, missing[2] == k ? 1 : -1}});
+        corners.push_back({node, {missing[0] == i ? 1 : -1, missing[1] == j ? 1 : -1, missing[2] == k ? 1 : -1}, {1, 1, 1}});
       }
   if (corners.empty()) {
     ns.before = "the region has concave edges but no three-concave corner, and is no prism through the domain";
     return;
   }
-  const templates::BlockTemplate& tmpl = placed_three_concave();
+  // The legs: a concave edge from the corner along axis a runs L cells (its segments have
+  // the free octant's cell beside them and the other three in U); the template's centre
+  // and legs, 2 cells each, cover it, so L = 2 + 2 legs, and the capstone lies beyond.
+  for (NotchShared::Corner& k : corners)
+    for (int a = 0; a < 3; ++a) {
+      const int b = (a + 1) % 3, c = (a + 2) % 3;
+      auto cell_at = [&](int t, int db, int dc) {  // db, dc: 0 = the octant's side, 1 = the other
+        Cell q{};
+        q[a] = k.s[static_cast<std::size_t>(a)] > 0 ? k.node[a] + t : k.node[a] - 1 - t;
+        q[b] = (k.s[static_cast<std::size_t>(b)] > 0) == (db == 0) ? k.node[b] : k.node[b] - 1;
+        q[c] = (k.s[static_cast<std::size_t>(c)] > 0) == (dc == 0) ? k.node[c] : k.node[c] - 1;
+        return q;
+      };
+      int length = 0;
+      while (!U.has(cell_at(length, 0, 0)) && U.has(cell_at(length, 0, 1)) && U.has(cell_at(length, 1, 0)) && U.has(cell_at(length, 1, 1)))
+        ++length;
+      if (length % 2 != 0) {
+        ns.before = std::string("the concave edge along ") + kAxisName[a] + " from the three-concave corner at node " + cell_str(k.node) +
+                    " is " + std::to_string(length) + " cells long; the three-concave template covers 2, 4, 6, ... (its centre and legs, 2 cells each)";
+        return;
+      }
+      k.legs[static_cast<std::size_t>(a)] = length / 2 - 1;
+    }
   ns.corner_cells.resize(corners.size());
   for (std::size_t ci = 0; ci < corners.size(); ++ci) {
     const NotchShared::Corner& k = corners[ci];
-    for (int tz = 0; tz < tmpl.block[2]; ++tz)
-      for (int ty = 0; ty < tmpl.block[1]; ++ty)
-        for (int tx = 0; tx < tmpl.block[0]; ++tx) {
+    // The tripod: its centre (0-2 along every axis) and an arm of 2 + 2 legs cells along each.
+    std::array<int, 3> extent{};
+    for (std::size_t a = 0; a < 3; ++a) extent[a] = 4 + 2 * k.legs[a];
+    for (int tz = 0; tz < extent[2]; ++tz)
+      for (int ty = 0; ty < extent[1]; ++ty)
+        for (int tx = 0; tx < extent[0]; ++tx) {
           if ((tx >= 2) + (ty >= 2) + (tz >= 2) > 1) continue;  // not in the tripod
           const std::array<int, 3> t{tx, ty, tz};
           Cell c{};
@@ -737,7 +786,16 @@ void prepare_notch(const LatticeMesh& lm, const ConcaveRegion& region, NotchShar
           }
         }
 
-  // The search region: lattice cells outside U and the blocks within three cells of one.
+  // The search region: lattice cells outside U and the blocks within `radius` cells of
+  // one (their edges are free), and one layer more (fixed, as planned). Three cells
+  // suffice around a tripod whose concave edges are 2 or 4 long; longer legs need more:
+  // the rows the sheet rule marks in the free octant then disagree with the legs' faces
+  // all along them (found: a 6-long edge on two axes fails within 3 and is solved within
+  // 5, 8 on three axes within 7), so the region reaches the far end of the longest edge.
+  int longest = 0;
+  for (const NotchShared::Corner& k : corners)
+    for (int legs : k.legs) longest = std::max(longest, 2 + 2 * legs);
+  const int radius = std::max(3, longest - 1);
   CellBox near{};
   bool any = false;
   for (const auto& [h, ci] : block_cell) {
@@ -745,7 +803,7 @@ void prepare_notch(const LatticeMesh& lm, const ConcaveRegion& region, NotchShar
     near = any ? near.joined(CellBox{c, c}) : CellBox{c, c};
     any = true;
   }
-  const CellBox reach = near.grown(4).clipped(D);
+  const CellBox reach = near.grown(radius + 1).clipped(D);
   std::vector<char> variable_hex(mesh.n_hexes(), 0);
   for (int k = reach.lo[2]; k <= reach.hi[2]; ++k)
     for (int j = reach.lo[1]; j <= reach.hi[1]; ++j)
@@ -757,16 +815,16 @@ void prepare_notch(const LatticeMesh& lm, const ConcaveRegion& region, NotchShar
           return;
         }
         if (U.has(c) || block_cell.count(h.idx())) continue;
-        int dist = 99;
+        int dist = std::numeric_limits<int>::max();
         for (const auto& [bh, ci] : block_cell) {
           const Cell& bc = lm.cell[bh];
           int d = 0;
           for (int a = 0; a < 3; ++a) d = std::max(d, std::abs(bc[a] - c[a]));
           dist = std::min(dist, d);
         }
-        if (dist > 4) continue;
+        if (dist > radius + 1) continue;
         ns.free_hexes.push_back(h.idx());
-        variable_hex[h.idx()] = dist <= 3 ? 1 : 0;
+        variable_hex[h.idx()] = dist <= radius ? 1 : 0;
       }
   ns.search.emplace(lm, ns.free_hexes, variable_hex);
   const EdgeSearch& search = *ns.search;
@@ -799,12 +857,15 @@ void prepare_notch(const LatticeMesh& lm, const ConcaveRegion& region, NotchShar
 const NotchShared::Orientation& orientation(const LatticeMesh& lm, NotchShared& ns, std::size_t pi) {
   if (ns.orientation[pi]) return *ns.orientation[pi];
   const HexMesh& mesh = lm.mesh;
-  const templates::BlockTemplate& tmpl = placed_three_concave();
-  const auto& edges = tripod_edges();
   const auto& perm = kPermutations[pi];
   const EdgeSearch& search = *ns.search;
   NotchShared::Orientation o;
   for (std::size_t ci = 0; ci < ns.corners.size(); ++ci) {
+    // Template axis t goes along lattice axis perm[t]: its legs are that axis's.
+    const auto& legs = ns.corners[ci].legs;
+    const templates::BlockTemplate& tmpl =
+        placed_three_concave({legs[static_cast<std::size_t>(perm[0])], legs[static_cast<std::size_t>(perm[1])], legs[static_cast<std::size_t>(perm[2])]});
+    const auto& edges = tripod_edges(tmpl);
     BlockPlacement bp;
     bp.tmpl = &tmpl;
     bp.library_index = block_index(tmpl);
@@ -853,7 +914,6 @@ ConcavePlan plan_notched_zone(const LatticeMesh& lm, const ConcaveRegion& region
   const CellSet& U = ns.zc->U;
   const std::size_t n_urz = ns.zc->cells;
   const auto& block_cell = ns.block_cell;
-  const templates::BlockTemplate& tmpl = placed_three_concave();
   begin_zone(out, region, order, bounds);
   auto fail = [&](const std::string& detail) {
     record_problem(out, zone_index, detail);
@@ -881,7 +941,7 @@ ConcavePlan plan_notched_zone(const LatticeMesh& lm, const ConcaveRegion& region
       ok = seen->ok;
       if (ok) search.set_values(seen->values);
     } else {
-      ok = search.solve(planned, o.fixed_slot, 20000);
+      ok = search.solve(planned, o.fixed_slot, kSearchSteps);
       ns.searched.push_back({pi, planned, ok, ok ? search.values() : std::vector<char>{}});
     }
     if (!ok) continue;
@@ -907,7 +967,8 @@ ConcavePlan plan_notched_zone(const LatticeMesh& lm, const ConcaveRegion& region
   const Shell sh = shell_hexes(lm, mk, first_touched, U, block_cell);
   const auto& table = refinement_table();
   if (sh.unfillable) return fail(std::to_string(sh.unfillable) + " hexes around the region have split masks no one-hex template fills");
-  const std::size_t hexes = sh.hexes + n_urz * table.find(kAllEdges)->hexes.size() + out.blocks.size() * tmpl.hexes.size();
+  std::size_t hexes = sh.hexes + n_urz * table.find(kAllEdges)->hexes.size();
+  for (const BlockPlacement& bp : out.blocks) hexes += bp.tmpl->hexes.size();
   out.hexes = hexes;
   out.min_quality = std::min(sh.min_quality, 0.0);  // the tripod has hexes its planes force flat (smoothed in the mesh)
   z.output_hexes = hexes;

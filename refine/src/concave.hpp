@@ -48,8 +48,13 @@ struct NotchCache {
 /// The two-concave template as placed: the library's, fitted to the half lattice on its
 /// faces across the edge (block.hpp: fit_to_half_lattice), made once.
 [[nodiscard]] const templates::BlockTemplate& placed_two_concave();
-/// The three-concave template as placed: fitted to the half lattice on all its faces.
-[[nodiscard]] const templates::BlockTemplate& placed_three_concave();
+/// The three-concave template as placed: fitted to the half lattice on all its faces,
+/// with legs[t] legs along its axis t (the library's has one: a 2 x 2 x 2 centre, a leg
+/// and a capstone per axis, in a 6 x 6 x 6 box; with n legs the arm is 2 + 2n + 2 long,
+/// the leg repeated by templates::repeat_slab, 0 gluing the capstone to the centre), so
+/// that it fills a three-concave corner whose concave edges are 2 + 2 legs[t] cells long.
+/// Made once per leg counts; the reference stays valid.
+[[nodiscard]] const templates::BlockTemplate& placed_three_concave(std::array<int, 3> legs = {1, 1, 1});
 /// The index in templates::block_library() of a placed template's source.
 [[nodiscard]] std::size_t block_index(const templates::BlockTemplate& placed);
 

@@ -8,6 +8,7 @@
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
+#include <map>
 #include <mutex>
 #include <set>
 #include <sstream>
@@ -176,6 +177,140 @@ std::vector<std::string> check_block_template(const BlockTemplate& t) {
                   std::to_string(cr.boundary_components) + ", Euler characteristic " + std::to_string(cr.boundary_euler) + ")");
   if (cr.hanging_nodes) bad.push_back(std::to_string(cr.hanging_nodes) + " hanging node(s)");
   return bad;
+}
+
+BlockTemplate repeat_slab(const BlockTemplate& t, int axis, int lo, int hi, int copies) {
+  if (axis < 0 || axis > 2 || lo >= hi || copies < 0)
+    throw Error("repeat_slab: axis 0-2, lo < hi and copies >= 0 are required");
+  const auto A = static_cast<std::size_t>(axis);
+  const double width = hi - lo;
+  constexpr double kTol = 1e-9;
+  // Each hex's side of the slab: -1 below, 0 in it, +1 beyond.
+  std::vector<int> side(t.hexes.size());
+  for (std::size_t h = 0; h < t.hexes.size(); ++h) {
+    double c = 0;
+    for (auto v : t.hexes[h]) c += t.points[v][axis] * 0.125;
+    side[h] = c < lo ? -1 : c > hi ? 1 : 0;
+  }
+  // The quads between the slab and each side, and the template's boundary nodes.
+  std::map<std::array<std::uint32_t, 4>, std::vector<std::size_t>> faces;
+  for (std::size_t h = 0; h < t.hexes.size(); ++h)
+    for (int f = 0; f < hex::kFaces; ++f) {
+      std::array<std::uint32_t, 4> q{};
+      for (int i = 0; i < 4; ++i) q[static_cast<std::size_t>(i)] = t.hexes[h][static_cast<std::size_t>(hex::kFaceCorners[static_cast<std::size_t>(f)][static_cast<std::size_t>(i)])];
+      std::sort(q.begin(), q.end());
+      faces[q].push_back(h);
+    }
+  std::vector<char> outer(t.points.size(), 0);
+  std::vector<std::array<std::uint32_t, 4>> near_q, far_q;  // slab faces toward lo and hi
+  for (const auto& [q, hs] : faces) {
+    if (hs.size() == 1)
+      for (auto v : q) outer[v] = 1;
+    if (hs.size() != 2) continue;
+    const int a = side[hs[0]], b = side[hs[1]];
+    if (std::min(a, b) == -1 && std::max(a, b) == 0) near_q.push_back(q);
+    if (std::min(a, b) == 0 && std::max(a, b) == 1) far_q.push_back(q);
+    if (std::min(a, b) == -1 && std::max(a, b) == 1) throw Error("repeat_slab: a hex below the slab touches one beyond it");
+  }
+  if (near_q.empty() || near_q.size() != far_q.size())
+    throw Error("repeat_slab: the slab's two faces have " + std::to_string(near_q.size()) + " and " + std::to_string(far_q.size()) + " quads");
+  std::set<std::uint32_t> near_n, far_n;
+  for (const auto& q : near_q) near_n.insert(q.begin(), q.end());
+  for (const auto& q : far_q) far_n.insert(q.begin(), q.end());
+  // to_far: near-face node -> the far-face node it welds to. Outer nodes by position.
+  std::map<std::uint32_t, std::uint32_t> to_far;
+  for (auto v : near_n) {
+    if (!outer[v]) continue;
+    Vec3 want = t.points[v];
+    want[axis] += width;
+    for (auto w : far_n)
+      if (outer[w] && std::abs(t.points[w].x - want.x) < kTol && std::abs(t.points[w].y - want.y) < kTol &&
+          std::abs(t.points[w].z - want.z) < kTol)
+        to_far[v] = w;
+    if (!to_far.count(v)) throw Error("repeat_slab: node " + std::to_string(v) + " on the slab's near face has no partner on its far face");
+  }
+  // Inner nodes of the faces: by the outer nodes of the quads around them (near nodes
+  // named by their partners, so that both faces speak of the same set).
+  auto signature = [&](std::uint32_t v, const std::vector<std::array<std::uint32_t, 4>>& qs, bool near) {
+    std::vector<std::uint32_t> sig;
+    for (const auto& q : qs)
+      if (std::find(q.begin(), q.end(), v) != q.end())
+        for (auto w : q)
+          if (outer[w]) sig.push_back(near ? to_far.at(w) : w);
+    std::sort(sig.begin(), sig.end());
+    sig.erase(std::unique(sig.begin(), sig.end()), sig.end());
+    return sig;
+  };
+  std::map<std::vector<std::uint32_t>, std::uint32_t> far_inner;
+  for (auto w : far_n)
+    if (!outer[w] && !far_inner.emplace(signature(w, far_q, false), w).second)
+      throw Error("repeat_slab: two inner nodes of the slab's far face look alike");
+  for (auto v : near_n) {
+    if (outer[v]) continue;
+    const auto it = far_inner.find(signature(v, near_q, true));
+    if (it == far_inner.end()) throw Error("repeat_slab: inner node " + std::to_string(v) + " of the slab's near face has no partner");
+    to_far[v] = it->second;
+  }
+  std::set<std::array<std::uint32_t, 4>> far_set(far_q.begin(), far_q.end());
+  for (const auto& q : near_q) {
+    std::array<std::uint32_t, 4> m{};
+    for (std::size_t i = 0; i < 4; ++i) m[i] = to_far.at(q[i]);
+    std::sort(m.begin(), m.end());
+    if (!far_set.count(m)) throw Error("repeat_slab: the slab's two faces are not the same quad mesh");
+  }
+  std::map<std::uint32_t, std::uint32_t> to_near;
+  for (const auto& [v, w] : to_far) to_near[w] = v;
+
+  BlockTemplate out;
+  out.name = t.name;
+  out.family = t.family;
+  out.label = t.label;
+  out.description = t.description;
+  out.sources = t.sources;
+  out.sources.push_back("slab " + std::to_string(lo) + "-" + std::to_string(hi) + " along " + "xyz"[axis] + " repeated " +
+                        std::to_string(copies) + " times (repeat_slab)");
+  out.block = t.block;
+  out.block[A] += (copies - 1) * (hi - lo);
+  out.cell = t.cell;
+  // (point, copy) -> new id; copy -1: below the slab, `copies`: beyond it.
+  std::map<std::pair<std::uint32_t, int>, std::uint32_t> ids;
+  auto id = [&](std::uint32_t v, int copy) {
+    const auto [it, fresh] = ids.emplace(std::pair{v, copy}, static_cast<std::uint32_t>(out.points.size()));
+    if (fresh) {
+      Vec3 p = t.points[v];
+      if (copy >= 0) p[axis] += width * std::min(copy, copies - 1);  // beyond: after the last copy (or -1: none)
+      out.points.push_back(p);
+    }
+    return it->second;
+  };
+  for (std::size_t h = 0; h < t.hexes.size(); ++h)
+    if (side[h] < 0) {
+      HexCell c{};
+      for (std::size_t k = 0; k < 8; ++k) c[k] = id(t.hexes[h][k], -1);
+      out.hexes.push_back(c);
+    }
+  for (int j = 0; j < copies; ++j)
+    for (std::size_t h = 0; h < t.hexes.size(); ++h)
+      if (side[h] == 0) {
+        HexCell c{};
+        for (std::size_t k = 0; k < 8; ++k) {
+          const std::uint32_t v = t.hexes[h][k];
+          if (near_n.count(v)) c[k] = j == 0 ? id(v, -1) : id(to_far.at(v), j - 1);
+          else c[k] = id(v, j);
+        }
+        out.hexes.push_back(c);
+      }
+  for (std::size_t h = 0; h < t.hexes.size(); ++h)
+    if (side[h] > 0) {
+      HexCell c{};
+      for (std::size_t k = 0; k < 8; ++k) {
+        const std::uint32_t v = t.hexes[h][k];
+        if (far_n.count(v)) c[k] = copies > 0 ? id(v, copies - 1) : id(to_near.at(v), -1);
+        else c[k] = id(v, copies);
+      }
+      out.hexes.push_back(c);
+    }
+  return out;
 }
 
 BlockTemplate parse_block_template(std::string_view text, const std::string& source) {

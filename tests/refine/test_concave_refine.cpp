@@ -324,6 +324,44 @@ struct NotchCase {
         }
     return n;
   }
+  /// Per three-concave corner, the length of its concave edge along each axis: the run of
+  /// edge segments from the node that have the free octant's cell beside them and the
+  /// other three cells in the union.
+  [[nodiscard]] std::vector<std::array<int, 3>> concave_edge_lengths() const {
+    std::vector<std::array<int, 3>> out;
+    for (int k = 1; k < d[2]; ++k)
+      for (int j = 1; j < d[1]; ++j)
+        for (int i = 1; i < d[0]; ++i) {
+          int c = 0, free_q = 0;
+          for (int q = 0; q < 8; ++q) {
+            const bool h = has(i - 1 + (q & 1), j - 1 + (q >> 1 & 1), k - 1 + (q >> 2 & 1));
+            c += h ? 1 : 0;
+            if (!h) free_q = q;
+          }
+          if (c != 7) continue;
+          const std::array<int, 3> node{i, j, k};
+          // The free cell's offset from the node per axis: 0 (cell index = node) or -1.
+          const std::array<int, 3> off{(free_q & 1) - 1, (free_q >> 1 & 1) - 1, (free_q >> 2 & 1) - 1};
+          std::array<int, 3> len{};
+          for (int a = 0; a < 3; ++a) {
+            const int b = (a + 1) % 3, e = (a + 2) % 3;
+            const int step = off[static_cast<std::size_t>(a)] == 0 ? 1 : -1;
+            for (int t = 0;; ++t) {
+              auto cell = [&](bool free_b, bool free_e) {
+                std::array<int, 3> q{};
+                q[static_cast<std::size_t>(a)] = node[static_cast<std::size_t>(a)] + off[static_cast<std::size_t>(a)] + step * t;
+                q[static_cast<std::size_t>(b)] = node[static_cast<std::size_t>(b)] + (free_b ? off[static_cast<std::size_t>(b)] : -1 - off[static_cast<std::size_t>(b)]);
+                q[static_cast<std::size_t>(e)] = node[static_cast<std::size_t>(e)] + (free_e ? off[static_cast<std::size_t>(e)] : -1 - off[static_cast<std::size_t>(e)]);
+                return has(q[0], q[1], q[2]);
+              };
+              if (cell(true, true) || !cell(true, false) || !cell(false, true) || !cell(false, false)) break;
+              len[static_cast<std::size_t>(a)] = t + 1;
+            }
+          }
+          out.push_back(len);
+        }
+    return out;
+  }
   /// The union as boxes (greedy: runs along x, grown along y, then z).
   [[nodiscard]] std::vector<std::string> boxes() const {
     std::vector<char> used(in.size(), 0);
@@ -356,18 +394,44 @@ struct NotchCase {
   }
 };
 
+constexpr std::array<std::array<int, 3>, 6> kAxisPermutations{{{0, 1, 2}, {0, 2, 1}, {1, 0, 2}, {1, 2, 0}, {2, 0, 1}, {2, 1, 0}}};
+
+/// The library's three-concave template counted by its pieces (centroids, in the 6 x 6 x 6
+/// block): all its hexes, and per axis t its leg, the 2 x 2 x 2 piece at 2-4 along t
+/// (0-2 along the others).
+struct LegSlabs {
+  std::size_t total = 0;
+  std::array<std::size_t, 3> leg{};
+};
+LegSlabs three_concave_leg_slabs() {
+  const auto* t = templates::find_block_template(templates::block_library(), "three-concave");
+  LegSlabs out;
+  out.total = t->hexes.size();
+  for (const HexCell& h : t->hexes) {
+    Vec3 c{};
+    for (auto v : h) c = c + t->points[v] * 0.125;
+    for (int a = 0; a < 3; ++a) {
+      const int b = (a + 1) % 3, e = (a + 2) % 3;
+      if (c[a] > 2 && c[a] < 4 && c[b] < 2 && c[e] < 2) ++out.leg[static_cast<std::size_t>(a)];
+    }
+  }
+  return out;
+}
+
 NotchCase random_notch_case(std::mt19937& rng) {
   auto pick = [&](int lo, int hi) { return std::uniform_int_distribution<int>(lo, hi)(rng); };
   for (;;) {
     NotchCase c;
     const int roll = pick(0, 99);
     c.kind = roll < 70 ? 0 : roll < 76 ? 1 : roll < 80 ? 2 : roll < 90 ? 3 : 4;
-    // Per axis: the notch's end (far or near), its depth (4: the template's legs, or, in
-    // one case in ten, 2 or 6 on one axis), B's side (even, 6-12: the notch and at least
-    // 2 cells beside it), and the room beyond B on each side: usually at least the 2 cells
-    // the tripod's capstones need beyond the notch (0-1 in one case in ten).
+    // Per axis: the notch's end (far or near), its depth (4: the library template's
+    // legs, in half the cases; else each axis 2, 4, 6 or 8, with 1 in 12 an odd 3 or 5),
+    // B's side (even, 6-12: the notch and at least 2 cells beside it), and the room beyond
+    // B on each side: usually at least the 2 cells the tripod's capstones need beyond the
+    // notch (0-1 in one case in ten).
     std::array<int, 3> far{pick(0, 1), pick(0, 1), pick(0, 1)}, depth{4, 4, 4};
-    if (pick(0, 9) == 0) depth[static_cast<std::size_t>(pick(0, 2))] = pick(0, 1) ? 2 : 6;
+    if (pick(0, 1) == 0)
+      for (int& dd : depth) dd = pick(0, 11) == 0 ? 2 * pick(1, 2) + 1 : 2 * pick(1, 4);
     const bool tight = pick(0, 9) == 0;
     Cell lo{}, hi{};
     for (int a = 0; a < 3; ++a) {
@@ -451,21 +515,26 @@ TEST_CASE("property: a thousand random unions with three-concave corners refine 
   // characteristic 2, 0 inverted hexes, the input's volume. A kept union (three-concave
   // templates in the result) has one template at each of its three-concave corners; a
   // union the notch planner refuses grows to its bounding box, with the reason in the
-  // closure report ("not kept concave (...)"), which is a valid outcome too.
+  // closure report ("not kept concave (...)"), which is a valid outcome too. Half the
+  // notches have concave edges of other lengths than the library template's 4 (2 to 8,
+  // some odd): a kept one has its template's legs repeated (or removed) to match, and its
+  // hex count is checked against the template's pieces counted here.
   // Quality of the kept results, before smoothing: outside the three-concave templates
   // the one-hex templates a-f on unit cubes, min 1/sqrt 3 (measured: exactly that); in
   // the templates the hexes their planes force flat, min 0 (measured 0, never below).
-  // Measured with this seed: 593 of 1,000 kept (583 of the 768 single octant notches,
-  // 10 of the 60 with two, none of the grooves, pockets or unions with an attached box),
-  // 407 grown. Release: about 20 s of CPU (30 s on a loaded 2-core machine). Sanitizer
+  // Measured with this seed: 576 of 1,000 kept (558 of the 793 single octant notches,
+  // 18 of the 56 with two, none of the grooves, pockets or unions with an attached box;
+  // 264 of the 594 templates with legs other than the library's), 424 grown (136 of them
+  // for an odd concave edge, 217 for a tripod without room in the domain). Release: about 20 s of CPU (30 s on a loaded 2-core machine). Sanitizer
   // builds (HEXDUAL_TEST_SANITIZED, kScale > 1) run the first 50 cases of the same
   // sequence, not a fifth as the other property tests: under ASan + UBSan each case costs
   // about 0.75 s of CPU (200 cases took almost 4 minutes, too much for CI's budget).
   std::mt19937 rng(20261221);
   const int trials = kScale == 1 ? 1000 : 50;
   int kept = 0, grown = 0, kept_of[5] = {0, 0, 0, 0, 0}, of[5] = {0, 0, 0, 0, 0};
-  std::size_t templates3 = 0;
+  std::size_t templates3 = 0, long_legs = 0;
   double min_all = 1, min_outside = 1;
+  const LegSlabs leg_slabs = three_concave_leg_slabs();
   std::map<std::string, int> reasons;
   const auto blocks = templates::block_library();
   const auto three_id = static_cast<std::int32_t>(templates::default_library().size() + 1 +
@@ -490,13 +559,30 @@ TEST_CASE("property: a thousand random unions with three-concave corners refine 
     CHECK(it.check.inverted == 0);
     CHECK(total_volume(r.mesh) == Approx(total_volume(grid)).epsilon(1e-12));
     const std::size_t n3 = count_template(r.mesh, "three-concave");
-    CHECK(n3 % 200 == 0);
     ++of[c.kind];
     if (n3 > 0) {
       ++kept;
       ++kept_of[c.kind];
-      templates3 += n3 / 200;
-      CHECK(n3 == 200 * static_cast<std::size_t>(c.three_concave_corners()));
+      // One template at each three-concave corner, its legs as long as the corner's
+      // concave edges: hexes = 200 + per template axis t (L / 2 - 2) leg slabs, L the
+      // length of the edge along the lattice axis the placement turns t to (one axis
+      // permutation for the zone; any of the six may be the one the search took).
+      const auto lengths = c.concave_edge_lengths();
+      CHECK(lengths.size() == static_cast<std::size_t>(c.three_concave_corners()));
+      std::set<std::size_t> expect;
+      for (const auto& perm : kAxisPermutations) {
+        std::size_t n = 0;
+        for (const auto& len : lengths) {
+          auto m = static_cast<std::ptrdiff_t>(leg_slabs.total);
+          for (std::size_t ax = 0; ax < 3; ++ax)
+            m += (len[static_cast<std::size_t>(perm[ax])] / 2 - 2) * static_cast<std::ptrdiff_t>(leg_slabs.leg[ax]);
+          n += static_cast<std::size_t>(m);
+        }
+        expect.insert(n);
+      }
+      CHECK(expect.count(n3) == 1);
+      templates3 += lengths.size();
+      for (const auto& len : lengths) long_legs += (len[0] != 4 || len[1] != 4 || len[2] != 4) ? 1 : 0;
       double min_in = 1, min_out = 1;
       const auto sj = r.mesh.hex_attributes().get<double>("scaled_jacobian");
       const auto tm = r.mesh.hex_attributes().get<std::int32_t>("template");
@@ -529,11 +615,57 @@ TEST_CASE("property: a thousand random unions with three-concave corners refine 
   CHECK(grown > 0);
   std::string tally;
   for (const auto& [why, n] : reasons) tally += "\n  " + std::to_string(n) + " x " + why + "...";
-  WARN("three-concave unions kept: " << kept << " of " << trials << " (" << templates3 << " three-concave templates; kept/cases by kind: octant "
+  CHECK(long_legs > 0);
+  WARN("three-concave unions kept: " << kept << " of " << trials << " (" << templates3 << " three-concave templates, " << long_legs
+                                     << " with legs other than the library's; kept/cases by kind: octant "
                                      << kept_of[0] << "/" << of[0] << ", groove " << kept_of[1] << "/" << of[1] << ", pocket " << kept_of[2]
                                      << "/" << of[2] << ", two octants " << kept_of[3] << "/" << of[3] << ", with an attached box "
                                      << kept_of[4] << "/" << of[4] << "), grown " << grown << "; min scaled Jacobian kept " << min_all
                                      << ", outside the three-concave templates " << min_outside << tally);
+}
+
+TEST_CASE("concave: three-concave corners with concave edges 2 to 10 long, the template's legs repeated", "[refine][concave][three-concave]") {
+  // A box at the grid's corner minus its far octant, the concave edges Lx, Ly, Lz long
+  // (the box 0..1+L per axis, the octant 2..1+L, 4 cells of room for the capstones). The
+  // library template fits L = 4 (a 2-cell centre and a 2-cell leg per axis); for other
+  // even L the leg is repeated L / 2 - 1 times (0: the capstone on the centre). Hexes of
+  // the template as placed: 200 + per template axis (L / 2 - 2) legs of its size, for the
+  // axis permutation the search took (one of six). An odd edge cannot be covered by
+  // 2-cell pieces: the union grows to its box and the report says why.
+  const LegSlabs legs = three_concave_leg_slabs();
+  for (const std::array<int, 3> L : {std::array<int, 3>{2, 2, 2}, {6, 6, 6}, {8, 8, 8}, {10, 4, 2}, {2, 6, 10}}) {
+    INFO("concave edges " << L[0] << " " << L[1] << " " << L[2]);
+    const int X = 1 + L[0], Y = 1 + L[1], Z = 1 + L[2];
+    RefineOptions o;
+    for (const std::string& b : {box_text({0, 0, 0}, {X, Y, 1}), box_text({0, 0, 2}, {1, Y, Z}), box_text({2, 0, 2}, {X, 1, Z})})
+      o.regions.push_back(parse_region(b));
+    const GridDims d{X + 5, Y + 5, Z + 5};
+    const HexMesh grid = box_grid(d, {double(d[0]), double(d[1]), double(d[2])});
+    const RefineResult r = refine_grid(grid, o);
+    const IterationReport& it = r.iterations[1];
+    REQUIRE(has_concave_zone(it.plan));
+    CHECK(it.closure.added == 0);
+    std::set<std::size_t> expect;
+    for (const auto& perm : kAxisPermutations) {
+      auto n = static_cast<std::ptrdiff_t>(legs.total);
+      for (std::size_t ax = 0; ax < 3; ++ax) n += (L[static_cast<std::size_t>(perm[ax])] / 2 - 2) * static_cast<std::ptrdiff_t>(legs.leg[ax]);
+      expect.insert(static_cast<std::size_t>(n));
+    }
+    CHECK(expect.count(count_template(r.mesh, "three-concave")) == 1);
+    CHECK(it.check.dangling_chords == 0);
+    CHECK(it.check.hanging_nodes == 0);
+    CHECK(it.check.boundary_euler == 2);
+    CHECK(it.quality.inverted == 0);
+    CHECK(total_volume(r.mesh) == Approx(total_volume(grid)).epsilon(1e-12));
+  }
+  // Odd: Lx = 5.
+  RefineOptions o;
+  o.regions = specs({"box:0-6,0-5,0-1", "box:0-1,0-5,2-5", "box:2-6,0-1,2-5"});
+  const RefineResult r = refine_grid(box_grid({11, 10, 10}, {11, 10, 10}), o);
+  CHECK_FALSE(has_concave_zone(r.iterations[1].plan));
+  std::string why;
+  for (const ClosureStep& st : r.iterations[1].closure.steps) why += st.detail;
+  CHECK_THAT(why, Catch::Contains("is 5 cells long"));
 }
 
 TEST_CASE("concave: a three-concave notch under the DEM's terrain", "[refine][concave][three-concave][dem]") {

@@ -265,6 +265,60 @@ TEST_CASE("three-concave table: the capstone by symmetry, Table D-1, the stored 
   CHECK(r.volume < r.block_volume);
 }
 
+TEST_CASE("repeat_slab lengthens and shortens the three-concave template's legs", "[templates][concave]") {
+  // The tripod (6^3 block): a 2^3 centre at 0-2 and along each axis t a leg (2-4 along
+  // t, 0-2 along the others) and a capstone (4-6). The leg's two faces, toward the centre
+  // and toward the capstone, are the same quad mesh (8 quads, 15 nodes), so the leg can
+  // be repeated: refine/ does so along concave edges longer than 4 (thesis Section 3.3).
+  // Expected counts from the pieces, counted here by the hexes' centroids: with c copies
+  // of leg t the template has 200 + (c - 1) * leg_t hexes and 369 + (c - 1) * (the leg's
+  // points not on its face toward the centre) points.
+  const BlockTemplate base = fit_to_half_lattice(*find_block_template(block_library(), "three-concave"), {true, true, true});
+  REQUIRE(base.hexes.size() == 200);
+  REQUIRE(base.points.size() == 369);
+  for (int a = 0; a < 3; ++a) {
+    const int b = (a + 1) % 3, e = (a + 2) % 3;
+    std::vector<char> in_leg(base.points.size(), 0), below(base.points.size(), 0);
+    std::size_t leg_hexes = 0;
+    for (const HexCell& h : base.hexes) {
+      Vec3 c{};
+      for (auto v : h) c = c + base.points[v] * 0.125;
+      const bool leg = c[a] > 2 && c[a] < 4 && c[b] < 2 && c[e] < 2;
+      leg_hexes += leg ? 1 : 0;
+      for (auto v : h) {
+        if (leg) in_leg[v] = 1;
+        if (c[a] < 2) below[v] = 1;  // the centre and the other arms
+      }
+    }
+    std::size_t leg_points = 0;
+    for (std::size_t v = 0; v < base.points.size(); ++v) leg_points += in_leg[v] && !below[v] ? 1 : 0;
+    INFO("axis " << a << ": leg of " << leg_hexes << " hexes, " << leg_points << " own points");
+    CHECK(leg_hexes >= 30);
+    for (int copies = 0; copies <= 3; ++copies) {
+      INFO(copies << " copies");
+      const BlockTemplate t = repeat_slab(base, a, 2, 4, copies);
+      CHECK(check_block_template(t).empty());
+      CHECK(static_cast<std::ptrdiff_t>(t.hexes.size()) == 200 + (copies - 1) * static_cast<std::ptrdiff_t>(leg_hexes));
+      CHECK(static_cast<std::ptrdiff_t>(t.points.size()) == 369 + (copies - 1) * static_cast<std::ptrdiff_t>(leg_points));
+      CHECK(t.block[static_cast<std::size_t>(a)] == 6 + 2 * (copies - 1));
+      CHECK(t.block[static_cast<std::size_t>(b)] == 6);
+      // The capstone moved with the legs: its far face is at the block's end.
+      double far = 0;
+      for (const Vec3& p : t.points) far = std::max(far, p[a]);
+      CHECK(far == Approx(6 + 2 * (copies - 1)));
+    }
+  }
+  // Legs of three lengths at once, as refine/ places them (each axis in turn).
+  const BlockTemplate t = repeat_slab(repeat_slab(repeat_slab(base, 0, 2, 4, 0), 1, 2, 4, 3), 2, 2, 4, 2);
+  CHECK(check_block_template(t).empty());
+  CHECK(t.block == std::array<int, 3>{4, 10, 8});
+  // What it refuses: a slab with nothing below it (no face to weld to), bad arguments.
+  CHECK_THROWS_AS(repeat_slab(base, 0, 0, 2, 2), Error);
+  CHECK_THROWS_AS(repeat_slab(base, 3, 2, 4, 2), Error);
+  CHECK_THROWS_AS(repeat_slab(base, 0, 4, 2, 2), Error);
+  CHECK_THROWS_AS(repeat_slab(base, 0, 2, 4, -1), Error);
+}
+
 TEST_CASE("concave templates on the command line", "[templates][concave][cli]") {
   const auto dir = cli_test::scratch("concave_cli");
   const BlockTemplate* t = find_block_template(block_library(), "two-concave");

@@ -83,6 +83,21 @@ struct BlockTemplate {
 /// Jacobian 0.6667, ave 0.7277.
 [[nodiscard]] BlockTemplate fit_to_half_lattice(const BlockTemplate& t, std::array<bool, 3> snap);
 
+/// The template with its slab lo < x_axis < hi (block units, integers; the hexes whose
+/// centroids lie there) repeated `copies` times along `axis` (0 removes it), the hexes
+/// beyond the slab moved by (copies - 1) * (hi - lo) and the block grown by as much. The
+/// slab's two faces, the quads it shares with the hexes below lo and those beyond hi,
+/// must be the same quad mesh: their nodes on the template's outer faces at the same
+/// positions across the axis, and every other node told by the outer-face positions of
+/// the quads around it. Copy j + 1 then takes copy j's far-face nodes as its near-face
+/// nodes, so the copies weld node for node (geometry: each copy is the slab moved, its
+/// near face at the positions of the far face it is welded to). Used to lengthen the
+/// three-concave template's legs along longer two-concave edges (thesis Section 3.3:
+/// the legs are repeated). Throws Error when the two faces differ or a node cannot be
+/// told. Postcondition: the result's block is t.block grown along `axis`; positions on
+/// the outer faces stay on the half lattice when t's are.
+[[nodiscard]] BlockTemplate repeat_slab(const BlockTemplate& t, int axis, int lo, int hi, int copies);
+
 /// Parses the text form (`source` names it in errors); throws ParseError (source:line)
 /// for syntax errors and for a template that fails check_block_template.
 [[nodiscard]] BlockTemplate parse_block_template(std::string_view text, const std::string& source);
