@@ -491,7 +491,7 @@ ConcaveClosure close_region_concave(const LatticeMesh& lm, std::span<const char>
       report.steps.push_back({"concave", 0, "cells " + comps[kept[k]].first.str() + ": a component of " + std::to_string(n) +
                                                  " marked cells, " +
                                                  (ax >= 0 ? std::string("a prism along ") + kAxisName[ax] + " through the domain"
-                                                          : std::string("a union with three-concave corners")) +
+                                                          : std::string("a union with concave corners")) +
                                                  ", kept as it is (parts " + parts + ")"});
     }
     for (std::size_t ci = 0; ci < comps.size(); ++ci)

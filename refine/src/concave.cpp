@@ -97,6 +97,31 @@ const templates::BlockTemplate& placed_three_concave(std::array<int, 3> legs) {
   return *slot;
 }
 
+const templates::BlockTemplate& placed_concave_arm(int axis, int legs) {
+  static std::mutex mutex;
+  static std::map<std::pair<int, int>, std::unique_ptr<templates::BlockTemplate>> made;
+  std::lock_guard lock(mutex);
+  auto& slot = made[{axis, legs}];
+  if (!slot) {
+    // The tripod's arm along `axis` (2-6 there, 0-2 across): a leg at 2-4 and a capstone
+    // at 4-6; its mirror image caps the other end. Each face between the pieces is the
+    // leg's 8-quad face (glue_blocks checks it), so the arm is a capstone, `legs` legs
+    // and a capstone, welded node for node.
+    const templates::BlockTemplate& tripod = placed_three_concave();
+    auto piece = [&](int lo, int hi) {
+      std::array<int, 3> a{0, 0, 0}, b{2, 2, 2};
+      a[static_cast<std::size_t>(axis)] = lo;
+      b[static_cast<std::size_t>(axis)] = hi;
+      return templates::extract_block(tripod, a, b);
+    };
+    const templates::BlockTemplate cap = piece(4, 6);
+    templates::BlockTemplate t = templates::glue_blocks(templates::glue_blocks(templates::mirror_block(cap, axis), piece(2, 4), axis), cap, axis);
+    if (legs != 1) t = templates::repeat_slab(t, axis, 2, 4, legs);
+    slot = std::make_unique<templates::BlockTemplate>(std::move(t));
+  }
+  return *slot;
+}
+
 std::size_t block_index(const templates::BlockTemplate& placed) {
   const auto lib = templates::block_library();
   return static_cast<std::size_t>(&library_block(placed.name.c_str()) - lib.data());
@@ -651,9 +676,18 @@ struct NotchShared {
     std::vector<char> values;
   };
   std::optional<ZoneCells> zc;
+  /// A concave edge that ends inside the grid at both ends without a three-concave corner:
+  /// an arm of the tripod (a capstone, legs, a capstone) along it, in the free quadrant.
+  struct Arm {
+    int axis;               ///< the edge's lattice axis
+    Cell origin;            ///< the node the arm's block starts from (two cells before the edge)
+    std::array<int, 3> s;   ///< +1 along the axis; across, the free quadrant's side
+    int legs;               ///< the edge is 2 legs cells long
+  };
   std::vector<Corner> corners;
-  std::unordered_map<std::uint32_t, std::size_t> block_cell;
-  std::vector<std::vector<std::uint32_t>> corner_cells;
+  std::vector<Arm> arms;
+  std::unordered_map<std::uint32_t, std::size_t> block_cell;  // hex -> block: corners first, then arms
+  std::vector<std::vector<std::uint32_t>> corner_cells;       // per block, its cells
   std::string before, after;
   std::vector<std::uint32_t> free_hexes;
   std::optional<EdgeSearch> search;
@@ -667,6 +701,100 @@ namespace {
 constexpr std::array<std::array<int, 3>, 6> kPermutations{{{0, 1, 2}, {0, 2, 1}, {1, 0, 2}, {1, 2, 0}, {2, 0, 1}, {2, 1, 0}}};
 /// Steps of one edge search (EdgeSearch::solve) before it gives up.
 constexpr std::size_t kSearchSteps = 20000;
+
+/// The concave edges of U that no tripod covers (NotchShared::block_cell), as arms
+/// (NotchShared::Arm) with their cells added to the blocks. Returns why one cannot be
+/// (empty: every edge has its arm): an end on the domain boundary or where U does not end
+/// across the edge, an odd length, no room for the 2 x 2 cells, an overlap.
+std::string find_arms(const LatticeMesh& lm, const CellSet& U, const CellBox& bounds, NotchShared& ns) {
+  const GridDims D = lm.dims();
+  for (int a = 0; a < 3; ++a) {
+    const int b = (a + 1) % 3, c = (a + 2) % 3;
+    // The edge lines along a: nodes (P_b, P_c) inside the domain's cross-section.
+    for (int pb = std::max(1, bounds.lo[b]); pb <= std::min(D[b] - 1, bounds.hi[b] + 1); ++pb)
+      for (int pc = std::max(1, bounds.lo[c]); pc <= std::min(D[c] - 1, bounds.hi[c] + 1); ++pc) {
+        // The free quadrant of segment t (-1: not a concave segment), as (db, dc) in {0, 1}:
+        // the cell at P_b - 1 + db, P_c - 1 + dc.
+        auto free_quadrant = [&](int t) {
+          int n = 0, q = -1;
+          for (int db = 0; db < 2; ++db)
+            for (int dc = 0; dc < 2; ++dc) {
+              Cell x{};
+              x[a] = t;
+              x[b] = pb - 1 + db;
+              x[c] = pc - 1 + dc;
+              if (U.has(x)) ++n;
+              else q = db * 2 + dc;
+            }
+          return n == 3 ? q : -1;
+        };
+        auto quadrant_cell = [&](int t, int q, int i, int j) {  // i, j: 0 at the edge, 1 a cell further
+          Cell x{};
+          x[a] = t;
+          x[b] = (q / 2 == 1) ? pb + i : pb - 1 - i;
+          x[c] = (q % 2 == 1) ? pc + j : pc - 1 - j;
+          return x;
+        };
+        for (int t = std::max(0, bounds.lo[a]); t <= std::min(D[a] - 1, bounds.hi[a]); ++t) {
+          const int q = free_quadrant(t);
+          if (q < 0) continue;
+          const auto covered = [&](int tt) {
+            const HexId h = lm.hex_at(quadrant_cell(tt, q, 0, 0));
+            return h.is_valid() && ns.block_cell.count(h.idx());
+          };
+          if (covered(t)) continue;
+          // A run t0..t1-1 of uncovered segments with this free quadrant.
+          const int t0 = t;
+          int t1 = t;
+          while (t1 < D[a] && free_quadrant(t1) == q && !covered(t1)) ++t1;
+          t = t1 - 1;
+          Cell node{};
+          node[a] = t0;
+          node[b] = pb;
+          node[c] = pc;
+          const std::string where = std::string("the concave edge along ") + kAxisName[a] + " from node " + cell_str(node);
+          if (t0 == 0 || t1 == D[a])
+            return where + " ends on the domain boundary (only a prism through the domain, or a three-concave corner's edge, may)";
+          if ((t1 - t0) % 2 != 0)
+            return where + " is " + std::to_string(t1 - t0) + " cells long; its template covers 2, 4, 6, ... (legs of 2 cells)";
+          // U must end across the edge at both ends (two layers of no cell of U around it):
+          // the capstones' sides meet the transition there, as at a tripod's arm.
+          for (const int tt : {t0 - 2, t0 - 1, t1, t1 + 1})
+            for (int db = -2; db < 2; ++db)
+              for (int dc = -2; dc < 2; ++dc) {
+                Cell x{};
+                x[a] = tt;
+                x[b] = pb + db;
+                x[c] = pc + dc;
+                if (U.has(x)) return where + " does not end at a face of the region across it (cell " + cell_str(x) + " is the region's)";
+              }
+          NotchShared::Arm arm{a, {}, {0, 0, 0}, (t1 - t0) / 2};
+          arm.origin[a] = t0 - 2;
+          arm.origin[b] = pb;
+          arm.origin[c] = pc;
+          arm.s[static_cast<std::size_t>(a)] = 1;
+          arm.s[static_cast<std::size_t>(b)] = q / 2 == 1 ? 1 : -1;
+          arm.s[static_cast<std::size_t>(c)] = q % 2 == 1 ? 1 : -1;
+          const std::size_t index = ns.corners.size() + ns.arms.size();
+          std::vector<std::uint32_t> cells;
+          for (int tt = t0 - 2; tt < t1 + 2; ++tt)
+            for (int i = 0; i < 2; ++i)
+              for (int j = 0; j < 2; ++j) {
+                const Cell x = quadrant_cell(tt, q, i, j);
+                const HexId h = in_domain(x, D) ? lm.hex_at(x) : HexId();
+                if (!h.is_valid() || U.has(x))
+                  return where + " needs 2 x 2 cells outside the region, of the finest lattice, from two before it to two after it; cell " +
+                         cell_str(x) + " is not";
+                if (!ns.block_cell.emplace(h.idx(), index).second) return "the templates of two concave edges overlap in cell " + cell_str(x);
+                cells.push_back(h.idx());
+              }
+          ns.arms.push_back(arm);
+          ns.corner_cells.push_back(std::move(cells));
+        }
+      }
+  }
+  return {};
+}
 
 /// The order-independent part of a notched zone's plan (NotchShared).
 void prepare_notch(const LatticeMesh& lm, const ConcaveRegion& region, NotchShared& ns) {
@@ -695,10 +823,6 @@ void prepare_notch(const LatticeMesh& lm, const ConcaveRegion& region, NotchShar
         const Cell node{i, j, k};
         corners.push_back({node, {missing[0] == i ? 1 : -1, missing[1] == j ? 1 : -1, missing[2] == k ? 1 : -1}, {1, 1, 1}});
       }
-  if (corners.empty()) {
-    ns.before = "the region has concave edges but no three-concave corner, and is no prism through the domain";
-    return;
-  }
   // The legs: a concave edge from the corner along axis a runs L cells (its segments have
   // the free octant's cell beside them and the other three in U); the template's centre
   // and legs, 2 cells each, cover it, so L = 2 + 2 legs, and the capstone lies beyond.
@@ -749,7 +873,18 @@ void prepare_notch(const LatticeMesh& lm, const ConcaveRegion& region, NotchShar
           ns.corner_cells[ci].push_back(h.idx());
         }
   }
-  // Every concave edge (three of its four cells in U) must be one of the tripods'.
+  // Concave edges no tripod covers: runs of segments (three of the four cells around them
+  // in U, the fourth not a block's), each the arm of a tripod without its centre when
+  // both ends are inside the domain, at faces of U across the edge.
+  if (const std::string why = find_arms(lm, U, bounds, ns); !why.empty()) {
+    ns.before = why;
+    return;
+  }
+  if (corners.empty() && ns.arms.empty()) {
+    ns.before = "the region has concave edges but no three-concave corner, and is no prism through the domain";
+    return;
+  }
+  // Every concave edge (three of its four cells in U) must be one of the blocks'.
   for (int k = std::max(0, bounds.lo[2] - 1); k <= std::min(D[2], bounds.hi[2] + 2); ++k)
     for (int j = std::max(0, bounds.lo[1] - 1); j <= std::min(D[1], bounds.hi[1] + 2); ++j)
       for (int i = std::max(0, bounds.lo[0] - 1); i <= std::min(D[0], bounds.hi[0] + 2); ++i)
@@ -781,7 +916,7 @@ void prepare_notch(const LatticeMesh& lm, const ConcaveRegion& region, NotchShar
           }
           if (n == 3 && !block_cell.count(lm.hex_at(missing).idx())) {
             ns.before = "the concave edge at node " + cell_str(P) + " along " + kAxisName[a] +
-                        " is not one of a three-concave template's (nor does the region run through the domain along it)";
+                        " is not one of a three-concave template's (nor does the region run through the domain along it)";  // not reached: find_arms covers or refuses every edge
             return;
           }
         }
@@ -795,6 +930,7 @@ void prepare_notch(const LatticeMesh& lm, const ConcaveRegion& region, NotchShar
   int longest = 0;
   for (const NotchShared::Corner& k : corners)
     for (int legs : k.legs) longest = std::max(longest, 2 + 2 * legs);
+  for (const NotchShared::Arm& arm : ns.arms) longest = std::max(longest, 2 * arm.legs);
   const int radius = std::max(3, longest - 1);
   CellBox near{};
   bool any = false;
@@ -883,6 +1019,28 @@ const NotchShared::Orientation& orientation(const LatticeMesh& lm, NotchShared& 
     }
     o.placed.push_back(std::move(bp));
   }
+  for (std::size_t ai = 0; ai < ns.arms.size(); ++ai) {
+    // The tripod's arm along the template axis the permutation turns to the edge's axis.
+    const NotchShared::Arm& arm = ns.arms[ai];
+    const int t_arm = static_cast<int>(std::find(perm.begin(), perm.end(), arm.axis) - perm.begin());
+    const templates::BlockTemplate& tmpl = placed_concave_arm(t_arm, arm.legs);
+    BlockPlacement bp;
+    bp.tmpl = &tmpl;
+    bp.library_index = block_index(tmpl);
+    bp.hexes = ns.corner_cells[ns.corners.size() + ai];
+    for (std::size_t t = 0; t < 3; ++t) {
+      const int la = perm[t];
+      bp.axis[t] = la;
+      bp.sign[t] = arm.s[static_cast<std::size_t>(la)];
+      bp.origin[la] = arm.origin[la];
+    }
+    for (const OuterEdge& oe : tripod_edges(tmpl)) {
+      const auto [hh, local] = placed_edge(lm, bp, oe, bp.hexes);
+      if (!hh.is_valid()) throw Error("plan_notched_zone: an arm's edge outside its cells");
+      o.fixed[mesh.edge(hh, local).idx()] = oe.split;
+    }
+    o.placed.push_back(std::move(bp));
+  }
   o.fixed_slot.assign(search.n_slots(), -1);
   for (const auto& [id, split] : o.fixed)
     if (const auto i = search.slot(id)) o.fixed_slot[*i] = split ? 1 : 0;
@@ -920,7 +1078,8 @@ ConcavePlan plan_notched_zone(const LatticeMesh& lm, const ConcaveRegion& region
     return out;
   };
   if (!ns.before.empty()) return fail(ns.before);
-  z.concave_edges = 3 * ns.corners.size();
+  z.concave_edges = 3 * ns.corners.size() + ns.arms.size();
+  z.three_concave_corners = ns.corners.size();
 
   const std::size_t first_touched = mk.n_touched();
   std::array<int, 3> end_parity{0, 0, 0};

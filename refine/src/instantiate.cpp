@@ -16,6 +16,7 @@
 #include "hexdual/refine/refine.hpp"
 
 #include "carry.hpp"
+#include "concave.hpp"
 
 namespace hexdual::refine {
 
@@ -147,6 +148,10 @@ class BlockWelder {
       }
       throw Error("refine: a block template point outside its cells");
     };
+    // Only the two-concave template has faces off the half lattice (those along its edge,
+    // shared with the next block); every face of the others is fitted, so a point off the
+    // half lattice is inside the block.
+    const bool along_edge = &t == &impl::placed_two_concave();
     std::vector<std::uint32_t> ids(t.points.size());
     std::vector<std::uint32_t> home(t.points.size());  // the cell each point lies in
     for (std::size_t i = 0; i < t.points.size(); ++i) {
@@ -176,7 +181,9 @@ class BlockWelder {
           case On::Face: slot = &node_of_face_[in.face(h, r.local).idx()]; break;
           case On::Centre: slot = &own; break;
         }
-      } else if (std::abs(q[1]) < 1e-12 || std::abs(q[1] - t.block[1]) < 1e-12) {
+      } else if (along_edge && (std::abs(q[1]) < 1e-12 || std::abs(q[1] - t.block[1]) < 1e-12)) {
+        // A two-concave block's face toward the next block along its edge: the nodes inside
+        // it are shared with that block by (edge, plane, point).
         const auto plane = static_cast<std::uint64_t>(std::lround(L[bp.axis[1]]));
         const std::uint64_t key = (static_cast<std::uint64_t>(bp.edge) << 40) | (plane << 16) | i;
         slot = &shared_.try_emplace(key, kInvalidIndex).first->second;

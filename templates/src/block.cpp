@@ -179,12 +179,123 @@ std::vector<std::string> check_block_template(const BlockTemplate& t) {
   return bad;
 }
 
+namespace {
+
+using Quad = std::array<std::uint32_t, 4>;  // a hex face's corners, in cyclic order
+constexpr double kTol = 1e-9;
+
+Quad face_quad(const HexCell& h, int f) {
+  Quad q{};
+  for (std::size_t i = 0; i < 4; ++i) q[i] = h[static_cast<std::size_t>(hex::kFaceCorners[static_cast<std::size_t>(f)][i])];
+  return q;
+}
+Quad sorted(Quad q) {
+  std::sort(q.begin(), q.end());
+  return q;
+}
+
+/// Node-for-node map from face `a` (quads over points pa) onto face `b` (over pb), b being
+/// a moved by `shift` along `axis`. The faces' perimeter nodes (on edges of one quad of the
+/// face) are matched by position; every other node by the perimeter nodes of the quads
+/// around it (named by their partners), which must tell it apart. Every quad of a must map
+/// onto a quad of b. Throws Error (prefixed by `what`) when the faces differ.
+std::map<std::uint32_t, std::uint32_t> match_faces(const std::vector<Vec3>& pa, const std::vector<Quad>& a, const std::vector<Vec3>& pb,
+                                                   const std::vector<Quad>& b, int axis, double shift, const std::string& what) {
+  if (a.empty() || a.size() != b.size())
+    throw Error(what + ": the faces to weld have " + std::to_string(a.size()) + " and " + std::to_string(b.size()) + " quads");
+  auto perimeter = [](const std::vector<Quad>& qs) {
+    std::map<std::pair<std::uint32_t, std::uint32_t>, int> edges;
+    for (const Quad& q : qs)
+      for (std::size_t i = 0; i < 4; ++i) ++edges[std::minmax(q[i], q[(i + 1) % 4])];
+    std::set<std::uint32_t> out;
+    for (const auto& [e, n] : edges)
+      if (n == 1) out.insert({e.first, e.second});
+    return out;
+  };
+  const std::set<std::uint32_t> rim_a = perimeter(a), rim_b = perimeter(b);
+  std::map<std::uint32_t, std::uint32_t> to_b;
+  for (auto v : rim_a) {
+    Vec3 want = pa[v];
+    want[axis] += shift;
+    for (auto w : rim_b)
+      if (std::abs(pb[w].x - want.x) < kTol && std::abs(pb[w].y - want.y) < kTol && std::abs(pb[w].z - want.z) < kTol) to_b[v] = w;
+    if (!to_b.count(v)) throw Error(what + ": node " + std::to_string(v) + " on the rim of one face has no partner on the other");
+  }
+  auto signature = [&](std::uint32_t v, const std::vector<Quad>& qs, const std::set<std::uint32_t>& rim, bool side_a) {
+    std::vector<std::uint32_t> sig;
+    for (const Quad& q : qs)
+      if (std::find(q.begin(), q.end(), v) != q.end())
+        for (auto w : q)
+          if (rim.count(w)) sig.push_back(side_a ? to_b.at(w) : w);
+    std::sort(sig.begin(), sig.end());
+    sig.erase(std::unique(sig.begin(), sig.end()), sig.end());
+    return sig;
+  };
+  std::set<std::uint32_t> nodes_a, nodes_b;
+  for (const Quad& q : a) nodes_a.insert(q.begin(), q.end());
+  for (const Quad& q : b) nodes_b.insert(q.begin(), q.end());
+  std::map<std::vector<std::uint32_t>, std::uint32_t> inner_b;
+  for (auto w : nodes_b)
+    if (!rim_b.count(w) && !inner_b.emplace(signature(w, b, rim_b, false), w).second)
+      throw Error(what + ": two inner nodes of a face look alike");
+  for (auto v : nodes_a) {
+    if (rim_a.count(v)) continue;
+    const auto it = inner_b.find(signature(v, a, rim_a, true));
+    if (it == inner_b.end()) throw Error(what + ": inner node " + std::to_string(v) + " of one face has no partner on the other");
+    to_b[v] = it->second;
+  }
+  std::set<Quad> set_b;
+  for (const Quad& q : b) set_b.insert(sorted(q));
+  for (const Quad& q : a) {
+    Quad m{};
+    for (std::size_t i = 0; i < 4; ++i) m[i] = to_b.at(q[i]);
+    if (!set_b.count(sorted(m))) throw Error(what + ": the two faces are not the same quad mesh");
+  }
+  return to_b;
+}
+
+/// The boundary quads of t whose corners all lie near the plane x_axis = at (within a
+/// quarter of a coarse cell: a face cut out of a template's inside need not be flat, and
+/// a quad on a face across the plane reaches at least half a cell away).
+std::vector<Quad> plane_face(const BlockTemplate& t, int axis, double at) {
+  std::map<Quad, std::pair<Quad, int>> faces;
+  for (const HexCell& h : t.hexes)
+    for (int f = 0; f < hex::kFaces; ++f) {
+      const Quad q = face_quad(h, f);
+      auto& [cyclic, n] = faces[sorted(q)];
+      cyclic = q;
+      ++n;
+    }
+  std::vector<Quad> out;
+  for (const auto& [key, entry] : faces) {
+    if (entry.second != 1) continue;
+    bool on = true;
+    for (auto v : entry.first) on = on && std::abs(t.points[v][axis] - at) < 0.25;
+    if (on) out.push_back(entry.first);
+  }
+  return out;
+}
+
+BlockTemplate header_of(const BlockTemplate& t, const std::string& source) {
+  BlockTemplate out;
+  out.name = t.name;
+  out.family = t.family;
+  out.label = t.label;
+  out.description = t.description;
+  out.sources = t.sources;
+  out.sources.push_back(source);
+  out.block = t.block;
+  out.cell = t.cell;
+  return out;
+}
+
+}  // namespace
+
 BlockTemplate repeat_slab(const BlockTemplate& t, int axis, int lo, int hi, int copies) {
   if (axis < 0 || axis > 2 || lo >= hi || copies < 0)
     throw Error("repeat_slab: axis 0-2, lo < hi and copies >= 0 are required");
   const auto A = static_cast<std::size_t>(axis);
   const double width = hi - lo;
-  constexpr double kTol = 1e-9;
   // Each hex's side of the slab: -1 below, 0 in it, +1 beyond.
   std::vector<int> side(t.hexes.size());
   for (std::size_t h = 0; h < t.hexes.size(); ++h) {
@@ -192,86 +303,31 @@ BlockTemplate repeat_slab(const BlockTemplate& t, int axis, int lo, int hi, int 
     for (auto v : t.hexes[h]) c += t.points[v][axis] * 0.125;
     side[h] = c < lo ? -1 : c > hi ? 1 : 0;
   }
-  // The quads between the slab and each side, and the template's boundary nodes.
-  std::map<std::array<std::uint32_t, 4>, std::vector<std::size_t>> faces;
+  // The quads between the slab and each side.
+  std::map<Quad, std::pair<Quad, std::vector<std::size_t>>> faces;
   for (std::size_t h = 0; h < t.hexes.size(); ++h)
     for (int f = 0; f < hex::kFaces; ++f) {
-      std::array<std::uint32_t, 4> q{};
-      for (int i = 0; i < 4; ++i) q[static_cast<std::size_t>(i)] = t.hexes[h][static_cast<std::size_t>(hex::kFaceCorners[static_cast<std::size_t>(f)][static_cast<std::size_t>(i)])];
-      std::sort(q.begin(), q.end());
-      faces[q].push_back(h);
+      const Quad q = face_quad(t.hexes[h], f);
+      auto& entry = faces[sorted(q)];
+      entry.first = q;
+      entry.second.push_back(h);
     }
-  std::vector<char> outer(t.points.size(), 0);
-  std::vector<std::array<std::uint32_t, 4>> near_q, far_q;  // slab faces toward lo and hi
-  for (const auto& [q, hs] : faces) {
-    if (hs.size() == 1)
-      for (auto v : q) outer[v] = 1;
+  std::vector<Quad> near_q, far_q;  // the slab's faces toward lo and toward hi
+  for (const auto& [key, entry] : faces) {
+    const auto& hs = entry.second;
     if (hs.size() != 2) continue;
-    const int a = side[hs[0]], b = side[hs[1]];
-    if (std::min(a, b) == -1 && std::max(a, b) == 0) near_q.push_back(q);
-    if (std::min(a, b) == 0 && std::max(a, b) == 1) far_q.push_back(q);
-    if (std::min(a, b) == -1 && std::max(a, b) == 1) throw Error("repeat_slab: a hex below the slab touches one beyond it");
+    const int a = std::min(side[hs[0]], side[hs[1]]), b = std::max(side[hs[0]], side[hs[1]]);
+    if (a == -1 && b == 0) near_q.push_back(entry.first);
+    if (a == 0 && b == 1) far_q.push_back(entry.first);
+    if (a == -1 && b == 1) throw Error("repeat_slab: a hex below the slab touches one beyond it");
   }
-  if (near_q.empty() || near_q.size() != far_q.size())
-    throw Error("repeat_slab: the slab's two faces have " + std::to_string(near_q.size()) + " and " + std::to_string(far_q.size()) + " quads");
-  std::set<std::uint32_t> near_n, far_n;
-  for (const auto& q : near_q) near_n.insert(q.begin(), q.end());
-  for (const auto& q : far_q) far_n.insert(q.begin(), q.end());
-  // to_far: near-face node -> the far-face node it welds to. Outer nodes by position.
-  std::map<std::uint32_t, std::uint32_t> to_far;
-  for (auto v : near_n) {
-    if (!outer[v]) continue;
-    Vec3 want = t.points[v];
-    want[axis] += width;
-    for (auto w : far_n)
-      if (outer[w] && std::abs(t.points[w].x - want.x) < kTol && std::abs(t.points[w].y - want.y) < kTol &&
-          std::abs(t.points[w].z - want.z) < kTol)
-        to_far[v] = w;
-    if (!to_far.count(v)) throw Error("repeat_slab: node " + std::to_string(v) + " on the slab's near face has no partner on its far face");
-  }
-  // Inner nodes of the faces: by the outer nodes of the quads around them (near nodes
-  // named by their partners, so that both faces speak of the same set).
-  auto signature = [&](std::uint32_t v, const std::vector<std::array<std::uint32_t, 4>>& qs, bool near) {
-    std::vector<std::uint32_t> sig;
-    for (const auto& q : qs)
-      if (std::find(q.begin(), q.end(), v) != q.end())
-        for (auto w : q)
-          if (outer[w]) sig.push_back(near ? to_far.at(w) : w);
-    std::sort(sig.begin(), sig.end());
-    sig.erase(std::unique(sig.begin(), sig.end()), sig.end());
-    return sig;
-  };
-  std::map<std::vector<std::uint32_t>, std::uint32_t> far_inner;
-  for (auto w : far_n)
-    if (!outer[w] && !far_inner.emplace(signature(w, far_q, false), w).second)
-      throw Error("repeat_slab: two inner nodes of the slab's far face look alike");
-  for (auto v : near_n) {
-    if (outer[v]) continue;
-    const auto it = far_inner.find(signature(v, near_q, true));
-    if (it == far_inner.end()) throw Error("repeat_slab: inner node " + std::to_string(v) + " of the slab's near face has no partner");
-    to_far[v] = it->second;
-  }
-  std::set<std::array<std::uint32_t, 4>> far_set(far_q.begin(), far_q.end());
-  for (const auto& q : near_q) {
-    std::array<std::uint32_t, 4> m{};
-    for (std::size_t i = 0; i < 4; ++i) m[i] = to_far.at(q[i]);
-    std::sort(m.begin(), m.end());
-    if (!far_set.count(m)) throw Error("repeat_slab: the slab's two faces are not the same quad mesh");
-  }
+  const std::map<std::uint32_t, std::uint32_t> to_far = match_faces(t.points, near_q, t.points, far_q, axis, width, "repeat_slab");
   std::map<std::uint32_t, std::uint32_t> to_near;
   for (const auto& [v, w] : to_far) to_near[w] = v;
 
-  BlockTemplate out;
-  out.name = t.name;
-  out.family = t.family;
-  out.label = t.label;
-  out.description = t.description;
-  out.sources = t.sources;
-  out.sources.push_back("slab " + std::to_string(lo) + "-" + std::to_string(hi) + " along " + "xyz"[axis] + " repeated " +
-                        std::to_string(copies) + " times (repeat_slab)");
-  out.block = t.block;
+  BlockTemplate out = header_of(t, "slab " + std::to_string(lo) + "-" + std::to_string(hi) + " along " + "xyz"[axis] + " repeated " +
+                                       std::to_string(copies) + " times (repeat_slab)");
   out.block[A] += (copies - 1) * (hi - lo);
-  out.cell = t.cell;
   // (point, copy) -> new id; copy -1: below the slab, `copies`: beyond it.
   std::map<std::pair<std::uint32_t, int>, std::uint32_t> ids;
   auto id = [&](std::uint32_t v, int copy) {
@@ -295,7 +351,7 @@ BlockTemplate repeat_slab(const BlockTemplate& t, int axis, int lo, int hi, int 
         HexCell c{};
         for (std::size_t k = 0; k < 8; ++k) {
           const std::uint32_t v = t.hexes[h][k];
-          if (near_n.count(v)) c[k] = j == 0 ? id(v, -1) : id(to_far.at(v), j - 1);
+          if (to_far.count(v)) c[k] = j == 0 ? id(v, -1) : id(to_far.at(v), j - 1);
           else c[k] = id(v, j);
         }
         out.hexes.push_back(c);
@@ -305,11 +361,96 @@ BlockTemplate repeat_slab(const BlockTemplate& t, int axis, int lo, int hi, int 
       HexCell c{};
       for (std::size_t k = 0; k < 8; ++k) {
         const std::uint32_t v = t.hexes[h][k];
-        if (far_n.count(v)) c[k] = copies > 0 ? id(v, copies - 1) : id(to_near.at(v), -1);
+        if (to_near.count(v)) c[k] = copies > 0 ? id(v, copies - 1) : id(to_near.at(v), -1);
         else c[k] = id(v, copies);
       }
       out.hexes.push_back(c);
     }
+  return out;
+}
+
+BlockTemplate extract_block(const BlockTemplate& t, std::array<int, 3> lo, std::array<int, 3> hi) {
+  for (std::size_t a = 0; a < 3; ++a)
+    if (lo[a] >= hi[a]) throw Error("extract_block: an empty box");
+  BlockTemplate out = header_of(t, "the hexes in " + std::to_string(lo[0]) + "-" + std::to_string(hi[0]) + "," + std::to_string(lo[1]) + "-" +
+                                       std::to_string(hi[1]) + "," + std::to_string(lo[2]) + "-" + std::to_string(hi[2]) + " (extract_block)");
+  for (std::size_t a = 0; a < 3; ++a) out.block[a] = hi[a] - lo[a];
+  // Per hex: -1 inside the box, else the plane it lies beyond (2 * axis + 0 below, + 1 above).
+  std::vector<int> beyond(t.hexes.size(), -1);
+  for (std::size_t h = 0; h < t.hexes.size(); ++h) {
+    Vec3 c{};
+    for (auto v : t.hexes[h]) c = c + t.points[v] * 0.125;
+    for (int a = 0; a < 3 && beyond[h] < 0; ++a) {
+      if (c[a] < lo[static_cast<std::size_t>(a)]) beyond[h] = 2 * a;
+      if (c[a] > hi[static_cast<std::size_t>(a)]) beyond[h] = 2 * a + 1;
+    }
+  }
+  std::map<std::uint32_t, std::uint32_t> ids;
+  for (std::size_t h = 0; h < t.hexes.size(); ++h) {
+    if (beyond[h] >= 0) continue;
+    HexCell n{};
+    for (std::size_t k = 0; k < 8; ++k) {
+      const auto [it, fresh] = ids.emplace(t.hexes[h][k], static_cast<std::uint32_t>(out.points.size()));
+      if (fresh) out.points.push_back(t.points[t.hexes[h][k]] - Vec3{double(lo[0]), double(lo[1]), double(lo[2])});
+      n[k] = it->second;
+    }
+    out.hexes.push_back(n);
+  }
+  if (out.hexes.empty()) throw Error("extract_block: no hex of '" + t.name + "' lies in the box");
+  // A face the box cuts through t's inside (between a hex in it and one beyond a plane)
+  // need not be flat: its nodes go onto that plane (they lie within a few hundredths of
+  // it in the three-concave template).
+  std::map<Quad, std::vector<std::size_t>> faces;
+  for (std::size_t h = 0; h < t.hexes.size(); ++h)
+    for (int f = 0; f < hex::kFaces; ++f) faces[sorted(face_quad(t.hexes[h], f))].push_back(h);
+  for (const auto& [q, hs] : faces) {
+    if (hs.size() != 2 || (beyond[hs[0]] < 0) == (beyond[hs[1]] < 0)) continue;
+    const int plane = std::max(beyond[hs[0]], beyond[hs[1]]);
+    const int a = plane / 2;
+    const double at = plane % 2 == 0 ? 0.0 : double(out.block[static_cast<std::size_t>(a)]);
+    for (auto v : q) out.points[ids.at(v)][a] = at;
+  }
+  return out;
+}
+
+BlockTemplate mirror_block(const BlockTemplate& t, int axis) {
+  if (axis < 0 || axis > 2) throw Error("mirror_block: axis 0-2 is required");
+  BlockTemplate out = header_of(t, std::string("mirrored along ") + "xyz"[axis] + " (mirror_block)");
+  out.points = t.points;
+  for (Vec3& p : out.points) p[axis] = t.block[static_cast<std::size_t>(axis)] - p[axis];
+  // A reflection turns a hex inside out; listing its top face first turns it back.
+  for (const HexCell& h : t.hexes) out.hexes.push_back({h[4], h[5], h[6], h[7], h[0], h[1], h[2], h[3]});
+  return out;
+}
+
+BlockTemplate glue_blocks(const BlockTemplate& a, const BlockTemplate& b, int axis) {
+  if (axis < 0 || axis > 2) throw Error("glue_blocks: axis 0-2 is required");
+  const auto A = static_cast<std::size_t>(axis);
+  for (std::size_t o = 0; o < 3; ++o)
+    if (o != A && a.block[o] != b.block[o]) throw Error("glue_blocks: the blocks differ across the axis");
+  const double at = a.block[A];
+  const std::map<std::uint32_t, std::uint32_t> b_to_a =
+      match_faces(b.points, plane_face(b, axis, 0.0), a.points, plane_face(a, axis, at), axis, at, "glue_blocks");
+  BlockTemplate out = header_of(a, "'" + b.name + "' glued on along " + "xyz"[axis] + " (glue_blocks)");
+  out.block[A] += b.block[A];
+  out.points = a.points;
+  out.hexes = a.hexes;
+  std::vector<std::uint32_t> id(b.points.size());
+  for (std::uint32_t v = 0; v < b.points.size(); ++v) {
+    if (const auto it = b_to_a.find(v); it != b_to_a.end()) {
+      id[v] = it->second;
+      continue;
+    }
+    id[v] = static_cast<std::uint32_t>(out.points.size());
+    Vec3 p = b.points[v];
+    p[axis] += at;
+    out.points.push_back(p);
+  }
+  for (const HexCell& h : b.hexes) {
+    HexCell n{};
+    for (std::size_t k = 0; k < 8; ++k) n[k] = id[h[k]];
+    out.hexes.push_back(n);
+  }
   return out;
 }
 

@@ -137,7 +137,12 @@ std::string plan_text(const RefinementPlan& p, Method method = Method::TwoRefine
         s.append(", ").append(std::to_string(z.concave_edges)).append(" concave edges along ");
         s.append(kAxis[z.concave_axis]).append(", two-concave templates along them)\n");
       } else {
-        s.append(", ").append(std::to_string(z.concave_edges / 3)).append(" three-concave corners, a three-concave template at each)\n");
+        const std::size_t arms = z.concave_edges - 3 * z.three_concave_corners;
+        if (z.three_concave_corners > 0)
+          s.append(", ").append(std::to_string(z.three_concave_corners)).append(" three-concave corners, a three-concave template at each");
+        if (arms > 0)
+          s.append(", ").append(std::to_string(arms)).append(" concave edges ending inside the grid, a three-concave template's arm along each");
+        s.append(")\n");
       }
     }
     s += "zone " + z.urz.str() + ": family order " + order_name(z.order) + " (its templates make " +

@@ -409,6 +409,7 @@ void zone_json(Json& j, const Zone& z) {
     if (z.concave_axis >= 0) j.key("concave_axis").value(kAxis[z.concave_axis]);
     else j.key("concave_axis").null();
     j.key("concave_edges").value(z.concave_edges);
+    if (z.concave_axis < 0) j.key("three_concave_corners").value(z.three_concave_corners);
   }
   j.key("output_hexes").value(z.output_hexes).key("min_template_quality").value(z.min_template_quality);
   j.key("families").begin_array();

@@ -135,10 +135,13 @@ struct SheetFamily {
 struct Zone {
   CellBox urz;  ///< the URZ box; for a concave zone the parts' bounding box
   /// A concave zone (concave.hpp): the disjoint boxes whose union is the URZ (empty for a
-  /// box zone), the axis its concave edges run along, and how many there are.
+  /// box zone), the axis its concave edges run along (-1: not a prism), and how many
+  /// there are; of a zone that is not a prism, its three-concave corners (three edges
+  /// each, in concave_edges) and the other edges (each ending inside the grid: an arm).
   std::vector<CellBox> parts;
   int concave_axis = -1;
   std::size_t concave_edges = 0;
+  std::size_t three_concave_corners = 0;
   std::array<int, 3> order{0, 1, 2};  ///< axes of f1, f2, f3
   std::array<SheetFamily, 3> families;  ///< in order: families[0] is f1
   std::size_t output_hexes = 0;  ///< hexes the zone's templates make (URZ and transition)

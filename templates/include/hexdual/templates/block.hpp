@@ -98,6 +98,20 @@ struct BlockTemplate {
 /// the outer faces stay on the half lattice when t's are.
 [[nodiscard]] BlockTemplate repeat_slab(const BlockTemplate& t, int axis, int lo, int hi, int copies);
 
+/// The hexes of t whose centroids lie inside the box lo-hi (block units), as a template of
+/// that box (points moved by -lo); the nodes of the faces the box cuts through t's inside
+/// (between a hex inside and one beyond a box plane) are moved onto that plane, as such a
+/// face need not be flat. Throws Error when no hex lies there.
+[[nodiscard]] BlockTemplate extract_block(const BlockTemplate& t, std::array<int, 3> lo, std::array<int, 3> hi);
+/// t reflected across the middle of its block along `axis` (hexes listed so that they stay
+/// positively oriented).
+[[nodiscard]] BlockTemplate mirror_block(const BlockTemplate& t, int axis);
+/// b placed after a along `axis`, b's face on its block's plane 0 welded node for node to
+/// a's face on its far plane (the faces must be the same quad mesh, matched as in
+/// repeat_slab; a's positions kept there). Throws Error when the blocks differ across
+/// the axis or the faces differ.
+[[nodiscard]] BlockTemplate glue_blocks(const BlockTemplate& a, const BlockTemplate& b, int axis);
+
 /// Parses the text form (`source` names it in errors); throws ParseError (source:line)
 /// for syntax errors and for a template that fails check_block_template.
 [[nodiscard]] BlockTemplate parse_block_template(std::string_view text, const std::string& source);
