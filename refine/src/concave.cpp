@@ -38,12 +38,17 @@
 // exactly the edges the tripod's faces split (the thesis re-marks rows near the corner),
 // so the edges of the cells near the tripods (within 3 cells, or the longest concave
 // edge's length - 1) are set by a depth-first search (EdgeSearch) that makes every hex
-// there fillable by a one-hex template, with the tripods' and U's edges fixed.
+// there fillable by a one-hex template, with the tripods' and U's edges fixed. A concave
+// edge with no three-concave corner that ends inside the grid at both ends, at faces of
+// U across it, gets the tripod's arm without its centre (placed_concave_arm: a mirrored
+// capstone, legs, a capstone) in the 2 x 2 cells of its free quadrant, searched around in
+// the same way.
 //
 // What is refused (rule "concave", the zone then grows to its bounding box in closure):
-// a corner whose block is not outside U and inside the domain, an odd concave edge at a
-// three-concave corner, blocks that overlap, two cells of U touching only along an edge,
-// two parities, masks that do not match, a search that finds nothing.
+// a corner whose block is not outside U and inside the domain, an odd concave edge, an
+// edge that ends on the domain boundary (unless the zone is a prism through the domain)
+// or where U does not end across it, blocks that overlap, two cells of U touching only
+// along an edge, two parities, masks that do not match, a search that finds nothing.
 #include "concave.hpp"
 
 #include <algorithm>
@@ -97,11 +102,12 @@ const templates::BlockTemplate& placed_three_concave(std::array<int, 3> legs) {
   return *slot;
 }
 
-const templates::BlockTemplate& placed_concave_arm(int axis, int legs) {
+const templates::BlockTemplate& placed_concave_arm(int axis, int legs, bool start_cap, bool end_cap) {
+  if (legs < 1 || (!start_cap && !end_cap)) throw Error("placed_concave_arm: an arm has a leg and at least one capstone");
   static std::mutex mutex;
-  static std::map<std::pair<int, int>, std::unique_ptr<templates::BlockTemplate>> made;
+  static std::map<std::array<int, 4>, std::unique_ptr<templates::BlockTemplate>> made;
   std::lock_guard lock(mutex);
-  auto& slot = made[{axis, legs}];
+  auto& slot = made[{axis, legs, start_cap ? 1 : 0, end_cap ? 1 : 0}];
   if (!slot) {
     // The tripod's arm along `axis` (2-6 there, 0-2 across): a leg at 2-4 and a capstone
     // at 4-6; its mirror image caps the other end. Each face between the pieces is the
@@ -114,9 +120,22 @@ const templates::BlockTemplate& placed_concave_arm(int axis, int legs) {
       b[static_cast<std::size_t>(axis)] = hi;
       return templates::extract_block(tripod, a, b);
     };
-    const templates::BlockTemplate cap = piece(4, 6);
-    templates::BlockTemplate t = templates::glue_blocks(templates::glue_blocks(templates::mirror_block(cap, axis), piece(2, 4), axis), cap, axis);
-    if (legs != 1) t = templates::repeat_slab(t, axis, 2, 4, legs);
+    const templates::BlockTemplate cap = piece(4, 6), leg = piece(2, 4);
+    templates::BlockTemplate t;
+    if (start_cap && end_cap) {
+      t = templates::glue_blocks(templates::glue_blocks(templates::mirror_block(cap, axis), leg, axis), cap, axis);
+      if (legs != 1) t = templates::repeat_slab(t, axis, 2, 4, legs);
+    } else {
+      // One end on the domain boundary: there the leg's face toward the tripod's centre
+      // (its own positions kept: glue_blocks keeps the first block's), snapped onto the
+      // half lattice as every outer face (the face toward the capstone would not snap: an
+      // inner node of it is nearest a node of its rim). Legs then the capstone make an
+      // open start; mirrored, an open end.
+      t = cap;
+      for (int i = 0; i < legs; ++i) t = templates::glue_blocks(leg, t, axis);
+      t = templates::fit_to_half_lattice(t, {true, true, true});
+      if (start_cap) t = templates::mirror_block(t, axis);
+    }
     slot = std::make_unique<templates::BlockTemplate>(std::move(t));
   }
   return *slot;
@@ -683,6 +702,7 @@ struct NotchShared {
     Cell origin;            ///< the node the arm's block starts from (two cells before the edge)
     std::array<int, 3> s;   ///< +1 along the axis; across, the free quadrant's side
     int legs;               ///< the edge is 2 legs cells long
+    bool start_cap, end_cap;  ///< a capstone before / after the edge (else: the domain boundary)
   };
   std::vector<Corner> corners;
   std::vector<Arm> arms;
@@ -704,8 +724,8 @@ constexpr std::size_t kSearchSteps = 20000;
 
 /// The concave edges of U that no tripod covers (NotchShared::block_cell), as arms
 /// (NotchShared::Arm) with their cells added to the blocks. Returns why one cannot be
-/// (empty: every edge has its arm): an end on the domain boundary or where U does not end
-/// across the edge, an odd length, no room for the 2 x 2 cells, an overlap.
+/// (empty: every edge has its arm): both ends on the domain boundary, an end inside where
+/// U does not end across the edge, an odd length, no room for the 2 x 2 cells, an overlap.
 std::string find_arms(const LatticeMesh& lm, const CellSet& U, const CellBox& bounds, NotchShared& ns) {
   const GridDims D = lm.dims();
   for (int a = 0; a < 3; ++a) {
@@ -753,13 +773,15 @@ std::string find_arms(const LatticeMesh& lm, const CellSet& U, const CellBox& bo
           node[b] = pb;
           node[c] = pc;
           const std::string where = std::string("the concave edge along ") + kAxisName[a] + " from node " + cell_str(node);
-          if (t0 == 0 || t1 == D[a])
-            return where + " ends on the domain boundary (only a prism through the domain, or a three-concave corner's edge, may)";
+          const bool start_cap = t0 > 0, end_cap = t1 < D[a];
+          if (!start_cap && !end_cap)
+            return where + " runs through the domain, but the region is no prism along it";
           if ((t1 - t0) % 2 != 0)
             return where + " is " + std::to_string(t1 - t0) + " cells long; its template covers 2, 4, 6, ... (legs of 2 cells)";
           // U must end across the edge at both ends (two layers of no cell of U around it):
           // the capstones' sides meet the transition there, as at a tripod's arm.
-          for (const int tt : {t0 - 2, t0 - 1, t1, t1 + 1})
+          for (const int tt : {t0 - 2, t0 - 1, t1, t1 + 1}) {
+            if ((tt < t0 && !start_cap) || (tt >= t1 && !end_cap)) continue;
             for (int db = -2; db < 2; ++db)
               for (int dc = -2; dc < 2; ++dc) {
                 Cell x{};
@@ -768,8 +790,9 @@ std::string find_arms(const LatticeMesh& lm, const CellSet& U, const CellBox& bo
                 x[c] = pc + dc;
                 if (U.has(x)) return where + " does not end at a face of the region across it (cell " + cell_str(x) + " is the region's)";
               }
-          NotchShared::Arm arm{a, {}, {0, 0, 0}, (t1 - t0) / 2};
-          arm.origin[a] = t0 - 2;
+          }
+          NotchShared::Arm arm{a, {}, {0, 0, 0}, (t1 - t0) / 2, start_cap, end_cap};
+          arm.origin[a] = start_cap ? t0 - 2 : t0;
           arm.origin[b] = pb;
           arm.origin[c] = pc;
           arm.s[static_cast<std::size_t>(a)] = 1;
@@ -777,7 +800,7 @@ std::string find_arms(const LatticeMesh& lm, const CellSet& U, const CellBox& bo
           arm.s[static_cast<std::size_t>(c)] = q % 2 == 1 ? 1 : -1;
           const std::size_t index = ns.corners.size() + ns.arms.size();
           std::vector<std::uint32_t> cells;
-          for (int tt = t0 - 2; tt < t1 + 2; ++tt)
+          for (int tt = start_cap ? t0 - 2 : t0; tt < (end_cap ? t1 + 2 : t1); ++tt)
             for (int i = 0; i < 2; ++i)
               for (int j = 0; j < 2; ++j) {
                 const Cell x = quadrant_cell(tt, q, i, j);
@@ -874,8 +897,9 @@ void prepare_notch(const LatticeMesh& lm, const ConcaveRegion& region, NotchShar
         }
   }
   // Concave edges no tripod covers: runs of segments (three of the four cells around them
-  // in U, the fourth not a block's), each the arm of a tripod without its centre when
-  // both ends are inside the domain, at faces of U across the edge.
+  // in U, the fourth not a block's), each the arm of a tripod without its centre: a
+  // capstone at each end inside the domain (at a face of U across the edge), none at an
+  // end on the domain boundary.
   if (const std::string why = find_arms(lm, U, bounds, ns); !why.empty()) {
     ns.before = why;
     return;
@@ -1023,7 +1047,7 @@ const NotchShared::Orientation& orientation(const LatticeMesh& lm, NotchShared& 
     // The tripod's arm along the template axis the permutation turns to the edge's axis.
     const NotchShared::Arm& arm = ns.arms[ai];
     const int t_arm = static_cast<int>(std::find(perm.begin(), perm.end(), arm.axis) - perm.begin());
-    const templates::BlockTemplate& tmpl = placed_concave_arm(t_arm, arm.legs);
+    const templates::BlockTemplate& tmpl = placed_concave_arm(t_arm, arm.legs, arm.start_cap, arm.end_cap);
     BlockPlacement bp;
     bp.tmpl = &tmpl;
     bp.library_index = block_index(tmpl);

@@ -55,6 +55,13 @@ struct NotchCache {
 /// that it fills a three-concave corner whose concave edges are 2 + 2 legs[t] cells long.
 /// Made once per leg counts; the reference stays valid.
 [[nodiscard]] const templates::BlockTemplate& placed_three_concave(std::array<int, 3> legs = {1, 1, 1});
+/// The three-concave template's arm along its axis `axis` for a concave edge without a
+/// three-concave corner, 2 legs long: the capstone mirrored at its start (start_cap),
+/// `legs` legs, the capstone at its end (end_cap); an end without a capstone lies on the
+/// domain boundary (the leg's face there fitted to the half lattice). A (2 legs + 2 per
+/// capstone) x 2 x 2 block, its faces toward U at 0 across the axis. At least one
+/// capstone. Made once per arguments; the reference stays valid.
+[[nodiscard]] const templates::BlockTemplate& placed_concave_arm(int axis, int legs, bool start_cap, bool end_cap);
 /// The index in templates::block_library() of a placed template's source.
 [[nodiscard]] std::size_t block_index(const templates::BlockTemplate& placed);
 

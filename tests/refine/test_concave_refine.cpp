@@ -684,23 +684,26 @@ TEST_CASE("property: a thousand random unions with three-concave corners refine 
 
 TEST_CASE("property: random concave prisms ending inside the grid refine to valid meshes", "[refine][concave][three-concave][property]") {
   // Like the prisms through the grid above, but along their axis e the prisms end inside
-  // the grid (at least 2 cells from the domain boundary at both ends, as the arms'
-  // capstones need). Each concave edge then gets the arm of the three-concave template
-  // (a capstone, L / 2 legs, a capstone) instead of a row of two-concave blocks. Checked
+  // the grid (at least 2 cells from the domain boundary, as the arms' capstones need) at
+  // both ends, or at one (one case in four each end on the domain boundary). Each concave
+  // edge then gets the arm of the three-concave template (a capstone at each end inside,
+  // L / 2 legs) instead of a row of two-concave blocks. Checked
   // for each: refined concave (no fallback to boxes after a failed check), the dual checks
   // (inside refine and again here), the volume, the arms' hex count from the template's
   // pieces (counted by centroids, LegSlabs), the masks outside the blocks as planned, min
   // 1/sqrt 3 outside the templates. A union closure cannot keep concave (an odd edge, no
   // room, two parities) grows to its bounding box with the reason. Measured with this
-  // seed: 429 kept with 509 arms, 174 grown, 1,397 of the 2,000 unions boxes; about 9 s
-  // in Release.
+  // seed: 386 kept with 464 arms (173 of them with an end on the domain boundary), 210
+  // grown, 1,404 of the 2,000 unions boxes; about 12 s in Release.
   std::mt19937 rng(20261222);
   auto pick = [&](int lo, int hi) { return std::uniform_int_distribution<int>(lo, hi)(rng); };
   const LegSlabs leg_slabs = three_concave_leg_slabs();
-  int kept = 0, grown = 0, plain = 0;
+  int kept = 0, grown = 0, plain = 0, kept_open = 0;
   std::size_t arms_kept = 0;
   std::map<std::string, int> reasons;
-  const int trials = 2000 / kScale;  // about 7 in 10 of the unions are boxes
+  // About 7 in 10 of the unions are boxes. Under sanitizers (kScale > 1) a tenth: 200
+  // cases took 75 s of CI's budget there.
+  const int trials = kScale == 1 ? 2000 : 1000 / kScale;
   for (int t = 0; t < trials; ++t) {
     GridDims d{pick(6, 12), pick(6, 12), pick(6, 12)};
     const int e = pick(0, 2);
@@ -708,8 +711,12 @@ TEST_CASE("property: random concave prisms ending inside the grid refine to vali
     // Mostly on even planes (so that the pieces pair), one case in eight anywhere.
     const bool aligned = pick(0, 7) != 0;
     d[static_cast<std::size_t>(e)] = pick(8, 14);
-    const int e0 = aligned ? 2 * pick(1, (d[static_cast<std::size_t>(e)] - 6) / 2) : pick(2, d[static_cast<std::size_t>(e)] - 5);
-    const int e1 = aligned ? e0 + 2 * pick(1, (d[static_cast<std::size_t>(e)] - 2 - e0) / 2) - 1 : pick(e0 + 1, d[static_cast<std::size_t>(e)] - 3);
+    int e0 = aligned ? 2 * pick(1, (d[static_cast<std::size_t>(e)] - 6) / 2) : pick(2, d[static_cast<std::size_t>(e)] - 5);
+    int e1 = aligned ? e0 + 2 * pick(1, (d[static_cast<std::size_t>(e)] - 2 - e0) / 2) - 1 : pick(e0 + 1, d[static_cast<std::size_t>(e)] - 3);
+    // One case in four starts on the domain boundary, one in four ends there.
+    const int open = pick(0, 3);
+    if (open == 0) e0 = 0;
+    if (open == 1) e1 = d[static_cast<std::size_t>(e)] - 1;
     NotchCase c;
     c.d = d;
     c.in.assign(static_cast<std::size_t>(d[0] * d[1] * d[2]), 0);
@@ -771,13 +778,15 @@ TEST_CASE("property: random concave prisms ending inside the grid refine to vali
     }
     ++kept;
     CHECK(c.three_concave_corners() == 0);
+    const int caps = (e0 > 0 ? 1 : 0) + (e1 < d[static_cast<std::size_t>(e)] - 1 ? 1 : 0);
+    kept_open += caps < 2 ? 1 : 0;
     arms_kept += arms.size();
     std::set<std::size_t> expect;
     for (const auto& perm : kAxisPermutations) {
       std::size_t m = 0;
       for (const auto& [axis, len] : arms) {
         const auto t_arm = static_cast<std::size_t>(std::find(perm.begin(), perm.end(), axis) - perm.begin());
-        m += 2 * leg_slabs.capstone + static_cast<std::size_t>(len / 2) * leg_slabs.leg[t_arm];
+        m += static_cast<std::size_t>(caps) * leg_slabs.capstone + static_cast<std::size_t>(len / 2) * leg_slabs.leg[t_arm];
       }
       expect.insert(m);
     }
@@ -805,7 +814,9 @@ TEST_CASE("property: random concave prisms ending inside the grid refine to vali
   CHECK(grown > 0);
   std::string tally;
   for (const auto& [w, k] : reasons) tally += "\n  " + std::to_string(k) + " x " + w + "...";
-  WARN("concave prisms ending inside the grid: " << kept << " kept (" << arms_kept << " arms), " << grown << " grown, " << plain
+  CHECK(kept_open > 0);
+  WARN("concave prisms ending inside the grid: " << kept << " kept (" << arms_kept << " arms; " << kept_open
+                                                 << " with one end on the domain boundary), " << grown << " grown, " << plain
                                                  << " of " << trials << " unions of the rectangles were boxes" << tally);
 }
 

@@ -319,6 +319,59 @@ TEST_CASE("repeat_slab lengthens and shortens the three-concave template's legs"
   CHECK_THROWS_AS(repeat_slab(base, 0, 2, 4, -1), Error);
 }
 
+TEST_CASE("extract_block, mirror_block and glue_blocks make the three-concave template's arm", "[templates][concave]") {
+  // refine/ caps a concave edge that ends inside the grid with the tripod's arm: its
+  // capstone mirrored, L / 2 legs, its capstone. Expected from the pieces counted here
+  // by centroids: 2 capstones + n legs hexes, a (4 + 2n) x 2 x 2 block, every point on the
+  // block's planes on the half lattice (so that it welds to the one-hex templates).
+  const BlockTemplate base = fit_to_half_lattice(*find_block_template(block_library(), "three-concave"), {true, true, true});
+  auto half = [](double x) { return std::abs(2 * x - std::round(2 * x)) < 1e-9; };
+  for (int a = 0; a < 3; ++a) {
+    const int b = (a + 1) % 3, e = (a + 2) % 3;
+    std::size_t leg = 0, cap = 0;
+    for (const HexCell& h : base.hexes) {
+      Vec3 c{};
+      for (auto v : h) c = c + base.points[v] * 0.125;
+      if (c[b] > 2 || c[e] > 2) continue;
+      leg += c[a] > 2 && c[a] < 4 ? 1 : 0;
+      cap += c[a] > 4 ? 1 : 0;
+    }
+    std::array<int, 3> lo{0, 0, 0}, hi{2, 2, 2};
+    lo[static_cast<std::size_t>(a)] = 4;
+    hi[static_cast<std::size_t>(a)] = 6;
+    const BlockTemplate capstone = extract_block(base, lo, hi);
+    lo[static_cast<std::size_t>(a)] = 2;
+    hi[static_cast<std::size_t>(a)] = 4;
+    const BlockTemplate one_leg = extract_block(base, lo, hi);
+    CHECK(capstone.hexes.size() == cap);
+    CHECK(one_leg.hexes.size() == leg);
+    const BlockTemplate mirrored = mirror_block(capstone, a);
+    CHECK(check_block_template(mirrored).empty());
+    const BlockTemplate arm1 = glue_blocks(glue_blocks(mirrored, one_leg, a), capstone, a);
+    for (int n = 1; n <= 3; ++n) {
+      INFO("axis " << a << ", " << n << " legs");
+      const BlockTemplate arm = n == 1 ? arm1 : repeat_slab(arm1, a, 2, 4, n);
+      CHECK(check_block_template(arm).empty());
+      CHECK(arm.hexes.size() == 2 * cap + static_cast<std::size_t>(n) * leg);
+      CHECK(arm.block[static_cast<std::size_t>(a)] == 4 + 2 * n);
+      CHECK(arm.block[static_cast<std::size_t>(b)] == 2);
+      std::size_t off = 0;
+      for (const Vec3& p : arm.points) {
+        bool on_plane = false;
+        for (std::size_t k = 0; k < 3; ++k) on_plane = on_plane || std::abs(p[static_cast<int>(k)]) < 1e-12 || std::abs(p[static_cast<int>(k)] - arm.block[k]) < 1e-12;
+        if (on_plane && !(half(p.x) && half(p.y) && half(p.z))) ++off;
+      }
+      CHECK(off == 0);
+    }
+    // What glue_blocks refuses: faces that differ (a capstone's outer end against the
+    // leg's 8-quad face) and blocks that differ across the axis.
+    CHECK_THROWS_AS(glue_blocks(capstone, one_leg, a), Error);
+    CHECK_THROWS_AS(glue_blocks(arm1, capstone, b), Error);
+  }
+  CHECK_THROWS_AS(extract_block(base, {4, 4, 4}, {6, 6, 6}), Error);  // no hex of the tripod there
+  CHECK_THROWS_AS(mirror_block(base, 3), Error);
+}
+
 TEST_CASE("concave templates on the command line", "[templates][concave][cli]") {
   const auto dir = cli_test::scratch("concave_cli");
   const BlockTemplate* t = find_block_template(block_library(), "two-concave");

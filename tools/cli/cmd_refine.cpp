@@ -141,7 +141,7 @@ std::string plan_text(const RefinementPlan& p, Method method = Method::TwoRefine
         if (z.three_concave_corners > 0)
           s.append(", ").append(std::to_string(z.three_concave_corners)).append(" three-concave corners, a three-concave template at each");
         if (arms > 0)
-          s.append(", ").append(std::to_string(arms)).append(" concave edges ending inside the grid, a three-concave template's arm along each");
+          s.append(", ").append(std::to_string(arms)).append(" concave edges without a three-concave corner, a three-concave template's arm along each");
         s.append(")\n");
       }
     }

@@ -15,6 +15,9 @@
 #       a wall through the grid (16x16x12, a T)
 #   E-1 three-concave: a 6x6x6 box under the terrain minus its far 4x4x4 octant (16x16x12),
 #       the three-concave template in the notch, smoothed
+#   longer legs: the 8x8x8 box minus its far 6x6x6 octant (the template's legs repeated),
+#       and an L prism that ends inside the grid at both ends (the template's arm along its
+#       concave edge), both smoothed
 # Run from the repository after tools/setup.sh:  tools/examples/refine_examples.sh [OUTDIR]
 set -euo pipefail
 cd "$(dirname "$0")/../.."
@@ -37,4 +40,8 @@ run two_concave_top_and_sides --dem "$dem" --columns 18x15 --layers 12 --depth 1
 run two_concave_t --dem "$dem" --columns 16x16 --layers 12 --depth 22000 --region top:2 --region box:6-9,0-15,0-11
 run three_concave_notch --dem "$dem" --columns 16x16 --layers 12 --depth 22000 --region box:2-7,2-7,2-3 \
   --region box:2-3,2-7,4-7 --region box:4-7,2-3,4-7 --smooth
+run three_concave_long_legs --dem "$dem" --columns 16x16 --layers 12 --depth 22000 --region box:2-9,2-9,2-3 \
+  --region box:2-3,2-9,4-9 --region box:4-9,2-3,4-9 --smooth
+run concave_l_inside --dem "$dem" --columns 16x16 --layers 12 --depth 22000 --region box:2-7,2-3,4-9 \
+  --region box:2-3,4-7,4-9 --smooth
 
