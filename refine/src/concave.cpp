@@ -674,9 +674,8 @@ void record_problem(ConcavePlan& out, std::size_t zone_index, const std::string&
 /// six): the corners and their tripods' cells, the search region and the search's
 /// structure, U's edges in it, per tripod orientation the blocks and their fixed edges, and
 /// every search run so far with its planned values and outcome (the same inputs give the
-/// same outcome, so it is not run again). Two problems do not depend on the order: one
-/// found before the sheets are marked (`before`) and one after (`after`), reported in the
-/// same sequence as when each plan found them itself.
+/// same outcome, so it is not run again). A problem that does not depend on the order
+/// (`before`) is reported before the sheets are marked, as each plan found it itself.
 struct NotchShared {
   struct Corner {
     Cell node;
@@ -708,7 +707,7 @@ struct NotchShared {
   std::vector<Arm> arms;
   std::unordered_map<std::uint32_t, std::size_t> block_cell;  // hex -> block: corners first, then arms
   std::vector<std::vector<std::uint32_t>> corner_cells;       // per block, its cells
-  std::string before, after;
+  std::string before;
   std::vector<std::uint32_t> free_hexes;
   std::optional<EdgeSearch> search;
   std::vector<char> u_edge;  // per slot: an edge of a cell of U
@@ -970,10 +969,9 @@ void prepare_notch(const LatticeMesh& lm, const ConcaveRegion& region, NotchShar
       for (int i = reach.lo[0]; i <= reach.hi[0]; ++i) {
         const Cell c{i, j, k};
         const HexId h = lm.hex_at(c);
-        if (!h.is_valid()) {
-          ns.after = "the cells around a three-concave template must be of the finest lattice; cell " + cell_str(c) + " is not";
-          return;
-        }
+        // Not a cell of the finest lattice (at a later level: an earlier level's transition
+        // or unrefined cells): outside the search, its edges as planned.
+        if (!h.is_valid()) continue;
         if (U.has(c) || block_cell.count(h.idx())) continue;
         int dist = std::numeric_limits<int>::max();
         for (const auto& [bh, ci] : block_cell) {
@@ -983,8 +981,17 @@ void prepare_notch(const LatticeMesh& lm, const ConcaveRegion& region, NotchShar
           dist = std::min(dist, d);
         }
         if (dist > radius + 1) continue;
+        // A cell beside one that is no lattice cell keeps its edges as planned too: the
+        // search cannot check the masks of the hexes there.
+        bool beside_other = false;
+        for (int dz = -1; dz <= 1 && !beside_other; ++dz)
+          for (int dy = -1; dy <= 1 && !beside_other; ++dy)
+            for (int dx = -1; dx <= 1 && !beside_other; ++dx) {
+              const Cell n{i + dx, j + dy, k + dz};
+              beside_other = in_domain(n, D) && !lm.hex_at(n).is_valid();
+            }
         ns.free_hexes.push_back(h.idx());
-        variable_hex[h.idx()] = dist <= radius ? 1 : 0;
+        variable_hex[h.idx()] = dist <= radius && !beside_other ? 1 : 0;
       }
   ns.search.emplace(lm, ns.free_hexes, variable_hex);
   const EdgeSearch& search = *ns.search;
@@ -1108,7 +1115,6 @@ ConcavePlan plan_notched_zone(const LatticeMesh& lm, const ConcaveRegion& region
   const std::size_t first_touched = mk.n_touched();
   std::array<int, 3> end_parity{0, 0, 0};
   if (const std::string why = mark_sheets(lm, U, bounds, zone_index, order, mk, z, end_parity); !why.empty()) return fail(why);
-  if (!ns.after.empty()) return fail(ns.after);
 
   // The tripod's axis permutation: the first (in kPermutations order) for which the search
   // finds the edges around every tripod.

@@ -864,6 +864,45 @@ TEST_CASE("concave: three-concave corners with concave edges 2 to 10 long, the t
   CHECK_THAT(why, Catch::Contains("is 5 cells long"));
 }
 
+TEST_CASE("concave: notches and arms at a second level keep their templates", "[refine][concave][three-concave][levels]") {
+  // --levels 2 with the default nesting (grow): level 1 refines the box the second level's
+  // transition needs, level 2 the region itself on the finer lattice, where its concave
+  // edges are twice as long. Table E-1's notch: 4-long edges become 8 long, 3 legs per
+  // arm: 200 + 2 (leg_x + leg_y + leg_z) hexes, whatever the permutation. The L over
+  // z 2-7 inside a 10^3 grid: its 6-long edge becomes 12, an arm of 2 capstones and 6
+  // legs of the template axis the placement turned to z.
+  const LegSlabs legs = three_concave_leg_slabs();
+  {
+    RefineOptions o;
+    o.regions = specs({"box:0-5,0-5,0-1", "box:0-1,0-5,2-5", "box:2-5,0-1,2-5"});
+    o.levels = 2;
+    const HexMesh grid = box_grid({8, 8, 8}, {8, 8, 8});
+    const RefineResult r = refine_grid(grid, o);
+    REQUIRE(r.iterations.size() == 3);
+    CHECK_FALSE(has_concave_zone(r.iterations[1].plan));
+    REQUIRE(has_concave_zone(r.iterations[2].plan));
+    CHECK(count_template(r.mesh, "three-concave") == legs.total + 2 * (legs.leg[0] + legs.leg[1] + legs.leg[2]));
+    CHECK(r.iterations[2].check.dangling_chords == 0);
+    CHECK(r.iterations[2].check.inverted == 0);
+    CHECK(total_volume(r.mesh) == Approx(512).epsilon(1e-12));
+  }
+  {
+    RefineOptions o;
+    o.regions = specs({"box:2-7,2-3,2-7", "box:2-3,4-7,2-7"});
+    o.levels = 2;
+    const HexMesh grid = box_grid({10, 10, 10}, {10, 10, 10});
+    const RefineResult r = refine_grid(grid, o);
+    REQUIRE(has_concave_zone(r.iterations[2].plan));
+    const std::size_t n3 = count_template(r.mesh, "three-concave");
+    std::set<std::size_t> expect;
+    for (std::size_t t = 0; t < 3; ++t) expect.insert(2 * legs.capstone + 6 * legs.leg[t]);
+    CHECK(expect.count(n3) == 1);
+    CHECK(r.iterations[2].check.dangling_chords == 0);
+    CHECK(r.iterations[2].check.inverted == 0);
+    CHECK(total_volume(r.mesh) == Approx(1000).epsilon(1e-12));
+  }
+}
+
 TEST_CASE("concave: a three-concave notch under the DEM's terrain", "[refine][concave][three-concave][dem]") {
   // The 6^3 box x, y, z 2-7 minus its far 4^3 octant, under the terrain of a 16x16x12 DEM
   // grid. On the sheared cells the template's forced-flat hexes come out folded as
