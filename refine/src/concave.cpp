@@ -83,20 +83,27 @@ const templates::BlockTemplate& placed_two_concave() {
   return t;
 }
 
-const templates::BlockTemplate& placed_three_concave(std::array<int, 3> legs) {
+const templates::BlockTemplate& placed_three_concave(std::array<int, 3> legs, std::array<bool, 3> caps) {
   // Every face of the tripod meets one-hex templates (or the URZ).
   static const templates::BlockTemplate base = templates::fit_to_half_lattice(library_block("three-concave"), {true, true, true});
-  if (legs == std::array<int, 3>{1, 1, 1}) return base;
+  if (legs == std::array<int, 3>{1, 1, 1} && caps == std::array<bool, 3>{true, true, true}) return base;
   static std::mutex mutex;
-  static std::map<std::array<int, 3>, std::unique_ptr<templates::BlockTemplate>> made;
+  static std::map<std::pair<std::array<int, 3>, std::array<bool, 3>>, std::unique_ptr<templates::BlockTemplate>> made;
   std::lock_guard lock(mutex);
-  auto& slot = made[legs];
+  auto& slot = made[{legs, caps}];
   if (!slot) {
     // The legs are the slabs 2-4 along each axis (the centre is 0-2, the capstone 4-6);
-    // lengthening one arm leaves the others' slabs where they were.
+    // lengthening one arm leaves the others' slabs where they were. An arm without its
+    // capstone ends in its last leg's face toward it (flattened onto the plane there).
     templates::BlockTemplate t = base;
     for (int a = 0; a < 3; ++a)
       if (legs[static_cast<std::size_t>(a)] != 1) t = templates::repeat_slab(t, a, 2, 4, legs[static_cast<std::size_t>(a)]);
+    for (int a = 0; a < 3; ++a)
+      if (!caps[static_cast<std::size_t>(a)]) {
+        std::array<int, 3> hi = t.block;
+        hi[static_cast<std::size_t>(a)] -= 2;
+        t = templates::extract_block(t, {0, 0, 0}, hi);
+      }
     slot = std::make_unique<templates::BlockTemplate>(std::move(t));
   }
   return *slot;
@@ -681,6 +688,7 @@ struct NotchShared {
     Cell node;
     std::array<int, 3> s;     ///< the free octant's side along each axis
     std::array<int, 3> legs;  ///< per lattice axis: the tripod's legs along it
+    std::array<bool, 3> caps{true, true, true};  ///< per lattice axis: a capstone (else the edge's other corner's tripod)
   };
   struct Orientation {
     std::vector<BlockPlacement> placed;
@@ -867,13 +875,37 @@ void prepare_notch(const LatticeMesh& lm, const ConcaveRegion& region, NotchShar
         return;
       }
       k.legs[static_cast<std::size_t>(a)] = length / 2 - 1;
+      // An edge between two three-concave corners (a groove or a pocket: the other end's
+      // node is a corner whose free octant is this one mirrored along a): no capstone; the
+      // two tripods' arms meet leg to leg, the first corner (in the order found) taking
+      // the odd leg. Their centres take 2 cells at each end.
+      Cell far = k.node;
+      far[a] += k.s[static_cast<std::size_t>(a)] * length;
+      for (const NotchShared::Corner& o : corners) {
+        if (o.node != far) continue;
+        std::array<int, 3> mirrored = k.s;
+        mirrored[static_cast<std::size_t>(a)] = -mirrored[static_cast<std::size_t>(a)];
+        if (o.s != mirrored) continue;
+        // Legs of the two arms together. Where they meet, both end in a leg's face toward
+        // its capstone (with no leg, the centre's face at those positions: repeat_slab
+        // with no copy), so that the two faces weld node for node.
+        const int shared = length / 2 - 2;
+        if (shared < 0) {
+          ns.before = std::string("the concave edge along ") + kAxisName[a] + " between the three-concave corners at nodes " + cell_str(k.node) +
+                      " and " + cell_str(far) + " is " + std::to_string(length) + " cells long; two three-concave templates meeting on it need 4";
+          return;
+        }
+        const bool first = &k < &o;
+        k.legs[static_cast<std::size_t>(a)] = first ? (shared + 1) / 2 : shared / 2;
+        k.caps[static_cast<std::size_t>(a)] = false;
+      }
     }
   ns.corner_cells.resize(corners.size());
   for (std::size_t ci = 0; ci < corners.size(); ++ci) {
     const NotchShared::Corner& k = corners[ci];
     // The tripod: its centre (0-2 along every axis) and an arm of 2 + 2 legs cells along each.
     std::array<int, 3> extent{};
-    for (std::size_t a = 0; a < 3; ++a) extent[a] = 4 + 2 * k.legs[a];
+    for (std::size_t a = 0; a < 3; ++a) extent[a] = 2 + 2 * k.legs[a] + (k.caps[a] ? 2 : 0);
     for (int tz = 0; tz < extent[2]; ++tz)
       for (int ty = 0; ty < extent[1]; ++ty)
         for (int tx = 0; tx < extent[0]; ++tx) {
@@ -952,7 +984,7 @@ void prepare_notch(const LatticeMesh& lm, const ConcaveRegion& region, NotchShar
   // 5, 8 on three axes within 7), so the region reaches the far end of the longest edge.
   int longest = 0;
   for (const NotchShared::Corner& k : corners)
-    for (int legs : k.legs) longest = std::max(longest, 2 + 2 * legs);
+    for (std::size_t a = 0; a < 3; ++a) longest = std::max(longest, k.caps[a] ? 2 + 2 * k.legs[a] : 4 + 4 * k.legs[a]);
   for (const NotchShared::Arm& arm : ns.arms) longest = std::max(longest, 2 * arm.legs);
   const int radius = std::max(3, longest - 1);
   CellBox near{};
@@ -1030,8 +1062,9 @@ const NotchShared::Orientation& orientation(const LatticeMesh& lm, NotchShared& 
   for (std::size_t ci = 0; ci < ns.corners.size(); ++ci) {
     // Template axis t goes along lattice axis perm[t]: its legs are that axis's.
     const auto& legs = ns.corners[ci].legs;
-    const templates::BlockTemplate& tmpl =
-        placed_three_concave({legs[static_cast<std::size_t>(perm[0])], legs[static_cast<std::size_t>(perm[1])], legs[static_cast<std::size_t>(perm[2])]});
+    const auto& caps = ns.corners[ci].caps;
+    const auto p0 = static_cast<std::size_t>(perm[0]), p1 = static_cast<std::size_t>(perm[1]), p2 = static_cast<std::size_t>(perm[2]);
+    const templates::BlockTemplate& tmpl = placed_three_concave({legs[p0], legs[p1], legs[p2]}, {caps[p0], caps[p1], caps[p2]});
     const auto& edges = tripod_edges(tmpl);
     BlockPlacement bp;
     bp.tmpl = &tmpl;

@@ -53,8 +53,11 @@ struct NotchCache {
 /// and a capstone per axis, in a 6 x 6 x 6 box; with n legs the arm is 2 + 2n + 2 long,
 /// the leg repeated by templates::repeat_slab, 0 gluing the capstone to the centre), so
 /// that it fills a three-concave corner whose concave edges are 2 + 2 legs[t] cells long.
-/// Made once per leg counts; the reference stays valid.
-[[nodiscard]] const templates::BlockTemplate& placed_three_concave(std::array<int, 3> legs = {1, 1, 1});
+/// Without caps[t] the arm along t has no capstone and ends in its last leg's face, where
+/// the tripod of the edge's other three-concave corner meets it. Made once per arguments;
+/// the reference stays valid.
+[[nodiscard]] const templates::BlockTemplate& placed_three_concave(std::array<int, 3> legs = {1, 1, 1},
+                                                                   std::array<bool, 3> caps = {true, true, true});
 /// The three-concave template's arm along its axis `axis` for a concave edge without a
 /// three-concave corner, 2 legs long: the capstone mirrored at its start (start_cap),
 /// `legs` legs, the capstone at its end (end_cap); an end without a capstone lies on the

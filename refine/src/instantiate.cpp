@@ -8,6 +8,7 @@
 // the welding is exact and needs no search: one array per entity kind.
 #include <algorithm>
 #include <cmath>
+#include <map>
 #include <unordered_map>
 #include <unordered_set>
 
@@ -187,6 +188,14 @@ class BlockWelder {
         const auto plane = static_cast<std::uint64_t>(std::lround(L[bp.axis[1]]));
         const std::uint64_t key = (static_cast<std::uint64_t>(bp.edge) << 40) | (plane << 16) | i;
         slot = &shared_.try_emplace(key, kInvalidIndex).first->second;
+      } else if (std::abs(L[0] - std::round(L[0])) < 1e-9 || std::abs(L[1] - std::round(L[1])) < 1e-9 ||
+                 std::abs(L[2] - std::round(L[2])) < 1e-9) {
+        // On a lattice plane off the half lattice: a face between two three-concave
+        // templates' arms that meet leg to leg (a groove's edge); the same lattice position
+        // is the same node (both are placed from the same leg face, mirrored).
+        std::array<std::int64_t, 3> key{};
+        for (int a = 0; a < 3; ++a) key[static_cast<std::size_t>(a)] = std::llround(L[a] * 1048576.0);
+        slot = &on_planes_.try_emplace(key, kInvalidIndex).first->second;
       } else {
         slot = &own;
       }
@@ -234,6 +243,7 @@ class BlockWelder {
   std::vector<std::pair<std::uint32_t, Vec3>>* origins_;
   std::vector<char> done_;
   std::unordered_map<std::uint64_t, std::uint32_t> shared_;
+  std::map<std::array<std::int64_t, 3>, std::uint32_t> on_planes_;  // block points on lattice planes, off the half lattice
 };
 
 }  // namespace

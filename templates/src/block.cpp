@@ -361,8 +361,18 @@ BlockTemplate repeat_slab(const BlockTemplate& t, int axis, int lo, int hi, int 
       HexCell c{};
       for (std::size_t k = 0; k < 8; ++k) {
         const std::uint32_t v = t.hexes[h][k];
-        if (to_near.count(v)) c[k] = copies > 0 ? id(v, copies - 1) : id(to_near.at(v), -1);
-        else c[k] = id(v, copies);
+        if (to_near.count(v) && copies > 0) {
+          c[k] = id(v, copies - 1);
+        } else if (to_near.count(v)) {
+          // No copy: the face where the part beyond meets the part below takes the part
+          // beyond's positions (moved by the slab's width), as a copy's far face would.
+          c[k] = id(to_near.at(v), -1);
+          Vec3 p = t.points[v];
+          p[axis] -= width;
+          out.points[c[k]] = p;
+        } else {
+          c[k] = id(v, copies);
+        }
       }
       out.hexes.push_back(c);
     }

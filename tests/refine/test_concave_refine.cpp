@@ -327,6 +327,39 @@ struct NotchCase {
   /// Per three-concave corner, the length of its concave edge along each axis: the run of
   /// edge segments from the node that have the free octant's cell beside them and the
   /// other three cells in the union.
+  struct CornerEdges {
+    std::array<int, 3> length{};
+    std::array<bool, 3> shared{};  ///< the edge's far node is a three-concave corner too (its octant mirrored)
+  };
+  [[nodiscard]] std::vector<CornerEdges> corner_edges() const {
+    const auto lengths = concave_edge_lengths();
+    std::vector<CornerEdges> out;
+    std::vector<std::pair<std::array<int, 3>, std::array<int, 3>>> nodes;  // node, free-cell offsets
+    for (int k = 1; k < d[2]; ++k)
+      for (int j = 1; j < d[1]; ++j)
+        for (int i = 1; i < d[0]; ++i) {
+          int c = 0, free_q = 0;
+          for (int q = 0; q < 8; ++q) {
+            const bool h = has(i - 1 + (q & 1), j - 1 + (q >> 1 & 1), k - 1 + (q >> 2 & 1));
+            c += h ? 1 : 0;
+            if (!h) free_q = q;
+          }
+          if (c == 7) nodes.push_back({{i, j, k}, {(free_q & 1) - 1, (free_q >> 1 & 1) - 1, (free_q >> 2 & 1) - 1}});
+        }
+    for (std::size_t n = 0; n < nodes.size(); ++n) {
+      CornerEdges ce;
+      ce.length = lengths[n];
+      for (std::size_t a = 0; a < 3; ++a) {
+        auto far = nodes[n].first;
+        far[a] += (nodes[n].second[a] == 0 ? 1 : -1) * ce.length[a];
+        auto mirrored = nodes[n].second;
+        mirrored[a] = -1 - mirrored[a];
+        for (const auto& o : nodes) ce.shared[a] = ce.shared[a] || (o.first == far && o.second == mirrored);
+      }
+      out.push_back(ce);
+    }
+    return out;
+  }
   [[nodiscard]] std::vector<std::array<int, 3>> concave_edge_lengths() const {
     std::vector<std::array<int, 3>> out;
     for (int k = 1; k < d[2]; ++k)
@@ -572,17 +605,18 @@ TEST_CASE("property: a thousand random unions with three-concave corners refine 
   // Quality of the kept results, before smoothing: outside the three-concave templates
   // the one-hex templates a-f on unit cubes, min 1/sqrt 3 (measured: exactly that); in
   // the templates the hexes their planes force flat, min 0 (measured 0, never below).
-  // Measured with this seed: 576 of 1,000 kept (558 of the 793 single octant notches,
-  // 18 of the 56 with two, none of the grooves, pockets or unions with an attached box;
-  // 264 of the 594 templates with legs other than the library's), 424 grown (136 of them
-  // for an odd concave edge, 217 for a tripod without room in the domain). Release: about 20 s of CPU (30 s on a loaded 2-core machine). Sanitizer
+  // Measured with this seed: 591 of 1,000 kept (558 of the 793 single octant notches,
+  // 18 of the 56 with two, 8 of 51 grooves, 6 of 50 pockets, 1 of 50 with an attached box;
+  // 294 of the 635 templates with legs other than the library's, 32 edges between two
+  // corners, 1 arm), 409 grown (an odd concave edge, a tripod without room in the domain,
+  // two corners 2 apart, two parities). Release: about 20 s of CPU (30 s on a loaded 2-core machine). Sanitizer
   // builds (HEXDUAL_TEST_SANITIZED, kScale > 1) run the first 50 cases of the same
   // sequence, not a fifth as the other property tests: under ASan + UBSan each case costs
   // about 0.75 s of CPU (200 cases took almost 4 minutes, too much for CI's budget).
   std::mt19937 rng(20261221);
   const int trials = kScale == 1 ? 1000 : 50;
   int kept = 0, grown = 0, kept_of[5] = {0, 0, 0, 0, 0}, of[5] = {0, 0, 0, 0, 0};
-  std::size_t templates3 = 0, long_legs = 0, arms_kept = 0;
+  std::size_t templates3 = 0, long_legs = 0, arms_kept = 0, shared_edges = 0;
   double min_all = 1, min_outside = 1;
   const LegSlabs leg_slabs = three_concave_leg_slabs();
   std::map<std::string, int> reasons;
@@ -619,17 +653,24 @@ TEST_CASE("property: a thousand random unions with three-concave corners refine 
       // permutation for the zone; any of the six may be the one the search took).
       // A concave edge without a three-concave corner gets the arm of template axis t
       // (perm[t] its axis): two capstones and L / 2 legs.
-      const auto lengths = c.concave_edge_lengths();
+      // An edge between two corners (a groove's, a pocket's) has no capstones: the two
+      // tripods' arms meet leg to leg, L / 2 - 2 legs together; counted here half at each
+      // end (in doubled units, so that an odd leg splits).
+      const auto corners = c.corner_edges();
       const auto arms = c.edges_without_corner();
-      CHECK(lengths.size() == static_cast<std::size_t>(c.three_concave_corners()));
+      CHECK(corners.size() == static_cast<std::size_t>(c.three_concave_corners()));
       std::set<std::size_t> expect;
       for (const auto& perm : kAxisPermutations) {
         std::size_t n = 0;
-        for (const auto& len : lengths) {
-          auto m = static_cast<std::ptrdiff_t>(leg_slabs.total);
-          for (std::size_t ax = 0; ax < 3; ++ax)
-            m += (len[static_cast<std::size_t>(perm[ax])] / 2 - 2) * static_cast<std::ptrdiff_t>(leg_slabs.leg[ax]);
-          n += static_cast<std::size_t>(m);
+        for (const auto& ce : corners) {
+          auto m2 = 2 * static_cast<std::ptrdiff_t>(leg_slabs.total);
+          for (std::size_t ax = 0; ax < 3; ++ax) {
+            const auto a = static_cast<std::size_t>(perm[ax]);
+            const auto leg = static_cast<std::ptrdiff_t>(leg_slabs.leg[ax]);
+            if (ce.shared[a]) m2 += (ce.length[a] / 2 - 2 - 2) * leg - 2 * static_cast<std::ptrdiff_t>(leg_slabs.capstone);
+            else m2 += 2 * (ce.length[a] / 2 - 2) * leg;
+          }
+          n += static_cast<std::size_t>(m2 / 2);
         }
         for (const auto& [axis, len] : arms) {
           const auto t_arm = static_cast<std::size_t>(std::find(perm.begin(), perm.end(), axis) - perm.begin());
@@ -638,9 +679,12 @@ TEST_CASE("property: a thousand random unions with three-concave corners refine 
         expect.insert(n);
       }
       CHECK(expect.count(n3) == 1);
-      templates3 += lengths.size();
+      templates3 += corners.size();
       arms_kept += arms.size();
-      for (const auto& len : lengths) long_legs += (len[0] != 4 || len[1] != 4 || len[2] != 4) ? 1 : 0;
+      for (const auto& ce : corners) {
+        long_legs += (ce.length[0] != 4 || ce.length[1] != 4 || ce.length[2] != 4) ? 1 : 0;
+        shared_edges += (ce.shared[0] ? 1 : 0) + (ce.shared[1] ? 1 : 0) + (ce.shared[2] ? 1 : 0);
+      }
       double min_in = 1, min_out = 1;
       const auto sj = r.mesh.hex_attributes().get<double>("scaled_jacobian");
       const auto tm = r.mesh.hex_attributes().get<std::int32_t>("template");
@@ -675,7 +719,8 @@ TEST_CASE("property: a thousand random unions with three-concave corners refine 
   for (const auto& [why, n] : reasons) tally += "\n  " + std::to_string(n) + " x " + why + "...";
   CHECK(long_legs > 0);
   WARN("three-concave unions kept: " << kept << " of " << trials << " (" << templates3 << " three-concave templates, " << long_legs
-                                     << " with legs other than the library's, " << arms_kept << " arms; kept/cases by kind: octant "
+                                     << " with legs other than the library's, " << arms_kept << " arms, " << shared_edges / 2
+                                     << " edges between two corners; kept/cases by kind: octant "
                                      << kept_of[0] << "/" << of[0] << ", groove " << kept_of[1] << "/" << of[1] << ", pocket " << kept_of[2]
                                      << "/" << of[2] << ", two octants " << kept_of[3] << "/" << of[3] << ", with an attached box "
                                      << kept_of[4] << "/" << of[4] << "), grown " << grown << "; min scaled Jacobian kept " << min_all
@@ -862,6 +907,38 @@ TEST_CASE("concave: three-concave corners with concave edges 2 to 10 long, the t
   std::string why;
   for (const ClosureStep& st : r.iterations[1].closure.steps) why += st.detail;
   CHECK_THAT(why, Catch::Contains("is 5 cells long"));
+}
+
+TEST_CASE("concave: a groove, an edge between two three-concave corners, has two tripods meeting leg to leg", "[refine][concave][three-concave]") {
+  // The box 0-7 x 0-7 x 0-(z1+2) minus the groove x 4-7, y 4-7, z 2-z1 (open on the box's
+  // +x and +y faces): three-concave corners at nodes (4,4,2) and (4,4,z1+1), their free
+  // octants mirrored along z; the concave edge between them is L = z1 - 1 long. Each
+  // tripod keeps its x and y arms (4 long: the library's), and along z the two arms lose
+  // their capstones and share L / 2 - 2 legs. Hexes of the two templates: 2 (200 - cap) +
+  // (L / 2 - 4) leg_t, t the template axis turned to z (any of the six permutations).
+  const LegSlabs legs = three_concave_leg_slabs();
+  for (const int z1 : {5, 7, 9, 11}) {
+    const int L = z1 - 1;
+    INFO("edge " << L << " long");
+    RefineOptions o;
+    for (const std::string& b : {box_text({0, 0, 0}, {7, 7, 1}), box_text({0, 0, z1 + 1}, {7, 7, z1 + 2}), box_text({0, 0, 2}, {3, 7, z1}),
+                                 box_text({4, 0, 2}, {7, 3, z1})})
+      o.regions.push_back(parse_region(b));
+    const HexMesh grid = box_grid({12, 12, z1 + 5}, {12, 12, double(z1 + 5)});
+    const RefineResult r = refine_grid(grid, o);
+    const IterationReport& it = r.iterations[1];
+    REQUIRE(has_concave_zone(it.plan));
+    CHECK(it.plan.zones.back().three_concave_corners == 2);
+    std::set<std::ptrdiff_t> expect;
+    for (std::size_t t = 0; t < 3; ++t)
+      expect.insert(2 * static_cast<std::ptrdiff_t>(legs.total - legs.capstone) + (L / 2 - 4) * static_cast<std::ptrdiff_t>(legs.leg[t]));
+    CHECK(expect.count(static_cast<std::ptrdiff_t>(count_template(r.mesh, "three-concave"))) == 1);
+    CHECK(it.check.dangling_chords == 0);
+    CHECK(it.check.hanging_nodes == 0);
+    CHECK(it.check.boundary_euler == 2);
+    CHECK(it.quality.inverted == 0);
+    CHECK(total_volume(r.mesh) == Approx(total_volume(grid)).epsilon(1e-12));
+  }
 }
 
 TEST_CASE("concave: notches and arms at a second level keep their templates", "[refine][concave][three-concave][levels]") {

@@ -91,7 +91,8 @@ struct BlockTemplate {
 /// positions across the axis, and every other node told by the outer-face positions of
 /// the quads around it. Copy j + 1 then takes copy j's far-face nodes as its near-face
 /// nodes, so the copies weld node for node (geometry: each copy is the slab moved, its
-/// near face at the positions of the far face it is welded to). Used to lengthen the
+/// near face at the positions of the far face it is welded to; with no copy the part
+/// beyond takes the part below's nodes there, at its own face's positions). Used to lengthen the
 /// three-concave template's legs along longer two-concave edges (thesis Section 3.3:
 /// the legs are repeated). Throws Error when the two faces differ or a node cannot be
 /// told. Postcondition: the result's block is t.block grown along `axis`; positions on
