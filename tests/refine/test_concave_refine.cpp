@@ -28,12 +28,28 @@ RefineResult refine_box_grid(const GridDims& d, const std::vector<RegionSpec>& r
   return refine_grid(box_grid(d, {double(d[0]), double(d[1]), double(d[2])}), o);
 }
 
-std::size_t count_template(const HexMesh& m, const std::string& block_name) {
+/// The `template` cell value of a block template's hexes (README: library size + 1 + its
+/// index in the block library).
+std::int32_t block_template_id(const std::string& block_name) {
   const auto blocks = templates::block_library();
-  const auto id = static_cast<std::int32_t>(templates::default_library().size() + 1 +
-                                            static_cast<std::size_t>(templates::find_block_template(blocks, block_name) - blocks.data()));
+  return static_cast<std::int32_t>(templates::default_library().size() + 1 +
+                                   static_cast<std::size_t>(templates::find_block_template(blocks, block_name) - blocks.data()));
+}
+
+std::size_t count_template(const HexMesh& m, const std::string& block_name) {
+  const std::int32_t id = block_template_id(block_name);
   const auto t = m.hex_attributes().get<std::int32_t>("template");
   return static_cast<std::size_t>(std::count(t.begin(), t.end(), id));
+}
+
+/// Whether every hex of `grid` outside the plan's blocks is split in `result` exactly as
+/// planned (the split edges measured on the result).
+bool masks_as_planned_outside_blocks(const HexMesh& grid, const HexMesh& result, const RefinementPlan& plan) {
+  const LatticeMesh in = start_refinement(grid);
+  const auto measured = measured_masks(in.mesh, result);
+  for (std::size_t h = 0; h < measured.size(); ++h)
+    if ((plan.block_of.empty() || plan.block_of[h] < 0) && measured[h] != plan.mask[h]) return false;
+  return true;
 }
 
 bool has_concave_zone(const RefinementPlan& p) {
@@ -177,12 +193,7 @@ TEST_CASE("property: a thousand random concave prisms refine to valid meshes as 
     CHECK(total_volume(r.mesh) == Approx(total_volume(grid)).epsilon(1e-12));
     CHECK(r.iterations[1].quality.min >= 1 / std::sqrt(3.0) - 1e-12);
     // Outside the blocks the result splits exactly the planned edges.
-    const LatticeMesh in = start_refinement(grid);
-    const auto measured = measured_masks(in.mesh, r.mesh);
-    bool masks_ok = true;
-    for (std::size_t h = 0; h < measured.size(); ++h)
-      if (p.plan.block_of.empty() || p.plan.block_of[h] < 0) masks_ok = masks_ok && measured[h] == p.plan.mask[h];
-    CHECK(masks_ok);
+    CHECK(masks_as_planned_outside_blocks(grid, r.mesh, p.plan));
     // The blocks: 21 hexes each, every one inside one of the block's cells.
     CHECK(count_template(r.mesh, "two-concave") == 21 * p.plan.blocks.size());
     if (has_concave_zone(p.plan)) {
@@ -324,17 +335,16 @@ struct NotchCase {
         }
     return n;
   }
-  /// Per three-concave corner, the length of its concave edge along each axis: the run of
-  /// edge segments from the node that have the free octant's cell beside them and the
-  /// other three cells in the union.
+  /// Per three-concave corner (corner_nodes order), its concave edges' lengths and which
+  /// end at another corner.
   struct CornerEdges {
     std::array<int, 3> length{};
     std::array<bool, 3> shared{};  ///< the edge's far node is a three-concave corner too (its octant mirrored)
   };
-  [[nodiscard]] std::vector<CornerEdges> corner_edges() const {
-    const auto lengths = concave_edge_lengths();
-    std::vector<CornerEdges> out;
-    std::vector<std::pair<std::array<int, 3>, std::array<int, 3>>> nodes;  // node, free-cell offsets
+  /// The three-concave corners (nodes with 7 of their 8 cells in the union) and the offset
+  /// of the free cell from each (per axis 0: the cell's index is the node's, or -1).
+  [[nodiscard]] std::vector<std::pair<std::array<int, 3>, std::array<int, 3>>> corner_nodes() const {
+    std::vector<std::pair<std::array<int, 3>, std::array<int, 3>>> out;
     for (int k = 1; k < d[2]; ++k)
       for (int j = 1; j < d[1]; ++j)
         for (int i = 1; i < d[0]; ++i) {
@@ -344,8 +354,14 @@ struct NotchCase {
             c += h ? 1 : 0;
             if (!h) free_q = q;
           }
-          if (c == 7) nodes.push_back({{i, j, k}, {(free_q & 1) - 1, (free_q >> 1 & 1) - 1, (free_q >> 2 & 1) - 1}});
+          if (c == 7) out.push_back({{i, j, k}, {(free_q & 1) - 1, (free_q >> 1 & 1) - 1, (free_q >> 2 & 1) - 1}});
         }
+    return out;
+  }
+  [[nodiscard]] std::vector<CornerEdges> corner_edges() const {
+    const auto lengths = concave_edge_lengths();
+    std::vector<CornerEdges> out;
+    const auto nodes = corner_nodes();
     for (std::size_t n = 0; n < nodes.size(); ++n) {
       CornerEdges ce;
       ce.length = lengths[n];
@@ -360,39 +376,30 @@ struct NotchCase {
     }
     return out;
   }
+  /// Per three-concave corner, the length of its concave edge along each axis: the run of
+  /// edge segments from the node that have the free octant's cell beside them and the
+  /// other three cells in the union.
   [[nodiscard]] std::vector<std::array<int, 3>> concave_edge_lengths() const {
     std::vector<std::array<int, 3>> out;
-    for (int k = 1; k < d[2]; ++k)
-      for (int j = 1; j < d[1]; ++j)
-        for (int i = 1; i < d[0]; ++i) {
-          int c = 0, free_q = 0;
-          for (int q = 0; q < 8; ++q) {
-            const bool h = has(i - 1 + (q & 1), j - 1 + (q >> 1 & 1), k - 1 + (q >> 2 & 1));
-            c += h ? 1 : 0;
-            if (!h) free_q = q;
-          }
-          if (c != 7) continue;
-          const std::array<int, 3> node{i, j, k};
-          // The free cell's offset from the node per axis: 0 (cell index = node) or -1.
-          const std::array<int, 3> off{(free_q & 1) - 1, (free_q >> 1 & 1) - 1, (free_q >> 2 & 1) - 1};
-          std::array<int, 3> len{};
-          for (int a = 0; a < 3; ++a) {
-            const int b = (a + 1) % 3, e = (a + 2) % 3;
-            const int step = off[static_cast<std::size_t>(a)] == 0 ? 1 : -1;
-            for (int t = 0;; ++t) {
-              auto cell = [&](bool free_b, bool free_e) {
-                std::array<int, 3> q{};
-                q[static_cast<std::size_t>(a)] = node[static_cast<std::size_t>(a)] + off[static_cast<std::size_t>(a)] + step * t;
-                q[static_cast<std::size_t>(b)] = node[static_cast<std::size_t>(b)] + (free_b ? off[static_cast<std::size_t>(b)] : -1 - off[static_cast<std::size_t>(b)]);
-                q[static_cast<std::size_t>(e)] = node[static_cast<std::size_t>(e)] + (free_e ? off[static_cast<std::size_t>(e)] : -1 - off[static_cast<std::size_t>(e)]);
-                return has(q[0], q[1], q[2]);
-              };
-              if (cell(true, true) || !cell(true, false) || !cell(false, true) || !cell(false, false)) break;
-              len[static_cast<std::size_t>(a)] = t + 1;
-            }
-          }
-          out.push_back(len);
+    for (const auto& [node, off] : corner_nodes()) {
+      std::array<int, 3> len{};
+      for (int a = 0; a < 3; ++a) {
+        const auto ua = static_cast<std::size_t>(a), ub = static_cast<std::size_t>((a + 1) % 3), ue = static_cast<std::size_t>((a + 2) % 3);
+        const int step = off[ua] == 0 ? 1 : -1;
+        for (int t = 0;; ++t) {
+          auto cell = [&](bool free_b, bool free_e) {
+            std::array<int, 3> q{};
+            q[ua] = node[ua] + off[ua] + step * t;
+            q[ub] = node[ub] + (free_b ? off[ub] : -1 - off[ub]);
+            q[ue] = node[ue] + (free_e ? off[ue] : -1 - off[ue]);
+            return has(q[0], q[1], q[2]);
+          };
+          if (cell(true, true) || !cell(true, false) || !cell(false, true) || !cell(false, false)) break;
+          len[ua] = t + 1;
         }
+      }
+      out.push_back(len);
+    }
     return out;
   }
   /// The concave edges that do not start at a three-concave corner: maximal runs of edge
@@ -620,9 +627,7 @@ TEST_CASE("property: a thousand random unions with three-concave corners refine 
   double min_all = 1, min_outside = 1;
   const LegSlabs leg_slabs = three_concave_leg_slabs();
   std::map<std::string, int> reasons;
-  const auto blocks = templates::block_library();
-  const auto three_id = static_cast<std::int32_t>(templates::default_library().size() + 1 +
-                                                  static_cast<std::size_t>(templates::find_block_template(blocks, "three-concave") - blocks.data()));
+  const std::int32_t three_id = block_template_id("three-concave");
   for (int t = 0; t < trials; ++t) {
     const NotchCase c = random_notch_case(rng);
     const std::vector<std::string> texts = c.boxes();
@@ -839,15 +844,8 @@ TEST_CASE("property: random concave prisms ending inside the grid refine to vali
     const PlanOnly p = plan_grid(grid, o);
     REQUIRE(p.problems.empty());
     CHECK(r.mesh.n_hexes() == p.plan.output_hexes);
-    const LatticeMesh in = start_refinement(grid);
-    const auto measured = measured_masks(in.mesh, r.mesh);
-    bool masks_ok = true;
-    for (std::size_t h = 0; h < measured.size(); ++h)
-      if (p.plan.block_of.empty() || p.plan.block_of[h] < 0) masks_ok = masks_ok && measured[h] == p.plan.mask[h];
-    CHECK(masks_ok);
-    const auto blocks = templates::block_library();
-    const auto three_id = static_cast<std::int32_t>(templates::default_library().size() + 1 +
-                                                    static_cast<std::size_t>(templates::find_block_template(blocks, "three-concave") - blocks.data()));
+    CHECK(masks_as_planned_outside_blocks(grid, r.mesh, p.plan));
+    const std::int32_t three_id = block_template_id("three-concave");
     const auto sj = r.mesh.hex_attributes().get<double>("scaled_jacobian");
     const auto tm = r.mesh.hex_attributes().get<std::int32_t>("template");
     double min_in = 1, min_out = 1;
