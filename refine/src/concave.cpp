@@ -38,11 +38,12 @@
 // exactly the edges the tripod's faces split (the thesis re-marks rows near the corner),
 // so the edges of the cells near the tripods (within 3 cells, or the longest concave
 // edge's length - 1) are set by a depth-first search (EdgeSearch) that makes every hex
-// there fillable by a one-hex template, with the tripods' and U's edges fixed. A concave
-// edge with no three-concave corner that ends inside the grid at both ends, at faces of
-// U across it, gets the tripod's arm without its centre (placed_concave_arm: a mirrored
-// capstone, legs, a capstone) in the 2 x 2 cells of its free quadrant, searched around in
-// the same way.
+// there fillable by a one-hex template, with the tripods' and U's edges fixed. An edge
+// between two three-concave corners (a groove, a pocket) has no capstone: the two
+// tripods' arms meet leg to leg. A concave edge with no three-concave corner that ends
+// inside the grid (at faces of U across it; one end may be on the domain boundary) gets
+// the tripod's arm without its centre (placed_concave_arm: a mirrored capstone, legs, a
+// capstone) in the 2 x 2 cells of its free quadrant, searched around in the same way.
 //
 // What is refused (rule "concave", the zone then grows to its bounding box in closure):
 // a corner whose block is not outside U and inside the domain, an odd concave edge, an
@@ -702,11 +703,12 @@ struct NotchShared {
     std::vector<char> values;
   };
   std::optional<ZoneCells> zc;
-  /// A concave edge that ends inside the grid at both ends without a three-concave corner:
-  /// an arm of the tripod (a capstone, legs, a capstone) along it, in the free quadrant.
+  /// A concave edge without a three-concave corner that ends inside the grid (at one end
+  /// at least): an arm of the tripod (capstones at the ends inside, legs) along it, in the
+  /// free quadrant.
   struct Arm {
     int axis;               ///< the edge's lattice axis
-    Cell origin;            ///< the node the arm's block starts from (two cells before the edge)
+    Cell origin;            ///< the node the arm's block starts from (two cells before the edge, or its start)
     std::array<int, 3> s;   ///< +1 along the axis; across, the free quadrant's side
     int legs;               ///< the edge is 2 legs cells long
     bool start_cap, end_cap;  ///< a capstone before / after the edge (else: the domain boundary)
