@@ -1061,51 +1061,38 @@ const NotchShared::Orientation& orientation(const LatticeMesh& lm, NotchShared& 
   const auto& perm = kPermutations[pi];
   const EdgeSearch& search = *ns.search;
   NotchShared::Orientation o;
-  for (std::size_t ci = 0; ci < ns.corners.size(); ++ci) {
-    // Template axis t goes along lattice axis perm[t]: its legs are that axis's.
-    const auto& legs = ns.corners[ci].legs;
-    const auto& caps = ns.corners[ci].caps;
-    const auto p0 = static_cast<std::size_t>(perm[0]), p1 = static_cast<std::size_t>(perm[1]), p2 = static_cast<std::size_t>(perm[2]);
-    const templates::BlockTemplate& tmpl = placed_three_concave({legs[p0], legs[p1], legs[p2]}, {caps[p0], caps[p1], caps[p2]});
-    const auto& edges = tripod_edges(tmpl);
+  // A block of `cells` placed from `origin` toward the sides `s`, template axis t along
+  // lattice axis perm[t], with its outer edges fixed as the template splits them.
+  auto place = [&](const templates::BlockTemplate& tmpl, const std::vector<std::uint32_t>& cells, const std::array<int, 3>& s,
+                   const Cell& origin) {
     BlockPlacement bp;
     bp.tmpl = &tmpl;
     bp.library_index = block_index(tmpl);
-    bp.hexes = ns.corner_cells[ci];
+    bp.hexes = cells;
     for (std::size_t t = 0; t < 3; ++t) {
       const int la = perm[t];
       bp.axis[t] = la;
-      bp.sign[t] = ns.corners[ci].s[static_cast<std::size_t>(la)];
-      bp.origin[la] = ns.corners[ci].node[la];
+      bp.sign[t] = s[static_cast<std::size_t>(la)];
+      bp.origin[la] = origin[la];
     }
-    for (const OuterEdge& oe : edges) {
+    for (const OuterEdge& oe : tripod_edges(tmpl)) {
       const auto [hh, local] = placed_edge(lm, bp, oe, bp.hexes);
-      if (!hh.is_valid()) throw Error("plan_notched_zone: a tripod edge outside its cells");
+      if (!hh.is_valid()) throw Error("plan_notched_zone: a block's edge outside its cells");
       o.fixed[mesh.edge(hh, local).idx()] = oe.split;
     }
     o.placed.push_back(std::move(bp));
+  };
+  for (std::size_t ci = 0; ci < ns.corners.size(); ++ci) {
+    // Template axis t goes along lattice axis perm[t]: its legs are that axis's.
+    const NotchShared::Corner& k = ns.corners[ci];
+    const auto p0 = static_cast<std::size_t>(perm[0]), p1 = static_cast<std::size_t>(perm[1]), p2 = static_cast<std::size_t>(perm[2]);
+    place(placed_three_concave({k.legs[p0], k.legs[p1], k.legs[p2]}, {k.caps[p0], k.caps[p1], k.caps[p2]}), ns.corner_cells[ci], k.s, k.node);
   }
   for (std::size_t ai = 0; ai < ns.arms.size(); ++ai) {
     // The tripod's arm along the template axis the permutation turns to the edge's axis.
     const NotchShared::Arm& arm = ns.arms[ai];
     const int t_arm = static_cast<int>(std::find(perm.begin(), perm.end(), arm.axis) - perm.begin());
-    const templates::BlockTemplate& tmpl = placed_concave_arm(t_arm, arm.legs, arm.start_cap, arm.end_cap);
-    BlockPlacement bp;
-    bp.tmpl = &tmpl;
-    bp.library_index = block_index(tmpl);
-    bp.hexes = ns.corner_cells[ns.corners.size() + ai];
-    for (std::size_t t = 0; t < 3; ++t) {
-      const int la = perm[t];
-      bp.axis[t] = la;
-      bp.sign[t] = arm.s[static_cast<std::size_t>(la)];
-      bp.origin[la] = arm.origin[la];
-    }
-    for (const OuterEdge& oe : tripod_edges(tmpl)) {
-      const auto [hh, local] = placed_edge(lm, bp, oe, bp.hexes);
-      if (!hh.is_valid()) throw Error("plan_notched_zone: an arm's edge outside its cells");
-      o.fixed[mesh.edge(hh, local).idx()] = oe.split;
-    }
-    o.placed.push_back(std::move(bp));
+    place(placed_concave_arm(t_arm, arm.legs, arm.start_cap, arm.end_cap), ns.corner_cells[ns.corners.size() + ai], arm.s, arm.origin);
   }
   o.fixed_slot.assign(search.n_slots(), -1);
   for (const auto& [id, split] : o.fixed)

@@ -194,6 +194,31 @@ Quad sorted(Quad q) {
   return q;
 }
 
+/// Every face of t's hexes once: by its sorted corners, one cyclic listing of them and the
+/// hexes it belongs to (one: a boundary face, two: an inner one).
+struct FaceUse {
+  Quad cyclic{};
+  std::vector<std::size_t> hexes;
+};
+std::map<Quad, FaceUse> face_uses(const BlockTemplate& t) {
+  std::map<Quad, FaceUse> faces;
+  for (std::size_t h = 0; h < t.hexes.size(); ++h)
+    for (int f = 0; f < hex::kFaces; ++f) {
+      const Quad q = face_quad(t.hexes[h], f);
+      FaceUse& u = faces[sorted(q)];
+      u.cyclic = q;
+      u.hexes.push_back(h);
+    }
+  return faces;
+}
+
+/// The centroid of hex h of t (block units).
+Vec3 centroid(const BlockTemplate& t, std::size_t h) {
+  Vec3 c{};
+  for (auto v : t.hexes[h]) c = c + t.points[v] * 0.125;
+  return c;
+}
+
 /// Node-for-node map from face `a` (quads over points pa) onto face `b` (over pb), b being
 /// a moved by `shift` along `axis`. The faces' perimeter nodes (on edges of one quad of the
 /// face) are matched by position; every other node by the perimeter nodes of the quads
@@ -258,20 +283,12 @@ std::map<std::uint32_t, std::uint32_t> match_faces(const std::vector<Vec3>& pa, 
 /// quarter of a coarse cell: a face cut out of a template's inside need not be flat, and
 /// a quad on a face across the plane reaches at least half a cell away).
 std::vector<Quad> plane_face(const BlockTemplate& t, int axis, double at) {
-  std::map<Quad, std::pair<Quad, int>> faces;
-  for (const HexCell& h : t.hexes)
-    for (int f = 0; f < hex::kFaces; ++f) {
-      const Quad q = face_quad(h, f);
-      auto& [cyclic, n] = faces[sorted(q)];
-      cyclic = q;
-      ++n;
-    }
   std::vector<Quad> out;
-  for (const auto& [key, entry] : faces) {
-    if (entry.second != 1) continue;
+  for (const auto& [key, use] : face_uses(t)) {
+    if (use.hexes.size() != 1) continue;
     bool on = true;
-    for (auto v : entry.first) on = on && std::abs(t.points[v][axis] - at) < 0.25;
-    if (on) out.push_back(entry.first);
+    for (auto v : use.cyclic) on = on && std::abs(t.points[v][axis] - at) < 0.25;
+    if (on) out.push_back(use.cyclic);
   }
   return out;
 }
@@ -299,26 +316,17 @@ BlockTemplate repeat_slab(const BlockTemplate& t, int axis, int lo, int hi, int 
   // Each hex's side of the slab: -1 below, 0 in it, +1 beyond.
   std::vector<int> side(t.hexes.size());
   for (std::size_t h = 0; h < t.hexes.size(); ++h) {
-    double c = 0;
-    for (auto v : t.hexes[h]) c += t.points[v][axis] * 0.125;
+    const double c = centroid(t, h)[axis];
     side[h] = c < lo ? -1 : c > hi ? 1 : 0;
   }
   // The quads between the slab and each side.
-  std::map<Quad, std::pair<Quad, std::vector<std::size_t>>> faces;
-  for (std::size_t h = 0; h < t.hexes.size(); ++h)
-    for (int f = 0; f < hex::kFaces; ++f) {
-      const Quad q = face_quad(t.hexes[h], f);
-      auto& entry = faces[sorted(q)];
-      entry.first = q;
-      entry.second.push_back(h);
-    }
   std::vector<Quad> near_q, far_q;  // the slab's faces toward lo and toward hi
-  for (const auto& [key, entry] : faces) {
-    const auto& hs = entry.second;
+  for (const auto& [key, use] : face_uses(t)) {
+    const auto& hs = use.hexes;
     if (hs.size() != 2) continue;
     const int a = std::min(side[hs[0]], side[hs[1]]), b = std::max(side[hs[0]], side[hs[1]]);
-    if (a == -1 && b == 0) near_q.push_back(entry.first);
-    if (a == 0 && b == 1) far_q.push_back(entry.first);
+    if (a == -1 && b == 0) near_q.push_back(use.cyclic);
+    if (a == 0 && b == 1) far_q.push_back(use.cyclic);
     if (a == -1 && b == 1) throw Error("repeat_slab: a hex below the slab touches one beyond it");
   }
   const std::map<std::uint32_t, std::uint32_t> to_far = match_faces(t.points, near_q, t.points, far_q, axis, width, "repeat_slab");
@@ -388,8 +396,7 @@ BlockTemplate extract_block(const BlockTemplate& t, std::array<int, 3> lo, std::
   // Per hex: -1 inside the box, else the plane it lies beyond (2 * axis + 0 below, + 1 above).
   std::vector<int> beyond(t.hexes.size(), -1);
   for (std::size_t h = 0; h < t.hexes.size(); ++h) {
-    Vec3 c{};
-    for (auto v : t.hexes[h]) c = c + t.points[v] * 0.125;
+    const Vec3 c = centroid(t, h);
     for (int a = 0; a < 3 && beyond[h] < 0; ++a) {
       if (c[a] < lo[static_cast<std::size_t>(a)]) beyond[h] = 2 * a;
       if (c[a] > hi[static_cast<std::size_t>(a)]) beyond[h] = 2 * a + 1;
@@ -410,10 +417,8 @@ BlockTemplate extract_block(const BlockTemplate& t, std::array<int, 3> lo, std::
   // A face the box cuts through t's inside (between a hex in it and one beyond a plane)
   // need not be flat: its nodes go onto that plane (they lie within a few hundredths of
   // it in the three-concave template).
-  std::map<Quad, std::vector<std::size_t>> faces;
-  for (std::size_t h = 0; h < t.hexes.size(); ++h)
-    for (int f = 0; f < hex::kFaces; ++f) faces[sorted(face_quad(t.hexes[h], f))].push_back(h);
-  for (const auto& [q, hs] : faces) {
+  for (const auto& [q, use] : face_uses(t)) {
+    const auto& hs = use.hexes;
     if (hs.size() != 2 || (beyond[hs[0]] < 0) == (beyond[hs[1]] < 0)) continue;
     const int plane = std::max(beyond[hs[0]], beyond[hs[1]]);
     const int a = plane / 2;
