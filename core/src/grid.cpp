@@ -232,7 +232,7 @@ std::optional<GridDims> box_numbering(const HexMesh& m) {
   if (std::size_t(d[0]) * std::size_t(d[1]) * std::size_t(d[2]) != nh ||
       std::size_t(d[0] + 1) * std::size_t(d[1] + 1) * std::size_t(d[2] + 1) != m.n_vertices())
     return std::nullopt;
-  std::vector<char> seen(nh, 0);
+  detail::BigVector<char> seen(nh, 0);  // huge pages: fresh 4 KiB pages cost more than the check
   for (std::size_t h = 0; h < nh; ++h) {
     const int i = ijk[3 * h], j = ijk[3 * h + 1], k = ijk[3 * h + 2];
     const std::uint32_t id = grid_hex(d, i, j, k);
@@ -296,6 +296,8 @@ HexMesh box_grid(const GridDims& dims, Vec3 extent, Vec3 origin) {
     if (!(extent[a] > 0) || !std::isfinite(extent[a])) throw Error("grid: extent must be positive and finite");
   return box_grid_spacing(dims, {extent.x / dims[0], extent.y / dims[1], extent.z / dims[2]}, origin);
 }
+
+std::optional<GridDims> numbered_as_grid(const HexMesh& mesh) { return box_numbering(mesh); }
 
 std::optional<GridDims> recognise_structured(const HexMesh& mesh) {
   if (auto d = box_numbering(mesh)) return d;

@@ -325,10 +325,15 @@ RefinedCells instantiate_cells(const LatticeMesh& lm, const RefinementPlan& plan
       continue;
     }
     if (m == 0) {
-      cells.push_back(in.cell(hid));
-      parent.push_back(h);
-      tmpl_id.push_back(-1);
-      out_cell.push_back({kNoCell, kNoCell, kNoCell});
+      // A run of unrefined hexes (most of a grid's, usually) is appended in bulk.
+      std::uint32_t end = h + 1;
+      while (end < nh && plan.mask[end] == 0 && (plan.block_of.empty() || plan.block_of[end] < 0)) ++end;
+      const auto run = static_cast<std::size_t>(end - h);
+      cells.insert(cells.end(), in.cells().begin() + h, in.cells().begin() + end);
+      for (std::uint32_t u = h; u < end; ++u) parent.push_back(u);
+      tmpl_id.insert(tmpl_id.end(), run, -1);
+      out_cell.insert(out_cell.end(), run, Cell{kNoCell, kNoCell, kNoCell});
+      h = end - 1;
       continue;
     }
     const templates::Placement* p = table.find(m);

@@ -85,21 +85,27 @@ void LatticeMesh::index_cells() {
   }
 }
 
-HexId LatticeMesh::hex_at(const Cell& c) const {
-  if (!bounds_.contains(c)) return HexId();
-  if (!dense_.empty()) {
-    const std::uint32_t h = dense_[static_cast<std::size_t>(c[0] - bounds_.lo[0]) +
-                                   static_cast<std::size_t>(bounds_.size(0)) *
-                                       (static_cast<std::size_t>(c[1] - bounds_.lo[1]) +
-                                        static_cast<std::size_t>(bounds_.size(1)) * static_cast<std::size_t>(c[2] - bounds_.lo[2]))];
-    return h == kInvalidIndex ? HexId() : HexId(h);
-  }
+HexId LatticeMesh::sparse_hex_at(const Cell& c) const {
   const auto it = sparse_.find(cell_key(c));
   return it == sparse_.end() ? HexId() : HexId(it->second);
 }
 
 LatticeMesh lattice_of_grid(HexMesh grid, const std::string& what) {
   if (grid.n_hexes() == 0) throw Error(what + ": the mesh has no hexes");
+  if (const auto d = numbered_as_grid(grid)) {
+    // Numbered as structured_grid numbers it (a generated grid, or one `hexdual grid`
+    // wrote): hex h is cell ijk(h), its corners already along the axes. No block copy
+    // (36 bytes per hex written and compared) is needed.
+    LatticeMesh lm;
+    lm.base_dims = *d;
+    lm.resolution = 0;
+    const auto& ijk = grid.hex_attributes().get<std::int32_t>("ijk");
+    lm.cell.resize(grid.n_hexes());
+    for (std::size_t h = 0; h < grid.n_hexes(); ++h) lm.cell[h] = {ijk[3 * h], ijk[3 * h + 1], ijk[3 * h + 2]};
+    lm.mesh = std::move(grid);
+    lm.index_cells();
+    return lm;
+  }
   const auto block = structured_block(grid);
   if (!block)
     throw Error(what + ": not a structured grid (refinement needs one structured block: every hex a cell of an "

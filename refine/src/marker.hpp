@@ -48,6 +48,10 @@ class Marker {
       : lm_(lm), owner_(lm.mesh.n_edges(), 0), vstamp_(lm.mesh.n_vertices(), 0), hstamp_(lm.mesh.n_hexes(), 0),
         conflicts_(conflicts) {}
 
+  /// Where conflicting marks are reported from now on (nullptr: not reported, for trial
+  /// marks that are undone).
+  void report_conflicts_to(std::vector<PlanProblem>* conflicts) { conflicts_ = conflicts; }
+
   static std::uint32_t token(std::size_t zone, int axis) { return static_cast<std::uint32_t>(zone * 4 + static_cast<std::size_t>(axis) + 1); }
 
   /// Marks local edge e of hex h as split by `owner`.

@@ -9,6 +9,8 @@
 #include <algorithm>
 #include <cstring>
 #include <limits>
+#include <optional>
+#include <type_traits>
 #include <unordered_map>
 #include <unordered_set>
 
@@ -104,10 +106,111 @@ struct ZoneResult {
   bool pairing_ok = true;
 };
 
-/// Marks one zone's sheets with the given order (marks stay in `mk`) and computes the
-/// masks of the hexes around its URZ.
-ZoneResult plan_zone(const LatticeMesh& lm, const CellBox& B, std::size_t zone_index, const std::array<int, 3>& order,
-                     Marker& mk) {
+/// The box of cells a zone's marks can reach: every hex this zone marks lies within two
+/// cells of B (slabs in R, R at most one cell beyond B, U-turn hexes hold a node of R's
+/// boundary). When that box is all cells of the finest lattice (always at level 1), they
+/// are found by their cells, in cell order; otherwise (coarser hexes there) through the
+/// kernel's vertex -> hex incidences.
+struct ZoneNear {
+  CellBox box;
+  bool all_lattice = false;
+};
+
+/// Calls fn(c) for the cells c of `box` outside `inner`, in cell order.
+template <class Fn>
+void for_each_cell_around(const CellBox& box, const CellBox& inner, Fn&& fn) {
+  for (int k = box.lo[2]; k <= box.hi[2]; ++k)
+    for (int j = box.lo[1]; j <= box.hi[1]; ++j) {
+      const bool row_in = j >= inner.lo[1] && j <= inner.hi[1] && k >= inner.lo[2] && k <= inner.hi[2];
+      for (int i = box.lo[0]; i <= box.hi[0]; ++i) {
+        if (row_in && i == inner.lo[0]) i = inner.hi[0] + 1;  // skip the inner box's cells of this row
+        if (i > box.hi[0]) break;
+        fn(Cell{i, j, k});
+      }
+    }
+}
+
+ZoneNear near_of(const LatticeMesh& lm, const CellBox& B) {
+  ZoneNear n;
+  n.box = B.grown(2).clipped(lm.dims());
+  std::int64_t lattice_cells = 0;  // (B's cells are lattice cells: plan_refinement checks)
+  for_each_cell_around(n.box, B, [&](const Cell& c) { lattice_cells += lm.hex_at(c).is_valid() ? 1 : 0; });
+  n.all_lattice = lattice_cells == n.box.volume() - B.volume();
+  return n;
+}
+
+/// plan_zone's marks in the plan's Marker, over the mesh's edge ids: the final marking,
+/// and the trials of zones whose near box holds hexes that are no lattice cells.
+struct GlobalMarks {
+  Marker& mk;
+  void mark(const Cell&, HexId h, int e, std::uint32_t tok) { mk.mark(h, e, tok); }
+  [[nodiscard]] std::uint32_t owner(const Cell&, HexId h, int e) const { return mk.owner(h, e); }
+};
+
+/// plan_zone's trial marks of one zone whose near box is all lattice cells: one byte per
+/// lattice edge of that box, found by position. No edge-id loads and an array that stays
+/// in cache, where the Marker touches the kernel's per-hex edge list and an array over all
+/// the mesh's edges for each mark: the six trial orders cost a fraction of the marking
+/// that is kept. Holds one zone's marks at a time (a trial sees no other zone's marks, so
+/// which family split an edge does not matter to it, only that one did).
+class NearMarks {
+ public:
+  explicit NearMarks(const CellBox& near)
+      : lo_(near.lo),
+        nx_(static_cast<std::size_t>(near.size(0)) + 1),
+        nxy_(nx_ * (static_cast<std::size_t>(near.size(1)) + 1)),
+        npts_(nxy_ * (static_cast<std::size_t>(near.size(2)) + 1)),
+        split_(3 * npts_, 0),
+        point_stamp_(npts_, 0) {
+    // Local edge e of a lattice cell is parallel to axis e / 4, from its corner
+    // kEdgeCorners[e][0] (the lower end) on: its index is the cell's point index plus a
+    // constant per e.
+    for (int e = 0; e < hex::kEdges; ++e) {
+      const auto& k = hex::kCornerCoords[static_cast<std::size_t>(hex::kEdgeCorners[static_cast<std::size_t>(e)][0])];
+      edge_offset_[static_cast<std::size_t>(e)] = static_cast<std::size_t>(e / 4) * npts_ + static_cast<std::size_t>(k[0]) +
+                                                  nx_ * static_cast<std::size_t>(k[1]) + nxy_ * static_cast<std::size_t>(k[2]);
+    }
+  }
+  void mark(const Cell& c, HexId, int e, std::uint32_t) { split_[point_index(c) + edge_offset_[static_cast<std::size_t>(e)]] = 1; }
+  /// The split edges of cell c (all of this zone's).
+  [[nodiscard]] EdgeMask mask_of(const Cell& c) const {
+    const std::uint8_t* base = split_.data() + point_index(c);
+    unsigned m = 0;
+    for (std::size_t e = 0; e < 12; ++e) m |= (base[edge_offset_[e]] != 0 ? 1u : 0u) << e;
+    return static_cast<EdgeMask>(m);
+  }
+  /// True the first time lattice point p is seen under `stamp` (new_stamp()).
+  bool first_visit(const Cell& p, std::uint32_t stamp) {
+    std::uint32_t& s = point_stamp_[point_index(p)];
+    if (s == stamp) return false;
+    s = stamp;
+    return true;
+  }
+  std::uint32_t new_stamp() { return ++stamp_; }
+  /// Undoes every mark (the next trial order starts clean).
+  void clear() { std::fill(split_.begin(), split_.end(), std::uint8_t{0}); }
+
+ private:
+  [[nodiscard]] std::size_t point_index(const Cell& p) const {
+    return static_cast<std::size_t>(p[0] - lo_[0]) + nx_ * static_cast<std::size_t>(p[1] - lo_[1]) +
+           nxy_ * static_cast<std::size_t>(p[2] - lo_[2]);
+  }
+  Cell lo_;
+  std::size_t nx_, nxy_, npts_;
+  std::array<std::size_t, 12> edge_offset_{};
+  std::vector<std::uint8_t> split_;  // per lattice edge of the box: 1 if split
+  std::vector<std::uint32_t> point_stamp_;
+  std::uint32_t stamp_ = 0;
+};
+
+/// Marks one zone's sheets with the given order (into `marks`: the plan's Marker, or a
+/// trial's NearMarks when near.all_lattice) and computes the masks of the hexes around its
+/// URZ. `mk` is the plan's Marker (its stamps and, for non-lattice neighbourhoods, its
+/// touched list and the kernel's incidences are used).
+template <class Marks>
+ZoneResult plan_zone(const LatticeMesh& lm, const CellBox& B, const ZoneNear& nz, std::size_t zone_index,
+                     const std::array<int, 3>& order, Marker& mk, Marks& marks) {
+  constexpr bool kTrial = std::is_same_v<Marks, NearMarks>;
   const HexMesh& mesh = lm.mesh;
   const GridDims D = lm.dims();
   ZoneResult out;
@@ -122,30 +225,10 @@ ZoneResult plan_zone(const LatticeMesh& lm, const CellBox& B, std::size_t zone_i
   };
   auto face_inside = [&](const CellBox& box, int a, int s) { return s == 0 ? box.lo[a] > 0 : box.hi[a] + 1 < D[a]; };
 
-  // Every hex this zone marks lies within two cells of B (slabs in R, R at most one cell
-  // beyond B, U-turn hexes hold a node of R's boundary). When that box is all cells of the
-  // finest lattice (always at level 1), they are found by their cells, in cell order;
-  // otherwise (coarser hexes there) through the kernel's vertex -> hex incidences.
-  CellBox near = B;
-  for (int a = 0; a < 3; ++a) {
-    near.lo[a] -= 2;
-    near.hi[a] += 2;
+  const bool near_is_lattice = nz.all_lattice;
+  if constexpr (kTrial) {
+    if (!near_is_lattice) throw Error("plan_zone: trial marks by position need a lattice neighbourhood");
   }
-  near = near.clipped(D);
-  auto for_each_near = [&](auto&& fn) {  // the cells of near \ B, in cell order
-    for (int k = near.lo[2]; k <= near.hi[2]; ++k)
-      for (int j = near.lo[1]; j <= near.hi[1]; ++j) {
-        const bool row_in_b = j >= B.lo[1] && j <= B.hi[1] && k >= B.lo[2] && k <= B.hi[2];
-        for (int i = near.lo[0]; i <= near.hi[0]; ++i) {
-          if (row_in_b && i == B.lo[0]) i = B.hi[0] + 1;  // skip the URZ's cells of this row
-          if (i > near.hi[0]) break;
-          fn(lm.hex_at({i, j, k}));
-        }
-      }
-  };
-  std::size_t lattice_cells = 0;  // (B's cells are lattice cells: plan_refinement checks)
-  for_each_near([&](HexId h) { lattice_cells += h.is_valid() ? 1 : 0; });
-  const bool near_is_lattice = lattice_cells == static_cast<std::size_t>(near.volume() - B.volume());
 
   // The URZ's surface edges: every edge of B is split (by the family of its axis); only
   // those on B's faces inside the domain are shared with hexes outside B.
@@ -158,10 +241,11 @@ ZoneResult plan_zone(const LatticeMesh& lm, const CellBox& B, std::size_t zone_i
       for (int k = layer.lo[2]; k <= layer.hi[2]; ++k)
         for (int j = layer.lo[1]; j <= layer.hi[1]; ++j)
           for (int i = layer.lo[0]; i <= layer.hi[0]; ++i) {
-            const HexId h = lm.hex_at({i, j, k});
+            const Cell c{i, j, k};
+            const HexId h = kTrial ? HexId() : lm.hex_at(c);
             for (int q = 0; q < 4; ++q) {
               const int e = hex::kFaceEdges[f][q];
-              mk.mark(h, e, Marker::token(zone_index, hex::edge_axis(e)));
+              marks.mark(c, h, e, Marker::token(zone_index, hex::edge_axis(e)));
             }
           }
     }
@@ -193,9 +277,9 @@ ZoneResult plan_zone(const LatticeMesh& lm, const CellBox& B, std::size_t zone_i
           for (int i = R.lo[0]; i <= R.hi[0]; ++i) {
             const Cell c{i, j, k};
             if (B.contains(c)) continue;
-            const HexId h = lm.hex_at(c);
+            const HexId h = kTrial ? HexId() : lm.hex_at(c);
             ++fam.slab_cells;
-            for (int q = 0; q < 4; ++q) mk.mark(h, 4 * f + q, tok);
+            for (int q = 0; q < 4; ++q) marks.mark(c, h, 4 * f + q, tok);
           }
     }
     // Step 1 and 3: pieces and their pairing.
@@ -204,15 +288,17 @@ ZoneResult plan_zone(const LatticeMesh& lm, const CellBox& B, std::size_t zone_i
     // Step 4: rows and U-turns.
     const std::uint32_t vs = mk.new_stamp();
     const std::uint32_t hs = mk.new_stamp();
+    std::uint32_t ps = 0;  // a trial's stamp of row nodes by lattice point
+    if constexpr (kTrial) ps = marks.new_stamp();
     auto& vstamp = mk.vstamp();
-    std::vector<std::uint32_t> row_nodes;
-    std::vector<Cell> row_points;  // the row nodes' lattice points
+    std::vector<std::uint32_t> row_nodes;  // (not kept by a trial: it needs no incidences)
+    std::size_t n_row_nodes = 0;
     for (std::size_t pi = 0; pi < fam.on.size(); ++pi) {
       if (!fam.on[pi]) continue;
       Row row;
       row.plane = B.lo[f] + static_cast<int>(pi);
       row.on_domain_boundary = row.plane == 0 || row.plane == D[f];
-      const std::size_t before = row_nodes.size();
+      const std::size_t before = n_row_nodes;
       for (int bi = 0; bi < 2; ++bi) {
         const int x = border[bi], c = border[1 - bi];
         for (int s = 0; s < 2; ++s) {
@@ -223,23 +309,27 @@ ZoneResult plan_zone(const LatticeMesh& lm, const CellBox& B, std::size_t zone_i
             P[f] = row.plane;
             P[x] = s == 0 ? R.lo[x] : R.hi[x] + 1;
             P[c] = t;
-            Cell C{}, off{};
-            for (int a = 0; a < 3; ++a) {
-              C[a] = std::max(R.lo[a], std::min(P[a], R.hi[a]));
-              off[a] = P[a] - C[a];
-            }
-            const HexId h = lm.hex_at(C);
-            const std::uint32_t v = mesh.cell(h)[hex::corner_at(off[0], off[1], off[2])];
-            if (vstamp[v] != vs) {
-              vstamp[v] = vs;
-              row_nodes.push_back(v);
-              row_points.push_back(P);
+            if constexpr (kTrial) {
+              if (marks.first_visit(P, ps)) ++n_row_nodes;
+            } else {
+              Cell C{}, off{};
+              for (int a = 0; a < 3; ++a) {
+                C[a] = std::max(R.lo[a], std::min(P[a], R.hi[a]));
+                off[a] = P[a] - C[a];
+              }
+              const HexId h = lm.hex_at(C);
+              const std::uint32_t v = mesh.cell(h)[hex::corner_at(off[0], off[1], off[2])];
+              if (vstamp[v] != vs) {
+                vstamp[v] = vs;
+                row_nodes.push_back(v);
+                ++n_row_nodes;
+              }
             }
           }
         }
       }
       row.closed = row.faces == 15;
-      row.nodes = row_nodes.size() - before;
+      row.nodes = n_row_nodes - before;
       fam.rows.push_back(row);
     }
     auto& hstamp = mk.hstamp();
@@ -261,17 +351,77 @@ ZoneResult plan_zone(const LatticeMesh& lm, const CellBox& B, std::size_t zone_i
       fam.uturn_hexes += any ? 1 : 0;
     };
     if (near_is_lattice) {
-      for (const Cell& P : row_points)  // the cells around the node: P - (0 or 1) per axis
-        for (int d = 0; d < 8; ++d) {
-          Cell c = P;
-          bool inside = true;
-          for (int a = 0; a < 3; ++a) {
-            c[a] -= hex::kCornerCoords[static_cast<std::size_t>(d)][static_cast<std::size_t>(a)];
-            inside = inside && c[a] >= 0 && c[a] < D[a];
-          }
-          if (inside && !R.contains(c)) uturn(lm.hex_at(c).idx(), true);  // R's cells: no stamp, no lookup
+      // The U-turn hexes are the cells outside R with a corner on a row: a row node is a
+      // lattice point on an on plane and on R's ring (a side of R inside the domain, within
+      // R's extent along the other border axis). Both are known from the lattice, so the
+      // cells are scanned layer by layer around the ring and their corners tested by
+      // position, with no stamps: stamping every row node and its 8 cells costs two cache
+      // misses per cell on a large grid, and the six trial orders pay it seven times.
+      auto on_plane = [&](int q) {
+        const int i = q - B.lo[f];
+        return i >= 0 && i < static_cast<int>(fam.on.size()) && fam.on[static_cast<std::size_t>(i)] != 0;
+      };
+      bool side_in[2][2];
+      for (int bi = 0; bi < 2; ++bi)
+        for (int s = 0; s < 2; ++s) side_in[bi][s] = face_inside(R, border[bi], s);
+      auto on_ring = [&](const Cell& q) {
+        for (int bi = 0; bi < 2; ++bi) {
+          const int x = border[bi], c = border[1 - bi];
+          if (q[c] < R.lo[c] || q[c] > R.hi[c] + 1) continue;
+          if ((side_in[bi][0] && q[x] == R.lo[x]) || (side_in[bi][1] && q[x] == R.hi[x] + 1)) return true;
         }
-    } else {
+        return false;
+      };
+      // The layers (along f) of cells with a corner on an on plane, each once.
+      std::vector<int> layers;
+      for (std::size_t pi = 0; pi < fam.on.size(); ++pi) {
+        if (!fam.on[pi]) continue;
+        const int plane = B.lo[f] + static_cast<int>(pi);
+        for (int l : {plane - 1, plane})
+          if (l >= 0 && l < D[f] && (layers.empty() || layers.back() < l)) layers.push_back(l);
+      }
+      // Per layer, the cells within one of R's sides along the border axes (u, v): a cell
+      // strictly inside R's cross-section has no corner on a side.
+      const int x0 = border[0], x1 = border[1];
+      const CellBox around = R.grown(1).clipped(D);
+      std::vector<int> band;  // the v of the cells near a side of v, for a u strictly inside
+      for (int v : {R.lo[x1] - 1, R.lo[x1], R.hi[x1], R.hi[x1] + 1})
+        if (v >= around.lo[x1] && v <= around.hi[x1] && (band.empty() || band.back() < v)) band.push_back(v);
+      for (int l : layers) {
+        const bool layer_in_r = l >= R.lo[f] && l <= R.hi[f];
+        auto visit_cell = [&](int u, int v) {
+          Cell cc{};
+          cc[f] = l;
+          cc[x0] = u;
+          cc[x1] = v;
+          if (layer_in_r && R.contains(cc)) return;
+          bool on[8];
+          bool any_on = false;
+          for (int c = 0; c < 8; ++c) {
+            Cell q = cc;
+            for (int a = 0; a < 3; ++a) q[a] += hex::kCornerCoords[static_cast<std::size_t>(c)][static_cast<std::size_t>(a)];
+            on[c] = on_plane(q[f]) && on_ring(q);
+            any_on = any_on || on[c];
+          }
+          if (!any_on) return;
+          const HexId h = kTrial ? HexId() : lm.hex_at(cc);
+          bool any = false;
+          for (int e = 0; e < hex::kEdges; ++e)
+            if (on[hex::kEdgeCorners[e][0]] != on[hex::kEdgeCorners[e][1]]) {
+              marks.mark(cc, h, e, tok);
+              any = true;
+            }
+          fam.uturn_hexes += any ? 1 : 0;
+        };
+        for (int u = around.lo[x0]; u <= around.hi[x0]; ++u) {
+          if (u > R.lo[x0] && u < R.hi[x0]) {
+            for (int v : band) visit_cell(u, v);
+          } else {
+            for (int v = around.lo[x1]; v <= around.hi[x1]; ++v) visit_cell(u, v);
+          }
+        }
+      }
+    } else if constexpr (!kTrial) {
       for (std::uint32_t v : row_nodes)
         for (std::uint32_t hh : mesh.vertex_hexes(VertexId(v))) uturn(hh, false);
     }
@@ -288,15 +438,21 @@ ZoneResult plan_zone(const LatticeMesh& lm, const CellBox& B, std::size_t zone_i
   std::size_t hexes = 0;
   double qmin = 1;
   bool fillable = true;
-  auto visit = [&](HexId h) {
+  auto visit = [&](const Cell& c, HexId h) {  // (a trial knows the cell, the rest the hex)
     EdgeMask m = 0;
-    bool mine = false;
-    for (int e = 0; e < hex::kEdges; ++e)
-      if (const std::uint32_t o = mk.owner(h, e)) {
-        m = static_cast<EdgeMask>(m | (1u << e));
-        mine = mine || Marker::zone_of(o) == zone_index;
-      }
-    if (!mine) return;  // no split edge, or only another zone's
+    if constexpr (kTrial) {
+      m = marks.mask_of(c);  // a trial holds this zone's marks only
+      if (m == 0) return;
+      h = lm.hex_at(c);
+    } else {
+      bool mine = false;
+      for (int e = 0; e < hex::kEdges; ++e)
+        if (const std::uint32_t o = marks.owner(c, h, e)) {
+          m = static_cast<EdgeMask>(m | (1u << e));
+          mine = mine || Marker::zone_of(o) == zone_index;
+        }
+      if (!mine) return;  // no split edge, or only another zone's
+    }
     out.shell.emplace_back(h.idx(), m);
     const templates::Placement* p = table.find(m);
     if (!p) {
@@ -307,15 +463,15 @@ ZoneResult plan_zone(const LatticeMesh& lm, const CellBox& B, std::size_t zone_i
     qmin = std::min(qmin, tq[library_index(p->tmpl)]);
   };
   if (near_is_lattice) {
-    for_each_near(visit);
-  } else {
+    for_each_cell_around(nz.box, B, [&](const Cell& c) { visit(c, kTrial ? HexId() : lm.hex_at(c)); });
+  } else if constexpr (!kTrial) {
     const std::uint32_t hs = mk.new_stamp();
     auto& hstamp = mk.hstamp();
     for (std::size_t i = first_touched; i < mk.n_touched(); ++i)
       for (std::uint32_t hh : mesh.vertex_hexes(mk.touched_vertex(i))) {
         if (hstamp[hh] == hs) continue;
         hstamp[hh] = hs;
-        if (!in_box(HexId(hh), B)) visit(HexId(hh));
+        if (!in_box(HexId(hh), B)) visit(Cell{}, HexId(hh));
       }
   }
   const templates::Placement* full = table.find(kAllEdges);
@@ -346,6 +502,16 @@ class PlacedQuality {
       Key key{};
       key.mask = m;
       for (std::size_t c = 1; c < 8; ++c) key.shape[c - 1] = hp[c] - hp[0];
+      // Neighbouring hexes of a grid mostly have the same shape: the values of the last
+      // shape are kept per mask, so those hexes need no hashing of 21 coordinates.
+      if (key.shape != last_shape_) {
+        last_shape_ = key.shape;
+        ++generation_;
+      }
+      if (last_gen_[m] == generation_) {
+        q = std::min(q, last_value_[m]);
+        continue;
+      }
       auto it = memo_.find(key);
       if (it == memo_.end()) {
         std::vector<Vec3> pts(p->uvw.size());
@@ -358,6 +524,8 @@ class PlacedQuality {
         }
         it = memo_.emplace(key, v).first;
       }
+      last_gen_[m] = generation_;
+      last_value_[m] = it->second;
       q = std::min(q, it->second);
     }
     return q;
@@ -384,6 +552,10 @@ class PlacedQuality {
   };
   const HexMesh& mesh_;
   std::unordered_map<Key, double, KeyHash> memo_;
+  std::array<Vec3, 7> last_shape_{};
+  std::uint32_t generation_ = 1;  // last_value_[m] holds (mask m, last_shape_) when last_gen_[m] is this
+  std::vector<std::uint32_t> last_gen_ = std::vector<std::uint32_t>(std::size_t{1} << hex::kEdges, 0);
+  std::vector<double> last_value_ = std::vector<double>(std::size_t{1} << hex::kEdges, 0.0);
 };
 
 constexpr std::array<std::array<int, 3>, 6> kOrders{{{0, 1, 2}, {0, 2, 1}, {1, 0, 2}, {1, 2, 0}, {2, 0, 1}, {2, 1, 0}}};
@@ -411,11 +583,17 @@ RefinementPlan plan_refinement(const LatticeMesh& lm, std::span<const CellBox> z
   Marker mk(lm, &plan.conflicts);
   PlacedQuality placed_quality(lm.mesh);
   // Choose each zone's order on its own (zones do not interact: closure keeps their
-  // transition zones apart), then mark all zones with their orders.
+  // transition zones apart), then mark all zones with their orders. A trial marks by
+  // lattice position (NearMarks) when the zone's neighbourhood is all lattice cells, else
+  // on the plan's own marker, unreported and undone, while it holds no marks yet (a second
+  // marker would cost three more arrays over the mesh's edges, vertices and hexes).
   std::vector<std::array<int, 3>> chosen(zones.size());
   std::vector<std::vector<Zone::Tried>> tried(zones.size());
+  std::vector<ZoneNear> near(zones.size());
+  for (std::size_t zi = 0; zi < zones.size(); ++zi) near[zi] = near_of(lm, zones[zi]);
   {
-    Marker trial(lm, nullptr);
+    mk.report_conflicts_to(nullptr);
+    GlobalMarks global{mk};
     for (std::size_t zi = 0; zi < zones.size(); ++zi) {
       if (options.order) {
         chosen[zi] = *options.order;
@@ -423,12 +601,20 @@ RefinementPlan plan_refinement(const LatticeMesh& lm, std::span<const CellBox> z
       }
       // Fewest hexes first; among those, the best minimum quality of the templates as
       // placed in the zone's transition hexes (computed only for the orders that tie).
+      // The trial marks are undone after each order.
       std::vector<ZoneResult> results;
       std::size_t best_hexes = std::numeric_limits<std::size_t>::max();
+      std::optional<NearMarks> local;
+      if (near[zi].all_lattice) local.emplace(near[zi].box);
       for (const auto& o : kOrders) {
-        const std::size_t mark0 = trial.n_touched();
-        results.push_back(plan_zone(lm, zones[zi], zi, o, trial));
-        trial.unmark(mark0);
+        if (local) {
+          results.push_back(plan_zone(lm, zones[zi], near[zi], zi, o, mk, *local));
+          local->clear();
+        } else {
+          const std::size_t mark0 = mk.n_touched();
+          results.push_back(plan_zone(lm, zones[zi], near[zi], zi, o, mk, global));
+          mk.unmark(mark0);
+        }
         best_hexes = std::min(best_hexes, results.back().hexes);
       }
       double best_q = -std::numeric_limits<double>::infinity();
@@ -445,13 +631,15 @@ RefinementPlan plan_refinement(const LatticeMesh& lm, std::span<const CellBox> z
         tried[zi].push_back({kOrders[k], r.hexes, r.min_quality});
       }
     }
+    mk.report_conflicts_to(&plan.conflicts);
   }
   plan.mask.assign(lm.mesh.n_hexes(), 0);
   const auto& table = refinement_table();
   plan.template_uses.assign(templates::default_library().size(), 0);
   std::vector<std::uint32_t> box_shells;  // the box zones' transition hexes (shells)
+  GlobalMarks global{mk};
   for (std::size_t zi = 0; zi < zones.size(); ++zi) {
-    ZoneResult r = plan_zone(lm, zones[zi], zi, chosen[zi], mk);
+    ZoneResult r = plan_zone(lm, zones[zi], near[zi], zi, chosen[zi], mk, global);
     r.zone.min_template_quality = std::min(r.zone.min_template_quality, placed_quality(r.shell));
     for (const auto& [h, m] : r.shell) box_shells.push_back(h);
     r.zone.tried = std::move(tried[zi]);

@@ -52,6 +52,12 @@ using GridDims = std::array<int, 3>;
 /// dims), otherwise dims are known up to axis order.
 [[nodiscard]] std::optional<GridDims> recognise_structured(const HexMesh& mesh);
 
+/// The dims when the mesh is numbered as structured_grid numbers it (hex attribute "ijk",
+/// vertex ids grid_vertex(ijk + corner), corners along the grid's axes): then hex h is
+/// cell ijk(h) with its own corners in the grid's VTK order, and no structured_block copy
+/// is needed. nullopt otherwise (the mesh may still be a structured block). O(n).
+[[nodiscard]] std::optional<GridDims> numbered_as_grid(const HexMesh& mesh);
+
 /// A structured block seen as a grid: for each cell (i,j,k), in grid_hex order, the mesh
 /// hex that fills it and that hex's vertices at the cell's lattice corners, in VTK order
 /// of the block's axes (corner c at (i,j,k) + kCornerCoords[c]). Axes are matched to the

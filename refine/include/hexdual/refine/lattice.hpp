@@ -66,7 +66,16 @@ struct LatticeMesh {
   [[nodiscard]] bool is_cell(HexId h) const { return cell[h.idx()][0] != kNoCell; }
 
   /// The hex filling lattice cell c, or an invalid id (no such cell of the finest lattice).
-  [[nodiscard]] HexId hex_at(const Cell& c) const;
+  [[nodiscard]] HexId hex_at(const Cell& c) const {
+    // Inline: planning and instantiation look cells up by the million.
+    if (!bounds_.contains(c)) return HexId();
+    if (dense_.empty()) return sparse_hex_at(c);
+    const std::uint32_t h = dense_[static_cast<std::size_t>(c[0] - bounds_.lo[0]) +
+                                   static_cast<std::size_t>(bounds_.size(0)) *
+                                       (static_cast<std::size_t>(c[1] - bounds_.lo[1]) +
+                                        static_cast<std::size_t>(bounds_.size(1)) * static_cast<std::size_t>(c[2] - bounds_.lo[2]))];
+    return h == kInvalidIndex ? HexId() : HexId(h);
+  }
   /// Rebuilds the cell -> hex index (after `cell` changed).
   void index_cells();
   /// Number of hexes that are cells of the finest lattice.
@@ -75,9 +84,11 @@ struct LatticeMesh {
   [[nodiscard]] const CellBox& cell_bounds() const { return bounds_; }
 
  private:
+  [[nodiscard]] HexId sparse_hex_at(const Cell& c) const;
+
   CellBox bounds_;
   std::size_t n_cells_ = 0;
-  std::vector<std::uint32_t> dense_;                 // over bounds_, when compact enough
+  detail::BigVector<std::uint32_t> dense_;  // over bounds_, when compact enough (huge pages)
   std::unordered_map<std::uint64_t, std::uint32_t> sparse_;
 };
 
