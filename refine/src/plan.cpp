@@ -361,17 +361,6 @@ ZoneResult plan_zone(const LatticeMesh& lm, const CellBox& B, const ZoneNear& nz
         const int i = q - B.lo[f];
         return i >= 0 && i < static_cast<int>(fam.on.size()) && fam.on[static_cast<std::size_t>(i)] != 0;
       };
-      bool side_in[2][2];
-      for (int bi = 0; bi < 2; ++bi)
-        for (int s = 0; s < 2; ++s) side_in[bi][s] = face_inside(R, border[bi], s);
-      auto on_ring = [&](const Cell& q) {
-        for (int bi = 0; bi < 2; ++bi) {
-          const int x = border[bi], c = border[1 - bi];
-          if (q[c] < R.lo[c] || q[c] > R.hi[c] + 1) continue;
-          if ((side_in[bi][0] && q[x] == R.lo[x]) || (side_in[bi][1] && q[x] == R.hi[x] + 1)) return true;
-        }
-        return false;
-      };
       // The layers (along f) of cells with a corner on an on plane, each once.
       std::vector<int> layers;
       for (std::size_t pi = 0; pi < fam.on.size(); ++pi) {
@@ -380,27 +369,46 @@ ZoneResult plan_zone(const LatticeMesh& lm, const CellBox& B, const ZoneNear& nz
         for (int l : {plane - 1, plane})
           if (l >= 0 && l < D[f] && (layers.empty() || layers.back() < l)) layers.push_back(l);
       }
-      // Per layer, the cells within one of R's sides along the border axes (u, v): a cell
-      // strictly inside R's cross-section has no corner on a side.
+      // Cells (u, v) along the border axes; `around` holds every cell touching R's ring.
       const int x0 = border[0], x1 = border[1];
       const CellBox around = R.grown(1).clipped(D);
+      // ring[(u - u0) + nu * (v - v0)]: lattice point (u, v) lies on R's ring, i.e. on a
+      // side of R inside the domain (bi: the side's axis), within R's extent along the
+      // other border axis. The same for every layer, so found once per family.
+      const int u0 = around.lo[x0], v0 = around.lo[x1];
+      const int nu = around.hi[x0] - u0 + 2, nv = around.hi[x1] - v0 + 2;
+      std::vector<char> ring(static_cast<std::size_t>(nu) * static_cast<std::size_t>(nv), 0);
+      for (int bi = 0; bi < 2; ++bi) {
+        const int x = border[bi], c = border[1 - bi];
+        for (int s = 0; s < 2; ++s) {
+          if (!face_inside(R, x, s)) continue;
+          const int side = s == 0 ? R.lo[x] : R.hi[x] + 1;
+          for (int t = R.lo[c]; t <= R.hi[c] + 1; ++t) {
+            const int u = bi == 0 ? side : t, v = bi == 0 ? t : side;
+            ring[static_cast<std::size_t>(u - u0) + static_cast<std::size_t>(nu) * static_cast<std::size_t>(v - v0)] = 1;
+          }
+        }
+      }
       std::vector<int> band;  // the v of the cells near a side of v, for a u strictly inside
       for (int v : {R.lo[x1] - 1, R.lo[x1], R.hi[x1], R.hi[x1] + 1})
         if (v >= around.lo[x1] && v <= around.hi[x1] && (band.empty() || band.back() < v)) band.push_back(v);
       for (int l : layers) {
         const bool layer_in_r = l >= R.lo[f] && l <= R.hi[f];
+        const bool plane_on[2] = {on_plane(l), on_plane(l + 1)};
         auto visit_cell = [&](int u, int v) {
           Cell cc{};
           cc[f] = l;
           cc[x0] = u;
           cc[x1] = v;
           if (layer_in_r && R.contains(cc)) return;
+          const char* r = ring.data() + static_cast<std::size_t>(u - u0) + static_cast<std::size_t>(nu) * static_cast<std::size_t>(v - v0);
+          const bool rim[2][2] = {{r[0] != 0, r[nu] != 0}, {r[1] != 0, r[nu + 1] != 0}};  // [du][dv]
+          if (!(rim[0][0] || rim[0][1] || rim[1][0] || rim[1][1])) return;
           bool on[8];
           bool any_on = false;
-          for (int c = 0; c < 8; ++c) {
-            Cell q = cc;
-            for (int a = 0; a < 3; ++a) q[a] += hex::kCornerCoords[static_cast<std::size_t>(c)][static_cast<std::size_t>(a)];
-            on[c] = on_plane(q[f]) && on_ring(q);
+          for (std::size_t c = 0; c < 8; ++c) {
+            const auto& k = hex::kCornerCoords[c];
+            on[c] = plane_on[k[static_cast<std::size_t>(f)]] && rim[k[static_cast<std::size_t>(x0)]][k[static_cast<std::size_t>(x1)]];
             any_on = any_on || on[c];
           }
           if (!any_on) return;
@@ -491,29 +499,37 @@ ZoneResult plan_zone(const LatticeMesh& lm, const CellBox& B, const ZoneNear& nz
 /// placed once.
 class PlacedQuality {
  public:
-  explicit PlacedQuality(const HexMesh& mesh) : mesh_(mesh) {}
+  explicit PlacedQuality(const LatticeMesh& lm) : lm_(lm) {}
+  /// From now on the shapes of the cells of `box` (a zone's near box, all lattice cells)
+  /// are found once and kept per cell: the zone's six trial shells and its final one lie
+  /// there, and finding a shape (8 corner points, compared or hashed) costs more than the
+  /// rest of the lookup.
+  void start_zone(const CellBox& box) {
+    if (box == box_ && !cell_shape_.empty()) return;  // (the final marking of the zone last tried)
+    box_ = box;
+    cell_shape_.assign(static_cast<std::size_t>(box.volume()), kUnknown);
+  }
   double operator()(const std::vector<std::pair<std::uint32_t, EdgeMask>>& shell) {
     const auto& table = refinement_table();
     double q = 1;
     for (const auto& [h, m] : shell) {
       const templates::Placement* p = table.find(m);
       if (!p) continue;
-      const HexPoints hp = mesh_.hex_points(HexId(h));
-      Key key{};
-      key.mask = m;
-      for (std::size_t c = 1; c < 8; ++c) key.shape[c - 1] = hp[c] - hp[0];
+      const std::uint32_t shape = shape_of(HexId(h));
       // Neighbouring hexes of a grid mostly have the same shape: the values of the last
-      // shape are kept per mask, so those hexes need no hashing of 21 coordinates.
-      if (key.shape != last_shape_) {
-        last_shape_ = key.shape;
+      // shape are kept per mask, so those hexes need no hash lookup.
+      if (shape != last_shape_) {
+        last_shape_ = shape;
         ++generation_;
       }
       if (last_gen_[m] == generation_) {
         q = std::min(q, last_value_[m]);
         continue;
       }
+      const std::uint64_t key = (std::uint64_t{shape} << 16) | m;
       auto it = memo_.find(key);
       if (it == memo_.end()) {
+        const HexPoints hp = lm_.mesh.hex_points(HexId(h));
         std::vector<Vec3> pts(p->uvw.size());
         for (std::size_t i = 0; i < pts.size(); ++i) pts[i] = trilinear(hp, p->uvw[i]);
         double v = 1;
@@ -532,15 +548,11 @@ class PlacedQuality {
   }
 
  private:
-  struct Key {
-    EdgeMask mask = 0;
-    std::array<Vec3, 7> shape{};
-    bool operator==(const Key&) const = default;
-  };
-  struct KeyHash {
-    std::size_t operator()(const Key& k) const {
-      std::uint64_t h = k.mask;
-      for (const Vec3& v : k.shape)
+  using Shape = std::array<Vec3, 7>;  // corners 1..7 relative to corner 0
+  struct ShapeHash {
+    std::size_t operator()(const Shape& s) const {
+      std::uint64_t h = 0;
+      for (const Vec3& v : s)
         for (int a = 0; a < 3; ++a) {
           std::uint64_t bits = 0;
           const double x = v[a];
@@ -550,9 +562,40 @@ class PlacedQuality {
       return static_cast<std::size_t>(h ^ (h >> 29));
     }
   };
-  const HexMesh& mesh_;
-  std::unordered_map<Key, double, KeyHash> memo_;
-  std::array<Vec3, 7> last_shape_{};
+  static constexpr std::uint32_t kUnknown = std::numeric_limits<std::uint32_t>::max();
+
+  /// The id of hex h's shape (equal ids: equal shapes, exactly).
+  std::uint32_t shape_of(HexId h) {
+    std::uint32_t* slot = nullptr;
+    const Cell& c = lm_.cell[h.idx()];
+    if (c[0] != kNoCell && box_.contains(c)) {
+      slot = &cell_shape_[static_cast<std::size_t>(c[0] - box_.lo[0]) +
+                          static_cast<std::size_t>(box_.size(0)) *
+                              (static_cast<std::size_t>(c[1] - box_.lo[1]) +
+                               static_cast<std::size_t>(box_.size(1)) * static_cast<std::size_t>(c[2] - box_.lo[2]))];
+      if (*slot != kUnknown) return *slot;
+    }
+    const HexPoints hp = lm_.mesh.hex_points(h);
+    Shape s{};
+    for (std::size_t k = 1; k < 8; ++k) s[k - 1] = hp[k] - hp[0];
+    std::uint32_t id = last_found_;
+    if (id == kUnknown || s != last_found_shape_) {
+      id = shape_ids_.try_emplace(s, static_cast<std::uint32_t>(shape_ids_.size())).first->second;
+      last_found_ = id;
+      last_found_shape_ = s;
+    }
+    if (slot) *slot = id;
+    return id;
+  }
+
+  const LatticeMesh& lm_;
+  std::unordered_map<Shape, std::uint32_t, ShapeHash> shape_ids_;
+  std::uint32_t last_found_ = kUnknown;  // the shape last looked up in shape_ids_
+  Shape last_found_shape_{};
+  CellBox box_;                         // the cells whose shape ids are kept
+  std::vector<std::uint32_t> cell_shape_;
+  std::unordered_map<std::uint64_t, double> memo_;  // (shape id, mask) -> minimum scaled Jacobian
+  std::uint32_t last_shape_ = kUnknown;
   std::uint32_t generation_ = 1;  // last_value_[m] holds (mask m, last_shape_) when last_gen_[m] is this
   std::vector<std::uint32_t> last_gen_ = std::vector<std::uint32_t>(std::size_t{1} << hex::kEdges, 0);
   std::vector<double> last_value_ = std::vector<double>(std::size_t{1} << hex::kEdges, 0.0);
@@ -581,7 +624,7 @@ RefinementPlan plan_refinement(const LatticeMesh& lm, std::span<const CellBox> z
             throw Error("plan: zone " + b.str() + " holds cell " + cell_str({i, j, k}) + ", not a cell of the finest lattice");
   }
   Marker mk(lm, &plan.conflicts);
-  PlacedQuality placed_quality(lm.mesh);
+  PlacedQuality placed_quality(lm);
   // Choose each zone's order on its own (zones do not interact: closure keeps their
   // transition zones apart), then mark all zones with their orders. A trial marks by
   // lattice position (NearMarks) when the zone's neighbourhood is all lattice cells, else
@@ -606,6 +649,7 @@ RefinementPlan plan_refinement(const LatticeMesh& lm, std::span<const CellBox> z
       std::size_t best_hexes = std::numeric_limits<std::size_t>::max();
       std::optional<NearMarks> local;
       if (near[zi].all_lattice) local.emplace(near[zi].box);
+      placed_quality.start_zone(near[zi].all_lattice ? near[zi].box : CellBox{});
       for (const auto& o : kOrders) {
         if (local) {
           results.push_back(plan_zone(lm, zones[zi], near[zi], zi, o, mk, *local));
@@ -640,6 +684,7 @@ RefinementPlan plan_refinement(const LatticeMesh& lm, std::span<const CellBox> z
   GlobalMarks global{mk};
   for (std::size_t zi = 0; zi < zones.size(); ++zi) {
     ZoneResult r = plan_zone(lm, zones[zi], near[zi], zi, chosen[zi], mk, global);
+    placed_quality.start_zone(near[zi].all_lattice ? near[zi].box : CellBox{});
     r.zone.min_template_quality = std::min(r.zone.min_template_quality, placed_quality(r.shell));
     for (const auto& [h, m] : r.shell) box_shells.push_back(h);
     r.zone.tried = std::move(tried[zi]);
