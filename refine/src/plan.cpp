@@ -278,6 +278,10 @@ ZoneResult plan_zone(const LatticeMesh& lm, const CellBox& B, const ZoneNear& nz
             const Cell c{i, j, k};
             if (B.contains(c)) continue;
             const HexId h = kTrial ? HexId() : lm.hex_at(c);
+            if (!kTrial && !h.is_valid())  // (a trial's neighbourhood is all lattice cells)
+              throw Error("plan: zone " + B.str() + ": cell " + cell_str(c) + " of family " + kAxisName[f] +
+                          "'s region is not a cell of the finest lattice (a zone's transition must lie in the finest "
+                          "cells; close_region shrinks the zones of later levels so that it does)");
             ++fam.slab_cells;
             for (int q = 0; q < 4; ++q) marks.mark(c, h, 4 * f + q, tok);
           }
@@ -333,11 +337,11 @@ ZoneResult plan_zone(const LatticeMesh& lm, const CellBox& B, const ZoneNear& nz
       fam.rows.push_back(row);
     }
     auto& hstamp = mk.hstamp();
-    auto uturn = [&](std::uint32_t hh, bool outside_r) {
+    auto uturn = [&](std::uint32_t hh) {  // (around hexes that are no lattice cells)
       if (hstamp[hh] == hs) return;  // a hex with several row nodes is done once
       hstamp[hh] = hs;
       const HexId h(hh);
-      if (!outside_r && in_box(h, R)) return;
+      if (in_box(h, R)) return;
       const HexCell& cell = mesh.cell(h);
       bool on[8];
       for (int c = 0; c < 8; ++c) on[c] = vstamp[cell[static_cast<std::size_t>(c)]] == vs;
@@ -431,7 +435,7 @@ ZoneResult plan_zone(const LatticeMesh& lm, const CellBox& B, const ZoneNear& nz
       }
     } else if constexpr (!kTrial) {
       for (std::uint32_t v : row_nodes)
-        for (std::uint32_t hh : mesh.vertex_hexes(VertexId(v))) uturn(hh, false);
+        for (std::uint32_t hh : mesh.vertex_hexes(VertexId(v))) uturn(hh);
     }
     // The faces this family's first-layer U-turns use.
     for (int x : border)

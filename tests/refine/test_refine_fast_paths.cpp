@@ -108,3 +108,88 @@ TEST_CASE("fast paths: random grids and regions", "[refine][fast]") {
     }
   }
 }
+
+namespace {
+
+/// The six trial orders of each box zone (marked by lattice position when the cells two
+/// around the zone are all lattice cells, else on the plan's edge array) against the
+/// marking that is kept: planning the same zones with each order fixed must count the
+/// same hexes, and for the orders that tie on the fewest, the same placed quality.
+void check_trials(const LatticeMesh& lm, const std::vector<CellBox>& zones) {
+  const RefinementPlan chosen = plan_refinement(lm, zones);
+  REQUIRE(chosen.zones.size() == zones.size());
+  for (std::size_t zi = 0; zi < zones.size(); ++zi) {
+    const Zone& z = chosen.zones[zi];
+    REQUIRE(z.tried.size() == 6);
+    std::size_t best = std::numeric_limits<std::size_t>::max();
+    for (const Zone::Tried& t : z.tried) best = std::min(best, t.hexes);
+    for (const Zone::Tried& t : z.tried) {
+      INFO("zone " << zones[zi].str() << ", order " << t.order[0] << t.order[1] << t.order[2]);
+      PlanOptions po;
+      po.order = t.order;
+      const RefinementPlan fixed = plan_refinement(lm, zones, po);
+      const Zone& f = fixed.zones[zi];
+      CHECK(f.output_hexes == t.hexes);
+      // (the same up to rounding: a shape's value is computed at the first hex of that
+      // shape met, which the other orders' shells can change)
+      if (t.hexes == best) CHECK(f.min_template_quality == Approx(t.min_quality).margin(1e-12));
+    }
+  }
+}
+
+}  // namespace
+
+TEST_CASE("plan: a zone whose transition leaves the finest cells is refused, named", "[refine][plan]") {
+  // 8^3, box 2-5 refined once: at level 2 the children 4-11 are the finest cells; a zone
+  // of all of them has its second and third families' regions one cell beyond, in the
+  // level-1 transition templates.
+  Level l = one_level(box_grid({8, 8, 8}, {8, 8, 8}), specs({"box:2-5,2-5,2-5"}));
+  REQUIRE(l.problems.empty());
+  const std::vector<CellBox> zones{CellBox{{4, 4, 4}, {11, 11, 11}}};
+  try {
+    (void)plan_refinement(l.output, zones);
+    FAIL("planned");
+  } catch (const Error& e) {
+    const std::string what = e.what();
+    CHECK(what.find("zone 4-11,4-11,4-11") != std::string::npos);
+    CHECK(what.find("not a cell of the finest lattice") != std::string::npos);
+  }
+}
+
+TEST_CASE("fast paths: trial orders count what the kept marking counts", "[refine][fast][plan]") {
+  std::mt19937 rng(20261221);
+  int lattice = 0, coarse = 0;
+  for (int t = 0; t < 40 / kScale; ++t) {
+    const RandomBox b = random_box(rng, 12);
+    INFO("grid " << b.dims[0] << "x" << b.dims[1] << "x" << b.dims[2] << ", " << b.spec);
+    const HexMesh grid = t % 2 ? sheared_grid(b.dims, rng)
+                               : box_grid(b.dims, {double(b.dims[0]), double(b.dims[1]), double(b.dims[2])});
+    Level l;
+    try {
+      l = one_level(grid, specs({b.spec.c_str()}));
+    } catch (const RefineError&) {
+      continue;  // a closure that cannot fit in a small grid
+    }
+    if (l.zones.empty()) continue;
+    check_trials(l.input, l.zones);
+    ++lattice;
+    if (!l.problems.empty()) continue;
+    // Level 2: the level-1 URZ's children less one cell on each side as zones (their
+    // transition stays in the children, the cells two around them reach the transition
+    // templates, which are no lattice cells: the general trials).
+    std::vector<CellBox> inner;
+    for (const CellBox& z : l.zones) {
+      CellBox c;
+      for (int a = 0; a < 3; ++a) {
+        c.lo[a] = 2 * z.lo[a] + 1;
+        c.hi[a] = 2 * z.hi[a];
+      }
+      if (!c.empty()) inner.push_back(c);
+    }
+    if (inner.size() != l.zones.size()) continue;
+    check_trials(l.output, inner);
+    ++coarse;
+  }
+  CHECK(lattice >= 10 / kScale);
+  CHECK(coarse >= 5 / kScale);
+}
