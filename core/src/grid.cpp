@@ -233,16 +233,20 @@ std::optional<GridDims> box_numbering(const HexMesh& m) {
       std::size_t(d[0] + 1) * std::size_t(d[1] + 1) * std::size_t(d[2] + 1) != m.n_vertices())
     return std::nullopt;
   detail::BigVector<char> seen(nh, 0);  // huge pages: fresh 4 KiB pages cost more than the check
+  // Corner q of cell (i,j,k) is vertex grid_vertex(i,j,k) + offset[q].
+  std::array<std::uint32_t, 8> offset{};
+  for (int q = 0; q < 8; ++q)
+    offset[static_cast<std::size_t>(q)] = grid_vertex(d, hex::kCornerCoords[q][0], hex::kCornerCoords[q][1], hex::kCornerCoords[q][2]);
   for (std::size_t h = 0; h < nh; ++h) {
     const int i = ijk[3 * h], j = ijk[3 * h + 1], k = ijk[3 * h + 2];
     const std::uint32_t id = grid_hex(d, i, j, k);
     if (seen[id]) return std::nullopt;
     seen[id] = 1;
     const HexCell& c = m.cell(HexId(static_cast<std::uint32_t>(h)));
-    for (int q = 0; q < 8; ++q)
-      if (c[static_cast<std::size_t>(q)] != grid_vertex(d, i + hex::kCornerCoords[q][0], j + hex::kCornerCoords[q][1],
-                                                         k + hex::kCornerCoords[q][2]))
-        return std::nullopt;
+    const std::uint32_t base = grid_vertex(d, i, j, k);
+    bool same = true;
+    for (std::size_t q = 0; q < 8; ++q) same &= c[q] == base + offset[q];
+    if (!same) return std::nullopt;
   }
   return d;
 }

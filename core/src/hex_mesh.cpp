@@ -402,12 +402,6 @@ HexPoints HexMesh::hex_points(HexId h) const {
   return p;
 }
 
-FaceId HexMesh::face(HalfFaceId hf) const {
-  const std::uint32_t o = opposite_[hf.idx()];
-  const std::uint32_t primary = (o == kInvalidIndex || o > hf.idx()) ? hf.idx() : o;
-  return FaceId(face_primary_.rank(primary));
-}
-
 std::array<VertexId, 4> HexMesh::face_vertices(HalfFaceId hf) const {
   const HexCell& c = cells_[hex_of(hf).idx()];
   const auto& fc = hex::kFaceCorners[local_face_of(hf)];

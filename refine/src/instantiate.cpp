@@ -259,6 +259,20 @@ AttributeSet impl::carry_hex_attributes(const AttributeSet& in, std::span<const 
     b.name = a.name == "ijk" ? "source_ijk" : a.name;
     b.components = a.components;
     const auto w = static_cast<std::size_t>(a.components);
+    if (a.is_int() && w == 1 && (b.name == "level" || b.name == "template")) {
+      // Written in one pass: a template's hexes get the level / its library id + 1, the
+      // others keep their parent's value.
+      const auto& src = std::get<AttributeValues<std::int32_t>>(a.values);
+      AttributeValues<std::int32_t> dst(nout);
+      if (b.name == "level") {
+        for (std::size_t i = 0; i < nout; ++i) dst[i] = tmpl[i] >= 0 ? level : src[parent[i]];
+      } else {
+        for (std::size_t i = 0; i < nout; ++i) dst[i] = tmpl[i] >= 0 ? tmpl[i] + 1 : src[parent[i]];
+      }
+      b.values = std::move(dst);
+      out.insert(std::move(b));
+      continue;
+    }
     std::visit(
         [&](const auto& src) {
           using V = std::decay_t<decltype(src)>;
@@ -275,15 +289,6 @@ AttributeSet impl::carry_hex_attributes(const AttributeSet& in, std::span<const 
           b.values = std::move(dst);
         },
         a.values);
-    if (b.name == "level") {
-      auto& v = std::get<AttributeValues<std::int32_t>>(b.values);
-      for (std::size_t i = 0; i < nout; ++i)
-        if (tmpl[i] >= 0) v[i] = level;
-    } else if (b.name == "template") {
-      auto& v = std::get<AttributeValues<std::int32_t>>(b.values);
-      for (std::size_t i = 0; i < nout; ++i)
-        if (tmpl[i] >= 0) v[i] = tmpl[i] + 1;
-    }
     out.insert(std::move(b));
   }
   return out;
@@ -343,8 +348,9 @@ RefinedCells instantiate_cells(const LatticeMesh& lm, const RefinementPlan& plan
     const HexCell& corners = in.cell(hid);
     HexPoints hp{};
     bool have_hp = false;
-    ids.resize(pn.refs.size());
-    for (std::size_t i = 0; i < pn.refs.size(); ++i) {
+    const std::size_t n_refs = pn.refs.size();  // (hoisted: the stores below may alias it)
+    ids.resize(n_refs);
+    for (std::size_t i = 0; i < n_refs; ++i) {
       const NodeRef r = pn.refs[i];
       std::uint32_t* slot = nullptr;
       std::uint32_t centre = kInvalidIndex;
@@ -400,9 +406,9 @@ RefinedCells instantiate_cells(const LatticeMesh& lm, const RefinementPlan& plan
         out_cell.push_back({kNoCell, kNoCell, kNoCell});
       }
       cells.push_back(out);
-      parent.push_back(h);
-      tmpl_id.push_back(tid);
     }
+    parent.insert(parent.end(), p->hexes.size(), h);
+    tmpl_id.insert(tmpl_id.end(), p->hexes.size(), tid);
   }
 
   // Hex attributes: the input's, carried from parent to children; then level, template.

@@ -105,7 +105,12 @@ class HexMesh {
     const auto o = opposite_[6 * h.idx() + static_cast<std::uint32_t>(f)];
     return o == kInvalidIndex ? HexId() : HexId(o / 6u);
   }
-  [[nodiscard]] FaceId face(HalfFaceId hf) const;
+  [[nodiscard]] FaceId face(HalfFaceId hf) const {
+    // Inline: refinement looks up a face per template node on a face (millions).
+    const std::uint32_t o = opposite_[hf.idx()];
+    const std::uint32_t primary = (o == kInvalidIndex || o > hf.idx()) ? hf.idx() : o;
+    return FaceId(face_primary_.rank(primary));
+  }
   [[nodiscard]] FaceId face(HexId h, int f) const { return face(half_face(h, f)); }
   /// The primary half-face of a face (for a boundary face, its only one).
   [[nodiscard]] HalfFaceId face_half_face(FaceId f) const {

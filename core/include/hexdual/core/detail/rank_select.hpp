@@ -14,6 +14,20 @@
 
 namespace hexdual::detail {
 
+/// The number of set bits of x. std::popcount is one instruction where the target has
+/// POPCNT, but Debian builds for baseline x86-64, where it is a call into libgcc: the
+/// branch-free SWAR count inline is cheaper than the call on the kernel's hot lookups.
+[[nodiscard]] inline std::uint32_t popcount64(std::uint64_t x) {
+#if defined(__POPCNT__) || !(defined(__x86_64__) || defined(__i386__))
+  return static_cast<std::uint32_t>(std::popcount(x));
+#else
+  x = x - ((x >> 1) & 0x5555555555555555ull);
+  x = (x & 0x3333333333333333ull) + ((x >> 2) & 0x3333333333333333ull);
+  x = (x + (x >> 4)) & 0x0f0f0f0f0f0f0f0full;
+  return static_cast<std::uint32_t>((x * 0x0101010101010101ull) >> 56);
+#endif
+}
+
 class RankSelectBits {
  public:
   void assign(std::size_t n_bits) {
@@ -53,7 +67,7 @@ class RankSelectBits {
   /// Number of set bits before position i.
   [[nodiscard]] std::uint32_t rank(std::size_t i) const {
     const std::uint64_t mask = (std::uint64_t{1} << (i & 63)) - 1;
-    return rank_[i >> 6] + static_cast<std::uint32_t>(std::popcount(bits_[i >> 6] & mask));
+    return rank_[i >> 6] + popcount64(bits_[i >> 6] & mask);
   }
   [[nodiscard]] std::uint32_t count() const { return rank_.empty() ? 0 : rank_.back(); }
   /// Position of the k-th set bit (k from 0).
