@@ -115,6 +115,31 @@ TEST_CASE("recognise_structured on shuffled numberings and corner orders", "[cor
   }
 }
 
+TEST_CASE("numbered_as_grid: a grid as structured_grid numbers it, and nothing else", "[core][grid]") {
+  std::mt19937 rng(5);
+  for (const GridDims& d : std::vector<GridDims>{{1, 1, 1}, {4, 3, 2}, {1, 5, 2}}) {
+    INFO(d[0] << "x" << d[1] << "x" << d[2]);
+    const HexMesh grid = box_grid(d, {double(d[0]), double(d[1]), double(d[2])});
+    const auto r = numbered_as_grid(grid);
+    REQUIRE(r);
+    CHECK(*r == d);
+    // Renumbered hexes and vertices, corners rotated: still a block, not so numbered.
+    std::vector<std::uint32_t> old_of_new;
+    const HexMesh m = shuffled(grid, rng, old_of_new);
+    CHECK_FALSE(numbered_as_grid(m));
+    CHECK(recognise_structured(m));
+  }
+  // The ijk attribute kept but one hex's corners listed from another corner (the same
+  // hex turned a quarter about z: bottom and top quads rotated alike): refused.
+  const HexMesh grid = box_grid({3, 2, 2});
+  std::vector<HexCell> cells(grid.cells().begin(), grid.cells().end());
+  std::rotate(cells[4].begin(), cells[4].begin() + 1, cells[4].begin() + 4);
+  std::rotate(cells[4].begin() + 4, cells[4].begin() + 5, cells[4].end());
+  HexMesh turned(std::vector<Vec3>(grid.points().begin(), grid.points().end()), std::move(cells));
+  turned.hex_attributes() = grid.hex_attributes();
+  CHECK_FALSE(numbered_as_grid(turned));
+}
+
 TEST_CASE("recognise_structured without geometry: dims up to axis order", "[core][grid]") {
   std::mt19937 rng(11);
   const HexMesh grid = box_grid({4, 3, 2});
