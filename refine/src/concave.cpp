@@ -173,12 +173,7 @@ class CellSet {
   }
 
  private:
-  [[nodiscard]] std::size_t index(const Cell& c) const {
-    return (static_cast<std::size_t>(c[2] - w_.lo[2]) * static_cast<std::size_t>(w_.size(1)) +
-            static_cast<std::size_t>(c[1] - w_.lo[1])) *
-               static_cast<std::size_t>(w_.size(0)) +
-           static_cast<std::size_t>(c[0] - w_.lo[0]);
-  }
+  [[nodiscard]] std::size_t index(const Cell& c) const { return w_.offset(c); }
   CellBox w_;
   std::vector<char> bits_;
 };

@@ -73,10 +73,7 @@ void LatticeMesh::index_cells() {
     for (std::uint32_t h = 0; h < cell.size(); ++h) {
       const Cell& c = cell[h];
       if (c[0] == kNoCell) continue;
-      dense_[static_cast<std::size_t>(c[0] - bounds_.lo[0]) +
-             static_cast<std::size_t>(bounds_.size(0)) *
-                 (static_cast<std::size_t>(c[1] - bounds_.lo[1]) +
-                  static_cast<std::size_t>(bounds_.size(1)) * static_cast<std::size_t>(c[2] - bounds_.lo[2]))] = h;
+      dense_[bounds_.offset(c)] = h;
     }
   } else {
     sparse_.reserve(n_cells_);

@@ -573,10 +573,7 @@ class PlacedQuality {
     std::uint32_t* slot = nullptr;
     const Cell& c = lm_.cell[h.idx()];
     if (c[0] != kNoCell && box_.contains(c)) {
-      slot = &cell_shape_[static_cast<std::size_t>(c[0] - box_.lo[0]) +
-                          static_cast<std::size_t>(box_.size(0)) *
-                              (static_cast<std::size_t>(c[1] - box_.lo[1]) +
-                               static_cast<std::size_t>(box_.size(1)) * static_cast<std::size_t>(c[2] - box_.lo[2]))];
+      slot = &cell_shape_[box_.offset(c)];
       if (*slot != kUnknown) return *slot;
     }
     const HexPoints hp = lm_.mesh.hex_points(h);

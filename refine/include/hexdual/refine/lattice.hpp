@@ -36,6 +36,12 @@ struct CellBox {
   [[nodiscard]] bool contains(const Cell& c) const {
     return c[0] >= lo[0] && c[0] <= hi[0] && c[1] >= lo[1] && c[1] <= hi[1] && c[2] >= lo[2] && c[2] <= hi[2];
   }
+  /// Position of cell c (inside the box) in an array over the box's cells, x fastest.
+  [[nodiscard]] std::size_t offset(const Cell& c) const {
+    return static_cast<std::size_t>(c[0] - lo[0]) +
+           static_cast<std::size_t>(size(0)) *
+               (static_cast<std::size_t>(c[1] - lo[1]) + static_cast<std::size_t>(size(1)) * static_cast<std::size_t>(c[2] - lo[2]));
+  }
   /// This box grown by d cells on every side (not clipped).
   [[nodiscard]] CellBox grown(int d) const {
     return {{lo[0] - d, lo[1] - d, lo[2] - d}, {hi[0] + d, hi[1] + d, hi[2] + d}};
@@ -70,10 +76,7 @@ struct LatticeMesh {
     // Inline: planning and instantiation look cells up by the million.
     if (!bounds_.contains(c)) return HexId();
     if (dense_.empty()) return sparse_hex_at(c);
-    const std::uint32_t h = dense_[static_cast<std::size_t>(c[0] - bounds_.lo[0]) +
-                                   static_cast<std::size_t>(bounds_.size(0)) *
-                                       (static_cast<std::size_t>(c[1] - bounds_.lo[1]) +
-                                        static_cast<std::size_t>(bounds_.size(1)) * static_cast<std::size_t>(c[2] - bounds_.lo[2]))];
+    const std::uint32_t h = dense_[bounds_.offset(c)];
     return h == kInvalidIndex ? HexId() : HexId(h);
   }
   /// Rebuilds the cell -> hex index (after `cell` changed).
