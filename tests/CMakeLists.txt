@@ -40,6 +40,13 @@ if(TARGET hexdual_refine)
 endif()
 hexdual_add_tests(tools hexdual::core)
 
+# HEXDUAL_RETAIN_MIB is read once per process: the case that checks it runs again in
+# processes of its own with a valid and a malformed value.
+add_test(NAME core_memory_retain_env_fixed COMMAND test_core [retain_env])
+add_test(NAME core_memory_retain_env_malformed COMMAND test_core [retain_env])
+set_tests_properties(core_memory_retain_env_fixed PROPERTIES ENVIRONMENT HEXDUAL_RETAIN_MIB=24)
+set_tests_properties(core_memory_retain_env_malformed PROPERTIES ENVIRONMENT HEXDUAL_RETAIN_MIB=12x)
+
 # The stand-alone guard of tools/test.sh: it passes on this tree and fails on a tree
 # with one tracked file that refers to the folder beside the checkout.
 add_test(NAME standalone_guard_passes_on_the_repository COMMAND bash ${CMAKE_SOURCE_DIR}/tools/check_standalone.sh ${CMAKE_SOURCE_DIR})

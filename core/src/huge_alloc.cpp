@@ -4,22 +4,29 @@
 // Fresh memory costs a page fault and a kernel-side zeroing per page; on the virtual
 // machines hexdual is measured on, that is ~1 GB/s, as slow as the whole build. Two
 // things keep it off the hot path: blocks of >= 2 MiB are 2 MiB-aligned and advised
-// MADV_HUGEPAGE (1 fault per 2 MiB instead of 512), and released blocks are kept (up
-// to the retention limit in all, core/memory.hpp) for the next allocations that fit in them, as jemalloc
-// retains extents. A refinement loop that builds mesh after mesh, or a
-// benchmark, then reuses warm pages. When a release would exceed the limit, the oldest
-// kept blocks are returned first: blocks of sizes a program no longer asks for (an
-// earlier, other-sized mesh) would otherwise fill the cache for good, and every block
-// of the sizes now in use would then be fresh.
+// MADV_HUGEPAGE (1 fault per 2 MiB instead of 512), and released blocks are kept for the
+// next allocations that fit in them, as jemalloc retains extents. A refinement loop that
+// builds mesh after mesh, or a benchmark, then reuses warm pages.
+//
+// How much is kept (core/memory.hpp): by default in use + kept <= the peak in use, and
+// kept <= a cap. The peak rule sizes the cache by the program's own working set (a 64^3
+// refinement keeps a few hundred MB, a 200^3 one the 3-4 GB it cycles through) and keeps
+// the footprint where it already was: the cache only holds memory the program held. When
+// a release or a fresh mapping would break the bound, the oldest kept blocks are
+// returned first: blocks of sizes a program no longer asks for (an earlier, other-sized
+// mesh) would otherwise fill the cache for good, and every block of the sizes now in use
+// would then be fresh.
 #include "hexdual/core/detail/huge_alloc.hpp"
 
 #include <sys/mman.h>
+#include <unistd.h>
 
 #include <charconv>
 #include <cstddef>
 #include <cstdint>
 #include <cstdlib>
 #include <cstring>
+#include <algorithm>
 #include <mutex>
 #include <vector>
 
@@ -29,36 +36,61 @@ namespace hexdual::detail {
 
 namespace {
 constexpr std::size_t kHuge = std::size_t{2} << 20;
-constexpr std::size_t kDefaultRetainBytes = std::size_t{2} << 30;  // 2 GiB of released blocks
+constexpr std::size_t kMinCapBytes = std::size_t{2} << 30;  // the cap is at least 2 GiB
 std::size_t round_up(std::size_t n) { return (n + kHuge - 1) / kHuge * kHuge; }
 
-/// HEXDUAL_RETAIN_MIB if it is a whole number of MiB (anything else is ignored: a typo
-/// in an environment variable must not stop a program), else the default.
-std::size_t initial_limit() {
+/// HEXDUAL_RETAIN_MIB in bytes if it is a whole number of MiB; 0 (the default rule) when
+/// unset or anything else (a typo in an environment variable must not stop a program).
+std::size_t fixed_limit_from_env(bool& is_set) {
+  is_set = false;
   const char* env = std::getenv("HEXDUAL_RETAIN_MIB");
-  if (!env || !*env) return kDefaultRetainBytes;
+  if (!env || !*env) return 0;
   std::size_t mib = 0;
   const char* end = env + std::strlen(env);
   const auto [ptr, ec] = std::from_chars(env, end, mib);
-  if (ec != std::errc() || ptr != end || mib > (std::size_t{1} << 30)) return kDefaultRetainBytes;
+  if (ec != std::errc() || ptr != end || mib > (std::size_t{1} << 30)) return 0;
+  is_set = true;
   return mib << 20;
+}
+
+/// max(2 GiB, a quarter of physical memory): the most the default rule keeps.
+std::size_t default_cap() {
+  const long pages = sysconf(_SC_PHYS_PAGES), page = sysconf(_SC_PAGESIZE);
+  const std::size_t phys = pages > 0 && page > 0 ? static_cast<std::size_t>(pages) * static_cast<std::size_t>(page) : 0;
+  return std::max(kMinCapBytes, phys / 4);
 }
 
 struct Cache {
   std::mutex mutex;
   std::vector<std::pair<void*, std::size_t>> blocks;  // oldest first
-  std::size_t bytes = 0;
-  std::size_t limit = initial_limit();
+  std::size_t bytes = 0;   // kept
+  std::size_t in_use = 0;  // handed out, not yet released
+  std::size_t peak = 0;    // the most in use since the rule was last set
+  std::size_t cap = default_cap();
+  bool fixed = false;
+  std::size_t fixed_limit = fixed_limit_from_env(fixed);
 
-  /// Returns the oldest blocks to the system until `incoming` more bytes fit. Called
-  /// with the mutex held.
+  /// The most bytes that may be kept now.
+  std::size_t limit() const {
+    if (fixed) return fixed_limit;
+    return std::min(cap, peak > in_use ? peak - in_use : 0);
+  }
+
+  /// Returns the oldest blocks to the system until `incoming` more bytes fit within
+  /// limit(). Called with the mutex held.
   void make_room(std::size_t incoming) {
+    const std::size_t bound = limit();
     std::size_t drop = 0;
     std::size_t left = bytes;
-    while (drop < blocks.size() && left + incoming > limit) left -= blocks[drop++].second;
+    while (drop < blocks.size() && left + incoming > bound) left -= blocks[drop++].second;
     for (std::size_t i = 0; i < drop; ++i) munmap(blocks[i].first, blocks[i].second);
     blocks.erase(blocks.begin(), blocks.begin() + static_cast<std::ptrdiff_t>(drop));
     bytes = left;
+  }
+
+  void hand_out(std::size_t len) {
+    in_use += len;
+    peak = std::max(peak, in_use);
   }
 };
 // Never destroyed: a static object elsewhere (a mesh held in a function-local static)
@@ -108,10 +140,22 @@ void* huge_allocate(std::size_t bytes) {
       c.blocks.erase(c.blocks.begin() + static_cast<std::ptrdiff_t>(best));
       c.bytes -= size;
       if (size > len) munmap(static_cast<char*>(p) + len, size - len);
+      c.hand_out(len);
       return p;
     }
+    // A fresh block: counted in use before it is mapped, so that the kept blocks make
+    // room for it first (under the default rule in use + kept stays within the peak).
+    c.hand_out(len);
+    c.make_room(0);
   }
-  return map_aligned(len);
+  try {
+    return map_aligned(len);
+  } catch (...) {
+    Cache& c = cache();
+    std::lock_guard lock(c.mutex);
+    c.in_use -= len;
+    throw;
+  }
 }
 
 void huge_deallocate(void* p, std::size_t bytes) noexcept {
@@ -124,7 +168,8 @@ void huge_deallocate(void* p, std::size_t bytes) noexcept {
   Cache& c = cache();
   {
     std::lock_guard lock(c.mutex);
-    if (len <= c.limit) {
+    c.in_use -= len;
+    if (len <= c.limit()) {
       c.make_room(len);  // the oldest go back to the system
       try {
         c.blocks.emplace_back(p, len);
@@ -145,20 +190,41 @@ namespace hexdual {
 std::size_t memory_retention_limit() {
   detail::Cache& c = detail::cache();
   std::lock_guard lock(c.mutex);
-  return c.limit;
+  return c.limit();
 }
 
 void set_memory_retention_limit(std::size_t bytes) {
   detail::Cache& c = detail::cache();
   std::lock_guard lock(c.mutex);
-  c.limit = bytes;
+  c.fixed = true;
+  c.fixed_limit = bytes;
   c.make_room(0);
+}
+
+void retain_memory_up_to_peak() {
+  detail::Cache& c = detail::cache();
+  std::lock_guard lock(c.mutex);
+  c.fixed = false;
+  c.peak = c.in_use + c.bytes;
+  c.make_room(0);  // the cap may be below what a fixed limit kept
+}
+
+bool memory_retention_follows_peak() {
+  detail::Cache& c = detail::cache();
+  std::lock_guard lock(c.mutex);
+  return !c.fixed;
 }
 
 std::size_t retained_memory_bytes() {
   detail::Cache& c = detail::cache();
   std::lock_guard lock(c.mutex);
   return c.bytes;
+}
+
+BigArrayMemory big_array_memory() {
+  detail::Cache& c = detail::cache();
+  std::lock_guard lock(c.mutex);
+  return {c.in_use, c.peak, c.bytes, c.cap};
 }
 
 }  // namespace hexdual

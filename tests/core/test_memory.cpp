@@ -1,8 +1,11 @@
 // The retention of released big arrays (core/memory.hpp): what is kept, what is reused,
-// and that lowering the limit gives the blocks back.
+// that lowering the limit gives the blocks back, and the default rule: kept blocks follow
+// the peak of big arrays in use (in use + kept never above it), up to a cap.
 #include <catch2/catch.hpp>
 
 #include <cstdint>
+#include <cstdlib>
+#include <cstring>
 
 #include "hexdual/core/detail/huge_alloc.hpp"
 #include "hexdual/core/memory.hpp"
@@ -12,12 +15,24 @@ using namespace hexdual;
 namespace {
 constexpr std::size_t kMiB = std::size_t{1} << 20;
 
-/// Restores the limit a test changed (each CTest entry is its own process, but a run of
+/// Restores the rule a test changed (each CTest entry is its own process, but a run of
 /// the whole binary is not).
 struct LimitGuard {
+  bool follows = memory_retention_follows_peak();
   std::size_t saved = memory_retention_limit();
-  ~LimitGuard() { set_memory_retention_limit(saved); }
+  ~LimitGuard() {
+    if (follows)
+      retain_memory_up_to_peak();
+    else
+      set_memory_retention_limit(saved);
+  }
 };
+
+/// The default rule's invariant: keeping never raises the footprint above the peak.
+bool within_peak() {
+  const BigArrayMemory m = big_array_memory();
+  return m.in_use + m.retained <= m.peak;
+}
 }  // namespace
 
 TEST_CASE("memory: a released big array is kept up to the limit and reused by the next that fits", "[core][memory]") {
@@ -68,4 +83,73 @@ TEST_CASE("memory: lowering the limit returns the kept blocks, and nothing beyon
   CHECK(retained_memory_bytes() == 8 * kMiB);
   { detail::BigVector<std::uint64_t> f(4 * kMiB); }  // 32 MiB > 16 MiB
   CHECK(retained_memory_bytes() == 8 * kMiB);
+}
+
+TEST_CASE("memory: by default kept blocks follow the peak in use, so keeping never raises the footprint", "[core][memory]") {
+  LimitGuard guard;
+  set_memory_retention_limit(0);  // start empty
+  retain_memory_up_to_peak();     // the default rule, its peak restarted at what is in use
+  REQUIRE(memory_retention_follows_peak());
+  const BigArrayMemory start = big_array_memory();
+  REQUIRE(start.retained == 0);
+  REQUIRE(start.peak == start.in_use);
+  CHECK(start.cap >= (std::size_t{2} << 30));  // max(2 GiB, a quarter of physical memory)
+  CHECK(memory_retention_limit() == 0);        // nothing more than the peak was ever in use
+  const std::size_t base = start.in_use;
+
+  // Three 8 MiB arrays at once: the peak rises by 24 MiB, and all three are kept.
+  { detail::BigVector<std::uint64_t> a(kMiB), b(kMiB), c(kMiB); }
+  CHECK(big_array_memory().peak == base + 24 * kMiB);
+  CHECK(big_array_memory().in_use == base);
+  CHECK(retained_memory_bytes() == 24 * kMiB);
+  CHECK(memory_retention_limit() == 24 * kMiB);
+  CHECK(within_peak());
+
+  {
+    detail::BigVector<std::uint64_t> d(kMiB);  // warm: one kept block reused
+    CHECK(retained_memory_bytes() == 16 * kMiB);
+    // 16 MiB fits in no kept block (8 MiB each): it is fresh, and in use is now the peak
+    // again (8 + 16), so the two kept blocks go back to the system first.
+    detail::BigVector<std::uint64_t> e(2 * kMiB);
+    CHECK(retained_memory_bytes() == 0);
+    CHECK(big_array_memory().peak == base + 24 * kMiB);
+    CHECK(within_peak());
+  }
+  CHECK(retained_memory_bytes() == 24 * kMiB);  // d and e kept
+
+  // Beyond the peak: a fresh 32 MiB array raises it; what was kept goes back.
+  {
+    detail::BigVector<std::uint64_t> f(4 * kMiB);
+    CHECK(big_array_memory().peak == base + 32 * kMiB);
+    CHECK(retained_memory_bytes() == 0);
+    CHECK(within_peak());
+  }
+  CHECK(retained_memory_bytes() == 32 * kMiB);
+  CHECK(within_peak());
+
+  // A fixed limit replaces the rule; returning to the rule restarts the peak at what is
+  // held (in use + kept), so nothing kept is lost by the switch.
+  set_memory_retention_limit(8 * kMiB);
+  CHECK_FALSE(memory_retention_follows_peak());
+  CHECK(retained_memory_bytes() == 0);  // the 32 MiB block is larger than 8 MiB
+  { detail::BigVector<std::uint64_t> g(kMiB); }
+  CHECK(retained_memory_bytes() == 8 * kMiB);
+  retain_memory_up_to_peak();
+  CHECK(big_array_memory().peak == big_array_memory().in_use + 8 * kMiB);
+  CHECK(retained_memory_bytes() == 8 * kMiB);
+  CHECK(within_peak());
+}
+
+TEST_CASE("memory: HEXDUAL_RETAIN_MIB fixes the limit, unset or malformed it leaves the default rule", "[core][memory][retain_env]") {
+  // The variable is read once per process. CTest runs this case as it is and twice more
+  // with HEXDUAL_RETAIN_MIB=24 and =12x (tests/CMakeLists.txt). Every case that changes
+  // the rule restores it (LimitGuard), so a run of the whole binary checks it too.
+  const char* env = std::getenv("HEXDUAL_RETAIN_MIB");
+  if (env && std::strcmp(env, "24") == 0) {
+    CHECK_FALSE(memory_retention_follows_peak());
+    CHECK(memory_retention_limit() == 24 * kMiB);
+  } else {
+    CHECK(memory_retention_follows_peak());  // unset, or not a whole number of MiB
+    CHECK(memory_retention_limit() <= big_array_memory().cap);
+  }
 }

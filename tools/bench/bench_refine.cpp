@@ -13,11 +13,11 @@
 // output hexes per second, the phases' seconds, and the process's peak resident memory
 // (getrusage) after the runs, which includes the input grid; the ToCells rows also the
 // thread's user and system seconds (system: the kernel zeroing fresh pages) and the rate
-// per user second. Released big arrays are kept for reuse up to 2 GiB by default, which
-// holds the 64^3 and 128^3 working sets but not the 200^3 ones; HEXDUAL_RETAIN_MIB=8192
-// (core/memory.hpp) holds those too:
+// per user second. Released big arrays are kept for reuse (core/memory.hpp): by default
+// up to the peak in use, which holds every row's working set; HEXDUAL_RETAIN_MIB=2048,
+// the fixed 2 GiB that was the default until 2026-12-22, holds those up to 128^3 only:
 //   ./build/tools/bench_refine --benchmark_counters_tabular=true
-//   HEXDUAL_RETAIN_MIB=8192 ./build/tools/bench_refine --benchmark_counters_tabular=true --benchmark_filter=ToCells
+//   HEXDUAL_RETAIN_MIB=2048 ./build/tools/bench_refine --benchmark_counters_tabular=true --benchmark_filter=ToCells
 #include <benchmark/benchmark.h>
 
 #include <cmath>
@@ -119,8 +119,8 @@ void run_to_cells(benchmark::State& state, int n, const RegionSpec& spec) {
     return instantiate_cells(lm, plan, 1);
   };
   // One untimed run first: the iterations then find the blocks it released warm when the
-  // retention limit (core/memory.hpp) holds the working set, as in a program that refines
-  // mesh after mesh; with the default limit the 200^3 rows still touch fresh pages.
+  // retention (core/memory.hpp) holds the working set, as in a program that refines mesh
+  // after mesh; with HEXDUAL_RETAIN_MIB=2048 the 200^3 rows still touch fresh pages.
   { RefinedCells warm = refine_to_cells(grid); }
   std::size_t out = 0;
   ThreadTimes times;

@@ -1,30 +1,51 @@
 // Memory kept for reuse. hexdual's big flat arrays (2 MiB and more: the kernel's, the
 // refinement's, the readers') live on 2 MiB pages, and when one is released its block is
-// kept, up to a limit, for the next array that fits in it (core/src/huge_alloc.cpp).
-// Fresh memory costs the kernel a fault and a zeroing per page, on a virtual machine as
-// much as the work that fills it (measured: 1.5 of 4.4 CPU seconds of a 200^3 refinement
-// to welded cells); a warm block costs nothing. A program that refines or builds large
-// meshes one after the other (a benchmark, an adaptive loop) runs at the speed of its
-// own code when the limit holds its working set; a program done with hexdual gives the
-// blocks back by lowering the limit to 0.
+// kept for the next array that fits in it (core/src/huge_alloc.cpp). Fresh memory costs
+// the kernel a fault and a zeroing per page, on a virtual machine as much as the work
+// that fills it (measured: 1.2 of 2.4 CPU seconds of a 200^3 refinement to welded cells);
+// a warm block costs nothing. A program that refines or builds large meshes one after
+// the other (a benchmark, an adaptive loop) then runs at the speed of its own code.
 //
-// The limit starts at 2 GiB (it holds the working set of a 128^3 refinement, a 4 M-hex
-// result: at 1.5 GiB that ran 15-25% slower), or at the environment variable
-// HEXDUAL_RETAIN_MIB (a whole number of MiB) when that is set at the first big allocation.
+// How much is kept. By default the kept blocks follow the program's own peak: released
+// blocks are kept while the big arrays in use plus those kept stay within the most that
+// were in use at once (so keeping never raises the process's footprint above what it
+// has already held), and never more than max(2 GiB, a quarter of physical memory) is
+// kept. A fixed limit replaces that rule: set_memory_retention_limit(bytes), or the
+// environment variable HEXDUAL_RETAIN_MIB (a whole number of MiB) when it is set at the
+// first big allocation. A program done with hexdual gives every kept block back with
+// set_memory_retention_limit(0).
 #pragma once
 
 #include <cstddef>
 
 namespace hexdual {
 
-/// The most bytes of released big arrays kept for reuse.
+/// The most bytes of released big arrays that can be kept now: the fixed limit, or under
+/// the default rule min(cap, peak - in use) (see BigArrayMemory).
 [[nodiscard]] std::size_t memory_retention_limit();
 
-/// Sets that limit. Lowering it returns the excess to the system at once (the oldest
-/// blocks first); 0 returns every kept block. Thread-safe.
+/// Fixes that limit, in place of the default rule. Lowering it returns the excess to the
+/// system at once (the oldest blocks first); 0 returns every kept block. Thread-safe.
 void set_memory_retention_limit(std::size_t bytes);
+
+/// Back to the default rule (kept blocks follow the peak), with the peak restarted at
+/// what is in use and kept now: a program that starts a smaller phase of work lets the
+/// kept memory follow that phase. Thread-safe.
+void retain_memory_up_to_peak();
+
+/// True under the default rule, false under a fixed limit.
+[[nodiscard]] bool memory_retention_follows_peak();
 
 /// Bytes of released big arrays held for reuse now (<= memory_retention_limit()).
 [[nodiscard]] std::size_t retained_memory_bytes();
+
+/// hexdual's big arrays (2 MiB and more), in bytes rounded up to whole 2 MiB blocks.
+struct BigArrayMemory {
+  std::size_t in_use = 0;    ///< held by live arrays now
+  std::size_t peak = 0;      ///< the most in use at once since the rule was last set
+  std::size_t retained = 0;  ///< released blocks kept for reuse
+  std::size_t cap = 0;       ///< the default rule's ceiling on what is kept
+};
+[[nodiscard]] BigArrayMemory big_array_memory();
 
 }  // namespace hexdual
