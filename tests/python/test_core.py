@@ -425,3 +425,28 @@ def test_remove_point_data():
     m.set_point_data("h", np.zeros(8))
     m.remove_point_data("h")
     assert m.point_data == {}
+
+
+def test_memory_retention_follows_the_peak_and_can_be_given_back():
+    # A 120^3 grid's kernel arrays are big arrays (2 MiB and more): its cells alone are
+    # 1,728,000 hexes x 8 corners x 4 bytes = 55.3 MB.
+    hexdual.set_memory_retention_limit(0)
+    assert hexdual.memory()["retained"] == 0
+    hexdual.retain_memory_up_to_peak()
+    start = hexdual.memory()
+    assert start["follows_peak"] and start["peak"] == start["in_use"]
+    m = hexdual.grid_box(120, 120, 120)
+    held = hexdual.memory()
+    assert held["in_use"] > start["in_use"] + 55_000_000
+    assert held["peak"] >= held["in_use"]
+    del m
+    after = hexdual.memory()
+    # Released, kept: in use back where it was, what was freed kept, within the peak.
+    assert after["in_use"] == start["in_use"]
+    assert after["retained"] > 55_000_000
+    assert after["in_use"] + after["retained"] <= after["peak"]
+    assert after["retained"] <= after["cap"]
+    hexdual.set_memory_retention_limit(0)
+    assert hexdual.memory()["retained"] == 0 and not hexdual.memory()["follows_peak"]
+    hexdual.retain_memory_up_to_peak()
+    assert hexdual.memory()["follows_peak"]

@@ -6,6 +6,7 @@
 #include "hexdual/core/error.hpp"
 #include "hexdual/core/grid.hpp"
 #include "hexdual/core/io.hpp"
+#include "hexdual/core/memory.hpp"
 #include "hexdual/core/node_table.hpp"
 #include "hexdual/core/quality.hpp"
 #include "hexdual_py.hpp"
@@ -392,6 +393,29 @@ void register_core(py::module_& m) {
         return format_histogram(q);
       },
       py::arg("histogram"), "One line per bin ('[-1.00, -0.90)  count  bar'), from a quality_histogram() dict.");
+
+  m.def(
+      "memory",
+      []() {
+        const BigArrayMemory b = big_array_memory();
+        py::dict d;
+        d["in_use"] = b.in_use;
+        d["peak"] = b.peak;
+        d["retained"] = b.retained;
+        d["cap"] = b.cap;
+        d["limit"] = memory_retention_limit();
+        d["follows_peak"] = memory_retention_follows_peak();
+        return d;
+      },
+      "hexdual's big arrays (2 MiB and more; core/memory.hpp), in bytes: dict in_use, peak (the most in "
+      "use at once since the rule was set), retained (released blocks kept for reuse), cap (the default "
+      "rule's ceiling), limit (the most that may be kept now), follows_peak (the default rule).");
+  m.def("set_memory_retention_limit", &set_memory_retention_limit, py::arg("bytes"),
+        "Fixes the most bytes of released big arrays kept for reuse, in place of the default rule (kept "
+        "blocks follow the peak in use). 0 gives every kept block back to the system at once.");
+  m.def("retain_memory_up_to_peak", &retain_memory_up_to_peak,
+        "Back to the default rule: released blocks are kept while in use + kept stays within the peak in "
+        "use (restarted now), at most max(2 GiB, a quarter of physical memory).");
 
   m.attr("FORMATS") = py::make_tuple("vtk", "vtu", "mesh", "msh2", "msh4", "ovm");
 }
