@@ -8,25 +8,29 @@
 // next allocations that fit in them, as jemalloc retains extents. A refinement loop that
 // builds mesh after mesh, or a benchmark, then reuses warm pages.
 //
-// How much is kept (core/memory.hpp): by default in use + kept <= the peak in use, and
-// kept <= a cap. The peak rule sizes the cache by the program's own working set (a 64^3
-// refinement keeps a few hundred MB, a 200^3 one the 3-4 GB it cycles through) and keeps
-// the footprint where it already was: the cache only holds memory the program held. When
-// a release or a fresh mapping would break the bound, the oldest kept blocks are
-// returned first: blocks of sizes a program no longer asks for (an earlier, other-sized
-// mesh) would otherwise fill the cache for good, and every block of the sizes now in use
-// would then be fresh.
+// How much is kept (core/memory.hpp): by default no more than the most the program has
+// had in use at once (its peak), or a floor of 2 GiB if that is more, and never more than
+// a cap. The peak sizes the cache by the program's own working set: a 200^3 refinement
+// loop cycles through 3-4 GB of arrays (the kernel build's temporaries, the plan's, the
+// result's) and would otherwise fault ~2 GB of fresh pages per run; a small program
+// keeps what the floor allows, as before. The bound is on what is kept, not on in use +
+// kept: a program whose phases use arrays of different sizes (a build's temporaries,
+// then the arrays of the next step) needs the blocks of both phases kept to run warm, and
+// a bound on the sum thrashed there (measured: a 200^3 kernel build 1.6x slower). When a
+// release would exceed the bound, the oldest kept blocks are returned first: blocks of
+// sizes a program no longer asks for (an earlier, other-sized mesh) would otherwise fill
+// the cache for good, and every block of the sizes now in use would then be fresh.
 #include "hexdual/core/detail/huge_alloc.hpp"
 
 #include <sys/mman.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <charconv>
 #include <cstddef>
 #include <cstdint>
 #include <cstdlib>
 #include <cstring>
-#include <algorithm>
 #include <mutex>
 #include <vector>
 
@@ -36,7 +40,7 @@ namespace hexdual::detail {
 
 namespace {
 constexpr std::size_t kHuge = std::size_t{2} << 20;
-constexpr std::size_t kMinCapBytes = std::size_t{2} << 30;  // the cap is at least 2 GiB
+constexpr std::size_t kMinCapBytes = std::size_t{2} << 30;        // the cap is at least 2 GiB
 std::size_t round_up(std::size_t n) { return (n + kHuge - 1) / kHuge * kHuge; }
 
 /// HEXDUAL_RETAIN_MIB in bytes if it is a whole number of MiB; 0 (the default rule) when
@@ -66,6 +70,7 @@ struct Cache {
   std::size_t bytes = 0;   // kept
   std::size_t in_use = 0;  // handed out, not yet released
   std::size_t peak = 0;    // the most in use since the rule was last set
+  std::size_t floor = kDefaultRetentionFloor;  // kept whatever the peak
   std::size_t cap = default_cap();
   bool fixed = false;
   std::size_t fixed_limit = fixed_limit_from_env(fixed);
@@ -73,7 +78,7 @@ struct Cache {
   /// The most bytes that may be kept now.
   std::size_t limit() const {
     if (fixed) return fixed_limit;
-    return std::min(cap, peak > in_use ? peak - in_use : 0);
+    return std::min(cap, std::max(floor, peak));
   }
 
   /// Returns the oldest blocks to the system until `incoming` more bytes fit within
@@ -143,10 +148,7 @@ void* huge_allocate(std::size_t bytes) {
       c.hand_out(len);
       return p;
     }
-    // A fresh block: counted in use before it is mapped, so that the kept blocks make
-    // room for it first (under the default rule in use + kept stays within the peak).
-    c.hand_out(len);
-    c.make_room(0);
+    c.hand_out(len);  // a fresh block
   }
   try {
     return map_aligned(len);
@@ -201,11 +203,12 @@ void set_memory_retention_limit(std::size_t bytes) {
   c.make_room(0);
 }
 
-void retain_memory_up_to_peak() {
+void retain_memory_up_to_peak(std::size_t floor_bytes) {
   detail::Cache& c = detail::cache();
   std::lock_guard lock(c.mutex);
   c.fixed = false;
-  c.peak = c.in_use + c.bytes;
+  c.floor = floor_bytes;
+  c.peak = c.in_use;
   c.make_room(0);  // the cap may be below what a fixed limit kept
 }
 
@@ -224,7 +227,7 @@ std::size_t retained_memory_bytes() {
 BigArrayMemory big_array_memory() {
   detail::Cache& c = detail::cache();
   std::lock_guard lock(c.mutex);
-  return {c.in_use, c.peak, c.bytes, c.cap};
+  return {c.in_use, c.peak, c.bytes, c.cap, c.floor};
 }
 
 }  // namespace hexdual

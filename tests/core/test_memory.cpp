@@ -1,6 +1,6 @@
 // The retention of released big arrays (core/memory.hpp): what is kept, what is reused,
-// that lowering the limit gives the blocks back, and the default rule: kept blocks follow
-// the peak of big arrays in use (in use + kept never above it), up to a cap.
+// that lowering the limit gives the blocks back, and the default rule: no more is kept
+// than the peak of big arrays in use or a floor, and no more than a cap.
 #include <catch2/catch.hpp>
 
 #include <cstdint>
@@ -28,11 +28,6 @@ struct LimitGuard {
   }
 };
 
-/// The default rule's invariant: keeping never raises the footprint above the peak.
-bool within_peak() {
-  const BigArrayMemory m = big_array_memory();
-  return m.in_use + m.retained <= m.peak;
-}
 }  // namespace
 
 TEST_CASE("memory: a released big array is kept up to the limit and reused by the next that fits", "[core][memory]") {
@@ -85,59 +80,60 @@ TEST_CASE("memory: lowering the limit returns the kept blocks, and nothing beyon
   CHECK(retained_memory_bytes() == 8 * kMiB);
 }
 
-TEST_CASE("memory: by default kept blocks follow the peak in use, so keeping never raises the footprint", "[core][memory]") {
+TEST_CASE("memory: by default no more is kept than the peak in use, or the floor if that is more", "[core][memory]") {
   LimitGuard guard;
   set_memory_retention_limit(0);  // start empty
-  retain_memory_up_to_peak();     // the default rule, its peak restarted at what is in use
+  retain_memory_up_to_peak(0);    // the default rule without a floor: the peak alone bounds it
   REQUIRE(memory_retention_follows_peak());
   const BigArrayMemory start = big_array_memory();
+  REQUIRE(start.in_use == 0);  // no big array outlives a test case of test_core
   REQUIRE(start.retained == 0);
-  REQUIRE(start.peak == start.in_use);
+  REQUIRE(start.peak == 0);
   CHECK(start.cap >= (std::size_t{2} << 30));  // max(2 GiB, a quarter of physical memory)
-  CHECK(memory_retention_limit() == 0);        // nothing more than the peak was ever in use
-  const std::size_t base = start.in_use;
+  CHECK(memory_retention_limit() == 0);        // nothing was in use since the restart
 
-  // Three 8 MiB arrays at once: the peak rises by 24 MiB, and all three are kept.
+  // Three 8 MiB arrays at once: the peak is 24 MiB, and all three are kept.
   { detail::BigVector<std::uint64_t> a(kMiB), b(kMiB), c(kMiB); }
-  CHECK(big_array_memory().peak == base + 24 * kMiB);
-  CHECK(big_array_memory().in_use == base);
+  CHECK(big_array_memory().peak == 24 * kMiB);
+  CHECK(big_array_memory().in_use == 0);
   CHECK(retained_memory_bytes() == 24 * kMiB);
   CHECK(memory_retention_limit() == 24 * kMiB);
-  CHECK(within_peak());
 
   {
-    detail::BigVector<std::uint64_t> d(kMiB);  // warm: one kept block reused
-    CHECK(retained_memory_bytes() == 16 * kMiB);
-    // 16 MiB fits in no kept block (8 MiB each): it is fresh, and in use is now the peak
-    // again (8 + 16), so the two kept blocks go back to the system first.
+    // 16 MiB fits in no kept block (8 MiB each): it is fresh, and the kept blocks stay
+    // (the bound is on what is kept; a program's next phase may want them again).
     detail::BigVector<std::uint64_t> e(2 * kMiB);
-    CHECK(retained_memory_bytes() == 0);
-    CHECK(big_array_memory().peak == base + 24 * kMiB);
-    CHECK(within_peak());
+    CHECK(retained_memory_bytes() == 24 * kMiB);
+    CHECK(big_array_memory().peak == 24 * kMiB);  // 16 in use: below the peak
   }
-  CHECK(retained_memory_bytes() == 24 * kMiB);  // d and e kept
-
-  // Beyond the peak: a fresh 32 MiB array raises it; what was kept goes back.
+  // Released: 24 + 16 > 24, so the two oldest 8 MiB blocks go back; c and e are kept.
+  CHECK(retained_memory_bytes() == 24 * kMiB);
   {
-    detail::BigVector<std::uint64_t> f(4 * kMiB);
-    CHECK(big_array_memory().peak == base + 32 * kMiB);
+    detail::BigVector<std::uint64_t> c2(kMiB), e2(2 * kMiB);  // both warm
     CHECK(retained_memory_bytes() == 0);
-    CHECK(within_peak());
+    detail::BigVector<std::uint64_t> f(2 * kMiB);  // fresh: in use 40 MiB, the new peak
+    CHECK(big_array_memory().peak == 40 * kMiB);
   }
-  CHECK(retained_memory_bytes() == 32 * kMiB);
-  CHECK(within_peak());
+  CHECK(retained_memory_bytes() == 40 * kMiB);
 
-  // A fixed limit replaces the rule; returning to the rule restarts the peak at what is
-  // held (in use + kept), so nothing kept is lost by the switch.
+  // Restarting the peak at what is in use (nothing) returns what is beyond the floor.
+  retain_memory_up_to_peak(16 * kMiB);
+  CHECK(big_array_memory().peak == 0);
+  CHECK(memory_retention_limit() == 16 * kMiB);
+  // Released last was c2's block (8 MiB): it stays, the two older 16 MiB blocks go first.
+  CHECK(retained_memory_bytes() == 8 * kMiB);
+  // Up to the floor what is released is kept, whatever the peak: a 16 MiB array (fresh,
+  // no kept block holds it) released makes 8 + 16 > 16, and the older block goes back.
+  { detail::BigVector<std::uint64_t> g(2 * kMiB); }
+  CHECK(big_array_memory().peak == 16 * kMiB);
+  CHECK(retained_memory_bytes() == 16 * kMiB);
+
+  // A fixed limit replaces the rule.
   set_memory_retention_limit(8 * kMiB);
   CHECK_FALSE(memory_retention_follows_peak());
-  CHECK(retained_memory_bytes() == 0);  // the 32 MiB block is larger than 8 MiB
-  { detail::BigVector<std::uint64_t> g(kMiB); }
+  CHECK(retained_memory_bytes() == 0);  // the 16 MiB block is larger than 8 MiB
+  { detail::BigVector<std::uint64_t> h(kMiB); }
   CHECK(retained_memory_bytes() == 8 * kMiB);
-  retain_memory_up_to_peak();
-  CHECK(big_array_memory().peak == big_array_memory().in_use + 8 * kMiB);
-  CHECK(retained_memory_bytes() == 8 * kMiB);
-  CHECK(within_peak());
 }
 
 TEST_CASE("memory: HEXDUAL_RETAIN_MIB fixes the limit, unset or malformed it leaves the default rule", "[core][memory][retain_env]") {

@@ -441,11 +441,11 @@ def test_memory_retention_follows_the_peak_and_can_be_given_back():
     assert held["peak"] >= held["in_use"]
     del m
     after = hexdual.memory()
-    # Released, kept: in use back where it was, what was freed kept, within the peak.
+    # Released, kept: in use back where it was, what was freed kept (the floor, 2 GiB,
+    # holds it all), within the rule's bound.
     assert after["in_use"] == start["in_use"]
-    assert after["retained"] > 55_000_000
-    assert after["in_use"] + after["retained"] <= after["peak"]
-    assert after["retained"] <= after["cap"]
+    assert after["retained"] >= held["in_use"] - start["in_use"]
+    assert after["retained"] <= after["limit"] == min(after["cap"], max(after["floor"], after["peak"]))
     hexdual.set_memory_retention_limit(0)
     assert hexdual.memory()["retained"] == 0 and not hexdual.memory()["follows_peak"]
     hexdual.retain_memory_up_to_peak()

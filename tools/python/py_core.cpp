@@ -403,19 +403,22 @@ void register_core(py::module_& m) {
         d["peak"] = b.peak;
         d["retained"] = b.retained;
         d["cap"] = b.cap;
+        d["floor"] = b.floor;
         d["limit"] = memory_retention_limit();
         d["follows_peak"] = memory_retention_follows_peak();
         return d;
       },
       "hexdual's big arrays (2 MiB and more; core/memory.hpp), in bytes: dict in_use, peak (the most in "
-      "use at once since the rule was set), retained (released blocks kept for reuse), cap (the default "
-      "rule's ceiling), limit (the most that may be kept now), follows_peak (the default rule).");
+      "use at once since the rule was set), retained (released blocks kept for reuse), cap and floor (the "
+      "default rule keeps at most min(cap, max(floor, peak))), limit (the most that may be kept now), "
+      "follows_peak (the default rule).");
   m.def("set_memory_retention_limit", &set_memory_retention_limit, py::arg("bytes"),
         "Fixes the most bytes of released big arrays kept for reuse, in place of the default rule (kept "
         "blocks follow the peak in use). 0 gives every kept block back to the system at once.");
-  m.def("retain_memory_up_to_peak", &retain_memory_up_to_peak,
-        "Back to the default rule: released blocks are kept while in use + kept stays within the peak in "
-        "use (restarted now), at most max(2 GiB, a quarter of physical memory).");
+  m.def("retain_memory_up_to_peak", &retain_memory_up_to_peak, py::arg("floor") = kDefaultRetentionFloor,
+        "Back to the default rule, with the peak restarted at what is in use now: released blocks are "
+        "kept up to the most in use at once, or `floor` bytes (default 2 GiB) if that is more, and never "
+        "more than max(2 GiB, a quarter of physical memory).");
 
   m.attr("FORMATS") = py::make_tuple("vtk", "vtu", "mesh", "msh2", "msh4", "ovm");
 }

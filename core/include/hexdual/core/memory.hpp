@@ -6,13 +6,13 @@
 // a warm block costs nothing. A program that refines or builds large meshes one after
 // the other (a benchmark, an adaptive loop) then runs at the speed of its own code.
 //
-// How much is kept. By default the kept blocks follow the program's own peak: released
-// blocks are kept while the big arrays in use plus those kept stay within the most that
-// were in use at once (so keeping never raises the process's footprint above what it
-// has already held), and never more than max(2 GiB, a quarter of physical memory) is
-// kept. A fixed limit replaces that rule: set_memory_retention_limit(bytes), or the
-// environment variable HEXDUAL_RETAIN_MIB (a whole number of MiB) when it is set at the
-// first big allocation. A program done with hexdual gives every kept block back with
+// How much is kept. By default the kept blocks follow the program's own peak: no more is
+// kept than the most big arrays it had in use at once, or 2 GiB if that is more, and
+// never more than max(2 GiB, a quarter of physical memory). So a loop that refines
+// 200^3 grids (3-4 GB of arrays per run) runs warm, and a small program keeps no more
+// than before. A fixed limit replaces that rule: set_memory_retention_limit(bytes), or
+// the environment variable HEXDUAL_RETAIN_MIB (a whole number of MiB) when it is set at
+// the first big allocation. A program done with hexdual gives every kept block back with
 // set_memory_retention_limit(0).
 #pragma once
 
@@ -21,17 +21,20 @@
 namespace hexdual {
 
 /// The most bytes of released big arrays that can be kept now: the fixed limit, or under
-/// the default rule min(cap, peak - in use) (see BigArrayMemory).
+/// the default rule min(cap, max(floor, peak)) (see BigArrayMemory).
 [[nodiscard]] std::size_t memory_retention_limit();
 
 /// Fixes that limit, in place of the default rule. Lowering it returns the excess to the
 /// system at once (the oldest blocks first); 0 returns every kept block. Thread-safe.
 void set_memory_retention_limit(std::size_t bytes);
 
+inline constexpr std::size_t kDefaultRetentionFloor = std::size_t{2} << 30;  ///< 2 GiB
+
 /// Back to the default rule (kept blocks follow the peak), with the peak restarted at
-/// what is in use and kept now: a program that starts a smaller phase of work lets the
-/// kept memory follow that phase. Thread-safe.
-void retain_memory_up_to_peak();
+/// what is in use now: a program that starts a smaller phase of work lets the kept
+/// memory follow that phase (kept blocks beyond the new bound go back at once).
+/// `floor_bytes`: what may be kept whatever the peak. Thread-safe.
+void retain_memory_up_to_peak(std::size_t floor_bytes = kDefaultRetentionFloor);
 
 /// True under the default rule, false under a fixed limit.
 [[nodiscard]] bool memory_retention_follows_peak();
@@ -45,6 +48,7 @@ struct BigArrayMemory {
   std::size_t peak = 0;      ///< the most in use at once since the rule was last set
   std::size_t retained = 0;  ///< released blocks kept for reuse
   std::size_t cap = 0;       ///< the default rule's ceiling on what is kept
+  std::size_t floor = 0;     ///< the default rule's floor: kept whatever the peak
 };
 [[nodiscard]] BigArrayMemory big_array_memory();
 
