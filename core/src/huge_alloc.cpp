@@ -148,16 +148,12 @@ void* huge_allocate(std::size_t bytes) {
       c.hand_out(len);
       return p;
     }
-    c.hand_out(len);  // a fresh block
   }
-  try {
-    return map_aligned(len);
-  } catch (...) {
-    Cache& c = cache();
-    std::lock_guard lock(c.mutex);
-    c.in_use -= len;
-    throw;
-  }
+  void* p = map_aligned(len);  // a fresh block (counted once it exists: a failed map is no peak)
+  Cache& c = cache();
+  std::lock_guard lock(c.mutex);
+  c.hand_out(len);
+  return p;
 }
 
 void huge_deallocate(void* p, std::size_t bytes) noexcept {
@@ -209,7 +205,7 @@ void retain_memory_up_to_peak(std::size_t floor_bytes) {
   c.fixed = false;
   c.floor = floor_bytes;
   c.peak = c.in_use;
-  c.make_room(0);  // the cap may be below what a fixed limit kept
+  c.make_room(0);  // what is kept beyond the new bound goes back
 }
 
 bool memory_retention_follows_peak() {

@@ -20,14 +20,14 @@ constexpr std::size_t kMiB = std::size_t{1} << 20;
 struct LimitGuard {
   bool follows = memory_retention_follows_peak();
   std::size_t saved = memory_retention_limit();
+  std::size_t floor = big_array_memory().floor;
   ~LimitGuard() {
     if (follows)
-      retain_memory_up_to_peak();
+      retain_memory_up_to_peak(floor);
     else
       set_memory_retention_limit(saved);
   }
 };
-
 }  // namespace
 
 TEST_CASE("memory: a released big array is kept up to the limit and reused by the next that fits", "[core][memory]") {
