@@ -32,6 +32,7 @@
 #include <cstdlib>
 #include <cstring>
 #include <mutex>
+#include <optional>
 #include <vector>
 
 #include "hexdual/core/memory.hpp"
@@ -43,17 +44,15 @@ constexpr std::size_t kHuge = std::size_t{2} << 20;
 constexpr std::size_t kMinCapBytes = std::size_t{2} << 30;        // the cap is at least 2 GiB
 std::size_t round_up(std::size_t n) { return (n + kHuge - 1) / kHuge * kHuge; }
 
-/// HEXDUAL_RETAIN_MIB in bytes if it is a whole number of MiB; 0 (the default rule) when
-/// unset or anything else (a typo in an environment variable must not stop a program).
-std::size_t fixed_limit_from_env(bool& is_set) {
-  is_set = false;
+/// HEXDUAL_RETAIN_MIB in bytes if it is a whole number of MiB; none (the default rule)
+/// when unset or anything else (a typo in an environment variable must not stop a program).
+std::optional<std::size_t> fixed_limit_from_env() {
   const char* env = std::getenv("HEXDUAL_RETAIN_MIB");
-  if (!env || !*env) return 0;
+  if (!env || !*env) return std::nullopt;
   std::size_t mib = 0;
   const char* end = env + std::strlen(env);
   const auto [ptr, ec] = std::from_chars(env, end, mib);
-  if (ec != std::errc() || ptr != end || mib > (std::size_t{1} << 30)) return 0;
-  is_set = true;
+  if (ec != std::errc() || ptr != end || mib > (std::size_t{1} << 30)) return std::nullopt;
   return mib << 20;
 }
 
@@ -72,12 +71,11 @@ struct Cache {
   std::size_t peak = 0;    // the most in use since the rule was last set
   std::size_t floor = kDefaultRetentionFloor;  // kept whatever the peak
   std::size_t cap = default_cap();
-  bool fixed = false;
-  std::size_t fixed_limit = fixed_limit_from_env(fixed);
+  std::optional<std::size_t> fixed_limit = fixed_limit_from_env();  // none: the default rule
 
   /// The most bytes that may be kept now.
   std::size_t limit() const {
-    if (fixed) return fixed_limit;
+    if (fixed_limit) return *fixed_limit;
     return std::min(cap, std::max(floor, peak));
   }
 
@@ -194,7 +192,6 @@ std::size_t memory_retention_limit() {
 void set_memory_retention_limit(std::size_t bytes) {
   detail::Cache& c = detail::cache();
   std::lock_guard lock(c.mutex);
-  c.fixed = true;
   c.fixed_limit = bytes;
   c.make_room(0);
 }
@@ -202,7 +199,7 @@ void set_memory_retention_limit(std::size_t bytes) {
 void retain_memory_up_to_peak(std::size_t floor_bytes) {
   detail::Cache& c = detail::cache();
   std::lock_guard lock(c.mutex);
-  c.fixed = false;
+  c.fixed_limit.reset();
   c.floor = floor_bytes;
   c.peak = c.in_use;
   c.make_room(0);  // what is kept beyond the new bound goes back
@@ -211,7 +208,7 @@ void retain_memory_up_to_peak(std::size_t floor_bytes) {
 bool memory_retention_follows_peak() {
   detail::Cache& c = detail::cache();
   std::lock_guard lock(c.mutex);
-  return !c.fixed;
+  return !c.fixed_limit;
 }
 
 std::size_t retained_memory_bytes() {
