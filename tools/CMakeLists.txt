@@ -3,7 +3,8 @@
 
 # The CLI's framework (arguments, JSON writer) and the JSON forms of the reports, shared by
 # the CLI and the Python module so that both give the same keys.
-add_library(hexdual_cli_common STATIC ${CMAKE_CURRENT_SOURCE_DIR}/cli/cli.cpp ${CMAKE_CURRENT_SOURCE_DIR}/cli/reports.cpp)
+add_library(hexdual_cli_common STATIC ${CMAKE_CURRENT_SOURCE_DIR}/cli/cli.cpp ${CMAKE_CURRENT_SOURCE_DIR}/cli/reports.cpp
+            ${CMAKE_CURRENT_SOURCE_DIR}/cli/validity_cli.cpp)
 target_include_directories(hexdual_cli_common PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/cli)
 target_link_libraries(hexdual_cli_common PUBLIC hexdual::core PRIVATE hexdual_warnings)
 foreach(layer dual templates refine)

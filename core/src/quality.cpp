@@ -12,8 +12,8 @@
 //    [-VERDICT_DBL_MAX, VERDICT_DBL_MAX]; there is no clamp to [-1, 1] (Hadamard's
 //    inequality bounds each term by 1 in magnitude anyway).
 // We follow that exactly. A flat corner (three non-zero coplanar vectors) gives 0; two
-// coincident nodes give 1e30, which QualityTable counts as "degenerate" so that it does
-// not pass unnoticed in an average.
+// coincident nodes give 1e30. Both are Degenerate by hex_validity (quality.hpp), and the
+// quality table leaves the 1e30 sentinel out of its statistics (it is not a quality).
 #include "hexdual/core/quality.hpp"
 
 #include <algorithm>
@@ -141,31 +141,47 @@ double ScaledJacobianMemo::operator()(const HexPoints& p) {
   return v;
 }
 
+const char* validity_name(HexValidity v) noexcept {
+  switch (v) {
+    case HexValidity::Valid: return "valid";
+    case HexValidity::Degenerate: return "degenerate";
+    case HexValidity::Inverted: return "inverted";
+    case HexValidity::Undefined: return "undefined";
+  }
+  return "?";
+}
+
 QualityTable quality_table(std::span<const double> values) {
   QualityTable t;
   // Two passes (mean, then squared deviations) keep the variance accurate when all
   // values are close to each other, as on a near-uniform grid.
+  const auto scored = [](double v) { return !std::isnan(v) && v < kVerdictDblMax; };
   double sum = 0;
   for (double v : values) {
-    if (std::isnan(v)) {
-      ++t.undefined;
+    switch (hex_validity(v)) {
+      case HexValidity::Undefined: ++t.undefined; continue;
+      case HexValidity::Inverted: ++t.inverted; break;
+      case HexValidity::Degenerate: ++t.degenerate; break;
+      case HexValidity::Valid: break;
+    }
+    ++t.elements;
+    if (!scored(v)) {
+      ++t.zero_length;
       continue;
     }
-    if (t.elements == 0) t.min = t.max = v;
+    if (t.scored == 0) t.min = t.max = v;
     t.min = std::min(t.min, v);
     t.max = std::max(t.max, v);
-    ++t.elements;
+    ++t.scored;
     sum += v;
-    if (v < 0) ++t.inverted;
-    if (v >= kVerdictDblMax) ++t.degenerate;
   }
-  if (t.elements == 0) return t;
-  t.ave = sum / static_cast<double>(t.elements);
-  if (t.elements > 1) {
+  if (t.scored == 0) return t;
+  t.ave = sum / static_cast<double>(t.scored);
+  if (t.scored > 1) {
     double ss = 0;
     for (double v : values)
-      if (!std::isnan(v)) ss += (v - t.ave) * (v - t.ave);
-    t.std = std::sqrt(ss / static_cast<double>(t.elements - 1));
+      if (scored(v)) ss += (v - t.ave) * (v - t.ave);
+    t.std = std::sqrt(ss / static_cast<double>(t.scored - 1));
   }
   return t;
 }

@@ -24,6 +24,7 @@ const std::string two = std::string(HEXDUAL_EXAMPLES) + "/thesis-two-concave-tem
 // The raw tables, read here with a few lines of independent parsing.
 struct Raw {
   std::map<int, bool> has_coords;  // node id -> all three coordinates given
+  std::map<int, std::array<double, 3>> coords;
   std::vector<std::array<int, 8>> hexes;
 };
 Raw raw(const std::string& path) {
@@ -43,6 +44,7 @@ Raw raw(const std::string& path) {
       std::string x, y, z;
       ss >> x >> y >> z;
       r.has_coords[std::stoi(first)] = x != "nan" && y != "nan" && z != "nan";
+      if (r.has_coords[std::stoi(first)]) r.coords[std::stoi(first)] = {std::stod(x), std::stod(y), std::stod(z)};
     } else {
       std::array<int, 8> h{};
       for (int& v : h) ss >> v;
@@ -50,6 +52,31 @@ Raw raw(const std::string& path) {
     }
   }
   return r;
+}
+
+// Whether a hex (node ids in VTK order, all with coordinates) has a flat corner or axis
+// triple: three vectors whose determinant is 0 relative to their lengths (within 1e-9),
+// or a vector of zero length. Written out here independently of core/quality.cpp: at
+// corner c the edges to its three neighbours along the hex's edges, at the centre the
+// three sums of parallel edges.
+bool has_flat_triple(const Raw& r, const std::array<int, 8>& h) {
+  using V = std::array<double, 3>;
+  auto at = [&](int corner) { return r.coords.at(h[static_cast<std::size_t>(corner)]); };
+  auto sub = [](V a, V b) { return V{a[0] - b[0], a[1] - b[1], a[2] - b[2]}; };
+  auto add = [](V a, V b) { return V{a[0] + b[0], a[1] + b[1], a[2] + b[2]}; };
+  auto len = [](V a) { return std::sqrt(a[0] * a[0] + a[1] * a[1] + a[2] * a[2]); };
+  auto flat = [&](V a, V b, V c) {
+    const double det = a[0] * (b[1] * c[2] - b[2] * c[1]) - a[1] * (b[0] * c[2] - b[2] * c[0]) + a[2] * (b[0] * c[1] - b[1] * c[0]);
+    const double l = len(a) * len(b) * len(c);
+    return l == 0 || std::abs(det) <= 1e-9 * l;
+  };
+  const int nb[8][3] = {{1, 3, 4}, {2, 0, 5}, {3, 1, 6}, {0, 2, 7}, {7, 5, 0}, {4, 6, 1}, {5, 7, 2}, {6, 4, 3}};
+  for (int c = 0; c < 8; ++c)
+    if (flat(sub(at(nb[c][0]), at(c)), sub(at(nb[c][1]), at(c)), sub(at(nb[c][2]), at(c)))) return true;
+  const V x1 = add(add(sub(at(1), at(0)), sub(at(2), at(3))), add(sub(at(5), at(4)), sub(at(6), at(7))));
+  const V x2 = add(add(sub(at(3), at(0)), sub(at(2), at(1))), add(sub(at(7), at(4)), sub(at(6), at(5))));
+  const V x3 = add(add(sub(at(4), at(0)), sub(at(5), at(1))), add(sub(at(6), at(2)), sub(at(7), at(3))));
+  return flat(x1, x2, x3);
 }
 
 // Number of faces shared by two hexes when node k+4 (k = 0..3) of each hex is taken to
@@ -125,7 +152,17 @@ TEST_CASE("three-concave table: mesh, orientation and Table D-1", "[core][node_t
   CHECK(q.max == Approx(0.9198).margin(5e-4));
   CHECK(q.max == Approx(0.9221).margin(0.01));
   CHECK(q.inverted == 0);
-  CHECK(q.degenerate == 0);
+  // The flat corners of the table (its Min 0.0000) make those hexes degenerate; counted
+  // independently from the printed coordinates.
+  std::size_t flat = 0;
+  for (const auto& h : r.hexes) {
+    bool ok = true;
+    for (int v : h) ok = ok && r.has_coords.at(v);
+    if (ok && has_flat_triple(r, h)) ++flat;
+  }
+  CHECK(flat > 0);
+  CHECK(q.degenerate == flat);
+  CHECK(q.zero_length == 0);
   for (HexId h : t.complete) CHECK(hex_volume(t.mesh.hex_points(h)) > 0);
 }
 

@@ -166,6 +166,63 @@ TEST_CASE("scaled_jacobian_terms: the centre's and each corner's term, their min
   CHECK(scaled_jacobian(zero) == kVerdictDblMax);
 }
 
+TEST_CASE("validity: inverted, degenerate (flat or zero-length), undefined, valid", "[core][quality][validity]") {
+  SECTION("values against the tolerance") {
+    CHECK(hex_validity(1.0) == HexValidity::Valid);
+    CHECK(hex_validity(2e-9) == HexValidity::Valid);
+    CHECK(hex_validity(1e-9) == HexValidity::Degenerate);  // at the tolerance: flat
+    CHECK(hex_validity(0.0) == HexValidity::Degenerate);
+    CHECK(hex_validity(-0.0) == HexValidity::Degenerate);
+    CHECK(hex_validity(-1e-9) == HexValidity::Degenerate);
+    CHECK(hex_validity(-2e-9) == HexValidity::Inverted);
+    CHECK(hex_validity(-1.0) == HexValidity::Inverted);
+    CHECK(hex_validity(kVerdictDblMax) == HexValidity::Degenerate);
+    CHECK(hex_validity(std::nan("")) == HexValidity::Undefined);
+    CHECK(std::string(validity_name(HexValidity::Degenerate)) == "degenerate");
+  }
+  SECTION("hexes: a cube, one squashed flat into a plane, one with a zero-length edge, one mirrored") {
+    const HexPoints cube = unit_cube();
+    CHECK(hex_validity(scaled_jacobian(cube)) == HexValidity::Valid);
+    // All 8 corners in z = 0, the top face a smaller square shifted off the centre (the
+    // principal axis X3 = 4*(0.1, 0.2) - 0.5*(2, 2) = (-0.6, -0.2) is not zero): no vector
+    // has zero length, but every determinant of three in-plane vectors is 0.
+    HexPoints flat = cube;
+    for (int c = 4; c < 8; ++c) flat[c] = Vec3{0.1 + 0.5 * cube[c].x, 0.2 + 0.5 * cube[c].y, 0.0};
+    CHECK(scaled_jacobian(flat) == 0.0);
+    CHECK(hex_validity(scaled_jacobian(flat)) == HexValidity::Degenerate);
+    HexPoints collapsed = cube;
+    collapsed[5] = collapsed[4];  // edge 4-5 of zero length
+    CHECK(hex_validity(scaled_jacobian(collapsed)) == HexValidity::Degenerate);
+    HexPoints mirrored = cube;
+    for (Vec3& q : mirrored) q.z = -q.z;
+    CHECK(scaled_jacobian(mirrored) == -1.0);
+    CHECK(hex_validity(scaled_jacobian(mirrored)) == HexValidity::Inverted);
+  }
+  SECTION("the table leaves 1e30 and NaN out of its statistics and counts them") {
+    // 1.0, 0.5, 0 (flat), -0.25 (inverted), 1e30 (zero-length), NaN (undefined)
+    const std::vector<double> v{1.0, 0.5, 0.0, -0.25, kVerdictDblMax, std::nan("")};
+    const QualityTable t = quality_table(v);
+    CHECK(t.elements == 5);
+    CHECK(t.scored == 4);
+    CHECK(t.ave == Approx(1.25 / 4));
+    // deviations .6875, .1875, -.3125, -.5625: squares sum 0.921875, / 3
+    CHECK(t.std == Approx(std::sqrt(0.921875 / 3)));
+    CHECK(t.min == -0.25);
+    CHECK(t.max == 1.0);
+    CHECK(t.inverted == 1);
+    CHECK(t.degenerate == 2);
+    CHECK(t.zero_length == 1);
+    CHECK(t.undefined == 1);
+    CHECK(t.left_out() == 2);
+    CHECK(t.invalid() == 4);
+    const QualityTable only_sentinel = quality_table(std::vector<double>{kVerdictDblMax});
+    CHECK(only_sentinel.elements == 1);
+    CHECK(only_sentinel.scored == 0);
+    CHECK(only_sentinel.max == 0);
+    CHECK(only_sentinel.degenerate == 1);
+  }
+}
+
 TEST_CASE("quality table, histogram and the scaled_jacobian attribute", "[core][quality]") {
   SECTION("table of given values (sample std, n - 1)") {
     const std::vector<double> v{0.5, 1.0, -0.25, 0.75};

@@ -61,16 +61,67 @@ class ScaledJacobianMemo {
   bool on_ = true;
 };
 
-/// The thesis's quality table over a set of hexes.
+// ---- Validity: the one notion every layer, the CLI and Python use ----
+//
+// A hex is usable only if its Jacobian is positive everywhere. From the scaled Jacobian
+// (the minimum of the 9 normalised determinants above):
+//   Inverted    value < -kFlatTolerance: some corner's (or the centre's) Jacobian is negative;
+//   Degenerate  |value| <= kFlatTolerance (a flat corner: three coplanar edge vectors, or a
+//               hex squashed to a plane) or Verdict's 1e30 (a zero-length edge or axis: two
+//               corners at one point);
+//   Undefined   NaN (a coordinate missing or not finite);
+//   Valid       otherwise (value > kFlatTolerance).
+// A flat hex is as unusable as an inverted one (a solver divides by its Jacobian), so
+// "valid" means strictly positive beyond the tolerance, and every command that writes a
+// mesh treats Degenerate, Inverted and Undefined alike as invalid.
+//
+// Why 1e-9: a term is det(a, b, c) / (|a||b||c|), a dimensionless sine-like ratio. Its
+// rounding noise is about 2^-52 times the coordinates' magnitude over the edge lengths:
+// 2e-10 for a 1 m hex at 10^6 m from the origin (UTM coordinates), far less on meshes
+// near the origin. A true zero (a corner made flat by construction) therefore computes to
+// within 1e-9, and 1e-9 is far below any hex a mesher keeps (a corner angle of 6e-8
+// degrees). Values in (0, 1e-9] are flat hexes that rounding made positive.
+
+/// Scaled Jacobians of magnitude at or below this count as zero (see above).
+inline constexpr double kFlatTolerance = 1e-9;
+
+enum class HexValidity : std::uint8_t { Valid, Degenerate, Inverted, Undefined };
+
+/// The validity of a hex from its scaled Jacobian (scaled_jacobian's value).
+[[nodiscard]] constexpr HexValidity hex_validity(double scaled_jacobian_value) noexcept {
+  const double v = scaled_jacobian_value;
+  if (v != v) return HexValidity::Undefined;
+  if (v >= kVerdictDblMax) return HexValidity::Degenerate;
+  if (v < -kFlatTolerance) return HexValidity::Inverted;
+  if (v <= kFlatTolerance) return HexValidity::Degenerate;
+  return HexValidity::Valid;
+}
+[[nodiscard]] constexpr bool is_valid_hex(double scaled_jacobian_value) noexcept {
+  return hex_validity(scaled_jacobian_value) == HexValidity::Valid;
+}
+/// "valid", "degenerate", "inverted", "undefined".
+[[nodiscard]] const char* validity_name(HexValidity v) noexcept;
+
+/// The thesis's quality table over a set of hexes, with the validity counts.
+/// The statistics (ave, std, min, max) run over the hexes whose scaled Jacobian is a
+/// number: Verdict's 1e30 of a zero-length vector is a sentinel, not a quality, and NaN
+/// is no value; both are left out (`left_out()`), and counted.
 struct QualityTable {
-  std::size_t elements = 0;
+  std::size_t elements = 0;     ///< hexes with a value (NaN excluded), zero-length ones included
+  std::size_t scored = 0;       ///< hexes in ave/std/min/max: elements - zero_length
   double ave = 0;
-  double std = 0;  ///< sample standard deviation (n - 1); 0 for fewer than 2 elements
-  double min = 0;
+  double std = 0;  ///< sample standard deviation (n - 1) of the scored; 0 for fewer than 2
+  double min = 0;  ///< over the scored (0 when none is scored)
   double max = 0;
-  std::size_t inverted = 0;    ///< hexes with a negative scaled Jacobian
-  std::size_t degenerate = 0;  ///< hexes with a zero-length vector (value kVerdictDblMax)
-  std::size_t undefined = 0;   ///< NaN values (hexes with missing coordinates): not in the statistics
+  std::size_t inverted = 0;     ///< HexValidity::Inverted
+  std::size_t degenerate = 0;   ///< HexValidity::Degenerate: flat and zero-length together
+  std::size_t zero_length = 0;  ///< of the degenerate, those at Verdict's 1e30 (not scored)
+  std::size_t undefined = 0;    ///< NaN values (hexes with missing coordinates): not in the statistics
+
+  /// Hexes not in the statistics: the zero-length ones and the undefined ones.
+  [[nodiscard]] std::size_t left_out() const { return zero_length + undefined; }
+  /// Hexes that are not Valid (inverted, degenerate or undefined).
+  [[nodiscard]] std::size_t invalid() const { return inverted + degenerate + undefined; }
 };
 
 /// Summary of given values (one per hex).
