@@ -9,8 +9,8 @@
 // Orientation (what we found, and how):
 // * OVM's HexahedralMeshTopologyKernel::add_cell(vertices) builds a hex's half-faces
 //   XF,XB,YF,YB,ZF,ZB from its 8 vertices o0..o7 as (o3 o2 o1 o0), (o7 o6 o5 o4),
-//   (o1 o2 o6 o7), (o4 o5 o3 o0), (o1 o7 o4 o0), (o2 o3 o5 o6). Substituting the design
-//   note's VTK[i] = OVM[0,1,2,3,4,7,6,5] maps these six cycles exactly onto VTK's six
+//   (o1 o2 o6 o7), (o4 o5 o3 o0), (o1 o7 o4 o0), (o2 o3 o5 o6). Substituting the design's
+//   VTK[i] = OVM[0,1,2,3,4,7,6,5] (docs/design.md#local-tables) maps these six cycles exactly onto VTK's six
 //   faces (z-, z+, x+, x-, y-, y+), which confirms that correspondence of the vertex
 //   order, and every cycle comes out in VTK's *outward* orientation.
 // * OVM's cell half-faces point *inward*, though: NormalAttrib computes a vertex normal

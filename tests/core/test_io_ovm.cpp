@@ -114,7 +114,7 @@ TEST_CASE("OVM orientation: add_cell's vertex order maps to VTK as [0,3,2,1,4,5,
   CHECK(hex_volume(m.hex_points(HexId(0))) == Approx(1.0));
   // XF lists (o3 o2 o1 o0) = VTK (1 2 3 0): the same hex, its corners turned about z.
   CHECK(m.cells()[0] == HexCell{1, 2, 3, 0, 5, 6, 7, 4});
-  // The design note's VTK[i] = OVM[0,1,2,3,4,7,6,5] gives the mirror image: its half-faces
+  // The design's VTK[i] = OVM[0,1,2,3,4,7,6,5] (docs/design.md#local-tables) gives the mirror image: its half-faces
   // are VTK's faces with outward normals, i.e. an inverted hex under OVM's inward rule.
   write_text(path, ovm_from_add_cell({0, 1, 2, 3, 4, 7, 6, 5}));
   m = read_mesh(path);

@@ -1,5 +1,6 @@
 // Element counts of 2-refinement against numbers derived by hand, the thesis's Table 4-1,
-// and the project's design note (its planning rule checked outside the code).
+// and the project's design (its planning rule checked outside the code:
+// docs/design.md#reference-counts).
 #include "refine_fixtures.hpp"
 
 using namespace rfx;

@@ -95,7 +95,7 @@ TEST_CASE("canonical form is the orbit minimum and its symmetry reaches it", "[t
 }
 
 TEST_CASE("the design's named patterns a-f have valid faces and even parity", "[templates][pattern]") {
-  // DESIGN.md's table: face pillow = 4 parallel edges; edge pillow = the 4 edges touching
+  // docs/design.md#templates, its table: face pillow = 4 parallel edges; edge pillow = the 4 edges touching
   // an edge at its ends; vertex pillow = the 3 edges at a corner; two slabs = 8 edges of two
   // directions; slab + edge pillow = 4 edges parallel to e + the 4 touching e; full = 12.
   CHECK(parallel_edges(0) == 0x00F);

@@ -1,4 +1,5 @@
-// Closure and planning: 2-refinement as planned sheet insertions (DESIGN.md, refine/).
+// Closure and planning: 2-refinement as planned sheet insertions (docs/design.md#plan,
+// docs/design.md#closure).
 //
 // Refining a hex 1-to-8 inserts a new sheet parallel to each of its three sheets. Inside
 // a box B of marked cells (the uniform refinement zone, URZ) these new sheets are pieces

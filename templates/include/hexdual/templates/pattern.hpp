@@ -190,7 +190,7 @@ struct SplitPattern {
   return mirrored;
 }
 
-// ---- the design's named patterns (DESIGN.md, templates/ table) ----
+// ---- the design's named patterns (docs/design.md#templates, the table of a-f) ----
 
 /// Face pillow / slab: the 4 edges parallel to axis `axis`.
 [[nodiscard]] constexpr EdgeMask parallel_edges(int axis) { return static_cast<EdgeMask>(0xFu << (4 * axis)); }
