@@ -4,15 +4,17 @@
 # one-directionally under the terrain, and three-directionally in a block around the
 # highest peak, twice (the thesis's Chapter 4 cases); then the dual, a pillowed block,
 # and the template library. Outputs go to out/ (VTU for ParaView).
+# It builds only what it and the README's Python line need (the hexdual executable and the
+# Python module); tools/test.sh configures build/ the same way and builds the rest.
 set -euo pipefail
 cd "$(dirname "$0")/.."
-tools/setup.sh
+tools/setup.sh hexdual hexdual_python
 hd=build/tools/hexdual
 mkdir -p out
 dem=tools/examples/jacksboro_fault_dem.asc
 echo "== 2-refinement of a geology grid (40x34 columns, 10 layers down to 7 km under the lowest point)"
 # A deep model like the thesis's Y-Mount one (cells about as tall as wide): flat cells
-# make flat templates (see the README's known limits).
+# make flat templates (docs/limits.md#quality).
 $hd grid --dem "$dem" --columns 40x34 --layers 10 --depth 7000 -o out/geology.vtu
 echo "-- one-directional: the top two cell layers, under the terrain"
 $hd refine out/geology.vtu --region top:2 -o out/geology_top.vtu --binary | sed -n '/^Iteration/,$p'

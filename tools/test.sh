@@ -8,6 +8,8 @@
 set -euo pipefail
 cd "$(dirname "$0")/.."
 tools/check_standalone.sh
+# The same configuration as tools/quickstart.sh (Release, -Werror), so whatever it built is
+# reused and only the rest (tests, benchmarks) is compiled here.
 HEXDUAL_WERROR=ON tools/setup.sh
 
 # What only the tests need: pytest, the clients that read our files (VTK, meshio, Gmsh and
@@ -40,7 +42,7 @@ build-consumer/consumer_refine
 site="$(find build-install -name 'hexdual*.so' -printf '%h\n' | head -n 1)"
 (cd /tmp && PYTHONPATH="$OLDPWD/$site" /usr/bin/python3 -c \
   "import hexdual, os; assert os.path.dirname(hexdual.__file__).endswith('$site'); m = hexdual.grid_box(4,4,4); print('installed module:', hexdual.__file__, hexdual.compute_dual(m).n_sheets, 'sheets')")
-# The README's Python line, with whatever python3 comes first on PATH.
+# The README's Python line (docs/guide/python.md), with whatever python3 comes first on PATH.
 PYTHONPATH="$PWD/build/python" python3 -c "import hexdual; m = hexdual.grid_box(4,4,4); print(hexdual.compute_dual(m).n_sheets)"
 
 echo "== fuzzing: every reader and the kernel, ${HEXDUAL_FUZZ_SECONDS:-20} s each (tools/fuzz/run.sh)"
