@@ -1,5 +1,5 @@
 #!/usr/bin/env python3
-"""Regenerates the README's gallery (tools/gallery/*.png) from the repository's own data
+"""Regenerates the gallery of docs/gallery.md (tools/gallery/*.png) from the repository's own data
 with tools/render.py. Every picture is made here, none by hand:
 
   dem_grid.png          the bundled Jacksboro fault DEM as a 40x34x10 terrain grid

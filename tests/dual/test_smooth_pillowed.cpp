@@ -1,7 +1,7 @@
 // Smoothing pillowed meshes (core/smooth.hpp on the results of dual/'s pillow): over many
 // random pillowed grids the minimum scaled Jacobian never goes down, frozen nodes never
 // move and boundary nodes stay on the box's planes; the L-shaped set, whose pillowing
-// backs off to 0.51, comes out better; and the terrain block of the README's known
+// backs off to 0.51, comes out better; and the terrain block of docs/limits.md's known
 // limits (4 inverted hexes after pillowing) comes out untangled.
 #include <catch2/catch.hpp>
 

@@ -223,7 +223,7 @@ def test_write_errors_leave_no_file(tmp_path):
 
 
 def test_node_tables_match_the_readme():
-    # README: the three-concave table has coordinates for 177 of its 200 hexes, and over
+    # docs/thesis.md: the three-concave table has coordinates for 177 of its 200 hexes, and over
     # those Ave 0.1596, Min 0.0000, Max 0.9198; valid ball (24 sheets, 144 chords).
     p = os.path.join(EXAMPLES, "thesis-three-concave-template.txt")
     t = hexdual.read_node_table(p)

@@ -150,7 +150,7 @@ def refined_grid():
 
 
 def test_conformity_of_a_hanging_refinement(tmp_path):
-    # README: 18 hanging nodes (12 edge midpoints + 6 face centres) and 18 dangling
+    # docs/guide/meshes-and-formats.md: 18 hanging nodes (12 edge midpoints + 6 face centres) and 18 dangling
     # chords (12 fine chords through the split hex + 6 coarse chords cut by it).
     pts, cells = refined_grid()
     m = hexdual.Mesh(pts, cells)

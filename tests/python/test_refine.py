@@ -47,7 +47,7 @@ def test_table_4_1_three_levels_and_the_cli(tmp_path):
 
 
 def test_corner_block_templates_and_cell_data():
-    # A 2x2x2 corner block of a 4x4x4 grid, order xyz: 236 hexes (README, derived hex by hex
+    # A 2x2x2 corner block of a 4x4x4 grid, order xyz: 236 hexes (docs/thesis.md, derived hex by hex
     # in tests/refine/test_refine_counts.cpp) from templates a x2, b x18, c x6, e x12, f x8
     # (46 refined hexes; 64 - 46 = 18 unchanged).
     g = hexdual.grid_box(4, 4, 4)
@@ -127,7 +127,7 @@ def test_field_region_equals_the_box_it_marks():
 
 
 def test_dem_grid_as_the_quick_start(tmp_path):
-    # README quick start: the 40x34x10 geology grid (depth 7 km), its two cell layers under
+    # The quick start (docs/guide/quickstart.md): the 40x34x10 geology grid (depth 7 km), its two cell layers under
     # the terrain refined: 13,600 -> 42,160 hexes; from the TerrainGrid, and from its file
     # with the CLI's report.
     t = hexdual.grid_dem(os.path.join(EXAMPLES, "jacksboro_fault_dem.asc"), columns=(40, 34), layers=10, depth=7000)
@@ -235,7 +235,7 @@ def test_progress_callback():
 
 
 def test_baseline_methods_on_the_same_box(tmp_path):
-    # A 4x4x4 corner block of a 12^3 grid (cells 4-7): the README's side-by-side counts.
+    # A 4x4x4 corner block of a 12^3 grid (cells 4-7): the side-by-side counts of docs/guide/refinement.md#pillowing.
     # 3-refinement by hand: 64 x 27 + 6 faces x 16 x 13 + 12 edges x 4 x 5 + 8 corners kept
     # + (1728 - 64 - 96 - 48 - 8) = 1728 + 1248 + 240 + 8 + 1512 = 4,736; its worst hex is
     # the face-13 template's 4/13 (thesis Figure 3-1: 0.3077).

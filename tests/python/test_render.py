@@ -97,7 +97,7 @@ def test_refined_mesh_cut_at_a_plane(tmp_path):
 
 def test_histogram_picture(tmp_path):
     out = tmp_path / "h.png"
-    # The three-concave table: 177 of its 200 hexes have coordinates (README), 129 of
+    # The three-concave table: 177 of its 200 hexes have coordinates (docs/thesis.md), 129 of
     # them flat (scaled Jacobian 0: the bin [0, 0.2)).
     r = run(os.path.join(EXAMPLES, "thesis-three-concave-template.txt"), out, "--histogram", "--bins", "10")
     assert r.returncode == 0, r.stderr
@@ -125,8 +125,8 @@ def test_refused_requests(pillowed, tmp_path):
 
 
 def test_gallery_script_makes_every_picture(tmp_path):
-    # tools/gallery.py regenerates the README's pictures: thirteen 800x600 PNGs, and its
-    # printed numbers are the ones the README captions give.
+    # tools/gallery.py regenerates the gallery's pictures (docs/gallery.md): thirteen 800x600 PNGs, and its
+    # printed numbers are the ones its captions give.
     require("vtk")
     r = subprocess.run([sys.executable, os.path.join(ROOT, "tools", "gallery.py"), str(tmp_path)],
                        capture_output=True, text=True)
@@ -144,10 +144,10 @@ def test_gallery_script_makes_every_picture(tmp_path):
     # The refinement pictures. Figure 3-3: 9 columns, each a 1-to-8 (f) over a 1-to-6 (e)
     # over an edge pillow (b): 9 x (8 + 6 + 3) = 153.
     assert "refine_fig3_3.png: 27 -> 153 hexes, templates b 9, e 9, f 9;" in r.stdout
-    # Figure 3-6 and 3-10: the README's comparison table (99 with z first; 236, order xyz).
+    # Figure 3-6 and 3-10: docs/thesis.md's comparison table (99 with z first; 236, order xyz).
     assert "refine_fig3_6.png: 27 -> 99 hexes, order zxy," in r.stdout
     assert "refine_fig3_10.png: 64 -> 236 hexes, templates a 2, b 18, c 6, e 12, f 8;" in r.stdout
-    # The quick start's numbers (README) and the thesis's Table 4-1.
+    # The quick start's numbers (docs/guide/quickstart.md) and the thesis's Table 4-1.
     assert "refine_dem_top: 13,600 -> 42,160 hexes" in r.stdout
     assert "refine_dem_peak: 13,600 -> 16,168 -> 22,296 hexes" in r.stdout
     assert "refine_table4_1.png: 960 -> 4,320 -> 17,760 -> 71,520 hexes" in r.stdout

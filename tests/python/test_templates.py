@@ -1,5 +1,5 @@
 """hexdual.templates: the library, the Appendix A enumeration, export and the hand-built
-template checker, against the thesis's numbers (README) and the CLI's reports."""
+template checker, against the thesis's numbers (docs/thesis.md) and the CLI's reports."""
 import os
 
 import numpy as np
@@ -10,7 +10,7 @@ from conftest import EXAMPLES, cli_json
 
 T = hexdual.templates
 
-# README table: the six 2-refinement templates on the unit cube (hexes, min SJ).
+# docs/thesis.md's table: the six 2-refinement templates on the unit cube (hexes, min SJ).
 THESIS = {"face-pillow": (2, 1.0), "edge-pillow": (3, 0.7071), "vertex-pillow": (4, 0.5774),
           "two-slabs": (4, 1.0), "one-to-six": (6, 0.7071), "one-to-eight": (8, 1.0)}
 
@@ -69,7 +69,7 @@ def test_check_library_templates_and_thesis_tables(tmp_path):
     assert T.check(p, pattern=r["pattern"])["valid"]
     bad = "".join("1" if ch == "0" else "0" for ch in r["pattern"])
     assert not T.check(p, pattern=bad)["valid"]
-    # README: the thesis tables are topologically sound but lack positions.
+    # docs/thesis.md: the thesis tables are topologically sound but lack positions.
     q = os.path.join(EXAMPLES, "thesis-two-concave-template.txt")
     r = T.check(q)
     assert not r["valid"] and not r["geometry_checked"] and r["missing_positions"] == 42

@@ -28,7 +28,7 @@ RefineResult refine_box_grid(const GridDims& d, const std::vector<RegionSpec>& r
   return refine_grid(box_grid(d, {double(d[0]), double(d[1]), double(d[2])}), o);
 }
 
-/// The `template` cell value of a block template's hexes (README: library size + 1 + its
+/// The `template` cell value of a block template's hexes (docs/design.md#welding: library size + 1 + its
 /// index in the block library).
 std::int32_t block_template_id(const std::string& block_name) {
   const auto blocks = templates::block_library();
@@ -256,7 +256,7 @@ TEST_CASE("concave: the two-concave template fitted to the half lattice", "[refi
 
 TEST_CASE("concave: Table E-1, the three-concave corner refined with the thesis's template", "[refine][concave][three-concave]") {
   // The thesis's Appendix E: an 8^3 grid whose region has a 4x4x4 three-concave corner;
-  // read as the 6^3 box at a grid corner minus its far 4^3 octant (152 cells, README).
+  // read as the 6^3 box at a grid corner minus its far 4^3 octant (152 cells, docs/thesis.md#table-e-1).
   // The three-concave template's tripod (56 cells: a 2^3 centre and two 2^3 pieces along
   // each axis) fills the notch's transition, and the edges around it are found by search.
   const auto regions = specs({"box:0-5,0-5,0-1", "box:0-1,0-5,2-5", "box:2-5,0-1,2-5"});
@@ -993,7 +993,7 @@ TEST_CASE("concave: a three-concave notch under the DEM's terrain", "[refine][co
   CHECK(it.quality.inverted == 0);
   CHECK(it.check.dangling_chords == 0);
   CHECK(total_volume(r.mesh) == Approx(total_volume(tg.mesh)).epsilon(1e-4));
-  // The template's forced-flat hexes stay flat as built (min 0). Smoothed (the README's
+  // The template's forced-flat hexes stay flat as built (min 0). Smoothed (docs/thesis.md's
   // example, --smooth), they are lifted: each has two flat corners at free interior nodes,
   // which the lexicographic rule (smooth.hpp) lifts one node at a time (the previous
   // smoother left 0; measured now: 0.5771).

@@ -34,7 +34,7 @@ TEST_CASE("library holds a-f with the design's patterns and hex counts", "[templ
 
 TEST_CASE("a-f are conforming meshes of the cube with min scaled Jacobian >= 0.5773", "[templates][library]") {
   const auto lib = default_library();
-  // Quality on the unit cube, recorded in the README (min, ave).
+  // Quality on the unit cube, recorded in docs/thesis.md (min, ave).
   const std::map<std::string, std::pair<double, double>> expect{
       {"face-pillow", {1.0, 1.0}},           {"edge-pillow", {0.70711, 0.80474}}, {"vertex-pillow", {0.57735, 0.68301}},
       {"two-slabs", {1.0, 1.0}},             {"one-to-six", {0.70711, 0.80474}},  {"one-to-eight", {1.0, 1.0}}};

@@ -92,7 +92,7 @@ TEST_CASE("edge-5 is a conforming mesh of the cube: 12 boundary quads, no invers
   const QualityTable q = quality_table(mesh);
   CHECK(q.inverted == 0);
   CHECK(q.degenerate == 0);
-  // Recorded in the README; above the thesis's 0.3077 for the common 3-refinement
+  // Recorded in docs/thesis.md; above the thesis's 0.3077 for the common 3-refinement
   // templates (face-13's 4/13).
   CHECK(q.min == Approx(0.47266).epsilon(1e-4));
   CHECK(q.ave == Approx(0.58998).epsilon(1e-4));

@@ -4,7 +4,7 @@
 // grid's cells are made once per size outside the timed loop; each iteration copies
 // them (untimed) and builds a fresh HexMesh (timed).
 //   ./build/tools/bench_core --benchmark_counters_tabular=true
-// 60^3 is the size to count instructions on (README):
+// 60^3 is the size to count instructions on (docs/performance.md):
 //   valgrind --tool=callgrind --toggle-collect='hexdual::HexMesh::HexMesh*' ./build/tools/bench_core --benchmark_filter=BM_BuildKernel/60
 // collects the 6 timed builds only (the copies are outside the constructor): Ir / 1,296,000.
 #include <benchmark/benchmark.h>

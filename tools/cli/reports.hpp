@@ -1,5 +1,5 @@
-// The JSON forms of hexdual's reports, one place for the keys that scripts rely on (the
-// README's JSON-keys table): the CLI prints them with --json and the Python module returns
+// The JSON forms of hexdual's reports, one place for the keys that scripts rely on
+// (docs/guide/json.md): the CLI prints them with --json and the Python module returns
 // them as dicts (json.loads of the same text), so both always agree.
 #pragma once
 
