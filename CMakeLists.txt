@@ -45,14 +45,10 @@ find_package(ZLIB REQUIRED)
 find_package(OpenMesh REQUIRED)
 find_package(Boost 1.74 REQUIRED COMPONENTS graph)
 
-# hexdual_add_layer(NAME DEPS...): a library from NAME/src/*.cpp with public headers
-# in NAME/include, exported as hexdual::NAME.
+# hexdual_add_layer(NAME): a library from NAME/src/*.cpp with public headers
+# in NAME/include, exported as hexdual::NAME; the layer's CMakeLists.txt links what it uses.
 function(hexdual_add_layer name)
   file(GLOB_RECURSE srcs CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/src/*.cpp)
-  if(NOT srcs)
-    message(STATUS "hexdual: layer ${name} has no sources yet")
-    return()
-  endif()
   add_library(hexdual_${name} ${srcs})
   add_library(hexdual::${name} ALIAS hexdual_${name})
   set_target_properties(hexdual_${name} PROPERTIES EXPORT_NAME ${name})
@@ -66,11 +62,9 @@ function(hexdual_add_layer name)
 endfunction()
 
 add_subdirectory(core)
-foreach(layer dual templates refine)
-  if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${layer}/CMakeLists.txt)
-    add_subdirectory(${layer})
-  endif()
-endforeach()
+add_subdirectory(dual)
+add_subdirectory(templates)
+add_subdirectory(refine)
 add_subdirectory(tools)
 
 if(HEXDUAL_BUILD_TESTS)

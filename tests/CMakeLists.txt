@@ -10,9 +10,6 @@ set(HEXDUAL_TEST_DATA ${CMAKE_CURRENT_SOURCE_DIR}/data)
 
 function(hexdual_add_tests layer)
   file(GLOB_RECURSE srcs CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/${layer}/*.cpp)
-  if(NOT srcs)
-    return()
-  endif()
   add_executable(test_${layer} ${srcs})
   target_link_libraries(test_${layer} PRIVATE hexdual_catch_main ${ARGN} hexdual_warnings)
   target_compile_definitions(test_${layer} PRIVATE HEXDUAL_TEST_DATA="${HEXDUAL_TEST_DATA}"
@@ -29,15 +26,9 @@ function(hexdual_add_tests layer)
 endfunction()
 
 hexdual_add_tests(core hexdual::core)
-if(TARGET hexdual_dual)
-  hexdual_add_tests(dual hexdual::dual hexdual::core)
-endif()
-if(TARGET hexdual_templates)
-  hexdual_add_tests(templates hexdual::templates hexdual::dual hexdual::core)
-endif()
-if(TARGET hexdual_refine)
-  hexdual_add_tests(refine hexdual::refine hexdual::templates hexdual::dual hexdual::core)
-endif()
+hexdual_add_tests(dual hexdual::dual hexdual::core)
+hexdual_add_tests(templates hexdual::templates hexdual::dual hexdual::core)
+hexdual_add_tests(refine hexdual::refine hexdual::templates hexdual::dual hexdual::core)
 hexdual_add_tests(tools hexdual::core)
 
 # HEXDUAL_RETAIN_MIB is read once per process: the case that checks it runs again in

@@ -1,6 +1,5 @@
 // hexdual check-template: the verdict on a hand-built template (templates/checker.hpp),
 // as a human report or one JSON object. Exit status 0 only for a valid template.
-#ifdef HEXDUAL_HAVE_templates
 
 #include <iostream>
 #include <sstream>
@@ -149,5 +148,3 @@ int run(int argc, char** argv) {
 
 HEXDUAL_COMMAND("check-template", "verdict on a hand-built template: block, Figure A-1 patterns, dual signature, quality",
                 hexdual::cli::run);
-
-#endif  // HEXDUAL_HAVE_templates

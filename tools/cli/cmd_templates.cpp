@@ -1,6 +1,5 @@
 // hexdual templates: the template library (list, export) and the exhaustive
 // enumeration of one-hex split patterns (thesis Appendix A).
-#ifdef HEXDUAL_HAVE_templates
 
 #include <algorithm>
 #include <cmath>
@@ -302,5 +301,3 @@ int run_templates(int argc, char** argv) {
 HEXDUAL_COMMAND("templates", "template library (list, export) and the enumeration of split patterns", run_templates);
 
 }  // namespace hexdual::cli
-
-#endif  // HEXDUAL_HAVE_templates

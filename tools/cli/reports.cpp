@@ -174,8 +174,6 @@ std::string dual_json(const DualStructure& d, const EdgeValences& val) {
   return j.str();
 }
 
-#ifdef HEXDUAL_HAVE_templates
-
 using namespace hexdual::templates;
 
 namespace {
@@ -390,10 +388,6 @@ std::string enumeration_json(const Enumeration& en) {
   return j.str();
 }
 
-#endif  // HEXDUAL_HAVE_templates
-
-#ifdef HEXDUAL_HAVE_refine
-
 namespace {
 
 using namespace hexdual::refine;
@@ -527,7 +521,5 @@ std::string refine_plan_json(const refine::PlanOnly& p) {
   j.end_array().end_object();
   return j.str();
 }
-
-#endif  // HEXDUAL_HAVE_refine
 
 }  // namespace hexdual::cli

@@ -14,15 +14,11 @@
 #include "hexdual/dual/conformity.hpp"
 #include "hexdual/dual/dual.hpp"
 
-#ifdef HEXDUAL_HAVE_templates
 #include "hexdual/templates/checker.hpp"
 #include "hexdual/templates/enumerate.hpp"
 #include "hexdual/templates/template.hpp"
-#endif
 
-#ifdef HEXDUAL_HAVE_refine
 #include "hexdual/refine/refine.hpp"
-#endif
 
 namespace hexdual::cli {
 
@@ -47,7 +43,6 @@ namespace hexdual::cli {
 /// and DIR/sheets.vtk (all sheets, cell data sheet_id); ext is obj, ply, off or vtk.
 void export_sheets(const HexMesh& mesh, const DualStructure& d, const std::string& dir, const std::string& ext);
 
-#ifdef HEXDUAL_HAVE_templates
 /// `hexdual check-template --json` for the file `path`; lists cut at `list_max` entries.
 [[nodiscard]] std::string template_report_json(const std::string& path, const templates::TemplateReport& r,
                                                std::size_t list_max);
@@ -58,9 +53,7 @@ void export_sheets(const HexMesh& mesh, const DualStructure& d, const std::strin
 [[nodiscard]] std::string template_list_json(std::span<const templates::Template> library);
 /// `hexdual templates enumerate --json`: the Appendix A enumeration.
 [[nodiscard]] std::string enumeration_json(const templates::Enumeration& en);
-#endif
 
-#ifdef HEXDUAL_HAVE_refine
 /// `hexdual refine --json`: the quality table per iteration ([0] the input), closure_added
 /// (summed over the levels), and per level its closure, zones (URZ, family order, the
 /// families' regions, pieces, rows, slabs and U-turns, the orders tried), template counts,
@@ -74,6 +67,5 @@ void export_sheets(const HexMesh& mesh, const DualStructure& d, const std::strin
 /// `hexdual refine --plan --json`: the first level's closure, zones and template counts,
 /// refined and output hexes, and whether the plan is sound (its problems otherwise).
 [[nodiscard]] std::string refine_plan_json(const refine::PlanOnly& plan);
-#endif
 
 }  // namespace hexdual::cli

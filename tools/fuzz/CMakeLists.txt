@@ -1,5 +1,5 @@
 # libFuzzer targets (tools/fuzz/README.md): one executable per tools/fuzz/fuzz_*.cpp, each
-# linked with every layer library that exists, built only with -DHEXDUAL_FUZZ=ON and clang.
+# linked with every layer library, built only with -DHEXDUAL_FUZZ=ON and clang.
 # tools/fuzz/run.sh configures that build, runs the targets and reports their executions.
 if(NOT HEXDUAL_FUZZ)
   return()
@@ -14,11 +14,6 @@ foreach(src ${fuzz_srcs})
   get_filename_component(name ${src} NAME_WE)
   add_executable(${name} ${src})
   target_link_options(${name} PRIVATE -fsanitize=fuzzer)
-  target_link_libraries(${name} PRIVATE hexdual::core hexdual_warnings)
-  foreach(layer dual templates refine)
-    if(TARGET hexdual_${layer})
-      target_link_libraries(${name} PRIVATE hexdual::${layer})
-    endif()
-  endforeach()
+  target_link_libraries(${name} PRIVATE hexdual::core hexdual::dual hexdual::templates hexdual::refine hexdual_warnings)
   add_dependencies(fuzz_targets ${name})
 endforeach()

@@ -36,15 +36,13 @@ if(NOT pybind11_FOUND)
 endif()
 
 # One registration function per layer: py_<layer>.cpp defines register_<layer>(module), and
-# module.cpp calls those of the layers that exist (the list is generated below), so a new
-# layer joins the module by adding its py_<layer>.cpp.
+# module.cpp calls those of the layers listed here (the list of calls is generated below),
+# so a new layer joins the module by its name here and its py_<layer>.cpp.
 set(_srcs ${CMAKE_CURRENT_SOURCE_DIR}/module.cpp ${CMAKE_CURRENT_SOURCE_DIR}/convert.cpp)
 set(_layers "")
 foreach(layer core dual templates refine)
-  if(TARGET hexdual_${layer} AND EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/py_${layer}.cpp)
-    list(APPEND _srcs ${CMAKE_CURRENT_SOURCE_DIR}/py_${layer}.cpp)
-    string(APPEND _layers "HEXDUAL_PY_LAYER(${layer})\n")
-  endif()
+  list(APPEND _srcs ${CMAKE_CURRENT_SOURCE_DIR}/py_${layer}.cpp)
+  string(APPEND _layers "HEXDUAL_PY_LAYER(${layer})\n")
 endforeach()
 file(WRITE ${CMAKE_CURRENT_BINARY_DIR}/generated/hexdual_py_layers.inc.tmp "${_layers}")
 configure_file(${CMAKE_CURRENT_BINARY_DIR}/generated/hexdual_py_layers.inc.tmp

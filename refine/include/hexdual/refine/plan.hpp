@@ -30,7 +30,8 @@
 // xyz, xzy, yxz, yzx, zxy, zyx.
 //
 // Closure grows the marked cells until they can be planned, rule by rule, to a fixpoint:
-//   "box"      every 26-connected component of marked cells grows to its bounding box;
+//   "box"      every 6-connected component of marked cells grows to its bounding box
+//              (components touching only along an edge or at a corner meet in "merge");
 //   "merge"    boxes whose transition zones (the box grown by two layers) share a cell
 //              merge into their joint bounding box;
 //   "pairing"  a box with an odd number of cell layers along an axis and no end on the

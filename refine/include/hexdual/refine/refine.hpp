@@ -11,7 +11,7 @@
 //   source_cell  the input cell (hex id of the input grid) the hex lies in
 //   template     0 for an unchanged hex, else 1 + the index in templates::default_library()
 //                of the template that made it (a-f: 1-6, as `hexdual templates list` orders them)
-//   scaled_jacobian  the hex's Verdict scaled Jacobian (refine() stores it; it is computed
+//   scaled_jacobian  the hex's Verdict scaled Jacobian (refine_grid() stores it; it is computed
 //                once for the quality table and the inverted-hex check)
 // and every hex attribute of the input carried from parent to children (the input grid's
 // "ijk" becomes "source_ijk": the refined mesh is no longer a grid).
