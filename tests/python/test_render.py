@@ -125,8 +125,8 @@ def test_refused_requests(pillowed, tmp_path):
 
 
 def test_gallery_script_makes_every_picture(tmp_path):
-    # tools/gallery.py regenerates the gallery's pictures (docs/gallery.md): thirteen 800x600 PNGs, and its
-    # printed numbers are the ones its captions give.
+    # tools/gallery.py regenerates the pictures of docs/gallery.md: thirteen 800x600 PNGs,
+    # and its printed numbers are the ones their captions give.
     require("vtk")
     r = subprocess.run([sys.executable, os.path.join(ROOT, "tools", "gallery.py"), str(tmp_path)],
                        capture_output=True, text=True)
