@@ -13,9 +13,14 @@ foreach(layer dual templates refine)
   endif()
 endforeach()
 
+# The commands and their dispatch, as objects (each command registers itself at static
+# initialisation, which a static library's unreferenced members would skip): the
+# executable and the fuzz target over argument vectors (tools/fuzz/fuzz_cli.cpp) link them.
 file(GLOB cli_srcs CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/cli/cmd_*.cpp)
-add_executable(hexdual ${CMAKE_CURRENT_SOURCE_DIR}/cli/main.cpp ${cli_srcs})
-target_link_libraries(hexdual PRIVATE hexdual_cli_common hexdual_warnings)
+add_library(hexdual_cli_commands OBJECT ${cli_srcs} ${CMAKE_CURRENT_SOURCE_DIR}/cli/dispatch.cpp)
+target_link_libraries(hexdual_cli_commands PUBLIC hexdual_cli_common PRIVATE hexdual_warnings)
+add_executable(hexdual ${CMAKE_CURRENT_SOURCE_DIR}/cli/main.cpp)
+target_link_libraries(hexdual PRIVATE hexdual_cli_commands hexdual_cli_common hexdual_warnings)
 install(TARGETS hexdual RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
 
 add_subdirectory(python)

@@ -6,11 +6,14 @@
 #include <cctype>
 #include <charconv>
 #include <cmath>
+#include <filesystem>
+#include <tuple>
 #include <fstream>
 #include <map>
 #include <numbers>
 #include <sstream>
 
+#include "hexdual/core/budget.hpp"
 #include "hexdual/core/error.hpp"
 #include "hexdual/core/grid.hpp"
 
@@ -177,6 +180,28 @@ EsriGrid read_esri_ascii(const std::string& path) {
   if (header.count("nodata_value")) g.nodata = number("nodata_value");
   if (std::size_t(g.ncols) * std::size_t(g.nrows) > 200'000'000)
     fail(path, header.at("ncols").second, "grid too large");
+  // The grid's corners must be numbers: cellsize 1e308 x ncols 2 is inf, and every sample
+  // of it would be NaN.
+  for (const auto& [key, n, lo] : {std::tuple{"ncols", g.ncols, g.xll}, std::tuple{"nrows", g.nrows, g.yll}})
+    if (!std::isfinite(lo + n * g.cellsize) || !std::isfinite(n * g.cellsize))
+      fail(path, header.at("cellsize").second,
+           "cellsize " + header.at("cellsize").first + " x " + key + " " + std::to_string(n) + " overflows the grid's extent");
+  // What the cells declare, checked before they are allocated: each value takes at
+  // least 2 bytes of the file ("1 "), and z, the valid and queued masks take 10 bytes a
+  // cell (budget.hpp).
+  const std::uint64_t cells = std::uint64_t(g.ncols) * std::uint64_t(g.nrows);
+  {
+    std::error_code ec;
+    const auto size = std::filesystem::file_size(path, ec);
+    if (!ec && std::filesystem::is_regular_file(path, ec) && cells > size / 2)
+      fail(path, header.at("ncols").second,
+           "ncols x nrows = " + std::to_string(cells) + " values cannot fit in the " + std::to_string(size) +
+               " bytes of the file (truncated or corrupt header)");
+  }
+  if (!fits_memory_limit(sat_mul(cells, 10)))
+    fail(path, header.at("ncols").second,
+         memory_limit_message("the header declares " + std::to_string(g.ncols) + " x " + std::to_string(g.nrows) + " cells",
+                              sat_mul(cells, 10)));
 
   // Rows, north to south, one per line.
   const std::size_t nc = std::size_t(g.ncols);
@@ -235,6 +260,9 @@ double EsriGrid::min_elevation() const { return *std::min_element(z.begin(), z.e
 double EsriGrid::max_elevation() const { return *std::max_element(z.begin(), z.end()); }
 
 double EsriGrid::sample(double x, double y) const {
+  // A NaN would pass std::clamp and become an index (undefined behaviour).
+  if (std::isnan(x) || std::isnan(y))
+    throw Error(path + ": cannot sample the DEM at (" + std::to_string(x) + ", " + std::to_string(y) + "): not a number");
   // Continuous cell-centre coordinates: centre of cell (c, r) at (c, r).
   const double u = std::clamp((x - xll) / cellsize - 0.5, 0.0, double(ncols - 1));
   const double v = std::clamp((y - yll) / cellsize - 0.5, 0.0, double(nrows - 1));
@@ -276,10 +304,28 @@ TerrainGrid terrain_grid(const EsriGrid& dem, const TerrainOptions& o) {
   t.zmax = dem.max_elevation();
   const double relief = t.zmax - t.zmin;
   t.depth = o.depth ? *o.depth : (relief > 0 ? relief : 0.1 * std::max(t.extent_x, t.extent_y));
+  if (!std::isfinite(relief))
+    throw Error(dem.path + ": elevations " + std::to_string(t.zmin) + ".." + std::to_string(t.zmax) +
+                ": their range overflows a double");
   if (!(t.depth > 0) || !std::isfinite(t.depth)) throw Error("terrain grid: depth must be positive");
   t.base = t.zmin - t.depth;
+  // Every node lies between the base and the surface: finite when base and relief are.
+  if (!std::isfinite(t.base) || !std::isfinite(t.zmax - t.base))
+    throw Error(dem.path + ": elevations " + std::to_string(t.zmin) + ".." + std::to_string(t.zmax) + " with depth " +
+                std::to_string(t.depth) + " overflow a double (the columns' heights are not finite)");
+  if (!std::isfinite(t.extent_x) || !std::isfinite(t.extent_y))
+    throw Error(dem.path + ": the grid's extent in metres overflows a double");
 
   const GridDims dims{o.columns_x, o.columns_y, o.layers};
+  {
+    // The memory budget (budget.hpp) before the surface is sampled: the plan and the
+    // points here, then structured_grid's kernel (which checks its own part too).
+    const std::uint64_t nv = (std::uint64_t(o.columns_x) + 1) * (std::uint64_t(o.columns_y) + 1) * (std::uint64_t(o.layers) + 1);
+    const std::uint64_t nh = std::uint64_t(o.columns_x) * std::uint64_t(o.columns_y) * std::uint64_t(o.layers);
+    check_memory(sat_add(mesh_bytes(nv, nh), sat_mul(nv, 2 * kBytesPerPoint)),
+                 "terrain grid: " + std::to_string(o.columns_x) + "x" + std::to_string(o.columns_y) + "x" +
+                     std::to_string(o.layers) + " is " + std::to_string(nh) + " hexes and " + std::to_string(nv) + " points");
+  }
   const std::size_t nx = std::size_t(o.columns_x) + 1, ny = std::size_t(o.columns_y) + 1;
   std::vector<double> surface(nx * ny);
   std::vector<Vec3> plan(nx * ny);

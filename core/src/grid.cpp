@@ -34,6 +34,13 @@ void check_dims(const GridDims& dims) {
   if (nv >= double(kInvalidIndex - 1))
     throw Error("grid: " + std::to_string(dims[0]) + "x" + std::to_string(dims[1]) + "x" + std::to_string(dims[2]) +
                 " has too many vertices for 32-bit ids");
+  // The memory budget (budget.hpp): the kernel and its "ijk" (12 bytes a hex), and the
+  // point and cell lists it is built from, before any of them is allocated.
+  const auto nvu = static_cast<std::uint64_t>(nv);
+  const std::uint64_t nh = std::uint64_t(dims[0]) * std::uint64_t(dims[1]) * std::uint64_t(dims[2]);
+  check_memory(sat_add(mesh_bytes(nvu, nh), sat_add(sat_mul(nh, 12 + kBytesPerCell), sat_mul(nvu, kBytesPerPoint))),
+               "grid: " + std::to_string(dims[0]) + "x" + std::to_string(dims[1]) + "x" + std::to_string(dims[2]) + " is " +
+                   std::to_string(nh) + " hexes and " + std::to_string(nvu) + " points");
 }
 
 // Unit step along block axis a as a unit-cube corner.
@@ -285,6 +292,11 @@ HexMesh box_grid_spacing(const GridDims& dims, Vec3 spacing, Vec3 origin) {
   for (int a = 0; a < 3; ++a)
     if (!(spacing[a] > 0) || !std::isfinite(spacing[a]) || !std::isfinite(origin[a]))
       throw Error("grid: spacing must be positive and finite, origin finite");
+  // The far corner must be a number too: origin 1e308 + extent 1e308 is inf.
+  for (int a = 0; a < 3; ++a)
+    if (!std::isfinite(origin[a] + dims[a] * spacing[a]))
+      throw Error(std::string("grid: origin ") + "xyz"[a] + " + extent " + "xyz"[a] + " (" + std::to_string(origin[a]) +
+                  " + " + std::to_string(dims[a] * spacing[a]) + ") overflows a double");
   std::vector<Vec3> pts;
   pts.reserve(std::size_t(dims[0] + 1) * std::size_t(dims[1] + 1) * std::size_t(dims[2] + 1));
   for (int k = 0; k <= dims[2]; ++k)

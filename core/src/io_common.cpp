@@ -2,6 +2,9 @@
 // of io.hpp: format selection, read_mesh and write_mesh.
 #include "io_common.hpp"
 
+#include "hexdual/core/budget.hpp"
+#include "hexdual/core/output.hpp"
+
 #include <fcntl.h>
 #include <sys/mman.h>
 #include <sys/stat.h>
@@ -10,6 +13,8 @@
 
 #include <algorithm>
 #include <atomic>
+#include <csignal>
+#include <mutex>
 #include <cerrno>
 #include <cmath>
 #include <limits>
@@ -17,6 +22,70 @@
 namespace hexdual::io {
 
 // ---- Input ----
+
+// A mapped file that another process truncates faults (SIGBUS) when the reader touches a
+// page past the new end. Such pages are caught here: a SIGBUS handler, installed with the
+// first mapping, looks the faulting address up in a registry of the live mappings; inside
+// one it maps a page of zeros over the faulting page (MAP_FIXED: the reader goes on over
+// zeros instead of dying), marks that mapping changed and returns. The reader's result, or
+// its error, is then replaced by "the file changed while it was read" (read_input checks
+// the mark after decoding; Input::changed()). Why not the alternatives: a sigsetjmp around
+// the decode would longjmp over C++ frames with destructors (undefined behaviour); reading
+// the file instead of mapping it doubles the memory of a big read (the page cache and a
+// copy) and loses the pages handed back as parsing goes on. Faults outside every mapping
+// go to the previous handler (the default one kills as before). mmap in a signal handler
+// is not on POSIX's async-signal-safe list, but on Linux it is the plain system call.
+namespace {
+constexpr int kMapSlots = 64;
+struct MapSlot {
+  std::atomic<std::uintptr_t> begin{0};
+  std::atomic<std::uintptr_t> end{0};
+  std::atomic<int> changed{0};
+};
+MapSlot g_maps[kMapSlots];
+struct sigaction g_previous_sigbus;
+std::uintptr_t g_page = 4096;  // set before the handler is installed (sysconf is not async-signal-safe)
+
+extern "C" void on_sigbus(int sig, siginfo_t* info, void* context) {
+  const auto addr = reinterpret_cast<std::uintptr_t>(info->si_addr);
+  for (MapSlot& m : g_maps) {
+    const std::uintptr_t b = m.begin.load(), e = m.end.load();
+    if (b != 0 && addr >= b && addr < e) {
+      void* at = reinterpret_cast<void*>(addr / g_page * g_page);
+      if (::mmap(at, g_page, PROT_READ, MAP_PRIVATE | MAP_ANONYMOUS | MAP_FIXED, -1, 0) != MAP_FAILED) {
+        m.changed.store(1);
+        return;
+      }
+    }
+  }
+  // Not ours: as if we had not been here.
+  ::sigaction(SIGBUS, &g_previous_sigbus, nullptr);
+  if ((g_previous_sigbus.sa_flags & SA_SIGINFO) && g_previous_sigbus.sa_sigaction) g_previous_sigbus.sa_sigaction(sig, info, context);
+  else if (g_previous_sigbus.sa_handler != SIG_DFL && g_previous_sigbus.sa_handler != SIG_IGN) g_previous_sigbus.sa_handler(sig);
+  // SIG_DFL: returning re-runs the faulting access, which now kills the process as it would have.
+}
+
+int register_mapping(const void* p, std::size_t size) {
+  static std::once_flag once;
+  std::call_once(once, [] {
+    g_page = static_cast<std::uintptr_t>(::sysconf(_SC_PAGESIZE));
+    struct sigaction sa {};
+    sa.sa_sigaction = on_sigbus;
+    sigemptyset(&sa.sa_mask);
+    sa.sa_flags = SA_SIGINFO | SA_NODEFER;
+    ::sigaction(SIGBUS, &sa, &g_previous_sigbus);
+  });
+  for (int i = 0; i < kMapSlots; ++i) {
+    std::uintptr_t expected = 0;
+    if (g_maps[i].begin.compare_exchange_strong(expected, reinterpret_cast<std::uintptr_t>(p))) {
+      g_maps[i].changed.store(0);
+      g_maps[i].end.store(reinterpret_cast<std::uintptr_t>(p) + size);
+      return i;
+    }
+  }
+  return -1;  // more than 64 files mapped at once: this one is read without the guard
+}
+}  // namespace
 
 Input Input::open(const std::string& path) {
   const int fd = ::open(path.c_str(), O_RDONLY | O_CLOEXEC);
@@ -34,16 +103,26 @@ Input Input::open(const std::string& path) {
   Input in;
   if (S_ISREG(st.st_mode) && st.st_size > 0) {
     const auto size = static_cast<std::size_t>(st.st_size);
+    int slot = -1;
     void* p = ::mmap(nullptr, size, PROT_READ, MAP_PRIVATE, fd, 0);
+    if (p != MAP_FAILED) slot = register_mapping(p, size);
+    if (p != MAP_FAILED && slot < 0) {
+      ::munmap(p, size);  // unguarded, it could SIGBUS: read it instead
+      p = MAP_FAILED;
+    }
     if (p != MAP_FAILED) {
       ::close(fd);
       in.map_ = p;
       in.map_size_ = size;
+      in.slot_ = slot;
       in.data_ = std::string_view(static_cast<const char*>(p), size);
       return in;
     }
   }
-  // Pipes, character devices, or a failed mapping: read it.
+  // Pipes, character devices, or a failed mapping: read it, within the memory budget
+  // (a stream has no size to check a count against: /dev/zero would be read for ever).
+  // A mesh file's first bytes are text in every format: a NUL among them is refused at once.
+  const std::uint64_t limit = memory_limit();
   char buf[1 << 16];
   while (true) {
     const ssize_t n = ::read(fd, buf, sizeof buf);
@@ -53,6 +132,18 @@ Input Input::open(const std::string& path) {
       const int e = errno;
       ::close(fd);
       throw ParseError(path, 0, std::string("read error: ") + std::strerror(e));
+    }
+    if (in.owned_.size() < 64) {
+      const std::size_t head = std::min<std::size_t>(64 - in.owned_.size(), static_cast<std::size_t>(n));
+      if (std::memchr(buf, '\0', head) != nullptr) {
+        ::close(fd);
+        throw ParseError(path, 1, "a NUL byte in the first 64 bytes: not the text header of any mesh format");
+      }
+    }
+    if (in.owned_.size() + static_cast<std::size_t>(n) > limit) {
+      ::close(fd);
+      throw ParseError(path, 0, "a stream with no size (not a regular file) gave more than " + format_bytes(limit) +
+                                    ", the limit (--max-memory / HEXDUAL_MAX_MEMORY)");
     }
     in.owned_.append(buf, static_cast<std::size_t>(n));
   }
@@ -68,16 +159,25 @@ Input Input::buffer(std::string_view data) {
 }
 
 Input::Input(Input&& o) noexcept
-    : data_(o.data_), map_(o.map_), map_size_(o.map_size_), owned_(std::move(o.owned_)) {
+    : data_(o.data_), map_(o.map_), map_size_(o.map_size_), slot_(o.slot_), owned_(std::move(o.owned_)) {
   if (!map_ && !owned_.empty()) data_ = owned_;
   o.map_ = nullptr;
   o.map_size_ = 0;
+  o.slot_ = -1;
   o.data_ = {};
 }
 
 Input::~Input() {
-  if (map_) ::munmap(map_, map_size_);
+  if (map_) {
+    if (slot_ >= 0) {
+      g_maps[slot_].end.store(0);
+      g_maps[slot_].begin.store(0);
+    }
+    ::munmap(map_, map_size_);
+  }
 }
+
+bool Input::changed() const { return slot_ >= 0 && g_maps[slot_].changed.load() != 0; }
 
 void Input::release(std::size_t lo, std::size_t hi) const {
   if (!map_) return;
@@ -538,6 +638,10 @@ class TextValues final : public Values {
     scan.fail(message);
   }
   [[nodiscard]] std::uint64_t count() const override { return UINT64_MAX; }
+  [[nodiscard]] std::uint64_t max_remaining() const override {
+    const std::uint64_t text = (r_.remaining() + 1) / 2;
+    return limit_ == UINT64_MAX ? text : std::min(text, limit_ - std::min(limit_, consumed_));
+  }
 
  private:
   [[noreturn]] void bad(const char* why) {
@@ -595,8 +699,45 @@ void fill(Values& v, T* out, std::uint64_t n, const char* what) {
 }
 }  // namespace
 
+namespace {
+thread_local ReadBudget* t_budget = nullptr;
+}
+
+ReadBudget::ReadBudget() : previous(t_budget) { t_budget = this; }
+ReadBudget::~ReadBudget() { t_budget = previous; }
+
+std::string ReadBudget::add(std::uint64_t p, std::uint64_t c, std::uint64_t v) {
+  points = sat_add(points, p);
+  cells = sat_add(cells, c);
+  values = sat_add(values, v);
+  const std::uint64_t bytes = mesh_bytes(points, cells, values);
+  if (fits_memory_limit(bytes)) return {};
+  std::string what = "the file declares " + std::to_string(points) + " points and " + std::to_string(cells) + " cells";
+  if (values) what += " with " + std::to_string(values) + " attribute values";
+  return memory_limit_message(what, bytes);
+}
+
+void reserve_memory(const Reader& r, std::uint64_t points, std::uint64_t cells, std::uint64_t values) {
+  ReadBudget own;  // used when no read is open (a reader called on its own)
+  ReadBudget& b = own.previous ? *own.previous : own;
+  const std::string msg = b.add(points, cells, values);
+  if (!msg.empty()) r.fail(msg);
+}
+
+void reserve_memory(Values& v, std::uint64_t points, std::uint64_t cells, std::uint64_t values, std::uint64_t needed) {
+  const std::uint64_t can = v.max_remaining();
+  if (needed > can)
+    v.fail_at(0, std::to_string(needed) + " values declared, but what is left of the file can hold at most " +
+                     std::to_string(can) + " (truncated or corrupt count)");
+  ReadBudget own;
+  ReadBudget& b = own.previous ? *own.previous : own;
+  const std::string msg = b.add(points, cells, values);
+  if (!msg.empty()) v.fail_at(0, msg);
+}
+
 void read_points(Values& v, std::uint64_t n, std::vector<Vec3>& out, Progress* progress) {
   static_assert(sizeof(Vec3) == 3 * sizeof(double));
+  reserve_memory(v, n, 0, 0, sat_mul(3, n));
   resize_huge(out, static_cast<std::size_t>(n));
   double* d = n ? &out[0].x : nullptr;
   const std::uint64_t total = 3 * n;
@@ -618,6 +759,7 @@ void read_points(Values& v, std::uint64_t n, std::vector<Vec3>& out, Progress* p
 
 void read_cells(Values& v, std::uint64_t n_cells, std::uint64_t n_points, std::int64_t base, int lead, bool lead_check,
                 std::int64_t lead_value, std::vector<HexCell>& out, Progress* progress) {
+  reserve_memory(v, 0, n_cells, 0, sat_mul(n_cells, static_cast<std::uint64_t>(lead) + 8));
   resize_huge(out, static_cast<std::size_t>(n_cells));
   const std::size_t stride = static_cast<std::size_t>(lead) + 8;
   constexpr std::size_t kCells = 1024;
@@ -670,7 +812,8 @@ Attribute read_attribute(Values& v, std::string name, int components, std::uint6
   Attribute a;
   a.name = std::move(name);
   a.components = components;
-  const std::uint64_t total = n * static_cast<std::uint64_t>(components);
+  const std::uint64_t total = sat_mul(n, static_cast<std::uint64_t>(components));
+  reserve_memory(v, 0, 0, total, total);
   if (!integral) {
     AttributeValues<double> d;
     resize_huge(d, static_cast<std::size_t>(total));
@@ -890,6 +1033,9 @@ void Sink::flush() {
 
 void Sink::patch(std::uint64_t offset, std::string_view s) {
   if (offset + s.size() > tell()) throw Error("internal: patch past the written data");
+  if (offset < flushed_ && !seekable)
+    throw Error("this format writes sizes after the data, which an output that cannot seek (a pipe, a device, "
+                "standard output) cannot take: write to a file, or without --compress");
   while (!s.empty() && offset < flushed_) {
     const auto k = static_cast<std::size_t>(std::min<std::uint64_t>(s.size(), flushed_ - offset));
     const ssize_t w = ::pwrite(fd_, s.data(), k, static_cast<off_t>(offset));
@@ -979,27 +1125,19 @@ void ZlibOut::finish() {
 }
 
 void write_atomically(const std::string& path, const std::function<void(Sink&)>& body) {
-  static std::atomic<unsigned> counter{0};
-  const std::string tmp = path + ".tmp-" + std::to_string(::getpid()) + "-" + std::to_string(counter++);
-  // O_EXCL: never clobber an existing file of that name.
-  int fd = ::open(tmp.c_str(), O_WRONLY | O_CREAT | O_EXCL | O_CLOEXEC, 0666);
-  if (fd < 0) throw Error(path + ": cannot create a temporary file beside it: " + std::strerror(errno));
+  OutputFile file(path);  // the target resolved: temporary + rename, or written directly
   try {
     {
-      Sink sink(fd);
+      Sink sink(file.fd());
+      sink.seekable = file.seekable();
       body(sink);
       sink.flush();
     }
-    const int rc = ::close(fd);
-    fd = -1;
-    if (rc != 0) throw Error(std::string("write failed: ") + std::strerror(errno));
-    if (std::rename(tmp.c_str(), path.c_str()) != 0) throw Error(std::string("cannot rename into place: ") + std::strerror(errno));
+    file.commit();
   } catch (const std::exception& e) {
-    if (fd >= 0) ::close(fd);
-    std::remove(tmp.c_str());
     const std::string msg = e.what();
     if (msg.rfind(path, 0) == 0) throw;
-    throw Error(path + ": " + msg);
+    throw Error(escape_text(path, 200) + ": " + msg);
   }
 }
 
@@ -1077,13 +1215,16 @@ static std::string lower_ext(const std::string& path) {
 }
 
 MeshFormat format_from_path(const std::string& path) {
+  if (path == "-") throw FormatError("'-' (standard output) has no extension: give the format (--format NAME)");
+  if (path.empty()) throw FormatError("an empty file name has no format");
   const std::string e = lower_ext(path);
   if (e == "vtk") return MeshFormat::VtkLegacy;
   if (e == "vtu") return MeshFormat::Vtu;
   if (e == "mesh") return MeshFormat::Medit;
   if (e == "msh") return MeshFormat::Gmsh41;
   if (e == "ovm") return MeshFormat::Ovm;
-  throw Error(path + ": unknown mesh file extension '" + e + "' (use .vtk .vtu .mesh .msh .ovm or give a format)");
+  throw FormatError(escape_text(path, 200) + ": unknown mesh file extension " + quote(e) +
+                    " (use .vtk .vtu .mesh .msh .ovm or give a format)");
 }
 
 MeshFormat format_from_name(const std::string& name) {
@@ -1095,10 +1236,11 @@ MeshFormat format_from_name(const std::string& name) {
   if (n == "msh2" || n == "gmsh2" || n == "gmsh22" || n == "msh22") return MeshFormat::Gmsh22;
   if (n == "msh" || n == "msh4" || n == "gmsh" || n == "gmsh4" || n == "gmsh41" || n == "msh41") return MeshFormat::Gmsh41;
   if (n == "ovm" || n == "openvolumemesh") return MeshFormat::Ovm;
-  throw Error("unknown mesh format '" + name + "' (vtk, vtu, mesh, msh2, msh4, ovm)");
+  throw FormatError("unknown mesh format " + quote(name) + " (vtk, vtu, mesh, msh2, msh4, ovm)");
 }
 
 static RawMesh read_input(const std::string& name, const io::Input& in, MeshFormat format) {
+  const io::ReadBudget budget;  // every array this read sizes counts against the limit
   switch (format) {
     case MeshFormat::VtkLegacy: return io::read_vtk(name, in);
     case MeshFormat::Vtu: return io::read_vtu(name, in);
@@ -1114,7 +1256,17 @@ static RawMesh read_input(const std::string& name, const io::Input& in, MeshForm
 RawMesh read_raw_mesh(const std::string& path, MeshFormat format) {
   if (format == MeshFormat::Auto) format = format_from_path(path);
   const io::Input in = io::Input::open(path);
-  return read_input(path, in, format);
+  // A file shrunk by another process while mapped reads as zeros past its new end
+  // (Input's SIGBUS guard): whatever came of that, result or error, is replaced.
+  auto changed = [&] { return ParseError(path, 0, "the file changed (it was truncated) while it was read"); };
+  try {
+    RawMesh raw = read_input(path, in, format);
+    if (in.changed()) throw changed();
+    return raw;
+  } catch (...) {
+    if (in.changed()) throw changed();
+    throw;
+  }
 }
 
 RawMesh read_raw_mesh_buffer(std::string_view data, MeshFormat format, const std::string& name) {
@@ -1135,7 +1287,15 @@ void write_mesh(const HexMesh& mesh, const std::string& path, const WriteOptions
   MeshFormat format = options.format == MeshFormat::Auto ? format_from_path(path) : options.format;
   if (format == MeshFormat::VtkLegacy && options.vtk_version != "3.0" && options.vtk_version != "4.2" &&
       options.vtk_version != "5.1")
-    throw Error(path + ": VTK legacy version must be 3.0, 4.2 or 5.1, not '" + options.vtk_version + "'");
+    throw Error(path + ": VTK legacy version must be 3.0, 4.2 or 5.1, not " + quote(options.vtk_version));
+  // No format reads a non-finite coordinate back (hexdual's readers refuse it): such a
+  // mesh is never written, whatever made it.
+  const auto pts = mesh.points();
+  for (std::size_t i = 0; i < pts.size(); ++i)
+    if (!std::isfinite(pts[i].x) || !std::isfinite(pts[i].y) || !std::isfinite(pts[i].z))
+      throw Error(escape_text(path, 200) + ": point " + std::to_string(i) + " has a non-finite coordinate (" +
+                  std::to_string(pts[i].x) + ", " + std::to_string(pts[i].y) + ", " + std::to_string(pts[i].z) +
+                  "): not written");
   io::write_atomically(path, [&](io::Sink& out) {
     // Progress in bytes written, against an estimate of the file's size: binary VTU's
     // (37 bytes a hex, 24 a point, the attributes' bytes), 1.3 times that for text

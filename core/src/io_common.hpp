@@ -32,6 +32,7 @@
 #include <vector>
 
 #include "hexdual/core/attributes.hpp"
+#include "hexdual/core/budget.hpp"
 #include "hexdual/core/error.hpp"
 #include "hexdual/core/hex_mesh.hpp"
 #include "hexdual/core/io.hpp"
@@ -48,8 +49,9 @@ inline constexpr std::uint64_t kMaxHexes = (std::uint64_t{0xFFFFFFFF} - 1) / 12 
 inline constexpr std::size_t kProgressBytes = std::size_t{64} << 20;
 
 // ---- input ----
-/// A mesh file's bytes, mapped read-only (read into memory when it cannot be mapped),
-/// or a caller's buffer.
+/// A mesh file's bytes, mapped read-only (read into memory when it cannot be mapped, up
+/// to the memory budget for a stream with no size), or a caller's buffer. A mapped file
+/// that shrinks under the reader is caught (changed()), not a SIGBUS.
 class Input {
  public:
   /// ParseError (line 0) if it cannot be opened or read, or is a directory.
@@ -65,12 +67,16 @@ class Input {
   /// what they have parsed, so a mapped file adds only a window to the process's
   /// resident memory. Pages read again later fault back in, with the same bytes.
   void release(std::size_t lo, std::size_t hi) const;
+  /// True once a read touched a page past the end of a mapped file that shrank under it
+  /// (the page reads as zeros; see Input::open in io_common.cpp).
+  [[nodiscard]] bool changed() const;
 
  private:
   Input() = default;
   std::string_view data_;
   void* map_ = nullptr;
   std::size_t map_size_ = 0;
+  int slot_ = -1;  // in the SIGBUS guard's registry
   std::string owned_;
 };
 
@@ -329,6 +335,12 @@ class Values {
   [[nodiscard]] std::uint64_t consumed() const { return consumed_; }
   /// Number of values, if known in advance (binary), else UINT64_MAX.
   [[nodiscard]] virtual std::uint64_t count() const = 0;
+  /// The most values the source can still give: the rest of a binary payload, or for
+  /// text the bytes left / 2 rounded up (a value and a separator each).
+  [[nodiscard]] virtual std::uint64_t max_remaining() const {
+    const std::uint64_t c = count();
+    return c == UINT64_MAX ? UINT64_MAX : c - std::min(c, consumed_);
+  }
 
  protected:
   std::uint64_t consumed_ = 0;
@@ -339,6 +351,29 @@ std::unique_ptr<Values> binary_values(std::unique_ptr<ByteSource> bytes, Scalar 
                                       std::size_t line, std::string name);
 /// Up to `limit` whitespace-separated values read from `r` (which advances), of type s.
 std::unique_ptr<Values> text_values(Reader& r, Scalar s, std::uint64_t limit, std::string name);
+
+/// The memory budget of one read (hexdual/core/budget.hpp): what the arrays sized so far
+/// by the read on this thread (read_points, read_cells, read_attribute, reserve_memory)
+/// declare, as points, cells and attribute values. read_input opens one per file; each
+/// array is checked against the limit, with the kernel to be built on them, before it is
+/// sized, and refused with a ParseError naming the array's place in the file.
+struct ReadBudget {
+  std::uint64_t points = 0, cells = 0, values = 0;
+  ReadBudget* previous;
+  ReadBudget();
+  ~ReadBudget();
+  ReadBudget(const ReadBudget&) = delete;
+  ReadBudget& operator=(const ReadBudget&) = delete;
+  /// Adds to the totals; the message when they no longer fit the limit, else empty.
+  [[nodiscard]] std::string add(std::uint64_t points, std::uint64_t cells, std::uint64_t values);
+};
+/// Adds to the current read's budget (a budget of its own when none is open); throws
+/// the ParseError of `r` at its current token when the totals no longer fit.
+void reserve_memory(const Reader& r, std::uint64_t points, std::uint64_t cells, std::uint64_t values);
+/// The same for an array read from `v`, and the check that `v` can still give `needed`
+/// values at all (a text array of a 100 kB file cannot hold 10^8 points): both before
+/// anything is sized.
+void reserve_memory(Values& v, std::uint64_t points, std::uint64_t cells, std::uint64_t values, std::uint64_t needed);
 
 /// n points (3n values): finite coordinates, else an error naming the point.
 void read_points(Values& v, std::uint64_t n, std::vector<Vec3>& out, Progress* progress = nullptr);
@@ -430,6 +465,9 @@ class Sink : public ByteOut {
   void flush();
   /// Optional progress, advanced by the bytes the writers report.
   Progress* progress = nullptr;
+  /// False for a pipe, a device or standard output: patch() of flushed bytes then throws
+  /// (writers that know their sizes in advance write them in place instead).
+  bool seekable = true;
 
  private:
   int fd_;
@@ -506,9 +544,11 @@ class BinaryOut {
 /// Shortest text that reads back to exactly v (round-trip exact, like %.17g but shorter).
 void append_double(std::string& out, double v);
 
-/// Writes a file atomically: `body` writes into a temporary file beside `path`, which is
-/// renamed to `path` when body returns; on any error the temporary is removed, the
-/// target is untouched, and the error is rethrown (as Error naming path).
+/// Writes `path` safely (hexdual/core/output.hpp): `body` writes into a temporary file
+/// beside it (beside a symbolic link's target), renamed into place when body returns; on
+/// any error the temporary is removed, the target is untouched, and the error is rethrown
+/// (as Error naming path). FIFOs, character devices and "-" (stdout) are written
+/// directly, with Sink::seekable false where they cannot seek.
 void write_atomically(const std::string& path, const std::function<void(Sink&)>& body);
 
 // ---- mesh assembly ----

@@ -450,6 +450,9 @@ class GmshReader {
     if (count < 0) r_.fail("negative entity count");
     r_.check_fits(static_cast<std::uint64_t>(count), binary_ ? 4 + 8 * static_cast<std::uint64_t>(comps) : 4, "data rows");
     const std::size_t n = nodal ? raw_.points.size() : raw_.cells.size();
+    // The view is sized by the mesh, not by its rows: 0 rows of 1024 components still
+    // need n x 1024 values (the budget counts every view, repeated names included).
+    reserve_memory(r_, 0, 0, sat_mul(n, static_cast<std::uint64_t>(comps)));
     Attribute a;
     a.name = name;
     a.components = static_cast<int>(comps);

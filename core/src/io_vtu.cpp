@@ -552,6 +552,7 @@ struct OutArray {
   std::function<void(ByteOut&)> binary;
   std::function<void(Sink&)> ascii;
   std::uint64_t patch_at = 0;  // where its offset="" placeholder is (appended)
+  std::uint64_t offset = 0;    // its offset, when written in place (uncompressed appended)
 };
 
 class VtuWriter {
@@ -560,6 +561,11 @@ class VtuWriter {
       : m_(m), out_(out), binary_(o.binary || o.compress), zlib_(o.compress), layout_(o.vtu_binary) {}
 
   void write() {
+    // zlib block sizes are known only after the data: they are patched in, which needs
+    // an output that can seek. Refused before the first byte, not halfway.
+    if (zlib_ && !out_.seekable)
+      throw Error("zlib-compressed VTU writes its block sizes after the data, which an output that cannot seek "
+                  "(a pipe, a device, standard output) cannot take: write to a file, or without --compress");
     const std::uint64_t nv = m_.n_vertices(), nh = m_.n_hexes();
     out_ << "<?xml version=\"1.0\"?>\n<VTKFile type=\"UnstructuredGrid\" version=\"1.0\" byte_order=\""
          << (kNativeBig ? "BigEndian" : "LittleEndian") << "\" header_type=\"UInt64\""
@@ -625,8 +631,13 @@ class VtuWriter {
       out_ << "  <AppendedData encoding=\"" << (b64 ? "base64" : "raw") << "\">\n   _";
       const std::uint64_t start = out_.tell();
       for (OutArray& a : arrays) {
-        const std::string off = std::to_string(out_.tell() - start) + "\"";
-        out_.patch(a.patch_at, off);
+        if (a.patch_at == kOffsetWritten) {
+          if (out_.tell() - start != a.offset) throw Error("internal: VTU appended offset " + std::to_string(a.offset) +
+                                                           " declared, " + std::to_string(out_.tell() - start) + " written");
+        } else {
+          const std::string off = std::to_string(out_.tell() - start) + "\"";
+          out_.patch(a.patch_at, off);
+        }
         block(a, b64);
       }
       out_ << "\n  </AppendedData>\n";
@@ -636,6 +647,8 @@ class VtuWriter {
 
  private:
   static constexpr std::size_t kOffsetWidth = 22;  // 20 digits, the quote, a space
+  static constexpr std::uint64_t kOffsetWritten = UINT64_MAX;  // OutArray::patch_at: nothing to patch
+  std::uint64_t next_offset_ = 0;  // the next appended block's offset (uncompressed)
 
   void section(const char* name, const AttributeSet& set, std::vector<OutArray>& arrays) {
     if (set.empty()) return;
@@ -673,8 +686,17 @@ class VtuWriter {
       out_ << "\n        </DataArray>\n";
       return;
     }
-    // The offset is known once the arrays before it are written: reserve room for it.
     out_ << "appended\" offset=\"";
+    if (!zlib_) {
+      // Uncompressed, every block's size is known now (its 8-byte header and its bytes,
+      // base64-encoded as one stream): the offset is written in place, so a pipe takes it.
+      a.offset = next_offset_;
+      a.patch_at = kOffsetWritten;
+      next_offset_ += layout_ == VtuBinary::AppendedBase64 ? Base64Out::encoded_size(8 + a.bytes) : 8 + a.bytes;
+      out_ << a.offset << "\"/>\n";
+      return;
+    }
+    // Compressed, the offset is known once the arrays before it are written: reserve room.
     a.patch_at = out_.tell();
     out_ << std::string_view("0\"                    ", kOffsetWidth) << "/>\n";
   }

@@ -7,9 +7,11 @@
 #include <cctype>
 #include <charconv>
 #include <cmath>
+#include <filesystem>
 #include <fstream>
 #include <unordered_map>
 
+#include "hexdual/core/budget.hpp"
 #include "hexdual/core/error.hpp"
 #include "hexdual/core/hex_tables.hpp"
 
@@ -105,6 +107,15 @@ NodeTable read_node_table(const std::string& path) {
   std::vector<std::string> tok;
 
   const std::size_t nn = header(l, tok, "nodes");
+  // What the counts declare, before it is allocated: each node line takes at least 8
+  // bytes ("1 0 0 0\n") of the file, and the budget (budget.hpp) counts the kernel too.
+  std::error_code ec;
+  const auto file_bytes = std::filesystem::is_regular_file(path, ec) ? std::filesystem::file_size(path, ec) : UINTMAX_MAX;
+  if (!ec && nn > file_bytes / 8)
+    l.fail("nodes " + std::to_string(nn) + " cannot fit in the " + std::to_string(file_bytes) +
+           " bytes of the file (truncated or corrupt count)");
+  if (!fits_memory_limit(mesh_bytes(nn, 0)))
+    l.fail(memory_limit_message("the table declares " + std::to_string(nn) + " nodes", mesh_bytes(nn, 0)));
   std::vector<Vec3> pts(nn);
   std::vector<std::uint8_t> seen(nn, 0);
   for (std::size_t i = 0; i < nn; ++i) {
@@ -118,6 +129,13 @@ NodeTable read_node_table(const std::string& path) {
   }
 
   const std::size_t nh = header(l, tok, "hexes");
+  if (!ec && nh > file_bytes / 18)  // "1 1 2 3 4 5 6 7 8\n"
+    l.fail("hexes " + std::to_string(nh) + " cannot fit in the " + std::to_string(file_bytes) +
+           " bytes of the file (truncated or corrupt count)");
+  // The face map below takes about 6 x 100 bytes a hex besides the kernel.
+  if (!fits_memory_limit(sat_add(mesh_bytes(nn, nh), sat_mul(nh, 600))))
+    l.fail(memory_limit_message("the table declares " + std::to_string(nn) + " nodes and " + std::to_string(nh) + " hexes",
+                                sat_add(mesh_bytes(nn, nh), sat_mul(nh, 600))));
   std::vector<HexCell> cells(nh);
   std::vector<std::size_t> line_of(nh, 0);
   for (std::size_t i = 0; i < nh; ++i) {

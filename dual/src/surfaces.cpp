@@ -11,10 +11,12 @@
 
 #include <algorithm>
 #include <cctype>
-#include <fstream>
+#include <cmath>
 #include <numeric>
+#include <sstream>
 
 #include "hexdual/core/error.hpp"
+#include "hexdual/core/output.hpp"
 
 namespace hexdual {
 
@@ -143,8 +145,10 @@ struct CellArray {
 void write_vtk_polydata(const std::string& path, const std::string& title, const std::vector<Vec3>& points,
                         const std::vector<std::vector<std::uint32_t>>& polys, const std::vector<CellArray>& cell_data,
                         const std::vector<CellArray>& point_data) {
-  std::ofstream out(path);
-  if (!out) throw Error(path + ": cannot open for writing");
+  for (std::size_t i = 0; i < points.size(); ++i)
+    if (!std::isfinite(points[i].x) || !std::isfinite(points[i].y) || !std::isfinite(points[i].z))
+      throw Error(path + ": point " + std::to_string(i) + " has a non-finite coordinate: not written");
+  std::ostringstream out;
   out << "# vtk DataFile Version 3.0\n" << title << "\nASCII\nDATASET POLYDATA\n";
   out.precision(17);
   out << "POINTS " << points.size() << " double\n";
@@ -167,7 +171,7 @@ void write_vtk_polydata(const std::string& path, const std::string& title, const
   };
   arrays("CELL_DATA", polys.size(), cell_data);
   arrays("POINT_DATA", points.size(), point_data);
-  if (!out) throw Error(path + ": write failed");
+  write_output_file(path, out.str());  // hexdual/core/output.hpp: temporary + rename, links followed
 }
 
 /// Writes m with OpenMesh I/O, or as VTK with the given arrays.
@@ -191,7 +195,18 @@ void write_any(const SurfaceMesh& m, const std::string& path, const std::string&
   }
   if (ext != "obj" && ext != "ply" && ext != "off" && ext != "om")
     throw Error(path + ": unknown surface format '." + ext + "' (use .obj, .ply, .off, .om or .vtk)");
-  if (!OpenMesh::IO::write_mesh(m, path)) throw Error(path + ": OpenMesh could not write the surface");
+  for (const auto v : m.vertices()) {
+    const auto& p = m.point(v);
+    if (!std::isfinite(p[0]) || !std::isfinite(p[1]) || !std::isfinite(p[2]))
+      throw Error(path + ": point " + std::to_string(v.idx()) + " has a non-finite coordinate: not written");
+  }
+  // Into memory, then through the safe writer (a sheet surface is small): OpenMesh would
+  // open and truncate the path itself.
+  std::ostringstream bytes(std::ios::out | std::ios::binary);
+  OpenMesh::IO::Options opt;
+  if (ext == "om") opt += OpenMesh::IO::Options::Binary;
+  if (!OpenMesh::IO::write_mesh(m, bytes, ext, opt)) throw Error(path + ": OpenMesh could not write the surface");
+  write_output_file(path, bytes.str());
 }
 
 template <class Handle>

@@ -14,6 +14,7 @@
 #include <sstream>
 
 #include "hexdual/core/error.hpp"
+#include "hexdual/core/output.hpp"
 #include "hexdual/core/hex_tables.hpp"
 #include "hexdual/core/quality.hpp"
 #include "hexdual/dual/conformity.hpp"
@@ -600,17 +601,9 @@ std::string format_block_template(const BlockTemplate& t) {
 }
 
 void save_block_template(const BlockTemplate& t, const std::string& path) {
-  const std::string tmp = path + ".tmp";
-  {
-    std::ofstream out(tmp, std::ios::binary | std::ios::trunc);
-    if (!out) throw Error("cannot write " + tmp);
-    out << format_block_template(t);
-    if (!out.flush()) throw Error("cannot write " + tmp);
-  }
-  if (std::rename(tmp.c_str(), path.c_str()) != 0) {
-    std::remove(tmp.c_str());
-    throw Error("cannot rename " + tmp + " to " + path);
-  }
+  // hexdual/core/output.hpp: a temporary file renamed into place, links followed, FIFOs
+  // and devices written directly, the temporary removed on SIGINT / SIGTERM.
+  write_output_file(path, format_block_template(t));
 }
 
 std::vector<BlockTemplate> load_block_library(const std::string& dir) {

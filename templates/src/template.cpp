@@ -10,6 +10,7 @@
 #include <sstream>
 
 #include "hexdual/core/error.hpp"
+#include "hexdual/core/output.hpp"
 #include "hexdual/core/quality.hpp"
 
 namespace hexdual::templates {
@@ -442,17 +443,9 @@ std::string format_template(const Template& t) {
 }
 
 void save_template(const Template& t, const std::string& path) {
-  const std::string tmp = path + ".tmp";
-  {
-    std::ofstream out(tmp, std::ios::binary | std::ios::trunc);
-    if (!out) throw Error("cannot write " + tmp);
-    out << format_template(t);
-    if (!out.flush()) throw Error("cannot write " + tmp);
-  }
-  if (std::rename(tmp.c_str(), path.c_str()) != 0) {
-    std::remove(tmp.c_str());
-    throw Error("cannot rename " + tmp + " to " + path);
-  }
+  // hexdual/core/output.hpp: a temporary file renamed into place, links followed, FIFOs
+  // and devices written directly, the temporary removed on SIGINT / SIGTERM.
+  write_output_file(path, format_template(t));
 }
 
 // ---- instantiation ----

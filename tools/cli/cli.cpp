@@ -1,6 +1,7 @@
 #include "cli.hpp"
 
 #include <algorithm>
+#include <cerrno>
 #include <cmath>
 #include <cstdlib>
 #include <iostream>
@@ -48,6 +49,7 @@ std::optional<std::string> Args::get(const std::string& key) const {
 std::string Args::require(const std::string& key) const {
   auto v = get(key);
   if (!v) throw UsageError(key == "o" ? "missing output file (-o OUT)" : "missing option --" + key);
+  if (key == "o" && v->empty()) throw UsageError("-o: the output file name is empty");
   return *v;
 }
 
@@ -62,7 +64,7 @@ void Args::allow(const std::vector<std::string>& known) const {
   for (const auto& [k, v] : options_) {
     if (k == "help" || k == "json") continue;
     if (std::find(known.begin(), known.end(), k) == known.end())
-      throw UsageError("unknown option " + std::string(k == "o" ? "-o" : "--" + k));
+      throw UsageError("unknown option " + (k == "o" ? std::string("-o") : "--" + escape_text(k)));
   }
 }
 
@@ -71,9 +73,12 @@ std::vector<long> parse_dims(const std::string& text, std::size_t count, const s
   std::string cur;
   auto flush = [&] {
     char* end = nullptr;
+    errno = 0;
     const long v = std::strtol(cur.c_str(), &end, 10);
     if (cur.empty() || *end != '\0' || v < 1)
-      throw UsageError(what + ": '" + text + "' is not " + std::to_string(count) + " positive integers like 4x4x4");
+      throw UsageError(what + ": " + quote(text) + " is not " + std::to_string(count) + " positive integers like 4x4x4");
+    if (v > 2147483647 || errno == ERANGE)  // never wrapped: 4294967297 is not 1
+      throw UsageError(what + ": " + quote(cur) + " is too large (at most 2147483647)");
     out.push_back(v);
     cur.clear();
   };
@@ -83,7 +88,7 @@ std::vector<long> parse_dims(const std::string& text, std::size_t count, const s
   }
   flush();
   if (out.size() != count)
-    throw UsageError(what + ": '" + text + "' is not " + std::to_string(count) + " positive integers like 4x4x4");
+    throw UsageError(what + ": " + quote(text) + " is not " + std::to_string(count) + " positive integers like 4x4x4");
   return out;
 }
 
@@ -94,7 +99,7 @@ std::vector<double> parse_numbers(const std::string& text, const std::string& wh
   while (std::getline(ss, item, ',')) {
     char* end = nullptr;
     const double v = std::strtod(item.c_str(), &end);
-    if (item.empty() || *end != '\0' || !std::isfinite(v)) throw UsageError(what + ": '" + item + "' is not a number");
+    if (item.empty() || *end != '\0' || !std::isfinite(v)) throw UsageError(what + ": " + quote(item) + " is not a finite number");
     out.push_back(v);
   }
   return out;

@@ -98,4 +98,8 @@ struct Registrar {
 /// Prints `text` (a command's help) to stdout and returns 0.
 int print_help(const std::string& text);
 
+/// The whole command line as main() gets it: the global options (--quiet, --max-memory
+/// SIZE), the command, and its exit code (0, 1 bad input, 2 usage; messages on stderr).
+int dispatch(int argc, char** argv);
+
 }  // namespace hexdual::cli

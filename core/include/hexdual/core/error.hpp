@@ -5,8 +5,17 @@
 #include <cstdint>
 #include <stdexcept>
 #include <string>
+#include <string_view>
 
 namespace hexdual {
+
+/// User text (a file's token, an argument, an attribute name) made safe to quote in a
+/// one-line message: control characters and bytes >= 0x7f that are not valid UTF-8 as
+/// \n, \t, \r or \xNN, a backslash as \\; longer than `max` bytes, cut with "...".
+/// Every error that quotes user text goes through this (or quote()).
+[[nodiscard]] std::string escape_text(std::string_view text, std::size_t max = 80);
+/// escape_text between single quotes: 'text'.
+[[nodiscard]] std::string quote(std::string_view text, std::size_t max = 80);
 
 /// Base of every hexdual error; what() is a complete one-line message.
 class Error : public std::runtime_error {

@@ -66,10 +66,17 @@ struct WriteOptions {
   VtuBinary vtu_binary = VtuBinary::AppendedRaw;
 };
 
-/// The format named by a file's extension (.vtk .vtu .mesh .msh .ovm); throws Error otherwise.
+/// A format name or a file extension that names no format (the CLI exits 2, usage).
+class FormatError : public Error {
+ public:
+  using Error::Error;
+};
+
+/// The format named by a file's extension (.vtk .vtu .mesh .msh .ovm); throws FormatError
+/// otherwise (also for "-", standard output, which has no extension: give the format).
 /// ".msh" means Gmsh 4.1 for writing; reading detects the version from the file.
 [[nodiscard]] MeshFormat format_from_path(const std::string& path);
-/// Parses a format name: vtk, vtu, mesh, msh2, msh4 (or msh), ovm.
+/// Parses a format name: vtk, vtu, mesh, msh2, msh4 (or msh), ovm; FormatError otherwise.
 [[nodiscard]] MeshFormat format_from_name(const std::string& name);
 
 [[nodiscard]] HexMesh read_mesh(const std::string& path, MeshFormat format = MeshFormat::Auto);
