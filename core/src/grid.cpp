@@ -16,6 +16,7 @@
 #include <optional>
 #include <string>
 
+#include "hexdual/core/budget.hpp"
 #include "hexdual/core/error.hpp"
 #include "hexdual/core/hex_tables.hpp"
 

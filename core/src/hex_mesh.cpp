@@ -33,6 +33,8 @@
 
 #include <algorithm>
 #include <bit>
+#include <cmath>
+#include <cstdio>
 #include <numeric>
 #include <string>
 
@@ -544,6 +546,20 @@ std::size_t HexMesh::memory_bytes() const {
   return points_.capacity() * sizeof(Vec3) + cells_.capacity() * sizeof(HexCell) + opposite_.capacity() * 4 +
          hex_edge_.capacity() * 4 + vertex_hex_offsets_.capacity() * 4 + vertex_hex_.capacity() * 4 +
          face_primary_.bytes() + edge_primary_.bytes();
+}
+
+}  // namespace hexdual
+
+namespace hexdual {
+
+void require_finite_points(const HexMesh& mesh, const std::string& what) {
+  const auto pts = mesh.points();
+  for (std::size_t i = 0; i < pts.size(); ++i)
+    if (!std::isfinite(pts[i].x) || !std::isfinite(pts[i].y) || !std::isfinite(pts[i].z)) {
+      char buf[96];
+      std::snprintf(buf, sizeof buf, "(%g, %g, %g)", pts[i].x, pts[i].y, pts[i].z);
+      throw Error(escape_text(what, 200) + ": point " + std::to_string(i) + " has a non-finite coordinate " + buf);
+    }
 }
 
 }  // namespace hexdual

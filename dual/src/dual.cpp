@@ -526,8 +526,31 @@ void DualBuilder::classify(const SheetSubset* sub) {
   }
 }
 
+std::uint64_t mesh_fingerprint(const HexMesh& mesh) {
+  std::uint64_t h = 1469598103934665603ull;
+  auto mix = [&h](std::uint64_t v) { h = (h ^ v) * 1099511628211ull; };
+  mix(mesh.n_vertices());
+  for (const HexCell& c : mesh.cells()) {
+    // Two ids a step: the hash pass stays a small part of the dual's build.
+    for (std::size_t k = 0; k < 8; k += 2) mix(std::uint64_t(c[k]) | std::uint64_t(c[k + 1]) << 32);
+  }
+  return h;
+}
+
+bool DualStructure::is_dual_of(const HexMesh& mesh) const {
+  return n_hexes() == mesh.n_hexes() && mesh_fingerprint_ == hexdual::mesh_fingerprint(mesh);
+}
+
+void DualStructure::require_dual_of(const HexMesh& mesh, const char* who) const {
+  if (!is_dual_of(mesh))
+    throw Error(std::string(who) + ": the dual given is not the dual of this mesh (" + std::to_string(n_hexes()) +
+                " hexes against the mesh's " + std::to_string(mesh.n_hexes()) +
+                (n_hexes() == mesh.n_hexes() ? ", other cells" : "") + "): compute it with compute_dual(mesh)");
+}
+
 DualStructure compute_dual(const HexMesh& mesh, const DualOptions& options) {
   DualBuilder b(mesh);
+  b.set_fingerprint();
 #ifdef HEXDUAL_DUAL_PROFILE  // phase timings for tuning (CPU time), off in normal builds
   auto t = [c = std::clock()](const char* what) mutable {
     const auto n = std::clock();

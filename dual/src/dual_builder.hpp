@@ -66,6 +66,7 @@ struct DualBuilder {
   std::vector<std::uint64_t> blinks, doubles;           // per sheet: boundary links, faces crossed twice
 
   explicit DualBuilder(const HexMesh& m) : mesh(m) {}
+  void set_fingerprint() { d.mesh_fingerprint_ = mesh_fingerprint(mesh); }
 
   void sheet_labels();
   void sheet_counts(const SheetSubset* sub = nullptr);

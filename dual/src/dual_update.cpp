@@ -73,9 +73,8 @@ DualUpdate update_dual(const DualStructure& old, const HexMesh& old_mesh, const 
 DualUpdate DualBuilder::update(const DualStructure& old, const HexMesh& old_mesh, const MeshChange& change,
                                const DualOptions& options) {
   const std::size_t onh = old_mesh.n_hexes(), nh = mesh.n_hexes(), nv = mesh.n_vertices();
-  if (old.n_hexes() != onh)
-    throw Error("update_dual: the old dual has " + std::to_string(old.n_hexes()) + " hexes, the old mesh " +
-                std::to_string(onh));
+  old.require_dual_of(old_mesh, "update_dual");
+  set_fingerprint();
   if (change.new_hex_of_old.size() != onh || change.new_vertex_of_old.size() != old_mesh.n_vertices())
     throw Error("update_dual: the change maps " + std::to_string(change.new_hex_of_old.size()) + " hexes and " +
                 std::to_string(change.new_vertex_of_old.size()) + " vertices, the old mesh has " +

@@ -7,6 +7,7 @@
 #include <future>
 #include <optional>
 
+#include "hexdual/core/budget.hpp"
 #include "hexdual/core/error.hpp"
 
 namespace hexdual::refine {
@@ -238,11 +239,72 @@ Method parse_method(const std::string& text) {
   throw Error("method '" + text + "': expected 2-refinement, 3-refinement, pillow1 or pillow2");
 }
 
+RefineEstimate estimate_refinement(const GridDims& dims, std::span<const RegionSpec> regions, int levels) {
+  RefineEstimate e;
+  std::uint64_t hexes = std::uint64_t(dims[0]) * std::uint64_t(dims[1]) * std::uint64_t(dims[2]);
+  for (int L = 1; L <= levels; ++L) {
+    const int r = L - 1;  // the resolution level L refines
+    const std::uint64_t scale2 = std::uint64_t{1} << std::min(2 * r, 62), scale3 = std::uint64_t{1} << std::min(3 * r, 62);
+    std::uint64_t refined = 0;
+    for (const RegionSpec& s : regions) {
+      std::uint64_t cells = 0;
+      switch (s.kind) {
+        case RegionSpec::Kind::Box: {
+          std::uint64_t v = 1;
+          for (int a = 0; a < 3; ++a) {
+            const auto lo = std::clamp(s.lo[static_cast<std::size_t>(a)], 0, dims[a] - 1);
+            const auto hi = std::clamp(s.hi[static_cast<std::size_t>(a)], 0, dims[a] - 1);
+            v *= std::uint64_t(std::max(0, hi - lo + 1));
+          }
+          cells = sat_mul(v, scale3);
+          break;
+        }
+        case RegionSpec::Kind::Top:
+          cells = sat_mul(sat_mul(std::uint64_t(dims[0]) * std::uint64_t(dims[1]), scale2),
+                          std::uint64_t(std::max(1, s.layers)));
+          break;
+        case RegionSpec::Kind::Field:
+          cells = sat_mul(std::uint64_t(dims[0]) * std::uint64_t(dims[1]) * std::uint64_t(dims[2]), scale3);
+          break;
+      }
+      refined = sat_add(refined, cells);
+    }
+    const std::uint64_t before = hexes;
+    hexes = sat_add(hexes, sat_mul(refined, 21));
+    e.refined.push_back(refined);
+    e.hexes.push_back(hexes);
+    // The previous mesh, the new one and the plan (a mask and a placement per hex).
+    e.bytes = std::max(e.bytes, sat_add(sat_add(mesh_bytes(before, before), mesh_bytes(hexes, hexes, hexes)), sat_mul(before, 16)));
+  }
+  return e;
+}
+
+void check_refinement_memory(const GridDims& dims, std::span<const RegionSpec> regions, int levels) {
+  const RefineEstimate e = estimate_refinement(dims, regions, levels);
+  if (fits_memory_limit(e.bytes)) return;
+  // Name the first level past the limit: the one the user must not ask for.
+  int worst = levels;
+  for (int L = 1; L <= levels; ++L) {
+    const RefineEstimate upto = estimate_refinement(dims, regions, L);
+    if (!fits_memory_limit(upto.bytes)) {
+      worst = L;
+      break;
+    }
+  }
+  const std::uint64_t h = e.hexes[static_cast<std::size_t>(worst - 1)];
+  const std::uint64_t bytes = estimate_refinement(dims, regions, worst).bytes;
+  check_memory(bytes, "refine: level " + std::to_string(worst) + " of " + std::to_string(levels) + " on the " +
+                          std::to_string(dims[0]) + "x" + std::to_string(dims[1]) + "x" + std::to_string(dims[2]) +
+                          " grid would make about " + (h == UINT64_MAX ? std::string("more than 10^19") : std::to_string(h)) +
+                          " hexes");
+}
+
 RefineResult refine_grid(HexMesh grid, const RefineOptions& options, const std::string& what) {
   if (options.levels < 1) throw Error("refine: levels must be >= 1");
   if (options.method != Method::TwoRefinement && options.levels != 1)
     throw Error("refine: the " + method_name(options.method) + " baseline is done for one level");
   if (options.regions.empty()) throw Error("refine: no region given");
+  require_finite_points(grid, what);
   auto progress = [&](const std::string& phase, double f) {
     if (options.progress) options.progress(phase, f);
   };
@@ -251,6 +313,8 @@ RefineResult refine_grid(HexMesh grid, const RefineOptions& options, const std::
   // needed (deferred). Each computes the same values either way.
   const std::launch beside = options.threads > 1 ? std::launch::async : std::launch::deferred;
   LatticeMesh lm = start_refinement(std::move(grid), what);
+  // The memory budget, before any level is planned (hexdual/core/budget.hpp).
+  check_refinement_memory({lm.base_dims[0], lm.base_dims[1], lm.base_dims[2]}, options.regions, options.levels);
   // A structured block is a ball: its boundary is a sphere, Euler characteristic 2.
   constexpr std::int64_t kBallEuler = 2;
   RefineResult out;
@@ -443,7 +507,9 @@ RefineResult refine_grid(HexMesh grid, const RefineOptions& options, const std::
 
 PlanOnly plan_grid(HexMesh grid, const RefineOptions& options, const std::string& what) {
   if (options.regions.empty()) throw Error("refine: no region given");
+  require_finite_points(grid, what);
   LatticeMesh lm = start_refinement(std::move(grid), what);
+  check_refinement_memory({lm.base_dims[0], lm.base_dims[1], lm.base_dims[2]}, options.regions, options.levels);
   PlanOnly out;
   const std::vector<char> marked = mark_region(lm, options.regions);
   Planned planned = close_and_plan(lm, marked, options);

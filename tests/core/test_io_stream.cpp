@@ -3,6 +3,7 @@
 // oversized counts refused in every format, binary Gmsh 4.1 against files written by
 // Gmsh 4.8.4, Gmsh integer data kept integral, the VTU element types written, progress
 // silence off a terminal, and the CLI's global --quiet.
+#include <filesystem>
 #include <fcntl.h>
 #include <sys/resource.h>
 #include <unistd.h>
@@ -209,6 +210,23 @@ TEST_CASE("read_mesh_buffer reads what read_mesh reads", "[core][io][stream]") {
   }
 }
 
+// The format writers without write_mesh's refusal of non-finite coordinates: files that
+// hexdual never writes, but another program may, for the readers' side of the test below.
+static void write_unchecked(const HexMesh& m, const std::string& path, const WriteOptions& o) {
+  const MeshFormat f = o.format == MeshFormat::Auto ? format_from_path(path) : o.format;
+  io::write_atomically(path, [&](io::Sink& s) {
+    switch (f) {
+      case MeshFormat::VtkLegacy: io::write_vtk(m, s, o); break;
+      case MeshFormat::Vtu: io::write_vtu(m, s, o); break;
+      case MeshFormat::Medit: io::write_medit(m, s); break;
+      case MeshFormat::Gmsh22: io::write_gmsh(m, s, false, false); break;
+      case MeshFormat::Gmsh41: io::write_gmsh(m, s, true, o.binary); break;
+      case MeshFormat::Ovm: io::write_ovm(m, s); break;
+      case MeshFormat::Auto: break;
+    }
+  });
+}
+
 TEST_CASE("non-finite coordinates are refused in every format, naming the point", "[core][io][errors]") {
   struct Case {
     std::string ext;
@@ -248,7 +266,17 @@ TEST_CASE("non-finite coordinates are refused in every format, naming the point"
       HexMesh m = attributed_lattice(2, 2, 2);
       m.points_mutable()[13].y = bad;  // the centre point of the 3x3x3 lattice
       const std::string path = tmp("nonfinite" + std::to_string(i++) + c.ext);
-      write_mesh(m, path, c.o);
+      // hexdual's writer refuses it (issue 26: no non-finite coordinate is ever written),
+      // leaving no file; another program's file is refused by the reader.
+      std::filesystem::remove(path);
+      try {
+        write_mesh(m, path, c.o);
+        FAIL("write_mesh wrote a non-finite coordinate to " << path);
+      } catch (const Error& e) {
+        CHECK(std::string(e.what()).find("point 13 has a non-finite coordinate") != std::string::npos);
+      }
+      CHECK_FALSE(std::filesystem::exists(path));
+      write_unchecked(m, path, c.o);
       INFO(path << " binary=" << c.o.binary << " compress=" << c.o.compress);
       const std::string msg = expect_read_error(path, c.text);
       INFO(msg);

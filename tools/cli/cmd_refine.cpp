@@ -4,6 +4,8 @@
 #include <iostream>
 
 #include "cli.hpp"
+#include "hexdual/core/budget.hpp"
+#include "hexdual/core/grid.hpp"
 #include "reports.hpp"
 #include "smooth_cli.hpp"
 #include "hexdual/core/dem.hpp"
@@ -236,6 +238,8 @@ int run(int argc, char** argv) {
     const auto d = cli::parse_dims(*args.get("grid"), 3, "--grid");
     for (long v : d)
       if (v > 4096) throw cli::UsageError("--grid: cell counts must be at most 4096");
+    // The memory budget before the grid is built (a 216^3 grid is 3 GB by itself).
+    check_refinement_memory({int(d[0]), int(d[1]), int(d[2])}, o.regions, o.levels);
     grid = box_grid({int(d[0]), int(d[1]), int(d[2])}, {double(d[0]), double(d[1]), double(d[2])});
     what = "--grid " + *args.get("grid");
   } else if (args.has("dem")) {
@@ -251,6 +255,7 @@ int run(int argc, char** argv) {
       if (dv.size() != 1 || !(dv[0] > 0)) throw cli::UsageError("--depth: expected one positive number");
       t.depth = dv[0];
     }
+    check_refinement_memory({t.columns_x, t.columns_y, t.layers}, o.regions, o.levels);
     grid = terrain_grid(read_esri_ascii(*args.get("dem")), t).mesh;
     what = *args.get("dem");
   } else {
@@ -261,7 +266,22 @@ int run(int argc, char** argv) {
   }
 
   if (plan_mode) {
+    // Every level sized (estimate_refinement), level 1 planned exactly.
+    const auto dims = recognise_structured(grid);
+    std::optional<RefineEstimate> est;
+    if (dims) {
+      check_refinement_memory(*dims, o.regions, o.levels);
+      est = estimate_refinement(*dims, o.regions, o.levels);
+    }
     const PlanOnly p = plan_grid(std::move(grid), o, what);
+    if (est && !args.has("json") && o.levels > 1) {
+      for (int L = 1; L <= o.levels; ++L)
+        std::cout << "level " << L << " of " << o.levels << " (estimated from the region specs): about "
+                  << with_commas(est->refined[static_cast<std::size_t>(L - 1)]) << " cells refined, "
+                  << with_commas(est->hexes[static_cast<std::size_t>(L - 1)]) << " hexes after it\n";
+      std::cout << "peak memory estimated: " << format_bytes(est->bytes) << " (limit " << format_bytes(memory_limit())
+                << ")\n";
+    }
     if (args.has("json")) {
       std::cout << cli::refine_plan_json(p) << '\n';
     } else {
@@ -273,7 +293,6 @@ int run(int argc, char** argv) {
     return p.problems.empty() ? 0 : 1;
   }
 
-  (void)format_from_path(out);
   // Progress on stderr (a terminal only, after half a second, not with --quiet): the
   // levels' phases as thousandths of the whole run.
   RefineResult r;

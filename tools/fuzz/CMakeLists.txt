@@ -22,3 +22,8 @@ foreach(src ${fuzz_srcs})
   endforeach()
   add_dependencies(fuzz_targets ${name})
 endforeach()
+# The Python conversions without Python (fuzz_py_convert.cpp says why) and the command
+# line in process (fuzz_cli.cpp): their code is compiled in.
+target_sources(fuzz_py_convert PRIVATE ${CMAKE_SOURCE_DIR}/tools/python/array_convert.cpp)
+target_include_directories(fuzz_py_convert PRIVATE ${CMAKE_SOURCE_DIR}/tools/python)
+target_link_libraries(fuzz_cli PRIVATE hexdual_cli_commands hexdual_cli_common)

@@ -38,7 +38,7 @@ endif()
 # One registration function per layer: py_<layer>.cpp defines register_<layer>(module), and
 # module.cpp calls those of the layers that exist (the list is generated below), so a new
 # layer joins the module by adding its py_<layer>.cpp.
-set(_srcs ${CMAKE_CURRENT_SOURCE_DIR}/module.cpp ${CMAKE_CURRENT_SOURCE_DIR}/convert.cpp)
+set(_srcs ${CMAKE_CURRENT_SOURCE_DIR}/module.cpp ${CMAKE_CURRENT_SOURCE_DIR}/convert.cpp ${CMAKE_CURRENT_SOURCE_DIR}/array_convert.cpp)
 set(_layers "")
 foreach(layer core dual templates refine)
   if(TARGET hexdual_${layer} AND EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/py_${layer}.cpp)

@@ -1,9 +1,11 @@
+#include <bit>
 #include <cmath>
 #include <limits>
 #include <type_traits>
 
 #include "hexdual/core/error.hpp"
 #include "hexdual/core/handles.hpp"
+#include "array_convert.hpp"
 #include "hexdual_py.hpp"
 
 namespace hexdual::python {
@@ -16,89 +18,72 @@ namespace {
 
 py::array as_numpy(const py::handle& h) { return py::module_::import("numpy").attr("asarray")(h); }
 
-bool is_integer(const py::array& a) {
-  const char k = a.dtype().kind();
-  return k == 'i' || k == 'u' || k == 'b';
+
+}  // namespace
+
+namespace {
+
+/// The NumPy array's layout for array_convert.hpp (no copy: np.asarray of an array is
+/// the array). Strings, objects and other dtypes are refused there, by kind, as TypeError.
+ArrayView view_of(const py::array& a) {
+  ArrayView v;
+  const py::dtype dt = a.dtype();
+  v.kind = dt.kind();
+  v.itemsize = static_cast<std::size_t>(dt.itemsize());
+  const char order = dt.byteorder();
+  const bool little = std::endian::native == std::endian::little;
+  v.swapped = (order == '<' && !little) || (order == '>' && little);
+  for (py::ssize_t d = 0; d < a.ndim(); ++d) {
+    v.shape.push_back(static_cast<std::int64_t>(a.shape(d)));
+    v.strides.push_back(static_cast<std::int64_t>(a.strides(d)));
+  }
+  v.data = static_cast<const char*>(a.data());
+  return v;
+}
+
+template <class F>
+auto converted(F&& f) {
+  try {
+    return f();
+  } catch (const ArgumentError& e) {
+    if (e.type()) throw py::type_error(e.what());
+    throw py::value_error(e.what());
+  }
+}
+
+py::array numpy_of(const py::handle& h, const char* what) {
+  try {
+    return as_numpy(h);
+  } catch (const py::error_already_set& e) {
+    throw py::type_error(std::string(what) + " must be an array of numbers (" + e.what() + ")");
+  }
 }
 
 }  // namespace
 
 std::vector<Vec3> points_from(const py::handle& points) {
-  const py::array a = as_numpy(points);
-  if (a.ndim() != 2 || a.shape(1) != 3)
-    throw py::value_error("points must be an (n, 3) array, not of shape " + py::str(a.attr("shape")).cast<std::string>());
-  const char k = a.dtype().kind();
-  if (k != 'f' && k != 'i' && k != 'u') throw py::type_error("points must be numbers");
-  const auto d = py::array_t<double, py::array::c_style | py::array::forcecast>::ensure(a);
-  std::vector<Vec3> out(static_cast<std::size_t>(d.shape(0)));
-  if (!out.empty()) std::memcpy(static_cast<void*>(out.data()), d.data(), out.size() * sizeof(Vec3));
-  return out;
+  const py::array a = numpy_of(points, "points");
+  return converted([&] { return points_from_view(view_of(a), "points", true); });
+}
+
+std::vector<Vec3> points_from_allowing_nan(const py::handle& points) {
+  const py::array a = numpy_of(points, "points");
+  return converted([&] { return points_from_view(view_of(a), "points", false); });
 }
 
 std::vector<HexCell> cells_from(const py::handle& cells) {
-  const py::array a = as_numpy(cells);
-  if (a.ndim() != 2 || a.shape(1) != 8)
-    throw py::value_error("cells must be an (m, 8) array of vertex ids, not of shape " +
-                          py::str(a.attr("shape")).cast<std::string>());
-  if (a.size() > 0 && !is_integer(a)) throw py::type_error("cells must be integers (vertex ids), not " + py::str(a.dtype()).cast<std::string>());
-  std::vector<HexCell> out(static_cast<std::size_t>(a.shape(0)));
-  if (a.dtype().is(py::dtype::of<std::uint32_t>())) {
-    const auto u = py::array_t<std::uint32_t, py::array::c_style>::ensure(a);
-    if (!out.empty()) std::memcpy(static_cast<void*>(out.data()), u.data(), out.size() * sizeof(HexCell));
-    return out;
-  }
-  const auto v = py::array_t<std::int64_t, py::array::c_style | py::array::forcecast>::ensure(a);
-  const std::int64_t* p = v.data();
-  for (std::size_t h = 0; h < out.size(); ++h)
-    for (std::size_t c = 0; c < 8; ++c) {
-      const std::int64_t id = p[8 * h + c];
-      if (id < 0 || id >= static_cast<std::int64_t>(kInvalidIndex))
-        throw py::value_error("cell " + std::to_string(h) + " corner " + std::to_string(c) + ": vertex id " +
-                              std::to_string(id) + " is not in [0, 2^32-1)");
-      out[h][c] = static_cast<std::uint32_t>(id);
-    }
-  return out;
+  const py::array a = numpy_of(cells, "cells");
+  return converted([&] { return cells_from_view(view_of(a), "cells"); });
 }
 
 std::vector<std::uint32_t> index_list(const py::handle& values, const char* what) {
-  const py::array a = as_numpy(values);
-  if (a.ndim() > 1) throw py::value_error(std::string(what) + " must be a 1-D list of ids");
-  if (a.size() > 0 && !is_integer(a)) throw py::type_error(std::string(what) + " must be integer ids");
-  const auto v = py::array_t<std::int64_t, py::array::c_style | py::array::forcecast>::ensure(a.attr("ravel")());
-  std::vector<std::uint32_t> out(static_cast<std::size_t>(v.size()));
-  for (std::size_t i = 0; i < out.size(); ++i) {
-    const std::int64_t id = v.data()[i];
-    if (id < 0 || id >= static_cast<std::int64_t>(kInvalidIndex))
-      throw py::value_error(std::string(what) + ": " + std::to_string(id) + " is not an id");
-    out[i] = static_cast<std::uint32_t>(id);
-  }
-  return out;
+  const py::array a = numpy_of(values, what);
+  return converted([&] { return ids_from_view(view_of(a), what); });
 }
 
 Attribute attribute_from(const std::string& name, const py::handle& values, std::size_t entities) {
-  const py::array a = as_numpy(values);
-  if (a.ndim() < 1 || a.ndim() > 2 || static_cast<std::size_t>(a.shape(0)) != entities)
-    throw py::value_error("attribute '" + name + "' must have " + std::to_string(entities) + " rows (one per entity), not shape " +
-                          py::str(a.attr("shape")).cast<std::string>());
-  Attribute out;
-  out.name = name;
-  out.components = a.ndim() == 2 ? static_cast<int>(a.shape(1)) : 1;
-  if (out.components < 1) throw py::value_error("attribute '" + name + "' has no components");
-  if (is_integer(a)) {
-    const auto v = py::array_t<std::int64_t, py::array::c_style | py::array::forcecast>::ensure(a);
-    AttributeValues<std::int32_t> ints(static_cast<std::size_t>(v.size()));
-    for (std::size_t i = 0; i < ints.size(); ++i) {
-      const std::int64_t x = v.data()[i];
-      if (x < std::numeric_limits<std::int32_t>::min() || x > std::numeric_limits<std::int32_t>::max())
-        throw py::value_error("attribute '" + name + "': " + std::to_string(x) + " does not fit in int32");
-      ints[i] = static_cast<std::int32_t>(x);
-    }
-    out.values = std::move(ints);
-  } else {
-    const auto v = py::array_t<double, py::array::c_style | py::array::forcecast>::ensure(a);
-    out.values = AttributeValues<double>(v.data(), v.data() + v.size());
-  }
-  return out;
+  const py::array a = numpy_of(values, ("attribute " + quote(name)).c_str());
+  return converted([&] { return attribute_from_view(name, view_of(a), entities); });
 }
 
 py::array attribute_array(const Attribute& a) {

@@ -61,8 +61,11 @@ py::array ids(const std::vector<H>& v) {
   return ids(std::span<const H>(v));
 }
 
-/// Points from an (n,3) array of numbers (copied into the kernel's layout).
+/// Points from an (n,3) array of finite numbers (copied into the kernel's layout; read
+/// through any strides, within the memory budget: array_convert.hpp).
 std::vector<Vec3> points_from(const py::handle& points);
+/// The same with NaN and inf allowed (for check_cells, which reports on raw tables).
+std::vector<Vec3> points_from_allowing_nan(const py::handle& points);
 /// Cells from an (m,8) array of non-negative integers below 2^32 (copied).
 std::vector<HexCell> cells_from(const py::handle& cells);
 /// Hex ids (or other uint32 ids) from a sequence or 1-D array of non-negative integers.
@@ -74,6 +77,18 @@ Attribute attribute_from(const std::string& name, const py::handle& values, std:
 py::array attribute_array(const Attribute& a);
 /// All attributes of a set (or a list) as a dict name -> array.
 py::dict attribute_dict(std::span<const Attribute> attrs);
+
+/// h as a T, or TypeError "ARG must be EXPECTED, not TYPE" (pybind's own cast error names
+/// neither the argument nor the type a user would write).
+template <class T>
+T arg_cast(const py::handle& h, const char* arg, const char* expected) {
+  try {
+    return h.cast<T>();
+  } catch (const py::cast_error&) {
+    throw py::type_error(std::string(arg) + " must be " + expected + ", not " +
+                         py::str(py::type::handle_of(h).attr("__name__")).cast<std::string>());
+  }
+}
 
 /// json.loads(text): the CLI's --json reports as Python objects.
 py::object json_loads(const std::string& text);

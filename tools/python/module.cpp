@@ -1,6 +1,7 @@
 // The Python module `hexdual`: hexdual's library for Python, next to NumPy, meshio, VTK
 // and Gmsh. Each layer registers its part (py_<layer>.cpp); errors become Python
 // exceptions carrying the C++ message.
+#include "hexdual/core/budget.hpp"
 #include "hexdual/core/error.hpp"
 #include "hexdual/dual/sheet_ops.hpp"
 #include "hexdual_py.hpp"
@@ -14,6 +15,7 @@ namespace hexdual::python {
 namespace {
 
 // The exception types, created once at import and kept for the interpreter's lifetime.
+PyObject* g_memory_limit_error = nullptr;
 PyObject* g_error = nullptr;
 PyObject* g_parse_error = nullptr;
 PyObject* g_topology_error = nullptr;
@@ -85,9 +87,25 @@ void register_errors(py::module_& m) {
                               "hex_out_of_range, nothing_to_pillow, non_manifold_edge, non_manifold_vertex, "
                               "bad_parameter, sheet_out_of_range, self_intersecting, self_touching, "
                               "chord_out_of_range, chord_self_intersecting, chord_twisted, invalid_result, ...).");
+  {
+    // A MemoryError too, so that `except MemoryError` catches the budget's refusals.
+    py::tuple bases = py::make_tuple(py::reinterpret_borrow<py::object>(g_error),
+                                     py::reinterpret_borrow<py::object>(PyExc_MemoryError));
+    g_memory_limit_error = new_type(m, "MemoryLimitError", bases.ptr(),
+                                    "A request refused by the memory budget before allocating (set_memory_limit): "
+                                    "str(e) names what it needs; e.needed and e.limit are the bytes.");
+  }
   py::register_exception_translator([](std::exception_ptr p) {
     try {
       if (p) std::rethrow_exception(p);
+    } catch (const MemoryLimitError& e) {
+      py::dict a;
+      a["needed"] = e.needed();
+      a["limit"] = e.limit();
+      raise(g_memory_limit_error, e.what(), a);
+    } catch (const py::cast_error& e) {
+      // pybind's "Unable to cast Python instance of type X to C++ type Y": a wrong argument type.
+      PyErr_SetString(PyExc_TypeError, (std::string("an argument has the wrong type: ") + e.what()).c_str());
     } catch (const ParseError& e) {
       py::dict a;
       a["file"] = e.file();

@@ -2,6 +2,7 @@
 // and terrain grids, and the scaled Jacobian quality.
 #include <optional>
 
+#include "hexdual/core/budget.hpp"
 #include "hexdual/core/dem.hpp"
 #include "hexdual/core/error.hpp"
 #include "hexdual/core/grid.hpp"
@@ -42,11 +43,11 @@ HexMesh make_mesh(const py::handle& points, const py::handle& cells, const py::o
                   const py::object& point_data) {
   HexMesh mesh(points_from(points), cells_from(cells));
   if (!cell_data.is_none())
-    for (auto [k, v] : cell_data.cast<py::dict>())
-      mesh.hex_attributes().insert(attribute_from(k.cast<std::string>(), v, mesh.n_hexes()));
+    for (auto [k, v] : arg_cast<py::dict>(cell_data, "cell_data", "a dict of name -> array"))
+      mesh.hex_attributes().insert(attribute_from(arg_cast<std::string>(k, "a cell_data name", "a str"), v, mesh.n_hexes()));
   if (!point_data.is_none())
-    for (auto [k, v] : point_data.cast<py::dict>())
-      mesh.vertex_attributes().insert(attribute_from(k.cast<std::string>(), v, mesh.n_vertices()));
+    for (auto [k, v] : arg_cast<py::dict>(point_data, "point_data", "a dict of name -> array"))
+      mesh.vertex_attributes().insert(attribute_from(arg_cast<std::string>(k, "a point_data name", "a str"), v, mesh.n_vertices()));
   return mesh;
 }
 
@@ -65,11 +66,11 @@ py::dict quality_dict(const QualityTable& t) {
 
 QualityTable table_from_dict(const py::dict& d) {
   QualityTable t;
-  t.elements = d["elements"].cast<std::size_t>();
-  t.ave = d["ave"].cast<double>();
-  t.std = d["std"].cast<double>();
-  t.min = d["min"].cast<double>();
-  t.max = d["max"].cast<double>();
+  t.elements = arg_cast<std::size_t>(d["elements"], "the table's \"elements\"", "an int");
+  t.ave = arg_cast<double>(d["ave"], "the table's \"ave\"", "a number");
+  t.std = arg_cast<double>(d["std"], "the table's \"std\"", "a number");
+  t.min = arg_cast<double>(d["min"], "the table's \"min\"", "a number");
+  t.max = arg_cast<double>(d["max"], "the table's \"max\"", "a number");
   return t;
 }
 
@@ -329,7 +330,7 @@ void register_core(py::module_& m) {
   m.def(
       "scaled_jacobian",
       [](const py::handle& corners) {
-        const std::vector<Vec3> p = points_from(corners);
+        const std::vector<Vec3> p = points_from_allowing_nan(corners);
         if (p.size() != 8) throw py::value_error("scaled_jacobian expects the 8 corners of one hex, (8, 3)");
         HexPoints hp;
         std::copy(p.begin(), p.end(), hp.begin());
@@ -385,11 +386,11 @@ void register_core(py::module_& m) {
       "format_histogram",
       [](const py::dict& h) {
         QualityHistogram q;
-        q.lo = h["lo"].cast<double>();
-        q.hi = h["hi"].cast<double>();
-        q.counts = h["counts"].cast<std::vector<std::size_t>>();
-        q.below = h["below"].cast<std::size_t>();
-        q.above = h["above"].cast<std::size_t>();
+        q.lo = arg_cast<double>(h["lo"], "the histogram's \"lo\"", "a number");
+        q.hi = arg_cast<double>(h["hi"], "the histogram's \"hi\"", "a number");
+        q.counts = arg_cast<std::vector<std::size_t>>(h["counts"], "the histogram's \"counts\"", "a list of ints");
+        q.below = arg_cast<std::size_t>(h["below"], "the histogram's \"below\"", "an int");
+        q.above = arg_cast<std::size_t>(h["above"], "the histogram's \"above\"", "an int");
         return format_histogram(q);
       },
       py::arg("histogram"), "One line per bin ('[-1.00, -0.90)  count  bar'), from a quality_histogram() dict.");
@@ -415,6 +416,26 @@ void register_core(py::module_& m) {
   m.def("set_memory_retention_limit", &set_memory_retention_limit, py::arg("bytes"),
         "Fixes the most bytes of released big arrays kept for reuse, in place of the default rule (kept "
         "blocks follow the peak in use). 0 gives every kept block back to the system at once.");
+  m.def(
+      "set_memory_limit",
+      [](const py::object& limit) {
+        if (limit.is_none()) return set_memory_limit(0);
+        if (py::isinstance<py::str>(limit)) {
+          const std::string text = limit.cast<std::string>();
+          const auto v = parse_memory_size(text);
+          if (!v) throw py::value_error("set_memory_limit: " + quote(text) + " is not a size (such as '6G', '512M' or bytes)");
+          return set_memory_limit(*v);
+        }
+        const auto bytes = arg_cast<std::int64_t>(limit, "limit", "a number of bytes, a size such as '6G', or None");
+        if (bytes < 1) throw py::value_error("set_memory_limit: the limit must be at least 1 byte (None: the default)");
+        set_memory_limit(static_cast<std::uint64_t>(bytes));
+      },
+      py::arg("limit"),
+      "The memory budget (hexdual/core/budget.hpp): readers, grids and refinements estimate what a "
+      "request needs before allocating and raise hexdual.MemoryLimitError (a MemoryError) past this "
+      "limit. Bytes, or a size such as '6G' or '512M'; None returns to the default (HEXDUAL_MAX_MEMORY, "
+      "else 3/4 of physical memory).");
+  m.def("memory_limit", [] { return memory_limit(); }, "The memory budget's limit in bytes (see set_memory_limit).");
   m.def("retain_memory_up_to_peak", &retain_memory_up_to_peak, py::arg("floor") = kDefaultRetentionFloor,
         "Back to the default rule, with the peak restarted at what is in use now: released blocks are "
         "kept up to the most in use at once, or `floor` bytes (default 2 GiB) if that is more, and never "

@@ -45,9 +45,12 @@ ChordId chord_arg(const DualStructure& d, std::int64_t c) {
 }
 
 void check_dual_of(const HexMesh& mesh, const DualStructure& d) {
-  if (d.n_hexes() != mesh.n_hexes())
-    throw py::value_error("the dual has " + std::to_string(d.n_hexes()) + " hexes, the mesh " +
-                          std::to_string(mesh.n_hexes()) + ": not the dual of this mesh");
+  // The topology, not only the hex count: a dual of another mesh with as many hexes
+  // indexes this one's edges out of range (heap corruption in pillow, before).
+  if (!d.is_dual_of(mesh))
+    throw py::value_error("the dual has " + std::to_string(d.n_hexes()) + " hexes" +
+                          (d.n_hexes() == mesh.n_hexes() ? " but other cells than the mesh" : ", the mesh " + std::to_string(mesh.n_hexes())) +
+                          ": not the dual of this mesh (compute_dual(mesh) gives it)");
 }
 
 py::dict sheet_dict(const Sheet& s) {
@@ -412,7 +415,7 @@ void register_dual(py::module_& m) {
   m.def(
       "check_cells",
       [](const py::handle& points, const py::handle& cells) {
-        const auto p = points_from(points);
+        const auto p = points_from_allowing_nan(points);
         const auto c = cells_from(cells);
         return conformity_dict(check_cells(p, c), false);
       },

@@ -193,7 +193,7 @@ void register_refine(py::module_& m) {
         o.method = parse_method(method);
         if (!smooth_rounds.is_none()) {
           SmoothOptions so;
-          so.iterations = smooth_rounds.cast<int>();
+          so.iterations = arg_cast<int>(smooth_rounds, "smooth", "True, False or a number of rounds (int)");
           if (so.iterations < 0) throw Error("refine: smooth must be a number of rounds >= 0");
           o.smooth = so;
           o.freeze_unrefined = freeze_unrefined;

@@ -23,6 +23,7 @@
 #include <array>
 #include <cstdint>
 #include <span>
+#include <string>
 #include <vector>
 
 #include "hexdual/core/attributes.hpp"
@@ -181,5 +182,12 @@ class HexMesh {
   std::size_t n_boundary_faces_ = 0;
   AttributeSet vertex_attrs_, hex_attrs_, face_attrs_, edge_attrs_;
 };
+
+/// Throws Error ("WHAT: point N has a non-finite coordinate (x, y, z)") when a point of
+/// `mesh` is NaN or infinite: for the operations that compute with coordinates (refine,
+/// pillow, smooth, ...), whose checks would otherwise pass on NaN (every comparison with
+/// NaN is false). The kernel itself accepts them: the thesis's node tables leave missing
+/// positions as NaN (node_table.hpp).
+void require_finite_points(const HexMesh& mesh, const std::string& what);
 
 }  // namespace hexdual

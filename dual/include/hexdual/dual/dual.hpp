@@ -196,6 +196,16 @@ class DualStructure {
   /// Whether the classification fields were computed (DualOptions::classify).
   [[nodiscard]] bool classified() const { return classified_; }
 
+  /// A fingerprint of the topology this dual was computed on (mesh_fingerprint): its
+  /// vertex count and every hex's 8 ids.
+  [[nodiscard]] std::uint64_t mesh_fingerprint() const { return mesh_fingerprint_; }
+  /// True when `mesh` has that topology: the dual's ids index it. Linear in the hexes
+  /// (one hash pass); every function that takes a mesh and its dual checks it, since a
+  /// dual of another mesh with the same hex count would index out of range.
+  [[nodiscard]] bool is_dual_of(const HexMesh& mesh) const;
+  /// Throws Error ("WHO: the dual given is not the dual of this mesh ...") unless is_dual_of(mesh).
+  void require_dual_of(const HexMesh& mesh, const char* who) const;
+
   [[nodiscard]] std::size_t memory_bytes() const;
 
   /// Same sheets, chords, records and lists, element by element (what update_dual
@@ -204,6 +214,7 @@ class DualStructure {
 
  private:
   friend struct DualBuilder;  // dual.cpp and dual_update.cpp fill the arrays
+  std::uint64_t mesh_fingerprint_ = 0;
 
   // Big arrays use the kernel's huge-page allocator: on the VMs we measure on, first-touch
   // page faults of fresh 4 KiB pages cost more than the extraction itself.
@@ -291,5 +302,10 @@ struct EdgeValences {
 
 /// Valence of every edge, the histograms and the singular edges, in linear time.
 [[nodiscard]] EdgeValences edge_valences(const HexMesh& mesh);
+
+/// FNV-1a over the vertex count and the hexes' vertex ids: equal for equal topologies
+/// (a mesh read twice), different for another mesh with the same hex count but for a
+/// 2^-64 chance.
+[[nodiscard]] std::uint64_t mesh_fingerprint(const HexMesh& mesh);
 
 }  // namespace hexdual

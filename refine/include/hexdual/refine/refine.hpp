@@ -171,6 +171,27 @@ struct RefineResult {
 /// Refines `grid` (one structured block; Error naming `what` otherwise) `levels` times.
 [[nodiscard]] RefineResult refine_grid(HexMesh grid, const RefineOptions& options, const std::string& what = "the mesh");
 
+/// What a refinement of a grid of `dims` cells will need, per level, estimated from the
+/// region specs alone (no mesh is built): level L refines the specs' boxes at its
+/// resolution (box: its cells' descendants, 8^(L-1) per input cell; top:N: N layers of the
+/// level's finest cells, 4^(L-1) per top cell; a field: every cell, as an upper bound), and
+/// adds about 21 hexes per refined cell (7 children more, and the transition: the 4x4x4
+/// corner block of Figure 3-10 adds 172 for 8 cells). `bytes` is the most memory any level
+/// holds at once: the previous level's mesh and the new one (kernel, points, attributes)
+/// and its plan. Over-estimates (a box's transition grows as its surface, not its volume)
+/// but never by more than about 3 on the thesis's cases; refine_grid, plan_grid and the
+/// CLI (before building its --grid / --dem input) refuse a request whose estimate is past
+/// the memory limit (hexdual/core/budget.hpp), naming the level and its size.
+struct RefineEstimate {
+  std::vector<std::uint64_t> refined;  ///< per level 1..N: cells refined (index 0: level 1)
+  std::vector<std::uint64_t> hexes;    ///< per level: hexes after it
+  std::uint64_t bytes = 0;
+};
+[[nodiscard]] RefineEstimate estimate_refinement(const GridDims& dims, std::span<const RegionSpec> regions, int levels);
+/// Throws MemoryLimitError ("refine: level L of --levels N would make about H hexes, which
+/// need about X; the limit is Y ...") when estimate_refinement is past the limit.
+void check_refinement_memory(const GridDims& dims, std::span<const RegionSpec> regions, int levels);
+
 /// Plans the first level only (no mesh is built): closure, plan and its validation.
 struct PlanOnly {
   ClosureReport closure;
