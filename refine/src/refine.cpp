@@ -212,7 +212,9 @@ ConformityReport judged(ConformityReport r, std::int64_t input_boundary_euler, i
         std::to_string(input_boundary_euler));
   if (r.inverted) add(std::to_string(r.inverted) + " inverted hexes (first: hex " + std::to_string(r.inverted_list.front().idx()) + ")");
   if (!r.conforming && bad.empty()) add("not conforming");
-  if (!bad.empty()) throw RefineError("refine: level " + std::to_string(level) + " result fails the dual checks: " + bad);
+  if (!bad.empty())
+    throw RefineError("refine: level " + std::to_string(level) + " result fails the dual checks (a bug of the planner or "
+                      "of a template, not of the input: please report it with the command): " + bad);
   return r;
 }
 
@@ -299,7 +301,24 @@ void check_refinement_memory(const GridDims& dims, std::span<const RegionSpec> r
                           " hexes");
 }
 
+namespace {
+RefineResult refine_levels(HexMesh grid, const RefineOptions& options, const std::string& what);
+}
+
 RefineResult refine_grid(HexMesh grid, const RefineOptions& options, const std::string& what) {
+  // A result that fails the checks names the input it came from (issue 26).
+  try {
+    return refine_levels(std::move(grid), options, what);
+  } catch (const RefineError& e) {
+    const std::string msg = e.what();
+    if (msg.rfind("refine: level ", 0) != 0) throw;
+    throw RefineError("refine of " + escape_text(what, 200) + msg.substr(6));
+  }
+}
+
+namespace {
+
+RefineResult refine_levels(HexMesh grid, const RefineOptions& options, const std::string& what) {
   if (options.levels < 1) throw Error("refine: levels must be >= 1");
   if (options.method != Method::TwoRefinement && options.levels != 1)
     throw Error("refine: the " + method_name(options.method) + " baseline is done for one level");
@@ -504,6 +523,8 @@ RefineResult refine_grid(HexMesh grid, const RefineOptions& options, const std::
   out.mesh = std::move(lm.mesh);
   return out;
 }
+
+}  // namespace
 
 PlanOnly plan_grid(HexMesh grid, const RefineOptions& options, const std::string& what) {
   if (options.regions.empty()) throw Error("refine: no region given");

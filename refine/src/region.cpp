@@ -10,7 +10,7 @@ namespace hexdual::refine {
 namespace {
 
 [[noreturn]] void bad(std::string_view spec, const std::string& why) {
-  throw Error("region '" + std::string(spec) + "': " + why);
+  throw Error("region " + quote(spec) + ": " + why);
 }
 
 long parse_int(std::string_view spec, std::string_view s, const char* what) {
@@ -18,7 +18,7 @@ long parse_int(std::string_view spec, std::string_view s, const char* what) {
   const auto* end = s.data() + s.size();
   const auto r = std::from_chars(s.data(), end, v);
   if (s.empty() || r.ec != std::errc() || r.ptr != end)
-    bad(spec, std::string(what) + " '" + std::string(s) + "' is not an integer");
+    bad(spec, std::string(what) + " " + quote(s) + " is not an integer");
   return v;
 }
 
@@ -30,7 +30,8 @@ RegionSpec parse_region(std::string_view spec) {
   const auto colon = spec.find(':');
   if (colon == std::string_view::npos)
     bad(spec, "expected box:I0-I1,J0-J1,K0-K1, top:N or field:NAME");
-  const std::string_view kind = spec.substr(0, colon), rest = spec.substr(colon + 1);
+  const std::string_view kind = spec.substr(0, colon);
+  std::string_view rest = spec.substr(colon + 1);
   if (kind == "box") {
     r.kind = RegionSpec::Kind::Box;
     std::size_t start = 0;
@@ -65,9 +66,18 @@ RegionSpec parse_region(std::string_view spec) {
   } else if (kind == "field") {
     r.kind = RegionSpec::Kind::Field;
     if (rest.empty()) bad(spec, "field: needs an attribute name");
+    // field:NAME[C]: component C of a multi-component attribute (field:ijk[2]: k).
+    if (rest.back() == ']') {
+      const auto open = rest.rfind('[');
+      if (open == std::string_view::npos || open == 0) bad(spec, "field:NAME[C] needs a name before '['");
+      const long c = parse_int(spec, rest.substr(open + 1, rest.size() - open - 2), "the component");
+      if (c < 0 || c > 1'000'000) bad(spec, "the component must be >= 0");
+      r.component = static_cast<int>(c);
+      rest = rest.substr(0, open);
+    }
     r.field = std::string(rest);
   } else {
-    bad(spec, "unknown kind '" + std::string(kind) + "' (box, top or field)");
+    bad(spec, "unknown kind " + quote(kind) + " (box, top or field)");
   }
   return r;
 }
@@ -83,7 +93,7 @@ std::vector<char> mark_region(const LatticeMesh& lm, std::span<const RegionSpec>
       case RegionSpec::Kind::Box: {
         for (int a = 0; a < 3; ++a)
           if (s.hi[a] >= lm.base_dims[a])
-            throw Error("region '" + s.text + "': " + "IJK"[a] + " range " + std::to_string(s.lo[a]) + "-" +
+            throw Error("region " + quote(s.text) + ": " + "IJK"[a] + " range " + std::to_string(s.lo[a]) + "-" +
                         std::to_string(s.hi[a]) + " is outside the grid's cells 0-" + std::to_string(lm.base_dims[a] - 1));
         for (std::size_t h = 0; h < nh; ++h) {
           const Cell& c = lm.cell[h];
@@ -99,7 +109,7 @@ std::vector<char> mark_region(const LatticeMesh& lm, std::span<const RegionSpec>
       }
       case RegionSpec::Kind::Top: {
         if (s.layers > dims[2])
-          throw Error("region '" + s.text + "': the grid has only " + std::to_string(dims[2]) + " cell layers" +
+          throw Error("region " + quote(s.text) + ": the grid has only " + std::to_string(dims[2]) + " cell layers" +
                       (r ? " at this level" : ""));
         const int k0 = dims[2] - s.layers;
         for (std::size_t h = 0; h < nh; ++h) {
@@ -116,13 +126,22 @@ std::vector<char> mark_region(const LatticeMesh& lm, std::span<const RegionSpec>
         if (!a) {
           std::string names;
           for (const Attribute& x : lm.mesh.hex_attributes().all()) names += (names.empty() ? "" : ", ") + x.name;
-          throw Error("region '" + s.text + "': the mesh has no hex attribute '" + s.field + "'" +
+          throw Error("region " + quote(s.text) + ": the mesh has no hex attribute " + quote(s.field) +
                       (names.empty() ? std::string(" (it has none)") : " (it has: " + names + ")"));
         }
         const std::size_t w = static_cast<std::size_t>(a->components);
+        // Never a silent first component: a multi-component attribute needs field:NAME[C].
+        if (w > 1 && s.component < 0)
+          throw Error("region " + quote(s.text) + ": the attribute " + quote(s.field) + " has " + std::to_string(w) +
+                      " components: name one, field:" + escape_text(s.field) + "[0] to field:" + escape_text(s.field) + "[" +
+                      std::to_string(w - 1) + "]");
+        if (s.component >= 0 && static_cast<std::size_t>(s.component) >= w)
+          throw Error("region " + quote(s.text) + ": the attribute " + quote(s.field) + " has " + std::to_string(w) +
+                      " component" + (w == 1 ? "" : "s") + ", no component " + std::to_string(s.component));
+        const std::size_t c = s.component < 0 ? 0 : static_cast<std::size_t>(s.component);
         for (std::size_t h = 0; h < nh; ++h) {
           if (lm.cell[h][0] == kNoCell) continue;
-          const bool nonzero = a->is_int() ? std::get<0>(a->values)[h * w] != 0 : std::get<1>(a->values)[h * w] != 0.0;
+          const bool nonzero = a->is_int() ? std::get<0>(a->values)[h * w + c] != 0 : std::get<1>(a->values)[h * w + c] != 0.0;
           if (nonzero) {
             hits += !marked[h];
             marked[h] = 1;
@@ -138,7 +157,7 @@ std::vector<char> mark_region(const LatticeMesh& lm, std::span<const RegionSpec>
   if (total == 0) {
     std::string all;
     for (const RegionSpec& s : specs) all += (all.empty() ? "" : " ") + s.text;
-    throw Error("region '" + all + "' selects no cell" + (r ? " of the finest lattice (level " + std::to_string(r + 1) + ")" : ""));
+    throw Error("region " + quote(all, 400) + " selects no cell" + (r ? " of the finest lattice (level " + std::to_string(r + 1) + ")" : ""));
   }
   return marked;
 }

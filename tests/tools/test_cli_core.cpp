@@ -153,7 +153,7 @@ TEST_CASE("cli: errors exit non-zero with one line and leave no output file", "[
       {"grid --dem '" + dem_dir + "missing_key.asc' --columns 2x2 --layers 2 -o f2.vtk", "f2.vtk", "cellsize", 1},
       {"grid --box 0x1x1 -o f3.vtk", "f3.vtk", "--box", 2},
       {"grid --box 2x2x2 --extent 1,2 -o f4.vtk", "f4.vtk", "--extent", 2},
-      {"grid --box 2x2x2 -o f5.nope", "f5.nope", "extension", 1},
+      {"grid --box 2x2x2 -o f5.nope", "f5.nope", "extension", 2},  // a name the user gave: usage (issue 26)
       {"grid --box 2x2x2 --dem x.asc -o f6.vtk", "f6.vtk", "exactly one", 2},
       {"grid --dem '" + jacksboro + "' --columns 4x4 -o f7.vtk", "f7.vtk", "--layers", 2},
       {"grid --box 2x2x2 --bogus 1 -o f8.vtk", "f8.vtk", "unknown option", 2},

@@ -224,7 +224,7 @@ TEST_CASE("cli: smooth refuses bad input with one line and no output file", "[to
       {"smooth e.vtk -o x4.vtk --iterations 2.5", "x4.vtk", "--iterations", 2},
       {"smooth e.vtk -o x5.vtk --iterations 100001", "x5.vtk", "[0, 100000]", 2},
       {"smooth missing.vtk -o x6.vtk", "x6.vtk", "missing.vtk", 1},
-      {"smooth e.vtk -o x7.nope", "x7.nope", "extension", 1},
+      {"smooth e.vtk -o x7.nope", "x7.nope", "extension", 2},  // usage (issue 26)
       {"smooth e.vtk -o x8.vtk --bogus 1", "x8.vtk", "unknown option --bogus", 2},
   };
   for (const auto& c : cases) {

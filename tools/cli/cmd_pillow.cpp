@@ -57,7 +57,11 @@ int run(int argc, char** argv) {
   const std::vector<HexId> set = parse_ids(args.require("cells"));
   const std::string out = args.require("o");
   PillowOptions o;
-  if (auto t = args.get("shrink")) o.shrink = cli::parse_numbers(*t, "--shrink").at(0);
+  if (auto t = args.get("shrink")) {
+    const auto v = cli::parse_numbers(*t, "--shrink");
+    if (v.size() != 1) throw cli::UsageError("--shrink: expected one number in (0, 1), got " + quote(*t));
+    o.shrink = v[0];
+  }
   o.pillow_domain_boundary = args.has("domain-boundary");
   SmoothOptions so;
   if (auto n = args.get("iterations")) {

@@ -125,7 +125,8 @@ std::vector<HexCell> cells_from_view(const ArrayView& a, const char* what) {
       const std::int64_t id = as_int(a, at(a, std::int64_t(h), c), ok);
       if (!ok || id < 0 || id >= static_cast<std::int64_t>(kInvalidIndex))
         throw ArgumentError(false, std::string(what) + ": cell " + std::to_string(h) + " corner " + std::to_string(c) +
-                                       ": the vertex id is not in [0, 2^32-1)");
+                                       ": vertex id " + (ok ? std::to_string(id) : std::string("above 2^63")) +
+                                       " is not in [0, 2^32-1)");
       out[h][static_cast<std::size_t>(c)] = static_cast<std::uint32_t>(id);
     }
   return out;
@@ -141,7 +142,8 @@ std::vector<std::uint32_t> ids_from_view(const ArrayView& a, const char* what) {
     bool ok = true;
     const std::int64_t id = as_int(a, a.shape.empty() ? a.data : at(a, std::int64_t(i)), ok);
     if (!ok || id < 0 || id >= static_cast<std::int64_t>(kInvalidIndex))
-      throw ArgumentError(false, std::string(what) + ": " + std::to_string(id) + " is not an id");
+      throw ArgumentError(false, std::string(what) + ": " + (ok ? std::to_string(id) : std::string("a value above 2^63")) +
+                                     " is not an id");
     out[i] = static_cast<std::uint32_t>(id);
   }
   return out;

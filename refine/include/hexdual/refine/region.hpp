@@ -8,8 +8,12 @@
 //   top:N                   the N cell layers of the finest lattice under the +z boundary
 //                           (on a DEM grid: under the terrain); at resolution r the cells
 //                           with k >= nz * 2^r - N
-//   field:NAME              the cells whose hex attribute NAME (int32 or float64, first
+//   field:NAME              the cells whose hex attribute NAME (int32 or float64, one
 //                           component) is not 0; refined hexes inherit their parent's value
+//   field:NAME[C]           the same with component C (0-based) of a multi-component
+//                           attribute (field:ijk[2]: the cells whose k is not 0); a
+//                           multi-component attribute without [C] is refused, never read
+//                           by its first component
 //
 // Contract: parse_region refuses a malformed spec with an Error naming the spec and the
 // fault; mark_region refuses a box outside the grid, a missing field, and a union that
@@ -31,6 +35,7 @@ struct RegionSpec {
   Cell lo{}, hi{};      ///< Box: inclusive input-cell ranges
   int layers = 0;       ///< Top
   std::string field;    ///< Field
+  int component = -1;   ///< Field: the component C of field:NAME[C], -1 when not given
   std::string text;     ///< the spec as given, for messages
 };
 
