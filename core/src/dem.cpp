@@ -262,7 +262,7 @@ double EsriGrid::max_elevation() const { return *std::max_element(z.begin(), z.e
 double EsriGrid::sample(double x, double y) const {
   // A NaN would pass std::clamp and become an index (undefined behaviour).
   if (std::isnan(x) || std::isnan(y))
-    throw Error(path + ": cannot sample the DEM at (" + std::to_string(x) + ", " + std::to_string(y) + "): not a number");
+    throw Error(path + ": cannot sample the DEM at (" + short_number(x) + ", " + short_number(y) + "): not a number");
   // Continuous cell-centre coordinates: centre of cell (c, r) at (c, r).
   const double u = std::clamp((x - xll) / cellsize - 0.5, 0.0, double(ncols - 1));
   const double v = std::clamp((y - yll) / cellsize - 0.5, 0.0, double(nrows - 1));
@@ -305,14 +305,14 @@ TerrainGrid terrain_grid(const EsriGrid& dem, const TerrainOptions& o) {
   const double relief = t.zmax - t.zmin;
   t.depth = o.depth ? *o.depth : (relief > 0 ? relief : 0.1 * std::max(t.extent_x, t.extent_y));
   if (!std::isfinite(relief))
-    throw Error(dem.path + ": elevations " + std::to_string(t.zmin) + ".." + std::to_string(t.zmax) +
+    throw Error(dem.path + ": elevations " + short_number(t.zmin) + ".." + short_number(t.zmax) +
                 ": their range overflows a double");
   if (!(t.depth > 0) || !std::isfinite(t.depth)) throw Error("terrain grid: depth must be positive");
   t.base = t.zmin - t.depth;
   // Every node lies between the base and the surface: finite when base and relief are.
   if (!std::isfinite(t.base) || !std::isfinite(t.zmax - t.base))
-    throw Error(dem.path + ": elevations " + std::to_string(t.zmin) + ".." + std::to_string(t.zmax) + " with depth " +
-                std::to_string(t.depth) + " overflow a double (the columns' heights are not finite)");
+    throw Error(dem.path + ": elevations " + short_number(t.zmin) + ".." + short_number(t.zmax) + " with depth " +
+                short_number(t.depth) + " overflow a double (the columns' heights are not finite)");
   if (!std::isfinite(t.extent_x) || !std::isfinite(t.extent_y))
     throw Error(dem.path + ": the grid's extent in metres overflows a double");
 

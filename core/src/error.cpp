@@ -53,4 +53,10 @@ std::string quote(std::string_view text, std::size_t max) {
   return s;
 }
 
+std::string short_number(double v) {
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%g", v);
+  return buf;
+}
+
 }  // namespace hexdual

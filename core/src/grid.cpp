@@ -296,8 +296,8 @@ HexMesh box_grid_spacing(const GridDims& dims, Vec3 spacing, Vec3 origin) {
   // The far corner must be a number too: origin 1e308 + extent 1e308 is inf.
   for (int a = 0; a < 3; ++a)
     if (!std::isfinite(origin[a] + dims[a] * spacing[a]))
-      throw Error(std::string("grid: origin ") + "xyz"[a] + " + extent " + "xyz"[a] + " (" + std::to_string(origin[a]) +
-                  " + " + std::to_string(dims[a] * spacing[a]) + ") overflows a double");
+      throw Error(std::string("grid: origin ") + "xyz"[a] + " + extent " + "xyz"[a] + " (" + short_number(origin[a]) +
+                  " + " + short_number(dims[a] * spacing[a]) + ") overflows a double");
   std::vector<Vec3> pts;
   pts.reserve(std::size_t(dims[0] + 1) * std::size_t(dims[1] + 1) * std::size_t(dims[2] + 1));
   for (int k = 0; k <= dims[2]; ++k)

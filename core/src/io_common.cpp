@@ -1294,7 +1294,7 @@ void write_mesh(const HexMesh& mesh, const std::string& path, const WriteOptions
   for (std::size_t i = 0; i < pts.size(); ++i)
     if (!std::isfinite(pts[i].x) || !std::isfinite(pts[i].y) || !std::isfinite(pts[i].z))
       throw Error(escape_text(path, 200) + ": point " + std::to_string(i) + " has a non-finite coordinate (" +
-                  std::to_string(pts[i].x) + ", " + std::to_string(pts[i].y) + ", " + std::to_string(pts[i].z) +
+                  short_number(pts[i].x) + ", " + short_number(pts[i].y) + ", " + short_number(pts[i].z) +
                   "): not written");
   io::write_atomically(path, [&](io::Sink& out) {
     // Progress in bytes written, against an estimate of the file's size: binary VTU's
@@ -1322,6 +1322,52 @@ void write_mesh(const HexMesh& mesh, const std::string& path, const WriteOptions
     out.flush();
     out.progress = nullptr;
   });
+}
+
+std::vector<std::string> attribute_losses(const HexMesh& mesh, MeshFormat format) {
+  std::vector<std::string> out;
+  for (const bool cells : {false, true}) {
+    const AttributeSet& set = cells ? mesh.hex_attributes() : mesh.vertex_attributes();
+    const std::string kind = cells ? "cell data " : "point data ";
+    std::vector<std::string> escaped;
+    for (const Attribute& a : set.all()) {
+      const std::string what = kind + quote(a.name) + " (" + std::to_string(a.components) + " component" +
+                               (a.components == 1 ? "" : "s") + (a.is_int() ? ", int32" : ", float64") + ")";
+      switch (format) {
+        case MeshFormat::VtkLegacy: {
+          const std::string e = io::escape_name(a.name);
+          if (std::find(escaped.begin(), escaped.end(), e) != escaped.end())
+            out.push_back(what + ": its VTK legacy name " + quote(e) + " is another attribute's too: one of them is lost");
+          else if (io::unescape_name(e) != a.name)
+            out.push_back(what + ": VTK legacy names have no spaces or line breaks: read back as " +
+                          quote(io::unescape_name(e)));
+          escaped.push_back(e);
+          break;
+        }
+        case MeshFormat::Gmsh22:
+        case MeshFormat::Gmsh41:
+          if (cells && (a.name == "gmsh_physical" || a.name == "gmsh_entity")) break;  // the elements' tags
+          if (a.components != 1 && a.components != 3 && a.components != 9)
+            out.push_back(what + ": Gmsh views hold 1, 3 or 9 components: dropped");
+          else if (a.name.find_first_of("\"\n") != std::string::npos)
+            out.push_back(what + ": Gmsh view names have no '\"' or line break: written with '_'");
+          else if (!a.is_int() && a.name.size() > 6 && a.name.compare(a.name.size() - 6, 6, ":int32") == 0)
+            out.push_back(what + ": a Gmsh view named '...:int32' is read back as the int32 attribute " +
+                          quote(a.name.substr(0, a.name.size() - 6)) + " when its values are integers");
+          break;
+        case MeshFormat::Ovm:
+          if (a.components > 4) out.push_back(what + ": OVM properties hold 1 to 4 components: dropped");
+          break;
+        case MeshFormat::Medit:
+          if (a.name != "medit_ref" || !a.is_int() || a.components != 1)
+            out.push_back(what + ": MEDIT carries only the int32 \"medit_ref\" of vertices and hexes: dropped");
+          break;
+        case MeshFormat::Vtu:
+        case MeshFormat::Auto: break;
+      }
+    }
+  }
+  return out;
 }
 
 }  // namespace hexdual

@@ -66,7 +66,7 @@ std::size_t header(Lines& l, std::vector<std::string>& tok, const char* name) {
   if (!l.next(tok)) l.fail(std::string("missing '") + name + " COUNT' line");
   if (tok.size() != 2 || tok[0] != name) l.fail(std::string("expected '") + name + " COUNT', found '" + l.text + "'");
   const long n = parse_int(l, tok[1], name);
-  if (n < 1 || n > 100'000'000) l.fail(std::string(name) + " count must be positive");
+  if (n < 1 || n > 100'000'000) l.fail(std::string(name) + " count must be in 1..100000000, not " + std::to_string(n));
   return static_cast<std::size_t>(n);
 }
 

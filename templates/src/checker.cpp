@@ -12,6 +12,7 @@
 #include <sstream>
 #include <unordered_map>
 
+#include "hexdual/core/budget.hpp"
 #include "hexdual/core/error.hpp"
 #include "hexdual/core/io.hpp"
 #include "hexdual/core/node_table.hpp"
@@ -214,6 +215,15 @@ TemplateReport check_hand_template(const HexMesh& mesh, const CheckOptions& opt)
   const auto& n = opt.block;
   for (int a = 0; a < 3; ++a)
     if (n[a] < 1) throw Error("block dimensions must be >= 1");
+  {
+    // The report holds one record per coarse boundary face of the block (about 256 bytes
+    // with its lists): sized by the budget (hexdual/core/budget.hpp) before it is built.
+    const std::uint64_t x = std::uint64_t(n[0]), y = std::uint64_t(n[1]), z = std::uint64_t(n[2]);
+    const std::uint64_t faces = sat_mul(2, sat_add(sat_add(sat_mul(x, y), sat_mul(y, z)), sat_mul(x, z)));
+    check_memory(sat_mul(faces, 256), "check-template: the " + std::to_string(x) + "x" + std::to_string(y) + "x" +
+                                          std::to_string(z) + " block has " + std::to_string(faces) +
+                                          " coarse boundary faces, each reported");
+  }
   const bool one_cell = n[0] == 1 && n[1] == 1 && n[2] == 1;
   if (opt.pattern && !one_cell)
     throw Error("a 12-bit pattern describes a 1x1x1 block; give a larger block's split edges as AXIS@I,J,K;...");

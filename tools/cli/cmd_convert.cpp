@@ -21,15 +21,19 @@ constexpr const char* kHelp =
     "  --vtk-version V   VTK legacy header version: 3.0 (default), 4.2 or 5.1\n"
     "  --vtu-inline      VTU binary as inline base64 DataArrays instead of appended data\n"
     "  --vtu-base64      VTU appended data base64-encoded instead of raw\n"
+    "  --strict          refuse (exit 1, nothing written) when OUT's format cannot carry an\n"
+    "                    attribute as it is; without it each such attribute is a warning on stderr\n"
+    "                    (VTK legacy name collisions, Gmsh's 1/3/9 components and :int32 names,\n"
+    "                    OVM's 1-4 components, MEDIT's medit_ref only)\n"
     "\n"
     "Prints \"wrote OUT: N hexes, M vertices\". The output is written to a temporary file\n"
     "and renamed, so on error no output file is left behind.\n";
 
 int run(int argc, char** argv) {
   using namespace hexdual;
-  const cli::Args args(argc, argv, {"binary", "compress", "vtu-inline", "vtu-base64"});
+  const cli::Args args(argc, argv, {"binary", "compress", "vtu-inline", "vtu-base64", "strict"});
   if (args.help()) return cli::print_help(kHelp);
-  args.allow({"format", "in-format", "binary", "compress", "vtk-version", "vtu-inline", "vtu-base64"});
+  args.allow({"format", "in-format", "binary", "compress", "vtk-version", "vtu-inline", "vtu-base64", "strict"});
   if (args.positional().size() != 2) throw cli::UsageError("expected IN and OUT");
   const std::string& in = args.positional()[0];
   const std::string& out = args.positional()[1];
@@ -52,6 +56,14 @@ int run(int argc, char** argv) {
   if (o.format == MeshFormat::Auto) o.format = format_from_path(out);
 
   const HexMesh mesh = read_mesh(in, in_format);
+  // What the output format cannot carry as it is: a warning each, or with --strict a
+  // refusal before anything is written.
+  const std::vector<std::string> losses = attribute_losses(mesh, o.format);
+  for (const std::string& l : losses)
+    std::cerr << "hexdual convert: " << (args.has("strict") ? "" : "warning: ") << escape_text(out, 200) << ": " << l << '\n';
+  if (!losses.empty() && args.has("strict"))
+    throw Error(escape_text(out, 200) + ": " + std::to_string(losses.size()) +
+                " attribute(s) cannot be written as they are (--strict): not written");
   write_mesh(mesh, out, o);
   std::cout << "wrote " << out << ": " << mesh.n_hexes() << " hexes, " << mesh.n_vertices() << " vertices\n";
   return 0;

@@ -94,7 +94,27 @@ int dispatch(int argc, char** argv) {
   }
   // Messages are one line: what a command quotes is escaped where it is quoted
   // (hexdual::quote); a newline that still reaches here is escaped too.
-  auto one_line = [](const char* what) { return escape_text(what, 4000); };
+  auto one_line = [](const char* what) {
+    std::string s;
+    for (const char* p = what; *p; ++p) {
+      const auto c = static_cast<unsigned char>(*p);
+      if (c == '\n') s += "\\n";
+      else if (c == '\r') s += "\\r";
+      else if (c < 0x20 && c != '\t') s += "?";
+      else s += static_cast<char>(c);
+    }
+    return s;
+  };
+  // An output to standard output ("-") carries the file: the command's report goes to
+  // stderr instead, so that `hexdual convert in.vtu - --format vtk > out.vtk` is the mesh.
+  struct ReportToStderr {
+    std::streambuf* saved = nullptr;
+    ~ReportToStderr() {
+      if (saved) std::cout.rdbuf(saved);
+    }
+  } report;
+  for (int i = 2; i < argc; ++i)
+    if (!report.saved && std::string(argv[i]) == "-") report.saved = std::cout.rdbuf(std::cerr.rdbuf());
   try {
     return it->run(argc - 1, argv + 1);
   } catch (const UsageError& e) {

@@ -132,8 +132,9 @@ void register_core(py::module_& m) {
   mesh.def(
       "set_cell_data",
       [](HexMesh& me, const std::string& name, const py::handle& values) {
+        Attribute a = attribute_from(name, values, me.n_hexes());  // a refused array leaves the old one
         me.hex_attributes().remove(name);
-        me.hex_attributes().insert(attribute_from(name, values, me.n_hexes()));
+        me.hex_attributes().insert(std::move(a));
       },
       py::arg("name"), py::arg("values"),
       "Adds or replaces the hex attribute `name`: one row per hex, integers stored as int32, other "
@@ -141,8 +142,9 @@ void register_core(py::module_& m) {
   mesh.def(
       "set_point_data",
       [](HexMesh& me, const std::string& name, const py::handle& values) {
+        Attribute a = attribute_from(name, values, me.n_vertices());
         me.vertex_attributes().remove(name);
-        me.vertex_attributes().insert(attribute_from(name, values, me.n_vertices()));
+        me.vertex_attributes().insert(std::move(a));
       },
       py::arg("name"), py::arg("values"), "Adds or replaces the vertex attribute `name` (see set_cell_data).");
   mesh.def(

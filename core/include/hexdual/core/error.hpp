@@ -16,6 +16,8 @@ namespace hexdual {
 [[nodiscard]] std::string escape_text(std::string_view text, std::size_t max = 80);
 /// escape_text between single quotes: 'text'.
 [[nodiscard]] std::string quote(std::string_view text, std::size_t max = 80);
+/// A number for a message: %g (1e+308, not the 309 digits of std::to_string).
+[[nodiscard]] std::string short_number(double v);
 
 /// Base of every hexdual error; what() is a complete one-line message.
 class Error : public std::runtime_error {

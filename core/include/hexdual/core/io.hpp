@@ -100,4 +100,14 @@ struct RawMesh {
 [[nodiscard]] HexMesh read_mesh_buffer(std::string_view data, MeshFormat format, const std::string& name);
 void write_mesh(const HexMesh& mesh, const std::string& path, const WriteOptions& options = {});
 
+/// What `format` cannot carry of the mesh's attributes as they are, one line each, naming
+/// the attribute ("cell data 'five' (5 components): Gmsh views hold 1, 3 or 9
+/// components: dropped"): VTK legacy names that collide once escaped (spaces as %20,
+/// tabs and newlines as _) or that the escaping changes; Gmsh attributes of other than 1,
+/// 3 or 9 components, names with '"' or a newline, and float attributes named "...:int32"
+/// (read back as int32 when integral); OVM attributes of more than 4 components; MEDIT
+/// everything but an int32 "medit_ref". Empty for VTU. `hexdual convert` warns with these
+/// (refuses with --strict).
+[[nodiscard]] std::vector<std::string> attribute_losses(const HexMesh& mesh, MeshFormat format);
+
 }  // namespace hexdual
