@@ -2,9 +2,15 @@
 // with the result it must have now (exit code, one-line message naming the file or the
 // argument and the cause, no output file or temporary left behind). The sizes in the
 // memory-budget messages are checked against counts derived here.
+// GCC 12 reports a false -Wrestrict inside std::string's operator+ (GCC bug 105651).
+#if defined(__GNUC__) && !defined(__clang__) && __GNUC__ == 12
+#pragma GCC diagnostic ignored "-Wrestrict"
+#endif
+
 #include <catch2/catch.hpp>
 
 #include <sys/stat.h>
+#include <sys/sysmacros.h>
 #include <unistd.h>
 
 #include <filesystem>
@@ -138,7 +144,7 @@ TEST_CASE("hostile: --max-memory and HEXDUAL_MAX_MEMORY set the limit for every 
   CHECK(has(r.out, "--max-memory: 'lots' is not a size"));
 }
 
-TEST_CASE("hostile: outputs onto links, FIFOs, devices and stdout; no temporary left on SIGINT", "[tools][hostile]") {
+TEST_CASE("hostile: outputs onto links, FIFOs, devices and stdout, no temporary left on SIGINT", "[tools][hostile]") {
   const fs::path d = cli_test::scratch("hostile_out");
   REQUIRE(cli_test::run("grid --box 2x2x2 -o " + q(d / "g.vtu"), d).code == 0);
   // A symbolic link: the target is written, the link stays a link.
@@ -157,11 +163,16 @@ TEST_CASE("hostile: outputs onto links, FIFOs, devices and stdout; no temporary 
   REQUIRE(::lstat((d / "fifo.vtk").c_str(), &st) == 0);
   CHECK(S_ISFIFO(st.st_mode));
   CHECK(cli_test::run("info " + q(d / "from_fifo.vtk"), d).code == 0);
-  // A character device: /dev/null stays one.
-  r = cli_test::run("convert " + q(d / "g.vtu") + " /dev/null --format vtk", d);
-  CHECK(r.code == 0);
-  REQUIRE(::stat("/dev/null", &st) == 0);
-  CHECK(S_ISCHR(st.st_mode));
+  // A character device stays one: a null device node of our own (as root; /dev/null
+  // itself is never the target of a test, a regression would replace it for the machine).
+  if (::mknod((d / "null").c_str(), S_IFCHR | 0666, makedev(1, 3)) == 0) {
+    r = cli_test::run("convert " + q(d / "g.vtu") + " " + q(d / "null") + " --format vtk", d);
+    CHECK(r.code == 0);
+    REQUIRE(::lstat((d / "null").c_str(), &st) == 0);
+    CHECK(S_ISCHR(st.st_mode));
+  } else {
+    WARN("not root: the character-device case is not run");
+  }
   // Standard output through a pipe: VTK legacy, and uncompressed appended VTU (its
   // offsets written in place); the report goes to stderr. Read back: 8 hexes.
   for (const std::string fmt : {"vtk --binary", "vtu --binary", "vtu"}) {
@@ -176,8 +187,9 @@ TEST_CASE("hostile: outputs onto links, FIFOs, devices and stdout; no temporary 
     CHECK(has(r.out, "8 hexes"));
   }
   // zlib-compressed VTU patches its block sizes: refused before the first byte on a pipe.
-  r = cli_test::run("convert " + q(d / "g.vtu") + " - --format vtu --compress | cat > " + q(d / "z.vtu"), d);
-  CHECK(has(r.out, "cannot seek"));
+  const int zc = std::system(("cd " + q(d) + " && " + HEXDUAL_CLI + " convert g.vtu - --format vtu --compress 2> z.txt | cat > z.vtu").c_str());
+  CHECK(WEXITSTATUS(zc) == 0);  // the pipeline's status is cat's
+  CHECK(has(read_text(d / "z.txt"), "cannot seek"));
   CHECK(fs::file_size(d / "z.vtu") == 0);
   // SIGINT during a long write: the temporary file is removed by the handler.
   std::system(("cd " + q(d) + " && timeout -s INT 0.6 " + HEXDUAL_CLI + " grid --box 160x160x80 -o big.vtu > /dev/null 2>&1").c_str());
@@ -201,8 +213,11 @@ TEST_CASE("hostile: numbers never truncated, components named, usage errors exit
   REQUIRE(r.code == 0);
   auto r_top = cli_test::run("refine --grid 2x2x2 --region top:1 -o " + q(d / "r3.vtu") + " --json", d);
   REQUIRE(r_top.code == 0);
-  CHECK(cli_test::run("info " + q(d / "r2.vtu"), d).out.substr(0, 40) ==
-        cli_test::run("info " + q(d / "r3.vtu"), d).out.substr(0, 40));
+  auto counts = [&](const char* f) {  // "PATH: N hexes, M vertices, ...": from the ':' on
+    const std::string o = cli_test::run("info " + q(d / f), d).out;
+    return o.substr(o.find(": "), 60);
+  };
+  CHECK(counts("r2.vtu") == counts("r3.vtu"));
   r = cli_test::run("refine " + q(d / "g.vtu") + " --region 'field:ijk[3]' -o " + q(d / "r4.vtu"), d);
   CHECK(r.code == 1);
   CHECK(has(r.out, "has 3 components, no component 3"));
@@ -223,7 +238,7 @@ TEST_CASE("hostile: numbers never truncated, components named, usage errors exit
   CHECK(has(r.out, "region 'box:0-1\\n,0'"));
 }
 
-TEST_CASE("hostile: convert names what the target format cannot carry; --strict refuses", "[tools][hostile]") {
+TEST_CASE("hostile: convert names what the target format cannot carry, --strict refuses", "[tools][hostile]") {
   const fs::path d = cli_test::scratch("hostile_convert");
   // A VTU with cell data 'a b' and 'a%20b' (the same VTK legacy name once escaped), 'two'
   // (2 components), 'six' (6), 'x:int32' (float64) and an int32 'medit_ref'-less mesh.

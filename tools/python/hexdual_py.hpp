@@ -82,6 +82,12 @@ py::dict attribute_dict(std::span<const Attribute> attrs);
 /// neither the argument nor the type a user would write).
 template <class T>
 T arg_cast(const py::handle& h, const char* arg, const char* expected) {
+  // Containers are not converted from other types (pybind would build a dict from a list).
+  if constexpr (std::is_same_v<T, py::dict>) {
+    if (!py::isinstance<py::dict>(h))
+      throw py::type_error(std::string(arg) + " must be " + expected + ", not " +
+                           py::str(py::type::handle_of(h).attr("__name__")).cast<std::string>());
+  }
   try {
     return h.cast<T>();
   } catch (const py::cast_error&) {
