@@ -129,8 +129,7 @@ class GmshReader {
     if (raw_.cells.empty()) r_.fail_here("no hexahedra (element type 5) in the file");
     raw_.cell_data.insert(raw_.cell_data.begin(), Attribute{"gmsh_entity", 1, std::move(entity_)});
     raw_.cell_data.insert(raw_.cell_data.begin(), Attribute{"gmsh_physical", 1, std::move(physical_)});
-    for (auto& [name, a] : node_data_) raw_.point_data.push_back(std::move(a));
-    for (auto& [name, a] : elem_data_) raw_.cell_data.push_back(std::move(a));
+    build_views();
     return std::move(raw_);
   }
 
@@ -212,6 +211,7 @@ class GmshReader {
     const auto n = r_.next_count("number of nodes");
     r_.check_points(n);
     r_.check_fits(n, 8, "nodes");
+    reserve_memory(r_, n, 0, 0);  // the memory budget, with the kernel to come
     start_progress(n);
     resize_huge(raw_.points, n);
     node_of_tag_.reserve(n);
@@ -233,6 +233,7 @@ class GmshReader {
     r_.check_points(n);
     r_.check_fits(n, binary_ ? 32 : 8, "nodes");
     r_.check_fits(blocks, binary_ ? 20 : 8, "node blocks");
+    reserve_memory(r_, n, 0, 0);
     start_progress(n);
     resize_huge(raw_.points, n);
     node_of_tag_.reserve(n);
@@ -309,6 +310,7 @@ class GmshReader {
     if (have_elements_) r_.fail("second $Elements section");
     const auto n = r_.next_count("number of elements");
     r_.check_fits(n, 8, "elements");
+    reserve_memory(r_, 0, n, 0);  // every element counted as a hex: an upper bound
     hex_of_tag_.reserve(n);
     reserve_cells(n);
     for (std::uint64_t e = 0; e < n; ++e) {
@@ -353,6 +355,7 @@ class GmshReader {
     (void)size_("max element tag");
     r_.check_fits(n, binary_ ? 16 : 4, "elements");
     r_.check_fits(blocks, binary_ ? 20 : 8, "element blocks");
+    reserve_memory(r_, 0, n, 0);
     hex_of_tag_.reserve(n);
     reserve_cells(n);
     std::uint64_t seen = 0;
@@ -449,14 +452,14 @@ class GmshReader {
     if (comps < 1 || comps > 1024) r_.fail("bad number of components " + std::to_string(comps));
     if (count < 0) r_.fail("negative entity count");
     r_.check_fits(static_cast<std::uint64_t>(count), binary_ ? 4 + 8 * static_cast<std::uint64_t>(comps) : 4, "data rows");
-    const std::size_t n = nodal ? raw_.points.size() : raw_.cells.size();
-    // The view is sized by the mesh, not by its rows: 0 rows of 1024 components still
-    // need n x 1024 values (the budget counts every view, repeated names included).
-    reserve_memory(r_, 0, 0, sat_mul(n, static_cast<std::uint64_t>(comps)));
-    Attribute a;
-    a.name = name;
-    a.components = static_cast<int>(comps);
-    AttributeValues<double> vals(n * static_cast<std::size_t>(comps), 0.0);
+    // The rows are kept as they are (memory in proportion to the file); the views become
+    // dense attributes (one value per node or hex and component) only after the whole file
+    // is read, when what they all need is known and checked against the memory budget:
+    // 12 views of 1024 components and 0 rows in a 13 MB file declared 10 GB.
+    View view;
+    view.name = name;
+    view.nodal = nodal;
+    view.components = static_cast<std::size_t>(comps);
     if (binary_) r_.skip_to_next_line();
     for (std::int64_t row = 0; row < count; ++row) {
       const auto tag = binary_ ? bin_int("entity tag") : r_.next_int("entity tag");
@@ -468,22 +471,71 @@ class GmshReader {
         // Data on skipped (non-hex) elements is dropped.
         idx = hex_of_tag_.find(tag);
       }
+      if (idx != kInvalidIndex) view.rows.push_back(idx);
       for (std::int64_t k = 0; k < comps; ++k) {
         const double x = binary_ ? bin<double>("data value") : r_.next_double("data value");
-        if (idx != kInvalidIndex) vals[idx * static_cast<std::size_t>(comps) + static_cast<std::size_t>(k)] = x;
+        if (idx != kInvalidIndex) view.values.push_back(x);
       }
     }
     r_.expect(end);
-    // "NAME:int32" views of integers are int32 attributes named NAME (see the writer).
-    AttributeValues<std::int32_t> iv;
-    if (name.size() > kIntSuffix.size() && name.compare(name.size() - kIntSuffix.size(), kIntSuffix.size(), kIntSuffix) == 0 &&
-        to_int32(vals, iv)) {
-      a.name = name.substr(0, name.size() - kIntSuffix.size());
-      a.values = std::move(iv);
-    } else {
-      a.values = std::move(vals);
+    views_.push_back(std::move(view));
+  }
+
+  /// The views as attributes, in file order (a later view of the same final name replaces
+  /// an earlier one), after the budget check of what the surviving ones need.
+  void build_views() {
+    struct Final {
+      std::size_t view;
+      std::string name;
+      bool as_int;
+    };
+    std::vector<Final> finals;
+    for (std::size_t i = 0; i < views_.size(); ++i) {
+      const View& v = views_[i];
+      // "NAME:int32" views of integers are int32 attributes named NAME (see the writer);
+      // entities without a row are 0, an integer.
+      bool as_int = v.name.size() > kIntSuffix.size() &&
+                    v.name.compare(v.name.size() - kIntSuffix.size(), kIntSuffix.size(), kIntSuffix) == 0;
+      for (std::size_t k = 0; as_int && k < v.values.size(); ++k) {
+        const double d = v.values[k];
+        as_int = d >= -2147483648.0 && d <= 2147483647.0 && d == std::floor(d);
+      }
+      std::string final_name = as_int ? v.name.substr(0, v.name.size() - kIntSuffix.size()) : v.name;
+      std::erase_if(finals, [&](const Final& f) { return views_[f.view].nodal == v.nodal && f.name == final_name; });
+      finals.push_back({i, std::move(final_name), as_int});
     }
-    (nodal ? node_data_ : elem_data_)[a.name] = std::move(a);
+    std::uint64_t total = 0;
+    for (const Final& f : finals) {
+      const View& v = views_[f.view];
+      total = sat_add(total, sat_mul(v.nodal ? raw_.points.size() : raw_.cells.size(), v.components));
+    }
+    reserve_memory(r_, 0, 0, total);
+    std::sort(finals.begin(), finals.end(), [](const Final& a, const Final& b) { return a.name < b.name; });
+    for (const Final& f : finals) {
+      View& v = views_[f.view];
+      const std::size_t n = v.nodal ? raw_.points.size() : raw_.cells.size(), k = v.components;
+      Attribute a;
+      a.name = f.name;
+      a.components = static_cast<int>(k);
+      auto fill = [&](auto& dense) {
+        using T = typename std::decay_t<decltype(dense)>::value_type;
+        dense.assign(n * k, T{0});
+        for (std::size_t r = 0; r < v.rows.size(); ++r)
+          for (std::size_t c = 0; c < k; ++c) dense[v.rows[r] * k + c] = static_cast<T>(v.values[r * k + c]);
+      };
+      if (f.as_int) {
+        AttributeValues<std::int32_t> iv;
+        fill(iv);
+        a.values = std::move(iv);
+      } else {
+        AttributeValues<double> dv;
+        fill(dv);
+        a.values = std::move(dv);
+      }
+      v.rows = {};
+      v.values = {};
+      (v.nodal ? raw_.point_data : raw_.cell_data).push_back(std::move(a));
+    }
   }
 
   Reader r_;
@@ -494,7 +546,14 @@ class GmshReader {
   TagIndex node_of_tag_, hex_of_tag_;
   std::unordered_map<std::int64_t, std::int32_t> volume_physical_;
   AttributeValues<std::int32_t> physical_, entity_;
-  std::map<std::string, Attribute> node_data_, elem_data_;
+  struct View {
+    std::string name;  // as in the file
+    bool nodal = true;
+    std::size_t components = 1;
+    std::vector<std::size_t> rows;  // node or hex index of each row kept
+    std::vector<double> values;     // components per row
+  };
+  std::vector<View> views_;
 };
 
 const AttributeValues<std::int32_t>* int_attr(const AttributeSet& set, const char* name) {

@@ -63,6 +63,7 @@ RawMesh read_medit(const std::string& path, const Input& in) {
       const auto n = r.next_count("number of vertices");
       r.check_points(n);
       r.check_fits(n, 8, "vertices");
+      reserve_memory(r, n, 0, 0);  // the memory budget, with the kernel to come
       if (in.data().size() >= kProgressBytes) progress = std::make_unique<Progress>("reading " + path, 2 * n);
       resize_huge(raw.points, n);
       resize_huge(vref, n);
@@ -86,6 +87,7 @@ RawMesh read_medit(const std::string& path, const Input& in) {
       const auto n = r.next_count("number of hexahedra");
       r.check_hexes(n);
       r.check_fits(n, 18, "hexahedra");
+      reserve_memory(r, 0, n, 0);
       resize_huge(raw.cells, n);
       resize_huge(href, n);
       const auto nv = static_cast<std::int64_t>(raw.points.size());

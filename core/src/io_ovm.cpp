@@ -62,6 +62,7 @@ class OvmReader {
     const auto nv = r_.next_count("number of vertices");
     r_.check_points(nv);
     r_.check_fits(nv, 6, "vertices");
+    reserve_memory(r_, nv, 0, 0);  // the memory budget, with the kernel to come
     resize_huge(raw_.points, nv);
     for (std::size_t i = 0; i < nv; ++i) {
       raw_.points[i] = {r_.next_coord(i), r_.next_coord(i), r_.next_coord(i)};
@@ -111,6 +112,7 @@ class OvmReader {
     const auto nc = r_.next_count("number of polyhedra");
     r_.check_hexes(nc);
     r_.check_fits(nc, 14, "polyhedra");
+    reserve_memory(r_, 0, nc, 0);
     resize_huge(raw_.cells, nc);
     for (std::size_t c = 0; c < nc; ++c) {
       const auto d = r_.next_count("polyhedron valence");
@@ -228,6 +230,7 @@ class OvmReader {
         for (std::uint64_t i = 0; i < n; ++i) (void)r_.rest_of_line();
         continue;
       }
+      reserve_memory(r_, 0, 0, sat_mul(n, static_cast<std::uint64_t>(comps)));
       AttributeValues<double> v;
       v.reserve(n * static_cast<std::size_t>(comps));
       for (std::uint64_t i = 0; i < n * static_cast<std::uint64_t>(comps); ++i) v.push_back(r_.next_double("property value"));
