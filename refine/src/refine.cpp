@@ -532,6 +532,7 @@ PlanOnly plan_grid(HexMesh grid, const RefineOptions& options, const std::string
   LatticeMesh lm = start_refinement(std::move(grid), what);
   check_refinement_memory({lm.base_dims[0], lm.base_dims[1], lm.base_dims[2]}, options.regions, options.levels);
   PlanOnly out;
+  out.estimate = estimate_refinement({lm.base_dims[0], lm.base_dims[1], lm.base_dims[2]}, options.regions, options.levels);
   const std::vector<char> marked = mark_region(lm, options.regions);
   Planned planned = close_and_plan(lm, marked, options);
   out.closure = std::move(planned.closure);

@@ -92,6 +92,8 @@ def test_a_mesh_of_nan_points_is_refused_not_refined_to_conforming():
     with pytest.raises(hexdual.Error, match="point 13 has a non-finite coordinate"):
         hexdual.refine(m, "top:1")
     with pytest.raises(hexdual.Error, match="point 13 has a non-finite coordinate"):
+        hexdual.pillow(m, [0])
+    with pytest.raises(hexdual.Error, match="point 13 has a non-finite coordinate"):
         hexdual.write(m, "never.vtu")
     assert not os.path.exists("never.vtu")
 
@@ -100,7 +102,6 @@ def test_a_dual_of_another_mesh_with_as_many_hexes_is_refused_everywhere(tmp_pat
     a = hexdual.grid_box(2, 2, 2)
     b = hexdual.grid_box(8, 1, 1)        # 8 hexes too, another topology
     db = hexdual.compute_dual(b)
-    assert db.n_hexes if hasattr(db, "n_hexes") else True
     msg = "not the dual of this mesh"
     with pytest.raises(ValueError, match=msg):
         hexdual.pillow(a, [0], dual=db)   # corrupted the heap
@@ -112,6 +113,8 @@ def test_a_dual_of_another_mesh_with_as_many_hexes_is_refused_everywhere(tmp_pat
         hexdual.sheet_surface(a, db, 0)
     with pytest.raises(ValueError, match=msg):
         hexdual.dice(a, 0, dual=db)
+    with pytest.raises(ValueError, match=msg):   # silently wrong before
+        hexdual.update_dual(db, a, a, np.arange(8), np.arange(27))
     # The same topology built twice is the same mesh to its dual.
     da = hexdual.compute_dual(hexdual.grid_box(2, 2, 2))
     assert hexdual.pillow(a, [0], dual=da).mesh.n_hexes == hexdual.pillow(a, [0]).mesh.n_hexes

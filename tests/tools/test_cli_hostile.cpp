@@ -288,3 +288,21 @@ TEST_CASE("hostile: convert names what the target format cannot carry, --strict 
   CHECK(has(r.out, "(--strict): not written"));
   CHECK_FALSE(fs::exists(d / "s.msh"));
 }
+
+TEST_CASE("hostile: refine --plan --levels N sizes every level, bounding Table 4-1", "[tools][hostile]") {
+  const fs::path d = cli_test::scratch("hostile_plan");
+  // 20x12x4 under its top: 240 top cells at level 1, and each level's top layer of finest
+  // cells has 4x as many (2x2 children under each): 240, 960, 3840 refined. The thesis's
+  // Table 4-1 counts 4,320, 17,760 and 71,520 hexes after the three levels; the estimate
+  // (21 hexes added per refined cell) must bound them from above, within a factor 2.
+  const auto r = cli_test::run("refine --grid 20x12x4 --region top:1 --levels 3 --plan --json 2>/dev/null", d);
+  REQUIRE(r.code == 0);
+  CHECK(has(r.out, "\"level_estimates\":[{\"level\":1,\"refined\":240,\"hexes\":6000},"
+                   "{\"level\":2,\"refined\":960,\"hexes\":26160},{\"level\":3,\"refined\":3840,\"hexes\":106800}]"));
+  for (const auto& [estimate, table] : {std::pair{6000, 4320}, {26160, 17760}, {106800, 71520}}) {
+    CHECK(estimate >= table);
+    CHECK(estimate <= 2 * table);
+  }
+  const auto t = cli_test::run("refine --grid 20x12x4 --region top:1 --levels 3 --plan", d);
+  CHECK(has(t.out, "level 3 of 3 (estimated from the region specs): about 3,840 cells refined, 106,800 hexes after it"));
+}

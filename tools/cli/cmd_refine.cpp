@@ -267,14 +267,9 @@ int run(int argc, char** argv) {
 
   if (plan_mode) {
     // Every level sized (estimate_refinement), level 1 planned exactly.
-    const auto dims = recognise_structured(grid);
-    std::optional<RefineEstimate> est;
-    if (dims) {
-      check_refinement_memory(*dims, o.regions, o.levels);
-      est = estimate_refinement(*dims, o.regions, o.levels);
-    }
     const PlanOnly p = plan_grid(std::move(grid), o, what);
-    if (est && !args.has("json") && o.levels > 1) {
+    const RefineEstimate* est = &p.estimate;
+    if (!args.has("json") && o.levels > 1) {
       for (int L = 1; L <= o.levels; ++L)
         std::cout << "level " << L << " of " << o.levels << " (estimated from the region specs): about "
                   << with_commas(est->refined[static_cast<std::size_t>(L - 1)]) << " cells refined, "

@@ -524,7 +524,20 @@ std::string refine_plan_json(const refine::PlanOnly& p) {
   j.key("sound").value(p.problems.empty()).key("problems").begin_array();
   for (const refine::PlanProblem& q : p.problems)
     j.begin_object().key("rule").value(q.rule).key("where").value(q.where).key("detail").value(q.detail).end_object();
-  j.end_array().end_object();
+  j.end_array();
+  // Every level sized from the region specs (estimate_refinement).
+  j.key("level_estimates").begin_array();
+  for (std::size_t L = 0; L < p.estimate.refined.size(); ++L)
+    j.begin_object()
+        .key("level")
+        .value(static_cast<long long>(L + 1))
+        .key("refined")
+        .value(static_cast<long long>(p.estimate.refined[L]))
+        .key("hexes")
+        .value(static_cast<long long>(p.estimate.hexes[L]))
+        .end_object();
+  j.end_array().key("peak_bytes_estimated").value(static_cast<long long>(p.estimate.bytes));
+  j.end_object();
   return j.str();
 }
 

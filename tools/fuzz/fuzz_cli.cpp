@@ -2,8 +2,9 @@
 // The input is an argument vector: arguments separated by NUL bytes (at most 16, each at
 // most 64 bytes), after the program name. Guards, so that a run can only do what a user
 // could do in an empty folder:
-// - the process works in a private temporary folder (made once, with a small grid, a DEM
-//   and a thesis node table as inputs), and any argument with a '/' is dropped: every path
+// - each call runs in a private temporary folder (made once, with a small grid, a DEM
+//   and a thesis node table as inputs; the working folder is restored after the call,
+//   libFuzzer's corpus paths are relative to it), and any argument with a '/' is dropped: every path
 //   the CLI opens or writes is a name in that folder ("-" is standard output, which goes
 //   nowhere: std::cout and std::cerr are silenced during the call, the sanitizers' reports
 //   are not, they write to the file descriptor);
@@ -12,6 +13,7 @@
 // - after each call every file but the inputs is removed.
 // The contract checked: dispatch returns 0, 1 or 2 and nothing escapes (an exception or a
 // sanitizer report is a crash).
+#include <fcntl.h>
 #include <unistd.h>
 
 #include <algorithm>
@@ -36,12 +38,14 @@ namespace fs = std::filesystem;
 
 const std::vector<std::string> kInputs = {"g.vtu", "a.asc", "t.txt", "g.msh"};
 
+std::string g_dir;   // the private folder
+int g_home = -1;     // the folder libFuzzer runs in (its corpus paths are relative to it)
+
 void setup() {
-  static bool done = false;
-  if (done) return;
-  done = true;
-  std::string dir = (access("/dev/shm", W_OK) == 0 ? "/dev/shm" : "/tmp") + std::string("/hexdual-fuzz-cli-XXXXXX");
-  if (!mkdtemp(dir.data()) || chdir(dir.c_str()) != 0) __builtin_trap();
+  if (!g_dir.empty()) return;
+  g_dir = (access("/dev/shm", W_OK) == 0 ? "/dev/shm" : "/tmp") + std::string("/hexdual-fuzz-cli-XXXXXX");
+  g_home = ::open(".", O_RDONLY | O_DIRECTORY | O_CLOEXEC);
+  if (g_home < 0 || !mkdtemp(g_dir.data()) || chdir(g_dir.c_str()) != 0) __builtin_trap();
   hexdual::Progress::set_quiet(true);
   const hexdual::HexMesh g = hexdual::box_grid({2, 2, 2}, {2, 2, 2});
   hexdual::write_mesh(g, "g.vtu");
@@ -49,6 +53,7 @@ void setup() {
   hexdual::write_output_file("a.asc", "ncols 3\nnrows 2\nxllcorner 0\nyllcorner 0\ncellsize 10\n1 2 3\n4 5 6\n");
   hexdual::write_output_file("t.txt", "nodes 8\n1 0 0 0\n2 1 0 0\n3 1 1 0\n4 0 1 0\n5 0 0 1\n6 1 0 1\n7 1 1 1\n8 nan nan nan\n"
                                       "hexes 1\n1 1 2 3 4 5 6 7 8\n");
+  if (fchdir(g_home) != 0) __builtin_trap();
 }
 
 void clean() {
@@ -77,6 +82,7 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   for (std::string& a : args) argv.push_back(a.data());
   argv.push_back(nullptr);
   hexdual::set_memory_limit(std::uint64_t{64} << 20);
+  if (chdir(g_dir.c_str()) != 0) __builtin_trap();
   std::ostringstream sink;
   auto* out = std::cout.rdbuf(sink.rdbuf());
   auto* err = std::cerr.rdbuf(sink.rdbuf());
@@ -84,6 +90,7 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   std::cout.rdbuf(out);
   std::cerr.rdbuf(err);
   clean();
+  if (fchdir(g_home) != 0) __builtin_trap();
   hexdual::fuzz::require(rc == 0 || rc == 1 || rc == 2);
   return 0;
 }

@@ -461,6 +461,7 @@ void register_dual(py::module_& m) {
   m.def(
       "pillow",
       [](const HexMesh& mesh, const py::handle& cells, double shrink, bool domain_boundary, const DualStructure* d) {
+        require_finite_points(mesh, "pillow: the mesh");  // new nodes are placed from the old ones
         PillowOptions o;
         o.shrink = shrink;
         o.pillow_domain_boundary = domain_boundary;
@@ -484,6 +485,7 @@ void register_dual(py::module_& m) {
   m.def(
       "pillow_faces",
       [](const HexMesh& mesh, const py::handle& cells, const py::handle& faces, double shrink, const DualStructure* d) {
+        require_finite_points(mesh, "pillow_faces: the mesh");
         PillowOptions o;
         o.shrink = shrink;
         const auto set = hex_set(mesh, cells);

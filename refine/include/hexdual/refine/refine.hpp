@@ -192,11 +192,14 @@ struct RefineEstimate {
 /// need about X; the limit is Y ...") when estimate_refinement is past the limit.
 void check_refinement_memory(const GridDims& dims, std::span<const RegionSpec> regions, int levels);
 
-/// Plans the first level only (no mesh is built): closure, plan and its validation.
+/// Plans the first level only (no mesh is built): closure, plan and its validation; and
+/// sizes every level of options.levels (estimate_refinement). MemoryLimitError when the
+/// estimate is past the limit.
 struct PlanOnly {
   ClosureReport closure;
   RefinementPlan plan;
   std::vector<PlanProblem> problems;
+  RefineEstimate estimate;
 };
 [[nodiscard]] PlanOnly plan_grid(HexMesh grid, const RefineOptions& options, const std::string& what = "the mesh");
 
