@@ -66,10 +66,17 @@ struct WriteOptions {
   VtuBinary vtu_binary = VtuBinary::AppendedRaw;
 };
 
-/// The format named by a file's extension (.vtk .vtu .mesh .msh .ovm); throws Error otherwise.
+/// A format name or a file extension that names no format (the CLI exits 2, usage).
+class FormatError : public Error {
+ public:
+  using Error::Error;
+};
+
+/// The format named by a file's extension (.vtk .vtu .mesh .msh .ovm); throws FormatError
+/// otherwise (also for "-", standard output, which has no extension: give the format).
 /// ".msh" means Gmsh 4.1 for writing; reading detects the version from the file.
 [[nodiscard]] MeshFormat format_from_path(const std::string& path);
-/// Parses a format name: vtk, vtu, mesh, msh2, msh4 (or msh), ovm.
+/// Parses a format name: vtk, vtu, mesh, msh2, msh4 (or msh), ovm; FormatError otherwise.
 [[nodiscard]] MeshFormat format_from_name(const std::string& name);
 
 [[nodiscard]] HexMesh read_mesh(const std::string& path, MeshFormat format = MeshFormat::Auto);
@@ -92,5 +99,15 @@ struct RawMesh {
 [[nodiscard]] RawMesh read_raw_mesh_buffer(std::string_view data, MeshFormat format, const std::string& name);
 [[nodiscard]] HexMesh read_mesh_buffer(std::string_view data, MeshFormat format, const std::string& name);
 void write_mesh(const HexMesh& mesh, const std::string& path, const WriteOptions& options = {});
+
+/// What `format` cannot carry of the mesh's attributes as they are, one line each, naming
+/// the attribute ("cell data 'five' (5 components): Gmsh views hold 1, 3 or 9
+/// components: dropped"): VTK legacy names that collide once escaped (spaces as %20,
+/// tabs and newlines as _) or that the escaping changes; Gmsh attributes of other than 1,
+/// 3 or 9 components, names with '"' or a newline, and float attributes named "...:int32"
+/// (read back as int32 when integral); OVM attributes of more than 4 components; MEDIT
+/// everything but an int32 "medit_ref". Empty for VTU. `hexdual convert` warns with these
+/// (refuses with --strict).
+[[nodiscard]] std::vector<std::string> attribute_losses(const HexMesh& mesh, MeshFormat format);
 
 }  // namespace hexdual
