@@ -281,27 +281,66 @@ bool link_is_one_cycle(std::span<const std::array<std::uint32_t, 2>> link) {
   return steps == k;
 }
 
-/// The hexes with a negative scaled Jacobian: from `sj` (one per hex) when given, else
-/// computed here.
-void find_inverted(ConformityReport& r, std::span<const Vec3> pts, std::span<const HexCell> cells,
+/// The hexes' validity (hex_validity): from `sj` (one per hex) when given, else computed here.
+void find_validity(ConformityReport& r, std::span<const Vec3> pts, std::span<const HexCell> cells,
                    std::span<const double> sj) {
   r.inverted_list.clear();
+  r.degenerate_list.clear();
+  r.undefined_list.clear();
   const std::size_t nh = sj.empty() ? cells.size() : sj.size();
   for (std::size_t h = 0; h < nh; ++h) {
+    double value = 0;
     if (!sj.empty()) {
-      if (sj[h] < 0) r.inverted_list.push_back(HexId(static_cast<std::uint32_t>(h)));
-      continue;
+      value = sj[h];
+    } else {
+      HexPoints p;
+      for (int i = 0; i < 8; ++i) p[i] = pts[cells[h][i]];
+      value = scaled_jacobian(p);
     }
-    HexPoints p;
-    for (int i = 0; i < 8; ++i) p[i] = pts[cells[h][i]];
-    if (scaled_jacobian(p) < 0) r.inverted_list.push_back(HexId(static_cast<std::uint32_t>(h)));
+    const HexId id(static_cast<std::uint32_t>(h));
+    switch (hex_validity(value)) {
+      case HexValidity::Valid: break;
+      case HexValidity::Inverted: r.inverted_list.push_back(id); break;
+      case HexValidity::Degenerate: r.degenerate_list.push_back(id); break;
+      case HexValidity::Undefined: r.undefined_list.push_back(id); break;
+    }
   }
   r.inverted = r.inverted_list.size();
+  r.degenerate = r.degenerate_list.size();
+  r.undefined = r.undefined_list.size();
 }
 
-/// All checks; the inverted hexes (computed here) only with `inverted`.
+/// Two positions Verdict would call one: the squared distance at or below kVerdictDblMin.
+bool same_position(const Vec3& a, const Vec3& b) {
+  const Vec3 d = a - b;
+  return dot(d, d) <= kVerdictDblMin;
+}
+
+/// The pairs of distinct vertices of one hex at one position, each pair once (with the
+/// lowest hex), ascending by pair.
+std::vector<CollapsedEdge> find_collapsed_edges(std::span<const Vec3> pts, std::span<const HexCell> cells) {
+  std::vector<CollapsedEdge> out;
+  for (std::size_t h = 0; h < cells.size(); ++h) {
+    const HexCell& c = cells[h];
+    for (int i = 1; i < 8; ++i)
+      for (int j = 0; j < i; ++j) {
+        if (c[i] == c[j] || !same_position(pts[c[i]], pts[c[j]])) continue;
+        const bool edge = hex::kCornerPairEdge[static_cast<std::size_t>(i)][static_cast<std::size_t>(j)] >= 0;
+        out.push_back({{VertexId(std::min(c[i], c[j])), VertexId(std::max(c[i], c[j]))},
+                       HexId(static_cast<std::uint32_t>(h)),
+                       edge});
+      }
+  }
+  // Hexes come in ascending order, so a stable sort by pair keeps each pair's lowest hex first.
+  std::stable_sort(out.begin(), out.end(), [](const CollapsedEdge& a, const CollapsedEdge& b) { return a.vertices < b.vertices; });
+  out.erase(std::unique(out.begin(), out.end(), [](const CollapsedEdge& a, const CollapsedEdge& b) { return a.vertices == b.vertices; }),
+            out.end());
+  return out;
+}
+
+/// All checks; the hexes' validity (computed here) only with `validity`.
 ConformityReport run_checks(std::span<const Vec3> pts, std::span<const HexCell> cells, const FaceTable& ft,
-                            bool inverted = true) {
+                            bool validity = true) {
   ConformityReport r;
   const std::size_t nh = cells.size(), nv = pts.size(), nf = ft.uses.size();
   r.hexes = nh;
@@ -317,8 +356,10 @@ ConformityReport run_checks(std::span<const Vec3> pts, std::span<const HexCell> 
   r.faces_over_shared = r.over_shared_list.size();
   r.orientation_conflicts = r.orientation_conflict_list.size();
 
-  // ---- inverted hexes ----
-  if (inverted) find_inverted(r, pts, cells, {});
+  // ---- the hexes' validity and collapsed edges ----
+  if (validity) find_validity(r, pts, cells, {});
+  r.collapsed_edge_list = find_collapsed_edges(pts, cells);
+  r.collapsed_edges = r.collapsed_edge_list.size();
 
   // ---- the boundary surface ----
   std::vector<std::uint32_t> bf;  // boundary half-faces, ascending
@@ -391,7 +432,7 @@ ConformityReport run_checks(std::span<const Vec3> pts, std::span<const HexCell> 
 
   // ---- non-conforming interfaces ----
   std::vector<char> interface(bf.size(), 0), matched(bf.size(), 0), unmatched(bf.size(), 0);
-  Big<char> hanging(nv, 0);
+  Big<char> hanging(nv, 0);  // bit 0: a hanging node on some face, bit 1: a boundary contact
   const double cell = bedges.empty() ? 0.0 : edge_len_sum / static_cast<double>(bedges.size());
   const PointGrid grid(pts, bverts, cell);
   std::vector<std::uint32_t> cand_vertices, cand_faces;
@@ -418,7 +459,7 @@ ConformityReport run_checks(std::span<const Vec3> pts, std::span<const HexCell> 
     // Where a vertex w lies on F: -1 not on it, 0 a corner position, 1 an edge, 2 inside.
     auto where = [&](std::uint32_t w, double& u, double& v) {
       for (int k = 0; k < 4; ++k)
-        if (ids[k] == w) {
+        if (ids[k] == w || same_position(q[k], pts[w])) {  // a corner, or at a corner's position
           u = (k == 1 || k == 2) ? 1 : 0;
           v = (k >= 2) ? 1 : 0;
           return 0;
@@ -442,7 +483,15 @@ ConformityReport run_checks(std::span<const Vec3> pts, std::span<const HexCell> 
       double u = 0, v = 0;
       const int at = where(w, u, v);
       if (at < 0) return;
-      if (at >= 1) hanging[w] = 1;
+      if (at >= 1) {
+        // A hanging node has a boundary face facing F (a fine face of an interface, or a
+        // side of a partial overlap); a vertex none of whose faces faces F is where the
+        // boundary touches (or crosses) itself.
+        bool facing = false;
+        for (std::uint32_t s = vb_off[w]; s < vb_off[w + 1] && !facing; ++s)
+          facing = vb[s] != i && dot(nF, quad_normal(quad_points(pts, corners(bf[vb[s]])))) < 0;
+        hanging[w] |= facing ? 1 : 2;
+      }
       if (at == 2) inside_vertices.push_back(w);
       cand_vertices.push_back(w);
     });
@@ -529,9 +578,14 @@ ConformityReport run_checks(std::span<const Vec3> pts, std::span<const HexCell> 
     if (interface[i] && (unmatched[i] || !matched[i])) r.unmatched_list.push_back(HalfFaceId(bf[i]));
   }
   r.unmatched_faces = r.unmatched_list.size();
-  for (std::uint32_t v = 0; v < nv; ++v)
-    if (hanging[v]) r.hanging_node_list.push_back(VertexId(v));
+  for (const CollapsedEdge& e : r.collapsed_edge_list)  // reported as the collapsed edge
+    for (VertexId v : e.vertices) hanging[v.idx()] = 0;
+  for (std::uint32_t v = 0; v < nv; ++v) {
+    if (hanging[v] & 1) r.hanging_node_list.push_back(VertexId(v));
+    else if (hanging[v]) r.boundary_contact_list.push_back(VertexId(v));
+  }
   r.hanging_nodes = r.hanging_node_list.size();
+  r.boundary_contacts = r.boundary_contact_list.size();
 
   // ---- the domain boundary: boundary faces that are not interfaces ----
   {
@@ -576,7 +630,7 @@ ConformityReport run_checks(std::span<const Vec3> pts, std::span<const HexCell> 
   }
 
   r.conforming = r.faces_over_shared == 0 && r.orientation_conflicts == 0 && r.nonmanifold_edges == 0 &&
-                 r.nonmanifold_vertices == 0 && r.interface_faces == 0 && r.hanging_nodes == 0;
+                 r.nonmanifold_vertices == 0 && r.interface_faces == 0 && r.hanging_nodes == 0 && r.boundary_contacts == 0;
   return r;
 }
 
@@ -588,7 +642,7 @@ ConformityReport check_conformity(const HexMesh& mesh) {
 
 ConformityReport check_conformity(const HexMesh& mesh, std::span<const double> scaled_jacobians) {
   ConformityReport r = check_conformity_topology(mesh);
-  record_inverted(r, scaled_jacobians);
+  record_validity(r, scaled_jacobians);
   return r;
 }
 
@@ -596,11 +650,11 @@ ConformityReport check_conformity_topology(const HexMesh& mesh) {
   return run_checks(mesh.points(), mesh.cells(), faces_from_mesh(mesh), false);
 }
 
-void record_inverted(ConformityReport& r, std::span<const double> scaled_jacobians) {
+void record_validity(ConformityReport& r, std::span<const double> scaled_jacobians) {
   if (scaled_jacobians.size() != r.hexes)
     throw Error("check_conformity: " + std::to_string(scaled_jacobians.size()) + " scaled Jacobians for " +
                 std::to_string(r.hexes) + " hexes");
-  find_inverted(r, {}, {}, scaled_jacobians);
+  find_validity(r, {}, {}, scaled_jacobians);
 }
 
 ConformityReport check_cells(std::span<const Vec3> points, std::span<const HexCell> cells) {

@@ -1,5 +1,5 @@
 // hexdual check: the conformity report of a mesh (dual/conformity.hpp), as text or JSON.
-// Exit status 0 only for a conforming mesh with no inverted hex.
+// Exit status 0 only for a conforming mesh with no inverted and no degenerate hex.
 //
 // Files the kernel refuses (a face used by three hexes, mirrored neighbours) are still
 // checked: read_mesh throws a TopologyError for them, so the file is read again raw
@@ -21,18 +21,27 @@ using namespace hexdual;
 constexpr const char* kHelp =
     "usage: hexdual check MESH [--json]\n"
     "\n"
-    "Checks that MESH is a conforming hex mesh and reports:\n"
+    "Checks that MESH is a conforming hex mesh of valid hexes and reports:\n"
     "  faces used by more than two hexes, orientation conflicts between neighbours,\n"
     "  non-manifold boundary edges and vertices, the boundary's Euler characteristic and\n"
-    "  components, inverted hexes (negative scaled Jacobian), non-conforming interfaces\n"
-    "  (coarse faces covered by 2x2 or 3x3 fine faces, coincident duplicated faces, anything\n"
-    "  else unmatched), hanging nodes and dangling chords (chords ending at an interface).\n"
+    "  components, invalid hexes (inverted: scaled Jacobian below -1e-9, some corner's\n"
+    "  Jacobian negative; degenerate: within 1e-9 of 0, a flat corner, or a zero-length edge\n"
+    "  or axis), collapsed edges (\"collapsed edge V0-V1 in hex H\": two vertices of a hex\n"
+    "  at one point), non-conforming interfaces (coarse faces covered by 2x2 or 3x3 fine\n"
+    "  faces, coincident duplicated faces, anything else unmatched), hanging nodes (a\n"
+    "  vertex inside a boundary face or its edge, with a boundary face of its own facing\n"
+    "  it, as at an interface; the vertices of a collapsed edge are not), boundary contacts\n"
+    "  (such a vertex with no face of its own facing it: the boundary touches itself) and\n"
+    "  dangling chords (chords ending at an interface).\n"
     "--json prints one JSON object with the keys conforming, dangling_chords, hanging_nodes,\n"
-    "faces_over_shared, nonmanifold_boundary, boundary_euler, inverted and more; id lists are\n"
+    "faces_over_shared, nonmanifold_boundary, boundary_euler, inverted, degenerate,\n"
+    "collapsed_edges and more, and the lists inverted_list, degenerate_list,\n"
+    "collapsed_edge_list ([v0, v1, hex] each), hanging_node_list, ...; id lists are\n"
     "truncated to 100 entries.\n"
     "MESH is any format read_mesh knows, or a thesis node table (.txt; nodes without\n"
-    "coordinates take part in the topology only).\n"
-    "Exit status: 0 when conforming and nothing is inverted, 1 otherwise.\n";
+    "coordinates take part in the topology only, their hexes counted as undefined).\n"
+    "Exit status: 0 when conforming and no hex is inverted or degenerate, 1 otherwise\n"
+    "(and for a file that cannot be read), 2 for bad usage.\n";
 
 constexpr std::size_t kListMax = 100;
 
@@ -67,12 +76,24 @@ void human(const std::string& path, const ConformityReport& r, bool kernel_refus
       ids(r.nonmanifold_vertex_list, [](VertexId v) { return std::to_string(v.idx()); }));
   row("boundary Euler char.", r.boundary_euler, std::to_string(r.boundary_components) + " component(s)");
   row("domain boundary Euler", r.domain_boundary_euler, std::to_string(r.domain_boundary_components) + " component(s)");
-  row("inverted hexes", r.inverted, ids(r.inverted_list, [](HexId h) { return std::to_string(h.idx()); }));
+  const auto hex_id = [](HexId h) { return std::to_string(h.idx()); };
+  row("inverted hexes", r.inverted, ids(r.inverted_list, hex_id));
+  row("degenerate hexes", r.degenerate, ids(r.degenerate_list, hex_id));
+  if (r.undefined) row("undefined hexes", r.undefined, "(nodes without coordinates)");
+  row("collapsed edges", r.collapsed_edges);
+  for (std::size_t i = 0; i < r.collapsed_edge_list.size() && i < 10; ++i) {
+    const CollapsedEdge& e = r.collapsed_edge_list[i];
+    std::cout << "    collapsed edge " << e.vertices[0].idx() << "-" << e.vertices[1].idx() << " in hex " << e.hex.idx()
+              << (e.edge ? "" : " (two corners no edge joins)") << '\n';
+  }
+  if (r.collapsed_edge_list.size() > 10) std::cout << "    ...\n";
   row("interface faces", r.interface_faces,
       std::to_string(r.patterns_2x2) + " 2x2, " + std::to_string(r.patterns_3x3) + " 3x3, " +
           std::to_string(r.coincident_pairs) + " coincident");
   row("unmatched faces", r.unmatched_faces, ids(r.unmatched_list, hf_str));
-  row("hanging nodes", r.hanging_nodes, ids(r.hanging_node_list, [](VertexId v) { return std::to_string(v.idx()); }));
+  const auto vertex_id = [](VertexId v) { return std::to_string(v.idx()); };
+  row("hanging nodes", r.hanging_nodes, ids(r.hanging_node_list, vertex_id));
+  row("boundary contacts", r.boundary_contacts, ids(r.boundary_contact_list, vertex_id));
   row("dangling chords", r.dangling_chords, "of " + std::to_string(r.chords) + " chords");
 }
 
@@ -86,7 +107,7 @@ int run(int argc, char** argv) {
   const auto [r, refused] = cli::check_file(path);
   if (args.has("json")) std::cout << cli::conformity_json(r, refused, kListMax) << '\n';
   else human(path, r, refused);
-  return r.conforming && r.inverted == 0 ? 0 : 1;
+  return r.conforming && r.inverted == 0 && r.degenerate == 0 ? 0 : 1;
 }
 
 }  // namespace

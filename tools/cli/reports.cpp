@@ -92,10 +92,14 @@ std::string conformity_json(const ConformityReport& r, bool kernel_refused, std:
   j.key("conforming").value(r.conforming);
   j.key("dangling_chords").value(r.dangling_chords);
   j.key("hanging_nodes").value(r.hanging_nodes);
+  j.key("boundary_contacts").value(r.boundary_contacts);
   j.key("faces_over_shared").value(r.faces_over_shared);
   j.key("nonmanifold_boundary").value(r.nonmanifold_boundary());
   j.key("boundary_euler").value(static_cast<long long>(r.boundary_euler));
   j.key("inverted").value(r.inverted);
+  j.key("degenerate").value(r.degenerate);
+  j.key("undefined").value(r.undefined);
+  j.key("collapsed_edges").value(r.collapsed_edges);
   j.key("hexes").value(r.hexes);
   j.key("vertices").value(r.vertices);
   j.key("boundary_faces").value(r.boundary_faces);
@@ -116,6 +120,7 @@ std::string conformity_json(const ConformityReport& r, bool kernel_refused, std:
   const auto vertex = [&](VertexId v) { j.value(static_cast<long long>(v.idx())); };
   const auto face = [&](HalfFaceId hf) { half_face(j, hf); };
   list(j, "hanging_node_list", r.hanging_node_list, list_max, vertex);
+  list(j, "boundary_contact_list", r.boundary_contact_list, list_max, vertex);
   list(j, "dangling_chord_ends", r.dangling_chord_ends, list_max, face);
   list(j, "unmatched_list", r.unmatched_list, list_max, face);
   list(j, "over_shared_list", r.over_shared_list, list_max, face);
@@ -124,7 +129,14 @@ std::string conformity_json(const ConformityReport& r, bool kernel_refused, std:
     j.begin_array().value(static_cast<long long>(e[0].idx())).value(static_cast<long long>(e[1].idx())).end_array();
   });
   list(j, "nonmanifold_vertex_list", r.nonmanifold_vertex_list, list_max, vertex);
-  list(j, "inverted_list", r.inverted_list, list_max, [&](HexId h) { j.value(static_cast<long long>(h.idx())); });
+  const auto hex = [&](HexId h) { j.value(static_cast<long long>(h.idx())); };
+  list(j, "inverted_list", r.inverted_list, list_max, hex);
+  list(j, "degenerate_list", r.degenerate_list, list_max, hex);
+  list(j, "undefined_list", r.undefined_list, list_max, hex);
+  list(j, "collapsed_edge_list", r.collapsed_edge_list, list_max, [&](const CollapsedEdge& e) {
+    j.begin_array().value(static_cast<long long>(e.vertices[0].idx())).value(static_cast<long long>(e.vertices[1].idx()));
+    j.value(static_cast<long long>(e.hex.idx())).end_array();
+  });
   j.end_object();
   return j.str();
 }

@@ -24,8 +24,16 @@
 //    interface faces): for a grid with an interior hex refined 1-to-8 the whole
 //    boundary has chi = -2 (outer sphere + cavity sphere + refined block's sphere,
 //    the last two sharing 8 vertices) but the domain boundary is the outer sphere, chi 2.
-//  * inverted: hexes with a negative scaled Jacobian (core/quality.hpp: some corner or
-//    centre determinant is negative). Degenerate (zero-length edge) and NaN are not.
+//  * The hexes' validity, core's one notion (core/quality.hpp: hex_validity of the scaled
+//    Jacobian): inverted (below -kFlatTolerance: some corner's or the centre's Jacobian is
+//    negative), degenerate (within kFlatTolerance of 0: a flat corner; or Verdict's 1e30: a
+//    zero-length edge or principal axis) and undefined (NaN: a node without coordinates,
+//    as in a thesis node table). Each hex is in one list at most.
+//  * collapsed_edges: pairs of distinct vertices of one hex at one position (squared
+//    distance <= kVerdictDblMin, the length Verdict counts as zero): the two ends of a
+//    zero-length edge, or two corners of a hex that no edge joins (a collapsed face or body
+//    diagonal). Each pair once, with the lowest hex that has both. A hex with a collapsed
+//    edge is degenerate (or inverted); the pair names where.
 //  * Non-conforming interfaces, found geometrically (hash grid on boundary vertex
 //    positions, cell size the mean boundary edge length, so the search is linear for
 //    meshes of bounded grading). A boundary face G is a fine face of a boundary face F
@@ -45,10 +53,19 @@
 //    1x1, 2x2 or 3x3 pattern, or that are a side of a partial overlap.
 //  * hanging_nodes: boundary vertices lying in the relative interior of a boundary face,
 //    or in the relative interior of an edge of a boundary face, without being a vertex
-//    of it. Every vertex is counted once. (An edge midpoint of a refined hex on an edge
-//    shared with an unrefined neighbour lies on that neighbour's boundary face's edge:
-//    it is hanging. A face centre of a refined hex on the domain boundary is not: no
-//    coarse face is there.)
+//    of it. Every vertex is counted once. A vertex at the position of a corner of the face
+//    (squared distance <= kVerdictDblMin) is at that corner, not inside, even where the
+//    face is degenerate (a zero-length edge makes its bilinear patch's parameters along
+//    that edge arbitrary); and the vertices of a collapsed edge are never hanging nodes:
+//    they are reported as the collapsed edge. A hanging node has a boundary face facing
+//    the face it lies on (normals opposite: a fine face of an interface, or a side of a
+//    partial overlap). (An edge midpoint of a refined hex on an edge shared with an
+//    unrefined neighbour lies on that neighbour's boundary face's edge: it is hanging. A
+//    face centre of a refined hex on the domain boundary is not: no coarse face is there.)
+//  * boundary_contacts: the other boundary vertices lying on a boundary face (as above)
+//    that are not a vertex of it: none of their boundary faces faces it, so the boundary
+//    touches or crosses itself there (as where a pillow's new layer folds against a
+//    curved boundary). Each vertex is a hanging node or a contact, not both.
 //  * chords: classes of faces under "opposite in a hex" (the dual curves; on a HexMesh
 //    the same classes as compute_dual's chords). dangling_chords: chords having at least
 //    one end face that is an interface face. Each chord is counted ONCE, whether one or
@@ -58,8 +75,10 @@
 //
 // conforming = faces_over_shared == 0, orientation_conflicts == 0, no non-manifold
 // boundary edge or vertex, no interface face (hence no dangling chord, no unmatched
-// face), no hanging node. Inverted hexes do not make a mesh non-conforming; they are
-// reported next to it (the CLI's exit status needs both).
+// face), no hanging node, no boundary contact. Invalid hexes (inverted, degenerate) and collapsed edges do not
+// make a mesh non-conforming; they are reported next to it (the CLI's exit status needs
+// both: `hexdual check` exits 0 only for a conforming mesh with no inverted and no
+// degenerate hex).
 //
 // Lists hold every offending entity (ascending), named so that both entry points can
 // fill them: half-face ids 6*hex+local_face for faces, vertex ids, hex ids.
@@ -83,6 +102,13 @@ struct FacePairing {
   std::vector<HalfFaceId> fine;  ///< ascending
 };
 
+/// Two distinct vertices of one hex at one position (see collapsed_edges above).
+struct CollapsedEdge {
+  std::array<VertexId, 2> vertices;  ///< lower id first
+  HexId hex;                         ///< the lowest hex that has both as corners
+  bool edge = true;                  ///< an edge of that hex (false: two corners no edge joins)
+};
+
 struct ConformityReport {
   bool conforming = false;
 
@@ -100,7 +126,10 @@ struct ConformityReport {
   std::int64_t domain_boundary_euler = 0;
   std::size_t domain_boundary_components = 0;
 
-  std::size_t inverted = 0;
+  std::size_t inverted = 0;    ///< HexValidity::Inverted
+  std::size_t degenerate = 0;  ///< HexValidity::Degenerate (flat, or a zero-length vector)
+  std::size_t undefined = 0;   ///< HexValidity::Undefined (NaN: nodes without coordinates)
+  std::size_t collapsed_edges = 0;
 
   std::size_t interface_faces = 0;
   std::size_t patterns_2x2 = 0;  ///< coarse faces matched by 2x2 fine faces
@@ -108,6 +137,7 @@ struct ConformityReport {
   std::size_t coincident_pairs = 0;  ///< 1x1 pairs (each pair once)
   std::size_t unmatched_faces = 0;
   std::size_t hanging_nodes = 0;
+  std::size_t boundary_contacts = 0;
 
   std::size_t chords = 0;
   std::size_t dangling_chords = 0;
@@ -118,7 +148,12 @@ struct ConformityReport {
   std::vector<std::array<VertexId, 2>> nonmanifold_edge_list;  ///< lower vertex id first
   std::vector<VertexId> nonmanifold_vertex_list;
   std::vector<HexId> inverted_list;
+  std::vector<HexId> degenerate_list;
+  std::vector<HexId> undefined_list;
+  /// Ascending by vertex pair.
+  std::vector<CollapsedEdge> collapsed_edge_list;
   std::vector<VertexId> hanging_node_list;
+  std::vector<VertexId> boundary_contact_list;
   std::vector<HalfFaceId> unmatched_list;
   /// One interface half-face (chord end) per dangling chord, ascending.
   std::vector<HalfFaceId> dangling_chord_ends;
@@ -127,6 +162,8 @@ struct ConformityReport {
   std::vector<FacePairing> pairings;
 
   [[nodiscard]] std::size_t nonmanifold_boundary() const { return nonmanifold_edges + nonmanifold_vertices; }
+  /// Hexes that are not valid (inverted, degenerate or undefined).
+  [[nodiscard]] std::size_t invalid() const { return inverted + degenerate + undefined; }
 };
 
 /// Checks a mesh the kernel accepted (so faces_over_shared = orientation_conflicts = 0).
@@ -134,17 +171,23 @@ struct ConformityReport {
 [[nodiscard]] ConformityReport check_conformity(const HexMesh& mesh);
 
 /// The same, with the hexes' scaled Jacobians already computed (scaled_jacobians(mesh),
-/// one per hex): inverted hexes are those with a negative value, so a caller that needs
-/// the values anyway (a quality table) does not compute them twice. Throws Error on a
-/// size mismatch.
+/// one per hex): the hexes' validity is read from them (hex_validity), so a caller that
+/// needs the values anyway (a quality table) does not compute them twice. Throws Error on
+/// a size mismatch.
 [[nodiscard]] ConformityReport check_conformity(const HexMesh& mesh, std::span<const double> scaled_jacobians);
 
 /// check_conformity in two parts, for a caller that computes the scaled Jacobians while
-/// the topology is checked: every check but the inverted hexes (inverted = 0, no list),
-/// then record_inverted adds those. check_conformity(mesh, sj) is the two in sequence.
+/// the topology is checked: every check but the hexes' validity (inverted, degenerate,
+/// undefined = 0, no lists; collapsed edges are found), then record_validity adds it.
+/// check_conformity(mesh, sj) is the two in sequence.
 [[nodiscard]] ConformityReport check_conformity_topology(const HexMesh& mesh);
-/// Sets r.inverted and r.inverted_list from the values (one per hex, Error otherwise).
-void record_inverted(ConformityReport& r, std::span<const double> scaled_jacobians);
+/// Sets the validity counts and lists (inverted, degenerate, undefined) from the values,
+/// one per hex (Error otherwise), by hex_validity.
+void record_validity(ConformityReport& r, std::span<const double> scaled_jacobians);
+/// Former name of record_validity (refine/ still calls it); the same function.
+inline void record_inverted(ConformityReport& r, std::span<const double> scaled_jacobians) {
+  record_validity(r, scaled_jacobians);
+}
 
 /// Checks a raw cell list, which need not be a valid HexMesh: faces are matched by their
 /// own hashing, so faces used three or more times and orientation conflicts are counted
