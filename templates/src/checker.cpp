@@ -289,19 +289,23 @@ TemplateReport check_hand_template(const HexMesh& mesh, const CheckOptions& opt)
   r.quality = quality_table(sj);
   r.min_scaled_jacobian = r.quality.min;
   for (std::size_t h = 0; h < sj.size(); ++h) {
-    if (std::isnan(sj[h])) continue;
-    if (sj[h] >= kVerdictDblMax) r.degenerate.push_back(HexId(static_cast<std::uint32_t>(h)));
-    else if (sj[h] < 0) r.inverted.push_back(HexId(static_cast<std::uint32_t>(h)));
-    else if (sj[h] == 0) r.flat.push_back(HexId(static_cast<std::uint32_t>(h)));
+    const HexId id(static_cast<std::uint32_t>(h));
+    switch (hex_validity(sj[h])) {
+      case HexValidity::Valid:
+      case HexValidity::Undefined: break;  // no positions: reported with the missing positions
+      case HexValidity::Inverted: r.inverted.push_back(id); break;
+      case HexValidity::Degenerate: (sj[h] >= kVerdictDblMax ? r.zero_length : r.flat).push_back(id); break;
+    }
   }
   auto hex_list = [](const std::vector<HexId>& v) { return join(v, [](HexId h) { return std::to_string(h.idx()); }); };
   if (!r.inverted.empty())
-    r.reasons.push_back(std::to_string(r.inverted.size()) + " inverted hex(es) (scaled Jacobian < 0): " + hex_list(r.inverted));
+    r.reasons.push_back(std::to_string(r.inverted.size()) + " inverted hex(es) (scaled Jacobian < -1e-9): " + hex_list(r.inverted));
   if (!r.flat.empty())
-    r.reasons.push_back(std::to_string(r.flat.size()) + " flat hex(es) (scaled Jacobian = 0: a corner with coplanar edges): " +
-                        hex_list(r.flat));
-  if (!r.degenerate.empty())
-    r.reasons.push_back(std::to_string(r.degenerate.size()) + " degenerate hex(es) (a zero-length edge): " + hex_list(r.degenerate));
+    r.reasons.push_back(std::to_string(r.flat.size()) +
+                        " flat hex(es) (scaled Jacobian 0 within 1e-9: a corner with coplanar edges): " + hex_list(r.flat));
+  if (!r.zero_length.empty())
+    r.reasons.push_back(std::to_string(r.zero_length.size()) + " hex(es) with a zero-length edge (Verdict's 1e30): " +
+                        hex_list(r.zero_length));
 
   // Dual structure: per (hex, axis) sheets and chords.
   const DualStructure dual = compute_dual(mesh);

@@ -282,7 +282,7 @@ TEST_CASE("checker rejects a mirrored hex (orientation conflict) and an inverted
     const TemplateReport r = check_hand_template(c.points, c.cells);
     INFO(all_reasons(r));
     CHECK(r.kernel_ok);
-    CHECK(has_reason(r, "1 inverted hex(es) (scaled Jacobian < 0): 0"));
+    CHECK(has_reason(r, "1 inverted hex(es) (scaled Jacobian < -1e-9): 0"));
     CHECK(has_reason(r, "hex volumes sum to -1"));
   }
   SECTION("the centre node of the 1-to-8 moved towards a corner") {
@@ -293,7 +293,7 @@ TEST_CASE("checker rejects a mirrored hex (orientation conflict) and an inverted
     INFO(all_reasons(r));
     CHECK_FALSE(r.valid);
     REQUIRE(!r.inverted.empty());
-    CHECK(has_reason(r, "inverted hex(es) (scaled Jacobian < 0)"));
+    CHECK(has_reason(r, "inverted hex(es) (scaled Jacobian < -1e-9)"));
     // The hex at corner 0 is the one pushed inside out; the boundary is untouched, so
     // the signed volumes still sum to the cube's and the pattern is still the 1-to-8's.
     CHECK(!has_reason(r, "volumes sum"));

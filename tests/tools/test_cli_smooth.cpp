@@ -130,11 +130,18 @@ TEST_CASE("cli: smooth prints the table before and after, and writes the smoothe
   CHECK(has(t.out, std::string("inverted: ").append(std::to_string(q0.inverted)).append(" -> 0")));
   CHECK(has(t.out, "boundary nodes: 54 in a plane, 36 on a line, 0 on a surface, 8 fixed"));
 
-  SECTION("--iterations 0 moves nothing") {
-    const Result z = run_cli("smooth p.vtk -o s0.vtk --iterations 0 --json");
-    REQUIRE(z.rc == 0);
+  SECTION("--iterations 0 moves nothing: the input's inverted hexes stay, so it writes only with --allow-invalid") {
+    const Result refused = run_cli("smooth p.vtk -o s0.vtk --iterations 0 --json");
+    CHECK(refused.rc == 1);
+    CHECK(has(refused.err, std::to_string(q0.inverted) + " inverted"));
+    CHECK(has(refused.err, "nothing written (--allow-invalid writes it anyway)"));
+    CHECK_FALSE(fs::exists(dir() / "s0.vtk"));
+    const Result z = run_cli("smooth p.vtk -o s0.vtk --iterations 0 --allow-invalid --json");
+    REQUIRE(z.rc == 3);
+    CHECK(has(z.err, "warning: writing a mesh with " + std::to_string(q0.inverted) + " inverted"));
     CHECK(json_number(z.out, "moved") == 0);
     CHECK(json_number(z.out, "min", "after") == json_number(z.out, "min", "before"));
+    CHECK(quality_table(read_mesh((dir() / "s0.vtk").string())).inverted == q0.inverted);
   }
   SECTION("--fixed-boundary") {
     const Result f = run_cli("smooth p.vtk -o sf.vtk --fixed-boundary --json");
@@ -152,8 +159,21 @@ TEST_CASE("cli: smooth prints the table before and after, and writes the smoothe
 TEST_CASE("cli: smooth --freeze-unrefined keeps the nodes of level-0 cells", "[tools][cli][smooth]") {
   // level 0 for the cells with i < 2: their nodes are those with i <= 2, 3 x 5 x 5 = 75.
   const HexMesh input = perturbed_grid("lv.vtk", true);
-  const Result j = run_cli("smooth lv.vtk -o lvs.vtk --freeze-unrefined --json");
-  REQUIRE(j.rc == 0);
+  // The level-0 hexes' 8 nodes are all frozen, so those the displacement inverted stay
+  // inverted whatever the smoother does: the result is refused, and written with
+  // --allow-invalid (exit 3).
+  const std::vector<double> sj = scaled_jacobians(input);
+  const auto level = input.hex_attributes().get<std::int32_t>("level");
+  std::size_t frozen_inverted = 0;
+  for (std::size_t h = 0; h < sj.size(); ++h) frozen_inverted += level[h] == 0 && hex_validity(sj[h]) == HexValidity::Inverted ? 1 : 0;
+  REQUIRE(frozen_inverted > 0);
+  const Result refused = run_cli("smooth lv.vtk -o lvs.vtk --freeze-unrefined --json");
+  CHECK(refused.rc == 1);
+  CHECK(has(refused.err, "hexdual smooth: the result has " + std::to_string(frozen_inverted) + " inverted"));
+  CHECK_FALSE(fs::exists(dir() / "lvs.vtk"));
+  const Result j = run_cli("smooth lv.vtk -o lvs.vtk --freeze-unrefined --allow-invalid --json");
+  REQUIRE(j.rc == 3);
+  CHECK(json_number(j.out, "inverted", "after") == static_cast<double>(frozen_inverted));
   CHECK(json_number(j.out, "frozen") == 75);
   CHECK(json_number(j.out, "moved") > 0);
   const HexMesh out = read_mesh((dir() / "lvs.vtk").string());

@@ -24,7 +24,8 @@ constexpr const char* kHelp =
     "--cell gives the cell size).\n"
     "\n"
     "Checked: the kernel builds the cells (faces used at most twice, consistent orientation);\n"
-    "no hex with scaled Jacobian <= 0; volumes sum to the block's; every boundary face lies\n"
+    "every hex valid (none inverted, scaled Jacobian below -1e-9, or degenerate: flat within\n"
+    "1e-9 or with a zero-length edge; a flat hex makes a template invalid); volumes sum to the block's; every boundary face lies\n"
     "on the block's boundary and covers it; the boundary is a closed 2-manifold with Euler\n"
     "characteristic 2, without hanging nodes or dangling chords; every coarse face of the\n"
     "block carries a 2-D pattern of the thesis's Figure A-1 on the half lattice (0, 2 or 4\n"
@@ -101,7 +102,8 @@ void human(const std::string& path, const TemplateReport& r) {
   os << "inverted hexes: " << r.inverted.size();
   for (std::size_t i = 0; i < r.inverted.size() && i < 20; ++i) os << ' ' << r.inverted[i].idx();
   os << '\n';
-  if (!r.flat.empty()) os << "flat hexes (scaled Jacobian 0): " << r.flat.size() << '\n';
+  os << "degenerate hexes: " << r.flat.size() + r.zero_length.size() << " (" << r.flat.size()
+     << " flat, scaled Jacobian 0 within 1e-9; " << r.zero_length.size() << " with a zero-length edge)\n";
   os << "equivalent to: " << (r.equivalent_to.empty() ? "(no library template)" : r.equivalent_to) << '\n';
 }
 

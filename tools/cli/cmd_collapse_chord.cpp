@@ -5,6 +5,7 @@
 
 #include "cli.hpp"
 #include "sheet_op_cli.hpp"
+#include "validity_cli.hpp"
 #include "hexdual/core/io.hpp"
 #include "hexdual/dual/sheet_ops.hpp"
 
@@ -13,7 +14,7 @@ namespace {
 using namespace hexdual;
 
 constexpr const char* kHelp =
-    "usage: hexdual collapse-chord MESH --chord N [--diagonal 0|1] -o OUT [--json]\n"
+    "usage: hexdual collapse-chord MESH --chord N [--diagonal 0|1] -o OUT [--allow-invalid] [--json]\n"
     "\n"
     "Collapses chord N (numbered as `hexdual dual` lists them): in every hex of the chord the\n"
     "two faces it passes through are collapsed along a diagonal (--diagonal 0, the default:\n"
@@ -21,10 +22,14 @@ constexpr const char* kHelp =
     "two nodes merging at its midpoint, and the chord's hexes are deleted.\n"
     "Refused (exit 1, no OUT written) with the reason: N out of range, a chord passing a hex\n"
     "twice, a closed chord coming back with the other diagonal, diagonals of the chord that\n"
-    "touch, or a result that would not be a valid mesh. A --diagonal other than 0 or 1 is a\n"
-    "usage error (exit 2).\n"
+    "touch, a result that would not be a valid mesh, or one with an inverted or degenerate hex\n"
+    "(as where the merged nodes fold the hexes around a chord near a curved boundary). A\n"
+    "--diagonal other than 0 or 1 is a usage error (exit 2).\n"
+    HEXDUAL_ALLOW_INVALID_HELP
     "Prints \"wrote OUT: H hexes (-N), S sheets (+-K), C chords (+-M)\" (changes from MESH);\n"
-    "--json prints {\"hexes\",\"removed_hexes\",\"sheets\",\"chords\",\"sheets_before\",\"chords_before\"}.\n";
+    "--json prints {\"hexes\",\"removed_hexes\",\"sheets\",\"chords\",\"sheets_before\",\"chords_before\"}.\n"
+    "Exit status: 0 written, 1 refused or bad input, 2 bad usage, 3 written with --allow-invalid\n"
+    "and invalid hexes.\n";
 
 int parse_diagonal(const std::string& text) {
   if (text == "0") return 0;
@@ -43,9 +48,9 @@ std::string signed_change(std::size_t after, std::size_t before) {
 }
 
 int run(int argc, char** argv) {
-  const cli::Args args(argc, argv, {});
+  const cli::Args args(argc, argv, {"allow-invalid"});
   if (args.help()) return cli::print_help(kHelp);
-  args.allow({"chord", "diagonal", "o"});
+  args.allow({"chord", "diagonal", "o", "allow-invalid"});
   if (args.positional().size() != 1) throw cli::UsageError("expected one MESH");
   const ChordId chord = cli::parse_chord_id(args.require("chord"));
   const int diagonal = parse_diagonal(args.get("diagonal").value_or("0"));
@@ -57,6 +62,7 @@ int run(int argc, char** argv) {
   // classification.
   const DualStructure before = compute_dual(mesh, {false});
   const SheetOpResult r = cli::run_sheet_op([&] { return collapse_chord(mesh, before, chord, diagonal); });
+  const int status = cli::check_before_write(r.mesh, args, "collapse-chord");
   write_mesh(r.mesh, out);
   const std::size_t removed = mesh.n_hexes() - r.mesh.n_hexes();
   if (args.has("json")) {
@@ -70,7 +76,7 @@ int run(int argc, char** argv) {
               << " sheets (" << signed_change(r.dual.n_sheets(), before.n_sheets()) << "), " << r.dual.n_chords()
               << " chords (" << signed_change(r.dual.n_chords(), before.n_chords()) << ")\n";
   }
-  return 0;
+  return status;
 }
 
 }  // namespace

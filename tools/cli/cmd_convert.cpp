@@ -4,12 +4,13 @@
 
 #include "cli.hpp"
 #include "hexdual/core/io.hpp"
+#include "validity_cli.hpp"
 
 namespace {
 
 constexpr const char* kHelp =
     "usage: hexdual convert IN OUT [--format NAME] [--in-format NAME] [--binary] [--compress]\n"
-    "                       [--vtk-version V] [--vtu-inline | --vtu-base64]\n"
+    "                       [--vtk-version V] [--vtu-inline | --vtu-base64] [--allow-invalid]\n"
     "\n"
     "Reads the hex mesh IN and writes it to OUT with its point and cell data. Formats come\n"
     "from the extensions (.vtk .vtu .mesh .msh .ovm) unless given:\n"
@@ -21,15 +22,19 @@ constexpr const char* kHelp =
     "  --vtk-version V   VTK legacy header version: 3.0 (default), 4.2 or 5.1\n"
     "  --vtu-inline      VTU binary as inline base64 DataArrays instead of appended data\n"
     "  --vtu-base64      VTU appended data base64-encoded instead of raw\n"
+    HEXDUAL_ALLOW_INVALID_HELP
+    "                 (IN's own hexes: a mesh with an invalid hex is converted only with it)\n"
     "\n"
     "Prints \"wrote OUT: N hexes, M vertices\". The output is written to a temporary file\n"
-    "and renamed, so on error no output file is left behind.\n";
+    "and renamed, so on error no output file is left behind.\n"
+    "Exit status: 0 written, 1 refused or bad input, 2 bad usage, 3 written with --allow-invalid\n"
+    "and invalid hexes.\n";
 
 int run(int argc, char** argv) {
   using namespace hexdual;
-  const cli::Args args(argc, argv, {"binary", "compress", "vtu-inline", "vtu-base64"});
+  const cli::Args args(argc, argv, {"binary", "compress", "vtu-inline", "vtu-base64", "allow-invalid"});
   if (args.help()) return cli::print_help(kHelp);
-  args.allow({"format", "in-format", "binary", "compress", "vtk-version", "vtu-inline", "vtu-base64"});
+  args.allow({"format", "in-format", "binary", "compress", "vtk-version", "vtu-inline", "vtu-base64", "allow-invalid"});
   if (args.positional().size() != 2) throw cli::UsageError("expected IN and OUT");
   const std::string& in = args.positional()[0];
   const std::string& out = args.positional()[1];
@@ -52,9 +57,10 @@ int run(int argc, char** argv) {
   if (o.format == MeshFormat::Auto) o.format = format_from_path(out);
 
   const HexMesh mesh = read_mesh(in, in_format);
+  const int status = cli::check_before_write(mesh, args, "convert");
   write_mesh(mesh, out, o);
   std::cout << "wrote " << out << ": " << mesh.n_hexes() << " hexes, " << mesh.n_vertices() << " vertices\n";
-  return 0;
+  return status;
 }
 
 }  // namespace

@@ -4,6 +4,7 @@
 
 #include "cli.hpp"
 #include "sheet_op_cli.hpp"
+#include "validity_cli.hpp"
 #include "hexdual/core/io.hpp"
 #include "hexdual/dual/sheet_ops.hpp"
 
@@ -12,18 +13,22 @@ namespace {
 using namespace hexdual;
 
 constexpr const char* kHelp =
-    "usage: hexdual dice MESH --sheet N -o OUT [--json]\n"
+    "usage: hexdual dice MESH --sheet N -o OUT [--allow-invalid] [--json]\n"
     "\n"
     "Splits every hex of sheet N (numbered as `hexdual dual` lists them) in two across the\n"
     "sheet, each of its edges at the midpoint: the sheet becomes two parallel sheets.\n"
-    "Refused (exit 1, no OUT written) with the reason: N out of range or a self-intersecting sheet.\n"
+    "Refused (exit 1, no OUT written) with the reason: N out of range, a self-intersecting sheet,\n"
+    "or a result with an inverted or degenerate hex (as where the sheet passes through one):\n"
+    HEXDUAL_ALLOW_INVALID_HELP
     "Prints \"wrote OUT: H hexes (+N), S sheets\"; --json prints {\"hexes\",\"added_hexes\",\"sheets\",\n"
-    "\"new_sheets\":[ids]}.\n";
+    "\"new_sheets\":[ids]}.\n"
+    "Exit status: 0 written, 1 refused or bad input, 2 bad usage, 3 written with --allow-invalid\n"
+    "and invalid hexes.\n";
 
 int run(int argc, char** argv) {
-  const cli::Args args(argc, argv, {});
+  const cli::Args args(argc, argv, {"allow-invalid"});
   if (args.help()) return cli::print_help(kHelp);
-  args.allow({"sheet", "o"});
+  args.allow({"sheet", "o", "allow-invalid"});
   if (args.positional().size() != 1) throw cli::UsageError("expected one MESH");
   const SheetId sheet = cli::parse_sheet_id(args.require("sheet"));
   const std::string out = args.require("o");
@@ -31,6 +36,7 @@ int run(int argc, char** argv) {
 
   const HexMesh mesh = read_mesh(args.positional()[0]);
   const SheetOpResult r = cli::run_sheet_op([&] { return dice(mesh, sheet); });
+  const int status = cli::check_before_write(r.mesh, args, "dice");
   write_mesh(r.mesh, out);
   if (args.has("json")) {
     cli::Json j;
@@ -43,7 +49,7 @@ int run(int argc, char** argv) {
     std::cout << "wrote " << out << ": " << r.mesh.n_hexes() << " hexes (+" << r.created.size() << "), "
               << r.dual.n_sheets() << " sheets\n";
   }
-  return 0;
+  return status;
 }
 
 }  // namespace

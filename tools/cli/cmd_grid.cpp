@@ -9,6 +9,7 @@
 #include "hexdual/core/grid.hpp"
 #include "hexdual/core/io.hpp"
 #include "hexdual/core/quality.hpp"
+#include "validity_cli.hpp"
 
 namespace {
 
@@ -17,7 +18,7 @@ using namespace hexdual;
 constexpr const char* kHelp =
     "usage: hexdual grid --box NXxNYxNZ [--extent X,Y,Z | --spacing X,Y,Z] [--origin X,Y,Z] -o OUT\n"
     "       hexdual grid --dem FILE.asc --columns CXxCY --layers N [--depth D] -o OUT\n"
-    "       common options: [--quality] [--format NAME] [--binary] [--json]\n"
+    "       common options: [--quality] [--format NAME] [--binary] [--allow-invalid] [--json]\n"
     "\n"
     "--box      an axis-aligned box of NX x NY x NZ hexes, [origin, origin + extent]\n"
     "           (default extent: the cell counts, i.e. unit cells; default origin 0,0,0)\n"
@@ -31,9 +32,14 @@ constexpr const char* kHelp =
     "--format   output format (vtk, vtu, mesh, msh2, msh4, ovm; default from OUT's extension)\n"
     "--binary   binary payload where the format has one\n"
     "--json     print {\"hexes\",\"vertices\",\"dims\",\"output\",...} instead of the summary line\n"
+    HEXDUAL_ALLOW_INVALID_HELP
+    "                 (a grid's hexes are degenerate only where a spacing is so small that\n"
+    "                 Verdict counts the edge as zero-length: squared length <= 1e-30)\n"
     "\n"
     "Every grid carries the cell data \"ijk\" (3 integers per hex). The output is written to a\n"
-    "temporary file and renamed: on error no output file is left behind.\n";
+    "temporary file and renamed: on error no output file is left behind.\n"
+    "Exit status: 0 written, 1 refused or bad input, 2 bad usage, 3 written with --allow-invalid\n"
+    "and invalid hexes.\n";
 
 Vec3 three_numbers(const cli::Args& args, const std::string& key, bool positive) {
   const auto v = cli::parse_numbers(*args.get(key), "--" + key);
@@ -51,10 +57,10 @@ std::string fmt(const char* f, double v) {
 }
 
 int run(int argc, char** argv) {
-  const cli::Args args(argc, argv, {"quality", "binary"});
+  const cli::Args args(argc, argv, {"quality", "binary", "allow-invalid"});
   if (args.help()) return cli::print_help(kHelp);
   args.allow({"box", "extent", "spacing", "origin", "dem", "columns", "layers", "depth", "o", "quality", "format",
-              "binary"});
+              "binary", "allow-invalid"});
   if (!args.positional().empty()) throw cli::UsageError("unexpected argument '" + args.positional()[0] + "'");
   const bool box = args.has("box"), dem = args.has("dem");
   if (box == dem) throw cli::UsageError("give exactly one of --box and --dem");
@@ -127,6 +133,7 @@ int run(int argc, char** argv) {
     j.key("zmin").value(t.zmin).key("zmax").value(t.zmax).key("base").value(t.base).key("depth").value(t.depth);
     j.key("nodata_filled").value(g.nodata_filled);
   }
+  const int status = cli::check_before_write(mesh, args, "grid");
   if (args.has("quality")) store_scaled_jacobian(mesh);
   write_mesh(mesh, out, wo);
 
@@ -140,7 +147,7 @@ int run(int argc, char** argv) {
     std::cout << summary << ": " << mesh.n_hexes() << " hexes, " << mesh.n_vertices() << " vertices -> " << out << '\n';
     if (!note.empty()) std::cout << note << '\n';
   }
-  return 0;
+  return status;
 }
 
 }  // namespace

@@ -7,6 +7,7 @@
 #include "cli.hpp"
 #include "sheet_op_cli.hpp"
 #include "smooth_cli.hpp"
+#include "validity_cli.hpp"
 #include "hexdual/core/io.hpp"
 #include "hexdual/core/smooth.hpp"
 #include "hexdual/dual/sheet_ops.hpp"
@@ -17,7 +18,7 @@ using namespace hexdual;
 
 constexpr const char* kHelp =
     "usage: hexdual pillow MESH --cells ID,ID,... -o OUT [--shrink T] [--domain-boundary]\n"
-    "                      [--smooth [--iterations N]] [--json]\n"
+    "                      [--smooth [--iterations N]] [--allow-invalid] [--json]\n"
     "\n"
     "Inserts a new sheet around the shrink set (the hexes ID,...; 0-based, duplicates ignored):\n"
     "every face between a set hex and a hex outside the set gets a new hex, and the set is\n"
@@ -29,11 +30,16 @@ constexpr const char* kHelp =
     "          never goes down) and prints the quality table before and after.\n"
     "Refused (exit 1, no OUT written) with the reason: an empty set, an id out of range, a set\n"
     "that is the whole mesh, or one whose boundary is non-manifold (set hexes, or hexes\n"
-    "outside it, meeting only along an edge or at a vertex).\n"
+    "outside it, meeting only along an edge or at a vertex); or a result (after --smooth) with\n"
+    "an inverted or degenerate hex, as where the new layer folds against a curved boundary\n"
+    "(--smooth may repair it):\n"
+    HEXDUAL_ALLOW_INVALID_HELP
     "Prints \"wrote OUT: H hexes (+N), S sheets (+K), U of them recomputed, the others carried\n"
     "over\" (U: the sheets through the set and the new ones; the dual is updated, not rebuilt);\n"
     "--json prints {\"hexes\",\"added_hexes\",\"sheets\",\"new_sheets\":[ids],\"updated_sheets\"}, with\n"
-    "--smooth also \"smooth\":{\"before\",\"after\",\"iterations\",\"moved\",...} as hexdual smooth --json.\n";
+    "--smooth also \"smooth\":{\"before\",\"after\",\"iterations\",\"moved\",...} as hexdual smooth --json.\n"
+    "Exit status: 0 written, 1 refused or bad input, 2 bad usage, 3 written with --allow-invalid\n"
+    "and invalid hexes.\n";
 
 std::vector<HexId> parse_ids(const std::string& text) {
   std::vector<HexId> out;
@@ -50,9 +56,9 @@ std::vector<HexId> parse_ids(const std::string& text) {
 }
 
 int run(int argc, char** argv) {
-  const cli::Args args(argc, argv, {"domain-boundary", "smooth"});
+  const cli::Args args(argc, argv, {"domain-boundary", "smooth", "allow-invalid"});
   if (args.help()) return cli::print_help(kHelp);
-  args.allow({"cells", "o", "shrink", "domain-boundary", "smooth", "iterations"});
+  args.allow({"cells", "o", "shrink", "domain-boundary", "smooth", "iterations", "allow-invalid"});
   if (args.positional().size() != 1) throw cli::UsageError("expected one MESH");
   const std::vector<HexId> set = parse_ids(args.require("cells"));
   const std::string out = args.require("o");
@@ -71,6 +77,7 @@ int run(int argc, char** argv) {
   SheetOpResult r = cli::run_sheet_op([&] { return pillow(mesh, before, set, o); });
   std::optional<SmoothReport> smoothed;
   if (args.has("smooth")) smoothed = smooth(r.mesh, so);
+  const int status = cli::check_before_write(r.mesh, args, "pillow", smoothed ? "" : "--smooth may repair it");
   write_mesh(r.mesh, out);
   if (args.has("json")) {
     cli::Json j;
@@ -93,7 +100,7 @@ int run(int argc, char** argv) {
       std::cout << "smoothed: " << smoothed->iterations << " iterations, " << smoothed->moved << " nodes moved; scaled Jacobian\n"
                 << cli::format_before_after(*smoothed);
   }
-  return 0;
+  return status;
 }
 
 }  // namespace

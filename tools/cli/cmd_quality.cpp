@@ -7,30 +7,43 @@
 #include "hexdual/core/io.hpp"
 #include "hexdual/core/node_table.hpp"
 #include "hexdual/core/quality.hpp"
+#include "validity_cli.hpp"
 
 namespace {
 
 using namespace hexdual;
 
 constexpr const char* kHelp =
-    "usage: hexdual quality MESH [--json] [--histogram] [--bins N] [--format NAME] [-o OUT]\n"
+    "usage: hexdual quality MESH [--json] [--histogram] [--bins N] [--format NAME] [-o OUT [--allow-invalid]]\n"
     "\n"
     "The scaled Jacobian (as Verdict defines it: minimum over the 8 corners and the centre)\n"
     "of every hex, summarised in the thesis's columns: # Elements, Ave, Std Dev (sample,\n"
-    "n-1), Min, Max; and the number of inverted hexes (negative scaled Jacobian).\n"
+    "n-1), Min, Max; and the invalid hexes (core's one notion): inverted (below -1e-9: some\n"
+    "corner's Jacobian negative) and degenerate (within 1e-9 of 0, a flat corner; or a\n"
+    "zero-length edge or axis, for which Verdict returns 1e30).\n"
+    "Ave, Std Dev, Min and Max run over the hexes whose scaled Jacobian is a number: those\n"
+    "with a zero-length edge (1e30 is a sentinel, not a quality) and those without\n"
+    "coordinates are left out, and the text says how many and why. # Elements counts every\n"
+    "hex with a value (the zero-length ones included).\n"
     "MESH is any format read_mesh knows, or a thesis node table (.txt): then only the hexes\n"
     "whose 8 nodes all have coordinates are evaluated, and the others are counted as skipped.\n"
     "--histogram  also the counts in --bins equal bins over [-1, 1] (default 20)\n"
-    "-o OUT       write the mesh with the cell data \"scaled_jacobian\" (NaN for skipped hexes)\n"
-    "--json       {\"elements\",\"ave\",\"std\",\"min\",\"max\",\"inverted\",\"degenerate\",\"skipped\"\n"
-    "             [,\"histogram\":{\"lo\",\"hi\",\"counts\",\"below\",\"above\"}]}\n"
-    "A hex with a zero-length edge or principal axis gets Verdict's 1e30 and is counted as\n"
-    "\"degenerate\".\n";
+    "-o OUT       write the mesh with the cell data \"scaled_jacobian\" (NaN for skipped hexes);\n"
+    "             a mesh with an invalid hex is written only with --allow-invalid (exit 3)\n"
+    HEXDUAL_ALLOW_INVALID_HELP
+    "--json       {\"elements\",\"scored\",\"ave\",\"std\",\"min\",\"max\",\"inverted\",\"degenerate\",\n"
+    "             \"zero_length\",\"undefined\",\"left_out\",\"skipped\"\n"
+    "             [,\"histogram\":{\"lo\",\"hi\",\"counts\",\"below\",\"above\"}]}: scored = the hexes in\n"
+    "             ave/std/min/max, left_out = elements - scored + undefined (zero_length +\n"
+    "             undefined), degenerate includes zero_length\n"
+    "Exit status: 0 (the report is printed whatever the hexes), 1 bad input or -o refused,\n"
+    "2 bad usage, 3 OUT written with --allow-invalid and invalid hexes.\n";
 
 int run(int argc, char** argv) {
-  const cli::Args args(argc, argv, {"histogram"});
+  const cli::Args args(argc, argv, {"histogram", "allow-invalid"});
   if (args.help()) return cli::print_help(kHelp);
-  args.allow({"histogram", "bins", "format", "o"});
+  args.allow({"histogram", "bins", "format", "o", "allow-invalid"});
+  if (args.has("allow-invalid") && !args.has("o")) throw cli::UsageError("--allow-invalid needs -o OUT");
   if (args.positional().size() != 1) throw cli::UsageError("expected one MESH");
   const std::string& path = args.positional()[0];
   int bins = 20;
@@ -61,18 +74,15 @@ int run(int argc, char** argv) {
   if (!table) skipped = t.undefined;  // hexes with non-finite coordinates
   const QualityHistogram h = quality_histogram(q, bins);
 
-  if (out) {
-    auto stored = mesh.hex_attributes().add<double>("scaled_jacobian", 1);
-    std::copy(q.begin(), q.end(), stored.begin());
-    write_mesh(mesh, *out, wo);
-  }
-
+  // The report first: it is what was asked for, and it names the invalid hexes that a
+  // refused -o is refused for.
   if (args.has("json")) {
     cli::Json j;
     j.begin_object();
-    j.key("elements").value(t.elements).key("ave").value(t.ave).key("std").value(t.std);
+    j.key("elements").value(t.elements).key("scored").value(t.scored).key("ave").value(t.ave).key("std").value(t.std);
     j.key("min").value(t.min).key("max").value(t.max).key("inverted").value(t.inverted);
-    j.key("degenerate").value(t.degenerate).key("skipped").value(skipped);
+    j.key("degenerate").value(t.degenerate).key("zero_length").value(t.zero_length).key("undefined").value(t.undefined);
+    j.key("left_out").value(t.left_out()).key("skipped").value(skipped);
     if (args.has("histogram")) {
       j.key("histogram").begin_object().key("lo").value(h.lo).key("hi").value(h.hi).key("counts").begin_array();
       for (std::size_t c : h.counts) j.value(c);
@@ -80,18 +90,34 @@ int run(int argc, char** argv) {
     }
     j.end_object();
     std::cout << j.str() << '\n';
-    return 0;
+  } else {
+    std::cout << path << ": scaled Jacobian\n" << format_quality_table(t);
+    std::cout << "inverted: " << t.inverted << ", degenerate: " << t.degenerate;
+    if (t.degenerate)
+      std::cout << " (" << t.degenerate - t.zero_length << " flat, " << t.zero_length << " with a zero-length edge or axis)";
+    std::cout << '\n';
+    if (t.left_out()) {
+      std::cout << "left out of Ave/Std Dev/Min/Max: " << t.left_out() << " of " << mesh.n_hexes() << " hexes (";
+      if (t.zero_length) std::cout << t.zero_length << " with a zero-length edge or axis: Verdict's 1e30 is no quality";
+      if (t.zero_length && t.undefined) std::cout << "; ";
+      if (t.undefined)
+        std::cout << t.undefined << " without a value: "
+                  << (table ? "nodes without coordinates in the table" : "non-finite coordinates");
+      std::cout << ")\n";
+    }
+    if (skipped)
+      std::cout << "skipped: " << skipped << " of " << mesh.n_hexes() << " hexes ("
+                << (table ? "nodes without coordinates in the table" : "non-finite coordinates") << ")\n";
+    if (args.has("histogram")) std::cout << format_histogram(h);
   }
-  std::cout << path << ": scaled Jacobian\n" << format_quality_table(t);
-  std::cout << "inverted: " << t.inverted;
-  if (t.degenerate) std::cout << ", degenerate (zero-length vector, 1e30): " << t.degenerate;
-  std::cout << '\n';
-  if (skipped)
-    std::cout << "skipped: " << skipped << " of " << mesh.n_hexes() << " hexes ("
-              << (table ? "nodes without coordinates in the table" : "non-finite coordinates") << ")\n";
-  if (args.has("histogram")) std::cout << format_histogram(h);
-  if (out) std::cout << "wrote " << *out << " with cell data scaled_jacobian\n";
-  return 0;
+  if (!out) return 0;
+  std::cout << std::flush;
+  const int status = cli::check_before_write(q, args.has("allow-invalid"), "quality");
+  auto stored = mesh.hex_attributes().add<double>("scaled_jacobian", 1);
+  std::copy(q.begin(), q.end(), stored.begin());
+  write_mesh(mesh, *out, wo);
+  if (!args.has("json")) std::cout << "wrote " << *out << " with cell data scaled_jacobian\n";
+  return status;
 }
 
 }  // namespace

@@ -4,6 +4,7 @@
 
 #include "cli.hpp"
 #include "smooth_cli.hpp"
+#include "validity_cli.hpp"
 #include "hexdual/core/io.hpp"
 #include "hexdual/core/smooth.hpp"
 
@@ -12,7 +13,8 @@ namespace {
 using namespace hexdual;
 
 constexpr const char* kHelp =
-    "usage: hexdual smooth MESH -o OUT [--iterations N] [--freeze-unrefined] [--fixed-boundary] [--json]\n"
+    "usage: hexdual smooth MESH -o OUT [--iterations N] [--freeze-unrefined] [--fixed-boundary]\n"
+    "                      [--allow-invalid] [--json]\n"
     "\n"
     "Moves the nodes (the topology is untouched) in N rounds (default 10; fewer if a round\n"
     "moves nothing) of: a Laplacian pass (each node towards the mean of its neighbours) and a\n"
@@ -29,15 +31,20 @@ constexpr const char* kHelp =
     "--freeze-unrefined  the nodes of hexes whose cell data \"level\" is 0 (input cells a\n"
     "                    refinement left untouched) do not move; refused if MESH has no \"level\"\n"
     "--fixed-boundary    no boundary node moves\n"
+    HEXDUAL_ALLOW_INVALID_HELP
+    "                 (a smoothed mesh with an inverted or degenerate hex left, e.g. one\n"
+    "                 whose nodes are frozen or fixed, is refused without it)\n"
     "Prints the table before and after in the thesis's columns (# Elements, Ave, Std Dev,\n"
     "Min, Max) and the inverted counts; --json prints {\"before\":{\"elements\",\"ave\",\"std\",\n"
     "\"min\",\"max\",\"inverted\",\"degenerate\"},\"after\":{...},\"iterations\",\"moved\",\"frozen\",\n"
-    "\"boundary\":{\"plane\",\"line\",\"surface\",\"fixed\"},\"output\"}.\n";
+    "\"boundary\":{\"plane\",\"line\",\"surface\",\"fixed\"},\"output\"}.\n"
+    "Exit status: 0 written, 1 refused or bad input, 2 bad usage, 3 written with --allow-invalid\n"
+    "and invalid hexes.\n";
 
 int run(int argc, char** argv) {
-  const cli::Args args(argc, argv, {"freeze-unrefined", "fixed-boundary"});
+  const cli::Args args(argc, argv, {"freeze-unrefined", "fixed-boundary", "allow-invalid"});
   if (args.help()) return cli::print_help(kHelp);
-  args.allow({"o", "iterations", "freeze-unrefined", "fixed-boundary"});
+  args.allow({"o", "iterations", "freeze-unrefined", "fixed-boundary", "allow-invalid"});
   if (args.positional().size() != 1) throw cli::UsageError("expected one MESH");
   const std::string& path = args.positional()[0];
   const std::string out = args.require("o");
@@ -54,6 +61,7 @@ int run(int argc, char** argv) {
     o.frozen = unrefined_vertices(mesh);
   }
   const SmoothReport r = smooth(mesh, o);
+  const int status = cli::check_before_write(mesh, args, "smooth");
   write_mesh(mesh, out);
   if (args.has("json")) {
     cli::Json j;
@@ -61,7 +69,7 @@ int run(int argc, char** argv) {
     cli::json_smooth_members(j, r);
     j.key("output").value(out).end_object();
     std::cout << j.str() << '\n';
-    return 0;
+    return status;
   }
   std::cout << path << " -> " << out << ": " << r.iterations << " iterations, " << r.moved << " of "
             << mesh.n_vertices() << " nodes moved";
@@ -69,7 +77,7 @@ int run(int argc, char** argv) {
   std::cout << "; boundary nodes: " << r.boundary.plane << " in a plane, " << r.boundary.line << " on a line, "
             << r.boundary.surface << " on a surface, " << r.boundary.fixed << " fixed\n";
   std::cout << "scaled Jacobian\n" << cli::format_before_after(r);
-  return 0;
+  return status;
 }
 
 }  // namespace

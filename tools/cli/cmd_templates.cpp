@@ -21,6 +21,7 @@
 #include "hexdual/templates/enumerate.hpp"
 #include "hexdual/templates/library.hpp"
 #include "smooth_cli.hpp"
+#include "validity_cli.hpp"
 
 namespace hexdual::cli {
 namespace {
@@ -29,21 +30,27 @@ constexpr const char* kHelp =
     "usage: hexdual templates enumerate [--json]\n"
     "       hexdual templates list [--json]\n"
     "       hexdual templates export NAME -o OUT [--format vtk|vtu|mesh|msh2|msh4|ovm|tmpl] [--binary]\n"
+    "                 [--allow-invalid]\n"
     "       hexdual templates complete TABLE.txt --name NAME --cell S -o OUT.tmpl [--smooth-all]\n"
-    "                 [--iterations N] [--label L] [--description TEXT] [--json]\n\n"
+    "                 [--iterations N] [--label L] [--description TEXT] [--allow-invalid] [--json]\n\n"
     "enumerate  all 2^12 split-edge sets of one hex: those whose faces carry 2-D patterns,\n"
     "           their classes under the 48 cube symmetries, parity, and which the library fills\n"
     "list       the library's templates with hex and node counts, pattern and quality\n"
     "           (scaled Jacobian on the unit cube)\n"
     "export     one template as a mesh of the unit cube (any mesh format, or .tmpl text);\n"
-    "           a block template (two-concave, three-concave) as a mesh of its block\n"
+    "           a block template (two-concave, three-concave) as a mesh of its block; the\n"
+    "           three-concave's flat hexes (forced by its planes) need --allow-invalid\n"
     "complete   a thesis node table with missing positions (nan) completed from its topology\n"
     "           and block geometry, then smoothed (templates/README.md: the method), written\n"
     "           as a block template: S = table units per coarse cell. The table's own nodes\n"
     "           stay where it puts them unless --smooth-all, which then smooths every node\n"
     "           (boundary nodes in their block planes). Prints the scaled Jacobian per stage\n"
     "           in the thesis's columns: table (hexes with all positions given), completed,\n"
-    "           smoothed (--smooth-all)\n\n"
+    "           smoothed (--smooth-all). A result with a flat (or inverted) hex, as the\n"
+    "           thesis's three-concave table leaves, needs --allow-invalid\n"
+    HEXDUAL_ALLOW_INVALID_HELP
+    "Exit status: 0 done, 1 refused or bad input, 2 bad usage, 3 written with --allow-invalid\n"
+    "and invalid hexes.\n\n"
     "Patterns are 12 characters, character e = 1 when local edge e is split (edges 0-3\n"
     "along x, 4-7 along y, 8-11 along z). The library is compiled in (templates/data at\n"
     "build time); $HEXDUAL_TEMPLATE_DIR, if set, is read instead.\n";
@@ -121,10 +128,11 @@ template <class Tmpl, class Save>
 int export_template(const Args& args, const Tmpl& t, const std::string& out, const std::optional<std::string>& format,
                     Save save) {
   const bool tmpl = format ? *format == "tmpl" : out.size() >= 5 && out.compare(out.size() - 5, 5, ".tmpl") == 0;
+  HexMesh mesh = t.mesh();
+  const int status = check_before_write(mesh, args, "templates export");
   if (tmpl) {
     save(t, out);
   } else {
-    HexMesh mesh = t.mesh();
     store_scaled_jacobian(mesh);
     WriteOptions opt;
     if (format) opt.format = format_from_name(*format);
@@ -137,7 +145,7 @@ int export_template(const Args& args, const Tmpl& t, const std::string& out, con
     j.key("vertices").value(t.points.size()).end_object();
     std::cout << j.str() << '\n';
   }
-  return 0;
+  return status;
 }
 
 // One row of the thesis's table with a stage name in the Iteration column.
@@ -149,7 +157,7 @@ std::string stage_row(const std::string& stage, const QualityTable& t) {
 }
 
 int run_complete(const Args& args) {
-  args.allow({"name", "cell", "o", "smooth-all", "iterations", "label", "description", "family"});
+  args.allow({"name", "cell", "o", "smooth-all", "iterations", "label", "description", "family", "allow-invalid"});
   if (args.positional().size() != 2) throw UsageError("complete needs one node table TABLE.txt");
   const std::string path = args.positional()[1];
   const std::string out = args.require("o");
@@ -213,24 +221,21 @@ int run_complete(const Args& args) {
     std::cout << stage_row("completed", completed) << "   (table positions kept; ours untangled and smoothed)\n";
     if (all) std::cout << stage_row("smoothed", all->after) << "   (every node smoothed, boundary in its planes)\n";
     const auto forced = templates::forced_flat_hexes(mesh);
-    std::size_t flat = 0, inverted = 0;
     std::vector<char> is_forced(mesh.n_hexes(), 0);
     for (HexId h : forced) is_forced[h.idx()] = 1;
     double min_free = 2;
     const auto sj = scaled_jacobians(mesh);
-    for (std::size_t h = 0; h < sj.size(); ++h) {
-      const double v = sj[h];
-      if (v < -1e-12) ++inverted;
-      else if (v <= 1e-12) ++flat;
-      if (!is_forced[h]) min_free = std::min(min_free, v);
-    }
+    const QualityTable q = quality_table(sj);
+    for (std::size_t h = 0; h < sj.size(); ++h)
+      if (!is_forced[h] && sj[h] < kVerdictDblMax) min_free = std::min(min_free, sj[h]);
     std::cout << "minimum over the hexes not forced flat: " << fmt(min_free) << '\n';
-    std::cout << "flat hexes: " << flat << " (" << forced.size() << " forced flat by the block planes), inverted: "
-              << inverted << '\n' << std::flush;
+    std::cout << "degenerate hexes: " << q.degenerate << " (flat within 1e-9 or with a zero-length edge; " << forced.size()
+              << " forced flat by the block planes), inverted: " << q.inverted << '\n' << std::flush;
   }
   // The result must be a valid block template; nothing is written otherwise.
   const auto problems = templates::check_block_template(t);
   if (!problems.empty()) throw Error(path + ": the completed template is not valid: " + problems.front());
+  const int status = check_before_write(mesh, args, "templates complete", smooth_all ? "" : "--smooth-all may lift hexes the block planes do not force flat");
   templates::save_block_template(t, out);
   if (args.has("json")) {
     Json j;
@@ -251,15 +256,15 @@ int run_complete(const Args& args) {
     }
     j.end_object();
     std::cout << j.str() << '\n';
-    return 0;
+    return status;
   }
   std::cout << "wrote " << out << ": block " << t.block[0] << "x" << t.block[1] << "x" << t.block[2] << " of cell " << cell_text
             << "\n";
-  return 0;
+  return status;
 }
 
 int run_export(const Args& args) {
-  args.allow({"o", "format", "binary"});
+  args.allow({"o", "format", "binary", "allow-invalid"});
   if (args.positional().size() != 2) throw UsageError("export needs one template NAME");
   const std::string name = args.positional()[1];
   const std::string out = args.require("o");
@@ -281,7 +286,7 @@ int run_export(const Args& args) {
 }
 
 int run_templates(int argc, char** argv) {
-  const Args args(argc, argv, {"binary", "smooth-all"});
+  const Args args(argc, argv, {"binary", "smooth-all", "allow-invalid"});
   if (args.positional().empty()) {
     if (args.help()) return print_help(kHelp);
     throw UsageError("missing sub-command: enumerate, list or export");

@@ -322,8 +322,9 @@ std::string template_report_json(const std::string& path, const TemplateReport& 
   j.key("min").value(r.quality.min);
   j.key("max").value(r.quality.max);
   j.key("inverted").value(r.inverted.size());
+  j.key("degenerate").value(r.flat.size() + r.zero_length.size());
   j.key("flat").value(r.flat.size());
-  j.key("degenerate").value(r.degenerate.size());
+  j.key("zero_length").value(r.zero_length.size());
   j.key("undefined").value(r.quality.undefined);
   j.end_object();
   j.key("inverted").begin_array();
@@ -331,6 +332,9 @@ std::string template_report_json(const std::string& path, const TemplateReport& 
   j.end_array();
   j.key("flat").begin_array();
   for (std::size_t i = 0; i < r.flat.size() && i < list_max; ++i) j.value(static_cast<long long>(r.flat[i].idx()));
+  j.end_array();
+  j.key("zero_length").begin_array();
+  for (std::size_t i = 0; i < r.zero_length.size() && i < list_max; ++i) j.value(static_cast<long long>(r.zero_length[i].idx()));
   j.end_array();
   j.end_object();
   return j.str();

@@ -18,4 +18,8 @@ int check_before_write(std::span<const double> scaled_jacobians, bool allow_inva
               (hint.empty() ? std::string() : "; " + hint) + ")");
 }
 
+int check_before_write(const HexMesh& mesh, const Args& args, const std::string& command, const std::string& hint) {
+  return check_before_write(scaled_jacobians(mesh), args.has("allow-invalid"), command, hint);
+}
+
 }  // namespace hexdual::cli

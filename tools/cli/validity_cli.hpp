@@ -19,7 +19,16 @@
 #include <vector>
 
 #include "cli.hpp"
+#include "hexdual/core/hex_mesh.hpp"
 #include "hexdual/core/quality.hpp"
+
+/// The option's --help lines, the same in every command that writes a mesh (a string
+/// literal, so that a command's help text can be one literal with it).
+#define HEXDUAL_ALLOW_INVALID_HELP                                                           \
+  "--allow-invalid  write the result even if a hex is inverted, degenerate (flat within 1e-9,\n" \
+  "                 or a zero-length edge) or undefined (a coordinate not finite), and exit\n"  \
+  "                 3. Without it such a result is refused: exit 1, nothing written, the\n"     \
+  "                 count and the first hexes named.\n"
 
 namespace hexdual::cli {
 
@@ -70,5 +79,8 @@ struct InvalidHexes {
 /// anyway[; HINT])", so that nothing is written and the command exits 1.
 int check_before_write(std::span<const double> scaled_jacobians, bool allow_invalid, const std::string& command,
                        const std::string& hint = "");
+
+/// The same for a mesh: its scaled Jacobians (scaled_jacobians) and --allow-invalid from `args`.
+int check_before_write(const HexMesh& mesh, const Args& args, const std::string& command, const std::string& hint = "");
 
 }  // namespace hexdual::cli

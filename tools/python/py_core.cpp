@@ -57,9 +57,12 @@ py::dict quality_dict(const QualityTable& t) {
   d["std"] = t.std;
   d["min"] = t.min;
   d["max"] = t.max;
+  d["scored"] = t.scored;
   d["inverted"] = t.inverted;
   d["degenerate"] = t.degenerate;
+  d["zero_length"] = t.zero_length;
   d["undefined"] = t.undefined;
+  d["left_out"] = t.left_out();
   return d;
 }
 
@@ -363,9 +366,43 @@ void register_core(py::module_& m) {
       },
       py::arg("mesh_or_values"), py::arg("subset") = py::none(),
       "The thesis's quality table over a Mesh's scaled Jacobians (or given values, one per hex; or a "
-      "subset of a mesh's hexes): dict elements, ave, std (sample, n-1; 0 for fewer than 2), min, max, "
-      "inverted (negative), degenerate (1e30: a zero-length vector), undefined (NaN values, not in the "
-      "statistics). `hexdual quality` prints the same numbers.");
+      "subset of a mesh's hexes): dict elements (values that are numbers, 1e30 included), scored (the "
+      "hexes in ave/std/min/max: elements minus the zero-length ones), ave, std (sample, n-1; 0 for "
+      "fewer than 2), min, max, inverted and degenerate (hex_validity's counts; degenerate: flat within "
+      "FLAT_TOLERANCE or zero-length), zero_length (Verdict's 1e30, not scored), undefined (NaN values), "
+      "left_out (zero_length + undefined: the hexes not in the statistics). `hexdual quality --json` "
+      "prints the same numbers.");
+  m.attr("FLAT_TOLERANCE") = kFlatTolerance;
+  m.def(
+      "hex_validity", [](double value) { return std::string(validity_name(hex_validity(value))); }, py::arg("scaled_jacobian"),
+      "The validity of a hex from its scaled Jacobian, core's one notion (core/quality.hpp): 'inverted' "
+      "(below -FLAT_TOLERANCE: some corner's or the centre's Jacobian is negative), 'degenerate' "
+      "(within FLAT_TOLERANCE = 1e-9 of 0: a flat corner; or 1e30: a zero-length edge or axis), "
+      "'undefined' (NaN: a coordinate not finite) or 'valid'. Every command that writes a mesh treats "
+      "all but 'valid' as invalid.");
+  m.def(
+      "invalid_hexes",
+      [](const py::object& x) {
+        const std::vector<double> v = values_of(x);
+        std::vector<std::int64_t> inverted, degenerate, undefined;
+        for (std::size_t h = 0; h < v.size(); ++h) {
+          const auto id = static_cast<std::int64_t>(h);
+          switch (hex_validity(v[h])) {
+            case HexValidity::Valid: break;
+            case HexValidity::Inverted: inverted.push_back(id); break;
+            case HexValidity::Degenerate: degenerate.push_back(id); break;
+            case HexValidity::Undefined: undefined.push_back(id); break;
+          }
+        }
+        py::dict d;
+        d["inverted"] = take(std::move(inverted));
+        d["degenerate"] = take(std::move(degenerate));
+        d["undefined"] = take(std::move(undefined));
+        return d;
+      },
+      py::arg("mesh_or_values"),
+      "The hexes that are not valid (hex_validity) of a Mesh (its scaled Jacobians) or of given values, "
+      "by kind: dict inverted, degenerate, undefined, each an int64 array of hex ids, ascending.");
   m.def(
       "quality_histogram",
       [](const py::object& x, int bins, double lo, double hi) {

@@ -401,14 +401,19 @@ void register_dual(py::module_& m) {
       py::arg("mesh"),
       "The conformity report of a mesh as a dict, the keys of `hexdual check --json` with complete id "
       "lists: conforming (no face over-shared, no orientation conflict, manifold boundary, no "
-      "interface face, no hanging node), dangling_chords, hanging_nodes, faces_over_shared, "
-      "nonmanifold_boundary, boundary_euler, inverted, hexes, vertices, boundary_faces, "
-      "boundary_components, domain_boundary_euler, domain_boundary_components, nonmanifold_edges, "
-      "nonmanifold_vertices, orientation_conflicts, interface_faces, patterns_2x2, patterns_3x3, "
-      "coincident_pairs, unmatched_faces, chords, kernel_refused, and the lists hanging_node_list, "
-      "dangling_chord_ends / unmatched_list / over_shared_list / orientation_conflict_list ([hex, "
-      "local face] each), nonmanifold_edge_list ([v, w]), nonmanifold_vertex_list, inverted_list. "
-      "Inverted hexes do not make a mesh non-conforming; they are reported next to it.");
+      "interface face, no hanging node, no boundary contact), dangling_chords, hanging_nodes, "
+      "boundary_contacts (boundary vertices on a boundary face none of their faces faces: the boundary "
+      "touches itself), faces_over_shared, nonmanifold_boundary, boundary_euler, inverted, degenerate, "
+      "undefined (hex_validity's counts), collapsed_edges (pairs of vertices of one hex at one point), "
+      "hexes, vertices, boundary_faces, boundary_components, domain_boundary_euler, "
+      "domain_boundary_components, nonmanifold_edges, nonmanifold_vertices, orientation_conflicts, "
+      "interface_faces, patterns_2x2, patterns_3x3, coincident_pairs, unmatched_faces, chords, "
+      "kernel_refused, and the lists hanging_node_list, boundary_contact_list, dangling_chord_ends / "
+      "unmatched_list / over_shared_list / orientation_conflict_list ([hex, local face] each), "
+      "nonmanifold_edge_list ([v, w]), nonmanifold_vertex_list, inverted_list, degenerate_list, "
+      "undefined_list, collapsed_edge_list ([v0, v1, hex] each: v0 < v1, the lowest hex with both). "
+      "Invalid hexes do not make a mesh non-conforming; they are reported next to it (`hexdual check` "
+      "exits 1 on an inverted or degenerate hex).");
   m.def(
       "check_cells",
       [](const py::handle& points, const py::handle& cells) {

@@ -19,9 +19,10 @@
 //     - the kernel builds the cells (reason: "the kernel refuses the cells: ..." with the
 //       kernel's own message: a face used by more than two hexes, neighbours with mirrored
 //       node order, ...);
-//     - no hex with scaled Jacobian <= 0, named: "2 inverted hex(es) (scaled Jacobian < 0):
-//       3 7" and "1 flat hex(es) (scaled Jacobian = 0 ...): 5"; none degenerate (a
-//       zero-length edge vector, Verdict's 1e30);
+//     - every hex valid by core's one notion (core/quality.hpp: hex_validity), the others
+//       named: "2 inverted hex(es) (scaled Jacobian < -1e-9): 3 7", "1 flat hex(es)
+//       (scaled Jacobian 0 within 1e-9 ...): 5" and "1 hex(es) with a zero-length edge
+//       (Verdict's 1e30): 6" (flat and zero-length together are the degenerate hexes);
 //     - signed hex volumes sum to the block's volume ("... short of the block's ...: the
 //       template does not fill its block" / "... exceed ...: hexes overlap");
 //     - every boundary face of the mesh lies on the block's boundary ("boundary faces
@@ -194,9 +195,10 @@ struct TemplateReport {
   std::vector<ChordSignature> chord_list;
 
   QualityTable quality;
-  std::vector<HexId> inverted;    ///< scaled Jacobian < 0
-  std::vector<HexId> flat;        ///< scaled Jacobian exactly 0 (a corner with coplanar edges)
-  std::vector<HexId> degenerate;  ///< a zero-length edge vector
+  // The invalid hexes by kind (hex_validity; undefined ones are quality.undefined):
+  std::vector<HexId> inverted;     ///< HexValidity::Inverted
+  std::vector<HexId> flat;         ///< Degenerate with |scaled Jacobian| <= kFlatTolerance (a flat corner)
+  std::vector<HexId> zero_length;  ///< Degenerate at Verdict's 1e30 (a zero-length edge or axis)
   double min_scaled_jacobian = 0;
 
   ConformityReport conformity;
