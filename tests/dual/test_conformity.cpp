@@ -5,9 +5,12 @@
 #include <catch2/catch.hpp>
 
 #include <algorithm>
+#include <cmath>
+#include <span>
 
 #include "hexdual/core/error.hpp"
 #include "hexdual/core/hex_mesh.hpp"
+#include "hexdual/core/quality.hpp"
 #include "hexdual/dual/conformity.hpp"
 #include "test_dual_fixtures.hpp"
 
@@ -327,4 +330,130 @@ TEST_CASE("thesis template tables: closed manifold boundaries", "[dual][conformi
     CHECK(r.dangling_chords == 0);
     CHECK(r.conforming);
   }
+}
+
+namespace {
+
+// A unit cube with corner 0 at `o`, its 8 points appended to c.pts and its cell to c.cells.
+std::size_t add_cube(Cells& c, Vec3 o) {
+  const auto base = static_cast<std::uint32_t>(c.pts.size());
+  HexCell cell{};
+  for (int k = 0; k < 8; ++k) {
+    const auto& cc = hex::kCornerCoords[static_cast<std::size_t>(k)];
+    c.pts.push_back({o.x + cc[0], o.y + cc[1], o.z + cc[2]});
+    cell[static_cast<std::size_t>(k)] = base + static_cast<std::uint32_t>(k);
+  }
+  c.cells.push_back(cell);
+  return c.cells.size() - 1;
+}
+
+}  // namespace
+
+TEST_CASE("the hexes' validity by kind, and collapsed edges", "[dual][conformity][validity]") {
+  // Six disjoint unit cubes, each made invalid in one way (values derived by hand):
+  //  0 a cube: valid;
+  //  1 corner 4 moved to corner 0 + (-1/2, -1/2, 5e-10): corner 0's term is
+  //    5e-10 / |(-1/2, -1/2, 5e-10)| = 7.07e-10, within 1e-9 of 0: degenerate (flat);
+  //  2 mirrored (corners permuted by kMirrorX): every term -1, inverted;
+  //  3 corner 7 without a coordinate (NaN): undefined;
+  //  4 corner 1 at corner 0's point: a zero-length edge (Verdict's 1e30): degenerate,
+  //    and the collapsed edge 0-1 of that hex;
+  //  5 corner 2 at corner 0's point: corner 2's edges run to (0,1,0), (1,0,0), (1,1,1)
+  //    from the origin, determinant -1: inverted; corners 0 and 2 (a face diagonal, no
+  //    edge) are a collapsed pair.
+  Cells c;
+  for (int i = 0; i < 6; ++i) add_cube(c, {3.0 * i, 0, 0});
+  c.pts[8 + 4] = c.pts[8 + 0] + Vec3{-0.5, -0.5, 5e-10};
+  {
+    const HexCell h = c.cells[2];
+    for (int i = 0; i < 8; ++i) c.cells[2][static_cast<std::size_t>(i)] = h[static_cast<std::size_t>(hex::kMirrorX[static_cast<std::size_t>(i)])];
+  }
+  c.pts[24 + 7].z = std::nan("");
+  c.pts[32 + 1] = c.pts[32 + 0];
+  c.pts[40 + 2] = c.pts[40 + 0];
+
+  const HexMesh mesh(c.pts, c.cells);
+  for (const ConformityReport& r : {check_conformity(mesh), check_cells(c.pts, c.cells)}) {
+    CHECK(r.inverted_list == std::vector<HexId>{HexId(2), HexId(5)});
+    CHECK(r.degenerate_list == std::vector<HexId>{HexId(1), HexId(4)});
+    CHECK(r.undefined_list == std::vector<HexId>{HexId(3)});
+    CHECK(r.inverted == 2);
+    CHECK(r.degenerate == 2);
+    CHECK(r.undefined == 1);
+    CHECK(r.invalid() == 5);
+    REQUIRE(r.collapsed_edges == 2);
+    REQUIRE(r.collapsed_edge_list.size() == 2);
+    CHECK(r.collapsed_edge_list[0].vertices == std::array<VertexId, 2>{VertexId(32), VertexId(33)});
+    CHECK(r.collapsed_edge_list[0].hex == HexId(4));
+    CHECK(r.collapsed_edge_list[0].edge);
+    CHECK(r.collapsed_edge_list[1].vertices == std::array<VertexId, 2>{VertexId(40), VertexId(42)});
+    CHECK(r.collapsed_edge_list[1].hex == HexId(5));
+    CHECK_FALSE(r.collapsed_edge_list[1].edge);
+    CHECK(r.hanging_nodes == 0);
+    CHECK(r.boundary_contacts == 0);
+  }
+  // The two-part form (topology, then the values) gives the same lists; record_inverted
+  // is the same function under its former name.
+  const std::vector<double> sj = scaled_jacobians(mesh);
+  ConformityReport t = check_conformity_topology(mesh);
+  CHECK(t.inverted + t.degenerate + t.undefined == 0);
+  CHECK(t.collapsed_edges == 2);
+  record_validity(t, sj);
+  CHECK(t.inverted_list == std::vector<HexId>{HexId(2), HexId(5)});
+  CHECK(t.degenerate_list == std::vector<HexId>{HexId(1), HexId(4)});
+  ConformityReport u = check_conformity_topology(mesh);
+  record_inverted(u, sj);
+  CHECK(u.degenerate_list == t.degenerate_list);
+  CHECK_THROWS_AS(record_validity(u, std::span<const double>(sj).first(3)), Error);
+}
+
+TEST_CASE("a collapsed edge shared by two hexes is named once and its ends are not hanging", "[dual][conformity][validity]") {
+  // A 2x1x1 grid (vertex (i,j,k) = i + 3(j + 2k)) with vertex 7 = (1,0,1) moved onto
+  // vertex 1 = (1,0,0): the edge 1-7 of both hexes has zero length.
+  Cells c = lattice(2, 1, 1);
+  c.pts[7] = c.pts[1];
+  const ConformityReport r = check(c);
+  CHECK(r.degenerate_list == std::vector<HexId>{HexId(0), HexId(1)});
+  REQUIRE(r.collapsed_edge_list.size() == 1);
+  CHECK(r.collapsed_edge_list[0].vertices == std::array<VertexId, 2>{VertexId(1), VertexId(7)});
+  CHECK(r.collapsed_edge_list[0].hex == HexId(0));
+  CHECK(r.hanging_nodes == 0);
+  CHECK(r.boundary_contacts == 0);
+  CHECK(r.conforming);  // the topology is a grid's; the degenerate hexes are reported beside it
+}
+
+TEST_CASE("a vertex at the point of a collapsed boundary edge is at a corner, not hanging", "[dual][conformity][validity]") {
+  // Hex A = [0,1]^3 with corner 1 moved onto corner 0: its faces y- and z- have a
+  // zero-length edge, so their bilinear patches map the whole edge v = 0 to the origin.
+  // Hex B = [-1,0]^3 touches A there with its corner 6 (another vertex at the origin). B's
+  // corner is at the position of A's corners 0 and 1, not inside A's faces.
+  Cells c;
+  add_cube(c, {0, 0, 0});
+  add_cube(c, {-1, -1, -1});
+  c.pts[1] = c.pts[0];
+  const ConformityReport r = check_cells(c.pts, c.cells);
+  CHECK(r.hanging_nodes == 0);
+  CHECK(r.boundary_contacts == 0);
+  CHECK(r.interface_faces == 0);
+  REQUIRE(r.collapsed_edge_list.size() == 1);
+  CHECK(r.collapsed_edge_list[0].vertices == std::array<VertexId, 2>{VertexId(0), VertexId(1)});
+  CHECK(r.degenerate_list == std::vector<HexId>{HexId(0)});
+}
+
+TEST_CASE("overlapping blocks: boundary contacts, not hanging nodes", "[dual][conformity][validity]") {
+  // A = [0,1]^3 (vertices 0-7) and B = [0.5,1.5]x[0.5,1.5]x[0,1] (8-15) overlap. B's
+  // corners 0 and 4, at (0.5,0.5,0) and (0.5,0.5,1), lie inside A's bottom and top faces,
+  // A's corners 2 and 6, at (1,1,0) and (1,1,1), inside B's. The faces at each of them
+  // have normals along -z or +z (as the face it lies on), x and y: none faces the face
+  // (opposite normals), so these are where the boundary crosses itself, not an interface.
+  Cells c;
+  add_cube(c, {0, 0, 0});
+  add_cube(c, {0.5, 0.5, 0});
+  const ConformityReport r = check_cells(c.pts, c.cells);
+  CHECK(r.boundary_contact_list == std::vector<VertexId>{VertexId(2), VertexId(6), VertexId(8), VertexId(12)});
+  CHECK(r.boundary_contacts == 4);
+  CHECK(r.hanging_nodes == 0);
+  CHECK(r.interface_faces == 0);
+  CHECK_FALSE(r.conforming);
+  CHECK(r.invalid() == 0);
 }

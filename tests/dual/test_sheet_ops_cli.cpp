@@ -14,6 +14,7 @@
 #include "hexdual/core/io.hpp"
 #include "hexdual/dual/dual.hpp"
 #include "test_dual_fixtures.hpp"
+#include "../validity_rule.hpp"
 
 namespace fs = std::filesystem;
 
@@ -167,4 +168,109 @@ TEST_CASE("cli: check reports a non-conforming mesh and a face used three times"
   CHECK(has(r.out, "\"faces_over_shared\":1"));
   CHECK(has(r.out, "\"conforming\":false"));
   CHECK(has(r.out, "\"kernel_refused\":true"));
+}
+
+namespace {
+
+const std::string kEllipsoid = std::string(HEXDUAL_TEST_DATA) + "/published/ellipsoid.mesh";
+const std::string kBone = std::string(HEXDUAL_TEST_DATA) + "/published/bone_octree.vtk";
+
+/// A 3x3x3 unit grid with vertex 0 = (0,0,0) moved onto vertex 1 = (1,0,0): the edge 0-1
+/// of hex 0 (the only hex at that corner) has zero length; every other hex is a cube.
+std::string collapsed_corner_grid(const fs::path& d) {
+  fixtures::Cells c = fixtures::grid_cells(3, 3, 3);
+  c.points[0] = c.points[1];
+  const std::string path = (d / "collapsed.vtk").string();
+  hexdual::write_mesh(c.mesh(), path);
+  return path;
+}
+
+}  // namespace
+
+TEST_CASE("cli: check names degenerate hexes and collapsed edges and exits 1 on them", "[dual][cli][validity]") {
+  const fs::path d = scratch("validity_check");
+  const std::string collapsed = collapsed_corner_grid(d);
+  Run r = run("check " + collapsed, d);
+  CHECK(r.code == 1);
+  CHECK(has(r.out, "collapsed.vtk: conforming, 27 hexes"));  // the topology is a grid's
+  CHECK(has(r.out, "collapsed edge 0-1 in hex 0"));
+  CHECK(has(r.out, "hanging nodes               0"));
+  r = run("check " + collapsed + " --json", d);
+  CHECK(r.code == 1);
+  for (const char* key : {"\"conforming\":true", "\"inverted\":0,\"degenerate\":1", "\"collapsed_edges\":1",
+                          "\"degenerate_list\":[0]", "\"inverted_list\":[]", "\"collapsed_edge_list\":[[0,1,0]]",
+                          "\"hanging_nodes\":0", "\"boundary_contacts\":0"})
+    CHECK(has(r.out, key));
+
+  // One flat hex: corner 4 at corner 0 + (-1/2, -1/2, 5e-10), so corner 0's term is
+  // 5e-10 / |(-1/2, -1/2, 5e-10)| = 7.1e-10: positive, but within 1e-9 of 0. check used to
+  // pass it (only a negative value counted).
+  fixtures::Cells flat = fixtures::grid_cells(1, 1, 1);
+  flat.points[4] = {-0.5, -0.5, 5e-10};
+  const std::string flat_path = (d / "flat.vtk").string();
+  hexdual::write_mesh(flat.mesh(), flat_path);
+  r = run("check " + flat_path + " --json", d);
+  CHECK(r.code == 1);
+  CHECK(has(r.out, "\"degenerate\":1"));
+  CHECK(has(r.out, "\"collapsed_edges\":0"));
+  r = run("check --help", d);
+  CHECK(has(r.out, "Exit status: 0 when conforming and no hex is inverted or degenerate, 1 otherwise"));
+}
+
+TEST_CASE("cli: the sheet operations refuse an invalid result unless --allow-invalid", "[dual][cli][validity]") {
+  const fs::path d = scratch("validity_ops");
+  const std::string grid = (d / "g.vtk").string();
+  hexdual::write_mesh(fixtures::grid(3, 3, 3), grid);
+  const std::string collapsed = collapsed_corner_grid(d);
+  const fs::path out = d / "out.vtk";
+
+  SECTION("pillow") {
+    // The collapsed hex 0 is carried into the result: 1 degenerate hex.
+    const auto t = validity_rule::expect_refused_then_written("pillow", "pillow " + collapsed + " --cells 13", out, d);
+    CHECK(t.degenerate == 1);
+    CHECK(t.invalid == std::vector<std::size_t>{0});
+    validity_rule::expect_valid("pillow " + grid + " --cells 13", out, d);
+    // Four cells at the ellipsoid's curved boundary: the new layer folds there (today: a
+    // zero-length edge in two hexes and an inverted one). Whatever the placement, the
+    // CLI's verdict must be the file's; --smooth repairs the fold.
+    const std::string cells = " --cells 180,181,182,2357";
+    const Run w = run("pillow " + kEllipsoid + cells + " --allow-invalid -o " + out.string(), d);
+    REQUIRE(fs::exists(out));
+    const auto truth = validity_truth::count(hexdual::read_mesh(out.string()));
+    CHECK(w.code == (truth.total() ? 3 : 0));
+    if (truth.total()) {
+      const auto u = validity_rule::expect_refused_then_written("pillow", "pillow " + kEllipsoid + cells, out, d);
+      CHECK(has(run("pillow " + kEllipsoid + cells + " -o " + out.string(), d).out, "--smooth may repair it"));
+      CHECK(u.invalid == truth.invalid);
+    } else {
+      WARN("the ellipsoid pillow no longer folds: its refusal is not exercised here");
+    }
+    validity_rule::expect_valid("pillow " + kEllipsoid + cells + " --smooth", out, d);
+  }
+  SECTION("dice") {
+    // No published mesh dices into an invalid hex (every sheet of the four was tried), so
+    // the sheet runs through a mesh that already has one: hex 0 is split or carried.
+    validity_rule::expect_refused_then_written("dice", "dice " + collapsed + " --sheet 0", out, d);
+    validity_rule::expect_valid("dice " + grid + " --sheet 0", out, d);
+  }
+  SECTION("extract-sheet") {
+    // Sheet 10 of the hybrid-octree bone runs along its transition templates: collapsing
+    // it to its edges' midpoints turns 18 of its neighbours inside out. Sheet 0 is fine.
+    const auto t = validity_rule::expect_refused_then_written("extract-sheet", "extract-sheet " + kBone + " --sheet 10", out, d);
+    CHECK(t.inverted == 18);
+    validity_rule::expect_valid("extract-sheet " + kBone + " --sheet 0", out, d);
+  }
+  SECTION("collapse-chord") {
+    // Chord 69 of the ellipsoid: its 44 hexes go and 44 of the hexes around it fold.
+    const auto t = validity_rule::expect_refused_then_written("collapse-chord", "collapse-chord " + kEllipsoid + " --chord 69", out, d);
+    CHECK(t.inverted == 44);
+    validity_rule::expect_valid("collapse-chord " + kEllipsoid + " --chord 68", out, d);
+  }
+  SECTION("help") {
+    for (const char* cmd : {"pillow", "dice", "extract-sheet", "collapse-chord"}) {
+      const Run h = run(std::string(cmd) + " --help", d);
+      CHECK(has(h.out, "--allow-invalid  write the result even if a hex is inverted"));
+      CHECK(has(h.out, "3 written with --allow-invalid"));
+    }
+  }
 }

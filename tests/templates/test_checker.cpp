@@ -459,6 +459,33 @@ TEST_CASE("checker on the thesis's concave templates: topology only", "[template
   }
 }
 
+TEST_CASE("checker: a hex flat within 1e-9 makes a template invalid, and a zero-length edge is named", "[templates][checker][validity]") {
+  SECTION("flat: positive, but within the tolerance") {
+    // Corner 4 at (-1/2, -1/2, 5e-10): corner 0's term is 5e-10 / |(-1/2, -1/2, 5e-10)| =
+    // 7.07e-10 > 0, which an exact "== 0" test let through.
+    Cells c = grid(1, 1, 1, 1.0);
+    c.points[4] = {-0.5, -0.5, 5e-10};
+    const TemplateReport r = check_hand_template(c.points, c.cells);
+    INFO(all_reasons(r));
+    CHECK_FALSE(r.valid);
+    CHECK(r.flat == std::vector<HexId>{HexId(0)});
+    CHECK(r.inverted.empty());
+    CHECK(has_reason(r, "1 flat hex(es) (scaled Jacobian 0 within 1e-9"));
+    CHECK(r.quality.degenerate == 1);
+  }
+  SECTION("a zero-length edge") {
+    Cells c = grid(1, 1, 1, 1.0);
+    c.points[1] = c.points[0];
+    const TemplateReport r = check_hand_template(c.points, c.cells);
+    INFO(all_reasons(r));
+    CHECK_FALSE(r.valid);
+    CHECK(r.zero_length == std::vector<HexId>{HexId(0)});
+    CHECK(r.flat.empty());
+    CHECK(has_reason(r, "1 hex(es) with a zero-length edge (Verdict's 1e30): 0"));
+    CHECK(r.conformity.collapsed_edges == 1);
+  }
+}
+
 TEST_CASE("hexdual check-template end to end", "[templates][checker][cli]") {
   std::string out;
   CHECK(run_cli("check-template --help", out) == 0);

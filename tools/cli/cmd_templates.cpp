@@ -129,7 +129,7 @@ int export_template(const Args& args, const Tmpl& t, const std::string& out, con
                     Save save) {
   const bool tmpl = format ? *format == "tmpl" : out.size() >= 5 && out.compare(out.size() - 5, 5, ".tmpl") == 0;
   HexMesh mesh = t.mesh();
-  const int status = check_before_write(mesh, args, "templates export");
+  const int status = check_before_write(mesh, args, "templates");
   if (tmpl) {
     save(t, out);
   } else {
@@ -235,7 +235,7 @@ int run_complete(const Args& args) {
   // The result must be a valid block template; nothing is written otherwise.
   const auto problems = templates::check_block_template(t);
   if (!problems.empty()) throw Error(path + ": the completed template is not valid: " + problems.front());
-  const int status = check_before_write(mesh, args, "templates complete", smooth_all ? "" : "--smooth-all may lift hexes the block planes do not force flat");
+  const int status = check_before_write(mesh, args, "templates", smooth_all ? "" : "--smooth-all may lift hexes the block planes do not force flat");
   templates::save_block_template(t, out);
   if (args.has("json")) {
     Json j;
