@@ -281,21 +281,66 @@ bool link_is_one_cycle(std::span<const std::array<std::uint32_t, 2>> link) {
   return steps == k;
 }
 
-/// The hexes' validity (hex_validity): from `sj` (one per hex) when given, else computed here.
+/// Two positions Verdict would call one: the squared distance at or below kVerdictDblMin.
+bool same_position(const Vec3& a, const Vec3& b) {
+  const Vec3 d = a - b;
+  return dot(d, d) <= kVerdictDblMin;
+}
+
+/// Appends the pairs of distinct corners of hex h (points p, vertex ids c) at one position.
+/// Two points can be one only if their projections on a direction are within the
+/// direction's length times their distance: the test on the 8 projections rejects almost
+/// every hex at the cost of 28 subtractions. The direction is oblique so that lattice
+/// hexes, whose corners share coordinates, project to distinct values.
+void collapsed_pairs(const HexPoints& p, const HexCell& c, std::uint32_t h, std::vector<CollapsedEdge>& out) {
+  constexpr Vec3 w{1.0, 0.7548776662466927, 0.5698402909980532};  // 1, 1/r, 1/r^2 (r: the plastic number)
+  static const double tol = 2.0 * norm(w) * std::sqrt(kVerdictDblMin);
+  std::array<double, 8> x{};
+  for (std::size_t i = 0; i < 8; ++i) x[i] = dot(w, p[static_cast<int>(i)]);
+  bool near = false;
+  for (std::size_t i = 1; i < 8; ++i)
+    for (std::size_t j = 0; j < i; ++j) near |= std::fabs(x[i] - x[j]) <= tol;
+  if (!near) return;
+  for (int i = 1; i < 8; ++i)
+    for (int j = 0; j < i; ++j) {
+      if (c[i] == c[j] || !same_position(p[i], p[j])) continue;
+      const bool edge = hex::kCornerPairEdge[static_cast<std::size_t>(i)][static_cast<std::size_t>(j)] >= 0;
+      out.push_back({{VertexId(std::min(c[i], c[j])), VertexId(std::max(c[i], c[j]))}, HexId(h), edge});
+    }
+}
+
+/// Each pair once, with its lowest hex (the pairs were appended in ascending hex order),
+/// ascending by pair.
+void unique_pairs(std::vector<CollapsedEdge>& v) {
+  std::stable_sort(v.begin(), v.end(), [](const CollapsedEdge& a, const CollapsedEdge& b) { return a.vertices < b.vertices; });
+  v.erase(std::unique(v.begin(), v.end(), [](const CollapsedEdge& a, const CollapsedEdge& b) { return a.vertices == b.vertices; }),
+          v.end());
+}
+
+HexPoints points_of(std::span<const Vec3> pts, const HexCell& c) {
+  HexPoints p;
+  for (int i = 0; i < 8; ++i) p[i] = pts[c[static_cast<std::size_t>(i)]];
+  return p;
+}
+
+/// The hexes' validity (hex_validity) from `sj` (one per hex) when given, else computed
+/// here; with `collapsed`, also the collapsed edges (on the points loaded for the values).
 void find_validity(ConformityReport& r, std::span<const Vec3> pts, std::span<const HexCell> cells,
-                   std::span<const double> sj) {
+                   std::span<const double> sj, bool collapsed) {
   r.inverted_list.clear();
   r.degenerate_list.clear();
   r.undefined_list.clear();
+  std::vector<CollapsedEdge> pairs;
   const std::size_t nh = sj.empty() ? cells.size() : sj.size();
   for (std::size_t h = 0; h < nh; ++h) {
     double value = 0;
     if (!sj.empty()) {
       value = sj[h];
+      if (collapsed) collapsed_pairs(points_of(pts, cells[h]), cells[h], static_cast<std::uint32_t>(h), pairs);
     } else {
-      HexPoints p;
-      for (int i = 0; i < 8; ++i) p[i] = pts[cells[h][i]];
+      const HexPoints p = points_of(pts, cells[h]);
       value = scaled_jacobian(p);
+      if (collapsed) collapsed_pairs(p, cells[h], static_cast<std::uint32_t>(h), pairs);
     }
     const HexId id(static_cast<std::uint32_t>(h));
     switch (hex_validity(value)) {
@@ -308,34 +353,32 @@ void find_validity(ConformityReport& r, std::span<const Vec3> pts, std::span<con
   r.inverted = r.inverted_list.size();
   r.degenerate = r.degenerate_list.size();
   r.undefined = r.undefined_list.size();
-}
-
-/// Two positions Verdict would call one: the squared distance at or below kVerdictDblMin.
-bool same_position(const Vec3& a, const Vec3& b) {
-  const Vec3 d = a - b;
-  return dot(d, d) <= kVerdictDblMin;
-}
-
-/// The pairs of distinct vertices of one hex at one position, each pair once (with the
-/// lowest hex), ascending by pair.
-std::vector<CollapsedEdge> find_collapsed_edges(std::span<const Vec3> pts, std::span<const HexCell> cells) {
-  std::vector<CollapsedEdge> out;
-  for (std::size_t h = 0; h < cells.size(); ++h) {
-    const HexCell& c = cells[h];
-    for (int i = 1; i < 8; ++i)
-      for (int j = 0; j < i; ++j) {
-        if (c[i] == c[j] || !same_position(pts[c[i]], pts[c[j]])) continue;
-        const bool edge = hex::kCornerPairEdge[static_cast<std::size_t>(i)][static_cast<std::size_t>(j)] >= 0;
-        out.push_back({{VertexId(std::min(c[i], c[j])), VertexId(std::max(c[i], c[j]))},
-                       HexId(static_cast<std::uint32_t>(h)),
-                       edge});
-      }
+  if (collapsed) {
+    unique_pairs(pairs);
+    r.collapsed_edge_list = std::move(pairs);
+    r.collapsed_edges = r.collapsed_edge_list.size();
   }
-  // Hexes come in ascending order, so a stable sort by pair keeps each pair's lowest hex first.
-  std::stable_sort(out.begin(), out.end(), [](const CollapsedEdge& a, const CollapsedEdge& b) { return a.vertices < b.vertices; });
-  out.erase(std::unique(out.begin(), out.end(), [](const CollapsedEdge& a, const CollapsedEdge& b) { return a.vertices == b.vertices; }),
-            out.end());
-  return out;
+}
+
+/// The contract's "conforming" from the counts.
+bool conforming_of(const ConformityReport& r) {
+  return r.faces_over_shared == 0 && r.orientation_conflicts == 0 && r.nonmanifold_edges == 0 &&
+         r.nonmanifold_vertices == 0 && r.interface_faces == 0 && r.hanging_nodes == 0 && r.boundary_contacts == 0;
+}
+
+/// Takes the collapsed edges' vertices out of the hanging nodes and boundary contacts
+/// (they are reported as the collapsed edge).
+void exclude_collapsed(ConformityReport& r) {
+  if (r.collapsed_edge_list.empty()) return;
+  std::vector<VertexId> ends;
+  for (const CollapsedEdge& e : r.collapsed_edge_list) ends.insert(ends.end(), e.vertices.begin(), e.vertices.end());
+  std::sort(ends.begin(), ends.end());
+  const auto is_end = [&](VertexId v) { return std::binary_search(ends.begin(), ends.end(), v); };
+  std::erase_if(r.hanging_node_list, is_end);
+  std::erase_if(r.boundary_contact_list, is_end);
+  r.hanging_nodes = r.hanging_node_list.size();
+  r.boundary_contacts = r.boundary_contact_list.size();
+  r.conforming = conforming_of(r);
 }
 
 /// All checks; the hexes' validity (computed here) only with `validity`.
@@ -357,9 +400,7 @@ ConformityReport run_checks(std::span<const Vec3> pts, std::span<const HexCell> 
   r.orientation_conflicts = r.orientation_conflict_list.size();
 
   // ---- the hexes' validity and collapsed edges ----
-  if (validity) find_validity(r, pts, cells, {});
-  r.collapsed_edge_list = find_collapsed_edges(pts, cells);
-  r.collapsed_edges = r.collapsed_edge_list.size();
+  if (validity) find_validity(r, pts, cells, {}, true);
 
   // ---- the boundary surface ----
   std::vector<std::uint32_t> bf;  // boundary half-faces, ascending
@@ -578,8 +619,6 @@ ConformityReport run_checks(std::span<const Vec3> pts, std::span<const HexCell> 
     if (interface[i] && (unmatched[i] || !matched[i])) r.unmatched_list.push_back(HalfFaceId(bf[i]));
   }
   r.unmatched_faces = r.unmatched_list.size();
-  for (const CollapsedEdge& e : r.collapsed_edge_list)  // reported as the collapsed edge
-    for (VertexId v : e.vertices) hanging[v.idx()] = 0;
   for (std::uint32_t v = 0; v < nv; ++v) {
     if (hanging[v] & 1) r.hanging_node_list.push_back(VertexId(v));
     else if (hanging[v]) r.boundary_contact_list.push_back(VertexId(v));
@@ -629,8 +668,8 @@ ConformityReport run_checks(std::span<const Vec3> pts, std::span<const HexCell> 
     r.dangling_chords = r.dangling_chord_ends.size();
   }
 
-  r.conforming = r.faces_over_shared == 0 && r.orientation_conflicts == 0 && r.nonmanifold_edges == 0 &&
-                 r.nonmanifold_vertices == 0 && r.interface_faces == 0 && r.hanging_nodes == 0 && r.boundary_contacts == 0;
+  r.conforming = conforming_of(r);
+  exclude_collapsed(r);
   return r;
 }
 
@@ -642,7 +681,7 @@ ConformityReport check_conformity(const HexMesh& mesh) {
 
 ConformityReport check_conformity(const HexMesh& mesh, std::span<const double> scaled_jacobians) {
   ConformityReport r = check_conformity_topology(mesh);
-  record_validity(r, scaled_jacobians);
+  record_validity(r, mesh, scaled_jacobians);
   return r;
 }
 
@@ -654,7 +693,15 @@ void record_validity(ConformityReport& r, std::span<const double> scaled_jacobia
   if (scaled_jacobians.size() != r.hexes)
     throw Error("check_conformity: " + std::to_string(scaled_jacobians.size()) + " scaled Jacobians for " +
                 std::to_string(r.hexes) + " hexes");
-  find_validity(r, {}, {}, scaled_jacobians);
+  find_validity(r, {}, {}, scaled_jacobians, false);
+}
+
+void record_validity(ConformityReport& r, const HexMesh& mesh, std::span<const double> scaled_jacobians) {
+  if (scaled_jacobians.size() != r.hexes || mesh.n_hexes() != r.hexes)
+    throw Error("check_conformity: " + std::to_string(scaled_jacobians.size()) + " scaled Jacobians and " +
+                std::to_string(mesh.n_hexes()) + " hexes for a report of " + std::to_string(r.hexes) + " hexes");
+  find_validity(r, mesh.points(), mesh.cells(), scaled_jacobians, true);
+  exclude_collapsed(r);
 }
 
 ConformityReport check_cells(std::span<const Vec3> points, std::span<const HexCell> cells) {

@@ -32,10 +32,6 @@ extern const std::size_t kEmbeddedBlockTemplateCount;
 namespace {
 
 constexpr std::string_view kBlockHeader = "hexdual-block-template";
-// |scaled Jacobian| at or below this is a flat hex (a forced flat corner computes to a few
-// ulps either side of 0).
-constexpr double kFlat = 1e-12;
-
 bool name_ok(std::string_view s) {
   return !s.empty() && std::all_of(s.begin(), s.end(), [](char c) {
     return (c >= 'a' && c <= 'z') || (c >= 'A' && c <= 'Z') || (c >= '0' && c <= '9') || c == '-' || c == '_';
@@ -149,8 +145,11 @@ std::vector<std::string> check_block_template(const BlockTemplate& t) {
   }
   const std::vector<double> sj = scaled_jacobians(mesh);
   std::size_t inverted = 0;
-  for (double v : sj)
-    if (!(v >= -kFlat) || v > 1.5) ++inverted;  // NaN, negative or degenerate (Verdict's 1e30)
+  for (double v : sj) {
+    // Flat hexes are allowed here (see the header); inverted, zero-length and undefined ones are not.
+    const HexValidity k = hex_validity(v);
+    if (k == HexValidity::Inverted || k == HexValidity::Undefined || v >= kVerdictDblMax) ++inverted;
+  }
   if (inverted) bad.push_back(std::to_string(inverted) + " hex(es) inverted or degenerate");
   // Boundary faces in axis planes at multiples of 1/2 block units: a block template meets
   // its neighbours on the coarse grid's (half) lattice planes.

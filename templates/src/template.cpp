@@ -189,7 +189,7 @@ std::vector<std::string> check_template(const Template& t) {
     // A corner with a non-positive Jacobian (e.g. three collinear nodes of a face) is as
     // unusable as an inverted hex.
     const double sj = scaled_jacobian(hp);
-    if (!(v > 0) || !(sj > 0) || sj >= kVerdictDblMax)
+    if (!(v > 0) || !is_valid_hex(sj))
       problem("hex " + std::to_string(h) + " is inverted or degenerate (volume " + std::to_string(v) +
               ", scaled Jacobian " + std::to_string(sj) + ")");
   }

@@ -13,6 +13,7 @@
 #include "hexdual/core/quality.hpp"
 #include "hexdual/dual/conformity.hpp"
 #include "test_dual_fixtures.hpp"
+#include "../validity_truth.hpp"
 
 using namespace hexdual;
 
@@ -392,15 +393,19 @@ TEST_CASE("the hexes' validity by kind, and collapsed edges", "[dual][conformity
     CHECK(r.hanging_nodes == 0);
     CHECK(r.boundary_contacts == 0);
   }
-  // The two-part form (topology, then the values) gives the same lists; record_inverted
-  // is the same function under its former name.
+  // The two-part form (topology, then the values) gives the same lists: the collapsed
+  // edges only with the mesh's positions. record_inverted is record_validity's former name.
   const std::vector<double> sj = scaled_jacobians(mesh);
   ConformityReport t = check_conformity_topology(mesh);
-  CHECK(t.inverted + t.degenerate + t.undefined == 0);
-  CHECK(t.collapsed_edges == 2);
+  CHECK(t.inverted + t.degenerate + t.undefined + t.collapsed_edges == 0);
   record_validity(t, sj);
   CHECK(t.inverted_list == std::vector<HexId>{HexId(2), HexId(5)});
   CHECK(t.degenerate_list == std::vector<HexId>{HexId(1), HexId(4)});
+  CHECK(t.collapsed_edges == 0);
+  record_validity(t, mesh, sj);
+  CHECK(t.collapsed_edges == 2);
+  CHECK(t.collapsed_edge_list[1].vertices == std::array<VertexId, 2>{VertexId(40), VertexId(42)});
+  CHECK(check_conformity(mesh, sj).collapsed_edges == 2);
   ConformityReport u = check_conformity_topology(mesh);
   record_inverted(u, sj);
   CHECK(u.degenerate_list == t.degenerate_list);
@@ -456,4 +461,20 @@ TEST_CASE("overlapping blocks: boundary contacts, not hanging nodes", "[dual][co
   CHECK(r.interface_faces == 0);
   CHECK_FALSE(r.conforming);
   CHECK(r.invalid() == 0);
+}
+
+TEST_CASE("two corners of a hex at one point that its scaled Jacobian does not see", "[dual][conformity][validity]") {
+  // Corners 0 and 6 (a body diagonal) at one point, the others placed so that all nine
+  // terms are positive (found by a random search; the minimum is 0.395, recounted by the
+  // tests' own determinant code): the hex is valid by the scaled Jacobian, yet two of its
+  // corners coincide. The checker names the pair.
+  const std::vector<Vec3> pts{{-0.77, -0.81, 2.14}, {0.32, 0.67, 0.82}, {-1.45, -0.93, 0.12}, {-1.0, -0.8, -0.18},
+                              {-0.99, 1.63, 0.26},  {0.27, 0.68, 0.79}, {-0.77, -0.81, 2.14}, {0.83, -1.33, -0.78}};
+  const std::vector<HexCell> cells{{0, 1, 2, 3, 4, 5, 6, 7}};
+  REQUIRE(validity_truth::count(pts, cells).total() == 0);
+  const ConformityReport r = check_cells(pts, cells);
+  CHECK(r.invalid() == 0);
+  REQUIRE(r.collapsed_edge_list.size() == 1);
+  CHECK(r.collapsed_edge_list[0].vertices == std::array<VertexId, 2>{VertexId(0), VertexId(6)});
+  CHECK_FALSE(r.collapsed_edge_list[0].edge);
 }

@@ -214,7 +214,7 @@ TEST_CASE("cli: check names degenerate hexes and collapsed edges and exits 1 on 
   CHECK(has(r.out, "\"degenerate\":1"));
   CHECK(has(r.out, "\"collapsed_edges\":0"));
   r = run("check --help", d);
-  CHECK(has(r.out, "Exit status: 0 when conforming and no hex is inverted or degenerate, 1 otherwise"));
+  CHECK(has(r.out, "Exit status: 0 when conforming, no hex is inverted or degenerate and no edge is"));
 }
 
 TEST_CASE("cli: the sheet operations refuse an invalid result unless --allow-invalid", "[dual][cli][validity]") {

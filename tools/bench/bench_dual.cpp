@@ -1,7 +1,8 @@
 // Benchmarks of the dual extraction: sheets + chords of box grids (100^3, 200^3) and of a
 // refined (non-grid) mesh, with and without classification, and the sheet union-find
 // pass itself with the hand-rolled min-root union-find against boost::disjoint_sets (the
-// choice dual.cpp made).
+// choice dual.cpp made); and the conformity checker (check_conformity, which refine runs
+// on every result) on the same grids and the refined mesh.
 // Counter "hexes/s" is hexes processed per second of one core.
 #include <benchmark/benchmark.h>
 
@@ -11,6 +12,8 @@
 #include <numeric>
 
 #include "hexdual/core/hex_mesh.hpp"
+#include "hexdual/core/quality.hpp"
+#include "hexdual/dual/conformity.hpp"
 #include "hexdual/dual/dual.hpp"
 #include "hexdual/dual/sheet_ops.hpp"
 
@@ -152,11 +155,40 @@ void BM_SheetUnionFlat(benchmark::State& state) {
 
 }  // namespace
 
+/// check_conformity of `m` per iteration (the hexes' validity computed inside).
+void check(benchmark::State& state, const HexMesh& m) {
+  std::size_t chords = 0;
+  for (auto _ : state) {
+    const ConformityReport r = check_conformity(m);
+    chords = r.chords;
+    benchmark::DoNotOptimize(r);
+  }
+  state.counters["chords"] = static_cast<double>(chords);
+  set_counters(state, m);
+}
+/// refine's form: the topology, then the validity from values computed beforehand
+/// (record_inverted is record_validity's former name, kept for refine/), no positions.
+void BM_CheckTopologyThenValues(benchmark::State& state) {
+  const HexMesh& m = grid(static_cast<int>(state.range(0)));
+  const std::vector<double> sj = scaled_jacobians(m);
+  for (auto _ : state) {
+    ConformityReport r = check_conformity_topology(m);
+    record_inverted(r, sj);
+    benchmark::DoNotOptimize(r);
+  }
+  set_counters(state, m);
+}
+void BM_CheckConformity(benchmark::State& state) { check(state, grid(static_cast<int>(state.range(0)))); }
+void BM_CheckConformityRefined(benchmark::State& state) { check(state, refined(static_cast<int>(state.range(0)))); }
+
 BENCHMARK(BM_Extract)->Arg(100)->Arg(200)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_ExtractAndClassify)->Arg(100)->Arg(200)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_ExtractRefined)->Arg(80)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_ExtractAndClassifyRefined)->Arg(80)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_SheetUnionFlat)->Arg(100)->Arg(200)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_SheetUnionBoost)->Arg(100)->Arg(200)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_CheckConformity)->Arg(100)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_CheckTopologyThenValues)->Arg(100)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_CheckConformityRefined)->Arg(80)->Unit(benchmark::kMillisecond);
 
 BENCHMARK_MAIN();

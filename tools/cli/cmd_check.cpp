@@ -1,5 +1,6 @@
 // hexdual check: the conformity report of a mesh (dual/conformity.hpp), as text or JSON.
-// Exit status 0 only for a conforming mesh with no inverted and no degenerate hex.
+// Exit status 0 only for a conforming mesh with no inverted or degenerate hex and no
+// collapsed edge (two corners of a hex at one point can hide from the scaled Jacobian).
 //
 // Files the kernel refuses (a face used by three hexes, mirrored neighbours) are still
 // checked: read_mesh throws a TopologyError for them, so the file is read again raw
@@ -40,8 +41,8 @@ constexpr const char* kHelp =
     "truncated to 100 entries.\n"
     "MESH is any format read_mesh knows, or a thesis node table (.txt; nodes without\n"
     "coordinates take part in the topology only, their hexes counted as undefined).\n"
-    "Exit status: 0 when conforming and no hex is inverted or degenerate, 1 otherwise\n"
-    "(and for a file that cannot be read), 2 for bad usage.\n";
+    "Exit status: 0 when conforming, no hex is inverted or degenerate and no edge is\n"
+    "collapsed, 1 otherwise (and for a file that cannot be read), 2 for bad usage.\n";
 
 constexpr std::size_t kListMax = 100;
 
@@ -107,7 +108,7 @@ int run(int argc, char** argv) {
   const auto [r, refused] = cli::check_file(path);
   if (args.has("json")) std::cout << cli::conformity_json(r, refused, kListMax) << '\n';
   else human(path, r, refused);
-  return r.conforming && r.inverted == 0 && r.degenerate == 0 ? 0 : 1;
+  return r.conforming && r.inverted == 0 && r.degenerate == 0 && r.collapsed_edges == 0 ? 0 : 1;
 }
 
 }  // namespace

@@ -32,8 +32,11 @@
 //  * collapsed_edges: pairs of distinct vertices of one hex at one position (squared
 //    distance <= kVerdictDblMin, the length Verdict counts as zero): the two ends of a
 //    zero-length edge, or two corners of a hex that no edge joins (a collapsed face or body
-//    diagonal). Each pair once, with the lowest hex that has both. A hex with a collapsed
-//    edge is degenerate (or inverted); the pair names where.
+//    diagonal). Each pair once, with the lowest hex that has both. An edge's or a face
+//    diagonal's two ends at one point make the hex degenerate or inverted; a body
+//    diagonal's can coincide in a hex whose scaled Jacobian is positive (its nine terms do
+//    not see it), which is why the pairs are found from the positions. Found with the
+//    validity (check_conformity, check_cells; record_validity with the mesh).
 //  * Non-conforming interfaces, found geometrically (hash grid on boundary vertex
 //    positions, cell size the mean boundary edge length, so the search is linear for
 //    meshes of bounded grading). A boundary face G is a fine face of a boundary face F
@@ -77,8 +80,8 @@
 // boundary edge or vertex, no interface face (hence no dangling chord, no unmatched
 // face), no hanging node, no boundary contact. Invalid hexes (inverted, degenerate) and collapsed edges do not
 // make a mesh non-conforming; they are reported next to it (the CLI's exit status needs
-// both: `hexdual check` exits 0 only for a conforming mesh with no inverted and no
-// degenerate hex).
+// both: `hexdual check` exits 0 only for a conforming mesh with no inverted or degenerate
+// hex and no collapsed edge).
 //
 // Lists hold every offending entity (ascending), named so that both entry points can
 // fill them: half-face ids 6*hex+local_face for faces, vertex ids, hex ids.
@@ -177,13 +180,18 @@ struct ConformityReport {
 [[nodiscard]] ConformityReport check_conformity(const HexMesh& mesh, std::span<const double> scaled_jacobians);
 
 /// check_conformity in two parts, for a caller that computes the scaled Jacobians while
-/// the topology is checked: every check but the hexes' validity (inverted, degenerate,
-/// undefined = 0, no lists; collapsed edges are found), then record_validity adds it.
-/// check_conformity(mesh, sj) is the two in sequence.
+/// the topology is checked: every check but the hexes' validity and the collapsed edges
+/// (inverted, degenerate, undefined, collapsed_edges = 0, no lists), then record_validity
+/// adds them. check_conformity(mesh, sj) is check_conformity_topology and
+/// record_validity(r, mesh, sj) in sequence.
 [[nodiscard]] ConformityReport check_conformity_topology(const HexMesh& mesh);
 /// Sets the validity counts and lists (inverted, degenerate, undefined) from the values,
-/// one per hex (Error otherwise), by hex_validity.
+/// one per hex (Error otherwise), by hex_validity. Collapsed edges need the positions:
+/// this form leaves them out (the hot path of a caller that wants the counts only).
 void record_validity(ConformityReport& r, std::span<const double> scaled_jacobians);
+/// The same, and the collapsed edges of `mesh` (the mesh r was made from), whose vertices
+/// then leave the hanging nodes and boundary contacts (`conforming` follows).
+void record_validity(ConformityReport& r, const HexMesh& mesh, std::span<const double> scaled_jacobians);
 /// Former name of record_validity (refine/ still calls it); the same function.
 inline void record_inverted(ConformityReport& r, std::span<const double> scaled_jacobians) {
   record_validity(r, scaled_jacobians);

@@ -63,9 +63,10 @@ struct BlockTemplate {
 
 /// Everything wrong with a block template, one line each (empty when valid): block >= 1
 /// and cell > 0, points finite and inside [0, block] (tolerance 1e-9), known ids in range,
-/// no unused point, the kernel builds the cells, no inverted or degenerate hex (scaled
-/// Jacobian below -1e-12; flat hexes, 0 within 1e-12, are allowed: the thesis's
-/// three-concave template has 129 by design, to be smoothed inside a mesh), every boundary face
+/// no unused point, the kernel builds the cells, no inverted, zero-length or undefined hex
+/// (core's hex_validity; flat hexes, within kFlatTolerance of 0, are allowed here: the
+/// thesis's three-concave template has 129 by design, to be smoothed inside a mesh; the
+/// CLI commands that write templates refuse them without --allow-invalid), every boundary face
 /// in one axis plane at a multiple of 1/2 block units, the boundary one closed 2-manifold
 /// with Euler characteristic 2, no hanging node (dual/ check_conformity).
 [[nodiscard]] std::vector<std::string> check_block_template(const BlockTemplate& t);
