@@ -217,60 +217,74 @@ TEST_CASE("cli: check names degenerate hexes and collapsed edges and exits 1 on 
   CHECK(has(r.out, "Exit status: 0 when conforming, no hex is inverted or degenerate and no edge is"));
 }
 
-TEST_CASE("cli: the sheet operations refuse an invalid result unless --allow-invalid", "[dual][cli][validity]") {
-  const fs::path d = scratch("validity_ops");
-  const std::string grid = (d / "g.vtk").string();
-  hexdual::write_mesh(fixtures::grid(3, 3, 3), grid);
-  const std::string collapsed = collapsed_corner_grid(d);
-  const fs::path out = d / "out.vtk";
+namespace {
 
-  SECTION("pillow") {
-    // The collapsed hex 0 is carried into the result: 1 degenerate hex.
-    const auto t = validity_rule::expect_refused_then_written("pillow", "pillow " + collapsed + " --cells 13", out, d);
-    CHECK(t.degenerate == 1);
-    CHECK(t.invalid == std::vector<std::size_t>{0});
-    validity_rule::expect_valid("pillow " + grid + " --cells 13", out, d);
-    // Four cells at the ellipsoid's curved boundary: the new layer folds there (today: a
-    // zero-length edge in two hexes and an inverted one). Whatever the placement, the
-    // CLI's verdict must be the file's; --smooth repairs the fold.
-    const std::string cells = " --cells 180,181,182,2357";
-    const Run w = run("pillow " + kEllipsoid + cells + " --allow-invalid -o " + out.string(), d);
-    REQUIRE(fs::exists(out));
-    const auto truth = validity_truth::count(hexdual::read_mesh(out.string()));
-    CHECK(w.code == (truth.total() ? 3 : 0));
-    if (truth.total()) {
-      const auto u = validity_rule::expect_refused_then_written("pillow", "pillow " + kEllipsoid + cells, out, d);
-      CHECK(has(run("pillow " + kEllipsoid + cells + " -o " + out.string(), d).out, "--smooth may repair it"));
-      CHECK(u.invalid == truth.invalid);
-    } else {
-      WARN("the ellipsoid pillow no longer folds: its refusal is not exercised here");
-    }
-    validity_rule::expect_valid("pillow " + kEllipsoid + cells + " --smooth", out, d);
+/// The scratch folder of a validity case with a 3x3x3 grid g.vtk and its collapsed-corner copy.
+struct OpsCase {
+  fs::path d;
+  std::string grid, collapsed;
+  fs::path out;
+  explicit OpsCase(const std::string& name) : d(scratch("validity_" + name)) {
+    grid = (d / "g.vtk").string();
+    hexdual::write_mesh(fixtures::grid(3, 3, 3), grid);
+    collapsed = collapsed_corner_grid(d);
+    out = d / "out.vtk";
   }
-  SECTION("dice") {
-    // No published mesh dices into an invalid hex (every sheet of the four was tried), so
-    // the sheet runs through a mesh that already has one: hex 0 is split or carried.
-    validity_rule::expect_refused_then_written("dice", "dice " + collapsed + " --sheet 0", out, d);
-    validity_rule::expect_valid("dice " + grid + " --sheet 0", out, d);
+};
+
+}  // namespace
+
+TEST_CASE("cli: pillow refuses an invalid result unless --allow-invalid", "[dual][cli][validity]") {
+  const OpsCase c("pillow");
+  // The collapsed hex 0 is carried into the result: 1 degenerate hex.
+  const auto t = validity_rule::expect_refused_then_written("pillow", "pillow " + c.collapsed + " --cells 13", c.out, c.d);
+  CHECK(t.degenerate == 1);
+  CHECK(t.invalid == std::vector<std::size_t>{0});
+  validity_rule::expect_valid("pillow " + c.grid + " --cells 13", c.out, c.d);
+  // Four cells at the ellipsoid's curved boundary: the new layer folds there (today: a
+  // zero-length edge in two hexes and an inverted one). Whatever the placement, the CLI's
+  // verdict must be the file's; one round of --smooth repairs the fold.
+  const std::string cells = " --cells 180,181,182,2357";
+  const Run w = run("pillow " + kEllipsoid + cells + " --allow-invalid -o " + c.out.string(), c.d);
+  REQUIRE(fs::exists(c.out));
+  const auto truth = validity_truth::count(hexdual::read_mesh(c.out.string()));
+  CHECK(w.code == (truth.total() ? 3 : 0));
+  if (truth.total()) {
+    const auto u = validity_rule::expect_refused_then_written("pillow", "pillow " + kEllipsoid + cells, c.out, c.d);
+    CHECK(has(run("pillow " + kEllipsoid + cells + " -o " + c.out.string(), c.d).out, "--smooth may repair it"));
+    CHECK(u.invalid == truth.invalid);
+  } else {
+    WARN("the ellipsoid pillow no longer folds: its refusal is not exercised here");
   }
-  SECTION("extract-sheet") {
-    // Sheet 10 of the hybrid-octree bone runs along its transition templates: collapsing
-    // it to its edges' midpoints turns 18 of its neighbours inside out. Sheet 0 is fine.
-    const auto t = validity_rule::expect_refused_then_written("extract-sheet", "extract-sheet " + kBone + " --sheet 10", out, d);
-    CHECK(t.inverted == 18);
-    validity_rule::expect_valid("extract-sheet " + kBone + " --sheet 0", out, d);
-  }
-  SECTION("collapse-chord") {
-    // Chord 69 of the ellipsoid: its 44 hexes go and 44 of the hexes around it fold.
-    const auto t = validity_rule::expect_refused_then_written("collapse-chord", "collapse-chord " + kEllipsoid + " --chord 69", out, d);
-    CHECK(t.inverted == 44);
-    validity_rule::expect_valid("collapse-chord " + kEllipsoid + " --chord 68", out, d);
-  }
-  SECTION("help") {
-    for (const char* cmd : {"pillow", "dice", "extract-sheet", "collapse-chord"}) {
-      const Run h = run(std::string(cmd) + " --help", d);
-      CHECK(has(h.out, "--allow-invalid  write the result even if a hex is inverted"));
-      CHECK(has(h.out, "3 written with --allow-invalid"));
-    }
+  validity_rule::expect_valid("pillow " + kEllipsoid + cells + " --smooth --iterations 1", c.out, c.d);
+}
+
+TEST_CASE("cli: dice refuses an invalid result unless --allow-invalid", "[dual][cli][validity]") {
+  // No published mesh dices into an invalid hex (every sheet of the four was tried), so
+  // the sheet runs through a mesh that already has one: hex 0 is split or carried.
+  const OpsCase c("dice");
+  validity_rule::expect_refused_then_written("dice", "dice " + c.collapsed + " --sheet 0", c.out, c.d);
+  validity_rule::expect_valid("dice " + c.grid + " --sheet 0", c.out, c.d);
+}
+
+TEST_CASE("cli: extract-sheet refuses an invalid result unless --allow-invalid", "[dual][cli][validity]") {
+  // Sheet 10 of the hybrid-octree bone runs along its transition templates: collapsing it
+  // to its edges' midpoints turns 18 of its neighbours inside out. Sheet 0 is fine.
+  const OpsCase c("extract");
+  const auto t = validity_rule::expect_refused_then_written("extract-sheet", "extract-sheet " + kBone + " --sheet 10", c.out, c.d);
+  CHECK(t.inverted == 18);
+  validity_rule::expect_valid("extract-sheet " + kBone + " --sheet 0", c.out, c.d);
+}
+
+TEST_CASE("cli: collapse-chord refuses an invalid result unless --allow-invalid", "[dual][cli][validity]") {
+  // Chord 69 of the ellipsoid: its 44 hexes go and 44 of the hexes around it fold.
+  const OpsCase c("collapse");
+  const auto t = validity_rule::expect_refused_then_written("collapse-chord", "collapse-chord " + kEllipsoid + " --chord 69", c.out, c.d);
+  CHECK(t.inverted == 44);
+  validity_rule::expect_valid("collapse-chord " + kEllipsoid + " --chord 68", c.out, c.d);
+  for (const char* cmd : {"pillow", "dice", "extract-sheet", "collapse-chord"}) {
+    const Run h = run(std::string(cmd) + " --help", c.d);
+    CHECK(has(h.out, "--allow-invalid  write the result even if a hex is inverted"));
+    CHECK(has(h.out, "3 written with --allow-invalid"));
   }
 }
