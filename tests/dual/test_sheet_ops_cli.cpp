@@ -14,6 +14,7 @@
 #include "hexdual/core/io.hpp"
 #include "hexdual/dual/dual.hpp"
 #include "test_dual_fixtures.hpp"
+#include "../validity_rule.hpp"
 
 namespace fs = std::filesystem;
 
@@ -167,4 +168,123 @@ TEST_CASE("cli: check reports a non-conforming mesh and a face used three times"
   CHECK(has(r.out, "\"faces_over_shared\":1"));
   CHECK(has(r.out, "\"conforming\":false"));
   CHECK(has(r.out, "\"kernel_refused\":true"));
+}
+
+namespace {
+
+const std::string kEllipsoid = std::string(HEXDUAL_TEST_DATA) + "/published/ellipsoid.mesh";
+const std::string kBone = std::string(HEXDUAL_TEST_DATA) + "/published/bone_octree.vtk";
+
+/// A 3x3x3 unit grid with vertex 0 = (0,0,0) moved onto vertex 1 = (1,0,0): the edge 0-1
+/// of hex 0 (the only hex at that corner) has zero length; every other hex is a cube.
+std::string collapsed_corner_grid(const fs::path& d) {
+  fixtures::Cells c = fixtures::grid_cells(3, 3, 3);
+  c.points[0] = c.points[1];
+  const std::string path = (d / "collapsed.vtk").string();
+  hexdual::write_mesh(c.mesh(), path);
+  return path;
+}
+
+}  // namespace
+
+TEST_CASE("cli: check names degenerate hexes and collapsed edges and exits 1 on them", "[dual][cli][validity]") {
+  const fs::path d = scratch("validity_check");
+  const std::string collapsed = collapsed_corner_grid(d);
+  Run r = run("check " + collapsed, d);
+  CHECK(r.code == 1);
+  CHECK(has(r.out, "collapsed.vtk: conforming, 27 hexes"));  // the topology is a grid's
+  CHECK(has(r.out, "collapsed edge 0-1 in hex 0"));
+  CHECK(has(r.out, "hanging nodes               0"));
+  r = run("check " + collapsed + " --json", d);
+  CHECK(r.code == 1);
+  for (const char* key : {"\"conforming\":true", "\"inverted\":0,\"degenerate\":1", "\"collapsed_edges\":1",
+                          "\"degenerate_list\":[0]", "\"inverted_list\":[]", "\"collapsed_edge_list\":[[0,1,0]]",
+                          "\"hanging_nodes\":0", "\"boundary_contacts\":0"})
+    CHECK(has(r.out, key));
+
+  // One flat hex: corner 4 at corner 0 + (-1/2, -1/2, 5e-10), so corner 0's term is
+  // 5e-10 / |(-1/2, -1/2, 5e-10)| = 7.1e-10: positive, but within 1e-9 of 0. check used to
+  // pass it (only a negative value counted).
+  fixtures::Cells flat = fixtures::grid_cells(1, 1, 1);
+  flat.points[4] = {-0.5, -0.5, 5e-10};
+  const std::string flat_path = (d / "flat.vtk").string();
+  hexdual::write_mesh(flat.mesh(), flat_path);
+  r = run("check " + flat_path + " --json", d);
+  CHECK(r.code == 1);
+  CHECK(has(r.out, "\"degenerate\":1"));
+  CHECK(has(r.out, "\"collapsed_edges\":0"));
+  r = run("check --help", d);
+  CHECK(has(r.out, "Exit status: 0 when conforming, no hex is inverted or degenerate and no edge is"));
+}
+
+namespace {
+
+/// The scratch folder of a validity case with a 3x3x3 grid g.vtk and its collapsed-corner copy.
+struct OpsCase {
+  fs::path d;
+  std::string grid, collapsed;
+  fs::path out;
+  explicit OpsCase(const std::string& name) : d(scratch("validity_" + name)) {
+    grid = (d / "g.vtk").string();
+    hexdual::write_mesh(fixtures::grid(3, 3, 3), grid);
+    collapsed = collapsed_corner_grid(d);
+    out = d / "out.vtk";
+  }
+};
+
+}  // namespace
+
+TEST_CASE("cli: pillow refuses an invalid result unless --allow-invalid", "[dual][cli][validity]") {
+  const OpsCase c("pillow");
+  // The collapsed hex 0 is carried into the result: 1 degenerate hex.
+  const auto t = validity_rule::expect_refused_then_written("pillow", "pillow " + c.collapsed + " --cells 13", c.out, c.d);
+  CHECK(t.degenerate == 1);
+  CHECK(t.invalid == std::vector<std::size_t>{0});
+  validity_rule::expect_valid("pillow " + c.grid + " --cells 13", c.out, c.d);
+  // Four cells at the ellipsoid's curved boundary: the new layer folds there (today: a
+  // zero-length edge in two hexes and an inverted one). Whatever the placement, the CLI's
+  // verdict must be the file's; one round of --smooth repairs the fold.
+  const std::string cells = " --cells 180,181,182,2357";
+  const Run w = run("pillow " + kEllipsoid + cells + " --allow-invalid -o " + c.out.string(), c.d);
+  REQUIRE(fs::exists(c.out));
+  const auto truth = validity_truth::count(hexdual::read_mesh(c.out.string()));
+  CHECK(w.code == (truth.total() ? 3 : 0));
+  if (truth.total()) {
+    const auto u = validity_rule::expect_refused_then_written("pillow", "pillow " + kEllipsoid + cells, c.out, c.d);
+    CHECK(has(run("pillow " + kEllipsoid + cells + " -o " + c.out.string(), c.d).out, "--smooth may repair it"));
+    CHECK(u.invalid == truth.invalid);
+  } else {
+    WARN("the ellipsoid pillow no longer folds: its refusal is not exercised here");
+  }
+  validity_rule::expect_valid("pillow " + kEllipsoid + cells + " --smooth --iterations 1", c.out, c.d);
+}
+
+TEST_CASE("cli: dice refuses an invalid result unless --allow-invalid", "[dual][cli][validity]") {
+  // No published mesh dices into an invalid hex (every sheet of the four was tried), so
+  // the sheet runs through a mesh that already has one: hex 0 is split or carried.
+  const OpsCase c("dice");
+  validity_rule::expect_refused_then_written("dice", "dice " + c.collapsed + " --sheet 0", c.out, c.d);
+  validity_rule::expect_valid("dice " + c.grid + " --sheet 0", c.out, c.d);
+}
+
+TEST_CASE("cli: extract-sheet refuses an invalid result unless --allow-invalid", "[dual][cli][validity]") {
+  // Sheet 10 of the hybrid-octree bone runs along its transition templates: collapsing it
+  // to its edges' midpoints turns 18 of its neighbours inside out. Sheet 0 is fine.
+  const OpsCase c("extract");
+  const auto t = validity_rule::expect_refused_then_written("extract-sheet", "extract-sheet " + kBone + " --sheet 10", c.out, c.d);
+  CHECK(t.inverted == 18);
+  validity_rule::expect_valid("extract-sheet " + kBone + " --sheet 0", c.out, c.d);
+}
+
+TEST_CASE("cli: collapse-chord refuses an invalid result unless --allow-invalid", "[dual][cli][validity]") {
+  // Chord 69 of the ellipsoid: its 44 hexes go and 44 of the hexes around it fold.
+  const OpsCase c("collapse");
+  const auto t = validity_rule::expect_refused_then_written("collapse-chord", "collapse-chord " + kEllipsoid + " --chord 69", c.out, c.d);
+  CHECK(t.inverted == 44);
+  validity_rule::expect_valid("collapse-chord " + kEllipsoid + " --chord 68", c.out, c.d);
+  for (const char* cmd : {"pillow", "dice", "extract-sheet", "collapse-chord"}) {
+    const Run h = run(std::string(cmd) + " --help", c.d);
+    CHECK(has(h.out, "--allow-invalid  write the result even if a hex is inverted"));
+    CHECK(has(h.out, "3 written with --allow-invalid"));
+  }
 }
