@@ -332,8 +332,9 @@ TerrainGrid terrain_grid(const EsriGrid& dem, const TerrainOptions& o) {
   for (std::size_t q = 0; q < ny; ++q)
     for (std::size_t p = 0; p < nx; ++p) {
       // Exact end points so that the mesh spans the DEM's extent without rounding.
-      const double x = p + 1 == nx ? dem.xll + w : dem.xll + w * double(p) / o.columns_x;
-      const double y = q + 1 == ny ? dem.yll + h : dem.yll + h * double(q) / o.columns_y;
+      // The fraction first: w * p overflows where w is near the largest double.
+      const double x = p + 1 == nx ? dem.xll + w : dem.xll + w * (double(p) / o.columns_x);
+      const double y = q + 1 == ny ? dem.yll + h : dem.yll + h * (double(q) / o.columns_y);
       surface[p + nx * q] = dem.sample(x, y);
       plan[p + nx * q] = dem.geographic ? Vec3{(x - dem.xll) * t.metres_per_degree_x, (y - dem.yll) * t.metres_per_degree_y, 0}
                                         : Vec3{x, y, 0};

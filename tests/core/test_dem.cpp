@@ -4,6 +4,7 @@
 #include <catch2/catch.hpp>
 
 #include <cmath>
+#include <filesystem>
 #include <fstream>
 #include <string>
 
@@ -188,4 +189,29 @@ TEST_CASE("terrain grid on the Jacksboro DEM", "[core][dem]") {
   CHECK(q.inverted == 0);
   CHECK(q.min > 0.5);
   WARN("Jacksboro 40x34x10 terrain grid quality:\n" << format_quality_table(q));
+}
+
+TEST_CASE("terrain grid of a DEM whose extent is near the largest double", "[core][dem]") {
+  // Found by fuzz_dem: 2 cells of 8e307 span 1.6e308, a finite extent, but w * p for the
+  // plan's columns overflowed (2 x 1.6e308 = inf) before the division by the column count.
+  const std::string path = (std::filesystem::temp_directory_path() / "hexdual_dem_huge_extent.asc").string();
+  {
+    std::ofstream f(path);
+    f << "ncols 2\nnrows 1\nxllcorner 0\nyllcorner 0\ncellsize 8e307\n1 2\n";
+  }
+  const EsriGrid g = read_esri_ascii(path);
+  TerrainOptions o;
+  o.columns_x = 3;
+  o.columns_y = 1;
+  o.layers = 1;
+  o.depth = 1;
+  const TerrainGrid t = terrain_grid(g, o);
+  const GridDims d{3, 1, 1};
+  // The plan's columns at the thirds of the extent 1.6e308, exactly as (p / 3) * w rounds.
+  const double w = 2 * 8e307;
+  for (int p = 0; p <= 3; ++p) {
+    const Vec3 q = t.mesh.point(VertexId(grid_vertex(d, p, 0, 0)));
+    CHECK(std::isfinite(q.x));
+    CHECK(q.x == (p == 3 ? w : w * (p / 3.0)));
+  }
 }
