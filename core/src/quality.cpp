@@ -23,41 +23,18 @@
 #include <cstring>
 
 #include "hexdual/core/hex_mesh.hpp"
+#include "scaled_jacobian_terms.hpp"
 
 namespace hexdual {
 
-namespace {
-
-// Corner c and the three corners its vectors point to (a right-handed triple for a
-// positive hex): the +x, +y, +z neighbours of corner 0 and their rotations.
-constexpr std::array<std::array<int, 4>, 8> kCornerTriples{{
-    {0, 1, 3, 4}, {1, 2, 0, 5}, {2, 3, 1, 6}, {3, 0, 2, 7},
-    {4, 7, 5, 0}, {5, 4, 6, 1}, {6, 5, 7, 2}, {7, 6, 4, 3},
-}};
-
-// One term; returns false if a vector has zero length.
-bool scaled_term(Vec3 a, Vec3 b, Vec3 c, double& out) {
-  const double la = dot(a, a), lb = dot(b, b), lc = dot(c, c);
-  if (la <= kVerdictDblMin || lb <= kVerdictDblMin || lc <= kVerdictDblMin) return false;
-  out = dot(a, cross(b, c)) / std::sqrt(la * lb * lc);
-  return true;
-}
-
-}  // namespace
-
 ScaledJacobianTerms scaled_jacobian_terms(const HexPoints& p) {
   ScaledJacobianTerms t;
-  const Vec3 x1 = (p[1] - p[0]) + (p[2] - p[3]) + (p[5] - p[4]) + (p[6] - p[7]);
-  const Vec3 x2 = (p[3] - p[0]) + (p[2] - p[1]) + (p[7] - p[4]) + (p[6] - p[5]);
-  const Vec3 x3 = (p[4] - p[0]) + (p[5] - p[1]) + (p[6] - p[2]) + (p[7] - p[3]);
-  if (!scaled_term(x1, x2, x3, t.term[0])) {
+  if (!sj::centre_term(p, t.term[0])) {
     t.degenerate = true;
     return t;
   }
-  for (std::size_t c = 0; c < 8; ++c) {
-    const auto& k = kCornerTriples[c];
-    const Vec3 o = p[k[0]];
-    if (!scaled_term(p[k[1]] - o, p[k[2]] - o, p[k[3]] - o, t.term[c + 1])) {
+  for (int c = 0; c < 8; ++c) {
+    if (!sj::corner_term(p, c, t.term[static_cast<std::size_t>(c) + 1])) {
       t.degenerate = true;
       return t;
     }

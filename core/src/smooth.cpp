@@ -3,23 +3,45 @@
 // number of the node's terms at it) around each node of the worst hexes, with boundary
 // nodes kept on their input boundary; and pillowing's back-off of flat copies.
 //
-// The per-hex scores (scaled Jacobian, degenerate = -3) are cached and refreshed around
-// every kept move, so a node's current local minimum costs one pass over its incident
-// hexes; trial positions are scored with an early exit as soon as the trial cannot win:
-// one incident hex falls below the minimum it may not go under, or, tied with it, it has
-// as many terms at that minimum as the position it must beat.
+// How it is fast (every piece changes the cost, none the rule a move is kept by):
+//  - Cached terms: every hex's score (scaled Jacobian, degenerate = -3) and its 8 corner
+//    terms are kept and refreshed from the values a kept trial computed. A node moves 5 of
+//    a hex's 9 terms (the centre's, its corner's and its 3 edge neighbours'); the other 4
+//    come from the cache, so a trial computes 5 terms per incident hex, not 9, and a kept
+//    move computes nothing again. The terms come from scaled_jacobian_terms.hpp, the
+//    definitions quality.cpp uses, so a cached score is bitwise scaled_jacobian().
+//  - Early exit, term by term: a trial fails as soon as one term falls below the minimum
+//    it may not go under (or a valid hex's term reaches the flat tolerance). The compass
+//    search computes the terms lowest first (those most likely to fail).
+//  - Exact skips: a node's pass is a function of the positions of the nodes of its hexes
+//    (its search's random rotations are seeded by the node and its own move count). A node
+//    whose last Laplacian trial or search found nothing, and none of whose hexes changed
+//    since, would find nothing again: it is skipped. A search also stops (or is not
+//    started) when no position can beat the current one: the minimum lies at a term the
+//    node does not move and none of its own terms is at it.
+//  - Colours: the movable nodes are coloured so that no two nodes of one colour share a
+//    hex (greedy, in id order: 8 colours on a grid). A pass visits the colours in turn; the
+//    nodes of one colour read and write disjoint hexes, so they are visited in parallel and
+//    the result is the same, bit for bit, for any number of threads.
 #include "hexdual/core/smooth.hpp"
 
 #include <algorithm>
 #include <array>
+#include <atomic>
 #include <cmath>
+#include <condition_variable>
+#include <functional>
+#include <mutex>
 #include <numbers>
+#include <optional>
 #include <string>
+#include <thread>
 #include <utility>
 
 #include "hexdual/core/error.hpp"
 #include "hexdual/core/hex_mesh.hpp"
 #include "hexdual/core/hex_tables.hpp"
+#include "scaled_jacobian_terms.hpp"
 
 namespace hexdual {
 
@@ -27,30 +49,49 @@ namespace {
 
 constexpr double kDegenerateScore = -3;
 
-/// The smoother's quality of a hex from its terms: their minimum (the scaled Jacobian),
-/// with a degenerate hex (Verdict's 1e30) and a non-finite term below every real value.
-/// The cached scores and the quality pass's trials both come from here, so they agree.
-double score_of(const ScaledJacobianTerms& t) {
-  if (t.degenerate) return kDegenerateScore;
-  double s = HUGE_VAL;
-  for (const double x : t.term) {
-    if (std::isnan(x)) return kDegenerateScore;
-    s = std::min(s, x);
-  }
-  return s;
+/// Terms of the scaled Jacobian within this of a node's local minimum count as at it (flat
+/// corners of templates come out as 0 or as rounding noise of either sign).
+constexpr double kTie = 1e-9;
+
+/// The smoother's value of one term: the term, or kDegenerateScore where one of its
+/// vectors has zero length (Verdict's 1e30 for the whole hex) or it is NaN. A hex's score
+/// is the minimum of its 9 values: its scaled Jacobian, with a degenerate hex below every
+/// real value (terms lie in [-1, 1]).
+double centre_value(const HexPoints& p) {
+  double t = 0;
+  return sj::centre_term(p, t) && !std::isnan(t) ? t : kDegenerateScore;
+}
+double corner_value(const HexPoints& p, int c) {
+  double t = 0;
+  return sj::corner_term(p, c, t) && !std::isnan(t) ? t : kDegenerateScore;
 }
 
 bool finite(Vec3 p) { return std::isfinite(p.x) && std::isfinite(p.y) && std::isfinite(p.z); }
 
-double score(const HexPoints& p) {
-  for (const Vec3& q : p)
-    if (!finite(q)) return kDegenerateScore;
-  return score_of(scaled_jacobian_terms(p));
+/// For a node at corner c: the corners whose terms it moves (c and its three edge
+/// neighbours) and the four it does not (the face diagonals' and the opposite one).
+struct CornerSplit {
+  std::array<std::uint8_t, 4> moved{}, fixed{};
+};
+constexpr std::array<CornerSplit, 8> make_corner_splits() {
+  std::array<CornerSplit, 8> s{};
+  for (int c = 0; c < 8; ++c) {
+    bool is_moved[8] = {};
+    is_moved[c] = true;
+    for (int a = 0; a < 3; ++a) is_moved[hex::corner_along(c, a)] = true;
+    s[static_cast<std::size_t>(c)].moved[0] = static_cast<std::uint8_t>(c);
+    for (int a = 0; a < 3; ++a) s[static_cast<std::size_t>(c)].moved[static_cast<std::size_t>(a) + 1] = static_cast<std::uint8_t>(hex::corner_along(c, a));
+    int f = 0;
+    for (int k = 0; k < 8; ++k)
+      if (!is_moved[k]) s[static_cast<std::size_t>(c)].fixed[static_cast<std::size_t>(f++)] = static_cast<std::uint8_t>(k);
+  }
+  return s;
 }
+constexpr auto kCornerSplit = make_corner_splits();
 
-/// Terms of the scaled Jacobian within this of a node's local minimum count as at it (flat
-/// corners of templates come out as 0 or as rounding noise of either sign).
-constexpr double kTie = 1e-9;
+/// The moved terms of one incident hex, in the order of the star's arrays: the centre's,
+/// then the moved corners' (kCornerSplit[c].moved).
+constexpr std::size_t kMovedTerms = 5;
 
 /// The quality pass's objective at a node, compared lexicographically (smooth.hpp): the
 /// minimum score of its incident hexes (higher is better), then how many of the terms it
@@ -139,6 +180,86 @@ struct Slide {
   std::uint32_t patch_begin = 0, patch_end = 0;  ///< its boundary half-faces in patch_
 };
 
+/// A fixed set of threads that run the items of one job in chunks (the calling thread
+/// takes part). Which thread runs an item is not fixed; the smoother's items do not depend
+/// on each other within a job, so that does not change a result.
+class Workers {
+ public:
+  explicit Workers(int threads) {
+    for (int i = 1; i < threads; ++i) threads_.emplace_back([this, i] { loop(i); });
+  }
+  ~Workers() {
+    {
+      const std::lock_guard<std::mutex> lock(m_);
+      stop_ = true;
+      ++generation_;
+    }
+    wake_.notify_all();
+    for (std::thread& t : threads_) t.join();
+  }
+  Workers(const Workers&) = delete;
+  Workers& operator=(const Workers&) = delete;
+
+  [[nodiscard]] int size() const { return static_cast<int>(threads_.size()) + 1; }
+
+  /// Calls body(begin, end, worker) over [0, count) in chunks of `chunk`, on every thread
+  /// (worker in [0, size())), and returns when all are done. Small jobs run here.
+  void run(std::size_t count, std::size_t chunk, const std::function<void(std::size_t, std::size_t, int)>& body) {
+    if (threads_.empty() || count <= chunk) {
+      if (count) body(0, count, 0);
+      return;
+    }
+    {
+      const std::lock_guard<std::mutex> lock(m_);
+      body_ = &body;
+      count_ = count;
+      chunk_ = chunk;
+      next_.store(0, std::memory_order_relaxed);
+      pending_ = threads_.size();
+      ++generation_;
+    }
+    wake_.notify_all();
+    work(0);
+    std::unique_lock<std::mutex> lock(m_);
+    finished_.wait(lock, [this] { return pending_ == 0; });
+    body_ = nullptr;
+  }
+
+ private:
+  void loop(int id) {
+    std::uint64_t seen = 0;
+    for (;;) {
+      {
+        std::unique_lock<std::mutex> lock(m_);
+        wake_.wait(lock, [&] { return generation_ != seen; });
+        seen = generation_;
+        if (stop_) return;
+      }
+      work(id);
+      {
+        const std::lock_guard<std::mutex> lock(m_);
+        if (--pending_ == 0) finished_.notify_one();
+      }
+    }
+  }
+  void work(int id) {
+    for (;;) {
+      const std::size_t b = next_.fetch_add(chunk_, std::memory_order_relaxed);
+      if (b >= count_) return;
+      (*body_)(b, std::min(b + chunk_, count_), id);
+    }
+  }
+
+  std::vector<std::thread> threads_;
+  std::mutex m_;
+  std::condition_variable wake_, finished_;
+  std::uint64_t generation_ = 0;
+  bool stop_ = false;
+  const std::function<void(std::size_t, std::size_t, int)>* body_ = nullptr;
+  std::size_t count_ = 0, chunk_ = 1, pending_ = 0;
+  std::atomic<std::size_t> next_{0};
+};
+
 class Smoother {
  public:
   Smoother(HexMesh& mesh, const SmoothOptions& o)
@@ -146,32 +267,80 @@ class Smoother {
 
   SmoothReport run() {
     SmoothReport rep;
-    rep.before = quality_table(mesh_);
     const std::size_t nv = mesh_.n_vertices(), nh = mesh_.n_hexes();
-    q_.resize(nh);
-    for (std::size_t h = 0; h < nh; ++h) q_[h] = score(mesh_.hex_points(HexId(static_cast<std::uint32_t>(h))));
-    rep.min_score_before = nh ? *std::min_element(q_.begin(), q_.end()) : 0.0;
     classify(rep);
+    std::size_t movable_nodes = 0;
+    for (std::uint32_t v = 0; v < nv; ++v) movable_nodes += movable(v) ? 1 : 0;
+    const int threads = std::clamp(o_.threads, 1, static_cast<int>(std::max(1u, std::thread::hardware_concurrency())));
+    // Threads pay for themselves from a few thousand nodes on; the result is the same.
+    if (threads > 1 && movable_nodes >= 4096) workers_.emplace(threads);
+    scratch_.resize(static_cast<std::size_t>(workers_ ? workers_->size() : 1));
+
+    q_.resize(nh);
+    terms_.resize(8 * nh);
+    parallel(nh, 1024, [&](std::size_t b, std::size_t e, int) {
+      for (std::size_t h = b; h < e; ++h) score_hex(static_cast<std::uint32_t>(h));
+    });
+    rep.before = table();
+    rep.min_score_before = nh ? *std::min_element(q_.begin(), q_.end()) : 0.0;
+    build_neighbours();
+    build_colours();
     moved_.assign(nv, 0);
-    stamp_.assign(nv, 0);
+    moves_of_.assign(nv, 0);
+    lap_failed_at_.assign(nv, 0);
+    search_failed_at_.assign(nv, 0);
+    hex_changed_at_.assign(nh, 0);
+    const double rounds = std::max(1, o_.iterations);
     for (int it = 0; it < o_.iterations; ++it) {
       std::size_t moves = 0;
-      if (o_.laplacian) moves += laplacian_pass();
+      if (o_.laplacian) moves += sweep(&Smoother::laplacian_move, (it + 0.0) / rounds, 0.5 / rounds);
       for (int pass = 0; pass < o_.quality_passes; ++pass) {
-        const std::size_t m = quality_pass();
+        const double part = 0.5 / (rounds * o_.quality_passes);
+        const std::size_t m = sweep(&Smoother::quality_move, (it + 0.5) / rounds + pass * part, part);
         moves += m;
         if (m == 0) break;
       }
       ++rep.iterations;
+      if (o_.progress) o_.progress((it + 1.0) / rounds);
       if (moves == 0) break;
     }
+    if (o_.progress) o_.progress(1.0);
     rep.moved = static_cast<std::size_t>(std::count(moved_.begin(), moved_.end(), 1));
-    rep.after = quality_table(mesh_);
+    rep.after = table();
     rep.min_score_after = nh ? *std::min_element(q_.begin(), q_.end()) : 0.0;
     return rep;
   }
 
  private:
+  void parallel(std::size_t count, std::size_t chunk, const std::function<void(std::size_t, std::size_t, int)>& body) {
+    if (workers_) {
+      workers_->run(count, chunk, body);
+    } else if (count) {
+      body(0, count, 0);
+    }
+  }
+
+  /// Scores hex h from its points: q_[h] and its corner terms in terms_.
+  void score_hex(std::uint32_t h) {
+    const HexPoints p = mesh_.hex_points(HexId(h));
+    double s = centre_value(p);
+    for (int c = 0; c < 8; ++c) {
+      const double t = corner_value(p, c);
+      terms_[8 * std::size_t(h) + static_cast<std::size_t>(c)] = t;
+      s = std::min(s, t);
+    }
+    q_[h] = s;
+  }
+
+  /// The quality table of the current positions: the cached scores are the scaled
+  /// Jacobians, but for the degenerate ones (-3), whose value is recomputed (1e30).
+  QualityTable table() const {
+    std::vector<double> sj(q_.begin(), q_.end());
+    for (std::size_t h = 0; h < sj.size(); ++h)
+      if (sj[h] == kDegenerateScore) sj[h] = scaled_jacobian(mesh_.hex_points(HexId(static_cast<std::uint32_t>(h))));
+    return quality_table(sj);
+  }
+
   // ---------------------------------------------------------------- classification
 
   /// The boundary half-faces at v (each boundary face at v once: it has one hex).
@@ -385,160 +554,259 @@ class Smoother {
     return k == Kind::Free || k == Kind::Plane || k == Kind::Line || k == Kind::Surface;
   }
 
-  // ---------------------------------------------------------------- scores
+  // ---------------------------------------------------------------- neighbours, colours
 
-  /// The minimum and the sum of the scores of v's incident hexes with v at p (no early exit).
-  std::pair<double, double> local_min_sum(std::uint32_t v, Vec3 p) const {
-    double m = HUGE_VAL, sum = 0;
-    for (std::uint32_t h : mesh_.vertex_hexes(VertexId(v))) {
-      const HexCell& c = cells_[h];
-      HexPoints hp;
-      for (int i = 0; i < 8; ++i) hp[i] = c[i] == v ? p : pts_[c[i]];
-      const double q = score(hp);
-      m = std::min(m, q);
-      sum += q;
-    }
-    return {m, sum};
-  }
-
-  /// The quality pass's objective at v with v at p: the minimum of the incident hexes'
-  /// scores (score_of their 9 terms), and how many of the terms v moves (in each hex the
-  /// centre's and those of v's corner and its three edge neighbours; a degenerate hex: one,
-  /// at its score) are within kTie of it. With `ref` (the objective to beat) it stops as
-  /// soon as the trial cannot beat it, returning an objective that does not: once a hex
-  /// scores below ref->min, or, at ref->min (then the final minimum is ref->min or lower,
-  /// and the band fixed), once as many terms are in the band as ref's.
-  Objective objective(std::uint32_t v, Vec3 p, const Objective* ref) {
-    Objective o;
-    moved_terms_.clear();
-    std::size_t counted = 0, tied = 0;
-    const bool p_finite = finite(p);  // the other nodes are (checked at the start, kept since)
-    for (std::uint32_t h : mesh_.vertex_hexes(VertexId(v))) {
-      const HexCell& c = cells_[h];
-      HexPoints hp;
-      for (int i = 0; i < 8; ++i) hp[i] = c[i] == v ? p : pts_[c[i]];
-      const ScaledJacobianTerms t = scaled_jacobian_terms(hp);
-      const double s = p_finite ? score_of(t) : kDegenerateScore;
-      o.min = std::min(o.min, s);
-      if (ref && o.min < ref->min) return o;
-      if (s == kDegenerateScore) {
-        moved_terms_.push_back(s);
-      } else {
-        const int cv = corner_of(c, v);
-        moved_terms_.push_back(t.term[0]);
-        moved_terms_.push_back(t.term[static_cast<std::size_t>(cv) + 1]);
-        for (int a = 0; a < 3; ++a)
-          moved_terms_.push_back(t.term[static_cast<std::size_t>(hex::corner_along(cv, a)) + 1]);
+  /// The neighbours Laplacian averages (ascending, each once), per movable node: for an
+  /// interior node, its edge neighbours; for a plane or surface node, its neighbours along
+  /// boundary edges; for a line node, its two line neighbours.
+  void build_neighbours() {
+    const std::size_t nv = pts_.size();
+    nb_begin_.assign(nv + 1, 0);
+    nb_.clear();
+    std::vector<std::uint32_t> out;
+    for (std::uint32_t v = 0; v < nv; ++v) {
+      nb_begin_[v] = static_cast<std::uint32_t>(nb_.size());
+      if (!movable(v)) continue;
+      out.clear();
+      const Kind k = kind_[v];
+      if (k == Kind::Line) {
+        const Slide& s = slides_[slide_of_[v]];
+        nb_.insert(nb_.end(), std::begin(s.line_nb), std::end(s.line_nb));
+        continue;
       }
-      if (ref && o.min == ref->min) {
-        const double band = ref->min + kTie;
-        for (; counted < moved_terms_.size(); ++counted) tied += moved_terms_[counted] <= band ? 1 : 0;
-        if (tied >= ref->at_min) {
-          o.at_min = tied;
-          return o;
+      if (k == Kind::Free) {
+        for (std::uint32_t h : mesh_.vertex_hexes(VertexId(v))) {
+          const HexCell& c = cells_[h];
+          const int cv = corner_of(c, v);
+          for (int a = 0; a < 3; ++a) out.push_back(c[hex::corner_along(cv, a)]);
+        }
+      } else {
+        const Slide& s = slides_[slide_of_[v]];
+        for (std::uint32_t i = s.patch_begin; i < s.patch_end; ++i) {
+          const auto fv = mesh_.face_vertices(patch_[i]);
+          int at = 0;
+          while (at < 4 && fv[at].idx() != v) ++at;
+          out.push_back(fv[(at + 1) % 4].idx());
+          out.push_back(fv[(at + 3) % 4].idx());
         }
       }
+      std::sort(out.begin(), out.end());
+      out.erase(std::unique(out.begin(), out.end()), out.end());
+      nb_.insert(nb_.end(), out.begin(), out.end());
     }
+    nb_begin_[nv] = static_cast<std::uint32_t>(nb_.size());
+  }
+
+  /// Greedy colouring of the movable nodes in id order: each takes the lowest colour no
+  /// movable node of its hexes has yet. colour_nodes_ lists them by colour, ascending.
+  void build_colours() {
+    const std::size_t nv = pts_.size();
+    constexpr std::uint32_t kNone = kInvalidIndex;
+    std::vector<std::uint32_t> colour(nv, kNone), used;  // used[c] == v + 1: taken at v
+    std::uint32_t colours = 0;
+    for (std::uint32_t v = 0; v < nv; ++v) {
+      if (!movable(v)) continue;
+      for (std::uint32_t h : mesh_.vertex_hexes(VertexId(v)))
+        for (std::uint32_t w : cells_[h])
+          if (colour[w] != kNone) used[colour[w]] = v + 1;
+      std::uint32_t c = 0;
+      while (c < colours && used[c] == v + 1) ++c;
+      if (c == colours) {
+        ++colours;
+        used.push_back(0);
+      }
+      colour[v] = c;
+    }
+    colour_begin_.assign(colours + 1, 0);
+    for (std::uint32_t v = 0; v < nv; ++v)
+      if (colour[v] != kNone) ++colour_begin_[colour[v] + 1];
+    for (std::uint32_t c = 0; c < colours; ++c) colour_begin_[c + 1] += colour_begin_[c];
+    colour_nodes_.resize(colour_begin_[colours]);
+    std::vector<std::uint32_t> at(colour_begin_.begin(), colour_begin_.end() - 1);
+    for (std::uint32_t v = 0; v < nv; ++v)
+      if (colour[v] != kNone) colour_nodes_[at[colour[v]]++] = v;
+  }
+
+  // ---------------------------------------------------------------- the star of a node
+
+  /// A node's incident hexes for one visit, with the cached values a trial needs, and the
+  /// trial's values. One per thread.
+  struct Star {
+    std::uint32_t v = 0;
+    std::size_t n = 0;
+    std::vector<std::uint32_t> hex;
+    std::vector<std::uint8_t> corner;  // v's corner in each
+    std::vector<HexPoints> pts;        // each hex's points; v's slot is set per trial
+    std::vector<double> fixed_min;     // min of the 4 cached terms v does not move
+    std::vector<char> valid;           // valid at v's current position (may not become invalid)
+    std::vector<double> score, terms;  // current: scores, and the moved terms (kMovedTerms per hex)
+    std::vector<double> trial_score, trial_terms;  // of the last trial
+    std::vector<std::uint16_t> order;  // the order the moved terms are computed in
+    std::vector<Vec3> dirs;
+    double min = HUGE_VAL, sum = 0;    // current minimum and sum of the scores
+  };
+
+  void load(Star& s, std::uint32_t v, bool with_terms) const {
+    const auto hs = mesh_.vertex_hexes(VertexId(v));
+    s.v = v;
+    s.n = hs.size();
+    s.hex.assign(hs.begin(), hs.end());
+    s.corner.resize(s.n);
+    s.pts.resize(s.n);
+    s.fixed_min.resize(s.n);
+    s.valid.resize(s.n);
+    s.score.resize(s.n);
+    s.trial_score.resize(s.n);
+    s.terms.resize(kMovedTerms * s.n);
+    s.trial_terms.resize(kMovedTerms * s.n);
+    s.min = HUGE_VAL;
+    s.sum = 0;
+    for (std::size_t j = 0; j < s.n; ++j) {
+      const std::uint32_t h = s.hex[j];
+      const HexCell& c = cells_[h];
+      const int cv = corner_of(c, v);
+      s.corner[j] = static_cast<std::uint8_t>(cv);
+      for (int i = 0; i < 8; ++i) s.pts[j][static_cast<std::size_t>(i)] = pts_[c[i]];
+      const double* t = &terms_[8 * std::size_t(h)];
+      const CornerSplit& split = kCornerSplit[static_cast<std::size_t>(cv)];
+      s.fixed_min[j] = std::min(std::min(t[split.fixed[0]], t[split.fixed[1]]), std::min(t[split.fixed[2]], t[split.fixed[3]]));
+      s.score[j] = q_[h];
+      s.valid[j] = is_valid_hex(q_[h]) ? 1 : 0;
+      s.min = std::min(s.min, q_[h]);
+      s.sum += q_[h];
+      if (with_terms) {
+        double* m = &s.terms[kMovedTerms * j];
+        m[0] = centre_value(s.pts[j]);
+        for (std::size_t a = 0; a < 4; ++a) m[a + 1] = t[split.moved[a]];
+      }
+    }
+  }
+
+  /// Computes the moved terms of the star with v at p, in s.order (all of them if it is
+  /// shorter: natural order), into s.trial_terms, and the scores into s.trial_score.
+  /// Returns false at the first term below `floor`, or at or below the flat tolerance in a
+  /// hex that is valid now (then the trial's values are incomplete).
+  bool try_position(Star& s, Vec3 p, double floor, bool ordered) const {
+    for (std::size_t j = 0; j < s.n; ++j) s.pts[j][s.corner[j]] = p;
+    const std::size_t total = kMovedTerms * s.n;
+    for (std::size_t i = 0; i < total; ++i) {
+      const std::size_t idx = ordered ? s.order[i] : i;
+      const std::size_t j = idx / kMovedTerms, k = idx % kMovedTerms;
+      const double t = k == 0 ? centre_value(s.pts[j]) : corner_value(s.pts[j], kCornerSplit[s.corner[j]].moved[k - 1]);
+      s.trial_terms[idx] = t;
+      if (t < floor || (s.valid[j] && !(t > kFlatTolerance))) return false;
+    }
+    for (std::size_t j = 0; j < s.n; ++j) {
+      const double* m = &s.trial_terms[kMovedTerms * j];
+      s.trial_score[j] = std::min(std::min(std::min(s.fixed_min[j], m[0]), std::min(m[1], m[2])), std::min(m[3], m[4]));
+    }
+    return true;
+  }
+
+  /// The objective (smooth.hpp) from scores and moved terms: the minimum score, and how many
+  /// moved terms lie within kTie of it (a degenerate hex counts once, at its score).
+  [[nodiscard]] Objective objective(const Star& s, const std::vector<double>& score, const std::vector<double>& terms) const {
+    Objective o;
+    for (std::size_t j = 0; j < s.n; ++j) o.min = std::min(o.min, score[j]);
     const double band = o.min + kTie;
-    for (const double x : moved_terms_) o.at_min += x <= band ? 1 : 0;
+    for (std::size_t j = 0; j < s.n; ++j) {
+      if (score[j] == kDegenerateScore) {
+        o.at_min += kDegenerateScore <= band ? 1 : 0;
+        continue;
+      }
+      for (std::size_t k = 0; k < kMovedTerms; ++k) o.at_min += terms[kMovedTerms * j + k] <= band ? 1 : 0;
+    }
     return o;
   }
 
-  [[nodiscard]] double current_sum(std::uint32_t v) const {
-    double sum = 0;
-    for (std::uint32_t h : mesh_.vertex_hexes(VertexId(v))) sum += q_[h];
-    return sum;
-  }
-
-  [[nodiscard]] double current_min(std::uint32_t v) const {
-    double m = HUGE_VAL;
-    for (std::uint32_t h : mesh_.vertex_hexes(VertexId(v))) m = std::min(m, q_[h]);
-    return m;
-  }
-
-  void commit(std::uint32_t v, Vec3 p) {
-    pts_[v] = p;
-    moved_[v] = 1;
-    for (std::uint32_t h : mesh_.vertex_hexes(VertexId(v))) q_[h] = score(mesh_.hex_points(HexId(h)));
-  }
-
-  // ---------------------------------------------------------------- Laplacian
-
-  /// The neighbours Laplacian averages: for an interior node, its edge neighbours; for a
-  /// plane or surface node, its neighbours along boundary edges; for a line node, its two
-  /// line neighbours.
-  void neighbours(std::uint32_t v, std::vector<std::uint32_t>& out) const {
-    out.clear();
-    const Kind k = kind_[v];
-    if (k == Kind::Line) {
-      const Slide& s = slides_[slide_of_[v]];
-      out.assign(std::begin(s.line_nb), std::end(s.line_nb));
-      return;
+  /// Moves v to p, with the values computed there (scores and moved terms per hex).
+  void commit(const Star& s, Vec3 p, const std::vector<double>& score, const std::vector<double>& terms, std::uint32_t now) {
+    pts_[s.v] = p;
+    moved_[s.v] = 1;
+    ++moves_of_[s.v];
+    for (std::size_t j = 0; j < s.n; ++j) {
+      const std::uint32_t h = s.hex[j];
+      q_[h] = score[j];
+      double* t = &terms_[8 * std::size_t(h)];
+      const CornerSplit& split = kCornerSplit[s.corner[j]];
+      for (std::size_t a = 0; a < 4; ++a) t[split.moved[a]] = terms[kMovedTerms * j + a + 1];
+      hex_changed_at_[h] = now;
     }
-    if (k == Kind::Free) {
-      for (std::uint32_t h : mesh_.vertex_hexes(VertexId(v))) {
-        const HexCell& c = cells_[h];
-        const int cv = corner_of(c, v);
-        for (int a = 0; a < 3; ++a) out.push_back(c[hex::corner_along(cv, a)]);
-      }
-    } else {
-      const Slide& s = slides_[slide_of_[v]];
-      for (std::uint32_t i = s.patch_begin; i < s.patch_end; ++i) {
-        const auto fv = mesh_.face_vertices(patch_[i]);
-        int at = 0;
-        while (at < 4 && fv[at].idx() != v) ++at;
-        out.push_back(fv[(at + 1) % 4].idx());
-        out.push_back(fv[(at + 3) % 4].idx());
-      }
-    }
-    std::sort(out.begin(), out.end());
-    out.erase(std::unique(out.begin(), out.end()), out.end());
   }
 
-  std::size_t laplacian_pass() {
-    std::size_t moves = 0;
-    std::vector<std::uint32_t> nb;
-    for (std::uint32_t v = 0; v < pts_.size(); ++v) {
-      if (!movable(v)) continue;
-      neighbours(v, nb);
-      if (nb.empty()) continue;
-      Vec3 target{};
-      for (std::uint32_t w : nb) target += pts_[w];
-      target = (1.0 / static_cast<double>(nb.size())) * target;
-      const Vec3 p0 = pts_[v];
-      const double old = current_min(v), old_sum = current_sum(v);
-      for (const double t : {1.0, 0.5, 0.25}) {
-        Vec3 p = p0 + t * (target - p0);
-        if (!constrain(v, p) || p == p0) continue;
-        const auto [m, sum] = local_min_sum(v, p);
-        if (m >= old && sum >= old_sum) {
-          commit(v, p);
-          ++moves;
-          break;
-        }
+  /// Whether no hex of v changed since `stamp` (a step at which v's visit found nothing).
+  [[nodiscard]] bool unchanged_since(std::uint32_t v, std::uint32_t stamp) const {
+    if (stamp == 0) return false;
+    for (std::uint32_t h : mesh_.vertex_hexes(VertexId(v)))
+      if (hex_changed_at_[h] >= stamp) return false;
+    return true;
+  }
+
+  // ---------------------------------------------------------------- passes
+
+  /// One pass: each colour in turn, its nodes in parallel, `move` on each; returns the
+  /// number of moves. Progress runs from `from` over `part` of the whole.
+  std::size_t sweep(bool (Smoother::*move)(Star&, std::uint32_t, std::uint32_t), double from, double part) {
+    std::vector<std::size_t> moves(scratch_.size(), 0);
+    const std::size_t colours = colour_begin_.empty() ? 0 : colour_begin_.size() - 1;
+    for (std::size_t c = 0; c < colours; ++c) {
+      const std::uint32_t now = ++now_;
+      const std::uint32_t* nodes = colour_nodes_.data() + colour_begin_[c];
+      parallel(colour_begin_[c + 1] - colour_begin_[c], 64, [&](std::size_t b, std::size_t e, int w) {
+        Star& s = scratch_[static_cast<std::size_t>(w)];
+        std::size_t m = 0;
+        for (std::size_t i = b; i < e; ++i) m += (this->*move)(s, nodes[i], now) ? 1 : 0;
+        moves[static_cast<std::size_t>(w)] += m;
+      });
+      if (o_.progress) o_.progress(from + part * static_cast<double>(c + 1) / static_cast<double>(colours));
+    }
+    std::size_t total = 0;
+    for (std::size_t m : moves) total += m;
+    return total;
+  }
+
+  /// The Laplacian move of v (smooth.hpp): to the mean of its neighbours, or a half or a
+  /// quarter of the way, the first that lowers neither the minimum nor the sum of its
+  /// hexes' scores and leaves every valid hex valid.
+  bool laplacian_move(Star& s, std::uint32_t v, std::uint32_t now) {
+    const std::uint32_t nb0 = nb_begin_[v], nb1 = nb_begin_[v + 1];
+    if (nb0 == nb1 || unchanged_since(v, lap_failed_at_[v])) return false;
+    Vec3 target{};
+    for (std::uint32_t i = nb0; i < nb1; ++i) target += pts_[nb_[i]];
+    target = (1.0 / static_cast<double>(nb1 - nb0)) * target;
+    const Vec3 p0 = pts_[v];
+    bool loaded = false;
+    for (const double t : {1.0, 0.5, 0.25}) {
+      Vec3 p = p0 + t * (target - p0);
+      if (!constrain(v, p) || p == p0 || !finite(p)) continue;
+      if (!loaded) {
+        load(s, v, false);
+        loaded = true;
+      }
+      if (!try_position(s, p, s.min, false)) continue;
+      double sum = 0;
+      for (std::size_t j = 0; j < s.n; ++j) sum += s.trial_score[j];
+      if (sum >= s.sum) {
+        commit(s, p, s.trial_score, s.trial_terms, now);
+        return true;
       }
     }
-    return moves;
+    lap_failed_at_[v] = now;
+    return false;
   }
-
-  // ---------------------------------------------------------------- quality pass
 
   /// The compass directions of v, each as long as the mean edge at v: the coordinate
   /// axes and the cube diagonals (14) for an interior node, the two tangents and their
   /// diagonals (8) for a plane or surface node, the line's two directions for a line node.
-  void directions(std::uint32_t v, std::vector<Vec3>& out, std::vector<std::uint32_t>& nb) const {
+  void directions(const Star& s, std::vector<Vec3>& out) const {
     out.clear();
-    nb.clear();
-    for (std::uint32_t h : mesh_.vertex_hexes(VertexId(v))) {
-      const HexCell& c = cells_[h];
-      const int cv = corner_of(c, v);
-      for (int a = 0; a < 3; ++a) nb.push_back(c[hex::corner_along(cv, a)]);
-    }
+    const Vec3 p0 = pts_[s.v];
     double len = 0;
-    for (std::uint32_t w : nb) len += norm(pts_[w] - pts_[v]);
-    len /= static_cast<double>(nb.size());
+    for (std::size_t j = 0; j < s.n; ++j)
+      for (int a = 0; a < 3; ++a) len += norm(s.pts[j][static_cast<std::size_t>(hex::corner_along(s.corner[j], a))] - p0);
+    len /= static_cast<double>(3 * s.n);
     if (!(len > 0)) return;
-    const Kind k = kind_[v];
+    const Kind k = kind_[s.v];
     if (k == Kind::Free) {
       for (int a = 0; a < 3; ++a) {
         Vec3 e{};
@@ -550,14 +818,14 @@ class Smoother {
       for (int m = 0; m < 8; ++m) out.push_back({(m & 1) ? r : -r, (m & 2) ? r : -r, (m & 4) ? r : -r});
       return;
     }
-    const Slide& s = slides_[slide_of_[v]];
-    out.push_back(len * s.t1);
-    out.push_back(-len * s.t1);
+    const Slide& sl = slides_[slide_of_[s.v]];
+    out.push_back(len * sl.t1);
+    out.push_back(-len * sl.t1);
     if (k == Kind::Line) return;
-    out.push_back(len * s.t2);
-    out.push_back(-len * s.t2);
+    out.push_back(len * sl.t2);
+    out.push_back(-len * sl.t2);
     const double r = len / std::sqrt(2.0);
-    for (int m = 0; m < 4; ++m) out.push_back(((m & 1) ? r : -r) * s.t1 + ((m & 2) ? r : -r) * s.t2);
+    for (int m = 0; m < 4; ++m) out.push_back(((m & 1) ? r : -r) * sl.t1 + ((m & 2) ? r : -r) * sl.t2);
   }
 
   /// Turns the direction set by a random rotation: about a random axis for an interior
@@ -578,20 +846,55 @@ class Smoother {
     for (Vec3& d : dirs) d = c * d + sn * cross(axis, d) + (1 - c) * dot(axis, d) * axis;  // Rodrigues
   }
 
-  /// Compass search from v's position for a better objective (smooth.hpp): polls the directions
-  /// (from the last successful one) at a fraction of their length, 1/4 at first, doubled
-  /// (up to 1/2) after a success and halved after a failed poll, down to 1e-4; commits the
-  /// best position found within search_evaluations trials.
-  bool search(std::uint32_t v, std::vector<Vec3>& dirs, std::vector<std::uint32_t>& nb) {
-    directions(v, dirs, nb);
-    if (dirs.empty()) return false;
+  /// The moved terms lowest first: the order in which a trial is most likely to fail early.
+  static void sort_order(Star& s) {
+    const std::size_t total = kMovedTerms * s.n;
+    s.order.resize(total);
+    for (std::size_t i = 0; i < total; ++i) s.order[i] = static_cast<std::uint16_t>(i);
+    std::sort(s.order.begin(), s.order.end(), [&](std::uint16_t a, std::uint16_t b) {
+      return s.terms[a] < s.terms[b] || (s.terms[a] == s.terms[b] && a < b);
+    });
+  }
+
+  /// No position of v beats objective f: every trial's minimum is at most the lowest
+  /// term v does not move, so if that is f.min and none of v's own terms is at it (the
+  /// objective's second part is already 0), nothing can be better.
+  [[nodiscard]] static bool cannot_improve(const Star& s, const Objective& f) {
+    if (f.at_min != 0) return false;
+    double bound = HUGE_VAL;
+    for (std::size_t j = 0; j < s.n; ++j) bound = std::min(bound, s.fixed_min[j]);
+    return bound <= f.min;
+  }
+
+  /// The quality move of v (smooth.hpp): if one of its hexes is below optimise_below, a
+  /// compass search from its position for a better objective: polls the directions (from
+  /// the last successful one) at a fraction of their length, 1/4 at first, doubled (up to
+  /// 1/2) after a success and halved after a failed poll, down to 1e-4; commits the best
+  /// position found within search_evaluations trials. A trial is kept only if it beats the
+  /// objective and leaves every valid hex valid.
+  bool quality_move(Star& s, std::uint32_t v, std::uint32_t now) {
+    bool below = false;
+    for (std::uint32_t h : mesh_.vertex_hexes(VertexId(v))) below = below || q_[h] < o_.optimise_below;
+    if (!below || unchanged_since(v, search_failed_at_[v])) return false;
+    load(s, v, true);
+    Objective f = objective(s, s.score, s.terms);
+    if (cannot_improve(s, f)) {
+      search_failed_at_[v] = now;
+      return false;
+    }
+    directions(s, s.dirs);
+    if (s.dirs.empty()) {
+      search_failed_at_[v] = now;
+      return false;
+    }
+    sort_order(s);
     const Vec3 start = pts_[v];
     Vec3 p = start;
-    Objective f = objective(v, p, nullptr);
     double step = 0.25;
     int evals = 0;
     std::size_t first = 0;
-    Random rng(v, epoch_);
+    Random rng(v, moves_of_[v]);
+    std::vector<Vec3>& dirs = s.dirs;
     while (evals < o_.search_evaluations && step > 1e-4) {
       bool improved = false;
       for (std::size_t i = 0; i < dirs.size() && evals < o_.search_evaluations; ++i) {
@@ -599,57 +902,30 @@ class Smoother {
         Vec3 c = p + step * dirs[d];
         if (!constrain(v, c) || c == p) continue;
         ++evals;
-        const Objective fc = objective(v, c, &f);
+        if (!finite(c) || !try_position(s, c, f.min, true)) continue;
+        const Objective fc = objective(s, s.trial_score, s.trial_terms);
         if (better(fc, f)) {
           p = c;
           f = fc;
+          std::swap(s.score, s.trial_score);
+          std::swap(s.terms, s.trial_terms);
+          for (std::size_t j = 0; j < s.n; ++j) s.valid[j] = is_valid_hex(s.score[j]) ? 1 : 0;
+          sort_order(s);
           first = d;
           improved = true;
           break;
         }
       }
+      if (improved && cannot_improve(s, f)) break;
       step = improved ? std::min(2 * step, 0.5) : 0.5 * step;
       if (!improved) rotate(v, dirs, rng);
     }
-    if (p == start) return false;
-    commit(v, p);
-    return true;
-  }
-
-  std::size_t quality_pass() {
-    // The hexes below optimise_below, worst first: a counting sort on 256 score buckets
-    // over [-3, optimise_below) (linear), hex id order inside a bucket.
-    constexpr int kBuckets = 256;
-    const double lo = kDegenerateScore, hi = o_.optimise_below;
-    if (!(hi > lo)) return 0;
-    std::vector<std::uint32_t> count(kBuckets + 1, 0);
-    auto bucket = [&](double s) {
-      return std::clamp(static_cast<int>((s - lo) / (hi - lo) * kBuckets), 0, kBuckets - 1);
-    };
-    std::size_t n = 0;
-    for (double s : q_)
-      if (s < hi) {
-        ++count[static_cast<std::size_t>(bucket(s)) + 1];
-        ++n;
-      }
-    if (n == 0) return 0;
-    for (int b = 0; b < kBuckets; ++b) count[static_cast<std::size_t>(b) + 1] += count[static_cast<std::size_t>(b)];
-    std::vector<std::uint32_t> order(n);
-    for (std::uint32_t h = 0; h < q_.size(); ++h)
-      if (q_[h] < hi) order[count[static_cast<std::size_t>(bucket(q_[h]))]++] = h;
-    ++epoch_;
-    std::size_t moves = 0;
-    std::vector<Vec3> dirs;
-    std::vector<std::uint32_t> nb;
-    for (std::uint32_t h : order) {
-      if (!(q_[h] < hi)) continue;  // raised meanwhile by a neighbour's move
-      for (std::uint32_t v : cells_[h]) {
-        if (!movable(v) || stamp_[v] == epoch_) continue;
-        stamp_[v] = epoch_;
-        if (search(v, dirs, nb)) ++moves;
-      }
+    if (p == start) {
+      search_failed_at_[v] = now;
+      return false;
     }
-    return moves;
+    commit(s, p, s.score, s.terms, now);
+    return true;
   }
 
   HexMesh& mesh_;
@@ -657,15 +933,24 @@ class Smoother {
   std::span<Vec3> pts_;
   std::span<const HexCell> cells_;
   std::vector<Vec3> input_;
-  std::vector<double> q_;
   std::vector<Kind> kind_;
   std::vector<std::uint32_t> slide_of_;
   std::vector<Slide> slides_;
   std::vector<HalfFaceId> patch_;
+  // Per hex: the score (scaled Jacobian, degenerate -3), its 8 corner terms, and the step
+  // at which it last changed.
+  std::vector<double> q_, terms_;
+  std::vector<std::uint32_t> hex_changed_at_;
+  // Per vertex: the Laplacian's neighbours (CSR), whether it moved, how often (its search's
+  // seed), and the steps at which its last Laplacian trial and search found nothing.
+  std::vector<std::uint32_t> nb_begin_, nb_;
   std::vector<char> moved_;
-  std::vector<std::uint32_t> stamp_;
-  std::uint32_t epoch_ = 0;
-  std::vector<double> moved_terms_;  // objective()'s scratch
+  std::vector<std::uint32_t> moves_of_, lap_failed_at_, search_failed_at_;
+  // The movable nodes by colour (CSR): no two of one colour share a hex.
+  std::vector<std::uint32_t> colour_begin_, colour_nodes_;
+  std::uint32_t now_ = 0;  // the step (one colour of one pass) being run; 0 = none yet
+  std::optional<Workers> workers_;
+  std::vector<Star> scratch_;  // per worker
 };
 
 }  // namespace
@@ -682,6 +967,7 @@ SmoothReport smooth(HexMesh& mesh, const SmoothOptions& options) {
   if (!(options.feature_angle_degrees > 0 && options.feature_angle_degrees < 180))
     throw Error("smooth: feature_angle_degrees must be in (0, 180)");
   if (std::isnan(options.optimise_below)) throw Error("smooth: optimise_below is NaN");
+  if (options.threads < 1) throw Error("smooth: threads must be >= 1, got " + std::to_string(options.threads));
   const auto pts = mesh.points();
   for (std::size_t v = 0; v < pts.size(); ++v)
     if (!std::isfinite(pts[v].x) || !std::isfinite(pts[v].y) || !std::isfinite(pts[v].z))

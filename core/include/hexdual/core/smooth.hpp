@@ -63,6 +63,7 @@
 
 #include <cstddef>
 #include <cstdint>
+#include <functional>
 #include <span>
 #include <vector>
 
@@ -98,6 +99,11 @@ struct SmoothOptions {
   /// Boundary edges whose two faces' normals differ by more than this are feature edges
   /// (their nodes are fixed unless they lie on two planes); in (0, 180).
   double feature_angle_degrees = 30;
+  /// Threads (>= 1; more than the hardware has are not started): the nodes of one colour
+  /// are visited in parallel. The result is the same, bit for bit, for any value.
+  int threads = 2;
+  /// Called on the calling thread with the fraction done, in [0, 1] (progress reporting).
+  std::function<void(double)> progress;
 };
 
 /// Where the boundary nodes ended up (counted at the classification).
