@@ -29,8 +29,6 @@
 #include <array>
 #include <atomic>
 #include <cmath>
-#include <cstdlib>
-#include <cstdio>
 #include <condition_variable>
 #include <functional>
 #include <mutex>
@@ -50,11 +48,19 @@ namespace hexdual {
 namespace {
 
 constexpr double kDegenerateScore = -3;
-double g_delta = std::getenv("HX_DELTA") ? std::atof(std::getenv("HX_DELTA")) : 0;
 
 /// Terms of the scaled Jacobian within this of a node's local minimum count as at it (flat
 /// corners of templates come out as 0 or as rounding noise of either sign).
 constexpr double kTie = 1e-9;
+
+/// The band above a node's local minimum whose terms the objective's third part counts
+/// (smooth.hpp: the deficit). Chosen by measurement (smooth.hpp).
+constexpr double kNearMin = 0.03;
+
+/// The closing phase (smooth.hpp): at most this many Laplacian passes, each trying steps of
+/// 1, 1/2, ..., 1/32 of the way to the mean.
+constexpr int kClosingLaplacianPasses = 10;
+constexpr int kClosingLaplacianSteps = 6;
 
 /// The smoother's value of one term: the term, or kDegenerateScore where one of its
 /// vectors has zero length (Verdict's 1e30 for the whole hex) or it is NaN. A hex's score
@@ -98,7 +104,9 @@ constexpr std::size_t kMovedTerms = 5;
 
 /// The quality pass's objective at a node, compared lexicographically (smooth.hpp): the
 /// minimum score of its incident hexes (higher is better), then how many of the terms it
-/// moves are within kTie of that minimum (fewer is better).
+/// moves are within kTie of that minimum (fewer is better), then their deficit: the sum
+/// over the terms it moves of how far each lies below the minimum + kNearMin (lower is
+/// better).
 struct Objective {
   double min = HUGE_VAL;
   std::size_t at_min = 0;
@@ -301,13 +309,7 @@ class Smoother {
       if (o_.laplacian) moves += sweep(&Smoother::laplacian_move, (it + 0.0) / rounds, 0.5 / rounds);
       for (int pass = 0; pass < o_.quality_passes; ++pass) {
         const double part = 0.5 / (rounds * o_.quality_passes);
-        if (std::getenv("HX_SNAP")) {
-          candidate_.assign(nv, 0);
-          for (std::uint32_t h = 0; h < nh; ++h)
-            if (q_[h] < std::min(o_.optimise_below, focus_below_))
-              for (std::uint32_t w : cells_[h]) candidate_[w] = 1;
-        }
-        const std::size_t m = std::getenv("HX_WORST") ? worst_first_pass() : sweep(&Smoother::quality_move, (it + 0.5) / rounds + pass * part, part);
+        const std::size_t m = sweep(&Smoother::quality_move, (it + 0.5) / rounds + pass * part, part);
         moves += m;
         if (m == 0) break;
       }
@@ -315,34 +317,14 @@ class Smoother {
       if (o_.progress) o_.progress((it + 1.0) / rounds);
       if (moves == 0) break;
     }
-    if (std::getenv("HX_FOCUS") && rep.iterations > 0) {
-      const double margin = std::atof(std::getenv("HX_FOCUS"));
-      for (int pass = 0; pass < 20; ++pass) {
-        double mn = *std::min_element(q_.begin(), q_.end());
-        focus_below_ = mn + margin;
-        const std::size_t m = sweep(&Smoother::quality_move, 1, 0);
-        if (m == 0) break;
-      }
-      focus_below_ = HUGE_VAL;
-    }
-    if (std::getenv("HX_FINAL_LAP") && o_.laplacian && rep.iterations > 0 && std::getenv("HX_FFRACS")) std::fill(lap_failed_at_.begin(), lap_failed_at_.end(), 0u);
-    if (std::getenv("HX_FINAL_LAP") && o_.laplacian && rep.iterations > 0)
-      for (int k = 0; k < std::atoi(std::getenv("HX_FINAL_LAP")) && (final_phase_ = true); ++k)
-        if (sweep(&Smoother::laplacian_move, 1, 0) == 0) break;
-    if (std::getenv("HX_DIAG")) diag();
-    if (std::getenv("HX_CHECK")) {
-      std::size_t bad = 0;
-      for (std::uint32_t h = 0; h < nh; ++h) {
-        const HexPoints hp = mesh_.hex_points(HexId(h));
-        double sc = centre_value(hp);
-        for (int c = 0; c < 8; ++c) {
-          const double t = corner_value(hp, c);
-          sc = std::min(sc, t);
-          if (t != terms_[8 * std::size_t(h) + static_cast<std::size_t>(c)]) ++bad;
-        }
-        if (sc != q_[h]) ++bad;
-      }
-      std::fprintf(stderr, "cache check: %zu mismatches\n", bad);
+    // The closing phase: guarded Laplacian passes with finer steps, until one moves nothing.
+    // Their rule keeps every local minimum, so they raise the average only (the quality
+    // passes lower it where they trade a hex's slack for its worst neighbour's).
+    if (o_.laplacian && rep.iterations > 0) {
+      laplacian_steps_ = kClosingLaplacianSteps;
+      std::fill(lap_failed_at_.begin(), lap_failed_at_.end(), 0u);  // another rule: no skip from before
+      for (int pass = 0; pass < kClosingLaplacianPasses; ++pass)
+        if (sweep(&Smoother::laplacian_move, 1.0, 0.0) == 0) break;
     }
     if (o_.progress) o_.progress(1.0);
     rep.moved = static_cast<std::size_t>(std::count(moved_.begin(), moved_.end(), 1));
@@ -657,10 +639,6 @@ class Smoother {
       }
       colour[v] = c;
     }
-    if (std::getenv("HX_ONECOLOUR"))
-      for (std::uint32_t v = 0; v < nv; ++v)
-        if (colour[v] != kNone) colour[v] = 0;
-    if (std::getenv("HX_ONECOLOUR")) colours = colours ? 1 : 0;
     colour_begin_.assign(colours + 1, 0);
     for (std::uint32_t v = 0; v < nv; ++v)
       if (colour[v] != kNone) ++colour_begin_[colour[v] + 1];
@@ -747,8 +725,9 @@ class Smoother {
     return true;
   }
 
-  /// The objective (smooth.hpp) from scores and moved terms: the minimum score, and how many
-  /// moved terms lie within kTie of it (a degenerate hex counts once, at its score).
+  /// The objective (smooth.hpp) from scores and moved terms: the minimum score, how many
+  /// moved terms lie within kTie of it (a degenerate hex counts once, at its score), and
+  /// the moved terms' deficit below the minimum + kNearMin (a degenerate hex: none).
   [[nodiscard]] Objective objective(const Star& s, const std::vector<double>& score, const std::vector<double>& terms) const {
     Objective o;
     for (std::size_t j = 0; j < s.n; ++j) o.min = std::min(o.min, score[j]);
@@ -758,9 +737,11 @@ class Smoother {
         o.at_min += kDegenerateScore <= band ? 1 : 0;
         continue;
       }
-      for (std::size_t k = 0; k < kMovedTerms; ++k) o.at_min += terms[kMovedTerms * j + k] <= band ? 1 : 0;
-      if (g_delta > 0)
-        for (std::size_t k = 0; k < kMovedTerms; ++k) o.deficit += std::max(0.0, o.min + g_delta - terms[kMovedTerms * j + k]);
+      for (std::size_t k = 0; k < kMovedTerms; ++k) {
+        const double t = terms[kMovedTerms * j + k];
+        o.at_min += t <= band ? 1 : 0;
+        o.deficit += std::max(0.0, o.min + kNearMin - t);
+      }
     }
     return o;
   }
@@ -795,33 +776,6 @@ class Smoother {
   std::size_t sweep(bool (Smoother::*move)(Star&, std::uint32_t, std::uint32_t), double from, double part) {
     std::vector<std::size_t> moves(scratch_.size(), 0);
     const std::size_t colours = colour_begin_.empty() ? 0 : colour_begin_.size() - 1;
-    const int bands = (move == &Smoother::quality_move && std::getenv("HX_BANDS")) ? std::atoi(std::getenv("HX_BANDS")) : 0;
-    if (bands > 0) {
-      const double lo = *std::min_element(q_.begin(), q_.end()), hi = o_.optimise_below;
-      std::vector<std::vector<std::uint32_t>> lists(static_cast<std::size_t>(bands) * colours);
-      for (std::size_t c = 0; c < colours; ++c)
-        for (std::uint32_t i = colour_begin_[c]; i < colour_begin_[c + 1]; ++i) {
-          const std::uint32_t v = colour_nodes_[i];
-          double key = HUGE_VAL;
-          for (std::uint32_t h : mesh_.vertex_hexes(VertexId(v))) key = std::min(key, q_[h]);
-          if (!(key < hi)) continue;
-          const int b = hi > lo ? std::clamp(static_cast<int>((key - lo) / (hi - lo) * bands), 0, bands - 1) : 0;
-          lists[static_cast<std::size_t>(b) * colours + c].push_back(v);
-        }
-      for (std::size_t l = 0; l < lists.size(); ++l) {
-        const std::uint32_t now = ++now_;
-        const auto& list = lists[l];
-        parallel(list.size(), 16, [&](std::size_t b, std::size_t e, int w) {
-          Star& s = scratch_[static_cast<std::size_t>(w)];
-          std::size_t m = 0;
-          for (std::size_t i = b; i < e; ++i) m += quality_move(s, list[i], now) ? 1 : 0;
-          moves[static_cast<std::size_t>(w)] += m;
-        });
-      }
-      std::size_t total = 0;
-      for (std::size_t m : moves) total += m;
-      return total;
-    }
     for (std::size_t c = 0; c < colours; ++c) {
       const std::uint32_t now = ++now_;
       const std::uint32_t* nodes = colour_nodes_.data() + colour_begin_[c];
@@ -838,61 +792,6 @@ class Smoother {
     return total;
   }
 
-  void diag() {
-    std::vector<std::uint32_t> idx(q_.size());
-    for (std::uint32_t h = 0; h < idx.size(); ++h) idx[h] = h;
-    std::partial_sort(idx.begin(), idx.begin() + 5, idx.end(), [&](std::uint32_t a, std::uint32_t b) { return q_[a] < q_[b]; });
-    for (int r = 0; r < 5; ++r) {
-      const std::uint32_t h = idx[static_cast<std::size_t>(r)];
-      std::fprintf(stderr, "hex %u q %.4f terms:", h, q_[h]);
-      const HexPoints hp = mesh_.hex_points(HexId(h));
-      std::fprintf(stderr, " c%.4f", centre_value(hp));
-      for (int c = 0; c < 8; ++c) std::fprintf(stderr, " %.4f", terms_[8 * std::size_t(h) + static_cast<std::size_t>(c)]);
-      std::fprintf(stderr, "\n  nodes:");
-      for (std::uint32_t v : cells_[h]) {
-        Star s;
-        load(s, v, true);
-        Objective f = objective(s, s.score, s.terms);
-        std::fprintf(stderr, " %u:k%d m%.4f a%zu%s", v, int(kind_[v]), f.min, f.at_min, cannot_improve(s, f) ? "X" : "");
-      }
-      std::fprintf(stderr, "\n");
-    }
-  }
-
-  std::size_t worst_first_pass() {
-    constexpr int kBuckets = 256;
-    const double lo = kDegenerateScore, hi = o_.optimise_below;
-    if (!(hi > lo)) return 0;
-    std::vector<std::uint32_t> count(kBuckets + 1, 0);
-    auto bucket = [&](double s) {
-      return std::clamp(static_cast<int>((s - lo) / (hi - lo) * kBuckets), 0, kBuckets - 1);
-    };
-    std::size_t n = 0;
-    for (double s : q_)
-      if (s < hi) {
-        ++count[static_cast<std::size_t>(bucket(s)) + 1];
-        ++n;
-      }
-    if (n == 0) return 0;
-    for (int b = 0; b < kBuckets; ++b) count[static_cast<std::size_t>(b) + 1] += count[static_cast<std::size_t>(b)];
-    std::vector<std::uint32_t> order(n);
-    for (std::uint32_t h = 0; h < q_.size(); ++h)
-      if (q_[h] < hi) order[count[static_cast<std::size_t>(bucket(q_[h]))]++] = h;
-    std::vector<char> seen(pts_.size(), 0);
-    std::size_t moves = 0;
-    const std::uint32_t now = ++now_;
-    ++epoch_;
-    for (std::uint32_t h : order) {
-      if (!(q_[h] < hi)) continue;
-      for (std::uint32_t v : cells_[h]) {
-        if (!movable(v) || seen[v]) continue;
-        seen[v] = 1;
-        if (quality_move(scratch_[0], v, now)) ++moves;
-      }
-    }
-    return moves;
-  }
-
   /// The Laplacian move of v (smooth.hpp): to the mean of its neighbours, or a half or a
   /// quarter of the way, the first that lowers neither the minimum nor the sum of its
   /// hexes' scores and leaves every valid hex valid.
@@ -904,10 +803,8 @@ class Smoother {
     target = (1.0 / static_cast<double>(nb1 - nb0)) * target;
     const Vec3 p0 = pts_[v];
     bool loaded = false;
-    const int nfr = final_phase_ && std::getenv("HX_FFRACS") ? std::atoi(std::getenv("HX_FFRACS")) : 3;
-    double t = 2;
-    for (int fi = 0; fi < nfr; ++fi) {
-      t *= 0.5;
+    double t = 1;
+    for (int k = 0; k < laplacian_steps_; ++k, t *= 0.5) {
       Vec3 p = p0 + t * (target - p0);
       if (!constrain(v, p) || p == p0 || !finite(p)) continue;
       if (!loaded) {
@@ -988,10 +885,10 @@ class Smoother {
   }
 
   /// No position of v beats objective f: every trial's minimum is at most the lowest
-  /// term v does not move, so if that is f.min and none of v's own terms is at it (the
-  /// objective's second part is already 0), nothing can be better.
+  /// term v does not move, so if that is f.min and none of v's own terms is at it or
+  /// within kNearMin above it (the objective's second and third parts are already 0),
+  /// nothing can be better.
   [[nodiscard]] static bool cannot_improve(const Star& s, const Objective& f) {
-    if (std::getenv("HX_NOCI")) return false;
     if (f.at_min != 0 || f.deficit != 0) return false;
     double bound = HUGE_VAL;
     for (std::size_t j = 0; j < s.n; ++j) bound = std::min(bound, s.fixed_min[j]);
@@ -1006,11 +903,8 @@ class Smoother {
   /// objective and leaves every valid hex valid.
   bool quality_move(Star& s, std::uint32_t v, std::uint32_t now) {
     bool below = false;
-    for (std::uint32_t h : mesh_.vertex_hexes(VertexId(v))) below = below || q_[h] < std::min(o_.optimise_below, focus_below_);
-    if (std::getenv("HX_WORST")) below = true;
-    if (std::getenv("HX_SNAP")) below = candidate_[v] != 0;
-    if (std::getenv("HX_BANDS")) below = true;
-    if (!below || (!std::getenv("HX_NOSKIP") && unchanged_since(v, search_failed_at_[v]))) return false;
+    for (std::uint32_t h : mesh_.vertex_hexes(VertexId(v))) below = below || q_[h] < o_.optimise_below;
+    if (!below || unchanged_since(v, search_failed_at_[v])) return false;
     load(s, v, true);
     Objective f = objective(s, s.score, s.terms);
     if (cannot_improve(s, f)) {
@@ -1028,7 +922,7 @@ class Smoother {
     double step = 0.25;
     int evals = 0;
     std::size_t first = 0;
-    Random rng(v, std::getenv("HX_EPOCH") ? epoch_ : moves_of_[v]);
+    Random rng(v, moves_of_[v]);
     std::vector<Vec3>& dirs = s.dirs;
     while (evals < o_.search_evaluations && step > 1e-4) {
       bool improved = false;
@@ -1055,7 +949,6 @@ class Smoother {
       step = improved ? std::min(2 * step, 0.5) : 0.5 * step;
       if (!improved) rotate(v, dirs, rng);
     }
-    if (std::getenv("DBG")) std::fprintf(stderr, "S %u e%u evals %d moved %d min %.17g at %zu\n", v, epoch_, evals, p == start ? 0 : 1, f.min, f.at_min);
     if (p == start) {
       search_failed_at_[v] = now;
       return false;
@@ -1084,11 +977,8 @@ class Smoother {
   std::vector<std::uint32_t> moves_of_, lap_failed_at_, search_failed_at_;
   // The movable nodes by colour (CSR): no two of one colour share a hex.
   std::vector<std::uint32_t> colour_begin_, colour_nodes_;
-  std::uint32_t now_ = 0;
-  double focus_below_ = HUGE_VAL;
-  bool final_phase_ = false;
-  std::vector<char> candidate_;
-  std::uint32_t epoch_ = 0;  // the step (one colour of one pass) being run; 0 = none yet
+  std::uint32_t now_ = 0;  // the step (one colour of one pass) being run; 0 = none yet
+  int laplacian_steps_ = 3;  // the Laplacian's step lengths: 1, 1/2, ... of the way
   std::optional<Workers> workers_;
   std::vector<Star> scratch_;  // per worker
 };
@@ -1112,11 +1002,7 @@ SmoothReport smooth(HexMesh& mesh, const SmoothOptions& options) {
   for (std::size_t v = 0; v < pts.size(); ++v)
     if (!std::isfinite(pts[v].x) || !std::isfinite(pts[v].y) || !std::isfinite(pts[v].z))
       throw Error("smooth: vertex " + std::to_string(v) + " has a non-finite coordinate");
-  SmoothOptions tweaked = options;
-  if (const char* e = std::getenv("HX_QP")) tweaked.quality_passes = std::atoi(e);
-  if (const char* e = std::getenv("HX_EVALS")) tweaked.search_evaluations = std::atoi(e);
-  if (const char* e = std::getenv("HX_ITERS")) tweaked.iterations = std::atoi(e);
-  Smoother s(mesh, tweaked);
+  Smoother s(mesh, options);
   return s.run();
 }
 
