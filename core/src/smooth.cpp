@@ -28,7 +28,12 @@
 #include <algorithm>
 #include <array>
 #include <atomic>
+#include <chrono>
+#include <ctime>
 #include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <cstring>
 #include <condition_variable>
 #include <functional>
 #include <mutex>
@@ -62,20 +67,50 @@ constexpr double kNearMin = 0.03;
 constexpr int kClosingLaplacianPasses = 10;
 constexpr int kClosingLaplacianSteps = 6;
 
+/// sj::scaled_term's value on the coordinates of its three vectors, with the same
+/// operations in the same order (so the same bits), mapped as centre_value: a zero-length
+/// vector or NaN gives kDegenerateScore. Branch-free, so that loops over it vectorise.
+inline double term_value(double ax, double ay, double az, double bx, double by, double bz, double cx, double cy,
+                         double cz) {
+  const double la = ax * ax + ay * ay + az * az, lb = bx * bx + by * by + bz * bz, lc = cx * cx + cy * cy + cz * cz;
+  const double rx = by * cz - bz * cy, ry = bz * cx - bx * cz, rz = bx * cy - by * cx;
+  const double t = (ax * rx + ay * ry + az * rz) / std::sqrt(la * lb * lc);
+  const bool ok = (la > kVerdictDblMin) & (lb > kVerdictDblMin) & (lc > kVerdictDblMin) & (t == t);
+  return ok ? t : kDegenerateScore;
+}
+
 /// The smoother's value of one term: the term, or kDegenerateScore where one of its
 /// vectors has zero length (Verdict's 1e30 for the whole hex) or it is NaN. A hex's score
 /// is the minimum of its 9 values: its scaled Jacobian, with a degenerate hex below every
-/// real value (terms lie in [-1, 1]).
+/// real value (terms lie in [-1, 1]). The vectors are those of sj::centre_term and
+/// sj::corner_term, computed in the same order.
 double centre_value(const HexPoints& p) {
-  double t = 0;
-  return sj::centre_term(p, t) && !std::isnan(t) ? t : kDegenerateScore;
+  const Vec3 x1 = (p[1] - p[0]) + (p[2] - p[3]) + (p[5] - p[4]) + (p[6] - p[7]);
+  const Vec3 x2 = (p[3] - p[0]) + (p[2] - p[1]) + (p[7] - p[4]) + (p[6] - p[5]);
+  const Vec3 x3 = (p[4] - p[0]) + (p[5] - p[1]) + (p[6] - p[2]) + (p[7] - p[3]);
+  return term_value(x1.x, x1.y, x1.z, x2.x, x2.y, x2.z, x3.x, x3.y, x3.z);
 }
 double corner_value(const HexPoints& p, int c) {
-  double t = 0;
-  return sj::corner_term(p, c, t) && !std::isnan(t) ? t : kDegenerateScore;
+  const auto& k = sj::kCornerTriples[static_cast<std::size_t>(c)];
+  const Vec3 o = p[static_cast<std::size_t>(k[0])];
+  const Vec3 a = p[static_cast<std::size_t>(k[1])] - o, b = p[static_cast<std::size_t>(k[2])] - o,
+             d = p[static_cast<std::size_t>(k[3])] - o;
+  return term_value(a.x, a.y, a.z, b.x, b.y, b.z, d.x, d.y, d.z);
 }
 
+/// The three vectors of each of the 5 terms a node at corner cv moves in a hex with points
+/// hp, in the per-hex layout (the centre's, then corner cv's and its edge neighbours' along
+/// axes 0, 1, 2), into vec[0..8][at..at+4] (a.x, a.y, a.z, b.x, ...): computed as
+/// sj::centre_term and sj::corner_term do.
+void moved_vectors(const HexPoints& hp, int cv, double* const* vec, std::size_t at);
+/// term_value of `count` terms given by their vectors (one loop: vectorised).
+void terms_of_vectors(double* const* vec, std::size_t count, double* out);
+
 bool finite(Vec3 p) { return std::isfinite(p.x) && std::isfinite(p.y) && std::isfinite(p.z); }
+
+/// The moved terms of one incident hex, in the order of the star's arrays: the centre's,
+/// then the moved corners' (kCornerSplit[c].moved).
+constexpr std::size_t kMovedTerms = 5;
 
 /// For a node at corner c: the corners whose terms it moves (c and its three edge
 /// neighbours) and the four it does not (the face diagonals' and the opposite one).
@@ -98,9 +133,74 @@ constexpr std::array<CornerSplit, 8> make_corner_splits() {
 }
 constexpr auto kCornerSplit = make_corner_splits();
 
-/// The moved terms of one incident hex, in the order of the star's arrays: the centre's,
-/// then the moved corners' (kCornerSplit[c].moved).
-constexpr std::size_t kMovedTerms = 5;
+void moved_vectors(const HexPoints& hp, int cv, double* const* vec, std::size_t at) {
+  const auto put = [&](std::size_t i, Vec3 u, Vec3 w, Vec3 z) {
+    vec[0][i] = u.x, vec[1][i] = u.y, vec[2][i] = u.z, vec[3][i] = w.x, vec[4][i] = w.y, vec[5][i] = w.z;
+    vec[6][i] = z.x, vec[7][i] = z.y, vec[8][i] = z.z;
+  };
+  const Vec3 x1 = (hp[1] - hp[0]) + (hp[2] - hp[3]) + (hp[5] - hp[4]) + (hp[6] - hp[7]);
+  const Vec3 x2 = (hp[3] - hp[0]) + (hp[2] - hp[1]) + (hp[7] - hp[4]) + (hp[6] - hp[5]);
+  const Vec3 x3 = (hp[4] - hp[0]) + (hp[5] - hp[1]) + (hp[6] - hp[2]) + (hp[7] - hp[3]);
+  put(at, x1, x2, x3);
+  const CornerSplit& split = kCornerSplit[static_cast<std::size_t>(cv)];
+  for (std::size_t k = 0; k < 4; ++k) {
+    const auto& tr = sj::kCornerTriples[split.moved[k]];
+    const Vec3 o = hp[static_cast<std::size_t>(tr[0])];
+    put(at + 1 + k, hp[static_cast<std::size_t>(tr[1])] - o, hp[static_cast<std::size_t>(tr[2])] - o,
+        hp[static_cast<std::size_t>(tr[3])] - o);
+  }
+}
+
+void terms_of_vectors(double* const* vec, std::size_t count, double* out) {
+  const double *ax = vec[0], *ay = vec[1], *az = vec[2], *bx = vec[3], *by = vec[4], *bz = vec[5], *cx = vec[6],
+               *cy = vec[7], *cz = vec[8];
+  for (std::size_t i = 0; i < count; ++i) out[i] = term_value(ax[i], ay[i], az[i], bx[i], by[i], bz[i], cx[i], cy[i], cz[i]);
+}
+
+/// The term a node at corner cv moves in group g (Smoother::Star): g = 0 corner cv's own
+/// (the node is the origin of its triple), g = 1..3 the edge neighbour whose triple has
+/// the node as vector g. `others` are the triple's other three corners in triple order,
+/// `slot` the term's place in the per-hex layout (1: corner cv, 2 + a: the neighbour along
+/// axis a).
+struct StarTerm {
+  std::array<int, 3> others{};
+  std::size_t slot = 0;
+};
+constexpr std::array<std::array<StarTerm, 4>, 8> make_star_terms() {
+  std::array<std::array<StarTerm, 4>, 8> t{};
+  for (int cv = 0; cv < 8; ++cv) {
+    const auto& own = sj::kCornerTriples[static_cast<std::size_t>(cv)];
+    t[static_cast<std::size_t>(cv)][0] = {{own[1], own[2], own[3]}, 1};
+    for (int a = 0; a < 3; ++a) {
+      const int k = hex::corner_along(cv, a);
+      const auto& tr = sj::kCornerTriples[static_cast<std::size_t>(k)];
+      int g = 1;
+      while (tr[static_cast<std::size_t>(g)] != cv) ++g;
+      StarTerm st;
+      st.others[0] = tr[0];
+      int q = 1;
+      for (int i = 1; i < 4; ++i)
+        if (i != g) st.others[static_cast<std::size_t>(q++)] = tr[static_cast<std::size_t>(i)];
+      st.slot = static_cast<std::size_t>(2 + a);
+      t[static_cast<std::size_t>(cv)][static_cast<std::size_t>(g)] = st;
+    }
+  }
+  return t;
+}
+constexpr auto kStarTerms = make_star_terms();
+
+/// For a node at corner cv: the group of the term at each place of the per-hex layout
+/// (place 0, the centre, is not in a group).
+constexpr std::array<std::array<std::size_t, kMovedTerms>, 8> make_group_of_slot() {
+  std::array<std::array<std::size_t, kMovedTerms>, 8> r{};
+  for (std::size_t cv = 0; cv < 8; ++cv)
+    for (std::size_t g = 0; g < 4; ++g) r[cv][kStarTerms[cv][g].slot] = g;
+  return r;
+}
+constexpr auto kGroupOfSlot = make_group_of_slot();
+
+
+
 
 /// The quality pass's objective at a node, compared lexicographically (smooth.hpp): the
 /// minimum score of its incident hexes (higher is better), then how many of the terms it
@@ -279,9 +379,13 @@ class Smoother {
       : mesh_(mesh), o_(o), pts_(mesh.points_mutable()), cells_(mesh.cells()) {}
 
   SmoothReport run() {
+    auto cpu = [] { timespec ts; clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts); return static_cast<double>(ts.tv_sec) * 1e3 + static_cast<double>(ts.tv_nsec) * 1e-6; };
+    double T0 = cpu();
+    auto lap = [&](const char* what) { if (std::getenv("HX_TIME")) { double t = cpu(); std::fprintf(stderr, "%s %.1f ms\n", what, t - T0); T0 = t; } };
     SmoothReport rep;
     const std::size_t nv = mesh_.n_vertices(), nh = mesh_.n_hexes();
     classify(rep);
+    lap("classify");
     std::size_t movable_nodes = 0;
     for (std::uint32_t v = 0; v < nv; ++v) movable_nodes += movable(v) ? 1 : 0;
     const int threads = std::clamp(o_.threads, 1, static_cast<int>(std::max(1u, std::thread::hardware_concurrency())));
@@ -294,23 +398,30 @@ class Smoother {
     parallel(nh, 1024, [&](std::size_t b, std::size_t e, int) {
       for (std::size_t h = b; h < e; ++h) score_hex(static_cast<std::uint32_t>(h));
     });
+    lap("classify+score");
     rep.before = table();
     rep.min_score_before = nh ? *std::min_element(q_.begin(), q_.end()) : 0.0;
+    lap("table");
     build_neighbours();
+    lap("nb");
     build_colours();
+    lap("colours");
     moved_.assign(nv, 0);
     moves_of_.assign(nv, 0);
     lap_failed_at_.assign(nv, 0);
     search_failed_at_.assign(nv, 0);
     hex_changed_at_.assign(nh, 0);
+    lap("table+nb+colours");
     const double rounds = std::max(1, o_.iterations);
     for (int it = 0; it < o_.iterations; ++it) {
       std::size_t moves = 0;
       if (o_.laplacian) moves += sweep(&Smoother::laplacian_move, (it + 0.0) / rounds, 0.5 / rounds);
+      lap("laplacian");
       for (int pass = 0; pass < o_.quality_passes; ++pass) {
         const double part = 0.5 / (rounds * o_.quality_passes);
         const std::size_t m = sweep(&Smoother::quality_move, (it + 0.5) / rounds + pass * part, part);
         moves += m;
+        lap("quality");
         if (m == 0) break;
       }
       ++rep.iterations;
@@ -323,12 +434,14 @@ class Smoother {
     if (o_.laplacian && rep.iterations > 0) {
       laplacian_steps_ = kClosingLaplacianSteps;
       std::fill(lap_failed_at_.begin(), lap_failed_at_.end(), 0u);  // another rule: no skip from before
-      for (int pass = 0; pass < kClosingLaplacianPasses; ++pass)
+      for (int pass = 0; pass < std::min(kClosingLaplacianPasses, rep.iterations); ++pass)
         if (sweep(&Smoother::laplacian_move, 1.0, 0.0) == 0) break;
+        else lap("closing");
     }
     if (o_.progress) o_.progress(1.0);
     rep.moved = static_cast<std::size_t>(std::count(moved_.begin(), moved_.end(), 1));
     rep.after = table();
+    lap("end");
     rep.min_score_after = nh ? *std::min_element(q_.begin(), q_.end()) : 0.0;
     return rep;
   }
@@ -653,42 +766,75 @@ class Smoother {
 
   /// A node's incident hexes for one visit, with the cached values a trial needs, and the
   /// trial's values. One per thread.
+  ///
+  /// The terms v moves are laid out per hex j as kMovedTerms values at 5j: the centre's,
+  /// then corner cv's (v's corner), then those of cv's edge neighbours along axes 0, 1, 2.
+  /// For the computation they are grouped by where v sits in the term's corner triple
+  /// (sj::kCornerTriples): group 0 holds corner cv's term (v is the origin), group s in
+  /// 1..3 the neighbour term in whose triple v is vector s. Within a group every hex's term
+  /// has the same formula with v's position p in the same place, so one loop over the hexes
+  /// computes them (the compiler vectorises it); the other three points of each are gathered
+  /// once per visit. The operations are those of scaled_jacobian_terms.hpp, in its order.
   struct Star {
     std::uint32_t v = 0;
     std::size_t n = 0;
     std::vector<std::uint32_t> hex;
     std::vector<std::uint8_t> corner;  // v's corner in each
-    std::vector<HexPoints> pts;        // each hex's points; v's slot is set per trial
+    std::vector<double> centre_pts;    // [(corner * 3 + axis) * n + j]; v's slot is set per trial
+    std::vector<double> group_pts;     // [((group * 3 + q) * 3 + axis) * n + j]: the 3 other points
+    std::vector<std::uint32_t> dst;    // [group * n + j]: the term's index in the per-hex layout
+    std::vector<double> group_terms;   // [(1 + group) * n + j], [j]: the centre's
     std::vector<double> fixed_min;     // min of the 4 cached terms v does not move
     std::vector<char> valid;           // valid at v's current position (may not become invalid)
     std::vector<double> score, terms;  // current: scores, and the moved terms (kMovedTerms per hex)
     std::vector<double> trial_score, trial_terms;  // of the last trial
-    std::vector<std::uint16_t> order;  // the order the moved terms are computed in
+    std::vector<std::uint16_t> order;  // the order the moved terms are computed in (ordered trials)
+    std::vector<HexPoints> hexpts;     // the Laplacian's: each hex's points
+    std::vector<double> vectors;       // the Laplacian's: the moved terms' vectors (moved_vectors)
     std::vector<Vec3> dirs;
     double min = HUGE_VAL, sum = 0;    // current minimum and sum of the scores
   };
 
   void load(Star& s, std::uint32_t v, bool with_terms) const {
     const auto hs = mesh_.vertex_hexes(VertexId(v));
+    const std::size_t n = hs.size();
     s.v = v;
-    s.n = hs.size();
+    s.n = n;
     s.hex.assign(hs.begin(), hs.end());
-    s.corner.resize(s.n);
-    s.pts.resize(s.n);
-    s.fixed_min.resize(s.n);
-    s.valid.resize(s.n);
-    s.score.resize(s.n);
-    s.trial_score.resize(s.n);
-    s.terms.resize(kMovedTerms * s.n);
-    s.trial_terms.resize(kMovedTerms * s.n);
+    s.corner.resize(n);
+    s.centre_pts.resize(24 * n);
+    s.group_pts.resize(36 * n);
+    s.dst.resize(4 * n);
+    s.group_terms.resize(5 * n);
+    s.fixed_min.resize(n);
+    s.valid.resize(n);
+    s.score.resize(n);
+    s.trial_score.resize(n);
+    s.terms.resize(kMovedTerms * n);
+    s.trial_terms.resize(kMovedTerms * n);
     s.min = HUGE_VAL;
     s.sum = 0;
-    for (std::size_t j = 0; j < s.n; ++j) {
+    for (std::size_t j = 0; j < n; ++j) {
       const std::uint32_t h = s.hex[j];
       const HexCell& c = cells_[h];
       const int cv = corner_of(c, v);
       s.corner[j] = static_cast<std::uint8_t>(cv);
-      for (int i = 0; i < 8; ++i) s.pts[j][static_cast<std::size_t>(i)] = pts_[c[i]];
+      for (std::size_t i = 0; i < 8; ++i) {
+        const Vec3& q = pts_[c[static_cast<int>(i)]];
+        s.centre_pts[(i * 3 + 0) * n + j] = q.x;
+        s.centre_pts[(i * 3 + 1) * n + j] = q.y;
+        s.centre_pts[(i * 3 + 2) * n + j] = q.z;
+      }
+      for (std::size_t g = 0; g < 4; ++g) {
+        const StarTerm& st = kStarTerms[static_cast<std::size_t>(cv)][g];
+        for (std::size_t q = 0; q < 3; ++q) {
+          const Vec3& pt = pts_[c[st.others[q]]];
+          s.group_pts[((g * 3 + q) * 3 + 0) * n + j] = pt.x;
+          s.group_pts[((g * 3 + q) * 3 + 1) * n + j] = pt.y;
+          s.group_pts[((g * 3 + q) * 3 + 2) * n + j] = pt.z;
+        }
+        s.dst[g * n + j] = static_cast<std::uint32_t>(kMovedTerms * j + st.slot);
+      }
       const double* t = &terms_[8 * std::size_t(h)];
       const CornerSplit& split = kCornerSplit[static_cast<std::size_t>(cv)];
       s.fixed_min[j] = std::min(std::min(t[split.fixed[0]], t[split.fixed[1]]), std::min(t[split.fixed[2]], t[split.fixed[3]]));
@@ -698,30 +844,168 @@ class Smoother {
       s.sum += q_[h];
       if (with_terms) {
         double* m = &s.terms[kMovedTerms * j];
-        m[0] = centre_value(s.pts[j]);
         for (std::size_t a = 0; a < 4; ++a) m[a + 1] = t[split.moved[a]];
       }
     }
+    if (with_terms) {
+      // The current centre terms: v's own position in its slots, then one batch.
+      const Vec3 p = pts_[v];
+      set_centre_slots(s, p);
+      centre_batch(s);
+      for (std::size_t j = 0; j < n; ++j) s.terms[kMovedTerms * j] = s.group_terms[j];
+    }
   }
 
-  /// Computes the moved terms of the star with v at p, in s.order (all of them if it is
-  /// shorter: natural order), into s.trial_terms, and the scores into s.trial_score.
-  /// Returns false at the first term below `floor`, or at or below the flat tolerance in a
-  /// hex that is valid now (then the trial's values are incomplete).
-  bool try_position(Star& s, Vec3 p, double floor, bool ordered) const {
-    for (std::size_t j = 0; j < s.n; ++j) s.pts[j][s.corner[j]] = p;
-    const std::size_t total = kMovedTerms * s.n;
-    for (std::size_t i = 0; i < total; ++i) {
-      const std::size_t idx = ordered ? s.order[i] : i;
-      const std::size_t j = idx / kMovedTerms, k = idx % kMovedTerms;
-      const double t = k == 0 ? centre_value(s.pts[j]) : corner_value(s.pts[j], kCornerSplit[s.corner[j]].moved[k - 1]);
-      s.trial_terms[idx] = t;
-      if (t < floor || (s.valid[j] && !(t > kFlatTolerance))) return false;
+  static void set_centre_slots(Star& s, Vec3 p) {
+    const std::size_t n = s.n;
+    for (std::size_t j = 0; j < n; ++j) {
+      const std::size_t cv = s.corner[j];
+      s.centre_pts[(cv * 3 + 0) * n + j] = p.x;
+      s.centre_pts[(cv * 3 + 1) * n + j] = p.y;
+      s.centre_pts[(cv * 3 + 2) * n + j] = p.z;
     }
+  }
+
+  /// The centre terms of every hex from centre_pts, into group_terms[j].
+  static void centre_batch(Star& s) {
+    const std::size_t n = s.n;
+    const double* P = s.centre_pts.data();
+    double* out = s.group_terms.data();
+    for (std::size_t j = 0; j < n; ++j) out[j] = centre_at(P, n, j);
+  }
+
+  /// Hex j's centre term from the SoA points (quality.cpp's formula and order).
+  static double centre_at(const double* P, std::size_t n, std::size_t j) {
+#define HX_C(corner, axis) P[((corner) * 3 + (axis)) * n + j]
+#define HX_AXES(a)                                                                                 \
+  const double x##a = (((HX_C(1, a) - HX_C(0, a)) + (HX_C(2, a) - HX_C(3, a))) + (HX_C(5, a) - HX_C(4, a))) + \
+                      (HX_C(6, a) - HX_C(7, a));                                                     \
+  const double y##a = (((HX_C(3, a) - HX_C(0, a)) + (HX_C(2, a) - HX_C(1, a))) + (HX_C(7, a) - HX_C(4, a))) + \
+                      (HX_C(6, a) - HX_C(5, a));                                                     \
+  const double z##a = (((HX_C(4, a) - HX_C(0, a)) + (HX_C(5, a) - HX_C(1, a))) + (HX_C(6, a) - HX_C(2, a))) + \
+                      (HX_C(7, a) - HX_C(3, a));
+    HX_AXES(0)
+    HX_AXES(1)
+    HX_AXES(2)
+#undef HX_AXES
+#undef HX_C
+    return term_value(x0, x1, x2, y0, y1, y2, z0, z1, z2);
+  }
+
+  /// Group g's terms of every hex with v at p, into group_terms[(1 + g) * n + j]: one loop
+  /// per group, its formula fixed (the loops vectorise). In group 0 v is the origin of the
+  /// triple; in group g = 1..3 it is the end of vector g and q0 the origin.
+  static void group_batch(Star& s, std::size_t g, Vec3 p) {
+    const std::size_t n = s.n;
+    const double* G = s.group_pts.data() + g * 9 * n;
+    const double *q0x = G, *q0y = G + n, *q0z = G + 2 * n, *q1x = G + 3 * n, *q1y = G + 4 * n, *q1z = G + 5 * n,
+                 *q2x = G + 6 * n, *q2y = G + 7 * n, *q2z = G + 8 * n;
+    double* out = s.group_terms.data() + (1 + g) * n;
+    const double px = p.x, py = p.y, pz = p.z;
+    switch (g) {
+      case 0:
+        for (std::size_t j = 0; j < n; ++j)
+          out[j] = term_value(q0x[j] - px, q0y[j] - py, q0z[j] - pz, q1x[j] - px, q1y[j] - py, q1z[j] - pz, q2x[j] - px,
+                              q2y[j] - py, q2z[j] - pz);
+        break;
+      case 1:
+        for (std::size_t j = 0; j < n; ++j)
+          out[j] = term_value(px - q0x[j], py - q0y[j], pz - q0z[j], q1x[j] - q0x[j], q1y[j] - q0y[j], q1z[j] - q0z[j],
+                              q2x[j] - q0x[j], q2y[j] - q0y[j], q2z[j] - q0z[j]);
+        break;
+      case 2:
+        for (std::size_t j = 0; j < n; ++j)
+          out[j] = term_value(q1x[j] - q0x[j], q1y[j] - q0y[j], q1z[j] - q0z[j], px - q0x[j], py - q0y[j], pz - q0z[j],
+                              q2x[j] - q0x[j], q2y[j] - q0y[j], q2z[j] - q0z[j]);
+        break;
+      default:
+        for (std::size_t j = 0; j < n; ++j)
+          out[j] = term_value(q1x[j] - q0x[j], q1y[j] - q0y[j], q1z[j] - q0z[j], q2x[j] - q0x[j], q2y[j] - q0y[j],
+                              q2z[j] - q0z[j], px - q0x[j], py - q0y[j], pz - q0z[j]);
+        break;
+    }
+  }
+
+  /// Group g's term of hex j with v at p (the same formulas, one term).
+  static double group_at(const double* G0, std::size_t n, std::size_t g, std::size_t j, Vec3 p) {
+    const double* G = G0 + g * 9 * n + j;
+    const double q0x = G[0], q0y = G[n], q0z = G[2 * n], q1x = G[3 * n], q1y = G[4 * n], q1z = G[5 * n], q2x = G[6 * n],
+                 q2y = G[7 * n], q2z = G[8 * n];
+    switch (g) {
+      case 0:
+        return term_value(q0x - p.x, q0y - p.y, q0z - p.z, q1x - p.x, q1y - p.y, q1z - p.z, q2x - p.x, q2y - p.y, q2z - p.z);
+      case 1:
+        return term_value(p.x - q0x, p.y - q0y, p.z - q0z, q1x - q0x, q1y - q0y, q1z - q0z, q2x - q0x, q2y - q0y, q2z - q0z);
+      case 2:
+        return term_value(q1x - q0x, q1y - q0y, q1z - q0z, p.x - q0x, p.y - q0y, p.z - q0z, q2x - q0x, q2y - q0y, q2z - q0z);
+      default:
+        return term_value(q1x - q0x, q1y - q0y, q1z - q0z, q2x - q0x, q2y - q0y, q2z - q0z, p.x - q0x, p.y - q0y, p.z - q0z);
+    }
+  }
+
+  /// One moved term (index in the per-hex layout) with v at p.
+  static double term_at(const Star& s, std::size_t idx, Vec3 p) {
+    const std::size_t j = idx / kMovedTerms, k = idx % kMovedTerms;
+    if (k == 0) {
+      // The centre with p in v's slot: on a copy of the hex's 8 points.
+      double P[24];
+      const std::size_t cv = s.corner[j];
+      for (std::size_t c = 0; c < 8; ++c)
+        for (std::size_t a = 0; a < 3; ++a) P[c * 3 + a] = c == cv ? p[static_cast<int>(a)] : s.centre_pts[(c * 3 + a) * s.n + j];
+      return centre_at(P, 1, 0);
+    }
+    return group_at(s.group_pts.data(), s.n, kGroupOfSlot[s.corner[j]][k], j, p);
+  }
+
+  /// Whether a trial's term may stand: not below `floor`, and above the flat tolerance in a
+  /// hex that is valid now.
+  static bool acceptable(const Star& s, std::size_t j, double t, double floor) {
+    return !(t < floor || (s.valid[j] && !(t > kFlatTolerance)));
+  }
+
+  void finish_trial(Star& s) const {
     for (std::size_t j = 0; j < s.n; ++j) {
       const double* m = &s.trial_terms[kMovedTerms * j];
       s.trial_score[j] = std::min(std::min(std::min(s.fixed_min[j], m[0]), std::min(m[1], m[2])), std::min(m[3], m[4]));
     }
+  }
+
+  /// All moved terms of the star with v at p (batched), into s.trial_terms and the scores
+  /// into s.trial_score. Returns false if a term is below `floor`, or at or below the flat
+  /// tolerance in a hex that is valid now.
+  bool try_position(Star& s, Vec3 p, double floor) const {
+    const std::size_t n = s.n;
+    set_centre_slots(s, p);
+    centre_batch(s);
+    for (std::size_t g = 0; g < 4; ++g) group_batch(s, g, p);
+    bool ok = true;
+    for (std::size_t j = 0; j < n; ++j) {
+      const double t = s.group_terms[j];
+      s.trial_terms[kMovedTerms * j] = t;
+      ok = ok && acceptable(s, j, t, floor);
+    }
+    for (std::size_t g = 0; g < 4; ++g)
+      for (std::size_t j = 0; j < n; ++j) {
+        const double t = s.group_terms[(1 + g) * n + j];
+        s.trial_terms[s.dst[g * n + j]] = t;
+        ok = ok && acceptable(s, j, t, floor);
+      }
+    if (!ok) return false;
+    finish_trial(s);
+    return true;
+  }
+
+  /// The same, one term at a time in s.order, stopping at the first that fails (then the
+  /// trial's values are incomplete): the compass search's trials mostly fail at once.
+  bool try_position_ordered(Star& s, Vec3 p, double floor) const {
+    const std::size_t total = kMovedTerms * s.n;
+    for (std::size_t i = 0; i < total; ++i) {
+      const std::size_t idx = s.order[i];
+      const double t = term_at(s, idx, p);
+      s.trial_terms[idx] = t;
+      if (!acceptable(s, idx / kMovedTerms, t, floor)) return false;
+    }
+    finish_trial(s);
     return true;
   }
 
@@ -802,19 +1086,65 @@ class Smoother {
     for (std::uint32_t i = nb0; i < nb1; ++i) target += pts_[nb_[i]];
     target = (1.0 / static_cast<double>(nb1 - nb0)) * target;
     const Vec3 p0 = pts_[v];
+    const auto hs = mesh_.vertex_hexes(VertexId(v));
+    const std::size_t n = hs.size();
+    double old_min = HUGE_VAL, old_sum = 0;
+    for (std::uint32_t h : hs) {
+      old_min = std::min(old_min, q_[h]);
+      old_sum += q_[h];
+    }
     bool loaded = false;
     double t = 1;
     for (int k = 0; k < laplacian_steps_; ++k, t *= 0.5) {
       Vec3 p = p0 + t * (target - p0);
       if (!constrain(v, p) || p == p0 || !finite(p)) continue;
       if (!loaded) {
-        load(s, v, false);
+        // What every trial needs: the corner of v, the points and the fixed terms' minimum
+        // of each hex, and which hexes are valid.
+        s.v = v;
+        s.n = n;
+        s.hex.assign(hs.begin(), hs.end());
+        s.corner.resize(n);
+        s.hexpts.resize(n);
+        s.fixed_min.resize(n);
+        s.valid.resize(n);
+        s.trial_score.resize(n);
+        s.trial_terms.resize(kMovedTerms * n);
+        for (std::size_t j = 0; j < n; ++j) {
+          const std::uint32_t h = hs[j];
+          const HexCell& c = cells_[h];
+          const int cv = corner_of(c, v);
+          s.corner[j] = static_cast<std::uint8_t>(cv);
+          for (int i = 0; i < 8; ++i) s.hexpts[j][static_cast<std::size_t>(i)] = pts_[c[i]];
+          const double* ct = &terms_[8 * std::size_t(h)];
+          const CornerSplit& split = kCornerSplit[static_cast<std::size_t>(cv)];
+          s.fixed_min[j] = std::min(std::min(ct[split.fixed[0]], ct[split.fixed[1]]), std::min(ct[split.fixed[2]], ct[split.fixed[3]]));
+          s.valid[j] = is_valid_hex(q_[h]) ? 1 : 0;
+        }
         loaded = true;
       }
-      if (!try_position(s, p, s.min, false)) continue;
+      // The vectors of all the moved terms, then their values in one loop (vectorised),
+      // then the checks.
+      const std::size_t total = kMovedTerms * n;
+      s.vectors.resize(9 * total);
+      double* vec[9];
+      for (std::size_t i = 0; i < 9; ++i) vec[i] = s.vectors.data() + i * total;
+      for (std::size_t j = 0; j < n; ++j) {
+        s.hexpts[j][s.corner[j]] = p;
+        moved_vectors(s.hexpts[j], s.corner[j], vec, kMovedTerms * j);
+      }
+      terms_of_vectors(vec, total, s.trial_terms.data());
+      bool ok = true;
       double sum = 0;
-      for (std::size_t j = 0; j < s.n; ++j) sum += s.trial_score[j];
-      if (sum >= s.sum) {
+      for (std::size_t j = 0; j < n; ++j) {
+        const double* m = &s.trial_terms[kMovedTerms * j];
+        const double low = std::min(std::min(std::min(m[0], m[1]), std::min(m[2], m[3])), m[4]);
+        ok = ok && !(low < old_min || (s.valid[j] && !(low > kFlatTolerance)));
+        const double score = std::min(s.fixed_min[j], low);
+        s.trial_score[j] = score;
+        sum += score;
+      }
+      if (ok && sum >= old_sum) {
         commit(s, p, s.trial_score, s.trial_terms, now);
         return true;
       }
@@ -831,7 +1161,11 @@ class Smoother {
     const Vec3 p0 = pts_[s.v];
     double len = 0;
     for (std::size_t j = 0; j < s.n; ++j)
-      for (int a = 0; a < 3; ++a) len += norm(s.pts[j][static_cast<std::size_t>(hex::corner_along(s.corner[j], a))] - p0);
+      for (int a = 0; a < 3; ++a) {
+        const auto w = static_cast<std::size_t>(hex::corner_along(s.corner[j], a));
+        const double* P = s.centre_pts.data();
+        len += norm(Vec3{P[(w * 3 + 0) * s.n + j], P[(w * 3 + 1) * s.n + j], P[(w * 3 + 2) * s.n + j]} - p0);
+      }
     len /= static_cast<double>(3 * s.n);
     if (!(len > 0)) return;
     const Kind k = kind_[s.v];
@@ -931,7 +1265,7 @@ class Smoother {
         Vec3 c = p + step * dirs[d];
         if (!constrain(v, c) || c == p) continue;
         ++evals;
-        if (!finite(c) || !try_position(s, c, f.min, true)) continue;
+        if (!finite(c) || !try_position_ordered(s, c, f.min)) continue;
         const Objective fc = objective(s, s.trial_score, s.trial_terms);
         if (better(fc, f)) {
           p = c;

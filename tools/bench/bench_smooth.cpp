@@ -1,35 +1,49 @@
-// Benchmarks of smoothing (core/smooth.hpp): the cost of one round on perturbed n^3 unit
-// grids, n = 20, 40, 80 (8,000 to 512,000 hexes), to show it linear in the mesh size.
-// Every interior node is displaced by up to 0.2 of a cell along each axis (a fixed seed:
-// the same fraction of hexes, about a fifth, falls below the quality pass's 0.8 at every
-// size). Each iteration copies the mesh (untimed) and runs smooth() with iterations = 1:
-//   mode 0  the whole round (Laplacian pass + quality passes);
-//   mode 1  the Laplacian pass alone;
-//   mode 2  the quality passes alone.
-// Counters: hexes/s and ns/hex of one round on one core; "below" is the fraction of hexes
-// below 0.8 before the round.
+// Benchmarks of smoothing (core/smooth.hpp) at about 10^5 and 2*10^6 hexes, on one and two
+// threads, in hex-iterations per second (hexes times the rounds run, over the wall time of
+// the whole smooth() call: classification, colouring, the rounds and the closing phase).
+// Cases (each built once, with a fixed seed; every benchmark iteration smooths a copy):
+//   case 0  grid:     an n^3 unit grid, every interior node displaced by up to 0.2 of a
+//                     cell along each axis (about 29% of the hexes below the quality pass's 0.8);
+//   case 1  ball:     an n^3 grid mapped onto a ball (each point scaled from the cube's
+//                     max-norm to the Euclidean norm: a curved boundary, whose nodes slide on
+//                     it, and the squashed hexes under the cube's corners), interior nodes
+//                     displaced by up to 0.1 of a cell;
+//   case 2  pillowed: the grid of case 0 at 0.1 of a cell, its central (n/2)^3 block of cells
+//                     pillowed (dual/: a sheet of new hexes around the block, as pillow does).
+// size 0 is about 10^5 hexes (n = 46, ball 46, pillowed 44), size 1 about 2*10^6 (n = 126, 126,
+// 122). `rounds` is SmoothOptions::iterations: 1 (the first round, the most expensive: later
+// rounds skip the nodes whose hexes did not change) or 10 (the default, 10^5 only).
+// Counters: hexes, below (fraction of hexes below 0.8 before), rounds (run), hex-it/s, and the
+// quality reached (min and average scaled Jacobian before and after).
 //   ./build/tools/bench_smooth --benchmark_counters_tabular=true
+//   ./build/tools/bench_smooth --benchmark_filter='size:0' --benchmark_counters_tabular=true
+// The file builds against a smoother without SmoothOptions::threads too (the previous one:
+// threads 2 then runs one thread; the counter "threads" says what ran).
 #include <benchmark/benchmark.h>
 
+#include <cmath>
 #include <map>
 #include <random>
+#include <utility>
+#include <vector>
 
 #include "hexdual/core/grid.hpp"
+#include "hexdual/core/hex_mesh.hpp"
 #include "hexdual/core/quality.hpp"
 #include "hexdual/core/smooth.hpp"
+#include "hexdual/dual/sheet_ops.hpp"
 
 namespace {
 
 using namespace hexdual;
 
-const HexMesh& perturbed(int n) {
-  static std::map<int, HexMesh> cache;
-  auto it = cache.find(n);
-  if (it != cache.end()) return it->second;
+constexpr int kSide[2][3] = {{46, 46, 44}, {126, 126, 122}};  // [size][case]
+
+/// An n^3 grid of unit cells with every interior node displaced by up to `amp` per axis.
+HexMesh perturbed_grid(int n, double amp, std::mt19937& rng) {
   const GridDims d{n, n, n};
   HexMesh m = box_grid(d, {double(n), double(n), double(n)});
-  std::mt19937 rng(12345);
-  std::uniform_real_distribution<double> u(-0.2, 0.2);
+  std::uniform_real_distribution<double> u(-amp, amp);
   auto pts = m.points_mutable();
   for (int k = 1; k < n; ++k)
     for (int j = 1; j < n; ++j)
@@ -37,42 +51,102 @@ const HexMesh& perturbed(int n) {
         Vec3& p = pts[grid_vertex(d, i, j, k)];
         p = p + Vec3{u(rng), u(rng), u(rng)};
       }
-  return cache.emplace(n, std::move(m)).first->second;
+  return m;
 }
 
-void BM_SmoothRound(benchmark::State& state) {
-  const int n = static_cast<int>(state.range(0));
-  const int mode = static_cast<int>(state.range(1));
-  const HexMesh& input = perturbed(n);
+HexMesh make_case(int which, int n) {
+  std::mt19937 rng(12345);
+  if (which == 0) return perturbed_grid(n, 0.2, rng);
+  if (which == 1) {
+    const GridDims d{n, n, n};
+    HexMesh m = box_grid(d, {double(n), double(n), double(n)});
+    auto pts = m.points_mutable();
+    const double h = n / 2.0;
+    for (Vec3& p : pts) {
+      const Vec3 c{p.x - h, p.y - h, p.z - h};
+      const double inf = std::max({std::fabs(c.x), std::fabs(c.y), std::fabs(c.z)}), two = std::sqrt(dot(c, c));
+      p = two > 0 ? (inf / two) * c : c;
+    }
+    std::uniform_real_distribution<double> u(-0.1, 0.1);
+    for (int k = 1; k < n; ++k)
+      for (int j = 1; j < n; ++j)
+        for (int i = 1; i < n; ++i) {
+          Vec3& p = pts[grid_vertex(d, i, j, k)];
+          p = p + Vec3{u(rng), u(rng), u(rng)};
+        }
+    return m;
+  }
+  const HexMesh grid = perturbed_grid(n, 0.1, rng);
+  const GridDims d{n, n, n};
+  std::vector<HexId> block;
+  for (int k = n / 4; k < n / 4 + n / 2; ++k)
+    for (int j = n / 4; j < n / 4 + n / 2; ++j)
+      for (int i = n / 4; i < n / 4 + n / 2; ++i) block.push_back(HexId(static_cast<std::uint32_t>(grid_hex(d, i, j, k))));
+  return pillow(grid, block).mesh;
+}
+
+const HexMesh& input(int which, int size) {
+  static std::map<std::pair<int, int>, HexMesh> cache;
+  const auto key = std::make_pair(which, size);
+  auto it = cache.find(key);
+  if (it == cache.end()) it = cache.emplace(key, make_case(which, kSide[size][which])).first;
+  return it->second;
+}
+
+/// SmoothOptions::threads where the smoother has it (this file also builds the previous
+/// smoother's benchmark, for comparisons in one session).
+template <class Options>
+int set_threads(Options& o, int threads) {
+  if constexpr (requires { o.threads; }) {
+    o.threads = threads;
+    return threads;
+  } else {
+    return 1;
+  }
+}
+
+void BM_Smooth(benchmark::State& state) {
+  const int which = static_cast<int>(state.range(0)), size = static_cast<int>(state.range(1));
+  const HexMesh& in = input(which, size);
   SmoothOptions o;
-  o.iterations = 1;
-  o.laplacian = mode != 2;
-  if (mode == 1) o.optimise_below = -10;  // no hex below: the quality passes do nothing
+  o.iterations = static_cast<int>(state.range(3));
+  const int threads = set_threads(o, static_cast<int>(state.range(2)));
+  const QualityTable q0 = quality_table(in);
   double below = 0;
-  for (const double q : scaled_jacobians(input)) below += q < 0.8 ? 1 : 0;
+  for (const double q : scaled_jacobians(in)) below += q < 0.8 ? 1 : 0;
+  double hex_rounds = 0;
+  SmoothReport last;
   for (auto _ : state) {
     state.PauseTiming();
-    HexMesh m = input;
+    HexMesh m = in;
     state.ResumeTiming();
-    const SmoothReport r = smooth(m, o);
-    benchmark::DoNotOptimize(r.moved);
+    last = smooth(m, o);
+    benchmark::DoNotOptimize(last.moved);
     state.PauseTiming();
+    hex_rounds += static_cast<double>(in.n_hexes()) * last.iterations;
     { HexMesh drop = std::move(m); }
     state.ResumeTiming();
   }
-  const auto hexes = static_cast<double>(input.n_hexes());
+  const auto hexes = static_cast<double>(in.n_hexes());
   state.counters["hexes"] = hexes;
   state.counters["below"] = below / hexes;
-  state.counters["hexes/s"] = benchmark::Counter(hexes, benchmark::Counter::kIsIterationInvariantRate);
-  state.counters["ns/hex"] =
-      benchmark::Counter(hexes * 1e-9, benchmark::Counter::kIsIterationInvariantRate | benchmark::Counter::kInvert);
+  state.counters["threads"] = threads;
+  state.counters["rounds"] = last.iterations;
+  state.counters["hex-it/s"] = benchmark::Counter(hex_rounds, benchmark::Counter::kIsRate);
+  state.counters["min0"] = q0.min;
+  state.counters["ave0"] = q0.ave;
+  state.counters["min1"] = last.after.min;
+  state.counters["ave1"] = last.after.ave;
 }
 
 }  // namespace
 
-BENCHMARK(BM_SmoothRound)
-    ->ArgsProduct({{20, 40, 80}, {0, 1, 2}})
-    ->ArgNames({"n", "mode"})
+// case (0 grid, 1 ball, 2 pillowed), size (0: ~10^5, 1: ~2*10^6), threads, rounds.
+BENCHMARK(BM_Smooth)
+    ->ArgNames({"case", "size", "threads", "rounds"})
+    ->ArgsProduct({{0, 1, 2}, {0}, {1, 2}, {1, 10}})
+    ->ArgsProduct({{0, 1, 2}, {1}, {1, 2}, {1}})
     ->Unit(benchmark::kMillisecond)
-    ->Iterations(3);
+    ->UseRealTime()
+    ->Iterations(1);
 BENCHMARK_MAIN();
