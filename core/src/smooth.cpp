@@ -28,12 +28,7 @@
 #include <algorithm>
 #include <array>
 #include <atomic>
-#include <chrono>
-#include <ctime>
 #include <cmath>
-#include <cstdio>
-#include <cstdlib>
-#include <cstring>
 #include <condition_variable>
 #include <functional>
 #include <mutex>
@@ -151,6 +146,11 @@ void moved_vectors(const HexPoints& hp, int cv, double* const* vec, std::size_t 
   }
 }
 
+#if defined(__GNUC__) && defined(__x86_64__) && !defined(__clang__) && !defined(HEXDUAL_NO_CLONES)
+// Also an AVX2 build of the loop, chosen at load time where the processor has it: the same
+// operations on four lanes instead of two (no FMA: the bits are the same).
+__attribute__((target_clones("avx2", "default")))
+#endif
 void terms_of_vectors(double* const* vec, std::size_t count, double* out) {
   const double *ax = vec[0], *ay = vec[1], *az = vec[2], *bx = vec[3], *by = vec[4], *bz = vec[5], *cx = vec[6],
                *cy = vec[7], *cz = vec[8];
@@ -379,13 +379,9 @@ class Smoother {
       : mesh_(mesh), o_(o), pts_(mesh.points_mutable()), cells_(mesh.cells()) {}
 
   SmoothReport run() {
-    auto cpu = [] { timespec ts; clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts); return static_cast<double>(ts.tv_sec) * 1e3 + static_cast<double>(ts.tv_nsec) * 1e-6; };
-    double T0 = cpu();
-    auto lap = [&](const char* what) { if (std::getenv("HX_TIME")) { double t = cpu(); std::fprintf(stderr, "%s %.1f ms\n", what, t - T0); T0 = t; } };
     SmoothReport rep;
     const std::size_t nv = mesh_.n_vertices(), nh = mesh_.n_hexes();
     classify(rep);
-    lap("classify");
     std::size_t movable_nodes = 0;
     for (std::uint32_t v = 0; v < nv; ++v) movable_nodes += movable(v) ? 1 : 0;
     const int threads = std::clamp(o_.threads, 1, static_cast<int>(std::max(1u, std::thread::hardware_concurrency())));
@@ -398,34 +394,30 @@ class Smoother {
     parallel(nh, 1024, [&](std::size_t b, std::size_t e, int) {
       for (std::size_t h = b; h < e; ++h) score_hex(static_cast<std::uint32_t>(h));
     });
-    lap("classify+score");
     rep.before = table();
     rep.min_score_before = nh ? *std::min_element(q_.begin(), q_.end()) : 0.0;
-    lap("table");
     build_neighbours();
-    lap("nb");
     build_colours();
-    lap("colours");
     moved_.assign(nv, 0);
     moves_of_.assign(nv, 0);
     lap_failed_at_.assign(nv, 0);
     search_failed_at_.assign(nv, 0);
     hex_changed_at_.assign(nh, 0);
-    lap("table+nb+colours");
-    const double rounds = std::max(1, o_.iterations);
+    // Progress: the rounds take the first 85% (each a half for its Laplacian pass and a half
+    // for its quality passes), the closing phase the rest.
+    const double round_part = (o_.laplacian ? 0.85 : 1.0) / std::max(1, o_.iterations);
     for (int it = 0; it < o_.iterations; ++it) {
       std::size_t moves = 0;
-      if (o_.laplacian) moves += sweep(&Smoother::laplacian_move, (it + 0.0) / rounds, 0.5 / rounds);
-      lap("laplacian");
+      const double at = it * round_part;
+      if (o_.laplacian) moves += sweep(&Smoother::laplacian_move, at, 0.5 * round_part);
       for (int pass = 0; pass < o_.quality_passes; ++pass) {
-        const double part = 0.5 / (rounds * o_.quality_passes);
-        const std::size_t m = sweep(&Smoother::quality_move, (it + 0.5) / rounds + pass * part, part);
+        const double part = 0.5 * round_part / o_.quality_passes;
+        const std::size_t m = sweep(&Smoother::quality_move, at + 0.5 * round_part + pass * part, part);
         moves += m;
-        lap("quality");
         if (m == 0) break;
       }
       ++rep.iterations;
-      if (o_.progress) o_.progress((it + 1.0) / rounds);
+      if (o_.progress) o_.progress((it + 1) * round_part);
       if (moves == 0) break;
     }
     // The closing phase: guarded Laplacian passes with finer steps, until one moves nothing.
@@ -434,14 +426,14 @@ class Smoother {
     if (o_.laplacian && rep.iterations > 0) {
       laplacian_steps_ = kClosingLaplacianSteps;
       std::fill(lap_failed_at_.begin(), lap_failed_at_.end(), 0u);  // another rule: no skip from before
-      for (int pass = 0; pass < std::min(kClosingLaplacianPasses, rep.iterations); ++pass)
-        if (sweep(&Smoother::laplacian_move, 1.0, 0.0) == 0) break;
-        else lap("closing");
+      const int passes = std::min(kClosingLaplacianPasses, rep.iterations);
+      const double from = rep.iterations * round_part, part = (1.0 - from) / passes;
+      for (int pass = 0; pass < passes; ++pass)
+        if (sweep(&Smoother::laplacian_move, from + pass * part, part) == 0) break;
     }
     if (o_.progress) o_.progress(1.0);
     rep.moved = static_cast<std::size_t>(std::count(moved_.begin(), moved_.end(), 1));
     rep.after = table();
-    lap("end");
     rep.min_score_after = nh ? *std::min_element(q_.begin(), q_.end()) : 0.0;
     return rep;
   }
@@ -516,6 +508,12 @@ class Smoother {
     };
     std::vector<Nb> nbs;
     std::vector<std::pair<Vec3, Vec3>> clusters;  // (normal, a point of the plane)
+    // The vertices of boundary faces, marked in one pass over the half-faces (most nodes
+    // are interior: they need no look at their faces).
+    std::vector<char> on_boundary(nv, 0);
+    for (std::uint32_t hf = 0; hf < mesh_.n_half_faces(); ++hf)
+      if (mesh_.is_boundary(HalfFaceId(hf)))
+        for (const VertexId w : mesh_.face_vertices(HalfFaceId(hf))) on_boundary[w.idx()] = 1;
     for (std::uint32_t v = 0; v < nv; ++v) {
       if (!o_.frozen.empty() && o_.frozen[v]) {
         kind_[v] = Kind::Frozen;
@@ -526,6 +524,7 @@ class Smoother {
         kind_[v] = Kind::Fixed;  // unused vertex: nothing to smooth
         continue;
       }
+      if (!on_boundary[v]) continue;  // interior: free
       boundary_faces_at(v, bf);
       if (bf.empty()) continue;  // interior: free
       if (o_.boundary == BoundaryMode::Fixed) {
@@ -652,7 +651,18 @@ class Smoother {
     Vec3 best = s.origin;
     double best_d = HUGE_VAL;
     for (std::uint32_t i = s.patch_begin; i < s.patch_end; ++i) {
-      const Vec3 c = closest_on_bilinear(input_quad(patch_[i]), p);
+      const auto q = input_quad(patch_[i]);
+      // A patch lies in the box of its corners: one whose box is no nearer than the best
+      // point found cannot have a nearer point (skipping it changes nothing).
+      double box = 0;
+      for (int a = 0; a < 3; ++a) {
+        const double lo = std::min(std::min(q[0][a], q[1][a]), std::min(q[2][a], q[3][a]));
+        const double hi = std::max(std::max(q[0][a], q[1][a]), std::max(q[2][a], q[3][a]));
+        const double out = std::max(std::max(lo - p[a], p[a] - hi), 0.0);
+        box += out * out;
+      }
+      if (box >= best_d) continue;
+      const Vec3 c = closest_on_bilinear(q, p);
       const double d = dot(c - p, c - p);
       if (d < best_d) {
         best_d = d;
@@ -662,6 +672,38 @@ class Smoother {
     return best;
   }
 
+  /// Whether a point p of a plane node's plane lies in the union of its input boundary
+  /// faces (to tol = 1e-9 of their size). A convex face decides by its edges: p inside all
+  /// four, or outside by at most 1e-3 tol (rounding: then p is within about that of the
+  /// face), is in; p more than tol outside one edge of every face is out (no nearer than tol
+  /// to any). Otherwise, and for a face that is not convex, the closest point of the
+  /// bilinear patches decides (within tol). Targets on the faces' edges (a grid's lines) are
+  /// the common case, so the edge test carries the rounding slack.
+  [[nodiscard]] bool in_plane_patch(const Slide& s, Vec3 p) const {
+    const double tol = 1e-9 * s.size;
+    bool undecided = false;
+    for (std::uint32_t i = s.patch_begin; i < s.patch_end; ++i) {
+      const auto q = input_quad(patch_[i]);
+      double inside = HUGE_VAL;  // the least signed distance to an edge line (inside > 0)
+      bool convex = true;
+      for (std::size_t e = 0; e < 4; ++e) {
+        const Vec3 a = q[e], b = q[(e + 1) % 4], c = q[(e + 2) % 4];
+        const Vec3 edge = b - a;
+        const double len = norm(edge);
+        convex = convex && len > 0 && dot(s.n, cross(edge, c - b)) > 0;
+        if (len > 0) inside = std::min(inside, dot(s.n, cross(edge, p - a)) / len);
+      }
+      if (!convex) {
+        undecided = true;
+        continue;
+      }
+      if (inside >= -1e-3 * tol) return true;
+      if (inside >= -tol) undecided = true;
+    }
+    if (!undecided) return false;
+    return norm(project_on_patch(s, p) - p) <= tol;
+  }
+
   /// Puts a proposed position of v on v's boundary; false if it cannot go there.
   bool constrain(std::uint32_t v, Vec3& p) const {
     switch (kind_[v]) {
@@ -669,8 +711,7 @@ class Smoother {
       case Kind::Plane: {
         const Slide& s = slides_[slide_of_[v]];
         p = p - dot(p - s.origin, s.n) * s.n;
-        const Vec3 c = project_on_patch(s, p);
-        return norm(c - p) <= 1e-9 * s.size;  // inside its input faces
+        return in_plane_patch(s, p);
       }
       case Kind::Line: {
         const Slide& s = slides_[slide_of_[v]];
@@ -698,7 +739,19 @@ class Smoother {
     const std::size_t nv = pts_.size();
     nb_begin_.assign(nv + 1, 0);
     nb_.clear();
-    std::vector<std::uint32_t> out;
+    nb_.reserve(7 * nv);
+    std::vector<std::uint32_t> out, seen(nv, kInvalidIndex);  // seen[w] == v: w listed for v
+    // Each once (seen), then ascending: an insertion sort of a handful.
+    const auto add_sorted = [&] {
+      for (std::size_t i = 1; i < out.size(); ++i)
+        for (std::size_t k = i; k > 0 && out[k - 1] > out[k]; --k) std::swap(out[k - 1], out[k]);
+      nb_.insert(nb_.end(), out.begin(), out.end());
+    };
+    const auto push = [&](std::uint32_t v, std::uint32_t w) {
+      if (seen[w] == v) return;
+      seen[w] = v;
+      out.push_back(w);
+    };
     for (std::uint32_t v = 0; v < nv; ++v) {
       nb_begin_[v] = static_cast<std::uint32_t>(nb_.size());
       if (!movable(v)) continue;
@@ -713,7 +766,7 @@ class Smoother {
         for (std::uint32_t h : mesh_.vertex_hexes(VertexId(v))) {
           const HexCell& c = cells_[h];
           const int cv = corner_of(c, v);
-          for (int a = 0; a < 3; ++a) out.push_back(c[hex::corner_along(cv, a)]);
+          for (int a = 0; a < 3; ++a) push(v, c[hex::corner_along(cv, a)]);
         }
       } else {
         const Slide& s = slides_[slide_of_[v]];
@@ -721,13 +774,11 @@ class Smoother {
           const auto fv = mesh_.face_vertices(patch_[i]);
           int at = 0;
           while (at < 4 && fv[at].idx() != v) ++at;
-          out.push_back(fv[(at + 1) % 4].idx());
-          out.push_back(fv[(at + 3) % 4].idx());
+          push(v, fv[(at + 1) % 4].idx());
+          push(v, fv[(at + 3) % 4].idx());
         }
       }
-      std::sort(out.begin(), out.end());
-      out.erase(std::unique(out.begin(), out.end()), out.end());
-      nb_.insert(nb_.end(), out.begin(), out.end());
+      add_sorted();
     }
     nb_begin_[nv] = static_cast<std::uint32_t>(nb_.size());
   }
@@ -1209,13 +1260,22 @@ class Smoother {
   }
 
   /// The moved terms lowest first: the order in which a trial is most likely to fail early.
-  static void sort_order(Star& s) {
+  static void sort_order(Star& s, bool fresh) {
     const std::size_t total = kMovedTerms * s.n;
-    s.order.resize(total);
-    for (std::size_t i = 0; i < total; ++i) s.order[i] = static_cast<std::uint16_t>(i);
-    std::sort(s.order.begin(), s.order.end(), [&](std::uint16_t a, std::uint16_t b) {
+    if (fresh) {
+      s.order.resize(total);
+      for (std::size_t i = 0; i < total; ++i) s.order[i] = static_cast<std::uint16_t>(i);
+    }
+    // Insertion sort: after a kept trial the order is nearly right already.
+    const auto before = [&](std::uint16_t a, std::uint16_t b) {
       return s.terms[a] < s.terms[b] || (s.terms[a] == s.terms[b] && a < b);
-    });
+    };
+    for (std::size_t i = 1; i < total; ++i) {
+      const std::uint16_t x = s.order[i];
+      std::size_t k = i;
+      for (; k > 0 && before(x, s.order[k - 1]); --k) s.order[k] = s.order[k - 1];
+      s.order[k] = x;
+    }
   }
 
   /// No position of v beats objective f: every trial's minimum is at most the lowest
@@ -1250,7 +1310,7 @@ class Smoother {
       search_failed_at_[v] = now;
       return false;
     }
-    sort_order(s);
+    sort_order(s, true);
     const Vec3 start = pts_[v];
     Vec3 p = start;
     double step = 0.25;
@@ -1273,7 +1333,7 @@ class Smoother {
           std::swap(s.score, s.trial_score);
           std::swap(s.terms, s.trial_terms);
           for (std::size_t j = 0; j < s.n; ++j) s.valid[j] = is_valid_hex(s.score[j]) ? 1 : 0;
-          sort_order(s);
+          sort_order(s, false);
           first = d;
           improved = true;
           break;

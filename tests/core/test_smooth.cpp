@@ -1,13 +1,17 @@
 // Smoothing: hand-checked moves (a displaced node back on its lattice point, the
 // back-off rounds), the frozen mask from "level", bad options, and properties over many
 // random perturbed grids (the minimum scaled Jacobian never goes down, frozen nodes never
-// move, boundary nodes stay on their box planes and lines) and a terrain grid (moved
-// top nodes stay on the input terrain surface).
+// move, boundary nodes stay on their box planes and lines), over random tangled meshes
+// (no valid hex becomes invalid, counted here from the scaled Jacobians), a terrain grid
+// (moved top nodes stay on the input terrain surface), and the same result for any number
+// of threads.
 #include <catch2/catch.hpp>
 
 #include <algorithm>
 #include <cmath>
+#include <cstring>
 #include <random>
+#include <vector>
 
 #include "hexdual/core/dem.hpp"
 #include "hexdual/core/grid.hpp"
@@ -39,6 +43,24 @@ int popcount(int m) {
   int n = 0;
   for (; m; m &= m - 1) ++n;
   return n;
+}
+
+/// Hexes that are not valid, counted from the scaled Jacobians (quality.hpp's notion).
+std::size_t count_invalid(const std::vector<double>& sj) {
+  return static_cast<std::size_t>(std::count_if(sj.begin(), sj.end(), [](double q) { return !is_valid_hex(q); }));
+}
+
+/// A box grid of unit cells mapped onto a ball: each point, taken from the box's centre,
+/// scaled from its max-norm to its Euclidean norm (the boundary is a sphere: its nodes are
+/// surface nodes, and the hexes under the box's corners are squashed).
+HexMesh ball_grid(const GridDims& d) {
+  HexMesh m = box_grid(d, {double(d[0]), double(d[1]), double(d[2])});
+  for (Vec3& p : m.points_mutable()) {
+    const Vec3 c{(p.x - d[0] / 2.0) / d[0], (p.y - d[1] / 2.0) / d[1], (p.z - d[2] / 2.0) / d[2]};
+    const double inf = std::max({std::fabs(c.x), std::fabs(c.y), std::fabs(c.z)}), two = std::sqrt(dot(c, c));
+    p = two > 0 ? (inf / two) * c : c;
+  }
+  return m;
 }
 
 }  // namespace
@@ -313,6 +335,139 @@ TEST_CASE("smooth: terrain nodes stay on the input terrain surface", "[core][smo
   CHECK(wall_moved > 20);
 }
 
+TEST_CASE("property: smoothing never makes a valid hex invalid, over random tangled meshes",
+          "[core][smooth][property]") {
+  // 300 meshes, a third of each kind: box grids of 3..6 cells per axis with every interior
+  // node displaced by up to 0.25..0.5 of a cell (many inverted hexes); the same at up to
+  // 0.05..0.3 with one node pushed through its neighbours (a few inverted hexes beside
+  // barely valid ones: the case of the issue, where a hex at +eps fell to -8e-5 while the
+  // minimum rose); and balls (curved boundary, surface nodes) displaced by up to 0.2..0.45
+  // of a cell. Random options. The scaled Jacobian of every hex is computed here before
+  // and after: every hex valid before is valid after (quality.hpp's hex_validity), so the
+  // invalid count does not rise; the minimum does not go down (no hex has a zero-length
+  // edge: random positions); the report's counts are these counts.
+  std::mt19937 rng(20261224);
+  std::size_t tangled = 0, repaired = 0, fewer = 0, beside = 0;
+#ifdef HEXDUAL_TEST_SANITIZED
+  constexpr int kTrials = 90;  // the checks are the same; fewer meshes keep it short
+#else
+  constexpr int kTrials = 300;
+#endif
+  for (int trial = 0; trial < kTrials; ++trial) {
+    const int kind = trial % 3;
+    std::uniform_int_distribution<int> dim(3, 6);
+    const GridDims d{dim(rng), dim(rng), dim(rng)};
+    HexMesh m = kind == 2 ? ball_grid(d) : box_grid(d, {double(d[0]), double(d[1]), double(d[2])});
+    const double lo[3] = {0.25, 0.05, 0.2}, hi[3] = {0.5, 0.3, 0.45};
+    const double amp = std::uniform_real_distribution<double>(lo[kind], hi[kind])(rng);
+    const double cell = kind == 2 ? 1.0 / std::max({d[0], d[1], d[2]}) : 1.0;
+    std::uniform_real_distribution<double> u(-amp * cell, amp * cell);
+    auto pts = m.points_mutable();
+    for (int k = 1; k < d[2]; ++k)
+      for (int j = 1; j < d[1]; ++j)
+        for (int i = 1; i < d[0]; ++i) pts[grid_vertex(d, i, j, k)] += Vec3{u(rng), u(rng), u(rng)};
+    if (kind == 1) {
+      std::uniform_real_distribution<double> push(-1.0, 1.0);
+      const std::uint32_t v = grid_vertex(d, std::uniform_int_distribution<int>(1, d[0] - 1)(rng),
+                                          std::uniform_int_distribution<int>(1, d[1] - 1)(rng),
+                                          std::uniform_int_distribution<int>(1, d[2] - 1)(rng));
+      pts[v] += Vec3{push(rng), push(rng), push(rng)};
+    }
+    SmoothOptions o;
+    o.iterations = std::uniform_int_distribution<int>(1, 6)(rng);
+    o.laplacian = rng() % 4 != 0;
+    o.boundary = rng() % 5 == 0 ? BoundaryMode::Fixed : BoundaryMode::Slide;
+    o.search_evaluations = std::uniform_int_distribution<int>(8, 64)(rng);
+    o.quality_passes = std::uniform_int_distribution<int>(1, 3)(rng);
+    if (rng() % 3 == 0) {
+      o.frozen.assign(m.n_vertices(), 0);
+      for (char& f : o.frozen) f = std::uniform_int_distribution<int>(0, 9)(rng) == 0 ? 1 : 0;
+    }
+    const std::vector<double> sj0 = scaled_jacobians(m);
+    const std::size_t invalid0 = count_invalid(sj0);
+    const double min0 = *std::min_element(sj0.begin(), sj0.end());
+    // The issue's situation: a valid hex sharing a node with an invalid one.
+    bool valid_beside_invalid = false;
+    for (std::uint32_t h = 0; h < m.n_hexes() && !valid_beside_invalid; ++h)
+      if (!is_valid_hex(sj0[h]))
+        for (std::uint32_t v : m.cell(HexId(h)))
+          for (std::uint32_t g : m.vertex_hexes(VertexId(v))) valid_beside_invalid = valid_beside_invalid || is_valid_hex(sj0[g]);
+
+    const SmoothReport r = smooth(m, o);
+    INFO("trial " << trial << " kind " << kind << " dims " << d[0] << "x" << d[1] << "x" << d[2] << " amp " << amp);
+    const std::vector<double> sj1 = scaled_jacobians(m);
+    const std::size_t invalid1 = count_invalid(sj1);
+    std::size_t turned = 0;
+    for (std::size_t h = 0; h < sj0.size(); ++h) turned += is_valid_hex(sj0[h]) && !is_valid_hex(sj1[h]) ? 1 : 0;
+    CHECK(turned == 0);
+    CHECK(invalid1 <= invalid0);
+    CHECK(*std::min_element(sj1.begin(), sj1.end()) >= min0);
+    CHECK(r.before.invalid() == invalid0);
+    CHECK(r.after.invalid() == invalid1);
+    tangled += invalid0 > 0 ? 1 : 0;
+    beside += valid_beside_invalid ? 1 : 0;
+    fewer += invalid1 < invalid0 ? 1 : 0;
+    repaired += invalid0 > 0 && invalid1 == 0 ? 1 : 0;
+  }
+  // Not vacuous: most meshes start tangled, with valid hexes beside invalid ones, and the
+  // smoother repairs them (measured: 218 tangled, all with a valid hex beside an invalid
+  // one, 217 left with fewer invalid hexes, 214 with none).
+  CHECK(tangled > 180 * kTrials / 300);
+  CHECK(beside > 180 * kTrials / 300);
+  CHECK(fewer > 170 * kTrials / 300);
+  CHECK(repaired > 150 * kTrials / 300);
+}
+
+TEST_CASE("smooth: the result is the same for 1, 2 and 3 threads, bit for bit", "[core][smooth]") {
+  // A 16^3 grid (4,913 nodes: enough for the smoother to start its threads) with every
+  // interior node displaced by up to 0.45 of a cell (inverted hexes: every kind of move),
+  // and a ball (surface nodes). Smoothed with each thread count from the same input: the
+  // positions must be equal bit for bit (the nodes of one colour share no hex, so the order
+  // they are visited in does not matter).
+  for (const bool ball : {false, true}) {
+    const GridDims d{16, 16, 16};
+    HexMesh input = ball ? ball_grid(d) : box_grid(d, {16, 16, 16});
+    std::mt19937 rng(ball ? 7 : 3);
+    const double amp = ball ? 0.02 : 0.45;
+    std::uniform_real_distribution<double> u(-amp, amp);
+    auto pts = input.points_mutable();
+    for (int k = 1; k < 16; ++k)
+      for (int j = 1; j < 16; ++j)
+        for (int i = 1; i < 16; ++i) pts[grid_vertex(d, i, j, k)] += Vec3{u(rng), u(rng), u(rng)};
+    REQUIRE(quality_table(input).inverted > 0);
+    std::vector<std::vector<Vec3>> results;
+    std::vector<SmoothReport> reports;
+    for (const int threads : {1, 2, 3}) {
+      HexMesh m = input;
+      SmoothOptions o;
+      o.iterations = ball ? 1 : 2;
+      o.threads = threads;
+      reports.push_back(smooth(m, o));
+      results.emplace_back(m.points().begin(), m.points().end());
+    }
+    INFO((ball ? "ball" : "grid"));
+    CHECK(reports[0].moved > 1000);
+    for (std::size_t t = 1; t < results.size(); ++t) {
+      CHECK(reports[t].moved == reports[0].moved);
+      CHECK(reports[t].after.min == reports[0].after.min);
+      CHECK(std::memcmp(results[t].data(), results[0].data(), results[0].size() * sizeof(Vec3)) == 0);
+    }
+  }
+}
+
+TEST_CASE("smooth: progress goes from 0 to 1 and never back", "[core][smooth]") {
+  HexMesh m = box_grid({6, 6, 6}, {6, 6, 6});
+  m.points_mutable()[grid_vertex({6, 6, 6}, 3, 3, 3)] += Vec3{0.4, -0.3, 0.2};
+  std::vector<double> seen;
+  SmoothOptions o;
+  o.progress = [&](double f) { seen.push_back(f); };
+  (void)smooth(m, o);
+  REQUIRE(seen.size() >= 2);
+  CHECK(std::is_sorted(seen.begin(), seen.end()));
+  CHECK(seen.front() >= 0.0);
+  CHECK(seen.back() == 1.0);
+}
+
 TEST_CASE("unrefined_vertices: the nodes of level-0 hexes", "[core][smooth]") {
   // A 3x1x1 row of hexes with level {0, 1, 1}: hex 0's 8 nodes are frozen, the 4 nodes at
   // x = 2 and x = 3 are not (x = 1 belongs to hex 0 too).
@@ -357,6 +512,9 @@ TEST_CASE("smooth: bad options are refused", "[core][smooth][errors]") {
   o.feature_angle_degrees = 180;
   CHECK_THROWS_WITH(smooth(m, o), Catch::Contains("feature_angle_degrees"));
   o.feature_angle_degrees = 30;
+  o.threads = 0;
+  CHECK_THROWS_WITH(smooth(m, o), Catch::Contains("threads must be >= 1, got 0"));
+  o.threads = 2;
   m.points_mutable()[13].y = std::nan("");
   CHECK_THROWS_WITH(smooth(m, o), Catch::Contains("vertex 13 has a non-finite coordinate"));
 }

@@ -1,6 +1,6 @@
 // Smoothing pillowed meshes (core/smooth.hpp on the results of dual/'s pillow): over many
-// random pillowed grids the minimum scaled Jacobian never goes down, frozen nodes never
-// move and boundary nodes stay on the box's planes; the L-shaped set, whose pillowing
+// random pillowed grids the minimum scaled Jacobian never goes down, no valid hex becomes
+// invalid, frozen nodes never move and boundary nodes stay on the box's planes; the L-shaped set, whose pillowing
 // backs off to 0.51, comes out better; and the terrain block of the README's known
 // limits (4 inverted hexes after pillowing) comes out untangled.
 #include <catch2/catch.hpp>
@@ -33,8 +33,8 @@ TEST_CASE("property: smoothing random pillowed grids never lowers the minimum", 
   // pillowed at a random shrink (sets that pillow refuses are skipped), or with its
   // domain-boundary faces too. Then smoothed with a random tenth of the nodes frozen and
   // random options. Checked: the minimum scaled Jacobian is not below the pillowed
-  // mesh's; the topology is unchanged; frozen nodes did not move; every node that lay on a
-  // box plane (x = 0, x = X, ...: pillowing keeps copies on the flat domain boundary)
+  // mesh's; no hex valid after pillowing is invalid after smoothing; the topology is
+  // unchanged; frozen nodes did not move; every node that lay on a box plane (x = 0, x = X, ...: pillowing keeps copies on the flat domain boundary)
   // is still on it.
   std::mt19937 rng(20261215);
   int meshes = 0, raised = 0, untangled = 0, with_inverted = 0;
@@ -91,11 +91,24 @@ TEST_CASE("property: smoothing random pillowed grids never lowers the minimum", 
     const std::vector<HexCell> cells(m.cells().begin(), m.cells().end());
     const QualityTable q0 = quality_table(m);
 
+    const std::vector<double> sj0 = scaled_jacobians(m);
     const SmoothReport r = smooth(m, o);
     INFO("trial " << trial << ": grid " << n[0] << "x" << n[1] << "x" << n[2] << ", set of " << set.size() << ", shrink "
                   << po.shrink << ", amp " << amp);
     const QualityTable q1 = quality_table(m);
     CHECK(q1.min >= q0.min);
+    // No valid hex becomes invalid (hex_validity of each hex's scaled Jacobian, before and
+    // after), so the invalid count does not rise.
+    const std::vector<double> sj1 = scaled_jacobians(m);
+    std::size_t turned = 0, invalid0 = 0, invalid1 = 0;
+    for (std::size_t h = 0; h < sj0.size(); ++h) {
+      turned += is_valid_hex(sj0[h]) && !is_valid_hex(sj1[h]) ? 1 : 0;
+      invalid0 += is_valid_hex(sj0[h]) ? 0 : 1;
+      invalid1 += is_valid_hex(sj1[h]) ? 0 : 1;
+    }
+    CHECK(turned == 0);
+    CHECK(invalid1 <= invalid0);
+    CHECK(r.after.invalid() == invalid1);
     CHECK(std::equal(cells.begin(), cells.end(), m.cells().begin()));
     raised += q1.min > q0.min ? 1 : 0;
     with_inverted += q0.inverted > 0 ? 1 : 0;

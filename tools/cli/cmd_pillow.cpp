@@ -17,7 +17,7 @@ using namespace hexdual;
 
 constexpr const char* kHelp =
     "usage: hexdual pillow MESH --cells ID,ID,... -o OUT [--shrink T] [--domain-boundary]\n"
-    "                      [--smooth [--iterations N]] [--json]\n"
+    "                      [--smooth [--iterations N] [--threads N]] [--json]\n"
     "\n"
     "Inserts a new sheet around the shrink set (the hexes ID,...; 0-based, duplicates ignored):\n"
     "every face between a set hex and a hex outside the set gets a new hex, and the set is\n"
@@ -26,7 +26,8 @@ constexpr const char* kHelp =
     "the boundary there) unless --domain-boundary is given.\n"
     "--smooth  then smooths the result as hexdual smooth does (N rounds, default 10: every\n"
     "          node may move, boundary nodes on their boundary; the minimum scaled Jacobian\n"
-    "          never goes down) and prints the quality table before and after.\n"
+    "          never goes down, no valid hex becomes invalid; --threads as hexdual smooth's) and\n"
+    "          prints the quality table before and after.\n"
     "Refused (exit 1, no OUT written) with the reason: an empty set, an id out of range, a set\n"
     "that is the whole mesh, or one whose boundary is non-manifold (set hexes, or hexes\n"
     "outside it, meeting only along an edge or at a vertex).\n"
@@ -52,7 +53,7 @@ std::vector<HexId> parse_ids(const std::string& text) {
 int run(int argc, char** argv) {
   const cli::Args args(argc, argv, {"domain-boundary", "smooth"});
   if (args.help()) return cli::print_help(kHelp);
-  args.allow({"cells", "o", "shrink", "domain-boundary", "smooth", "iterations"});
+  args.allow({"cells", "o", "shrink", "domain-boundary", "smooth", "iterations", "threads"});
   if (args.positional().size() != 1) throw cli::UsageError("expected one MESH");
   const std::vector<HexId> set = parse_ids(args.require("cells"));
   const std::string out = args.require("o");
@@ -64,13 +65,17 @@ int run(int argc, char** argv) {
     if (!args.has("smooth")) throw cli::UsageError("--iterations needs --smooth");
     so.iterations = cli::parse_iterations(*n);
   }
+  if (auto t = args.get("threads")) {
+    if (!args.has("smooth")) throw cli::UsageError("--threads needs --smooth");
+    so.threads = cli::parse_threads(*t);
+  }
   (void)format_from_path(out);  // a bad output name fails before any work
 
   const HexMesh mesh = read_mesh(args.positional()[0]);
   const DualStructure before = compute_dual(mesh);
   SheetOpResult r = cli::run_sheet_op([&] { return pillow(mesh, before, set, o); });
   std::optional<SmoothReport> smoothed;
-  if (args.has("smooth")) smoothed = smooth(r.mesh, so);
+  if (args.has("smooth")) smoothed = cli::smooth_with_progress(r.mesh, so, out);
   write_mesh(r.mesh, out);
   if (args.has("json")) {
     cli::Json j;

@@ -23,7 +23,7 @@ constexpr const char* kHelp =
     "                      --region SPEC [--region SPEC ...] [--levels N] [--nesting grow|shrink]\n"
     "                      [--no-closure] [--no-concave] [--order xyz]\n"
     "                      [--method 2-refinement|3-refinement|pillow1|pillow2]\n"
-    "                      [--smooth [--iterations N] [--freeze-unrefined]]\n"
+    "                      [--smooth [--iterations N] [--freeze-unrefined] [--threads N]]\n"
     "                      [--plan] -o OUT [--binary] [--format NAME] [--json]\n"
     "\n"
     "Conforming 2-refinement (each refined hex split 1 to 8) of a structured grid, with a\n"
@@ -73,7 +73,8 @@ constexpr const char* kHelp =
     "--smooth     after the last level, smooth the result as hexdual smooth does (N rounds,\n"
     "             default 10; the minimum scaled Jacobian never goes down, boundary nodes stay\n"
     "             on the box's planes or the terrain) and check it again; prints the table before\n"
-    "             and after. --freeze-unrefined: the nodes of cells no level touched stay put\n"
+    "             and after. --freeze-unrefined: the nodes of cells no level touched stay put;\n"
+    "             --threads N: the smoother's threads (hexdual smooth --threads)\n"
     "--plan       print the plan (sheets per family: pieces, rows, U-turns, slabs; template\n"
     "             counts) and build nothing; no -o needed\n"
     "--binary     binary payload where the format has one; --format NAME: vtk, vtu, mesh,\n"
@@ -183,7 +184,7 @@ int run(int argc, char** argv) {
   const cli::Args args(argc, argv, {"no-closure", "no-concave", "plan", "binary", "smooth", "freeze-unrefined"});
   if (args.help()) return cli::print_help(kHelp);
   args.allow({"grid", "dem", "columns", "layers", "depth", "region", "levels", "no-closure", "no-concave", "order", "plan", "o", "binary",
-              "format", "nesting", "method", "smooth", "iterations", "freeze-unrefined"});
+              "format", "nesting", "method", "smooth", "iterations", "freeze-unrefined", "threads"});
   const bool plan_mode = args.has("plan");
   const int sources = int(!args.positional().empty()) + int(args.has("grid")) + int(args.has("dem"));
   if (sources != 1 || args.positional().size() > 1) throw cli::UsageError("give exactly one of MESH, --grid and --dem");
@@ -214,10 +215,11 @@ int run(int argc, char** argv) {
     if (plan_mode) throw cli::UsageError("--smooth moves nodes of a built mesh; --plan builds none");
     SmoothOptions so;
     if (auto n = args.get("iterations")) so.iterations = cli::parse_iterations(*n);
+    if (auto t = args.get("threads")) so.threads = cli::parse_threads(*t);
     o.smooth = so;
     o.freeze_unrefined = args.has("freeze-unrefined");
   } else {
-    for (const char* k : {"iterations", "freeze-unrefined"})
+    for (const char* k : {"iterations", "freeze-unrefined", "threads"})
       if (args.has(k)) throw cli::UsageError(std::string("--") + k + " needs --smooth");
   }
   std::string out;

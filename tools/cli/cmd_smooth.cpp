@@ -12,7 +12,8 @@ namespace {
 using namespace hexdual;
 
 constexpr const char* kHelp =
-    "usage: hexdual smooth MESH -o OUT [--iterations N] [--freeze-unrefined] [--fixed-boundary] [--json]\n"
+    "usage: hexdual smooth MESH -o OUT [--iterations N] [--freeze-unrefined] [--fixed-boundary] [--threads N]\n"
+    "                      [--json]\n"
     "\n"
     "Moves the nodes (the topology is untouched) in N rounds (default 10; fewer if a round\n"
     "moves nothing) of: a Laplacian pass (each node towards the mean of its neighbours) and a\n"
@@ -29,6 +30,9 @@ constexpr const char* kHelp =
     "--freeze-unrefined  the nodes of hexes whose cell data \"level\" is 0 (input cells a\n"
     "                    refinement left untouched) do not move; refused if MESH has no \"level\"\n"
     "--fixed-boundary    no boundary node moves\n"
+    "--threads N         threads (default 2, at most the hardware's); the result is the same for any N\n"
+    "A move never makes a valid hex invalid, so the number of invalid (inverted or degenerate)\n"
+    "hexes never rises. On a terminal a progress line goes to stderr (hexdual --quiet: none).\n"
     "Prints the table before and after in the thesis's columns (# Elements, Ave, Std Dev,\n"
     "Min, Max) and the inverted counts; --json prints {\"before\":{\"elements\",\"ave\",\"std\",\n"
     "\"min\",\"max\",\"inverted\",\"degenerate\"},\"after\":{...},\"iterations\",\"moved\",\"frozen\",\n"
@@ -37,13 +41,14 @@ constexpr const char* kHelp =
 int run(int argc, char** argv) {
   const cli::Args args(argc, argv, {"freeze-unrefined", "fixed-boundary"});
   if (args.help()) return cli::print_help(kHelp);
-  args.allow({"o", "iterations", "freeze-unrefined", "fixed-boundary"});
+  args.allow({"o", "iterations", "freeze-unrefined", "fixed-boundary", "threads"});
   if (args.positional().size() != 1) throw cli::UsageError("expected one MESH");
   const std::string& path = args.positional()[0];
   const std::string out = args.require("o");
   SmoothOptions o;
   if (auto n = args.get("iterations")) o.iterations = cli::parse_iterations(*n);
   if (args.has("fixed-boundary")) o.boundary = BoundaryMode::Fixed;
+  if (auto t = args.get("threads")) o.threads = cli::parse_threads(*t);
   (void)format_from_path(out);  // a bad output name fails before any work
 
   HexMesh mesh = read_mesh(path);
@@ -53,7 +58,7 @@ int run(int argc, char** argv) {
                          "--freeze-unrefined needs");
     o.frozen = unrefined_vertices(mesh);
   }
-  const SmoothReport r = smooth(mesh, o);
+  const SmoothReport r = cli::smooth_with_progress(mesh, o, path);
   write_mesh(mesh, out);
   if (args.has("json")) {
     cli::Json j;

@@ -1,11 +1,14 @@
 // Pieces shared by the commands that smooth (smooth, pillow --smooth, and refine --smooth):
-// the --iterations value, the before/after quality table and its JSON object.
+// the --iterations and --threads values, the progress line, the before/after quality
+// table and its JSON object.
 #pragma once
 
+#include <cstdint>
 #include <cstdlib>
 #include <string>
 
 #include "cli.hpp"
+#include "hexdual/core/progress.hpp"
 #include "hexdual/core/quality.hpp"
 #include "hexdual/core/smooth.hpp"
 
@@ -18,6 +21,28 @@ inline int parse_iterations(const std::string& text) {
   if (text.empty() || *end != '\0' || n < 0 || n > 100000)
     throw UsageError("--iterations: '" + text + "' is not an integer in [0, 100000]");
   return static_cast<int>(n);
+}
+
+/// Parses --threads: an integer in [1, 256] (SmoothOptions::threads; the result is the same
+/// for any value).
+inline int parse_threads(const std::string& text) {
+  char* end = nullptr;
+  const long n = std::strtol(text.c_str(), &end, 10);
+  if (text.empty() || *end != '\0' || n < 1 || n > 256)
+    throw UsageError("--threads: '" + text + "' is not an integer in [1, 256]");
+  return static_cast<int>(n);
+}
+
+/// smooth() with a progress line on stderr ("smoothing LABEL: 42%": a terminal only, after
+/// half a second, not with hexdual --quiet; core/progress.hpp).
+inline SmoothReport smooth_with_progress(HexMesh& mesh, SmoothOptions options, const std::string& label) {
+  Progress progress("smoothing " + label, 1000);
+  std::uint64_t shown = 0;
+  options.progress = [&](double f) {
+    const auto at = static_cast<std::uint64_t>(f * 1000);
+    if (at > shown) progress.advance(at - shown), shown = at;
+  };
+  return smooth(mesh, options);
 }
 
 /// The before/after table in the thesis's columns (format_quality_table's), one labelled

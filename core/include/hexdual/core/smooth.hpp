@@ -2,40 +2,57 @@
 // Every command that moves existing nodes (hexdual smooth, pillow --smooth, refine --smooth,
 // and pillowing's back-off of flat copies) goes through this module.
 //
-// smooth() runs `iterations` rounds, each of a Laplacian pass and quality passes:
+// smooth() runs `iterations` rounds, each of a Laplacian pass and quality passes, then a
+// closing phase. A pass visits the movable nodes colour by colour: the nodes are coloured
+// so that no two of one colour share a hex (greedy in id order; 8 colours on a grid), and
+// the nodes of one colour, whose moves read and write disjoint hexes, are visited in
+// parallel (`threads`): the result is the same, bit for bit, for any number of threads.
 //  1. Laplacian: each free node is moved to the mean of its edge neighbours (a boundary
 //     node: of its neighbours along boundary edges, a line node: of its two neighbours on
 //     the line; then put back on its boundary, below), or, if that is refused, a half or a
 //     quarter of the way there. A move is kept only if it lowers neither the minimum nor
-//     the mean of the scaled Jacobians of the node's incident hexes.
-//  2. Quality (`quality_passes` times, or until one moves nothing): for every hex whose
-//     scaled Jacobian is below `optimise_below`, worst first, each of its free nodes is
-//     moved by a compass search to raise the minimum scaled Jacobian of its incident
-//     hexes (by the objective below). The search polls 14 directions (axes and cube diagonals; 8 in a boundary
-//     plane, 2 along a line) a mean edge length long, at a step of 1/4, doubled after a
-//     success (up to 1/2), halved after a failed poll down to 1e-4, at most
-//     `search_evaluations` trials; after each failed poll the directions are turned by a
-//     random rotation (seeded by node and pass: runs are reproducible), because a fixed
-//     set stalls at the kinks of a minimum (on 22 pillowed terrain blocks the worst
-//     result was 0.12 with a fixed set, 0.65 with rotations). A trial position is kept
-//     if it improves, lexicographically, (a) the minimum score of the node's incident
-//     hexes, which may not go down, then (b) the number of the terms the node moves that
-//     lie within 1e-9 of that minimum (fewer is better). A hex's scaled Jacobian is the
-//     minimum of 9 terms (quality.hpp's scaled_jacobian_terms: the centre's and one per
-//     corner); the terms a node moves are, in each incident hex, the centre's and those
-//     of its own corner and its three edge neighbours. Why (b): a hex with two flat (or
-//     equally bad) corners whose terms no one node moves both (Table E-1's tripod, the
-//     DEM notch: the nodes are free, interior) stays at the other corner's value whatever
-//     one node does, so a rule asking (a) to rise refuses every move of every one of its
-//     nodes; by (b) lifting one of the two corners is progress, and the next node's move
-//     then raises the hex. (b) only counts terms at the minimum: a third criterion, the
-//     lowest moved term above it, was tried and made results worse (the quick start's
-//     pillowed block 0.7255 -> 0.7089 with a lower average, Table E-1's averages lower,
-//     and the three-concave template's --smooth-all failed its checks, 19 hanging nodes).
-//     Started from an inverted hex (negative scaled Jacobian) this untangles where one
-//     node's moves can.
-// Each kept move leaves every incident hex at or above the old minimum of those hexes,
-// and no other hex changes, so the mesh minimum never goes down.
+//     the sum of the scaled Jacobians of the node's incident hexes, and makes no valid hex
+//     invalid (quality.hpp's hex_validity).
+//  2. Quality (`quality_passes` times, or until one moves nothing): every node of a hex
+//     whose scaled Jacobian is below `optimise_below` is moved by a compass search to raise
+//     the minimum scaled Jacobian of its incident hexes (by the objective below). The
+//     search polls 14 directions (axes and cube diagonals; 8 in a boundary plane, 2 along
+//     a line) a mean edge length long, at a step of 1/4, doubled after a success (up to
+//     1/2), halved after a failed poll down to 1e-4, at most `search_evaluations` trials;
+//     after each failed poll the directions are turned by a random rotation (seeded by the
+//     node and the number of its moves so far: runs are reproducible), because a fixed set
+//     stalls at the kinks of a minimum (on 22 pillowed terrain blocks the worst result was
+//     0.12 with a fixed set, 0.65 with rotations). A trial position is kept if it makes no
+//     valid hex invalid and improves, lexicographically, (a) the minimum score of the
+//     node's incident hexes, which may not go down, then (b) the number of the terms the
+//     node moves that lie within 1e-9 of that minimum (fewer is better), then (c) their
+//     deficit: the sum, over the terms the node moves, of how far each lies below the
+//     minimum + 0.03 (lower is better). A hex's scaled Jacobian is the minimum of 9 terms
+//     (quality.hpp's scaled_jacobian_terms: the centre's and one per corner); the terms a
+//     node moves are, in each incident hex, the centre's and those of its own corner and
+//     its three edge neighbours. Why (b): a hex with two flat (or equally bad) corners
+//     whose terms no one node moves both (Table E-1's tripod, the DEM notch: the nodes are
+//     free, interior) stays at the other corner's value whatever one node does, so a rule
+//     asking (a) to rise refuses every move of every one of its nodes; by (b) lifting one
+//     of the two corners is progress, and the next node's move then raises the hex. Why
+//     (c): where the worst hexes balance each other (every node at a kink of its
+//     minimum), a node that cannot raise the minimum still lifts its terms just above it,
+//     which gives the next node room; a third criterion counting only the lowest term
+//     above the minimum was tried earlier and made results worse. The band was measured:
+//     0.03 of 0.01-0.08 tried on the cases of the report of the change that brought it
+//     (the quick start's pillowed block, the README's concave and Table E-1 cases): the
+//     minimum as high as before or higher on all but four, each within 0.001 (results
+//     move chaotically with any change of order: the same algorithm with other random
+//     rotations spreads the quick start's block over 0.65-0.74). Started from an inverted
+//     hex (negative scaled Jacobian) this untangles where one node's moves can.
+//  3. Closing phase (after the rounds, up to as many passes as rounds were run, at most
+//     10, until one moves nothing): Laplacian passes whose steps go down to 1/32 of the
+//     way. Their rule keeps every local minimum, so they only raise the sum: they give back
+//     the average the quality passes traded for the worst hexes.
+// Each kept move leaves every incident hex at or above the old minimum of those hexes and
+// every valid one valid, and no other hex changes: the mesh minimum never goes down, and
+// the number of invalid hexes (QualityTable::invalid(): inverted, degenerate, undefined)
+// never goes up.
 //
 // The quality is Verdict's scaled Jacobian (quality.hpp). A degenerate hex (a zero-length
 // edge or axis: Verdict's 1e30) counts here as worse than any inverted one (-3), so the
@@ -55,10 +72,15 @@
 //  - fixed:  anything else (corners, feature curves, non-manifold boundary points).
 // With BoundaryMode::Fixed every boundary node is fixed.
 //
-// Cost: each pass is linear in the mesh size: incident hexes come from the kernel's
-// vertex -> hex CSR, neighbours from the hex corners, the worst hexes are ordered by a
-// counting sort, and each node's trials are bounded (3 step lengths for the Laplacian, at
-// most `search_evaluations` compass trials, each scoring the node's incident hexes once).
+// Cost: each pass is linear in the mesh size. Every hex's score and its 8 corner terms are
+// cached: a trial computes, per incident hex, only the 5 terms the node moves (the other 4
+// come from the cache), and a kept move computes nothing again; the terms are those of
+// scaled_jacobian_terms, operation for operation, so the cache holds exactly the values
+// scaled_jacobian() gives. A node's pass is a function of the positions of the nodes of
+// its hexes, so a node whose last Laplacian trial or search found nothing, none of whose
+// hexes changed since, is skipped (it would find nothing again); a search that no position
+// can win (the minimum at a term the node does not move, none of its own terms within
+// 0.03 of it) is not run. Measured (tools/bench/bench_smooth.cpp): see the README.
 #pragma once
 
 #include <cstddef>
@@ -124,12 +146,17 @@ struct SmoothReport {
 /// Smooths `mesh` in place (positions only, through points_mutable()).
 /// Preconditions, each an Error naming the offending entity or option:
 ///   options.frozen empty or of size n_vertices(); iterations >= 0; search_evaluations >= 1;
-///   quality_passes >= 1; optimise_below not NaN; feature_angle_degrees in (0, 180); every
-///   coordinate finite.
+///   quality_passes >= 1; optimise_below not NaN; feature_angle_degrees in (0, 180);
+///   threads >= 1; every coordinate finite.
 /// Postconditions: topology and attributes unchanged; frozen and fixed nodes exactly where
-/// they were; boundary nodes on their boundary as the file comment says;
+/// they were; boundary nodes on their boundary as the file comment says; every coordinate
+/// finite; every hex valid before (hex_validity) valid after, so
+/// report.after.invalid() <= report.before.invalid();
 /// report.min_score_after >= report.min_score_before (the mesh minimum scaled Jacobian does
-/// not go down; with no degenerate hex, report.after.min >= report.before.min).
+/// not go down; with no zero-length hex (Verdict's 1e30), report.after.min >=
+/// report.before.min); the result is the same, bit for bit, for every options.threads.
+/// options.progress, if set, is called on the calling thread with fractions that do not
+/// decrease, the last 1.
 SmoothReport smooth(HexMesh& mesh, const SmoothOptions& options = {});
 
 /// The nodes of the input cells that a refinement left untouched: every vertex of a hex
