@@ -8,8 +8,10 @@
 #include <catch2/catch.hpp>
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <cstring>
+#include <utility>
 #include <random>
 #include <vector>
 
@@ -416,6 +418,38 @@ TEST_CASE("property: smoothing never makes a valid hex invalid, over random tang
   CHECK(beside > 180 * kTrials / 300);
   CHECK(fewer > 170 * kTrials / 300);
   CHECK(repaired > 150 * kTrials / 300);
+}
+
+TEST_CASE("smooth: a tangled 3x3x3 grid gets no new invalid hex (the issue's symptom)", "[core][smooth]") {
+  // A 3x3x3 unit grid whose 8 interior nodes sit where a random perturbation with pushes put
+  // them (one, (1,1,2), pushed outside the box): 7 inverted hexes. The smoother before the
+  // validity rule, with 7 rounds, left 8 (a valid hex next to the inverted ones fell below
+  // 0 while the minimum rose from -0.989 to -0.0046), the symptom of the issue ("inverted:
+  // 3 -> 4"). Now every hex valid before is valid after.
+  const GridDims d{3, 3, 3};
+  HexMesh m = box_grid(d, {3, 3, 3});
+  const std::pair<std::array<int, 3>, Vec3> moved[] = {
+      {{1, 1, 1}, {0.44174834055083234, 1.5278619982162072, 2.1430514809166676}},
+      {{2, 1, 1}, {2.0960491520511706, 1.1080510927762086, 0.92415287056903894}},
+      {{1, 2, 1}, {0.98837457688272279, 1.9745525310058456, 0.95454359871096595}},
+      {{2, 2, 1}, {2.0219700909639235, 1.9321866196427273, 0.90941390221714147}},
+      {{1, 1, 2}, {-0.14732803121026905, 0.8306379427089956, 0.78636331392013781}},
+      {{2, 1, 2}, {1.9060707934019747, 0.97824593336638355, 1.9776341694414836}},
+      {{1, 2, 2}, {0.41514694843994315, 2.7690262120028928, 2.6941245299007659}},
+      {{2, 2, 2}, {1.978225699189806, 2.1064119696069166, 1.8943545396869208}},
+  };
+  for (const auto& [ijk, p] : moved) m.points_mutable()[grid_vertex(d, ijk[0], ijk[1], ijk[2])] = p;
+  const std::vector<double> sj0 = scaled_jacobians(m);
+  REQUIRE(count_invalid(sj0) == 7);
+  SmoothOptions o;
+  o.iterations = 7;
+  const SmoothReport r = smooth(m, o);
+  const std::vector<double> sj1 = scaled_jacobians(m);
+  for (std::size_t h = 0; h < sj0.size(); ++h)
+    if (is_valid_hex(sj0[h])) CHECK(is_valid_hex(sj1[h]));
+  CHECK(count_invalid(sj1) <= 7);
+  CHECK(r.after.inverted == count_invalid(sj1));
+  CHECK(r.after.min >= r.before.min);
 }
 
 TEST_CASE("smooth: the result is the same for 1, 2 and 3 threads, bit for bit", "[core][smooth]") {
