@@ -141,13 +141,16 @@ TEST_CASE("two-concave in the library: the completion, valid, beside Table B-1",
     const Vec3 a = stored.points()[v], b = table.mesh.points()[v];
     CHECK(std::abs(a.x - b.x) + std::abs(a.y - b.y) + std::abs(a.z - b.z) <= 1e-12);
   }
-  // The stored positions are what complete_positions computes from the table.
+  // The stored positions are what complete_positions computed from the table with the
+  // smoother of commit 435a309 (its source line says so; kept because
+  // refine places this template). complete_positions now finds another completion: the
+  // same known nodes, every hex valid and above Table B-1's minimum, 0.5177 (measured: min
+  // 0.6365 against the stored 0.6586).
   HexMesh mesh = table.mesh;
   (void)complete_positions(mesh, known);
-  for (std::size_t v = 0; v < known.size(); ++v) {
-    const Vec3 a = stored.points()[v], b = mesh.points()[v];
-    CHECK(std::abs(a.x - b.x) + std::abs(a.y - b.y) + std::abs(a.z - b.z) <= 1e-12);
-  }
+  for (std::uint32_t v : ids) CHECK(mesh.points()[v] == table.mesh.points()[v]);
+  CHECK(quality_table(mesh).min > 0.5177);
+  CHECK(quality_table(stored).min > 0.5177);
   // The block: the known nodes' box over the cell size (2 table units per coarse cell).
   const BoundingBox bb = known_box(table.mesh, known);
   for (int a = 0; a < 3; ++a) CHECK(t->block[static_cast<std::size_t>(a)] == std::lround((bb.max[a] - bb.min[a]) / t->cell));
@@ -399,8 +402,11 @@ TEST_CASE("concave templates on the command line", "[templates][concave][cli]") 
   REQUIRE(done.code == 0);
   CHECK(cli_test::has(done.out, "Iteration  # Elements  Ave       Std Dev    Min       Max"));
   CHECK(cli_test::has(done.out, "42 positions completed"));
+  // The same template but for the completed positions (the library's file came from the
+  // smoother before its colour-parallel passes: the two-concave test above).
   const BlockTemplate made = load_block_template((dir / "c.tmpl").string());
-  CHECK(made.points == t->points);
+  CHECK(made.points.size() == t->points.size());
+  for (std::uint32_t v : t->known) CHECK(made.points[v] == t->points[v]);
   CHECK(made.hexes == t->hexes);
   CHECK(made.known == t->known);
   // Bad usage and bad input.
