@@ -1,8 +1,8 @@
 // The pieces of Verdict's scaled Jacobian (quality.hpp) one at a time, for the two places
 // that compute it: quality.cpp (the whole hex) and smooth.cpp (only the terms a moved
-// node changes, each its own early exit). Both use these definitions, so a term computed
-// either way has the same bits, and the smoother's cached scores are exactly what
-// scaled_jacobian() returns for the same points. Private to core/.
+// node changes, many at once). Both use these definitions, so a term computed either way
+// has the same bits, and the smoother's cached scores are exactly what scaled_jacobian()
+// returns for the same points. Private to core/.
 #pragma once
 
 #include <array>
@@ -29,20 +29,42 @@ inline bool scaled_term(Vec3 a, Vec3 b, Vec3 c, double& out) {
   return true;
 }
 
-/// The centre's term (the principal axes: sums of the four edge vectors of each direction).
+/// The same arithmetic on the vectors' coordinates, without a branch (so that a loop over
+/// many terms vectorises): the term, or `degenerate` where a vector has zero length or the
+/// term is NaN. Bit for bit scaled_term's value where that returns true.
+inline double term_value(double ax, double ay, double az, double bx, double by, double bz, double cx, double cy,
+                         double cz, double degenerate) {
+  const double la = ax * ax + ay * ay + az * az, lb = bx * bx + by * by + bz * bz, lc = cx * cx + cy * cy + cz * cz;
+  const double rx = by * cz - bz * cy, ry = bz * cx - bx * cz, rz = bx * cy - by * cx;
+  const double t = (ax * rx + ay * ry + az * rz) / std::sqrt(la * lb * lc);
+  const bool ok = (la > kVerdictDblMin) & (lb > kVerdictDblMin) & (lc > kVerdictDblMin) & (t == t);
+  return ok ? t : degenerate;
+}
+
+/// The centre's vectors: the principal axes, sums of the four edge vectors of each direction.
+inline std::array<Vec3, 3> centre_axes(const HexPoints& p) {
+  return {(p[1] - p[0]) + (p[2] - p[3]) + (p[5] - p[4]) + (p[6] - p[7]),
+          (p[3] - p[0]) + (p[2] - p[1]) + (p[7] - p[4]) + (p[6] - p[5]),
+          (p[4] - p[0]) + (p[5] - p[1]) + (p[6] - p[2]) + (p[7] - p[3])};
+}
+
+/// Corner c's vectors: to its three neighbours of kCornerTriples, in that order.
+inline std::array<Vec3, 3> corner_vectors(const HexPoints& p, int c) {
+  const auto& k = kCornerTriples[static_cast<std::size_t>(c)];
+  const Vec3 o = p[static_cast<std::size_t>(k[0])];
+  return {p[static_cast<std::size_t>(k[1])] - o, p[static_cast<std::size_t>(k[2])] - o, p[static_cast<std::size_t>(k[3])] - o};
+}
+
+/// The centre's term.
 inline bool centre_term(const HexPoints& p, double& out) {
-  const Vec3 x1 = (p[1] - p[0]) + (p[2] - p[3]) + (p[5] - p[4]) + (p[6] - p[7]);
-  const Vec3 x2 = (p[3] - p[0]) + (p[2] - p[1]) + (p[7] - p[4]) + (p[6] - p[5]);
-  const Vec3 x3 = (p[4] - p[0]) + (p[5] - p[1]) + (p[6] - p[2]) + (p[7] - p[3]);
-  return scaled_term(x1, x2, x3, out);
+  const auto x = centre_axes(p);
+  return scaled_term(x[0], x[1], x[2], out);
 }
 
 /// Corner c's term.
 inline bool corner_term(const HexPoints& p, int c, double& out) {
-  const auto& k = kCornerTriples[static_cast<std::size_t>(c)];
-  const Vec3 o = p[static_cast<std::size_t>(k[0])];
-  return scaled_term(p[static_cast<std::size_t>(k[1])] - o, p[static_cast<std::size_t>(k[2])] - o,
-                     p[static_cast<std::size_t>(k[3])] - o, out);
+  const auto v = corner_vectors(p, c);
+  return scaled_term(v[0], v[1], v[2], out);
 }
 
 }  // namespace hexdual::sj

@@ -62,44 +62,14 @@ constexpr double kNearMin = 0.03;
 constexpr int kClosingLaplacianPasses = 10;
 constexpr int kClosingLaplacianSteps = 6;
 
-/// sj::scaled_term's value on the coordinates of its three vectors, with the same
-/// operations in the same order (so the same bits), mapped as centre_value: a zero-length
-/// vector or NaN gives kDegenerateScore. Branch-free, so that loops over it vectorise.
+/// A term's value for the smoother: sj::term_value with kDegenerateScore where a vector has
+/// zero length (Verdict's 1e30 for the whole hex) or the term is NaN. A hex's score is the
+/// minimum of its 9 values: its scaled Jacobian, with a degenerate hex below every real
+/// value (terms lie in [-1, 1]).
 inline double term_value(double ax, double ay, double az, double bx, double by, double bz, double cx, double cy,
                          double cz) {
-  const double la = ax * ax + ay * ay + az * az, lb = bx * bx + by * by + bz * bz, lc = cx * cx + cy * cy + cz * cz;
-  const double rx = by * cz - bz * cy, ry = bz * cx - bx * cz, rz = bx * cy - by * cx;
-  const double t = (ax * rx + ay * ry + az * rz) / std::sqrt(la * lb * lc);
-  const bool ok = (la > kVerdictDblMin) & (lb > kVerdictDblMin) & (lc > kVerdictDblMin) & (t == t);
-  return ok ? t : kDegenerateScore;
+  return sj::term_value(ax, ay, az, bx, by, bz, cx, cy, cz, kDegenerateScore);
 }
-
-/// The smoother's value of one term: the term, or kDegenerateScore where one of its
-/// vectors has zero length (Verdict's 1e30 for the whole hex) or it is NaN. A hex's score
-/// is the minimum of its 9 values: its scaled Jacobian, with a degenerate hex below every
-/// real value (terms lie in [-1, 1]). The vectors are those of sj::centre_term and
-/// sj::corner_term, computed in the same order.
-double centre_value(const HexPoints& p) {
-  const Vec3 x1 = (p[1] - p[0]) + (p[2] - p[3]) + (p[5] - p[4]) + (p[6] - p[7]);
-  const Vec3 x2 = (p[3] - p[0]) + (p[2] - p[1]) + (p[7] - p[4]) + (p[6] - p[5]);
-  const Vec3 x3 = (p[4] - p[0]) + (p[5] - p[1]) + (p[6] - p[2]) + (p[7] - p[3]);
-  return term_value(x1.x, x1.y, x1.z, x2.x, x2.y, x2.z, x3.x, x3.y, x3.z);
-}
-double corner_value(const HexPoints& p, int c) {
-  const auto& k = sj::kCornerTriples[static_cast<std::size_t>(c)];
-  const Vec3 o = p[static_cast<std::size_t>(k[0])];
-  const Vec3 a = p[static_cast<std::size_t>(k[1])] - o, b = p[static_cast<std::size_t>(k[2])] - o,
-             d = p[static_cast<std::size_t>(k[3])] - o;
-  return term_value(a.x, a.y, a.z, b.x, b.y, b.z, d.x, d.y, d.z);
-}
-
-/// The three vectors of each of the 5 terms a node at corner cv moves in a hex with points
-/// hp, in the per-hex layout (the centre's, then corner cv's and its edge neighbours' along
-/// axes 0, 1, 2), into vec[0..8][at..at+4] (a.x, a.y, a.z, b.x, ...): computed as
-/// sj::centre_term and sj::corner_term do.
-void moved_vectors(const HexPoints& hp, int cv, double* const* vec, std::size_t at);
-/// term_value of `count` terms given by their vectors (one loop: vectorised).
-void terms_of_vectors(double* const* vec, std::size_t count, double* out);
 
 bool finite(Vec3 p) { return std::isfinite(p.x) && std::isfinite(p.y) && std::isfinite(p.z); }
 
@@ -128,22 +98,16 @@ constexpr std::array<CornerSplit, 8> make_corner_splits() {
 }
 constexpr auto kCornerSplit = make_corner_splits();
 
+/// Term i's vectors into vec[0..8][i].
+inline void put_vectors(double* const* vec, std::size_t i, const std::array<Vec3, 3>& v) {
+  vec[0][i] = v[0].x, vec[1][i] = v[0].y, vec[2][i] = v[0].z, vec[3][i] = v[1].x, vec[4][i] = v[1].y, vec[5][i] = v[1].z;
+  vec[6][i] = v[2].x, vec[7][i] = v[2].y, vec[8][i] = v[2].z;
+}
+
 void moved_vectors(const HexPoints& hp, int cv, double* const* vec, std::size_t at) {
-  const auto put = [&](std::size_t i, Vec3 u, Vec3 w, Vec3 z) {
-    vec[0][i] = u.x, vec[1][i] = u.y, vec[2][i] = u.z, vec[3][i] = w.x, vec[4][i] = w.y, vec[5][i] = w.z;
-    vec[6][i] = z.x, vec[7][i] = z.y, vec[8][i] = z.z;
-  };
-  const Vec3 x1 = (hp[1] - hp[0]) + (hp[2] - hp[3]) + (hp[5] - hp[4]) + (hp[6] - hp[7]);
-  const Vec3 x2 = (hp[3] - hp[0]) + (hp[2] - hp[1]) + (hp[7] - hp[4]) + (hp[6] - hp[5]);
-  const Vec3 x3 = (hp[4] - hp[0]) + (hp[5] - hp[1]) + (hp[6] - hp[2]) + (hp[7] - hp[3]);
-  put(at, x1, x2, x3);
+  put_vectors(vec, at, sj::centre_axes(hp));
   const CornerSplit& split = kCornerSplit[static_cast<std::size_t>(cv)];
-  for (std::size_t k = 0; k < 4; ++k) {
-    const auto& tr = sj::kCornerTriples[split.moved[k]];
-    const Vec3 o = hp[static_cast<std::size_t>(tr[0])];
-    put(at + 1 + k, hp[static_cast<std::size_t>(tr[1])] - o, hp[static_cast<std::size_t>(tr[2])] - o,
-        hp[static_cast<std::size_t>(tr[3])] - o);
-  }
+  for (std::size_t k = 0; k < 4; ++k) put_vectors(vec, at + 1 + k, sj::corner_vectors(hp, split.moved[k]));
 }
 
 #if defined(__GNUC__) && defined(__x86_64__) && !defined(__clang__) && !defined(HEXDUAL_NO_CLONES)
@@ -157,47 +121,6 @@ void terms_of_vectors(double* const* vec, std::size_t count, double* out) {
   for (std::size_t i = 0; i < count; ++i) out[i] = term_value(ax[i], ay[i], az[i], bx[i], by[i], bz[i], cx[i], cy[i], cz[i]);
 }
 
-/// The term a node at corner cv moves in group g (Smoother::Star): g = 0 corner cv's own
-/// (the node is the origin of its triple), g = 1..3 the edge neighbour whose triple has
-/// the node as vector g. `others` are the triple's other three corners in triple order,
-/// `slot` the term's place in the per-hex layout (1: corner cv, 2 + a: the neighbour along
-/// axis a).
-struct StarTerm {
-  std::array<int, 3> others{};
-  std::size_t slot = 0;
-};
-constexpr std::array<std::array<StarTerm, 4>, 8> make_star_terms() {
-  std::array<std::array<StarTerm, 4>, 8> t{};
-  for (int cv = 0; cv < 8; ++cv) {
-    const auto& own = sj::kCornerTriples[static_cast<std::size_t>(cv)];
-    t[static_cast<std::size_t>(cv)][0] = {{own[1], own[2], own[3]}, 1};
-    for (int a = 0; a < 3; ++a) {
-      const int k = hex::corner_along(cv, a);
-      const auto& tr = sj::kCornerTriples[static_cast<std::size_t>(k)];
-      int g = 1;
-      while (tr[static_cast<std::size_t>(g)] != cv) ++g;
-      StarTerm st;
-      st.others[0] = tr[0];
-      int q = 1;
-      for (int i = 1; i < 4; ++i)
-        if (i != g) st.others[static_cast<std::size_t>(q++)] = tr[static_cast<std::size_t>(i)];
-      st.slot = static_cast<std::size_t>(2 + a);
-      t[static_cast<std::size_t>(cv)][static_cast<std::size_t>(g)] = st;
-    }
-  }
-  return t;
-}
-constexpr auto kStarTerms = make_star_terms();
-
-/// For a node at corner cv: the group of the term at each place of the per-hex layout
-/// (place 0, the centre, is not in a group).
-constexpr std::array<std::array<std::size_t, kMovedTerms>, 8> make_group_of_slot() {
-  std::array<std::array<std::size_t, kMovedTerms>, 8> r{};
-  for (std::size_t cv = 0; cv < 8; ++cv)
-    for (std::size_t g = 0; g < 4; ++g) r[cv][kStarTerms[cv][g].slot] = g;
-  return r;
-}
-constexpr auto kGroupOfSlot = make_group_of_slot();
 
 
 
@@ -391,9 +314,7 @@ class Smoother {
 
     q_.resize(nh);
     terms_.resize(8 * nh);
-    parallel(nh, 1024, [&](std::size_t b, std::size_t e, int) {
-      for (std::size_t h = b; h < e; ++h) score_hex(static_cast<std::uint32_t>(h));
-    });
+    parallel(nh, 1024, [&](std::size_t b, std::size_t e, int w) { score_hexes(b, e, scratch_[static_cast<std::size_t>(w)].vectors); });
     rep.before = table();
     rep.min_score_before = nh ? *std::min_element(q_.begin(), q_.end()) : 0.0;
     build_neighbours();
@@ -448,15 +369,33 @@ class Smoother {
   }
 
   /// Scores hex h from its points: q_[h] and its corner terms in terms_.
-  void score_hex(std::uint32_t h) {
-    const HexPoints p = mesh_.hex_points(HexId(h));
-    double s = centre_value(p);
-    for (int c = 0; c < 8; ++c) {
-      const double t = corner_value(p, c);
-      terms_[8 * std::size_t(h) + static_cast<std::size_t>(c)] = t;
-      s = std::min(s, t);
+  /// Scores hexes [b, e) from their points: q_[h] and the corner terms in terms_. The 9
+  /// terms' vectors of a block of hexes go into `buffer`, then one loop computes them all.
+  void score_hexes(std::size_t b, std::size_t e, std::vector<double>& buffer) {
+    constexpr std::size_t kBlock = 256;
+    buffer.resize(9 * 9 * kBlock + 9 * kBlock);
+    double* vec[9];
+    for (std::size_t i = 0; i < 9; ++i) vec[i] = buffer.data() + i * 9 * kBlock;
+    double* out = buffer.data() + 81 * kBlock;
+    for (std::size_t b0 = b; b0 < e; b0 += kBlock) {
+      const std::size_t e0 = std::min(e, b0 + kBlock);
+      for (std::size_t h = b0; h < e0; ++h) {
+        const HexPoints p = mesh_.hex_points(HexId(static_cast<std::uint32_t>(h)));
+        const std::size_t at = 9 * (h - b0);
+        put_vectors(vec, at, sj::centre_axes(p));
+        for (int c = 0; c < 8; ++c) put_vectors(vec, at + 1 + static_cast<std::size_t>(c), sj::corner_vectors(p, c));
+      }
+      terms_of_vectors(vec, 9 * (e0 - b0), out);
+      for (std::size_t h = b0; h < e0; ++h) {
+        const double* t = out + 9 * (h - b0);
+        double s = t[0];
+        for (std::size_t c = 0; c < 8; ++c) {
+          terms_[8 * h + c] = t[1 + c];
+          s = std::min(s, t[1 + c]);
+        }
+        q_[h] = s;
+      }
     }
-    q_[h] = s;
   }
 
   /// The quality table of the current positions: the cached scores are the scaled
@@ -816,36 +755,27 @@ class Smoother {
   // ---------------------------------------------------------------- the star of a node
 
   /// A node's incident hexes for one visit, with the cached values a trial needs, and the
-  /// trial's values. One per thread.
-  ///
-  /// The terms v moves are laid out per hex j as kMovedTerms values at 5j: the centre's,
-  /// then corner cv's (v's corner), then those of cv's edge neighbours along axes 0, 1, 2.
-  /// For the computation they are grouped by where v sits in the term's corner triple
-  /// (sj::kCornerTriples): group 0 holds corner cv's term (v is the origin), group s in
-  /// 1..3 the neighbour term in whose triple v is vector s. Within a group every hex's term
-  /// has the same formula with v's position p in the same place, so one loop over the hexes
-  /// computes them (the compiler vectorises it); the other three points of each are gathered
-  /// once per visit. The operations are those of scaled_jacobian_terms.hpp, in its order.
+  /// trial's values. One per thread. The terms v moves are laid out per hex j as
+  /// kMovedTerms values at 5j: the centre's, then corner cv's (v's corner), then those of
+  /// cv's edge neighbours along axes 0, 1, 2.
   struct Star {
     std::uint32_t v = 0;
     std::size_t n = 0;
     std::vector<std::uint32_t> hex;
     std::vector<std::uint8_t> corner;  // v's corner in each
-    std::vector<double> centre_pts;    // [(corner * 3 + axis) * n + j]; v's slot is set per trial
-    std::vector<double> group_pts;     // [((group * 3 + q) * 3 + axis) * n + j]: the 3 other points
-    std::vector<std::uint32_t> dst;    // [group * n + j]: the term's index in the per-hex layout
-    std::vector<double> group_terms;   // [(1 + group) * n + j], [j]: the centre's
+    std::vector<HexPoints> hexpts;     // each hex's points; v's slot is set per trial
     std::vector<double> fixed_min;     // min of the 4 cached terms v does not move
     std::vector<char> valid;           // valid at v's current position (may not become invalid)
     std::vector<double> score, terms;  // current: scores, and the moved terms (kMovedTerms per hex)
     std::vector<double> trial_score, trial_terms;  // of the last trial
-    std::vector<std::uint16_t> order;  // the order the moved terms are computed in (ordered trials)
-    std::vector<HexPoints> hexpts;     // the Laplacian's: each hex's points
-    std::vector<double> vectors;       // the Laplacian's: the moved terms' vectors (moved_vectors)
+    std::vector<std::uint16_t> order;  // the order the search computes the moved terms in
+    std::vector<double> vectors;       // the moved terms' vectors (moved_vectors), batched trials
     std::vector<Vec3> dirs;
     double min = HUGE_VAL, sum = 0;    // current minimum and sum of the scores
   };
 
+  /// Fills the star of v from the mesh and the caches; with_terms: also the current moved
+  /// terms (the search's objective needs them; the Laplacian's rule only the scores).
   void load(Star& s, std::uint32_t v, bool with_terms) const {
     const auto hs = mesh_.vertex_hexes(VertexId(v));
     const std::size_t n = hs.size();
@@ -853,10 +783,7 @@ class Smoother {
     s.n = n;
     s.hex.assign(hs.begin(), hs.end());
     s.corner.resize(n);
-    s.centre_pts.resize(24 * n);
-    s.group_pts.resize(36 * n);
-    s.dst.resize(4 * n);
-    s.group_terms.resize(5 * n);
+    s.hexpts.resize(n);
     s.fixed_min.resize(n);
     s.valid.resize(n);
     s.score.resize(n);
@@ -870,22 +797,7 @@ class Smoother {
       const HexCell& c = cells_[h];
       const int cv = corner_of(c, v);
       s.corner[j] = static_cast<std::uint8_t>(cv);
-      for (std::size_t i = 0; i < 8; ++i) {
-        const Vec3& q = pts_[c[static_cast<int>(i)]];
-        s.centre_pts[(i * 3 + 0) * n + j] = q.x;
-        s.centre_pts[(i * 3 + 1) * n + j] = q.y;
-        s.centre_pts[(i * 3 + 2) * n + j] = q.z;
-      }
-      for (std::size_t g = 0; g < 4; ++g) {
-        const StarTerm& st = kStarTerms[static_cast<std::size_t>(cv)][g];
-        for (std::size_t q = 0; q < 3; ++q) {
-          const Vec3& pt = pts_[c[st.others[q]]];
-          s.group_pts[((g * 3 + q) * 3 + 0) * n + j] = pt.x;
-          s.group_pts[((g * 3 + q) * 3 + 1) * n + j] = pt.y;
-          s.group_pts[((g * 3 + q) * 3 + 2) * n + j] = pt.z;
-        }
-        s.dst[g * n + j] = static_cast<std::uint32_t>(kMovedTerms * j + st.slot);
-      }
+      for (int i = 0; i < 8; ++i) s.hexpts[j][static_cast<std::size_t>(i)] = pts_[c[i]];
       const double* t = &terms_[8 * std::size_t(h)];
       const CornerSplit& split = kCornerSplit[static_cast<std::size_t>(cv)];
       s.fixed_min[j] = std::min(std::min(t[split.fixed[0]], t[split.fixed[1]]), std::min(t[split.fixed[2]], t[split.fixed[3]]));
@@ -895,117 +807,20 @@ class Smoother {
       s.sum += q_[h];
       if (with_terms) {
         double* m = &s.terms[kMovedTerms * j];
+        const auto x = sj::centre_axes(s.hexpts[j]);
+        m[0] = term_value(x[0].x, x[0].y, x[0].z, x[1].x, x[1].y, x[1].z, x[2].x, x[2].y, x[2].z);
         for (std::size_t a = 0; a < 4; ++a) m[a + 1] = t[split.moved[a]];
       }
-    }
-    if (with_terms) {
-      // The current centre terms: v's own position in its slots, then one batch.
-      const Vec3 p = pts_[v];
-      set_centre_slots(s, p);
-      centre_batch(s);
-      for (std::size_t j = 0; j < n; ++j) s.terms[kMovedTerms * j] = s.group_terms[j];
-    }
-  }
-
-  static void set_centre_slots(Star& s, Vec3 p) {
-    const std::size_t n = s.n;
-    for (std::size_t j = 0; j < n; ++j) {
-      const std::size_t cv = s.corner[j];
-      s.centre_pts[(cv * 3 + 0) * n + j] = p.x;
-      s.centre_pts[(cv * 3 + 1) * n + j] = p.y;
-      s.centre_pts[(cv * 3 + 2) * n + j] = p.z;
-    }
-  }
-
-  /// The centre terms of every hex from centre_pts, into group_terms[j].
-  static void centre_batch(Star& s) {
-    const std::size_t n = s.n;
-    const double* P = s.centre_pts.data();
-    double* out = s.group_terms.data();
-    for (std::size_t j = 0; j < n; ++j) out[j] = centre_at(P, n, j);
-  }
-
-  /// Hex j's centre term from the SoA points (quality.cpp's formula and order).
-  static double centre_at(const double* P, std::size_t n, std::size_t j) {
-#define HX_C(corner, axis) P[((corner) * 3 + (axis)) * n + j]
-#define HX_AXES(a)                                                                                 \
-  const double x##a = (((HX_C(1, a) - HX_C(0, a)) + (HX_C(2, a) - HX_C(3, a))) + (HX_C(5, a) - HX_C(4, a))) + \
-                      (HX_C(6, a) - HX_C(7, a));                                                     \
-  const double y##a = (((HX_C(3, a) - HX_C(0, a)) + (HX_C(2, a) - HX_C(1, a))) + (HX_C(7, a) - HX_C(4, a))) + \
-                      (HX_C(6, a) - HX_C(5, a));                                                     \
-  const double z##a = (((HX_C(4, a) - HX_C(0, a)) + (HX_C(5, a) - HX_C(1, a))) + (HX_C(6, a) - HX_C(2, a))) + \
-                      (HX_C(7, a) - HX_C(3, a));
-    HX_AXES(0)
-    HX_AXES(1)
-    HX_AXES(2)
-#undef HX_AXES
-#undef HX_C
-    return term_value(x0, x1, x2, y0, y1, y2, z0, z1, z2);
-  }
-
-  /// Group g's terms of every hex with v at p, into group_terms[(1 + g) * n + j]: one loop
-  /// per group, its formula fixed (the loops vectorise). In group 0 v is the origin of the
-  /// triple; in group g = 1..3 it is the end of vector g and q0 the origin.
-  static void group_batch(Star& s, std::size_t g, Vec3 p) {
-    const std::size_t n = s.n;
-    const double* G = s.group_pts.data() + g * 9 * n;
-    const double *q0x = G, *q0y = G + n, *q0z = G + 2 * n, *q1x = G + 3 * n, *q1y = G + 4 * n, *q1z = G + 5 * n,
-                 *q2x = G + 6 * n, *q2y = G + 7 * n, *q2z = G + 8 * n;
-    double* out = s.group_terms.data() + (1 + g) * n;
-    const double px = p.x, py = p.y, pz = p.z;
-    switch (g) {
-      case 0:
-        for (std::size_t j = 0; j < n; ++j)
-          out[j] = term_value(q0x[j] - px, q0y[j] - py, q0z[j] - pz, q1x[j] - px, q1y[j] - py, q1z[j] - pz, q2x[j] - px,
-                              q2y[j] - py, q2z[j] - pz);
-        break;
-      case 1:
-        for (std::size_t j = 0; j < n; ++j)
-          out[j] = term_value(px - q0x[j], py - q0y[j], pz - q0z[j], q1x[j] - q0x[j], q1y[j] - q0y[j], q1z[j] - q0z[j],
-                              q2x[j] - q0x[j], q2y[j] - q0y[j], q2z[j] - q0z[j]);
-        break;
-      case 2:
-        for (std::size_t j = 0; j < n; ++j)
-          out[j] = term_value(q1x[j] - q0x[j], q1y[j] - q0y[j], q1z[j] - q0z[j], px - q0x[j], py - q0y[j], pz - q0z[j],
-                              q2x[j] - q0x[j], q2y[j] - q0y[j], q2z[j] - q0z[j]);
-        break;
-      default:
-        for (std::size_t j = 0; j < n; ++j)
-          out[j] = term_value(q1x[j] - q0x[j], q1y[j] - q0y[j], q1z[j] - q0z[j], q2x[j] - q0x[j], q2y[j] - q0y[j],
-                              q2z[j] - q0z[j], px - q0x[j], py - q0y[j], pz - q0z[j]);
-        break;
-    }
-  }
-
-  /// Group g's term of hex j with v at p (the same formulas, one term).
-  static double group_at(const double* G0, std::size_t n, std::size_t g, std::size_t j, Vec3 p) {
-    const double* G = G0 + g * 9 * n + j;
-    const double q0x = G[0], q0y = G[n], q0z = G[2 * n], q1x = G[3 * n], q1y = G[4 * n], q1z = G[5 * n], q2x = G[6 * n],
-                 q2y = G[7 * n], q2z = G[8 * n];
-    switch (g) {
-      case 0:
-        return term_value(q0x - p.x, q0y - p.y, q0z - p.z, q1x - p.x, q1y - p.y, q1z - p.z, q2x - p.x, q2y - p.y, q2z - p.z);
-      case 1:
-        return term_value(p.x - q0x, p.y - q0y, p.z - q0z, q1x - q0x, q1y - q0y, q1z - q0z, q2x - q0x, q2y - q0y, q2z - q0z);
-      case 2:
-        return term_value(q1x - q0x, q1y - q0y, q1z - q0z, p.x - q0x, p.y - q0y, p.z - q0z, q2x - q0x, q2y - q0y, q2z - q0z);
-      default:
-        return term_value(q1x - q0x, q1y - q0y, q1z - q0z, q2x - q0x, q2y - q0y, q2z - q0z, p.x - q0x, p.y - q0y, p.z - q0z);
     }
   }
 
   /// One moved term (index in the per-hex layout) with v at p.
-  static double term_at(const Star& s, std::size_t idx, Vec3 p) {
+  static double term_at(Star& s, std::size_t idx, Vec3 p) {
     const std::size_t j = idx / kMovedTerms, k = idx % kMovedTerms;
-    if (k == 0) {
-      // The centre with p in v's slot: on a copy of the hex's 8 points.
-      double P[24];
-      const std::size_t cv = s.corner[j];
-      for (std::size_t c = 0; c < 8; ++c)
-        for (std::size_t a = 0; a < 3; ++a) P[c * 3 + a] = c == cv ? p[static_cast<int>(a)] : s.centre_pts[(c * 3 + a) * s.n + j];
-      return centre_at(P, 1, 0);
-    }
-    return group_at(s.group_pts.data(), s.n, kGroupOfSlot[s.corner[j]][k], j, p);
+    HexPoints& hp = s.hexpts[j];
+    hp[s.corner[j]] = p;
+    const auto v = k == 0 ? sj::centre_axes(hp) : sj::corner_vectors(hp, kCornerSplit[s.corner[j]].moved[k - 1]);
+    return term_value(v[0].x, v[0].y, v[0].z, v[1].x, v[1].y, v[1].z, v[2].x, v[2].y, v[2].z);
   }
 
   /// Whether a trial's term may stand: not below `floor`, and above the flat tolerance in a
@@ -1014,33 +829,32 @@ class Smoother {
     return !(t < floor || (s.valid[j] && !(t > kFlatTolerance)));
   }
 
-  void finish_trial(Star& s) const {
+  static void finish_trial(Star& s) {
     for (std::size_t j = 0; j < s.n; ++j) {
       const double* m = &s.trial_terms[kMovedTerms * j];
       s.trial_score[j] = std::min(std::min(std::min(s.fixed_min[j], m[0]), std::min(m[1], m[2])), std::min(m[3], m[4]));
     }
   }
 
-  /// All moved terms of the star with v at p (batched), into s.trial_terms and the scores
-  /// into s.trial_score. Returns false if a term is below `floor`, or at or below the flat
-  /// tolerance in a hex that is valid now.
-  bool try_position(Star& s, Vec3 p, double floor) const {
-    const std::size_t n = s.n;
-    set_centre_slots(s, p);
-    centre_batch(s);
-    for (std::size_t g = 0; g < 4; ++g) group_batch(s, g, p);
+  /// All moved terms of the star with v at p: their vectors, then one loop over them
+  /// (vectorised), into s.trial_terms, and the scores into s.trial_score. Returns false if a
+  /// term is below `floor`, or at or below the flat tolerance in a hex that is valid now.
+  static bool try_position(Star& s, Vec3 p, double floor) {
+    const std::size_t n = s.n, total = kMovedTerms * n;
+    s.vectors.resize(9 * total);
+    double* vec[9];
+    for (std::size_t i = 0; i < 9; ++i) vec[i] = s.vectors.data() + i * total;
+    for (std::size_t j = 0; j < n; ++j) {
+      s.hexpts[j][s.corner[j]] = p;
+      moved_vectors(s.hexpts[j], s.corner[j], vec, kMovedTerms * j);
+    }
+    terms_of_vectors(vec, total, s.trial_terms.data());
     bool ok = true;
     for (std::size_t j = 0; j < n; ++j) {
-      const double t = s.group_terms[j];
-      s.trial_terms[kMovedTerms * j] = t;
-      ok = ok && acceptable(s, j, t, floor);
+      const double* m = &s.trial_terms[kMovedTerms * j];
+      const double low = std::min(std::min(std::min(m[0], m[1]), std::min(m[2], m[3])), m[4]);
+      ok = ok && acceptable(s, j, low, floor);
     }
-    for (std::size_t g = 0; g < 4; ++g)
-      for (std::size_t j = 0; j < n; ++j) {
-        const double t = s.group_terms[(1 + g) * n + j];
-        s.trial_terms[s.dst[g * n + j]] = t;
-        ok = ok && acceptable(s, j, t, floor);
-      }
     if (!ok) return false;
     finish_trial(s);
     return true;
@@ -1048,7 +862,7 @@ class Smoother {
 
   /// The same, one term at a time in s.order, stopping at the first that fails (then the
   /// trial's values are incomplete): the compass search's trials mostly fail at once.
-  bool try_position_ordered(Star& s, Vec3 p, double floor) const {
+  static bool try_position_ordered(Star& s, Vec3 p, double floor) {
     const std::size_t total = kMovedTerms * s.n;
     for (std::size_t i = 0; i < total; ++i) {
       const std::size_t idx = s.order[i];
@@ -1137,65 +951,19 @@ class Smoother {
     for (std::uint32_t i = nb0; i < nb1; ++i) target += pts_[nb_[i]];
     target = (1.0 / static_cast<double>(nb1 - nb0)) * target;
     const Vec3 p0 = pts_[v];
-    const auto hs = mesh_.vertex_hexes(VertexId(v));
-    const std::size_t n = hs.size();
-    double old_min = HUGE_VAL, old_sum = 0;
-    for (std::uint32_t h : hs) {
-      old_min = std::min(old_min, q_[h]);
-      old_sum += q_[h];
-    }
     bool loaded = false;
     double t = 1;
     for (int k = 0; k < laplacian_steps_; ++k, t *= 0.5) {
       Vec3 p = p0 + t * (target - p0);
       if (!constrain(v, p) || p == p0 || !finite(p)) continue;
       if (!loaded) {
-        // What every trial needs: the corner of v, the points and the fixed terms' minimum
-        // of each hex, and which hexes are valid.
-        s.v = v;
-        s.n = n;
-        s.hex.assign(hs.begin(), hs.end());
-        s.corner.resize(n);
-        s.hexpts.resize(n);
-        s.fixed_min.resize(n);
-        s.valid.resize(n);
-        s.trial_score.resize(n);
-        s.trial_terms.resize(kMovedTerms * n);
-        for (std::size_t j = 0; j < n; ++j) {
-          const std::uint32_t h = hs[j];
-          const HexCell& c = cells_[h];
-          const int cv = corner_of(c, v);
-          s.corner[j] = static_cast<std::uint8_t>(cv);
-          for (int i = 0; i < 8; ++i) s.hexpts[j][static_cast<std::size_t>(i)] = pts_[c[i]];
-          const double* ct = &terms_[8 * std::size_t(h)];
-          const CornerSplit& split = kCornerSplit[static_cast<std::size_t>(cv)];
-          s.fixed_min[j] = std::min(std::min(ct[split.fixed[0]], ct[split.fixed[1]]), std::min(ct[split.fixed[2]], ct[split.fixed[3]]));
-          s.valid[j] = is_valid_hex(q_[h]) ? 1 : 0;
-        }
+        load(s, v, false);
         loaded = true;
       }
-      // The vectors of all the moved terms, then their values in one loop (vectorised),
-      // then the checks.
-      const std::size_t total = kMovedTerms * n;
-      s.vectors.resize(9 * total);
-      double* vec[9];
-      for (std::size_t i = 0; i < 9; ++i) vec[i] = s.vectors.data() + i * total;
-      for (std::size_t j = 0; j < n; ++j) {
-        s.hexpts[j][s.corner[j]] = p;
-        moved_vectors(s.hexpts[j], s.corner[j], vec, kMovedTerms * j);
-      }
-      terms_of_vectors(vec, total, s.trial_terms.data());
-      bool ok = true;
+      if (!try_position(s, p, s.min)) continue;
       double sum = 0;
-      for (std::size_t j = 0; j < n; ++j) {
-        const double* m = &s.trial_terms[kMovedTerms * j];
-        const double low = std::min(std::min(std::min(m[0], m[1]), std::min(m[2], m[3])), m[4]);
-        ok = ok && !(low < old_min || (s.valid[j] && !(low > kFlatTolerance)));
-        const double score = std::min(s.fixed_min[j], low);
-        s.trial_score[j] = score;
-        sum += score;
-      }
-      if (ok && sum >= old_sum) {
+      for (std::size_t j = 0; j < s.n; ++j) sum += s.trial_score[j];
+      if (sum >= s.sum) {
         commit(s, p, s.trial_score, s.trial_terms, now);
         return true;
       }
@@ -1212,11 +980,7 @@ class Smoother {
     const Vec3 p0 = pts_[s.v];
     double len = 0;
     for (std::size_t j = 0; j < s.n; ++j)
-      for (int a = 0; a < 3; ++a) {
-        const auto w = static_cast<std::size_t>(hex::corner_along(s.corner[j], a));
-        const double* P = s.centre_pts.data();
-        len += norm(Vec3{P[(w * 3 + 0) * s.n + j], P[(w * 3 + 1) * s.n + j], P[(w * 3 + 2) * s.n + j]} - p0);
-      }
+      for (int a = 0; a < 3; ++a) len += norm(s.hexpts[j][static_cast<std::size_t>(hex::corner_along(s.corner[j], a))] - p0);
     len /= static_cast<double>(3 * s.n);
     if (!(len > 0)) return;
     const Kind k = kind_[s.v];
