@@ -351,7 +351,7 @@ TEST_CASE("property: smoothing never makes a valid hex invalid, over random tang
   std::mt19937 rng(20261224);
   std::size_t tangled = 0, repaired = 0, fewer = 0, beside = 0;
 #ifdef HEXDUAL_TEST_SANITIZED
-  constexpr int kTrials = 90;  // the checks are the same; fewer meshes keep it short
+  constexpr int kTrials = 30;  // the checks are the same; fewer meshes keep it short
 #else
   constexpr int kTrials = 300;
 #endif
@@ -458,7 +458,14 @@ TEST_CASE("smooth: the result is the same for 1, 2 and 3 threads, bit for bit", 
   // and a ball (surface nodes). Smoothed with each thread count from the same input: the
   // positions must be equal bit for bit (the nodes of one colour share no hex, so the order
   // they are visited in does not matter).
-  for (const bool ball : {false, true}) {
+#ifdef HEXDUAL_TEST_SANITIZED
+  const std::vector<bool> kinds{false};  // the grid only: the ball's searches are slow there
+  const std::vector<int> thread_counts{1, 2};
+#else
+  const std::vector<bool> kinds{false, true};
+  const std::vector<int> thread_counts{1, 2, 3};
+#endif
+  for (const bool ball : kinds) {
     const GridDims d{16, 16, 16};
     HexMesh input = ball ? ball_grid(d) : box_grid(d, {16, 16, 16});
     std::mt19937 rng(ball ? 7 : 3);
@@ -471,7 +478,7 @@ TEST_CASE("smooth: the result is the same for 1, 2 and 3 threads, bit for bit", 
     REQUIRE(quality_table(input).inverted > 0);
     std::vector<std::vector<Vec3>> results;
     std::vector<SmoothReport> reports;
-    for (const int threads : {1, 2, 3}) {
+    for (const int threads : thread_counts) {
       HexMesh m = input;
       SmoothOptions o;
       o.iterations = ball ? 1 : 2;

@@ -38,13 +38,15 @@
 //     (c): where the worst hexes balance each other (every node at a kink of its
 //     minimum), a node that cannot raise the minimum still lifts its terms just above it,
 //     which gives the next node room; a third criterion counting only the lowest term
-//     above the minimum was tried earlier and made results worse. The band was measured:
-//     0.03 of 0.01-0.08 tried on the cases of the report of the change that brought it
-//     (the quick start's pillowed block, the README's concave and Table E-1 cases): the
-//     minimum as high as before or higher on all but four, each within 0.001 (results
-//     move chaotically with any change of order: the same algorithm with other random
-//     rotations spreads the quick start's block over 0.65-0.74). Started from an inverted
-//     hex (negative scaled Jacobian) this untangles where one node's moves can.
+//     above the minimum was tried earlier and made results worse. The band, 0.03, was
+//     chosen among 0.01-0.08 on the quick start's pillowed block and the README's concave,
+//     baseline and Table E-1 cases: on the same inputs the minimum reached is as high as
+//     the smoother's before this criterion and the colour order, or higher, on all but
+//     three (each within 0.001), and the average higher on all but the quick start's
+//     (0.99581 against 0.99585). Results move chaotically with any change of order: the
+//     same algorithm with only other random rotations spreads the quick start's block
+//     over 0.65-0.74. Started from an inverted hex (negative scaled Jacobian) this
+//     untangles where one node's moves can.
 //  3. Closing phase (after the rounds, up to as many passes as rounds were run, at most
 //     10, until one moves nothing): Laplacian passes whose steps go down to 1/32 of the
 //     way. Their rule keeps every local minimum, so they only raise the sum: they give back
