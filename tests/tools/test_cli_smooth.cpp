@@ -9,6 +9,7 @@
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
+#include <iterator>
 #include <random>
 #include <sstream>
 #include <string>
@@ -226,6 +227,9 @@ TEST_CASE("cli: smooth refuses bad input with one line and no output file", "[to
       {"smooth missing.vtk -o x6.vtk", "x6.vtk", "missing.vtk", 1},
       {"smooth e.vtk -o x7.nope", "x7.nope", "extension", 1},
       {"smooth e.vtk -o x8.vtk --bogus 1", "x8.vtk", "unknown option --bogus", 2},
+      {"smooth e.vtk -o x9.vtk --threads 0", "x9.vtk", "--threads: '0' is not an integer in [1, 256]", 2},
+      {"smooth e.vtk -o x10.vtk --threads two", "x10.vtk", "--threads: 'two'", 2},
+      {"pillow e.vtk --cells 0 -o x11.vtk --threads 2", "x11.vtk", "--threads needs --smooth", 2},
   };
   for (const auto& c : cases) {
     INFO(c.args);
@@ -235,6 +239,14 @@ TEST_CASE("cli: smooth refuses bad input with one line and no output file", "[to
     CHECK(has(r.err, c.words));
     CHECK(r.err.find('\n') == r.err.size() - 1);
   }
+  // --threads is accepted, and the file written is the same for any count.
+  REQUIRE(run_cli("smooth e.vtk -o t1.vtk --threads 1").rc == 0);
+  REQUIRE(run_cli("smooth e.vtk -o t2.vtk --threads 2").rc == 0);
+  const auto slurp = [](const fs::path& f) {
+    std::ifstream in(f, std::ios::binary);
+    return std::string(std::istreambuf_iterator<char>(in), {});
+  };
+  CHECK(slurp(dir() / "t1.vtk") == slurp(dir() / "t2.vtk"));
   CHECK(run_cli("smooth e.vtk").rc == 2);  // no -o
   CHECK(run_cli("smooth -o y.vtk").rc == 2);
   const Result h = run_cli("smooth --help");
