@@ -39,10 +39,9 @@ using namespace hexdual;
 
 constexpr int kSide[2][3] = {{46, 46, 44}, {126, 126, 122}};  // [size][case]
 
-/// An n^3 grid of unit cells with every interior node displaced by up to `amp` per axis.
-HexMesh perturbed_grid(int n, double amp, std::mt19937& rng) {
+/// Displaces every interior node of an n^3 grid by up to `amp` per axis.
+void perturb_interior(HexMesh& m, int n, double amp, std::mt19937& rng) {
   const GridDims d{n, n, n};
-  HexMesh m = box_grid(d, {double(n), double(n), double(n)});
   std::uniform_real_distribution<double> u(-amp, amp);
   auto pts = m.points_mutable();
   for (int k = 1; k < n; ++k)
@@ -51,6 +50,12 @@ HexMesh perturbed_grid(int n, double amp, std::mt19937& rng) {
         Vec3& p = pts[grid_vertex(d, i, j, k)];
         p = p + Vec3{u(rng), u(rng), u(rng)};
       }
+}
+
+/// An n^3 grid of unit cells with every interior node displaced by up to `amp` per axis.
+HexMesh perturbed_grid(int n, double amp, std::mt19937& rng) {
+  HexMesh m = box_grid({n, n, n}, {double(n), double(n), double(n)});
+  perturb_interior(m, n, amp, rng);
   return m;
 }
 
@@ -58,22 +63,14 @@ HexMesh make_case(int which, int n) {
   std::mt19937 rng(12345);
   if (which == 0) return perturbed_grid(n, 0.2, rng);
   if (which == 1) {
-    const GridDims d{n, n, n};
-    HexMesh m = box_grid(d, {double(n), double(n), double(n)});
-    auto pts = m.points_mutable();
+    HexMesh m = box_grid({n, n, n}, {double(n), double(n), double(n)});
     const double h = n / 2.0;
-    for (Vec3& p : pts) {
+    for (Vec3& p : m.points_mutable()) {
       const Vec3 c{p.x - h, p.y - h, p.z - h};
       const double inf = std::max({std::fabs(c.x), std::fabs(c.y), std::fabs(c.z)}), two = std::sqrt(dot(c, c));
       p = two > 0 ? (inf / two) * c : c;
     }
-    std::uniform_real_distribution<double> u(-0.1, 0.1);
-    for (int k = 1; k < n; ++k)
-      for (int j = 1; j < n; ++j)
-        for (int i = 1; i < n; ++i) {
-          Vec3& p = pts[grid_vertex(d, i, j, k)];
-          p = p + Vec3{u(rng), u(rng), u(rng)};
-        }
+    perturb_interior(m, n, 0.1, rng);
     return m;
   }
   const HexMesh grid = perturbed_grid(n, 0.1, rng);

@@ -14,24 +14,23 @@
 
 namespace hexdual::cli {
 
-/// Parses --iterations: an integer in [0, 100000].
-inline int parse_iterations(const std::string& text) {
+/// Parses the integer value of option `name` in [lo, hi]; a UsageError naming the option
+/// and the value otherwise.
+inline int parse_int_option(const std::string& text, const char* name, long lo, long hi) {
   char* end = nullptr;
   const long n = std::strtol(text.c_str(), &end, 10);
-  if (text.empty() || *end != '\0' || n < 0 || n > 100000)
-    throw UsageError("--iterations: '" + text + "' is not an integer in [0, 100000]");
+  if (text.empty() || *end != '\0' || n < lo || n > hi)
+    throw UsageError(std::string("--") + name + ": '" + text + "' is not an integer in [" + std::to_string(lo) + ", " +
+                     std::to_string(hi) + "]");
   return static_cast<int>(n);
 }
 
+/// Parses --iterations: an integer in [0, 100000].
+inline int parse_iterations(const std::string& text) { return parse_int_option(text, "iterations", 0, 100000); }
+
 /// Parses --threads: an integer in [1, 256] (SmoothOptions::threads; the result is the same
 /// for any value).
-inline int parse_threads(const std::string& text) {
-  char* end = nullptr;
-  const long n = std::strtol(text.c_str(), &end, 10);
-  if (text.empty() || *end != '\0' || n < 1 || n > 256)
-    throw UsageError("--threads: '" + text + "' is not an integer in [1, 256]");
-  return static_cast<int>(n);
-}
+inline int parse_threads(const std::string& text) { return parse_int_option(text, "threads", 1, 256); }
 
 /// smooth() with a progress line on stderr ("smoothing LABEL: 42%": a terminal only, after
 /// half a second, not with hexdual --quiet; core/progress.hpp).
