@@ -55,6 +55,7 @@
 #include <algorithm>
 #include <bit>
 #include <cmath>
+#include <cstdio>
 #include <limits>
 #include <map>
 #include <memory>
@@ -262,6 +263,53 @@ const std::vector<OuterEdge>& tripod_edges(const templates::BlockTemplate& tripo
   std::lock_guard lock(mutex);
   auto [it, fresh] = made.try_emplace(&tripod);
   if (fresh) it->second = make_outer_edges(tripod, {true, true, true});
+  return it->second;
+}
+
+/// The corners of t's hexes that its block planes force flat: a corner and its three
+/// neighbours in the hex, all on t's boundary and in one axis plane (templates::
+/// forced_flat_hexes' rule, corner by corner), as the four points (block units) and the
+/// plane's axis. Such a corner stays flat as long as those nodes stay in the plane. In a
+/// mesh the plane is interior and the smoothing in the mesh lifts it (refine_grid), with
+/// two exceptions a placement can see: the plane is the domain boundary (its nodes stay in
+/// it), or another block has the same four nodes as a forced-flat corner (two templates
+/// welded face to face as mirror images: the two corners' terms are opposite whatever the
+/// positions, so one is flat or inverted). Made once per template.
+struct FlatCorner {
+  std::array<Vec3, 4> points;
+  int axis;
+};
+const std::vector<FlatCorner>& forced_flat_corners(const templates::BlockTemplate& t) {
+  static std::mutex mutex;
+  static std::map<const templates::BlockTemplate*, std::vector<FlatCorner>> made;
+  std::lock_guard lock(mutex);
+  auto [it, fresh] = made.try_emplace(&t);
+  if (!fresh) return it->second;
+  const HexMesh m = t.mesh();
+  std::vector<char> on_boundary(m.n_vertices(), 0);
+  for (std::uint32_t hf = 0; hf < m.n_half_faces(); ++hf)
+    if (m.is_boundary(HalfFaceId(hf)))
+      for (VertexId v : m.face_vertices(HalfFaceId(hf))) on_boundary[v.idx()] = 1;
+  for (std::uint32_t h = 0; h < m.n_hexes(); ++h) {
+    const HexCell& c = m.cell(HexId(h));
+    for (int k = 0; k < 8; ++k) {
+      FlatCorner fc{};
+      bool boundary = on_boundary[c[static_cast<std::size_t>(k)]] != 0;
+      fc.points[0] = m.point(VertexId(c[static_cast<std::size_t>(k)]));
+      for (int i = 0; i < 3; ++i) {
+        const std::uint32_t w = c[static_cast<std::size_t>(hex::corner_along(k, i))];
+        boundary = boundary && on_boundary[w] != 0;
+        fc.points[static_cast<std::size_t>(i + 1)] = m.point(VertexId(w));
+      }
+      if (!boundary) continue;
+      for (int a = 0; a < 3; ++a)
+        if (std::all_of(fc.points.begin(), fc.points.end(), [&](const Vec3& p) { return std::abs(p[a] - fc.points[0][a]) <= 1e-9; })) {
+          fc.axis = a;
+          it->second.push_back(fc);
+          break;
+        }
+    }
+  }
   return it->second;
 }
 
@@ -690,6 +738,13 @@ struct NotchShared {
     std::vector<BlockPlacement> placed;
     std::unordered_map<std::uint32_t, bool> fixed;  // mesh edge -> split, the tripods' edges
     std::vector<signed char> fixed_slot;            // per search slot: -1 free, else the value
+    /// Every block's forced-flat corners (forced_flat_corners) by their four lattice
+    /// positions (in 2^-20 units, sorted): the block holding each.
+    std::map<std::array<std::array<std::int64_t, 3>, 4>, std::size_t> flat_corners;
+    /// Non-empty: a block of this orientation has forced-flat corners no smoothing lifts
+    /// (on the domain boundary, or another block's too), said here; the orientation is
+    /// not used.
+    std::string unfixable;
   };
   struct Searched {
     std::size_t perm;
@@ -1075,6 +1130,31 @@ const NotchShared::Orientation& orientation(const LatticeMesh& lm, NotchShared& 
       if (!hh.is_valid()) throw Error("plan_notched_zone: a block's edge outside its cells");
       o.fixed[mesh.edge(hh, local).idx()] = oe.split;
     }
+    // Its forced-flat corners (forced_flat_corners) must not lie on the domain boundary,
+    // nor be another block's: no smoothing could make those hexes valid.
+    const GridDims D = lm.dims();
+    for (const FlatCorner& fc : forced_flat_corners(tmpl)) {
+      std::array<std::array<std::int64_t, 3>, 4> key{};
+      for (std::size_t i = 0; i < 4; ++i)
+        for (std::size_t t = 0; t < 3; ++t) {
+          const int la = bp.axis[t];
+          key[i][static_cast<std::size_t>(la)] = std::llround((bp.origin[la] + bp.sign[t] * fc.points[i][static_cast<int>(t)]) * 1048576.0);
+        }
+      const int la = bp.axis[static_cast<std::size_t>(fc.axis)];
+      const std::int64_t at = key[0][static_cast<std::size_t>(la)];
+      if (o.unfixable.empty() && (at == 0 || at == static_cast<std::int64_t>(D[la]) * 1048576)) {
+        o.unfixable = "a face on the domain boundary " + std::string(kAxisName[la]) + " = " + std::to_string(at / 1048576) +
+                      " with hexes the template's planes force flat (smoothing keeps boundary nodes in that plane)";
+      }
+      std::sort(key.begin(), key.end());
+      const auto [other, fresh] = o.flat_corners.try_emplace(key, o.placed.size());
+      if (!fresh && other->second != o.placed.size() && o.unfixable.empty()) {
+        char plane[32];
+        std::snprintf(plane, sizeof plane, "%g", static_cast<double>(at) / 1048576.0);
+        o.unfixable = "two templates welded face to face as mirror images at " + std::string(kAxisName[la]) + " = " + plane +
+                      ", with the same forced-flat corners on both sides (a corner lifted on one side is inverted on the other)";
+      }
+    }
     o.placed.push_back(std::move(bp));
   };
   for (std::size_t ci = 0; ci < ns.corners.size(); ++ci) {
@@ -1138,8 +1218,13 @@ ConcavePlan plan_notched_zone(const LatticeMesh& lm, const ConcaveRegion& region
   EdgeSearch& search = *ns.search;
   const std::vector<char> planned = search.planned(mk);
   bool solved = false;
+  std::string unfixable;
   for (std::size_t pi = 0; pi < kPermutations.size(); ++pi) {
     const NotchShared::Orientation& o = orientation(lm, ns, pi);
+    if (!o.unfixable.empty()) {
+      if (unfixable.empty()) unfixable = o.unfixable;
+      continue;
+    }
     const auto seen = std::find_if(ns.searched.begin(), ns.searched.end(),
                                    [&](const NotchShared::Searched& q) { return q.perm == pi && q.planned == planned; });
     bool ok = false;
@@ -1163,6 +1248,8 @@ ConcavePlan plan_notched_zone(const LatticeMesh& lm, const ConcaveRegion& region
     solved = true;
     break;
   }
+  if (!solved && !unfixable.empty())
+    return fail("every orientation of the three-concave templates (or arms) leaves hexes flat that no smoothing can lift: " + unfixable);
   if (!solved)
     return fail("no split edges around the three-concave template(s) let one-hex templates fill every cell there "
                 "(searched the cells within three of the templates, for each orientation)");

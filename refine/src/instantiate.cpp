@@ -450,6 +450,29 @@ RefinedCells instantiate_cells(const LatticeMesh& lm, const RefinementPlan& plan
     }
   }
 
+  // A block template need not keep the lattice nodes inside its cells (the tripod's centre
+  // lines, an arm's axis: its nodes there are off the lattice), so those input vertices
+  // would be left unused; they are dropped, the others keep their order. Only plans with
+  // blocks can have any.
+  if (!plan.blocks.empty()) {
+    std::vector<char> used(points.size(), 0);
+    for (const HexCell& c : cells)
+      for (std::uint32_t v : c) used[v] = 1;
+    if (std::find(used.begin(), used.end(), 0) != used.end()) {
+      std::vector<std::uint32_t> new_of_old(points.size(), kInvalidIndex), old_of_new;
+      for (std::uint32_t v = 0; v < points.size(); ++v)
+        if (used[v]) {
+          new_of_old[v] = static_cast<std::uint32_t>(old_of_new.size());
+          points[old_of_new.size()] = points[v];
+          old_of_new.push_back(v);
+        }
+      points.resize(old_of_new.size());
+      for (HexCell& c : cells)
+        for (std::uint32_t& v : c) v = new_of_old[v];
+      if (vertex_attrs_out.size() == new_of_old.size()) vertex_attrs_out.gather(old_of_new);
+    }
+  }
+
   RefinedCells out;
   out.base_dims = lm.base_dims;
   out.resolution = lm.resolution + 1;

@@ -735,7 +735,10 @@ RefinementPlan plan_refinement(const LatticeMesh& lm, std::span<const CellBox> z
     next_edge += static_cast<std::uint32_t>(r.zone.concave_edges);
     r.zone.tried = std::move(tried_here);
     for (PlanProblem& pr : r.problems) plan.conflicts.push_back(std::move(pr));
-    for (BlockPlacement& bp : r.blocks) plan.blocks.push_back(std::move(bp));
+    for (BlockPlacement& bp : r.blocks) {
+      bp.zone = zi;
+      plan.blocks.push_back(std::move(bp));
+    }
     block_cells.insert(block_cells.end(), r.block_cells.begin(), r.block_cells.end());
     forced.insert(r.forced_edges.begin(), r.forced_edges.end());
     plan.zones.push_back(std::move(r.zone));

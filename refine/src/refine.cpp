@@ -9,6 +9,8 @@
 
 #include "hexdual/core/error.hpp"
 
+#include "zone_smoothing.hpp"
+
 namespace hexdual::refine {
 
 namespace {
@@ -67,34 +69,6 @@ std::string problems_text(const std::vector<PlanProblem>& problems) {
   return s;
 }
 
-/// The three-concave template's hexes that its planes force flat are flat as placed (on
-/// sheared cells, folded); the thesis smooths them in the mesh. Its nodes that are not
-/// input vertices move (core smooth: never lowers the minimum over the hexes they touch
-/// once positive, untangles where one node's moves can); every other node stays, so the
-/// hexes left as they were keep their quality. False when the plan has no such template.
-bool smooth_three_concave_needed(const RefinementPlan& plan) {
-  const auto blocks = templates::block_library();
-  const templates::BlockTemplate* t3 = templates::find_block_template(blocks, "three-concave");
-  return t3 && !plan.block_uses.empty() && plan.block_uses[static_cast<std::size_t>(t3 - blocks.data())] > 0;
-}
-
-bool smooth_three_concave(HexMesh& mesh, const RefinementPlan& plan, std::size_t input_vertices) {
-  if (!smooth_three_concave_needed(plan)) return false;
-  const auto blocks = templates::block_library();
-  const templates::BlockTemplate* t3 = templates::find_block_template(blocks, "three-concave");
-  const auto id = static_cast<std::int32_t>(templates::default_library().size() + 1 + static_cast<std::size_t>(t3 - blocks.data()));
-  const auto tmpl = mesh.hex_attributes().get<std::int32_t>("template");
-  SmoothOptions so;
-  so.frozen.assign(mesh.n_vertices(), 1);
-  for (std::uint32_t h = 0; h < mesh.n_hexes(); ++h)
-    if (tmpl[h] == id)
-      for (std::uint32_t v : mesh.cell(HexId(h)))
-        if (v >= input_vertices) so.frozen[v] = 0;
-  so.iterations = 20;
-  (void)smooth(mesh, so);
-  return true;
-}
-
 /// Closure, planning and validation of one 2-refinement level. Concave prisms stay as
 /// they are (close_region_concave) unless their plan has a problem: then, with closure
 /// on, that component goes back to closure as a box and everything is planned again
@@ -103,21 +77,35 @@ struct Planned {
   ClosureReport closure;
   RefinementPlan plan;
   std::vector<PlanProblem> problems;
+  /// Per zone of the plan: the component (bounding box of the marked cells) a concave
+  /// zone was closed from; unset for a box zone.
+  std::vector<std::optional<CellBox>> component;
 };
-Planned close_and_plan(const LatticeMesh& lm, std::span<const char> marked, const RefineOptions& options) {
+/// Components that must not be kept concave (their concave plan's result was not valid),
+/// each with the closure step that says why.
+struct Refused {
+  std::vector<CellBox> components;
+  std::vector<ClosureStep> steps;
+};
+Planned close_and_plan(const LatticeMesh& lm, std::span<const char> marked, const RefineOptions& options,
+                       const Refused& refused = {}) {
   Planned out;
   if (!options.concave) {
     const std::vector<CellBox> boxes = close_region(lm, marked, options.closure, out.closure);
     out.plan = plan_refinement(lm, boxes, options.plan);
     out.problems = validate_plan(lm, out.plan);
+    out.component.assign(out.plan.zones.size(), std::nullopt);
     return out;
   }
-  std::vector<CellBox> not_concave;
-  std::vector<ClosureStep> why;
+  std::vector<CellBox> not_concave = refused.components;
+  std::vector<ClosureStep> why = refused.steps;
   for (;;) {
+    out.closure = ClosureReport{};
     const ConcaveClosure cc = close_region_concave(lm, marked, options.closure, out.closure, not_concave);
     out.plan = plan_refinement(lm, cc.boxes, cc.concave, options.plan);
     out.problems = validate_plan(lm, out.plan);
+    out.component.assign(cc.boxes.size(), std::nullopt);
+    for (const ConcaveRegion& reg : cc.concave) out.component.emplace_back(reg.component);
     bool retry = false;
     for (const PlanProblem& p : out.problems) {
       const std::string prefix = "concave zone ";
@@ -195,8 +183,29 @@ std::vector<std::vector<CellBox>> nesting_boxes(const LatticeMesh& input, std::s
 
 namespace {
 
+/// The invalid hexes of `values` (hex_validity), as the errors name them: "4 degenerate and
+/// 1 inverted hexes (first: hex 1021 degenerate, ...)". Only called when there are some.
+std::string invalid_hexes_text(std::span<const double> values) {
+  std::size_t count[4] = {0, 0, 0, 0};
+  std::string first;
+  std::size_t listed = 0;
+  for (std::size_t h = 0; h < values.size(); ++h) {
+    const HexValidity v = hex_validity(values[h]);
+    if (v == HexValidity::Valid) continue;
+    ++count[static_cast<int>(v)];
+    if (listed++ < 5) first += (first.empty() ? "hex " : ", hex ") + std::to_string(h) + " " + validity_name(v);
+  }
+  std::string s;
+  for (const HexValidity v : {HexValidity::Degenerate, HexValidity::Inverted, HexValidity::Undefined})
+    if (count[static_cast<int>(v)]) s += (s.empty() ? "" : ", ") + std::to_string(count[static_cast<int>(v)]) + " " + validity_name(v);
+  return s + (listed == 1 ? " hex" : " hexes") + " (first: " + first + (listed > 5 ? ", ..." : "") + ")";
+}
+
 /// check_refined's verdict on a finished report: r, or the RefineError listing what failed.
-ConformityReport judged(ConformityReport r, std::int64_t input_boundary_euler, int level) {
+/// `invalid` is the number of hexes that are not valid (QualityTable::invalid() of
+/// `values`: no pass over the values unless there are some); with allow_invalid they are
+/// no failure.
+std::string dual_failures(const ConformityReport& r, std::int64_t input_boundary_euler) {
   std::string bad;
   auto add = [&](const std::string& s) { bad += (bad.empty() ? "" : "; ") + s; };
   if (r.dangling_chords) {
@@ -209,17 +218,32 @@ ConformityReport judged(ConformityReport r, std::int64_t input_boundary_euler, i
   if (r.boundary_euler != input_boundary_euler)
     add("boundary Euler characteristic " + std::to_string(r.boundary_euler) + " instead of the input's " +
         std::to_string(input_boundary_euler));
-  if (r.inverted) add(std::to_string(r.inverted) + " inverted hexes (first: hex " + std::to_string(r.inverted_list.front().idx()) + ")");
   if (!r.conforming && bad.empty()) add("not conforming");
+  return bad;
+}
+
+/// check_refined's verdict on a finished report: r, or the RefineError listing what failed.
+/// `invalid` is the number of hexes that are not valid (QualityTable::invalid() of
+/// `values`: no pass over the values unless there are some); with allow_invalid they are
+/// no failure.
+ConformityReport judged(ConformityReport r, std::span<const double> values, std::size_t invalid,
+                        std::int64_t input_boundary_euler, int level, bool allow_invalid) {
+  const std::string bad = dual_failures(r, input_boundary_euler);
   if (!bad.empty()) throw RefineError("refine: level " + std::to_string(level) + " result fails the dual checks: " + bad);
+  if (invalid > 0 && !allow_invalid)
+    throw RefineError("refine: the level " + std::to_string(level) + " result has " + invalid_hexes_text(values) +
+                      "; nothing returned (allow_invalid returns it anyway)");
   return r;
 }
 
 }  // namespace
 
 ConformityReport check_refined(const HexMesh& result, std::span<const double> scaled_jacobians,
-                               std::int64_t input_boundary_euler, int level) {
-  return judged(check_conformity(result, scaled_jacobians), input_boundary_euler, level);
+                               std::int64_t input_boundary_euler, int level, bool allow_invalid) {
+  ConformityReport r = check_conformity(result, scaled_jacobians);
+  std::size_t invalid = 0;
+  for (double v : scaled_jacobians) invalid += is_valid_hex(v) ? 0 : 1;
+  return judged(std::move(r), scaled_jacobians, invalid, input_boundary_euler, level, allow_invalid);
 }
 
 std::string method_name(Method m) {
@@ -253,6 +277,8 @@ RefineResult refine_grid(HexMesh grid, const RefineOptions& options, const std::
   LatticeMesh lm = start_refinement(std::move(grid), what);
   // A structured block is a ball: its boundary is a sphere, Euler characteristic 2.
   constexpr std::int64_t kBallEuler = 2;
+  // Invalid hexes are judged on the result: the last level's after `smooth` when asked.
+  auto allow_invalid_at = [&](int level) { return options.allow_invalid || (options.smooth && level == options.levels); };
   RefineResult out;
   IterationReport first;
   first.quality.elements = lm.mesh.n_hexes();
@@ -305,12 +331,15 @@ RefineResult refine_grid(HexMesh grid, const RefineOptions& options, const std::
         std::size_t pillows = 0;
         LatticeMesh pillowed = refine_by_pillowing(lm, region, layers, level, pillows);
         // The cell-set result can still fail the checks (random unions of 2-4 boxes on
-        // grids up to 10^3: about 1 in 100, inverted hexes the repair does not undo);
-        // then closure's boxes, whose pillows have no concave edge, are pillowed
+        // grids up to 10^3: about 1 in 100, inverted or flat hexes the repair does not
+        // undo); then closure's boxes, whose pillows have no concave edge, are pillowed
         // instead, and the closure report says so.
         try {
           (void)check_refined(pillowed.mesh, scaled_jacobians(pillowed.mesh), kBallEuler, level);
         } catch (const RefineError& e) {
+          if (!options.closure)
+            throw RefineError(std::string("closure rule 'box': the pillowed cell set fails the checks (") + e.what() +
+                              "); refused (--no-closure: closure's boxes would be pillowed instead)");
           const std::size_t cells = it.closure.refined;
           const std::vector<CellBox> boxes = close_region(lm, marked3, options.closure, it.closure, true);
           it.closure.steps.push_back({"box", static_cast<std::int64_t>(it.closure.refined) - static_cast<std::int64_t>(cells),
@@ -329,8 +358,9 @@ RefineResult refine_grid(HexMesh grid, const RefineOptions& options, const std::
       auto sj = lm.mesh.hex_attributes().add<double>("scaled_jacobian", 1, 0.0);
       const std::vector<double> values = scaled_jacobians(lm.mesh);
       std::copy(values.begin(), values.end(), sj.begin());
-      it.check = check_refined(lm.mesh, values, kBallEuler, level);
       it.quality = quality_table(values);
+      it.check = judged(check_conformity(lm.mesh, values), values, it.quality.invalid(), kBallEuler, level,
+                        allow_invalid_at(level));
       it.seconds_check = seconds_since(t0);
       out.iterations.push_back(std::move(it));
       sj_now = values;
@@ -338,13 +368,17 @@ RefineResult refine_grid(HexMesh grid, const RefineOptions& options, const std::
     }
     std::vector<char> marked = mark_region(lm, options.regions);
     const std::int64_t nested = add_nesting(lm, nest[static_cast<std::size_t>(level)], marked, options.closure, level);
-    // A level with concave zones whose result fails the checks is planned again with every
-    // part grown to its bounding box (the report says so); with closure off it is the error.
+    // A concave zone whose templates the smoother cannot make valid is planned again as
+    // its bounding box (closure step "valid"), the other zones as they were. A level with
+    // concave zones whose result fails the checks otherwise is planned again with every
+    // part grown to its bounding box (the report says so). With closure off either is the
+    // error (or, for invalid hexes with allow_invalid, the result).
+    Refused refused;
     std::optional<std::string> concave_failed;
-    for (int attempt = 0;; ++attempt) {
+    for (;;) {
       RefineOptions opt = options;
-      if (attempt > 0) opt.concave = false;
-      Planned planned = close_and_plan(lm, marked, opt);
+      if (concave_failed) opt.concave = false;
+      Planned planned = close_and_plan(lm, marked, opt, refused);
       it.closure = std::move(planned.closure);
       if (concave_failed)
         it.closure.steps.push_back({"concave", 0, "the concave zones' result failed the checks (" + *concave_failed +
@@ -370,7 +404,6 @@ RefineResult refine_grid(HexMesh grid, const RefineOptions& options, const std::
       RefinedCells cells = instantiate_cells(lm, it.plan, level);
       const detail::BigVector<std::uint32_t> parent = std::move(cells.parent);
       const detail::BigVector<char> unchanged = std::move(cells.unchanged);
-      const std::size_t input_vertices = lm.mesh.n_vertices();
       LatticeMesh next = build_lattice_mesh(std::move(cells));
       settle_input_quality();
       it.seconds_instantiate = seconds_since(t0);
@@ -381,40 +414,54 @@ RefineResult refine_grid(HexMesh grid, const RefineOptions& options, const std::
       // array of their size on fresh pages would cost about as much as they do); the
       // inverted hexes are recorded from the values after.
       const std::span<double> values = next.mesh.hex_attributes().add<double>("scaled_jacobian", 1, 0.0);
-      auto measure = [&] {
+      auto measure_values = [&] {
         ScaledJacobianMemo memo;  // the children of equal parents repeat (box grids)
         for (std::uint32_t h = 0; h < values.size(); ++h)
           values[h] = (unchanged[h] && !sj_now.empty()) ? sj_now[parent[h]] : memo(next.mesh.hex_points(HexId(h)));
-        return quality_table(values);
       };
       std::future<QualityTable> quality;
-      if (smooth_three_concave_needed(it.plan)) {
-        // On sheared cells the three-concave template's forced-flat hexes can come out
-        // folded: then its nodes are smoothed first (only then: on box grids they are
-        // flat, not folded, and a later --smooth does better from the template's own
-        // positions). The values are needed before the check here, so no second thread.
-        QualityTable q = measure();
-        if (q.inverted > 0 && smooth_three_concave(next.mesh, it.plan, input_vertices)) q = measure();
+      it.concave_smoothing.clear();
+      if (!it.plan.blocks.empty()) {
+        // Concave zones: their templates' flat (or, on sheared cells, folded) hexes are
+        // smoothed in the mesh before the checks, zone by zone; a zone left invalid falls
+        // back to its bounding box. The values are needed first, so no second thread.
+        measure_values();
+        it.concave_smoothing = impl::smooth_concave_zones(next.mesh, values, it.plan, parent, options.freeze_unrefined);
+        bool again = false;
+        for (const ZoneSmoothing& zs : it.concave_smoothing) {
+          if (zs.invalid == 0 || !options.closure) continue;
+          const std::optional<CellBox>& comp = planned.component.at(zs.zone);
+          if (!comp) continue;
+          std::string ids;
+          for (std::uint32_t h : zs.first_invalid) ids += (ids.empty() ? "" : ", ") + std::to_string(h);
+          refused.components.push_back(*comp);
+          refused.steps.push_back({"valid", 0, "cells " + it.plan.zones[zs.zone].urz.str() + ": the concave zone's templates left " +
+                                                   std::to_string(zs.invalid) + " invalid hexes after smoothing (first: hex " + ids +
+                                                   "): grown to its bounding box instead"});
+          again = true;
+        }
+        if (again) continue;
         std::promise<QualityTable> done;
-        done.set_value(q);
+        done.set_value(quality_table(std::span<const double>(values)));
         quality = done.get_future();
       } else {
-        quality = std::async(beside, measure);
+        quality = std::async(beside, [&] {
+          measure_values();
+          return quality_table(std::span<const double>(values));
+        });
       }
       ConformityReport report = check_conformity_topology(next.mesh);
       it.quality = quality.get();
       record_inverted(report, values);
       const bool concave = std::any_of(it.plan.zones.begin(), it.plan.zones.end(), [](const Zone& z) { return !z.parts.empty(); });
-      try {
-        it.check = judged(std::move(report), kBallEuler, level);
-      } catch (const RefineError& e) {
-        if (!concave || attempt > 0) throw;
+      if (const std::string bad = dual_failures(report, kBallEuler); !bad.empty() && concave && !concave_failed) {
+        const std::string e = "refine: level " + std::to_string(level) + " result fails the dual checks: " + bad;
         if (!options.closure)
-          throw RefineError(std::string("closure rule 'concave': ") + e.what() +
-                            "; refused (--no-closure: the concave zones would grow to their bounding boxes)");
-        concave_failed = e.what();
+          throw RefineError("closure rule 'concave': " + e + "; refused (--no-closure: the concave zones would grow to their bounding boxes)");
+        concave_failed = e;
         continue;
       }
+      it.check = judged(std::move(report), values, it.quality.invalid(), kBallEuler, level, allow_invalid_at(level));
       if (level < options.levels) sj_now.assign(values.begin(), values.end());  // the next level's unchanged hexes
       lm = std::move(next);
       break;
@@ -434,7 +481,8 @@ RefineResult refine_grid(HexMesh grid, const RefineOptions& options, const std::
     std::vector<double> values = scaled_jacobians(lm.mesh);
     auto sj = lm.mesh.hex_attributes().get<double>("scaled_jacobian");
     std::copy(values.begin(), values.end(), sj.begin());
-    out.smoothed_check = check_refined(lm.mesh, values, kBallEuler, options.levels);
+    out.smoothed_check = judged(check_conformity(lm.mesh, values), values, out.smoothing->after.invalid(), kBallEuler,
+                                options.levels, options.allow_invalid);
   }
   progress("done", 1.0);
   out.mesh = std::move(lm.mesh);

@@ -56,6 +56,41 @@ bool has_concave_zone(const RefinementPlan& p) {
   return std::any_of(p.zones.begin(), p.zones.end(), [](const Zone& z) { return !z.parts.empty(); });
 }
 
+/// The lowest scaled Jacobian of the hexes that no smoothing moved and no block template
+/// made: on a box grid of unit cells refined once, the one-hex templates put every node on
+/// the half lattice (multiples of 1/2), and a smoothed node leaves it.
+double unmoved_min(const HexMesh& m) {
+  const auto tm = m.hex_attributes().get<std::int32_t>("template");
+  const auto lib = static_cast<std::int32_t>(templates::default_library().size());
+  double lo = 1;
+  for (std::uint32_t h = 0; h < m.n_hexes(); ++h) {
+    if (tm[h] > lib) continue;
+    const HexPoints p = m.hex_points(HexId(h));
+    bool half = true;
+    for (const Vec3& q : p)
+      for (int a = 0; a < 3; ++a) half = half && 2 * q[a] == std::round(2 * q[a]);
+    if (half) lo = std::min(lo, scaled_jacobian(p));
+  }
+  return lo;
+}
+
+/// Closure steps with rule "valid": concave zones whose smoothed templates stayed invalid
+/// and fell back to their bounding boxes.
+std::size_t validity_fallbacks(const ClosureReport& c) {
+  return static_cast<std::size_t>(std::count_if(c.steps.begin(), c.steps.end(), [](const ClosureStep& s) { return s.rule == "valid"; }));
+}
+
+/// "min 0.2000, 1% 0.3, 10% ..., median ...": the distribution of the results' minima.
+std::string distribution(std::vector<double> v) {
+  if (v.empty()) return "none";
+  std::sort(v.begin(), v.end());
+  auto at = [&](double f) { return v[static_cast<std::size_t>(f * static_cast<double>(v.size() - 1) + 0.5)]; };
+  char line[200];
+  std::snprintf(line, sizeof line, "min %.4f, 1%% %.4f, 5%% %.4f, 10%% %.4f, 25%% %.4f, median %.4f, max %.4f (%zu results)", v.front(),
+                at(0.01), at(0.05), at(0.10), at(0.25), at(0.5), v.back(), v.size());
+  return line;
+}
+
 }  // namespace
 
 TEST_CASE("concave: an L prism through the grid is refined as it is, counts derived by hand", "[refine][concave]") {
@@ -621,13 +656,13 @@ TEST_CASE("property: a thousand random unions with three-concave corners refine 
   // sequence, not a fifth as the other property tests: under ASan + UBSan each case costs
   // about 0.75 s of CPU (200 cases took almost 4 minutes, too much for CI's budget).
   std::mt19937 rng(20261221);
-  const int trials = kScale == 1 ? 1000 : 50;
+  const int trials = std::getenv("HEXDUAL_TRIALS") ? std::atoi(std::getenv("HEXDUAL_TRIALS")) : kScale == 1 ? 1000 : 50;
   int kept = 0, grown = 0, kept_of[5] = {0, 0, 0, 0, 0}, of[5] = {0, 0, 0, 0, 0};
-  std::size_t templates3 = 0, long_legs = 0, arms_kept = 0, shared_edges = 0;
-  double min_all = 1, min_outside = 1;
+  std::size_t templates3 = 0, long_legs = 0, arms_kept = 0, shared_edges = 0, fallbacks = 0;
+  double min_outside = 1;
+  std::vector<double> minima;  // per kept result, its lowest scaled Jacobian
   const LegSlabs leg_slabs = three_concave_leg_slabs();
   std::map<std::string, int> reasons;
-  const std::int32_t three_id = block_template_id("three-concave");
   for (int t = 0; t < trials; ++t) {
     const NotchCase c = random_notch_case(rng);
     const std::vector<std::string> texts = c.boxes();
@@ -645,8 +680,13 @@ TEST_CASE("property: a thousand random unions with three-concave corners refine 
     CHECK(it.check.faces_over_shared == 0);
     CHECK(it.check.nonmanifold_boundary() == 0);
     CHECK(it.check.boundary_euler == 2);
-    CHECK(it.check.inverted == 0);
+    // Valid (hex_validity): every hex's scaled Jacobian, recomputed here from the
+    // positions, above the flat tolerance; the report says the same.
+    const QualityTable q = quality_table(scaled_jacobians(r.mesh));
+    CHECK(q.invalid() == 0);
+    CHECK(it.quality.invalid() == 0);
     CHECK(total_volume(r.mesh) == Approx(total_volume(grid)).epsilon(1e-12));
+    fallbacks += validity_fallbacks(it.closure);
     const std::size_t n3 = count_template(r.mesh, "three-concave");
     ++of[c.kind];
     if (n3 > 0) {
@@ -690,16 +730,12 @@ TEST_CASE("property: a thousand random unions with three-concave corners refine 
         long_legs += (ce.length[0] != 4 || ce.length[1] != 4 || ce.length[2] != 4) ? 1 : 0;
         shared_edges += (ce.shared[0] ? 1 : 0) + (ce.shared[1] ? 1 : 0) + (ce.shared[2] ? 1 : 0);
       }
-      double min_in = 1, min_out = 1;
-      const auto sj = r.mesh.hex_attributes().get<double>("scaled_jacobian");
-      const auto tm = r.mesh.hex_attributes().get<std::int32_t>("template");
-      for (std::size_t h = 0; h < sj.size(); ++h) {
-        double& m = tm[h] == three_id ? min_in : min_out;
-        m = std::min(m, sj[h]);
-      }
-      CHECK(min_in >= 0.0);
+      // The zone's templates smoothed in the mesh to the 0.2 refinement promises (README);
+      // the hexes no smoothing moved keep the one-hex templates' own 1/sqrt 3.
+      CHECK(q.min >= 0.2);
+      minima.push_back(q.min);
+      const double min_out = unmoved_min(r.mesh);
       CHECK(min_out >= 1 / std::sqrt(3.0) - 1e-12);
-      min_all = std::min({min_all, min_in, min_out});
       min_outside = std::min(min_outside, min_out);
     } else {
       ++grown;
@@ -728,8 +764,9 @@ TEST_CASE("property: a thousand random unions with three-concave corners refine 
                                      << " edges between two corners; kept/cases by kind: octant "
                                      << kept_of[0] << "/" << of[0] << ", groove " << kept_of[1] << "/" << of[1] << ", pocket " << kept_of[2]
                                      << "/" << of[2] << ", two octants " << kept_of[3] << "/" << of[3] << ", with an attached box "
-                                     << kept_of[4] << "/" << of[4] << "), grown " << grown << "; min scaled Jacobian kept " << min_all
-                                     << ", outside the three-concave templates " << min_outside << tally);
+                                     << kept_of[4] << "/" << of[4] << "), grown " << grown << " (" << fallbacks
+                                     << " of them after smoothing left a zone invalid); kept results' minimum scaled Jacobian: "
+                                     << distribution(minima) << "; hexes no smoothing moved: min " << min_outside << tally);
 }
 
 TEST_CASE("property: random concave prisms ending inside the grid refine to valid meshes", "[refine][concave][three-concave][property]") {
@@ -749,11 +786,12 @@ TEST_CASE("property: random concave prisms ending inside the grid refine to vali
   auto pick = [&](int lo, int hi) { return std::uniform_int_distribution<int>(lo, hi)(rng); };
   const LegSlabs leg_slabs = three_concave_leg_slabs();
   int kept = 0, grown = 0, plain = 0, kept_open = 0;
-  std::size_t arms_kept = 0;
+  std::size_t arms_kept = 0, fallbacks = 0;
+  std::vector<double> minima;  // per kept result, its lowest scaled Jacobian
   std::map<std::string, int> reasons;
   // About 7 in 10 of the unions are boxes. Under sanitizers (kScale > 1) a tenth: 200
   // cases took 75 s of CI's budget there.
-  const int trials = kScale == 1 ? 2000 : 1000 / kScale;
+  const int trials = std::getenv("HEXDUAL_TRIALS") ? std::atoi(std::getenv("HEXDUAL_TRIALS")) : kScale == 1 ? 2000 : 1000 / kScale;
   for (int t = 0; t < trials; ++t) {
     GridDims d{pick(6, 12), pick(6, 12), pick(6, 12)};
     const int e = pick(0, 2);
@@ -802,8 +840,12 @@ TEST_CASE("property: random concave prisms ending inside the grid refine to vali
     CHECK(it.check.hanging_nodes == 0);
     CHECK(it.check.faces_over_shared == 0);
     CHECK(it.check.boundary_euler == 2);
-    CHECK(it.check.inverted == 0);
+    // Valid (hex_validity), recomputed here from the positions.
+    const QualityTable q = quality_table(scaled_jacobians(r.mesh));
+    CHECK(q.invalid() == 0);
+    CHECK(it.quality.invalid() == 0);
     CHECK(total_volume(r.mesh) == Approx(total_volume(grid)).epsilon(1e-12));
+    fallbacks += validity_fallbacks(it.closure);
     std::string why;
     for (const ClosureStep& st : it.closure.steps) why += st.detail + "; ";
     CHECK(why.find("failed the checks") == std::string::npos);
@@ -844,14 +886,12 @@ TEST_CASE("property: random concave prisms ending inside the grid refine to vali
     const PlanOnly p = plan_grid(grid, o);
     REQUIRE(p.problems.empty());
     CHECK(r.mesh.n_hexes() == p.plan.output_hexes);
-    CHECK(masks_as_planned_outside_blocks(grid, r.mesh, p.plan));
-    const std::int32_t three_id = block_template_id("three-concave");
-    const auto sj = r.mesh.hex_attributes().get<double>("scaled_jacobian");
-    const auto tm = r.mesh.hex_attributes().get<std::int32_t>("template");
-    double min_in = 1, min_out = 1;
-    for (std::size_t h = 0; h < sj.size(); ++h) (tm[h] == three_id ? min_in : min_out) = std::min(tm[h] == three_id ? min_in : min_out, sj[h]);
-    CHECK(min_in >= 0.0);
-    CHECK(min_out >= 1 / std::sqrt(3.0) - 1e-12);
+    // The masks as planned: on the templates as built (the plan instantiated by hand),
+    // since the smoothing in the mesh moves the midpoint nodes around the arms.
+    CHECK(masks_as_planned_outside_blocks(grid, instantiate_plan(start_refinement(grid), p.plan, 1).mesh, p.plan));
+    CHECK(q.min >= 0.2);
+    minima.push_back(q.min);
+    CHECK(unmoved_min(r.mesh) >= 1 / std::sqrt(3.0) - 1e-12);
   }
   CHECK(kept > grown);
   CHECK(grown > 0);
@@ -859,8 +899,10 @@ TEST_CASE("property: random concave prisms ending inside the grid refine to vali
   for (const auto& [w, k] : reasons) tally += "\n  " + std::to_string(k) + " x " + w + "...";
   CHECK(kept_open > 0);
   WARN("concave prisms ending inside the grid: " << kept << " kept (" << arms_kept << " arms; " << kept_open
-                                                 << " with one end on the domain boundary), " << grown << " grown, " << plain
-                                                 << " of " << trials << " unions of the rectangles were boxes" << tally);
+                                                 << " with one end on the domain boundary), " << grown << " grown (" << fallbacks
+                                                 << " of them after smoothing left a zone invalid), " << plain << " of " << trials
+                                                 << " unions of the rectangles were boxes; kept results' minimum scaled Jacobian: "
+                                                 << distribution(minima) << tally);
 }
 
 TEST_CASE("concave: three-concave corners with concave edges 2 to 10 long, the template's legs repeated", "[refine][concave][three-concave]") {

@@ -6,6 +6,7 @@
 #include "cli.hpp"
 #include "reports.hpp"
 #include "smooth_cli.hpp"
+#include "validity_cli.hpp"
 #include "hexdual/core/dem.hpp"
 #include "hexdual/core/grid.hpp"
 #include "hexdual/core/io.hpp"
@@ -23,13 +24,16 @@ constexpr const char* kHelp =
     "                      --region SPEC [--region SPEC ...] [--levels N] [--nesting grow|shrink]\n"
     "                      [--no-closure] [--no-concave] [--order xyz]\n"
     "                      [--method 2-refinement|3-refinement|pillow1|pillow2]\n"
-    "                      [--smooth [--iterations N] [--freeze-unrefined]]\n"
+    "                      [--smooth [--iterations N]] [--freeze-unrefined] [--allow-invalid]\n"
     "                      [--plan] -o OUT [--binary] [--format NAME] [--json]\n"
     "\n"
     "Conforming 2-refinement (each refined hex split 1 to 8) of a structured grid, with a\n"
     "two-layer transition of the templates a-f (hexdual templates list), planned as sheet\n"
     "insertions and checked (0 dangling chords, every face in at most two hexes, a closed\n"
-    "manifold boundary, 0 inverted hexes) before anything is written.\n"
+    "manifold boundary, every hex valid: no inverted and no degenerate hex, flat or with a\n"
+    "zero-length edge) before anything is written. A result with invalid hexes is refused\n"
+    "(exit 1, nothing written, the first hexes named) unless --allow-invalid is given: then\n"
+    "it is written and the exit status is 3.\n"
     "\n"
     "The grid: MESH (a file holding one structured block), or a box grid of unit cells\n"
     "(--grid), or a terrain grid from an ESRI ASCII DEM (--dem, as `hexdual grid --dem`).\n"
@@ -56,9 +60,13 @@ constexpr const char* kHelp =
     "three-concave corner, as the thesis's Table E-1) gets the three-concave template in the\n"
     "notch, its legs repeated along concave edges of any even length (2, 4, 6, ...); a\n"
     "concave edge that ends inside the grid (an L, T or cross stopping short of the domain\n"
-    "boundary) gets the template's arm. Smooth these (--smooth): their hexes are flat as\n"
-    "placed. Otherwise a concave part grows to its bounding box and the report says why.\n"
-    "--no-concave grows every part.\n"
+    "boundary) gets the template's arm. The three-concave template has hexes its own planes\n"
+    "force flat; they are smoothed in the mesh at once (the template's nodes and one ring of\n"
+    "hexes around move; \"concave zone ... smoothed\" in the report), and a zone the\n"
+    "smoother cannot make valid grows to its bounding box (closure step \"valid\"); a\n"
+    "placement that would leave such hexes on the domain boundary, or two templates face to\n"
+    "face with the same flat corners, is refused before it is built. Otherwise a concave\n"
+    "part grows to its bounding box and the report says why. --no-concave grows every part.\n"
     "--nesting grow|shrink  how --levels nest: grow (default) makes each level also refine what\n"
     "             the later levels' transitions need; shrink refines each level's region only\n"
     "             and lets a later box lose the layers whose transition would leave the\n"
@@ -73,7 +81,10 @@ constexpr const char* kHelp =
     "--smooth     after the last level, smooth the result as hexdual smooth does (N rounds,\n"
     "             default 10; the minimum scaled Jacobian never goes down, boundary nodes stay\n"
     "             on the box's planes or the terrain) and check it again; prints the table before\n"
-    "             and after. --freeze-unrefined: the nodes of cells no level touched stay put\n"
+    "             and after; the last level's validity is judged after it\n"
+    "--freeze-unrefined  the nodes of cells no level touched stay put (in --smooth and in the\n"
+    "             concave zones' smoothing)\n"
+    "--allow-invalid  write a result with invalid hexes anyway (a warning names them; exit 3)\n"
     "--plan       print the plan (sheets per family: pieces, rows, U-turns, slabs; template\n"
     "             counts) and build nothing; no -o needed\n"
     "--binary     binary payload where the format has one; --format NAME: vtk, vtu, mesh,\n"
@@ -82,13 +93,16 @@ constexpr const char* kHelp =
     "\n"
     "Prints the thesis's table per iteration (Iteration, # Elements, Ave, Std Dev, Min, Max of\n"
     "the scaled Jacobian; iteration 0 is the input), the closure report and the family orders.\n"
-    "--json: {\"iterations\":[{\"elements\",\"ave\",\"std\",\"min\",\"max\",\"inverted\"}],\"closure_added\",\n"
-    "\"levels\":[{\"level\",\"closure\":{...},\"zones\":[...],\"template_counts\":{...},\"seconds\"}],\"output\"};\n"
+    "--json: {\"iterations\":[{\"elements\",\"ave\",\"std\",\"min\",\"max\",\"inverted\",\"degenerate\"}],\n"
+    "\"closure_added\",\"levels\":[{\"level\",\"closure\":{...},\"zones\":[...],\"concave_smoothing\":[...],\n"
+    "\"template_counts\":{...},\"check\":{...,\"inverted\",\"degenerate\"},\"seconds\"}],\"output\"};\n"
     "with --smooth also \"smooth\":{\"before\",\"after\",\"iterations\",\"moved\",...} and \"smoothed_check\".\n"
     "Cell data of OUT: level, source_cell, template (1-6 = a-f, 0 = unchanged), scaled_jacobian,\n"
     "and the input's cell data carried to the children (ijk as source_ijk).\n"
     "Exit 1 with a one-line reason and no OUT for: a region outside the grid, an empty region,\n"
-    "a malformed SPEC, a mesh that is not a structured grid, a region --no-closure refuses.\n";
+    "a malformed SPEC, a mesh that is not a structured grid, a region --no-closure refuses, a\n"
+    "result with invalid hexes (without --allow-invalid). Exit 3: written with invalid hexes\n"
+    "because --allow-invalid asked for it.\n";
 
 constexpr const char* kAxis[3] = {"x", "y", "z"};
 
@@ -180,10 +194,10 @@ std::string plan_text(const RefinementPlan& p, Method method = Method::TwoRefine
 }
 
 int run(int argc, char** argv) {
-  const cli::Args args(argc, argv, {"no-closure", "no-concave", "plan", "binary", "smooth", "freeze-unrefined"});
+  const cli::Args args(argc, argv, {"no-closure", "no-concave", "plan", "binary", "smooth", "freeze-unrefined", "allow-invalid"});
   if (args.help()) return cli::print_help(kHelp);
   args.allow({"grid", "dem", "columns", "layers", "depth", "region", "levels", "no-closure", "no-concave", "order", "plan", "o", "binary",
-              "format", "nesting", "method", "smooth", "iterations", "freeze-unrefined"});
+              "format", "nesting", "method", "smooth", "iterations", "freeze-unrefined", "allow-invalid"});
   const bool plan_mode = args.has("plan");
   const int sources = int(!args.positional().empty()) + int(args.has("grid")) + int(args.has("dem"));
   if (sources != 1 || args.positional().size() > 1) throw cli::UsageError("give exactly one of MESH, --grid and --dem");
@@ -210,16 +224,20 @@ int run(int argc, char** argv) {
     o.nest_by_growing = *n == "grow";
   }
   if (auto ord = args.get("order")) o.plan.order = parse_order(*ord);
+  if (plan_mode)
+    for (const char* k : {"smooth", "freeze-unrefined", "allow-invalid"})
+      if (args.has(k)) throw cli::UsageError(std::string("--") + k + " is about a built mesh; --plan builds none");
   if (args.has("smooth")) {
-    if (plan_mode) throw cli::UsageError("--smooth moves nodes of a built mesh; --plan builds none");
     SmoothOptions so;
     if (auto n = args.get("iterations")) so.iterations = cli::parse_iterations(*n);
     o.smooth = so;
-    o.freeze_unrefined = args.has("freeze-unrefined");
-  } else {
-    for (const char* k : {"iterations", "freeze-unrefined"})
-      if (args.has(k)) throw cli::UsageError(std::string("--") + k + " needs --smooth");
+  } else if (args.has("iterations")) {
+    throw cli::UsageError("--iterations needs --smooth");
   }
+  o.freeze_unrefined = args.has("freeze-unrefined");
+  // The library returns invalid results (allow_invalid), so that the decision and its
+  // message are the one rule of the commands that write meshes (validity_cli.hpp).
+  o.allow_invalid = true;
   std::string out;
   WriteOptions wo;
   if (!plan_mode) {
@@ -286,6 +304,8 @@ int run(int argc, char** argv) {
     };
     r = hexdual::refine::refine_grid(std::move(grid), o, what);
   }
+  const int status = cli::check_before_write(r.mesh.hex_attributes().get<double>("scaled_jacobian"), args.has("allow-invalid"),
+                                             "refine", o.smooth ? "" : "--smooth may repair it");
   write_mesh(r.mesh, out, wo);
 
   if (args.has("json")) {
@@ -293,9 +313,16 @@ int run(int argc, char** argv) {
   } else {
     for (std::size_t i = 1; i < r.iterations.size(); ++i) {
       const IterationReport& it = r.iterations[i];
-      std::cout << "level " << it.level << ": " << closure_text(it.closure) << plan_text(it.plan, o.method)
-                << "check: conforming, 0 dangling chords, boundary Euler characteristic " << it.check.boundary_euler
-                << ", " << it.check.inverted << " inverted\n";
+      std::cout << "level " << it.level << ": " << closure_text(it.closure) << plan_text(it.plan, o.method);
+      for (const ZoneSmoothing& zs : it.concave_smoothing) {
+        char q[96];
+        std::snprintf(q, sizeof q, "min %.4f -> %.4f", zs.min_before, zs.min_after);
+        std::cout << "concave zone " << it.plan.zones[zs.zone].urz.str() << " smoothed in the mesh: " << with_commas(zs.hexes)
+                  << " hexes (" << with_commas(zs.block_hexes) << " of its templates), " << with_commas(zs.moved) << " nodes moved, "
+                  << q << (zs.invalid ? ", " + with_commas(zs.invalid) + " left invalid" : std::string()) << "\n";
+      }
+      std::cout << "check: conforming, 0 dangling chords, boundary Euler characteristic " << it.check.boundary_euler
+                << ", " << it.quality.inverted << " inverted, " << it.quality.degenerate << " degenerate\n";
     }
     std::cout << "Iteration  # Elements  Ave       Std Dev    Min       Max\n";
     for (std::size_t i = 0; i < r.iterations.size(); ++i) std::cout << table_row(int(i), r.iterations[i].quality) << '\n';
@@ -304,12 +331,12 @@ int run(int argc, char** argv) {
                 << (o.freeze_unrefined ? " (" + with_commas(r.smoothing->frozen) + " nodes of unrefined cells frozen)" : "")
                 << "; scaled Jacobian\n"
                 << cli::format_before_after(*r.smoothing) << "check after smoothing: conforming, 0 dangling chords, "
-                << r.smoothed_check.inverted << " inverted\n";
+                << r.smoothing->after.inverted << " inverted, " << r.smoothing->after.degenerate << " degenerate\n";
     }
     std::cout << "wrote " << out << ": " << with_commas(r.mesh.n_hexes()) << " hexes, " << with_commas(r.mesh.n_vertices())
               << " vertices\n";
   }
-  return 0;
+  return status;
 }
 
 }  // namespace

@@ -479,7 +479,7 @@ std::string refine_json(const refine::RefineResult& result, const std::optional<
   for (const refine::IterationReport& it : iterations) {
     j.begin_object().key("elements").value(it.quality.elements).key("ave").value(it.quality.ave);
     j.key("std").value(it.quality.std).key("min").value(it.quality.min).key("max").value(it.quality.max);
-    j.key("inverted").value(it.quality.inverted).end_object();
+    j.key("inverted").value(it.quality.inverted).key("degenerate").value(it.quality.degenerate).end_object();
   }
   j.end_array();
   long long added = 0;
@@ -491,9 +491,17 @@ std::string refine_json(const refine::RefineResult& result, const std::optional<
     j.begin_object().key("level").value(it.level).key("closure");
     closure_json(j, it.closure);
     zones_json(j, it.plan, method);
+    j.key("concave_smoothing").begin_array();
+    for (const refine::ZoneSmoothing& zs : it.concave_smoothing) {
+      j.begin_object().key("zone").value(zs.zone).key("block_hexes").value(zs.block_hexes).key("hexes").value(zs.hexes);
+      j.key("moved").value(zs.moved).key("min_before").value(zs.min_before).key("min_after").value(zs.min_after);
+      j.key("invalid").value(zs.invalid).end_object();
+    }
+    j.end_array();
     template_counts_json(j, it.plan);
     j.key("check").begin_object().key("conforming").value(it.check.conforming).key("dangling_chords").value(it.check.dangling_chords);
-    j.key("boundary_euler").value(static_cast<long long>(it.check.boundary_euler)).key("inverted").value(it.check.inverted).end_object();
+    j.key("boundary_euler").value(static_cast<long long>(it.check.boundary_euler)).key("inverted").value(it.quality.inverted);
+    j.key("degenerate").value(it.quality.degenerate).end_object();
     j.key("seconds").begin_object().key("plan").value(it.seconds_plan).key("instantiate").value(it.seconds_instantiate);
     j.key("check").value(it.seconds_check).end_object().end_object();
   }
@@ -504,7 +512,8 @@ std::string refine_json(const refine::RefineResult& result, const std::optional<
     j.end_object();
     const ConformityReport& c = result.smoothed_check;
     j.key("smoothed_check").begin_object().key("conforming").value(c.conforming).key("dangling_chords").value(c.dangling_chords);
-    j.key("boundary_euler").value(static_cast<long long>(c.boundary_euler)).key("inverted").value(c.inverted).end_object();
+    j.key("boundary_euler").value(static_cast<long long>(c.boundary_euler)).key("inverted").value(result.smoothing->after.inverted);
+    j.key("degenerate").value(result.smoothing->after.degenerate).end_object();
   }
   j.key("output");
   if (output) j.value(*output);

@@ -112,21 +112,29 @@ constexpr const char* kRefineDoc =
     "smooth: None (default), or N: after the last level smooth the result N rounds (as hexdual.smooth / "
     "`refine --smooth --iterations N`; the minimum never goes down) and check it again; the report then "
     "has 'smooth' (before, after, iterations, moved, frozen, boundary) and 'smoothed_check'. "
-    "freeze_unrefined: the nodes of cells no level touched stay put.\n"
+    "freeze_unrefined: the nodes of cells no level touched stay put (in smooth and in the concave zones' "
+    "smoothing).\n"
+    "allow_invalid: False (default): a result with an invalid hex (core's one notion: degenerate, flat or "
+    "with a zero-length edge, or inverted) raises RefineError naming the first ones (after the concave "
+    "zones' smoothing and fallback, and after smooth when asked); True: it is returned, the report counting "
+    "them (inverted, degenerate), as `hexdual refine --allow-invalid` writes it.\n"
     "progress: called as progress(phase, fraction) between the phases (fraction in [0, 1]).\n\n"
     "Returns (mesh, report): the refined Mesh, and the dict `hexdual refine --json` prints (iterations [0] "
-    "the input: elements, ave, std, min, max, inverted of the scaled Jacobian; closure_added; levels: "
-    "level, closure {marked, refined, added, steps}, zones, template_counts, check {conforming, "
-    "dangling_chords, boundary_euler, inverted}, seconds {plan, instantiate, check}; output: None, no "
-    "file is written).\n"
+    "the input: elements, ave, std, min, max, inverted, degenerate of the scaled Jacobian; closure_added; "
+    "levels: level, closure {marked, refined, added, steps}, zones, concave_smoothing [{zone, block_hexes, "
+    "hexes, moved, min_before, min_after, invalid}], template_counts, check {conforming, dangling_chords, "
+    "boundary_euler, inverted, degenerate}, seconds {plan, instantiate, check}; output: None, no file is "
+    "written).\n"
     "Cell data of the result: 'level' (0 for an input cell left unchanged, L for every hex a template "
     "of level L made), 'source_cell' (the input cell the hex lies in), 'template' (0 unchanged, else 1 + "
     "the index in hexdual.templates.names() of the template that made it: a-f are 1-6), "
     "'scaled_jacobian', and every cell data of the input carried from parent to children ('ijk' becomes "
     "'source_ijk').\n"
     "Every level's result is checked with the dual/ conformity checker: 0 dangling chords, every face in "
-    "at most two hexes, a closed 2-manifold boundary with the input's Euler characteristic, 0 inverted "
-    "hexes; a result that fails raises RefineError, never returns.\n"
+    "at most two hexes, a closed 2-manifold boundary with the input's Euler characteristic, and every hex "
+    "valid (unless allow_invalid); a result that fails raises RefineError, never returns. The "
+    "three-concave template's forced-flat hexes are smoothed in the mesh at every level; a zone the "
+    "smoother cannot make valid grows to its bounding box (closure step 'valid').\n"
     "Raises hexdual.Error for a malformed SPEC, a box outside the grid, a missing field, a region that "
     "selects no cell, a mesh that is not one structured block, a bad order; hexdual.RefineError for a "
     "region that cannot be planned or that closure=False refuses; ValueError for bad levels or nesting.";
@@ -188,7 +196,7 @@ void register_refine(py::module_& m) {
       "refine",
       [](const py::object& mesh, const py::object& regions, int levels, bool closure, std::optional<std::string> order,
          const std::string& nesting, const std::string& method, const py::object& smooth_rounds,
-         bool freeze_unrefined, const py::object& progress, bool concave) {
+         bool freeze_unrefined, const py::object& progress, bool concave, bool allow_invalid) {
         RefineOptions o = options_from(regions, levels, closure, order, nesting, concave);
         o.method = parse_method(method);
         if (!smooth_rounds.is_none()) {
@@ -196,10 +204,9 @@ void register_refine(py::module_& m) {
           so.iterations = smooth_rounds.cast<int>();
           if (so.iterations < 0) throw Error("refine: smooth must be a number of rounds >= 0");
           o.smooth = so;
-          o.freeze_unrefined = freeze_unrefined;
-        } else if (freeze_unrefined) {
-          throw Error("refine: freeze_unrefined needs smooth=N");
         }
+        o.freeze_unrefined = freeze_unrefined;
+        o.allow_invalid = allow_invalid;
         auto [grid, what] = grid_from(mesh);
         // Ctrl-C stops a long refinement at the next phase; the callback runs with the GIL.
         o.progress = [&progress](const std::string& phase, double fraction) {
@@ -218,7 +225,7 @@ void register_refine(py::module_& m) {
       py::arg("mesh"), py::arg("regions"), py::kw_only(), py::arg("levels") = 1, py::arg("closure") = true,
       py::arg("order") = py::none(), py::arg("nesting") = "grow", py::arg("method") = "2-refinement",
       py::arg("smooth") = py::none(), py::arg("freeze_unrefined") = false, py::arg("progress") = py::none(),
-      py::arg("concave") = true, kRefineDoc);
+      py::arg("concave") = true, py::arg("allow_invalid") = false, kRefineDoc);
 
   m.def(
       "plan",

@@ -180,6 +180,7 @@ struct BlockPlacement {
   std::array<int, 3> sign{1, 1, 1};
   Cell origin{0, 0, 0};
   std::vector<std::uint32_t> hexes;  ///< the cells it replaces
+  std::size_t zone = 0;              ///< its zone's index in RefinementPlan::zones
   /// Its concave edge (one per run of blocks along an edge): with the lattice plane, the
   /// key of the nodes inside the faces it shares with its neighbours along the edge.
   std::uint32_t edge = 0;

@@ -18,8 +18,16 @@
 //
 // The result of every level is checked with the dual/ conformity checker: 0 dangling
 // chords, every face used at most twice, a closed 2-manifold boundary with the input's
-// Euler characteristic, 0 inverted hexes. A result that fails is a RefineError, never an
-// output.
+// Euler characteristic, and every hex valid (core/quality.hpp hex_validity: no inverted,
+// no degenerate hex, flat or zero-length). A result that fails is a RefineError, never an
+// output; with RefineOptions::allow_invalid a result whose only fault is invalid hexes is
+// returned, with them counted (the CLI's --allow-invalid, exit 3).
+//
+// Valid by default: the three-concave template has hexes its own block planes force flat
+// (templates/block.hpp forced_flat_hexes), which inside a mesh lie on interior planes.
+// Every level smooths those zones in the mesh (the nodes of their block hexes and one ring
+// of hexes around; IterationReport::concave_smoothing), and a zone the smoother cannot
+// make valid is planned again as closure's bounding box (closure step "valid").
 #pragma once
 
 #include <cstddef>
@@ -43,9 +51,11 @@ namespace hexdual::refine {
 /// attributes exist with another type.
 [[nodiscard]] LatticeMesh start_refinement(HexMesh grid, const std::string& what = "the mesh");
 
-/// The refined mesh as arrays, before the kernel is built: points (the input's first, in
-/// their order), cells, the hex and vertex attributes, and per hex its cell of the new
-/// finest lattice (kNoCell unless it is a child of a 1-to-8 template). The big arrays are
+/// The refined mesh as arrays, before the kernel is built: points (the input's vertices
+/// first, in their order, then the new nodes; every point is used by a cell: the input
+/// vertices a block template does not keep, inside its cells, are left out), cells, the
+/// hex and vertex attributes, and per hex its cell of the new finest lattice (kNoCell
+/// unless it is a child of a 1-to-8 template). The big arrays are
 /// huge-page storage (core/detail/huge_alloc.hpp), which the kernel takes without a copy.
 struct RefinedCells {
   GridDims base_dims{};
@@ -71,12 +81,15 @@ struct RefinedCells {
 [[nodiscard]] LatticeMesh instantiate_plan(const LatticeMesh& lm, const RefinementPlan& plan, int level);
 
 /// The dual/ checks of a refinement result against its input's boundary Euler
-/// characteristic; `scaled_jacobians` are the result's (one per hex), from which inverted
-/// hexes are counted. Throws RefineError listing what failed (dangling chords, hanging
-/// nodes, over-shared faces, non-manifold boundary, Euler characteristic, inverted hexes)
-/// with the first offending entities.
+/// characteristic, and its validity; `scaled_jacobians` are the result's (one per hex),
+/// from which inverted hexes (ConformityReport::inverted) and the other invalid ones
+/// (hex_validity: degenerate, undefined) are found. Throws RefineError listing what
+/// failed (dangling chords, hanging nodes, over-shared faces, non-manifold boundary, Euler
+/// characteristic, invalid hexes by kind) with the first offending entities. With
+/// `allow_invalid`, invalid hexes alone are no failure (they are in the report's inverted
+/// count; quality_table(scaled_jacobians) counts the degenerate ones).
 ConformityReport check_refined(const HexMesh& result, std::span<const double> scaled_jacobians,
-                               std::int64_t input_boundary_euler, int level);
+                               std::int64_t input_boundary_euler, int level, bool allow_invalid = false);
 
 /// The 3-refinement baseline (thesis Figure 3-2): every cell of the zones split 1 to 27
 /// (template full-27), cells sharing a face with a zone get the 13-hex face transition
@@ -135,17 +148,37 @@ struct RefineOptions {
   bool nest_by_growing = true;
   PlanOptions plan;
   /// After the last level: smooth the result (core/smooth.hpp; the thesis smooths its
-  /// concave and pillowed results), then check it again. `smooth->frozen` is ignored; with
-  /// freeze_unrefined the nodes of the hexes no level touched (level 0) do not move.
+  /// concave and pillowed results), then check it again. `smooth->frozen` is ignored.
   std::optional<SmoothOptions> smooth;
+  /// The nodes of the hexes no level touched (level 0) do not move: neither in `smooth`
+  /// nor in the concave zones' smoothing of every level.
   bool freeze_unrefined = false;
   /// Threads: 1 runs everything on the calling thread; 2 (or more) runs the quality
   /// passes on a second thread, beside the work that needs no quality (the input's beside
   /// planning, instantiation and the kernel build of level 1; each level's new hexes
   /// beside the topology checks). The result is the same either way.
   int threads = 2;
+  /// The result must be valid (every hex's scaled Jacobian > kFlatTolerance, hex_validity)
+  /// or refine_grid throws RefineError naming the invalid hexes (after the concave zones'
+  /// smoothing and fallback, and after `smooth` when it is asked: the last level is judged
+  /// smoothed). true: a result whose only fault is invalid hexes is returned, counted in
+  /// the reports (inverted, degenerate); the topology checks still throw.
+  bool allow_invalid = false;
   /// Called with a phase name and a fraction in [0, 1] (progress reporting).
   std::function<void(const std::string&, double)> progress;
+};
+
+/// A concave zone whose templates were smoothed in the mesh (the file comment): its
+/// block hexes had a scaled Jacobian below 0.2 as placed (the three-concave template's
+/// forced-flat hexes: always).
+struct ZoneSmoothing {
+  std::size_t zone = 0;             ///< index in the level's RefinementPlan::zones
+  std::size_t block_hexes = 0;      ///< its blocks' hexes
+  std::size_t hexes = 0;            ///< hexes whose nodes could move (the blocks and a ring around)
+  std::size_t moved = 0;            ///< nodes moved
+  double min_before = 0, min_after = 0;  ///< lowest scaled Jacobian of those hexes
+  std::size_t invalid = 0;          ///< of those hexes, the ones left invalid (the zone then falls back)
+  std::vector<std::uint32_t> first_invalid;  ///< up to 5 of them (hex ids of that attempt's mesh)
 };
 
 /// One refinement iteration's record.
@@ -155,6 +188,9 @@ struct IterationReport {
   ClosureReport closure;
   RefinementPlan plan;         ///< masks dropped after instantiation (summary kept)
   ConformityReport check;
+  /// The concave zones smoothed in the mesh, in the attempt kept (zones that fell back to
+  /// their bounding boxes are named in closure.steps, rule "valid").
+  std::vector<ZoneSmoothing> concave_smoothing;
   double seconds_plan = 0, seconds_instantiate = 0, seconds_check = 0;
 };
 
