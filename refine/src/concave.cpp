@@ -1249,7 +1249,7 @@ ConcavePlan plan_notched_zone(const LatticeMesh& lm, const ConcaveRegion& region
     break;
   }
   if (!solved && !unfixable.empty())
-    return fail("every orientation of the three-concave templates (or arms) leaves hexes flat that no smoothing can lift: " + unfixable);
+    return fail("hexes no smoothing can make valid, in every orientation of the three-concave template(s) or arm(s): " + unfixable);
   if (!solved)
     return fail("no split edges around the three-concave template(s) let one-hex templates fill every cell there "
                 "(searched the cells within three of the templates, for each orientation)");

@@ -229,7 +229,9 @@ std::string dual_failures(const ConformityReport& r, std::int64_t input_boundary
 ConformityReport judged(ConformityReport r, std::span<const double> values, std::size_t invalid,
                         std::int64_t input_boundary_euler, int level, bool allow_invalid) {
   const std::string bad = dual_failures(r, input_boundary_euler);
-  if (!bad.empty()) throw RefineError("refine: level " + std::to_string(level) + " result fails the dual checks: " + bad);
+  if (!bad.empty())
+    throw RefineError("refine: level " + std::to_string(level) + " result fails the dual checks: " + bad +
+                      (invalid > 0 ? "; " + invalid_hexes_text(values) : std::string()));
   if (invalid > 0 && !allow_invalid)
     throw RefineError("refine: the level " + std::to_string(level) + " result has " + invalid_hexes_text(values) +
                       "; nothing returned (allow_invalid returns it anyway)");

@@ -268,15 +268,14 @@ def test_refine_smooth_matches_the_cli(tmp_path):
     m, r = hexdual.refine(g, "box:4-7,4-7,4-7", method="pillow1", smooth=4, freeze_unrefined=True)
     assert r["smooth"]["before"]["min"] == pytest.approx(r["iterations"][1]["min"])
     assert r["smooth"]["after"]["min"] > r["smooth"]["before"]["min"] + 0.1
-    assert r["smoothed_check"] == {"conforming": True, "dangling_chords": 0, "boundary_euler": 2, "inverted": 0}
+    assert r["smoothed_check"] == {"conforming": True, "dangling_chords": 0, "boundary_euler": 2, "inverted": 0,
+                                   "degenerate": 0}
     sj = hexdual.scaled_jacobians(m)
     np.testing.assert_allclose(m.cell_data["scaled_jacobian"], sj, atol=1e-12)
     assert sj.min() == pytest.approx(r["smooth"]["after"]["min"])
     c = cli_json("refine", "--grid", "12x12x12", "--region", "box:4-7,4-7,4-7", "--method", "pillow1", "--smooth",
                  "--iterations", "4", "--freeze-unrefined", "-o", tmp_path / "s.vtu")
     assert c["smooth"]["after"] == r["smooth"]["after"]
-    with pytest.raises(hexdual.Error, match="freeze_unrefined needs smooth"):
-        hexdual.refine(g, "box:4-7,4-7,4-7", freeze_unrefined=True)
 
 
 def test_concave_l_kept_and_the_cli(tmp_path):
@@ -311,3 +310,39 @@ def test_table_e1_three_concave_notch():
     assert zone["concave_axis"] is None and zone["concave_edges"] == 3
     assert r["levels"][0]["template_counts"]["three-concave"] == 1
     assert r["smooth"]["after"]["min"] >= 0.45
+
+
+def test_table_e1_valid_as_built_without_unused_vertices():
+    # The same notch without smooth: the template's forced-flat hexes are smoothed in the
+    # mesh as refinement builds it (concave_smoothing), so the result is valid, at least
+    # 0.2, and no vertex is left unused (the 13 lattice nodes inside the tripod dropped).
+    g = hexdual.grid_box(8, 8, 8)
+    m, r = hexdual.refine(g, ["box:0-5,0-5,0-1", "box:0-1,0-5,2-5", "box:2-5,0-1,2-5"], order="xyz")
+    zs = r["levels"][0]["concave_smoothing"]
+    assert len(zs) == 1 and zs[0]["block_hexes"] == 200 and zs[0]["min_before"] == 0 and zs[0]["invalid"] == 0
+    sj = hexdual.scaled_jacobians(m)
+    assert sj.min() >= 0.2
+    assert r["levels"][0]["check"]["inverted"] == 0 and r["levels"][0]["check"]["degenerate"] == 0
+    assert r["iterations"][1]["degenerate"] == 0
+    assert np.unique(m.cells).size == m.n_vertices
+
+
+def test_invalid_result_raises_unless_allow_invalid(tmp_path):
+    # An 8 x 2 x 2 grid of unit cells whose last cell layer is squashed flat (the x = 8
+    # face moved onto x = 7): 4 hexes of zero thickness that no refinement of the 2^3 block
+    # at x = 0-1 touches. The result keeps them: RefineError naming them, unless
+    # allow_invalid, which returns them counted (as `hexdual refine --allow-invalid`, exit 3).
+    g = hexdual.grid_box(8, 2, 2, extent=(8, 2, 2))
+    p = g.points
+    p[p[:, 0] == 8, 0] = 7
+    with pytest.raises(hexdual.RefineError, match="4 degenerate hexes"):
+        hexdual.refine(g, "box:0-1,0-1,0-1")
+    m, r = hexdual.refine(g, "box:0-1,0-1,0-1", allow_invalid=True)
+    assert r["levels"][0]["check"]["degenerate"] == 4 and r["iterations"][1]["degenerate"] == 4
+    sj = hexdual.scaled_jacobians(m)
+    assert (sj >= 1e29).sum() == 4
+    path = tmp_path / "flat.vtk"
+    hexdual.write(g, str(path))
+    c = cli("refine", path, "--region", "box:0-1,0-1,0-1", "--allow-invalid", "-o", tmp_path / "o.vtu", check=False)
+    assert c.returncode == 3 and "4 degenerate hexes" in c.stderr
+    assert hexdual.read(str(tmp_path / "o.vtu")).n_hexes == m.n_hexes

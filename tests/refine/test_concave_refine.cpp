@@ -257,7 +257,7 @@ TEST_CASE("concave: a T under the terrain of the DEM, nodes on the terrain", "[r
   REQUIRE(has_concave_zone(it.plan));
   CHECK(it.plan.zones[0].concave_edges == 2);
   CHECK(count_template(r.mesh, "two-concave") == 2 * 6 * 21);
-  CHECK(it.quality.inverted == 0);
+  CHECK(it.quality.invalid() == 0);
   CHECK(total_volume(r.mesh) == Approx(total_volume(tg.mesh)).epsilon(1e-4));
   // The top boundary's nodes: on the input's top faces (bilinear patches), to 1e-9.
   const TopNodes t = top_nodes_off_terrain(r.mesh, tg, to);
@@ -307,27 +307,37 @@ TEST_CASE("concave: Table E-1, the three-concave corner refined with the thesis'
   // Table E-1 (i), three-directional 2-refinement with the templates: 2,320 elements.
   CHECK(r.mesh.n_hexes() == 2320);
   CHECK(it.check.dangling_chords == 0);
-  CHECK(it.quality.inverted == 0);
   CHECK(total_volume(r.mesh) == Approx(512).epsilon(1e-12));
+  // The template's 144 forced-flat hexes (templates/README) are smoothed in the mesh as
+  // refinement builds it: the tripod's 200 hexes and one ring around them, none left
+  // invalid; the result is valid, at least the promised 0.2.
+  REQUIRE(it.concave_smoothing.size() == 1);
+  CHECK(it.concave_smoothing[0].block_hexes == 200);
+  CHECK(it.concave_smoothing[0].min_before == 0.0);
+  CHECK(it.concave_smoothing[0].invalid == 0);
+  CHECK(it.quality.invalid() == 0);
+  CHECK(it.quality.min >= 0.2);
+  // The tripod keeps no node on the lattice lines inside its cells (its centre's axes):
+  // those 13 input vertices are dropped, every vertex of the result is used.
+  std::vector<char> used(r.mesh.n_vertices(), 0);
+  for (const HexCell& c : r.mesh.cells())
+    for (std::uint32_t v : c) used[v] = 1;
+  CHECK(std::count(used.begin(), used.end(), 0) == 0);
   // After smoothing (the thesis smooths this template in the mesh): min 0.4531 there; ours
   // must reach at least 0.45.
   o.smooth = SmoothOptions{};
   const RefineResult s = refine_grid(grid, o);
   REQUIRE(s.smoothing);
   CHECK(s.smoothing->after.min >= 0.45);
-  CHECK(s.smoothed_check.inverted == 0);
-  // The default order (fewest hexes) makes 2,316. Two of its tripod's hexes have two flat
-  // corners each at free interior nodes (one where a node lies on the straight segment of
-  // two edge neighbours, one where three neighbours lie in a plane with it): the previous
-  // smoother, keeping a move only if the lowest hex around the node rises, left them at 0;
-  // with the lexicographic rule (smooth.hpp) smoothing reaches the xyz order's 0.5774 too.
+  CHECK(s.smoothing->after.invalid() == 0);
+  // The default order (fewest hexes) makes 2,316, valid as built and after smoothing.
   o.plan.order.reset();
   const RefineResult d = refine_grid(grid, o);
   CHECK(d.mesh.n_hexes() == 2316);
   REQUIRE(d.smoothing);
-  CHECK(d.smoothing->before.min == 0.0);
+  CHECK(d.smoothing->before.invalid() == 0);
   CHECK(d.smoothing->after.min >= 0.45);
-  CHECK(d.smoothed_check.inverted == 0);
+  CHECK(d.smoothing->after.invalid() == 0);
   CHECK(d.smoothed_check.dangling_chords == 0);
 }
 
@@ -633,30 +643,37 @@ NotchCase random_notch_case(std::mt19937& rng) {
 
 }  // namespace
 
-TEST_CASE("property: a thousand random unions with three-concave corners refine to valid meshes", "[refine][concave][three-concave][property]") {
+TEST_CASE("property: random unions with three-concave corners refine to valid meshes", "[refine][concave][three-concave][property]") {
   // The cases: random_notch_case above (seed fixed). Each result went through the dual
   // checks inside refine (a failure throws) and is checked again here: 0 dangling chords,
   // 0 hanging nodes, no face in more than two hexes, a closed manifold boundary of Euler
-  // characteristic 2, 0 inverted hexes, the input's volume. A kept union (three-concave
-  // templates in the result) has one template at each of its three-concave corners; a
-  // union the notch planner refuses grows to its bounding box, with the reason in the
-  // closure report ("not kept concave (...)"), which is a valid outcome too. Half the
-  // notches have concave edges of other lengths than the library template's 4 (2 to 8,
-  // some odd): a kept one has its template's legs repeated (or removed) to match, and its
-  // hex count is checked against the template's pieces counted here.
-  // Quality of the kept results, before smoothing: outside the three-concave templates
-  // the one-hex templates a-f on unit cubes, min 1/sqrt 3 (measured: exactly that); in
-  // the templates the hexes their planes force flat, min 0 (measured 0, never below).
-  // Measured with this seed: 591 of 1,000 kept (558 of the 793 single octant notches,
-  // 18 of the 56 with two, 8 of 51 grooves, 6 of 50 pockets, 1 of 50 with an attached box;
-  // 294 of the 635 templates with legs other than the library's, 32 edges between two
-  // corners, 1 arm), 409 grown (an odd concave edge, a tripod without room in the domain,
-  // two corners 2 apart, two parities). Release: about 20 s of CPU (30 s on a loaded 2-core machine). Sanitizer
-  // builds (HEXDUAL_TEST_SANITIZED, kScale > 1) run the first 50 cases of the same
-  // sequence, not a fifth as the other property tests: under ASan + UBSan each case costs
-  // about 0.75 s of CPU (200 cases took almost 4 minutes, too much for CI's budget).
+  // characteristic 2, every hex valid (recomputed from the positions), the input's volume.
+  // A kept union (three-concave templates in the result) has one template at each of its
+  // three-concave corners; a union the notch planner refuses grows to its bounding box,
+  // with the reason in the closure report ("not kept concave (...)"), which is a valid
+  // outcome too, as is a zone whose smoothing in the mesh left it invalid (rule "valid",
+  // counted: the fallbacks). Half the notches have concave edges of other lengths than the
+  // library template's 4 (2 to 8, some odd): a kept one has its template's legs repeated
+  // (or removed) to match, and its hex count is checked against the template's pieces
+  // counted here.
+  // Quality of the kept results: the templates' forced-flat hexes (0 as placed) are
+  // smoothed in the mesh (the tripod's nodes and one ring around), each result at least
+  // the promised 0.2; the hexes no smoothing moved (every corner on the half lattice, as
+  // the one-hex templates a-f place them on unit cubes) keep 1/sqrt 3.
+  // Measured with this seed (the first 400 cases of the thousand this test ran before the
+  // smoothing: each kept case now costs about 75 ms of it): 240 of 400 kept (230 of the
+  // 319 single octant notches, 9 of the 27 with two, 1 of 19 grooves, 0 of 18 pockets, 0
+  // of 17 with an attached box; 105 of the 250 templates with legs other than the
+  // library's), 160 grown (an odd concave edge, a tripod without room in the domain, two
+  // corners 2 apart, two parities, and 5 tripods meeting centre to centre: their faces'
+  // forced-flat corners would be mirror images, refused before anything is built), 0
+  // fallbacks after smoothing; the kept results' minimum: min 0.5000, 1% 0.5001, 10%
+  // 0.5003, median 0.5017, max 0.5103 (the zone's smoothing works on the hexes below 0.5).
+  // Release: about 22 s of CPU. Sanitizer builds (HEXDUAL_TEST_SANITIZED, kScale > 1) run
+  // the first 50 cases of the same sequence, not a fifth as the other property tests:
+  // under ASan + UBSan each case costs about 0.75 s of CPU before smoothing.
   std::mt19937 rng(20261221);
-  const int trials = std::getenv("HEXDUAL_TRIALS") ? std::atoi(std::getenv("HEXDUAL_TRIALS")) : kScale == 1 ? 1000 : 50;
+  const int trials = kScale == 1 ? 400 : 50;
   int kept = 0, grown = 0, kept_of[5] = {0, 0, 0, 0, 0}, of[5] = {0, 0, 0, 0, 0};
   std::size_t templates3 = 0, long_legs = 0, arms_kept = 0, shared_edges = 0, fallbacks = 0;
   double min_outside = 1;
@@ -740,8 +757,10 @@ TEST_CASE("property: a thousand random unions with three-concave corners refine 
     } else {
       ++grown;
       std::string why;
-      for (const ClosureStep& st : it.closure.steps)
+      for (const ClosureStep& st : it.closure.steps) {
         if (st.rule == "concave" && st.detail.find("not kept concave") != std::string::npos) why = st.detail;
+        if (st.rule == "valid") why = st.detail;  // smoothed, still invalid: fell back (counted above)
+      }
       CHECK_FALSE(why.empty());
       const std::size_t p = why.find("not kept concave (");
       if (p != std::string::npos) {
@@ -756,6 +775,8 @@ TEST_CASE("property: a thousand random unions with three-concave corners refine 
   CHECK(kept * 2 > trials);
   CHECK(kept_of[0] * 2 > of[0]);
   CHECK(grown > 0);
+  // As for the arms (below): a zone the smoother cannot make valid stays the exception.
+  CHECK(fallbacks * 50 <= static_cast<std::size_t>(kept) + fallbacks);
   std::string tally;
   for (const auto& [why, n] : reasons) tally += "\n  " + std::to_string(n) + " x " + why + "...";
   CHECK(long_legs > 0);
@@ -774,14 +795,20 @@ TEST_CASE("property: random concave prisms ending inside the grid refine to vali
   // the grid (at least 2 cells from the domain boundary, as the arms' capstones need) at
   // both ends, or at one (one case in four each end on the domain boundary). Each concave
   // edge then gets the arm of the three-concave template (a capstone at each end inside,
-  // L / 2 legs) instead of a row of two-concave blocks. Checked
-  // for each: refined concave (no fallback to boxes after a failed check), the dual checks
-  // (inside refine and again here), the volume, the arms' hex count from the template's
-  // pieces (counted by centroids, LegSlabs), the masks outside the blocks as planned, min
-  // 1/sqrt 3 outside the templates. A union closure cannot keep concave (an odd edge, no
-  // room, two parities) grows to its bounding box with the reason. Measured with this
-  // seed: 386 kept with 464 arms (173 of them with an end on the domain boundary), 210
-  // grown, 1,404 of the 2,000 unions boxes; about 12 s in Release.
+  // L / 2 legs) instead of a row of two-concave blocks. Checked for each: no fallback to
+  // boxes after a failed dual check, the dual checks (inside refine and again here), every
+  // hex valid (recomputed from the positions), the volume, the arms' hex count from the
+  // template's pieces (counted by centroids, LegSlabs), the masks outside the blocks as
+  // planned (on the templates as built), the result at least the promised 0.2 after the
+  // arms' smoothing in the mesh, 1/sqrt 3 where no smoothing moved a node. A union closure
+  // cannot keep concave (an odd edge, no room, two parities, an arm whose 2 x 2 cells lie
+  // against the domain boundary across its axis: its face there has hexes the template's
+  // planes force flat, which stay in that plane) grows to its bounding box with the reason.
+  // Measured with this seed: 198 kept with 207 arms (93 of them with an end on the domain
+  // boundary), 398 grown (186 of them for an arm against the domain boundary, 2 after
+  // smoothing left the zone invalid: two arms whose cells touch along an edge), 1,404 of
+  // the 2,000 unions boxes; the kept results' minimum: min 0.5001, 1% 0.5002, 10% 0.5012,
+  // median 0.5045, max 0.5337; about 14 s in Release.
   std::mt19937 rng(20261222);
   auto pick = [&](int lo, int hi) { return std::uniform_int_distribution<int>(lo, hi)(rng); };
   const LegSlabs leg_slabs = three_concave_leg_slabs();
@@ -791,7 +818,7 @@ TEST_CASE("property: random concave prisms ending inside the grid refine to vali
   std::map<std::string, int> reasons;
   // About 7 in 10 of the unions are boxes. Under sanitizers (kScale > 1) a tenth: 200
   // cases took 75 s of CI's budget there.
-  const int trials = std::getenv("HEXDUAL_TRIALS") ? std::atoi(std::getenv("HEXDUAL_TRIALS")) : kScale == 1 ? 2000 : 1000 / kScale;
+  const int trials = kScale == 1 ? 2000 : 1000 / kScale;
   for (int t = 0; t < trials; ++t) {
     GridDims d{pick(6, 12), pick(6, 12), pick(6, 12)};
     const int e = pick(0, 2);
@@ -893,8 +920,17 @@ TEST_CASE("property: random concave prisms ending inside the grid refine to vali
     minima.push_back(q.min);
     CHECK(unmoved_min(r.mesh) >= 1 / std::sqrt(3.0) - 1e-12);
   }
-  CHECK(kept > grown);
+  // Many of the generator's prisms lie against the domain boundary across their axis: an
+  // arm there would keep hexes flat on it, which the planner refuses (the union grows).
+  CHECK(kept > 0);
   CHECK(grown > 0);
+  std::size_t refused_flat = 0;
+  for (const auto& [w, k] : reasons) refused_flat += w.find("hexes no smoothing can make valid") != std::string::npos ? static_cast<std::size_t>(k) : 0;
+  CHECK(refused_flat > 0);
+  // The planner refuses the placements no smoothing can make valid; the smoother must make
+  // the others valid, so a zone it cannot (it falls back to its bounding box) stays the
+  // exception: at most 1 in 50 of the zones smoothed.
+  CHECK(fallbacks * 50 <= static_cast<std::size_t>(kept) + fallbacks);
   std::string tally;
   for (const auto& [w, k] : reasons) tally += "\n  " + std::to_string(k) + " x " + w + "...";
   CHECK(kept_open > 0);
@@ -936,7 +972,7 @@ TEST_CASE("concave: three-concave corners with concave edges 2 to 10 long, the t
     CHECK(it.check.dangling_chords == 0);
     CHECK(it.check.hanging_nodes == 0);
     CHECK(it.check.boundary_euler == 2);
-    CHECK(it.quality.inverted == 0);
+    CHECK(it.quality.invalid() == 0);
     CHECK(total_volume(r.mesh) == Approx(total_volume(grid)).epsilon(1e-12));
   }
   // Odd: Lx = 5.
@@ -956,6 +992,11 @@ TEST_CASE("concave: a groove, an edge between two three-concave corners, has two
   // tripod keeps its x and y arms (4 long: the library's), and along z the two arms lose
   // their capstones and share L / 2 - 2 legs. Hexes of the two templates: 2 (200 - cap) +
   // (L / 2 - 4) leg_t, t the template axis turned to z (any of the six permutations).
+  // L = 4 (no leg between) is refused: the two centres would meet face to face as mirror
+  // images, and the centre's face there has hexes the template's planes force flat, the
+  // same four nodes on both sides, so that a corner lifted on one side is inverted on the
+  // other (their corner terms are opposite for any positions); no smoothing makes them
+  // valid, and the union grows to its bounding box, saying so.
   const LegSlabs legs = three_concave_leg_slabs();
   for (const int z1 : {5, 7, 9, 11}) {
     const int L = z1 - 1;
@@ -967,6 +1008,14 @@ TEST_CASE("concave: a groove, an edge between two three-concave corners, has two
     const HexMesh grid = box_grid({12, 12, z1 + 5}, {12, 12, double(z1 + 5)});
     const RefineResult r = refine_grid(grid, o);
     const IterationReport& it = r.iterations[1];
+    CHECK(it.quality.invalid() == 0);
+    if (L == 4) {
+      CHECK_FALSE(has_concave_zone(it.plan));
+      std::string why;
+      for (const ClosureStep& st : it.closure.steps) why += st.detail;
+      CHECK_THAT(why, Catch::Contains("two templates welded face to face as mirror images at z = 4"));
+      continue;
+    }
     REQUIRE(has_concave_zone(it.plan));
     CHECK(it.plan.zones.back().three_concave_corners == 2);
     std::set<std::ptrdiff_t> expect;
@@ -976,7 +1025,7 @@ TEST_CASE("concave: a groove, an edge between two three-concave corners, has two
     CHECK(it.check.dangling_chords == 0);
     CHECK(it.check.hanging_nodes == 0);
     CHECK(it.check.boundary_euler == 2);
-    CHECK(it.quality.inverted == 0);
+    CHECK(it.quality.invalid() == 0);
     CHECK(total_volume(r.mesh) == Approx(total_volume(grid)).epsilon(1e-12));
   }
 }
@@ -1000,7 +1049,7 @@ TEST_CASE("concave: notches and arms at a second level keep their templates", "[
     REQUIRE(has_concave_zone(r.iterations[2].plan));
     CHECK(count_template(r.mesh, "three-concave") == legs.total + 2 * (legs.leg[0] + legs.leg[1] + legs.leg[2]));
     CHECK(r.iterations[2].check.dangling_chords == 0);
-    CHECK(r.iterations[2].check.inverted == 0);
+    CHECK(r.iterations[2].quality.invalid() == 0);
     CHECK(total_volume(r.mesh) == Approx(512).epsilon(1e-12));
   }
   {
@@ -1015,7 +1064,7 @@ TEST_CASE("concave: notches and arms at a second level keep their templates", "[
     for (std::size_t t = 0; t < 3; ++t) expect.insert(2 * legs.capstone + 6 * legs.leg[t]);
     CHECK(expect.count(n3) == 1);
     CHECK(r.iterations[2].check.dangling_chords == 0);
-    CHECK(r.iterations[2].check.inverted == 0);
+    CHECK(r.iterations[2].quality.invalid() == 0);
     CHECK(total_volume(r.mesh) == Approx(1000).epsilon(1e-12));
   }
 }
@@ -1032,14 +1081,17 @@ TEST_CASE("concave: a three-concave notch under the DEM's terrain", "[refine][co
   const IterationReport& it = r.iterations[1];
   REQUIRE(has_concave_zone(it.plan));
   CHECK(count_template(r.mesh, "three-concave") == 200);
-  CHECK(it.quality.inverted == 0);
   CHECK(it.check.dangling_chords == 0);
   CHECK(total_volume(r.mesh) == Approx(total_volume(tg.mesh)).epsilon(1e-4));
-  // The template's forced-flat hexes stay flat as built (min 0). Smoothed (the README's
-  // example, --smooth), they are lifted: each has two flat corners at free interior nodes,
-  // which the lexicographic rule (smooth.hpp) lifts one node at a time (the previous
-  // smoother left 0; measured now: 0.5771).
-  CHECK(it.quality.min < 1e-12);
+  // The template's forced-flat hexes (flat, or folded on the sheared cells, as placed) are
+  // smoothed in the mesh as refinement builds it: valid, at least the promised 0.2.
+  REQUIRE(it.concave_smoothing.size() == 1);
+  CHECK(it.concave_smoothing[0].min_before <= 0.0);
+  CHECK(it.quality.invalid() == 0);
+  CHECK(it.quality.min >= 0.2);
+  // No node on the terrain left it (the zone's smoothing slides them on its surface).
+  const TopNodes t = top_nodes_off_terrain(r.mesh, tg, to);
+  CHECK(t.off == 0);
 #ifndef HEXDUAL_TEST_SANITIZED
   // Not under sanitizers: this smoothed run was most of the 3 minutes this case took in
   // CI's ASan + UBSan build; the smoother runs there in the [smooth] cases.
@@ -1047,7 +1099,7 @@ TEST_CASE("concave: a three-concave notch under the DEM's terrain", "[refine][co
   const RefineResult s = refine_grid(tg.mesh, o);
   REQUIRE(s.smoothing);
   CHECK(s.smoothing->after.min > 0.5);
-  CHECK(s.smoothed_check.inverted == 0);
+  CHECK(s.smoothing->after.invalid() == 0);
   CHECK(s.smoothed_check.dangling_chords == 0);
 #endif
 }

@@ -74,8 +74,8 @@ TEST_CASE("pillowing baseline: random boxes, one and two transition layers, pass
     INFO(d[0] << "x" << d[1] << "x" << d[2] << " " << box << " " << method_name(m));
     const RefineResult r = pillowed(d, box.c_str(), m);  // the dual/ checks run inside
     CHECK(total_volume(r.mesh) == Approx(d[0] * d[1] * d[2]).epsilon(1e-12));
-    CHECK(r.iterations[1].quality.inverted == 0);
-    CHECK(r.iterations[1].quality.min > 0);
+    CHECK(r.iterations[1].quality.invalid() == 0);  // core's validity: no inverted, no flat hex
+    CHECK(quality_table(scaled_jacobians(r.mesh)).invalid() == 0);
   }
 }
 
@@ -218,8 +218,8 @@ TEST_CASE("pillowing unions of boxes: concave edges and corners kept, every regi
     const RefineResult r = refine_grid(grid, o);  // the dual/ checks run inside (a failure throws)
     CHECK(r.iterations[1].check.conforming);
     CHECK(r.iterations[1].check.dangling_chords == 0);
-    CHECK(r.iterations[1].quality.inverted == 0);
-    CHECK(r.iterations[1].quality.min > 0);
+    CHECK(r.iterations[1].quality.invalid() == 0);  // core's validity: no inverted, no flat hex
+    CHECK(quality_table(scaled_jacobians(r.mesh)).invalid() == 0);
     CHECK(total_volume(r.mesh) == Approx(double(d[0]) * d[1] * d[2]).epsilon(1e-9));
     // refine_grid falls back to closure's boxes when the cell set fails the checks.
     const auto& steps = r.iterations[1].closure.steps;

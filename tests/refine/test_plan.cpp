@@ -99,6 +99,36 @@ TEST_CASE("check_refined: a non-conforming result is refused with what fails", "
     (void)check_refined(bad, sjb, 2, 1);
     FAIL("check_refined accepted an inverted hex");
   } catch (const RefineError& e) {
-    CHECK(std::string(e.what()).find("inverted hexes (first: hex 1)") != std::string::npos);
+    CHECK(std::string(e.what()).find("; 1 inverted hex (first: hex 1 inverted)") != std::string::npos);
   }
+  // With allow_invalid inverted hexes alone are no failure; a hanging node still is. The
+  // interior node (1,1,1) of 3 x 2 x 2 unit cells moved to x = 2.5, beyond the far face of
+  // its 4 cells x = 1-2 (inverted); its 4 cells x = 0-1 only stretch.
+  HexMesh folded = box_grid({3, 2, 2}, {3, 2, 2});
+  folded.points_mutable()[grid_vertex({3, 2, 2}, 1, 1, 1)].x = 2.5;
+  const std::vector<double> sjf = scaled_jacobians(folded);
+  CHECK_THROWS_WITH(check_refined(folded, sjf, 2, 1), Catch::Contains("4 inverted hexes (first: hex 1 inverted, hex 4 inverted, hex 7 inverted, hex 10 inverted)"));
+  const ConformityReport fr = check_refined(folded, sjf, 2, 1, true);
+  CHECK(fr.conforming);
+  CHECK(fr.inverted == 4);
+  CHECK_THROWS_AS(check_refined(out.mesh, sj, 2, 1, true), RefineError);
+  // A flat hex is as invalid as an inverted one (core's notion: degenerate): hex 1 of
+  // 2 x 1 x 1 squashed to zero thickness (its far face moved onto x = 1), and a hex flat at
+  // one corner only: its corner 6 moved into the plane of its three neighbours.
+  HexMesh flat = box_grid({2, 1, 1}, {2, 1, 1});
+  for (int j = 0; j <= 1; ++j)
+    for (int k = 0; k <= 1; ++k) flat.points_mutable()[grid_vertex({2, 1, 1}, 2, j, k)].x = 1;
+  try {
+    (void)check_refined(flat, scaled_jacobians(flat), 2, 1);
+    FAIL("check_refined accepted a hex of zero thickness");
+  } catch (const RefineError& e) {
+    CHECK(std::string(e.what()).find("1 degenerate hex (first: hex 1 degenerate)") != std::string::npos);
+  }
+  HexMesh corner = box_grid({1, 1, 1});
+  // Corner 6 = (1,1,1); its neighbours (0,1,1), (1,0,1), (1,1,0) span the plane x + y + z = 2.
+  corner.points_mutable()[grid_vertex({1, 1, 1}, 1, 1, 1)] = {2.0 / 3, 2.0 / 3, 2.0 / 3};
+  const std::vector<double> sjc = scaled_jacobians(corner);
+  REQUIRE(hex_validity(sjc[0]) == HexValidity::Degenerate);
+  CHECK_THROWS_WITH(check_refined(corner, sjc, 2, 1), Catch::Contains("1 degenerate hex (first: hex 0 degenerate)"));
+  CHECK(check_refined(corner, sjc, 2, 1, true).conforming);
 }

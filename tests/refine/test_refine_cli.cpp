@@ -117,9 +117,9 @@ TEST_CASE("cli refine: bad input exits 1 naming the fault and writes nothing", "
       {"--grid 4x4x4", "give at least one --region", 2},
       {"--grid 4x4x4 --region top:1 --levels 0", "--levels", 2},
       {"--grid 4x4x4 --region top:1 --iterations 3", "--iterations needs --smooth", 2},
-      {"--grid 4x4x4 --region top:1 --freeze-unrefined", "--freeze-unrefined needs --smooth", 2},
       {"--grid 4x4x4 --region top:1 --smooth --iterations many", "--iterations: 'many'", 2},
       {"--grid 4x4x4 --region top:1 --smooth --plan", "--plan builds none", 2},
+      {"--grid 4x4x4 --region top:1 --allow-invalid --plan", "--plan builds none", 2},
   };
   for (const Case& c : cases) {
     INFO(c.args);
@@ -143,7 +143,7 @@ TEST_CASE("cli refine --smooth raises the minimum, checks the result again and k
               d);
   REQUIRE(r.code == 0);
   CHECK(has(r.out, "\"smooth\":{\"before\":{\"elements\":808,"));
-  CHECK(has(r.out, "\"smoothed_check\":{\"conforming\":true,\"dangling_chords\":0,\"boundary_euler\":2,\"inverted\":0}"));
+  CHECK(has(r.out, "\"smoothed_check\":{\"conforming\":true,\"dangling_chords\":0,\"boundary_euler\":2,\"inverted\":0,\"degenerate\":0}"));
   const hexdual::HexMesh m = hexdual::read_mesh(out);
   REQUIRE(m.n_hexes() == 808);
   // The stored scaled_jacobian is the smoothed mesh's, and its minimum is above 4/13.
@@ -162,7 +162,7 @@ TEST_CASE("cli refine --smooth raises the minimum, checks the result again and k
   r = run("refine --grid 8x8x8 --region box:2-5,2-5,2-5 --method pillow1 --smooth --iterations 2 --freeze-unrefined -o " + fout, d);
   REQUIRE(r.code == 0);
   CHECK(has(r.out, "nodes of unrefined cells frozen"));
-  CHECK(has(r.out, "check after smoothing: conforming, 0 dangling chords, 0 inverted"));
+  CHECK(has(r.out, "check after smoothing: conforming, 0 dangling chords, 0 inverted, 0 degenerate"));
   const hexdual::HexMesh f = hexdual::read_mesh(fout);
   const auto level = f.hex_attributes().get<std::int32_t>("level");
   std::size_t level0 = 0, off_lattice = 0;
@@ -180,4 +180,97 @@ TEST_CASE("cli refine --smooth raises the minimum, checks the result again and k
   }
   CHECK(level0 > 0);
   CHECK(off_lattice > 0);
+}
+
+namespace {
+
+/// The number of vertices of a mesh that no hex uses (counted from the cells).
+std::size_t unused_vertices(const hexdual::HexMesh& m) {
+  std::vector<char> used(m.n_vertices(), 0);
+  for (const hexdual::HexCell& c : m.cells())
+    for (std::uint32_t v : c) used[v] = 1;
+  return static_cast<std::size_t>(std::count(used.begin(), used.end(), 0));
+}
+
+}  // namespace
+
+TEST_CASE("cli refine: issue 21's three-concave arms at level 2 come out valid, without unused vertices", "[refine][cli][concave]") {
+  // The issue's case: at level 2 the union is a T in x-z through y 8-9 (finest cells), two
+  // concave edges along y that end inside the grid, each an arm of the three-concave
+  // template. The one below the bar has its 2 x 2 cells at z 0-1: its face on the domain
+  // boundary z = 0 carries hexes the template's planes force flat, which no smoothing can
+  // lift (the boundary nodes stay in that plane). Before: 88 hexes of scaled Jacobian 0
+  // and 10 vertices no hex used (the lattice nodes on the arms' axes). Now the planner
+  // refuses that placement and the part grows to its bounding box; every hex is valid.
+  const fs::path d = scratch("issue21");
+  const std::string out = (d / "r.vtu").string();
+  const std::string args = "refine --grid 11x6x8 --region box:10-10,4-4,0-3 --region box:8-9,4-4,1-1 --levels 2 -o " + out;
+  Run r = run(args, d);
+  REQUIRE(r.code == 0);
+  CHECK(has(r.out, "face on the domain boundary z = 0"));
+  CHECK(has(r.out, "0 inverted, 0 degenerate"));
+  const hexdual::HexMesh m = hexdual::read_mesh(out);
+  const hexdual::QualityTable q = hexdual::quality_table(m);
+  CHECK(q.invalid() == 0);
+  CHECK(q.min > 0.5);
+  CHECK(unused_vertices(m) == 0);
+  // With the level-2 region moved one input cell up (box:8-9,4-4,2-2: the arm below the bar
+  // has room above the domain boundary), both arms are kept, their templates smoothed in
+  // the mesh: every hex valid, at least 0.2 (the README's promise), and the lattice nodes
+  // the arms do not keep dropped.
+  r = run("refine --grid 11x6x8 --region box:10-10,4-4,0-3 --region box:8-9,4-4,2-2 --levels 2 -o " + out + " --json", d);
+  REQUIRE(r.code == 0);
+  CHECK(has(r.out, "\"three-concave\":2"));
+  CHECK(has(r.out, "\"concave_smoothing\":[{\"zone\":0,"));
+  CHECK(has(r.out, "\"check\":{\"conforming\":true,\"dangling_chords\":0,\"boundary_euler\":2,\"inverted\":0,\"degenerate\":0}"));
+  const hexdual::HexMesh a = hexdual::read_mesh(out);
+  const hexdual::QualityTable qa = hexdual::quality_table(a);
+  CHECK(qa.invalid() == 0);
+  CHECK(qa.min >= 0.2);
+  CHECK(unused_vertices(a) == 0);
+}
+
+TEST_CASE("cli refine: a result with invalid hexes is refused naming them; --allow-invalid writes it, exit 3", "[refine][cli]") {
+  // An 8 x 2 x 2 grid of unit cells, refined in its 2^3 block at x = 0-1 (its transition in
+  // x = 2-3). Cells x = 7 are made invalid: flat (the x = 8 face moved onto x = 7: 4 cells
+  // of zero thickness, zero-length edges) or inverted (the interior node (7,1,1) moved to
+  // x = 8.5, beyond the far face of its 4 cells x = 7-8; the 4 cells x = 6-7 it also belongs
+  // to only stretch). No refinement touches them, so the result has exactly those 4.
+  const fs::path d = scratch("invalid");
+  auto made = [&](const std::string& name, bool flat) {
+    hexdual::HexMesh g = hexdual::box_grid({8, 2, 2}, {8, 2, 2});
+    const auto p = g.points_mutable();
+    if (flat) {
+      for (auto& q : p)
+        if (q.x == 8) q.x = 7;
+    } else {
+      p[hexdual::grid_vertex({8, 2, 2}, 7, 1, 1)].x = 8.5;
+    }
+    const std::string path = (d / name).string();
+    hexdual::write_mesh(g, path);
+    return path;
+  };
+  for (const bool flat : {true, false}) {
+    const std::string in = made(flat ? "flat.vtk" : "inverted.vtk", flat);
+    const std::string kind = flat ? "degenerate" : "inverted";
+    const std::string out = (d / (kind + ".vtu")).string();
+    INFO(kind);
+    Run r = run("refine " + in + " --region box:0-1,0-1,0-1 -o " + out, d);
+    CHECK(r.code == 1);
+    CHECK(has(r.out, "hexdual refine: the result has 4 " + kind + " hexes (first: "));
+    CHECK(has(r.out, "nothing written (--allow-invalid writes it anyway; --smooth may repair it)"));
+    CHECK_FALSE(fs::exists(out));
+    r = run("refine " + in + " --region box:0-1,0-1,0-1 --allow-invalid -o " + out + " --json", d);
+    CHECK(r.code == 3);
+    CHECK(has(r.out, "warning: writing a mesh with 4 " + kind + " hexes"));
+    CHECK(has(r.out, std::string("\"check\":{\"conforming\":true,\"dangling_chords\":0,\"boundary_euler\":2,\"inverted\":") +
+                         (flat ? "0,\"degenerate\":4}" : "4,\"degenerate\":0}")));
+    REQUIRE(fs::exists(out));
+    const hexdual::QualityTable q = hexdual::quality_table(hexdual::read_mesh(out));
+    CHECK((flat ? q.degenerate : q.inverted) == 4);
+    CHECK(q.invalid() == 4);
+  }
+  // A valid result exits 0 with --allow-invalid too.
+  const Run ok = run("refine --grid 4x4x4 --region box:0-1,0-1,0-1 --allow-invalid -o " + (d / "ok.vtu").string(), d);
+  CHECK(ok.code == 0);
 }

@@ -109,7 +109,7 @@ TEST_CASE("repeated one-directional refinement reproduces the thesis's Table 4-1
   CHECK(r.iterations[1].quality.elements == 4320);
   CHECK(r.iterations[2].quality.elements == 17760);
   CHECK(r.iterations[3].quality.elements == 71520);
-  for (const IterationReport& it : r.iterations) CHECK(it.quality.inverted == 0);
+  for (const IterationReport& it : r.iterations) CHECK(it.quality.invalid() == 0);
   // Level 1's minimum is the 1-to-6 and edge pillow's 1/sqrt 2 on cubes; at levels 2 and
   // 3 the edge pillows sit in hexes of a 1-to-6 template, which are not cubes.
   CHECK(r.iterations[1].quality.min == Approx(1 / std::sqrt(2.0)).epsilon(1e-12));

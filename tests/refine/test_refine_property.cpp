@@ -4,7 +4,8 @@
 //
 // Every result is checked by the dual/ checker inside refine (0 dangling chords, no
 // hanging node, every face in at most two hexes, a closed manifold boundary of Euler
-// characteristic 2, 0 inverted hexes: a failure throws). Independently of that the test
+// characteristic 2, every hex valid: a failure throws), and its validity again here from
+// the positions (core's notion, hex_validity: scaled Jacobian above 1e-9 everywhere). Independently of that the test
 // checks: the volume equals the input's; at level 1 the split edges the result shows (a
 // vertex at an edge's midpoint) are exactly the planned masks, and every hex of a
 // template instance lies in its source cell; the minimum scaled Jacobian is 1/sqrt 3 or
@@ -55,6 +56,7 @@ std::string joined(const std::vector<std::string>& v) {
 TEST_CASE("property: random regions on random grids refine to valid meshes as planned", "[refine][property]") {
   std::mt19937 rng(20261214);
   int refined = 0, refused = 0, with_levels = 0;
+  double levels_min = 1;  // the lowest scaled Jacobian of the results with levels
   const int trials = 1000 / kScale;
   for (int t = 0; t < trials; ++t) {
     auto pick = [&](int lo, int hi) { return std::uniform_int_distribution<int>(lo, hi)(rng); };
@@ -76,17 +78,19 @@ TEST_CASE("property: random regions on random grids refine to valid meshes as pl
       try {
         l = one_level(grid, regions, closure);
       } catch (const RefineError& e) {
-        // Only closure refusals may stop a level.
+        // Only closure refusals may stop a level (never a result that fails a check).
         CHECK_FALSE(closure);
+        CHECK_THAT(std::string(e.what()), !Catch::Contains("result"));
         ++refused;
         continue;
       }
       REQUIRE(l.problems.empty());
       const HexMesh& out = l.output.mesh;
       const std::vector<double> sj = scaled_jacobians(out);
-      REQUIRE_NOTHROW(check_refined(out, sj, 2, 1));
+      REQUIRE_NOTHROW(check_refined(out, sj, 2, 1));  // every hex valid, among the dual checks
       CHECK(total_volume(out) == Approx(volume).epsilon(1e-12));
       CHECK(measured_masks(l.input.mesh, out) == l.plan.mask);
+      CHECK(quality_table(sj).invalid() == 0);
       CHECK(quality_table(sj).min >= 1 / std::sqrt(3.0) - 1e-12);
       // Every hex lies in its source cell (its centroid does: cells are unit cubes).
       const auto src = out.hex_attributes().get<std::int32_t>("source_cell");
@@ -111,16 +115,25 @@ TEST_CASE("property: random regions on random grids refine to valid meshes as pl
         r = refine_grid(grid, o);
       } catch (const RefineError& e) {
         CHECK_FALSE(closure);
+        CHECK_THAT(std::string(e.what()), !Catch::Contains("result"));
         ++refused;
         continue;
       }
       CHECK(r.iterations.size() == static_cast<std::size_t>(levels) + 1);
       CHECK(total_volume(r.mesh) == Approx(volume).epsilon(1e-12));
-      for (const IterationReport& it : r.iterations) CHECK(it.quality.inverted == 0);
+      // Valid at every level (core's notion: every hex's scaled Jacobian above 1e-9), and the
+      // result recomputed here from its positions, every vertex used by a hex.
+      for (const IterationReport& it : r.iterations) CHECK(it.quality.invalid() == 0);
+      const QualityTable q = quality_table(scaled_jacobians(r.mesh));
+      CHECK(q.invalid() == 0);
+      CHECK(q.min > kFlatTolerance);
+      levels_min = std::min(levels_min, q.min);
       ++refined;
       ++with_levels;
     }
   }
+  WARN("random regions: " << refined << " refined (" << with_levels << " with 2-3 levels; their lowest scaled Jacobian "
+                           << levels_min << "), " << refused << " refused by --no-closure");
   // The run must have exercised both paths.
   CHECK(refined > trials / 2);
   CHECK(with_levels > trials / 40);
