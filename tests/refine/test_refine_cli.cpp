@@ -230,7 +230,7 @@ TEST_CASE("cli refine: issue 21's three-concave arms at level 2 come out valid, 
   CHECK(unused_vertices(a) == 0);
 }
 
-TEST_CASE("cli refine: a result with invalid hexes is refused naming them; --allow-invalid writes it, exit 3", "[refine][cli]") {
+TEST_CASE("cli refine: a result with invalid hexes is refused naming them, and --allow-invalid writes it with exit 3", "[refine][cli]") {
   // An 8 x 2 x 2 grid of unit cells, refined in its 2^3 block at x = 0-1 (its transition in
   // x = 2-3). Cells x = 7 are made invalid: flat (the x = 8 face moved onto x = 7: 4 cells
   // of zero thickness, zero-length edges) or inverted (the interior node (7,1,1) moved to
