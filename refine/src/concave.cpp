@@ -49,7 +49,9 @@
 // a corner whose block is not outside U and inside the domain, an odd concave edge, an
 // edge that ends on the domain boundary (unless the zone is a prism through the domain)
 // or where U does not end across it, blocks that overlap, two cells of U touching only
-// along an edge, two parities, masks that do not match, a search that finds nothing.
+// along an edge, two parities, masks that do not match, a search that finds nothing, and
+// a placement with forced-flat corners no smoothing in the mesh can lift (on the domain
+// boundary, or another block's mirror image: forced_flat_corners) in every orientation.
 #include "concave.hpp"
 
 #include <algorithm>

@@ -323,6 +323,9 @@ TEST_CASE("concave: Table E-1, the three-concave corner refined with the thesis'
   for (const HexCell& c : r.mesh.cells())
     for (std::uint32_t v : c) used[v] = 1;
   CHECK(std::count(used.begin(), used.end(), 0) == 0);
+#ifndef HEXDUAL_TEST_SANITIZED
+  // Not under sanitizers: the two smoothed runs below took 64 of this case's 73 s of CPU
+  // in the ASan + UBSan build; the smoother runs there in the [smooth] cases.
   // After smoothing (the thesis smooths this template in the mesh): min 0.4531 there; ours
   // must reach at least 0.45.
   o.smooth = SmoothOptions{};
@@ -339,6 +342,7 @@ TEST_CASE("concave: Table E-1, the three-concave corner refined with the thesis'
   CHECK(d.smoothing->after.min >= 0.45);
   CHECK(d.smoothing->after.invalid() == 0);
   CHECK(d.smoothed_check.dangling_chords == 0);
+#endif
 }
 
 namespace {
@@ -670,10 +674,10 @@ TEST_CASE("property: random unions with three-concave corners refine to valid me
   // fallbacks after smoothing; the kept results' minimum: min 0.5000, 1% 0.5001, 10%
   // 0.5003, median 0.5017, max 0.5103 (the zone's smoothing works on the hexes below 0.5).
   // Release: about 22 s of CPU. Sanitizer builds (HEXDUAL_TEST_SANITIZED, kScale > 1) run
-  // the first 50 cases of the same sequence, not a fifth as the other property tests:
-  // under ASan + UBSan each case costs about 0.75 s of CPU before smoothing.
+  // the first 25 cases of the same sequence, not a fifth as the other property tests:
+  // under ASan + UBSan each case costs about 1.5 s of CPU (50 cases: 74 s).
   std::mt19937 rng(20261221);
-  const int trials = kScale == 1 ? 400 : 50;
+  const int trials = kScale == 1 ? 400 : 25;
   int kept = 0, grown = 0, kept_of[5] = {0, 0, 0, 0, 0}, of[5] = {0, 0, 0, 0, 0};
   std::size_t templates3 = 0, long_legs = 0, arms_kept = 0, shared_edges = 0, fallbacks = 0;
   double min_outside = 1;
@@ -816,9 +820,9 @@ TEST_CASE("property: random concave prisms ending inside the grid refine to vali
   std::size_t arms_kept = 0, fallbacks = 0;
   std::vector<double> minima;  // per kept result, its lowest scaled Jacobian
   std::map<std::string, int> reasons;
-  // About 7 in 10 of the unions are boxes. Under sanitizers (kScale > 1) a tenth: 200
-  // cases took 75 s of CI's budget there.
-  const int trials = kScale == 1 ? 2000 : 1000 / kScale;
+  // About 7 in 10 of the unions are boxes. Under sanitizers (kScale > 1) a twentieth: 200
+  // cases took 49 s of CPU there with the arms' smoothing.
+  const int trials = kScale == 1 ? 2000 : 100;
   for (int t = 0; t < trials; ++t) {
     GridDims d{pick(6, 12), pick(6, 12), pick(6, 12)};
     const int e = pick(0, 2);

@@ -59,7 +59,7 @@ using templates::kAllEdges;
 
 /// What closure did, rule by rule.
 struct ClosureStep {
-  std::string rule;       ///< "box", "merge", "pairing", "fine cells"
+  std::string rule;       ///< "box", "merge", "pairing", "fine cells", "nesting", "concave", "valid" (refine.hpp)
   std::int64_t added = 0;   ///< cells added by this step (negative: removed)
   std::string detail;     ///< e.g. "box 2-5,0-3,1-1 grew along z to 2-5,0-3,1-2"
 };
