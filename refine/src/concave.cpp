@@ -268,10 +268,9 @@ const std::vector<OuterEdge>& tripod_edges(const templates::BlockTemplate& tripo
   return it->second;
 }
 
-/// The corners of t's hexes that its block planes force flat: a corner and its three
-/// neighbours in the hex, all on t's boundary and in one axis plane (templates::
-/// forced_flat_hexes' rule, corner by corner), as the four points (block units) and the
-/// plane's axis. Such a corner stays flat as long as those nodes stay in the plane. In a
+/// The corners of t's hexes that its block planes force flat (templates::
+/// forced_flat_corners: a corner and its three neighbours in the hex, all on t's boundary
+/// and in one axis plane), as the four points (block units) and the plane's axis. Such a corner stays flat as long as those nodes stay in the plane. In a
 /// mesh the plane is interior and the smoothing in the mesh lifts it (refine_grid), with
 /// two exceptions a placement can see: the plane is the domain boundary (its nodes stay in
 /// it), or another block has the same four nodes as a forced-flat corner (two templates
@@ -288,29 +287,13 @@ const std::vector<FlatCorner>& forced_flat_corners(const templates::BlockTemplat
   auto [it, fresh] = made.try_emplace(&t);
   if (!fresh) return it->second;
   const HexMesh m = t.mesh();
-  std::vector<char> on_boundary(m.n_vertices(), 0);
-  for (std::uint32_t hf = 0; hf < m.n_half_faces(); ++hf)
-    if (m.is_boundary(HalfFaceId(hf)))
-      for (VertexId v : m.face_vertices(HalfFaceId(hf))) on_boundary[v.idx()] = 1;
-  for (std::uint32_t h = 0; h < m.n_hexes(); ++h) {
-    const HexCell& c = m.cell(HexId(h));
-    for (int k = 0; k < 8; ++k) {
-      FlatCorner fc{};
-      bool boundary = on_boundary[c[static_cast<std::size_t>(k)]] != 0;
-      fc.points[0] = m.point(VertexId(c[static_cast<std::size_t>(k)]));
-      for (int i = 0; i < 3; ++i) {
-        const std::uint32_t w = c[static_cast<std::size_t>(hex::corner_along(k, i))];
-        boundary = boundary && on_boundary[w] != 0;
-        fc.points[static_cast<std::size_t>(i + 1)] = m.point(VertexId(w));
-      }
-      if (!boundary) continue;
-      for (int a = 0; a < 3; ++a)
-        if (std::all_of(fc.points.begin(), fc.points.end(), [&](const Vec3& p) { return std::abs(p[a] - fc.points[0][a]) <= 1e-9; })) {
-          fc.axis = a;
-          it->second.push_back(fc);
-          break;
-        }
-    }
+  for (const templates::ForcedFlatCorner& c : templates::forced_flat_corners(m)) {
+    FlatCorner fc{};
+    const HexCell& cell = m.cell(c.hex);
+    fc.points[0] = m.point(VertexId(cell[static_cast<std::size_t>(c.corner)]));
+    for (int i = 0; i < 3; ++i) fc.points[static_cast<std::size_t>(i + 1)] = m.point(VertexId(cell[static_cast<std::size_t>(hex::corner_along(c.corner, i))]));
+    fc.axis = c.axis;
+    it->second.push_back(fc);
   }
   return it->second;
 }

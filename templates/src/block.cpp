@@ -71,7 +71,7 @@ HexMesh scaled_mesh(const BlockTemplate& t, double s) {
 
 }  // namespace
 
-std::vector<HexId> forced_flat_hexes(const HexMesh& mesh, double tolerance) {
+std::vector<ForcedFlatCorner> forced_flat_corners(const HexMesh& mesh, double tolerance) {
   std::vector<char> on_boundary(mesh.n_vertices(), 0);
   for (std::uint32_t h = 0; h < mesh.n_hexes(); ++h)
     for (int f = 0; f < 6; ++f) {
@@ -79,27 +79,30 @@ std::vector<HexId> forced_flat_hexes(const HexMesh& mesh, double tolerance) {
       if (mesh.is_boundary(hf))
         for (VertexId v : mesh.face_vertices(hf)) on_boundary[v.idx()] = 1;
     }
-  std::vector<HexId> out;
+  std::vector<ForcedFlatCorner> out;
   for (std::uint32_t h = 0; h < mesh.n_hexes(); ++h) {
     const HexCell& c = mesh.cell(HexId(h));
-    bool forced = false;
-    for (int k = 0; k < 8 && !forced; ++k) {
+    for (int k = 0; k < 8; ++k) {
       // The corner and its three neighbours in the hex, all boundary nodes in one axis plane.
       std::array<std::uint32_t, 4> q{c[static_cast<std::size_t>(k)], 0, 0, 0};
-      for (int i = 0; i < 3; ++i) {
-        const int e = hex::kCornerEdges[static_cast<std::size_t>(k)][static_cast<std::size_t>(i)];
-        const int o = hex::kEdgeCorners[static_cast<std::size_t>(e)][0] == k ? hex::kEdgeCorners[static_cast<std::size_t>(e)][1]
-                                                                               : hex::kEdgeCorners[static_cast<std::size_t>(e)][0];
-        q[static_cast<std::size_t>(i + 1)] = c[static_cast<std::size_t>(o)];
-      }
+      for (int i = 0; i < 3; ++i) q[static_cast<std::size_t>(i + 1)] = c[static_cast<std::size_t>(hex::corner_along(k, i))];
       if (!std::all_of(q.begin(), q.end(), [&](std::uint32_t v) { return on_boundary[v] != 0; })) continue;
-      for (int a = 0; a < 3 && !forced; ++a) {
+      for (int a = 0; a < 3; ++a) {
         const double x = mesh.points()[q[0]][a];
-        forced = std::all_of(q.begin(), q.end(), [&](std::uint32_t v) { return std::abs(mesh.points()[v][a] - x) <= tolerance; });
+        if (std::all_of(q.begin(), q.end(), [&](std::uint32_t v) { return std::abs(mesh.points()[v][a] - x) <= tolerance; })) {
+          out.push_back({HexId(h), k, a});
+          break;
+        }
       }
     }
-    if (forced) out.push_back(HexId(h));
   }
+  return out;
+}
+
+std::vector<HexId> forced_flat_hexes(const HexMesh& mesh, double tolerance) {
+  std::vector<HexId> out;
+  for (const ForcedFlatCorner& fc : forced_flat_corners(mesh, tolerance))
+    if (out.empty() || out.back() != fc.hex) out.push_back(fc.hex);
   return out;
 }
 

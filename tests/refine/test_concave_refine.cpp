@@ -323,6 +323,30 @@ TEST_CASE("concave: Table E-1, the three-concave corner refined with the thesis'
   for (const HexCell& c : r.mesh.cells())
     for (std::uint32_t v : c) used[v] = 1;
   CHECK(std::count(used.begin(), used.end(), 0) == 0);
+  // With freeze_unrefined the zone's smoothing leaves the nodes of the input cells no
+  // template replaced (level 0) where they were: on the integer lattice of the unit grid,
+  // while nodes of the tripod move off the half lattice; still valid.
+  {
+    RefineOptions f = o;
+    f.freeze_unrefined = true;
+    const RefineResult z = refine_grid(grid, f);
+    const auto level = z.mesh.hex_attributes().get<std::int32_t>("level");
+    std::size_t level0 = 0, moved = 0;
+    for (std::uint32_t h = 0; h < z.mesh.n_hexes(); ++h) {
+      const HexPoints p = z.mesh.hex_points(HexId(h));
+      bool integral = true, half = true;
+      for (const Vec3& q : p)
+        for (int a = 0; a < 3; ++a) integral = integral && q[a] == std::round(q[a]), half = half && 2 * q[a] == std::round(2 * q[a]);
+      if (level[h] == 0) {
+        ++level0;
+        CHECK(integral);
+      }
+      moved += half ? 0 : 1;
+    }
+    CHECK(level0 > 0);
+    CHECK(moved > 0);
+    CHECK(z.iterations[1].quality.invalid() == 0);
+  }
 #ifndef HEXDUAL_TEST_SANITIZED
   // Not under sanitizers: the two smoothed runs below took 64 of this case's 73 s of CPU
   // in the ASan + UBSan build; the smoother runs there in the [smooth] cases.

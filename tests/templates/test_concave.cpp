@@ -445,3 +445,38 @@ TEST_CASE("completion and block templates refuse bad input", "[templates][concav
                                     " " + ids[3]);
   CHECK_THROWS_AS(parse_block_template(flipped, "flipped"), ParseError);
 }
+
+TEST_CASE("forced_flat_corners: a corner and its three neighbours on one boundary plane, found corner by corner", "[templates][concave]") {
+  // A unit cube: no corner's three neighbours lie in one axis plane with it.
+  const std::vector<Vec3> cube{{0, 0, 0}, {1, 0, 0}, {1, 1, 0}, {0, 1, 0}, {0, 0, 1}, {1, 0, 1}, {1, 1, 1}, {0, 1, 1}};
+  const std::vector<HexCell> one{{0, 1, 2, 3, 4, 5, 6, 7}};
+  CHECK(forced_flat_corners(HexMesh(cube, one)).empty());
+  // Corner 4 moved into the plane z = 0 of corner 0 and its other neighbours 1 and 3: corner
+  // 0 is flat on that plane (axis z). No other corner is: 4's neighbours 0, 5, 7 and those
+  // of 1 (0, 2, 5), 3 (0, 2, 7) span no axis plane with them.
+  std::vector<Vec3> moved = cube;
+  moved[4] = {0.5, 0.5, 0};
+  const auto corners = forced_flat_corners(HexMesh(moved, one));
+  REQUIRE(corners.size() == 1);
+  CHECK(corners[0].hex == HexId(0));
+  CHECK(corners[0].corner == 0);
+  CHECK(corners[0].axis == 2);
+  CHECK(forced_flat_hexes(HexMesh(moved, one)) == std::vector<HexId>{HexId(0)});
+  // The three-concave template: forced_flat_hexes is the set of hexes with such a corner,
+  // 108 of its 200 (templates/README), and every corner listed has its four nodes on its
+  // plane.
+  const BlockTemplate* t = find_block_template(block_library(), "three-concave");
+  REQUIRE(t);
+  const HexMesh m = t->mesh();
+  const auto all = forced_flat_corners(m);
+  std::vector<HexId> hexes;
+  for (const ForcedFlatCorner& c : all) {
+    if (hexes.empty() || hexes.back() != c.hex) hexes.push_back(c.hex);
+    const HexCell& cell = m.cell(c.hex);
+    const double x = m.point(VertexId(cell[static_cast<std::size_t>(c.corner)]))[c.axis];
+    for (int i = 0; i < 3; ++i)
+      CHECK(m.point(VertexId(cell[static_cast<std::size_t>(hex::corner_along(c.corner, i))]))[c.axis] == Approx(x).margin(1e-9));
+  }
+  CHECK(hexes == forced_flat_hexes(m));
+  CHECK(hexes.size() == 108);
+}

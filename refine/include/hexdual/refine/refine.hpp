@@ -207,7 +207,9 @@ struct RefineResult {
 /// Refines `grid` (one structured block; Error naming `what` otherwise) `levels` times.
 [[nodiscard]] RefineResult refine_grid(HexMesh grid, const RefineOptions& options, const std::string& what = "the mesh");
 
-/// Plans the first level only (no mesh is built): closure, plan and its validation.
+/// Plans the first level only (no mesh is built): closure, plan and its validation. The
+/// concave zones' fallback after their smoothing in the mesh (closure step "valid") needs
+/// the mesh: a zone kept here may still grow to its bounding box in refine_grid.
 struct PlanOnly {
   ClosureReport closure;
   RefinementPlan plan;

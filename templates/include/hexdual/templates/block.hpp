@@ -60,6 +60,16 @@ struct BlockTemplate {
 /// faces being forced into the same plane"); inside a mesh those faces are interior and the
 /// hexes can be smoothed, in the template alone they cannot. Ascending hex ids.
 [[nodiscard]] std::vector<HexId> forced_flat_hexes(const HexMesh& mesh, double tolerance = 1e-9);
+/// The same corner by corner: every corner (VTK order) of a hex that is flat so, with the
+/// axis of the plane holding it and its three neighbours (the first, if several), by hex
+/// id then corner. A placement can tell from them which of its faces' nodes must leave
+/// their plane (refine/: a forced-flat corner on the domain boundary stays flat).
+struct ForcedFlatCorner {
+  HexId hex;
+  int corner = 0;
+  int axis = 0;
+};
+[[nodiscard]] std::vector<ForcedFlatCorner> forced_flat_corners(const HexMesh& mesh, double tolerance = 1e-9);
 
 /// Everything wrong with a block template, one line each (empty when valid): block >= 1
 /// and cell > 0, points finite and inside [0, block] (tolerance 1e-9), known ids in range,
