@@ -19,11 +19,13 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
-#include "hexdual/core/quality.hpp"
-#include "hexdual/core/smooth.hpp"
+#include <span>
 #include <string>
+#include <vector>
 
 #include "hexdual/core/error.hpp"
+#include "hexdual/core/quality.hpp"
+#include "hexdual/core/smooth.hpp"
 #include "hexdual/dual/sheet_ops.hpp"
 #include "hexdual/refine/refine.hpp"
 
@@ -78,11 +80,16 @@ constexpr double kRepairBelow = 0.3;
 /// inverts hexes (8^3, region 0-3^3 minus its octant 2-3^3: 3 inverted with one layer, 3
 /// with two, all in the last pillow). Repairing after each pillow gives the next one
 /// sound hexes to measure. The smoother never lowers the minimum of the hexes it moves.
-void repair(HexMesh& mesh) {
+/// Only hexes in input cells a pillow went through (`touched`, by source cell) are
+/// repaired: an input cell no pillow reached is the input's, poor or invalid as it came
+/// (refine_grid judges it, it is not the baseline's to smooth).
+void repair(HexMesh& mesh, std::span<const char> touched) {
+  const auto src = mesh.hex_attributes().get<std::int32_t>("source_cell");
   std::vector<char> hot(mesh.n_hexes(), 0);
   bool any = false;
   for (std::uint32_t h = 0; h < mesh.n_hexes(); ++h)
-    if (scaled_jacobian(mesh.hex_points(HexId(h))) < kRepairBelow) hot[h] = 1, any = true;
+    if (touched[static_cast<std::size_t>(src[h])] && scaled_jacobian(mesh.hex_points(HexId(h))) < kRepairBelow)
+      hot[h] = 1, any = true;
   if (!any) return;
   SmoothOptions so;
   so.optimise_below = kRepairBelow;
@@ -101,8 +108,9 @@ void repair(HexMesh& mesh) {
 
 /// Pillows `region` (one flag per input hex of lm) into the running mesh and dual, axis by
 /// axis, pair by pair (the file comment); `pillows` counts the operations.
+/// `touched` (one flag per input cell) gains the cells of every pillow's set.
 void pillow_region(const LatticeMesh& lm, std::span<const char> region, int layers, HexMesh& mesh, DualStructure& dual,
-                   std::size_t& pillows) {
+                   std::vector<char>& touched, std::size_t& pillows) {
   if (region.size() != lm.mesh.n_hexes()) throw Error("refine_by_pillowing: one flag per hex expected");
   const GridDims D = lm.dims();
   const auto source = [&](const HexMesh& m) { return m.hex_attributes().get<std::int32_t>("source_cell"); };
@@ -179,6 +187,7 @@ void pillow_region(const LatticeMesh& lm, std::span<const char> region, int laye
         if (in_pillow(cell_of_input[static_cast<std::size_t>(src[h])])) {
           set.push_back(HexId(h));
           in_set[h] = 1;
+          touched[static_cast<std::size_t>(src[h])] = 1;
         }
       // The pillowed faces: the set's faces towards hexes outside it, and of its faces on
       // the domain boundary those normal to `a` (a pair's sheet runs along them, so the
@@ -231,7 +240,7 @@ void pillow_region(const LatticeMesh& lm, std::span<const char> region, int laye
       mesh = std::move(r.mesh);
       dual = std::move(r.dual);
       ++pillows;
-      repair(mesh);
+      repair(mesh, touched);
     }
   }
 }
@@ -271,7 +280,8 @@ LatticeMesh refine_by_pillowing(const LatticeMesh& lm, std::span<const char> reg
   HexMesh mesh = lm.mesh;
   DualStructure dual = compute_dual(mesh);
   pillows = 0;
-  pillow_region(lm, region, layers, mesh, dual, pillows);
+  std::vector<char> touched(lm.mesh.n_hexes(), 0);
+  pillow_region(lm, region, layers, mesh, dual, touched, pillows);
   return finish(lm, std::move(mesh), level);
 }
 
@@ -281,11 +291,12 @@ LatticeMesh refine_by_pillowing(const LatticeMesh& lm, std::span<const CellBox> 
   HexMesh mesh = lm.mesh;
   DualStructure dual = compute_dual(mesh);
   pillows = 0;
+  std::vector<char> touched(lm.mesh.n_hexes(), 0);
   // Zone by zone (closure keeps their transitions apart), each with its own layer parity.
   for (const CellBox& b : zones) {
     std::vector<char> region(lm.mesh.n_hexes(), 0);
     for (std::uint32_t h = 0; h < region.size(); ++h) region[h] = b.contains(lm.cell[h]) ? 1 : 0;
-    pillow_region(lm, region, layers, mesh, dual, pillows);
+    pillow_region(lm, region, layers, mesh, dual, touched, pillows);
   }
   return finish(lm, std::move(mesh), level);
 }

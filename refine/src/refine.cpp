@@ -201,10 +201,7 @@ std::string invalid_hexes_text(std::span<const double> values) {
   return s + (listed == 1 ? " hex" : " hexes") + " (first: " + first + (listed > 5 ? ", ..." : "") + ")";
 }
 
-/// check_refined's verdict on a finished report: r, or the RefineError listing what failed.
-/// `invalid` is the number of hexes that are not valid (QualityTable::invalid() of
-/// `values`: no pass over the values unless there are some); with allow_invalid they are
-/// no failure.
+/// What the dual/ checks of a report found wrong, "; "-separated (empty: nothing).
 std::string dual_failures(const ConformityReport& r, std::int64_t input_boundary_euler) {
   std::string bad;
   auto add = [&](const std::string& s) { bad += (bad.empty() ? "" : "; ") + s; };
@@ -236,6 +233,23 @@ ConformityReport judged(ConformityReport r, std::span<const double> values, std:
     throw RefineError("refine: the level " + std::to_string(level) + " result has " + invalid_hexes_text(values) +
                       "; nothing returned (allow_invalid returns it anyway)");
   return r;
+}
+
+/// What fails in a pillowed cell set `result` of `input` (empty: nothing): the dual/
+/// checks, and the invalid hexes but those the input had in cells no pillow reached
+/// (level 0: their nodes are the input's, unless a repair moved them).
+std::string pillowing_failures(const LatticeMesh& input, const HexMesh& result, std::int64_t input_boundary_euler) {
+  std::vector<double> values = scaled_jacobians(result);
+  std::string bad = dual_failures(check_conformity(result, values), input_boundary_euler);
+  const auto level = result.hex_attributes().get<std::int32_t>("level");
+  const auto source = result.hex_attributes().get<std::int32_t>("source_cell");
+  for (std::size_t h = 0; h < values.size(); ++h)
+    if (!is_valid_hex(values[h]) && level[h] == 0 &&
+        !is_valid_hex(scaled_jacobian(input.mesh.hex_points(HexId(static_cast<std::uint32_t>(source[h]))))))
+      values[h] = 1.0;  // the input's own: not counted
+  if (std::any_of(values.begin(), values.end(), [](double v) { return !is_valid_hex(v); }))
+    bad += (bad.empty() ? "" : "; ") + invalid_hexes_text(values);
+  return bad;
 }
 
 }  // namespace
@@ -335,18 +349,23 @@ RefineResult refine_grid(HexMesh grid, const RefineOptions& options, const std::
         // The cell-set result can still fail the checks (random unions of 2-4 boxes on
         // grids up to 10^3: about 1 in 100, inverted or flat hexes the repair does not
         // undo); then closure's boxes, whose pillows have no concave edge, are pillowed
-        // instead, and the closure report says so.
-        try {
-          (void)check_refined(pillowed.mesh, scaled_jacobians(pillowed.mesh), kBallEuler, level);
-        } catch (const RefineError& e) {
-          if (!options.closure)
-            throw RefineError(std::string("closure rule 'box': the pillowed cell set fails the checks (") + e.what() +
-                              "); refused (--no-closure: closure's boxes would be pillowed instead)");
+        // instead, and the closure report says so. The input's own invalid hexes, in
+        // cells no pillow reached, are no fault of the cell set (they are judged below).
+        if (const std::string why = pillowing_failures(lm, pillowed.mesh, kBallEuler); !why.empty()) {
           const std::size_t cells = it.closure.refined;
-          const std::vector<CellBox> boxes = close_region(lm, marked3, options.closure, it.closure, true);
+          // With --no-closure this refuses unless the marked cells already are closure's
+          // boxes (then the same cells are pillowed, zone by zone): the refusal says why
+          // boxes were needed.
+          std::vector<CellBox> boxes;
+          try {
+            boxes = close_region(lm, marked3, options.closure, it.closure, true);
+          } catch (const RefineError& refusal) {
+            throw RefineError(std::string(refusal.what()) + "; closure's boxes were needed because the pillowed cell set (" +
+                              std::to_string(cells) + " cells) fails the checks: " + why);
+          }
           it.closure.steps.push_back({"box", static_cast<std::int64_t>(it.closure.refined) - static_cast<std::int64_t>(cells),
-                                      std::string("the pillowed cell set (") + std::to_string(cells) +
-                                          " cells) failed the checks (" + e.what() + "): closure's boxes instead"});
+                                      "the pillowed cell set (" + std::to_string(cells) + " cells) failed the checks (" + why +
+                                          "): closure's boxes instead"});
           pillowed = refine_by_pillowing(lm, boxes, layers, level, pillows);
         }
         settle_input_quality();

@@ -113,6 +113,13 @@ TEST_CASE("cli refine: bad input exits 1 naming the fault and writes nothing", "
       {"--grid 4x4x4 --region top:9", "only 4 cell layers", 1},
       {unstructured + " --region box:0-1,0-1,0-1", "not a structured grid", 1},
       {"--grid 6x6x6 --region box:2-2,2-3,2-3 --no-closure", "closure rule 'pairing'", 1},
+      // Two pillowed boxes meeting at an edge (pillowing takes such a cell set; here its
+      // result has flat hexes): closure's boxes would be pillowed instead, and they merge,
+      // which --no-closure refuses, saying why boxes were needed.
+      {"--grid 8x8x4 --region box:2-3,2-3,0-1 --region box:4-5,4-5,0-1 --method pillow2 --no-closure",
+       "closure rule 'merge': boxes 2-3,2-3,0-1 and 4-5,4-5,0-1", 1},
+      {"--grid 8x8x4 --region box:2-3,2-3,0-1 --region box:4-5,4-5,0-1 --method pillow2 --no-closure",
+       "; closure's boxes were needed because the pillowed cell set (16 cells) fails the checks: ", 1},
       {"--grid 4x4x4 --region top:1 --order xxy", "order 'xxy'", 1},
       {"--grid 4x4x4", "give at least one --region", 2},
       {"--grid 4x4x4 --region top:1 --levels 0", "--levels", 2},
@@ -250,18 +257,25 @@ TEST_CASE("cli refine: a result with invalid hexes is refused naming them, and -
     hexdual::write_mesh(g, path);
     return path;
   };
+  // The baselines follow the same rule: their transitions (3-refinement's one layer,
+  // pillowing's one or two) stay in x <= 3 too, and no pillow repair reaches x = 7 (the
+  // cells no pillow went through are the input's), nor does the pillowed cell set fall
+  // back to closure's boxes for the input's own hexes.
+  for (const std::string method : {"2-refinement", "3-refinement", "pillow1", "pillow2"})
   for (const bool flat : {true, false}) {
     const std::string in = made(flat ? "flat.vtk" : "inverted.vtk", flat);
     const std::string kind = flat ? "degenerate" : "inverted";
     const std::string out = (d / (kind + ".vtu")).string();
-    INFO(kind);
-    Run r = run("refine " + in + " --region box:0-1,0-1,0-1 -o " + out, d);
+    INFO(method << " " << kind);
+    fs::remove(out);
+    Run r = run("refine " + in + " --method " + method + " --region box:0-1,0-1,0-1 -o " + out, d);
     CHECK(r.code == 1);
     CHECK(has(r.out, "hexdual refine: the result has 4 " + kind + " hexes (first: "));
     CHECK(has(r.out, "nothing written (--allow-invalid writes it anyway; --smooth may repair it)"));
     CHECK_FALSE(fs::exists(out));
-    r = run("refine " + in + " --region box:0-1,0-1,0-1 --allow-invalid -o " + out + " --json", d);
+    r = run("refine " + in + " --method " + method + " --region box:0-1,0-1,0-1 --allow-invalid -o " + out + " --json", d);
     CHECK(r.code == 3);
+    CHECK_FALSE(has(r.out, "failed the checks"));
     CHECK(has(r.out, "warning: writing a mesh with 4 " + kind + " hexes"));
     CHECK(has(r.out, std::string("\"check\":{\"conforming\":true,\"dangling_chords\":0,\"boundary_euler\":2,\"inverted\":") +
                          (flat ? "0,\"degenerate\":4}" : "4,\"degenerate\":0}")));

@@ -110,8 +110,9 @@ ConformityReport check_refined(const HexMesh& result, std::span<const double> sc
 /// region cell's partner layer is in it, for one parity per axis; Error otherwise).
 /// Postconditions: every region cell is split into 8 hexes; the input cells the pillows
 /// went through get `level`; no check is run (check_refined does that). After each
-/// pillow the hexes it left below scaled Jacobian 0.3 (none on boxes) are repaired by
-/// core's smoother, their nodes and their neighbours' only: at concave edges and corners
+/// pillow the hexes below scaled Jacobian 0.3 in the cells pillows went through (none on
+/// boxes; an input cell no pillow reached is left as it came, however poor) are repaired
+/// by core's smoother, their nodes and their neighbours' only: at concave edges and corners
 /// the copies placed at half thickness make the hex inside the bend flat, and the
 /// back-off of flat copies leaves pillow hexes too thin for the next pillow's placement
 /// (pillow_refinement.cpp). Unions of boxes then pass the checks but for about 1 in 100
