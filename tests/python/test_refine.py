@@ -346,3 +346,18 @@ def test_invalid_result_raises_unless_allow_invalid(tmp_path):
     c = cli("refine", path, "--region", "box:0-1,0-1,0-1", "--allow-invalid", "-o", tmp_path / "o.vtu", check=False)
     assert c.returncode == 3 and "4 degenerate hexes" in c.stderr
     assert hexdual.read(str(tmp_path / "o.vtu")).n_hexes == m.n_hexes
+
+
+@pytest.mark.parametrize("method", ["3-refinement", "pillow1", "pillow2"])
+def test_baselines_follow_the_validity_rule(method):
+    # The grid of the test above: every baseline's transition stays in x <= 3, so the 4
+    # flat hexes of the last layer are the result's, the baseline's own hexes valid.
+    g = hexdual.grid_box(8, 2, 2, extent=(8, 2, 2))
+    p = g.points
+    p[p[:, 0] == 8, 0] = 7
+    with pytest.raises(hexdual.RefineError, match="4 degenerate hexes"):
+        hexdual.refine(g, "box:0-1,0-1,0-1", method=method)
+    m, r = hexdual.refine(g, "box:0-1,0-1,0-1", method=method, allow_invalid=True)
+    assert r["levels"][0]["check"]["degenerate"] == 4 and r["levels"][0]["closure"]["steps"] == []
+    sj = hexdual.scaled_jacobians(m)
+    assert (sj >= 1e29).sum() == 4 and ((sj > 1e-9) & (sj <= 1)).sum() == m.n_hexes - 4

@@ -132,3 +132,49 @@ TEST_CASE("check_refined: a non-conforming result is refused with what fails", "
   CHECK_THROWS_WITH(check_refined(corner, sjc, 2, 1), Catch::Contains("1 degenerate hex (first: hex 0 degenerate)"));
   CHECK(check_refined(corner, sjc, 2, 1, true).conforming);
 }
+
+TEST_CASE("refine_grid: an invalid result throws naming its hexes unless allow_invalid, for every method", "[refine][check]") {
+  // 8 x 2 x 2 unit cells refined in the 2^3 block at x = 0-1: every method's transition
+  // stays in x <= 3. The cells x = 7 are made invalid by hand: flat (the x = 8 face moved
+  // onto x = 7: zero thickness) or inverted (the interior node (7,1,1) moved to x = 8.5,
+  // beyond their far face; the cells x = 6 only stretch). No method touches them, so each
+  // result has exactly those 4 invalid hexes, children of the cells grid_hex(7, j, k).
+  const GridDims dims{8, 2, 2};
+  for (const Method m : {Method::TwoRefinement, Method::ThreeRefinement, Method::Pillow1, Method::Pillow2})
+    for (const bool flat : {true, false}) {
+      INFO(method_name(m) << (flat ? " flat" : " inverted"));
+      HexMesh g = box_grid(dims, {8, 2, 2});
+      const auto p = g.points_mutable();
+      if (flat) {
+        for (auto& q : p)
+          if (q.x == 8) q.x = 7;
+      } else {
+        p[grid_vertex(dims, 7, 1, 1)].x = 8.5;
+      }
+      RefineOptions o;
+      o.method = m;
+      o.regions = specs({"box:0-1,0-1,0-1"});
+      REQUIRE_FALSE(o.allow_invalid);  // the default
+      CHECK_THROWS_WITH(refine_grid(g, o), Catch::Contains(std::string("the level 1 result has 4 ") +
+                                                           (flat ? "degenerate" : "inverted") + " hexes (first: hex "));
+      o.allow_invalid = true;
+      const RefineResult r = refine_grid(g, o);
+      const QualityTable& q = r.iterations[1].quality;
+      CHECK((flat ? q.degenerate : q.inverted) == 4);
+      CHECK(q.invalid() == 4);
+      CHECK(r.iterations[1].check.conforming);
+      CHECK(r.iterations[1].closure.steps.empty());  // no fallback for the input's own hexes
+      // Recomputed from the positions: the invalid hexes are the untouched cells x = 7.
+      const std::vector<double> sj = scaled_jacobians(r.mesh);
+      const auto src = r.mesh.hex_attributes().get<std::int32_t>("source_cell");
+      const auto level = r.mesh.hex_attributes().get<std::int32_t>("level");
+      std::size_t invalid = 0, at_x7 = 0;
+      for (std::uint32_t h = 0; h < r.mesh.n_hexes(); ++h) {
+        if (is_valid_hex(sj[h])) continue;
+        ++invalid;
+        at_x7 += static_cast<std::uint32_t>(src[h]) % 8 == 7 && level[h] == 0;
+      }
+      CHECK(invalid == 4);
+      CHECK(at_x7 == 4);
+    }
+}
