@@ -6,17 +6,17 @@
 add_library(hexdual_cli_common STATIC ${CMAKE_CURRENT_SOURCE_DIR}/cli/cli.cpp ${CMAKE_CURRENT_SOURCE_DIR}/cli/reports.cpp
             ${CMAKE_CURRENT_SOURCE_DIR}/cli/validity_cli.cpp)
 target_include_directories(hexdual_cli_common PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/cli)
-target_link_libraries(hexdual_cli_common PUBLIC hexdual::core PRIVATE hexdual_warnings)
-foreach(layer dual templates refine)
-  if(TARGET hexdual_${layer})
-    target_link_libraries(hexdual_cli_common PUBLIC hexdual::${layer})
-    target_compile_definitions(hexdual_cli_common PUBLIC HEXDUAL_HAVE_${layer})
-  endif()
-endforeach()
+target_link_libraries(hexdual_cli_common PUBLIC hexdual::core hexdual::dual hexdual::templates hexdual::refine
+                      PRIVATE hexdual_warnings)
 
+# The commands and their dispatch, as objects (each command registers itself at static
+# initialisation, which a static library's unreferenced members would skip): the
+# executable and the fuzz target over argument vectors (tools/fuzz/fuzz_cli.cpp) link them.
 file(GLOB cli_srcs CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/cli/cmd_*.cpp)
-add_executable(hexdual ${CMAKE_CURRENT_SOURCE_DIR}/cli/main.cpp ${cli_srcs})
-target_link_libraries(hexdual PRIVATE hexdual_cli_common hexdual_warnings)
+add_library(hexdual_cli_commands OBJECT ${cli_srcs} ${CMAKE_CURRENT_SOURCE_DIR}/cli/dispatch.cpp)
+target_link_libraries(hexdual_cli_commands PUBLIC hexdual_cli_common PRIVATE hexdual_warnings)
+add_executable(hexdual ${CMAKE_CURRENT_SOURCE_DIR}/cli/main.cpp)
+target_link_libraries(hexdual PRIVATE hexdual_cli_commands hexdual_cli_common hexdual_warnings)
 install(TARGETS hexdual RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
 
 add_subdirectory(python)
@@ -29,12 +29,8 @@ if(HEXDUAL_BUILD_BENCH)
     foreach(src ${bench_srcs})
       get_filename_component(name ${src} NAME_WE)
       add_executable(${name} ${src})
-      target_link_libraries(${name} PRIVATE hexdual::core benchmark::benchmark hexdual_warnings)
-      foreach(layer dual templates refine)
-        if(TARGET hexdual_${layer})
-          target_link_libraries(${name} PRIVATE hexdual::${layer})
-        endif()
-      endforeach()
+      target_link_libraries(${name} PRIVATE hexdual::core hexdual::dual hexdual::templates hexdual::refine
+                            benchmark::benchmark hexdual_warnings)
     endforeach()
   else()
     message(STATUS "Google Benchmark not found: benchmarks are not built")

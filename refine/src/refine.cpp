@@ -7,6 +7,7 @@
 #include <future>
 #include <optional>
 
+#include "hexdual/core/budget.hpp"
 #include "hexdual/core/error.hpp"
 
 #include "zone_smoothing.hpp"
@@ -183,22 +184,29 @@ std::vector<std::vector<CellBox>> nesting_boxes(const LatticeMesh& input, std::s
 
 namespace {
 
-/// The invalid hexes of `values` (hex_validity), as the errors name them: "4 degenerate and
-/// 1 inverted hexes (first: hex 1021 degenerate, ...)". Only called when there are some.
-std::string invalid_hexes_text(std::span<const double> values) {
-  std::size_t count[4] = {0, 0, 0, 0};
-  std::string first;
-  std::size_t listed = 0;
-  for (std::size_t h = 0; h < values.size(); ++h) {
-    const HexValidity v = hex_validity(values[h]);
-    if (v == HexValidity::Valid) continue;
-    ++count[static_cast<int>(v)];
-    if (listed++ < 5) first += (first.empty() ? "hex " : ", hex ") + std::to_string(h) + " " + validity_name(v);
-  }
+/// The invalid hexes of a report (its validity lists, record_validity), as the errors
+/// name them: "4 degenerate and 1 inverted hexes (first: hex 1021 degenerate, ...)". Only
+/// called when there are some; reads the lists, not the hexes.
+std::string invalid_hexes_text(const ConformityReport& r) {
+  std::vector<std::pair<std::uint32_t, HexValidity>> first;
+  auto take = [&](const std::vector<HexId>& list, HexValidity v) {
+    for (std::size_t i = 0; i < list.size() && i < 5; ++i) first.emplace_back(list[i].idx(), v);
+  };
+  take(r.degenerate_list, HexValidity::Degenerate);
+  take(r.inverted_list, HexValidity::Inverted);
+  take(r.undefined_list, HexValidity::Undefined);
+  std::sort(first.begin(), first.end());
+  if (first.size() > 5) first.resize(5);
+  std::vector<std::string> parts;
+  if (r.degenerate) parts.push_back(std::to_string(r.degenerate) + " degenerate");
+  if (r.inverted) parts.push_back(std::to_string(r.inverted) + " inverted");
+  if (r.undefined) parts.push_back(std::to_string(r.undefined) + " undefined");
   std::string s;
-  for (const HexValidity v : {HexValidity::Degenerate, HexValidity::Inverted, HexValidity::Undefined})
-    if (count[static_cast<int>(v)]) s += (s.empty() ? "" : ", ") + std::to_string(count[static_cast<int>(v)]) + " " + validity_name(v);
-  return s + (listed == 1 ? " hex" : " hexes") + " (first: " + first + (listed > 5 ? ", ..." : "") + ")";
+  for (std::size_t i = 0; i < parts.size(); ++i) s += (i == 0 ? "" : i + 1 == parts.size() ? " and " : ", ") + parts[i];
+  s += r.invalid() == 1 ? " hex (first: " : " hexes (first: ";
+  for (std::size_t i = 0; i < first.size(); ++i)
+    s += (i ? ", hex " : "hex ") + std::to_string(first[i].first) + " " + validity_name(first[i].second);
+  return s + (r.invalid() > first.size() ? ", ...)" : ")");
 }
 
 /// What the dual/ checks of a report found wrong, "; "-separated (empty: nothing).
@@ -210,6 +218,9 @@ std::string dual_failures(const ConformityReport& r, std::int64_t input_boundary
         std::to_string(r.dangling_chord_ends.front().idx()) + ")");
   }
   if (r.hanging_nodes) add(std::to_string(r.hanging_nodes) + " hanging nodes (first: vertex " + std::to_string(r.hanging_node_list.front().idx()) + ")");
+  if (r.boundary_contacts)
+    add(std::to_string(r.boundary_contacts) + " boundary contacts (first: vertex " +
+        std::to_string(r.boundary_contact_list.front().idx()) + ")");
   if (r.faces_over_shared) add(std::to_string(r.faces_over_shared) + " faces used by more than two hexes");
   if (r.nonmanifold_boundary()) add(std::to_string(r.nonmanifold_boundary()) + " non-manifold boundary edges/vertices");
   if (r.boundary_euler != input_boundary_euler)
@@ -219,18 +230,18 @@ std::string dual_failures(const ConformityReport& r, std::int64_t input_boundary
   return bad;
 }
 
-/// check_refined's verdict on a finished report: r, or the RefineError listing what failed.
-/// `invalid` is the number of hexes that are not valid (QualityTable::invalid() of
-/// `values`: no pass over the values unless there are some); with allow_invalid they are
-/// no failure.
-ConformityReport judged(ConformityReport r, std::span<const double> values, std::size_t invalid,
-                        std::int64_t input_boundary_euler, int level, bool allow_invalid) {
+/// check_refined's verdict on a finished report (its validity recorded: record_validity):
+/// r, or the RefineError listing what failed. Its invalid hexes (r.invalid(): inverted,
+/// degenerate, undefined; the quality table's invalid() of the same values) are no failure
+/// with allow_invalid.
+ConformityReport judged(ConformityReport r, std::int64_t input_boundary_euler, int level, bool allow_invalid) {
   const std::string bad = dual_failures(r, input_boundary_euler);
   if (!bad.empty())
-    throw RefineError("refine: level " + std::to_string(level) + " result fails the dual checks: " + bad +
-                      (invalid > 0 ? "; " + invalid_hexes_text(values) : std::string()));
-  if (invalid > 0 && !allow_invalid)
-    throw RefineError("refine: the level " + std::to_string(level) + " result has " + invalid_hexes_text(values) +
+    throw RefineError("refine: level " + std::to_string(level) + " result fails the dual checks (a bug of the planner or "
+                      "of a template, not of the input: please report it with the command): " + bad +
+                      (r.invalid() > 0 ? "; " + invalid_hexes_text(r) : std::string()));
+  if (r.invalid() > 0 && !allow_invalid)
+    throw RefineError("refine: level " + std::to_string(level) + " result has " + invalid_hexes_text(r) +
                       "; nothing returned (allow_invalid returns it anyway)");
   return r;
 }
@@ -239,16 +250,21 @@ ConformityReport judged(ConformityReport r, std::span<const double> values, std:
 /// checks, and the invalid hexes but those the input had in cells no pillow reached
 /// (level 0: their nodes are the input's, unless a repair moved them).
 std::string pillowing_failures(const LatticeMesh& input, const HexMesh& result, std::int64_t input_boundary_euler) {
-  std::vector<double> values = scaled_jacobians(result);
-  std::string bad = dual_failures(check_conformity(result, values), input_boundary_euler);
+  ConformityReport r = check_conformity(result, scaled_jacobians(result));
+  std::string bad = dual_failures(r, input_boundary_euler);
   const auto level = result.hex_attributes().get<std::int32_t>("level");
   const auto source = result.hex_attributes().get<std::int32_t>("source_cell");
-  for (std::size_t h = 0; h < values.size(); ++h)
-    if (!is_valid_hex(values[h]) && level[h] == 0 &&
-        !is_valid_hex(scaled_jacobian(input.mesh.hex_points(HexId(static_cast<std::uint32_t>(source[h]))))))
-      values[h] = 1.0;  // the input's own: not counted
-  if (std::any_of(values.begin(), values.end(), [](double v) { return !is_valid_hex(v); }))
-    bad += (bad.empty() ? "" : "; ") + invalid_hexes_text(values);
+  const auto inputs_own = [&](HexId h) {
+    return level[h.idx()] == 0 &&
+           !is_valid_hex(scaled_jacobian(input.mesh.hex_points(HexId(static_cast<std::uint32_t>(source[h.idx()])))));
+  };
+  std::erase_if(r.inverted_list, inputs_own);
+  std::erase_if(r.degenerate_list, inputs_own);
+  std::erase_if(r.undefined_list, inputs_own);
+  r.inverted = r.inverted_list.size();
+  r.degenerate = r.degenerate_list.size();
+  r.undefined = r.undefined_list.size();
+  if (r.invalid() > 0) bad += (bad.empty() ? "" : "; ") + invalid_hexes_text(r);
   return bad;
 }
 
@@ -256,10 +272,7 @@ std::string pillowing_failures(const LatticeMesh& input, const HexMesh& result, 
 
 ConformityReport check_refined(const HexMesh& result, std::span<const double> scaled_jacobians,
                                std::int64_t input_boundary_euler, int level, bool allow_invalid) {
-  ConformityReport r = check_conformity(result, scaled_jacobians);
-  std::size_t invalid = 0;
-  for (double v : scaled_jacobians) invalid += is_valid_hex(v) ? 0 : 1;
-  return judged(std::move(r), scaled_jacobians, invalid, input_boundary_euler, level, allow_invalid);
+  return judged(check_conformity(result, scaled_jacobians), input_boundary_euler, level, allow_invalid);
 }
 
 std::string method_name(Method m) {
@@ -278,11 +291,89 @@ Method parse_method(const std::string& text) {
   throw Error("method '" + text + "': expected 2-refinement, 3-refinement, pillow1 or pillow2");
 }
 
+RefineEstimate estimate_refinement(const GridDims& dims, std::span<const RegionSpec> regions, int levels) {
+  RefineEstimate e;
+  std::uint64_t hexes = std::uint64_t(dims[0]) * std::uint64_t(dims[1]) * std::uint64_t(dims[2]);
+  for (int L = 1; L <= levels; ++L) {
+    const int r = L - 1;  // the resolution level L refines
+    const std::uint64_t scale2 = std::uint64_t{1} << std::min(2 * r, 62), scale3 = std::uint64_t{1} << std::min(3 * r, 62);
+    std::uint64_t refined = 0;
+    for (const RegionSpec& s : regions) {
+      std::uint64_t cells = 0;
+      switch (s.kind) {
+        case RegionSpec::Kind::Box: {
+          std::uint64_t v = 1;
+          for (int a = 0; a < 3; ++a) {
+            const auto lo = std::clamp(s.lo[static_cast<std::size_t>(a)], 0, dims[a] - 1);
+            const auto hi = std::clamp(s.hi[static_cast<std::size_t>(a)], 0, dims[a] - 1);
+            v *= std::uint64_t(std::max(0, hi - lo + 1));
+          }
+          cells = sat_mul(v, scale3);
+          break;
+        }
+        case RegionSpec::Kind::Top:
+          cells = sat_mul(sat_mul(std::uint64_t(dims[0]) * std::uint64_t(dims[1]), scale2),
+                          std::uint64_t(std::max(1, s.layers)));
+          break;
+        case RegionSpec::Kind::Field:
+          cells = sat_mul(std::uint64_t(dims[0]) * std::uint64_t(dims[1]) * std::uint64_t(dims[2]), scale3);
+          break;
+      }
+      refined = sat_add(refined, cells);
+    }
+    const std::uint64_t before = hexes;
+    hexes = sat_add(hexes, sat_mul(refined, 21));
+    e.refined.push_back(refined);
+    e.hexes.push_back(hexes);
+    // The previous mesh, the new one and the plan (a mask and a placement per hex).
+    e.bytes = std::max(e.bytes, sat_add(sat_add(mesh_bytes(before, before), mesh_bytes(hexes, hexes, hexes)), sat_mul(before, 16)));
+  }
+  return e;
+}
+
+void check_refinement_memory(const GridDims& dims, std::span<const RegionSpec> regions, int levels) {
+  const RefineEstimate e = estimate_refinement(dims, regions, levels);
+  if (fits_memory_limit(e.bytes)) return;
+  // Name the first level past the limit: the one the user must not ask for.
+  int worst = levels;
+  for (int L = 1; L <= levels; ++L) {
+    const RefineEstimate upto = estimate_refinement(dims, regions, L);
+    if (!fits_memory_limit(upto.bytes)) {
+      worst = L;
+      break;
+    }
+  }
+  const std::uint64_t h = e.hexes[static_cast<std::size_t>(worst - 1)];
+  const std::uint64_t bytes = estimate_refinement(dims, regions, worst).bytes;
+  check_memory(bytes, "refine: level " + std::to_string(worst) + " of " + std::to_string(levels) + " on the " +
+                          std::to_string(dims[0]) + "x" + std::to_string(dims[1]) + "x" + std::to_string(dims[2]) +
+                          " grid would make about " + (h == UINT64_MAX ? std::string("more than 10^19") : std::to_string(h)) +
+                          " hexes");
+}
+
+namespace {
+RefineResult refine_levels(HexMesh grid, const RefineOptions& options, const std::string& what);
+}
+
 RefineResult refine_grid(HexMesh grid, const RefineOptions& options, const std::string& what) {
+  // A result that fails the checks names the input it came from (issue 26).
+  try {
+    return refine_levels(std::move(grid), options, what);
+  } catch (const RefineError& e) {
+    const std::string msg = e.what();
+    if (msg.rfind("refine: level ", 0) != 0) throw;
+    throw RefineError("refine of " + escape_text(what, 200) + msg.substr(6));
+  }
+}
+
+namespace {
+
+RefineResult refine_levels(HexMesh grid, const RefineOptions& options, const std::string& what) {
   if (options.levels < 1) throw Error("refine: levels must be >= 1");
   if (options.method != Method::TwoRefinement && options.levels != 1)
     throw Error("refine: the " + method_name(options.method) + " baseline is done for one level");
   if (options.regions.empty()) throw Error("refine: no region given");
+  require_finite_points(grid, what);
   auto progress = [&](const std::string& phase, double f) {
     if (options.progress) options.progress(phase, f);
   };
@@ -291,6 +382,8 @@ RefineResult refine_grid(HexMesh grid, const RefineOptions& options, const std::
   // needed (deferred). Each computes the same values either way.
   const std::launch beside = options.threads > 1 ? std::launch::async : std::launch::deferred;
   LatticeMesh lm = start_refinement(std::move(grid), what);
+  // The memory budget, before any level is planned (hexdual/core/budget.hpp).
+  check_refinement_memory({lm.base_dims[0], lm.base_dims[1], lm.base_dims[2]}, options.regions, options.levels);
   // A structured block is a ball: its boundary is a sphere, Euler characteristic 2.
   constexpr std::int64_t kBallEuler = 2;
   // Invalid hexes are judged on the result: the last level's after `smooth` when asked.
@@ -380,8 +473,7 @@ RefineResult refine_grid(HexMesh grid, const RefineOptions& options, const std::
       const std::vector<double> values = scaled_jacobians(lm.mesh);
       std::copy(values.begin(), values.end(), sj.begin());
       it.quality = quality_table(values);
-      it.check = judged(check_conformity(lm.mesh, values), values, it.quality.invalid(), kBallEuler, level,
-                        allow_invalid_at(level));
+      it.check = judged(check_conformity(lm.mesh, values), kBallEuler, level, allow_invalid_at(level));
       it.seconds_check = seconds_since(t0);
       out.iterations.push_back(std::move(it));
       sj_now = values;
@@ -473,7 +565,7 @@ RefineResult refine_grid(HexMesh grid, const RefineOptions& options, const std::
       }
       ConformityReport report = check_conformity_topology(next.mesh);
       it.quality = quality.get();
-      record_inverted(report, values);
+      record_validity(report, next.mesh, values);
       const bool concave = std::any_of(it.plan.zones.begin(), it.plan.zones.end(), [](const Zone& z) { return !z.parts.empty(); });
       if (const std::string bad = dual_failures(report, kBallEuler); !bad.empty() && concave && !concave_failed) {
         const std::string e = "refine: level " + std::to_string(level) + " result fails the dual checks: " + bad;
@@ -482,7 +574,7 @@ RefineResult refine_grid(HexMesh grid, const RefineOptions& options, const std::
         concave_failed = e;
         continue;
       }
-      it.check = judged(std::move(report), values, it.quality.invalid(), kBallEuler, level, allow_invalid_at(level));
+      it.check = judged(std::move(report), kBallEuler, level, allow_invalid_at(level));
       if (level < options.levels) sj_now.assign(values.begin(), values.end());  // the next level's unchanged hexes
       lm = std::move(next);
       break;
@@ -502,18 +594,22 @@ RefineResult refine_grid(HexMesh grid, const RefineOptions& options, const std::
     std::vector<double> values = scaled_jacobians(lm.mesh);
     auto sj = lm.mesh.hex_attributes().get<double>("scaled_jacobian");
     std::copy(values.begin(), values.end(), sj.begin());
-    out.smoothed_check = judged(check_conformity(lm.mesh, values), values, out.smoothing->after.invalid(), kBallEuler,
-                                options.levels, options.allow_invalid);
+    out.smoothed_check = judged(check_conformity(lm.mesh, values), kBallEuler, options.levels, options.allow_invalid);
   }
   progress("done", 1.0);
   out.mesh = std::move(lm.mesh);
   return out;
 }
 
+}  // namespace
+
 PlanOnly plan_grid(HexMesh grid, const RefineOptions& options, const std::string& what) {
   if (options.regions.empty()) throw Error("refine: no region given");
+  require_finite_points(grid, what);
   LatticeMesh lm = start_refinement(std::move(grid), what);
+  check_refinement_memory({lm.base_dims[0], lm.base_dims[1], lm.base_dims[2]}, options.regions, options.levels);
   PlanOnly out;
+  out.estimate = estimate_refinement({lm.base_dims[0], lm.base_dims[1], lm.base_dims[2]}, options.regions, options.levels);
   const std::vector<char> marked = mark_region(lm, options.regions);
   Planned planned = close_and_plan(lm, marked, options);
   out.closure = std::move(planned.closure);

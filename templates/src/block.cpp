@@ -14,6 +14,7 @@
 #include <sstream>
 
 #include "hexdual/core/error.hpp"
+#include "hexdual/core/output.hpp"
 #include "hexdual/core/hex_tables.hpp"
 #include "hexdual/core/quality.hpp"
 #include "hexdual/dual/conformity.hpp"
@@ -32,10 +33,6 @@ extern const std::size_t kEmbeddedBlockTemplateCount;
 namespace {
 
 constexpr std::string_view kBlockHeader = "hexdual-block-template";
-// |scaled Jacobian| at or below this is a flat hex (a forced flat corner computes to a few
-// ulps either side of 0).
-constexpr double kFlat = 1e-12;
-
 bool name_ok(std::string_view s) {
   return !s.empty() && std::all_of(s.begin(), s.end(), [](char c) {
     return (c >= 'a' && c <= 'z') || (c >= 'A' && c <= 'Z') || (c >= '0' && c <= '9') || c == '-' || c == '_';
@@ -152,8 +149,11 @@ std::vector<std::string> check_block_template(const BlockTemplate& t) {
   }
   const std::vector<double> sj = scaled_jacobians(mesh);
   std::size_t inverted = 0;
-  for (double v : sj)
-    if (!(v >= -kFlat) || v > 1.5) ++inverted;  // NaN, negative or degenerate (Verdict's 1e30)
+  for (double v : sj) {
+    // Flat hexes are allowed here (see the header); inverted, zero-length and undefined ones are not.
+    const HexValidity k = hex_validity(v);
+    if (k == HexValidity::Inverted || k == HexValidity::Undefined || v >= kVerdictDblMax) ++inverted;
+  }
   if (inverted) bad.push_back(std::to_string(inverted) + " hex(es) inverted or degenerate");
   // Boundary faces in axis planes at multiples of 1/2 block units: a block template meets
   // its neighbours on the coarse grid's (half) lattice planes.
@@ -603,17 +603,9 @@ std::string format_block_template(const BlockTemplate& t) {
 }
 
 void save_block_template(const BlockTemplate& t, const std::string& path) {
-  const std::string tmp = path + ".tmp";
-  {
-    std::ofstream out(tmp, std::ios::binary | std::ios::trunc);
-    if (!out) throw Error("cannot write " + tmp);
-    out << format_block_template(t);
-    if (!out.flush()) throw Error("cannot write " + tmp);
-  }
-  if (std::rename(tmp.c_str(), path.c_str()) != 0) {
-    std::remove(tmp.c_str());
-    throw Error("cannot rename " + tmp + " to " + path);
-  }
+  // hexdual/core/output.hpp: a temporary file renamed into place, links followed, FIFOs
+  // and devices written directly, the temporary removed on SIGINT / SIGTERM.
+  write_output_file(path, format_block_template(t));
 }
 
 std::vector<BlockTemplate> load_block_library(const std::string& dir) {

@@ -155,8 +155,9 @@ TEST_CASE("refine_grid: an invalid result throws naming its hexes unless allow_i
       o.method = m;
       o.regions = specs({"box:0-1,0-1,0-1"});
       REQUIRE_FALSE(o.allow_invalid);  // the default
-      CHECK_THROWS_WITH(refine_grid(g, o), Catch::Contains(std::string("the level 1 result has 4 ") +
-                                                           (flat ? "degenerate" : "inverted") + " hexes (first: hex "));
+      // The message names the input (`what`), as every refine error does.
+      CHECK_THROWS_WITH(refine_grid(g, o, "flat.vtk"), Catch::Contains(std::string("refine of flat.vtk: level 1 result has 4 ") +
+                                                                       (flat ? "degenerate" : "inverted") + " hexes (first: hex "));
       o.allow_invalid = true;
       const RefineResult r = refine_grid(g, o);
       const QualityTable& q = r.iterations[1].quality;

@@ -7,6 +7,7 @@
 #include "cli.hpp"
 #include "sheet_op_cli.hpp"
 #include "smooth_cli.hpp"
+#include "validity_cli.hpp"
 #include "hexdual/core/io.hpp"
 #include "hexdual/core/smooth.hpp"
 #include "hexdual/dual/sheet_ops.hpp"
@@ -17,7 +18,7 @@ using namespace hexdual;
 
 constexpr const char* kHelp =
     "usage: hexdual pillow MESH --cells ID,ID,... -o OUT [--shrink T] [--domain-boundary]\n"
-    "                      [--smooth [--iterations N]] [--json]\n"
+    "                      [--smooth [--iterations N] [--threads N]] [--allow-invalid] [--json]\n"
     "\n"
     "Inserts a new sheet around the shrink set (the hexes ID,...; 0-based, duplicates ignored):\n"
     "every face between a set hex and a hex outside the set gets a new hex, and the set is\n"
@@ -26,14 +27,20 @@ constexpr const char* kHelp =
     "the boundary there) unless --domain-boundary is given.\n"
     "--smooth  then smooths the result as hexdual smooth does (N rounds, default 10: every\n"
     "          node may move, boundary nodes on their boundary; the minimum scaled Jacobian\n"
-    "          never goes down) and prints the quality table before and after.\n"
+    "          never goes down, no valid hex becomes invalid; --threads as hexdual smooth's) and\n"
+    "          prints the quality table before and after.\n"
     "Refused (exit 1, no OUT written) with the reason: an empty set, an id out of range, a set\n"
     "that is the whole mesh, or one whose boundary is non-manifold (set hexes, or hexes\n"
-    "outside it, meeting only along an edge or at a vertex).\n"
+    "outside it, meeting only along an edge or at a vertex); or a result (after --smooth) with\n"
+    "an inverted or degenerate hex, as where the new layer folds against a curved boundary\n"
+    "(--smooth may repair it):\n"
+    HEXDUAL_ALLOW_INVALID_HELP
     "Prints \"wrote OUT: H hexes (+N), S sheets (+K), U of them recomputed, the others carried\n"
     "over\" (U: the sheets through the set and the new ones; the dual is updated, not rebuilt);\n"
     "--json prints {\"hexes\",\"added_hexes\",\"sheets\",\"new_sheets\":[ids],\"updated_sheets\"}, with\n"
-    "--smooth also \"smooth\":{\"before\",\"after\",\"iterations\",\"moved\",...} as hexdual smooth --json.\n";
+    "--smooth also \"smooth\":{\"before\",\"after\",\"iterations\",\"moved\",...} as hexdual smooth --json.\n"
+    "Exit status: 0 written, 1 refused or bad input, 2 bad usage, 3 written with --allow-invalid\n"
+    "and invalid hexes.\n";
 
 std::vector<HexId> parse_ids(const std::string& text) {
   std::vector<HexId> out;
@@ -50,19 +57,27 @@ std::vector<HexId> parse_ids(const std::string& text) {
 }
 
 int run(int argc, char** argv) {
-  const cli::Args args(argc, argv, {"domain-boundary", "smooth"});
+  const cli::Args args(argc, argv, {"domain-boundary", "smooth", "allow-invalid"});
   if (args.help()) return cli::print_help(kHelp);
-  args.allow({"cells", "o", "shrink", "domain-boundary", "smooth", "iterations"});
+  args.allow({"cells", "o", "shrink", "domain-boundary", "smooth", "iterations", "threads", "allow-invalid"});
   if (args.positional().size() != 1) throw cli::UsageError("expected one MESH");
   const std::vector<HexId> set = parse_ids(args.require("cells"));
   const std::string out = args.require("o");
   PillowOptions o;
-  if (auto t = args.get("shrink")) o.shrink = cli::parse_numbers(*t, "--shrink").at(0);
+  if (auto t = args.get("shrink")) {
+    const auto v = cli::parse_numbers(*t, "--shrink");
+    if (v.size() != 1) throw cli::UsageError("--shrink: expected one number in (0, 1), got " + quote(*t));
+    o.shrink = v[0];
+  }
   o.pillow_domain_boundary = args.has("domain-boundary");
   SmoothOptions so;
   if (auto n = args.get("iterations")) {
     if (!args.has("smooth")) throw cli::UsageError("--iterations needs --smooth");
     so.iterations = cli::parse_iterations(*n);
+  }
+  if (auto t = args.get("threads")) {
+    if (!args.has("smooth")) throw cli::UsageError("--threads needs --smooth");
+    so.threads = cli::parse_threads(*t);
   }
   (void)format_from_path(out);  // a bad output name fails before any work
 
@@ -70,7 +85,8 @@ int run(int argc, char** argv) {
   const DualStructure before = compute_dual(mesh);
   SheetOpResult r = cli::run_sheet_op([&] { return pillow(mesh, before, set, o); });
   std::optional<SmoothReport> smoothed;
-  if (args.has("smooth")) smoothed = smooth(r.mesh, so);
+  if (args.has("smooth")) smoothed = cli::smooth_with_progress(r.mesh, so, out);
+  const int status = cli::check_before_write(r.mesh, args, "pillow", smoothed ? "" : "--smooth may repair it");
   write_mesh(r.mesh, out);
   if (args.has("json")) {
     cli::Json j;
@@ -93,7 +109,7 @@ int run(int argc, char** argv) {
       std::cout << "smoothed: " << smoothed->iterations << " iterations, " << smoothed->moved << " nodes moved; scaled Jacobian\n"
                 << cli::format_before_after(*smoothed);
   }
-  return 0;
+  return status;
 }
 
 }  // namespace

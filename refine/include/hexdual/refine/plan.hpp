@@ -1,4 +1,5 @@
-// Closure and planning: 2-refinement as planned sheet insertions (DESIGN.md, refine/).
+// Closure and planning: 2-refinement as planned sheet insertions (docs/design.md#plan,
+// docs/design.md#closure).
 //
 // Refining a hex 1-to-8 inserts a new sheet parallel to each of its three sheets. Inside
 // a box B of marked cells (the uniform refinement zone, URZ) these new sheets are pieces
@@ -29,7 +30,8 @@
 // xyz, xzy, yxz, yzx, zxy, zyx.
 //
 // Closure grows the marked cells until they can be planned, rule by rule, to a fixpoint:
-//   "box"      every 26-connected component of marked cells grows to its bounding box;
+//   "box"      every 6-connected component of marked cells grows to its bounding box
+//              (components touching only along an edge or at a corner meet in "merge");
 //   "merge"    boxes whose transition zones (the box grown by two layers) share a cell
 //              merge into their joint bounding box;
 //   "pairing"  a box with an odd number of cell layers along an axis and no end on the
