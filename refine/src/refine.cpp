@@ -525,7 +525,12 @@ RefineResult refine_levels(HexMesh grid, const RefineOptions& options, const std
       // The new hexes' values and the quality table beside the topology checks (both read
       // next.mesh only; the values go straight into the result's attribute, as a second
       // array of their size on fresh pages would cost about as much as they do); the
-      // inverted hexes are recorded from the values after.
+      // validity is recorded from the values after (record_validity without the mesh:
+      // its collapsed-edge scan reads every hex's points again, +12 ms of CPU on the
+      // 536,576 hexes of bench_refine's CentredBlock/64/1, 14%, and +15 ms of wall time
+      // on the second thread. A template's child has two corners at one point only where
+      // its parent's trilinear map folds, or it is an input cell copied unchanged with
+      // that fault; `hexdual check` names collapsed edges).
       const std::span<double> values = next.mesh.hex_attributes().add<double>("scaled_jacobian", 1, 0.0);
       auto measure_values = [&] {
         ScaledJacobianMemo memo;  // the children of equal parents repeat (box grids)
@@ -565,7 +570,7 @@ RefineResult refine_levels(HexMesh grid, const RefineOptions& options, const std
       }
       ConformityReport report = check_conformity_topology(next.mesh);
       it.quality = quality.get();
-      record_validity(report, next.mesh, values);
+      record_validity(report, values);
       const bool concave = std::any_of(it.plan.zones.begin(), it.plan.zones.end(), [](const Zone& z) { return !z.parts.empty(); });
       if (const std::string bad = dual_failures(report, kBallEuler); !bad.empty() && concave && !concave_failed) {
         const std::string e = "refine: level " + std::to_string(level) + " result fails the dual checks: " + bad;

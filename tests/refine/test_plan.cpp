@@ -177,5 +177,10 @@ TEST_CASE("refine_grid: an invalid result throws naming its hexes unless allow_i
       }
       CHECK(invalid == 4);
       CHECK(at_x7 == 4);
+      // The level's report names them as the checker does on the written mesh.
+      const ConformityReport full = check_conformity(r.mesh, sj);
+      CHECK(r.iterations[1].check.inverted_list == full.inverted_list);
+      CHECK(r.iterations[1].check.degenerate_list == full.degenerate_list);
+      CHECK(r.iterations[1].check.invalid() == 4);
     }
 }

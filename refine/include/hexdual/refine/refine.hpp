@@ -12,7 +12,7 @@
 //   template     0 for an unchanged hex, else 1 + the index in templates::default_library()
 //                of the template that made it (a-f: 1-6, as `hexdual templates list` orders them)
 //   scaled_jacobian  the hex's Verdict scaled Jacobian (refine_grid() stores it; it is computed
-//                once for the quality table and the inverted-hex check)
+//                once for the quality table and the validity check)
 // and every hex attribute of the input carried from parent to children (the input grid's
 // "ijk" becomes "source_ijk": the refined mesh is no longer a grid).
 //
@@ -82,12 +82,13 @@ struct RefinedCells {
 
 /// The dual/ checks of a refinement result against its input's boundary Euler
 /// characteristic, and its validity; `scaled_jacobians` are the result's (one per hex),
-/// from which inverted hexes (ConformityReport::inverted) and the other invalid ones
-/// (hex_validity: degenerate, undefined) are found. Throws RefineError listing what
-/// failed (dangling chords, hanging nodes, over-shared faces, non-manifold boundary, Euler
-/// characteristic, invalid hexes by kind) with the first offending entities. With
-/// `allow_invalid`, invalid hexes alone are no failure (they are in the report's inverted
-/// count; quality_table(scaled_jacobians) counts the degenerate ones).
+/// from which the invalid hexes (hex_validity: ConformityReport::inverted, degenerate,
+/// undefined, with their lists) are recorded (check_conformity(result, scaled_jacobians):
+/// the collapsed edges too, reported, no failure by themselves). Throws RefineError
+/// listing what failed (dangling chords, hanging nodes, boundary contacts, over-shared
+/// faces, non-manifold boundary, Euler characteristic, invalid hexes by kind) with the
+/// first offending entities. With `allow_invalid`, invalid hexes alone are no failure
+/// (they are counted in the report).
 ConformityReport check_refined(const HexMesh& result, std::span<const double> scaled_jacobians,
                                std::int64_t input_boundary_euler, int level, bool allow_invalid = false);
 
