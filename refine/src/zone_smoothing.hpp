@@ -24,11 +24,12 @@ inline constexpr double kZoneSmoothBelow = 0.2;
 /// templates sharing the face nodes that must leave the plane) can bend with them.
 inline constexpr int kZoneSmoothRings = 1;
 /// The smoother's quality passes work on the hexes below this (SmoothOptions::
-/// optimise_below). Measured on 200 of the three-concave property test's unions (116
-/// kept, Release): with the smoother's default 0.8, min 0.5771 at 48 s of CPU for the
+/// optimise_below). Measured with the smoother before its rewrite on 200 of the
+/// three-concave property test's unions (116 kept, Release): with its default 0.8, min 0.5771 at 48 s of CPU for the
 /// 100 first cases; with 0.5, min 0.5001 at 6 s; with 0.3, min 0.3015 at 4 s. 0.5 keeps
 /// the promised 0.2 with room and a zone costs about 50 ms (Table E-1's tripod: 0.16 s
-/// for the whole refinement against 0.74 s); `--smooth` afterwards smooths everything.
+/// for the whole refinement against 0.74 s; with the rewritten smoother 0.07 s of CPU, and
+/// the property tests' kept results keep min 0.5000); `--smooth` afterwards smooths everything.
 inline constexpr double kZoneOptimiseBelow = 0.5;
 
 /// Smooths, in `mesh` (the level's result), the concave zones of `plan` whose block hexes

@@ -695,9 +695,9 @@ TEST_CASE("property: random unions with three-concave corners refine to valid me
   // library's), 160 grown (an odd concave edge, a tripod without room in the domain, two
   // corners 2 apart, two parities, and 5 tripods meeting centre to centre: their faces'
   // forced-flat corners would be mirror images, refused before anything is built), 0
-  // fallbacks after smoothing; the kept results' minimum: min 0.5000, 1% 0.5001, 10%
-  // 0.5003, median 0.5017, max 0.5103 (the zone's smoothing works on the hexes below 0.5).
-  // Release: about 22 s of CPU. Sanitizer builds (HEXDUAL_TEST_SANITIZED, kScale > 1) run
+  // fallbacks after smoothing; the kept results' minimum (with the rewritten smoother):
+  // min 0.5000, 1% 0.5000, 10% 0.5005, median 0.5029, max 0.5170 (the zone's smoothing
+  // works on the hexes below 0.5). Release: about 14 s of CPU. Sanitizer builds (HEXDUAL_TEST_SANITIZED, kScale > 1) run
   // the first 25 cases of the same sequence, not a fifth as the other property tests:
   // under ASan + UBSan each case costs about 1.5 s of CPU (50 cases: 74 s).
   std::mt19937 rng(20261221);
@@ -835,8 +835,8 @@ TEST_CASE("property: random concave prisms ending inside the grid refine to vali
   // Measured with this seed: 198 kept with 207 arms (93 of them with an end on the domain
   // boundary), 398 grown (186 of them for an arm against the domain boundary, 2 after
   // smoothing left the zone invalid: two arms whose cells touch along an edge), 1,404 of
-  // the 2,000 unions boxes; the kept results' minimum: min 0.5001, 1% 0.5002, 10% 0.5012,
-  // median 0.5045, max 0.5337; about 14 s in Release.
+  // the 2,000 unions boxes; the kept results' minimum (with the rewritten smoother): min
+  // 0.5001, 1% 0.5002, 10% 0.5011, median 0.5056, max 0.5304; about 9 s of CPU in Release.
   std::mt19937 rng(20261222);
   auto pick = [&](int lo, int hi) { return std::uniform_int_distribution<int>(lo, hi)(rng); };
   const LegSlabs leg_slabs = three_concave_leg_slabs();

@@ -86,7 +86,7 @@ constexpr const char* kHelp =
     "             smoother's threads (hexdual smooth --threads)\n"
     "--freeze-unrefined  the nodes of cells no level touched stay put (in --smooth and in the\n"
     "             concave zones' smoothing)\n"
-    "--allow-invalid  write a result with invalid hexes anyway (a warning names them; exit 3)\n"
+    HEXDUAL_ALLOW_INVALID_HELP
     "--plan       print the plan (sheets per family: pieces, rows, U-turns, slabs; template\n"
     "             counts) and build nothing; no -o needed\n"
     "--binary     binary payload where the format has one; --format NAME: vtk, vtu, mesh,\n"
