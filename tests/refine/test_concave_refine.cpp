@@ -56,6 +56,41 @@ bool has_concave_zone(const RefinementPlan& p) {
   return std::any_of(p.zones.begin(), p.zones.end(), [](const Zone& z) { return !z.parts.empty(); });
 }
 
+/// The lowest scaled Jacobian of the hexes that no smoothing moved and no block template
+/// made: on a box grid of unit cells refined once, the one-hex templates put every node on
+/// the half lattice (multiples of 1/2), and a smoothed node leaves it.
+double unmoved_min(const HexMesh& m) {
+  const auto tm = m.hex_attributes().get<std::int32_t>("template");
+  const auto lib = static_cast<std::int32_t>(templates::default_library().size());
+  double lo = 1;
+  for (std::uint32_t h = 0; h < m.n_hexes(); ++h) {
+    if (tm[h] > lib) continue;
+    const HexPoints p = m.hex_points(HexId(h));
+    bool half = true;
+    for (const Vec3& q : p)
+      for (int a = 0; a < 3; ++a) half = half && 2 * q[a] == std::round(2 * q[a]);
+    if (half) lo = std::min(lo, scaled_jacobian(p));
+  }
+  return lo;
+}
+
+/// Closure steps with rule "valid": concave zones whose smoothed templates stayed invalid
+/// and fell back to their bounding boxes.
+std::size_t validity_fallbacks(const ClosureReport& c) {
+  return static_cast<std::size_t>(std::count_if(c.steps.begin(), c.steps.end(), [](const ClosureStep& s) { return s.rule == "valid"; }));
+}
+
+/// "min 0.2000, 1% 0.3, 10% ..., median ...": the distribution of the results' minima.
+std::string distribution(std::vector<double> v) {
+  if (v.empty()) return "none";
+  std::sort(v.begin(), v.end());
+  auto at = [&](double f) { return v[static_cast<std::size_t>(f * static_cast<double>(v.size() - 1) + 0.5)]; };
+  char line[200];
+  std::snprintf(line, sizeof line, "min %.4f, 1%% %.4f, 5%% %.4f, 10%% %.4f, 25%% %.4f, median %.4f, max %.4f (%zu results)", v.front(),
+                at(0.01), at(0.05), at(0.10), at(0.25), at(0.5), v.back(), v.size());
+  return line;
+}
+
 }  // namespace
 
 TEST_CASE("concave: an L prism through the grid is refined as it is, counts derived by hand", "[refine][concave]") {
@@ -222,7 +257,7 @@ TEST_CASE("concave: a T under the terrain of the DEM, nodes on the terrain", "[r
   REQUIRE(has_concave_zone(it.plan));
   CHECK(it.plan.zones[0].concave_edges == 2);
   CHECK(count_template(r.mesh, "two-concave") == 2 * 6 * 21);
-  CHECK(it.quality.inverted == 0);
+  CHECK(it.quality.invalid() == 0);
   CHECK(total_volume(r.mesh) == Approx(total_volume(tg.mesh)).epsilon(1e-4));
   // The top boundary's nodes: on the input's top faces (bilinear patches), to 1e-9.
   const TopNodes t = top_nodes_off_terrain(r.mesh, tg, to);
@@ -272,28 +307,66 @@ TEST_CASE("concave: Table E-1, the three-concave corner refined with the thesis'
   // Table E-1 (i), three-directional 2-refinement with the templates: 2,320 elements.
   CHECK(r.mesh.n_hexes() == 2320);
   CHECK(it.check.dangling_chords == 0);
-  CHECK(it.quality.inverted == 0);
   CHECK(total_volume(r.mesh) == Approx(512).epsilon(1e-12));
+  // The template's 144 forced-flat hexes (templates/README) are smoothed in the mesh as
+  // refinement builds it: the tripod's 200 hexes and one ring around them, none left
+  // invalid; the result is valid, at least the promised 0.2.
+  REQUIRE(it.concave_smoothing.size() == 1);
+  CHECK(it.concave_smoothing[0].block_hexes == 200);
+  CHECK(it.concave_smoothing[0].min_before == 0.0);
+  CHECK(it.concave_smoothing[0].invalid == 0);
+  CHECK(it.quality.invalid() == 0);
+  CHECK(it.quality.min >= 0.2);
+  // The tripod keeps no node on the lattice lines inside its cells (its centre's axes):
+  // those 13 input vertices are dropped, every vertex of the result is used.
+  std::vector<char> used(r.mesh.n_vertices(), 0);
+  for (const HexCell& c : r.mesh.cells())
+    for (std::uint32_t v : c) used[v] = 1;
+  CHECK(std::count(used.begin(), used.end(), 0) == 0);
+  // With freeze_unrefined the zone's smoothing leaves the nodes of the input cells no
+  // template replaced (level 0) where they were: on the integer lattice of the unit grid,
+  // while nodes of the tripod move off the half lattice; still valid.
+  {
+    RefineOptions f = o;
+    f.freeze_unrefined = true;
+    const RefineResult z = refine_grid(grid, f);
+    const auto level = z.mesh.hex_attributes().get<std::int32_t>("level");
+    std::size_t level0 = 0, moved = 0;
+    for (std::uint32_t h = 0; h < z.mesh.n_hexes(); ++h) {
+      const HexPoints p = z.mesh.hex_points(HexId(h));
+      bool integral = true, half = true;
+      for (const Vec3& q : p)
+        for (int a = 0; a < 3; ++a) integral = integral && q[a] == std::round(q[a]), half = half && 2 * q[a] == std::round(2 * q[a]);
+      if (level[h] == 0) {
+        ++level0;
+        CHECK(integral);
+      }
+      moved += half ? 0 : 1;
+    }
+    CHECK(level0 > 0);
+    CHECK(moved > 0);
+    CHECK(z.iterations[1].quality.invalid() == 0);
+  }
+#ifndef HEXDUAL_TEST_SANITIZED
+  // Not under sanitizers: the two smoothed runs below took 64 of this case's 73 s of CPU
+  // in the ASan + UBSan build; the smoother runs there in the [smooth] cases.
   // After smoothing (the thesis smooths this template in the mesh): min 0.4531 there; ours
   // must reach at least 0.45.
   o.smooth = SmoothOptions{};
   const RefineResult s = refine_grid(grid, o);
   REQUIRE(s.smoothing);
   CHECK(s.smoothing->after.min >= 0.45);
-  CHECK(s.smoothed_check.inverted == 0);
-  // The default order (fewest hexes) makes 2,316. Two of its tripod's hexes have two flat
-  // corners each at free interior nodes (one where a node lies on the straight segment of
-  // two edge neighbours, one where three neighbours lie in a plane with it): the previous
-  // smoother, keeping a move only if the lowest hex around the node rises, left them at 0;
-  // with the lexicographic rule (smooth.hpp) smoothing reaches the xyz order's 0.5774 too.
+  CHECK(s.smoothing->after.invalid() == 0);
+  // The default order (fewest hexes) makes 2,316, valid as built and after smoothing.
   o.plan.order.reset();
   const RefineResult d = refine_grid(grid, o);
   CHECK(d.mesh.n_hexes() == 2316);
   REQUIRE(d.smoothing);
-  CHECK(d.smoothing->before.min == 0.0);
+  CHECK(d.smoothing->before.invalid() == 0);
   CHECK(d.smoothing->after.min >= 0.45);
-  CHECK(d.smoothed_check.inverted == 0);
+  CHECK(d.smoothing->after.invalid() == 0);
   CHECK(d.smoothed_check.dangling_chords == 0);
+#endif
 }
 
 namespace {
@@ -598,36 +671,43 @@ NotchCase random_notch_case(std::mt19937& rng) {
 
 }  // namespace
 
-TEST_CASE("property: a thousand random unions with three-concave corners refine to valid meshes", "[refine][concave][three-concave][property]") {
+TEST_CASE("property: random unions with three-concave corners refine to valid meshes", "[refine][concave][three-concave][property]") {
   // The cases: random_notch_case above (seed fixed). Each result went through the dual
   // checks inside refine (a failure throws) and is checked again here: 0 dangling chords,
   // 0 hanging nodes, no face in more than two hexes, a closed manifold boundary of Euler
-  // characteristic 2, 0 inverted hexes, the input's volume. A kept union (three-concave
-  // templates in the result) has one template at each of its three-concave corners; a
-  // union the notch planner refuses grows to its bounding box, with the reason in the
-  // closure report ("not kept concave (...)"), which is a valid outcome too. Half the
-  // notches have concave edges of other lengths than the library template's 4 (2 to 8,
-  // some odd): a kept one has its template's legs repeated (or removed) to match, and its
-  // hex count is checked against the template's pieces counted here.
-  // Quality of the kept results, before smoothing: outside the three-concave templates
-  // the one-hex templates a-f on unit cubes, min 1/sqrt 3 (measured: exactly that); in
-  // the templates the hexes their planes force flat, min 0 (measured 0, never below).
-  // Measured with this seed: 591 of 1,000 kept (558 of the 793 single octant notches,
-  // 18 of the 56 with two, 8 of 51 grooves, 6 of 50 pockets, 1 of 50 with an attached box;
-  // 294 of the 635 templates with legs other than the library's, 32 edges between two
-  // corners, 1 arm), 409 grown (an odd concave edge, a tripod without room in the domain,
-  // two corners 2 apart, two parities). Release: about 20 s of CPU (30 s on a loaded 2-core machine). Sanitizer
-  // builds (HEXDUAL_TEST_SANITIZED, kScale > 1) run the first 50 cases of the same
-  // sequence, not a fifth as the other property tests: under ASan + UBSan each case costs
-  // about 0.75 s of CPU (200 cases took almost 4 minutes, too much for CI's budget).
+  // characteristic 2, every hex valid (recomputed from the positions), the input's volume.
+  // A kept union (three-concave templates in the result) has one template at each of its
+  // three-concave corners; a union the notch planner refuses grows to its bounding box,
+  // with the reason in the closure report ("not kept concave (...)"), which is a valid
+  // outcome too, as is a zone whose smoothing in the mesh left it invalid (rule "valid",
+  // counted: the fallbacks). Half the notches have concave edges of other lengths than the
+  // library template's 4 (2 to 8, some odd): a kept one has its template's legs repeated
+  // (or removed) to match, and its hex count is checked against the template's pieces
+  // counted here.
+  // Quality of the kept results: the templates' forced-flat hexes (0 as placed) are
+  // smoothed in the mesh (the tripod's nodes and one ring around), each result at least
+  // the promised 0.2; the hexes no smoothing moved (every corner on the half lattice, as
+  // the one-hex templates a-f place them on unit cubes) keep 1/sqrt 3.
+  // Measured with this seed (the first 400 cases of the thousand this test ran before the
+  // smoothing: each kept case now costs about 75 ms of it): 240 of 400 kept (230 of the
+  // 319 single octant notches, 9 of the 27 with two, 1 of 19 grooves, 0 of 18 pockets, 0
+  // of 17 with an attached box; 105 of the 250 templates with legs other than the
+  // library's), 160 grown (an odd concave edge, a tripod without room in the domain, two
+  // corners 2 apart, two parities, and 5 tripods meeting centre to centre: their faces'
+  // forced-flat corners would be mirror images, refused before anything is built), 0
+  // fallbacks after smoothing; the kept results' minimum (with the rewritten smoother):
+  // min 0.5000, 1% 0.5000, 10% 0.5005, median 0.5029, max 0.5170 (the zone's smoothing
+  // works on the hexes below 0.5). Release: about 14 s of CPU. Sanitizer builds (HEXDUAL_TEST_SANITIZED, kScale > 1) run
+  // the first 25 cases of the same sequence, not a fifth as the other property tests:
+  // under ASan + UBSan each case costs about 1.5 s of CPU (50 cases: 74 s).
   std::mt19937 rng(20261221);
-  const int trials = kScale == 1 ? 1000 : 50;
+  const int trials = kScale == 1 ? 400 : 25;
   int kept = 0, grown = 0, kept_of[5] = {0, 0, 0, 0, 0}, of[5] = {0, 0, 0, 0, 0};
-  std::size_t templates3 = 0, long_legs = 0, arms_kept = 0, shared_edges = 0;
-  double min_all = 1, min_outside = 1;
+  std::size_t templates3 = 0, long_legs = 0, arms_kept = 0, shared_edges = 0, fallbacks = 0;
+  double min_outside = 1;
+  std::vector<double> minima;  // per kept result, its lowest scaled Jacobian
   const LegSlabs leg_slabs = three_concave_leg_slabs();
   std::map<std::string, int> reasons;
-  const std::int32_t three_id = block_template_id("three-concave");
   for (int t = 0; t < trials; ++t) {
     const NotchCase c = random_notch_case(rng);
     const std::vector<std::string> texts = c.boxes();
@@ -645,8 +725,13 @@ TEST_CASE("property: a thousand random unions with three-concave corners refine 
     CHECK(it.check.faces_over_shared == 0);
     CHECK(it.check.nonmanifold_boundary() == 0);
     CHECK(it.check.boundary_euler == 2);
-    CHECK(it.check.inverted == 0);
+    // Valid (hex_validity): every hex's scaled Jacobian, recomputed here from the
+    // positions, above the flat tolerance; the report says the same.
+    const QualityTable q = quality_table(scaled_jacobians(r.mesh));
+    CHECK(q.invalid() == 0);
+    CHECK(it.quality.invalid() == 0);
     CHECK(total_volume(r.mesh) == Approx(total_volume(grid)).epsilon(1e-12));
+    fallbacks += validity_fallbacks(it.closure);
     const std::size_t n3 = count_template(r.mesh, "three-concave");
     ++of[c.kind];
     if (n3 > 0) {
@@ -690,22 +775,20 @@ TEST_CASE("property: a thousand random unions with three-concave corners refine 
         long_legs += (ce.length[0] != 4 || ce.length[1] != 4 || ce.length[2] != 4) ? 1 : 0;
         shared_edges += (ce.shared[0] ? 1 : 0) + (ce.shared[1] ? 1 : 0) + (ce.shared[2] ? 1 : 0);
       }
-      double min_in = 1, min_out = 1;
-      const auto sj = r.mesh.hex_attributes().get<double>("scaled_jacobian");
-      const auto tm = r.mesh.hex_attributes().get<std::int32_t>("template");
-      for (std::size_t h = 0; h < sj.size(); ++h) {
-        double& m = tm[h] == three_id ? min_in : min_out;
-        m = std::min(m, sj[h]);
-      }
-      CHECK(min_in >= 0.0);
+      // The zone's templates smoothed in the mesh to the 0.2 refinement promises (README);
+      // the hexes no smoothing moved keep the one-hex templates' own 1/sqrt 3.
+      CHECK(q.min >= 0.2);
+      minima.push_back(q.min);
+      const double min_out = unmoved_min(r.mesh);
       CHECK(min_out >= 1 / std::sqrt(3.0) - 1e-12);
-      min_all = std::min({min_all, min_in, min_out});
       min_outside = std::min(min_outside, min_out);
     } else {
       ++grown;
       std::string why;
-      for (const ClosureStep& st : it.closure.steps)
+      for (const ClosureStep& st : it.closure.steps) {
         if (st.rule == "concave" && st.detail.find("not kept concave") != std::string::npos) why = st.detail;
+        if (st.rule == "valid") why = st.detail;  // smoothed, still invalid: fell back (counted above)
+      }
       CHECK_FALSE(why.empty());
       const std::size_t p = why.find("not kept concave (");
       if (p != std::string::npos) {
@@ -720,6 +803,8 @@ TEST_CASE("property: a thousand random unions with three-concave corners refine 
   CHECK(kept * 2 > trials);
   CHECK(kept_of[0] * 2 > of[0]);
   CHECK(grown > 0);
+  // As for the arms (below): a zone the smoother cannot make valid stays the exception.
+  CHECK(fallbacks * 50 <= static_cast<std::size_t>(kept) + fallbacks);
   std::string tally;
   for (const auto& [why, n] : reasons) tally += "\n  " + std::to_string(n) + " x " + why + "...";
   CHECK(long_legs > 0);
@@ -728,8 +813,9 @@ TEST_CASE("property: a thousand random unions with three-concave corners refine 
                                      << " edges between two corners; kept/cases by kind: octant "
                                      << kept_of[0] << "/" << of[0] << ", groove " << kept_of[1] << "/" << of[1] << ", pocket " << kept_of[2]
                                      << "/" << of[2] << ", two octants " << kept_of[3] << "/" << of[3] << ", with an attached box "
-                                     << kept_of[4] << "/" << of[4] << "), grown " << grown << "; min scaled Jacobian kept " << min_all
-                                     << ", outside the three-concave templates " << min_outside << tally);
+                                     << kept_of[4] << "/" << of[4] << "), grown " << grown << " (" << fallbacks
+                                     << " of them after smoothing left a zone invalid); kept results' minimum scaled Jacobian: "
+                                     << distribution(minima) << "; hexes no smoothing moved: min " << min_outside << tally);
 }
 
 TEST_CASE("property: random concave prisms ending inside the grid refine to valid meshes", "[refine][concave][three-concave][property]") {
@@ -737,23 +823,30 @@ TEST_CASE("property: random concave prisms ending inside the grid refine to vali
   // the grid (at least 2 cells from the domain boundary, as the arms' capstones need) at
   // both ends, or at one (one case in four each end on the domain boundary). Each concave
   // edge then gets the arm of the three-concave template (a capstone at each end inside,
-  // L / 2 legs) instead of a row of two-concave blocks. Checked
-  // for each: refined concave (no fallback to boxes after a failed check), the dual checks
-  // (inside refine and again here), the volume, the arms' hex count from the template's
-  // pieces (counted by centroids, LegSlabs), the masks outside the blocks as planned, min
-  // 1/sqrt 3 outside the templates. A union closure cannot keep concave (an odd edge, no
-  // room, two parities) grows to its bounding box with the reason. Measured with this
-  // seed: 386 kept with 464 arms (173 of them with an end on the domain boundary), 210
-  // grown, 1,404 of the 2,000 unions boxes; about 12 s in Release.
+  // L / 2 legs) instead of a row of two-concave blocks. Checked for each: no fallback to
+  // boxes after a failed dual check, the dual checks (inside refine and again here), every
+  // hex valid (recomputed from the positions), the volume, the arms' hex count from the
+  // template's pieces (counted by centroids, LegSlabs), the masks outside the blocks as
+  // planned (on the templates as built), the result at least the promised 0.2 after the
+  // arms' smoothing in the mesh, 1/sqrt 3 where no smoothing moved a node. A union closure
+  // cannot keep concave (an odd edge, no room, two parities, an arm whose 2 x 2 cells lie
+  // against the domain boundary across its axis: its face there has hexes the template's
+  // planes force flat, which stay in that plane) grows to its bounding box with the reason.
+  // Measured with this seed: 198 kept with 207 arms (93 of them with an end on the domain
+  // boundary), 398 grown (186 of them for an arm against the domain boundary, 2 after
+  // smoothing left the zone invalid: two arms whose cells touch along an edge), 1,404 of
+  // the 2,000 unions boxes; the kept results' minimum (with the rewritten smoother): min
+  // 0.5001, 1% 0.5002, 10% 0.5011, median 0.5056, max 0.5304; about 9 s of CPU in Release.
   std::mt19937 rng(20261222);
   auto pick = [&](int lo, int hi) { return std::uniform_int_distribution<int>(lo, hi)(rng); };
   const LegSlabs leg_slabs = three_concave_leg_slabs();
   int kept = 0, grown = 0, plain = 0, kept_open = 0;
-  std::size_t arms_kept = 0;
+  std::size_t arms_kept = 0, fallbacks = 0;
+  std::vector<double> minima;  // per kept result, its lowest scaled Jacobian
   std::map<std::string, int> reasons;
-  // About 7 in 10 of the unions are boxes. Under sanitizers (kScale > 1) a tenth: 200
-  // cases took 75 s of CI's budget there.
-  const int trials = kScale == 1 ? 2000 : 1000 / kScale;
+  // About 7 in 10 of the unions are boxes. Under sanitizers (kScale > 1) a twentieth: 200
+  // cases took 49 s of CPU there with the arms' smoothing.
+  const int trials = kScale == 1 ? 2000 : 100;
   for (int t = 0; t < trials; ++t) {
     GridDims d{pick(6, 12), pick(6, 12), pick(6, 12)};
     const int e = pick(0, 2);
@@ -802,8 +895,12 @@ TEST_CASE("property: random concave prisms ending inside the grid refine to vali
     CHECK(it.check.hanging_nodes == 0);
     CHECK(it.check.faces_over_shared == 0);
     CHECK(it.check.boundary_euler == 2);
-    CHECK(it.check.inverted == 0);
+    // Valid (hex_validity), recomputed here from the positions.
+    const QualityTable q = quality_table(scaled_jacobians(r.mesh));
+    CHECK(q.invalid() == 0);
+    CHECK(it.quality.invalid() == 0);
     CHECK(total_volume(r.mesh) == Approx(total_volume(grid)).epsilon(1e-12));
+    fallbacks += validity_fallbacks(it.closure);
     std::string why;
     for (const ClosureStep& st : it.closure.steps) why += st.detail + "; ";
     CHECK(why.find("failed the checks") == std::string::npos);
@@ -844,23 +941,32 @@ TEST_CASE("property: random concave prisms ending inside the grid refine to vali
     const PlanOnly p = plan_grid(grid, o);
     REQUIRE(p.problems.empty());
     CHECK(r.mesh.n_hexes() == p.plan.output_hexes);
-    CHECK(masks_as_planned_outside_blocks(grid, r.mesh, p.plan));
-    const std::int32_t three_id = block_template_id("three-concave");
-    const auto sj = r.mesh.hex_attributes().get<double>("scaled_jacobian");
-    const auto tm = r.mesh.hex_attributes().get<std::int32_t>("template");
-    double min_in = 1, min_out = 1;
-    for (std::size_t h = 0; h < sj.size(); ++h) (tm[h] == three_id ? min_in : min_out) = std::min(tm[h] == three_id ? min_in : min_out, sj[h]);
-    CHECK(min_in >= 0.0);
-    CHECK(min_out >= 1 / std::sqrt(3.0) - 1e-12);
+    // The masks as planned: on the templates as built (the plan instantiated by hand),
+    // since the smoothing in the mesh moves the midpoint nodes around the arms.
+    CHECK(masks_as_planned_outside_blocks(grid, instantiate_plan(start_refinement(grid), p.plan, 1).mesh, p.plan));
+    CHECK(q.min >= 0.2);
+    minima.push_back(q.min);
+    CHECK(unmoved_min(r.mesh) >= 1 / std::sqrt(3.0) - 1e-12);
   }
-  CHECK(kept > grown);
+  // Many of the generator's prisms lie against the domain boundary across their axis: an
+  // arm there would keep hexes flat on it, which the planner refuses (the union grows).
+  CHECK(kept > 0);
   CHECK(grown > 0);
+  std::size_t refused_flat = 0;
+  for (const auto& [w, k] : reasons) refused_flat += w.find("hexes no smoothing can make valid") != std::string::npos ? static_cast<std::size_t>(k) : 0;
+  CHECK(refused_flat > 0);
+  // The planner refuses the placements no smoothing can make valid; the smoother must make
+  // the others valid, so a zone it cannot (it falls back to its bounding box) stays the
+  // exception: at most 1 in 50 of the zones smoothed.
+  CHECK(fallbacks * 50 <= static_cast<std::size_t>(kept) + fallbacks);
   std::string tally;
   for (const auto& [w, k] : reasons) tally += "\n  " + std::to_string(k) + " x " + w + "...";
   CHECK(kept_open > 0);
   WARN("concave prisms ending inside the grid: " << kept << " kept (" << arms_kept << " arms; " << kept_open
-                                                 << " with one end on the domain boundary), " << grown << " grown, " << plain
-                                                 << " of " << trials << " unions of the rectangles were boxes" << tally);
+                                                 << " with one end on the domain boundary), " << grown << " grown (" << fallbacks
+                                                 << " of them after smoothing left a zone invalid), " << plain << " of " << trials
+                                                 << " unions of the rectangles were boxes; kept results' minimum scaled Jacobian: "
+                                                 << distribution(minima) << tally);
 }
 
 TEST_CASE("concave: three-concave corners with concave edges 2 to 10 long, the template's legs repeated", "[refine][concave][three-concave]") {
@@ -894,7 +1000,7 @@ TEST_CASE("concave: three-concave corners with concave edges 2 to 10 long, the t
     CHECK(it.check.dangling_chords == 0);
     CHECK(it.check.hanging_nodes == 0);
     CHECK(it.check.boundary_euler == 2);
-    CHECK(it.quality.inverted == 0);
+    CHECK(it.quality.invalid() == 0);
     CHECK(total_volume(r.mesh) == Approx(total_volume(grid)).epsilon(1e-12));
   }
   // Odd: Lx = 5.
@@ -914,6 +1020,11 @@ TEST_CASE("concave: a groove, an edge between two three-concave corners, has two
   // tripod keeps its x and y arms (4 long: the library's), and along z the two arms lose
   // their capstones and share L / 2 - 2 legs. Hexes of the two templates: 2 (200 - cap) +
   // (L / 2 - 4) leg_t, t the template axis turned to z (any of the six permutations).
+  // L = 4 (no leg between) is refused: the two centres would meet face to face as mirror
+  // images, and the centre's face there has hexes the template's planes force flat, the
+  // same four nodes on both sides, so that a corner lifted on one side is inverted on the
+  // other (their corner terms are opposite for any positions); no smoothing makes them
+  // valid, and the union grows to its bounding box, saying so.
   const LegSlabs legs = three_concave_leg_slabs();
   for (const int z1 : {5, 7, 9, 11}) {
     const int L = z1 - 1;
@@ -925,6 +1036,14 @@ TEST_CASE("concave: a groove, an edge between two three-concave corners, has two
     const HexMesh grid = box_grid({12, 12, z1 + 5}, {12, 12, double(z1 + 5)});
     const RefineResult r = refine_grid(grid, o);
     const IterationReport& it = r.iterations[1];
+    CHECK(it.quality.invalid() == 0);
+    if (L == 4) {
+      CHECK_FALSE(has_concave_zone(it.plan));
+      std::string why;
+      for (const ClosureStep& st : it.closure.steps) why += st.detail;
+      CHECK_THAT(why, Catch::Contains("two templates welded face to face as mirror images at z = 4"));
+      continue;
+    }
     REQUIRE(has_concave_zone(it.plan));
     CHECK(it.plan.zones.back().three_concave_corners == 2);
     std::set<std::ptrdiff_t> expect;
@@ -934,7 +1053,7 @@ TEST_CASE("concave: a groove, an edge between two three-concave corners, has two
     CHECK(it.check.dangling_chords == 0);
     CHECK(it.check.hanging_nodes == 0);
     CHECK(it.check.boundary_euler == 2);
-    CHECK(it.quality.inverted == 0);
+    CHECK(it.quality.invalid() == 0);
     CHECK(total_volume(r.mesh) == Approx(total_volume(grid)).epsilon(1e-12));
   }
 }
@@ -958,7 +1077,7 @@ TEST_CASE("concave: notches and arms at a second level keep their templates", "[
     REQUIRE(has_concave_zone(r.iterations[2].plan));
     CHECK(count_template(r.mesh, "three-concave") == legs.total + 2 * (legs.leg[0] + legs.leg[1] + legs.leg[2]));
     CHECK(r.iterations[2].check.dangling_chords == 0);
-    CHECK(r.iterations[2].check.inverted == 0);
+    CHECK(r.iterations[2].quality.invalid() == 0);
     CHECK(total_volume(r.mesh) == Approx(512).epsilon(1e-12));
   }
   {
@@ -973,7 +1092,7 @@ TEST_CASE("concave: notches and arms at a second level keep their templates", "[
     for (std::size_t t = 0; t < 3; ++t) expect.insert(2 * legs.capstone + 6 * legs.leg[t]);
     CHECK(expect.count(n3) == 1);
     CHECK(r.iterations[2].check.dangling_chords == 0);
-    CHECK(r.iterations[2].check.inverted == 0);
+    CHECK(r.iterations[2].quality.invalid() == 0);
     CHECK(total_volume(r.mesh) == Approx(1000).epsilon(1e-12));
   }
 }
@@ -990,14 +1109,17 @@ TEST_CASE("concave: a three-concave notch under the DEM's terrain", "[refine][co
   const IterationReport& it = r.iterations[1];
   REQUIRE(has_concave_zone(it.plan));
   CHECK(count_template(r.mesh, "three-concave") == 200);
-  CHECK(it.quality.inverted == 0);
   CHECK(it.check.dangling_chords == 0);
   CHECK(total_volume(r.mesh) == Approx(total_volume(tg.mesh)).epsilon(1e-4));
-  // The template's forced-flat hexes stay flat as built (min 0). Smoothed (docs/thesis.md's
-  // example, --smooth), they are lifted: each has two flat corners at free interior nodes,
-  // which the lexicographic rule (smooth.hpp) lifts one node at a time (the previous
-  // smoother left 0; measured now: 0.5771).
-  CHECK(it.quality.min < 1e-12);
+  // The template's forced-flat hexes (flat, or folded on the sheared cells, as placed) are
+  // smoothed in the mesh as refinement builds it: valid, at least the promised 0.2.
+  REQUIRE(it.concave_smoothing.size() == 1);
+  CHECK(it.concave_smoothing[0].min_before <= 0.0);
+  CHECK(it.quality.invalid() == 0);
+  CHECK(it.quality.min >= 0.2);
+  // No node on the terrain left it (the zone's smoothing slides them on its surface).
+  const TopNodes t = top_nodes_off_terrain(r.mesh, tg, to);
+  CHECK(t.off == 0);
 #ifndef HEXDUAL_TEST_SANITIZED
   // Not under sanitizers: this smoothed run was most of the 3 minutes this case took in
   // CI's ASan + UBSan build; the smoother runs there in the [smooth] cases.
@@ -1005,7 +1127,7 @@ TEST_CASE("concave: a three-concave notch under the DEM's terrain", "[refine][co
   const RefineResult s = refine_grid(tg.mesh, o);
   REQUIRE(s.smoothing);
   CHECK(s.smoothing->after.min > 0.5);
-  CHECK(s.smoothed_check.inverted == 0);
+  CHECK(s.smoothing->after.invalid() == 0);
   CHECK(s.smoothed_check.dangling_chords == 0);
 #endif
 }
