@@ -11,6 +11,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <numeric>
 #include <string>
 #include <unordered_map>
@@ -90,11 +91,6 @@ void finish_dual(SheetOpResult& r, const HexMesh& in, const DualStructure* in_du
   r.updated_chords = std::move(u.updated_chords);
 }
 
-Vec3 unit(Vec3 v) {
-  const double n = norm(v);
-  return n > 0 ? (1.0 / n) * v : v;
-}
-
 /// Fills the old -> new sheet and chord maps through the surviving hexes.
 void map_dual(const DualStructure& old, SheetOpResult& r) {
   r.new_sheet_of_old.assign(old.n_sheets(), kInvalidIndex);
@@ -109,9 +105,161 @@ void map_dual(const DualStructure& old, SheetOpResult& r) {
   }
 }
 
+// ---------------------------------------------------------------- validity
+
+Vec3 unit(Vec3 v) {
+  const double n = norm(v);
+  return n > 0 ? (1.0 / n) * v : v;
+}
+
+/// Unpillowed domain-boundary faces at a pillow copy whose normals are within ~25 degrees
+/// count as one surface (the copy slides in its tangent plane); 0.999 (2.6 degrees), which
+/// a flat boundary needs, split a curved one into several "planes" whose intersection
+/// line or point the copy was pushed onto: the ellipsoid's inverted pillows.
+constexpr double kSameSurfaceCos = 0.9;
+/// The interior thickness solve is kept when its offset and the proposals' mean agree:
+/// lengths within a factor kAgreeRatio and directions within 60 degrees. Where they do not,
+/// the solve has read a sheared hex's edge nearly along its face (a tiny thickness: on the
+/// published polycube meshes, pillow hexes of 1/1000 of a cell, inverted) or a saddle of
+/// the set (opposite normals: an offset many cells long), and the mean is used.
+constexpr double kAgreeRatio = 4, kAgreeCos = 0.5;
+/// A boundary face is flat when its corners are within this (relative to its diagonal)
+/// of one plane, and two faces are in one plane when their normals agree to it.
+constexpr double kFlatFace = 1e-9;
+
+/// The local repair (enforce_validity) starts where an operation made a hex invalid or
+/// nearly flat: below kRepairFlat (pillowing's back-off threshold, BackOffOptions::flat)
+/// and below its input hex. Once started it mends, around those hexes, every hex below
+/// kRepairBelow (and below its input hex): stopping at "valid" left hexes at 0.001 (random
+/// pillows of boundary cells of the published curved meshes: worst 0.0002-0.0046 with
+/// validity alone, 0.05 with these). A result with no hex below kRepairFlat that the
+/// operation made is left as placed.
+constexpr double kRepairFlat = 0.05, kRepairBelow = 0.2;
+
+/// The validity rule of every operation (sheet_ops.hpp, "Validity"): the hexes of `r` that
+/// the operation made invalid (not Valid by hex_validity, from a Valid input hex) are
+/// repaired by local smoothing where it can, and if some remain, the operation is refused
+/// (InvalidHexes) unless `allow_invalid`. Only the hexes with a vertex in `movable` (the
+/// vertices the operation created or placed: copies, midpoints, merged vertices) can
+/// differ from their input hex, so only those are looked at.
+///
+/// The repair works on the hexes to mend: the invalid ones and, sharing a vertex with one
+/// of the hexes that started it, those below kRepairBelow (and below their input hex); in
+/// three widening stages, each smooth_nodes() (core/smooth.hpp) and each only while hexes
+/// to mend remain: (1) the movable vertices of those hexes; (2) the movable vertices of
+/// every hex sharing a vertex with one; (3) every vertex of those hexes, the input's too (a
+/// merged vertex on a curved boundary, or a copy at a saddle of the set, may have no valid
+/// position while its neighbours stay: then they move, each staying on its boundary as
+/// smooth() keeps it). Smoothing lowers no local minimum, but it may trade a valid
+/// neighbour of a bad hex for a better worst hex, so every hex around a freed node is
+/// looked at again.
+void enforce_validity(const HexMesh& in, SheetOpResult& r, std::span<const std::uint32_t> movable,
+                      const std::string& op, bool allow_invalid, bool repair) {
+  HexMesh& m = r.mesh;
+  const std::size_t nh = m.n_hexes(), nv = m.n_vertices();
+  std::vector<char> looked(nh, 0);
+  std::vector<std::uint32_t> candidates;  // the hexes that may differ from their input hex
+  auto look_at = [&](std::uint32_t v) {
+    for (std::uint32_t h : m.vertex_hexes(VertexId(v)))
+      if (!looked[h]) looked[h] = 1, candidates.push_back(h);
+  };
+  for (std::uint32_t v : movable) look_at(v);
+  // Per result hex, the scaled Jacobian of its input hex (NaN: not computed yet).
+  std::vector<double> input_sj(nh, std::numeric_limits<double>::quiet_NaN());
+  auto input_quality = [&](std::uint32_t h) {
+    if (std::isnan(input_sj[h])) input_sj[h] = scaled_jacobian(in.hex_points(HexId(r.origin_of_new[h])));
+    return input_sj[h];
+  };
+  // Made invalid: not Valid from a Valid input hex. Below `aim`: also Valid ones below
+  // both `aim` and their input hex.
+  auto made_invalid = [&](std::uint32_t h) {
+    return !is_valid_hex(scaled_jacobian(m.hex_points(HexId(h)))) && is_valid_hex(input_quality(h));
+  };
+  auto made_below = [&](std::uint32_t h, double aim) {
+    const double q = scaled_jacobian(m.hex_points(HexId(h)));
+    if (!is_valid_hex(input_quality(h))) return false;
+    return !is_valid_hex(q) || (q < aim && q < input_quality(h));
+  };
+  auto invalid_hexes = [&] {
+    std::vector<std::uint32_t> out;
+    for (std::uint32_t h : candidates)
+      if (made_invalid(h)) out.push_back(h);
+    std::sort(out.begin(), out.end());
+    return out;
+  };
+  const std::size_t before = invalid_hexes().size();
+  std::vector<std::uint32_t> start;  // what starts the repair
+  for (std::uint32_t h : candidates)
+    if (made_below(h, kRepairFlat)) start.push_back(h);
+  if (start.empty()) return;
+  if (repair) {
+    std::vector<char> near(nh, 0);  // sharing a vertex with a hex that started it
+    for (std::uint32_t h : start)
+      for (std::uint32_t v : m.cell(HexId(h)))
+        for (std::uint32_t g : m.vertex_hexes(VertexId(v))) near[g] = 1;
+    auto to_mend = [&] {
+      std::vector<std::uint32_t> out;
+      for (std::uint32_t h : candidates)
+        if (made_invalid(h) || (near[h] && made_below(h, kRepairBelow))) out.push_back(h);
+      return out;
+    };
+    std::vector<char> is_movable(nv, 0), moved(nv, 0), is_free(nv, 0), taken(nh, 0);
+    for (std::uint32_t v : movable) is_movable[v] = 1;
+    std::vector<std::uint32_t> mend = to_mend();
+    for (int stage = 1; stage <= 3 && !mend.empty(); ++stage) {
+      std::vector<std::uint32_t> hexes = mend;  // from stage 2 on, with those sharing a vertex
+      for (std::uint32_t h : hexes) taken[h] = 1;
+      if (stage >= 2)
+        for (std::uint32_t h : mend)
+          for (std::uint32_t v : m.cell(HexId(h)))
+            for (std::uint32_t g : m.vertex_hexes(VertexId(v)))
+              if (!taken[g]) taken[g] = 1, hexes.push_back(g);
+      std::vector<std::uint32_t> free;
+      for (std::uint32_t h : hexes) {
+        taken[h] = 0;
+        for (std::uint32_t v : m.cell(HexId(h)))
+          if (!is_free[v] && (stage == 3 || is_movable[v])) is_free[v] = 1, free.push_back(v);
+      }
+      std::vector<Vec3> old;
+      old.reserve(free.size());
+      for (std::uint32_t v : free) old.push_back(m.point(VertexId(v)));
+      (void)smooth_nodes(m, free);
+      for (std::size_t i = 0; i < free.size(); ++i) {
+        is_free[free[i]] = 0;
+        if (!(m.point(VertexId(free[i])) == old[i])) moved[free[i]] = 1;
+        look_at(free[i]);
+      }
+      mend = to_mend();
+    }
+    r.repair_moved_nodes = static_cast<std::size_t>(std::count(moved.begin(), moved.end(), 1));
+  }
+  const std::vector<std::uint32_t> bad = invalid_hexes();
+  r.repaired_hexes = before - std::min(before, bad.size());
+  r.invalid_hexes = bad.size();
+  if (bad.empty() || allow_invalid) return;
+  std::size_t inverted = 0, degenerate = 0, undefined = 0;
+  std::string first;
+  for (std::size_t i = 0; i < bad.size(); ++i) {
+    const HexValidity v = hex_validity(scaled_jacobian(m.hex_points(HexId(bad[i]))));
+    inverted += v == HexValidity::Inverted ? 1 : 0;
+    degenerate += v == HexValidity::Degenerate ? 1 : 0;
+    undefined += v == HexValidity::Undefined ? 1 : 0;
+    if (i < 5) first += (i ? ", " : "") + std::to_string(bad[i]) + " " + validity_name(v);
+  }
+  std::string counts;
+  for (const auto& [n, name] : {std::pair{degenerate, "degenerate"}, {inverted, "inverted"}, {undefined, "undefined"}})
+    if (n) counts += (counts.empty() ? "" : " and ") + std::to_string(n) + " " + name;
+  throw SheetOpError(Reason::InvalidHexes,
+                     op + ": the result would have " + counts + (bad.size() == 1 ? " hex" : " hexes") + " (first: " +
+                         first + (bad.size() > 5 ? ", ..." : "") + ") that " +
+                         (repair ? "the local repair could not make valid" : "no repair was asked to mend") +
+                         "; nothing done (allow_invalid returns it)");
+}
+
 /// Deletes `dead` hexes and merges the vertex classes of `uf` (each at its centroid);
 /// used by extraction and chord collapse.
-SheetOpResult collapse(const HexMesh& mesh, const std::string& op, VertexUnion& uf, const std::vector<char>& dead) {
+SheetOpResult collapse(const HexMesh& mesh, const std::string& op, VertexUnion& uf, const std::vector<char>& dead,
+                       const SheetOpOptions& options) {
   const std::size_t nv = mesh.n_vertices(), nh = mesh.n_hexes();
   std::vector<char> used(nv, 0);
   for (std::size_t h = 0; h < nh; ++h)
@@ -145,6 +293,11 @@ SheetOpResult collapse(const HexMesh& mesh, const std::string& op, VertexUnion& 
   SheetOpResult r = assemble(mesh, op, std::move(pts), std::move(cells), vertex_origin, hex_origin, true);
   r.new_hex_of_old = std::move(proto.new_hex_of_old);
   r.new_vertex_of_old = std::move(proto.new_vertex_of_old);
+  // The merged vertices are the ones placed (at their class's centroid).
+  std::vector<std::uint32_t> merged;
+  for (std::uint32_t v = 0; v < nv; ++v)
+    if (uf.find(v) == v && used[v] && uf.size(v) > 1) merged.push_back(r.new_vertex_of_old[v]);
+  enforce_validity(mesh, r, merged, op, options.allow_invalid, options.repair);
   return r;
 }
 
@@ -163,9 +316,141 @@ std::vector<std::uint32_t> hexes_to_watch(const HexMesh& mesh, const std::vector
   std::vector<std::uint32_t> watch;
   for (std::uint32_t h = 0; h < cells.size(); ++h) {
     const bool uses_copy = std::any_of(cells[h].begin(), cells[h].end(), [&](std::uint32_t v) { return v >= nv; });
-    if (uses_copy && (h >= nh || scaled_jacobian(mesh.hex_points(HexId(h))) > 0)) watch.push_back(h);
+    if (uses_copy && (h >= nh || is_valid_hex(scaled_jacobian(mesh.hex_points(HexId(h)))))) watch.push_back(h);
   }
   return watch;
+}
+
+/// The positions of the copies of `pillowed` (pillow_faces in the header, "Placement").
+/// `in_set` flags the set's hexes, `is_p` the pillowed half-faces.
+std::vector<Vec3> place_copies(const HexMesh& mesh, const std::vector<char>& in_set, const std::vector<char>& is_p,
+                               const std::vector<std::uint32_t>& pillowed, double shrink) {
+  std::vector<Vec3> out;
+  out.reserve(pillowed.size());
+  struct PillowedAt {
+    Vec3 inward;  ///< unit inward normal of a pillowed face at v
+    Vec3 edge;    ///< its hex's edge from v that leaves the face (v to the far corner)
+  };
+  std::vector<PillowedAt> at_v;
+  struct Surface {
+    Vec3 normal;  ///< of its first face at v
+    bool flat;    ///< every face of it at v planar and in one plane
+  };
+  std::vector<Surface> surfaces;  // the unpillowed domain-boundary faces of set hexes at v
+  std::vector<Vec3> dirs, sums;
+  std::vector<std::size_t> cluster;
+  for (const std::uint32_t vi : pillowed) {
+    const VertexId v(vi);
+    const Vec3 pv = mesh.point(v);
+    at_v.clear();
+    surfaces.clear();
+    // Every set hex at v: its proposal (trilinear map at v's corner moved by `shrink` along
+    // its pillowed axes), its pillowed faces at v, and the boundary surfaces at v.
+    Vec3 proposal_sum{};
+    int proposals = 0;
+    for (std::uint32_t h : mesh.vertex_hexes(v)) {
+      if (!in_set[h]) continue;
+      const HexCell& c = mesh.cells()[h];
+      const int cv = corner_of(c, vi);
+      Vec3 uvw{};
+      for (int a = 0; a < 3; ++a) {
+        const HalfFaceId hf = half_face(HexId(h), hex::kCornerFaces[cv][a]);
+        const double corner = hex::kCornerCoords[cv][a];
+        const bool pillowed_face = is_p[hf.idx()] != 0;
+        uvw[a] = !pillowed_face ? corner : (corner == 0 ? shrink : 1 - shrink);
+        if (pillowed_face) {
+          const auto fv = mesh.face_vertices(hf);
+          const Vec3 inward = unit(cross(mesh.point(fv[3]) - mesh.point(fv[1]), mesh.point(fv[2]) - mesh.point(fv[0])));
+          at_v.push_back({inward, mesh.point(VertexId(c[hex::corner_along(cv, a)])) - pv});
+          continue;
+        }
+        if (!mesh.is_boundary(hf)) continue;
+        const auto fv = mesh.face_vertices(hf);
+        const Vec3 q[4] = {mesh.point(fv[0]), mesh.point(fv[1]), mesh.point(fv[2]), mesh.point(fv[3])};
+        const Vec3 n = unit(cross(q[2] - q[0], q[3] - q[1]));
+        const double size = std::fmax(norm(q[2] - q[0]), norm(q[3] - q[1]));
+        bool planar = true;
+        for (const Vec3& x : q) planar = planar && std::fabs(dot(x - q[0], n)) <= kFlatFace * size;
+        std::size_t j = 0;
+        while (j < surfaces.size() && std::fabs(dot(surfaces[j].normal, n)) <= kSameSurfaceCos) ++j;
+        if (j == surfaces.size())
+          surfaces.push_back({n, planar});
+        else
+          surfaces[j].flat = surfaces[j].flat && planar && norm(cross(surfaces[j].normal, n)) <= kFlatFace;
+      }
+      proposal_sum += trilinear(mesh.hex_points(HexId(h)), uvw);
+      ++proposals;
+    }
+    // proposals >= 1: v is on a pillowed face of a set hex.
+    Vec3 d = (1.0 / proposals) * proposal_sum - pv;
+    if (surfaces.empty()) {
+      // Interior: the thickness solve (exact on lattices, concave edges and corners
+      // included), unless it has no solution or strays from the proposals' mean.
+      // Cluster the pillowed faces' inward normals into directions m_j (within ~25
+      // degrees) and solve d . m_j = h_j in their span, h_j the thinnest over cluster j of
+      // its faces' hex edge leaving the face at v, projected on m_j.
+      dirs.clear();
+      sums.clear();
+      cluster.assign(at_v.size(), 0);
+      for (std::size_t i = 0; i < at_v.size(); ++i) {
+        const Vec3 n = at_v[i].inward;
+        std::size_t j = 0;
+        while (j < dirs.size() && dot(dirs[j], n) < kSameSurfaceCos) ++j;
+        if (j == dirs.size()) {
+          dirs.push_back(n);
+          sums.push_back(n);
+        } else {
+          sums[j] += n;
+          dirs[j] = unit(sums[j]);
+        }
+        cluster[i] = j;
+      }
+      if (dirs.size() <= 3) {
+        const std::size_t n = dirs.size();
+        double g[3][3] = {{1, 0, 0}, {0, 1, 0}, {0, 0, 1}};
+        for (std::size_t a = 0; a < n; ++a)
+          for (std::size_t b = 0; b < n; ++b) g[a][b] = dot(dirs[a], dirs[b]);
+        double hj[3] = {0, 0, 0};
+        bool thick = true;
+        for (std::size_t a = 0; a < n; ++a) {
+          double thinnest = HUGE_VAL;
+          for (std::size_t i = 0; i < at_v.size(); ++i)
+            if (cluster[i] == a) thinnest = std::fmin(thinnest, dot(at_v[i].edge, dirs[a]));
+          thick = thick && thinnest > 0 && thinnest < HUGE_VAL;  // not where an input hex is inverted
+          hj[a] = shrink * thinnest;
+        }
+        auto det3 = [](const double m[3][3]) {
+          return m[0][0] * (m[1][1] * m[2][2] - m[1][2] * m[2][1]) - m[0][1] * (m[1][0] * m[2][2] - m[1][2] * m[2][0]) +
+                 m[0][2] * (m[1][0] * m[2][1] - m[1][1] * m[2][0]);
+        };
+        const double det = det3(g);
+        if (thick && std::fabs(det) > 1e-6) {
+          Vec3 solved{};
+          for (std::size_t j = 0; j < n; ++j) {  // Cramer's rule
+            double m[3][3];
+            for (std::size_t a = 0; a < 3; ++a)
+              for (std::size_t b = 0; b < 3; ++b) m[a][b] = b == j ? (a < n ? hj[a] : 0.0) : g[a][b];
+            solved += (det3(m) / det) * dirs[j];
+          }
+          const double ls = norm(solved), lp = norm(d);
+          if (ls <= kAgreeRatio * lp && lp <= kAgreeRatio * ls && dot(solved, d) > kAgreeCos * ls * lp) d = solved;
+        }
+      }
+    } else if (std::all_of(surfaces.begin(), surfaces.end(), [](const Surface& f) { return f.flat; })) {
+      // A flat domain boundary: the copy stays on it exactly (in the plane, on the line of
+      // two, at v on three or more).
+      if (surfaces.size() == 1) {
+        d = d - dot(d, surfaces[0].normal) * surfaces[0].normal;
+      } else if (surfaces.size() == 2) {
+        const Vec3 t = unit(cross(surfaces[0].normal, surfaces[1].normal));
+        d = dot(d, t) * t;
+      } else {
+        d = Vec3{};
+      }
+    }
+    out.push_back(pv + d);
+  }
+  return out;
 }
 
 SheetOpResult pillow_faces_impl(const HexMesh& mesh, const DualStructure* dual, std::span<const HexId> set,
@@ -285,119 +570,9 @@ SheetOpResult pillow_faces_impl(const HexMesh& mesh, const DualStructure* dual, 
     }
   }
 
-  // Positions of the copies: v' = v + shrink * d, d the offset that moves v away from
-  // each pillowed plane at v by the thickness of the set there (see pillow_faces in the
-  // header).
-  struct PillowedAt {
-    Vec3 inward;  ///< unit inward normal of a pillowed face at v
-    Vec3 edge;    ///< its hex's edge from v that leaves the face (v to the far corner)
-  };
-  std::vector<std::vector<PillowedAt>> p_faces(pillowed.size());
-  for (HalfFaceId hf : P) {
-    const auto fv = mesh.face_vertices(hf);
-    const Vec3 inward = unit(cross(mesh.point(fv[3]) - mesh.point(fv[1]), mesh.point(fv[2]) - mesh.point(fv[0])));
-    const HexCell& c = mesh.cell(hex_of(hf));
-    const int axis = hex::face_axis(local_face_of(hf));
-    for (VertexId v : fv) {
-      const Vec3 edge = mesh.point(VertexId(c[hex::corner_along(corner_of(c, v.idx()), axis)])) - mesh.point(v);
-      p_faces[copy_of[v.idx()] - nv].push_back({inward, edge});
-    }
-  }
   std::vector<Vec3> pts(mesh.points().begin(), mesh.points().end());
-  for (std::uint32_t k = 0; k < pillowed.size(); ++k) {
-    const VertexId v(pillowed[k]);
-    const Vec3 pv = mesh.point(v);
-    Vec3 centroid{};
-    double edge_sum = 0;
-    int n_set = 0, n_edges = 0;
-    std::vector<Vec3> boundary_normals;  // unpillowed domain-boundary faces of the set at v
-    for (std::uint32_t h : mesh.vertex_hexes(v)) {
-      if (!in_set[h]) continue;
-      const HexCell& c = mesh.cells()[h];
-      const int cv = corner_of(c, v.idx());
-      Vec3 hc{};
-      for (std::uint32_t w : c) hc += mesh.point(VertexId(w));
-      centroid += 0.125 * hc;
-      ++n_set;
-      for (int axis = 0; axis < 3; ++axis) {
-        edge_sum += norm(mesh.point(VertexId(c[hex::corner_along(cv, axis)])) - pv);
-        ++n_edges;
-        const HalfFaceId hf = half_face(HexId(h), hex::kCornerFaces[cv][axis]);
-        if (mesh.is_boundary(hf) && !is_p[hf.idx()]) {
-          const auto fv = mesh.face_vertices(hf);
-          const Vec3 n = unit(cross(mesh.point(fv[2]) - mesh.point(fv[0]), mesh.point(fv[3]) - mesh.point(fv[1])));
-          if (std::none_of(boundary_normals.begin(), boundary_normals.end(),
-                           [&](Vec3 m) { return std::fabs(dot(m, n)) > 0.999; }))
-            boundary_normals.push_back(n);
-        }
-      }
-    }
-    const double h = n_edges > 0 ? edge_sum / n_edges : 0.0;
-    // Cluster the pillowed faces' normals into at most 3 directions (averaging those
-    // within ~25 degrees), then solve d . m_j = h_j for each direction m_j in their span,
-    // h_j the thickness of the set along m_j at v: the thinnest, over the pillowed faces
-    // of cluster j at v, of their hex's edge leaving the face at v, projected on m_j (on
-    // a grid, the cell's edge length along that axis). A single length h for all
-    // directions inverts flat cells (terrain layers 90 m thick under 750 m wide columns
-    // were crossed by a 1/3 * 500 m move) and misplaces unequal ones (the 1/2 x 1 x 1
-    // halves of a diced unit hex, pillowed at shrink 1/2, had their copies at 7/12, not
-    // 1/2: 1/2 * 5/6 with h = 5/6 the mean of 1/2, 1, 1). Only the hexes owning the
-    // faces count: at a concave edge another set hex at v has no extent along m_j.
-    std::vector<Vec3> dirs, sums;
-    std::vector<std::size_t> cluster(p_faces[k].size());
-    for (std::size_t i = 0; i < p_faces[k].size(); ++i) {
-      const Vec3 n = p_faces[k][i].inward;
-      std::size_t j = 0;
-      while (j < dirs.size() && dot(dirs[j], n) < 0.9) ++j;
-      if (j == dirs.size()) {
-        dirs.push_back(n);
-        sums.push_back(n);
-      } else {
-        sums[j] += n;
-        dirs[j] = unit(sums[j]);
-      }
-      cluster[i] = j;
-    }
-    Vec3 d{};
-    bool solved = false;
-    if (dirs.size() >= 1 && dirs.size() <= 3) {
-      // Gram system G a = h 1, d = sum a_j m_j (Cramer's rule on at most 3x3).
-      const std::size_t n = dirs.size();
-      double g[3][3] = {{1, 0, 0}, {0, 1, 0}, {0, 0, 1}};
-      for (std::size_t a = 0; a < n; ++a)
-        for (std::size_t b = 0; b < n; ++b) g[a][b] = dot(dirs[a], dirs[b]);
-      double hj[3] = {h, h, h};
-      for (std::size_t a = 0; a < n; ++a) {
-        double thinnest = HUGE_VAL;
-        for (std::size_t i = 0; i < p_faces[k].size(); ++i)
-          if (cluster[i] == a) thinnest = std::fmin(thinnest, dot(p_faces[k][i].edge, dirs[a]));
-        if (thinnest > 0 && thinnest < HUGE_VAL) hj[a] = thinnest;  // else an inverted input hex: h
-      }
-      auto det3 = [](const double m[3][3]) {
-        return m[0][0] * (m[1][1] * m[2][2] - m[1][2] * m[2][1]) - m[0][1] * (m[1][0] * m[2][2] - m[1][2] * m[2][0]) +
-               m[0][2] * (m[1][0] * m[2][1] - m[1][1] * m[2][0]);
-      };
-      const double det = det3(g);
-      if (std::fabs(det) > 1e-6) {
-        for (std::size_t j = 0; j < n; ++j) {
-          double m[3][3];
-          for (int a = 0; a < 3; ++a)
-            for (int b = 0; b < 3; ++b)
-              m[a][b] = (static_cast<std::size_t>(b) == j) ? (static_cast<std::size_t>(a) < n ? hj[a] : 0.0) : g[a][b];
-          d += (det3(m) / det) * dirs[j];
-        }
-        solved = true;
-      }
-    }
-    if (!solved && n_set > 0) d = 2.0 * ((1.0 / n_set) * centroid - pv);
-    if (boundary_normals.size() == 1) {
-      d = d - dot(d, boundary_normals[0]) * boundary_normals[0];
-    } else if (boundary_normals.size() >= 2) {
-      const Vec3 t = unit(cross(boundary_normals[0], boundary_normals[1]));
-      d = boundary_normals.size() == 2 ? dot(d, t) * t : Vec3{};
-    }
-    pts.push_back(pv + options.shrink * d);
-  }
+  const std::vector<Vec3> copies_at = place_copies(mesh, in_set, is_p, pillowed, options.shrink);
+  pts.insert(pts.end(), copies_at.begin(), copies_at.end());
 
   std::vector<HexCell> cells(mesh.cells().begin(), mesh.cells().end());
   for (std::size_t h = 0; h < nh; ++h)
@@ -425,6 +600,7 @@ SheetOpResult pillow_faces_impl(const HexMesh& mesh, const DualStructure* dual, 
   anchors.reserve(pillowed.size());
   for (std::uint32_t v : pillowed) anchors.push_back(mesh.point(VertexId(v)));
   back_off_flat(r.mesh, copies, anchors, watch);
+  enforce_validity(mesh, r, copies, op, options.allow_invalid, options.repair);
   r.new_hex_of_old.resize(nh);
   std::iota(r.new_hex_of_old.begin(), r.new_hex_of_old.end(), 0u);
   r.new_vertex_of_old.resize(nv);
@@ -492,7 +668,7 @@ SheetOpResult pillow(const HexMesh& mesh, const DualStructure& dual, std::span<c
 
 // ---------------------------------------------------------------- dicing
 
-SheetOpResult dice(const HexMesh& mesh, const DualStructure& dual, SheetId s) {
+SheetOpResult dice(const HexMesh& mesh, const DualStructure& dual, SheetId s, const SheetOpOptions& options) {
   const std::string op = "dice";
   if (s.idx() >= dual.n_sheets())
     throw SheetOpError(Reason::SheetOutOfRange, op + ": sheet " + std::to_string(s.idx()) + " is out of range (" +
@@ -537,7 +713,11 @@ SheetOpResult dice(const HexMesh& mesh, const DualStructure& dual, SheetId s) {
     cells.push_back(upper);
     hex_origin.push_back(h.idx());
   }
+  const std::size_t n_points = pts.size();
   SheetOpResult r = assemble(mesh, op, std::move(pts), std::move(cells), vertex_origin, hex_origin, false);
+  std::vector<std::uint32_t> midpoints(n_points - nv);
+  std::iota(midpoints.begin(), midpoints.end(), static_cast<std::uint32_t>(nv));
+  enforce_validity(mesh, r, midpoints, op, options.allow_invalid, options.repair);
   r.created = std::move(proto.created);
   r.new_hex_of_old.resize(nh);
   std::iota(r.new_hex_of_old.begin(), r.new_hex_of_old.end(), 0u);
@@ -553,11 +733,13 @@ SheetOpResult dice(const HexMesh& mesh, const DualStructure& dual, SheetId s) {
   return r;
 }
 
-SheetOpResult dice(const HexMesh& mesh, SheetId s) { return dice(mesh, compute_dual(mesh), s); }
+SheetOpResult dice(const HexMesh& mesh, SheetId s, const SheetOpOptions& options) {
+  return dice(mesh, compute_dual(mesh), s, options);
+}
 
 // ---------------------------------------------------------------- extraction
 
-SheetOpResult extract_sheet(const HexMesh& mesh, const DualStructure& dual, SheetId s) {
+SheetOpResult extract_sheet(const HexMesh& mesh, const DualStructure& dual, SheetId s, const SheetOpOptions& options) {
   const std::string op = "extract-sheet";
   if (s.idx() >= dual.n_sheets())
     throw SheetOpError(Reason::SheetOutOfRange, op + ": sheet " + std::to_string(s.idx()) + " is out of range (" +
@@ -585,17 +767,20 @@ SheetOpResult extract_sheet(const HexMesh& mesh, const DualStructure& dual, Shee
   }
   std::vector<char> dead(mesh.n_hexes(), 0);
   for (HexId h : dual.sheet_hexes(s)) dead[h.idx()] = 1;
-  SheetOpResult r = collapse(mesh, op, uf, dead);
+  SheetOpResult r = collapse(mesh, op, uf, dead, options);
   finish_dual(r, mesh, &dual);
   map_dual(dual, r);
   return r;
 }
 
-SheetOpResult extract_sheet(const HexMesh& mesh, SheetId s) { return extract_sheet(mesh, compute_dual(mesh), s); }
+SheetOpResult extract_sheet(const HexMesh& mesh, SheetId s, const SheetOpOptions& options) {
+  return extract_sheet(mesh, compute_dual(mesh), s, options);
+}
 
 // ---------------------------------------------------------------- chord collapse
 
-SheetOpResult collapse_chord(const HexMesh& mesh, const DualStructure& dual, ChordId c, int diagonal) {
+SheetOpResult collapse_chord(const HexMesh& mesh, const DualStructure& dual, ChordId c, int diagonal,
+                             const SheetOpOptions& options) {
   const std::string op = "collapse-chord";
   if (c.idx() >= dual.n_chords())
     throw SheetOpError(Reason::ChordOutOfRange, op + ": chord " + std::to_string(c.idx()) + " is out of range (" +
@@ -635,14 +820,14 @@ SheetOpResult collapse_chord(const HexMesh& mesh, const DualStructure& dual, Cho
         throw SheetOpError(Reason::SelfTouching, op + ": the collapsed diagonals of chord " + std::to_string(c.idx()) +
                                                      " touch at vertex " + std::to_string(v) + " (" +
                                                      std::to_string(uf.size(v)) + " vertices would merge)");
-  SheetOpResult r = collapse(mesh, op, uf, dead);
+  SheetOpResult r = collapse(mesh, op, uf, dead, options);
   finish_dual(r, mesh, &dual);
   map_dual(dual, r);
   return r;
 }
 
-SheetOpResult collapse_chord(const HexMesh& mesh, ChordId c, int diagonal) {
-  return collapse_chord(mesh, compute_dual(mesh), c, diagonal);
+SheetOpResult collapse_chord(const HexMesh& mesh, ChordId c, int diagonal, const SheetOpOptions& options) {
+  return collapse_chord(mesh, compute_dual(mesh), c, diagonal, options);
 }
 
 }  // namespace hexdual

@@ -1,8 +1,9 @@
 // Smoothing pillowed meshes (core/smooth.hpp on the results of dual/'s pillow): over many
 // random pillowed grids the minimum scaled Jacobian never goes down, frozen nodes never
 // move and boundary nodes stay on the box's planes; the L-shaped set, whose pillowing
-// backs off to 0.51, comes out better; and the terrain block of the README's known
-// limits (4 inverted hexes after pillowing) comes out untangled.
+// backs off to 0.51, comes out better; and the terrain block that pillowing's placement
+// alone leaves with 4 inverted hexes comes out untangled. (pillow() mends such hexes
+// itself, sheet_ops.hpp "Validity"; these tests smooth the placement alone, repair off.)
 #include <catch2/catch.hpp>
 
 #include <algorithm>
@@ -30,7 +31,7 @@ TEST_CASE("property: smoothing random pillowed grids never lowers the minimum", 
   // 80 pillowed meshes: a grid of 2..4 cells per axis and cell sizes 1 x 0.6 x 1.4, its
   // interior nodes displaced at random (up to `amp` of a cell; none on the box planes, so
   // the boundary is still the box), a random face-connected set of up to 8 cells
-  // pillowed at a random shrink (sets that pillow refuses are skipped), or with its
+  // pillowed at a random shrink, placement alone (sets that pillow refuses are skipped), or with its
   // domain-boundary faces too. Then smoothed with a random tenth of the nodes frozen and
   // random options. Checked: the minimum scaled Jacobian is not below the pillowed
   // mesh's; the topology is unchanged; frozen nodes did not move; every node that lay on a
@@ -74,6 +75,8 @@ TEST_CASE("property: smoothing random pillowed grids never lowers the minimum", 
     PillowOptions po;
     po.shrink = std::uniform_real_distribution<double>(0.2, 0.45)(rng);
     po.pillow_domain_boundary = rng() % 4 == 0;
+    po.repair = false;  // the placement alone, inverted hexes and all: what smoothing must untangle
+    po.allow_invalid = true;
     HexMesh m;
     try {
       m = pillow(grid, hexes, po).mesh;
@@ -146,8 +149,9 @@ TEST_CASE("smoothing the pillowed L-shaped set raises it above the back-off's 0.
 
 TEST_CASE("smoothing untangles the terrain block of the known limits", "[dual][smooth][dem]") {
   // The 40x34x10 terrain grid of the bundled DEM (as the quick start builds it) with the
-  // 2x2x2 block of cells i 30-31, j 25-26, k 6-7 pillowed: 4 hexes inverted, min -0.094
-  // (6 inverted, min -0.18, before pillowing's back-off). Two rounds of smoothing must
+  // 2x2x2 block of cells i 30-31, j 25-26, k 6-7 pillowed, placement alone: 4 hexes
+  // inverted, min -0.094 (6 inverted, min -0.18, before pillowing's back-off); pillow()'s
+  // own repair leaves every hex valid. Two rounds of smoothing must
   // leave none inverted (measured: min 0.18 after 2 rounds, 0.67 after the default 10;
   // two keep this test short under the sanitizers).
   const EsriGrid dem = read_esri_ascii(std::string(HEXDUAL_EXAMPLES) + "/jacksboro_fault_dem.asc");
@@ -160,7 +164,13 @@ TEST_CASE("smoothing untangles the terrain block of the known limits", "[dual][s
   for (int k = 6; k < 8; ++k)
     for (int j = 25; j < 27; ++j)
       for (int i = 30; i < 32; ++i) set.push_back(HexId(cell_id(40, 34, i, j, k)));
-  HexMesh m = pillow(t.mesh, set).mesh;
+  // pillow() itself mends it (sheet_ops.hpp, "Validity"): every hex valid.
+  const QualityTable mended = quality_table(pillow(t.mesh, set).mesh);
+  CHECK(mended.invalid() == 0);
+  PillowOptions raw;
+  raw.repair = false;  // the placement alone
+  raw.allow_invalid = true;
+  HexMesh m = pillow(t.mesh, set, raw).mesh;
   const QualityTable q0 = quality_table(m);
   CHECK(q0.inverted == 4);
   CHECK(q0.min == Approx(-0.094).margin(0.001));

@@ -49,6 +49,7 @@ const char* reason_name(SheetOpError::Reason r) {
     case R::ChordSelfIntersecting: return "chord_self_intersecting";
     case R::ChordTwisted: return "chord_twisted";
     case R::InvalidResult: return "invalid_result";
+    case R::InvalidHexes: return "invalid_hexes";
   }
   return "unknown";
 }

@@ -145,4 +145,18 @@ struct BackOffOptions {
 int back_off_flat(HexMesh& mesh, std::span<const std::uint32_t> vertices, std::span<const Vec3> anchors,
                   std::span<const std::uint32_t> watched, const BackOffOptions& options = {});
 
+/// smooth() of the nodes `free` alone (ids, duplicates ignored), every other node fixed,
+/// at the cost of the hexes around them: it smooths the submesh of the hexes that have a
+/// free node, the others of its nodes frozen, and writes the free nodes back. A free
+/// node's hexes, neighbours and boundary faces are all in that submesh (a face at it whose
+/// hex were outside would have it as a node), so each is classified and moved as smooth()
+/// of the whole mesh with the other nodes frozen would (only the search's random
+/// directions, seeded by node ids, differ). For the sheet operations' local repair, where
+/// a whole-mesh smooth() would cost O(mesh) per round for a few nodes.
+/// `options` as for smooth(), with `frozen` empty (Error otherwise); an empty `free` does
+/// nothing. The report's tables are over the submesh's hexes.
+/// Postconditions: only free nodes move; the minimum scaled Jacobian of the hexes around
+/// them does not go down (smooth()'s guarantee on the submesh).
+SmoothReport smooth_nodes(HexMesh& mesh, std::span<const std::uint32_t> free, const SmoothOptions& options = {});
+
 }  // namespace hexdual

@@ -17,6 +17,19 @@
 // diced hex), vertex attributes too (a copied vertex takes its original's values, a
 // merged vertex those of its lower-id original, an edge midpoint those of the edge's
 // lower vertex). Face and edge attributes are dropped (the kernel renumbers them).
+//
+// Validity (core/quality.hpp's hex_validity): an operation never returns, unasked, a hex
+// it made invalid: a result hex that is not Valid although the input hex it comes from
+// (origin_of_new) was. The operations place vertices (pillow copies, dicing midpoints,
+// merged vertices at their class's centroid); where that leaves such hexes — a pillow
+// whose set meets a curved boundary or has a saddle, a chord collapsed on a curved mesh —
+// the nodes around them are smoothed locally (core's smooth_nodes, on the operation's
+// placed vertices first, then on every vertex of the hexes around the bad ones; boundary
+// nodes stay on their boundary), and if hexes are still invalid the operation is refused
+// (Reason::InvalidHexes, naming them) unless the options' allow_invalid asks for the
+// result anyway (then SheetOpResult::invalid_hexes counts them). A result with nothing
+// made invalid is exactly the placement described below: the repair moves no node then.
+// Hexes that were already invalid in the input are not the operation's to repair.
 #pragma once
 
 #include <cstdint>
@@ -50,6 +63,8 @@ class SheetOpError : public Error {
     ChordTwisted,          ///< collapse_chord: a closed chord comes back with the other diagonal
     InvalidResult,         ///< the result would not be a valid mesh (kernel refusal, empty,
                            ///< or a non-manifold boundary where the input had none)
+    InvalidHexes,          ///< the result would have hexes the operation made degenerate or
+                           ///< inverted that the local repair could not make valid (file comment)
   };
   SheetOpError(Reason reason, const std::string& message) : Error(message), reason_(reason) {}
   [[nodiscard]] Reason reason() const { return reason_; }
@@ -87,6 +102,20 @@ struct SheetOpResult {
   /// dual.sheet_of(new_hex_of_old[h], a): two old sheets merged by the operation map to the
   /// same new sheet; the diced sheet maps to the sheet of its lower halves.
   std::vector<std::uint32_t> new_sheet_of_old, new_chord_of_old;
+  /// The local repair (file comment, "Validity"): hexes the placement made invalid that it
+  /// made valid, the nodes it moved, and the hexes left invalid (nonzero only with
+  /// allow_invalid: otherwise the operation is refused).
+  std::size_t repaired_hexes = 0, repair_moved_nodes = 0, invalid_hexes = 0;
+};
+
+/// Options of dice, extract_sheet and collapse_chord (the file comment, "Validity").
+struct SheetOpOptions {
+  /// Return a result that still has hexes the operation made invalid after the local
+  /// repair (counted in SheetOpResult::invalid_hexes) instead of refusing it (InvalidHexes).
+  bool allow_invalid = false;
+  /// Run the local repair. Off, the result is the placement alone (with allow_invalid,
+  /// whatever it is: to study the placement, or to smooth the whole result afterwards).
+  bool repair = true;
 };
 
 struct PillowOptions {
@@ -99,6 +128,9 @@ struct PillowOptions {
   /// pillow() only: also pillow the set's faces on the domain boundary, so the sheet
   /// closes around the set inside the domain boundary instead of meeting it.
   bool pillow_domain_boundary = false;
+  /// As SheetOpOptions::allow_invalid and SheetOpOptions::repair.
+  bool allow_invalid = false;
+  bool repair = true;
 };
 
 /// Sheet insertion by pillowing the shrink set `set` (hex ids; duplicates ignored).
@@ -179,8 +211,9 @@ struct PillowOptions {
 /// Postconditions: hexes + |hexes of s|; sheet s is replaced by two parallel sheets
 /// (new_sheets): sheets + 1; every chord lying in s is doubled, the chords crossing s
 /// are lengthened by one step per crossing. Conforming input -> conforming result.
-[[nodiscard]] SheetOpResult dice(const HexMesh& mesh, const DualStructure& dual, SheetId s);
-[[nodiscard]] SheetOpResult dice(const HexMesh& mesh, SheetId s);
+[[nodiscard]] SheetOpResult dice(const HexMesh& mesh, const DualStructure& dual, SheetId s,
+                                 const SheetOpOptions& options = {});
+[[nodiscard]] SheetOpResult dice(const HexMesh& mesh, SheetId s, const SheetOpOptions& options = {});
 
 /// Sheet extraction: collapses the layer of hexes of sheet s: each edge of s is merged
 /// into one vertex at its midpoint, the hexes of s are deleted, unused vertices dropped.
@@ -193,8 +226,9 @@ struct PillowOptions {
 /// two other sheets (e.g. grid sheets, pillow sheets); the chords lying in s disappear,
 /// the chords crossing it get shorter. Extracting the sheet made by pillow() restores the
 /// original topology (node positions move to the midpoints).
-[[nodiscard]] SheetOpResult extract_sheet(const HexMesh& mesh, const DualStructure& dual, SheetId s);
-[[nodiscard]] SheetOpResult extract_sheet(const HexMesh& mesh, SheetId s);
+[[nodiscard]] SheetOpResult extract_sheet(const HexMesh& mesh, const DualStructure& dual, SheetId s,
+                                          const SheetOpOptions& options = {});
+[[nodiscard]] SheetOpResult extract_sheet(const HexMesh& mesh, SheetId s, const SheetOpOptions& options = {});
 
 /// Chord collapse: in every hex of chord c, the two faces the chord passes through are
 /// collapsed along a diagonal: the chord's first entry face's corners 0 and 2 (diagonal
@@ -214,7 +248,9 @@ struct PillowOptions {
 /// one continues into a half of the other); collapsing a corner column of a grid along
 /// the diagonal that avoids the domain corner merges its two sheets (3x3x3: sheets 9 -> 8,
 /// chords 27 -> 23). The result's dual has the exact numbers.
-[[nodiscard]] SheetOpResult collapse_chord(const HexMesh& mesh, const DualStructure& dual, ChordId c, int diagonal = 0);
-[[nodiscard]] SheetOpResult collapse_chord(const HexMesh& mesh, ChordId c, int diagonal = 0);
+[[nodiscard]] SheetOpResult collapse_chord(const HexMesh& mesh, const DualStructure& dual, ChordId c, int diagonal = 0,
+                                           const SheetOpOptions& options = {});
+[[nodiscard]] SheetOpResult collapse_chord(const HexMesh& mesh, ChordId c, int diagonal = 0,
+                                           const SheetOpOptions& options = {});
 
 }  // namespace hexdual
