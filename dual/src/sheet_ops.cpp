@@ -192,6 +192,26 @@ void enforce_validity(const HexMesh& in, SheetOpResult& r, std::span<const std::
   for (std::uint32_t h : candidates)
     if (made_below(h, kRepairFlat)) start.push_back(h);
   if (start.empty()) return;
+  // A doublet (two hexes sharing two faces: an interior edge with 2 hexes) has a dihedral
+  // angle of at least 180 degrees at that edge whatever the nodes do: no repair mends it.
+  auto doublet = [&](std::uint32_t h) -> std::string {
+    for (int e = 0; e < hex::kEdges; ++e) {
+      const EdgeId id = m.edge(HexId(h), e);
+      if (m.is_boundary(id) || m.edge_valence(id) != 2) continue;
+      const auto ev = m.edge_vertices(id);
+      std::uint32_t other = h;
+      for (const FanStep& f : m.edge_fan(id))
+        if (f.hex.idx() != h) other = f.hex.idx();
+      return "hexes " + std::to_string(std::min(h, other)) + " and " + std::to_string(std::max(h, other)) +
+             " would share two faces (interior edge (" + std::to_string(ev[0].idx()) + " " +
+             std::to_string(ev[1].idx()) + ") with 2 hexes: a doublet, which no node placement makes valid)";
+    }
+    return {};
+  };
+  if (!allow_invalid)
+    for (std::uint32_t h : start)
+      if (const std::string why = doublet(h); !why.empty())
+        throw SheetOpError(Reason::InvalidHexes, op + ": " + why + "; nothing done (allow_invalid returns it)");
   if (repair) {
     std::vector<char> near(nh, 0);  // sharing a vertex with a hex that started it
     for (std::uint32_t h : start)
@@ -246,14 +266,15 @@ void enforce_validity(const HexMesh& in, SheetOpResult& r, std::span<const std::
     undefined += v == HexValidity::Undefined ? 1 : 0;
     if (i < 5) first += (i ? ", " : "") + std::to_string(bad[i]) + " " + validity_name(v);
   }
-  std::string counts;
+  std::string counts, why;
   for (const auto& [n, name] : {std::pair{degenerate, "degenerate"}, {inverted, "inverted"}, {undefined, "undefined"}})
     if (n) counts += (counts.empty() ? "" : " and ") + std::to_string(n) + " " + name;
+  for (std::size_t i = 0; i < bad.size() && why.empty(); ++i) why = doublet(bad[i]);
   throw SheetOpError(Reason::InvalidHexes,
                      op + ": the result would have " + counts + (bad.size() == 1 ? " hex" : " hexes") + " (first: " +
                          first + (bad.size() > 5 ? ", ..." : "") + ") that " +
                          (repair ? "the local repair could not make valid" : "no repair was asked to mend") +
-                         "; nothing done (allow_invalid returns it)");
+                         (why.empty() ? "" : ": " + why) + "; nothing done (allow_invalid returns it)");
 }
 
 /// Deletes `dead` hexes and merges the vertex classes of `uf` (each at its centroid);

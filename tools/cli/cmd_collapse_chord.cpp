@@ -3,9 +3,15 @@
 #include <iostream>
 #include <sstream>
 
+#include <optional>
+
 #include "cli.hpp"
 #include "sheet_op_cli.hpp"
+#include "smooth_cli.hpp"
+#include "validity_cli.hpp"
 #include "hexdual/core/io.hpp"
+#include "hexdual/core/quality.hpp"
+#include "hexdual/core/smooth.hpp"
 #include "hexdual/dual/sheet_ops.hpp"
 
 namespace {
@@ -13,18 +19,26 @@ namespace {
 using namespace hexdual;
 
 constexpr const char* kHelp =
-    "usage: hexdual collapse-chord MESH --chord N [--diagonal 0|1] -o OUT [--json]\n"
+    "usage: hexdual collapse-chord MESH --chord N [--diagonal 0|1] -o OUT [--smooth [--iterations N]]\n"
+    "                              [--json]\n"
     "\n"
     "Collapses chord N (numbered as `hexdual dual` lists them): in every hex of the chord the\n"
     "two faces it passes through are collapsed along a diagonal (--diagonal 0, the default:\n"
     "corners 0 and 2 of the chord's first entry face; 1: corners 1 and 3), each diagonal's\n"
-    "two nodes merging at its midpoint, and the chord's hexes are deleted.\n"
+    "two nodes merging at its midpoint, and the chord's hexes are deleted. Where the merged\n"
+    "nodes leave hexes inverted or degenerate (a curved mesh), the nodes around them are\n"
+    "smoothed locally until they are valid.\n"
+    "--smooth  then smooths the whole result as hexdual smooth does (N rounds, default 10:\n"
+    "          every node may move, boundary nodes on their boundary; the minimum scaled\n"
+    "          Jacobian never goes down) and prints the quality table before and after.\n"
     "Refused (exit 1, no OUT written) with the reason: N out of range, a chord passing a hex\n"
     "twice, a closed chord coming back with the other diagonal, diagonals of the chord that\n"
-    "touch, or a result that would not be a valid mesh. A --diagonal other than 0 or 1 is a\n"
-    "usage error (exit 2).\n"
+    "touch, a result that would not be a valid mesh, or one with hexes that the local repair\n"
+    "(and --smooth, if given) could not make valid, named (two hexes sharing two faces, a\n"
+    "doublet, can never be). A --diagonal other than 0 or 1 is a usage error (exit 2).\n"
     "Prints \"wrote OUT: H hexes (-N), S sheets (+-K), C chords (+-M)\" (changes from MESH);\n"
-    "--json prints {\"hexes\",\"removed_hexes\",\"sheets\",\"chords\",\"sheets_before\",\"chords_before\"}.\n";
+    "--json prints {\"hexes\",\"removed_hexes\",\"sheets\",\"chords\",\"sheets_before\",\"chords_before\"},\n"
+    "with --smooth also \"smooth\":{\"before\",\"after\",\"iterations\",\"moved\",...} as hexdual smooth --json.\n";
 
 int parse_diagonal(const std::string& text) {
   if (text == "0") return 0;
@@ -43,32 +57,55 @@ std::string signed_change(std::size_t after, std::size_t before) {
 }
 
 int run(int argc, char** argv) {
-  const cli::Args args(argc, argv, {});
+  const cli::Args args(argc, argv, {"smooth"});
   if (args.help()) return cli::print_help(kHelp);
-  args.allow({"chord", "diagonal", "o"});
+  args.allow({"chord", "diagonal", "o", "smooth", "iterations"});
   if (args.positional().size() != 1) throw cli::UsageError("expected one MESH");
   const ChordId chord = cli::parse_chord_id(args.require("chord"));
   const int diagonal = parse_diagonal(args.get("diagonal").value_or("0"));
   const std::string out = args.require("o");
+  SmoothOptions so;
+  if (auto n = args.get("iterations")) {
+    if (!args.has("smooth")) throw cli::UsageError("--iterations needs --smooth");
+    so.iterations = cli::parse_iterations(*n);
+  }
   (void)format_from_path(out);  // a bad output name fails before any work
+  // With --smooth the library hands over what its local repair left, for the smoothing to
+  // mend; the result is then held to the rule of validity_cli.hpp.
+  SheetOpOptions options;
+  options.allow_invalid = args.has("smooth");
 
   const HexMesh mesh = read_mesh(args.positional()[0]);
   // Chord closed / self_intersecting, which the collapse needs, are computed without the
   // classification.
   const DualStructure before = compute_dual(mesh, {false});
-  const SheetOpResult r = cli::run_sheet_op([&] { return collapse_chord(mesh, before, chord, diagonal); });
+  SheetOpResult r = cli::run_sheet_op([&] { return collapse_chord(mesh, before, chord, diagonal, options); });
+  std::optional<SmoothReport> smoothed;
+  if (args.has("smooth")) {
+    smoothed = smooth(r.mesh, so);
+    (void)cli::check_before_write(scaled_jacobians(r.mesh), false, "collapse-chord");
+  }
   write_mesh(r.mesh, out);
   const std::size_t removed = mesh.n_hexes() - r.mesh.n_hexes();
   if (args.has("json")) {
     cli::Json j;
     j.begin_object().key("hexes").value(r.mesh.n_hexes()).key("removed_hexes").value(removed);
     j.key("sheets").value(r.dual.n_sheets()).key("chords").value(r.dual.n_chords());
-    j.key("sheets_before").value(before.n_sheets()).key("chords_before").value(before.n_chords()).end_object();
+    j.key("sheets_before").value(before.n_sheets()).key("chords_before").value(before.n_chords());
+    if (smoothed) {
+      j.key("smooth").begin_object();
+      cli::json_smooth_members(j, *smoothed);
+      j.end_object();
+    }
+    j.end_object();
     std::cout << j.str() << '\n';
   } else {
     std::cout << "wrote " << out << ": " << r.mesh.n_hexes() << " hexes (-" << removed << "), " << r.dual.n_sheets()
               << " sheets (" << signed_change(r.dual.n_sheets(), before.n_sheets()) << "), " << r.dual.n_chords()
               << " chords (" << signed_change(r.dual.n_chords(), before.n_chords()) << ")\n";
+    if (smoothed)
+      std::cout << "smoothed: " << smoothed->iterations << " iterations, " << smoothed->moved << " nodes moved; scaled Jacobian\n"
+                << cli::format_before_after(*smoothed);
   }
   return 0;
 }

@@ -7,7 +7,9 @@
 #include "cli.hpp"
 #include "sheet_op_cli.hpp"
 #include "smooth_cli.hpp"
+#include "validity_cli.hpp"
 #include "hexdual/core/io.hpp"
+#include "hexdual/core/quality.hpp"
 #include "hexdual/core/smooth.hpp"
 #include "hexdual/dual/sheet_ops.hpp"
 
@@ -24,12 +26,15 @@ constexpr const char* kHelp =
     "shrunk by moving its copies of those faces' nodes inward by T (default 1/3) of the set's\n"
     "thickness there (the owning hex's edge leaving each pillowed face). Faces of the set on the domain boundary are not pillowed (the sheet meets\n"
     "the boundary there) unless --domain-boundary is given.\n"
-    "--smooth  then smooths the result as hexdual smooth does (N rounds, default 10: every\n"
-    "          node may move, boundary nodes on their boundary; the minimum scaled Jacobian\n"
-    "          never goes down) and prints the quality table before and after.\n"
+    "Where that placement leaves hexes inverted or degenerate (a set meeting a curved boundary,\n"
+    "a saddle of the set), the nodes around them are smoothed locally until they are valid.\n"
+    "--smooth  then smooths the whole result as hexdual smooth does (N rounds, default 10:\n"
+    "          every node may move, boundary nodes on their boundary; the minimum scaled\n"
+    "          Jacobian never goes down) and prints the quality table before and after.\n"
     "Refused (exit 1, no OUT written) with the reason: an empty set, an id out of range, a set\n"
-    "that is the whole mesh, or one whose boundary is non-manifold (set hexes, or hexes\n"
-    "outside it, meeting only along an edge or at a vertex).\n"
+    "that is the whole mesh, one whose boundary is non-manifold (set hexes, or hexes outside\n"
+    "it, meeting only along an edge or at a vertex), or a result with hexes that the local\n"
+    "repair (and --smooth, if given) could not make valid, named.\n"
     "Prints \"wrote OUT: H hexes (+N), S sheets (+K), U of them recomputed, the others carried\n"
     "over\" (U: the sheets through the set and the new ones; the dual is updated, not rebuilt);\n"
     "--json prints {\"hexes\",\"added_hexes\",\"sheets\",\"new_sheets\":[ids],\"updated_sheets\"}, with\n"
@@ -66,11 +71,18 @@ int run(int argc, char** argv) {
   }
   (void)format_from_path(out);  // a bad output name fails before any work
 
+  // With --smooth the library hands over what its local repair left, for the smoothing to
+  // mend; the result is then held to the rule of validity_cli.hpp.
+  o.allow_invalid = args.has("smooth");
+
   const HexMesh mesh = read_mesh(args.positional()[0]);
   const DualStructure before = compute_dual(mesh);
   SheetOpResult r = cli::run_sheet_op([&] { return pillow(mesh, before, set, o); });
   std::optional<SmoothReport> smoothed;
-  if (args.has("smooth")) smoothed = smooth(r.mesh, so);
+  if (args.has("smooth")) {
+    smoothed = smooth(r.mesh, so);
+    (void)cli::check_before_write(scaled_jacobians(r.mesh), false, "pillow");
+  }
   write_mesh(r.mesh, out);
   if (args.has("json")) {
     cli::Json j;
