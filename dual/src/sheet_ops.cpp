@@ -112,11 +112,17 @@ Vec3 unit(Vec3 v) {
   return n > 0 ? (1.0 / n) * v : v;
 }
 
-/// Unpillowed domain-boundary faces at a pillow copy whose normals are within ~25 degrees
-/// count as one surface (the copy slides in its tangent plane); 0.999 (2.6 degrees), which
-/// a flat boundary needs, split a curved one into several "planes" whose intersection
-/// line or point the copy was pushed onto: the ellipsoid's inverted pillows.
-constexpr double kSameSurfaceCos = 0.9;
+/// Unpillowed domain-boundary faces at a pillow copy whose normals are within ~45 degrees
+/// count as one boundary surface (flat or curved). Two planes meet at 90 degrees at a box or
+/// polycube feature; neighbouring faces of a coarse curved boundary differ by 30-35 (the
+/// 3-cell ball of tests/curved_meshes.hpp). The old 0.999 (2.6 degrees) for the boundary
+/// split a curved boundary into several "planes", pushing copies onto the line or point
+/// where they meet: the ellipsoid's inverted and degenerate pillows. 0.9 (25 degrees)
+/// still did so on the ball, shells and torus (13, 15 and 59 of 200 random pillows refused).
+constexpr double kSameSurfaceCos = 0.7;
+/// Pillowed faces at a copy whose inward normals are within ~25 degrees are one direction
+/// of the interior thickness solve.
+constexpr double kSameDirectionCos = 0.9;
 /// The interior thickness solve is kept when its offset and the proposals' mean agree:
 /// lengths within a factor kAgreeRatio and directions within 60 degrees. Where they do not,
 /// the solve has read a sheared hex's edge nearly along its face (a tiny thickness: on the
@@ -135,6 +141,12 @@ constexpr double kFlatFace = 1e-9;
 /// validity alone, 0.05 with these). A result with no hex below kRepairFlat that the
 /// operation made is left as placed.
 constexpr double kRepairFlat = 0.05, kRepairBelow = 0.2;
+/// Each stage's smoothing: 4 rounds, the quality passes on the hexes below 0.3 (as refine's
+/// pillow baseline repairs). Smoothing's defaults (10 rounds, below 0.8) cost 4 times as
+/// much on 800 random pillows of the curved test meshes for the same refusals (13 and 12)
+/// and minima (0.0002-0.066 against 0.021-0.066).
+constexpr int kRepairRounds = 4;
+constexpr double kRepairOptimiseBelow = 0.3;
 
 /// The validity rule of every operation (sheet_ops.hpp, "Validity"): the hexes of `r` that
 /// the operation made invalid (not Valid by hex_validity, from a Valid input hex) are
@@ -243,7 +255,10 @@ void enforce_validity(const HexMesh& in, SheetOpResult& r, std::span<const std::
       std::vector<Vec3> old;
       old.reserve(free.size());
       for (std::uint32_t v : free) old.push_back(m.point(VertexId(v)));
-      (void)smooth_nodes(m, free);
+      SmoothOptions so;
+      so.iterations = kRepairRounds;
+      so.optimise_below = kRepairOptimiseBelow;
+      (void)smooth_nodes(m, free, so);
       for (std::size_t i = 0; i < free.size(); ++i) {
         is_free[free[i]] = 0;
         if (!(m.point(VertexId(free[i])) == old[i])) moved[free[i]] = 1;
@@ -416,7 +431,7 @@ std::vector<Vec3> place_copies(const HexMesh& mesh, const std::vector<char>& in_
       for (std::size_t i = 0; i < at_v.size(); ++i) {
         const Vec3 n = at_v[i].inward;
         std::size_t j = 0;
-        while (j < dirs.size() && dot(dirs[j], n) < kSameSurfaceCos) ++j;
+        while (j < dirs.size() && dot(dirs[j], n) < kSameDirectionCos) ++j;
         if (j == dirs.size()) {
           dirs.push_back(n);
           sums.push_back(n);
