@@ -39,6 +39,7 @@ void require_valid(const HexMesh& m) {
                   << " inverted " << r.inverted);
   CHECK(r.conforming);
   CHECK(r.inverted == 0);
+  CHECK(quality_table(m).invalid() == 0);  // neither inverted nor degenerate (quality.hpp)
   CHECK(r.boundary_euler == 2);
   CHECK(r.boundary_components == 1);
 }
@@ -114,7 +115,7 @@ TEST_CASE("pillow a 2x2x2 block of flat cells: the copies move by a fraction of 
   const SheetOpResult r = pillow(m, set);
   CHECK(r.mesh.n_hexes() == 64 + 24);
   require_valid(r.mesh);
-  for (std::uint32_t h = 0; h < r.mesh.n_hexes(); ++h) CHECK(hex_volume(r.mesh.hex_points(HexId(h))) > 0);
+  for (std::uint32_t h = 0; h < r.mesh.n_hexes(); ++h) CHECK(is_valid_hex(scaled_jacobian(r.mesh.hex_points(HexId(h)))));
 }
 
 TEST_CASE("pillow placement commutes with scaling the axes, also at concave edges", "[dual][sheet_ops]") {
@@ -158,8 +159,8 @@ TEST_CASE("pillow placement commutes with scaling the axes, also at concave edge
       INFO("shrink " << shrink);
       CHECK(worst < 1e-12);
       if (shrink < 0.3) {
-        // At 1/4 every new hex is positive on the unit grid, hence on the flat one.
-        for (std::uint32_t h = 0; h < b.mesh.n_hexes(); ++h) CHECK(hex_volume(b.mesh.hex_points(HexId(h))) > 0);
+        // At 1/4 every new hex is valid on the unit grid, hence on the flat one.
+        for (std::uint32_t h = 0; h < b.mesh.n_hexes(); ++h) CHECK(is_valid_hex(scaled_jacobian(b.mesh.hex_points(HexId(h)))));
       }
     }
   }
@@ -474,9 +475,12 @@ TEST_CASE("property: random connected shrink sets in random grids", "[dual][shee
   // conforming mesh with one more sheet per component of the pillowed surface (a set
   // spanning the grid can cut it: two components) and as many new hexes as the set has
   // faces towards non-set cells, no hex inverted unless the set has a saddle point;
-  // the others must be refused as non-manifold.
+  // the others must be refused as non-manifold. Every hex of a result is valid (the
+  // validity rule of sheet_ops.hpp): at a saddle point, where no offset of the copy keeps
+  // every new hex positive, the local repair must mend it or the pillow is refused
+  // (InvalidHexes), and only there.
   std::mt19937 rng(20261213);
-  int accepted = 0, refused = 0, saddles = 0;
+  int accepted = 0, refused = 0, saddles = 0, saddles_refused = 0;
   for (int trial = 0; trial < 400 && accepted < 30; ++trial) {
     std::uniform_int_distribution<int> dim(2, 4);
     const int n[3] = {dim(rng), dim(rng), dim(rng)};
@@ -600,19 +604,30 @@ TEST_CASE("property: random connected shrink sets in random grids", "[dual][shee
       ++refused;
       continue;
     }
-    const SheetOpResult r = pillow(m, hexes);
+    SheetOpResult r;
+    try {
+      r = pillow(m, hexes);
+    } catch (const SheetOpError& e) {
+      INFO(e.what());
+      CHECK(e.reason() == SheetOpError::Reason::InvalidHexes);
+      CHECK(saddle);
+      ++saddles_refused;
+      continue;
+    }
     CHECK(r.mesh.n_hexes() == static_cast<std::size_t>(total) + quads);
     CHECK(r.dual.n_sheets() == grid_sheets(n[0], n[1], n[2]) + components);
     CHECK(r.new_sheets.size() == components);
     const ConformityReport c = check_conformity(r.mesh);
     CHECK(c.conforming);
     CHECK(c.boundary_euler == 2);
-    if (!saddle) CHECK(c.inverted == 0);
+    CHECK(quality_table(r.mesh).invalid() == 0);
     saddles += saddle ? 1 : 0;
     ++accepted;
   }
   CHECK(accepted == 30);
-  INFO("refused " << refused << ", saddles " << saddles);
+  WARN("random grid pillows: " << accepted << " accepted (" << saddles << " with a saddle point), " << refused
+                               << " refused as non-manifold, " << saddles_refused << " saddles refused as invalid");
   CHECK(refused > 0);
+  CHECK(saddles > 0);  // the repair was put to the test
   CHECK(saddles < accepted);
 }
