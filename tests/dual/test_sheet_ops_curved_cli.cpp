@@ -95,7 +95,13 @@ TEST_CASE("cli: collapse-chord --smooth", "[dual][cli][curved]") {
     CHECK(has(r.out, key));
   check_written(out, hexes);
 
-  SECTION("usage errors and refusals: exit != 0, no output file") {
+}
+
+TEST_CASE("cli: collapse-chord --smooth: usage errors and refusals, no output file", "[dual][cli][curved]") {
+  const fs::path d = cli_test::scratch("curved_collapse_bad");
+  const std::string in = published("double_hinge.mesh");
+  Run r;
+  {
     const fs::path bad = d / "bad.vtu";
     r = run("collapse-chord " + in + " --chord 141 --iterations 2 -o " + bad.string(), d);
     CHECK(r.code == 2);
