@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
 # Pillows every 2x2x2 block of cells of the quick start's terrain grid (the bundled DEM,
 # 40x34x10) and smooths each block that comes out with inverted hexes, through the CLI,
-# as the README's known limits report it. One line per such block:
+# as the README's known limits report it. (Since pillow mends the hexes its placement
+# leaves invalid, none should: a line here is a block the local repair missed.) One line per such block:
 #   i j k  inverted-before min-before  inverted-after min-after  ave-before ave-after
 # (i, j, k: the block's lowest cell), then a summary. The whole grid (k0 = 0, k1 = 8)
 # takes about an hour on the project's machine; give a range of k to sample it.

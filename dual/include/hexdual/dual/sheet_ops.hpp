@@ -21,15 +21,19 @@
 // Validity (core/quality.hpp's hex_validity): an operation never returns, unasked, a hex
 // it made invalid: a result hex that is not Valid although the input hex it comes from
 // (origin_of_new) was. The operations place vertices (pillow copies, dicing midpoints,
-// merged vertices at their class's centroid); where that leaves such hexes — a pillow
-// whose set meets a curved boundary or has a saddle, a chord collapsed on a curved mesh —
-// the nodes around them are smoothed locally (core's smooth_nodes, on the operation's
-// placed vertices first, then on every vertex of the hexes around the bad ones; boundary
-// nodes stay on their boundary), and if hexes are still invalid the operation is refused
-// (Reason::InvalidHexes, naming them) unless the options' allow_invalid asks for the
-// result anyway (then SheetOpResult::invalid_hexes counts them). A result with nothing
-// made invalid is exactly the placement described below: the repair moves no node then.
-// Hexes that were already invalid in the input are not the operation's to repair.
+// merged vertices at their class's centroid); where that leaves hexes invalid, or below
+// scaled Jacobian 0.05 (and below their input hex) — a pillow whose set meets a curved
+// boundary or has a saddle, a chord collapsed on a curved mesh — the nodes around them
+// are smoothed locally (the local repair: core's smooth_nodes in three widening stages,
+// on the placed vertices of those hexes, then of their neighbours, then on every vertex of
+// those hexes; boundary nodes stay on their boundary; the hexes around those that started
+// it are aimed at 0.2). If hexes are still invalid the operation is refused
+// (Reason::InvalidHexes, naming them, and a doublet — two hexes sharing two faces, which
+// no placement makes valid — as such) unless the options' allow_invalid asks for the
+// result anyway (then SheetOpResult::invalid_hexes counts them); repair = false skips the
+// repair (the placement alone). A result with no such hex is exactly the placement
+// described below: the repair moves no node then. Hexes already invalid in the input are
+// not the operation's to repair and are not counted.
 #pragma once
 
 #include <cstdint>
@@ -142,7 +146,8 @@ struct PillowOptions {
 /// Refuses: EmptySet, HexOutOfRange, NothingToPillow (P empty), BadParameter, and the
 /// manifold constraints of pillow_faces (two set hexes sharing only an edge or only a
 /// vertex, or two hexes outside the set meeting the set so — e.g. 6 of the 8 hexes at a
-/// vertex with the 2 others opposite — would make the sheet non-manifold).
+/// vertex with the 2 others opposite — would make the sheet non-manifold), and
+/// InvalidHexes (file comment, "Validity").
 /// Postconditions: hexes + |P|; one new sheet per connected component of the pillowed
 /// surface (new_sheets, ascending): one for a set whose interface with the rest is
 /// connected, two for e.g. a slab cutting the domain in two. It is closed when the set
@@ -159,31 +164,45 @@ struct PillowOptions {
 /// Every vertex of a pillowed face gets one copy; every set hex uses the copies in
 /// place of the originals; each pillowed half-face (c0 c1 c2 c3, counter-clockwise from
 /// outside its hex) gets the new hex (c0' c1' c2' c3' c0 c1 c2 c3), right-handed.
-/// Placement: the copy of v is v + shrink * d, where d is the offset that moves v away
-/// from each pillowed face plane at v by the set's thickness there: the inward normals
-/// of the pillowed faces at v are clustered into directions m_j (within ~25 degrees) and
-/// d solves d.m_j = h_j in their span, h_j the thinnest, over the pillowed faces of
-/// direction j at v, of their hex's edge leaving the face at v projected on m_j (h, the
-/// mean length of the set hexes' edges at v, if an input hex is inverted there). So in
-/// a grid of any cell sizes d is one cell step along each pillowed axis (face: 1, edge:
-/// the diagonal (1,1), corner: (1,1,1), in cell units, and the same for concave edges
-/// and corners), and scaling the mesh along the axes scales the copies alike: the
-/// halves of a diced unit hex pillowed at shrink 1/2 get their copies on the half
-/// lattice. If that system is singular — at a saddle point of the set, where pillowed
-/// faces at v face opposite ways — d is 2 * (centroid of the set hexes at v - v). When v
-/// is also on unpillowed domain-boundary faces of the set, d is projected onto them (the
-/// plane of one, the line of two), so a flat domain boundary stays flat. This placement
-/// is local and can fail: at a concave edge of a one-cell-thick set the set hex inside
-/// the bend is flat for shrink 1/3 and inverted above (its copy at the edge moves by
-/// (1,1) * shrink, its neighbours' by one step), sheared cells can fold, and at saddle
-/// points no offset keeps every new hex positive. So where a hex using copies comes out
-/// with scaled Jacobian below 0.05 although the hex it comes from was positive, its
-/// copies are moved halfway back to their originals, round after round (at most 8) while
-/// that raises the worst such hex (back_off_flat of core/smooth.hpp, the one place that
-/// moves existing nodes, on the built result); all other copies keep the placement above.
-/// The result (topologically valid and conforming) may still have inverted hexes where
-/// backing off does not help (terrain: 4 of 13,624 for one 2x2x2 block): smooth() of
-/// core/smooth.hpp is what repairs them (it untangles that block).
+/// Placement. Every set hex at v proposes a position: its own trilinear map at v's corner
+/// moved by `shrink` along each of its axes whose face at v is pillowed (shrink 1/3: a
+/// third of the way across the hex), and along no other, so a face towards another set hex
+/// or an unpillowed domain-boundary face keeps the proposal on it. The copy of v is then
+///  - inside the domain (no unpillowed domain-boundary face of a set hex at v): the offset
+///    that moves v away from each pillowed face plane by the set's thickness there, as
+///    long as it agrees with the mean of the proposals (lengths within a factor 4,
+///    directions within 60 degrees), else that mean. The thickness solve: the pillowed
+///    faces' inward normals at v clustered into directions m_j (within ~25 degrees), and d
+///    solving d.m_j = shrink * h_j in their span, h_j the thinnest over cluster j of its
+///    faces' hex edge leaving the face at v, projected on m_j. So on a grid of any cell
+///    sizes the copy moves one cell step times shrink along each pillowed axis (face: 1,
+///    edge: (1,1), corner: (1,1,1), concave edges too), scaling the mesh along the axes
+///    scales the copies alike, and the halves of a diced unit hex pillowed at shrink 1/2
+///    get their copies on the half lattice; the mean takes over where the solve misreads
+///    a sheared hex (an edge nearly along its face: a tiny thickness) or a saddle of the
+///    set (opposite normals: a long offset, or none);
+///  - on a flat domain boundary (the unpillowed boundary faces at v, clustered into
+///    surfaces within ~45 degrees, each planar and in one plane): the mean of the
+///    proposals, projected into the plane of one surface, onto the line of two, or v on
+///    three or more (a domain corner: the pillow hex there is degenerate and the operation
+///    refused unless the repair mends it), so a flat boundary stays exactly flat;
+///  - on a curved one: the mean of the proposals, unprojected. Each proposal lies on its
+///    hex's boundary faces; where they agree (every set hex at v moving the same way, as
+///    away from a concave border of the set) the copy lies on the boundary faces, else
+///    within a chord of them. Why not a tangent plane: a plane or line through v misses a
+///    curved surface, and the older placement, projecting onto the planes of the boundary
+///    faces at v (distinct at 0.999, 2.6 degrees), pushed copies onto the line or point
+///    where nearly parallel "planes" meet: 45% of random boundary-touching pillows of the
+///    four published curved meshes of tests/data/published came out with degenerate or
+///    inverted hexes, 0 with this placement and the repair below (1,600 trials).
+/// Then where a hex using copies comes out with scaled Jacobian below 0.05 although the
+/// hex it comes from was positive, its copies are moved halfway back to their originals,
+/// round after round (at most 8) while that raises the worst such hex (back_off_flat of
+/// core/smooth.hpp): the L-shaped one-cell-thick set of the tests, whose bend hex is
+/// exactly flat at shrink 1/3, comes out at 0.51. What is still invalid, or below 0.05,
+/// the local repair of the file comment ("Validity") mends or the pillow is refused: on
+/// the bundled terrain grid's 2x2x2 blocks of layer k = 6, the placement alone leaves 479
+/// of 1,287 with inverted hexes, the repair mends all 479.
 /// Preconditions (each refused with its Reason):
 ///   FaceNotOnSetBoundary: each half-face belongs to a set hex and its neighbour (if any)
 ///     is not in the set;
@@ -193,7 +212,8 @@ struct PillowOptions {
 ///   NonManifoldEdge: at most 2 pillowed faces at any edge;
 ///   NonManifoldVertex: the pillowed faces at each vertex form one fan (connected through
 ///     the edges at that vertex);
-///   InvalidResult: the kernel accepts the result.
+///   InvalidResult: the kernel accepts the result;
+///   InvalidHexes: no hex the placement makes invalid stays so (file comment, "Validity").
 /// Use: the single-hex templates pillow chosen faces of one hex whose other faces are on
 /// the domain boundary (face, edge and vertex pillows).
 [[nodiscard]] SheetOpResult pillow_faces(const HexMesh& mesh, std::span<const HexId> set,
@@ -207,7 +227,8 @@ struct PillowOptions {
 /// order (lower half first in id order: new_hex_of_old gives the lower half, `created`
 /// the upper halves).
 /// Refuses: SheetOutOfRange, SelfIntersecting (a hex carrying s on two axes would have
-/// to be split four ways).
+/// to be split four ways), InvalidHexes (rare: a half's corners are points of the hex's
+/// trilinear map, whose Jacobian can change sign inside a hex valid at its corners).
 /// Postconditions: hexes + |hexes of s|; sheet s is replaced by two parallel sheets
 /// (new_sheets): sheets + 1; every chord lying in s is doubled, the chords crossing s
 /// are lengthened by one step per crossing. Conforming input -> conforming result.
@@ -221,7 +242,8 @@ struct PillowOptions {
 /// two vertices together); InvalidResult when the kernel refuses the result (e.g. a hex
 /// outside the sheet would get a repeated node, or a face would be used three times),
 /// when no hex would remain, or when the result's boundary is non-manifold and the
-/// input's was not.
+/// input's was not; InvalidHexes (file comment, "Validity": the merged vertices around a
+/// curved sheet, a doublet).
 /// Postconditions: hexes - |hexes of s|; sheets - 1 for a sheet whose collapse merges no
 /// two other sheets (e.g. grid sheets, pillow sheets); the chords lying in s disappear,
 /// the chords crossing it get shorter. Extracting the sheet made by pillow() restores the
@@ -240,8 +262,10 @@ struct PillowOptions {
 /// twice (ChordSelfIntersecting); a closed chord comes back to its first face with the
 /// same diagonal (ChordTwisted); every merged class has exactly 2 vertices (two diagonals
 /// of the chord touching: SelfTouching); the kernel accepts the result, some hex remains
-/// and the boundary stays manifold (InvalidResult). For a chord ending on the boundary,
-/// the boundary quads at its ends are collapsed too.
+/// and the boundary stays manifold (InvalidResult); no hex is left invalid (InvalidHexes,
+/// file comment "Validity": merged vertices on a curved mesh are repaired locally; two
+/// hexes glued along two faces, a doublet, cannot be and are named). For a chord ending
+/// on the boundary, the boundary quads at its ends are collapsed too.
 /// Postconditions: hexes - length of c. The sheet and chord counts depend on where c is:
 /// for a chord of a grid not on a corner column (interior, or on a boundary face), chords
 /// - 1 and sheets unchanged (the two sheets crossing along c are re-joined: each half of
