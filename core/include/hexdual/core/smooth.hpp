@@ -1,6 +1,7 @@
 // Smoothing: moves the nodes of a hex mesh to raise its quality; the topology is untouched.
 // Every command that moves existing nodes (hexdual smooth, pillow --smooth, refine --smooth,
-// and pillowing's back-off of flat copies) goes through this module.
+// pillowing's back-off of flat copies, and the sheet operations' local repair through
+// smooth_nodes) goes through this module.
 //
 // smooth() runs `iterations` rounds, each of a Laplacian pass and quality passes:
 //  1. Laplacian: each free node is moved to the mean of its edge neighbours (a boundary
