@@ -261,21 +261,28 @@ TEST_CASE("property: collapse chords of curved meshes", "[dual][sheet_ops][curve
 }
 
 TEST_CASE("curved: pillows the placement left degenerate or inverted come out valid", "[dual][sheet_ops][curved]") {
-  // Four boundary cells each, found with the placement before this repair (hexdual
-  // pillow at commit 435a309): the ellipsoid's and a polycube's 4 degenerate hexes (a copy
-  // left on its original: a zero-length edge), and 3 inverted ones on the other polycube
-  // and the octree mesh. Now every hex is valid, with one new hex per pillowed face, and the
-  // repair's own count agrees with the placement alone (repair off): what it reports
-  // repaired is what the placement left invalid.
+  // Boundary cells found with the placement before this repair (hexdual pillow at commit
+  // 435a309): on the ellipsoid 4 cells giving 1 inverted hex (min -0.1589, the input's
+  // 0.5738) and 4 giving 4 degenerate ones (a copy left on its original: a zero-length
+  // edge); on the rockerarm polycube 4 cells giving 4 degenerate and 4 giving 1 inverted
+  // and 2 degenerate, on the double_hinge polycube and the octree mesh 4 giving 3
+  // inverted; on thin shells of curved_meshes.hpp (radii 1 and 1.15), one cell thick, 8
+  // cells giving 5 and 9 degenerate, and two cells thick, 8 cells giving 1 inverted (min
+  // -0.0680) and 6 degenerate. Now every hex is valid, with one new hex per pillowed face,
+  // and the repair's own count agrees with the placement alone (repair off): what it
+  // reports repaired is what the placement left invalid.
   struct Case {
-    const char* file;
+    const char* file;  // a published mesh, or "thin shell" with `layers` cells across
     std::vector<std::uint32_t> cells;
+    int layers = 0;
   };
-  for (const Case& k : {Case{"ellipsoid.mesh", {2620, 2909, 2910, 2911}}, Case{"rockerarm.mesh", {10565, 10581, 10582, 10597}},
-                        Case{"rockerarm.mesh", {2325, 8134, 8138, 8139}}, Case{"double_hinge.mesh", {1244, 1270, 1532, 1533}},
-                        Case{"bone_octree.vtk", {2744, 2747, 2748, 7423}}}) {
-    INFO(k.file << " cells " << k.cells[0] << "," << k.cells[1] << "," << k.cells[2] << "," << k.cells[3]);
-    const HexMesh m = published(k.file);
+  for (const Case& k : {Case{"ellipsoid.mesh", {289, 2336, 2338, 2340}}, Case{"ellipsoid.mesh", {2620, 2909, 2910, 2911}},
+                        Case{"rockerarm.mesh", {10565, 10581, 10582, 10597}}, Case{"rockerarm.mesh", {2325, 8134, 8138, 8139}},
+                        Case{"double_hinge.mesh", {1244, 1270, 1532, 1533}}, Case{"bone_octree.vtk", {2744, 2747, 2748, 7423}},
+                        Case{"thin shell", {33, 34, 35, 39, 42, 43, 82, 83}, 1}, Case{"thin shell", {16, 20, 24, 25, 28, 33, 35, 79}, 1},
+                        Case{"thin shell", {96, 100, 101, 104, 105, 117, 121, 129}, 2}}) {
+    INFO(k.file << " cells " << k.cells[0] << "," << k.cells[1] << "," << k.cells[2] << "," << k.cells[3] << ",...");
+    const HexMesh m = k.layers > 0 ? curved_meshes::shell(4, k.layers, 1.0, 1.15) : published(k.file);
     std::vector<HexId> set;
     for (std::uint32_t h : k.cells) set.push_back(HexId(h));
     const SheetOpResult r = pillow(m, set);
