@@ -224,7 +224,13 @@ void enforce_validity(const HexMesh& in, SheetOpResult& r, std::span<const std::
     for (std::uint32_t h : start)
       if (const std::string why = doublet(h); !why.empty())
         throw SheetOpError(Reason::InvalidHexes, op + ": " + why + "; nothing done (allow_invalid returns it)");
+  // The placement alone, kept while the repair runs: where the repair cannot make every
+  // hex valid and leaves more invalid ones than the placement did (smoothing raises the
+  // worst hex of a neighbourhood, which may tip others below 0), the placement is
+  // returned instead (allow_invalid): the fewer hexes to look at or to smooth.
+  std::vector<Vec3> placement;
   if (repair) {
+    placement.assign(m.points().begin(), m.points().end());
     std::vector<char> near(nh, 0);  // sharing a vertex with a hex that started it
     for (std::uint32_t h : start)
       for (std::uint32_t v : m.cell(HexId(h)))
@@ -268,7 +274,12 @@ void enforce_validity(const HexMesh& in, SheetOpResult& r, std::span<const std::
     }
     r.repair_moved_nodes = static_cast<std::size_t>(std::count(moved.begin(), moved.end(), 1));
   }
-  const std::vector<std::uint32_t> bad = invalid_hexes();
+  std::vector<std::uint32_t> bad = invalid_hexes();
+  if (repair && bad.size() > before) {
+    std::copy(placement.begin(), placement.end(), m.points_mutable().begin());
+    r.repair_moved_nodes = 0;
+    bad = invalid_hexes();
+  }
   r.repaired_hexes = before - std::min(before, bad.size());
   r.invalid_hexes = bad.size();
   if (bad.empty() || allow_invalid) return;

@@ -21,6 +21,7 @@
 #include "../curved_meshes.hpp"
 #include "hexdual/core/io.hpp"
 #include "hexdual/core/quality.hpp"
+#include "hexdual/core/smooth.hpp"
 #include "hexdual/dual/conformity.hpp"
 #include "hexdual/dual/dual.hpp"
 #include "hexdual/dual/sheet_ops.hpp"
@@ -34,6 +35,9 @@ constexpr int kScale = 3;  // a third of the trials under the sanitizers
 #else
 constexpr int kScale = 1;
 #endif
+// The bounds on the share of refusals are over the full sample (a third of it is too few
+// draws: 2 of 18 chord collapses, say, against 5 of 72).
+constexpr bool kFullSample = kScale == 1;
 
 HexMesh published(const std::string& name) { return read_mesh(std::string(HEXDUAL_TEST_DATA) + "/published/" + name); }
 
@@ -97,17 +101,35 @@ struct Tally {
   }
 };
 
-template <class Op>
-void attempt(Tally& t, Op&& op) {
+/// Runs `op(options)` (an operation on one input, refusals counted by reason) and checks
+/// its result with `check`. A refusal for hexes the repair left (not a doublet) is looked
+/// at again: the result allow_invalid returns has no more invalid hexes than the placement
+/// alone (repair off), and smooth() of the whole result (every node free, boundary nodes
+/// sliding, the CLI's --smooth) does not make it valid either: the local repair gives up
+/// only where smoothing does.
+template <class Op, class Check>
+void attempt(Tally& t, Op&& op, Check&& check) {
   ++t.attempts;
   try {
-    op();
+    check(op(SheetOpOptions{}));
   } catch (const SheetOpError& e) {
     ++t.refused[reason_name(e.reason())];
-    if (e.reason() == SheetOpError::Reason::InvalidHexes) {
-      const bool doublet = std::string(e.what()).find("doublet") != std::string::npos;
-      ++(doublet ? t.doublets : t.unmended);
+    if (e.reason() != SheetOpError::Reason::InvalidHexes) return;
+    if (std::string(e.what()).find("doublet") != std::string::npos) {
+      ++t.doublets;
+      return;
     }
+    ++t.unmended;
+    SheetOpOptions allow;
+    allow.allow_invalid = true;
+    SheetOpResult left = op(allow);
+    allow.repair = false;
+    const SheetOpResult alone = op(allow);
+    CHECK(left.invalid_hexes > 0);
+    CHECK(left.invalid_hexes == quality_table(left.mesh).invalid());
+    CHECK(left.invalid_hexes <= alone.invalid_hexes);
+    (void)smooth(left.mesh);
+    CHECK(quality_table(left.mesh).invalid() > 0);
   }
 }
 
@@ -194,8 +216,13 @@ TEST_CASE("property: pillow boundary-touching sets of curved meshes", "[dual][sh
     for (int trial = 0; trial < trials; ++trial) {
       const std::vector<HexId> set = boundary_set(in.mesh, rng, 1 + static_cast<int>(rng() % 8));
       INFO(in.name << ", set of " << set.size() << " from hex " << set.front().idx());
-      attempt(t, [&] {
-        const SheetOpResult r = pillow(in.mesh, in.dual, set);
+      const auto op = [&](const SheetOpOptions& so) {
+        PillowOptions po;
+        po.allow_invalid = so.allow_invalid;
+        po.repair = so.repair;
+        return pillow(in.mesh, in.dual, set, po);
+      };
+      attempt(t, op, [&](const SheetOpResult& r) {
         check_result(r, t);
         CHECK(r.mesh.n_hexes() == in.mesh.n_hexes() + pillowed_faces(in.mesh, set));
         CHECK(!r.new_sheets.empty());
@@ -205,8 +232,8 @@ TEST_CASE("property: pillow boundary-touching sets of curved meshes", "[dual][sh
   }
   WARN(t.text("pillow"));
   CHECK(t.done >= t.attempts * 3 / 4);
-  CHECK(t.repaired_results > 0);       // the repair was needed and did its work
-  CHECK(t.unmended * 20 <= t.attempts);  // at most 5% refused for hexes the repair left
+  CHECK(t.repaired_results > 0);  // the repair was needed and did its work
+  if (kFullSample) CHECK(t.unmended * 20 <= t.attempts);  // at most 5% refused for hexes the repair left
 }
 
 TEST_CASE("property: dice and extract sheets of curved meshes", "[dual][sheet_ops][curved][property]") {
@@ -218,17 +245,19 @@ TEST_CASE("property: dice and extract sheets of curved meshes", "[dual][sheet_op
       const SheetId s(static_cast<std::uint32_t>(rng() % in.dual.n_sheets()));
       const std::size_t sheet_hexes = in.dual.sheet_hexes(s).size();
       INFO(in.name << ", sheet " << s.idx() << " of " << sheet_hexes << " hexes");
-      attempt(dice_t, [&] {
-        const SheetOpResult r = dice(in.mesh, in.dual, s);
-        check_result(r, dice_t);
-        CHECK(r.mesh.n_hexes() == in.mesh.n_hexes() + sheet_hexes);
-        CHECK(r.dual.n_sheets() == in.dual.n_sheets() + 1);
-      });
-      attempt(extract_t, [&] {
-        const SheetOpResult r = extract_sheet(in.mesh, in.dual, s);
-        check_result(r, extract_t);
-        CHECK(r.mesh.n_hexes() == in.mesh.n_hexes() - sheet_hexes);
-      });
+      attempt(
+          dice_t, [&](const SheetOpOptions& so) { return dice(in.mesh, in.dual, s, so); },
+          [&](const SheetOpResult& r) {
+            check_result(r, dice_t);
+            CHECK(r.mesh.n_hexes() == in.mesh.n_hexes() + sheet_hexes);
+            CHECK(r.dual.n_sheets() == in.dual.n_sheets() + 1);
+          });
+      attempt(
+          extract_t, [&](const SheetOpOptions& so) { return extract_sheet(in.mesh, in.dual, s, so); },
+          [&](const SheetOpResult& r) {
+            check_result(r, extract_t);
+            CHECK(r.mesh.n_hexes() == in.mesh.n_hexes() - sheet_hexes);
+          });
     }
   }
   WARN(dice_t.text("dice"));
@@ -236,7 +265,7 @@ TEST_CASE("property: dice and extract sheets of curved meshes", "[dual][sheet_op
   CHECK(dice_t.done >= dice_t.attempts * 3 / 4);
   CHECK(extract_t.done >= extract_t.attempts / 2);
   CHECK(dice_t.unmended == 0);
-  CHECK(extract_t.unmended * 10 <= extract_t.attempts);
+  if (kFullSample) CHECK(extract_t.unmended * 10 <= extract_t.attempts);
 }
 
 TEST_CASE("property: collapse chords of curved meshes", "[dual][sheet_ops][curved][property]") {
@@ -248,16 +277,18 @@ TEST_CASE("property: collapse chords of curved meshes", "[dual][sheet_ops][curve
       const ChordId c(static_cast<std::uint32_t>(rng() % in.dual.n_chords()));
       const int diagonal = static_cast<int>(rng() % 2);
       INFO(in.name << ", chord " << c.idx() << " diagonal " << diagonal);
-      attempt(t, [&] {
-        const SheetOpResult r = collapse_chord(in.mesh, in.dual, c, diagonal);
-        check_result(r, t);
-        CHECK(r.mesh.n_hexes() == in.mesh.n_hexes() - in.dual.chord(c).length);
-      });
+      attempt(
+          t, [&](const SheetOpOptions& so) { return collapse_chord(in.mesh, in.dual, c, diagonal, so); },
+          [&](const SheetOpResult& r) {
+            check_result(r, t);
+            CHECK(r.mesh.n_hexes() == in.mesh.n_hexes() - in.dual.chord(c).length);
+          });
     }
   }
   WARN(t.text("collapse-chord"));
   CHECK(t.done >= t.attempts / 2);
-  CHECK(t.unmended * 10 <= t.attempts);
+  // 5 of 72 (placements no smoothing mends: a chord around the ball, shell or torus).
+  if (kFullSample) CHECK(t.unmended * 10 <= t.attempts);
 }
 
 TEST_CASE("curved: pillows the placement left degenerate or inverted come out valid", "[dual][sheet_ops][curved]") {

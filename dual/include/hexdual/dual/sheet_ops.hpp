@@ -30,7 +30,9 @@
 // it are aimed at 0.2). If hexes are still invalid the operation is refused
 // (Reason::InvalidHexes, naming them, and a doublet — two hexes sharing two faces, which
 // no placement makes valid — as such) unless the options' allow_invalid asks for the
-// result anyway (then SheetOpResult::invalid_hexes counts them); repair = false skips the
+// result anyway (then SheetOpResult::invalid_hexes counts them: the repaired result, or
+// the placement alone where the repair left more invalid hexes than it had, smoothing
+// having traded valid neighbours for a better worst hex); repair = false skips the
 // repair (the placement alone). A result with no such hex is exactly the placement
 // described below: the repair moves no node then. Hexes already invalid in the input are
 // not the operation's to repair and are not counted.
