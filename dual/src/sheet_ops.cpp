@@ -282,6 +282,9 @@ void enforce_validity(const HexMesh& in, SheetOpResult& r, std::span<const std::
   }
   r.repaired_hexes = before - std::min(before, bad.size());
   r.invalid_hexes = bad.size();
+  std::string why;  // a doublet among them, which no placement mends
+  for (std::size_t i = 0; i < bad.size() && why.empty(); ++i) why = doublet(bad[i]);
+  r.doublet = why;
   if (bad.empty() || allow_invalid) return;
   std::size_t inverted = 0, degenerate = 0, undefined = 0;
   std::string first;
@@ -292,10 +295,9 @@ void enforce_validity(const HexMesh& in, SheetOpResult& r, std::span<const std::
     undefined += v == HexValidity::Undefined ? 1 : 0;
     if (i < 5) first += (i ? ", " : "") + std::to_string(bad[i]) + " " + validity_name(v);
   }
-  std::string counts, why;
+  std::string counts;
   for (const auto& [n, name] : {std::pair{degenerate, "degenerate"}, {inverted, "inverted"}, {undefined, "undefined"}})
     if (n) counts += (counts.empty() ? "" : " and ") + std::to_string(n) + " " + name;
-  for (std::size_t i = 0; i < bad.size() && why.empty(); ++i) why = doublet(bad[i]);
   throw SheetOpError(Reason::InvalidHexes,
                      op + ": the result would have " + counts + (bad.size() == 1 ? " hex" : " hexes") + " (first: " +
                          first + (bad.size() > 5 ? ", ..." : "") + ") that " +

@@ -12,6 +12,7 @@
 #include <sstream>
 #include <unordered_map>
 
+#include "hexdual/core/budget.hpp"
 #include "hexdual/core/error.hpp"
 #include "hexdual/core/io.hpp"
 #include "hexdual/core/node_table.hpp"
@@ -214,6 +215,15 @@ TemplateReport check_hand_template(const HexMesh& mesh, const CheckOptions& opt)
   const auto& n = opt.block;
   for (int a = 0; a < 3; ++a)
     if (n[a] < 1) throw Error("block dimensions must be >= 1");
+  {
+    // The report holds one record per coarse boundary face of the block (about 256 bytes
+    // with its lists): sized by the budget (hexdual/core/budget.hpp) before it is built.
+    const std::uint64_t x = std::uint64_t(n[0]), y = std::uint64_t(n[1]), z = std::uint64_t(n[2]);
+    const std::uint64_t faces = sat_mul(2, sat_add(sat_add(sat_mul(x, y), sat_mul(y, z)), sat_mul(x, z)));
+    check_memory(sat_mul(faces, 256), "check-template: the " + std::to_string(x) + "x" + std::to_string(y) + "x" +
+                                          std::to_string(z) + " block has " + std::to_string(faces) +
+                                          " coarse boundary faces, each reported");
+  }
   const bool one_cell = n[0] == 1 && n[1] == 1 && n[2] == 1;
   if (opt.pattern && !one_cell)
     throw Error("a 12-bit pattern describes a 1x1x1 block; give a larger block's split edges as AXIS@I,J,K;...");
@@ -289,19 +299,23 @@ TemplateReport check_hand_template(const HexMesh& mesh, const CheckOptions& opt)
   r.quality = quality_table(sj);
   r.min_scaled_jacobian = r.quality.min;
   for (std::size_t h = 0; h < sj.size(); ++h) {
-    if (std::isnan(sj[h])) continue;
-    if (sj[h] >= kVerdictDblMax) r.degenerate.push_back(HexId(static_cast<std::uint32_t>(h)));
-    else if (sj[h] < 0) r.inverted.push_back(HexId(static_cast<std::uint32_t>(h)));
-    else if (sj[h] == 0) r.flat.push_back(HexId(static_cast<std::uint32_t>(h)));
+    const HexId id(static_cast<std::uint32_t>(h));
+    switch (hex_validity(sj[h])) {
+      case HexValidity::Valid:
+      case HexValidity::Undefined: break;  // no positions: reported with the missing positions
+      case HexValidity::Inverted: r.inverted.push_back(id); break;
+      case HexValidity::Degenerate: (sj[h] >= kVerdictDblMax ? r.zero_length : r.flat).push_back(id); break;
+    }
   }
   auto hex_list = [](const std::vector<HexId>& v) { return join(v, [](HexId h) { return std::to_string(h.idx()); }); };
   if (!r.inverted.empty())
-    r.reasons.push_back(std::to_string(r.inverted.size()) + " inverted hex(es) (scaled Jacobian < 0): " + hex_list(r.inverted));
+    r.reasons.push_back(std::to_string(r.inverted.size()) + " inverted hex(es) (scaled Jacobian < -1e-9): " + hex_list(r.inverted));
   if (!r.flat.empty())
-    r.reasons.push_back(std::to_string(r.flat.size()) + " flat hex(es) (scaled Jacobian = 0: a corner with coplanar edges): " +
-                        hex_list(r.flat));
-  if (!r.degenerate.empty())
-    r.reasons.push_back(std::to_string(r.degenerate.size()) + " degenerate hex(es) (a zero-length edge): " + hex_list(r.degenerate));
+    r.reasons.push_back(std::to_string(r.flat.size()) +
+                        " flat hex(es) (scaled Jacobian 0 within 1e-9: a corner with coplanar edges): " + hex_list(r.flat));
+  if (!r.zero_length.empty())
+    r.reasons.push_back(std::to_string(r.zero_length.size()) + " hex(es) with a zero-length edge (Verdict's 1e30): " +
+                        hex_list(r.zero_length));
 
   // Dual structure: per (hex, axis) sheets and chords.
   const DualStructure dual = compute_dual(mesh);

@@ -424,3 +424,47 @@ TEST_CASE("curved: a chord collapse the merge leaves inverted is repaired, a dou
     CHECK(r.invalid_hexes > 0);
   }
 }
+
+TEST_CASE("curved: a repair that cannot mend a doublet leaves no more invalid hexes than the placement", "[dual][sheet_ops][curved]") {
+  // The two cases of test_sheet_ops_cli's validity rule, counted there on the written file
+  // before this repair existed: the bone's sheet 10 collapsed to its edges' midpoints, 18
+  // inverted; the ellipsoid's chord 69 collapsed, 44. Each glues two hexes along two faces.
+  struct Case {
+    const char* file;
+    bool extract;
+    std::uint32_t id;
+    std::size_t alone;
+  };
+  for (const Case& k : {Case{"bone_octree.vtk", true, 10, 18}, Case{"ellipsoid.mesh", false, 69, 44}}) {
+    INFO(k.file << (k.extract ? " sheet " : " chord ") << k.id);
+    const HexMesh m = published(k.file);
+    const DualStructure d = compute_dual(m);
+    auto op = [&](const SheetOpOptions& o) {
+      return k.extract ? extract_sheet(m, d, SheetId(k.id), o) : collapse_chord(m, d, ChordId(k.id), 0, o);
+    };
+    SheetOpOptions o;
+    o.allow_invalid = true;
+    o.repair = false;
+    const SheetOpResult alone = op(o);
+    CHECK(quality_table(alone.mesh).inverted == k.alone);
+    CHECK(alone.invalid_hexes == k.alone);
+    o.repair = true;
+    const SheetOpResult left = op(o);
+    CHECK(left.invalid_hexes == quality_table(left.mesh).invalid());
+    CHECK(left.invalid_hexes > 0);
+    CHECK(left.invalid_hexes <= alone.invalid_hexes);
+    CHECK(left.repaired_hexes == alone.invalid_hexes - left.invalid_hexes);
+    // The doublet it names: two hexes sharing two faces.
+    REQUIRE(left.doublet.find("a doublet") != std::string::npos);
+    unsigned a = 0, b = 0;
+    REQUIRE(std::sscanf(left.doublet.c_str(), "hexes %u and %u", &a, &b) == 2);
+    CHECK(shared_faces(left.mesh, HexId(a), HexId(b)) == 2);
+    try {
+      (void)op(SheetOpOptions{});
+      FAIL("not refused");
+    } catch (const SheetOpError& e) {
+      CHECK(e.reason() == SheetOpError::Reason::InvalidHexes);
+      CHECK(std::string(e.what()).find(left.doublet) != std::string::npos);
+    }
+  }
+}

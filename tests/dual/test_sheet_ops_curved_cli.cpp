@@ -4,6 +4,7 @@
 #include <catch2/catch.hpp>
 
 #include "../cli_run.hpp"
+#include "../validity_rule.hpp"
 
 #include <algorithm>
 #include <filesystem>
@@ -109,6 +110,9 @@ TEST_CASE("cli: collapse-chord --smooth: usage errors and refusals, no output fi
     r = run("collapse-chord " + in + " --chord 141 --smooth --iterations x -o " + bad.string(), d);
     CHECK(r.code == 2);
     CHECK(has(r.out, "--iterations: 'x' is not an integer"));
+    r = run("collapse-chord " + in + " --chord 141 --threads 2 -o " + bad.string(), d);
+    CHECK(r.code == 2);
+    CHECK(has(r.out, "--threads needs --smooth"));
     // rockerarm chord 15, diagonal 1 would glue two hexes along two faces (a doublet):
     // refused, naming them, and --smooth cannot help.
     for (const char* smooth : {"", " --smooth --iterations 1"}) {
@@ -117,8 +121,13 @@ TEST_CASE("cli: collapse-chord --smooth: usage errors and refusals, no output fi
       CHECK(r.code == 1);
       CHECK(has(r.out, "hexdual collapse-chord: "));
       CHECK(has(r.out, "nothing"));
-      if (*smooth == '\0') CHECK(has(r.out, "doublet"));
+      CHECK(has(r.out, "a doublet, which no node placement makes valid)"));
       CHECK_FALSE(fs::exists(bad));
+      // With --allow-invalid it is written (the smoothed result with --smooth), exit 3.
+      const auto t = validity_rule::expect_refused_then_written(
+          "collapse-chord", "collapse-chord " + published("rockerarm.mesh") + " --chord 15 --diagonal 1" + smooth, bad, d);
+      CHECK(t.total() > 0);
+      fs::remove(bad);
     }
   }
 }

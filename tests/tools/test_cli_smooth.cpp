@@ -9,6 +9,7 @@
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
+#include <iterator>
 #include <random>
 #include <sstream>
 #include <string>
@@ -130,11 +131,18 @@ TEST_CASE("cli: smooth prints the table before and after, and writes the smoothe
   CHECK(has(t.out, std::string("inverted: ").append(std::to_string(q0.inverted)).append(" -> 0")));
   CHECK(has(t.out, "boundary nodes: 54 in a plane, 36 on a line, 0 on a surface, 8 fixed"));
 
-  SECTION("--iterations 0 moves nothing") {
-    const Result z = run_cli("smooth p.vtk -o s0.vtk --iterations 0 --json");
-    REQUIRE(z.rc == 0);
+  SECTION("--iterations 0 moves nothing: the input's inverted hexes stay, so it writes only with --allow-invalid") {
+    const Result refused = run_cli("smooth p.vtk -o s0.vtk --iterations 0 --json");
+    CHECK(refused.rc == 1);
+    CHECK(has(refused.err, std::to_string(q0.inverted) + " inverted"));
+    CHECK(has(refused.err, "nothing written (--allow-invalid writes it anyway)"));
+    CHECK_FALSE(fs::exists(dir() / "s0.vtk"));
+    const Result z = run_cli("smooth p.vtk -o s0.vtk --iterations 0 --allow-invalid --json");
+    REQUIRE(z.rc == 3);
+    CHECK(has(z.err, "warning: writing a mesh with " + std::to_string(q0.inverted) + " inverted"));
     CHECK(json_number(z.out, "moved") == 0);
     CHECK(json_number(z.out, "min", "after") == json_number(z.out, "min", "before"));
+    CHECK(quality_table(read_mesh((dir() / "s0.vtk").string())).inverted == q0.inverted);
   }
   SECTION("--fixed-boundary") {
     const Result f = run_cli("smooth p.vtk -o sf.vtk --fixed-boundary --json");
@@ -152,8 +160,21 @@ TEST_CASE("cli: smooth prints the table before and after, and writes the smoothe
 TEST_CASE("cli: smooth --freeze-unrefined keeps the nodes of level-0 cells", "[tools][cli][smooth]") {
   // level 0 for the cells with i < 2: their nodes are those with i <= 2, 3 x 5 x 5 = 75.
   const HexMesh input = perturbed_grid("lv.vtk", true);
-  const Result j = run_cli("smooth lv.vtk -o lvs.vtk --freeze-unrefined --json");
-  REQUIRE(j.rc == 0);
+  // The level-0 hexes' 8 nodes are all frozen, so those the displacement inverted stay
+  // inverted whatever the smoother does: the result is refused, and written with
+  // --allow-invalid (exit 3).
+  const std::vector<double> sj = scaled_jacobians(input);
+  const auto level = input.hex_attributes().get<std::int32_t>("level");
+  std::size_t frozen_inverted = 0;
+  for (std::size_t h = 0; h < sj.size(); ++h) frozen_inverted += level[h] == 0 && hex_validity(sj[h]) == HexValidity::Inverted ? 1 : 0;
+  REQUIRE(frozen_inverted > 0);
+  const Result refused = run_cli("smooth lv.vtk -o lvs.vtk --freeze-unrefined --json");
+  CHECK(refused.rc == 1);
+  CHECK(has(refused.err, "hexdual smooth: the result has " + std::to_string(frozen_inverted) + " inverted"));
+  CHECK_FALSE(fs::exists(dir() / "lvs.vtk"));
+  const Result j = run_cli("smooth lv.vtk -o lvs.vtk --freeze-unrefined --allow-invalid --json");
+  REQUIRE(j.rc == 3);
+  CHECK(json_number(j.out, "inverted", "after") == static_cast<double>(frozen_inverted));
   CHECK(json_number(j.out, "frozen") == 75);
   CHECK(json_number(j.out, "moved") > 0);
   const HexMesh out = read_mesh((dir() / "lvs.vtk").string());
@@ -191,7 +212,7 @@ TEST_CASE("cli: pillow --smooth", "[tools][cli][smooth]") {
 TEST_CASE("cli: the quick start's pillowed terrain block comes out clearly better with --smooth", "[tools][cli][smooth]") {
   // tools/quickstart.sh: the 40x34x10 terrain grid, the 2x2x2 block of cells i, j in
   // {10, 11}, k in {1, 2} (ids i + 40 (j + 34 k)) pillowed: min 0.0502 alone; smoothed
-  // (measured 0.7255) it must be well above.
+  // (measured 0.7447) it must be well above.
   const std::string dem = std::string(HEXDUAL_EXAMPLES) + "/jacksboro_fault_dem.asc";
   REQUIRE(run_cli("grid --dem '" + dem + "' --columns 40x34 --layers 10 -o jb.vtu").rc == 0);
   std::string cells;
@@ -224,8 +245,11 @@ TEST_CASE("cli: smooth refuses bad input with one line and no output file", "[to
       {"smooth e.vtk -o x4.vtk --iterations 2.5", "x4.vtk", "--iterations", 2},
       {"smooth e.vtk -o x5.vtk --iterations 100001", "x5.vtk", "[0, 100000]", 2},
       {"smooth missing.vtk -o x6.vtk", "x6.vtk", "missing.vtk", 1},
-      {"smooth e.vtk -o x7.nope", "x7.nope", "extension", 1},
+      {"smooth e.vtk -o x7.nope", "x7.nope", "extension", 2},  // usage (issue 26)
       {"smooth e.vtk -o x8.vtk --bogus 1", "x8.vtk", "unknown option --bogus", 2},
+      {"smooth e.vtk -o x9.vtk --threads 0", "x9.vtk", "--threads: '0' is not an integer in [1, 256]", 2},
+      {"smooth e.vtk -o x10.vtk --threads two", "x10.vtk", "--threads: 'two'", 2},
+      {"pillow e.vtk --cells 0 -o x11.vtk --threads 2", "x11.vtk", "--threads needs --smooth", 2},
   };
   for (const auto& c : cases) {
     INFO(c.args);
@@ -235,6 +259,14 @@ TEST_CASE("cli: smooth refuses bad input with one line and no output file", "[to
     CHECK(has(r.err, c.words));
     CHECK(r.err.find('\n') == r.err.size() - 1);
   }
+  // --threads is accepted, and the file written is the same for any count.
+  REQUIRE(run_cli("smooth e.vtk -o t1.vtk --threads 1").rc == 0);
+  REQUIRE(run_cli("smooth e.vtk -o t2.vtk --threads 2").rc == 0);
+  const auto slurp = [](const fs::path& f) {
+    std::ifstream in(f, std::ios::binary);
+    return std::string(std::istreambuf_iterator<char>(in), {});
+  };
+  CHECK(slurp(dir() / "t1.vtk") == slurp(dir() / "t2.vtk"));
   CHECK(run_cli("smooth e.vtk").rc == 2);  // no -o
   CHECK(run_cli("smooth -o y.vtk").rc == 2);
   const Result h = run_cli("smooth --help");

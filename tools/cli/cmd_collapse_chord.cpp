@@ -1,16 +1,14 @@
 // hexdual collapse-chord: collapses one chord's column of hexes (dual/sheet_ops.hpp).
 #include <cstdlib>
 #include <iostream>
-#include <sstream>
-
 #include <optional>
+#include <sstream>
 
 #include "cli.hpp"
 #include "sheet_op_cli.hpp"
 #include "smooth_cli.hpp"
 #include "validity_cli.hpp"
 #include "hexdual/core/io.hpp"
-#include "hexdual/core/quality.hpp"
 #include "hexdual/core/smooth.hpp"
 #include "hexdual/dual/sheet_ops.hpp"
 
@@ -19,8 +17,8 @@ namespace {
 using namespace hexdual;
 
 constexpr const char* kHelp =
-    "usage: hexdual collapse-chord MESH --chord N [--diagonal 0|1] -o OUT [--smooth [--iterations N]]\n"
-    "                              [--json]\n"
+    "usage: hexdual collapse-chord MESH --chord N [--diagonal 0|1] -o OUT\n"
+    "                              [--smooth [--iterations N] [--threads N]] [--allow-invalid] [--json]\n"
     "\n"
     "Collapses chord N (numbered as `hexdual dual` lists them): in every hex of the chord the\n"
     "two faces it passes through are collapsed along a diagonal (--diagonal 0, the default:\n"
@@ -30,15 +28,20 @@ constexpr const char* kHelp =
     "smoothed locally until they are valid.\n"
     "--smooth  then smooths the whole result as hexdual smooth does (N rounds, default 10:\n"
     "          every node may move, boundary nodes on their boundary; the minimum scaled\n"
-    "          Jacobian never goes down) and prints the quality table before and after.\n"
+    "          Jacobian never goes down, no valid hex becomes invalid; --threads as hexdual\n"
+    "          smooth's) and prints the quality table before and after.\n"
     "Refused (exit 1, no OUT written) with the reason: N out of range, a chord passing a hex\n"
     "twice, a closed chord coming back with the other diagonal, diagonals of the chord that\n"
-    "touch, a result that would not be a valid mesh, or one with hexes that the local repair\n"
-    "(and --smooth, if given) could not make valid, named (two hexes sharing two faces, a\n"
-    "doublet, can never be). A --diagonal other than 0 or 1 is a usage error (exit 2).\n"
+    "touch, a result that would not be a valid mesh; or one (after --smooth) with an inverted or\n"
+    "degenerate hex that the local repair could not mend (--smooth may; a doublet, two hexes\n"
+    "sharing two faces, is named: no smoothing mends it). A --diagonal other than 0 or 1 is a\n"
+    "usage error (exit 2).\n"
+    HEXDUAL_ALLOW_INVALID_HELP
     "Prints \"wrote OUT: H hexes (-N), S sheets (+-K), C chords (+-M)\" (changes from MESH);\n"
     "--json prints {\"hexes\",\"removed_hexes\",\"sheets\",\"chords\",\"sheets_before\",\"chords_before\"},\n"
-    "with --smooth also \"smooth\":{\"before\",\"after\",\"iterations\",\"moved\",...} as hexdual smooth --json.\n";
+    "with --smooth also \"smooth\":{\"before\",\"after\",\"iterations\",\"moved\",...} as hexdual smooth --json.\n"
+    "Exit status: 0 written, 1 refused or bad input, 2 bad usage, 3 written with --allow-invalid\n"
+    "and invalid hexes.\n";
 
 int parse_diagonal(const std::string& text) {
   if (text == "0") return 0;
@@ -57,23 +60,20 @@ std::string signed_change(std::size_t after, std::size_t before) {
 }
 
 int run(int argc, char** argv) {
-  const cli::Args args(argc, argv, {"smooth"});
+  const cli::Args args(argc, argv, {"smooth", "allow-invalid"});
   if (args.help()) return cli::print_help(kHelp);
-  args.allow({"chord", "diagonal", "o", "smooth", "iterations"});
+  args.allow({"chord", "diagonal", "o", "smooth", "iterations", "threads", "allow-invalid"});
   if (args.positional().size() != 1) throw cli::UsageError("expected one MESH");
   const ChordId chord = cli::parse_chord_id(args.require("chord"));
   const int diagonal = parse_diagonal(args.get("diagonal").value_or("0"));
   const std::string out = args.require("o");
-  SmoothOptions so;
-  if (auto n = args.get("iterations")) {
-    if (!args.has("smooth")) throw cli::UsageError("--iterations needs --smooth");
-    so.iterations = cli::parse_iterations(*n);
-  }
+  const SmoothOptions so = cli::parse_smooth_after_op(args);
   (void)format_from_path(out);  // a bad output name fails before any work
-  // With --smooth the library hands over what its local repair left, for the smoothing to
-  // mend; the result is then held to the rule of validity_cli.hpp.
+  // The library hands over what its local repair left (allow_invalid), and the result
+  // (with --smooth, the smoothed one) is held to validity_cli.hpp's rule, as every
+  // command's: refused naming the hexes, or written with --allow-invalid and exit 3.
   SheetOpOptions options;
-  options.allow_invalid = args.has("smooth");
+  options.allow_invalid = true;
 
   const HexMesh mesh = read_mesh(args.positional()[0]);
   // Chord closed / self_intersecting, which the collapse needs, are computed without the
@@ -81,10 +81,9 @@ int run(int argc, char** argv) {
   const DualStructure before = compute_dual(mesh, {false});
   SheetOpResult r = cli::run_sheet_op([&] { return collapse_chord(mesh, before, chord, diagonal, options); });
   std::optional<SmoothReport> smoothed;
-  if (args.has("smooth")) {
-    smoothed = smooth(r.mesh, so);
-    (void)cli::check_before_write(scaled_jacobians(r.mesh), false, "collapse-chord");
-  }
+  if (args.has("smooth")) smoothed = cli::smooth_with_progress(r.mesh, so, out);
+  const std::string hint = !r.doublet.empty() ? r.doublet : smoothed ? "" : "--smooth may repair it";
+  const int status = cli::check_before_write(r.mesh, args, "collapse-chord", hint);
   write_mesh(r.mesh, out);
   const std::size_t removed = mesh.n_hexes() - r.mesh.n_hexes();
   if (args.has("json")) {
@@ -107,7 +106,7 @@ int run(int argc, char** argv) {
       std::cout << "smoothed: " << smoothed->iterations << " iterations, " << smoothed->moved << " nodes moved; scaled Jacobian\n"
                 << cli::format_before_after(*smoothed);
   }
-  return 0;
+  return status;
 }
 
 }  // namespace

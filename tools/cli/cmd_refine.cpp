@@ -4,6 +4,8 @@
 #include <iostream>
 
 #include "cli.hpp"
+#include "hexdual/core/budget.hpp"
+#include "hexdual/core/grid.hpp"
 #include "reports.hpp"
 #include "smooth_cli.hpp"
 #include "hexdual/core/dem.hpp"
@@ -23,7 +25,7 @@ constexpr const char* kHelp =
     "                      --region SPEC [--region SPEC ...] [--levels N] [--nesting grow|shrink]\n"
     "                      [--no-closure] [--no-concave] [--order xyz]\n"
     "                      [--method 2-refinement|3-refinement|pillow1|pillow2]\n"
-    "                      [--smooth [--iterations N] [--freeze-unrefined]]\n"
+    "                      [--smooth [--iterations N] [--freeze-unrefined] [--threads N]]\n"
     "                      [--plan] -o OUT [--binary] [--format NAME] [--json]\n"
     "\n"
     "Conforming 2-refinement (each refined hex split 1 to 8) of a structured grid, with a\n"
@@ -73,7 +75,8 @@ constexpr const char* kHelp =
     "--smooth     after the last level, smooth the result as hexdual smooth does (N rounds,\n"
     "             default 10; the minimum scaled Jacobian never goes down, boundary nodes stay\n"
     "             on the box's planes or the terrain) and check it again; prints the table before\n"
-    "             and after. --freeze-unrefined: the nodes of cells no level touched stay put\n"
+    "             and after. --freeze-unrefined: the nodes of cells no level touched stay put;\n"
+    "             --threads N: the smoother's threads (hexdual smooth --threads)\n"
     "--plan       print the plan (sheets per family: pieces, rows, U-turns, slabs; template\n"
     "             counts) and build nothing; no -o needed\n"
     "--binary     binary payload where the format has one; --format NAME: vtk, vtu, mesh,\n"
@@ -183,7 +186,7 @@ int run(int argc, char** argv) {
   const cli::Args args(argc, argv, {"no-closure", "no-concave", "plan", "binary", "smooth", "freeze-unrefined"});
   if (args.help()) return cli::print_help(kHelp);
   args.allow({"grid", "dem", "columns", "layers", "depth", "region", "levels", "no-closure", "no-concave", "order", "plan", "o", "binary",
-              "format", "nesting", "method", "smooth", "iterations", "freeze-unrefined"});
+              "format", "nesting", "method", "smooth", "iterations", "freeze-unrefined", "threads"});
   const bool plan_mode = args.has("plan");
   const int sources = int(!args.positional().empty()) + int(args.has("grid")) + int(args.has("dem"));
   if (sources != 1 || args.positional().size() > 1) throw cli::UsageError("give exactly one of MESH, --grid and --dem");
@@ -214,10 +217,11 @@ int run(int argc, char** argv) {
     if (plan_mode) throw cli::UsageError("--smooth moves nodes of a built mesh; --plan builds none");
     SmoothOptions so;
     if (auto n = args.get("iterations")) so.iterations = cli::parse_iterations(*n);
+    if (auto t = args.get("threads")) so.threads = cli::parse_threads(*t);
     o.smooth = so;
     o.freeze_unrefined = args.has("freeze-unrefined");
   } else {
-    for (const char* k : {"iterations", "freeze-unrefined"})
+    for (const char* k : {"iterations", "freeze-unrefined", "threads"})
       if (args.has(k)) throw cli::UsageError(std::string("--") + k + " needs --smooth");
   }
   std::string out;
@@ -236,6 +240,8 @@ int run(int argc, char** argv) {
     const auto d = cli::parse_dims(*args.get("grid"), 3, "--grid");
     for (long v : d)
       if (v > 4096) throw cli::UsageError("--grid: cell counts must be at most 4096");
+    // The memory budget before the grid is built (a 216^3 grid is 3 GB by itself).
+    check_refinement_memory({int(d[0]), int(d[1]), int(d[2])}, o.regions, o.levels);
     grid = box_grid({int(d[0]), int(d[1]), int(d[2])}, {double(d[0]), double(d[1]), double(d[2])});
     what = "--grid " + *args.get("grid");
   } else if (args.has("dem")) {
@@ -251,6 +257,7 @@ int run(int argc, char** argv) {
       if (dv.size() != 1 || !(dv[0] > 0)) throw cli::UsageError("--depth: expected one positive number");
       t.depth = dv[0];
     }
+    check_refinement_memory({t.columns_x, t.columns_y, t.layers}, o.regions, o.levels);
     grid = terrain_grid(read_esri_ascii(*args.get("dem")), t).mesh;
     what = *args.get("dem");
   } else {
@@ -261,7 +268,17 @@ int run(int argc, char** argv) {
   }
 
   if (plan_mode) {
+    // Every level sized (estimate_refinement), level 1 planned exactly.
     const PlanOnly p = plan_grid(std::move(grid), o, what);
+    const RefineEstimate* est = &p.estimate;
+    if (!args.has("json") && o.levels > 1) {
+      for (int L = 1; L <= o.levels; ++L)
+        std::cout << "level " << L << " of " << o.levels << " (estimated from the region specs): about "
+                  << with_commas(est->refined[static_cast<std::size_t>(L - 1)]) << " cells refined, "
+                  << with_commas(est->hexes[static_cast<std::size_t>(L - 1)]) << " hexes after it\n";
+      std::cout << "peak memory estimated: " << format_bytes(est->bytes) << " (limit " << format_bytes(memory_limit())
+                << ")\n";
+    }
     if (args.has("json")) {
       std::cout << cli::refine_plan_json(p) << '\n';
     } else {
@@ -273,7 +290,6 @@ int run(int argc, char** argv) {
     return p.problems.empty() ? 0 : 1;
   }
 
-  (void)format_from_path(out);
   // Progress on stderr (a terminal only, after half a second, not with --quiet): the
   // levels' phases as thousandths of the whole run.
   RefineResult r;

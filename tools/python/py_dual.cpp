@@ -45,9 +45,12 @@ ChordId chord_arg(const DualStructure& d, std::int64_t c) {
 }
 
 void check_dual_of(const HexMesh& mesh, const DualStructure& d) {
-  if (d.n_hexes() != mesh.n_hexes())
-    throw py::value_error("the dual has " + std::to_string(d.n_hexes()) + " hexes, the mesh " +
-                          std::to_string(mesh.n_hexes()) + ": not the dual of this mesh");
+  // The topology, not only the hex count: a dual of another mesh with as many hexes
+  // indexes this one's edges out of range (heap corruption in pillow, before).
+  if (!d.is_dual_of(mesh))
+    throw py::value_error("the dual has " + std::to_string(d.n_hexes()) + " hexes" +
+                          (d.n_hexes() == mesh.n_hexes() ? " but other cells than the mesh" : ", the mesh " + std::to_string(mesh.n_hexes())) +
+                          ": not the dual of this mesh (compute_dual(mesh) gives it)");
 }
 
 py::dict sheet_dict(const Sheet& s) {
@@ -401,18 +404,23 @@ void register_dual(py::module_& m) {
       py::arg("mesh"),
       "The conformity report of a mesh as a dict, the keys of `hexdual check --json` with complete id "
       "lists: conforming (no face over-shared, no orientation conflict, manifold boundary, no "
-      "interface face, no hanging node), dangling_chords, hanging_nodes, faces_over_shared, "
-      "nonmanifold_boundary, boundary_euler, inverted, hexes, vertices, boundary_faces, "
-      "boundary_components, domain_boundary_euler, domain_boundary_components, nonmanifold_edges, "
-      "nonmanifold_vertices, orientation_conflicts, interface_faces, patterns_2x2, patterns_3x3, "
-      "coincident_pairs, unmatched_faces, chords, kernel_refused, and the lists hanging_node_list, "
-      "dangling_chord_ends / unmatched_list / over_shared_list / orientation_conflict_list ([hex, "
-      "local face] each), nonmanifold_edge_list ([v, w]), nonmanifold_vertex_list, inverted_list. "
-      "Inverted hexes do not make a mesh non-conforming; they are reported next to it.");
+      "interface face, no hanging node, no boundary contact), dangling_chords, hanging_nodes, "
+      "boundary_contacts (boundary vertices on a boundary face none of their faces faces: the boundary "
+      "touches itself), faces_over_shared, nonmanifold_boundary, boundary_euler, inverted, degenerate, "
+      "undefined (hex_validity's counts), collapsed_edges (pairs of vertices of one hex at one point), "
+      "hexes, vertices, boundary_faces, boundary_components, domain_boundary_euler, "
+      "domain_boundary_components, nonmanifold_edges, nonmanifold_vertices, orientation_conflicts, "
+      "interface_faces, patterns_2x2, patterns_3x3, coincident_pairs, unmatched_faces, chords, "
+      "kernel_refused, and the lists hanging_node_list, boundary_contact_list, dangling_chord_ends / "
+      "unmatched_list / over_shared_list / orientation_conflict_list ([hex, local face] each), "
+      "nonmanifold_edge_list ([v, w]), nonmanifold_vertex_list, inverted_list, degenerate_list, "
+      "undefined_list, collapsed_edge_list ([v0, v1, hex] each: v0 < v1, the lowest hex with both). "
+      "Invalid hexes do not make a mesh non-conforming; they are reported next to it (`hexdual check` "
+      "exits 1 on an inverted or degenerate hex).");
   m.def(
       "check_cells",
       [](const py::handle& points, const py::handle& cells) {
-        const auto p = points_from(points);
+        const auto p = points_from_allowing_nan(points);
         const auto c = cells_from(cells);
         return conformity_dict(check_cells(p, c), false);
       },
@@ -458,6 +466,7 @@ void register_dual(py::module_& m) {
   m.def(
       "pillow",
       [](const HexMesh& mesh, const py::handle& cells, double shrink, bool domain_boundary, const DualStructure* d) {
+        require_finite_points(mesh, "pillow: the mesh");  // new nodes are placed from the old ones
         PillowOptions o;
         o.shrink = shrink;
         o.pillow_domain_boundary = domain_boundary;
@@ -481,6 +490,7 @@ void register_dual(py::module_& m) {
   m.def(
       "pillow_faces",
       [](const HexMesh& mesh, const py::handle& cells, const py::handle& faces, double shrink, const DualStructure* d) {
+        require_finite_points(mesh, "pillow_faces: the mesh");
         PillowOptions o;
         o.shrink = shrink;
         const auto set = hex_set(mesh, cells);

@@ -112,6 +112,10 @@ struct SheetOpResult {
   /// made valid, the nodes it moved, and the hexes left invalid (nonzero only with
   /// allow_invalid: otherwise the operation is refused).
   std::size_t repaired_hexes = 0, repair_moved_nodes = 0, invalid_hexes = 0;
+  /// With invalid_hexes > 0: "hexes A and B would share two faces (...: a doublet, which no
+  /// node placement makes valid)" when two of the result's hexes share two faces (the
+  /// refusal's reason, for a caller that smooths or reports the result itself); else empty.
+  std::string doublet;
 };
 
 /// Options of dice, extract_sheet and collapse_chord (the file comment, "Validity").
