@@ -106,7 +106,7 @@ struct Tally {
 /// at again: the result allow_invalid returns has no more invalid hexes than the placement
 /// alone (repair off), and smooth() of the whole result (every node free, boundary nodes
 /// sliding, the CLI's --smooth) does not make it valid either: the local repair gives up
-/// only where smoothing does.
+/// only where smoothing does (not under the sanitizers: too slow there).
 template <class Op, class Check>
 void attempt(Tally& t, Op&& op, Check&& check) {
   ++t.attempts;
@@ -128,8 +128,10 @@ void attempt(Tally& t, Op&& op, Check&& check) {
     CHECK(left.invalid_hexes > 0);
     CHECK(left.invalid_hexes == quality_table(left.mesh).invalid());
     CHECK(left.invalid_hexes <= alone.invalid_hexes);
-    (void)smooth(left.mesh);
-    CHECK(quality_table(left.mesh).invalid() > 0);
+    if (kFullSample) {  // a whole published mesh smoothed: minutes under the sanitizers
+      (void)smooth(left.mesh);
+      CHECK(quality_table(left.mesh).invalid() > 0);
+    }
   }
 }
 

@@ -114,20 +114,17 @@ TEST_CASE("cli: collapse-chord --smooth: usage errors and refusals, no output fi
     CHECK(r.code == 2);
     CHECK(has(r.out, "--threads needs --smooth"));
     // rockerarm chord 15, diagonal 1 would glue two hexes along two faces (a doublet):
-    // refused, naming them, and --smooth cannot help.
-    for (const char* smooth : {"", " --smooth --iterations 1"}) {
-      INFO("'" << smooth << "'");
-      r = run("collapse-chord " + published("rockerarm.mesh") + " --chord 15 --diagonal 1" + smooth + " -o " + bad.string(), d);
-      CHECK(r.code == 1);
-      CHECK(has(r.out, "hexdual collapse-chord: "));
-      CHECK(has(r.out, "nothing"));
-      CHECK(has(r.out, "a doublet, which no node placement makes valid)"));
-      CHECK_FALSE(fs::exists(bad));
-      // With --allow-invalid it is written (the smoothed result with --smooth), exit 3.
-      const auto t = validity_rule::expect_refused_then_written(
-          "collapse-chord", "collapse-chord " + published("rockerarm.mesh") + " --chord 15 --diagonal 1" + smooth, bad, d);
-      CHECK(t.total() > 0);
-      fs::remove(bad);
-    }
+    // refused, naming them, and --smooth cannot help (refused, then written with
+    // --allow-invalid, exit 3: the smoothed result; without --smooth, test_sheet_ops_cli's
+    // ellipsoid chord).
+    const std::string doublet = "collapse-chord " + published("rockerarm.mesh") + " --chord 15 --diagonal 1";
+    r = run(doublet + " -o " + bad.string(), d);
+    CHECK(r.code == 1);
+    CHECK(has(r.out, "hexdual collapse-chord: the result has "));
+    CHECK(has(r.out, "nothing written"));
+    CHECK(has(r.out, "a doublet, which no node placement makes valid)"));
+    CHECK_FALSE(fs::exists(bad));
+    const auto t = validity_rule::expect_refused_then_written("collapse-chord", doublet + " --smooth --iterations 1", bad, d);
+    CHECK(t.total() > 0);
   }
 }
