@@ -212,7 +212,7 @@ TEST_CASE("cli: pillow --smooth", "[tools][cli][smooth]") {
 TEST_CASE("cli: the quick start's pillowed terrain block comes out clearly better with --smooth", "[tools][cli][smooth]") {
   // tools/quickstart.sh: the 40x34x10 terrain grid, the 2x2x2 block of cells i, j in
   // {10, 11}, k in {1, 2} (ids i + 40 (j + 34 k)) pillowed: min 0.0502 alone; smoothed
-  // (measured 0.7255) it must be well above.
+  // (measured 0.7447) it must be well above.
   const std::string dem = std::string(HEXDUAL_EXAMPLES) + "/jacksboro_fault_dem.asc";
   REQUIRE(run_cli("grid --dem '" + dem + "' --columns 40x34 --layers 10 -o jb.vtu").rc == 0);
   std::string cells;

@@ -35,8 +35,11 @@ int run(int argc, char** argv) {
   (void)format_from_path(out);
 
   const HexMesh mesh = read_mesh(args.positional()[0]);
-  const SheetOpResult r = cli::run_sheet_op([&] { return dice(mesh, sheet); });
-  const int status = cli::check_before_write(r.mesh, args, "dice");
+  // The library hands over what its local repair left; validity_cli.hpp's rule decides.
+  SheetOpOptions options;
+  options.allow_invalid = true;
+  const SheetOpResult r = cli::run_sheet_op([&] { return dice(mesh, sheet, options); });
+  const int status = cli::check_before_write(r.mesh, args, "dice", r.doublet);
   write_mesh(r.mesh, out);
   if (args.has("json")) {
     cli::Json j;

@@ -35,8 +35,11 @@ int run(int argc, char** argv) {
   (void)format_from_path(out);
 
   const HexMesh mesh = read_mesh(args.positional()[0]);
-  const SheetOpResult r = cli::run_sheet_op([&] { return extract_sheet(mesh, sheet); });
-  const int status = cli::check_before_write(r.mesh, args, "extract-sheet");
+  // The library hands over what its local repair left; validity_cli.hpp's rule decides.
+  SheetOpOptions options;
+  options.allow_invalid = true;
+  const SheetOpResult r = cli::run_sheet_op([&] { return extract_sheet(mesh, sheet, options); });
+  const int status = cli::check_before_write(r.mesh, args, "extract-sheet", r.doublet);
   write_mesh(r.mesh, out);
   const std::size_t removed = mesh.n_hexes() - r.mesh.n_hexes();
   if (args.has("json")) {
