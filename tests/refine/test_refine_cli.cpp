@@ -113,13 +113,6 @@ TEST_CASE("cli refine: bad input exits 1 naming the fault and writes nothing", "
       {"--grid 4x4x4 --region top:9", "only 4 cell layers", 1},
       {unstructured + " --region box:0-1,0-1,0-1", "not a structured grid", 1},
       {"--grid 6x6x6 --region box:2-2,2-3,2-3 --no-closure", "closure rule 'pairing'", 1},
-      // Two pillowed boxes meeting at an edge (pillowing takes such a cell set; here its
-      // result has flat hexes): closure's boxes would be pillowed instead, and they merge,
-      // which --no-closure refuses, saying why boxes were needed.
-      {"--grid 8x8x4 --region box:2-3,2-3,0-1 --region box:4-5,4-5,0-1 --method pillow2 --no-closure",
-       "closure rule 'merge': boxes 2-3,2-3,0-1 and 4-5,4-5,0-1", 1},
-      {"--grid 8x8x4 --region box:2-3,2-3,0-1 --region box:4-5,4-5,0-1 --method pillow2 --no-closure",
-       "; closure's boxes were needed because the pillowed cell set (16 cells) fails the checks: ", 1},
       {"--grid 4x4x4 --region top:1 --order xxy", "order 'xxy'", 1},
       {"--grid 4x4x4", "give at least one --region", 2},
       {"--grid 4x4x4 --region top:1 --levels 0", "--levels", 2},
@@ -135,6 +128,15 @@ TEST_CASE("cli refine: bad input exits 1 naming the fault and writes nothing", "
     CHECK(has(r.out, c.expect));
     CHECK_FALSE(fs::exists(out));
   }
+  // Two pillowed boxes meeting at an edge: pillowing takes such a cell set, and since the
+  // sheet operations' placement is repaired locally (dual/sheet_ops.hpp) its result is
+  // valid, so --no-closure has nothing to refuse (it used to have flat hexes there, and
+  // closure's boxes, which merge, were refused). The written file passes hexdual check.
+  const std::string edge = (d / "edge.vtu").string();
+  const Run e = run("refine --grid 8x8x4 --region box:2-3,2-3,0-1 --region box:4-5,4-5,0-1 --method pillow2 --no-closure -o " + edge, d);
+  CHECK(e.code == 0);
+  CHECK(has(e.out, "0 inverted, 0 degenerate"));
+  CHECK(run("check " + edge, d).code == 0);
   const Run h = run("refine --help", d);
   CHECK(h.code == 0);
   CHECK(has(h.out, "box:I0-I1,J0-J1,K0-K1"));
