@@ -77,6 +77,9 @@ bool finite(Vec3 p) { return std::isfinite(p.x) && std::isfinite(p.y) && std::is
 /// then the moved corners' (kCornerSplit[c].moved).
 constexpr std::size_t kMovedTerms = 5;
 
+/// The cache's terms per hex (Smoother::terms_): the centre's at 0, corner c's at 1 + c.
+constexpr std::size_t kCachedTerms = 9;
+
 /// For a node at corner c: the corners whose terms it moves (c and its three edge
 /// neighbours) and the four it does not (the face diagonals' and the opposite one).
 struct CornerSplit {
@@ -98,27 +101,49 @@ constexpr std::array<CornerSplit, 8> make_corner_splits() {
 }
 constexpr auto kCornerSplit = make_corner_splits();
 
-/// Term i's vectors into vec[0..8][i].
-inline void put_vectors(double* const* vec, std::size_t i, const std::array<Vec3, 3>& v) {
-  vec[0][i] = v[0].x, vec[1][i] = v[0].y, vec[2][i] = v[0].z, vec[3][i] = v[1].x, vec[4][i] = v[1].y, vec[5][i] = v[1].z;
-  vec[6][i] = v[2].x, vec[7][i] = v[2].y, vec[8][i] = v[2].z;
-}
+/// Hexes' points in structure-of-arrays form, for computing the terms of many hexes in one
+/// loop: coordinate a (x, y, z) of corner k of hex j at at(a, k)[j], each array `stride`
+/// long (the count rounded up to 4: the lanes past it hold what an earlier use left, finite
+/// coordinates or zeros, whose terms are computed and not read).
+struct HexBlock {
+  std::vector<double> data;
+  std::size_t stride = 0;
+  void reserve_for(std::size_t count) {
+    stride = (count + 3) & ~std::size_t{3};
+    if (data.size() < 24 * stride) data.resize(24 * stride);
+  }
+  [[nodiscard]] double* at(std::size_t a, std::size_t k) { return data.data() + (8 * a + k) * stride; }
+  [[nodiscard]] const double* at(std::size_t a, std::size_t k) const { return data.data() + (8 * a + k) * stride; }
+  void set(std::size_t j, std::size_t k, Vec3 p) { at(0, k)[j] = p.x, at(1, k)[j] = p.y, at(2, k)[j] = p.z; }
+  [[nodiscard]] Vec3 get(std::size_t j, std::size_t k) const { return {at(0, k)[j], at(1, k)[j], at(2, k)[j]}; }
+};
 
-void moved_vectors(const HexPoints& hp, int cv, double* const* vec, std::size_t at) {
-  put_vectors(vec, at, sj::centre_axes(hp));
-  const CornerSplit& split = kCornerSplit[static_cast<std::size_t>(cv)];
-  for (std::size_t k = 0; k < 4; ++k) put_vectors(vec, at + 1 + k, sj::corner_vectors(hp, split.moved[k]));
-}
-
+/// The 9 terms of hexes [0, count) of a block, with the operations of sj::centre_axes,
+/// sj::corner_vectors and sj::term_value, so the bits of scaled_jacobian_terms: out[i *
+/// out_stride + j] is hex j's term i, the centre's at i = 0, corner c's at 1 + c. One loop
+/// over the hexes, vectorised; also an AVX2 build of it, chosen at load time where the
+/// processor has it: the same operations on four lanes instead of two (no FMA: the same bits).
 #if defined(__GNUC__) && defined(__x86_64__) && !defined(__clang__) && !defined(HEXDUAL_NO_CLONES)
-// Also an AVX2 build of the loop, chosen at load time where the processor has it: the same
-// operations on four lanes instead of two (no FMA: the bits are the same).
 __attribute__((target_clones("avx2", "default")))
 #endif
-void terms_of_vectors(double* const* vec, std::size_t count, double* out) {
-  const double *ax = vec[0], *ay = vec[1], *az = vec[2], *bx = vec[3], *by = vec[4], *bz = vec[5], *cx = vec[6],
-               *cy = vec[7], *cz = vec[8];
-  for (std::size_t i = 0; i < count; ++i) out[i] = term_value(ax[i], ay[i], az[i], bx[i], by[i], bz[i], cx[i], cy[i], cz[i]);
+void terms_of_block(const HexBlock& b, std::size_t count, double* __restrict out, std::size_t out_stride) {
+  const double* __restrict const d = b.data.data();
+  const std::size_t st = b.stride;
+  // The 9 output rows are out_stride >= count apart, so no iteration reads what another writes.
+#pragma GCC ivdep
+  for (std::size_t j = 0; j < count; ++j) {
+    HexPoints p;
+#pragma GCC unroll 8
+    for (std::size_t k = 0; k < 8; ++k) p[k] = {d[k * st + j], d[(8 + k) * st + j], d[(16 + k) * st + j]};
+    const auto ax = sj::centre_axes(p);
+    out[j] = term_value(ax[0].x, ax[0].y, ax[0].z, ax[1].x, ax[1].y, ax[1].z, ax[2].x, ax[2].y, ax[2].z);
+#pragma GCC unroll 8
+    for (int c = 0; c < 8; ++c) {
+      const auto v = sj::corner_vectors(p, c);
+      out[static_cast<std::size_t>(1 + c) * out_stride + j] =
+          term_value(v[0].x, v[0].y, v[0].z, v[1].x, v[1].y, v[1].z, v[2].x, v[2].y, v[2].z);
+    }
+  }
 }
 
 
@@ -313,10 +338,11 @@ class Smoother {
     scratch_.resize(static_cast<std::size_t>(workers_ ? workers_->size() : 1));
 
     q_.resize(nh);
-    terms_.resize(8 * nh);
-    parallel(nh, 1024, [&](std::size_t b, std::size_t e, int w) { score_hexes(b, e, scratch_[static_cast<std::size_t>(w)].vectors); });
+    terms_.resize(kCachedTerms * nh);
+    parallel(nh, 1024, [&](std::size_t b, std::size_t e, int w) { score_hexes(b, e, scratch_[static_cast<std::size_t>(w)]); });
     rep.before = table();
     rep.min_score_before = nh ? *std::min_element(q_.begin(), q_.end()) : 0.0;
+    build_incidence_corners();
     build_neighbours();
     build_colours();
     moved_.assign(nv, 0);
@@ -360,6 +386,8 @@ class Smoother {
   }
 
  private:
+  struct Star;
+
   void parallel(std::size_t count, std::size_t chunk, const std::function<void(std::size_t, std::size_t, int)>& body) {
     if (workers_) {
       workers_->run(count, chunk, body);
@@ -368,32 +396,29 @@ class Smoother {
     }
   }
 
-  /// Scores hex h from its points: q_[h] and its corner terms in terms_.
-  /// Scores hexes [b, e) from their points: q_[h] and the corner terms in terms_. The 9
-  /// terms' vectors of a block of hexes go into `buffer`, then one loop computes them all.
-  void score_hexes(std::size_t b, std::size_t e, std::vector<double>& buffer) {
+  /// Scores hexes [b, e) from their points: q_[h] and the 9 terms in terms_, a block of
+  /// hexes at a time (terms_of_block), with the star's buffers.
+  void score_hexes(std::size_t b, std::size_t e, Star& s) {
     constexpr std::size_t kBlock = 256;
-    buffer.resize(9 * 9 * kBlock + 9 * kBlock);
-    double* vec[9];
-    for (std::size_t i = 0; i < 9; ++i) vec[i] = buffer.data() + i * 9 * kBlock;
-    double* out = buffer.data() + 81 * kBlock;
+    s.block.reserve_for(kBlock);
+    const std::size_t stride = s.block.stride;
+    s.block_terms.resize(kCachedTerms * stride);
+    const Vec3* const pts = pts_.data();
     for (std::size_t b0 = b; b0 < e; b0 += kBlock) {
       const std::size_t e0 = std::min(e, b0 + kBlock);
+      for (std::size_t h = b0; h < e0; ++h)
+        for (std::size_t k = 0; k < 8; ++k) s.block.set(h - b0, k, pts[cells_[h][k]]);
+      terms_of_block(s.block, e0 - b0, s.block_terms.data(), stride);
       for (std::size_t h = b0; h < e0; ++h) {
-        const HexPoints p = mesh_.hex_points(HexId(static_cast<std::uint32_t>(h)));
-        const std::size_t at = 9 * (h - b0);
-        put_vectors(vec, at, sj::centre_axes(p));
-        for (int c = 0; c < 8; ++c) put_vectors(vec, at + 1 + static_cast<std::size_t>(c), sj::corner_vectors(p, c));
-      }
-      terms_of_vectors(vec, 9 * (e0 - b0), out);
-      for (std::size_t h = b0; h < e0; ++h) {
-        const double* t = out + 9 * (h - b0);
-        double s = t[0];
-        for (std::size_t c = 0; c < 8; ++c) {
-          terms_[8 * h + c] = t[1 + c];
-          s = std::min(s, t[1 + c]);
+        const double* t = s.block_terms.data() + (h - b0);
+        double* cached = &terms_[kCachedTerms * h];
+        double q = t[0];
+        cached[0] = q;
+        for (std::size_t c = 1; c < kCachedTerms; ++c) {
+          cached[c] = t[c * stride];
+          q = std::min(q, cached[c]);
         }
-        q_[h] = s;
+        q_[h] = q;
       }
     }
   }
@@ -722,6 +747,23 @@ class Smoother {
     nb_begin_[nv] = static_cast<std::uint32_t>(nb_.size());
   }
 
+  /// inc_corner_: each vertex's corner in each of its hexes.
+  void build_incidence_corners() {
+    const std::size_t nv = pts_.size();
+    if (nv == 0) return;
+    inc_base_ = mesh_.vertex_hexes(VertexId(0)).data();
+    const auto last = mesh_.vertex_hexes(VertexId(static_cast<std::uint32_t>(nv - 1)));
+    inc_corner_.resize(static_cast<std::size_t>(last.data() + last.size() - inc_base_));
+    parallel(nv, 4096, [&](std::size_t b, std::size_t e, int) {
+      for (std::size_t v = b; v < e; ++v) {
+        const auto hs = mesh_.vertex_hexes(VertexId(static_cast<std::uint32_t>(v)));
+        std::uint8_t* out = inc_corner_.data() + (hs.data() - inc_base_);
+        for (std::size_t j = 0; j < hs.size(); ++j)
+          out[j] = static_cast<std::uint8_t>(corner_of(cells_[hs[j]], static_cast<std::uint32_t>(v)));
+      }
+    });
+  }
+
   /// Greedy colouring of the movable nodes in id order: each takes the lowest colour no
   /// movable node of its hexes has yet. colour_nodes_ lists them by colour, ascending.
   void build_colours() {
@@ -763,13 +805,13 @@ class Smoother {
     std::size_t n = 0;
     std::vector<std::uint32_t> hex;
     std::vector<std::uint8_t> corner;  // v's corner in each
-    std::vector<HexPoints> hexpts;     // each hex's points; v's slot is set per trial
+    HexBlock block;                    // each hex's points; v's slot is set per trial
     std::vector<double> fixed_min;     // min of the 4 cached terms v does not move
     std::vector<char> valid;           // valid at v's current position (may not become invalid)
     std::vector<double> score, terms;  // current: scores, and the moved terms (kMovedTerms per hex)
     std::vector<double> trial_score, trial_terms;  // of the last trial
     std::vector<std::uint16_t> order;  // the order the search computes the moved terms in
-    std::vector<double> vectors;       // the moved terms' vectors (moved_vectors), batched trials
+    std::vector<double> block_terms;   // terms_of_block's output for block
     std::vector<Vec3> dirs;
     double min = HUGE_VAL, sum = 0;    // current minimum and sum of the scores
   };
@@ -781,9 +823,10 @@ class Smoother {
     const std::size_t n = hs.size();
     s.v = v;
     s.n = n;
+    const std::uint8_t* corners = inc_corner_.data() + (hs.data() - inc_base_);
     s.hex.assign(hs.begin(), hs.end());
-    s.corner.resize(n);
-    s.hexpts.resize(n);
+    s.corner.assign(corners, corners + n);
+    s.block.reserve_for(n);
     s.fixed_min.resize(n);
     s.valid.resize(n);
     s.score.resize(n);
@@ -792,34 +835,41 @@ class Smoother {
     s.trial_terms.resize(kMovedTerms * n);
     s.min = HUGE_VAL;
     s.sum = 0;
+    const Vec3* const pts = pts_.data();
     for (std::size_t j = 0; j < n; ++j) {
       const std::uint32_t h = s.hex[j];
       const HexCell& c = cells_[h];
-      const int cv = corner_of(c, v);
-      s.corner[j] = static_cast<std::uint8_t>(cv);
-      for (int i = 0; i < 8; ++i) s.hexpts[j][static_cast<std::size_t>(i)] = pts_[c[i]];
-      const double* t = &terms_[8 * std::size_t(h)];
-      const CornerSplit& split = kCornerSplit[static_cast<std::size_t>(cv)];
-      s.fixed_min[j] = std::min(std::min(t[split.fixed[0]], t[split.fixed[1]]), std::min(t[split.fixed[2]], t[split.fixed[3]]));
+      for (std::size_t k = 0; k < 8; ++k) s.block.set(j, k, pts[c[k]]);
+      const double* t = &terms_[kCachedTerms * std::size_t(h)];
+      const CornerSplit& split = kCornerSplit[s.corner[j]];
+      s.fixed_min[j] = std::min(std::min(t[1 + split.fixed[0]], t[1 + split.fixed[1]]),
+                                std::min(t[1 + split.fixed[2]], t[1 + split.fixed[3]]));
       s.score[j] = q_[h];
       s.valid[j] = is_valid_hex(q_[h]) ? 1 : 0;
       s.min = std::min(s.min, q_[h]);
       s.sum += q_[h];
       if (with_terms) {
         double* m = &s.terms[kMovedTerms * j];
-        const auto x = sj::centre_axes(s.hexpts[j]);
-        m[0] = term_value(x[0].x, x[0].y, x[0].z, x[1].x, x[1].y, x[1].z, x[2].x, x[2].y, x[2].z);
-        for (std::size_t a = 0; a < 4; ++a) m[a + 1] = t[split.moved[a]];
+        m[0] = t[0];
+        for (std::size_t a = 0; a < 4; ++a) m[a + 1] = t[1 + split.moved[a]];
       }
     }
   }
 
   /// One moved term (index in the per-hex layout) with v at p.
-  static double term_at(Star& s, std::size_t idx, Vec3 p) {
-    const std::size_t j = idx / kMovedTerms, k = idx % kMovedTerms;
-    HexPoints& hp = s.hexpts[j];
-    hp[s.corner[j]] = p;
-    const auto v = k == 0 ? sj::centre_axes(hp) : sj::corner_vectors(hp, kCornerSplit[s.corner[j]].moved[k - 1]);
+  static double term_at(const Star& s, std::size_t idx, Vec3 p) {
+    const std::size_t j = idx / kMovedTerms, k = idx % kMovedTerms, cv = s.corner[j];
+    const auto at = [&](std::size_t i) { return i == cv ? p : s.block.get(j, i); };
+    std::array<Vec3, 3> v;
+    if (k == 0) {
+      HexPoints hp;
+      for (std::size_t i = 0; i < 8; ++i) hp[i] = at(i);
+      v = sj::centre_axes(hp);
+    } else {
+      const auto& tri = sj::kCornerTriples[kCornerSplit[cv].moved[k - 1]];
+      const Vec3 o = at(static_cast<std::size_t>(tri[0]));
+      v = {at(static_cast<std::size_t>(tri[1])) - o, at(static_cast<std::size_t>(tri[2])) - o, at(static_cast<std::size_t>(tri[3])) - o};
+    }
     return term_value(v[0].x, v[0].y, v[0].z, v[1].x, v[1].y, v[1].z, v[2].x, v[2].y, v[2].z);
   }
 
@@ -840,18 +890,17 @@ class Smoother {
   /// (vectorised), into s.trial_terms, and the scores into s.trial_score. Returns false if a
   /// term is below `floor`, or at or below the flat tolerance in a hex that is valid now.
   static bool try_position(Star& s, Vec3 p, double floor) {
-    const std::size_t n = s.n, total = kMovedTerms * n;
-    s.vectors.resize(9 * total);
-    double* vec[9];
-    for (std::size_t i = 0; i < 9; ++i) vec[i] = s.vectors.data() + i * total;
-    for (std::size_t j = 0; j < n; ++j) {
-      s.hexpts[j][s.corner[j]] = p;
-      moved_vectors(s.hexpts[j], s.corner[j], vec, kMovedTerms * j);
-    }
-    terms_of_vectors(vec, total, s.trial_terms.data());
+    const std::size_t n = s.n, stride = s.block.stride;
+    for (std::size_t j = 0; j < n; ++j) s.block.set(j, s.corner[j], p);
+    s.block_terms.resize(kCachedTerms * stride);
+    terms_of_block(s.block, stride, s.block_terms.data(), stride);
     bool ok = true;
     for (std::size_t j = 0; j < n; ++j) {
-      const double* m = &s.trial_terms[kMovedTerms * j];
+      const double* t = s.block_terms.data() + j;
+      const CornerSplit& split = kCornerSplit[s.corner[j]];
+      double* m = &s.trial_terms[kMovedTerms * j];
+      m[0] = t[0];
+      for (std::size_t a = 0; a < 4; ++a) m[a + 1] = t[(1 + split.moved[a]) * stride];
       const double low = std::min(std::min(std::min(m[0], m[1]), std::min(m[2], m[3])), m[4]);
       ok = ok && acceptable(s, j, low, floor);
     }
@@ -903,10 +952,25 @@ class Smoother {
     for (std::size_t j = 0; j < s.n; ++j) {
       const std::uint32_t h = s.hex[j];
       q_[h] = score[j];
-      double* t = &terms_[8 * std::size_t(h)];
+      double* t = &terms_[kCachedTerms * std::size_t(h)];
       const CornerSplit& split = kCornerSplit[s.corner[j]];
-      for (std::size_t a = 0; a < 4; ++a) t[split.moved[a]] = terms[kMovedTerms * j + a + 1];
+      t[0] = terms[kMovedTerms * j];
+      for (std::size_t a = 0; a < 4; ++a) t[1 + split.moved[a]] = terms[kMovedTerms * j + a + 1];
       hex_changed_at_[h] = now;
+    }
+  }
+
+  /// The nodes of a colour are spread over the whole mesh, so their hexes' cached values
+  /// are mostly out of cache when a visit reads them: they are asked for this many visits
+  /// ahead (a hint: it changes no value).
+  static constexpr std::size_t kPrefetchAhead = 2;
+  void prefetch_star(std::uint32_t v) const {
+    for (std::uint32_t h : mesh_.vertex_hexes(VertexId(v))) {
+      __builtin_prefetch(&cells_[h]);
+      __builtin_prefetch(&q_[h]);
+      __builtin_prefetch(&hex_changed_at_[h]);
+      __builtin_prefetch(&terms_[kCachedTerms * std::size_t(h)]);
+      __builtin_prefetch(&terms_[kCachedTerms * std::size_t(h) + kCachedTerms - 1]);
     }
   }
 
@@ -931,7 +995,10 @@ class Smoother {
       parallel(colour_begin_[c + 1] - colour_begin_[c], 64, [&](std::size_t b, std::size_t e, int w) {
         Star& s = scratch_[static_cast<std::size_t>(w)];
         std::size_t m = 0;
-        for (std::size_t i = b; i < e; ++i) m += (this->*move)(s, nodes[i], now) ? 1 : 0;
+        for (std::size_t i = b; i < e; ++i) {
+          if (i + kPrefetchAhead < e) prefetch_star(nodes[i + kPrefetchAhead]);
+          m += (this->*move)(s, nodes[i], now) ? 1 : 0;
+        }
         moves[static_cast<std::size_t>(w)] += m;
       });
       if (o_.progress) o_.progress(from + part * static_cast<double>(c + 1) / static_cast<double>(colours));
@@ -980,7 +1047,7 @@ class Smoother {
     const Vec3 p0 = pts_[s.v];
     double len = 0;
     for (std::size_t j = 0; j < s.n; ++j)
-      for (int a = 0; a < 3; ++a) len += norm(s.hexpts[j][static_cast<std::size_t>(hex::corner_along(s.corner[j], a))] - p0);
+      for (int a = 0; a < 3; ++a) len += norm(s.block.get(j, static_cast<std::size_t>(hex::corner_along(s.corner[j], a))) - p0);
     len /= static_cast<double>(3 * s.n);
     if (!(len > 0)) return;
     const Kind k = kind_[s.v];
@@ -1127,6 +1194,10 @@ class Smoother {
   // Per hex: the score (scaled Jacobian, degenerate -3), its 8 corner terms, and the step
   // at which it last changed.
   std::vector<double> q_, terms_;
+  // Per vertex-hex incidence (in the order of HexMesh::vertex_hexes, from inc_base_): the
+  // vertex's corner in the hex.
+  std::vector<std::uint8_t> inc_corner_;
+  const std::uint32_t* inc_base_ = nullptr;
   std::vector<std::uint32_t> hex_changed_at_;
   // Per vertex: the Laplacian's neighbours (CSR), whether it moved, how often (its search's
   // seed), and the steps at which its last Laplacian trial and search found nothing.
