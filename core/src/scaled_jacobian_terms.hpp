@@ -41,7 +41,17 @@ inline double term_value(double ax, double ay, double az, double bx, double by, 
   return ok ? t : degenerate;
 }
 
+/// The edges summed into the centre's vectors: axis a is the sum, left to right, of
+/// p[head] - p[tail] over kCentreEdges[a][i] = {head, tail}, i = 0..3 (centre_axes).
+inline constexpr std::array<std::array<std::array<int, 2>, 4>, 3> kCentreEdges{{
+    {{{1, 0}, {2, 3}, {5, 4}, {6, 7}}},
+    {{{3, 0}, {2, 1}, {7, 4}, {6, 5}}},
+    {{{4, 0}, {5, 1}, {6, 2}, {7, 3}}},
+}};
+
 /// The centre's vectors: the principal axes, sums of the four edge vectors of each direction.
+/// (The smoother rebuilds them with one corner moved from partial sums of kCentreEdges in
+/// this order of addition, which gives the same bits.)
 inline std::array<Vec3, 3> centre_axes(const HexPoints& p) {
   return {(p[1] - p[0]) + (p[2] - p[3]) + (p[5] - p[4]) + (p[6] - p[7]),
           (p[3] - p[0]) + (p[2] - p[1]) + (p[7] - p[4]) + (p[6] - p[5]),

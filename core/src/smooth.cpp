@@ -38,6 +38,7 @@
 #include <thread>
 #include <utility>
 
+#include "hexdual/core/detail/huge_alloc.hpp"
 #include "hexdual/core/error.hpp"
 #include "hexdual/core/hex_mesh.hpp"
 #include "hexdual/core/hex_tables.hpp"
@@ -46,6 +47,11 @@
 namespace hexdual {
 
 namespace {
+
+/// The smoother's per-node and per-hex arrays: on 2 MiB pages, and warm when a block
+/// released by an earlier array is reused (core/memory.hpp).
+template <class T>
+using BigVec = detail::BigVector<T>;
 
 constexpr double kDegenerateScore = -3;
 
@@ -100,6 +106,59 @@ constexpr std::array<CornerSplit, 8> make_corner_splits() {
   return s;
 }
 constexpr auto kCornerSplit = make_corner_splits();
+
+/// Where a node at corner c enters the vectors of the 5 terms it moves, so that the compass
+/// search rebuilds one term at a trial position p from values fixed for the visit (the
+/// star's StarHex) with the operations of sj::centre_axes and sj::corner_vectors:
+///  - its own term's vectors are nb[t] - p, t = 0..2, to the corners nb (its kCornerTriples);
+///  - the term of its neighbour along axis a (kCornerSplit[c].moved[1 + a]) has one vector
+///    p - nb[slot_nb[a]], at position slot_pos[a]; its other two do not involve p;
+///  - centre axis a is a sum of 4 edge vectors (sj::kCentreEdges[a]), one of them at p: edge
+///    axis_edge[a], p - nb[axis_nb[a]] if p is its head (axis_head[a]), else nb[axis_nb[a]] - p.
+struct CornerLayout {
+  std::array<std::uint8_t, 3> nb{}, slot_nb{}, slot_pos{}, axis_edge{}, axis_nb{};
+  std::array<bool, 3> axis_head{};
+};
+constexpr std::array<CornerLayout, 8> make_corner_layouts() {
+  std::array<CornerLayout, 8> out{};
+  for (std::size_t c = 0; c < 8; ++c) {
+    CornerLayout& l = out[c];
+    const auto& own = sj::kCornerTriples[c];
+    const auto index_of = [&](int corner) {
+      for (std::size_t t = 0; t < 3; ++t)
+        if (own[t + 1] == corner) return static_cast<std::uint8_t>(t);
+      return std::uint8_t{255};
+    };
+    for (std::size_t t = 0; t < 3; ++t) l.nb[t] = static_cast<std::uint8_t>(own[t + 1]);
+    for (std::size_t a = 0; a < 3; ++a) {
+      const int m = kCornerSplit[c].moved[a + 1];
+      l.slot_nb[a] = index_of(m);
+      const auto& theirs = sj::kCornerTriples[static_cast<std::size_t>(m)];
+      for (std::size_t pos = 0; pos < 3; ++pos)
+        if (theirs[pos + 1] == static_cast<int>(c)) l.slot_pos[a] = static_cast<std::uint8_t>(pos);
+      const auto& edges = sj::kCentreEdges[a];
+      for (std::size_t e = 0; e < 4; ++e)
+        if (edges[e][0] == static_cast<int>(c) || edges[e][1] == static_cast<int>(c)) {
+          l.axis_edge[a] = static_cast<std::uint8_t>(e);
+          l.axis_head[a] = edges[e][0] == static_cast<int>(c);
+          l.axis_nb[a] = index_of(l.axis_head[a] ? edges[e][1] : edges[e][0]);
+        }
+    }
+  }
+  return out;
+}
+constexpr auto kCornerLayout = make_corner_layouts();
+// Every corner's neighbours along the axes are its term's three corners, each once.
+static_assert([] {
+  for (const CornerLayout& l : kCornerLayout)
+    for (std::size_t a = 0; a < 3; ++a)
+      if (l.slot_nb[a] > 2 || l.axis_nb[a] > 2) return false;
+  return true;
+}());
+
+/// x + kNoTerm == x for every double x (-0 + -0 = -0, +0 + -0 = +0): the identity that
+/// pads a centre axis's fixed partial sums (StarHex) to three.
+constexpr Vec3 kNoTerm{-0.0, -0.0, -0.0};
 
 /// Hexes' points in structure-of-arrays form, for computing the terms of many hexes in one
 /// loop: coordinate a (x, y, z) of corner k of hex j at at(a, k)[j], each array `stride`
@@ -192,11 +251,12 @@ Vec3 bilinear(const std::array<Vec3, 4>& q, double u, double v) {
 /// A point of the bilinear patch q (corners in face order) close to p: Gauss-Newton on
 /// (u, v), clamped to the unit square. The result is always a point of the patch.
 Vec3 closest_on_bilinear(const std::array<Vec3, 4>& q, Vec3 p) {
+  const Vec3 e10 = q[1] - q[0], e23 = q[2] - q[3], e30 = q[3] - q[0], e21 = q[2] - q[1];
   double u = 0.5, v = 0.5;
   for (int it = 0; it < 24; ++it) {
     const Vec3 r = bilinear(q, u, v) - p;
-    const Vec3 su = (1 - v) * (q[1] - q[0]) + v * (q[2] - q[3]);
-    const Vec3 sv = (1 - u) * (q[3] - q[0]) + u * (q[2] - q[1]);
+    const Vec3 su = (1 - v) * e10 + v * e23;
+    const Vec3 sv = (1 - u) * e30 + u * e21;
     const double a = dot(su, su), b = dot(su, sv), c = dot(sv, sv);
     const double g1 = dot(su, r), g2 = dot(sv, r);
     const double det = a * c - b * b;
@@ -329,13 +389,13 @@ class Smoother {
   SmoothReport run() {
     SmoothReport rep;
     const std::size_t nv = mesh_.n_vertices(), nh = mesh_.n_hexes();
-    classify(rep);
-    std::size_t movable_nodes = 0;
-    for (std::uint32_t v = 0; v < nv; ++v) movable_nodes += movable(v) ? 1 : 0;
+    std::size_t unfrozen = nv;
+    if (!o_.frozen.empty()) unfrozen -= static_cast<std::size_t>(std::count_if(o_.frozen.begin(), o_.frozen.end(), [](char f) { return f != 0; }));
     const int threads = std::clamp(o_.threads, 1, static_cast<int>(std::max(1u, std::thread::hardware_concurrency())));
     // Threads pay for themselves from a few thousand nodes on; the result is the same.
-    if (threads > 1 && movable_nodes >= 4096) workers_.emplace(threads);
+    if (threads > 1 && unfrozen >= 4096) workers_.emplace(threads);
     scratch_.resize(static_cast<std::size_t>(workers_ ? workers_->size() : 1));
+    classify(rep);
 
     q_.resize(nh);
     terms_.resize(kCachedTerms * nh);
@@ -343,6 +403,7 @@ class Smoother {
     rep.before = table();
     rep.min_score_before = nh ? *std::min_element(q_.begin(), q_.end()) : 0.0;
     build_incidence_corners();
+    build_patch_quads();
     build_neighbours();
     build_colours();
     moved_.assign(nv, 0);
@@ -426,7 +487,7 @@ class Smoother {
   /// The quality table of the current positions: the cached scores are the scaled
   /// Jacobians, but for the degenerate ones (-3), whose value is recomputed (1e30).
   QualityTable table() const {
-    std::vector<double> sj(q_.begin(), q_.end());
+    BigVec<double> sj(q_.begin(), q_.end());
     for (std::size_t h = 0; h < sj.size(); ++h)
       if (sj[h] == kDegenerateScore) sj[h] = scaled_jacobian(mesh_.hex_points(HexId(static_cast<std::uint32_t>(h))));
     return quality_table(sj);
@@ -457,31 +518,47 @@ class Smoother {
     kind_.assign(nv, Kind::Free);
     slide_of_.assign(nv, kInvalidIndex);
     const double cos_feature = std::cos(o_.feature_angle_degrees * std::numbers::pi / 180);
-    std::vector<HalfFaceId> bf;
     struct FaceInfo {
       Vec3 n;
       double area2;  // |cross of the diagonals|
       bool planar;
       int cluster;
     };
-    std::vector<FaceInfo> info;
     struct Nb {
       std::uint32_t w;
       int faces[2];
       int count;
     };
-    std::vector<Nb> nbs;
-    std::vector<std::pair<Vec3, Vec3>> clusters;  // (normal, a point of the plane)
     // The vertices of boundary faces, marked in one pass over the half-faces (most nodes
     // are interior: they need no look at their faces).
-    std::vector<char> on_boundary(nv, 0);
-    for (std::uint32_t hf = 0; hf < mesh_.n_half_faces(); ++hf)
-      if (mesh_.is_boundary(HalfFaceId(hf)))
-        for (const VertexId w : mesh_.face_vertices(HalfFaceId(hf))) on_boundary[w.idx()] = 1;
-    for (std::uint32_t v = 0; v < nv; ++v) {
+    BigVec<char> on_boundary(nv, 0);
+    parallel(mesh_.n_hexes(), 4096, [&](std::size_t b, std::size_t e, int) {
+      for (std::size_t hf = 6 * b; hf < 6 * e; ++hf)
+        if (mesh_.is_boundary(HalfFaceId(static_cast<std::uint32_t>(hf))))
+          for (const VertexId w : mesh_.face_vertices(HalfFaceId(static_cast<std::uint32_t>(hf))))
+            std::atomic_ref<char>(on_boundary[w.idx()]).store(1, std::memory_order_relaxed);
+    });
+    // The nodes in chunks, in parallel; each chunk's sliding nodes (ascending) and their
+    // patches are appended in chunk order, as one pass in id order would.
+    struct Chunk {
+      std::vector<std::pair<std::uint32_t, Slide>> slides;
+      std::vector<HalfFaceId> patch;
+      BoundaryCounts counts;
+      std::size_t frozen = 0;
+    };
+    constexpr std::size_t kChunk = 4096;
+    std::vector<Chunk> chunks((nv + kChunk - 1) / kChunk);
+    parallel(chunks.size(), 1, [&](std::size_t c0, std::size_t c1, int) {
+    std::vector<HalfFaceId> bf;
+    std::vector<FaceInfo> info;
+    std::vector<Nb> nbs;
+    std::vector<std::pair<Vec3, Vec3>> clusters;  // (normal, a point of the plane)
+    for (std::size_t ci = c0; ci < c1; ++ci) {
+    Chunk& out = chunks[ci];
+    for (auto v = static_cast<std::uint32_t>(ci * kChunk); v < std::min(nv, (ci + 1) * kChunk); ++v) {
       if (!o_.frozen.empty() && o_.frozen[v]) {
         kind_[v] = Kind::Frozen;
-        ++rep.frozen;
+        ++out.frozen;
         continue;
       }
       if (mesh_.vertex_hexes(VertexId(v)).empty()) {
@@ -493,7 +570,7 @@ class Smoother {
       if (bf.empty()) continue;  // interior: free
       if (o_.boundary == BoundaryMode::Fixed) {
         kind_[v] = Kind::Fixed;
-        ++rep.boundary.fixed;
+        ++out.counts.fixed;
         continue;
       }
       // Per face: normal, planarity; per boundary neighbour: the faces at edge (v, w).
@@ -594,39 +671,77 @@ class Smoother {
       }
       kind_[v] = k;
       switch (k) {
-        case Kind::Plane: ++rep.boundary.plane; break;
-        case Kind::Line: ++rep.boundary.line; break;
-        case Kind::Surface: ++rep.boundary.surface; break;
-        default: ++rep.boundary.fixed; break;
+        case Kind::Plane: ++out.counts.plane; break;
+        case Kind::Line: ++out.counts.line; break;
+        case Kind::Surface: ++out.counts.surface; break;
+        default: ++out.counts.fixed; break;
       }
       if (k == Kind::Fixed) continue;
-      s.patch_begin = static_cast<std::uint32_t>(patch_.size());
-      if (k != Kind::Line) patch_.insert(patch_.end(), bf.begin(), bf.end());
-      s.patch_end = static_cast<std::uint32_t>(patch_.size());
-      slide_of_[v] = static_cast<std::uint32_t>(slides_.size());
-      slides_.push_back(s);
+      s.patch_begin = static_cast<std::uint32_t>(out.patch.size());
+      if (k != Kind::Line) out.patch.insert(out.patch.end(), bf.begin(), bf.end());
+      s.patch_end = static_cast<std::uint32_t>(out.patch.size());
+      out.slides.emplace_back(v, s);
+    }
+    }
+    });
+    for (Chunk& c : chunks) {
+      const auto at = static_cast<std::uint32_t>(patch_.size());
+      patch_.insert(patch_.end(), c.patch.begin(), c.patch.end());
+      for (auto& [v, sl] : c.slides) {
+        sl.patch_begin += at;
+        sl.patch_end += at;
+        slide_of_[v] = static_cast<std::uint32_t>(slides_.size());
+        slides_.push_back(sl);
+      }
+      rep.frozen += c.frozen;
+      rep.boundary.plane += c.counts.plane;
+      rep.boundary.line += c.counts.line;
+      rep.boundary.surface += c.counts.surface;
+      rep.boundary.fixed += c.counts.fixed;
     }
   }
 
   // ---------------------------------------------------------------- constraints
+
+  /// patch_quads_ from patch_ and the slides.
+  void build_patch_quads() {
+    patch_quads_.resize(patch_.size());
+    parallel(slides_.size(), 256, [&](std::size_t b, std::size_t e, int) {
+      for (std::size_t si = b; si < e; ++si) {
+        const Slide& s = slides_[si];
+        for (std::uint32_t i = s.patch_begin; i < s.patch_end; ++i) {
+          PatchQuad& pq = patch_quads_[i];
+          const auto& q = pq.q = input_quad(patch_[i]);
+          for (int a = 0; a < 3; ++a) {
+            pq.lo[a] = std::min(std::min(q[0][a], q[1][a]), std::min(q[2][a], q[3][a]));
+            pq.hi[a] = std::max(std::max(q[0][a], q[1][a]), std::max(q[2][a], q[3][a]));
+          }
+          pq.convex = true;
+          for (std::size_t k = 0; k < 4; ++k) {
+            const Vec3 edge = q[(k + 1) % 4] - q[k];
+            pq.len[k] = norm(edge);
+            pq.convex = pq.convex && pq.len[k] > 0 && dot(s.n, cross(edge, q[(k + 2) % 4] - q[(k + 1) % 4])) > 0;
+          }
+        }
+      }
+    });
+  }
 
   /// The closest point found on the node's input boundary faces.
   Vec3 project_on_patch(const Slide& s, Vec3 p) const {
     Vec3 best = s.origin;
     double best_d = HUGE_VAL;
     for (std::uint32_t i = s.patch_begin; i < s.patch_end; ++i) {
-      const auto q = input_quad(patch_[i]);
+      const PatchQuad& pq = patch_quads_[i];
       // A patch lies in the box of its corners: one whose box is no nearer than the best
       // point found cannot have a nearer point (skipping it changes nothing).
       double box = 0;
       for (int a = 0; a < 3; ++a) {
-        const double lo = std::min(std::min(q[0][a], q[1][a]), std::min(q[2][a], q[3][a]));
-        const double hi = std::max(std::max(q[0][a], q[1][a]), std::max(q[2][a], q[3][a]));
-        const double out = std::max(std::max(lo - p[a], p[a] - hi), 0.0);
+        const double out = std::max(std::max(pq.lo[a] - p[a], p[a] - pq.hi[a]), 0.0);
         box += out * out;
       }
       if (box >= best_d) continue;
-      const Vec3 c = closest_on_bilinear(q, p);
+      const Vec3 c = closest_on_bilinear(pq.q, p);
       const double d = dot(c - p, c - p);
       if (d < best_d) {
         best_d = d;
@@ -647,20 +762,15 @@ class Smoother {
     const double tol = 1e-9 * s.size;
     bool undecided = false;
     for (std::uint32_t i = s.patch_begin; i < s.patch_end; ++i) {
-      const auto q = input_quad(patch_[i]);
-      double inside = HUGE_VAL;  // the least signed distance to an edge line (inside > 0)
-      bool convex = true;
-      for (std::size_t e = 0; e < 4; ++e) {
-        const Vec3 a = q[e], b = q[(e + 1) % 4], c = q[(e + 2) % 4];
-        const Vec3 edge = b - a;
-        const double len = norm(edge);
-        convex = convex && len > 0 && dot(s.n, cross(edge, c - b)) > 0;
-        if (len > 0) inside = std::min(inside, dot(s.n, cross(edge, p - a)) / len);
-      }
-      if (!convex) {
+      const PatchQuad& pq = patch_quads_[i];
+      if (!pq.convex) {
         undecided = true;
         continue;
       }
+      const auto& q = pq.q;
+      double inside = HUGE_VAL;  // the least signed distance to an edge line (inside > 0)
+      for (std::size_t e = 0; e < 4; ++e)
+        inside = std::min(inside, dot(s.n, cross(q[(e + 1) % 4] - q[e], p - q[e])) / pq.len[e]);
       if (inside >= -1e-3 * tol) return true;
       if (inside >= -tol) undecided = true;
     }
@@ -701,36 +811,32 @@ class Smoother {
   /// boundary edges; for a line node, its two line neighbours.
   void build_neighbours() {
     const std::size_t nv = pts_.size();
-    nb_begin_.assign(nv + 1, 0);
-    nb_.clear();
-    nb_.reserve(7 * nv);
-    std::vector<std::uint32_t> out, seen(nv, kInvalidIndex);  // seen[w] == v: w listed for v
-    // Each once (seen), then ascending: an insertion sort of a handful.
-    const auto add_sorted = [&] {
-      for (std::size_t i = 1; i < out.size(); ++i)
-        for (std::size_t k = i; k > 0 && out[k - 1] > out[k]; --k) std::swap(out[k - 1], out[k]);
-      nb_.insert(nb_.end(), out.begin(), out.end());
-    };
-    const auto push = [&](std::uint32_t v, std::uint32_t w) {
-      if (seen[w] == v) return;
-      seen[w] = v;
-      out.push_back(w);
-    };
-    for (std::uint32_t v = 0; v < nv; ++v) {
-      nb_begin_[v] = static_cast<std::uint32_t>(nb_.size());
-      if (!movable(v)) continue;
-      out.clear();
+    // Per worker: seen[w] == v + 1 once w is listed for v.
+    std::vector<BigVec<std::uint32_t>> seen(scratch_.size());
+    build_csr(nv, nb_begin_, nb_, [&](std::size_t vi, std::vector<std::uint32_t>& out, int worker) {
+      const auto v = static_cast<std::uint32_t>(vi);
+      if (!movable(v)) return;
       const Kind k = kind_[v];
       if (k == Kind::Line) {
         const Slide& s = slides_[slide_of_[v]];
-        nb_.insert(nb_.end(), std::begin(s.line_nb), std::end(s.line_nb));
-        continue;
+        out.insert(out.end(), std::begin(s.line_nb), std::end(s.line_nb));
+        return;
       }
+      // Each once, then ascending (an insertion sort of a handful).
+      BigVec<std::uint32_t>& listed = seen[static_cast<std::size_t>(worker)];
+      if (listed.empty()) listed.assign(nv, 0);
+      const std::size_t first = out.size();
+      const auto push = [&](std::uint32_t w) {
+        if (listed[w] == v + 1) return;
+        listed[w] = v + 1;
+        out.push_back(w);
+      };
       if (k == Kind::Free) {
-        for (std::uint32_t h : mesh_.vertex_hexes(VertexId(v))) {
-          const HexCell& c = cells_[h];
-          const int cv = corner_of(c, v);
-          for (int a = 0; a < 3; ++a) push(v, c[hex::corner_along(cv, a)]);
+        const auto hs = mesh_.vertex_hexes(VertexId(v));
+        const std::uint8_t* corners = inc_corner_.data() + (hs.data() - inc_base_);
+        for (std::size_t j = 0; j < hs.size(); ++j) {
+          const HexCell& c = cells_[hs[j]];
+          for (int a = 0; a < 3; ++a) push(c[static_cast<std::size_t>(hex::corner_along(corners[j], a))]);
         }
       } else {
         const Slide& s = slides_[slide_of_[v]];
@@ -738,13 +844,40 @@ class Smoother {
           const auto fv = mesh_.face_vertices(patch_[i]);
           int at = 0;
           while (at < 4 && fv[at].idx() != v) ++at;
-          push(v, fv[(at + 1) % 4].idx());
-          push(v, fv[(at + 3) % 4].idx());
+          push(fv[(at + 1) % 4].idx());
+          push(fv[(at + 3) % 4].idx());
         }
       }
-      add_sorted();
-    }
-    nb_begin_[nv] = static_cast<std::uint32_t>(nb_.size());
+      for (std::size_t i = first + 1; i < out.size(); ++i)
+        for (std::size_t m = i; m > first && out[m - 1] > out[m]; --m) std::swap(out[m - 1], out[m]);
+    });
+  }
+
+  /// A CSR over [0, count): begin (count + 1 offsets) and items, item i's entries being what
+  /// fill(i, out, worker) appends to out. Built in chunks in parallel, the same for any
+  /// thread count.
+  template <class Fill>
+  void build_csr(std::size_t count, BigVec<std::uint32_t>& begin, BigVec<std::uint32_t>& items, Fill&& fill) {
+    constexpr std::size_t kChunk = 4096;
+    const std::size_t chunks = (count + kChunk - 1) / kChunk;
+    std::vector<std::vector<std::uint32_t>> part(chunks);
+    begin.assign(count + 1, 0);
+    parallel(chunks, 1, [&](std::size_t b, std::size_t e, int w) {
+      for (std::size_t c = b; c < e; ++c) {
+        std::vector<std::uint32_t>& out = part[c];
+        out.reserve(8 * kChunk);
+        for (std::size_t i = c * kChunk; i < std::min(count, (c + 1) * kChunk); ++i) {
+          const std::size_t before = out.size();
+          fill(i, out, w);
+          begin[i + 1] = static_cast<std::uint32_t>(out.size() - before);
+        }
+      }
+    });
+    for (std::size_t i = 0; i < count; ++i) begin[i + 1] += begin[i];
+    items.resize(begin[count]);
+    parallel(chunks, 1, [&](std::size_t b, std::size_t e, int) {
+      for (std::size_t c = b; c < e; ++c) std::copy(part[c].begin(), part[c].end(), items.begin() + begin[c * kChunk]);
+    });
   }
 
   /// inc_corner_: each vertex's corner in each of its hexes.
@@ -769,7 +902,8 @@ class Smoother {
   void build_colours() {
     const std::size_t nv = pts_.size();
     constexpr std::uint32_t kNone = kInvalidIndex;
-    std::vector<std::uint32_t> colour(nv, kNone), used;  // used[c] == v + 1: taken at v
+    BigVec<std::uint32_t> colour(nv, kNone);
+    std::vector<std::uint32_t> used;  // used[c] == v + 1: taken at v
     std::uint32_t colours = 0;
     for (std::uint32_t v = 0; v < nv; ++v) {
       if (!movable(v)) continue;
@@ -796,6 +930,14 @@ class Smoother {
 
   // ---------------------------------------------------------------- the star of a node
 
+  /// The values of one incident hex that do not move with v, for the search's one-term
+  /// trials (CornerLayout says where p enters).
+  struct StarHex {
+    std::array<Vec3, 3> nb;                  // v's edge neighbours (CornerLayout::nb)
+    std::array<std::array<Vec3, 3>, 3> ax;   // per centre axis a: ((ax[a][0] + d) + ax[a][1]) + ax[a][2], d at p
+    std::array<std::array<Vec3, 3>, 3> nbv;  // per moved neighbour a: its vectors (the one at p unused)
+  };
+
   /// A node's incident hexes for one visit, with the cached values a trial needs, and the
   /// trial's values. One per thread. The terms v moves are laid out per hex j as
   /// kMovedTerms values at 5j: the centre's, then corner cv's (v's corner), then those of
@@ -806,6 +948,7 @@ class Smoother {
     std::vector<std::uint32_t> hex;
     std::vector<std::uint8_t> corner;  // v's corner in each
     HexBlock block;                    // each hex's points; v's slot is set per trial
+    std::vector<StarHex> geo;          // for the search (prepare_search)
     std::vector<double> fixed_min;     // min of the 4 cached terms v does not move
     std::vector<char> valid;           // valid at v's current position (may not become invalid)
     std::vector<double> score, terms;  // current: scores, and the moved terms (kMovedTerms per hex)
@@ -856,21 +999,57 @@ class Smoother {
     }
   }
 
-  /// One moved term (index in the per-hex layout) with v at p.
-  static double term_at(const Star& s, std::size_t idx, Vec3 p) {
-    const std::size_t j = idx / kMovedTerms, k = idx % kMovedTerms, cv = s.corner[j];
-    const auto at = [&](std::size_t i) { return i == cv ? p : s.block.get(j, i); };
-    std::array<Vec3, 3> v;
-    if (k == 0) {
+  /// The star's StarHex values, from the points load() put in the block.
+  static void prepare_search(Star& s) {
+    s.geo.resize(s.n);
+    for (std::size_t j = 0; j < s.n; ++j) {
+      const std::size_t cv = s.corner[j];
+      const CornerLayout& l = kCornerLayout[cv];
       HexPoints hp;
-      for (std::size_t i = 0; i < 8; ++i) hp[i] = at(i);
-      v = sj::centre_axes(hp);
-    } else {
-      const auto& tri = sj::kCornerTriples[kCornerSplit[cv].moved[k - 1]];
-      const Vec3 o = at(static_cast<std::size_t>(tri[0]));
-      v = {at(static_cast<std::size_t>(tri[1])) - o, at(static_cast<std::size_t>(tri[2])) - o, at(static_cast<std::size_t>(tri[3])) - o};
+      for (std::size_t k = 0; k < 8; ++k) hp[k] = s.block.get(j, k);
+      const auto pt = [&](int k) { return hp[static_cast<std::size_t>(k)]; };
+      StarHex& g = s.geo[j];
+      for (std::size_t t = 0; t < 3; ++t) g.nb[t] = pt(l.nb[t]);
+      for (std::size_t a = 0; a < 3; ++a) {
+        // The partial sums of sj::centre_axes around v's edge, in its order of addition.
+        const auto& edges = sj::kCentreEdges[a];
+        const auto d = [&](std::size_t e) { return pt(edges[e][0]) - pt(edges[e][1]); };
+        auto& x = g.ax[a];
+        switch (l.axis_edge[a]) {
+          case 0: x = {d(1), d(2), d(3)}; break;
+          case 1: x = {d(0), d(2), d(3)}; break;
+          case 2: x = {d(0) + d(1), d(3), kNoTerm}; break;
+          default: x = {(d(0) + d(1)) + d(2), kNoTerm, kNoTerm}; break;
+        }
+        // The moved neighbour along a: its vectors that do not involve v.
+        const int m = kCornerSplit[cv].moved[a + 1];
+        const auto& theirs = sj::kCornerTriples[static_cast<std::size_t>(m)];
+        for (std::size_t pos = 0; pos < 3; ++pos)
+          if (pos != l.slot_pos[a]) g.nbv[a][pos] = pt(theirs[pos + 1]) - pt(m);
+      }
     }
-    return term_value(v[0].x, v[0].y, v[0].z, v[1].x, v[1].y, v[1].z, v[2].x, v[2].y, v[2].z);
+  }
+
+  static double term_of(Vec3 a, Vec3 b, Vec3 c) { return term_value(a.x, a.y, a.z, b.x, b.y, b.z, c.x, c.y, c.z); }
+
+  /// Centre axis a of star hex g with v at p (the bits of sj::centre_axes).
+  static Vec3 centre_axis(const StarHex& g, const CornerLayout& l, std::size_t a, Vec3 p) {
+    const Vec3 q = g.nb[l.axis_nb[a]];
+    const Vec3 d = l.axis_head[a] ? p - q : q - p;
+    return ((g.ax[a][0] + d) + g.ax[a][1]) + g.ax[a][2];
+  }
+
+  /// One moved term (index in the per-hex layout) with v at p, from prepare_search's values.
+  static double term_at(const Star& s, std::size_t idx, Vec3 p) {
+    const std::size_t j = idx / kMovedTerms, k = idx % kMovedTerms;
+    const StarHex& g = s.geo[j];
+    const CornerLayout& l = kCornerLayout[s.corner[j]];
+    if (k == 0) return term_of(centre_axis(g, l, 0, p), centre_axis(g, l, 1, p), centre_axis(g, l, 2, p));
+    if (k == 1) return term_of(g.nb[0] - p, g.nb[1] - p, g.nb[2] - p);
+    const std::size_t a = k - 2;
+    std::array<Vec3, 3> x = g.nbv[a];
+    x[l.slot_pos[a]] = p - g.nb[l.slot_nb[a]];
+    return term_of(x[0], x[1], x[2]);
   }
 
   /// Whether a trial's term may stand: not below `floor`, and above the flat tolerance in a
@@ -890,17 +1069,10 @@ class Smoother {
   /// (vectorised), into s.trial_terms, and the scores into s.trial_score. Returns false if a
   /// term is below `floor`, or at or below the flat tolerance in a hex that is valid now.
   static bool try_position(Star& s, Vec3 p, double floor) {
-    const std::size_t n = s.n, stride = s.block.stride;
-    for (std::size_t j = 0; j < n; ++j) s.block.set(j, s.corner[j], p);
-    s.block_terms.resize(kCachedTerms * stride);
-    terms_of_block(s.block, stride, s.block_terms.data(), stride);
+    batch_terms(s, p);
     bool ok = true;
-    for (std::size_t j = 0; j < n; ++j) {
-      const double* t = s.block_terms.data() + j;
-      const CornerSplit& split = kCornerSplit[s.corner[j]];
-      double* m = &s.trial_terms[kMovedTerms * j];
-      m[0] = t[0];
-      for (std::size_t a = 0; a < 4; ++a) m[a + 1] = t[(1 + split.moved[a]) * stride];
+    for (std::size_t j = 0; j < s.n; ++j) {
+      const double* m = &s.trial_terms[kMovedTerms * j];
       const double low = std::min(std::min(std::min(m[0], m[1]), std::min(m[2], m[3])), m[4]);
       ok = ok && acceptable(s, j, low, floor);
     }
@@ -909,15 +1081,50 @@ class Smoother {
     return true;
   }
 
-  /// The same, one term at a time in s.order, stopping at the first that fails (then the
-  /// trial's values are incomplete): the compass search's trials mostly fail at once.
+  /// Every moved term of the star with v at p into s.trial_terms: one vectorised loop over
+  /// its hexes' points (terms_of_block).
+  static void batch_terms(Star& s, Vec3 p) {
+    const std::size_t n = s.n, stride = s.block.stride;
+    for (std::size_t j = 0; j < n; ++j) s.block.set(j, s.corner[j], p);
+    s.block_terms.resize(kCachedTerms * stride);
+    terms_of_block(s.block, stride, s.block_terms.data(), stride);
+    for (std::size_t j = 0; j < n; ++j) {
+      const double* t = s.block_terms.data() + j;
+      const CornerSplit& split = kCornerSplit[s.corner[j]];
+      double* m = &s.trial_terms[kMovedTerms * j];
+      m[0] = t[0];
+      for (std::size_t a = 0; a < 4; ++a) m[a + 1] = t[(1 + split.moved[a]) * stride];
+    }
+  }
+
+  /// The same, in s.order, stopping at the first term that fails (then the trial's values
+  /// are incomplete): the first kOneByOne terms one at a time (a trial of the compass search
+  /// mostly fails at its first or second), the rest, if they pass, in one batch (measured on
+  /// the benchmark's ball: of 5.6 M trials 4.8 M fail within 4 terms, 0.54 M pass all 40).
+  /// The term that failed goes first in s.order: the next trial, near this one, likely fails
+  /// there too. The order changes only how soon a trial fails, never whether it does, nor a
+  /// term's value (batch_terms gives term_at's bits).
+  static constexpr std::size_t kOneByOne = 4;
   static bool try_position_ordered(Star& s, Vec3 p, double floor) {
     const std::size_t total = kMovedTerms * s.n;
-    for (std::size_t i = 0; i < total; ++i) {
+    const auto fail_at = [&](std::size_t i) {
+      std::rotate(s.order.begin(), s.order.begin() + static_cast<std::ptrdiff_t>(i),
+                  s.order.begin() + static_cast<std::ptrdiff_t>(i) + 1);
+      return false;
+    };
+    const std::size_t single = total <= 2 * kOneByOne ? total : kOneByOne;
+    for (std::size_t i = 0; i < single; ++i) {
       const std::size_t idx = s.order[i];
       const double t = term_at(s, idx, p);
       s.trial_terms[idx] = t;
-      if (!acceptable(s, idx / kMovedTerms, t, floor)) return false;
+      if (!acceptable(s, idx / kMovedTerms, t, floor)) return fail_at(i);
+    }
+    if (single < total) {
+      batch_terms(s, p);
+      for (std::size_t i = single; i < total; ++i) {
+        const std::size_t idx = s.order[i];
+        if (!acceptable(s, idx / kMovedTerms, s.trial_terms[idx], floor)) return fail_at(i);
+      }
     }
     finish_trial(s);
     return true;
@@ -960,20 +1167,6 @@ class Smoother {
     }
   }
 
-  /// The nodes of a colour are spread over the whole mesh, so their hexes' cached values
-  /// are mostly out of cache when a visit reads them: they are asked for this many visits
-  /// ahead (a hint: it changes no value).
-  static constexpr std::size_t kPrefetchAhead = 2;
-  void prefetch_star(std::uint32_t v) const {
-    for (std::uint32_t h : mesh_.vertex_hexes(VertexId(v))) {
-      __builtin_prefetch(&cells_[h]);
-      __builtin_prefetch(&q_[h]);
-      __builtin_prefetch(&hex_changed_at_[h]);
-      __builtin_prefetch(&terms_[kCachedTerms * std::size_t(h)]);
-      __builtin_prefetch(&terms_[kCachedTerms * std::size_t(h) + kCachedTerms - 1]);
-    }
-  }
-
   /// Whether no hex of v changed since `stamp` (a step at which v's visit found nothing).
   [[nodiscard]] bool unchanged_since(std::uint32_t v, std::uint32_t stamp) const {
     if (stamp == 0) return false;
@@ -995,10 +1188,7 @@ class Smoother {
       parallel(colour_begin_[c + 1] - colour_begin_[c], 64, [&](std::size_t b, std::size_t e, int w) {
         Star& s = scratch_[static_cast<std::size_t>(w)];
         std::size_t m = 0;
-        for (std::size_t i = b; i < e; ++i) {
-          if (i + kPrefetchAhead < e) prefetch_star(nodes[i + kPrefetchAhead]);
-          m += (this->*move)(s, nodes[i], now) ? 1 : 0;
-        }
+        for (std::size_t i = b; i < e; ++i) m += (this->*move)(s, nodes[i], now) ? 1 : 0;
         moves[static_cast<std::size_t>(w)] += m;
       });
       if (o_.progress) o_.progress(from + part * static_cast<double>(c + 1) / static_cast<double>(colours));
@@ -1090,14 +1280,12 @@ class Smoother {
     for (Vec3& d : dirs) d = c * d + sn * cross(axis, d) + (1 - c) * dot(axis, d) * axis;  // Rodrigues
   }
 
-  /// The moved terms lowest first: the order in which a trial is most likely to fail early.
-  static void sort_order(Star& s, bool fresh) {
+  /// The moved terms lowest first: the order in which a trial is most likely to fail early
+  /// (then try_position_ordered moves each term that fails to the front).
+  static void sort_order(Star& s) {
     const std::size_t total = kMovedTerms * s.n;
-    if (fresh) {
-      s.order.resize(total);
-      for (std::size_t i = 0; i < total; ++i) s.order[i] = static_cast<std::uint16_t>(i);
-    }
-    // Insertion sort: after a kept trial the order is nearly right already.
+    s.order.resize(total);
+    for (std::size_t i = 0; i < total; ++i) s.order[i] = static_cast<std::uint16_t>(i);
     const auto before = [&](std::uint16_t a, std::uint16_t b) {
       return s.terms[a] < s.terms[b] || (s.terms[a] == s.terms[b] && a < b);
     };
@@ -1141,7 +1329,8 @@ class Smoother {
       search_failed_at_[v] = now;
       return false;
     }
-    sort_order(s, true);
+    sort_order(s);
+    prepare_search(s);
     const Vec3 start = pts_[v];
     Vec3 p = start;
     double step = 0.25;
@@ -1164,7 +1353,6 @@ class Smoother {
           std::swap(s.score, s.trial_score);
           std::swap(s.terms, s.trial_terms);
           for (std::size_t j = 0; j < s.n; ++j) s.valid[j] = is_valid_hex(s.score[j]) ? 1 : 0;
-          sort_order(s, false);
           first = d;
           improved = true;
           break;
@@ -1186,26 +1374,34 @@ class Smoother {
   const SmoothOptions& o_;
   std::span<Vec3> pts_;
   std::span<const HexCell> cells_;
-  std::vector<Vec3> input_;
-  std::vector<Kind> kind_;
-  std::vector<std::uint32_t> slide_of_;
+  BigVec<Vec3> input_;
+  BigVec<Kind> kind_;
+  BigVec<std::uint32_t> slide_of_;
   std::vector<Slide> slides_;
   std::vector<HalfFaceId> patch_;
+  // Per entry of patch_: the face's input corners and what the constraints use of them.
+  struct PatchQuad {
+    std::array<Vec3, 4> q;        // face order
+    Vec3 lo, hi;                  // the box of q
+    std::array<double, 4> len{};  // |q[e + 1] - q[e]| (plane nodes)
+    bool convex = false;          // in the node's plane, each corner turning left (plane nodes)
+  };
+  BigVec<PatchQuad> patch_quads_;
   // Per hex: the score (scaled Jacobian, degenerate -3), its 8 corner terms, and the step
   // at which it last changed.
-  std::vector<double> q_, terms_;
+  BigVec<double> q_, terms_;
   // Per vertex-hex incidence (in the order of HexMesh::vertex_hexes, from inc_base_): the
   // vertex's corner in the hex.
-  std::vector<std::uint8_t> inc_corner_;
+  BigVec<std::uint8_t> inc_corner_;
   const std::uint32_t* inc_base_ = nullptr;
-  std::vector<std::uint32_t> hex_changed_at_;
+  BigVec<std::uint32_t> hex_changed_at_;
   // Per vertex: the Laplacian's neighbours (CSR), whether it moved, how often (its search's
   // seed), and the steps at which its last Laplacian trial and search found nothing.
-  std::vector<std::uint32_t> nb_begin_, nb_;
-  std::vector<char> moved_;
-  std::vector<std::uint32_t> moves_of_, lap_failed_at_, search_failed_at_;
+  BigVec<std::uint32_t> nb_begin_, nb_;
+  BigVec<char> moved_;
+  BigVec<std::uint32_t> moves_of_, lap_failed_at_, search_failed_at_;
   // The movable nodes by colour (CSR): no two of one colour share a hex.
-  std::vector<std::uint32_t> colour_begin_, colour_nodes_;
+  BigVec<std::uint32_t> colour_begin_, colour_nodes_;
   std::uint32_t now_ = 0;  // the step (one colour of one pass) being run; 0 = none yet
   int laplacian_steps_ = 3;  // the Laplacian's step lengths: 1, 1/2, ... of the way
   std::optional<Workers> workers_;
