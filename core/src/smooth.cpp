@@ -160,54 +160,66 @@ static_assert([] {
 /// pads a centre axis's fixed partial sums (StarHex) to three.
 constexpr Vec3 kNoTerm{-0.0, -0.0, -0.0};
 
-/// Hexes' points in structure-of-arrays form, for computing the terms of many hexes in one
-/// loop: coordinate a (x, y, z) of corner k of hex j at at(a, k)[j], each array `stride`
-/// long (the count rounded up to 4: the lanes past it hold what an earlier use left, finite
-/// coordinates or zeros, whose terms are computed and not read).
+/// Hexes' points in groups of kLanes hexes (structure of arrays within a group), for
+/// computing the terms of many hexes in one vectorised loop: coordinate a (x, y, z) of corner
+/// k of hex j at data[(j / kLanes) * kGroup + (8 a + k) * kLanes + j % kLanes]. The lanes of
+/// the last group past the count hold what an earlier use left (finite coordinates or
+/// zeros): their terms are computed and not read.
 struct HexBlock {
+  static constexpr std::size_t kLanes = 4, kGroup = 24 * kLanes;
   std::vector<double> data;
-  std::size_t stride = 0;
+  std::size_t groups = 0;
   void reserve_for(std::size_t count) {
-    stride = (count + 3) & ~std::size_t{3};
-    if (data.size() < 24 * stride) data.resize(24 * stride);
+    groups = (count + kLanes - 1) / kLanes;
+    if (data.size() < groups * kGroup) data.resize(groups * kGroup);
   }
-  [[nodiscard]] double* at(std::size_t a, std::size_t k) { return data.data() + (8 * a + k) * stride; }
-  [[nodiscard]] const double* at(std::size_t a, std::size_t k) const { return data.data() + (8 * a + k) * stride; }
-  void set(std::size_t j, std::size_t k, Vec3 p) { at(0, k)[j] = p.x, at(1, k)[j] = p.y, at(2, k)[j] = p.z; }
-  [[nodiscard]] Vec3 get(std::size_t j, std::size_t k) const { return {at(0, k)[j], at(1, k)[j], at(2, k)[j]}; }
+  /// Where hex j's coordinates are: x of corner k at [k * kLanes], y at [(8 + k) * kLanes], z at [(16 + k) * kLanes].
+  [[nodiscard]] double* lane(std::size_t j) { return data.data() + (j / kLanes) * kGroup + j % kLanes; }
+  [[nodiscard]] const double* lane(std::size_t j) const { return data.data() + (j / kLanes) * kGroup + j % kLanes; }
+  void set(std::size_t j, std::size_t k, Vec3 p) {
+    double* l = lane(j);
+    l[k * kLanes] = p.x, l[(8 + k) * kLanes] = p.y, l[(16 + k) * kLanes] = p.z;
+  }
+  [[nodiscard]] Vec3 get(std::size_t j, std::size_t k) const {
+    const double* l = lane(j);
+    return {l[k * kLanes], l[(8 + k) * kLanes], l[(16 + k) * kLanes]};
+  }
 };
 
-/// The 9 terms of hexes [0, count) of a block, with the operations of sj::centre_axes,
-/// sj::corner_vectors and sj::term_value, so the bits of scaled_jacobian_terms: out[i *
-/// out_stride + j] is hex j's term i, the centre's at i = 0, corner c's at 1 + c. One loop
-/// over the hexes, vectorised; also an AVX2 build of it, chosen at load time where the
-/// processor has it: the same operations on four lanes instead of two (no FMA: the same bits).
+/// The terms out of terms_of_block, in its groups: term i (the centre's at 0, corner c's at
+/// 1 + c) of hex j at (j / kLanes) * 9 kLanes + i kLanes + j % kLanes.
+[[nodiscard]] inline std::size_t block_term(std::size_t j, std::size_t i) {
+  return (j / HexBlock::kLanes) * 9 * HexBlock::kLanes + i * HexBlock::kLanes + j % HexBlock::kLanes;
+}
+
+/// The 9 terms of the hexes of a block's first `groups` groups into out (block_term), with
+/// the operations of sj::centre_axes, sj::corner_vectors and sj::term_value, so the bits of
+/// scaled_jacobian_terms. The loop over a group's lanes is vectorised; also an AVX2 build of
+/// it, chosen at load time where the processor has it: the same operations on four lanes
+/// instead of two (no FMA: the same bits).
 #if defined(__GNUC__) && defined(__x86_64__) && !defined(__clang__) && !defined(HEXDUAL_NO_CLONES)
 __attribute__((target_clones("avx2", "default")))
 #endif
-void terms_of_block(const HexBlock& b, std::size_t count, double* __restrict out, std::size_t out_stride) {
-  const double* __restrict const d = b.data.data();
-  const std::size_t st = b.stride;
-  // The 9 output rows are out_stride >= count apart, so no iteration reads what another writes.
+void terms_of_block(const HexBlock& b, std::size_t groups, double* __restrict out) {
+  constexpr std::size_t L = HexBlock::kLanes;
+  for (std::size_t g = 0; g < groups; ++g) {
+    const double* __restrict const d = b.data.data() + g * HexBlock::kGroup;
+    double* __restrict const o = out + g * 9 * L;
 #pragma GCC ivdep
-  for (std::size_t j = 0; j < count; ++j) {
-    HexPoints p;
+    for (std::size_t l = 0; l < L; ++l) {
+      HexPoints p;
 #pragma GCC unroll 8
-    for (std::size_t k = 0; k < 8; ++k) p[k] = {d[k * st + j], d[(8 + k) * st + j], d[(16 + k) * st + j]};
-    const auto ax = sj::centre_axes(p);
-    out[j] = term_value(ax[0].x, ax[0].y, ax[0].z, ax[1].x, ax[1].y, ax[1].z, ax[2].x, ax[2].y, ax[2].z);
+      for (std::size_t k = 0; k < 8; ++k) p[k] = {d[k * L + l], d[(8 + k) * L + l], d[(16 + k) * L + l]};
+      const auto ax = sj::centre_axes(p);
+      o[l] = term_value(ax[0].x, ax[0].y, ax[0].z, ax[1].x, ax[1].y, ax[1].z, ax[2].x, ax[2].y, ax[2].z);
 #pragma GCC unroll 8
-    for (int c = 0; c < 8; ++c) {
-      const auto v = sj::corner_vectors(p, c);
-      out[static_cast<std::size_t>(1 + c) * out_stride + j] =
-          term_value(v[0].x, v[0].y, v[0].z, v[1].x, v[1].y, v[1].z, v[2].x, v[2].y, v[2].z);
+      for (int c = 0; c < 8; ++c) {
+        const auto v = sj::corner_vectors(p, c);
+        o[static_cast<std::size_t>(1 + c) * L + l] = term_value(v[0].x, v[0].y, v[0].z, v[1].x, v[1].y, v[1].z, v[2].x, v[2].y, v[2].z);
+      }
     }
   }
 }
-
-
-
-
 
 /// The quality pass's objective at a node, compared lexicographically (smooth.hpp): the
 /// minimum score of its incident hexes (higher is better), then how many of the terms it
@@ -462,21 +474,20 @@ class Smoother {
   void score_hexes(std::size_t b, std::size_t e, Star& s) {
     constexpr std::size_t kBlock = 256;
     s.block.reserve_for(kBlock);
-    const std::size_t stride = s.block.stride;
-    s.block_terms.resize(kCachedTerms * stride);
+    s.block_terms.resize(kCachedTerms * kBlock);
     const Vec3* const pts = pts_.data();
     for (std::size_t b0 = b; b0 < e; b0 += kBlock) {
       const std::size_t e0 = std::min(e, b0 + kBlock);
       for (std::size_t h = b0; h < e0; ++h)
         for (std::size_t k = 0; k < 8; ++k) s.block.set(h - b0, k, pts[cells_[h][k]]);
-      terms_of_block(s.block, e0 - b0, s.block_terms.data(), stride);
+      terms_of_block(s.block, (e0 - b0 + HexBlock::kLanes - 1) / HexBlock::kLanes, s.block_terms.data());
       for (std::size_t h = b0; h < e0; ++h) {
-        const double* t = s.block_terms.data() + (h - b0);
+        const double* t = s.block_terms.data() + block_term(h - b0, 0);
         double* cached = &terms_[kCachedTerms * h];
         double q = t[0];
         cached[0] = q;
         for (std::size_t c = 1; c < kCachedTerms; ++c) {
-          cached[c] = t[c * stride];
+          cached[c] = t[c * HexBlock::kLanes];
           q = std::min(q, cached[c]);
         }
         q_[h] = q;
@@ -982,7 +993,11 @@ class Smoother {
     for (std::size_t j = 0; j < n; ++j) {
       const std::uint32_t h = s.hex[j];
       const HexCell& c = cells_[h];
-      for (std::size_t k = 0; k < 8; ++k) s.block.set(j, k, pts[c[k]]);
+      double* l = s.block.lane(j);
+      for (std::size_t k = 0; k < 8; ++k) {
+        const Vec3& q = pts[c[k]];
+        l[k * HexBlock::kLanes] = q.x, l[(8 + k) * HexBlock::kLanes] = q.y, l[(16 + k) * HexBlock::kLanes] = q.z;
+      }
       const double* t = &terms_[kCachedTerms * std::size_t(h)];
       const CornerSplit& split = kCornerSplit[s.corner[j]];
       s.fixed_min[j] = std::min(std::min(t[1 + split.fixed[0]], t[1 + split.fixed[1]]),
@@ -1084,16 +1099,16 @@ class Smoother {
   /// Every moved term of the star with v at p into s.trial_terms: one vectorised loop over
   /// its hexes' points (terms_of_block).
   static void batch_terms(Star& s, Vec3 p) {
-    const std::size_t n = s.n, stride = s.block.stride;
+    const std::size_t n = s.n;
     for (std::size_t j = 0; j < n; ++j) s.block.set(j, s.corner[j], p);
-    s.block_terms.resize(kCachedTerms * stride);
-    terms_of_block(s.block, stride, s.block_terms.data(), stride);
+    s.block_terms.resize(kCachedTerms * HexBlock::kLanes * s.block.groups);
+    terms_of_block(s.block, s.block.groups, s.block_terms.data());
     for (std::size_t j = 0; j < n; ++j) {
-      const double* t = s.block_terms.data() + j;
+      const double* t = s.block_terms.data() + block_term(j, 0);
       const CornerSplit& split = kCornerSplit[s.corner[j]];
       double* m = &s.trial_terms[kMovedTerms * j];
       m[0] = t[0];
-      for (std::size_t a = 0; a < 4; ++a) m[a + 1] = t[(1 + split.moved[a]) * stride];
+      for (std::size_t a = 0; a < 4; ++a) m[a + 1] = t[(1 + split.moved[a]) * HexBlock::kLanes];
     }
   }
 
