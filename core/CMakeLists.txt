@@ -7,5 +7,5 @@ target_link_libraries(hexdual_core PUBLIC Threads::Threads)
 # The smoother's term loops vectorise only if sqrt need not set errno (its argument, a
 # product of squared lengths, is never negative; results are the same bits either way).
 if(CMAKE_CXX_COMPILER_ID MATCHES "GNU|Clang")
-  set_source_files_properties(src/smooth.cpp PROPERTIES COMPILE_OPTIONS "-fno-math-errno")
+  set_source_files_properties(src/smooth.cpp PROPERTIES COMPILE_OPTIONS "-fno-math-errno;-ffp-contract=off")
 endif()

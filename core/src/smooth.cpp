@@ -166,7 +166,7 @@ constexpr Vec3 kNoTerm{-0.0, -0.0, -0.0};
 /// the last group past the count hold what an earlier use left (finite coordinates or
 /// zeros): their terms are computed and not read.
 struct HexBlock {
-  static constexpr std::size_t kLanes = 4, kGroup = 24 * kLanes;
+  static constexpr std::size_t kLanes = 8, kGroup = 24 * kLanes;
   std::vector<double> data;
   std::size_t groups = 0;
   void reserve_for(std::size_t count) {
@@ -198,7 +198,7 @@ struct HexBlock {
 /// it, chosen at load time where the processor has it: the same operations on four lanes
 /// instead of two (no FMA: the same bits).
 #if defined(__GNUC__) && defined(__x86_64__) && !defined(__clang__) && !defined(HEXDUAL_NO_CLONES)
-__attribute__((target_clones("avx2", "default")))
+__attribute__((target_clones("arch=x86-64-v4", "avx2", "default")))
 #endif
 void terms_of_block(const HexBlock& b, std::size_t groups, double* __restrict out) {
   constexpr std::size_t L = HexBlock::kLanes;
