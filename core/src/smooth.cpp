@@ -52,6 +52,9 @@ namespace {
 /// released by an earlier array is reused (core/memory.hpp).
 template <class T>
 using BigVec = detail::BigVector<T>;
+/// The same, not initialised by resize (arrays the smoother fills whole before reading).
+template <class T>
+using BigBuf = detail::BigBuffer<T>;
 
 constexpr double kDegenerateScore = -3;
 
@@ -408,21 +411,10 @@ class Smoother {
     if (threads > 1 && unfrozen >= 4096) workers_.emplace(threads);
     scratch_.resize(static_cast<std::size_t>(workers_ ? workers_->size() : 1));
     classify(rep);
-
-    q_.resize(nh);
-    terms_.resize(kCachedTerms * nh);
-    parallel(nh, 1024, [&](std::size_t b, std::size_t e, int w) { score_hexes(b, e, scratch_[static_cast<std::size_t>(w)]); });
+    build_incidence_corners();
+    prepare();
     rep.before = table();
     rep.min_score_before = nh ? *std::min_element(q_.begin(), q_.end()) : 0.0;
-    build_incidence_corners();
-    build_patch_quads();
-    build_neighbours();
-    build_colours();
-    moved_.assign(nv, 0);
-    moves_of_.assign(nv, 0);
-    lap_failed_at_.assign(nv, 0);
-    search_failed_at_.assign(nv, 0);
-    hex_changed_at_.assign(nh, 0);
     // Progress: the rounds take the first 85% (each a half for its Laplacian pass and a half
     // for its quality passes), the closing phase the rest.
     const double round_part = (o_.laplacian ? 0.85 : 1.0) / std::max(1, o_.iterations);
@@ -525,9 +517,10 @@ class Smoother {
 
   void classify(SmoothReport& rep) {
     const std::size_t nv = mesh_.n_vertices();
-    input_.assign(pts_.begin(), pts_.end());
-    kind_.assign(nv, Kind::Free);
-    slide_of_.assign(nv, kInvalidIndex);
+    input_.resize(nv);
+    kind_.resize(nv);
+    slide_of_.resize(nv);
+    parallel(nv, 16384, [&](std::size_t b, std::size_t e, int) { std::copy(pts_.begin() + static_cast<std::ptrdiff_t>(b), pts_.begin() + static_cast<std::ptrdiff_t>(e), input_.begin() + static_cast<std::ptrdiff_t>(b)); });
     const double cos_feature = std::cos(o_.feature_angle_degrees * std::numbers::pi / 180);
     struct FaceInfo {
       Vec3 n;
@@ -566,6 +559,10 @@ class Smoother {
     std::vector<std::pair<Vec3, Vec3>> clusters;  // (normal, a point of the plane)
     for (std::size_t ci = c0; ci < c1; ++ci) {
     Chunk& out = chunks[ci];
+    for (std::size_t v = ci * kChunk; v < std::min(nv, (ci + 1) * kChunk); ++v) {
+      kind_[v] = Kind::Free;
+      slide_of_[v] = kInvalidIndex;
+    }
     for (auto v = static_cast<std::uint32_t>(ci * kChunk); v < std::min(nv, (ci + 1) * kChunk); ++v) {
       if (!o_.frozen.empty() && o_.frozen[v]) {
         kind_[v] = Kind::Frozen;
@@ -714,10 +711,9 @@ class Smoother {
 
   // ---------------------------------------------------------------- constraints
 
-  /// patch_quads_ from patch_ and the slides.
-  void build_patch_quads() {
-    patch_quads_.resize(patch_.size());
-    parallel(slides_.size(), 256, [&](std::size_t b, std::size_t e, int) {
+  /// patch_quads_ (sized) from patch_, for slides [b, e).
+  void build_patch_quads(std::size_t b, std::size_t e) {
+    {
       for (std::size_t si = b; si < e; ++si) {
         const Slide& s = slides_[si];
         for (std::uint32_t i = s.patch_begin; i < s.patch_end; ++i) {
@@ -735,7 +731,7 @@ class Smoother {
           }
         }
       }
-    });
+    }
   }
 
   /// The closest point found on the node's input boundary faces.
@@ -820,74 +816,96 @@ class Smoother {
   /// The neighbours Laplacian averages (ascending, each once), per movable node: for an
   /// interior node, its edge neighbours; for a plane or surface node, its neighbours along
   /// boundary edges; for a line node, its two line neighbours.
-  void build_neighbours() {
-    const std::size_t nv = pts_.size();
-    // Per worker: seen[w] == v + 1 once w is listed for v.
-    std::vector<BigVec<std::uint32_t>> seen(scratch_.size());
-    build_csr(nv, nb_begin_, nb_, [&](std::size_t vi, std::vector<std::uint32_t>& out, int worker) {
-      const auto v = static_cast<std::uint32_t>(vi);
-      if (!movable(v)) return;
-      const Kind k = kind_[v];
-      if (k == Kind::Line) {
-        const Slide& s = slides_[slide_of_[v]];
-        out.insert(out.end(), std::begin(s.line_nb), std::end(s.line_nb));
-        return;
+  /// v's Laplacian neighbours (ascending, each once) appended to out; `listed` (per worker,
+  /// n_vertices() long, zero at first) marks those listed for v with v + 1.
+  void append_neighbours(std::uint32_t v, std::vector<std::uint32_t>& out, BigVec<std::uint32_t>& listed) const {
+    if (!movable(v)) return;
+    const Kind k = kind_[v];
+    if (k == Kind::Line) {
+      const Slide& s = slides_[slide_of_[v]];
+      out.insert(out.end(), std::begin(s.line_nb), std::end(s.line_nb));
+      return;
+    }
+    // Each once, then ascending (an insertion sort of a handful).
+    if (listed.empty()) listed.assign(pts_.size(), 0);
+    const std::size_t first = out.size();
+    const auto push = [&](std::uint32_t w) {
+      if (listed[w] == v + 1) return;
+      listed[w] = v + 1;
+      out.push_back(w);
+    };
+    if (k == Kind::Free) {
+      const auto hs = mesh_.vertex_hexes(VertexId(v));
+      const std::uint8_t* corners = inc_corner_.data() + (hs.data() - inc_base_);
+      for (std::size_t j = 0; j < hs.size(); ++j) {
+        const HexCell& c = cells_[hs[j]];
+        for (int a = 0; a < 3; ++a) push(c[static_cast<std::size_t>(hex::corner_along(corners[j], a))]);
       }
-      // Each once, then ascending (an insertion sort of a handful).
-      BigVec<std::uint32_t>& listed = seen[static_cast<std::size_t>(worker)];
-      if (listed.empty()) listed.assign(nv, 0);
-      const std::size_t first = out.size();
-      const auto push = [&](std::uint32_t w) {
-        if (listed[w] == v + 1) return;
-        listed[w] = v + 1;
-        out.push_back(w);
-      };
-      if (k == Kind::Free) {
-        const auto hs = mesh_.vertex_hexes(VertexId(v));
-        const std::uint8_t* corners = inc_corner_.data() + (hs.data() - inc_base_);
-        for (std::size_t j = 0; j < hs.size(); ++j) {
-          const HexCell& c = cells_[hs[j]];
-          for (int a = 0; a < 3; ++a) push(c[static_cast<std::size_t>(hex::corner_along(corners[j], a))]);
-        }
-      } else {
-        const Slide& s = slides_[slide_of_[v]];
-        for (std::uint32_t i = s.patch_begin; i < s.patch_end; ++i) {
-          const auto fv = mesh_.face_vertices(patch_[i]);
-          int at = 0;
-          while (at < 4 && fv[at].idx() != v) ++at;
-          push(fv[(at + 1) % 4].idx());
-          push(fv[(at + 3) % 4].idx());
-        }
+    } else {
+      const Slide& s = slides_[slide_of_[v]];
+      for (std::uint32_t i = s.patch_begin; i < s.patch_end; ++i) {
+        const auto fv = mesh_.face_vertices(patch_[i]);
+        int at = 0;
+        while (at < 4 && fv[at].idx() != v) ++at;
+        push(fv[(at + 1) % 4].idx());
+        push(fv[(at + 3) % 4].idx());
       }
-      for (std::size_t i = first + 1; i < out.size(); ++i)
-        for (std::size_t m = i; m > first && out[m - 1] > out[m]; --m) std::swap(out[m - 1], out[m]);
-    });
+    }
+    for (std::size_t i = first + 1; i < out.size(); ++i)
+      for (std::size_t m = i; m > first && out[m - 1] > out[m]; --m) std::swap(out[m - 1], out[m]);
   }
 
-  /// A CSR over [0, count): begin (count + 1 offsets) and items, item i's entries being what
-  /// fill(i, out, worker) appends to out. Built in chunks in parallel, the same for any
-  /// thread count.
-  template <class Fill>
-  void build_csr(std::size_t count, BigVec<std::uint32_t>& begin, BigVec<std::uint32_t>& items, Fill&& fill) {
-    constexpr std::size_t kChunk = 4096;
-    const std::size_t chunks = (count + kChunk - 1) / kChunk;
-    std::vector<std::vector<std::uint32_t>> part(chunks);
-    begin.assign(count + 1, 0);
-    parallel(chunks, 1, [&](std::size_t b, std::size_t e, int w) {
-      for (std::size_t c = b; c < e; ++c) {
-        std::vector<std::uint32_t>& out = part[c];
-        out.reserve(8 * kChunk);
-        for (std::size_t i = c * kChunk; i < std::min(count, (c + 1) * kChunk); ++i) {
-          const std::size_t before = out.size();
-          fill(i, out, w);
-          begin[i + 1] = static_cast<std::uint32_t>(out.size() - before);
+  /// What the passes need once the nodes are classified, in one job so that the greedy
+  /// colouring (one item: sequential by nature) runs beside the rest (chunks): the hexes'
+  /// scores and terms, the patches' corners, the Laplacian's neighbour lists (nb_begin_,
+  /// nb_: each chunk's lists, then joined in order) and the per-node and per-hex state,
+  /// zeroed. The same for any number of threads.
+  void prepare() {
+    const std::size_t nv = pts_.size(), nh = cells_.size();
+    constexpr std::size_t kHexChunk = 1024, kNodeChunk = 4096, kSlideChunk = 256;
+    const std::size_t hex_items = (nh + kHexChunk - 1) / kHexChunk, node_items = (nv + kNodeChunk - 1) / kNodeChunk,
+                      slide_items = (slides_.size() + kSlideChunk - 1) / kSlideChunk;
+    q_.resize(nh);
+    terms_.resize(kCachedTerms * nh);
+    hex_changed_at_.resize(nh);
+    moved_.resize(nv);
+    moves_of_.resize(nv);
+    lap_failed_at_.resize(nv);
+    search_failed_at_.resize(nv);
+    nb_begin_.resize(nv + 1);
+    nb_begin_[0] = 0;
+    patch_quads_.resize(patch_.size());
+    std::vector<std::vector<std::uint32_t>> nb_part(node_items);
+    std::vector<BigVec<std::uint32_t>> listed(scratch_.size());
+    parallel(1 + hex_items + node_items + slide_items, 1, [&](std::size_t b, std::size_t e, int w) {
+      for (std::size_t item = b; item < e; ++item) {
+        if (item == 0) {
+          build_colours();
+        } else if (item <= hex_items) {
+          const std::size_t h0 = (item - 1) * kHexChunk, h1 = std::min(nh, h0 + kHexChunk);
+          score_hexes(h0, h1, scratch_[static_cast<std::size_t>(w)]);
+          std::fill(hex_changed_at_.begin() + static_cast<std::ptrdiff_t>(h0), hex_changed_at_.begin() + static_cast<std::ptrdiff_t>(h1), 0u);
+        } else if (item <= hex_items + node_items) {
+          const std::size_t c = item - 1 - hex_items, v0 = c * kNodeChunk, v1 = std::min(nv, v0 + kNodeChunk);
+          std::vector<std::uint32_t>& out = nb_part[c];
+          out.reserve(8 * (v1 - v0));
+          for (std::size_t v = v0; v < v1; ++v) {
+            moved_[v] = 0;
+            moves_of_[v] = lap_failed_at_[v] = search_failed_at_[v] = 0;
+            const std::size_t before = out.size();
+            append_neighbours(static_cast<std::uint32_t>(v), out, listed[static_cast<std::size_t>(w)]);
+            nb_begin_[v + 1] = static_cast<std::uint32_t>(out.size() - before);
+          }
+        } else {
+          const std::size_t s0 = (item - 1 - hex_items - node_items) * kSlideChunk;
+          build_patch_quads(s0, std::min(slides_.size(), s0 + kSlideChunk));
         }
       }
     });
-    for (std::size_t i = 0; i < count; ++i) begin[i + 1] += begin[i];
-    items.resize(begin[count]);
-    parallel(chunks, 1, [&](std::size_t b, std::size_t e, int) {
-      for (std::size_t c = b; c < e; ++c) std::copy(part[c].begin(), part[c].end(), items.begin() + begin[c * kChunk]);
+    for (std::size_t v = 0; v < nv; ++v) nb_begin_[v + 1] += nb_begin_[v];
+    nb_.resize(nb_begin_[nv]);
+    parallel(node_items, 1, [&](std::size_t b, std::size_t e, int) {
+      for (std::size_t c = b; c < e; ++c) std::copy(nb_part[c].begin(), nb_part[c].end(), nb_.begin() + nb_begin_[c * kNodeChunk]);
     });
   }
 
@@ -1389,9 +1407,9 @@ class Smoother {
   const SmoothOptions& o_;
   std::span<Vec3> pts_;
   std::span<const HexCell> cells_;
-  BigVec<Vec3> input_;
-  BigVec<Kind> kind_;
-  BigVec<std::uint32_t> slide_of_;
+  BigBuf<Vec3> input_;
+  BigBuf<Kind> kind_;
+  BigBuf<std::uint32_t> slide_of_;
   std::vector<Slide> slides_;
   std::vector<HalfFaceId> patch_;
   // Per entry of patch_: the face's input corners and what the constraints use of them.
@@ -1404,17 +1422,17 @@ class Smoother {
   BigVec<PatchQuad> patch_quads_;
   // Per hex: the score (scaled Jacobian, degenerate -3), its 8 corner terms, and the step
   // at which it last changed.
-  BigVec<double> q_, terms_;
+  BigBuf<double> q_, terms_;
   // Per vertex-hex incidence (in the order of HexMesh::vertex_hexes, from inc_base_): the
   // vertex's corner in the hex.
-  BigVec<std::uint8_t> inc_corner_;
+  BigBuf<std::uint8_t> inc_corner_;
   const std::uint32_t* inc_base_ = nullptr;
-  BigVec<std::uint32_t> hex_changed_at_;
+  BigBuf<std::uint32_t> hex_changed_at_;
   // Per vertex: the Laplacian's neighbours (CSR), whether it moved, how often (its search's
   // seed), and the steps at which its last Laplacian trial and search found nothing.
-  BigVec<std::uint32_t> nb_begin_, nb_;
-  BigVec<char> moved_;
-  BigVec<std::uint32_t> moves_of_, lap_failed_at_, search_failed_at_;
+  BigBuf<std::uint32_t> nb_begin_, nb_;
+  BigBuf<char> moved_;
+  BigBuf<std::uint32_t> moves_of_, lap_failed_at_, search_failed_at_;
   // The movable nodes by colour (CSR): no two of one colour share a hex.
   BigVec<std::uint32_t> colour_begin_, colour_nodes_;
   std::uint32_t now_ = 0;  // the step (one colour of one pass) being run; 0 = none yet
