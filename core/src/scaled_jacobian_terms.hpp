@@ -32,9 +32,22 @@ inline bool scaled_term(Vec3 a, Vec3 b, Vec3 c, double& out) {
 /// The same arithmetic on the vectors' coordinates, without a branch (so that a loop over
 /// many terms vectorises): the term, or `degenerate` where a vector has zero length or the
 /// term is NaN. Bit for bit scaled_term's value where that returns true.
+inline double term_value_lengths(double ax, double ay, double az, double bx, double by, double bz, double cx, double cy,
+                                 double cz, double la, double lb, double lc, double degenerate);
+
+/// A vector's squared length, as term_value computes it.
+inline double squared_length(double x, double y, double z) { return x * x + y * y + z * z; }
+
 inline double term_value(double ax, double ay, double az, double bx, double by, double bz, double cx, double cy,
                          double cz, double degenerate) {
-  const double la = ax * ax + ay * ay + az * az, lb = bx * bx + by * by + bz * bz, lc = cx * cx + cy * cy + cz * cz;
+  return term_value_lengths(ax, ay, az, bx, by, bz, cx, cy, cz, squared_length(ax, ay, az), squared_length(bx, by, bz),
+                            squared_length(cx, cy, cz), degenerate);
+}
+
+/// term_value with the squared lengths given (squared_length of the same vectors, or of the
+/// vectors reversed: the same bits), for a caller that shares them between terms.
+inline double term_value_lengths(double ax, double ay, double az, double bx, double by, double bz, double cx, double cy,
+                                 double cz, double la, double lb, double lc, double degenerate) {
   const double rx = by * cz - bz * cy, ry = bz * cx - bx * cz, rz = bx * cy - by * cx;
   const double t = (ax * rx + ay * ry + az * rz) / std::sqrt(la * lb * lc);
   const bool ok = (la > kVerdictDblMin) & (lb > kVerdictDblMin) & (lc > kVerdictDblMin) & (t == t);

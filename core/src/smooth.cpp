@@ -189,6 +189,27 @@ struct HexBlock {
   }
 };
 
+/// The local edge of corner c's vector i (to sj::kCornerTriples[c][1 + i]), and whether
+/// (c, i) is the edge's first use in corner order (where terms_of_block computes its
+/// squared length).
+constexpr auto kCornerEdge = [] {
+  std::array<std::array<std::size_t, 3>, 8> t{};
+  for (std::size_t c = 0; c < 8; ++c)
+    for (std::size_t i = 0; i < 3; ++i)
+      t[c][i] = static_cast<std::size_t>(hex::edge_between(static_cast<int>(c), sj::kCornerTriples[c][i + 1]));
+  return t;
+}();
+constexpr auto kCornerEdgeFirst = [] {
+  std::array<std::array<bool, 3>, 8> first{};
+  std::array<bool, 12> seen{};
+  for (std::size_t c = 0; c < 8; ++c)
+    for (std::size_t i = 0; i < 3; ++i) {
+      first[c][i] = !seen[kCornerEdge[c][i]];
+      seen[kCornerEdge[c][i]] = true;
+    }
+  return first;
+}();
+
 /// The terms out of terms_of_block, in its groups: term i (the centre's at 0, corner c's at
 /// 1 + c) of hex j at (j / kLanes) * 9 kLanes + i kLanes + j % kLanes.
 [[nodiscard]] inline std::size_t block_term(std::size_t j, std::size_t i) {
@@ -215,10 +236,18 @@ void terms_of_block(const HexBlock& b, std::size_t groups, double* __restrict ou
       for (std::size_t k = 0; k < 8; ++k) p[k] = {d[k * L + l], d[(8 + k) * L + l], d[(16 + k) * L + l]};
       const auto ax = sj::centre_axes(p);
       o[l] = term_value(ax[0].x, ax[0].y, ax[0].z, ax[1].x, ax[1].y, ax[1].z, ax[2].x, ax[2].y, ax[2].z);
+      // A corner's vectors are its three edges, each shared with the corner at its other end
+      // (reversed there: the same squares), so each edge's squared length is computed once.
+      std::array<double, 12> len{};
 #pragma GCC unroll 8
-      for (int c = 0; c < 8; ++c) {
-        const auto v = sj::corner_vectors(p, c);
-        o[static_cast<std::size_t>(1 + c) * L + l] = term_value(v[0].x, v[0].y, v[0].z, v[1].x, v[1].y, v[1].z, v[2].x, v[2].y, v[2].z);
+      for (std::size_t c = 0; c < 8; ++c) {
+        const auto w = sj::corner_vectors(p, static_cast<int>(c));
+#pragma GCC unroll 3
+        for (std::size_t i = 0; i < 3; ++i)
+          if (kCornerEdgeFirst[c][i]) len[kCornerEdge[c][i]] = sj::squared_length(w[i].x, w[i].y, w[i].z);
+        o[(1 + c) * L + l] = sj::term_value_lengths(w[0].x, w[0].y, w[0].z, w[1].x, w[1].y, w[1].z, w[2].x, w[2].y, w[2].z,
+                                                    len[kCornerEdge[c][0]], len[kCornerEdge[c][1]], len[kCornerEdge[c][2]],
+                                                    kDegenerateScore);
       }
     }
   }
@@ -318,7 +347,10 @@ struct Slide {
 
 /// A fixed set of threads that run the items of one job in chunks (the calling thread
 /// takes part). Which thread runs an item is not fixed; the smoother's items do not depend
-/// on each other within a job, so that does not change a result.
+/// on each other within a job, so that does not change a result. A pass is one job per
+/// colour, and in later rounds most of a colour's nodes are skipped at once, so a job can
+/// be shorter than a thread's sleep and wake-up: each thread spins a little (kSpin checks)
+/// for the next job, or for the others to finish, before it blocks.
 class Workers {
  public:
   explicit Workers(int threads) {
@@ -328,7 +360,7 @@ class Workers {
     {
       const std::lock_guard<std::mutex> lock(m_);
       stop_ = true;
-      ++generation_;
+      generation_.fetch_add(1, std::memory_order_release);
     }
     wake_.notify_all();
     for (std::thread& t : threads_) t.join();
@@ -345,36 +377,54 @@ class Workers {
       if (count) body(0, count, 0);
       return;
     }
+    body_ = &body;
+    count_ = count;
+    chunk_ = chunk;
+    next_.store(0, std::memory_order_relaxed);
+    pending_.store(threads_.size(), std::memory_order_relaxed);
     {
       const std::lock_guard<std::mutex> lock(m_);
-      body_ = &body;
-      count_ = count;
-      chunk_ = chunk;
-      next_.store(0, std::memory_order_relaxed);
-      pending_ = threads_.size();
-      ++generation_;
+      generation_.fetch_add(1, std::memory_order_release);
     }
     wake_.notify_all();
     work(0);
-    std::unique_lock<std::mutex> lock(m_);
-    finished_.wait(lock, [this] { return pending_ == 0; });
+    for (int i = 0; i < kSpin && pending_.load(std::memory_order_acquire) != 0; ++i) relax();
+    if (pending_.load(std::memory_order_acquire) != 0) {
+      std::unique_lock<std::mutex> lock(m_);
+      finished_.wait(lock, [this] { return pending_.load(std::memory_order_acquire) == 0; });
+    }
     body_ = nullptr;
   }
 
  private:
+  static constexpr int kSpin = 4000;
+  static void relax() {
+#if defined(__x86_64__) || defined(__i386__)
+    __builtin_ia32_pause();
+#endif
+  }
   void loop(int id) {
     std::uint64_t seen = 0;
     for (;;) {
-      {
+      std::uint64_t g = generation_.load(std::memory_order_acquire);
+      for (int i = 0; i < kSpin && g == seen; ++i) {
+        relax();
+        g = generation_.load(std::memory_order_acquire);
+      }
+      if (g == seen) {
         std::unique_lock<std::mutex> lock(m_);
-        wake_.wait(lock, [&] { return generation_ != seen; });
-        seen = generation_;
+        wake_.wait(lock, [&] { return generation_.load(std::memory_order_acquire) != seen; });
+        g = generation_.load(std::memory_order_acquire);
+      }
+      seen = g;
+      {
+        const std::lock_guard<std::mutex> lock(m_);
         if (stop_) return;
       }
       work(id);
-      {
+      if (pending_.fetch_sub(1, std::memory_order_acq_rel) == 1) {
         const std::lock_guard<std::mutex> lock(m_);
-        if (--pending_ == 0) finished_.notify_one();
+        finished_.notify_one();
       }
     }
   }
@@ -389,11 +439,13 @@ class Workers {
   std::vector<std::thread> threads_;
   std::mutex m_;
   std::condition_variable wake_, finished_;
-  std::uint64_t generation_ = 0;
-  bool stop_ = false;
+  std::atomic<std::uint64_t> generation_{0};
+  bool stop_ = false;  // under m_
+  // The job: written by run() before generation_ moves (release), read after (acquire).
   const std::function<void(std::size_t, std::size_t, int)>* body_ = nullptr;
-  std::size_t count_ = 0, chunk_ = 1, pending_ = 0;
-  std::atomic<std::size_t> next_{0};
+  std::size_t count_ = 0, chunk_ = 1;
+  alignas(64) std::atomic<std::size_t> next_{0};
+  alignas(64) std::atomic<std::size_t> pending_{0};
 };
 
 class Smoother {
@@ -971,7 +1023,7 @@ class Smoother {
   /// trial's values. One per thread. The terms v moves are laid out per hex j as
   /// kMovedTerms values at 5j: the centre's, then corner cv's (v's corner), then those of
   /// cv's edge neighbours along axes 0, 1, 2.
-  struct Star {
+  struct alignas(64) Star {  // one per thread, on cache lines of its own
     std::uint32_t v = 0;
     std::size_t n = 0;
     std::vector<std::uint32_t> hex;
