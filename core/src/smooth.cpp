@@ -163,6 +163,12 @@ static_assert([] {
 /// pads a centre axis's fixed partial sums (StarHex) to three.
 constexpr Vec3 kNoTerm{-0.0, -0.0, -0.0};
 
+/// v at least n long (never shorter: what lies past a star's size is not read).
+template <class V>
+void grow(V& v, std::size_t n) {
+  if (v.size() < n) v.resize(n);
+}
+
 /// Hexes' points in groups of kLanes hexes (structure of arrays within a group), for
 /// computing the terms of many hexes in one vectorised loop: coordinate a (x, y, z) of corner
 /// k of hex j at data[(j / kLanes) * kGroup + (8 a + k) * kLanes + j % kLanes]. The lanes of
@@ -1048,15 +1054,18 @@ class Smoother {
     s.v = v;
     s.n = n;
     const std::uint8_t* corners = inc_corner_.data() + (hs.data() - inc_base_);
-    s.hex.assign(hs.begin(), hs.end());
-    s.corner.assign(corners, corners + n);
+    // The star's arrays only grow (a smaller star leaves the rest unused: no clearing).
+    grow(s.hex, n);
+    grow(s.corner, n);
+    std::copy(hs.begin(), hs.end(), s.hex.begin());
+    std::copy(corners, corners + n, s.corner.begin());
     s.block.reserve_for(n);
-    s.fixed_min.resize(n);
-    s.valid.resize(n);
-    s.score.resize(n);
-    s.trial_score.resize(n);
-    s.terms.resize(kMovedTerms * n);
-    s.trial_terms.resize(kMovedTerms * n);
+    grow(s.fixed_min, n);
+    grow(s.valid, n);
+    grow(s.score, n);
+    grow(s.trial_score, n);
+    grow(s.terms, kMovedTerms * n);
+    grow(s.trial_terms, kMovedTerms * n);
     s.min = HUGE_VAL;
     s.sum = 0;
     const Vec3* const pts = pts_.data();
@@ -1086,7 +1095,7 @@ class Smoother {
 
   /// The star's StarHex values, from the points load() put in the block.
   static void prepare_search(Star& s) {
-    s.geo.resize(s.n);
+    grow(s.geo, s.n);
     for (std::size_t j = 0; j < s.n; ++j) {
       const std::size_t cv = s.corner[j];
       const CornerLayout& l = kCornerLayout[cv];
@@ -1171,7 +1180,7 @@ class Smoother {
   static void batch_terms(Star& s, Vec3 p) {
     const std::size_t n = s.n;
     for (std::size_t j = 0; j < n; ++j) s.block.set(j, s.corner[j], p);
-    s.block_terms.resize(kCachedTerms * HexBlock::kLanes * s.block.groups);
+    grow(s.block_terms, kCachedTerms * HexBlock::kLanes * s.block.groups);
     terms_of_block(s.block, s.block.groups, s.block_terms.data());
     for (std::size_t j = 0; j < n; ++j) {
       const double* t = s.block_terms.data() + block_term(j, 0);
@@ -1369,7 +1378,7 @@ class Smoother {
   /// (then try_position_ordered moves each term that fails to the front).
   static void sort_order(Star& s) {
     const std::size_t total = kMovedTerms * s.n;
-    s.order.resize(total);
+    grow(s.order, total);
     for (std::size_t i = 0; i < total; ++i) s.order[i] = static_cast<std::uint16_t>(i);
     const auto before = [&](std::uint16_t a, std::uint16_t b) {
       return s.terms[a] < s.terms[b] || (s.terms[a] == s.terms[b] && a < b);
