@@ -794,25 +794,44 @@ class Smoother {
 
   /// The closest point found on the node's input boundary faces.
   Vec3 project_on_patch(const Slide& s, Vec3 p) const {
-    Vec3 best = s.origin;
-    double best_d = HUGE_VAL;
-    for (std::uint32_t i = s.patch_begin; i < s.patch_end; ++i) {
+    // The first patch (in patch order) whose point is nearest: a patch lies in the box of
+    // its corners, so one whose box is farther than the nearest point found cannot win,
+    // nor one as far that comes later. The patches are tried nearest box first (more are
+    // then skipped); that picks the same patch as trying them in order.
+    const std::uint32_t count = s.patch_end - s.patch_begin;
+    constexpr std::uint32_t kMaxSorted = 16;
+    std::array<std::pair<double, std::uint32_t>, kMaxSorted> by_box;
+    const auto box_of = [&](std::uint32_t i) {
       const PatchQuad& pq = patch_quads_[i];
-      // A patch lies in the box of its corners: one whose box is no nearer than the best
-      // point found cannot have a nearer point (skipping it changes nothing).
       double box = 0;
       for (int a = 0; a < 3; ++a) {
         const double out = std::max(std::max(pq.lo[a] - p[a], p[a] - pq.hi[a]), 0.0);
         box += out * out;
       }
-      if (box >= best_d) continue;
-      const Vec3 c = closest_on_bilinear(pq.q, p);
+      return box;
+    };
+    Vec3 best = s.origin;
+    double best_d = HUGE_VAL;
+    std::uint32_t best_i = 0;
+    const auto consider = [&](double box, std::uint32_t i) {
+      if (box > best_d || (box == best_d && i > best_i)) return;
+      const Vec3 c = closest_on_bilinear(patch_quads_[i].q, p);
       const double d = dot(c - p, c - p);
-      if (d < best_d) {
+      if (d < best_d || (d == best_d && i < best_i)) {
         best_d = d;
         best = c;
+        best_i = i;
       }
+    };
+    if (count > kMaxSorted) {
+      for (std::uint32_t i = s.patch_begin; i < s.patch_end; ++i) consider(box_of(i), i);
+      return best;
     }
+    for (std::uint32_t k = 0; k < count; ++k) {
+      by_box[k] = {box_of(s.patch_begin + k), s.patch_begin + k};
+      for (std::uint32_t m = k; m > 0 && by_box[m] < by_box[m - 1]; --m) std::swap(by_box[m], by_box[m - 1]);
+    }
+    for (std::uint32_t k = 0; k < count && by_box[k].first <= best_d; ++k) consider(by_box[k].first, by_box[k].second);
     return best;
   }
 
@@ -1374,8 +1393,8 @@ class Smoother {
     for (Vec3& d : dirs) d = c * d + sn * cross(axis, d) + (1 - c) * dot(axis, d) * axis;  // Rodrigues
   }
 
-  /// The moved terms lowest first: the order in which a trial is most likely to fail early
-  /// (then try_position_ordered moves each term that fails to the front).
+  /// The moved terms, the lowest first: the order in which a trial is most likely to fail
+  /// early (then try_position_ordered moves each term that fails to the front).
   static void sort_order(Star& s) {
     const std::size_t total = kMovedTerms * s.n;
     grow(s.order, total);
@@ -1383,12 +1402,10 @@ class Smoother {
     const auto before = [&](std::uint16_t a, std::uint16_t b) {
       return s.terms[a] < s.terms[b] || (s.terms[a] == s.terms[b] && a < b);
     };
-    for (std::size_t i = 1; i < total; ++i) {
-      const std::uint16_t x = s.order[i];
-      std::size_t k = i;
-      for (; k > 0 && before(x, s.order[k - 1]); --k) s.order[k] = s.order[k - 1];
-      s.order[k] = x;
-    }
+    // Only the first ones need to be the lowest: they are the one-by-one terms.
+    const std::size_t head = std::min(total, 2 * kOneByOne);
+    std::partial_sort(s.order.begin(), s.order.begin() + static_cast<std::ptrdiff_t>(head),
+                      s.order.begin() + static_cast<std::ptrdiff_t>(total), before);
   }
 
   /// No position of v beats objective f: every trial's minimum is at most the lowest
