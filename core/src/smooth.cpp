@@ -568,17 +568,17 @@ class Smoother {
     }
   }
 
+  /// A face's corners at the input positions (only before the first move: the
+  /// classification and the patches are made from the input).
   std::array<Vec3, 4> input_quad(HalfFaceId hf) const {
     const auto fv = mesh_.face_vertices(hf);
-    return {input_[fv[0].idx()], input_[fv[1].idx()], input_[fv[2].idx()], input_[fv[3].idx()]};
+    return {pts_[fv[0].idx()], pts_[fv[1].idx()], pts_[fv[2].idx()], pts_[fv[3].idx()]};
   }
 
   void classify(SmoothReport& rep) {
     const std::size_t nv = mesh_.n_vertices();
-    input_.resize(nv);
     kind_.resize(nv);
     slide_of_.resize(nv);
-    parallel(nv, 16384, [&](std::size_t b, std::size_t e, int) { std::copy(pts_.begin() + static_cast<std::ptrdiff_t>(b), pts_.begin() + static_cast<std::ptrdiff_t>(e), input_.begin() + static_cast<std::ptrdiff_t>(b)); });
     const double cos_feature = std::cos(o_.feature_angle_degrees * std::numbers::pi / 180);
     struct FaceInfo {
       Vec3 n;
@@ -617,10 +617,14 @@ class Smoother {
     std::vector<std::pair<Vec3, Vec3>> clusters;  // (normal, a point of the plane)
     for (std::size_t ci = c0; ci < c1; ++ci) {
     Chunk& out = chunks[ci];
+    std::size_t boundary = 0;  // an upper bound of the chunk's sliding nodes: no regrowth
     for (std::size_t v = ci * kChunk; v < std::min(nv, (ci + 1) * kChunk); ++v) {
       kind_[v] = Kind::Free;
       slide_of_[v] = kInvalidIndex;
+      boundary += on_boundary[v] ? 1 : 0;
     }
+    out.slides.reserve(boundary);
+    out.patch.reserve(4 * boundary);
     for (auto v = static_cast<std::uint32_t>(ci * kChunk); v < std::min(nv, (ci + 1) * kChunk); ++v) {
       if (!o_.frozen.empty() && o_.frozen[v]) {
         kind_[v] = Kind::Frozen;
@@ -673,7 +677,7 @@ class Smoother {
       for (const Nb& b : nbs) ok = ok && b.count == 2;  // a manifold boundary point
       Kind k = Kind::Fixed;
       Slide s;
-      s.origin = input_[v];
+      s.origin = pts_[v];
       s.size = size;
       if (ok && all_planar) {
         clusters.clear();
@@ -704,7 +708,7 @@ class Smoother {
             }
           if (found == 2 && norm(c) > 1e-6) {
             s.t1 = unit(c);
-            double t0 = dot(input_[s.line_nb[0]] - s.origin, s.t1), t1 = dot(input_[s.line_nb[1]] - s.origin, s.t1);
+            double t0 = dot(pts_[s.line_nb[0]] - s.origin, s.t1), t1 = dot(pts_[s.line_nb[1]] - s.origin, s.t1);
             if (t0 > t1) {
               std::swap(t0, t1);
               std::swap(s.line_nb[0], s.line_nb[1]);
@@ -893,22 +897,21 @@ class Smoother {
   /// The neighbours Laplacian averages (ascending, each once), per movable node: for an
   /// interior node, its edge neighbours; for a plane or surface node, its neighbours along
   /// boundary edges; for a line node, its two line neighbours.
-  /// v's Laplacian neighbours (ascending, each once) appended to out; `listed` (per worker,
-  /// n_vertices() long, zero at first) marks those listed for v with v + 1.
-  void append_neighbours(std::uint32_t v, std::vector<std::uint32_t>& out, BigVec<std::uint32_t>& listed) const {
-    if (!movable(v)) return;
+  /// v's Laplacian neighbours appended to out: ascending, each once (a line node: its two,
+  /// in line order). Returns how many. A node has a handful: each new one is looked for
+  /// among those kept, then the kept ones are sorted.
+  std::size_t append_neighbours(std::uint32_t v, BigVec<std::uint32_t>& out) const {
+    if (!movable(v)) return 0;
     const Kind k = kind_[v];
     if (k == Kind::Line) {
       const Slide& s = slides_[slide_of_[v]];
       out.insert(out.end(), std::begin(s.line_nb), std::end(s.line_nb));
-      return;
+      return 2;
     }
-    // Each once, then ascending (an insertion sort of a handful).
-    if (listed.empty()) listed.assign(pts_.size(), 0);
     const std::size_t first = out.size();
     const auto push = [&](std::uint32_t w) {
-      if (listed[w] == v + 1) return;
-      listed[w] = v + 1;
+      for (std::size_t i = first; i < out.size(); ++i)
+        if (out[i] == w) return;
       out.push_back(w);
     };
     if (k == Kind::Free) {
@@ -916,7 +919,8 @@ class Smoother {
       const std::uint8_t* corners = inc_corner_.data() + (hs.data() - inc_base_);
       for (std::size_t j = 0; j < hs.size(); ++j) {
         const HexCell& c = cells_[hs[j]];
-        for (int a = 0; a < 3; ++a) push(c[static_cast<std::size_t>(hex::corner_along(corners[j], a))]);
+        const CornerLayout& l = kCornerLayout[corners[j]];
+        for (std::size_t t = 0; t < 3; ++t) push(c[l.nb[t]]);
       }
     } else {
       const Slide& s = slides_[slide_of_[v]];
@@ -928,14 +932,19 @@ class Smoother {
         push(fv[(at + 3) % 4].idx());
       }
     }
-    for (std::size_t i = first + 1; i < out.size(); ++i)
-      for (std::size_t m = i; m > first && out[m - 1] > out[m]; --m) std::swap(out[m - 1], out[m]);
+    for (std::size_t i = first + 1; i < out.size(); ++i) {
+      const std::uint32_t x = out[i];
+      std::size_t m = i;
+      for (; m > first && out[m - 1] > x; --m) out[m] = out[m - 1];
+      out[m] = x;
+    }
+    return out.size() - first;
   }
 
   /// What the passes need once the nodes are classified, in one job so that the greedy
   /// colouring (one item: sequential by nature) runs beside the rest (chunks): the hexes'
-  /// scores and terms, the patches' corners, the Laplacian's neighbour lists (nb_begin_,
-  /// nb_: each chunk's lists, then joined in order) and the per-node and per-hex state,
+  /// scores and terms, the patches' corners, the sizes of the Laplacian's neighbour lists
+  /// (then, in a second job, the lists: nb_begin_, nb_) and the per-node and per-hex state,
   /// zeroed. The same for any number of threads.
   void prepare() {
     const std::size_t nv = pts_.size(), nh = cells_.size();
@@ -952,8 +961,9 @@ class Smoother {
     nb_begin_.resize(nv + 1);
     nb_begin_[0] = 0;
     patch_quads_.resize(patch_.size());
-    std::vector<std::vector<std::uint32_t>> nb_part(node_items);
-    std::vector<BigVec<std::uint32_t>> listed(scratch_.size());
+    // Each chunk's neighbour lists, appended to its worker's buffer (on huge pages): where.
+    std::vector<std::pair<std::size_t, std::size_t>> nb_part(node_items);
+    for (Star& s : scratch_) s.neighbours.reserve(7 * nv / scratch_.size() + 64);
     parallel(1 + hex_items + node_items + slide_items, 1, [&](std::size_t b, std::size_t e, int w) {
       for (std::size_t item = b; item < e; ++item) {
         if (item == 0) {
@@ -964,14 +974,12 @@ class Smoother {
           std::fill(hex_changed_at_.begin() + static_cast<std::ptrdiff_t>(h0), hex_changed_at_.begin() + static_cast<std::ptrdiff_t>(h1), 0u);
         } else if (item <= hex_items + node_items) {
           const std::size_t c = item - 1 - hex_items, v0 = c * kNodeChunk, v1 = std::min(nv, v0 + kNodeChunk);
-          std::vector<std::uint32_t>& out = nb_part[c];
-          out.reserve(8 * (v1 - v0));
+          BigVec<std::uint32_t>& list = scratch_[static_cast<std::size_t>(w)].neighbours;
+          nb_part[c] = {static_cast<std::size_t>(w), list.size()};
           for (std::size_t v = v0; v < v1; ++v) {
             moved_[v] = 0;
             moves_of_[v] = lap_failed_at_[v] = search_failed_at_[v] = 0;
-            const std::size_t before = out.size();
-            append_neighbours(static_cast<std::uint32_t>(v), out, listed[static_cast<std::size_t>(w)]);
-            nb_begin_[v + 1] = static_cast<std::uint32_t>(out.size() - before);
+            nb_begin_[v + 1] = static_cast<std::uint32_t>(append_neighbours(static_cast<std::uint32_t>(v), list));
           }
         } else {
           const std::size_t s0 = (item - 1 - hex_items - node_items) * kSlideChunk;
@@ -982,8 +990,14 @@ class Smoother {
     for (std::size_t v = 0; v < nv; ++v) nb_begin_[v + 1] += nb_begin_[v];
     nb_.resize(nb_begin_[nv]);
     parallel(node_items, 1, [&](std::size_t b, std::size_t e, int) {
-      for (std::size_t c = b; c < e; ++c) std::copy(nb_part[c].begin(), nb_part[c].end(), nb_.begin() + nb_begin_[c * kNodeChunk]);
+      for (std::size_t c = b; c < e; ++c) {
+        const auto [worker, at] = nb_part[c];
+        const std::size_t v0 = c * kNodeChunk, v1 = std::min(nv, v0 + kNodeChunk);
+        const auto from = scratch_[worker].neighbours.begin() + static_cast<std::ptrdiff_t>(at);
+        std::copy(from, from + (nb_begin_[v1] - nb_begin_[v0]), nb_.begin() + nb_begin_[v0]);
+      }
     });
+    for (Star& s : scratch_) s.neighbours = {};
   }
 
   /// inc_corner_: each vertex's corner in each of its hexes.
@@ -1062,6 +1076,7 @@ class Smoother {
     std::vector<std::uint16_t> order;  // the order the search computes the moved terms in
     std::vector<double> block_terms;   // terms_of_block's output for block
     std::vector<Vec3> dirs;
+    BigVec<std::uint32_t> neighbours;  // Laplacian neighbour lists being made (prepare)
     double min = HUGE_VAL, sum = 0;    // current minimum and sum of the scores
   };
 
@@ -1485,7 +1500,6 @@ class Smoother {
   const SmoothOptions& o_;
   std::span<Vec3> pts_;
   std::span<const HexCell> cells_;
-  BigBuf<Vec3> input_;
   BigBuf<Kind> kind_;
   BigBuf<std::uint32_t> slide_of_;
   std::vector<Slide> slides_;
