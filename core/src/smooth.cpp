@@ -468,6 +468,7 @@ class Smoother {
     // Threads pay for themselves from a few thousand nodes on; the result is the same.
     if (threads > 1 && unfrozen >= 4096) workers_.emplace(threads);
     scratch_.resize(static_cast<std::size_t>(workers_ ? workers_->size() : 1));
+    make_arena();
     classify(rep);
     build_incidence_corners();
     prepare();
@@ -548,6 +549,7 @@ class Smoother {
   /// The quality table of the current positions: the cached scores are the scaled
   /// Jacobians, but for the degenerate ones (-3), whose value is recomputed (1e30).
   QualityTable table() const {
+    if (std::find(q_.begin(), q_.end(), kDegenerateScore) == q_.end()) return quality_table(q_);
     BigVec<double> sj(q_.begin(), q_.end());
     for (std::size_t h = 0; h < sj.size(); ++h)
       if (sj[h] == kDegenerateScore) sj[h] = scaled_jacobian(mesh_.hex_points(HexId(static_cast<std::uint32_t>(h))));
@@ -575,10 +577,48 @@ class Smoother {
     return {pts_[fv[0].idx()], pts_[fv[1].idx()], pts_[fv[2].idx()], pts_[fv[3].idx()]};
   }
 
+  /// The arena's size: every array take() gives, at its largest (sliding nodes: at most the
+  /// vertices of boundary faces; their patches: at most 3 faces per incidence; the room is
+  /// address space, only what is written is touched).
+  void make_arena() {
+    const std::size_t nv = pts_.size(), nh = cells_.size(), inc = 8 * nh, bf4 = 4 * mesh_.n_boundary_faces();
+    // (Each take() starts on a 64-byte boundary: each array is added on its own.)
+    const std::size_t slides = std::min(nv, bf4);
+    std::size_t bytes = 0;
+    const auto add = [&](std::size_t n, std::size_t size) { bytes += (n * size + 63) / 64 * 64; };
+    add(nv, sizeof(Kind));                 // kind_
+    add(nv, 4);                            // slide_of_
+    add(nv, 1);                            // on_boundary (classify)
+    add(slides, sizeof(Slide));            // slides_
+    add(slides, 4);                        // their vertices (classify)
+    add(3 * inc, 4);                       // patch_ (written with gaps, then packed)
+    add(bf4, sizeof(PatchQuad));           // patch_quads_
+    add(nh, 8);                            // q_
+    add(kCachedTerms * nh, 8);             // terms_
+    add(nh, 4);                            // hex_changed_at_
+    add(inc, 1);                           // inc_corner_
+    add(nv, 1);                            // moved_
+    for (int i = 0; i < 3; ++i) add(nv, 4);  // moves_of_, lap_failed_at_, search_failed_at_
+    add(nv + 1, 4);                        // nb_begin_
+    add(nv, 4);                            // colour_of_ (build_colours)
+    add(nv, 4);                            // colour_nodes_
+    arena_.resize(bytes);
+    arena_used_ = 0;
+  }
+
+  /// The next n elements of the arena (uninitialised; aligned to 64 bytes).
+  template <class T>
+  std::span<T> take(std::size_t n) {
+    const std::size_t at = (arena_used_ + 63) / 64 * 64;
+    if (at + n * sizeof(T) > arena_.size()) throw Error("smooth: internal error: arena too small");
+    arena_used_ = at + n * sizeof(T);
+    return {reinterpret_cast<T*>(arena_.data() + at), n};
+  }
+
   void classify(SmoothReport& rep) {
     const std::size_t nv = mesh_.n_vertices();
-    kind_.resize(nv);
-    slide_of_.resize(nv);
+    kind_ = take<Kind>(nv);
+    slide_of_ = take<std::uint32_t>(nv);
     const double cos_feature = std::cos(o_.feature_angle_degrees * std::numbers::pi / 180);
     struct FaceInfo {
       Vec3 n;
@@ -593,23 +633,45 @@ class Smoother {
     };
     // The vertices of boundary faces, marked in one pass over the half-faces (most nodes
     // are interior: they need no look at their faces).
-    BigVec<char> on_boundary(nv, 0);
+    const std::span<char> on_boundary = take<char>(nv);
+    parallel(nv, 16384, [&](std::size_t b, std::size_t e, int) { std::fill(on_boundary.begin() + static_cast<std::ptrdiff_t>(b), on_boundary.begin() + static_cast<std::ptrdiff_t>(e), 0); });
     parallel(mesh_.n_hexes(), 4096, [&](std::size_t b, std::size_t e, int) {
       for (std::size_t hf = 6 * b; hf < 6 * e; ++hf)
         if (mesh_.is_boundary(HalfFaceId(static_cast<std::uint32_t>(hf))))
           for (const VertexId w : mesh_.face_vertices(HalfFaceId(static_cast<std::uint32_t>(hf))))
             std::atomic_ref<char>(on_boundary[w.idx()]).store(1, std::memory_order_relaxed);
     });
-    // The nodes in chunks, in parallel; each chunk's sliding nodes (ascending) and their
-    // patches are appended in chunk order, as one pass in id order would.
+    // The nodes in chunks, in parallel. A chunk writes its sliding nodes (ascending) and
+    // their patches from its own place in slides_ and patch_ (the room its boundary nodes
+    // could take); then they are packed in chunk order, as one pass in id order would
+    // have written them.
     struct Chunk {
-      std::vector<std::pair<std::uint32_t, Slide>> slides;
-      std::vector<HalfFaceId> patch;
+      std::size_t slide_at = 0, slides = 0, patch_at = 0, patches = 0;
       BoundaryCounts counts;
       std::size_t frozen = 0;
     };
     constexpr std::size_t kChunk = 4096;
     std::vector<Chunk> chunks((nv + kChunk - 1) / kChunk);
+    parallel(chunks.size(), 1, [&](std::size_t c0, std::size_t c1, int) {
+      for (std::size_t ci = c0; ci < c1; ++ci)
+        for (std::size_t v = ci * kChunk; v < std::min(nv, (ci + 1) * kChunk); ++v)
+          if (on_boundary[v]) {
+            ++chunks[ci].slides;
+            chunks[ci].patches += 3 * mesh_.vertex_hexes(VertexId(static_cast<std::uint32_t>(v))).size();
+          }
+    });
+    std::size_t slide_room = 0, patch_room = 0;
+    for (Chunk& c : chunks) {
+      c.slide_at = slide_room;
+      c.patch_at = patch_room;
+      slide_room += c.slides;
+      patch_room += c.patches;
+      c.slides = c.patches = 0;
+    }
+    const std::span<Slide> slides = take<Slide>(std::min(nv, 4 * mesh_.n_boundary_faces()));
+    const std::span<std::uint32_t> slide_vertex = take<std::uint32_t>(slides.size());
+    const std::span<HalfFaceId> patch = take<HalfFaceId>(3 * 8 * mesh_.n_hexes());
+    if (slide_room > slides.size() || patch_room > patch.size()) throw Error("smooth: internal error: boundary room");
     parallel(chunks.size(), 1, [&](std::size_t c0, std::size_t c1, int) {
     std::vector<HalfFaceId> bf;
     std::vector<FaceInfo> info;
@@ -617,14 +679,10 @@ class Smoother {
     std::vector<std::pair<Vec3, Vec3>> clusters;  // (normal, a point of the plane)
     for (std::size_t ci = c0; ci < c1; ++ci) {
     Chunk& out = chunks[ci];
-    std::size_t boundary = 0;  // an upper bound of the chunk's sliding nodes: no regrowth
     for (std::size_t v = ci * kChunk; v < std::min(nv, (ci + 1) * kChunk); ++v) {
       kind_[v] = Kind::Free;
       slide_of_[v] = kInvalidIndex;
-      boundary += on_boundary[v] ? 1 : 0;
     }
-    out.slides.reserve(boundary);
-    out.patch.reserve(4 * boundary);
     for (auto v = static_cast<std::uint32_t>(ci * kChunk); v < std::min(nv, (ci + 1) * kChunk); ++v) {
       if (!o_.frozen.empty() && o_.frozen[v]) {
         kind_[v] = Kind::Frozen;
@@ -747,21 +805,29 @@ class Smoother {
         default: ++out.counts.fixed; break;
       }
       if (k == Kind::Fixed) continue;
-      s.patch_begin = static_cast<std::uint32_t>(out.patch.size());
-      if (k != Kind::Line) out.patch.insert(out.patch.end(), bf.begin(), bf.end());
-      s.patch_end = static_cast<std::uint32_t>(out.patch.size());
-      out.slides.emplace_back(v, s);
+      s.patch_begin = static_cast<std::uint32_t>(out.patch_at + out.patches);
+      if (k != Kind::Line) {
+        std::copy(bf.begin(), bf.end(), patch.begin() + static_cast<std::ptrdiff_t>(s.patch_begin));
+        out.patches += bf.size();
+      }
+      s.patch_end = static_cast<std::uint32_t>(out.patch_at + out.patches);
+      slides[out.slide_at + out.slides] = s;
+      slide_vertex[out.slide_at + out.slides] = v;
+      ++out.slides;
     }
     }
     });
+    // Packed in chunk order (each moves down or stays: in place).
+    std::size_t n_slides = 0, n_patch = 0;
     for (Chunk& c : chunks) {
-      const auto at = static_cast<std::uint32_t>(patch_.size());
-      patch_.insert(patch_.end(), c.patch.begin(), c.patch.end());
-      for (auto& [v, sl] : c.slides) {
-        sl.patch_begin += at;
-        sl.patch_end += at;
-        slide_of_[v] = static_cast<std::uint32_t>(slides_.size());
-        slides_.push_back(sl);
+      for (std::size_t i = 0; i < c.slides; ++i) {
+        Slide sl = slides[c.slide_at + i];
+        std::copy(patch.begin() + sl.patch_begin, patch.begin() + sl.patch_end, patch.begin() + static_cast<std::ptrdiff_t>(n_patch));
+        sl.patch_end = static_cast<std::uint32_t>(n_patch + (sl.patch_end - sl.patch_begin));
+        sl.patch_begin = static_cast<std::uint32_t>(n_patch);
+        n_patch = sl.patch_end;
+        slide_of_[slide_vertex[c.slide_at + i]] = static_cast<std::uint32_t>(n_slides);
+        slides[n_slides++] = sl;
       }
       rep.frozen += c.frozen;
       rep.boundary.plane += c.counts.plane;
@@ -769,6 +835,8 @@ class Smoother {
       rep.boundary.surface += c.counts.surface;
       rep.boundary.fixed += c.counts.fixed;
     }
+    slides_ = slides.first(n_slides);
+    patch_ = patch.first(n_patch);
   }
 
   // ---------------------------------------------------------------- constraints
@@ -951,16 +1019,19 @@ class Smoother {
     constexpr std::size_t kHexChunk = 1024, kNodeChunk = 4096, kSlideChunk = 256;
     const std::size_t hex_items = (nh + kHexChunk - 1) / kHexChunk, node_items = (nv + kNodeChunk - 1) / kNodeChunk,
                       slide_items = (slides_.size() + kSlideChunk - 1) / kSlideChunk;
-    q_.resize(nh);
-    terms_.resize(kCachedTerms * nh);
-    hex_changed_at_.resize(nh);
-    moved_.resize(nv);
-    moves_of_.resize(nv);
-    lap_failed_at_.resize(nv);
-    search_failed_at_.resize(nv);
-    nb_begin_.resize(nv + 1);
+    q_ = take<double>(nh);
+    terms_ = take<double>(kCachedTerms * nh);
+    hex_changed_at_ = take<std::uint32_t>(nh);
+    moved_ = take<char>(nv);
+    moves_of_ = take<std::uint32_t>(nv);
+    lap_failed_at_ = take<std::uint32_t>(nv);
+    search_failed_at_ = take<std::uint32_t>(nv);
+    nb_begin_ = take<std::uint32_t>(nv + 1);
     nb_begin_[0] = 0;
-    patch_quads_.resize(patch_.size());
+    patch_quads_ = take<PatchQuad>(patch_.size());
+    // build_colours' (its item runs beside the others: taken here).
+    colour_of_ = take<std::uint32_t>(nv);
+    colour_nodes_ = take<std::uint32_t>(nv);
     // Each chunk's neighbour lists, appended to its worker's buffer (on huge pages): where.
     std::vector<std::pair<std::size_t, std::size_t>> nb_part(node_items);
     for (Star& s : scratch_) s.neighbours.reserve(7 * nv / scratch_.size() + 64);
@@ -1006,7 +1077,7 @@ class Smoother {
     if (nv == 0) return;
     inc_base_ = mesh_.vertex_hexes(VertexId(0)).data();
     const auto last = mesh_.vertex_hexes(VertexId(static_cast<std::uint32_t>(nv - 1)));
-    inc_corner_.resize(static_cast<std::size_t>(last.data() + last.size() - inc_base_));
+    inc_corner_ = take<std::uint8_t>(static_cast<std::size_t>(last.data() + last.size() - inc_base_));
     parallel(nv, 4096, [&](std::size_t b, std::size_t e, int) {
       for (std::size_t v = b; v < e; ++v) {
         const auto hs = mesh_.vertex_hexes(VertexId(static_cast<std::uint32_t>(v)));
@@ -1022,7 +1093,8 @@ class Smoother {
   void build_colours() {
     const std::size_t nv = pts_.size();
     constexpr std::uint32_t kNone = kInvalidIndex;
-    BigVec<std::uint32_t> colour(nv, kNone);
+    const std::span<std::uint32_t> colour = colour_of_;
+    std::fill(colour.begin(), colour.end(), kNone);
     std::vector<std::uint32_t> used;  // used[c] == v + 1: taken at v
     std::uint32_t colours = 0;
     for (std::uint32_t v = 0; v < nv; ++v) {
@@ -1042,7 +1114,7 @@ class Smoother {
     for (std::uint32_t v = 0; v < nv; ++v)
       if (colour[v] != kNone) ++colour_begin_[colour[v] + 1];
     for (std::uint32_t c = 0; c < colours; ++c) colour_begin_[c + 1] += colour_begin_[c];
-    colour_nodes_.resize(colour_begin_[colours]);
+    colour_nodes_ = colour_nodes_.first(colour_begin_[colours]);
     std::vector<std::uint32_t> at(colour_begin_.begin(), colour_begin_.end() - 1);
     for (std::uint32_t v = 0; v < nv; ++v)
       if (colour[v] != kNone) colour_nodes_[at[colour[v]]++] = v;
@@ -1500,10 +1572,16 @@ class Smoother {
   const SmoothOptions& o_;
   std::span<Vec3> pts_;
   std::span<const HexCell> cells_;
-  BigBuf<Kind> kind_;
-  BigBuf<std::uint32_t> slide_of_;
-  std::vector<Slide> slides_;
-  std::vector<HalfFaceId> patch_;
+  std::span<Kind> kind_;
+  std::span<std::uint32_t> slide_of_;
+  // The arrays below whose size is known from the mesh: in one block (arena_, on huge pages
+  // when large), taken in turn (take()), so that a smoothing touches few fresh pages (a fresh
+  // 4 KiB page costs a fault, about 10 us on the project's virtual machine: 2,600 of them
+  // were a fifth of the 10^5-hex benchmark).
+  BigBuf<std::byte> arena_;
+  std::size_t arena_used_ = 0;
+  std::span<Slide> slides_;
+  std::span<HalfFaceId> patch_;
   // Per entry of patch_: the face's input corners and what the constraints use of them.
   struct PatchQuad {
     std::array<Vec3, 4> q;        // face order
@@ -1511,22 +1589,24 @@ class Smoother {
     std::array<double, 4> len{};  // |q[e + 1] - q[e]| (plane nodes)
     bool convex = false;          // in the node's plane, each corner turning left (plane nodes)
   };
-  BigVec<PatchQuad> patch_quads_;
+  std::span<PatchQuad> patch_quads_;
   // Per hex: the score (scaled Jacobian, degenerate -3), its 8 corner terms, and the step
   // at which it last changed.
-  BigBuf<double> q_, terms_;
+  std::span<double> q_, terms_;
   // Per vertex-hex incidence (in the order of HexMesh::vertex_hexes, from inc_base_): the
   // vertex's corner in the hex.
-  BigBuf<std::uint8_t> inc_corner_;
+  std::span<std::uint8_t> inc_corner_;
   const std::uint32_t* inc_base_ = nullptr;
-  BigBuf<std::uint32_t> hex_changed_at_;
+  std::span<std::uint32_t> hex_changed_at_;
   // Per vertex: the Laplacian's neighbours (CSR), whether it moved, how often (its search's
   // seed), and the steps at which its last Laplacian trial and search found nothing.
-  BigBuf<std::uint32_t> nb_begin_, nb_;
-  BigBuf<char> moved_;
-  BigBuf<std::uint32_t> moves_of_, lap_failed_at_, search_failed_at_;
+  std::span<std::uint32_t> nb_begin_;
+  BigBuf<std::uint32_t> nb_;
+  std::span<char> moved_;
+  std::span<std::uint32_t> moves_of_, lap_failed_at_, search_failed_at_;
   // The movable nodes by colour (CSR): no two of one colour share a hex.
-  BigVec<std::uint32_t> colour_begin_, colour_nodes_;
+  std::vector<std::uint32_t> colour_begin_;
+  std::span<std::uint32_t> colour_nodes_, colour_of_;
   std::uint32_t now_ = 0;  // the step (one colour of one pass) being run; 0 = none yet
   int laplacian_steps_ = 3;  // the Laplacian's step lengths: 1, 1/2, ... of the way
   std::optional<Workers> workers_;
