@@ -1513,9 +1513,10 @@ class Smoother {
   /// position found within search_evaluations trials. A trial is kept only if it beats the
   /// objective and leaves every valid hex valid.
   bool quality_move(Star& s, std::uint32_t v, std::uint32_t now) {
-    bool below = false;
-    for (std::uint32_t h : mesh_.vertex_hexes(VertexId(v))) below = below || q_[h] < o_.optimise_below;
-    if (!below || unchanged_since(v, search_failed_at_[v])) return false;
+    const auto hs = mesh_.vertex_hexes(VertexId(v));
+    if (std::none_of(hs.begin(), hs.end(), [&](std::uint32_t h) { return q_[h] < o_.optimise_below; }) ||
+        unchanged_since(v, search_failed_at_[v]))
+      return false;
     load(s, v, true);
     Objective f = objective(s, s.score, s.terms);
     if (cannot_improve(s, f)) {
