@@ -496,6 +496,88 @@ TEST_CASE("smooth: the result is the same for 1, 2 and 3 threads, bit for bit", 
   }
 }
 
+TEST_CASE("smooth: the report's quality is the mesh's scaled Jacobian, bit for bit", "[core][smooth]") {
+  // The smoother keeps every hex's terms in a cache and recomputes only the ones a move
+  // changes, several hexes at once, with partial sums and squared lengths shared between
+  // terms; its report (before, after, min_score_*) comes from that cache. quality.cpp
+  // computes the same scaled Jacobians one hex at a time from the positions: the two must
+  // agree to the bit, value for value, on every kind of node and move (a tangled grid:
+  // interior, plane and line nodes, inverted hexes; a ball: surface nodes and the search's
+  // batched trials; a corner term exactly 0; zero-length edges).
+  struct Case {
+    const char* name;
+    HexMesh mesh;
+    int iterations;
+  };
+  std::vector<Case> cases;
+  {
+    const GridDims d{12, 12, 12};
+    HexMesh m = box_grid(d, {12, 12, 12});
+    std::mt19937 rng(11);
+    std::uniform_real_distribution<double> u(-0.45, 0.45);
+    auto pts = m.points_mutable();
+    for (int k = 1; k < 12; ++k)
+      for (int j = 1; j < 12; ++j)
+        for (int i = 1; i < 12; ++i) pts[grid_vertex(d, i, j, k)] += Vec3{u(rng), u(rng), u(rng)};
+    cases.push_back({"tangled grid", std::move(m), 3});
+  }
+  {
+    const GridDims d{10, 10, 10};
+    HexMesh m = ball_grid(d);
+    std::mt19937 rng(12);
+    std::uniform_real_distribution<double> u(-0.02, 0.02);
+    auto pts = m.points_mutable();
+    for (int k = 1; k < 10; ++k)
+      for (int j = 1; j < 10; ++j)
+        for (int i = 1; i < 10; ++i) pts[grid_vertex(d, i, j, k)] += Vec3{u(rng), u(rng), u(rng)};
+    cases.push_back({"ball", std::move(m), 2});
+  }
+  {
+    // A 3x3x3 unit grid whose node (2,2,2) sits at (1.5, 1.5, 2): in the centre cell its
+    // vectors to (1,2,2) and (2,1,2) are opposite, so that corner's term is exactly 0.
+    const GridDims d{3, 3, 3};
+    HexMesh m = box_grid(d, {3, 3, 3});
+    m.points_mutable()[grid_vertex(d, 2, 2, 2)] = {1.5, 1.5, 2};
+    cases.push_back({"flat corner", std::move(m), 4});
+  }
+  {
+    // The same grid with nodes (2,2,2) and (1,2,2) moved down onto (2,2,1) and (1,2,1):
+    // zero-length edges (Verdict's 1e30, the smoother's degenerate score).
+    const GridDims d{3, 3, 3};
+    HexMesh m = box_grid(d, {3, 3, 3});
+    auto pts = m.points_mutable();
+    pts[grid_vertex(d, 2, 2, 2)].z = 1;
+    pts[grid_vertex(d, 1, 2, 2)].z = 1;
+    cases.push_back({"zero-length edges", std::move(m), 4});
+  }
+  for (Case& c : cases) {
+    INFO(c.name);
+    const QualityTable before = quality_table(c.mesh);
+    if (c.mesh.n_hexes() == 27) CHECK(before.degenerate > 0);  // the flat cases are flat
+    SmoothOptions o;
+    o.iterations = c.iterations;
+    const SmoothReport r = smooth(c.mesh, o);
+    const QualityTable after = quality_table(c.mesh);
+    const std::vector<double> sj = scaled_jacobians(c.mesh);
+    CHECK(r.moved > 0);
+    for (const auto& [mine, theirs] : {std::pair{r.before, before}, std::pair{r.after, after}}) {
+      CHECK(mine.elements == theirs.elements);
+      CHECK(mine.scored == theirs.scored);
+      CHECK(mine.inverted == theirs.inverted);
+      CHECK(mine.degenerate == theirs.degenerate);
+      CHECK(mine.zero_length == theirs.zero_length);
+      CHECK(std::memcmp(&mine.min, &theirs.min, sizeof(double)) == 0);
+      CHECK(std::memcmp(&mine.max, &theirs.max, sizeof(double)) == 0);
+      CHECK(std::memcmp(&mine.ave, &theirs.ave, sizeof(double)) == 0);
+      CHECK(std::memcmp(&mine.std, &theirs.std, sizeof(double)) == 0);
+    }
+    if (after.zero_length == 0) {
+      const double lowest = *std::min_element(sj.begin(), sj.end());
+      CHECK(std::memcmp(&r.min_score_after, &lowest, sizeof(double)) == 0);
+    }
+  }
+}
+
 TEST_CASE("smooth: progress goes from 0 to 1 and never back", "[core][smooth]") {
   HexMesh m = box_grid({6, 6, 6}, {6, 6, 6});
   m.points_mutable()[grid_vertex({6, 6, 6}, 3, 3, 3)] += Vec3{0.4, -0.3, 0.2};
