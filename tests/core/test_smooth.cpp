@@ -509,27 +509,32 @@ TEST_CASE("smooth: the report's quality is the mesh's scaled Jacobian, bit for b
     HexMesh mesh;
     int iterations;
   };
+#ifdef HEXDUAL_TEST_SANITIZED
+  constexpr int kGrid = 6, kBall = 5;  // the same checks on smaller meshes
+#else
+  constexpr int kGrid = 12, kBall = 10;
+#endif
   std::vector<Case> cases;
   {
-    const GridDims d{12, 12, 12};
-    HexMesh m = box_grid(d, {12, 12, 12});
+    const GridDims d{kGrid, kGrid, kGrid};
+    HexMesh m = box_grid(d, {kGrid, kGrid, kGrid});
     std::mt19937 rng(11);
     std::uniform_real_distribution<double> u(-0.45, 0.45);
     auto pts = m.points_mutable();
-    for (int k = 1; k < 12; ++k)
-      for (int j = 1; j < 12; ++j)
-        for (int i = 1; i < 12; ++i) pts[grid_vertex(d, i, j, k)] += Vec3{u(rng), u(rng), u(rng)};
+    for (int k = 1; k < kGrid; ++k)
+      for (int j = 1; j < kGrid; ++j)
+        for (int i = 1; i < kGrid; ++i) pts[grid_vertex(d, i, j, k)] += Vec3{u(rng), u(rng), u(rng)};
     cases.push_back({"tangled grid", std::move(m), 3});
   }
   {
-    const GridDims d{10, 10, 10};
+    const GridDims d{kBall, kBall, kBall};
     HexMesh m = ball_grid(d);
     std::mt19937 rng(12);
     std::uniform_real_distribution<double> u(-0.02, 0.02);
     auto pts = m.points_mutable();
-    for (int k = 1; k < 10; ++k)
-      for (int j = 1; j < 10; ++j)
-        for (int i = 1; i < 10; ++i) pts[grid_vertex(d, i, j, k)] += Vec3{u(rng), u(rng), u(rng)};
+    for (int k = 1; k < kBall; ++k)
+      for (int j = 1; j < kBall; ++j)
+        for (int i = 1; i < kBall; ++i) pts[grid_vertex(d, i, j, k)] += Vec3{u(rng), u(rng), u(rng)};
     cases.push_back({"ball", std::move(m), 2});
   }
   {
