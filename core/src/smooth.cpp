@@ -3,26 +3,39 @@
 // number of the node's terms at it) around each node of the worst hexes, with boundary
 // nodes kept on their input boundary; and pillowing's back-off of flat copies.
 //
-// How it is fast (every piece changes the cost, none the rule a move is kept by):
-//  - Cached terms: every hex's score (scaled Jacobian, degenerate = -3) and its 8 corner
-//    terms are kept and refreshed from the values a kept trial computed. A node moves 5 of
-//    a hex's 9 terms (the centre's, its corner's and its 3 edge neighbours'); the other 4
-//    come from the cache, so a trial computes 5 terms per incident hex, not 9, and a kept
-//    move computes nothing again. The terms come from scaled_jacobian_terms.hpp, the
-//    definitions quality.cpp uses, so a cached score is bitwise scaled_jacobian().
-//  - Early exit, term by term: a trial fails as soon as one term falls below the minimum
-//    it may not go under (or a valid hex's term reaches the flat tolerance). The compass
-//    search computes the terms lowest first (those most likely to fail).
+// How it is fast (every piece changes the cost, none the rule a move is kept by, nor a bit
+// of any result: tools/dev/smooth_digest.sh compares two builds' outputs):
+//  - Cached terms: every hex's score (scaled Jacobian, degenerate = -3) and its 9 terms
+//    (the centre's and the corners') are kept and refreshed from the values a kept trial
+//    computed, so a kept move computes nothing again. Every term is computed with the
+//    operations of scaled_jacobian_terms.hpp, the definitions quality.cpp uses, so a cached
+//    score is bitwise scaled_jacobian() (tested).
+//  - Batched trials: a node's star (its incident hexes) is loaded once per visit, the
+//    points of its hexes in groups of 8 lanes (HexBlock), and a trial puts the node at its
+//    position in each and computes all their terms in one vectorised loop (terms_of_block:
+//    AVX-512, AVX2 or SSE2 builds, no fused multiply-add, so the same bits; each edge's
+//    squared length once for the two corners that share it). A hex's 9 terms cost little
+//    more than the 5 the node moves, without a gather of which 5.
+//  - The compass search's trials mostly fail at their first or second term: it computes
+//    its first 4 terms one at a time, the lowest first, from values fixed for the visit
+//    (StarHex: the centre axes' partial sums in centre_axes' order of addition), and the
+//    rest, if they pass, in one batch; the term that failed moves to the front.
 //  - Exact skips: a node's pass is a function of the positions of the nodes of its hexes
 //    (its search's random rotations are seeded by the node and its own move count). A node
 //    whose last Laplacian trial or search found nothing, and none of whose hexes changed
 //    since, would find nothing again: it is skipped. A search also stops (or is not
 //    started) when no position can beat the current one: the minimum lies at a term the
 //    node does not move and none of its own terms is at it.
+//  - Boundary constraints from data made once: each sliding node's patch corners, boxes,
+//    edge lengths and convexity; a projection tries the patches nearest box first.
 //  - Colours: the movable nodes are coloured so that no two nodes of one colour share a
 //    hex (greedy, in id order: 8 colours on a grid). A pass visits the colours in turn; the
 //    nodes of one colour read and write disjoint hexes, so they are visited in parallel and
-//    the result is the same, bit for bit, for any number of threads.
+//    the result is the same, bit for bit, for any number of threads. The setup (the
+//    classification, the neighbour lists, the scores) runs in parallel chunks too, and the
+//    greedy colouring, sequential by nature, beside them.
+//  - Memory: the per-node, per-hex and boundary arrays come from one arena (huge pages when
+//    large): a fresh 4 KiB page costs a fault, about 10 us on the project's virtual machine.
 #include "hexdual/core/smooth.hpp"
 
 #include <algorithm>

@@ -74,15 +74,15 @@
 //  - fixed:  anything else (corners, feature curves, non-manifold boundary points).
 // With BoundaryMode::Fixed every boundary node is fixed.
 //
-// Cost: each pass is linear in the mesh size. Every hex's score and its 8 corner terms are
-// cached: a trial computes, per incident hex, only the 5 terms the node moves (the other 4
-// come from the cache), and a kept move computes nothing again; the terms are those of
-// scaled_jacobian_terms, operation for operation, so the cache holds exactly the values
-// scaled_jacobian() gives. A node's pass is a function of the positions of the nodes of
-// its hexes, so a node whose last Laplacian trial or search found nothing, none of whose
-// hexes changed since, is skipped (it would find nothing again); a search that no position
-// can win (the minimum at a term the node does not move, none of its own terms within
-// 0.03 of it) is not run. Measured (tools/bench/bench_smooth.cpp): see the README.
+// Cost: each pass is linear in the mesh size. Every hex's score and its 9 terms are cached
+// and a kept move computes nothing again; a trial recomputes the terms of the node's hexes
+// in one vectorised loop (the compass search: its first terms one at a time, most trials
+// failing there), with the operations of scaled_jacobian_terms, so the cache holds exactly
+// the values scaled_jacobian() gives. A node's pass is a function of the positions of the
+// nodes of its hexes, so a node whose last Laplacian trial or search found nothing, none of
+// whose hexes changed since, is skipped (it would find nothing again); a search that no
+// position can win (the minimum at a term the node does not move, none of its own terms
+// within 0.03 of it) is not run. Measured (tools/bench/bench_smooth.cpp): docs/performance.md.
 #pragma once
 
 #include <cstddef>
