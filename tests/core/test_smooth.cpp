@@ -514,46 +514,33 @@ TEST_CASE("smooth: the report's quality is the mesh's scaled Jacobian, bit for b
 #else
   constexpr int kGrid = 12, kBall = 10;
 #endif
+  // Every interior node of an n^3 grid's mesh displaced by up to amp per axis.
+  const auto perturbed = [](HexMesh m, int n, double amp, unsigned seed) {
+    const GridDims d{n, n, n};
+    std::mt19937 rng(seed);
+    std::uniform_real_distribution<double> u(-amp, amp);
+    auto pts = m.points_mutable();
+    for (int k = 1; k < n; ++k)
+      for (int j = 1; j < n; ++j)
+        for (int i = 1; i < n; ++i) pts[grid_vertex(d, i, j, k)] += Vec3{u(rng), u(rng), u(rng)};
+    return m;
+  };
   std::vector<Case> cases;
-  {
-    const GridDims d{kGrid, kGrid, kGrid};
-    HexMesh m = box_grid(d, {kGrid, kGrid, kGrid});
-    std::mt19937 rng(11);
-    std::uniform_real_distribution<double> u(-0.45, 0.45);
-    auto pts = m.points_mutable();
-    for (int k = 1; k < kGrid; ++k)
-      for (int j = 1; j < kGrid; ++j)
-        for (int i = 1; i < kGrid; ++i) pts[grid_vertex(d, i, j, k)] += Vec3{u(rng), u(rng), u(rng)};
-    cases.push_back({"tangled grid", std::move(m), 3});
-  }
-  {
-    const GridDims d{kBall, kBall, kBall};
-    HexMesh m = ball_grid(d);
-    std::mt19937 rng(12);
-    std::uniform_real_distribution<double> u(-0.02, 0.02);
-    auto pts = m.points_mutable();
-    for (int k = 1; k < kBall; ++k)
-      for (int j = 1; j < kBall; ++j)
-        for (int i = 1; i < kBall; ++i) pts[grid_vertex(d, i, j, k)] += Vec3{u(rng), u(rng), u(rng)};
-    cases.push_back({"ball", std::move(m), 2});
-  }
-  {
-    // A 3x3x3 unit grid whose node (2,2,2) sits at (1.5, 1.5, 2): in the centre cell its
-    // vectors to (1,2,2) and (2,1,2) are opposite, so that corner's term is exactly 0.
-    const GridDims d{3, 3, 3};
-    HexMesh m = box_grid(d, {3, 3, 3});
-    m.points_mutable()[grid_vertex(d, 2, 2, 2)] = {1.5, 1.5, 2};
-    cases.push_back({"flat corner", std::move(m), 4});
-  }
-  {
-    // The same grid with nodes (2,2,2) and (1,2,2) moved down onto (2,2,1) and (1,2,1):
-    // zero-length edges (Verdict's 1e30, the smoother's degenerate score).
-    const GridDims d{3, 3, 3};
-    HexMesh m = box_grid(d, {3, 3, 3});
-    auto pts = m.points_mutable();
-    pts[grid_vertex(d, 2, 2, 2)].z = 1;
-    pts[grid_vertex(d, 1, 2, 2)].z = 1;
-    cases.push_back({"zero-length edges", std::move(m), 4});
+  cases.push_back({"tangled grid", perturbed(box_grid({kGrid, kGrid, kGrid}, {kGrid, kGrid, kGrid}), kGrid, 0.45, 11), 3});
+  cases.push_back({"ball", perturbed(ball_grid({kBall, kBall, kBall}), kBall, 0.02, 12), 2});
+  // A 3x3x3 unit grid whose node (2,2,2) sits at (1.5, 1.5, 2): in the centre cell its
+  // vectors to (1,2,2) and (2,1,2) are opposite, so that corner's term is exactly 0. The
+  // same grid with nodes (2,2,2) and (1,2,2) moved down onto (2,2,1) and (1,2,1):
+  // zero-length edges (Verdict's 1e30, the smoother's degenerate score).
+  const GridDims d3{3, 3, 3};
+  const std::pair<const char*, std::vector<std::pair<std::array<int, 3>, Vec3>>> small[] = {
+      {"flat corner", {{{2, 2, 2}, {1.5, 1.5, 2}}}},
+      {"zero-length edges", {{{2, 2, 2}, {2, 2, 1}}, {{1, 2, 2}, {1, 2, 1}}}},
+  };
+  for (const auto& [name, moves] : small) {
+    HexMesh m = box_grid(d3, {3, 3, 3});
+    for (const auto& [ijk, p] : moves) m.points_mutable()[grid_vertex(d3, ijk[0], ijk[1], ijk[2])] = p;
+    cases.push_back({name, std::move(m), 4});
   }
   for (Case& c : cases) {
     INFO(c.name);

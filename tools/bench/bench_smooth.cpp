@@ -27,11 +27,10 @@
 #include <utility>
 #include <vector>
 
-#include "hexdual/core/grid.hpp"
 #include "hexdual/core/hex_mesh.hpp"
 #include "hexdual/core/quality.hpp"
 #include "hexdual/core/smooth.hpp"
-#include "hexdual/dual/sheet_ops.hpp"
+#include "smooth_cases.hpp"
 
 namespace {
 
@@ -39,54 +38,11 @@ using namespace hexdual;
 
 constexpr int kSide[2][3] = {{46, 46, 44}, {126, 126, 122}};  // [size][case]
 
-/// Displaces every interior node of an n^3 grid by up to `amp` per axis.
-void perturb_interior(HexMesh& m, int n, double amp, std::mt19937& rng) {
-  const GridDims d{n, n, n};
-  std::uniform_real_distribution<double> u(-amp, amp);
-  auto pts = m.points_mutable();
-  for (int k = 1; k < n; ++k)
-    for (int j = 1; j < n; ++j)
-      for (int i = 1; i < n; ++i) {
-        Vec3& p = pts[grid_vertex(d, i, j, k)];
-        p = p + Vec3{u(rng), u(rng), u(rng)};
-      }
-}
-
-/// An n^3 grid of unit cells with every interior node displaced by up to `amp` per axis.
-HexMesh perturbed_grid(int n, double amp, std::mt19937& rng) {
-  HexMesh m = box_grid({n, n, n}, {double(n), double(n), double(n)});
-  perturb_interior(m, n, amp, rng);
-  return m;
-}
-
-HexMesh make_case(int which, int n) {
-  std::mt19937 rng(12345);
-  if (which == 0) return perturbed_grid(n, 0.2, rng);
-  if (which == 1) {
-    HexMesh m = box_grid({n, n, n}, {double(n), double(n), double(n)});
-    const double h = n / 2.0;
-    for (Vec3& p : m.points_mutable()) {
-      const Vec3 c{p.x - h, p.y - h, p.z - h};
-      const double inf = std::max({std::fabs(c.x), std::fabs(c.y), std::fabs(c.z)}), two = std::sqrt(dot(c, c));
-      p = two > 0 ? (inf / two) * c : c;
-    }
-    perturb_interior(m, n, 0.1, rng);
-    return m;
-  }
-  const HexMesh grid = perturbed_grid(n, 0.1, rng);
-  const GridDims d{n, n, n};
-  std::vector<HexId> block;
-  for (int k = n / 4; k < n / 4 + n / 2; ++k)
-    for (int j = n / 4; j < n / 4 + n / 2; ++j)
-      for (int i = n / 4; i < n / 4 + n / 2; ++i) block.push_back(HexId(static_cast<std::uint32_t>(grid_hex(d, i, j, k))));
-  return pillow(grid, block).mesh;
-}
-
 const HexMesh& input(int which, int size) {
   static std::map<std::pair<int, int>, HexMesh> cache;
   const auto key = std::make_pair(which, size);
   auto it = cache.find(key);
-  if (it == cache.end()) it = cache.emplace(key, make_case(which, kSide[size][which])).first;
+  if (it == cache.end()) it = cache.emplace(key, bench::smoothing_case(which, kSide[size][which])).first;
   return it->second;
 }
 
