@@ -416,7 +416,7 @@ class Workers {
   }
 
  private:
-  static constexpr int kSpin = 4000;
+  static constexpr int kSpin = 1000;  // about 10-50 us of pause instructions
   static void relax() {
 #if defined(__x86_64__) || defined(__i386__)
     __builtin_ia32_pause();
@@ -476,7 +476,7 @@ class Smoother {
     SmoothReport rep;
     const std::size_t nv = mesh_.n_vertices(), nh = mesh_.n_hexes();
     std::size_t unfrozen = nv;
-    if (!o_.frozen.empty()) unfrozen -= static_cast<std::size_t>(std::count_if(o_.frozen.begin(), o_.frozen.end(), [](char f) { return f != 0; }));
+    for (const char f : o_.frozen) unfrozen -= f != 0 ? 1 : 0;
     const int threads = std::clamp(o_.threads, 1, static_cast<int>(std::max(1u, std::thread::hardware_concurrency())));
     // Threads pay for themselves from a few thousand nodes on; the result is the same.
     if (threads > 1 && unfrozen >= 4096) workers_.emplace(threads);
@@ -647,7 +647,7 @@ class Smoother {
     // The vertices of boundary faces, marked in one pass over the half-faces (most nodes
     // are interior: they need no look at their faces).
     const std::span<char> on_boundary = take<char>(nv);
-    parallel(nv, 16384, [&](std::size_t b, std::size_t e, int) { std::fill(on_boundary.begin() + static_cast<std::ptrdiff_t>(b), on_boundary.begin() + static_cast<std::ptrdiff_t>(e), 0); });
+    parallel(nv, 16384, [&](std::size_t b, std::size_t e, int) { std::fill(&on_boundary[b], &on_boundary[0] + e, 0); });
     parallel(mesh_.n_hexes(), 4096, [&](std::size_t b, std::size_t e, int) {
       for (std::size_t hf = 6 * b; hf < 6 * e; ++hf)
         if (mesh_.is_boundary(HalfFaceId(static_cast<std::uint32_t>(hf))))
@@ -686,156 +686,156 @@ class Smoother {
     const std::span<HalfFaceId> patch = take<HalfFaceId>(3 * 8 * mesh_.n_hexes());
     if (slide_room > slides.size() || patch_room > patch.size()) throw Error("smooth: internal error: boundary room");
     parallel(chunks.size(), 1, [&](std::size_t c0, std::size_t c1, int) {
-    std::vector<HalfFaceId> bf;
-    std::vector<FaceInfo> info;
-    std::vector<Nb> nbs;
-    std::vector<std::pair<Vec3, Vec3>> clusters;  // (normal, a point of the plane)
-    for (std::size_t ci = c0; ci < c1; ++ci) {
-    Chunk& out = chunks[ci];
-    for (std::size_t v = ci * kChunk; v < std::min(nv, (ci + 1) * kChunk); ++v) {
-      kind_[v] = Kind::Free;
-      slide_of_[v] = kInvalidIndex;
-    }
-    for (auto v = static_cast<std::uint32_t>(ci * kChunk); v < std::min(nv, (ci + 1) * kChunk); ++v) {
-      if (!o_.frozen.empty() && o_.frozen[v]) {
-        kind_[v] = Kind::Frozen;
-        ++out.frozen;
-        continue;
-      }
-      if (mesh_.vertex_hexes(VertexId(v)).empty()) {
-        kind_[v] = Kind::Fixed;  // unused vertex: nothing to smooth
-        continue;
-      }
-      if (!on_boundary[v]) continue;  // interior: free
-      boundary_faces_at(v, bf);
-      if (bf.empty()) continue;  // interior: free
-      if (o_.boundary == BoundaryMode::Fixed) {
-        kind_[v] = Kind::Fixed;
-        ++out.counts.fixed;
-        continue;
-      }
-      // Per face: normal, planarity; per boundary neighbour: the faces at edge (v, w).
-      info.clear();
-      nbs.clear();
-      double size = 0;
-      bool ok = true, all_planar = true;
-      for (std::size_t i = 0; i < bf.size(); ++i) {
-        const auto q = input_quad(bf[i]);
-        const Vec3 c = cross(q[2] - q[0], q[3] - q[1]);
-        const double d0 = norm(q[2] - q[0]), d1 = norm(q[3] - q[1]);
-        const double l = std::max(d0, d1);
-        size = std::max(size, l);
-        if (!(norm(c) > 1e-12 * l * l)) ok = false;  // a degenerate face
-        const Vec3 n = unit(c);
-        const Vec3 centre = 0.25 * (q[0] + q[1] + q[2] + q[3]);
-        bool planar = true;
-        for (const Vec3& p : q) planar = planar && std::fabs(dot(p - centre, n)) <= 1e-9 * l;
-        all_planar = all_planar && planar;
-        info.push_back({n, norm(c), planar, -1});
-        const auto fv = mesh_.face_vertices(bf[i]);
-        int at = 0;
-        while (at < 4 && fv[at].idx() != v) ++at;
-        for (const std::uint32_t w : {fv[(at + 1) % 4].idx(), fv[(at + 3) % 4].idx()}) {
-          auto it = std::find_if(nbs.begin(), nbs.end(), [&](const Nb& b) { return b.w == w; });
-          if (it == nbs.end()) {
-            nbs.push_back({w, {static_cast<int>(i), -1}, 1});
-          } else {
-            if (it->count < 2) it->faces[1] = static_cast<int>(i);
-            ++it->count;
-          }
+      std::vector<HalfFaceId> bf;
+      std::vector<FaceInfo> info;
+      std::vector<Nb> nbs;
+      std::vector<std::pair<Vec3, Vec3>> clusters;  // (normal, a point of the plane)
+      for (std::size_t ci = c0; ci < c1; ++ci) {
+        Chunk& out = chunks[ci];
+        for (std::size_t v = ci * kChunk; v < std::min(nv, (ci + 1) * kChunk); ++v) {
+          kind_[v] = Kind::Free;
+          slide_of_[v] = kInvalidIndex;
         }
-      }
-      for (const Nb& b : nbs) ok = ok && b.count == 2;  // a manifold boundary point
-      Kind k = Kind::Fixed;
-      Slide s;
-      s.origin = pts_[v];
-      s.size = size;
-      if (ok && all_planar) {
-        clusters.clear();
-        for (std::size_t i = 0; i < info.size(); ++i) {
-          FaceInfo& f = info[i];
-          const Vec3 p0 = input_quad(bf[i])[0];
-          for (std::size_t c = 0; c < clusters.size() && f.cluster < 0; ++c)
-            if (dot(f.n, clusters[c].first) > 1 - 1e-12 && std::fabs(dot(p0 - clusters[c].second, clusters[c].first)) <= 1e-9 * size)
-              f.cluster = static_cast<int>(c);
-          if (f.cluster < 0) {
-            f.cluster = static_cast<int>(clusters.size());
-            clusters.push_back({f.n, p0});
+        for (auto v = static_cast<std::uint32_t>(ci * kChunk); v < std::min(nv, (ci + 1) * kChunk); ++v) {
+          if (!o_.frozen.empty() && o_.frozen[v]) {
+            kind_[v] = Kind::Frozen;
+            ++out.frozen;
+            continue;
           }
-        }
-        if (clusters.size() == 1) {
-          k = Kind::Plane;
-          s.n = clusters[0].first;
-          const auto t = tangent_basis(s.n);
-          s.t1 = t[0];
-          s.t2 = t[1];
-        } else if (clusters.size() == 2) {
-          const Vec3 c = cross(clusters[0].first, clusters[1].first);
-          int found = 0;
-          for (const Nb& b : nbs)
-            if (info[static_cast<std::size_t>(b.faces[0])].cluster != info[static_cast<std::size_t>(b.faces[1])].cluster) {
-              if (found < 2) s.line_nb[found] = b.w;
-              ++found;
-            }
-          if (found == 2 && norm(c) > 1e-6) {
-            s.t1 = unit(c);
-            double t0 = dot(pts_[s.line_nb[0]] - s.origin, s.t1), t1 = dot(pts_[s.line_nb[1]] - s.origin, s.t1);
-            if (t0 > t1) {
-              std::swap(t0, t1);
-              std::swap(s.line_nb[0], s.line_nb[1]);
-            }
-            if (t0 < 0 && t1 > 0) {
-              k = Kind::Line;
-              s.tmin = t0;
-              s.tmax = t1;
+          if (mesh_.vertex_hexes(VertexId(v)).empty()) {
+            kind_[v] = Kind::Fixed;  // unused vertex: nothing to smooth
+            continue;
+          }
+          if (!on_boundary[v]) continue;  // interior: free
+          boundary_faces_at(v, bf);
+          if (bf.empty()) continue;  // interior: free
+          if (o_.boundary == BoundaryMode::Fixed) {
+            kind_[v] = Kind::Fixed;
+            ++out.counts.fixed;
+            continue;
+          }
+          // Per face: normal, planarity; per boundary neighbour: the faces at edge (v, w).
+          info.clear();
+          nbs.clear();
+          double size = 0;
+          bool ok = true, all_planar = true;
+          for (std::size_t i = 0; i < bf.size(); ++i) {
+            const auto q = input_quad(bf[i]);
+            const Vec3 c = cross(q[2] - q[0], q[3] - q[1]);
+            const double d0 = norm(q[2] - q[0]), d1 = norm(q[3] - q[1]);
+            const double l = std::max(d0, d1);
+            size = std::max(size, l);
+            if (!(norm(c) > 1e-12 * l * l)) ok = false;  // a degenerate face
+            const Vec3 n = unit(c);
+            const Vec3 centre = 0.25 * (q[0] + q[1] + q[2] + q[3]);
+            bool planar = true;
+            for (const Vec3& p : q) planar = planar && std::fabs(dot(p - centre, n)) <= 1e-9 * l;
+            all_planar = all_planar && planar;
+            info.push_back({n, norm(c), planar, -1});
+            const auto fv = mesh_.face_vertices(bf[i]);
+            int at = 0;
+            while (at < 4 && fv[at].idx() != v) ++at;
+            for (const std::uint32_t w : {fv[(at + 1) % 4].idx(), fv[(at + 3) % 4].idx()}) {
+              auto it = std::find_if(nbs.begin(), nbs.end(), [&](const Nb& b) { return b.w == w; });
+              if (it == nbs.end()) {
+                nbs.push_back({w, {static_cast<int>(i), -1}, 1});
+              } else {
+                if (it->count < 2) it->faces[1] = static_cast<int>(i);
+                ++it->count;
+              }
             }
           }
-        }
-      }
-      if (ok && k == Kind::Fixed) {
-        // Curved or faceted: a surface node unless a feature edge meets it.
-        bool smooth_here = true;
-        for (const Nb& b : nbs)
-          smooth_here = smooth_here && dot(info[static_cast<std::size_t>(b.faces[0])].n,
-                                           info[static_cast<std::size_t>(b.faces[1])].n) >= cos_feature;
-        if (smooth_here) {
-          Vec3 n{};
-          for (const FaceInfo& f : info) n += f.area2 * f.n;
-          if (norm(n) > 0) {
-            k = Kind::Surface;
-            s.n = unit(n);
-            const auto t = tangent_basis(s.n);
-            s.t1 = t[0];
-            s.t2 = t[1];
+          for (const Nb& b : nbs) ok = ok && b.count == 2;  // a manifold boundary point
+          Kind k = Kind::Fixed;
+          Slide s;
+          s.origin = pts_[v];
+          s.size = size;
+          if (ok && all_planar) {
+            clusters.clear();
+            for (std::size_t i = 0; i < info.size(); ++i) {
+              FaceInfo& f = info[i];
+              const Vec3 p0 = input_quad(bf[i])[0];
+              for (std::size_t c = 0; c < clusters.size() && f.cluster < 0; ++c)
+                if (dot(f.n, clusters[c].first) > 1 - 1e-12 && std::fabs(dot(p0 - clusters[c].second, clusters[c].first)) <= 1e-9 * size)
+                  f.cluster = static_cast<int>(c);
+              if (f.cluster < 0) {
+                f.cluster = static_cast<int>(clusters.size());
+                clusters.push_back({f.n, p0});
+              }
+            }
+            if (clusters.size() == 1) {
+              k = Kind::Plane;
+              s.n = clusters[0].first;
+              const auto t = tangent_basis(s.n);
+              s.t1 = t[0];
+              s.t2 = t[1];
+            } else if (clusters.size() == 2) {
+              const Vec3 c = cross(clusters[0].first, clusters[1].first);
+              int found = 0;
+              for (const Nb& b : nbs)
+                if (info[static_cast<std::size_t>(b.faces[0])].cluster != info[static_cast<std::size_t>(b.faces[1])].cluster) {
+                  if (found < 2) s.line_nb[found] = b.w;
+                  ++found;
+                }
+              if (found == 2 && norm(c) > 1e-6) {
+                s.t1 = unit(c);
+                double t0 = dot(pts_[s.line_nb[0]] - s.origin, s.t1), t1 = dot(pts_[s.line_nb[1]] - s.origin, s.t1);
+                if (t0 > t1) {
+                  std::swap(t0, t1);
+                  std::swap(s.line_nb[0], s.line_nb[1]);
+                }
+                if (t0 < 0 && t1 > 0) {
+                  k = Kind::Line;
+                  s.tmin = t0;
+                  s.tmax = t1;
+                }
+              }
+            }
           }
+          if (ok && k == Kind::Fixed) {
+            // Curved or faceted: a surface node unless a feature edge meets it.
+            bool smooth_here = true;
+            for (const Nb& b : nbs)
+              smooth_here = smooth_here && dot(info[static_cast<std::size_t>(b.faces[0])].n,
+                                               info[static_cast<std::size_t>(b.faces[1])].n) >= cos_feature;
+            if (smooth_here) {
+              Vec3 n{};
+              for (const FaceInfo& f : info) n += f.area2 * f.n;
+              if (norm(n) > 0) {
+                k = Kind::Surface;
+                s.n = unit(n);
+                const auto t = tangent_basis(s.n);
+                s.t1 = t[0];
+                s.t2 = t[1];
+              }
+            }
+          }
+          kind_[v] = k;
+          switch (k) {
+            case Kind::Plane: ++out.counts.plane; break;
+            case Kind::Line: ++out.counts.line; break;
+            case Kind::Surface: ++out.counts.surface; break;
+            default: ++out.counts.fixed; break;
+          }
+          if (k == Kind::Fixed) continue;
+          s.patch_begin = static_cast<std::uint32_t>(out.patch_at + out.patches);
+          if (k != Kind::Line) {
+            std::copy(bf.begin(), bf.end(), patch.begin() + static_cast<std::ptrdiff_t>(s.patch_begin));
+            out.patches += bf.size();
+          }
+          s.patch_end = static_cast<std::uint32_t>(out.patch_at + out.patches);
+          slides[out.slide_at + out.slides] = s;
+          slide_vertex[out.slide_at + out.slides] = v;
+          ++out.slides;
         }
       }
-      kind_[v] = k;
-      switch (k) {
-        case Kind::Plane: ++out.counts.plane; break;
-        case Kind::Line: ++out.counts.line; break;
-        case Kind::Surface: ++out.counts.surface; break;
-        default: ++out.counts.fixed; break;
-      }
-      if (k == Kind::Fixed) continue;
-      s.patch_begin = static_cast<std::uint32_t>(out.patch_at + out.patches);
-      if (k != Kind::Line) {
-        std::copy(bf.begin(), bf.end(), patch.begin() + static_cast<std::ptrdiff_t>(s.patch_begin));
-        out.patches += bf.size();
-      }
-      s.patch_end = static_cast<std::uint32_t>(out.patch_at + out.patches);
-      slides[out.slide_at + out.slides] = s;
-      slide_vertex[out.slide_at + out.slides] = v;
-      ++out.slides;
-    }
-    }
     });
     // Packed in chunk order (each moves down or stays: in place).
     std::size_t n_slides = 0, n_patch = 0;
     for (Chunk& c : chunks) {
       for (std::size_t i = 0; i < c.slides; ++i) {
         Slide sl = slides[c.slide_at + i];
-        std::copy(patch.begin() + sl.patch_begin, patch.begin() + sl.patch_end, patch.begin() + static_cast<std::ptrdiff_t>(n_patch));
+        std::copy(&patch[sl.patch_begin], &patch[0] + sl.patch_end, &patch[n_patch]);
         sl.patch_end = static_cast<std::uint32_t>(n_patch + (sl.patch_end - sl.patch_begin));
         sl.patch_begin = static_cast<std::uint32_t>(n_patch);
         n_patch = sl.patch_end;
@@ -1055,7 +1055,7 @@ class Smoother {
         } else if (item <= hex_items) {
           const std::size_t h0 = (item - 1) * kHexChunk, h1 = std::min(nh, h0 + kHexChunk);
           score_hexes(h0, h1, scratch_[static_cast<std::size_t>(w)]);
-          std::fill(hex_changed_at_.begin() + static_cast<std::ptrdiff_t>(h0), hex_changed_at_.begin() + static_cast<std::ptrdiff_t>(h1), 0u);
+          std::fill(&hex_changed_at_[h0], &hex_changed_at_[0] + h1, 0u);
         } else if (item <= hex_items + node_items) {
           const std::size_t c = item - 1 - hex_items, v0 = c * kNodeChunk, v1 = std::min(nv, v0 + kNodeChunk);
           BigVec<std::uint32_t>& list = scratch_[static_cast<std::size_t>(w)].neighbours;
