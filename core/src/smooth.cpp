@@ -3,26 +3,39 @@
 // number of the node's terms at it) around each node of the worst hexes, with boundary
 // nodes kept on their input boundary; and pillowing's back-off of flat copies.
 //
-// How it is fast (every piece changes the cost, none the rule a move is kept by):
-//  - Cached terms: every hex's score (scaled Jacobian, degenerate = -3) and its 8 corner
-//    terms are kept and refreshed from the values a kept trial computed. A node moves 5 of
-//    a hex's 9 terms (the centre's, its corner's and its 3 edge neighbours'); the other 4
-//    come from the cache, so a trial computes 5 terms per incident hex, not 9, and a kept
-//    move computes nothing again. The terms come from scaled_jacobian_terms.hpp, the
-//    definitions quality.cpp uses, so a cached score is bitwise scaled_jacobian().
-//  - Early exit, term by term: a trial fails as soon as one term falls below the minimum
-//    it may not go under (or a valid hex's term reaches the flat tolerance). The compass
-//    search computes the terms lowest first (those most likely to fail).
+// How it is fast (every piece changes the cost, none the rule a move is kept by, nor a bit
+// of any result: tools/dev/smooth_digest.sh compares two builds' outputs):
+//  - Cached terms: every hex's score (scaled Jacobian, degenerate = -3) and its 9 terms
+//    (the centre's and the corners') are kept and refreshed from the values a kept trial
+//    computed, so a kept move computes nothing again. Every term is computed with the
+//    operations of scaled_jacobian_terms.hpp, the definitions quality.cpp uses, so a cached
+//    score is bitwise scaled_jacobian() (tested).
+//  - Batched trials: a node's star (its incident hexes) is loaded once per visit, the
+//    points of its hexes in groups of 8 lanes (HexBlock), and a trial puts the node at its
+//    position in each and computes all their terms in one vectorised loop (terms_of_block:
+//    AVX-512, AVX2 or SSE2 builds, no fused multiply-add, so the same bits; each edge's
+//    squared length once for the two corners that share it). A hex's 9 terms cost little
+//    more than the 5 the node moves, without a gather of which 5.
+//  - The compass search's trials mostly fail at their first or second term: it computes
+//    its first 4 terms one at a time, the lowest first, from values fixed for the visit
+//    (StarHex: the centre axes' partial sums in centre_axes' order of addition), and the
+//    rest, if they pass, in one batch; the term that failed moves to the front.
 //  - Exact skips: a node's pass is a function of the positions of the nodes of its hexes
 //    (its search's random rotations are seeded by the node and its own move count). A node
 //    whose last Laplacian trial or search found nothing, and none of whose hexes changed
 //    since, would find nothing again: it is skipped. A search also stops (or is not
 //    started) when no position can beat the current one: the minimum lies at a term the
 //    node does not move and none of its own terms is at it.
+//  - Boundary constraints from data made once: each sliding node's patch corners, boxes,
+//    edge lengths and convexity; a projection tries the patches nearest box first.
 //  - Colours: the movable nodes are coloured so that no two nodes of one colour share a
 //    hex (greedy, in id order: 8 colours on a grid). A pass visits the colours in turn; the
 //    nodes of one colour read and write disjoint hexes, so they are visited in parallel and
-//    the result is the same, bit for bit, for any number of threads.
+//    the result is the same, bit for bit, for any number of threads. The setup (the
+//    classification, the neighbour lists, the scores) runs in parallel chunks too, and the
+//    greedy colouring, sequential by nature, beside them.
+//  - Memory: the per-node, per-hex and boundary arrays come from one arena (huge pages when
+//    large): a fresh 4 KiB page costs a fault, about 10 us on the project's virtual machine.
 #include "hexdual/core/smooth.hpp"
 
 #include <algorithm>
@@ -38,6 +51,7 @@
 #include <thread>
 #include <utility>
 
+#include "hexdual/core/detail/huge_alloc.hpp"
 #include "hexdual/core/error.hpp"
 #include "hexdual/core/hex_mesh.hpp"
 #include "hexdual/core/hex_tables.hpp"
@@ -46,6 +60,14 @@
 namespace hexdual {
 
 namespace {
+
+/// The smoother's per-node and per-hex arrays: on 2 MiB pages, and warm when a block
+/// released by an earlier array is reused (core/memory.hpp).
+template <class T>
+using BigVec = detail::BigVector<T>;
+/// The same, not initialised by resize (arrays the smoother fills whole before reading).
+template <class T>
+using BigBuf = detail::BigBuffer<T>;
 
 constexpr double kDegenerateScore = -3;
 
@@ -77,6 +99,9 @@ bool finite(Vec3 p) { return std::isfinite(p.x) && std::isfinite(p.y) && std::is
 /// then the moved corners' (kCornerSplit[c].moved).
 constexpr std::size_t kMovedTerms = 5;
 
+/// The cache's terms per hex (Smoother::terms_): the centre's at 0, corner c's at 1 + c.
+constexpr std::size_t kCachedTerms = 9;
+
 /// For a node at corner c: the corners whose terms it moves (c and its three edge
 /// neighbours) and the four it does not (the face diagonals' and the opposite one).
 struct CornerSplit {
@@ -98,32 +123,154 @@ constexpr std::array<CornerSplit, 8> make_corner_splits() {
 }
 constexpr auto kCornerSplit = make_corner_splits();
 
-/// Term i's vectors into vec[0..8][i].
-inline void put_vectors(double* const* vec, std::size_t i, const std::array<Vec3, 3>& v) {
-  vec[0][i] = v[0].x, vec[1][i] = v[0].y, vec[2][i] = v[0].z, vec[3][i] = v[1].x, vec[4][i] = v[1].y, vec[5][i] = v[1].z;
-  vec[6][i] = v[2].x, vec[7][i] = v[2].y, vec[8][i] = v[2].z;
+/// Where a node at corner c enters the vectors of the 5 terms it moves, so that the compass
+/// search rebuilds one term at a trial position p from values fixed for the visit (the
+/// star's StarHex) with the operations of sj::centre_axes and sj::corner_vectors:
+///  - its own term's vectors are nb[t] - p, t = 0..2, to the corners nb (its kCornerTriples);
+///  - the term of its neighbour along axis a (kCornerSplit[c].moved[1 + a]) has one vector
+///    p - nb[slot_nb[a]], at position slot_pos[a]; its other two do not involve p;
+///  - centre axis a is a sum of 4 edge vectors (sj::kCentreEdges[a]), one of them at p: edge
+///    axis_edge[a], p - nb[axis_nb[a]] if p is its head (axis_head[a]), else nb[axis_nb[a]] - p.
+struct CornerLayout {
+  std::array<std::uint8_t, 3> nb{}, slot_nb{}, slot_pos{}, axis_edge{}, axis_nb{};
+  std::array<bool, 3> axis_head{};
+};
+constexpr std::array<CornerLayout, 8> make_corner_layouts() {
+  std::array<CornerLayout, 8> out{};
+  for (std::size_t c = 0; c < 8; ++c) {
+    CornerLayout& l = out[c];
+    const auto& own = sj::kCornerTriples[c];
+    const auto index_of = [&](int corner) {
+      for (std::size_t t = 0; t < 3; ++t)
+        if (own[t + 1] == corner) return static_cast<std::uint8_t>(t);
+      return std::uint8_t{255};
+    };
+    for (std::size_t t = 0; t < 3; ++t) l.nb[t] = static_cast<std::uint8_t>(own[t + 1]);
+    for (std::size_t a = 0; a < 3; ++a) {
+      const int m = kCornerSplit[c].moved[a + 1];
+      l.slot_nb[a] = index_of(m);
+      const auto& theirs = sj::kCornerTriples[static_cast<std::size_t>(m)];
+      for (std::size_t pos = 0; pos < 3; ++pos)
+        if (theirs[pos + 1] == static_cast<int>(c)) l.slot_pos[a] = static_cast<std::uint8_t>(pos);
+      const auto& edges = sj::kCentreEdges[a];
+      for (std::size_t e = 0; e < 4; ++e)
+        if (edges[e][0] == static_cast<int>(c) || edges[e][1] == static_cast<int>(c)) {
+          l.axis_edge[a] = static_cast<std::uint8_t>(e);
+          l.axis_head[a] = edges[e][0] == static_cast<int>(c);
+          l.axis_nb[a] = index_of(l.axis_head[a] ? edges[e][1] : edges[e][0]);
+        }
+    }
+  }
+  return out;
+}
+constexpr auto kCornerLayout = make_corner_layouts();
+// Every corner's neighbours along the axes are its term's three corners, each once.
+static_assert([] {
+  for (const CornerLayout& l : kCornerLayout)
+    for (std::size_t a = 0; a < 3; ++a)
+      if (l.slot_nb[a] > 2 || l.axis_nb[a] > 2) return false;
+  return true;
+}());
+
+/// x + kNoTerm == x for every double x (-0 + -0 = -0, +0 + -0 = +0): the identity that
+/// pads a centre axis's fixed partial sums (StarHex) to three.
+constexpr Vec3 kNoTerm{-0.0, -0.0, -0.0};
+
+/// v at least n long (never shorter: what lies past a star's size is not read).
+template <class V>
+void grow(V& v, std::size_t n) {
+  if (v.size() < n) v.resize(n);
 }
 
-void moved_vectors(const HexPoints& hp, int cv, double* const* vec, std::size_t at) {
-  put_vectors(vec, at, sj::centre_axes(hp));
-  const CornerSplit& split = kCornerSplit[static_cast<std::size_t>(cv)];
-  for (std::size_t k = 0; k < 4; ++k) put_vectors(vec, at + 1 + k, sj::corner_vectors(hp, split.moved[k]));
+/// Hexes' points in groups of kLanes hexes (structure of arrays within a group), for
+/// computing the terms of many hexes in one vectorised loop: coordinate a (x, y, z) of corner
+/// k of hex j at data[(j / kLanes) * kGroup + (8 a + k) * kLanes + j % kLanes]. The lanes of
+/// the last group past the count hold what an earlier use left (finite coordinates or
+/// zeros): their terms are computed and not read.
+struct HexBlock {
+  static constexpr std::size_t kLanes = 8, kGroup = 24 * kLanes;
+  std::vector<double> data;
+  std::size_t groups = 0;
+  void reserve_for(std::size_t count) {
+    groups = (count + kLanes - 1) / kLanes;
+    if (data.size() < groups * kGroup) data.resize(groups * kGroup);
+  }
+  /// Where hex j's coordinates are: x of corner k at [k * kLanes], y at [(8 + k) * kLanes], z at [(16 + k) * kLanes].
+  [[nodiscard]] double* lane(std::size_t j) { return data.data() + (j / kLanes) * kGroup + j % kLanes; }
+  [[nodiscard]] const double* lane(std::size_t j) const { return data.data() + (j / kLanes) * kGroup + j % kLanes; }
+  void set(std::size_t j, std::size_t k, Vec3 p) {
+    double* l = lane(j);
+    l[k * kLanes] = p.x, l[(8 + k) * kLanes] = p.y, l[(16 + k) * kLanes] = p.z;
+  }
+  [[nodiscard]] Vec3 get(std::size_t j, std::size_t k) const {
+    const double* l = lane(j);
+    return {l[k * kLanes], l[(8 + k) * kLanes], l[(16 + k) * kLanes]};
+  }
+};
+
+/// The local edge of corner c's vector i (to sj::kCornerTriples[c][1 + i]), and whether
+/// (c, i) is the edge's first use in corner order (where terms_of_block computes its
+/// squared length).
+constexpr auto kCornerEdge = [] {
+  std::array<std::array<std::size_t, 3>, 8> t{};
+  for (std::size_t c = 0; c < 8; ++c)
+    for (std::size_t i = 0; i < 3; ++i)
+      t[c][i] = static_cast<std::size_t>(hex::edge_between(static_cast<int>(c), sj::kCornerTriples[c][i + 1]));
+  return t;
+}();
+constexpr auto kCornerEdgeFirst = [] {
+  std::array<std::array<bool, 3>, 8> first{};
+  std::array<bool, 12> seen{};
+  for (std::size_t c = 0; c < 8; ++c)
+    for (std::size_t i = 0; i < 3; ++i) {
+      first[c][i] = !seen[kCornerEdge[c][i]];
+      seen[kCornerEdge[c][i]] = true;
+    }
+  return first;
+}();
+
+/// The terms out of terms_of_block, in its groups: term i (the centre's at 0, corner c's at
+/// 1 + c) of hex j at (j / kLanes) * 9 kLanes + i kLanes + j % kLanes.
+[[nodiscard]] inline std::size_t block_term(std::size_t j, std::size_t i) {
+  return (j / HexBlock::kLanes) * 9 * HexBlock::kLanes + i * HexBlock::kLanes + j % HexBlock::kLanes;
 }
 
+/// The 9 terms of the hexes of a block's first `groups` groups into out (block_term), with
+/// the operations of sj::centre_axes, sj::corner_vectors and sj::term_value, so the bits of
+/// scaled_jacobian_terms. The loop over a group's lanes is vectorised; also an AVX2 build of
+/// it, chosen at load time where the processor has it: the same operations on four lanes
+/// instead of two (no FMA: the same bits).
 #if defined(__GNUC__) && defined(__x86_64__) && !defined(__clang__) && !defined(HEXDUAL_NO_CLONES)
-// Also an AVX2 build of the loop, chosen at load time where the processor has it: the same
-// operations on four lanes instead of two (no FMA: the bits are the same).
-__attribute__((target_clones("avx2", "default")))
+__attribute__((target_clones("arch=x86-64-v4", "avx2", "default")))
 #endif
-void terms_of_vectors(double* const* vec, std::size_t count, double* out) {
-  const double *ax = vec[0], *ay = vec[1], *az = vec[2], *bx = vec[3], *by = vec[4], *bz = vec[5], *cx = vec[6],
-               *cy = vec[7], *cz = vec[8];
-  for (std::size_t i = 0; i < count; ++i) out[i] = term_value(ax[i], ay[i], az[i], bx[i], by[i], bz[i], cx[i], cy[i], cz[i]);
+void terms_of_block(const HexBlock& b, std::size_t groups, double* __restrict out) {
+  constexpr std::size_t L = HexBlock::kLanes;
+  for (std::size_t g = 0; g < groups; ++g) {
+    const double* __restrict const d = b.data.data() + g * HexBlock::kGroup;
+    double* __restrict const o = out + g * 9 * L;
+#pragma GCC ivdep
+    for (std::size_t l = 0; l < L; ++l) {
+      HexPoints p;
+#pragma GCC unroll 8
+      for (std::size_t k = 0; k < 8; ++k) p[k] = {d[k * L + l], d[(8 + k) * L + l], d[(16 + k) * L + l]};
+      const auto ax = sj::centre_axes(p);
+      o[l] = term_value(ax[0].x, ax[0].y, ax[0].z, ax[1].x, ax[1].y, ax[1].z, ax[2].x, ax[2].y, ax[2].z);
+      // A corner's vectors are its three edges, each shared with the corner at its other end
+      // (reversed there: the same squares), so each edge's squared length is computed once.
+      std::array<double, 12> len{};
+#pragma GCC unroll 8
+      for (std::size_t c = 0; c < 8; ++c) {
+        const auto w = sj::corner_vectors(p, static_cast<int>(c));
+#pragma GCC unroll 3
+        for (std::size_t i = 0; i < 3; ++i)
+          if (kCornerEdgeFirst[c][i]) len[kCornerEdge[c][i]] = sj::squared_length(w[i].x, w[i].y, w[i].z);
+        o[(1 + c) * L + l] = sj::term_value_lengths(w[0].x, w[0].y, w[0].z, w[1].x, w[1].y, w[1].z, w[2].x, w[2].y, w[2].z,
+                                                    len[kCornerEdge[c][0]], len[kCornerEdge[c][1]], len[kCornerEdge[c][2]],
+                                                    kDegenerateScore);
+      }
+    }
+  }
 }
-
-
-
-
 
 /// The quality pass's objective at a node, compared lexicographically (smooth.hpp): the
 /// minimum score of its incident hexes (higher is better), then how many of the terms it
@@ -167,11 +314,12 @@ Vec3 bilinear(const std::array<Vec3, 4>& q, double u, double v) {
 /// A point of the bilinear patch q (corners in face order) close to p: Gauss-Newton on
 /// (u, v), clamped to the unit square. The result is always a point of the patch.
 Vec3 closest_on_bilinear(const std::array<Vec3, 4>& q, Vec3 p) {
+  const Vec3 e10 = q[1] - q[0], e23 = q[2] - q[3], e30 = q[3] - q[0], e21 = q[2] - q[1];
   double u = 0.5, v = 0.5;
   for (int it = 0; it < 24; ++it) {
     const Vec3 r = bilinear(q, u, v) - p;
-    const Vec3 su = (1 - v) * (q[1] - q[0]) + v * (q[2] - q[3]);
-    const Vec3 sv = (1 - u) * (q[3] - q[0]) + u * (q[2] - q[1]);
+    const Vec3 su = (1 - v) * e10 + v * e23;
+    const Vec3 sv = (1 - u) * e30 + u * e21;
     const double a = dot(su, su), b = dot(su, sv), c = dot(sv, sv);
     const double g1 = dot(su, r), g2 = dot(sv, r);
     const double det = a * c - b * b;
@@ -218,7 +366,10 @@ struct Slide {
 
 /// A fixed set of threads that run the items of one job in chunks (the calling thread
 /// takes part). Which thread runs an item is not fixed; the smoother's items do not depend
-/// on each other within a job, so that does not change a result.
+/// on each other within a job, so that does not change a result. A pass is one job per
+/// colour, and in later rounds most of a colour's nodes are skipped at once, so a job can
+/// be shorter than a thread's sleep and wake-up: each thread spins a little (kSpin checks)
+/// for the next job, or for the others to finish, before it blocks.
 class Workers {
  public:
   explicit Workers(int threads) {
@@ -228,7 +379,7 @@ class Workers {
     {
       const std::lock_guard<std::mutex> lock(m_);
       stop_ = true;
-      ++generation_;
+      generation_.fetch_add(1, std::memory_order_release);
     }
     wake_.notify_all();
     for (std::thread& t : threads_) t.join();
@@ -245,36 +396,54 @@ class Workers {
       if (count) body(0, count, 0);
       return;
     }
+    body_ = &body;
+    count_ = count;
+    chunk_ = chunk;
+    next_.store(0, std::memory_order_relaxed);
+    pending_.store(threads_.size(), std::memory_order_relaxed);
     {
       const std::lock_guard<std::mutex> lock(m_);
-      body_ = &body;
-      count_ = count;
-      chunk_ = chunk;
-      next_.store(0, std::memory_order_relaxed);
-      pending_ = threads_.size();
-      ++generation_;
+      generation_.fetch_add(1, std::memory_order_release);
     }
     wake_.notify_all();
     work(0);
-    std::unique_lock<std::mutex> lock(m_);
-    finished_.wait(lock, [this] { return pending_ == 0; });
+    for (int i = 0; i < kSpin && pending_.load(std::memory_order_acquire) != 0; ++i) relax();
+    if (pending_.load(std::memory_order_acquire) != 0) {
+      std::unique_lock<std::mutex> lock(m_);
+      finished_.wait(lock, [this] { return pending_.load(std::memory_order_acquire) == 0; });
+    }
     body_ = nullptr;
   }
 
  private:
+  static constexpr int kSpin = 1000;  // about 10-50 us of pause instructions
+  static void relax() {
+#if defined(__x86_64__) || defined(__i386__)
+    __builtin_ia32_pause();
+#endif
+  }
   void loop(int id) {
     std::uint64_t seen = 0;
     for (;;) {
-      {
+      std::uint64_t g = generation_.load(std::memory_order_acquire);
+      for (int i = 0; i < kSpin && g == seen; ++i) {
+        relax();
+        g = generation_.load(std::memory_order_acquire);
+      }
+      if (g == seen) {
         std::unique_lock<std::mutex> lock(m_);
-        wake_.wait(lock, [&] { return generation_ != seen; });
-        seen = generation_;
+        wake_.wait(lock, [&] { return generation_.load(std::memory_order_acquire) != seen; });
+        g = generation_.load(std::memory_order_acquire);
+      }
+      seen = g;
+      {
+        const std::lock_guard<std::mutex> lock(m_);
         if (stop_) return;
       }
       work(id);
-      {
+      if (pending_.fetch_sub(1, std::memory_order_acq_rel) == 1) {
         const std::lock_guard<std::mutex> lock(m_);
-        if (--pending_ == 0) finished_.notify_one();
+        finished_.notify_one();
       }
     }
   }
@@ -289,11 +458,13 @@ class Workers {
   std::vector<std::thread> threads_;
   std::mutex m_;
   std::condition_variable wake_, finished_;
-  std::uint64_t generation_ = 0;
-  bool stop_ = false;
+  std::atomic<std::uint64_t> generation_{0};
+  bool stop_ = false;  // under m_
+  // The job: written by run() before generation_ moves (release), read after (acquire).
   const std::function<void(std::size_t, std::size_t, int)>* body_ = nullptr;
-  std::size_t count_ = 0, chunk_ = 1, pending_ = 0;
-  std::atomic<std::size_t> next_{0};
+  std::size_t count_ = 0, chunk_ = 1;
+  alignas(64) std::atomic<std::size_t> next_{0};
+  alignas(64) std::atomic<std::size_t> pending_{0};
 };
 
 class Smoother {
@@ -304,26 +475,18 @@ class Smoother {
   SmoothReport run() {
     SmoothReport rep;
     const std::size_t nv = mesh_.n_vertices(), nh = mesh_.n_hexes();
-    classify(rep);
-    std::size_t movable_nodes = 0;
-    for (std::uint32_t v = 0; v < nv; ++v) movable_nodes += movable(v) ? 1 : 0;
+    std::size_t unfrozen = nv;
+    for (const char f : o_.frozen) unfrozen -= f != 0 ? 1 : 0;
     const int threads = std::clamp(o_.threads, 1, static_cast<int>(std::max(1u, std::thread::hardware_concurrency())));
     // Threads pay for themselves from a few thousand nodes on; the result is the same.
-    if (threads > 1 && movable_nodes >= 4096) workers_.emplace(threads);
+    if (threads > 1 && unfrozen >= 4096) workers_.emplace(threads);
     scratch_.resize(static_cast<std::size_t>(workers_ ? workers_->size() : 1));
-
-    q_.resize(nh);
-    terms_.resize(8 * nh);
-    parallel(nh, 1024, [&](std::size_t b, std::size_t e, int w) { score_hexes(b, e, scratch_[static_cast<std::size_t>(w)].vectors); });
+    make_arena();
+    classify(rep);
+    build_incidence_corners();
+    prepare();
     rep.before = table();
     rep.min_score_before = nh ? *std::min_element(q_.begin(), q_.end()) : 0.0;
-    build_neighbours();
-    build_colours();
-    moved_.assign(nv, 0);
-    moves_of_.assign(nv, 0);
-    lap_failed_at_.assign(nv, 0);
-    search_failed_at_.assign(nv, 0);
-    hex_changed_at_.assign(nh, 0);
     // Progress: the rounds take the first 85% (each a half for its Laplacian pass and a half
     // for its quality passes), the closing phase the rest.
     const double round_part = (o_.laplacian ? 0.85 : 1.0) / std::max(1, o_.iterations);
@@ -360,6 +523,8 @@ class Smoother {
   }
 
  private:
+  struct Star;
+
   void parallel(std::size_t count, std::size_t chunk, const std::function<void(std::size_t, std::size_t, int)>& body) {
     if (workers_) {
       workers_->run(count, chunk, body);
@@ -368,32 +533,28 @@ class Smoother {
     }
   }
 
-  /// Scores hex h from its points: q_[h] and its corner terms in terms_.
-  /// Scores hexes [b, e) from their points: q_[h] and the corner terms in terms_. The 9
-  /// terms' vectors of a block of hexes go into `buffer`, then one loop computes them all.
-  void score_hexes(std::size_t b, std::size_t e, std::vector<double>& buffer) {
+  /// Scores hexes [b, e) from their points: q_[h] and the 9 terms in terms_, a block of
+  /// hexes at a time (terms_of_block), with the star's buffers.
+  void score_hexes(std::size_t b, std::size_t e, Star& s) {
     constexpr std::size_t kBlock = 256;
-    buffer.resize(9 * 9 * kBlock + 9 * kBlock);
-    double* vec[9];
-    for (std::size_t i = 0; i < 9; ++i) vec[i] = buffer.data() + i * 9 * kBlock;
-    double* out = buffer.data() + 81 * kBlock;
+    s.block.reserve_for(kBlock);
+    s.block_terms.resize(kCachedTerms * kBlock);
+    const Vec3* const pts = pts_.data();
     for (std::size_t b0 = b; b0 < e; b0 += kBlock) {
       const std::size_t e0 = std::min(e, b0 + kBlock);
+      for (std::size_t h = b0; h < e0; ++h)
+        for (std::size_t k = 0; k < 8; ++k) s.block.set(h - b0, k, pts[cells_[h][k]]);
+      terms_of_block(s.block, (e0 - b0 + HexBlock::kLanes - 1) / HexBlock::kLanes, s.block_terms.data());
       for (std::size_t h = b0; h < e0; ++h) {
-        const HexPoints p = mesh_.hex_points(HexId(static_cast<std::uint32_t>(h)));
-        const std::size_t at = 9 * (h - b0);
-        put_vectors(vec, at, sj::centre_axes(p));
-        for (int c = 0; c < 8; ++c) put_vectors(vec, at + 1 + static_cast<std::size_t>(c), sj::corner_vectors(p, c));
-      }
-      terms_of_vectors(vec, 9 * (e0 - b0), out);
-      for (std::size_t h = b0; h < e0; ++h) {
-        const double* t = out + 9 * (h - b0);
-        double s = t[0];
-        for (std::size_t c = 0; c < 8; ++c) {
-          terms_[8 * h + c] = t[1 + c];
-          s = std::min(s, t[1 + c]);
+        const double* t = s.block_terms.data() + block_term(h - b0, 0);
+        double* cached = &terms_[kCachedTerms * h];
+        double q = t[0];
+        cached[0] = q;
+        for (std::size_t c = 1; c < kCachedTerms; ++c) {
+          cached[c] = t[c * HexBlock::kLanes];
+          q = std::min(q, cached[c]);
         }
-        q_[h] = s;
+        q_[h] = q;
       }
     }
   }
@@ -401,7 +562,8 @@ class Smoother {
   /// The quality table of the current positions: the cached scores are the scaled
   /// Jacobians, but for the degenerate ones (-3), whose value is recomputed (1e30).
   QualityTable table() const {
-    std::vector<double> sj(q_.begin(), q_.end());
+    if (std::find(q_.begin(), q_.end(), kDegenerateScore) == q_.end()) return quality_table(q_);
+    BigVec<double> sj(q_.begin(), q_.end());
     for (std::size_t h = 0; h < sj.size(); ++h)
       if (sj[h] == kDegenerateScore) sj[h] = scaled_jacobian(mesh_.hex_points(HexId(static_cast<std::uint32_t>(h))));
     return quality_table(sj);
@@ -421,193 +583,340 @@ class Smoother {
     }
   }
 
+  /// A face's corners at the input positions (only before the first move: the
+  /// classification and the patches are made from the input).
   std::array<Vec3, 4> input_quad(HalfFaceId hf) const {
     const auto fv = mesh_.face_vertices(hf);
-    return {input_[fv[0].idx()], input_[fv[1].idx()], input_[fv[2].idx()], input_[fv[3].idx()]};
+    return {pts_[fv[0].idx()], pts_[fv[1].idx()], pts_[fv[2].idx()], pts_[fv[3].idx()]};
+  }
+
+  /// The arena's size: every array take() gives, at its largest (sliding nodes: at most the
+  /// vertices of boundary faces; their patches: at most 3 faces per incidence; the room is
+  /// address space, only what is written is touched).
+  void make_arena() {
+    const std::size_t nv = pts_.size(), nh = cells_.size(), inc = 8 * nh, bf4 = 4 * mesh_.n_boundary_faces();
+    // (Each take() starts on a 64-byte boundary: each array is added on its own.)
+    const std::size_t slides = std::min(nv, bf4);
+    std::size_t bytes = 0;
+    const auto add = [&](std::size_t n, std::size_t size) { bytes += (n * size + 63) / 64 * 64; };
+    add(nv, sizeof(Kind));                 // kind_
+    add(nv, 4);                            // slide_of_
+    add(nv, 1);                            // on_boundary (classify)
+    add(slides, sizeof(Slide));            // slides_
+    add(slides, 4);                        // their vertices (classify)
+    add(3 * inc, 4);                       // patch_ (written with gaps, then packed)
+    add(bf4, sizeof(PatchQuad));           // patch_quads_
+    add(nh, 8);                            // q_
+    add(kCachedTerms * nh, 8);             // terms_
+    add(nh, 4);                            // hex_changed_at_
+    add(inc, 1);                           // inc_corner_
+    add(nv, 1);                            // moved_
+    for (int i = 0; i < 3; ++i) add(nv, 4);  // moves_of_, lap_failed_at_, search_failed_at_
+    add(nv + 1, 4);                        // nb_begin_
+    add(nv, 4);                            // colour_of_ (build_colours)
+    add(nv, 4);                            // colour_nodes_
+    arena_.resize(bytes);
+    arena_used_ = 0;
+  }
+
+  /// The next n elements of the arena (uninitialised; aligned to 64 bytes).
+  template <class T>
+  std::span<T> take(std::size_t n) {
+    const std::size_t at = (arena_used_ + 63) / 64 * 64;
+    if (at + n * sizeof(T) > arena_.size()) throw Error("smooth: internal error: arena too small");
+    arena_used_ = at + n * sizeof(T);
+    return {reinterpret_cast<T*>(arena_.data() + at), n};
   }
 
   void classify(SmoothReport& rep) {
     const std::size_t nv = mesh_.n_vertices();
-    input_.assign(pts_.begin(), pts_.end());
-    kind_.assign(nv, Kind::Free);
-    slide_of_.assign(nv, kInvalidIndex);
+    kind_ = take<Kind>(nv);
+    slide_of_ = take<std::uint32_t>(nv);
     const double cos_feature = std::cos(o_.feature_angle_degrees * std::numbers::pi / 180);
-    std::vector<HalfFaceId> bf;
     struct FaceInfo {
       Vec3 n;
       double area2;  // |cross of the diagonals|
       bool planar;
       int cluster;
     };
-    std::vector<FaceInfo> info;
     struct Nb {
       std::uint32_t w;
       int faces[2];
       int count;
     };
-    std::vector<Nb> nbs;
-    std::vector<std::pair<Vec3, Vec3>> clusters;  // (normal, a point of the plane)
     // The vertices of boundary faces, marked in one pass over the half-faces (most nodes
     // are interior: they need no look at their faces).
-    std::vector<char> on_boundary(nv, 0);
-    for (std::uint32_t hf = 0; hf < mesh_.n_half_faces(); ++hf)
-      if (mesh_.is_boundary(HalfFaceId(hf)))
-        for (const VertexId w : mesh_.face_vertices(HalfFaceId(hf))) on_boundary[w.idx()] = 1;
-    for (std::uint32_t v = 0; v < nv; ++v) {
-      if (!o_.frozen.empty() && o_.frozen[v]) {
-        kind_[v] = Kind::Frozen;
-        ++rep.frozen;
-        continue;
-      }
-      if (mesh_.vertex_hexes(VertexId(v)).empty()) {
-        kind_[v] = Kind::Fixed;  // unused vertex: nothing to smooth
-        continue;
-      }
-      if (!on_boundary[v]) continue;  // interior: free
-      boundary_faces_at(v, bf);
-      if (bf.empty()) continue;  // interior: free
-      if (o_.boundary == BoundaryMode::Fixed) {
-        kind_[v] = Kind::Fixed;
-        ++rep.boundary.fixed;
-        continue;
-      }
-      // Per face: normal, planarity; per boundary neighbour: the faces at edge (v, w).
-      info.clear();
-      nbs.clear();
-      double size = 0;
-      bool ok = true, all_planar = true;
-      for (std::size_t i = 0; i < bf.size(); ++i) {
-        const auto q = input_quad(bf[i]);
-        const Vec3 c = cross(q[2] - q[0], q[3] - q[1]);
-        const double d0 = norm(q[2] - q[0]), d1 = norm(q[3] - q[1]);
-        const double l = std::max(d0, d1);
-        size = std::max(size, l);
-        if (!(norm(c) > 1e-12 * l * l)) ok = false;  // a degenerate face
-        const Vec3 n = unit(c);
-        const Vec3 centre = 0.25 * (q[0] + q[1] + q[2] + q[3]);
-        bool planar = true;
-        for (const Vec3& p : q) planar = planar && std::fabs(dot(p - centre, n)) <= 1e-9 * l;
-        all_planar = all_planar && planar;
-        info.push_back({n, norm(c), planar, -1});
-        const auto fv = mesh_.face_vertices(bf[i]);
-        int at = 0;
-        while (at < 4 && fv[at].idx() != v) ++at;
-        for (const std::uint32_t w : {fv[(at + 1) % 4].idx(), fv[(at + 3) % 4].idx()}) {
-          auto it = std::find_if(nbs.begin(), nbs.end(), [&](const Nb& b) { return b.w == w; });
-          if (it == nbs.end()) {
-            nbs.push_back({w, {static_cast<int>(i), -1}, 1});
-          } else {
-            if (it->count < 2) it->faces[1] = static_cast<int>(i);
-            ++it->count;
+    const std::span<char> on_boundary = take<char>(nv);
+    parallel(nv, 16384, [&](std::size_t b, std::size_t e, int) { std::fill(&on_boundary[b], &on_boundary[0] + e, 0); });
+    parallel(mesh_.n_hexes(), 4096, [&](std::size_t b, std::size_t e, int) {
+      for (std::size_t hf = 6 * b; hf < 6 * e; ++hf)
+        if (mesh_.is_boundary(HalfFaceId(static_cast<std::uint32_t>(hf))))
+          for (const VertexId w : mesh_.face_vertices(HalfFaceId(static_cast<std::uint32_t>(hf))))
+            std::atomic_ref<char>(on_boundary[w.idx()]).store(1, std::memory_order_relaxed);
+    });
+    // The nodes in chunks, in parallel. A chunk writes its sliding nodes (ascending) and
+    // their patches from its own place in slides_ and patch_ (the room its boundary nodes
+    // could take); then they are packed in chunk order, as one pass in id order would
+    // have written them.
+    struct Chunk {
+      std::size_t slide_at = 0, slides = 0, patch_at = 0, patches = 0;
+      BoundaryCounts counts;
+      std::size_t frozen = 0;
+    };
+    constexpr std::size_t kChunk = 4096;
+    std::vector<Chunk> chunks((nv + kChunk - 1) / kChunk);
+    parallel(chunks.size(), 1, [&](std::size_t c0, std::size_t c1, int) {
+      for (std::size_t ci = c0; ci < c1; ++ci)
+        for (std::size_t v = ci * kChunk; v < std::min(nv, (ci + 1) * kChunk); ++v)
+          if (on_boundary[v]) {
+            ++chunks[ci].slides;
+            chunks[ci].patches += 3 * mesh_.vertex_hexes(VertexId(static_cast<std::uint32_t>(v))).size();
           }
-        }
-      }
-      for (const Nb& b : nbs) ok = ok && b.count == 2;  // a manifold boundary point
-      Kind k = Kind::Fixed;
-      Slide s;
-      s.origin = input_[v];
-      s.size = size;
-      if (ok && all_planar) {
-        clusters.clear();
-        for (std::size_t i = 0; i < info.size(); ++i) {
-          FaceInfo& f = info[i];
-          const Vec3 p0 = input_quad(bf[i])[0];
-          for (std::size_t c = 0; c < clusters.size() && f.cluster < 0; ++c)
-            if (dot(f.n, clusters[c].first) > 1 - 1e-12 && std::fabs(dot(p0 - clusters[c].second, clusters[c].first)) <= 1e-9 * size)
-              f.cluster = static_cast<int>(c);
-          if (f.cluster < 0) {
-            f.cluster = static_cast<int>(clusters.size());
-            clusters.push_back({f.n, p0});
-          }
-        }
-        if (clusters.size() == 1) {
-          k = Kind::Plane;
-          s.n = clusters[0].first;
-          const auto t = tangent_basis(s.n);
-          s.t1 = t[0];
-          s.t2 = t[1];
-        } else if (clusters.size() == 2) {
-          const Vec3 c = cross(clusters[0].first, clusters[1].first);
-          int found = 0;
-          for (const Nb& b : nbs)
-            if (info[static_cast<std::size_t>(b.faces[0])].cluster != info[static_cast<std::size_t>(b.faces[1])].cluster) {
-              if (found < 2) s.line_nb[found] = b.w;
-              ++found;
-            }
-          if (found == 2 && norm(c) > 1e-6) {
-            s.t1 = unit(c);
-            double t0 = dot(input_[s.line_nb[0]] - s.origin, s.t1), t1 = dot(input_[s.line_nb[1]] - s.origin, s.t1);
-            if (t0 > t1) {
-              std::swap(t0, t1);
-              std::swap(s.line_nb[0], s.line_nb[1]);
-            }
-            if (t0 < 0 && t1 > 0) {
-              k = Kind::Line;
-              s.tmin = t0;
-              s.tmax = t1;
-            }
-          }
-        }
-      }
-      if (ok && k == Kind::Fixed) {
-        // Curved or faceted: a surface node unless a feature edge meets it.
-        bool smooth_here = true;
-        for (const Nb& b : nbs)
-          smooth_here = smooth_here && dot(info[static_cast<std::size_t>(b.faces[0])].n,
-                                           info[static_cast<std::size_t>(b.faces[1])].n) >= cos_feature;
-        if (smooth_here) {
-          Vec3 n{};
-          for (const FaceInfo& f : info) n += f.area2 * f.n;
-          if (norm(n) > 0) {
-            k = Kind::Surface;
-            s.n = unit(n);
-            const auto t = tangent_basis(s.n);
-            s.t1 = t[0];
-            s.t2 = t[1];
-          }
-        }
-      }
-      kind_[v] = k;
-      switch (k) {
-        case Kind::Plane: ++rep.boundary.plane; break;
-        case Kind::Line: ++rep.boundary.line; break;
-        case Kind::Surface: ++rep.boundary.surface; break;
-        default: ++rep.boundary.fixed; break;
-      }
-      if (k == Kind::Fixed) continue;
-      s.patch_begin = static_cast<std::uint32_t>(patch_.size());
-      if (k != Kind::Line) patch_.insert(patch_.end(), bf.begin(), bf.end());
-      s.patch_end = static_cast<std::uint32_t>(patch_.size());
-      slide_of_[v] = static_cast<std::uint32_t>(slides_.size());
-      slides_.push_back(s);
+    });
+    std::size_t slide_room = 0, patch_room = 0;
+    for (Chunk& c : chunks) {
+      c.slide_at = slide_room;
+      c.patch_at = patch_room;
+      slide_room += c.slides;
+      patch_room += c.patches;
+      c.slides = c.patches = 0;
     }
+    const std::span<Slide> slides = take<Slide>(std::min(nv, 4 * mesh_.n_boundary_faces()));
+    const std::span<std::uint32_t> slide_vertex = take<std::uint32_t>(slides.size());
+    const std::span<HalfFaceId> patch = take<HalfFaceId>(3 * 8 * mesh_.n_hexes());
+    if (slide_room > slides.size() || patch_room > patch.size()) throw Error("smooth: internal error: boundary room");
+    parallel(chunks.size(), 1, [&](std::size_t c0, std::size_t c1, int) {
+      std::vector<HalfFaceId> bf;
+      std::vector<FaceInfo> info;
+      std::vector<Nb> nbs;
+      std::vector<std::pair<Vec3, Vec3>> clusters;  // (normal, a point of the plane)
+      for (std::size_t ci = c0; ci < c1; ++ci) {
+        Chunk& out = chunks[ci];
+        for (std::size_t v = ci * kChunk; v < std::min(nv, (ci + 1) * kChunk); ++v) {
+          kind_[v] = Kind::Free;
+          slide_of_[v] = kInvalidIndex;
+        }
+        for (auto v = static_cast<std::uint32_t>(ci * kChunk); v < std::min(nv, (ci + 1) * kChunk); ++v) {
+          if (!o_.frozen.empty() && o_.frozen[v]) {
+            kind_[v] = Kind::Frozen;
+            ++out.frozen;
+            continue;
+          }
+          if (mesh_.vertex_hexes(VertexId(v)).empty()) {
+            kind_[v] = Kind::Fixed;  // unused vertex: nothing to smooth
+            continue;
+          }
+          if (!on_boundary[v]) continue;  // interior: free
+          boundary_faces_at(v, bf);
+          if (bf.empty()) continue;  // interior: free
+          if (o_.boundary == BoundaryMode::Fixed) {
+            kind_[v] = Kind::Fixed;
+            ++out.counts.fixed;
+            continue;
+          }
+          // Per face: normal, planarity; per boundary neighbour: the faces at edge (v, w).
+          info.clear();
+          nbs.clear();
+          double size = 0;
+          bool ok = true, all_planar = true;
+          for (std::size_t i = 0; i < bf.size(); ++i) {
+            const auto q = input_quad(bf[i]);
+            const Vec3 c = cross(q[2] - q[0], q[3] - q[1]);
+            const double d0 = norm(q[2] - q[0]), d1 = norm(q[3] - q[1]);
+            const double l = std::max(d0, d1);
+            size = std::max(size, l);
+            if (!(norm(c) > 1e-12 * l * l)) ok = false;  // a degenerate face
+            const Vec3 n = unit(c);
+            const Vec3 centre = 0.25 * (q[0] + q[1] + q[2] + q[3]);
+            bool planar = true;
+            for (const Vec3& p : q) planar = planar && std::fabs(dot(p - centre, n)) <= 1e-9 * l;
+            all_planar = all_planar && planar;
+            info.push_back({n, norm(c), planar, -1});
+            const auto fv = mesh_.face_vertices(bf[i]);
+            int at = 0;
+            while (at < 4 && fv[at].idx() != v) ++at;
+            for (const std::uint32_t w : {fv[(at + 1) % 4].idx(), fv[(at + 3) % 4].idx()}) {
+              auto it = std::find_if(nbs.begin(), nbs.end(), [&](const Nb& b) { return b.w == w; });
+              if (it == nbs.end()) {
+                nbs.push_back({w, {static_cast<int>(i), -1}, 1});
+              } else {
+                if (it->count < 2) it->faces[1] = static_cast<int>(i);
+                ++it->count;
+              }
+            }
+          }
+          for (const Nb& b : nbs) ok = ok && b.count == 2;  // a manifold boundary point
+          Kind k = Kind::Fixed;
+          Slide s;
+          s.origin = pts_[v];
+          s.size = size;
+          if (ok && all_planar) {
+            clusters.clear();
+            for (std::size_t i = 0; i < info.size(); ++i) {
+              FaceInfo& f = info[i];
+              const Vec3 p0 = input_quad(bf[i])[0];
+              for (std::size_t c = 0; c < clusters.size() && f.cluster < 0; ++c)
+                if (dot(f.n, clusters[c].first) > 1 - 1e-12 && std::fabs(dot(p0 - clusters[c].second, clusters[c].first)) <= 1e-9 * size)
+                  f.cluster = static_cast<int>(c);
+              if (f.cluster < 0) {
+                f.cluster = static_cast<int>(clusters.size());
+                clusters.push_back({f.n, p0});
+              }
+            }
+            if (clusters.size() == 1) {
+              k = Kind::Plane;
+              s.n = clusters[0].first;
+              const auto t = tangent_basis(s.n);
+              s.t1 = t[0];
+              s.t2 = t[1];
+            } else if (clusters.size() == 2) {
+              const Vec3 c = cross(clusters[0].first, clusters[1].first);
+              int found = 0;
+              for (const Nb& b : nbs)
+                if (info[static_cast<std::size_t>(b.faces[0])].cluster != info[static_cast<std::size_t>(b.faces[1])].cluster) {
+                  if (found < 2) s.line_nb[found] = b.w;
+                  ++found;
+                }
+              if (found == 2 && norm(c) > 1e-6) {
+                s.t1 = unit(c);
+                double t0 = dot(pts_[s.line_nb[0]] - s.origin, s.t1), t1 = dot(pts_[s.line_nb[1]] - s.origin, s.t1);
+                if (t0 > t1) {
+                  std::swap(t0, t1);
+                  std::swap(s.line_nb[0], s.line_nb[1]);
+                }
+                if (t0 < 0 && t1 > 0) {
+                  k = Kind::Line;
+                  s.tmin = t0;
+                  s.tmax = t1;
+                }
+              }
+            }
+          }
+          if (ok && k == Kind::Fixed) {
+            // Curved or faceted: a surface node unless a feature edge meets it.
+            bool smooth_here = true;
+            for (const Nb& b : nbs)
+              smooth_here = smooth_here && dot(info[static_cast<std::size_t>(b.faces[0])].n,
+                                               info[static_cast<std::size_t>(b.faces[1])].n) >= cos_feature;
+            if (smooth_here) {
+              Vec3 n{};
+              for (const FaceInfo& f : info) n += f.area2 * f.n;
+              if (norm(n) > 0) {
+                k = Kind::Surface;
+                s.n = unit(n);
+                const auto t = tangent_basis(s.n);
+                s.t1 = t[0];
+                s.t2 = t[1];
+              }
+            }
+          }
+          kind_[v] = k;
+          switch (k) {
+            case Kind::Plane: ++out.counts.plane; break;
+            case Kind::Line: ++out.counts.line; break;
+            case Kind::Surface: ++out.counts.surface; break;
+            default: ++out.counts.fixed; break;
+          }
+          if (k == Kind::Fixed) continue;
+          s.patch_begin = static_cast<std::uint32_t>(out.patch_at + out.patches);
+          if (k != Kind::Line) {
+            std::copy(bf.begin(), bf.end(), patch.begin() + static_cast<std::ptrdiff_t>(s.patch_begin));
+            out.patches += bf.size();
+          }
+          s.patch_end = static_cast<std::uint32_t>(out.patch_at + out.patches);
+          slides[out.slide_at + out.slides] = s;
+          slide_vertex[out.slide_at + out.slides] = v;
+          ++out.slides;
+        }
+      }
+    });
+    // Packed in chunk order (each moves down or stays: in place).
+    std::size_t n_slides = 0, n_patch = 0;
+    for (Chunk& c : chunks) {
+      for (std::size_t i = 0; i < c.slides; ++i) {
+        Slide sl = slides[c.slide_at + i];
+        std::copy(&patch[sl.patch_begin], &patch[0] + sl.patch_end, &patch[n_patch]);
+        sl.patch_end = static_cast<std::uint32_t>(n_patch + (sl.patch_end - sl.patch_begin));
+        sl.patch_begin = static_cast<std::uint32_t>(n_patch);
+        n_patch = sl.patch_end;
+        slide_of_[slide_vertex[c.slide_at + i]] = static_cast<std::uint32_t>(n_slides);
+        slides[n_slides++] = sl;
+      }
+      rep.frozen += c.frozen;
+      rep.boundary.plane += c.counts.plane;
+      rep.boundary.line += c.counts.line;
+      rep.boundary.surface += c.counts.surface;
+      rep.boundary.fixed += c.counts.fixed;
+    }
+    slides_ = slides.first(n_slides);
+    patch_ = patch.first(n_patch);
   }
 
   // ---------------------------------------------------------------- constraints
 
-  /// The closest point found on the node's input boundary faces.
-  Vec3 project_on_patch(const Slide& s, Vec3 p) const {
-    Vec3 best = s.origin;
-    double best_d = HUGE_VAL;
-    for (std::uint32_t i = s.patch_begin; i < s.patch_end; ++i) {
-      const auto q = input_quad(patch_[i]);
-      // A patch lies in the box of its corners: one whose box is no nearer than the best
-      // point found cannot have a nearer point (skipping it changes nothing).
-      double box = 0;
-      for (int a = 0; a < 3; ++a) {
-        const double lo = std::min(std::min(q[0][a], q[1][a]), std::min(q[2][a], q[3][a]));
-        const double hi = std::max(std::max(q[0][a], q[1][a]), std::max(q[2][a], q[3][a]));
-        const double out = std::max(std::max(lo - p[a], p[a] - hi), 0.0);
-        box += out * out;
-      }
-      if (box >= best_d) continue;
-      const Vec3 c = closest_on_bilinear(q, p);
-      const double d = dot(c - p, c - p);
-      if (d < best_d) {
-        best_d = d;
-        best = c;
+  /// patch_quads_ (sized) from patch_, for slides [b, e).
+  void build_patch_quads(std::size_t b, std::size_t e) {
+    {
+      for (std::size_t si = b; si < e; ++si) {
+        const Slide& s = slides_[si];
+        for (std::uint32_t i = s.patch_begin; i < s.patch_end; ++i) {
+          PatchQuad& pq = patch_quads_[i];
+          const auto& q = pq.q = input_quad(patch_[i]);
+          for (int a = 0; a < 3; ++a) {
+            pq.lo[a] = std::min(std::min(q[0][a], q[1][a]), std::min(q[2][a], q[3][a]));
+            pq.hi[a] = std::max(std::max(q[0][a], q[1][a]), std::max(q[2][a], q[3][a]));
+          }
+          pq.convex = true;
+          for (std::size_t k = 0; k < 4; ++k) {
+            const Vec3 edge = q[(k + 1) % 4] - q[k];
+            pq.len[k] = norm(edge);
+            pq.convex = pq.convex && pq.len[k] > 0 && dot(s.n, cross(edge, q[(k + 2) % 4] - q[(k + 1) % 4])) > 0;
+          }
+        }
       }
     }
+  }
+
+  /// The closest point found on the node's input boundary faces.
+  Vec3 project_on_patch(const Slide& s, Vec3 p) const {
+    // The first patch (in patch order) whose point is nearest: a patch lies in the box of
+    // its corners, so one whose box is farther than the nearest point found cannot win,
+    // nor one as far that comes later. The patches are tried nearest box first (more are
+    // then skipped); that picks the same patch as trying them in order.
+    const std::uint32_t count = s.patch_end - s.patch_begin;
+    constexpr std::uint32_t kMaxSorted = 16;
+    std::array<std::pair<double, std::uint32_t>, kMaxSorted> by_box;
+    const auto box_of = [&](std::uint32_t i) {
+      const PatchQuad& pq = patch_quads_[i];
+      double box = 0;
+      for (int a = 0; a < 3; ++a) {
+        const double out = std::max(std::max(pq.lo[a] - p[a], p[a] - pq.hi[a]), 0.0);
+        box += out * out;
+      }
+      return box;
+    };
+    Vec3 best = s.origin;
+    double best_d = HUGE_VAL;
+    std::uint32_t best_i = 0;
+    const auto consider = [&](double box, std::uint32_t i) {
+      if (box > best_d || (box == best_d && i > best_i)) return;
+      const Vec3 c = closest_on_bilinear(patch_quads_[i].q, p);
+      const double d = dot(c - p, c - p);
+      if (d < best_d || (d == best_d && i < best_i)) {
+        best_d = d;
+        best = c;
+        best_i = i;
+      }
+    };
+    if (count > kMaxSorted) {
+      for (std::uint32_t i = s.patch_begin; i < s.patch_end; ++i) consider(box_of(i), i);
+      return best;
+    }
+    for (std::uint32_t k = 0; k < count; ++k) {
+      by_box[k] = {box_of(s.patch_begin + k), s.patch_begin + k};
+      for (std::uint32_t m = k; m > 0 && by_box[m] < by_box[m - 1]; --m) std::swap(by_box[m], by_box[m - 1]);
+    }
+    for (std::uint32_t k = 0; k < count && by_box[k].first <= best_d; ++k) consider(by_box[k].first, by_box[k].second);
     return best;
   }
 
@@ -622,20 +931,15 @@ class Smoother {
     const double tol = 1e-9 * s.size;
     bool undecided = false;
     for (std::uint32_t i = s.patch_begin; i < s.patch_end; ++i) {
-      const auto q = input_quad(patch_[i]);
-      double inside = HUGE_VAL;  // the least signed distance to an edge line (inside > 0)
-      bool convex = true;
-      for (std::size_t e = 0; e < 4; ++e) {
-        const Vec3 a = q[e], b = q[(e + 1) % 4], c = q[(e + 2) % 4];
-        const Vec3 edge = b - a;
-        const double len = norm(edge);
-        convex = convex && len > 0 && dot(s.n, cross(edge, c - b)) > 0;
-        if (len > 0) inside = std::min(inside, dot(s.n, cross(edge, p - a)) / len);
-      }
-      if (!convex) {
+      const PatchQuad& pq = patch_quads_[i];
+      if (!pq.convex) {
         undecided = true;
         continue;
       }
+      const auto& q = pq.q;
+      double inside = HUGE_VAL;  // the least signed distance to an edge line (inside > 0)
+      for (std::size_t e = 0; e < 4; ++e)
+        inside = std::min(inside, dot(s.n, cross(q[(e + 1) % 4] - q[e], p - q[e])) / pq.len[e]);
       if (inside >= -1e-3 * tol) return true;
       if (inside >= -tol) undecided = true;
     }
@@ -674,52 +978,127 @@ class Smoother {
   /// The neighbours Laplacian averages (ascending, each once), per movable node: for an
   /// interior node, its edge neighbours; for a plane or surface node, its neighbours along
   /// boundary edges; for a line node, its two line neighbours.
-  void build_neighbours() {
-    const std::size_t nv = pts_.size();
-    nb_begin_.assign(nv + 1, 0);
-    nb_.clear();
-    nb_.reserve(7 * nv);
-    std::vector<std::uint32_t> out, seen(nv, kInvalidIndex);  // seen[w] == v: w listed for v
-    // Each once (seen), then ascending: an insertion sort of a handful.
-    const auto add_sorted = [&] {
-      for (std::size_t i = 1; i < out.size(); ++i)
-        for (std::size_t k = i; k > 0 && out[k - 1] > out[k]; --k) std::swap(out[k - 1], out[k]);
-      nb_.insert(nb_.end(), out.begin(), out.end());
-    };
-    const auto push = [&](std::uint32_t v, std::uint32_t w) {
-      if (seen[w] == v) return;
-      seen[w] = v;
+  /// v's Laplacian neighbours appended to out: ascending, each once (a line node: its two,
+  /// in line order). Returns how many. A node has a handful: each new one is looked for
+  /// among those kept, then the kept ones are sorted.
+  std::size_t append_neighbours(std::uint32_t v, BigVec<std::uint32_t>& out) const {
+    if (!movable(v)) return 0;
+    const Kind k = kind_[v];
+    if (k == Kind::Line) {
+      const Slide& s = slides_[slide_of_[v]];
+      out.insert(out.end(), std::begin(s.line_nb), std::end(s.line_nb));
+      return 2;
+    }
+    const std::size_t first = out.size();
+    const auto push = [&](std::uint32_t w) {
+      for (std::size_t i = first; i < out.size(); ++i)
+        if (out[i] == w) return;
       out.push_back(w);
     };
-    for (std::uint32_t v = 0; v < nv; ++v) {
-      nb_begin_[v] = static_cast<std::uint32_t>(nb_.size());
-      if (!movable(v)) continue;
-      out.clear();
-      const Kind k = kind_[v];
-      if (k == Kind::Line) {
-        const Slide& s = slides_[slide_of_[v]];
-        nb_.insert(nb_.end(), std::begin(s.line_nb), std::end(s.line_nb));
-        continue;
+    if (k == Kind::Free) {
+      const auto hs = mesh_.vertex_hexes(VertexId(v));
+      const std::uint8_t* corners = inc_corner_.data() + (hs.data() - inc_base_);
+      for (std::size_t j = 0; j < hs.size(); ++j) {
+        const HexCell& c = cells_[hs[j]];
+        const CornerLayout& l = kCornerLayout[corners[j]];
+        for (std::size_t t = 0; t < 3; ++t) push(c[l.nb[t]]);
       }
-      if (k == Kind::Free) {
-        for (std::uint32_t h : mesh_.vertex_hexes(VertexId(v))) {
-          const HexCell& c = cells_[h];
-          const int cv = corner_of(c, v);
-          for (int a = 0; a < 3; ++a) push(v, c[hex::corner_along(cv, a)]);
-        }
-      } else {
-        const Slide& s = slides_[slide_of_[v]];
-        for (std::uint32_t i = s.patch_begin; i < s.patch_end; ++i) {
-          const auto fv = mesh_.face_vertices(patch_[i]);
-          int at = 0;
-          while (at < 4 && fv[at].idx() != v) ++at;
-          push(v, fv[(at + 1) % 4].idx());
-          push(v, fv[(at + 3) % 4].idx());
-        }
+    } else {
+      const Slide& s = slides_[slide_of_[v]];
+      for (std::uint32_t i = s.patch_begin; i < s.patch_end; ++i) {
+        const auto fv = mesh_.face_vertices(patch_[i]);
+        int at = 0;
+        while (at < 4 && fv[at].idx() != v) ++at;
+        push(fv[(at + 1) % 4].idx());
+        push(fv[(at + 3) % 4].idx());
       }
-      add_sorted();
     }
-    nb_begin_[nv] = static_cast<std::uint32_t>(nb_.size());
+    for (std::size_t i = first + 1; i < out.size(); ++i) {
+      const std::uint32_t x = out[i];
+      std::size_t m = i;
+      for (; m > first && out[m - 1] > x; --m) out[m] = out[m - 1];
+      out[m] = x;
+    }
+    return out.size() - first;
+  }
+
+  /// What the passes need once the nodes are classified, in one job so that the greedy
+  /// colouring (one item: sequential by nature) runs beside the rest (chunks): the hexes'
+  /// scores and terms, the patches' corners, the sizes of the Laplacian's neighbour lists
+  /// (then, in a second job, the lists: nb_begin_, nb_) and the per-node and per-hex state,
+  /// zeroed. The same for any number of threads.
+  void prepare() {
+    const std::size_t nv = pts_.size(), nh = cells_.size();
+    constexpr std::size_t kHexChunk = 1024, kNodeChunk = 4096, kSlideChunk = 256;
+    const std::size_t hex_items = (nh + kHexChunk - 1) / kHexChunk, node_items = (nv + kNodeChunk - 1) / kNodeChunk,
+                      slide_items = (slides_.size() + kSlideChunk - 1) / kSlideChunk;
+    q_ = take<double>(nh);
+    terms_ = take<double>(kCachedTerms * nh);
+    hex_changed_at_ = take<std::uint32_t>(nh);
+    moved_ = take<char>(nv);
+    moves_of_ = take<std::uint32_t>(nv);
+    lap_failed_at_ = take<std::uint32_t>(nv);
+    search_failed_at_ = take<std::uint32_t>(nv);
+    nb_begin_ = take<std::uint32_t>(nv + 1);
+    nb_begin_[0] = 0;
+    patch_quads_ = take<PatchQuad>(patch_.size());
+    // build_colours' (its item runs beside the others: taken here).
+    colour_of_ = take<std::uint32_t>(nv);
+    colour_nodes_ = take<std::uint32_t>(nv);
+    // Each chunk's neighbour lists, appended to its worker's buffer (on huge pages): where.
+    std::vector<std::pair<std::size_t, std::size_t>> nb_part(node_items);
+    for (Star& s : scratch_) s.neighbours.reserve(7 * nv / scratch_.size() + 64);
+    parallel(1 + hex_items + node_items + slide_items, 1, [&](std::size_t b, std::size_t e, int w) {
+      for (std::size_t item = b; item < e; ++item) {
+        if (item == 0) {
+          build_colours();
+        } else if (item <= hex_items) {
+          const std::size_t h0 = (item - 1) * kHexChunk, h1 = std::min(nh, h0 + kHexChunk);
+          score_hexes(h0, h1, scratch_[static_cast<std::size_t>(w)]);
+          std::fill(&hex_changed_at_[h0], &hex_changed_at_[0] + h1, 0u);
+        } else if (item <= hex_items + node_items) {
+          const std::size_t c = item - 1 - hex_items, v0 = c * kNodeChunk, v1 = std::min(nv, v0 + kNodeChunk);
+          BigVec<std::uint32_t>& list = scratch_[static_cast<std::size_t>(w)].neighbours;
+          nb_part[c] = {static_cast<std::size_t>(w), list.size()};
+          for (std::size_t v = v0; v < v1; ++v) {
+            moved_[v] = 0;
+            moves_of_[v] = lap_failed_at_[v] = search_failed_at_[v] = 0;
+            nb_begin_[v + 1] = static_cast<std::uint32_t>(append_neighbours(static_cast<std::uint32_t>(v), list));
+          }
+        } else {
+          const std::size_t s0 = (item - 1 - hex_items - node_items) * kSlideChunk;
+          build_patch_quads(s0, std::min(slides_.size(), s0 + kSlideChunk));
+        }
+      }
+    });
+    for (std::size_t v = 0; v < nv; ++v) nb_begin_[v + 1] += nb_begin_[v];
+    nb_.resize(nb_begin_[nv]);
+    parallel(node_items, 1, [&](std::size_t b, std::size_t e, int) {
+      for (std::size_t c = b; c < e; ++c) {
+        const auto [worker, at] = nb_part[c];
+        const std::size_t v0 = c * kNodeChunk, v1 = std::min(nv, v0 + kNodeChunk);
+        const auto from = scratch_[worker].neighbours.begin() + static_cast<std::ptrdiff_t>(at);
+        std::copy(from, from + (nb_begin_[v1] - nb_begin_[v0]), nb_.begin() + nb_begin_[v0]);
+      }
+    });
+    for (Star& s : scratch_) s.neighbours = {};
+  }
+
+  /// inc_corner_: each vertex's corner in each of its hexes.
+  void build_incidence_corners() {
+    const std::size_t nv = pts_.size();
+    if (nv == 0) return;
+    inc_base_ = mesh_.vertex_hexes(VertexId(0)).data();
+    const auto last = mesh_.vertex_hexes(VertexId(static_cast<std::uint32_t>(nv - 1)));
+    inc_corner_ = take<std::uint8_t>(static_cast<std::size_t>(last.data() + last.size() - inc_base_));
+    parallel(nv, 4096, [&](std::size_t b, std::size_t e, int) {
+      for (std::size_t v = b; v < e; ++v) {
+        const auto hs = mesh_.vertex_hexes(VertexId(static_cast<std::uint32_t>(v)));
+        std::uint8_t* out = inc_corner_.data() + (hs.data() - inc_base_);
+        for (std::size_t j = 0; j < hs.size(); ++j)
+          out[j] = static_cast<std::uint8_t>(corner_of(cells_[hs[j]], static_cast<std::uint32_t>(v)));
+      }
+    });
   }
 
   /// Greedy colouring of the movable nodes in id order: each takes the lowest colour no
@@ -727,7 +1106,9 @@ class Smoother {
   void build_colours() {
     const std::size_t nv = pts_.size();
     constexpr std::uint32_t kNone = kInvalidIndex;
-    std::vector<std::uint32_t> colour(nv, kNone), used;  // used[c] == v + 1: taken at v
+    const std::span<std::uint32_t> colour = colour_of_;
+    std::fill(colour.begin(), colour.end(), kNone);
+    std::vector<std::uint32_t> used;  // used[c] == v + 1: taken at v
     std::uint32_t colours = 0;
     for (std::uint32_t v = 0; v < nv; ++v) {
       if (!movable(v)) continue;
@@ -746,7 +1127,7 @@ class Smoother {
     for (std::uint32_t v = 0; v < nv; ++v)
       if (colour[v] != kNone) ++colour_begin_[colour[v] + 1];
     for (std::uint32_t c = 0; c < colours; ++c) colour_begin_[c + 1] += colour_begin_[c];
-    colour_nodes_.resize(colour_begin_[colours]);
+    colour_nodes_ = colour_nodes_.first(colour_begin_[colours]);
     std::vector<std::uint32_t> at(colour_begin_.begin(), colour_begin_.end() - 1);
     for (std::uint32_t v = 0; v < nv; ++v)
       if (colour[v] != kNone) colour_nodes_[at[colour[v]]++] = v;
@@ -754,23 +1135,33 @@ class Smoother {
 
   // ---------------------------------------------------------------- the star of a node
 
+  /// The values of one incident hex that do not move with v, for the search's one-term
+  /// trials (CornerLayout says where p enters).
+  struct StarHex {
+    std::array<Vec3, 3> nb;                  // v's edge neighbours (CornerLayout::nb)
+    std::array<std::array<Vec3, 3>, 3> ax;   // per centre axis a: ((ax[a][0] + d) + ax[a][1]) + ax[a][2], d at p
+    std::array<std::array<Vec3, 3>, 3> nbv;  // per moved neighbour a: its vectors (the one at p unused)
+  };
+
   /// A node's incident hexes for one visit, with the cached values a trial needs, and the
   /// trial's values. One per thread. The terms v moves are laid out per hex j as
   /// kMovedTerms values at 5j: the centre's, then corner cv's (v's corner), then those of
   /// cv's edge neighbours along axes 0, 1, 2.
-  struct Star {
+  struct alignas(64) Star {  // one per thread, on cache lines of its own
     std::uint32_t v = 0;
     std::size_t n = 0;
     std::vector<std::uint32_t> hex;
     std::vector<std::uint8_t> corner;  // v's corner in each
-    std::vector<HexPoints> hexpts;     // each hex's points; v's slot is set per trial
+    HexBlock block;                    // each hex's points; v's slot is set per trial
+    std::vector<StarHex> geo;          // for the search (prepare_search)
     std::vector<double> fixed_min;     // min of the 4 cached terms v does not move
     std::vector<char> valid;           // valid at v's current position (may not become invalid)
     std::vector<double> score, terms;  // current: scores, and the moved terms (kMovedTerms per hex)
     std::vector<double> trial_score, trial_terms;  // of the last trial
     std::vector<std::uint16_t> order;  // the order the search computes the moved terms in
-    std::vector<double> vectors;       // the moved terms' vectors (moved_vectors), batched trials
+    std::vector<double> block_terms;   // terms_of_block's output for block
     std::vector<Vec3> dirs;
+    BigVec<std::uint32_t> neighbours;  // Laplacian neighbour lists being made (prepare)
     double min = HUGE_VAL, sum = 0;    // current minimum and sum of the scores
   };
 
@@ -781,46 +1172,97 @@ class Smoother {
     const std::size_t n = hs.size();
     s.v = v;
     s.n = n;
-    s.hex.assign(hs.begin(), hs.end());
-    s.corner.resize(n);
-    s.hexpts.resize(n);
-    s.fixed_min.resize(n);
-    s.valid.resize(n);
-    s.score.resize(n);
-    s.trial_score.resize(n);
-    s.terms.resize(kMovedTerms * n);
-    s.trial_terms.resize(kMovedTerms * n);
+    const std::uint8_t* corners = inc_corner_.data() + (hs.data() - inc_base_);
+    // The star's arrays only grow (a smaller star leaves the rest unused: no clearing).
+    grow(s.hex, n);
+    grow(s.corner, n);
+    std::copy(hs.begin(), hs.end(), s.hex.begin());
+    std::copy(corners, corners + n, s.corner.begin());
+    s.block.reserve_for(n);
+    grow(s.fixed_min, n);
+    grow(s.valid, n);
+    grow(s.score, n);
+    grow(s.trial_score, n);
+    grow(s.terms, kMovedTerms * n);
+    grow(s.trial_terms, kMovedTerms * n);
     s.min = HUGE_VAL;
     s.sum = 0;
+    const Vec3* const pts = pts_.data();
     for (std::size_t j = 0; j < n; ++j) {
       const std::uint32_t h = s.hex[j];
       const HexCell& c = cells_[h];
-      const int cv = corner_of(c, v);
-      s.corner[j] = static_cast<std::uint8_t>(cv);
-      for (int i = 0; i < 8; ++i) s.hexpts[j][static_cast<std::size_t>(i)] = pts_[c[i]];
-      const double* t = &terms_[8 * std::size_t(h)];
-      const CornerSplit& split = kCornerSplit[static_cast<std::size_t>(cv)];
-      s.fixed_min[j] = std::min(std::min(t[split.fixed[0]], t[split.fixed[1]]), std::min(t[split.fixed[2]], t[split.fixed[3]]));
+      double* l = s.block.lane(j);
+      for (std::size_t k = 0; k < 8; ++k) {
+        const Vec3& q = pts[c[k]];
+        l[k * HexBlock::kLanes] = q.x, l[(8 + k) * HexBlock::kLanes] = q.y, l[(16 + k) * HexBlock::kLanes] = q.z;
+      }
+      const double* t = &terms_[kCachedTerms * std::size_t(h)];
+      const CornerSplit& split = kCornerSplit[s.corner[j]];
+      s.fixed_min[j] = std::min(std::min(t[1 + split.fixed[0]], t[1 + split.fixed[1]]),
+                                std::min(t[1 + split.fixed[2]], t[1 + split.fixed[3]]));
       s.score[j] = q_[h];
       s.valid[j] = is_valid_hex(q_[h]) ? 1 : 0;
       s.min = std::min(s.min, q_[h]);
       s.sum += q_[h];
       if (with_terms) {
         double* m = &s.terms[kMovedTerms * j];
-        const auto x = sj::centre_axes(s.hexpts[j]);
-        m[0] = term_value(x[0].x, x[0].y, x[0].z, x[1].x, x[1].y, x[1].z, x[2].x, x[2].y, x[2].z);
-        for (std::size_t a = 0; a < 4; ++a) m[a + 1] = t[split.moved[a]];
+        m[0] = t[0];
+        for (std::size_t a = 0; a < 4; ++a) m[a + 1] = t[1 + split.moved[a]];
       }
     }
   }
 
-  /// One moved term (index in the per-hex layout) with v at p.
-  static double term_at(Star& s, std::size_t idx, Vec3 p) {
+  /// The star's StarHex values, from the points load() put in the block.
+  static void prepare_search(Star& s) {
+    grow(s.geo, s.n);
+    for (std::size_t j = 0; j < s.n; ++j) {
+      const std::size_t cv = s.corner[j];
+      const CornerLayout& l = kCornerLayout[cv];
+      HexPoints hp;
+      for (std::size_t k = 0; k < 8; ++k) hp[k] = s.block.get(j, k);
+      const auto pt = [&](int k) { return hp[static_cast<std::size_t>(k)]; };
+      StarHex& g = s.geo[j];
+      for (std::size_t t = 0; t < 3; ++t) g.nb[t] = pt(l.nb[t]);
+      for (std::size_t a = 0; a < 3; ++a) {
+        // The partial sums of sj::centre_axes around v's edge, in its order of addition.
+        const auto& edges = sj::kCentreEdges[a];
+        const auto d = [&](std::size_t e) { return pt(edges[e][0]) - pt(edges[e][1]); };
+        auto& x = g.ax[a];
+        switch (l.axis_edge[a]) {
+          case 0: x = {d(1), d(2), d(3)}; break;
+          case 1: x = {d(0), d(2), d(3)}; break;
+          case 2: x = {d(0) + d(1), d(3), kNoTerm}; break;
+          default: x = {(d(0) + d(1)) + d(2), kNoTerm, kNoTerm}; break;
+        }
+        // The moved neighbour along a: its vectors that do not involve v.
+        const int m = kCornerSplit[cv].moved[a + 1];
+        const auto& theirs = sj::kCornerTriples[static_cast<std::size_t>(m)];
+        for (std::size_t pos = 0; pos < 3; ++pos)
+          if (pos != l.slot_pos[a]) g.nbv[a][pos] = pt(theirs[pos + 1]) - pt(m);
+      }
+    }
+  }
+
+  static double term_of(Vec3 a, Vec3 b, Vec3 c) { return term_value(a.x, a.y, a.z, b.x, b.y, b.z, c.x, c.y, c.z); }
+
+  /// Centre axis a of star hex g with v at p (the bits of sj::centre_axes).
+  static Vec3 centre_axis(const StarHex& g, const CornerLayout& l, std::size_t a, Vec3 p) {
+    const Vec3 q = g.nb[l.axis_nb[a]];
+    const Vec3 d = l.axis_head[a] ? p - q : q - p;
+    return ((g.ax[a][0] + d) + g.ax[a][1]) + g.ax[a][2];
+  }
+
+  /// One moved term (index in the per-hex layout) with v at p, from prepare_search's values.
+  static double term_at(const Star& s, std::size_t idx, Vec3 p) {
     const std::size_t j = idx / kMovedTerms, k = idx % kMovedTerms;
-    HexPoints& hp = s.hexpts[j];
-    hp[s.corner[j]] = p;
-    const auto v = k == 0 ? sj::centre_axes(hp) : sj::corner_vectors(hp, kCornerSplit[s.corner[j]].moved[k - 1]);
-    return term_value(v[0].x, v[0].y, v[0].z, v[1].x, v[1].y, v[1].z, v[2].x, v[2].y, v[2].z);
+    const StarHex& g = s.geo[j];
+    const CornerLayout& l = kCornerLayout[s.corner[j]];
+    if (k == 0) return term_of(centre_axis(g, l, 0, p), centre_axis(g, l, 1, p), centre_axis(g, l, 2, p));
+    if (k == 1) return term_of(g.nb[0] - p, g.nb[1] - p, g.nb[2] - p);
+    const std::size_t a = k - 2;
+    std::array<Vec3, 3> x = g.nbv[a];
+    x[l.slot_pos[a]] = p - g.nb[l.slot_nb[a]];
+    return term_of(x[0], x[1], x[2]);
   }
 
   /// Whether a trial's term may stand: not below `floor`, and above the flat tolerance in a
@@ -840,17 +1282,9 @@ class Smoother {
   /// (vectorised), into s.trial_terms, and the scores into s.trial_score. Returns false if a
   /// term is below `floor`, or at or below the flat tolerance in a hex that is valid now.
   static bool try_position(Star& s, Vec3 p, double floor) {
-    const std::size_t n = s.n, total = kMovedTerms * n;
-    s.vectors.resize(9 * total);
-    double* vec[9];
-    for (std::size_t i = 0; i < 9; ++i) vec[i] = s.vectors.data() + i * total;
-    for (std::size_t j = 0; j < n; ++j) {
-      s.hexpts[j][s.corner[j]] = p;
-      moved_vectors(s.hexpts[j], s.corner[j], vec, kMovedTerms * j);
-    }
-    terms_of_vectors(vec, total, s.trial_terms.data());
+    batch_terms(s, p);
     bool ok = true;
-    for (std::size_t j = 0; j < n; ++j) {
+    for (std::size_t j = 0; j < s.n; ++j) {
       const double* m = &s.trial_terms[kMovedTerms * j];
       const double low = std::min(std::min(std::min(m[0], m[1]), std::min(m[2], m[3])), m[4]);
       ok = ok && acceptable(s, j, low, floor);
@@ -860,15 +1294,50 @@ class Smoother {
     return true;
   }
 
-  /// The same, one term at a time in s.order, stopping at the first that fails (then the
-  /// trial's values are incomplete): the compass search's trials mostly fail at once.
+  /// Every moved term of the star with v at p into s.trial_terms: one vectorised loop over
+  /// its hexes' points (terms_of_block).
+  static void batch_terms(Star& s, Vec3 p) {
+    const std::size_t n = s.n;
+    for (std::size_t j = 0; j < n; ++j) s.block.set(j, s.corner[j], p);
+    grow(s.block_terms, kCachedTerms * HexBlock::kLanes * s.block.groups);
+    terms_of_block(s.block, s.block.groups, s.block_terms.data());
+    for (std::size_t j = 0; j < n; ++j) {
+      const double* t = s.block_terms.data() + block_term(j, 0);
+      const CornerSplit& split = kCornerSplit[s.corner[j]];
+      double* m = &s.trial_terms[kMovedTerms * j];
+      m[0] = t[0];
+      for (std::size_t a = 0; a < 4; ++a) m[a + 1] = t[(1 + split.moved[a]) * HexBlock::kLanes];
+    }
+  }
+
+  /// The same, in s.order, stopping at the first term that fails (then the trial's values
+  /// are incomplete): the first kOneByOne terms one at a time (a trial of the compass search
+  /// mostly fails at its first or second), the rest, if they pass, in one batch (measured on
+  /// the benchmark's ball: of 5.6 M trials 4.8 M fail within 4 terms, 0.54 M pass all 40).
+  /// The term that failed goes first in s.order: the next trial, near this one, likely fails
+  /// there too. The order changes only how soon a trial fails, never whether it does, nor a
+  /// term's value (batch_terms gives term_at's bits).
+  static constexpr std::size_t kOneByOne = 4;
   static bool try_position_ordered(Star& s, Vec3 p, double floor) {
     const std::size_t total = kMovedTerms * s.n;
-    for (std::size_t i = 0; i < total; ++i) {
+    const auto fail_at = [&](std::size_t i) {
+      std::rotate(s.order.begin(), s.order.begin() + static_cast<std::ptrdiff_t>(i),
+                  s.order.begin() + static_cast<std::ptrdiff_t>(i) + 1);
+      return false;
+    };
+    const std::size_t single = total <= 2 * kOneByOne ? total : kOneByOne;
+    for (std::size_t i = 0; i < single; ++i) {
       const std::size_t idx = s.order[i];
       const double t = term_at(s, idx, p);
       s.trial_terms[idx] = t;
-      if (!acceptable(s, idx / kMovedTerms, t, floor)) return false;
+      if (!acceptable(s, idx / kMovedTerms, t, floor)) return fail_at(i);
+    }
+    if (single < total) {
+      batch_terms(s, p);
+      for (std::size_t i = single; i < total; ++i) {
+        const std::size_t idx = s.order[i];
+        if (!acceptable(s, idx / kMovedTerms, s.trial_terms[idx], floor)) return fail_at(i);
+      }
     }
     finish_trial(s);
     return true;
@@ -903,9 +1372,10 @@ class Smoother {
     for (std::size_t j = 0; j < s.n; ++j) {
       const std::uint32_t h = s.hex[j];
       q_[h] = score[j];
-      double* t = &terms_[8 * std::size_t(h)];
+      double* t = &terms_[kCachedTerms * std::size_t(h)];
       const CornerSplit& split = kCornerSplit[s.corner[j]];
-      for (std::size_t a = 0; a < 4; ++a) t[split.moved[a]] = terms[kMovedTerms * j + a + 1];
+      t[0] = terms[kMovedTerms * j];
+      for (std::size_t a = 0; a < 4; ++a) t[1 + split.moved[a]] = terms[kMovedTerms * j + a + 1];
       hex_changed_at_[h] = now;
     }
   }
@@ -980,7 +1450,7 @@ class Smoother {
     const Vec3 p0 = pts_[s.v];
     double len = 0;
     for (std::size_t j = 0; j < s.n; ++j)
-      for (int a = 0; a < 3; ++a) len += norm(s.hexpts[j][static_cast<std::size_t>(hex::corner_along(s.corner[j], a))] - p0);
+      for (int a = 0; a < 3; ++a) len += norm(s.block.get(j, static_cast<std::size_t>(hex::corner_along(s.corner[j], a))) - p0);
     len /= static_cast<double>(3 * s.n);
     if (!(len > 0)) return;
     const Kind k = kind_[s.v];
@@ -1023,23 +1493,19 @@ class Smoother {
     for (Vec3& d : dirs) d = c * d + sn * cross(axis, d) + (1 - c) * dot(axis, d) * axis;  // Rodrigues
   }
 
-  /// The moved terms lowest first: the order in which a trial is most likely to fail early.
-  static void sort_order(Star& s, bool fresh) {
+  /// The moved terms, the lowest first: the order in which a trial is most likely to fail
+  /// early (then try_position_ordered moves each term that fails to the front).
+  static void sort_order(Star& s) {
     const std::size_t total = kMovedTerms * s.n;
-    if (fresh) {
-      s.order.resize(total);
-      for (std::size_t i = 0; i < total; ++i) s.order[i] = static_cast<std::uint16_t>(i);
-    }
-    // Insertion sort: after a kept trial the order is nearly right already.
+    grow(s.order, total);
+    for (std::size_t i = 0; i < total; ++i) s.order[i] = static_cast<std::uint16_t>(i);
     const auto before = [&](std::uint16_t a, std::uint16_t b) {
       return s.terms[a] < s.terms[b] || (s.terms[a] == s.terms[b] && a < b);
     };
-    for (std::size_t i = 1; i < total; ++i) {
-      const std::uint16_t x = s.order[i];
-      std::size_t k = i;
-      for (; k > 0 && before(x, s.order[k - 1]); --k) s.order[k] = s.order[k - 1];
-      s.order[k] = x;
-    }
+    // Only the first ones need to be the lowest: they are the one-by-one terms.
+    const std::size_t head = std::min(total, 2 * kOneByOne);
+    std::partial_sort(s.order.begin(), s.order.begin() + static_cast<std::ptrdiff_t>(head),
+                      s.order.begin() + static_cast<std::ptrdiff_t>(total), before);
   }
 
   /// No position of v beats objective f: every trial's minimum is at most the lowest
@@ -1060,9 +1526,10 @@ class Smoother {
   /// position found within search_evaluations trials. A trial is kept only if it beats the
   /// objective and leaves every valid hex valid.
   bool quality_move(Star& s, std::uint32_t v, std::uint32_t now) {
-    bool below = false;
-    for (std::uint32_t h : mesh_.vertex_hexes(VertexId(v))) below = below || q_[h] < o_.optimise_below;
-    if (!below || unchanged_since(v, search_failed_at_[v])) return false;
+    const auto hs = mesh_.vertex_hexes(VertexId(v));
+    if (std::none_of(hs.begin(), hs.end(), [&](std::uint32_t h) { return q_[h] < o_.optimise_below; }) ||
+        unchanged_since(v, search_failed_at_[v]))
+      return false;
     load(s, v, true);
     Objective f = objective(s, s.score, s.terms);
     if (cannot_improve(s, f)) {
@@ -1074,7 +1541,8 @@ class Smoother {
       search_failed_at_[v] = now;
       return false;
     }
-    sort_order(s, true);
+    sort_order(s);
+    prepare_search(s);
     const Vec3 start = pts_[v];
     Vec3 p = start;
     double step = 0.25;
@@ -1097,7 +1565,6 @@ class Smoother {
           std::swap(s.score, s.trial_score);
           std::swap(s.terms, s.trial_terms);
           for (std::size_t j = 0; j < s.n; ++j) s.valid[j] = is_valid_hex(s.score[j]) ? 1 : 0;
-          sort_order(s, false);
           first = d;
           improved = true;
           break;
@@ -1119,22 +1586,41 @@ class Smoother {
   const SmoothOptions& o_;
   std::span<Vec3> pts_;
   std::span<const HexCell> cells_;
-  std::vector<Vec3> input_;
-  std::vector<Kind> kind_;
-  std::vector<std::uint32_t> slide_of_;
-  std::vector<Slide> slides_;
-  std::vector<HalfFaceId> patch_;
+  std::span<Kind> kind_;
+  std::span<std::uint32_t> slide_of_;
+  // The arrays below whose size is known from the mesh: in one block (arena_, on huge pages
+  // when large), taken in turn (take()), so that a smoothing touches few fresh pages (a fresh
+  // 4 KiB page costs a fault, about 10 us on the project's virtual machine: 2,600 of them
+  // were a fifth of the 10^5-hex benchmark).
+  BigBuf<std::byte> arena_;
+  std::size_t arena_used_ = 0;
+  std::span<Slide> slides_;
+  std::span<HalfFaceId> patch_;
+  // Per entry of patch_: the face's input corners and what the constraints use of them.
+  struct PatchQuad {
+    std::array<Vec3, 4> q;        // face order
+    Vec3 lo, hi;                  // the box of q
+    std::array<double, 4> len{};  // |q[e + 1] - q[e]| (plane nodes)
+    bool convex = false;          // in the node's plane, each corner turning left (plane nodes)
+  };
+  std::span<PatchQuad> patch_quads_;
   // Per hex: the score (scaled Jacobian, degenerate -3), its 8 corner terms, and the step
   // at which it last changed.
-  std::vector<double> q_, terms_;
-  std::vector<std::uint32_t> hex_changed_at_;
+  std::span<double> q_, terms_;
+  // Per vertex-hex incidence (in the order of HexMesh::vertex_hexes, from inc_base_): the
+  // vertex's corner in the hex.
+  std::span<std::uint8_t> inc_corner_;
+  const std::uint32_t* inc_base_ = nullptr;
+  std::span<std::uint32_t> hex_changed_at_;
   // Per vertex: the Laplacian's neighbours (CSR), whether it moved, how often (its search's
   // seed), and the steps at which its last Laplacian trial and search found nothing.
-  std::vector<std::uint32_t> nb_begin_, nb_;
-  std::vector<char> moved_;
-  std::vector<std::uint32_t> moves_of_, lap_failed_at_, search_failed_at_;
+  std::span<std::uint32_t> nb_begin_;
+  BigBuf<std::uint32_t> nb_;
+  std::span<char> moved_;
+  std::span<std::uint32_t> moves_of_, lap_failed_at_, search_failed_at_;
   // The movable nodes by colour (CSR): no two of one colour share a hex.
-  std::vector<std::uint32_t> colour_begin_, colour_nodes_;
+  std::vector<std::uint32_t> colour_begin_;
+  std::span<std::uint32_t> colour_nodes_, colour_of_;
   std::uint32_t now_ = 0;  // the step (one colour of one pass) being run; 0 = none yet
   int laplacian_steps_ = 3;  // the Laplacian's step lengths: 1, 1/2, ... of the way
   std::optional<Workers> workers_;
