@@ -9,6 +9,7 @@
 
 #include "hexdual/core/budget.hpp"
 #include "hexdual/core/error.hpp"
+#include "hexdual/core/validity_text.hpp"
 
 #include "zone_smoothing.hpp"
 
@@ -197,13 +198,7 @@ std::string invalid_hexes_text(const ConformityReport& r) {
   take(r.undefined_list, HexValidity::Undefined);
   std::sort(first.begin(), first.end());
   if (first.size() > 5) first.resize(5);
-  std::vector<std::string> parts;
-  if (r.degenerate) parts.push_back(std::to_string(r.degenerate) + " degenerate");
-  if (r.inverted) parts.push_back(std::to_string(r.inverted) + " inverted");
-  if (r.undefined) parts.push_back(std::to_string(r.undefined) + " undefined");
-  std::string s;
-  for (std::size_t i = 0; i < parts.size(); ++i) s += (i == 0 ? "" : i + 1 == parts.size() ? " and " : ", ") + parts[i];
-  s += r.invalid() == 1 ? " hex (first: " : " hexes (first: ";
+  std::string s = invalid_counts_phrase(r.inverted, r.degenerate, r.undefined) + " (first: ";
   for (std::size_t i = 0; i < first.size(); ++i)
     s += (i ? ", hex " : "hex ") + std::to_string(first[i].first) + " " + validity_name(first[i].second);
   return s + (r.invalid() > first.size() ? ", ...)" : ")");

@@ -21,6 +21,7 @@
 #include "cli.hpp"
 #include "hexdual/core/hex_mesh.hpp"
 #include "hexdual/core/quality.hpp"
+#include "hexdual/core/validity_text.hpp"
 
 /// The option's --help lines, the same in every command that writes a mesh (a string
 /// literal, so that a command's help text can be one literal with it).
@@ -58,14 +59,7 @@ struct InvalidHexes {
 
 /// "4 degenerate and 1 inverted hexes (first: 1021 degenerate, 1022 degenerate, ...)".
 [[nodiscard]] inline std::string describe_invalid_hexes(const InvalidHexes& r) {
-  std::vector<std::string> parts;
-  if (r.degenerate) parts.push_back(std::to_string(r.degenerate) + " degenerate");
-  if (r.inverted) parts.push_back(std::to_string(r.inverted) + " inverted");
-  if (r.undefined) parts.push_back(std::to_string(r.undefined) + " undefined");
-  std::string out;
-  for (std::size_t i = 0; i < parts.size(); ++i) out += (i == 0 ? "" : i + 1 == parts.size() ? " and " : ", ") + parts[i];
-  out += r.total() == 1 ? " hex" : " hexes";
-  out += " (first:";
+  std::string out = invalid_counts_phrase(r.inverted, r.degenerate, r.undefined) + " (first:";
   for (std::size_t i = 0; i < r.first.size(); ++i)
     out += (i ? ", " : " ") + std::to_string(r.first[i].first) + " " + validity_name(r.first[i].second);
   if (r.total() > r.first.size()) out += ", ...";
