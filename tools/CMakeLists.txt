@@ -36,3 +36,13 @@ if(HEXDUAL_BUILD_BENCH)
     message(STATUS "Google Benchmark not found: benchmarks are not built")
   endif()
 endif()
+
+# tools/dev/refine_dump: refine_grid's results on the refine/ property tests' random cases,
+# as text, to compare two builds byte for byte (tools/dev/README.md). Built with the
+# benchmarks, run by hand; the cases come from tests/refine/random_cases.hpp.
+if(HEXDUAL_BUILD_BENCH)
+  add_executable(refine_dump ${CMAKE_CURRENT_SOURCE_DIR}/dev/refine_dump.cpp)
+  target_include_directories(refine_dump PRIVATE ${CMAKE_SOURCE_DIR}/tests/refine)
+  target_compile_definitions(refine_dump PRIVATE HEXDUAL_EXAMPLES="${CMAKE_SOURCE_DIR}/tools/examples")
+  target_link_libraries(refine_dump PRIVATE hexdual::core hexdual::dual hexdual::templates hexdual::refine hexdual_warnings)
+endif()

@@ -16,6 +16,8 @@
 #include "hexdual/core/quality.hpp"
 #include "hexdual/refine/refine.hpp"
 
+#include "random_cases.hpp"
+
 namespace rfx {
 
 using namespace hexdual;
@@ -26,12 +28,6 @@ inline constexpr int kScale = 5;  // sanitizer builds run a fifth of the random 
 #else
 inline constexpr int kScale = 1;
 #endif
-
-/// The region SPEC of the box of cells lo..hi.
-inline std::string box_text(const Cell& lo, const Cell& hi) {
-  return "box:" + std::to_string(lo[0]) + "-" + std::to_string(hi[0]) + "," + std::to_string(lo[1]) + "-" +
-         std::to_string(hi[1]) + "," + std::to_string(lo[2]) + "-" + std::to_string(hi[2]);
-}
 
 inline std::vector<RegionSpec> specs(std::initializer_list<const char*> texts) {
   std::vector<RegionSpec> out;
@@ -102,28 +98,6 @@ inline detail::BigVector<EdgeMask> measured_masks(const HexMesh& input, const He
     }
   }
   return out;
-}
-
-/// A random grid of 1..max_side cells per axis and a random box of its cells (the grid's
-/// dims and the box as a region SPEC), for the baselines' property tests.
-struct RandomBox {
-  GridDims dims;
-  std::string spec;
-};
-inline RandomBox random_box(std::mt19937& rng, int max_side) {
-  auto pick = [&](int lo, int hi) { return std::uniform_int_distribution<int>(lo, hi)(rng); };
-  RandomBox b;
-  b.dims = {pick(1, max_side), pick(1, max_side), pick(1, max_side)};
-  b.spec = "box:";
-  for (int a = 0; a < 3; ++a) {
-    const int lo = pick(0, b.dims[static_cast<std::size_t>(a)] - 1);
-    const int hi = pick(lo, b.dims[static_cast<std::size_t>(a)] - 1);
-    if (a > 0) b.spec += ',';
-    b.spec += std::to_string(lo);
-    b.spec += '-';
-    b.spec += std::to_string(hi);
-  }
-  return b;
 }
 
 /// A terrain grid of the bundled Jacksboro DEM (tools/examples), as `hexdual grid --dem`.

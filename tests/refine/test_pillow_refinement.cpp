@@ -125,71 +125,6 @@ constexpr int kUnions = 24;  // sanitizer builds run a fraction of the random ca
 constexpr int kUnions = 120;
 #endif
 
-/// A random union of 2-4 boxes on a grid of d cells: kind 0 boxes anywhere; 1 an L (a box
-/// minus a block at one of its edges: a concave edge); 2 a T (a box with a narrower one on
-/// a side: two concave edges); 3 a box minus a block at a corner (three concave edges
-/// meeting in a concave corner). Kinds 1-3 need 2 cells along each axis (d >= 2); m is
-/// then in (lo, hi].
-std::vector<std::string> random_union(std::mt19937& rng, const GridDims& d, int kind) {
-  auto pick = [&](int lo, int hi) { return std::uniform_int_distribution<int>(lo, hi)(rng); };
-  std::vector<std::string> out;
-  if (kind == 0) {
-    const int n = pick(2, 4);
-    for (int i = 0; i < n; ++i) {
-      Cell lo{}, hi{};
-      for (int a = 0; a < 3; ++a) {
-        lo[a] = pick(0, d[a] - 1);
-        hi[a] = pick(lo[a], std::min(d[a] - 1, lo[a] + 4));
-      }
-      out.push_back(box_text(lo, hi));
-    }
-    return out;
-  }
-  // The big box [lo, hi] and the split m (lo < m <= hi): the block removed is c >= m
-  // along the chosen axes.
-  // Along an axis of 4 or more cells, in 3 of 4 regions the parts are whole layer pairs
-  // (even lo, even part sizes), so closure keeps the notch; else anywhere (closure may fill it).
-  Cell lo{}, hi{}, m{};
-  const bool aligned = pick(0, 3) != 0;
-  for (int a = 0; a < 3; ++a) {
-    const auto A = static_cast<std::size_t>(a);
-    if (aligned && d[A] >= 4) {
-      const int pairs = d[A] / 2;
-      const int l = pick(0, pairs - 2), h = pick(l + 1, pairs - 1);
-      lo[A] = 2 * l;
-      m[A] = 2 * pick(l + 1, h);
-      hi[A] = 2 * h + 1;
-    } else {
-      lo[A] = pick(0, d[A] - 2);
-      hi[A] = pick(lo[A] + 1, d[A] - 1);
-      m[A] = pick(lo[A] + 1, hi[A]);
-    }
-  }
-  const int a = pick(0, 2), b = (a + 1 + pick(0, 1)) % 3, c = 3 - a - b;
-  const auto A = static_cast<std::size_t>(a), B = static_cast<std::size_t>(b);
-  if (kind == 1) {  // L: {c_a < m_a} and {c_a >= m_a, c_b < m_b}
-    Cell h1 = hi, l2 = lo, h2 = hi;
-    h1[A] = m[A] - 1;
-    l2[A] = m[A];
-    h2[B] = m[B] - 1;
-    out = {box_text(lo, h1), box_text(l2, h2)};
-  } else if (kind == 2) {  // T: the box {c_b < m_b}, and on its side a part of it along a
-    Cell h1 = hi, l2 = lo, h2 = hi;
-    h1[B] = m[B] - 1;
-    l2[B] = m[B];
-    l2[A] = pick(lo[A], hi[A]);
-    h2[A] = pick(l2[A], hi[A]);
-    out = {box_text(lo, h1), box_text(l2, h2)};
-  } else {  // the box minus its corner block {c >= m}: three boxes
-    const auto C = static_cast<std::size_t>(c);
-    Cell h1 = hi, l2 = lo, h2 = hi, l3 = lo, h3 = hi;
-    h1[A] = m[A] - 1;
-    l2[A] = m[A], h2[B] = m[B] - 1;
-    l3[A] = m[A], l3[B] = m[B], h3[C] = m[C] - 1;
-    out = {box_text(lo, h1), box_text(l2, h2), box_text(l3, h3)};
-  }
-  return out;
-}
 
 }  // namespace
 
@@ -198,11 +133,11 @@ TEST_CASE("pillowing unions of boxes: concave edges and corners kept, every regi
   std::mt19937 rng(11);
   int concave_kept = 0, fallbacks = 0;
   for (int t = 0; t < kUnions; ++t) {
-    auto pick = [&](int lo, int hi) { return std::uniform_int_distribution<int>(lo, hi)(rng); };
     const int kind = t % 4;
-    const GridDims d{pick(2, 10), pick(2, 10), pick(2, 10)};
-    const std::vector<std::string> boxes = random_union(rng, d, kind);
-    const Method m = (t / 4) % 2 ? Method::Pillow2 : Method::Pillow1;
+    const UnionCase uc = random_union_case(rng, t);
+    const GridDims d = uc.d;
+    const std::vector<std::string>& boxes = uc.boxes;
+    const Method m = uc.method;
     std::string text;
     for (const std::string& b : boxes) text += " " + b;
     INFO(d[0] << "x" << d[1] << "x" << d[2] << text << " " << method_name(m));

@@ -21,30 +21,6 @@ using namespace rfx;
 
 namespace {
 
-/// A random region on a grid of `d` cells: 1-3 boxes (some touching the boundary), or
-/// top layers, or a union of both.
-std::vector<std::string> random_region(std::mt19937& rng, const GridDims& d) {
-  std::vector<std::string> out;
-  auto pick = [&](int lo, int hi) { return std::uniform_int_distribution<int>(lo, hi)(rng); };
-  const int kind = pick(0, 9);
-  if (kind == 0 || kind == 1) out.push_back("top:" + std::to_string(pick(1, std::max(1, d[2] / 2))));
-  if (kind != 0) {
-    const int boxes = pick(1, 3);
-    for (int b = 0; b < boxes; ++b) {
-      Cell lo{}, hi{};
-      for (int a = 0; a < 3; ++a) {
-        const int len = pick(1, std::max(1, d[a] / 2));
-        lo[a] = pick(0, d[a] - len);
-        hi[a] = lo[a] + len - 1;
-        if (pick(0, 3) == 0) lo[a] = 0;  // touch the low boundary more often
-        if (pick(0, 3) == 0) hi[a] = d[a] - 1;
-      }
-      out.push_back(box_text(lo, hi));
-    }
-  }
-  return out;
-}
-
 std::string joined(const std::vector<std::string>& v) {
   std::string s;
   for (const auto& x : v) s += (s.empty() ? "" : " ") + x;
@@ -59,16 +35,13 @@ TEST_CASE("property: random regions on random grids refine to valid meshes as pl
   double levels_min = 1;  // the lowest scaled Jacobian of the results with levels
   const int trials = 1000 / kScale;
   for (int t = 0; t < trials; ++t) {
-    auto pick = [&](int lo, int hi) { return std::uniform_int_distribution<int>(lo, hi)(rng); };
-    const int levels = pick(0, 9) == 0 ? pick(2, 3) : 1;
-    const int cap = levels == 1 ? 16 : 7;
-    GridDims d{pick(1, cap), pick(1, cap), pick(1, cap)};
-    // Keep the level-1 grids under 2,000 cells so the thousand cases stay quick.
-    while (levels == 1 && d[0] * d[1] * d[2] > 2000) d[pick(0, 2)] = std::max(1, d[pick(0, 2)] / 2);
-    const std::vector<std::string> texts = random_region(rng, d);
+    const RegionCase rc = random_region_case(rng);
+    const GridDims d = rc.d;
+    const std::vector<std::string>& texts = rc.texts;
+    const int levels = rc.levels;
+    const bool closure = rc.closure;
     std::vector<RegionSpec> regions;
     for (const auto& s : texts) regions.push_back(parse_region(s));
-    const bool closure = pick(0, 4) != 0;
     const HexMesh grid = box_grid(d, {double(d[0]), double(d[1]), double(d[2])});
     const double volume = total_volume(grid);
     INFO("grid " << d[0] << "x" << d[1] << "x" << d[2] << ", regions " << joined(texts) << ", levels " << levels

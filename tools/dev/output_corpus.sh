@@ -127,6 +127,52 @@ run refine_pillow2 refine --grid 8x8x8 --region box:2-5,2-5,2-5 --method pillow2
 run refine_mesh refine box.vtu --region top:2 --smooth --freeze-unrefined -o rmesh.vtu --json
 run refine_format refine --grid 4x4x4 --region box:1-2,1-2,1-2 -o rfmt.vtk --format vtu
 
+# Refinement's paths one by one (issue 22's refactoring of refine/): concave prisms, notches,
+# arms, their refusals and fallbacks, levels and nesting, the baselines' closure and
+# fallback, plans printed, the orders.
+e1="--region box:0-5,0-5,0-1 --region box:0-1,0-5,2-5 --region box:2-5,0-1,2-5"
+odd="--region box:0-5,0-5,0-2 --region box:0-2,0-5,3-5 --region box:3-5,0-2,3-5"
+run refine_e1 refine --grid 8x8x8 $e1 -o re1.vtu --json
+run refine_e1_text refine --grid 8x8x8 $e1 --order xyz -o re1t.vtu
+run refine_e1_plan refine --grid 8x8x8 $e1 --plan --json
+run refine_e1_plan_text refine --grid 8x8x8 $e1 --plan
+run refine_e1_frozen refine --grid 8x8x8 $e1 --freeze-unrefined --smooth --iterations 2 -o re1f.vtu --json
+run refine_e1_no_concave refine --grid 8x8x8 $e1 --no-concave -o re1n.vtu --json
+run refine_notch_odd refine --grid 8x8x8 $odd -o rodd.vtu --json
+run refine_notch_odd_text refine --grid 8x8x8 $odd -o roddt.vtu
+run refine_notch_odd_plan refine --grid 8x8x8 $odd --plan
+run err_refine_notch_odd refine --grid 8x8x8 $odd --no-closure -o x.vtu
+run refine_groove refine --grid 12x12x11 --region box:0-7,0-3,0-9 --region box:0-3,4-7,0-9 --region box:4-7,4-7,0-1 \
+  --region box:4-7,4-7,8-9 -o rgroove.vtu --json
+run refine_legs refine --grid 12x12x12 --region box:0-7,0-7,0-1 --region box:0-1,0-7,2-7 --region box:2-7,0-1,2-7 -o rlegs.vtu --json
+run refine_arm refine --grid 10x10x10 --region box:2-7,2-3,2-7 --region box:2-3,4-7,2-7 -o rarm.vtu --json
+run refine_arm_plan refine --grid 10x10x10 --region box:2-7,2-3,2-7 --region box:2-3,4-7,2-7 --plan --json
+run refine_tee refine --grid 12x10x12 --region box:2-9,2-3,3-8 --region box:6-7,4-7,3-8 -o rtee.vtu --json
+run refine_cross refine --grid 14x14x10 --region box:2-11,6-7,2-5 --region box:6-7,2-11,2-5 -o rcross.vtu --json
+run refine_issue21 refine --grid 11x6x8 --region box:10-10,4-4,0-3 --region box:8-9,4-4,1-1 --levels 2 -o ri21.vtu --json
+run refine_prism_l refine --grid 8x8x3 --region box:0-3,0-7,0-2 --region box:4-7,0-3,0-2 -o rprism.vtu --json
+run refine_prism_l_plan_text refine --grid 8x8x3 --region box:0-3,0-7,0-2 --region box:4-7,0-3,0-2 --plan
+run refine_prism_odd refine --grid 8x8x3 --region box:0-2,0-6,0-2 --region box:3-6,0-2,0-2 -o rprismo.vtu --json
+run err_refine_prism_odd refine --grid 8x8x3 --region box:0-2,0-6,0-2 --region box:3-6,0-2,0-2 --no-closure -o x.vtu
+run refine_prism_tight refine --grid 5x5x3 --region box:0-3,0-4,0-2 --region box:4-4,0-1,0-2 -o rprismt.vtu --json
+run refine_two_zones refine --grid 16x8x8 --region box:1-2,1-2,1-2 --region box:9-12,2-5,2-5 --levels 2 -o r2z.vtu --json
+run refine_merge refine --grid 12x8x8 --region box:1-2,1-2,1-2 --region box:5-6,1-2,1-2 -o rmerge.vtu --json
+run refine_levels3 refine --grid 6x6x6 --region box:2-3,2-3,2-3 --levels 3 -o rl3.vtu --json
+run refine_shrink refine --grid 8x8x8 --region box:2-5,2-5,2-5 --levels 2 --nesting shrink -o rshrink.vtu --json
+run refine_shrink_top refine --grid 10x8x6 --region top:2 --levels 3 --nesting shrink -o rshrinkt.vtu --json
+run err_refine_nesting refine --grid 8x8x8 --region box:2-5,2-5,2-5 --levels 2 --no-closure -o x.vtu
+run refine_order_zyx refine --grid 6x6x6 --region box:1-2,1-4,2-3 --order zyx -o rzyx.vtu --json
+run refine_field refine --grid 6x5x4 --region field:ijk[2] -o rfield.vtu --json
+run refine_pillow2_union refine --grid 8x8x8 --region box:3-7,3-7,3-3 --region box:3-3,3-7,4-7 --region box:4-7,3-3,4-7 \
+  --method pillow2 -o rp2u.vtu --json
+run refine_pillow1_l refine --grid 6x6x4 --region box:0-3,0-1,0-3 --region box:0-1,2-3,0-3 --method pillow1 -o rp1l.vtu --json
+run err_refine_pillow_closure refine --grid 6x6x6 --region box:1-1,1-2,1-2 --method pillow1 --no-closure -o x.vtu
+run refine_method3_two refine --grid 12x8x8 --region box:1-2,1-2,1-2 --region box:5-6,1-2,1-2 --method 3-refinement -o r3two.vtu --json
+run err_refine_method3_close refine --grid 12x8x8 --region box:1-2,1-2,1-2 --region box:5-6,1-2,1-2 --method 3-refinement --no-closure -o x.vtu
+run err_refine_method_levels refine --grid 6x6x6 --region box:1-2,1-2,1-2 --method pillow1 --levels 2 -o x.vtu
+run refine_dem_arm refine --dem "$dem" --columns 16x16 --layers 12 --depth 22000 --region box:2-7,2-3,6-11 --region box:2-3,4-7,6-11 \
+  -o rdemarm.vtu --json
+
 # Refusals and usage errors (messages and exit codes).
 run err_missing info missing.vtu
 run err_usage info

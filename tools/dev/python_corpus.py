@@ -145,6 +145,32 @@ def main(out):
     case("parse_region", lambda: (lambda r: (r.kind, r.lo, r.hi, r.layers, r.field, r.text))(
         hexdual.parse_region("box:1-2,0-3,4-4")))
     case("refine_refused", lambda: hexdual.refine(hexdual.grid_box(6, 6, 6), "box:1-1,1-1,1-1", closure=False))
+    # Refinement's concave paths, levels and the baselines (issue 22's refactoring of refine/).
+    e1 = ["box:0-5,0-5,0-1", "box:0-1,0-5,2-5", "box:2-5,0-1,2-5"]
+    odd = ["box:0-5,0-5,0-2", "box:0-2,0-5,3-5", "box:3-5,0-2,3-5"]
+    arm = ["box:2-7,2-3,2-7", "box:2-3,4-7,2-7"]
+    case("refine_e1", lambda: (lambda r: (r[0], strip_seconds(r[1])))(hexdual.refine(hexdual.grid_box(8, 8, 8), e1)))
+    case("plan_e1", lambda: hexdual.plan(hexdual.grid_box(8, 8, 8), e1))
+    case("refine_odd", lambda: (lambda r: (r[0].n_hexes, strip_seconds(r[1])))(hexdual.refine(hexdual.grid_box(8, 8, 8), odd)))
+    case("plan_odd", lambda: hexdual.plan(hexdual.grid_box(8, 8, 8), odd))
+    case("refine_odd_refused", lambda: hexdual.refine(hexdual.grid_box(8, 8, 8), odd, closure=False))
+    case("refine_arm", lambda: (lambda r: (r[0], strip_seconds(r[1])))(hexdual.refine(hexdual.grid_box(10, 10, 10), arm)))
+    case("plan_arm", lambda: hexdual.plan(hexdual.grid_box(10, 10, 10), arm))
+    case("refine_prism", lambda: (lambda r: (r[0].n_hexes, strip_seconds(r[1])))(
+        hexdual.refine(hexdual.grid_box(8, 8, 3), ["box:0-3,0-7,0-2", "box:4-7,0-3,0-2"])))
+    case("refine_no_concave", lambda: (lambda r: (r[0].n_hexes, strip_seconds(r[1])))(
+        hexdual.refine(hexdual.grid_box(8, 8, 8), e1, concave=False)))
+    case("refine_shrink", lambda: (lambda r: (r[0].n_hexes, strip_seconds(r[1])))(
+        hexdual.refine(hexdual.grid_box(8, 8, 8), "box:2-5,2-5,2-5", levels=2, nesting="shrink")))
+    case("refine_issue21", lambda: (lambda r: (r[0].n_hexes, strip_seconds(r[1])))(
+        hexdual.refine(hexdual.grid_box(11, 6, 8), ["box:10-10,4-4,0-3", "box:8-9,4-4,1-1"], levels=2)))
+    case("refine_method3", lambda: (lambda r: (r[0].n_hexes, strip_seconds(r[1])))(
+        hexdual.refine(hexdual.grid_box(12, 8, 8), ["box:1-2,1-2,1-2", "box:5-6,1-2,1-2"], method="3-refinement")))
+    case("refine_pillow2_union", lambda: (lambda r: (r[0].n_hexes, strip_seconds(r[1])))(
+        hexdual.refine(hexdual.grid_box(8, 8, 8), ["box:3-7,3-7,3-3", "box:3-3,3-7,4-7", "box:4-7,3-3,4-7"],
+                       method="pillow2")))
+    case("refine_nesting_refused", lambda: hexdual.refine(hexdual.grid_box(8, 8, 8), "box:2-5,2-5,2-5", levels=2,
+                                                          closure=False))
 
     for fmt in ("vtk", "vtu", "mesh", "msh2", "msh4", "ovm"):
         hexdual.write(box, os.path.join(files, "box_" + fmt + ".out"), format=fmt)
