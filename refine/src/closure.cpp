@@ -83,6 +83,19 @@ std::optional<Cell> non_finest_cell(const LatticeMesh& lm, const CellBox& b) {
 
 }  // namespace
 
+std::string_view rule_name(ClosureRule rule) {
+  switch (rule) {
+    case ClosureRule::Box: return "box";
+    case ClosureRule::Merge: return "merge";
+    case ClosureRule::Pairing: return "pairing";
+    case ClosureRule::FineCells: return "fine cells";
+    case ClosureRule::Nesting: return "nesting";
+    case ClosureRule::Concave: return "concave";
+    case ClosureRule::Valid: return "valid";
+  }
+  return "?";
+}
+
 namespace {
 
 /// The rules after "box", to a fixpoint: merge, pairing and (with a mesh at resolution
@@ -90,8 +103,9 @@ namespace {
 /// `D` cells that need not exist yet) and the fine-cells rule does not apply.
 void close_boxes_impl(const LatticeMesh* lm, const GridDims& D, std::vector<CellBox>& boxes, bool allow_growth,
                       ClosureReport& report, bool pairing = true) {
-  auto refuse = [&](const std::string& rule, const std::string& what) {
-    throw RefineError("closure rule '" + rule + "': " + what + "; refused (--no-closure: the region must already satisfy it)");
+  auto refuse = [&](ClosureRule rule, const std::string& what) {
+    throw RefineError("closure rule '" + std::string(rule_name(rule)) + "': " + what +
+                      "; refused (--no-closure: the region must already satisfy it)");
   };
   const int r = lm ? lm->resolution : 0;
   for (int round = 0; round < 100000; ++round) {
@@ -102,7 +116,7 @@ void close_boxes_impl(const LatticeMesh* lm, const GridDims& D, std::vector<Cell
         if (!boxes[i].grown(2).intersects(boxes[j].grown(2))) continue;
         const CellBox m = boxes[i].joined(boxes[j]);
         if (!allow_growth)
-          refuse("merge", "boxes " + boxes[i].str() + " and " + boxes[j].str() +
+          refuse(ClosureRule::Merge, "boxes " + boxes[i].str() + " and " + boxes[j].str() +
                               " are closer than their two-layer transition zones allow (they would merge into " + m.str() + ")");
         // Cells the two boxes already share are not added twice.
         CellBox both = boxes[i];
@@ -110,7 +124,7 @@ void close_boxes_impl(const LatticeMesh* lm, const GridDims& D, std::vector<Cell
           both.lo[a] = std::max(boxes[i].lo[a], boxes[j].lo[a]);
           both.hi[a] = std::min(boxes[i].hi[a], boxes[j].hi[a]);
         }
-        report.steps.push_back({"merge", m.volume() - boxes[i].volume() - boxes[j].volume() + both.volume(),
+        report.steps.push_back({ClosureRule::Merge, m.volume() - boxes[i].volume() - boxes[j].volume() + both.volume(),
                                 "boxes " + boxes[i].str() + " and " + boxes[j].str() + " merged into " + m.str() +
                                     " (their transition zones overlap)"});
         boxes[i] = m;
@@ -130,10 +144,10 @@ void close_boxes_impl(const LatticeMesh* lm, const GridDims& D, std::vector<Cell
         if (lm && r > 0 && non_finest_cell(*lm, layer)) --g.lo[a];
         else ++g.hi[a];
         if (!allow_growth)
-          refuse("pairing", "box " + b.str() + " has " + std::to_string(b.size(a)) + " cell layers along " + kAxisName[a] +
+          refuse(ClosureRule::Pairing, "box " + b.str() + " has " + std::to_string(b.size(a)) + " cell layers along " + kAxisName[a] +
                                 " and neither end on the domain boundary, so one new sheet has no partner (cells " +
                                 cell_str(b.lo) + " .. " + cell_str(b.hi) + "; closure would grow it to " + g.str() + ")");
-        report.steps.push_back({"pairing", g.volume() - b.volume(),
+        report.steps.push_back({ClosureRule::Pairing, g.volume() - b.volume(),
                                 "box " + b.str() + " grew along " + kAxisName[a] + " to " + g.str() + " (" +
                                     std::to_string(b.size(a)) + " layers, no end on the domain boundary)"});
         b = g;
@@ -181,10 +195,10 @@ void close_boxes_impl(const LatticeMesh* lm, const GridDims& D, std::vector<Cell
             else --g.hi[a];
           }
           if (!allow_growth)
-            refuse("fine cells", "box " + b.str() + ": its transition would reach cell " + cell_str(*bad) +
+            refuse(ClosureRule::FineCells, "box " + b.str() + ": its transition would reach cell " + cell_str(*bad) +
                                      ", which is not a cell of the finest lattice (closure would shrink it to " +
                                      (g.empty() ? std::string("nothing") : g.str()) + ")");
-          report.steps.push_back({"fine cells", g.volume() - b.volume(),
+          report.steps.push_back({ClosureRule::FineCells, g.volume() - b.volume(),
                                   "box " + b.str() + " shrank to " + (g.empty() ? std::string("nothing") : g.str()) +
                                       ": its transition on the " + (sd ? "+" : "-") + kAxisName[a] +
                                       " side would reach cell " + cell_str(*bad) + ", not a cell of the finest lattice"});
@@ -238,7 +252,7 @@ std::vector<char> close_for_pillowing(const LatticeMesh& lm, std::span<const cha
                         " cells missing); refused (--no-closure: the region must already satisfy it)");
     }
     for (std::uint32_t p : add[o]) set[p] = 1;
-    report.steps.push_back({"pairing", static_cast<std::int64_t>(add[o].size()),
+    report.steps.push_back({ClosureRule::Pairing, static_cast<std::int64_t>(add[o].size()),
                             std::to_string(add[o].size()) + " cells added along " + kAxisName[a] + " (layers paired from " +
                                 std::to_string(o) + "): each marked cell's partner layer"});
   }
@@ -282,7 +296,7 @@ std::vector<CellBox> close_region(const LatticeMesh& lm, std::span<const char> m
                           " unmarked cells (e.g. cell " + cell_str(hole.value_or(box.lo)) +
                           "); refused (--no-closure: the region must already satisfy it)");
       }
-      report.steps.push_back({"box", extra, "cells " + box.str() + ": a component of " + std::to_string(n) +
+      report.steps.push_back({ClosureRule::Box, extra, "cells " + box.str() + ": a component of " + std::to_string(n) +
                                                 " marked cells grew to its bounding box"});
     }
     boxes.push_back(box);
@@ -480,7 +494,7 @@ ConcaveClosure close_region_concave(const LatticeMesh& lm, std::span<const char>
       const std::size_t n = comps[kept[k]].second;
       report.refined += n + static_cast<std::size_t>(kept_added[k]);
       if (kept_added[k] > 0)
-        report.steps.push_back({"pairing", kept_added[k], "cells " + comps[kept[k]].first.str() + ": the concave region's columns paired (" +
+        report.steps.push_back({ClosureRule::Pairing, kept_added[k], "cells " + comps[kept[k]].first.str() + ": the concave region's columns paired (" +
                                                               kept_pairing[k] + " columns of " + std::to_string(D[out.concave[k].axis]) + " cells)"});
       std::string parts;
       for (const CellBox& p : out.concave[k].parts) {
@@ -488,7 +502,7 @@ ConcaveClosure close_region_concave(const LatticeMesh& lm, std::span<const char>
         parts += p.str();
       }
       const int ax = out.concave[k].axis;
-      report.steps.push_back({"concave", 0, "cells " + comps[kept[k]].first.str() + ": a component of " + std::to_string(n) +
+      report.steps.push_back({ClosureRule::Concave, 0, "cells " + comps[kept[k]].first.str() + ": a component of " + std::to_string(n) +
                                                  " marked cells, " +
                                                  (ax >= 0 ? std::string("a prism along ") + kAxisName[ax] + " through the domain"
                                                           : std::string("a union with concave corners")) +
@@ -496,7 +510,7 @@ ConcaveClosure close_region_concave(const LatticeMesh& lm, std::span<const char>
     }
     for (std::size_t ci = 0; ci < comps.size(); ++ci)
       if (excluded[ci])
-        report.steps.push_back({"concave", 0, "cells " + comps[ci].first.str() +
+        report.steps.push_back({ClosureRule::Concave, 0, "cells " + comps[ci].first.str() +
                                                   ": not kept concave, its transition zone would meet another zone's"});
     report.added = static_cast<std::int64_t>(report.refined) - static_cast<std::int64_t>(report.marked);
     if (out.boxes.empty() && out.concave.empty()) throw RefineError("nothing to refine: the region marks no cell");

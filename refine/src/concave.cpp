@@ -57,7 +57,6 @@
 #include <algorithm>
 #include <bit>
 #include <cmath>
-#include <cstdio>
 #include <limits>
 #include <map>
 #include <memory>
@@ -154,7 +153,14 @@ const templates::BlockTemplate& placed_concave_arm(int axis, int legs, bool star
 
 std::size_t block_index(const templates::BlockTemplate& placed) {
   const auto lib = templates::block_library();
-  return static_cast<std::size_t>(&library_block(placed.name.c_str()) - lib.data());
+  for (std::size_t i = 0; i < lib.size(); ++i)
+    if (lib[i].name == placed.name) return i;
+  throw Error("refine: the block library has no '" + placed.name + "' template");
+}
+
+std::size_t two_concave_index() {
+  static const std::size_t index = block_index(placed_two_concave());
+  return index;
 }
 
 namespace {
@@ -323,9 +329,9 @@ std::pair<HexId, int> placed_edge(const LatticeMesh& lm, const BlockPlacement& b
 }
 
 /// Marks U's sheets (the rule at the top of this file) in `mk` with the family order
-/// `order`, and fills z.families. Returns what prevents it (empty: done); end_parity gets,
+/// `order`, and fills z.families. Returns what prevents it (none: done); end_parity gets,
 /// per axis, the parity of the planes that are off.
-std::string mark_sheets(const LatticeMesh& lm, const CellSet& U, const CellBox& bounds, std::size_t zone_index,
+std::optional<Refusal> mark_sheets(const LatticeMesh& lm, const CellSet& U, const CellBox& bounds, std::size_t zone_index,
                         const std::array<int, 3>& order, Marker& mk, Zone& z, std::array<int, 3>& end_parity) {
   const HexMesh& mesh = lm.mesh;
   const GridDims D = lm.dims();
@@ -370,10 +376,7 @@ std::string mark_sheets(const LatticeMesh& lm, const CellSet& U, const CellBox& 
       rb = rb.joined(CellBox{c, c});
       if (!coarse && !lm.hex_at(c).is_valid()) coarse = c;
     });
-    if (coarse) {
-      return "family " + std::string(kAxisName[f]) + "'s transition would reach cell " + cell_str(*coarse) +
-           ", which is not a cell of the finest lattice (fine cells)";
-    }
+    if (coarse) return Refusal(ConcaveReason::FineCells).with_axis(f).with_cell(*coarse);
     fam.region = rb;
     R.each([&](const Cell& c) {
       if (U.has(c)) return;
@@ -400,10 +403,7 @@ std::string mark_sheets(const LatticeMesh& lm, const CellSet& U, const CellBox& 
         }
       }
     });
-    if (clash) {
-      return std::string("the region ends along ") + kAxisName[f] + " at planes " + std::to_string(clash_a) + " and " +
-           std::to_string(clash_b) + ", one even and one odd: the pieces between cannot all pair (pairing rule)";
-    }
+    if (clash) return Refusal(ConcaveReason::TwoParities).with_axis(f).with_planes(clash_a, clash_b);
     end_parity[static_cast<std::size_t>(f)] = parity < 0 ? 0 : parity;
     const int par = end_parity[static_cast<std::size_t>(f)];
     auto on = [&](int r) { return ((r - par) & 1) != 0; };
@@ -462,7 +462,7 @@ std::string mark_sheets(const LatticeMesh& lm, const CellSet& U, const CellBox& 
       if (!fam.grown[static_cast<std::size_t>(x)]) used[x] = true;
   }
 
-  return {};
+  return std::nullopt;
 }
 
 }  // namespace
@@ -519,7 +519,7 @@ Shell shell_hexes(const LatticeMesh& lm, Marker& mk, std::size_t first_touched, 
         continue;
       }
       out.hexes += pl->hexes.size();
-      out.min_quality = std::min(out.min_quality, tq[library_index(pl->tmpl)]);
+      out.min_quality = std::min(out.min_quality, tq[pl->index]);
     }
   return out;
 }
@@ -694,15 +694,15 @@ class EdgeSearch {
 };
 
 /// The start of a concave zone's plan: its zone named after the region, and how a
-/// problem is recorded (the zone then cannot be built: hexes SIZE_MAX).
+/// refusal is recorded (the zone then cannot be built: hexes SIZE_MAX).
 void begin_zone(ConcavePlan& out, const ConcaveRegion& region, const std::array<int, 3>& order, const CellBox& bounds) {
   out.zone.parts = region.parts;
   out.zone.concave_axis = region.axis;
   out.zone.order = order;
   out.zone.urz = bounds;
 }
-void record_problem(ConcavePlan& out, std::size_t zone_index, const std::string& detail) {
-  out.problems.push_back({"concave", "concave zone " + std::to_string(zone_index), detail});
+void refuse(ConcavePlan& out, const Refusal& why) {
+  out.refusal = why;
   out.hexes = std::numeric_limits<std::size_t>::max();
 }
 
@@ -710,7 +710,7 @@ void record_problem(ConcavePlan& out, std::size_t zone_index, const std::string&
 /// six): the corners and their tripods' cells, the search region and the search's
 /// structure, U's edges in it, per tripod orientation the blocks and their fixed edges, and
 /// every search run so far with its planned values and outcome (the same inputs give the
-/// same outcome, so it is not run again). A problem that does not depend on the order
+/// same outcome, so it is not run again). A refusal that does not depend on the order
 /// (`before`) is reported before the sheets are marked, as each plan found it itself.
 struct NotchShared {
   struct Corner {
@@ -726,10 +726,9 @@ struct NotchShared {
     /// Every block's forced-flat corners (forced_flat_corners) by their four lattice
     /// positions (in 2^-20 units, sorted): the block holding each.
     std::map<std::array<std::array<std::int64_t, 3>, 4>, std::size_t> flat_corners;
-    /// Non-empty: a block of this orientation has forced-flat corners no smoothing lifts
-    /// (on the domain boundary, or another block's too), said here; the orientation is
-    /// not used.
-    std::string unfixable;
+    /// Set: a block of this orientation has forced-flat corners no smoothing lifts (on
+    /// the domain boundary, or another block's too); the orientation is not used.
+    std::optional<Refusal> unfixable;
   };
   struct Searched {
     std::size_t perm;
@@ -752,7 +751,7 @@ struct NotchShared {
   std::vector<Arm> arms;
   std::unordered_map<std::uint32_t, std::size_t> block_cell;  // hex -> block: corners first, then arms
   std::vector<std::vector<std::uint32_t>> corner_cells;       // per block, its cells
-  std::string before;
+  std::optional<Refusal> before;
   std::vector<std::uint32_t> free_hexes;
   std::optional<EdgeSearch> search;
   std::vector<char> u_edge;  // per slot: an edge of a cell of U
@@ -768,9 +767,9 @@ constexpr std::size_t kSearchSteps = 20000;
 
 /// The concave edges of U that no tripod covers (NotchShared::block_cell), as arms
 /// (NotchShared::Arm) with their cells added to the blocks. Returns why one cannot be
-/// (empty: every edge has its arm): both ends on the domain boundary, an end inside where
+/// (none: every edge has its arm): both ends on the domain boundary, an end inside where
 /// U does not end across the edge, an odd length, no room for the 2 x 2 cells, an overlap.
-std::string find_arms(const LatticeMesh& lm, const CellSet& U, const CellBox& bounds, NotchShared& ns) {
+std::optional<Refusal> find_arms(const LatticeMesh& lm, const CellSet& U, const CellBox& bounds, NotchShared& ns) {
   const GridDims D = lm.dims();
   for (int a = 0; a < 3; ++a) {
     const int b = (a + 1) % 3, c = (a + 2) % 3;
@@ -816,12 +815,9 @@ std::string find_arms(const LatticeMesh& lm, const CellSet& U, const CellBox& bo
           node[a] = t0;
           node[b] = pb;
           node[c] = pc;
-          const std::string where = std::string("the concave edge along ") + kAxisName[a] + " from node " + cell_str(node);
           const bool start_cap = t0 > 0, end_cap = t1 < D[a];
-          if (!start_cap && !end_cap)
-            return where + " runs through the domain, but the region is no prism along it";
-          if ((t1 - t0) % 2 != 0)
-            return where + " is " + std::to_string(t1 - t0) + " cells long; its template covers 2, 4, 6, ... (legs of 2 cells)";
+          if (!start_cap && !end_cap) return Refusal(ConcaveReason::ArmThroughDomain).with_axis(a).with_node(node);
+          if ((t1 - t0) % 2 != 0) return Refusal(ConcaveReason::ArmEdgeOdd).with_axis(a).with_node(node).with_count(t1 - t0);
           // U must end across the edge at both ends (two layers of no cell of U around it):
           // the capstones' sides meet the transition there, as at a tripod's arm.
           for (const int tt : {t0 - 2, t0 - 1, t1, t1 + 1}) {
@@ -832,7 +828,7 @@ std::string find_arms(const LatticeMesh& lm, const CellSet& U, const CellBox& bo
                 x[a] = tt;
                 x[b] = pb + db;
                 x[c] = pc + dc;
-                if (U.has(x)) return where + " does not end at a face of the region across it (cell " + cell_str(x) + " is the region's)";
+                if (U.has(x)) return Refusal(ConcaveReason::ArmNotEnding).with_axis(a).with_node(node).with_cell(x);
               }
           }
           NotchShared::Arm arm{a, {}, {0, 0, 0}, (t1 - t0) / 2, start_cap, end_cap};
@@ -849,10 +845,8 @@ std::string find_arms(const LatticeMesh& lm, const CellSet& U, const CellBox& bo
               for (int j = 0; j < 2; ++j) {
                 const Cell x = quadrant_cell(tt, q, i, j);
                 const HexId h = in_domain(x, D) ? lm.hex_at(x) : HexId();
-                if (!h.is_valid() || U.has(x))
-                  return where + " needs 2 x 2 cells outside the region, of the finest lattice, from two before it to two after it; cell " +
-                         cell_str(x) + " is not";
-                if (!ns.block_cell.emplace(h.idx(), index).second) return "the templates of two concave edges overlap in cell " + cell_str(x);
+                if (!h.is_valid() || U.has(x)) return Refusal(ConcaveReason::ArmNoRoom).with_axis(a).with_node(node).with_cell(x);
+                if (!ns.block_cell.emplace(h.idx(), index).second) return Refusal(ConcaveReason::ArmsOverlap).with_cell(x);
                 cells.push_back(h.idx());
               }
           ns.arms.push_back(arm);
@@ -860,7 +854,7 @@ std::string find_arms(const LatticeMesh& lm, const CellSet& U, const CellBox& bo
         }
       }
   }
-  return {};
+  return std::nullopt;
 }
 
 /// The order-independent part of a notched zone's plan (NotchShared).
@@ -907,8 +901,7 @@ void prepare_notch(const LatticeMesh& lm, const ConcaveRegion& region, NotchShar
       while (!U.has(cell_at(length, 0, 0)) && U.has(cell_at(length, 0, 1)) && U.has(cell_at(length, 1, 0)) && U.has(cell_at(length, 1, 1)))
         ++length;
       if (length % 2 != 0) {
-        ns.before = std::string("the concave edge along ") + kAxisName[a] + " from the three-concave corner at node " + cell_str(k.node) +
-                    " is " + std::to_string(length) + " cells long; the three-concave template covers 2, 4, 6, ... (its centre and legs, 2 cells each)";
+        ns.before = Refusal(ConcaveReason::CornerEdgeOdd).with_axis(a).with_node(k.node).with_count(length);
         return;
       }
       k.legs[static_cast<std::size_t>(a)] = length / 2 - 1;
@@ -928,8 +921,7 @@ void prepare_notch(const LatticeMesh& lm, const ConcaveRegion& region, NotchShar
         // with no copy), so that the two faces weld node for node.
         const int shared = length / 2 - 2;
         if (shared < 0) {
-          ns.before = std::string("the concave edge along ") + kAxisName[a] + " between the three-concave corners at nodes " + cell_str(k.node) +
-                      " and " + cell_str(far) + " is " + std::to_string(length) + " cells long; two three-concave templates meeting on it need 4";
+          ns.before = Refusal(ConcaveReason::CornersTooClose).with_axis(a).with_node(k.node).with_other(far).with_count(length);
           return;
         }
         const bool first = &k < &o;
@@ -953,12 +945,11 @@ void prepare_notch(const LatticeMesh& lm, const ConcaveRegion& region, NotchShar
             c[a] = k.s[static_cast<std::size_t>(a)] > 0 ? k.node[a] + t[static_cast<std::size_t>(a)] : k.node[a] - 1 - t[static_cast<std::size_t>(a)];
           const HexId h = in_domain(c, D) ? lm.hex_at(c) : HexId();
           if (!h.is_valid() || U.has(c)) {
-            ns.before = "the three-concave corner at node " + cell_str(k.node) +
-                        " needs its template's tripod of cells outside the region, of the finest lattice; cell " + cell_str(c) + " is not";
+            ns.before = Refusal(ConcaveReason::TripodNoRoom).with_node(k.node).with_cell(c);
             return;
           }
           if (!block_cell.emplace(h.idx(), ci).second) {
-            ns.before = "the three-concave templates of two corners overlap in cell " + cell_str(c);
+            ns.before = Refusal(ConcaveReason::TripodsOverlap).with_cell(c);
             return;
           }
           ns.corner_cells[ci].push_back(h.idx());
@@ -968,12 +959,12 @@ void prepare_notch(const LatticeMesh& lm, const ConcaveRegion& region, NotchShar
   // in U, the fourth not a block's), each the arm of a tripod without its centre: a
   // capstone at each end inside the domain (at a face of U across the edge), none at an
   // end on the domain boundary.
-  if (const std::string why = find_arms(lm, U, bounds, ns); !why.empty()) {
+  if (std::optional<Refusal> why = find_arms(lm, U, bounds, ns)) {
     ns.before = why;
     return;
   }
   if (corners.empty() && ns.arms.empty()) {
-    ns.before = "the region has concave edges but no three-concave corner, and is no prism through the domain";
+    ns.before = Refusal(ConcaveReason::NoCorner);
     return;
   }
   // Every concave edge (three of its four cells in U) must be one of the blocks'.
@@ -1002,13 +993,13 @@ void prepare_notch(const LatticeMesh& lm, const ConcaveRegion& region, NotchShar
             q01[b] -= 1;
             q10[c] -= 1;
             if (U.has(q00) == U.has(P) && U.has(q01) == U.has(q10) && U.has(q00) != U.has(q01)) {
-              ns.before = "two parts touch only along the edge at node " + cell_str(P);
+              ns.before = Refusal(ConcaveReason::TouchAlongEdge).with_node(P);
               return;
             }
           }
           if (n == 3 && !block_cell.count(lm.hex_at(missing).idx())) {
-            ns.before = "the concave edge at node " + cell_str(P) + " along " + kAxisName[a] +
-                        " is not one of a three-concave template's (nor does the region run through the domain along it)";  // not reached: find_arms covers or refuses every edge
+            // (Not reached: find_arms covers or refuses every edge.)
+            ns.before = Refusal(ConcaveReason::EdgeNotCovered).with_axis(a).with_node(P);
             return;
           }
         }
@@ -1127,18 +1118,12 @@ const NotchShared::Orientation& orientation(const LatticeMesh& lm, NotchShared& 
         }
       const int la = bp.axis[static_cast<std::size_t>(fc.axis)];
       const std::int64_t at = key[0][static_cast<std::size_t>(la)];
-      if (o.unfixable.empty() && (at == 0 || at == static_cast<std::int64_t>(D[la]) * 1048576)) {
-        o.unfixable = "a face on the domain boundary " + std::string(kAxisName[la]) + " = " + std::to_string(at / 1048576) +
-                      " with hexes the template's planes force flat (smoothing keeps boundary nodes in that plane)";
-      }
+      if (!o.unfixable && (at == 0 || at == static_cast<std::int64_t>(D[la]) * 1048576))
+        o.unfixable = Refusal(ConcaveReason::FlatOnDomainBoundary).with_axis(la).with_count(at);
       std::sort(key.begin(), key.end());
       const auto [other, fresh] = o.flat_corners.try_emplace(key, o.placed.size());
-      if (!fresh && other->second != o.placed.size() && o.unfixable.empty()) {
-        char plane[32];
-        std::snprintf(plane, sizeof plane, "%g", static_cast<double>(at) / 1048576.0);
-        o.unfixable = "two templates welded face to face as mirror images at " + std::string(kAxisName[la]) + " = " + plane +
-                      ", with the same forced-flat corners on both sides (a corner lifted on one side is inverted on the other)";
-      }
+      if (!fresh && other->second != o.placed.size() && !o.unfixable)
+        o.unfixable = Refusal(ConcaveReason::FlatMirrored).with_axis(la).with_count(at);
     }
     o.placed.push_back(std::move(bp));
   };
@@ -1186,28 +1171,28 @@ ConcavePlan plan_notched_zone(const LatticeMesh& lm, const ConcaveRegion& region
   const std::size_t n_urz = ns.zc->cells;
   const auto& block_cell = ns.block_cell;
   begin_zone(out, region, order, bounds);
-  auto fail = [&](const std::string& detail) {
-    record_problem(out, zone_index, detail);
+  auto fail = [&](const Refusal& why) {
+    refuse(out, why);
     return out;
   };
-  if (!ns.before.empty()) return fail(ns.before);
+  if (ns.before) return fail(*ns.before);
   z.concave_edges = 3 * ns.corners.size() + ns.arms.size();
   z.three_concave_corners = ns.corners.size();
 
   const std::size_t first_touched = mk.n_touched();
   std::array<int, 3> end_parity{0, 0, 0};
-  if (const std::string why = mark_sheets(lm, U, bounds, zone_index, order, mk, z, end_parity); !why.empty()) return fail(why);
+  if (const std::optional<Refusal> why = mark_sheets(lm, U, bounds, zone_index, order, mk, z, end_parity)) return fail(*why);
 
   // The tripod's axis permutation: the first (in kPermutations order) for which the search
   // finds the edges around every tripod.
   EdgeSearch& search = *ns.search;
   const std::vector<char> planned = search.planned(mk);
   bool solved = false;
-  std::string unfixable;
+  std::optional<Refusal> unfixable;
   for (std::size_t pi = 0; pi < kPermutations.size(); ++pi) {
     const NotchShared::Orientation& o = orientation(lm, ns, pi);
-    if (!o.unfixable.empty()) {
-      if (unfixable.empty()) unfixable = o.unfixable;
+    if (o.unfixable) {
+      if (!unfixable) unfixable = o.unfixable;
       continue;
     }
     const auto seen = std::find_if(ns.searched.begin(), ns.searched.end(),
@@ -1233,18 +1218,15 @@ ConcavePlan plan_notched_zone(const LatticeMesh& lm, const ConcaveRegion& region
     solved = true;
     break;
   }
-  if (!solved && !unfixable.empty())
-    return fail("hexes no smoothing can make valid, in every orientation of the three-concave template(s) or arm(s): " + unfixable);
-  if (!solved)
-    return fail("no split edges around the three-concave template(s) let one-hex templates fill every cell there "
-                "(searched the cells within three of the templates, for each orientation)");
+  if (!solved && unfixable) return fail(*unfixable);
+  if (!solved) return fail(Refusal(ConcaveReason::SearchFailed));
   for (const auto& [h, ci] : block_cell) out.block_cells.push_back(h);
   std::sort(out.block_cells.begin(), out.block_cells.end());
 
   // Masks of the hexes around U, except the blocks' cells.
   const Shell sh = shell_hexes(lm, mk, first_touched, U, block_cell);
   const auto& table = refinement_table();
-  if (sh.unfillable) return fail(std::to_string(sh.unfillable) + " hexes around the region have split masks no one-hex template fills");
+  if (sh.unfillable) return fail(Refusal(ConcaveReason::Unfillable).with_count(static_cast<std::int64_t>(sh.unfillable)));
   std::size_t hexes = sh.hexes + n_urz * table.find(kAllEdges)->hexes.size();
   for (const BlockPlacement& bp : out.blocks) hexes += bp.tmpl->hexes.size();
   out.hexes = hexes;
@@ -1267,9 +1249,9 @@ ConcavePlan plan_concave_zone(const LatticeMesh& lm, const ConcaveRegion& region
   const CellSet& U = zc.U;
   const std::size_t n_urz = zc.cells;
   begin_zone(out, region, order, bounds);
-  auto fail = [&](const std::string& detail) { record_problem(out, zone_index, detail); };
+  auto fail = [&](const Refusal& why) { refuse(out, why); };
   if (order[0] != e) {
-    fail(std::string("the family order must start with the concave edges' axis ") + kAxisName[e]);
+    fail(Refusal(ConcaveReason::FamilyOrder).with_axis(e));
     return out;
   }
 
@@ -1296,7 +1278,7 @@ ConcavePlan plan_concave_zone(const LatticeMesh& lm, const ConcaveRegion& region
         Cell c{};
         c[u] = a;
         c[v] = b;
-        fail(std::string("two parts touch only along the edge through node ") + cell_str(c) + " (along " + kAxisName[e] + ")");
+        fail(Refusal(ConcaveReason::PrismTouch).with_axis(e).with_node(c));
         return out;
       }
       if (n != 3) continue;
@@ -1328,12 +1310,11 @@ ConcavePlan plan_concave_zone(const LatticeMesh& lm, const ConcaveRegion& region
           node[e] = t;
           const HexId h = in_domain(c, D) ? lm.hex_at(c) : HexId();
           if (!h.is_valid() || U.has(c)) {
-            fail("the concave edge through node " + cell_str(node) + " (along " + kAxisName[e] +
-                 ") needs a 2 x 2 block of cells outside the region, of the finest lattice; cell " + cell_str(c) + " is not");
+            fail(Refusal(ConcaveReason::PrismNoRoom).with_axis(e).with_node(node).with_cell(c));
             return out;
           }
           if (!block_cell.emplace(h.idx(), pending.size()).second) {
-            fail("the two-concave blocks of two concave edges overlap in cell " + cell_str(c));
+            fail(Refusal(ConcaveReason::PrismBlocksOverlap).with_cell(c));
             return out;
           }
           p.hexes.push_back(h.idx());
@@ -1344,8 +1325,8 @@ ConcavePlan plan_concave_zone(const LatticeMesh& lm, const ConcaveRegion& region
 
   const std::size_t first_touched = mk.n_touched();
   std::array<int, 3> end_parity{0, 0, 0};  // per axis: the parity of the off planes
-  if (const std::string why = mark_sheets(lm, U, bounds, zone_index, order, mk, z, end_parity); !why.empty()) {
-    fail(why);
+  if (const std::optional<Refusal> why = mark_sheets(lm, U, bounds, zone_index, order, mk, z, end_parity)) {
+    fail(*why);
     return out;
   }
 
@@ -1370,8 +1351,7 @@ ConcavePlan plan_concave_zone(const LatticeMesh& lm, const ConcaveRegion& region
     // plane, so the template is mirrored along the edge when the on plane is the lower one.
     const bool upper = on_e(p.layer + 1), lower = on_e(p.layer);
     if (upper == lower) {
-      fail("the concave edge through node " + cell_str(node) + ": family " + kAxisName[e] +
-           " has " + (upper ? "rows on both planes" : "no row on either plane") + " of layer " + std::to_string(p.layer));
+      fail(Refusal(ConcaveReason::PrismOnPlane).with_axis(e).with_node(node).with_count(p.layer).with_both(upper));
       return out;
     }
     bp.axis[1] = e;
@@ -1401,8 +1381,7 @@ ConcavePlan plan_concave_zone(const LatticeMesh& lm, const ConcaveRegion& region
       placed = match;
     }
     if (!placed) {
-      fail("the concave edge through node " + cell_str(node) + " (along " + kAxisName[e] +
-           "): the split edges around its 2 x 2 block do not match the two-concave template's faces");
+      fail(Refusal(ConcaveReason::PrismFaces).with_axis(e).with_node(node));
       return out;
     }
     out.blocks.push_back(std::move(bp));
@@ -1414,12 +1393,12 @@ ConcavePlan plan_concave_zone(const LatticeMesh& lm, const ConcaveRegion& region
   const auto& table = refinement_table();
   const auto& tq = template_quality();
   if (sh.unfillable) {
-    fail(std::to_string(sh.unfillable) + " hexes around the region have split masks no one-hex template fills");
+    fail(Refusal(ConcaveReason::Unfillable).with_count(static_cast<std::int64_t>(sh.unfillable)));
     return out;
   }
   const templates::Placement* full = table.find(kAllEdges);
   const std::size_t hexes = sh.hexes + n_urz * full->hexes.size() + out.blocks.size() * tmpl.hexes.size();
-  double qmin = std::min(sh.min_quality, tq[library_index(full->tmpl)]);
+  double qmin = std::min(sh.min_quality, tq[full->index]);
   if (!out.blocks.empty()) {
     static const double block_quality = quality_table(tmpl.mesh()).min;
     qmin = std::min(qmin, block_quality);

@@ -4,10 +4,12 @@
 
 #include <array>
 #include <memory>
+#include <optional>
 #include <vector>
 
 #include "hexdual/refine/plan.hpp"
 
+#include "concave_refusal.hpp"
 #include "marker.hpp"
 
 namespace hexdual::refine::impl {
@@ -17,7 +19,7 @@ struct ConcavePlan {
   std::vector<BlockPlacement> blocks;
   std::vector<std::uint32_t> block_cells;  ///< the hexes the blocks replace
   std::vector<std::uint32_t> forced_edges;  ///< edges set around three-concave templates
-  std::vector<PlanProblem> problems;       ///< empty: the zone can be built
+  std::optional<Refusal> refusal;          ///< none: the zone can be built
   std::size_t hexes = 0;                   ///< output hexes (SIZE_MAX when a problem)
   double min_quality = 1;                  ///< lowest template quality on the unit cube
 };
@@ -65,7 +67,10 @@ struct NotchCache {
 /// capstone) x 2 x 2 block, its faces toward U at 0 across the axis. At least one
 /// capstone. Made once per arguments; the reference stays valid.
 [[nodiscard]] const templates::BlockTemplate& placed_concave_arm(int axis, int legs, bool start_cap, bool end_cap);
-/// The index in templates::block_library() of a placed template's source.
+/// The index in templates::block_library() of a placed template's source (its id:
+/// BlockPlacement::library_index).
 [[nodiscard]] std::size_t block_index(const templates::BlockTemplate& placed);
+/// The two-concave template's index in templates::block_library().
+[[nodiscard]] std::size_t two_concave_index();
 
 }  // namespace hexdual::refine::impl

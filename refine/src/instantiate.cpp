@@ -152,7 +152,7 @@ class BlockWelder {
     // Only the two-concave template has faces off the half lattice (those along its edge,
     // shared with the next block); every face of the others is fitted, so a point off the
     // half lattice is inside the block.
-    const bool along_edge = &t == &impl::placed_two_concave();
+    const bool along_edge = bp.library_index == impl::two_concave_index();
     std::vector<std::uint32_t> ids(t.points.size());
     std::vector<std::uint32_t> home(t.points.size());  // the cell each point lies in
     for (std::size_t i = 0; i < t.points.size(); ++i) {
@@ -299,7 +299,6 @@ RefinedCells instantiate_cells(const LatticeMesh& lm, const RefinementPlan& plan
   const std::size_t nh = in.n_hexes();
   if (plan.mask.size() != nh) throw Error("instantiate_plan: the plan is for another mesh");
   const auto& table = refinement_table();
-  const auto lib = templates::default_library();
 
   detail::BigVector<Vec3> points;
   points.reserve(in.n_vertices() + plan.output_hexes);  // a generous guess: about one node per hex
@@ -390,7 +389,7 @@ RefinedCells instantiate_cells(const LatticeMesh& lm, const RefinementPlan& plan
       }
       ids[i] = *slot;
     }
-    const auto tid = static_cast<std::int32_t>(p->tmpl - lib.data());
+    const auto tid = static_cast<std::int32_t>(p->index);
     for (std::size_t c = 0; c < p->hexes.size(); ++c) {
       const HexCell& tc = p->hexes[c];
       HexCell out{};

@@ -26,7 +26,8 @@ inline std::string cell_str(const Cell& c) {
   return std::to_string(c[0]) + "," + std::to_string(c[1]) + "," + std::to_string(c[2]);
 }
 
-/// Minimum scaled Jacobian of each library template on the unit cube (index = library index).
+/// Minimum scaled Jacobian of each library template on the unit cube (index = library
+/// index, templates::Placement::index).
 inline const std::vector<double>& template_quality() {
   static const std::vector<double> q = [] {
     std::vector<double> out;
@@ -34,11 +35,6 @@ inline const std::vector<double>& template_quality() {
     return out;
   }();
   return q;
-}
-
-inline std::size_t library_index(const templates::Template* t) {
-  static const templates::Template* const first = templates::default_library().data();
-  return static_cast<std::size_t>(t - first);
 }
 
 /// Split-edge bookkeeping shared by the zones of one plan.
@@ -66,11 +62,13 @@ class Marker {
     } else if (o != owner && conflicts_) {
       const auto ev = lm_.mesh.edge_vertices(EdgeId(id));
       conflict_edges_.emplace_back(conflicts_->size(), id);
-      conflicts_->push_back({"two families",
-                             "edge " + std::to_string(id) + " (vertices " + std::to_string(ev[0].idx()) + "-" +
-                                 std::to_string(ev[1].idx()) + ", local edge " + std::to_string(e) + " of hex " +
-                                 std::to_string(h.idx()) + where(h) + ")",
-                             "split by family " + name(o) + " and by family " + name(owner)});
+      const Cell& c = lm_.cell[h.idx()];
+      conflicts_->push_back(PlanProblem{PlanRule::TwoFamilies, zone_of(owner),
+                                        c[0] == kNoCell ? std::vector<Cell>{} : std::vector<Cell>{c},
+                                        "edge " + std::to_string(id) + " (vertices " + std::to_string(ev[0].idx()) +
+                                            "-" + std::to_string(ev[1].idx()) + ", local edge " + std::to_string(e) +
+                                            " of hex " + std::to_string(h.idx()) + where(h) + ")",
+                                        "split by family " + name(o) + " and by family " + name(owner)});
     }
   }
   /// (index in the conflict list, edge id) of every conflict this marker reported.

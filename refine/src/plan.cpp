@@ -37,6 +37,17 @@ const templates::Placement* RefinementPlan::placement(HexId h) const {
   return m == 0 ? nullptr : refinement_table().find(m);
 }
 
+std::string_view rule_name(PlanRule rule) {
+  switch (rule) {
+    case PlanRule::Template: return "template";
+    case PlanRule::TwoFamilies: return "two families";
+    case PlanRule::Dangling: return "dangling";
+    case PlanRule::Pairing: return "pairing";
+    case PlanRule::Concave: return "concave";
+  }
+  return "?";
+}
+
 std::string order_name(const std::array<int, 3>& order) {
   std::string s;
   for (int a : order) s += "xyz"[a];
@@ -62,7 +73,6 @@ namespace {
 using impl::border_axes;
 using impl::cell_str;
 using impl::kAxisName;
-using impl::library_index;
 using impl::Marker;
 using impl::template_quality;
 
@@ -472,7 +482,7 @@ ZoneResult plan_zone(const LatticeMesh& lm, const CellBox& B, const ZoneNear& nz
       return;
     }
     hexes += p->hexes.size();
-    qmin = std::min(qmin, tq[library_index(p->tmpl)]);
+    qmin = std::min(qmin, tq[p->index]);
   };
   if (near_is_lattice) {
     for_each_cell_around(nz.box, B, [&](const Cell& c) { visit(c, kTrial ? HexId() : lm.hex_at(c)); });
@@ -488,7 +498,7 @@ ZoneResult plan_zone(const LatticeMesh& lm, const CellBox& B, const ZoneNear& nz
   }
   const templates::Placement* full = table.find(kAllEdges);
   hexes += static_cast<std::size_t>(B.volume()) * full->hexes.size();
-  qmin = std::min(qmin, tq[library_index(full->tmpl)]);
+  qmin = std::min(qmin, tq[full->index]);
   out.hexes = fillable ? hexes : std::numeric_limits<std::size_t>::max();
   out.min_quality = qmin;
   z.output_hexes = hexes;
@@ -693,8 +703,12 @@ RefinementPlan plan_refinement(const LatticeMesh& lm, std::span<const CellBox> z
       for (const SheetFamily& f : r.zone.families) {
         const int n = static_cast<int>(f.pieces.size());
         if (n % 2 == 1 && zones[zi].lo[f.axis] > 0 && zones[zi].hi[f.axis] + 1 < D[f.axis])
-          plan.conflicts.push_back({"pairing", "zone " + zones[zi].str() + ", family " + kAxisName[f.axis],
-                                    std::to_string(n) + " pieces and no end on the domain boundary: an odd cycle in the pairing graph"});
+          plan.conflicts.push_back(PlanProblem{
+              PlanRule::Pairing,
+              zi,
+              {zones[zi].lo, zones[zi].hi},
+              "zone " + zones[zi].str() + ", family " + kAxisName[f.axis],
+              std::to_string(n) + " pieces and no end on the domain boundary: an odd cycle in the pairing graph"});
       }
     }
     plan.zones.push_back(std::move(r.zone));
@@ -734,7 +748,9 @@ RefinementPlan plan_refinement(const LatticeMesh& lm, std::span<const CellBox> z
     impl::ConcavePlan r = impl::plan_concave_zone(lm, reg, zi, best, mk, next_edge, &notch);
     next_edge += static_cast<std::uint32_t>(r.zone.concave_edges);
     r.zone.tried = std::move(tried_here);
-    for (PlanProblem& pr : r.problems) plan.conflicts.push_back(std::move(pr));
+    if (r.refusal)
+      plan.conflicts.push_back(PlanProblem{PlanRule::Concave, zi, r.refusal->cells(),
+                                           "concave zone " + std::to_string(zi), impl::describe(*r.refusal)});
     for (BlockPlacement& bp : r.blocks) {
       bp.zone = zi;
       plan.blocks.push_back(std::move(bp));
@@ -809,7 +825,7 @@ RefinementPlan plan_refinement(const LatticeMesh& lm, std::span<const CellBox> z
     ++plan.refined_hexes;
     if (const templates::Placement* p = table.find(m)) {
       plan.output_hexes += p->hexes.size();
-      ++plan.template_uses[library_index(p->tmpl)];
+      ++plan.template_uses[p->index];
     }
   }
   for (const BlockPlacement& bp : plan.blocks) plan.output_hexes += bp.tmpl->hexes.size();
@@ -825,15 +841,23 @@ std::vector<PlanProblem> validate_plan(const LatticeMesh& lm, const RefinementPl
     if (m == 0 || table.find(m)) continue;
     if (++unfillable > 20) continue;  // the first 20 are named, the rest counted
     const Cell& c = lm.cell[h];
-    out.push_back({"template", "hex " + std::to_string(h) + (c[0] == kNoCell ? std::string() : " (cell " + cell_str(c) + ")"),
-                   "split mask " + templates::to_bits(templates::SplitPattern(m)) + " is filled by no library template"});
+    const bool lattice = c[0] != kNoCell;
+    out.push_back(PlanProblem{
+        PlanRule::Template, std::nullopt, lattice ? std::vector<Cell>{c} : std::vector<Cell>{},
+        "hex " + std::to_string(h) + (lattice ? " (cell " + cell_str(c) + ")" : std::string()),
+        "split mask " + templates::to_bits(templates::SplitPattern(m)) + " is filled by no library template"});
   }
   if (unfillable > 20)
-    out.push_back({"template", std::to_string(unfillable - 20) + " more hexes", "masks filled by no library template"});
+    out.push_back(PlanProblem{PlanRule::Template,
+                              std::nullopt,
+                              {},
+                              std::to_string(unfillable - 20) + " more hexes",
+                              "masks filled by no library template"});
   // Every piece paired: each piece p of family f must have exactly one of its planes
   // (p, p + 1) on, and an on plane inside the domain must have pieces on both sides.
   const GridDims D = plan.dims;
-  for (const Zone& z : plan.zones)
+  for (std::size_t zi = 0; zi < plan.zones.size(); ++zi) {
+    const Zone& z = plan.zones[zi];
     for (const SheetFamily& f : z.families) {
       if (!z.parts.empty()) break;  // a concave zone: its pairing is checked as it is planned
       const int lo = z.urz.lo[f.axis];
@@ -846,10 +870,13 @@ std::vector<PlanProblem> validate_plan(const LatticeMesh& lm, const RefinementPl
         if (joins == 1) continue;
         Cell c = z.urz.lo;
         c[f.axis] = p;
-        out.push_back({"dangling", std::string("family ") + kAxisName[f.axis] + ", piece at plane " + std::to_string(p) +
-                                       "+1/2, cell " + cell_str(c),
-                       joins == 0 ? "no row joins this piece to a partner or to the domain boundary"
-                                  : "two rows claim this piece"});
+        out.push_back(PlanProblem{PlanRule::Dangling,
+                                  zi,
+                                  {c},
+                                  std::string("family ") + kAxisName[f.axis] + ", piece at plane " + std::to_string(p) +
+                                      "+1/2, cell " + cell_str(c),
+                                  joins == 0 ? "no row joins this piece to a partner or to the domain boundary"
+                                             : "two rows claim this piece"});
       }
       for (const Row& r : f.rows) {
         const bool boundary = r.plane == 0 || r.plane == D[f.axis];
@@ -857,12 +884,16 @@ std::vector<PlanProblem> validate_plan(const LatticeMesh& lm, const RefinementPl
         if (!both && !boundary) {
           Cell c = z.urz.lo;
           c[f.axis] = std::min(std::max(r.plane, z.urz.lo[f.axis]), z.urz.hi[f.axis]);
-          out.push_back({"dangling", std::string("family ") + kAxisName[f.axis] + ", row " + std::to_string(r.plane) +
-                                         ", cell " + cell_str(c),
-                         "the row lies at an end of the URZ inside the domain: its U-turn has one piece"});
+          out.push_back(PlanProblem{
+              PlanRule::Dangling,
+              zi,
+              {c},
+              std::string("family ") + kAxisName[f.axis] + ", row " + std::to_string(r.plane) + ", cell " + cell_str(c),
+              "the row lies at an end of the URZ inside the domain: its U-turn has one piece"});
         }
       }
     }
+  }
   return out;
 }
 

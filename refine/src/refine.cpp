@@ -65,7 +65,7 @@ std::string problems_text(const std::vector<PlanProblem>& problems) {
   std::string s;
   const std::size_t shown = std::min<std::size_t>(problems.size(), 8);
   for (std::size_t i = 0; i < shown; ++i)
-    s += "\n  " + problems[i].rule + ": " + problems[i].where + ": " + problems[i].detail;
+    s += "\n  " + std::string(rule_name(problems[i].rule)) + ": " + problems[i].where + ": " + problems[i].detail;
   if (problems.size() > shown) s += "\n  ... and " + std::to_string(problems.size() - shown) + " more";
   return s;
 }
@@ -109,10 +109,8 @@ Planned close_and_plan(const LatticeMesh& lm, std::span<const char> marked, cons
     for (const ConcaveRegion& reg : cc.concave) out.component.emplace_back(reg.component);
     bool retry = false;
     for (const PlanProblem& p : out.problems) {
-      const std::string prefix = "concave zone ";
-      if (p.rule != "concave" || p.where.rfind(prefix, 0) != 0) continue;
-      const std::size_t zi = std::stoul(p.where.substr(prefix.size()));
-      const ConcaveRegion& reg = cc.concave.at(zi - cc.boxes.size());
+      if (p.rule != PlanRule::Concave || !p.zone) continue;
+      const ConcaveRegion& reg = cc.concave.at(*p.zone - cc.boxes.size());
       CellBox bounds = reg.parts.front();
       for (const CellBox& b : reg.parts) bounds = bounds.joined(b);
       if (!options.closure)
@@ -120,7 +118,7 @@ Planned close_and_plan(const LatticeMesh& lm, std::span<const char> marked, cons
                           p.detail + "); refused (--no-closure: it would grow to its bounding box)");
       if (std::find(not_concave.begin(), not_concave.end(), reg.component) != not_concave.end()) continue;
       not_concave.push_back(reg.component);
-      why.push_back({"concave", 0, "cells " + bounds.str() + ": not kept concave (" + p.detail + ")"});
+      why.push_back({ClosureRule::Concave, 0, "cells " + bounds.str() + ": not kept concave (" + p.detail + ")"});
       retry = true;
     }
     if (!retry) break;
@@ -231,17 +229,19 @@ std::string dual_failures(const ConformityReport& r, std::int64_t input_boundary
 }
 
 /// check_refined's verdict on a finished report (its validity recorded: record_validity):
-/// r, or the RefineError listing what failed. Its invalid hexes (r.invalid(): inverted,
-/// degenerate, undefined; the quality table's invalid() of the same values) are no failure
-/// with allow_invalid.
-ConformityReport judged(ConformityReport r, std::int64_t input_boundary_euler, int level, bool allow_invalid) {
+/// r, or the RefineError listing what failed, "SUBJECT: level L result ..." (`subject`:
+/// "refine", or "refine of FILE" naming the input, issue 26). Its invalid hexes
+/// (r.invalid(): inverted, degenerate, undefined; the quality table's invalid() of the same
+/// values) are no failure with allow_invalid.
+ConformityReport judged(ConformityReport r, std::int64_t input_boundary_euler, int level, bool allow_invalid,
+                        const std::string& subject = "refine") {
   const std::string bad = dual_failures(r, input_boundary_euler);
   if (!bad.empty())
-    throw RefineError("refine: level " + std::to_string(level) + " result fails the dual checks (a bug of the planner or "
+    throw RefineError(subject + ": level " + std::to_string(level) + " result fails the dual checks (a bug of the planner or "
                       "of a template, not of the input: please report it with the command): " + bad +
                       (r.invalid() > 0 ? "; " + invalid_hexes_text(r) : std::string()));
   if (r.invalid() > 0 && !allow_invalid)
-    throw RefineError("refine: level " + std::to_string(level) + " result has " + invalid_hexes_text(r) +
+    throw RefineError(subject + ": level " + std::to_string(level) + " result has " + invalid_hexes_text(r) +
                       "; nothing returned (allow_invalid returns it anyway)");
   return r;
 }
@@ -356,14 +356,7 @@ RefineResult refine_levels(HexMesh grid, const RefineOptions& options, const std
 }
 
 RefineResult refine_grid(HexMesh grid, const RefineOptions& options, const std::string& what) {
-  // A result that fails the checks names the input it came from (issue 26).
-  try {
-    return refine_levels(std::move(grid), options, what);
-  } catch (const RefineError& e) {
-    const std::string msg = e.what();
-    if (msg.rfind("refine: level ", 0) != 0) throw;
-    throw RefineError("refine of " + escape_text(what, 200) + msg.substr(6));
-  }
+  return refine_levels(std::move(grid), options, what);
 }
 
 namespace {
@@ -386,7 +379,9 @@ RefineResult refine_levels(HexMesh grid, const RefineOptions& options, const std
   check_refinement_memory({lm.base_dims[0], lm.base_dims[1], lm.base_dims[2]}, options.regions, options.levels);
   // A structured block is a ball: its boundary is a sphere, Euler characteristic 2.
   constexpr std::int64_t kBallEuler = 2;
-  // Invalid hexes are judged on the result: the last level's after `smooth` when asked.
+  // Invalid hexes are judged on the result: the last level's after `smooth` when asked. A
+  // result that fails the checks names the input it came from (issue 26).
+  const std::string subject = "refine of " + escape_text(what, 200);
   auto allow_invalid_at = [&](int level) { return options.allow_invalid || (options.smooth && level == options.levels); };
   RefineResult out;
   IterationReport first;
@@ -456,7 +451,7 @@ RefineResult refine_levels(HexMesh grid, const RefineOptions& options, const std
             throw RefineError(std::string(refusal.what()) + "; closure's boxes were needed because the pillowed cell set (" +
                               std::to_string(cells) + " cells) fails the checks: " + why);
           }
-          it.closure.steps.push_back({"box", static_cast<std::int64_t>(it.closure.refined) - static_cast<std::int64_t>(cells),
+          it.closure.steps.push_back({ClosureRule::Box, static_cast<std::int64_t>(it.closure.refined) - static_cast<std::int64_t>(cells),
                                       "the pillowed cell set (" + std::to_string(cells) + " cells) failed the checks (" + why +
                                           "): closure's boxes instead"});
           pillowed = refine_by_pillowing(lm, boxes, layers, level, pillows);
@@ -473,7 +468,7 @@ RefineResult refine_levels(HexMesh grid, const RefineOptions& options, const std
       const std::vector<double> values = scaled_jacobians(lm.mesh);
       std::copy(values.begin(), values.end(), sj.begin());
       it.quality = quality_table(values);
-      it.check = judged(check_conformity(lm.mesh, values), kBallEuler, level, allow_invalid_at(level));
+      it.check = judged(check_conformity(lm.mesh, values), kBallEuler, level, allow_invalid_at(level), subject);
       it.seconds_check = seconds_since(t0);
       out.iterations.push_back(std::move(it));
       sj_now = values;
@@ -494,7 +489,7 @@ RefineResult refine_levels(HexMesh grid, const RefineOptions& options, const std
       Planned planned = close_and_plan(lm, marked, opt, refused);
       it.closure = std::move(planned.closure);
       if (concave_failed)
-        it.closure.steps.push_back({"concave", 0, "the concave zones' result failed the checks (" + *concave_failed +
+        it.closure.steps.push_back({ClosureRule::Concave, 0, "the concave zones' result failed the checks (" + *concave_failed +
                                                       "): every part grown to its bounding box instead"});
       if (nested > 0) {
         it.closure.marked -= static_cast<std::size_t>(nested);
@@ -505,7 +500,7 @@ RefineResult refine_levels(HexMesh grid, const RefineOptions& options, const std
           list.append(b.str());
         }
         it.closure.steps.insert(it.closure.steps.begin(),
-                                {"nesting", nested, "cells " + list + ": the later levels' transitions need them refined"});
+                                {ClosureRule::Nesting, nested, "cells " + list + ": the later levels' transitions need them refined"});
       }
       it.plan = std::move(planned.plan);
       const auto& problems = planned.problems;
@@ -553,7 +548,7 @@ RefineResult refine_levels(HexMesh grid, const RefineOptions& options, const std
           std::string ids;
           for (std::uint32_t h : zs.first_invalid) ids += (ids.empty() ? "" : ", ") + std::to_string(h);
           refused.components.push_back(*comp);
-          refused.steps.push_back({"valid", 0, "cells " + it.plan.zones[zs.zone].urz.str() + ": the concave zone's templates left " +
+          refused.steps.push_back({ClosureRule::Valid, 0, "cells " + it.plan.zones[zs.zone].urz.str() + ": the concave zone's templates left " +
                                                    std::to_string(zs.invalid) + " invalid hexes after smoothing (first: hex " + ids +
                                                    "): grown to its bounding box instead"});
           again = true;
@@ -579,7 +574,7 @@ RefineResult refine_levels(HexMesh grid, const RefineOptions& options, const std
         concave_failed = e;
         continue;
       }
-      it.check = judged(std::move(report), kBallEuler, level, allow_invalid_at(level));
+      it.check = judged(std::move(report), kBallEuler, level, allow_invalid_at(level), subject);
       if (level < options.levels) sj_now.assign(values.begin(), values.end());  // the next level's unchanged hexes
       lm = std::move(next);
       break;
@@ -599,7 +594,7 @@ RefineResult refine_levels(HexMesh grid, const RefineOptions& options, const std
     std::vector<double> values = scaled_jacobians(lm.mesh);
     auto sj = lm.mesh.hex_attributes().get<double>("scaled_jacobian");
     std::copy(values.begin(), values.end(), sj.begin());
-    out.smoothed_check = judged(check_conformity(lm.mesh, values), kBallEuler, options.levels, options.allow_invalid);
+    out.smoothed_check = judged(check_conformity(lm.mesh, values), kBallEuler, options.levels, options.allow_invalid, subject);
   }
   progress("done", 1.0);
   out.mesh = std::move(lm.mesh);

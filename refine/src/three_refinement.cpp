@@ -137,7 +137,7 @@ LatticeMesh refine_three(const LatticeMesh& lm, std::span<const CellBox> zones, 
       if (fresh) points.push_back(trilinear(hp, p->uvw[i]));
       ids[i] = it->second;
     }
-    const auto tid = static_cast<std::int32_t>(p->tmpl - lib.data());
+    const auto tid = static_cast<std::int32_t>(p->index);
     ++uses[static_cast<std::size_t>(tid)];
     for (const HexCell& tc : p->hexes) {
       HexCell out{};

@@ -88,7 +88,8 @@ PlacementTable::PlacementTable(std::span<const Template> library, const std::str
   for (int c = 0; c < hex::kCorners; ++c)
     unit[static_cast<std::size_t>(c)] = {double(hex::kCornerCoords[c][0]), double(hex::kCornerCoords[c][1]),
                                          double(hex::kCornerCoords[c][2])};
-  for (const Template& t : library) {
+  for (std::size_t index = 0; index < library.size(); ++index) {
+    const Template& t = library[index];
     if (t.family != family) continue;
     // Orientation-preserving symmetries first, so that a mask reached by both gets a
     // placement without mirrored cells.
@@ -100,6 +101,7 @@ PlacementTable::PlacementTable(std::span<const Template> library, const std::str
         Piece piece = instantiate(t, s, unit);
         Placement p;
         p.tmpl = &t;
+        p.index = index;
         p.symmetry = s;
         p.pattern = piece.pattern;
         p.local = std::move(piece.local);

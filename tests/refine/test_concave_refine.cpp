@@ -77,7 +77,7 @@ double unmoved_min(const HexMesh& m) {
 /// Closure steps with rule "valid": concave zones whose smoothed templates stayed invalid
 /// and fell back to their bounding boxes.
 std::size_t validity_fallbacks(const ClosureReport& c) {
-  return static_cast<std::size_t>(std::count_if(c.steps.begin(), c.steps.end(), [](const ClosureStep& s) { return s.rule == "valid"; }));
+  return static_cast<std::size_t>(std::count_if(c.steps.begin(), c.steps.end(), [](const ClosureStep& s) { return s.rule == ClosureRule::Valid; }));
 }
 
 /// "min 0.2000, 1% 0.3, 10% ..., median ...": the distribution of the results' minima.
@@ -148,7 +148,7 @@ TEST_CASE("concave: closure pairs the columns of a concave prism, and --no-closu
   const IterationReport& it = r.iterations[1];
   CHECK(has_concave_zone(it.plan));
   bool paired = false;
-  for (const ClosureStep& s : it.closure.steps) paired = paired || s.rule == "pairing";
+  for (const ClosureStep& s : it.closure.steps) paired = paired || s.rule == ClosureRule::Pairing;
   CHECK(paired);
   CHECK(it.closure.added > 0);
   CHECK(it.closure.refined == it.closure.marked + static_cast<std::size_t>(it.closure.added));
@@ -156,6 +156,29 @@ TEST_CASE("concave: closure pairs the columns of a concave prism, and --no-closu
   // Already paired, --no-closure refines it as it is.
   const RefineResult same = refine_box_grid({12, 12, 12}, specs({"box:2-9,0-11,2-5", "box:6-9,0-11,6-9"}), true, false);
   CHECK(same.mesh.n_hexes() == 8496);
+}
+
+TEST_CASE("concave: a zone that cannot be planned is a problem record with its zone and cells", "[refine][concave][plan]") {
+  // The 6^3 box at the grid's corner minus its far 3^3 octant: a three-concave corner at
+  // node 3,3,3 whose concave edges are 3 cells long, odd (the template covers 2, 4, 6, ...).
+  // Kept concave by closure, refused by planning: the problem names the zone (the only one,
+  // no box before it) and the corner, as data, and its detail says why.
+  const LatticeMesh lm = start_refinement(box_grid({8, 8, 8}, {8, 8, 8}));
+  const auto marked = mark_region(lm, specs({"box:0-5,0-5,0-2", "box:0-2,0-5,3-5", "box:3-5,0-2,3-5"}));
+  ClosureReport cr;
+  const ConcaveClosure cc = close_region_concave(lm, marked, true, cr);
+  REQUIRE(cc.boxes.empty());
+  REQUIRE(cc.concave.size() == 1);
+  const RefinementPlan plan = plan_refinement(lm, cc.boxes, cc.concave);
+  const std::vector<PlanProblem> problems = validate_plan(lm, plan);
+  REQUIRE(problems.size() == 1);
+  const PlanProblem& p = problems[0];
+  CHECK(p.rule == PlanRule::Concave);
+  CHECK(rule_name(p.rule) == "concave");
+  CHECK(p.zone == std::optional<std::size_t>{0});
+  CHECK(p.cells == std::vector<Cell>{{3, 3, 3}});
+  CHECK(p.where == "concave zone 0");
+  CHECK(p.detail.find("from the three-concave corner at node 3,3,3 is 3 cells long") != std::string::npos);
 }
 
 TEST_CASE("concave: a concave corner without room for its 2x2 block grows to the bounding box, and says why", "[refine][concave]") {
@@ -169,7 +192,7 @@ TEST_CASE("concave: a concave corner without room for its 2x2 block grows to the
   // Closure falls back to the bounding box and reports why.
   CHECK_FALSE(has_concave_zone(it.plan));
   bool why = false;
-  for (const ClosureStep& s : it.closure.steps) why = why || (s.rule == "concave" && s.detail.find("not kept concave") != std::string::npos);
+  for (const ClosureStep& s : it.closure.steps) why = why || (s.rule == ClosureRule::Concave && s.detail.find("not kept concave") != std::string::npos);
   CHECK(why);
   // With --no-closure that is an error naming the rule.
   try {
@@ -494,8 +517,8 @@ TEST_CASE("property: random unions with three-concave corners refine to valid me
       ++grown;
       std::string why;
       for (const ClosureStep& st : it.closure.steps) {
-        if (st.rule == "concave" && st.detail.find("not kept concave") != std::string::npos) why = st.detail;
-        if (st.rule == "valid") why = st.detail;  // smoothed, still invalid: fell back (counted above)
+        if (st.rule == ClosureRule::Concave && st.detail.find("not kept concave") != std::string::npos) why = st.detail;
+        if (st.rule == ClosureRule::Valid) why = st.detail;  // smoothed, still invalid: fell back (counted above)
       }
       CHECK_FALSE(why.empty());
       const std::size_t p = why.find("not kept concave (");

@@ -158,7 +158,7 @@ TEST_CASE("pillowing unions of boxes: concave edges and corners kept, every regi
     CHECK(total_volume(r.mesh) == Approx(double(d[0]) * d[1] * d[2]).epsilon(1e-9));
     // refine_grid falls back to closure's boxes when the cell set fails the checks.
     const auto& steps = r.iterations[1].closure.steps;
-    const bool fell_back = !steps.empty() && steps.back().rule == "box";
+    const bool fell_back = !steps.empty() && steps.back().rule == ClosureRule::Box;
     if (fell_back) {
       ++fallbacks;
       UNSCOPED_INFO("case " << t << " (" << d[0] << "x" << d[1] << "x" << d[2] << text << " " << method_name(m)
@@ -206,7 +206,7 @@ TEST_CASE("closure for pillowing: partner layers added per axis, an L kept, refu
   CHECK(cr.marked == 12);
   CHECK(cr.refined == 16);
   REQUIRE(cr.steps.size() == 1);
-  CHECK(cr.steps[0].rule == "pairing");
+  CHECK(cr.steps[0].rule == ClosureRule::Pairing);
   CHECK(cr.steps[0].added == 4);
   CHECK(closed[lm.hex_at({0, 1, 1}).idx()]);
   CHECK_FALSE(closed[lm.hex_at({4, 1, 1}).idx()]);

@@ -6,10 +6,18 @@ using namespace rfx;
 
 namespace {
 
-bool has_rule(const std::vector<PlanProblem>& ps, const std::string& rule, const std::string& where_part = "") {
+bool has_rule(const std::vector<PlanProblem>& ps, PlanRule rule, const std::string& where_part = "") {
   for (const PlanProblem& p : ps)
     if (p.rule == rule && p.where.find(where_part) != std::string::npos) return true;
   return false;
+}
+
+/// The problem of `rule` naming `where_part` (it must exist).
+const PlanProblem& problem(const std::vector<PlanProblem>& ps, PlanRule rule, const std::string& where_part) {
+  for (const PlanProblem& p : ps)
+    if (p.rule == rule && p.where.find(where_part) != std::string::npos) return p;
+  FAIL("no problem of rule " << rule_name(rule) << " at " << where_part);
+  return ps.front();
 }
 
 LatticeMesh grid_lm(int nx, int ny, int nz) {
@@ -42,9 +50,16 @@ TEST_CASE("plan: a removed row leaves its pieces dangling, named by family, plan
   const std::string axis(1, "xyz"[f.axis]);
   f.on[3 - 2] = 0;  // plane 3: pieces 2 and 3 lose their U-turn
   const auto problems = validate_plan(lm, p);
-  CHECK(has_rule(problems, "dangling", "family " + axis + ", piece at plane 2+1/2"));
-  CHECK(has_rule(problems, "dangling", "family " + axis + ", piece at plane 3+1/2"));
-  CHECK_FALSE(has_rule(problems, "dangling", "piece at plane 4+1/2"));
+  CHECK(has_rule(problems, PlanRule::Dangling, "family " + axis + ", piece at plane 2+1/2"));
+  CHECK(has_rule(problems, PlanRule::Dangling, "family " + axis + ", piece at plane 3+1/2"));
+  CHECK_FALSE(has_rule(problems, PlanRule::Dangling, "piece at plane 4+1/2"));
+  // The record says it as data: the zone (the only one, 0) and the cell of the piece, the
+  // URZ's lowest cell moved to the piece's layer along the family's axis.
+  const PlanProblem& q = problem(problems, PlanRule::Dangling, "piece at plane 3+1/2");
+  CHECK(q.zone == std::optional<std::size_t>{0});
+  Cell c{2, 2, 2};
+  c[f.axis] = 3;
+  CHECK(q.cells == std::vector<Cell>{c});
 }
 
 TEST_CASE("plan: an unfillable mask is named by hex and cell, and instantiation refuses it", "[refine][plan]") {
@@ -53,7 +68,12 @@ TEST_CASE("plan: an unfillable mask is named by hex and cell, and instantiation 
   const HexId h = lm.hex_at({3, 3, 3});
   p.mask[h.idx()] = 1;  // one split edge: faces with one split edge, no template
   const auto problems = validate_plan(lm, p);
-  CHECK(has_rule(problems, "template", "hex " + std::to_string(h.idx()) + " (cell 3,3,3)"));
+  CHECK(has_rule(problems, PlanRule::Template, "hex " + std::to_string(h.idx()) + " (cell 3,3,3)"));
+  // A mask belongs to its hex, no zone: the record names the cell only.
+  const PlanProblem& q = problem(problems, PlanRule::Template, "(cell 3,3,3)");
+  CHECK_FALSE(q.zone);
+  CHECK(q.cells == std::vector<Cell>{{3, 3, 3}});
+  CHECK(rule_name(q.rule) == "template");
   CHECK_THROWS_AS(instantiate_plan(lm, p, 1), RefineError);
 }
 
@@ -64,14 +84,15 @@ TEST_CASE("plan: boxes planned too close (no closure) split edges twice or leave
   const std::vector<CellBox> zones{{{0, 0, 0}, {1, 1, 1}}, {{3, 0, 0}, {4, 1, 1}}};
   const auto problems = validate_plan(lm, plan_refinement(lm, zones));
   CHECK_FALSE(problems.empty());
-  CHECK((has_rule(problems, "two families") || has_rule(problems, "template")));
+  CHECK((has_rule(problems, PlanRule::TwoFamilies) || has_rule(problems, PlanRule::Template)));
 }
 
 TEST_CASE("plan: an odd interior box breaks the pairing rule (an odd cycle)", "[refine][plan]") {
   const LatticeMesh lm = grid_lm(6, 6, 6);
   const auto problems = validate_plan(lm, plan_refinement(lm, std::vector<CellBox>{{{2, 2, 2}, {2, 3, 3}}}));
-  CHECK(has_rule(problems, "pairing", "family x"));
-  CHECK_FALSE(has_rule(problems, "pairing", "family y"));
+  CHECK(has_rule(problems, PlanRule::Pairing, "family x"));
+  CHECK_FALSE(has_rule(problems, PlanRule::Pairing, "family y"));
+  CHECK(problem(problems, PlanRule::Pairing, "family x").cells == std::vector<Cell>{{2, 2, 2}, {2, 3, 3}});  // the zone's box
 }
 
 TEST_CASE("check_refined: a non-conforming result is refused with what fails", "[refine][check]") {

@@ -86,7 +86,7 @@ TEST_CASE("closure: each rule, what it adds, and --no-closure refusing with the 
   CHECK(rep.refined == 8);
   CHECK(rep.added == 2);
   REQUIRE_FALSE(rep.steps.empty());
-  CHECK(rep.steps[0].rule == "box");
+  CHECK(rep.steps[0].rule == ClosureRule::Box);
   CHECK(rep.steps[0].added == 2);
   std::string e = error_of([&] { (void)close_region(lm, marked, false, rep); });
   CHECK(e.find("closure rule 'box'") != std::string::npos);
@@ -98,7 +98,7 @@ TEST_CASE("closure: each rule, what it adds, and --no-closure refusing with the 
   CHECK(boxes == std::vector<CellBox>{{{4, 4, 4}, {5, 5, 5}}});
   CHECK(rep.added == 7);
   CHECK(rep.steps.size() == 3);
-  for (const auto& s : rep.steps) CHECK(s.rule == "pairing");
+  for (const auto& s : rep.steps) CHECK(s.rule == ClosureRule::Pairing);
   e = error_of([&] { (void)close_region(lm, marked, false, rep); });
   CHECK(e.find("closure rule 'pairing'") != std::string::npos);
   CHECK(e.find("box 4-4,4-4,4-4 has 1 cell layers along x") != std::string::npos);
@@ -113,7 +113,7 @@ TEST_CASE("closure: each rule, what it adds, and --no-closure refusing with the 
   marked = mark_region(lm, specs({"box:0-1,0-1,0-1", "box:5-6,0-1,0-1"}));
   boxes = close_region(lm, marked, true, rep);
   CHECK(boxes == std::vector<CellBox>{{{0, 0, 0}, {6, 1, 1}}});
-  CHECK(rep.steps.at(0).rule == "merge");
+  CHECK(rep.steps.at(0).rule == ClosureRule::Merge);
   CHECK(rep.steps.at(0).added == 3 * 2 * 2);
   e = error_of([&] { (void)close_region(lm, marked, false, rep); });
   CHECK(e.find("closure rule 'merge'") != std::string::npos);
@@ -136,7 +136,7 @@ TEST_CASE("levels: nesting refines what the next level's transition needs", "[re
   CHECK(l1.plan.zones[0].urz == CellBox{{2, 2, 2}, {5, 5, 5}});
   CHECK(l1.closure.marked == 8);
   CHECK(l1.closure.added == 64 - 8);
-  CHECK(l1.closure.steps.at(0).rule == "nesting");
+  CHECK(l1.closure.steps.at(0).rule == ClosureRule::Nesting);
   const IterationReport& l2 = r.iterations.at(2);
   CHECK(l2.plan.zones.at(0).urz == CellBox{{6, 6, 6}, {9, 9, 9}});
   CHECK(l2.closure.added == 0);

@@ -275,6 +275,8 @@ TEST_CASE("placement table: every mask of the a-f orbits, placed as instantiate 
     INFO(to_bits(SplitPattern(m)));
     CHECK(p->pattern.mask == m);
     CHECK(p->tmpl == t);
+    REQUIRE(p->index < lib.size());
+    CHECK(lib[p->index].name == t->name);  // the template's id: its place in the library
     CHECK(hex::kCubeSymmetries[static_cast<std::size_t>(p->symmetry)].preserves_orientation);
     const Piece ref = instantiate(*t, p->symmetry, cell);
     std::vector<Vec3> pts(p->uvw.size());

@@ -131,7 +131,7 @@ std::string closure_text(const ClosureReport& c) {
   if (c.steps.empty()) s += ": the region was already refinable";
   s += "\n";
   for (const ClosureStep& st : c.steps)
-    s += "  " + st.rule + ": " + (st.added >= 0 ? "+" : "") + std::to_string(st.added) + " cells, " + st.detail + "\n";
+    s += "  " + std::string(rule_name(st.rule)) + ": " + (st.added >= 0 ? "+" : "") + std::to_string(st.added) + " cells, " + st.detail + "\n";
   return s;
 }
 
@@ -303,7 +303,7 @@ int run(int argc, char** argv) {
       std::cout << closure_text(p.closure) << plan_text(p.plan) << "refined hexes " << with_commas(p.plan.refined_hexes)
                 << ", output hexes " << with_commas(p.plan.output_hexes) << "\n";
       if (p.problems.empty()) std::cout << "plan: sound (every mask has a template, every piece is paired)\n";
-      for (const PlanProblem& q : p.problems) std::cout << "problem: " << q.rule << ": " << q.where << ": " << q.detail << '\n';
+      for (const PlanProblem& q : p.problems) std::cout << "problem: " << rule_name(q.rule) << ": " << q.where << ": " << q.detail << '\n';
     }
     return p.problems.empty() ? 0 : 1;
   }

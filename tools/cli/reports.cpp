@@ -464,7 +464,7 @@ void closure_json(Json& j, const ClosureReport& c) {
   j.begin_object().key("marked").value(c.marked).key("refined").value(c.refined).key("added").value(static_cast<long long>(c.added));
   j.key("steps").begin_array();
   for (const ClosureStep& s : c.steps)
-    j.begin_object().key("rule").value(s.rule).key("cells").value(static_cast<long long>(s.added)).key("detail").value(s.detail).end_object();
+    j.begin_object().key("rule").value(std::string(refine::rule_name(s.rule))).key("cells").value(static_cast<long long>(s.added)).key("detail").value(s.detail).end_object();
   j.end_array().end_object();
 }
 
@@ -542,7 +542,7 @@ std::string refine_plan_json(const refine::PlanOnly& p) {
   j.key("refined_hexes").value(p.plan.refined_hexes).key("output_hexes").value(p.plan.output_hexes);
   j.key("sound").value(p.problems.empty()).key("problems").begin_array();
   for (const refine::PlanProblem& q : p.problems)
-    j.begin_object().key("rule").value(q.rule).key("where").value(q.where).key("detail").value(q.detail).end_object();
+    j.begin_object().key("rule").value(std::string(refine::rule_name(q.rule))).key("where").value(q.where).key("detail").value(q.detail).end_object();
   j.end_array();
   // Every level sized from the region specs (estimate_refinement).
   j.key("level_estimates").begin_array();

@@ -48,6 +48,7 @@
 #include <optional>
 #include <span>
 #include <string>
+#include <string_view>
 #include <vector>
 
 #include "hexdual/refine/lattice.hpp"
@@ -59,9 +60,18 @@ namespace hexdual::refine {
 using templates::EdgeMask;
 using templates::kAllEdges;
 
+/// The rules of closure (the file comment), and the two steps refinement adds: "nesting"
+/// (what later levels need, refine.hpp) and "valid" (a concave zone the smoothing in the
+/// mesh left invalid, grown to its bounding box); "concave" is a union kept concave or
+/// not, and why.
+enum class ClosureRule : std::uint8_t { Box, Merge, Pairing, FineCells, Nesting, Concave, Valid };
+/// "box", "merge", "pairing", "fine cells", "nesting", "concave", "valid": the rule's name in
+/// the reports (JSON "rule") and in the refusals.
+[[nodiscard]] std::string_view rule_name(ClosureRule rule);
+
 /// What closure did, rule by rule.
 struct ClosureStep {
-  std::string rule;       ///< "box", "merge", "pairing", "fine cells", "nesting", "concave", "valid" (refine.hpp)
+  ClosureRule rule = ClosureRule::Box;
   std::int64_t added = 0;   ///< cells added by this step (negative: removed)
   std::string detail;     ///< e.g. "box 2-5,0-3,1-1 grew along z to 2-5,0-3,1-2"
 };
@@ -161,9 +171,21 @@ struct Zone {
   std::vector<Tried> tried;
 };
 
-/// Something wrong with a plan, with where it is.
+/// The rules a plan can break (validate_plan): a mask no template fills, an edge split by
+/// two families, a piece no row pairs, an odd cycle in a family's pairing graph, a concave
+/// zone that cannot be planned as it is.
+enum class PlanRule : std::uint8_t { Template, TwoFamilies, Dangling, Pairing, Concave };
+/// "template", "two families", "dangling", "pairing", "concave" (JSON "rule").
+[[nodiscard]] std::string_view rule_name(PlanRule rule);
+
+/// Something wrong with a plan, with where it is: the rule, the zone whose planning found
+/// it (its index in RefinementPlan::zones; none for a mask no template fills, found on the
+/// hexes, which no zone owns alone), the lattice cells it names, and the same said for
+/// people (`where`, `detail`, written where the problem is found; nothing reads them back).
 struct PlanProblem {
-  std::string rule;    ///< "template", "two families", "dangling", "pairing"
+  PlanRule rule = PlanRule::Template;
+  std::optional<std::size_t> zone;
+  std::vector<Cell> cells;
   std::string where;   ///< e.g. "hex 17 (cell 3,0,1)" or "family z, row 4, cell 2,2,3"
   std::string detail;
 };
@@ -240,8 +262,9 @@ struct ConcaveClosure {
 [[nodiscard]] RefinementPlan plan_refinement(const LatticeMesh& lm, std::span<const CellBox> zones,
                                              const PlanOptions& options = {});
 /// The same with concave zones after the boxes (their zone indices follow the boxes').
-/// A concave zone that cannot be planned is reported by validate_plan with rule
-/// "concave" and where = "concave zone N".
+/// A concave zone that cannot be planned is reported by validate_plan as a PlanProblem of
+/// rule PlanRule::Concave with its zone index and the cells its refusal names (`where`
+/// "concave zone N", `detail` why: the text closure's "concave" step quotes).
 [[nodiscard]] RefinementPlan plan_refinement(const LatticeMesh& lm, std::span<const CellBox> zones,
                                              std::span<const ConcaveRegion> concave, const PlanOptions& options = {});
 

@@ -41,6 +41,7 @@ namespace hexdual::templates {
 /// computes, minus the trilinear map.
 struct Placement {
   const Template* tmpl = nullptr;
+  std::size_t index = 0;             ///< tmpl's index in the library the table was made from (its id)
   int symmetry = -1;
   SplitPattern pattern;
   std::vector<LatticePoint> local;   ///< lattice coordinates in the target frame
