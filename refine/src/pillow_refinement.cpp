@@ -29,6 +29,9 @@
 #include "hexdual/dual/sheet_ops.hpp"
 #include "hexdual/refine/refine.hpp"
 
+#include "checks.hpp"
+#include "levels.hpp"
+
 namespace hexdual::refine {
 
 namespace {
@@ -300,5 +303,74 @@ LatticeMesh refine_by_pillowing(const LatticeMesh& lm, std::span<const CellBox> 
   }
   return finish(lm, std::move(mesh), level);
 }
+
+namespace impl {
+
+namespace {
+
+/// What fails in a pillowed cell set `result` of `input` (empty: nothing): the dual/
+/// checks, and the invalid hexes but those the input had in cells no pillow reached
+/// (level 0: their nodes are the input's, unless a repair moved them).
+std::string pillowing_failures(const LatticeMesh& input, const HexMesh& result, std::int64_t input_boundary_euler) {
+  ConformityReport r = check_conformity(result, scaled_jacobians(result));
+  std::string bad = dual_failures(r, input_boundary_euler);
+  const auto level = result.hex_attributes().get<std::int32_t>("level");
+  const auto source = result.hex_attributes().get<std::int32_t>("source_cell");
+  const auto inputs_own = [&](HexId h) {
+    return level[h.idx()] == 0 &&
+           !is_valid_hex(scaled_jacobian(input.mesh.hex_points(HexId(static_cast<std::uint32_t>(source[h.idx()])))));
+  };
+  std::erase_if(r.inverted_list, inputs_own);
+  std::erase_if(r.degenerate_list, inputs_own);
+  std::erase_if(r.undefined_list, inputs_own);
+  r.inverted = r.inverted_list.size();
+  r.degenerate = r.degenerate_list.size();
+  r.undefined = r.undefined_list.size();
+  if (r.invalid() > 0) bad += (bad.empty() ? "" : "; ") + invalid_hexes_text(r);
+  return bad;
+}
+
+}  // namespace
+
+LatticeMesh pillowing_level(const LevelRun& run, const LatticeMesh& lm, int level, IterationReport& it, Stopwatch& clock) {
+  const RefineOptions& options = run.options;
+  const std::vector<char> marked = mark_region(lm, options.regions);
+  it.plan.resolution = lm.resolution;
+  it.plan.dims = lm.dims();
+  // Pillowing refines any pair-closed cell set: a concave union stays concave (no zones:
+  // the plan's zone list is empty for these methods).
+  const int layers = options.method == Method::Pillow1 ? 1 : 2;
+  const std::vector<char> region = close_for_pillowing(lm, marked, options.closure, it.closure);
+  it.seconds_plan = clock.lap();
+  std::size_t pillows = 0;
+  LatticeMesh pillowed = refine_by_pillowing(lm, region, layers, level, pillows);
+  // The cell-set result can still fail the checks (random unions of 2-4 boxes on grids up
+  // to 10^3: about 1 in 100, inverted or flat hexes the repair does not undo); then
+  // closure's boxes, whose pillows have no concave edge, are pillowed instead, and the
+  // closure report says so. The input's own invalid hexes, in cells no pillow reached, are
+  // no fault of the cell set (they are judged with the result).
+  if (const std::string why = pillowing_failures(lm, pillowed.mesh, kBallEuler); !why.empty()) {
+    const std::size_t cells = it.closure.refined;
+    // With --no-closure this refuses unless the marked cells already are closure's boxes
+    // (then the same cells are pillowed, zone by zone): the refusal says why boxes were
+    // needed.
+    std::vector<CellBox> boxes;
+    try {
+      boxes = close_region(lm, marked, options.closure, it.closure, true);
+    } catch (const RefineError& refusal) {
+      throw RefineError(std::string(refusal.what()) + "; closure's boxes were needed because the pillowed cell set (" +
+                        std::to_string(cells) + " cells) fails the checks: " + why);
+    }
+    it.closure.steps.push_back({ClosureRule::Box, static_cast<std::int64_t>(it.closure.refined) - static_cast<std::int64_t>(cells),
+                                "the pillowed cell set (" + std::to_string(cells) + " cells) failed the checks (" + why +
+                                    "): closure's boxes instead"});
+    pillowed = refine_by_pillowing(lm, boxes, layers, level, pillows);
+  }
+  it.plan.template_uses.assign(templates::default_library().size(), 0);
+  it.plan.refined_hexes = pillows;  // the number of pillow operations
+  return pillowed;
+}
+
+}  // namespace impl
 
 }  // namespace hexdual::refine

@@ -14,6 +14,7 @@
 #include "hexdual/refine/refine.hpp"
 
 #include "carry.hpp"
+#include "levels.hpp"
 
 namespace hexdual::refine {
 
@@ -161,6 +162,22 @@ LatticeMesh refine_three(const LatticeMesh& lm, std::span<const CellBox> zones, 
   out.cell.assign(out.mesh.n_hexes(), Cell{kNoCell, kNoCell, kNoCell});
   out.index_cells();
   return out;
+}
+
+LatticeMesh impl::three_refinement_level(const LevelRun& run, const LatticeMesh& lm, int level, IterationReport& it,
+                                         Stopwatch& clock) {
+  const std::vector<char> marked = mark_region(lm, run.options.regions);
+  it.plan.resolution = lm.resolution;
+  it.plan.dims = lm.dims();
+  // 3-refinement has no pairing rule and needs boxes.
+  const std::vector<CellBox> boxes = close_region(lm, marked, run.options.closure, it.closure, false);
+  for (const CellBox& b : boxes) {
+    Zone z;
+    z.urz = b;
+    it.plan.zones.push_back(z);
+  }
+  it.seconds_plan = clock.lap();
+  return refine_three(lm, boxes, level, it.plan.template_uses);
 }
 
 }  // namespace hexdual::refine
