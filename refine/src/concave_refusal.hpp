@@ -15,7 +15,7 @@
 namespace hexdual::refine::impl {
 
 enum class ConcaveReason : std::uint8_t {
-  // The sheet rule read on the union (concave.hpp mark_sheets).
+  // The sheet rule read on the union (sheet_rule.hpp).
   FineCells,    ///< a family's region reaches `cell`, no cell of the finest lattice (along `axis`)
   TwoParities,  ///< the union ends along `axis` at planes `count` and `second`, one even, one odd
   // Prisms through the domain (two-concave templates).
