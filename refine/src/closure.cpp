@@ -309,210 +309,258 @@ std::vector<CellBox> close_region(const LatticeMesh& lm, std::span<const char> m
   return boxes;
 }
 
+namespace {
+
+/// The axis e along which a component (its bounding box, its cells) is a prism through
+/// the whole domain: every column of its cells along e is full or empty. -1: none.
+int prism_axis(const LatticeMesh& lm, const CellBox& box, const std::vector<std::uint32_t>& cells) {
+  const GridDims D = lm.dims();
+  for (int e = 0; e < 3; ++e) {
+    if (box.lo[e] != 0 || box.hi[e] != D[e] - 1) continue;
+    const int u = (e + 1) % 3, v = (e + 2) % 3;
+    std::vector<std::int32_t> column(static_cast<std::size_t>(box.size(u) * box.size(v)), 0);
+    for (std::uint32_t h : cells) {
+      const Cell& c = lm.cell[h];
+      ++column[static_cast<std::size_t>((c[u] - box.lo[u]) * box.size(v) + (c[v] - box.lo[v]))];
+    }
+    if (std::all_of(column.begin(), column.end(), [&](std::int32_t k) { return k == 0 || k == D[e]; })) return e;
+  }
+  return -1;
+}
+
+/// A component that is no prism as a concave region to plan as a notch (axis -1; its plan
+/// decides whether it has three-concave corners): its cells cut into boxes, greedily (runs
+/// along x, grown along y, then z).
+ConcaveRegion notch_region(const LatticeMesh& lm, const CellBox& box, const std::vector<std::uint32_t>& cells) {
+  const auto nx = static_cast<std::size_t>(box.size(0)), ny = static_cast<std::size_t>(box.size(1)),
+             nz = static_cast<std::size_t>(box.size(2));
+  std::vector<char> in(nx * ny * nz, 0), used(nx * ny * nz, 0);
+  auto idx = [&](std::size_t i, std::size_t j, std::size_t k) { return (k * ny + j) * nx + i; };
+  for (std::uint32_t h : cells) {
+    const Cell& c = lm.cell[h];
+    in[idx(static_cast<std::size_t>(c[0] - box.lo[0]), static_cast<std::size_t>(c[1] - box.lo[1]),
+           static_cast<std::size_t>(c[2] - box.lo[2]))] = 1;
+  }
+  auto free_cell = [&](std::size_t i, std::size_t j, std::size_t k) { return in[idx(i, j, k)] && !used[idx(i, j, k)]; };
+  ConcaveRegion reg;
+  reg.axis = -1;
+  reg.component = box;
+  for (std::size_t k = 0; k < nz; ++k)
+    for (std::size_t j = 0; j < ny; ++j)
+      for (std::size_t i = 0; i < nx; ++i) {
+        if (!free_cell(i, j, k)) continue;
+        std::size_t i1 = i, j1 = j, k1 = k;
+        while (i1 + 1 < nx && free_cell(i1 + 1, j, k)) ++i1;
+        auto row = [&](std::size_t jj, std::size_t kk) {
+          for (std::size_t ii = i; ii <= i1; ++ii)
+            if (!free_cell(ii, jj, kk)) return false;
+          return true;
+        };
+        while (j1 + 1 < ny && row(j1 + 1, k)) ++j1;
+        auto slab = [&](std::size_t kk) {
+          for (std::size_t jj = j; jj <= j1; ++jj)
+            if (!row(jj, kk)) return false;
+          return true;
+        };
+        while (k1 + 1 < nz && slab(k1 + 1)) ++k1;
+        for (std::size_t kk = k; kk <= k1; ++kk)
+          for (std::size_t jj = j; jj <= j1; ++jj)
+            for (std::size_t ii = i; ii <= i1; ++ii) used[idx(ii, jj, kk)] = 1;
+        CellBox part;
+        part.lo = {box.lo[0] + static_cast<int>(i), box.lo[1] + static_cast<int>(j), box.lo[2] + static_cast<int>(k)};
+        part.hi = {box.lo[0] + static_cast<int>(i1), box.lo[1] + static_cast<int>(j1), box.lo[2] + static_cast<int>(k1)};
+        reg.parts.push_back(part);
+      }
+  return reg;
+}
+
+/// A prism along e closed by the pairing rule in its cross-section, and its parts.
+struct PairedPrism {
+  ConcaveRegion region;
+  std::size_t added_columns = 0;  ///< columns (of D[e] cells) the pairing added
+  std::string pairing;            ///< "N along x, M along y", what it added
+};
+
+/// The pairing rule in a prism's cross-section: along u and along v the columns pair up
+/// ({o + 2q, o + 2q + 1}, the parity o adding fewer columns), a partner beyond the domain
+/// boundary not needed; then every end of the region inside the domain is at a plane of
+/// parity o, and every concave corner has whole pairs around it. Closing v keeps u closed
+/// (an added column's u partner is added with it). The closed cross-section is cut into
+/// rectangles (runs along u, grown along v), each a part through the domain along e.
+PairedPrism paired_prism(const LatticeMesh& lm, const CellBox& box, const std::vector<std::uint32_t>& cells, int e) {
+  const GridDims D = lm.dims();
+  const int u = (e + 1) % 3, v = (e + 2) % 3;
+  CellBox grown = box;
+  for (int a : {u, v}) {
+    if (grown.lo[a] > 0) --grown.lo[a];
+    if (grown.hi[a] < D[a] - 1) ++grown.hi[a];
+  }
+  const auto nu = static_cast<std::size_t>(grown.size(u)), nv = static_cast<std::size_t>(grown.size(v));
+  std::vector<char> in(nu * nv, 0), used(nu * nv, 0);
+  for (std::uint32_t h : cells) {
+    const Cell& c = lm.cell[h];
+    in[static_cast<std::size_t>(c[u] - grown.lo[u]) * nv + static_cast<std::size_t>(c[v] - grown.lo[v])] = 1;
+  }
+  PairedPrism out;
+  for (int a : {u, v}) {
+    std::vector<std::size_t> add[2];
+    for (int o = 0; o < 2; ++o) {
+      std::vector<char> queued(in.size(), 0);
+      for (std::size_t i = 0; i < nu; ++i)
+        for (std::size_t j = 0; j < nv; ++j) {
+          if (!in[i * nv + j]) continue;
+          std::array<int, 2> q{grown.lo[u] + static_cast<int>(i), grown.lo[v] + static_cast<int>(j)};
+          int& x = q[a == u ? 0 : 1];
+          x += ((x - o) & 1) == 0 ? 1 : -1;
+          if (x < 0 || x >= D[a]) continue;
+          const std::size_t k = static_cast<std::size_t>(q[0] - grown.lo[u]) * nv + static_cast<std::size_t>(q[1] - grown.lo[v]);
+          if (!in[k] && !queued[k]) queued[k] = 1, add[o].push_back(k);
+        }
+    }
+    const int o = add[1].size() < add[0].size() ? 1 : 0;
+    for (std::size_t k : add[o]) in[k] = 1;
+    out.added_columns += add[o].size();
+    if (!add[o].empty())
+      out.pairing += std::string(out.pairing.empty() ? "" : ", ") + std::to_string(add[o].size()) + " along " + kAxisName[a];
+  }
+  ConcaveRegion& reg = out.region;
+  reg.axis = e;
+  reg.component = box;
+  for (std::size_t i = 0; i < nu; ++i)
+    for (std::size_t j = 0; j < nv; ++j) {
+      if (!in[i * nv + j] || used[i * nv + j]) continue;
+      std::size_t i1 = i;
+      while (i1 + 1 < nu && in[(i1 + 1) * nv + j] && !used[(i1 + 1) * nv + j]) ++i1;
+      std::size_t j1 = j;
+      auto row_ok = [&](std::size_t jj) {
+        for (std::size_t ii = i; ii <= i1; ++ii)
+          if (!in[ii * nv + jj] || used[ii * nv + jj]) return false;
+        return true;
+      };
+      while (j1 + 1 < nv && row_ok(j1 + 1)) ++j1;
+      for (std::size_t ii = i; ii <= i1; ++ii)
+        for (std::size_t jj = j; jj <= j1; ++jj) used[ii * nv + jj] = 1;
+      CellBox part;
+      part.lo[e] = 0;
+      part.hi[e] = D[e] - 1;
+      part.lo[u] = grown.lo[u] + static_cast<int>(i);
+      part.hi[u] = grown.lo[u] + static_cast<int>(i1);
+      part.lo[v] = grown.lo[v] + static_cast<int>(j);
+      part.hi[v] = grown.lo[v] + static_cast<int>(j1);
+      reg.parts.push_back(part);
+    }
+  return out;
+}
+
+/// The first concave region whose transition zone (its parts grown by two) meets another
+/// zone's (a box's, or an earlier concave region's), if any.
+std::optional<std::size_t> clashing_region(const ConcaveClosure& out) {
+  for (std::size_t k = 0; k < out.concave.size(); ++k) {
+    auto near = [&](const CellBox& b) {
+      for (const CellBox& p : out.concave[k].parts)
+        if (p.grown(2).intersects(b.grown(2))) return true;
+      return false;
+    };
+    for (const CellBox& b : out.boxes)
+      if (near(b)) return k;
+    for (std::size_t j = 0; j < k; ++j)
+      for (const CellBox& p : out.concave[j].parts)
+        if (near(p)) return k;
+  }
+  return std::nullopt;
+}
+
+/// The concave regions kept, each with its component, the cells its pairing added and
+/// what it added (for the report).
+struct KeptRegions {
+  std::vector<std::size_t> component;
+  std::vector<std::int64_t> added;
+  std::vector<std::string> pairing;
+};
+
+/// close_region_concave's report: close_region's for the boxes (`boxes_report`), then per
+/// kept region its pairing step and its "concave" step, per excluded component why.
+ClosureReport concave_report(ClosureReport boxes_report, std::span<const char> marked,
+                             const std::vector<std::pair<CellBox, std::size_t>>& comps, const std::vector<char>& excluded,
+                             const ConcaveClosure& out, const KeptRegions& kept, const GridDims& D) {
+  ClosureReport report = std::move(boxes_report);
+  report.marked = 0;
+  for (char m : marked) report.marked += m != 0;
+  for (std::size_t k = 0; k < out.concave.size(); ++k) {
+    const std::size_t n = comps[kept.component[k]].second;
+    const CellBox& box = comps[kept.component[k]].first;
+    report.refined += n + static_cast<std::size_t>(kept.added[k]);
+    if (kept.added[k] > 0)
+      report.steps.push_back({ClosureRule::Pairing, kept.added[k],
+                              "cells " + box.str() + ": the concave region's columns paired (" + kept.pairing[k] +
+                                  " columns of " + std::to_string(D[out.concave[k].axis]) + " cells)"});
+    std::string parts;
+    for (const CellBox& p : out.concave[k].parts) {
+      if (!parts.empty()) parts += ' ';
+      parts += p.str();
+    }
+    const int ax = out.concave[k].axis;
+    report.steps.push_back({ClosureRule::Concave, 0,
+                            "cells " + box.str() + ": a component of " + std::to_string(n) + " marked cells, " +
+                                (ax >= 0 ? std::string("a prism along ") + kAxisName[ax] + " through the domain"
+                                         : std::string("a union with concave corners")) +
+                                ", kept as it is (parts " + parts + ")"});
+  }
+  for (std::size_t ci = 0; ci < comps.size(); ++ci)
+    if (excluded[ci])
+      report.steps.push_back({ClosureRule::Concave, 0,
+                              "cells " + comps[ci].first.str() + ": not kept concave, its transition zone would meet another zone's"});
+  report.added = static_cast<std::int64_t>(report.refined) - static_cast<std::int64_t>(report.marked);
+  return report;
+}
+
+}  // namespace
+
 ConcaveClosure close_region_concave(const LatticeMesh& lm, std::span<const char> marked, bool allow_growth,
                                     ClosureReport& report, std::span<const CellBox> not_concave) {
-  const GridDims D = lm.dims();
   std::vector<std::vector<std::uint32_t>> comp_cells;
   const auto comps = components(lm, marked, &comp_cells);
-  std::vector<char> excluded(comps.size(), 0);
-  for (int round = 0;; ++round) {
+  std::vector<char> excluded(comps.size(), 0);  // components whose transition met another zone's
+  for (;;) {
     ConcaveClosure out;
-    std::vector<std::size_t> kept;  // component of each concave region
-    std::vector<std::int64_t> kept_added;  // cells its pairing added
-    std::vector<std::string> kept_pairing;
-    std::vector<char> rest(marked.size(), 0);
+    KeptRegions kept;
+    std::vector<char> rest(marked.size(), 0);  // the cells closed as boxes
     for (std::size_t ci = 0; ci < comps.size(); ++ci) {
       const auto& [box, n] = comps[ci];
-      int axis = -1;
-      const bool refused =
-          excluded[ci] || std::find(not_concave.begin(), not_concave.end(), box) != not_concave.end();
-      if (static_cast<std::size_t>(box.volume()) != n && !refused) {
-        // A prism through the domain along e: every column along e is full.
-        for (int e = 0; e < 3 && axis < 0; ++e) {
-          if (box.lo[e] != 0 || box.hi[e] != D[e] - 1) continue;
-          const int u = (e + 1) % 3, v = (e + 2) % 3;
-          std::vector<std::int32_t> column(static_cast<std::size_t>(box.size(u) * box.size(v)), 0);
-          for (std::uint32_t h : comp_cells[ci]) {
-            const Cell& c = lm.cell[h];
-            ++column[static_cast<std::size_t>((c[u] - box.lo[u]) * box.size(v) + (c[v] - box.lo[v]))];
-          }
-          if (std::all_of(column.begin(), column.end(), [&](std::int32_t k) { return k == 0 || k == D[e]; })) axis = e;
-        }
-      }
-      if (axis < 0 && static_cast<std::size_t>(box.volume()) != n && !refused) {
+      const bool refused = excluded[ci] || std::find(not_concave.begin(), not_concave.end(), box) != not_concave.end();
+      const bool is_box = static_cast<std::size_t>(box.volume()) == n;
+      const int axis = is_box || refused ? -1 : prism_axis(lm, box, comp_cells[ci]);
+      if (axis < 0 && !is_box && !refused) {
         // Not a prism: a concave zone with three-concave corners (a notch) if its plan
-        // finds one; cut into boxes (greedy: runs along x, grown along y, then z).
-        const auto nx = static_cast<std::size_t>(box.size(0)), ny = static_cast<std::size_t>(box.size(1)),
-                   nz = static_cast<std::size_t>(box.size(2));
-        std::vector<char> in(nx * ny * nz, 0), used(nx * ny * nz, 0);
-        auto idx = [&](std::size_t i, std::size_t j, std::size_t k) { return (k * ny + j) * nx + i; };
-        for (std::uint32_t h : comp_cells[ci]) {
-          const Cell& c = lm.cell[h];
-          in[idx(static_cast<std::size_t>(c[0] - box.lo[0]), static_cast<std::size_t>(c[1] - box.lo[1]),
-                 static_cast<std::size_t>(c[2] - box.lo[2]))] = 1;
-        }
-        auto free_cell = [&](std::size_t i, std::size_t j, std::size_t k) { return in[idx(i, j, k)] && !used[idx(i, j, k)]; };
-        ConcaveRegion reg;
-        reg.axis = -1;
-        reg.component = box;
-        for (std::size_t k = 0; k < nz; ++k)
-          for (std::size_t j = 0; j < ny; ++j)
-            for (std::size_t i = 0; i < nx; ++i) {
-              if (!free_cell(i, j, k)) continue;
-              std::size_t i1 = i, j1 = j, k1 = k;
-              while (i1 + 1 < nx && free_cell(i1 + 1, j, k)) ++i1;
-              auto row = [&](std::size_t jj, std::size_t kk) {
-                for (std::size_t ii = i; ii <= i1; ++ii)
-                  if (!free_cell(ii, jj, kk)) return false;
-                return true;
-              };
-              while (j1 + 1 < ny && row(j1 + 1, k)) ++j1;
-              auto slab = [&](std::size_t kk) {
-                for (std::size_t jj = j; jj <= j1; ++jj)
-                  if (!row(jj, kk)) return false;
-                return true;
-              };
-              while (k1 + 1 < nz && slab(k1 + 1)) ++k1;
-              for (std::size_t kk = k; kk <= k1; ++kk)
-                for (std::size_t jj = j; jj <= j1; ++jj)
-                  for (std::size_t ii = i; ii <= i1; ++ii) used[idx(ii, jj, kk)] = 1;
-              CellBox part;
-              part.lo = {box.lo[0] + static_cast<int>(i), box.lo[1] + static_cast<int>(j), box.lo[2] + static_cast<int>(k)};
-              part.hi = {box.lo[0] + static_cast<int>(i1), box.lo[1] + static_cast<int>(j1), box.lo[2] + static_cast<int>(k1)};
-              reg.parts.push_back(part);
-            }
-        out.concave.push_back(std::move(reg));
-        kept.push_back(ci);
-        kept_added.push_back(0);
-        kept_pairing.emplace_back();
+        // finds one.
+        out.concave.push_back(notch_region(lm, box, comp_cells[ci]));
+        kept.component.push_back(ci);
+        kept.added.push_back(0);
+        kept.pairing.emplace_back();
         continue;
       }
       if (axis < 0) {
         for (std::uint32_t h : comp_cells[ci]) rest[h] = 1;
         continue;
       }
-      // The pairing rule in the cross-section: along u and along v the columns pair up
-      // ({o + 2q, o + 2q + 1}, the parity o adding fewer columns), a partner beyond the
-      // domain boundary not needed; then every end of the region inside the domain is at
-      // a plane of parity o, and every concave corner has whole pairs around it. Closing
-      // v keeps u closed (an added column's u partner is added with it).
-      const int e = axis, u = (e + 1) % 3, v = (e + 2) % 3;
-      CellBox grown = box;
-      for (int a : {u, v}) {
-        if (grown.lo[a] > 0) --grown.lo[a];
-        if (grown.hi[a] < D[a] - 1) ++grown.hi[a];
-      }
-      const auto nu = static_cast<std::size_t>(grown.size(u)), nv = static_cast<std::size_t>(grown.size(v));
-      std::vector<char> in(nu * nv, 0), used(nu * nv, 0);
-      for (std::uint32_t h : comp_cells[ci]) {
-        const Cell& c = lm.cell[h];
-        in[static_cast<std::size_t>(c[u] - grown.lo[u]) * nv + static_cast<std::size_t>(c[v] - grown.lo[v])] = 1;
-      }
-      std::size_t added_columns = 0;
-      std::string pairing;
-      for (int a : {u, v}) {
-        std::vector<std::size_t> add[2];
-        for (int o = 0; o < 2; ++o) {
-          std::vector<char> queued(in.size(), 0);
-          for (std::size_t i = 0; i < nu; ++i)
-            for (std::size_t j = 0; j < nv; ++j) {
-              if (!in[i * nv + j]) continue;
-              std::array<int, 2> q{grown.lo[u] + static_cast<int>(i), grown.lo[v] + static_cast<int>(j)};
-              int& x = q[a == u ? 0 : 1];
-              x += ((x - o) & 1) == 0 ? 1 : -1;
-              if (x < 0 || x >= D[a]) continue;
-              const std::size_t k = static_cast<std::size_t>(q[0] - grown.lo[u]) * nv + static_cast<std::size_t>(q[1] - grown.lo[v]);
-              if (!in[k] && !queued[k]) queued[k] = 1, add[o].push_back(k);
-            }
-        }
-        const int o = add[1].size() < add[0].size() ? 1 : 0;
-        for (std::size_t k : add[o]) in[k] = 1;
-        added_columns += add[o].size();
-        if (!add[o].empty())
-          pairing += std::string(pairing.empty() ? "" : ", ") + std::to_string(add[o].size()) + " along " + kAxisName[a];
-      }
-      if (added_columns > 0 && !allow_growth) {
+      PairedPrism prism = paired_prism(lm, box, comp_cells[ci], axis);
+      if (prism.added_columns > 0 && !allow_growth) {
         for (std::uint32_t h : comp_cells[ci]) rest[h] = 1;  // close_region names what it refuses
         continue;
       }
-      ConcaveRegion reg;
-      reg.axis = e;
-      reg.component = box;
-      for (std::size_t i = 0; i < nu; ++i)
-        for (std::size_t j = 0; j < nv; ++j) {
-          if (!in[i * nv + j] || used[i * nv + j]) continue;
-          std::size_t i1 = i;
-          while (i1 + 1 < nu && in[(i1 + 1) * nv + j] && !used[(i1 + 1) * nv + j]) ++i1;
-          std::size_t j1 = j;
-          auto row_ok = [&](std::size_t jj) {
-            for (std::size_t ii = i; ii <= i1; ++ii)
-              if (!in[ii * nv + jj] || used[ii * nv + jj]) return false;
-            return true;
-          };
-          while (j1 + 1 < nv && row_ok(j1 + 1)) ++j1;
-          for (std::size_t ii = i; ii <= i1; ++ii)
-            for (std::size_t jj = j; jj <= j1; ++jj) used[ii * nv + jj] = 1;
-          CellBox part;
-          part.lo[e] = 0;
-          part.hi[e] = D[e] - 1;
-          part.lo[u] = grown.lo[u] + static_cast<int>(i);
-          part.hi[u] = grown.lo[u] + static_cast<int>(i1);
-          part.lo[v] = grown.lo[v] + static_cast<int>(j);
-          part.hi[v] = grown.lo[v] + static_cast<int>(j1);
-          reg.parts.push_back(part);
-        }
-      out.concave.push_back(std::move(reg));
-      kept.push_back(ci);
-      kept_added.push_back(static_cast<std::int64_t>(added_columns) * D[e]);
-      kept_pairing.push_back(pairing);
+      out.concave.push_back(std::move(prism.region));
+      kept.component.push_back(ci);
+      kept.added.push_back(static_cast<std::int64_t>(prism.added_columns) * lm.dims()[axis]);
+      kept.pairing.push_back(prism.pairing);
     }
     ClosureReport rep;
-    if (std::any_of(rest.begin(), rest.end(), [](char c) { return c != 0; }))
-      out.boxes = close_region(lm, rest, allow_growth, rep);
+    if (std::any_of(rest.begin(), rest.end(), [](char c) { return c != 0; })) out.boxes = close_region(lm, rest, allow_growth, rep);
     // A concave zone's transition must stay clear of every other zone's.
-    std::optional<std::size_t> clash;
-    for (std::size_t k = 0; k < out.concave.size() && !clash; ++k) {
-      auto near = [&](const CellBox& b) {
-        for (const CellBox& p : out.concave[k].parts)
-          if (p.grown(2).intersects(b.grown(2))) return true;
-        return false;
-      };
-      for (const CellBox& b : out.boxes)
-        if (near(b)) clash = k;
-      for (std::size_t j = 0; j < k && !clash; ++j)
-        for (const CellBox& p : out.concave[j].parts)
-          if (near(p)) clash = k;
-    }
-    if (clash) {
-      excluded[kept[*clash]] = 1;
+    if (const std::optional<std::size_t> clash = clashing_region(out)) {
+      excluded[kept.component[*clash]] = 1;
       continue;
     }
-    report = std::move(rep);
-    report.marked = 0;
-    for (char m : marked) report.marked += m != 0;
-    for (std::size_t k = 0; k < out.concave.size(); ++k) {
-      const std::size_t n = comps[kept[k]].second;
-      report.refined += n + static_cast<std::size_t>(kept_added[k]);
-      if (kept_added[k] > 0)
-        report.steps.push_back({ClosureRule::Pairing, kept_added[k], "cells " + comps[kept[k]].first.str() + ": the concave region's columns paired (" +
-                                                              kept_pairing[k] + " columns of " + std::to_string(D[out.concave[k].axis]) + " cells)"});
-      std::string parts;
-      for (const CellBox& p : out.concave[k].parts) {
-        if (!parts.empty()) parts += ' ';
-        parts += p.str();
-      }
-      const int ax = out.concave[k].axis;
-      report.steps.push_back({ClosureRule::Concave, 0, "cells " + comps[kept[k]].first.str() + ": a component of " + std::to_string(n) +
-                                                 " marked cells, " +
-                                                 (ax >= 0 ? std::string("a prism along ") + kAxisName[ax] + " through the domain"
-                                                          : std::string("a union with concave corners")) +
-                                                 ", kept as it is (parts " + parts + ")"});
-    }
-    for (std::size_t ci = 0; ci < comps.size(); ++ci)
-      if (excluded[ci])
-        report.steps.push_back({ClosureRule::Concave, 0, "cells " + comps[ci].first.str() +
-                                                  ": not kept concave, its transition zone would meet another zone's"});
-    report.added = static_cast<std::int64_t>(report.refined) - static_cast<std::int64_t>(report.marked);
+    report = concave_report(std::move(rep), marked, comps, excluded, out, kept, lm.dims());
     if (out.boxes.empty() && out.concave.empty()) throw RefineError("nothing to refine: the region marks no cell");
     return out;
   }

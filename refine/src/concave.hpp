@@ -75,7 +75,6 @@ namespace hexdual::refine::impl {
 struct ConcavePlan {
   Zone zone;
   std::vector<BlockPlacement> blocks;
-  std::vector<std::uint32_t> block_cells;  ///< the hexes the blocks replace
   std::vector<std::uint32_t> forced_edges;  ///< edges set around three-concave templates
   std::optional<Refusal> refusal;          ///< none: the zone can be built
   std::size_t hexes = 0;                   ///< output hexes (SIZE_MAX when a problem)

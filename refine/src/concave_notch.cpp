@@ -273,18 +273,11 @@ std::optional<Refusal> find_arms(const LatticeMesh& lm, const CellSet& U, const 
   return std::nullopt;
 }
 
-/// The order-independent part of a notched zone's plan (NotchShared).
-void prepare_notch(const LatticeMesh& lm, const ConcaveRegion& region, NotchShared& ns) {
-  const HexMesh& mesh = lm.mesh;
-  const GridDims D = lm.dims();
-  ns.zc = zone_cells(region, D, 8);
-  const CellBox& bounds = ns.zc->bounds;
-  const CellSet& U = ns.zc->U;
-  auto& corners = ns.corners;
-  auto& block_cell = ns.block_cell;
-  // Three-concave corners: a node with 7 of its 8 cells in U; the tripod of the template
-  // (a 2 x 2 x 2 centre and an arm of two 2 x 2 x 2 pieces along each axis) goes into the
-  // free octant.
+/// The three-concave corners of U (nodes with seven of their eight cells in U:
+/// corner_cell), in node order, each with its free octant's side per axis, one leg and a
+/// capstone per axis (measure_legs sets them).
+std::vector<NotchShared::Corner> find_corners(const CellSet& U, const CellBox& bounds, const GridDims& D) {
+  std::vector<NotchShared::Corner> corners;
   for (int k = std::max(1, bounds.lo[2]); k <= std::min(D[2] - 1, bounds.hi[2] + 1); ++k)
     for (int j = std::max(1, bounds.lo[1]); j <= std::min(D[1] - 1, bounds.hi[1] + 1); ++j)
       for (int i = std::max(1, bounds.lo[0]); i <= std::min(D[0] - 1, bounds.hi[0] + 1); ++i) {
@@ -294,11 +287,20 @@ void prepare_notch(const LatticeMesh& lm, const ConcaveRegion& region, NotchShar
         const Cell& m = *missing;
         corners.push_back({node, {m[0] == i ? 1 : -1, m[1] == j ? 1 : -1, m[2] == k ? 1 : -1}, {1, 1, 1}});
       }
-  // The legs: a concave edge from the corner along axis a runs L cells (its segments have
-  // the free octant's cell beside them and the other three in U); the template's centre
-  // and legs, 2 cells each, cover it, so L = 2 + 2 legs, and the capstone lies beyond.
-  for (NotchShared::Corner& k : corners)
+  return corners;
+}
+
+/// The legs of every corner's tripod: its concave edge along axis a runs L cells (segments
+/// with the free octant's cell beside them and the other three in U); the template's centre
+/// and legs, 2 cells each, cover it, so L = 2 + 2 legs, and the capstone lies beyond. An
+/// edge between two three-concave corners (a groove or a pocket: the other end's node is a
+/// corner whose free octant is this one mirrored along a) has no capstone: the two tripods'
+/// arms meet leg to leg, the first corner (in the order found) taking the odd leg, their
+/// centres 2 cells at each end. Refused: an odd edge, two corners less than 4 apart.
+std::optional<Refusal> measure_legs(const CellSet& U, std::vector<NotchShared::Corner>& corners) {
+  for (std::size_t ki = 0; ki < corners.size(); ++ki)
     for (int a = 0; a < 3; ++a) {
+      NotchShared::Corner& k = corners[ki];
       const int b = (a + 1) % 3, c = (a + 2) % 3;
       auto cell_at = [&](int t, int db, int dc) {  // db, dc: 0 = the octant's side, 1 = the other
         Cell q{};
@@ -315,18 +317,12 @@ void prepare_notch(const LatticeMesh& lm, const ConcaveRegion& region, NotchShar
       };
       int length = 0;
       while (concave_at(length)) ++length;
-      if (length % 2 != 0) {
-        ns.before = Refusal(ConcaveReason::CornerEdgeOdd).with_axis(a).with_node(k.node).with_count(length);
-        return;
-      }
+      if (length % 2 != 0) return Refusal(ConcaveReason::CornerEdgeOdd).with_axis(a).with_node(k.node).with_count(length);
       k.legs[static_cast<std::size_t>(a)] = length / 2 - 1;
-      // An edge between two three-concave corners (a groove or a pocket: the other end's
-      // node is a corner whose free octant is this one mirrored along a): no capstone; the
-      // two tripods' arms meet leg to leg, the first corner (in the order found) taking
-      // the odd leg. Their centres take 2 cells at each end.
       Cell far = k.node;
       far[a] += k.s[static_cast<std::size_t>(a)] * length;
-      for (const NotchShared::Corner& o : corners) {
+      for (std::size_t oi = 0; oi < corners.size(); ++oi) {
+        const NotchShared::Corner& o = corners[oi];
         if (o.node != far) continue;
         std::array<int, 3> mirrored = k.s;
         mirrored[static_cast<std::size_t>(a)] = -mirrored[static_cast<std::size_t>(a)];
@@ -335,19 +331,24 @@ void prepare_notch(const LatticeMesh& lm, const ConcaveRegion& region, NotchShar
         // its capstone (with no leg, the centre's face at those positions: repeat_slab
         // with no copy), so that the two faces weld node for node.
         const int shared = length / 2 - 2;
-        if (shared < 0) {
-          ns.before = Refusal(ConcaveReason::CornersTooClose).with_axis(a).with_node(k.node).with_other(far).with_count(length);
-          return;
-        }
-        const bool first = &k < &o;
-        k.legs[static_cast<std::size_t>(a)] = first ? (shared + 1) / 2 : shared / 2;
+        if (shared < 0)
+          return Refusal(ConcaveReason::CornersTooClose).with_axis(a).with_node(k.node).with_other(far).with_count(length);
+        k.legs[static_cast<std::size_t>(a)] = ki < oi ? (shared + 1) / 2 : shared / 2;
         k.caps[static_cast<std::size_t>(a)] = false;
       }
     }
-  ns.corner_cells.resize(corners.size());
-  for (std::size_t ci = 0; ci < corners.size(); ++ci) {
-    const NotchShared::Corner& k = corners[ci];
-    // The tripod: its centre (0-2 along every axis) and an arm of 2 + 2 legs cells along each.
+  return std::nullopt;
+}
+
+/// The cells of every corner's tripod (its centre, 0-2 along every axis, and an arm of
+/// 2 + 2 legs cells, plus the capstone's 2, along each), into ns.block_cell and
+/// ns.corner_cells. Refused: a cell outside the domain, in U or no cell of the finest
+/// lattice; two tripods sharing a cell.
+std::optional<Refusal> place_tripods(const LatticeMesh& lm, const CellSet& U, NotchShared& ns) {
+  const GridDims D = lm.dims();
+  ns.corner_cells.resize(ns.corners.size());
+  for (std::size_t ci = 0; ci < ns.corners.size(); ++ci) {
+    const NotchShared::Corner& k = ns.corners[ci];
     std::array<int, 3> extent{};
     for (std::size_t a = 0; a < 3; ++a) extent[a] = 2 + 2 * k.legs[a] + (k.caps[a] ? 2 : 0);
     for (int tz = 0; tz < extent[2]; ++tz)
@@ -359,30 +360,19 @@ void prepare_notch(const LatticeMesh& lm, const ConcaveRegion& region, NotchShar
           for (int a = 0; a < 3; ++a)
             c[a] = k.s[static_cast<std::size_t>(a)] > 0 ? k.node[a] + t[static_cast<std::size_t>(a)] : k.node[a] - 1 - t[static_cast<std::size_t>(a)];
           const HexId h = in_domain(c, D) ? lm.hex_at(c) : HexId();
-          if (!h.is_valid() || U.has(c)) {
-            ns.before = Refusal(ConcaveReason::TripodNoRoom).with_node(k.node).with_cell(c);
-            return;
-          }
-          if (!block_cell.emplace(h.idx(), ci).second) {
-            ns.before = Refusal(ConcaveReason::TripodsOverlap).with_cell(c);
-            return;
-          }
+          if (!h.is_valid() || U.has(c)) return Refusal(ConcaveReason::TripodNoRoom).with_node(k.node).with_cell(c);
+          if (!ns.block_cell.emplace(h.idx(), ci).second) return Refusal(ConcaveReason::TripodsOverlap).with_cell(c);
           ns.corner_cells[ci].push_back(h.idx());
         }
   }
-  // Concave edges no tripod covers: runs of segments (three of the four cells around them
-  // in U, the fourth not a block's), each the arm of a tripod without its centre: a
-  // capstone at each end inside the domain (at a face of U across the edge), none at an
-  // end on the domain boundary.
-  if (std::optional<Refusal> why = find_arms(lm, U, bounds, ns)) {
-    ns.before = why;
-    return;
-  }
-  if (corners.empty() && ns.arms.empty()) {
-    ns.before = Refusal(ConcaveReason::NoCorner);
-    return;
-  }
-  // Every concave edge (three of its four cells in U) must be one of the blocks'.
+  return std::nullopt;
+}
+
+/// Every concave edge of U (three of its four cells in U: edge_cells) is one of the
+/// blocks', and no two parts of U touch only along an edge.
+std::optional<Refusal> check_edges_covered(const LatticeMesh& lm, const CellSet& U, const CellBox& bounds,
+                                           const NotchShared& ns) {
+  const GridDims D = lm.dims();
   for (int k = std::max(0, bounds.lo[2] - 1); k <= std::min(D[2], bounds.hi[2] + 2); ++k)
     for (int j = std::max(0, bounds.lo[1] - 1); j <= std::min(D[1], bounds.hi[1] + 2); ++j)
       for (int i = std::max(0, bounds.lo[0] - 1); i <= std::min(D[0], bounds.hi[0] + 2); ++i)
@@ -392,37 +382,37 @@ void prepare_notch(const LatticeMesh& lm, const ConcaveRegion& region, NotchShar
           const int b = (a + 1) % 3, c = (a + 2) % 3;
           if (P[b] < 1 || P[b] >= D[b] || P[c] < 1 || P[c] >= D[c]) continue;
           const EdgeCells around = edge_cells(U, P, a);
-          if (around.diagonal) {
-            ns.before = Refusal(ConcaveReason::TouchAlongEdge).with_node(P);
-            return;
-          }
-          if (around.free && !block_cell.count(lm.hex_at(*around.free).idx())) {
-            // (Not reached: find_arms covers or refuses every edge.)
-            ns.before = Refusal(ConcaveReason::EdgeNotCovered).with_axis(a).with_node(P);
-            return;
-          }
+          if (around.diagonal) return Refusal(ConcaveReason::TouchAlongEdge).with_node(P);
+          // (Not reached: find_arms covers or refuses every edge.)
+          if (around.free && !ns.block_cell.count(lm.hex_at(*around.free).idx()))
+            return Refusal(ConcaveReason::EdgeNotCovered).with_axis(a).with_node(P);
         }
+  return std::nullopt;
+}
 
-  // The search region: lattice cells outside U and the blocks within `radius` cells of
-  // one (their edges are free), and one layer more (fixed, as planned). Three cells
-  // suffice around a tripod whose concave edges are 2 or 4 long; longer legs need more:
-  // the rows the sheet rule marks in the free octant then disagree with the legs' faces
-  // all along them (found: a 6-long edge on two axes fails within 3 and is solved within
-  // 5, 8 on three axes within 7), so the region reaches the far end of the longest edge.
+/// The search region (ns.free_hexes): lattice cells outside U and the blocks within
+/// `radius` cells of one (their edges are free: `variable_hex`), and one layer more
+/// (fixed, as planned). Three cells suffice around a tripod whose concave edges are 2 or 4
+/// long; longer legs need more: the rows the sheet rule marks in the free octant then
+/// disagree with the legs' faces all along them (found: a 6-long edge on two axes fails
+/// within 3 and is solved within 5, 8 on three axes within 7), so the region reaches the
+/// far end of the longest edge.
+std::vector<char> search_region(const LatticeMesh& lm, const CellSet& U, NotchShared& ns) {
+  const GridDims D = lm.dims();
   int longest = 0;
-  for (const NotchShared::Corner& k : corners)
+  for (const NotchShared::Corner& k : ns.corners)
     for (std::size_t a = 0; a < 3; ++a) longest = std::max(longest, k.caps[a] ? 2 + 2 * k.legs[a] : 4 + 4 * k.legs[a]);
   for (const NotchShared::Arm& arm : ns.arms) longest = std::max(longest, 2 * arm.legs);
   const int radius = std::max(3, longest - 1);
   CellBox near{};
   bool any = false;
-  for (const auto& [h, ci] : block_cell) {
+  for (const auto& [h, ci] : ns.block_cell) {
     const Cell& c = lm.cell[h];
     near = any ? near.joined(CellBox{c, c}) : CellBox{c, c};
     any = true;
   }
   const CellBox reach = near.grown(radius + 1).clipped(D);
-  std::vector<char> variable_hex(mesh.n_hexes(), 0);
+  std::vector<char> variable_hex(lm.mesh.n_hexes(), 0);
   for (int k = reach.lo[2]; k <= reach.hi[2]; ++k)
     for (int j = reach.lo[1]; j <= reach.hi[1]; ++j)
       for (int i = reach.lo[0]; i <= reach.hi[0]; ++i) {
@@ -431,9 +421,9 @@ void prepare_notch(const LatticeMesh& lm, const ConcaveRegion& region, NotchShar
         // Not a cell of the finest lattice (at a later level: an earlier level's transition
         // or unrefined cells): outside the search, its edges as planned.
         if (!h.is_valid()) continue;
-        if (U.has(c) || block_cell.count(h.idx())) continue;
+        if (U.has(c) || ns.block_cell.count(h.idx())) continue;
         int dist = std::numeric_limits<int>::max();
-        for (const auto& [bh, ci] : block_cell) {
+        for (const auto& [bh, ci] : ns.block_cell) {
           const Cell& bc = lm.cell[bh];
           int d = 0;
           for (int a = 0; a < 3; ++a) d = std::max(d, std::abs(bc[a] - c[a]));
@@ -452,7 +442,12 @@ void prepare_notch(const LatticeMesh& lm, const ConcaveRegion& region, NotchShar
         ns.free_hexes.push_back(h.idx());
         variable_hex[h.idx()] = dist <= radius && !beside_other ? 1 : 0;
       }
-  ns.search.emplace(lm, ns.free_hexes, variable_hex);
+  return variable_hex;
+}
+
+/// Per slot of the search, whether its edge is an edge of a cell of U (ns.u_edge: split,
+/// unless a tripod's face decides it).
+void mark_u_edges(const LatticeMesh& lm, const CellSet& U, NotchShared& ns) {
   const EdgeSearch& search = *ns.search;
   ns.u_edge.assign(search.n_slots(), 0);
   for (std::uint32_t h : ns.free_hexes) {
@@ -473,9 +468,34 @@ void prepare_notch(const LatticeMesh& lm, const ConcaveRegion& region, NotchShar
           q[d] += dd;
           in_u = U.has(q) && lm.hex_at(q).is_valid();
         }
-      if (in_u) ns.u_edge[*search.slot(mesh.edge(HexId(h), e).idx())] = 1;
+      if (in_u) ns.u_edge[*search.slot(lm.mesh.edge(HexId(h), e).idx())] = 1;
     }
   }
+}
+
+/// The order-independent part of a notched zone's plan (NotchShared): its cells, the
+/// three-concave corners and their tripods, the arms of the other concave edges, and the
+/// edge search's region; or, in ns.before, why the zone cannot be planned as it is.
+void prepare_notch(const LatticeMesh& lm, const ConcaveRegion& region, NotchShared& ns) {
+  ns.zc = zone_cells(region, lm.dims(), 8);
+  const CellBox& bounds = ns.zc->bounds;
+  const CellSet& U = ns.zc->U;
+  ns.corners = find_corners(U, bounds, lm.dims());
+  if ((ns.before = measure_legs(U, ns.corners))) return;
+  if ((ns.before = place_tripods(lm, U, ns))) return;
+  // Concave edges no tripod covers: runs of segments (three of the four cells around them
+  // in U, the fourth not a block's), each the arm of a tripod without its centre: a
+  // capstone at each end inside the domain (at a face of U across the edge), none at an
+  // end on the domain boundary.
+  if ((ns.before = find_arms(lm, U, bounds, ns))) return;
+  if (ns.corners.empty() && ns.arms.empty()) {
+    ns.before = Refusal(ConcaveReason::NoCorner);
+    return;
+  }
+  if ((ns.before = check_edges_covered(lm, U, bounds, ns))) return;
+  const std::vector<char> variable_hex = search_region(lm, U, ns);
+  ns.search.emplace(lm, ns.free_hexes, variable_hex);
+  mark_u_edges(lm, U, ns);
 }
 
 /// The blocks of orientation `pi` (kPermutations) and their fixed edges, with U's edges
@@ -619,8 +639,6 @@ ConcavePlan plan_notched_zone(const LatticeMesh& lm, const ConcaveRegion& region
   }
   if (!solved && unfixable) return fail(*unfixable);
   if (!solved) return fail(Refusal(ConcaveReason::SearchFailed));
-  for (const auto& [h, ci] : block_cell) out.block_cells.push_back(h);
-  std::sort(out.block_cells.begin(), out.block_cells.end());
 
   // Masks of the hexes around U, except the blocks' cells.
   const Shell sh = shell_hexes(lm, mk, first_touched, U, block_cell);

@@ -171,7 +171,6 @@ ConcavePlan plan_prism_zone(const LatticeMesh& lm, const ConcaveRegion& region, 
     }
     out.blocks.push_back(std::move(bp));
   }
-  for (const auto& [h, b] : block_cell) out.block_cells.push_back(h);
 
   // Masks of the hexes around U, except the blocks' cells.
   const Shell sh = shell_hexes(lm, mk, first_touched, U, block_cell);

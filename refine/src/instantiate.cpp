@@ -294,36 +294,182 @@ AttributeSet impl::carry_hex_attributes(const AttributeSet& in, std::span<const 
   return out;
 }
 
+namespace {
+
+/// The refined mesh being welded: its arrays (huge pages: first touches of fresh 4 KiB
+/// pages would cost more than the work), per input edge and face the node made there so
+/// far, and (for vertex attributes) each new node's parent hex and parametric position.
+struct Welding {
+  detail::BigVector<Vec3> points;
+  detail::BigVector<HexCell> cells;
+  detail::BigVector<std::uint32_t> parent;  // per output hex
+  detail::BigVector<std::int32_t> tmpl_id;  // per output hex: its library template, -1 unchanged
+  detail::BigVector<Cell> out_cell;         // per output hex: its cell of the next lattice
+  detail::BigVector<std::uint32_t> node_of_edge, node_of_face;
+  std::vector<std::pair<std::uint32_t, Vec3>> new_node_origin;
+  bool vertex_attrs = false;
+
+  Welding(const HexMesh& in, std::size_t output_hexes)
+      : node_of_edge(in.n_edges(), kInvalidIndex), node_of_face(in.n_faces(), kInvalidIndex),
+        vertex_attrs(!in.vertex_attributes().empty()) {
+    points.reserve(in.n_vertices() + output_hexes);  // a generous guess: about one node per hex
+    points.assign(in.points().begin(), in.points().end());
+    cells.reserve(output_hexes);
+    parent.reserve(output_hexes);
+    tmpl_id.reserve(output_hexes);
+    out_cell.reserve(output_hexes);
+  }
+};
+
+/// Hex h's template (placement p of mask m, where its points lie: pn) appended to `w`: its
+/// nodes welded by the parent entity they lie on, a new one placed by the trilinear map;
+/// its hexes with their parent, template id and (the 1-to-8 children) next-lattice cell.
+/// `ids`: scratch, a node id per template point.
+void weld_template(const LatticeMesh& lm, std::uint32_t h, EdgeMask m, const templates::Placement& p,
+                   const PlacementNodes& pn, Welding& w, std::vector<std::uint32_t>& ids) {
+  const HexMesh& in = lm.mesh;
+  const HexId hid(h);
+  const HexCell& corners = in.cell(hid);
+  HexPoints hp{};
+  bool have_hp = false;
+  const std::size_t n_refs = pn.refs.size();  // (hoisted: the stores below may alias it)
+  ids.resize(n_refs);
+  for (std::size_t i = 0; i < n_refs; ++i) {
+    const NodeRef r = pn.refs[i];
+    std::uint32_t* slot = nullptr;
+    std::uint32_t centre = kInvalidIndex;
+    switch (r.on) {
+      case On::Corner: ids[i] = corners[static_cast<std::size_t>(r.local)]; continue;
+      case On::Edge: slot = &w.node_of_edge[in.edge(hid, r.local).idx()]; break;
+      case On::Face: slot = &w.node_of_face[in.face(hid, r.local).idx()]; break;
+      case On::Centre: slot = &centre; break;
+    }
+    if (*slot == kInvalidIndex) {
+      if (!have_hp) {
+        hp = in.hex_points(hid);
+        have_hp = true;
+      }
+      *slot = static_cast<std::uint32_t>(w.points.size());
+      // The trilinear map at a half-lattice point is the mean of the corners of the
+      // entity it lies on (edge, face or the hex): the same point, far fewer operations.
+      Vec3 q{};
+      switch (r.on) {
+        case On::Edge: {
+          const auto& ec = hex::kEdgeCorners[static_cast<std::size_t>(r.local)];
+          q = 0.5 * (hp[static_cast<std::size_t>(ec[0])] + hp[static_cast<std::size_t>(ec[1])]);
+          break;
+        }
+        case On::Face: {
+          const auto& fc = hex::kFaceCorners[static_cast<std::size_t>(r.local)];
+          q = 0.25 * ((hp[static_cast<std::size_t>(fc[0])] + hp[static_cast<std::size_t>(fc[2])]) +
+                      (hp[static_cast<std::size_t>(fc[1])] + hp[static_cast<std::size_t>(fc[3])]));
+          break;
+        }
+        default:
+          q = 0.125 * (((hp[0] + hp[6]) + (hp[1] + hp[7])) + ((hp[2] + hp[4]) + (hp[3] + hp[5])));
+          break;
+      }
+      w.points.push_back(q);
+      if (w.vertex_attrs) w.new_node_origin.emplace_back(h, p.uvw[i]);
+    }
+    ids[i] = *slot;
+  }
+  const auto tid = static_cast<std::int32_t>(p.index);
+  for (std::size_t c = 0; c < p.hexes.size(); ++c) {
+    const HexCell& tc = p.hexes[c];
+    HexCell out{};
+    if (m == kAllEdges) {
+      // Children of the URZ are cells of the next lattice: corners along its axes.
+      const auto& order = pn.child_order[c];
+      for (int k = 0; k < 8; ++k) out[static_cast<std::size_t>(k)] = ids[tc[static_cast<std::size_t>(order[static_cast<std::size_t>(k)])]];
+      const Cell& pc = lm.cell[h];
+      const Cell& off = pn.child_offset[c];
+      w.out_cell.push_back({2 * pc[0] + off[0], 2 * pc[1] + off[1], 2 * pc[2] + off[2]});
+    } else {
+      for (int k = 0; k < 8; ++k) out[static_cast<std::size_t>(k)] = ids[tc[static_cast<std::size_t>(k)]];
+      w.out_cell.push_back({kNoCell, kNoCell, kNoCell});
+    }
+    w.cells.push_back(out);
+  }
+  w.parent.insert(w.parent.end(), p.hexes.size(), h);
+  w.tmpl_id.insert(w.tmpl_id.end(), p.hexes.size(), tid);
+}
+
+/// The refined mesh's vertex attributes: input vertices keep theirs; a new node takes the
+/// trilinear interpolation of its parent's corner values (float64) or 0 (int32). `nv`:
+/// the refined mesh's vertices (the input's first, then the new nodes, in `origins`' order).
+AttributeSet refined_vertex_attributes(const HexMesh& in, std::size_t nv,
+                                       const std::vector<std::pair<std::uint32_t, Vec3>>& origins) {
+  AttributeSet out;
+  const std::size_t nv_in = in.n_vertices();
+  out.resize(nv);
+  for (const Attribute& a : in.vertex_attributes().all()) {
+    Attribute b;
+    b.name = a.name;
+    b.components = a.components;
+    const auto w = static_cast<std::size_t>(a.components);
+    if (a.is_int()) {
+      const auto& src = std::get<0>(a.values);
+      AttributeValues<std::int32_t> dst(nv * w, 0);
+      std::copy(src.begin(), src.end(), dst.begin());
+      b.values = std::move(dst);
+    } else {
+      const auto& src = std::get<1>(a.values);
+      AttributeValues<double> dst(nv * w, 0.0);
+      std::copy(src.begin(), src.end(), dst.begin());
+      for (std::size_t i = 0; i < origins.size(); ++i) {
+        const auto& [h, uvw] = origins[i];
+        const HexCell& c = in.cell(HexId(h));
+        for (std::size_t k = 0; k < w; ++k) {
+          HexPoints vals{};
+          for (int q = 0; q < 8; ++q) vals[static_cast<std::size_t>(q)] = {src[c[static_cast<std::size_t>(q)] * w + k], 0, 0};
+          dst[(nv_in + i) * w + k] = trilinear(vals, uvw).x;
+        }
+      }
+      b.values = std::move(dst);
+    }
+    out.insert(std::move(b));
+  }
+  return out;
+}
+
+/// The vertices no cell uses dropped, the others keeping their order (and their vertex
+/// attributes, when `vertex_attrs` has one value per point). A block template need not
+/// keep the lattice nodes inside its cells (the tripod's centre lines, an arm's axis: its
+/// nodes there are off the lattice), so those input vertices would be left unused; only
+/// plans with blocks can have any.
+void drop_unused_vertices(detail::BigVector<Vec3>& points, detail::BigVector<HexCell>& cells, AttributeSet& vertex_attrs) {
+  std::vector<char> used(points.size(), 0);
+  for (const HexCell& c : cells)
+    for (std::uint32_t v : c) used[v] = 1;
+  if (std::find(used.begin(), used.end(), 0) == used.end()) return;
+  std::vector<std::uint32_t> new_of_old(points.size(), kInvalidIndex), old_of_new;
+  for (std::uint32_t v = 0; v < points.size(); ++v)
+    if (used[v]) {
+      new_of_old[v] = static_cast<std::uint32_t>(old_of_new.size());
+      points[old_of_new.size()] = points[v];
+      old_of_new.push_back(v);
+    }
+  points.resize(old_of_new.size());
+  for (HexCell& c : cells)
+    for (std::uint32_t& v : c) v = new_of_old[v];
+  if (vertex_attrs.size() == new_of_old.size()) vertex_attrs.gather(old_of_new);
+}
+
+}  // namespace
+
 RefinedCells instantiate_cells(const LatticeMesh& lm, const RefinementPlan& plan, int level) {
   const HexMesh& in = lm.mesh;
   const std::size_t nh = in.n_hexes();
   if (plan.mask.size() != nh) throw Error("instantiate_plan: the plan is for another mesh");
   const auto& table = refinement_table();
-
-  detail::BigVector<Vec3> points;
-  points.reserve(in.n_vertices() + plan.output_hexes);  // a generous guess: about one node per hex
-  points.assign(in.points().begin(), in.points().end());
-  // Huge-page arrays: first touches of fresh 4 KiB pages would cost more than the work.
-  detail::BigVector<std::uint32_t> node_of_edge(in.n_edges(), kInvalidIndex), node_of_face(in.n_faces(), kInvalidIndex);
-  detail::BigVector<HexCell> cells;
-  cells.reserve(plan.output_hexes);
-  detail::BigVector<std::uint32_t> parent;  // per output hex
-  parent.reserve(plan.output_hexes);
-  detail::BigVector<std::int32_t> tmpl_id;
-  tmpl_id.reserve(plan.output_hexes);
-  detail::BigVector<Cell> out_cell;
-  out_cell.reserve(plan.output_hexes);
-  // For vertex attributes: each new node's parent hex and its parametric position.
-  std::vector<std::pair<std::uint32_t, Vec3>> new_node_origin;
-  const bool vertex_attrs = !in.vertex_attributes().empty();
-
+  Welding w(in, plan.output_hexes);
   const auto& nodes = all_nodes();
   std::vector<std::uint32_t> ids;
-  BlockWelder blocks(lm, plan, points, cells, parent, tmpl_id, out_cell, node_of_edge, node_of_face,
-                     vertex_attrs ? &new_node_origin : nullptr);
+  BlockWelder blocks(lm, plan, w.points, w.cells, w.parent, w.tmpl_id, w.out_cell, w.node_of_edge, w.node_of_face,
+                     w.vertex_attrs ? &w.new_node_origin : nullptr);
   for (std::uint32_t h = 0; h < nh; ++h) {
     const EdgeMask m = plan.mask[h];
-    const HexId hid(h);
     if (!plan.block_of.empty() && plan.block_of[h] >= 0) {
       blocks.place(static_cast<std::size_t>(plan.block_of[h]));  // once per block, at its first cell
       continue;
@@ -333,156 +479,37 @@ RefinedCells instantiate_cells(const LatticeMesh& lm, const RefinementPlan& plan
       std::uint32_t end = h + 1;
       while (end < nh && plan.mask[end] == 0 && (plan.block_of.empty() || plan.block_of[end] < 0)) ++end;
       const auto run = static_cast<std::size_t>(end - h);
-      cells.insert(cells.end(), in.cells().begin() + h, in.cells().begin() + end);
-      for (std::uint32_t u = h; u < end; ++u) parent.push_back(u);
-      tmpl_id.insert(tmpl_id.end(), run, -1);
-      out_cell.insert(out_cell.end(), run, Cell{kNoCell, kNoCell, kNoCell});
+      w.cells.insert(w.cells.end(), in.cells().begin() + h, in.cells().begin() + end);
+      for (std::uint32_t u = h; u < end; ++u) w.parent.push_back(u);
+      w.tmpl_id.insert(w.tmpl_id.end(), run, -1);
+      w.out_cell.insert(w.out_cell.end(), run, Cell{kNoCell, kNoCell, kNoCell});
       h = end - 1;
       continue;
     }
     const templates::Placement* p = table.find(m);
     if (!p) throw RefineError("refine: hex " + std::to_string(h) + " has split mask " +
                               templates::to_bits(templates::SplitPattern(m)) + ", which no template fills");
-    const PlacementNodes& pn = nodes[m];
-    const HexCell& corners = in.cell(hid);
-    HexPoints hp{};
-    bool have_hp = false;
-    const std::size_t n_refs = pn.refs.size();  // (hoisted: the stores below may alias it)
-    ids.resize(n_refs);
-    for (std::size_t i = 0; i < n_refs; ++i) {
-      const NodeRef r = pn.refs[i];
-      std::uint32_t* slot = nullptr;
-      std::uint32_t centre = kInvalidIndex;
-      switch (r.on) {
-        case On::Corner: ids[i] = corners[static_cast<std::size_t>(r.local)]; continue;
-        case On::Edge: slot = &node_of_edge[in.edge(hid, r.local).idx()]; break;
-        case On::Face: slot = &node_of_face[in.face(hid, r.local).idx()]; break;
-        case On::Centre: slot = &centre; break;
-      }
-      if (*slot == kInvalidIndex) {
-        if (!have_hp) {
-          hp = in.hex_points(hid);
-          have_hp = true;
-        }
-        *slot = static_cast<std::uint32_t>(points.size());
-        // The trilinear map at a half-lattice point is the mean of the corners of the
-        // entity it lies on (edge, face or the hex): the same point, far fewer operations.
-        Vec3 q{};
-        switch (r.on) {
-          case On::Edge: {
-            const auto& ec = hex::kEdgeCorners[static_cast<std::size_t>(r.local)];
-            q = 0.5 * (hp[static_cast<std::size_t>(ec[0])] + hp[static_cast<std::size_t>(ec[1])]);
-            break;
-          }
-          case On::Face: {
-            const auto& fc = hex::kFaceCorners[static_cast<std::size_t>(r.local)];
-            q = 0.25 * ((hp[static_cast<std::size_t>(fc[0])] + hp[static_cast<std::size_t>(fc[2])]) +
-                        (hp[static_cast<std::size_t>(fc[1])] + hp[static_cast<std::size_t>(fc[3])]));
-            break;
-          }
-          default:
-            q = 0.125 * (((hp[0] + hp[6]) + (hp[1] + hp[7])) + ((hp[2] + hp[4]) + (hp[3] + hp[5])));
-            break;
-        }
-        points.push_back(q);
-        if (vertex_attrs) new_node_origin.emplace_back(h, p->uvw[i]);
-      }
-      ids[i] = *slot;
-    }
-    const auto tid = static_cast<std::int32_t>(p->index);
-    for (std::size_t c = 0; c < p->hexes.size(); ++c) {
-      const HexCell& tc = p->hexes[c];
-      HexCell out{};
-      if (m == kAllEdges) {
-        // Children of the URZ are cells of the next lattice: corners along its axes.
-        const auto& order = pn.child_order[c];
-        for (int k = 0; k < 8; ++k) out[static_cast<std::size_t>(k)] = ids[tc[static_cast<std::size_t>(order[static_cast<std::size_t>(k)])]];
-        const Cell& pc = lm.cell[h];
-        const Cell& off = pn.child_offset[c];
-        out_cell.push_back({2 * pc[0] + off[0], 2 * pc[1] + off[1], 2 * pc[2] + off[2]});
-      } else {
-        for (int k = 0; k < 8; ++k) out[static_cast<std::size_t>(k)] = ids[tc[static_cast<std::size_t>(k)]];
-        out_cell.push_back({kNoCell, kNoCell, kNoCell});
-      }
-      cells.push_back(out);
-    }
-    parent.insert(parent.end(), p->hexes.size(), h);
-    tmpl_id.insert(tmpl_id.end(), p->hexes.size(), tid);
+    weld_template(lm, h, m, *p, nodes[m], w, ids);
   }
 
+  const std::size_t nout = w.cells.size();
   // Hex attributes: the input's, carried from parent to children; then level, template.
-  const std::size_t nout = cells.size();
-  AttributeSet hex_attrs = impl::carry_hex_attributes(in.hex_attributes(), parent, tmpl_id, level);
-
-  // Vertex attributes: input vertices keep theirs; a new node takes the trilinear
-  // interpolation of its parent's corner values (float64) or 0 (int32).
-  AttributeSet vertex_attrs_out;
-  if (vertex_attrs) {
-    const std::size_t nv_in = in.n_vertices(), nv = points.size();
-    vertex_attrs_out.resize(nv);
-    for (const Attribute& a : in.vertex_attributes().all()) {
-      Attribute b;
-      b.name = a.name;
-      b.components = a.components;
-      const auto w = static_cast<std::size_t>(a.components);
-      if (a.is_int()) {
-        const auto& src = std::get<0>(a.values);
-        AttributeValues<std::int32_t> dst(nv * w, 0);
-        std::copy(src.begin(), src.end(), dst.begin());
-        b.values = std::move(dst);
-      } else {
-        const auto& src = std::get<1>(a.values);
-        AttributeValues<double> dst(nv * w, 0.0);
-        std::copy(src.begin(), src.end(), dst.begin());
-        for (std::size_t i = 0; i < new_node_origin.size(); ++i) {
-          const auto& [h, uvw] = new_node_origin[i];
-          const HexCell& c = in.cell(HexId(h));
-          for (std::size_t k = 0; k < w; ++k) {
-            HexPoints vals{};
-            for (int q = 0; q < 8; ++q) vals[static_cast<std::size_t>(q)] = {src[c[static_cast<std::size_t>(q)] * w + k], 0, 0};
-            dst[(nv_in + i) * w + k] = trilinear(vals, uvw).x;
-          }
-        }
-        b.values = std::move(dst);
-      }
-      vertex_attrs_out.insert(std::move(b));
-    }
-  }
-
-  // A block template need not keep the lattice nodes inside its cells (the tripod's centre
-  // lines, an arm's axis: its nodes there are off the lattice), so those input vertices
-  // would be left unused; they are dropped, the others keep their order. Only plans with
-  // blocks can have any.
-  if (!plan.blocks.empty()) {
-    std::vector<char> used(points.size(), 0);
-    for (const HexCell& c : cells)
-      for (std::uint32_t v : c) used[v] = 1;
-    if (std::find(used.begin(), used.end(), 0) != used.end()) {
-      std::vector<std::uint32_t> new_of_old(points.size(), kInvalidIndex), old_of_new;
-      for (std::uint32_t v = 0; v < points.size(); ++v)
-        if (used[v]) {
-          new_of_old[v] = static_cast<std::uint32_t>(old_of_new.size());
-          points[old_of_new.size()] = points[v];
-          old_of_new.push_back(v);
-        }
-      points.resize(old_of_new.size());
-      for (HexCell& c : cells)
-        for (std::uint32_t& v : c) v = new_of_old[v];
-      if (vertex_attrs_out.size() == new_of_old.size()) vertex_attrs_out.gather(old_of_new);
-    }
-  }
+  AttributeSet hex_attrs = impl::carry_hex_attributes(in.hex_attributes(), w.parent, w.tmpl_id, level);
+  AttributeSet vertex_attrs;
+  if (w.vertex_attrs) vertex_attrs = refined_vertex_attributes(in, w.points.size(), w.new_node_origin);
+  if (!plan.blocks.empty()) drop_unused_vertices(w.points, w.cells, vertex_attrs);
 
   RefinedCells out;
   out.base_dims = lm.base_dims;
   out.resolution = lm.resolution + 1;
-  out.points = std::move(points);
-  out.cells = std::move(cells);
+  out.points = std::move(w.points);
+  out.cells = std::move(w.cells);
   out.hex_attributes = std::move(hex_attrs);
-  out.vertex_attributes = std::move(vertex_attrs_out);
-  out.cell = std::move(out_cell);
-  out.parent = std::move(parent);
+  out.vertex_attributes = std::move(vertex_attrs);
+  out.cell = std::move(w.out_cell);
+  out.parent = std::move(w.parent);
   out.unchanged.resize(nout);
-  for (std::size_t i = 0; i < nout; ++i) out.unchanged[i] = tmpl_id[i] < 0 ? 1 : 0;
+  for (std::size_t i = 0; i < nout; ++i) out.unchanged[i] = w.tmpl_id[i] < 0 ? 1 : 0;
   return out;
 }
 

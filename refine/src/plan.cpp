@@ -192,12 +192,12 @@ RefinementPlan plan_refinement(const LatticeMesh& lm, std::span<const CellBox> z
   return plan_refinement(lm, zones, {}, options);
 }
 
-RefinementPlan plan_refinement(const LatticeMesh& lm, std::span<const CellBox> zones,
-                               std::span<const ConcaveRegion> concave, const PlanOptions& options) {
-  RefinementPlan plan;
-  plan.resolution = lm.resolution;
-  plan.dims = lm.dims();
-  const GridDims D = plan.dims;
+namespace {
+
+/// Every box zone lies in the domain and is made of cells of the finest lattice (Error
+/// naming the zone and the cell otherwise).
+void check_box_zones(const LatticeMesh& lm, std::span<const CellBox> zones) {
+  const GridDims D = lm.dims();
   for (const CellBox& b : zones) {
     if (b.empty() || !(b.clipped(D) == b)) throw Error("plan: zone " + b.str() + " is outside the domain");
     for (int k = b.lo[2]; k <= b.hi[2]; ++k)
@@ -206,71 +206,85 @@ RefinementPlan plan_refinement(const LatticeMesh& lm, std::span<const CellBox> z
           if (!lm.hex_at({i, j, k}).is_valid())
             throw Error("plan: zone " + b.str() + " holds cell " + cell_str({i, j, k}) + ", not a cell of the finest lattice");
   }
-  Marker mk(lm, &plan.conflicts);
-  PlacedQuality placed_quality(lm);
-  // Choose each zone's order on its own (zones do not interact: closure keeps their
-  // transition zones apart), then mark all zones with their orders. A trial marks by
-  // lattice position (NearMarks) when the zone's neighbourhood is all lattice cells, else
-  // on the plan's own marker, unreported and undone, while it holds no marks yet (a second
-  // marker would cost three more arrays over the mesh's edges, vertices and hexes).
-  std::vector<std::array<int, 3>> chosen(zones.size());
-  std::vector<std::vector<Zone::Tried>> tried(zones.size());
-  std::vector<ZoneNear> near(zones.size());
-  for (std::size_t zi = 0; zi < zones.size(); ++zi) near[zi] = near_of(lm, zones[zi]);
-  {
-    mk.report_conflicts_to(nullptr);
-    GlobalMarks global{mk};
-    for (std::size_t zi = 0; zi < zones.size(); ++zi) {
-      if (options.order) {
-        chosen[zi] = *options.order;
-        continue;
-      }
-      // Fewest hexes first; among those, the best minimum quality of the templates as
-      // placed in the zone's transition hexes (computed only for the orders that tie).
-      // The trial marks are undone after each order.
-      std::vector<ZoneResult> results;
-      std::size_t best_hexes = std::numeric_limits<std::size_t>::max();
-      std::optional<NearMarks> local;
-      if (near[zi].all_lattice) local.emplace(near[zi].box);
-      placed_quality.start_zone(near[zi].all_lattice ? near[zi].box : CellBox{});
-      for (const auto& o : kOrders) {
-        if (local) {
-          results.push_back(plan_zone(lm, zones[zi], near[zi], zi, o, mk, *local));
-          local->clear();
-        } else {
-          const std::size_t mark0 = mk.n_touched();
-          results.push_back(plan_zone(lm, zones[zi], near[zi], zi, o, mk, global));
-          mk.unmark(mark0);
-        }
-        best_hexes = std::min(best_hexes, results.back().hexes);
-      }
-      double best_q = -std::numeric_limits<double>::infinity();
-      chosen[zi] = kOrders[0];
-      for (std::size_t k = 0; k < kOrders.size(); ++k) {
-        ZoneResult& r = results[k];
-        if (r.hexes == best_hexes && best_hexes != std::numeric_limits<std::size_t>::max()) {
-          r.min_quality = std::min(r.min_quality, placed_quality(r.shell));
-          if (r.min_quality > best_q + 1e-12) {
-            best_q = r.min_quality;
-            chosen[zi] = kOrders[k];
-          }
-        }
-        tried[zi].push_back({kOrders[k], r.hexes, r.min_quality});
-      }
-    }
-    mk.report_conflicts_to(&plan.conflicts);
-  }
-  plan.mask.assign(lm.mesh.n_hexes(), 0);
-  const auto& table = refinement_table();
-  plan.template_uses.assign(templates::default_library().size(), 0);
-  std::vector<std::uint32_t> box_shells;  // the box zones' transition hexes (shells)
+}
+
+/// Each box zone's family order and the orders it tried (Zone::tried).
+struct BoxOrders {
+  std::vector<std::array<int, 3>> chosen;
+  std::vector<std::vector<Zone::Tried>> tried;
+};
+
+/// The family order of every box zone, each on its own (zones do not interact: closure
+/// keeps their transition zones apart): options.order, else of the six orders the fewest
+/// hexes, then the best minimum quality of the templates as placed in the zone's
+/// transition hexes (computed only for the orders that tie), then the first. A trial marks
+/// by lattice position (NearMarks) when the zone's neighbourhood is all lattice cells, else
+/// on the plan's own marker, unreported and undone, while it holds no marks yet (a second
+/// marker would cost three more arrays over the mesh's edges, vertices and hexes).
+/// Postcondition: mk holds no mark and reports conflicts to `conflicts` again.
+BoxOrders choose_box_orders(const LatticeMesh& lm, std::span<const CellBox> zones, const std::vector<ZoneNear>& near,
+                            const PlanOptions& options, Marker& mk, PlacedQuality& placed_quality,
+                            std::vector<PlanProblem>* conflicts) {
+  BoxOrders out;
+  out.chosen.resize(zones.size());
+  out.tried.resize(zones.size());
+  mk.report_conflicts_to(nullptr);
   GlobalMarks global{mk};
   for (std::size_t zi = 0; zi < zones.size(); ++zi) {
-    ZoneResult r = plan_zone(lm, zones[zi], near[zi], zi, chosen[zi], mk, global);
+    if (options.order) {
+      out.chosen[zi] = *options.order;
+      continue;
+    }
+    std::vector<ZoneResult> results;
+    std::size_t best_hexes = std::numeric_limits<std::size_t>::max();
+    std::optional<NearMarks> local;
+    if (near[zi].all_lattice) local.emplace(near[zi].box);
+    placed_quality.start_zone(near[zi].all_lattice ? near[zi].box : CellBox{});
+    for (const auto& o : kOrders) {
+      if (local) {
+        results.push_back(plan_zone(lm, zones[zi], near[zi], zi, o, mk, *local));
+        local->clear();
+      } else {
+        const std::size_t mark0 = mk.n_touched();
+        results.push_back(plan_zone(lm, zones[zi], near[zi], zi, o, mk, global));
+        mk.unmark(mark0);
+      }
+      best_hexes = std::min(best_hexes, results.back().hexes);
+    }
+    double best_q = -std::numeric_limits<double>::infinity();
+    out.chosen[zi] = kOrders[0];
+    for (std::size_t k = 0; k < kOrders.size(); ++k) {
+      ZoneResult& r = results[k];
+      if (r.hexes == best_hexes && best_hexes != std::numeric_limits<std::size_t>::max()) {
+        r.min_quality = std::min(r.min_quality, placed_quality(r.shell));
+        if (r.min_quality > best_q + 1e-12) {
+          best_q = r.min_quality;
+          out.chosen[zi] = kOrders[k];
+        }
+      }
+      out.tried[zi].push_back({kOrders[k], r.hexes, r.min_quality});
+    }
+  }
+  mk.report_conflicts_to(conflicts);
+  return out;
+}
+
+/// The box zones marked with their orders in the plan's marker: plan.zones (each with its
+/// templates' minimum quality as placed and the orders it tried), a pairing problem per
+/// family an odd interior box cannot pair, and the zones' transition hexes (every hex
+/// outside a URZ holding an edge its zone split), returned.
+std::vector<std::uint32_t> plan_box_zones(const LatticeMesh& lm, std::span<const CellBox> zones,
+                                          const std::vector<ZoneNear>& near, BoxOrders& orders, Marker& mk,
+                                          PlacedQuality& placed_quality, RefinementPlan& plan) {
+  const GridDims D = plan.dims;
+  std::vector<std::uint32_t> shells;
+  GlobalMarks global{mk};
+  for (std::size_t zi = 0; zi < zones.size(); ++zi) {
+    ZoneResult r = plan_zone(lm, zones[zi], near[zi], zi, orders.chosen[zi], mk, global);
     placed_quality.start_zone(near[zi].all_lattice ? near[zi].box : CellBox{});
     r.zone.min_template_quality = std::min(r.zone.min_template_quality, placed_quality(r.shell));
-    for (const auto& [h, m] : r.shell) box_shells.push_back(h);
-    r.zone.tried = std::move(tried[zi]);
+    for (const auto& [h, m] : r.shell) shells.push_back(h);
+    r.zone.tried = std::move(orders.tried[zi]);
     if (!r.pairing_ok) {
       for (const SheetFamily& f : r.zone.families) {
         const int n = static_cast<int>(f.pieces.size());
@@ -285,15 +299,22 @@ RefinementPlan plan_refinement(const LatticeMesh& lm, std::span<const CellBox> z
     }
     plan.zones.push_back(std::move(r.zone));
   }
-  // Concave zones (concave.cpp): family e = the concave edges' axis first; of the two
-  // orders that allow, the one with fewer hexes, then the better template quality.
-  const std::size_t concave_touched = mk.n_touched();  // the concave zones' marks start here
-  std::vector<std::uint32_t> block_cells;
-  std::unordered_set<std::uint32_t> forced;  // edges set by the search around three-concave templates
+  return shells;
+}
+
+/// The concave zones after the boxes (concave.hpp; zone indices from `first_zone` on):
+/// family e, the concave edges' axis, first: of the two orders that allow, the one with
+/// fewer hexes, then the better template quality (a notch: of the six; options.order if
+/// given). Appends to the plan their zones, their blocks and a plan problem per refusal.
+/// Returns the edges the search around three-concave templates set.
+std::unordered_set<std::uint32_t> plan_concave_zones(const LatticeMesh& lm, std::size_t first_zone,
+                                                     std::span<const ConcaveRegion> concave, const PlanOptions& options,
+                                                     Marker& mk, RefinementPlan& plan) {
+  std::unordered_set<std::uint32_t> forced;
   std::uint32_t next_edge = 0;
   for (std::size_t ci = 0; ci < concave.size(); ++ci) {
     const ConcaveRegion& reg = concave[ci];
-    const std::size_t zi = zones.size() + ci;
+    const std::size_t zi = first_zone + ci;
     const int e = reg.axis, a = (e + 1) % 3, b = (e + 2) % 3;
     std::vector<std::array<int, 3>> orders{{e, std::min(a, b), std::max(a, b)}, {e, std::max(a, b), std::min(a, b)}};
     if (e < 0) orders.assign(kOrders.begin(), kOrders.end());  // a notch: any order
@@ -327,52 +348,61 @@ RefinementPlan plan_refinement(const LatticeMesh& lm, std::span<const CellBox> z
       bp.zone = zi;
       plan.blocks.push_back(std::move(bp));
     }
-    block_cells.insert(block_cells.end(), r.block_cells.begin(), r.block_cells.end());
     forced.insert(r.forced_edges.begin(), r.forced_edges.end());
     plan.zones.push_back(std::move(r.zone));
   }
-  if (!plan.blocks.empty()) {
-    plan.block_of.assign(lm.mesh.n_hexes(), -1);
-    plan.block_uses.assign(templates::block_library().size(), 0);
-    for (std::size_t bi = 0; bi < plan.blocks.size(); ++bi) {
-      for (std::uint32_t h : plan.blocks[bi].hexes) plan.block_of[h] = static_cast<std::int32_t>(bi);
-      ++plan.block_uses[plan.blocks[bi].library_index];
-    }
-    // Two families meet inside the blocks (that is why they are there): those edges are
-    // the template's business, not conflicts. An edge on a hex outside the blocks stays one.
-    std::vector<char> drop(plan.conflicts.size(), 0);
-    for (const auto& [index, edge] : mk.conflict_edges()) {
-      if (forced.count(edge)) {
-        drop[index] = 1;  // the search around a three-concave template decided it
-        continue;
-      }
-      const auto ev = lm.mesh.edge_vertices(EdgeId(edge));
-      bool outside = false;
-      for (std::uint32_t hh : lm.mesh.vertex_hexes(ev[0])) {
-        if (plan.block_of[hh] >= 0) continue;
-        for (int le = 0; le < hex::kEdges && !outside; ++le)
-          if (lm.mesh.edge(HexId(hh), le).idx() == edge) outside = true;
-      }
-      if (!outside) drop[index] = 1;
-    }
-    std::vector<PlanProblem> kept;
-    for (std::size_t i = 0; i < plan.conflicts.size(); ++i)
-      if (!drop[i]) kept.push_back(std::move(plan.conflicts[i]));
-    plan.conflicts = std::move(kept);
+  return forced;
+}
+
+/// The blocks' bookkeeping (plan.block_of, plan.block_uses), and the conflicts that are
+/// theirs dropped: two families meet inside the blocks (that is why they are there), so
+/// those edges are the template's business (or the search's: `forced`), not conflicts; an
+/// edge on a hex outside the blocks stays one.
+void index_blocks(const LatticeMesh& lm, const Marker& mk, const std::unordered_set<std::uint32_t>& forced,
+                  RefinementPlan& plan) {
+  if (plan.blocks.empty()) return;
+  plan.block_of.assign(lm.mesh.n_hexes(), -1);
+  plan.block_uses.assign(templates::block_library().size(), 0);
+  for (std::size_t bi = 0; bi < plan.blocks.size(); ++bi) {
+    for (std::uint32_t h : plan.blocks[bi].hexes) plan.block_of[h] = static_cast<std::int32_t>(bi);
+    ++plan.block_uses[plan.blocks[bi].library_index];
   }
-  // Masks: URZ cells all 12 edges; then every hex holding a split edge, from the marks of
-  // all zones together (a block's cells keep mask 0: the block replaces them). Those are
-  // the box zones' shells (every hex outside a URZ that holds an edge its zone split) and
-  // the hexes around the concave zones' touched edges.
-  for (const CellBox& b : zones)
+  std::vector<char> drop(plan.conflicts.size(), 0);
+  for (const auto& [index, edge] : mk.conflict_edges()) {
+    if (forced.count(edge)) {
+      drop[index] = 1;  // the search around a three-concave template decided it
+      continue;
+    }
+    const auto ev = lm.mesh.edge_vertices(EdgeId(edge));
+    bool outside = false;
+    for (std::uint32_t hh : lm.mesh.vertex_hexes(ev[0])) {
+      if (plan.block_of[hh] >= 0) continue;
+      for (int le = 0; le < hex::kEdges && !outside; ++le)
+        if (lm.mesh.edge(HexId(hh), le).idx() == edge) outside = true;
+    }
+    if (!outside) drop[index] = 1;
+  }
+  std::vector<PlanProblem> kept;
+  for (std::size_t i = 0; i < plan.conflicts.size(); ++i)
+    if (!drop[i]) kept.push_back(std::move(plan.conflicts[i]));
+  plan.conflicts = std::move(kept);
+}
+
+/// Every hex's mask: URZ cells all 12 edges; then every hex holding a split edge, from the
+/// marks of all zones together (a block's cells keep mask 0: the block replaces them).
+/// Those are the box zones' shells and the hexes around the concave zones' touched edges
+/// (the marks from `concave_touched` on).
+void set_masks(const LatticeMesh& lm, std::span<const CellBox> zones, std::span<const ConcaveRegion> concave,
+               const std::vector<std::uint32_t>& box_shells, std::size_t concave_touched, Marker& mk, RefinementPlan& plan) {
+  plan.mask.assign(lm.mesh.n_hexes(), 0);
+  auto fill = [&](const CellBox& b) {
     for (int k = b.lo[2]; k <= b.hi[2]; ++k)
       for (int j = b.lo[1]; j <= b.hi[1]; ++j)
         for (int i = b.lo[0]; i <= b.hi[0]; ++i) plan.mask[lm.hex_at({i, j, k}).idx()] = kAllEdges;
+  };
+  for (const CellBox& b : zones) fill(b);
   for (const ConcaveRegion& reg : concave)
-    for (const CellBox& b : reg.parts)
-      for (int k = b.lo[2]; k <= b.hi[2]; ++k)
-        for (int j = b.lo[1]; j <= b.hi[1]; ++j)
-          for (int i = b.lo[0]; i <= b.hi[0]; ++i) plan.mask[lm.hex_at({i, j, k}).idx()] = kAllEdges;
+    for (const CellBox& b : reg.parts) fill(b);
   const std::uint32_t done = mk.new_stamp();
   auto& seen = mk.hstamp();
   auto set_mask = [&](std::uint32_t hh) {
@@ -387,6 +417,13 @@ RefinementPlan plan_refinement(const LatticeMesh& lm, std::span<const CellBox> z
   for (std::uint32_t hh : box_shells) set_mask(hh);
   for (std::size_t t = concave_touched; t < mk.n_touched(); ++t)
     for (std::uint32_t hh : lm.mesh.vertex_hexes(mk.touched_vertex(t))) set_mask(hh);
+}
+
+/// The plan's counts from its masks and blocks: refined hexes, output hexes, uses per
+/// library template.
+void count_plan(RefinementPlan& plan) {
+  const auto& table = refinement_table();
+  plan.template_uses.assign(templates::default_library().size(), 0);
   for (std::size_t h = 0; h < plan.mask.size(); ++h) {
     const EdgeMask m = plan.mask[h];
     if (m == 0) {
@@ -401,6 +438,27 @@ RefinementPlan plan_refinement(const LatticeMesh& lm, std::span<const CellBox> z
     }
   }
   for (const BlockPlacement& bp : plan.blocks) plan.output_hexes += bp.tmpl->hexes.size();
+}
+
+}  // namespace
+
+RefinementPlan plan_refinement(const LatticeMesh& lm, std::span<const CellBox> zones,
+                               std::span<const ConcaveRegion> concave, const PlanOptions& options) {
+  RefinementPlan plan;
+  plan.resolution = lm.resolution;
+  plan.dims = lm.dims();
+  check_box_zones(lm, zones);
+  Marker mk(lm, &plan.conflicts);
+  PlacedQuality placed_quality(lm);
+  std::vector<ZoneNear> near(zones.size());
+  for (std::size_t zi = 0; zi < zones.size(); ++zi) near[zi] = near_of(lm, zones[zi]);
+  BoxOrders orders = choose_box_orders(lm, zones, near, options, mk, placed_quality, &plan.conflicts);
+  const std::vector<std::uint32_t> box_shells = plan_box_zones(lm, zones, near, orders, mk, placed_quality, plan);
+  const std::size_t concave_touched = mk.n_touched();  // the concave zones' marks start here
+  const std::unordered_set<std::uint32_t> forced = plan_concave_zones(lm, zones.size(), concave, options, mk, plan);
+  index_blocks(lm, mk, forced, plan);
+  set_masks(lm, zones, concave, box_shells, concave_touched, mk, plan);
+  count_plan(plan);
   return plan;
 }
 
