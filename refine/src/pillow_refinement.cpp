@@ -109,81 +109,148 @@ void repair(HexMesh& mesh, std::span<const char> touched) {
   (void)smooth(mesh, so);
 }
 
+/// The parity of the layer pairs along axis a: of those that pair every region cell, the
+/// one with fewer pairs (fewer lone layers), 0 on a tie. Error when neither pairs them.
+int pillow_parity(const LatticeMesh& lm, std::span<const char> region, int a) {
+  const int n = lm.dims()[static_cast<std::size_t>(a)];
+  int parity = -1;
+  std::size_t best_pairs = 0;
+  for (int cand = 0; cand < 2; ++cand) {
+    if (unpaired(lm, region, a, cand) != 0) continue;
+    const std::size_t pairs = layer_pairs(n, cand).size();
+    if (parity < 0 || pairs < best_pairs) parity = cand, best_pairs = pairs;
+  }
+  if (parity < 0)
+    throw Error(std::string("refine_by_pillowing: the region is not pair-closed along ") + kAxisName[a] +
+                " (close_for_pillowing makes it so)");
+  return parity;
+}
+
+/// The footprint in the plane of the other two axes (b1 = a + 1, b2 = a + 2, x fastest:
+/// index b1 + D[b1] * b2) of the region's cells in the layers p0..p1 along a, grown by
+/// `layers` cells (Chebyshev); empty when those layers hold no region cell. Two cells of
+/// the grown footprint meeting only at a corner (a 2x2 block with the other two outside)
+/// would make the sheet non-manifold along that edge of the slab: one of the two others is
+/// added (it becomes a transition cell), until no such block is left (footprints of boxes
+/// apart, or of a union's parts, can meet so).
+std::vector<char> pillow_footprint(const LatticeMesh& lm, std::span<const char> region, int a, int p0, int p1, int layers) {
+  const GridDims D = lm.dims();
+  const auto A = static_cast<std::size_t>(a), B1 = static_cast<std::size_t>((a + 1) % 3), B2 = static_cast<std::size_t>((a + 2) % 3);
+  const std::size_t plane = static_cast<std::size_t>(D[B1]) * static_cast<std::size_t>(D[B2]);
+  std::vector<char> foot(plane, 0), grown(plane, 0);
+  bool any = false;
+  for (std::uint32_t h = 0; h < region.size(); ++h) {
+    const Cell& c = lm.cell[h];
+    if (region[h] && c[A] >= p0 && c[A] <= p1) {
+      foot[static_cast<std::size_t>(c[B1]) + static_cast<std::size_t>(D[B1]) * static_cast<std::size_t>(c[B2])] = 1;
+      any = true;
+    }
+  }
+  if (!any) return {};
+  for (int v = 0; v < D[B2]; ++v)
+    for (int u = 0; u < D[B1]; ++u) {
+      if (!foot[static_cast<std::size_t>(u) + static_cast<std::size_t>(D[B1]) * static_cast<std::size_t>(v)]) continue;
+      for (int dv = -layers; dv <= layers; ++dv)
+        for (int du = -layers; du <= layers; ++du) {
+          const int x = u + du, y = v + dv;
+          if (x >= 0 && x < D[B1] && y >= 0 && y < D[B2])
+            grown[static_cast<std::size_t>(x) + static_cast<std::size_t>(D[B1]) * static_cast<std::size_t>(y)] = 1;
+        }
+    }
+  for (bool changed = true; changed;) {
+    changed = false;
+    for (int v = 0; v + 1 < D[B2]; ++v)
+      for (int u = 0; u + 1 < D[B1]; ++u) {
+        const auto at = [&](int x, int y) -> char& {
+          return grown[static_cast<std::size_t>(x) + static_cast<std::size_t>(D[B1]) * static_cast<std::size_t>(y)];
+        };
+        const char a00 = at(u, v), a10 = at(u + 1, v), a01 = at(u, v + 1), a11 = at(u + 1, v + 1);
+        if (a00 == a11 && a10 == a01 && a00 != a10) {
+          if (a00) at(u + 1, v) = 1;
+          else at(u, v) = 1;
+          changed = true;
+        }
+      }
+  }
+  return grown;
+}
+
+/// The side of input cell `cell` (of lm) whose plane the boundary face `hf` of `mesh` lies
+/// in. (The nearest face centre, used before, picks a neighbouring face for a small face
+/// near a cell edge once pillows have split the boundary, and pillowing a face of the wrong
+/// side left a hex of zero thickness on the domain boundary.)
+int boundary_side(const LatticeMesh& lm, const HexMesh& mesh, HalfFaceId hf, std::uint32_t cell) {
+  const auto fv = mesh.face_vertices(hf);
+  Vec3 c{};
+  for (VertexId v : fv) c += 0.25 * mesh.point(v);
+  const HexPoints cp = lm.mesh.hex_points(HexId(cell));
+  int side = 0;
+  double best = HUGE_VAL;
+  for (int g = 0; g < hex::kFaces; ++g) {
+    Vec3 gc{};
+    std::array<Vec3, 4> q{};
+    for (std::size_t k = 0; k < 4; ++k) {
+      q[k] = cp[static_cast<std::size_t>(hex::kFaceCorners[g][k])];
+      gc += 0.25 * q[k];
+    }
+    const Vec3 n = cross(q[2] - q[0], q[3] - q[1]);
+    const double d = std::fabs(dot(c - gc, n)) / norm(n);
+    if (d < best) best = d, side = g;
+  }
+  return side;
+}
+
+/// The faces to pillow for the set (`in_set` flags it) of the layer pair p0..p1 along a:
+/// the set's faces towards hexes outside it, and of its faces on the domain boundary those
+/// normal to a (a pair's sheet runs along them, so the layer there is split too; faces
+/// along the other axes are not: the sheet leaves the domain there). A lone layer needs
+/// one sheet through its middle: one of its two faces along a is pillowed (at half its
+/// thickness), the one inside the domain if there is one (pillowed with the set's faces
+/// toward the outside), else the low one.
+std::vector<HalfFaceId> pillowed_faces(const LatticeMesh& lm, const HexMesh& mesh, const std::vector<HexId>& set,
+                                       const std::vector<char>& in_set, int a, int p0, int p1) {
+  const auto src = mesh.hex_attributes().get<std::int32_t>("source_cell");
+  const bool lone = p0 == p1;
+  const bool lone_inside = p0 > 0 || p1 + 1 < lm.dims()[static_cast<std::size_t>(a)];
+  std::vector<HalfFaceId> faces;
+  for (HexId h : set)
+    for (int f = 0; f < hex::kFaces; ++f) {
+      const HalfFaceId hf = half_face(h, f);
+      const HalfFaceId o = mesh.opposite(hf);
+      if (o.is_valid()) {
+        if (!in_set[hex_of(o).idx()]) faces.push_back(hf);
+        continue;
+      }
+      const int side = boundary_side(lm, mesh, hf, static_cast<std::uint32_t>(src[h.idx()]));
+      if (hex::face_axis(side) != a) continue;
+      if (lone && (lone_inside || hex::face_side(side) != 0)) continue;
+      faces.push_back(hf);
+    }
+  return faces;
+}
+
 /// Pillows `region` (one flag per input hex of lm) into the running mesh and dual, axis by
-/// axis, pair by pair (the file comment); `pillows` counts the operations.
-/// `touched` (one flag per input cell) gains the cells of every pillow's set.
+/// axis, pair by pair (the file comment), each pillow followed by its repair; `pillows`
+/// counts the operations. `touched` (one flag per input cell) gains the cells of every
+/// pillow's set.
 void pillow_region(const LatticeMesh& lm, std::span<const char> region, int layers, HexMesh& mesh, DualStructure& dual,
                    std::vector<char>& touched, std::size_t& pillows) {
   if (region.size() != lm.mesh.n_hexes()) throw Error("refine_by_pillowing: one flag per hex expected");
   const GridDims D = lm.dims();
-  const auto source = [&](const HexMesh& m) { return m.hex_attributes().get<std::int32_t>("source_cell"); };
   // The input cell of each input hex (source_cell = input hex id) as lattice coordinates.
   const detail::BigVector<Cell>& cell_of_input = lm.cell;
   for (int a = 0; a < 3; ++a) {
-    const auto A = static_cast<std::size_t>(a);
-    const int b1 = (a + 1) % 3, b2 = (a + 2) % 3;
-    const auto B1 = static_cast<std::size_t>(b1), B2 = static_cast<std::size_t>(b2);
-    // The parity along a: of those that pair every region cell, the one with fewer pairs
-    // (fewer lone layers), 0 on a tie.
-    int parity = -1;
-    std::size_t best_pairs = 0;
-    for (int cand = 0; cand < 2; ++cand) {
-      if (unpaired(lm, region, a, cand) != 0) continue;
-      const std::size_t n = layer_pairs(D[A], cand).size();
-      if (parity < 0 || n < best_pairs) parity = cand, best_pairs = n;
-    }
-    if (parity < 0)
-      throw Error(std::string("refine_by_pillowing: the region is not pair-closed along ") + kAxisName[a] +
-                  " (close_for_pillowing makes it so)");
-    const std::size_t plane = static_cast<std::size_t>(D[B1]) * static_cast<std::size_t>(D[B2]);
-    for (const auto& [p0, p1] : layer_pairs(D[A], parity)) {
-      // The pair's footprint in the (b1, b2) plane, grown by `layers` cells (Chebyshev).
-      std::vector<char> foot(plane, 0), grown(plane, 0);
-      bool any = false;
-      for (std::uint32_t h = 0; h < region.size(); ++h) {
-        const Cell& c = cell_of_input[h];
-        if (region[h] && c[A] >= p0 && c[A] <= p1) {
-          foot[static_cast<std::size_t>(c[B1]) + static_cast<std::size_t>(D[B1]) * static_cast<std::size_t>(c[B2])] = 1;
-          any = true;
-        }
-      }
-      if (!any) continue;
-      for (int v = 0; v < D[B2]; ++v)
-        for (int u = 0; u < D[B1]; ++u) {
-          if (!foot[static_cast<std::size_t>(u) + static_cast<std::size_t>(D[B1]) * static_cast<std::size_t>(v)]) continue;
-          for (int dv = -layers; dv <= layers; ++dv)
-            for (int du = -layers; du <= layers; ++du) {
-              const int x = u + du, y = v + dv;
-              if (x >= 0 && x < D[B1] && y >= 0 && y < D[B2])
-                grown[static_cast<std::size_t>(x) + static_cast<std::size_t>(D[B1]) * static_cast<std::size_t>(y)] = 1;
-            }
-        }
-      // Two cells of the grown footprint meeting only at a corner (a 2x2 block with the
-      // other two outside) would make the sheet non-manifold along that edge of the
-      // slab: one of the two others is added (it becomes a transition cell), until no
-      // such block is left. Footprints of boxes apart, or of a union's parts, can meet so.
-      for (bool changed = true; changed;) {
-        changed = false;
-        for (int v = 0; v + 1 < D[B2]; ++v)
-          for (int u = 0; u + 1 < D[B1]; ++u) {
-            const auto at = [&](int x, int y) -> char& {
-              return grown[static_cast<std::size_t>(x) + static_cast<std::size_t>(D[B1]) * static_cast<std::size_t>(y)];
-            };
-            const char a00 = at(u, v), a10 = at(u + 1, v), a01 = at(u, v + 1), a11 = at(u + 1, v + 1);
-            if (a00 == a11 && a10 == a01 && a00 != a10) {
-              if (a00) at(u + 1, v) = 1;
-              else at(u, v) = 1;
-              changed = true;
-            }
-          }
-      }
+    const auto A = static_cast<std::size_t>(a), B1 = static_cast<std::size_t>((a + 1) % 3), B2 = static_cast<std::size_t>((a + 2) % 3);
+    for (const auto& [p0, p1] : layer_pairs(D[A], pillow_parity(lm, region, a))) {
+      const std::vector<char> grown = pillow_footprint(lm, region, a, p0, p1, layers);
+      if (grown.empty()) continue;
       // (Copies of the pair: clang 14 cannot capture structured bindings.)
       const int lo = p0, hi = p1;
       auto in_pillow = [&](const Cell& c) {
         return c[A] >= lo && c[A] <= hi &&
                grown[static_cast<std::size_t>(c[B1]) + static_cast<std::size_t>(D[B1]) * static_cast<std::size_t>(c[B2])];
       };
-      const auto src = source(mesh);
+      const auto src = mesh.hex_attributes().get<std::int32_t>("source_cell");
       std::vector<HexId> set;
       std::vector<char> in_set(mesh.n_hexes(), 0);
       for (std::uint32_t h = 0; h < mesh.n_hexes(); ++h)
@@ -192,51 +259,7 @@ void pillow_region(const LatticeMesh& lm, std::span<const char> region, int laye
           in_set[h] = 1;
           touched[static_cast<std::size_t>(src[h])] = 1;
         }
-      // The pillowed faces: the set's faces towards hexes outside it, and of its faces on
-      // the domain boundary those normal to `a` (a pair's sheet runs along them, so the
-      // layer there is split too; faces along the other axes are not: the sheet leaves
-      // the domain there). A boundary face's side is the side of its input cell whose
-      // face centre is nearest to the face's centre.
-      std::vector<HalfFaceId> faces;
-      const bool lone = p0 == p1;
-      const bool lone_inside = p0 > 0 || p1 + 1 < D[a];
-      for (HexId h : set)
-        for (int f = 0; f < hex::kFaces; ++f) {
-          const HalfFaceId hf = half_face(h, f);
-          const HalfFaceId o = mesh.opposite(hf);
-          if (o.is_valid()) {
-            if (!in_set[hex_of(o).idx()]) faces.push_back(hf);
-            continue;
-          }
-          const auto fv = mesh.face_vertices(hf);
-          Vec3 c{};
-          for (VertexId v : fv) c += 0.25 * mesh.point(v);
-          const std::uint32_t sc = static_cast<std::uint32_t>(src[h.idx()]);
-          const HexPoints cp = lm.mesh.hex_points(HexId(sc));
-          int side = 0;
-          double best = HUGE_VAL;
-          for (int g = 0; g < hex::kFaces; ++g) {
-            Vec3 gc{};
-            std::array<Vec3, 4> q{};
-            for (std::size_t k = 0; k < 4; ++k) {
-              q[k] = cp[static_cast<std::size_t>(hex::kFaceCorners[g][k])];
-              gc += 0.25 * q[k];
-            }
-            // Distance to the plane of the input face: the face lies in it. (The nearest
-            // face centre, used before, picks a neighbouring face for a small face near a
-            // cell edge once pillows have split the boundary, and pillowing a face of the
-            // wrong side left a hex of zero thickness on the domain boundary.)
-            const Vec3 n = cross(q[2] - q[0], q[3] - q[1]);
-            const double d = std::fabs(dot(c - gc, n)) / norm(n);
-            if (d < best) best = d, side = g;
-          }
-          if (hex::face_axis(side) != a) continue;
-          // A lone layer needs one sheet through its middle: one of its two faces along a
-          // is pillowed (at half its thickness), the one inside the domain if there is one
-          // (pillowed above), else the low one.
-          if (lone && (lone_inside || hex::face_side(side) != 0)) continue;
-          faces.push_back(hf);
-        }
+      const std::vector<HalfFaceId> faces = pillowed_faces(lm, mesh, set, in_set, a, p0, p1);
       PillowOptions po;
       po.shrink = 0.5;
       SheetOpResult r = pillow_faces(mesh, dual, set, faces, po);
