@@ -298,33 +298,36 @@ void check_input(const LatticeMesh& lm, int layers) {
   if (layers < 1 || layers > 2) throw Error("refine: the pillowing baseline has 1 or 2 transition layers");
 }
 
+/// lm's mesh pillowed: `each` is called with a function that pillows one region (one flag
+/// per input hex, pillow_region) into the running mesh, once per region it has.
+template <class EachRegion>
+LatticeMesh pillowed(const LatticeMesh& lm, int layers, int level, std::size_t& pillows, EachRegion&& each) {
+  check_input(lm, layers);
+  HexMesh mesh = lm.mesh;
+  DualStructure dual = compute_dual(mesh);
+  pillows = 0;
+  std::vector<char> touched(lm.mesh.n_hexes(), 0);
+  each([&](std::span<const char> region) { pillow_region(lm, region, layers, mesh, dual, touched, pillows); });
+  return finish(lm, std::move(mesh), level);
+}
+
 }  // namespace
 
 LatticeMesh refine_by_pillowing(const LatticeMesh& lm, std::span<const char> region, int layers, int level,
                                 std::size_t& pillows) {
-  check_input(lm, layers);
-  HexMesh mesh = lm.mesh;
-  DualStructure dual = compute_dual(mesh);
-  pillows = 0;
-  std::vector<char> touched(lm.mesh.n_hexes(), 0);
-  pillow_region(lm, region, layers, mesh, dual, touched, pillows);
-  return finish(lm, std::move(mesh), level);
+  return pillowed(lm, layers, level, pillows, [&](auto&& pillow) { pillow(region); });
 }
 
 LatticeMesh refine_by_pillowing(const LatticeMesh& lm, std::span<const CellBox> zones, int layers, int level,
                                 std::size_t& pillows) {
-  check_input(lm, layers);
-  HexMesh mesh = lm.mesh;
-  DualStructure dual = compute_dual(mesh);
-  pillows = 0;
-  std::vector<char> touched(lm.mesh.n_hexes(), 0);
-  // Zone by zone (closure keeps their transitions apart), each with its own layer parity.
-  for (const CellBox& b : zones) {
-    std::vector<char> region(lm.mesh.n_hexes(), 0);
-    for (std::uint32_t h = 0; h < region.size(); ++h) region[h] = b.contains(lm.cell[h]) ? 1 : 0;
-    pillow_region(lm, region, layers, mesh, dual, touched, pillows);
-  }
-  return finish(lm, std::move(mesh), level);
+  return pillowed(lm, layers, level, pillows, [&](auto&& pillow) {
+    // Zone by zone (closure keeps their transitions apart), each with its own layer parity.
+    for (const CellBox& b : zones) {
+      std::vector<char> region(lm.mesh.n_hexes(), 0);
+      for (std::uint32_t h = 0; h < region.size(); ++h) region[h] = b.contains(lm.cell[h]) ? 1 : 0;
+      pillow(region);
+    }
+  });
 }
 
 namespace impl {
