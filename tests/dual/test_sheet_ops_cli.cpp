@@ -269,21 +269,35 @@ TEST_CASE("cli: dice refuses an invalid result unless --allow-invalid", "[dual][
 
 TEST_CASE("cli: extract-sheet refuses an invalid result unless --allow-invalid", "[dual][cli][validity]") {
   // Sheet 10 of the hybrid-octree bone runs along its transition templates: collapsing it
-  // to its edges' midpoints turns 18 of its neighbours inside out. Sheet 0 is fine.
+  // to its edges' midpoints turns 18 of its neighbours inside out (the placement alone,
+  // test_sheet_ops_curved), and glues two of them along two faces, a doublet: the local
+  // repair mends some, never adds any, and the refusal names the doublet. Sheet 0 is fine.
   const OpsCase c("extract");
-  const auto t = validity_rule::expect_refused_then_written("extract-sheet", "extract-sheet " + kBone + " --sheet 10", c.out, c.d);
-  CHECK(t.inverted == 18);
+  const std::string cmd = "extract-sheet " + kBone + " --sheet 10";
+  const auto t = validity_rule::expect_refused_then_written("extract-sheet", cmd, c.out, c.d);
+  CHECK(t.inverted > 0);
+  CHECK(t.inverted <= 18);
+  CHECK(has(run(cmd + " -o " + c.out.string(), c.d).out, "a doublet, which no node placement makes valid)"));
   validity_rule::expect_valid("extract-sheet " + kBone + " --sheet 0", c.out, c.d);
 }
 
 TEST_CASE("cli: collapse-chord refuses an invalid result unless --allow-invalid", "[dual][cli][validity]") {
-  // Chord 69 of the ellipsoid: its 44 hexes go and 44 of the hexes around it fold.
+  // Chord 69 of the ellipsoid: its 44 hexes go and 44 of the hexes around it fold (the
+  // merge alone, test_sheet_ops_curved), two of them glued along two faces: the local
+  // repair mends some, never adds any; --smooth cannot mend a doublet either.
   const OpsCase c("collapse");
-  const auto t = validity_rule::expect_refused_then_written("collapse-chord", "collapse-chord " + kEllipsoid + " --chord 69", c.out, c.d);
-  CHECK(t.inverted == 44);
+  const std::string cmd = "collapse-chord " + kEllipsoid + " --chord 69";
+  const auto t = validity_rule::expect_refused_then_written("collapse-chord", cmd, c.out, c.d);
+  CHECK(t.inverted > 0);
+  CHECK(t.inverted <= 44);
+  fs::remove(c.out);
+  const Run smoothed = run(cmd + " --smooth --iterations 1 -o " + c.out.string(), c.d);
+  CHECK(smoothed.code == 1);
+  CHECK(has(smoothed.out, "a doublet, which no node placement makes valid)"));
+  CHECK_FALSE(fs::exists(c.out));
   validity_rule::expect_valid("collapse-chord " + kEllipsoid + " --chord 68", c.out, c.d);
-  for (const char* cmd : {"pillow", "dice", "extract-sheet", "collapse-chord"}) {
-    const Run h = run(std::string(cmd) + " --help", c.d);
+  for (const char* command : {"pillow", "dice", "extract-sheet", "collapse-chord"}) {
+    const Run h = run(std::string(command) + " --help", c.d);
     CHECK(has(h.out, "--allow-invalid  write the result even if a hex is inverted"));
     CHECK(has(h.out, "3 written with --allow-invalid"));
   }

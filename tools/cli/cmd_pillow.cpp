@@ -25,15 +25,17 @@ constexpr const char* kHelp =
     "shrunk by moving its copies of those faces' nodes inward by T (default 1/3) of the set's\n"
     "thickness there (the owning hex's edge leaving each pillowed face). Faces of the set on the domain boundary are not pillowed (the sheet meets\n"
     "the boundary there) unless --domain-boundary is given.\n"
-    "--smooth  then smooths the result as hexdual smooth does (N rounds, default 10: every\n"
-    "          node may move, boundary nodes on their boundary; the minimum scaled Jacobian\n"
-    "          never goes down, no valid hex becomes invalid; --threads as hexdual smooth's) and\n"
-    "          prints the quality table before and after.\n"
+    "Where that placement leaves hexes inverted or degenerate (a set meeting a curved boundary,\n"
+    "a saddle of the set), the nodes around them are smoothed locally until they are valid.\n"
+    "--smooth  then smooths the whole result as hexdual smooth does (N rounds, default 10:\n"
+    "          every node may move, boundary nodes on their boundary; the minimum scaled\n"
+    "          Jacobian never goes down, no valid hex becomes invalid; --threads as hexdual\n"
+    "          smooth's) and prints the quality table before and after.\n"
     "Refused (exit 1, no OUT written) with the reason: an empty set, an id out of range, a set\n"
     "that is the whole mesh, or one whose boundary is non-manifold (set hexes, or hexes\n"
     "outside it, meeting only along an edge or at a vertex); or a result (after --smooth) with\n"
-    "an inverted or degenerate hex, as where the new layer folds against a curved boundary\n"
-    "(--smooth may repair it):\n"
+    "an inverted or degenerate hex that the local repair could not mend (--smooth may; a\n"
+    "doublet, two hexes sharing two faces, is named: no smoothing mends it):\n"
     HEXDUAL_ALLOW_INVALID_HELP
     "Prints \"wrote OUT: H hexes (+N), S sheets (+K), U of them recomputed, the others carried\n"
     "over\" (U: the sheets through the set and the new ones; the dual is updated, not rebuilt);\n"
@@ -70,23 +72,21 @@ int run(int argc, char** argv) {
     o.shrink = v[0];
   }
   o.pillow_domain_boundary = args.has("domain-boundary");
-  SmoothOptions so;
-  if (auto n = args.get("iterations")) {
-    if (!args.has("smooth")) throw cli::UsageError("--iterations needs --smooth");
-    so.iterations = cli::parse_iterations(*n);
-  }
-  if (auto t = args.get("threads")) {
-    if (!args.has("smooth")) throw cli::UsageError("--threads needs --smooth");
-    so.threads = cli::parse_threads(*t);
-  }
+  const SmoothOptions so = cli::parse_smooth_after_op(args);
   (void)format_from_path(out);  // a bad output name fails before any work
+
+  // The library hands over what its local repair left (allow_invalid), and the result
+  // (with --smooth, the smoothed one) is held to validity_cli.hpp's rule, as every
+  // command's: refused naming the hexes, or written with --allow-invalid and exit 3.
+  o.allow_invalid = true;
 
   const HexMesh mesh = read_mesh(args.positional()[0]);
   const DualStructure before = compute_dual(mesh);
   SheetOpResult r = cli::run_sheet_op([&] { return pillow(mesh, before, set, o); });
   std::optional<SmoothReport> smoothed;
   if (args.has("smooth")) smoothed = cli::smooth_with_progress(r.mesh, so, out);
-  const int status = cli::check_before_write(r.mesh, args, "pillow", smoothed ? "" : "--smooth may repair it");
+  const std::string hint = !r.doublet.empty() ? r.doublet : smoothed ? "" : "--smooth may repair it";
+  const int status = cli::check_before_write(r.mesh, args, "pillow", hint);
   write_mesh(r.mesh, out);
   if (args.has("json")) {
     cli::Json j;

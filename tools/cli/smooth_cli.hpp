@@ -1,5 +1,5 @@
-// Pieces shared by the commands that smooth (smooth, pillow --smooth, and refine --smooth):
-// the --iterations and --threads values, the progress line, the before/after quality
+// Pieces shared by the commands that smooth (smooth, pillow --smooth, collapse-chord
+// --smooth and refine --smooth): the --iterations and --threads values, the progress line, the before/after quality
 // table and its JSON object.
 #pragma once
 
@@ -31,6 +31,22 @@ inline int parse_iterations(const std::string& text) { return parse_int_option(t
 /// Parses --threads: an integer in [1, 256] (SmoothOptions::threads; the result is the same
 /// for any value).
 inline int parse_threads(const std::string& text) { return parse_int_option(text, "threads", 1, 256); }
+
+/// The smoothing options of a sheet operation's --smooth (pillow, collapse-chord): the
+/// defaults, with --iterations N and --threads N, each a UsageError "--NAME needs
+/// --smooth" when given without --smooth.
+inline SmoothOptions parse_smooth_after_op(const Args& args) {
+  SmoothOptions so;
+  if (auto n = args.get("iterations")) {
+    if (!args.has("smooth")) throw UsageError("--iterations needs --smooth");
+    so.iterations = parse_iterations(*n);
+  }
+  if (auto t = args.get("threads")) {
+    if (!args.has("smooth")) throw UsageError("--threads needs --smooth");
+    so.threads = parse_threads(*t);
+  }
+  return so;
+}
 
 /// smooth() with a progress line on stderr ("smoothing LABEL: 42%": a terminal only, after
 /// half a second, not with hexdual --quiet; core/progress.hpp).
