@@ -14,7 +14,7 @@ namespace hexdual::detail {
 
 class MinUnionFind {
  public:
-  using Storage = std::vector<std::uint32_t, NoInitAllocator<std::uint32_t>>;  // iota fills it
+  using Storage = BigBuffer<std::uint32_t>;  // iota fills it
   explicit MinUnionFind(std::size_t n) : parent_(n) { std::iota(parent_.begin(), parent_.end(), 0u); }
   std::uint32_t find(std::uint32_t x) {
     while (parent_[x] != x) {

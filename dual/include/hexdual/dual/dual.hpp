@@ -27,10 +27,7 @@
 
 #include <array>
 #include <cstdint>
-#include <new>
 #include <span>
-#include <type_traits>
-#include <utility>
 #include <vector>
 
 #include "hexdual/core/detail/huge_alloc.hpp"
@@ -38,37 +35,6 @@
 #include "hexdual/core/hex_mesh.hpp"
 
 namespace hexdual {
-
-namespace detail {
-/// The huge-page allocator whose value-initialising construct() (resize(n), vector(n))
-/// does nothing, for arrays that are fully overwritten before they are read. Only for
-/// implicit-lifetime element types (trivially copyable and destructible), whose objects
-/// the allocation itself creates; other constructions forward as usual.
-template <class T>
-struct NoInitAllocator : HugeAllocator<T> {
-  using value_type = T;
-  template <class U>
-  struct rebind {
-    using other = NoInitAllocator<U>;
-  };
-  NoInitAllocator() = default;
-  template <class U>
-  constexpr NoInitAllocator(const NoInitAllocator<U>&) noexcept {}
-  template <class U>
-  void construct(U* p) noexcept {
-    static_assert(std::is_trivially_copyable_v<U> && std::is_trivially_destructible_v<U>);
-    (void)p;
-  }
-  template <class U, class... A>
-  void construct(U* p, A&&... a) {
-    ::new (static_cast<void*>(p)) U(std::forward<A>(a)...);
-  }
-  template <class U>
-  friend bool operator==(const NoInitAllocator&, const NoInitAllocator<U>&) {
-    return true;
-  }
-};
-}  // namespace detail
 
 struct SheetTag {};
 struct ChordTag {};
@@ -219,9 +185,9 @@ class DualStructure {
   // Big arrays use the kernel's huge-page allocator: on the VMs we measure on, first-touch
   // page faults of fresh 4 KiB pages cost more than the extraction itself.
   // Every array is fully written by compute_dual, so resize() leaves new elements
-  // uninitialised (NoInitAllocator) instead of zeroing them first.
+  // uninitialised (detail::BigBuffer, core/detail/huge_alloc.hpp) instead of zeroing them first.
   template <class T>
-  using Big = std::vector<T, detail::NoInitAllocator<T>>;
+  using Big = detail::BigBuffer<T>;
   template <class T>
   static std::span<const T> csr(const Big<std::uint32_t>& off, const Big<T>& v, std::uint32_t i) {
     return {v.data() + off[i], v.data() + off[i + 1]};

@@ -9,6 +9,7 @@
 
 #include <cstddef>
 #include <new>
+#include <type_traits>
 #include <utility>
 #include <vector>
 
@@ -35,33 +36,39 @@ struct HugeAllocator {
 template <class T>
 using BigVector = std::vector<T, HugeAllocator<T>>;
 
-/// HugeAllocator whose value-less construct default-initialises: resize() of a
-/// trivial element type leaves the new elements unwritten, for arrays that are
-/// about to be overwritten completely (the kernel build fills them in one pass).
+/// The huge-page allocator whose value-initialising construct() (resize(n), vector(n))
+/// does nothing, for arrays that are fully overwritten before they are read (the kernel
+/// build, the dual's arrays, the union-find's parents). Only for implicit-lifetime element
+/// types (trivially copyable and destructible), whose objects the allocation itself
+/// creates; constructions with arguments forward as usual. The one such allocator of the
+/// tree: every layer's "no fill" arrays are BigBuffer.
 template <class T>
-struct HugeAllocatorNoInit {
+struct NoInitAllocator : HugeAllocator<T> {
   using value_type = T;
-  HugeAllocatorNoInit() = default;
   template <class U>
-  constexpr HugeAllocatorNoInit(const HugeAllocatorNoInit<U>&) noexcept {}
-  T* allocate(std::size_t n) { return static_cast<T*>(huge_allocate(n * sizeof(T))); }
-  void deallocate(T* p, std::size_t n) noexcept { huge_deallocate(p, n * sizeof(T)); }
+  struct rebind {
+    using other = NoInitAllocator<U>;
+  };
+  NoInitAllocator() = default;
   template <class U>
-  void construct(U* p) {
-    ::new (static_cast<void*>(p)) U;
+  constexpr NoInitAllocator(const NoInitAllocator<U>&) noexcept {}
+  template <class U>
+  void construct(U* p) noexcept {
+    static_assert(std::is_trivially_copyable_v<U> && std::is_trivially_destructible_v<U>);
+    (void)p;
   }
   template <class U, class... Args>
   void construct(U* p, Args&&... args) {
     ::new (static_cast<void*>(p)) U(std::forward<Args>(args)...);
   }
   template <class U>
-  friend bool operator==(const HugeAllocatorNoInit&, const HugeAllocatorNoInit<U>&) {
+  friend bool operator==(const NoInitAllocator&, const NoInitAllocator<U>&) {
     return true;
   }
 };
 
 /// A BigVector whose resize(n) does not initialise trivial elements.
 template <class T>
-using BigBuffer = std::vector<T, HugeAllocatorNoInit<T>>;
+using BigBuffer = std::vector<T, NoInitAllocator<T>>;
 
 }  // namespace hexdual::detail
