@@ -330,10 +330,10 @@ std::optional<StructuredBlock> structured_block(const HexMesh& mesh) {
     const auto& ijk = mesh.hex_attributes().get<std::int32_t>("ijk");
     out.hex.resize(mesh.n_hexes());
     out.corners.resize(mesh.n_hexes());
-    for (std::uint32_t h = 0; h < mesh.n_hexes(); ++h) {
-      const std::uint32_t id = grid_hex(*d, ijk[3 * h], ijk[3 * h + 1], ijk[3 * h + 2]);
-      out.hex[id] = h;
-      out.corners[id] = mesh.cell(HexId(h));
+    for (const HexId h : mesh.hexes()) {
+      const std::uint32_t id = grid_hex(*d, ijk[3 * h.idx()], ijk[3 * h.idx() + 1], ijk[3 * h.idx() + 2]);
+      out.hex[id] = h.idx();
+      out.corners[id] = mesh.cell(h);
     }
     return out;
   }

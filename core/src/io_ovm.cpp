@@ -282,9 +282,9 @@ void write_ovm(const HexMesh& mesh, Sink& out) {
   // half-face's hex. A hex that owns its z- face then reads back with the same corner
   // order; the half-face of the other hex is the reversed one (2*face + 1).
   std::vector<std::uint32_t> owner(nf, kInvalidIndex);  // half-face id 6*hex+local
-  for (std::uint32_t h = 0; h < nh; ++h) {
-    const auto f = mesh.face(HexId(h), 4).idx();
-    if (owner[f] == kInvalidIndex) owner[f] = half_face(HexId(h), 4).idx();
+  for (const HexId h : mesh.hexes()) {
+    const auto f = mesh.face(h, 4).idx();
+    if (owner[f] == kInvalidIndex) owner[f] = half_face(h, 4).idx();
   }
   for (std::uint32_t f = 0; f < nf; ++f)
     if (owner[f] == kInvalidIndex) owner[f] = mesh.face_half_face(FaceId(f)).idx();
@@ -312,10 +312,10 @@ void write_ovm(const HexMesh& mesh, Sink& out) {
     out << '\n';
   }
   out << "Polyhedra\n" << static_cast<std::uint64_t>(nh) << '\n';
-  for (std::uint32_t h = 0; h < nh; ++h) {
+  for (const HexId h : mesh.hexes()) {
     out << "6";
     for (int lf : kOvmFaceOrder) {
-      const HalfFaceId hf = half_face(HexId(h), lf);
+      const HalfFaceId hf = half_face(h, lf);
       const auto f = mesh.face(hf).idx();
       out << ' ' << 2 * f + (owner[f] == hf.idx() ? 0u : 1u);
     }

@@ -166,11 +166,11 @@ QualityTable quality_table(std::span<const double> values) {
 std::vector<double> scaled_jacobians(const HexMesh& mesh) {
   std::vector<double> q(mesh.n_hexes());
   if (q.size() < kMemoSlots) {  // too few hexes to pay for the memo's table
-    for (std::size_t h = 0; h < q.size(); ++h) q[h] = scaled_jacobian(mesh.hex_points(HexId(static_cast<std::uint32_t>(h))));
+    for (const HexId h : mesh.hexes()) q[h.idx()] = scaled_jacobian(mesh.hex_points(h));
     return q;
   }
   ScaledJacobianMemo memo;
-  for (std::size_t h = 0; h < q.size(); ++h) q[h] = memo(mesh.hex_points(HexId(static_cast<std::uint32_t>(h))));
+  for (const HexId h : mesh.hexes()) q[h.idx()] = memo(mesh.hex_points(h));
   return q;
 }
 

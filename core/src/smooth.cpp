@@ -402,8 +402,8 @@ class Smoother {
   /// Jacobians, but for the degenerate ones (-3), whose value is recomputed (1e30).
   QualityTable table() const {
     std::vector<double> sj(q_.begin(), q_.end());
-    for (std::size_t h = 0; h < sj.size(); ++h)
-      if (sj[h] == kDegenerateScore) sj[h] = scaled_jacobian(mesh_.hex_points(HexId(static_cast<std::uint32_t>(h))));
+    for (const HexId h : mesh_.hexes())
+      if (sj[h.idx()] == kDegenerateScore) sj[h.idx()] = scaled_jacobian(mesh_.hex_points(h));
     return quality_table(sj);
   }
 
@@ -1170,10 +1170,10 @@ std::vector<char> unrefined_vertices(const HexMesh& mesh) {
     throw Error("the mesh has no hex attribute 'level' (written by refinement: 0 = an untouched input cell)");
   if (a->components != 1) throw Error("hex attribute 'level' has " + std::to_string(a->components) + " components, expected 1");
   std::vector<char> frozen(mesh.n_vertices(), 0);
-  for (std::uint32_t h = 0; h < mesh.n_hexes(); ++h) {
-    const bool zero = a->is_int() ? std::get<0>(a->values)[h] == 0 : std::get<1>(a->values)[h] == 0.0;
+  for (const HexId h : mesh.hexes()) {
+    const bool zero = a->is_int() ? std::get<0>(a->values)[h.idx()] == 0 : std::get<1>(a->values)[h.idx()] == 0.0;
     if (zero)
-      for (std::uint32_t v : mesh.cell(HexId(h))) frozen[v] = 1;
+      for (std::uint32_t v : mesh.cell(h)) frozen[v] = 1;
   }
   return frozen;
 }

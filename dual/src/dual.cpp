@@ -602,8 +602,8 @@ EdgeValences edge_valences(const HexMesh& mesh) {
   const std::size_t ne = mesh.n_edges();
   r.valence.assign(ne, 0);
   r.boundary.assign(ne, false);
-  for (std::uint32_t h = 0; h < mesh.n_hexes(); ++h)
-    for (int le = 0; le < 12; ++le) ++r.valence[mesh.edge(HexId(h), le).idx()];
+  for (const HexId h : mesh.hexes())
+    for (int le = 0; le < 12; ++le) ++r.valence[mesh.edge(h, le).idx()];
   for (std::uint32_t hf = 0; hf < mesh.n_half_faces(); ++hf) {
     const HalfFaceId hid(hf);
     if (!mesh.is_boundary(hid)) continue;

@@ -70,15 +70,15 @@ HexMesh scaled_mesh(const BlockTemplate& t, double s) {
 
 std::vector<HexId> forced_flat_hexes(const HexMesh& mesh, double tolerance) {
   std::vector<char> on_boundary(mesh.n_vertices(), 0);
-  for (std::uint32_t h = 0; h < mesh.n_hexes(); ++h)
+  for (const HexId h : mesh.hexes())
     for (int f = 0; f < 6; ++f) {
-      const HalfFaceId hf = half_face(HexId(h), f);
+      const HalfFaceId hf = half_face(h, f);
       if (mesh.is_boundary(hf))
         for (VertexId v : mesh.face_vertices(hf)) on_boundary[v.idx()] = 1;
     }
   std::vector<HexId> out;
-  for (std::uint32_t h = 0; h < mesh.n_hexes(); ++h) {
-    const HexCell& c = mesh.cell(HexId(h));
+  for (const HexId h : mesh.hexes()) {
+    const HexCell& c = mesh.cell(h);
     bool forced = false;
     for (int k = 0; k < 8 && !forced; ++k) {
       // The corner and its three neighbours in the hex, all boundary nodes in one axis plane.
@@ -95,7 +95,7 @@ std::vector<HexId> forced_flat_hexes(const HexMesh& mesh, double tolerance) {
         forced = std::all_of(q.begin(), q.end(), [&](std::uint32_t v) { return std::abs(mesh.points()[v][a] - x) <= tolerance; });
       }
     }
-    if (forced) out.push_back(HexId(h));
+    if (forced) out.push_back(h);
   }
   return out;
 }
@@ -155,9 +155,9 @@ std::vector<std::string> check_block_template(const BlockTemplate& t) {
   // Boundary faces in axis planes at multiples of 1/2 block units: a block template meets
   // its neighbours on the coarse grid's (half) lattice planes.
   std::size_t off_plane = 0;
-  for (std::uint32_t h = 0; h < mesh.n_hexes(); ++h)
+  for (const HexId h : mesh.hexes())
     for (int f = 0; f < 6; ++f) {
-      const HalfFaceId hf = half_face(HexId(h), f);
+      const HalfFaceId hf = half_face(h, f);
       if (!mesh.is_boundary(hf)) continue;
       const auto fv = mesh.face_vertices(hf);
       bool in_plane = false;

@@ -277,9 +277,9 @@ TemplateReport check_hand_template(const HexMesh& mesh, const CheckOptions& opt)
   for (const HexCell& c : mesh.cells())
     for (std::uint32_t v : c) used[v] = 1;
   BoundingBox bb;
-  for (std::size_t v = 0; v < mesh.n_vertices(); ++v) {
-    if (!used[v]) continue;
-    if (finite(mesh.points()[v])) bb.add(mesh.points()[v]);
+  for (const VertexId v : mesh.vertices()) {
+    if (!used[v.idx()]) continue;
+    if (finite(mesh.point(v))) bb.add(mesh.point(v));
     else ++r.missing_positions;
   }
 
@@ -334,9 +334,9 @@ TemplateReport check_hand_template(const HexMesh& mesh, const CheckOptions& opt)
 
   // Boundary half-faces.
   std::vector<HalfFaceId> bfaces;
-  for (std::uint32_t h = 0; h < mesh.n_hexes(); ++h)
+  for (const HexId h : mesh.hexes())
     for (int f = 0; f < hex::kFaces; ++f)
-      if (mesh.is_boundary(half_face(HexId(h), f))) bfaces.push_back(half_face(HexId(h), f));
+      if (mesh.is_boundary(half_face(h, f))) bfaces.push_back(half_face(h, f));
   r.parity_even = bfaces.size() % 2 == 0;  // refined below once the block's sides are known
 
   if (r.missing_positions > 0) {
@@ -381,9 +381,9 @@ TemplateReport check_hand_template(const HexMesh& mesh, const CheckOptions& opt)
 
   // Volume in block units.
   r.block_volume = static_cast<double>(n[0]) * n[1] * n[2];
-  for (std::uint32_t h = 0; h < mesh.n_hexes(); ++h) {
+  for (const HexId h : mesh.hexes()) {
     HexPoints p{};
-    for (int c = 0; c < 8; ++c) p[c] = q[mesh.cell(HexId(h))[c]];
+    for (int c = 0; c < 8; ++c) p[c] = q[mesh.cell(h)[c]];
     r.volume += hex_volume(p);
   }
   if (std::abs(r.volume - r.block_volume) > kRelTol * r.block_volume) {

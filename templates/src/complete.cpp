@@ -46,13 +46,13 @@ Surface build_surface(const HexMesh& mesh) {
   const std::size_t nv = mesh.n_vertices();
   std::unordered_map<std::uint64_t, std::uint32_t> valence;
   s.vertex_hexes.assign(nv, 0);
-  for (std::uint32_t h = 0; h < mesh.n_hexes(); ++h) {
-    const HexCell& c = mesh.cell(HexId(h));
+  for (const HexId h : mesh.hexes()) {
+    const HexCell& c = mesh.cell(h);
     for (int e = 0; e < hex::kEdges; ++e)
       ++valence[edge_key(c[static_cast<std::size_t>(hex::kEdgeCorners[e][0])], c[static_cast<std::size_t>(hex::kEdgeCorners[e][1])])];
     for (int k = 0; k < 8; ++k) ++s.vertex_hexes[c[static_cast<std::size_t>(k)]];
     for (int f = 0; f < hex::kFaces; ++f) {
-      const HalfFaceId hf = half_face(HexId(h), f);
+      const HalfFaceId hf = half_face(h, f);
       if (!mesh.is_boundary(hf)) continue;
       const auto fv = mesh.face_vertices(hf);
       s.quads.push_back({fv[0].idx(), fv[1].idx(), fv[2].idx(), fv[3].idx()});
@@ -304,8 +304,8 @@ std::vector<std::int64_t> symmetric_images(const HexMesh& mesh, std::span<const 
   }
   for (bool changed = true; changed;) {
     changed = false;
-    for (std::uint32_t h = 0; h < mesh.n_hexes(); ++h) {
-      const HexCell& hx = mesh.cell(HexId(h));
+    for (const HexId h : mesh.hexes()) {
+      const HexCell& hx = mesh.cell(h);
       int mapped = 0, first = -1;
       for (int i = 0; i < 8; ++i)
         if (image[hx[static_cast<std::size_t>(i)]] >= 0) {
@@ -615,8 +615,8 @@ CompletionReport complete_positions(HexMesh& mesh, std::span<const char> known_i
   std::vector<std::vector<std::uint32_t>> nb(nv), bnb(nv);
   {
     std::set<std::uint64_t> seen;
-    for (std::uint32_t h = 0; h < mesh.n_hexes(); ++h) {
-      const HexCell& c = mesh.cell(HexId(h));
+    for (const HexId h : mesh.hexes()) {
+      const HexCell& c = mesh.cell(h);
       for (int e = 0; e < hex::kEdges; ++e) {
         const std::uint32_t a = c[static_cast<std::size_t>(hex::kEdgeCorners[e][0])], b = c[static_cast<std::size_t>(hex::kEdgeCorners[e][1])];
         if (!seen.insert(edge_key(a, b)).second) continue;

@@ -183,15 +183,15 @@ std::vector<std::string> check_template(const Template& t) {
     return bad;
   }
   double volume = 0;
-  for (std::size_t h = 0; h < mesh.n_hexes(); ++h) {
-    const HexPoints hp = mesh.hex_points(HexId(static_cast<std::uint32_t>(h)));
+  for (const HexId h : mesh.hexes()) {
+    const HexPoints hp = mesh.hex_points(h);
     const double v = hex_volume(hp);
     volume += v;
     // A corner with a non-positive Jacobian (e.g. three collinear nodes of a face) is as
     // unusable as an inverted hex.
     const double sj = scaled_jacobian(hp);
     if (!(v > 0) || !is_valid_hex(sj))
-      problem("hex " + std::to_string(h) + " is inverted or degenerate (volume " + std::to_string(v) +
+      problem("hex " + std::to_string(h.idx()) + " is inverted or degenerate (volume " + std::to_string(v) +
               ", scaled Jacobian " + std::to_string(sj) + ")");
   }
   if (std::fabs(volume - 1.0) > 1e-9) problem("the hexes' volume is " + std::to_string(volume) + ", not the cube's 1");

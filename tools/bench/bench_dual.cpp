@@ -114,10 +114,10 @@ void BM_SheetUnionBoost(benchmark::State& state) {
     std::vector<std::uint32_t> rank(ne, 0), parent(ne);
     std::iota(parent.begin(), parent.end(), 0u);
     boost::disjoint_sets<std::uint32_t*, std::uint32_t*> ds(rank.data(), parent.data());
-    for (std::uint32_t h = 0; h < m.n_hexes(); ++h)
+    for (const HexId h : m.hexes())
       for (int a = 0; a < 3; ++a) {
-        const std::uint32_t e0 = m.edge(HexId(h), 4 * a).idx();
-        for (int j = 1; j < 4; ++j) ds.union_set(e0, m.edge(HexId(h), 4 * a + j).idx());
+        const std::uint32_t e0 = m.edge(h, 4 * a).idx();
+        for (int j = 1; j < 4; ++j) ds.union_set(e0, m.edge(h, 4 * a + j).idx());
       }
     std::size_t roots = 0;
     for (std::uint32_t e = 0; e < ne; ++e) roots += ds.find_set(e) == e ? 1 : 0;
@@ -137,11 +137,11 @@ void BM_SheetUnionFlat(benchmark::State& state) {
       while (p[x] != x) x = p[x] = p[p[x]];
       return x;
     };
-    for (std::uint32_t h = 0; h < m.n_hexes(); ++h)
+    for (const HexId h : m.hexes())
       for (int a = 0; a < 3; ++a) {
-        std::uint32_t r = find(m.edge(HexId(h), 4 * a).idx());
+        std::uint32_t r = find(m.edge(h, 4 * a).idx());
         for (int j = 1; j < 4; ++j) {
-          const std::uint32_t s = find(m.edge(HexId(h), 4 * a + j).idx());
+          const std::uint32_t s = find(m.edge(h, 4 * a + j).idx());
           if (s < r) p[r] = s, r = s;
           else if (r < s) p[s] = r;
         }

@@ -171,9 +171,9 @@ int run_complete(const Args& args) {
 
   NodeTable table = read_node_table(path);
   std::vector<char> known(table.mesh.n_vertices(), 0);
-  for (std::size_t v = 0; v < known.size(); ++v) {
-    const Vec3 p = table.mesh.point(VertexId(static_cast<std::uint32_t>(v)));
-    known[v] = std::isfinite(p.x) && std::isfinite(p.y) && std::isfinite(p.z);
+  for (const VertexId v : table.mesh.vertices()) {
+    const Vec3 p = table.mesh.point(v);
+    known[v.idx()] = std::isfinite(p.x) && std::isfinite(p.y) && std::isfinite(p.z);
   }
   const QualityTable given = quality_table(table.mesh, table.complete);
   HexMesh mesh = table.mesh;

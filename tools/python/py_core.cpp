@@ -165,10 +165,10 @@ void register_core(py::module_& m) {
       "neighbours",
       [](const HexMesh& me) {
         std::vector<std::int64_t> out(6 * me.n_hexes());
-        for (std::uint32_t h = 0; h < me.n_hexes(); ++h)
+        for (const HexId h : me.hexes())
           for (int f = 0; f < 6; ++f) {
-            const HexId n = me.neighbour(HexId(h), f);
-            out[6 * h + static_cast<std::uint32_t>(f)] = n.is_valid() ? static_cast<std::int64_t>(n.idx()) : -1;
+            const HexId n = me.neighbour(h, f);
+            out[6 * h.idx() + static_cast<std::uint32_t>(f)] = n.is_valid() ? static_cast<std::int64_t>(n.idx()) : -1;
           }
         return take(std::move(out), 6);
       },

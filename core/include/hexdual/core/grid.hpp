@@ -8,6 +8,9 @@
 #pragma once
 
 #include <array>
+#include <cstddef>
+#include <cstdint>
+#include <iterator>
 #include <optional>
 #include <span>
 #include <vector>
@@ -18,6 +21,75 @@
 namespace hexdual {
 
 using GridDims = std::array<int, 3>;
+
+/// A cell (i, j, k) of a lattice (refine/'s Cell is the same type).
+using GridCell = std::array<std::int32_t, 3>;
+
+/// The cells of the box lo..hi of lattice cells (inclusive), i fastest, then j, then k: for
+/// a whole grid (grid_cells) that is grid_hex order. For range-for with a structured
+/// binding: `for (const auto& [i, j, k] : grid_cells(dims))`. Empty when hi < lo on an
+/// axis. No storage: the iterator is the cell; its ++ steps i and carries into j and k.
+class CellRange {
+ public:
+  /// The end: the layer above the box.
+  struct sentinel {
+    std::int32_t k_end = 0;
+  };
+  class iterator {
+   public:
+    using value_type = GridCell;
+    using difference_type = std::ptrdiff_t;
+    using iterator_concept = std::forward_iterator_tag;
+    constexpr iterator() = default;
+    /// At cell c of the box lo..hi (only lo[0], lo[1], hi[0], hi[1] are needed to step).
+    constexpr iterator(GridCell c, const GridCell& lo, const GridCell& hi)
+        : c_(c), lo0_(lo[0]), hi0_(hi[0]), lo1_(lo[1]), hi1_(hi[1]) {}
+    constexpr const GridCell& operator*() const { return c_; }
+    constexpr iterator& operator++() {
+      if (++c_[0] > hi0_) {
+        c_[0] = lo0_;
+        if (++c_[1] > hi1_) {
+          c_[1] = lo1_;
+          ++c_[2];
+        }
+      }
+      return *this;
+    }
+    constexpr iterator operator++(int) {
+      iterator old = *this;
+      ++*this;
+      return old;
+    }
+    friend constexpr bool operator==(const iterator& a, const iterator& b) { return a.c_ == b.c_; }
+    /// The loop's test: past the box once the layer index leaves it (one compare).
+    friend constexpr bool operator==(const iterator& a, sentinel b) { return a.c_[2] == b.k_end; }
+
+   private:
+    GridCell c_{};
+    std::int32_t lo0_ = 0, hi0_ = 0, lo1_ = 0, hi1_ = 0;
+  };
+
+  constexpr CellRange(GridCell lo, GridCell hi) : lo_(lo), hi_(hi) {}
+  [[nodiscard]] constexpr bool empty() const { return hi_[0] < lo_[0] || hi_[1] < lo_[1] || hi_[2] < lo_[2]; }
+  [[nodiscard]] constexpr iterator begin() const {
+    return iterator(lo_, lo_, hi_);  // an empty box: at the sentinel already (k_end == lo[2])
+  }
+  [[nodiscard]] constexpr sentinel end() const { return {empty() ? lo_[2] : hi_[2] + 1}; }
+  /// The number of cells.
+  [[nodiscard]] constexpr std::size_t size() const {
+    return empty() ? 0
+                   : static_cast<std::size_t>(hi_[0] - lo_[0] + 1) * static_cast<std::size_t>(hi_[1] - lo_[1] + 1) *
+                         static_cast<std::size_t>(hi_[2] - lo_[2] + 1);
+  }
+
+ private:
+  GridCell lo_, hi_;
+};
+
+/// The cells of a grid of `dims` cells, in grid_hex order.
+[[nodiscard]] constexpr CellRange grid_cells(const GridDims& dims) {
+  return CellRange({0, 0, 0}, {dims[0] - 1, dims[1] - 1, dims[2] - 1});
+}
 
 /// Vertex index of lattice point (i,j,k) in a grid of `dims` cells.
 [[nodiscard]] constexpr std::uint32_t grid_vertex(const GridDims& dims, int i, int j, int k) {

@@ -83,6 +83,12 @@ class HexMesh {
   [[nodiscard]] std::size_t n_edges() const { return edge_primary_.count(); }
   [[nodiscard]] std::size_t n_boundary_faces() const { return n_boundary_faces_; }
 
+  // ---- ranges of ids: for (HexId h : mesh.hexes()) ... (handles.hpp: no storage) ----
+  [[nodiscard]] IdRange<HexId> hexes() const { return IdRange<HexId>(cells_.size()); }
+  [[nodiscard]] IdRange<VertexId> vertices() const { return IdRange<VertexId>(points_.size()); }
+  [[nodiscard]] IdRange<FaceId> faces() const { return IdRange<FaceId>(n_faces()); }
+  [[nodiscard]] IdRange<EdgeId> edges() const { return IdRange<EdgeId>(n_edges()); }
+
   // ---- hexes and vertices ----
   [[nodiscard]] const HexCell& cell(HexId h) const { return cells_[h.idx()]; }
   [[nodiscard]] std::span<const HexCell> cells() const { return cells_; }
