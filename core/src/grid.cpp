@@ -228,7 +228,7 @@ std::optional<Block> walk_block(const HexMesh& m) {
 /// writes and reads back). Then the mesh is that grid and the walk can be skipped.
 /// Checked in O(n); nullopt otherwise.
 std::optional<GridDims> box_numbering(const HexMesh& m) {
-  const Attribute* a = m.hex_attributes().find("ijk");
+  const Attribute* a = m.hex_attributes().find(keys::ijk);
   if (!a || !a->is_int() || a->components != 3 || m.n_hexes() == 0) return std::nullopt;
   const auto& ijk = std::get<AttributeValues<std::int32_t>>(a->values);
   GridDims d{0, 0, 0};
@@ -283,7 +283,7 @@ HexMesh structured_grid(const GridDims& dims, std::vector<Vec3> points) {
         ijk[3 * std::size_t(h) + 2] = k;
       }
   HexMesh mesh(std::move(points), std::move(cells));
-  auto attr = mesh.hex_attributes().add<std::int32_t>("ijk", 3);
+  auto attr = mesh.hex_attributes().add(keys::ijk);
   std::copy(ijk.begin(), ijk.end(), attr.begin());
   return mesh;
 }
@@ -327,7 +327,7 @@ std::optional<StructuredBlock> structured_block(const HexMesh& mesh) {
   if (auto d = box_numbering(mesh)) {
     StructuredBlock out;
     out.dims = *d;
-    const auto& ijk = mesh.hex_attributes().get<std::int32_t>("ijk");
+    const auto& ijk = mesh.hex_attributes().get(keys::ijk);
     out.hex.resize(mesh.n_hexes());
     out.corners.resize(mesh.n_hexes());
     for (const HexId h : mesh.hexes()) {
@@ -390,8 +390,8 @@ std::optional<StructuredBlock> structured_block(const HexMesh& mesh) {
 std::optional<GridDims> assign_structured_ijk(HexMesh& mesh) {
   auto b = walk_block(mesh);
   if (!b) return std::nullopt;
-  mesh.hex_attributes().remove("ijk");
-  auto attr = mesh.hex_attributes().add<std::int32_t>("ijk", 3);
+  mesh.hex_attributes().remove(keys::ijk);
+  auto attr = mesh.hex_attributes().add(keys::ijk);
   std::copy(b->ijk.begin(), b->ijk.end(), attr.begin());
   return b->dims;
 }

@@ -1346,7 +1346,7 @@ std::vector<std::string> attribute_losses(const HexMesh& mesh, MeshFormat format
         }
         case MeshFormat::Gmsh22:
         case MeshFormat::Gmsh41:
-          if (cells && (a.name == "gmsh_physical" || a.name == "gmsh_entity")) break;  // the elements' tags
+          if (cells && (a.name == keys::gmsh_physical.name || a.name == keys::gmsh_entity.name)) break;  // the elements' tags
           if (a.components != 1 && a.components != 3 && a.components != 9)
             out.push_back(what + ": Gmsh views hold 1, 3 or 9 components: dropped");
           else if (a.name.find_first_of("\"\n") != std::string::npos)
@@ -1359,7 +1359,7 @@ std::vector<std::string> attribute_losses(const HexMesh& mesh, MeshFormat format
           if (a.components > 4) out.push_back(what + ": OVM properties hold 1 to 4 components: dropped");
           break;
         case MeshFormat::Medit:
-          if (a.name != "medit_ref" || !a.is_int() || a.components != 1)
+          if (a.name != keys::medit_ref.name || !a.is_int() || a.components != 1)
             out.push_back(what + ": MEDIT carries only the int32 \"medit_ref\" of vertices and hexes: dropped");
           break;
         case MeshFormat::Vtu:

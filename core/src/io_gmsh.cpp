@@ -127,8 +127,8 @@ class GmshReader {
     if (!have_nodes_) r_.fail_here("no $Nodes section");
     if (!have_elements_) r_.fail_here("no $Elements section");
     if (raw_.cells.empty()) r_.fail_here("no hexahedra (element type 5) in the file");
-    raw_.cell_data.insert(raw_.cell_data.begin(), Attribute{"gmsh_entity", 1, std::move(entity_)});
-    raw_.cell_data.insert(raw_.cell_data.begin(), Attribute{"gmsh_physical", 1, std::move(physical_)});
+    raw_.cell_data.insert(raw_.cell_data.begin(), Attribute{keys::gmsh_entity.str(), 1, std::move(entity_)});
+    raw_.cell_data.insert(raw_.cell_data.begin(), Attribute{keys::gmsh_physical.str(), 1, std::move(physical_)});
     build_views();
     return std::move(raw_);
   }
@@ -566,7 +566,7 @@ constexpr bool kNativeBig = std::endian::native == std::endian::big;
 
 void write_data(Sink& out, const AttributeSet& set, bool nodal, std::size_t n, bool binary) {
   for (const Attribute& a : set.all()) {
-    if (a.name == "gmsh_physical" || a.name == "gmsh_entity") continue;
+    if (a.name == keys::gmsh_physical.name || a.name == keys::gmsh_entity.name) continue;
     // Gmsh views hold scalars, vectors or tensors only.
     if (a.components != 1 && a.components != 3 && a.components != 9) continue;
     out << (nodal ? "$NodeData\n" : "$ElementData\n") << "1\n\"";
@@ -600,8 +600,8 @@ RawMesh read_gmsh(const std::string& path, const Input& in) { return GmshReader(
 void write_gmsh(const HexMesh& mesh, Sink& out, bool v41, bool binary) {
   if (binary && !v41) throw Error("binary Gmsh is written as version 4.1 only (msh4), not 2.2");
   const std::size_t nh = mesh.n_hexes(), nv = mesh.n_vertices();
-  const auto* phys_attr = int_attr(mesh.hex_attributes(), "gmsh_physical");
-  const auto* ent_attr = int_attr(mesh.hex_attributes(), "gmsh_entity");
+  const auto* phys_attr = int_attr(mesh.hex_attributes(), keys::gmsh_physical.name);
+  const auto* ent_attr = int_attr(mesh.hex_attributes(), keys::gmsh_entity.name);
   const auto phys = [&](std::size_t h) { return phys_attr ? (*phys_attr)[h] : 0; };
   const auto ent = [&](std::size_t h) { return ent_attr ? (*ent_attr)[h] : 1; };
 

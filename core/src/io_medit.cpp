@@ -139,8 +139,8 @@ RawMesh read_medit(const std::string& path, const Input& in) {
   if (!have_vertices) r.fail_here("no Vertices section");
   if (!have_hexes) r.fail_here("no Hexahedra section");
   if (!ended) r.fail_here("missing End (truncated file?)");
-  Attribute va{"medit_ref", 1, std::move(vref)};
-  Attribute ha{"medit_ref", 1, std::move(href)};
+  Attribute va{keys::medit_ref.str(), 1, std::move(vref)};
+  Attribute ha{keys::medit_ref.str(), 1, std::move(href)};
   raw.point_data.push_back(std::move(va));
   raw.cell_data.push_back(std::move(ha));
   return raw;
@@ -148,7 +148,7 @@ RawMesh read_medit(const std::string& path, const Input& in) {
 
 void write_medit(const HexMesh& mesh, Sink& out) {
   const auto ref_of = [](const AttributeSet& set) -> const AttributeValues<std::int32_t>* {
-    const Attribute* a = set.find("medit_ref");
+    const Attribute* a = set.find(keys::medit_ref);
     if (!a || !a->is_int() || a->components != 1) return nullptr;
     return &std::get<AttributeValues<std::int32_t>>(a->values);
   };

@@ -210,7 +210,7 @@ QualityHistogram quality_histogram(std::span<const double> values, int bins, dou
 
 std::span<double> store_scaled_jacobian(HexMesh& mesh) {
   const std::vector<double> q = scaled_jacobians(mesh);
-  auto values = mesh.hex_attributes().add<double>("scaled_jacobian", 1);
+  auto values = mesh.hex_attributes().add(keys::scaled_jacobian);
   std::copy(q.begin(), q.end(), values.begin());
   return values;
 }

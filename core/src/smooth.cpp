@@ -1165,7 +1165,7 @@ SmoothReport smooth(HexMesh& mesh, const SmoothOptions& options) {
 }
 
 std::vector<char> unrefined_vertices(const HexMesh& mesh) {
-  const Attribute* a = mesh.hex_attributes().find("level");
+  const Attribute* a = mesh.hex_attributes().find(keys::level);
   if (a == nullptr)
     throw Error("the mesh has no hex attribute 'level' (written by refinement: 0 = an untouched input cell)");
   if (a->components != 1) throw Error("hex attribute 'level' has " + std::to_string(a->components) + " components, expected 1");

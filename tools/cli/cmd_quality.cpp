@@ -113,7 +113,7 @@ int run(int argc, char** argv) {
   if (!out) return 0;
   std::cout << std::flush;
   const int status = cli::check_before_write(q, args.has("allow-invalid"), "quality");
-  auto stored = mesh.hex_attributes().add<double>("scaled_jacobian", 1);
+  auto stored = mesh.hex_attributes().add(keys::scaled_jacobian);
   std::copy(q.begin(), q.end(), stored.begin());
   write_mesh(mesh, *out, wo);
   if (!args.has("json")) std::cout << "wrote " << *out << " with cell data scaled_jacobian\n";

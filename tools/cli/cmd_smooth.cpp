@@ -59,7 +59,7 @@ int run(int argc, char** argv) {
 
   HexMesh mesh = read_mesh(path);
   if (args.has("freeze-unrefined")) {
-    if (!mesh.hex_attributes().has("level"))
+    if (!mesh.hex_attributes().has(keys::level))
       throw Error(path + ": no cell data \"level\" (refinement writes it, 0 = an untouched input cell), which "
                          "--freeze-unrefined needs");
     o.frozen = unrefined_vertices(mesh);

@@ -350,7 +350,7 @@ void register_core(py::module_& m) {
       "scaled_jacobians", [](const HexMesh& me) { return take(scaled_jacobians(me)); }, py::arg("mesh"),
       "(m,) float64: the scaled Jacobian of every hex, by hex id (see scaled_jacobian).");
   m.def(
-      "store_scaled_jacobian", [](HexMesh& me) { (void)store_scaled_jacobian(me); return attribute_array(*me.hex_attributes().find("scaled_jacobian")); },
+      "store_scaled_jacobian", [](HexMesh& me) { (void)store_scaled_jacobian(me); return attribute_array(*me.hex_attributes().find(keys::scaled_jacobian)); },
       py::arg("mesh"), "Adds (or overwrites) the cell data 'scaled_jacobian' and returns the values.");
   m.def(
       "quality_table",

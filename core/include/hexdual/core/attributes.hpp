@@ -16,6 +16,7 @@
 #include <variant>
 #include <vector>
 
+#include "hexdual/core/attribute_keys.hpp"
 #include "hexdual/core/detail/huge_alloc.hpp"
 #include "hexdual/core/error.hpp"
 
@@ -68,6 +69,41 @@ class AttributeSet {
   template <class T>
   [[nodiscard]] std::span<const T> get(const std::string& name) const {
     return const_cast<AttributeSet*>(this)->get<T>(name);
+  }
+
+  // The same by key (attribute_keys.hpp): the key gives the type and the width, and get()
+  // also throws when the attribute has another width.
+  template <class T, int N>
+  std::span<T> add(AttributeKey<T, N> key, T init = T{}) {
+    return add<T>(key.name, N, init);
+  }
+  template <class T, int N>
+  [[nodiscard]] std::span<T> get(AttributeKey<T, N> key) {
+    const std::span<T> v = get<T>(key.name);
+    if (find(key.name)->components != N)
+      throw Error("attribute '" + key.str() + "' has " + std::to_string(find(key.name)->components) +
+                  " components, expected " + std::to_string(N));
+    return v;
+  }
+  template <class T, int N>
+  [[nodiscard]] std::span<const T> get(AttributeKey<T, N> key) const {
+    return const_cast<AttributeSet*>(this)->get(key);
+  }
+  template <class T, int N>
+  [[nodiscard]] Attribute* find(AttributeKey<T, N> key) {
+    return find(key.name);
+  }
+  template <class T, int N>
+  [[nodiscard]] const Attribute* find(AttributeKey<T, N> key) const {
+    return find(key.name);
+  }
+  template <class T, int N>
+  [[nodiscard]] bool has(AttributeKey<T, N> key) const {
+    return has(key.name);
+  }
+  template <class T, int N>
+  void remove(AttributeKey<T, N> key) {
+    remove(key.name);
   }
 
   [[nodiscard]] bool has(const std::string& name) const { return find(name) != nullptr; }
