@@ -99,6 +99,18 @@ bool is_node_table_path(const std::string& path) {
   return path.size() > 4 && path.compare(path.size() - 4, 4, ".txt") == 0;
 }
 
+AnyMesh read_any_mesh(const std::string& path, MeshFormat format) {
+  AnyMesh out;
+  if (format == MeshFormat::Auto && is_node_table_path(path)) {
+    out.table = read_node_table(path);
+    out.mesh = std::move(out.table->mesh);
+    out.table->mesh = HexMesh();
+    return out;
+  }
+  out.mesh = read_mesh(path, format);
+  return out;
+}
+
 NodeTable read_node_table(const std::string& path) {
   Lines l;
   l.path = path;

@@ -661,15 +661,13 @@ TemplateReport check_hand_template(std::span<const Vec3> points, std::span<const
 
 TemplateReport check_hand_template_file(const std::string& path, const CheckOptions& options) {
   try {
-    if (is_node_table_path(path)) {
-      NodeTable t = read_node_table(path);
-      TemplateReport r = check_hand_template(t.mesh, options);
-      if (t.flipped_hexes || t.flipped_globally)
-        r.notes.push_back("node table: " + std::to_string(t.flipped_hexes) + " hex(es) mirrored to agree with their neighbours" +
-                          (t.flipped_globally ? ", then the whole mesh mirrored" : ""));
-      return r;
-    }
-    return check_hand_template(read_mesh(path), options);
+    const AnyMesh in = read_any_mesh(path);
+    TemplateReport r = check_hand_template(in.mesh, options);
+    if (in.table && (in.table->flipped_hexes || in.table->flipped_globally))
+      r.notes.push_back("node table: " + std::to_string(in.table->flipped_hexes) +
+                        " hex(es) mirrored to agree with their neighbours" +
+                        (in.table->flipped_globally ? ", then the whole mesh mirrored" : ""));
+    return r;
   } catch (const TopologyError& e) {
     if (is_node_table_path(path)) {
       TemplateReport r;

@@ -11,6 +11,8 @@
 #include <sstream>
 
 #include "hexdual/core/error.hpp"
+#include "hexdual/core/grid.hpp"
+#include "hexdual/core/io.hpp"
 #include "hexdual/core/node_table.hpp"
 #include "hexdual/core/quality.hpp"
 
@@ -228,4 +230,39 @@ TEST_CASE("node table errors name file and line", "[core][node_table]") {
       CHECK(std::string(e.what()).find(c.words) != std::string::npos);
     }
   }
+}
+
+TEST_CASE("read_any_mesh: a node table for .txt, a mesh file otherwise, a given format wins", "[core][node_table]") {
+  // The table: what read_node_table reads (the three-concave table: 200 hexes, 177 with
+  // all 8 positions, docs/thesis.md), its findings kept, its own mesh moved out.
+  const AnyMesh t = read_any_mesh(three);
+  REQUIRE(t.table);
+  CHECK(t.mesh.n_hexes() == 200);
+  CHECK(t.table->complete.size() == 177);
+  CHECK(t.table->mesh.n_hexes() == 0);
+  const NodeTable direct = read_node_table(three);
+  CHECK(t.table->nodes_without_coordinates == direct.nodes_without_coordinates);
+  CHECK(std::vector<HexCell>(t.mesh.cells().begin(), t.mesh.cells().end()) ==
+        std::vector<HexCell>(direct.mesh.cells().begin(), direct.mesh.cells().end()));
+
+  // A mesh file: read_mesh's mesh, no table (a 2x3x4 box grid: 24 hexes).
+  const auto dir = std::filesystem::temp_directory_path() / ("hexdual_any_mesh_" + std::to_string(::getpid()));
+  std::filesystem::create_directories(dir);
+  const std::string vtu = (dir / "m.vtu").string();
+  write_mesh(box_grid({2, 3, 4}), vtu);
+  const AnyMesh m = read_any_mesh(vtu);
+  CHECK_FALSE(m.table);
+  CHECK(m.mesh.n_hexes() == 24);
+
+  // A format given: the .txt is read in that format, not as a table (and refused: it is
+  // no VTU); a .txt copy of the VTU reads as VTU.
+  CHECK_THROWS_AS(read_any_mesh(three, MeshFormat::Vtu), ParseError);
+  const std::string txt = (dir / "m.txt").string();
+  std::filesystem::copy_file(vtu, txt, std::filesystem::copy_options::overwrite_existing);
+  const AnyMesh as_vtu = read_any_mesh(txt, MeshFormat::Vtu);
+  CHECK_FALSE(as_vtu.table);
+  CHECK(as_vtu.mesh.n_hexes() == 24);
+  // An extension that names no format: FormatError (the CLI's exit 2).
+  CHECK_THROWS_AS(read_any_mesh((dir / "m.dat").string()), FormatError);
+  std::filesystem::remove_all(dir);
 }

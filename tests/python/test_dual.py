@@ -52,7 +52,9 @@ def test_sheet_and_chord_records_4x4x4():
     assert np.all(s["n_edges"] == 25) and np.all(s["n_hexes"] == 16) and np.all(s["n_faces"] == 40)
     assert np.all(s["open"]) and not np.any(s["self_intersecting"]) and np.all(s["euler"] == 1)
     assert np.all(s["boundary_loops"] == 1) and np.all(s["genus"] == 0)
-    assert d.sheet(0) == {"edges": 25, "faces": 40, "hexes": 16, "quads": 16, "links": 40, "closed": False,
+    # The sheet_list record of `hexdual dual --json` (id first), and the module's older keys
+    # quads, links and crosscaps (docs/guide/python.md).
+    assert d.sheet(0) == {"id": 0, "edges": 25, "faces": 40, "hexes": 16, "quads": 16, "links": 40, "closed": False,
                           "self_intersecting": False, "self_touching": False, "orientable": True, "manifold": True,
                           "euler": 1, "boundary_loops": 1, "genus": 0, "crosscaps": 0}
     c = d.chords
@@ -80,6 +82,16 @@ def test_dual_report_equals_the_cli(tmp_path):
     rep = r.dual.report(r.mesh)
     assert rep == cli_json("dual", p)
     assert rep["sheets"] == r.dual.n_sheets
+    # One record per sheet and chord (tools/cli/reports.cpp): Dual.sheet(s) is the CLI's
+    # sheet_list entry plus the module's older quads, links and crosscaps; Dual.chord(c)
+    # is the chord_list entry.
+    for s in range(r.dual.n_sheets):
+        rec = r.dual.sheet(s)
+        assert rec["quads"] == r.dual.sheets["n_quads"][s] and rec["links"] == r.dual.sheets["n_links"][s]
+        cli_keys = {k: v for k, v in rec.items() if k not in ("quads", "links") and (k != "crosscaps" or not rec["orientable"])}
+        assert cli_keys == rep["sheet_list"][s]
+    for c in range(r.dual.n_chords):
+        assert r.dual.chord(c) == rep["chord_list"][c]
     with pytest.raises(ValueError, match="not the dual of this mesh"):
         r.dual.report(m)
 

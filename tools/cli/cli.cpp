@@ -149,15 +149,15 @@ void Json::write_string(const std::string& s) {
   }
   out_ += '"';
 }
-Json& Json::value(double d) {
-  sep();
-  if (!std::isfinite(d)) {
-    out_ += "null";
-    return *this;
-  }
+std::string json_real(double d) {
+  if (!std::isfinite(d)) return "null";
   char buf[32];
   std::snprintf(buf, sizeof buf, "%.10g", d);
-  out_ += buf;
+  return buf;
+}
+Json& Json::value(double d) {
+  sep();
+  out_ += json_real(d);
   return *this;
 }
 Json& Json::value(long long i) { sep(); out_ += std::to_string(i); return *this; }

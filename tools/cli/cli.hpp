@@ -13,6 +13,7 @@
 #include <vector>
 
 #include "hexdual/core/error.hpp"
+#include "record_writer.hpp"
 
 namespace hexdual::cli {
 
@@ -48,22 +49,22 @@ std::vector<long> parse_dims(const std::string& text, std::size_t count, const s
 /// Parses a list of numbers separated by ','.
 std::vector<double> parse_numbers(const std::string& text, const std::string& what);
 
-/// Minimal streaming JSON writer: obj.key("x").value(3); arrays with begin_array().
-class Json {
+/// Minimal streaming JSON writer: obj.key("x").value(3); arrays with begin_array(). The
+/// CLI's form of every report record (record_writer.hpp): one line, no spaces, reals as
+/// json_real() prints them.
+class Json : public RecordWriter {
  public:
-  Json& begin_object();
-  Json& end_object();
-  Json& begin_array();
-  Json& end_array();
-  Json& key(const std::string& k);
-  Json& value(const std::string& s);
-  Json& value(const char* s) { return value(std::string(s)); }
-  Json& value(double d);
-  Json& value(long long i);
-  Json& value(int i) { return value(static_cast<long long>(i)); }
-  Json& value(std::size_t i) { return value(static_cast<long long>(i)); }
-  Json& value(bool b);
-  Json& null();
+  using RecordWriter::value;
+  Json& begin_object() override;
+  Json& end_object() override;
+  Json& begin_array() override;
+  Json& end_array() override;
+  Json& key(const std::string& k) override;
+  Json& value(const std::string& s) override;
+  Json& value(double d) override;
+  Json& value(long long i) override;
+  Json& value(bool b) override;
+  Json& null() override;
   [[nodiscard]] const std::string& str() const { return out_; }
 
  private:
@@ -73,6 +74,10 @@ class Json {
   std::vector<bool> first_{true};
   bool after_key_ = false;
 };
+
+/// A real as the JSON reports print it: 10 significant digits (printf's %.10g), "null"
+/// when not finite (JSON has no NaN or infinity).
+[[nodiscard]] std::string json_real(double d);
 
 struct Command {
   std::string name;

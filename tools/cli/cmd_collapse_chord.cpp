@@ -4,6 +4,7 @@
 #include <sstream>
 
 #include "cli.hpp"
+#include "mesh_args.hpp"
 #include "sheet_op_cli.hpp"
 #include "validity_cli.hpp"
 #include "hexdual/core/io.hpp"
@@ -14,7 +15,8 @@ namespace {
 using namespace hexdual;
 
 constexpr const char* kHelp =
-    "usage: hexdual collapse-chord MESH --chord N [--diagonal 0|1] -o OUT [--allow-invalid] [--json]\n"
+    "usage: hexdual collapse-chord MESH --chord N [--diagonal 0|1] -o OUT [--format NAME] [--binary]\n"
+    "                      [--allow-invalid] [--json]\n"
     "\n"
     "Collapses chord N (numbered as `hexdual dual` lists them): in every hex of the chord the\n"
     "two faces it passes through are collapsed along a diagonal (--diagonal 0, the default:\n"
@@ -25,6 +27,7 @@ constexpr const char* kHelp =
     "touch, a result that would not be a valid mesh, or one with an inverted or degenerate hex\n"
     "(as where the merged nodes fold the hexes around a chord near a curved boundary). A\n"
     "--diagonal other than 0 or 1 is a usage error (exit 2).\n"
+    HEXDUAL_OUTPUT_FORMAT_HELP
     HEXDUAL_ALLOW_INVALID_HELP
     "Prints \"wrote OUT: H hexes (-N), S sheets (+-K), C chords (+-M)\" (changes from MESH);\n"
     "--json prints {\"hexes\",\"removed_hexes\",\"sheets\",\"chords\",\"sheets_before\",\"chords_before\"}.\n"
@@ -48,14 +51,14 @@ std::string signed_change(std::size_t after, std::size_t before) {
 }
 
 int run(int argc, char** argv) {
-  const cli::Args args(argc, argv, {"allow-invalid"});
+  const cli::Args args(argc, argv, {"allow-invalid", "binary"});
   if (args.help()) return cli::print_help(kHelp);
-  args.allow({"chord", "diagonal", "o", "allow-invalid"});
+  args.allow({"chord", "diagonal", "o", "allow-invalid", "format", "binary"});
   if (args.positional().size() != 1) throw cli::UsageError("expected one MESH");
   const ChordId chord = cli::parse_chord_id(args.require("chord"));
   const int diagonal = parse_diagonal(args.get("diagonal").value_or("0"));
   const std::string out = args.require("o");
-  (void)format_from_path(out);  // a bad output name fails before any work
+  const WriteOptions wo = cli::output_options(args, out);  // a bad output name fails before any work
 
   const HexMesh mesh = read_mesh(args.positional()[0]);
   // Chord closed / self_intersecting, which the collapse needs, are computed without the
@@ -63,7 +66,7 @@ int run(int argc, char** argv) {
   const DualStructure before = compute_dual(mesh, {false});
   const SheetOpResult r = cli::run_sheet_op([&] { return collapse_chord(mesh, before, chord, diagonal); });
   const int status = cli::check_before_write(r.mesh, args, "collapse-chord");
-  write_mesh(r.mesh, out);
+  write_mesh(r.mesh, out, wo);
   const std::size_t removed = mesh.n_hexes() - r.mesh.n_hexes();
   if (args.has("json")) {
     cli::Json j;

@@ -3,6 +3,7 @@
 #include <iostream>
 
 #include "cli.hpp"
+#include "mesh_args.hpp"
 #include "sheet_op_cli.hpp"
 #include "validity_cli.hpp"
 #include "hexdual/core/io.hpp"
@@ -13,12 +14,13 @@ namespace {
 using namespace hexdual;
 
 constexpr const char* kHelp =
-    "usage: hexdual dice MESH --sheet N -o OUT [--allow-invalid] [--json]\n"
+    "usage: hexdual dice MESH --sheet N -o OUT [--format NAME] [--binary] [--allow-invalid] [--json]\n"
     "\n"
     "Splits every hex of sheet N (numbered as `hexdual dual` lists them) in two across the\n"
     "sheet, each of its edges at the midpoint: the sheet becomes two parallel sheets.\n"
     "Refused (exit 1, no OUT written) with the reason: N out of range, a self-intersecting sheet,\n"
     "or a result with an inverted or degenerate hex (as where the sheet passes through one):\n"
+    HEXDUAL_OUTPUT_FORMAT_HELP
     HEXDUAL_ALLOW_INVALID_HELP
     "Prints \"wrote OUT: H hexes (+N), S sheets\"; --json prints {\"hexes\",\"added_hexes\",\"sheets\",\n"
     "\"new_sheets\":[ids]}.\n"
@@ -26,18 +28,18 @@ constexpr const char* kHelp =
     "and invalid hexes.\n";
 
 int run(int argc, char** argv) {
-  const cli::Args args(argc, argv, {"allow-invalid"});
+  const cli::Args args(argc, argv, {"allow-invalid", "binary"});
   if (args.help()) return cli::print_help(kHelp);
-  args.allow({"sheet", "o", "allow-invalid"});
+  args.allow({"sheet", "o", "allow-invalid", "format", "binary"});
   if (args.positional().size() != 1) throw cli::UsageError("expected one MESH");
   const SheetId sheet = cli::parse_sheet_id(args.require("sheet"));
   const std::string out = args.require("o");
-  (void)format_from_path(out);
+  const WriteOptions wo = cli::output_options(args, out);  // a bad output name fails before any work
 
   const HexMesh mesh = read_mesh(args.positional()[0]);
   const SheetOpResult r = cli::run_sheet_op([&] { return dice(mesh, sheet); });
   const int status = cli::check_before_write(r.mesh, args, "dice");
-  write_mesh(r.mesh, out);
+  write_mesh(r.mesh, out, wo);
   if (args.has("json")) {
     cli::Json j;
     j.begin_object().key("hexes").value(r.mesh.n_hexes()).key("added_hexes").value(r.created.size());

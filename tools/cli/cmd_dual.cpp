@@ -5,6 +5,7 @@
 #include <sstream>
 
 #include "cli.hpp"
+#include "mesh_args.hpp"
 #include "reports.hpp"
 #include "hexdual/core/io.hpp"
 #include "hexdual/core/node_table.hpp"
@@ -37,11 +38,6 @@ constexpr const char* kHelp =
     "\"chord_list\":[{\"id\",\"hexes\",\"closed\",\"self_intersecting\",\"sheets\":[a,b]}]}\n"
     "(chord \"hexes\" is its length; genus is null for a non-orientable sheet, which has \"crosscaps\").\n";
 
-HexMesh load(const cli::Args& args, const std::string& path) {
-  if (!args.has("format") && is_node_table_path(path)) return read_node_table(path).mesh;
-  return read_mesh(path, args.has("format") ? format_from_name(*args.get("format")) : MeshFormat::Auto);
-}
-
 int run(int argc, char** argv) {
   const cli::Args args(argc, argv, {});
   if (args.help()) return cli::print_help(kHelp);
@@ -51,7 +47,7 @@ int run(int argc, char** argv) {
   if (ext != "obj" && ext != "ply" && ext != "off" && ext != "vtk")
     throw cli::UsageError("--sheet-format must be obj, ply, off or vtk, not '" + ext + "'");
   const std::string& path = args.positional()[0];
-  const HexMesh mesh = load(args, path);
+  const HexMesh mesh = cli::read_input(args, path).mesh;
   // A big mesh takes seconds: say so on a terminal (silent otherwise, and with --quiet).
   std::optional<Progress> progress;
   if (mesh.n_hexes() >= 1'000'000) progress.emplace("computing the dual of " + path, 0);

@@ -5,6 +5,7 @@
 #include <iostream>
 
 #include "cli.hpp"
+#include "mesh_args.hpp"
 #include "hexdual/core/dem.hpp"
 #include "hexdual/core/grid.hpp"
 #include "hexdual/core/io.hpp"
@@ -65,9 +66,7 @@ int run(int argc, char** argv) {
   const bool box = args.has("box"), dem = args.has("dem");
   if (box == dem) throw cli::UsageError("give exactly one of --box and --dem");
   const std::string out = args.require("o");
-  WriteOptions wo;
-  wo.format = args.get("format") ? format_from_name(*args.get("format")) : format_from_path(out);
-  wo.binary = args.has("binary");
+  const WriteOptions wo = cli::output_options(args, out);
 
   HexMesh mesh;
   GridDims dims{};

@@ -4,6 +4,7 @@
 #include <sstream>
 
 #include "cli.hpp"
+#include "mesh_args.hpp"
 #include "reports.hpp"
 #include "hexdual/core/grid.hpp"
 #include "hexdual/core/io.hpp"
@@ -33,18 +34,11 @@ int run(int argc, char** argv) {
   if (args.positional().size() != 1) throw cli::UsageError("expected one MESH");
   const std::string& path = args.positional()[0];
 
-  HexMesh mesh;
-  bool table = false;
-  std::size_t complete = 0, no_coords = 0;
-  if (!args.has("format") && is_node_table_path(path)) {
-    NodeTable t = read_node_table(path);
-    table = true;
-    complete = t.complete.size();
-    no_coords = t.nodes_without_coordinates;
-    mesh = std::move(t.mesh);
-  } else {
-    mesh = read_mesh(path, args.has("format") ? format_from_name(*args.get("format")) : MeshFormat::Auto);
-  }
+  AnyMesh in = cli::read_input(args, path);
+  const HexMesh& mesh = in.mesh;
+  const bool table = in.table.has_value();
+  const std::size_t complete = table ? in.table->complete.size() : 0;
+  const std::size_t no_coords = table ? in.table->nodes_without_coordinates : 0;
   if (args.has("json")) {
     std::cout << cli::info_json(mesh, table ? std::optional(std::pair(complete, no_coords)) : std::nullopt) << '\n';
     return 0;

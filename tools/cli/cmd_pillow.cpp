@@ -5,6 +5,7 @@
 #include <sstream>
 
 #include "cli.hpp"
+#include "mesh_args.hpp"
 #include "sheet_op_cli.hpp"
 #include "smooth_cli.hpp"
 #include "validity_cli.hpp"
@@ -17,7 +18,7 @@ namespace {
 using namespace hexdual;
 
 constexpr const char* kHelp =
-    "usage: hexdual pillow MESH --cells ID,ID,... -o OUT [--shrink T] [--domain-boundary]\n"
+    "usage: hexdual pillow MESH --cells ID,ID,... -o OUT [--format NAME] [--binary] [--shrink T] [--domain-boundary]\n"
     "                      [--smooth [--iterations N] [--threads N]] [--allow-invalid] [--json]\n"
     "\n"
     "Inserts a new sheet around the shrink set (the hexes ID,...; 0-based, duplicates ignored):\n"
@@ -34,6 +35,7 @@ constexpr const char* kHelp =
     "outside it, meeting only along an edge or at a vertex); or a result (after --smooth) with\n"
     "an inverted or degenerate hex, as where the new layer folds against a curved boundary\n"
     "(--smooth may repair it):\n"
+    HEXDUAL_OUTPUT_FORMAT_HELP
     HEXDUAL_ALLOW_INVALID_HELP
     "Prints \"wrote OUT: H hexes (+N), S sheets (+K), U of them recomputed, the others carried\n"
     "over\" (U: the sheets through the set and the new ones; the dual is updated, not rebuilt);\n"
@@ -57,9 +59,9 @@ std::vector<HexId> parse_ids(const std::string& text) {
 }
 
 int run(int argc, char** argv) {
-  const cli::Args args(argc, argv, {"domain-boundary", "smooth", "allow-invalid"});
+  const cli::Args args(argc, argv, {"domain-boundary", "smooth", "allow-invalid", "binary"});
   if (args.help()) return cli::print_help(kHelp);
-  args.allow({"cells", "o", "shrink", "domain-boundary", "smooth", "iterations", "threads", "allow-invalid"});
+  args.allow({"cells", "o", "shrink", "domain-boundary", "smooth", "iterations", "threads", "allow-invalid", "format", "binary"});
   if (args.positional().size() != 1) throw cli::UsageError("expected one MESH");
   const std::vector<HexId> set = parse_ids(args.require("cells"));
   const std::string out = args.require("o");
@@ -79,7 +81,7 @@ int run(int argc, char** argv) {
     if (!args.has("smooth")) throw cli::UsageError("--threads needs --smooth");
     so.threads = cli::parse_threads(*t);
   }
-  (void)format_from_path(out);  // a bad output name fails before any work
+  const WriteOptions wo = cli::output_options(args, out);  // a bad output name fails before any work
 
   const HexMesh mesh = read_mesh(args.positional()[0]);
   const DualStructure before = compute_dual(mesh);
@@ -87,7 +89,7 @@ int run(int argc, char** argv) {
   std::optional<SmoothReport> smoothed;
   if (args.has("smooth")) smoothed = cli::smooth_with_progress(r.mesh, so, out);
   const int status = cli::check_before_write(r.mesh, args, "pillow", smoothed ? "" : "--smooth may repair it");
-  write_mesh(r.mesh, out);
+  write_mesh(r.mesh, out, wo);
   if (args.has("json")) {
     cli::Json j;
     j.begin_object().key("hexes").value(r.mesh.n_hexes()).key("added_hexes").value(r.created.size());

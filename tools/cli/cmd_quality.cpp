@@ -4,6 +4,8 @@
 #include <iostream>
 
 #include "cli.hpp"
+#include "mesh_args.hpp"
+#include "reports.hpp"
 #include "hexdual/core/io.hpp"
 #include "hexdual/core/node_table.hpp"
 #include "hexdual/core/quality.hpp"
@@ -14,7 +16,7 @@ namespace {
 using namespace hexdual;
 
 constexpr const char* kHelp =
-    "usage: hexdual quality MESH [--json] [--histogram] [--bins N] [--format NAME] [-o OUT [--allow-invalid]]\n"
+    "usage: hexdual quality MESH [--json] [--histogram] [--bins N] [--format NAME] [-o OUT [--binary] [--allow-invalid]]\n"
     "\n"
     "The scaled Jacobian (as Verdict defines it: minimum over the 8 corners and the centre)\n"
     "of every hex, summarised in the thesis's columns: # Elements, Ave, Std Dev (sample,\n"
@@ -28,7 +30,9 @@ constexpr const char* kHelp =
     "MESH is any format read_mesh knows, or a thesis node table (.txt): then only the hexes\n"
     "whose 8 nodes all have coordinates are evaluated, and the others are counted as skipped.\n"
     "--histogram  also the counts in --bins equal bins over [-1, 1] (default 20)\n"
-    "-o OUT       write the mesh with the cell data \"scaled_jacobian\" (NaN for skipped hexes);\n"
+    "--format NAME  MESH's format (then a .txt is not read as a node table), and OUT's\n"
+    "-o OUT       write the mesh with the cell data \"scaled_jacobian\" (NaN for skipped hexes;\n"
+    "             --binary: a binary payload where OUT's format has one);\n"
     "             a mesh with an invalid hex is written only with --allow-invalid (exit 3)\n"
     HEXDUAL_ALLOW_INVALID_HELP
     "--json       {\"elements\",\"scored\",\"ave\",\"std\",\"min\",\"max\",\"inverted\",\"degenerate\",\n"
@@ -40,9 +44,10 @@ constexpr const char* kHelp =
     "2 bad usage, 3 OUT written with --allow-invalid and invalid hexes.\n";
 
 int run(int argc, char** argv) {
-  const cli::Args args(argc, argv, {"histogram", "allow-invalid"});
+  const cli::Args args(argc, argv, {"histogram", "allow-invalid", "binary"});
   if (args.help()) return cli::print_help(kHelp);
-  args.allow({"histogram", "bins", "format", "o", "allow-invalid"});
+  args.allow({"histogram", "bins", "format", "o", "allow-invalid", "binary"});
+  if (args.has("binary") && !args.has("o")) throw cli::UsageError("--binary needs -o OUT");
   if (args.has("allow-invalid") && !args.has("o")) throw cli::UsageError("--allow-invalid needs -o OUT");
   if (args.positional().size() != 1) throw cli::UsageError("expected one MESH");
   const std::string& path = args.positional()[0];
@@ -54,22 +59,13 @@ int run(int argc, char** argv) {
   }
   std::optional<std::string> out = args.get("o");
   WriteOptions wo;
-  if (out) wo.format = format_from_path(*out);  // fail on a bad name before the work
+  if (out) wo = cli::output_options(args, *out);  // fail on a bad name before the work
 
-  HexMesh mesh;
-  std::vector<double> q;
-  std::size_t skipped = 0;
-  bool table = false;
-  if (!args.has("format") && is_node_table_path(path)) {
-    NodeTable t = read_node_table(path);
-    table = true;
-    mesh = std::move(t.mesh);
-    q = scaled_jacobians(mesh);  // NaN where a node lacks coordinates
-    skipped = mesh.n_hexes() - t.complete.size();
-  } else {
-    mesh = read_mesh(path, args.has("format") ? format_from_name(*args.get("format")) : MeshFormat::Auto);
-    q = scaled_jacobians(mesh);
-  }
+  AnyMesh in = cli::read_input(args, path);
+  HexMesh& mesh = in.mesh;
+  const bool table = in.table.has_value();
+  const std::vector<double> q = scaled_jacobians(mesh);  // NaN where a table's node lacks coordinates
+  std::size_t skipped = table ? mesh.n_hexes() - in.table->complete.size() : 0;
   const QualityTable t = quality_table(q);
   if (!table) skipped = t.undefined;  // hexes with non-finite coordinates
   const QualityHistogram h = quality_histogram(q, bins);
@@ -79,14 +75,11 @@ int run(int argc, char** argv) {
   if (args.has("json")) {
     cli::Json j;
     j.begin_object();
-    j.key("elements").value(t.elements).key("scored").value(t.scored).key("ave").value(t.ave).key("std").value(t.std);
-    j.key("min").value(t.min).key("max").value(t.max).key("inverted").value(t.inverted);
-    j.key("degenerate").value(t.degenerate).key("zero_length").value(t.zero_length).key("undefined").value(t.undefined);
-    j.key("left_out").value(t.left_out()).key("skipped").value(skipped);
+    cli::quality_fields(j, t);
+    j.key("skipped").value(skipped);
     if (args.has("histogram")) {
-      j.key("histogram").begin_object().key("lo").value(h.lo).key("hi").value(h.hi).key("counts").begin_array();
-      for (std::size_t c : h.counts) j.value(c);
-      j.end_array().key("below").value(h.below).key("above").value(h.above).end_object();
+      j.key("histogram");
+      cli::histogram_record(j, h);
     }
     j.end_object();
     std::cout << j.str() << '\n';

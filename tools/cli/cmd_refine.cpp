@@ -4,6 +4,7 @@
 #include <iostream>
 
 #include "cli.hpp"
+#include "mesh_args.hpp"
 #include "hexdual/core/budget.hpp"
 #include "hexdual/core/grid.hpp"
 #include "reports.hpp"
@@ -228,8 +229,7 @@ int run(int argc, char** argv) {
   WriteOptions wo;
   if (!plan_mode) {
     out = args.require("o");
-    wo.format = args.get("format") ? format_from_name(*args.get("format")) : format_from_path(out);
-    wo.binary = args.has("binary");
+    wo = cli::output_options(args, out);
   }
 
   HexMesh grid;

@@ -3,6 +3,7 @@
 #include <iostream>
 
 #include "cli.hpp"
+#include "mesh_args.hpp"
 #include "smooth_cli.hpp"
 #include "validity_cli.hpp"
 #include "hexdual/core/io.hpp"
@@ -13,7 +14,8 @@ namespace {
 using namespace hexdual;
 
 constexpr const char* kHelp =
-    "usage: hexdual smooth MESH -o OUT [--iterations N] [--freeze-unrefined] [--fixed-boundary] [--threads N]\n"
+    "usage: hexdual smooth MESH -o OUT [--format NAME] [--binary] [--iterations N] [--freeze-unrefined]\n"
+    "                      [--fixed-boundary] [--threads N]\n"
     "                      [--allow-invalid] [--json]\n"
     "\n"
     "Moves the nodes (the topology is untouched) in N rounds (default 10; fewer if a round\n"
@@ -34,6 +36,7 @@ constexpr const char* kHelp =
     "--threads N         threads (default 2, at most the hardware's); the result is the same for any N\n"
     "A move never makes a valid hex invalid, so the number of invalid (inverted or degenerate)\n"
     "hexes never rises. On a terminal a progress line goes to stderr (hexdual --quiet: none).\n"
+    HEXDUAL_OUTPUT_FORMAT_HELP
     HEXDUAL_ALLOW_INVALID_HELP
     "                 (a smoothed mesh with an inverted or degenerate hex left, e.g. one\n"
     "                 whose nodes are frozen or fixed, is refused without it)\n"
@@ -45,9 +48,9 @@ constexpr const char* kHelp =
     "and invalid hexes.\n";
 
 int run(int argc, char** argv) {
-  const cli::Args args(argc, argv, {"freeze-unrefined", "fixed-boundary", "allow-invalid"});
+  const cli::Args args(argc, argv, {"freeze-unrefined", "fixed-boundary", "allow-invalid", "binary"});
   if (args.help()) return cli::print_help(kHelp);
-  args.allow({"o", "iterations", "freeze-unrefined", "fixed-boundary", "threads", "allow-invalid"});
+  args.allow({"o", "iterations", "freeze-unrefined", "fixed-boundary", "threads", "allow-invalid", "format", "binary"});
   if (args.positional().size() != 1) throw cli::UsageError("expected one MESH");
   const std::string& path = args.positional()[0];
   const std::string out = args.require("o");
@@ -55,7 +58,7 @@ int run(int argc, char** argv) {
   if (auto n = args.get("iterations")) o.iterations = cli::parse_iterations(*n);
   if (args.has("fixed-boundary")) o.boundary = BoundaryMode::Fixed;
   if (auto t = args.get("threads")) o.threads = cli::parse_threads(*t);
-  (void)format_from_path(out);  // a bad output name fails before any work
+  const WriteOptions wo = cli::output_options(args, out);  // a bad output name fails before any work
 
   HexMesh mesh = read_mesh(path);
   if (args.has("freeze-unrefined")) {
@@ -66,7 +69,7 @@ int run(int argc, char** argv) {
   }
   const SmoothReport r = cli::smooth_with_progress(mesh, o, path);
   const int status = cli::check_before_write(mesh, args, "smooth");
-  write_mesh(mesh, out);
+  write_mesh(mesh, out, wo);
   if (args.has("json")) {
     cli::Json j;
     j.begin_object();

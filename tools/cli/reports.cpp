@@ -18,17 +18,17 @@ namespace hexdual::cli {
 namespace {
 
 template <class T, class F>
-void list(Json& j, const std::string& key, const std::vector<T>& v, std::size_t list_max, F&& fn) {
+void list(RecordWriter& j, const std::string& key, const std::vector<T>& v, std::size_t list_max, F&& fn) {
   j.key(key).begin_array();
   for (std::size_t i = 0; i < v.size() && i < list_max; ++i) fn(v[i]);
   j.end_array();
 }
 
-void half_face(Json& j, HalfFaceId hf) {
+void half_face(RecordWriter& j, HalfFaceId hf) {
   j.begin_array().value(static_cast<long long>(hex_of(hf).idx())).value(local_face_of(hf)).end_array();
 }
 
-void histogram_json(Json& j, const std::vector<std::uint64_t>& h) {
+void histogram_json(RecordWriter& j, const std::vector<std::uint64_t>& h) {
   j.begin_array();
   for (std::uint64_t v : h) j.value(static_cast<long long>(v));
   j.end_array();
@@ -36,10 +36,9 @@ void histogram_json(Json& j, const std::vector<std::uint64_t>& h) {
 
 }  // namespace
 
-std::string info_json(const HexMesh& mesh, std::optional<std::pair<std::size_t, std::size_t>> table) {
+void info_record(RecordWriter& j, const HexMesh& mesh, std::optional<std::pair<std::size_t, std::size_t>> table) {
   const BoundingBox bb = bounding_box(mesh.points());
   const auto structured = recognise_structured(mesh);
-  Json j;
   j.begin_object();
   j.key("hexes").value(mesh.n_hexes()).key("vertices").value(mesh.n_vertices());
   j.key("faces").value(mesh.n_faces()).key("edges").value(mesh.n_edges());
@@ -57,12 +56,17 @@ std::string info_json(const HexMesh& mesh, std::optional<std::pair<std::size_t, 
   else j.null();
   if (table) j.key("complete_hexes").value(table->first).key("nodes_without_coordinates").value(table->second);
   j.end_object();
+}
+
+std::string info_json(const HexMesh& mesh, std::optional<std::pair<std::size_t, std::size_t>> table) {
+  Json j;
+  info_record(j, mesh, table);
   return j.str();
 }
 
 std::pair<ConformityReport, bool> check_file(const std::string& path) {
   try {
-    return {check_conformity(is_node_table_path(path) ? read_node_table(path).mesh : read_mesh(path)), false};
+    return {check_conformity(read_any_mesh(path).mesh), false};
   } catch (const TopologyError& e) {
     if (e.kind() != TopologyError::Kind::FaceOverShared && e.kind() != TopologyError::Kind::InconsistentOrientation)
       throw;
@@ -86,8 +90,7 @@ void export_sheets(const HexMesh& mesh, const DualStructure& d, const std::strin
   write_sheets_vtk(mesh, d, all, (std::filesystem::path(dir) / "sheets.vtk").string());
 }
 
-std::string conformity_json(const ConformityReport& r, bool kernel_refused, std::size_t list_max) {
-  Json j;
+void conformity_record(RecordWriter& j, const ConformityReport& r, bool kernel_refused, std::size_t list_max) {
   j.begin_object();
   j.key("conforming").value(r.conforming);
   j.key("dangling_chords").value(r.dangling_chords);
@@ -138,14 +141,49 @@ std::string conformity_json(const ConformityReport& r, bool kernel_refused, std:
     j.value(static_cast<long long>(e.hex.idx())).end_array();
   });
   j.end_object();
+}
+
+std::string conformity_json(const ConformityReport& r, bool kernel_refused, std::size_t list_max) {
+  Json j;
+  conformity_record(j, r, kernel_refused, list_max);
   return j.str();
 }
 
-std::string dual_json(const DualStructure& d, const EdgeValences& val) {
+void sheet_fields(RecordWriter& j, std::uint32_t id, const Sheet& s) {
+  j.key("id").value(id).key("edges").value(s.n_edges);
+  j.key("faces").value(s.n_faces).key("hexes").value(s.n_hexes);
+  j.key("closed").value(s.closed()).key("self_intersecting").value(s.self_intersecting);
+  j.key("self_touching").value(s.self_touching).key("orientable").value(s.orientable);
+  j.key("manifold").value(s.manifold).key("euler").value(static_cast<long long>(s.euler));
+  j.key("boundary_loops").value(s.boundary_loops);
+  j.key("genus");
+  if (s.orientable) j.value(s.genus);
+  else j.null().key("crosscaps").value(s.crosscaps);
+}
+
+void chord_fields(RecordWriter& j, std::uint32_t id, const Chord& c) {
+  j.key("id").value(id).key("hexes").value(c.length);
+  j.key("closed").value(c.closed).key("self_intersecting").value(c.self_intersecting);
+  j.key("sheets").begin_array().value(c.sheets[0].idx()).value(c.sheets[1].idx()).end_array();
+}
+
+void quality_fields(RecordWriter& j, const QualityTable& t) {
+  j.key("elements").value(t.elements).key("scored").value(t.scored).key("ave").value(t.ave).key("std").value(t.std);
+  j.key("min").value(t.min).key("max").value(t.max).key("inverted").value(t.inverted);
+  j.key("degenerate").value(t.degenerate).key("zero_length").value(t.zero_length).key("undefined").value(t.undefined);
+  j.key("left_out").value(t.left_out());
+}
+
+void histogram_record(RecordWriter& j, const QualityHistogram& h) {
+  const std::vector<std::int64_t> counts(h.counts.begin(), h.counts.end());
+  j.begin_object().key("lo").value(h.lo).key("hi").value(h.hi).key("counts").integers(counts);
+  j.key("below").value(h.below).key("above").value(h.above).end_object();
+}
+
+void dual_record(RecordWriter& j, const DualStructure& d, const EdgeValences& val) {
   std::size_t closed_sheets = 0, closed_chords = 0;
   for (const Sheet& s : d.sheets()) closed_sheets += s.closed() ? 1 : 0;
   for (const Chord& c : d.chords()) closed_chords += c.closed ? 1 : 0;
-  Json j;
   j.begin_object();
   j.key("sheets").value(d.n_sheets()).key("chords").value(d.n_chords());
   j.key("closed_sheets").value(closed_sheets).key("closed_chords").value(closed_chords);
@@ -158,31 +196,24 @@ std::string dual_json(const DualStructure& d, const EdgeValences& val) {
   j.end_object();
   j.key("sheet_list").begin_array();
   for (std::uint32_t i = 0; i < d.n_sheets(); ++i) {
-    const Sheet& s = d.sheet(SheetId(i));
     j.begin_object();
-    j.key("id").value(static_cast<long long>(i)).key("edges").value(static_cast<long long>(s.n_edges));
-    j.key("faces").value(static_cast<long long>(s.n_faces)).key("hexes").value(static_cast<long long>(s.n_hexes));
-    j.key("closed").value(s.closed()).key("self_intersecting").value(s.self_intersecting);
-    j.key("self_touching").value(s.self_touching).key("orientable").value(s.orientable);
-    j.key("manifold").value(s.manifold).key("euler").value(static_cast<long long>(s.euler));
-    j.key("boundary_loops").value(static_cast<long long>(s.boundary_loops));
-    j.key("genus");
-    if (s.orientable) j.value(s.genus);
-    else j.null().key("crosscaps").value(s.crosscaps);
+    sheet_fields(j, i, d.sheet(SheetId(i)));
     j.end_object();
   }
   j.end_array();
   j.key("chord_list").begin_array();
   for (std::uint32_t i = 0; i < d.n_chords(); ++i) {
-    const Chord& c = d.chord(ChordId(i));
     j.begin_object();
-    j.key("id").value(static_cast<long long>(i)).key("hexes").value(static_cast<long long>(c.length));
-    j.key("closed").value(c.closed).key("self_intersecting").value(c.self_intersecting);
-    j.key("sheets").begin_array().value(static_cast<long long>(c.sheets[0].idx())).value(static_cast<long long>(c.sheets[1].idx())).end_array();
+    chord_fields(j, i, d.chord(ChordId(i)));
     j.end_object();
   }
   j.end_array();
   j.end_object();
+}
+
+std::string dual_json(const DualStructure& d, const EdgeValences& val) {
+  Json j;
+  dual_record(j, d, val);
   return j.str();
 }
 
@@ -190,13 +221,13 @@ using namespace hexdual::templates;
 
 namespace {
 
-void id_list(Json& j, const std::vector<std::uint32_t>& v) {
+void id_list(RecordWriter& j, const std::vector<std::uint32_t>& v) {
   j.begin_array();
   for (std::uint32_t x : v) j.value(static_cast<long long>(x));
   j.end_array();
 }
 
-void cell_json(Json& j, const std::array<int, 3>& c) { j.begin_array().value(c[0]).value(c[1]).value(c[2]).end_array(); }
+void cell_json(RecordWriter& j, const std::array<int, 3>& c) { j.begin_array().value(c[0]).value(c[1]).value(c[2]).end_array(); }
 
 }  // namespace
 
@@ -205,8 +236,78 @@ std::string template_pattern_text(const TemplateReport& r) {
   return format_coarse_edges(r.measured_edges);
 }
 
-std::string template_report_json(const std::string& path, const TemplateReport& r, std::size_t list_max) {
-  Json j;
+namespace {
+
+/// check-template's "signature": the dual's counts, per block side its quads, chord ends,
+/// chords and sheets, and the sheet and chord lists (cut at `list_max`).
+void template_signature_record(RecordWriter& j, const TemplateReport& r, std::size_t list_max) {
+  j.begin_object();
+  j.key("sheets").value(r.sheets);
+  j.key("closed_sheets").value(r.closed_sheets);
+  j.key("chords").value(r.chords);
+  j.key("closed_chords").value(r.closed_chords);
+  j.key("sides").begin_array();
+  for (const auto& s : r.sides) {
+    j.begin_object();
+    j.key("side").value(side_name(s.side));
+    j.key("quads").value(s.quads);
+    j.key("chord_ends").value(s.quads);
+    j.key("chords").value(s.chords);
+    j.key("sheets");
+    id_list(j, s.sheets);
+    j.end_object();
+  }
+  j.end_array();
+  j.key("sheet_list").begin_array();
+  for (std::size_t i = 0; i < r.sheet_list.size() && i < list_max; ++i) {
+    const auto& s = r.sheet_list[i];
+    j.begin_object();
+    j.key("id").value(static_cast<long long>(s.id));
+    j.key("closed").value(!s.open);
+    j.key("self_intersecting").value(s.self_intersecting);
+    j.key("hexes").value(static_cast<long long>(s.hexes));
+    j.key("sides").begin_array();
+    for (int side : s.sides) j.value(side_name(side));
+    j.end_array();
+    j.end_object();
+  }
+  j.end_array();
+  j.key("chord_list").begin_array();
+  for (std::size_t i = 0; i < r.chord_list.size() && i < list_max; ++i) {
+    const auto& c = r.chord_list[i];
+    j.begin_object();
+    j.key("id").value(static_cast<long long>(c.id));
+    j.key("closed").value(c.closed);
+    j.key("hexes").value(static_cast<long long>(c.length));
+    j.key("ends").begin_array();
+    if (!c.closed)
+      for (int e : c.ends) j.value(r.geometry_checked ? side_name(e) : "unknown");
+    j.end_array();
+    j.end_object();
+  }
+  j.end_array();
+  j.end_object();
+}
+
+/// check-template's "quality" object.
+void template_quality_record(RecordWriter& j, const TemplateReport& r) {
+  j.begin_object();
+  j.key("elements").value(r.quality.elements);
+  j.key("ave").value(r.quality.ave);
+  j.key("std").value(r.quality.std);
+  j.key("min").value(r.quality.min);
+  j.key("max").value(r.quality.max);
+  j.key("inverted").value(r.inverted.size());
+  j.key("degenerate").value(r.flat.size() + r.zero_length.size());
+  j.key("flat").value(r.flat.size());
+  j.key("zero_length").value(r.zero_length.size());
+  j.key("undefined").value(r.quality.undefined);
+  j.end_object();
+}
+
+}  // namespace
+
+void template_report_record(RecordWriter& j, const std::string& path, const TemplateReport& r, std::size_t list_max) {
   j.begin_object();
   j.key("file").value(path);
   j.key("valid").value(r.valid);
@@ -267,64 +368,10 @@ std::string template_report_json(const std::string& path, const TemplateReport& 
     j.end_object();
   }
   j.end_array();
-  j.key("signature").begin_object();
-  j.key("sheets").value(r.sheets);
-  j.key("closed_sheets").value(r.closed_sheets);
-  j.key("chords").value(r.chords);
-  j.key("closed_chords").value(r.closed_chords);
-  j.key("sides").begin_array();
-  for (const auto& s : r.sides) {
-    j.begin_object();
-    j.key("side").value(side_name(s.side));
-    j.key("quads").value(s.quads);
-    j.key("chord_ends").value(s.quads);
-    j.key("chords").value(s.chords);
-    j.key("sheets");
-    id_list(j, s.sheets);
-    j.end_object();
-  }
-  j.end_array();
-  j.key("sheet_list").begin_array();
-  for (std::size_t i = 0; i < r.sheet_list.size() && i < list_max; ++i) {
-    const auto& s = r.sheet_list[i];
-    j.begin_object();
-    j.key("id").value(static_cast<long long>(s.id));
-    j.key("closed").value(!s.open);
-    j.key("self_intersecting").value(s.self_intersecting);
-    j.key("hexes").value(static_cast<long long>(s.hexes));
-    j.key("sides").begin_array();
-    for (int side : s.sides) j.value(side_name(side));
-    j.end_array();
-    j.end_object();
-  }
-  j.end_array();
-  j.key("chord_list").begin_array();
-  for (std::size_t i = 0; i < r.chord_list.size() && i < list_max; ++i) {
-    const auto& c = r.chord_list[i];
-    j.begin_object();
-    j.key("id").value(static_cast<long long>(c.id));
-    j.key("closed").value(c.closed);
-    j.key("hexes").value(static_cast<long long>(c.length));
-    j.key("ends").begin_array();
-    if (!c.closed)
-      for (int e : c.ends) j.value(r.geometry_checked ? side_name(e) : "unknown");
-    j.end_array();
-    j.end_object();
-  }
-  j.end_array();
-  j.end_object();
-  j.key("quality").begin_object();
-  j.key("elements").value(r.quality.elements);
-  j.key("ave").value(r.quality.ave);
-  j.key("std").value(r.quality.std);
-  j.key("min").value(r.quality.min);
-  j.key("max").value(r.quality.max);
-  j.key("inverted").value(r.inverted.size());
-  j.key("degenerate").value(r.flat.size() + r.zero_length.size());
-  j.key("flat").value(r.flat.size());
-  j.key("zero_length").value(r.zero_length.size());
-  j.key("undefined").value(r.quality.undefined);
-  j.end_object();
+  j.key("signature");
+  template_signature_record(j, r, list_max);
+  j.key("quality");
+  template_quality_record(j, r);
   j.key("inverted").begin_array();
   for (std::size_t i = 0; i < r.inverted.size() && i < list_max; ++i) j.value(static_cast<long long>(r.inverted[i].idx()));
   j.end_array();
@@ -335,11 +382,15 @@ std::string template_report_json(const std::string& path, const TemplateReport& 
   for (std::size_t i = 0; i < r.zero_length.size() && i < list_max; ++i) j.value(static_cast<long long>(r.zero_length[i].idx()));
   j.end_array();
   j.end_object();
+}
+
+std::string template_report_json(const std::string& path, const TemplateReport& r, std::size_t list_max) {
+  Json j;
+  template_report_record(j, path, r, list_max);
   return j.str();
 }
 
-std::string template_list_json(std::span<const Template> lib) {
-  Json j;
+void template_list_record(RecordWriter& j, std::span<const Template> lib) {
   j.begin_object().key("templates").begin_array();
   for (const auto& t : lib) {
     const QualityTable q = quality_table(t.mesh());
@@ -364,11 +415,15 @@ std::string template_list_json(std::span<const Template> lib) {
     j.end_object();
   }
   j.end_array().end_object();
+}
+
+std::string template_list_json(std::span<const Template> lib) {
+  Json j;
+  template_list_record(j, lib);
   return j.str();
 }
 
-std::string enumeration_json(const Enumeration& en) {
-  Json j;
+void enumeration_record(RecordWriter& j, const Enumeration& en) {
   j.begin_object();
   j.key("masks").value(en.masks);
   j.key("valid_face_masks").value(en.valid_face_masks);
@@ -401,6 +456,11 @@ std::string enumeration_json(const Enumeration& en) {
   }
   j.end_array();
   j.end_object();
+}
+
+std::string enumeration_json(const Enumeration& en) {
+  Json j;
+  enumeration_record(j, en);
   return j.str();
 }
 
@@ -410,7 +470,7 @@ using namespace hexdual::refine;
 
 constexpr const char* kAxis[3] = {"x", "y", "z"};
 
-void zone_json(Json& j, const Zone& z) {
+void zone_json(RecordWriter& j, const Zone& z) {
   j.begin_object().key("urz").value(z.urz.str()).key("order").value(order_name(z.order));
   if (!z.parts.empty()) {
     j.key("parts").begin_array();
@@ -451,7 +511,7 @@ void zone_json(Json& j, const Zone& z) {
   j.end_array().end_object();
 }
 
-void zones_json(Json& j, const RefinementPlan& p, Method method = Method::TwoRefinement) {
+void zones_json(RecordWriter& j, const RefinementPlan& p, Method method = Method::TwoRefinement) {
   j.key("zones").begin_array();
   for (const Zone& z : p.zones) {
     if (method == Method::TwoRefinement) zone_json(j, z);
@@ -460,7 +520,7 @@ void zones_json(Json& j, const RefinementPlan& p, Method method = Method::TwoRef
   j.end_array();
 }
 
-void closure_json(Json& j, const ClosureReport& c) {
+void closure_json(RecordWriter& j, const ClosureReport& c) {
   j.begin_object().key("marked").value(c.marked).key("refined").value(c.refined).key("added").value(static_cast<long long>(c.added));
   j.key("steps").begin_array();
   for (const ClosureStep& s : c.steps)
@@ -468,7 +528,7 @@ void closure_json(Json& j, const ClosureReport& c) {
   j.end_array().end_object();
 }
 
-void template_counts_json(Json& j, const RefinementPlan& p) {
+void template_counts_json(RecordWriter& j, const RefinementPlan& p) {
   const auto lib = templates::default_library();
   j.key("template_counts").begin_object();
   for (std::size_t i = 0; i < p.template_uses.size(); ++i)
@@ -481,10 +541,9 @@ void template_counts_json(Json& j, const RefinementPlan& p) {
 
 }  // namespace
 
-std::string refine_json(const refine::RefineResult& result, const std::optional<std::string>& output,
+void refine_record(RecordWriter& j, const refine::RefineResult& result, const std::optional<std::string>& output,
                         refine::Method method) {
   const std::span<const refine::IterationReport> iterations = result.iterations;
-  Json j;
   j.begin_object().key("method").value(refine::method_name(method)).key("iterations").begin_array();
   for (const refine::IterationReport& it : iterations) {
     j.begin_object().key("elements").value(it.quality.elements).key("ave").value(it.quality.ave);
@@ -520,11 +579,16 @@ std::string refine_json(const refine::RefineResult& result, const std::optional<
   if (output) j.value(*output);
   else j.null();
   j.end_object();
+}
+
+std::string refine_json(const refine::RefineResult& result, const std::optional<std::string>& output,
+                        refine::Method method) {
+  Json j;
+  refine_record(j, result, output, method);
   return j.str();
 }
 
-std::string refine_plan_json(const refine::PlanOnly& p) {
-  Json j;
+void refine_plan_record(RecordWriter& j, const refine::PlanOnly& p) {
   j.begin_object().key("closure");
   closure_json(j, p.closure);
   j.key("closure_added").value(static_cast<long long>(p.closure.added));
@@ -548,6 +612,11 @@ std::string refine_plan_json(const refine::PlanOnly& p) {
         .end_object();
   j.end_array().key("peak_bytes_estimated").value(static_cast<long long>(p.estimate.bytes));
   j.end_object();
+}
+
+std::string refine_plan_json(const refine::PlanOnly& p) {
+  Json j;
+  refine_plan_record(j, p);
   return j.str();
 }
 

@@ -64,7 +64,7 @@ inline std::string format_before_after(const SmoothReport& r) {
 }
 
 /// {"elements","ave","std","min","max","inverted","degenerate"}
-inline void json_quality(Json& j, const QualityTable& t) {
+inline void json_quality(RecordWriter& j, const QualityTable& t) {
   j.begin_object().key("elements").value(t.elements).key("ave").value(t.ave).key("std").value(t.std);
   j.key("min").value(t.min).key("max").value(t.max).key("inverted").value(t.inverted);
   j.key("degenerate").value(t.degenerate).end_object();
@@ -72,7 +72,7 @@ inline void json_quality(Json& j, const QualityTable& t) {
 
 /// The members "before", "after", "iterations", "moved", "frozen", "boundary" of a smoothing
 /// report, into the object being written.
-inline void json_smooth_members(Json& j, const SmoothReport& r) {
+inline void json_smooth_members(RecordWriter& j, const SmoothReport& r) {
   j.key("before");
   json_quality(j, r.before);
   j.key("after");

@@ -38,7 +38,8 @@ endif()
 # One registration function per layer: py_<layer>.cpp defines register_<layer>(module), and
 # module.cpp calls those of the layers listed here (the list of calls is generated below),
 # so a new layer joins the module by its name here and its py_<layer>.cpp.
-set(_srcs ${CMAKE_CURRENT_SOURCE_DIR}/module.cpp ${CMAKE_CURRENT_SOURCE_DIR}/convert.cpp ${CMAKE_CURRENT_SOURCE_DIR}/array_convert.cpp)
+set(_srcs ${CMAKE_CURRENT_SOURCE_DIR}/module.cpp ${CMAKE_CURRENT_SOURCE_DIR}/convert.cpp ${CMAKE_CURRENT_SOURCE_DIR}/array_convert.cpp
+          ${CMAKE_CURRENT_SOURCE_DIR}/dict_writer.cpp)
 set(_layers "")
 foreach(layer core dual templates refine)
   list(APPEND _srcs ${CMAKE_CURRENT_SOURCE_DIR}/py_${layer}.cpp)

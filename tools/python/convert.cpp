@@ -97,6 +97,4 @@ py::dict attribute_dict(std::span<const Attribute> attrs) {
   return d;
 }
 
-py::object json_loads(const std::string& text) { return py::module_::import("json").attr("loads")(text); }
-
 }  // namespace hexdual::python

@@ -12,11 +12,13 @@
 #include <cstdint>
 #include <span>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "hexdual/core/attributes.hpp"
 #include "hexdual/core/geometry.hpp"
 #include "hexdual/core/hex_mesh.hpp"
+#include "record_writer.hpp"
 
 namespace py = pybind11;
 
@@ -96,8 +98,55 @@ T arg_cast(const py::handle& h, const char* arg, const char* expected) {
   }
 }
 
-/// json.loads(text): the CLI's --json reports as Python objects.
-py::object json_loads(const std::string& text);
+/// A report record (tools/cli/reports.hpp) written as Python objects: objects as dicts,
+/// arrays as lists, strings, bools, None. Numbers by mode:
+///  * AsJson: exactly what json.loads gives for the CLI's --json text of the record (a real
+///    to the 10 digits printed, an int when printed without '.' or exponent, None when not
+///    finite): the reports that the module promises equal to the CLI's (check, dual,
+///    refine, plan, templates, info);
+///  * Exact: reals as they are (NaN stays NaN) and integers() as a NumPy int64 array: the
+///    records the module has always given at full precision (quality_table,
+///    quality_histogram, Dual.sheet / chord).
+class DictWriter final : public cli::RecordWriter {
+ public:
+  enum class Numbers { AsJson, Exact };
+  explicit DictWriter(Numbers numbers);
+  using cli::RecordWriter::value;
+  cli::RecordWriter& begin_object() override;
+  cli::RecordWriter& end_object() override;
+  cli::RecordWriter& begin_array() override;
+  cli::RecordWriter& end_array() override;
+  cli::RecordWriter& key(const std::string& k) override;
+  cli::RecordWriter& value(const std::string& s) override;
+  cli::RecordWriter& value(double d) override;
+  cli::RecordWriter& value(long long i) override;
+  cli::RecordWriter& value(bool b) override;
+  cli::RecordWriter& null() override;
+  cli::RecordWriter& integers(std::span<const std::int64_t> v) override;
+  /// The value written (once the outermost object or array is closed).
+  [[nodiscard]] py::object result();
+
+ private:
+  void put(py::object v);
+  Numbers numbers_;
+  std::vector<py::object> stack_;
+  std::vector<std::string> keys_;  // per open container: its key in the parent
+  std::string key_;
+  py::object result_;
+};
+
+/// The record that `write(writer)` writes, as Python objects (DictWriter).
+template <class F>
+py::object record(DictWriter::Numbers numbers, F&& write) {
+  DictWriter w(numbers);
+  write(w);
+  return w.result();
+}
+/// The same for a report the CLI prints: equal to json.loads of its --json text.
+template <class F>
+py::object report(F&& write) {
+  return record(DictWriter::Numbers::AsJson, std::forward<F>(write));
+}
 
 /// Registers hexdual.Error and its subclasses and translates the C++ exceptions to them.
 void register_errors(py::module_& m);

@@ -51,20 +51,13 @@ HexMesh make_mesh(const py::handle& points, const py::handle& cells, const py::o
   return mesh;
 }
 
-py::dict quality_dict(const QualityTable& t) {
-  py::dict d;
-  d["elements"] = t.elements;
-  d["ave"] = t.ave;
-  d["std"] = t.std;
-  d["min"] = t.min;
-  d["max"] = t.max;
-  d["scored"] = t.scored;
-  d["inverted"] = t.inverted;
-  d["degenerate"] = t.degenerate;
-  d["zero_length"] = t.zero_length;
-  d["undefined"] = t.undefined;
-  d["left_out"] = t.left_out();
-  return d;
+/// quality_table()'s dict: the record `hexdual quality --json` begins with, at full precision.
+py::object quality_dict(const QualityTable& t) {
+  return record(DictWriter::Numbers::Exact, [&](cli::RecordWriter& w) {
+    w.begin_object();
+    cli::quality_fields(w, t);
+    w.end_object();
+  });
 }
 
 QualityTable table_from_dict(const py::dict& d) {
@@ -86,15 +79,9 @@ std::vector<double> values_of(const py::object& x) {
   return {a.data(), a.data() + a.size()};
 }
 
-py::dict histogram_dict(const QualityHistogram& h) {
-  py::dict d;
-  d["lo"] = h.lo;
-  d["hi"] = h.hi;
-  std::vector<std::int64_t> counts(h.counts.begin(), h.counts.end());
-  d["counts"] = take(std::move(counts));
-  d["below"] = h.below;
-  d["above"] = h.above;
-  return d;
+/// quality_histogram()'s dict: `quality --json --histogram`'s "histogram", counts a NumPy array.
+py::object histogram_dict(const QualityHistogram& h) {
+  return record(DictWriter::Numbers::Exact, [&](cli::RecordWriter& w) { cli::histogram_record(w, h); });
 }
 
 }  // namespace
@@ -157,7 +144,7 @@ void register_core(py::module_& m) {
       "remove_point_data", [](HexMesh& me, const std::string& name) { me.vertex_attributes().remove(name); },
       py::arg("name"));
   mesh.def(
-      "info", [](const HexMesh& me) { return json_loads(cli::info_json(me, std::nullopt)); },
+      "info", [](const HexMesh& me) { return report([&](cli::RecordWriter& w) { cli::info_record(w, me, std::nullopt); }); },
       "What `hexdual info --json` reports: hexes, vertices, faces, edges, boundary_faces, bbox "
       "([[min], [max]] or None) and structured ([nx, ny, nz] when the mesh is one structured block "
       "(box topology), else None).");
@@ -178,8 +165,7 @@ void register_core(py::module_& m) {
       "copy", [](const HexMesh& me) { return HexMesh(me); }, "A deep copy (topology, points, attributes).");
 
   m.def("read", [](const std::string& path, std::optional<std::string> format) {
-        if (!format && is_node_table_path(path)) return read_node_table(path).mesh;
-        return read_mesh(path, format_arg(format));
+        return read_any_mesh(path, format_arg(format)).mesh;
       },
         py::arg("path"), py::arg("format") = py::none(),
         "Reads a mesh: VTK legacy (.vtk, 3.0/4.2/5.1, ASCII or binary), VTU (.vtu: ASCII, base64, "

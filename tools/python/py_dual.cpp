@@ -53,23 +53,24 @@ void check_dual_of(const HexMesh& mesh, const DualStructure& d) {
                           ": not the dual of this mesh (compute_dual(mesh) gives it)");
 }
 
-py::dict sheet_dict(const Sheet& s) {
-  py::dict r;
-  r["edges"] = s.n_edges;
-  r["faces"] = s.n_faces;
-  r["hexes"] = s.n_hexes;
-  r["quads"] = s.n_quads;
-  r["links"] = s.n_links;
-  r["closed"] = s.closed();
-  r["self_intersecting"] = s.self_intersecting;
-  r["self_touching"] = s.self_touching;
-  r["orientable"] = s.orientable;
-  r["manifold"] = s.manifold;
-  r["euler"] = s.euler;
-  r["boundary_loops"] = s.boundary_loops;
-  r["genus"] = s.orientable ? py::object(py::int_(s.genus)) : py::object(py::none());
-  r["crosscaps"] = s.crosscaps;
-  return r;
+/// Dual.sheet(s): the sheet_list record of `hexdual dual --json`, and the module's older
+/// keys quads, links and crosscaps (always: 0 when orientable), which scripts use.
+py::object sheet_dict(std::uint32_t id, const Sheet& s) {
+  return record(DictWriter::Numbers::Exact, [&](cli::RecordWriter& w) {
+    w.begin_object();
+    cli::sheet_fields(w, id, s);
+    w.key("quads").value(s.n_quads).key("links").value(s.n_links).key("crosscaps").value(s.crosscaps);
+    w.end_object();
+  });
+}
+
+/// Dual.chord(c): the chord_list record of `hexdual dual --json`.
+py::object chord_dict(std::uint32_t id, const Chord& c) {
+  return record(DictWriter::Numbers::Exact, [&](cli::RecordWriter& w) {
+    w.begin_object();
+    cli::chord_fields(w, id, c);
+    w.end_object();
+  });
 }
 
 /// Vertices and faces of an OpenMesh surface as arrays, with its int32 properties.
@@ -121,7 +122,7 @@ void quiet(F&& f) {
 }
 
 py::object conformity_dict(const ConformityReport& r, bool refused) {
-  return json_loads(cli::conformity_json(r, refused, static_cast<std::size_t>(-1)));
+  return report([&](cli::RecordWriter& w) { cli::conformity_record(w, r, refused, static_cast<std::size_t>(-1)); });
 }
 
 std::vector<HexId> hex_set(const HexMesh&, const py::handle& cells) {
@@ -215,21 +216,24 @@ void register_dual(py::module_& m) {
           "closed, self_intersecting (passes a hex twice), sheet0, sheet1 (the two sheets it lies in, "
           "lower first).")
       .def(
-          "sheet", [](const DualStructure& d, std::int64_t s) { return sheet_dict(d.sheet(sheet_arg(d, s))); },
-          py::arg("s"), "The record of sheet s as a dict (see .sheets; 'closed' instead of 'open', genus None "
-                        "when non-orientable).")
+          "sheet",
+          [](const DualStructure& d, std::int64_t s) {
+            const SheetId id = sheet_arg(d, s);
+            return sheet_dict(id.idx(), d.sheet(id));
+          },
+          py::arg("s"),
+          "The record of sheet s as a dict: the keys of `hexdual dual --json`'s sheet_list (id, edges, faces, "
+          "hexes, closed, self_intersecting, self_touching, orientable, manifold, euler, boundary_loops, genus: "
+          "None when non-orientable), and quads, links and crosscaps (see .sheets).")
       .def(
           "chord",
           [](const DualStructure& d, std::int64_t c) {
-            const Chord& r = d.chord(chord_arg(d, c));
-            py::dict out;
-            out["hexes"] = r.length;
-            out["closed"] = r.closed;
-            out["self_intersecting"] = r.self_intersecting;
-            out["sheets"] = py::make_tuple(r.sheets[0].idx(), r.sheets[1].idx());
-            return out;
+            const ChordId id = chord_arg(d, c);
+            return chord_dict(id.idx(), d.chord(id));
           },
-          py::arg("c"), "The record of chord c as a dict: hexes (its length), closed, self_intersecting, sheets.")
+          py::arg("c"),
+          "The record of chord c as a dict, as `hexdual dual --json`'s chord_list: id, hexes (its length), "
+          "closed, self_intersecting, sheets (the two sheets it lies in, a list).")
       .def(
           "sheet_edges",
           [](py::object self, std::int64_t s) {
@@ -276,7 +280,7 @@ void register_dual(py::module_& m) {
           "report",
           [](const DualStructure& d, const HexMesh& mesh) {
             check_dual_of(mesh, d);
-            return json_loads(cli::dual_json(d, edge_valences(mesh)));
+            return report([&](cli::RecordWriter& w) { cli::dual_record(w, d, edge_valences(mesh)); });
           },
           py::arg("mesh"),
           "What `hexdual dual --json` reports, as a dict: sheets, chords, closed_sheets, closed_chords, "

@@ -212,8 +212,8 @@ void register_refine(py::module_& m) {
           py::gil_scoped_release release;
           r = refine_grid(std::move(grid), o, what);
         }
-        py::object report = json_loads(cli::refine_json(r, std::nullopt, o.method));
-        return py::make_tuple(py::cast(std::move(r.mesh)), report);
+        py::object rep = report([&](cli::RecordWriter& w) { cli::refine_record(w, r, std::nullopt, o.method); });
+        return py::make_tuple(py::cast(std::move(r.mesh)), rep);
       },
       py::arg("mesh"), py::arg("regions"), py::kw_only(), py::arg("levels") = 1, py::arg("closure") = true,
       py::arg("order") = py::none(), py::arg("nesting") = "grow", py::arg("method") = "2-refinement",
@@ -231,7 +231,7 @@ void register_refine(py::module_& m) {
           py::gil_scoped_release release;
           p = plan_grid(std::move(grid), o, what);
         }
-        return json_loads(cli::refine_plan_json(p));
+        return report([&](cli::RecordWriter& w) { cli::refine_plan_record(w, p); });
       },
       py::arg("mesh"), py::arg("regions"), py::kw_only(), py::arg("levels") = 1, py::arg("closure") = true,
       py::arg("order") = py::none(), py::arg("nesting") = "grow", py::arg("concave") = true, kPlanDoc);

@@ -63,11 +63,11 @@ void register_templates(py::module_& parent) {
         return out;
       },
         "Names of the library's templates, sorted by file name (templates/data, or $HEXDUAL_TEMPLATE_DIR).");
-  m.def("list", [] { return json_loads(cli::template_list_json(default_library())); },
+  m.def("list", [] { return report([](cli::RecordWriter& w) { cli::template_list_record(w, default_library()); }); },
         "What `hexdual templates list --json` reports: {'templates': [per template: name, family, label, "
         "hexes, vertices, pattern, min, ave, std, max (scaled Jacobian on the unit cube), "
         "directional_edges, directional_nodes, sheets]}.");
-  m.def("enumerate", [] { return json_loads(cli::enumeration_json(enumerate_patterns())); },
+  m.def("enumerate", [] { return report([](cli::RecordWriter& w) { cli::enumeration_record(w, enumerate_patterns()); }); },
         "The thesis's Appendix A search, as `hexdual templates enumerate --json`: of the 4096 split-edge "
         "sets of a hex, those whose faces all carry a 2-D pattern (valid_face_masks, 128), their classes "
         "under the 48 cube symmetries (valid_face_classes, 14 with the empty one), odd_parity (3), "
@@ -102,9 +102,11 @@ void register_templates(py::module_& parent) {
         const CheckOptions o = check_options(block, cell, pattern);
         const std::size_t all = static_cast<std::size_t>(-1);
         if (py::isinstance<HexMesh>(what))
-          return json_loads(cli::template_report_json("<mesh>", check_hand_template(what.cast<const HexMesh&>(), o), all));
+          return report([&](cli::RecordWriter& w) {
+            cli::template_report_record(w, "<mesh>", check_hand_template(what.cast<const HexMesh&>(), o), all);
+          });
         const std::string path = what.cast<std::string>();
-        return json_loads(cli::template_report_json(path, check_hand_template_file(path, o), all));
+        return report([&](cli::RecordWriter& w) { cli::template_report_record(w, path, check_hand_template_file(path, o), all); });
       },
       py::arg("mesh_or_path"), py::kw_only(), py::arg("block") = std::array<int, 3>{1, 1, 1},
       py::arg("cell") = py::none(), py::arg("pattern") = py::none(),

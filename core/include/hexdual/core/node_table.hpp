@@ -17,10 +17,12 @@
 // have negative volume, and reports what it did.
 #pragma once
 
+#include <optional>
 #include <string>
 #include <vector>
 
 #include "hexdual/core/hex_mesh.hpp"
+#include "hexdual/core/io.hpp"
 
 namespace hexdual {
 
@@ -40,5 +42,21 @@ struct NodeTable {
 
 /// True for a path the CLI reads as a node table (".txt").
 [[nodiscard]] bool is_node_table_path(const std::string& path);
+
+/// A MESH argument as the CLI and the Python module read it (read_any_mesh).
+struct AnyMesh {
+  HexMesh mesh;
+  /// Set when the file was a node table: what read_node_table found besides the mesh
+  /// (complete hexes, nodes without coordinates, flips); its own `mesh` is left empty,
+  /// the mesh is `mesh` above.
+  std::optional<NodeTable> table;
+};
+
+/// Reads a mesh file or a thesis node table: a node table when `format` is Auto and
+/// is_node_table_path(path) (".txt"), else read_mesh(path, format). Postcondition: `mesh`
+/// is a valid HexMesh (a node table's may hold NaN positions where the table gives none).
+/// Errors are those of the reader used: ParseError naming the file and line, TopologyError
+/// prefixed with the file, FormatError for an extension that names no format.
+[[nodiscard]] AnyMesh read_any_mesh(const std::string& path, MeshFormat format = MeshFormat::Auto);
 
 }  // namespace hexdual
