@@ -116,20 +116,26 @@ std::size_t fill_nodata(EsriGrid& g, std::vector<std::uint8_t>& known) {
   return filled;
 }
 
-}  // namespace
-
-EsriGrid read_esri_ascii(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) fail(path, 0, "cannot open file");
-  EsriGrid g;
-  g.path = path;
-
-  std::map<std::string, std::pair<std::string, std::size_t>> header;  // key -> (value, line)
-  static const std::vector<std::string> known_keys = {"ncols",     "nrows",     "xllcorner", "xllcenter",
-                                                      "yllcorner", "yllcenter", "cellsize",  "nodata_value"};
+/// The header lines of an ESRI ASCII grid before its first data row: key (lower case) ->
+/// (value, line), with the first data row when it was read (`line`, at `lineno`).
+struct EsriHeader {
+  std::map<std::string, std::pair<std::string, std::size_t>> header;
   std::string line;
   std::size_t lineno = 0;
-  bool have_row = false;  // `line` holds the first data row
+  bool have_row = false;
+};
+
+/// Reads the header lines: each a known key (ncols, nrows, xllcorner/xllcenter,
+/// yllcorner/yllcenter, cellsize, nodata_value; any case) and one value, each key once;
+/// ParseError at the line otherwise.
+EsriHeader read_header(std::istream& in, const std::string& path) {
+  EsriHeader h;
+  auto& header = h.header;
+  std::string& line = h.line;
+  std::size_t& lineno = h.lineno;
+  bool& have_row = h.have_row;
+  static const std::vector<std::string> known_keys = {"ncols",     "nrows",     "xllcorner", "xllcenter",
+                                                      "yllcorner", "yllcenter", "cellsize",  "nodata_value"};
   while (std::getline(in, line)) {
     ++lineno;
     if (!line.empty() && line.back() == '\r') line.pop_back();
@@ -146,8 +152,16 @@ EsriGrid read_esri_ascii(const std::string& path) {
     if (header.count(key)) fail(path, lineno, "header key '" + std::string(tok[0]) + "' given twice");
     header[key] = {std::string(tok[1]), lineno};
   }
-  const std::size_t data_line = have_row ? lineno : lineno + 1;
+  return h;
+}
 
+/// The grid's numbers from its header (g.ncols, nrows, cellsize, xll, yll, nodata), checked
+/// (ParseError at the key's line, or at the first data line for a missing key): required
+/// keys present, corner or centre given once, counts positive and not too large, the
+/// extent finite, the cells within the file's size and the memory budget.
+void apply_header(EsriGrid& g, const EsriHeader& h, const std::string& path) {
+  const auto& header = h.header;
+  const std::size_t data_line = h.have_row ? h.lineno : h.lineno + 1;
   auto number = [&](const std::string& key) {
     const auto& [text, at] = header.at(key);
     double v = 0;
@@ -203,7 +217,15 @@ EsriGrid read_esri_ascii(const std::string& path) {
          memory_limit_message("the header declares " + std::to_string(g.ncols) + " x " + std::to_string(g.nrows) + " cells",
                               sat_mul(cells, 10)));
 
-  // Rows, north to south, one per line.
+}
+
+/// The data rows, north to south, one per line (ncols values each, nrows rows): g.z with
+/// row 0 the southernmost; returns which cells hold data (not NODATA). ParseError at the
+/// line for a short or long row, a non-number, too many or too few rows.
+std::vector<std::uint8_t> read_rows(std::istream& in, EsriGrid& g, EsriHeader& h, const std::string& path) {
+  std::string& line = h.line;
+  std::size_t& lineno = h.lineno;
+  const bool have_row = h.have_row;
   const std::size_t nc = std::size_t(g.ncols);
   g.z.assign(nc * std::size_t(g.nrows), 0);
   std::vector<std::uint8_t> valid(g.z.size(), 1);
@@ -242,9 +264,12 @@ EsriGrid read_esri_ascii(const std::string& path) {
     fail(path, std::max(last_line, lineno),
                      "only " + std::to_string(rows) + " of nrows = " + std::to_string(g.nrows) + " rows");
 
-  if (std::find(valid.begin(), valid.end(), 1) == valid.end()) fail(path, 0, "every cell is NODATA");
-  g.nodata_filled = fill_nodata(g, valid);
+  return valid;
+}
 
+/// Whether the grid is in degrees: as its .prj says (GEOGCS), else when its cells are
+/// under a unit and its extent within longitude and latitude ranges.
+void decide_geographic(EsriGrid& g, const std::string& path) {
   if (const auto prj = prj_says_geographic(path)) {
     g.geographic = *prj;
     if (*prj) g.geographic_reason = "prj GEOGCS";
@@ -253,6 +278,21 @@ EsriGrid read_esri_ascii(const std::string& path) {
     g.geographic = g.cellsize < 1 && g.xll >= -180 && x1 <= 180 && g.yll >= -90 && y1 <= 90;
     if (g.geographic) g.geographic_reason = "header ranges";
   }
+}
+
+}  // namespace
+
+EsriGrid read_esri_ascii(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) fail(path, 0, "cannot open file");
+  EsriGrid g;
+  g.path = path;
+  EsriHeader h = read_header(in, path);
+  apply_header(g, h, path);
+  std::vector<std::uint8_t> valid = read_rows(in, g, h, path);
+  if (std::find(valid.begin(), valid.end(), 1) == valid.end()) fail(path, 0, "every cell is NODATA");
+  g.nodata_filled = fill_nodata(g, valid);
+  decide_geographic(g, path);
   return g;
 }
 

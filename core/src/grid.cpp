@@ -99,6 +99,45 @@ struct Block {
   std::vector<std::uint32_t> lattice;   // walk lattice point -> vertex
 };
 
+/// Matches the block directions of a walked block (b.walk_dims, b.lattice, b.ijk in walk
+/// order) to the coordinate axes: the block's edge from the start along direction a goes
+/// to the coordinate axis it is most aligned with, reversed if it points down that axis
+/// (b.dims, b.perm, b.flip, b.ijk in those axes). Without usable coordinates (a zero or
+/// non-finite edge) the walk's order stays.
+void align_to_axes(const HexMesh& m, Block& b) {
+  const GridDims dims = b.walk_dims;
+  const std::size_t nh = m.n_hexes();
+  std::array<Vec3, 3> d{};
+  const Vec3 o = m.point(VertexId(b.lattice[0]));
+  for (int a = 0; a < 3; ++a) {
+    GridDims end{0, 0, 0};
+    end[a] = dims[a];
+    d[a] = m.point(VertexId(b.lattice[grid_vertex(dims, end[0], end[1], end[2])])) - o;
+    const double len = norm(d[a]);
+    if (!(len > 0) || !std::isfinite(len)) return;
+    d[a] = (1.0 / len) * d[a];
+  }
+  std::array<int, 3> perm{0, 1, 2}, best{0, 1, 2};
+  double best_score = -1;
+  do {
+    const double s = std::fabs(d[0][perm[0]]) + std::fabs(d[1][perm[1]]) + std::fabs(d[2][perm[2]]);
+    if (s > best_score + 1e-12) {
+      best_score = s;
+      best = perm;
+    }
+  } while (std::next_permutation(perm.begin(), perm.end()));
+  GridDims nd{};
+  for (int a = 0; a < 3; ++a) nd[best[a]] = dims[a];
+  for (std::size_t h = 0; h < nh; ++h) {
+    std::int32_t old[3] = {b.ijk[3 * h], b.ijk[3 * h + 1], b.ijk[3 * h + 2]};
+    for (int a = 0; a < 3; ++a)
+      b.ijk[3 * h + std::size_t(best[a])] = d[a][best[a]] < 0 ? dims[a] - 1 - old[a] : old[a];
+  }
+  b.dims = nd;
+  b.perm = best;
+  for (int a = 0; a < 3; ++a) b.flip[a] = d[a][best[a]] < 0;
+}
+
 std::optional<Block> walk_block(const HexMesh& m) {
   const std::size_t nh = m.n_hexes();
   if (nh == 0) return std::nullopt;
@@ -183,43 +222,10 @@ std::optional<Block> walk_block(const HexMesh& m) {
         out[2] = k;
       }
 
-  // Match the block directions to the coordinate axes: the block's edge from the start
-  // along direction a goes to the coordinate axis it is most aligned with, reversed if
-  // it points down that axis. Without usable coordinates the walk's order stays.
-  std::array<Vec3, 3> d{};
-  bool usable = true;
-  const Vec3 o = m.point(VertexId(lattice[0]));
-  for (int a = 0; a < 3; ++a) {
-    GridDims end{0, 0, 0};
-    end[a] = dims[a];
-    d[a] = m.point(VertexId(lattice[grid_vertex(dims, end[0], end[1], end[2])])) - o;
-    const double len = norm(d[a]);
-    if (!(len > 0) || !std::isfinite(len)) usable = false;
-    else d[a] = (1.0 / len) * d[a];
-  }
   b.walk_dims = dims;
   b.cell_hex = std::move(cell_hex);
   b.lattice = std::move(lattice);
-  if (!usable) return b;
-  std::array<int, 3> perm{0, 1, 2}, best{0, 1, 2};
-  double best_score = -1;
-  do {
-    const double s = std::fabs(d[0][perm[0]]) + std::fabs(d[1][perm[1]]) + std::fabs(d[2][perm[2]]);
-    if (s > best_score + 1e-12) {
-      best_score = s;
-      best = perm;
-    }
-  } while (std::next_permutation(perm.begin(), perm.end()));
-  GridDims nd{};
-  for (int a = 0; a < 3; ++a) nd[best[a]] = dims[a];
-  for (std::size_t h = 0; h < nh; ++h) {
-    std::int32_t old[3] = {b.ijk[3 * h], b.ijk[3 * h + 1], b.ijk[3 * h + 2]};
-    for (int a = 0; a < 3; ++a)
-      b.ijk[3 * h + std::size_t(best[a])] = d[a][best[a]] < 0 ? dims[a] - 1 - old[a] : old[a];
-  }
-  b.dims = nd;
-  b.perm = best;
-  for (int a = 0; a < 3; ++a) b.flip[a] = d[a][best[a]] < 0;
+  align_to_axes(m, b);
   return b;
 }
 

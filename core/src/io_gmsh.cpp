@@ -597,150 +597,183 @@ void write_data(Sink& out, const AttributeSet& set, bool nodal, std::size_t n, b
 
 RawMesh read_gmsh(const std::string& path, const Input& in) { return GmshReader(path, in).read(); }
 
-void write_gmsh(const HexMesh& mesh, Sink& out, bool v41, bool binary) {
-  if (binary && !v41) throw Error("binary Gmsh is written as version 4.1 only (msh4), not 2.2");
-  const std::size_t nh = mesh.n_hexes(), nv = mesh.n_vertices();
-  const auto* phys_attr = int_attr(mesh.hex_attributes(), keys::gmsh_physical.name);
-  const auto* ent_attr = int_attr(mesh.hex_attributes(), keys::gmsh_entity.name);
-  const auto phys = [&](std::size_t h) { return phys_attr ? (*phys_attr)[h] : 0; };
-  const auto ent = [&](std::size_t h) { return ent_attr ? (*ent_attr)[h] : 1; };
+namespace {
 
-  // Volume entities: one per (entity, physical) pair. The entity tags are kept if each
-  // is positive and carries one physical tag; otherwise the pairs are numbered 1..k.
+/// The volume entities of a mesh written as Gmsh: one per (gmsh_entity, gmsh_physical)
+/// pair of its hexes (entity 1, physical 0 without those attributes). The entity tags are
+/// kept if each is positive and carries one physical tag; otherwise the pairs are
+/// numbered 1..k in their order.
+struct GmshEntities {
   std::map<std::pair<std::int32_t, std::int32_t>, std::int32_t> tag_of_pair;
+  bool one_entity = true;       ///< the common case: no per-hex table
+  std::int32_t only_tag = 1;
+  std::vector<std::int32_t> hex_tag;
+  const AttributeValues<std::int32_t>* phys_attr = nullptr;
+  [[nodiscard]] std::int32_t phys(std::size_t h) const { return phys_attr ? (*phys_attr)[h] : 0; }
+  [[nodiscard]] std::int32_t tag_of(std::size_t h) const { return one_entity ? only_tag : hex_tag[h]; }
+};
+
+GmshEntities gmsh_entities(const HexMesh& mesh) {
+  const std::size_t nh = mesh.n_hexes();
+  GmshEntities t;
+  t.phys_attr = int_attr(mesh.hex_attributes(), keys::gmsh_physical.name);
+  const auto* ent_attr = int_attr(mesh.hex_attributes(), keys::gmsh_entity.name);
+  const auto ent = [&](std::size_t h) { return ent_attr ? (*ent_attr)[h] : 1; };
   std::map<std::int32_t, std::int32_t> phys_of_entity;
   bool keep = true;
   for (std::size_t h = 0; h < nh; ++h) {
-    const auto key = std::make_pair(ent(h), phys(h));
-    if (tag_of_pair.emplace(key, 0).second) {
+    const auto key = std::make_pair(ent(h), t.phys(h));
+    if (t.tag_of_pair.emplace(key, 0).second) {
       if (key.first <= 0 || !phys_of_entity.emplace(key.first, key.second).second) keep = false;
     }
   }
   std::int32_t next = 1;
-  for (auto& [key, tag] : tag_of_pair) tag = keep ? key.first : next++;
-  // The common case, one entity for every hex, needs no table.
-  const bool one_entity = tag_of_pair.size() <= 1;
-  const std::int32_t only_tag = tag_of_pair.empty() ? 1 : tag_of_pair.begin()->second;
-  std::vector<std::int32_t> hex_tag;
-  if (!one_entity) {
-    hex_tag.resize(nh);
-    for (std::size_t h = 0; h < nh; ++h) hex_tag[h] = tag_of_pair[{ent(h), phys(h)}];
+  for (auto& [key, tag] : t.tag_of_pair) tag = keep ? key.first : next++;
+  t.one_entity = t.tag_of_pair.size() <= 1;
+  t.only_tag = t.tag_of_pair.empty() ? 1 : t.tag_of_pair.begin()->second;
+  if (!t.one_entity) {
+    t.hex_tag.resize(nh);
+    for (std::size_t h = 0; h < nh; ++h) t.hex_tag[h] = t.tag_of_pair[{ent(h), t.phys(h)}];
   }
-  const auto tag_of = [&](std::size_t h) { return one_entity ? only_tag : hex_tag[h]; };
+  return t;
+}
 
+/// $Nodes and $Elements in Gmsh 2.2's form (ASCII): every element with its physical and
+/// entity tags.
+void write_gmsh22_body(const HexMesh& mesh, Sink& out, const GmshEntities& t) {
+  const std::size_t nh = mesh.n_hexes(), nv = mesh.n_vertices();
+  const auto phys = [&](std::size_t h) { return t.phys(h); };
+  const auto tag_of = [&](std::size_t h) { return t.tag_of(h); };
+  out << "$Nodes\n" << static_cast<std::uint64_t>(nv) << '\n';
+  for (std::size_t i = 0; i < nv; ++i) {
+    const Vec3& p = mesh.points()[i];
+    out << static_cast<std::uint64_t>(i + 1) << ' ' << p.x << ' ' << p.y << ' ' << p.z << '\n';
+  }
+  out << "$EndNodes\n$Elements\n" << static_cast<std::uint64_t>(nh) << '\n';
+  for (std::size_t h = 0; h < nh; ++h) {
+    out << static_cast<std::uint64_t>(h + 1) << " 5 2 " << phys(h) << ' ' << tag_of(h);
+    for (auto v : mesh.cells()[h]) out << ' ' << v + 1;
+    out << '\n';
+  }
+  out << "$EndElements\n";
+}
+
+/// $Entities, $Nodes and $Elements in Gmsh 4.1's form (ASCII, or binary as `gmsh -bin`
+/// writes it): the volume entities with their boxes and physical tags, all nodes in one
+/// block, one element block per run of consecutive hexes of one entity (the hex order
+/// kept).
+void write_gmsh41_body(const HexMesh& mesh, Sink& out, bool binary, const GmshEntities& t) {
+  const std::size_t nh = mesh.n_hexes(), nv = mesh.n_vertices();
+  const bool one_entity = t.one_entity;
+  const std::int32_t only_tag = t.only_tag;
+  const auto& tag_of_pair = t.tag_of_pair;
+  const auto tag_of = [&](std::size_t h) { return t.tag_of(h); };
+  const auto size = [&](std::uint64_t v) {
+    if (binary) out.put<std::uint64_t>(v, kNativeBig);
+    else out << v;
+  };
+  const auto integer = [&](std::int32_t v) {
+    if (binary) out.put<std::int32_t>(v, kNativeBig);
+    else out << v;
+  };
+  const auto real = [&](double v) {
+    if (binary) out.put<double>(v, kNativeBig);
+    else out << v;
+  };
+  // Separators and line ends exist in the ASCII form only.
+  const auto sp = [&] {
+    if (!binary) out << ' ';
+  };
+  const auto nl = [&] {
+    if (!binary) out << '\n';
+  };
+  // Bounding boxes of the volume entities.
+  std::map<std::int32_t, BoundingBox> box;
+  if (one_entity) {
+    if (nh) box[only_tag] = bounding_box(mesh.points());
+  } else {
+    for (std::size_t h = 0; h < nh; ++h)
+      for (auto v : mesh.cells()[h]) box[tag_of(h)].add(mesh.points()[v]);
+  }
+  std::map<std::int32_t, std::int32_t> phys_of_tag;
+  for (const auto& [key, tag] : tag_of_pair) phys_of_tag[tag] = key.second;
+  const std::int32_t node_entity = box.empty() ? 1 : box.begin()->first;
+  out << "$Entities\n";
+  size(0), sp(), size(0), sp(), size(0), sp(), size(box.size()), nl();
+  for (const auto& [tag, b] : box) {
+    integer(tag);
+    for (double x : {b.min.x, b.min.y, b.min.z, b.max.x, b.max.y, b.max.z}) sp(), real(x);
+    const auto p = phys_of_tag[tag];
+    sp(), size(p != 0 ? 1 : 0);
+    if (p != 0) sp(), integer(p);
+    sp(), size(0), nl();
+  }
+  if (binary) out << '\n';
+  out << "$EndEntities\n";
+  // All nodes in one block of the first volume (Gmsh accepts nodes of any entity there).
+  out << "$Nodes\n";
+  size(nv ? 1 : 0), sp(), size(nv), sp(), size(1), sp(), size(nv), nl();
+  if (nv) {
+    integer(3), sp(), integer(node_entity), sp(), integer(0), sp(), size(nv), nl();
+    if (binary) {
+      {
+        BinaryOut<std::uint64_t> b(out, kNativeBig);
+        for (std::size_t i = 0; i < nv; ++i) b(i + 1);
+      }
+      out.write(reinterpret_cast<const char*>(mesh.points().data()), 24 * nv);
+    } else {
+      for (std::size_t i = 0; i < nv; ++i) out << static_cast<std::uint64_t>(i + 1) << '\n';
+      for (const Vec3& p : mesh.points()) out << p.x << ' ' << p.y << ' ' << p.z << '\n';
+    }
+  }
+  if (binary) out << '\n';
+  out << "$EndNodes\n";
+  // One block per run of consecutive hexes of the same entity keeps the hex order.
+  std::vector<std::pair<std::size_t, std::size_t>> runs;
+  if (one_entity) {
+    if (nh) runs.push_back({0, nh});
+  } else {
+    for (std::size_t h = 0; h < nh; ++h) {
+      if (runs.empty() || tag_of(runs.back().first) != tag_of(h)) runs.push_back({h, h});
+      runs.back().second = h + 1;
+    }
+  }
+  out << "$Elements\n";
+  size(runs.size()), sp(), size(nh), sp(), size(1), sp(), size(nh), nl();
+  for (const auto& [b, e] : runs) {
+    integer(3), sp(), integer(tag_of(b)), sp(), integer(5), sp(), size(e - b), nl();
+    if (binary) {
+      BinaryOut<std::uint64_t> o(out, kNativeBig);
+      for (std::size_t h = b; h < e; ++h) {
+        o(h + 1);
+        for (auto v : mesh.cells()[h]) o(std::uint64_t{v} + 1);
+      }
+      continue;
+    }
+    for (std::size_t h = b; h < e; ++h) {
+      out << static_cast<std::uint64_t>(h + 1);
+      for (auto v : mesh.cells()[h]) out << ' ' << v + 1;
+      out << '\n';
+    }
+  }
+  if (binary) out << '\n';
+  out << "$EndElements\n";
+}
+
+}  // namespace
+
+void write_gmsh(const HexMesh& mesh, Sink& out, bool v41, bool binary) {
+  if (binary && !v41) throw Error("binary Gmsh is written as version 4.1 only (msh4), not 2.2");
+  const GmshEntities entities = gmsh_entities(mesh);
   out << "$MeshFormat\n" << (v41 ? "4.1" : "2.2") << (binary ? " 1 8\n" : " 0 8\n");
   if (binary) {
     out.put<std::int32_t>(1, kNativeBig);
     out << '\n';
   }
   out << "$EndMeshFormat\n";
-  if (!v41) {
-    out << "$Nodes\n" << static_cast<std::uint64_t>(nv) << '\n';
-    for (std::size_t i = 0; i < nv; ++i) {
-      const Vec3& p = mesh.points()[i];
-      out << static_cast<std::uint64_t>(i + 1) << ' ' << p.x << ' ' << p.y << ' ' << p.z << '\n';
-    }
-    out << "$EndNodes\n$Elements\n" << static_cast<std::uint64_t>(nh) << '\n';
-    for (std::size_t h = 0; h < nh; ++h) {
-      out << static_cast<std::uint64_t>(h + 1) << " 5 2 " << phys(h) << ' ' << tag_of(h);
-      for (auto v : mesh.cells()[h]) out << ' ' << v + 1;
-      out << '\n';
-    }
-    out << "$EndElements\n";
-  } else {
-    const auto size = [&](std::uint64_t v) {
-      if (binary) out.put<std::uint64_t>(v, kNativeBig);
-      else out << v;
-    };
-    const auto integer = [&](std::int32_t v) {
-      if (binary) out.put<std::int32_t>(v, kNativeBig);
-      else out << v;
-    };
-    const auto real = [&](double v) {
-      if (binary) out.put<double>(v, kNativeBig);
-      else out << v;
-    };
-    // Separators and line ends exist in the ASCII form only.
-    const auto sp = [&] {
-      if (!binary) out << ' ';
-    };
-    const auto nl = [&] {
-      if (!binary) out << '\n';
-    };
-    // Bounding boxes of the volume entities.
-    std::map<std::int32_t, BoundingBox> box;
-    if (one_entity) {
-      if (nh) box[only_tag] = bounding_box(mesh.points());
-    } else {
-      for (std::size_t h = 0; h < nh; ++h)
-        for (auto v : mesh.cells()[h]) box[tag_of(h)].add(mesh.points()[v]);
-    }
-    std::map<std::int32_t, std::int32_t> phys_of_tag;
-    for (const auto& [key, tag] : tag_of_pair) phys_of_tag[tag] = key.second;
-    const std::int32_t node_entity = box.empty() ? 1 : box.begin()->first;
-    out << "$Entities\n";
-    size(0), sp(), size(0), sp(), size(0), sp(), size(box.size()), nl();
-    for (const auto& [tag, b] : box) {
-      integer(tag);
-      for (double x : {b.min.x, b.min.y, b.min.z, b.max.x, b.max.y, b.max.z}) sp(), real(x);
-      const auto p = phys_of_tag[tag];
-      sp(), size(p != 0 ? 1 : 0);
-      if (p != 0) sp(), integer(p);
-      sp(), size(0), nl();
-    }
-    if (binary) out << '\n';
-    out << "$EndEntities\n";
-    // All nodes in one block of the first volume (Gmsh accepts nodes of any entity there).
-    out << "$Nodes\n";
-    size(nv ? 1 : 0), sp(), size(nv), sp(), size(1), sp(), size(nv), nl();
-    if (nv) {
-      integer(3), sp(), integer(node_entity), sp(), integer(0), sp(), size(nv), nl();
-      if (binary) {
-        {
-          BinaryOut<std::uint64_t> b(out, kNativeBig);
-          for (std::size_t i = 0; i < nv; ++i) b(i + 1);
-        }
-        out.write(reinterpret_cast<const char*>(mesh.points().data()), 24 * nv);
-      } else {
-        for (std::size_t i = 0; i < nv; ++i) out << static_cast<std::uint64_t>(i + 1) << '\n';
-        for (const Vec3& p : mesh.points()) out << p.x << ' ' << p.y << ' ' << p.z << '\n';
-      }
-    }
-    if (binary) out << '\n';
-    out << "$EndNodes\n";
-    // One block per run of consecutive hexes of the same entity keeps the hex order.
-    std::vector<std::pair<std::size_t, std::size_t>> runs;
-    if (one_entity) {
-      if (nh) runs.push_back({0, nh});
-    } else {
-      for (std::size_t h = 0; h < nh; ++h) {
-        if (runs.empty() || tag_of(runs.back().first) != tag_of(h)) runs.push_back({h, h});
-        runs.back().second = h + 1;
-      }
-    }
-    out << "$Elements\n";
-    size(runs.size()), sp(), size(nh), sp(), size(1), sp(), size(nh), nl();
-    for (const auto& [b, e] : runs) {
-      integer(3), sp(), integer(tag_of(b)), sp(), integer(5), sp(), size(e - b), nl();
-      if (binary) {
-        BinaryOut<std::uint64_t> o(out, kNativeBig);
-        for (std::size_t h = b; h < e; ++h) {
-          o(h + 1);
-          for (auto v : mesh.cells()[h]) o(std::uint64_t{v} + 1);
-        }
-        continue;
-      }
-      for (std::size_t h = b; h < e; ++h) {
-        out << static_cast<std::uint64_t>(h + 1);
-        for (auto v : mesh.cells()[h]) out << ' ' << v + 1;
-        out << '\n';
-      }
-    }
-    if (binary) out << '\n';
-    out << "$EndElements\n";
-  }
-  write_data(out, mesh.vertex_attributes(), true, nv, binary);
-  write_data(out, mesh.hex_attributes(), false, nh, binary);
+  if (v41) write_gmsh41_body(mesh, out, binary, entities);
+  else write_gmsh22_body(mesh, out, entities);
+  write_data(out, mesh.vertex_attributes(), true, mesh.n_vertices(), binary);
+  write_data(out, mesh.hex_attributes(), false, mesh.n_hexes(), binary);
 }
-
 }  // namespace hexdual::io

@@ -111,20 +111,26 @@ AnyMesh read_any_mesh(const std::string& path, MeshFormat format) {
   return out;
 }
 
-NodeTable read_node_table(const std::string& path) {
-  Lines l;
-  l.path = path;
-  l.in.open(path);
-  if (!l.in) throw ParseError(path, 0, "cannot open file");
-  std::vector<std::string> tok;
+namespace {
 
+/// The size of `path` in bytes (UINTMAX_MAX when it is not a regular file: a pipe), or
+/// nullopt when the file system cannot say (then no count is checked against it).
+std::optional<std::uintmax_t> file_bytes_of(const std::string& path) {
+  std::error_code ec;
+  const auto bytes = std::filesystem::is_regular_file(path, ec) ? std::filesystem::file_size(path, ec) : UINTMAX_MAX;
+  if (ec) return std::nullopt;
+  return bytes;
+}
+
+/// The "nodes N" section: N positions by node id (NaN where the table gives "nan").
+/// Refused (ParseError at the line): a count the file cannot hold or the memory budget
+/// refuses, a missing, malformed, repeated or out-of-range node line.
+std::vector<Vec3> read_nodes(Lines& l, std::vector<std::string>& tok, std::optional<std::uintmax_t> file_bytes) {
   const std::size_t nn = header(l, tok, "nodes");
   // What the counts declare, before it is allocated: each node line takes at least 8
   // bytes ("1 0 0 0\n") of the file, and the budget (budget.hpp) counts the kernel too.
-  std::error_code ec;
-  const auto file_bytes = std::filesystem::is_regular_file(path, ec) ? std::filesystem::file_size(path, ec) : UINTMAX_MAX;
-  if (!ec && nn > file_bytes / 8)
-    l.fail("nodes " + std::to_string(nn) + " cannot fit in the " + std::to_string(file_bytes) +
+  if (file_bytes && nn > *file_bytes / 8)
+    l.fail("nodes " + std::to_string(nn) + " cannot fit in the " + std::to_string(*file_bytes) +
            " bytes of the file (truncated or corrupt count)");
   if (!fits_memory_limit(mesh_bytes(nn, 0)))
     l.fail(memory_limit_message("the table declares " + std::to_string(nn) + " nodes", mesh_bytes(nn, 0)));
@@ -139,17 +145,24 @@ NodeTable read_node_table(const std::string& path) {
     seen[id - 1] = 1;
     pts[id - 1] = {parse_coord(l, tok[1]), parse_coord(l, tok[2]), parse_coord(l, tok[3])};
   }
+  return pts;
+}
 
+/// The "hexes M" section: the cells by hex id (0-based node ids) and each hex's line
+/// (line_of). Refused as read_nodes, and for anything after the last hex line.
+std::vector<HexCell> read_hexes(Lines& l, std::vector<std::string>& tok, std::size_t nn,
+                                std::optional<std::uintmax_t> file_bytes,
+                                std::vector<std::size_t>& line_of) {
   const std::size_t nh = header(l, tok, "hexes");
-  if (!ec && nh > file_bytes / 18)  // "1 1 2 3 4 5 6 7 8\n"
-    l.fail("hexes " + std::to_string(nh) + " cannot fit in the " + std::to_string(file_bytes) +
+  if (file_bytes && nh > *file_bytes / 18)  // "1 1 2 3 4 5 6 7 8\n"
+    l.fail("hexes " + std::to_string(nh) + " cannot fit in the " + std::to_string(*file_bytes) +
            " bytes of the file (truncated or corrupt count)");
-  // The face map below takes about 6 x 100 bytes a hex besides the kernel.
+  // The face map of orient_by_neighbours takes about 6 x 100 bytes a hex besides the kernel.
   if (!fits_memory_limit(sat_add(mesh_bytes(nn, nh), sat_mul(nh, 600))))
     l.fail(memory_limit_message("the table declares " + std::to_string(nn) + " nodes and " + std::to_string(nh) + " hexes",
                                 sat_add(mesh_bytes(nn, nh), sat_mul(nh, 600))));
   std::vector<HexCell> cells(nh);
-  std::vector<std::size_t> line_of(nh, 0);
+  line_of.assign(nh, 0);
   for (std::size_t i = 0; i < nh; ++i) {
     if (!l.next(tok)) l.fail("only " + std::to_string(i) + " of " + std::to_string(nh) + " hex lines");
     if (tok.size() != 9) l.fail("a hex line is 'id n1 ... n8', found " + std::to_string(tok.size()) + " fields");
@@ -164,10 +177,17 @@ NodeTable read_node_table(const std::string& path) {
     }
   }
   if (l.next(tok)) l.fail("unexpected line after the " + std::to_string(nh) + " hexes");
+  return cells;
+}
 
-  // Orientation: hexes sharing a face must see its vertex cycle in opposite directions.
-  // A breadth-first pass over face neighbours gives each hex a sign relative to the
-  // first hex of its component; the hexes with sign -1 are mirrored.
+/// Orientation: hexes sharing a face must see its vertex cycle in opposite directions. A
+/// breadth-first pass over face neighbours gives each hex a sign relative to the first
+/// hex of its component; the hexes with sign -1 are mirrored (returned: how many).
+/// component: each hex's component, numbered from 0. ParseError at a hex's line when its
+/// neighbours disagree (a non-orientable arrangement).
+std::size_t orient_by_neighbours(std::vector<HexCell>& cells, std::vector<int>& component,
+                                 const std::vector<std::size_t>& line_of, const std::string& path) {
+  const std::size_t nh = cells.size();
   struct Side {
     std::uint32_t hex;
     std::array<std::uint32_t, 4> cyc;
@@ -183,12 +203,13 @@ NodeTable read_node_table(const std::string& path) {
     }
   std::vector<std::vector<std::pair<std::uint32_t, bool>>> adj(nh);  // (neighbour, same direction)
   for (const auto& [key, sides] : faces) {
-    if (sides.size() != 2 || sides[0].hex == sides[1].hex) continue;  // the kernel reports these below
+    if (sides.size() != 2 || sides[0].hex == sides[1].hex) continue;  // the kernel reports these
     const bool same = sides[0].cyc == sides[1].cyc;
     adj[sides[0].hex].push_back({sides[1].hex, same});
     adj[sides[1].hex].push_back({sides[0].hex, same});
   }
-  std::vector<int> sign(nh, 0), component(nh, -1);
+  std::vector<int> sign(nh, 0);
+  component.assign(nh, -1);
   int ncomp = 0;
   for (std::size_t s = 0; s < nh; ++s) {
     if (sign[s]) continue;
@@ -212,16 +233,24 @@ NodeTable read_node_table(const std::string& path) {
     }
     ++ncomp;
   }
-  NodeTable out;
+  std::size_t flipped = 0;
   for (std::size_t h = 0; h < nh; ++h)
     if (sign[h] < 0) {
       mirror(cells[h]);
-      ++out.flipped_hexes;
+      ++flipped;
     }
+  return flipped;
+}
 
-  // Global orientation per component: positive volume for most hexes with coordinates.
+/// Global orientation per component: every hex of a component whose hexes with
+/// coordinates have mostly negative volume is mirrored (returned: whether any was).
+/// complete: per hex, whether its 8 nodes have coordinates.
+bool orient_by_volume(std::vector<HexCell>& cells, const std::vector<int>& component, const std::vector<Vec3>& pts,
+                      std::vector<std::uint8_t>& complete) {
+  const std::size_t nh = cells.size();
+  const int ncomp = nh == 0 ? 0 : *std::max_element(component.begin(), component.end()) + 1;
   std::vector<long> vote(static_cast<std::size_t>(ncomp), 0);
-  std::vector<std::uint8_t> complete(nh, 0);
+  complete.assign(nh, 0);
   for (std::size_t h = 0; h < nh; ++h) {
     HexPoints p{};
     bool ok = true;
@@ -234,12 +263,34 @@ NodeTable read_node_table(const std::string& path) {
     const double v = hex_volume(p);
     vote[static_cast<std::size_t>(component[h])] += v > 0 ? 1 : (v < 0 ? -1 : 0);
   }
+  bool flipped = false;
   for (std::size_t h = 0; h < nh; ++h)
     if (vote[static_cast<std::size_t>(component[h])] < 0) {
       mirror(cells[h]);
-      out.flipped_globally = true;
+      flipped = true;
     }
+  return flipped;
+}
 
+}  // namespace
+
+NodeTable read_node_table(const std::string& path) {
+  Lines l;
+  l.path = path;
+  l.in.open(path);
+  if (!l.in) throw ParseError(path, 0, "cannot open file");
+  std::vector<std::string> tok;
+  const std::optional<std::uintmax_t> file_bytes = file_bytes_of(path);
+  std::vector<Vec3> pts = read_nodes(l, tok, file_bytes);
+  std::vector<std::size_t> line_of;
+  std::vector<HexCell> cells = read_hexes(l, tok, pts.size(), file_bytes, line_of);
+  const std::size_t nh = cells.size();
+
+  NodeTable out;
+  std::vector<int> component;
+  out.flipped_hexes = orient_by_neighbours(cells, component, line_of, path);
+  std::vector<std::uint8_t> complete;
+  out.flipped_globally = orient_by_volume(cells, component, pts, complete);
   for (std::size_t h = 0; h < nh; ++h)
     if (complete[h]) out.complete.push_back(HexId(static_cast<std::uint32_t>(h)));
   for (const Vec3& p : pts) out.nodes_without_coordinates += has_coords(p) ? 0 : 1;
@@ -250,5 +301,4 @@ NodeTable read_node_table(const std::string& path) {
   }
   return out;
 }
-
 }  // namespace hexdual

@@ -381,296 +381,373 @@ void exclude_collapsed(ConformityReport& r) {
   r.conforming = conforming_of(r);
 }
 
-/// All checks; the hexes' validity (computed here) only with `validity`.
-ConformityReport run_checks(std::span<const Vec3> pts, std::span<const HexCell> cells, const FaceTable& ft,
-                            bool validity = true) {
-  ConformityReport r;
-  const std::size_t nh = cells.size(), nv = pts.size(), nf = ft.uses.size();
-  r.hexes = nh;
-  r.vertices = nv;
-
-  // ---- face sharing ----
-  for (std::uint32_t f = 0; f < nf; ++f) {
-    if (ft.uses[f] >= 3) r.over_shared_list.push_back(HalfFaceId(ft.first_hf[f]));
-    else if (ft.uses[f] == 2 && ft.conflict[f]) r.orientation_conflict_list.push_back(HalfFaceId(ft.first_hf[f]));
+/// The checks of run_checks, as steps over one set of cells: each step reads the
+/// surface the ones before it built and fills its part of the report `r_`.
+class ConformityCheck {
+ public:
+  ConformityCheck(std::span<const Vec3> pts, std::span<const HexCell> cells, const FaceTable& ft)
+      : pts_(pts), cells_(cells), ft_(ft), nv_(pts.size()) {
+    r_.hexes = cells.size();
+    r_.vertices = pts.size();
   }
-  std::sort(r.over_shared_list.begin(), r.over_shared_list.end());
-  std::sort(r.orientation_conflict_list.begin(), r.orientation_conflict_list.end());
-  r.faces_over_shared = r.over_shared_list.size();
-  r.orientation_conflicts = r.orientation_conflict_list.size();
 
-  // ---- the hexes' validity and collapsed edges ----
-  if (validity) find_validity(r, pts, cells, {}, true);
-
-  // ---- the boundary surface ----
-  std::vector<std::uint32_t> bf;  // boundary half-faces, ascending
-  for (std::uint32_t hf = 0; hf < 6 * nh; ++hf)
-    if (ft.uses[ft.face_of_hf[hf]] == 1) bf.push_back(hf);
-  r.boundary_faces = bf.size();
-  auto corners = [&](std::uint32_t hf) {
-    const HexCell& c = cells[hf / 6];
-    const auto& fc = hex::kFaceCorners[hf % 6];
-    return std::array<std::uint32_t, 4>{c[fc[0]], c[fc[1]], c[fc[2]], c[fc[3]]};
-  };
-
-  // vertex -> boundary faces (CSR), used for links and candidates
-  Big<std::uint32_t> vb_off(nv + 1, 0);
-  for (std::uint32_t hf : bf)
-    for (std::uint32_t v : corners(hf)) ++vb_off[v + 1];
-  std::partial_sum(vb_off.begin(), vb_off.end(), vb_off.begin());
-  std::vector<std::uint32_t> vb(vb_off[nv]);  // boundary-face indices into bf
-  std::vector<std::array<std::uint32_t, 2>> link(vb_off[nv]);
-  {
-    std::vector<std::uint32_t> fill(vb_off.begin(), vb_off.end() - 1);
-    for (std::uint32_t i = 0; i < bf.size(); ++i) {
-      const auto q = corners(bf[i]);
-      for (int k = 0; k < 4; ++k) {
-        const std::uint32_t slot = fill[q[k]]++;
-        vb[slot] = i;
-        link[slot] = {q[(k + 3) % 4], q[(k + 1) % 4]};
-      }
-    }
+  ConformityReport run(bool validity) {
+    check_face_sharing();
+    if (validity) find_validity(r_, pts_, cells_, {}, true);
+    build_boundary_surface();
+    check_boundary_manifold();
+    find_interfaces();
+    record_interfaces();
+    check_domain_boundary();
+    find_dangling_chords();
+    r_.conforming = conforming_of(r_);
+    exclude_collapsed(r_);
+    return std::move(r_);
   }
-  std::vector<std::uint32_t> bverts;
-  for (std::uint32_t v = 0; v < nv; ++v)
-    if (vb_off[v + 1] > vb_off[v]) bverts.push_back(v);
 
+ private:
   struct EdgeUse {
     std::uint32_t all = 0, domain = 0;
   };
-  std::unordered_map<std::uint64_t, EdgeUse> bedges;
-  bedges.reserve(2 * bf.size());
-  double edge_len_sum = 0;
-  for (std::uint32_t hf : bf) {
-    const auto q = corners(hf);
-    for (int k = 0; k < 4; ++k) {
-      EdgeUse& e = bedges[edge_key(q[k], q[(k + 1) % 4])];
-      if (e.all++ == 0) edge_len_sum += norm(pts[q[k]] - pts[q[(k + 1) % 4]]);
+
+  /// The corners of half-face hf, counter-clockwise seen from outside its hex.
+  [[nodiscard]] std::array<std::uint32_t, 4> corners(std::uint32_t hf) const {
+    const HexCell& c = cells_[hf / 6];
+    const auto& fc = hex::kFaceCorners[hf % 6];
+    return std::array<std::uint32_t, 4>{c[fc[0]], c[fc[1]], c[fc[2]], c[fc[3]]};
+  }
+
+  /// Faces used by three or more hexes, and faces two hexes see with one orientation:
+  /// their lists (by their first half-face, ascending) and counts.
+  void check_face_sharing() {
+    const std::size_t nf = ft_.uses.size();
+    for (std::uint32_t f = 0; f < nf; ++f) {
+      if (ft_.uses[f] >= 3) r_.over_shared_list.push_back(HalfFaceId(ft_.first_hf[f]));
+      else if (ft_.uses[f] == 2 && ft_.conflict[f]) r_.orientation_conflict_list.push_back(HalfFaceId(ft_.first_hf[f]));
+    }
+    std::sort(r_.over_shared_list.begin(), r_.over_shared_list.end());
+    std::sort(r_.orientation_conflict_list.begin(), r_.orientation_conflict_list.end());
+    r_.faces_over_shared = r_.over_shared_list.size();
+    r_.orientation_conflicts = r_.orientation_conflict_list.size();
+  }
+
+  /// bf_: the boundary half-faces (faces used once), ascending; vertex -> boundary faces
+  /// (CSR vb_off_ / vb_, indices into bf_) with each corner's link edge (link_); bverts_:
+  /// the vertices on the boundary, ascending; bedges_: the boundary edges with their use
+  /// counts; edge_len_sum_: their lengths summed.
+  void build_boundary_surface() {
+    const std::size_t nh = cells_.size();
+    for (std::uint32_t hf = 0; hf < 6 * nh; ++hf)
+      if (ft_.uses[ft_.face_of_hf[hf]] == 1) bf_.push_back(hf);
+    r_.boundary_faces = bf_.size();
+    vb_off_.assign(nv_ + 1, 0);
+    for (std::uint32_t hf : bf_)
+      for (std::uint32_t v : corners(hf)) ++vb_off_[v + 1];
+    std::partial_sum(vb_off_.begin(), vb_off_.end(), vb_off_.begin());
+    vb_.resize(vb_off_[nv_]);
+    link_.resize(vb_off_[nv_]);
+    std::vector<std::uint32_t> fill(vb_off_.begin(), vb_off_.end() - 1);
+    for (std::uint32_t i = 0; i < bf_.size(); ++i) {
+      const auto q = corners(bf_[i]);
+      for (int k = 0; k < 4; ++k) {
+        const std::uint32_t slot = fill[q[k]]++;
+        vb_[slot] = i;
+        link_[slot] = {q[(k + 3) % 4], q[(k + 1) % 4]};
+      }
+    }
+    for (std::uint32_t v = 0; v < nv_; ++v)
+      if (vb_off_[v + 1] > vb_off_[v]) bverts_.push_back(v);
+    bedges_.reserve(2 * bf_.size());
+    for (std::uint32_t hf : bf_) {
+      const auto q = corners(hf);
+      for (int k = 0; k < 4; ++k) {
+        EdgeUse& e = bedges_[edge_key(q[k], q[(k + 1) % 4])];
+        if (e.all++ == 0) edge_len_sum_ += norm(pts_[q[k]] - pts_[q[(k + 1) % 4]]);
+      }
     }
   }
-  for (const auto& [key, use] : bedges)
-    if (use.all != 2)
-      r.nonmanifold_edge_list.push_back(
-          {VertexId(static_cast<std::uint32_t>(key >> 32)), VertexId(static_cast<std::uint32_t>(key & 0xffffffffu))});
-  std::sort(r.nonmanifold_edge_list.begin(), r.nonmanifold_edge_list.end(),
-            [](const auto& a, const auto& b) { return a[0] != b[0] ? a[0] < b[0] : a[1] < b[1]; });
-  r.nonmanifold_edges = r.nonmanifold_edge_list.size();
-  for (std::uint32_t v : bverts)
-    if (!link_is_one_cycle(std::span(link).subspan(vb_off[v], vb_off[v + 1] - vb_off[v])))
-      r.nonmanifold_vertex_list.push_back(VertexId(v));
-  r.nonmanifold_vertices = r.nonmanifold_vertex_list.size();
 
-  r.boundary_euler = static_cast<std::int64_t>(bverts.size()) - static_cast<std::int64_t>(bedges.size()) +
-                     static_cast<std::int64_t>(bf.size());
-  {
-    UnionFind uf(nv);
-    for (std::uint32_t hf : bf) {
+  /// The boundary's non-manifold edges (not in exactly two boundary faces) and vertices
+  /// (whose link is not one cycle), its Euler characteristic and components.
+  void check_boundary_manifold() {
+    for (const auto& [key, use] : bedges_)
+      if (use.all != 2)
+        r_.nonmanifold_edge_list.push_back(
+            {VertexId(static_cast<std::uint32_t>(key >> 32)), VertexId(static_cast<std::uint32_t>(key & 0xffffffffu))});
+    std::sort(r_.nonmanifold_edge_list.begin(), r_.nonmanifold_edge_list.end(),
+              [](const auto& a, const auto& b) { return a[0] != b[0] ? a[0] < b[0] : a[1] < b[1]; });
+    r_.nonmanifold_edges = r_.nonmanifold_edge_list.size();
+    for (std::uint32_t v : bverts_)
+      if (!link_is_one_cycle(std::span(link_).subspan(vb_off_[v], vb_off_[v + 1] - vb_off_[v])))
+        r_.nonmanifold_vertex_list.push_back(VertexId(v));
+    r_.nonmanifold_vertices = r_.nonmanifold_vertex_list.size();
+    r_.boundary_euler = static_cast<std::int64_t>(bverts_.size()) - static_cast<std::int64_t>(bedges_.size()) +
+                        static_cast<std::int64_t>(bf_.size());
+    UnionFind uf(nv_);
+    for (std::uint32_t hf : bf_) {
       const auto q = corners(hf);
       for (int k = 1; k < 4; ++k) uf.unite(q[0], q[k]);
     }
-    for (std::uint32_t v : bverts) r.boundary_components += uf.find(v) == v ? 1 : 0;
+    for (std::uint32_t v : bverts_) r_.boundary_components += uf.find(v) == v ? 1 : 0;
   }
 
-  // ---- non-conforming interfaces ----
-  std::vector<char> interface(bf.size(), 0), matched(bf.size(), 0), unmatched(bf.size(), 0);
-  Big<char> hanging(nv, 0);  // bit 0: a hanging node on some face, bit 1: a boundary contact
-  const double cell = bedges.empty() ? 0.0 : edge_len_sum / static_cast<double>(bedges.size());
-  const PointGrid grid(pts, bverts, cell);
-  std::vector<std::uint32_t> cand_vertices, cand_faces;
-  std::vector<std::uint32_t> fine;
-  std::vector<std::array<double, 8>> fine_uv;
-  for (std::uint32_t i = 0; i < bf.size(); ++i) {
-    const auto ids = corners(bf[i]);
-    const auto q = quad_points(pts, ids);
+  /// One boundary face F (bf_[i]) seen from the vertices near it.
+  struct FaceView {
+    std::array<std::uint32_t, 4> ids;
+    std::array<Vec3, 4> q;
+    Vec3 lo, hi, normal;
+    double tol = 0;
+  };
+
+  [[nodiscard]] FaceView view_of(std::uint32_t i) const {
+    FaceView f;
+    f.ids = corners(bf_[i]);
+    f.q = quad_points(pts_, f.ids);
     double longest = 0;
-    Vec3 lo = q[0], hi = q[0];
+    f.lo = f.q[0];
+    f.hi = f.q[0];
     for (int k = 0; k < 4; ++k) {
-      longest = std::max(longest, norm(q[(k + 1) % 4] - q[k]));
+      longest = std::max(longest, norm(f.q[(k + 1) % 4] - f.q[k]));
       for (int a = 0; a < 3; ++a) {
-        lo[a] = std::min(lo[a], q[k][a]);
-        hi[a] = std::max(hi[a], q[k][a]);
+        f.lo[a] = std::min(f.lo[a], f.q[k][a]);
+        f.hi[a] = std::max(f.hi[a], f.q[k][a]);
       }
     }
-    const double tol = 1e-6 * longest;
+    f.tol = 1e-6 * longest;
     for (int a = 0; a < 3; ++a) {
-      lo[a] -= tol;
-      hi[a] += tol;
+      f.lo[a] -= f.tol;
+      f.hi[a] += f.tol;
     }
-    const Vec3 nF = quad_normal(q);
-    // Where a vertex w lies on F: -1 not on it, 0 a corner position, 1 an edge, 2 inside.
-    auto where = [&](std::uint32_t w, double& u, double& v) {
-      for (int k = 0; k < 4; ++k)
-        if (ids[k] == w || same_position(q[k], pts[w])) {  // a corner, or at a corner's position
-          u = (k == 1 || k == 2) ? 1 : 0;
-          v = (k >= 2) ? 1 : 0;
-          return 0;
-        }
-      const QuadParam p = locate_on_quad(q, pts[w]);
-      u = p.u;
-      v = p.v;
-      if (!(p.dist <= tol) || u < -kParamEps || u > 1 + kParamEps || v < -kParamEps || v > 1 + kParamEps) return -1;
-      const bool on_u = std::fabs(u) <= kParamEps || std::fabs(u - 1) <= kParamEps;
-      const bool on_v = std::fabs(v) <= kParamEps || std::fabs(v - 1) <= kParamEps;
-      return on_u && on_v ? 0 : (on_u || on_v ? 1 : 2);
-    };
-    cand_vertices.clear();
-    std::vector<std::uint32_t> inside_vertices;
-    grid.for_each_near(lo, hi, [&](std::uint32_t w) {
-      if (w == ids[0] || w == ids[1] || w == ids[2] || w == ids[3]) return;
-      // The patch lies in its corners' box, so a vertex outside the box grown by the
-      // tolerance cannot be on it: the cheap test spares the Newton solve.
-      const Vec3& pw = pts[w];
-      if (pw.x < lo.x || pw.x > hi.x || pw.y < lo.y || pw.y > hi.y || pw.z < lo.z || pw.z > hi.z) return;
-      double u = 0, v = 0;
-      const int at = where(w, u, v);
-      if (at < 0) return;
-      if (at >= 1) {
-        // A hanging node has a boundary face facing F (a fine face of an interface, or a
-        // side of a partial overlap); a vertex none of whose faces faces F is where the
-        // boundary touches (or crosses) itself.
-        bool facing = false;
-        for (std::uint32_t s = vb_off[w]; s < vb_off[w + 1] && !facing; ++s)
-          facing = vb[s] != i && dot(nF, quad_normal(quad_points(pts, corners(bf[vb[s]])))) < 0;
-        hanging[w] |= facing ? 1 : 2;
+    f.normal = quad_normal(f.q);
+    return f;
+  }
+
+  /// Where vertex w lies on F: -1 not on it, 0 a corner position, 1 an edge, 2 inside;
+  /// (u, v) its parameters on F.
+  int where(const FaceView& f, std::uint32_t w, double& u, double& v) const {
+    for (int k = 0; k < 4; ++k)
+      if (f.ids[k] == w || same_position(f.q[k], pts_[w])) {  // a corner, or at a corner's position
+        u = (k == 1 || k == 2) ? 1 : 0;
+        v = (k >= 2) ? 1 : 0;
+        return 0;
       }
-      if (at == 2) inside_vertices.push_back(w);
-      cand_vertices.push_back(w);
-    });
-    if (cand_vertices.empty()) continue;
-    cand_faces.clear();
-    for (std::uint32_t w : cand_vertices)
-      for (std::uint32_t s = vb_off[w]; s < vb_off[w + 1]; ++s)
-        if (vb[s] != i) cand_faces.push_back(vb[s]);
-    std::sort(cand_faces.begin(), cand_faces.end());
-    cand_faces.erase(std::unique(cand_faces.begin(), cand_faces.end()), cand_faces.end());
-    fine.clear();
-    fine_uv.clear();
-    bool partial = false;
-    for (std::uint32_t g : cand_faces) {
-      const auto gids = corners(bf[g]);
-      if (dot(nF, quad_normal(quad_points(pts, gids))) >= 0) continue;  // not facing F
-      std::array<double, 8> uv{};
-      bool all_on = true, touches_inside = false;
-      for (int k = 0; k < 4; ++k) {
-        if (where(gids[k], uv[2 * k], uv[2 * k + 1]) < 0) all_on = false;
-        if (std::find(inside_vertices.begin(), inside_vertices.end(), gids[k]) != inside_vertices.end())
-          touches_inside = true;
-      }
-      if (all_on) {
-        fine.push_back(g);
-        fine_uv.push_back(uv);
-      } else if (touches_inside) {
-        partial = true;
-        interface[g] = 1;
-        unmatched[g] = 1;
-      }
-    }
-    if (partial) {
-      interface[i] = 1;
-      unmatched[i] = 1;
-    }
-    if (fine.empty()) continue;
-    // Classify the pattern: k*k fine faces, each one cell of the k x k (u,v) lattice.
-    const int k = fine.size() == 1 ? 1 : fine.size() == 4 ? 2 : fine.size() == 9 ? 3 : 0;
-    bool ok = k > 0;
+    const QuadParam p = locate_on_quad(f.q, pts_[w]);
+    u = p.u;
+    v = p.v;
+    if (!(p.dist <= f.tol) || u < -kParamEps || u > 1 + kParamEps || v < -kParamEps || v > 1 + kParamEps) return -1;
+    const bool on_u = std::fabs(u) <= kParamEps || std::fabs(u - 1) <= kParamEps;
+    const bool on_v = std::fabs(v) <= kParamEps || std::fabs(v - 1) <= kParamEps;
+    return on_u && on_v ? 0 : (on_u || on_v ? 1 : 2);
+  }
+
+  /// The k x k pattern (k = 1, 2, 3) that the fine faces' (u, v) corners make on F, each
+  /// fine face one cell of the lattice; 0 when they make none.
+  [[nodiscard]] static int fine_pattern(const std::vector<std::array<double, 8>>& fine_uv) {
+    const std::size_t n = fine_uv.size();
+    const int k = n == 1 ? 1 : n == 4 ? 2 : n == 9 ? 3 : 0;
+    if (k == 0) return 0;
     std::vector<char> cell_used(static_cast<std::size_t>(k * k), 0);
-    for (std::size_t g = 0; ok && g < fine.size(); ++g) {
+    for (const auto& uv : fine_uv) {
       std::array<int, 8> c{};
       for (int j = 0; j < 8; ++j) {
-        const double x = fine_uv[g][j] * k;
+        const double x = uv[j] * k;
         c[j] = static_cast<int>(std::lround(x));
-        if (std::fabs(x - c[j]) > 1e-4) ok = false;
+        if (std::fabs(x - c[j]) > 1e-4) return 0;
       }
-      if (!ok) break;
       const int iu = std::min({c[0], c[2], c[4], c[6]}), iv = std::min({c[1], c[3], c[5], c[7]});
       int mask = 0;
       for (int j = 0; j < 4; ++j) {
         const int du = c[2 * j] - iu, dv = c[2 * j + 1] - iv;
-        if (du < 0 || du > 1 || dv < 0 || dv > 1) ok = false;
-        else mask |= 1 << (du + 2 * dv);
+        if (du < 0 || du > 1 || dv < 0 || dv > 1) return 0;
+        mask |= 1 << (du + 2 * dv);
       }
-      if (!ok || mask != 15 || iu < 0 || iv < 0 || iu >= k || iv >= k) {
-        ok = false;
-        break;
-      }
+      if (mask != 15 || iu < 0 || iv < 0 || iu >= k || iv >= k) return 0;
       char& used = cell_used[static_cast<std::size_t>(iu + k * iv)];
-      if (used) ok = false;
+      if (used) return 0;
       used = 1;
     }
-    interface[i] = 1;
-    for (std::uint32_t g : fine) interface[g] = 1;
-    if (ok) {
-      matched[i] = 1;
-      for (std::uint32_t g : fine) matched[g] = 1;
-    }
-    if (k == 1 && ok && bf[fine[0]] < bf[i]) continue;  // a coincident pair is recorded once
-    FacePairing p;
-    p.coarse = HalfFaceId(bf[i]);
-    p.pattern = ok ? k : 0;
-    for (std::uint32_t g : fine) p.fine.push_back(HalfFaceId(bf[g]));
-    std::sort(p.fine.begin(), p.fine.end());
-    if (p.pattern == 1) ++r.coincident_pairs;
-    if (p.pattern == 2) ++r.patterns_2x2;
-    if (p.pattern == 3) ++r.patterns_3x3;
-    r.pairings.push_back(std::move(p));
+    return k;
   }
-  for (std::uint32_t i = 0; i < bf.size(); ++i) {
-    r.interface_faces += interface[i] ? 1 : 0;
-    if (interface[i] && (unmatched[i] || !matched[i])) r.unmatched_list.push_back(HalfFaceId(bf[i]));
-  }
-  r.unmatched_faces = r.unmatched_list.size();
-  for (std::uint32_t v = 0; v < nv; ++v) {
-    if (hanging[v] & 1) r.hanging_node_list.push_back(VertexId(v));
-    else if (hanging[v]) r.boundary_contact_list.push_back(VertexId(v));
-  }
-  r.hanging_nodes = r.hanging_node_list.size();
-  r.boundary_contacts = r.boundary_contact_list.size();
 
-  // ---- the domain boundary: boundary faces that are not interfaces ----
-  {
-    Big<char> dv(nv, 0);
-    UnionFind uf(nv);
+  /// Non-conforming interfaces: for every boundary face F, the boundary vertices on it
+  /// (on an edge or inside: a hanging node when one of its faces faces F, else a boundary
+  /// contact, into hanging_) and the boundary faces facing F with all corners on it (its
+  /// fine faces): a 1x1, 2x2 or 3x3 pattern is a pairing (matched_), anything else an
+  /// unmatched interface; a facing face that only touches F's inside is a partial overlap.
+  void find_interfaces() {
+    interface_.assign(bf_.size(), 0);
+    matched_.assign(bf_.size(), 0);
+    unmatched_.assign(bf_.size(), 0);
+    hanging_.assign(nv_, 0);
+    const double cell = bedges_.empty() ? 0.0 : edge_len_sum_ / static_cast<double>(bedges_.size());
+    const PointGrid grid(pts_, bverts_, cell);
+    std::vector<std::uint32_t> cand_vertices, cand_faces, fine, inside_vertices;
+    std::vector<std::array<double, 8>> fine_uv;
+    for (std::uint32_t i = 0; i < bf_.size(); ++i) {
+      const FaceView f = view_of(i);
+      cand_vertices.clear();
+      inside_vertices.clear();
+      grid.for_each_near(f.lo, f.hi, [&](std::uint32_t w) {
+        if (w == f.ids[0] || w == f.ids[1] || w == f.ids[2] || w == f.ids[3]) return;
+        // The patch lies in its corners' box, so a vertex outside the box grown by the
+        // tolerance cannot be on it: the cheap test spares the Newton solve.
+        const Vec3& pw = pts_[w];
+        if (pw.x < f.lo.x || pw.x > f.hi.x || pw.y < f.lo.y || pw.y > f.hi.y || pw.z < f.lo.z || pw.z > f.hi.z) return;
+        double u = 0, v = 0;
+        const int at = where(f, w, u, v);
+        if (at < 0) return;
+        if (at >= 1) {
+          // A hanging node has a boundary face facing F (a fine face of an interface, or a
+          // side of a partial overlap); a vertex none of whose faces faces F is where the
+          // boundary touches (or crosses) itself.
+          bool facing = false;
+          for (std::uint32_t s = vb_off_[w]; s < vb_off_[w + 1] && !facing; ++s)
+            facing = vb_[s] != i && dot(f.normal, quad_normal(quad_points(pts_, corners(bf_[vb_[s]])))) < 0;
+          hanging_[w] |= facing ? 1 : 2;
+        }
+        if (at == 2) inside_vertices.push_back(w);
+        cand_vertices.push_back(w);
+      });
+      if (cand_vertices.empty()) continue;
+      cand_faces.clear();
+      for (std::uint32_t w : cand_vertices)
+        for (std::uint32_t s = vb_off_[w]; s < vb_off_[w + 1]; ++s)
+          if (vb_[s] != i) cand_faces.push_back(vb_[s]);
+      std::sort(cand_faces.begin(), cand_faces.end());
+      cand_faces.erase(std::unique(cand_faces.begin(), cand_faces.end()), cand_faces.end());
+      fine.clear();
+      fine_uv.clear();
+      bool partial = false;
+      for (std::uint32_t g : cand_faces) {
+        const auto gids = corners(bf_[g]);
+        if (dot(f.normal, quad_normal(quad_points(pts_, gids))) >= 0) continue;  // not facing F
+        std::array<double, 8> uv{};
+        bool all_on = true, touches_inside = false;
+        for (int k = 0; k < 4; ++k) {
+          if (where(f, gids[k], uv[2 * k], uv[2 * k + 1]) < 0) all_on = false;
+          if (std::find(inside_vertices.begin(), inside_vertices.end(), gids[k]) != inside_vertices.end())
+            touches_inside = true;
+        }
+        if (all_on) {
+          fine.push_back(g);
+          fine_uv.push_back(uv);
+        } else if (touches_inside) {
+          partial = true;
+          interface_[g] = 1;
+          unmatched_[g] = 1;
+        }
+      }
+      if (partial) {
+        interface_[i] = 1;
+        unmatched_[i] = 1;
+      }
+      if (fine.empty()) continue;
+      record_pairing(i, fine, fine_pattern(fine_uv));
+    }
+  }
+
+  /// F (bf_[i]) and its fine faces are an interface; with a pattern k > 0 they are matched
+  /// and their pairing recorded (a coincident pair once, by its lower half-face).
+  void record_pairing(std::uint32_t i, const std::vector<std::uint32_t>& fine, int k) {
+    interface_[i] = 1;
+    for (std::uint32_t g : fine) interface_[g] = 1;
+    if (k > 0) {
+      matched_[i] = 1;
+      for (std::uint32_t g : fine) matched_[g] = 1;
+    }
+    if (k == 1 && bf_[fine[0]] < bf_[i]) return;  // a coincident pair is recorded once
+    FacePairing p;
+    p.coarse = HalfFaceId(bf_[i]);
+    p.pattern = k;
+    for (std::uint32_t g : fine) p.fine.push_back(HalfFaceId(bf_[g]));
+    std::sort(p.fine.begin(), p.fine.end());
+    if (p.pattern == 1) ++r_.coincident_pairs;
+    if (p.pattern == 2) ++r_.patterns_2x2;
+    if (p.pattern == 3) ++r_.patterns_3x3;
+    r_.pairings.push_back(std::move(p));
+  }
+
+  /// The counts and lists of the interfaces: interface faces, the unmatched ones, hanging
+  /// nodes and boundary contacts (ascending).
+  void record_interfaces() {
+    for (std::uint32_t i = 0; i < bf_.size(); ++i) {
+      r_.interface_faces += interface_[i] ? 1 : 0;
+      if (interface_[i] && (unmatched_[i] || !matched_[i])) r_.unmatched_list.push_back(HalfFaceId(bf_[i]));
+    }
+    r_.unmatched_faces = r_.unmatched_list.size();
+    for (std::uint32_t v = 0; v < nv_; ++v) {
+      if (hanging_[v] & 1) r_.hanging_node_list.push_back(VertexId(v));
+      else if (hanging_[v]) r_.boundary_contact_list.push_back(VertexId(v));
+    }
+    r_.hanging_nodes = r_.hanging_node_list.size();
+    r_.boundary_contacts = r_.boundary_contact_list.size();
+  }
+
+  /// The domain boundary (the boundary faces that are not interfaces): its Euler
+  /// characteristic and components.
+  void check_domain_boundary() {
+    Big<char> dv(nv_, 0);
+    UnionFind uf(nv_);
     std::int64_t faces = 0;
-    for (std::uint32_t i = 0; i < bf.size(); ++i) {
-      if (interface[i]) continue;
+    for (std::uint32_t i = 0; i < bf_.size(); ++i) {
+      if (interface_[i]) continue;
       ++faces;
-      const auto q = corners(bf[i]);
+      const auto q = corners(bf_[i]);
       for (int k = 0; k < 4; ++k) {
         dv[q[k]] = 1;
         uf.unite(q[0], q[k]);
-        ++bedges[edge_key(q[k], q[(k + 1) % 4])].domain;
+        ++bedges_[edge_key(q[k], q[(k + 1) % 4])].domain;
       }
     }
     std::int64_t verts = 0, edges = 0;
-    for (std::uint32_t v = 0; v < nv; ++v)
+    for (std::uint32_t v = 0; v < nv_; ++v)
       if (dv[v]) {
         ++verts;
-        r.domain_boundary_components += uf.find(v) == v ? 1 : 0;
+        r_.domain_boundary_components += uf.find(v) == v ? 1 : 0;
       }
-    for (const auto& [key, use] : bedges) edges += use.domain > 0 ? 1 : 0;
-    r.domain_boundary_euler = verts - edges + faces;
+    for (const auto& [key, use] : bedges_) edges += use.domain > 0 ? 1 : 0;
+    r_.domain_boundary_euler = verts - edges + faces;
   }
 
-  // ---- chords and the dangling ones ----
-  {
+  /// The chords (classes of faces under "opposite in a hex"), and the dangling ones: those
+  /// with an end on an interface face, each once, by its first such face.
+  void find_dangling_chords() {
+    const std::size_t nf = ft_.uses.size(), nh = cells_.size();
     UnionFind uf(nf);
     for (std::size_t h = 0; h < nh; ++h)
-      for (int a = 0; a < 3; ++a) uf.unite(ft.face_of_hf[6 * h + 2 * a], ft.face_of_hf[6 * h + 2 * a + 1]);
+      for (int a = 0; a < 3; ++a) uf.unite(ft_.face_of_hf[6 * h + 2 * a], ft_.face_of_hf[6 * h + 2 * a + 1]);
     Big<char> dangling(nf, 0);
-    for (std::uint32_t f = 0; f < nf; ++f) r.chords += uf.find(f) == f ? 1 : 0;
-    for (std::uint32_t i = 0; i < bf.size(); ++i) {
-      if (!interface[i]) continue;
-      const std::uint32_t root = uf.find(ft.face_of_hf[bf[i]]);
+    for (std::uint32_t f = 0; f < nf; ++f) r_.chords += uf.find(f) == f ? 1 : 0;
+    for (std::uint32_t i = 0; i < bf_.size(); ++i) {
+      if (!interface_[i]) continue;
+      const std::uint32_t root = uf.find(ft_.face_of_hf[bf_[i]]);
       if (dangling[root]) continue;
       dangling[root] = 1;
-      r.dangling_chord_ends.push_back(HalfFaceId(bf[i]));
+      r_.dangling_chord_ends.push_back(HalfFaceId(bf_[i]));
     }
-    r.dangling_chords = r.dangling_chord_ends.size();
+    r_.dangling_chords = r_.dangling_chord_ends.size();
   }
 
-  r.conforming = conforming_of(r);
-  exclude_collapsed(r);
-  return r;
+  std::span<const Vec3> pts_;
+  std::span<const HexCell> cells_;
+  const FaceTable& ft_;
+  const std::size_t nv_;
+  ConformityReport r_;
+  std::vector<std::uint32_t> bf_;      // boundary half-faces, ascending
+  Big<std::uint32_t> vb_off_;          // vertex -> boundary faces (CSR offsets)
+  std::vector<std::uint32_t> vb_;      // boundary-face indices into bf_
+  std::vector<std::array<std::uint32_t, 2>> link_;
+  std::vector<std::uint32_t> bverts_;
+  std::unordered_map<std::uint64_t, EdgeUse> bedges_;
+  double edge_len_sum_ = 0;
+  std::vector<char> interface_, matched_, unmatched_;
+  Big<char> hanging_;  // bit 0: a hanging node on some face, bit 1: a boundary contact
+};
+
+/// All checks; the hexes' validity (computed here) only with `validity`.
+ConformityReport run_checks(std::span<const Vec3> pts, std::span<const HexCell> cells, const FaceTable& ft,
+                            bool validity = true) {
+  return ConformityCheck(pts, cells, ft).run(validity);
 }
 
 }  // namespace

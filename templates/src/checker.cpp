@@ -211,429 +211,541 @@ const char* side_name(int side) { return side >= 0 && side < 6 ? kSideNames[stat
 
 // ---- the checker ----
 
-TemplateReport check_hand_template(const HexMesh& mesh, const CheckOptions& opt) {
-  const auto& n = opt.block;
-  for (int a = 0; a < 3; ++a)
-    if (n[a] < 1) throw Error("block dimensions must be >= 1");
-  {
-    // The report holds one record per coarse boundary face of the block (about 256 bytes
-    // with its lists): sized by the budget (hexdual/core/budget.hpp) before it is built.
-    const std::uint64_t x = std::uint64_t(n[0]), y = std::uint64_t(n[1]), z = std::uint64_t(n[2]);
+namespace {
+
+// The checker's steps (check_hand_template below runs them in order). Each step reads
+// what the steps before it left in the check's members and adds to the report `r`:
+// reasons (which make a template invalid), notes, counts and lists. Contract of the whole:
+// checker.hpp.
+class HandTemplateCheck {
+ public:
+  HandTemplateCheck(const HexMesh& mesh, const CheckOptions& opt)
+      : mesh_(mesh), opt_(opt), n_(opt.block), tol_(opt.tolerance),
+        one_cell_(n_[0] == 1 && n_[1] == 1 && n_[2] == 1) {}
+
+  TemplateReport run() {
+    check_block_size();
+    r_.kernel_ok = true;
+    r_.block = n_;
+    r_.hexes = mesh_.n_hexes();
+    r_.vertices = mesh_.n_vertices();
+    r_.boundary_quads = mesh_.n_boundary_faces();
+    read_intended_pattern();
+    if (mesh_.n_hexes() == 0) {
+      r_.reasons.push_back("the mesh has no hexes");
+      return finish();
+    }
+    find_used_positions();
+    check_conformity_on_placeholders();
+    check_hex_validity();
+    const DualStructure dual = compute_dual(mesh_);
+    record_dual(dual);
+    collect_boundary_faces();
+    if (r_.missing_positions > 0) {
+      note_topology_only();
+      return finish();
+    }
+    r_.geometry_checked = true;
+    if (!fit_block()) {
+      r_.geometry_checked = false;
+      return finish();
+    }
+    check_volume();
+    key_half_lattice();
+    assign_faces_to_sides();
+    r_.mesh_valid = r_.reasons.empty();
+    check_coarse_faces(dual);
+    record_chord_end_sides(dual);
+    record_measured_pattern();
+    check_parity();
+    compare_with_intended();
+    find_equivalent_template();
+    if (r_.mesh_valid && !off_lattice_.empty())
+      r_.notes.push_back("a valid hex mesh of the block, but " + std::to_string(off_lattice_.size()) +
+                         " of its boundary nodes are off the half lattice: not a 2-refinement template (Figure A-1 "
+                         "patterns are those of 2-refinement; 3-refinement transitions are outside them)");
+    return finish();
+  }
+
+ private:
+  /// The block's dims are >= 1 and its report (one record per coarse boundary face, about
+  /// 256 bytes with its lists) within the memory budget (core/budget.hpp); a 12-bit
+  /// pattern only for a 1x1x1 block. Throws Error otherwise.
+  void check_block_size() const {
+    for (int a = 0; a < 3; ++a)
+      if (n_[a] < 1) throw Error("block dimensions must be >= 1");
+    const std::uint64_t x = std::uint64_t(n_[0]), y = std::uint64_t(n_[1]), z = std::uint64_t(n_[2]);
     const std::uint64_t faces = sat_mul(2, sat_add(sat_add(sat_mul(x, y), sat_mul(y, z)), sat_mul(x, z)));
     check_memory(sat_mul(faces, 256), "check-template: the " + std::to_string(x) + "x" + std::to_string(y) + "x" +
                                           std::to_string(z) + " block has " + std::to_string(faces) +
                                           " coarse boundary faces, each reported");
-  }
-  const bool one_cell = n[0] == 1 && n[1] == 1 && n[2] == 1;
-  if (opt.pattern && !one_cell)
-    throw Error("a 12-bit pattern describes a 1x1x1 block; give a larger block's split edges as AXIS@I,J,K;...");
-
-  TemplateReport r;
-  r.kernel_ok = true;
-  r.block = n;
-  r.hexes = mesh.n_hexes();
-  r.vertices = mesh.n_vertices();
-  r.boundary_quads = mesh.n_boundary_faces();
-  const double tol = opt.tolerance;
-
-  // Intended pattern, in coarse edges.
-  std::optional<std::vector<CoarseEdge>> intended;
-  std::vector<std::string> intended_reasons;  // reported after the mesh's own
-  if (opt.pattern) {
-    intended = coarse_edges_of(*opt.pattern);
-    const SplitPattern p = *opt.pattern;
-    for (int f = 0; f < hex::kFaces; ++f)
-      if (p.face(f) == FacePattern::Invalid)
-        intended_reasons.push_back("intended pattern " + to_bits(p) + ": face " + side_name(f) + " has " +
-                            std::to_string(std::popcount(static_cast<unsigned>(face_mask(p.mask, f)))) +
-                            " split edges (0, 2 or 4 allowed)");
-    if (p.faces_valid() && !p.even_parity())
-      intended_reasons.push_back("intended pattern " + to_bits(p) + " has an odd number of boundary quads (" +
-                          std::to_string(p.boundary_quads()) + ") under Figure A-1: no hex mesh can fill it");
-  }
-  if (opt.split_edges) {
-    for (const CoarseEdge& e : *opt.split_edges)
-      if (!on_block_boundary(e, n)) throw Error("coarse edge " + to_string(e) + " is not on the block's boundary");
-    auto v = *opt.split_edges;
-    std::sort(v.begin(), v.end());
-    v.erase(std::unique(v.begin(), v.end()), v.end());
-    if (intended && *intended != v)
-      throw Error("--pattern and the split edge list disagree");
-    intended = std::move(v);
+    if (opt_.pattern && !one_cell_)
+      throw Error("a 12-bit pattern describes a 1x1x1 block; give a larger block's split edges as AXIS@I,J,K;...");
   }
 
-  auto finish = [&] {
-    r.reasons.insert(r.reasons.end(), intended_reasons.begin(), intended_reasons.end());
-    r.valid = r.reasons.empty();
-    return r;
-  };
-  if (mesh.n_hexes() == 0) {
-    r.reasons.push_back("the mesh has no hexes");
-    return finish();
-  }
-
-  // Which vertices are used, which lack positions.
-  std::vector<char> used(mesh.n_vertices(), 0);
-  for (const HexCell& c : mesh.cells())
-    for (std::uint32_t v : c) used[v] = 1;
-  BoundingBox bb;
-  for (const VertexId v : mesh.vertices()) {
-    if (!used[v.idx()]) continue;
-    if (finite(mesh.point(v))) bb.add(mesh.point(v));
-    else ++r.missing_positions;
-  }
-
-  // Conformity (topology always; its geometric parts on placeholders where positions miss).
-  if (r.missing_positions == 0) {
-    r.conformity = check_conformity(mesh);
-  } else {
-    std::vector<Vec3> pts(mesh.points().begin(), mesh.points().end());
-    for (std::size_t v = 0; v < pts.size(); ++v)
-      if (!finite(pts[v])) pts[v] = placeholder(v, bb);
-    r.conformity = check_conformity(HexMesh(std::move(pts), std::vector<HexCell>(mesh.cells().begin(), mesh.cells().end())));
-  }
-  add_conformity_reasons(r.conformity, r);
-
-  // Quality on the mesh's own coordinates; NaN (missing positions) stays out of the table.
-  const std::vector<double> sj = scaled_jacobians(mesh);
-  r.quality = quality_table(sj);
-  r.min_scaled_jacobian = r.quality.min;
-  for (std::size_t h = 0; h < sj.size(); ++h) {
-    const HexId id(static_cast<std::uint32_t>(h));
-    switch (hex_validity(sj[h])) {
-      case HexValidity::Valid:
-      case HexValidity::Undefined: break;  // no positions: reported with the missing positions
-      case HexValidity::Inverted: r.inverted.push_back(id); break;
-      case HexValidity::Degenerate: (sj[h] >= kVerdictDblMax ? r.zero_length : r.flat).push_back(id); break;
+  /// intended_: the split coarse edges the options name (pattern and/or split_edges, which
+  /// must agree, each on the block's boundary, else Error); intended_reasons_: what is
+  /// wrong with the intended pattern itself (reported after the mesh's own reasons).
+  void read_intended_pattern() {
+    if (opt_.pattern) {
+      intended_ = coarse_edges_of(*opt_.pattern);
+      const SplitPattern p = *opt_.pattern;
+      for (int f = 0; f < hex::kFaces; ++f)
+        if (p.face(f) == FacePattern::Invalid)
+          intended_reasons_.push_back("intended pattern " + to_bits(p) + ": face " + side_name(f) + " has " +
+                                      std::to_string(std::popcount(static_cast<unsigned>(face_mask(p.mask, f)))) +
+                                      " split edges (0, 2 or 4 allowed)");
+      if (p.faces_valid() && !p.even_parity())
+        intended_reasons_.push_back("intended pattern " + to_bits(p) + " has an odd number of boundary quads (" +
+                                    std::to_string(p.boundary_quads()) + ") under Figure A-1: no hex mesh can fill it");
+    }
+    if (opt_.split_edges) {
+      for (const CoarseEdge& e : *opt_.split_edges)
+        if (!on_block_boundary(e, n_)) throw Error("coarse edge " + to_string(e) + " is not on the block's boundary");
+      auto v = *opt_.split_edges;
+      std::sort(v.begin(), v.end());
+      v.erase(std::unique(v.begin(), v.end()), v.end());
+      if (intended_ && *intended_ != v) throw Error("--pattern and the split edge list disagree");
+      intended_ = std::move(v);
     }
   }
-  auto hex_list = [](const std::vector<HexId>& v) { return join(v, [](HexId h) { return std::to_string(h.idx()); }); };
-  if (!r.inverted.empty())
-    r.reasons.push_back(std::to_string(r.inverted.size()) + " inverted hex(es) (scaled Jacobian < -1e-9): " + hex_list(r.inverted));
-  if (!r.flat.empty())
-    r.reasons.push_back(std::to_string(r.flat.size()) +
-                        " flat hex(es) (scaled Jacobian 0 within 1e-9: a corner with coplanar edges): " + hex_list(r.flat));
-  if (!r.zero_length.empty())
-    r.reasons.push_back(std::to_string(r.zero_length.size()) + " hex(es) with a zero-length edge (Verdict's 1e30): " +
-                        hex_list(r.zero_length));
 
-  // Dual structure: per (hex, axis) sheets and chords.
-  const DualStructure dual = compute_dual(mesh);
-  r.sheets = dual.n_sheets();
-  r.chords = dual.n_chords();
-  for (std::size_t s = 0; s < dual.n_sheets(); ++s) {
-    const Sheet& sh = dual.sheets()[s];
-    if (!sh.open) ++r.closed_sheets;
-    r.sheet_list.push_back({static_cast<std::uint32_t>(s), sh.open, sh.self_intersecting, sh.n_hexes, {}});
-  }
-  for (std::size_t c = 0; c < dual.n_chords(); ++c) {
-    const Chord& ch = dual.chords()[c];
-    if (ch.closed) ++r.closed_chords;
-    r.chord_list.push_back({static_cast<std::uint32_t>(c), ch.closed, ch.length, {-1, -1}});
+  /// The report as it stands, with the intended pattern's reasons last; valid iff no reason.
+  TemplateReport finish() {
+    r_.reasons.insert(r_.reasons.end(), intended_reasons_.begin(), intended_reasons_.end());
+    r_.valid = r_.reasons.empty();
+    return std::move(r_);
   }
 
-  // Boundary half-faces.
-  std::vector<HalfFaceId> bfaces;
-  for (const HexId h : mesh.hexes())
-    for (int f = 0; f < hex::kFaces; ++f)
-      if (mesh.is_boundary(half_face(h, f))) bfaces.push_back(half_face(h, f));
-  r.parity_even = bfaces.size() % 2 == 0;  // refined below once the block's sides are known
-
-  if (r.missing_positions > 0) {
-    r.reasons.push_back("positions missing for " + std::to_string(r.missing_positions) +
-                        " nodes: geometric checks skipped");
-    r.notes.push_back("topology only: " + std::to_string(bfaces.size()) + " boundary quads (" +
-                      (r.parity_even ? "even" : "odd") + "), " + std::to_string(r.sheets) + " sheets (" +
-                      std::to_string(r.closed_sheets) + " closed), " + std::to_string(r.chords) + " chords (" +
-                      std::to_string(r.closed_chords) + " closed); quality over the " +
-                      std::to_string(r.quality.elements) + " hexes with positions");
-    if (intended) r.notes.push_back("the intended pattern cannot be compared without positions");
-    return finish();
-  }
-
-  // ---- the block ----
-  r.geometry_checked = true;
-  Vec3 ext = bb.max - bb.min;
-  for (int a = 0; a < 3; ++a)
-    if (!(ext[a] > 0)) {
-      r.reasons.push_back(std::string("the mesh is flat along ") + "xyz"[a] + ": no block to fill");
-      r.geometry_checked = false;
-      return finish();
+  /// used_: the vertices some hex uses; bb_: the box of their known positions;
+  /// r.missing_positions: the used vertices without a finite position.
+  void find_used_positions() {
+    used_.assign(mesh_.n_vertices(), 0);
+    for (const HexCell& c : mesh_.cells())
+      for (std::uint32_t v : c) used_[v] = 1;
+    for (const VertexId v : mesh_.vertices()) {
+      if (!used_[v.idx()]) continue;
+      if (finite(mesh_.point(v))) bb_.add(mesh_.point(v));
+      else ++r_.missing_positions;
     }
-  r.origin = bb.min;
-  if (opt.cell) {
-    r.cell = *opt.cell;
-    for (int a = 0; a < 3; ++a)
-      if (!(r.cell[a] > 0)) throw Error("cell sizes must be > 0");
-  } else if (one_cell) {
-    r.cell = ext;
-  } else {
-    double h = 0;
-    for (int a = 0; a < 3; ++a) h = std::max(h, ext[a] / n[a]);
-    r.cell = {h, h, h};
-  }
-  std::vector<Vec3> q(mesh.n_vertices());
-  for (std::size_t v = 0; v < q.size(); ++v)
-    for (int a = 0; a < 3; ++a) q[v][a] = (mesh.points()[v][a] - r.origin[a]) / r.cell[a];
-  for (int a = 0; a < 3; ++a)
-    if (bb.max[a] > r.origin[a] + r.cell[a] * n[a] * (1 + kRelTol) + tol * r.cell[a])
-      r.reasons.push_back(std::string("the mesh reaches beyond the block along ") + "xyz"[a]);
-
-  // Volume in block units.
-  r.block_volume = static_cast<double>(n[0]) * n[1] * n[2];
-  for (const HexId h : mesh.hexes()) {
-    HexPoints p{};
-    for (int c = 0; c < 8; ++c) p[c] = q[mesh.cell(h)[c]];
-    r.volume += hex_volume(p);
-  }
-  if (std::abs(r.volume - r.block_volume) > kRelTol * r.block_volume) {
-    if (r.volume < r.block_volume)
-      r.reasons.push_back("hex volumes sum to " + fmt(r.volume) + ", short of the block's " + fmt(r.block_volume) +
-                          " (in coarse cells): the template does not fill its block");
-    else
-      r.reasons.push_back("hex volumes sum to " + fmt(r.volume) + ", more than the block's " + fmt(r.block_volume) +
-                          " (in coarse cells): hexes overlap or leave the block");
   }
 
-  // Half-lattice nodes by key.
-  std::unordered_map<std::uint64_t, std::uint32_t> lattice;
-  std::vector<std::optional<std::uint64_t>> key_of(q.size());
-  for (std::size_t v = 0; v < q.size(); ++v) {
-    if (!used[v]) continue;
-    std::array<std::int64_t, 3> k{};
-    bool on = true;
-    for (int a = 0; a < 3; ++a) {
-      const double t = 2 * q[v][a];
-      const double rt = std::round(t);
-      if (std::abs(t - rt) > 2 * tol || std::abs(rt) > double(1 << 19)) on = false;
-      k[a] = static_cast<std::int64_t>(rt);
+  /// r.conformity: the conformity report (its topology always; its geometric parts on
+  /// placeholder positions, far from the known ones, where positions are missing).
+  void check_conformity_on_placeholders() {
+    if (r_.missing_positions == 0) {
+      r_.conformity = check_conformity(mesh_);
+    } else {
+      std::vector<Vec3> pts(mesh_.points().begin(), mesh_.points().end());
+      for (std::size_t v = 0; v < pts.size(); ++v)
+        if (!finite(pts[v])) pts[v] = placeholder(v, bb_);
+      r_.conformity =
+          check_conformity(HexMesh(std::move(pts), std::vector<HexCell>(mesh_.cells().begin(), mesh_.cells().end())));
     }
-    if (!on) continue;
-    key_of[v] = pack(k);
-    lattice.emplace(*key_of[v], static_cast<std::uint32_t>(v));
+    add_conformity_reasons(r_.conformity, r_);
   }
 
-  // Boundary faces onto block sides and coarse faces.
-  struct Bucket {
-    std::vector<HalfFaceId> faces;
-  };
-  std::map<std::pair<int, std::array<int, 3>>, Bucket> buckets;
-  std::vector<int> side_of_hf(mesh.n_half_faces(), -1);
-  std::array<double, 6> area{};
-  for (HalfFaceId hf : bfaces) {
-    const auto fv = mesh.face_vertices(hf);
-    int side = -1;
-    for (int a = 0; a < 3 && side < 0; ++a)
-      for (int s = 0; s < 2 && side < 0; ++s) {
-        const double target = s ? n[a] : 0;
-        bool all = true;
-        for (VertexId v : fv) all = all && std::abs(q[v.idx()][a] - target) <= tol;
-        if (all) side = hex::face_of(a, s);
+  /// r.quality over the hexes with positions (NaN stays out), and the invalid hexes by
+  /// kind (inverted, flat, zero-length), each kind a reason.
+  void check_hex_validity() {
+    const std::vector<double> sj = scaled_jacobians(mesh_);
+    r_.quality = quality_table(sj);
+    r_.min_scaled_jacobian = r_.quality.min;
+    for (const HexId h : mesh_.hexes()) {
+      switch (hex_validity(sj[h.idx()])) {
+        case HexValidity::Valid:
+        case HexValidity::Undefined: break;  // no positions: reported with the missing positions
+        case HexValidity::Inverted: r_.inverted.push_back(h); break;
+        case HexValidity::Degenerate: (sj[h.idx()] >= kVerdictDblMax ? r_.zero_length : r_.flat).push_back(h); break;
       }
-    if (side < 0) {
-      r.interior_boundary_faces.push_back(hf);
-      continue;
     }
-    side_of_hf[hf.idx()] = side;
-    ++r.block_boundary_quads;
-    const Vec3 d1 = q[fv[2].idx()] - q[fv[0].idx()], d2 = q[fv[3].idx()] - q[fv[1].idx()];
-    area[static_cast<std::size_t>(side)] += 0.5 * norm(cross(d1, d2));
-    const int a = hex::face_axis(side);
-    Vec3 cen{};
-    for (VertexId v : fv) cen += 0.25 * q[v.idx()];
-    std::array<int, 3> cell{};
-    for (int b = 0; b < 3; ++b)
-      cell[b] = b == a ? (hex::face_side(side) ? n[a] - 1 : 0)
-                       : std::clamp(static_cast<int>(std::floor(cen[b])), 0, n[b] - 1);
-    buckets[{side, cell}].faces.push_back(hf);
-  }
-  if (!r.interior_boundary_faces.empty())
-    r.reasons.push_back(std::to_string(r.interior_boundary_faces.size()) +
-                        " boundary face(s) inside the block (a hole): " +
-                        join(r.interior_boundary_faces, [](HalfFaceId hf) {
-                          return "hex " + std::to_string(hex_of(hf).idx()) + " face " + side_name(local_face_of(hf));
-                        }));
-  for (int s = 0; s < 6; ++s) {
-    const int a = hex::face_axis(s);
-    const double want = static_cast<double>(n[(a + 1) % 3]) * n[(a + 2) % 3];
-    if (std::abs(area[static_cast<std::size_t>(s)] - want) > kRelTol * want)
-      r.reasons.push_back(std::string("side ") + side_name(s) + " of the block: boundary faces cover an area of " +
-                          fmt(area[static_cast<std::size_t>(s)]) + " of " + fmt(want) +
-                          (area[static_cast<std::size_t>(s)] < want ? " (a hole)" : " (faces overlap)"));
+    auto hex_list = [](const std::vector<HexId>& v) { return join(v, [](HexId h) { return std::to_string(h.idx()); }); };
+    if (!r_.inverted.empty())
+      r_.reasons.push_back(std::to_string(r_.inverted.size()) + " inverted hex(es) (scaled Jacobian < -1e-9): " +
+                           hex_list(r_.inverted));
+    if (!r_.flat.empty())
+      r_.reasons.push_back(std::to_string(r_.flat.size()) +
+                           " flat hex(es) (scaled Jacobian 0 within 1e-9: a corner with coplanar edges): " +
+                           hex_list(r_.flat));
+    if (!r_.zero_length.empty())
+      r_.reasons.push_back(std::to_string(r_.zero_length.size()) + " hex(es) with a zero-length edge (Verdict's 1e30): " +
+                           hex_list(r_.zero_length));
   }
 
-  r.mesh_valid = r.reasons.empty();
+  /// r's sheet and chord signatures (sides and ends are filled by the face steps).
+  void record_dual(const DualStructure& dual) {
+    r_.sheets = dual.n_sheets();
+    r_.chords = dual.n_chords();
+    for (std::size_t s = 0; s < dual.n_sheets(); ++s) {
+      const Sheet& sh = dual.sheets()[s];
+      if (!sh.open) ++r_.closed_sheets;
+      r_.sheet_list.push_back({static_cast<std::uint32_t>(s), sh.open, sh.self_intersecting, sh.n_hexes, {}});
+    }
+    for (std::size_t c = 0; c < dual.n_chords(); ++c) {
+      const Chord& ch = dual.chords()[c];
+      if (ch.closed) ++r_.closed_chords;
+      r_.chord_list.push_back({static_cast<std::uint32_t>(c), ch.closed, ch.length, {-1, -1}});
+    }
+  }
 
-  // Each coarse face: split edges, pattern, Figure A-1 subdivision, signature.
-  std::set<CoarseEdge> measured;
-  std::set<std::uint32_t> off_lattice;
-  r.faces_valid = true;
-  r.sides.resize(6);
-  for (int s = 0; s < 6; ++s) {
+  /// bfaces_: the boundary half-faces, ascending; r.parity_even from their count (refined
+  /// once the block's sides are known).
+  void collect_boundary_faces() {
+    for (const HexId h : mesh_.hexes())
+      for (int f = 0; f < hex::kFaces; ++f)
+        if (mesh_.is_boundary(half_face(h, f))) bfaces_.push_back(half_face(h, f));
+    r_.parity_even = bfaces_.size() % 2 == 0;
+  }
+
+  /// With positions missing the geometric checks are skipped: a reason, and a note of
+  /// what the topology alone gives.
+  void note_topology_only() {
+    r_.reasons.push_back("positions missing for " + std::to_string(r_.missing_positions) +
+                         " nodes: geometric checks skipped");
+    r_.notes.push_back("topology only: " + std::to_string(bfaces_.size()) + " boundary quads (" +
+                       (r_.parity_even ? "even" : "odd") + "), " + std::to_string(r_.sheets) + " sheets (" +
+                       std::to_string(r_.closed_sheets) + " closed), " + std::to_string(r_.chords) + " chords (" +
+                       std::to_string(r_.closed_chords) + " closed); quality over the " +
+                       std::to_string(r_.quality.elements) + " hexes with positions");
+    if (intended_) r_.notes.push_back("the intended pattern cannot be compared without positions");
+  }
+
+  /// The block: r.origin (the box's minimum) and r.cell (the option's, else the box for
+  /// one cell, else cubes of edge max(extent / n)); q_: every vertex in block units. False
+  /// (with a reason) when the mesh is flat along an axis; a reason when it reaches beyond
+  /// the block.
+  bool fit_block() {
+    const Vec3 ext = bb_.max - bb_.min;
+    for (int a = 0; a < 3; ++a)
+      if (!(ext[a] > 0)) {
+        r_.reasons.push_back(std::string("the mesh is flat along ") + "xyz"[a] + ": no block to fill");
+        return false;
+      }
+    r_.origin = bb_.min;
+    if (opt_.cell) {
+      r_.cell = *opt_.cell;
+      for (int a = 0; a < 3; ++a)
+        if (!(r_.cell[a] > 0)) throw Error("cell sizes must be > 0");
+    } else if (one_cell_) {
+      r_.cell = ext;
+    } else {
+      double h = 0;
+      for (int a = 0; a < 3; ++a) h = std::max(h, ext[a] / n_[a]);
+      r_.cell = {h, h, h};
+    }
+    q_.resize(mesh_.n_vertices());
+    for (std::size_t v = 0; v < q_.size(); ++v)
+      for (int a = 0; a < 3; ++a) q_[v][a] = (mesh_.points()[v][a] - r_.origin[a]) / r_.cell[a];
+    for (int a = 0; a < 3; ++a)
+      if (bb_.max[a] > r_.origin[a] + r_.cell[a] * n_[a] * (1 + kRelTol) + tol_ * r_.cell[a])
+        r_.reasons.push_back(std::string("the mesh reaches beyond the block along ") + "xyz"[a]);
+    return true;
+  }
+
+  /// r.volume (block units) against the block's: a reason when they differ.
+  void check_volume() {
+    r_.block_volume = static_cast<double>(n_[0]) * n_[1] * n_[2];
+    for (const HexId h : mesh_.hexes()) {
+      HexPoints p{};
+      for (int c = 0; c < 8; ++c) p[c] = q_[mesh_.cell(h)[c]];
+      r_.volume += hex_volume(p);
+    }
+    if (std::abs(r_.volume - r_.block_volume) > kRelTol * r_.block_volume) {
+      if (r_.volume < r_.block_volume)
+        r_.reasons.push_back("hex volumes sum to " + fmt(r_.volume) + ", short of the block's " + fmt(r_.block_volume) +
+                             " (in coarse cells): the template does not fill its block");
+      else
+        r_.reasons.push_back("hex volumes sum to " + fmt(r_.volume) + ", more than the block's " + fmt(r_.block_volume) +
+                             " (in coarse cells): hexes overlap or leave the block");
+    }
+  }
+
+  /// key_of_: the half-lattice key of every used vertex on the half lattice (within 2 tol);
+  /// lattice_: key -> vertex.
+  void key_half_lattice() {
+    key_of_.resize(q_.size());
+    for (std::size_t v = 0; v < q_.size(); ++v) {
+      if (!used_[v]) continue;
+      std::array<std::int64_t, 3> k{};
+      bool on = true;
+      for (int a = 0; a < 3; ++a) {
+        const double t = 2 * q_[v][a];
+        const double rt = std::round(t);
+        if (std::abs(t - rt) > 2 * tol_ || std::abs(rt) > double(1 << 19)) on = false;
+        k[a] = static_cast<std::int64_t>(rt);
+      }
+      if (!on) continue;
+      key_of_[v] = pack(k);
+      lattice_.emplace(*key_of_[v], static_cast<std::uint32_t>(v));
+    }
+  }
+
+  /// Every boundary face onto its block side (side_of_hf_) and coarse face (buckets_), or
+  /// into r.interior_boundary_faces (a hole: a reason); each side's covered area against
+  /// the side's (a reason when they differ).
+  void assign_faces_to_sides() {
+    side_of_hf_.assign(mesh_.n_half_faces(), -1);
+    std::array<double, 6> area{};
+    for (HalfFaceId hf : bfaces_) {
+      const auto fv = mesh_.face_vertices(hf);
+      int side = -1;
+      for (int a = 0; a < 3 && side < 0; ++a)
+        for (int s = 0; s < 2 && side < 0; ++s) {
+          const double target = s ? n_[a] : 0;
+          bool all = true;
+          for (VertexId v : fv) all = all && std::abs(q_[v.idx()][a] - target) <= tol_;
+          if (all) side = hex::face_of(a, s);
+        }
+      if (side < 0) {
+        r_.interior_boundary_faces.push_back(hf);
+        continue;
+      }
+      side_of_hf_[hf.idx()] = side;
+      ++r_.block_boundary_quads;
+      const Vec3 d1 = q_[fv[2].idx()] - q_[fv[0].idx()], d2 = q_[fv[3].idx()] - q_[fv[1].idx()];
+      area[static_cast<std::size_t>(side)] += 0.5 * norm(cross(d1, d2));
+      const int a = hex::face_axis(side);
+      Vec3 cen{};
+      for (VertexId v : fv) cen += 0.25 * q_[v.idx()];
+      std::array<int, 3> cell{};
+      for (int b = 0; b < 3; ++b)
+        cell[b] = b == a ? (hex::face_side(side) ? n_[a] - 1 : 0)
+                         : std::clamp(static_cast<int>(std::floor(cen[b])), 0, n_[b] - 1);
+      buckets_[{side, cell}].push_back(hf);
+    }
+    if (!r_.interior_boundary_faces.empty())
+      r_.reasons.push_back(std::to_string(r_.interior_boundary_faces.size()) +
+                           " boundary face(s) inside the block (a hole): " +
+                           join(r_.interior_boundary_faces, [](HalfFaceId hf) {
+                             return "hex " + std::to_string(hex_of(hf).idx()) + " face " + side_name(local_face_of(hf));
+                           }));
+    for (int s = 0; s < 6; ++s) {
+      const int a = hex::face_axis(s);
+      const double want = static_cast<double>(n_[(a + 1) % 3]) * n_[(a + 2) % 3];
+      if (std::abs(area[static_cast<std::size_t>(s)] - want) > kRelTol * want)
+        r_.reasons.push_back(std::string("side ") + side_name(s) + " of the block: boundary faces cover an area of " +
+                             fmt(area[static_cast<std::size_t>(s)]) + " of " + fmt(want) +
+                             (area[static_cast<std::size_t>(s)] < want ? " (a hole)" : " (faces overlap)"));
+    }
+  }
+
+  /// Every coarse face of every side (check_coarse_face), and each side's signature:
+  /// quads, chords and sheets ending on it; each sheet's sides.
+  void check_coarse_faces(const DualStructure& dual) {
+    r_.faces_valid = true;
+    r_.sides.resize(6);
+    for (int s = 0; s < 6; ++s) {
+      const int a = hex::face_axis(s), b = (a + 1) % 3, c = (a + 2) % 3;
+      std::set<std::uint32_t> side_chords, side_sheets;
+      SideSignature& sig = r_.sides[static_cast<std::size_t>(s)];
+      sig.side = s;
+      for (int u = 0; u < n_[b]; ++u)
+        for (int v = 0; v < n_[c]; ++v) {
+          BlockFaceReport fr = check_coarse_face(dual, s, u, v, side_chords, side_sheets);
+          sig.quads += fr.quads;
+          r_.faces.push_back(std::move(fr));
+        }
+      sig.chords = side_chords.size();
+      sig.sheets.assign(side_sheets.begin(), side_sheets.end());
+      for (std::uint32_t sh : side_sheets) r_.sheet_list[sh].sides.push_back(s);
+    }
+  }
+
+  /// The coarse face (u, v) of side s: its split edges (into measured_), its pattern, its
+  /// mesh quads against the Figure A-1 subdivision of that pattern (a reason when the
+  /// pattern is invalid or the quads differ), its nodes off the half lattice (into
+  /// off_lattice_), and the chords and sheets ending on it (also into the side's sets).
+  BlockFaceReport check_coarse_face(const DualStructure& dual, int s, int u, int v, std::set<std::uint32_t>& side_chords,
+                                    std::set<std::uint32_t>& side_sheets) {
     const int a = hex::face_axis(s), b = (a + 1) % 3, c = (a + 2) % 3;
-    const int level = hex::face_side(s) ? n[a] : 0;
-    std::set<std::uint32_t> side_chords, side_sheets;
-    SideSignature& sig = r.sides[static_cast<std::size_t>(s)];
-    sig.side = s;
-    for (int u = 0; u < n[b]; ++u)
-      for (int v = 0; v < n[c]; ++v) {
-        BlockFaceReport fr;
-        fr.side = s;
-        fr.cell[a] = hex::face_side(s) ? n[a] - 1 : 0;
-        fr.cell[b] = u;
-        fr.cell[c] = v;
-        // Half-lattice key of face-local (i, j) in [0,2]^2.
-        auto key = [&](int i, int j) {
-          std::array<std::int64_t, 3> k{};
-          k[a] = 2 * level;
-          k[b] = 2 * u + i;
-          k[c] = 2 * v + j;
-          return pack(k);
-        };
-        auto edge = [&](int axis, int ob, int oc) {
-          CoarseEdge e;
-          e.axis = axis;
-          e.start[a] = level;
-          e.start[b] = u + ob;
-          e.start[c] = v + oc;
-          return e;
-        };
-        const bool su0 = lattice.count(key(1, 0)) > 0, su1 = lattice.count(key(1, 2)) > 0;
-        const bool sv0 = lattice.count(key(0, 1)) > 0, sv1 = lattice.count(key(2, 1)) > 0;
-        if (su0) measured.insert(edge(b, 0, 0));
-        if (su1) measured.insert(edge(b, 0, 1));
-        if (sv0) measured.insert(edge(c, 0, 0));
-        if (sv1) measured.insert(edge(c, 1, 0));
-        fr.split_edges = int(su0) + int(su1) + int(sv0) + int(sv1);
-        if (fr.split_edges == 0) fr.pattern = FacePattern::None;
-        else if (fr.split_edges == 4) fr.pattern = FacePattern::All;
-        else if (fr.split_edges != 2) fr.pattern = FacePattern::Invalid;
-        else fr.pattern = (su0 && su1) || (sv0 && sv1) ? FacePattern::Opposite : FacePattern::Adjacent;
+    const int level = hex::face_side(s) ? n_[a] : 0;
+    BlockFaceReport fr;
+    fr.side = s;
+    fr.cell[a] = hex::face_side(s) ? n_[a] - 1 : 0;
+    fr.cell[b] = u;
+    fr.cell[c] = v;
+    // Half-lattice key of face-local (i, j) in [0,2]^2.
+    auto key = [&](int i, int j) {
+      std::array<std::int64_t, 3> k{};
+      k[a] = 2 * level;
+      k[b] = 2 * u + i;
+      k[c] = 2 * v + j;
+      return pack(k);
+    };
+    auto edge = [&](int axis, int ob, int oc) {
+      CoarseEdge e;
+      e.axis = axis;
+      e.start[a] = level;
+      e.start[b] = u + ob;
+      e.start[c] = v + oc;
+      return e;
+    };
+    const bool su0 = lattice_.count(key(1, 0)) > 0, su1 = lattice_.count(key(1, 2)) > 0;
+    const bool sv0 = lattice_.count(key(0, 1)) > 0, sv1 = lattice_.count(key(2, 1)) > 0;
+    if (su0) measured_.insert(edge(b, 0, 0));
+    if (su1) measured_.insert(edge(b, 0, 1));
+    if (sv0) measured_.insert(edge(c, 0, 0));
+    if (sv1) measured_.insert(edge(c, 1, 0));
+    fr.split_edges = int(su0) + int(su1) + int(sv0) + int(sv1);
+    if (fr.split_edges == 0) fr.pattern = FacePattern::None;
+    else if (fr.split_edges == 4) fr.pattern = FacePattern::All;
+    else if (fr.split_edges != 2) fr.pattern = FacePattern::Invalid;
+    else fr.pattern = (su0 && su1) || (sv0 && sv1) ? FacePattern::Opposite : FacePattern::Adjacent;
 
-        std::vector<QuadKey> want;
-        for (const auto& quad : figure_quads(su0, su1, sv0, sv1))
-          want.push_back(sorted({key(quad[0][0], quad[0][1]), key(quad[1][0], quad[1][1]), key(quad[2][0], quad[2][1]),
-                                 key(quad[3][0], quad[3][1])}));
-        std::vector<QuadKey> have;
-        std::set<std::uint32_t> chords, sheets, off;
-        const auto it = buckets.find({s, fr.cell});
-        if (it != buckets.end())
-          for (HalfFaceId hf : it->second.faces) {
-            ++fr.quads;
-            chords.insert(dual.chord_of(hf).idx());
-            for (SheetId sh : dual.sheets_of(hf)) sheets.insert(sh.idx());
-            QuadKey k{};
-            bool ok = true;
-            const auto fv = mesh.face_vertices(hf);
-            for (int i = 0; i < 4; ++i) {
-              if (!key_of[fv[static_cast<std::size_t>(i)].idx()]) {
-                ok = false;
-                off.insert(fv[static_cast<std::size_t>(i)].idx());
-              } else {
-                k[static_cast<std::size_t>(i)] = *key_of[fv[static_cast<std::size_t>(i)].idx()];
-              }
-            }
-            if (ok) have.push_back(sorted(k));
-          }
-        fr.off_lattice_nodes = off.size();
-        off_lattice.insert(off.begin(), off.end());
-        std::sort(want.begin(), want.end());
-        std::sort(have.begin(), have.end());
-        fr.matches_figure = fr.pattern != FacePattern::Invalid && off.empty() && want == have;
-        fr.chords = chords.size();
-        fr.sheets.assign(sheets.begin(), sheets.end());
-        side_chords.insert(chords.begin(), chords.end());
-        side_sheets.insert(sheets.begin(), sheets.end());
-        sig.quads += fr.quads;
-
-        const std::string where = std::string("face ") + side_name(s) + " of cell " + cell_str(fr.cell);
-        if (fr.pattern == FacePattern::Invalid) {
-          r.faces_valid = false;
-          r.reasons.push_back(where + ": " + std::to_string(fr.split_edges) + " split edges (Figure A-1 allows 0, 2 or 4)" +
-                              (off.empty() ? std::string()
-                                           : "; " + std::to_string(off.size()) + " node(s) there off the half lattice"));
-        } else {
-          r.figure_quads += face_quads(fr.pattern);
-          if (!fr.matches_figure) {
-            std::string why = std::to_string(fr.quads) + " mesh quad(s) there";
-            if (!off.empty()) why += ", " + std::to_string(off.size()) + " node(s) off the half lattice";
-            r.reasons.push_back(where + ": '" + std::string(to_string(fr.pattern)) + "' pattern (" +
-                                std::to_string(fr.split_edges) + " split edges) but not subdivided as Figure A-1 (" +
-                                std::to_string(face_quads(fr.pattern)) + " quads expected; " + why + ")");
+    std::vector<QuadKey> want;
+    for (const auto& quad : figure_quads(su0, su1, sv0, sv1))
+      want.push_back(sorted({key(quad[0][0], quad[0][1]), key(quad[1][0], quad[1][1]), key(quad[2][0], quad[2][1]),
+                             key(quad[3][0], quad[3][1])}));
+    std::vector<QuadKey> have;
+    std::set<std::uint32_t> chords, sheets, off;
+    const auto it = buckets_.find({s, fr.cell});
+    if (it != buckets_.end())
+      for (HalfFaceId hf : it->second) {
+        ++fr.quads;
+        chords.insert(dual.chord_of(hf).idx());
+        for (SheetId sh : dual.sheets_of(hf)) sheets.insert(sh.idx());
+        QuadKey k{};
+        bool ok = true;
+        const auto fv = mesh_.face_vertices(hf);
+        for (int i = 0; i < 4; ++i) {
+          const std::uint32_t w = fv[static_cast<std::size_t>(i)].idx();
+          if (!key_of_[w]) {
+            ok = false;
+            off.insert(w);
+          } else {
+            k[static_cast<std::size_t>(i)] = *key_of_[w];
           }
         }
-        r.faces.push_back(std::move(fr));
+        if (ok) have.push_back(sorted(k));
       }
-    sig.chords = side_chords.size();
-    sig.sheets.assign(side_sheets.begin(), side_sheets.end());
-    for (std::uint32_t sh : side_sheets) r.sheet_list[sh].sides.push_back(s);
-  }
-  for (ChordSignature& cs : r.chord_list) {
-    if (cs.closed) continue;
-    const auto ends = dual.chord_ends(ChordId(cs.id));
-    for (int k = 0; k < 2; ++k)
-      if (ends[static_cast<std::size_t>(k)].is_valid())
-        cs.ends[static_cast<std::size_t>(k)] = side_of_hf[ends[static_cast<std::size_t>(k)].idx()];
+    fr.off_lattice_nodes = off.size();
+    off_lattice_.insert(off.begin(), off.end());
+    std::sort(want.begin(), want.end());
+    std::sort(have.begin(), have.end());
+    fr.matches_figure = fr.pattern != FacePattern::Invalid && off.empty() && want == have;
+    fr.chords = chords.size();
+    fr.sheets.assign(sheets.begin(), sheets.end());
+    side_chords.insert(chords.begin(), chords.end());
+    side_sheets.insert(sheets.begin(), sheets.end());
+
+    const std::string where = std::string("face ") + side_name(s) + " of cell " + cell_str(fr.cell);
+    if (fr.pattern == FacePattern::Invalid) {
+      r_.faces_valid = false;
+      r_.reasons.push_back(where + ": " + std::to_string(fr.split_edges) + " split edges (Figure A-1 allows 0, 2 or 4)" +
+                           (off.empty() ? std::string()
+                                        : "; " + std::to_string(off.size()) + " node(s) there off the half lattice"));
+    } else {
+      r_.figure_quads += face_quads(fr.pattern);
+      if (!fr.matches_figure) {
+        std::string why = std::to_string(fr.quads) + " mesh quad(s) there";
+        if (!off.empty()) why += ", " + std::to_string(off.size()) + " node(s) off the half lattice";
+        r_.reasons.push_back(where + ": '" + std::string(to_string(fr.pattern)) + "' pattern (" +
+                             std::to_string(fr.split_edges) + " split edges) but not subdivided as Figure A-1 (" +
+                             std::to_string(face_quads(fr.pattern)) + " quads expected; " + why + ")");
+      }
+    }
+    return fr;
   }
 
-  r.measured_edges.assign(measured.begin(), measured.end());
-  if (one_cell) {
+  /// Each open chord's two ends: the block sides its end faces lie on (-1: inside).
+  void record_chord_end_sides(const DualStructure& dual) {
+    for (ChordSignature& cs : r_.chord_list) {
+      if (cs.closed) continue;
+      const auto ends = dual.chord_ends(ChordId(cs.id));
+      for (int k = 0; k < 2; ++k)
+        if (ends[static_cast<std::size_t>(k)].is_valid())
+          cs.ends[static_cast<std::size_t>(k)] = side_of_hf_[ends[static_cast<std::size_t>(k)].idx()];
+    }
+  }
+
+  /// r.measured_edges, and for one cell r.pattern (the 12-bit mask of the split edges).
+  void record_measured_pattern() {
+    r_.measured_edges.assign(measured_.begin(), measured_.end());
+    if (!one_cell_) return;
     EdgeMask m = 0;
     for (int e = 0; e < hex::kEdges; ++e) {
       const auto& c0 = hex::kCornerCoords[hex::kEdgeCorners[e][0]];
-      if (measured.count(CoarseEdge{hex::edge_axis(e), {c0[0], c0[1], c0[2]}}))
-        m = static_cast<EdgeMask>(m | (1u << e));
+      if (measured_.count(CoarseEdge{hex::edge_axis(e), {c0[0], c0[1], c0[2]}})) m = static_cast<EdgeMask>(m | (1u << e));
     }
-    r.pattern = SplitPattern(m);
+    r_.pattern = SplitPattern(m);
   }
 
-  // Parity: the quads on the block's sides, and the pattern's Figure A-1 count.
-  r.parity_even = r.block_boundary_quads % 2 == 0 && (!r.faces_valid || r.figure_quads % 2 == 0);
-  if (r.block_boundary_quads % 2 != 0)
-    r.reasons.push_back("odd number of boundary quads on the block's boundary (" + std::to_string(r.block_boundary_quads) +
-                        "): no hex mesh of the block has such a boundary");
-  if (r.faces_valid && r.figure_quads % 2 != 0)
-    r.reasons.push_back("the measured pattern has an odd number of boundary quads under Figure A-1 (" +
-                        std::to_string(r.figure_quads) + "): no hex mesh can fill it");
+  /// Parity: the quads on the block's sides, and the pattern's Figure A-1 count, even.
+  void check_parity() {
+    r_.parity_even = r_.block_boundary_quads % 2 == 0 && (!r_.faces_valid || r_.figure_quads % 2 == 0);
+    if (r_.block_boundary_quads % 2 != 0)
+      r_.reasons.push_back("odd number of boundary quads on the block's boundary (" +
+                           std::to_string(r_.block_boundary_quads) + "): no hex mesh of the block has such a boundary");
+    if (r_.faces_valid && r_.figure_quads % 2 != 0)
+      r_.reasons.push_back("the measured pattern has an odd number of boundary quads under Figure A-1 (" +
+                           std::to_string(r_.figure_quads) + "): no hex mesh can fill it");
+  }
 
-  const std::string measured_text = r.pattern ? to_bits(*r.pattern) : format_coarse_edges(r.measured_edges);
-  if (intended && *intended != r.measured_edges) {
+  /// A reason naming the edges split only in the mesh and only in the intended pattern,
+  /// when the two differ.
+  void compare_with_intended() {
+    if (!intended_ || *intended_ == r_.measured_edges) return;
+    const std::string measured_text = r_.pattern ? to_bits(*r_.pattern) : format_coarse_edges(r_.measured_edges);
     std::vector<CoarseEdge> only_mesh, only_intended;
-    std::set_difference(r.measured_edges.begin(), r.measured_edges.end(), intended->begin(), intended->end(),
+    std::set_difference(r_.measured_edges.begin(), r_.measured_edges.end(), intended_->begin(), intended_->end(),
                         std::back_inserter(only_mesh));
-    std::set_difference(intended->begin(), intended->end(), r.measured_edges.begin(), r.measured_edges.end(),
+    std::set_difference(intended_->begin(), intended_->end(), r_.measured_edges.begin(), r_.measured_edges.end(),
                         std::back_inserter(only_intended));
-    const std::string intended_text = opt.pattern ? to_bits(*opt.pattern) : format_coarse_edges(*intended);
-    r.reasons.push_back("measured pattern " + (measured_text.empty() ? std::string("(none)") : measured_text) +
-                        " differs from the intended " + (intended_text.empty() ? std::string("(none)") : intended_text) +
-                        " (split only in the mesh: " + (only_mesh.empty() ? "-" : format_coarse_edges(only_mesh)) +
-                        "; only intended: " + (only_intended.empty() ? "-" : format_coarse_edges(only_intended)) + ")");
+    const std::string intended_text = opt_.pattern ? to_bits(*opt_.pattern) : format_coarse_edges(*intended_);
+    r_.reasons.push_back("measured pattern " + (measured_text.empty() ? std::string("(none)") : measured_text) +
+                         " differs from the intended " + (intended_text.empty() ? std::string("(none)") : intended_text) +
+                         " (split only in the mesh: " + (only_mesh.empty() ? "-" : format_coarse_edges(only_mesh)) +
+                         "; only intended: " + (only_intended.empty() ? "-" : format_coarse_edges(only_intended)) + ")");
   }
 
-  // Equivalence with a library template (one-cell templates only).
-  if (!one_cell) {
-    r.notes.push_back("the library holds one-cell templates: no equivalence for a " + std::to_string(n[0]) + "x" +
-                      std::to_string(n[1]) + "x" + std::to_string(n[2]) + " block");
-  } else if (r.pattern && r.faces_valid) {
-    const std::span<const Template> lib = opt.library ? *opt.library : default_library();
-    if (r.pattern->mask == 0) {
-      r.notes.push_back("no edge is split: the pattern of an unrefined hex");
-    } else if (const Template* t = find_template_for(lib, *r.pattern)) {
-      r.equivalent_to = t->name;
-      r.symmetry = find_symmetry(t->pattern.mask, r.pattern->mask);
-      r.notes.push_back("equivalent to library template " + t->name + (t->label.empty() ? "" : " (" + t->label + ")") +
-                        " under cube symmetry " + std::to_string(r.symmetry));
+  /// For one cell with valid faces: the library template of the same pattern class and
+  /// the symmetry that maps it there (r.equivalent_to, r.symmetry, a note), or a note why
+  /// none.
+  void find_equivalent_template() {
+    if (!one_cell_) {
+      r_.notes.push_back("the library holds one-cell templates: no equivalence for a " + std::to_string(n_[0]) + "x" +
+                         std::to_string(n_[1]) + "x" + std::to_string(n_[2]) + " block");
+      return;
+    }
+    if (!r_.pattern || !r_.faces_valid) return;
+    const std::span<const Template> lib = opt_.library ? *opt_.library : default_library();
+    if (r_.pattern->mask == 0) {
+      r_.notes.push_back("no edge is split: the pattern of an unrefined hex");
+    } else if (const Template* t = find_template_for(lib, *r_.pattern)) {
+      r_.equivalent_to = t->name;
+      r_.symmetry = find_symmetry(t->pattern.mask, r_.pattern->mask);
+      r_.notes.push_back("equivalent to library template " + t->name + (t->label.empty() ? "" : " (" + t->label + ")") +
+                         " under cube symmetry " + std::to_string(r_.symmetry));
     } else {
-      r.notes.push_back("no library template has this pattern's class (canonical " +
-                        to_bits(canonical(*r.pattern)) + ")");
+      r_.notes.push_back("no library template has this pattern's class (canonical " + to_bits(canonical(*r_.pattern)) +
+                         ")");
     }
   }
 
-  if (r.mesh_valid && !off_lattice.empty())
-    r.notes.push_back("a valid hex mesh of the block, but " + std::to_string(off_lattice.size()) +
-                      " of its boundary nodes are off the half lattice: not a 2-refinement template (Figure A-1 "
-                      "patterns are those of 2-refinement; 3-refinement transitions are outside them)");
-  return finish();
+  const HexMesh& mesh_;
+  const CheckOptions& opt_;
+  const std::array<int, 3>& n_;
+  const double tol_;
+  const bool one_cell_;
+  TemplateReport r_;
+  std::optional<std::vector<CoarseEdge>> intended_;
+  std::vector<std::string> intended_reasons_;
+  std::vector<char> used_;
+  BoundingBox bb_;
+  std::vector<HalfFaceId> bfaces_;
+  std::vector<Vec3> q_;                                       // vertices in block units
+  std::unordered_map<std::uint64_t, std::uint32_t> lattice_;  // half-lattice key -> vertex
+  std::vector<std::optional<std::uint64_t>> key_of_;
+  std::map<std::pair<int, std::array<int, 3>>, std::vector<HalfFaceId>> buckets_;  // (side, cell) -> faces
+  std::vector<int> side_of_hf_;
+  std::set<CoarseEdge> measured_;
+  std::set<std::uint32_t> off_lattice_;
+};
+
+}  // namespace
+
+TemplateReport check_hand_template(const HexMesh& mesh, const CheckOptions& opt) {
+  return HandTemplateCheck(mesh, opt).run();
 }
 
 TemplateReport check_hand_template(std::span<const Vec3> points, std::span<const HexCell> cells,

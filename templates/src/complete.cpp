@@ -350,47 +350,78 @@ std::vector<std::int64_t> symmetric_images(const HexMesh& mesh, std::span<const 
   return image;
 }
 
-}  // namespace
+/// complete_positions' steps (complete.hpp gives the contract of the whole). Each reads
+/// what the steps before it left in the members and adds to the report rep_.
+class Completion {
+ public:
+  Completion(HexMesh& mesh, std::span<const char> known_in, const CompletionOptions& options)
+      : mesh_(mesh), nv_(mesh.n_vertices()), P_(mesh.points_mutable()), opt_(options), tol_(options.tolerance),
+        known_(known_in) {}
 
-CompletionReport complete_positions(HexMesh& mesh, std::span<const char> known_in, const CompletionOptions& options) {
-  std::span<const char> known = known_in;
-  const std::size_t nv = mesh.n_vertices();
-  if (known.size() != nv)
-    throw Error("complete_positions: 'known' has " + std::to_string(known.size()) + " entries for " + std::to_string(nv) +
-                " vertices");
-  std::span<Vec3> P = mesh.points_mutable();
-  const double tol = options.tolerance;
-  std::size_t n_known = 0;
-  for (std::size_t v = 0; v < nv; ++v) {
-    if (!known[v]) continue;
-    ++n_known;
-    if (!std::isfinite(P[v].x) || !std::isfinite(P[v].y) || !std::isfinite(P[v].z))
-      throw Error("complete_positions: known vertex " + std::to_string(v) + " has a non-finite coordinate");
+  CompletionReport run() {
+    check_known();
+    given_.assign(known_.begin(), known_.end());
+    if (opt_.use_symmetry) copy_by_symmetry();
+    known_ = given_;
+    n_known_ = static_cast<std::size_t>(std::count(given_.begin(), given_.end(), 1));
+    s_ = build_surface(mesh_);
+    rep_.boundary_quads = s_.quads;
+    find_block_planes();
+    label_by_known_nodes();
+    propagate_labels();
+    search_patches();
+    rep_.quad_plane = label_;
+    fix_plane_coordinates();
+    find_neighbours();
+    place_by_laplacian();
+    rep_.laplacian = quality_table(mesh_);
+    // 4a. Untangle the completed nodes against the hexes the block's planes force flat.
+    lift_against_flat(mesh_, unknown_, fixed_, nb_);
+    // 4b. Smooth with the known nodes frozen.
+    SmoothOptions so = opt_.smooth;
+    so.frozen.assign(nv_, 0);
+    for (std::size_t v = 0; v < nv_; ++v) so.frozen[v] = known_[v] ? 1 : 0;
+    rep_.untangle = smooth(mesh_, so);
+    if (opt_.smooth_all) smooth_every_node();
+    return std::move(rep_);
   }
-  if (n_known == 0) throw Error("complete_positions: no vertex has a known position");
-  auto coord = [&](std::size_t v, int a) { return a == 0 ? P[v].x : (a == 1 ? P[v].y : P[v].z); };
-  auto set_coord = [&](std::size_t v, int a, double x) { (a == 0 ? P[v].x : (a == 1 ? P[v].y : P[v].z)) = x; };
 
-  CompletionReport rep;
+ private:
+  double coord(std::size_t v, int a) const { return a == 0 ? P_[v].x : (a == 1 ? P_[v].y : P_[v].z); }
+  void set_coord(std::size_t v, int a, double x) { (a == 0 ? P_[v].x : (a == 1 ? P_[v].y : P_[v].z)) = x; }
 
-  // 0. Copies by the block's symmetry: of the five axis permutations, the one whose images
-  // (symmetric_images) place the most unknown vertices at the permuted position of a
-  // known one with no hex of all-given positions inverted; those vertices count as known
-  // from here on (the thesis's capstones are identical, Section 3.3).
-  std::vector<char> given(known.begin(), known.end());
-  if (options.use_symmetry) {
+  /// `known` has one entry per vertex, some vertex is known, every known position finite
+  /// (Error otherwise).
+  void check_known() {
+    if (known_.size() != nv_)
+      throw Error("complete_positions: 'known' has " + std::to_string(known_.size()) + " entries for " +
+                  std::to_string(nv_) + " vertices");
+    for (std::size_t v = 0; v < nv_; ++v) {
+      if (!known_[v]) continue;
+      ++n_known_;
+      if (!std::isfinite(P_[v].x) || !std::isfinite(P_[v].y) || !std::isfinite(P_[v].z))
+        throw Error("complete_positions: known vertex " + std::to_string(v) + " has a non-finite coordinate");
+    }
+    if (n_known_ == 0) throw Error("complete_positions: no vertex has a known position");
+  }
+
+  /// 0. Copies by the block's symmetry: of the five axis permutations, the one whose
+  /// images (symmetric_images) place the most unknown vertices at the permuted position of
+  /// a known one with no hex of all-given positions inverted; those vertices count as
+  /// known from here on (given_; the thesis's capstones are identical, Section 3.3).
+  void copy_by_symmetry() {
     const std::array<std::array<int, 3>, 5> perms{{{1, 0, 2}, {0, 2, 1}, {2, 1, 0}, {1, 2, 0}, {2, 0, 1}}};
     std::size_t best_count = 0;
     std::vector<Vec3> best_pos;
     std::vector<char> best_given;
     for (const auto& perm : perms) {
-      const std::vector<std::int64_t> image = symmetric_images(mesh, known, perm, tol);
-      std::vector<Vec3> pos(P.begin(), P.end());
-      std::vector<char> g(known.begin(), known.end());
+      const std::vector<std::int64_t> image = symmetric_images(mesh_, known_, perm, tol_);
+      std::vector<Vec3> pos(P_.begin(), P_.end());
+      std::vector<char> g(known_.begin(), known_.end());
       std::size_t count = 0;
-      for (std::size_t v = 0; v < nv; ++v) {
-        if (known[v] || image[v] < 0 || !known[static_cast<std::size_t>(image[v])]) continue;
-        const Vec3 q = P[static_cast<std::size_t>(image[v])];
+      for (std::size_t v = 0; v < nv_; ++v) {
+        if (known_[v] || image[v] < 0 || !known_[static_cast<std::size_t>(image[v])]) continue;
+        const Vec3 q = P_[static_cast<std::size_t>(image[v])];
         Vec3 p{};
         for (int a = 0; a < 3; ++a) p[perm[static_cast<std::size_t>(a)]] = q[a];
         pos[v] = p;
@@ -399,129 +430,137 @@ CompletionReport complete_positions(HexMesh& mesh, std::span<const char> known_i
       }
       if (count <= best_count) continue;
       bool inverted = false;
-      for (std::uint32_t h = 0; h < mesh.n_hexes() && !inverted; ++h) {
-        const HexCell& c = mesh.cell(HexId(h));
+      for (std::uint32_t h = 0; h < mesh_.n_hexes() && !inverted; ++h) {
+        const HexCell& c = mesh_.cell(HexId(h));
         if (!std::all_of(c.begin(), c.end(), [&](std::uint32_t v) { return g[v] != 0; })) continue;
         HexPoints hp{};
         for (std::size_t k = 0; k < 8; ++k) hp[k] = pos[c[k]];
-        inverted = scaled_jacobian(hp) < -options.tolerance;
+        inverted = scaled_jacobian(hp) < -opt_.tolerance;
       }
       if (inverted) continue;
       best_count = count;
       best_pos = std::move(pos);
       best_given = std::move(g);
-      rep.symmetry = perm;
+      rep_.symmetry = perm;
     }
     if (best_count > 0) {
-      for (std::size_t v = 0; v < nv; ++v) P[v] = best_pos[v];
-      given = std::move(best_given);
-      rep.by_symmetry = best_count;
+      for (std::size_t v = 0; v < nv_; ++v) P_[v] = best_pos[v];
+      given_ = std::move(best_given);
+      rep_.by_symmetry = best_count;
     }
   }
-  known = given;
-  n_known = static_cast<std::size_t>(std::count(given.begin(), given.end(), 1));
-  const Surface s = build_surface(mesh);
-  rep.boundary_quads = s.quads;
 
-  // 1. Block planes: the known nodes' bounding box, and the planes of fully known quads.
-  auto add_plane = [&](int axis, double value) {
-    for (const BlockPlane& p : rep.planes)
-      if (p.axis == axis && std::abs(p.value - value) <= tol) return;
-    rep.planes.push_back({axis, value});
-  };
-  for (int a = 0; a < 3; ++a) {
-    double lo = std::numeric_limits<double>::infinity(), hi = -lo;
-    for (std::size_t v = 0; v < nv; ++v)
-      if (known[v]) {
-        lo = std::min(lo, coord(v, a));
-        hi = std::max(hi, coord(v, a));
+  /// 1. Block planes (rep.planes, sorted by axis and value): the known nodes' bounding
+  /// box, and the planes of fully known boundary quads.
+  void find_block_planes() {
+    auto add_plane = [&](int axis, double value) {
+      for (const BlockPlane& p : rep_.planes)
+        if (p.axis == axis && std::abs(p.value - value) <= tol_) return;
+      rep_.planes.push_back({axis, value});
+    };
+    for (int a = 0; a < 3; ++a) {
+      double lo = std::numeric_limits<double>::infinity(), hi = -lo;
+      for (std::size_t v = 0; v < nv_; ++v)
+        if (known_[v]) {
+          lo = std::min(lo, coord(v, a));
+          hi = std::max(hi, coord(v, a));
+        }
+      add_plane(a, lo);
+      add_plane(a, hi);
+    }
+    for (const Quad& q : s_.quads) {
+      if (!std::all_of(q.begin(), q.end(), [&](std::uint32_t v) { return known_[v] != 0; })) continue;
+      for (int a = 0; a < 3; ++a)
+        if (std::all_of(q.begin(), q.end(), [&](std::uint32_t v) { return std::abs(coord(v, a) - coord(q[0], a)) <= tol_; }))
+          add_plane(a, coord(q[0], a));
+    }
+    std::sort(rep_.planes.begin(), rep_.planes.end(),
+              [](const BlockPlane& x, const BlockPlane& y) { return x.axis != y.axis ? x.axis < y.axis : x.value < y.value; });
+  }
+
+  /// 2a. Each boundary quad's candidate planes (those its known nodes lie on; Error when
+  /// none), and the quads one candidate decides (label_).
+  void label_by_known_nodes() {
+    const std::size_t nq = s_.quads.size();
+    cand_.assign(nq, {});
+    label_.assign(nq, -1);
+    for (std::size_t q = 0; q < nq; ++q) {
+      for (std::size_t p = 0; p < rep_.planes.size(); ++p) {
+        const BlockPlane& pl = rep_.planes[p];
+        if (std::all_of(s_.quads[q].begin(), s_.quads[q].end(),
+                        [&](std::uint32_t v) { return !known_[v] || std::abs(coord(v, pl.axis) - pl.value) <= tol_; }))
+          cand_[q].push_back(static_cast<int>(p));
       }
-    add_plane(a, lo);
-    add_plane(a, hi);
-  }
-  for (const Quad& q : s.quads) {
-    if (!std::all_of(q.begin(), q.end(), [&](std::uint32_t v) { return known[v] != 0; })) continue;
-    for (int a = 0; a < 3; ++a)
-      if (std::all_of(q.begin(), q.end(), [&](std::uint32_t v) { return std::abs(coord(v, a) - coord(q[0], a)) <= tol; }))
-        add_plane(a, coord(q[0], a));
-  }
-  std::sort(rep.planes.begin(), rep.planes.end(),
-            [](const BlockPlane& x, const BlockPlane& y) { return x.axis != y.axis ? x.axis < y.axis : x.value < y.value; });
-
-  // 2a. Candidates and the quads their known nodes decide.
-  const std::size_t nq = s.quads.size();
-  std::vector<std::vector<int>> cand(nq);
-  std::vector<int> label(nq, -1);
-  for (std::size_t q = 0; q < nq; ++q) {
-    for (std::size_t p = 0; p < rep.planes.size(); ++p) {
-      const BlockPlane& pl = rep.planes[p];
-      if (std::all_of(s.quads[q].begin(), s.quads[q].end(),
-                      [&](std::uint32_t v) { return !known[v] || std::abs(coord(v, pl.axis) - pl.value) <= tol; }))
-        cand[q].push_back(static_cast<int>(p));
-    }
-    if (cand[q].empty())
-      throw Error("complete_positions: the known nodes of boundary face " + std::to_string(q) + " (vertices " +
-                  std::to_string(s.quads[q][0]) + " " + std::to_string(s.quads[q][1]) + " " + std::to_string(s.quads[q][2]) +
-                  " " + std::to_string(s.quads[q][3]) + ") lie on no block plane");
-    if (cand[q].size() == 1) {
-      label[q] = cand[q][0];
-      ++rep.quads_by_known;
+      if (cand_[q].empty())
+        throw Error("complete_positions: the known nodes of boundary face " + std::to_string(q) + " (vertices " +
+                    std::to_string(s_.quads[q][0]) + " " + std::to_string(s_.quads[q][1]) + " " +
+                    std::to_string(s_.quads[q][2]) + " " + std::to_string(s_.quads[q][3]) + ") lie on no block plane");
+      if (cand_[q].size() == 1) {
+        label_[q] = cand_[q][0];
+        ++rep_.quads_by_known;
+      }
     }
   }
-  auto other = [&](std::uint32_t ei, std::uint32_t q) { return s.edges[ei].q0 == q ? s.edges[ei].q1 : s.edges[ei].q0; };
 
-  // A label fits a quad if no labelled quad at one of its vertices lies on a parallel
-  // plane (opposite sides of the block do not touch).
-  auto fits = [&](std::uint32_t q, int l) {
-    const BlockPlane& pl = rep.planes[static_cast<std::size_t>(l)];
-    for (std::uint32_t v : s.quads[q])
-      for (std::uint32_t o : s.vertex_quads[v]) {
-        if (label[o] < 0 || label[o] == l) continue;
-        if (rep.planes[static_cast<std::size_t>(label[o])].axis == pl.axis) return false;
+  std::uint32_t other(std::uint32_t ei, std::uint32_t q) const {
+    return s_.edges[ei].q0 == q ? s_.edges[ei].q1 : s_.edges[ei].q0;
+  }
+
+  /// A label fits a quad if no labelled quad at one of its vertices lies on a parallel
+  /// plane (opposite sides of the block do not touch).
+  bool fits(std::uint32_t q, int l) const {
+    const BlockPlane& pl = rep_.planes[static_cast<std::size_t>(l)];
+    for (std::uint32_t v : s_.quads[q])
+      for (std::uint32_t o : s_.vertex_quads[v]) {
+        if (label_[o] < 0 || label_[o] == l) continue;
+        if (rep_.planes[static_cast<std::size_t>(label_[o])].axis == pl.axis) return false;
       }
     return true;
-  };
-
-  // 2b. Unanimous propagation across non-convex edges, in rounds (a round's decisions use
-  // the previous round's labels, checked again as they are applied in quad order).
-  for (;;) {
-    std::vector<std::pair<std::uint32_t, int>> decided;
-    for (std::uint32_t q = 0; q < nq; ++q) {
-      if (label[q] >= 0) continue;
-      std::set<int> votes;
-      for (std::uint32_t ei : s.quad_edges[q]) {
-        const std::uint32_t o = other(ei, q);
-        if (s.edges[ei].valence != 1 && label[o] >= 0) votes.insert(label[o]);
-      }
-      if (votes.size() == 1 && std::find(cand[q].begin(), cand[q].end(), *votes.begin()) != cand[q].end() &&
-          fits(q, *votes.begin()))
-        decided.emplace_back(q, *votes.begin());
-    }
-    std::size_t applied = 0;
-    for (auto [q, l] : decided)
-      if (fits(q, l)) {  // again: an earlier decision of this round may have ruled it out
-        label[q] = l;
-        ++applied;
-      }
-    if (applied == 0) break;
-    rep.quads_propagated += applied;
   }
 
-  // 2c. Patches of what is left, scored as wholes, then quad by quad where small.
-  const Scorer scorer(s, rep.planes);
-  std::vector<std::vector<std::uint32_t>> patches;
-  {
+  /// 2b. Unanimous propagation across non-convex edges, in rounds (a round's decisions
+  /// use the previous round's labels, checked again as they are applied in quad order).
+  void propagate_labels() {
+    const auto nq = static_cast<std::uint32_t>(s_.quads.size());
+    for (;;) {
+      std::vector<std::pair<std::uint32_t, int>> decided;
+      for (std::uint32_t q = 0; q < nq; ++q) {
+        if (label_[q] >= 0) continue;
+        std::set<int> votes;
+        for (std::uint32_t ei : s_.quad_edges[q]) {
+          const std::uint32_t o = other(ei, q);
+          if (s_.edges[ei].valence != 1 && label_[o] >= 0) votes.insert(label_[o]);
+        }
+        if (votes.size() == 1 && std::find(cand_[q].begin(), cand_[q].end(), *votes.begin()) != cand_[q].end() &&
+            fits(q, *votes.begin()))
+          decided.emplace_back(q, *votes.begin());
+      }
+      std::size_t applied = 0;
+      for (auto [q, l] : decided)
+        if (fits(q, l)) {  // again: an earlier decision of this round may have ruled it out
+          label_[q] = l;
+          ++applied;
+        }
+      if (applied == 0) break;
+      rep_.quads_propagated += applied;
+    }
+  }
+
+  /// The connected patches (across non-convex edges) of the quads still unlabelled.
+  std::vector<std::vector<std::uint32_t>> unlabelled_patches() const {
+    const auto nq = static_cast<std::uint32_t>(s_.quads.size());
+    std::vector<std::vector<std::uint32_t>> patches;
     std::vector<int> seen(nq, 0);
     for (std::uint32_t q = 0; q < nq; ++q) {
-      if (label[q] >= 0 || seen[q]) continue;
+      if (label_[q] >= 0 || seen[q]) continue;
       std::vector<std::uint32_t> patch{q}, stack{q};
       seen[q] = 1;
       while (!stack.empty()) {
         const std::uint32_t x = stack.back();
         stack.pop_back();
-        for (std::uint32_t ei : s.quad_edges[x]) {
+        for (std::uint32_t ei : s_.quad_edges[x]) {
           const std::uint32_t y = other(ei, x);
-          if (s.edges[ei].valence != 1 && label[y] < 0 && !seen[y]) {
+          if (s_.edges[ei].valence != 1 && label_[y] < 0 && !seen[y]) {
             seen[y] = 1;
             patch.push_back(y);
             stack.push_back(y);
@@ -531,30 +570,47 @@ CompletionReport complete_positions(HexMesh& mesh, std::span<const char> known_i
       std::sort(patch.begin(), patch.end());
       patches.push_back(std::move(patch));
     }
+    return patches;
   }
-  if (!patches.empty()) {
-    rep.quads_searched = 0;
+
+  /// 2c. Patches of what is left, scored as wholes (each on the planes all its quads
+  /// allow), then quad by quad where small (search_quads). Error when no labelling is
+  /// consistent.
+  void search_patches() {
+    const Scorer scorer(s_, rep_.planes);
+    const std::vector<std::vector<std::uint32_t>> patches = unlabelled_patches();
+    if (patches.empty()) return;
+    rep_.quads_searched = 0;
     std::vector<std::vector<int>> patch_cand;
     for (const auto& patch : patches) {
-      rep.quads_searched += patch.size();
-      std::vector<int> c = cand[patch[0]];
+      rep_.quads_searched += patch.size();
+      std::vector<int> c = cand_[patch[0]];
       for (std::uint32_t q : patch) {
         std::vector<int> keep;
-        std::set_intersection(c.begin(), c.end(), cand[q].begin(), cand[q].end(), std::back_inserter(keep));
+        std::set_intersection(c.begin(), c.end(), cand_[q].begin(), cand_[q].end(), std::back_inserter(keep));
         c = std::move(keep);
       }
       // A patch whose known nodes admit no common plane straddles a box edge: it is
       // decided quad by quad below; start it on its first quad's planes.
-      if (c.empty()) c = cand[patch[0]];
+      if (c.empty()) c = cand_[patch[0]];
       patch_cand.push_back(std::move(c));
     }
     // Undecided quads start on their first candidate so that every labelling is complete.
     for (std::size_t i = 0; i < patches.size(); ++i)
-      for (std::uint32_t q : patches[i]) label[q] = patch_cand[i][0];
-    rep.labelling_score = search(label, patches, patch_cand, scorer, options.max_labellings);
-    // Then quad by quad inside the small patches, jointly (a patch that straddles a box
-    // edge is decided here; patches next to each other are decided together), each quad
-    // on the planes its known nodes allow that its patch or its neighbours carry.
+      for (std::uint32_t q : patches[i]) label_[q] = patch_cand[i][0];
+    rep_.labelling_score = search(label_, patches, patch_cand, scorer, opt_.max_labellings);
+    search_quads(patches, patch_cand, scorer);
+    if (rep_.labelling_score >= kInfinite)
+      throw Error("complete_positions: no labelling of the boundary faces by block planes is consistent (" +
+                  std::to_string(rep_.quads_searched) + " faces undecided after the known nodes)");
+  }
+
+  /// Quad by quad inside the small patches, jointly (a patch that straddles a box edge is
+  /// decided here; patches next to each other are decided together), each quad on the
+  /// planes its known nodes allow that its patch or its neighbours carry; kept when it
+  /// scores better than the patches' labelling.
+  void search_quads(const std::vector<std::vector<std::uint32_t>>& patches, const std::vector<std::vector<int>>& patch_cand,
+                    const Scorer& scorer) {
     std::vector<std::vector<std::uint32_t>> units;
     std::vector<std::vector<int>> unit_cand;
     double combos = 1;
@@ -562,157 +618,177 @@ CompletionReport complete_positions(HexMesh& mesh, std::span<const char> known_i
       const auto& patch = patches[i];
       if (patch.size() > 12) {
         units.push_back(patch);
-        unit_cand.push_back({label[patch[0]]});
+        unit_cand.push_back({label_[patch[0]]});
         continue;
       }
       for (std::uint32_t q : patch) {
         std::set<int> near(patch_cand[i].begin(), patch_cand[i].end());
-        for (std::uint32_t v : s.quads[q])
-          for (std::uint32_t o : s.vertex_quads[v]) near.insert(label[o]);
+        for (std::uint32_t v : s_.quads[q])
+          for (std::uint32_t o : s_.vertex_quads[v]) near.insert(label_[o]);
         std::vector<int> c;
-        for (int l : cand[q])
+        for (int l : cand_[q])
           if (near.count(l)) c.push_back(l);
-        if (c.empty()) c = cand[q];
+        if (c.empty()) c = cand_[q];
         combos *= static_cast<double>(c.size());
         units.push_back({q});
         unit_cand.push_back(std::move(c));
       }
     }
-    if (combos <= static_cast<double>(options.max_labellings)) {
-      std::vector<int> trial = label;
-      const double sc = search(trial, units, unit_cand, scorer, options.max_labellings);
-      if (sc < rep.labelling_score) {
-        label = std::move(trial);
-        rep.labelling_score = sc;
-      }
+    if (combos > static_cast<double>(opt_.max_labellings)) return;
+    std::vector<int> trial = label_;
+    const double sc = search(trial, units, unit_cand, scorer, opt_.max_labellings);
+    if (sc < rep_.labelling_score) {
+      label_ = std::move(trial);
+      rep_.labelling_score = sc;
     }
-    if (rep.labelling_score >= kInfinite)
-      throw Error("complete_positions: no labelling of the boundary faces by block planes is consistent (" +
-                  std::to_string(rep.quads_searched) + " faces undecided after the known nodes)");
   }
-  rep.quad_plane = label;
 
-  // 3. Positions: planes first, then the Laplacian.
-  std::vector<std::array<double, 3>> fixed(nv, {std::nan(""), std::nan(""), std::nan("")});
-  std::vector<int> n_planes(nv, 0);
-  for (std::uint32_t v : s.boundary_vertices) {
-    for (std::uint32_t q : s.vertex_quads[v]) {
-      const BlockPlane& pl = rep.planes[static_cast<std::size_t>(label[q])];
-      double& slot = fixed[v][static_cast<std::size_t>(pl.axis)];
-      if (std::isnan(slot)) {
-        slot = pl.value;
-        ++n_planes[v];
-      } else if (slot != pl.value) {
-        throw Error("complete_positions: vertex " + std::to_string(v) + " lies on two parallel block planes");
+  /// 3. The coordinates the labelled planes fix at every boundary vertex (fixed_, NaN
+  /// where free; n_planes_ per vertex). Error for a vertex on two parallel planes or a
+  /// known vertex off its plane.
+  void fix_plane_coordinates() {
+    fixed_.assign(nv_, {std::nan(""), std::nan(""), std::nan("")});
+    n_planes_.assign(nv_, 0);
+    for (std::uint32_t v : s_.boundary_vertices) {
+      for (std::uint32_t q : s_.vertex_quads[v]) {
+        const BlockPlane& pl = rep_.planes[static_cast<std::size_t>(label_[q])];
+        double& slot = fixed_[v][static_cast<std::size_t>(pl.axis)];
+        if (std::isnan(slot)) {
+          slot = pl.value;
+          ++n_planes_[v];
+        } else if (slot != pl.value) {
+          throw Error("complete_positions: vertex " + std::to_string(v) + " lies on two parallel block planes");
+        }
       }
+      if (known_[v])
+        for (int a = 0; a < 3; ++a)
+          if (!std::isnan(fixed_[v][static_cast<std::size_t>(a)]) &&
+              std::abs(coord(v, a) - fixed_[v][static_cast<std::size_t>(a)]) > tol_)
+            throw Error("complete_positions: known vertex " + std::to_string(v) +
+                        " is off the block plane its boundary faces lie on");
     }
-    if (known[v])
-      for (int a = 0; a < 3; ++a)
-        if (!std::isnan(fixed[v][static_cast<std::size_t>(a)]) && std::abs(coord(v, a) - fixed[v][static_cast<std::size_t>(a)]) > tol)
-          throw Error("complete_positions: known vertex " + std::to_string(v) + " is off the block plane its boundary faces lie on");
   }
-  // Neighbours: boundary ones along boundary edges, all ones along hex edges.
-  std::vector<std::vector<std::uint32_t>> nb(nv), bnb(nv);
-  {
+
+  /// Neighbours: nb_ along hex edges, bnb_ along boundary edges, each sorted, once.
+  void find_neighbours() {
+    nb_.assign(nv_, {});
+    bnb_.assign(nv_, {});
     std::set<std::uint64_t> seen;
-    for (const HexId h : mesh.hexes()) {
-      const HexCell& c = mesh.cell(h);
+    for (const HexId h : mesh_.hexes()) {
+      const HexCell& c = mesh_.cell(h);
       for (int e = 0; e < hex::kEdges; ++e) {
-        const std::uint32_t a = c[static_cast<std::size_t>(hex::kEdgeCorners[e][0])], b = c[static_cast<std::size_t>(hex::kEdgeCorners[e][1])];
+        const std::uint32_t a = c[static_cast<std::size_t>(hex::kEdgeCorners[e][0])],
+                            b = c[static_cast<std::size_t>(hex::kEdgeCorners[e][1])];
         if (!seen.insert(edge_key(a, b)).second) continue;
-        nb[a].push_back(b);
-        nb[b].push_back(a);
+        nb_[a].push_back(b);
+        nb_[b].push_back(a);
       }
     }
-    for (const Quad& q : s.quads)
+    for (const Quad& q : s_.quads)
       for (int i = 0; i < 4; ++i) {
         const std::uint32_t a = q[static_cast<std::size_t>(i)], b = q[static_cast<std::size_t>((i + 1) % 4)];
         if (a < b) {  // each boundary edge is in two quads, once in each direction
-          bnb[a].push_back(b);
-          bnb[b].push_back(a);
+          bnb_[a].push_back(b);
+          bnb_[b].push_back(a);
         }
       }
-    for (auto& l : nb) std::sort(l.begin(), l.end());
-    for (auto& l : bnb) {
+    for (auto& l : nb_) std::sort(l.begin(), l.end());
+    for (auto& l : bnb_) {
       std::sort(l.begin(), l.end());
       l.erase(std::unique(l.begin(), l.end()), l.end());
     }
   }
-  // Each unknown node's Laplacian stencil.
-  std::vector<std::vector<std::uint32_t>> stencil(nv);
-  Vec3 centroid{0, 0, 0};
-  for (std::size_t v = 0; v < nv; ++v)
-    if (known[v]) centroid = centroid + P[v];
-  centroid = centroid * (1.0 / static_cast<double>(n_known));
-  std::vector<std::uint32_t> unknown;
-  for (std::uint32_t v = 0; v < nv; ++v) {
-    if (known[v]) continue;
-    if (nb[v].empty()) continue;  // unused vertex: nothing to place it by
-    unknown.push_back(v);
-    ++rep.completed;
-    ++rep.completed_by_planes[static_cast<std::size_t>(n_planes[v])];
-    P[v] = centroid;
-    for (int a = 0; a < 3; ++a)
-      if (!std::isnan(fixed[v][static_cast<std::size_t>(a)])) set_coord(v, a, fixed[v][static_cast<std::size_t>(a)]);
-    if (n_planes[v] == 0) {
-      stencil[v] = nb[v];
-    } else if (n_planes[v] == 1) {
-      stencil[v] = bnb[v];
-    } else if (n_planes[v] == 2) {
-      // Neighbours on the same box edge: on both of its planes.
-      for (std::uint32_t u : bnb[v]) {
-        bool same = true;
-        for (int a = 0; a < 3; ++a) {
-          const double fv = fixed[v][static_cast<std::size_t>(a)];
-          if (!std::isnan(fv) && !(fixed[u][static_cast<std::size_t>(a)] == fv)) same = false;
+
+  /// Every unknown used node (unknown_) starts at the known nodes' centroid with its plane
+  /// coordinates, and gets its Laplacian stencil: all neighbours inside, boundary ones on a
+  /// block face, those on the same box edge on an edge, none at a corner; then Laplacian
+  /// sweeps until the largest move is below laplacian_tolerance of the diagonal.
+  void place_by_laplacian() {
+    std::vector<std::vector<std::uint32_t>> stencil(nv_);
+    Vec3 centroid{0, 0, 0};
+    for (std::size_t v = 0; v < nv_; ++v)
+      if (known_[v]) centroid = centroid + P_[v];
+    centroid = centroid * (1.0 / static_cast<double>(n_known_));
+    for (std::uint32_t v = 0; v < nv_; ++v) {
+      if (known_[v]) continue;
+      if (nb_[v].empty()) continue;  // unused vertex: nothing to place it by
+      unknown_.push_back(v);
+      ++rep_.completed;
+      ++rep_.completed_by_planes[static_cast<std::size_t>(n_planes_[v])];
+      P_[v] = centroid;
+      for (int a = 0; a < 3; ++a)
+        if (!std::isnan(fixed_[v][static_cast<std::size_t>(a)])) set_coord(v, a, fixed_[v][static_cast<std::size_t>(a)]);
+      if (n_planes_[v] == 0) {
+        stencil[v] = nb_[v];
+      } else if (n_planes_[v] == 1) {
+        stencil[v] = bnb_[v];
+      } else if (n_planes_[v] == 2) {
+        // Neighbours on the same box edge: on both of its planes.
+        for (std::uint32_t u : bnb_[v]) {
+          bool same = true;
+          for (int a = 0; a < 3; ++a) {
+            const double fv = fixed_[v][static_cast<std::size_t>(a)];
+            if (!std::isnan(fv) && !(fixed_[u][static_cast<std::size_t>(a)] == fv)) same = false;
+          }
+          if (same) stencil[v].push_back(u);
         }
-        if (same) stencil[v].push_back(u);
+        if (stencil[v].empty()) stencil[v] = bnb_[v];
       }
-      if (stencil[v].empty()) stencil[v] = bnb[v];
     }
-  }
-  {
-    const BoundingBox bb = bounding_box(std::span<const Vec3>(P.data(), P.size()));
+    const BoundingBox bb = bounding_box(std::span<const Vec3>(P_.data(), P_.size()));
     const double diag = norm(bb.max - bb.min);
-    for (int sweep = 0; sweep < options.laplacian_sweeps; ++sweep) {
+    for (int sweep = 0; sweep < opt_.laplacian_sweeps; ++sweep) {
       double moved = 0;
-      for (std::uint32_t v : unknown) {
+      for (std::uint32_t v : unknown_) {
         if (stencil[v].empty()) continue;  // a corner: placed by its planes
         Vec3 m{0, 0, 0};
-        for (std::uint32_t u : stencil[v]) m = m + P[u];
+        for (std::uint32_t u : stencil[v]) m = m + P_[u];
         m = m * (1.0 / static_cast<double>(stencil[v].size()));
         for (int a = 0; a < 3; ++a)
-          if (!std::isnan(fixed[v][static_cast<std::size_t>(a)])) (a == 0 ? m.x : (a == 1 ? m.y : m.z)) = fixed[v][static_cast<std::size_t>(a)];
-        moved = std::max(moved, norm(m - P[v]));
-        P[v] = m;
+          if (!std::isnan(fixed_[v][static_cast<std::size_t>(a)]))
+            (a == 0 ? m.x : (a == 1 ? m.y : m.z)) = fixed_[v][static_cast<std::size_t>(a)];
+        moved = std::max(moved, norm(m - P_[v]));
+        P_[v] = m;
       }
-      if (moved <= options.laplacian_tolerance * diag) break;
+      if (moved <= opt_.laplacian_tolerance * diag) break;
     }
   }
-  rep.laplacian = quality_table(mesh);
 
-  // 4a. Untangle the completed nodes against the hexes the block's planes force flat.
-  lift_against_flat(mesh, unknown, fixed, nb);
-
-  // 4b. Smooth with the known nodes frozen.
-  SmoothOptions so = options.smooth;
-  so.frozen.assign(nv, 0);
-  for (std::size_t v = 0; v < nv; ++v) so.frozen[v] = known[v] ? 1 : 0;
-  rep.untangle = smooth(mesh, so);
-
-  // 5. Optionally every node: the same two steps with nothing frozen but the corners.
-  if (options.smooth_all) {
+  /// 5. Every node: the same untangling and smoothing with nothing frozen but the corners
+  /// (rep.smoothed, its `before` the table before the untangling).
+  void smooth_every_node() {
     std::vector<std::uint32_t> all;
-    for (std::uint32_t v = 0; v < nv; ++v)
-      if (!nb[v].empty()) all.push_back(v);
-    const QualityTable before = quality_table(mesh);
-    lift_against_flat(mesh, all, fixed, nb);
-    SmoothOptions free = options.smooth;
+    for (std::uint32_t v = 0; v < nv_; ++v)
+      if (!nb_[v].empty()) all.push_back(v);
+    const QualityTable before = quality_table(mesh_);
+    lift_against_flat(mesh_, all, fixed_, nb_);
+    SmoothOptions free = opt_.smooth;
     free.frozen.clear();
-    rep.smoothed = smooth(mesh, free);
-    rep.smoothed.before = before;
+    rep_.smoothed = smooth(mesh_, free);
+    rep_.smoothed.before = before;
   }
-  return rep;
-}
 
+  HexMesh& mesh_;
+  const std::size_t nv_;
+  std::span<Vec3> P_;
+  const CompletionOptions& opt_;
+  const double tol_;
+  std::span<const char> known_;  // the caller's, then given_ (symmetric copies included)
+  std::vector<char> given_;
+  std::size_t n_known_ = 0;
+  Surface s_;
+  CompletionReport rep_;
+  std::vector<std::vector<int>> cand_;  // per boundary quad: the planes its known nodes allow
+  std::vector<int> label_;              // per boundary quad: its plane, -1 while undecided
+  std::vector<std::array<double, 3>> fixed_;
+  std::vector<int> n_planes_;
+  std::vector<std::vector<std::uint32_t>> nb_, bnb_;
+  std::vector<std::uint32_t> unknown_;
+};
+
+}  // namespace
+
+CompletionReport complete_positions(HexMesh& mesh, std::span<const char> known_in, const CompletionOptions& options) {
+  return Completion(mesh, known_in, options).run();
+}
 }  // namespace hexdual::templates

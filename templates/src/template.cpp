@@ -141,23 +141,28 @@ SplitPattern measured_pattern(const Template& t) {
   return SplitPattern(m);
 }
 
-std::vector<std::string> check_template(const Template& t) {
-  std::vector<std::string> bad;
+namespace {
+
+using Problems = std::vector<std::string>;
+
+/// The points and hexes as lists: a lattice of 1..64, points in the cube and distinct,
+/// hex corners among the points, every point used. False when a later check cannot run.
+bool check_lists(const Template& t, Problems& bad) {
   auto problem = [&](std::string s) { bad.push_back(std::move(s)); };
   if (t.lattice < 1 || t.lattice > 64) {
     problem("lattice " + std::to_string(t.lattice) + " is not in 1..64");
-    return bad;
+    return false;
   }
   if (t.points.empty() || t.hexes.empty()) {
     problem("a template needs points and hexes");
-    return bad;
+    return false;
   }
   std::map<LatticePoint, std::size_t> seen;
   for (std::size_t i = 0; i < t.points.size(); ++i) {
     for (int a = 0; a < 3; ++a)
       if (t.points[i][static_cast<std::size_t>(a)] < 0 || t.points[i][static_cast<std::size_t>(a)] > t.lattice) {
         problem("point " + std::to_string(i) + " is outside the cube [0," + std::to_string(t.lattice) + "]^3");
-        return bad;
+        return false;
       }
     auto [it, fresh] = seen.emplace(t.points[i], i);
     if (!fresh) problem("points " + std::to_string(it->second) + " and " + std::to_string(i) + " coincide");
@@ -167,21 +172,19 @@ std::vector<std::string> check_template(const Template& t) {
     for (auto v : t.hexes[h]) {
       if (v >= t.points.size()) {
         problem("hex " + std::to_string(h) + " refers to point " + std::to_string(v) + " of " + std::to_string(t.points.size()));
-        return bad;
+        return false;
       }
       used[v] = 1;
     }
   for (std::size_t i = 0; i < used.size(); ++i)
     if (!used[i]) problem("point " + std::to_string(i) + " is used by no hex");
-  if (!bad.empty()) return bad;
+  return bad.empty();
+}
 
-  HexMesh mesh;
-  try {
-    mesh = t.mesh();
-  } catch (const TopologyError& e) {
-    problem(std::string("not a valid hex mesh: ") + e.what());
-    return bad;
-  }
+/// Every hex valid (positive volume, scaled Jacobian above the flat tolerance), the
+/// volumes summing to the cube's 1.
+void check_hex_volumes(const HexMesh& mesh, Problems& bad) {
+  auto problem = [&](std::string s) { bad.push_back(std::move(s)); };
   double volume = 0;
   for (const HexId h : mesh.hexes()) {
     const HexPoints hp = mesh.hex_points(h);
@@ -196,6 +199,12 @@ std::vector<std::string> check_template(const Template& t) {
   }
   if (std::fabs(volume - 1.0) > 1e-9) problem("the hexes' volume is " + std::to_string(volume) + ", not the cube's 1");
 
+}
+
+/// Every boundary face on one face of the cube, the quads of each cube face covering it
+/// (exact on the lattice); returns each cube face's quads.
+std::array<std::vector<QuadKey>, 6> check_boundary_faces(const Template& t, const HexMesh& mesh, Problems& bad) {
+  auto problem = [&](std::string s) { bad.push_back(std::move(s)); };
   // Boundary faces: each on one face of the cube; per cube face, the quads found.
   std::array<std::vector<QuadKey>, 6> on_face;
   std::array<long long, 6> twice_area{};
@@ -236,12 +245,14 @@ std::vector<std::string> check_template(const Template& t) {
               std::to_string(twice_area[static_cast<std::size_t>(f)]) + "/" + std::to_string(expect) + " of it");
   }
 
-  const SplitPattern measured = measured_pattern(t);
-  if (measured != t.pattern)
-    problem("declared pattern " + to_bits(t.pattern) + " but the mesh splits " + to_bits(measured));
-  // Each refined edge subdivided uniformly into the family's ratio (2-refinement: at its
-  // midpoint; 3-refinement: at its thirds) and nowhere else, so that neighbours meet node
-  // to node. Other families only need their nodes on the lattice.
+  return on_face;
+}
+
+/// Each refined edge subdivided uniformly into the family's ratio (2-refinement: at its
+/// midpoint; 3-refinement: at its thirds) and nowhere else, so that neighbours meet node
+/// to node. Other families only need their nodes on the lattice.
+void check_edge_subdivision(const Template& t, Problems& bad) {
+  auto problem = [&](std::string s) { bad.push_back(std::move(s)); };
   const int ratio = refinement_ratio(t.family);
   if (ratio > 0) {
     if (t.lattice % ratio != 0) {
@@ -266,6 +277,12 @@ std::vector<std::string> check_template(const Template& t) {
     }
   }
 
+}
+
+/// A 2-refinement template: on the half lattice, its pattern's faces valid (0, 2 or 4
+/// split edges), of even parity, each cube face subdivided as Figure A-1.
+void check_two_refinement(const Template& t, const std::array<std::vector<QuadKey>, 6>& on_face, Problems& bad) {
+  auto problem = [&](std::string s) { bad.push_back(std::move(s)); };
   if (t.family == "2-refinement") {
     if (t.lattice != 2) problem("a 2-refinement template lives on the half lattice (lattice 2)");
     if (!t.pattern.faces_valid()) {
@@ -285,6 +302,28 @@ std::vector<std::string> check_template(const Template& t) {
       }
     }
   }
+}
+
+}  // namespace
+
+std::vector<std::string> check_template(const Template& t) {
+  Problems bad;
+  auto problem = [&](std::string s) { bad.push_back(std::move(s)); };
+  if (!check_lists(t, bad)) return bad;
+  HexMesh mesh;
+  try {
+    mesh = t.mesh();
+  } catch (const TopologyError& e) {
+    problem(std::string("not a valid hex mesh: ") + e.what());
+    return bad;
+  }
+  check_hex_volumes(mesh, bad);
+  const std::array<std::vector<QuadKey>, 6> on_face = check_boundary_faces(t, mesh, bad);
+  const SplitPattern measured = measured_pattern(t);
+  if (measured != t.pattern)
+    problem("declared pattern " + to_bits(t.pattern) + " but the mesh splits " + to_bits(measured));
+  check_edge_subdivision(t, bad);
+  check_two_refinement(t, on_face, bad);
   for (int e : t.directional_edges)
     if (e < 0 || e >= hex::kEdges) problem("directional edge " + std::to_string(e) + " is not a local edge 0..11");
   for (int c : t.directional_nodes)

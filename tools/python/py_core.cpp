@@ -84,9 +84,8 @@ py::object histogram_dict(const QualityHistogram& h) {
   return record(DictWriter::Numbers::Exact, [&](cli::RecordWriter& w) { cli::histogram_record(w, h); });
 }
 
-}  // namespace
-
-void register_core(py::module_& m) {
+/// The Mesh class.
+void register_mesh(py::module_& m) {
   py::class_<HexMesh> mesh(m, "Mesh", kMeshDoc);
   mesh.def(py::init(&make_mesh), py::arg("points"), py::arg("cells"), py::arg("cell_data") = py::none(),
            py::arg("point_data") = py::none());
@@ -164,6 +163,10 @@ void register_core(py::module_& m) {
   mesh.def(
       "copy", [](const HexMesh& me) { return HexMesh(me); }, "A deep copy (topology, points, attributes).");
 
+}
+
+/// Files: read (node tables too), read_raw, write, NodeTable, read_node_table.
+void register_files(py::module_& m) {
   m.def("read", [](const std::string& path, std::optional<std::string> format) {
         return read_any_mesh(path, format_arg(format)).mesh;
       },
@@ -231,6 +234,10 @@ void register_core(py::module_& m) {
         "'FILE:LINE: ...' for malformed lines, missing, repeated or out-of-range ids, wrong counts, and "
         "orientations that cannot be made consistent.");
 
+}
+
+/// Grids: grid_box, assign_structured_ijk, Dem, read_dem, TerrainGrid, grid_dem.
+void register_grids(py::module_& m) {
   m.def(
       "grid_box",
       [](int nx, int ny, int nz, std::optional<std::array<double, 3>> extent,
@@ -318,6 +325,10 @@ void register_core(py::module_& m) {
       "relief, max - min). Geographic DEMs are converted to metres (local equirectangular projection "
       "at the centre latitude, WGS84). Returns a TerrainGrid; raises hexdual.Error on bad options.");
 
+}
+
+/// Quality: the scaled Jacobian, the quality table and histogram, validity.
+void register_quality(py::module_& m) {
   m.def(
       "scaled_jacobian",
       [](const py::handle& corners) {
@@ -420,6 +431,10 @@ void register_core(py::module_& m) {
       },
       py::arg("histogram"), "One line per bin ('[-1.00, -0.90)  count  bar'), from a quality_histogram() dict.");
 
+}
+
+/// Memory: the big arrays' retention and the memory budget; FORMATS.
+void register_memory(py::module_& m) {
   m.def(
       "memory",
       []() {
@@ -467,6 +482,16 @@ void register_core(py::module_& m) {
         "more than max(2 GiB, a quarter of physical memory).");
 
   m.attr("FORMATS") = py::make_tuple("vtk", "vtu", "mesh", "msh2", "msh4", "ovm");
+}
+
+}  // namespace
+
+void register_core(py::module_& m) {
+  register_mesh(m);
+  register_files(m);
+  register_grids(m);
+  register_quality(m);
+  register_memory(m);
 }
 
 }  // namespace hexdual::python

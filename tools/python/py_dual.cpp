@@ -152,9 +152,8 @@ void record_dtypes() {
   done = true;
 }
 
-}  // namespace
-
-void register_dual(py::module_& m) {
+/// The Dual class: counts, arrays and records.
+py::class_<DualStructure> register_dual_class(py::module_& m) {
   py::class_<DualStructure> dual(m, "Dual", kDualDoc);
   dual.def_property_readonly("n_sheets", &DualStructure::n_sheets)
       .def_property_readonly("n_chords", &DualStructure::n_chords)
@@ -214,8 +213,13 @@ void register_dual(py::module_& m) {
           },
           "Structured array of the chord records: length (hex steps; a hex passed twice counts twice), "
           "closed, self_intersecting (passes a hex twice), sheet0, sheet1 (the two sheets it lies in, "
-          "lower first).")
-      .def(
+          "lower first).");
+  return dual;
+}
+
+/// The Dual's per-sheet and per-chord queries and its report.
+void register_dual_queries(py::class_<DualStructure>& dual) {
+  dual.def(
           "sheet",
           [](const DualStructure& d, std::int64_t s) {
             const SheetId id = sheet_arg(d, s);
@@ -289,6 +293,10 @@ void register_dual(py::module_& m) {
           "boundary_loops, genus (None and crosscaps when non-orientable)), chord_list (per chord: id, "
           "hexes, closed, self_intersecting, sheets). `mesh` is the mesh this is the dual of.");
 
+}
+
+/// compute_dual, update_dual, edge_valences.
+void register_dual_functions(py::module_& m) {
   m.def(
       "compute_dual",
       [](const HexMesh& mesh, bool classify) {
@@ -351,6 +359,10 @@ void register_dual(py::module_& m) {
       "interior_histogram / boundary_histogram ([k] = edges of valence k), singular (interior edges "
       "of valence != 4 and boundary edges of valence != 2, ascending).");
 
+}
+
+/// Sheet and boundary surfaces, export_sheets.
+void register_surfaces(py::module_& m) {
   m.def(
       "sheet_surface",
       [](const HexMesh& mesh, const DualStructure& d, std::int64_t s) {
@@ -403,6 +415,10 @@ void register_dual(py::module_& m) {
       "DIR/boundary.<format> and DIR/sheets.vtk (all sheets in one file, cell data sheet_id). A "
       "non-orientable sheet is written as its orientable double cover.");
 
+}
+
+/// The conformity checks: check_conformity, check_cells, check.
+void register_checks(py::module_& m) {
   m.def(
       "check_conformity", [](const HexMesh& mesh) { return conformity_dict(check_conformity(mesh), false); },
       py::arg("mesh"),
@@ -444,6 +460,10 @@ void register_dual(py::module_& m) {
       "for .txt) and checked; a file the kernel refuses for a face used three times or mirrored "
       "neighbours is read raw and checked as cells, with kernel_refused True.");
 
+}
+
+/// SheetOpResult and the sheet operations.
+void register_sheet_ops(py::module_& m) {
   py::class_<SheetOpResult>(m, "SheetOpResult", "What a sheet operation produced (dual/include/hexdual/dual/sheet_ops.hpp).")
       .def_property_readonly("mesh", [](const SheetOpResult& r) -> const HexMesh& { return r.mesh; },
                              py::return_value_policy::reference_internal, "The new mesh (hex and vertex attributes carried).")
@@ -557,6 +577,17 @@ void register_dual(py::module_& m) {
       "corners 0 and 2 of the chord's first entry face, 1: corners 1 and 3) and the chord's hexes "
       "deleted. Raises SheetOpError (chord_out_of_range, chord_self_intersecting, chord_twisted, "
       "self_touching, bad_parameter, invalid_result).");
+}
+
+}  // namespace
+
+void register_dual(py::module_& m) {
+  py::class_<DualStructure> dual = register_dual_class(m);
+  register_dual_queries(dual);
+  register_dual_functions(m);
+  register_surfaces(m);
+  register_checks(m);
+  register_sheet_ops(m);
 }
 
 }  // namespace hexdual::python
