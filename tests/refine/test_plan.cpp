@@ -99,6 +99,88 @@ TEST_CASE("check_refined: a non-conforming result is refused with what fails", "
     (void)check_refined(bad, sjb, 2, 1);
     FAIL("check_refined accepted an inverted hex");
   } catch (const RefineError& e) {
-    CHECK(std::string(e.what()).find("inverted hexes (first: hex 1)") != std::string::npos);
+    CHECK(std::string(e.what()).find("; 1 inverted hex (first: hex 1 inverted)") != std::string::npos);
   }
+  // With allow_invalid inverted hexes alone are no failure; a hanging node still is. The
+  // interior node (1,1,1) of 3 x 2 x 2 unit cells moved to x = 2.5, beyond the far face of
+  // its 4 cells x = 1-2 (inverted); its 4 cells x = 0-1 only stretch.
+  HexMesh folded = box_grid({3, 2, 2}, {3, 2, 2});
+  folded.points_mutable()[grid_vertex({3, 2, 2}, 1, 1, 1)].x = 2.5;
+  const std::vector<double> sjf = scaled_jacobians(folded);
+  CHECK_THROWS_WITH(check_refined(folded, sjf, 2, 1), Catch::Contains("4 inverted hexes (first: hex 1 inverted, hex 4 inverted, hex 7 inverted, hex 10 inverted)"));
+  const ConformityReport fr = check_refined(folded, sjf, 2, 1, true);
+  CHECK(fr.conforming);
+  CHECK(fr.inverted == 4);
+  CHECK_THROWS_AS(check_refined(out.mesh, sj, 2, 1, true), RefineError);
+  // A flat hex is as invalid as an inverted one (core's notion: degenerate): hex 1 of
+  // 2 x 1 x 1 squashed to zero thickness (its far face moved onto x = 1), and a hex flat at
+  // one corner only: its corner 6 moved into the plane of its three neighbours.
+  HexMesh flat = box_grid({2, 1, 1}, {2, 1, 1});
+  for (int j = 0; j <= 1; ++j)
+    for (int k = 0; k <= 1; ++k) flat.points_mutable()[grid_vertex({2, 1, 1}, 2, j, k)].x = 1;
+  try {
+    (void)check_refined(flat, scaled_jacobians(flat), 2, 1);
+    FAIL("check_refined accepted a hex of zero thickness");
+  } catch (const RefineError& e) {
+    CHECK(std::string(e.what()).find("1 degenerate hex (first: hex 1 degenerate)") != std::string::npos);
+  }
+  HexMesh corner = box_grid({1, 1, 1});
+  // Corner 6 = (1,1,1); its neighbours (0,1,1), (1,0,1), (1,1,0) span the plane x + y + z = 2.
+  corner.points_mutable()[grid_vertex({1, 1, 1}, 1, 1, 1)] = {2.0 / 3, 2.0 / 3, 2.0 / 3};
+  const std::vector<double> sjc = scaled_jacobians(corner);
+  REQUIRE(hex_validity(sjc[0]) == HexValidity::Degenerate);
+  CHECK_THROWS_WITH(check_refined(corner, sjc, 2, 1), Catch::Contains("1 degenerate hex (first: hex 0 degenerate)"));
+  CHECK(check_refined(corner, sjc, 2, 1, true).conforming);
+}
+
+TEST_CASE("refine_grid: an invalid result throws naming its hexes unless allow_invalid, for every method", "[refine][check]") {
+  // 8 x 2 x 2 unit cells refined in the 2^3 block at x = 0-1: every method's transition
+  // stays in x <= 3. The cells x = 7 are made invalid by hand: flat (the x = 8 face moved
+  // onto x = 7: zero thickness) or inverted (the interior node (7,1,1) moved to x = 8.5,
+  // beyond their far face; the cells x = 6 only stretch). No method touches them, so each
+  // result has exactly those 4 invalid hexes, children of the cells grid_hex(7, j, k).
+  const GridDims dims{8, 2, 2};
+  for (const Method m : {Method::TwoRefinement, Method::ThreeRefinement, Method::Pillow1, Method::Pillow2})
+    for (const bool flat : {true, false}) {
+      INFO(method_name(m) << (flat ? " flat" : " inverted"));
+      HexMesh g = box_grid(dims, {8, 2, 2});
+      const auto p = g.points_mutable();
+      if (flat) {
+        for (auto& q : p)
+          if (q.x == 8) q.x = 7;
+      } else {
+        p[grid_vertex(dims, 7, 1, 1)].x = 8.5;
+      }
+      RefineOptions o;
+      o.method = m;
+      o.regions = specs({"box:0-1,0-1,0-1"});
+      REQUIRE_FALSE(o.allow_invalid);  // the default
+      // The message names the input (`what`), as every refine error does.
+      CHECK_THROWS_WITH(refine_grid(g, o, "flat.vtk"), Catch::Contains(std::string("refine of flat.vtk: level 1 result has 4 ") +
+                                                                       (flat ? "degenerate" : "inverted") + " hexes (first: hex "));
+      o.allow_invalid = true;
+      const RefineResult r = refine_grid(g, o);
+      const QualityTable& q = r.iterations[1].quality;
+      CHECK((flat ? q.degenerate : q.inverted) == 4);
+      CHECK(q.invalid() == 4);
+      CHECK(r.iterations[1].check.conforming);
+      CHECK(r.iterations[1].closure.steps.empty());  // no fallback for the input's own hexes
+      // Recomputed from the positions: the invalid hexes are the untouched cells x = 7.
+      const std::vector<double> sj = scaled_jacobians(r.mesh);
+      const auto src = r.mesh.hex_attributes().get<std::int32_t>("source_cell");
+      const auto level = r.mesh.hex_attributes().get<std::int32_t>("level");
+      std::size_t invalid = 0, at_x7 = 0;
+      for (std::uint32_t h = 0; h < r.mesh.n_hexes(); ++h) {
+        if (is_valid_hex(sj[h])) continue;
+        ++invalid;
+        at_x7 += static_cast<std::uint32_t>(src[h]) % 8 == 7 && level[h] == 0;
+      }
+      CHECK(invalid == 4);
+      CHECK(at_x7 == 4);
+      // The level's report names them as the checker does on the written mesh.
+      const ConformityReport full = check_conformity(r.mesh, sj);
+      CHECK(r.iterations[1].check.inverted_list == full.inverted_list);
+      CHECK(r.iterations[1].check.degenerate_list == full.degenerate_list);
+      CHECK(r.iterations[1].check.invalid() == 4);
+    }
 }

@@ -1,7 +1,9 @@
 #!/usr/bin/env bash
 # Pillows every 2x2x2 block of cells of the quick start's terrain grid (the bundled DEM,
 # 40x34x10) and smooths each block that comes out with inverted hexes, through the CLI,
-# as docs/limits.md#pillowing reports it. One line per such block:
+# as docs/limits.md#pillowing reports it. (Since pillow mends the hexes its placement
+# leaves invalid, none should: a line here is a block the local repair missed, written
+# with --allow-invalid.) One line per such block:
 #   i j k  inverted-before min-before  inverted-after min-after  ave-before ave-after
 # (i, j, k: the block's lowest cell), then a summary. The whole grid (k0 = 0, k1 = 8)
 # takes about an hour on the project's machine; give a range of k to sample it.
@@ -25,7 +27,8 @@ for ((k = k0; k <= k1; ++k)); do
         cells+="$((a + 40 * (b + 34 * c))),"
       done; done; done
       blocks=$((blocks + 1))
-      $hd pillow "$work/t.vtu" --cells "${cells%,}" -o "$work/p.vtu" >/dev/null
+      # Exit 3: written with invalid hexes (--allow-invalid); anything else but 0 stops here.
+      $hd pillow "$work/t.vtu" --cells "${cells%,}" --allow-invalid -o "$work/p.vtu" >/dev/null || [ $? = 3 ]
       q=$($hd quality "$work/p.vtu" --json)
       [ "$(num "$q" inverted)" = 0 ] && continue
       bad=$((bad + 1))

@@ -1,13 +1,16 @@
 // hexdual collapse-chord: collapses one chord's column of hexes (dual/sheet_ops.hpp).
 #include <cstdlib>
 #include <iostream>
+#include <optional>
 #include <sstream>
 
 #include "cli.hpp"
 #include "mesh_args.hpp"
 #include "sheet_op_cli.hpp"
+#include "smooth_cli.hpp"
 #include "validity_cli.hpp"
 #include "hexdual/core/io.hpp"
+#include "hexdual/core/smooth.hpp"
 #include "hexdual/dual/sheet_ops.hpp"
 
 namespace {
@@ -16,21 +19,29 @@ using namespace hexdual;
 
 constexpr const char* kHelp =
     "usage: hexdual collapse-chord MESH --chord N [--diagonal 0|1] -o OUT [--format NAME] [--binary]\n"
-    "                      [--allow-invalid] [--json]\n"
+    "                              [--smooth [--iterations N] [--threads N]] [--allow-invalid] [--json]\n"
     "\n"
     "Collapses chord N (numbered as `hexdual dual` lists them): in every hex of the chord the\n"
     "two faces it passes through are collapsed along a diagonal (--diagonal 0, the default:\n"
     "corners 0 and 2 of the chord's first entry face; 1: corners 1 and 3), each diagonal's\n"
-    "two nodes merging at its midpoint, and the chord's hexes are deleted.\n"
+    "two nodes merging at its midpoint, and the chord's hexes are deleted. Where the merged\n"
+    "nodes leave hexes inverted or degenerate (a curved mesh), the nodes around them are\n"
+    "smoothed locally until they are valid.\n"
+    "--smooth  then smooths the whole result as hexdual smooth does (N rounds, default 10:\n"
+    "          every node may move, boundary nodes on their boundary; the minimum scaled\n"
+    "          Jacobian never goes down, no valid hex becomes invalid; --threads as hexdual\n"
+    "          smooth's) and prints the quality table before and after.\n"
     "Refused (exit 1, no OUT written) with the reason: N out of range, a chord passing a hex\n"
     "twice, a closed chord coming back with the other diagonal, diagonals of the chord that\n"
-    "touch, a result that would not be a valid mesh, or one with an inverted or degenerate hex\n"
-    "(as where the merged nodes fold the hexes around a chord near a curved boundary). A\n"
-    "--diagonal other than 0 or 1 is a usage error (exit 2).\n"
+    "touch, a result that would not be a valid mesh; or one (after --smooth) with an inverted or\n"
+    "degenerate hex that the local repair could not mend (--smooth may; a doublet, two hexes\n"
+    "sharing two faces, is named: no smoothing mends it). A --diagonal other than 0 or 1 is a\n"
+    "usage error (exit 2).\n"
     HEXDUAL_OUTPUT_FORMAT_HELP
     HEXDUAL_ALLOW_INVALID_HELP
     "Prints \"wrote OUT: H hexes (-N), S sheets (+-K), C chords (+-M)\" (changes from MESH);\n"
-    "--json prints {\"hexes\",\"removed_hexes\",\"sheets\",\"chords\",\"sheets_before\",\"chords_before\"}.\n"
+    "--json prints {\"hexes\",\"removed_hexes\",\"sheets\",\"chords\",\"sheets_before\",\"chords_before\"},\n"
+    "with --smooth also \"smooth\":{\"before\",\"after\",\"iterations\",\"moved\",...} as hexdual smooth --json.\n"
     "Exit status: 0 written, 1 refused or bad input, 2 bad usage, 3 written with --allow-invalid\n"
     "and invalid hexes.\n";
 
@@ -51,33 +62,51 @@ std::string signed_change(std::size_t after, std::size_t before) {
 }
 
 int run(int argc, char** argv) {
-  const cli::Args args(argc, argv, {"allow-invalid", "binary"});
+  const cli::Args args(argc, argv, {"smooth", "allow-invalid", "binary"});
   if (args.help()) return cli::print_help(kHelp);
-  args.allow({"chord", "diagonal", "o", "allow-invalid", "format", "binary"});
+  args.allow({"chord", "diagonal", "o", "smooth", "iterations", "threads", "allow-invalid", "format", "binary"});
   if (args.positional().size() != 1) throw cli::UsageError("expected one MESH");
   const ChordId chord = cli::parse_chord_id(args.require("chord"));
   const int diagonal = parse_diagonal(args.get("diagonal").value_or("0"));
   const std::string out = args.require("o");
+  const SmoothOptions so = cli::parse_smooth_after_op(args);
   const WriteOptions wo = cli::output_options(args, out);  // a bad output name fails before any work
+  // The library hands over what its local repair left (allow_invalid), and the result
+  // (with --smooth, the smoothed one) is held to validity_cli.hpp's rule, as every
+  // command's: refused naming the hexes, or written with --allow-invalid and exit 3.
+  SheetOpOptions options;
+  options.allow_invalid = true;
 
   const HexMesh mesh = read_mesh(args.positional()[0]);
   // Chord closed / self_intersecting, which the collapse needs, are computed without the
   // classification.
   const DualStructure before = compute_dual(mesh, {false});
-  const SheetOpResult r = cli::run_sheet_op([&] { return collapse_chord(mesh, before, chord, diagonal); });
-  const int status = cli::check_before_write(r.mesh, args, "collapse-chord");
+  SheetOpResult r = cli::run_sheet_op([&] { return collapse_chord(mesh, before, chord, diagonal, options); });
+  std::optional<SmoothReport> smoothed;
+  if (args.has("smooth")) smoothed = cli::smooth_with_progress(r.mesh, so, out);
+  const std::string hint = !r.doublet.empty() ? r.doublet : smoothed ? "" : "--smooth may repair it";
+  const int status = cli::check_before_write(r.mesh, args, "collapse-chord", hint);
   write_mesh(r.mesh, out, wo);
   const std::size_t removed = mesh.n_hexes() - r.mesh.n_hexes();
   if (args.has("json")) {
     cli::Json j;
     j.begin_object().key("hexes").value(r.mesh.n_hexes()).key("removed_hexes").value(removed);
     j.key("sheets").value(r.dual.n_sheets()).key("chords").value(r.dual.n_chords());
-    j.key("sheets_before").value(before.n_sheets()).key("chords_before").value(before.n_chords()).end_object();
+    j.key("sheets_before").value(before.n_sheets()).key("chords_before").value(before.n_chords());
+    if (smoothed) {
+      j.key("smooth").begin_object();
+      cli::json_smooth_members(j, *smoothed);
+      j.end_object();
+    }
+    j.end_object();
     std::cout << j.str() << '\n';
   } else {
     std::cout << "wrote " << out << ": " << r.mesh.n_hexes() << " hexes (-" << removed << "), " << r.dual.n_sheets()
               << " sheets (" << signed_change(r.dual.n_sheets(), before.n_sheets()) << "), " << r.dual.n_chords()
               << " chords (" << signed_change(r.dual.n_chords(), before.n_chords()) << ")\n";
+    if (smoothed)
+      std::cout << "smoothed: " << smoothed->iterations << " iterations, " << smoothed->moved << " nodes moved; scaled Jacobian\n"
+                << cli::format_before_after(*smoothed);
   }
   return status;
 }

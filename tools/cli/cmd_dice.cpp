@@ -37,8 +37,11 @@ int run(int argc, char** argv) {
   const WriteOptions wo = cli::output_options(args, out);  // a bad output name fails before any work
 
   const HexMesh mesh = read_mesh(args.positional()[0]);
-  const SheetOpResult r = cli::run_sheet_op([&] { return dice(mesh, sheet); });
-  const int status = cli::check_before_write(r.mesh, args, "dice");
+  // The library hands over what its local repair left; validity_cli.hpp's rule decides.
+  SheetOpOptions options;
+  options.allow_invalid = true;
+  const SheetOpResult r = cli::run_sheet_op([&] { return dice(mesh, sheet, options); });
+  const int status = cli::check_before_write(r.mesh, args, "dice", r.doublet);
   write_mesh(r.mesh, out, wo);
   if (args.has("json")) {
     cli::Json j;

@@ -51,6 +51,7 @@ const char* reason_name(SheetOpError::Reason r) {
     case R::ChordSelfIntersecting: return "chord_self_intersecting";
     case R::ChordTwisted: return "chord_twisted";
     case R::InvalidResult: return "invalid_result";
+    case R::InvalidHexes: return "invalid_hexes";
   }
   return "unknown";
 }
@@ -86,7 +87,8 @@ void register_errors(py::module_& m) {
                               "A sheet operation was refused (it has no effect). e.reason names why (empty_set, "
                               "hex_out_of_range, nothing_to_pillow, non_manifold_edge, non_manifold_vertex, "
                               "bad_parameter, sheet_out_of_range, self_intersecting, self_touching, "
-                              "chord_out_of_range, chord_self_intersecting, chord_twisted, invalid_result, ...).");
+                              "chord_out_of_range, chord_self_intersecting, chord_twisted, invalid_result, invalid_hexes: hexes the "
+                              "operation made inverted or degenerate that its local repair could not mend).");
   {
     // A MemoryError too, so that `except MemoryError` catches the budget's refusals.
     py::tuple bases = py::make_tuple(py::reinterpret_borrow<py::object>(g_error),

@@ -61,7 +61,7 @@ using templates::kAllEdges;
 
 /// What closure did, rule by rule.
 struct ClosureStep {
-  std::string rule;       ///< "box", "merge", "pairing", "fine cells"
+  std::string rule;       ///< "box", "merge", "pairing", "fine cells", "nesting", "concave", "valid" (refine.hpp)
   std::int64_t added = 0;   ///< cells added by this step (negative: removed)
   std::string detail;     ///< e.g. "box 2-5,0-3,1-1 grew along z to 2-5,0-3,1-2"
 };
@@ -182,6 +182,7 @@ struct BlockPlacement {
   std::array<int, 3> sign{1, 1, 1};
   Cell origin{0, 0, 0};
   std::vector<std::uint32_t> hexes;  ///< the cells it replaces
+  std::size_t zone = 0;              ///< its zone's index in RefinementPlan::zones
   /// Its concave edge (one per run of blocks along an edge): with the lattice plane, the
   /// key of the nodes inside the faces it shares with its neighbours along the edge.
   std::uint32_t edge = 0;
