@@ -70,15 +70,15 @@ HexMesh scaled_mesh(const BlockTemplate& t, double s) {
 
 std::vector<ForcedFlatCorner> forced_flat_corners(const HexMesh& mesh, double tolerance) {
   std::vector<char> on_boundary(mesh.n_vertices(), 0);
-  for (std::uint32_t h = 0; h < mesh.n_hexes(); ++h)
+  for (const HexId h : mesh.hexes())
     for (int f = 0; f < 6; ++f) {
-      const HalfFaceId hf = half_face(HexId(h), f);
+      const HalfFaceId hf = half_face(h, f);
       if (mesh.is_boundary(hf))
         for (VertexId v : mesh.face_vertices(hf)) on_boundary[v.idx()] = 1;
     }
   std::vector<ForcedFlatCorner> out;
-  for (std::uint32_t h = 0; h < mesh.n_hexes(); ++h) {
-    const HexCell& c = mesh.cell(HexId(h));
+  for (const HexId h : mesh.hexes()) {
+    const HexCell& c = mesh.cell(h);
     for (int k = 0; k < 8; ++k) {
       // The corner and its three neighbours in the hex, all boundary nodes in one axis plane.
       std::array<std::uint32_t, 4> q{c[static_cast<std::size_t>(k)], 0, 0, 0};
@@ -87,7 +87,7 @@ std::vector<ForcedFlatCorner> forced_flat_corners(const HexMesh& mesh, double to
       for (int a = 0; a < 3; ++a) {
         const double x = mesh.points()[q[0]][a];
         if (std::all_of(q.begin(), q.end(), [&](std::uint32_t v) { return std::abs(mesh.points()[v][a] - x) <= tolerance; })) {
-          out.push_back({HexId(h), k, a});
+          out.push_back({h, k, a});
           break;
         }
       }
@@ -158,9 +158,9 @@ std::vector<std::string> check_block_template(const BlockTemplate& t) {
   // Boundary faces in axis planes at multiples of 1/2 block units: a block template meets
   // its neighbours on the coarse grid's (half) lattice planes.
   std::size_t off_plane = 0;
-  for (std::uint32_t h = 0; h < mesh.n_hexes(); ++h)
+  for (const HexId h : mesh.hexes())
     for (int f = 0; f < 6; ++f) {
-      const HalfFaceId hf = half_face(HexId(h), f);
+      const HalfFaceId hf = half_face(h, f);
       if (!mesh.is_boundary(hf)) continue;
       const auto fv = mesh.face_vertices(hf);
       bool in_plane = false;

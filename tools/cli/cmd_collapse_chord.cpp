@@ -5,6 +5,7 @@
 #include <sstream>
 
 #include "cli.hpp"
+#include "mesh_args.hpp"
 #include "sheet_op_cli.hpp"
 #include "smooth_cli.hpp"
 #include "validity_cli.hpp"
@@ -17,7 +18,7 @@ namespace {
 using namespace hexdual;
 
 constexpr const char* kHelp =
-    "usage: hexdual collapse-chord MESH --chord N [--diagonal 0|1] -o OUT\n"
+    "usage: hexdual collapse-chord MESH --chord N [--diagonal 0|1] -o OUT [--format NAME] [--binary]\n"
     "                              [--smooth [--iterations N] [--threads N]] [--allow-invalid] [--json]\n"
     "\n"
     "Collapses chord N (numbered as `hexdual dual` lists them): in every hex of the chord the\n"
@@ -36,6 +37,7 @@ constexpr const char* kHelp =
     "degenerate hex that the local repair could not mend (--smooth may; a doublet, two hexes\n"
     "sharing two faces, is named: no smoothing mends it). A --diagonal other than 0 or 1 is a\n"
     "usage error (exit 2).\n"
+    HEXDUAL_OUTPUT_FORMAT_HELP
     HEXDUAL_ALLOW_INVALID_HELP
     "Prints \"wrote OUT: H hexes (-N), S sheets (+-K), C chords (+-M)\" (changes from MESH);\n"
     "--json prints {\"hexes\",\"removed_hexes\",\"sheets\",\"chords\",\"sheets_before\",\"chords_before\"},\n"
@@ -60,15 +62,15 @@ std::string signed_change(std::size_t after, std::size_t before) {
 }
 
 int run(int argc, char** argv) {
-  const cli::Args args(argc, argv, {"smooth", "allow-invalid"});
+  const cli::Args args(argc, argv, {"smooth", "allow-invalid", "binary"});
   if (args.help()) return cli::print_help(kHelp);
-  args.allow({"chord", "diagonal", "o", "smooth", "iterations", "threads", "allow-invalid"});
+  args.allow({"chord", "diagonal", "o", "smooth", "iterations", "threads", "allow-invalid", "format", "binary"});
   if (args.positional().size() != 1) throw cli::UsageError("expected one MESH");
   const ChordId chord = cli::parse_chord_id(args.require("chord"));
   const int diagonal = parse_diagonal(args.get("diagonal").value_or("0"));
   const std::string out = args.require("o");
   const SmoothOptions so = cli::parse_smooth_after_op(args);
-  (void)format_from_path(out);  // a bad output name fails before any work
+  const WriteOptions wo = cli::output_options(args, out);  // a bad output name fails before any work
   // The library hands over what its local repair left (allow_invalid), and the result
   // (with --smooth, the smoothed one) is held to validity_cli.hpp's rule, as every
   // command's: refused naming the hexes, or written with --allow-invalid and exit 3.
@@ -84,7 +86,7 @@ int run(int argc, char** argv) {
   if (args.has("smooth")) smoothed = cli::smooth_with_progress(r.mesh, so, out);
   const std::string hint = !r.doublet.empty() ? r.doublet : smoothed ? "" : "--smooth may repair it";
   const int status = cli::check_before_write(r.mesh, args, "collapse-chord", hint);
-  write_mesh(r.mesh, out);
+  write_mesh(r.mesh, out, wo);
   const std::size_t removed = mesh.n_hexes() - r.mesh.n_hexes();
   if (args.has("json")) {
     cli::Json j;

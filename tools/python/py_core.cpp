@@ -51,20 +51,13 @@ HexMesh make_mesh(const py::handle& points, const py::handle& cells, const py::o
   return mesh;
 }
 
-py::dict quality_dict(const QualityTable& t) {
-  py::dict d;
-  d["elements"] = t.elements;
-  d["ave"] = t.ave;
-  d["std"] = t.std;
-  d["min"] = t.min;
-  d["max"] = t.max;
-  d["scored"] = t.scored;
-  d["inverted"] = t.inverted;
-  d["degenerate"] = t.degenerate;
-  d["zero_length"] = t.zero_length;
-  d["undefined"] = t.undefined;
-  d["left_out"] = t.left_out();
-  return d;
+/// quality_table()'s dict: the record `hexdual quality --json` begins with, at full precision.
+py::object quality_dict(const QualityTable& t) {
+  return record(DictWriter::Numbers::Exact, [&](cli::RecordWriter& w) {
+    w.begin_object();
+    cli::quality_fields(w, t);
+    w.end_object();
+  });
 }
 
 QualityTable table_from_dict(const py::dict& d) {
@@ -86,20 +79,13 @@ std::vector<double> values_of(const py::object& x) {
   return {a.data(), a.data() + a.size()};
 }
 
-py::dict histogram_dict(const QualityHistogram& h) {
-  py::dict d;
-  d["lo"] = h.lo;
-  d["hi"] = h.hi;
-  std::vector<std::int64_t> counts(h.counts.begin(), h.counts.end());
-  d["counts"] = take(std::move(counts));
-  d["below"] = h.below;
-  d["above"] = h.above;
-  return d;
+/// quality_histogram()'s dict: `quality --json --histogram`'s "histogram", counts a NumPy array.
+py::object histogram_dict(const QualityHistogram& h) {
+  return record(DictWriter::Numbers::Exact, [&](cli::RecordWriter& w) { cli::histogram_record(w, h); });
 }
 
-}  // namespace
-
-void register_core(py::module_& m) {
+/// The Mesh class.
+void register_mesh(py::module_& m) {
   py::class_<HexMesh> mesh(m, "Mesh", kMeshDoc);
   mesh.def(py::init(&make_mesh), py::arg("points"), py::arg("cells"), py::arg("cell_data") = py::none(),
            py::arg("point_data") = py::none());
@@ -157,7 +143,7 @@ void register_core(py::module_& m) {
       "remove_point_data", [](HexMesh& me, const std::string& name) { me.vertex_attributes().remove(name); },
       py::arg("name"));
   mesh.def(
-      "info", [](const HexMesh& me) { return json_loads(cli::info_json(me, std::nullopt)); },
+      "info", [](const HexMesh& me) { return report([&](cli::RecordWriter& w) { cli::info_record(w, me, std::nullopt); }); },
       "What `hexdual info --json` reports: hexes, vertices, faces, edges, boundary_faces, bbox "
       "([[min], [max]] or None) and structured ([nx, ny, nz] when the mesh is one structured block "
       "(box topology), else None).");
@@ -165,10 +151,10 @@ void register_core(py::module_& m) {
       "neighbours",
       [](const HexMesh& me) {
         std::vector<std::int64_t> out(6 * me.n_hexes());
-        for (std::uint32_t h = 0; h < me.n_hexes(); ++h)
+        for (const HexId h : me.hexes())
           for (int f = 0; f < 6; ++f) {
-            const HexId n = me.neighbour(HexId(h), f);
-            out[6 * h + static_cast<std::uint32_t>(f)] = n.is_valid() ? static_cast<std::int64_t>(n.idx()) : -1;
+            const HexId n = me.neighbour(h, f);
+            out[6 * h.idx() + static_cast<std::uint32_t>(f)] = n.is_valid() ? static_cast<std::int64_t>(n.idx()) : -1;
           }
         return take(std::move(out), 6);
       },
@@ -177,9 +163,12 @@ void register_core(py::module_& m) {
   mesh.def(
       "copy", [](const HexMesh& me) { return HexMesh(me); }, "A deep copy (topology, points, attributes).");
 
+}
+
+/// Files: read (node tables too), read_raw, write, NodeTable, read_node_table.
+void register_files(py::module_& m) {
   m.def("read", [](const std::string& path, std::optional<std::string> format) {
-        if (!format && is_node_table_path(path)) return read_node_table(path).mesh;
-        return read_mesh(path, format_arg(format));
+        return read_any_mesh(path, format_arg(format)).mesh;
       },
         py::arg("path"), py::arg("format") = py::none(),
         "Reads a mesh: VTK legacy (.vtk, 3.0/4.2/5.1, ASCII or binary), VTU (.vtu: ASCII, base64, "
@@ -245,6 +234,10 @@ void register_core(py::module_& m) {
         "'FILE:LINE: ...' for malformed lines, missing, repeated or out-of-range ids, wrong counts, and "
         "orientations that cannot be made consistent.");
 
+}
+
+/// Grids: grid_box, assign_structured_ijk, Dem, read_dem, TerrainGrid, grid_dem.
+void register_grids(py::module_& m) {
   m.def(
       "grid_box",
       [](int nx, int ny, int nz, std::optional<std::array<double, 3>> extent,
@@ -332,6 +325,10 @@ void register_core(py::module_& m) {
       "relief, max - min). Geographic DEMs are converted to metres (local equirectangular projection "
       "at the centre latitude, WGS84). Returns a TerrainGrid; raises hexdual.Error on bad options.");
 
+}
+
+/// Quality: the scaled Jacobian, the quality table and histogram, validity.
+void register_quality(py::module_& m) {
   m.def(
       "scaled_jacobian",
       [](const py::handle& corners) {
@@ -350,7 +347,7 @@ void register_core(py::module_& m) {
       "scaled_jacobians", [](const HexMesh& me) { return take(scaled_jacobians(me)); }, py::arg("mesh"),
       "(m,) float64: the scaled Jacobian of every hex, by hex id (see scaled_jacobian).");
   m.def(
-      "store_scaled_jacobian", [](HexMesh& me) { (void)store_scaled_jacobian(me); return attribute_array(*me.hex_attributes().find("scaled_jacobian")); },
+      "store_scaled_jacobian", [](HexMesh& me) { (void)store_scaled_jacobian(me); return attribute_array(*me.hex_attributes().find(keys::scaled_jacobian)); },
       py::arg("mesh"), "Adds (or overwrites) the cell data 'scaled_jacobian' and returns the values.");
   m.def(
       "quality_table",
@@ -434,6 +431,10 @@ void register_core(py::module_& m) {
       },
       py::arg("histogram"), "One line per bin ('[-1.00, -0.90)  count  bar'), from a quality_histogram() dict.");
 
+}
+
+/// Memory: the big arrays' retention and the memory budget; FORMATS.
+void register_memory(py::module_& m) {
   m.def(
       "memory",
       []() {
@@ -481,6 +482,16 @@ void register_core(py::module_& m) {
         "more than max(2 GiB, a quarter of physical memory).");
 
   m.attr("FORMATS") = py::make_tuple("vtk", "vtu", "mesh", "msh2", "msh4", "ovm");
+}
+
+}  // namespace
+
+void register_core(py::module_& m) {
+  register_mesh(m);
+  register_files(m);
+  register_grids(m);
+  register_quality(m);
+  register_memory(m);
 }
 
 }  // namespace hexdual::python

@@ -53,23 +53,24 @@ void check_dual_of(const HexMesh& mesh, const DualStructure& d) {
                           ": not the dual of this mesh (compute_dual(mesh) gives it)");
 }
 
-py::dict sheet_dict(const Sheet& s) {
-  py::dict r;
-  r["edges"] = s.n_edges;
-  r["faces"] = s.n_faces;
-  r["hexes"] = s.n_hexes;
-  r["quads"] = s.n_quads;
-  r["links"] = s.n_links;
-  r["closed"] = s.closed();
-  r["self_intersecting"] = s.self_intersecting;
-  r["self_touching"] = s.self_touching;
-  r["orientable"] = s.orientable;
-  r["manifold"] = s.manifold;
-  r["euler"] = s.euler;
-  r["boundary_loops"] = s.boundary_loops;
-  r["genus"] = s.orientable ? py::object(py::int_(s.genus)) : py::object(py::none());
-  r["crosscaps"] = s.crosscaps;
-  return r;
+/// Dual.sheet(s): the sheet_list record of `hexdual dual --json`, and the module's older
+/// keys quads, links and crosscaps (always: 0 when orientable), which scripts use.
+py::object sheet_dict(std::uint32_t id, const Sheet& s) {
+  return record(DictWriter::Numbers::Exact, [&](cli::RecordWriter& w) {
+    w.begin_object();
+    cli::sheet_fields(w, id, s);
+    w.key("quads").value(s.n_quads).key("links").value(s.n_links).key("crosscaps").value(s.crosscaps);
+    w.end_object();
+  });
+}
+
+/// Dual.chord(c): the chord_list record of `hexdual dual --json`.
+py::object chord_dict(std::uint32_t id, const Chord& c) {
+  return record(DictWriter::Numbers::Exact, [&](cli::RecordWriter& w) {
+    w.begin_object();
+    cli::chord_fields(w, id, c);
+    w.end_object();
+  });
 }
 
 /// Vertices and faces of an OpenMesh surface as arrays, with its int32 properties.
@@ -121,7 +122,7 @@ void quiet(F&& f) {
 }
 
 py::object conformity_dict(const ConformityReport& r, bool refused) {
-  return json_loads(cli::conformity_json(r, refused, static_cast<std::size_t>(-1)));
+  return report([&](cli::RecordWriter& w) { cli::conformity_record(w, r, refused, static_cast<std::size_t>(-1)); });
 }
 
 std::vector<HexId> hex_set(const HexMesh&, const py::handle& cells) {
@@ -151,9 +152,8 @@ void record_dtypes() {
   done = true;
 }
 
-}  // namespace
-
-void register_dual(py::module_& m) {
+/// The Dual class: counts, arrays and records.
+py::class_<DualStructure> register_dual_class(py::module_& m) {
   py::class_<DualStructure> dual(m, "Dual", kDualDoc);
   dual.def_property_readonly("n_sheets", &DualStructure::n_sheets)
       .def_property_readonly("n_chords", &DualStructure::n_chords)
@@ -213,23 +213,31 @@ void register_dual(py::module_& m) {
           },
           "Structured array of the chord records: length (hex steps; a hex passed twice counts twice), "
           "closed, self_intersecting (passes a hex twice), sheet0, sheet1 (the two sheets it lies in, "
-          "lower first).")
-      .def(
-          "sheet", [](const DualStructure& d, std::int64_t s) { return sheet_dict(d.sheet(sheet_arg(d, s))); },
-          py::arg("s"), "The record of sheet s as a dict (see .sheets; 'closed' instead of 'open', genus None "
-                        "when non-orientable).")
+          "lower first).");
+  return dual;
+}
+
+/// The Dual's per-sheet and per-chord queries and its report.
+void register_dual_queries(py::class_<DualStructure>& dual) {
+  dual.def(
+          "sheet",
+          [](const DualStructure& d, std::int64_t s) {
+            const SheetId id = sheet_arg(d, s);
+            return sheet_dict(id.idx(), d.sheet(id));
+          },
+          py::arg("s"),
+          "The record of sheet s as a dict: the keys of `hexdual dual --json`'s sheet_list (id, edges, faces, "
+          "hexes, closed, self_intersecting, self_touching, orientable, manifold, euler, boundary_loops, genus: "
+          "None when non-orientable), and quads, links and crosscaps (see .sheets).")
       .def(
           "chord",
           [](const DualStructure& d, std::int64_t c) {
-            const Chord& r = d.chord(chord_arg(d, c));
-            py::dict out;
-            out["hexes"] = r.length;
-            out["closed"] = r.closed;
-            out["self_intersecting"] = r.self_intersecting;
-            out["sheets"] = py::make_tuple(r.sheets[0].idx(), r.sheets[1].idx());
-            return out;
+            const ChordId id = chord_arg(d, c);
+            return chord_dict(id.idx(), d.chord(id));
           },
-          py::arg("c"), "The record of chord c as a dict: hexes (its length), closed, self_intersecting, sheets.")
+          py::arg("c"),
+          "The record of chord c as a dict, as `hexdual dual --json`'s chord_list: id, hexes (its length), "
+          "closed, self_intersecting, sheets (the two sheets it lies in, a list).")
       .def(
           "sheet_edges",
           [](py::object self, std::int64_t s) {
@@ -276,7 +284,7 @@ void register_dual(py::module_& m) {
           "report",
           [](const DualStructure& d, const HexMesh& mesh) {
             check_dual_of(mesh, d);
-            return json_loads(cli::dual_json(d, edge_valences(mesh)));
+            return report([&](cli::RecordWriter& w) { cli::dual_record(w, d, edge_valences(mesh)); });
           },
           py::arg("mesh"),
           "What `hexdual dual --json` reports, as a dict: sheets, chords, closed_sheets, closed_chords, "
@@ -285,6 +293,10 @@ void register_dual(py::module_& m) {
           "boundary_loops, genus (None and crosscaps when non-orientable)), chord_list (per chord: id, "
           "hexes, closed, self_intersecting, sheets). `mesh` is the mesh this is the dual of.");
 
+}
+
+/// compute_dual, update_dual, edge_valences.
+void register_dual_functions(py::module_& m) {
   m.def(
       "compute_dual",
       [](const HexMesh& mesh, bool classify) {
@@ -347,6 +359,10 @@ void register_dual(py::module_& m) {
       "interior_histogram / boundary_histogram ([k] = edges of valence k), singular (interior edges "
       "of valence != 4 and boundary edges of valence != 2, ascending).");
 
+}
+
+/// Sheet and boundary surfaces, export_sheets.
+void register_surfaces(py::module_& m) {
   m.def(
       "sheet_surface",
       [](const HexMesh& mesh, const DualStructure& d, std::int64_t s) {
@@ -399,6 +415,10 @@ void register_dual(py::module_& m) {
       "DIR/boundary.<format> and DIR/sheets.vtk (all sheets in one file, cell data sheet_id). A "
       "non-orientable sheet is written as its orientable double cover.");
 
+}
+
+/// The conformity checks: check_conformity, check_cells, check.
+void register_checks(py::module_& m) {
   m.def(
       "check_conformity", [](const HexMesh& mesh) { return conformity_dict(check_conformity(mesh), false); },
       py::arg("mesh"),
@@ -440,6 +460,10 @@ void register_dual(py::module_& m) {
       "for .txt) and checked; a file the kernel refuses for a face used three times or mirrored "
       "neighbours is read raw and checked as cells, with kernel_refused True.");
 
+}
+
+/// SheetOpResult and the sheet operations.
+void register_sheet_ops(py::module_& m) {
   py::class_<SheetOpResult>(m, "SheetOpResult", "What a sheet operation produced (dual/include/hexdual/dual/sheet_ops.hpp).")
       .def_property_readonly("mesh", [](const SheetOpResult& r) -> const HexMesh& { return r.mesh; },
                              py::return_value_policy::reference_internal, "The new mesh (hex and vertex attributes carried).")
@@ -553,6 +577,17 @@ void register_dual(py::module_& m) {
       "corners 0 and 2 of the chord's first entry face, 1: corners 1 and 3) and the chord's hexes "
       "deleted. Raises SheetOpError (chord_out_of_range, chord_self_intersecting, chord_twisted, "
       "self_touching, bad_parameter, invalid_result).");
+}
+
+}  // namespace
+
+void register_dual(py::module_& m) {
+  py::class_<DualStructure> dual = register_dual_class(m);
+  register_dual_queries(dual);
+  register_dual_functions(m);
+  register_surfaces(m);
+  register_checks(m);
+  register_sheet_ops(m);
 }
 
 }  // namespace hexdual::python
