@@ -515,6 +515,17 @@ std::vector<std::uint32_t> HexMesh::replace_hexes(std::span<const HexId> remove,
   next.hex_attrs_ = hex_attrs_;
   next.hex_attrs_.gather(old_of_new);
   next.hex_attrs_.resize(next.n_hexes());
+  // Kept hexes keep their order, so renumbered faces stay ascending.
+  next.side_sets_ = std::move(side_sets_);
+  for (SideSet& s : next.side_sets_) {
+    std::size_t n = 0;
+    for (const HalfFaceId hf : s.faces) {
+      const std::uint32_t h = new_of_old[hex_of(hf).idx()];
+      if (h != kInvalidIndex) s.faces[n++] = half_face(HexId(h), local_face_of(hf));
+    }
+    s.faces.resize(n);
+  }
+  next.node_sets_ = std::move(node_sets_);
   *this = std::move(next);
   return new_of_old;
 }
@@ -538,6 +549,14 @@ std::vector<std::uint32_t> HexMesh::remove_unused_vertices() {
   HexMesh next(std::move(pts), std::move(cells));
   next.hex_attrs_ = std::move(hexes);
   next.vertex_attrs_ = std::move(verts);
+  next.side_sets_ = std::move(side_sets_);
+  next.node_sets_ = std::move(node_sets_);
+  for (NodeSet& s : next.node_sets_) {  // kept vertices keep their order: still ascending
+    std::size_t n = 0;
+    for (const VertexId v : s.vertices)
+      if (new_of_old[v.idx()] != kInvalidIndex) s.vertices[n++] = VertexId(new_of_old[v.idx()]);
+    s.vertices.resize(n);
+  }
   *this = std::move(next);
   return new_of_old;
 }
@@ -560,6 +579,24 @@ void require_finite_points(const HexMesh& mesh, const std::string& what) {
       std::snprintf(buf, sizeof buf, "(%g, %g, %g)", pts[i].x, pts[i].y, pts[i].z);
       throw Error(escape_text(what, 200) + ": point " + std::to_string(i) + " has a non-finite coordinate " + buf);
     }
+}
+
+}  // namespace hexdual
+
+namespace hexdual {
+
+void normalise(std::vector<SideSet>& sets) {
+  for (SideSet& s : sets) {
+    std::sort(s.faces.begin(), s.faces.end());
+    s.faces.erase(std::unique(s.faces.begin(), s.faces.end()), s.faces.end());
+  }
+}
+
+void normalise(std::vector<NodeSet>& sets) {
+  for (NodeSet& s : sets) {
+    std::sort(s.vertices.begin(), s.vertices.end());
+    s.vertices.erase(std::unique(s.vertices.begin(), s.vertices.end()), s.vertices.end());
+  }
 }
 
 }  // namespace hexdual

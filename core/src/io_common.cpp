@@ -1165,6 +1165,20 @@ HexMesh assemble(const std::string& file, RawMesh raw) {
   }
   for (auto& a : raw.point_data) mesh.vertex_attributes().insert(std::move(a));
   for (auto& a : raw.cell_data) mesh.hex_attributes().insert(std::move(a));
+  for (const SideSet& s : raw.side_sets)
+    for (const HalfFaceId hf : s.faces)
+      if (hf.idx() >= 6 * nc)
+        throw ParseError(file, 0, "side set " + std::to_string(s.id) + " names face " + std::to_string(local_face_of(hf)) +
+                                      " of cell " + std::to_string(hex_of(hf).idx()) + ", which does not exist");
+  for (const NodeSet& s : raw.node_sets)
+    for (const VertexId v : s.vertices)
+      if (v.idx() >= np)
+        throw ParseError(file, 0, "node set " + std::to_string(s.id) + " names point " + std::to_string(v.idx()) +
+                                      ", which does not exist");
+  normalise(raw.side_sets);
+  normalise(raw.node_sets);
+  mesh.side_sets() = std::move(raw.side_sets);
+  mesh.node_sets() = std::move(raw.node_sets);
   return mesh;
 }
 

@@ -119,3 +119,23 @@ TEST_CASE("replace_hexes keeps hex attributes and rebuilds topology", "[core][me
   CHECK(m.hex_attributes().get<std::int32_t>("level")[1] == 0);
   CHECK(m.n_faces() == 11);
 }
+
+TEST_CASE("editing carries side sets and node sets with the hexes and vertices they name", "[core][mesh][side_sets]") {
+  HexMesh m = lattice(2, 1, 1);  // hexes 0 and 1 side by side in x: 12 points
+  m.side_sets().push_back({7, "ends", {half_face(HexId(0), 0), half_face(HexId(1), 1)}});
+  m.node_sets().push_back({3, "far", {VertexId(2), VertexId(11)}});
+  // Hex 0 removed, its copy appended: hex 1 becomes 0, the copy (in no side set) 1.
+  (void)m.replace_hexes(std::vector<HexId>{HexId(0)}, std::vector<HexCell>{m.cell(HexId(0))});
+  REQUIRE(m.side_sets().size() == 1);
+  CHECK(m.side_sets()[0].id == 7);
+  CHECK(m.side_sets()[0].name == "ends");
+  CHECK(m.side_sets()[0].faces == std::vector<HalfFaceId>{half_face(HexId(0), 1)});
+  CHECK(m.node_sets()[0].vertices == std::vector<VertexId>{VertexId(2), VertexId(11)});
+  // A point no hex uses, in the node set: compaction drops it there too.
+  const VertexId extra = m.add_vertex({5, 5, 5});
+  m.node_sets()[0].vertices.push_back(extra);
+  const auto remap = m.remove_unused_vertices();
+  CHECK(remap[extra.idx()] == kInvalidIndex);
+  CHECK(m.node_sets()[0].vertices == std::vector<VertexId>{VertexId(2), VertexId(11)});
+  CHECK(m.side_sets()[0].faces == std::vector<HalfFaceId>{half_face(HexId(0), 1)});
+}

@@ -16,8 +16,8 @@
 // adjacency, as OpenMesh circulates a vertex with its halfedges.
 //
 // Editing (replace_hexes, remove_unused_vertices) rebuilds the derived topology in
-// linear time; hex and vertex attributes are carried, face and edge attributes are
-// dropped since those entities are renumbered.
+// linear time; hex and vertex attributes, side sets and node sets are carried, face and
+// edge attributes are dropped since those entities are renumbered.
 #pragma once
 
 #include <array>
@@ -32,6 +32,7 @@
 #include "hexdual/core/geometry.hpp"
 #include "hexdual/core/handles.hpp"
 #include "hexdual/core/hex_tables.hpp"
+#include "hexdual/core/side_sets.hpp"
 
 namespace hexdual {
 
@@ -154,15 +155,23 @@ class HexMesh {
   [[nodiscard]] AttributeSet& face_attributes() { return face_attrs_; }
   [[nodiscard]] AttributeSet& edge_attributes() { return edge_attrs_; }
 
+  // ---- side sets and node sets (side_sets.hpp: the invariants editing keeps) ----
+  [[nodiscard]] std::vector<SideSet>& side_sets() { return side_sets_; }
+  [[nodiscard]] const std::vector<SideSet>& side_sets() const { return side_sets_; }
+  [[nodiscard]] std::vector<NodeSet>& node_sets() { return node_sets_; }
+  [[nodiscard]] const std::vector<NodeSet>& node_sets() const { return node_sets_; }
+
   // ---- editing ----
   /// Appends a vertex; it is unused until a hex refers to it.
   VertexId add_vertex(Vec3 p);
   /// Removes the hexes `remove` and appends `add` (their hex attributes are zero),
-  /// then rebuilds the topology. Returns old hex id -> new hex id (invalid if removed);
+  /// then rebuilds the topology. Side-set faces of kept hexes follow them; those of
+  /// removed hexes are dropped (the added hexes are in no side set). Returns old hex id -> new hex id (invalid if removed);
   /// the added hexes follow the kept ones in their given order.
   /// Throws TopologyError (and leaves the mesh unchanged) if the result is not valid.
   std::vector<std::uint32_t> replace_hexes(std::span<const HexId> remove, std::span<const HexCell> add);
-  /// Drops vertices no hex uses; returns old vertex id -> new (invalid if dropped).
+  /// Drops vertices no hex uses (and from the node sets); returns old vertex id -> new
+  /// (invalid if dropped).
   std::vector<std::uint32_t> remove_unused_vertices();
 
   /// Bytes held by the topology, points and incidences (attributes excluded).
@@ -187,6 +196,8 @@ class HexMesh {
   detail::RankSelectBits edge_primary_;   // over hex-local edge slots
   std::size_t n_boundary_faces_ = 0;
   AttributeSet vertex_attrs_, hex_attrs_, face_attrs_, edge_attrs_;
+  std::vector<SideSet> side_sets_;
+  std::vector<NodeSet> node_sets_;
 };
 
 /// Throws Error ("WHAT: point N has a non-finite coordinate (x, y, z)") when a point of

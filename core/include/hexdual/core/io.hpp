@@ -90,6 +90,10 @@ struct RawMesh {
   std::vector<HexCell> cells;
   std::vector<Attribute> point_data;
   std::vector<Attribute> cell_data;
+  /// Side sets over these cells' half-faces (6 * cell + local face) and node sets over
+  /// these points (side_sets.hpp); the mesh built from this holds them as they are.
+  std::vector<SideSet> side_sets;
+  std::vector<NodeSet> node_sets;
 };
 /// Throws ParseError (file:line) like read_mesh, but no TopologyError.
 [[nodiscard]] RawMesh read_raw_mesh(const std::string& path, MeshFormat format = MeshFormat::Auto);
