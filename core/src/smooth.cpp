@@ -628,22 +628,139 @@ class Smoother {
     return {reinterpret_cast<T*>(arena_.data() + at), n};
   }
 
+  // classify_boundary_node's view of a boundary node: per face its normal and whether it
+  // is planar, per boundary neighbour w the (two) faces at the edge (v, w).
+  struct FaceInfo {
+    Vec3 n;
+    double area2;  // |cross of the diagonals|
+    bool planar;
+    int cluster;
+  };
+  struct Nb {
+    std::uint32_t w;
+    int faces[2];
+    int count;
+  };
+  struct NodeScratch {  // reused from node to node
+    std::vector<FaceInfo> info;
+    std::vector<Nb> nbs;
+    std::vector<std::pair<Vec3, Vec3>> clusters;  // (normal, a point of the plane)
+  };
+
+  /// The kind of boundary node v (used, not frozen, with the boundary faces bf) and, for
+  /// a sliding kind, its slide `s` (but its patch range): Plane where its faces are
+  /// planar and coplanar, Line where they form two planes meeting along the line through
+  /// its two crease neighbours (v between them), Surface where no feature edge (dihedral
+  /// beyond feature_angle_degrees) meets it, else Fixed (also at a degenerate face or a
+  /// non-manifold boundary point).
+  Kind classify_boundary_node(std::uint32_t v, std::span<const HalfFaceId> bf, double cos_feature, NodeScratch& sc,
+                              Slide& s) const {
+    // Per face: normal, planarity; per boundary neighbour: the faces at edge (v, w).
+    std::vector<FaceInfo>& info = sc.info;
+    std::vector<Nb>& nbs = sc.nbs;
+    std::vector<std::pair<Vec3, Vec3>>& clusters = sc.clusters;
+    info.clear();
+    nbs.clear();
+    double size = 0;
+    bool ok = true, all_planar = true;
+    for (std::size_t i = 0; i < bf.size(); ++i) {
+      const auto q = input_quad(bf[i]);
+      const Vec3 c = cross(q[2] - q[0], q[3] - q[1]);
+      const double d0 = norm(q[2] - q[0]), d1 = norm(q[3] - q[1]);
+      const double l = std::max(d0, d1);
+      size = std::max(size, l);
+      if (!(norm(c) > 1e-12 * l * l)) ok = false;  // a degenerate face
+      const Vec3 n = unit(c);
+      const Vec3 centre = 0.25 * (q[0] + q[1] + q[2] + q[3]);
+      bool planar = true;
+      for (const Vec3& p : q) planar = planar && std::fabs(dot(p - centre, n)) <= 1e-9 * l;
+      all_planar = all_planar && planar;
+      info.push_back({n, norm(c), planar, -1});
+      const auto fv = mesh_.face_vertices(bf[i]);
+      int at = 0;
+      while (at < 4 && fv[at].idx() != v) ++at;
+      for (const std::uint32_t w : {fv[(at + 1) % 4].idx(), fv[(at + 3) % 4].idx()}) {
+        auto it = std::find_if(nbs.begin(), nbs.end(), [&](const Nb& b) { return b.w == w; });
+        if (it == nbs.end()) {
+          nbs.push_back({w, {static_cast<int>(i), -1}, 1});
+        } else {
+          if (it->count < 2) it->faces[1] = static_cast<int>(i);
+          ++it->count;
+        }
+      }
+    }
+    for (const Nb& b : nbs) ok = ok && b.count == 2;  // a manifold boundary point
+    Kind k = Kind::Fixed;
+    s.origin = pts_[v];
+    s.size = size;
+    if (ok && all_planar) {
+      clusters.clear();
+      for (std::size_t i = 0; i < info.size(); ++i) {
+        FaceInfo& f = info[i];
+        const Vec3 p0 = input_quad(bf[i])[0];
+        for (std::size_t c = 0; c < clusters.size() && f.cluster < 0; ++c)
+          if (dot(f.n, clusters[c].first) > 1 - 1e-12 && std::fabs(dot(p0 - clusters[c].second, clusters[c].first)) <= 1e-9 * size)
+            f.cluster = static_cast<int>(c);
+        if (f.cluster < 0) {
+          f.cluster = static_cast<int>(clusters.size());
+          clusters.push_back({f.n, p0});
+        }
+      }
+      if (clusters.size() == 1) {
+        k = Kind::Plane;
+        s.n = clusters[0].first;
+        const auto t = tangent_basis(s.n);
+        s.t1 = t[0];
+        s.t2 = t[1];
+      } else if (clusters.size() == 2) {
+        const Vec3 c = cross(clusters[0].first, clusters[1].first);
+        int found = 0;
+        for (const Nb& b : nbs)
+          if (info[static_cast<std::size_t>(b.faces[0])].cluster != info[static_cast<std::size_t>(b.faces[1])].cluster) {
+            if (found < 2) s.line_nb[found] = b.w;
+            ++found;
+          }
+        if (found == 2 && norm(c) > 1e-6) {
+          s.t1 = unit(c);
+          double t0 = dot(pts_[s.line_nb[0]] - s.origin, s.t1), t1 = dot(pts_[s.line_nb[1]] - s.origin, s.t1);
+          if (t0 > t1) {
+            std::swap(t0, t1);
+            std::swap(s.line_nb[0], s.line_nb[1]);
+          }
+          if (t0 < 0 && t1 > 0) {
+            k = Kind::Line;
+            s.tmin = t0;
+            s.tmax = t1;
+          }
+        }
+      }
+    }
+    if (ok && k == Kind::Fixed) {
+      // Curved or faceted: a surface node unless a feature edge meets it.
+      bool smooth_here = true;
+      for (const Nb& b : nbs)
+        smooth_here = smooth_here && dot(info[static_cast<std::size_t>(b.faces[0])].n,
+                                         info[static_cast<std::size_t>(b.faces[1])].n) >= cos_feature;
+      if (smooth_here) {
+        Vec3 n{};
+        for (const FaceInfo& f : info) n += f.area2 * f.n;
+        if (norm(n) > 0) {
+          k = Kind::Surface;
+          s.n = unit(n);
+          const auto t = tangent_basis(s.n);
+          s.t1 = t[0];
+          s.t2 = t[1];
+        }
+      }
+    }
+    return k;
+  }
+
   void classify(SmoothReport& rep) {
     const std::size_t nv = mesh_.n_vertices();
     kind_ = take<Kind>(nv);
     slide_of_ = take<std::uint32_t>(nv);
     const double cos_feature = std::cos(o_.feature_angle_degrees * std::numbers::pi / 180);
-    struct FaceInfo {
-      Vec3 n;
-      double area2;  // |cross of the diagonals|
-      bool planar;
-      int cluster;
-    };
-    struct Nb {
-      std::uint32_t w;
-      int faces[2];
-      int count;
-    };
     // The vertices of boundary faces, marked in one pass over the half-faces (most nodes
     // are interior: they need no look at their faces).
     const std::span<char> on_boundary = take<char>(nv);
@@ -687,9 +804,7 @@ class Smoother {
     if (slide_room > slides.size() || patch_room > patch.size()) throw Error("smooth: internal error: boundary room");
     parallel(chunks.size(), 1, [&](std::size_t c0, std::size_t c1, int) {
       std::vector<HalfFaceId> bf;
-      std::vector<FaceInfo> info;
-      std::vector<Nb> nbs;
-      std::vector<std::pair<Vec3, Vec3>> clusters;  // (normal, a point of the plane)
+      NodeScratch scratch;
       for (std::size_t ci = c0; ci < c1; ++ci) {
         Chunk& out = chunks[ci];
         for (std::size_t v = ci * kChunk; v < std::min(nv, (ci + 1) * kChunk); ++v) {
@@ -714,102 +829,8 @@ class Smoother {
             ++out.counts.fixed;
             continue;
           }
-          // Per face: normal, planarity; per boundary neighbour: the faces at edge (v, w).
-          info.clear();
-          nbs.clear();
-          double size = 0;
-          bool ok = true, all_planar = true;
-          for (std::size_t i = 0; i < bf.size(); ++i) {
-            const auto q = input_quad(bf[i]);
-            const Vec3 c = cross(q[2] - q[0], q[3] - q[1]);
-            const double d0 = norm(q[2] - q[0]), d1 = norm(q[3] - q[1]);
-            const double l = std::max(d0, d1);
-            size = std::max(size, l);
-            if (!(norm(c) > 1e-12 * l * l)) ok = false;  // a degenerate face
-            const Vec3 n = unit(c);
-            const Vec3 centre = 0.25 * (q[0] + q[1] + q[2] + q[3]);
-            bool planar = true;
-            for (const Vec3& p : q) planar = planar && std::fabs(dot(p - centre, n)) <= 1e-9 * l;
-            all_planar = all_planar && planar;
-            info.push_back({n, norm(c), planar, -1});
-            const auto fv = mesh_.face_vertices(bf[i]);
-            int at = 0;
-            while (at < 4 && fv[at].idx() != v) ++at;
-            for (const std::uint32_t w : {fv[(at + 1) % 4].idx(), fv[(at + 3) % 4].idx()}) {
-              auto it = std::find_if(nbs.begin(), nbs.end(), [&](const Nb& b) { return b.w == w; });
-              if (it == nbs.end()) {
-                nbs.push_back({w, {static_cast<int>(i), -1}, 1});
-              } else {
-                if (it->count < 2) it->faces[1] = static_cast<int>(i);
-                ++it->count;
-              }
-            }
-          }
-          for (const Nb& b : nbs) ok = ok && b.count == 2;  // a manifold boundary point
-          Kind k = Kind::Fixed;
           Slide s;
-          s.origin = pts_[v];
-          s.size = size;
-          if (ok && all_planar) {
-            clusters.clear();
-            for (std::size_t i = 0; i < info.size(); ++i) {
-              FaceInfo& f = info[i];
-              const Vec3 p0 = input_quad(bf[i])[0];
-              for (std::size_t c = 0; c < clusters.size() && f.cluster < 0; ++c)
-                if (dot(f.n, clusters[c].first) > 1 - 1e-12 && std::fabs(dot(p0 - clusters[c].second, clusters[c].first)) <= 1e-9 * size)
-                  f.cluster = static_cast<int>(c);
-              if (f.cluster < 0) {
-                f.cluster = static_cast<int>(clusters.size());
-                clusters.push_back({f.n, p0});
-              }
-            }
-            if (clusters.size() == 1) {
-              k = Kind::Plane;
-              s.n = clusters[0].first;
-              const auto t = tangent_basis(s.n);
-              s.t1 = t[0];
-              s.t2 = t[1];
-            } else if (clusters.size() == 2) {
-              const Vec3 c = cross(clusters[0].first, clusters[1].first);
-              int found = 0;
-              for (const Nb& b : nbs)
-                if (info[static_cast<std::size_t>(b.faces[0])].cluster != info[static_cast<std::size_t>(b.faces[1])].cluster) {
-                  if (found < 2) s.line_nb[found] = b.w;
-                  ++found;
-                }
-              if (found == 2 && norm(c) > 1e-6) {
-                s.t1 = unit(c);
-                double t0 = dot(pts_[s.line_nb[0]] - s.origin, s.t1), t1 = dot(pts_[s.line_nb[1]] - s.origin, s.t1);
-                if (t0 > t1) {
-                  std::swap(t0, t1);
-                  std::swap(s.line_nb[0], s.line_nb[1]);
-                }
-                if (t0 < 0 && t1 > 0) {
-                  k = Kind::Line;
-                  s.tmin = t0;
-                  s.tmax = t1;
-                }
-              }
-            }
-          }
-          if (ok && k == Kind::Fixed) {
-            // Curved or faceted: a surface node unless a feature edge meets it.
-            bool smooth_here = true;
-            for (const Nb& b : nbs)
-              smooth_here = smooth_here && dot(info[static_cast<std::size_t>(b.faces[0])].n,
-                                               info[static_cast<std::size_t>(b.faces[1])].n) >= cos_feature;
-            if (smooth_here) {
-              Vec3 n{};
-              for (const FaceInfo& f : info) n += f.area2 * f.n;
-              if (norm(n) > 0) {
-                k = Kind::Surface;
-                s.n = unit(n);
-                const auto t = tangent_basis(s.n);
-                s.t1 = t[0];
-                s.t2 = t[1];
-              }
-            }
-          }
+          const Kind k = classify_boundary_node(v, bf, cos_feature, scratch, s);
           kind_[v] = k;
           switch (k) {
             case Kind::Plane: ++out.counts.plane; break;

@@ -502,22 +502,31 @@ std::vector<Vec3> place_copies(const HexMesh& mesh, const std::vector<char>& in_
   return out;
 }
 
-SheetOpResult pillow_faces_impl(const HexMesh& mesh, const DualStructure* dual, std::span<const HexId> set,
-                                std::span<const HalfFaceId> faces, const PillowOptions& options) {
-  const std::string op = "pillow";
-  const std::size_t nh = mesh.n_hexes(), nv = mesh.n_vertices();
+/// The shrink set as a mask and the faces to pillow, ascending and distinct. Refuses a
+/// bad shrink factor, an empty set, a hex out of range, a face not on the set's boundary.
+struct PillowInput {
+  std::vector<char> in_set;  // per hex
+  std::vector<char> is_p;    // per half-face: pillowed
+  std::vector<HalfFaceId> P;
+};
+PillowInput pillow_input(const HexMesh& mesh, std::span<const HexId> set, std::span<const HalfFaceId> faces,
+                         const PillowOptions& options, const std::string& op) {
+  const std::size_t nh = mesh.n_hexes();
   if (!(options.shrink > 0 && options.shrink < 1))
     throw SheetOpError(Reason::BadParameter, op + ": shrink must be in (0, 1), got " + std::to_string(options.shrink));
   if (set.empty()) throw SheetOpError(Reason::EmptySet, op + ": the shrink set is empty");
-  std::vector<char> in_set(nh, 0);
+  PillowInput in;
+  std::vector<char>& in_set = in.in_set;
+  std::vector<char>& is_p = in.is_p;
+  std::vector<HalfFaceId>& P = in.P;
+  in_set.assign(nh, 0);
   for (HexId h : set) {
     if (h.idx() >= nh)
       throw SheetOpError(Reason::HexOutOfRange, op + ": hex " + std::to_string(h.idx()) + " is out of range (" +
                                                     std::to_string(nh) + " hexes)");
     in_set[h.idx()] = 1;
   }
-  std::vector<char> is_p(6 * nh, 0);
-  std::vector<HalfFaceId> P;
+  is_p.assign(6 * nh, 0);
   for (HalfFaceId hf : faces) {
     if (hf.idx() >= 6 * nh || !in_set[hex_of(hf).idx()])
       throw SheetOpError(Reason::FaceNotOnSetBoundary,
@@ -532,19 +541,34 @@ SheetOpResult pillow_faces_impl(const HexMesh& mesh, const DualStructure* dual, 
   }
   if (P.empty()) throw SheetOpError(Reason::NothingToPillow, op + ": no face to pillow");
   std::sort(P.begin(), P.end());
+  return in;
+}
 
-  // Copies of the pillowed vertices, numbered after the old vertices in order of first use.
-  std::vector<std::uint32_t> copy_of(nv, kInvalidIndex);
-  std::vector<std::uint32_t> pillowed;  // originals, by copy index
+/// The copies of the pillowed faces' vertices: copy_of[v] (kInvalidIndex if none),
+/// numbered nv, nv + 1, ... in order of first use; `pillowed` lists the originals by copy.
+struct PillowCopies {
+  std::vector<std::uint32_t> copy_of;
+  std::vector<std::uint32_t> pillowed;
+};
+PillowCopies pillow_copies(const HexMesh& mesh, std::span<const HalfFaceId> P) {
+  const std::size_t nv = mesh.n_vertices();
+  PillowCopies c{std::vector<std::uint32_t>(nv, kInvalidIndex), {}};
   for (HalfFaceId hf : P)
     for (VertexId v : mesh.face_vertices(hf))
-      if (copy_of[v.idx()] == kInvalidIndex) {
-        copy_of[v.idx()] = static_cast<std::uint32_t>(nv + pillowed.size());
-        pillowed.push_back(v.idx());
+      if (c.copy_of[v.idx()] == kInvalidIndex) {
+        c.copy_of[v.idx()] = static_cast<std::uint32_t>(nv + c.pillowed.size());
+        c.pillowed.push_back(v.idx());
       }
+  return c;
+}
 
-  // A set face towards the outside that keeps an original while its hex takes the copy
-  // would tear the mesh open.
+/// Refuses a set face towards the outside that keeps an original while its hex takes the
+/// copy: it would tear the mesh open.
+void refuse_torn_faces(const HexMesh& mesh, const PillowInput& in, const PillowCopies& c, const std::string& op) {
+  const std::vector<char>& in_set = in.in_set;
+  const std::vector<char>& is_p = in.is_p;
+  const std::vector<std::uint32_t>& copy_of = c.copy_of;
+  const std::size_t nh = mesh.n_hexes();
   for (std::size_t h = 0; h < nh; ++h) {
     if (!in_set[h]) continue;
     for (int f = 0; f < 6; ++f) {
@@ -559,8 +583,15 @@ SheetOpResult pillow_faces_impl(const HexMesh& mesh, const DualStructure* dual, 
                                  " but is not pillowed");
     }
   }
+}
 
-  // Manifold sheet: <= 2 pillowed faces per edge, one fan per vertex.
+/// Refuses a pillowed surface that is not a manifold: more than 2 pillowed faces at an
+/// edge, or pillowed faces at a vertex forming more than one fan.
+void refuse_non_manifold_sheet(const HexMesh& mesh, std::span<const HalfFaceId> P, const PillowCopies& c,
+                               const std::string& op) {
+  const std::size_t nv = mesh.n_vertices();
+  const std::vector<std::uint32_t>& copy_of = c.copy_of;
+  const std::vector<std::uint32_t>& pillowed = c.pillowed;
   std::unordered_map<std::uint32_t, std::uint32_t> p_edges;
   for (HalfFaceId hf : P)
     for (int i = 0; i < 4; ++i) ++p_edges[mesh.edge(hex_of(hf), hex::kFaceEdges[local_face_of(hf)][i]).idx()];
@@ -618,6 +649,21 @@ SheetOpResult pillow_faces_impl(const HexMesh& mesh, const DualStructure* dual, 
                                "meeting only at that vertex)");
     }
   }
+}
+
+SheetOpResult pillow_faces_impl(const HexMesh& mesh, const DualStructure* dual, std::span<const HexId> set,
+                                std::span<const HalfFaceId> faces, const PillowOptions& options) {
+  const std::string op = "pillow";
+  const std::size_t nh = mesh.n_hexes(), nv = mesh.n_vertices();
+  const PillowInput input = pillow_input(mesh, set, faces, options, op);
+  const std::vector<char>& in_set = input.in_set;
+  const std::vector<char>& is_p = input.is_p;
+  const std::vector<HalfFaceId>& P = input.P;
+  const PillowCopies copies_of = pillow_copies(mesh, P);
+  const std::vector<std::uint32_t>& copy_of = copies_of.copy_of;
+  const std::vector<std::uint32_t>& pillowed = copies_of.pillowed;
+  refuse_torn_faces(mesh, input, copies_of, op);
+  refuse_non_manifold_sheet(mesh, P, copies_of, op);
 
   std::vector<Vec3> pts(mesh.points().begin(), mesh.points().end());
   const std::vector<Vec3> copies_at = place_copies(mesh, in_set, is_p, pillowed, options.shrink);
