@@ -254,17 +254,17 @@ AttributeSet impl::carry_hex_attributes(const AttributeSet& in, std::span<const 
   AttributeSet out;
   out.resize(nout);
   for (const Attribute& a : in.all()) {
-    if (a.name == "scaled_jacobian") continue;  // stale once the hexes change
+    if (a.name == keys::scaled_jacobian.name) continue;  // stale once the hexes change
     Attribute b;
-    b.name = a.name == "ijk" ? "source_ijk" : a.name;
+    b.name = a.name == keys::ijk.name ? keys::source_ijk.str() : a.name;
     b.components = a.components;
     const auto w = static_cast<std::size_t>(a.components);
-    if (a.is_int() && w == 1 && (b.name == "level" || b.name == "template")) {
+    if (a.is_int() && w == 1 && (b.name == keys::level.name || b.name == keys::template_index.name)) {
       // Written in one pass: a template's hexes get the level / its library id + 1, the
       // others keep their parent's value.
       const auto& src = std::get<AttributeValues<std::int32_t>>(a.values);
       AttributeValues<std::int32_t> dst(nout);
-      if (b.name == "level") {
+      if (b.name == keys::level.name) {
         for (std::size_t i = 0; i < nout; ++i) dst[i] = tmpl[i] >= 0 ? level : src[parent[i]];
       } else {
         for (std::size_t i = 0; i < nout; ++i) dst[i] = tmpl[i] >= 0 ? tmpl[i] + 1 : src[parent[i]];

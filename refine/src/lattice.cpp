@@ -96,7 +96,7 @@ LatticeMesh lattice_of_grid(HexMesh grid, const std::string& what) {
     LatticeMesh lm;
     lm.base_dims = *d;
     lm.resolution = 0;
-    const auto& ijk = grid.hex_attributes().get<std::int32_t>("ijk");
+    const auto& ijk = grid.hex_attributes().get<std::int32_t>(keys::ijk.name);
     lm.cell.resize(grid.n_hexes());
     for (std::size_t h = 0; h < grid.n_hexes(); ++h) lm.cell[h] = {ijk[3 * h], ijk[3 * h + 1], ijk[3 * h + 2]};
     lm.mesh = std::move(grid);

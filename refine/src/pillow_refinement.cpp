@@ -87,7 +87,7 @@ constexpr double kRepairBelow = 0.3;
 /// repaired: an input cell no pillow reached is the input's, poor or invalid as it came
 /// (refine_grid judges it, it is not the baseline's to smooth).
 void repair(HexMesh& mesh, std::span<const char> touched) {
-  const auto src = mesh.hex_attributes().get<std::int32_t>("source_cell");
+  const auto src = mesh.hex_attributes().get(keys::source_cell);
   std::vector<char> hot(mesh.n_hexes(), 0);
   bool any = false;
   for (std::uint32_t h = 0; h < mesh.n_hexes(); ++h)
@@ -209,7 +209,7 @@ int boundary_side(const LatticeMesh& lm, const HexMesh& mesh, HalfFaceId hf, std
 /// toward the outside), else the low one.
 std::vector<HalfFaceId> pillowed_faces(const LatticeMesh& lm, const HexMesh& mesh, const std::vector<HexId>& set,
                                        const std::vector<char>& in_set, int a, int p0, int p1) {
-  const auto src = mesh.hex_attributes().get<std::int32_t>("source_cell");
+  const auto src = mesh.hex_attributes().get(keys::source_cell);
   const bool lone = p0 == p1;
   const bool lone_inside = p0 > 0 || p1 + 1 < lm.dims()[static_cast<std::size_t>(a)];
   std::vector<HalfFaceId> faces;
@@ -250,7 +250,7 @@ void pillow_region(const LatticeMesh& lm, std::span<const char> region, int laye
         return c[A] >= lo && c[A] <= hi &&
                grown[static_cast<std::size_t>(c[B1]) + static_cast<std::size_t>(D[B1]) * static_cast<std::size_t>(c[B2])];
       };
-      const auto src = mesh.hex_attributes().get<std::int32_t>("source_cell");
+      const auto src = mesh.hex_attributes().get(keys::source_cell);
       std::vector<HexId> set;
       std::vector<char> in_set(mesh.n_hexes(), 0);
       for (std::uint32_t h = 0; h < mesh.n_hexes(); ++h)
@@ -276,14 +276,14 @@ LatticeMesh finish(const LatticeMesh& lm, HexMesh mesh, int level) {
   // Every input cell a pillow went through (split into more than one hex) is level
   // `level`; there is no template.
   {
-    const auto src = mesh.hex_attributes().get<std::int32_t>("source_cell");
+    const auto src = mesh.hex_attributes().get(keys::source_cell);
     std::vector<std::uint32_t> children(lm.mesh.n_hexes(), 0);
     for (std::uint32_t h = 0; h < mesh.n_hexes(); ++h) ++children[static_cast<std::size_t>(src[h])];
-    auto lv = mesh.hex_attributes().get<std::int32_t>("level");
+    auto lv = mesh.hex_attributes().get(keys::level);
     for (std::uint32_t h = 0; h < mesh.n_hexes(); ++h)
       if (children[static_cast<std::size_t>(src[h])] > 1) lv[h] = level;
   }
-  if (Attribute* ijk = mesh.hex_attributes().find("ijk")) ijk->name = "source_ijk";
+  if (Attribute* ijk = mesh.hex_attributes().find(keys::ijk)) ijk->name = keys::source_ijk.str();
   LatticeMesh out;
   out.base_dims = lm.base_dims;
   out.resolution = lm.resolution;
@@ -340,8 +340,8 @@ namespace {
 std::string pillowing_failures(const LatticeMesh& input, const HexMesh& result, std::int64_t input_boundary_euler) {
   ConformityReport r = check_conformity(result, scaled_jacobians(result));
   std::string bad = dual_failures(r, input_boundary_euler);
-  const auto level = result.hex_attributes().get<std::int32_t>("level");
-  const auto source = result.hex_attributes().get<std::int32_t>("source_cell");
+  const auto level = result.hex_attributes().get(keys::level);
+  const auto source = result.hex_attributes().get(keys::source_cell);
   const auto inputs_own = [&](HexId h) {
     return level[h.idx()] == 0 &&
            !is_valid_hex(scaled_jacobian(input.mesh.hex_points(HexId(static_cast<std::uint32_t>(source[h.idx()])))));

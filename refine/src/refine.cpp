@@ -20,15 +20,15 @@ namespace hexdual::refine {
 LatticeMesh start_refinement(HexMesh grid, const std::string& what) {
   LatticeMesh lm = lattice_of_grid(std::move(grid), what);
   AttributeSet& ha = lm.mesh.hex_attributes();
-  for (const char* name : {"level", "source_cell", "template"}) {
+  for (const char* name : {keys::level.name, keys::source_cell.name, keys::template_index.name}) {
     if (const Attribute* a = ha.find(name); a && (!a->is_int() || a->components != 1))
       throw Error(what + ": hex attribute '" + std::string(name) + "' is not one int32 per hex (refinement writes it)");
   }
-  auto level = ha.add<std::int32_t>("level", 1, 0);
+  auto level = ha.add(keys::level, 0);
   (void)level;
-  auto src = ha.add<std::int32_t>("source_cell", 1, 0);
+  auto src = ha.add(keys::source_cell, 0);
   for (std::size_t h = 0; h < src.size(); ++h) src[h] = static_cast<std::int32_t>(h);
-  auto tmpl = ha.add<std::int32_t>("template", 1, 0);
+  auto tmpl = ha.add(keys::template_index, 0);
   std::fill(tmpl.begin(), tmpl.end(), 0);
   return lm;
 }
@@ -135,7 +135,7 @@ void check_baseline_level(const impl::LevelRun& run, LatticeMesh& lm, int level,
                           IterationReport& it, impl::Stopwatch& clock) {
   it.plan.output_hexes = lm.mesh.n_hexes();
   it.seconds_instantiate = clock.lap();
-  auto sj = lm.mesh.hex_attributes().add<double>("scaled_jacobian", 1, 0.0);
+  auto sj = lm.mesh.hex_attributes().add(keys::scaled_jacobian, 0.0);
   const std::vector<double> values = scaled_jacobians(lm.mesh);
   std::copy(values.begin(), values.end(), sj.begin());
   it.quality = quality_table(values);
@@ -156,7 +156,7 @@ void smooth_result(const impl::LevelRun& run, LatticeMesh& lm, RefineResult& out
   out.smoothing = smooth(lm.mesh, so);
   // Positions moved: the stored quality and the inverted-hex check follow them.
   std::vector<double> values = scaled_jacobians(lm.mesh);
-  auto sj = lm.mesh.hex_attributes().get<double>("scaled_jacobian");
+  auto sj = lm.mesh.hex_attributes().get(keys::scaled_jacobian);
   std::copy(values.begin(), values.end(), sj.begin());
   out.smoothed_check =
       impl::judged(check_conformity(lm.mesh, values), impl::kBallEuler, options.levels, options.allow_invalid, run.subject);

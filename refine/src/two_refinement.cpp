@@ -201,7 +201,7 @@ Built instantiate_level(const LatticeMesh& lm, const RefinementPlan& plan, int l
 // The values go straight into the result's attribute: a second array of their size on
 // fresh pages would cost about as much as computing them.
 ResultValues::ResultValues(Built& built, const std::vector<double>& previous)
-    : built_(built), previous_(previous), values_(built.result.mesh.hex_attributes().add<double>("scaled_jacobian", 1, 0.0)) {}
+    : built_(built), previous_(previous), values_(built.result.mesh.hex_attributes().add(keys::scaled_jacobian, 0.0)) {}
 
 void ResultValues::measure() {
   ScaledJacobianMemo memo;  // the children of equal parents repeat (box grids)

@@ -320,7 +320,7 @@ int run(int argc, char** argv) {
     };
     r = hexdual::refine::refine_grid(std::move(grid), o, what);
   }
-  const int status = cli::check_before_write(r.mesh.hex_attributes().get<double>("scaled_jacobian"), args.has("allow-invalid"),
+  const int status = cli::check_before_write(r.mesh.hex_attributes().get(keys::scaled_jacobian), args.has("allow-invalid"),
                                              "refine", o.smooth ? "" : "--smooth may repair it");
   write_mesh(r.mesh, out, wo);
 
