@@ -248,7 +248,9 @@ void terms_of_block(const HexBlock& b, std::size_t groups, double* __restrict ou
   for (std::size_t g = 0; g < groups; ++g) {
     const double* __restrict const d = b.data.data() + g * HexBlock::kGroup;
     double* __restrict const o = out + g * 9 * L;
+#if defined(__GNUC__) && !defined(__clang__)  // clang has no ivdep (it warns); restrict says it
 #pragma GCC ivdep
+#endif
     for (std::size_t l = 0; l < L; ++l) {
       HexPoints p;
 #pragma GCC unroll 8
