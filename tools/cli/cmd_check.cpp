@@ -4,7 +4,9 @@
 //
 // Files the kernel refuses (a face used by three hexes, mirrored neighbours) are still
 // checked: read_mesh throws a TopologyError for them, so the file is read again raw
-// (read_raw_mesh, any format) and its points and cells go to check_cells.
+// (read_raw_mesh, any format) and its points and cells go to check_cells. When its
+// orientation conflicts are cells stored mirrored (orienting them gives a mesh the kernel
+// builds), the text report ends with a hint that `hexdual orient` repairs it.
 #include <iostream>
 #include <sstream>
 
@@ -13,6 +15,7 @@
 #include "hexdual/core/error.hpp"
 #include "hexdual/core/io.hpp"
 #include "hexdual/core/node_table.hpp"
+#include "hexdual/core/orient.hpp"
 #include "hexdual/dual/conformity.hpp"
 
 namespace {
@@ -98,6 +101,19 @@ void human(const std::string& path, const ConformityReport& r, bool kernel_refus
   row("dangling chords", r.dangling_chords, "of " + std::to_string(r.chords) + " chords");
 }
 
+// Whether orienting the file's cells (core/orient.hpp) gives cells the kernel builds: then
+// its orientation conflicts are mirrored cells, which `hexdual orient` repairs.
+bool orient_repairs(const std::string& path) {
+  try {
+    RawMesh raw = read_raw_mesh(path);
+    (void)orient(raw);
+    const HexMesh built(std::move(raw.points), std::move(raw.cells));
+    return true;
+  } catch (const Error&) {
+    return false;
+  }
+}
+
 int run(int argc, char** argv) {
   const cli::Args args(argc, argv, {});
   if (args.help()) return cli::print_help(kHelp);
@@ -106,8 +122,13 @@ int run(int argc, char** argv) {
   const std::string& path = args.positional()[0];
 
   const auto [r, refused] = cli::check_file(path);
-  if (args.has("json")) std::cout << cli::conformity_json(r, refused, kListMax) << '\n';
-  else human(path, r, refused);
+  if (args.has("json")) {
+    std::cout << cli::conformity_json(r, refused, kListMax) << '\n';
+  } else {
+    human(path, r, refused);
+    if (refused && r.orientation_conflicts > 0 && orient_repairs(path))
+      std::cout << "  hint: the conflicts are cells stored mirrored; hexdual orient repairs this (or --orient on reading)\n";
+  }
   return r.conforming && r.inverted == 0 && r.degenerate == 0 && r.collapsed_edges == 0 ? 0 : 1;
 }
 

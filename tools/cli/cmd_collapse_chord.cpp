@@ -18,7 +18,7 @@ namespace {
 using namespace hexdual;
 
 constexpr const char* kHelp =
-    "usage: hexdual collapse-chord MESH --chord N [--diagonal 0|1] -o OUT [--format NAME] [--binary]\n"
+    "usage: hexdual collapse-chord MESH --chord N [--diagonal 0|1] -o OUT [--format NAME] [--binary] [--orient]\n"
     "                              [--smooth [--iterations N] [--threads N]] [--allow-invalid] [--json]\n"
     "\n"
     "Collapses chord N (numbered as `hexdual dual` lists them): in every hex of the chord the\n"
@@ -42,6 +42,7 @@ constexpr const char* kHelp =
     "Prints \"wrote OUT: H hexes (-N), S sheets (+-K), C chords (+-M)\" (changes from MESH);\n"
     "--json prints {\"hexes\",\"removed_hexes\",\"sheets\",\"chords\",\"sheets_before\",\"chords_before\"},\n"
     "with --smooth also \"smooth\":{\"before\",\"after\",\"iterations\",\"moved\",...} as hexdual smooth --json.\n"
+    HEXDUAL_ORIENT_HELP
     "Exit status: 0 written, 1 refused or bad input, 2 bad usage, 3 written with --allow-invalid\n"
     "and invalid hexes.\n";
 
@@ -62,9 +63,9 @@ std::string signed_change(std::size_t after, std::size_t before) {
 }
 
 int run(int argc, char** argv) {
-  const cli::Args args(argc, argv, {"smooth", "allow-invalid", "binary"});
+  const cli::Args args(argc, argv, {"orient", "smooth", "allow-invalid", "binary"});
   if (args.help()) return cli::print_help(kHelp);
-  args.allow({"chord", "diagonal", "o", "smooth", "iterations", "threads", "allow-invalid", "format", "binary"});
+  args.allow({"orient", "chord", "diagonal", "o", "smooth", "iterations", "threads", "allow-invalid", "format", "binary"});
   if (args.positional().size() != 1) throw cli::UsageError("expected one MESH");
   const ChordId chord = cli::parse_chord_id(args.require("chord"));
   const int diagonal = parse_diagonal(args.get("diagonal").value_or("0"));
@@ -77,7 +78,7 @@ int run(int argc, char** argv) {
   SheetOpOptions options;
   options.allow_invalid = true;
 
-  const HexMesh mesh = read_mesh(args.positional()[0]);
+  const HexMesh mesh = cli::read_mesh_arg(args, args.positional()[0], MeshFormat::Auto, "collapse-chord");
   // Chord closed / self_intersecting, which the collapse needs, are computed without the
   // classification.
   const DualStructure before = compute_dual(mesh, {false});

@@ -3,13 +3,14 @@
 #include <iostream>
 
 #include "cli.hpp"
+#include "mesh_args.hpp"
 #include "hexdual/core/io.hpp"
 #include "validity_cli.hpp"
 
 namespace {
 
 constexpr const char* kHelp =
-    "usage: hexdual convert IN OUT [--format NAME] [--in-format NAME] [--binary] [--compress]\n"
+    "usage: hexdual convert IN OUT [--format NAME] [--in-format NAME] [--binary] [--compress] [--orient]\n"
     "                       [--vtk-version V] [--vtu-inline | --vtu-base64] [--allow-invalid]\n"
     "\n"
     "Reads the hex mesh IN and writes it to OUT with its point and cell data. Formats come\n"
@@ -31,14 +32,15 @@ constexpr const char* kHelp =
     "\n"
     "Prints \"wrote OUT: N hexes, M vertices\". The output is written to a temporary file\n"
     "and renamed, so on error no output file is left behind.\n"
+    HEXDUAL_ORIENT_HELP
     "Exit status: 0 written, 1 refused or bad input, 2 bad usage, 3 written with --allow-invalid\n"
     "and invalid hexes.\n";
 
 int run(int argc, char** argv) {
   using namespace hexdual;
-  const cli::Args args(argc, argv, {"binary", "compress", "vtu-inline", "vtu-base64", "strict", "allow-invalid"});
+  const cli::Args args(argc, argv, {"orient", "binary", "compress", "vtu-inline", "vtu-base64", "strict", "allow-invalid"});
   if (args.help()) return cli::print_help(kHelp);
-  args.allow({"format", "in-format", "binary", "compress", "vtk-version", "vtu-inline", "vtu-base64", "strict", "allow-invalid"});
+  args.allow({"orient", "format", "in-format", "binary", "compress", "vtk-version", "vtu-inline", "vtu-base64", "strict", "allow-invalid"});
   if (args.positional().size() != 2) throw cli::UsageError("expected IN and OUT");
   const std::string& in = args.positional()[0];
   const std::string& out = args.positional()[1];
@@ -60,7 +62,7 @@ int run(int argc, char** argv) {
   // Resolve the output format before reading, so a bad OUT name fails fast.
   if (o.format == MeshFormat::Auto) o.format = format_from_path(out);
 
-  const HexMesh mesh = read_mesh(in, in_format);
+  const HexMesh mesh = cli::read_mesh_arg(args, in, in_format, "convert");
   // What the output format cannot carry as it is: a warning each, or with --strict a
   // refusal before anything is written.
   const std::vector<std::string> losses = attribute_losses(mesh, o.format);

@@ -18,7 +18,7 @@ namespace {
 using namespace hexdual;
 
 constexpr const char* kHelp =
-    "usage: hexdual dual MESH [--json] [--export-sheets DIR] [--sheet-format obj|ply|off|vtk] [--format NAME]\n"
+    "usage: hexdual dual MESH [--json] [--export-sheets DIR] [--sheet-format obj|ply|off|vtk] [--format NAME] [--orient]\n"
     "\n"
     "Finds the sheets (classes of edges under \"opposite in a quad face\") and chords (classes of\n"
     "faces under \"opposite in a hex\") of MESH and classifies them: a sheet is open or closed,\n"
@@ -36,18 +36,19 @@ constexpr const char* kHelp =
     "\"sheet_list\":[{\"id\",\"edges\",\"faces\",\"hexes\",\"closed\",\"self_intersecting\",\"self_touching\",\n"
     "\"orientable\",\"manifold\",\"euler\",\"boundary_loops\",\"genus\"}],\n"
     "\"chord_list\":[{\"id\",\"hexes\",\"closed\",\"self_intersecting\",\"sheets\":[a,b]}]}\n"
-    "(chord \"hexes\" is its length; genus is null for a non-orientable sheet, which has \"crosscaps\").\n";
+    "(chord \"hexes\" is its length; genus is null for a non-orientable sheet, which has \"crosscaps\").\n"
+    HEXDUAL_ORIENT_HELP;
 
 int run(int argc, char** argv) {
-  const cli::Args args(argc, argv, {});
+  const cli::Args args(argc, argv, {"orient"});
   if (args.help()) return cli::print_help(kHelp);
-  args.allow({"export-sheets", "sheet-format", "format"});
+  args.allow({"orient", "export-sheets", "sheet-format", "format"});
   if (args.positional().size() != 1) throw cli::UsageError("expected one MESH");
   const std::string ext = args.get("sheet-format").value_or("obj");
   if (ext != "obj" && ext != "ply" && ext != "off" && ext != "vtk")
     throw cli::UsageError("--sheet-format must be obj, ply, off or vtk, not '" + ext + "'");
   const std::string& path = args.positional()[0];
-  const HexMesh mesh = cli::read_input(args, path).mesh;
+  const HexMesh mesh = cli::read_input(args, path, "dual").mesh;
   // A big mesh takes seconds: say so on a terminal (silent otherwise, and with --quiet).
   std::optional<Progress> progress;
   if (mesh.n_hexes() >= 1'000'000) progress.emplace("computing the dual of " + path, 0);

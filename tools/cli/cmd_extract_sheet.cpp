@@ -14,7 +14,7 @@ namespace {
 using namespace hexdual;
 
 constexpr const char* kHelp =
-    "usage: hexdual extract-sheet MESH --sheet N -o OUT [--format NAME] [--binary] [--allow-invalid] [--json]\n"
+    "usage: hexdual extract-sheet MESH --sheet N -o OUT [--format NAME] [--binary] [--allow-invalid] [--json] [--orient]\n"
     "\n"
     "Removes sheet N (numbered as `hexdual dual` lists them): its hexes are deleted and each\n"
     "of its edges collapses to its midpoint.\n"
@@ -24,19 +24,20 @@ constexpr const char* kHelp =
     HEXDUAL_OUTPUT_FORMAT_HELP
     HEXDUAL_ALLOW_INVALID_HELP
     "Prints \"wrote OUT: H hexes (-N), S sheets\"; --json prints {\"hexes\",\"removed_hexes\",\"sheets\"}.\n"
+    HEXDUAL_ORIENT_HELP
     "Exit status: 0 written, 1 refused or bad input, 2 bad usage, 3 written with --allow-invalid\n"
     "and invalid hexes.\n";
 
 int run(int argc, char** argv) {
-  const cli::Args args(argc, argv, {"allow-invalid", "binary"});
+  const cli::Args args(argc, argv, {"orient", "allow-invalid", "binary"});
   if (args.help()) return cli::print_help(kHelp);
-  args.allow({"sheet", "o", "allow-invalid", "format", "binary"});
+  args.allow({"orient", "sheet", "o", "allow-invalid", "format", "binary"});
   if (args.positional().size() != 1) throw cli::UsageError("expected one MESH");
   const SheetId sheet = cli::parse_sheet_id(args.require("sheet"));
   const std::string out = args.require("o");
   const WriteOptions wo = cli::output_options(args, out);  // a bad output name fails before any work
 
-  const HexMesh mesh = read_mesh(args.positional()[0]);
+  const HexMesh mesh = cli::read_mesh_arg(args, args.positional()[0], MeshFormat::Auto, "extract-sheet");
   // The library hands over what its local repair left; validity_cli.hpp's rule decides.
   SheetOpOptions options;
   options.allow_invalid = true;

@@ -15,7 +15,7 @@ namespace {
 using namespace hexdual;
 
 constexpr const char* kHelp =
-    "usage: hexdual info MESH [--json] [--format NAME]\n"
+    "usage: hexdual info MESH [--json] [--format NAME] [--orient]\n"
     "\n"
     "Prints the numbers of hexes, vertices, faces, edges and boundary faces, the bounding box,\n"
     "and whether MESH is one structured block (box topology: then its cell counts NXxNYxNZ,\n"
@@ -24,17 +24,19 @@ constexpr const char* kHelp =
     "thesis node table (.txt: \"nodes N\" / \"hexes M\" tables); for a table the bounding box\n"
     "covers the nodes that have coordinates, and the hexes with all 8 are counted.\n"
     "--json prints {\"hexes\",\"vertices\",\"faces\",\"edges\",\"boundary_faces\",\n"
-    "\"bbox\":[[xmin,ymin,zmin],[xmax,ymax,zmax]] or null,\"structured\":[nx,ny,nz] or null}\n"
-    "(and for tables \"complete_hexes\", \"nodes_without_coordinates\").\n";
+    "\"bbox\":[[xmin,ymin,zmin],[xmax,ymax,zmax]] or null,\"structured\":[nx,ny,nz] or null,\n"
+    "\"side_sets\",\"node_sets\"} (how many the file names)\n"
+    "(and for tables \"complete_hexes\", \"nodes_without_coordinates\").\n"
+    HEXDUAL_ORIENT_HELP;
 
 int run(int argc, char** argv) {
-  const cli::Args args(argc, argv, {});
+  const cli::Args args(argc, argv, {"orient"});
   if (args.help()) return cli::print_help(kHelp);
-  args.allow({"format"});
+  args.allow({"orient", "format"});
   if (args.positional().size() != 1) throw cli::UsageError("expected one MESH");
   const std::string& path = args.positional()[0];
 
-  AnyMesh in = cli::read_input(args, path);
+  AnyMesh in = cli::read_input(args, path, "info");
   const HexMesh& mesh = in.mesh;
   const bool table = in.table.has_value();
   const std::size_t complete = table ? in.table->complete.size() : 0;

@@ -18,7 +18,7 @@ namespace {
 using namespace hexdual;
 
 constexpr const char* kHelp =
-    "usage: hexdual pillow MESH --cells ID,ID,... -o OUT [--format NAME] [--binary] [--shrink T] [--domain-boundary]\n"
+    "usage: hexdual pillow MESH --cells ID,ID,... -o OUT [--format NAME] [--binary] [--shrink T] [--domain-boundary] [--orient]\n"
     "                      [--smooth [--iterations N] [--threads N]] [--allow-invalid] [--json]\n"
     "\n"
     "Inserts a new sheet around the shrink set (the hexes ID,...; 0-based, duplicates ignored):\n"
@@ -43,6 +43,7 @@ constexpr const char* kHelp =
     "over\" (U: the sheets through the set and the new ones; the dual is updated, not rebuilt);\n"
     "--json prints {\"hexes\",\"added_hexes\",\"sheets\",\"new_sheets\":[ids],\"updated_sheets\"}, with\n"
     "--smooth also \"smooth\":{\"before\",\"after\",\"iterations\",\"moved\",...} as hexdual smooth --json.\n"
+    HEXDUAL_ORIENT_HELP
     "Exit status: 0 written, 1 refused or bad input, 2 bad usage, 3 written with --allow-invalid\n"
     "and invalid hexes.\n";
 
@@ -61,9 +62,9 @@ std::vector<HexId> parse_ids(const std::string& text) {
 }
 
 int run(int argc, char** argv) {
-  const cli::Args args(argc, argv, {"domain-boundary", "smooth", "allow-invalid", "binary"});
+  const cli::Args args(argc, argv, {"orient", "domain-boundary", "smooth", "allow-invalid", "binary"});
   if (args.help()) return cli::print_help(kHelp);
-  args.allow({"cells", "o", "shrink", "domain-boundary", "smooth", "iterations", "threads", "allow-invalid", "format", "binary"});
+  args.allow({"orient", "cells", "o", "shrink", "domain-boundary", "smooth", "iterations", "threads", "allow-invalid", "format", "binary"});
   if (args.positional().size() != 1) throw cli::UsageError("expected one MESH");
   const std::vector<HexId> set = parse_ids(args.require("cells"));
   const std::string out = args.require("o");
@@ -82,7 +83,7 @@ int run(int argc, char** argv) {
   // command's: refused naming the hexes, or written with --allow-invalid and exit 3.
   o.allow_invalid = true;
 
-  const HexMesh mesh = read_mesh(args.positional()[0]);
+  const HexMesh mesh = cli::read_mesh_arg(args, args.positional()[0], MeshFormat::Auto, "pillow");
   const DualStructure before = compute_dual(mesh);
   SheetOpResult r = cli::run_sheet_op([&] { return pillow(mesh, before, set, o); });
   std::optional<SmoothReport> smoothed;

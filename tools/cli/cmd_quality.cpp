@@ -16,7 +16,7 @@ namespace {
 using namespace hexdual;
 
 constexpr const char* kHelp =
-    "usage: hexdual quality MESH [--json] [--histogram] [--bins N] [--format NAME] [-o OUT [--binary] [--allow-invalid]]\n"
+    "usage: hexdual quality MESH [--json] [--histogram] [--bins N] [--format NAME] [-o OUT [--binary] [--allow-invalid]] [--orient]\n"
     "\n"
     "The scaled Jacobian (as Verdict defines it: minimum over the 8 corners and the centre)\n"
     "of every hex, summarised in the thesis's columns: # Elements, Ave, Std Dev (sample,\n"
@@ -40,13 +40,14 @@ constexpr const char* kHelp =
     "             [,\"histogram\":{\"lo\",\"hi\",\"counts\",\"below\",\"above\"}]}: scored = the hexes in\n"
     "             ave/std/min/max, left_out = elements - scored + undefined (zero_length +\n"
     "             undefined), degenerate includes zero_length\n"
+    HEXDUAL_ORIENT_HELP
     "Exit status: 0 (the report is printed whatever the hexes), 1 bad input or -o refused,\n"
     "2 bad usage, 3 OUT written with --allow-invalid and invalid hexes.\n";
 
 int run(int argc, char** argv) {
-  const cli::Args args(argc, argv, {"histogram", "allow-invalid", "binary"});
+  const cli::Args args(argc, argv, {"orient", "histogram", "allow-invalid", "binary"});
   if (args.help()) return cli::print_help(kHelp);
-  args.allow({"histogram", "bins", "format", "o", "allow-invalid", "binary"});
+  args.allow({"orient", "histogram", "bins", "format", "o", "allow-invalid", "binary"});
   if (args.has("binary") && !args.has("o")) throw cli::UsageError("--binary needs -o OUT");
   if (args.has("allow-invalid") && !args.has("o")) throw cli::UsageError("--allow-invalid needs -o OUT");
   if (args.positional().size() != 1) throw cli::UsageError("expected one MESH");
@@ -61,7 +62,7 @@ int run(int argc, char** argv) {
   WriteOptions wo;
   if (out) wo = cli::output_options(args, *out);  // fail on a bad name before the work
 
-  AnyMesh in = cli::read_input(args, path);
+  AnyMesh in = cli::read_input(args, path, "quality");
   HexMesh& mesh = in.mesh;
   const bool table = in.table.has_value();
   const std::vector<double> q = scaled_jacobians(mesh);  // NaN where a table's node lacks coordinates

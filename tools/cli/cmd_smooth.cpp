@@ -14,7 +14,7 @@ namespace {
 using namespace hexdual;
 
 constexpr const char* kHelp =
-    "usage: hexdual smooth MESH -o OUT [--format NAME] [--binary] [--iterations N] [--freeze-unrefined]\n"
+    "usage: hexdual smooth MESH -o OUT [--format NAME] [--binary] [--iterations N] [--freeze-unrefined] [--orient]\n"
     "                      [--fixed-boundary] [--threads N]\n"
     "                      [--allow-invalid] [--json]\n"
     "\n"
@@ -44,13 +44,14 @@ constexpr const char* kHelp =
     "Min, Max) and the inverted counts; --json prints {\"before\":{\"elements\",\"ave\",\"std\",\n"
     "\"min\",\"max\",\"inverted\",\"degenerate\"},\"after\":{...},\"iterations\",\"moved\",\"frozen\",\n"
     "\"boundary\":{\"plane\",\"line\",\"surface\",\"fixed\"},\"output\"}.\n"
+    HEXDUAL_ORIENT_HELP
     "Exit status: 0 written, 1 refused or bad input, 2 bad usage, 3 written with --allow-invalid\n"
     "and invalid hexes.\n";
 
 int run(int argc, char** argv) {
-  const cli::Args args(argc, argv, {"freeze-unrefined", "fixed-boundary", "allow-invalid", "binary"});
+  const cli::Args args(argc, argv, {"orient", "freeze-unrefined", "fixed-boundary", "allow-invalid", "binary"});
   if (args.help()) return cli::print_help(kHelp);
-  args.allow({"o", "iterations", "freeze-unrefined", "fixed-boundary", "threads", "allow-invalid", "format", "binary"});
+  args.allow({"orient", "o", "iterations", "freeze-unrefined", "fixed-boundary", "threads", "allow-invalid", "format", "binary"});
   if (args.positional().size() != 1) throw cli::UsageError("expected one MESH");
   const std::string& path = args.positional()[0];
   const std::string out = args.require("o");
@@ -60,7 +61,7 @@ int run(int argc, char** argv) {
   if (auto t = args.get("threads")) o.threads = cli::parse_threads(*t);
   const WriteOptions wo = cli::output_options(args, out);  // a bad output name fails before any work
 
-  HexMesh mesh = read_mesh(path);
+  HexMesh mesh = cli::read_mesh_arg(args, path, MeshFormat::Auto, "smooth");
   if (args.has("freeze-unrefined")) {
     if (!mesh.hex_attributes().has(keys::level))
       throw Error(path + ": no cell data \"level\" (refinement writes it, 0 = an untouched input cell), which "

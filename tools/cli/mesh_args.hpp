@@ -7,6 +7,9 @@
 //    quality read it in the format --format names when it is given (input_format).
 // So `hexdual refine ... -o out.dat --format vtu` writes VTU, and every command that
 // writes a mesh accepts --format and --binary alike.
+//  * under --orient (a flag of every command that reads a MESH) the file's cells are
+//    oriented before the mesh is built (core/orient.hpp, as `hexdual orient` does): a file
+//    that stores cells mirrored is then read, and stderr says how many cells were flipped.
 #pragma once
 
 #include <string>
@@ -14,12 +17,21 @@
 #include "cli.hpp"
 #include "hexdual/core/io.hpp"
 #include "hexdual/core/node_table.hpp"
+#include "hexdual/core/orient.hpp"
+
+#include <iostream>
 
 /// The --format / --binary lines of the help of every command that writes a mesh.
 #define HEXDUAL_OUTPUT_FORMAT_HELP                                                            \
   "--format NAME  OUT's format: vtk, vtu, mesh, msh2, msh4 (or msh), ovm (default: from OUT's\n" \
   "               extension)\n"                                                             \
   "--binary       a binary payload where the format has one\n"
+
+/// The --orient line of the help of every command that reads a MESH.
+#define HEXDUAL_ORIENT_HELP                                                                    \
+  "--orient       mirror the cells MESH stores inside out before anything else (as hexdual\n"   \
+  "               orient does: consistent across shared faces, outward); stderr says how\n"     \
+  "               many were flipped\n"
 
 namespace hexdual::cli {
 
@@ -39,9 +51,28 @@ namespace hexdual::cli {
   return o;
 }
 
-/// The MESH argument: read_any_mesh(path, the --format given or Auto).
-[[nodiscard]] inline AnyMesh read_input(const Args& args, const std::string& path) {
-  return read_any_mesh(path, format_option(args));
+/// The mesh file `path` in `format` (Auto: from its extension), under --orient oriented
+/// on reading (read_mesh_oriented), saying on stderr "hexdual COMMAND: PATH: oriented on
+/// reading: flipped N of M cells (K components)".
+[[nodiscard]] inline HexMesh read_mesh_arg(const Args& args, const std::string& path, MeshFormat format,
+                                           const std::string& command) {
+  if (!args.has("orient")) return read_mesh(path, format);
+  OrientResult r;
+  HexMesh mesh = read_mesh_oriented(path, format, &r);
+  std::cerr << "hexdual " << command << ": " << escape_text(path, 200) << ": oriented on reading: " << orient_summary(r)
+            << '\n';
+  return mesh;
+}
+
+/// The MESH argument: read_any_mesh(path, the --format given or Auto); under --orient a
+/// mesh file is read by read_mesh_arg (a node table is oriented by its reader anyway).
+[[nodiscard]] inline AnyMesh read_input(const Args& args, const std::string& path,
+                                      const std::string& command = "MESH") {
+  const MeshFormat format = format_option(args);
+  if (!args.has("orient") || (format == MeshFormat::Auto && is_node_table_path(path))) return read_any_mesh(path, format);
+  AnyMesh out;
+  out.mesh = read_mesh_arg(args, path, format, command);
+  return out;
 }
 
 }  // namespace hexdual::cli

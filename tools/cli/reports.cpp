@@ -54,6 +54,7 @@ void info_record(RecordWriter& j, const HexMesh& mesh, std::optional<std::pair<s
   j.key("structured");
   if (structured) j.begin_array().value((*structured)[0]).value((*structured)[1]).value((*structured)[2]).end_array();
   else j.null();
+  j.key("side_sets").value(mesh.side_sets().size()).key("node_sets").value(mesh.node_sets().size());
   if (table) j.key("complete_hexes").value(table->first).key("nodes_without_coordinates").value(table->second);
   j.end_object();
 }

@@ -42,7 +42,8 @@ void quality_fields(RecordWriter& w, const QualityTable& t);
 /// A histogram object: {lo, hi, counts: [...], below, above}.
 void histogram_record(RecordWriter& w, const QualityHistogram& h);
 
-/// `hexdual info --json`: counts, bounding box, structured block; for a node table also
+/// `hexdual info --json`: counts, bounding box, structured block, the numbers of side sets
+/// and node sets; for a node table also
 /// complete_hexes and nodes_without_coordinates (`table` = those two numbers).
 void info_record(RecordWriter& w, const HexMesh& mesh, std::optional<std::pair<std::size_t, std::size_t>> table);
 [[nodiscard]] std::string info_json(const HexMesh& mesh, std::optional<std::pair<std::size_t, std::size_t>> table);

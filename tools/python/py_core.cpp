@@ -9,6 +9,7 @@
 #include "hexdual/core/io.hpp"
 #include "hexdual/core/memory.hpp"
 #include "hexdual/core/node_table.hpp"
+#include "hexdual/core/orient.hpp"
 #include "hexdual/core/quality.hpp"
 #include "hexdual_py.hpp"
 #include "reports.hpp"
@@ -167,17 +168,48 @@ void register_mesh(py::module_& m) {
 
 /// Files: read (node tables too), read_raw, write, NodeTable, read_node_table.
 void register_files(py::module_& m) {
-  m.def("read", [](const std::string& path, std::optional<std::string> format) {
+  m.def("read", [](const std::string& path, std::optional<std::string> format, bool orient) {
+        if (orient && !(format_arg(format) == MeshFormat::Auto && is_node_table_path(path)))
+          return read_mesh_oriented(path, format_arg(format));
         return read_any_mesh(path, format_arg(format)).mesh;
       },
-        py::arg("path"), py::arg("format") = py::none(),
+        py::arg("path"), py::arg("format") = py::none(), py::arg("orient") = false,
         "Reads a mesh: VTK legacy (.vtk, 3.0/4.2/5.1, ASCII or binary), VTU (.vtu: ASCII, base64, "
         "appended raw/base64, zlib), MEDIT (.mesh), Gmsh (.msh 2.2 and 4.1 ASCII), OpenVolumeMesh "
         "(.ovm ASCII), or a thesis node table (.txt). The format comes from the extension unless "
         "`format` names it (vtk, vtu, mesh, msh2, msh4, msh, ovm). Cell and point data come back as "
         "the mesh's cell_data / point_data.\n"
+        "orient=True mirrors the cells the file stores inside out first (as orient() does; `hexdual "
+        "... --orient`).\n"
         "Raises hexdual.ParseError naming the file and line, or hexdual.TopologyError (prefixed with "
         "the file name) when the cells are not a valid hex mesh.");
+  m.def(
+      "orient",
+      [](const std::string& path, std::optional<std::string> format) {
+        OrientResult r;
+        HexMesh mesh = read_mesh_oriented(path, format_arg(format), &r);
+        py::dict d;
+        d["cells"] = r.cells;
+        d["flipped"] = r.flipped;
+        py::list comps;
+        for (const OrientedComponent& c : r.components) {
+          py::dict cd;
+          cd["first_cell"] = c.first_cell;
+          cd["cells"] = c.cells;
+          cd["flipped"] = c.flipped;
+          cd["turned"] = c.turned;
+          cd["volume"] = c.volume;
+          comps.append(cd);
+        }
+        d["components"] = comps;
+        return py::make_tuple(std::move(mesh), d);
+      },
+      py::arg("path"), py::arg("format") = py::none(),
+      "Reads a mesh file whose cells may be stored mirrored and orients them (core/orient.hpp, "
+      "`hexdual orient`): consistent across shared faces per connected component, each component "
+      "outward (positive signed volume). Returns (mesh, report) with report = {cells, flipped, "
+      "components: [{first_cell, cells, flipped, turned, volume}]}. Raises hexdual.TopologyError "
+      "naming a cell for a non-orientable arrangement, a face of three cells or a repeated vertex.");
   m.def(
       "read_raw",
       [](const std::string& path, std::optional<std::string> format) {
