@@ -11,16 +11,13 @@ import numpy as np
 import pytest
 
 import hexdual
-from conftest import DATA, ROOT, cli, cli_path, require
+from conftest import DATA, ROOT, cli_path, require
+from hexcounts import boundary_euler, python_sheets_chords
 
 PUBLISHED = os.path.join(DATA, "published")
 # hexes per file, from the README of tests/data/published (the files' own counts)
 PUBLISHED_HEXES = {"bone_octree.vtk": 8619, "double_hinge.mesh": 3770, "ellipsoid.mesh": 6816,
                    "rockerarm.mesh": 10600}
-
-FACES = [(0, 4, 7, 3), (1, 2, 6, 5), (0, 1, 5, 4), (3, 7, 6, 2), (0, 3, 2, 1), (4, 5, 6, 7)]  # VTK hex faces
-EDGES = [(0, 1), (3, 2), (4, 5), (7, 6), (0, 3), (1, 2), (4, 7), (5, 6), (0, 4), (1, 5), (3, 7), (2, 6)]
-
 
 def write_raw_vtk(path, points, cells):
     """VTK legacy ASCII by hand: hexdual.write takes only meshes the kernel builds."""
@@ -41,61 +38,6 @@ def mirrored_copy(name, tmp_path, seed=4004):
     path = str(tmp_path / ("mirrored_" + name.split(".")[0] + ".vtk"))
     write_raw_vtk(path, raw["points"], cells)
     return path, int(pick.sum())
-
-
-class UnionFind:
-    def __init__(self, n):
-        self.p = list(range(n))
-
-    def find(self, a):
-        while self.p[a] != a:
-            self.p[a] = self.p[self.p[a]]
-            a = self.p[a]
-        return a
-
-    def union(self, a, b):
-        self.p[self.find(a)] = self.find(b)
-
-    def classes(self):
-        return len({self.find(a) for a in range(len(self.p))})
-
-
-def python_sheets_chords(cells):
-    """Sheets: classes of edges under 'opposite in a quad'; chords: classes of faces under
-    'opposite in a hex' (the definitions, without hexdual)."""
-    edge_id, face_id = {}, {}
-    cells = [tuple(int(v) for v in c) for c in cells]
-    for c in cells:
-        for a, b in EDGES:
-            edge_id.setdefault(frozenset((c[a], c[b])), len(edge_id))
-        for f in FACES:
-            face_id.setdefault(frozenset(c[i] for i in f), len(face_id))
-    ue, uf = UnionFind(len(edge_id)), UnionFind(len(face_id))
-    for c in cells:
-        for f in FACES:
-            e = [edge_id[frozenset((c[f[i]], c[f[(i + 1) % 4]]))] for i in range(4)]
-            ue.union(e[0], e[2])
-            ue.union(e[1], e[3])
-        for k in range(3):
-            uf.union(face_id[frozenset(c[i] for i in FACES[2 * k])], face_id[frozenset(c[i] for i in FACES[2 * k + 1])])
-    return ue.classes(), uf.classes()
-
-
-def boundary_euler(cells):
-    count = {}
-    for c in cells:
-        for f in FACES:
-            key = frozenset(int(c[i]) for i in f)
-            count[key] = count.get(key, 0) + 1
-    bfaces = [k for k, n in count.items() if n == 1]
-    verts = set().union(*bfaces)
-    edges = set()
-    for c in cells:
-        for f in FACES:
-            if count[frozenset(int(c[i]) for i in f)] == 1:
-                for i in range(4):
-                    edges.add(frozenset((int(c[f[i]]), int(c[f[(i + 1) % 4]]))))
-    return len(verts) - len(edges) + len(bfaces)
 
 
 def test_orient_repairs_a_mirrored_published_mesh(tmp_path):
