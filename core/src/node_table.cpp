@@ -1,4 +1,4 @@
-// Reader for the thesis's node/hex tables, with consistent hex orientation (see
+// Reader for the thesis's node/hex tables, with consistent hex orientation (orient.hpp; see
 // node_table.hpp for the format and what the tables' node order turned out to be).
 #include "hexdual/core/node_table.hpp"
 
@@ -9,11 +9,11 @@
 #include <cmath>
 #include <filesystem>
 #include <fstream>
-#include <unordered_map>
 
 #include "hexdual/core/budget.hpp"
 #include "hexdual/core/error.hpp"
 #include "hexdual/core/hex_tables.hpp"
+#include "hexdual/core/orient.hpp"
 
 namespace hexdual {
 
@@ -70,26 +70,6 @@ std::size_t header(Lines& l, std::vector<std::string>& tok, const char* name) {
   return static_cast<std::size_t>(n);
 }
 
-struct FaceKeyHash {
-  std::size_t operator()(const std::array<std::uint32_t, 4>& k) const noexcept {
-    std::size_t h = 1469598103934665603ull;
-    for (std::uint32_t v : k) h = (h ^ v) * 1099511628211ull;
-    return h;
-  }
-};
-
-// The face's vertex cycle, rotated to start at its smallest vertex.
-std::array<std::uint32_t, 4> cycle(const HexCell& c, int f) {
-  std::array<std::uint32_t, 4> q{};
-  for (int i = 0; i < 4; ++i) q[i] = c[hex::kFaceCorners[f][i]];
-  std::rotate(q.begin(), std::min_element(q.begin(), q.end()), q.end());
-  return q;
-}
-
-void mirror(HexCell& c) {
-  const HexCell old = c;
-  for (int i = 0; i < 8; ++i) c[i] = old[hex::kMirrorX[i]];
-}
 
 bool has_coords(const Vec3& p) { return std::isfinite(p.x) && std::isfinite(p.y) && std::isfinite(p.z); }
 
@@ -157,7 +137,7 @@ std::vector<HexCell> read_hexes(Lines& l, std::vector<std::string>& tok, std::si
   if (file_bytes && nh > *file_bytes / 18)  // "1 1 2 3 4 5 6 7 8\n"
     l.fail("hexes " + std::to_string(nh) + " cannot fit in the " + std::to_string(*file_bytes) +
            " bytes of the file (truncated or corrupt count)");
-  // The face map of orient_by_neighbours takes about 6 x 100 bytes a hex besides the kernel.
+  // Orienting (orient_cells) takes about 80 bytes a hex besides the kernel: 600 leaves room.
   if (!fits_memory_limit(sat_add(mesh_bytes(nn, nh), sat_mul(nh, 600))))
     l.fail(memory_limit_message("the table declares " + std::to_string(nn) + " nodes and " + std::to_string(nh) + " hexes",
                                 sat_add(mesh_bytes(nn, nh), sat_mul(nh, 600))));
@@ -180,98 +160,6 @@ std::vector<HexCell> read_hexes(Lines& l, std::vector<std::string>& tok, std::si
   return cells;
 }
 
-/// Orientation: hexes sharing a face must see its vertex cycle in opposite directions. A
-/// breadth-first pass over face neighbours gives each hex a sign relative to the first
-/// hex of its component; the hexes with sign -1 are mirrored (returned: how many).
-/// component: each hex's component, numbered from 0. ParseError at a hex's line when its
-/// neighbours disagree (a non-orientable arrangement).
-std::size_t orient_by_neighbours(std::vector<HexCell>& cells, std::vector<int>& component,
-                                 const std::vector<std::size_t>& line_of, const std::string& path) {
-  const std::size_t nh = cells.size();
-  struct Side {
-    std::uint32_t hex;
-    std::array<std::uint32_t, 4> cyc;
-  };
-  std::unordered_map<std::array<std::uint32_t, 4>, std::vector<Side>, FaceKeyHash> faces;
-  faces.reserve(6 * nh);
-  for (std::size_t h = 0; h < nh; ++h)
-    for (int f = 0; f < 6; ++f) {
-      auto cyc = cycle(cells[h], f);
-      auto key = cyc;
-      std::sort(key.begin(), key.end());
-      faces[key].push_back({static_cast<std::uint32_t>(h), cyc});
-    }
-  std::vector<std::vector<std::pair<std::uint32_t, bool>>> adj(nh);  // (neighbour, same direction)
-  for (const auto& [key, sides] : faces) {
-    if (sides.size() != 2 || sides[0].hex == sides[1].hex) continue;  // the kernel reports these
-    const bool same = sides[0].cyc == sides[1].cyc;
-    adj[sides[0].hex].push_back({sides[1].hex, same});
-    adj[sides[1].hex].push_back({sides[0].hex, same});
-  }
-  std::vector<int> sign(nh, 0);
-  component.assign(nh, -1);
-  int ncomp = 0;
-  for (std::size_t s = 0; s < nh; ++s) {
-    if (sign[s]) continue;
-    sign[s] = 1;
-    component[s] = ncomp;
-    std::vector<std::uint32_t> stack{static_cast<std::uint32_t>(s)};
-    while (!stack.empty()) {
-      const std::uint32_t a = stack.back();
-      stack.pop_back();
-      for (const auto& [b, same] : adj[a]) {
-        const int want = same ? -sign[a] : sign[a];
-        if (!sign[b]) {
-          sign[b] = want;
-          component[b] = ncomp;
-          stack.push_back(b);
-        } else if (sign[b] != want) {
-          throw ParseError(path, line_of[b],
-                           "hex " + std::to_string(b + 1) + " cannot be oriented consistently with its neighbours");
-        }
-      }
-    }
-    ++ncomp;
-  }
-  std::size_t flipped = 0;
-  for (std::size_t h = 0; h < nh; ++h)
-    if (sign[h] < 0) {
-      mirror(cells[h]);
-      ++flipped;
-    }
-  return flipped;
-}
-
-/// Global orientation per component: every hex of a component whose hexes with
-/// coordinates have mostly negative volume is mirrored (returned: whether any was).
-/// complete: per hex, whether its 8 nodes have coordinates.
-bool orient_by_volume(std::vector<HexCell>& cells, const std::vector<int>& component, const std::vector<Vec3>& pts,
-                      std::vector<std::uint8_t>& complete) {
-  const std::size_t nh = cells.size();
-  const int ncomp = nh == 0 ? 0 : *std::max_element(component.begin(), component.end()) + 1;
-  std::vector<long> vote(static_cast<std::size_t>(ncomp), 0);
-  complete.assign(nh, 0);
-  for (std::size_t h = 0; h < nh; ++h) {
-    HexPoints p{};
-    bool ok = true;
-    for (int c = 0; c < 8; ++c) {
-      p[c] = pts[cells[h][c]];
-      ok = ok && has_coords(p[c]);
-    }
-    if (!ok) continue;
-    complete[h] = 1;
-    const double v = hex_volume(p);
-    vote[static_cast<std::size_t>(component[h])] += v > 0 ? 1 : (v < 0 ? -1 : 0);
-  }
-  bool flipped = false;
-  for (std::size_t h = 0; h < nh; ++h)
-    if (vote[static_cast<std::size_t>(component[h])] < 0) {
-      mirror(cells[h]);
-      flipped = true;
-    }
-  return flipped;
-}
-
 }  // namespace
 
 NodeTable read_node_table(const std::string& path) {
@@ -287,12 +175,26 @@ NodeTable read_node_table(const std::string& path) {
   const std::size_t nh = cells.size();
 
   NodeTable out;
-  std::vector<int> component;
-  out.flipped_hexes = orient_by_neighbours(cells, component, line_of, path);
-  std::vector<std::uint8_t> complete;
-  out.flipped_globally = orient_by_volume(cells, component, pts, complete);
-  for (std::size_t h = 0; h < nh; ++h)
-    if (complete[h]) out.complete.push_back(HexId(static_cast<std::uint32_t>(h)));
+  // Orientation (orient.hpp): consistent across shared faces, each component outward by
+  // the volume of its hexes with coordinates.
+  try {
+    const OrientResult r = orient_cells(pts, cells);
+    for (const OrientedComponent& c : r.components) {
+      // Mirrored to agree with the component's first hex, before any turn as a whole.
+      out.flipped_hexes += c.turned ? c.cells - c.flipped : c.flipped;
+      out.flipped_globally = out.flipped_globally || c.turned;
+    }
+  } catch (const TopologyError& e) {
+    const std::size_t line = e.hex() < nh ? line_of[e.hex()] : 0;
+    if (e.kind() == TopologyError::Kind::InconsistentOrientation)
+      throw ParseError(path, line, "hex " + std::to_string(e.hex() + 1) + " cannot be oriented consistently with its neighbours");
+    throw ParseError(path, line, e.what());
+  }
+  for (std::size_t h = 0; h < nh; ++h) {
+    bool all = true;
+    for (std::uint32_t v : cells[h]) all = all && has_coords(pts[v]);
+    if (all) out.complete.push_back(HexId(static_cast<std::uint32_t>(h)));
+  }
   for (const Vec3& p : pts) out.nodes_without_coordinates += has_coords(p) ? 0 : 1;
   try {
     out.mesh = HexMesh(std::move(pts), std::move(cells));

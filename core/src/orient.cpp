@@ -40,8 +40,8 @@ void check_cells(std::size_t n_points, std::span<const HexCell> cells) {
       for (int j = 0; j < i; ++j)
         if (c[static_cast<std::size_t>(i)] == c[static_cast<std::size_t>(j)])
           throw TopologyError(TopologyError::Kind::RepeatedNode, static_cast<std::uint32_t>(h),
-                              cell_name(h) + " has vertex " + std::to_string(c[static_cast<std::size_t>(i)]) +
-                                  " twice (corners " + std::to_string(j) + " and " + std::to_string(i) +
+                              cell_name(h) + " has a repeated vertex " + std::to_string(c[static_cast<std::size_t>(i)]) +
+                                  " (corners " + std::to_string(j) + " and " + std::to_string(i) +
                                   "): it cannot be oriented");
     }
   }

@@ -192,7 +192,7 @@ TEST_CASE("orient: a face of three cells and a repeated vertex are refused", "[c
   } catch (const TopologyError& e) {
     CHECK(e.kind() == TopologyError::Kind::RepeatedNode);
     CHECK(e.hex() == 1);
-    CHECK(std::string(e.what()).find("cell 1 has vertex") != std::string::npos);
+    CHECK(std::string(e.what()).find("cell 1 has a repeated vertex") != std::string::npos);
   }
 
   RawMesh out_of_range = raw_of(box_grid({1, 1, 1}));

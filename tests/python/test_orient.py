@@ -11,7 +11,7 @@ import numpy as np
 import pytest
 
 import hexdual
-from conftest import DATA, ROOT, cli_path, require
+from conftest import DATA, ROOT, cli, cli_path, require
 from hexcounts import boundary_euler, python_sheets_chords
 
 PUBLISHED = os.path.join(DATA, "published")
@@ -46,7 +46,10 @@ def test_orient_repairs_a_mirrored_published_mesh(tmp_path):
         hexdual.read(path)
     mesh, rep = hexdual.orient(path)
     assert rep["flipped"] == mirrored and rep["cells"] == 6816
-    assert len(rep["components"]) == 1 and rep["components"][0]["flipped"] == mirrored
+    assert rep["components"] == 1 and rep["component_list"][0]["flipped"] == mirrored
+    # the record of `hexdual orient --json`, but for the output
+    out = str(tmp_path / "fixed.vtu")
+    assert dict(rep, output=out) == json.loads(cli("orient", path, "-o", out, "--json").stdout)
     original = hexdual.read(os.path.join(PUBLISHED, "ellipsoid.mesh"))
     np.testing.assert_allclose(np.sort(hexdual.scaled_jacobians(mesh)), np.sort(hexdual.scaled_jacobians(original)),
                                rtol=0, atol=1e-12)

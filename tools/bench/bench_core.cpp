@@ -10,6 +10,7 @@
 #include <benchmark/benchmark.h>
 
 #include "hexdual/core/hex_mesh.hpp"
+#include "hexdual/core/orient.hpp"
 
 using namespace hexdual;
 
@@ -57,7 +58,28 @@ void BM_BuildKernel(benchmark::State& state) {
   state.counters["topo_B/hex"] = static_cast<double>(topo) / n;
 }
 
+// orient_cells (core/orient.hpp) on the lattice with every other cell mirrored (a
+// checkerboard, so that every shared face is a conflict and half the cells flip): what
+// `hexdual orient` and --orient add to a read, beside the kernel build above.
+void BM_OrientCells(benchmark::State& state) {
+  Lattice l = lattice(static_cast<int>(state.range(0)));
+  for (std::size_t h = 0; h < l.cells.size(); h += 2) l.cells[h] = mirrored(l.cells[h]);
+  std::size_t flipped = 0;
+  for (auto _ : state) {
+    state.PauseTiming();
+    std::vector<HexCell> cells = l.cells;
+    state.ResumeTiming();
+    flipped = orient_cells(l.points, cells).flipped;
+    benchmark::DoNotOptimize(cells.data());
+  }
+  const auto n = static_cast<double>(l.cells.size());
+  state.counters["hexes"] = n;
+  state.counters["flipped"] = static_cast<double>(flipped);
+  state.counters["hexes/s"] = benchmark::Counter(n, benchmark::Counter::kIsIterationInvariantRate);
+}
+
 }  // namespace
 
 BENCHMARK(BM_BuildKernel)->Arg(60)->Arg(100)->Arg(200)->Unit(benchmark::kMillisecond)->Iterations(6);
+BENCHMARK(BM_OrientCells)->Arg(60)->Arg(100)->Unit(benchmark::kMillisecond)->Iterations(4);
 BENCHMARK_MAIN();

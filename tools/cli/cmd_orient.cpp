@@ -6,6 +6,7 @@
 
 #include "cli.hpp"
 #include "mesh_args.hpp"
+#include "reports.hpp"
 #include "validity_cli.hpp"
 #include "hexdual/core/io.hpp"
 #include "hexdual/core/orient.hpp"
@@ -58,19 +59,7 @@ int run(int argc, char** argv) {
 
   if (args.has("json")) {
     cli::Json j;
-    j.begin_object();
-    j.key("input").value(path).key("cells").value(r.cells).key("flipped").value(r.flipped);
-    j.key("components").value(r.components.size());
-    j.key("component_list").begin_array();
-    for (std::size_t i = 0; i < r.components.size() && i < kListMax; ++i) {
-      const OrientedComponent& c = r.components[i];
-      j.begin_object();
-      j.key("first_cell").value(static_cast<long long>(c.first_cell)).key("cells").value(c.cells);
-      j.key("flipped").value(c.flipped).key("turned").value(c.turned).key("volume").value(c.volume);
-      j.end_object();
-    }
-    j.end_array();
-    j.key("output").value(out).end_object();
+    cli::orient_record(j, path, r, out, kListMax);
     std::cout << j.str() << '\n';
     return status;
   }

@@ -65,6 +65,23 @@ std::string info_json(const HexMesh& mesh, std::optional<std::pair<std::size_t, 
   return j.str();
 }
 
+void orient_record(RecordWriter& j, const std::string& input, const OrientResult& r,
+                   const std::optional<std::string>& output, std::size_t list_max) {
+  j.begin_object();
+  j.key("input").value(input).key("cells").value(r.cells).key("flipped").value(r.flipped);
+  j.key("components").value(r.components.size());
+  list(j, "component_list", r.components, list_max, [&](const OrientedComponent& c) {
+    j.begin_object();
+    j.key("first_cell").value(static_cast<long long>(c.first_cell)).key("cells").value(c.cells);
+    j.key("flipped").value(c.flipped).key("turned").value(c.turned).key("volume").value(c.volume);
+    j.end_object();
+  });
+  j.key("output");
+  if (output) j.value(*output);
+  else j.null();
+  j.end_object();
+}
+
 std::pair<ConformityReport, bool> check_file(const std::string& path) {
   try {
     return {check_conformity(read_any_mesh(path).mesh), false};

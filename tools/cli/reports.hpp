@@ -14,6 +14,7 @@
 #include <utility>
 
 #include "hexdual/core/hex_mesh.hpp"
+#include "hexdual/core/orient.hpp"
 #include "hexdual/core/quality.hpp"
 
 #include "hexdual/dual/conformity.hpp"
@@ -47,6 +48,11 @@ void histogram_record(RecordWriter& w, const QualityHistogram& h);
 /// complete_hexes and nodes_without_coordinates (`table` = those two numbers).
 void info_record(RecordWriter& w, const HexMesh& mesh, std::optional<std::pair<std::size_t, std::size_t>> table);
 [[nodiscard]] std::string info_json(const HexMesh& mesh, std::optional<std::pair<std::size_t, std::size_t>> table);
+
+/// `hexdual orient --json`: input, cells, flipped, components, component_list (first_cell,
+/// cells, flipped, turned, volume; cut at `list_max` entries), output (null: none).
+void orient_record(RecordWriter& w, const std::string& input, const OrientResult& r,
+                   const std::optional<std::string>& output, std::size_t list_max);
 
 /// What `hexdual check` checks for a file: check_conformity of the mesh (a node table for
 /// ".txt"), or, when the kernel refuses the file for a face used three times or mirrored

@@ -188,27 +188,17 @@ void register_files(py::module_& m) {
       [](const std::string& path, std::optional<std::string> format) {
         OrientResult r;
         HexMesh mesh = read_mesh_oriented(path, format_arg(format), &r);
-        py::dict d;
-        d["cells"] = r.cells;
-        d["flipped"] = r.flipped;
-        py::list comps;
-        for (const OrientedComponent& c : r.components) {
-          py::dict cd;
-          cd["first_cell"] = c.first_cell;
-          cd["cells"] = c.cells;
-          cd["flipped"] = c.flipped;
-          cd["turned"] = c.turned;
-          cd["volume"] = c.volume;
-          comps.append(cd);
-        }
-        d["components"] = comps;
+        const py::object d = report([&](cli::RecordWriter& w) {
+          cli::orient_record(w, path, r, std::nullopt, r.components.size());
+        });
         return py::make_tuple(std::move(mesh), d);
       },
       py::arg("path"), py::arg("format") = py::none(),
       "Reads a mesh file whose cells may be stored mirrored and orients them (core/orient.hpp, "
       "`hexdual orient`): consistent across shared faces per connected component, each component "
-      "outward (positive signed volume). Returns (mesh, report) with report = {cells, flipped, "
-      "components: [{first_cell, cells, flipped, turned, volume}]}. Raises hexdual.TopologyError "
+      "outward (positive signed volume). Returns (mesh, report), report the keys of `hexdual orient "
+      "--json` (input, cells, flipped, components, component_list: [{first_cell, cells, flipped, turned, "
+      "volume}] whole, output None). Raises hexdual.TopologyError "
       "naming a cell for a non-orientable arrangement, a face of three cells or a repeated vertex.");
   m.def(
       "read_raw",

@@ -12,9 +12,10 @@
 // shared); with it every pair of neighbours already sees its shared face oppositely, and
 // all 177 hexes of the three-concave table with coordinates have positive volume. So the
 // printed order is VTK order with the right-handed orientation. The reader does not
-// rely on that: it flips any hex whose orientation disagrees with its neighbours (mirror
-// 0<->1, 2<->3, 4<->5, 6<->7) and then flips the whole mesh if most hexes with coordinates
-// have negative volume, and reports what it did.
+// rely on that: it orients the hexes as orient.hpp does (orient_cells: any hex whose
+// orientation disagrees with its neighbours mirrored, 0<->1, 2<->3, 4<->5, 6<->7, then
+// each component mirrored as a whole if the summed volume of its hexes with coordinates
+// is negative), and reports what it did.
 #pragma once
 
 #include <optional>
@@ -30,8 +31,8 @@ struct NodeTable {
   HexMesh mesh;                     ///< vertex i = node id i+1, hex j = hex id j+1
   std::vector<HexId> complete;      ///< hexes whose 8 nodes all have coordinates
   std::size_t nodes_without_coordinates = 0;
-  std::size_t flipped_hexes = 0;    ///< hexes mirrored to agree with their neighbours
-  bool flipped_globally = false;    ///< every hex mirrored for positive volumes
+  std::size_t flipped_hexes = 0;    ///< hexes mirrored to agree with their component's first hex
+  bool flipped_globally = false;    ///< a component mirrored as a whole for a positive volume
 };
 
 /// Reads a node table. Throws ParseError "FILE:LINE: ..." for malformed lines, missing,
