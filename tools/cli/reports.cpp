@@ -54,6 +54,7 @@ void info_record(RecordWriter& j, const HexMesh& mesh, std::optional<std::pair<s
   j.key("structured");
   if (structured) j.begin_array().value((*structured)[0]).value((*structured)[1]).value((*structured)[2]).end_array();
   else j.null();
+  j.key("side_sets").value(mesh.side_sets().size()).key("node_sets").value(mesh.node_sets().size());
   if (table) j.key("complete_hexes").value(table->first).key("nodes_without_coordinates").value(table->second);
   j.end_object();
 }
@@ -62,6 +63,23 @@ std::string info_json(const HexMesh& mesh, std::optional<std::pair<std::size_t, 
   Json j;
   info_record(j, mesh, table);
   return j.str();
+}
+
+void orient_record(RecordWriter& j, const std::string& input, const OrientResult& r,
+                   const std::optional<std::string>& output, std::size_t list_max) {
+  j.begin_object();
+  j.key("input").value(input).key("cells").value(r.cells).key("flipped").value(r.flipped);
+  j.key("components").value(r.components.size());
+  list(j, "component_list", r.components, list_max, [&](const OrientedComponent& c) {
+    j.begin_object();
+    j.key("first_cell").value(static_cast<long long>(c.first_cell)).key("cells").value(c.cells);
+    j.key("flipped").value(c.flipped).key("turned").value(c.turned).key("volume").value(c.volume);
+    j.end_object();
+  });
+  j.key("output");
+  if (output) j.value(*output);
+  else j.null();
+  j.end_object();
 }
 
 std::pair<ConformityReport, bool> check_file(const std::string& path) {
