@@ -26,6 +26,8 @@ function(hexdual_add_tests layer)
 endfunction()
 
 hexdual_add_tests(core hexdual::core)
+# test_io_exodus.cpp writes its fixtures with the Exodus library itself (core/CMakeLists.txt finds it).
+target_link_libraries(test_core PRIVATE ${EXODUSII_LIBRARY})
 hexdual_add_tests(dual hexdual::dual hexdual::core)
 hexdual_add_tests(templates hexdual::templates hexdual::dual hexdual::core)
 hexdual_add_tests(refine hexdual::refine hexdual::templates hexdual::dual hexdual::core)

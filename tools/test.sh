@@ -14,7 +14,7 @@ HEXDUAL_WERROR=ON tools/setup.sh
 
 # What only the tests need: pytest, the clients that read our files (VTK, meshio, Gmsh and
 # its Python API), Xvfb for VTK's offscreen rendering (tools/render.py), clang's libFuzzer.
-test_pkgs=(python3-pytest python3-vtk9 python3-meshio gmsh python3-gmsh xvfb xauth clang libclang-rt-14-dev)
+test_pkgs=(python3-pytest python3-vtk9 python3-meshio python3-netcdf4 gmsh python3-gmsh xvfb xauth clang libclang-rt-14-dev)
 missing=()
 for p in "${test_pkgs[@]}"; do dpkg -s "$p" >/dev/null 2>&1 || missing+=("$p"); done
 if [ ${#missing[@]} -gt 0 ]; then

@@ -1237,8 +1237,9 @@ MeshFormat format_from_path(const std::string& path) {
   if (e == "mesh") return MeshFormat::Medit;
   if (e == "msh") return MeshFormat::Gmsh41;
   if (e == "ovm") return MeshFormat::Ovm;
+  if (e == "exo" || e == "e" || e == "ex2" || e == "g" || e == "gen") return MeshFormat::Exodus;
   throw FormatError(escape_text(path, 200) + ": unknown mesh file extension " + quote(e) +
-                    " (use .vtk .vtu .mesh .msh .ovm or give a format)");
+                    " (use .vtk .vtu .mesh .msh .ovm .exo or give a format)");
 }
 
 MeshFormat format_from_name(const std::string& name) {
@@ -1250,7 +1251,22 @@ MeshFormat format_from_name(const std::string& name) {
   if (n == "msh2" || n == "gmsh2" || n == "gmsh22" || n == "msh22") return MeshFormat::Gmsh22;
   if (n == "msh" || n == "msh4" || n == "gmsh" || n == "gmsh4" || n == "gmsh41" || n == "msh41") return MeshFormat::Gmsh41;
   if (n == "ovm" || n == "openvolumemesh") return MeshFormat::Ovm;
-  throw FormatError("unknown mesh format " + quote(name) + " (vtk, vtu, mesh, msh2, msh4, ovm)");
+  if (n == "exodus" || n == "exo" || n == "exodusii") return MeshFormat::Exodus;
+  throw FormatError("unknown mesh format " + quote(name) + " (vtk, vtu, mesh, msh2, msh4, ovm, exodus)");
+}
+
+const char* format_title(MeshFormat format) {
+  switch (format) {
+    case MeshFormat::VtkLegacy: return "VTK legacy";
+    case MeshFormat::Vtu: return "VTU";
+    case MeshFormat::Medit: return "MEDIT";
+    case MeshFormat::Gmsh22: return "Gmsh 2.2";
+    case MeshFormat::Gmsh41: return "Gmsh 4.1";
+    case MeshFormat::Ovm: return "OpenVolumeMesh";
+    case MeshFormat::Exodus: return "Exodus II";
+    case MeshFormat::Auto: break;
+  }
+  return "auto";
 }
 
 static RawMesh read_input(const std::string& name, const io::Input& in, MeshFormat format) {
@@ -1262,6 +1278,8 @@ static RawMesh read_input(const std::string& name, const io::Input& in, MeshForm
     case MeshFormat::Gmsh22:
     case MeshFormat::Gmsh41: return io::read_gmsh(name, in);
     case MeshFormat::Ovm: return io::read_ovm(name, in);
+    case MeshFormat::Exodus:
+      throw ParseError(name, 0, "Exodus II is read from a file only (its library opens files by path)");
     case MeshFormat::Auto: break;
   }
   throw Error(name + ": no format");
@@ -1269,6 +1287,10 @@ static RawMesh read_input(const std::string& name, const io::Input& in, MeshForm
 
 RawMesh read_raw_mesh(const std::string& path, MeshFormat format) {
   if (format == MeshFormat::Auto) format = format_from_path(path);
+  if (format == MeshFormat::Exodus) {
+    const io::ReadBudget budget;
+    return io::read_exodus(path);
+  }
   const io::Input in = io::Input::open(path);
   // A file shrunk by another process while mapped reads as zeros past its new end
   // (Input's SIGBUS guard): whatever came of that, result or error, is replaced.
@@ -1310,6 +1332,10 @@ void write_mesh(const HexMesh& mesh, const std::string& path, const WriteOptions
       throw Error(escape_text(path, 200) + ": point " + std::to_string(i) + " has a non-finite coordinate (" +
                   short_number(pts[i].x) + ", " + short_number(pts[i].y) + ", " + short_number(pts[i].z) +
                   "): not written");
+  if (format == MeshFormat::Exodus) {
+    io::write_exodus(mesh, path);
+    return;
+  }
   io::write_atomically(path, [&](io::Sink& out) {
     // Progress in bytes written, against an estimate of the file's size: binary VTU's
     // (37 bytes a hex, 24 a point, the attributes' bytes), 1.3 times that for text
@@ -1331,6 +1357,7 @@ void write_mesh(const HexMesh& mesh, const std::string& path, const WriteOptions
       case MeshFormat::Gmsh22: io::write_gmsh(mesh, out, false, options.binary); break;
       case MeshFormat::Gmsh41: io::write_gmsh(mesh, out, true, options.binary); break;
       case MeshFormat::Ovm: io::write_ovm(mesh, out); break;
+      case MeshFormat::Exodus:
       case MeshFormat::Auto: break;
     }
     out.flush();
@@ -1375,6 +1402,10 @@ std::vector<std::string> attribute_losses(const HexMesh& mesh, MeshFormat format
         case MeshFormat::Medit:
           if (a.name != keys::medit_ref.name || !a.is_int() || a.components != 1)
             out.push_back(what + ": MEDIT carries only the int32 \"medit_ref\" of vertices and hexes: dropped");
+          break;
+        case MeshFormat::Exodus:
+          if (!(cells && a.name == keys::exodus_block.name && a.is_int() && a.components == 1))
+            out.push_back(what + ": Exodus II carries only the int32 \"exodus_block\" of hexes (as the element blocks): dropped");
           break;
         case MeshFormat::Vtu:
         case MeshFormat::Auto: break;

@@ -574,5 +574,8 @@ RawMesh read_gmsh(const std::string& path, const Input& in);
 void write_gmsh(const HexMesh& mesh, Sink& out, bool v41, bool binary);
 RawMesh read_ovm(const std::string& path, const Input& in);
 void write_ovm(const HexMesh& mesh, Sink& out);
+/// Exodus II goes through its library, which opens files by path (io_exodus.cpp).
+RawMesh read_exodus(const std::string& path);
+void write_exodus(const HexMesh& mesh, const std::string& path);
 
 }  // namespace hexdual::io

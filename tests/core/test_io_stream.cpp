@@ -222,6 +222,7 @@ static void write_unchecked(const HexMesh& m, const std::string& path, const Wri
       case MeshFormat::Gmsh22: io::write_gmsh(m, s, false, false); break;
       case MeshFormat::Gmsh41: io::write_gmsh(m, s, true, o.binary); break;
       case MeshFormat::Ovm: io::write_ovm(m, s); break;
+      case MeshFormat::Exodus: break;  // written by path (io_exodus.cpp), not through a Sink
       case MeshFormat::Auto: break;
     }
   });

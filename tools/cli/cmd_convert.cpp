@@ -13,8 +13,9 @@ constexpr const char* kHelp =
     "                       [--vtk-version V] [--vtu-inline | --vtu-base64] [--allow-invalid]\n"
     "\n"
     "Reads the hex mesh IN and writes it to OUT with its point and cell data. Formats come\n"
-    "from the extensions (.vtk .vtu .mesh .msh .ovm) unless given:\n"
-    "  --format NAME     output format: vtk, vtu, mesh, msh2 (Gmsh 2.2), msh4 or msh (Gmsh 4.1), ovm\n"
+    "from the extensions (.vtk .vtu .mesh .msh .ovm, .exo .e .ex2 .g .gen) unless given:\n"
+    "  --format NAME     output format: vtk, vtu, mesh, msh2 (Gmsh 2.2), msh4 or msh (Gmsh 4.1), ovm,\n"
+    "                    exodus (Exodus II: element blocks from exodus_block, node and side sets)\n"
     "  --in-format NAME  input format (Gmsh input detects 2.2/4.1 by itself)\n"
     "  --binary          binary payload: VTK legacy BINARY, VTU appended raw data, Gmsh 4.1\n"
     "                    binary (file type 1, as gmsh -bin writes it)\n"
@@ -25,7 +26,7 @@ constexpr const char* kHelp =
     "  --strict          refuse (exit 1, nothing written) when OUT's format cannot carry an\n"
     "                    attribute as it is; without it each such attribute is a warning on stderr\n"
     "                    (VTK legacy name collisions, Gmsh's 1/3/9 components and :int32 names,\n"
-    "                    OVM's 1-4 components, MEDIT's medit_ref only)\n"
+    "                    OVM's 1-4 components, MEDIT's medit_ref only, Exodus's exodus_block only)\n"
     HEXDUAL_ALLOW_INVALID_HELP
     "                 (IN's own hexes: a mesh with an invalid hex is converted only with it)\n"
     "\n"
@@ -77,4 +78,4 @@ int run(int argc, char** argv) {
 
 }  // namespace
 
-HEXDUAL_COMMAND("convert", "convert a hex mesh between file formats (vtk vtu mesh msh ovm)", run);
+HEXDUAL_COMMAND("convert", "convert a hex mesh between file formats (vtk vtu mesh msh ovm exo)", run);

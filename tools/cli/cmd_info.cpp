@@ -19,8 +19,8 @@ constexpr const char* kHelp =
     "\n"
     "Prints the numbers of hexes, vertices, faces, edges and boundary faces, the bounding box,\n"
     "and whether MESH is one structured block (box topology: then its cell counts NXxNYxNZ,\n"
-    "matched to the coordinate axes where the geometry allows).\n"
-    "MESH is any format read_mesh knows (.vtk .vtu .mesh .msh .ovm, or --format NAME), or a\n"
+    "matched to the coordinate axes where the geometry allows), and the file's format.\n"
+    "MESH is any format read_mesh knows (.vtk .vtu .mesh .msh .ovm .exo, or --format NAME), or a\n"
     "thesis node table (.txt: \"nodes N\" / \"hexes M\" tables); for a table the bounding box\n"
     "covers the nodes that have coordinates, and the hexes with all 8 are counted.\n"
     "--json prints {\"hexes\",\"vertices\",\"faces\",\"edges\",\"boundary_faces\",\n"
@@ -54,6 +54,12 @@ int run(int argc, char** argv) {
        << bb.max.y << ", " << bb.max.z << "]\n";
   if (structured) os << "structured block: " << (*structured)[0] << "x" << (*structured)[1] << "x" << (*structured)[2] << '\n';
   else os << "structured block: no\n";
+  // The format read (a .msh file's version is the reader's to detect: "Gmsh").
+  const MeshFormat format = args.has("format") ? cli::format_option(args) : table ? MeshFormat::Auto : format_from_path(path);
+  if (!table)
+    os << "format: "
+       << (!args.has("format") && (format == MeshFormat::Gmsh22 || format == MeshFormat::Gmsh41) ? "Gmsh" : format_title(format))
+       << '\n';
   if (table)
     os << "node table: " << complete << " of " << mesh.n_hexes() << " hexes have all 8 coordinates ("
        << mesh.n_hexes() - complete << " skipped by quality), " << no_coords << " nodes without coordinates\n";

@@ -17,8 +17,8 @@
 
 /// The --format / --binary lines of the help of every command that writes a mesh.
 #define HEXDUAL_OUTPUT_FORMAT_HELP                                                            \
-  "--format NAME  OUT's format: vtk, vtu, mesh, msh2, msh4 (or msh), ovm (default: from OUT's\n" \
-  "               extension)\n"                                                             \
+  "--format NAME  OUT's format: vtk, vtu, mesh, msh2, msh4 (or msh), ovm, exodus (default:\n" \
+  "               from OUT's extension)\n"                                                   \
   "--binary       a binary payload where the format has one\n"
 
 namespace hexdual::cli {

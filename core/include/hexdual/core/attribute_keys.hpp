@@ -8,7 +8,8 @@
 // `source_cell`, `template` and `scaled_jacobian`, and renames `ijk` to `source_ijk`;
 // `hexdual quality -o`, `store_scaled_jacobian` and the template exports write
 // `scaled_jacobian`; the file formats give `medit_ref` (MEDIT) and `gmsh_physical` /
-// `gmsh_entity` (Gmsh element tags). Who reads: structured-grid recognition reads `ijk`;
+// `gmsh_entity` (Gmsh element tags), `exodus_block` (Exodus II element block ids).
+// Who reads: structured-grid recognition reads `ijk`;
 // `unrefined_vertices` (smooth.hpp, `--freeze-unrefined`) reads `level`, which refine/
 // owns: smoothing itself takes only a frozen-vertex mask.
 #pragma once
@@ -45,6 +46,8 @@ inline constexpr AttributeKey<std::int32_t, 1> medit_ref{"medit_ref"};
 /// Gmsh's physical and elementary (entity) tags of each hex.
 inline constexpr AttributeKey<std::int32_t, 1> gmsh_physical{"gmsh_physical"};
 inline constexpr AttributeKey<std::int32_t, 1> gmsh_entity{"gmsh_entity"};
+/// The Exodus II element block (its id) each hex is in.
+inline constexpr AttributeKey<std::int32_t, 1> exodus_block{"exodus_block"};
 }  // namespace keys
 
 }  // namespace hexdual

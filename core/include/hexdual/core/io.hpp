@@ -2,8 +2,9 @@
 //
 // Formats: VTK legacy (.vtk: 3.0/4.2/5.1 headers, ASCII and binary), VTU (.vtu: ASCII,
 // inline base64 binary, appended raw/base64, uncompressed or zlib-compressed), MEDIT
-// (.mesh), Gmsh (.msh 2.2 ASCII, 4.1 ASCII and binary) and OpenVolumeMesh (.ovm ASCII).
-// The format is chosen from the extension unless given.
+// (.mesh), Gmsh (.msh 2.2 ASCII, 4.1 ASCII and binary), OpenVolumeMesh (.ovm ASCII) and
+// Exodus II (.exo .e .ex2 .g .gen, through the reference library: io_exodus.cpp says what
+// it reads and writes). The format is chosen from the extension unless given.
 //
 // Hex attributes go out as cell data and vertex attributes as point data, and come back
 // the same way (integer arrays as int32 when every value fits, else float64; floating
@@ -45,7 +46,7 @@
 
 namespace hexdual {
 
-enum class MeshFormat { Auto, VtkLegacy, Vtu, Medit, Gmsh22, Gmsh41, Ovm };
+enum class MeshFormat { Auto, VtkLegacy, Vtu, Medit, Gmsh22, Gmsh41, Ovm, Exodus };
 
 /// How binary VTU data is laid out (when WriteOptions::binary or compress is set).
 enum class VtuBinary {
@@ -72,12 +73,16 @@ class FormatError : public Error {
   using Error::Error;
 };
 
-/// The format named by a file's extension (.vtk .vtu .mesh .msh .ovm); throws FormatError
+/// The format named by a file's extension (.vtk .vtu .mesh .msh .ovm, and .exo .e .ex2 .g
+/// .gen for Exodus II); throws FormatError
 /// otherwise (also for "-", standard output, which has no extension: give the format).
 /// ".msh" means Gmsh 4.1 for writing; reading detects the version from the file.
 [[nodiscard]] MeshFormat format_from_path(const std::string& path);
-/// Parses a format name: vtk, vtu, mesh, msh2, msh4 (or msh), ovm; FormatError otherwise.
+/// Parses a format name: vtk, vtu, mesh, msh2, msh4 (or msh), ovm, exodus (or exo);
+/// FormatError otherwise.
 [[nodiscard]] MeshFormat format_from_name(const std::string& name);
+/// The format's name for people ("VTK legacy", "Exodus II", ...; "auto" for Auto).
+[[nodiscard]] const char* format_title(MeshFormat format);
 
 [[nodiscard]] HexMesh read_mesh(const std::string& path, MeshFormat format = MeshFormat::Auto);
 
@@ -99,7 +104,8 @@ struct RawMesh {
 [[nodiscard]] RawMesh read_raw_mesh(const std::string& path, MeshFormat format = MeshFormat::Auto);
 /// The same from bytes in memory (for fuzzers and callers that hold the file): `name`
 /// stands for the file in errors and, with MeshFormat::Auto, gives the format by its
-/// extension. The buffer must outlive the call only.
+/// extension. The buffer must outlive the call only. Exodus II is refused (ParseError): its
+/// library reads files by path only.
 [[nodiscard]] RawMesh read_raw_mesh_buffer(std::string_view data, MeshFormat format, const std::string& name);
 [[nodiscard]] HexMesh read_mesh_buffer(std::string_view data, MeshFormat format, const std::string& name);
 void write_mesh(const HexMesh& mesh, const std::string& path, const WriteOptions& options = {});

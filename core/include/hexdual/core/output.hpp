@@ -47,6 +47,10 @@ class OutputFile {
   [[nodiscard]] bool direct() const { return direct_; }
   /// The path as given, for messages.
   [[nodiscard]] const std::string& path() const { return path_; }
+  /// The file the bytes go to: the temporary file, or the target itself when direct().
+  /// For libraries that write only by path (Exodus II): they open this path themselves,
+  /// and commit() renames it as for bytes written through fd().
+  [[nodiscard]] const std::string& written_path() const { return tmp_.empty() ? target_ : tmp_; }
   /// Closes the output and renames the temporary file into place (Error naming the path
   /// if the last writes or the rename fail).
   void commit();

@@ -1,0 +1,267 @@
+// Exodus II (io_exodus.cpp): round trips of blocks, node sets, side sets and coordinates;
+// the side numbering against the Exodus II manual's node lists, in files written here
+// with the reference library itself; other element types; bad files.
+#include <exodusII.h>
+
+#include <algorithm>
+#include <cstring>
+#include <set>
+
+#include "hexdual/core/grid.hpp"
+#include "hexdual/core/hex_tables.hpp"
+#include "test_io_util.hpp"
+
+using namespace iotest;
+
+namespace {
+
+struct ExoBlock {
+  std::int64_t id;
+  const char* topology;
+  int nodes_per;
+  std::vector<std::int64_t> conn;  // 1-based
+};
+struct ExoSideSet {
+  std::int64_t id;
+  std::vector<std::int64_t> elems, sides;
+  const char* name = nullptr;
+};
+
+// A file written by the Exodus library directly (not by hexdual's writer).
+void write_exo(const std::string& path, int dim, const std::vector<double>& x, const std::vector<double>& y,
+               const std::vector<double>& z, const std::vector<ExoBlock>& blocks, const std::vector<ExoSideSet>& sides = {}) {
+  int cpu = 8, io = 8;
+  const int id = ex_create(path.c_str(), EX_CLOBBER | EX_ALL_INT64_API, &cpu, &io);
+  REQUIRE(id >= 0);
+  std::int64_t n_elem = 0;
+  for (const ExoBlock& b : blocks) n_elem += static_cast<std::int64_t>(b.conn.size()) / b.nodes_per;
+  REQUIRE(ex_put_init(id, "test", dim, static_cast<std::int64_t>(x.size()), n_elem, static_cast<std::int64_t>(blocks.size()), 0,
+                      static_cast<std::int64_t>(sides.size())) >= 0);
+  REQUIRE(ex_put_coord(id, x.data(), y.data(), dim == 3 ? z.data() : nullptr) >= 0);
+  for (const ExoBlock& b : blocks) {
+    REQUIRE(ex_put_block(id, EX_ELEM_BLOCK, b.id, b.topology, static_cast<std::int64_t>(b.conn.size()) / b.nodes_per,
+                         b.nodes_per, 0, 0, 0) >= 0);
+    REQUIRE(ex_put_conn(id, EX_ELEM_BLOCK, b.id, b.conn.data(), nullptr, nullptr) >= 0);
+  }
+  for (const ExoSideSet& s : sides) {
+    REQUIRE(ex_put_set_param(id, EX_SIDE_SET, s.id, static_cast<std::int64_t>(s.elems.size()), 0) >= 0);
+    REQUIRE(ex_put_set(id, EX_SIDE_SET, s.id, s.elems.data(), s.sides.data()) >= 0);
+    if (s.name) REQUIRE(ex_put_name(id, EX_SIDE_SET, s.id, s.name) >= 0);
+  }
+  REQUIRE(ex_close(id) >= 0);
+}
+
+// The unit cube's 8 nodes in Exodus HEX8 (= VTK) order.
+const std::vector<double> kCubeX{0, 1, 1, 0, 0, 1, 1, 0}, kCubeY{0, 0, 1, 1, 0, 0, 1, 1}, kCubeZ{0, 0, 0, 0, 1, 1, 1, 1};
+std::vector<std::int64_t> cube_conn() { return {1, 2, 3, 4, 5, 6, 7, 8}; }
+
+std::string read_error(const std::string& path) {
+  try {
+    (void)read_mesh(path);
+  } catch (const ParseError& e) {
+    return e.what();
+  }
+  FAIL("no ParseError for " << path);
+  return {};
+}
+
+}  // namespace
+
+TEST_CASE("Exodus: the extensions and names select the format", "[core][io][exodus]") {
+  for (const char* p : {"a.exo", "a.e", "a.ex2", "a.g", "a.gen", "A.EXO"}) CHECK(format_from_path(p) == MeshFormat::Exodus);
+  CHECK(format_from_name("exodus") == MeshFormat::Exodus);
+  CHECK(format_from_name("exo") == MeshFormat::Exodus);
+  CHECK(std::string(format_title(MeshFormat::Exodus)) == "Exodus II");
+}
+
+TEST_CASE("Exodus: hex sides 1-6 are the manual's node lists", "[core][io][exodus]") {
+  // One cube, six side sets: set s holds side s of element 1. The Exodus II manual's table
+  // (side 1 = nodes 1,2,6,5; ...; 6 = 5,6,7,8) is typed here, not taken from the reader.
+  const std::vector<std::vector<int>> manual{{1, 2, 6, 5}, {2, 3, 7, 6}, {3, 4, 8, 7}, {1, 5, 8, 4}, {1, 4, 3, 2}, {5, 6, 7, 8}};
+  std::vector<ExoSideSet> sets;
+  for (std::int64_t s = 1; s <= 6; ++s) sets.push_back({10 + s, {1}, {s}});
+  const std::string path = tmp("sides.exo");
+  write_exo(path, 3, kCubeX, kCubeY, kCubeZ, {{1, "HEX8", 8, cube_conn()}}, sets);
+  const HexMesh m = read_mesh(path);
+  REQUIRE(m.side_sets().size() == 6);
+  for (std::size_t s = 0; s < 6; ++s) {
+    const SideSet& set = m.side_sets()[s];
+    CHECK(set.id == static_cast<std::int32_t>(11 + s));
+    REQUIRE(set.faces.size() == 1);
+    const int f = local_face_of(set.faces[0]);
+    std::set<std::uint32_t> corners, expected;
+    for (int k = 0; k < 4; ++k) corners.insert(m.cell(HexId(0))[static_cast<std::size_t>(hex::kFaceCorners[f][k])]);
+    for (int node : manual[s]) expected.insert(static_cast<std::uint32_t>(node - 1));
+    CHECK(corners == expected);
+  }
+  // Written back, each set names the same side: read by the library itself.
+  const std::string out = tmp("sides_out.exo");
+  write_mesh(m, out);
+  int cpu = 8, io = 0;
+  float version = 0;
+  const int id = ex_open(out.c_str(), EX_READ | EX_ALL_INT64_API, &cpu, &io, &version);
+  REQUIRE(id >= 0);
+  for (std::int64_t s = 1; s <= 6; ++s) {
+    std::int64_t elem = 0, side = 0;
+    REQUIRE(ex_get_set(id, EX_SIDE_SET, 10 + s, &elem, &side) >= 0);
+    CHECK(elem == 1);
+    CHECK(side == s);
+  }
+  ex_close(id);
+}
+
+TEST_CASE("Exodus: a 2x2x2 grid with two blocks, a side set and a node set round-trips", "[core][io][exodus]") {
+  HexMesh m = box_grid({2, 2, 2}, {2, 2, 2});
+  // Blocks interleaved in the mesh's order: x < 1 is block 20, x > 1 block 10.
+  auto block = m.hex_attributes().add(keys::exodus_block);
+  std::vector<std::uint32_t> file_order_10, file_order_20;
+  for (std::uint32_t h = 0; h < m.n_hexes(); ++h) {
+    const bool low = m.point(VertexId(m.cell(HexId(h))[0])).x < 0.5;
+    block[h] = low ? 20 : 10;
+    (low ? file_order_20 : file_order_10).push_back(h);
+  }
+  // The bottom (z = 0): 4 faces, 9 nodes, found from the coordinates.
+  SideSet bottom{7, "bottom", {}};
+  for (std::uint32_t h = 0; h < m.n_hexes(); ++h)
+    if (m.point(VertexId(m.cell(HexId(h))[0])).z < 0.5) bottom.faces.push_back(half_face(HexId(h), 4));
+  NodeSet bottom_nodes{3, "bottom_nodes", {}};
+  for (std::uint32_t v = 0; v < m.n_vertices(); ++v)
+    if (m.point(VertexId(v)).z == 0) bottom_nodes.vertices.push_back(VertexId(v));
+  REQUIRE(bottom.faces.size() == 4);
+  REQUIRE(bottom_nodes.vertices.size() == 9);
+  m.side_sets().push_back(bottom);
+  m.node_sets().push_back(bottom_nodes);
+  m.node_sets().push_back({4, "", {}});  // an empty set keeps its id
+
+  const std::string path = tmp("grid.exo");
+  write_mesh(m, path);
+  const HexMesh r = read_mesh(path);
+  // The file holds block 10 then block 20 (ascending ids), each in the mesh's order.
+  std::vector<std::uint32_t> order = file_order_10;
+  order.insert(order.end(), file_order_20.begin(), file_order_20.end());
+  REQUIRE(r.n_hexes() == 8);
+  REQUIRE(r.n_vertices() == 27);
+  for (std::uint32_t v = 0; v < 27; ++v) CHECK(r.point(VertexId(v)) == m.point(VertexId(v)));  // exactly
+  const auto rb = r.hex_attributes().get(keys::exodus_block);
+  for (std::uint32_t i = 0; i < 8; ++i) {
+    CHECK(r.cell(HexId(i)) == m.cell(HexId(order[i])));
+    CHECK(rb[i] == (i < 4 ? 10 : 20));
+  }
+  REQUIRE(r.side_sets().size() == 1);
+  CHECK(r.side_sets()[0].id == 7);
+  CHECK(r.side_sets()[0].name == "bottom");
+  REQUIRE(r.side_sets()[0].faces.size() == 4);
+  for (const HalfFaceId hf : r.side_sets()[0].faces)
+    for (int k = 0; k < 4; ++k)
+      CHECK(r.point(VertexId(r.cell(hex_of(hf))[static_cast<std::size_t>(hex::kFaceCorners[local_face_of(hf)][k])])).z == 0);
+  REQUIRE(r.node_sets().size() == 2);
+  CHECK(r.node_sets()[0] == bottom_nodes);
+  CHECK(r.node_sets()[1].id == 4);
+  CHECK(r.node_sets()[1].vertices.empty());
+  // Only exodus_block is carried: the grid's ijk is a listed loss.
+  const auto losses = attribute_losses(m, MeshFormat::Exodus);
+  REQUIRE(losses.size() == 1);
+  CHECK(losses[0].find("'ijk'") != std::string::npos);
+  CHECK(attribute_losses(r, MeshFormat::Exodus).empty());
+}
+
+TEST_CASE("Exodus: a mesh without exodus_block is one block of id 1, an empty mesh is written", "[core][io][exodus]") {
+  const HexMesh m = box_grid({3, 1, 1});
+  const std::string path = tmp("one_block.exo");
+  write_mesh(m, path);
+  const HexMesh r = read_mesh(path);
+  REQUIRE(r.n_hexes() == 3);
+  for (const std::int32_t b : r.hex_attributes().get(keys::exodus_block)) CHECK(b == 1);
+  const std::string empty = tmp("empty.exo");
+  write_mesh(HexMesh(), empty);
+  CHECK(read_mesh(empty).n_hexes() == 0);
+}
+
+TEST_CASE("Exodus: shell and quad blocks are skipped, sides on them dropped, other 3-D types refused", "[core][io][exodus]") {
+  // A QUAD4 block first (element 1), then the cube (element 2); side set: side 6 of
+  // element 2 (the top, nodes 5,6,7,8) and side 1 of the quad (dropped).
+  const std::string path = tmp("mixed.exo");
+  write_exo(path, 3, kCubeX, kCubeY, kCubeZ, {{5, "QUAD4", 4, {1, 4, 3, 2}}, {9, "HEX8", 8, cube_conn()}},
+            {{2, {2, 1}, {6, 1}, "top"}});
+  const HexMesh m = read_mesh(path);
+  REQUIRE(m.n_hexes() == 1);
+  CHECK(m.hex_attributes().get(keys::exodus_block)[0] == 9);
+  REQUIRE(m.side_sets().size() == 1);
+  CHECK(m.side_sets()[0].name == "top");
+  REQUIRE(m.side_sets()[0].faces.size() == 1);
+  CHECK(local_face_of(m.side_sets()[0].faces[0]) == 5);  // z+: nodes 5,6,7,8
+
+  const std::string tets = tmp("tets.exo");
+  write_exo(tets, 3, kCubeX, kCubeY, kCubeZ, {{1, "HEX8", 8, cube_conn()}, {2, "TETRA", 4, {1, 2, 3, 5, 1, 3, 4, 5}},
+                                              {3, "WEDGE", 6, {1, 2, 3, 5, 6, 7}}});
+  const std::string e = read_error(tets);
+  CHECK(e.rfind(tets + ": ", 0) == 0);
+  CHECK(e.find("2 TETRA (4 nodes)") != std::string::npos);
+  CHECK(e.find("1 WEDGE (6 nodes)") != std::string::npos);
+
+  std::vector<double> x(20, 0.0), y(20, 0.0), z(20, 0.0);
+  for (int i = 0; i < 8; ++i) {
+    x[static_cast<std::size_t>(i)] = kCubeX[static_cast<std::size_t>(i)];
+    y[static_cast<std::size_t>(i)] = kCubeY[static_cast<std::size_t>(i)];
+    z[static_cast<std::size_t>(i)] = kCubeZ[static_cast<std::size_t>(i)];
+  }
+  std::vector<std::int64_t> conn20(20);
+  for (int i = 0; i < 20; ++i) conn20[static_cast<std::size_t>(i)] = i + 1;
+  const std::string hex20 = tmp("hex20.exo");
+  write_exo(hex20, 3, x, y, z, {{1, "HEX20", 20, conn20}});
+  CHECK(read_error(hex20).find("quadratic hexahedra: 1 HEX20 (20 nodes)") != std::string::npos);
+}
+
+TEST_CASE("Exodus: bad files are one-line errors naming the file", "[core][io][exodus][errors]") {
+  // A text file with an Exodus extension.
+  const std::string text = tmp("text.exo");
+  write_text(text, "this is not a mesh\n");
+  CHECK(read_error(text) == text + ": not an Exodus II file: it is neither NetCDF nor HDF5 (netCDF-4) by its first bytes");
+  // Missing.
+  CHECK(read_error(tmp("missing.exo")).rfind(tmp("missing.exo") + ": cannot open", 0) == 0);
+  // A 2-D file.
+  const std::string flat = tmp("flat.exo");
+  write_exo(flat, 2, {0, 1, 1, 0}, {0, 0, 1, 1}, {}, {{1, "QUAD4", 4, {1, 2, 3, 4}}});
+  CHECK(read_error(flat) == flat + ": a 2-D Exodus file: hexdual reads 3-D hex meshes");
+  // A side that a hex does not have, a node out of range.
+  const std::string side7 = tmp("side7.exo");
+  write_exo(side7, 3, kCubeX, kCubeY, kCubeZ, {{1, "HEX8", 8, cube_conn()}}, {{1, {1}, {7}}});
+  CHECK(read_error(side7).find("side set 1 names side 7 of element 1: a hex has sides 1 to 6") != std::string::npos);
+  // Truncated at several lengths (a classic NetCDF file as hexdual writes it): an error, never a crash.
+  const std::string good = tmp("good.exo");
+  write_mesh(box_grid({2, 2, 2}), good);
+  const std::string bytes = read_text(good);
+  for (const std::size_t cut : {std::size_t{0}, std::size_t{3}, std::size_t{100}, bytes.size() / 2, bytes.size() - 1}) {
+    const std::string t = tmp("cut.exo");
+    write_text(t, bytes.substr(0, cut));
+    bool threw = false;
+    try {
+      (void)read_mesh(t);
+    } catch (const Error& e) {
+      threw = true;
+      CHECK(std::string(e.what()).rfind(t + ": ", 0) == 0);
+      CHECK(std::string(e.what()).find('\n') == std::string::npos);
+    }
+    CHECK(threw);
+  }
+  // From memory: refused (the library reads by path).
+  CHECK_THROWS_AS(read_mesh_buffer(bytes, MeshFormat::Auto, "mem.exo"), ParseError);
+}
+
+TEST_CASE("Exodus: a failed write leaves no file, a pipe is refused", "[core][io][exodus][errors]") {
+  HexMesh m = box_grid({1, 1, 1});
+  m.side_sets().push_back({1, "a", {half_face(HexId(0), 0)}});
+  m.side_sets().push_back({1, "b", {half_face(HexId(0), 1)}});  // the same id twice: the library refuses
+  const std::string path = tmp("dup.exo");
+  CHECK_THROWS_AS(write_mesh(m, path), Error);
+  CHECK(!fs::exists(path));
+  for (const auto& entry : fs::directory_iterator(scratch())) CHECK(entry.path().string().find("dup.exo.tmp") == std::string::npos);
+  WriteOptions o;
+  o.format = MeshFormat::Exodus;
+  try {
+    write_mesh(box_grid({1, 1, 1}), "-", o);
+    FAIL("written to stdout");
+  } catch (const Error& e) {
+    CHECK(std::string(e.what()).find("files only") != std::string::npos);
+  }
+}
