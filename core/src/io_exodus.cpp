@@ -40,6 +40,7 @@
 #include <cctype>
 #include <cerrno>
 #include <cstring>
+#include <filesystem>
 #include <map>
 #include <mutex>
 #include <optional>
@@ -140,6 +141,8 @@ std::uint64_t read_le(const unsigned char* p, int n) {
 // power of two from 512), and an HDF5 file shorter than its superblock's end-of-file
 // address (a truncated download; the library would print its own misleading message).
 void check_signature(const std::string& path) {
+  std::error_code ec;
+  if (std::filesystem::is_directory(path, ec)) throw ParseError(path, 0, "read error (is a directory)");
   std::FILE* f = std::fopen(path.c_str(), "rb");
   if (!f) throw ParseError(path, 0, std::string("cannot open: ") + std::strerror(errno));
   std::fseek(f, 0, SEEK_END);

@@ -7,6 +7,7 @@
 #include <cstring>
 #include <set>
 
+#include "hexdual/core/budget.hpp"
 #include "hexdual/core/grid.hpp"
 #include "hexdual/core/hex_tables.hpp"
 #include "test_io_util.hpp"
@@ -217,7 +218,9 @@ TEST_CASE("Exodus: bad files are one-line errors naming the file", "[core][io][e
   const std::string text = tmp("text.exo");
   write_text(text, "this is not a mesh\n");
   CHECK(read_error(text) == text + ": not an Exodus II file: it is neither NetCDF nor HDF5 (netCDF-4) by its first bytes");
-  // Missing.
+  // A directory, a missing file.
+  fs::create_directories(tmp("dir.exo"));
+  CHECK(read_error(tmp("dir.exo")) == tmp("dir.exo") + ": read error (is a directory)");
   CHECK(read_error(tmp("missing.exo")).rfind(tmp("missing.exo") + ": cannot open", 0) == 0);
   // A 2-D file.
   const std::string flat = tmp("flat.exo");
@@ -264,4 +267,26 @@ TEST_CASE("Exodus: a failed write leaves no file, a pipe is refused", "[core][io
   } catch (const Error& e) {
     CHECK(std::string(e.what()).find("files only") != std::string::npos);
   }
+}
+
+TEST_CASE("Exodus: the counts a file declares are checked against the memory budget first", "[core][io][exodus][errors]") {
+  // A header declaring 10 million nodes and hexes, with no data written (netCDF-4 leaves
+  // unwritten variables out of the file, so it stays small; classic NetCDF fills them).
+  const std::string path = tmp("huge.exo");
+  int cpu = 8, io = 8;
+  const int id = ex_create(path.c_str(), EX_CLOBBER | EX_ALL_INT64_API | EX_NETCDF4, &cpu, &io);
+  REQUIRE(id >= 0);
+  REQUIRE(ex_put_init(id, "huge", 3, 10'000'000, 10'000'000, 1, 0, 0) >= 0);
+  REQUIRE(ex_put_block(id, EX_ELEM_BLOCK, 1, "HEX8", 10'000'000, 8, 0, 0, 0) >= 0);
+  REQUIRE(ex_close(id) >= 0);
+  REQUIRE(fs::file_size(path) < 100'000);
+  struct LimitGuard {
+    LimitGuard() { set_memory_limit(std::uint64_t{1} << 30); }
+    ~LimitGuard() { set_memory_limit(0); }
+  } guard;
+  const std::string e = read_error(path);
+  // mesh_bytes: 10^7 x (24 + 320) bytes, and 11 x 10^7 values (3 coordinates, 8 corners
+  // per node and hex) x 8 bytes, = 4.3 GB, over the 1 GiB limit.
+  CHECK(e.rfind(path + ": the file declares 10000000 points and 10000000 cells with 110000000 attribute values", 0) == 0);
+  CHECK(e.find("--max-memory") != std::string::npos);
 }
