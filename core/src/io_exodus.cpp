@@ -159,7 +159,8 @@ void check_signature(const std::string& path) {
     return;
   }
   static constexpr unsigned char kHdf5[8] = {0x89, 'H', 'D', 'F', '\r', '\n', 0x1a, '\n'};
-  for (long at = 0; at < size; at = at == 0 ? 512 : 2 * at) {
+  // (size is -1 when ftell fails; the offsets stop well before they could overflow.)
+  for (long at = 0; at < size && at <= (long{1} << 40); at = at == 0 ? 512 : 2 * at) {
     n = at == 0 ? n : read_at(at);
     if (n < 8 || std::memcmp(head, kHdf5, 8) != 0) continue;
     std::fclose(f);
