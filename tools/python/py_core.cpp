@@ -173,8 +173,8 @@ void register_files(py::module_& m) {
         py::arg("path"), py::arg("format") = py::none(),
         "Reads a mesh: VTK legacy (.vtk, 3.0/4.2/5.1, ASCII or binary), VTU (.vtu: ASCII, base64, "
         "appended raw/base64, zlib), MEDIT (.mesh), Gmsh (.msh 2.2 and 4.1 ASCII), OpenVolumeMesh "
-        "(.ovm ASCII), or a thesis node table (.txt). The format comes from the extension unless "
-        "`format` names it (vtk, vtu, mesh, msh2, msh4, msh, ovm). Cell and point data come back as "
+        "(.ovm ASCII), Exodus II (.exo .e .ex2 .g .gen), or a thesis node table (.txt). The format comes "
+        "from the extension unless `format` names it (vtk, vtu, mesh, msh2, msh4, msh, ovm, exodus). Cell and point data come back as "
         "the mesh's cell_data / point_data.\n"
         "Raises hexdual.ParseError naming the file and line, or hexdual.TopologyError (prefixed with "
         "the file name) when the cells are not a valid hex mesh.");
@@ -209,8 +209,8 @@ void register_files(py::module_& m) {
       },
       py::arg("mesh"), py::arg("path"), py::arg("format") = py::none(), py::arg("binary") = false,
       py::arg("compress") = false, py::arg("vtk_version") = "3.0", py::arg("vtu_binary") = "appended_raw",
-      "Writes a mesh with its cell and point data. Format from the extension (.vtk .vtu .mesh .msh .ovm; "
-      ".msh is Gmsh 4.1) unless `format` names it (vtk, vtu, mesh, msh2, msh4, ovm).\n"
+      "Writes a mesh with its cell and point data. Format from the extension (.vtk .vtu .mesh .msh .ovm "
+      ".exo; .msh is Gmsh 4.1) unless `format` names it (vtk, vtu, mesh, msh2, msh4, ovm, exodus).\n"
       "binary: binary payload where the format has one (VTK legacy binary, VTU base64/appended); "
       "compress: VTU zlib-compressed blocks (as ParaView writes); vtk_version: '3.0', '4.2' or '5.1'; "
       "vtu_binary: 'appended_raw' (ParaView's default), 'appended_base64' or 'inline'.\n"
@@ -481,7 +481,7 @@ void register_memory(py::module_& m) {
         "kept up to the most in use at once, or `floor` bytes (default 2 GiB) if that is more, and never "
         "more than max(2 GiB, a quarter of physical memory).");
 
-  m.attr("FORMATS") = py::make_tuple("vtk", "vtu", "mesh", "msh2", "msh4", "ovm");
+  m.attr("FORMATS") = py::make_tuple("vtk", "vtu", "mesh", "msh2", "msh4", "ovm", "exodus");
 }
 
 }  // namespace
