@@ -461,6 +461,13 @@ class GmshReader {
     view.nodal = nodal;
     view.components = static_cast<std::size_t>(comps);
     if (binary_) r_.skip_to_next_line();
+    // Room for the rows the rest of the file can hold (a row takes at least 2 bytes a
+    // number as text), so that they are not copied as the arrays grow.
+    const auto ucomps = static_cast<std::uint64_t>(comps);
+    const std::uint64_t fit = r_.remaining() / (binary_ ? 4 + 8 * ucomps : 2 * (ucomps + 1));
+    const auto rows = static_cast<std::size_t>(std::min(static_cast<std::uint64_t>(count), fit));
+    view.rows.reserve(rows);
+    view.values.reserve(rows * static_cast<std::size_t>(comps));
     for (std::int64_t row = 0; row < count; ++row) {
       const auto tag = binary_ ? bin_int("entity tag") : r_.next_int("entity tag");
       std::size_t idx = kInvalidIndex;
