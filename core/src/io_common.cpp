@@ -318,7 +318,7 @@ std::string_view Reader::bytes(std::uint64_t n, const char* what) {
 
 bool parse_int(std::string_view s, std::int64_t& out) {
   if (!s.empty() && s.front() == '+') s.remove_prefix(1);
-  const auto r = scan_int64(s.data(), s.data() + s.size(), out);
+  const auto r = std::from_chars(s.data(), s.data() + s.size(), out);
   return r.ec == std::errc() && r.ptr == s.data() + s.size() && !s.empty();
 }
 

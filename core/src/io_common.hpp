@@ -37,7 +37,6 @@
 #include "hexdual/core/hex_mesh.hpp"
 #include "hexdual/core/io.hpp"
 #include "hexdual/core/progress.hpp"
-#include "io_scan.hpp"
 
 namespace hexdual::io {
 
@@ -156,7 +155,7 @@ class Reader {
     const char* b = data_.data() + pos_;
     const char* e = data_.data() + data_.size();
     if (b < e && *b == '+') ++b;
-    const auto r = scan_int64(b, e, v);  // std::from_chars's result, faster (io_scan.hpp)
+    const auto r = std::from_chars(b, e, v);
     overflow = r.ec == std::errc::result_out_of_range;
     if (r.ec != std::errc() || (r.ptr != e && !is_space(*r.ptr))) return false;
     pos_ = static_cast<std::size_t>(r.ptr - data_.data());
