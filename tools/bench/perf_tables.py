@@ -15,7 +15,8 @@ What it runs (each command is printed in the tables beside its numbers):
   * one-shot processes under /usr/bin/time: `hexdual refine` of the 64^3 and 128^3 grids
     with their centred blocks, and `hexdual smooth` of the quick start's pillowed terrain;
   * tools/bench/io_bench.py (reading and writing files in fresh processes, VTK's reader
-    beside ours).
+    beside ours) and tools/bench/ascii_readers.py (the ASCII readers, meshio's, VTK's and
+    Gmsh's beside ours, on 2.2 M-hex files).
 Each Google Benchmark row is repeated --runs times (default 3) and reported as the median
 with the range; each one-shot command likewise.
 
@@ -338,6 +339,12 @@ def main():
             c = [sys.executable, os.path.join(ROOT, "tools", "bench", "io_bench.py"), "--hexdual", hd] + args
             log("running tools/bench/io_bench.py " + " ".join(args))
             parts.append("`tools/bench/io_bench.py %s`\n\n%s" % (" ".join(args), sh(c, cwd=ROOT).strip()))
+        # ASCII readers against meshio's, VTK's and Gmsh's on the same 2.2 M-hex files.
+        ascii_args = ["--n", "20", "--runs", "1", "--readers", "hexdual"] if quick else ["--runs", "3"]
+        c = [sys.executable, os.path.join(ROOT, "tools", "bench", "ascii_readers.py"), "--build", a.build] + ascii_args
+        log("running tools/bench/ascii_readers.py " + " ".join(ascii_args))
+        parts.append("ASCII readers, hexdual's against meshio's, VTK's and Gmsh's: `tools/bench/ascii_readers.py %s`\n\n%s" %
+                     (" ".join(ascii_args), sh(c, cwd=ROOT).strip()))
         sections.append("### Reading and writing files\n\nFresh processes on box grids written by `hexdual grid --box "
                         "--binary`; VTK 9.1's reader timed in the same run.\n\n" + "\n\n".join(parts))
 
