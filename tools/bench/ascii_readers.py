@@ -173,8 +173,9 @@ def main():
                 continue
             walls, cpus = results[(kind, label)]
             w, c = statistics.median(walls), statistics.median(cpus)
-            print("| %s | %.0f | %s | %.2f | %.0f | %.2f | %.0f | %.2f |" %
-                  (files[kind], mb, label, w, mb / w, c, mb / c, min(walls)))
+            rate = lambda t: "%.0f" % (mb / t) if t > 0 else "–"  # a tiny file can read in under a clock tick
+            print("| %s | %.1f | %s | %.2f | %s | %.2f | %s | %.2f |" %
+                  (files[kind], mb, label, w, rate(w), c, rate(c), min(walls)))
 
     # Whole commands on the MEDIT file: read, kernel, and each command's own work.
     print("\n| command (fresh process, %s) | median wall s | median CPU s |" % files["mesh"])
