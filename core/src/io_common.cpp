@@ -1,6 +1,7 @@
 // Shared machinery of the file formats (see io_common.hpp) and the public entry points
 // of io.hpp: format selection, read_mesh and write_mesh.
 #include "io_common.hpp"
+#include "io_mixed.hpp"
 
 #include "hexdual/core/budget.hpp"
 #include "hexdual/core/output.hpp"
@@ -1253,8 +1254,14 @@ MeshFormat format_from_name(const std::string& name) {
   throw FormatError("unknown mesh format " + quote(name) + " (vtk, vtu, mesh, msh2, msh4, ovm)");
 }
 
-static RawMesh read_input(const std::string& name, const io::Input& in, MeshFormat format) {
+ReadOptions& default_read_options() {
+  static ReadOptions options;
+  return options;
+}
+
+static RawMesh read_input(const std::string& name, const io::Input& in, MeshFormat format, bool hexes_only) {
   const io::ReadBudget budget;  // every array this read sizes counts against the limit
+  const io::HexesOnlyScope scope(hexes_only);  // what the readers' MixedCells do with other cells
   switch (format) {
     case MeshFormat::VtkLegacy: return io::read_vtk(name, in);
     case MeshFormat::Vtu: return io::read_vtu(name, in);
@@ -1268,13 +1275,19 @@ static RawMesh read_input(const std::string& name, const io::Input& in, MeshForm
 }
 
 RawMesh read_raw_mesh(const std::string& path, MeshFormat format) {
-  if (format == MeshFormat::Auto) format = format_from_path(path);
+  ReadOptions o = default_read_options();
+  o.format = format;
+  return read_raw_mesh(path, o);
+}
+
+RawMesh read_raw_mesh(const std::string& path, const ReadOptions& options) {
+  const MeshFormat format = options.format == MeshFormat::Auto ? format_from_path(path) : options.format;
   const io::Input in = io::Input::open(path);
   // A file shrunk by another process while mapped reads as zeros past its new end
   // (Input's SIGBUS guard): whatever came of that, result or error, is replaced.
   auto changed = [&] { return ParseError(path, 0, "the file changed (it was truncated) while it was read"); };
   try {
-    RawMesh raw = read_input(path, in, format);
+    RawMesh raw = read_input(path, in, format, options.hexes_only);
     if (in.changed()) throw changed();
     return raw;
   } catch (...) {
@@ -1286,11 +1299,22 @@ RawMesh read_raw_mesh(const std::string& path, MeshFormat format) {
 RawMesh read_raw_mesh_buffer(std::string_view data, MeshFormat format, const std::string& name) {
   if (format == MeshFormat::Auto) format = format_from_path(name);
   const io::Input in = io::Input::buffer(data);
-  return read_input(name, in, format);
+  return read_input(name, in, format, default_read_options().hexes_only);
 }
 
 HexMesh read_mesh(const std::string& path, MeshFormat format) {
-  return io::assemble(path, read_raw_mesh(path, format));
+  ReadOptions o = default_read_options();
+  o.format = format;
+  return read_mesh(path, o);
+}
+
+HexMesh read_mesh(const std::string& path, const ReadOptions& options) {
+  RawMesh raw = read_raw_mesh(path, options);
+  std::vector<std::string> notes = std::move(raw.notes);
+  HexMesh mesh = io::assemble(path, std::move(raw));
+  if (options.on_note)
+    for (const std::string& n : notes) options.on_note(path, n);
+  return mesh;
 }
 
 HexMesh read_mesh_buffer(std::string_view data, MeshFormat format, const std::string& name) {

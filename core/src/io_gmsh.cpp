@@ -10,9 +10,13 @@
 // element types, size_t for counts and node/element tags, double for coordinates), the
 // section headers and $NodeData string/real/integer tags stay text, and data records
 // are (int tag, doubles), as Gmsh's own reader (PViewDataGModelIO.cpp) and meshio read
-// them. Element type 5 (8-node hexahedron) has VTK's node order. 0-2D elements (points,
-// lines, triangles, quads, any order) are skipped; any other 3-D element is a
-// ParseError. Each hex gets its physical tag ("gmsh_physical", 0 if none) and elementary
+// them. Element type 5 (8-node hexahedron) has VTK's node order. 4-node quads (type 3)
+// become side sets (io_mixed.hpp), one per physical tag (the quad's elementary entity
+// tag when it has none), named by $PhysicalNames; other 0-2D elements (points, lines,
+// triangles, higher-order quads) are skipped and counted; other 3-D elements are
+// refused with their counts, or dropped under --hexes-only. Side sets are written back
+// as quads, one surface entity per set with the set's id as physical tag, and their
+// names as $PhysicalNames. Each hex gets its physical tag ("gmsh_physical", 0 if none) and elementary
 // entity tag ("gmsh_entity"). $NodeData / $ElementData (latest time step per name)
 // become attributes. Gmsh data is real-valued: an int32 attribute NAME is written as the
 // view "NAME:int32", and a view so named whose values are all integers in the int32
@@ -23,6 +27,7 @@
 #include <unordered_map>
 
 #include "io_common.hpp"
+#include "io_mixed.hpp"
 
 namespace hexdual::io {
 namespace {
@@ -82,6 +87,20 @@ class TagIndex {
 
 constexpr std::string_view kIntSuffix = ":int32";
 
+/// How MixedCells counts a Gmsh element type other than the hex (5) and the quad (3).
+CellKind gmsh_kind(std::int64_t type) {
+  switch (type) {
+    case 15: return CellKind::Point;
+    case 2: case 9: case 20: case 21: case 22: case 23: case 24: case 25: return CellKind::Triangle;
+    case 4: case 11: case 29: case 30: case 31: return CellKind::Tetrahedron;
+    case 6: case 13: case 18: return CellKind::Prism;
+    case 7: case 14: case 19: return CellKind::Pyramid;
+    default: break;
+  }
+  const int dim = gmsh_dim(type);
+  return dim == 1 ? CellKind::Line : dim == 2 ? CellKind::Other2D : CellKind::Other3D;
+}
+
 class GmshReader {
  public:
   GmshReader(const std::string& path, const Input& in) : r_(path, in.data(), &in) {}
@@ -114,6 +133,7 @@ class GmshReader {
       if (t.empty() || t[0] != '$') r_.fail("expected a $Section, found '" + std::string(t.substr(0, 40)) + "'");
       const std::string sec(t.substr(1));
       if (sec == "Entities" && v4_) entities();
+      else if (sec == "PhysicalNames") physical_names();
       else if (sec == "Nodes") v4_ ? nodes4() : nodes2();
       else if (sec == "Elements") v4_ ? elements4() : elements2();
       else if (sec == "NodeData") { data(true); continue; }
@@ -130,6 +150,8 @@ class GmshReader {
     raw_.cell_data.insert(raw_.cell_data.begin(), Attribute{keys::gmsh_entity.str(), 1, std::move(entity_)});
     raw_.cell_data.insert(raw_.cell_data.begin(), Attribute{keys::gmsh_physical.str(), 1, std::move(physical_)});
     build_views();
+    for (const auto& [tag, name] : surface_names_) mixed_.name(tag, name);
+    mixed_.finish(r_.file(), raw_);
     return std::move(raw_);
   }
 
@@ -185,6 +207,7 @@ class GmshReader {
           if (p == 0) first = ph;
         }
         if (dim == 3) volume_physical_[tag] = int32(first, "physical tag");
+        if (dim == 2) surface_physical_[tag] = int32(first, "physical tag");
         if (dim > 0) {
           const auto nb = size_("number of bounding entities");
           r_.check_fits(nb, binary_ ? 4 : 2, "bounding entities");
@@ -192,6 +215,29 @@ class GmshReader {
         }
       }
     }
+  }
+
+  /// $PhysicalNames (text in every form): n, then "dim tag \"name\"" lines; the names of
+  /// surface groups name the side sets.
+  void physical_names() {
+    const auto n = r_.next_count("number of physical names");
+    r_.check_fits(n, 6, "physical names");
+    for (std::uint64_t i = 0; i < n; ++i) {
+      const auto dim = r_.next_int("physical dimension");
+      const auto tag = int32(r_.next_int("physical tag"), "physical tag");
+      r_.skip_space();
+      auto s = r_.rest_of_line();
+      while (!s.empty() && (s.back() == ' ' || s.back() == '\t' || s.back() == '\r')) s.remove_suffix(1);
+      if (s.size() >= 2 && s.front() == '"' && s.back() == '"') s = s.substr(1, s.size() - 2);
+      if (dim == 2) surface_names_[tag] = std::string(s);
+    }
+  }
+
+  /// A 4-node quad (type 3) of physical tag `phys` (0: none) in entity `ent`.
+  void add_quad(std::int64_t elem_tag, const std::int64_t* tags, std::int64_t phys, std::int64_t ent) {
+    std::array<std::uint32_t, 4> v;
+    for (int k = 0; k < 4; ++k) v[static_cast<std::size_t>(k)] = node(tags[k]);
+    mixed_.add_quad(v, int32(phys != 0 ? phys : ent, "physical tag"), static_cast<std::uint64_t>(elem_tag));
   }
 
   std::uint32_t add_node_tag(std::int64_t tag) {
@@ -329,8 +375,14 @@ class GmshReader {
         std::int64_t nodes[8];
         for (auto& x : nodes) x = r_.next_int("node tag");
         add_hex(tag, nodes, int32(t[0], "physical tag"), int32(t[1], "entity tag"));
-      } else if (dim >= 0 && dim < 3) {
+      } else if (type == 3) {
+        std::int64_t nodes[4];
+        for (auto& x : nodes) x = r_.next_int("node tag");
+        add_quad(tag, nodes, t[0], t[1]);
+      } else if (dim >= 0 && gmsh_nodes(type) >= 0) {
         for (int k = 0; k < gmsh_nodes(type); ++k) (void)r_.next_int("node tag");
+        const CellKind kind = gmsh_kind(type);
+        mixed_.count(kind, 1, mixed_.wants_line(kind) ? r_.token_line() : 0);
       } else {
         refuse(type);
       }
@@ -367,9 +419,38 @@ class GmshReader {
       if (count > n - seen) r_.fail("element blocks hold more than the " + std::to_string(n) + " elements announced");
       seen += count;
       if (dim < 0 || dim > 3) r_.fail("bad entity dimension " + std::to_string(dim));
-      if (dim < 3) {
-        // Lower-dimensional blocks are skipped whatever their type: one element per row.
+      if (dim == 2 && type == 3) {
+        const auto it = surface_physical_.find(ent);
+        const std::int64_t phys = it == surface_physical_.end() ? 0 : it->second;
+        if (binary_) {
+          const auto bytes = r_.bytes(r_.product(count, 40, "element block size"), "quadrangles");
+          for (std::uint64_t e = 0; e < count; ++e) {
+            const char* p = bytes.data() + 40 * e;
+            std::int64_t nodes[4];
+            for (int k = 0; k < 4; ++k) nodes[k] = tag_value(load<std::uint64_t>(p + 8 * (k + 1), big_), "node tag");
+            add_quad(tag_value(load<std::uint64_t>(p, big_), "element tag"), nodes, phys, ent);
+          }
+          continue;
+        }
+        for (std::uint64_t e = 0; e < count; ++e) {
+          const auto tag = r_.next_int("element tag");
+          std::int64_t nodes[4];
+          for (auto& x : nodes) x = r_.next_int("node tag");
+          add_quad(tag, nodes, phys, ent);
+        }
+        continue;
+      }
+      if (dim < 3 || type != 5) {
+        // Other blocks are skipped whatever their type (one element per row) and counted;
+        // MixedCells refuses the 3-D ones.
         const int per = gmsh_nodes(type);
+        if (dim == 3 && per < 0) refuse(type);
+        // Counted by type, or by the block's dimension for a type of another dimension.
+        const CellKind kind = gmsh_dim(type) == dim ? gmsh_kind(type)
+                              : dim == 0            ? CellKind::Point
+                              : dim == 1            ? CellKind::Line
+                                                    : CellKind::Other2D;
+        mixed_.count(kind, count, mixed_.wants_line(kind) ? r_.token_line() : 0);
         if (binary_) {
           if (per < 0) r_.fail("element type " + std::to_string(type) + " is not a known Gmsh element type (its size is unknown)");
           (void)r_.bytes(r_.product(count, 8 * static_cast<std::uint64_t>(per + 1), "element block size"), "element block");
@@ -385,7 +466,6 @@ class GmshReader {
           for (int k = 0; k <= per; ++k) (void)r_.next_int("element row value");
         continue;
       }
-      if (type != 5) refuse(type);
       const auto it = volume_physical_.find(ent);
       const std::int32_t phys = it == volume_physical_.end() ? 0 : it->second;
       const std::int32_t ent32 = int32(ent, "entity tag");
@@ -544,7 +624,9 @@ class GmshReader {
   bool v4_ = false, binary_ = false, big_ = false, have_nodes_ = false, have_elements_ = false;
   std::size_t n_nodes_ = 0;
   TagIndex node_of_tag_, hex_of_tag_;
-  std::unordered_map<std::int64_t, std::int32_t> volume_physical_;
+  std::unordered_map<std::int64_t, std::int32_t> volume_physical_, surface_physical_;
+  std::map<std::int32_t, std::string> surface_names_;
+  MixedCells mixed_{"element"};
   AttributeValues<std::int32_t> physical_, entity_;
   struct View {
     std::string name;  // as in the file
@@ -640,7 +722,7 @@ GmshEntities gmsh_entities(const HexMesh& mesh) {
 
 /// $Nodes and $Elements in Gmsh 2.2's form (ASCII): every element with its physical and
 /// entity tags.
-void write_gmsh22_body(const HexMesh& mesh, Sink& out, const GmshEntities& t) {
+void write_gmsh22_body(const HexMesh& mesh, Sink& out, const GmshEntities& t, const std::vector<SideQuad>& quads) {
   const std::size_t nh = mesh.n_hexes(), nv = mesh.n_vertices();
   const auto phys = [&](std::size_t h) { return t.phys(h); };
   const auto tag_of = [&](std::size_t h) { return t.tag_of(h); };
@@ -649,10 +731,16 @@ void write_gmsh22_body(const HexMesh& mesh, Sink& out, const GmshEntities& t) {
     const Vec3& p = mesh.points()[i];
     out << static_cast<std::uint64_t>(i + 1) << ' ' << p.x << ' ' << p.y << ' ' << p.z << '\n';
   }
-  out << "$EndNodes\n$Elements\n" << static_cast<std::uint64_t>(nh) << '\n';
+  out << "$EndNodes\n$Elements\n" << static_cast<std::uint64_t>(nh + quads.size()) << '\n';
   for (std::size_t h = 0; h < nh; ++h) {
     out << static_cast<std::uint64_t>(h + 1) << " 5 2 " << phys(h) << ' ' << tag_of(h);
     for (auto v : mesh.cells()[h]) out << ' ' << v + 1;
+    out << '\n';
+  }
+  // The side sets' quads: the set's id as physical and elementary tag.
+  for (std::size_t q = 0; q < quads.size(); ++q) {
+    out << static_cast<std::uint64_t>(nh + q + 1) << " 3 2 " << quads[q].id << ' ' << quads[q].id;
+    for (auto v : quads[q].v) out << ' ' << v + 1;
     out << '\n';
   }
   out << "$EndElements\n";
@@ -662,8 +750,18 @@ void write_gmsh22_body(const HexMesh& mesh, Sink& out, const GmshEntities& t) {
 /// writes it): the volume entities with their boxes and physical tags, all nodes in one
 /// block, one element block per run of consecutive hexes of one entity (the hex order
 /// kept).
-void write_gmsh41_body(const HexMesh& mesh, Sink& out, bool binary, const GmshEntities& t) {
-  const std::size_t nh = mesh.n_hexes(), nv = mesh.n_vertices();
+void write_gmsh41_body(const HexMesh& mesh, Sink& out, bool binary, const GmshEntities& t,
+                       const std::vector<SideQuad>& quads) {
+  const std::size_t nh = mesh.n_hexes(), nv = mesh.n_vertices(), nq = quads.size();
+  // One surface entity per side set (tags 1..k, its id as physical tag), and its box.
+  const auto& sets = mesh.side_sets();
+  std::vector<BoundingBox> surface_box(sets.size());
+  {
+    std::size_t q = 0;
+    for (std::size_t i = 0; i < sets.size(); ++i)
+      for (std::size_t k = 0; k < sets[i].faces.size(); ++k, ++q)
+        for (auto v : quads[q].v) surface_box[i].add(mesh.points()[v]);
+  }
   const bool one_entity = t.one_entity;
   const std::int32_t only_tag = t.only_tag;
   const auto& tag_of_pair = t.tag_of_pair;
@@ -699,7 +797,13 @@ void write_gmsh41_body(const HexMesh& mesh, Sink& out, bool binary, const GmshEn
   for (const auto& [key, tag] : tag_of_pair) phys_of_tag[tag] = key.second;
   const std::int32_t node_entity = box.empty() ? 1 : box.begin()->first;
   out << "$Entities\n";
-  size(0), sp(), size(0), sp(), size(0), sp(), size(box.size()), nl();
+  size(0), sp(), size(0), sp(), size(sets.size()), sp(), size(box.size()), nl();
+  for (std::size_t i = 0; i < sets.size(); ++i) {
+    const BoundingBox& b = surface_box[i];
+    integer(static_cast<std::int32_t>(i + 1));
+    for (double x : {b.min.x, b.min.y, b.min.z, b.max.x, b.max.y, b.max.z}) sp(), real(sets[i].faces.empty() ? 0.0 : x);
+    sp(), size(1), sp(), integer(sets[i].id), sp(), size(0), nl();
+  }
   for (const auto& [tag, b] : box) {
     integer(tag);
     for (double x : {b.min.x, b.min.y, b.min.z, b.max.x, b.max.y, b.max.z}) sp(), real(x);
@@ -738,8 +842,10 @@ void write_gmsh41_body(const HexMesh& mesh, Sink& out, bool binary, const GmshEn
       runs.back().second = h + 1;
     }
   }
+  std::size_t quad_blocks = 0;
+  for (const SideSet& set : sets) quad_blocks += set.faces.empty() ? 0 : 1;
   out << "$Elements\n";
-  size(runs.size()), sp(), size(nh), sp(), size(1), sp(), size(nh), nl();
+  size(runs.size() + quad_blocks), sp(), size(nh + nq), sp(), size(1), sp(), size(nh + nq), nl();
   for (const auto& [b, e] : runs) {
     integer(3), sp(), integer(tag_of(b)), sp(), integer(5), sp(), size(e - b), nl();
     if (binary) {
@@ -754,6 +860,17 @@ void write_gmsh41_body(const HexMesh& mesh, Sink& out, bool binary, const GmshEn
       out << static_cast<std::uint64_t>(h + 1);
       for (auto v : mesh.cells()[h]) out << ' ' << v + 1;
       out << '\n';
+    }
+  }
+  // The side sets' quads, one block per set in its surface entity, numbered after the hexes.
+  std::size_t q = 0;
+  for (std::size_t i = 0; i < sets.size(); ++i) {
+    if (sets[i].faces.empty()) continue;
+    integer(2), sp(), integer(static_cast<std::int32_t>(i + 1)), sp(), integer(3), sp(), size(sets[i].faces.size()), nl();
+    for (std::size_t k = 0; k < sets[i].faces.size(); ++k, ++q) {
+      size(nh + q + 1);
+      for (auto v : quads[q].v) sp(), size(std::uint64_t{v} + 1);
+      nl();
     }
   }
   if (binary) out << '\n';
@@ -771,8 +888,22 @@ void write_gmsh(const HexMesh& mesh, Sink& out, bool v41, bool binary) {
     out << '\n';
   }
   out << "$EndMeshFormat\n";
-  if (v41) write_gmsh41_body(mesh, out, binary, entities);
-  else write_gmsh22_body(mesh, out, entities);
+  // The side sets' names, as the names of their surface physical groups.
+  std::size_t named = 0;
+  for (const SideSet& set : mesh.side_sets()) named += set.name.empty() ? 0 : 1;
+  if (named) {
+    out << "$PhysicalNames\n" << static_cast<std::uint64_t>(named) << '\n';
+    for (const SideSet& set : mesh.side_sets()) {
+      if (set.name.empty()) continue;
+      out << "2 " << set.id << " \"";
+      for (char c : set.name) out << (c == '"' || c == '\n' || c == '\r' ? '_' : c);
+      out << "\"\n";
+    }
+    out << "$EndPhysicalNames\n";
+  }
+  const std::vector<SideQuad> quads = side_quads(mesh);
+  if (v41) write_gmsh41_body(mesh, out, binary, entities, quads);
+  else write_gmsh22_body(mesh, out, entities, quads);
   write_data(out, mesh.vertex_attributes(), true, mesh.n_vertices(), binary);
   write_data(out, mesh.hex_attributes(), false, mesh.n_hexes(), binary);
 }

@@ -2,14 +2,18 @@
 //
 // MeshVersionFormatted 1|2|3, Dimension 3, Vertices (x y z ref), Hexahedra (8 one-based
 // vertex ids + ref), End. The hex refs become the hex attribute "medit_ref" and the
-// vertex refs the vertex attribute "medit_ref". Surface and edge keywords (Edges,
-// Triangles, Quadrilaterals, Corners, Ridges, Required*, Normals, ...) are skipped by
-// their counts; other 3-D elements (Tetrahedra, Prisms, Pyramids) are refused, since a
-// hexdual mesh is hex-only. MEDIT's hex node order is VTK's.
+// vertex refs the vertex attribute "medit_ref". Quadrilaterals (also spelt Quads, as
+// HexaLab writes them) become side sets, one per reference (io_mixed.hpp); Edges and
+// Triangles are skipped and counted, other surface keywords (Corners, Ridges, Required*,
+// Normals, ...) skipped by their counts; other 3-D elements (Tetrahedra, Prisms,
+// Pyramids, ...) are refused with their counts, or dropped under --hexes-only. MEDIT's
+// hex node order is VTK's. Written back: the side sets as Quadrilaterals, each with its
+// set's id as reference (names are lost).
 #include <cctype>
 #include <limits>
 
 #include "io_common.hpp"
+#include "io_mixed.hpp"
 
 namespace hexdual::io {
 namespace {
@@ -26,14 +30,24 @@ struct Skip {
   int ints, reals;
 };
 constexpr Skip kSkipped[] = {
-    {"EDGES", 3, 0},          {"TRIANGLES", 4, 0},       {"QUADRILATERALS", 5, 0},
     {"CORNERS", 1, 0},        {"RIDGES", 1, 0},          {"REQUIREDVERTICES", 1, 0},
     {"REQUIREDEDGES", 1, 0},  {"REQUIREDTRIANGLES", 1, 0}, {"REQUIREDQUADRILATERALS", 1, 0},
     {"NORMALS", 0, 3},        {"TANGENTS", 0, 3},        {"NORMALATVERTICES", 2, 0},
     {"NORMALATTRIANGLEVERTICES", 3, 0}, {"NORMALATQUADRILATERALVERTICES", 3, 0}, {"TANGENTATEDGES", 3, 0},
     {"TANGENTATVERTICES", 2, 0},
 };
-constexpr const char* kRefused[] = {"TETRAHEDRA", "PRISMS", "PYRAMIDS", "HEXAHEDRAQ2", "TETRAHEDRAP2", "HEXAHEDRA27"};
+/// Elements counted (skipped, or refused as 3-D) with their entry size (ids + ref).
+struct Counted {
+  const char* name;
+  int per;
+  CellKind kind;
+};
+constexpr Counted kCounted[] = {
+    {"EDGES", 3, CellKind::Line},          {"TRIANGLES", 4, CellKind::Triangle},
+    {"TETRAHEDRA", 5, CellKind::Tetrahedron}, {"PRISMS", 7, CellKind::Prism},
+    {"PYRAMIDS", 6, CellKind::Pyramid},     {"HEXAHEDRAQ2", 28, CellKind::Other3D},
+    {"TETRAHEDRAP2", 11, CellKind::Tetrahedron}, {"HEXAHEDRA27", 28, CellKind::Other3D},
+};
 
 }  // namespace
 
@@ -43,6 +57,8 @@ RawMesh read_medit(const std::string& path, const Input& in) {
   r.set_comment_char('#');
   RawMesh raw;
   AttributeValues<std::int32_t> vref, href;
+  MixedCells mixed("quadrilateral");
+  std::uint64_t n_quads = 0;  // numbered across Quadrilaterals sections, from 1
   bool have_version = false, have_vertices = false, have_hexes = false, ended = false;
   int dim = 0;
   while (!ended) {
@@ -109,10 +125,38 @@ RawMesh read_medit(const std::string& path, const Input& in) {
         }
       }
       have_hexes = true;
+    } else if (kw == "QUADRILATERALS" || kw == "QUADS") {
+      if (!have_vertices) r.fail(std::string(tok) + " before Vertices");
+      const auto n = r.next_count("number of quadrilaterals");
+      r.check_fits(n, 10, "quadrilaterals");
+      const auto nv = static_cast<std::int64_t>(raw.points.size());
+      for (std::uint64_t q = 0; q < n; ++q) {
+        std::array<std::uint32_t, 4> v;
+        for (auto& x : v) {
+          const auto id = r.next_int("vertex index");
+          if (id < 1 || id > nv)
+            r.fail("quadrilateral " + std::to_string(n_quads + q + 1) + " refers to vertex " + std::to_string(id) +
+                   ", out of range [1, " + std::to_string(nv) + "]");
+          x = static_cast<std::uint32_t>(id - 1);
+        }
+        const auto ref = r.next_int("quadrilateral reference");
+        if (ref < std::numeric_limits<std::int32_t>::min() || ref > std::numeric_limits<std::int32_t>::max())
+          r.fail("quadrilateral reference out of the int32 range");
+        mixed.add_quad(v, static_cast<std::int32_t>(ref), n_quads + q + 1);
+      }
+      n_quads += n;
     } else if (kw == "END") {
       ended = true;
     } else {
       bool known = false;
+      for (const Counted& c : kCounted) {
+        if (kw != c.name) continue;
+        known = true;
+        const auto n = r.next_count("number of elements");
+        r.check_fits(r.product(n, static_cast<std::uint64_t>(c.per), "entry count"), 2, "entries");
+        for (std::uint64_t i = 0; i < n * static_cast<std::uint64_t>(c.per); ++i) (void)r.expect_token("entry value");
+        mixed.count(c.kind, n, mixed.wants_line(c.kind) ? r.token_line() : 0);
+      }
       for (const Skip& s : kSkipped) {
         if (kw != s.name) continue;
         known = true;
@@ -120,17 +164,6 @@ RawMesh read_medit(const std::string& path, const Input& in) {
         const auto per = static_cast<std::uint64_t>(s.ints + s.reals);
         r.check_fits(r.product(n, per, "entry count"), 2, "entries");
         for (std::uint64_t i = 0; i < n * per; ++i) (void)r.expect_token("entry value");
-      }
-      if (!known) {
-        for (const char* k : kRefused)
-          if (kw == k) {
-            const auto n = r.next_count("number of elements");
-            if (n == 0) {
-              known = true;
-              break;
-            }
-            r.fail(std::string(tok) + ": " + std::to_string(n) + " non-hexahedral 3-D elements; hexdual reads hex-only meshes");
-          }
       }
       if (!known) r.fail("unknown keyword '" + std::string(tok.substr(0, 40)) + "'");
     }
@@ -143,6 +176,7 @@ RawMesh read_medit(const std::string& path, const Input& in) {
   Attribute ha{keys::medit_ref.str(), 1, std::move(href)};
   raw.point_data.push_back(std::move(va));
   raw.cell_data.push_back(std::move(ha));
+  mixed.finish(path, raw);
   return raw;
 }
 
@@ -163,6 +197,11 @@ void write_medit(const HexMesh& mesh, Sink& out) {
   for (std::size_t h = 0; h < mesh.n_hexes(); ++h) {
     for (auto v : mesh.cells()[h]) out << v + 1 << ' ';
     out << (href ? (*href)[h] : 0) << '\n';
+  }
+  const std::vector<SideQuad> quads = side_quads(mesh);
+  if (!quads.empty()) {
+    out << "\nQuadrilaterals\n" << static_cast<std::uint64_t>(quads.size()) << '\n';
+    for (const SideQuad& q : quads) out << q.v[0] + 1 << ' ' << q.v[1] + 1 << ' ' << q.v[2] + 1 << ' ' << q.v[3] + 1 << ' ' << q.id << '\n';
   }
   out << "\nEnd\n";
 }

@@ -1,15 +1,22 @@
 // VTK legacy (.vtk) reader and writer: "# vtk DataFile Version 3.0 / 4.2 / 5.1",
 // ASCII or BINARY (big-endian, as the legacy format specifies), DATASET
 // UNSTRUCTURED_GRID with hexahedra (cell type 12). Version 5.1 stores cells as
-// OFFSETS + CONNECTIVITY arrays instead of "count id id ..." rows.
+// OFFSETS + CONNECTIVITY arrays instead of "count id id ..." rows. Files with other
+// cells beside the hexes (quads, lines, tets, ...) are split by split_vtk_cells
+// (io_mixed.hpp): quads become side sets, the rest is skipped or refused; cell data
+// keeps the hexes' rows. Side sets are written back as quads after the hexes, with the
+// int cell array "side_set" (0 on the hexes, the set's id on its quads; other cell
+// arrays hold 0 there).
 // POINT_DATA / CELL_DATA: SCALARS (any component count), VECTORS, NORMALS, TENSORS,
 // GLOBAL_IDS, PEDIGREE_IDS and FIELD arrays become attributes (integer types int32,
 // floating types float64); LOOKUP_TABLE, COLOR_SCALARS, TEXTURE_COORDINATES and
 // METADATA blocks are skipped.
+#include <algorithm>
 #include <cmath>
 #include <limits>
 
 #include "io_common.hpp"
+#include "io_mixed.hpp"
 
 namespace hexdual::io {
 namespace {
@@ -52,6 +59,7 @@ class VtkReader {
     if (!have_points_) r_.fail_here("no POINTS section");
     if (!have_cells_) r_.fail_here("no CELLS section");
     if (!have_types_) r_.fail_here("no CELL_TYPES section");
+    if (split_) split_vtk_cells(r_.file(), types_line_, raw_, file_cells_);
     return std::move(raw_);
   }
 
@@ -132,47 +140,93 @@ class VtkReader {
       r_.expect("OFFSETS");
       const Scalar os = type_token();
       if (scalar_is_float(os)) r_.fail("OFFSETS must be an integer array");
+      bool all_hex_sized = true;
       {
         const auto off = values(a, os, "OFFSETS");
-        check_sequence(*off, a, 0, 8, "OFFSETS", [](std::uint64_t i, std::int64_t o) {
-          if (i == 0) return std::string("OFFSETS must start at 0");
-          return "cell " + std::to_string(i - 1) + " does not have 8 nodes (offset " + std::to_string(o) +
-                 "); only 8-node hexahedra are supported";
-        });
+        read_all(*off, a, file_cells_.offsets);
+        if (file_cells_.offsets[0] != 0) r_.fail("OFFSETS must start at 0");
+        for (std::uint64_t i = 1; i < a; ++i) {
+          const std::int64_t d = file_cells_.offsets[i] - file_cells_.offsets[i - 1];
+          if (d < 0) r_.fail("OFFSETS decrease at cell " + std::to_string(i - 1));
+          if (d != 8) all_hex_sized = false;
+        }
       }
       r_.expect("CONNECTIVITY");
-      if (b != 8 * (a - 1))
-        r_.fail("last offset " + std::to_string(8 * (a - 1)) + " does not match the connectivity size " + std::to_string(b));
+      if (file_cells_.offsets.back() != static_cast<std::int64_t>(b))
+        r_.fail("last offset " + std::to_string(file_cells_.offsets.back()) + " does not match the connectivity size " +
+                std::to_string(b));
       const Scalar cs = type_token();
       if (scalar_is_float(cs)) r_.fail("CONNECTIVITY must be an integer array");
       const auto conn = values(b, cs, "CONNECTIVITY");
-      read_cells(*conn, a - 1, np, 0, 0, false, 0, raw_.cells, progress_.get());
+      if (all_hex_sized) {
+        file_cells_.offsets = {};
+        read_cells(*conn, a - 1, np, 0, 0, false, 0, raw_.cells, progress_.get());
+      } else {
+        // Cells of several sizes: the generic arrays, split once the types are known.
+        read_all(*conn, b, file_cells_.connectivity);
+        generic_ = true;
+      }
+      n_cells_ = a - 1;
     } else {
-      // CELLS ncells size, then rows "8 i0 ... i7".
+      // CELLS ncells size, then rows "8 i0 ... i7" (or, mixed, "k i0 ... ik-1").
       r_.check_hexes(a);
-      if (b != 9 * a) r_.fail("CELLS size " + std::to_string(b) + " is not 9 x " + std::to_string(a) +
-                              " cells: only 8-node hexahedra are supported");
-      const auto list = values(b, Scalar::Int32, "CELLS");
-      read_cells(*list, a, np, 0, 1, true, 8, raw_.cells, progress_.get());
+      if (b == 9 * a) {
+        const auto list = values(b, Scalar::Int32, "CELLS");
+        read_cells(*list, a, np, 0, 1, true, 8, raw_.cells, progress_.get());
+      } else {
+        r_.check_fits(a, 4, "cells");
+        const auto list = values(b, Scalar::Int64, "CELLS");
+        std::vector<std::int64_t> rows;
+        read_all(*list, b, rows);
+        file_cells_.offsets.assign(1, 0);
+        file_cells_.offsets.reserve(a + 1);
+        file_cells_.connectivity.reserve(b >= a ? b - a : 0);
+        std::size_t at = 0;
+        for (std::uint64_t c = 0; c < a; ++c) {
+          const std::int64_t k = at < rows.size() ? rows[at] : -1;
+          if (k < 0 || static_cast<std::uint64_t>(k) > rows.size() - at - 1)
+            r_.fail("CELLS: cell " + std::to_string(c) + " announces " + std::to_string(k) + " points, which the " +
+                    std::to_string(b) + " values of the list cannot hold");
+          file_cells_.connectivity.insert(file_cells_.connectivity.end(), rows.begin() + static_cast<std::ptrdiff_t>(at + 1),
+                                          rows.begin() + static_cast<std::ptrdiff_t>(at + 1 + static_cast<std::size_t>(k)));
+          at += 1 + static_cast<std::size_t>(k);
+          file_cells_.offsets.push_back(static_cast<std::int64_t>(file_cells_.connectivity.size()));
+        }
+        if (at != rows.size())
+          r_.fail("CELLS size " + std::to_string(b) + " is more than its " + std::to_string(a) + " cells hold");
+        generic_ = true;
+      }
+      n_cells_ = a;
     }
     have_cells_ = true;
   }
 
   void cell_types() {
     if (!have_cells_) r_.fail("CELL_TYPES before CELLS");
+    types_line_ = r_.token_line();
     const auto n = r_.next_count("number of cell types");
-    if (n != raw_.cells.size())
-      r_.fail("CELL_TYPES has " + std::to_string(n) + " entries for " + std::to_string(raw_.cells.size()) + " cells");
+    if (n != n_cells_) r_.fail("CELL_TYPES has " + std::to_string(n) + " entries for " + std::to_string(n_cells_) + " cells");
     const auto t = values(n, Scalar::Int32, "CELL_TYPES");
-    check_sequence(*t, n, 12, 0, "CELL_TYPES", [](std::uint64_t i, std::int64_t v) {
-      return "cell " + std::to_string(i) + " has VTK cell type " + std::to_string(v) + "; only hexahedra (12) are supported";
-    });
+    read_all(*t, n, file_cells_.types);
+    const bool all_hexes =
+        std::all_of(file_cells_.types.begin(), file_cells_.types.end(), [](std::int64_t v) { return v == 12; });
+    if (!generic_ && !all_hexes) {
+      // 8-point cells that are not all hexes (voxels, quadratic quads): the generic arrays.
+      file_cells_.offsets.resize(n + 1);
+      file_cells_.connectivity.resize(8 * n);
+      for (std::size_t c = 0; c <= n; ++c) file_cells_.offsets[c] = static_cast<std::int64_t>(8 * c);
+      for (std::size_t c = 0; c < n; ++c)
+        for (int k = 0; k < 8; ++k) file_cells_.connectivity[8 * c + static_cast<std::size_t>(k)] = raw_.cells[c][k];
+      raw_.cells = {};
+    }
+    split_ = generic_ || !all_hexes;
+    if (!split_) file_cells_.types = {};
     have_types_ = true;
   }
 
   void data_section(bool point) {
     const auto n = r_.next_count("number of values");
-    const std::size_t want = point ? raw_.points.size() : raw_.cells.size();
+    const std::size_t want = point ? raw_.points.size() : n_cells_;
     if ((point && !have_points_) || (!point && !have_cells_))
       r_.fail(std::string(point ? "POINT_DATA before POINTS" : "CELL_DATA before CELLS"));
     if (n != want)
@@ -286,6 +340,12 @@ class VtkReader {
   std::unique_ptr<Progress> progress_;
   bool binary_ = false, v51_ = false;
   bool have_points_ = false, have_cells_ = false, have_types_ = false;
+  /// The file's cells, when not all hexes: generic_ once CELLS were not all 8 points,
+  /// split_ once the types say the file is mixed.
+  FileCells file_cells_;
+  std::uint64_t n_cells_ = 0;
+  std::size_t types_line_ = 0;
+  bool generic_ = false, split_ = false;
   std::vector<Attribute>* current_ = nullptr;
   std::uint64_t current_n_ = 0;
 };
@@ -293,7 +353,8 @@ class VtkReader {
 class VtkWriter {
  public:
   VtkWriter(const HexMesh& mesh, Sink& out, const WriteOptions& o)
-      : m_(mesh), out_(out), binary_(o.binary), v51_(o.vtk_version == "5.1"), version_(o.vtk_version) {}
+      : m_(mesh), out_(out), binary_(o.binary), v51_(o.vtk_version == "5.1"), version_(o.vtk_version),
+        quads_(side_quads(mesh)) {}
 
   // Binary values are big-endian, as the legacy format specifies; everything streams
   // through the Sink's buffer.
@@ -302,6 +363,7 @@ class VtkWriter {
          << "DATASET UNSTRUCTURED_GRID\n";
     const auto n = static_cast<std::uint64_t>(m_.n_vertices());
     const auto c = static_cast<std::uint64_t>(m_.n_hexes());
+    const auto nq = static_cast<std::uint64_t>(quads_.size());
     out_ << "POINTS " << n << " double\n";
     if (binary_) {
       {
@@ -317,15 +379,17 @@ class VtkWriter {
       for (const Vec3& p : m_.points()) out_ << p.x << ' ' << p.y << ' ' << p.z << '\n';
     }
     if (v51_) {
-      out_ << "CELLS " << c + 1 << ' ' << 8 * c << "\nOFFSETS vtktypeint64\n";
+      out_ << "CELLS " << c + nq + 1 << ' ' << 8 * c + 4 * nq << "\nOFFSETS vtktypeint64\n";
       if (binary_) {
         {
           BinaryOut<std::int64_t> b(out_, true);
           for (std::uint64_t i = 0; i <= c; ++i) b(static_cast<std::int64_t>(8 * i));
+          for (std::uint64_t i = 1; i <= nq; ++i) b(static_cast<std::int64_t>(8 * c + 4 * i));
         }
         out_ << '\n';
       } else {
         for (std::uint64_t i = 0; i <= c; ++i) out_ << 8 * i << '\n';
+        for (std::uint64_t i = 1; i <= nq; ++i) out_ << 8 * c + 4 * i << '\n';
       }
       out_ << "CONNECTIVITY vtktypeint64\n";
       if (binary_) {
@@ -333,19 +397,26 @@ class VtkWriter {
           BinaryOut<std::int64_t> b(out_, true);
           for (const HexCell& h : m_.cells())
             for (auto v : h) b(static_cast<std::int64_t>(v));
+          for (const SideQuad& q : quads_)
+            for (auto v : q.v) b(static_cast<std::int64_t>(v));
         }
         out_ << '\n';
       } else {
         for (const HexCell& h : m_.cells()) row(h);
+        for (const SideQuad& q : quads_) out_ << q.v[0] << ' ' << q.v[1] << ' ' << q.v[2] << ' ' << q.v[3] << '\n';
       }
     } else {
-      out_ << "CELLS " << c << ' ' << 9 * c << '\n';
+      out_ << "CELLS " << c + nq << ' ' << 9 * c + 5 * nq << '\n';
       if (binary_) {
         {
           BinaryOut<std::int32_t> b(out_, true);
           for (const HexCell& h : m_.cells()) {
             b(8);
             for (auto v : h) b(static_cast<std::int32_t>(v));
+          }
+          for (const SideQuad& q : quads_) {
+            b(4);
+            for (auto v : q.v) b(static_cast<std::int32_t>(v));
           }
         }
         out_ << '\n';
@@ -354,20 +425,23 @@ class VtkWriter {
           out_ << "8 ";
           row(h);
         }
+        for (const SideQuad& q : quads_) out_ << "4 " << q.v[0] << ' ' << q.v[1] << ' ' << q.v[2] << ' ' << q.v[3] << '\n';
       }
     }
-    out_ << "CELL_TYPES " << c << '\n';
+    out_ << "CELL_TYPES " << c + nq << '\n';
     if (binary_) {
       {
         BinaryOut<std::int32_t> b(out_, true);
         for (std::uint64_t i = 0; i < c; ++i) b(12);
+        for (std::uint64_t i = 0; i < nq; ++i) b(9);
       }
       out_ << '\n';
     } else {
       for (std::uint64_t i = 0; i < c; ++i) out_ << "12\n";
+      for (std::uint64_t i = 0; i < nq; ++i) out_ << "9\n";
     }
-    data("CELL_DATA", c, m_.hex_attributes());
-    data("POINT_DATA", n, m_.vertex_attributes());
+    data("CELL_DATA", c, m_.hex_attributes(), nq);
+    data("POINT_DATA", n, m_.vertex_attributes(), 0);
   }
 
  private:
@@ -375,7 +449,8 @@ class VtkWriter {
     for (int k = 0; k < 8; ++k) out_ << h[k] << (k == 7 ? '\n' : ' ');
   }
 
-  void array_values(const Attribute& a) {
+  /// The values of `a`, then `pad` rows of zeros (the side-set quads' rows of a hex array).
+  void array_values(const Attribute& a, std::uint64_t pad) {
     const auto k = static_cast<std::size_t>(a.components);
     std::visit(
         [&](const auto& v) {
@@ -384,20 +459,40 @@ class VtkWriter {
             {
               BinaryOut<T> b(out_, true);
               for (const T x : v) b(x);
+              for (std::uint64_t i = 0; i < pad * k; ++i) b(T{0});
             }
             out_ << '\n';
           } else {
             for (std::size_t i = 0; i < v.size(); ++i) out_ << v[i] << ((i + 1) % k == 0 ? '\n' : ' ');
+            for (std::uint64_t i = 0; i < pad * k; ++i) out_ << ((i + 1) % k == 0 ? "0\n" : "0 ");
           }
         },
         a.values);
   }
 
-  void data(const char* section, std::uint64_t n, const AttributeSet& set) {
-    if (set.empty() || n == 0) return;
-    out_ << section << ' ' << n << '\n';
+  /// The side sets' ids: 0 on the hexes, the set's id on its quads.
+  void side_set_ids() {
+    out_ << "SCALARS " << kSideSetArray << " int 1\nLOOKUP_TABLE default\n";
+    if (binary_) {
+      {
+        BinaryOut<std::int32_t> b(out_, true);
+        for (std::size_t i = 0; i < m_.n_hexes(); ++i) b(0);
+        for (const SideQuad& q : quads_) b(q.id);
+      }
+      out_ << '\n';
+    } else {
+      for (std::size_t i = 0; i < m_.n_hexes(); ++i) out_ << "0\n";
+      for (const SideQuad& q : quads_) out_ << q.id << '\n';
+    }
+  }
+
+  void data(const char* section, std::uint64_t n, const AttributeSet& set, std::uint64_t pad) {
+    if ((set.empty() && pad == 0) || n == 0) return;
+    out_ << section << ' ' << n + pad << '\n';
+    if (pad) side_set_ids();
     std::vector<const Attribute*> wide;
     for (const Attribute& a : set.all()) {
+      if (pad && a.name == kSideSetArray) continue;  // the side sets' own array (attribute_losses says so)
       // SCALARS allows 1..4 components; wider arrays go into a FIELD below.
       if (a.components > 4) {
         wide.push_back(&a);
@@ -405,14 +500,14 @@ class VtkWriter {
       }
       out_ << "SCALARS " << escape_name(a.name) << (a.is_int() ? " int " : " double ")
            << static_cast<std::int64_t>(a.components) << "\nLOOKUP_TABLE default\n";
-      array_values(a);
+      array_values(a, pad);
     }
     if (wide.empty()) return;
     out_ << "FIELD FieldData " << static_cast<std::uint64_t>(wide.size()) << '\n';
     for (const Attribute* a : wide) {
-      out_ << escape_name(a->name) << ' ' << static_cast<std::int64_t>(a->components) << ' ' << n
+      out_ << escape_name(a->name) << ' ' << static_cast<std::int64_t>(a->components) << ' ' << n + pad
            << (a->is_int() ? " int\n" : " double\n");
-      array_values(*a);
+      array_values(*a, pad);
     }
   }
 
@@ -420,6 +515,7 @@ class VtkWriter {
   Sink& out_;
   bool binary_, v51_;
   std::string version_;
+  std::vector<SideQuad> quads_;  // written after the hexes, as VTK quads (type 9)
 };
 
 }  // namespace

@@ -13,10 +13,14 @@
 // connectivity and offsets when the counts fit (as ParaView writes them) and UInt8
 // types. Everything is streamed through the Sink; the appended offsets and the zlib
 // block sizes are written as placeholders and patched in place, as vtkXMLWriter does.
+// Mixed files (quads, lines, tets, ... beside the hexes) are split by split_vtk_cells
+// (io_mixed.hpp); side sets are written back as quads after the hexes with the Int32
+// cell array "side_set" (0 on the hexes; other cell arrays hold 0 on the quads).
 #include <algorithm>
 #include <limits>
 
 #include "io_common.hpp"
+#include "io_mixed.hpp"
 
 namespace hexdual::io {
 namespace {
@@ -334,34 +338,46 @@ class VtuReader {
       else if (*name == "faces" || *name == "faceoffsets") fail(a, "polyhedral cells are not supported");
     }
     if (!conn_n || !off_n || !types_n) fail(*cells, "<Cells> needs connectivity, offsets and types arrays");
+    // All hexes (types all 12, offsets 8, 16, ...): the connectivity goes straight into
+    // the cells. Else the generic arrays, split once the cell data is read (io_mixed.hpp).
+    FileCells fc;
     {
       Array v = index_array(*types_n);
       check_count(*types_n, v, nc, "types");
-      at_array(*types_n, v.name, [&] {
-        check_sequence(*v.values, nc, 12, 0, "types", [](std::uint64_t c, std::int64_t t) {
-          return "cell " + std::to_string(c) + " has VTK cell type " + std::to_string(t) + "; only hexahedra (12) are supported";
-        });
-      });
+      at_array(*types_n, v.name, [&] { read_all(*v.values, nc, fc.types); });
       check_no_more(*types_n, v, nc, "types");
     }
     {
       Array v = index_array(*off_n);
       check_count(*off_n, v, nc, "offsets");
-      at_array(*off_n, v.name, [&] {
-        check_sequence(*v.values, nc, 8, 8, "offsets", [](std::uint64_t c, std::int64_t o) {
-          return "cell " + std::to_string(c) + " does not have 8 nodes (offset " + std::to_string(o) + ")";
-        });
-      });
+      at_array(*off_n, v.name, [&] { read_all(*v.values, nc, fc.offsets); });
       check_no_more(*off_n, v, nc, "offsets");
     }
+    bool all_hexes = true;
+    std::int64_t previous = 0;
+    for (std::uint64_t c = 0; c < nc; ++c) {
+      if (fc.offsets[c] < previous)
+        fail(*off_n, "offsets decrease at cell " + std::to_string(c) + " (" + std::to_string(fc.offsets[c]) + " after " +
+                         std::to_string(previous) + ")");
+      if (fc.types[c] != 12 || fc.offsets[c] - previous != 8) all_hexes = false;
+      previous = fc.offsets[c];
+    }
+    const auto n_conn = static_cast<std::uint64_t>(previous);
     {
       Array v = index_array(*conn_n);
-      check_count(*conn_n, v, 8 * nc, "connectivity");
-      at_array(*conn_n, v.name, [&] { read_cells(*v.values, nc, np, 0, 0, false, 0, raw.cells, progress.get()); });
-      check_no_more(*conn_n, v, 8 * nc, "connectivity");
+      check_count(*conn_n, v, n_conn, "connectivity");
+      at_array(*conn_n, v.name, [&] {
+        if (all_hexes) read_cells(*v.values, nc, np, 0, 0, false, 0, raw.cells, progress.get());
+        else read_all(*v.values, n_conn, fc.connectivity);
+      });
+      check_no_more(*conn_n, v, n_conn, "connectivity");
     }
     data_arrays(child(piece, "PointData"), np, raw.point_data);
     data_arrays(child(piece, "CellData"), nc, raw.cell_data);
+    if (!all_hexes) {
+      fc.offsets.insert(fc.offsets.begin(), 0);
+      split_vtk_cells(file_, types_n->line, raw, fc);
+    }
     return raw;
   }
 
@@ -558,7 +574,7 @@ struct OutArray {
 class VtuWriter {
  public:
   VtuWriter(const HexMesh& m, Sink& out, const WriteOptions& o)
-      : m_(m), out_(out), binary_(o.binary || o.compress), zlib_(o.compress), layout_(o.vtu_binary) {}
+      : m_(m), out_(out), binary_(o.binary || o.compress), zlib_(o.compress), layout_(o.vtu_binary), quads_(side_quads(m)) {}
 
   void write() {
     // zlib block sizes are known only after the data: they are patched in, which needs
@@ -566,14 +582,14 @@ class VtuWriter {
     if (zlib_ && !out_.seekable)
       throw Error("zlib-compressed VTU writes its block sizes after the data, which an output that cannot seek "
                   "(a pipe, a device, standard output) cannot take: write to a file, or without --compress");
-    const std::uint64_t nv = m_.n_vertices(), nh = m_.n_hexes();
+    const std::uint64_t nv = m_.n_vertices(), nh = m_.n_hexes(), nq = quads_.size();
     out_ << "<?xml version=\"1.0\"?>\n<VTKFile type=\"UnstructuredGrid\" version=\"1.0\" byte_order=\""
          << (kNativeBig ? "BigEndian" : "LittleEndian") << "\" header_type=\"UInt64\""
          << (zlib_ ? " compressor=\"vtkZLibDataCompressor\"" : "") << ">\n  <UnstructuredGrid>\n"
-         << "    <Piece NumberOfPoints=\"" << nv << "\" NumberOfCells=\"" << nh << "\">\n";
+         << "    <Piece NumberOfPoints=\"" << nv << "\" NumberOfCells=\"" << nh + nq << "\">\n";
     std::vector<OutArray> arrays;
-    section("PointData", m_.vertex_attributes(), arrays);
-    section("CellData", m_.hex_attributes(), arrays);
+    section("PointData", m_.vertex_attributes(), arrays, 0);
+    section("CellData", m_.hex_attributes(), arrays, nq);
     out_ << "      <Points>\n";
     arrays.push_back({"Float64", "Points", 3, 24 * nv,
                       [&](ByteOut& o) { o.write(reinterpret_cast<const char*>(m_.points().data()), 24 * m_.n_vertices()); },
@@ -584,45 +600,57 @@ class VtuWriter {
     out_ << "      </Points>\n      <Cells>\n";
     // Int32 where every value fits, as ParaView writes them: half the size of Int64.
     const bool conn32 = nv <= static_cast<std::uint64_t>(std::numeric_limits<std::int32_t>::max());
-    const bool off32 = 8 * nh <= static_cast<std::uint64_t>(std::numeric_limits<std::int32_t>::max());
-    arrays.push_back({conn32 ? "Int32" : "Int64", "connectivity", 1, 8 * nh * (conn32 ? 4 : 8),
+    const bool off32 = 8 * nh + 4 * nq <= static_cast<std::uint64_t>(std::numeric_limits<std::int32_t>::max());
+    // The side sets' quads follow the hexes (4 points each, VTK type 9).
+    arrays.push_back({conn32 ? "Int32" : "Int64", "connectivity", 1, (8 * nh + 4 * nq) * (conn32 ? 4 : 8),
                       [&, conn32](ByteOut& o) {
                         // HexCell is 8 uint32 below 2^31 here: the bytes of an Int32 array.
                         if (conn32) {
                           o.write(reinterpret_cast<const char*>(m_.cells().data()), 32 * m_.n_hexes());
+                          BinaryOut<std::int32_t> b(o, kNativeBig);
+                          for (const SideQuad& q : quads_)
+                            for (auto v : q.v) b(static_cast<std::int32_t>(v));
                           return;
                         }
                         BinaryOut<std::int64_t> b(o, kNativeBig);
                         for (const HexCell& h : m_.cells())
                           for (auto v : h) b(static_cast<std::int64_t>(v));
+                        for (const SideQuad& q : quads_)
+                          for (auto v : q.v) b(static_cast<std::int64_t>(v));
                       },
                       [&](Sink& o) {
                         for (const HexCell& h : m_.cells())
                           for (int k = 0; k < 8; ++k) o << h[k] << (k == 7 ? '\n' : ' ');
+                        for (const SideQuad& q : quads_) o << q.v[0] << ' ' << q.v[1] << ' ' << q.v[2] << ' ' << q.v[3] << '\n';
                       }});
     declare(arrays.back());
-    arrays.push_back({off32 ? "Int32" : "Int64", "offsets", 1, nh * (off32 ? 4 : 8),
-                      [&, off32, nh](ByteOut& o) {
+    arrays.push_back({off32 ? "Int32" : "Int64", "offsets", 1, (nh + nq) * (off32 ? 4 : 8),
+                      [&, off32, nh, nq](ByteOut& o) {
                         if (off32) {
                           BinaryOut<std::int32_t> b(o, kNativeBig);
                           for (std::uint64_t c = 1; c <= nh; ++c) b(static_cast<std::int32_t>(8 * c));
+                          for (std::uint64_t c = 1; c <= nq; ++c) b(static_cast<std::int32_t>(8 * nh + 4 * c));
                         } else {
                           BinaryOut<std::int64_t> b(o, kNativeBig);
                           for (std::uint64_t c = 1; c <= nh; ++c) b(static_cast<std::int64_t>(8 * c));
+                          for (std::uint64_t c = 1; c <= nq; ++c) b(static_cast<std::int64_t>(8 * nh + 4 * c));
                         }
                       },
-                      [nh](Sink& o) {
+                      [nh, nq](Sink& o) {
                         for (std::uint64_t c = 1; c <= nh; ++c) o << 8 * c << '\n';
+                        for (std::uint64_t c = 1; c <= nq; ++c) o << 8 * nh + 4 * c << '\n';
                       }});
     declare(arrays.back());
-    arrays.push_back({"UInt8", "types", 1, nh,
-                      [nh](ByteOut& o) {
+    arrays.push_back({"UInt8", "types", 1, nh + nq,
+                      [nh, nq](ByteOut& o) {
                         static const std::string twelves(1 << 14, static_cast<char>(12));
                         for (std::uint64_t c = 0; c < nh; c += twelves.size())
                           o.write(twelves.data(), static_cast<std::size_t>(std::min<std::uint64_t>(twelves.size(), nh - c)));
+                        for (std::uint64_t c = 0; c < nq; ++c) o.write("\x09", 1);
                       },
-                      [nh](Sink& o) {
+                      [nh, nq](Sink& o) {
                         for (std::uint64_t c = 0; c < nh; ++c) o << "12\n";
+                        for (std::uint64_t c = 0; c < nq; ++c) o << "9\n";
                       }});
     declare(arrays.back());
     out_ << "      </Cells>\n    </Piece>\n  </UnstructuredGrid>\n";
@@ -650,18 +678,42 @@ class VtuWriter {
   static constexpr std::uint64_t kOffsetWritten = UINT64_MAX;  // OutArray::patch_at: nothing to patch
   std::uint64_t next_offset_ = 0;  // the next appended block's offset (uncompressed)
 
-  void section(const char* name, const AttributeSet& set, std::vector<OutArray>& arrays) {
-    if (set.empty()) return;
+  /// A section's arrays; `pad` rows of zeros follow each (the side-set quads' rows of the
+  /// hexes' arrays), and with pad the side sets' ids come first.
+  void section(const char* name, const AttributeSet& set, std::vector<OutArray>& arrays, std::uint64_t pad) {
+    if (set.empty() && pad == 0) return;
     out_ << "      <" << name << ">\n";
+    if (pad) {
+      const std::uint64_t nh = m_.n_hexes();
+      arrays.push_back({"Int32", kSideSetArray, 1, 4 * (nh + pad),
+                        [this, nh](ByteOut& o) {
+                          BinaryOut<std::int32_t> b(o, kNativeBig);
+                          for (std::uint64_t i = 0; i < nh; ++i) b(0);
+                          for (const SideQuad& q : quads_) b(q.id);
+                        },
+                        [this, nh](Sink& o) {
+                          for (std::uint64_t i = 0; i < nh; ++i) o << "0\n";
+                          for (const SideQuad& q : quads_) o << q.id << '\n';
+                        }});
+      declare(arrays.back());
+    }
     for (const Attribute& a : set.all()) {
+      if (pad && a.name == kSideSetArray) continue;  // the side sets' own array (attribute_losses says so)
       std::visit(
           [&](const auto& v) {
             using T = typename std::decay_t<decltype(v)>::value_type;
             const auto k = static_cast<std::size_t>(a.components);
-            arrays.push_back({a.is_int() ? "Int32" : "Float64", a.name, a.components, v.size() * sizeof(T),
-                              [&v](ByteOut& o) { o.write(reinterpret_cast<const char*>(v.data()), v.size() * sizeof(T)); },
-                              [&v, k](Sink& o) {
+            arrays.push_back({a.is_int() ? "Int32" : "Float64", a.name, a.components, (v.size() + pad * k) * sizeof(T),
+                              [&v, pad, k](ByteOut& o) {
+                                o.write(reinterpret_cast<const char*>(v.data()), v.size() * sizeof(T));
+                                if (pad) {
+                                  BinaryOut<T> b(o, kNativeBig);
+                                  for (std::uint64_t i = 0; i < pad * k; ++i) b(T{0});
+                                }
+                              },
+                              [&v, k, pad](Sink& o) {
                                 for (std::size_t i = 0; i < v.size(); ++i) o << v[i] << ((i + 1) % k == 0 ? '\n' : ' ');
+                                for (std::uint64_t i = 0; i < pad * k; ++i) o << ((i + 1) % k == 0 ? "0\n" : "0 ");
                               }});
           },
           a.values);
@@ -757,6 +809,7 @@ class VtuWriter {
   Sink& out_;
   bool binary_, zlib_;
   VtuBinary layout_;
+  std::vector<SideQuad> quads_;  // written after the hexes, as VTK quads (type 9)
 };
 
 }  // namespace

@@ -106,9 +106,11 @@ TEST_CASE("Gmsh malformed and truncated input fails cleanly", "[core][io][gmsh][
   const std::string v22 = read_text(fixture("two_hex_22.msh"));
   truncation_sweep(v41, ".msh");
   truncation_sweep(v22, ".msh");
-  bad_case(".msh", v41, "3 2 5 1\n", "3 2 4 1\n", "3-D element other than");   // a tet block
-  bad_case(".msh", v41, "3 2 5 1\n", "3 2 6 1\n", "3-D element other than");   // a prism block
-  bad_case(".msh", v22, "4 5 3 200", "4 7 3 200", "3-D element other than");  // a pyramid
+  // A block or element whose type's node count is not its rows' (hex rows as a tet, prism
+  // or pyramid) is misread, and the next section's header is not where it should be.
+  bad_case(".msh", v41, "3 2 5 1\n", "3 2 4 1\n", "expected '$EndElements'");  // a tet block
+  bad_case(".msh", v41, "3 2 5 1\n", "3 2 6 1\n", "expected '$EndElements'");  // a prism block
+  bad_case(".msh", v22, "4 5 3 200", "4 7 3 200", "expected '$EndElements'");  // a pyramid
   bad_case(".msh", v22, "4 5 3 200", "4 77 3 200", "not a known");
   bad_case(".msh", v41, "42 110 977", "42 110 978", "not defined");
   bad_case(".msh", v41, "2 12 5 977", "2 13 5 977", "nodes");
@@ -127,7 +129,7 @@ TEST_CASE("MEDIT malformed and truncated input fails cleanly", "[core][io][medit
   bad_case(".mesh", t, "2 3 6 5 8 9 12 11 -3", "2 3 6 5 8 9 13 11 -3", "out of range");
   bad_case(".mesh", t, "2 3 6 5 8 9 12 11 -3", "0 3 6 5 8 9 12 11 -3", "out of range");
   bad_case(".mesh", t, "Hexahedra\n2\n", "Hexahedra\n300000000\n", "cannot fit");
-  bad_case(".mesh", t, "Triangles\n0", "Tetrahedra\n1\n1 2 3 4 0", "non-hexahedral");
+  bad_case(".mesh", t, "Triangles\n0", "Tetrahedra\n1\n1 2 3 4 0", "1 tetrahedron beside 2 hexahedra");
   bad_case(".mesh", t, "Corners", "Cornerz", "unknown keyword");
   bad_case(".mesh", t, "Dimension\n3", "Dimension\n2", "3-D");
   bad_case(".mesh", t, "\nEnd", "\n", "End");

@@ -156,7 +156,7 @@ TEST_CASE("VTK malformed and truncated input fails cleanly", "[core][io][vtk][er
   bad(ascii42, "8 1 2 5 4 7 8 11 10", "8 1 2 5 4 7 8 11 12", "out of range");
   bad(ascii42, "8 1 2 5 4 7 8 11 10", "8 1 2 5 4 7 8 11 -1", "out of range");
   bad(ascii42, "POINTS 12 double", "POINTS 1000000000 double", "cannot fit");
-  bad(ascii42, "CELLS 2 18", "CELLS 2 17", "only 8-node");
+  bad(ascii42, "CELLS 2 18", "CELLS 2 17", "cannot hold");
   bad(ascii42, "8 1 2 5 4 7 8 11 10", "4 1 2 5 4 7 8 11 10", "only 8-node");
   bad(ascii42, "CELL_DATA 2", "CELL_DATA 3", "CELL_DATA");
   bad(ascii42, "DATASET UNSTRUCTURED_GRID", "DATASET STRUCTURED_POINTS", "UNSTRUCTURED_GRID");
@@ -164,7 +164,7 @@ TEST_CASE("VTK malformed and truncated input fails cleanly", "[core][io][vtk][er
   bad(ascii42, "# vtk DataFile Version 4.2", "# vtk DataFile Version 9.0", "version");
   bad(ascii42, "0.4 0.5 0.6", "0.4 zz 0.6", "bad value");
   bad(ascii42, "CELL_TYPES 2\n12 12\n", "", "CELL_TYPES");
-  bad(ascii51, "0 8 16", "0 8 15", "nodes");
+  bad(ascii51, "0 8 16", "0 8 15", "connectivity size");
   bad(ascii51, "CONNECTIVITY vtktypeint64", "CONNECTIVITY float", "integer");
   bad(binary_two_hex(false), "POINTS 12 float", "POINTS 4000000000 float", "byte offset");
   // Non-hex mesh topology from the kernel is reported with the file name.
@@ -187,7 +187,8 @@ TEST_CASE("VTK malformed and truncated input fails cleanly", "[core][io][vtk][er
   };
   CHECK(error_line(ascii42, "8 1 2 5 4 7 8 11 10", "8 1 2 5 4 7 8 11 12") == line_of(ascii42, "8 1 2 5 4 7 8 11 10"));
   CHECK(error_line(ascii51, "1 2 5 4 7 8 11 10", "1 2 5 4 7 8 11 12") == line_of(ascii51, "1 2 5 4 7 8 11 10"));
-  CHECK(error_line(ascii42, "12 12\nCELL_DATA", "12 11\nCELL_DATA") == line_of(ascii42, "12 12\nCELL_DATA"));
+  // A cell whose type cannot have its point count (a wedge of 8) is located at CELL_TYPES.
+  CHECK(error_line(ascii42, "12 12\nCELL_DATA", "12 13\nCELL_DATA") == line_of(ascii42, "CELL_TYPES"));
   {
     std::string b = binary_two_hex(false);
     const auto at = b.find("CELLS 2 18\n") + 11 + 4 * (9 + 8);  // last id of the second hex

@@ -98,8 +98,9 @@ TEST_CASE("VTU malformed and truncated input fails cleanly", "[core][io][vtu][er
   bad(ascii, "12 12</DataArray>", "12 10</DataArray>", "cell type 10");
   bad(ascii, "1 2 5 4 7 8 11 10", "1 2 5 4 7 8 11 12", "out of range");
   bad(ascii, "NumberOfPoints=\"12\"", "NumberOfPoints=\"1000000000\"", "cannot fit");
-  bad(ascii, "NumberOfCells=\"2\"", "NumberOfCells=\"3\"", "entries");
-  bad(ascii, "8 16</DataArray>", "8 15</DataArray>", "8 nodes");
+  bad(ascii, "NumberOfCells=\"2\"", "NumberOfCells=\"3\"", "expected 3");
+  // Offsets of a 7-point cell: the connectivity holds more than they cover.
+  bad(ascii, "8 16</DataArray>", "8 15</DataArray>", "more than the 15 entries");
   bad(ascii, "</Points>", "</Pointz>", "does not match");
   bad(ascii, "type=\"UnstructuredGrid\"", "type=\"PolyData\"", "UnstructuredGrid");
   bad(ascii, "0.25 0.75", "0.25 x", "bad value 'x'");

@@ -38,6 +38,7 @@
 // over about a million hexes report progress on stderr (hexdual/core/progress.hpp).
 #pragma once
 
+#include <functional>
 #include <string>
 #include <string_view>
 
@@ -79,7 +80,23 @@ class FormatError : public Error {
 /// Parses a format name: vtk, vtu, mesh, msh2, msh4 (or msh), ovm; FormatError otherwise.
 [[nodiscard]] MeshFormat format_from_name(const std::string& name);
 
+/// How to read a file.
+struct ReadOptions {
+  MeshFormat format = MeshFormat::Auto;
+  /// Keep only the hexes: other 3-D cells (tetrahedra, prisms, pyramids, ...) are dropped
+  /// with a note instead of refused, and so are the quads that match no face of the hexes
+  /// kept. Their points stay (unused) with their point data.
+  bool hexes_only = false;
+  /// Called with each note of the read (RawMesh::notes) once the mesh is built.
+  std::function<void(const std::string& file, const std::string& note)> on_note;
+};
+/// The process-wide options of read_mesh(path, format) and read_raw_mesh(path, format)
+/// (format aside): the CLI sets them from --hexes-only and prints the notes on stderr.
+/// Default: hexes_only false, no note handler.
+[[nodiscard]] ReadOptions& default_read_options();
+
 [[nodiscard]] HexMesh read_mesh(const std::string& path, MeshFormat format = MeshFormat::Auto);
+[[nodiscard]] HexMesh read_mesh(const std::string& path, const ReadOptions& options);
 
 /// What a file holds, parsed but not yet built into a mesh: points, 8-node cells (VTK
 /// order) and point/cell data. For checkers that
@@ -94,9 +111,14 @@ struct RawMesh {
   /// these points (side_sets.hpp); the mesh built from this holds them as they are.
   std::vector<SideSet> side_sets;
   std::vector<NodeSet> node_sets;
+  /// What the reader left out or turned into side sets, one line each, without the file
+  /// name ("skipped 12 lines and 8 points (not hexahedra or boundary quads)", "10 quads
+  /// became faces of 2 side sets", "dropped 3 tetrahedra (--hexes-only)").
+  std::vector<std::string> notes;
 };
 /// Throws ParseError (file:line) like read_mesh, but no TopologyError.
 [[nodiscard]] RawMesh read_raw_mesh(const std::string& path, MeshFormat format = MeshFormat::Auto);
+[[nodiscard]] RawMesh read_raw_mesh(const std::string& path, const ReadOptions& options);
 /// The same from bytes in memory (for fuzzers and callers that hold the file): `name`
 /// stands for the file in errors and, with MeshFormat::Auto, gives the format by its
 /// extension. The buffer must outlive the call only.
