@@ -4,7 +4,7 @@
 # The CLI's framework (arguments, JSON writer) and the JSON forms of the reports, shared by
 # the CLI and the Python module so that both give the same keys.
 add_library(hexdual_cli_common STATIC ${CMAKE_CURRENT_SOURCE_DIR}/cli/cli.cpp ${CMAKE_CURRENT_SOURCE_DIR}/cli/reports.cpp
-            ${CMAKE_CURRENT_SOURCE_DIR}/cli/validity_cli.cpp)
+            ${CMAKE_CURRENT_SOURCE_DIR}/cli/validity_cli.cpp ${CMAKE_CURRENT_SOURCE_DIR}/cli/cell_set_arg.cpp)
 target_include_directories(hexdual_cli_common PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/cli)
 target_link_libraries(hexdual_cli_common PUBLIC hexdual::core hexdual::dual hexdual::templates hexdual::refine
                       PRIVATE hexdual_warnings)

@@ -1405,6 +1405,22 @@ std::vector<std::string> attribute_losses(const HexMesh& mesh, MeshFormat format
       }
     }
   }
+  // Side sets go out as quads with their ids (VTK, VTU, Gmsh, MEDIT), names only in Gmsh;
+  // OVM holds neither, and none of these formats holds node sets.
+  const bool vtk = format == MeshFormat::VtkLegacy || format == MeshFormat::Vtu;
+  const bool nameless = vtk || format == MeshFormat::Medit;
+  const bool setless = format == MeshFormat::Ovm;
+  for (const SideSet& s : mesh.side_sets()) {
+    const std::string what = "side set " + std::to_string(s.id) + (s.name.empty() ? "" : " " + quote(s.name));
+    if (setless) out.push_back(what + ": OVM has no side sets: dropped");
+    else if (!s.name.empty() && nameless) out.push_back(what + ": this format keeps side-set ids, not names: name dropped");
+  }
+  if (vtk && !mesh.side_sets().empty() && mesh.hex_attributes().find("side_set"))
+    out.push_back("cell data \"side_set\": the name of the side sets' id array in VTK and VTU: dropped");
+  if (nameless || setless || format == MeshFormat::Gmsh22 || format == MeshFormat::Gmsh41)
+    for (const NodeSet& s : mesh.node_sets())
+      out.push_back("node set " + std::to_string(s.id) + (s.name.empty() ? "" : " " + quote(s.name)) +
+                    ": this format has no node sets: dropped");
   return out;
 }
 

@@ -646,7 +646,9 @@ const AttributeValues<std::int32_t>* int_attr(const AttributeSet& set, const cha
 
 constexpr bool kNativeBig = std::endian::native == std::endian::big;
 
-void write_data(Sink& out, const AttributeSet& set, bool nodal, std::size_t n, bool binary) {
+/// `pad` rows of zeros follow (the side-set quads, tags n+1.., so that the views cover
+/// every element, as meshio expects; hexdual's reader drops data on non-hex elements).
+void write_data(Sink& out, const AttributeSet& set, bool nodal, std::size_t n, bool binary, std::size_t pad = 0) {
   for (const Attribute& a : set.all()) {
     if (a.name == keys::gmsh_physical.name || a.name == keys::gmsh_entity.name) continue;
     // Gmsh views hold scalars, vectors or tensors only.
@@ -654,7 +656,7 @@ void write_data(Sink& out, const AttributeSet& set, bool nodal, std::size_t n, b
     out << (nodal ? "$NodeData\n" : "$ElementData\n") << "1\n\"";
     for (char c : a.name) out << (c == '"' || c == '\n' ? '_' : c);
     if (a.is_int()) out << kIntSuffix;
-    out << "\"\n1\n0\n3\n0\n" << static_cast<std::int64_t>(a.components) << '\n' << static_cast<std::uint64_t>(n) << '\n';
+    out << "\"\n1\n0\n3\n0\n" << static_cast<std::int64_t>(a.components) << '\n' << static_cast<std::uint64_t>(n + pad) << '\n';
     const auto k = static_cast<std::size_t>(a.components);
     std::visit(
         [&](const auto& v) {
@@ -670,6 +672,16 @@ void write_data(Sink& out, const AttributeSet& set, bool nodal, std::size_t n, b
           }
         },
         a.values);
+    for (std::size_t i = n; i < n + pad; ++i) {
+      if (binary) {
+        out.put<std::int32_t>(static_cast<std::int32_t>(i + 1), kNativeBig);
+        for (std::size_t j = 0; j < k; ++j) out.put<double>(0.0, kNativeBig);
+        continue;
+      }
+      out << static_cast<std::uint64_t>(i + 1);
+      for (std::size_t j = 0; j < k; ++j) out << " 0";
+      out << '\n';
+    }
     if (binary) out << '\n';
     out << (nodal ? "$EndNodeData\n" : "$EndElementData\n");
   }
@@ -905,6 +917,6 @@ void write_gmsh(const HexMesh& mesh, Sink& out, bool v41, bool binary) {
   if (v41) write_gmsh41_body(mesh, out, binary, entities, quads);
   else write_gmsh22_body(mesh, out, entities, quads);
   write_data(out, mesh.vertex_attributes(), true, mesh.n_vertices(), binary);
-  write_data(out, mesh.hex_attributes(), false, mesh.n_hexes(), binary);
+  write_data(out, mesh.hex_attributes(), false, mesh.n_hexes(), binary, quads.size());
 }
 }  // namespace hexdual::io

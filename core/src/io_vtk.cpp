@@ -175,7 +175,7 @@ class VtkReader {
         read_cells(*list, a, np, 0, 1, true, 8, raw_.cells, progress_.get());
       } else {
         r_.check_fits(a, 4, "cells");
-        const auto list = values(b, Scalar::Int64, "CELLS");
+        const auto list = values(b, Scalar::Int32, "CELLS");
         std::vector<std::int64_t> rows;
         read_all(*list, b, rows);
         file_cells_.offsets.assign(1, 0);

@@ -100,6 +100,10 @@ struct Registrar {
 #define HEXDUAL_COMMAND(name, summary, fn) \
   static const ::hexdual::cli::Registrar HEXDUAL_CONCAT(hexdual_registrar_, __LINE__)(name, summary, fn)
 
+/// The notes of the meshes read so far by this command (RawMesh::notes, "FILE: note"),
+/// each also printed once on stderr as it comes (unless --quiet).
+std::vector<std::string>& read_notes();
+
 /// Prints `text` (a command's help) to stdout and returns 0.
 int print_help(const std::string& text);
 

@@ -25,7 +25,11 @@ constexpr const char* kHelp =
     "covers the nodes that have coordinates, and the hexes with all 8 are counted.\n"
     "--json prints {\"hexes\",\"vertices\",\"faces\",\"edges\",\"boundary_faces\",\n"
     "\"bbox\":[[xmin,ymin,zmin],[xmax,ymax,zmax]] or null,\"structured\":[nx,ny,nz] or null}\n"
-    "(and for tables \"complete_hexes\", \"nodes_without_coordinates\").\n";
+    "(and for tables \"complete_hexes\", \"nodes_without_coordinates\"), \"side_sets\":[{\"id\",\"name\",\n"
+    "\"faces\"}], \"node_sets\":[{\"id\",\"name\",\"vertices\"}] and \"notes\" (what the read skipped or\n"
+    "turned into side sets, also printed on stderr).\n"
+    "Side sets (the quads of a mixed file, Exodus side sets) and node sets are listed with\n"
+    "their id, name and size.\n";
 
 int run(int argc, char** argv) {
   const cli::Args args(argc, argv, {});
@@ -40,7 +44,9 @@ int run(int argc, char** argv) {
   const std::size_t complete = table ? in.table->complete.size() : 0;
   const std::size_t no_coords = table ? in.table->nodes_without_coordinates : 0;
   if (args.has("json")) {
-    std::cout << cli::info_json(mesh, table ? std::optional(std::pair(complete, no_coords)) : std::nullopt) << '\n';
+    std::cout << cli::info_json(mesh, table ? std::optional(std::pair(complete, no_coords)) : std::nullopt,
+                                &cli::read_notes())
+              << '\n';
     return 0;
   }
   const BoundingBox bb = bounding_box(mesh.points());
@@ -54,6 +60,13 @@ int run(int argc, char** argv) {
        << bb.max.y << ", " << bb.max.z << "]\n";
   if (structured) os << "structured block: " << (*structured)[0] << "x" << (*structured)[1] << "x" << (*structured)[2] << '\n';
   else os << "structured block: no\n";
+  const auto set_line = [&os](const char* what, std::int32_t id, const std::string& name, std::size_t n, const char* unit) {
+    os << what << ' ' << id;
+    if (!name.empty()) os << ' ' << quote(name);
+    os << ": " << n << ' ' << unit << '\n';
+  };
+  for (const SideSet& s : mesh.side_sets()) set_line("side set", s.id, s.name, s.faces.size(), "faces");
+  for (const NodeSet& s : mesh.node_sets()) set_line("node set", s.id, s.name, s.vertices.size(), "vertices");
   if (table)
     os << "node table: " << complete << " of " << mesh.n_hexes() << " hexes have all 8 coordinates ("
        << mesh.n_hexes() - complete << " skipped by quality), " << no_coords << " nodes without coordinates\n";

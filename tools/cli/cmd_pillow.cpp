@@ -4,6 +4,7 @@
 #include <optional>
 #include <sstream>
 
+#include "cell_set_arg.hpp"
 #include "cli.hpp"
 #include "mesh_args.hpp"
 #include "sheet_op_cli.hpp"
@@ -18,11 +19,13 @@ namespace {
 using namespace hexdual;
 
 constexpr const char* kHelp =
-    "usage: hexdual pillow MESH --cells ID,ID,... -o OUT [--format NAME] [--binary] [--shrink T] [--domain-boundary]\n"
+    "usage: hexdual pillow MESH --cells SET -o OUT [--format NAME] [--binary] [--shrink T] [--domain-boundary]\n"
     "                      [--smooth [--iterations N] [--threads N]] [--allow-invalid] [--json]\n"
     "\n"
-    "Inserts a new sheet around the shrink set (the hexes ID,...; 0-based, duplicates ignored):\n"
-    "every face between a set hex and a hex outside the set gets a new hex, and the set is\n"
+    "Inserts a new sheet around the shrink set SET (duplicates ignored): ID,ID,... (0-based hex\n"
+    "ids), @FILE (ids one per line; blank lines and # comments allowed) or field:NAME (the hexes\n"
+    "whose 1-component hex attribute NAME is not 0; field:NAME=V: equal to the integer V).\n"
+    "Every face between a set hex and a hex outside the set gets a new hex, and the set is\n"
     "shrunk by moving its copies of those faces' nodes inward by T (default 1/3) of the set's\n"
     "thickness there (the owning hex's edge leaving each pillowed face). Faces of the set on the domain boundary are not pillowed (the sheet meets\n"
     "the boundary there) unless --domain-boundary is given.\n"
@@ -46,26 +49,12 @@ constexpr const char* kHelp =
     "Exit status: 0 written, 1 refused or bad input, 2 bad usage, 3 written with --allow-invalid\n"
     "and invalid hexes.\n";
 
-std::vector<HexId> parse_ids(const std::string& text) {
-  std::vector<HexId> out;
-  std::stringstream ss(text);
-  std::string item;
-  while (std::getline(ss, item, ',')) {
-    char* end = nullptr;
-    const long long v = std::strtoll(item.c_str(), &end, 10);
-    if (item.empty() || *end != '\0' || v < 0 || v >= static_cast<long long>(kInvalidIndex))
-      throw cli::UsageError("--cells: '" + item + "' is not a hex id");
-    out.push_back(HexId(static_cast<std::uint32_t>(v)));
-  }
-  return out;
-}
-
 int run(int argc, char** argv) {
   const cli::Args args(argc, argv, {"domain-boundary", "smooth", "allow-invalid", "binary"});
   if (args.help()) return cli::print_help(kHelp);
   args.allow({"cells", "o", "shrink", "domain-boundary", "smooth", "iterations", "threads", "allow-invalid", "format", "binary"});
   if (args.positional().size() != 1) throw cli::UsageError("expected one MESH");
-  const std::vector<HexId> set = parse_ids(args.require("cells"));
+  const std::string cells = args.require("cells");
   const std::string out = args.require("o");
   PillowOptions o;
   if (auto t = args.get("shrink")) {
@@ -83,6 +72,7 @@ int run(int argc, char** argv) {
   o.allow_invalid = true;
 
   const HexMesh mesh = read_mesh(args.positional()[0]);
+  const std::vector<HexId> set = cli::parse_cell_set(cells, mesh);
   const DualStructure before = compute_dual(mesh);
   SheetOpResult r = cli::run_sheet_op([&] { return pillow(mesh, before, set, o); });
   std::optional<SmoothReport> smoothed;

@@ -19,9 +19,12 @@ namespace {
 
 void usage(std::ostream& os) {
   os << "hexdual - dual topology of all-hex meshes and conforming adaptive 2-refinement\n\n"
-        "usage: hexdual [--quiet] [--max-memory SIZE] COMMAND [ARGS] (hexdual COMMAND --help for each)\n"
+        "usage: hexdual [--quiet] [--max-memory SIZE] [--hexes-only] COMMAND [ARGS] (hexdual COMMAND --help\n"
+        "for each)\n"
         "--quiet (anywhere on the line): no progress lines on stderr (they are shown only on a\n"
-        "terminal, for long reads, writes and dual computations)\n"
+        "terminal, for long reads, writes and dual computations), nor notes on what a read skipped\n"
+        "--hexes-only (anywhere on the line): read only the hexes of files that hold other 3-D cells\n"
+        "(tetrahedra, prisms, pyramids), which are otherwise refused; a note says what was dropped\n"
         "--max-memory SIZE (anywhere on the line; 6G, 512M, ...): refuse, before allocating, any\n"
         "file, grid or refinement that would need more (default: HEXDUAL_MAX_MEMORY, else 3/4 of\n"
         "physical memory)\n\ncommands:\n";
@@ -36,14 +39,24 @@ void usage(std::ostream& os) {
 
 }  // namespace
 
+std::vector<std::string>& read_notes() {
+  static std::vector<std::string> notes;
+  return notes;
+}
+
 int dispatch(int argc, char** argv) {
   // --quiet and --max-memory are global: every command accepts them, before or after its name.
   std::vector<char*> args;
   bool quiet = false;
+  default_read_options().hexes_only = false;  // dispatch may run more than once in a process (the fuzzer)
   for (int i = 0; i < argc; ++i) {
     const std::string a = argv[i];
     if (i > 0 && a == "--quiet") {
       quiet = true;
+      continue;
+    }
+    if (i > 0 && a == "--hexes-only") {
+      default_read_options().hexes_only = true;
       continue;
     }
     if (i > 0 && (a == "--max-memory" || a.rfind("--max-memory=", 0) == 0)) {
@@ -68,6 +81,7 @@ int dispatch(int argc, char** argv) {
     args.push_back(argv[i]);
   }
   if (quiet) Progress::set_quiet(true);
+
   argc = static_cast<int>(args.size());
   args.push_back(nullptr);
   argv = args.data();
@@ -76,6 +90,13 @@ int dispatch(int argc, char** argv) {
     return 2;
   }
   const std::string name = argv[1];
+  // What a read skipped or turned into side sets: one line each on stderr, and kept for
+  // the reports that list them (info).
+  read_notes().clear();
+  default_read_options().on_note = [quiet, name](const std::string& file, const std::string& note) {
+    read_notes().push_back(file + ": " + note);
+    if (!quiet) std::cerr << "hexdual " << name << ": " << file << ": " << note << '\n';
+  };
   if (name == "--help" || name == "-h" || name == "help") {
     usage(std::cout);
     return 0;

@@ -36,7 +36,8 @@ void histogram_json(RecordWriter& j, const std::vector<std::uint64_t>& h) {
 
 }  // namespace
 
-void info_record(RecordWriter& j, const HexMesh& mesh, std::optional<std::pair<std::size_t, std::size_t>> table) {
+void info_record(RecordWriter& j, const HexMesh& mesh, std::optional<std::pair<std::size_t, std::size_t>> table,
+                 const std::vector<std::string>* notes) {
   const BoundingBox bb = bounding_box(mesh.points());
   const auto structured = recognise_structured(mesh);
   j.begin_object();
@@ -55,12 +56,26 @@ void info_record(RecordWriter& j, const HexMesh& mesh, std::optional<std::pair<s
   if (structured) j.begin_array().value((*structured)[0]).value((*structured)[1]).value((*structured)[2]).end_array();
   else j.null();
   if (table) j.key("complete_hexes").value(table->first).key("nodes_without_coordinates").value(table->second);
+  j.key("side_sets").begin_array();
+  for (const SideSet& s : mesh.side_sets())
+    j.begin_object().key("id").value(s.id).key("name").value(s.name).key("faces").value(s.faces.size()).end_object();
+  j.end_array();
+  j.key("node_sets").begin_array();
+  for (const NodeSet& s : mesh.node_sets())
+    j.begin_object().key("id").value(s.id).key("name").value(s.name).key("vertices").value(s.vertices.size()).end_object();
+  j.end_array();
+  if (notes) {
+    j.key("notes").begin_array();
+    for (const std::string& n : *notes) j.value(n);
+    j.end_array();
+  }
   j.end_object();
 }
 
-std::string info_json(const HexMesh& mesh, std::optional<std::pair<std::size_t, std::size_t>> table) {
+std::string info_json(const HexMesh& mesh, std::optional<std::pair<std::size_t, std::size_t>> table,
+                      const std::vector<std::string>* notes) {
   Json j;
-  info_record(j, mesh, table);
+  info_record(j, mesh, table, notes);
   return j.str();
 }
 

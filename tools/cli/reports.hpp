@@ -43,9 +43,13 @@ void quality_fields(RecordWriter& w, const QualityTable& t);
 void histogram_record(RecordWriter& w, const QualityHistogram& h);
 
 /// `hexdual info --json`: counts, bounding box, structured block; for a node table also
-/// complete_hexes and nodes_without_coordinates (`table` = those two numbers).
-void info_record(RecordWriter& w, const HexMesh& mesh, std::optional<std::pair<std::size_t, std::size_t>> table);
-[[nodiscard]] std::string info_json(const HexMesh& mesh, std::optional<std::pair<std::size_t, std::size_t>> table);
+/// complete_hexes and nodes_without_coordinates (`table` = those two numbers); side_sets
+/// [{id, name, faces}] and node_sets [{id, name, vertices}] (counts); with `notes`, the
+/// read's notes ("FILE: note") as "notes".
+void info_record(RecordWriter& w, const HexMesh& mesh, std::optional<std::pair<std::size_t, std::size_t>> table,
+                 const std::vector<std::string>* notes = nullptr);
+[[nodiscard]] std::string info_json(const HexMesh& mesh, std::optional<std::pair<std::size_t, std::size_t>> table,
+                                    const std::vector<std::string>* notes = nullptr);
 
 /// What `hexdual check` checks for a file: check_conformity of the mesh (a node table for
 /// ".txt"), or, when the kernel refuses the file for a face used three times or mirrored

@@ -132,7 +132,9 @@ void write_mesh(const HexMesh& mesh, const std::string& path, const WriteOptions
 /// tabs and newlines as _) or that the escaping changes; Gmsh attributes of other than 1,
 /// 3 or 9 components, names with '"' or a newline, and float attributes named "...:int32"
 /// (read back as int32 when integral); OVM attributes of more than 4 components; MEDIT
-/// everything but an int32 "medit_ref". Empty for VTU. `hexdual convert` warns with these
+/// everything but an int32 "medit_ref"; side sets in OVM, side-set names outside Gmsh,
+/// a cell attribute named "side_set" in VTK/VTU (the side sets' own array there), node
+/// sets (no format here holds them). Empty for VTU otherwise. `hexdual convert` warns with these
 /// (refuses with --strict).
 [[nodiscard]] std::vector<std::string> attribute_losses(const HexMesh& mesh, MeshFormat format);
 
