@@ -5,6 +5,7 @@
 #include <sstream>
 
 #include "cli.hpp"
+#include "side_set_cli.hpp"
 #include "mesh_args.hpp"
 #include "sheet_op_cli.hpp"
 #include "smooth_cli.hpp"
@@ -86,6 +87,7 @@ int run(int argc, char** argv) {
   if (args.has("smooth")) smoothed = cli::smooth_with_progress(r.mesh, so, out);
   const std::string hint = !r.doublet.empty() ? r.doublet : smoothed ? "" : "--smooth may repair it";
   const int status = cli::check_before_write(r.mesh, args, "collapse-chord", hint);
+  cli::warn_side_set_losses(cli::side_set_faces(mesh), r.mesh, "collapse-chord");
   write_mesh(r.mesh, out, wo);
   const std::size_t removed = mesh.n_hexes() - r.mesh.n_hexes();
   if (args.has("json")) {

@@ -3,6 +3,7 @@
 #include <iostream>
 
 #include "cli.hpp"
+#include "side_set_cli.hpp"
 #include "mesh_args.hpp"
 #include "sheet_op_cli.hpp"
 #include "validity_cli.hpp"
@@ -42,6 +43,7 @@ int run(int argc, char** argv) {
   options.allow_invalid = true;
   const SheetOpResult r = cli::run_sheet_op([&] { return extract_sheet(mesh, sheet, options); });
   const int status = cli::check_before_write(r.mesh, args, "extract-sheet", r.doublet);
+  cli::warn_side_set_losses(cli::side_set_faces(mesh), r.mesh, "extract-sheet");
   write_mesh(r.mesh, out, wo);
   const std::size_t removed = mesh.n_hexes() - r.mesh.n_hexes();
   if (args.has("json")) {

@@ -6,6 +6,7 @@
 
 #include "cell_set_arg.hpp"
 #include "cli.hpp"
+#include "side_set_cli.hpp"
 #include "mesh_args.hpp"
 #include "sheet_op_cli.hpp"
 #include "smooth_cli.hpp"
@@ -79,6 +80,7 @@ int run(int argc, char** argv) {
   if (args.has("smooth")) smoothed = cli::smooth_with_progress(r.mesh, so, out);
   const std::string hint = !r.doublet.empty() ? r.doublet : smoothed ? "" : "--smooth may repair it";
   const int status = cli::check_before_write(r.mesh, args, "pillow", hint);
+  cli::warn_side_set_losses(cli::side_set_faces(mesh), r.mesh, "pillow");
   write_mesh(r.mesh, out, wo);
   if (args.has("json")) {
     cli::Json j;

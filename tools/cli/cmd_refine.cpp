@@ -4,6 +4,7 @@
 #include <iostream>
 
 #include "cli.hpp"
+#include "side_set_cli.hpp"
 #include "mesh_args.hpp"
 #include "reports.hpp"
 #include "smooth_cli.hpp"
@@ -252,6 +253,7 @@ int run(int argc, char** argv) {
 
   HexMesh grid;
   std::string what;
+  std::size_t input_side_set_faces = 0;  // what the read mesh had (a generated grid has none)
   if (args.has("grid")) {
     for (const char* k : {"columns", "layers", "depth"})
       if (args.has(k)) throw cli::UsageError(std::string("--") + k + " belongs to --dem");
@@ -283,6 +285,7 @@ int run(int argc, char** argv) {
       if (args.has(k)) throw cli::UsageError(std::string("--") + k + " belongs to --dem");
     what = args.positional()[0];
     grid = read_mesh(what);
+    input_side_set_faces = cli::side_set_faces(grid);
   }
 
   if (plan_mode) {
@@ -322,6 +325,7 @@ int run(int argc, char** argv) {
   }
   const int status = cli::check_before_write(r.mesh.hex_attributes().get<double>("scaled_jacobian"), args.has("allow-invalid"),
                                              "refine", o.smooth ? "" : "--smooth may repair it");
+  cli::warn_side_set_losses(input_side_set_faces, r.mesh, "refine");
   write_mesh(r.mesh, out, wo);
 
   if (args.has("json")) {
