@@ -128,6 +128,65 @@ void register_mesh(py::module_& m) {
       py::arg("name"), py::arg("values"),
       "Adds or replaces the hex attribute `name`: one row per hex, integers stored as int32, other "
       "numbers as float64. Written as cell data by write().");
+  mesh.def_property(
+      "side_sets",
+      [](const HexMesh& me) {
+        py::list out;
+        for (const SideSet& s : me.side_sets()) {
+          std::vector<std::int64_t> faces;
+          faces.reserve(2 * s.faces.size());
+          for (const HalfFaceId hf : s.faces) faces.push_back(hex_of(hf).idx()), faces.push_back(local_face_of(hf));
+          py::dict d;
+          d["id"] = s.id;
+          d["name"] = s.name;
+          d["faces"] = take(std::move(faces), 2);
+          out.append(d);
+        }
+        return out;
+      },
+      [](HexMesh& me, const py::list& sets) {
+        std::vector<SideSet> out;
+        for (const py::handle& h : sets) {
+          const py::dict d = py::reinterpret_borrow<py::dict>(h);
+          SideSet s;
+          s.id = d["id"].cast<std::int32_t>();
+          if (d.contains("name")) s.name = d["name"].cast<std::string>();
+          const auto faces = py::array_t<std::int64_t, py::array::c_style | py::array::forcecast>::ensure(d["faces"]);
+          if (!faces || (faces.size() && (faces.ndim() != 2 || faces.shape(1) != 2)))
+            throw py::value_error("side set " + std::to_string(s.id) + ": faces must be a (k, 2) array of (hex, local face)");
+          for (py::ssize_t i = 0; i < (faces.size() ? faces.shape(0) : 0); ++i) {
+            const std::int64_t hx = faces.at(i, 0), f = faces.at(i, 1);
+            if (hx < 0 || static_cast<std::uint64_t>(hx) >= me.n_hexes() || f < 0 || f > 5)
+              throw py::value_error("side set " + std::to_string(s.id) + ": (" + std::to_string(hx) + ", " +
+                                    std::to_string(f) + ") is not a face of the mesh's " + std::to_string(me.n_hexes()) +
+                                    " hexes (local faces 0-5)");
+            s.faces.push_back(half_face(HexId(static_cast<std::uint32_t>(hx)), static_cast<int>(f)));
+          }
+          out.push_back(std::move(s));
+        }
+        normalise(out);
+        me.side_sets() = std::move(out);
+      },
+      "The side sets: a list of dicts {id, name, faces}, faces a (k, 2) int64 array of (hex, local "
+      "face) pairs (local faces 0 x-, 1 x+, 2 y-, 3 y+, 4 z-, 5 z+). Read from the quads of mixed "
+      "files (VTK/VTU cell-data id, Gmsh physical tag and $PhysicalNames, MEDIT reference) and "
+      "written back as quads; assign a list of such dicts to replace them.");
+  mesh.def_property_readonly(
+      "node_sets",
+      [](const HexMesh& me) {
+        py::list out;
+        for (const NodeSet& s : me.node_sets()) {
+          std::vector<std::uint32_t> v;
+          for (const VertexId x : s.vertices) v.push_back(x.value);
+          py::dict d;
+          d["id"] = s.id;
+          d["name"] = s.name;
+          d["vertices"] = take(std::move(v));
+          out.append(d);
+        }
+        return out;
+      },
+      "The node sets: a list of dicts {id, name, vertices (uint32 array)} (Exodus node sets).");
   mesh.def(
       "set_point_data",
       [](HexMesh& me, const std::string& name, const py::handle& values) {
@@ -167,15 +226,26 @@ void register_mesh(py::module_& m) {
 
 /// Files: read (node tables too), read_raw, write, NodeTable, read_node_table.
 void register_files(py::module_& m) {
-  m.def("read", [](const std::string& path, std::optional<std::string> format) {
-        return read_any_mesh(path, format_arg(format)).mesh;
+  m.def("read", [](const std::string& path, std::optional<std::string> format, bool hexes_only) {
+        const bool saved = default_read_options().hexes_only;
+        default_read_options().hexes_only = hexes_only;
+        try {
+          HexMesh mesh = read_any_mesh(path, format_arg(format)).mesh;
+          default_read_options().hexes_only = saved;
+          return mesh;
+        } catch (...) {
+          default_read_options().hexes_only = saved;
+          throw;
+        }
       },
-        py::arg("path"), py::arg("format") = py::none(),
+        py::arg("path"), py::arg("format") = py::none(), py::arg("hexes_only") = false,
         "Reads a mesh: VTK legacy (.vtk, 3.0/4.2/5.1, ASCII or binary), VTU (.vtu: ASCII, base64, "
         "appended raw/base64, zlib), MEDIT (.mesh), Gmsh (.msh 2.2 and 4.1 ASCII), OpenVolumeMesh "
         "(.ovm ASCII), or a thesis node table (.txt). The format comes from the extension unless "
         "`format` names it (vtk, vtu, mesh, msh2, msh4, msh, ovm). Cell and point data come back as "
-        "the mesh's cell_data / point_data.\n"
+        "the mesh's cell_data / point_data; the quads of mixed files as its side_sets. Points, lines "
+        "and triangles are skipped; other 3-D cells (tetrahedra, prisms, pyramids) are refused unless "
+        "hexes_only=True, which drops them.\n"
         "Raises hexdual.ParseError naming the file and line, or hexdual.TopologyError (prefixed with "
         "the file name) when the cells are not a valid hex mesh.");
   m.def(
