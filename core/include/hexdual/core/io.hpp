@@ -16,7 +16,16 @@
 // as the view "NAME:int32"; on reading, a view named "NAME:int32" whose values are all
 // integers in the int32 range becomes the int32 attribute NAME (any other view stays
 // float64 under its own name). Gmsh and meshio read such a view as a view of that name.
-// Reading Gmsh: 0-2D elements are skipped, other 3-D elements refused. Reading OVM:
+// Mixed files (io_mixed.hpp): in VTK, VTU, Gmsh and MEDIT the hexes are the mesh; quads
+// that are faces of the hexes become side sets (VTK/VTU: the id from the int cell array
+// "side_set", else "gmsh:physical", "cell_tags", "medit:ref", "CellEntityIds", else the
+// first 1-component int cell array, else 1; Gmsh: the physical tag, names from
+// $PhysicalNames; MEDIT: the reference), a quad on no face is a ParseError; points, lines
+// and 2-D cells are skipped; other 3-D cells are refused with their counts by type unless
+// ReadOptions::hexes_only (then dropped, their points kept). What was skipped reaches the
+// caller as RawMesh::notes / ReadOptions::on_note. Side sets are written back as quads
+// (VTK/VTU with the "side_set" cell array, 0 on hexes; Gmsh with physical tags and
+// names; MEDIT Quadrilaterals with the id as reference). Reading OVM:
 // hexes are rebuilt from the six half-faces of each polyhedron, which OVM orients
 // inward (see io_ovm.cpp for how that was established). WriteOptions::binary writes
 // VTK legacy BINARY, VTU appended raw data (with Int32 connectivity and offsets when
