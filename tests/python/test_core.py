@@ -179,7 +179,9 @@ def test_read_fixtures_agree_with_the_cli():
     for f in ("two_hex_42.vtk", "two_hex_51.vtk", "two_hex_ascii.vtu", "two_hex_appended_zlib.vtu",
               "two_hex.mesh", "two_hex_22.msh", "two_hex_41.msh", "two_hex.ovm"):
         p = os.path.join(DATA, "io", f)
-        assert hexdual.read(p).info() == cli_json("info", p), f
+        # The CLI's info adds the read's notes (two_hex.mesh's quads and edges); Mesh.info() has none.
+        cli_info = {k: v for k, v in cli_json("info", p).items() if k != "notes"}
+        assert hexdual.read(p).info() == cli_info, f
 
 
 def test_read_errors():

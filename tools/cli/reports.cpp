@@ -64,7 +64,7 @@ void info_record(RecordWriter& j, const HexMesh& mesh, std::optional<std::pair<s
   for (const NodeSet& s : mesh.node_sets())
     j.begin_object().key("id").value(s.id).key("name").value(s.name).key("vertices").value(s.vertices.size()).end_object();
   j.end_array();
-  if (notes) {
+  if (notes && !notes->empty()) {  // only when the read had something to say: Mesh.info() has none
     j.key("notes").begin_array();
     for (const std::string& n : *notes) j.value(n);
     j.end_array();
