@@ -59,7 +59,7 @@ def verdict(cli, path, orient):
     m = re.search(r"flipped (\d+) of", err)
     row["flipped"] = int(m.group(1)) if m else 0
     row["hexes"] = info["hexes"]
-    row["side_sets"] = info.get("side_sets", 0)
+    row["side_sets"] = len(info.get("side_sets", []))
     quality, err_q, _ = run_json(cli, ["quality", path, *extra])
     if orient:
         # check judges the file as it is: with --orient it judges the repaired mesh.

@@ -1,6 +1,7 @@
 // Shared machinery of the file formats (see io_common.hpp) and the public entry points
 // of io.hpp: format selection, read_mesh and write_mesh.
 #include "io_common.hpp"
+#include "io_mixed.hpp"
 
 #include "hexdual/core/budget.hpp"
 #include "hexdual/core/output.hpp"
@@ -1269,8 +1270,14 @@ const char* format_title(MeshFormat format) {
   return "auto";
 }
 
-static RawMesh read_input(const std::string& name, const io::Input& in, MeshFormat format) {
+ReadOptions& default_read_options() {
+  static ReadOptions options;
+  return options;
+}
+
+static RawMesh read_input(const std::string& name, const io::Input& in, MeshFormat format, bool hexes_only) {
   const io::ReadBudget budget;  // every array this read sizes counts against the limit
+  const io::HexesOnlyScope scope(hexes_only);  // what the readers' MixedCells do with other cells
   switch (format) {
     case MeshFormat::VtkLegacy: return io::read_vtk(name, in);
     case MeshFormat::Vtu: return io::read_vtu(name, in);
@@ -1286,8 +1293,14 @@ static RawMesh read_input(const std::string& name, const io::Input& in, MeshForm
 }
 
 RawMesh read_raw_mesh(const std::string& path, MeshFormat format) {
-  if (format == MeshFormat::Auto) format = format_from_path(path);
-  if (format == MeshFormat::Exodus) {
+  ReadOptions o = default_read_options();
+  o.format = format;
+  return read_raw_mesh(path, o);
+}
+
+RawMesh read_raw_mesh(const std::string& path, const ReadOptions& options) {
+  const MeshFormat format = options.format == MeshFormat::Auto ? format_from_path(path) : options.format;
+  if (format == MeshFormat::Exodus) {  // its library reads by path, not from the mapping
     const io::ReadBudget budget;
     return io::read_exodus(path);
   }
@@ -1296,7 +1309,7 @@ RawMesh read_raw_mesh(const std::string& path, MeshFormat format) {
   // (Input's SIGBUS guard): whatever came of that, result or error, is replaced.
   auto changed = [&] { return ParseError(path, 0, "the file changed (it was truncated) while it was read"); };
   try {
-    RawMesh raw = read_input(path, in, format);
+    RawMesh raw = read_input(path, in, format, options.hexes_only);
     if (in.changed()) throw changed();
     return raw;
   } catch (...) {
@@ -1308,11 +1321,22 @@ RawMesh read_raw_mesh(const std::string& path, MeshFormat format) {
 RawMesh read_raw_mesh_buffer(std::string_view data, MeshFormat format, const std::string& name) {
   if (format == MeshFormat::Auto) format = format_from_path(name);
   const io::Input in = io::Input::buffer(data);
-  return read_input(name, in, format);
+  return read_input(name, in, format, default_read_options().hexes_only);
 }
 
 HexMesh read_mesh(const std::string& path, MeshFormat format) {
-  return io::assemble(path, read_raw_mesh(path, format));
+  ReadOptions o = default_read_options();
+  o.format = format;
+  return read_mesh(path, o);
+}
+
+HexMesh read_mesh(const std::string& path, const ReadOptions& options) {
+  RawMesh raw = read_raw_mesh(path, options);
+  std::vector<std::string> notes = std::move(raw.notes);
+  HexMesh mesh = io::assemble(path, std::move(raw));
+  if (options.on_note)
+    for (const std::string& n : notes) options.on_note(path, n);
+  return mesh;
 }
 
 HexMesh read_mesh_buffer(std::string_view data, MeshFormat format, const std::string& name) {
@@ -1412,6 +1436,22 @@ std::vector<std::string> attribute_losses(const HexMesh& mesh, MeshFormat format
       }
     }
   }
+  // Side sets go out as quads with their ids (VTK, VTU, Gmsh, MEDIT), names only in Gmsh;
+  // OVM holds neither, and none of these formats holds node sets.
+  const bool vtk = format == MeshFormat::VtkLegacy || format == MeshFormat::Vtu;
+  const bool nameless = vtk || format == MeshFormat::Medit;
+  const bool setless = format == MeshFormat::Ovm;
+  for (const SideSet& s : mesh.side_sets()) {
+    const std::string what = "side set " + std::to_string(s.id) + (s.name.empty() ? "" : " " + quote(s.name));
+    if (setless) out.push_back(what + ": OVM has no side sets: dropped");
+    else if (!s.name.empty() && nameless) out.push_back(what + ": this format keeps side-set ids, not names: name dropped");
+  }
+  if (vtk && !mesh.side_sets().empty() && mesh.hex_attributes().find("side_set"))
+    out.push_back("cell data \"side_set\": the name of the side sets' id array in VTK and VTU: dropped");
+  if (nameless || setless || format == MeshFormat::Gmsh22 || format == MeshFormat::Gmsh41)
+    for (const NodeSet& s : mesh.node_sets())
+      out.push_back("node set " + std::to_string(s.id) + (s.name.empty() ? "" : " " + quote(s.name)) +
+                    ": this format has no node sets: dropped");
   return out;
 }
 

@@ -76,6 +76,20 @@ def test_orient_refuses_a_twisted_ring(tmp_path):
         hexdual.orient(path)
 
 
+def medit_quad_refs(path):
+    """The number of distinct references of a MEDIT file's boundary quads (Quadrilaterals or
+    Quads), read from the text itself: the side sets hexdual should make; 0 for other files."""
+    if not path.endswith(".mesh"):
+        return 0
+    words = open(path).read().split()
+    refs = set()
+    for i, w in enumerate(words):
+        if w in ("Quadrilaterals", "Quads"):
+            n = int(words[i + 1])
+            refs.update(words[i + 2 + 5 * k + 4] for k in range(n))
+    return len(refs)
+
+
 def test_corpus_rows_of_the_published_meshes():
     vtk = require("vtk")
     r = subprocess.run([sys.executable, os.path.join(ROOT, "tools", "corpus.py"), PUBLISHED, "--json",
@@ -88,7 +102,7 @@ def test_corpus_rows_of_the_published_meshes():
         row = rows[name]
         assert row["hexes"] == n, name
         assert row["conforming"] and row["inverted"] == 0 and row["degenerate"] == 0, name
-        assert row["side_sets"] == 0 and row["flipped"] == 0, name
+        assert row["side_sets"] == medit_quad_refs(os.path.join(PUBLISHED, name)) and row["flipped"] == 0, name
         # Verdict (VTK) on the same cells: min and mean scaled Jacobian
         raw = hexdual.read_raw(os.path.join(PUBLISHED, name))
         grid = vtk.vtkUnstructuredGrid()

@@ -43,11 +43,14 @@ void quality_fields(RecordWriter& w, const QualityTable& t);
 /// A histogram object: {lo, hi, counts: [...], below, above}.
 void histogram_record(RecordWriter& w, const QualityHistogram& h);
 
-/// `hexdual info --json`: counts, bounding box, structured block, the numbers of side sets
-/// and node sets; for a node table also
-/// complete_hexes and nodes_without_coordinates (`table` = those two numbers).
-void info_record(RecordWriter& w, const HexMesh& mesh, std::optional<std::pair<std::size_t, std::size_t>> table);
-[[nodiscard]] std::string info_json(const HexMesh& mesh, std::optional<std::pair<std::size_t, std::size_t>> table);
+/// `hexdual info --json`: counts, bounding box, structured block; for a node table also
+/// complete_hexes and nodes_without_coordinates (`table` = those two numbers); side_sets
+/// [{id, name, faces}] and node_sets [{id, name, vertices}] (counts); with `notes`, the
+/// read's notes ("FILE: note") as "notes".
+void info_record(RecordWriter& w, const HexMesh& mesh, std::optional<std::pair<std::size_t, std::size_t>> table,
+                 const std::vector<std::string>* notes = nullptr);
+[[nodiscard]] std::string info_json(const HexMesh& mesh, std::optional<std::pair<std::size_t, std::size_t>> table,
+                                    const std::vector<std::string>* notes = nullptr);
 
 /// `hexdual orient --json`: input, cells, flipped, components, component_list (first_cell,
 /// cells, flipped, turned, volume; cut at `list_max` entries), output (null: none).

@@ -17,7 +17,16 @@
 // as the view "NAME:int32"; on reading, a view named "NAME:int32" whose values are all
 // integers in the int32 range becomes the int32 attribute NAME (any other view stays
 // float64 under its own name). Gmsh and meshio read such a view as a view of that name.
-// Reading Gmsh: 0-2D elements are skipped, other 3-D elements refused. Reading OVM:
+// Mixed files (io_mixed.hpp): in VTK, VTU, Gmsh and MEDIT the hexes are the mesh; quads
+// that are faces of the hexes become side sets (VTK/VTU: the id from the int cell array
+// "side_set", else "gmsh:physical", "cell_tags", "medit:ref", "CellEntityIds", else the
+// first 1-component int cell array, else 1; Gmsh: the physical tag, names from
+// $PhysicalNames; MEDIT: the reference), a quad on no face is a ParseError; points, lines
+// and 2-D cells are skipped; other 3-D cells are refused with their counts by type unless
+// ReadOptions::hexes_only (then dropped, their points kept). What was skipped reaches the
+// caller as RawMesh::notes / ReadOptions::on_note. Side sets are written back as quads
+// (VTK/VTU with the "side_set" cell array, 0 on hexes; Gmsh with physical tags and
+// names; MEDIT Quadrilaterals with the id as reference). Reading OVM:
 // hexes are rebuilt from the six half-faces of each polyhedron, which OVM orients
 // inward (see io_ovm.cpp for how that was established). WriteOptions::binary writes
 // VTK legacy BINARY, VTU appended raw data (with Int32 connectivity and offsets when
@@ -39,6 +48,7 @@
 // over about a million hexes report progress on stderr (hexdual/core/progress.hpp).
 #pragma once
 
+#include <functional>
 #include <string>
 #include <string_view>
 
@@ -84,7 +94,23 @@ class FormatError : public Error {
 /// The format's name for people ("VTK legacy", "Exodus II", ...; "auto" for Auto).
 [[nodiscard]] const char* format_title(MeshFormat format);
 
+/// How to read a file.
+struct ReadOptions {
+  MeshFormat format = MeshFormat::Auto;
+  /// Keep only the hexes: other 3-D cells (tetrahedra, prisms, pyramids, ...) are dropped
+  /// with a note instead of refused, and so are the quads that match no face of the hexes
+  /// kept. Their points stay (unused) with their point data.
+  bool hexes_only = false;
+  /// Called with each note of the read (RawMesh::notes) once the mesh is built.
+  std::function<void(const std::string& file, const std::string& note)> on_note;
+};
+/// The process-wide options of read_mesh(path, format) and read_raw_mesh(path, format)
+/// (format aside): the CLI sets them from --hexes-only and prints the notes on stderr.
+/// Default: hexes_only false, no note handler.
+[[nodiscard]] ReadOptions& default_read_options();
+
 [[nodiscard]] HexMesh read_mesh(const std::string& path, MeshFormat format = MeshFormat::Auto);
+[[nodiscard]] HexMesh read_mesh(const std::string& path, const ReadOptions& options);
 
 /// What a file holds, parsed but not yet built into a mesh: points, 8-node cells (VTK
 /// order) and point/cell data. For checkers that
@@ -99,9 +125,14 @@ struct RawMesh {
   /// these points (side_sets.hpp); the mesh built from this holds them as they are.
   std::vector<SideSet> side_sets;
   std::vector<NodeSet> node_sets;
+  /// What the reader left out or turned into side sets, one line each, without the file
+  /// name ("skipped 12 lines and 8 points (not hexahedra or boundary quads)", "10 quads
+  /// became faces of 2 side sets", "dropped 3 tetrahedra (--hexes-only)").
+  std::vector<std::string> notes;
 };
 /// Throws ParseError (file:line) like read_mesh, but no TopologyError.
 [[nodiscard]] RawMesh read_raw_mesh(const std::string& path, MeshFormat format = MeshFormat::Auto);
+[[nodiscard]] RawMesh read_raw_mesh(const std::string& path, const ReadOptions& options);
 /// The same from bytes in memory (for fuzzers and callers that hold the file): `name`
 /// stands for the file in errors and, with MeshFormat::Auto, gives the format by its
 /// extension. The buffer must outlive the call only. Exodus II is refused (ParseError): its
@@ -116,7 +147,9 @@ void write_mesh(const HexMesh& mesh, const std::string& path, const WriteOptions
 /// tabs and newlines as _) or that the escaping changes; Gmsh attributes of other than 1,
 /// 3 or 9 components, names with '"' or a newline, and float attributes named "...:int32"
 /// (read back as int32 when integral); OVM attributes of more than 4 components; MEDIT
-/// everything but an int32 "medit_ref". Empty for VTU. `hexdual convert` warns with these
+/// everything but an int32 "medit_ref"; side sets in OVM, side-set names outside Gmsh,
+/// a cell attribute named "side_set" in VTK/VTU (the side sets' own array there), node
+/// sets (no format here holds them). Empty for VTU otherwise. `hexdual convert` warns with these
 /// (refuses with --strict).
 [[nodiscard]] std::vector<std::string> attribute_losses(const HexMesh& mesh, MeshFormat format);
 
