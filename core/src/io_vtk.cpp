@@ -146,9 +146,10 @@ class VtkReader {
         read_all(*off, a, file_cells_.offsets);
         if (file_cells_.offsets[0] != 0) r_.fail("OFFSETS must start at 0");
         for (std::uint64_t i = 1; i < a; ++i) {
-          const std::int64_t d = file_cells_.offsets[i] - file_cells_.offsets[i - 1];
-          if (d < 0) r_.fail("OFFSETS decrease at cell " + std::to_string(i - 1));
-          if (d != 8) all_hex_sized = false;
+          // Compared before subtracting: from offsets[0] = 0 up, non-decreasing values are
+          // non-negative, so their difference cannot overflow.
+          if (file_cells_.offsets[i] < file_cells_.offsets[i - 1]) r_.fail("OFFSETS decrease at cell " + std::to_string(i - 1));
+          if (file_cells_.offsets[i] - file_cells_.offsets[i - 1] != 8) all_hex_sized = false;
         }
       }
       r_.expect("CONNECTIVITY");
