@@ -70,48 +70,32 @@ int run(int argc, char** argv) {
   if (args.positional().size() != 1) throw cli::UsageError("expected one MESH");
   const ChordId chord = cli::parse_chord_id(args.require("chord"));
   const int diagonal = parse_diagonal(args.get("diagonal").value_or("0"));
-  const std::string out = args.require("o");
-  const SmoothOptions so = cli::parse_smooth_after_op(args);
-  const WriteOptions wo = cli::output_options(args, out);  // a bad output name fails before any work
-  // The library hands over what its local repair left (allow_invalid), and the result
-  // (with --smooth, the smoothed one) is held to validity_cli.hpp's rule, as every
-  // command's: refused naming the hexes, or written with --allow-invalid and exit 3.
+  const cli::SheetOpOutput out = cli::sheet_op_output(args, true);
   SheetOpOptions options;
-  options.allow_invalid = true;
+  options.allow_invalid = true;  // sheet_op_cli.hpp: the validity rule decides
 
   const HexMesh mesh = cli::read_mesh_arg(args, args.positional()[0], MeshFormat::Auto, "collapse-chord");
   // Chord closed / self_intersecting, which the collapse needs, are computed without the
   // classification.
   const DualStructure before = compute_dual(mesh, {false});
   SheetOpResult r = cli::run_sheet_op([&] { return collapse_chord(mesh, before, chord, diagonal, options); });
-  std::optional<SmoothReport> smoothed;
-  if (args.has("smooth")) smoothed = cli::smooth_with_progress(r.mesh, so, out);
-  const std::string hint = !r.doublet.empty() ? r.doublet : smoothed ? "" : "--smooth may repair it";
-  const int status = cli::check_before_write(r.mesh, args, "collapse-chord", hint);
-  cli::warn_side_set_losses(cli::side_set_faces(mesh), r.mesh, "collapse-chord");
-  write_mesh(r.mesh, out, wo);
+  const cli::SheetOpWritten w = cli::write_sheet_op_result(r, mesh, args, "collapse-chord", out, true);
   const std::size_t removed = mesh.n_hexes() - r.mesh.n_hexes();
   if (args.has("json")) {
     cli::Json j;
     j.begin_object().key("hexes").value(r.mesh.n_hexes()).key("removed_hexes").value(removed);
     j.key("sheets").value(r.dual.n_sheets()).key("chords").value(r.dual.n_chords());
     j.key("sheets_before").value(before.n_sheets()).key("chords_before").value(before.n_chords());
-    if (smoothed) {
-      j.key("smooth").begin_object();
-      cli::json_smooth_members(j, *smoothed);
-      j.end_object();
-    }
+    cli::json_smoothed(j, w.smoothed);
     j.end_object();
     std::cout << j.str() << '\n';
   } else {
-    std::cout << "wrote " << out << ": " << r.mesh.n_hexes() << " hexes (-" << removed << "), " << r.dual.n_sheets()
+    std::cout << "wrote " << out.path << ": " << r.mesh.n_hexes() << " hexes (-" << removed << "), " << r.dual.n_sheets()
               << " sheets (" << signed_change(r.dual.n_sheets(), before.n_sheets()) << "), " << r.dual.n_chords()
               << " chords (" << signed_change(r.dual.n_chords(), before.n_chords()) << ")\n";
-    if (smoothed)
-      std::cout << "smoothed: " << smoothed->iterations << " iterations, " << smoothed->moved << " nodes moved; scaled Jacobian\n"
-                << cli::format_before_after(*smoothed);
+    cli::print_smoothed(w.smoothed);
   }
-  return status;
+  return w.status;
 }
 
 }  // namespace

@@ -1,13 +1,9 @@
 // hexdual extract-sheet: collapses one sheet's layer of hexes (dual/sheet_ops.hpp).
-#include <cstdlib>
+#include <cstddef>
 #include <iostream>
 
 #include "cli.hpp"
-#include "side_set_cli.hpp"
-#include "mesh_args.hpp"
 #include "sheet_op_cli.hpp"
-#include "validity_cli.hpp"
-#include "hexdual/core/io.hpp"
 #include "hexdual/dual/sheet_ops.hpp"
 
 namespace {
@@ -29,25 +25,9 @@ constexpr const char* kHelp =
     "Exit status: 0 written, 1 refused or bad input, 2 bad usage, 3 written with --allow-invalid\n"
     "and invalid hexes.\n";
 
-int run(int argc, char** argv) {
-  const cli::Args args(argc, argv, {"orient", "allow-invalid", "binary"});
-  if (args.help()) return cli::print_help(kHelp);
-  args.allow({"orient", "sheet", "o", "allow-invalid", "format", "binary"});
-  if (args.positional().size() != 1) throw cli::UsageError("expected one MESH");
-  const SheetId sheet = cli::parse_sheet_id(args.require("sheet"));
-  const std::string out = args.require("o");
-  const WriteOptions wo = cli::output_options(args, out);  // a bad output name fails before any work
-
-  const HexMesh mesh = cli::read_mesh_arg(args, args.positional()[0], MeshFormat::Auto, "extract-sheet");
-  // The library hands over what its local repair left; validity_cli.hpp's rule decides.
-  SheetOpOptions options;
-  options.allow_invalid = true;
-  const SheetOpResult r = cli::run_sheet_op([&] { return extract_sheet(mesh, sheet, options); });
-  const int status = cli::check_before_write(r.mesh, args, "extract-sheet", r.doublet);
-  cli::warn_side_set_losses(cli::side_set_faces(mesh), r.mesh, "extract-sheet");
-  write_mesh(r.mesh, out, wo);
+void report(const HexMesh& mesh, const SheetOpResult& r, const std::string& out, bool json) {
   const std::size_t removed = mesh.n_hexes() - r.mesh.n_hexes();
-  if (args.has("json")) {
+  if (json) {
     cli::Json j;
     j.begin_object().key("hexes").value(r.mesh.n_hexes()).key("removed_hexes").value(removed);
     j.key("sheets").value(r.dual.n_sheets()).end_object();
@@ -56,7 +36,11 @@ int run(int argc, char** argv) {
     std::cout << "wrote " << out << ": " << r.mesh.n_hexes() << " hexes (-" << removed << "), " << r.dual.n_sheets()
               << " sheets\n";
   }
-  return status;
+}
+
+int run(int argc, char** argv) {
+  const auto op = [](const HexMesh& m, SheetId s, const SheetOpOptions& o) { return extract_sheet(m, s, o); };
+  return cli::run_one_sheet_command(argc, argv, kHelp, "extract-sheet", op, report);
 }
 
 }  // namespace

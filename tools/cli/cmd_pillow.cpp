@@ -57,7 +57,6 @@ int run(int argc, char** argv) {
   args.allow({"orient", "cells", "o", "shrink", "domain-boundary", "smooth", "iterations", "threads", "allow-invalid", "format", "binary"});
   if (args.positional().size() != 1) throw cli::UsageError("expected one MESH");
   const std::string cells = args.require("cells");
-  const std::string out = args.require("o");
   PillowOptions o;
   if (auto t = args.get("shrink")) {
     const auto v = cli::parse_numbers(*t, "--shrink");
@@ -65,46 +64,30 @@ int run(int argc, char** argv) {
     o.shrink = v[0];
   }
   o.pillow_domain_boundary = args.has("domain-boundary");
-  const SmoothOptions so = cli::parse_smooth_after_op(args);
-  const WriteOptions wo = cli::output_options(args, out);  // a bad output name fails before any work
-
-  // The library hands over what its local repair left (allow_invalid), and the result
-  // (with --smooth, the smoothed one) is held to validity_cli.hpp's rule, as every
-  // command's: refused naming the hexes, or written with --allow-invalid and exit 3.
-  o.allow_invalid = true;
+  const cli::SheetOpOutput out = cli::sheet_op_output(args, true);
+  o.allow_invalid = true;  // sheet_op_cli.hpp: the validity rule decides
 
   const HexMesh mesh = cli::read_mesh_arg(args, args.positional()[0], MeshFormat::Auto, "pillow");
   const std::vector<HexId> set = cli::parse_cell_set(cells, mesh);
   const DualStructure before = compute_dual(mesh);
   SheetOpResult r = cli::run_sheet_op([&] { return pillow(mesh, before, set, o); });
-  std::optional<SmoothReport> smoothed;
-  if (args.has("smooth")) smoothed = cli::smooth_with_progress(r.mesh, so, out);
-  const std::string hint = !r.doublet.empty() ? r.doublet : smoothed ? "" : "--smooth may repair it";
-  const int status = cli::check_before_write(r.mesh, args, "pillow", hint);
-  cli::warn_side_set_losses(cli::side_set_faces(mesh), r.mesh, "pillow");
-  write_mesh(r.mesh, out, wo);
+  const cli::SheetOpWritten w = cli::write_sheet_op_result(r, mesh, args, "pillow", out, true);
   if (args.has("json")) {
     cli::Json j;
     j.begin_object().key("hexes").value(r.mesh.n_hexes()).key("added_hexes").value(r.created.size());
     j.key("sheets").value(r.dual.n_sheets()).key("new_sheets").begin_array();
     for (SheetId s : r.new_sheets) j.value(static_cast<long long>(s.idx()));
     j.end_array().key("updated_sheets").value(r.updated_sheets.size());
-    if (smoothed) {
-      j.key("smooth").begin_object();
-      cli::json_smooth_members(j, *smoothed);
-      j.end_object();
-    }
+    cli::json_smoothed(j, w.smoothed);
     j.end_object();
     std::cout << j.str() << '\n';
   } else {
-    std::cout << "wrote " << out << ": " << r.mesh.n_hexes() << " hexes (+" << r.created.size() << "), "
+    std::cout << "wrote " << out.path << ": " << r.mesh.n_hexes() << " hexes (+" << r.created.size() << "), "
               << r.dual.n_sheets() << " sheets (+" << r.dual.n_sheets() - before.n_sheets() << "), "
               << r.updated_sheets.size() << " of them recomputed, the others carried over\n";
-    if (smoothed)
-      std::cout << "smoothed: " << smoothed->iterations << " iterations, " << smoothed->moved << " nodes moved; scaled Jacobian\n"
-                << cli::format_before_after(*smoothed);
+    cli::print_smoothed(w.smoothed);
   }
-  return status;
+  return w.status;
 }
 
 }  // namespace
