@@ -63,10 +63,12 @@ using templates::kAllEdges;
 /// The rules of closure (the file comment), and the two steps refinement adds: "nesting"
 /// (what later levels need, refine.hpp) and "valid" (a concave zone the smoothing in the
 /// mesh left invalid, grown to its bounding box); "concave" is a union kept concave or
-/// not, and why.
-enum class ClosureRule : std::uint8_t { Box, Merge, Pairing, FineCells, Nesting, Concave, Valid };
-/// "box", "merge", "pairing", "fine cells", "nesting", "concave", "valid": the rule's name in
-/// the reports (JSON "rule") and in the refusals.
+/// not, and why; "template" is the closure of a region of any hex mesh (unstructured_two.hpp):
+/// hexes whose split mask no template fills, or that two stacks of new sheets meet in,
+/// joined to the region.
+enum class ClosureRule : std::uint8_t { Box, Merge, Pairing, FineCells, Nesting, Concave, Valid, Template };
+/// "box", "merge", "pairing", "fine cells", "nesting", "concave", "valid", "template": the
+/// rule's name in the reports (JSON "rule") and in the refusals.
 [[nodiscard]] std::string_view rule_name(ClosureRule rule);
 
 /// What closure did, rule by rule.

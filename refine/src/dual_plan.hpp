@@ -1,0 +1,92 @@
+// Internal to refine/: the 2-refinement rule (plan.hpp, steps 1-5) read on the mesh's own
+// sheets, with no lattice: the plan of any hex mesh (docs/design.md#unstructured).
+//
+// Vocabulary, for a set U of hexes (the region to refine 1 to 8):
+//   element   (h, g): hex h of U and one of its three edge groups g (the 4 edges of local
+//             axis g). Refining h inserts, parallel to the sheet of g, a new sheet piece
+//             crossing those 4 edges at their midpoints.
+//   sides     the two faces of h normal to g (local faces 2g, 2g + 1): the node planes on
+//             either side of the new piece.
+//   piece     elements joined across faces of U that hold their groups' edges: (h, g) and
+//             (n, g') across face F of h, F holding 2 edges of g that are edges of g' in n.
+//   side layer  sides identified: a face shared by two hexes of U is one side; across a
+//             piece adjacency, the sides that hold the same non-group edge of F are one.
+//             On a grid box a side layer is a node plane of the box.
+//   stack     a component of the graph whose vertices are side layers and whose edges are
+//             elements (joining their two sides): the parallel pieces and the planes
+//             between them (on a grid box, one family).
+// The rule:
+//   pairing   each element must have exactly one side "on" (a row): a 2-colouring of the
+//             side layers, in which every layer holding a face of U's border inside the
+//             domain is off (joined to one fixed on vertex), boost::is_bipartite; a layer
+//             on the domain boundary is free (the lone piece's sheet leaves the domain).
+//   ranks     stacks are ordered (the family order f1, f2, f3 of a grid box); at a border
+//             face of U the two stacks whose pieces cross it meet, and the later one passes
+//             through the first transition layer as a slab: the hex across the face gets
+//             the 4 edges of the group holding the later piece's edges split (template a),
+//             and so does every hex around a border edge both of whose faces that stack
+//             passes (the grid box's edge cells). R_S = U and the slabs of stack S.
+//   rows      the nodes of on sides of R_S's elements that lie on R_S's boundary (a hex
+//             around them is outside R_S); every hex outside R_S with a row node gets each
+//             of its edges with exactly one end on the row split: the U-turn.
+//   masks     U's hexes split all 12 edges, U's edges that an outside hex has are split,
+//             and every other hex's mask is the set of its split edges, which must be a
+//             template of "2-refinement" (a-f; placement table); no edge may be split by
+//             two stacks.
+// On a structured grid with ranks given by a family order, this is plan.hpp's rule on a
+// box: the same masks for every hex (tests/refine/test_refine_unstructured_two.cpp).
+#pragma once
+
+#include <array>
+#include <cstdint>
+#include <functional>
+#include <span>
+#include <string>
+#include <vector>
+
+#include "hexdual/core/hex_mesh.hpp"
+#include "hexdual/refine/plan.hpp"
+
+namespace hexdual::refine::impl {
+
+/// Something that prevents the plan of U, with the hexes closure adds to U for it (empty:
+/// nothing helps here; the region is refused).
+struct DualProblem {
+  PlanRule rule = PlanRule::Template;
+  std::vector<std::uint32_t> grow;  ///< hexes outside U whose joining U may make it plannable
+  std::string where;                ///< e.g. "hex 17", "edge 40 (vertices 3-9)"
+  std::string detail;
+  std::uint32_t hex = 0;            ///< a hex where it is (for naming the singular edges near it)
+};
+
+/// The plan of U for one order of its stacks.
+struct DualPlan {
+  std::vector<EdgeMask> mask;      ///< per hex of the mesh (kAllEdges on U, 0 unchanged)
+  std::size_t pieces = 0;          ///< pieces of the new sheets
+  std::size_t side_layers = 0;
+  std::size_t stacks = 0;
+  std::size_t slab_hexes = 0;      ///< hexes of the first transition layer a later stack passes
+  std::size_t row_nodes = 0;
+  std::size_t output_hexes = 0;    ///< sum over hexes of its template's hex count (1: unchanged)
+  std::vector<DualProblem> problems;  ///< empty: the plan is sound
+};
+
+/// The rank of the stack of element (hex, group): stacks are ordered by it (lower first;
+/// the first turns in the first transition layer). Used to pin the rule to a grid's family
+/// order; without it the planner tries the orders itself.
+using StackRank = std::function<int(std::uint32_t hex, int group)>;
+
+/// Plans U (one flag per hex of `mesh`, non-zero: refined). Without `rank`, every order of
+/// the stacks when there are at most 3 (all 6 for 3), else the stacks' order of discovery
+/// and its reverse: the first sound plan with the fewest output hexes, else the plan of the
+/// first order with its problems. Never throws for an unplannable U: the problems say why.
+/// Precondition: U.size() == mesh.n_hexes().
+[[nodiscard]] DualPlan plan_dual(const HexMesh& mesh, std::span<const char> U, const StackRank& rank = {});
+
+/// Validation of a finished mask set, independent of how it was found: every mask is 0 or
+/// a "2-refinement" template, and neighbours agree (masks are read off shared edges, so
+/// they do by construction; this checks that every mask is filled). The first 20 hexes
+/// whose mask no template fills, as problems.
+[[nodiscard]] std::vector<DualProblem> validate_masks(const HexMesh& mesh, std::span<const EdgeMask> mask);
+
+}  // namespace hexdual::refine::impl

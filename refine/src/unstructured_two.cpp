@@ -1,0 +1,140 @@
+// 2-refinement of any hex mesh: closure by dual neighbourhoods around the plan on the
+// mesh's own sheets, then the templates placed and checked as on grids
+// (unstructured_two.hpp).
+#include "unstructured_two.hpp"
+
+#include <algorithm>
+#include <set>
+
+#include "hexdual/core/error.hpp"
+#include "hexdual/core/hex_tables.hpp"
+
+#include "checks.hpp"
+#include "dual_plan.hpp"
+#include "levels.hpp"
+
+namespace hexdual::refine {
+
+namespace {
+
+/// " (at a singular edge of valence V)" when hex h has an interior edge whose valence is not
+/// 4, or a boundary edge whose valence is not 1 or 2 (empty otherwise).
+std::string singular_near(const HexMesh& mesh, std::uint32_t h) {
+  for (int le = 0; le < hex::kEdges; ++le) {
+    const EdgeId e = mesh.edge(HexId(h), le);
+    const std::size_t v = mesh.edge_valence(e);
+    const bool boundary = mesh.is_boundary(e);
+    if ((!boundary && v != 4) || (boundary && v > 2))
+      return " (at a singular edge of valence " + std::to_string(v) + (boundary ? " on the boundary" : "") + ")";
+  }
+  return {};
+}
+
+[[noreturn]] void refuse(const HexMesh& mesh, const impl::DualProblem& p, const std::string& why) {
+  throw RefineError("refine (2-refinement): " + why + ": " + p.where + singular_near(mesh, p.hex) + ": " + p.detail +
+                    "; --method 3-refinement refines any hex mesh");
+}
+
+/// The input with the hex attributes every level writes (as start_refinement does for grids).
+HexMesh prepared(const HexMesh& mesh) {
+  HexMesh m = mesh;
+  AttributeSet& ha = m.hex_attributes();
+  for (const char* name : {keys::level.name, keys::source_cell.name, keys::template_index.name})
+    if (const Attribute* a = ha.find(name); a && (!a->is_int() || a->components != 1))
+      throw Error("refine: hex attribute '" + std::string(name) + "' is not one int32 per hex (refinement writes it)");
+  if (!ha.find(keys::level.name)) ha.add(keys::level, 0);
+  auto src = ha.add(keys::source_cell, 0);
+  for (std::size_t h = 0; h < src.size(); ++h) src[h] = static_cast<std::int32_t>(h);
+  auto tmpl = ha.add(keys::template_index, 0);
+  std::fill(tmpl.begin(), tmpl.end(), 0);
+  return m;
+}
+
+}  // namespace
+
+RefineResult refine_unstructured_two(const HexMesh& mesh, std::span<const char> marked, const RefineOptions& options) {
+  const std::size_t nh = mesh.n_hexes();
+  if (marked.size() != nh)
+    throw Error("refine: " + std::to_string(marked.size()) + " region flags for a mesh of " + std::to_string(nh) + " hexes");
+  std::vector<char> U(nh, 0);
+  std::size_t n_marked = 0;
+  for (std::size_t h = 0; h < nh; ++h)
+    if (marked[h]) {
+      U[h] = 1;
+      ++n_marked;
+    }
+  if (n_marked == 0) throw RefineError("refine: the region holds no hex");
+  RefineResult out;
+  IterationReport input;
+  input.quality = quality_table(mesh);
+  out.iterations.push_back(std::move(input));
+  IterationReport it;
+  it.level = 1;
+  it.closure.marked = n_marked;
+  impl::Stopwatch clock;
+
+  // Closure: plan, join the hexes the problems name, plan again.
+  const std::size_t bound = impl::kMaxGrowth * n_marked + impl::kGrowthSlack;
+  std::size_t in_r = n_marked;
+  impl::DualPlan plan;
+  for (int round = 0;; ++round) {
+    plan = impl::plan_dual(mesh, U);
+    if (plan.problems.empty()) break;
+    const impl::DualProblem& first = plan.problems.front();
+    if (!options.closure) refuse(mesh, first, "closure is off and the region cannot be planned as it is");
+    std::set<std::uint32_t> grow;
+    bool pairing = false;
+    for (const impl::DualProblem& p : plan.problems)
+      for (std::uint32_t x : p.grow)
+        if (!U[x] && grow.insert(x).second && p.rule == PlanRule::Pairing) pairing = true;
+    if (grow.empty()) refuse(mesh, first, "the region cannot close");
+    if (round + 1 >= impl::kMaxClosureRounds || in_r + grow.size() > bound)
+      refuse(mesh, first,
+             "closure would grow the region past " + std::to_string(bound) + " hexes (" + std::to_string(impl::kMaxGrowth) +
+                 " x " + std::to_string(n_marked) + " marked + " + std::to_string(impl::kGrowthSlack) + ") or " +
+                 std::to_string(impl::kMaxClosureRounds) + " rounds, near");
+    for (std::uint32_t x : grow) U[x] = 1;
+    in_r += grow.size();
+    it.closure.steps.push_back({pairing ? ClosureRule::Pairing : ClosureRule::Template, static_cast<std::int64_t>(grow.size()),
+                                std::to_string(grow.size()) + " hexes joined the region (" + first.where + ": " + first.detail +
+                                    "), " + std::to_string(plan.problems.size()) + " problems"});
+  }
+  it.closure.refined = in_r;
+  it.closure.added = static_cast<std::int64_t>(in_r) - static_cast<std::int64_t>(n_marked);
+
+  // The plan as refine_grid reports it; instantiation through the grids' welding.
+  LatticeMesh lm;
+  lm.mesh = prepared(mesh);
+  lm.base_dims = {1, 1, 1};
+  lm.cell.assign(nh, Cell{kNoCell, kNoCell, kNoCell});
+  lm.index_cells();
+  RefinementPlan& rp = it.plan;
+  rp.mask.assign(nh, 0);
+  std::copy(plan.mask.begin(), plan.mask.end(), rp.mask.begin());
+  rp.output_hexes = plan.output_hexes;
+  rp.template_uses.assign(templates::default_library().size(), 0);
+  const auto& table = refinement_table();
+  for (EdgeMask m : plan.mask)
+    if (m != 0) {
+      ++rp.refined_hexes;
+      ++rp.template_uses[table.find(m)->index];
+    }
+  it.seconds_plan = clock.lap();
+  RefinedCells cells = instantiate_cells(lm, rp, 1);
+  std::fill(cells.cell.begin(), cells.cell.end(), Cell{kNoCell, kNoCell, kNoCell});  // no lattice here
+  LatticeMesh result = build_lattice_mesh(std::move(cells));
+  it.seconds_instantiate = clock.lap();
+
+  const std::vector<double> values = scaled_jacobians(result.mesh);
+  auto sj = result.mesh.hex_attributes().add(keys::scaled_jacobian, 0.0);
+  std::copy(values.begin(), values.end(), sj.begin());
+  it.quality = quality_table(values);
+  const std::int64_t euler = check_conformity_topology(mesh).boundary_euler;
+  it.check = impl::judged(check_conformity(result.mesh, values), euler, 1, options.allow_invalid, "refine (2-refinement)");
+  it.seconds_check = clock.lap();
+  out.iterations.push_back(std::move(it));
+  out.mesh = std::move(result.mesh);
+  return out;
+}
+
+}  // namespace hexdual::refine

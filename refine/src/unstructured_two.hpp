@@ -1,0 +1,49 @@
+// Internal to refine/: 2-refinement (templates a-f, two transition layers) of any hex
+// mesh, planned on its own sheets (dual_plan.hpp), closed by dual neighbourhoods
+// (docs/design.md#unstructured). The interface agreed with the library and CLI entry
+// points (issue 24).
+#pragma once
+
+#include <cstddef>
+#include <span>
+
+#include "hexdual/core/hex_mesh.hpp"
+#include "hexdual/refine/refine.hpp"
+
+namespace hexdual::refine {
+
+/// Refines the hexes of `mesh` flagged in `marked` (one byte per hex, non-zero: in R) 1 to
+/// 8, with the 2-refinement templates a-f around them, one level.
+///
+/// Closure: R is planned (impl::plan_dual); while the plan has problems, the hexes they name
+/// join R, one ClosureStep per round (rule "template": hexes whose mask no template fills,
+/// or that hold an edge two stacks of new sheets split, or that a stack crosses twice;
+/// rule "pairing": the hexes across one end of a stack with an odd number of pieces), to
+/// a fixpoint. Bound: R may grow to at most kMaxGrowth times the marked hexes plus
+/// kGrowthSlack, in at most kMaxClosureRounds rounds; past it, or when a problem names no
+/// hex to add, or with options.closure false and a problem, RefineError naming the hex
+/// (and the valence of a singular edge at it) and saying "--method 3-refinement refines any
+/// hex mesh".
+///
+/// Result (as refine_grid's): hex attributes level (1 for every hex a template made, else
+/// the input's or 0), source_cell (the input hex it lies in), template (1 + library index;
+/// a-f = 1-6, 0 unchanged), scaled_jacobian, and the input's hex attributes carried from
+/// parent to children; new nodes by the parent's trilinear map (a node on a boundary face
+/// or edge is on the input's bilinear boundary surface). iterations[0] is the input
+/// (quality), iterations[1] the level: closure report (marked, refined, steps), plan (mask
+/// per input hex kept, refined and output hexes, template uses), dual/ checks and quality.
+/// The dual/ checks run on the result (0 dangling chords, manifold boundary with the
+/// input's boundary Euler characteristic, every hex valid); a failure is RefineError
+/// unless its only fault is invalid hexes and options.allow_invalid. Side sets and node
+/// sets of the input are not carried (the result has none). Throws Error when
+/// marked.size() != mesh.n_hexes() or no hex is marked.
+[[nodiscard]] RefineResult refine_unstructured_two(const HexMesh& mesh, std::span<const char> marked,
+                                                   const RefineOptions& options);
+
+namespace impl {
+inline constexpr std::size_t kMaxGrowth = 4;
+inline constexpr std::size_t kGrowthSlack = 256;
+inline constexpr int kMaxClosureRounds = 64;
+}  // namespace impl
+
+}  // namespace hexdual::refine

@@ -1,0 +1,277 @@
+// 2-refinement of any hex mesh (refine/src/unstructured_two.hpp): the rule read on the
+// mesh's own sheets (refine/src/dual_plan.hpp), pinned to the grid planner on boxes, and
+// run on unstructured meshes (published meshes, curved meshes, a mesh with singular edges),
+// each result checked independently: the dual/ checks, every hex valid, and the output hex
+// count equal to the sum over the input's hexes of the template sizes of their masks.
+#include "refine_fixtures.hpp"
+
+#include "../../refine/src/dual_plan.hpp"         // internal: the rule on the mesh's sheets
+#include "../../refine/src/unstructured_two.hpp"  // internal until the entry points are merged
+
+using namespace rfx;
+using namespace hexdual::refine::impl;
+
+namespace {
+
+constexpr std::array<std::array<int, 3>, 6> kOrders{{{0, 1, 2}, {0, 2, 1}, {1, 0, 2}, {1, 2, 0}, {2, 0, 1}, {2, 1, 0}}};
+
+/// Plans box B of the grid lm with `order` by the grid planner and by the rule on the
+/// mesh's sheets (stacks ranked by the order of their local axis: lattice_of_grid lists
+/// corners along the lattice axes, so a hex's local group g is lattice axis g); compares
+/// every hex's mask. Returns whether the grid planner found the box sound.
+bool same_masks_on_box(const LatticeMesh& lm, const CellBox& B, const std::array<int, 3>& order) {
+  INFO("box " << B.str() << ", order " << order_name(order));
+  PlanOptions po;
+  po.order = order;
+  const RefinementPlan grid = plan_refinement(lm, std::vector<CellBox>{B}, po);
+  const bool grid_sound = validate_plan(lm, grid).empty();
+  std::vector<char> U(lm.mesh.n_hexes(), 0);
+  for (std::uint32_t h = 0; h < lm.mesh.n_hexes(); ++h) U[h] = B.contains(lm.cell[h]) ? 1 : 0;
+  std::array<int, 3> pos{};
+  for (int r = 0; r < 3; ++r) pos[static_cast<std::size_t>(order[static_cast<std::size_t>(r)])] = r;
+  const DualPlan dual = plan_dual(lm.mesh, U, [&](std::uint32_t, int g) { return pos[static_cast<std::size_t>(g)]; });
+  CHECK(dual.problems.empty() == grid_sound);
+  if (!grid_sound || !dual.problems.empty()) return grid_sound;
+  std::size_t differ = 0;
+  for (std::uint32_t h = 0; h < lm.mesh.n_hexes(); ++h)
+    if (grid.mask[h] != dual.mask[h]) ++differ;
+  CHECK(differ == 0);
+  CHECK(dual.output_hexes == grid.output_hexes);
+  // A box of n_a layers along each axis: 3 stacks, sum of n_a pieces.
+  CHECK(dual.stacks == 3);
+  CHECK(dual.pieces == static_cast<std::size_t>(B.size(0) + B.size(1) + B.size(2)));
+  return true;
+}
+
+}  // namespace
+
+TEST_CASE("unstructured 2-refinement: the rule on the mesh's sheets splits the grid planner's edges on random boxes",
+          "[refine][unstructured]") {
+  const GridDims D{7, 6, 6};
+  const LatticeMesh lm = start_refinement(box_grid(D, {7, 6, 6}));
+  std::mt19937 rng(2407);
+  auto pick = [&](int lo, int hi) { return std::uniform_int_distribution<int>(lo, hi)(rng); };
+  int sound = 0, odd = 0;
+  for (int trial = 0; trial < 60 / kScale; ++trial) {
+    CellBox B;
+    for (int a = 0; a < 3; ++a) {
+      // Not spanning the whole axis: a stack with both ends on the domain boundary may be
+      // coloured either way (both pair), and the grid planner picks one by parity.
+      do {
+        B.lo[a] = pick(0, D[a] - 1);
+        B.hi[a] = pick(B.lo[a], D[a] - 1);
+      } while (B.lo[a] == 0 && B.hi[a] == D[a] - 1);
+    }
+    const auto& order = kOrders[static_cast<std::size_t>(trial) % kOrders.size()];
+    if (same_masks_on_box(lm, B, order)) ++sound;
+    else ++odd;
+  }
+  // Both kinds occur (odd interior boxes are refused by both planners alike).
+  CHECK(sound > 10);
+  CHECK(odd > 3);
+}
+
+#include <cstdio>
+#include <map>
+
+#include "hexdual/core/io.hpp"
+#include "hexdual/dual/conformity.hpp"
+
+#include "../curved_meshes.hpp"
+
+namespace {
+
+/// A prism over a polygon of `sides` sides split into `sides` quads around its centre (each
+/// quad: the centre, two side midpoints and the corner between), each quad an n x n grid,
+/// extruded `layers` cells in z. Its interior edges along the centre line have valence
+/// `sides` (3, 5, 6: singular), every other interior edge 4.
+HexMesh polygon_prism(int sides, int n, int layers) {
+  std::vector<Vec3> pts;
+  std::vector<HexCell> cells;
+  std::map<std::array<long long, 3>, std::uint32_t> ids;
+  auto id = [&](Vec3 p) {
+    const std::array<long long, 3> key{std::llround(p.x * 1e6), std::llround(p.y * 1e6), std::llround(p.z * 1e6)};
+    auto [it, fresh] = ids.try_emplace(key, static_cast<std::uint32_t>(pts.size()));
+    if (fresh) pts.push_back(p);
+    return it->second;
+  };
+  const double pi = 3.14159265358979323846;
+  auto corner = [&](int i) {
+    const double t = 2 * pi * i / sides;
+    return Vec3{2 * std::cos(t), 2 * std::sin(t), 0};
+  };
+  for (int i = 0; i < sides; ++i) {
+    const Vec3 c{0, 0, 0}, p = corner(i), m0 = 0.5 * (corner(i - 1) + p), m1 = 0.5 * (p + corner(i + 1));
+    auto at = [&](double u, double v, int k) {
+      Vec3 q = (1 - u) * (1 - v) * c + u * (1 - v) * m0 + u * v * p + (1 - u) * v * m1;
+      q.z = 0.5 * k;
+      return q;
+    };
+    for (int k = 0; k < layers; ++k)
+      for (int b = 0; b < n; ++b)
+        for (int a = 0; a < n; ++a) {
+          const double u0 = double(a) / n, u1 = double(a + 1) / n, v0 = double(b) / n, v1 = double(b + 1) / n;
+          cells.push_back({id(at(u0, v0, k)), id(at(u1, v0, k)), id(at(u1, v1, k)), id(at(u0, v1, k)), id(at(u0, v0, k + 1)),
+                           id(at(u1, v0, k + 1)), id(at(u1, v1, k + 1)), id(at(u0, v1, k + 1))});
+        }
+  }
+  return HexMesh(std::move(pts), std::move(cells));
+}
+
+Vec3 centroid(const HexMesh& m, std::uint32_t h) {
+  const HexPoints p = m.hex_points(HexId(h));
+  Vec3 c{0, 0, 0};
+  for (const Vec3& q : p) c = c + 0.125 * q;
+  return c;
+}
+
+double mean_edge(const HexMesh& m) {
+  double s = 0;
+  for (std::uint32_t e = 0; e < m.n_edges(); ++e) {
+    const auto v = m.edge_vertices(EdgeId(e));
+    s += norm(m.point(v[0]) - m.point(v[1]));
+  }
+  return s / double(m.n_edges());
+}
+
+/// The hexes whose centroid lies within `radius` of `centre`.
+std::vector<char> ball_region(const HexMesh& m, Vec3 centre, double radius) {
+  std::vector<char> r(m.n_hexes(), 0);
+  for (std::uint32_t h = 0; h < m.n_hexes(); ++h) r[h] = norm(centroid(m, h) - centre) <= radius ? 1 : 0;
+  return r;
+}
+
+/// The hex whose centroid is nearest to p.
+std::uint32_t nearest_hex(const HexMesh& m, Vec3 p) {
+  std::uint32_t best = 0;
+  for (std::uint32_t h = 1; h < m.n_hexes(); ++h)
+    if (norm(centroid(m, h) - p) < norm(centroid(m, best) - p)) best = h;
+  return best;
+}
+
+/// A boundary vertex of m (the first vertex of its first boundary face).
+Vec3 boundary_point(const HexMesh& m) {
+  for (std::uint32_t h = 0; h < m.n_hexes(); ++h)
+    for (int f = 0; f < 6; ++f)
+      if (!m.neighbour(HexId(h), f).is_valid()) return m.point(m.vertex(HexId(h), hex::kFaceCorners[static_cast<std::size_t>(f)][0]));
+  return {0, 0, 0};
+}
+
+struct Tally {
+  int ok = 0, refused = 0;
+  std::size_t steps = 0, grown = 0;
+  double min_sj = 1;
+};
+
+/// Refines `marked` in m. A result is checked independently of the planner: every marked
+/// hex split 1 to 8 (mask 4095), the output hex count equal to the sum over the input's
+/// hexes of the hex count of the template their reported mask names (1 for mask 0), every
+/// hex's scaled Jacobian > 0, and the dual/ conformity check passed with the input's
+/// boundary Euler characteristic. A refusal must name the 3-refinement fallback.
+void refine_and_check(const HexMesh& m, const std::vector<char>& marked, Tally& t, const std::string& what) {
+  INFO(what);
+  RefineOptions o;
+  RefineResult r;
+  try {
+    r = refine_unstructured_two(m, marked, o);
+  } catch (const RefineError& e) {
+    const std::string why = e.what();
+    INFO(why);
+    CHECK(why.find("--method 3-refinement refines any hex mesh") != std::string::npos);
+    std::printf("  %s refused: %.300s\n", what.c_str(), why.c_str());
+    ++t.refused;
+    return;
+  }
+  ++t.ok;
+  const IterationReport& it = r.iterations.at(1);
+  REQUIRE(it.plan.mask.size() == m.n_hexes());
+  std::size_t expected = 0, full = 0, marked_full = 0, n_marked = 0;
+  for (std::uint32_t h = 0; h < m.n_hexes(); ++h) {
+    const EdgeMask mk = it.plan.mask[h];
+    const templates::Placement* p = mk == 0 ? nullptr : refinement_table().find(mk);
+    REQUIRE((mk == 0 || p != nullptr));
+    expected += p ? p->hexes.size() : 1;
+    full += mk == kAllEdges ? 1 : 0;
+    if (marked[h]) {
+      ++n_marked;
+      marked_full += mk == kAllEdges ? 1 : 0;
+    }
+  }
+  CHECK(r.mesh.n_hexes() == expected);
+  CHECK(marked_full == n_marked);
+  CHECK(full >= it.closure.refined);  // R's hexes, and any hex whose 12 edges the transition splits
+  CHECK(it.closure.marked == n_marked);
+  std::size_t step_added = 0;
+  for (const ClosureStep& s : it.closure.steps) step_added += static_cast<std::size_t>(s.added);
+  CHECK(step_added == it.closure.refined - n_marked);
+  const std::vector<double> sj = scaled_jacobians(r.mesh);
+  const double lo = *std::min_element(sj.begin(), sj.end());
+  CHECK(lo > 0);
+  t.min_sj = std::min(t.min_sj, lo);
+  const ConformityReport in = check_conformity(m), out = check_conformity(r.mesh, sj);
+  CHECK(out.conforming);
+  CHECK(out.dangling_chords == 0);
+  CHECK(out.boundary_euler == in.boundary_euler);
+  t.steps += it.closure.steps.size();
+  t.grown += it.closure.refined - n_marked;
+}
+
+/// A ball inside, a ball on the boundary, and a field (a band of hexes by a smooth
+/// indicator) of mesh m, refined and checked.
+Tally three_regions(const HexMesh& m, const std::string& name) {
+  Tally t;
+  const double h = mean_edge(m);
+  Vec3 lo = m.point(VertexId(0)), hi = lo;
+  for (const Vec3& p : m.points())
+    for (int a = 0; a < 3; ++a) {
+      lo[a] = std::min(lo[a], p[a]);
+      hi[a] = std::max(hi[a], p[a]);
+    }
+  const Vec3 mid = 0.5 * (lo + hi);
+  refine_and_check(m, ball_region(m, centroid(m, nearest_hex(m, mid)), 1.6 * h), t, name + ": ball inside");
+  refine_and_check(m, ball_region(m, boundary_point(m), 2.1 * h), t, name + ": ball on the boundary");
+  std::vector<char> field(m.n_hexes(), 0);
+  for (std::uint32_t c = 0; c < m.n_hexes(); ++c) {
+    const Vec3 p = centroid(m, c);
+    field[c] = std::abs(p.x - mid.x - 0.3 * (p.y - mid.y)) < 0.7 * h ? 1 : 0;
+  }
+  refine_and_check(m, field, t, name + ": field");
+  std::printf("unstructured 2-refinement, %s: %d refined, %d refused, %zu closure steps adding %zu hexes, min scaled "
+              "Jacobian %.4f\n",
+              name.c_str(), t.ok, t.refused, t.steps, t.grown, t.min_sj);
+  return t;
+}
+
+}  // namespace
+
+TEST_CASE("unstructured 2-refinement: prisms with singular edges of valence 3, 5 and 6", "[refine][unstructured]") {
+  for (int sides : {3, 5, 6}) {
+    const HexMesh m = polygon_prism(sides, 3, 4);
+    // The centre line: layers edges of valence `sides`.
+    std::size_t singular = 0;
+    for (std::uint32_t e = 0; e < m.n_edges(); ++e)
+      if (!m.is_boundary(EdgeId(e)) && m.edge_valence(EdgeId(e)) == static_cast<std::size_t>(sides)) ++singular;
+    CHECK(singular == 4);  // the centre line: one edge per layer, all interior
+    const Tally t = three_regions(m, "polygon prism " + std::to_string(sides));
+    CHECK(t.ok + t.refused == 3);
+  }
+}
+
+TEST_CASE("unstructured 2-refinement: curved meshes (ball and torus by projection)", "[refine][unstructured]") {
+  {
+    const Tally t = three_regions(curved_meshes::ball(3, 3), "ball 3,3");
+    CHECK(t.ok + t.refused == 3);
+  }
+  {
+    const Tally t = three_regions(curved_meshes::torus(12, 2, 2), "torus 12,2,2");
+    CHECK(t.ok + t.refused == 3);
+  }
+}
+
+TEST_CASE("unstructured 2-refinement: published meshes", "[refine][unstructured]") {
+  for (const char* name : {"double_hinge.mesh", "ellipsoid.mesh", "bone_octree.vtk", "rockerarm.mesh"}) {
+    const HexMesh m = read_mesh(std::string(HEXDUAL_TEST_DATA) + "/published/" + name);
+    const Tally t = three_regions(m, name);
+    CHECK(t.ok + t.refused == 3);
+  }
+}
