@@ -176,11 +176,23 @@ Reading read_sheets(const HexMesh& mesh, std::span<const char> U) {
         odd_root = stacks.find(static_cast<std::uint32_t>(v));
         break;
       }
+    // The cycle through the on vertex joins two border layers by an even path (an odd
+    // count of pieces between two ends that must both be off): the smaller end grows.
+    // A cycle inside the stack: its smallest border layer.
     std::uint32_t best = std::numeric_limits<std::uint32_t>::max();
-    for (std::uint32_t l = 0; l < r.layers; ++l)
-      if (border_faces[l] && stacks.find(l) == odd_root && (best == std::numeric_limits<std::uint32_t>::max() ||
-                                                             border_faces[l] < border_faces[best]))
-        best = l;
+    for (std::size_t i = 0; i < cycle.size(); ++i) {
+      if (cycle[i] != on_vertex) continue;
+      for (std::size_t j : {(i + 1) % cycle.size(), (i + cycle.size() - 1) % cycle.size()}) {
+        const auto l = static_cast<std::uint32_t>(cycle[j]);
+        if (l != on_vertex && (best == std::numeric_limits<std::uint32_t>::max() || border_faces[l] < border_faces[best]))
+          best = l;
+      }
+    }
+    if (best == std::numeric_limits<std::uint32_t>::max())
+      for (std::uint32_t l = 0; l < r.layers; ++l)
+        if (border_faces[l] && stacks.find(l) == odd_root &&
+            (best == std::numeric_limits<std::uint32_t>::max() || border_faces[l] < border_faces[best]))
+          best = l;
     DualProblem p;
     p.rule = PlanRule::Pairing;
     std::uint32_t some_hex = 0;
@@ -440,6 +452,38 @@ std::vector<DualProblem> validate_masks(const HexMesh& mesh, std::span<const Edg
   }
   (void)mesh;
   return out;
+}
+
+std::size_t fill_notches(const HexMesh& mesh, std::span<char> U) {
+  if (U.size() != mesh.n_hexes()) throw Error("fill_notches: the region is for another mesh");
+  std::size_t added = 0;
+  std::vector<std::uint32_t> todo;
+  for (std::uint32_t h = 0; h < U.size(); ++h)
+    if (!U[h]) todo.push_back(h);
+  auto faces_on_u = [&](std::uint32_t x) {
+    int k = 0;
+    for (int f = 0; f < hex::kFaces; ++f) {
+      const HexId n = mesh.neighbour(HexId(x), f);
+      k += n.is_valid() && U[n.idx()] ? 1 : 0;
+    }
+    return k;
+  };
+  // A worklist: a hex that joins can only raise its neighbours' counts.
+  std::vector<std::uint32_t> next;
+  while (!todo.empty()) {
+    next.clear();
+    for (std::uint32_t x : todo) {
+      if (U[x] || faces_on_u(x) < 2) continue;
+      U[x] = 1;
+      ++added;
+      for (int f = 0; f < hex::kFaces; ++f) {
+        const HexId n = mesh.neighbour(HexId(x), f);
+        if (n.is_valid() && !U[n.idx()]) next.push_back(n.idx());
+      }
+    }
+    std::swap(todo, next);
+  }
+  return added;
 }
 
 DualPlan plan_dual(const HexMesh& mesh, std::span<const char> U, const StackRank& rank) {

@@ -83,6 +83,12 @@ using StackRank = std::function<int(std::uint32_t hex, int group)>;
 /// Precondition: U.size() == mesh.n_hexes().
 [[nodiscard]] DualPlan plan_dual(const HexMesh& mesh, std::span<const char> U, const StackRank& rank = {});
 
+/// Closure's hull: every hex outside U that has two or more faces on U's hexes joins U,
+/// repeated until none does. Returns the hexes added. On a grid the result is a set of
+/// boxes whose one-layer neighbourhoods are apart (a cell meeting two boxes in a face each
+/// joins them).
+std::size_t fill_notches(const HexMesh& mesh, std::span<char> U);
+
 /// Validation of a finished mask set, independent of how it was found: every mask is 0 or
 /// a "2-refinement" template, and neighbours agree (masks are read off shared edges, so
 /// they do by construction; this checks that every mask is filled). The first 20 hexes

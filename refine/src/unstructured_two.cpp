@@ -78,6 +78,21 @@ RefineResult refine_unstructured_two(const HexMesh& mesh, std::span<const char> 
   std::size_t in_r = n_marked;
   impl::DualPlan plan;
   for (int round = 0;; ++round) {
+    // The hull first: on a grid, a cell set no outside cell meets in two faces is a union
+    // of boxes apart from each other (closure's "box" and "merge" rules, read on faces).
+    const std::size_t hull = impl::fill_notches(mesh, U);
+    if (hull > 0) {
+      if (!options.closure)
+        throw RefineError("refine (2-refinement): closure is off and " + std::to_string(hull) +
+                          " hexes outside the region meet it in two or more faces (a notch no template fills); "
+                          "--method 3-refinement refines any hex mesh");
+      in_r += hull;
+      it.closure.steps.push_back({ClosureRule::Box, static_cast<std::int64_t>(hull),
+                                  std::to_string(hull) + " hexes meeting the region in two or more faces joined it"});
+      if (in_r > bound)
+        throw RefineError("refine (2-refinement): closure would grow the region past " + std::to_string(bound) +
+                          " hexes filling its notches; --method 3-refinement refines any hex mesh");
+    }
     plan = impl::plan_dual(mesh, U);
     if (plan.problems.empty()) break;
     const impl::DualProblem& first = plan.problems.front();
