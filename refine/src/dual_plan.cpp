@@ -37,6 +37,8 @@ class Forest {
   std::vector<std::uint32_t> up_;
 };
 
+constexpr std::size_t kPairingCandidates = 8;
+
 constexpr std::uint32_t slot(std::uint32_t h, int f) { return 6 * h + static_cast<std::uint32_t>(f); }
 constexpr std::uint32_t element(std::uint32_t h, int g) { return 3 * h + static_cast<std::uint32_t>(g); }
 
@@ -70,6 +72,19 @@ int side_holding(const HexMesh& mesh, std::uint32_t n, int g, std::uint32_t v) {
   for (int k = 0; k < 8; ++k)
     if (c[static_cast<std::size_t>(k)] == v) return hex::kCornerCoords[static_cast<std::size_t>(k)][static_cast<std::size_t>(g)];
   return -1;
+}
+
+/// Hexes from hex n, entered across its local face `entry`, straight on along the chord
+/// (across the opposite faces) to the domain boundary; `cap` when farther.
+std::uint32_t chord_to_boundary(const HexMesh& mesh, std::uint32_t n, int entry, std::uint32_t cap) {
+  for (std::uint32_t steps = 1; steps < cap; ++steps) {
+    const int exit = hex::opposite_face(entry);
+    const HexId next = mesh.neighbour(HexId(n), exit);
+    if (!next.is_valid()) return steps;
+    entry = local_face(mesh, next.idx(), mesh.face(HexId(n), exit));
+    n = next.idx();
+  }
+  return cap;
 }
 
 /// The order-independent part: pieces, side layers, stacks, the colouring.
@@ -177,38 +192,60 @@ Reading read_sheets(const HexMesh& mesh, std::span<const char> U) {
         break;
       }
     // The cycle through the on vertex joins two border layers by an even path (an odd
-    // count of pieces between two ends that must both be off): the smaller end grows.
-    // A cycle inside the stack: its smallest border layer.
-    std::uint32_t best = std::numeric_limits<std::uint32_t>::max();
-    for (std::size_t i = 0; i < cycle.size(); ++i) {
-      if (cycle[i] != on_vertex) continue;
-      for (std::size_t j : {(i + 1) % cycle.size(), (i + cycle.size() - 1) % cycle.size()}) {
-        const auto l = static_cast<std::uint32_t>(cycle[j]);
-        if (l != on_vertex && (best == std::numeric_limits<std::uint32_t>::max() || border_faces[l] < border_faces[best]))
-          best = l;
-      }
-    }
-    if (best == std::numeric_limits<std::uint32_t>::max())
-      for (std::uint32_t l = 0; l < r.layers; ++l)
-        if (border_faces[l] && stacks.find(l) == odd_root &&
-            (best == std::numeric_limits<std::uint32_t>::max() || border_faces[l] < border_faces[best]))
-          best = l;
-    DualProblem p;
-    p.rule = PlanRule::Pairing;
-    std::uint32_t some_hex = 0;
-    bool found = false;
-    for (std::uint32_t h = 0; h < nh && best != std::numeric_limits<std::uint32_t>::max(); ++h) {
+    // count of pieces between two ends that must both be off): one end grows by the hexes
+    // across it. Of the two, the one nearer the domain boundary along the chords through
+    // it (the farthest of its faces' chords; an end there is free), then the smaller. A
+    // cycle inside the stack: its border layer chosen so.
+    std::vector<std::uint32_t> near(r.layers, 0);
+    for (std::uint32_t h = 0; h < nh; ++h) {
       if (!U[h]) continue;
       for (int f = 0; f < hex::kFaces; ++f) {
-        if (r.layer[slot(h, f)] != best) continue;
         const HexId n = mesh.neighbour(HexId(h), f);
-        if (n.is_valid() && !U[n.idx()]) p.grow.push_back(n.idx());
-        if (!found) {
+        if (!n.is_valid() || U[n.idx()]) continue;
+        const std::uint32_t l = r.layer[slot(h, f)];
+        const int entry = local_face(mesh, n.idx(), mesh.face(HexId(h), f));
+        near[l] = std::max(near[l], chord_to_boundary(mesh, n.idx(), entry, 1024));
+      }
+    }
+    // Candidates: the cycle's two ends, then the stack's other border layers, each set in
+    // that order by (chord distance, size); closure tries them in turn (DualProblem).
+    auto before = [&](std::uint32_t x, std::uint32_t y) {
+      return near[x] != near[y] ? near[x] < near[y] : border_faces[x] != border_faces[y] ? border_faces[x] < border_faces[y] : x < y;
+    };
+    std::vector<std::uint32_t> ends, others;
+    for (std::size_t i = 0; i < cycle.size(); ++i) {
+      if (cycle[i] != on_vertex) continue;
+      for (std::size_t j : {(i + 1) % cycle.size(), (i + cycle.size() - 1) % cycle.size()})
+        if (cycle[j] != on_vertex) ends.push_back(static_cast<std::uint32_t>(cycle[j]));
+    }
+    for (std::uint32_t l = 0; l < r.layers; ++l)
+      if (border_faces[l] && stacks.find(l) == odd_root && std::find(ends.begin(), ends.end(), l) == ends.end())
+        others.push_back(l);
+    std::sort(ends.begin(), ends.end(), before);
+    std::sort(others.begin(), others.end(), before);
+    ends.insert(ends.end(), others.begin(), others.end());
+    if (ends.size() > kPairingCandidates) ends.resize(kPairingCandidates);
+    std::vector<std::int32_t> rank_of(r.layers, -1);
+    for (std::size_t i = 0; i < ends.size(); ++i) rank_of[ends[i]] = static_cast<std::int32_t>(i);
+    DualProblem p;
+    p.rule = PlanRule::Pairing;
+    p.alternatives.resize(ends.size() > 1 ? ends.size() - 1 : 0);
+    std::uint32_t some_hex = 0;
+    bool found = false;
+    for (std::uint32_t h = 0; h < nh; ++h) {
+      if (!U[h]) continue;
+      for (int f = 0; f < hex::kFaces; ++f) {
+        const std::int32_t k = rank_of[r.layer[slot(h, f)]];
+        if (k < 0) continue;
+        const HexId n = mesh.neighbour(HexId(h), f);
+        if (n.is_valid() && !U[n.idx()]) (k == 0 ? p.grow : p.alternatives[static_cast<std::size_t>(k - 1)]).push_back(n.idx());
+        if (!found && k == 0) {
           some_hex = h;
           found = true;
         }
       }
     }
+    const bool no_end = ends.empty();
     if (!found)
       for (std::uint32_t h = 0; h < nh && !found; ++h)
         for (int g = 0; g < 3 && !found; ++g)
@@ -216,11 +253,15 @@ Reading read_sheets(const HexMesh& mesh, std::span<const char> U) {
             some_hex = h;
             found = true;
           }
+    for (auto& alt : p.alternatives) {
+      std::sort(alt.begin(), alt.end());
+      alt.erase(std::unique(alt.begin(), alt.end()), alt.end());
+    }
     std::sort(p.grow.begin(), p.grow.end());
     p.grow.erase(std::unique(p.grow.begin(), p.grow.end()), p.grow.end());
     p.hex = some_hex;
     p.where = "hex " + std::to_string(some_hex);
-    p.detail = best == std::numeric_limits<std::uint32_t>::max()
+    p.detail = no_end
                    ? "the new sheet pieces through it cannot pair: an odd cycle of side layers with no end on U's border"
                    : "an odd number of new sheet pieces between ends of the region inside the domain: an odd cycle in the "
                      "pairing graph";
@@ -268,7 +309,7 @@ DualPlan mark_order(const HexMesh& mesh, std::span<const char> U, const Reading&
       const int a = hex::face_axis(f), p = (a + 1) % 3, q = (a + 2) % 3;
       if (stack_of(h, p) == stack_of(h, q)) {
         plan.problems.push_back({PlanRule::TwoFamilies, {n.idx()}, "hex " + std::to_string(h) + ", local face " + std::to_string(f),
-                                 "one stack of new sheets crosses this border face twice", h});
+                                 "one stack of new sheets crosses this border face twice", h, {}});
         continue;
       }
       const int late = rank[static_cast<std::size_t>(stack_of(h, p))] > rank[static_cast<std::size_t>(stack_of(h, q))] ? p : q;
@@ -320,7 +361,7 @@ DualPlan mark_order(const HexMesh& mesh, std::span<const char> U, const Reading&
   }
   for (std::uint32_t x : slab_clash)
     plan.problems.push_back({PlanRule::TwoFamilies, {x}, "hex " + std::to_string(x),
-                             "two stacks of new sheets (or one, two ways) pass it in the first transition layer", x});
+                             "two stacks of new sheets (or one, two ways) pass it in the first transition layer", x, {}});
   plan.slab_hexes = slabs.size();
 
   std::vector<std::int32_t> owner(mesh.n_edges(), kNone);
@@ -402,7 +443,7 @@ DualPlan mark_order(const HexMesh& mesh, std::span<const char> U, const Reading&
       }
   }
   for (std::uint32_t e : shared_edges) {
-    DualProblem p{PlanRule::TwoFamilies, {}, "edge " + std::to_string(e), "split by two stacks of new sheets", 0};
+    DualProblem p{PlanRule::TwoFamilies, {}, "edge " + std::to_string(e), "split by two stacks of new sheets", 0, {}};
     const auto ev = mesh.edge_vertices(EdgeId(e));
     bool first = true;
     for (std::uint32_t x : mesh.vertex_hexes(ev[0]))
@@ -447,12 +488,14 @@ std::vector<DualProblem> validate_masks(const HexMesh& mesh, std::span<const Edg
     // Closure may add every hex whose mask no template fills (all are named to it); the
     // text names the first 20.
     DualProblem p{PlanRule::Template, {h}, "hex " + std::to_string(h),
-                  "split mask " + templates::to_bits(templates::SplitPattern(mask[h])) + " is filled by no library template", h};
+                  "split mask " + templates::to_bits(templates::SplitPattern(mask[h])) + " is filled by no library template", h, {}};
     out.push_back(std::move(p));
   }
   (void)mesh;
   return out;
 }
+
+bool pairs(const HexMesh& mesh, std::span<const char> U) { return read_sheets(mesh, U).problems.empty(); }
 
 std::size_t fill_notches(const HexMesh& mesh, std::span<char> U) {
   if (U.size() != mesh.n_hexes()) throw Error("fill_notches: the region is for another mesh");

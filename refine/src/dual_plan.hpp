@@ -57,6 +57,9 @@ struct DualProblem {
   std::string where;                ///< e.g. "hex 17", "edge 40 (vertices 3-9)"
   std::string detail;
   std::uint32_t hex = 0;            ///< a hex where it is (for naming the singular edges near it)
+  /// A pairing problem: other ends of the odd stack that could grow instead (each its hexes
+  /// across), best first after `grow`; closure takes the first after which U pairs.
+  std::vector<std::vector<std::uint32_t>> alternatives;
 };
 
 /// The plan of U for one order of its stacks.
@@ -82,6 +85,9 @@ using StackRank = std::function<int(std::uint32_t hex, int group)>;
 /// first order with its problems. Never throws for an unplannable U: the problems say why.
 /// Precondition: U.size() == mesh.n_hexes().
 [[nodiscard]] DualPlan plan_dual(const HexMesh& mesh, std::span<const char> U, const StackRank& rank = {});
+
+/// Whether the new sheet pieces of U pair (the pairing graph is bipartite).
+[[nodiscard]] bool pairs(const HexMesh& mesh, std::span<const char> U);
 
 /// Closure's hull: every hex outside U that has two or more faces on U's hexes joins U,
 /// repeated until none does. Returns the hexes added. On a grid the result is a set of

@@ -99,9 +99,25 @@ RefineResult refine_unstructured_two(const HexMesh& mesh, std::span<const char> 
     if (!options.closure) refuse(mesh, first, "closure is off and the region cannot be planned as it is");
     std::set<std::uint32_t> grow;
     bool pairing = false;
-    for (const impl::DualProblem& p : plan.problems)
-      for (std::uint32_t x : p.grow)
+    for (const impl::DualProblem& p : plan.problems) {
+      const std::vector<std::uint32_t>* take = &p.grow;
+      if (p.rule == PlanRule::Pairing && !p.alternatives.empty()) {
+        // The first end after whose growth (and the hull) the pieces pair; else the first.
+        std::vector<const std::vector<std::uint32_t>*> tries{&p.grow};
+        for (const auto& alt : p.alternatives) tries.push_back(&alt);
+        for (const auto* t : tries) {
+          std::vector<char> trial = U;
+          for (std::uint32_t x : *t) trial[x] = 1;
+          (void)impl::fill_notches(mesh, trial);
+          if (impl::pairs(mesh, trial)) {
+            take = t;
+            break;
+          }
+        }
+      }
+      for (std::uint32_t x : *take)
         if (!U[x] && grow.insert(x).second && p.rule == PlanRule::Pairing) pairing = true;
+    }
     if (grow.empty()) refuse(mesh, first, "the region cannot close");
     if (round + 1 >= impl::kMaxClosureRounds || in_r + grow.size() > bound)
       refuse(mesh, first,
