@@ -76,6 +76,7 @@ TEST_CASE("unstructured 2-refinement: the rule on the mesh's sheets splits the g
 
 #include "hexdual/core/io.hpp"
 #include "hexdual/dual/conformity.hpp"
+#include "hexdual/dual/sheet_ops.hpp"
 
 #include "../curved_meshes.hpp"
 
@@ -259,7 +260,7 @@ TEST_CASE("unstructured 2-refinement: prisms with singular edges of valence 3, 5
 
 TEST_CASE("unstructured 2-refinement: curved meshes (ball and torus by projection)", "[refine][unstructured]") {
   {
-    const Tally t = three_regions(curved_meshes::ball(3, 3), "ball 3,3");
+    const Tally t = three_regions(curved_meshes::ball(4, 3), "ball 4,3");
     CHECK(t.ok + t.refused == 3);
   }
   {
@@ -268,7 +269,99 @@ TEST_CASE("unstructured 2-refinement: curved meshes (ball and torus by projectio
   }
 }
 
+TEST_CASE("unstructured 2-refinement: the whole 7-block ball pairs with an even cube, not with an odd one",
+          "[refine][unstructured]") {
+  // Refining every hex: no transition, every hex 1 to 8 when the pieces pair. They pair
+  // when the inner cube has an even number n of layers: the cube's two faces normal to an
+  // axis lie on one side layer (the innermost spherical shell, which the six blocks join),
+  // and n cube hexes join them, so an odd n is an odd cycle with no end to grow.
+  const HexMesh even = curved_meshes::ball(4, 3);
+  const std::vector<char> all_even(even.n_hexes(), 1);
+  const RefineResult r = refine_unstructured_two(even, all_even, RefineOptions{});
+  CHECK(even.n_hexes() == 64 + 6 * 16 * 3);
+  CHECK(r.mesh.n_hexes() == 8 * even.n_hexes());
+  CHECK(r.iterations.at(1).closure.steps.empty());
+  const HexMesh odd = curved_meshes::ball(3, 3);
+  const std::vector<char> all_odd(odd.n_hexes(), 1);
+  try {
+    (void)refine_unstructured_two(odd, all_odd, RefineOptions{});
+    FAIL("the odd ball was refined");
+  } catch (const RefineError& e) {
+    const std::string why = e.what();
+    INFO(why);
+    CHECK(why.find("cannot pair") != std::string::npos);
+    CHECK(why.find("--method 3-refinement refines any hex mesh") != std::string::npos);
+  }
+}
+
+TEST_CASE("unstructured 2-refinement: a pillowed grid and a diced grid", "[refine][unstructured]") {
+  // Pillowing the 2x2x2 block in the middle of a 6x6x6 grid: its 24 faces get a pillow hex
+  // each, and the edges and corners of the block become singular (valence 3 and 5).
+  const HexMesh grid = box_grid({6, 6, 6}, {6, 6, 6});
+  std::vector<HexId> block;
+  for (int k = 2; k < 4; ++k)
+    for (int j = 2; j < 4; ++j)
+      for (int i = 2; i < 4; ++i) block.push_back(HexId(static_cast<std::uint32_t>(i + 6 * (j + 6 * k))));
+  const HexMesh pillowed = pillow(grid, block).mesh;
+  CHECK(pillowed.n_hexes() == 216 + 24);
+  std::size_t singular = 0;
+  for (std::uint32_t e = 0; e < pillowed.n_edges(); ++e)
+    if (!pillowed.is_boundary(EdgeId(e)) && pillowed.edge_valence(EdgeId(e)) != 4) ++singular;
+  CHECK(singular > 0);
+  const Tally tp = three_regions(pillowed, "pillowed grid");
+  CHECK(tp.ok + tp.refused == 3);
+  // Dicing a sheet splits its layer in two: a grid again, with one layer of half height.
+  const DualStructure dual = compute_dual(grid);
+  const HexMesh diced = dice(grid, dual, dual.sheet_of(HexId(0), 2)).mesh;
+  CHECK(diced.n_hexes() == 216 + 36);
+  const Tally td = three_regions(diced, "diced grid");
+  CHECK(td.ok + td.refused == 3);
+}
+
+TEST_CASE("unstructured 2-refinement: random balls on meshes with singular edges, counted", "[refine][unstructured]") {
+  std::mt19937 rng(24);
+  const std::vector<std::pair<std::string, HexMesh>> meshes{{"polygon prism 5", polygon_prism(5, 3, 4)},
+                                                            {"torus 12,2,2", curved_meshes::torus(12, 2, 2)}};
+  for (const auto& [name, m] : meshes) {
+    Tally t;
+    const double h = mean_edge(m);
+    for (int trial = 0; trial < 24 / kScale; ++trial) {
+      const auto c = std::uniform_int_distribution<std::uint32_t>(0, static_cast<std::uint32_t>(m.n_hexes() - 1))(rng);
+      const double radius = std::uniform_real_distribution<double>(0.6, 2.5)(rng) * h;
+      std::vector<char> region = ball_region(m, centroid(m, c), radius);
+      region[c] = 1;
+      refine_and_check(m, region, t, name + ": ball around hex " + std::to_string(c));
+    }
+    std::printf("unstructured 2-refinement, random balls on %s: %d refined, %d refused, %zu closure steps adding %zu "
+                "hexes, min scaled Jacobian %.4f\n",
+                name.c_str(), t.ok, t.refused, t.steps, t.grown, t.min_sj);
+    CHECK(t.ok + t.refused == 24 / kScale);
+    CHECK(t.ok > 0);
+  }
+}
+
+TEST_CASE("unstructured 2-refinement: bad input and closure off", "[refine][unstructured]") {
+  const HexMesh m = polygon_prism(5, 2, 2);
+  CHECK_THROWS_WITH(refine_unstructured_two(m, std::vector<char>(3, 1), RefineOptions{}),
+                    Catch::Contains("3 region flags for a mesh of " + std::to_string(m.n_hexes()) + " hexes"));
+  CHECK_THROWS_AS(refine_unstructured_two(m, std::vector<char>(m.n_hexes(), 0), RefineOptions{}), RefineError);
+  // Two hexes of the prism's first quad that meet at an edge only, not in a face: the
+  // hexes between them meet the region in two faces (a notch), which only closure fills.
+  std::vector<char> region(m.n_hexes(), 0);
+  region[0] = 1;
+  region[3] = 1;  // quad 0 is a 2x2 grid per layer: cells 0 and 3 are diagonal
+  RefineOptions off;
+  off.closure = false;
+  CHECK_THROWS_WITH(refine_unstructured_two(m, region, off),
+                    Catch::Contains("closure is off") && Catch::Contains("--method 3-refinement refines any hex mesh"));
+  Tally t;
+  refine_and_check(m, region, t, "diagonal pair, closure on");
+  CHECK(t.ok == 1);
+}
+
 TEST_CASE("unstructured 2-refinement: published meshes", "[refine][unstructured]") {
+  // Real meshes: polycubes (double hinge, rocker arm: singular edges at the polycube's
+  // edges), a frame-field ellipsoid, and an octree with transition templates (bone).
   for (const char* name : {"double_hinge.mesh", "ellipsoid.mesh", "bone_octree.vtk", "rockerarm.mesh"}) {
     const HexMesh m = read_mesh(std::string(HEXDUAL_TEST_DATA) + "/published/" + name);
     const Tally t = three_regions(m, name);
