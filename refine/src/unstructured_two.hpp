@@ -34,8 +34,10 @@ namespace hexdual::refine {
 /// per input hex kept, refined and output hexes, template uses), dual/ checks and quality.
 /// The dual/ checks run on the result (0 dangling chords, manifold boundary with the
 /// input's boundary Euler characteristic, every hex valid); a failure is RefineError
-/// unless its only fault is invalid hexes and options.allow_invalid. Side sets and node
-/// sets of the input are not carried (the result has none). Throws Error when
+/// unless its only fault is invalid hexes and options.allow_invalid. Side sets are carried
+/// (a child face lying on a named face of its parent is named: the set covers the same
+/// surface); node sets keep the input's vertices (new nodes on them are not added). Throws
+/// Error when
 /// marked.size() != mesh.n_hexes() or no hex is marked.
 [[nodiscard]] RefineResult refine_unstructured_two(const HexMesh& mesh, std::span<const char> marked,
                                                    const RefineOptions& options);

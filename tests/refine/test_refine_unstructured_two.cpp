@@ -368,3 +368,42 @@ TEST_CASE("unstructured 2-refinement: published meshes", "[refine][unstructured]
     CHECK(t.ok + t.refused == 3);
   }
 }
+
+TEST_CASE("unstructured 2-refinement: side sets and node sets are carried", "[refine][unstructured]") {
+  // The prism's bottom (its faces at z = 0) as a side set, its bottom vertices as a node
+  // set, a ball refined there: the result's set is exactly its faces at z = 0 (counted on
+  // the result's own faces), and the node set keeps the input's vertices.
+  HexMesh m = polygon_prism(5, 3, 4);
+  auto at_bottom = [](const HexMesh& mesh, std::uint32_t h, int lf) {
+    for (int k = 0; k < 4; ++k)
+      if (mesh.point(mesh.vertex(HexId(h), hex::kFaceCorners[static_cast<std::size_t>(lf)][static_cast<std::size_t>(k)])).z != 0)
+        return false;
+    return true;
+  };
+  SideSet bottom{7, "bottom", {}};
+  NodeSet nodes{3, "bottom nodes", {}};
+  for (std::uint32_t h = 0; h < m.n_hexes(); ++h)
+    for (int lf = 0; lf < 6; ++lf)
+      if (at_bottom(m, h, lf)) bottom.faces.push_back(half_face(HexId(h), lf));
+  for (std::uint32_t v = 0; v < m.n_vertices(); ++v)
+    if (m.point(VertexId(v)).z == 0) nodes.vertices.push_back(VertexId(v));
+  const std::size_t input_faces = bottom.faces.size();
+  CHECK(input_faces == 5 * 9);
+  m.side_sets().push_back(bottom);
+  m.node_sets().push_back(nodes);
+  const std::vector<char> region = ball_region(m, centroid(m, nearest_hex(m, {0.6, 0.3, 0.2})), 0.9);
+  const RefineResult r = refine_unstructured_two(m, region, RefineOptions{});
+  REQUIRE(r.mesh.side_sets().size() == 1);
+  const SideSet& out = r.mesh.side_sets()[0];
+  CHECK(out.id == 7);
+  CHECK(out.name == "bottom");
+  std::size_t on_bottom = 0;
+  for (std::uint32_t h = 0; h < r.mesh.n_hexes(); ++h)
+    for (int lf = 0; lf < 6; ++lf) on_bottom += at_bottom(r.mesh, h, lf) ? 1 : 0;
+  CHECK(out.faces.size() == on_bottom);
+  CHECK(out.faces.size() > input_faces);  // the ball reaches the bottom: its faces there split
+  for (HalfFaceId hf : out.faces) CHECK(at_bottom(r.mesh, hex_of(hf).idx(), local_face_of(hf)));
+  REQUIRE(r.mesh.node_sets().size() == 1);
+  CHECK(r.mesh.node_sets()[0].vertices == nodes.vertices);
+  for (VertexId v : r.mesh.node_sets()[0].vertices) CHECK(r.mesh.point(v) == m.point(v));
+}
