@@ -93,6 +93,11 @@ struct Reading {
   std::vector<std::int32_t> stack;      // per element of a U hex: its stack (dense id)
   std::vector<char> on;                 // per slot of a U hex: its side layer is on (a row)
   std::size_t pieces = 0, layers = 0, stacks = 0;
+  /// Per element of a U hex: its class (dense id), the pieces joined across on layers: a
+  /// row's two pieces, which U-turn together and so pass the transition alike. The order
+  /// ranks classes (on a grid box a class is two neighbouring pieces of one family).
+  std::vector<std::int32_t> cls;
+  std::vector<std::int32_t> class_stack;  ///< per class: its stack
   std::vector<DualProblem> problems;    // pairing
 };
 
@@ -161,8 +166,22 @@ Reading read_sheets(const HexMesh& mesh, std::span<const char> U) {
       }
   r.stacks = stack_id.size();
 
-  // The pairing graph: layers, one "on" vertex (index r.layers), an edge per element; every
-  // layer with a border face of U inside the domain joined to the on vertex (it is off).
+  // A piece that crosses no border face of U inside the domain ends nowhere but on the
+  // domain boundary (or closes on itself): it needs no row, so its elements are no
+  // constraint (U the whole mesh: uniform refinement, whatever its sheets).
+  std::unordered_map<std::uint32_t, char> reaches;
+  for (std::uint32_t h = 0; h < nh; ++h) {
+    if (!U[h]) continue;
+    for (int g = 0; g < 3; ++g)
+      for (int f = 0; f < hex::kFaces; ++f) {
+        if (hex::face_axis(f) == g) continue;  // faces holding g's edges
+        const HexId n = mesh.neighbour(HexId(h), f);
+        if (n.is_valid() && !U[n.idx()]) reaches[piece.find(element(h, g))] = 1;
+      }
+  }
+  // The pairing graph: layers, one "on" vertex (index r.layers), an edge per element of a
+  // piece that reaches the border; every layer with a border face of U inside the domain
+  // joined to the on vertex (it is off).
   using Graph = boost::adjacency_list<boost::vecS, boost::vecS, boost::undirectedS>;
   Graph graph(r.layers + 1);
   const auto on_vertex = r.layers;
@@ -170,7 +189,8 @@ Reading read_sheets(const HexMesh& mesh, std::span<const char> U) {
   for (std::uint32_t h = 0; h < nh; ++h) {
     if (!U[h]) continue;
     for (int g = 0; g < 3; ++g)
-      boost::add_edge(r.layer[slot(h, hex::face_of(g, 0))], r.layer[slot(h, hex::face_of(g, 1))], graph);
+      if (reaches.count(piece.find(element(h, g))))
+        boost::add_edge(r.layer[slot(h, hex::face_of(g, 0))], r.layer[slot(h, hex::face_of(g, 1))], graph);
     for (int f = 0; f < hex::kFaces; ++f) {
       const HexId n = mesh.neighbour(HexId(h), f);
       if (n.is_valid() && !U[n.idx()]) ++border_faces[r.layer[slot(h, f)]];
@@ -273,46 +293,68 @@ Reading read_sheets(const HexMesh& mesh, std::span<const char> U) {
   for (std::uint32_t h = 0; h < nh; ++h)
     if (U[h])
       for (int f = 0; f < hex::kFaces; ++f) r.on[slot(h, f)] = colour[r.layer[slot(h, f)]] == on_colour ? 1 : 0;
+  // Classes: pieces joined across on layers.
+  std::vector<std::uint32_t> rep(r.layers, std::numeric_limits<std::uint32_t>::max());
+  for (std::uint32_t h = 0; h < nh; ++h)
+    if (U[h])
+      for (int g = 0; g < 3; ++g)
+        for (int t = 0; t < 2; ++t) {
+          if (!r.on[slot(h, hex::face_of(g, t))]) continue;
+          std::uint32_t& first = rep[r.layer[slot(h, hex::face_of(g, t))]];
+          if (first == std::numeric_limits<std::uint32_t>::max()) first = element(h, g);
+          else piece.join(element(h, g), first);
+        }
+  r.cls.assign(3 * std::size_t{nh}, -1);
+  std::unordered_map<std::uint32_t, std::int32_t> class_id;
+  for (std::uint32_t h = 0; h < nh; ++h)
+    if (U[h])
+      for (int g = 0; g < 3; ++g) {
+        const auto [it, fresh] = class_id.try_emplace(piece.find(element(h, g)), static_cast<std::int32_t>(class_id.size()));
+        r.cls[element(h, g)] = it->second;
+        if (fresh) r.class_stack.push_back(r.stack[element(h, g)]);
+      }
   return r;
 }
 
-/// A hex of the first transition layer that a later stack passes: its group g's 4 edges
+/// A hex of the first transition layer that a later class passes: its group g's 4 edges
 /// split, and which of its two sides is on.
 struct Slab {
-  std::int32_t stack = -1;
+  std::int32_t cls = -1;  // its class (Reading::cls)
   int group = 0;
   std::array<char, 2> on{0, 0};
 };
 
 constexpr std::int32_t kNone = -1, kShared = -2;
 
-/// The masks for one order (rank per stack).
+/// The masks for one order (rank per class).
 DualPlan mark_order(const HexMesh& mesh, std::span<const char> U, const Reading& r, const std::vector<int>& rank) {
   const auto nh = static_cast<std::uint32_t>(mesh.n_hexes());
   DualPlan plan;
   plan.pieces = r.pieces;
   plan.side_layers = r.layers;
   plan.stacks = r.stacks;
-  auto stack_of = [&](std::uint32_t h, int g) { return r.stack[element(h, g)]; };
+  plan.classes = r.class_stack.size();
+  // The transition is per class (Reading::cls): its slabs, rows and U-turns.
+  auto class_of = [&](std::uint32_t h, int g) { return r.cls[element(h, g)]; };
   std::unordered_map<std::uint32_t, Slab> slabs;
   std::vector<std::uint32_t> slab_clash;
   auto add_slab = [&](std::uint32_t x, std::int32_t s, int g, std::array<char, 2> on) {
     auto [it, fresh] = slabs.try_emplace(x, Slab{s, g, on});
-    if (!fresh && (it->second.stack != s || it->second.group != g || it->second.on != on)) slab_clash.push_back(x);
+    if (!fresh && (it->second.cls != s || it->second.group != g || it->second.on != on)) slab_clash.push_back(x);
   };
-  // Slabs: across each border face, the later of the two stacks crossing it.
+  // Slabs: across each border face, the later of the two classes crossing it.
   for (std::uint32_t h = 0; h < nh; ++h) {
     if (!U[h]) continue;
     for (int f = 0; f < hex::kFaces; ++f) {
       const HexId n = mesh.neighbour(HexId(h), f);
       if (!n.is_valid() || U[n.idx()]) continue;
       const int a = hex::face_axis(f), p = (a + 1) % 3, q = (a + 2) % 3;
-      if (stack_of(h, p) == stack_of(h, q)) {
+      if (class_of(h, p) == class_of(h, q)) {
         plan.problems.push_back({PlanRule::TwoFamilies, {n.idx()}, "hex " + std::to_string(h) + ", local face " + std::to_string(f),
-                                 "one stack of new sheets crosses this border face twice", h, {}});
+                                 "the pieces of one row cross this border face twice", h, {}});
         continue;
       }
-      const int late = rank[static_cast<std::size_t>(stack_of(h, p))] > rank[static_cast<std::size_t>(stack_of(h, q))] ? p : q;
+      const int late = rank[static_cast<std::size_t>(class_of(h, p))] > rank[static_cast<std::size_t>(class_of(h, q))] ? p : q;
       const int le = edge_on_faces(late, f, f);
       const EdgeId e = mesh.edge(HexId(h), le);
       const int nle = local_edge(mesh, n.idx(), e);
@@ -326,19 +368,19 @@ DualPlan mark_order(const HexMesh& mesh, std::span<const char> U, const Reading&
         const int ns = side_holding(mesh, n.idx(), ng, ev[0].idx());
         on[static_cast<std::size_t>(ns)] = r.on[slot(h, hex::face_of(late, t))];
       }
-      add_slab(n.idx(), stack_of(h, late), ng, on);
+      add_slab(n.idx(), class_of(h, late), ng, on);
     }
-    // The edge cells: around a border edge of h whose two faces the edge's stack passes.
+    // The edge cells: around a border edge of h whose two faces the edge's class passes.
     for (int le = 0; le < hex::kEdges; ++le) {
       const int c = hex::edge_axis(le);
       const auto& ef = hex::kEdgeFaces[static_cast<std::size_t>(le)];
       const HexId n1 = mesh.neighbour(HexId(h), ef[0]), n2 = mesh.neighbour(HexId(h), ef[1]);
       if (!n1.is_valid() || !n2.is_valid() || U[n1.idx()] || U[n2.idx()]) continue;
-      const std::int32_t s = stack_of(h, c);
+      const std::int32_t s = class_of(h, c);
       bool late_both = true;
       for (int k = 0; k < 2; ++k) {
         const int other = 3 - hex::face_axis(ef[static_cast<std::size_t>(k)]) - c;
-        if (rank[static_cast<std::size_t>(s)] <= rank[static_cast<std::size_t>(stack_of(h, other))]) late_both = false;
+        if (rank[static_cast<std::size_t>(s)] <= rank[static_cast<std::size_t>(class_of(h, other))]) late_both = false;
       }
       if (!late_both) continue;
       const EdgeId e = mesh.edge(HexId(h), le);
@@ -361,7 +403,7 @@ DualPlan mark_order(const HexMesh& mesh, std::span<const char> U, const Reading&
   }
   for (std::uint32_t x : slab_clash)
     plan.problems.push_back({PlanRule::TwoFamilies, {x}, "hex " + std::to_string(x),
-                             "two stacks of new sheets (or one, two ways) pass it in the first transition layer", x, {}});
+                             "two classes of new sheet pieces (or one, two ways) pass it in the first transition layer", x, {}});
   plan.slab_hexes = slabs.size();
 
   std::vector<std::int32_t> owner(mesh.n_edges(), kNone);
@@ -387,33 +429,33 @@ DualPlan mark_order(const HexMesh& mesh, std::span<const char> U, const Reading&
     if (U[h])
       for (int le = 0; le < hex::kEdges; ++le) {
         const EdgeId e = mesh.edge(HexId(h), le);
-        if (outside_edge[e.idx()]) mark(e, stack_of(h, hex::edge_axis(le)));
+        if (outside_edge[e.idx()]) mark(e, class_of(h, hex::edge_axis(le)));
       }
   for (const auto& [x, sl] : slabs)
-    for (int q = 0; q < 4; ++q) mark(mesh.edge(HexId(x), 4 * sl.group + q), sl.stack);
+    for (int q = 0; q < 4; ++q) mark(mesh.edge(HexId(x), 4 * sl.group + q), sl.cls);
 
-  // Rows and U-turns, stack by stack.
+  // Rows and U-turns, class by class.
   auto in_region = [&](std::uint32_t x, std::int32_t s) {
     if (U[x]) return true;
     const auto it = slabs.find(x);
-    return it != slabs.end() && it->second.stack == s;
+    return it != slabs.end() && it->second.cls == s;
   };
-  std::vector<std::vector<std::uint32_t>> candidates(r.stacks);
+  std::vector<std::vector<std::uint32_t>> candidates(r.class_stack.size());
   for (std::uint32_t h = 0; h < nh; ++h)
     if (U[h])
       for (int g = 0; g < 3; ++g)
         for (int t = 0; t < 2; ++t)
           if (r.on[slot(h, hex::face_of(g, t))])
             for (int k : hex::kFaceCorners[static_cast<std::size_t>(hex::face_of(g, t))])
-              candidates[static_cast<std::size_t>(stack_of(h, g))].push_back(mesh.vertex(HexId(h), k).idx());
+              candidates[static_cast<std::size_t>(class_of(h, g))].push_back(mesh.vertex(HexId(h), k).idx());
   for (const auto& [x, sl] : slabs)
     for (int t = 0; t < 2; ++t)
       if (sl.on[static_cast<std::size_t>(t)])
         for (int k : hex::kFaceCorners[static_cast<std::size_t>(hex::face_of(sl.group, t))])
-          candidates[static_cast<std::size_t>(sl.stack)].push_back(mesh.vertex(HexId(x), k).idx());
+          candidates[static_cast<std::size_t>(sl.cls)].push_back(mesh.vertex(HexId(x), k).idx());
   std::vector<std::uint32_t> vstamp(mesh.n_vertices(), 0), hstamp(nh, 0);
   std::uint32_t stamp = 0;
-  for (std::size_t si = 0; si < r.stacks; ++si) {
+  for (std::size_t si = 0; si < r.class_stack.size(); ++si) {
     const auto s = static_cast<std::int32_t>(si);
     auto& cand = candidates[si];
     std::sort(cand.begin(), cand.end());
@@ -443,7 +485,7 @@ DualPlan mark_order(const HexMesh& mesh, std::span<const char> U, const Reading&
       }
   }
   for (std::uint32_t e : shared_edges) {
-    DualProblem p{PlanRule::TwoFamilies, {}, "edge " + std::to_string(e), "split by two stacks of new sheets", 0, {}};
+    DualProblem p{PlanRule::TwoFamilies, {}, "edge " + std::to_string(e), "split by two classes of new sheet pieces", 0, {}};
     const auto ev = mesh.edge_vertices(EdgeId(e));
     bool first = true;
     for (std::uint32_t x : mesh.vertex_hexes(ev[0]))
@@ -540,28 +582,38 @@ DualPlan plan_dual(const HexMesh& mesh, std::span<const char> U, const StackRank
     plan.problems = std::move(r.problems);
     return plan;
   }
+  // Ranks per class: given, else by the stacks' order (every order of at most 3 stacks,
+  // else discovery order and its reverse), classes of one stack by discovery.
+  const std::size_t nc = r.class_stack.size();
   std::vector<std::vector<int>> orders;
   if (rank) {
-    std::vector<int> ranks(r.stacks, 0);
-    std::vector<char> set(r.stacks, 0);
+    std::vector<int> ranks(nc, 0);
+    std::vector<char> set(nc, 0);
     for (std::uint32_t h = 0; h < mesh.n_hexes(); ++h)
       if (U[h])
         for (int g = 0; g < 3; ++g) {
-          const auto s = static_cast<std::size_t>(r.stack[element(h, g)]);
-          if (!set[s]) ranks[s] = rank(h, g);
-          set[s] = 1;
+          const auto c = static_cast<std::size_t>(r.cls[element(h, g)]);
+          if (!set[c]) ranks[c] = rank(h, g);
+          set[c] = 1;
         }
     orders.push_back(std::move(ranks));
   } else {
     std::vector<int> perm(r.stacks);
     std::iota(perm.begin(), perm.end(), 0);
+    std::vector<std::vector<int>> stack_orders;
     if (r.stacks <= 3) {
-      do orders.push_back(perm);
+      do stack_orders.push_back(perm);
       while (std::next_permutation(perm.begin(), perm.end()));
     } else {
-      orders.push_back(perm);
+      stack_orders.push_back(perm);
       std::reverse(perm.begin(), perm.end());
-      orders.push_back(perm);
+      stack_orders.push_back(perm);
+    }
+    for (const auto& so : stack_orders) {
+      std::vector<int> ranks(nc);
+      for (std::size_t c = 0; c < nc; ++c)
+        ranks[c] = so[static_cast<std::size_t>(r.class_stack[c])] * static_cast<int>(nc) + static_cast<int>(c);
+      orders.push_back(std::move(ranks));
     }
   }
   DualPlan best;

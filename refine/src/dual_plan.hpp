@@ -16,23 +16,32 @@
 //             elements (joining their two sides): the parallel pieces and the planes
 //             between them (on a grid box, one family).
 // The rule:
-//   pairing   each element must have exactly one side "on" (a row): a 2-colouring of the
-//             side layers, in which every layer holding a face of U's border inside the
-//             domain is off (joined to one fixed on vertex), boost::is_bipartite; a layer
-//             on the domain boundary is free (the lone piece's sheet leaves the domain).
-//   ranks     stacks are ordered (the family order f1, f2, f3 of a grid box); at a border
-//             face of U the two stacks whose pieces cross it meet, and the later one passes
-//             through the first transition layer as a slab: the hex across the face gets
-//             the 4 edges of the group holding the later piece's edges split (template a),
-//             and so does every hex around a border edge both of whose faces that stack
-//             passes (the grid box's edge cells). R_S = U and the slabs of stack S.
-//   rows      the nodes of on sides of R_S's elements that lie on R_S's boundary (a hex
-//             around them is outside R_S); every hex outside R_S with a row node gets each
+//   pairing   each element of a piece that crosses a border face of U inside the domain
+//             must have exactly one side "on" (a row): a 2-colouring of the side layers,
+//             in which every layer holding a face of U's border inside the domain is off
+//             (joined to one fixed on vertex), boost::is_bipartite; a layer on the domain
+//             boundary is free (the lone piece's sheet leaves the domain), and a piece that
+//             crosses no such face (it ends on the domain boundary only, or closes) needs no
+//             row: U the whole mesh is uniform refinement.
+//   classes   pieces joined across on layers (a row and its two pieces; on a grid box two
+//             neighbouring layers of one family). A stack whose side layers bend around a
+//             corner (the 7-block ball's cube surface) holds pieces of several directions,
+//             which must pass the transition in different orders: classes are ranked, not
+//             stacks.
+//   ranks     classes are ordered (the family order f1, f2, f3 of a grid box: by their
+//             stacks' order, then within a stack by discovery); at a border face of U the
+//             two classes whose pieces cross it meet, and the later one passes through the
+//             first transition layer as a slab: the hex across the face gets the 4 edges of
+//             the group holding the later piece's edges split (template a), and so does
+//             every hex around a border edge both of whose faces that class passes (the
+//             grid box's edge cells). R_C = U and the slabs of class C.
+//   rows      the nodes of on sides of R_C's elements that lie on R_C's boundary (a hex
+//             around them is outside R_C); every hex outside R_C with a row node gets each
 //             of its edges with exactly one end on the row split: the U-turn.
 //   masks     U's hexes split all 12 edges, U's edges that an outside hex has are split,
 //             and every other hex's mask is the set of its split edges, which must be a
 //             template of "2-refinement" (a-f; placement table); no edge may be split by
-//             two stacks.
+//             two classes.
 // On a structured grid with ranks given by a family order, this is plan.hpp's rule on a
 // box: the same masks for every hex (tests/refine/test_refine_unstructured_two.cpp).
 #pragma once
@@ -68,20 +77,21 @@ struct DualPlan {
   std::size_t pieces = 0;          ///< pieces of the new sheets
   std::size_t side_layers = 0;
   std::size_t stacks = 0;
+  std::size_t classes = 0;         ///< pieces joined across on layers (the rows' pairs)
   std::size_t slab_hexes = 0;      ///< hexes of the first transition layer a later stack passes
   std::size_t row_nodes = 0;
   std::size_t output_hexes = 0;    ///< sum over hexes of its template's hex count (1: unchanged)
   std::vector<DualProblem> problems;  ///< empty: the plan is sound
 };
 
-/// The rank of the stack of element (hex, group): stacks are ordered by it (lower first;
+/// The rank of the class of element (hex, group): classes are ordered by it (lower first;
 /// the first turns in the first transition layer). Used to pin the rule to a grid's family
 /// order; without it the planner tries the orders itself.
 using StackRank = std::function<int(std::uint32_t hex, int group)>;
 
 /// Plans U (one flag per hex of `mesh`, non-zero: refined). Without `rank`, every order of
 /// the stacks when there are at most 3 (all 6 for 3), else the stacks' order of discovery
-/// and its reverse: the first sound plan with the fewest output hexes, else the plan of the
+/// and its reverse (classes ranked by their stack, then by discovery): the first sound plan with the fewest output hexes, else the plan of the
 /// first order with its problems. Never throws for an unplannable U: the problems say why.
 /// Precondition: U.size() == mesh.n_hexes().
 [[nodiscard]] DualPlan plan_dual(const HexMesh& mesh, std::span<const char> U, const StackRank& rank = {});

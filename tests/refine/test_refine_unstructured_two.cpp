@@ -269,28 +269,49 @@ TEST_CASE("unstructured 2-refinement: curved meshes (ball and torus by projectio
   }
 }
 
-TEST_CASE("unstructured 2-refinement: the whole 7-block ball pairs with an even cube, not with an odd one",
+TEST_CASE("unstructured 2-refinement: the 7-block ball: uniform refinement, and its cube and first shell pair when the cube is even",
           "[refine][unstructured]") {
-  // Refining every hex: no transition, every hex 1 to 8 when the pieces pair. They pair
-  // when the inner cube has an even number n of layers: the cube's two faces normal to an
-  // axis lie on one side layer (the innermost spherical shell, which the six blocks join),
-  // and n cube hexes join them, so an odd n is an odd cycle with no end to grow.
-  const HexMesh even = curved_meshes::ball(4, 3);
-  const std::vector<char> all_even(even.n_hexes(), 1);
-  const RefineResult r = refine_unstructured_two(even, all_even, RefineOptions{});
-  CHECK(even.n_hexes() == 64 + 6 * 16 * 3);
-  CHECK(r.mesh.n_hexes() == 8 * even.n_hexes());
-  CHECK(r.iterations.at(1).closure.steps.empty());
-  const HexMesh odd = curved_meshes::ball(3, 3);
-  const std::vector<char> all_odd(odd.n_hexes(), 1);
-  try {
-    (void)refine_unstructured_two(odd, all_odd, RefineOptions{});
-    FAIL("the odd ball was refined");
-  } catch (const RefineError& e) {
-    const std::string why = e.what();
-    INFO(why);
-    CHECK(why.find("cannot pair") != std::string::npos);
-    CHECK(why.find("--method 3-refinement refines any hex mesh") != std::string::npos);
+  // Every hex marked: no border, no row, uniform refinement (8 hexes each) whatever the
+  // sheets. The inner cube (n^3 hexes, the first) and the shell of block hexes on it: the
+  // cube's two faces normal to an axis lie on one side layer (the cube's surface, which the
+  // shell's hexes join), and n cube hexes join them, in pieces that cross the shell into
+  // the region's border; so an odd n is an odd cycle, an even n pairs (pairs(), the
+  // pairing alone; the transition of either needs closure at the valence-3 radial lines).
+  for (int n : {3, 4}) {
+    INFO("n = " << n);
+    const HexMesh ball = curved_meshes::ball(n, 3);
+    CHECK(ball.n_hexes() == static_cast<std::size_t>(n * n * n + 6 * n * n * 3));
+    const std::vector<char> all(ball.n_hexes(), 1);
+    const RefineResult uniform = refine_unstructured_two(ball, all, RefineOptions{});
+    CHECK(uniform.mesh.n_hexes() == 8 * ball.n_hexes());
+    CHECK(uniform.iterations.at(1).closure.steps.empty());
+    const auto cube = static_cast<std::uint32_t>(n * n * n);
+    std::vector<char> region(ball.n_hexes(), 0);
+    for (std::uint32_t h = 0; h < ball.n_hexes(); ++h)
+      for (int f = 0; f < 6; ++f) {
+        const HexId nb = ball.neighbour(HexId(h), f);
+        if (h < cube || (nb.is_valid() && nb.idx() < cube)) region[h] = 1;
+      }
+    CHECK(std::count(region.begin(), region.end(), 1) == n * n * n + 6 * n * n);
+    CHECK(pairs(ball, region) == (n % 2 == 0));
+    RefineOptions off;
+    off.closure = false;  // the region as it is
+    try {
+      (void)refine_unstructured_two(ball, region, off);
+      FAIL("refined as it is");  // the odd one cannot pair, the even one's transition meets
+    } catch (const RefineError& e) {  // the valence-3 radial lines at the cube's corners
+      const std::string why = e.what();
+      INFO(why);
+      CHECK(why.find("closure is off") != std::string::npos);
+      CHECK((why.find("odd cycle") != std::string::npos) == (n % 2 == 1));
+      CHECK(why.find("--method 3-refinement refines any hex mesh") != std::string::npos);
+    }
+    // Closure grows them (counted; each result checked).
+    Tally t;
+    refine_and_check(ball, region, t, "cube and its shell, closed");
+    CHECK(t.ok + t.refused == 1);
+    std::printf("unstructured 2-refinement, ball %d,3 cube and first shell, closed: %d refined, %d refused\n", n, t.ok,
+                t.refused);
   }
 }
 
