@@ -99,9 +99,42 @@ struct Reading {
   std::vector<std::int32_t> cls;
   std::vector<std::int32_t> class_stack;  ///< per class: its stack
   std::vector<DualProblem> problems;    // pairing
+  /// With count_conflicts: the elements a breadth-first 2-colouring of the pairing graph
+  /// (from the on vertex, then each other component) leaves with both sides alike (0 exactly
+  /// when it pairs): how far from pairing, for closure to compare growths.
+  std::size_t conflicts = 0;
 };
 
-Reading read_sheets(const HexMesh& mesh, std::span<const char> U) {
+/// Elements of a 2-colouring by breadth-first search whose two ends get one colour.
+template <class Graph>
+std::size_t colouring_conflicts(const Graph& graph, std::size_t start) {
+  const std::size_t nv = boost::num_vertices(graph);
+  std::vector<int> colour(nv, -1);
+  std::vector<std::size_t> queue;
+  std::size_t conflicts = 0;
+  auto search = [&](std::size_t root) {
+    colour[root] = 0;
+    queue.assign(1, root);
+    for (std::size_t i = 0; i < queue.size(); ++i) {
+      const std::size_t u = queue[i];
+      for (auto [e, end] = boost::out_edges(u, graph); e != end; ++e) {
+        const std::size_t v = boost::target(*e, graph);
+        if (colour[v] < 0) {
+          colour[v] = 1 - colour[u];
+          queue.push_back(v);
+        } else if (colour[v] == colour[u] && u <= v) {
+          ++conflicts;  // each edge once (a loop too)
+        }
+      }
+    }
+  };
+  search(start);
+  for (std::size_t v = 0; v < nv; ++v)
+    if (colour[v] < 0) search(v);
+  return conflicts;
+}
+
+Reading read_sheets(const HexMesh& mesh, std::span<const char> U, bool count_conflicts = false) {
   const auto nh = static_cast<std::uint32_t>(mesh.n_hexes());
   Reading r;
   Forest sides(6 * std::size_t{nh}), piece(3 * std::size_t{nh});
@@ -200,6 +233,10 @@ Reading read_sheets(const HexMesh& mesh, std::span<const char> U) {
     if (border_faces[l]) boost::add_edge(l, on_vertex, graph);
   std::vector<boost::default_color_type> colour(r.layers + 1);
   auto cmap = boost::make_iterator_property_map(colour.begin(), boost::get(boost::vertex_index, graph));
+  if (count_conflicts) {
+    r.conflicts = colouring_conflicts(graph, on_vertex);
+    return r;
+  }
   if (!boost::is_bipartite(graph, boost::get(boost::vertex_index, graph), cmap)) {
     // An odd cycle: its stack cannot pair. Closure adds the hexes across the border faces of
     // the stack's smallest border layer (a grid box's one extra layer on one end).
@@ -538,6 +575,8 @@ std::vector<DualProblem> validate_masks(const HexMesh& mesh, std::span<const Edg
 }
 
 bool pairs(const HexMesh& mesh, std::span<const char> U) { return read_sheets(mesh, U).problems.empty(); }
+
+std::size_t pairing_conflicts(const HexMesh& mesh, std::span<const char> U) { return read_sheets(mesh, U, true).conflicts; }
 
 std::size_t fill_notches(const HexMesh& mesh, std::span<char> U) {
   if (U.size() != mesh.n_hexes()) throw Error("fill_notches: the region is for another mesh");

@@ -67,7 +67,8 @@ struct DualProblem {
   std::string detail;
   std::uint32_t hex = 0;            ///< a hex where it is (for naming the singular edges near it)
   /// A pairing problem: other ends of the odd stack that could grow instead (each its hexes
-  /// across), best first after `grow`; closure takes the first after which U pairs.
+  /// across), best first after `grow`; closure takes the one after which (and the hull) U
+  /// is nearest to pairing (pairing_conflicts), the first of equals.
   std::vector<std::vector<std::uint32_t>> alternatives;
 };
 
@@ -98,6 +99,10 @@ using StackRank = std::function<int(std::uint32_t hex, int group)>;
 
 /// Whether the new sheet pieces of U pair (the pairing graph is bipartite).
 [[nodiscard]] bool pairs(const HexMesh& mesh, std::span<const char> U);
+
+/// How far U is from pairing: the elements a breadth-first 2-colouring of the pairing graph
+/// leaves with both sides alike (0 exactly when pairs(); a greedy measure, not the fewest).
+[[nodiscard]] std::size_t pairing_conflicts(const HexMesh& mesh, std::span<const char> U);
 
 /// Closure's hull: every hex outside U that has two or more faces on U's hexes joins U,
 /// repeated until none does. Returns the hexes added. On a grid the result is a set of

@@ -4,6 +4,7 @@
 #include "unstructured_two.hpp"
 
 #include <algorithm>
+#include <limits>
 #include <set>
 #include <unordered_map>
 
@@ -146,17 +147,20 @@ RefineResult refine_unstructured_two(const HexMesh& mesh, std::span<const char> 
     for (const impl::DualProblem& p : plan.problems) {
       const std::vector<std::uint32_t>* take = &p.grow;
       if (p.rule == PlanRule::Pairing && !p.alternatives.empty()) {
-        // The first end after whose growth (and the hull) the pieces pair; else the first.
+        // The end after whose growth (and the hull) the pieces are nearest to pairing.
         std::vector<const std::vector<std::uint32_t>*> tries{&p.grow};
         for (const auto& alt : p.alternatives) tries.push_back(&alt);
+        std::size_t fewest = std::numeric_limits<std::size_t>::max();
         for (const auto* t : tries) {
           std::vector<char> trial = U;
           for (std::uint32_t x : *t) trial[x] = 1;
           (void)impl::fill_notches(mesh, trial);
-          if (impl::pairs(mesh, trial)) {
+          const std::size_t conflicts = impl::pairing_conflicts(mesh, trial);
+          if (conflicts < fewest) {
+            fewest = conflicts;
             take = t;
-            break;
           }
+          if (conflicts == 0) break;
         }
       }
       for (std::uint32_t x : *take)
