@@ -15,11 +15,13 @@ namespace hexdual::refine {
 /// Refines the hexes of `mesh` flagged in `marked` (one byte per hex, non-zero: in R) 1 to
 /// 8, with the 2-refinement templates a-f around them, one level.
 ///
-/// Closure: R is planned (impl::plan_dual); while the plan has problems, the hexes they name
-/// join R, one ClosureStep per round (rule "template": hexes whose mask no template fills,
-/// or that hold an edge two stacks of new sheets split, or that a stack crosses twice;
-/// rule "pairing": the hexes across one end of a stack with an odd number of pieces), to
-/// a fixpoint. Bound: R may grow to at most kMaxGrowth times the marked hexes plus
+/// Closure, round by round to a fixpoint, each change a ClosureStep: rule "box", every hex
+/// with two or more faces on R joins it (impl::fill_notches, to its own fixpoint); then R
+/// is planned (impl::plan_dual) and, while the plan has problems, the hexes they name join
+/// R (rule "template": hexes whose mask no template fills, or that hold an edge two classes
+/// of new sheet pieces split, or across a border face one class crosses twice; rule
+/// "pairing": the hexes across one end of a stack with an odd number of pieces, of up to 8
+/// ends the one after which impl::pairing_conflicts is least). Bound: R may grow to at most kMaxGrowth times the marked hexes plus
 /// kGrowthSlack, in at most kMaxClosureRounds rounds; past it, or when a problem names no
 /// hex to add, or with options.closure false and a problem, RefineError naming the hex
 /// (and the valence of a singular edge at it) and saying "--method 3-refinement refines any
