@@ -13,7 +13,9 @@
 // output hexes per second, the phases' seconds, and the process's peak resident memory
 // (getrusage) after the runs, which includes the input grid; the ToCells rows also the
 // thread's user and system seconds (system: the kernel zeroing fresh pages) and the rate
-// per user second. Released big arrays are kept for reuse (core/memory.hpp): by default
+// per user second. BM_RefineUnstructuredCentredBlock: the 64^3 case through the path for
+// any hex mesh (refine_unstructured_two), the same result as BM_RefineCentredBlock/64/1.
+// Released big arrays are kept for reuse (core/memory.hpp): by default
 // up to the peak in use, which holds every row's working set; HEXDUAL_RETAIN_MIB=2048,
 // the fixed 2 GiB that was the default until 2026-12-22, holds those up to 128^3 only:
 //   ./build/tools/bench_refine --benchmark_counters_tabular=true
@@ -25,6 +27,8 @@
 
 #include "hexdual/core/grid.hpp"
 #include "hexdual/refine/refine.hpp"
+
+#include "../../refine/src/unstructured_two.hpp"  // internal until its entry points are merged
 
 using namespace hexdual;
 using namespace hexdual::refine;
@@ -165,7 +169,40 @@ void BM_RefineOneDirectionalToCells(benchmark::State& state) { run_to_cells(stat
 void BM_RefineTwoDirectionalToCells(benchmark::State& state) { run_to_cells(state, static_cast<int>(state.range(0)), column(static_cast<int>(state.range(0)))); }
 void BM_RefineThreeDirectionalToCells(benchmark::State& state) { run_to_cells(state, static_cast<int>(state.range(0)), centred_block(static_cast<int>(state.range(0)))); }
 
+// The general path on the same case: the 64^3 grid as any hex mesh, its centred 32^3
+// block marked, through refine_unstructured_two (the plan on the mesh's sheets, the
+// closure, the grids' instantiation, the checks). Against BM_RefineCentredBlock/64/1
+// (the same result: the masks are the grid planner's, and the input quality is computed
+// here too).
+void BM_RefineUnstructuredCentredBlock(benchmark::State& state) {
+  const int n = static_cast<int>(state.range(0)), q = n / 4;
+  const HexMesh grid = box_grid({n, n, n}, {double(n), double(n), double(n)});
+  std::vector<char> marked(grid.n_hexes(), 0);
+  for (int k = q; k < n - q; ++k)
+    for (int j = q; j < n - q; ++j)
+      for (int i = q; i < n - q; ++i) marked[static_cast<std::size_t>(i + n * (j + n * k))] = 1;
+  double plan = 0, inst = 0, check = 0;
+  std::size_t out = 0;
+  for (auto _ : state) {
+    RefineResult r = refine_unstructured_two(grid, marked, RefineOptions{});
+    out = r.mesh.n_hexes();
+    plan += r.iterations[1].seconds_plan;
+    inst += r.iterations[1].seconds_instantiate;
+    check += r.iterations[1].seconds_check;
+    state.PauseTiming();
+    { RefineResult drop = std::move(r); }
+    state.ResumeTiming();
+  }
+  const double it = static_cast<double>(state.iterations());
+  state.counters["plan_s"] = plan / it;
+  state.counters["inst_s"] = inst / it;
+  state.counters["check_s"] = check / it;
+  report(state, out);
+}
+
 }  // namespace
+
+BENCHMARK(BM_RefineUnstructuredCentredBlock)->Arg(64)->Unit(benchmark::kMillisecond)->Iterations(2);
 
 // Args: grid size n, and for the whole refine_grid whether the input's quality table is
 // computed (1, as the CLI does) or not (0).
