@@ -98,6 +98,7 @@ struct Reading {
   /// ranks classes (on a grid box a class is two neighbouring pieces of one family).
   std::vector<std::int32_t> cls;
   std::vector<std::int32_t> class_stack;  ///< per class: its stack
+  std::vector<char> outside_edge;  ///< per mesh edge: a hex outside U has it
   std::vector<DualProblem> problems;    // pairing
   /// With count_conflicts: the elements a breadth-first 2-colouring of the pairing graph
   /// (from the on vertex, then each other component) leaves with both sides alike (0 exactly
@@ -330,6 +331,21 @@ Reading read_sheets(const HexMesh& mesh, std::span<const char> U, bool count_con
   for (std::uint32_t h = 0; h < nh; ++h)
     if (U[h])
       for (int f = 0; f < hex::kFaces; ++f) r.on[slot(h, f)] = colour[r.layer[slot(h, f)]] == on_colour ? 1 : 0;
+  // The edges of the hexes outside U that share a vertex with U (the order-independent
+  // part of marking U's surface).
+  r.outside_edge.assign(mesh.n_edges(), 0);
+  {
+    std::vector<char> seen(nh, 0);
+    for (std::uint32_t h = 0; h < nh; ++h) {
+      if (!U[h]) continue;
+      for (int k = 0; k < 8; ++k)
+        for (std::uint32_t x : mesh.vertex_hexes(mesh.vertex(HexId(h), k)))
+          if (!U[x] && !seen[x]) {
+            seen[x] = 1;
+            for (int le = 0; le < hex::kEdges; ++le) r.outside_edge[mesh.edge(HexId(x), le).idx()] = 1;
+          }
+    }
+  }
   // Classes: pieces joined across on layers.
   std::vector<std::uint32_t> rep(r.layers, std::numeric_limits<std::uint32_t>::max());
   for (std::uint32_t h = 0; h < nh; ++h)
@@ -454,14 +470,7 @@ DualPlan mark_order(const HexMesh& mesh, std::span<const char> U, const Reading&
     }
   };
   // U's edges that an outside hex has.
-  std::vector<char> outside_edge(mesh.n_edges(), 0);
-  for (std::uint32_t h = 0; h < nh; ++h) {
-    if (!U[h]) continue;
-    for (int k = 0; k < 8; ++k)
-      for (std::uint32_t x : mesh.vertex_hexes(mesh.vertex(HexId(h), k)))
-        if (!U[x])
-          for (int le = 0; le < hex::kEdges; ++le) outside_edge[mesh.edge(HexId(x), le).idx()] = 1;
-  }
+  const std::vector<char>& outside_edge = r.outside_edge;
   for (std::uint32_t h = 0; h < nh; ++h)
     if (U[h])
       for (int le = 0; le < hex::kEdges; ++le) {
