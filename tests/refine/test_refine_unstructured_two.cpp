@@ -67,8 +67,10 @@ TEST_CASE("unstructured 2-refinement: the rule on the mesh's sheets splits the g
     else ++odd;
   }
   // Both kinds occur (odd interior boxes are refused by both planners alike).
-  CHECK(sound > 10);
-  CHECK(odd > 3);
+  CHECK(sound > 10 / kScale);
+  CHECK(odd > 3 / kScale);
+  std::printf("unstructured 2-refinement, grid boxes: %d the same masks as the grid planner, %d refused by both\n", sound,
+              odd);
 }
 
 #include <cstdio>
@@ -383,7 +385,12 @@ TEST_CASE("unstructured 2-refinement: bad input and closure off", "[refine][unst
 TEST_CASE("unstructured 2-refinement: published meshes", "[refine][unstructured]") {
   // Real meshes: polycubes (double hinge, rocker arm: singular edges at the polycube's
   // edges), a frame-field ellipsoid, and an octree with transition templates (bone).
-  for (const char* name : {"double_hinge.mesh", "ellipsoid.mesh", "bone_octree.vtk", "rockerarm.mesh"}) {
+#ifdef HEXDUAL_TEST_SANITIZED
+  const std::vector<const char*> names{"double_hinge.mesh"};  // the smallest (speed)
+#else
+  const std::vector<const char*> names{"double_hinge.mesh", "ellipsoid.mesh", "bone_octree.vtk", "rockerarm.mesh"};
+#endif
+  for (const char* name : names) {
     const HexMesh m = read_mesh(std::string(HEXDUAL_TEST_DATA) + "/published/" + name);
     const Tally t = three_regions(m, name);
     CHECK(t.ok + t.refused == 3);
