@@ -171,7 +171,10 @@ struct Tally {
 /// hexes of the hex count of the template their reported mask names (1 for mask 0), every
 /// hex's scaled Jacobian > 0, and the dual/ conformity check passed with the input's
 /// boundary Euler characteristic. A refusal must name the 3-refinement fallback.
-void refine_and_check(const HexMesh& m, const std::vector<char>& marked, Tally& t, const std::string& what) {
+/// With `planar` (every input hex has planar faces, as the prisms' and the grids'), the
+/// children tile their parents exactly, so the total volume is kept.
+void refine_and_check(const HexMesh& m, const std::vector<char>& marked, Tally& t, const std::string& what,
+                      bool planar = false) {
   INFO(what);
   RefineOptions o;
   RefineResult r;
@@ -215,13 +218,14 @@ void refine_and_check(const HexMesh& m, const std::vector<char>& marked, Tally& 
   CHECK(out.conforming);
   CHECK(out.dangling_chords == 0);
   CHECK(out.boundary_euler == in.boundary_euler);
+  if (planar) CHECK(std::abs(total_volume(r.mesh) - total_volume(m)) < 1e-9 * total_volume(m));
   t.steps += it.closure.steps.size();
   t.grown += it.closure.refined - n_marked;
 }
 
 /// A ball inside, a ball on the boundary, and a field (a band of hexes by a smooth
 /// indicator) of mesh m, refined and checked.
-Tally three_regions(const HexMesh& m, const std::string& name) {
+Tally three_regions(const HexMesh& m, const std::string& name, bool planar = false) {
   Tally t;
   const double h = mean_edge(m);
   Vec3 lo = m.point(VertexId(0)), hi = lo;
@@ -231,14 +235,14 @@ Tally three_regions(const HexMesh& m, const std::string& name) {
       hi[a] = std::max(hi[a], p[a]);
     }
   const Vec3 mid = 0.5 * (lo + hi);
-  refine_and_check(m, ball_region(m, centroid(m, nearest_hex(m, mid)), 1.6 * h), t, name + ": ball inside");
-  refine_and_check(m, ball_region(m, boundary_point(m), 2.1 * h), t, name + ": ball on the boundary");
+  refine_and_check(m, ball_region(m, centroid(m, nearest_hex(m, mid)), 1.6 * h), t, name + ": ball inside", planar);
+  refine_and_check(m, ball_region(m, boundary_point(m), 2.1 * h), t, name + ": ball on the boundary", planar);
   std::vector<char> field(m.n_hexes(), 0);
   for (std::uint32_t c = 0; c < m.n_hexes(); ++c) {
     const Vec3 p = centroid(m, c);
     field[c] = std::abs(p.x - mid.x - 0.3 * (p.y - mid.y)) < 0.7 * h ? 1 : 0;
   }
-  refine_and_check(m, field, t, name + ": field");
+  refine_and_check(m, field, t, name + ": field", planar);
   std::printf("unstructured 2-refinement, %s: %d refined, %d refused, %zu closure steps adding %zu hexes, min scaled "
               "Jacobian %.4f\n",
               name.c_str(), t.ok, t.refused, t.steps, t.grown, t.min_sj);
@@ -255,7 +259,7 @@ TEST_CASE("unstructured 2-refinement: prisms with singular edges of valence 3, 5
     for (std::uint32_t e = 0; e < m.n_edges(); ++e)
       if (!m.is_boundary(EdgeId(e)) && m.edge_valence(EdgeId(e)) == static_cast<std::size_t>(sides)) ++singular;
     CHECK(singular == 4);  // the centre line: one edge per layer, all interior
-    const Tally t = three_regions(m, "polygon prism " + std::to_string(sides));
+    const Tally t = three_regions(m, "polygon prism " + std::to_string(sides), true);
     CHECK(t.ok + t.refused == 3);
   }
 }
@@ -337,7 +341,7 @@ TEST_CASE("unstructured 2-refinement: a pillowed grid and a diced grid", "[refin
   const DualStructure dual = compute_dual(grid);
   const HexMesh diced = dice(grid, dual, dual.sheet_of(HexId(0), 2)).mesh;
   CHECK(diced.n_hexes() == 216 + 36);
-  const Tally td = three_regions(diced, "diced grid");
+  const Tally td = three_regions(diced, "diced grid", true);
   CHECK(td.ok + td.refused == 3);
 }
 
@@ -353,7 +357,7 @@ TEST_CASE("unstructured 2-refinement: random balls on meshes with singular edges
       const double radius = std::uniform_real_distribution<double>(0.6, 2.5)(rng) * h;
       std::vector<char> region = ball_region(m, centroid(m, c), radius);
       region[c] = 1;
-      refine_and_check(m, region, t, name + ": ball around hex " + std::to_string(c));
+      refine_and_check(m, region, t, name + ": ball around hex " + std::to_string(c), name != "torus 12,2,2");
     }
     std::printf("unstructured 2-refinement, random balls on %s: %d refined, %d refused, %zu closure steps adding %zu "
                 "hexes, min scaled Jacobian %.4f\n",
