@@ -368,6 +368,13 @@ TEST_CASE("unstructured 2-refinement: random balls on meshes with singular edges
 }
 
 TEST_CASE("unstructured 2-refinement: bad input and closure off", "[refine][unstructured]") {
+  {
+    // The smallest mesh: one hex, marked: 8 children, no transition.
+    const HexMesh one = box_grid({1, 1, 1});
+    const RefineResult r = refine_unstructured_two(one, std::vector<char>{1}, RefineOptions{});
+    CHECK(r.mesh.n_hexes() == 8);
+    CHECK(r.iterations.at(1).plan.template_uses.at(refinement_table().find(kAllEdges)->index) == 1);
+  }
   const HexMesh m = polygon_prism(5, 2, 2);
   CHECK_THROWS_WITH(refine_unstructured_two(m, std::vector<char>(3, 1), RefineOptions{}),
                     Catch::Contains("3 region flags for a mesh of " + std::to_string(m.n_hexes()) + " hexes"));
@@ -398,6 +405,11 @@ TEST_CASE("unstructured 2-refinement: published meshes", "[refine][unstructured]
     const HexMesh m = read_mesh(std::string(HEXDUAL_TEST_DATA) + "/published/" + name);
     const Tally t = three_regions(m, name);
     CHECK(t.ok + t.refused == 3);
+    // Every hex marked: no border, so no piece needs a row: uniform refinement, 8 each.
+    Tally all;
+    refine_and_check(m, std::vector<char>(m.n_hexes(), 1), all, std::string(name) + ": every hex");
+    CHECK(all.ok == 1);
+    CHECK(all.steps == 0);
   }
 }
 
