@@ -556,7 +556,7 @@ DualPlan mark_order(const HexMesh& mesh, std::span<const char> U, const Reading&
       if (owner[mesh.edge(HexId(h), le).idx()] != kNone) m = static_cast<EdgeMask>(m | (1u << le));
     plan.mask[h] = m;
   }
-  std::vector<DualProblem> unfilled = validate_masks(mesh, plan.mask);
+  std::vector<DualProblem> unfilled = validate_masks(plan.mask);
   plan.problems.insert(plan.problems.end(), unfilled.begin(), unfilled.end());
   const auto& table = refinement_table();
   for (EdgeMask m : plan.mask) {
@@ -568,18 +568,15 @@ DualPlan mark_order(const HexMesh& mesh, std::span<const char> U, const Reading&
 
 }  // namespace
 
-std::vector<DualProblem> validate_masks(const HexMesh& mesh, std::span<const EdgeMask> mask) {
+std::vector<DualProblem> validate_masks(std::span<const EdgeMask> mask) {
   std::vector<DualProblem> out;
   const auto& table = refinement_table();
   for (std::uint32_t h = 0; h < mask.size(); ++h) {
     if (mask[h] == 0 || table.find(mask[h])) continue;
-    // Closure may add every hex whose mask no template fills (all are named to it); the
-    // text names the first 20.
     DualProblem p{PlanRule::Template, {h}, "hex " + std::to_string(h),
                   "split mask " + templates::to_bits(templates::SplitPattern(mask[h])) + " is filled by no library template", h, {}};
     out.push_back(std::move(p));
   }
-  (void)mesh;
   return out;
 }
 

@@ -111,9 +111,9 @@ using StackRank = std::function<int(std::uint32_t hex, int group)>;
 std::size_t fill_notches(const HexMesh& mesh, std::span<char> U);
 
 /// Validation of a finished mask set, independent of how it was found: every mask is 0 or
-/// a "2-refinement" template, and neighbours agree (masks are read off shared edges, so
-/// they do by construction; this checks that every mask is filled). The first 20 hexes
-/// whose mask no template fills, as problems.
-[[nodiscard]] std::vector<DualProblem> validate_masks(const HexMesh& mesh, std::span<const EdgeMask> mask);
+/// a "2-refinement" template (neighbours agree by construction: masks are read off shared
+/// edges). Every hex whose mask no template fills, as a problem naming it (closure joins
+/// them all to R; a refusal quotes the first).
+[[nodiscard]] std::vector<DualProblem> validate_masks(std::span<const EdgeMask> mask);
 
 }  // namespace hexdual::refine::impl
