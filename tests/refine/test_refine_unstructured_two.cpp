@@ -347,8 +347,11 @@ TEST_CASE("unstructured 2-refinement: a pillowed grid and a diced grid", "[refin
 
 TEST_CASE("unstructured 2-refinement: random balls on meshes with singular edges, counted", "[refine][unstructured]") {
   std::mt19937 rng(24);
-  const std::vector<std::pair<std::string, HexMesh>> meshes{{"polygon prism 5", polygon_prism(5, 3, 4)},
-                                                            {"torus 12,2,2", curved_meshes::torus(12, 2, 2)}};
+  std::vector<std::pair<std::string, HexMesh>> meshes{{"polygon prism 5", polygon_prism(5, 3, 4)},
+                                                      {"torus 12,2,2", curved_meshes::torus(12, 2, 2)}};
+#ifndef HEXDUAL_TEST_SANITIZED
+  meshes.emplace_back("double_hinge.mesh", read_mesh(std::string(HEXDUAL_TEST_DATA) + "/published/double_hinge.mesh"));
+#endif
   for (const auto& [name, m] : meshes) {
     Tally t;
     const double h = mean_edge(m);
@@ -357,7 +360,7 @@ TEST_CASE("unstructured 2-refinement: random balls on meshes with singular edges
       const double radius = std::uniform_real_distribution<double>(0.6, 2.5)(rng) * h;
       std::vector<char> region = ball_region(m, centroid(m, c), radius);
       region[c] = 1;
-      refine_and_check(m, region, t, name + ": ball around hex " + std::to_string(c), name != "torus 12,2,2");
+      refine_and_check(m, region, t, name + ": ball around hex " + std::to_string(c), name == "polygon prism 5");
     }
     std::printf("unstructured 2-refinement, random balls on %s: %d refined, %d refused, %zu closure steps adding %zu "
                 "hexes, min scaled Jacobian %.4f\n",
