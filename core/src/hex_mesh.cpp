@@ -526,6 +526,7 @@ std::vector<std::uint32_t> HexMesh::replace_hexes(std::span<const HexId> remove,
     s.faces.resize(n);
   }
   next.node_sets_ = std::move(node_sets_);
+  next.block_names_ = std::move(block_names_);
   *this = std::move(next);
   return new_of_old;
 }
@@ -551,6 +552,7 @@ std::vector<std::uint32_t> HexMesh::remove_unused_vertices() {
   next.vertex_attrs_ = std::move(verts);
   next.side_sets_ = std::move(side_sets_);
   next.node_sets_ = std::move(node_sets_);
+  next.block_names_ = std::move(block_names_);
   for (NodeSet& s : next.node_sets_) {  // kept vertices keep their order: still ascending
     std::size_t n = 0;
     for (const VertexId v : s.vertices)

@@ -1180,6 +1180,8 @@ HexMesh assemble(const std::string& file, RawMesh raw) {
   normalise(raw.node_sets);
   mesh.side_sets() = std::move(raw.side_sets);
   mesh.node_sets() = std::move(raw.node_sets);
+  std::sort(raw.block_names.begin(), raw.block_names.end(), [](const BlockName& a, const BlockName& b) { return a.id < b.id; });
+  mesh.block_names() = std::move(raw.block_names);
   return mesh;
 }
 
@@ -1302,6 +1304,7 @@ RawMesh read_raw_mesh(const std::string& path, const ReadOptions& options) {
   const MeshFormat format = options.format == MeshFormat::Auto ? format_from_path(path) : options.format;
   if (format == MeshFormat::Exodus) {  // its library reads by path, not from the mapping
     const io::ReadBudget budget;
+    const io::HexesOnlyScope scope(options.hexes_only);  // what its quad and volume blocks become
     return io::read_exodus(path);
   }
   const io::Input in = io::Input::open(path);
@@ -1448,10 +1451,17 @@ std::vector<std::string> attribute_losses(const HexMesh& mesh, MeshFormat format
   }
   if (vtk && !mesh.side_sets().empty() && mesh.hex_attributes().find("side_set"))
     out.push_back("cell data \"side_set\": the name of the side sets' id array in VTK and VTU: dropped");
-  if (nameless || setless || format == MeshFormat::Gmsh22 || format == MeshFormat::Gmsh41)
-    for (const NodeSet& s : mesh.node_sets())
-      out.push_back("node set " + std::to_string(s.id) + (s.name.empty() ? "" : " " + quote(s.name)) +
-                    ": this format has no node sets: dropped");
+  const bool gmsh = format == MeshFormat::Gmsh22 || format == MeshFormat::Gmsh41;
+  for (const NodeSet& s : mesh.node_sets()) {
+    const std::string what = "node set " + std::to_string(s.id) + (s.name.empty() ? "" : " " + quote(s.name));
+    if (nameless || setless) out.push_back(what + ": this format has no node sets: dropped");
+    else if (gmsh && s.id <= 0) out.push_back(what + ": Gmsh physical tags (the node sets' ids there) are positive: dropped");
+  }
+  if (format != MeshFormat::Exodus && format != MeshFormat::Auto)
+    for (const BlockName& b : mesh.block_names())
+      if (!b.name.empty())
+        out.push_back("element block " + std::to_string(b.id) + " " + quote(b.name) +
+                      ": only Exodus II keeps element block names: name dropped");
   return out;
 }
 

@@ -9,13 +9,21 @@
 //    (Exodus's HEX8 numbering is VTK's, 1-based), and each hex's block id the int32 hex
 //    attribute "exodus_block" (keys::exodus_block). Quadratic hexes (HEX20, HEX27) are
 //    refused: their corners alone would straighten curved edges and leave the mid-side
-//    nodes as loose vertices. Blocks of 0-2-D elements (QUAD, SHELL, TRI, BEAM, BAR,
-//    TRUSS, SPHERE, ...) are skipped (Exodus's faces are side sets, not elements); other
-//    3-D types (TETRA, WEDGE, PYRAMID, NFACED, ...) and unknown types refuse the file,
-//    naming the element counts by type. Block names are not kept (the mesh has no place
-//    for them).
+//    nodes as loose vertices. The names of the HEX8 blocks become RawMesh::block_names
+//    (what the "exodus_block" ids are called). Other blocks are mixed cells (io_mixed.hpp),
+//    as in the other readers: a block of 4-node QUAD / QUAD4 / SHELL / SHELL4 elements
+//    (meshio and exporters write boundary quads so) becomes side-set faces, the side
+//    set's id the block id and its name the block name, each quad matched by its nodes
+//    to a face of the hexes (one that matches none is a ParseError, or dropped with
+//    --hexes-only); blocks of other 0-2-D elements (TRI, BEAM, BAR, TRUSS, SPHERE,
+//    QUAD8, ...) are skipped with a count in RawMesh::notes; TETRA, WEDGE / PENTA,
+//    PYRAMID, NFACED blocks refuse the file with their counts by type, or are dropped
+//    with ReadOptions::hexes_only (a note says what); unknown types refuse the file,
+//    naming the element counts by type.
 //  * Node sets become RawMesh::node_sets, side sets (element, side) RawMesh::side_sets,
-//    with the file's ids and names; a side on an element of a skipped block is dropped.
+//    with the file's ids and names; a side on an element that is not a hex (a quad or
+//    a dropped volume) is dropped. A quad block with the id of a side set adds its faces
+//    to that set (which keeps its name, else takes the block's).
 //    Exodus numbers a hex's sides 1..6 (the Exodus II manual: side 1 = nodes 1,2,6,5;
 //    2 = 2,3,7,6; 3 = 3,4,8,7; 4 = 1,5,8,4; 5 = 1,4,3,2; 6 = 5,6,7,8); kExodusSideFace
 //    maps them to hexdual's local faces, derived below from the two corner tables.
@@ -26,7 +34,8 @@
 //    its superblock declares is refused as truncated, and the library's own errors come
 //    with its message.
 // Writing (write_exodus): one HEX8 element block per distinct value of "exodus_block"
-// (ascending ids; hexes of a block in the mesh's order), else one block of id 1; the node
+// (ascending ids; hexes of a block in the mesh's order; named by HexMesh::block_names
+// where it has the id), else one block of id 1; the node
 // sets and side sets with their ids and names. No other attribute is written
 // (attribute_losses lists them). The file goes to a temporary beside the target, renamed
 // when complete (output.hpp); a pipe or device is refused (NetCDF seeks).
@@ -48,6 +57,7 @@
 #include "hexdual/core/hex_tables.hpp"
 #include "hexdual/core/output.hpp"
 #include "io_common.hpp"
+#include "io_mixed.hpp"
 
 namespace hexdual::io {
 
@@ -114,20 +124,30 @@ std::string upper(std::string s) {
   return s;
 }
 
-/// What an element block's topology is, for reading.
-enum class BlockKind { Hex, QuadraticHex, Skipped, Volume, Unknown };
+/// What an element block's topology is, for reading: hexes, quads (side-set faces), or
+/// other cells of `cell` kind that MixedCells counts (skipped, or refused when 3-D).
+enum class BlockKind { Hex, QuadraticHex, Quad, Other, Unknown };
+struct BlockClass {
+  BlockKind kind;
+  CellKind cell = CellKind::kCount;
+};
 
-BlockKind classify(const std::string& topology, std::int64_t nodes) {
+BlockClass classify(const std::string& topology, std::int64_t nodes) {
   const std::string t = upper(topology);
   auto starts = [&](const char* p) { return t.rfind(p, 0) == 0; };
-  if (starts("HEX")) return nodes == 8 ? BlockKind::Hex : BlockKind::QuadraticHex;
-  if (starts("TET") || starts("WEDGE") || starts("PYRAMID") || starts("NFACED") || starts("PENTA"))
-    return BlockKind::Volume;
-  if (starts("QUAD") || starts("SHELL") || starts("TRI") || starts("BEAM") || starts("BAR") || starts("TRUSS") ||
-      starts("SPHERE") || starts("CIRCLE") || starts("NSIDED") || starts("EDGE") || starts("SPRING") ||
-      starts("POINT") || starts("NULL"))
-    return BlockKind::Skipped;
-  return BlockKind::Unknown;
+  if (starts("HEX")) return {nodes == 8 ? BlockKind::Hex : BlockKind::QuadraticHex};
+  if (starts("TET")) return {BlockKind::Other, CellKind::Tetrahedron};
+  if (starts("WEDGE") || starts("PENTA")) return {BlockKind::Other, CellKind::Prism};
+  if (starts("PYRAMID")) return {BlockKind::Other, CellKind::Pyramid};
+  if (starts("NFACED")) return {BlockKind::Other, CellKind::Other3D};
+  if (starts("QUAD") || starts("SHELL"))  // SHELL3 is a triangle, QUAD8/9 and SHELL8/9 quadratic
+    return nodes == 4 ? BlockClass{BlockKind::Quad} : BlockClass{BlockKind::Other, nodes == 3 ? CellKind::Triangle : CellKind::Other2D};
+  if (starts("TRI")) return {BlockKind::Other, CellKind::Triangle};
+  if (starts("NSIDED")) return {BlockKind::Other, CellKind::Other2D};
+  if (starts("BEAM") || starts("BAR") || starts("TRUSS") || starts("EDGE") || starts("SPRING"))
+    return {BlockKind::Other, CellKind::Line};
+  if (starts("SPHERE") || starts("CIRCLE") || starts("POINT")) return {BlockKind::Other, CellKind::Point};
+  return {BlockKind::Unknown};
 }
 
 std::uint64_t read_le(const unsigned char* p, int n) {
@@ -290,10 +310,10 @@ RawMesh read_exodus(const std::string& path) {
   struct Block {
     std::int64_t id, count, nodes;
     std::string topology;
-    BlockKind kind;
+    BlockClass what;
   };
   std::vector<Block> blocks;
-  std::uint64_t n_hexes = 0, n_elements = 0;
+  std::uint64_t n_hexes = 0, n_elements = 0, n_quads = 0;
   std::map<std::string, std::int64_t> refused, quadratic;
   for (const std::int64_t b : block_ids) {
     ex_block blk{};
@@ -303,16 +323,17 @@ RawMesh read_exodus(const std::string& path) {
     blk.topology[MAX_STR_LENGTH] = '\0';
     Block k{b, blk.num_entry, blk.num_nodes_per_entry, blk.topology, classify(blk.topology, blk.num_nodes_per_entry)};
     if (k.count < 0 || k.nodes < 0) ex.fail("element block " + std::to_string(b) + " has negative counts");
-    if (k.count == 0) k.kind = BlockKind::Skipped;
+    if (k.count == 0) k.what = {BlockKind::Other, CellKind::kCount};  // nothing to read (NULL blocks, empty ones)
     const std::string label = upper(k.topology) + " (" + std::to_string(k.nodes) + " nodes)";
-    if (k.kind == BlockKind::Volume || k.kind == BlockKind::Unknown) refused[label] += k.count;
-    if (k.kind == BlockKind::QuadraticHex) quadratic[label] += k.count;
-    if (k.kind == BlockKind::Hex) n_hexes += static_cast<std::uint64_t>(k.count);
+    if (k.what.kind == BlockKind::Unknown) refused[label] += k.count;
+    if (k.what.kind == BlockKind::QuadraticHex) quadratic[label] += k.count;
+    if (k.what.kind == BlockKind::Hex) n_hexes += static_cast<std::uint64_t>(k.count);
+    if (k.what.kind == BlockKind::Quad) n_quads += static_cast<std::uint64_t>(k.count);
     n_elements += static_cast<std::uint64_t>(k.count);
     blocks.push_back(std::move(k));
   }
   if (!refused.empty())
-    ex.fail("elements other than hexahedra: " + counts_text(refused) + " (hexdual reads all-hex meshes)");
+    ex.fail("elements of unknown type: " + counts_text(refused) + " (hexdual reads all-hex meshes)");
   if (!quadratic.empty())
     ex.fail("quadratic hexahedra: " + counts_text(quadratic) + " (hexdual reads linear 8-node hexes)");
   if (n_hexes > kMaxHexes)
@@ -339,7 +360,8 @@ RawMesh read_exodus(const std::string& path) {
     // of the largest block as int64 before it is narrowed: both counted as values.
     ReadBudget own;
     ReadBudget& budget = own.previous ? *own.previous : own;
-    const std::string msg = budget.add(n_nodes, n_hexes, sat_add(sat_mul(n_nodes, 3), sat_add(sat_mul(n_hexes, 8), set_entries)));
+    const std::string msg =
+        budget.add(n_nodes, n_hexes, sat_add(sat_mul(n_nodes, 3), sat_add(sat_mul(sat_add(n_hexes, n_quads), 8), set_entries)));
     if (!msg.empty()) ex.fail(msg);
   }
 
@@ -364,24 +386,38 @@ RawMesh read_exodus(const std::string& path) {
   block_attr.name = keys::exodus_block.name;
   AttributeValues<std::int32_t> block_of_hex;
   block_of_hex.reserve(static_cast<std::size_t>(n_hexes));
+  const std::vector<std::string> block_names = entity_names(ex, EX_ELEM_BLOCK, blocks.size(), name_length);
+  MixedCells mixed("element");  // the quads by their file element number (1-based)
   std::uint64_t element = 0;
-  for (const Block& b : blocks) {
-    if (b.kind != BlockKind::Hex) {
+  for (std::size_t bi = 0; bi < blocks.size(); ++bi) {
+    const Block& b = blocks[bi];
+    if (b.what.kind == BlockKind::Other) {
+      if (b.what.cell != CellKind::kCount) mixed.count(b.what.cell, static_cast<std::uint64_t>(b.count));
       element += static_cast<std::uint64_t>(b.count);
       continue;
     }
+    const bool quads = b.what.kind == BlockKind::Quad;
     const std::int32_t block32 = id32(ex, b.id, "element block");
-    std::vector<std::int64_t> conn(static_cast<std::size_t>(b.count) * 8);
+    if (!block_names[bi].empty()) {
+      if (quads) mixed.name(block32, block_names[bi]);
+      else raw.block_names.push_back({block32, block_names[bi]});
+    }
+    const std::size_t per = quads ? 4 : 8;
+    std::vector<std::int64_t> conn(static_cast<std::size_t>(b.count) * per);
     ex.check(ex_get_conn(id, EX_ELEM_BLOCK, b.id, conn.data(), nullptr, nullptr),
              "reading the connectivity of element block " + std::to_string(b.id));
     for (std::int64_t e = 0; e < b.count; ++e, ++element) {
       HexCell c;
-      for (int k = 0; k < 8; ++k) {
-        const std::int64_t v = conn[static_cast<std::size_t>(8 * e + k)];
+      for (std::size_t k = 0; k < per; ++k) {
+        const std::int64_t v = conn[static_cast<std::size_t>(e) * per + k];
         if (v < 1 || static_cast<std::uint64_t>(v) > n_nodes)
           ex.fail("element " + std::to_string(e + 1) + " of block " + std::to_string(b.id) + " refers to node " +
                   std::to_string(v) + ", out of range [1, " + std::to_string(n_nodes) + "]");
-        c[static_cast<std::size_t>(k)] = static_cast<std::uint32_t>(v - 1);
+        c[k] = static_cast<std::uint32_t>(v - 1);
+      }
+      if (quads) {
+        mixed.add_quad({c[0], c[1], c[2], c[3]}, block32, element + 1);
+        continue;
       }
       cell_of_element[element] = static_cast<std::uint32_t>(raw.cells.size());
       raw.cells.push_back(c);
@@ -390,6 +426,8 @@ RawMesh read_exodus(const std::string& path) {
   }
   block_attr.values = std::move(block_of_hex);
   raw.cell_data.push_back(std::move(block_attr));
+  mixed.finish(path, raw);  // refuses or drops 3-D cells, quads to side sets, the notes
+  const std::size_t n_quad_sets = raw.side_sets.size();
 
   const std::vector<std::string> node_set_names = entity_names(ex, EX_NODE_SET, node_set_ids.size(), name_length);
   for (std::size_t i = 0; i < node_set_ids.size(); ++i) {
@@ -426,8 +464,17 @@ RawMesh read_exodus(const std::string& path) {
                 std::to_string(elems[j]) + ": a hex has sides 1 to 6");
       set.faces.push_back(half_face(HexId(cell), kExodusSideFace[static_cast<std::size_t>(sides[j] - 1)]));
     }
-    raw.side_sets.push_back(std::move(set));
+    // A quad block of the same id: one set, the file's side-set name first.
+    const auto same = std::find_if(raw.side_sets.begin(), raw.side_sets.begin() + static_cast<std::ptrdiff_t>(n_quad_sets),
+                                   [&](const SideSet& q) { return q.id == set.id; });
+    if (same == raw.side_sets.begin() + static_cast<std::ptrdiff_t>(n_quad_sets)) {
+      raw.side_sets.push_back(std::move(set));
+      continue;
+    }
+    same->faces.insert(same->faces.end(), set.faces.begin(), set.faces.end());
+    if (!set.name.empty()) same->name = std::move(set.name);
   }
+  normalise(raw.side_sets);
   return raw;
 }
 
@@ -468,6 +515,7 @@ void write_exodus(const HexMesh& mesh, const std::string& path) {
   std::size_t longest = 32;
   for (const SideSet& s : mesh.side_sets()) longest = std::max(longest, s.name.size());
   for (const NodeSet& s : mesh.node_sets()) longest = std::max(longest, s.name.size());
+  for (const BlockName& b : mesh.block_names()) longest = std::max(longest, b.name.size());
 
   {
     const std::lock_guard lock(library_mutex());
@@ -520,6 +568,10 @@ void write_exodus(const HexMesh& mesh, const std::string& path) {
                  "writing element block " + std::to_string(ids[b]));
         ex.check(ex_put_conn(id, EX_ELEM_BLOCK, ids[b], conn[b].data(), nullptr, nullptr),
                  "writing the connectivity of element block " + std::to_string(ids[b]));
+        const auto named = std::find_if(mesh.block_names().begin(), mesh.block_names().end(),
+                                        [&](const BlockName& n) { return n.id == ids[b]; });
+        if (named != mesh.block_names().end() && !named->name.empty())
+          ex.check(ex_put_name(id, EX_ELEM_BLOCK, ids[b], named->name.c_str()), "naming element block " + std::to_string(ids[b]));
       }
     for (const NodeSet& s : mesh.node_sets()) {
       ex.check(ex_put_set_param(id, EX_NODE_SET, s.id, static_cast<std::int64_t>(s.vertices.size()), 0),

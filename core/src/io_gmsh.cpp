@@ -16,7 +16,12 @@
 // triangles, higher-order quads) are skipped and counted; other 3-D elements are
 // refused with their counts, or dropped under --hexes-only. Side sets are written back
 // as quads, one surface entity per set with the set's id as physical tag, and their
-// names as $PhysicalNames. Each hex gets its physical tag ("gmsh_physical", 0 if none) and elementary
+// names as $PhysicalNames. Points (type 15) of a physical group (2.2: a non-zero physical
+// tag; 4.1: a point entity with a physical tag in $Entities) become node sets, one per
+// physical tag, named by $PhysicalNames of dimension 0; other points are skipped and
+// counted. Node sets are written back as points, one per member (4.1: one point entity
+// each, the set's id as its physical tag), and their names as $PhysicalNames; a node set
+// of id 0 or below is not written (Gmsh's physical tags are positive). Each hex gets its physical tag ("gmsh_physical", 0 if none) and elementary
 // entity tag ("gmsh_entity"). $NodeData / $ElementData (latest time step per name)
 // become attributes. Gmsh data is real-valued: an int32 attribute NAME is written as the
 // view "NAME:int32", and a view so named whose values are all integers in the int32
@@ -152,6 +157,15 @@ class GmshReader {
     build_views();
     for (const auto& [tag, name] : surface_names_) mixed_.name(tag, name);
     mixed_.finish(r_.file(), raw_);
+    if (!raw_.node_sets.empty()) {
+      for (NodeSet& set : raw_.node_sets)
+        if (const auto n = point_names_.find(set.id); n != point_names_.end()) set.name = n->second;
+      std::sort(raw_.node_sets.begin(), raw_.node_sets.end(), [](const NodeSet& a, const NodeSet& b) { return a.id < b.id; });
+      normalise(raw_.node_sets);
+      const std::size_t k = raw_.node_sets.size();
+      raw_.notes.push_back(std::to_string(set_points_) + (set_points_ == 1 ? " point" : " points") + " became nodes of " +
+                           std::to_string(k) + " node set" + (k == 1 ? "" : "s"));
+    }
     return std::move(raw_);
   }
 
@@ -207,6 +221,7 @@ class GmshReader {
           if (p == 0) first = ph;
         }
         if (dim == 3) volume_physical_[tag] = int32(first, "physical tag");
+        if (dim == 0 && nphys > 0) point_physical_[tag] = int32(first, "physical tag");
         if (dim == 2) surface_physical_[tag] = int32(first, "physical tag");
         if (dim > 0) {
           const auto nb = size_("number of bounding entities");
@@ -230,7 +245,16 @@ class GmshReader {
       while (!s.empty() && (s.back() == ' ' || s.back() == '\t' || s.back() == '\r')) s.remove_suffix(1);
       if (s.size() >= 2 && s.front() == '"' && s.back() == '"') s = s.substr(1, s.size() - 2);
       if (dim == 2) surface_names_[tag] = std::string(s);
+      if (dim == 0) point_names_[tag] = std::string(s);
     }
+  }
+
+  /// A point (type 15) on node `tag` in the physical group `phys`: a member of node set `phys`.
+  void add_point(std::int64_t tag, std::int32_t phys) {
+    auto [it, fresh] = node_set_of_.try_emplace(phys, raw_.node_sets.size());
+    if (fresh) raw_.node_sets.push_back(NodeSet{phys, {}, {}});
+    raw_.node_sets[it->second].vertices.push_back(VertexId(node(tag)));
+    ++set_points_;
   }
 
   /// A 4-node quad (type 3) of physical tag `phys` (0: none) in entity `ent`.
@@ -379,6 +403,8 @@ class GmshReader {
         std::int64_t nodes[4];
         for (auto& x : nodes) x = r_.next_int("node tag");
         add_quad(tag, nodes, t[0], t[1]);
+      } else if (type == 15 && t[0] != 0) {
+        add_point(r_.next_int("node tag"), int32(t[0], "physical tag"));
       } else if (dim >= 0 && gmsh_nodes(type) >= 0) {
         for (int k = 0; k < gmsh_nodes(type); ++k) (void)r_.next_int("node tag");
         const CellKind kind = gmsh_kind(type);
@@ -437,6 +463,18 @@ class GmshReader {
           std::int64_t nodes[4];
           for (auto& x : nodes) x = r_.next_int("node tag");
           add_quad(tag, nodes, phys, ent);
+        }
+        continue;
+      }
+      if (const auto pt = point_physical_.find(ent); dim == 0 && type == 15 && pt != point_physical_.end() && pt->second != 0) {
+        for (std::uint64_t e = 0; e < count; ++e) {
+          if (binary_) {
+            const auto row = r_.bytes(16, "point element");
+            add_point(tag_value(load<std::uint64_t>(row.data() + 8, big_), "node tag"), pt->second);
+          } else {
+            (void)r_.next_int("element tag");
+            add_point(r_.next_int("node tag"), pt->second);
+          }
         }
         continue;
       }
@@ -633,6 +671,12 @@ class GmshReader {
   TagIndex node_of_tag_, hex_of_tag_;
   std::unordered_map<std::int64_t, std::int32_t> volume_physical_, surface_physical_;
   std::map<std::int32_t, std::string> surface_names_;
+  // Node sets: the physical tag of each point entity (4.1), the names of point groups,
+  // the index in raw_.node_sets of each id, and the points read into them.
+  std::unordered_map<std::int64_t, std::int32_t> point_physical_;
+  std::map<std::int32_t, std::string> point_names_;
+  std::map<std::int32_t, std::size_t> node_set_of_;
+  std::uint64_t set_points_ = 0;
   MixedCells mixed_{"element"};
   AttributeValues<std::int32_t> physical_, entity_;
   struct View {
@@ -739,9 +783,24 @@ GmshEntities gmsh_entities(const HexMesh& mesh) {
   return t;
 }
 
+/// The node sets Gmsh can carry: those of a positive id (a physical tag), each member a
+/// point element.
+std::vector<const NodeSet*> gmsh_node_sets(const HexMesh& mesh) {
+  std::vector<const NodeSet*> out;
+  for (const NodeSet& s : mesh.node_sets())
+    if (s.id > 0) out.push_back(&s);
+  return out;
+}
+std::size_t point_count(const std::vector<const NodeSet*>& sets) {
+  std::size_t n = 0;
+  for (const NodeSet* s : sets) n += s->vertices.size();
+  return n;
+}
+
 /// $Nodes and $Elements in Gmsh 2.2's form (ASCII): every element with its physical and
-/// entity tags.
-void write_gmsh22_body(const HexMesh& mesh, Sink& out, const GmshEntities& t, const std::vector<SideQuad>& quads) {
+/// entity tags; the node sets' points after the hexes and quads.
+void write_gmsh22_body(const HexMesh& mesh, Sink& out, const GmshEntities& t, const std::vector<SideQuad>& quads,
+                       const std::vector<const NodeSet*>& node_sets) {
   const std::size_t nh = mesh.n_hexes(), nv = mesh.n_vertices();
   const auto phys = [&](std::size_t h) { return t.phys(h); };
   const auto tag_of = [&](std::size_t h) { return t.tag_of(h); };
@@ -750,7 +809,7 @@ void write_gmsh22_body(const HexMesh& mesh, Sink& out, const GmshEntities& t, co
     const Vec3& p = mesh.points()[i];
     out << static_cast<std::uint64_t>(i + 1) << ' ' << p.x << ' ' << p.y << ' ' << p.z << '\n';
   }
-  out << "$EndNodes\n$Elements\n" << static_cast<std::uint64_t>(nh + quads.size()) << '\n';
+  out << "$EndNodes\n$Elements\n" << static_cast<std::uint64_t>(nh + quads.size() + point_count(node_sets)) << '\n';
   for (std::size_t h = 0; h < nh; ++h) {
     out << static_cast<std::uint64_t>(h + 1) << " 5 2 " << phys(h) << ' ' << tag_of(h);
     for (auto v : mesh.cells()[h]) out << ' ' << v + 1;
@@ -762,6 +821,10 @@ void write_gmsh22_body(const HexMesh& mesh, Sink& out, const GmshEntities& t, co
     for (auto v : quads[q].v) out << ' ' << v + 1;
     out << '\n';
   }
+  // The node sets' points: the set's id as physical and elementary tag.
+  std::uint64_t tag = nh + quads.size();
+  for (const NodeSet* s : node_sets)
+    for (const VertexId v : s->vertices) out << ++tag << " 15 2 " << s->id << ' ' << s->id << ' ' << v.value + 1 << '\n';
   out << "$EndElements\n";
 }
 
@@ -770,7 +833,8 @@ void write_gmsh22_body(const HexMesh& mesh, Sink& out, const GmshEntities& t, co
 /// block, one element block per run of consecutive hexes of one entity (the hex order
 /// kept).
 void write_gmsh41_body(const HexMesh& mesh, Sink& out, bool binary, const GmshEntities& t,
-                       const std::vector<SideQuad>& quads) {
+                       const std::vector<SideQuad>& quads, const std::vector<const NodeSet*>& node_sets) {
+  const std::size_t np = point_count(node_sets);
   const std::size_t nh = mesh.n_hexes(), nv = mesh.n_vertices(), nq = quads.size();
   // One surface entity per side set (tags 1..k, its id as physical tag), and its box.
   const auto& sets = mesh.side_sets();
@@ -816,7 +880,19 @@ void write_gmsh41_body(const HexMesh& mesh, Sink& out, bool binary, const GmshEn
   for (const auto& [key, tag] : tag_of_pair) phys_of_tag[tag] = key.second;
   const std::int32_t node_entity = box.empty() ? 1 : box.begin()->first;
   out << "$Entities\n";
-  size(0), sp(), size(0), sp(), size(sets.size()), sp(), size(box.size()), nl();
+  size(np), sp(), size(0), sp(), size(sets.size()), sp(), size(box.size()), nl();
+  // One point entity per node-set member (tags 1..np), at its node, the set's id as its
+  // physical tag: a Gmsh point entity is one point.
+  {
+    std::int32_t tag = 0;
+    for (const NodeSet* s : node_sets)
+      for (const VertexId v : s->vertices) {
+        integer(++tag);
+        const Vec3& p = mesh.points()[v.idx()];
+        for (double x : {p.x, p.y, p.z}) sp(), real(x);
+        sp(), size(1), sp(), integer(s->id), nl();
+      }
+  }
   for (std::size_t i = 0; i < sets.size(); ++i) {
     const BoundingBox& b = surface_box[i];
     integer(static_cast<std::int32_t>(i + 1));
@@ -864,7 +940,7 @@ void write_gmsh41_body(const HexMesh& mesh, Sink& out, bool binary, const GmshEn
   std::size_t quad_blocks = 0;
   for (const SideSet& set : sets) quad_blocks += set.faces.empty() ? 0 : 1;
   out << "$Elements\n";
-  size(runs.size() + quad_blocks), sp(), size(nh + nq), sp(), size(1), sp(), size(nh + nq), nl();
+  size(runs.size() + quad_blocks + np), sp(), size(nh + nq + np), sp(), size(1), sp(), size(nh + nq + np), nl();
   for (const auto& [b, e] : runs) {
     integer(3), sp(), integer(tag_of(b)), sp(), integer(5), sp(), size(e - b), nl();
     if (binary) {
@@ -892,6 +968,16 @@ void write_gmsh41_body(const HexMesh& mesh, Sink& out, bool binary, const GmshEn
       nl();
     }
   }
+  // The node sets' points, one block per point entity, numbered after the quads.
+  {
+    std::int32_t entity = 0;
+    std::uint64_t tag = nh + nq;
+    for (const NodeSet* s : node_sets)
+      for (const VertexId v : s->vertices) {
+        integer(0), sp(), integer(++entity), sp(), integer(15), sp(), size(1), nl();
+        size(++tag), sp(), size(std::uint64_t{v.value} + 1), nl();
+      }
+  }
   if (binary) out << '\n';
   out << "$EndElements\n";
 }
@@ -907,23 +993,28 @@ void write_gmsh(const HexMesh& mesh, Sink& out, bool v41, bool binary) {
     out << '\n';
   }
   out << "$EndMeshFormat\n";
-  // The side sets' names, as the names of their surface physical groups.
+  // The side sets' and node sets' names, as the names of their surface and point
+  // physical groups.
+  const std::vector<const NodeSet*> node_sets = gmsh_node_sets(mesh);
   std::size_t named = 0;
   for (const SideSet& set : mesh.side_sets()) named += set.name.empty() ? 0 : 1;
+  for (const NodeSet* set : node_sets) named += set->name.empty() ? 0 : 1;
+  const auto name = [&](int dim, std::int32_t id, const std::string& text) {
+    if (text.empty()) return;
+    out << dim << ' ' << id << " \"";
+    for (char c : text) out << (c == '"' || c == '\n' || c == '\r' ? '_' : c);
+    out << "\"\n";
+  };
   if (named) {
     out << "$PhysicalNames\n" << static_cast<std::uint64_t>(named) << '\n';
-    for (const SideSet& set : mesh.side_sets()) {
-      if (set.name.empty()) continue;
-      out << "2 " << set.id << " \"";
-      for (char c : set.name) out << (c == '"' || c == '\n' || c == '\r' ? '_' : c);
-      out << "\"\n";
-    }
+    for (const NodeSet* set : node_sets) name(0, set->id, set->name);
+    for (const SideSet& set : mesh.side_sets()) name(2, set.id, set.name);
     out << "$EndPhysicalNames\n";
   }
   const std::vector<SideQuad> quads = side_quads(mesh);
-  if (v41) write_gmsh41_body(mesh, out, binary, entities, quads);
-  else write_gmsh22_body(mesh, out, entities, quads);
+  if (v41) write_gmsh41_body(mesh, out, binary, entities, quads, node_sets);
+  else write_gmsh22_body(mesh, out, entities, quads, node_sets);
   write_data(out, mesh.vertex_attributes(), true, mesh.n_vertices(), binary);
-  write_data(out, mesh.hex_attributes(), false, mesh.n_hexes(), binary, quads.size());
+  write_data(out, mesh.hex_attributes(), false, mesh.n_hexes(), binary, quads.size() + point_count(node_sets));
 }
 }  // namespace hexdual::io

@@ -21,6 +21,7 @@ struct ExoBlock {
   const char* topology;
   int nodes_per;
   std::vector<std::int64_t> conn;  // 1-based
+  const char* name = nullptr;
 };
 struct ExoSideSet {
   std::int64_t id;
@@ -43,6 +44,7 @@ void write_exo(const std::string& path, int dim, const std::vector<double>& x, c
     REQUIRE(ex_put_block(id, EX_ELEM_BLOCK, b.id, b.topology, static_cast<std::int64_t>(b.conn.size()) / b.nodes_per,
                          b.nodes_per, 0, 0, 0) >= 0);
     REQUIRE(ex_put_conn(id, EX_ELEM_BLOCK, b.id, b.conn.data(), nullptr, nullptr) >= 0);
+    if (b.name) REQUIRE(ex_put_name(id, EX_ELEM_BLOCK, b.id, b.name) >= 0);
   }
   for (const ExoSideSet& s : sides) {
     REQUIRE(ex_put_set_param(id, EX_SIDE_SET, s.id, static_cast<std::int64_t>(s.elems.size()), 0) >= 0);
@@ -178,28 +180,118 @@ TEST_CASE("Exodus: a mesh without exodus_block is one block of id 1, an empty me
   CHECK(read_mesh(empty).n_hexes() == 0);
 }
 
-TEST_CASE("Exodus: shell and quad blocks are skipped, sides on them dropped, other 3-D types refused", "[core][io][exodus]") {
-  // A QUAD4 block first (element 1), then the cube (element 2); side set: side 6 of
-  // element 2 (the top, nodes 5,6,7,8) and side 1 of the quad (dropped).
+namespace {
+// The 1-based nodes of a half-face of `m`.
+std::set<std::uint32_t> face_nodes_1(const HexMesh& m, HalfFaceId hf) {
+  std::set<std::uint32_t> out;
+  for (int k = 0; k < 4; ++k)
+    out.insert(m.cell(hex_of(hf))[static_cast<std::size_t>(hex::kFaceCorners[local_face_of(hf)][k])] + 1);
+  return out;
+}
+}  // namespace
+
+TEST_CASE("Exodus: quad and shell blocks become side sets, other 2-D/1-D blocks are skipped with a count",
+          "[core][io][exodus][mixed]") {
+  // Element 1: a QUAD4 block 5 "floor" on the cube's bottom (nodes 1,4,3,2); element 2
+  // the cube (block 9 "solid"); element 3 a SHELL4 block 2 on its x+ side (nodes
+  // 2,3,7,6); elements 4-5 a TRI3 block, element 6 a BAR2 block. Side set 2 "top" holds
+  // side 6 of element 2 (nodes 5,6,7,8) and side 1 of element 1, a quad (dropped).
   const std::string path = tmp("mixed.exo");
-  write_exo(path, 3, kCubeX, kCubeY, kCubeZ, {{5, "QUAD4", 4, {1, 4, 3, 2}}, {9, "HEX8", 8, cube_conn()}},
+  write_exo(path, 3, kCubeX, kCubeY, kCubeZ,
+            {{5, "QUAD4", 4, {1, 4, 3, 2}, "floor"},
+             {9, "HEX8", 8, cube_conn(), "solid"},
+             {2, "SHELL4", 4, {2, 3, 7, 6}, "wall"},
+             {7, "TRI3", 3, {1, 2, 3, 1, 3, 4}},
+             {8, "BAR2", 2, {1, 2}}},
             {{2, {2, 1}, {6, 1}, "top"}});
+  const RawMesh raw = read_raw_mesh(path);
+  REQUIRE(raw.cells.size() == 1);
+  REQUIRE(raw.notes.size() == 2);
+  CHECK(raw.notes[0] == "skipped 1 line and 2 triangles (not hexahedra or boundary quads)");
+  CHECK(raw.notes[1] == "2 quads became faces of 2 side sets");
   const HexMesh m = read_mesh(path);
   REQUIRE(m.n_hexes() == 1);
   CHECK(m.hex_attributes().get(keys::exodus_block)[0] == 9);
-  REQUIRE(m.side_sets().size() == 1);
-  CHECK(m.side_sets()[0].name == "top");
-  REQUIRE(m.side_sets()[0].faces.size() == 1);
-  CHECK(local_face_of(m.side_sets()[0].faces[0]) == 5);  // z+: nodes 5,6,7,8
+  REQUIRE(m.block_names() == std::vector<BlockName>{{9, "solid"}});
+  // Set 2: the file's side set ("top", its own name) and the shell block 2's face merged.
+  REQUIRE(m.side_sets().size() == 2);
+  const SideSet& wall_top = m.side_sets()[0].id == 2 ? m.side_sets()[0] : m.side_sets()[1];
+  const SideSet& floor = m.side_sets()[0].id == 5 ? m.side_sets()[0] : m.side_sets()[1];
+  CHECK(wall_top.id == 2);
+  CHECK(wall_top.name == "top");
+  REQUIRE(wall_top.faces.size() == 2);
+  std::set<std::set<std::uint32_t>> faces{face_nodes_1(m, wall_top.faces[0]), face_nodes_1(m, wall_top.faces[1])};
+  CHECK(faces == std::set<std::set<std::uint32_t>>{{5, 6, 7, 8}, {2, 3, 7, 6}});
+  CHECK(floor.id == 5);
+  CHECK(floor.name == "floor");
+  REQUIRE(floor.faces.size() == 1);
+  CHECK(face_nodes_1(m, floor.faces[0]) == std::set<std::uint32_t>{1, 2, 3, 4});
 
+  // Written and read back: the quads are now Exodus side sets (side 5 = nodes 1,4,3,2), the
+  // hex block keeps its name, read by the library itself.
+  const std::string out = tmp("mixed_out.exo");
+  write_mesh(m, out);
+  CHECK(read_mesh(out).side_sets() == m.side_sets());
+  int cpu = 8, io = 0;
+  float version = 0;
+  const int id = ex_open(out.c_str(), EX_READ | EX_ALL_INT64_API, &cpu, &io, &version);
+  REQUIRE(id >= 0);
+  char name[64] = {};
+  REQUIRE(ex_get_name(id, EX_ELEM_BLOCK, 9, name) >= 0);
+  CHECK(std::string(name) == "solid");
+  REQUIRE(ex_get_name(id, EX_SIDE_SET, 5, name) >= 0);
+  CHECK(std::string(name) == "floor");
+  std::int64_t elem = 0, side = 0;
+  REQUIRE(ex_get_set(id, EX_SIDE_SET, 5, &elem, &side) >= 0);
+  CHECK(elem == 1);
+  CHECK(side == 5);
+  ex_close(id);
+  // Other formats cannot name blocks: said, not silent.
+  const auto losses = attribute_losses(m, MeshFormat::Vtu);
+  CHECK(std::count(losses.begin(), losses.end(),
+                   "element block 9 'solid': only Exodus II keeps element block names: name dropped") == 1);
+  CHECK(attribute_losses(m, MeshFormat::Exodus).empty());
+
+  // A quad on no face of the hexes is refused naming its element, unless --hexes-only.
+  const std::string loose = tmp("loose_quad.exo");
+  write_exo(loose, 3, kCubeX, kCubeY, kCubeZ, {{9, "HEX8", 8, cube_conn()}, {4, "QUAD4", 4, {1, 2, 7, 8}}});
+  CHECK(read_error(loose) == loose + ": element 2, a quad on points 0 1 6 7 (0-based), matches no face of the hexahedra");
+  ReadOptions hexes_only;
+  hexes_only.hexes_only = true;
+  const RawMesh kept = read_raw_mesh(loose, hexes_only);
+  CHECK(kept.cells.size() == 1);
+  CHECK(std::find(kept.notes.begin(), kept.notes.end(),
+                  "dropped 1 quads that match no face of the hexahedra kept (--hexes-only)") != kept.notes.end());
+}
+
+TEST_CASE("Exodus: tetra, wedge and pyramid blocks are refused by type, or dropped with --hexes-only",
+          "[core][io][exodus][mixed]") {
+  // Elements: 1 the cube, 2-3 tets, 4 a wedge; side set 1 names side 1 of the cube and
+  // side 1 of a tet.
   const std::string tets = tmp("tets.exo");
-  write_exo(tets, 3, kCubeX, kCubeY, kCubeZ, {{1, "HEX8", 8, cube_conn()}, {2, "TETRA", 4, {1, 2, 3, 5, 1, 3, 4, 5}},
-                                              {3, "WEDGE", 6, {1, 2, 3, 5, 6, 7}}});
-  const std::string e = read_error(tets);
-  CHECK(e.rfind(tets + ": ", 0) == 0);
-  CHECK(e.find("2 TETRA (4 nodes)") != std::string::npos);
-  CHECK(e.find("1 WEDGE (6 nodes)") != std::string::npos);
-
+  write_exo(tets, 3, kCubeX, kCubeY, kCubeZ,
+            {{1, "HEX8", 8, cube_conn()}, {2, "TETRA", 4, {1, 2, 3, 5, 1, 3, 4, 5}}, {3, "WEDGE", 6, {1, 2, 3, 5, 6, 7}}},
+            {{1, {1, 2}, {1, 1}}});
+  CHECK(read_error(tets) ==
+        tets + ": 2 tetrahedra and 1 prism beside 1 hexahedron: hexdual reads all-hex meshes (--hexes-only keeps the hexes)");
+  ReadOptions hexes_only;
+  hexes_only.hexes_only = true;
+  const RawMesh raw = read_raw_mesh(tets, hexes_only);
+  REQUIRE(raw.cells.size() == 1);
+  CHECK(raw.points.size() == 8);
+  CHECK(raw.notes == std::vector<std::string>{"dropped 2 tetrahedra and 1 prism (--hexes-only)"});
+  REQUIRE(raw.side_sets.size() == 1);
+  REQUIRE(raw.side_sets[0].faces.size() == 1);  // the tet's side is dropped with it
+  CHECK(hex_of(raw.side_sets[0].faces[0]).idx() == 0);
+  // PYRAMID and the PENTA spelling of a wedge count by their kinds too.
+  const std::string pyr = tmp("pyramid.exo");
+  write_exo(pyr, 3, kCubeX, kCubeY, kCubeZ,
+            {{1, "HEX8", 8, cube_conn()}, {2, "PYRAMID5", 5, {1, 2, 3, 4, 5}}, {3, "PENTA6", 6, {1, 2, 3, 5, 6, 7}}});
+  CHECK(read_error(pyr).find(": 1 prism and 1 pyramid beside 1 hexahedron") != std::string::npos);
+  // An unknown type still refuses the file by its name.
+  const std::string odd = tmp("odd.exo");
+  write_exo(odd, 3, kCubeX, kCubeY, kCubeZ, {{1, "HEX8", 8, cube_conn()}, {2, "BLOB", 4, {1, 2, 3, 4}}});
+  CHECK(read_error(odd) == odd + ": elements of unknown type: 1 BLOB (4 nodes) (hexdual reads all-hex meshes)");
   std::vector<double> x(20, 0.0), y(20, 0.0), z(20, 0.0);
   for (int i = 0; i < 8; ++i) {
     x[static_cast<std::size_t>(i)] = kCubeX[static_cast<std::size_t>(i)];

@@ -160,6 +160,10 @@ class HexMesh {
   [[nodiscard]] const std::vector<SideSet>& side_sets() const { return side_sets_; }
   [[nodiscard]] std::vector<NodeSet>& node_sets() { return node_sets_; }
   [[nodiscard]] const std::vector<NodeSet>& node_sets() const { return node_sets_; }
+  /// The names of the "exodus_block" ids (side_sets.hpp: BlockName), ascending by id,
+  /// distinct ids; editing keeps them as they are.
+  [[nodiscard]] std::vector<BlockName>& block_names() { return block_names_; }
+  [[nodiscard]] const std::vector<BlockName>& block_names() const { return block_names_; }
 
   // ---- editing ----
   /// Appends a vertex; it is unused until a hex refers to it.
@@ -198,6 +202,7 @@ class HexMesh {
   AttributeSet vertex_attrs_, hex_attrs_, face_attrs_, edge_attrs_;
   std::vector<SideSet> side_sets_;
   std::vector<NodeSet> node_sets_;
+  std::vector<BlockName> block_names_;
 };
 
 /// Throws Error ("WHAT: point N has a non-finite coordinate (x, y, z)") when a point of

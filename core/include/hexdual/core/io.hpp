@@ -17,8 +17,9 @@
 // as the view "NAME:int32"; on reading, a view named "NAME:int32" whose values are all
 // integers in the int32 range becomes the int32 attribute NAME (any other view stays
 // float64 under its own name). Gmsh and meshio read such a view as a view of that name.
-// Mixed files (io_mixed.hpp): in VTK, VTU, Gmsh and MEDIT the hexes are the mesh; quads
-// that are faces of the hexes become side sets (VTK/VTU: the id from the int cell array
+// Mixed files (io_mixed.hpp): in VTK, VTU, Gmsh, MEDIT and Exodus the hexes are the mesh;
+// quads that are faces of the hexes become side sets (Exodus: 4-node QUAD / SHELL blocks,
+// the block's id and name, io_exodus.cpp; VTK/VTU: the id from the int cell array
 // "side_set", else "gmsh:physical", "cell_tags", "medit:ref", "CellEntityIds", else the
 // first 1-component int cell array, else 1; Gmsh: the physical tag, names from
 // $PhysicalNames; MEDIT: the reference), a quad on no face is a ParseError; points, lines
@@ -26,7 +27,8 @@
 // ReadOptions::hexes_only (then dropped, their points kept). What was skipped reaches the
 // caller as RawMesh::notes / ReadOptions::on_note. Side sets are written back as quads
 // (VTK/VTU with the "side_set" cell array, 0 on hexes; Gmsh with physical tags and
-// names; MEDIT Quadrilaterals with the id as reference). Reading OVM:
+// names; MEDIT Quadrilaterals with the id as reference). Node sets: Exodus node sets and
+// Gmsh physical groups of points, read and written (io_gmsh.cpp). Reading OVM:
 // hexes are rebuilt from the six half-faces of each polyhedron, which OVM orients
 // inward (see io_ovm.cpp for how that was established). WriteOptions::binary writes
 // VTK legacy BINARY, VTU appended raw data (with Int32 connectivity and offsets when
@@ -125,6 +127,9 @@ struct RawMesh {
   /// these points (side_sets.hpp); the mesh built from this holds them as they are.
   std::vector<SideSet> side_sets;
   std::vector<NodeSet> node_sets;
+  /// The names of the element blocks whose ids the cell attribute "exodus_block" holds
+  /// (Exodus II only; side_sets.hpp: BlockName): the mesh built from this keeps them.
+  std::vector<BlockName> block_names;
   /// What the reader left out or turned into side sets, one line each, without the file
   /// name ("skipped 12 lines and 8 points (not hexahedra or boundary quads)", "10 quads
   /// became faces of 2 side sets", "dropped 3 tetrahedra (--hexes-only)").
@@ -149,7 +154,8 @@ void write_mesh(const HexMesh& mesh, const std::string& path, const WriteOptions
 /// (read back as int32 when integral); OVM attributes of more than 4 components; MEDIT
 /// everything but an int32 "medit_ref"; side sets in OVM, side-set names outside Gmsh,
 /// a cell attribute named "side_set" in VTK/VTU (the side sets' own array there), node
-/// sets (no format here holds them). Empty for VTU otherwise. `hexdual convert` warns with these
+/// sets outside Exodus and Gmsh (and there those of id 0 or below), element block names
+/// (HexMesh::block_names) outside Exodus. Empty for VTU otherwise. `hexdual convert` warns with these
 /// (refuses with --strict).
 [[nodiscard]] std::vector<std::string> attribute_losses(const HexMesh& mesh, MeshFormat format);
 

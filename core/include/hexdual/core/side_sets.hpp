@@ -39,6 +39,16 @@ struct NodeSet {
   friend bool operator==(const NodeSet&, const NodeSet&) = default;
 };
 
+/// The name of an Exodus II element block: what the hexes whose int32 attribute
+/// "exodus_block" (attribute_keys.hpp) is `id` are called. The mesh keeps these beside the
+/// attribute (HexMesh::block_names) so that a file read and written again keeps its block
+/// names; a name whose id no hex has is kept but not written. Only Exodus II carries them.
+struct BlockName {
+  std::int32_t id = 0;
+  std::string name;
+  friend bool operator==(const BlockName&, const BlockName&) = default;
+};
+
 /// Sorts and deduplicates each set's members (readers collect them in file order).
 void normalise(std::vector<SideSet>& sets);
 void normalise(std::vector<NodeSet>& sets);
