@@ -10,6 +10,7 @@
 #include <vector>
 
 #include "../cli_run.hpp"
+#include "hexdual/core/grid.hpp"
 #include "hexdual/core/io.hpp"
 #include "hexdual/core/orient.hpp"
 #include "hexdual/core/quality.hpp"
@@ -125,6 +126,12 @@ TEST_CASE("hexdual orient refuses a twisted ring and bad usage, writing nothing"
   r = cli_test::run("check " + in, d);
   CHECK(r.code == 1);
   CHECK_FALSE(has(r.out, "orient repairs"));
+  // check --orient cannot orient it either: it says so and checks the cells as stored.
+  r = cli_test::run("check --orient " + in, d);
+  CHECK(r.code == 1);
+  CHECK(has(r.out, "hexdual check: " + in + ": not oriented ("));
+  CHECK(has(r.out, "checked as stored"));
+  CHECK(has(r.out, "refused by the kernel"));
 
   r = cli_test::run("orient " + in, d);
   CHECK(r.code == 2);
@@ -136,4 +143,70 @@ TEST_CASE("hexdual orient refuses a twisted ring and bad usage, writing nothing"
   r = cli_test::run("orient " + (d / "missing.vtk").string() + " -o " + out, d);
   CHECK(r.code == 1);
   CHECK_FALSE(fs::exists(out));
+}
+
+namespace {
+// A box grid of n^3 unit cells written with every cell whose index is 1 mod 3 mirrored
+// (top and bottom swapped; cell 0, the orientation's reference, kept); returns how many.
+std::size_t write_mirrored_grid(int n, const fs::path& out, const fs::path& plain) {
+  const HexMesh g = box_grid({n, n, n}, {double(n), double(n), double(n)});
+  write_mesh(g, plain.string());
+  std::vector<HexCell> cells(g.cells().begin(), g.cells().end());
+  std::size_t mirrored = 0;
+  for (std::size_t i = 0; i < cells.size(); ++i)
+    if (i % 3 == 1) {
+      const HexCell c = cells[i];
+      cells[i] = {c[4], c[5], c[6], c[7], c[0], c[1], c[2], c[3]};
+      ++mirrored;
+    }
+  write_raw_vtk(out, std::vector<Vec3>(g.points().begin(), g.points().end()), cells);
+  return mirrored;
+}
+}  // namespace
+
+TEST_CASE("check, refine and check-template take --orient and say what they flipped", "[cli][orient]") {
+  const fs::path d = cli_test::scratch("orient_more");
+  const std::string in = (d / "grid_mirrored.vtk").string(), plain = (d / "grid.vtk").string();
+  const std::size_t mirrored = write_mirrored_grid(4, in, plain);
+  REQUIRE(mirrored == 21);  // 1, 4, ..., 61 of 0..63
+  const std::string flipped = "oriented on reading: flipped 21 of 64 cells (1 component)";
+
+  // check: refused as stored; with --orient the flip count first, then a conforming mesh.
+  auto r = cli_test::run("check " + in, d);
+  CHECK(r.code == 1);
+  CHECK(has(r.out, "refused by the kernel"));
+  r = cli_test::run("check --orient " + in, d);
+  CHECK(r.code == 0);
+  const auto note = r.out.find("hexdual check: " + in + ": " + flipped);
+  REQUIRE(note != std::string::npos);
+  CHECK(r.out.find(": conforming, 64 hexes") > note);
+  r = cli_test::run("check --orient --json " + in, d);
+  CHECK(r.code == 0);
+  CHECK(has(r.out, "\"conforming\":true"));
+
+  // refine MESH --orient: the same hexes as refining the grid stored oriented.
+  const std::string region = " --region box:1-2,1-2,1-2 --json -o ";
+  auto want = cli_test::run("refine " + plain + region + (d / "a.vtu").string(), d);
+  REQUIRE(want.code == 0);
+  r = cli_test::run("refine " + in + region + (d / "b.vtu").string(), d);
+  CHECK(r.code == 1);
+  r = cli_test::run("refine --orient " + in + region + (d / "b.vtu").string(), d);
+  REQUIRE(r.code == 0);
+  CHECK(has(r.out, "hexdual refine: " + in + ": " + flipped));
+  CHECK(read_mesh((d / "b.vtu").string()).n_hexes() == read_mesh((d / "a.vtu").string()).n_hexes());
+  CHECK(cli_test::run("refine --grid 2x2x2 --orient --region box:0-1,0-1,0-1 -o " + (d / "c.vtu").string(), d).code == 2);
+
+  // check-template --orient: a 2x2x2 split cube (a valid template) stored partly mirrored.
+  const std::string t_in = (d / "t_mirrored.vtk").string(), t_plain = (d / "t.vtk").string();
+  REQUIRE(write_mirrored_grid(2, t_in, t_plain) == 3);  // cells 1, 4, 7
+  CHECK(cli_test::run("check-template " + t_plain, d).code == 0);
+  r = cli_test::run("check-template " + t_in, d);
+  CHECK(r.code == 1);
+  r = cli_test::run("check-template --orient --json " + t_in, d);
+  CHECK(r.code == 0);
+  CHECK(has(r.out, "oriented on reading: flipped 3 of 8 cells (1 component)"));
+  CHECK(has(r.out, "\"valid\":true"));
+  CHECK(has(cli_test::run("check-template --help", d).out, "--orient"));
+  CHECK(has(cli_test::run("check --help", d).out, "--orient"));
+  CHECK(has(cli_test::run("refine --help", d).out, "--orient"));
 }

@@ -7,10 +7,14 @@
 // (read_raw_mesh, any format) and its points and cells go to check_cells. When its
 // orientation conflicts are cells stored mirrored (orienting them gives a mesh the kernel
 // builds), the text report ends with a hint that `hexdual orient` repairs it.
+// Under --orient the cells are oriented first (core/orient.hpp) and stderr says how many
+// were flipped before the report; cells orient refuses (a face used three times, a
+// component that cannot be oriented) are checked as stored, stderr saying why.
 #include <iostream>
 #include <sstream>
 
 #include "cli.hpp"
+#include "mesh_args.hpp"
 #include "reports.hpp"
 #include "hexdual/core/error.hpp"
 #include "hexdual/core/io.hpp"
@@ -23,7 +27,7 @@ namespace {
 using namespace hexdual;
 
 constexpr const char* kHelp =
-    "usage: hexdual check MESH [--json]\n"
+    "usage: hexdual check MESH [--json] [--orient]\n"
     "\n"
     "Checks that MESH is a conforming hex mesh of valid hexes and reports:\n"
     "  faces used by more than two hexes, orientation conflicts between neighbours,\n"
@@ -45,7 +49,9 @@ constexpr const char* kHelp =
     "MESH is any format read_mesh knows, or a thesis node table (.txt; nodes without\n"
     "coordinates take part in the topology only, their hexes counted as undefined).\n"
     "Exit status: 0 when conforming, no hex is inverted or degenerate and no edge is\n"
-    "collapsed, 1 otherwise (and for a file that cannot be read), 2 for bad usage.\n";
+    "collapsed, 1 otherwise (and for a file that cannot be read), 2 for bad usage.\n"
+    HEXDUAL_ORIENT_HELP
+    "               (cells that cannot be oriented are checked as stored, stderr says why)\n";
 
 constexpr std::size_t kListMax = 100;
 
@@ -114,14 +120,35 @@ bool orient_repairs(const std::string& path) {
   }
 }
 
+// check_file after orienting the cells (--orient): the flip count on stderr first.
+std::pair<ConformityReport, bool> check_oriented(const std::string& path) {
+  RawMesh raw = read_raw_mesh(path);
+  const std::string file = escape_text(path, 200);
+  try {
+    const OrientResult o = orient(raw);
+    std::cerr << "hexdual check: " << file << ": oriented on reading: " << orient_summary(o) << '\n';
+  } catch (const TopologyError& e) {  // nothing changed: checked as stored
+    std::cerr << "hexdual check: " << file << ": not oriented (" << e.what() << "): checked as stored\n";
+  }
+  try {
+    return {check_conformity(HexMesh(raw.points, raw.cells)), false};
+  } catch (const TopologyError& e) {
+    if (e.kind() != TopologyError::Kind::FaceOverShared && e.kind() != TopologyError::Kind::InconsistentOrientation)
+      throw TopologyError(e.kind(), e.hex(), path + ": " + e.what());
+    return {check_cells(raw.points, raw.cells), true};
+  }
+}
+
 int run(int argc, char** argv) {
-  const cli::Args args(argc, argv, {});
+  const cli::Args args(argc, argv, {"orient"});
   if (args.help()) return cli::print_help(kHelp);
-  args.allow({});
+  args.allow({"orient"});
   if (args.positional().size() != 1) throw cli::UsageError("expected one MESH");
   const std::string& path = args.positional()[0];
 
-  const auto [r, refused] = cli::check_file(path);
+  // A node table is oriented by its reader anyway.
+  const bool orient_first = args.has("orient") && !is_node_table_path(path);
+  const auto [r, refused] = orient_first ? check_oriented(path) : cli::check_file(path);
   if (args.has("json")) {
     std::cout << cli::conformity_json(r, refused, kListMax) << '\n';
   } else {

@@ -1,10 +1,13 @@
 // hexdual check-template: the verdict on a hand-built template (templates/checker.hpp),
 // as a human report or one JSON object. Exit status 0 only for a valid template.
+// Under --orient a mesh file's cells are oriented first (core/orient.hpp): the flip count
+// goes to stderr and to the report's notes; cells orient refuses are checked as stored.
 
 #include <iostream>
 #include <sstream>
 
 #include "cli.hpp"
+#include "mesh_args.hpp"
 #include "reports.hpp"
 #include "hexdual/templates/checker.hpp"
 
@@ -14,7 +17,7 @@ namespace {
 using namespace hexdual::templates;
 
 constexpr const char* kHelp =
-    "usage: hexdual check-template FILE [--block NX,NY,NZ] [--cell HX,HY,HZ] [--pattern P] [--json]\n"
+    "usage: hexdual check-template FILE [--block NX,NY,NZ] [--cell HX,HY,HZ] [--pattern P] [--json] [--orient]\n"
     "\n"
     "Checks a hand-built template: FILE is a mesh in any supported format (.vtk .vtu .mesh\n"
     ".msh .ovm) or a thesis node table (.txt), meant to fill a block of NX x NY x NZ coarse\n"
@@ -44,7 +47,9 @@ constexpr const char* kHelp =
     "  --pattern syntax of the block (null when positions are missing or the kernel refused).\n"
     "Nodes without coordinates (nan in node tables): the topological checks run, the\n"
     "geometric ones are skipped and the template is not valid.\n"
-    "Exit status: 0 for a valid template, 1 otherwise.\n";
+    "Exit status: 0 for a valid template, 1 otherwise.\n"
+    HEXDUAL_ORIENT_HELP
+    "               and the notes too (a node table is oriented by its reader anyway)\n";
 
 constexpr std::size_t kListMax = 200;
 
@@ -106,10 +111,26 @@ void human(const std::string& path, const TemplateReport& r) {
   os << "equivalent to: " << (r.equivalent_to.empty() ? "(no library template)" : r.equivalent_to) << '\n';
 }
 
+// check_hand_template_file after orienting the file's cells (--orient), saying so on
+// stderr and in the notes.
+TemplateReport check_oriented(const std::string& path, const CheckOptions& opt) {
+  RawMesh raw = read_raw_mesh(path);
+  std::string note;
+  try {
+    note = "oriented on reading: " + orient_summary(orient(raw));
+  } catch (const TopologyError& e) {  // nothing changed: checked as stored
+    note = std::string("not oriented (") + e.what() + "): checked as stored";
+  }
+  std::cerr << "hexdual check-template: " << escape_text(path, 200) << ": " << note << '\n';
+  TemplateReport r = check_hand_template(std::span<const Vec3>(raw.points), std::span<const HexCell>(raw.cells), opt);
+  r.notes.insert(r.notes.begin(), note);
+  return r;
+}
+
 int run(int argc, char** argv) {
-  const Args args(argc, argv, {});
+  const Args args(argc, argv, {"orient"});
   if (args.help()) return print_help(kHelp);
-  args.allow({"block", "cell", "pattern"});
+  args.allow({"block", "cell", "pattern", "orient"});
   if (args.positional().size() != 1) throw UsageError("expected one FILE");
   const std::string& path = args.positional()[0];
 
@@ -139,7 +160,8 @@ int run(int argc, char** argv) {
       throw UsageError(std::string("--pattern: ") + e.what());
     }
   }
-  const TemplateReport r = check_hand_template_file(path, opt);
+  const TemplateReport r =
+      args.has("orient") && !is_node_table_path(path) ? check_oriented(path, opt) : check_hand_template_file(path, opt);
   if (args.has("json")) std::cout << template_report_json(path, r, kListMax) << '\n';
   else human(path, r);
   return r.valid ? 0 : 1;

@@ -28,7 +28,7 @@ constexpr const char* kHelp =
     "                      [--no-closure] [--no-concave] [--order xyz]\n"
     "                      [--method 2-refinement|3-refinement|pillow1|pillow2]\n"
     "                      [--smooth [--iterations N] [--threads N]] [--freeze-unrefined] [--allow-invalid]\n"
-    "                      [--plan] -o OUT [--binary] [--format NAME] [--json]\n"
+    "                      [--plan] -o OUT [--binary] [--format NAME] [--json] [--orient]\n"
     "\n"
     "Conforming 2-refinement (each refined hex split 1 to 8) of a structured grid, with a\n"
     "two-layer transition of the templates a-f (hexdual templates list), planned as sheet\n"
@@ -106,7 +106,8 @@ constexpr const char* kHelp =
     "Exit 1 with a one-line reason and no OUT for: a region outside the grid, an empty region,\n"
     "a malformed SPEC, a mesh that is not a structured grid, a region --no-closure refuses, a\n"
     "result with invalid hexes (without --allow-invalid). Exit 3: written with invalid hexes\n"
-    "because --allow-invalid asked for it.\n";
+    "because --allow-invalid asked for it.\n"
+    HEXDUAL_ORIENT_HELP;
 
 constexpr const char* kAxis[3] = {"x", "y", "z"};
 
@@ -198,13 +199,15 @@ std::string plan_text(const RefinementPlan& p, Method method = Method::TwoRefine
 }
 
 int run(int argc, char** argv) {
-  const cli::Args args(argc, argv, {"no-closure", "no-concave", "plan", "binary", "smooth", "freeze-unrefined", "allow-invalid"});
+  const cli::Args args(argc, argv, {"no-closure", "no-concave", "plan", "binary", "smooth", "freeze-unrefined", "allow-invalid", "orient"});
   if (args.help()) return cli::print_help(kHelp);
   args.allow({"grid", "dem", "columns", "layers", "depth", "region", "levels", "no-closure", "no-concave", "order", "plan", "o", "binary",
-              "format", "nesting", "method", "smooth", "iterations", "freeze-unrefined", "threads", "allow-invalid"});
+              "format", "nesting", "method", "smooth", "iterations", "freeze-unrefined", "threads", "allow-invalid", "orient"});
   const bool plan_mode = args.has("plan");
   const int sources = int(!args.positional().empty()) + int(args.has("grid")) + int(args.has("dem"));
   if (sources != 1 || args.positional().size() > 1) throw cli::UsageError("give exactly one of MESH, --grid and --dem");
+  if (args.has("orient") && args.positional().empty())
+    throw cli::UsageError("--orient is about a MESH file (--grid and --dem build their grids oriented)");
   RefineOptions o;
   for (const std::string& s : args.all("region")) o.regions.push_back(parse_region(s));
   if (o.regions.empty()) throw cli::UsageError("give at least one --region SPEC");
@@ -284,7 +287,7 @@ int run(int argc, char** argv) {
     for (const char* k : {"columns", "layers", "depth"})
       if (args.has(k)) throw cli::UsageError(std::string("--") + k + " belongs to --dem");
     what = args.positional()[0];
-    grid = read_mesh(what);
+    grid = cli::read_mesh_arg(args, what, MeshFormat::Auto, "refine");
     input_side_set_faces = cli::side_set_faces(grid);
   }
 
