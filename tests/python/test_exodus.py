@@ -36,7 +36,7 @@ def exodus_library():
 
 
 def write_with_library(path):
-    """The grid as Cubit would write it through the library: blocks 1 (z < 0.5) and 2, side
+    """The grid as Cubit would write it through the library: blocks 1 "lower" (z < 0.5) and 2 "upper", side
     set 10 "bottom" = side 5 (nodes 1,4,3,2: z-) of the 4 lower hexes, node set 20
     "bottom_nodes" = the 9 nodes at z = 0."""
     ex = exodus_library()
@@ -53,6 +53,7 @@ def write_with_library(path):
     for b, rows in ((1, hexes[:4]), (2, hexes[4:])):
         assert ex.ex_put_block(exoid, EX_ELEM_BLOCK, i64(b), b"HEX8", i64(4), i64(8), i64(0), i64(0), i64(0)) >= 0
         assert ex.ex_put_conn(exoid, EX_ELEM_BLOCK, i64(b), arr((rows + 1).ravel().tolist()), None, None) >= 0
+        assert ex.ex_put_name(exoid, EX_ELEM_BLOCK, i64(b), b"lower" if b == 1 else b"upper") >= 0
     assert ex.ex_put_set_param(exoid, EX_SIDE_SET, i64(10), i64(4), i64(0)) >= 0
     assert ex.ex_put_set(exoid, EX_SIDE_SET, i64(10), arr([1, 2, 3, 4]), arr([5, 5, 5, 5])) >= 0
     assert ex.ex_put_name(exoid, EX_SIDE_SET, i64(10), b"bottom") >= 0
@@ -96,6 +97,8 @@ def test_vtk_reads_what_we_write(tmp_path):
     got = vtk_read(vtk, ours)
     # Two blocks of 4 hexes (18 points each: 2 layers of 9), ids 1 and 2.
     assert sorted((b[0], b[2], b[3]) for b in got["blocks"]) == [(1, 18, 4), (2, 18, 4)]
+    # Their names, read from the library's file and written back by ours.
+    assert sorted((b[0], b[1]) for b in got["blocks"]) == [(1, "lower"), (2, "upper")]
     # The side set: 4 quads, all at z = 0 (side 5 of the lower hexes is their bottom).
     assert [(s[0], s[1], s[3], s[4]) for s in got["side_sets"]] == [(10, "bottom", 4, {0.0})]
     assert [(s[0], s[1], s[2], s[4]) for s in got["node_sets"]] == [(20, "bottom_nodes", 9, {0.0})]
@@ -192,3 +195,69 @@ def test_bad_exodus_files_are_one_line_errors(tmp_path):
     cut.write_bytes(src.read_bytes()[: src.stat().st_size // 2])
     r = cli("info", cut)
     assert r.returncode == 1 and r.stderr.count("\n") == 1 and "cut.exo:" in r.stderr
+
+
+def test_block_names_and_sets_in_read_and_read_raw(tmp_path):
+    src = tmp_path / "library.exo"
+    write_with_library(src)
+    m = hexdual.read(str(src))
+    assert m.block_names == {1: "lower", 2: "upper"}
+    raw = hexdual.read_raw(str(src))
+    assert raw["block_names"] == {1: "lower", 2: "upper"}
+    # read_raw's sets are read()'s: side 5 of elements 1-4 and nodes 1-9 (1-based in the file).
+    assert [(s["id"], s["name"], s["faces"].tolist()) for s in raw["side_sets"]] == \
+        [(10, "bottom", [[0, 4], [1, 4], [2, 4], [3, 4]])]
+    assert [(s["id"], s["name"], s["vertices"].tolist()) for s in raw["node_sets"]] == \
+        [(20, "bottom_nodes", list(range(9)))]
+    assert [(s["id"], s["faces"].tolist()) for s in m.side_sets] == [(s["id"], s["faces"].tolist()) for s in raw["side_sets"]]
+    assert raw["notes"] == []
+
+
+def grid_side_quads():
+    """The 2x2x2 grid's 4 quads at z = 0 and its 4 at x = 0, each as 4 point ids (0-based)."""
+    n = lambda i, j, k: i + 3 * j + 9 * k
+    bottom = [[n(a, b, 0), n(a, b + 1, 0), n(a + 1, b + 1, 0), n(a + 1, b, 0)] for b in range(2) for a in range(2)]
+    west = [[n(0, a, b), n(0, a, b + 1), n(0, a + 1, b + 1), n(0, a + 1, b)] for b in range(2) for a in range(2)]
+    return np.array(bottom), np.array(west)
+
+
+def test_meshio_hexes_and_quads_become_side_sets(tmp_path):
+    """meshio writes each cell block as an element block, ids 0, 1, 2 in order: the quad
+    blocks are boundary faces, so they become side sets 1 (z = 0) and 2 (x = 0)."""
+    meshio = require("meshio")
+    require("netCDF4")
+    pts, hexes = grid()
+    bottom, west = grid_side_quads()
+    p = tmp_path / "mixed.exo"
+    meshio.write(str(p), meshio.Mesh(pts, [("hexahedron", hexes), ("quad", bottom), ("quad", west)]))
+    m, raw = hexdual.read(str(p)), hexdual.read_raw(str(p))
+    assert raw["notes"] == ["8 quads became faces of 2 side sets"]
+    points, cells = np.asarray(m.points), np.asarray(m.cells)
+    corners = [[0, 4, 7, 3], [1, 2, 6, 5], [0, 1, 5, 4], [3, 7, 6, 2], [0, 3, 2, 1], [4, 5, 6, 7]]
+    for sets in (m.side_sets, raw["side_sets"]):
+        assert [s["id"] for s in sets] == [1, 2]
+        for s, axis in zip(sets, (2, 0)):  # every corner of every face on its plane
+            assert len(s["faces"]) == 4
+            assert all(points[cells[h][c]][axis] == 0.0 for h, f in s["faces"] for c in corners[f])
+    assert set(np.asarray(hexdual.read(str(p)).cell_data["exodus_block"]).tolist()) == {0}
+    # Written back by us, as Exodus side sets (our writer writes no quad blocks): the same faces.
+    ours = tmp_path / "ours.exo"
+    assert cli("convert", p, ours).returncode == 0
+    back = hexdual.read(str(ours))
+    assert [(s["id"], len(s["faces"])) for s in back.side_sets] == [(1, 4), (2, 4)]
+
+
+def test_meshio_hexes_and_a_tet_refused_or_dropped(tmp_path):
+    meshio = require("meshio")
+    require("netCDF4")
+    pts, hexes = grid()
+    p = tmp_path / "tet.exo"
+    meshio.write(str(p), meshio.Mesh(pts, [("hexahedron", hexes), ("tetra", np.array([[0, 1, 3, 9]]))]))
+    with pytest.raises(hexdual.ParseError, match="1 tetrahedron beside 8 hexahedra: hexdual reads all-hex meshes"):
+        hexdual.read(str(p))
+    assert hexdual.read(str(p), hexes_only=True).n_hexes == 8
+    assert hexdual.read_raw(str(p), hexes_only=True)["notes"] == ["dropped 1 tetrahedron (--hexes-only)"]
+    r = cli("info", p)
+    assert r.returncode == 1 and "1 tetrahedron beside 8 hexahedra" in r.stderr
+    r = cli("info", p, "--hexes-only")
+    assert r.returncode == 0 and "dropped 1 tetrahedron (--hexes-only)" in r.stderr

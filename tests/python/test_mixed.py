@@ -172,3 +172,39 @@ def test_cli_cells_from_file_and_field(tmp_path):
     assert r.returncode == 1 and "no hex attribute 'nope'" in r.stderr
     r = cli("pillow", src, "--cells", "3,99", "-o", str(tmp_path / "f.vtu"))
     assert r.returncode == 1 and "hex 99 is out of range" in r.stderr
+
+
+def test_gmsh_physical_points_become_node_sets(tmp_path):
+    """gmsh itself writes a physical group of two geometry points: in 2.2 as type-15
+    elements with the group's tag, in 4.1 as point entities with it. Truth: the points'
+    coordinates in the .geo."""
+    gmsh_exe = require_gmsh()
+    geo = tmp_path / "box.geo"
+    geo.write_text(
+        'SetFactory("OpenCASCADE");\nBox(1) = {0, 0, 0, 1, 1, 1};\n'
+        "Transfinite Curve{:} = 3;\nTransfinite Surface{:};\nRecombine Surface{:};\nTransfinite Volume{1};\n"
+        'Physical Point("ends", 4) = {1, 2};\nPhysical Volume("solid", 1) = {1};\n')
+    import subprocess
+    # The box's points 1 and 2 (OpenCASCADE numbering): read back from gmsh's own 2.2 file.
+    for version in ("2.2", "4.1"):
+        out = tmp_path / ("pts%s.msh" % version)
+        subprocess.run([gmsh_exe, str(geo), "-3", "-format", "msh%s" % version.replace(".", ""), "-o", str(out)],
+                       check=True, capture_output=True)
+        m = hexdual.read(str(out))
+        assert m.n_hexes == 8
+        assert [(s["id"], s["name"], len(s["vertices"])) for s in m.node_sets] == [(4, "ends", 2)]
+        pts = np.asarray(m.points)[m.node_sets[0]["vertices"]]
+        # Two corners of the unit box, on one of its edges: coordinates in {0, 1}, 1 apart.
+        assert set(pts.ravel().tolist()) <= {0.0, 1.0}
+        assert np.linalg.norm(pts[0] - pts[1]) == 1.0
+        if version == "2.2":
+            want = sorted(map(tuple, pts.tolist()))
+        else:
+            assert sorted(map(tuple, pts.tolist())) == want
+        # Through our writers and back (2.2, 4.1, Exodus), the same nodes.
+        for fmt, ext in (("msh2", "msh"), ("msh4", "msh"), ("exodus", "exo")):
+            back = tmp_path / ("back_%s_%s.%s" % (version, fmt, ext))
+            hexdual.write(m, str(back), format=fmt)
+            r = hexdual.read(str(back))
+            assert [(s["id"], s["name"], s["vertices"].tolist()) for s in r.node_sets] == \
+                [(4, "ends", m.node_sets[0]["vertices"].tolist())]

@@ -1,5 +1,6 @@
 // hexdual's core layer for Python: the hex mesh kernel (hexdual.Mesh), file formats, box
 // and terrain grids, and the scaled Jacobian quality.
+#include <algorithm>
 #include <optional>
 
 #include "hexdual/core/budget.hpp"
@@ -28,6 +29,45 @@ constexpr const char* kMeshDoc =
     "out of range, a vertex repeated within a hex, a face used by more than two hexes, two hexes\n"
     "seeing a shared face with the same orientation. Inverted hexes are accepted (quality reports\n"
     "them). Points and cells are copied once into the kernel; .points and .cells are views of it.";
+
+/// Side sets as Python sees them: [{id, name, faces: (k, 2) int64 of (hex, local face)}].
+py::list side_set_list(const std::vector<SideSet>& sets) {
+  py::list out;
+  for (const SideSet& s : sets) {
+    std::vector<std::int64_t> faces;
+    faces.reserve(2 * s.faces.size());
+    for (const HalfFaceId hf : s.faces) faces.push_back(hex_of(hf).idx()), faces.push_back(local_face_of(hf));
+    py::dict d;
+    d["id"] = s.id;
+    d["name"] = s.name;
+    d["faces"] = take(std::move(faces), 2);
+    out.append(d);
+  }
+  return out;
+}
+
+/// Node sets as Python sees them: [{id, name, vertices: uint32 array}].
+py::list node_set_list(const std::vector<NodeSet>& sets) {
+  py::list out;
+  for (const NodeSet& s : sets) {
+    std::vector<std::uint32_t> v;
+    v.reserve(s.vertices.size());
+    for (const VertexId x : s.vertices) v.push_back(x.value);
+    py::dict d;
+    d["id"] = s.id;
+    d["name"] = s.name;
+    d["vertices"] = take(std::move(v));
+    out.append(d);
+  }
+  return out;
+}
+
+/// Block names as Python sees them: {id: name}.
+py::dict block_name_dict(const std::vector<BlockName>& names) {
+  py::dict out;
+  for (const BlockName& b : names) out[py::int_(b.id)] = b.name;
+  return out;
+}
 
 MeshFormat format_arg(const std::optional<std::string>& name) {
   return name ? format_from_name(*name) : MeshFormat::Auto;
@@ -131,20 +171,7 @@ void register_mesh(py::module_& m) {
       "numbers as float64. Written as cell data by write().");
   mesh.def_property(
       "side_sets",
-      [](const HexMesh& me) {
-        py::list out;
-        for (const SideSet& s : me.side_sets()) {
-          std::vector<std::int64_t> faces;
-          faces.reserve(2 * s.faces.size());
-          for (const HalfFaceId hf : s.faces) faces.push_back(hex_of(hf).idx()), faces.push_back(local_face_of(hf));
-          py::dict d;
-          d["id"] = s.id;
-          d["name"] = s.name;
-          d["faces"] = take(std::move(faces), 2);
-          out.append(d);
-        }
-        return out;
-      },
+      [](const HexMesh& me) { return side_set_list(me.side_sets()); },
       [](HexMesh& me, const py::list& sets) {
         std::vector<SideSet> out;
         for (const py::handle& h : sets) {
@@ -174,20 +201,12 @@ void register_mesh(py::module_& m) {
       "written back as quads; assign a list of such dicts to replace them.");
   mesh.def_property_readonly(
       "node_sets",
-      [](const HexMesh& me) {
-        py::list out;
-        for (const NodeSet& s : me.node_sets()) {
-          std::vector<std::uint32_t> v;
-          for (const VertexId x : s.vertices) v.push_back(x.value);
-          py::dict d;
-          d["id"] = s.id;
-          d["name"] = s.name;
-          d["vertices"] = take(std::move(v));
-          out.append(d);
-        }
-        return out;
-      },
+      [](const HexMesh& me) { return node_set_list(me.node_sets()); },
       "The node sets: a list of dicts {id, name, vertices (uint32 array)} (Exodus node sets).");
+  mesh.def_property_readonly(
+      "block_names", [](const HexMesh& me) { return block_name_dict(me.block_names()); },
+      "The names of the Exodus II element blocks, {block id: name}, for the ids of the int32 cell "
+      "data 'exodus_block' (written back to Exodus files; other formats drop them).");
   mesh.def(
       "set_point_data",
       [](HexMesh& me, const std::string& name, const py::handle& values) {
@@ -272,8 +291,11 @@ void register_files(py::module_& m) {
       "naming a cell for a non-orientable arrangement, a face of three cells or a repeated vertex.");
   m.def(
       "read_raw",
-      [](const std::string& path, std::optional<std::string> format) {
-        RawMesh r = read_raw_mesh(path, format_arg(format));
+      [](const std::string& path, std::optional<std::string> format, bool hexes_only) {
+        ReadOptions o = default_read_options();
+        o.format = format_arg(format);
+        o.hexes_only = hexes_only;
+        RawMesh r = read_raw_mesh(path, o);
         py::dict d;
         d["points"] = take(std::vector<double>(&r.points.data()->x, &r.points.data()->x + 3 * r.points.size()), 3);
         std::vector<std::uint32_t> c(8 * r.cells.size());
@@ -281,12 +303,24 @@ void register_files(py::module_& m) {
         d["cells"] = take(std::move(c), 8);
         d["point_data"] = attribute_dict(r.point_data);
         d["cell_data"] = attribute_dict(r.cell_data);
+        normalise(r.side_sets);  // as the mesh holds them (read() builds through assemble)
+        normalise(r.node_sets);
+        d["side_sets"] = side_set_list(r.side_sets);
+        d["node_sets"] = node_set_list(r.node_sets);
+        std::sort(r.block_names.begin(), r.block_names.end(), [](const BlockName& a, const BlockName& b) { return a.id < b.id; });
+        d["block_names"] = block_name_dict(r.block_names);
+        py::list notes;
+        for (const std::string& n : r.notes) notes.append(n);
+        d["notes"] = notes;
         return d;
       },
-      py::arg("path"), py::arg("format") = py::none(),
+      py::arg("path"), py::arg("format") = py::none(), py::arg("hexes_only") = false,
       "What a file holds, parsed but not built into a mesh: a dict with points (n, 3), cells (m, 8) "
-      "uint32 (VTK order), point_data and cell_data. For files the kernel refuses (a face used three "
-      "times, mirrored neighbours): check_cells() reports on them. Raises hexdual.ParseError like read().");
+      "uint32 (VTK order), point_data, cell_data, side_sets and node_sets (as Mesh.side_sets and "
+      "Mesh.node_sets: the quads of mixed files, Exodus sets), block_names (as Mesh.block_names) and "
+      "notes (what the read skipped or turned into side sets, one string each). hexes_only as in "
+      "read(). For files the kernel refuses (a face used three times, mirrored neighbours): "
+      "check_cells() reports on them. Raises hexdual.ParseError like read().");
   m.def(
       "write",
       [](const HexMesh& me, const std::string& path, std::optional<std::string> format, bool binary, bool compress,
