@@ -6,7 +6,9 @@
 // (io_mixed.hpp): quads become side sets, the rest is skipped or refused; cell data
 // keeps the hexes' rows. Side sets are written back as quads after the hexes, with the
 // int cell array "side_set" (0 on the hexes, the set's id on its quads; other cell
-// arrays hold 0 there).
+// arrays hold 0 there). An all-hex file (CELL_TYPES all 12, 5.1 OFFSETS 0, 8, 16, ...) is
+// read streaming, its types and offsets checked as they come and never stored; the
+// first other value switches to the stored arrays of the mixed path (read_unless_regular).
 // POINT_DATA / CELL_DATA: SCALARS (any component count), VECTORS, NORMALS, TENSORS,
 // GLOBAL_IDS, PEDIGREE_IDS and FIELD arrays become attributes (integer types int32,
 // floating types float64); LOOKUP_TABLE, COLOR_SCALARS, TEXTURE_COORDINATES and
@@ -20,6 +22,34 @@
 
 namespace hexdual::io {
 namespace {
+
+/// Reads the n values of `v`, storing none while value i is expected(i) -- what an all-hex
+/// file's arrays hold (CELL_TYPES all 12, 5.1 OFFSETS 0, 8, 16, ...), streamed as the
+/// cells are -- and, from the first that is not, all n into `out` (the earlier ones as
+/// expected(i)) for the mixed-cell path. True (out empty) when every value was expected.
+template <class Expected>
+bool read_unless_regular(Values& v, std::uint64_t n, Expected expected, std::vector<std::int64_t>& out) {
+  out.clear();
+  constexpr std::size_t kChunk = 4096;
+  std::int64_t buf[kChunk];
+  bool regular = true;
+  for (std::uint64_t seen = 0; seen < n;) {
+    const std::size_t k = v.next(buf, static_cast<std::size_t>(std::min<std::uint64_t>(n - seen, kChunk)));
+    if (k == 0) v.fail_at(seen, std::to_string(seen) + " values, expected " + std::to_string(n) + " (truncated?)");
+    if (regular) {
+      std::size_t j = 0;
+      while (j < k && buf[j] == expected(seen + j)) ++j;
+      if (j < k) {
+        regular = false;
+        out.reserve(static_cast<std::size_t>(n));
+        for (std::uint64_t i = 0; i < seen; ++i) out.push_back(expected(i));
+      }
+    }
+    if (!regular) out.insert(out.end(), buf, buf + k);
+    seen += k;
+  }
+  return regular;
+}
 
 bool scalar_from_vtk(std::string_view t, Scalar& s) {
   if (t == "unsigned_char") s = Scalar::UInt8;
@@ -141,10 +171,16 @@ class VtkReader {
       const Scalar os = type_token();
       if (scalar_is_float(os)) r_.fail("OFFSETS must be an integer array");
       bool all_hex_sized = true;
+      std::int64_t last_offset = static_cast<std::int64_t>(8 * (a - 1));
+      bool regular = true;  // 0, 8, 16, ...: nothing stored
       {
         const auto off = values(a, os, "OFFSETS");
-        read_all(*off, a, file_cells_.offsets);
+        regular = read_unless_regular(*off, a, [](std::uint64_t i) { return static_cast<std::int64_t>(8 * i); },
+                                      file_cells_.offsets);
+      }
+      if (!regular) {
         if (file_cells_.offsets[0] != 0) r_.fail("OFFSETS must start at 0");
+        last_offset = file_cells_.offsets.back();
         for (std::uint64_t i = 1; i < a; ++i) {
           // Compared before subtracting: from offsets[0] = 0 up, non-decreasing values are
           // non-negative, so their difference cannot overflow.
@@ -153,9 +189,8 @@ class VtkReader {
         }
       }
       r_.expect("CONNECTIVITY");
-      if (file_cells_.offsets.back() != static_cast<std::int64_t>(b))
-        r_.fail("last offset " + std::to_string(file_cells_.offsets.back()) + " does not match the connectivity size " +
-                std::to_string(b));
+      if (last_offset != static_cast<std::int64_t>(b))
+        r_.fail("last offset " + std::to_string(last_offset) + " does not match the connectivity size " + std::to_string(b));
       const Scalar cs = type_token();
       if (scalar_is_float(cs)) r_.fail("CONNECTIVITY must be an integer array");
       const auto conn = values(b, cs, "CONNECTIVITY");
@@ -208,9 +243,8 @@ class VtkReader {
     const auto n = r_.next_count("number of cell types");
     if (n != n_cells_) r_.fail("CELL_TYPES has " + std::to_string(n) + " entries for " + std::to_string(n_cells_) + " cells");
     const auto t = values(n, Scalar::Int32, "CELL_TYPES");
-    read_all(*t, n, file_cells_.types);
-    const bool all_hexes =
-        std::all_of(file_cells_.types.begin(), file_cells_.types.end(), [](std::int64_t v) { return v == 12; });
+    const bool all_hexes = read_unless_regular(*t, n, [](std::uint64_t) { return std::int64_t{12}; }, file_cells_.types);
+    if (generic_ && all_hexes) file_cells_.types.assign(n, 12);  // cells of other sizes: split_vtk_cells names them
     if (!generic_ && !all_hexes) {
       // 8-point cells that are not all hexes (voxels, quadratic quads): the generic arrays.
       file_cells_.offsets.resize(n + 1);

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cstring>
 
+#include "hexdual/core/grid.hpp"
 #include "test_io_util.hpp"
 
 using namespace iotest;
@@ -197,4 +198,68 @@ TEST_CASE("VTK malformed and truncated input fails cleanly", "[core][io][vtk][er
     const std::string msg = expect_read_error(path, true);
     CHECK(msg.find("byte offset " + std::to_string(at)) != std::string::npos);
   }
+}
+
+TEST_CASE("VTK: all-hex CELL_TYPES and 5.1 OFFSETS stream, the first other value switches to the mixed path",
+          "[core][io][vtk][mixed]") {
+  // 5200 hexes (more than the reader's 4096-value chunks), written by hexdual as 3.0 ASCII
+  // (one type per line) and 5.1 (offsets 0, 8, 16, ... one per line).
+  HexMesh grid = box_grid({20, 20, 13});
+  grid.side_sets() = {SideSet{3, "", {half_face(HexId(5199), 5)}}};  // a quad after the hexes
+  WriteOptions v51;
+  v51.vtk_version = "5.1";
+  write_mesh(grid, tmp("stream30.vtk"));
+  write_mesh(grid, tmp("stream51.vtk"), v51);
+  for (const char* f : {"stream30.vtk", "stream51.vtk"}) {
+    INFO(f);
+    // The quad (type 9, cell 5200, beyond the first chunk) makes the file mixed: the
+    // streamed 12s are rebuilt, the quad matched to the face it was written from.
+    const HexMesh m = read_mesh(tmp(f));
+    REQUIRE(m.n_hexes() == 5200);
+    REQUIRE(m.side_sets().size() == 1);
+    CHECK(m.side_sets()[0].faces == std::vector<HalfFaceId>{half_face(HexId(5199), 5)});
+    for (std::uint32_t h = 0; h < 5200; h += 517) CHECK(m.cell(HexId(h)) == grid.cell(HexId(h)));
+  }
+  // Without the side set: all hexes, nothing stored for the types.
+  grid.side_sets().clear();
+  write_mesh(grid, tmp("stream30.vtk"));
+  CHECK(read_mesh(tmp("stream30.vtk")).n_hexes() == 5200);
+
+  // A voxel (type 11) at cell 4500 of an all-8-point file: the types switch to stored
+  // there, and the voxel's corners are VTK's x-then-y-then-z order, reordered (2<->3, 6<->7).
+  std::string text = read_text(tmp("stream30.vtk"));
+  const std::size_t types = text.find("CELL_TYPES 5200\n") + 16;
+  REQUIRE(text.compare(types + 3 * 4500, 3, "12\n") == 0);
+  text.replace(types + 3 * 4500, 3, "11\n");
+  write_text(tmp("voxel.vtk"), text);
+  const RawMesh raw = read_raw_mesh(tmp("voxel.vtk"));
+  REQUIRE(raw.cells.size() == 5200);
+  const HexCell& g = grid.cell(HexId(4500));
+  CHECK(raw.cells[4500] == HexCell{g[0], g[1], g[3], g[2], g[4], g[5], g[7], g[6]});
+  CHECK(raw.cells[4499] == grid.cell(HexId(4499)));
+  CHECK(raw.cells[4501] == grid.cell(HexId(4501)));
+  // Truncated inside the streamed types: an error naming the file and the count, never a mesh.
+  write_text(tmp("cut_types.vtk"), text.substr(0, types + 3 * 4000));
+  CHECK(expect_read_error(tmp("cut_types.vtk"), true).find("unexpected end of file in CELL_TYPES after 4000 values") !=
+        std::string::npos);
+
+  // 5.1 OFFSETS: regular ones need no storage; a bad one past the first chunk is found.
+  write_mesh(grid, tmp("stream51.vtk"), v51);
+  const std::string t51 = read_text(tmp("stream51.vtk"));
+  const std::string at = "\n" + std::to_string(8 * 4500) + "\n";
+  REQUIRE(t51.find(at) != std::string::npos);
+  auto bad51 = [&](const std::string& to, const std::string& expect) {
+    std::string s = t51;
+    s.replace(s.find(at), at.size(), "\n" + to + "\n");
+    write_text(tmp("bad51.vtk"), s);
+    const std::string msg = expect_read_error(tmp("bad51.vtk"), true);
+    INFO(msg);
+    CHECK(msg.find(expect) != std::string::npos);
+  };
+  bad51(std::to_string(8 * 4500 - 9), "OFFSETS decrease at cell 4499");
+  bad51(std::to_string(8 * 4500 + 1), "cell 4499 of VTK cell type 12 has 9 points");
+  std::string first = t51;
+  first.replace(first.find("OFFSETS vtktypeint64\n0\n"), 23, "OFFSETS vtktypeint64\n1\n");
+  write_text(tmp("bad51.vtk"), first);
+  CHECK(expect_read_error(tmp("bad51.vtk"), true).find("OFFSETS must start at 0") != std::string::npos);
 }
