@@ -27,7 +27,10 @@
 //    Exodus numbers a hex's sides 1..6 (the Exodus II manual: side 1 = nodes 1,2,6,5;
 //    2 = 2,3,7,6; 3 = 3,4,8,7; 4 = 1,5,8,4; 5 = 1,4,3,2; 6 = 5,6,7,8); kExodusSideFace
 //    maps them to hexdual's local faces, derived below from the two corner tables.
-//  * Variables, attributes, id maps, QA and info records are not read.
+//  * Variables (results), attributes, id maps, QA and info records are not read; a file
+//    with nodal, element or global variables says so in a note (RawMesh::notes: "not
+//    read: 2 nodal variables and 1 element variable over 3 time steps (hexdual reads the
+//    mesh)"), so that `info` does not pass over them in silence.
 //  * Counts are checked against the memory budget (budget.hpp) before anything is sized.
 //  * Every failure is a ParseError naming the file: a file that is not NetCDF or HDF5 is
 //    recognised by its first bytes before the library sees it, an HDF5 file shorter than
@@ -278,6 +281,23 @@ std::optional<std::int32_t> repeated_id(const std::vector<Set>& sets) {
   return d == ids.end() ? std::nullopt : std::optional(*d);
 }
 
+// "not read: ..." for the file's variables, or "" when it has none.
+std::string unread_variables(const ExodusFile& ex) {
+  std::vector<std::string> parts;
+  for (const auto& [type, what] : {std::pair{EX_NODAL, "nodal"}, std::pair{EX_ELEM_BLOCK, "element"}, std::pair{EX_GLOBAL, "global"},
+                                   std::pair{EX_NODE_SET, "node-set"}, std::pair{EX_SIDE_SET, "side-set"}}) {
+    int n = 0;
+    if (ex_get_variable_param(ex.id(), type, &n) < 0 || n <= 0) continue;
+    parts.push_back(std::to_string(n) + " " + what + (n == 1 ? " variable" : " variables"));
+  }
+  if (parts.empty()) return {};
+  std::string s = "not read: ";
+  for (std::size_t i = 0; i < parts.size(); ++i) s += (i == 0 ? "" : i + 1 == parts.size() ? " and " : ", ") + parts[i];
+  const auto steps = ex_inquire_int(ex.id(), EX_INQ_TIME);
+  if (steps > 0) s += " over " + std::to_string(steps) + (steps == 1 ? " time step" : " time steps");
+  return s + " (hexdual reads the mesh, not results)";
+}
+
 }  // namespace
 
 RawMesh read_exodus(const std::string& path) {
@@ -427,6 +447,8 @@ RawMesh read_exodus(const std::string& path) {
   block_attr.values = std::move(block_of_hex);
   raw.cell_data.push_back(std::move(block_attr));
   mixed.finish(path, raw);  // refuses or drops 3-D cells, quads to side sets, the notes
+  raw.notes.push_back(unread_variables(ex));
+  if (raw.notes.back().empty()) raw.notes.pop_back();
   const std::size_t n_quad_sets = raw.side_sets.size();
 
   const std::vector<std::string> node_set_names = entity_names(ex, EX_NODE_SET, node_set_ids.size(), name_length);

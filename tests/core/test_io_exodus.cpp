@@ -382,3 +382,33 @@ TEST_CASE("Exodus: the counts a file declares are checked against the memory bud
   CHECK(e.rfind(path + ": the file declares 10000000 points and 10000000 cells with 110000000 attribute values", 0) == 0);
   CHECK(e.find("--max-memory") != std::string::npos);
 }
+
+TEST_CASE("Exodus: a file with results says in a note that its variables are not read", "[core][io][exodus]") {
+  // The cube written by the library with 2 nodal variables, 1 element variable and 3 time steps.
+  const std::string path = tmp("results.exo");
+  int cpu = 8, io = 8;
+  const int id = ex_create(path.c_str(), EX_CLOBBER | EX_ALL_INT64_API, &cpu, &io);
+  REQUIRE(id >= 0);
+  REQUIRE(ex_put_init(id, "results", 3, 8, 1, 1, 0, 0) >= 0);
+  REQUIRE(ex_put_coord(id, kCubeX.data(), kCubeY.data(), kCubeZ.data()) >= 0);
+  REQUIRE(ex_put_block(id, EX_ELEM_BLOCK, 1, "HEX8", 1, 8, 0, 0, 0) >= 0);
+  const std::vector<std::int64_t> conn = cube_conn();
+  REQUIRE(ex_put_conn(id, EX_ELEM_BLOCK, 1, conn.data(), nullptr, nullptr) >= 0);
+  REQUIRE(ex_put_variable_param(id, EX_NODAL, 2) >= 0);
+  REQUIRE(ex_put_variable_param(id, EX_ELEM_BLOCK, 1) >= 0);
+  const std::vector<double> nodal(8, 1.5), elem(1, 2.5);
+  for (int step = 1; step <= 3; ++step) {
+    const double t = step;
+    REQUIRE(ex_put_time(id, step, &t) >= 0);
+    for (int v = 1; v <= 2; ++v) REQUIRE(ex_put_var(id, step, EX_NODAL, v, 0, 8, nodal.data()) >= 0);
+    REQUIRE(ex_put_var(id, step, EX_ELEM_BLOCK, 1, 1, 1, elem.data()) >= 0);
+  }
+  REQUIRE(ex_close(id) >= 0);
+  const RawMesh raw = read_raw_mesh(path);
+  CHECK(raw.cells.size() == 1);
+  CHECK(raw.notes == std::vector<std::string>{
+                         "not read: 2 nodal variables and 1 element variable over 3 time steps (hexdual reads the mesh, not results)"});
+  // hexdual's own files have none.
+  write_mesh(read_mesh(path), tmp("results_out.exo"));
+  CHECK(read_raw_mesh(tmp("results_out.exo")).notes.empty());
+}

@@ -11,7 +11,7 @@ import numpy as np
 import pytest
 
 import hexdual
-from conftest import cli, require
+from conftest import cli, cli_json, require
 
 EX_ELEM_BLOCK, EX_NODE_SET, EX_SIDE_SET = 1, 2, 3
 EX_CLOBBER, EX_ALL_INT64_API = 0x0008, 0x1E000
@@ -261,3 +261,19 @@ def test_meshio_hexes_and_a_tet_refused_or_dropped(tmp_path):
     assert r.returncode == 1 and "1 tetrahedron beside 8 hexahedra" in r.stderr
     r = cli("info", p, "--hexes-only")
     assert r.returncode == 0 and "dropped 1 tetrahedron (--hexes-only)" in r.stderr
+
+
+def test_info_says_meshio_results_are_not_read(tmp_path):
+    """meshio writes point data as Exodus nodal variables: info reads the mesh and says
+    in a note (stderr, and --json "notes") that the variable is not read."""
+    meshio = require("meshio")
+    require("netCDF4")
+    pts, hexes = grid()
+    p = tmp_path / "results.exo"
+    meshio.write(str(p), meshio.Mesh(pts, [("hexahedron", hexes)], point_data={"T": pts[:, 2]}))
+    r = cli("info", p)
+    assert r.returncode == 0
+    assert "not read: 1 nodal variable" in r.stderr
+    note = "not read: 1 nodal variable over 1 time step (hexdual reads the mesh, not results)"
+    assert cli_json("info", p)["notes"] == ["%s: %s" % (p, note)]
+    assert hexdual.read_raw(str(p))["notes"] == [note]
