@@ -92,6 +92,7 @@ std::string_view rule_name(ClosureRule rule) {
     case ClosureRule::Nesting: return "nesting";
     case ClosureRule::Concave: return "concave";
     case ClosureRule::Valid: return "valid";
+    case ClosureRule::Nodes: return "nodes";
   }
   return "?";
 }

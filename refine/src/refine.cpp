@@ -10,26 +10,19 @@
 
 #include "hexdual/core/budget.hpp"
 #include "hexdual/core/error.hpp"
+#include "hexdual/core/grid.hpp"
 
 #include "checks.hpp"
 #include "levels.hpp"
+#include "three_refinement.hpp"
+#include "unstructured_two.hpp"
 #include "two_refinement.hpp"
 
 namespace hexdual::refine {
 
 LatticeMesh start_refinement(HexMesh grid, const std::string& what) {
   LatticeMesh lm = lattice_of_grid(std::move(grid), what);
-  AttributeSet& ha = lm.mesh.hex_attributes();
-  for (const char* name : {keys::level.name, keys::source_cell.name, keys::template_index.name}) {
-    if (const Attribute* a = ha.find(name); a && (!a->is_int() || a->components != 1))
-      throw Error(what + ": hex attribute '" + std::string(name) + "' is not one int32 per hex (refinement writes it)");
-  }
-  auto level = ha.add(keys::level, 0);
-  (void)level;
-  auto src = ha.add(keys::source_cell, 0);
-  for (std::size_t h = 0; h < src.size(); ++h) src[h] = static_cast<std::int32_t>(h);
-  auto tmpl = ha.add(keys::template_index, 0);
-  std::fill(tmpl.begin(), tmpl.end(), 0);
+  impl::add_refinement_attributes(lm.mesh, what);
   return lm;
 }
 
@@ -73,7 +66,13 @@ RefineEstimate estimate_refinement(const GridDims& dims, std::span<const RegionS
           cells = sat_mul(sat_mul(std::uint64_t(dims[0]) * std::uint64_t(dims[1]), scale2),
                           std::uint64_t(std::max(1, s.layers)));
           break;
+        case RegionSpec::Kind::Cells:
+          cells = sat_mul(std::min<std::uint64_t>(s.cells.ids.size(), std::uint64_t(dims[0]) * std::uint64_t(dims[1]) * std::uint64_t(dims[2])),
+                          scale3);
+          break;
         case RegionSpec::Kind::Field:
+        case RegionSpec::Kind::Ball:
+        case RegionSpec::Kind::Aabb:  // every cell, as an upper bound
           cells = sat_mul(std::uint64_t(dims[0]) * std::uint64_t(dims[1]) * std::uint64_t(dims[2]), scale3);
           break;
       }
@@ -147,19 +146,19 @@ void check_baseline_level(const impl::LevelRun& run, LatticeMesh& lm, int level,
 /// After the last level (RefineOptions::smooth): the result smoothed (core smooth(); with
 /// freeze_unrefined the nodes of hexes no level touched frozen), its stored scaled
 /// Jacobians updated, and checked again: the last level's invalid hexes are judged here.
-void smooth_result(const impl::LevelRun& run, LatticeMesh& lm, RefineResult& out) {
+void smooth_result(const impl::LevelRun& run, HexMesh& mesh, RefineResult& out, std::int64_t input_euler = impl::kBallEuler) {
   const RefineOptions& options = run.options;
   run.progress("smoothing", 0.95);
   SmoothOptions so = *options.smooth;
   so.frozen.clear();
-  if (options.freeze_unrefined) so.frozen = unrefined_vertices(lm.mesh);
-  out.smoothing = smooth(lm.mesh, so);
+  if (options.freeze_unrefined) so.frozen = unrefined_vertices(mesh);
+  out.smoothing = smooth(mesh, so);
   // Positions moved: the stored quality and the inverted-hex check follow them.
-  std::vector<double> values = scaled_jacobians(lm.mesh);
-  auto sj = lm.mesh.hex_attributes().get(keys::scaled_jacobian);
+  std::vector<double> values = scaled_jacobians(mesh);
+  auto sj = mesh.hex_attributes().get(keys::scaled_jacobian);
   std::copy(values.begin(), values.end(), sj.begin());
   out.smoothed_check =
-      impl::judged(check_conformity(lm.mesh, values), impl::kBallEuler, options.levels, options.allow_invalid, run.subject);
+      impl::judged(check_conformity(mesh, values), input_euler, options.levels, options.allow_invalid, run.subject);
 }
 
 }  // namespace
@@ -201,9 +200,106 @@ RefineResult refine_grid(HexMesh grid, const RefineOptions& options, const std::
     out.iterations.push_back(std::move(it));
   }
   if (quality.input_table) out.iterations[0].quality = *quality.input_table;
-  if (options.smooth) smooth_result(run, lm, out);
+  if (options.smooth) smooth_result(run, lm.mesh, out);
   run.progress("done", 1.0);
   out.mesh = std::move(lm.mesh);
+  return out;
+}
+
+namespace {
+
+/// What refine() and plan_mesh() check first on a mesh that is not a grid.
+void require_mesh_request(const HexMesh& mesh, const RefineOptions& options, const std::string& what) {
+  if (options.regions.empty()) throw Error("refine: no region given");
+  if (mesh.n_hexes() == 0) throw Error(what + ": the mesh has no hexes");
+  require_finite_points(mesh, what);
+  if (options.method == Method::Pillow1 || options.method == Method::Pillow2)
+    throw Error("refine of " + escape_text(what, 200) + ": " + method_name(options.method) +
+                " needs a structured grid; on this mesh use --method 3-refinement");
+  if (options.method == Method::ThreeRefinement && options.levels != 1)
+    throw Error("refine: the 3-refinement baseline is done for one level");
+}
+
+/// 3-refinement by node marking of a mesh that is not a grid: mark (mark_cells), close
+/// (close_node_marking), instantiate (three_refined_mesh), check (against the input's
+/// boundary Euler characteristic), smooth when asked.
+RefineResult refine_mesh_three(HexMesh mesh, const RefineOptions& options, const std::string& what) {
+  const impl::LevelRun run(options, what);
+  impl::add_refinement_attributes(mesh, what);
+  const std::int64_t euler = impl::boundary_euler(mesh);
+  RefineResult out;
+  IterationReport first;
+  first.quality.elements = mesh.n_hexes();
+  std::vector<double> input_values;
+  if (options.input_quality) {
+    input_values = scaled_jacobians(mesh);
+    first.quality = quality_table(input_values);
+  }
+  out.iterations.push_back(std::move(first));
+  IterationReport it;
+  it.level = 1;
+  impl::Stopwatch clock;
+  run.progress("level 1: marking nodes", 0.0);
+  const std::vector<char> marked = mark_cells(mesh, options.regions);
+  const std::vector<char> split = impl::close_node_marking(mesh, marked, options.closure, it.closure);
+  it.seconds_plan = clock.lap();
+  run.progress("level 1: instantiating", 0.3);
+  HexMesh refined = impl::three_refined_mesh(mesh, split, 1, it.plan.template_uses, run.subject + " (3-refinement)");
+  for (const std::size_t u : it.plan.template_uses) it.plan.refined_hexes += u;
+  it.plan.output_hexes = refined.n_hexes();
+  it.seconds_instantiate = clock.lap();
+  run.progress("level 1: checking", 0.6);
+  auto sj = refined.hex_attributes().add(keys::scaled_jacobian, 0.0);
+  const std::vector<double> values = scaled_jacobians(refined);
+  std::copy(values.begin(), values.end(), sj.begin());
+  it.quality = quality_table(values);
+  it.check = impl::judged(check_conformity(refined, values), euler, 1, run.allow_invalid_at(1), run.subject);
+  it.seconds_check = clock.lap();
+  out.iterations.push_back(std::move(it));
+  if (options.smooth) smooth_result(run, refined, out, euler);
+  run.progress("done", 1.0);
+  out.mesh = std::move(refined);
+  return out;
+}
+
+}  // namespace
+
+bool is_structured_grid(const HexMesh& mesh) {
+  return mesh.n_hexes() > 0 && (numbered_as_grid(mesh) || recognise_structured(mesh));
+}
+
+RefineResult refine(HexMesh mesh, const RefineOptions& options, const std::string& what) {
+  if (is_structured_grid(mesh)) return refine_grid(std::move(mesh), options, what);
+  require_mesh_request(mesh, options, what);
+  if (options.method == Method::TwoRefinement) return impl::refine_unstructured_two(std::move(mesh), options, what);
+  return refine_mesh_three(std::move(mesh), options, what);
+}
+
+PlanOnly plan_mesh(HexMesh mesh, const RefineOptions& options, const std::string& what) {
+  if (is_structured_grid(mesh)) return plan_grid(std::move(mesh), options, what);
+  require_mesh_request(mesh, options, what);
+  if (options.method != Method::ThreeRefinement)
+    throw impl::unstructured_two_refusal(what);
+  PlanOnly out;
+  const std::vector<char> marked = mark_cells(mesh, options.regions);
+  const std::vector<char> split = impl::close_node_marking(mesh, marked, options.closure, out.closure);
+  out.plan.template_uses.assign(templates::default_library().size(), 0);
+  const auto lib = templates::default_library();
+  std::size_t copied = 0;
+  for (const HexId h : mesh.hexes()) {
+    EdgeMask m = 0;
+    for (int e = 0; e < hex::kEdges; ++e)
+      if (split[mesh.edge(h, e).idx()]) m = static_cast<EdgeMask>(m | (1u << e));
+    if (m == 0) {
+      ++copied;
+      continue;
+    }
+    const templates::Placement* p = impl::three_placement(m);
+    ++out.plan.template_uses[p->index];
+    ++out.plan.refined_hexes;
+    out.plan.output_hexes += p->hexes.size();
+  }
+  out.plan.output_hexes += copied;
   return out;
 }
 

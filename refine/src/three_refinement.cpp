@@ -15,6 +15,7 @@
 
 #include "carry.hpp"
 #include "levels.hpp"
+#include "three_refinement.hpp"
 
 namespace hexdual::refine {
 
@@ -83,31 +84,25 @@ std::uint64_t node_key(const HexMesh& m, HexId h, const std::array<int, 3>& q, s
 
 }  // namespace
 
-LatticeMesh refine_three(const LatticeMesh& lm, std::span<const CellBox> zones, int level, std::vector<std::size_t>& uses) {
-  const HexMesh& in = lm.mesh;
+const templates::Placement* impl::three_placement(EdgeMask m) { return three_table().find(m); }
+
+HexMesh impl::three_refined_mesh(const HexMesh& in, std::span<const char> split, int level, std::vector<std::size_t>& uses,
+                                 const std::string& subject) {
   const auto& table = three_table();
   const auto lib = templates::default_library();
   uses.assign(lib.size(), 0);
-  // Split edges: every edge of a URZ cell (in thirds).
-  std::vector<char> split(in.n_edges(), 0);
-  std::vector<char> urz(in.n_hexes(), 0);
-  for (const CellBox& b : zones)
-    for (int k = b.lo[2]; k <= b.hi[2]; ++k)
-      for (int j = b.lo[1]; j <= b.hi[1]; ++j)
-        for (int i = b.lo[0]; i <= b.hi[0]; ++i) {
-          const HexId h = lm.hex_at({i, j, k});
-          if (!h.is_valid()) throw Error("refine: zone " + b.str() + " holds a cell that is not of the finest lattice");
-          urz[h.idx()] = 1;
-          for (int e = 0; e < hex::kEdges; ++e) split[in.edge(h, e).idx()] = 1;
-        }
   detail::BigVector<Vec3> points(in.points().begin(), in.points().end());
   detail::BigVector<HexCell> cells;
   std::vector<std::uint32_t> parent;
   std::vector<std::int32_t> tmpl;
+  // Per input hex: its placement (nullptr: copied) and its first child, for the side sets.
+  std::vector<const templates::Placement*> placed(in.n_hexes(), nullptr);
+  std::vector<std::uint32_t> first_child(in.n_hexes() + 1, 0);
   std::unordered_map<std::uint64_t, std::uint32_t> nodes;
   std::uint64_t interior = 0;
   for (std::uint32_t hh = 0; hh < in.n_hexes(); ++hh) {
     const HexId h(hh);
+    first_child[hh] = static_cast<std::uint32_t>(cells.size());
     EdgeMask m = 0;
     for (int e = 0; e < hex::kEdges; ++e)
       if (split[in.edge(h, e).idx()]) m = static_cast<EdgeMask>(m | (1u << e));
@@ -119,9 +114,10 @@ LatticeMesh refine_three(const LatticeMesh& lm, std::span<const CellBox> zones, 
     }
     const templates::Placement* p = table.find(m);
     if (!p)
-      throw RefineError("refine (3-refinement): hex " + std::to_string(hh) + " has split mask " +
+      throw RefineError(subject + ": hex " + std::to_string(hh) + " has split mask " +
                         templates::to_bits(templates::SplitPattern(m)) +
                         ", which no 3-refinement template fills (boxes too close together?)");
+    placed[hh] = p;
     const int scale = kL / p->tmpl->lattice;
     const HexPoints hp = in.hex_points(h);
     std::vector<std::uint32_t> ids(p->local.size());
@@ -148,16 +144,60 @@ LatticeMesh refine_three(const LatticeMesh& lm, std::span<const CellBox> zones, 
       tmpl.push_back(tid);
     }
   }
+  first_child[in.n_hexes()] = static_cast<std::uint32_t>(cells.size());
   AttributeSet attrs = impl::carry_hex_attributes(in.hex_attributes(), parent, tmpl, level);
+  HexMesh out;
+  try {
+    out = HexMesh(std::move(points), std::move(cells));
+  } catch (const TopologyError& e) {
+    throw RefineError(subject + ": the templates do not fit together (" + e.what() + ")");
+  }
+  out.hex_attributes() = std::move(attrs);
+  // Side sets: a face of a copied hex stays that hex's face; a face of a replaced hex
+  // becomes the children's faces lying on it (all 4 corners on the parent's face plane
+  // of the template's lattice).
+  for (const SideSet& set : in.side_sets()) {
+    SideSet mapped{set.id, set.name, {}};
+    for (const HalfFaceId hf : set.faces) {
+      const std::uint32_t h = hf.idx() / 6;
+      const int f = static_cast<int>(hf.idx() % 6);
+      const templates::Placement* p = placed[h];
+      if (!p) {
+        mapped.faces.push_back(HalfFaceId(6 * first_child[h] + static_cast<std::uint32_t>(f)));
+        continue;
+      }
+      const int axis = f / 2, at = (f % 2) * p->tmpl->lattice;
+      for (std::size_t c = 0; c < p->hexes.size(); ++c)
+        for (int lf = 0; lf < 6; ++lf) {
+          bool on = true;
+          for (int i = 0; i < 4 && on; ++i)
+            on = p->local[p->hexes[c][static_cast<std::size_t>(hex::kFaceCorners[static_cast<std::size_t>(lf)][static_cast<std::size_t>(i)])]][static_cast<std::size_t>(axis)] == at;
+          if (on) mapped.faces.push_back(HalfFaceId(6 * (first_child[h] + static_cast<std::uint32_t>(c)) + static_cast<std::uint32_t>(lf)));
+        }
+    }
+    out.side_sets().push_back(std::move(mapped));
+  }
+  normalise(out.side_sets());
+  out.node_sets() = in.node_sets();
+  return out;
+}
+
+LatticeMesh refine_three(const LatticeMesh& lm, std::span<const CellBox> zones, int level, std::vector<std::size_t>& uses) {
+  const HexMesh& in = lm.mesh;
+  // Split edges: every edge of a URZ cell (in thirds).
+  std::vector<char> split(in.n_edges(), 0);
+  for (const CellBox& b : zones)
+    for (int k = b.lo[2]; k <= b.hi[2]; ++k)
+      for (int j = b.lo[1]; j <= b.hi[1]; ++j)
+        for (int i = b.lo[0]; i <= b.hi[0]; ++i) {
+          const HexId h = lm.hex_at({i, j, k});
+          if (!h.is_valid()) throw Error("refine: zone " + b.str() + " holds a cell that is not of the finest lattice");
+          for (int e = 0; e < hex::kEdges; ++e) split[in.edge(h, e).idx()] = 1;
+        }
   LatticeMesh out;
   out.base_dims = lm.base_dims;
   out.resolution = lm.resolution;
-  try {
-    out.mesh = HexMesh(std::move(points), std::move(cells));
-  } catch (const TopologyError& e) {
-    throw RefineError(std::string("refine (3-refinement): the templates do not fit together (") + e.what() + ")");
-  }
-  out.mesh.hex_attributes() = std::move(attrs);
+  out.mesh = impl::three_refined_mesh(in, split, level, uses, "refine (3-refinement)");
   // The result is not a lattice at a power of two: no cell of it is a lattice cell.
   out.cell.assign(out.mesh.n_hexes(), Cell{kNoCell, kNoCell, kNoCell});
   out.index_cells();

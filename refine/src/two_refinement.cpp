@@ -27,8 +27,25 @@ std::vector<CellBox> spec_boxes(const LatticeMesh& input, std::span<const Region
       case RegionSpec::Kind::Top:
         out.push_back({{0, 0, std::max(0, D[2] - s.layers)}, {D[0] - 1, D[1] - 1, D[2] - 1}});
         break;
-      case RegionSpec::Kind::Field: {
-        const RegionSpec one[1] = {s};
+      case RegionSpec::Kind::Field:
+      case RegionSpec::Kind::Ball:
+      case RegionSpec::Kind::Aabb:
+      case RegionSpec::Kind::Cells: {
+        // A finer cell's centroid lies within half an input cell's diagonal of its input
+        // cell's centroid: ball and aabb grown by that select every input cell a later
+        // level's cells may come from.
+        RegionSpec grown = s;
+        if (s.kind == RegionSpec::Kind::Ball || s.kind == RegionSpec::Kind::Aabb) {
+          double reach = 0;
+          for (const HexId h : input.mesh.hexes()) {
+            const HexPoints p = input.mesh.hex_points(h);
+            reach = std::max(reach, 0.5 * norm(p[6] - p[0]));
+          }
+          grown.radius += reach;
+          grown.min = grown.min - Vec3{reach, reach, reach};
+          grown.max = grown.max + Vec3{reach, reach, reach};
+        }
+        const RegionSpec one[1] = {grown};
         for (const CellBox& b : component_boxes(input, mark_region(input, one)))
           out.push_back({{b.lo[0] << r, b.lo[1] << r, b.lo[2] << r},
                          {((b.hi[0] + 1) << r) - 1, ((b.hi[1] + 1) << r) - 1, ((b.hi[2] + 1) << r) - 1}});

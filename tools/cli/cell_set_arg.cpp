@@ -1,9 +1,9 @@
 // --cells ID,... | @FILE | field:NAME[=V] (cell_set_arg.hpp).
 #include "cell_set_arg.hpp"
 
-#include <charconv>
 #include <cmath>
-#include <fstream>
+
+#include "hexdual/core/hex_ids.hpp"
 
 #include "cli.hpp"
 
@@ -11,38 +11,12 @@ namespace hexdual::cli {
 
 namespace {
 
-/// A whole token as a non-negative id, or false.
-bool parse_id(std::string_view s, long long& v) {
-  while (!s.empty() && (s.front() == ' ' || s.front() == '\t')) s.remove_prefix(1);
-  while (!s.empty() && (s.back() == ' ' || s.back() == '\t' || s.back() == '\r')) s.remove_suffix(1);
-  if (s.empty()) return false;
-  const auto r = std::from_chars(s.data(), s.data() + s.size(), v);
-  return r.ec == std::errc() && r.ptr == s.data() + s.size() && v >= 0;
-}
-
-void check_range(std::vector<HexId>& out, long long v, const HexMesh& mesh, const std::string& where) {
-  if (v >= static_cast<long long>(mesh.n_hexes()))
-    throw Error(where + ": hex " + std::to_string(v) + " is out of range (the mesh has " + std::to_string(mesh.n_hexes()) +
-                " hexes, ids 0 to " + std::to_string(static_cast<long long>(mesh.n_hexes()) - 1) + ")");
-  out.push_back(HexId(static_cast<std::uint32_t>(v)));
-}
-
-std::vector<HexId> from_file(const std::string& path, const HexMesh& mesh, const std::string& option) {
-  std::ifstream in(path);
-  if (!in) throw Error(option + " @" + path + ": cannot open " + quote(path));
+/// The ids of a parsed list, range-checked against the mesh (hex_ids.hpp).
+std::vector<HexId> checked(const HexIdList& list, const HexMesh& mesh, const std::string& option) {
+  check_hex_ids(list, mesh.n_hexes(), option);
   std::vector<HexId> out;
-  std::string line;
-  for (std::size_t n = 1; std::getline(in, line); ++n) {
-    const auto hash = line.find('#');
-    std::string_view s(line);
-    if (hash != std::string::npos) s = s.substr(0, hash);
-    if (s.find_first_not_of(" \t\r") == std::string_view::npos) continue;
-    long long v;
-    const std::string where = path + ":" + std::to_string(n);
-    if (!parse_id(s, v)) throw Error(where + ": " + quote(std::string(s.substr(0, 40))) + " is not a hex id (one per line)");
-    check_range(out, v, mesh, where);
-  }
-  if (in.bad()) throw Error(option + " @" + path + ": read error");
+  out.reserve(list.ids.size());
+  for (const std::uint64_t v : list.ids) out.push_back(HexId(static_cast<std::uint32_t>(v)));
   return out;
 }
 
@@ -52,10 +26,11 @@ std::vector<HexId> from_field(const std::string& spec, const HexMesh& mesh, cons
   long long value = 0;
   if (const auto eq = spec.rfind('='); eq != std::string::npos) {
     name = spec.substr(0, eq);
-    if (!parse_id(std::string_view(spec).substr(eq + 1), value) &&
-        !(spec.size() > eq + 2 && spec[eq + 1] == '-' && parse_id(std::string_view(spec).substr(eq + 2), value) &&
-          (value = -value, true)))
+    std::uint64_t magnitude = 0;
+    const bool negative = spec.size() > eq + 2 && spec[eq + 1] == '-';
+    if (!parse_hex_id(std::string_view(spec).substr(eq + (negative ? 2 : 1)), magnitude) || magnitude > (1ull << 53))
       throw UsageError(option + " field:" + spec + ": the value after '=' must be an integer");
+    value = negative ? -static_cast<long long>(magnitude) : static_cast<long long>(magnitude);
     has_value = true;
   }
   if (name.empty()) throw UsageError(option + " field:NAME needs an attribute name");
@@ -90,22 +65,16 @@ std::vector<HexId> from_field(const std::string& spec, const HexMesh& mesh, cons
 std::vector<HexId> parse_cell_set(const std::string& text, const HexMesh& mesh, const std::string& option) {
   if (text.rfind('@', 0) == 0) {
     if (text.size() == 1) throw UsageError(option + " @FILE needs a file name");
-    return from_file(text.substr(1), mesh, option);
+    return checked(read_hex_id_file(text.substr(1), option), mesh, option);
   }
   if (text.rfind("field:", 0) == 0) return from_field(text.substr(6), mesh, option);
-  std::vector<HexId> out;
-  std::size_t start = 0;
-  while (true) {
-    const auto comma = text.find(',', start);
-    const std::string item = text.substr(start, comma == std::string::npos ? std::string::npos : comma - start);
-    long long v;
-    if (!parse_id(item, v) || v >= static_cast<long long>(kInvalidIndex))
-      throw UsageError(option + ": " + quote(item) + " is not a hex id (ID,ID,..., @FILE or field:NAME)");
-    check_range(out, v, mesh, option);
-    if (comma == std::string::npos) break;
-    start = comma + 1;
+  HexIdList list;
+  try {
+    list = parse_hex_id_list(text, option, "ID,ID,..., @FILE or field:NAME");
+  } catch (const Error& e) {
+    throw UsageError(e.what());  // a malformed list is a usage error (exit 2)
   }
-  return out;
+  return checked(list, mesh, option);
 }
 
 }  // namespace hexdual::cli

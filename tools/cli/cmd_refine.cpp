@@ -1,5 +1,6 @@
-// hexdual refine: conforming 2-refinement of a structured grid (refine/refine.hpp),
-// the thesis-style quality table per iteration, or the plan alone (--plan).
+// hexdual refine: conforming 2-refinement of a structured grid, or 3-refinement by node
+// marking of any hex mesh (refine/refine.hpp refine()), the thesis-style quality table per
+// iteration, or the plan alone (--plan).
 #include <cstdio>
 #include <iostream>
 
@@ -40,11 +41,23 @@ constexpr const char* kHelp =
     "\n"
     "The grid: MESH (a file holding one structured block), or a box grid of unit cells\n"
     "(--grid), or a terrain grid from an ESRI ASCII DEM (--dem, as `hexdual grid --dem`).\n"
+    "Any other conforming hex mesh (MESH: unstructured, curved, with singular edges) is refined\n"
+    "with --method 3-refinement by node marking: the nodes of the region's hexes are marked, an\n"
+    "edge with both ends marked is split in thirds, a hex whose split edges are not none, one\n"
+    "edge, one face's 4 or all 12 gets its 8 nodes marked (closure rule \"nodes\", to a fixpoint),\n"
+    "then every hex gets the full-27, face-13 or edge-5 template, placed by its trilinear map\n"
+    "(boundary nodes stay on the input's boundary quads); side sets follow the faces. Without\n"
+    "--method such a mesh is refused (exit 1) naming the method to use.\n"
     "\n"
     "SPEC (several --region are united):\n"
     "  box:I0-I1,J0-J1,K0-K1   input cells I0..I1 x J0..J1 x K0..K1 (inclusive, 0-based)\n"
     "  top:N                   the N cell layers under the +z boundary (on a DEM: the terrain)\n"
     "  field:NAME              cells whose cell data NAME is not 0\n"
+    "  ball:X,Y,Z,R            cells whose centroid (mean of the 8 corners) is in the closed ball\n"
+    "  aabb:X0,Y0,Z0,X1,Y1,Z1  cells whose centroid is in the closed box\n"
+    "  cells:ID,ID,...         input hexes by 0-based id; cells:@FILE one id per line (as --cells)\n"
+    "box: and top: need a grid; on a grid ball/aabb use the finest cells' centroids, cells: their\n"
+    "input cell.\n"
     "With --levels N the region is evaluated again on the finest cells of the latest level and\n"
     "refined again (top:N counts layers of the finest cells; a box is the region its input\n"
     "cells cover).\n"
@@ -90,7 +103,8 @@ constexpr const char* kHelp =
     "             concave zones' smoothing)\n"
     HEXDUAL_ALLOW_INVALID_HELP
     "--plan       print the plan (sheets per family: pieces, rows, U-turns, slabs; template\n"
-    "             counts) and build nothing; no -o needed\n"
+    "             counts; for 3-refinement of a mesh: the marked hexes, closure steps and\n"
+    "             template counts) and build nothing; no -o needed\n"
     "--binary     binary payload where the format has one; --format NAME: vtk, vtu, mesh,\n"
     "             msh2, msh4, ovm (default from OUT's extension)\n"
     "Progress goes to stderr on a terminal for runs over half a second (hexdual --quiet: none).\n"
@@ -104,7 +118,8 @@ constexpr const char* kHelp =
     "Cell data of OUT: level, source_cell, template (1-6 = a-f, 0 = unchanged), scaled_jacobian,\n"
     "and the input's cell data carried to the children (ijk as source_ijk).\n"
     "Exit 1 with a one-line reason and no OUT for: a region outside the grid, an empty region,\n"
-    "a malformed SPEC, a mesh that is not a structured grid, a region --no-closure refuses, a\n"
+    "a malformed SPEC (or cells file: FILE:LINE), a mesh that is not a structured grid without\n"
+    "--method 3-refinement, a region --no-closure refuses, a\n"
     "result with invalid hexes (without --allow-invalid). Exit 3: written with invalid hexes\n"
     "because --allow-invalid asked for it.\n";
 
@@ -221,7 +236,10 @@ int run(int argc, char** argv) {
     } catch (const Error& e) {
       throw cli::UsageError(std::string("--method: ") + e.what());
     }
-    if (o.method != Method::TwoRefinement && plan_mode) throw cli::UsageError("--plan plans 2-refinement (the baselines are not planned)");
+    if (o.method != Method::TwoRefinement && o.method != Method::ThreeRefinement && plan_mode)
+      throw cli::UsageError("--plan plans 2-refinement, or 3-refinement of a mesh that is not a grid (the other baselines are not planned)");
+    if (o.method == Method::ThreeRefinement && plan_mode && args.positional().empty())
+      throw cli::UsageError("--plan plans 2-refinement on a grid (the 3-refinement baseline of a grid is not planned)");
   }
   if (auto n = args.get("nesting")) {
     if (*n != "grow" && *n != "shrink") throw cli::UsageError("--nesting: expected grow or shrink, got '" + *n + "'");
@@ -289,8 +307,10 @@ int run(int argc, char** argv) {
   }
 
   if (plan_mode) {
+    if (o.method == Method::ThreeRefinement && is_structured_grid(grid))
+      throw cli::UsageError("--plan plans 2-refinement on a grid (the 3-refinement baseline of a grid is not planned)");
     // Every level sized (estimate_refinement), level 1 planned exactly.
-    const PlanOnly p = plan_grid(std::move(grid), o, what);
+    const PlanOnly p = plan_mesh(std::move(grid), o, what);
     const RefineEstimate* est = &p.estimate;
     if (!args.has("json") && o.levels > 1) {
       for (int L = 1; L <= o.levels; ++L)
@@ -321,7 +341,7 @@ int run(int argc, char** argv) {
       const auto at = static_cast<std::uint64_t>(f * 1000);
       if (at > shown) progress.advance(at - shown), shown = at;
     };
-    r = hexdual::refine::refine_grid(std::move(grid), o, what);
+    r = hexdual::refine::refine(std::move(grid), o, what);
   }
   const int status = cli::check_before_write(r.mesh.hex_attributes().get(keys::scaled_jacobian), args.has("allow-invalid"),
                                              "refine", o.smooth ? "" : "--smooth may repair it");
@@ -361,4 +381,4 @@ int run(int argc, char** argv) {
 
 }  // namespace
 
-HEXDUAL_COMMAND("refine", "conforming 2-refinement of a structured grid (one-, two-, three-directional, levels)", run);
+HEXDUAL_COMMAND("refine", "conforming 2-refinement of a structured grid (one-, two-, three-directional, levels); 3-refinement of any hex mesh", run);

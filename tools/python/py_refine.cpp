@@ -25,6 +25,9 @@ const char* kind_name(RegionSpec::Kind k) {
     case RegionSpec::Kind::Box: return "box";
     case RegionSpec::Kind::Top: return "top";
     case RegionSpec::Kind::Field: return "field";
+    case RegionSpec::Kind::Ball: return "ball";
+    case RegionSpec::Kind::Aabb: return "aabb";
+    case RegionSpec::Kind::Cells: return "cells";
   }
   return "unknown";
 }
@@ -77,7 +80,8 @@ RefineOptions options_from(const py::handle& regions, int levels, bool closure, 
 }
 
 constexpr const char* kRefineDoc =
-    "Conforming 2-refinement of a structured grid, as `hexdual refine` (C++ refine_grid, "
+    "Conforming 2-refinement of a structured grid, or 3-refinement by node marking of any hex mesh "
+    "(method='3-refinement'), as `hexdual refine` (C++ refine(), "
     "refine/include/hexdual/refine/refine.hpp): each refined hex is split 1 to 8, with a two-layer "
     "transition of the templates a-f (hexdual.templates), planned as sheet insertions, once per level: "
     "mark -> close -> plan -> validate the plan -> instantiate the templates -> check the mesh.\n\n"
@@ -89,6 +93,14 @@ constexpr const char* kRefineDoc =
     "grid: under the terrain)\n"
     "  'field:NAME'             cells whose cell data NAME (int32 or float64, first component) is not 0; "
     "refined hexes inherit their parent's value\n"
+    "  'ball:X,Y,Z,R'           cells whose centroid (mean of the 8 corners) is in the closed ball\n"
+    "  'aabb:X0,Y0,Z0,X1,Y1,Z1' cells whose centroid is in the closed box\n"
+    "  'cells:ID,...'           input hexes by id ('cells:@FILE': one id per line, as --cells)\n"
+    "A mesh that is not a structured grid (unstructured, curved, singular edges) is refined with "
+    "method='3-refinement' by node marking (marked hexes' nodes; an edge with both ends marked split in "
+    "thirds; a hex whose split edges fit no template gets its 8 nodes marked, closure step 'nodes'; "
+    "templates full-27, face-13, edge-5 by the parent's trilinear map; side sets follow the faces); "
+    "box: and top: need a grid; other methods on such a mesh raise RefineError naming the one to use.\n"
     "levels: refinement iterations (1..12); each evaluates the regions again on the finest cells of the "
     "latest level (top:N counts layers of the finest cells; a box is the region its input cells cover).\n"
     "closure: grow the marked cells until they can be planned (each connected part to its bounding box, "
@@ -140,7 +152,8 @@ constexpr const char* kRefineDoc =
     "region that cannot be planned or that closure=False refuses; ValueError for bad levels or nesting.";
 
 constexpr const char* kPlanDoc =
-    "The plan of the first level only, no mesh built, as `hexdual refine --plan --json` (C++ plan_grid): "
+    "The plan of the first level only, no mesh built, as `hexdual refine --plan --json` (C++ plan_mesh; "
+    "method='3-refinement' on a mesh that is not a grid: the node-marking closure and template counts): "
     "closure, the plan (per zone: the URZ box, the family order, and per family the sheets normal to its "
     "axis: region, pieces, the rows pairing them, slab cells, U-turn hexes; the orders tried) and its "
     "validation (every mask filled by a template, no edge split by two families, every piece paired "
@@ -217,7 +230,7 @@ void register_refine(py::module_& m) {
         RefineResult r;
         {
           py::gil_scoped_release release;
-          r = refine_grid(std::move(grid), o, what);
+          r = hexdual::refine::refine(std::move(grid), o, what);
         }
         py::object rep = report([&](cli::RecordWriter& w) { cli::refine_record(w, r, std::nullopt, o.method); });
         return py::make_tuple(py::cast(std::move(r.mesh)), rep);
@@ -230,18 +243,20 @@ void register_refine(py::module_& m) {
   m.def(
       "plan",
       [](const py::object& mesh, const py::object& regions, int levels, bool closure, std::optional<std::string> order,
-         const std::string& nesting, bool concave) {
-        const RefineOptions o = options_from(regions, levels, closure, order, nesting, concave);
+         const std::string& nesting, bool concave, const std::string& method) {
+        RefineOptions o = options_from(regions, levels, closure, order, nesting, concave);
+        o.method = parse_method(method);
         auto [grid, what] = grid_from(mesh);
         PlanOnly p;
         {
           py::gil_scoped_release release;
-          p = plan_grid(std::move(grid), o, what);
+          p = plan_mesh(std::move(grid), o, what);
         }
         return report([&](cli::RecordWriter& w) { cli::refine_plan_record(w, p); });
       },
       py::arg("mesh"), py::arg("regions"), py::kw_only(), py::arg("levels") = 1, py::arg("closure") = true,
-      py::arg("order") = py::none(), py::arg("nesting") = "grow", py::arg("concave") = true, kPlanDoc);
+      py::arg("order") = py::none(), py::arg("nesting") = "grow", py::arg("concave") = true,
+      py::arg("method") = "2-refinement", kPlanDoc);
 }
 
 }  // namespace hexdual::python

@@ -64,8 +64,9 @@ using templates::kAllEdges;
 /// (what later levels need, refine.hpp) and "valid" (a concave zone the smoothing in the
 /// mesh left invalid, grown to its bounding box); "concave" is a union kept concave or
 /// not, and why.
-enum class ClosureRule : std::uint8_t { Box, Merge, Pairing, FineCells, Nesting, Concave, Valid };
-/// "box", "merge", "pairing", "fine cells", "nesting", "concave", "valid": the rule's name in
+enum class ClosureRule : std::uint8_t { Box, Merge, Pairing, FineCells, Nesting, Concave, Valid, Nodes };
+/// "box", "merge", "pairing", "fine cells", "nesting", "concave", "valid", "nodes" (3-refinement's
+/// node marking on any mesh: a hex whose split edges fit no template gets its 8 nodes marked): the rule's name in
 /// the reports (JSON "rule") and in the refusals.
 [[nodiscard]] std::string_view rule_name(ClosureRule rule);
 

@@ -243,4 +243,40 @@ struct PlanOnly {
 };
 [[nodiscard]] PlanOnly plan_grid(HexMesh grid, const RefineOptions& options, const std::string& what = "the mesh");
 
+/// Whether refine() takes the grid path: the mesh is one structured block (numbered as a
+/// grid, or recognised as one: core/grid.hpp recognise_structured; O(n)).
+[[nodiscard]] bool is_structured_grid(const HexMesh& mesh);
+
+/// Refines any conforming hex mesh (issue 24). A structured grid goes to refine_grid
+/// unchanged (every method, levels, box:/top: specs). Any other mesh (its regions marked
+/// by mark_cells: ball, aabb, cells, field):
+///  * Method::ThreeRefinement, one level: 3-refinement by node marking. The nodes of the
+///    marked hexes are marked; an edge is split in thirds when both its ends are; a hex
+///    whose split edges are not none, one edge, the 4 edges of one face or all 12 gets its
+///    8 nodes marked, to a fixpoint (closure rule "nodes", one step per round; with
+///    closure false refused instead). Each hex then gets the "3-refinement" template of its
+///    mask (full-27, face-13, edge-5), placed by its trilinear map (a new node on a face of
+///    the input lies on that face's bilinear patch, so boundary nodes stay on the input's
+///    boundary quads; volume is kept exactly where faces are planar), welded by exact keys
+///    on the parent entity. Singular edges (valence 3, 5, 6 ...) need nothing special: the
+///    templates meet face by face, and a face's pattern depends on its split edges only.
+///    Hex attributes as on grids (level, source_cell = the input hex, template, scaled_
+///    jacobian, the input's carried); a side-set face of a refined hex becomes its
+///    children's faces on it (9 for a face split in full), node sets are kept.
+///    The result is checked as on grids (dual/ checks, the input's boundary Euler
+///    characteristic, validity: RefineError unless allow_invalid); `smooth` and
+///    freeze_unrefined work as on grids. iterations[1].plan: template_uses, refined_hexes,
+///    output_hexes (no zones).
+///  * Method::TwoRefinement: the unstructured 2-refinement (RefineError naming
+///    --method 3-refinement where it is not available).
+///  * pillow1, pillow2: Error (they need a grid).
+/// Errors: as mark_cells (box: and top: refused on such a mesh), an empty mesh, non-finite
+/// points, levels != 1 for 3-refinement.
+[[nodiscard]] RefineResult refine(HexMesh mesh, const RefineOptions& options, const std::string& what = "the mesh");
+
+/// The plan of refine() without building: plan_grid on a grid; on any other mesh with
+/// Method::ThreeRefinement, the node-marking closure and the template counts
+/// (plan.template_uses, refined_hexes, output_hexes; no zones, no estimate).
+[[nodiscard]] PlanOnly plan_mesh(HexMesh mesh, const RefineOptions& options, const std::string& what = "the mesh");
+
 }  // namespace hexdual::refine
