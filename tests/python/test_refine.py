@@ -7,7 +7,7 @@ import numpy as np
 import pytest
 
 import hexdual
-from conftest import EXAMPLES, cli, cli_json
+from conftest import DATA, EXAMPLES, cli, cli_json
 
 NAMES = hexdual.templates.names()
 TID = {name: NAMES.index(name) + 1 for name in NAMES}  # cell data 'template': 1 + library index
@@ -361,3 +361,29 @@ def test_baselines_follow_the_validity_rule(method):
     assert r["levels"][0]["check"]["degenerate"] == 4 and r["levels"][0]["closure"]["steps"] == []
     sj = hexdual.scaled_jacobians(m)
     assert (sj >= 1e29).sum() == 4 and ((sj > 1e-9) & (sj <= 1)).sum() == m.n_hexes - 4
+
+
+def test_three_refinement_of_a_published_mesh_equals_the_cli(tmp_path):
+    # Issue 24: a mesh that is not a grid, refined by 3-refinement (node marking). Hex 0
+    # and hex 100 of double_hinge.mesh: the counts add up template by template (27, 13
+    # and 5 children; every other input hex copied), and the CLI's --json is the same.
+    path = os.path.join(DATA, "published", "double_hinge.mesh")
+    m, r = hexdual.refine(path, ["cells:0,100"], method="3-refinement")
+    lv = r["levels"][0]
+    uses = lv["template_counts"]
+    children = {"full-27": 27, "face-13": 13, "edge-5": 5}
+    assert set(uses) <= set(children) and uses.get("full-27", 0) >= 2
+    assert m.n_hexes == 3770 - sum(uses.values()) + sum(children[t] * n for t, n in uses.items())
+    assert lv["closure"]["marked"] == 2
+    out = str(tmp_path / "out.vtu")
+    c = cli_json("refine", path, "--region", "cells:0,100", "--method", "3-refinement", "-o", out)
+    assert c["levels"][0]["template_counts"] == uses and c["iterations"] == r["iterations"]
+    assert hexdual.plan(path, "cells:0,100", method="3-refinement")["template_counts"] == uses
+    # The source cells: hex 0's 27 children name it.
+    assert int(np.count_nonzero(m.cell_data["source_cell"] == 0)) == 27
+    # Without the method: refused, naming the one to use.
+    with pytest.raises(hexdual.RefineError, match="--method 3-refinement"):
+        hexdual.refine(path, "cells:0")
+    assert hexdual.parse_region("ball:0,0,0,1").kind == "ball"
+    assert hexdual.parse_region("aabb:0,0,0,1,1,1").kind == "aabb"
+    assert hexdual.parse_region("cells:1,2").kind == "cells"

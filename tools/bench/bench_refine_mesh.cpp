@@ -1,0 +1,65 @@
+// Benchmark of refine() on a mesh that is not a structured grid (issue 24): 3-refinement
+// by node marking of a ball of about 1/8 of the hexes (centre of the mesh, radius
+// n * (3 / (32 pi))^(1/3), so 4/3 pi r^3 = n^3 / 8) of bench_smooth's case 2: an n^3 grid
+// of unit cells, interior nodes displaced by up to 0.1, its central (n/2)^3 block pillowed
+// (valence-3 and -5 edges: no longer a grid). n = 100: 1,015,000 hexes.
+//
+// BM_ThreeRefineMesh: refine() as the CLI calls it, without reading or writing files:
+// the grid test (is_structured_grid), marking, node-marking closure, instantiation with the
+// kernel build, scaled Jacobians, the dual/ conformity check. Counters: output hexes per
+// second (of the whole call, one thread), the phases' seconds (plan_s: marking and closure;
+// inst_s: templates, welding, kernel; check_s: quality and the dual/ checks), peak memory.
+//   ./build/tools/bench_refine_mesh --benchmark_counters_tabular=true
+#include <benchmark/benchmark.h>
+
+#include <cmath>
+#include <numbers>
+#include <sys/resource.h>
+
+#include "hexdual/refine/refine.hpp"
+#include "smooth_cases.hpp"
+
+using namespace hexdual;
+
+namespace {
+
+void BM_ThreeRefineMesh(benchmark::State& state) {
+  const int n = static_cast<int>(state.range(0));
+  const HexMesh mesh = bench::smoothing_case(2, n);
+  const double r = n * std::cbrt(3.0 / (32.0 * std::numbers::pi)), c = n / 2.0;
+  refine::RefineOptions o;
+  o.method = refine::Method::ThreeRefinement;
+  o.regions.push_back(refine::parse_region("ball:" + std::to_string(c) + "," + std::to_string(c) + "," + std::to_string(c) + "," +
+                                           std::to_string(r)));
+  o.threads = 1;
+  o.input_quality = false;
+  std::size_t out = 0, marked = 0;
+  double plan = 0, inst = 0, check = 0;
+  for (auto _ : state) {
+    state.PauseTiming();
+    HexMesh copy = mesh;
+    state.ResumeTiming();
+    const refine::RefineResult res = refine::refine(std::move(copy), o);
+    out = res.mesh.n_hexes();
+    marked = res.iterations[1].closure.marked;
+    plan += res.iterations[1].seconds_plan;
+    inst += res.iterations[1].seconds_instantiate;
+    check += res.iterations[1].seconds_check;
+  }
+  const double it = static_cast<double>(state.iterations());
+  state.counters["in_hexes"] = static_cast<double>(mesh.n_hexes());
+  state.counters["marked"] = static_cast<double>(marked);
+  state.counters["out_hexes"] = static_cast<double>(out);
+  state.counters["out_hexes/s"] = benchmark::Counter(static_cast<double>(out), benchmark::Counter::kIsIterationInvariantRate);
+  state.counters["plan_s"] = plan / it;
+  state.counters["inst_s"] = inst / it;
+  state.counters["check_s"] = check / it;
+  rusage ru{};
+  getrusage(RUSAGE_SELF, &ru);
+  state.counters["peak_MiB"] = static_cast<double>(ru.ru_maxrss) / 1024.0;
+}
+
+}  // namespace
+
+BENCHMARK(BM_ThreeRefineMesh)->Arg(40)->Arg(100)->Unit(benchmark::kMillisecond)->Iterations(2);
+BENCHMARK_MAIN();
