@@ -82,6 +82,51 @@ std::uint64_t node_key(const HexMesh& m, HexId h, const std::array<int, 3>& q, s
   return (std::uint64_t{3} << 62) | interior_counter++;
 }
 
+/// The welded node of each key: edge and face nodes by the entity and a slot (an edge's
+/// two third points; a face's 4 inner points of a 3x3 split, or the 2 of a one-edge
+/// pattern), in arrays over the entities met (a compact index per entity on its first
+/// meeting), any other position by a hash map. Interior nodes are never shared.
+class NodeWelder {
+ public:
+  NodeWelder(std::size_t n_edges, std::size_t n_faces) : edge_(n_edges, kNone), face_(n_faces, kNone) {}
+
+  /// Where the node of `key` (an edge or face key of node_key) is recorded: kNone until
+  /// the caller makes it. Valid until the next call.
+  std::uint32_t* find(std::uint64_t key) {
+    const auto type = key >> 62;
+    const auto entity = static_cast<std::uint32_t>((key >> 10) & ((std::uint64_t{1} << 52) - 1));
+    const int pos = static_cast<int>(key & 1023);
+    int slot = -1;
+    if (type == 1 && (pos == 4 || pos == 8)) {
+      slot = pos / 4 - 1;
+      return &slot_of(edge_, edge_slots_, entity, 2)[slot];
+    }
+    if (type == 2) {
+      const int u = pos / 32, v = pos % 32;
+      if ((u == 4 || u == 8) && (v == 4 || v == 8)) slot = (u / 4 - 1) * 2 + (v / 4 - 1);
+      else if (u == 6 && (v == 4 || v == 8)) slot = v / 4 - 1;
+      else if (v == 6 && (u == 4 || u == 8)) slot = u / 4 - 1;
+      if (slot >= 0) return &slot_of(face_, face_slots_, entity, 4)[slot];
+    }
+    return &other_.try_emplace(key, kNone).first->second;
+  }
+
+  static constexpr std::uint32_t kNone = 0xFFFFFFFFu;
+
+ private:
+  std::uint32_t* slot_of(std::vector<std::uint32_t>& compact, std::vector<std::uint32_t>& slots, std::uint32_t entity, int n) {
+    std::uint32_t& c = compact[entity];
+    if (c == kNone) {
+      c = static_cast<std::uint32_t>(slots.size() / static_cast<std::size_t>(n));
+      slots.insert(slots.end(), static_cast<std::size_t>(n), kNone);
+    }
+    return slots.data() + static_cast<std::size_t>(c) * static_cast<std::size_t>(n);
+  }
+
+  std::vector<std::uint32_t> edge_, face_, edge_slots_, face_slots_;
+  std::unordered_map<std::uint64_t, std::uint32_t> other_;
+};
+
 }  // namespace
 
 const templates::Placement* impl::three_placement(EdgeMask m) { return three_table().find(m); }
@@ -98,8 +143,9 @@ HexMesh impl::three_refined_mesh(const HexMesh& in, std::span<const char> split,
   // Per input hex: its placement (nullptr: copied) and its first child, for the side sets.
   std::vector<const templates::Placement*> placed(in.n_hexes(), nullptr);
   std::vector<std::uint32_t> first_child(in.n_hexes() + 1, 0);
-  std::unordered_map<std::uint64_t, std::uint32_t> nodes;
+  NodeWelder nodes(in.n_edges(), in.n_faces());
   std::uint64_t interior = 0;
+  std::vector<std::uint32_t> ids;
   for (std::uint32_t hh = 0; hh < in.n_hexes(); ++hh) {
     const HexId h(hh);
     first_child[hh] = static_cast<std::uint32_t>(cells.size());
@@ -120,7 +166,7 @@ HexMesh impl::three_refined_mesh(const HexMesh& in, std::span<const char> split,
     placed[hh] = p;
     const int scale = kL / p->tmpl->lattice;
     const HexPoints hp = in.hex_points(h);
-    std::vector<std::uint32_t> ids(p->local.size());
+    ids.resize(p->local.size());
     for (std::size_t i = 0; i < p->local.size(); ++i) {
       const std::array<int, 3> q{p->local[i][0] * scale, p->local[i][1] * scale, p->local[i][2] * scale};
       bool corner = false;
@@ -130,9 +176,16 @@ HexMesh impl::three_refined_mesh(const HexMesh& in, std::span<const char> split,
         ids[i] = cv.idx();
         continue;
       }
-      auto [it, fresh] = nodes.try_emplace(key, static_cast<std::uint32_t>(points.size()));
-      if (fresh) points.push_back(trilinear(hp, p->uvw[i]));
-      ids[i] = it->second;
+      // Interior nodes (key type 3) belong to this hex alone: never looked up.
+      std::uint32_t* id = (key >> 62) == 3 ? nullptr : nodes.find(key);
+      if (!id || *id == NodeWelder::kNone) {
+        const auto fresh = static_cast<std::uint32_t>(points.size());
+        points.push_back(trilinear(hp, p->uvw[i]));
+        if (id) *id = fresh;
+        ids[i] = fresh;
+      } else {
+        ids[i] = *id;
+      }
     }
     const auto tid = static_cast<std::int32_t>(p->index);
     ++uses[static_cast<std::size_t>(tid)];
