@@ -495,3 +495,36 @@ TEST_CASE("CLI: refine MESH --method 3-refinement, bad specs and files, the refu
   CHECK(r.code == 0);
   CHECK(r.out.find("full-27 x1") != std::string::npos);
 }
+
+TEST_CASE("3-refinement then smoothing: at least min(0.2, the input's minimum) on the published meshes", "[refine][mesh][three][smooth]") {
+#ifdef HEXDUAL_TEST_SANITIZED
+  for (const char* name : {"double_hinge.mesh"}) {
+#else
+  for (const char* name : {"ellipsoid.mesh", "rockerarm.mesh", "double_hinge.mesh", "bone_octree.vtk"}) {
+#endif
+    INFO(name);
+    const HexMesh m = published(name);
+    const double input_min = quality_table(m).min;
+    RefineOptions o;
+    o.method = Method::ThreeRefinement;
+    o.regions = specs({"cells:0,500,1000,1500"});
+    o.smooth = SmoothOptions{};
+    const RefineResult r = refine_mesh(m, o);
+    REQUIRE(r.smoothing);
+    INFO("before " << r.smoothing->before.min << " after " << r.smoothing->after.min << " input " << input_min);
+    CHECK(r.smoothing->after.min >= std::min(0.2, input_min));
+    CHECK(r.smoothed_check.conforming);
+    // Frozen: the input's vertices of hexes no template touched keep their positions.
+    o.freeze_unrefined = true;
+    const RefineResult f = refine_mesh(m, o);
+    const std::vector<char> frozen = unrefined_vertices(f.mesh);
+    std::size_t kept = 0;
+    for (std::size_t v = 0; v < m.n_vertices(); ++v)
+      if (frozen[v]) {
+        CHECK(f.mesh.points()[v] == m.points()[v]);
+        ++kept;
+      }
+    CHECK(kept > 0);
+    CHECK(f.smoothing->after.min > 0);
+  }
+}
