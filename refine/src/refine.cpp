@@ -220,6 +220,27 @@ void require_mesh_request(const HexMesh& mesh, const RefineOptions& options, con
     throw Error("refine: the 3-refinement baseline is done for one level");
 }
 
+/// The template counts of 3-refinement by `split` edges (refined_hexes, output_hexes,
+/// template_uses), without building anything.
+RefinementPlan three_refinement_counts(const HexMesh& mesh, std::span<const char> split) {
+  RefinementPlan plan;
+  plan.template_uses.assign(templates::default_library().size(), 0);
+  for (const HexId h : mesh.hexes()) {
+    EdgeMask m = 0;
+    for (int e = 0; e < hex::kEdges; ++e)
+      if (split[mesh.edge(h, e).idx()]) m = static_cast<EdgeMask>(m | (1u << e));
+    const templates::Placement* p = m ? impl::three_placement(m) : nullptr;
+    if (!p) {
+      ++plan.output_hexes;  // copied (or refused by three_refined_mesh, naming the hex)
+      continue;
+    }
+    ++plan.template_uses[p->index];
+    ++plan.refined_hexes;
+    plan.output_hexes += p->hexes.size();
+  }
+  return plan;
+}
+
 /// 3-refinement by node marking of a mesh that is not a grid: mark (mark_cells), close
 /// (close_node_marking), instantiate (three_refined_mesh), check (against the input's
 /// boundary Euler characteristic), smooth when asked.
@@ -242,6 +263,11 @@ RefineResult refine_mesh_three(HexMesh mesh, const RefineOptions& options, const
   run.progress("level 1: marking nodes", 0.0);
   const std::vector<char> marked = mark_cells(mesh, options.regions);
   const std::vector<char> split = impl::close_node_marking(mesh, marked, options.closure, it.closure);
+  // The memory budget (core/budget.hpp) before anything is built: closure can grow far.
+  const std::uint64_t out_hexes = three_refinement_counts(mesh, split).output_hexes;
+  check_memory(sat_add(mesh_bytes(mesh.n_vertices(), mesh.n_hexes()), mesh_bytes(out_hexes, out_hexes, 2 * out_hexes)),
+               "refine: 3-refinement of " + escape_text(what, 200) + " would make " + std::to_string(out_hexes) +
+                   " hexes (closure added " + std::to_string(it.closure.added) + " fully refined hexes)");
   it.seconds_plan = clock.lap();
   run.progress("level 1: instantiating", 0.3);
   HexMesh refined = impl::three_refined_mesh(mesh, split, 1, it.plan.template_uses, run.subject + " (3-refinement)");
@@ -283,23 +309,7 @@ PlanOnly plan_mesh(HexMesh mesh, const RefineOptions& options, const std::string
   PlanOnly out;
   const std::vector<char> marked = mark_cells(mesh, options.regions);
   const std::vector<char> split = impl::close_node_marking(mesh, marked, options.closure, out.closure);
-  out.plan.template_uses.assign(templates::default_library().size(), 0);
-  const auto lib = templates::default_library();
-  std::size_t copied = 0;
-  for (const HexId h : mesh.hexes()) {
-    EdgeMask m = 0;
-    for (int e = 0; e < hex::kEdges; ++e)
-      if (split[mesh.edge(h, e).idx()]) m = static_cast<EdgeMask>(m | (1u << e));
-    if (m == 0) {
-      ++copied;
-      continue;
-    }
-    const templates::Placement* p = impl::three_placement(m);
-    ++out.plan.template_uses[p->index];
-    ++out.plan.refined_hexes;
-    out.plan.output_hexes += p->hexes.size();
-  }
-  out.plan.output_hexes += copied;
+  out.plan = three_refinement_counts(mesh, split);
   return out;
 }
 

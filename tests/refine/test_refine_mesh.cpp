@@ -17,6 +17,7 @@
 
 #include "../cli_run.hpp"
 #include "../curved_meshes.hpp"
+#include "hexdual/core/budget.hpp"
 #include "hexdual/core/geometry.hpp"
 #include "hexdual/core/io.hpp"
 #include "hexdual/dual/conformity.hpp"
@@ -412,6 +413,14 @@ TEST_CASE("refine(): grids keep the grid path, 2-refinement of a mesh is refused
   CHECK(p.plan.output_hexes == r.mesh.n_hexes());
   CHECK(p.plan.template_uses == r.iterations[1].plan.template_uses);
   CHECK(p.closure.refined == r.iterations[1].closure.refined);
+  // The memory budget is judged on the exact output count, before anything is built:
+  // ball(2, 1) has 32 hexes; all refined they make 864 (27 each): about 300 KiB.
+  struct LimitGuard {
+    ~LimitGuard() { set_memory_limit(0); }
+  } guard;
+  set_memory_limit(64 * 1024);
+  strict.regions = specs({"aabb:-2,-2,-2,2,2,2"});
+  CHECK_THROWS_WITH(refine_mesh(m, strict), Catch::Contains("would make 864 hexes"));
 }
 
 TEST_CASE("3-refinement property: random balls and cell sets on random unstructured meshes", "[refine][mesh][three][property]") {
