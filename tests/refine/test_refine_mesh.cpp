@@ -30,6 +30,13 @@ namespace {
 // refine() is in namespace hexdual::refine, which `using namespace hexdual` also names.
 constexpr auto refine_mesh = [](auto&&... a) { return hexdual::refine::refine(std::forward<decltype(a)>(a)...); };
 
+// The published meshes of tests/data/published (one under the sanitizers: speed).
+#ifdef HEXDUAL_TEST_SANITIZED
+constexpr const char* kPublished[] = {"double_hinge.mesh"};
+#else
+constexpr const char* kPublished[] = {"ellipsoid.mesh", "rockerarm.mesh", "double_hinge.mesh", "bone_octree.vtk"};
+#endif
+
 HexMesh published(const std::string& name) { return read_mesh(std::string(HEXDUAL_TEST_DATA) + "/published/" + name); }
 
 Vec3 centroid(const HexMesh& m, HexId h) {
@@ -331,11 +338,7 @@ TEST_CASE("3-refinement of built meshes: pillowed grid, projected ball, torus, t
 }
 
 TEST_CASE("3-refinement of the published meshes, three regions each", "[refine][mesh][three][published]") {
-#ifdef HEXDUAL_TEST_SANITIZED
-  for (const char* name : {"double_hinge.mesh"}) {
-#else
-  for (const char* name : {"ellipsoid.mesh", "rockerarm.mesh", "double_hinge.mesh", "bone_octree.vtk"}) {
-#endif
+  for (const char* name : kPublished) {
     INFO(name);
     three_regions(published(name), 1e-3);
   }
@@ -506,11 +509,7 @@ TEST_CASE("CLI: refine MESH --method 3-refinement, bad specs and files, the refu
 }
 
 TEST_CASE("3-refinement then smoothing: at least min(0.2, the input's minimum) on the published meshes", "[refine][mesh][three][smooth]") {
-#ifdef HEXDUAL_TEST_SANITIZED
-  for (const char* name : {"double_hinge.mesh"}) {
-#else
-  for (const char* name : {"ellipsoid.mesh", "rockerarm.mesh", "double_hinge.mesh", "bone_octree.vtk"}) {
-#endif
+  for (const char* name : kPublished) {
     INFO(name);
     const HexMesh m = published(name);
     const double input_min = quality_table(m).min;
