@@ -302,7 +302,12 @@ RefineResult refine(HexMesh mesh, const RefineOptions& options, const std::strin
 }
 
 PlanOnly plan_mesh(HexMesh mesh, const RefineOptions& options, const std::string& what) {
-  if (is_structured_grid(mesh)) return plan_grid(std::move(mesh), options, what);
+  if (is_structured_grid(mesh)) {
+    if (options.method != Method::TwoRefinement)
+      throw Error("plan of " + escape_text(what, 200) + ": a grid's plan is its 2-refinement's; the " +
+                  method_name(options.method) + " baseline of a grid is not planned");
+    return plan_grid(std::move(mesh), options, what);
+  }
   require_mesh_request(mesh, options, what);
   if (options.method != Method::ThreeRefinement)
     throw impl::unstructured_two_refusal(what);

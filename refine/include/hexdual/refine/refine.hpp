@@ -274,7 +274,8 @@ struct PlanOnly {
 /// points, levels != 1 for 3-refinement.
 [[nodiscard]] RefineResult refine(HexMesh mesh, const RefineOptions& options, const std::string& what = "the mesh");
 
-/// The plan of refine() without building: plan_grid on a grid; on any other mesh with
+/// The plan of refine() without building: plan_grid on a grid (Error for another method
+/// than 2-refinement: the grid baselines are not planned); on any other mesh with
 /// Method::ThreeRefinement, the node-marking closure and the template counts
 /// (plan.template_uses, refined_hexes, output_hexes; no zones, no estimate).
 [[nodiscard]] PlanOnly plan_mesh(HexMesh mesh, const RefineOptions& options, const std::string& what = "the mesh");
