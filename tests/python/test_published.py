@@ -88,5 +88,10 @@ def test_refine_refuses_an_unstructured_mesh_clearly(tmp_path):
     out = str(tmp_path / "refined.vtu")
     r = cli("refine", path("ellipsoid.mesh"), "--region", "box:0-1,0-1,0-1", "-o", out)
     assert r.returncode == 1
-    assert "ellipsoid.mesh: not a structured grid" in r.stderr
+    # Issue 24: 2-refinement needs a grid here; the refusal names the method that works.
+    assert "ellipsoid.mesh: 2-refinement of a mesh that is not a structured grid" in r.stderr
+    assert "--method 3-refinement" in r.stderr
+    assert not os.path.exists(out)
+    r = cli("refine", path("ellipsoid.mesh"), "--region", "box:0-1,0-1,0-1", "--method", "3-refinement", "-o", out)
+    assert r.returncode == 1 and "'box:0-1,0-1,0-1': box: and top: need a structured grid" in r.stderr
     assert not os.path.exists(out)
