@@ -12,6 +12,7 @@
 #include <cmath>
 #include <fstream>
 #include <map>
+#include <numbers>
 #include <random>
 #include <set>
 
@@ -58,6 +59,35 @@ HexMesh pillowed_grid() {
     if (block || arm) set.push_back(h);
   }
   return pillow(g, set).mesh;
+}
+
+/// A fan prism: a 2n-gon (points alternately at radius 0.8 and 1) cut into n quads around
+/// its centre (quad i: the centre and polygon points 2i, 2i+1, 2i+2, counter-clockwise), in
+/// `layers` unit layers along z: its `layers` central z edges are interior edges of valence
+/// n (n = 5, 6: singular edges a grid never has). Planar boundary faces.
+HexMesh fan_prism(int n, int layers) {
+  std::vector<Vec3> pts;
+  const int ring = 2 * n, per_layer = ring + 1;
+  for (int k = 0; k <= layers; ++k) {
+    pts.push_back({0, 0, double(k)});
+    for (int i = 0; i < ring; ++i) {
+      const double a = 2 * std::numbers::pi * i / ring, r = (i % 2) ? 1.0 : 0.8;
+      pts.push_back({r * std::cos(a), r * std::sin(a), double(k)});
+    }
+  }
+  auto id = [&](int k, int i) { return static_cast<std::uint32_t>(k * per_layer + (i < 0 ? 0 : 1 + i % ring)); };
+  std::vector<HexCell> cells;
+  for (int k = 0; k < layers; ++k)
+    for (int q = 0; q < n; ++q) {
+      const std::array<int, 4> quad{-1, 2 * q, 2 * q + 1, 2 * q + 2};
+      HexCell c{};
+      for (std::size_t v = 0; v < 4; ++v) {
+        c[v] = id(k, quad[v]);
+        c[v + 4] = id(k + 1, quad[v]);
+      }
+      cells.push_back(c);
+    }
+  return HexMesh(pts, cells);
 }
 
 /// Test-side masks: the test's own node marking and closure (full passes over every hex
@@ -323,7 +353,7 @@ TEST_CASE("3-refinement of a mesh: faces shared in every relative orientation me
   CHECK(orientations == 24);
 }
 
-TEST_CASE("3-refinement of built meshes: pillowed grid, projected ball, torus, three regions each", "[refine][mesh][three]") {
+TEST_CASE("3-refinement of built meshes: pillowed grid, projected balls, tori, a shell, a polycube L, three regions each", "[refine][mesh][three]") {
   const HexMesh pg = pillowed_grid();
   // The pillowed grid has valence-3 and valence-5 edges (counted here).
   std::map<std::size_t, std::size_t> valences;
@@ -334,7 +364,24 @@ TEST_CASE("3-refinement of built meshes: pillowed grid, projected ball, torus, t
   REQUIRE(!is_structured_grid(pg));
   three_regions(pg, 1e-12);  // planar boundary: volume exact
   three_regions(curved_meshes::ball(4, 3), 1e-3);
+  three_regions(curved_meshes::ball(3, 1), 1e-3);
   three_regions(curved_meshes::torus(12, 2, 2), 1e-3, 1.5);
+  three_regions(curved_meshes::torus(16, 1, 2), 1e-3, 1.5);
+  three_regions(curved_meshes::shell(3, 2, 1.0, 2.0), 1e-3);
+  // A polycube L, bent and bulged: a concave boundary edge of valence 3. (The flat
+  // bottom and the bent sides' straight rulings keep those faces planar or ruled; the
+  // bulged top is curved.)
+  three_regions(curved_meshes::polycube_l(6, 6, 3, 3, 3), 1e-3);
+  // Valence 5 and 6: the fan prisms' central edges.
+  for (const int n : {5, 6}) {
+    INFO("fan prism " << n);
+    const HexMesh fan = fan_prism(n, 3);
+    std::size_t central = 0;
+    for (const EdgeId e : fan.edges())
+      if (!fan.is_boundary(e)) central += fan.edge_valence(e) == std::size_t(n);
+    CHECK(central == 3);  // the central edges of the 3 layers; every other interior edge has valence 4
+    three_regions(fan, 1e-12, 1.0);
+  }
 }
 
 TEST_CASE("3-refinement of the published meshes, three regions each", "[refine][mesh][three][published]") {
