@@ -93,6 +93,7 @@ std::string_view rule_name(ClosureRule rule) {
     case ClosureRule::Concave: return "concave";
     case ClosureRule::Valid: return "valid";
     case ClosureRule::Template: return "template";
+    case ClosureRule::Nodes: return "nodes";
   }
   return "?";
 }

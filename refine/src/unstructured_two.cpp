@@ -8,6 +8,7 @@
 #include <set>
 #include <unordered_map>
 
+#include "hexdual/core/budget.hpp"
 #include "hexdual/core/error.hpp"
 #include "hexdual/core/hex_tables.hpp"
 #include "hexdual/core/side_sets.hpp"
@@ -97,7 +98,7 @@ HexMesh prepared(const HexMesh& mesh) {
 
 }  // namespace
 
-RefineResult refine_unstructured_two(const HexMesh& mesh, std::span<const char> marked, const RefineOptions& options) {
+UnstructuredTwoPlan plan_unstructured_two(const HexMesh& mesh, std::span<const char> marked, const RefineOptions& options) {
   const std::size_t nh = mesh.n_hexes();
   if (marked.size() != nh)
     throw Error("refine: " + std::to_string(marked.size()) + " region flags for a mesh of " + std::to_string(nh) + " hexes");
@@ -109,19 +110,13 @@ RefineResult refine_unstructured_two(const HexMesh& mesh, std::span<const char> 
       ++n_marked;
     }
   if (n_marked == 0) throw RefineError("refine: the region holds no hex");
-  RefineResult out;
-  IterationReport input;
-  input.quality = quality_table(mesh);
-  out.iterations.push_back(std::move(input));
-  IterationReport it;
-  it.level = 1;
-  it.closure.marked = n_marked;
-  impl::Stopwatch clock;
-
+  UnstructuredTwoPlan out;
+  ClosureReport& closure = out.closure;
+  closure.marked = n_marked;
   // Closure: plan, join the hexes the problems name, plan again.
   const std::size_t bound = impl::kMaxGrowth * n_marked + impl::kGrowthSlack;
   std::size_t in_r = n_marked;
-  impl::DualPlan plan;
+  impl::DualPlan& plan = out.dual;
   for (int round = 0;; ++round) {
     // The hull first: on a grid, a cell set no outside cell meets in two faces is a union
     // of boxes apart from each other (closure's "box" and "merge" rules, read on faces).
@@ -132,7 +127,7 @@ RefineResult refine_unstructured_two(const HexMesh& mesh, std::span<const char> 
                           " hexes outside the region meet it in two or more faces (a notch no template fills); "
                           "--method 3-refinement refines any hex mesh");
       in_r += hull;
-      it.closure.steps.push_back({ClosureRule::Box, static_cast<std::int64_t>(hull),
+      closure.steps.push_back({ClosureRule::Box, static_cast<std::int64_t>(hull),
                                   std::to_string(hull) + " hexes meeting the region in two or more faces joined it"});
       if (in_r > bound)
         throw RefineError("refine (2-refinement): closure would grow the region past " + std::to_string(bound) +
@@ -174,20 +169,14 @@ RefineResult refine_unstructured_two(const HexMesh& mesh, std::span<const char> 
                  std::to_string(impl::kMaxClosureRounds) + " rounds, near");
     for (std::uint32_t x : grow) U[x] = 1;
     in_r += grow.size();
-    it.closure.steps.push_back({pairing ? ClosureRule::Pairing : ClosureRule::Template, static_cast<std::int64_t>(grow.size()),
+    closure.steps.push_back({pairing ? ClosureRule::Pairing : ClosureRule::Template, static_cast<std::int64_t>(grow.size()),
                                 std::to_string(grow.size()) + " hexes joined the region (" + first.where + ": " + first.detail +
                                     "), " + std::to_string(plan.problems.size()) + " problems"});
   }
-  it.closure.refined = in_r;
-  it.closure.added = static_cast<std::int64_t>(in_r) - static_cast<std::int64_t>(n_marked);
-
-  // The plan as refine_grid reports it; instantiation through the grids' welding.
-  LatticeMesh lm;
-  lm.mesh = prepared(mesh);
-  lm.base_dims = {1, 1, 1};
-  lm.cell.assign(nh, Cell{kNoCell, kNoCell, kNoCell});
-  lm.index_cells();
-  RefinementPlan& rp = it.plan;
+  closure.refined = in_r;
+  closure.added = static_cast<std::int64_t>(in_r) - static_cast<std::int64_t>(n_marked);
+  // The plan as refine_grid reports it.
+  RefinementPlan& rp = out.plan;
   rp.mask.assign(nh, 0);
   std::copy(plan.mask.begin(), plan.mask.end(), rp.mask.begin());
   rp.output_hexes = plan.output_hexes;
@@ -198,7 +187,33 @@ RefineResult refine_unstructured_two(const HexMesh& mesh, std::span<const char> 
       ++rp.refined_hexes;
       ++rp.template_uses[table.find(m)->index];
     }
+  return out;
+}
+
+RefineResult refine_unstructured_two(const HexMesh& mesh, std::span<const char> marked, const RefineOptions& options) {
+  impl::Stopwatch clock;
+  UnstructuredTwoPlan planned = plan_unstructured_two(mesh, marked, options);
+  const std::size_t nh = mesh.n_hexes();
+  RefineResult out;
+  IterationReport input;
+  input.quality = quality_table(mesh);
+  out.iterations.push_back(std::move(input));
+  IterationReport it;
+  it.level = 1;
+  it.closure = std::move(planned.closure);
+  it.plan = std::move(planned.plan);
+  RefinementPlan& rp = it.plan;
+  // The memory budget (core/budget.hpp) before anything is built: closure can grow far.
+  check_memory(sat_add(mesh_bytes(mesh.n_vertices(), nh), mesh_bytes(rp.output_hexes, rp.output_hexes, 2 * rp.output_hexes)),
+               "refine: 2-refinement would make " + std::to_string(rp.output_hexes) + " hexes");
   it.seconds_plan = clock.lap();
+
+  // Instantiation through the grids' welding.
+  LatticeMesh lm;
+  lm.mesh = prepared(mesh);
+  lm.base_dims = {1, 1, 1};
+  lm.cell.assign(nh, Cell{kNoCell, kNoCell, kNoCell});
+  lm.index_cells();
   RefinedCells cells = instantiate_cells(lm, rp, 1);
   std::fill(cells.cell.begin(), cells.cell.end(), Cell{kNoCell, kNoCell, kNoCell});  // no lattice here
   const std::vector<std::uint32_t> parent(cells.parent.begin(), cells.parent.end());

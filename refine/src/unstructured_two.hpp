@@ -10,6 +10,8 @@
 #include "hexdual/core/hex_mesh.hpp"
 #include "hexdual/refine/refine.hpp"
 
+#include "dual_plan.hpp"
+
 namespace hexdual::refine {
 
 /// Refines the hexes of `mesh` flagged in `marked` (one byte per hex, non-zero: in R) 1 to
@@ -41,6 +43,18 @@ namespace hexdual::refine {
 /// surface); node sets keep the input's vertices (new nodes on them are not added). Throws
 /// Error when
 /// marked.size() != mesh.n_hexes() or no hex is marked.
+/// The closure and plan of refine_unstructured_two, nothing built (refine's --plan on such a
+/// mesh): the closure report, the plan as refine_grid reports it (mask per input hex,
+/// refined and output hexes, template uses) and the plan on the mesh's sheets. The same
+/// errors as refine_unstructured_two's closure.
+struct UnstructuredTwoPlan {
+  ClosureReport closure;
+  RefinementPlan plan;
+  impl::DualPlan dual;
+};
+[[nodiscard]] UnstructuredTwoPlan plan_unstructured_two(const HexMesh& mesh, std::span<const char> marked,
+                                                        const RefineOptions& options);
+
 [[nodiscard]] RefineResult refine_unstructured_two(const HexMesh& mesh, std::span<const char> marked,
                                                    const RefineOptions& options);
 

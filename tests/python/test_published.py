@@ -84,9 +84,24 @@ def test_smooth_keeps_the_topology_and_never_lowers_the_minimum(tmp_path):
     assert np.array_equal(hexdual.read_raw(out)["cells"], hexdual.read_raw(path("ellipsoid.mesh"))["cells"])
 
 
-def test_refine_refuses_an_unstructured_mesh_clearly(tmp_path):
+def test_refine_an_unstructured_mesh_or_say_why(tmp_path):
     out = str(tmp_path / "refined.vtu")
-    r = cli("refine", path("ellipsoid.mesh"), "--region", "box:0-1,0-1,0-1", "-o", out)
-    assert r.returncode == 1
-    assert "ellipsoid.mesh: not a structured grid" in r.stderr
-    assert not os.path.exists(out)
+    # Issue 24: a box names input-grid cells, which this mesh has not; the refusal says what to use.
+    for method in ("2-refinement", "3-refinement"):
+        r = cli("refine", path("ellipsoid.mesh"), "--region", "box:0-1,0-1,0-1", "--method", method, "-o", out)
+        assert r.returncode == 1 and "'box:0-1,0-1,0-1': box: and top: need a structured grid" in r.stderr
+        assert not os.path.exists(out)
+    # A ball inside, 2-refinement: the marked hexes (centroids in the ball, counted here) and
+    # those closure adds are each split 1 to 8; every other hex keeps one or gets a template.
+    mesh = hexdual.read(path("ellipsoid.mesh"))
+    cent = mesh.points[mesh.cells].mean(axis=1)
+    inside = int((np.linalg.norm(cent, axis=1) <= 0.1).sum())
+    r = cli("refine", path("ellipsoid.mesh"), "--region", "ball:0,0,0,0.1", "-o", out, "--json")
+    assert r.returncode == 0, r.stderr
+    rep = json.loads(r.stdout)
+    level = rep["levels"][0]
+    assert level["closure"]["marked"] == inside
+    assert level["closure"]["refined"] == inside + level["closure"]["added"]
+    refined = hexdual.read(out)
+    assert refined.n_hexes == rep["iterations"][1]["elements"] > mesh.n_hexes
+    assert hexdual.scaled_jacobians(refined).min() > 0

@@ -111,7 +111,7 @@ TEST_CASE("cli refine: bad input exits 1 naming the fault and writes nothing", "
       {"--grid 4x4x4 --region cube:1", "unknown kind 'cube'", 1},
       {"--grid 4x4x4 --region field:rock", "no hex attribute 'rock'", 1},
       {"--grid 4x4x4 --region top:9", "only 4 cell layers", 1},
-      {unstructured + " --region box:0-1,0-1,0-1", "not a structured grid", 1},
+      {unstructured + " --region box:0-1,0-1,0-1", "box: and top: need a structured grid", 1},
       {"--grid 6x6x6 --region box:2-2,2-3,2-3 --no-closure", "closure rule 'pairing'", 1},
       {"--grid 4x4x4 --region top:1 --order xxy", "order 'xxy'", 1},
       {"--grid 4x4x4", "give at least one --region", 2},

@@ -63,12 +63,13 @@ using templates::kAllEdges;
 /// The rules of closure (the file comment), and the two steps refinement adds: "nesting"
 /// (what later levels need, refine.hpp) and "valid" (a concave zone the smoothing in the
 /// mesh left invalid, grown to its bounding box); "concave" is a union kept concave or
-/// not, and why; "template" is the closure of a region of any hex mesh (unstructured_two.hpp):
+/// not, and why; "template" is the closure of 2-refinement on any hex mesh (unstructured_two.hpp):
 /// hexes whose split mask no template fills, or that two stacks of new sheets meet in,
-/// joined to the region.
-enum class ClosureRule : std::uint8_t { Box, Merge, Pairing, FineCells, Nesting, Concave, Valid, Template };
-/// "box", "merge", "pairing", "fine cells", "nesting", "concave", "valid", "template": the
-/// rule's name in the reports (JSON "rule") and in the refusals.
+/// joined to the region; "nodes" is 3-refinement's node marking on any mesh: a hex whose
+/// split edges fit no template gets its 8 nodes marked.
+enum class ClosureRule : std::uint8_t { Box, Merge, Pairing, FineCells, Nesting, Concave, Valid, Template, Nodes };
+/// "box", "merge", "pairing", "fine cells", "nesting", "concave", "valid", "template",
+/// "nodes": the rule's name in the reports (JSON "rule") and in the refusals.
 [[nodiscard]] std::string_view rule_name(ClosureRule rule);
 
 /// What closure did, rule by rule.
