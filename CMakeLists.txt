@@ -2,7 +2,8 @@ cmake_minimum_required(VERSION 3.20)
 project(hexdual VERSION 0.1.0 LANGUAGES CXX)
 
 # hexdual: dual topology of all-hex meshes and conforming adaptive 2-refinement.
-# Layers (arrows point down): tools -> refine -> templates -> dual -> core.
+# Layers (arrows point down): tools -> dist -> refine -> templates -> dual -> core
+# (dist/: distributed refinement over MPI and p4est, built when they are found).
 
 set(CMAKE_CXX_STANDARD 20)
 set(CMAKE_CXX_STANDARD_REQUIRED ON)
@@ -17,6 +18,8 @@ option(HEXDUAL_WERROR "Treat warnings as errors" OFF)
 option(HEXDUAL_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
 option(HEXDUAL_BUILD_TESTS "Build the Catch2 tests" ON)
 option(HEXDUAL_BUILD_BENCH "Build the Google Benchmark benchmarks" ON)
+set(HEXDUAL_MPI AUTO CACHE STRING "Distributed refinement (dist/) over MPI and p4est: AUTO (when both are found), ON or OFF")
+set_property(CACHE HEXDUAL_MPI PROPERTY STRINGS AUTO ON OFF)
 option(HEXDUAL_FUZZ "Build the libFuzzer targets of tools/fuzz (clang): every library is instrumented" OFF)
 
 include(GNUInstallDirs)
@@ -65,6 +68,27 @@ add_subdirectory(core)
 add_subdirectory(dual)
 add_subdirectory(templates)
 add_subdirectory(refine)
+
+# dist/: MPI (Debian's OpenMPI) and p4est/libsc (Debian's libp4est-dev). Without them the
+# serial build is unchanged and `hexdual refine -o OUT.pvtu` says the build has no MPI.
+set(HEXDUAL_HAVE_MPI OFF)
+if(NOT HEXDUAL_MPI STREQUAL "OFF")
+  enable_language(C)  # MPI's C component (p4est's interface is C) is found through the C compiler
+  find_package(MPI COMPONENTS C CXX)
+  find_path(P4EST_INCLUDE_DIR p8est.h)
+  find_library(P4EST_LIBRARY p4est)
+  find_library(SC_LIBRARY sc)
+  if(MPI_FOUND AND P4EST_INCLUDE_DIR AND P4EST_LIBRARY AND SC_LIBRARY)
+    set(HEXDUAL_HAVE_MPI ON)
+  elseif(HEXDUAL_MPI STREQUAL "ON")
+    message(FATAL_ERROR "HEXDUAL_MPI=ON: MPI or p4est not found (install libopenmpi-dev openmpi-bin libp4est-dev; tools/setup.sh does)")
+  else()
+    message(STATUS "MPI or p4est not found: dist/ (distributed refinement, .pvtu output) is not built")
+  endif()
+endif()
+if(HEXDUAL_HAVE_MPI)
+  add_subdirectory(dist)
+endif()
 add_subdirectory(tools)
 
 if(HEXDUAL_BUILD_TESTS)

@@ -13,8 +13,12 @@ target_link_libraries(hexdual_cli_common PUBLIC hexdual::core hexdual::dual hexd
 # initialisation, which a static library's unreferenced members would skip): the
 # executable and the fuzz target over argument vectors (tools/fuzz/fuzz_cli.cpp) link them.
 file(GLOB cli_srcs CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/cli/cmd_*.cpp)
-add_library(hexdual_cli_commands OBJECT ${cli_srcs} ${CMAKE_CURRENT_SOURCE_DIR}/cli/dispatch.cpp)
+add_library(hexdual_cli_commands OBJECT ${cli_srcs} ${CMAKE_CURRENT_SOURCE_DIR}/cli/dispatch.cpp
+            ${CMAKE_CURRENT_SOURCE_DIR}/cli/refine_pvtu_cli.cpp)
 target_link_libraries(hexdual_cli_commands PUBLIC hexdual_cli_common PRIVATE hexdual_warnings)
+if(HEXDUAL_HAVE_MPI)  # refine -o OUT.pvtu (dist/)
+  target_link_libraries(hexdual_cli_commands PUBLIC hexdual::dist)
+endif()
 add_executable(hexdual ${CMAKE_CURRENT_SOURCE_DIR}/cli/main.cpp)
 target_link_libraries(hexdual PRIVATE hexdual_cli_commands hexdual_cli_common hexdual_warnings)
 install(TARGETS hexdual RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})

@@ -11,7 +11,8 @@
 set -euo pipefail
 cd "$(dirname "$0")/.."
 pkgs=(cmake g++ make libopenmesh-dev libboost-graph-dev catch2 zlib1g-dev libbenchmark-dev
-      pybind11-dev python3-dev python3-numpy libexodusii-dev)
+      pybind11-dev python3-dev python3-numpy libexodusii-dev
+      libopenmpi-dev openmpi-bin libp4est-dev)
 missing=()
 for p in "${pkgs[@]}"; do dpkg -s "$p" >/dev/null 2>&1 || missing+=("$p"); done
 if [ ${#missing[@]} -gt 0 ]; then

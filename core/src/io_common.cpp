@@ -1239,6 +1239,9 @@ MeshFormat format_from_path(const std::string& path) {
   if (e == "msh") return MeshFormat::Gmsh41;
   if (e == "ovm") return MeshFormat::Ovm;
   if (e == "exo" || e == "e" || e == "ex2" || e == "g" || e == "gen") return MeshFormat::Exodus;
+  if (e == "pvtu")
+    throw FormatError(escape_text(path, 200) + ": a parallel VTU (.pvtu) is read from a file (its pieces beside it), and "
+                      "written only by `mpirun -np N hexdual refine ... -o OUT.pvtu` (a build with MPI and p4est)");
   throw FormatError(escape_text(path, 200) + ": unknown mesh file extension " + quote(e) +
                     " (use .vtk .vtu .mesh .msh .ovm .exo or give a format)");
 }
@@ -1299,6 +1302,7 @@ RawMesh read_raw_mesh(const std::string& path, MeshFormat format) {
 }
 
 RawMesh read_raw_mesh(const std::string& path, const ReadOptions& options) {
+  if (options.format == MeshFormat::Auto && lower_ext(path) == "pvtu") return io::read_pvtu(path, options);
   const MeshFormat format = options.format == MeshFormat::Auto ? format_from_path(path) : options.format;
   if (format == MeshFormat::Exodus) {  // its library reads by path, not from the mapping
     const io::ReadBudget budget;

@@ -567,6 +567,19 @@ std::string unescape_name(std::string_view name);
 RawMesh read_vtk(const std::string& path, const Input& in);
 void write_vtk(const HexMesh& mesh, Sink& out, const WriteOptions& options);
 RawMesh read_vtu(const std::string& path, const Input& in);
+/// The pieces a .pvtu names (<Piece Source="...">, as written, relative to its folder),
+/// with the line of each; ParseError for anything but a VTKFile of type PUnstructuredGrid
+/// with at least one piece.
+struct PvtuSource {
+  std::string file;
+  std::size_t line = 0;
+};
+std::vector<PvtuSource> read_pvtu_sources(const std::string& path, const Input& in);
+/// The VTU writer's XML attribute escaping.
+std::string pvtu_xml_escape(const std::string& s);
+/// A .pvtu read whole (io_pvtu.cpp): its pieces, each read as a VTU, glued by their point
+/// data "global_node_id".
+RawMesh read_pvtu(const std::string& path, const ReadOptions& options);
 void write_vtu(const HexMesh& mesh, Sink& out, const WriteOptions& options);
 RawMesh read_medit(const std::string& path, const Input& in);
 void write_medit(const HexMesh& mesh, Sink& out);

@@ -816,6 +816,33 @@ class VtuWriter {
 
 RawMesh read_vtu(const std::string& path, const Input& in) { return VtuReader(path, in).read(); }
 
+std::vector<PvtuSource> read_pvtu_sources(const std::string& path, const Input& in) {
+  XmlParser xml(path, in.data());
+  xml.parse();
+  const XmlNode& root = xml.nodes[0];
+  auto fail = [&](const XmlNode& n, const std::string& m) { throw ParseError(path, n.line, m); };
+  if (root.name != "VTKFile") fail(root, "root element is <" + root.name + ">, expected <VTKFile>");
+  const auto* type = root.attr("type");
+  if (!type || *type != "PUnstructuredGrid")
+    fail(root, "VTKFile type '" + (type ? *type : std::string()) + "' is not a parallel VTU (expected PUnstructuredGrid)");
+  const XmlNode* grid = nullptr;
+  for (auto c : root.children)
+    if (xml.nodes[c].name == "PUnstructuredGrid") grid = &xml.nodes[c];
+  if (!grid) fail(root, "no <PUnstructuredGrid>");
+  std::vector<PvtuSource> out;
+  for (auto c : grid->children) {
+    const XmlNode& n = xml.nodes[c];
+    if (n.name != "Piece") continue;
+    const auto* src = n.attr("Source");
+    if (!src || src->empty()) fail(n, "<Piece> without a Source file");
+    out.push_back({*src, n.line});
+  }
+  if (out.empty()) fail(*grid, "no <Piece Source=...>: the file names no piece");
+  return out;
+}
+
+std::string pvtu_xml_escape(const std::string& s) { return xml_escape(s); }
+
 void write_vtu(const HexMesh& mesh, Sink& out, const WriteOptions& options) { VtuWriter(mesh, out, options).write(); }
 
 }  // namespace hexdual::io

@@ -4,6 +4,7 @@
 #include <sstream>
 
 #include "cli.hpp"
+#include "refine_pvtu_cli.hpp"
 #include "mesh_args.hpp"
 #include "reports.hpp"
 #include "hexdual/core/grid.hpp"
@@ -62,8 +63,12 @@ int run(int argc, char** argv) {
   if (structured) os << "structured block: " << (*structured)[0] << "x" << (*structured)[1] << "x" << (*structured)[2] << '\n';
   else os << "structured block: no\n";
   // The format read (a .msh file's version is the reader's to detect: "Gmsh").
-  const MeshFormat format = args.has("format") ? cli::format_option(args) : table ? MeshFormat::Auto : format_from_path(path);
-  if (!table)
+  // A .pvtu is VTU pieces glued (io.hpp), no format of its own.
+  const bool pvtu = !args.has("format") && !table && cli::is_pvtu_path(path);
+  const MeshFormat format =
+      args.has("format") ? cli::format_option(args) : table || pvtu ? MeshFormat::Auto : format_from_path(path);
+  if (pvtu) os << "format: parallel VTU (VTU pieces glued by global_node_id)\n";
+  else if (!table)
     os << "format: "
        << (!args.has("format") && (format == MeshFormat::Gmsh22 || format == MeshFormat::Gmsh41) ? "Gmsh" : format_title(format))
        << '\n';

@@ -6,6 +6,7 @@
 #include "cli.hpp"
 #include "side_set_cli.hpp"
 #include "mesh_args.hpp"
+#include "refine_pvtu_cli.hpp"
 #include "reports.hpp"
 #include "smooth_cli.hpp"
 #include "validity_cli.hpp"
@@ -29,6 +30,7 @@ constexpr const char* kHelp =
     "                      [--method 2-refinement|3-refinement|pillow1|pillow2]\n"
     "                      [--smooth [--iterations N] [--threads N]] [--freeze-unrefined] [--allow-invalid]\n"
     "                      [--plan] -o OUT [--binary] [--format NAME] [--json]\n"
+    "       mpirun -np N hexdual refine (--grid ... | --dem ...) --region SPEC ... -o OUT.pvtu [--binary] [--json]\n"
     "\n"
     "Conforming 2-refinement (each refined hex split 1 to 8) of a structured grid, with a\n"
     "two-layer transition of the templates a-f (hexdual templates list), planned as sheet\n"
@@ -103,6 +105,12 @@ constexpr const char* kHelp =
     "with --smooth also \"smooth\":{\"before\",\"after\",\"iterations\",\"moved\",...} and \"smoothed_check\".\n"
     "Cell data of OUT: level, source_cell, template (1-6 = a-f, 0 = unchanged), scaled_jacobian,\n"
     "and the input's cell data carried to the children (ijk as source_ijk).\n"
+    "OUT.pvtu (a build with MPI and p4est): distributed over the ranks of mpirun, one level; p4est\n"
+    "shares the input cells out by the hexes each makes, every rank writes its piece OUT_RANK.vtu\n"
+    "(cell data level, template, source_cell, rank, scaled_jacobian; point data global_node_id,\n"
+    "the node's exact key, by which `hexdual convert OUT.pvtu ONE.vtu`, info and check glue the\n"
+    "pieces) and rank 0 the index. Refused there: --levels > 1, --method other than\n"
+    "2-refinement, --smooth, --freeze-unrefined, a region closure keeps concave (--no-concave).\n"
     "Exit 1 with a one-line reason and no OUT for: a region outside the grid, an empty region,\n"
     "a malformed SPEC, a mesh that is not a structured grid, a region --no-closure refuses, a\n"
     "result with invalid hexes (without --allow-invalid). Exit 3: written with invalid hexes\n"
@@ -248,7 +256,8 @@ int run(int argc, char** argv) {
   WriteOptions wo;
   if (!plan_mode) {
     out = args.require("o");
-    wo = cli::output_options(args, out);
+    if (cli::is_pvtu_path(out)) cli::require_pvtu_support(args);  // (before the grid is built)
+    else wo = cli::output_options(args, out);
   }
 
   HexMesh grid;
@@ -287,6 +296,8 @@ int run(int argc, char** argv) {
     grid = read_mesh(what);
     input_side_set_faces = cli::side_set_faces(grid);
   }
+
+  if (!plan_mode && cli::is_pvtu_path(out)) return cli::refine_pvtu(args, std::move(grid), o, out, what);
 
   if (plan_mode) {
     // Every level sized (estimate_refinement), level 1 planned exactly.

@@ -41,6 +41,12 @@ inline constexpr AttributeKey<std::int32_t, 1> source_cell{"source_cell"};
 inline constexpr AttributeKey<std::int32_t, 1> template_index{"template"};
 /// The scaled Jacobian of each hex (quality.hpp).
 inline constexpr AttributeKey<double, 1> scaled_jacobian{"scaled_jacobian"};
+/// A piece of a distributed refinement (dist/piece.hpp): each point's exact global key,
+/// by which the pieces of a .pvtu are glued (io.hpp). Int32 while the keys fit, else
+/// float64 (exact below 2^53): read it by name.
+inline constexpr AttributeKey<std::int32_t, 1> global_node_id{"global_node_id"};
+/// The MPI rank that made each hex (a distributed refinement's pieces).
+inline constexpr AttributeKey<std::int32_t, 1> rank{"rank"};
 /// MEDIT's reference number of each vertex and hex.
 inline constexpr AttributeKey<std::int32_t, 1> medit_ref{"medit_ref"};
 /// Gmsh's physical and elementary (entity) tags of each hex.

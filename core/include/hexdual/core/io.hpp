@@ -49,6 +49,7 @@
 #pragma once
 
 #include <functional>
+#include <span>
 #include <string>
 #include <string_view>
 
@@ -152,5 +153,32 @@ void write_mesh(const HexMesh& mesh, const std::string& path, const WriteOptions
 /// sets (no format here holds them). Empty for VTU otherwise. `hexdual convert` warns with these
 /// (refuses with --strict).
 [[nodiscard]] std::vector<std::string> attribute_losses(const HexMesh& mesh, MeshFormat format);
+
+/// ParaView's parallel VTU (.pvtu): an index naming one .vtu piece per process. Reading a
+/// .pvtu (read_mesh, read_raw_mesh: by its extension) reads every piece it names (relative
+/// to the .pvtu's folder) and glues them by their point data "global_node_id" (one integer
+/// per point, Int32 or integral Float64 below 2^53: the exact key of the node, the same in
+/// every piece that has it): a point of one id is one point, whose coordinates must agree
+/// bit for bit in every piece (ParseError naming both pieces otherwise). A piece without
+/// that array is refused (ParseError naming the .pvtu line and the piece): pieces are never
+/// glued by coordinates. Every piece must carry the same point and cell arrays (names,
+/// types, widths). Points come in the order of their first piece, cells piece by piece;
+/// the glued mesh keeps "global_node_id". Side sets and node sets in pieces are refused.
+struct PvtuArray {
+  std::string name;
+  bool is_int = true;  ///< Int32, else Float64 (as write_mesh writes the attribute)
+  int components = 1;
+};
+/// Writes the index `path` (.pvtu) naming `pieces` (file names relative to its folder)
+/// whose point and cell data are `point_data` and `cell_data`, atomically (a temporary
+/// file renamed), as write_mesh writes.
+void write_pvtu(const std::string& path, std::span<const std::string> pieces, std::span<const PvtuArray> point_data,
+                std::span<const PvtuArray> cell_data);
+/// The piece `index` of `pvtu`: for "DIR/NAME.pvtu", "DIR/NAME_INDEX.vtu" (the file) and
+/// "NAME_INDEX.vtu" (its Source in the index). Error unless `pvtu` ends in .pvtu.
+struct PvtuPiecePath {
+  std::string file, source;
+};
+[[nodiscard]] PvtuPiecePath pvtu_piece_path(const std::string& pvtu, int index);
 
 }  // namespace hexdual

@@ -1,0 +1,61 @@
+// One rank's piece of a one-level 2-refinement of a structured grid: the templates of the
+// cells it owns, with every node named by its exact key on the global half lattice, so
+// that pieces made by different processes meet without a tolerance or a merge pass.
+//
+// Node key: after one level every node of a template a-f lies on the half lattice of its
+// parent cell (refine/src/instantiate.cpp: a corner, an edge midpoint, a face centre or
+// the centre of the parent). For input cell (i,j,k) and template point (a,b,c) in
+// {0,1,2}^3 the node is lattice point (2i+a, 2j+b, 2k+c) of the grid's half lattice, and
+// its key is x + (2nx+1) * (y + (2ny+1) * z): the parent entity and the offset in it,
+// written once, which two cells sharing that entity compute alike.
+#pragma once
+
+#include <cstdint>
+#include <span>
+#include <vector>
+
+#include "hexdual/core/hex_mesh.hpp"
+#include "hexdual/refine/plan.hpp"
+
+namespace hexdual::dist {
+
+/// The key of half-lattice point (x, y, z) of a grid of `dims` cells (0 <= x <= 2 nx, ...).
+[[nodiscard]] constexpr std::uint64_t half_lattice_key(const GridDims& dims, std::int64_t x, std::int64_t y, std::int64_t z) {
+  const auto sx = static_cast<std::uint64_t>(2 * std::int64_t{dims[0]} + 1);
+  const auto sy = static_cast<std::uint64_t>(2 * std::int64_t{dims[1]} + 1);
+  return static_cast<std::uint64_t>(x) + sx * (static_cast<std::uint64_t>(y) + sy * static_cast<std::uint64_t>(z));
+}
+/// One more than the largest key of the grid's half lattice.
+[[nodiscard]] constexpr std::uint64_t half_lattice_keys(const GridDims& dims) {
+  return static_cast<std::uint64_t>(2 * std::int64_t{dims[0]} + 1) * static_cast<std::uint64_t>(2 * std::int64_t{dims[1]} + 1) *
+         static_cast<std::uint64_t>(2 * std::int64_t{dims[2]} + 1);
+}
+/// Keys up to this are written as Int32 point data (global_node_id), larger ones as
+/// Float64, which holds every integer below 2^53 exactly (hexdual's attributes are int32
+/// or float64); every piece of one grid uses the same type.
+inline constexpr std::uint64_t kInt32Keys = std::uint64_t{1} << 31;
+
+/// The piece as arrays: points (in the order their first hex uses them) with their keys,
+/// hexes over those points, and per hex the attributes of refine_grid's result that do
+/// not need the whole mesh.
+struct Piece {
+  std::vector<Vec3> points;
+  std::vector<std::uint64_t> keys;    ///< per point: its half-lattice key
+  std::vector<HexCell> cells;
+  std::vector<std::int32_t> level;        ///< 0 for a cell left unchanged, else the level
+  std::vector<std::int32_t> template_id;  ///< 0 unchanged, else 1 + the default_library() index
+  std::vector<std::int32_t> source_cell;  ///< the input hex (grid_hex order)
+};
+
+/// The templates of the hexes `owned` (ids of lm.mesh, ascending) under `plan`, level 1.
+/// Preconditions: lm is a structured grid at resolution 0 (refine::start_refinement), the
+/// plan is for it, validate_plan(lm, plan) is empty, and the plan has no block templates
+/// (concave zones): RefineError otherwise. Postconditions: the union over any partition of
+/// the hexes into `owned` sets is refine::instantiate_cells(lm, plan, 1)'s mesh: the same
+/// hexes with the same corners in the same order (the points there, bit for bit: the same
+/// arithmetic on the same corners), and a point's key is the same in every piece that has
+/// it. Hexes come in the order of `owned`, a template's in its placement's order.
+[[nodiscard]] Piece make_piece(const refine::LatticeMesh& lm, const refine::RefinementPlan& plan,
+                               std::span<const std::uint32_t> owned);
+
+}  // namespace hexdual::dist

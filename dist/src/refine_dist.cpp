@@ -1,0 +1,207 @@
+// refine_to_pvtu (refine_dist.hpp): plan everywhere, partition by p4est, instantiate the
+// owned cells, write the pieces in parallel and the index on rank 0.
+#include "hexdual/dist/refine_dist.hpp"
+
+#include <sys/resource.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cstdio>
+#include <filesystem>
+
+#include "hexdual/core/error.hpp"
+#include "hexdual/core/quality.hpp"
+#include "hexdual/dist/piece.hpp"
+#include "hexdual/refine/region.hpp"
+
+namespace hexdual::dist {
+
+namespace {
+
+double since(std::chrono::steady_clock::time_point t0) {
+  return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+}
+
+/// Rank-consistent failure: every rank learns whether any failed, and the first failing
+/// rank's message, then throws it (or returns when none failed).
+void agree(MPI_Comm comm, int rank, int ranks, const std::string& failure, std::uint64_t& bytes) {
+  int first = failure.empty() ? ranks : rank;
+  int lowest = ranks;
+  MPI_Allreduce(&first, &lowest, 1, MPI_INT, MPI_MIN, comm);
+  bytes += sizeof(int);
+  if (lowest == ranks) return;
+  std::uint64_t n = rank == lowest ? failure.size() : 0;
+  MPI_Bcast(&n, 1, MPI_UINT64_T, lowest, comm);
+  std::string text(n, '\0');
+  if (rank == lowest) text = failure;
+  MPI_Bcast(text.data(), static_cast<int>(n), MPI_CHAR, lowest, comm);
+  if (rank == lowest) bytes += sizeof n + n;
+  throw Error(text + (ranks > 1 ? " (rank " + std::to_string(lowest) + ")" : std::string()));
+}
+
+std::string problems_text(const std::vector<refine::PlanProblem>& problems) {
+  std::string s;
+  for (std::size_t i = 0; i < problems.size() && i < 8; ++i)
+    s += "\n  " + std::string(refine::rule_name(problems[i].rule)) + ": " + problems[i].where + ": " + problems[i].detail;
+  return s;
+}
+
+}  // namespace
+
+MpiSession::MpiSession(int* argc, char*** argv) {
+  int initialised = 0;
+  MPI_Initialized(&initialised);
+  if (!initialised) {
+    MPI_Init(argc, argv);
+    owned_ = true;
+  }
+}
+
+MpiSession::~MpiSession() {
+  int finalised = 0;
+  MPI_Finalized(&finalised);
+  if (owned_ && !finalised) MPI_Finalize();
+}
+
+DistRefineReport refine_to_pvtu(MPI_Comm comm, HexMesh grid, const refine::RefineOptions& options, const std::string& out_pvtu,
+                                const WriteOptions& piece_options, const std::string& what) {
+  using namespace refine;
+  const auto t0 = std::chrono::steady_clock::now();
+  DistRefineReport rep;
+  MPI_Comm_rank(comm, &rep.rank);
+  MPI_Comm_size(comm, &rep.ranks);
+  // Refusals: decided from the arguments alone, so every rank refuses alike.
+  if (options.levels != 1)
+    throw RefineError("refine: -o .pvtu (distributed) refines one level so far, not --levels " + std::to_string(options.levels));
+  if (options.method != Method::TwoRefinement)
+    throw RefineError("refine: -o .pvtu (distributed) is 2-refinement only, not --method " + method_name(options.method));
+  if (options.smooth || options.freeze_unrefined)
+    throw RefineError("refine: -o .pvtu (distributed) does not smooth (--smooth, --freeze-unrefined) yet");
+  if (options.regions.empty()) throw RefineError("refine: no region given");
+  const PvtuPiecePath own_path = pvtu_piece_path(out_pvtu, rep.rank);
+  require_finite_points(grid, what);
+
+  // The plan, the same on every rank (the same input, no communication).
+  LatticeMesh lm = start_refinement(std::move(grid), what);
+  const std::vector<char> marked = mark_region(lm, options.regions);
+  RefinementPlan plan;
+  if (options.concave) {
+    const ConcaveClosure cc = close_region_concave(lm, marked, options.closure, rep.closure);
+    if (!cc.concave.empty())
+      throw RefineError("refine: the region keeps a concave zone (" + cc.concave.front().component.str() +
+                        "), which -o .pvtu (distributed) does not refine yet; --no-concave grows it to its bounding box");
+    plan = plan_refinement(lm, cc.boxes, cc.concave, options.plan);
+  } else {
+    plan = plan_refinement(lm, close_region(lm, marked, options.closure, rep.closure), options.plan);
+  }
+  if (const auto problems = validate_plan(lm, plan); !problems.empty())
+    throw RefineError("refine: the plan cannot be refined:" + problems_text(problems));
+  rep.template_uses = plan.template_uses;
+  rep.seconds_plan = since(t0);
+
+  // The partition: p4est, weighted by each cell's output hexes.
+  auto t = std::chrono::steady_clock::now();
+  const GridDims dims = lm.base_dims;
+  std::vector<std::uint32_t> weight(lm.mesh.n_hexes(), 1);
+  const auto& table = refinement_table();
+  for (std::size_t h = 0; h < weight.size(); ++h)
+    if (plan.mask[h]) weight[h] = static_cast<std::uint32_t>(table.find(plan.mask[h])->hexes.size());
+  rep.partition = partition_cells(comm, dims, weight);
+  rep.seconds_partition = since(t);
+
+  // This rank's piece.
+  t = std::chrono::steady_clock::now();
+  Piece piece = make_piece(lm, plan, rep.partition.owned);
+  rep.hexes = piece.cells.size();
+  rep.points = piece.points.size();
+  HexMesh mesh;
+  std::string failure;
+  std::vector<double> sj;
+  try {
+    if (rep.hexes > 0) {
+      mesh = HexMesh(std::move(piece.points), std::move(piece.cells));
+      AttributeSet& ha = mesh.hex_attributes();
+      std::ranges::copy(piece.level, ha.add(keys::level).begin());
+      std::ranges::copy(piece.template_id, ha.add(keys::template_index).begin());
+      std::ranges::copy(piece.source_cell, ha.add(keys::source_cell).begin());
+      (void)ha.add(keys::rank, rep.rank);
+      sj = scaled_jacobians(mesh);
+      std::ranges::copy(sj, ha.add(keys::scaled_jacobian).begin());
+      AttributeSet& va = mesh.vertex_attributes();
+      if (half_lattice_keys(dims) <= kInt32Keys) {
+        auto ids = va.add(keys::global_node_id);
+        for (std::size_t i = 0; i < piece.keys.size(); ++i) ids[i] = static_cast<std::int32_t>(piece.keys[i]);
+      } else {
+        auto ids = va.add<double>(keys::global_node_id.name);
+        for (std::size_t i = 0; i < piece.keys.size(); ++i) ids[i] = static_cast<double>(piece.keys[i]);
+      }
+    }
+  } catch (const std::exception& e) {
+    failure = e.what();
+  }
+  agree(comm, rep.rank, rep.ranks, failure, rep.bytes_sent);
+  std::uint64_t invalid = 0;
+  double min_sj = 1;
+  for (double v : sj) {
+    invalid += hex_validity(v) != HexValidity::Valid;
+    min_sj = std::min(min_sj, v);
+  }
+  MPI_Allreduce(&invalid, &rep.invalid, 1, MPI_UINT64_T, MPI_SUM, comm);
+  MPI_Allreduce(&min_sj, &rep.min_scaled_jacobian, 1, MPI_DOUBLE, MPI_MIN, comm);
+  rep.hexes_per_rank.assign(static_cast<std::size_t>(rep.ranks), 0);
+  MPI_Allgather(&rep.hexes, 1, MPI_UINT64_T, rep.hexes_per_rank.data(), 1, MPI_UINT64_T, comm);
+  rep.bytes_sent += sizeof invalid + sizeof min_sj + sizeof rep.hexes;
+  for (std::uint64_t n : rep.hexes_per_rank) rep.total_hexes += n;
+  rep.seconds_instantiate = since(t);
+  if (rep.invalid > 0 && !options.allow_invalid)
+    throw RefineError("the result has " + std::to_string(rep.invalid) + " invalid hexes (lowest scaled Jacobian " +
+                      short_number(rep.min_scaled_jacobian) + "); nothing written (--allow-invalid writes it anyway)");
+
+  // The pieces in parallel, then the index: all or nothing.
+  t = std::chrono::steady_clock::now();
+  for (int r = 0; r < rep.ranks; ++r)
+    if (rep.hexes_per_rank[static_cast<std::size_t>(r)] > 0) rep.pieces.push_back(pvtu_piece_path(out_pvtu, r).source);
+  bool wrote = false;
+  try {
+    if (rep.hexes > 0) {
+      write_mesh(mesh, own_path.file, piece_options);
+      wrote = true;
+    }
+  } catch (const std::exception& e) {
+    failure = e.what();
+  }
+  auto remove_own = [&] {
+    if (wrote) std::filesystem::remove(own_path.file);
+  };
+  try {
+    agree(comm, rep.rank, rep.ranks, failure, rep.bytes_sent);
+  } catch (...) {
+    remove_own();
+    throw;
+  }
+  try {
+    if (rep.rank == 0) {
+      const PvtuArray point_data[] = {{keys::global_node_id.name, half_lattice_keys(dims) <= kInt32Keys, 1}};
+      const PvtuArray cell_data[] = {{keys::level.name, true, 1}, {keys::template_index.name, true, 1},
+                                     {keys::source_cell.name, true, 1}, {keys::rank.name, true, 1},
+                                     {keys::scaled_jacobian.name, false, 1}};
+      write_pvtu(out_pvtu, rep.pieces, point_data, cell_data);
+    }
+  } catch (const std::exception& e) {
+    failure = e.what();
+  }
+  try {
+    agree(comm, rep.rank, rep.ranks, failure, rep.bytes_sent);
+  } catch (...) {
+    remove_own();
+    throw;
+  }
+  rep.seconds_write = since(t);
+  rep.seconds_total = since(t0);
+  rusage ru{};
+  getrusage(RUSAGE_SELF, &ru);
+  rep.peak_rss_bytes = static_cast<std::uint64_t>(ru.ru_maxrss) * 1024;
+  return rep;
+}
+
+}  // namespace hexdual::dist
