@@ -55,3 +55,24 @@ if(TARGET hexdual_python AND _python)
                    "${_python}" -m pytest -q -p no:cacheprovider ${CMAKE_CURRENT_SOURCE_DIR}/python
            WORKING_DIRECTORY ${CMAKE_SOURCE_DIR})
 endif()
+
+# dist/ (a build with MPI and p4est): every TEST_CASE a CTest entry in one process (one
+# rank, MPI started by the executable), and the [mpi] cases again under mpirun with 2, 3
+# and 4 ranks (oversubscribed: CI has 2 cores; as root OpenMPI needs its two variables).
+if(HEXDUAL_HAVE_MPI)
+  file(GLOB dist_test_srcs CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/dist/*.cpp)
+  add_executable(test_dist ${dist_test_srcs})
+  target_link_libraries(test_dist PRIVATE Catch2::Catch2 hexdual::dist hexdual::refine ${P4EST_LIBRARY} ${SC_LIBRARY} hexdual_warnings)
+  target_include_directories(test_dist SYSTEM PRIVATE ${P4EST_INCLUDE_DIR})
+  set(_mpi_env OMPI_ALLOW_RUN_AS_ROOT=1 OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1 OMPI_MCA_rmaps_base_oversubscribe=1)
+  if(HEXDUAL_SANITIZE)
+    target_compile_definitions(test_dist PRIVATE HEXDUAL_TEST_SANITIZED)
+    list(APPEND _mpi_env ASAN_OPTIONS=detect_leaks=0)  # OpenMPI's own allocations at exit
+  endif()
+  catch_discover_tests(test_dist EXTRA_ARGS --warn NoTests PROPERTIES ENVIRONMENT "${_mpi_env}")
+  foreach(np 2 3 4)
+    add_test(NAME dist_mpi_np${np} COMMAND ${MPIEXEC_EXECUTABLE} --oversubscribe ${MPIEXEC_NUMPROC_FLAG} ${np}
+             $<TARGET_FILE:test_dist> [mpi])
+    set_tests_properties(dist_mpi_np${np} PROPERTIES ENVIRONMENT "${_mpi_env}" PROCESSORS 2)
+  endforeach()
+endif()

@@ -1,0 +1,128 @@
+// tests/dist: the random cases and the mesh records the distributed refinement is compared by.
+#pragma once
+
+#include <algorithm>
+#include <array>
+#include <cmath>
+#include <random>
+#include <string>
+#include <tuple>
+#include <vector>
+
+#include "hexdual/core/grid.hpp"
+#include "hexdual/dist/piece.hpp"
+#include "hexdual/refine/refine.hpp"
+
+namespace dfx {
+
+using namespace hexdual;
+
+/// A grid of unit cells (`hexdual refine --grid`'s) and its refinement options: one or two
+/// random boxes (two: concave closure off, so that their union closes to boxes).
+struct Case {
+  GridDims dims{};
+  refine::RefineOptions options;
+  std::string text;
+};
+
+inline Case random_case(std::mt19937& rng) {
+  auto pick = [&](int lo, int hi) { return std::uniform_int_distribution<int>(lo, hi)(rng); };
+  Case c;
+  c.dims = {pick(1, 7), pick(1, 7), pick(1, 7)};
+  const int boxes = pick(0, 3) == 0 ? 2 : 1;
+  c.text = std::to_string(c.dims[0]) + "x" + std::to_string(c.dims[1]) + "x" + std::to_string(c.dims[2]);
+  for (int b = 0; b < boxes; ++b) {
+    std::string s = "box:";
+    for (std::size_t a = 0; a < 3; ++a) {
+      const int lo = pick(0, c.dims[a] - 1), hi = pick(lo, c.dims[a] - 1);
+      if (a) s += ',';
+      s.append(std::to_string(lo)).append("-").append(std::to_string(hi));
+    }
+    c.options.regions.push_back(refine::parse_region(s));
+    c.text += " " + s;
+  }
+  c.options.concave = boxes == 1;
+  c.options.threads = 1;
+  return c;
+}
+
+inline HexMesh unit_grid(const GridDims& d) { return box_grid(d, {double(d[0]), double(d[1]), double(d[2])}); }
+
+/// The unit grid with every node moved by up to 0.15 along each axis (seeded: the same on
+/// every rank): positions whose sums round, so that only the same arithmetic on the same
+/// corners gives the same bits.
+inline HexMesh perturbed_grid(const GridDims& d, unsigned seed) {
+  HexMesh g = unit_grid(d);
+  std::mt19937 rng(seed);
+  std::uniform_real_distribution<double> jitter(-0.15, 0.15);
+  std::vector<Vec3> pts(g.points().begin(), g.points().end());
+  for (Vec3& p : pts) p = {p.x + jitter(rng) / 3, p.y + jitter(rng) / 7, p.z + jitter(rng) / 11};
+  HexMesh m(pts, std::vector<HexCell>(g.cells().begin(), g.cells().end()));
+  m.hex_attributes() = g.hex_attributes();
+  return m;
+}
+
+/// The half-lattice key of a point of a refined unit grid, from its coordinates alone
+/// (every node of one level lies at a multiple of 1/2: exact in binary), independent of
+/// how the pieces named it. -1 for a point off the half lattice.
+inline std::int64_t key_of_position(const GridDims& d, const Vec3& p) {
+  std::int64_t q[3];
+  for (int a = 0; a < 3; ++a) {
+    const double h = 2 * p[a];
+    if (h != std::floor(h)) return -1;
+    q[a] = static_cast<std::int64_t>(h);
+  }
+  return static_cast<std::int64_t>(dist::half_lattice_key(d, q[0], q[1], q[2]));
+}
+
+/// A mesh as records sortable into one canonical order: per hex its corners' keys in
+/// order and its level, template and source cell; per point its key and coordinates.
+struct Records {
+  std::vector<std::tuple<std::array<std::int64_t, 8>, int, int, int>> hexes;
+  std::vector<std::tuple<std::int64_t, double, double, double>> points;
+  std::size_t off_lattice = 0;
+};
+
+/// Every point's key from its position (a refined unit grid's).
+inline std::vector<std::int64_t> position_keys(const GridDims& d, const HexMesh& m) {
+  std::vector<std::int64_t> key(m.n_vertices());
+  for (std::size_t v = 0; v < m.n_vertices(); ++v) key[v] = key_of_position(d, m.points()[v]);
+  return key;
+}
+
+/// Every point's key as the rank of its coordinates among the mesh's distinct points
+/// (sorted x, y, z): two meshes with the same points bit for bit get the same keys.
+inline std::vector<std::int64_t> coordinate_keys(const HexMesh& m) {
+  std::vector<std::array<double, 3>> sorted;
+  for (const Vec3& p : m.points()) sorted.push_back({p.x, p.y, p.z});
+  std::sort(sorted.begin(), sorted.end());
+  sorted.erase(std::unique(sorted.begin(), sorted.end()), sorted.end());
+  std::vector<std::int64_t> key;
+  for (const Vec3& p : m.points())
+    key.push_back(std::lower_bound(sorted.begin(), sorted.end(), std::array<double, 3>{p.x, p.y, p.z}) - sorted.begin());
+  return key;
+}
+
+/// The records of m with the keys `key` of its points.
+inline Records records(const HexMesh& m, const std::vector<std::int64_t>& key) {
+  Records r;
+  const auto& lv = m.hex_attributes().get<std::int32_t>(keys::level.name);
+  const auto& tp = m.hex_attributes().get<std::int32_t>(keys::template_index.name);
+  const auto& sc = m.hex_attributes().get<std::int32_t>(keys::source_cell.name);
+  for (std::size_t v = 0; v < m.n_vertices(); ++v) {
+    const Vec3 p = m.points()[v];
+    r.off_lattice += key[v] < 0;
+    r.points.emplace_back(key[v], p.x, p.y, p.z);
+  }
+  for (std::size_t h = 0; h < m.n_hexes(); ++h) {
+    std::array<std::int64_t, 8> k{};
+    const HexCell& c = m.cell(HexId(static_cast<std::uint32_t>(h)));
+    for (std::size_t i = 0; i < 8; ++i) k[i] = key[c[i]];
+    r.hexes.emplace_back(k, lv[h], tp[h], sc[h]);
+  }
+  std::sort(r.hexes.begin(), r.hexes.end());
+  std::sort(r.points.begin(), r.points.end());
+  return r;
+}
+
+}  // namespace dfx

@@ -1,0 +1,359 @@
+// dist/: the half-lattice keys, p4est's brick as the grid's cells, the pieces against the
+// one-process instantiation, the .pvtu reader, and (tag [mpi], also under mpirun -np 2..4)
+// the partition and the distributed refinement against refine_grid.
+#include <catch2/catch.hpp>
+#include <p8est_connectivity.h>
+#include <unistd.h>
+
+#include <filesystem>
+#include <fstream>
+#include <set>
+
+#include "dist_fixtures.hpp"
+#include "hexdual/core/io.hpp"
+#include "hexdual/dist/partition.hpp"
+#include "hexdual/dist/refine_dist.hpp"
+#include "hexdual/dual/conformity.hpp"
+
+using namespace hexdual;
+namespace fs = std::filesystem;
+
+namespace {
+
+int mpi_rank() {
+  int r = 0;
+  MPI_Comm_rank(MPI_COMM_WORLD, &r);
+  return r;
+}
+int mpi_size() {
+  int n = 1;
+  MPI_Comm_size(MPI_COMM_WORLD, &n);
+  return n;
+}
+
+/// A fresh folder every rank knows (made by rank 0, its name broadcast).
+fs::path shared_dir(const std::string& tag) {
+  std::string path;
+  if (mpi_rank() == 0) {
+    path = (fs::temp_directory_path() / ("hexdual_dist_" + tag + "_" + std::to_string(getpid()))).string();
+    fs::remove_all(path);
+    fs::create_directories(path);
+  }
+  int n = static_cast<int>(path.size());
+  MPI_Bcast(&n, 1, MPI_INT, 0, MPI_COMM_WORLD);
+  path.resize(static_cast<std::size_t>(n));
+  MPI_Bcast(path.data(), n, MPI_CHAR, 0, MPI_COMM_WORLD);
+  return path;
+}
+
+/// A one-hex piece: the unit cube at x0 along x, its corners' ids x + 3 (y + 2 z) over the
+/// 3x2x2 points of two cubes side by side (or no id array when `ids` is false).
+HexMesh cube_piece(int x0, bool ids, double shift = 0) {
+  std::vector<Vec3> pts;
+  std::vector<std::int32_t> id;
+  for (int k = 0; k < 8; ++k) {
+    const auto& c = hex::kCornerCoords[static_cast<std::size_t>(k)];
+    pts.push_back({double(x0 + c[0]) + (k == 0 ? shift : 0), double(c[1]), double(c[2])});
+    id.push_back((x0 + c[0]) + 3 * (c[1] + 2 * c[2]));
+  }
+  HexMesh m(pts, std::vector<HexCell>{{0, 1, 2, 3, 4, 5, 6, 7}});
+  if (ids) std::ranges::copy(id, m.vertex_attributes().add(keys::global_node_id).begin());
+  (void)m.hex_attributes().add(keys::level, x0);
+  return m;
+}
+
+/// Case `trial`'s grid: the unit grid, or (odd trials) the same perturbed.
+HexMesh grid_of(const dfx::Case& c, int trial) {
+  return trial % 2 ? dfx::perturbed_grid(c.dims, unsigned(1000 + trial)) : dfx::unit_grid(c.dims);
+}
+
+void write_text(const fs::path& p, const std::string& s) { std::ofstream(p) << s; }
+
+std::string index_of(std::initializer_list<std::string> pieces) {
+  std::string s = "<?xml version=\"1.0\"?>\n<VTKFile type=\"PUnstructuredGrid\" version=\"1.0\">\n<PUnstructuredGrid>\n";
+  for (const auto& p : pieces) s += "<Piece Source=\"" + p + "\"/>\n";
+  return s + "</PUnstructuredGrid>\n</VTKFile>\n";
+}
+
+}  // namespace
+
+TEST_CASE("half_lattice_key numbers the half lattice x fastest", "[dist]") {
+  // A 2x3x4 grid has a 5x7x9 half lattice: (x, y, z) is x + 5 (y + 7 z).
+  const GridDims d{2, 3, 4};
+  CHECK(dist::half_lattice_key(d, 0, 0, 0) == 0);
+  CHECK(dist::half_lattice_key(d, 4, 0, 0) == 4);
+  CHECK(dist::half_lattice_key(d, 0, 1, 0) == 5);
+  CHECK(dist::half_lattice_key(d, 1, 2, 3) == 1 + 5 * (2 + 7 * 3));
+  CHECK(dist::half_lattice_key(d, 4, 6, 8) == 5 * 7 * 9 - 1);
+  CHECK(dist::half_lattice_keys(d) == 315);
+}
+
+TEST_CASE("p4est's brick trees are the grid's cells, face neighbours as the connectivity says", "[dist]") {
+  for (const GridDims d : {GridDims{1, 1, 1}, GridDims{3, 2, 5}, GridDims{4, 4, 4}}) {
+    const std::vector<refine::Cell> cells = dist::brick_tree_cells(d);
+    REQUIRE(cells.size() == std::size_t(d[0] * d[1] * d[2]));
+    std::set<std::uint32_t> seen;
+    for (const auto& c : cells) seen.insert(grid_hex(d, c[0], c[1], c[2]));
+    CHECK(seen.size() == cells.size());  // a bijection onto the cells
+    // The connectivity's own face neighbours (p8est faces -x +x -y +y -z +z) are the
+    // cells one step along that axis, or the tree itself on the boundary.
+    p8est_connectivity_t* conn = p8est_connectivity_new_brick(d[0], d[1], d[2], 0, 0, 0);
+    for (std::size_t t = 0; t < cells.size(); ++t)
+      for (int f = 0; f < 6; ++f) {
+        refine::Cell n = cells[t];
+        n[static_cast<std::size_t>(f / 2)] += f % 2 ? 1 : -1;
+        const bool inside = n[static_cast<std::size_t>(f / 2)] >= 0 && n[static_cast<std::size_t>(f / 2)] < d[static_cast<std::size_t>(f / 2)];
+        const auto other = static_cast<std::size_t>(conn->tree_to_tree[6 * t + static_cast<std::size_t>(f)]);
+        CHECK(cells[other] == (inside ? n : cells[t]));
+      }
+    p8est_connectivity_destroy(conn);
+  }
+}
+
+TEST_CASE("the pieces of any partition together are the one-process instantiation", "[dist]") {
+  std::mt19937 rng(2501);
+  int compared = 0;
+  for (int trial = 0; trial < 40; ++trial) {
+    const dfx::Case c = dfx::random_case(rng);
+    INFO(c.text);
+    const refine::PlanOnly p = refine::plan_grid(dfx::unit_grid(c.dims), c.options);
+    if (!p.problems.empty() || !p.plan.blocks.empty()) continue;
+    // Every other case on a perturbed grid (its points compared bit for bit), keyed by
+    // the unit grid's refinement, whose points are numbered alike (the same plan).
+    const bool perturbed = trial % 2 == 1;
+    const refine::LatticeMesh lm = refine::start_refinement(perturbed ? dfx::perturbed_grid(c.dims, unsigned(trial)) : dfx::unit_grid(c.dims));
+    const HexMesh one = refine::instantiate_plan(lm, p.plan, 1).mesh;
+    const HexMesh twin = refine::instantiate_plan(refine::start_refinement(dfx::unit_grid(c.dims)), p.plan, 1).mesh;
+    const std::vector<std::int64_t> keys = dfx::position_keys(c.dims, twin);
+    // Hexes dealt to 1..4 parts at random (no curve: any split must glue).
+    const int parts = std::uniform_int_distribution<int>(1, 4)(rng);
+    std::vector<std::vector<std::uint32_t>> owned(static_cast<std::size_t>(parts));
+    for (std::uint32_t h = 0; h < lm.mesh.n_hexes(); ++h)
+      owned[std::uniform_int_distribution<std::size_t>(0, owned.size() - 1)(rng)].push_back(h);
+    dfx::Records got;
+    for (const auto& o : owned) {
+      const dist::Piece piece = dist::make_piece(lm, p.plan, o);
+      for (std::size_t v = 0; v < piece.points.size(); ++v) {
+        const auto k = static_cast<std::int64_t>(piece.keys[v]);
+        if (!perturbed) CHECK(k == dfx::key_of_position(c.dims, piece.points[v]));  // the key is where the node is
+        got.points.emplace_back(k, piece.points[v].x, piece.points[v].y, piece.points[v].z);
+      }
+      for (std::size_t h = 0; h < piece.cells.size(); ++h) {
+        std::array<std::int64_t, 8> k{};
+        for (std::size_t i = 0; i < 8; ++i) k[i] = static_cast<std::int64_t>(piece.keys[piece.cells[h][i]]);
+        got.hexes.emplace_back(k, piece.level[h], piece.template_id[h], piece.source_cell[h]);
+      }
+    }
+    std::sort(got.hexes.begin(), got.hexes.end());
+    std::sort(got.points.begin(), got.points.end());
+    got.points.erase(std::unique(got.points.begin(), got.points.end()), got.points.end());
+    const dfx::Records want = dfx::records(one, keys);
+    REQUIRE(std::count(keys.begin(), keys.end(), -1) == 0);
+    CHECK(got.hexes == want.hexes);
+    CHECK(got.points == want.points);  // one position per key: the pieces agree bit for bit
+    ++compared;
+  }
+  CHECK(compared >= 30);
+}
+
+TEST_CASE("make_piece refuses another mesh's plan and concave zones", "[dist]") {
+  const GridDims d{6, 6, 2};
+  refine::RefineOptions o;
+  o.regions = {refine::parse_region("box:0-3,0-1,0-1"), refine::parse_region("box:0-1,0-3,0-1")};  // an L prism
+  const refine::PlanOnly p = refine::plan_grid(dfx::unit_grid(d), o);
+  const refine::LatticeMesh lm = refine::start_refinement(dfx::unit_grid(d));
+  REQUIRE(p.problems.empty());
+  REQUIRE_FALSE(p.plan.blocks.empty());
+  const std::vector<std::uint32_t> all{0, 1, 2};
+  CHECK_THROWS_WITH(dist::make_piece(lm, p.plan, all), Catch::Contains("concave zones"));
+  const refine::LatticeMesh other = refine::start_refinement(dfx::unit_grid({2, 2, 2}));
+  CHECK_THROWS_WITH(dist::make_piece(other, p.plan, all), Catch::Contains("another mesh"));
+}
+
+TEST_CASE("a .pvtu is its pieces glued by global_node_id, refused without it", "[dist]") {
+  const fs::path dir = fs::temp_directory_path() / ("hexdual_pvtu_" + std::to_string(getpid()));
+  fs::remove_all(dir);
+  fs::create_directories(dir);
+  write_mesh(cube_piece(0, true), (dir / "a_0.vtu").string());
+  write_mesh(cube_piece(1, true), (dir / "a_1.vtu").string());
+  const PvtuArray pd[] = {{"global_node_id", true, 1}};
+  const PvtuArray cd[] = {{"level", true, 1}};
+  const std::string pieces[] = {"a_0.vtu", "a_1.vtu"};
+  write_pvtu((dir / "a.pvtu").string(), pieces, pd, cd);
+  const HexMesh m = read_mesh((dir / "a.pvtu").string());
+  // Two cubes sharing a face: 12 points, not 16; one interior face, conforming.
+  CHECK(m.n_hexes() == 2);
+  CHECK(m.n_vertices() == 12);
+  CHECK(m.n_boundary_faces() == 10);
+  CHECK(check_conformity(m).conforming);
+  CHECK(m.hex_attributes().get<std::int32_t>("level")[1] == 1);
+
+  // Without the ids: refused, naming the index's line and the piece.
+  write_mesh(cube_piece(1, false), (dir / "b_1.vtu").string());
+  write_text(dir / "b.pvtu", index_of({"a_0.vtu", "b_1.vtu"}));
+  CHECK_THROWS_WITH(read_mesh((dir / "b.pvtu").string()),
+                    Catch::Contains("b.pvtu:5") && Catch::Contains("'b_1.vtu'") && Catch::Contains("never by coordinates"));
+  // One id at two places: both pieces named.
+  write_mesh(cube_piece(1, true, 0.25), (dir / "c_1.vtu").string());
+  write_text(dir / "c.pvtu", index_of({"a_0.vtu", "c_1.vtu"}));
+  CHECK_THROWS_WITH(read_mesh((dir / "c.pvtu").string()), Catch::Contains("'c_1.vtu'") && Catch::Contains("'a_0.vtu'"));
+  // A missing piece, an index of no piece, a VTU that is no index.
+  write_text(dir / "d.pvtu", index_of({"a_0.vtu", "gone.vtu"}));
+  CHECK_THROWS_WITH(read_mesh((dir / "d.pvtu").string()), Catch::Contains("gone.vtu"));
+  write_text(dir / "e.pvtu", index_of({}));
+  CHECK_THROWS_WITH(read_mesh((dir / "e.pvtu").string()), Catch::Contains("e.pvtu:3") && Catch::Contains("names no piece"));
+  fs::copy_file(dir / "a_0.vtu", dir / "f.pvtu");
+  CHECK_THROWS_WITH(read_mesh((dir / "f.pvtu").string()), Catch::Contains("not a parallel VTU"));
+  // Pieces of different arrays.
+  HexMesh g = cube_piece(1, true);
+  (void)g.hex_attributes().add(keys::rank, 1);
+  write_mesh(g, (dir / "g_1.vtu").string());
+  write_text(dir / "g.pvtu", index_of({"a_0.vtu", "g_1.vtu"}));
+  CHECK_THROWS_WITH(read_mesh((dir / "g.pvtu").string()), Catch::Contains("same arrays"));
+  CHECK_THROWS_AS(write_mesh(m, (dir / "out.pvtu").string()), FormatError);
+  fs::remove_all(dir);
+}
+
+TEST_CASE("[mpi] p4est's partition: owned cells disjoint and covering, balanced by weight, ghosts the touching cells", "[dist][mpi]") {
+  std::mt19937 rng(77);
+  const int ranks = mpi_size();
+  for (int trial = 0; trial < 10; ++trial) {
+    const GridDims d{std::uniform_int_distribution<int>(1, 9)(rng), std::uniform_int_distribution<int>(1, 9)(rng),
+                     std::uniform_int_distribution<int>(1, 9)(rng)};
+    const std::size_t n = std::size_t(d[0] * d[1] * d[2]);
+    std::vector<std::uint32_t> w(n);
+    for (auto& x : w) x = std::uniform_int_distribution<std::uint32_t>(1, 60)(rng);  // up to a template's hexes
+    const dist::CellPartition p = dist::partition_cells(MPI_COMM_WORLD, d, w);
+    // Every rank's owned cells at rank 0.
+    const int mine = static_cast<int>(p.owned.size());
+    std::vector<int> counts(static_cast<std::size_t>(ranks)), offsets(static_cast<std::size_t>(ranks));
+    MPI_Allgather(&mine, 1, MPI_INT, counts.data(), 1, MPI_INT, MPI_COMM_WORLD);
+    for (int r = 1; r < ranks; ++r) offsets[std::size_t(r)] = offsets[std::size_t(r - 1)] + counts[std::size_t(r - 1)];
+    std::vector<std::uint32_t> all(static_cast<std::size_t>(offsets.back() + counts.back()));
+    MPI_Allgatherv(p.owned.data(), mine, MPI_UINT32_T, all.data(), counts.data(), offsets.data(), MPI_UINT32_T, MPI_COMM_WORLD);
+    std::vector<int> owner(n, -1);
+    std::uint64_t total = 0, most = 0;
+    for (int r = 0; r < ranks; ++r)
+      for (int i = 0; i < counts[std::size_t(r)]; ++i) {
+        const std::uint32_t h = all[std::size_t(offsets[std::size_t(r)] + i)];
+        CHECK(owner[h] == -1);  // owned once
+        owner[h] = r;
+      }
+    CHECK(std::count(owner.begin(), owner.end(), -1) == 0);  // every cell owned
+    for (std::uint32_t x : w) total += x, most = std::max<std::uint64_t>(most, x);
+    std::uint64_t sum = 0;
+    for (std::uint32_t h : p.owned) sum += w[h];
+    CHECK(sum == p.owned_weight);
+    // p4est's weighted cut: each rank within one cell's weight of its even share.
+    CHECK(double(sum) <= double(total) / ranks + double(most));
+    // Ghosts: exactly the cells of other ranks sharing at least a corner with an owned cell.
+    std::set<std::uint32_t> touching;
+    for (std::uint32_t h : p.owned) {
+      const int i = int(h % std::uint32_t(d[0])), j = int(h / std::uint32_t(d[0]) % std::uint32_t(d[1])),
+                k = int(h / std::uint32_t(d[0] * d[1]));
+      for (int dk = -1; dk <= 1; ++dk)
+        for (int dj = -1; dj <= 1; ++dj)
+          for (int di = -1; di <= 1; ++di) {
+            const int a = i + di, b = j + dj, c = k + dk;
+            if (a < 0 || b < 0 || c < 0 || a >= d[0] || b >= d[1] || c >= d[2]) continue;
+            const std::uint32_t g = grid_hex(d, a, b, c);
+            if (owner[g] != mpi_rank()) touching.insert(g);
+          }
+    }
+    CHECK(std::vector<std::uint32_t>(touching.begin(), touching.end()) == p.ghosts);
+    for (std::size_t g = 0; g < p.ghosts.size(); ++g) CHECK(p.ghost_owner[g] == owner[p.ghosts[g]]);
+  }
+}
+
+TEST_CASE("[mpi] the pieces written in parallel, read back, are the one-process refinement", "[dist][mpi]") {
+  const fs::path dir = shared_dir("equal");
+  std::mt19937 rng(2502);  // the same cases on every rank
+  int compared = 0, refused = 0;
+  for (int trial = 0; trial < 60; ++trial) {
+    const dfx::Case c = dfx::random_case(rng);
+    INFO(c.text << " on " << mpi_size() << " ranks");
+    const std::string out = (dir / ("case" + std::to_string(trial) + ".pvtu")).string();
+    bool dist_failed = false;
+    dist::DistRefineReport rep;
+    try {
+      rep = dist::refine_to_pvtu(MPI_COMM_WORLD, grid_of(c, trial), c.options, out, {}, c.text);
+    } catch (const Error&) {
+      dist_failed = true;
+    }
+    if (mpi_rank() != 0) continue;
+    bool one_failed = false;
+    refine::RefineResult one;
+    try {
+      one = refine::refine_grid(grid_of(c, trial), c.options, c.text);
+    } catch (const Error&) {
+      one_failed = true;
+    }
+    CHECK(dist_failed == one_failed);  // refused by both or by neither
+    if (one_failed || dist_failed) {
+      CHECK_FALSE(fs::exists(out));
+      ++refused;
+      continue;
+    }
+    const HexMesh glued = read_mesh(out);
+    // Unit grid: one process's points keyed by where they are on the half lattice, the
+    // pieces' by the ids they carry. Perturbed grid (its family orders may differ from the
+    // unit grid's: they follow template quality as placed): both keyed by their exact
+    // coordinates, which the pieces must reproduce bit for bit.
+    const auto& ids = glued.vertex_attributes().get<std::int32_t>(keys::global_node_id.name);
+    const bool unit = trial % 2 == 0;
+    const std::vector<std::int64_t> one_keys = unit ? dfx::position_keys(c.dims, one.mesh) : dfx::coordinate_keys(one.mesh);
+    REQUIRE(std::count(one_keys.begin(), one_keys.end(), -1) == 0);
+    const dfx::Records got =
+        dfx::records(glued, unit ? std::vector<std::int64_t>(ids.begin(), ids.end()) : dfx::coordinate_keys(glued));
+    const dfx::Records want = dfx::records(one.mesh, one_keys);
+    CHECK(got.hexes == want.hexes);
+    CHECK(got.points == want.points);
+    CHECK(rep.total_hexes == one.mesh.n_hexes());
+    // On the unit grid the ids the pieces carry are the keys of where the nodes are.
+    if (unit)
+      for (std::size_t v = 0; v < glued.n_vertices(); ++v) CHECK(ids[v] == dfx::key_of_position(c.dims, glued.points()[v]));
+    // Each hex's rank is the rank whose piece has it: the counts per rank.
+    const auto& rank = glued.hex_attributes().get<std::int32_t>(keys::rank.name);
+    for (int r = 0; r < mpi_size(); ++r)
+      CHECK(std::uint64_t(std::count(rank.begin(), rank.end(), r)) == rep.hexes_per_rank[std::size_t(r)]);
+    const ConformityReport check = check_conformity(glued);
+    CHECK(check.conforming);
+    CHECK(check.dangling_chords == 0);
+    CHECK(check.boundary_euler == 2);
+    ++compared;
+  }
+  if (mpi_rank() == 0) {
+    CHECK(compared >= 50);
+    fs::remove_all(dir);
+  }
+  (void)refused;
+}
+
+TEST_CASE("[mpi] refusals and a failed piece leave nothing written, on every rank alike", "[dist][mpi]") {
+  const fs::path dir = shared_dir("refuse");
+  refine::RefineOptions o;
+  o.regions = {refine::parse_region("box:1-2,1-2,1-2")};
+  const std::string out = (dir / "r.pvtu").string();
+  o.levels = 2;
+  CHECK_THROWS_WITH(dist::refine_to_pvtu(MPI_COMM_WORLD, dfx::unit_grid({4, 4, 4}), o, out), Catch::Contains("--levels 2"));
+  o.levels = 1;
+  o.smooth = SmoothOptions{};
+  CHECK_THROWS_WITH(dist::refine_to_pvtu(MPI_COMM_WORLD, dfx::unit_grid({4, 4, 4}), o, out), Catch::Contains("--smooth"));
+  o.smooth.reset();
+  // An L prism keeps a concave zone: refused, naming --no-concave.
+  refine::RefineOptions l;
+  l.regions = {refine::parse_region("box:0-3,0-1,0-1"), refine::parse_region("box:0-1,0-3,0-1")};
+  CHECK_THROWS_WITH(dist::refine_to_pvtu(MPI_COMM_WORLD, dfx::unit_grid({6, 6, 2}), l, out), Catch::Contains("--no-concave"));
+  // The last rank's piece cannot be written (a folder stands where it goes): every rank
+  // throws, the pieces written are removed, no index.
+  const int last = mpi_size() - 1;
+  if (mpi_rank() == 0) fs::create_directories(dir / ("r_" + std::to_string(last) + ".vtu") / "x");
+  MPI_Barrier(MPI_COMM_WORLD);
+  CHECK_THROWS(dist::refine_to_pvtu(MPI_COMM_WORLD, dfx::unit_grid({4, 4, 4}), o, out));
+  MPI_Barrier(MPI_COMM_WORLD);
+  if (mpi_rank() == 0) {
+    CHECK_FALSE(fs::exists(out));
+    for (int r = 0; r < last; ++r) CHECK_FALSE(fs::exists(dir / ("r_" + std::to_string(r) + ".vtu")));
+    fs::remove_all(dir);
+  }
+}
