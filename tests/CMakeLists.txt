@@ -70,6 +70,8 @@ if(HEXDUAL_HAVE_MPI)
     list(APPEND _mpi_env ASAN_OPTIONS=detect_leaks=0)  # OpenMPI's own allocations at exit
   endif()
   catch_discover_tests(test_dist EXTRA_ARGS --warn NoTests PROPERTIES ENVIRONMENT "${_mpi_env}")
+  # The CLI's -o OUT.pvtu from a plain test process (the CLI starts MPI itself).
+  hexdual_add_tests(dist_cli hexdual::core)
   foreach(np 2 3 4)
     add_test(NAME dist_mpi_np${np} COMMAND ${MPIEXEC_EXECUTABLE} --oversubscribe ${MPIEXEC_NUMPROC_FLAG} ${np}
              $<TARGET_FILE:test_dist> [mpi])

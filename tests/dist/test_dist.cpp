@@ -214,7 +214,7 @@ TEST_CASE("a .pvtu is its pieces glued by global_node_id, refused without it", "
   fs::remove_all(dir);
 }
 
-TEST_CASE("[mpi] p4est's partition: owned cells disjoint and covering, balanced by weight, ghosts the touching cells", "[dist][mpi]") {
+TEST_CASE("mpi: p4est's partition: owned cells disjoint and covering, balanced by weight, ghosts the touching cells", "[dist][mpi]") {
   std::mt19937 rng(77);
   const int ranks = mpi_size();
   for (int trial = 0; trial < 10; ++trial) {
@@ -265,7 +265,7 @@ TEST_CASE("[mpi] p4est's partition: owned cells disjoint and covering, balanced 
   }
 }
 
-TEST_CASE("[mpi] the pieces written in parallel, read back, are the one-process refinement", "[dist][mpi]") {
+TEST_CASE("mpi: the pieces written in parallel, read back, are the one-process refinement", "[dist][mpi]") {
   const fs::path dir = shared_dir("equal");
   std::mt19937 rng(2502);  // the same cases on every rank
   int compared = 0, refused = 0;
@@ -329,7 +329,7 @@ TEST_CASE("[mpi] the pieces written in parallel, read back, are the one-process 
   (void)refused;
 }
 
-TEST_CASE("[mpi] refusals and a failed piece leave nothing written, on every rank alike", "[dist][mpi]") {
+TEST_CASE("mpi: refusals and a failed piece leave nothing written, on every rank alike", "[dist][mpi]") {
   const fs::path dir = shared_dir("refuse");
   refine::RefineOptions o;
   o.regions = {refine::parse_region("box:1-2,1-2,1-2")};

@@ -1,0 +1,107 @@
+// `hexdual refine -o OUT.pvtu` (a build with MPI and p4est), alone and under mpirun -np 2,
+// against `hexdual refine -o OUT.vtu`; convert, info and check reading the .pvtu; the
+// refusals. A plain (non-MPI) test process: the CLI starts MPI itself.
+#include <catch2/catch.hpp>
+
+#include <algorithm>
+#include <array>
+#include <cstdlib>
+#include <fstream>
+#include <iterator>
+#include <vector>
+
+#include "../cli_run.hpp"
+#include "hexdual/core/io.hpp"
+
+using namespace hexdual;
+using cli_test::has;
+
+namespace {
+
+/// Sorted hexes as their corners' coordinates with level, template and source_cell: two
+/// meshes with the same hexes and points bit for bit, numbered in any order, compare equal.
+std::vector<std::pair<std::array<std::array<double, 3>, 8>, std::array<int, 3>>> hexes_by_coordinates(const HexMesh& m) {
+  std::vector<std::pair<std::array<std::array<double, 3>, 8>, std::array<int, 3>>> out;
+  const auto& lv = m.hex_attributes().get<std::int32_t>("level");
+  const auto& tp = m.hex_attributes().get<std::int32_t>("template");
+  const auto& sc = m.hex_attributes().get<std::int32_t>("source_cell");
+  for (std::uint32_t h = 0; h < m.n_hexes(); ++h) {
+    std::array<std::array<double, 3>, 8> c{};
+    for (std::size_t k = 0; k < 8; ++k) {
+      const Vec3 p = m.points()[m.cell(HexId(h))[k]];
+      c[k] = {p.x, p.y, p.z};
+    }
+    out.push_back({c, {lv[h], tp[h], sc[h]}});
+  }
+  std::sort(out.begin(), out.end());
+  return out;
+}
+
+void allow_root() {
+  setenv("OMPI_ALLOW_RUN_AS_ROOT", "1", 0);
+  setenv("OMPI_ALLOW_RUN_AS_ROOT_CONFIRM", "1", 0);
+}
+
+}  // namespace
+
+TEST_CASE("refine -o .pvtu alone and on 2 ranks is refine -o .vtu, and convert, info and check read it", "[dist]") {
+  allow_root();
+  const auto dir = cli_test::scratch("dist_refine");
+  const std::string region = "--grid 6x5x4 --region box:1-3,1-2,1-2 --region box:4-4,3-3,0-0 --no-concave";
+  auto r = cli_test::run("refine " + region + " -o " + (dir / "s.vtu").string(), dir);
+  REQUIRE(r.code == 0);
+  const HexMesh one = read_mesh((dir / "s.vtu").string());
+
+  r = cli_test::run("refine " + region + " -o " + (dir / "a.pvtu").string() + " --json", dir);
+  INFO(r.out);
+  REQUIRE(r.code == 0);
+  CHECK(has(r.out, "\"ranks\":1"));
+  CHECK(has(r.out, "\"hexes\":" + std::to_string(one.n_hexes())));
+  CHECK(hexes_by_coordinates(read_mesh((dir / "a.pvtu").string())) == hexes_by_coordinates(one));
+
+  const std::string mpirun = "mpirun --oversubscribe -np 2 " + std::string(HEXDUAL_CLI) + " refine " + region + " -o " +
+                             (dir / "b.pvtu").string() + " > " + (dir / "mpirun.txt").string() + " 2>&1";
+  REQUIRE(std::system(mpirun.c_str()) == 0);
+  {
+    std::ifstream in(dir / "mpirun.txt");
+    r.out.assign(std::istreambuf_iterator<char>(in), {});
+  }
+  CHECK(std::filesystem::exists(dir / "b_0.vtu"));
+  CHECK(std::filesystem::exists(dir / "b_1.vtu"));
+  CHECK(has(r.out, "in 2 pieces"));
+  r = cli_test::run("convert " + (dir / "b.pvtu").string() + " " + (dir / "glued.vtu").string(), dir);
+  REQUIRE(r.code == 0);
+  CHECK(hexes_by_coordinates(read_mesh((dir / "glued.vtu").string())) == hexes_by_coordinates(one));
+  r = cli_test::run("check " + (dir / "b.pvtu").string(), dir);
+  CHECK(r.code == 0);
+  CHECK(has(r.out, "conforming"));
+  r = cli_test::run("info " + (dir / "b.pvtu").string(), dir);
+  CHECK(r.code == 0);
+  CHECK(has(r.out, "format: parallel VTU"));
+  CHECK(has(r.out, std::to_string(one.n_hexes()) + " hexes, " + std::to_string(one.n_vertices()) + " vertices"));
+  std::filesystem::remove_all(dir);
+}
+
+TEST_CASE("refine -o .pvtu refuses what it does not distribute yet, writing nothing", "[dist]") {
+  allow_root();
+  const auto dir = cli_test::scratch("dist_refuse");
+  const std::string out = (dir / "r.pvtu").string();
+  auto r = cli_test::run("refine --grid 4x4x4 --region box:1-2,1-2,1-2 --levels 2 -o " + out, dir);
+  CHECK(r.code == 1);
+  CHECK(has(r.out, "one level so far, not --levels 2"));
+  r = cli_test::run("refine --grid 4x4x4 --region box:1-2,1-2,1-2 --smooth -o " + out, dir);
+  CHECK(r.code == 1);
+  CHECK(has(r.out, "--smooth"));
+  r = cli_test::run("refine --grid 4x4x4 --region box:1-2,1-2,1-2 --format vtu -o " + out, dir);
+  CHECK(r.code == 2);
+  r = cli_test::run("refine --grid 6x6x2 --region box:0-3,0-1,0-1 --region box:0-1,0-3,0-1 -o " + out, dir);
+  CHECK(r.code == 1);
+  CHECK(has(r.out, "--no-concave"));
+  CHECK_FALSE(std::filesystem::exists(out));
+  CHECK_FALSE(std::filesystem::exists(dir / "r_0.vtu"));
+  // Other commands do not write a .pvtu.
+  r = cli_test::run("grid --box 2x2x2 -o " + out, dir);
+  CHECK(r.code == 2);
+  CHECK(has(r.out, "mpirun -np N hexdual refine"));
+  std::filesystem::remove_all(dir);
+}
