@@ -73,8 +73,9 @@ add_subdirectory(refine)
 # serial build is unchanged and `hexdual refine -o OUT.pvtu` says the build has no MPI.
 set(HEXDUAL_HAVE_MPI OFF)
 if(NOT HEXDUAL_MPI STREQUAL "OFF")
-  enable_language(C)  # MPI's C component (p4est's interface is C) is found through the C compiler
-  find_package(MPI COMPONENTS C CXX)
+  # MPI's C API (all dist/ calls) comes with the CXX component (MPI::MPI_CXX links libmpi);
+  # the C component would need the C language enabled here and in every consumer.
+  find_package(MPI COMPONENTS CXX)
   find_path(P4EST_INCLUDE_DIR p8est.h)
   find_library(P4EST_LIBRARY p4est)
   find_library(SC_LIBRARY sc)
