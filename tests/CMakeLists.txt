@@ -67,11 +67,23 @@ if(HEXDUAL_HAVE_MPI)
   set(_mpi_env OMPI_ALLOW_RUN_AS_ROOT=1 OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1 OMPI_MCA_rmaps_base_oversubscribe=1)
   if(HEXDUAL_SANITIZE)
     target_compile_definitions(test_dist PRIVATE HEXDUAL_TEST_SANITIZED)
-    list(APPEND _mpi_env ASAN_OPTIONS=detect_leaks=0)  # OpenMPI's own allocations at exit
+    # OpenMPI's plugins keep allocations until exit and are unloaded before LeakSanitizer
+    # reports them (frames of no module: no suppression can name them); ASan's other
+    # checks and UBSan stay on.
+    list(APPEND _mpi_env ASAN_OPTIONS=detect_leaks=0)
   endif()
-  catch_discover_tests(test_dist EXTRA_ARGS --warn NoTests PROPERTIES ENVIRONMENT "${_mpi_env}")
+  # (Discovered entries get no list-valued ENVIRONMENT through catch_discover_tests: the
+  # executables set what they need themselves, mpi_main.cpp and test_dist_cli.cpp.)
+  catch_discover_tests(test_dist EXTRA_ARGS --warn NoTests)
   # The CLI's -o OUT.pvtu from a plain test process (the CLI starts MPI itself).
-  hexdual_add_tests(dist_cli hexdual::core)
+  add_executable(test_dist_cli ${CMAKE_CURRENT_SOURCE_DIR}/dist_cli/test_dist_cli.cpp)
+  target_link_libraries(test_dist_cli PRIVATE hexdual_catch_main hexdual::core hexdual_warnings)
+  target_compile_definitions(test_dist_cli PRIVATE HEXDUAL_CLI="$<TARGET_FILE:hexdual>")
+  add_dependencies(test_dist_cli hexdual)
+  if(HEXDUAL_SANITIZE)
+    target_compile_definitions(test_dist_cli PRIVATE HEXDUAL_TEST_SANITIZED)
+  endif()
+  catch_discover_tests(test_dist_cli EXTRA_ARGS --warn NoTests)
   foreach(np 2 3 4)
     add_test(NAME dist_mpi_np${np} COMMAND ${MPIEXEC_EXECUTABLE} --oversubscribe ${MPIEXEC_NUMPROC_FLAG} ${np}
              $<TARGET_FILE:test_dist> [mpi])

@@ -37,9 +37,14 @@ std::vector<std::pair<std::array<std::array<double, 3>, 8>, std::array<int, 3>>>
   return out;
 }
 
+/// mpirun as root (CI) needs OpenMPI's two variables; a sanitized hexdual starting MPI
+/// reports OpenMPI's allocations kept until exit as leaks (tests/dist/mpi_main.cpp).
 void allow_root() {
   setenv("OMPI_ALLOW_RUN_AS_ROOT", "1", 0);
   setenv("OMPI_ALLOW_RUN_AS_ROOT_CONFIRM", "1", 0);
+#ifdef HEXDUAL_TEST_SANITIZED
+  setenv("ASAN_OPTIONS", "detect_leaks=0", 1);
+#endif
 }
 
 }  // namespace
