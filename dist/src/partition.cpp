@@ -102,6 +102,9 @@ CellPartition partition_cells(MPI_Comm comm, const GridDims& dims, std::span<con
     out.owned_weight += static_cast<std::uint64_t>(wd.of_tree[static_cast<std::size_t>(t)]);
   }
   std::sort(out.owned.begin(), out.owned.end());
+  // One rank has no ghosts; p8est_ghost_new would still visit every tree (7 s for the
+  // 2M trees of 128^3 here: tools/bench/dist_scaling.py).
+  if (forest->mpisize == 1) return out;
   std::unique_ptr<p8est_ghost_t, GhostDeleter> ghost(p8est_ghost_new(forest.get(), P8EST_CONNECT_FULL));
   std::vector<std::pair<std::uint32_t, int>> g;
   for (int r = 0; r < ghost->mpisize; ++r)
