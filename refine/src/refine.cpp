@@ -218,6 +218,9 @@ void require_mesh_request(const HexMesh& mesh, const RefineOptions& options, con
                 " needs a structured grid; on this mesh use --method 3-refinement");
   if (options.method == Method::ThreeRefinement && options.levels != 1)
     throw Error("refine: the 3-refinement baseline is done for one level");
+  if (options.levels != 1)
+    throw Error("refine: 2-refinement of " + escape_text(what, 200) +
+                " (not a structured grid) is done for one level; repeat the command for another");
 }
 
 /// The template counts of 3-refinement by `split` edges (refined_hexes, output_hexes,
@@ -288,12 +291,10 @@ RefineResult refine_mesh_three(HexMesh mesh, const RefineOptions& options, const
   return out;
 }
 
-/// 2-refinement of a mesh that is not a grid (unstructured_two.hpp), one level, then the
-/// smoothing asked for: with --smooth the level is judged smoothed (LevelRun).
+/// 2-refinement of a mesh that is not a grid (unstructured_two.hpp), one level
+/// (require_mesh_request), then the smoothing asked for: with --smooth the level is judged
+/// smoothed (LevelRun).
 RefineResult refine_mesh_two(const HexMesh& mesh, const RefineOptions& options, const std::string& what) {
-  if (options.levels != 1)
-    throw Error("refine: 2-refinement of " + escape_text(what, 200) +
-                " (not a structured grid) is done for one level; repeat the command for another");
   const impl::LevelRun run(options, what);
   run.progress("level 1: planning", 0.0);
   const std::vector<char> marked = mark_cells(mesh, options.regions);

@@ -450,6 +450,10 @@ TEST_CASE("refine(): grids keep the grid path, 2-refinement of a mesh it cannot 
   two.closure = false;  // the lone corner hex of the ball has an odd stack: 2-refinement must grow it
   CHECK_THROWS_WITH(refine_mesh(m, two), Catch::Contains("--method 3-refinement"));
   two.closure = true;
+  two.levels = 2;  // one level on a mesh that is not a grid, planned or built
+  CHECK_THROWS_WITH(refine_mesh(m, two), Catch::Contains("done for one level"));
+  CHECK_THROWS_WITH(plan_mesh(m, two), Catch::Contains("done for one level"));
+  two.levels = 1;
   two.method = Method::Pillow1;
   CHECK_THROWS_WITH(refine_mesh(m, two), Catch::Contains("structured grid"));
   // No closure: a region whose node marking must grow is refused, naming the rule.
