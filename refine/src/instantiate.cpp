@@ -14,6 +14,7 @@
 
 #include "hexdual/core/detail/huge_alloc.hpp"
 #include "hexdual/core/error.hpp"
+#include "hexdual/core/side_sets.hpp"
 #include "hexdual/refine/refine.hpp"
 
 #include "carry.hpp"
@@ -247,6 +248,35 @@ class BlockWelder {
 };
 
 }  // namespace
+
+void impl::carry_side_sets(const HexMesh& in, std::span<const templates::Placement* const> placed,
+                           std::span<const std::uint32_t> first_child, HexMesh& out) {
+  out.node_sets() = in.node_sets();
+  if (in.side_sets().empty()) return;
+  for (const SideSet& set : in.side_sets()) {
+    SideSet mapped{set.id, set.name, {}};
+    for (const HalfFaceId hf : set.faces) {
+      const std::uint32_t h = hex_of(hf).idx();
+      const int f = local_face_of(hf);
+      const templates::Placement* p = placed[h];
+      if (!p) {
+        mapped.faces.push_back(half_face(HexId(first_child[h]), f));
+        continue;
+      }
+      const auto axis = static_cast<std::size_t>(f / 2);
+      const int at = (f % 2) * p->tmpl->lattice;
+      for (std::size_t c = 0; c < p->hexes.size(); ++c)
+        for (int lf = 0; lf < hex::kFaces; ++lf) {
+          bool on = true;
+          for (int i = 0; i < 4 && on; ++i)
+            on = p->local[p->hexes[c][static_cast<std::size_t>(hex::kFaceCorners[static_cast<std::size_t>(lf)][static_cast<std::size_t>(i)])]][axis] == at;
+          if (on) mapped.faces.push_back(half_face(HexId(first_child[h] + static_cast<std::uint32_t>(c)), lf));
+        }
+    }
+    out.side_sets().push_back(std::move(mapped));
+  }
+  normalise(out.side_sets());
+}
 
 AttributeSet impl::carry_hex_attributes(const AttributeSet& in, std::span<const std::uint32_t> parent,
                                           std::span<const std::int32_t> tmpl, int level) {

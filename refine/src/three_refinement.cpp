@@ -206,32 +206,7 @@ HexMesh impl::three_refined_mesh(const HexMesh& in, std::span<const char> split,
     throw RefineError(subject + ": the templates do not fit together (" + e.what() + ")");
   }
   out.hex_attributes() = std::move(attrs);
-  // Side sets: a face of a copied hex stays that hex's face; a face of a replaced hex
-  // becomes the children's faces lying on it (all 4 corners on the parent's face plane
-  // of the template's lattice).
-  for (const SideSet& set : in.side_sets()) {
-    SideSet mapped{set.id, set.name, {}};
-    for (const HalfFaceId hf : set.faces) {
-      const std::uint32_t h = hf.idx() / 6;
-      const int f = static_cast<int>(hf.idx() % 6);
-      const templates::Placement* p = placed[h];
-      if (!p) {
-        mapped.faces.push_back(HalfFaceId(6 * first_child[h] + static_cast<std::uint32_t>(f)));
-        continue;
-      }
-      const int axis = f / 2, at = (f % 2) * p->tmpl->lattice;
-      for (std::size_t c = 0; c < p->hexes.size(); ++c)
-        for (int lf = 0; lf < 6; ++lf) {
-          bool on = true;
-          for (int i = 0; i < 4 && on; ++i)
-            on = p->local[p->hexes[c][static_cast<std::size_t>(hex::kFaceCorners[static_cast<std::size_t>(lf)][static_cast<std::size_t>(i)])]][static_cast<std::size_t>(axis)] == at;
-          if (on) mapped.faces.push_back(HalfFaceId(6 * (first_child[h] + static_cast<std::uint32_t>(c)) + static_cast<std::uint32_t>(lf)));
-        }
-    }
-    out.side_sets().push_back(std::move(mapped));
-  }
-  normalise(out.side_sets());
-  out.node_sets() = in.node_sets();
+  impl::carry_side_sets(in, placed, first_child, out);  // side sets follow their faces
   return out;
 }
 

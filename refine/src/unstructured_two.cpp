@@ -13,6 +13,7 @@
 #include "hexdual/core/hex_tables.hpp"
 #include "hexdual/core/side_sets.hpp"
 
+#include "carry.hpp"
 #include "checks.hpp"
 #include "dual_plan.hpp"
 #include "levels.hpp"
@@ -32,48 +33,6 @@ std::string singular_near(const HexMesh& mesh, std::uint32_t h) {
       return " (at a singular edge of valence " + std::to_string(v) + (boundary ? " on the boundary" : "") + ")";
   }
   return {};
-}
-
-/// The input's side sets on the refined mesh: a child's face is in a set when it lies on
-/// a face of its parent that is. It lies there when each of its 4 nodes is one of the 9
-/// half-lattice points of that face (corners, edge midpoints, centre), compared exactly:
-/// instantiation places them as the same means of the same corners. Node sets keep their
-/// vertices (the input's vertices keep their ids).
-void carry_sets(const HexMesh& in, std::span<const std::uint32_t> parent, HexMesh& out) {
-  if (in.side_sets().empty() && in.node_sets().empty()) return;
-  out.node_sets() = in.node_sets();
-  // Per input hex: its named faces (local face, set index).
-  std::unordered_map<std::uint32_t, std::vector<std::pair<int, std::size_t>>> named;
-  for (std::size_t si = 0; si < in.side_sets().size(); ++si)
-    for (HalfFaceId hf : in.side_sets()[si].faces) named[hex_of(hf).idx()].emplace_back(local_face_of(hf), si);
-  std::vector<SideSet> sets = in.side_sets();
-  for (SideSet& s : sets) s.faces.clear();
-  for (std::uint32_t c = 0; c < out.n_hexes(); ++c) {
-    const auto it = named.find(parent[c]);
-    if (it == named.end()) continue;
-    const HexPoints hp = in.hex_points(HexId(parent[c]));
-    for (const auto& [F, si] : it->second) {
-      const auto& fc = hex::kFaceCorners[static_cast<std::size_t>(F)];
-      std::array<Vec3, 9> on{};
-      for (int k = 0; k < 4; ++k) {
-        on[static_cast<std::size_t>(k)] = hp[static_cast<std::size_t>(fc[static_cast<std::size_t>(k)])];
-        on[static_cast<std::size_t>(4 + k)] =
-            0.5 * (hp[static_cast<std::size_t>(fc[static_cast<std::size_t>(k)])] + hp[static_cast<std::size_t>(fc[static_cast<std::size_t>((k + 1) % 4)])]);
-      }
-      on[8] = 0.25 * ((hp[static_cast<std::size_t>(fc[0])] + hp[static_cast<std::size_t>(fc[2])]) +
-                      (hp[static_cast<std::size_t>(fc[1])] + hp[static_cast<std::size_t>(fc[3])]));
-      for (int lf = 0; lf < hex::kFaces; ++lf) {
-        bool all = true;
-        for (int k = 0; k < 4 && all; ++k) {
-          const Vec3& q = out.point(out.vertex(HexId(c), hex::kFaceCorners[static_cast<std::size_t>(lf)][static_cast<std::size_t>(k)]));
-          all = std::find(on.begin(), on.end(), q) != on.end();
-        }
-        if (all) sets[si].faces.push_back(half_face(HexId(c), lf));
-      }
-    }
-  }
-  normalise(sets);
-  out.side_sets() = std::move(sets);
 }
 
 [[noreturn]] void refuse(const HexMesh& mesh, const impl::DualProblem& p, const std::string& why) {
@@ -216,9 +175,15 @@ RefineResult refine_unstructured_two(const HexMesh& mesh, std::span<const char> 
   lm.index_cells();
   RefinedCells cells = instantiate_cells(lm, rp, 1);
   std::fill(cells.cell.begin(), cells.cell.end(), Cell{kNoCell, kNoCell, kNoCell});  // no lattice here
-  const std::vector<std::uint32_t> parent(cells.parent.begin(), cells.parent.end());
+  // Side sets follow their faces (carry.hpp): children come in their parent's order, in
+  // their placement's order (no block templates on such a mesh).
+  std::vector<const templates::Placement*> placed(nh, nullptr);
+  for (std::size_t h = 0; h < nh; ++h)
+    if (rp.mask[h] != 0) placed[h] = refinement_table().find(rp.mask[h]);
+  std::vector<std::uint32_t> first_child(nh + 1, static_cast<std::uint32_t>(cells.parent.size()));
+  for (std::size_t c = cells.parent.size(); c-- > 0;) first_child[cells.parent[c]] = static_cast<std::uint32_t>(c);
   LatticeMesh result = build_lattice_mesh(std::move(cells));
-  carry_sets(mesh, parent, result.mesh);
+  impl::carry_side_sets(mesh, placed, first_child, result.mesh);
   it.seconds_instantiate = clock.lap();
 
   const std::vector<double> values = scaled_jacobians(result.mesh);
