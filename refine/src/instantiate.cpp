@@ -249,10 +249,9 @@ class BlockWelder {
 
 }  // namespace
 
-void impl::carry_side_sets(const HexMesh& in, std::span<const templates::Placement* const> placed,
-                           std::span<const std::uint32_t> first_child, HexMesh& out) {
-  out.node_sets() = in.node_sets();
-  if (in.side_sets().empty()) return;
+std::vector<SideSet> impl::carried_side_sets(const HexMesh& in, std::span<const templates::Placement* const> placed,
+                                             std::span<const std::uint32_t> first_child) {
+  std::vector<SideSet> out;
   for (const SideSet& set : in.side_sets()) {
     SideSet mapped{set.id, set.name, {}};
     for (const HalfFaceId hf : set.faces) {
@@ -273,9 +272,10 @@ void impl::carry_side_sets(const HexMesh& in, std::span<const templates::Placeme
           if (on) mapped.faces.push_back(half_face(HexId(first_child[h] + static_cast<std::uint32_t>(c)), lf));
         }
     }
-    out.side_sets().push_back(std::move(mapped));
+    out.push_back(std::move(mapped));
   }
-  normalise(out.side_sets());
+  normalise(out);
+  return out;
 }
 
 AttributeSet impl::carry_hex_attributes(const AttributeSet& in, std::span<const std::uint32_t> parent,
@@ -529,7 +529,24 @@ RefinedCells instantiate_cells(const LatticeMesh& lm, const RefinementPlan& plan
   if (w.vertex_attrs) vertex_attrs = refined_vertex_attributes(in, w.points.size(), w.new_node_origin);
   if (!plan.blocks.empty()) drop_unused_vertices(w.points, w.cells, vertex_attrs);
 
+  // Side sets follow their faces and node sets are kept where each input hex is one
+  // placement (children in its order); block templates (concave zones) are not, and drop
+  // input vertices: there both are lost (the CLI says so).
+  std::vector<SideSet> side_sets;
+  std::vector<NodeSet> node_sets;
+  if (plan.blocks.empty() && (!in.side_sets().empty() || !in.node_sets().empty())) {
+    std::vector<const templates::Placement*> placed(nh, nullptr);
+    for (std::size_t h = 0; h < nh; ++h)
+      if (plan.mask[h] != 0) placed[h] = table.find(plan.mask[h]);
+    std::vector<std::uint32_t> first_child(nh + 1, static_cast<std::uint32_t>(nout));
+    for (std::size_t c = nout; c-- > 0;) first_child[w.parent[c]] = static_cast<std::uint32_t>(c);
+    side_sets = impl::carried_side_sets(in, placed, first_child);
+    node_sets = in.node_sets();
+  }
+
   RefinedCells out;
+  out.side_sets = std::move(side_sets);
+  out.node_sets = std::move(node_sets);
   out.base_dims = lm.base_dims;
   out.resolution = lm.resolution + 1;
   out.points = std::move(w.points);
@@ -554,6 +571,8 @@ LatticeMesh build_lattice_mesh(RefinedCells cells) {
     throw RefineError(std::string("refine: the templates do not fit together (") + e.what() + ")");
   }
   out.mesh.hex_attributes() = std::move(cells.hex_attributes);
+  out.mesh.side_sets() = std::move(cells.side_sets);
+  out.mesh.node_sets() = std::move(cells.node_sets);
   if (cells.vertex_attributes.size() == nv) out.mesh.vertex_attributes() = std::move(cells.vertex_attributes);
   out.cell = std::move(cells.cell);
   out.index_cells();

@@ -2,9 +2,12 @@
 #include "hexdual/refine/lattice.hpp"
 
 #include <algorithm>
+#include <array>
 #include <optional>
 
 #include "hexdual/core/error.hpp"
+#include "hexdual/core/hex_tables.hpp"
+#include "hexdual/core/side_sets.hpp"
 
 namespace hexdual::refine {
 
@@ -131,6 +134,24 @@ LatticeMesh lattice_of_grid(HexMesh grid, const std::string& what) {
     HexMesh m(std::move(pts), std::move(cells));
     m.hex_attributes() = grid.hex_attributes();
     m.vertex_attributes() = grid.vertex_attributes();
+    // Side sets name a hex's local face, which the new corner order renumbers: each face
+    // is found again by its four vertices. Node sets keep their vertex ids.
+    m.node_sets() = grid.node_sets();
+    m.side_sets() = grid.side_sets();
+    for (SideSet& set : m.side_sets())
+      for (HalfFaceId& hf : set.faces) {
+        const HexId h = hex_of(hf);
+        std::array<VertexId, 4> old = grid.face_vertices(hf);
+        std::sort(old.begin(), old.end());
+        for (int f = 0; f < hex::kFaces; ++f) {
+          std::array<VertexId, 4> now = m.face_vertices(half_face(h, f));
+          std::sort(now.begin(), now.end());
+          if (now == old) {
+            hf = half_face(h, f);
+            break;
+          }
+        }
+      }
     lm.mesh = std::move(m);
   }
   lm.index_cells();

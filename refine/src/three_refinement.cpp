@@ -206,7 +206,8 @@ HexMesh impl::three_refined_mesh(const HexMesh& in, std::span<const char> split,
     throw RefineError(subject + ": the templates do not fit together (" + e.what() + ")");
   }
   out.hex_attributes() = std::move(attrs);
-  impl::carry_side_sets(in, placed, first_child, out);  // side sets follow their faces
+  out.side_sets() = impl::carried_side_sets(in, placed, first_child);  // side sets follow their faces
+  out.node_sets() = in.node_sets();
   return out;
 }
 

@@ -175,15 +175,7 @@ RefineResult refine_unstructured_two(const HexMesh& mesh, std::span<const char> 
   lm.index_cells();
   RefinedCells cells = instantiate_cells(lm, rp, 1);
   std::fill(cells.cell.begin(), cells.cell.end(), Cell{kNoCell, kNoCell, kNoCell});  // no lattice here
-  // Side sets follow their faces (carry.hpp): children come in their parent's order, in
-  // their placement's order (no block templates on such a mesh).
-  std::vector<const templates::Placement*> placed(nh, nullptr);
-  for (std::size_t h = 0; h < nh; ++h)
-    if (rp.mask[h] != 0) placed[h] = refinement_table().find(rp.mask[h]);
-  std::vector<std::uint32_t> first_child(nh + 1, static_cast<std::uint32_t>(cells.parent.size()));
-  for (std::size_t c = cells.parent.size(); c-- > 0;) first_child[cells.parent[c]] = static_cast<std::uint32_t>(c);
-  LatticeMesh result = build_lattice_mesh(std::move(cells));
-  impl::carry_side_sets(mesh, placed, first_child, result.mesh);
+  LatticeMesh result = build_lattice_mesh(std::move(cells));  // side sets carried (instantiate_cells)
   it.seconds_instantiate = clock.lap();
 
   const std::vector<double> values = scaled_jacobians(result.mesh);

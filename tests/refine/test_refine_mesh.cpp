@@ -596,3 +596,59 @@ TEST_CASE("3-refinement then smoothing: at least min(0.2, the input's minimum) o
     CHECK(f.smoothing->after.min > 0);
   }
 }
+
+TEST_CASE("refine of a grid keeps its side sets: the set covers the same face, whatever the corner order", "[refine][mesh][sides]") {
+  // A 4x4x4 unit grid with the 16 faces at x = 0 named (set 7). Refined around a box
+  // touching that side, the set must be exactly the result's boundary faces with every
+  // corner at x = 0 (found here by coordinates), of total area 16 (the side's).
+  const auto refined_side = [](HexMesh grid) {
+    std::vector<HalfFaceId> side;
+    for (const HexId h : grid.hexes())
+      for (int f = 0; f < hex::kFaces; ++f) {
+        const HalfFaceId hf = half_face(h, f);
+        if (!grid.is_boundary(hf)) continue;
+        bool at0 = true;
+        for (const VertexId v : grid.face_vertices(hf)) at0 = at0 && grid.point(v).x == 0.0;
+        if (at0) side.push_back(hf);
+      }
+    REQUIRE(side.size() == 16);
+    grid.side_sets().push_back({7, "left", side});
+    RefineOptions o;
+    o.regions = specs({"box:0-1,1-2,1-2"});
+    return refine_mesh(std::move(grid), o).mesh;
+  };
+  const auto check_side = [](const HexMesh& m) {
+    REQUIRE(m.side_sets().size() == 1);
+    std::set<std::uint32_t> named;
+    for (const HalfFaceId hf : m.side_sets()[0].faces) named.insert(hf.idx());
+    std::set<std::uint32_t> at0;
+    double area = 0;
+    for (const HexId h : m.hexes())
+      for (int f = 0; f < hex::kFaces; ++f) {
+        const HalfFaceId hf = half_face(h, f);
+        if (!m.is_boundary(hf)) continue;
+        const auto fv = m.face_vertices(hf);
+        bool all = true;
+        for (const VertexId v : fv) all = all && m.point(v).x == 0.0;
+        if (!all) continue;
+        at0.insert(hf.idx());
+        const Vec3 d1 = m.point(fv[2]) - m.point(fv[0]), d2 = m.point(fv[3]) - m.point(fv[1]);
+        area += 0.5 * norm(cross(d1, d2));
+      }
+    CHECK(named == at0);
+    CHECK(at0.size() > 16);  // the refined box's faces on that side are split
+    CHECK(area == Approx(16.0).epsilon(1e-12));
+  };
+  // Numbered as a grid (the kernel keeps the mesh as it is).
+  check_side(refined_side(box_grid({4, 4, 4}, {4, 4, 4})));
+  // The same grid with every hex's corners listed in a rotated order: refinement lists
+  // them along the axes again, renumbering local faces; the set must follow.
+  const HexMesh g = box_grid({4, 4, 4}, {4, 4, 4});
+  const hex::CubeSymmetry& s = hex::kCubeSymmetries[5];
+  REQUIRE(s.preserves_orientation);
+  detail::BigVector<HexCell> cells(g.n_hexes());
+  for (const HexId h : g.hexes())
+    for (std::size_t k = 0; k < 8; ++k) cells[h.idx()][k] = g.cell(h)[static_cast<std::size_t>(s.corner[k])];
+  detail::BigVector<Vec3> pts(g.points().begin(), g.points().end());
+  check_side(refined_side(HexMesh(std::move(pts), std::move(cells))));
+}

@@ -14,7 +14,10 @@
 //   scaled_jacobian  the hex's Verdict scaled Jacobian (refine_grid() stores it; it is computed
 //                once for the quality table and the validity check)
 // and every hex attribute of the input carried from parent to children (the input grid's
-// "ijk" becomes "source_ijk": the refined mesh is no longer a grid).
+// "ijk" becomes "source_ijk": the refined mesh is no longer a grid). Side sets follow their
+// faces (a named face of a refined hex becomes its children's faces on it) and node sets
+// are kept, except through a level whose plan has block templates (concave zones): there
+// both are dropped.
 //
 // The result of every level is checked with the dual/ conformity checker: 0 dangling
 // chords, every face used at most twice, a closed 2-manifold boundary with the input's
@@ -38,6 +41,7 @@
 #include <vector>
 
 #include "hexdual/core/quality.hpp"
+#include "hexdual/core/side_sets.hpp"
 #include "hexdual/dual/conformity.hpp"
 #include "hexdual/core/smooth.hpp"
 #include "hexdual/refine/plan.hpp"
@@ -68,6 +72,10 @@ struct RefinedCells {
   /// (same corners, same positions: its quality need not be computed again).
   detail::BigVector<std::uint32_t> parent;
   detail::BigVector<char> unchanged;
+  /// The input's side sets on the output hexes and its node sets, when the plan has no
+  /// block templates (else empty: lost, as the CLI warns); see refine/src/carry.hpp.
+  std::vector<SideSet> side_sets;
+  std::vector<NodeSet> node_sets;
 };
 /// The first half of instantiate_plan: every planned hex's template placed and welded,
 /// no topology built (for callers with their own mesh structure, and for measuring).
