@@ -73,8 +73,14 @@ if(HEXDUAL_HAVE_MPI)
     list(APPEND _mpi_env ASAN_OPTIONS=detect_leaks=0)
   endif()
   # (Discovered entries get no list-valued ENVIRONMENT through catch_discover_tests: the
-  # executables set what they need themselves, mpi_main.cpp and test_dist_cli.cpp.)
-  catch_discover_tests(test_dist EXTRA_ARGS --warn NoTests)
+  # executables set what they need themselves, mpi_main.cpp and test_dist_cli.cpp. The one
+  # value they cannot set is ASAN_OPTIONS: the environment's (tools/test.sh asks for leak
+  # checks) wins over __asan_default_options, so the sanitized entries get it here.)
+  if(HEXDUAL_SANITIZE)
+    catch_discover_tests(test_dist EXTRA_ARGS --warn NoTests PROPERTIES ENVIRONMENT "ASAN_OPTIONS=detect_leaks=0")
+  else()
+    catch_discover_tests(test_dist EXTRA_ARGS --warn NoTests)
+  endif()
   # The CLI's -o OUT.pvtu from a plain test process (the CLI starts MPI itself).
   add_executable(test_dist_cli ${CMAKE_CURRENT_SOURCE_DIR}/dist_cli/test_dist_cli.cpp)
   target_link_libraries(test_dist_cli PRIVATE hexdual_catch_main hexdual::core hexdual_warnings)
