@@ -113,8 +113,8 @@ def main():
     ap.add_argument("--dir", default=os.path.join(tempfile.gettempdir(), "hexdual-ascii-bench"))
     ap.add_argument("--readers", default="hexdual,meshio,vtk,gmsh")
     a = ap.parse_args()
-    hd = os.path.join(a.build, "tools", "hexdual")
-    bench_io = os.path.join(a.build, "tools", "bench_io")
+    hd = os.path.join(os.path.abspath(a.build), "tools", "hexdual")  # the commands run in --dir
+    bench_io = os.path.join(os.path.abspath(a.build), "tools", "bench_io")
     wanted = set(a.readers.split(","))
     os.makedirs(a.dir, exist_ok=True)
 
