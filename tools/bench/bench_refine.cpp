@@ -40,6 +40,23 @@ RegionSpec box_spec(int i0, int i1, int j0, int j1, int k0, int k1) {
                       std::to_string(j1) + "," + std::to_string(k0) + "-" + std::to_string(k1));
 }
 
+/// Level 1's stage times summed over the benchmark's iterations, reported per iteration
+/// as the counters plan_s, inst_s and check_s.
+struct StageSeconds {
+  double plan = 0, inst = 0, check = 0;
+  void add(const IterationReport& level) {
+    plan += level.seconds_plan;
+    inst += level.seconds_instantiate;
+    check += level.seconds_check;
+  }
+  void report(benchmark::State& state) const {
+    const double it = static_cast<double>(state.iterations());
+    state.counters["plan_s"] = plan / it;
+    state.counters["inst_s"] = inst / it;
+    state.counters["check_s"] = check / it;
+  }
+};
+
 void report(benchmark::State& state, std::size_t out) {
   state.counters["out_hexes"] = static_cast<double>(out);
   state.counters["out_hexes/s"] = benchmark::Counter(static_cast<double>(out), benchmark::Counter::kIsIterationInvariantRate);
@@ -86,7 +103,7 @@ void run(benchmark::State& state, int n, const RegionSpec& spec, int threads = R
   o.regions = {spec};
   o.input_quality = state.range(1) != 0;
   o.threads = threads;
-  double plan = 0, inst = 0, check = 0;
+  StageSeconds seconds;
   std::size_t out = 0;
   for (auto _ : state) {
     state.PauseTiming();
@@ -94,17 +111,12 @@ void run(benchmark::State& state, int n, const RegionSpec& spec, int threads = R
     state.ResumeTiming();
     RefineResult r = hexdual::refine::refine_grid(std::move(copy), o);
     out = r.mesh.n_hexes();
-    plan += r.iterations[1].seconds_plan;
-    inst += r.iterations[1].seconds_instantiate;
-    check += r.iterations[1].seconds_check;
+    seconds.add(r.iterations[1]);
     state.PauseTiming();
     { RefineResult drop = std::move(r); }
     state.ResumeTiming();
   }
-  const double it = static_cast<double>(state.iterations());
-  state.counters["plan_s"] = plan / it;
-  state.counters["inst_s"] = inst / it;
-  state.counters["check_s"] = check / it;
+  seconds.report(state);
   report(state, out);
 }
 
@@ -181,22 +193,17 @@ void BM_RefineUnstructuredCentredBlock(benchmark::State& state) {
   for (int k = q; k < n - q; ++k)
     for (int j = q; j < n - q; ++j)
       for (int i = q; i < n - q; ++i) marked[static_cast<std::size_t>(i + n * (j + n * k))] = 1;
-  double plan = 0, inst = 0, check = 0;
+  StageSeconds seconds;
   std::size_t out = 0;
   for (auto _ : state) {
     RefineResult r = refine_unstructured_two(grid, marked, RefineOptions{});
     out = r.mesh.n_hexes();
-    plan += r.iterations[1].seconds_plan;
-    inst += r.iterations[1].seconds_instantiate;
-    check += r.iterations[1].seconds_check;
+    seconds.add(r.iterations[1]);
     state.PauseTiming();
     { RefineResult drop = std::move(r); }
     state.ResumeTiming();
   }
-  const double it = static_cast<double>(state.iterations());
-  state.counters["plan_s"] = plan / it;
-  state.counters["inst_s"] = inst / it;
-  state.counters["check_s"] = check / it;
+  seconds.report(state);
   report(state, out);
 }
 
