@@ -1490,11 +1490,19 @@ class Smoother {
     const std::uint32_t base = now_;
     now_ += static_cast<std::uint32_t>(colours);
     if (colours == 0 || tiles == 0) return 0;
+    // The Laplacian visits (nearly) every node's star, the quality pass only those with a
+    // hex below optimise_below: it reads the scores first.
+    const bool whole_stars = move == &Smoother::laplacian_move;
     const auto run_tile = [&](std::size_t c, std::size_t t, Star& s) {
       const std::uint32_t now = base + static_cast<std::uint32_t>(c) + 1;
       std::size_t m = 0;
-      for (std::size_t i = tile_begin_[c * (tiles + 1) + t]; i < tile_begin_[c * (tiles + 1) + t + 1]; ++i)
+      const std::size_t b = tile_begin_[c * (tiles + 1) + t], e = tile_begin_[c * (tiles + 1) + t + 1];
+      for (std::size_t i = b; i < std::min(e, b + kPrefetchAhead); ++i) prefetch_lists(colour_nodes_[i]);
+      for (std::size_t i = b; i < e; ++i) {
+        if (i + 2 * kPrefetchAhead < e) prefetch_lists(colour_nodes_[i + 2 * kPrefetchAhead]);
+        if (i + kPrefetchAhead < e) prefetch_star(colour_nodes_[i + kPrefetchAhead], whole_stars);
         m += (this->*move)(s, colour_nodes_[i], now) ? 1 : 0;
+      }
       return m;
     };
     const std::size_t items = colours * tiles;
@@ -1550,6 +1558,37 @@ class Smoother {
     std::size_t total = 0;
     for (std::size_t x : moves) total += x;
     return total;
+  }
+
+  /// Prefetching for a pass (sweep): a visit of v first reads its neighbour list and its
+  /// hexes' list, then its neighbours' points and, per hex, its corners, cached terms,
+  /// score and stamp: all in lines a pass touches far apart (latency, not bandwidth, was
+  /// half the Laplacian pass's time: the first load of cells_ and of terms_ in load()).
+  /// The lists are fetched 2 kPrefetchAhead nodes ahead, what they point to kPrefetchAhead
+  /// ahead. Prefetches change no value read.
+  static constexpr std::size_t kPrefetchAhead = 4;
+  // Always inlined: GCC finds a function whose only effect is __builtin_prefetch without
+  // side effects (pure) and drops its calls.
+  [[gnu::always_inline]] static void prefetch(const void* p) { __builtin_prefetch(p); }
+  [[gnu::always_inline]] void prefetch_lists(std::uint32_t v) const {
+    const auto hs = mesh_.vertex_hexes(VertexId(v));
+    prefetch(nb_.data() + nb_begin_[v]);
+    prefetch(hs.data());
+    prefetch(inc_corner_.data() + (hs.data() - inc_base_));
+  }
+  [[gnu::always_inline]] void prefetch_star(std::uint32_t v, bool whole) const {
+    if (!whole) {
+      for (const std::uint32_t h : mesh_.vertex_hexes(VertexId(v))) prefetch(&q_[h]);
+      return;
+    }
+    for (std::uint32_t i = nb_begin_[v]; i < nb_begin_[v + 1]; ++i) prefetch(&pts_[nb_[i]]);
+    for (const std::uint32_t h : mesh_.vertex_hexes(VertexId(v))) {
+      prefetch(&cells_[h]);
+      prefetch(&terms_[kCachedTerms * std::size_t(h)]);
+      prefetch(&terms_[kCachedTerms * std::size_t(h) + kCachedTerms - 1]);
+      prefetch(&q_[h]);
+      prefetch(&hex_changed_at_[h]);
+    }
   }
 
   /// Hexes [b, e)'s part of reach_ (build_tiles), into s.reach: for each movable node of
