@@ -106,8 +106,14 @@ bool finite(Vec3 p) { return std::isfinite(p.x) && std::isfinite(p.y) && std::is
 /// then the moved corners' (kCornerSplit[c].moved).
 constexpr std::size_t kMovedTerms = 5;
 
-/// The cache's terms per hex (Smoother::terms_): the centre's at 0, corner c's at 1 + c.
-constexpr std::size_t kCachedTerms = 9;
+/// The terms terms_of_block gives per hex: the centre's at 0, corner c's at 1 + c.
+constexpr std::size_t kBlockTerms = 9;
+
+/// The cache's terms per hex (Smoother::terms_): corner c's at c. Not the centre's: a
+/// trial recomputes it, the Laplacian's rule needs only the scores, and the compass search
+/// recomputes it from the points when it loads a star (the same bits); 8 doubles are one
+/// cache line per hex (9 spanned two, each read from memory in a pass).
+constexpr std::size_t kCachedTerms = 8;
 
 /// For a node at corner c: the corners whose terms it moves (c and its three edge
 /// neighbours) and the four it does not (the face diagonals' and the opposite one).
@@ -581,7 +587,7 @@ class Smoother {
   void score_hexes(std::size_t b, std::size_t e, Star& s) {
     constexpr std::size_t kBlock = 256;
     s.block.reserve_for(kBlock);
-    s.block_terms.resize(kCachedTerms * kBlock);
+    s.block_terms.resize(kBlockTerms * kBlock);
     const Vec3* const pts = pts_.data();
     for (std::size_t b0 = b; b0 < e; b0 += kBlock) {
       const std::size_t e0 = std::min(e, b0 + kBlock);
@@ -592,9 +598,8 @@ class Smoother {
         const double* t = s.block_terms.data() + block_term(h - b0, 0);
         double* cached = &terms_[kCachedTerms * h];
         double q = t[0];
-        cached[0] = q;
-        for (std::size_t c = 1; c < kCachedTerms; ++c) {
-          cached[c] = t[c * HexBlock::kLanes];
+        for (std::size_t c = 0; c < kCachedTerms; ++c) {
+          cached[c] = t[(1 + c) * HexBlock::kLanes];
           q = std::min(q, cached[c]);
         }
         q_[h] = q;
@@ -1273,17 +1278,18 @@ class Smoother {
       }
       const double* t = &terms_[kCachedTerms * std::size_t(h)];
       const CornerSplit& split = kCornerSplit[s.corner[j]];
-      s.fixed_min[j] = std::min(std::min(t[1 + split.fixed[0]], t[1 + split.fixed[1]]),
-                                std::min(t[1 + split.fixed[2]], t[1 + split.fixed[3]]));
+      s.fixed_min[j] = std::min(std::min(t[split.fixed[0]], t[split.fixed[1]]), std::min(t[split.fixed[2]], t[split.fixed[3]]));
       s.score[j] = q_[h];
       s.valid[j] = is_valid_hex(q_[h]) ? 1 : 0;
       s.min = std::min(s.min, q_[h]);
       s.sum += q_[h];
-      if (with_terms) {
-        double* m = &s.terms[kMovedTerms * j];
-        m[0] = t[0];
-        for (std::size_t a = 0; a < 4; ++a) m[a + 1] = t[1 + split.moved[a]];
-      }
+      if (with_terms)
+        for (std::size_t a = 0; a < 4; ++a) s.terms[kMovedTerms * j + a + 1] = t[split.moved[a]];
+    }
+    if (with_terms) {  // the centres' terms, not cached: from the points, as a trial computes them
+      grow(s.block_terms, kBlockTerms * HexBlock::kLanes * s.block.groups);
+      terms_of_block(s.block, s.block.groups, s.block_terms.data());
+      for (std::size_t j = 0; j < n; ++j) s.terms[kMovedTerms * j] = s.block_terms[block_term(j, 0)];
     }
   }
 
@@ -1374,7 +1380,7 @@ class Smoother {
   static void batch_terms(Star& s, Vec3 p) {
     const std::size_t n = s.n;
     for (std::size_t j = 0; j < n; ++j) s.block.set(j, s.corner[j], p);
-    grow(s.block_terms, kCachedTerms * HexBlock::kLanes * s.block.groups);
+    grow(s.block_terms, kBlockTerms * HexBlock::kLanes * s.block.groups);
     terms_of_block(s.block, s.block.groups, s.block_terms.data());
     for (std::size_t j = 0; j < n; ++j) {
       const double* t = s.block_terms.data() + block_term(j, 0);
@@ -1449,8 +1455,7 @@ class Smoother {
       q_[h] = score[j];
       double* t = &terms_[kCachedTerms * std::size_t(h)];
       const CornerSplit& split = kCornerSplit[s.corner[j]];
-      t[0] = terms[kMovedTerms * j];
-      for (std::size_t a = 0; a < 4; ++a) t[1 + split.moved[a]] = terms[kMovedTerms * j + a + 1];
+      for (std::size_t a = 0; a < 4; ++a) t[split.moved[a]] = terms[kMovedTerms * j + a + 1];
       hex_changed_at_[h] = now;
     }
   }
@@ -1585,7 +1590,6 @@ class Smoother {
     for (const std::uint32_t h : mesh_.vertex_hexes(VertexId(v))) {
       prefetch(&cells_[h]);
       prefetch(&terms_[kCachedTerms * std::size_t(h)]);
-      prefetch(&terms_[kCachedTerms * std::size_t(h) + kCachedTerms - 1]);
       prefetch(&q_[h]);
       prefetch(&hex_changed_at_[h]);
     }
