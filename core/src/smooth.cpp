@@ -109,12 +109,6 @@ constexpr std::size_t kMovedTerms = 5;
 /// The terms terms_of_block gives per hex: the centre's at 0, corner c's at 1 + c.
 constexpr std::size_t kBlockTerms = 9;
 
-/// The cache's terms per hex (Smoother::terms_): corner c's at c. Not the centre's: a
-/// trial recomputes it, the Laplacian's rule needs only the scores, and the compass search
-/// recomputes it from the points when it loads a star (the same bits); 8 doubles are one
-/// cache line per hex (9 spanned two, each read from memory in a pass).
-constexpr std::size_t kCachedTerms = 8;
-
 /// For a node at corner c: the corners whose terms it moves (c and its three edge
 /// neighbours) and the four it does not (the face diagonals' and the opposite one).
 struct CornerSplit {
@@ -582,8 +576,8 @@ class Smoother {
     }
   }
 
-  /// Scores hexes [b, e) from their points: q_[h] and the 9 terms in terms_, a block of
-  /// hexes at a time (terms_of_block), with the star's buffers.
+  /// Scores hexes [b, e) from their points into q_, a block of hexes at a time
+  /// (terms_of_block), with the star's buffers.
   void score_hexes(std::size_t b, std::size_t e, Star& s) {
     constexpr std::size_t kBlock = 256;
     s.block.reserve_for(kBlock);
@@ -596,12 +590,8 @@ class Smoother {
       terms_of_block(s.block, (e0 - b0 + HexBlock::kLanes - 1) / HexBlock::kLanes, s.block_terms.data());
       for (std::size_t h = b0; h < e0; ++h) {
         const double* t = s.block_terms.data() + block_term(h - b0, 0);
-        double* cached = &terms_[kCachedTerms * h];
         double q = t[0];
-        for (std::size_t c = 0; c < kCachedTerms; ++c) {
-          cached[c] = t[(1 + c) * HexBlock::kLanes];
-          q = std::min(q, cached[c]);
-        }
+        for (std::size_t c = 1; c < kBlockTerms; ++c) q = std::min(q, t[c * HexBlock::kLanes]);
         q_[h] = q;
       }
     }
@@ -655,7 +645,6 @@ class Smoother {
     add(3 * inc, 4);                       // patch_ (written with gaps, then packed)
     add(bf4, sizeof(PatchQuad));           // patch_quads_
     add(nh, 8);                            // q_
-    add(kCachedTerms * nh, 8);             // terms_
     add(nh, 4);                            // hex_changed_at_
     add(inc, 1);                           // inc_corner_
     add(nv, 1);                            // moved_
@@ -1104,7 +1093,6 @@ class Smoother {
     const std::size_t hex_items = (nh + kHexChunk - 1) / kHexChunk, node_items = (nv + kNodeChunk - 1) / kNodeChunk,
                       slide_items = (slides_.size() + kSlideChunk - 1) / kSlideChunk;
     q_ = take<double>(nh);
-    terms_ = take<double>(kCachedTerms * nh);
     hex_changed_at_ = take<std::uint32_t>(nh);
     moved_ = take<char>(nv);
     moves_of_ = take<std::uint32_t>(nv);
@@ -1233,7 +1221,7 @@ class Smoother {
     std::vector<std::uint8_t> corner;  // v's corner in each
     HexBlock block;                    // each hex's points; v's slot is set per trial
     std::vector<StarHex> geo;          // for the search (prepare_search)
-    std::vector<double> fixed_min;     // min of the 4 cached terms v does not move
+    std::vector<double> fixed_min;     // min of the 4 corner terms v does not move (load, batch_terms)
     std::vector<char> valid;           // valid at v's current position (may not become invalid)
     std::vector<double> score, terms;  // current: scores, and the moved terms (kMovedTerms per hex)
     std::vector<double> trial_score, trial_terms;  // of the last trial
@@ -1276,20 +1264,32 @@ class Smoother {
         const Vec3& q = pts[c[k]];
         l[k * HexBlock::kLanes] = q.x, l[(8 + k) * HexBlock::kLanes] = q.y, l[(16 + k) * HexBlock::kLanes] = q.z;
       }
-      const double* t = &terms_[kCachedTerms * std::size_t(h)];
-      const CornerSplit& split = kCornerSplit[s.corner[j]];
-      s.fixed_min[j] = std::min(std::min(t[split.fixed[0]], t[split.fixed[1]]), std::min(t[split.fixed[2]], t[split.fixed[3]]));
       s.score[j] = q_[h];
       s.valid[j] = is_valid_hex(q_[h]) ? 1 : 0;
       s.min = std::min(s.min, q_[h]);
       s.sum += q_[h];
-      if (with_terms)
-        for (std::size_t a = 0; a < 4; ++a) s.terms[kMovedTerms * j + a + 1] = t[split.moved[a]];
     }
-    if (with_terms) {  // the centres' terms, not cached: from the points, as a trial computes them
+    if (with_terms) {  // the terms are not cached: from the points, as a trial computes them
       grow(s.block_terms, kBlockTerms * HexBlock::kLanes * s.block.groups);
       terms_of_block(s.block, s.block.groups, s.block_terms.data());
-      for (std::size_t j = 0; j < n; ++j) s.terms[kMovedTerms * j] = s.block_terms[block_term(j, 0)];
+      split_terms(s, s.terms);
+    }
+  }
+
+  /// From terms_of_block's output for the star's block (s.block_terms): per hex, the moved
+  /// terms into `moved` (kMovedTerms per hex, the star's layout) and the minimum of the
+  /// four it does not move into s.fixed_min (those do not depend on v's position: the same
+  /// bits at every trial).
+  static void split_terms(Star& s, std::vector<double>& moved) {
+    constexpr std::size_t L = HexBlock::kLanes;
+    for (std::size_t j = 0; j < s.n; ++j) {
+      const double* t = s.block_terms.data() + block_term(j, 0);
+      const CornerSplit& split = kCornerSplit[s.corner[j]];
+      double* m = &moved[kMovedTerms * j];
+      m[0] = t[0];
+      for (std::size_t a = 0; a < 4; ++a) m[a + 1] = t[(1 + split.moved[a]) * L];
+      s.fixed_min[j] = std::min(std::min(t[(1 + split.fixed[0]) * L], t[(1 + split.fixed[1]) * L]),
+                                std::min(t[(1 + split.fixed[2]) * L], t[(1 + split.fixed[3]) * L]));
     }
   }
 
@@ -1382,13 +1382,7 @@ class Smoother {
     for (std::size_t j = 0; j < n; ++j) s.block.set(j, s.corner[j], p);
     grow(s.block_terms, kBlockTerms * HexBlock::kLanes * s.block.groups);
     terms_of_block(s.block, s.block.groups, s.block_terms.data());
-    for (std::size_t j = 0; j < n; ++j) {
-      const double* t = s.block_terms.data() + block_term(j, 0);
-      const CornerSplit& split = kCornerSplit[s.corner[j]];
-      double* m = &s.trial_terms[kMovedTerms * j];
-      m[0] = t[0];
-      for (std::size_t a = 0; a < 4; ++a) m[a + 1] = t[(1 + split.moved[a]) * HexBlock::kLanes];
-    }
+    split_terms(s, s.trial_terms);
   }
 
   /// The same, in s.order, stopping at the first term that fails (then the trial's values
@@ -1445,17 +1439,14 @@ class Smoother {
     return o;
   }
 
-  /// Moves v to p, with the values computed there (scores and moved terms per hex).
-  void commit(const Star& s, Vec3 p, const std::vector<double>& score, const std::vector<double>& terms, std::uint32_t now) {
+  /// Moves v to p, with the scores computed there.
+  void commit(const Star& s, Vec3 p, const std::vector<double>& score, std::uint32_t now) {
     pts_[s.v] = p;
     moved_[s.v] = 1;
     ++moves_of_[s.v];
     for (std::size_t j = 0; j < s.n; ++j) {
       const std::uint32_t h = s.hex[j];
       q_[h] = score[j];
-      double* t = &terms_[kCachedTerms * std::size_t(h)];
-      const CornerSplit& split = kCornerSplit[s.corner[j]];
-      for (std::size_t a = 0; a < 4; ++a) t[split.moved[a]] = terms[kMovedTerms * j + a + 1];
       hex_changed_at_[h] = now;
     }
   }
@@ -1566,11 +1557,11 @@ class Smoother {
   }
 
   /// Prefetching for a pass (sweep): a visit of v first reads its neighbour list and its
-  /// hexes' list, then its neighbours' points and, per hex, its corners, cached terms,
-  /// score and stamp: all in lines a pass touches far apart (latency, not bandwidth, was
-  /// half the Laplacian pass's time: the first load of cells_ and of terms_ in load()).
-  /// The lists are fetched 2 kPrefetchAhead nodes ahead, what they point to kPrefetchAhead
-  /// ahead. Prefetches change no value read.
+  /// hexes' list, then its neighbours' points and, per hex, its corners, score and stamp:
+  /// all in lines a pass touches far apart (waiting for them, the first loads of cells_ in
+  /// load() above all, was about half of the Laplacian pass's time). The lists are fetched
+  /// 2 kPrefetchAhead nodes ahead, what they point to kPrefetchAhead ahead. Prefetches
+  /// change no value read.
   static constexpr std::size_t kPrefetchAhead = 4;
   // Always inlined: GCC finds a function whose only effect is __builtin_prefetch without
   // side effects (pure) and drops its calls.
@@ -1589,7 +1580,6 @@ class Smoother {
     for (std::uint32_t i = nb_begin_[v]; i < nb_begin_[v + 1]; ++i) prefetch(&pts_[nb_[i]]);
     for (const std::uint32_t h : mesh_.vertex_hexes(VertexId(v))) {
       prefetch(&cells_[h]);
-      prefetch(&terms_[kCachedTerms * std::size_t(h)]);
       prefetch(&q_[h]);
       prefetch(&hex_changed_at_[h]);
     }
@@ -1664,7 +1654,7 @@ class Smoother {
       double sum = 0;
       for (std::size_t j = 0; j < s.n; ++j) sum += s.trial_score[j];
       if (sum >= s.sum) {
-        commit(s, p, s.trial_score, s.trial_terms, now);
+        commit(s, p, s.trial_score, now);
         return true;
       }
     }
@@ -1808,7 +1798,7 @@ class Smoother {
       search_failed_at_[v] = now;
       return false;
     }
-    commit(s, p, s.score, s.terms, now);
+    commit(s, p, s.score, now);
     return true;
   }
 
@@ -1834,9 +1824,8 @@ class Smoother {
     bool convex = false;          // in the node's plane, each corner turning left (plane nodes)
   };
   std::span<PatchQuad> patch_quads_;
-  // Per hex: the score (scaled Jacobian, degenerate -3), its 8 corner terms, and the step
-  // at which it last changed.
-  std::span<double> q_, terms_;
+  // Per hex: the score (scaled Jacobian, degenerate -3) and the step at which it last changed.
+  std::span<double> q_;
   // Per vertex-hex incidence (in the order of HexMesh::vertex_hexes, from inc_base_): the
   // vertex's corner in the hex.
   std::span<std::uint8_t> inc_corner_;
