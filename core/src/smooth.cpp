@@ -5,11 +5,14 @@
 //
 // How it is fast (every piece changes the cost, none the rule a move is kept by, nor a bit
 // of any result: tools/dev/smooth_digest.sh compares two builds' outputs):
-//  - Cached terms: every hex's score (scaled Jacobian, degenerate = -3) and its 9 terms
-//    (the centre's and the corners') are kept and refreshed from the values a kept trial
-//    computed, so a kept move computes nothing again. Every term is computed with the
-//    operations of scaled_jacobian_terms.hpp, the definitions quality.cpp uses, so a cached
-//    score is bitwise scaled_jacobian() (tested).
+//  - Cached scores: every hex's score (scaled Jacobian, degenerate = -3) is kept and
+//    refreshed from the values a kept trial computed, so a kept move computes nothing
+//    again. Every term is computed with the operations of scaled_jacobian_terms.hpp, the
+//    definitions quality.cpp uses, so a cached score is bitwise scaled_jacobian() (tested).
+//    The terms themselves are not kept (72 bytes a hex, read from memory at every visit,
+//    cost more than they saved): a trial computes all 9 of each hex, the 4 the node does
+//    not move with the same bits at every position, and the compass search computes them at
+//    the node's position when it loads its star.
 //  - Batched trials: a node's star (its incident hexes) is loaded once per visit, the
 //    points of its hexes in groups of 8 lanes (HexBlock), and a trial puts the node at its
 //    position in each and computes all their terms in one vectorised loop (terms_of_block:
@@ -38,6 +41,9 @@
 //    pair of nodes sharing a hex sees as colour by colour. The setup (the
 //    classification, the neighbour lists, the scores) runs in parallel chunks too, and the
 //    greedy colouring, sequential by nature, beside them.
+//  - Prefetches: a pass fetches the next nodes' lists and, a few nodes later, what they
+//    point to (the Laplacian: the stars' corners, scores and stamps, the neighbours'
+//    points; the quality pass: the scores only, most of its nodes being skipped).
 //  - Memory: the per-node, per-hex and boundary arrays come from one arena (huge pages when
 //    large): a fresh 4 KiB page costs a fault, about 10 us on the project's virtual machine.
 #include "hexdual/core/smooth.hpp"
@@ -1233,8 +1239,9 @@ class Smoother {
     double min = HUGE_VAL, sum = 0;    // current minimum and sum of the scores
   };
 
-  /// Fills the star of v from the mesh and the caches; with_terms: also the current moved
-  /// terms (the search's objective needs them; the Laplacian's rule only the scores).
+  /// Fills the star of v from the mesh and the cached scores; with_terms: also the current
+  /// moved terms and fixed_min (the search's objective needs them; the Laplacian's rule only
+  /// the scores, and its trials set fixed_min).
   void load(Star& s, std::uint32_t v, bool with_terms) const {
     const auto hs = mesh_.vertex_hexes(VertexId(v));
     const std::size_t n = hs.size();

@@ -75,11 +75,11 @@
 //  - fixed:  anything else (corners, feature curves, non-manifold boundary points).
 // With BoundaryMode::Fixed every boundary node is fixed.
 //
-// Cost: each pass is linear in the mesh size. Every hex's score and its 9 terms are cached
-// and a kept move computes nothing again; a trial recomputes the terms of the node's hexes
-// in one vectorised loop (the compass search: its first terms one at a time, most trials
-// failing there), with the operations of scaled_jacobian_terms, so the cache holds exactly
-// the values scaled_jacobian() gives. A node's pass is a function of the positions of the
+// Cost: each pass is linear in the mesh size. Every hex's score is cached and a kept move
+// computes nothing again; a trial recomputes the terms of the node's hexes in one
+// vectorised loop (the compass search: its first terms one at a time, most trials failing
+// there), with the operations of scaled_jacobian_terms, so the cache holds exactly the
+// values scaled_jacobian() gives. A node's pass is a function of the positions of the
 // nodes of its hexes, so a node whose last Laplacian trial or search found nothing, none of
 // whose hexes changed since, is skipped (it would find nothing again); a search that no
 // position can win (the minimum at a term the node does not move, none of its own terms
