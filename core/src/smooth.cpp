@@ -23,6 +23,10 @@
 //    its first 4 terms one at a time, the lowest first, from values fixed for the visit
 //    (StarHex: the centre axes' partial sums in centre_axes' order of addition), and the
 //    rest, if they pass, in one batch; the term that failed moves to the front.
+//  - The Laplacian's shorter steps: a step that failed names a failing term (the lowest
+//    moved term of the first hex that fails); the next step computes that term alone
+//    first (one_term_fails, the same bits) and, if it fails again, as it mostly does, the
+//    step fails without its batch.
 //  - Exact skips: a node's pass is a function of the positions of the nodes of its hexes
 //    (its search's random rotations are seeded by the node and its own move count). A node
 //    whose last Laplacian trial or search found nothing, and none of whose hexes changed
@@ -1369,17 +1373,39 @@ class Smoother {
   /// All moved terms of the star with v at p: their vectors, then one loop over them
   /// (vectorised), into s.trial_terms, and the scores into s.trial_score. Returns false if a
   /// term is below `floor`, or at or below the flat tolerance in a hex that is valid now.
-  static bool try_position(Star& s, Vec3 p, double floor) {
+  /// If it returns false, `failed` is a term that fails (the index of the lowest moved term
+  /// of the first hex that fails, in the star's layout), for one_term_fails.
+  static bool try_position(Star& s, Vec3 p, double floor, std::size_t& failed) {
     batch_terms(s, p);
-    bool ok = true;
     for (std::size_t j = 0; j < s.n; ++j) {
       const double* m = &s.trial_terms[kMovedTerms * j];
       const double low = std::min(std::min(std::min(m[0], m[1]), std::min(m[2], m[3])), m[4]);
-      ok = ok && acceptable(s, j, low, floor);
+      if (!acceptable(s, j, low, floor)) {
+        failed = kMovedTerms * j + static_cast<std::size_t>(std::min_element(m, m + kMovedTerms) - m);
+        return false;
+      }
     }
-    if (!ok) return false;
     finish_trial(s);
     return true;
+  }
+
+  /// Whether term `idx` (the star's layout) with v at p fails (acceptable: no): then so does
+  /// try_position at p. One term from the block's points, with terms_of_block's operations
+  /// (sj::centre_axes, sj::corner_vectors, term_value; a vector's squared length is the same
+  /// from either end), so its bits; the block's other points are the star's, v's slot
+  /// aside, which is p here.
+  static bool one_term_fails(const Star& s, std::size_t idx, Vec3 p, double floor) {
+    const std::size_t j = idx / kMovedTerms, k = idx % kMovedTerms;
+    HexPoints hp;
+    for (std::size_t c = 0; c < 8; ++c) hp[c] = s.block.get(j, c);
+    hp[s.corner[j]] = p;
+    std::array<Vec3, 3> x;
+    if (k == 0) {
+      x = sj::centre_axes(hp);
+    } else {
+      x = sj::corner_vectors(hp, kCornerSplit[s.corner[j]].moved[k - 1]);
+    }
+    return !acceptable(s, j, term_of(x[0], x[1], x[2]), floor);
   }
 
   /// Every moved term of the star with v at p into s.trial_terms: one vectorised loop over
@@ -1649,6 +1675,10 @@ class Smoother {
     target = (1.0 / static_cast<double>(nb1 - nb0)) * target;
     const Vec3 p0 = pts_[v];
     bool loaded = false;
+    // A failed step's failing term: the next, shorter step is tried on it first (it mostly
+    // fails there again, and then the whole trial would fail: not computed).
+    constexpr std::size_t kNone = SIZE_MAX;
+    std::size_t failed = kNone;
     double t = 1;
     for (int k = 0; k < laplacian_steps_; ++k, t *= 0.5) {
       Vec3 p = p0 + t * (target - p0);
@@ -1657,7 +1687,8 @@ class Smoother {
         load(s, v, false);
         loaded = true;
       }
-      if (!try_position(s, p, s.min)) continue;
+      if (failed != kNone && one_term_fails(s, failed, p, s.min)) continue;
+      if (!try_position(s, p, s.min, failed)) continue;
       double sum = 0;
       for (std::size_t j = 0; j < s.n; ++j) sum += s.trial_score[j];
       if (sum >= s.sum) {
