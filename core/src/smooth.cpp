@@ -5,11 +5,14 @@
 //
 // How it is fast (every piece changes the cost, none the rule a move is kept by, nor a bit
 // of any result: tools/dev/smooth_digest.sh compares two builds' outputs):
-//  - Cached terms: every hex's score (scaled Jacobian, degenerate = -3) and its 9 terms
-//    (the centre's and the corners') are kept and refreshed from the values a kept trial
-//    computed, so a kept move computes nothing again. Every term is computed with the
-//    operations of scaled_jacobian_terms.hpp, the definitions quality.cpp uses, so a cached
-//    score is bitwise scaled_jacobian() (tested).
+//  - Cached scores: every hex's score (scaled Jacobian, degenerate = -3) is kept and
+//    refreshed from the values a kept trial computed, so a kept move computes nothing
+//    again. Every term is computed with the operations of scaled_jacobian_terms.hpp, the
+//    definitions quality.cpp uses, so a cached score is bitwise scaled_jacobian() (tested).
+//    The terms themselves are not kept (72 bytes a hex, read from memory at every visit,
+//    cost more than they saved): a trial computes all 9 of each hex, the 4 the node does
+//    not move with the same bits at every position, and the compass search computes them at
+//    the node's position when it loads its star.
 //  - Batched trials: a node's star (its incident hexes) is loaded once per visit, the
 //    points of its hexes in groups of 8 lanes (HexBlock), and a trial puts the node at its
 //    position in each and computes all their terms in one vectorised loop (terms_of_block:
@@ -20,6 +23,10 @@
 //    its first 4 terms one at a time, the lowest first, from values fixed for the visit
 //    (StarHex: the centre axes' partial sums in centre_axes' order of addition), and the
 //    rest, if they pass, in one batch; the term that failed moves to the front.
+//  - The Laplacian's shorter steps: a step that failed names a failing term (the lowest
+//    moved term of the first hex that fails); the next step computes that term alone
+//    first (one_term_fails, the same bits) and, if it fails again, as it mostly does, the
+//    step fails without its batch.
 //  - Exact skips: a node's pass is a function of the positions of the nodes of its hexes
 //    (its search's random rotations are seeded by the node and its own move count). A node
 //    whose last Laplacian trial or search found nothing, and none of whose hexes changed
@@ -38,6 +45,9 @@
 //    pair of nodes sharing a hex sees as colour by colour. The setup (the
 //    classification, the neighbour lists, the scores) runs in parallel chunks too, and the
 //    greedy colouring, sequential by nature, beside them.
+//  - Prefetches: a pass fetches the next nodes' lists and, a few nodes later, what they
+//    point to (the Laplacian: the stars' corners, scores and stamps, the neighbours'
+//    points; the quality pass: the scores only, most of its nodes being skipped).
 //  - Memory: the per-node, per-hex and boundary arrays come from one arena (huge pages when
 //    large): a fresh 4 KiB page costs a fault, about 10 us on the project's virtual machine.
 #include "hexdual/core/smooth.hpp"
@@ -106,8 +116,8 @@ bool finite(Vec3 p) { return std::isfinite(p.x) && std::isfinite(p.y) && std::is
 /// then the moved corners' (kCornerSplit[c].moved).
 constexpr std::size_t kMovedTerms = 5;
 
-/// The cache's terms per hex (Smoother::terms_): the centre's at 0, corner c's at 1 + c.
-constexpr std::size_t kCachedTerms = 9;
+/// The terms terms_of_block gives per hex: the centre's at 0, corner c's at 1 + c.
+constexpr std::size_t kBlockTerms = 9;
 
 /// For a node at corner c: the corners whose terms it moves (c and its three edge
 /// neighbours) and the four it does not (the face diagonals' and the opposite one).
@@ -576,12 +586,12 @@ class Smoother {
     }
   }
 
-  /// Scores hexes [b, e) from their points: q_[h] and the 9 terms in terms_, a block of
-  /// hexes at a time (terms_of_block), with the star's buffers.
+  /// Scores hexes [b, e) from their points into q_, a block of hexes at a time
+  /// (terms_of_block), with the star's buffers.
   void score_hexes(std::size_t b, std::size_t e, Star& s) {
     constexpr std::size_t kBlock = 256;
     s.block.reserve_for(kBlock);
-    s.block_terms.resize(kCachedTerms * kBlock);
+    s.block_terms.resize(kBlockTerms * kBlock);
     const Vec3* const pts = pts_.data();
     for (std::size_t b0 = b; b0 < e; b0 += kBlock) {
       const std::size_t e0 = std::min(e, b0 + kBlock);
@@ -590,13 +600,8 @@ class Smoother {
       terms_of_block(s.block, (e0 - b0 + HexBlock::kLanes - 1) / HexBlock::kLanes, s.block_terms.data());
       for (std::size_t h = b0; h < e0; ++h) {
         const double* t = s.block_terms.data() + block_term(h - b0, 0);
-        double* cached = &terms_[kCachedTerms * h];
         double q = t[0];
-        cached[0] = q;
-        for (std::size_t c = 1; c < kCachedTerms; ++c) {
-          cached[c] = t[c * HexBlock::kLanes];
-          q = std::min(q, cached[c]);
-        }
+        for (std::size_t c = 1; c < kBlockTerms; ++c) q = std::min(q, t[c * HexBlock::kLanes]);
         q_[h] = q;
       }
     }
@@ -650,7 +655,6 @@ class Smoother {
     add(3 * inc, 4);                       // patch_ (written with gaps, then packed)
     add(bf4, sizeof(PatchQuad));           // patch_quads_
     add(nh, 8);                            // q_
-    add(kCachedTerms * nh, 8);             // terms_
     add(nh, 4);                            // hex_changed_at_
     add(inc, 1);                           // inc_corner_
     add(nv, 1);                            // moved_
@@ -1099,7 +1103,6 @@ class Smoother {
     const std::size_t hex_items = (nh + kHexChunk - 1) / kHexChunk, node_items = (nv + kNodeChunk - 1) / kNodeChunk,
                       slide_items = (slides_.size() + kSlideChunk - 1) / kSlideChunk;
     q_ = take<double>(nh);
-    terms_ = take<double>(kCachedTerms * nh);
     hex_changed_at_ = take<std::uint32_t>(nh);
     moved_ = take<char>(nv);
     moves_of_ = take<std::uint32_t>(nv);
@@ -1228,7 +1231,7 @@ class Smoother {
     std::vector<std::uint8_t> corner;  // v's corner in each
     HexBlock block;                    // each hex's points; v's slot is set per trial
     std::vector<StarHex> geo;          // for the search (prepare_search)
-    std::vector<double> fixed_min;     // min of the 4 cached terms v does not move
+    std::vector<double> fixed_min;     // min of the 4 corner terms v does not move (load, batch_terms)
     std::vector<char> valid;           // valid at v's current position (may not become invalid)
     std::vector<double> score, terms;  // current: scores, and the moved terms (kMovedTerms per hex)
     std::vector<double> trial_score, trial_terms;  // of the last trial
@@ -1240,8 +1243,9 @@ class Smoother {
     double min = HUGE_VAL, sum = 0;    // current minimum and sum of the scores
   };
 
-  /// Fills the star of v from the mesh and the caches; with_terms: also the current moved
-  /// terms (the search's objective needs them; the Laplacian's rule only the scores).
+  /// Fills the star of v from the mesh and the cached scores; with_terms: also the current
+  /// moved terms and fixed_min (the search's objective needs them; the Laplacian's rule only
+  /// the scores, and its trials set fixed_min).
   void load(Star& s, std::uint32_t v, bool with_terms) const {
     const auto hs = mesh_.vertex_hexes(VertexId(v));
     const std::size_t n = hs.size();
@@ -1271,19 +1275,32 @@ class Smoother {
         const Vec3& q = pts[c[k]];
         l[k * HexBlock::kLanes] = q.x, l[(8 + k) * HexBlock::kLanes] = q.y, l[(16 + k) * HexBlock::kLanes] = q.z;
       }
-      const double* t = &terms_[kCachedTerms * std::size_t(h)];
-      const CornerSplit& split = kCornerSplit[s.corner[j]];
-      s.fixed_min[j] = std::min(std::min(t[1 + split.fixed[0]], t[1 + split.fixed[1]]),
-                                std::min(t[1 + split.fixed[2]], t[1 + split.fixed[3]]));
       s.score[j] = q_[h];
       s.valid[j] = is_valid_hex(q_[h]) ? 1 : 0;
       s.min = std::min(s.min, q_[h]);
       s.sum += q_[h];
-      if (with_terms) {
-        double* m = &s.terms[kMovedTerms * j];
-        m[0] = t[0];
-        for (std::size_t a = 0; a < 4; ++a) m[a + 1] = t[1 + split.moved[a]];
-      }
+    }
+    if (with_terms) {  // the terms are not cached: from the points, as a trial computes them
+      grow(s.block_terms, kBlockTerms * HexBlock::kLanes * s.block.groups);
+      terms_of_block(s.block, s.block.groups, s.block_terms.data());
+      split_terms(s, s.terms);
+    }
+  }
+
+  /// From terms_of_block's output for the star's block (s.block_terms): per hex, the moved
+  /// terms into `moved` (kMovedTerms per hex, the star's layout) and the minimum of the
+  /// four it does not move into s.fixed_min (those do not depend on v's position: the same
+  /// bits at every trial).
+  static void split_terms(Star& s, std::vector<double>& moved) {
+    constexpr std::size_t L = HexBlock::kLanes;
+    for (std::size_t j = 0; j < s.n; ++j) {
+      const double* t = s.block_terms.data() + block_term(j, 0);
+      const CornerSplit& split = kCornerSplit[s.corner[j]];
+      double* m = &moved[kMovedTerms * j];
+      m[0] = t[0];
+      for (std::size_t a = 0; a < 4; ++a) m[a + 1] = t[(1 + split.moved[a]) * L];
+      s.fixed_min[j] = std::min(std::min(t[(1 + split.fixed[0]) * L], t[(1 + split.fixed[1]) * L]),
+                                std::min(t[(1 + split.fixed[2]) * L], t[(1 + split.fixed[3]) * L]));
     }
   }
 
@@ -1356,17 +1373,39 @@ class Smoother {
   /// All moved terms of the star with v at p: their vectors, then one loop over them
   /// (vectorised), into s.trial_terms, and the scores into s.trial_score. Returns false if a
   /// term is below `floor`, or at or below the flat tolerance in a hex that is valid now.
-  static bool try_position(Star& s, Vec3 p, double floor) {
+  /// If it returns false, `failed` is a term that fails (the index of the lowest moved term
+  /// of the first hex that fails, in the star's layout), for one_term_fails.
+  static bool try_position(Star& s, Vec3 p, double floor, std::size_t& failed) {
     batch_terms(s, p);
-    bool ok = true;
     for (std::size_t j = 0; j < s.n; ++j) {
       const double* m = &s.trial_terms[kMovedTerms * j];
       const double low = std::min(std::min(std::min(m[0], m[1]), std::min(m[2], m[3])), m[4]);
-      ok = ok && acceptable(s, j, low, floor);
+      if (!acceptable(s, j, low, floor)) {
+        failed = kMovedTerms * j + static_cast<std::size_t>(std::min_element(m, m + kMovedTerms) - m);
+        return false;
+      }
     }
-    if (!ok) return false;
     finish_trial(s);
     return true;
+  }
+
+  /// Whether term `idx` (the star's layout) with v at p fails (acceptable: no): then so does
+  /// try_position at p. One term from the block's points, with terms_of_block's operations
+  /// (sj::centre_axes, sj::corner_vectors, term_value; a vector's squared length is the same
+  /// from either end), so its bits; the block's other points are the star's, v's slot
+  /// aside, which is p here.
+  static bool one_term_fails(const Star& s, std::size_t idx, Vec3 p, double floor) {
+    const std::size_t j = idx / kMovedTerms, k = idx % kMovedTerms;
+    HexPoints hp;
+    for (std::size_t c = 0; c < 8; ++c) hp[c] = s.block.get(j, c);
+    hp[s.corner[j]] = p;
+    std::array<Vec3, 3> x;
+    if (k == 0) {
+      x = sj::centre_axes(hp);
+    } else {
+      x = sj::corner_vectors(hp, kCornerSplit[s.corner[j]].moved[k - 1]);
+    }
+    return !acceptable(s, j, term_of(x[0], x[1], x[2]), floor);
   }
 
   /// Every moved term of the star with v at p into s.trial_terms: one vectorised loop over
@@ -1374,15 +1413,9 @@ class Smoother {
   static void batch_terms(Star& s, Vec3 p) {
     const std::size_t n = s.n;
     for (std::size_t j = 0; j < n; ++j) s.block.set(j, s.corner[j], p);
-    grow(s.block_terms, kCachedTerms * HexBlock::kLanes * s.block.groups);
+    grow(s.block_terms, kBlockTerms * HexBlock::kLanes * s.block.groups);
     terms_of_block(s.block, s.block.groups, s.block_terms.data());
-    for (std::size_t j = 0; j < n; ++j) {
-      const double* t = s.block_terms.data() + block_term(j, 0);
-      const CornerSplit& split = kCornerSplit[s.corner[j]];
-      double* m = &s.trial_terms[kMovedTerms * j];
-      m[0] = t[0];
-      for (std::size_t a = 0; a < 4; ++a) m[a + 1] = t[(1 + split.moved[a]) * HexBlock::kLanes];
-    }
+    split_terms(s, s.trial_terms);
   }
 
   /// The same, in s.order, stopping at the first term that fails (then the trial's values
@@ -1439,18 +1472,14 @@ class Smoother {
     return o;
   }
 
-  /// Moves v to p, with the values computed there (scores and moved terms per hex).
-  void commit(const Star& s, Vec3 p, const std::vector<double>& score, const std::vector<double>& terms, std::uint32_t now) {
+  /// Moves v to p, with the scores computed there.
+  void commit(const Star& s, Vec3 p, const std::vector<double>& score, std::uint32_t now) {
     pts_[s.v] = p;
     moved_[s.v] = 1;
     ++moves_of_[s.v];
     for (std::size_t j = 0; j < s.n; ++j) {
       const std::uint32_t h = s.hex[j];
       q_[h] = score[j];
-      double* t = &terms_[kCachedTerms * std::size_t(h)];
-      const CornerSplit& split = kCornerSplit[s.corner[j]];
-      t[0] = terms[kMovedTerms * j];
-      for (std::size_t a = 0; a < 4; ++a) t[1 + split.moved[a]] = terms[kMovedTerms * j + a + 1];
       hex_changed_at_[h] = now;
     }
   }
@@ -1490,11 +1519,19 @@ class Smoother {
     const std::uint32_t base = now_;
     now_ += static_cast<std::uint32_t>(colours);
     if (colours == 0 || tiles == 0) return 0;
+    // The Laplacian visits (nearly) every node's star, the quality pass only those with a
+    // hex below optimise_below: it reads the scores first.
+    const bool whole_stars = move == &Smoother::laplacian_move;
     const auto run_tile = [&](std::size_t c, std::size_t t, Star& s) {
       const std::uint32_t now = base + static_cast<std::uint32_t>(c) + 1;
       std::size_t m = 0;
-      for (std::size_t i = tile_begin_[c * (tiles + 1) + t]; i < tile_begin_[c * (tiles + 1) + t + 1]; ++i)
+      const std::size_t b = tile_begin_[c * (tiles + 1) + t], e = tile_begin_[c * (tiles + 1) + t + 1];
+      for (std::size_t i = b; i < std::min(e, b + kPrefetchAhead); ++i) prefetch_lists(colour_nodes_[i]);
+      for (std::size_t i = b; i < e; ++i) {
+        if (i + 2 * kPrefetchAhead < e) prefetch_lists(colour_nodes_[i + 2 * kPrefetchAhead]);
+        if (i + kPrefetchAhead < e) prefetch_star(colour_nodes_[i + kPrefetchAhead], whole_stars);
         m += (this->*move)(s, colour_nodes_[i], now) ? 1 : 0;
+      }
       return m;
     };
     const std::size_t items = colours * tiles;
@@ -1550,6 +1587,35 @@ class Smoother {
     std::size_t total = 0;
     for (std::size_t x : moves) total += x;
     return total;
+  }
+
+  /// Prefetching for a pass (sweep): a visit of v first reads its neighbour list and its
+  /// hexes' list, then its neighbours' points and, per hex, its corners, score and stamp:
+  /// all in lines a pass touches far apart (waiting for them, the first loads of cells_ in
+  /// load() above all, was about half of the Laplacian pass's time). The lists are fetched
+  /// 2 kPrefetchAhead nodes ahead, what they point to kPrefetchAhead ahead. Prefetches
+  /// change no value read.
+  static constexpr std::size_t kPrefetchAhead = 4;
+  // Always inlined: GCC finds a function whose only effect is __builtin_prefetch without
+  // side effects (pure) and drops its calls.
+  [[gnu::always_inline]] static void prefetch(const void* p) { __builtin_prefetch(p); }
+  [[gnu::always_inline]] void prefetch_lists(std::uint32_t v) const {
+    const auto hs = mesh_.vertex_hexes(VertexId(v));
+    prefetch(nb_.data() + nb_begin_[v]);
+    prefetch(hs.data());
+    prefetch(inc_corner_.data() + (hs.data() - inc_base_));
+  }
+  [[gnu::always_inline]] void prefetch_star(std::uint32_t v, bool whole) const {
+    if (!whole) {
+      for (const std::uint32_t h : mesh_.vertex_hexes(VertexId(v))) prefetch(&q_[h]);
+      return;
+    }
+    for (std::uint32_t i = nb_begin_[v]; i < nb_begin_[v + 1]; ++i) prefetch(&pts_[nb_[i]]);
+    for (const std::uint32_t h : mesh_.vertex_hexes(VertexId(v))) {
+      prefetch(&cells_[h]);
+      prefetch(&q_[h]);
+      prefetch(&hex_changed_at_[h]);
+    }
   }
 
   /// Hexes [b, e)'s part of reach_ (build_tiles), into s.reach: for each movable node of
@@ -1609,6 +1675,10 @@ class Smoother {
     target = (1.0 / static_cast<double>(nb1 - nb0)) * target;
     const Vec3 p0 = pts_[v];
     bool loaded = false;
+    // A failed step's failing term: the next, shorter step is tried on it first (it mostly
+    // fails there again, and then the whole trial would fail: not computed).
+    constexpr std::size_t kNone = SIZE_MAX;
+    std::size_t failed = kNone;
     double t = 1;
     for (int k = 0; k < laplacian_steps_; ++k, t *= 0.5) {
       Vec3 p = p0 + t * (target - p0);
@@ -1617,11 +1687,12 @@ class Smoother {
         load(s, v, false);
         loaded = true;
       }
-      if (!try_position(s, p, s.min)) continue;
+      if (failed != kNone && one_term_fails(s, failed, p, s.min)) continue;
+      if (!try_position(s, p, s.min, failed)) continue;
       double sum = 0;
       for (std::size_t j = 0; j < s.n; ++j) sum += s.trial_score[j];
       if (sum >= s.sum) {
-        commit(s, p, s.trial_score, s.trial_terms, now);
+        commit(s, p, s.trial_score, now);
         return true;
       }
     }
@@ -1765,7 +1836,7 @@ class Smoother {
       search_failed_at_[v] = now;
       return false;
     }
-    commit(s, p, s.score, s.terms, now);
+    commit(s, p, s.score, now);
     return true;
   }
 
@@ -1791,9 +1862,8 @@ class Smoother {
     bool convex = false;          // in the node's plane, each corner turning left (plane nodes)
   };
   std::span<PatchQuad> patch_quads_;
-  // Per hex: the score (scaled Jacobian, degenerate -3), its 8 corner terms, and the step
-  // at which it last changed.
-  std::span<double> q_, terms_;
+  // Per hex: the score (scaled Jacobian, degenerate -3) and the step at which it last changed.
+  std::span<double> q_;
   // Per vertex-hex incidence (in the order of HexMesh::vertex_hexes, from inc_base_): the
   // vertex's corner in the hex.
   std::span<std::uint8_t> inc_corner_;
