@@ -151,6 +151,22 @@ UnstructuredTwoPlan plan_unstructured_two(const HexMesh& mesh, std::span<const c
   return out;
 }
 
+RefinedCells place_unstructured_two(HexMesh&& mesh, const RefinementPlan& plan) {
+  const std::size_t nh = mesh.n_hexes();
+  // The memory budget (core/budget.hpp) before anything is built: closure can grow far.
+  check_memory(sat_add(mesh_bytes(mesh.n_vertices(), nh), mesh_bytes(plan.output_hexes, plan.output_hexes, 2 * plan.output_hexes)),
+               "refine: 2-refinement would make " + std::to_string(plan.output_hexes) + " hexes");
+  // Instantiation through the grids' welding, on the input itself (moved in, not copied).
+  LatticeMesh lm;
+  lm.mesh = prepared(std::move(mesh));
+  lm.base_dims = {1, 1, 1};
+  lm.cell.assign(nh, Cell{kNoCell, kNoCell, kNoCell});
+  lm.index_cells();
+  RefinedCells cells = instantiate_cells(lm, plan, 1);
+  std::fill(cells.cell.begin(), cells.cell.end(), Cell{kNoCell, kNoCell, kNoCell});  // no lattice here
+  return cells;
+}
+
 RefineResult refine_unstructured_two(const HexMesh& mesh, std::span<const char> marked, const RefineOptions& options) {
   return refine_unstructured_two(HexMesh(mesh), marked, options);
 }
@@ -162,7 +178,6 @@ RefineResult refine_unstructured_two(HexMesh&& mesh, std::span<const char> marke
   const std::launch beside = options.threads > 1 ? std::launch::async : std::launch::deferred;
   std::future<std::vector<double>> input_future = std::async(beside, [&mesh] { return scaled_jacobians(mesh); });
   UnstructuredTwoPlan planned = plan_unstructured_two(mesh, marked, options);
-  const std::size_t nh = mesh.n_hexes();
   RefineResult out;
   IterationReport input;
   const std::vector<double> input_values = input_future.get();
@@ -173,20 +188,9 @@ RefineResult refine_unstructured_two(HexMesh&& mesh, std::span<const char> marke
   it.level = 1;
   it.closure = std::move(planned.closure);
   it.plan = std::move(planned.plan);
-  RefinementPlan& rp = it.plan;
-  // The memory budget (core/budget.hpp) before anything is built: closure can grow far.
-  check_memory(sat_add(mesh_bytes(mesh.n_vertices(), nh), mesh_bytes(rp.output_hexes, rp.output_hexes, 2 * rp.output_hexes)),
-               "refine: 2-refinement would make " + std::to_string(rp.output_hexes) + " hexes");
   it.seconds_plan = clock.lap();
 
-  // Instantiation through the grids' welding, on the input itself (moved in, not copied).
-  LatticeMesh lm;
-  lm.mesh = prepared(std::move(mesh));
-  lm.base_dims = {1, 1, 1};
-  lm.cell.assign(nh, Cell{kNoCell, kNoCell, kNoCell});
-  lm.index_cells();
-  RefinedCells cells = instantiate_cells(lm, rp, 1);
-  std::fill(cells.cell.begin(), cells.cell.end(), Cell{kNoCell, kNoCell, kNoCell});  // no lattice here
+  RefinedCells cells = place_unstructured_two(std::move(mesh), it.plan);
   const detail::BigVector<std::uint32_t> parent = std::move(cells.parent);
   const detail::BigVector<char> unchanged = std::move(cells.unchanged);
   LatticeMesh result = build_lattice_mesh(std::move(cells));  // side sets carried (instantiate_cells)

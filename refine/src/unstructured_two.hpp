@@ -55,6 +55,14 @@ struct UnstructuredTwoPlan {
 [[nodiscard]] UnstructuredTwoPlan plan_unstructured_two(const HexMesh& mesh, std::span<const char> marked,
                                                         const RefineOptions& options);
 
+/// The templates of `plan` (plan_unstructured_two's, for this mesh) placed and welded into
+/// points and cells (instantiate_cells, level 1) on the input itself, moved in: the hex
+/// attributes level, source_cell and template written, side sets carried; no kernel, no
+/// checks (refine_unstructured_two builds and checks it; the ToCells benchmark stops here).
+/// The cells carry no lattice positions. Throws Error when the output would exceed the
+/// memory budget (core/budget.hpp), before anything is built.
+[[nodiscard]] RefinedCells place_unstructured_two(HexMesh&& mesh, const RefinementPlan& plan);
+
 [[nodiscard]] RefineResult refine_unstructured_two(const HexMesh& mesh, std::span<const char> marked,
                                                    const RefineOptions& options);
 /// The same, on a mesh the caller gives up (moved into the result's build, not copied).

@@ -16,17 +16,26 @@
 // call, per CPU second of the thread, as Google Benchmark rates are), plan_s / inst_s /
 // check_s (the level's stage seconds, wall; plan_s includes the input's quality),
 // peak_MiB (getrusage).
+// BM_RefineUnstructuredBallToCells/n/layers: the refinement proper, as the grid's
+// BM_Refine*ToCells rows (bench_refine.cpp) count it: what refine() runs for such a mesh up
+// to the welded points and cells (the grid test, marking, closure and planning, the
+// templates placed and welded: plan_unstructured_two then place_unstructured_two), no
+// kernel of the result, no checks, no quality values; one untimed run first. Counters:
+// out_hexes, out_hexes/s (per CPU second), refined, steps, user_s / sys_s (the thread's),
+// peak_MiB. Issue 24's >= 5 M output hexes/s is this row's.
 //   ./build/tools/bench_refine_unstructured --benchmark_counters_tabular=true
 #include <benchmark/benchmark.h>
 
 #include <algorithm>
 #include <cstdio>
 #include <map>
+#include <sys/resource.h>
 #include <string>
 
 #include "hexdual/core/io.hpp"
 #include "hexdual/refine/refine.hpp"
 
+#include "../../refine/src/unstructured_two.hpp"  // internal: the path's stages (ToCells)
 #include "../../tests/curved_meshes.hpp"
 #include "mesh_refine_counters.hpp"
 
@@ -90,10 +99,64 @@ void BM_RefineUnstructuredBall(benchmark::State& state) {
   counters.report(state, c.mesh.n_hexes());
 }
 
+/// The thread's user and system CPU seconds (getrusage RUSAGE_THREAD).
+std::pair<double, double> thread_times() {
+  rusage ru{};
+  getrusage(RUSAGE_THREAD, &ru);
+  auto sec = [](const timeval& t) { return static_cast<double>(t.tv_sec) + 1e-6 * static_cast<double>(t.tv_usec); };
+  return {sec(ru.ru_utime), sec(ru.ru_stime)};
+}
+
+void BM_RefineUnstructuredBallToCells(benchmark::State& state) {
+  const BallCase& c = cached_case(static_cast<int>(state.range(0)), static_cast<int>(state.range(1)));
+  refine::RefineOptions o;
+  o.regions = {c.ball};
+  o.threads = 1;
+  refine::ClosureReport closure;
+  // refine()'s path for a mesh that is not a grid (refine.cpp: refine_mesh_two ->
+  // refine_unstructured_two), up to its welded cells.
+  auto to_cells = [&](HexMesh mesh) {
+    if (refine::is_structured_grid(mesh)) state.SkipWithError("the case is a grid");
+    const std::vector<char> marked = refine::mark_cells(mesh, o.regions);
+    refine::UnstructuredTwoPlan planned = refine::plan_unstructured_two(mesh, marked, o);
+    closure = std::move(planned.closure);
+    return refine::place_unstructured_two(std::move(mesh), planned.plan);
+  };
+  { const refine::RefinedCells warm = to_cells(c.mesh); }
+  std::size_t out = 0;
+  double user = 0, sys = 0;
+  for (auto _ : state) {
+    state.PauseTiming();
+    HexMesh copy = c.mesh;
+    const auto [u0, s0] = thread_times();
+    state.ResumeTiming();
+    refine::RefinedCells cells = to_cells(std::move(copy));
+    out = cells.cells.size();
+    state.PauseTiming();
+    const auto [u1, s1] = thread_times();
+    user += u1 - u0;
+    sys += s1 - s0;
+    { refine::RefinedCells drop = std::move(cells); }
+    state.ResumeTiming();
+  }
+  const double it = static_cast<double>(state.iterations());
+  state.counters["in_hexes"] = static_cast<double>(c.mesh.n_hexes());
+  state.counters["refined"] = static_cast<double>(closure.refined);
+  state.counters["steps"] = static_cast<double>(closure.steps.size());
+  state.counters["out_hexes"] = static_cast<double>(out);
+  state.counters["out_hexes/s"] = benchmark::Counter(static_cast<double>(out), benchmark::Counter::kIsIterationInvariantRate);
+  state.counters["user_s"] = user / it;
+  state.counters["sys_s"] = sys / it;
+  rusage ru{};
+  getrusage(RUSAGE_SELF, &ru);
+  state.counters["peak_MiB"] = static_cast<double>(ru.ru_maxrss) / 1024.0;
+}
+
 }  // namespace
 
 // Args: n (quads per block side), layers. 20 x 44: 88,000 hexes (a quick row).
 BENCHMARK(BM_RefineUnstructuredBall)->Args({20, 44})->Args({45, 100})->Unit(benchmark::kMillisecond)->Iterations(1);
+BENCHMARK(BM_RefineUnstructuredBallToCells)->Args({20, 44})->Args({45, 100})->Unit(benchmark::kMillisecond)->Iterations(3);
 // --write=FILE: writes the 45 x 100 case to FILE (binary where the format has it) and
 // prints the --region spec, for the one-shot `hexdual refine FILE --region SPEC` on it.
 int main(int argc, char** argv) {
