@@ -150,11 +150,13 @@ struct Reading {
   /// The order ranks classes (on a grid box a class is two neighbouring pieces of one family).
   Big<std::int32_t> cls;
   Big<std::int32_t> class_stack;  ///< per class: its stack
-  Big<char> outside_edge;  ///< per mesh edge: a hex outside U has it
-  Big<char> border_vertex;  ///< per mesh vertex: a vertex of U that a hex outside U has
-  /// U's hexes with such a vertex, increasing: the only ones with a face, an edge or a
+  /// Per mesh edge of U: the hexes outside U that have it (SheetJoins::outside_at_edge).
+  std::span<const std::uint32_t> outside_at_edge;
+  /// Per mesh vertex of U: the hexes outside U that have it; a border vertex when non-zero.
+  std::span<const std::uint32_t> outside_at_vertex;
+  /// U's hexes with a border vertex, increasing: the only ones with a face, an edge or a
   /// node on U's border (every hex around the others is in U).
-  Big<std::uint32_t> border_hexes;
+  std::span<const std::uint32_t> border_hexes;
   std::vector<DualProblem> problems;    // pairing
   /// With count_conflicts: the elements a breadth-first 2-colouring of the pairing graph
   /// (from the on vertex, then each other component) leaves with both sides alike (0 exactly
@@ -243,6 +245,44 @@ void update_joins(const HexMesh& mesh, std::span<const char> U, std::span<const 
       else if (joins.joined[x]) join_across(mesh, joins, x, xf, h, F);
     }
   for (const std::uint32_t h : fresh) joins.joined[h] = 1;
+}
+
+/// Brings joins' border counts to its joined hexes (U, after update_joins): the hexes that
+/// joined since the last count leave the counts of their vertices and edges, and the
+/// border hexes are the earlier ones still on the border and the new ones on it, merged.
+void update_border(const HexMesh& mesh, SheetJoins& joins) {
+  Big<std::uint32_t>& at_vertex = joins.outside_at_vertex;
+  Big<std::uint32_t>& at_edge = joins.outside_at_edge;
+  if (!joins.counts_made) {
+    at_vertex.assign(mesh.n_vertices(), 0);
+    at_edge.assign(mesh.n_edges(), 0);
+    for (std::uint32_t v = 0; v < mesh.n_vertices(); ++v)
+      at_vertex[v] = static_cast<std::uint32_t>(mesh.vertex_hexes(VertexId(v)).size());
+    for (const HexId h : mesh.hexes())
+      for (int le = 0; le < hex::kEdges; ++le) ++at_edge[mesh.edge(h, le).idx()];
+    joins.border_hexes.clear();
+    joins.counted = 0;
+    joins.counts_made = true;
+  }
+  const std::span<const std::uint32_t> fresh(joins.joined_hexes.data() + joins.counted, joins.joined_hexes.size() - joins.counted);
+  for (const std::uint32_t h : fresh) {
+    for (const std::uint32_t v : mesh.cell(HexId(h))) --at_vertex[v];
+    for (int le = 0; le < hex::kEdges; ++le) --at_edge[mesh.edge(HexId(h), le).idx()];
+  }
+  joins.counted = joins.joined_hexes.size();
+  auto on_border = [&](std::uint32_t h) {
+    const HexCell& cell = mesh.cell(HexId(h));
+    return std::any_of(cell.begin(), cell.end(), [&](std::uint32_t v) { return at_vertex[v] != 0; });
+  };
+  Big<std::uint32_t> entered;
+  for (const std::uint32_t h : fresh)
+    if (on_border(h)) entered.push_back(h);
+  std::sort(entered.begin(), entered.end());
+  Big<std::uint32_t>& border = joins.border_hexes;
+  border.erase(std::remove_if(border.begin(), border.end(), [&](std::uint32_t h) { return !on_border(h); }), border.end());
+  const std::size_t kept = border.size();
+  border.insert(border.end(), entered.begin(), entered.end());
+  std::inplace_merge(border.begin(), border.begin() + static_cast<std::ptrdiff_t>(kept), border.end());
 }
 
 Reading read_sheets(const HexMesh& mesh, std::span<const char> U, SheetJoins& joins, bool count_conflicts = false) {
@@ -430,30 +470,11 @@ Reading read_sheets(const HexMesh& mesh, std::span<const char> U, SheetJoins& jo
     const char on_colour = colour[on_vertex];
     for (std::uint32_t sl = 0; sl < 6 * nu; ++sl) r.on[sl] = colour[r.layer[sl]] == on_colour ? 1 : 0;
   }
-  // The edges of the hexes outside U that share a vertex with U (the order-independent
-  // part of marking U's surface): each vertex of U visited once.
-  r.outside_edge.assign(mesh.n_edges(), 0);
-  {
-    Big<char> seen(nh, 0), visited(mesh.n_vertices(), 0);
-    r.border_vertex.assign(mesh.n_vertices(), 0);
-    for (std::uint32_t h : r.hexes)
-      for (const std::uint32_t v : mesh.cell(HexId(h))) {
-        if (visited[v]) continue;
-        visited[v] = 1;
-        for (std::uint32_t x : mesh.vertex_hexes(VertexId(v)))
-          if (!U[x]) r.border_vertex[v] = 1;
-        for (std::uint32_t x : mesh.vertex_hexes(VertexId(v)))
-          if (!U[x] && !seen[x]) {
-            seen[x] = 1;
-            for (int le = 0; le < hex::kEdges; ++le) r.outside_edge[mesh.edge(HexId(x), le).idx()] = 1;
-          }
-      }
-  }
-  for (const std::uint32_t h : r.hexes) {
-    const HexCell& cell = mesh.cell(HexId(h));
-    if (std::any_of(cell.begin(), cell.end(), [&](std::uint32_t v) { return r.border_vertex[v] != 0; }))
-      r.border_hexes.push_back(h);
-  }
+  // U's border (the order-independent part of marking U's surface), kept with the joins.
+  update_border(mesh, joins);
+  r.outside_at_edge = joins.outside_at_edge;
+  r.outside_at_vertex = joins.outside_at_vertex;
+  r.border_hexes = joins.border_hexes;
   // Classes: pieces joined across on layers.
   Big<std::uint32_t> rep(r.layers, kOut);
   for (std::uint32_t u = 0; u < nu; ++u)
@@ -621,11 +642,10 @@ DualPlan mark_order(const HexMesh& mesh, std::span<const char> U, const Reading&
     }
   };
   // U's edges that an outside hex has.
-  const Big<char>& outside_edge = r.outside_edge;
   for (const std::uint32_t h : r.border_hexes)
     for (int le = 0; le < hex::kEdges; ++le) {
       const EdgeId e = mesh.edge(HexId(h), le);
-      if (outside_edge[e.idx()]) mark(e, class_of(h, hex::edge_axis(le)));
+      if (r.outside_at_edge[e.idx()] != 0) mark(e, class_of(h, hex::edge_axis(le)));
     }
   for (const Slab& sl : slabs)
     for (int q = 0; q < 4; ++q) mark(mesh.edge(HexId(sl.hex), 4 * sl.group + q), sl.cls);
@@ -637,16 +657,18 @@ DualPlan mark_order(const HexMesh& mesh, std::span<const char> U, const Reading&
     return k >= 0 && slabs[static_cast<std::size_t>(k)].cls == s;
   };
   // Candidates: the nodes of on sides; of U's, only those a hex outside U has (every hex
-  // around any other is in U, so in the region of every class).
+  // around any other is in U, so in the region of every class): only border hexes have
+  // them, read in U's order as before.
   std::vector<Big<std::uint32_t>> candidates(r.class_stack.size());
-  for (std::uint32_t u = 0; u < r.hexes.size(); ++u) {
-    const HexCell& cell = mesh.cell(HexId(r.hexes[u]));
+  for (const std::uint32_t h : r.border_hexes) {
+    const std::uint32_t u = r.index[h];
+    const HexCell& cell = mesh.cell(HexId(h));
     for (int g = 0; g < 3; ++g)
       for (int t = 0; t < 2; ++t)
         if (r.on[slot(u, hex::face_of(g, t))])
           for (int k : hex::kFaceCorners[static_cast<std::size_t>(hex::face_of(g, t))]) {
             const std::uint32_t v = cell[static_cast<std::size_t>(k)];
-            if (r.border_vertex[v]) candidates[static_cast<std::size_t>(r.cls[element(u, g)])].push_back(v);
+            if (r.outside_at_vertex[v] != 0) candidates[static_cast<std::size_t>(r.cls[element(u, g)])].push_back(v);
           }
   }
   for (const Slab& sl : slabs)
@@ -776,6 +798,7 @@ void SheetJoins::clear() {
     joined[h] = 0;
   }
   joined_hexes.clear();
+  counts_made = false;  // the border is counted afresh too
 }
 
 bool pairs(const HexMesh& mesh, std::span<const char> U) {

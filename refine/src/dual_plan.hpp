@@ -106,6 +106,13 @@ struct SheetJoins {
   detail::BigVector<std::uint32_t> piece_up;   ///< union-find parent per element 3h + g
   detail::BigVector<char> joined;              ///< per hex: its faces' joins are made
   std::vector<std::uint32_t> joined_hexes;     ///< those hexes, in the order they joined
+  /// U's border, kept the same way (made on first use, then counted down by the hexes that
+  /// joined since): per vertex and per edge the hexes around it outside U, and U's hexes
+  /// with a vertex that a hex outside U has, increasing (what a fresh count gives).
+  detail::BigVector<std::uint32_t> outside_at_vertex, outside_at_edge;
+  detail::BigVector<std::uint32_t> border_hexes;
+  std::size_t counted = 0;  ///< joined_hexes[0, counted) are counted out of the above
+  bool counts_made = false;
 };
 
 /// Plans U (one flag per hex of `mesh`, non-zero: refined). Without `rank`, every order of
