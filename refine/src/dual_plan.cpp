@@ -631,11 +631,16 @@ DualPlan mark_order(const HexMesh& mesh, std::span<const char> U, const Reading&
   plan.slab_hexes = slabs.size();
 
   Big<std::uint32_t> shared_edges;
-  auto mark = [&](EdgeId e, std::int32_t s) {
+  // Local edge le of hex h split by class s; a newly split edge's ends kept for the masks.
+  Big<std::uint32_t> marked_ends;
+  auto mark = [&](std::uint32_t h, int le, std::int32_t s) {
+    const EdgeId e = mesh.edge(HexId(h), le);
     std::int32_t& o = owner[e.idx()];
     if (o == kNone) {
       o = s;
       marked_edges.push_back(e.idx());
+      const HexCell& cell = mesh.cell(HexId(h));
+      for (const int k : hex::kEdgeCorners[static_cast<std::size_t>(le)]) marked_ends.push_back(cell[static_cast<std::size_t>(k)]);
     } else if (o != s && o != kShared) {
       o = kShared;
       shared_edges.push_back(e.idx());
@@ -644,11 +649,10 @@ DualPlan mark_order(const HexMesh& mesh, std::span<const char> U, const Reading&
   // U's edges that an outside hex has.
   for (const std::uint32_t h : r.border_hexes)
     for (int le = 0; le < hex::kEdges; ++le) {
-      const EdgeId e = mesh.edge(HexId(h), le);
-      if (r.outside_at_edge[e.idx()] != 0) mark(e, class_of(h, hex::edge_axis(le)));
+      if (r.outside_at_edge[mesh.edge(HexId(h), le).idx()] != 0) mark(h, le, class_of(h, hex::edge_axis(le)));
     }
   for (const Slab& sl : slabs)
-    for (int q = 0; q < 4; ++q) mark(mesh.edge(HexId(sl.hex), 4 * sl.group + q), sl.cls);
+    for (int q = 0; q < 4; ++q) mark(sl.hex, 4 * sl.group + q, sl.cls);
 
   // Rows and U-turns, class by class.
   auto in_region = [&](std::uint32_t x, std::int32_t s) {
@@ -707,7 +711,7 @@ DualPlan mark_order(const HexMesh& mesh, std::span<const char> U, const Reading&
         for (int le = 0; le < hex::kEdges; ++le) {
           const bool r0 = vstamp[cell[static_cast<std::size_t>(hex::kEdgeCorners[static_cast<std::size_t>(le)][0])]] == row;
           const bool r1 = vstamp[cell[static_cast<std::size_t>(hex::kEdgeCorners[static_cast<std::size_t>(le)][1])]] == row;
-          if (r0 != r1) mark(mesh.edge(HexId(x), le), s);
+          if (r0 != r1) mark(x, le, s);
         }
       }
   }
@@ -739,16 +743,15 @@ DualPlan mark_order(const HexMesh& mesh, std::span<const char> U, const Reading&
   Big<std::uint32_t> touched;
   {
     const std::uint32_t seen_vertex = scratch.next_stamp(), seen_hex = scratch.next_stamp();
-    for (std::uint32_t e : marked_edges)
-      for (const VertexId v : mesh.edge_vertices(EdgeId(e))) {
-        if (vstamp[v.idx()] == seen_vertex) continue;
-        vstamp[v.idx()] = seen_vertex;
-        for (std::uint32_t x : mesh.vertex_hexes(v))
-          if (!U[x] && hstamp[x] != seen_hex) {
-            hstamp[x] = seen_hex;
-            touched.push_back(x);
-          }
-      }
+    for (const std::uint32_t v : marked_ends) {
+      if (vstamp[v] == seen_vertex) continue;
+      vstamp[v] = seen_vertex;
+      for (std::uint32_t x : mesh.vertex_hexes(VertexId(v)))
+        if (!U[x] && hstamp[x] != seen_hex) {
+          hstamp[x] = seen_hex;
+          touched.push_back(x);
+        }
+    }
   }
   std::sort(touched.begin(), touched.end());
   std::size_t changed_outside = 0, outside_hexes = 0;
