@@ -518,16 +518,27 @@ DualProblem unfilled_mask(std::uint32_t h, EdgeMask m) {
           "split mask " + templates::to_bits(templates::SplitPattern(m)) + " is filled by no library template", h, {}};
 }
 
-/// Mesh-wide arrays mark_order needs, made once for all the orders of a plan and left as
-/// found after each (only the entries an order touched are reset): an order costs the
-/// region and its neighbourhood, not the mesh.
+/// The mesh-wide arrays mark_order needs, kept in the sheet joins (SheetJoins::slab_of ...)
+/// across orders and closure rounds and left as found after each order (only the entries an
+/// order touched are reset): an order costs the region and its neighbourhood, not the mesh.
 struct Scratch {
-  explicit Scratch(const HexMesh& mesh)
-      : slab_of(mesh.n_hexes(), -1), owner(mesh.n_edges(), kNone), vstamp(mesh.n_vertices(), 0), hstamp(mesh.n_hexes(), 0) {}
-  Big<std::int32_t> slab_of;  // per hex: its index in the order's slabs, -1 none
-  Big<std::int32_t> owner;    // per edge: the class splitting it, kNone, kShared
-  Big<std::uint32_t> vstamp, hstamp;
-  std::uint32_t stamp = 0;
+  Scratch(const HexMesh& mesh, SheetJoins& joins)
+      : slab_of(joins.slab_of), owner(joins.owner), vstamp(joins.vstamp), hstamp(joins.hstamp), stamp(joins.stamp) {
+    if (slab_of.size() != mesh.n_hexes()) slab_of.assign(mesh.n_hexes(), -1);
+    if (owner.size() != mesh.n_edges()) owner.assign(mesh.n_edges(), kNone);
+    // Stamps are never reused: fresh ones (and a restart when they could wrap around).
+    if (vstamp.size() != mesh.n_vertices() || hstamp.size() != mesh.n_hexes() ||
+        stamp > std::numeric_limits<std::uint32_t>::max() / 2) {
+      vstamp.assign(mesh.n_vertices(), 0);
+      hstamp.assign(mesh.n_hexes(), 0);
+      stamp = 0;
+    }
+  }
+  Big<std::int32_t>& slab_of;  // per hex: its index in the order's slabs, -1 none
+  Big<std::int32_t>& owner;    // per edge: the class splitting it, kNone, kShared
+  Big<std::uint32_t>& vstamp;  // per vertex: a stamp (next_stamp)
+  Big<std::uint32_t>& hstamp;  // per hex: a stamp
+  std::uint32_t& stamp;
   std::uint32_t next_stamp() { return ++stamp; }
 };
 
@@ -582,13 +593,15 @@ DualPlan mark_order(const HexMesh& mesh, std::span<const char> U, const Reading&
       const EdgeId e = mesh.edge(HexId(h), le);
       const int nle = local_edge(mesh, n.idx(), e);
       const int ng = hex::edge_axis(nle);
-      // Side t of (h, late) holds vertex v_t of a border edge of the third axis.
+      // Side t of (h, late) holds the border edge oe of the third axis, whose two ends are on
+      // one side of (n, ng) (oe is not of n's axis ng): either end tells which.
       std::array<char, 2> on{0, 0};
       const int other = 3 - a - late;
+      const HexCell& cell = mesh.cell(HexId(h));
       for (int t = 0; t < 2; ++t) {
         const int oe = edge_on_faces(other, f, hex::face_of(late, t));
-        const auto ev = mesh.edge_vertices(mesh.edge(HexId(h), oe));
-        const int ns = side_holding(mesh, n.idx(), ng, ev[0].idx());
+        const std::uint32_t end = cell[static_cast<std::size_t>(hex::kEdgeCorners[static_cast<std::size_t>(oe)][0])];
+        const int ns = side_holding(mesh, n.idx(), ng, end);
         on[static_cast<std::size_t>(ns)] = on_of(h, hex::face_of(late, t));
       }
       add_slab(n.idx(), class_of(h, late), ng, on);
@@ -902,7 +915,7 @@ DualPlan plan_dual(const HexMesh& mesh, std::span<const char> U, const StackRank
   // The first order is planned in full (its problems are closure's when no order is
   // sound); the others only to find a sound plan, so each stops at its first problem. A
   // class crossing a border face twice does not depend on the order: then none is sound.
-  Scratch scratch(mesh);
+  Scratch scratch(mesh, *joins);
   DualPlan best;
   bool have = false;
   for (const auto& ranks : orders) {

@@ -113,6 +113,12 @@ struct SheetJoins {
   detail::BigVector<std::uint32_t> border_hexes;
   std::size_t counted = 0;  ///< joined_hexes[0, counted) are counted out of the above
   bool counts_made = false;
+  /// The marking's mesh-wide scratch (per hex: slab index, stamp; per edge: the class
+  /// splitting it; per vertex: stamp), made on first use and left as found by every order,
+  /// so a round does not refill the mesh's worth of it.
+  detail::BigVector<std::int32_t> slab_of, owner;
+  detail::BigVector<std::uint32_t> vstamp, hstamp;
+  std::uint32_t stamp = 0;
 };
 
 /// Plans U (one flag per hex of `mesh`, non-zero: refined). Without `rank`, every order of
