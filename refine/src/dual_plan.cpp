@@ -21,10 +21,14 @@ namespace {
 /// (core/memory.hpp), so closure's rounds do not pay the kernel for fresh pages each time.
 template <class T>
 using Big = detail::BigVector<T>;
+/// The same for arrays every entry of which is written before it is read (no fill).
+template <class T>
+using Buffer = detail::BigBuffer<T>;
 
 /// The root of x in the union-find of parents `up` (path halving): the least member of its
 /// set, whatever the order of the joins (join_sets keeps it so).
-std::uint32_t find_root(Big<std::uint32_t>& up, std::uint32_t x) {
+template <class Parents>
+std::uint32_t find_root(Parents& up, std::uint32_t x) {
   while (up[x] != x) {
     up[x] = up[up[x]];
     x = up[x];
@@ -32,7 +36,8 @@ std::uint32_t find_root(Big<std::uint32_t>& up, std::uint32_t x) {
   return x;
 }
 
-void join_sets(Big<std::uint32_t>& up, std::uint32_t a, std::uint32_t b) {
+template <class Parents>
+void join_sets(Parents& up, std::uint32_t a, std::uint32_t b) {
   a = find_root(up, a);
   b = find_root(up, b);
   if (a != b) up[std::max(a, b)] = std::min(a, b);
@@ -46,7 +51,7 @@ class Forest {
   void join(std::uint32_t a, std::uint32_t b) { join_sets(up_, a, b); }
 
  private:
-  Big<std::uint32_t> up_;
+  Buffer<std::uint32_t> up_;
 };
 
 constexpr std::size_t kPairingCandidates = 8;
@@ -131,7 +136,7 @@ class ParityForest {
   }
 
  private:
-  Big<std::uint32_t> up_;
+  Buffer<std::uint32_t> up_;
   Big<char> parity_;
 };
 
@@ -141,14 +146,14 @@ class ParityForest {
 struct Reading {
   Big<std::uint32_t> hexes;     // U's hexes, increasing
   Big<std::uint32_t> index;     // per mesh hex: its local index in `hexes`, kOut outside U
-  Big<std::uint32_t> layer;     // per slot of a U hex (local): its side layer (dense id)
-  Big<std::int32_t> stack;      // per element of a U hex (local): its stack (dense id)
-  Big<char> on;                 // per slot of a U hex (local): its side layer is on (a row)
+  Buffer<std::uint32_t> layer;  // per slot of a U hex (local): its side layer (dense id)
+  Buffer<std::int32_t> stack;   // per element of a U hex (local): its stack (dense id)
+  Buffer<char> on;              // per slot of a U hex (local): its side layer is on (a row)
   std::size_t pieces = 0, layers = 0, stacks = 0;
   /// Per element of a U hex (local): its class (dense id), the pieces joined across on
   /// layers: a row's two pieces, which U-turn together and so pass the transition alike.
   /// The order ranks classes (on a grid box a class is two neighbouring pieces of one family).
-  Big<std::int32_t> cls;
+  Buffer<std::int32_t> cls;
   Big<std::int32_t> class_stack;  ///< per class: its stack
   /// Per mesh edge of U: the hexes outside U that have it (SheetJoins::outside_at_edge).
   std::span<const std::uint32_t> outside_at_edge;
@@ -305,7 +310,7 @@ Reading read_sheets(const HexMesh& mesh, std::span<const char> U, SheetJoins& jo
     if (local != e) piece.join(e, local);  // e's root is the lesser `local`, a root already
   }
   // Stacks: side layers joined by elements. Dense ids for layers and stacks.
-  r.layer.assign(6 * std::size_t{nu}, 0);
+  r.layer.resize(6 * std::size_t{nu});  // every slot's written below
   {
     Big<std::uint32_t> layer_id(6 * std::size_t{nu}, kOut);
     for (std::uint32_t sl = 0; sl < 6 * nu; ++sl) {
@@ -321,7 +326,7 @@ Reading read_sheets(const HexMesh& mesh, std::span<const char> U, SheetJoins& jo
       stacks.join(r.layer[slot(u, hex::face_of(g, 0))], r.layer[slot(u, hex::face_of(g, 1))]);
       if (piece.find(element(u, g)) == element(u, g)) ++r.pieces;  // one root per piece
     }
-  r.stack.assign(3 * std::size_t{nu}, -1);
+  r.stack.resize(3 * std::size_t{nu});  // every element's written below
   {
     Big<std::int32_t> stack_id(r.layers, -1);
     for (std::uint32_t u = 0; u < nu; ++u)
@@ -350,6 +355,7 @@ Reading read_sheets(const HexMesh& mesh, std::span<const char> U, SheetJoins& jo
   // joined to the on vertex (it is off). Its edges in the order the graph takes them.
   const auto on_vertex = static_cast<std::uint32_t>(r.layers);
   Big<std::pair<std::uint32_t, std::uint32_t>> edges;
+  edges.reserve(3 * std::size_t{nu} + r.layers);
   for (std::uint32_t u = 0; u < nu; ++u)
     for (int g = 0; g < 3; ++g)
       if (reaches[piece.find(element(u, g))]) edges.emplace_back(r.layer[slot(u, hex::face_of(g, 0))], r.layer[slot(u, hex::face_of(g, 1))]);
@@ -463,7 +469,7 @@ Reading read_sheets(const HexMesh& mesh, std::span<const char> U, SheetJoins& jo
     r.problems.push_back(std::move(p));
     return r;
   }
-  r.on.assign(6 * std::size_t{nu}, 0);
+  r.on.resize(6 * std::size_t{nu});  // every slot's written below
   {
     Big<char> colour(r.layers + 1);
     for (std::uint32_t v = 0; v <= r.layers; ++v) colour[v] = colouring.find(v).second;
@@ -485,7 +491,7 @@ Reading read_sheets(const HexMesh& mesh, std::span<const char> U, SheetJoins& jo
         if (first == kOut) first = element(u, g);
         else piece.join(element(u, g), first);
       }
-  r.cls.assign(3 * std::size_t{nu}, -1);
+  r.cls.resize(3 * std::size_t{nu});  // every element's written below
   {
     Big<std::int32_t> class_id(3 * std::size_t{nu}, -1);
     for (std::uint32_t e = 0; e < 3 * nu; ++e) {
