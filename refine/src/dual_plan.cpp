@@ -833,18 +833,13 @@ std::size_t pairing_conflicts(const HexMesh& mesh, std::span<const char> U) {
   return read_sheets(mesh, U, joins, true).conflicts;
 }
 
-std::size_t fill_notches(const HexMesh& mesh, std::span<char> U) {
-  if (U.size() != mesh.n_hexes()) throw Error("fill_notches: the region is for another mesh");
+namespace {
+
+/// The hull's worklist from `todo` (hexes that may meet U in two faces): every hex that
+/// meets U in two or more faces joins, and its neighbours are read again. Returns the
+/// hexes added.
+std::size_t close_notches(const HexMesh& mesh, std::span<char> U, std::vector<std::uint32_t> todo) {
   std::size_t added = 0;
-  // Only a hex next to U can meet it in two faces: the worklist starts there (the result,
-  // the least set closed under the rule, does not depend on the order).
-  std::vector<std::uint32_t> todo;
-  for (std::uint32_t h = 0; h < U.size(); ++h)
-    if (U[h])
-      for (int f = 0; f < hex::kFaces; ++f) {
-        const HexId n = mesh.neighbour(HexId(h), f);
-        if (n.is_valid() && !U[n.idx()]) todo.push_back(n.idx());
-      }
   auto faces_on_u = [&](std::uint32_t x) {
     int k = 0;
     for (int f = 0; f < hex::kFaces; ++f) {
@@ -869,6 +864,37 @@ std::size_t fill_notches(const HexMesh& mesh, std::span<char> U) {
     std::swap(todo, next);
   }
   return added;
+}
+
+/// The hexes outside U next to the hexes `from` (each of U), with repeats.
+std::vector<std::uint32_t> outside_next_to(const HexMesh& mesh, std::span<const char> U, auto&& from) {
+  std::vector<std::uint32_t> out;
+  for (const std::uint32_t h : from)
+    for (int f = 0; f < hex::kFaces; ++f) {
+      const HexId n = mesh.neighbour(HexId(h), f);
+      if (n.is_valid() && !U[n.idx()]) out.push_back(n.idx());
+    }
+  return out;
+}
+
+}  // namespace
+
+std::size_t fill_notches(const HexMesh& mesh, std::span<char> U) {
+  if (U.size() != mesh.n_hexes()) throw Error("fill_notches: the region is for another mesh");
+  // Only a hex next to U can meet it in two faces: the worklist starts there (the result,
+  // the least set closed under the rule, does not depend on the order).
+  std::vector<std::uint32_t> in_u;
+  for (std::uint32_t h = 0; h < U.size(); ++h)
+    if (U[h]) in_u.push_back(h);
+  return close_notches(mesh, U, outside_next_to(mesh, U, in_u));
+}
+
+std::size_t fill_notches(const HexMesh& mesh, std::span<char> U, std::span<const std::uint32_t> entered) {
+  if (U.size() != mesh.n_hexes()) throw Error("fill_notches: the region is for another mesh");
+  for (const std::uint32_t h : entered)
+    if (h >= U.size() || !U[h]) throw Error("fill_notches: an entered hex " + std::to_string(h) + " is not in the region");
+  // U without `entered` was closed: a hex that meets U in two faces now is next to one of them.
+  return close_notches(mesh, U, outside_next_to(mesh, U, entered));
 }
 
 DualPlan plan_dual(const HexMesh& mesh, std::span<const char> U, const StackRank& rank, SheetJoins* joins) {

@@ -143,6 +143,11 @@ struct SheetJoins {
 /// boxes whose one-layer neighbourhoods are apart (a cell meeting two boxes in a face each
 /// joins them).
 std::size_t fill_notches(const HexMesh& mesh, std::span<char> U);
+/// The same, when U without the hexes `entered` was its own hull (closed under the rule:
+/// fill_notches' result, or a region no outside hex meets in two faces): only the hexes
+/// next to `entered` are read first, so the cost is the growth's, not U's (closure's rounds).
+/// The result is fill_notches(mesh, U)'s. Throws Error when an entered hex is not in U.
+std::size_t fill_notches(const HexMesh& mesh, std::span<char> U, std::span<const std::uint32_t> entered);
 
 /// Validation of a finished mask set, independent of how it was found: every mask is 0 or
 /// a "2-refinement" template (neighbours agree by construction: masks are read off shared

@@ -78,10 +78,12 @@ UnstructuredTwoPlan plan_unstructured_two(const HexMesh& mesh, std::span<const c
   std::size_t in_r = n_marked;
   impl::DualPlan& plan = out.dual;
   impl::SheetJoins joins(mesh);  // U only grows: each round joins across its new hexes' faces
+  std::vector<std::uint32_t> entered;  // the hexes the last round joined to its hull
   for (int round = 0;; ++round) {
     // The hull first: on a grid, a cell set no outside cell meets in two faces is a union
     // of boxes apart from each other (closure's "box" and "merge" rules, read on faces).
-    const std::size_t hull = impl::fill_notches(mesh, U);
+    // After the first round only around the hexes that entered (U was its hull before).
+    const std::size_t hull = round == 0 ? impl::fill_notches(mesh, U) : impl::fill_notches(mesh, U, entered);
     if (hull > 0) {
       if (!options.closure)
         throw RefineError("refine (2-refinement): closure is off and " + std::to_string(hull) +
@@ -110,7 +112,7 @@ UnstructuredTwoPlan plan_unstructured_two(const HexMesh& mesh, std::span<const c
         for (const auto* t : tries) {
           std::vector<char> trial = U;
           for (std::uint32_t x : *t) trial[x] = 1;
-          (void)impl::fill_notches(mesh, trial);
+          (void)impl::fill_notches(mesh, trial, *t);  // U is its hull here
           const std::size_t conflicts = impl::pairing_conflicts(mesh, trial);
           if (conflicts < fewest) {
             fewest = conflicts;
@@ -129,6 +131,7 @@ UnstructuredTwoPlan plan_unstructured_two(const HexMesh& mesh, std::span<const c
                  " x " + std::to_string(n_marked) + " marked + " + std::to_string(impl::kGrowthSlack) + ") or " +
                  std::to_string(impl::kMaxClosureRounds) + " rounds, near");
     for (std::uint32_t x : grow) U[x] = 1;
+    entered.assign(grow.begin(), grow.end());
     in_r += grow.size();
     closure.steps.push_back({pairing ? ClosureRule::Pairing : ClosureRule::Template, static_cast<std::int64_t>(grow.size()),
                                 std::to_string(grow.size()) + " hexes joined the region (" + first.where + ": " + first.detail +

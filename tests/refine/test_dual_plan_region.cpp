@@ -79,6 +79,46 @@ TEST_CASE("fill_notches: the hull by its definition, every hex of the mesh scann
   }
 }
 
+TEST_CASE("fill_notches from the hexes that entered a hull: the hull of the whole region", "[refine][unstructured]") {
+  // Closure's rounds: U is its hull, some hexes join (a second random ball, or a few hexes
+  // next to U), and only the hull around them is redone; it must be the hull read from
+  // every hex of the grown region (fill_notches(m, U), checked against the definition above).
+  std::mt19937 rng(33);
+  std::size_t grew = 0;
+  for (const auto& [name, m] : meshes()) {
+    for (int trial = 0; trial < 20 / kScale; ++trial) {
+      INFO(name << ", trial " << trial);
+      std::vector<char> U = random_ball(m, rng);
+      (void)fill_notches(m, U);
+      std::vector<std::uint32_t> entered;
+      if (trial % 2 == 0) {
+        const std::vector<char> more = random_ball(m, rng);
+        for (std::uint32_t h = 0; h < m.n_hexes(); ++h)
+          if (more[h] && !U[h]) entered.push_back(h);
+      } else {
+        for (std::uint32_t h = 0; h < m.n_hexes() && entered.size() < 3; ++h)
+          for (int f = 0; f < 6; ++f)
+            if (const HexId n = m.neighbour(HexId(h), f); !U[h] && n.is_valid() && U[n.idx()] && rng() % 4 == 0) {
+              entered.push_back(h);
+              break;
+            }
+      }
+      for (const std::uint32_t h : entered) U[h] = 1;
+      std::vector<char> full = U;
+      const std::size_t joined = fill_notches(m, full);
+      CHECK(fill_notches(m, U, entered) == joined);
+      CHECK(U == full);
+      grew += joined > 0 ? 1 : 0;
+    }
+  }
+  CHECK(grew > 0);  // some growth made new notches (else the case tests nothing)
+  // An entered hex outside the region is refused, naming it.
+  const HexMesh& m = meshes().front().second;
+  std::vector<char> U(m.n_hexes(), 0);
+  const std::vector<std::uint32_t> stray{3};
+  CHECK_THROWS_WITH(fill_notches(m, U, stray), "fill_notches: an entered hex 3 is not in the region");
+}
+
 TEST_CASE("plan_dual: output hexes are the template sizes of the masks, masks only on and around U", "[refine][unstructured]") {
   const auto& table = refinement_table();
   std::mt19937 rng(32);
