@@ -49,6 +49,9 @@ class Forest {
   explicit Forest(std::size_t n) : up_(n) { std::iota(up_.begin(), up_.end(), std::uint32_t{0}); }
   std::uint32_t find(std::uint32_t x) { return find_root(up_, x); }
   void join(std::uint32_t a, std::uint32_t b) { join_sets(up_, a, b); }
+  /// Joins root x (a set of its own) under the lesser root r: what join(x, r) does, without the finds.
+  void adopt(std::uint32_t x, std::uint32_t r) { up_[x] = r; }
+  [[nodiscard]] bool is_root(std::uint32_t x) const { return up_[x] == x; }
 
  private:
   Buffer<std::uint32_t> up_;
@@ -74,13 +77,26 @@ int local_face(const HexMesh& mesh, std::uint32_t n, FaceId f) {
 }
 
 /// The local edge of h of axis `axis` on both local faces f1 and f2 (-1: none).
-int edge_on_faces(int axis, int f1, int f2) {
+constexpr int search_edge_on_faces(int axis, int f1, int f2) {
   for (int q = 0; q < 4; ++q) {
     const int le = 4 * axis + q;
     const auto& ef = hex::kEdgeFaces[static_cast<std::size_t>(le)];
     if ((ef[0] == f1 || ef[1] == f1) && (ef[0] == f2 || ef[1] == f2)) return le;
   }
   return -1;
+}
+/// Its answers, read off kEdgeFaces once at compile time (the sheet joins ask millions of times).
+constexpr auto kEdgeOnFaces = [] {
+  std::array<std::array<std::array<std::int8_t, hex::kFaces>, hex::kFaces>, 3> t{};
+  for (int a = 0; a < 3; ++a)
+    for (int f1 = 0; f1 < hex::kFaces; ++f1)
+      for (int f2 = 0; f2 < hex::kFaces; ++f2)
+        t[static_cast<std::size_t>(a)][static_cast<std::size_t>(f1)][static_cast<std::size_t>(f2)] =
+            static_cast<std::int8_t>(search_edge_on_faces(a, f1, f2));
+  return t;
+}();
+constexpr int edge_on_faces(int axis, int f1, int f2) {
+  return kEdgeOnFaces[static_cast<std::size_t>(axis)][static_cast<std::size_t>(f1)][static_cast<std::size_t>(f2)];
 }
 
 /// Which side (0, 1) of element (n, g) holds vertex v (a corner of n).
@@ -305,16 +321,22 @@ Reading read_sheets(const HexMesh& mesh, std::span<const char> U, SheetJoins& jo
   // by first appearance are those of the mesh-wide joins.
   Forest piece(3 * std::size_t{nu});
   for (std::uint32_t e = 0; e < 3 * nu; ++e) {
-    const std::uint32_t root = find_root(joins.piece_up, element(r.hexes[e / 3], static_cast<int>(e % 3)));
+    const std::uint32_t x = element(r.hexes[e / 3], static_cast<int>(e % 3));
+    const std::uint32_t root = find_root(joins.piece_up, x);
+    joins.piece_up[x] = root;  // straight to its root: the next round's find is short
     const std::uint32_t local = r.element_of(root / 3, static_cast<int>(root % 3));
-    if (local != e) piece.join(e, local);  // e's root is the lesser `local`, a root already
+    // e is still a set of its own (only lesser elements were joined) and its root is the
+    // lesser `local`, a root already.
+    if (local != e) piece.adopt(e, local);
   }
   // Stacks: side layers joined by elements. Dense ids for layers and stacks.
   r.layer.resize(6 * std::size_t{nu});  // every slot's written below
   {
     Big<std::uint32_t> layer_id(6 * std::size_t{nu}, kOut);
     for (std::uint32_t sl = 0; sl < 6 * nu; ++sl) {
-      const std::uint32_t root = find_root(joins.side_up, slot(r.hexes[sl / 6], static_cast<int>(sl % 6)));
+      const std::uint32_t x = slot(r.hexes[sl / 6], static_cast<int>(sl % 6));
+      const std::uint32_t root = find_root(joins.side_up, x);
+      joins.side_up[x] = root;  // straight to its root: the next round's find is short
       std::uint32_t& id = layer_id[r.slot_of(root / 6, static_cast<int>(root % 6))];
       if (id == kOut) id = static_cast<std::uint32_t>(r.layers++);
       r.layer[sl] = id;
@@ -324,7 +346,7 @@ Reading read_sheets(const HexMesh& mesh, std::span<const char> U, SheetJoins& jo
   for (std::uint32_t u = 0; u < nu; ++u)
     for (int g = 0; g < 3; ++g) {
       stacks.join(r.layer[slot(u, hex::face_of(g, 0))], r.layer[slot(u, hex::face_of(g, 1))]);
-      if (piece.find(element(u, g)) == element(u, g)) ++r.pieces;  // one root per piece
+      if (piece.is_root(element(u, g))) ++r.pieces;  // one root per piece
     }
   r.stack.resize(3 * std::size_t{nu});  // every element's written below
   {
