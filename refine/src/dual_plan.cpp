@@ -343,17 +343,27 @@ Reading read_sheets(const HexMesh& mesh, std::span<const char> U, SheetJoins& jo
     }
   }
   Forest stacks(r.layers);
-  for (std::uint32_t u = 0; u < nu; ++u)
-    for (int g = 0; g < 3; ++g) {
-      stacks.join(r.layer[slot(u, hex::face_of(g, 0))], r.layer[slot(u, hex::face_of(g, 1))]);
-      if (piece.is_root(element(u, g))) ++r.pieces;  // one root per piece
-    }
+  {
+    // Neighbouring hexes mostly share a group's two layers: a pair just joined is not joined
+    // again (a join is idempotent).
+    std::array<std::pair<std::uint32_t, std::uint32_t>, 3> last;
+    last.fill({kOut, kOut});
+    for (std::uint32_t u = 0; u < nu; ++u)
+      for (int g = 0; g < 3; ++g) {
+        const std::pair<std::uint32_t, std::uint32_t> sides{r.layer[slot(u, hex::face_of(g, 0))], r.layer[slot(u, hex::face_of(g, 1))]};
+        if (sides != last[static_cast<std::size_t>(g)]) stacks.join(sides.first, sides.second);
+        last[static_cast<std::size_t>(g)] = sides;
+        if (piece.is_root(element(u, g))) ++r.pieces;  // one root per piece
+      }
+  }
   r.stack.resize(3 * std::size_t{nu});  // every element's written below
   {
+    Buffer<std::uint32_t> layer_stack(r.layers);  // per layer: its stack's root
+    for (std::uint32_t l = 0; l < r.layers; ++l) layer_stack[l] = stacks.find(l);
     Big<std::int32_t> stack_id(r.layers, -1);
     for (std::uint32_t u = 0; u < nu; ++u)
       for (int g = 0; g < 3; ++g) {
-        std::int32_t& id = stack_id[stacks.find(r.layer[slot(u, hex::face_of(g, 0))])];
+        std::int32_t& id = stack_id[layer_stack[r.layer[slot(u, hex::face_of(g, 0))]]];
         if (id < 0) id = static_cast<std::int32_t>(r.stacks++);
         r.stack[element(u, g)] = id;
       }
