@@ -21,10 +21,14 @@ namespace {
 /// (core/memory.hpp), so closure's rounds do not pay the kernel for fresh pages each time.
 template <class T>
 using Big = detail::BigVector<T>;
+/// The same for arrays every entry of which is written before it is read (no fill).
+template <class T>
+using Buffer = detail::BigBuffer<T>;
 
 /// The root of x in the union-find of parents `up` (path halving): the least member of its
 /// set, whatever the order of the joins (join_sets keeps it so).
-std::uint32_t find_root(Big<std::uint32_t>& up, std::uint32_t x) {
+template <class Parents>
+std::uint32_t find_root(Parents& up, std::uint32_t x) {
   while (up[x] != x) {
     up[x] = up[up[x]];
     x = up[x];
@@ -32,7 +36,8 @@ std::uint32_t find_root(Big<std::uint32_t>& up, std::uint32_t x) {
   return x;
 }
 
-void join_sets(Big<std::uint32_t>& up, std::uint32_t a, std::uint32_t b) {
+template <class Parents>
+void join_sets(Parents& up, std::uint32_t a, std::uint32_t b) {
   a = find_root(up, a);
   b = find_root(up, b);
   if (a != b) up[std::max(a, b)] = std::min(a, b);
@@ -44,9 +49,12 @@ class Forest {
   explicit Forest(std::size_t n) : up_(n) { std::iota(up_.begin(), up_.end(), std::uint32_t{0}); }
   std::uint32_t find(std::uint32_t x) { return find_root(up_, x); }
   void join(std::uint32_t a, std::uint32_t b) { join_sets(up_, a, b); }
+  /// Joins root x (a set of its own) under the lesser root r: what join(x, r) does, without the finds.
+  void adopt(std::uint32_t x, std::uint32_t r) { up_[x] = r; }
+  [[nodiscard]] bool is_root(std::uint32_t x) const { return up_[x] == x; }
 
  private:
-  Big<std::uint32_t> up_;
+  Buffer<std::uint32_t> up_;
 };
 
 constexpr std::size_t kPairingCandidates = 8;
@@ -69,13 +77,26 @@ int local_face(const HexMesh& mesh, std::uint32_t n, FaceId f) {
 }
 
 /// The local edge of h of axis `axis` on both local faces f1 and f2 (-1: none).
-int edge_on_faces(int axis, int f1, int f2) {
+constexpr int search_edge_on_faces(int axis, int f1, int f2) {
   for (int q = 0; q < 4; ++q) {
     const int le = 4 * axis + q;
     const auto& ef = hex::kEdgeFaces[static_cast<std::size_t>(le)];
     if ((ef[0] == f1 || ef[1] == f1) && (ef[0] == f2 || ef[1] == f2)) return le;
   }
   return -1;
+}
+/// Its answers, read off kEdgeFaces once at compile time (the sheet joins ask millions of times).
+constexpr auto kEdgeOnFaces = [] {
+  std::array<std::array<std::array<std::int8_t, hex::kFaces>, hex::kFaces>, 3> t{};
+  for (int a = 0; a < 3; ++a)
+    for (int f1 = 0; f1 < hex::kFaces; ++f1)
+      for (int f2 = 0; f2 < hex::kFaces; ++f2)
+        t[static_cast<std::size_t>(a)][static_cast<std::size_t>(f1)][static_cast<std::size_t>(f2)] =
+            static_cast<std::int8_t>(search_edge_on_faces(a, f1, f2));
+  return t;
+}();
+constexpr int edge_on_faces(int axis, int f1, int f2) {
+  return kEdgeOnFaces[static_cast<std::size_t>(axis)][static_cast<std::size_t>(f1)][static_cast<std::size_t>(f2)];
 }
 
 /// Which side (0, 1) of element (n, g) holds vertex v (a corner of n).
@@ -131,7 +152,7 @@ class ParityForest {
   }
 
  private:
-  Big<std::uint32_t> up_;
+  Buffer<std::uint32_t> up_;
   Big<char> parity_;
 };
 
@@ -141,20 +162,22 @@ class ParityForest {
 struct Reading {
   Big<std::uint32_t> hexes;     // U's hexes, increasing
   Big<std::uint32_t> index;     // per mesh hex: its local index in `hexes`, kOut outside U
-  Big<std::uint32_t> layer;     // per slot of a U hex (local): its side layer (dense id)
-  Big<std::int32_t> stack;      // per element of a U hex (local): its stack (dense id)
-  Big<char> on;                 // per slot of a U hex (local): its side layer is on (a row)
+  Buffer<std::uint32_t> layer;  // per slot of a U hex (local): its side layer (dense id)
+  Buffer<std::int32_t> stack;   // per element of a U hex (local): its stack (dense id)
+  Buffer<char> on;              // per slot of a U hex (local): its side layer is on (a row)
   std::size_t pieces = 0, layers = 0, stacks = 0;
   /// Per element of a U hex (local): its class (dense id), the pieces joined across on
   /// layers: a row's two pieces, which U-turn together and so pass the transition alike.
   /// The order ranks classes (on a grid box a class is two neighbouring pieces of one family).
-  Big<std::int32_t> cls;
+  Buffer<std::int32_t> cls;
   Big<std::int32_t> class_stack;  ///< per class: its stack
-  Big<char> outside_edge;  ///< per mesh edge: a hex outside U has it
-  Big<char> border_vertex;  ///< per mesh vertex: a vertex of U that a hex outside U has
-  /// U's hexes with such a vertex, increasing: the only ones with a face, an edge or a
+  /// Per mesh edge of U: the hexes outside U that have it (SheetJoins::outside_at_edge).
+  std::span<const std::uint32_t> outside_at_edge;
+  /// Per mesh vertex of U: the hexes outside U that have it; a border vertex when non-zero.
+  std::span<const std::uint32_t> outside_at_vertex;
+  /// U's hexes with a border vertex, increasing: the only ones with a face, an edge or a
   /// node on U's border (every hex around the others is in U).
-  Big<std::uint32_t> border_hexes;
+  std::span<const std::uint32_t> border_hexes;
   std::vector<DualProblem> problems;    // pairing
   /// With count_conflicts: the elements a breadth-first 2-colouring of the pairing graph
   /// (from the on vertex, then each other component) leaves with both sides alike (0 exactly
@@ -245,6 +268,44 @@ void update_joins(const HexMesh& mesh, std::span<const char> U, std::span<const 
   for (const std::uint32_t h : fresh) joins.joined[h] = 1;
 }
 
+/// Brings joins' border counts to its joined hexes (U, after update_joins): the hexes that
+/// joined since the last count leave the counts of their vertices and edges, and the
+/// border hexes are the earlier ones still on the border and the new ones on it, merged.
+void update_border(const HexMesh& mesh, SheetJoins& joins) {
+  Big<std::uint32_t>& at_vertex = joins.outside_at_vertex;
+  Big<std::uint32_t>& at_edge = joins.outside_at_edge;
+  if (!joins.counts_made) {
+    at_vertex.assign(mesh.n_vertices(), 0);
+    at_edge.assign(mesh.n_edges(), 0);
+    for (std::uint32_t v = 0; v < mesh.n_vertices(); ++v)
+      at_vertex[v] = static_cast<std::uint32_t>(mesh.vertex_hexes(VertexId(v)).size());
+    for (const HexId h : mesh.hexes())
+      for (int le = 0; le < hex::kEdges; ++le) ++at_edge[mesh.edge(h, le).idx()];
+    joins.border_hexes.clear();
+    joins.counted = 0;
+    joins.counts_made = true;
+  }
+  const std::span<const std::uint32_t> fresh(joins.joined_hexes.data() + joins.counted, joins.joined_hexes.size() - joins.counted);
+  for (const std::uint32_t h : fresh) {
+    for (const std::uint32_t v : mesh.cell(HexId(h))) --at_vertex[v];
+    for (int le = 0; le < hex::kEdges; ++le) --at_edge[mesh.edge(HexId(h), le).idx()];
+  }
+  joins.counted = joins.joined_hexes.size();
+  auto on_border = [&](std::uint32_t h) {
+    const HexCell& cell = mesh.cell(HexId(h));
+    return std::any_of(cell.begin(), cell.end(), [&](std::uint32_t v) { return at_vertex[v] != 0; });
+  };
+  Big<std::uint32_t> entered;
+  for (const std::uint32_t h : fresh)
+    if (on_border(h)) entered.push_back(h);
+  std::sort(entered.begin(), entered.end());
+  Big<std::uint32_t>& border = joins.border_hexes;
+  border.erase(std::remove_if(border.begin(), border.end(), [&](std::uint32_t h) { return !on_border(h); }), border.end());
+  const std::size_t kept = border.size();
+  border.insert(border.end(), entered.begin(), entered.end());
+  std::inplace_merge(border.begin(), border.begin() + static_cast<std::ptrdiff_t>(kept), border.end());
+}
+
 Reading read_sheets(const HexMesh& mesh, std::span<const char> U, SheetJoins& joins, bool count_conflicts = false) {
   const auto nh = static_cast<std::uint32_t>(mesh.n_hexes());
   Reading r;
@@ -260,33 +321,49 @@ Reading read_sheets(const HexMesh& mesh, std::span<const char> U, SheetJoins& jo
   // by first appearance are those of the mesh-wide joins.
   Forest piece(3 * std::size_t{nu});
   for (std::uint32_t e = 0; e < 3 * nu; ++e) {
-    const std::uint32_t root = find_root(joins.piece_up, element(r.hexes[e / 3], static_cast<int>(e % 3)));
+    const std::uint32_t x = element(r.hexes[e / 3], static_cast<int>(e % 3));
+    const std::uint32_t root = find_root(joins.piece_up, x);
+    joins.piece_up[x] = root;  // straight to its root: the next round's find is short
     const std::uint32_t local = r.element_of(root / 3, static_cast<int>(root % 3));
-    if (local != e) piece.join(e, local);  // e's root is the lesser `local`, a root already
+    // e is still a set of its own (only lesser elements were joined) and its root is the
+    // lesser `local`, a root already.
+    if (local != e) piece.adopt(e, local);
   }
   // Stacks: side layers joined by elements. Dense ids for layers and stacks.
-  r.layer.assign(6 * std::size_t{nu}, 0);
+  r.layer.resize(6 * std::size_t{nu});  // every slot's written below
   {
     Big<std::uint32_t> layer_id(6 * std::size_t{nu}, kOut);
     for (std::uint32_t sl = 0; sl < 6 * nu; ++sl) {
-      const std::uint32_t root = find_root(joins.side_up, slot(r.hexes[sl / 6], static_cast<int>(sl % 6)));
+      const std::uint32_t x = slot(r.hexes[sl / 6], static_cast<int>(sl % 6));
+      const std::uint32_t root = find_root(joins.side_up, x);
+      joins.side_up[x] = root;  // straight to its root: the next round's find is short
       std::uint32_t& id = layer_id[r.slot_of(root / 6, static_cast<int>(root % 6))];
       if (id == kOut) id = static_cast<std::uint32_t>(r.layers++);
       r.layer[sl] = id;
     }
   }
   Forest stacks(r.layers);
-  for (std::uint32_t u = 0; u < nu; ++u)
-    for (int g = 0; g < 3; ++g) {
-      stacks.join(r.layer[slot(u, hex::face_of(g, 0))], r.layer[slot(u, hex::face_of(g, 1))]);
-      if (piece.find(element(u, g)) == element(u, g)) ++r.pieces;  // one root per piece
-    }
-  r.stack.assign(3 * std::size_t{nu}, -1);
   {
+    // Neighbouring hexes mostly share a group's two layers: a pair just joined is not joined
+    // again (a join is idempotent).
+    std::array<std::pair<std::uint32_t, std::uint32_t>, 3> last;
+    last.fill({kOut, kOut});
+    for (std::uint32_t u = 0; u < nu; ++u)
+      for (int g = 0; g < 3; ++g) {
+        const std::pair<std::uint32_t, std::uint32_t> sides{r.layer[slot(u, hex::face_of(g, 0))], r.layer[slot(u, hex::face_of(g, 1))]};
+        if (sides != last[static_cast<std::size_t>(g)]) stacks.join(sides.first, sides.second);
+        last[static_cast<std::size_t>(g)] = sides;
+        if (piece.is_root(element(u, g))) ++r.pieces;  // one root per piece
+      }
+  }
+  r.stack.resize(3 * std::size_t{nu});  // every element's written below
+  {
+    Buffer<std::uint32_t> layer_stack(r.layers);  // per layer: its stack's root
+    for (std::uint32_t l = 0; l < r.layers; ++l) layer_stack[l] = stacks.find(l);
     Big<std::int32_t> stack_id(r.layers, -1);
     for (std::uint32_t u = 0; u < nu; ++u)
       for (int g = 0; g < 3; ++g) {
-        std::int32_t& id = stack_id[stacks.find(r.layer[slot(u, hex::face_of(g, 0))])];
+        std::int32_t& id = stack_id[layer_stack[r.layer[slot(u, hex::face_of(g, 0))]]];
         if (id < 0) id = static_cast<std::int32_t>(r.stacks++);
         r.stack[element(u, g)] = id;
       }
@@ -310,6 +387,7 @@ Reading read_sheets(const HexMesh& mesh, std::span<const char> U, SheetJoins& jo
   // joined to the on vertex (it is off). Its edges in the order the graph takes them.
   const auto on_vertex = static_cast<std::uint32_t>(r.layers);
   Big<std::pair<std::uint32_t, std::uint32_t>> edges;
+  edges.reserve(3 * std::size_t{nu} + r.layers);
   for (std::uint32_t u = 0; u < nu; ++u)
     for (int g = 0; g < 3; ++g)
       if (reaches[piece.find(element(u, g))]) edges.emplace_back(r.layer[slot(u, hex::face_of(g, 0))], r.layer[slot(u, hex::face_of(g, 1))]);
@@ -423,37 +501,18 @@ Reading read_sheets(const HexMesh& mesh, std::span<const char> U, SheetJoins& jo
     r.problems.push_back(std::move(p));
     return r;
   }
-  r.on.assign(6 * std::size_t{nu}, 0);
+  r.on.resize(6 * std::size_t{nu});  // every slot's written below
   {
     Big<char> colour(r.layers + 1);
     for (std::uint32_t v = 0; v <= r.layers; ++v) colour[v] = colouring.find(v).second;
     const char on_colour = colour[on_vertex];
     for (std::uint32_t sl = 0; sl < 6 * nu; ++sl) r.on[sl] = colour[r.layer[sl]] == on_colour ? 1 : 0;
   }
-  // The edges of the hexes outside U that share a vertex with U (the order-independent
-  // part of marking U's surface): each vertex of U visited once.
-  r.outside_edge.assign(mesh.n_edges(), 0);
-  {
-    Big<char> seen(nh, 0), visited(mesh.n_vertices(), 0);
-    r.border_vertex.assign(mesh.n_vertices(), 0);
-    for (std::uint32_t h : r.hexes)
-      for (const std::uint32_t v : mesh.cell(HexId(h))) {
-        if (visited[v]) continue;
-        visited[v] = 1;
-        for (std::uint32_t x : mesh.vertex_hexes(VertexId(v)))
-          if (!U[x]) r.border_vertex[v] = 1;
-        for (std::uint32_t x : mesh.vertex_hexes(VertexId(v)))
-          if (!U[x] && !seen[x]) {
-            seen[x] = 1;
-            for (int le = 0; le < hex::kEdges; ++le) r.outside_edge[mesh.edge(HexId(x), le).idx()] = 1;
-          }
-      }
-  }
-  for (const std::uint32_t h : r.hexes) {
-    const HexCell& cell = mesh.cell(HexId(h));
-    if (std::any_of(cell.begin(), cell.end(), [&](std::uint32_t v) { return r.border_vertex[v] != 0; }))
-      r.border_hexes.push_back(h);
-  }
+  // U's border (the order-independent part of marking U's surface), kept with the joins.
+  update_border(mesh, joins);
+  r.outside_at_edge = joins.outside_at_edge;
+  r.outside_at_vertex = joins.outside_at_vertex;
+  r.border_hexes = joins.border_hexes;
   // Classes: pieces joined across on layers.
   Big<std::uint32_t> rep(r.layers, kOut);
   for (std::uint32_t u = 0; u < nu; ++u)
@@ -464,7 +523,7 @@ Reading read_sheets(const HexMesh& mesh, std::span<const char> U, SheetJoins& jo
         if (first == kOut) first = element(u, g);
         else piece.join(element(u, g), first);
       }
-  r.cls.assign(3 * std::size_t{nu}, -1);
+  r.cls.resize(3 * std::size_t{nu});  // every element's written below
   {
     Big<std::int32_t> class_id(3 * std::size_t{nu}, -1);
     for (std::uint32_t e = 0; e < 3 * nu; ++e) {
@@ -497,16 +556,27 @@ DualProblem unfilled_mask(std::uint32_t h, EdgeMask m) {
           "split mask " + templates::to_bits(templates::SplitPattern(m)) + " is filled by no library template", h, {}};
 }
 
-/// Mesh-wide arrays mark_order needs, made once for all the orders of a plan and left as
-/// found after each (only the entries an order touched are reset): an order costs the
-/// region and its neighbourhood, not the mesh.
+/// The mesh-wide arrays mark_order needs, kept in the sheet joins (SheetJoins::slab_of ...)
+/// across orders and closure rounds and left as found after each order (only the entries an
+/// order touched are reset): an order costs the region and its neighbourhood, not the mesh.
 struct Scratch {
-  explicit Scratch(const HexMesh& mesh)
-      : slab_of(mesh.n_hexes(), -1), owner(mesh.n_edges(), kNone), vstamp(mesh.n_vertices(), 0), hstamp(mesh.n_hexes(), 0) {}
-  Big<std::int32_t> slab_of;  // per hex: its index in the order's slabs, -1 none
-  Big<std::int32_t> owner;    // per edge: the class splitting it, kNone, kShared
-  Big<std::uint32_t> vstamp, hstamp;
-  std::uint32_t stamp = 0;
+  Scratch(const HexMesh& mesh, SheetJoins& joins)
+      : slab_of(joins.slab_of), owner(joins.owner), vstamp(joins.vstamp), hstamp(joins.hstamp), stamp(joins.stamp) {
+    if (slab_of.size() != mesh.n_hexes()) slab_of.assign(mesh.n_hexes(), -1);
+    if (owner.size() != mesh.n_edges()) owner.assign(mesh.n_edges(), kNone);
+    // Stamps are never reused: fresh ones (and a restart when they could wrap around).
+    if (vstamp.size() != mesh.n_vertices() || hstamp.size() != mesh.n_hexes() ||
+        stamp > std::numeric_limits<std::uint32_t>::max() / 2) {
+      vstamp.assign(mesh.n_vertices(), 0);
+      hstamp.assign(mesh.n_hexes(), 0);
+      stamp = 0;
+    }
+  }
+  Big<std::int32_t>& slab_of;  // per hex: its index in the order's slabs, -1 none
+  Big<std::int32_t>& owner;    // per edge: the class splitting it, kNone, kShared
+  Big<std::uint32_t>& vstamp;  // per vertex: a stamp (next_stamp)
+  Big<std::uint32_t>& hstamp;  // per hex: a stamp
+  std::uint32_t& stamp;
   std::uint32_t next_stamp() { return ++stamp; }
 };
 
@@ -561,13 +631,15 @@ DualPlan mark_order(const HexMesh& mesh, std::span<const char> U, const Reading&
       const EdgeId e = mesh.edge(HexId(h), le);
       const int nle = local_edge(mesh, n.idx(), e);
       const int ng = hex::edge_axis(nle);
-      // Side t of (h, late) holds vertex v_t of a border edge of the third axis.
+      // Side t of (h, late) holds the border edge oe of the third axis, whose two ends are on
+      // one side of (n, ng) (oe is not of n's axis ng): either end tells which.
       std::array<char, 2> on{0, 0};
       const int other = 3 - a - late;
+      const HexCell& cell = mesh.cell(HexId(h));
       for (int t = 0; t < 2; ++t) {
         const int oe = edge_on_faces(other, f, hex::face_of(late, t));
-        const auto ev = mesh.edge_vertices(mesh.edge(HexId(h), oe));
-        const int ns = side_holding(mesh, n.idx(), ng, ev[0].idx());
+        const std::uint32_t end = cell[static_cast<std::size_t>(hex::kEdgeCorners[static_cast<std::size_t>(oe)][0])];
+        const int ns = side_holding(mesh, n.idx(), ng, end);
         on[static_cast<std::size_t>(ns)] = on_of(h, hex::face_of(late, t));
       }
       add_slab(n.idx(), class_of(h, late), ng, on);
@@ -610,25 +682,28 @@ DualPlan mark_order(const HexMesh& mesh, std::span<const char> U, const Reading&
   plan.slab_hexes = slabs.size();
 
   Big<std::uint32_t> shared_edges;
-  auto mark = [&](EdgeId e, std::int32_t s) {
+  // Local edge le of hex h split by class s; a newly split edge's ends kept for the masks.
+  Big<std::uint32_t> marked_ends;
+  auto mark = [&](std::uint32_t h, int le, std::int32_t s) {
+    const EdgeId e = mesh.edge(HexId(h), le);
     std::int32_t& o = owner[e.idx()];
     if (o == kNone) {
       o = s;
       marked_edges.push_back(e.idx());
+      const HexCell& cell = mesh.cell(HexId(h));
+      for (const int k : hex::kEdgeCorners[static_cast<std::size_t>(le)]) marked_ends.push_back(cell[static_cast<std::size_t>(k)]);
     } else if (o != s && o != kShared) {
       o = kShared;
       shared_edges.push_back(e.idx());
     }
   };
   // U's edges that an outside hex has.
-  const Big<char>& outside_edge = r.outside_edge;
   for (const std::uint32_t h : r.border_hexes)
     for (int le = 0; le < hex::kEdges; ++le) {
-      const EdgeId e = mesh.edge(HexId(h), le);
-      if (outside_edge[e.idx()]) mark(e, class_of(h, hex::edge_axis(le)));
+      if (r.outside_at_edge[mesh.edge(HexId(h), le).idx()] != 0) mark(h, le, class_of(h, hex::edge_axis(le)));
     }
   for (const Slab& sl : slabs)
-    for (int q = 0; q < 4; ++q) mark(mesh.edge(HexId(sl.hex), 4 * sl.group + q), sl.cls);
+    for (int q = 0; q < 4; ++q) mark(sl.hex, 4 * sl.group + q, sl.cls);
 
   // Rows and U-turns, class by class.
   auto in_region = [&](std::uint32_t x, std::int32_t s) {
@@ -637,16 +712,18 @@ DualPlan mark_order(const HexMesh& mesh, std::span<const char> U, const Reading&
     return k >= 0 && slabs[static_cast<std::size_t>(k)].cls == s;
   };
   // Candidates: the nodes of on sides; of U's, only those a hex outside U has (every hex
-  // around any other is in U, so in the region of every class).
+  // around any other is in U, so in the region of every class): only border hexes have
+  // them, read in U's order as before.
   std::vector<Big<std::uint32_t>> candidates(r.class_stack.size());
-  for (std::uint32_t u = 0; u < r.hexes.size(); ++u) {
-    const HexCell& cell = mesh.cell(HexId(r.hexes[u]));
+  for (const std::uint32_t h : r.border_hexes) {
+    const std::uint32_t u = r.index[h];
+    const HexCell& cell = mesh.cell(HexId(h));
     for (int g = 0; g < 3; ++g)
       for (int t = 0; t < 2; ++t)
         if (r.on[slot(u, hex::face_of(g, t))])
           for (int k : hex::kFaceCorners[static_cast<std::size_t>(hex::face_of(g, t))]) {
             const std::uint32_t v = cell[static_cast<std::size_t>(k)];
-            if (r.border_vertex[v]) candidates[static_cast<std::size_t>(r.cls[element(u, g)])].push_back(v);
+            if (r.outside_at_vertex[v] != 0) candidates[static_cast<std::size_t>(r.cls[element(u, g)])].push_back(v);
           }
   }
   for (const Slab& sl : slabs)
@@ -685,7 +762,7 @@ DualPlan mark_order(const HexMesh& mesh, std::span<const char> U, const Reading&
         for (int le = 0; le < hex::kEdges; ++le) {
           const bool r0 = vstamp[cell[static_cast<std::size_t>(hex::kEdgeCorners[static_cast<std::size_t>(le)][0])]] == row;
           const bool r1 = vstamp[cell[static_cast<std::size_t>(hex::kEdgeCorners[static_cast<std::size_t>(le)][1])]] == row;
-          if (r0 != r1) mark(mesh.edge(HexId(x), le), s);
+          if (r0 != r1) mark(x, le, s);
         }
       }
   }
@@ -717,16 +794,15 @@ DualPlan mark_order(const HexMesh& mesh, std::span<const char> U, const Reading&
   Big<std::uint32_t> touched;
   {
     const std::uint32_t seen_vertex = scratch.next_stamp(), seen_hex = scratch.next_stamp();
-    for (std::uint32_t e : marked_edges)
-      for (const VertexId v : mesh.edge_vertices(EdgeId(e))) {
-        if (vstamp[v.idx()] == seen_vertex) continue;
-        vstamp[v.idx()] = seen_vertex;
-        for (std::uint32_t x : mesh.vertex_hexes(v))
-          if (!U[x] && hstamp[x] != seen_hex) {
-            hstamp[x] = seen_hex;
-            touched.push_back(x);
-          }
-      }
+    for (const std::uint32_t v : marked_ends) {
+      if (vstamp[v] == seen_vertex) continue;
+      vstamp[v] = seen_vertex;
+      for (std::uint32_t x : mesh.vertex_hexes(VertexId(v)))
+        if (!U[x] && hstamp[x] != seen_hex) {
+          hstamp[x] = seen_hex;
+          touched.push_back(x);
+        }
+    }
   }
   std::sort(touched.begin(), touched.end());
   std::size_t changed_outside = 0, outside_hexes = 0;
@@ -776,6 +852,7 @@ void SheetJoins::clear() {
     joined[h] = 0;
   }
   joined_hexes.clear();
+  counts_made = false;  // the border is counted afresh too
 }
 
 bool pairs(const HexMesh& mesh, std::span<const char> U) {
@@ -788,18 +865,13 @@ std::size_t pairing_conflicts(const HexMesh& mesh, std::span<const char> U) {
   return read_sheets(mesh, U, joins, true).conflicts;
 }
 
-std::size_t fill_notches(const HexMesh& mesh, std::span<char> U) {
-  if (U.size() != mesh.n_hexes()) throw Error("fill_notches: the region is for another mesh");
+namespace {
+
+/// The hull's worklist from `todo` (hexes that may meet U in two faces): every hex that
+/// meets U in two or more faces joins, and its neighbours are read again. Returns the
+/// hexes added.
+std::size_t close_notches(const HexMesh& mesh, std::span<char> U, std::vector<std::uint32_t> todo) {
   std::size_t added = 0;
-  // Only a hex next to U can meet it in two faces: the worklist starts there (the result,
-  // the least set closed under the rule, does not depend on the order).
-  std::vector<std::uint32_t> todo;
-  for (std::uint32_t h = 0; h < U.size(); ++h)
-    if (U[h])
-      for (int f = 0; f < hex::kFaces; ++f) {
-        const HexId n = mesh.neighbour(HexId(h), f);
-        if (n.is_valid() && !U[n.idx()]) todo.push_back(n.idx());
-      }
   auto faces_on_u = [&](std::uint32_t x) {
     int k = 0;
     for (int f = 0; f < hex::kFaces; ++f) {
@@ -824,6 +896,37 @@ std::size_t fill_notches(const HexMesh& mesh, std::span<char> U) {
     std::swap(todo, next);
   }
   return added;
+}
+
+/// The hexes outside U next to the hexes `from` (each of U), with repeats.
+std::vector<std::uint32_t> outside_next_to(const HexMesh& mesh, std::span<const char> U, auto&& from) {
+  std::vector<std::uint32_t> out;
+  for (const std::uint32_t h : from)
+    for (int f = 0; f < hex::kFaces; ++f) {
+      const HexId n = mesh.neighbour(HexId(h), f);
+      if (n.is_valid() && !U[n.idx()]) out.push_back(n.idx());
+    }
+  return out;
+}
+
+}  // namespace
+
+std::size_t fill_notches(const HexMesh& mesh, std::span<char> U) {
+  if (U.size() != mesh.n_hexes()) throw Error("fill_notches: the region is for another mesh");
+  // Only a hex next to U can meet it in two faces: the worklist starts there (the result,
+  // the least set closed under the rule, does not depend on the order).
+  std::vector<std::uint32_t> in_u;
+  for (std::uint32_t h = 0; h < U.size(); ++h)
+    if (U[h]) in_u.push_back(h);
+  return close_notches(mesh, U, outside_next_to(mesh, U, in_u));
+}
+
+std::size_t fill_notches(const HexMesh& mesh, std::span<char> U, std::span<const std::uint32_t> entered) {
+  if (U.size() != mesh.n_hexes()) throw Error("fill_notches: the region is for another mesh");
+  for (const std::uint32_t h : entered)
+    if (h >= U.size() || !U[h]) throw Error("fill_notches: an entered hex " + std::to_string(h) + " is not in the region");
+  // U without `entered` was closed: a hex that meets U in two faces now is next to one of them.
+  return close_notches(mesh, U, outside_next_to(mesh, U, entered));
 }
 
 DualPlan plan_dual(const HexMesh& mesh, std::span<const char> U, const StackRank& rank, SheetJoins* joins) {
@@ -876,7 +979,7 @@ DualPlan plan_dual(const HexMesh& mesh, std::span<const char> U, const StackRank
   // The first order is planned in full (its problems are closure's when no order is
   // sound); the others only to find a sound plan, so each stops at its first problem. A
   // class crossing a border face twice does not depend on the order: then none is sound.
-  Scratch scratch(mesh);
+  Scratch scratch(mesh, *joins);
   DualPlan best;
   bool have = false;
   for (const auto& ranks : orders) {

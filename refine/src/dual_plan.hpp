@@ -106,6 +106,19 @@ struct SheetJoins {
   detail::BigVector<std::uint32_t> piece_up;   ///< union-find parent per element 3h + g
   detail::BigVector<char> joined;              ///< per hex: its faces' joins are made
   std::vector<std::uint32_t> joined_hexes;     ///< those hexes, in the order they joined
+  /// U's border, kept the same way (made on first use, then counted down by the hexes that
+  /// joined since): per vertex and per edge the hexes around it outside U, and U's hexes
+  /// with a vertex that a hex outside U has, increasing (what a fresh count gives).
+  detail::BigVector<std::uint32_t> outside_at_vertex, outside_at_edge;
+  detail::BigVector<std::uint32_t> border_hexes;
+  std::size_t counted = 0;  ///< joined_hexes[0, counted) are counted out of the above
+  bool counts_made = false;
+  /// The marking's mesh-wide scratch (per hex: slab index, stamp; per edge: the class
+  /// splitting it; per vertex: stamp), made on first use and left as found by every order,
+  /// so a round does not refill the mesh's worth of it.
+  detail::BigVector<std::int32_t> slab_of, owner;
+  detail::BigVector<std::uint32_t> vstamp, hstamp;
+  std::uint32_t stamp = 0;
 };
 
 /// Plans U (one flag per hex of `mesh`, non-zero: refined). Without `rank`, every order of
@@ -130,6 +143,11 @@ struct SheetJoins {
 /// boxes whose one-layer neighbourhoods are apart (a cell meeting two boxes in a face each
 /// joins them).
 std::size_t fill_notches(const HexMesh& mesh, std::span<char> U);
+/// The same, when U without the hexes `entered` was its own hull (closed under the rule:
+/// fill_notches' result, or a region no outside hex meets in two faces): only the hexes
+/// next to `entered` are read first, so the cost is the growth's, not U's (closure's rounds).
+/// The result is fill_notches(mesh, U)'s. Throws Error when an entered hex is not in U.
+std::size_t fill_notches(const HexMesh& mesh, std::span<char> U, std::span<const std::uint32_t> entered);
 
 /// Validation of a finished mask set, independent of how it was found: every mask is 0 or
 /// a "2-refinement" template (neighbours agree by construction: masks are read off shared

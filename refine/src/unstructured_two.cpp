@@ -78,10 +78,12 @@ UnstructuredTwoPlan plan_unstructured_two(const HexMesh& mesh, std::span<const c
   std::size_t in_r = n_marked;
   impl::DualPlan& plan = out.dual;
   impl::SheetJoins joins(mesh);  // U only grows: each round joins across its new hexes' faces
+  std::vector<std::uint32_t> entered;  // the hexes the last round joined to its hull
   for (int round = 0;; ++round) {
     // The hull first: on a grid, a cell set no outside cell meets in two faces is a union
     // of boxes apart from each other (closure's "box" and "merge" rules, read on faces).
-    const std::size_t hull = impl::fill_notches(mesh, U);
+    // After the first round only around the hexes that entered (U was its hull before).
+    const std::size_t hull = round == 0 ? impl::fill_notches(mesh, U) : impl::fill_notches(mesh, U, entered);
     if (hull > 0) {
       if (!options.closure)
         throw RefineError("refine (2-refinement): closure is off and " + std::to_string(hull) +
@@ -110,7 +112,7 @@ UnstructuredTwoPlan plan_unstructured_two(const HexMesh& mesh, std::span<const c
         for (const auto* t : tries) {
           std::vector<char> trial = U;
           for (std::uint32_t x : *t) trial[x] = 1;
-          (void)impl::fill_notches(mesh, trial);
+          (void)impl::fill_notches(mesh, trial, *t);  // U is its hull here
           const std::size_t conflicts = impl::pairing_conflicts(mesh, trial);
           if (conflicts < fewest) {
             fewest = conflicts;
@@ -129,6 +131,7 @@ UnstructuredTwoPlan plan_unstructured_two(const HexMesh& mesh, std::span<const c
                  " x " + std::to_string(n_marked) + " marked + " + std::to_string(impl::kGrowthSlack) + ") or " +
                  std::to_string(impl::kMaxClosureRounds) + " rounds, near");
     for (std::uint32_t x : grow) U[x] = 1;
+    entered.assign(grow.begin(), grow.end());
     in_r += grow.size();
     closure.steps.push_back({pairing ? ClosureRule::Pairing : ClosureRule::Template, static_cast<std::int64_t>(grow.size()),
                                 std::to_string(grow.size()) + " hexes joined the region (" + first.where + ": " + first.detail +
@@ -151,6 +154,22 @@ UnstructuredTwoPlan plan_unstructured_two(const HexMesh& mesh, std::span<const c
   return out;
 }
 
+RefinedCells place_unstructured_two(HexMesh&& mesh, const RefinementPlan& plan) {
+  const std::size_t nh = mesh.n_hexes();
+  // The memory budget (core/budget.hpp) before anything is built: closure can grow far.
+  check_memory(sat_add(mesh_bytes(mesh.n_vertices(), nh), mesh_bytes(plan.output_hexes, plan.output_hexes, 2 * plan.output_hexes)),
+               "refine: 2-refinement would make " + std::to_string(plan.output_hexes) + " hexes");
+  // Instantiation through the grids' welding, on the input itself (moved in, not copied).
+  LatticeMesh lm;
+  lm.mesh = prepared(std::move(mesh));
+  lm.base_dims = {1, 1, 1};
+  lm.cell.assign(nh, Cell{kNoCell, kNoCell, kNoCell});
+  lm.index_cells();
+  RefinedCells cells = instantiate_cells(lm, plan, 1);
+  std::fill(cells.cell.begin(), cells.cell.end(), Cell{kNoCell, kNoCell, kNoCell});  // no lattice here
+  return cells;
+}
+
 RefineResult refine_unstructured_two(const HexMesh& mesh, std::span<const char> marked, const RefineOptions& options) {
   return refine_unstructured_two(HexMesh(mesh), marked, options);
 }
@@ -162,7 +181,6 @@ RefineResult refine_unstructured_two(HexMesh&& mesh, std::span<const char> marke
   const std::launch beside = options.threads > 1 ? std::launch::async : std::launch::deferred;
   std::future<std::vector<double>> input_future = std::async(beside, [&mesh] { return scaled_jacobians(mesh); });
   UnstructuredTwoPlan planned = plan_unstructured_two(mesh, marked, options);
-  const std::size_t nh = mesh.n_hexes();
   RefineResult out;
   IterationReport input;
   const std::vector<double> input_values = input_future.get();
@@ -173,20 +191,9 @@ RefineResult refine_unstructured_two(HexMesh&& mesh, std::span<const char> marke
   it.level = 1;
   it.closure = std::move(planned.closure);
   it.plan = std::move(planned.plan);
-  RefinementPlan& rp = it.plan;
-  // The memory budget (core/budget.hpp) before anything is built: closure can grow far.
-  check_memory(sat_add(mesh_bytes(mesh.n_vertices(), nh), mesh_bytes(rp.output_hexes, rp.output_hexes, 2 * rp.output_hexes)),
-               "refine: 2-refinement would make " + std::to_string(rp.output_hexes) + " hexes");
   it.seconds_plan = clock.lap();
 
-  // Instantiation through the grids' welding, on the input itself (moved in, not copied).
-  LatticeMesh lm;
-  lm.mesh = prepared(std::move(mesh));
-  lm.base_dims = {1, 1, 1};
-  lm.cell.assign(nh, Cell{kNoCell, kNoCell, kNoCell});
-  lm.index_cells();
-  RefinedCells cells = instantiate_cells(lm, rp, 1);
-  std::fill(cells.cell.begin(), cells.cell.end(), Cell{kNoCell, kNoCell, kNoCell});  // no lattice here
+  RefinedCells cells = place_unstructured_two(std::move(mesh), it.plan);
   const detail::BigVector<std::uint32_t> parent = std::move(cells.parent);
   const detail::BigVector<char> unchanged = std::move(cells.unchanged);
   LatticeMesh result = build_lattice_mesh(std::move(cells));  // side sets carried (instantiate_cells)
