@@ -394,6 +394,18 @@ void shell_masks(const LatticeMesh& lm, const CellBox& B, const ZoneNear& nz, st
 
 }  // namespace
 
+double placed_quality(const HexPoints& hp, const templates::Placement& p) {
+  std::vector<Vec3> pts(p.uvw.size());
+  for (std::size_t i = 0; i < pts.size(); ++i) pts[i] = trilinear(hp, p.uvw[i]);
+  double v = 1;
+  for (const HexCell& c : p.hexes) {
+    HexPoints hx{};
+    for (std::size_t k = 0; k < 8; ++k) hx[k] = pts[c[k]];
+    v = std::min(v, scaled_jacobian(hx));
+  }
+  return v;
+}
+
 ZoneNear near_of(const LatticeMesh& lm, const CellBox& B) {
   ZoneNear n;
   n.box = B.grown(2).clipped(lm.dims());

@@ -108,6 +108,11 @@ class NearMarks {
 };
 
 
+/// The lowest scaled Jacobian of placement p's hexes placed in the hex with corners hp
+/// (its points at the trilinear map of the template's uvw): the templates' quality as
+/// placed, by which plan_refinement and order_box_zones (window_plan.hpp) break ties.
+[[nodiscard]] double placed_quality(const HexPoints& hp, const templates::Placement& p);
+
 /// Marks zone B's sheets with the family order `order` (zone_index its index in the plan;
 /// into `marks`: the plan's Marker through GlobalMarks, or a trial's NearMarks when
 /// nz.all_lattice), by the rule (sheet_rule.hpp mark_sheets over a BoxRegion), and

@@ -114,18 +114,7 @@ class PlacedQuality {
       }
       const std::uint64_t key = (std::uint64_t{shape} << 16) | m;
       auto it = memo_.find(key);
-      if (it == memo_.end()) {
-        const HexPoints hp = lm_.mesh.hex_points(HexId(h));
-        std::vector<Vec3> pts(p->uvw.size());
-        for (std::size_t i = 0; i < pts.size(); ++i) pts[i] = trilinear(hp, p->uvw[i]);
-        double v = 1;
-        for (const HexCell& c : p->hexes) {
-          HexPoints hx{};
-          for (std::size_t k = 0; k < 8; ++k) hx[k] = pts[c[k]];
-          v = std::min(v, scaled_jacobian(hx));
-        }
-        it = memo_.emplace(key, v).first;
-      }
+      if (it == memo_.end()) it = memo_.emplace(key, impl::placed_quality(lm_.mesh.hex_points(HexId(h)), *p)).first;
       last_gen_[m] = generation_;
       last_value_[m] = it->second;
       q = std::min(q, it->second);

@@ -1,0 +1,155 @@
+// Planning a window without the grid (window_plan.hpp) against the one-process plan:
+// plan_refinement on the whole grid's LatticeMesh is the truth, cell for cell.
+#include "hexdual/refine/window_plan.hpp"
+
+#include "refine_fixtures.hpp"
+
+using namespace rfx;
+
+namespace {
+
+constexpr std::array<std::array<int, 3>, 6> kOrdersForTest{{{0, 1, 2}, {0, 2, 1}, {1, 0, 2}, {1, 2, 0}, {2, 0, 1}, {2, 1, 0}}};
+
+/// The unit grid, or (perturbed) every node moved by up to 0.15 / 3, / 7, / 11 along x,
+/// y, z: cells of many shapes, so that the placed templates' quality breaks the ties.
+HexMesh test_grid(const GridDims& d, bool perturbed, std::mt19937& rng) {
+  HexMesh g = box_grid(d, {double(d[0]), double(d[1]), double(d[2])});
+  if (!perturbed) return g;
+  std::uniform_real_distribution<double> jitter(-0.15, 0.15);
+  std::vector<Vec3> pts(g.points().begin(), g.points().end());
+  for (Vec3& p : pts) p = {p.x + jitter(rng) / 3, p.y + jitter(rng) / 7, p.z + jitter(rng) / 11};
+  HexMesh m(pts, std::vector<HexCell>(g.cells().begin(), g.cells().end()));
+  m.hex_attributes() = g.hex_attributes();
+  return m;
+}
+
+CellCorners corners_of(const LatticeMesh& lm) {
+  return [&lm](const Cell& c) { return lm.mesh.hex_points(lm.hex_at(c)); };
+}
+
+/// Every cell of `window` has the plan's mask; returns the cells compared.
+std::size_t compare_window(const LatticeMesh& lm, const RefinementPlan& plan, const BoxZones& bz, const CellBox& w) {
+  const std::vector<EdgeMask> m = window_masks(bz, w);
+  REQUIRE(m.size() == static_cast<std::size_t>(w.volume()));
+  std::size_t n = 0;
+  for (int k = w.lo[2]; k <= w.hi[2]; ++k)
+    for (int j = w.lo[1]; j <= w.hi[1]; ++j)
+      for (int i = w.lo[0]; i <= w.hi[0]; ++i) {
+        const Cell c{i, j, k};
+        INFO("window " << w.str() << ", cell " << i << "," << j << "," << k);
+        REQUIRE(m[w.offset(c)] == plan.mask[lm.hex_at(c).idx()]);
+        ++n;
+      }
+  return n;
+}
+
+CellBox random_window(std::mt19937& rng, const GridDims& d) {
+  auto pick = [&](int lo, int hi) { return std::uniform_int_distribution<int>(lo, hi)(rng); };
+  CellBox w;
+  for (std::size_t a = 0; a < 3; ++a) {
+    w.lo[a] = pick(0, d[a] - 1);
+    w.hi[a] = pick(w.lo[a], d[a] - 1);
+  }
+  return w;
+}
+
+}  // namespace
+
+TEST_CASE("window plan: random windows of random grids and zones have the one-process plan's masks and orders",
+          "[refine][window]") {
+  std::mt19937 rng(2512);
+  std::size_t cells = 0, tie_broken = 0, zones_seen = 0;
+  const int cases = 400 / kScale;
+  for (int t = 0; t < cases; ++t) {
+    const GridDims d{std::uniform_int_distribution<int>(1, 14)(rng), std::uniform_int_distribution<int>(1, 14)(rng),
+                     std::uniform_int_distribution<int>(1, 14)(rng)};
+    const bool perturbed = t % 2 == 1;
+    const LatticeMesh lm = start_refinement(test_grid(d, perturbed, rng));
+    const std::vector<std::string> texts = random_region(rng, d);
+    std::vector<RegionSpec> regions;
+    for (const std::string& s : texts) regions.push_back(parse_region(s));
+    ClosureReport rep;
+    const std::vector<CellBox> zones = close_region(lm, mark_region(lm, regions), true, rep);
+    PlanOptions po;
+    if (t % 8 == 7) po.order = kOrdersForTest[static_cast<std::size_t>(t / 8) % 6];
+    const RefinementPlan plan = plan_refinement(lm, zones, po);
+    INFO("case " << t << ": " << d[0] << "x" << d[1] << "x" << d[2] << (perturbed ? " perturbed" : ""));
+    REQUIRE(validate_plan(lm, plan).empty());
+    const BoxZones bz = order_box_zones(d, zones, corners_of(lm), po);
+    REQUIRE(bz.order.size() == zones.size());
+    for (std::size_t zi = 0; zi < zones.size(); ++zi) {
+      CHECK(bz.order[zi] == plan.zones[zi].order);
+      CHECK(bz.output_hexes[zi] == plan.zones[zi].output_hexes);
+      ++zones_seen;
+      // A tie on the fewest hexes broken away from the first such order: the placed
+      // quality decided (counted, so that the test shows that path is taken).
+      const auto& tried = plan.zones[zi].tried;
+      for (const auto& tr : tried)
+        if (tr.hexes == bz.output_hexes[zi]) {
+          tie_broken += tr.order != bz.order[zi];
+          break;
+        }
+    }
+    cells += compare_window(lm, plan, bz, CellBox{{0, 0, 0}, {d[0] - 1, d[1] - 1, d[2] - 1}});
+    for (int w = 0; w < 4; ++w) cells += compare_window(lm, plan, bz, random_window(rng, d));
+  }
+  CHECK(zones_seen >= static_cast<std::size_t>(cases));
+  CHECK(tie_broken > 0);
+  CHECK(cells > 0);
+}
+
+TEST_CASE("window plan: one-cell windows, a zone filling the grid, a one-cell grid", "[refine][window]") {
+  std::mt19937 rng(7);
+  for (const GridDims d : {GridDims{1, 1, 1}, GridDims{5, 4, 3}, GridDims{9, 1, 6}}) {
+    const LatticeMesh lm = start_refinement(test_grid(d, false, rng));
+    const std::vector<CellBox> zones{{{0, 0, 0}, {d[0] - 1, d[1] - 1, d[2] - 1}}};
+    const RefinementPlan plan = plan_refinement(lm, zones);
+    const BoxZones bz = order_box_zones(d, zones, corners_of(lm));
+    for (int k = 0; k < d[2]; ++k)
+      for (int j = 0; j < d[1]; ++j)
+        for (int i = 0; i < d[0]; ++i) {
+          const std::vector<EdgeMask> m = window_masks(bz, CellBox{{i, j, k}, {i, j, k}});
+          REQUIRE(m.size() == 1);
+          CHECK(m[0] == kAllEdges);  // every cell is in the zone
+        }
+    CHECK(bz.output_hexes[0] == static_cast<std::size_t>(8 * d[0] * d[1] * d[2]));
+  }
+  // No zone: every mask 0.
+  const BoxZones none = order_box_zones({3, 3, 3}, {}, [](const Cell&) { return HexPoints{}; });
+  for (EdgeMask m : window_masks(none, CellBox{{0, 0, 0}, {2, 2, 2}})) CHECK(m == 0);
+  // 8^3 with the centred 4^3 box (2-5): a face-adjacent cell outside has the 4 edges of
+  // its face on the box split (the box's surface), the cells two layers out are in the
+  // U-turns or untouched, and the cells at the grid's corners (three cells from the box
+  // along every axis) are beyond the near box: 0.
+  const LatticeMesh lm = start_refinement(box_grid({8, 8, 8}, {8, 8, 8}));
+  const std::vector<CellBox> zones{{{2, 2, 2}, {5, 5, 5}}};
+  const BoxZones bz = order_box_zones({8, 8, 8}, zones, corners_of(lm));
+  const auto face = window_masks(bz, CellBox{{1, 3, 3}, {1, 3, 3}});
+  const int f = hex::face_of(0, 1);  // its +x face lies on the box
+  for (int q = 0; q < 4; ++q) CHECK((face[0] >> hex::kFaceEdges[f][q]) & 1u);
+  CHECK(window_masks(bz, CellBox{{0, 0, 0}, {0, 0, 0}})[0] == 0);
+  CHECK(window_masks(bz, CellBox{{7, 7, 7}, {7, 7, 7}})[0] == 0);
+}
+
+TEST_CASE("window plan: bad input is refused naming the zone or the window", "[refine][window]") {
+  const CellCorners none = [](const Cell&) { return HexPoints{}; };
+  auto message = [](auto&& fn) {
+    try {
+      fn();
+    } catch (const Error& e) {
+      return std::string(e.what());
+    }
+    return std::string("(no error)");
+  };
+  CHECK_THAT(message([&] { (void)order_box_zones({4, 4, 4}, std::vector<CellBox>{{{2, 2, 2}, {4, 3, 3}}}, none); }),
+             Catch::Contains("zone 2-4,2-3,2-3 is outside the grid"));
+  CHECK_THAT(message([&] { (void)order_box_zones({4, 0, 4}, {}, none); }), Catch::Contains("no cell along y"));
+  CHECK_THAT(message([&] {
+               (void)order_box_zones({20, 4, 4}, std::vector<CellBox>{{{0, 0, 0}, {1, 1, 1}}, {{5, 0, 0}, {6, 1, 1}}}, none);
+             }),
+             Catch::Contains("zones 0-1,0-1,0-1 and 5-6,0-1,0-1 are within four cells"));
+  const BoxZones bz = order_box_zones({4, 4, 4}, {}, none);
+  CHECK_THAT(message([&] { (void)window_masks(bz, CellBox{{0, 0, 0}, {4, 0, 0}}); }),
+             Catch::Contains("window 0-4,0-0,0-0 is not a box of the grid's cells"));
+  CHECK_THAT(message([&] { (void)window_masks(bz, CellBox{}); }), Catch::Contains("is not a box"));
+}
