@@ -17,6 +17,9 @@
 
 namespace hexdual::refine::impl {
 
+/// The six family orders in the order ties are broken: xyz, xzy, yxz, yzx, zxy, zyx.
+inline constexpr std::array<std::array<int, 3>, 6> kOrders{{{0, 1, 2}, {0, 2, 1}, {1, 0, 2}, {1, 2, 0}, {2, 0, 1}, {2, 1, 0}}};
+
 /// One box zone planned with one order: its record, its output hexes and lowest template
 /// quality (on the unit cube), the hexes around the URZ with their masks (for the
 /// templates' quality as placed), and whether its pairing holds (else plan_refinement

@@ -173,7 +173,7 @@ class PlacedQuality {
   std::vector<double> last_value_ = std::vector<double>(std::size_t{1} << hex::kEdges, 0.0);
 };
 
-constexpr std::array<std::array<int, 3>, 6> kOrders{{{0, 1, 2}, {0, 2, 1}, {1, 0, 2}, {1, 2, 0}, {2, 0, 1}, {2, 1, 0}}};
+using impl::kOrders;
 
 }  // namespace
 

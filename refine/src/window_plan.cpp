@@ -18,7 +18,7 @@ namespace hexdual::refine {
 
 namespace {
 
-constexpr std::array<std::array<int, 3>, 6> kOrders{{{0, 1, 2}, {0, 2, 1}, {1, 0, 2}, {1, 2, 0}, {2, 0, 1}, {2, 1, 0}}};
+using impl::kOrders;
 
 /// A lattice view of a grid of `dims` cells with no hexes: its "hexes" are the cells of
 /// `box` in box.offset order, which is all plan_zone's trial by position looks up.
