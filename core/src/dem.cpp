@@ -325,11 +325,11 @@ std::array<double, 2> metres_per_degree(double latitude_degrees) {
   return {normal * std::cos(phi) * rad, meridional * rad};  // {per degree longitude, latitude}
 }
 
-TerrainGrid terrain_grid(const EsriGrid& dem, const TerrainOptions& o) {
+TerrainColumns terrain_columns(const EsriGrid& dem, const TerrainOptions& o, TerrainGrid& t) {
   if (o.columns_x < 1 || o.columns_y < 1) throw Error("terrain grid: columns must be >= 1");
   if (o.layers < 1) throw Error("terrain grid: layers must be >= 1");
   if (dem.z.empty()) throw Error("terrain grid: empty DEM");
-  TerrainGrid t;
+  t = TerrainGrid{};
   t.geographic = dem.geographic;
   const double w = dem.ncols * dem.cellsize, h = dem.nrows * dem.cellsize;
   if (dem.geographic) {
@@ -356,7 +356,30 @@ TerrainGrid terrain_grid(const EsriGrid& dem, const TerrainOptions& o) {
   if (!std::isfinite(t.extent_x) || !std::isfinite(t.extent_y))
     throw Error(dem.path + ": the grid's extent in metres overflows a double");
 
-  const GridDims dims{o.columns_x, o.columns_y, o.layers};
+  TerrainColumns cols;
+  cols.dims = {o.columns_x, o.columns_y, o.layers};
+  cols.base = t.base;
+  const std::size_t nx = std::size_t(o.columns_x) + 1, ny = std::size_t(o.columns_y) + 1;
+  check_memory(sat_mul(nx * ny, sizeof(double) + sizeof(Vec3)),
+               "terrain grid: " + std::to_string(o.columns_x) + "x" + std::to_string(o.columns_y) + " columns");
+  cols.surface.resize(nx * ny);
+  cols.plan.resize(nx * ny);
+  for (std::size_t q = 0; q < ny; ++q)
+    for (std::size_t p = 0; p < nx; ++p) {
+      // Exact end points so that the mesh spans the DEM's extent without rounding.
+      // The fraction first: w * p overflows where w is near the largest double.
+      const double x = p + 1 == nx ? dem.xll + w : dem.xll + w * (double(p) / o.columns_x);
+      const double y = q + 1 == ny ? dem.yll + h : dem.yll + h * (double(q) / o.columns_y);
+      cols.surface[p + nx * q] = dem.sample(x, y);
+      cols.plan[p + nx * q] = dem.geographic ? Vec3{(x - dem.xll) * t.metres_per_degree_x, (y - dem.yll) * t.metres_per_degree_y, 0}
+                                             : Vec3{x, y, 0};
+    }
+  return cols;
+}
+
+TerrainGrid terrain_grid(const EsriGrid& dem, const TerrainOptions& o) {
+  if (o.columns_x < 1 || o.columns_y < 1) throw Error("terrain grid: columns must be >= 1");
+  if (o.layers < 1) throw Error("terrain grid: layers must be >= 1");
   {
     // The memory budget (budget.hpp) before the surface is sampled: the plan and the
     // points here, then structured_grid's kernel (which checks its own part too).
@@ -366,27 +389,14 @@ TerrainGrid terrain_grid(const EsriGrid& dem, const TerrainOptions& o) {
                  "terrain grid: " + std::to_string(o.columns_x) + "x" + std::to_string(o.columns_y) + "x" +
                      std::to_string(o.layers) + " is " + std::to_string(nh) + " hexes and " + std::to_string(nv) + " points");
   }
-  const std::size_t nx = std::size_t(o.columns_x) + 1, ny = std::size_t(o.columns_y) + 1;
-  std::vector<double> surface(nx * ny);
-  std::vector<Vec3> plan(nx * ny);
-  for (std::size_t q = 0; q < ny; ++q)
-    for (std::size_t p = 0; p < nx; ++p) {
-      // Exact end points so that the mesh spans the DEM's extent without rounding.
-      // The fraction first: w * p overflows where w is near the largest double.
-      const double x = p + 1 == nx ? dem.xll + w : dem.xll + w * (double(p) / o.columns_x);
-      const double y = q + 1 == ny ? dem.yll + h : dem.yll + h * (double(q) / o.columns_y);
-      surface[p + nx * q] = dem.sample(x, y);
-      plan[p + nx * q] = dem.geographic ? Vec3{(x - dem.xll) * t.metres_per_degree_x, (y - dem.yll) * t.metres_per_degree_y, 0}
-                                        : Vec3{x, y, 0};
-    }
+  TerrainGrid t;
+  const TerrainColumns cols = terrain_columns(dem, o, t);
   std::vector<Vec3> pts;
-  pts.reserve(nx * ny * (std::size_t(o.layers) + 1));
+  pts.reserve(cols.plan.size() * (std::size_t(o.layers) + 1));
   for (int k = 0; k <= o.layers; ++k)
-    for (std::size_t c = 0; c < nx * ny; ++c) {
-      const double s = double(k) / o.layers;
-      pts.push_back({plan[c].x, plan[c].y, k == o.layers ? surface[c] : t.base + (surface[c] - t.base) * s});
-    }
-  t.mesh = structured_grid(dims, std::move(pts));
+    for (int j = 0; j <= o.columns_y; ++j)
+      for (int i = 0; i <= o.columns_x; ++i) pts.push_back(cols.point(i, j, k));
+  t.mesh = structured_grid(cols.dims, std::move(pts));
   return t;
 }
 

@@ -309,7 +309,7 @@ HexMesh box_grid_spacing(const GridDims& dims, Vec3 spacing, Vec3 origin) {
   for (int k = 0; k <= dims[2]; ++k)
     for (int j = 0; j <= dims[1]; ++j)
       for (int i = 0; i <= dims[0]; ++i)
-        pts.push_back({origin.x + i * spacing.x, origin.y + j * spacing.y, origin.z + k * spacing.z});
+        pts.push_back(box_grid_point(spacing, origin, i, j, k));
   return structured_grid(dims, std::move(pts));
 }
 
@@ -317,7 +317,7 @@ HexMesh box_grid(const GridDims& dims, Vec3 extent, Vec3 origin) {
   check_dims(dims);
   for (int a = 0; a < 3; ++a)
     if (!(extent[a] > 0) || !std::isfinite(extent[a])) throw Error("grid: extent must be positive and finite");
-  return box_grid_spacing(dims, {extent.x / dims[0], extent.y / dims[1], extent.z / dims[2]}, origin);
+  return box_grid_spacing(dims, box_grid_cell_size(dims, extent), origin);
 }
 
 std::optional<GridDims> numbered_as_grid(const HexMesh& mesh) { return box_numbering(mesh); }

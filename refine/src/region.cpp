@@ -7,6 +7,7 @@
 
 #include "hexdual/core/attribute_keys.hpp"
 #include "hexdual/core/error.hpp"
+#include "hexdual/core/grid.hpp"
 
 namespace hexdual::refine {
 
@@ -55,16 +56,17 @@ Vec3 centroid(const HexMesh& m, std::size_t h) {
 
 /// Marks the hexes h of `m` with eligible(h) that spec `s` (ball, aabb, cells or field)
 /// selects; input_id(h): the input hex h lies in (for cells:), of `n_input` input hexes.
-template <class Eligible, class InputId>
-void mark_direct(const HexMesh& m, const RegionSpec& s, std::vector<char>& marked, Eligible eligible, InputId input_id,
-                 std::uint64_t n_input) {
-  const std::size_t nh = m.n_hexes();
+/// (The hexes: `nh` of them, centroid(h) each, `attributes` theirs or nullptr for hexes
+/// that have none, whose field: specs are refused.)
+template <class Eligible, class InputId, class Centroid>
+void mark_direct(std::size_t nh, Centroid centroid, const AttributeSet* attributes, const RegionSpec& s,
+                 std::vector<char>& marked, Eligible eligible, InputId input_id, std::uint64_t n_input) {
   switch (s.kind) {
     case RegionSpec::Kind::Ball: {
       const double r2 = s.radius * s.radius;
       for (std::size_t h = 0; h < nh; ++h) {
         if (!eligible(h)) continue;
-        const Vec3 d = centroid(m, h) - s.centre;
+        const Vec3 d = centroid(h) - s.centre;
         if (dot(d, d) <= r2) marked[h] = 1;
       }
       break;
@@ -72,7 +74,7 @@ void mark_direct(const HexMesh& m, const RegionSpec& s, std::vector<char>& marke
     case RegionSpec::Kind::Aabb: {
       for (std::size_t h = 0; h < nh; ++h) {
         if (!eligible(h)) continue;
-        const Vec3 c = centroid(m, h);
+        const Vec3 c = centroid(h);
         bool in = true;
         for (int a = 0; a < 3 && in; ++a) in = c[a] >= s.min[a] && c[a] <= s.max[a];
         if (in) marked[h] = 1;
@@ -88,10 +90,13 @@ void mark_direct(const HexMesh& m, const RegionSpec& s, std::vector<char>& marke
       break;
     }
     case RegionSpec::Kind::Field: {
-      const Attribute* a = m.hex_attributes().find(s.field);
+      if (!attributes)
+        throw Error("region " + quote(s.text) + ": field: needs the grid's hex attributes, which this grid given by its "
+                    "points alone does not have");
+      const Attribute* a = attributes->find(s.field);
       if (!a) {
         std::string names;
-        for (const Attribute& x : m.hex_attributes().all()) names += (names.empty() ? "" : ", ") + x.name;
+        for (const Attribute& x : attributes->all()) names += (names.empty() ? "" : ", ") + x.name;
         throw Error("region " + quote(s.text) + ": the mesh has no hex attribute " + quote(s.field) +
                     (names.empty() ? std::string(" (it has none)") : " (it has: " + names + ")"));
       }
@@ -207,8 +212,13 @@ RegionSpec parse_region(std::string_view spec) {
   return r;
 }
 
-std::vector<char> mark_region(const LatticeMesh& lm, std::span<const RegionSpec> specs) {
-  const std::size_t nh = lm.mesh.n_hexes();
+namespace {
+
+/// mark_region over `nh` hexes of lm (its mesh's, or its cells' when it holds none), their
+/// centroids, attributes (nullptr: none) and input hexes from the callables.
+template <class Centroid, class InputId>
+std::vector<char> mark_lattice(const LatticeMesh& lm, std::size_t nh, std::span<const RegionSpec> specs, Centroid centroid,
+                               const AttributeSet* attributes, InputId input_id) {
   std::vector<char> marked(nh, 0);
   const int r = lm.resolution;
   const GridDims dims = lm.dims();
@@ -250,15 +260,12 @@ std::vector<char> mark_region(const LatticeMesh& lm, std::span<const RegionSpec>
       case RegionSpec::Kind::Ball:
       case RegionSpec::Kind::Aabb:
       case RegionSpec::Kind::Cells: {
-        // Evaluated on the finest cells; cells: names input hexes, reached by source_cell.
-        const Attribute* src = lm.mesh.hex_attributes().find(keys::source_cell.name);
-        if (s.kind == RegionSpec::Kind::Cells && (!src || !src->is_int() || src->components != 1))
-          throw Error("region " + quote(s.text) + ": the mesh has no source_cell attribute (start_refinement writes it)");
+        // Evaluated on the finest cells; cells: names input hexes, reached by input_id.
         const std::uint64_t n_input =
             std::uint64_t(lm.base_dims[0]) * std::uint64_t(lm.base_dims[1]) * std::uint64_t(lm.base_dims[2]);
         mark_direct(
-            lm.mesh, s, marked, [&](std::size_t h) { return lm.cell[h][0] != kNoCell; },
-            [&](std::size_t h) { return static_cast<std::size_t>(std::get<0>(src->values)[h]); }, n_input);
+            nh, centroid, attributes, s, marked, [&](std::size_t h) { return lm.cell[h][0] != kNoCell; },
+            [&](std::size_t h) { return input_id(s, h); }, n_input);
         break;
       }
     }
@@ -270,13 +277,44 @@ std::vector<char> mark_region(const LatticeMesh& lm, std::span<const RegionSpec>
   return marked;
 }
 
+}  // namespace
+
+std::vector<char> mark_region(const LatticeMesh& lm, std::span<const RegionSpec> specs) {
+  const HexMesh& m = lm.mesh;
+  // cells: names input hexes, reached by source_cell (start_refinement writes it).
+  const Attribute* src = m.hex_attributes().find(keys::source_cell.name);
+  auto input_id = [&](const RegionSpec& s, std::size_t h) {
+    if (!src || !src->is_int() || src->components != 1)
+      throw Error("region " + quote(s.text) + ": the mesh has no source_cell attribute (start_refinement writes it)");
+    return static_cast<std::size_t>(std::get<0>(src->values)[h]);
+  };
+  return mark_lattice(
+      lm, m.n_hexes(), specs, [&](std::size_t h) { return centroid(m, h); }, &m.hex_attributes(), input_id);
+}
+
+std::vector<char> mark_region(const LatticeMesh& cells, std::span<const RegionSpec> specs, const CellCorners& corners) {
+  if (cells.resolution != 0 || cells.mesh.n_hexes() != 0)
+    throw Error("mark_region: the corners form is for a lattice of an input grid's cells with no hexes");
+  auto centroid_of = [&](std::size_t h) {
+    const HexPoints hp = corners(cells.cell[h]);
+    Vec3 c{0, 0, 0};
+    for (const Vec3& p : hp) c = c + p;  // (centroid's sum, in corner order)
+    return (1.0 / 8.0) * c;
+  };
+  return mark_lattice(cells, cells.cell.size(), specs, centroid_of, nullptr, [&](const RegionSpec&, std::size_t h) {
+    const Cell& c = cells.cell[h];
+    return static_cast<std::size_t>(grid_hex(cells.base_dims, c[0], c[1], c[2]));
+  });
+}
+
 std::vector<char> mark_cells(const HexMesh& mesh, std::span<const RegionSpec> specs) {
   std::vector<char> marked(mesh.n_hexes(), 0);
   for (const RegionSpec& s : specs) {
     if (s.kind == RegionSpec::Kind::Box || s.kind == RegionSpec::Kind::Top)
       throw Error("region " + quote(s.text) + ": box: and top: need a structured grid; on this mesh use ball:, aabb:, cells: or field:");
     mark_direct(
-        mesh, s, marked, [](std::size_t) { return true; }, [](std::size_t h) { return h; }, mesh.n_hexes());
+        mesh.n_hexes(), [&](std::size_t h) { return centroid(mesh, h); }, &mesh.hex_attributes(), s, marked,
+        [](std::size_t) { return true; }, [](std::size_t h) { return h; }, mesh.n_hexes());
   }
   if (std::find(marked.begin(), marked.end(), 1) == marked.end()) selects_nothing(specs, "");
   return marked;

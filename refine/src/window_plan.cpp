@@ -81,6 +81,24 @@ class ShellQuality {
 
 }  // namespace
 
+std::vector<CellBox> grid_closure(const GridDims& dims, std::span<const RegionSpec> regions, const CellCorners& corners,
+                                  bool allow_growth, bool concave, ClosureReport& report) {
+  for (int a = 0; a < 3; ++a)
+    if (dims[static_cast<std::size_t>(a)] <= 0) throw Error("window plan: the grid has no cell along " + std::string(impl::kAxisName[a]));
+  const LatticeMesh cells = hollow_lattice(dims, CellBox{{0, 0, 0}, {dims[0] - 1, dims[1] - 1, dims[2] - 1}});
+  return close_to_boxes(cells, mark_region(cells, regions, corners), allow_growth, concave, report);
+}
+
+std::vector<CellBox> close_to_boxes(const LatticeMesh& lm, std::span<const char> marked, bool allow_growth, bool concave,
+                                    ClosureReport& report) {
+  if (!concave) return close_region(lm, marked, allow_growth, report);
+  ConcaveClosure cc = close_region_concave(lm, marked, allow_growth, report);
+  if (!cc.concave.empty())
+    throw RefineError("refine: the region keeps a concave zone (" + cc.concave.front().component.str() +
+                      "), which -o .pvtu (distributed) does not refine yet; --no-concave grows it to its bounding box");
+  return std::move(cc.boxes);
+}
+
 BoxZones order_box_zones(const GridDims& dims, std::span<const CellBox> zones, const CellCorners& corners,
                          const PlanOptions& options) {
   for (int a = 0; a < 3; ++a)

@@ -65,11 +65,23 @@ TEST_CASE("window plan: random windows of random grids and zones have the one-pr
                      std::uniform_int_distribution<int>(1, 14)(rng)};
     const bool perturbed = t % 2 == 1;
     const LatticeMesh lm = start_refinement(test_grid(d, perturbed, rng));
-    const std::vector<std::string> texts = random_region(rng, d);
+    std::vector<std::string> texts = random_region(rng, d);
+    if (t % 5 == 4) {  // a ball or a box by coordinates: marked by the cells' centroids
+      const std::string x = std::to_string(0.5 * d[0]), y = std::to_string(0.4 + 0.3 * d[1]), z = std::to_string(0.6 * d[2]);
+      texts.push_back(t % 10 == 4 ? "ball:" + x + "," + y + "," + z + ",1.5" : "aabb:0.4,0.4,0.4," + x + "," + y + "," + z);
+    }
     std::vector<RegionSpec> regions;
     for (const std::string& s : texts) regions.push_back(parse_region(s));
     ClosureReport rep;
     const std::vector<CellBox> zones = close_region(lm, mark_region(lm, regions), true, rep);
+    {
+      // The closure without the grid: the same boxes from the same marks.
+      ClosureReport by_corners;
+      CHECK(grid_closure(d, regions, corners_of(lm), true, false, by_corners) == zones);
+      CHECK(by_corners.marked == rep.marked);
+      CHECK(by_corners.refined == rep.refined);
+      CHECK(by_corners.steps.size() == rep.steps.size());
+    }
     PlanOptions po;
     if (t % 8 == 7) po.order = kOrdersForTest[static_cast<std::size_t>(t / 8) % 6];
     const RefinementPlan plan = plan_refinement(lm, zones, po);
@@ -148,6 +160,19 @@ TEST_CASE("window plan: bad input is refused naming the zone or the window", "[r
                (void)order_box_zones({20, 4, 4}, std::vector<CellBox>{{{0, 0, 0}, {1, 1, 1}}, {{5, 0, 0}, {6, 1, 1}}}, none);
              }),
              Catch::Contains("zones 0-1,0-1,0-1 and 5-6,0-1,0-1 are within four cells"));
+  ClosureReport rep;
+  const std::vector<RegionSpec> field{parse_region("field:ijk[2]")};
+  CHECK_THAT(message([&] { (void)grid_closure({4, 4, 4}, field, none, true, false, rep); }),
+             Catch::Contains("region 'field:ijk[2]': field: needs the grid's hex attributes"));
+  const std::vector<RegionSpec> outside{parse_region("box:0-4,0-0,0-0")};
+  CHECK_THAT(message([&] { (void)grid_closure({4, 4, 4}, outside, none, true, false, rep); }),
+             Catch::Contains("is outside the grid's cells 0-3"));
+  // A concave zone (an L prism through the grid along z) is refused with --no-concave's hint.
+  const std::vector<RegionSpec> ell{parse_region("box:0-1,0-3,0-3"), parse_region("box:2-3,0-1,0-3")};
+  CHECK_THAT(message([&] { (void)grid_closure({6, 6, 4}, ell, none, true, true, rep); }),
+             Catch::Contains("keeps a concave zone"));
+  ClosureReport grown;
+  CHECK(grid_closure({6, 6, 4}, ell, none, true, false, grown) == std::vector<CellBox>{{{0, 0, 0}, {3, 3, 3}}});
   const BoxZones bz = order_box_zones({4, 4, 4}, {}, none);
   CHECK_THAT(message([&] { (void)window_masks(bz, CellBox{{0, 0, 0}, {4, 0, 0}}); }),
              Catch::Contains("window 0-4,0-0,0-0 is not a box of the grid's cells"));

@@ -113,6 +113,16 @@ class CellRange {
 [[nodiscard]] HexMesh box_grid(const GridDims& dims, Vec3 extent = {1, 1, 1}, Vec3 origin = {0, 0, 0});
 /// The same with the cell size given instead of the extent.
 [[nodiscard]] HexMesh box_grid_spacing(const GridDims& dims, Vec3 spacing, Vec3 origin = {0, 0, 0});
+/// Lattice point (i, j, k) of box_grid_spacing's grid: origin + (i, j, k) * spacing, the one
+/// arithmetic for it (a process generating only some of the points gets the same bits).
+[[nodiscard]] inline Vec3 box_grid_point(Vec3 spacing, Vec3 origin, std::int64_t i, std::int64_t j, std::int64_t k) {
+  return {origin.x + static_cast<double>(i) * spacing.x, origin.y + static_cast<double>(j) * spacing.y,
+          origin.z + static_cast<double>(k) * spacing.z};
+}
+/// box_grid's cell size: extent / dims per axis.
+[[nodiscard]] inline Vec3 box_grid_cell_size(const GridDims& dims, Vec3 extent) {
+  return {extent.x / dims[0], extent.y / dims[1], extent.z / dims[2]};
+}
 
 /// If the mesh is one structured block (isomorphic to a box grid: every hex a cell, every
 /// lattice point one vertex), its cell counts along the three block directions, else

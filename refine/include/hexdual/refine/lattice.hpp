@@ -15,6 +15,7 @@
 
 #include <array>
 #include <cstdint>
+#include <functional>
 #include <string>
 #include <unordered_map>
 #include <vector>
@@ -56,6 +57,11 @@ struct CellBox {
 };
 
 inline constexpr std::int32_t kNoCell = -1;
+
+/// The corners of input cell c of a structured grid, corner k at lattice point
+/// c + hex::kCornerCoords[k] (VTK order along the grid's axes: the invariant below), for
+/// the planning that needs no HexMesh of the grid (window_plan.hpp).
+using CellCorners = std::function<HexPoints(const Cell& c)>;
 
 /// A hex mesh under refinement with its finest lattice.
 struct LatticeMesh {

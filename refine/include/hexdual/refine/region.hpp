@@ -70,6 +70,14 @@ struct RegionSpec {
 /// count; Error naming FILE:LINE or the spec otherwise).
 [[nodiscard]] std::vector<char> mark_region(const LatticeMesh& lm, std::span<const RegionSpec> specs);
 
+/// The same on a lattice view that holds an input grid's cells but no hexes (`cells.cell`
+/// the cells, resolution 0, the mesh empty: window_plan.hpp's grid_closure), each cell's
+/// corners from `corners` (ball:, aabb: by their centroids, summed as for a mesh's hexes:
+/// the same bits for the same points), cells: by grid_hex id. field: is refused (Error
+/// naming the spec: such a grid has no attributes). One flag per entry of cells.cell.
+[[nodiscard]] std::vector<char> mark_region(const LatticeMesh& cells, std::span<const RegionSpec> specs,
+                                            const CellCorners& corners);
+
 /// The marked hexes of any hex mesh: one flag per hex, set for the hexes ball, aabb,
 /// cells (hex ids of `mesh`) or field select. Error naming the spec for box and top (they
 /// need a structured grid: use refine_grid's marking), a cells id out of range (FILE:LINE

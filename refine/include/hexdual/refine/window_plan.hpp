@@ -27,18 +27,29 @@
 #pragma once
 
 #include <array>
-#include <functional>
 #include <span>
 #include <vector>
 
 #include "hexdual/core/geometry.hpp"
 #include "hexdual/refine/plan.hpp"
+#include "hexdual/refine/region.hpp"
 
 namespace hexdual::refine {
 
-/// The corners of input cell c of a structured grid, corner k at lattice point
-/// c + hex::kCornerCoords[k] (VTK order along the grid's axes: lattice.hpp's invariant).
-using CellCorners = std::function<HexPoints(const Cell& c)>;
+/// The closure's URZ boxes of `regions` on a grid of `dims` cells whose cells have these
+/// corners, with no HexMesh: the marks (mark_region's corners form: field: refused) and
+/// closure (close_region; with `concave`, close_region_concave, whose concave zones are
+/// refused: RefineError naming the zone, which -o .pvtu does not refine) on a lattice view
+/// of the cells alone (17 B per cell, freed on return). The same boxes, report and
+/// Errors as close_region(start_refinement(grid), mark_region(...), ...) on the grid.
+[[nodiscard]] std::vector<CellBox> grid_closure(const GridDims& dims, std::span<const RegionSpec> regions,
+                                                const CellCorners& corners, bool allow_growth, bool concave,
+                                                ClosureReport& report);
+
+/// Closure to boxes only, on any lattice view (grid_closure's second half): close_region,
+/// or with `concave` close_region_concave refusing a concave zone as grid_closure does.
+[[nodiscard]] std::vector<CellBox> close_to_boxes(const LatticeMesh& lm, std::span<const char> marked, bool allow_growth,
+                                                  bool concave, ClosureReport& report);
 
 /// The box zones of one level with their family orders.
 struct BoxZones {
