@@ -16,6 +16,7 @@
 
 #include "hexdual/core/hex_mesh.hpp"
 #include "hexdual/refine/plan.hpp"
+#include "hexdual/refine/window_plan.hpp"
 
 namespace hexdual::dist {
 
@@ -57,5 +58,14 @@ struct Piece {
 /// it. Hexes come in the order of `owned`, a template's in its placement's order.
 [[nodiscard]] Piece make_piece(const refine::LatticeMesh& lm, const refine::RefinementPlan& plan,
                                std::span<const std::uint32_t> owned);
+
+/// The same for a grid of `dims` cells given by its cells' corners (no HexMesh: the
+/// distributed refinement of a --grid or --dem grid), the masks of the cells of `window`
+/// in window.offset order (refine::window_masks). Preconditions: every owned cell (a
+/// grid_hex id, ascending) lies in the window (Error otherwise), every non-zero mask is
+/// filled by a template (RefineError otherwise). Postcondition: make_piece(lm, plan,
+/// owned)'s piece when corners are lm's cells' and the masks plan's.
+[[nodiscard]] Piece make_piece(const GridDims& dims, const refine::CellCorners& corners, std::span<const refine::EdgeMask> window_mask,
+                               const refine::CellBox& window, std::span<const std::uint32_t> owned);
 
 }  // namespace hexdual::dist
