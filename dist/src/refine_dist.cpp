@@ -14,6 +14,7 @@
 #include "hexdual/dist/check.hpp"
 #include "hexdual/dist/piece.hpp"
 #include "hexdual/refine/region.hpp"
+#include "hexdual/refine/window_plan.hpp"
 
 namespace hexdual::dist {
 
@@ -70,15 +71,11 @@ MpiSession::~MpiSession() {
   if (owned_ && !finalised) MPI_Finalize();
 }
 
-DistRefineReport refine_to_pvtu(MPI_Comm comm, HexMesh grid, const refine::RefineOptions& options, const std::string& out_pvtu,
-                                const WriteOptions& piece_options, const std::string& what) {
+namespace {
+
+/// The refusals, decided from the arguments alone, so every rank refuses alike.
+void refuse_unsupported(const refine::RefineOptions& options) {
   using namespace refine;
-  const auto t0 = std::chrono::steady_clock::now();
-  DistRefineReport rep;
-  rep.peak_rss_input = peak_rss();
-  MPI_Comm_rank(comm, &rep.rank);
-  MPI_Comm_size(comm, &rep.ranks);
-  // Refusals: decided from the arguments alone, so every rank refuses alike.
   if (options.levels != 1)
     throw RefineError("refine: -o .pvtu (distributed) refines one level so far, not --levels " + std::to_string(options.levels));
   if (options.method != Method::TwoRefinement)
@@ -86,49 +83,76 @@ DistRefineReport refine_to_pvtu(MPI_Comm comm, HexMesh grid, const refine::Refin
   if (options.smooth || options.freeze_unrefined)
     throw RefineError("refine: -o .pvtu (distributed) does not smooth (--smooth, --freeze-unrefined) yet");
   if (options.regions.empty()) throw RefineError("refine: no region given");
-  const PvtuPiecePath own_path = pvtu_piece_path(out_pvtu, rep.rank);
-  require_finite_points(grid, what);
+}
 
-  // The plan, the same on every rank (the same input, no communication).
-  LatticeMesh lm = start_refinement(std::move(grid), what);
-  std::vector<char> marked = mark_region(lm, options.regions);
-  RefinementPlan plan;
-  if (options.concave) {
-    const ConcaveClosure cc = close_region_concave(lm, marked, options.closure, rep.closure);
-    if (!cc.concave.empty())
-      throw RefineError("refine: the region keeps a concave zone (" + cc.concave.front().component.str() +
-                        "), which -o .pvtu (distributed) does not refine yet; --no-concave grows it to its bounding box");
-    plan = plan_refinement(lm, cc.boxes, cc.concave, options.plan);
-  } else {
-    plan = plan_refinement(lm, close_region(lm, marked, options.closure, rep.closure), options.plan);
+/// The bounding box of the cells `owned` (grid_hex ids) of a grid of `dims` cells.
+refine::CellBox owned_box(const GridDims& dims, std::span<const std::uint32_t> owned) {
+  refine::CellBox box;
+  const auto nx = static_cast<std::uint32_t>(dims[0]), nxy = nx * static_cast<std::uint32_t>(dims[1]);
+  for (std::uint32_t h : owned) {
+    const refine::Cell c{static_cast<std::int32_t>(h % nx), static_cast<std::int32_t>((h % nxy) / nx),
+                         static_cast<std::int32_t>(h / nxy)};
+    box = box.empty() ? refine::CellBox{c, c} : box.joined(refine::CellBox{c, c});
   }
-  if (const auto problems = validate_plan(lm, plan); !problems.empty())
-    throw RefineError("refine: the plan cannot be refined:" + problems_text(problems));
-  rep.template_uses = plan.template_uses;
+  return box;
+}
+
+/// The level from closure's boxes on: every rank orders the zones and finds each cell's
+/// weight from the boxes alone (window_plan.hpp), p4est partitions, and each rank plans
+/// the window of its owned cells and builds, checks and writes its piece.
+DistRefineReport refine_boxes(MPI_Comm comm, DistRefineReport rep, const GridDims& dims, const refine::CellCorners& corners,
+                              std::span<const refine::CellBox> boxes, const refine::RefineOptions& options,
+                              const std::string& out_pvtu, const WriteOptions& piece_options,
+                              std::chrono::steady_clock::time_point t0) {
+  using namespace refine;
+  const PvtuPiecePath own_path = pvtu_piece_path(out_pvtu, rep.rank);
+  const BoxZones zones = order_box_zones(dims, boxes, corners, options.plan);
+  // The whole level's masks, 2 B per cell for a moment: the weights p4est needs (one per
+  // cell), the template counts, and the refusal of a mask no template fills, on every
+  // rank alike (the same masks everywhere).
+  std::vector<std::uint32_t> weight;
+  {
+    const std::vector<EdgeMask> mask = window_masks(zones, CellBox{{0, 0, 0}, {dims[0] - 1, dims[1] - 1, dims[2] - 1}});
+    weight.assign(mask.size(), 1);
+    const auto& table = refinement_table();
+    rep.template_uses.assign(templates::default_library().size(), 0);
+    std::vector<PlanProblem> problems;
+    for (std::size_t h = 0; h < mask.size(); ++h) {
+      if (!mask[h]) continue;
+      const templates::Placement* p = table.find(mask[h]);
+      if (!p) {
+        if (problems.size() < 8)
+          problems.push_back(PlanProblem{PlanRule::Template, std::nullopt, {}, "hex " + std::to_string(h),
+                                         "split mask " + templates::to_bits(templates::SplitPattern(mask[h])) +
+                                             " is filled by no library template"});
+        continue;
+      }
+      weight[h] = static_cast<std::uint32_t>(p->hexes.size());
+      ++rep.template_uses[p->index];
+    }
+    if (!problems.empty()) throw RefineError("refine: the plan cannot be refined:" + problems_text(problems));
+  }
   rep.seconds_plan = since(t0);
   rep.peak_rss_plan = peak_rss();
 
   // The partition: p4est, weighted by each cell's output hexes.
   auto t = std::chrono::steady_clock::now();
-  const GridDims dims = lm.base_dims;
-  std::vector<std::uint32_t> weight(lm.mesh.n_hexes(), 1);
-  const auto& table = refinement_table();
-  for (std::size_t h = 0; h < weight.size(); ++h)
-    if (plan.mask[h]) weight[h] = static_cast<std::uint32_t>(table.find(plan.mask[h])->hexes.size());
   rep.partition = partition_cells(comm, dims, weight);
+  std::vector<std::uint32_t>().swap(weight);
   rep.seconds_partition = since(t);
   rep.peak_rss_partition = peak_rss();
 
   // This rank's piece, as arrays only: no HexMesh kernel (~100 B per hex) is built, the
   // check pairs faces by their keys (check.hpp) and the writer takes the arrays.
+  // Its masks: the window of its owned cells, planned from the zones (no margin: a mask
+  // needs only its zone's box and order, window_plan.hpp).
   t = std::chrono::steady_clock::now();
-  Piece piece = make_piece(lm, plan, rep.partition.owned);
+  Piece piece;
+  if (!rep.partition.owned.empty()) {
+    const CellBox window = owned_box(dims, rep.partition.owned);
+    piece = make_piece(dims, corners, window_masks(zones, window), window, rep.partition.owned);
+  }
   rep.peak_rss_piece = peak_rss();
-  // The input grid, its marks, plan and weights are not needed past the piece.
-  lm = LatticeMesh{};
-  plan = RefinementPlan{};
-  std::vector<char>().swap(marked);
-  std::vector<std::uint32_t>().swap(weight);
   rep.hexes = piece.cells.size();
   rep.points = piece.points.size();
   rep.seconds_instantiate = since(t);
@@ -239,6 +263,40 @@ DistRefineReport refine_to_pvtu(MPI_Comm comm, HexMesh grid, const refine::Refin
   rep.seconds_total = since(t0);
   rep.peak_rss_bytes = peak_rss();
   return rep;
+}
+
+}  // namespace
+
+DistRefineReport refine_to_pvtu(MPI_Comm comm, HexMesh grid, const refine::RefineOptions& options, const std::string& out_pvtu,
+                                const WriteOptions& piece_options, const std::string& what) {
+  using namespace refine;
+  const auto t0 = std::chrono::steady_clock::now();
+  DistRefineReport rep;
+  rep.peak_rss_input = peak_rss();
+  MPI_Comm_rank(comm, &rep.rank);
+  MPI_Comm_size(comm, &rep.ranks);
+  refuse_unsupported(options);
+  require_finite_points(grid, what);
+  // Marks and closure on the grid (every region kind, field: too), then the level from
+  // the boxes with the grid's cells' corners, as for a grid given by its points.
+  const LatticeMesh lm = start_refinement(std::move(grid), what);
+  const std::vector<CellBox> boxes =
+      close_to_boxes(lm, mark_region(lm, options.regions), options.closure, options.concave, rep.closure);
+  const CellCorners corners = [&lm](const Cell& c) { return lm.mesh.hex_points(lm.hex_at(c)); };
+  return refine_boxes(comm, std::move(rep), lm.base_dims, corners, boxes, options, out_pvtu, piece_options, t0);
+}
+
+DistRefineReport refine_to_pvtu(MPI_Comm comm, const GridDims& dims, const refine::CellCorners& corners,
+                                const refine::RefineOptions& options, const std::string& out_pvtu, const WriteOptions& piece_options) {
+  using namespace refine;
+  const auto t0 = std::chrono::steady_clock::now();
+  DistRefineReport rep;
+  rep.peak_rss_input = peak_rss();
+  MPI_Comm_rank(comm, &rep.rank);
+  MPI_Comm_size(comm, &rep.ranks);
+  refuse_unsupported(options);
+  const std::vector<CellBox> boxes = grid_closure(dims, options.regions, corners, options.closure, options.concave, rep.closure);
+  return refine_boxes(comm, std::move(rep), dims, corners, boxes, options, out_pvtu, piece_options, t0);
 }
 
 }  // namespace hexdual::dist
