@@ -84,7 +84,7 @@ if(HEXDUAL_HAVE_MPI)
   # The CLI's -o OUT.pvtu from a plain test process (the CLI starts MPI itself).
   add_executable(test_dist_cli ${CMAKE_CURRENT_SOURCE_DIR}/dist_cli/test_dist_cli.cpp)
   target_link_libraries(test_dist_cli PRIVATE hexdual_catch_main hexdual::core hexdual_warnings)
-  target_compile_definitions(test_dist_cli PRIVATE HEXDUAL_CLI="$<TARGET_FILE:hexdual>")
+  target_compile_definitions(test_dist_cli PRIVATE HEXDUAL_CLI="$<TARGET_FILE:hexdual>" HEXDUAL_EXAMPLES="${CMAKE_SOURCE_DIR}/tools/examples")
   add_dependencies(test_dist_cli hexdual)
   if(HEXDUAL_SANITIZE)
     target_compile_definitions(test_dist_cli PRIVATE HEXDUAL_TEST_SANITIZED)

@@ -114,3 +114,34 @@ TEST_CASE("refine -o .pvtu refuses what it does not distribute yet, writing noth
   CHECK(has(r.out, "mpirun -np N hexdual refine"));
   std::filesystem::remove_all(dir);
 }
+
+TEST_CASE("refine -o .pvtu of a --dem grid (points by index) on 2 ranks, and of a field: region (the grid built), is refine -o .vtu",
+          "[dist]") {
+  allow_root();
+  const auto dir = cli_test::scratch("dist_refine_dem");
+  // A terrain grid of 8 x 7 columns of 5 layers (heights from the DEM, every column's own
+  // spacing): the points each rank generates must be terrain_grid's, bit for bit. A box by
+  // coordinates (the cells' centroids 9-20 km east, 8-20 km north: a box inside the grid,
+  // its family order chosen by the placed templates' quality on the terrain's cells).
+  const std::string dem = std::string(HEXDUAL_EXAMPLES) + "/jacksboro_fault_dem.asc";
+  const std::string region = "--dem " + dem + " --columns 8x7 --layers 5 --region aabb:9000,8000,-1e9,20000,20000,1e9 --no-concave";
+  auto r = cli_test::run("refine " + region + " -o " + (dir / "s.vtu").string(), dir);
+  REQUIRE(r.code == 0);
+  const HexMesh one = read_mesh((dir / "s.vtu").string());
+  CHECK(one.n_hexes() > 8 * 7 * 5);  // (something was refined)
+  CHECK(one.n_hexes() < 8 * 8 * 7 * 5);  // (not everything)
+  const std::string mpirun = "mpirun --oversubscribe -np 2 " + std::string(HEXDUAL_CLI) + " refine " + region + " -o " +
+                             (dir / "b.pvtu").string() + " > " + (dir / "mpirun.txt").string() + " 2>&1";
+  REQUIRE(std::system(mpirun.c_str()) == 0);
+  CHECK(hexes_by_coordinates(read_mesh((dir / "b.pvtu").string())) == hexes_by_coordinates(one));
+
+  // field: needs the grid's attributes ("ijk"): the grid is built, the result the same.
+  const std::string field = "--grid 5x4x3 --region field:ijk[0] --region box:0-1,1-2,1-1 --no-concave";
+  r = cli_test::run("refine " + field + " -o " + (dir / "f.vtu").string(), dir);
+  REQUIRE(r.code == 0);
+  r = cli_test::run("refine " + field + " -o " + (dir / "f.pvtu").string(), dir);
+  INFO(r.out);
+  REQUIRE(r.code == 0);
+  CHECK(hexes_by_coordinates(read_mesh((dir / "f.pvtu").string())) == hexes_by_coordinates(read_mesh((dir / "f.vtu").string())));
+  std::filesystem::remove_all(dir);
+}

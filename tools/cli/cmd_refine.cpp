@@ -1,6 +1,7 @@
 // hexdual refine: conforming 2-refinement of a structured grid or of any hex mesh, or 3-refinement by node
 // marking of any hex mesh (refine/refine.hpp refine()), the thesis-style quality table per
 // iteration, or the plan alone (--plan).
+#include <algorithm>
 #include <cstdio>
 #include <iostream>
 
@@ -290,6 +291,11 @@ int run(int argc, char** argv) {
   HexMesh grid;
   std::string what;
   std::size_t input_side_set_faces = 0;  // what the read mesh had (a generated grid has none)
+  // -o .pvtu of a --grid or --dem grid: no rank builds the grid's HexMesh; each generates
+  // the points it needs by their indices (dist/refine_dist.hpp). field: reads the grid's
+  // attributes, so it builds the grid.
+  const bool by_points = !plan_mode && cli::is_pvtu_path(out) &&
+                         std::ranges::none_of(o.regions, [](const RegionSpec& r) { return r.kind == RegionSpec::Kind::Field; });
   if (args.has("grid")) {
     for (const char* k : {"columns", "layers", "depth"})
       if (args.has(k)) throw cli::UsageError(std::string("--") + k + " belongs to --dem");
@@ -298,7 +304,15 @@ int run(int argc, char** argv) {
       if (v > 4096) throw cli::UsageError("--grid: cell counts must be at most 4096");
     // The memory budget before the grid is built (a 216^3 grid is 3 GB by itself).
     check_refinement_memory({int(d[0]), int(d[1]), int(d[2])}, o.regions, o.levels);
-    grid = box_grid({int(d[0]), int(d[1]), int(d[2])}, {double(d[0]), double(d[1]), double(d[2])});
+    const GridDims dims{int(d[0]), int(d[1]), int(d[2])};
+    const Vec3 extent{double(d[0]), double(d[1]), double(d[2])};
+    if (by_points) {
+      const Vec3 spacing = box_grid_cell_size(dims, extent);
+      return cli::refine_pvtu(args, dims, [spacing](const Cell& c) {
+        return cell_corners(c, [&](std::int64_t i, std::int64_t j, std::int64_t k) { return box_grid_point(spacing, {0, 0, 0}, i, j, k); });
+      }, o, out);
+    }
+    grid = box_grid(dims, extent);
     what = "--grid " + *args.get("grid");
   } else if (args.has("dem")) {
     const auto c = cli::parse_dims(args.require("columns"), 2, "--columns");
@@ -314,6 +328,13 @@ int run(int argc, char** argv) {
       t.depth = dv[0];
     }
     check_refinement_memory({t.columns_x, t.columns_y, t.layers}, o.regions, o.levels);
+    if (by_points) {
+      TerrainGrid record;
+      const TerrainColumns cols = terrain_columns(read_esri_ascii(*args.get("dem")), t, record);
+      return cli::refine_pvtu(args, cols.dims, [&cols](const Cell& cell) {
+        return cell_corners(cell, [&](std::int64_t i, std::int64_t j, std::int64_t k) { return cols.point(i, j, k); });
+      }, o, out);
+    }
     grid = terrain_grid(read_esri_ascii(*args.get("dem")), t).mesh;
     what = *args.get("dem");
   } else {

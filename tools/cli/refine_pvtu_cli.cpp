@@ -35,14 +35,23 @@ int refine_pvtu(const Args& args, HexMesh, refine::RefineOptions, const std::str
   require_pvtu_support(args);
   return 2;
 }
+int refine_pvtu(const Args& args, const GridDims&, const refine::CellCorners&, refine::RefineOptions, const std::string&) {
+  require_pvtu_support(args);
+  return 2;
+}
 #else
-int refine_pvtu(const Args& args, HexMesh grid, refine::RefineOptions options, const std::string& out, const std::string& what) {
+namespace {
+
+/// Runs the distributed refinement (refine(options, piece options)) and prints the report on
+/// rank 0; the exit status.
+template <class Refine>
+int run_pvtu(const Args& args, refine::RefineOptions options, const std::string& out, Refine&& refine) {
   const dist::MpiSession mpi(nullptr, nullptr);
   options.allow_invalid = args.has("allow-invalid");
   WriteOptions wo;
   wo.format = MeshFormat::Vtu;
   wo.binary = args.has("binary");
-  const dist::DistRefineReport r = dist::refine_to_pvtu(MPI_COMM_WORLD, std::move(grid), options, out, wo, what);
+  const dist::DistRefineReport r = refine(options, wo);
   // Every rank's share for the report (rank 0 prints).
   std::vector<std::uint64_t> mine{r.points, r.partition.owned.size(), r.partition.ghosts.size(), r.peak_rss_bytes, r.bytes_sent,
                                   r.check.shared_faces, r.peak_rss_input, r.peak_rss_plan, r.peak_rss_partition, r.peak_rss_piece,
@@ -94,6 +103,21 @@ int refine_pvtu(const Args& args, HexMesh grid, refine::RefineOptions options, c
     }
   }
   return r.invalid > 0 ? kExitWroteInvalid : 0;
+}
+
+}  // namespace
+
+int refine_pvtu(const Args& args, HexMesh grid, refine::RefineOptions options, const std::string& out, const std::string& what) {
+  return run_pvtu(args, std::move(options), out, [&](const refine::RefineOptions& o, const WriteOptions& wo) {
+    return dist::refine_to_pvtu(MPI_COMM_WORLD, std::move(grid), o, out, wo, what);
+  });
+}
+
+int refine_pvtu(const Args& args, const GridDims& dims, const refine::CellCorners& corners, refine::RefineOptions options,
+                const std::string& out) {
+  return run_pvtu(args, std::move(options), out, [&](const refine::RefineOptions& o, const WriteOptions& wo) {
+    return dist::refine_to_pvtu(MPI_COMM_WORLD, dims, corners, o, out, wo);
+  });
 }
 #endif
 

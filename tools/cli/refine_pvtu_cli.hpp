@@ -22,5 +22,9 @@ void require_pvtu_support(const Args& args);
 /// "ghost_cells","shipped_octants","bytes_sent","seconds","peak_rss_bytes","output","pieces"}).
 /// Returns the exit status (3: written with invalid hexes under --allow-invalid).
 int refine_pvtu(const Args& args, HexMesh grid, refine::RefineOptions options, const std::string& out, const std::string& what);
+/// The same for a --grid or --dem grid given by its cells' corners (no rank builds the
+/// grid's HexMesh: dist/refine_dist.hpp). The regions must hold no field: spec.
+int refine_pvtu(const Args& args, const GridDims& dims, const refine::CellCorners& corners, refine::RefineOptions options,
+                const std::string& out);
 
 }  // namespace hexdual::cli

@@ -22,6 +22,7 @@
 
 #include "hexdual/core/grid.hpp"
 #include "hexdual/core/hex_mesh.hpp"
+#include "hexdual/core/hex_tables.hpp"
 
 namespace hexdual::refine {
 
@@ -62,6 +63,16 @@ inline constexpr std::int32_t kNoCell = -1;
 /// c + hex::kCornerCoords[k] (VTK order along the grid's axes: the invariant below), for
 /// the planning that needs no HexMesh of the grid (window_plan.hpp).
 using CellCorners = std::function<HexPoints(const Cell& c)>;
+/// Cell c's corners from a function of the grid's lattice points, point(i, j, k).
+template <class Point>
+[[nodiscard]] HexPoints cell_corners(const Cell& c, const Point& point) {
+  HexPoints hp{};
+  for (std::size_t k = 0; k < 8; ++k) {
+    const auto& d = hex::kCornerCoords[k];
+    hp[k] = point(std::int64_t{c[0]} + d[0], std::int64_t{c[1]} + d[1], std::int64_t{c[2]} + d[2]);
+  }
+  return hp;
+}
 
 /// A hex mesh under refinement with its finest lattice.
 struct LatticeMesh {
