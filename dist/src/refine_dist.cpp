@@ -85,6 +85,16 @@ void refuse_unsupported(const refine::RefineOptions& options) {
   if (options.regions.empty()) throw RefineError("refine: no region given");
 }
 
+/// The report's start (the rank, the peak so far), after the refusals.
+DistRefineReport start_report(MPI_Comm comm, const refine::RefineOptions& options) {
+  DistRefineReport rep;
+  rep.peak_rss_input = peak_rss();
+  MPI_Comm_rank(comm, &rep.rank);
+  MPI_Comm_size(comm, &rep.ranks);
+  refuse_unsupported(options);
+  return rep;
+}
+
 /// The bounding box of the cells `owned` (grid_hex ids) of a grid of `dims` cells.
 refine::CellBox owned_box(const GridDims& dims, std::span<const std::uint32_t> owned) {
   refine::CellBox box;
@@ -271,11 +281,7 @@ DistRefineReport refine_to_pvtu(MPI_Comm comm, HexMesh grid, const refine::Refin
                                 const WriteOptions& piece_options, const std::string& what) {
   using namespace refine;
   const auto t0 = std::chrono::steady_clock::now();
-  DistRefineReport rep;
-  rep.peak_rss_input = peak_rss();
-  MPI_Comm_rank(comm, &rep.rank);
-  MPI_Comm_size(comm, &rep.ranks);
-  refuse_unsupported(options);
+  DistRefineReport rep = start_report(comm, options);
   require_finite_points(grid, what);
   // Marks and closure on the grid (every region kind, field: too), then the level from
   // the boxes with the grid's cells' corners, as for a grid given by its points.
@@ -290,11 +296,7 @@ DistRefineReport refine_to_pvtu(MPI_Comm comm, const GridDims& dims, const refin
                                 const refine::RefineOptions& options, const std::string& out_pvtu, const WriteOptions& piece_options) {
   using namespace refine;
   const auto t0 = std::chrono::steady_clock::now();
-  DistRefineReport rep;
-  rep.peak_rss_input = peak_rss();
-  MPI_Comm_rank(comm, &rep.rank);
-  MPI_Comm_size(comm, &rep.ranks);
-  refuse_unsupported(options);
+  DistRefineReport rep = start_report(comm, options);
   const std::vector<CellBox> boxes = grid_closure(dims, options.regions, corners, options.closure, options.concave, rep.closure);
   return refine_boxes(comm, std::move(rep), dims, corners, boxes, options, out_pvtu, piece_options, t0);
 }

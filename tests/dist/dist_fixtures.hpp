@@ -13,6 +13,8 @@
 #include "hexdual/dist/piece.hpp"
 #include "hexdual/refine/refine.hpp"
 
+#include "../refine/random_cases.hpp"
+
 namespace dfx {
 
 using namespace hexdual;
@@ -49,19 +51,9 @@ inline Case random_case(std::mt19937& rng, const GridDims& min_dims = {1, 1, 1},
 
 inline HexMesh unit_grid(const GridDims& d) { return box_grid(d, {double(d[0]), double(d[1]), double(d[2])}); }
 
-/// The unit grid with every node moved by up to 0.15 along each axis (seeded: the same on
-/// every rank): positions whose sums round, so that only the same arithmetic on the same
-/// corners gives the same bits.
-inline HexMesh perturbed_grid(const GridDims& d, unsigned seed) {
-  HexMesh g = unit_grid(d);
-  std::mt19937 rng(seed);
-  std::uniform_real_distribution<double> jitter(-0.15, 0.15);
-  std::vector<Vec3> pts(g.points().begin(), g.points().end());
-  for (Vec3& p : pts) p = {p.x + jitter(rng) / 3, p.y + jitter(rng) / 7, p.z + jitter(rng) / 11};
-  HexMesh m(pts, std::vector<HexCell>(g.cells().begin(), g.cells().end()));
-  m.hex_attributes() = g.hex_attributes();
-  return m;
-}
+/// The unit grid with every node moved (seeded: the same on every rank): positions whose
+/// sums round, so that only the same arithmetic on the same corners gives the same bits.
+using rfx::perturbed_grid;
 
 /// The half-lattice key of a point of a refined unit grid, from its coordinates alone
 /// (every node of one level lies at a multiple of 1/2: exact in binary), independent of

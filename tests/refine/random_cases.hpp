@@ -25,6 +25,21 @@ inline std::string box_text(const Cell& lo, const Cell& hi) {
          std::to_string(hi[1]) + "," + std::to_string(lo[2]) + "-" + std::to_string(hi[2]);
 }
 
+/// The unit grid of `d` cells with every node moved by up to 0.15 / 3, / 7, / 11 along x,
+/// y, z (seeded): cells of many shapes (the placed templates' quality differs) at
+/// positions whose sums round (only the same arithmetic on the same corners gives the
+/// same bits). Used by tests/refine and tests/dist.
+inline HexMesh perturbed_grid(const GridDims& d, unsigned seed) {
+  HexMesh g = box_grid(d, {double(d[0]), double(d[1]), double(d[2])});
+  std::mt19937 rng(seed);
+  std::uniform_real_distribution<double> jitter(-0.15, 0.15);
+  std::vector<Vec3> pts(g.points().begin(), g.points().end());
+  for (Vec3& p : pts) p = {p.x + jitter(rng) / 3, p.y + jitter(rng) / 7, p.z + jitter(rng) / 11};
+  HexMesh m(pts, std::vector<HexCell>(g.cells().begin(), g.cells().end()));
+  m.hex_attributes() = g.hex_attributes();
+  return m;
+}
+
 /// A random grid of 1..max_side cells per axis and a random box of its cells (the grid's
 /// dims and the box as a region SPEC), for the baselines' property tests.
 struct RandomBox {

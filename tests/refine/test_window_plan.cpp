@@ -10,17 +10,11 @@ namespace {
 
 constexpr std::array<std::array<int, 3>, 6> kOrdersForTest{{{0, 1, 2}, {0, 2, 1}, {1, 0, 2}, {1, 2, 0}, {2, 0, 1}, {2, 1, 0}}};
 
-/// The unit grid, or (perturbed) every node moved by up to 0.15 / 3, / 7, / 11 along x,
-/// y, z: cells of many shapes, so that the placed templates' quality breaks the ties.
+/// The unit grid, or (perturbed) rfx::perturbed_grid: cells of many shapes, so that the
+/// placed templates' quality breaks the ties.
 HexMesh test_grid(const GridDims& d, bool perturbed, std::mt19937& rng) {
-  HexMesh g = box_grid(d, {double(d[0]), double(d[1]), double(d[2])});
-  if (!perturbed) return g;
-  std::uniform_real_distribution<double> jitter(-0.15, 0.15);
-  std::vector<Vec3> pts(g.points().begin(), g.points().end());
-  for (Vec3& p : pts) p = {p.x + jitter(rng) / 3, p.y + jitter(rng) / 7, p.z + jitter(rng) / 11};
-  HexMesh m(pts, std::vector<HexCell>(g.cells().begin(), g.cells().end()));
-  m.hex_attributes() = g.hex_attributes();
-  return m;
+  if (!perturbed) return box_grid(d, {double(d[0]), double(d[1]), double(d[2])});
+  return perturbed_grid(d, static_cast<unsigned>(rng()));
 }
 
 CellCorners corners_of(const LatticeMesh& lm) {
