@@ -17,6 +17,9 @@
 
 namespace hexdual::refine::impl {
 
+/// The six family orders in the order ties are broken: xyz, xzy, yxz, yzx, zxy, zyx.
+inline constexpr std::array<std::array<int, 3>, 6> kOrders{{{0, 1, 2}, {0, 2, 1}, {1, 0, 2}, {1, 2, 0}, {2, 0, 1}, {2, 1, 0}}};
+
 /// One box zone planned with one order: its record, its output hexes and lowest template
 /// quality (on the unit cube), the hexes around the URZ with their masks (for the
 /// templates' quality as placed), and whether its pairing holds (else plan_refinement
@@ -107,6 +110,11 @@ class NearMarks {
   std::uint32_t stamp_ = 0;
 };
 
+
+/// The lowest scaled Jacobian of placement p's hexes placed in the hex with corners hp
+/// (its points at the trilinear map of the template's uvw): the templates' quality as
+/// placed, by which plan_refinement and order_box_zones (window_plan.hpp) break ties.
+[[nodiscard]] double placed_quality(const HexPoints& hp, const templates::Placement& p);
 
 /// Marks zone B's sheets with the family order `order` (zone_index its index in the plan;
 /// into `marks`: the plan's Marker through GlobalMarks, or a trial's NearMarks when

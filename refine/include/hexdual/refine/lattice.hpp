@@ -15,12 +15,14 @@
 
 #include <array>
 #include <cstdint>
+#include <functional>
 #include <string>
 #include <unordered_map>
 #include <vector>
 
 #include "hexdual/core/grid.hpp"
 #include "hexdual/core/hex_mesh.hpp"
+#include "hexdual/core/hex_tables.hpp"
 
 namespace hexdual::refine {
 
@@ -56,6 +58,21 @@ struct CellBox {
 };
 
 inline constexpr std::int32_t kNoCell = -1;
+
+/// The corners of input cell c of a structured grid, corner k at lattice point
+/// c + hex::kCornerCoords[k] (VTK order along the grid's axes: the invariant below), for
+/// the planning that needs no HexMesh of the grid (window_plan.hpp).
+using CellCorners = std::function<HexPoints(const Cell& c)>;
+/// Cell c's corners from a function of the grid's lattice points, point(i, j, k).
+template <class Point>
+[[nodiscard]] HexPoints cell_corners(const Cell& c, const Point& point) {
+  HexPoints hp{};
+  for (std::size_t k = 0; k < 8; ++k) {
+    const auto& d = hex::kCornerCoords[k];
+    hp[k] = point(std::int64_t{c[0]} + d[0], std::int64_t{c[1]} + d[1], std::int64_t{c[2]} + d[2]);
+  }
+  return hp;
+}
 
 /// A hex mesh under refinement with its finest lattice.
 struct LatticeMesh {
