@@ -180,27 +180,26 @@ DistRefineReport refine_boxes(MPI_Comm comm, DistRefineReport rep, const GridDim
   agree(comm, rep.rank, rep.ranks, failure, rep.bytes_sent);
   rep.seconds_check = since(t);
   t = std::chrono::steady_clock::now();
-  // The cell and point data, each array moved out of the piece as it is copied in.
+  // The cell and point data: the piece's arrays moved in (no copy, no fill of fresh pages),
+  // the scaled Jacobians appended as they are computed.
   AttributeSet hex_data, node_data;
   hex_data.resize(rep.hexes);
   node_data.resize(rep.points);
   std::span<double> sj;
   try {
-    auto move_in = [&](std::vector<std::int32_t>& from, const std::string& name) {
-      std::ranges::copy(from, hex_data.add<std::int32_t>(name).begin());
-      std::vector<std::int32_t>().swap(from);
-    };
-    move_in(piece.level, keys::level.name);
-    move_in(piece.template_id, keys::template_index.name);
-    move_in(piece.source_cell, keys::source_cell.name);
+    (void)hex_data.adopt(keys::level.name, 1, std::move(piece.level));
+    (void)hex_data.adopt(keys::template_index.name, 1, std::move(piece.template_id));
+    (void)hex_data.adopt(keys::source_cell.name, 1, std::move(piece.source_cell));
     (void)hex_data.add<std::int32_t>(keys::rank.name, 1, rep.rank);
-    sj = hex_data.add<double>(keys::scaled_jacobian.name);
+    AttributeValues<double> values;
+    values.reserve(piece.cells.size());
     ScaledJacobianMemo memo;  // bitwise scaled_jacobian's values, as one process's scaled_jacobians
-    for (std::size_t h = 0; h < piece.cells.size(); ++h) {
+    for (const HexCell& cell : piece.cells) {
       HexPoints hp{};
-      for (std::size_t k = 0; k < 8; ++k) hp[k] = piece.points[piece.cells[h][k]];
-      sj[h] = memo(hp);
+      for (std::size_t k = 0; k < 8; ++k) hp[k] = piece.points[cell[k]];
+      values.push_back(memo(hp));
     }
+    sj = hex_data.adopt(keys::scaled_jacobian.name, 1, std::move(values));
     if (half_lattice_keys(dims) <= kInt32Keys) {
       auto ids = node_data.add<std::int32_t>(keys::global_node_id.name);
       for (std::size_t i = 0; i < piece.keys.size(); ++i) ids[i] = static_cast<std::int32_t>(piece.keys[i]);
@@ -208,7 +207,7 @@ DistRefineReport refine_boxes(MPI_Comm comm, DistRefineReport rep, const GridDim
       auto ids = node_data.add<double>(keys::global_node_id.name);
       for (std::size_t i = 0; i < piece.keys.size(); ++i) ids[i] = static_cast<double>(piece.keys[i]);
     }
-    std::vector<std::uint64_t>().swap(piece.keys);
+    detail::BigVector<std::uint64_t>().swap(piece.keys);
   } catch (const std::exception& e) {
     failure = e.what();
   }

@@ -106,6 +106,23 @@ TEST_CASE("build errors name the offending hex", "[core][mesh][errors]") {
   }
 }
 
+TEST_CASE("AttributeSet::adopt moves a full array in and refuses a wrong size or a taken name", "[core][mesh][errors]") {
+  AttributeSet set;
+  set.resize(3);
+  AttributeValues<double> v{0.5, 1.5, 2.5};
+  const double* storage = v.data();
+  const auto got = set.adopt("q", 1, std::move(v));
+  CHECK(got.data() == storage);  // moved, not copied
+  CHECK(set.get<double>("q")[2] == 2.5);
+  AttributeValues<std::int32_t> two{1, 2, 3, 4, 5, 6};
+  CHECK(set.adopt("pair", 2, std::move(two)).size() == 6);
+  AttributeValues<double> taken{0, 0, 0};
+  CHECK_THROWS_WITH(set.adopt("q", 1, std::move(taken)), Catch::Matchers::Contains("exists already"));
+  AttributeValues<double> short_one{0, 0};
+  CHECK_THROWS_WITH(set.adopt("r", 1, std::move(short_one)), Catch::Matchers::Contains("2 values for 3 entities"));
+  CHECK(set.find("r") == nullptr);
+}
+
 TEST_CASE("replace_hexes keeps hex attributes and rebuilds topology", "[core][mesh]") {
   HexMesh m = lattice(2, 1, 1);
   auto level = m.hex_attributes().add<std::int32_t>("level");

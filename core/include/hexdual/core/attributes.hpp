@@ -58,6 +58,24 @@ class AttributeSet {
     return std::get<AttributeValues<T>>(attrs_.back().values);
   }
 
+  /// Adds attribute `name` holding `values` (moved in: no copy, no fill), `components`
+  /// values per entity. Precondition: no attribute `name` yet and values.size() ==
+  /// size() * components; Error otherwise.
+  template <class T>
+  std::span<T> adopt(const std::string& name, int components, AttributeValues<T>&& values) {
+    static_assert(std::is_same_v<T, std::int32_t> || std::is_same_v<T, double>);
+    if (find(name)) throw Error("attribute '" + name + "' exists already");
+    if (components < 1 || values.size() != size_ * static_cast<std::size_t>(components))
+      throw Error("attribute '" + name + "': " + std::to_string(values.size()) + " values for " + std::to_string(size_) +
+                  " entities of " + std::to_string(components) + " components");
+    Attribute a;
+    a.name = name;
+    a.components = components;
+    a.values = std::move(values);
+    attrs_.push_back(std::move(a));
+    return std::get<AttributeValues<T>>(attrs_.back().values);
+  }
+
   /// The values of attribute `name`; throws if it is missing or of another type.
   template <class T>
   [[nodiscard]] std::span<T> get(const std::string& name) {

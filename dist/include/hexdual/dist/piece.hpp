@@ -14,6 +14,7 @@
 #include <span>
 #include <vector>
 
+#include "hexdual/core/detail/huge_alloc.hpp"
 #include "hexdual/core/hex_mesh.hpp"
 #include "hexdual/refine/plan.hpp"
 #include "hexdual/refine/window_plan.hpp"
@@ -38,14 +39,16 @@ inline constexpr std::uint64_t kInt32Keys = std::uint64_t{1} << 31;
 
 /// The piece as arrays: points (in the order their first hex uses them) with their keys,
 /// hexes over those points, and per hex the attributes of refine_grid's result that do
-/// not need the whole mesh.
+/// not need the whole mesh. The arrays are big (a rank's share of the output: 100 B a hex
+/// and more), so they live on huge pages (detail::BigVector): filled once, their fresh
+/// 4 KiB pages would cost a fault each, on a virtual machine more than make_piece's work.
 struct Piece {
-  std::vector<Vec3> points;
-  std::vector<std::uint64_t> keys;    ///< per point: its half-lattice key
-  std::vector<HexCell> cells;
-  std::vector<std::int32_t> level;        ///< 0 for a cell left unchanged, else the level
-  std::vector<std::int32_t> template_id;  ///< 0 unchanged, else 1 + the default_library() index
-  std::vector<std::int32_t> source_cell;  ///< the input hex (grid_hex order)
+  detail::BigVector<Vec3> points;
+  detail::BigVector<std::uint64_t> keys;    ///< per point: its half-lattice key
+  detail::BigVector<HexCell> cells;
+  detail::BigVector<std::int32_t> level;        ///< 0 for a cell left unchanged, else the level
+  detail::BigVector<std::int32_t> template_id;  ///< 0 unchanged, else 1 + the default_library() index
+  detail::BigVector<std::int32_t> source_cell;  ///< the input hex (grid_hex order)
 };
 
 /// The templates of the hexes `owned` (ids of lm.mesh, ascending) under `plan`, level 1.
