@@ -205,6 +205,8 @@ def main():
     if not only <= set(SECTIONS):
         sys.exit("perf_tables: --only: unknown section(s) %s (known: %s)" % (",".join(sorted(only - set(SECTIONS))),
                                                                            ",".join(SECTIONS)))
+    # The one-shot commands run in a scratch directory: a relative --build must not move with them.
+    a.build = os.path.abspath(a.build)
     quick = a.quick
     runs = 1 if quick else max(1, a.runs)
     output = a.output or (os.path.join(a.build, "perf_tables_quick.md") if quick
