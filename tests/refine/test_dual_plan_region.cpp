@@ -113,7 +113,7 @@ TEST_CASE("fill_notches from the hexes that entered a hull: the hull of the whol
   }
   CHECK(grew > 0);  // some growth made new notches (else the case tests nothing)
   // An entered hex outside the region is refused, naming it.
-  const HexMesh m = std::move(meshes().front().second);
+  const HexMesh m = curved_meshes::polygon_prism(5, 4, 6);  // meshes()' first, alone
   std::vector<char> U(m.n_hexes(), 0);
   const std::vector<std::uint32_t> stray{3};
   CHECK_THROWS_WITH(fill_notches(m, U, stray), "fill_notches: an entered hex 3 is not in the region");
