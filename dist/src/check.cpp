@@ -36,15 +36,17 @@ std::string keys_text(const KeyQuad& k) {
 }  // namespace
 
 PieceCheck check_pieces(MPI_Comm comm, const GridDims& dims, const HexMesh& piece, std::span<const std::uint64_t> keys,
-                        std::span<const std::int32_t> source_cell, const CellPartition& partition) {
+                        std::span<const std::int32_t> source_cell, const CellPartition& partition, std::uint64_t scale) {
   if (keys.size() != piece.n_vertices())
     throw Error("dist: check_pieces: " + std::to_string(keys.size()) + " keys for a piece of " + std::to_string(piece.n_vertices()) +
                 " points");
-  return check_pieces(comm, dims, piece.cells(), keys, source_cell, partition);
+  return check_pieces(comm, dims, piece.cells(), keys, source_cell, partition, scale);
 }
 
 PieceCheck check_pieces(MPI_Comm comm, const GridDims& dims, std::span<const HexCell> cells, std::span<const std::uint64_t> keys,
-                        std::span<const std::int32_t> source_cell, const CellPartition& partition) {
+                        std::span<const std::int32_t> source_cell, const CellPartition& partition, std::uint64_t scale) {
+  if (scale < 2 || (scale & (scale - 1)) != 0)
+    throw Error("dist: check_pieces: key scale " + std::to_string(scale) + " is not a power of two >= 2");
   int rank = 0, ranks = 1;
   MPI_Comm_rank(comm, &rank);
   MPI_Comm_size(comm, &ranks);
@@ -80,8 +82,22 @@ PieceCheck check_pieces(MPI_Comm comm, const GridDims& dims, std::span<const Hex
     }
   }
   run_at.push_back(cells.size());
-  // Key strides of the half lattice: key = x + sx (y + sy z).
-  const auto sx = std::int64_t{2} * dims[0] + 1, sxy = sx * (std::int64_t{2} * dims[1] + 1);
+  // Key strides of the lattice of `scale` points per cell and axis: key = x + sx (y + sy z).
+  const auto S = static_cast<std::int64_t>(scale);
+  const auto sx = S * dims[0] + 1, sxy = sx * (S * dims[1] + 1);
+  // A node's offset along an axis from the cell's corner 0, its key's part `d` there over
+  // the stride: two comparisons on the half lattice (the one-level path's hot loop), a
+  // division on finer lattices; clamped to 0..S, the rest left in d for the x test.
+  auto along = [S](std::int64_t& d, std::int64_t stride) {
+    std::int64_t q = 0;
+    if (S == 2) {
+      q = d >= 2 * stride ? 2 : d >= stride ? 1 : 0;
+    } else if (d >= 0) {
+      q = std::min(d / stride, S);
+    }
+    d -= q * stride;
+    return q;
+  };
   const auto nx = std::uint32_t(dims[0]), nxy = std::uint32_t(dims[0]) * std::uint32_t(dims[1]);
   auto coords = [&](std::uint32_t h) { return std::array<std::int64_t, 3>{h % nx, h / nx % std::uint32_t(dims[1]), h / nxy}; };
   const std::span<const std::uint32_t> owned = partition.owned;
@@ -107,7 +123,7 @@ PieceCheck check_pieces(MPI_Comm comm, const GridDims& dims, std::span<const Hex
   auto faces_of = [&](std::uint32_t h, std::size_t run, std::vector<CellFace>& faces) {
     faces.clear();
     const auto c = coords(h);
-    const std::int64_t base = 2 * c[0] + sx * 2 * c[1] + sxy * 2 * c[2];  // the key of the cell's corner 0
+    const std::int64_t base = S * (c[0] + sx * c[1] + sxy * c[2]);  // the key of the cell's corner 0
     for (std::size_t x = run_at[run]; x < run_at[run + 1]; ++x)
       for (const auto& fc : hex::kFaceCorners) {
         CellFace f{};
@@ -116,17 +132,15 @@ PieceCheck check_pieces(MPI_Comm comm, const GridDims& dims, std::span<const Hex
         for (std::size_t i = 0; i < 4; ++i) {
           f.keys[i] = keys[cells[x][std::size_t(fc[i])]];
           std::int64_t d = static_cast<std::int64_t>(f.keys[i]) - base;
-          const std::int64_t dz = d >= 2 * sxy ? 2 : d >= sxy ? 1 : 0;
-          d -= dz * sxy;
-          const std::int64_t dy = d >= 2 * sx ? 2 : d >= sx ? 1 : 0;
-          d -= dy * sx;
+          const std::int64_t dz = along(d, sxy);
+          const std::int64_t dy = along(d, sx);
           off[i] = {d, dy, dz};
-          inside = inside && d >= 0 && d <= 2;
+          inside = inside && d >= 0 && d <= S;
         }
         f.plane = inside ? -1 : -2;
         for (int a = 0; a < 3 && f.plane == -1; ++a)
           for (int sd = 0; sd < 2 && f.plane == -1; ++sd)
-            if (std::all_of(off.begin(), off.end(), [&](const auto& o) { return o[std::size_t(a)] == 2 * sd; })) f.plane = 2 * a + sd;
+            if (std::all_of(off.begin(), off.end(), [&](const auto& o) { return o[std::size_t(a)] == S * sd; })) f.plane = 2 * a + sd;
         std::sort(f.keys.begin(), f.keys.end());
         faces.push_back(f);
       }
@@ -176,12 +190,12 @@ PieceCheck check_pieces(MPI_Comm comm, const GridDims& dims, std::span<const Hex
     bool whole = false;
     if (run < run_cell.size() && run_at[run + 1] - run_at[run] == 1) {
       const auto c = coords(h);
-      const std::int64_t base = 2 * c[0] + sx * 2 * c[1] + sxy * 2 * c[2];
+      const std::int64_t base = S * (c[0] + sx * c[1] + sxy * c[2]);
       const HexCell& hx = cells[run_at[run]];
       whole = true;
       for (std::size_t k = 0; k < 8 && whole; ++k) {
         const auto& d = hex::kCornerCoords[k];
-        whole = keys[hx[k]] == static_cast<std::uint64_t>(base + 2 * (d[0] + sx * d[1] + sxy * d[2]));
+        whole = keys[hx[k]] == static_cast<std::uint64_t>(base + S * (d[0] + sx * d[1] + sxy * d[2]));
       }
       for (std::size_t f = 0; f < 6 && whole; ++f) {
         CellFace cf{};

@@ -10,15 +10,19 @@
 #include <filesystem>
 
 #include "hexdual/core/error.hpp"
+#include "hexdual/core/grid.hpp"
+#include "hexdual/core/hex_tables.hpp"
 #include "hexdual/core/quality.hpp"
 #include "hexdual/dist/check.hpp"
 #include "hexdual/dist/piece.hpp"
 #include "hexdual/refine/region.hpp"
 #include "hexdual/refine/window_plan.hpp"
 
+#include "dist_levels.hpp"
+
 namespace hexdual::dist {
 
-namespace {
+namespace impl {
 
 std::uint64_t peak_rss() {
   rusage ru{};
@@ -30,8 +34,6 @@ double since(std::chrono::steady_clock::time_point t0) {
   return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
 }
 
-/// Rank-consistent failure: every rank learns whether any failed, and the first failing
-/// rank's message, then throws it (or returns when none failed).
 void agree(MPI_Comm comm, int rank, int ranks, const std::string& failure, std::uint64_t& bytes) {
   int first = failure.empty() ? ranks : rank;
   int lowest = ranks;
@@ -46,6 +48,14 @@ void agree(MPI_Comm comm, int rank, int ranks, const std::string& failure, std::
   if (rank == lowest) bytes += sizeof n + n;
   throw Error(text + (ranks > 1 ? " (rank " + std::to_string(lowest) + ")" : std::string()));
 }
+
+}  // namespace impl
+
+namespace {
+
+using impl::agree;
+using impl::peak_rss;
+using impl::since;
 
 std::string problems_text(const std::vector<refine::PlanProblem>& problems) {
   std::string s;
@@ -76,8 +86,7 @@ namespace {
 /// The refusals, decided from the arguments alone, so every rank refuses alike.
 void refuse_unsupported(const refine::RefineOptions& options) {
   using namespace refine;
-  if (options.levels != 1)
-    throw RefineError("refine: -o .pvtu (distributed) refines one level so far, not --levels " + std::to_string(options.levels));
+  if (options.levels < 1) throw RefineError("refine: levels must be >= 1");
   if (options.method != Method::TwoRefinement)
     throw RefineError("refine: -o .pvtu (distributed) is 2-refinement only, not --method " + method_name(options.method));
   if (options.smooth || options.freeze_unrefined)
@@ -115,7 +124,6 @@ DistRefineReport refine_boxes(MPI_Comm comm, DistRefineReport rep, const GridDim
                               const std::string& out_pvtu, const WriteOptions& piece_options,
                               std::chrono::steady_clock::time_point t0) {
   using namespace refine;
-  const PvtuPiecePath own_path = pvtu_piece_path(out_pvtu, rep.rank);
   const BoxZones zones = order_box_zones(dims, boxes, corners, options.plan);
   // The whole level's masks, 2 B per cell for a moment: the weights p4est needs (one per
   // cell), the template counts, and the refusal of a mask no template fills, on every
@@ -162,6 +170,19 @@ DistRefineReport refine_boxes(MPI_Comm comm, DistRefineReport rep, const GridDim
     const CellBox window = owned_box(dims, rep.partition.owned);
     piece = make_piece(dims, corners, window_masks(zones, window), window, rep.partition.owned);
   }
+  return impl::finish_piece(comm, std::move(rep), std::move(piece), dims, 2, options, out_pvtu, piece_options, t0, t);
+}
+
+}  // namespace
+
+namespace impl {
+
+DistRefineReport finish_piece(MPI_Comm comm, DistRefineReport rep, Piece piece, const GridDims& dims, std::uint64_t key_scale,
+                              const refine::RefineOptions& options, const std::string& out_pvtu, const WriteOptions& piece_options,
+                              std::chrono::steady_clock::time_point t0, std::chrono::steady_clock::time_point t) {
+  using namespace refine;
+  const PvtuPiecePath own_path = pvtu_piece_path(out_pvtu, rep.rank);
+  const bool int32_ids = lattice_keys(dims, key_scale) <= kInt32Keys;
   rep.peak_rss_piece = peak_rss();
   rep.hexes = piece.cells.size();
   rep.points = piece.points.size();
@@ -172,7 +193,7 @@ DistRefineReport refine_boxes(MPI_Comm comm, DistRefineReport rep, const GridDim
   // agree() throws the lowest one's text everywhere.
   t = std::chrono::steady_clock::now();
   std::string failure;
-  rep.check = check_pieces(comm, dims, piece.cells, piece.keys, piece.source_cell, rep.partition);
+  rep.check = check_pieces(comm, dims, piece.cells, piece.keys, piece.source_cell, rep.partition, key_scale);
   rep.bytes_sent += rep.check.bytes_sent;
   if (rep.check.problem_count > 0)
     failure = "refine: the pieces do not conform (" + std::to_string(rep.check.all_problems) + " problems on all ranks): " +
@@ -200,7 +221,7 @@ DistRefineReport refine_boxes(MPI_Comm comm, DistRefineReport rep, const GridDim
       values.push_back(memo(hp));
     }
     sj = hex_data.adopt(keys::scaled_jacobian.name, 1, std::move(values));
-    if (half_lattice_keys(dims) <= kInt32Keys) {
+    if (int32_ids) {
       auto ids = node_data.add<std::int32_t>(keys::global_node_id.name);
       for (std::size_t i = 0; i < piece.keys.size(); ++i) ids[i] = static_cast<std::int32_t>(piece.keys[i]);
     } else {
@@ -253,7 +274,7 @@ DistRefineReport refine_boxes(MPI_Comm comm, DistRefineReport rep, const GridDim
   }
   try {
     if (rep.rank == 0) {
-      const PvtuArray point_data[] = {{keys::global_node_id.name, half_lattice_keys(dims) <= kInt32Keys, 1}};
+      const PvtuArray point_data[] = {{keys::global_node_id.name, int32_ids, 1}};
       const PvtuArray cell_data[] = {{keys::level.name, true, 1}, {keys::template_index.name, true, 1},
                                      {keys::source_cell.name, true, 1}, {keys::rank.name, true, 1},
                                      {keys::scaled_jacobian.name, false, 1}};
@@ -274,7 +295,7 @@ DistRefineReport refine_boxes(MPI_Comm comm, DistRefineReport rep, const GridDim
   return rep;
 }
 
-}  // namespace
+}  // namespace impl
 
 DistRefineReport refine_to_pvtu(MPI_Comm comm, HexMesh grid, const refine::RefineOptions& options, const std::string& out_pvtu,
                                 const WriteOptions& piece_options, const std::string& what) {
@@ -284,7 +305,17 @@ DistRefineReport refine_to_pvtu(MPI_Comm comm, HexMesh grid, const refine::Refin
   require_finite_points(grid, what);
   // Marks and closure on the grid (every region kind, field: too), then the level from
   // the boxes with the grid's cells' corners, as for a grid given by its points.
-  const LatticeMesh lm = start_refinement(std::move(grid), what);
+  LatticeMesh lm = start_refinement(std::move(grid), what);
+  if (options.levels > 1) {
+    // Several levels: the grid as its lattice view lists it (hex h is cell lm.cell[h]).
+    std::vector<std::uint32_t> cell_of(lm.mesh.n_hexes());
+    for (std::uint32_t h = 0; h < cell_of.size(); ++h) {
+      const Cell& c = lm.cell[h];
+      cell_of[h] = grid_hex(lm.base_dims, c[0], c[1], c[2]);
+    }
+    const GridDims dims = lm.base_dims;
+    return impl::refine_levels(comm, std::move(rep), std::move(lm.mesh), dims, cell_of, options, out_pvtu, piece_options, what, t0);
+  }
   const std::vector<CellBox> boxes =
       close_to_boxes(lm, mark_region(lm, options.regions), options.closure, options.concave, rep.closure);
   const CellCorners corners = [&lm](const Cell& c) { return lm.mesh.hex_points(lm.hex_at(c)); };
@@ -296,6 +327,31 @@ DistRefineReport refine_to_pvtu(MPI_Comm comm, const GridDims& dims, const refin
   using namespace refine;
   const auto t0 = std::chrono::steady_clock::now();
   DistRefineReport rep = start_report(comm, options);
+  if (options.levels > 1) {
+    impl::refuse_key_overflow(dims, options.levels);
+    // Several levels: the grid built from its cells' corners (hex h = grid_hex h, corners
+    // in VTK order along the axes; each point from a cell that has it: the same bits).
+    const auto nx = std::size_t(dims[0]), ny = std::size_t(dims[1]), nz = std::size_t(dims[2]);
+    std::vector<Vec3> points((nx + 1) * (ny + 1) * (nz + 1));
+    std::vector<HexCell> cells(nx * ny * nz);
+    std::vector<std::uint32_t> cell_of(cells.size());
+    auto point_id = [&](std::size_t i, std::size_t j, std::size_t k) { return static_cast<std::uint32_t>(i + (nx + 1) * (j + (ny + 1) * k)); };
+    for (std::size_t k = 0; k < nz; ++k)
+      for (std::size_t j = 0; j < ny; ++j)
+        for (std::size_t i = 0; i < nx; ++i) {
+          const std::uint32_t h = grid_hex(dims, int(i), int(j), int(k));
+          const HexPoints hp = corners(Cell{int(i), int(j), int(k)});
+          for (std::size_t c = 0; c < 8; ++c) {
+            const auto& d = hex::kCornerCoords[c];
+            const std::uint32_t v = point_id(i + std::size_t(d[0]), j + std::size_t(d[1]), k + std::size_t(d[2]));
+            cells[h][c] = v;
+            points[v] = hp[c];
+          }
+          cell_of[h] = h;
+        }
+    return impl::refine_levels(comm, std::move(rep), HexMesh(std::move(points), std::move(cells)), dims, cell_of, options, out_pvtu,
+                               piece_options, "the grid", t0);
+  }
   const std::vector<CellBox> boxes = grid_closure(dims, options.regions, corners, options.closure, options.concave, rep.closure);
   return refine_boxes(comm, std::move(rep), dims, corners, boxes, options, out_pvtu, piece_options, t0);
 }

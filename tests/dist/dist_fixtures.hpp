@@ -68,6 +68,57 @@ inline std::int64_t key_of_position(const GridDims& d, const Vec3& p) {
   return static_cast<std::int64_t>(dist::half_lattice_key(d, q[0], q[1], q[2]));
 }
 
+/// A random case of several levels: levels 1 to 3 (sides up to 10, 8 and 5 cells: a few
+/// thousand output hexes at most), one or two boxes or (one case in four) top:N, N = 1..3
+/// (finest layers, at every level).
+inline Case random_levels_case(std::mt19937& rng) {
+  auto pick = [&](int l, int h) { return std::uniform_int_distribution<int>(l, h)(rng); };
+  const int levels = pick(1, 3);
+  const int side = levels == 1 ? 10 : levels == 2 ? 8 : 5;
+  Case c = random_case(rng, {2, 2, 2}, {side, side, side});
+  if (pick(0, 3) == 0) {
+    const std::string top = "top:" + std::to_string(pick(1, 3));
+    c.options.regions = {refine::parse_region(top)};
+    c.options.concave = true;
+    c.text = c.text.substr(0, c.text.find(' ')) + " " + top;
+  }
+  c.options.levels = levels;
+  c.text += " --levels " + std::to_string(levels);
+  return c;
+}
+
+/// The scale 2^D of a refined unit grid's points: D the most binary digits after the point
+/// of any coordinate (at least 1: the half lattice), so that every point times 2^D is an
+/// integer lattice point. From the coordinates alone, not from how anything named them.
+inline std::uint64_t finest_scale(const HexMesh& m) {
+  int bits = 1;
+  for (const Vec3& p : m.points())
+    for (int a = 0; a < 3; ++a) {
+      double x = p[a];
+      int d = 0;
+      while (x != std::floor(x) && d < 60) x *= 2, ++d;
+      bits = std::max(bits, d);
+    }
+  return std::uint64_t{1} << bits;
+}
+
+/// Every point's key on the lattice of `scale` points per unit cell (dist::lattice_key of
+/// its coordinates times scale; -1 off that lattice).
+inline std::vector<std::int64_t> scaled_position_keys(const GridDims& d, const HexMesh& m, std::uint64_t scale) {
+  std::vector<std::int64_t> key(m.n_vertices());
+  for (std::size_t v = 0; v < m.n_vertices(); ++v) {
+    std::int64_t q[3];
+    bool on = true;
+    for (int a = 0; a < 3; ++a) {
+      const double h = double(scale) * m.points()[v][a];
+      on = on && h == std::floor(h);
+      q[a] = static_cast<std::int64_t>(h);
+    }
+    key[v] = on ? static_cast<std::int64_t>(dist::lattice_key(d, scale, q[0], q[1], q[2])) : -1;
+  }
+  return key;
+}
+
 /// A mesh as records sortable into one canonical order: per hex its corners' keys in
 /// order and its level, template and source cell; per point its key and coordinates.
 struct Records {

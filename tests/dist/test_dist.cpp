@@ -323,23 +323,31 @@ bool compare_with_one_process(const dfx::Case& c, int trial, const fs::path& dir
     return false;
   }
   const HexMesh glued = read_mesh(out);
-  // Unit grid: one process's points keyed by where they are on the half lattice, the
-  // pieces' by the ids they carry. Perturbed grid (its family orders may differ from the
+  // Unit grid: one process's points keyed by where they are on the lattice of its finest
+  // denominator (the half lattice after one level), the pieces' by the ids they carry
+  // (Int32, or Float64 past 2^31). Perturbed grid (its family orders may differ from the
   // unit grid's: they follow template quality as placed): both keyed by their exact
   // coordinates, which the pieces must reproduce bit for bit.
-  const auto& ids = glued.vertex_attributes().get<std::int32_t>(keys::global_node_id.name);
+  std::vector<std::int64_t> ids;
+  if (const Attribute* a = glued.vertex_attributes().find(keys::global_node_id.name); a && a->is_int()) {
+    for (const std::int32_t i : std::get<0>(a->values)) ids.push_back(i);
+  } else {
+    REQUIRE(a != nullptr);
+    for (const double i : std::get<1>(a->values)) ids.push_back(static_cast<std::int64_t>(i));
+  }
   const bool unit = trial % 2 == 0;
-  const std::vector<std::int64_t> one_keys = unit ? dfx::position_keys(c.dims, one.mesh) : dfx::coordinate_keys(one.mesh);
+  const std::uint64_t scale = unit ? dfx::finest_scale(one.mesh) : 0;
+  if (unit && c.options.levels == 1) CHECK(scale == 2);
+  const std::vector<std::int64_t> one_keys =
+      unit ? dfx::scaled_position_keys(c.dims, one.mesh, scale) : dfx::coordinate_keys(one.mesh);
   REQUIRE(std::count(one_keys.begin(), one_keys.end(), -1) == 0);
-  const dfx::Records got =
-      dfx::records(glued, unit ? std::vector<std::int64_t>(ids.begin(), ids.end()) : dfx::coordinate_keys(glued));
+  const dfx::Records got = dfx::records(glued, unit ? ids : dfx::coordinate_keys(glued));
   const dfx::Records want = dfx::records(one.mesh, one_keys);
   CHECK(got.hexes == want.hexes);
   CHECK(got.points == want.points);
   CHECK(rep.total_hexes == one.mesh.n_hexes());
   // On the unit grid the ids the pieces carry are the keys of where the nodes are.
-  if (unit)
-    for (std::size_t v = 0; v < glued.n_vertices(); ++v) CHECK(ids[v] == dfx::key_of_position(c.dims, glued.points()[v]));
+  if (unit) CHECK(ids == dfx::scaled_position_keys(c.dims, glued, scale));
   // Each hex's rank is the rank whose piece has it: the counts per rank.
   const auto& rank = glued.hex_attributes().get<std::int32_t>(keys::rank.name);
   for (int r = 0; r < mpi_size(); ++r)
@@ -360,6 +368,29 @@ TEST_CASE("mpi: the pieces written in parallel, read back, are the one-process r
   for (int trial = 0; trial < 60; ++trial) compared += compare_with_one_process(dfx::random_case(rng), trial, dir);
   if (mpi_rank() == 0) {
     CHECK(compared >= 50);
+    fs::remove_all(dir);
+  }
+}
+
+TEST_CASE("mpi: --levels 1 to 3 on random boxes and top:N, the pieces read back are the one-process refinement", "[dist][mpi]") {
+  // Each rank count (1 alone, 2-4 as dist_mpi_np2..4) runs the same cases: 4 x 56 in all.
+  const fs::path dir = shared_dir("levels");
+  std::mt19937 rng(2505);  // the same cases on every rank
+#ifdef HEXDUAL_TEST_SANITIZED
+  const int trials = 12;
+#else
+  const int trials = 56;
+#endif
+  int compared = 0, deeper = 0;
+  for (int trial = 0; trial < trials; ++trial) {
+    const dfx::Case c = dfx::random_levels_case(rng);
+    const bool same = compare_with_one_process(c, trial, dir);
+    compared += same;
+    deeper += same && c.options.levels > 1;
+  }
+  if (mpi_rank() == 0) {
+    CHECK(compared >= trials * 3 / 4);
+    CHECK(deeper >= trials / 2);
     fs::remove_all(dir);
   }
 }
@@ -392,8 +423,15 @@ TEST_CASE("mpi: refusals and a failed piece leave nothing written, on every rank
   refine::RefineOptions o;
   o.regions = {refine::parse_region("box:1-2,1-2,1-2")};
   const std::string out = (dir / "r.pvtu").string();
-  o.levels = 2;
-  CHECK_THROWS_WITH(dist::refine_to_pvtu(MPI_COMM_WORLD, dfx::unit_grid({4, 4, 4}), o, out), Catch::Contains("--levels 2"));
+  o.levels = 0;
+  CHECK_THROWS_WITH(dist::refine_to_pvtu(MPI_COMM_WORLD, dfx::unit_grid({4, 4, 4}), o, out), Catch::Contains("levels must be >= 1"));
+  // 20 levels: the URZ of the last has 2^20 points per cell and axis, (2^22 + 1)^3 keys
+  // on 4^3 cells, past Float64's 2^53 exact integers: refused before anything is built.
+  o.levels = 20;
+  const refine::CellCorners unit_corners = [](const refine::Cell& cell) {
+    return refine::cell_corners(cell, [](std::int64_t i, std::int64_t j, std::int64_t k) { return Vec3{double(i), double(j), double(k)}; });
+  };
+  CHECK_THROWS_WITH(dist::refine_to_pvtu(MPI_COMM_WORLD, GridDims{4, 4, 4}, unit_corners, o, out), Catch::Contains("2^53"));
   o.levels = 1;
   o.smooth = SmoothOptions{};
   CHECK_THROWS_WITH(dist::refine_to_pvtu(MPI_COMM_WORLD, dfx::unit_grid({4, 4, 4}), o, out), Catch::Contains("--smooth"));
@@ -402,6 +440,11 @@ TEST_CASE("mpi: refusals and a failed piece leave nothing written, on every rank
   refine::RefineOptions l;
   l.regions = {refine::parse_region("box:0-3,0-1,0-1"), refine::parse_region("box:0-1,0-3,0-1")};
   CHECK_THROWS_WITH(dist::refine_to_pvtu(MPI_COMM_WORLD, dfx::unit_grid({6, 6, 2}), l, out), Catch::Contains("--no-concave"));
+  // At --levels 2 the first level refines the L's bounding box (the second level's
+  // transition needs it: nesting) and the second keeps the L concave: refused.
+  l.levels = 2;
+  CHECK_THROWS_WITH(dist::refine_to_pvtu(MPI_COMM_WORLD, dfx::unit_grid({6, 6, 2}), l, out),
+                    Catch::Contains("level 2 keeps the concave zone") && Catch::Contains("--no-concave"));
   // The last rank's piece cannot be written (a folder stands where it goes): every rank
   // throws, the pieces written are removed, no index.
   const int last = mpi_size() - 1;

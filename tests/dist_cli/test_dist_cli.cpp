@@ -91,13 +91,41 @@ TEST_CASE("refine -o .pvtu alone and on 2 ranks is refine -o .vtu, and convert, 
   std::filesystem::remove_all(dir);
 }
 
+TEST_CASE("refine --levels 2 and 3 -o .pvtu on 2 ranks is refine -o .vtu, and convert and check read it", "[dist]") {
+  allow_root();
+  const auto dir = cli_test::scratch("dist_levels");
+  // The README's levels example, scaled down: a box, and a box inside it at level 2; then
+  // three levels of top:1 (the finest layer at every level).
+  for (const std::string& region : {std::string("--grid 8x7x6 --region box:1-6,1-5,1-4 --region box:3-4,2-3,2-2 --levels 2 --no-concave"),
+                                   std::string("--grid 5x4x3 --region top:1 --levels 3")}) {
+    INFO(region);
+    auto r = cli_test::run("refine " + region + " -o " + (dir / "s.vtu").string(), dir);
+    REQUIRE(r.code == 0);
+    const HexMesh one = read_mesh((dir / "s.vtu").string());
+    const std::string mpirun = "mpirun --oversubscribe -np 2 " + std::string(HEXDUAL_CLI) + " refine " + region + " -o " +
+                               (dir / "b.pvtu").string() + " > " + (dir / "mpirun.txt").string() + " 2>&1";
+    REQUIRE(std::system(mpirun.c_str()) == 0);
+    CHECK(std::filesystem::exists(dir / "b_1.vtu"));
+    r = cli_test::run("convert " + (dir / "b.pvtu").string() + " " + (dir / "glued.vtu").string(), dir);
+    REQUIRE(r.code == 0);
+    const HexMesh glued = read_mesh((dir / "glued.vtu").string());
+    CHECK(glued.n_vertices() == one.n_vertices());
+    CHECK(hexes_by_coordinates(glued) == hexes_by_coordinates(one));
+    r = cli_test::run("check " + (dir / "b.pvtu").string(), dir);
+    CHECK(r.code == 0);
+    CHECK(has(r.out, "conforming"));
+  }
+  std::filesystem::remove_all(dir);
+}
+
 TEST_CASE("refine -o .pvtu refuses what it does not distribute yet, writing nothing", "[dist]") {
   allow_root();
   const auto dir = cli_test::scratch("dist_refuse");
   const std::string out = (dir / "r.pvtu").string();
-  auto r = cli_test::run("refine --grid 4x4x4 --region box:1-2,1-2,1-2 --levels 2 -o " + out, dir);
+  // Two levels of an L prism: the second keeps the L concave (box zones only).
+  auto r = cli_test::run("refine --grid 6x6x2 --region box:0-3,0-1,0-1 --region box:0-1,0-3,0-1 --levels 2 -o " + out, dir);
   CHECK(r.code == 1);
-  CHECK(has(r.out, "one level so far, not --levels 2"));
+  CHECK(has(r.out, "level 2 keeps the concave zone"));
   r = cli_test::run("refine --grid 4x4x4 --region box:1-2,1-2,1-2 --smooth -o " + out, dir);
   CHECK(r.code == 1);
   CHECK(has(r.out, "--smooth"));

@@ -1,6 +1,7 @@
-// The distributed conformity check of a one-level refinement's pieces (issue 25 item 4):
-// each rank checks its own piece, and the faces on the partition boundary are matched
-// with the neighbouring ranks' by the nodes' global ids (half-lattice keys, piece.hpp).
+// The distributed conformity check of a refinement's pieces (issue 25 item 4): each rank
+// checks its own piece, and the faces on the partition boundary are matched with the
+// neighbouring ranks' by the nodes' global ids (lattice keys, piece.hpp: the half lattice
+// after one level, the lattice of 2^D points per cell after several).
 //
 // The piece's arrays (no kernel: a HexMesh's topology would cost ~100 B per hex more than
 // the piece) are checked one input cell at a time: the faces of the cell's hexes, by their
@@ -58,11 +59,15 @@ inline constexpr std::size_t kMaxProblems = 8;
 /// owning the cell across. Problem texts, e.g. "rank 1: face (keys 12 13 25 26) of cell
 /// 3,0,1 has no match on rank 0 (cell 2,0,1)". interior_faces counts the faces of two
 /// hexes of this rank's piece (a HexMesh of the piece: n_faces() - n_boundary_faces()).
+/// `scale`: the keys' lattice (piece.hpp lattice_key): 2, the half lattice of one level,
+/// or the 2^D of several levels (a power of two >= 2, Error otherwise); a node's offset in
+/// its cell is then 0..scale per axis and a cell face the plane at 0 or scale.
 [[nodiscard]] PieceCheck check_pieces(MPI_Comm comm, const GridDims& dims, std::span<const HexCell> cells,
                                       std::span<const std::uint64_t> keys, std::span<const std::int32_t> source_cell,
-                                      const CellPartition& partition);
+                                      const CellPartition& partition, std::uint64_t scale = 2);
 /// The same for a piece held as a mesh (its cells; keys.size() must be its point count).
 [[nodiscard]] PieceCheck check_pieces(MPI_Comm comm, const GridDims& dims, const HexMesh& piece, std::span<const std::uint64_t> keys,
-                                      std::span<const std::int32_t> source_cell, const CellPartition& partition);
+                                      std::span<const std::int32_t> source_cell, const CellPartition& partition,
+                                      std::uint64_t scale = 2);
 
 }  // namespace hexdual::dist

@@ -21,17 +21,38 @@
 
 namespace hexdual::dist {
 
-/// The key of half-lattice point (x, y, z) of a grid of `dims` cells (0 <= x <= 2 nx, ...).
-[[nodiscard]] constexpr std::uint64_t half_lattice_key(const GridDims& dims, std::int64_t x, std::int64_t y, std::int64_t z) {
-  const auto sx = static_cast<std::uint64_t>(2 * std::int64_t{dims[0]} + 1);
-  const auto sy = static_cast<std::uint64_t>(2 * std::int64_t{dims[1]} + 1);
+/// The key of point (x, y, z) of the lattice of `scale` points per cell and axis over a
+/// grid of `dims` cells (0 <= x <= scale nx, ...): x + (scale nx + 1) (y + (scale ny + 1) z).
+/// After L levels every node lies at a dyadic point of the grid's index space (each new
+/// node is the mean of 2, 4 or 8 corners of its parent: at most 3 more binary digits a
+/// level); with scale = 2^D for the finest denominator 2^D present its key is exact.
+[[nodiscard]] constexpr std::uint64_t lattice_key(const GridDims& dims, std::uint64_t scale, std::int64_t x, std::int64_t y,
+                                                  std::int64_t z) {
+  const std::uint64_t sx = scale * static_cast<std::uint64_t>(dims[0]) + 1, sy = scale * static_cast<std::uint64_t>(dims[1]) + 1;
   return static_cast<std::uint64_t>(x) + sx * (static_cast<std::uint64_t>(y) + sy * static_cast<std::uint64_t>(z));
 }
-/// One more than the largest key of the grid's half lattice.
-[[nodiscard]] constexpr std::uint64_t half_lattice_keys(const GridDims& dims) {
-  return static_cast<std::uint64_t>(2 * std::int64_t{dims[0]} + 1) * static_cast<std::uint64_t>(2 * std::int64_t{dims[1]} + 1) *
-         static_cast<std::uint64_t>(2 * std::int64_t{dims[2]} + 1);
+/// One more than the largest key of that lattice (UINT64_MAX when it does not fit).
+[[nodiscard]] constexpr std::uint64_t lattice_keys(const GridDims& dims, std::uint64_t scale) {
+  std::uint64_t n = 1;
+  for (int a = 0; a < 3; ++a) {
+    const auto cells = static_cast<std::uint64_t>(dims[a]);
+    if (cells != 0 && scale > (UINT64_MAX - 1) / cells) return UINT64_MAX;
+    const std::uint64_t side = scale * cells + 1;
+    if (n > UINT64_MAX / side) return UINT64_MAX;
+    n *= side;
+  }
+  return n;
 }
+/// The key of half-lattice point (x, y, z) of a grid of `dims` cells (0 <= x <= 2 nx, ...):
+/// lattice_key with scale 2, the nodes of one level.
+[[nodiscard]] constexpr std::uint64_t half_lattice_key(const GridDims& dims, std::int64_t x, std::int64_t y, std::int64_t z) {
+  return lattice_key(dims, 2, x, y, z);
+}
+/// One more than the largest key of the grid's half lattice.
+[[nodiscard]] constexpr std::uint64_t half_lattice_keys(const GridDims& dims) { return lattice_keys(dims, 2); }
+/// Keys are written as Float64 above kInt32Keys; exact only below 2^53 (Float64's
+/// integers): a lattice with more keys is refused.
+inline constexpr std::uint64_t kFloat64Keys = std::uint64_t{1} << 53;
 /// Keys up to this are written as Int32 point data (global_node_id), larger ones as
 /// Float64, which holds every integer below 2^53 exactly (hexdual's attributes are int32
 /// or float64); every piece of one grid uses the same type.
