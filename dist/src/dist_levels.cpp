@@ -8,6 +8,9 @@
 #include "hexdual/core/error.hpp"
 #include "hexdual/core/grid.hpp"
 #include "hexdual/core/hex_tables.hpp"
+#include "hexdual/refine/half_lattice.hpp"
+
+#include "placed_cells.hpp"
 
 namespace hexdual::dist::impl {
 
@@ -67,14 +70,15 @@ DistRefineReport refine_levels(MPI_Comm comm, DistRefineReport rep, HexMesh grid
           index[3 * cell[k] + a] = static_cast<double>(c[a] + static_cast<std::uint32_t>(hex::kCornerCoords[k][a]));
     }
   }
-  // The levels, as one process runs them (the same result on every rank).
+  // The levels before the last, as one process runs them (the same meshes on every rank),
+  // and the last level's plan.
   RefineOptions one = options;
   one.input_quality = false;  // (iteration 0's table: not reported here)
   one.progress = nullptr;
-  RefineResult result = refine_grid(std::move(grid), one, what);
+  LastLevelPlan last = plan_last_level(std::move(grid), one, what);
   rep.template_uses.assign(templates::default_library().size(), 0);
-  for (std::size_t it = 1; it < result.iterations.size(); ++it) {
-    const IterationReport& level = result.iterations[it];
+  for (std::size_t it = 1; it < last.iterations.size(); ++it) {
+    const IterationReport& level = last.iterations[it];
     for (const Zone& z : level.plan.zones)
       if (!z.parts.empty())
         throw RefineError("refine: -o .pvtu (distributed) refines box zones only; level " + std::to_string(level.level) +
@@ -82,65 +86,108 @@ DistRefineReport refine_levels(MPI_Comm comm, DistRefineReport rep, HexMesh grid
     for (std::size_t t = 0; t < level.plan.template_uses.size() && t < rep.template_uses.size(); ++t)
       rep.template_uses[t] += level.plan.template_uses[t];
   }
-  rep.closure = result.iterations.back().closure;
-  HexMesh& mesh = result.mesh;
-  const std::span<const double> index = mesh.vertex_attributes().get<double>(kIndexAttribute);
-  // The keys' lattice: 2^D points per cell and axis, D the finest denominator present
-  // (at least the half lattice's), the same on every rank (the same result).
-  int bits = 1;
-  for (const double x : index) bits = std::max(bits, fraction_bits(x));
-  const std::uint64_t scale = bits <= 60 ? std::uint64_t{1} << bits : 0;
-  if (scale == 0 || lattice_keys(dims, scale) > kFloat64Keys) throw key_overflow(dims, options.levels, bits);
+  if (!last.plan.blocks.empty()) throw RefineError("refine: -o .pvtu (distributed) refines box zones only (block templates)");
+  rep.closure = last.iterations.back().closure;
+  const HexMesh& before = last.mesh.mesh;  // the mesh the last level refines
+  const std::span<const double> index = before.vertex_attributes().get<double>(kIndexAttribute);
+  const std::span<const std::int32_t> source = before.hex_attributes().get<std::int32_t>(keys::source_cell.name);
+  const std::span<const std::int32_t> level = before.hex_attributes().get<std::int32_t>(keys::level.name);
+  const std::span<const std::int32_t> tmpl = before.hex_attributes().get<std::int32_t>(keys::template_index.name);
+  const auto& mask = last.plan.mask;
   // Each hex's grid cell, and the cells' weights for p4est: their output hexes.
-  const std::span<const std::int32_t> source = mesh.hex_attributes().get<std::int32_t>(keys::source_cell.name);
+  PlacedCells placed;
   const std::size_t n_cells = cell_of.size();
   std::vector<std::uint32_t> first(n_cells + 1, 0);
-  for (const std::int32_t s : source) ++first[cell_of[static_cast<std::size_t>(s)] + 1];
+  for (std::uint32_t h = 0; h < before.n_hexes(); ++h)
+    first[cell_of[static_cast<std::size_t>(source[h])] + 1] += static_cast<std::uint32_t>(mask[h] ? placed(mask[h], h).hexes.size() : 1);
+  rep.seconds_plan = since(t0);
+  rep.peak_rss_plan = peak_rss();
   {
-    std::vector<std::uint32_t> weight(n_cells);
-    for (std::size_t g = 0; g < n_cells; ++g) weight[g] = first[g + 1];
-    rep.seconds_plan = since(t0);
-    rep.peak_rss_plan = peak_rss();
     auto t = std::chrono::steady_clock::now();
-    rep.partition = partition_cells(comm, dims, weight);
+    rep.partition = partition_cells(comm, dims, std::span<const std::uint32_t>(first).subspan(1));
     rep.seconds_partition = since(t);
     rep.peak_rss_partition = peak_rss();
   }
   const auto t = std::chrono::steady_clock::now();
+  // The mesh's hexes grouped by cell (ascending in each), for the owned cells only.
+  std::fill(first.begin(), first.end(), 0);
+  for (std::uint32_t h = 0; h < before.n_hexes(); ++h) ++first[cell_of[static_cast<std::size_t>(source[h])] + 1];
   for (std::size_t g = 0; g < n_cells; ++g) first[g + 1] += first[g];
-  std::vector<std::uint32_t> by_cell(mesh.n_hexes());  // hex ids, grouped by cell, ascending in each
+  std::vector<std::uint32_t> by_cell(before.n_hexes());
   {
     std::vector<std::uint32_t> at(first.begin(), first.end() - 1);
-    for (std::uint32_t h = 0; h < mesh.n_hexes(); ++h) by_cell[at[cell_of[static_cast<std::size_t>(source[h])]]++] = h;
+    for (std::uint32_t h = 0; h < before.n_hexes(); ++h) by_cell[at[cell_of[static_cast<std::size_t>(source[h])]]++] = h;
   }
-  // The piece: the owned cells' hexes in cell order, their points in order of first use.
+  // The piece: the owned cells' hexes' templates in cell order, a node made once (by the
+  // first hex that uses it: its corner, edge or face, as instantiate welds them), placed
+  // by the same arithmetic on the same corners (half_lattice.hpp), its index-space
+  // position by the same on the corners' index positions (exact).
   Piece piece;
-  const std::span<const std::int32_t> level = mesh.hex_attributes().get<std::int32_t>(keys::level.name);
-  const std::span<const std::int32_t> tmpl = mesh.hex_attributes().get<std::int32_t>(keys::template_index.name);
-  std::vector<std::uint32_t> point_of(mesh.n_vertices(), kInvalidIndex);
-  const auto S = static_cast<double>(scale);
+  detail::BigVector<Vec3> at_index;  // per point: its position in the grid's index space
+  std::vector<std::uint32_t> node_of_vertex(before.n_vertices(), kInvalidIndex), node_of_edge(before.n_edges(), kInvalidIndex),
+      node_of_face(before.n_faces(), kInvalidIndex), ids;
+  const std::int32_t last_level = options.levels;
   for (const std::uint32_t g : rep.partition.owned)
     for (std::uint32_t i = first[g]; i < first[g + 1]; ++i) {
       const std::uint32_t h = by_cell[i];
-      HexCell out{};
-      const HexCell& c = mesh.cell(HexId(h));
-      for (std::size_t k = 0; k < 8; ++k) {
-        std::uint32_t& p = point_of[c[k]];
-        if (p == kInvalidIndex) {
-          p = static_cast<std::uint32_t>(piece.points.size());
-          piece.points.push_back(mesh.points()[c[k]]);
-          const double* q = index.data() + 3 * std::size_t{c[k]};
-          piece.keys.push_back(lattice_key(dims, scale, static_cast<std::int64_t>(q[0] * S), static_cast<std::int64_t>(q[1] * S),
-                                           static_cast<std::int64_t>(q[2] * S)));
+      const HexId hid(h);
+      const PlacedCell& pc = placed(mask[h], h);
+      const HexCell& corners = before.cell(hid);
+      ids.resize(pc.on.size());
+      HexPoints hp{}, ip{};
+      bool have_points = false;
+      for (std::size_t k = 0; k < pc.on.size(); ++k) {
+        const refine::NodeRef r = pc.on[k];
+        std::uint32_t centre = kInvalidIndex;
+        std::uint32_t* slot = &centre;
+        switch (r.on) {
+          case refine::On::Corner: slot = &node_of_vertex[corners[static_cast<std::size_t>(r.local)]]; break;
+          case refine::On::Edge: slot = &node_of_edge[before.edge(hid, r.local).idx()]; break;
+          case refine::On::Face: slot = &node_of_face[before.face(hid, r.local).idx()]; break;
+          case refine::On::Centre: break;
         }
-        out[k] = p;
+        if (*slot == kInvalidIndex) {
+          if (!have_points) {
+            hp = before.hex_points(hid);
+            for (std::size_t c = 0; c < 8; ++c) {
+              const double* q = index.data() + 3 * std::size_t{corners[c]};
+              ip[c] = Vec3{q[0], q[1], q[2]};
+            }
+            have_points = true;
+          }
+          *slot = static_cast<std::uint32_t>(piece.points.size());
+          piece.points.push_back(refine::node_position(hp, r));
+          at_index.push_back(refine::node_position(ip, r));
+        }
+        ids[k] = *slot;
       }
-      piece.cells.push_back(out);
-      piece.level.push_back(level[h]);
-      piece.template_id.push_back(tmpl[h]);
-      piece.source_cell.push_back(static_cast<std::int32_t>(g));
+      for (const HexCell& tc : pc.hexes) {
+        HexCell out{};
+        for (std::size_t k = 0; k < 8; ++k) out[k] = ids[tc[k]];
+        piece.cells.push_back(out);
+        piece.level.push_back(mask[h] ? last_level : level[h]);
+        piece.template_id.push_back(mask[h] ? pc.template_id : tmpl[h]);
+        piece.source_cell.push_back(static_cast<std::int32_t>(g));
+      }
     }
-  result = RefineResult{};  // (the whole result freed before the piece's data is made)
+  last = LastLevelPlan{};  // (the replicated mesh and plan freed before the piece's data is made)
+  std::vector<std::uint32_t>().swap(by_cell);
+  // The keys' lattice: 2^D points per cell and axis, D the finest denominator of any
+  // rank's nodes (at least the half lattice's).
+  int bits = 1;
+  for (const Vec3& x : at_index)
+    for (int a = 0; a < 3; ++a) bits = std::max(bits, fraction_bits(x[a]));
+  int all_bits = bits;
+  MPI_Allreduce(&bits, &all_bits, 1, MPI_INT, MPI_MAX, comm);
+  rep.bytes_sent += sizeof bits;
+  const std::uint64_t scale = all_bits <= 60 ? std::uint64_t{1} << all_bits : 0;
+  if (scale == 0 || lattice_keys(dims, scale) > kFloat64Keys) throw key_overflow(dims, options.levels, all_bits);
+  const auto S = static_cast<double>(scale);
+  piece.keys.reserve(at_index.size());
+  for (const Vec3& x : at_index)
+    piece.keys.push_back(lattice_key(dims, scale, static_cast<std::int64_t>(x[0] * S), static_cast<std::int64_t>(x[1] * S),
+                                     static_cast<std::int64_t>(x[2] * S)));
+  detail::BigVector<Vec3>().swap(at_index);
   return finish_piece(comm, std::move(rep), std::move(piece), dims, scale, options, out_pvtu, piece_options, t0, t);
 }
 

@@ -38,15 +38,18 @@ void agree(MPI_Comm comm, int rank, int ranks, const std::string& failure, std::
 void refuse_key_overflow(const GridDims& dims, int levels);
 
 /// --levels > 1 (refine_dist.hpp): `grid` is a structured grid of `dims` cells whose hex h
-/// is the grid's cell grid_hex(dims, cell(h)) and lists its corners along the grid's axes
-/// (a box grid, or refine::start_refinement's mesh), `cell_of` per hex that grid_hex id.
-/// Every rank runs refine_grid's levels on the whole grid (the same result everywhere:
-/// the same arithmetic on the same input), with each node's position in the grid's index
-/// space carried as a vertex attribute (exact: the trilinear map at the half lattice of a
-/// parent is a mean of 2, 4 or 8 dyadic numbers), so that its key is that position times
-/// 2^D, D the finest denominator present. p4est partitions the cells by their output
-/// hexes; each rank keeps its owned cells' hexes as its piece. Refuses (RefineError, every
-/// rank alike, nothing written) a level that keeps a concave zone and keys of 2^53 or more.
+/// is the grid's cell cell_of[h] (a grid_hex id) and lists its corners along the grid's
+/// axes (a box grid, or refine::start_refinement's mesh). Every rank runs the levels
+/// before the last and plans the last as one process does (refine::plan_last_level: the
+/// same meshes and masks on every rank, the same arithmetic on the same input), each
+/// node's position in the grid's index space carried as a vertex attribute (exact: the
+/// trilinear map at the half lattice of a parent is a mean of 2, 4 or 8 dyadic numbers).
+/// p4est partitions the cells by the last level's output hexes; each rank instantiates
+/// the last level's templates in its owned cells' hexes only, each node placed as
+/// refine's instantiation places it (half_lattice.hpp, from its parent's corners) and
+/// keyed by its index-space position times 2^D, D the finest denominator of any rank's
+/// nodes (MPI_Allreduce). Refuses (RefineError, every rank alike, nothing written) a
+/// level that keeps a concave zone and keys of 2^53 or more.
 [[nodiscard]] DistRefineReport refine_levels(MPI_Comm comm, DistRefineReport rep, HexMesh grid, const GridDims& dims,
                                              std::span<const std::uint32_t> cell_of, const refine::RefineOptions& options,
                                              const std::string& out_pvtu, const WriteOptions& piece_options,

@@ -206,6 +206,57 @@ RefineResult refine_grid(HexMesh grid, const RefineOptions& options, const std::
   return out;
 }
 
+LastLevelPlan plan_last_level(HexMesh grid, const RefineOptions& options, const std::string& what) {
+  if (options.levels < 1) throw Error("refine: levels must be >= 1");
+  if (options.method != Method::TwoRefinement) throw Error("refine: plan_last_level is 2-refinement's");
+  if (options.regions.empty()) throw Error("refine: no region given");
+  require_finite_points(grid, what);
+  const impl::LevelRun run(options, what);
+  LastLevelPlan out;
+  out.mesh = start_refinement(std::move(grid), what);
+  check_refinement_memory({out.mesh.base_dims[0], out.mesh.base_dims[1], out.mesh.base_dims[2]}, options.regions, options.levels);
+  IterationReport first;
+  first.quality.elements = out.mesh.mesh.n_hexes();
+  out.iterations.push_back(std::move(first));
+  impl::MeshQuality quality(out.mesh, options.input_quality, run.beside);
+  const auto nest = options.nest_by_growing ? impl::nesting_boxes(out.mesh, options.regions, options.levels)
+                                            : std::vector<std::vector<CellBox>>(static_cast<std::size_t>(options.levels) + 1);
+  for (int level = 1; level < options.levels; ++level) {  // as refine_grid's loop
+    IterationReport it;
+    it.level = level;
+    impl::Stopwatch clock;
+    LatticeMesh next = impl::two_refinement_level(run, out.mesh, level, nest[static_cast<std::size_t>(level)], quality, it, clock);
+    quality.settle();
+    out.mesh = std::move(next);
+    out.iterations.push_back(std::move(it));
+  }
+  quality.settle();
+  if (quality.input_table) out.iterations[0].quality = *quality.input_table;
+  // The last level as two_refinement_level plans it (its first attempt).
+  IterationReport it;
+  it.level = options.levels;
+  impl::Stopwatch clock;
+  const impl::Marked marked = impl::mark_level(out.mesh, options, nest[static_cast<std::size_t>(options.levels)], options.levels);
+  impl::Planned planned = impl::ConcaveFallback(options.closure).close_and_plan(out.mesh, marked.cells, options);
+  if (!planned.problems.empty()) {
+    const PlanProblem& p = planned.problems.front();
+    throw RefineError("refine: the level " + std::to_string(options.levels) + " plan is not sound:\n  " +
+                      std::string(rule_name(p.rule)) + ": " + p.where + ": " + p.detail +
+                      (planned.problems.size() > 1 ? "\n  ... and " + std::to_string(planned.problems.size() - 1) + " more" : ""));
+  }
+  it.closure = std::move(planned.closure);
+  out.plan = std::move(planned.plan);
+  it.plan.resolution = out.plan.resolution;
+  it.plan.dims = out.plan.dims;
+  it.plan.zones = out.plan.zones;
+  it.plan.refined_hexes = out.plan.refined_hexes;
+  it.plan.output_hexes = out.plan.output_hexes;
+  it.plan.template_uses = out.plan.template_uses;
+  it.seconds_plan = clock.lap();
+  out.iterations.push_back(std::move(it));
+  return out;
+}
+
 namespace {
 
 /// What refine() and plan_mesh() check first on a mesh that is not a grid.

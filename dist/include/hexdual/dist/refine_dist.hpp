@@ -24,13 +24,14 @@
 // the same hexes, corners and points, in another order.
 //
 // Several levels (RefineOptions::levels > 1, dist/src/dist_levels.hpp): every rank runs
-// refine_grid's levels on the whole grid (the same result on every rank), each node's
-// position in the grid's index space carried through the levels (exact: means of 2, 4 or
-// 8 dyadic numbers); p4est partitions the cells weighted by their output hexes, and each
-// rank keeps its owned cells' hexes, a node's key its index-space position times 2^D (D:
-// the finest denominator present, piece.hpp lattice_key), then checks and writes as above.
-// The result is one process's exactly; the work and memory per rank are one process's
-// too (not distributed yet: docs/limits.md#distributed).
+// the levels before the last on the whole grid and plans the last (refine::plan_last_level:
+// the same meshes and masks on every rank), each node's position in the grid's index
+// space carried through the levels (exact: means of 2, 4 or 8 dyadic numbers); p4est
+// partitions the cells weighted by the last level's output hexes, and each rank
+// instantiates the last level in its owned cells only, a node's key its index-space
+// position times 2^D (D: the finest denominator present, piece.hpp lattice_key), then
+// checks and writes as above. The result is one process's exactly; the levels before the
+// last are replicated on every rank (docs/limits.md#distributed), the last is not.
 //
 // Refused (RefineError, on every rank alike, before anything is written): levels < 1, a
 // method other than 2-refinement, smoothing (RefineOptions::smooth, freeze_unrefined), a

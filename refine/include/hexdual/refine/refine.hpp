@@ -251,6 +251,24 @@ struct PlanOnly {
 };
 [[nodiscard]] PlanOnly plan_grid(HexMesh grid, const RefineOptions& options, const std::string& what = "the mesh");
 
+/// refine_grid's 2-refinement up to the last level's plan, for a caller that instantiates
+/// that level itself, piece by piece (dist/: each rank its own cells' hexes): levels
+/// 1 .. options.levels - 1 run as refine_grid runs them (the same meshes), then the last
+/// level is marked, closed and planned as refine_grid plans it (the same zones, orders
+/// and masks) but not instantiated. iterations: [0] the input, then each level before the
+/// last as refine_grid reports it, then the last level's closure and plan (masks kept).
+/// Preconditions as refine_grid, method 2-refinement (Error otherwise); throws as
+/// refine_grid for the levels before the last and for the last's closure and plan (a
+/// plan with problems: RefineError). The concave fallback of the last level after its
+/// instantiation (closure step "valid", refine_grid's checks) is not run: a caller that
+/// cannot take the plan's block templates refuses them.
+struct LastLevelPlan {
+  LatticeMesh mesh;  ///< after levels - 1 levels (the input grid's lattice view when levels = 1)
+  RefinementPlan plan;
+  std::vector<IterationReport> iterations;
+};
+[[nodiscard]] LastLevelPlan plan_last_level(HexMesh grid, const RefineOptions& options, const std::string& what = "the mesh");
+
 /// Whether refine() takes the grid path: the mesh is one structured block (numbered as a
 /// grid, or recognised as one: core/grid.hpp recognise_structured; O(n)).
 [[nodiscard]] bool is_structured_grid(const HexMesh& mesh);
