@@ -121,12 +121,57 @@ DistRefineReport refine_levels(MPI_Comm comm, DistRefineReport rep, HexMesh grid
   // The piece: the owned cells' hexes' templates in cell order, a node made once (by the
   // first hex that uses it: its corner, edge or face, as instantiate welds them), placed
   // by the same arithmetic on the same corners (half_lattice.hpp), its index-space
-  // position by the same on the corners' index positions (exact).
+  // position by the same on the corners' index positions (exact). Two passes, as
+  // make_piece: the nodes numbered in first-use order and the arrays sized exactly (no
+  // growth by doubling), then filled; a node is new when its id is the next point's.
+  // Its key first on the lattice of 2^B points per cell, B = the previous mesh's finest
+  // denominator + 3 (a level adds at most 3 binary digits: the mean of 8 corners), then
+  // on the finest lattice any rank's nodes need (MPI_Allreduce), which every rank agrees.
+  int before_bits = 1;
+  for (const double x : index) before_bits = std::max(before_bits, fraction_bits(x));
+  const int bound_bits = before_bits + 3;
+  if (bound_bits > 60 || lattice_keys(dims, std::uint64_t{1} << bound_bits) == UINT64_MAX)
+    throw key_overflow(dims, options.levels, bound_bits);
+  const std::uint64_t bound = std::uint64_t{1} << bound_bits;
   Piece piece;
-  detail::BigVector<Vec3> at_index;  // per point: its position in the grid's index space
   std::vector<std::uint32_t> node_of_vertex(before.n_vertices(), kInvalidIndex), node_of_edge(before.n_edges(), kInvalidIndex),
       node_of_face(before.n_faces(), kInvalidIndex), ids;
+  auto slot_of = [&](const HexId hid, const HexCell& corners, refine::NodeRef r) -> std::uint32_t* {
+    switch (r.on) {
+      case refine::On::Corner: return &node_of_vertex[corners[static_cast<std::size_t>(r.local)]];
+      case refine::On::Edge: return &node_of_edge[before.edge(hid, r.local).idx()];
+      case refine::On::Face: return &node_of_face[before.face(hid, r.local).idx()];
+      case refine::On::Centre: break;
+    }
+    return nullptr;  // a hex's centre: its own node
+  };
+  std::uint32_t n_points = 0;
+  std::size_t n_hexes = 0;
+  for (const std::uint32_t g : rep.partition.owned)
+    for (std::uint32_t i = first[g]; i < first[g + 1]; ++i) {
+      const std::uint32_t h = by_cell[i];
+      const HexId hid(h);
+      const PlacedCell& pc = placed(mask[h], h);
+      const HexCell& corners = before.cell(hid);
+      for (const refine::NodeRef r : pc.on) {
+        std::uint32_t* slot = slot_of(hid, corners, r);
+        if (!slot) {
+          ++n_points;
+        } else if (*slot == kInvalidIndex) {
+          *slot = n_points++;
+        }
+      }
+      n_hexes += pc.hexes.size();
+    }
+  piece.points.reserve(n_points);
+  piece.keys.reserve(n_points);
+  piece.cells.reserve(n_hexes);
+  piece.level.reserve(n_hexes);
+  piece.template_id.reserve(n_hexes);
+  piece.source_cell.reserve(n_hexes);
   const std::int32_t last_level = options.levels;
+  const auto B = static_cast<double>(bound);
+  int bits = 1;
   for (const std::uint32_t g : rep.partition.owned)
     for (std::uint32_t i = first[g]; i < first[g + 1]; ++i) {
       const std::uint32_t h = by_cell[i];
@@ -138,28 +183,23 @@ DistRefineReport refine_levels(MPI_Comm comm, DistRefineReport rep, HexMesh grid
       bool have_points = false;
       for (std::size_t k = 0; k < pc.on.size(); ++k) {
         const refine::NodeRef r = pc.on[k];
-        std::uint32_t centre = kInvalidIndex;
-        std::uint32_t* slot = &centre;
-        switch (r.on) {
-          case refine::On::Corner: slot = &node_of_vertex[corners[static_cast<std::size_t>(r.local)]]; break;
-          case refine::On::Edge: slot = &node_of_edge[before.edge(hid, r.local).idx()]; break;
-          case refine::On::Face: slot = &node_of_face[before.face(hid, r.local).idx()]; break;
-          case refine::On::Centre: break;
-        }
-        if (*slot == kInvalidIndex) {
-          if (!have_points) {
-            hp = before.hex_points(hid);
-            for (std::size_t c = 0; c < 8; ++c) {
-              const double* q = index.data() + 3 * std::size_t{corners[c]};
-              ip[c] = Vec3{q[0], q[1], q[2]};
-            }
-            have_points = true;
+        const std::uint32_t* slot = slot_of(hid, corners, r);
+        const std::uint32_t id = slot ? *slot : static_cast<std::uint32_t>(piece.points.size());
+        ids[k] = id;
+        if (id != piece.points.size()) continue;
+        if (!have_points) {
+          hp = before.hex_points(hid);
+          for (std::size_t c = 0; c < 8; ++c) {
+            const double* q = index.data() + 3 * std::size_t{corners[c]};
+            ip[c] = Vec3{q[0], q[1], q[2]};
           }
-          *slot = static_cast<std::uint32_t>(piece.points.size());
-          piece.points.push_back(refine::node_position(hp, r));
-          at_index.push_back(refine::node_position(ip, r));
+          have_points = true;
         }
-        ids[k] = *slot;
+        piece.points.push_back(refine::node_position(hp, r));
+        const Vec3 x = refine::node_position(ip, r);
+        for (int a = 0; a < 3; ++a) bits = std::max(bits, fraction_bits(x[a]));
+        piece.keys.push_back(lattice_key(dims, bound, static_cast<std::int64_t>(x[0] * B), static_cast<std::int64_t>(x[1] * B),
+                                         static_cast<std::int64_t>(x[2] * B)));
       }
       for (const HexCell& tc : pc.hexes) {
         HexCell out{};
@@ -172,22 +212,21 @@ DistRefineReport refine_levels(MPI_Comm comm, DistRefineReport rep, HexMesh grid
     }
   last = LastLevelPlan{};  // (the replicated mesh and plan freed before the piece's data is made)
   std::vector<std::uint32_t>().swap(by_cell);
-  // The keys' lattice: 2^D points per cell and axis, D the finest denominator of any
-  // rank's nodes (at least the half lattice's).
-  int bits = 1;
-  for (const Vec3& x : at_index)
-    for (int a = 0; a < 3; ++a) bits = std::max(bits, fraction_bits(x[a]));
   int all_bits = bits;
   MPI_Allreduce(&bits, &all_bits, 1, MPI_INT, MPI_MAX, comm);
   rep.bytes_sent += sizeof bits;
-  const std::uint64_t scale = all_bits <= 60 ? std::uint64_t{1} << all_bits : 0;
-  if (scale == 0 || lattice_keys(dims, scale) > kFloat64Keys) throw key_overflow(dims, options.levels, all_bits);
-  const auto S = static_cast<double>(scale);
-  piece.keys.reserve(at_index.size());
-  for (const Vec3& x : at_index)
-    piece.keys.push_back(lattice_key(dims, scale, static_cast<std::int64_t>(x[0] * S), static_cast<std::int64_t>(x[1] * S),
-                                     static_cast<std::int64_t>(x[2] * S)));
-  detail::BigVector<Vec3>().swap(at_index);
+  if (all_bits > bound_bits) throw Error("dist: a node of the last level is finer than 2^" + std::to_string(bound_bits));  // (cannot be)
+  const std::uint64_t scale = std::uint64_t{1} << all_bits;
+  if (lattice_keys(dims, scale) > kFloat64Keys) throw key_overflow(dims, options.levels, all_bits);
+  if (scale != bound) {  // the keys from the bound's lattice to the finest one needed (exact: a shift)
+    const std::uint64_t bx = bound * static_cast<std::uint64_t>(dims[0]) + 1, bxy = bx * (bound * static_cast<std::uint64_t>(dims[1]) + 1);
+    const int shift = bound_bits - all_bits;
+    for (std::uint64_t& key : piece.keys) {
+      const std::uint64_t z = key / bxy, y = key % bxy / bx, x = key % bx;
+      key = lattice_key(dims, scale, static_cast<std::int64_t>(x >> shift), static_cast<std::int64_t>(y >> shift),
+                        static_cast<std::int64_t>(z >> shift));
+    }
+  }
   return finish_piece(comm, std::move(rep), std::move(piece), dims, scale, options, out_pvtu, piece_options, t0, t);
 }
 

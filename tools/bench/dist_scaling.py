@@ -6,8 +6,11 @@ rank's peak resident set (at the end and after each phase) and the bytes it pass
 faces included), the faces matched across ranks, and the octants p4est shipped. Measure on a quiet machine (the script prints the load average first).
 
     tools/bench/dist_scaling.py [--build build] [--ranks 1,2,4] [--side 128] [--weak-side 64] [--out DIR]
+                                [--levels L] [--margin M] [--no-weak]
 
-Strong: --grid S^3 with the centred (S/2)^3 box, every rank count. Weak: per rank count
+Strong: --grid S^3 with the centred box from M to S-M-1 (default M = S/4: (S/2)^3 cells),
+every rank count. --levels L refines every box L times (a box spec is the region its
+input cells cover, at every level). Weak: per rank count
 N, a grid of N slabs of W^3 (W x W x N*W cells) with a centred box of (W/2)^3 cells per
 slab along z, so each rank has about the same work. Ranks above the cores are
 oversubscribed (--oversubscribe): their times then measure sharing, not scaling.
@@ -21,10 +24,12 @@ import tempfile
 import time
 
 
-def run(build, ranks, grid, regions, out):
+def run(build, ranks, grid, regions, out, levels=1):
     cmd = ["mpirun", "--oversubscribe", "-np", str(ranks), os.path.join(build, "tools", "hexdual"), "refine", "--grid", grid]
     for r in regions:
         cmd += ["--region", r]
+    if levels > 1:
+        cmd += ["--levels", str(levels)]
     cmd += ["-o", out, "--binary", "--json"]
     env = dict(os.environ, OMPI_ALLOW_RUN_AS_ROOT="1", OMPI_ALLOW_RUN_AS_ROOT_CONFIRM="1")
     t0 = time.monotonic()
@@ -57,6 +62,9 @@ def main():
     ap.add_argument("--side", type=int, default=128)
     ap.add_argument("--weak-side", type=int, default=64)
     ap.add_argument("--out", default=None)
+    ap.add_argument("--levels", type=int, default=1)
+    ap.add_argument("--margin", type=int, default=None, help="the strong box's distance from the grid's faces (default side/4)")
+    ap.add_argument("--no-weak", action="store_true", help="the strong runs only")
     a = ap.parse_args()
     ranks = [int(x) for x in a.ranks.split(",")]
     print(f"load average {os.getloadavg()[0]:.2f} on {os.cpu_count()} cores")
@@ -66,15 +74,18 @@ def main():
           "peak RSS MiB after input / plan / partition / piece (max rank) |")
     print("|" + "---|" * 17)
     with tempfile.TemporaryDirectory(dir=a.out) as d:
-        S, h = a.side, a.side // 4
+        S = a.side
+        h = a.side // 4 if a.margin is None else a.margin
         for n in ranks:
             cmd, wall, rep = run(a.build, n, f"{S}x{S}x{S}", [f"box:{h}-{S - h - 1},{h}-{S - h - 1},{h}-{S - h - 1}"],
-                                 os.path.join(d, f"strong{n}.pvtu"))
+                                 os.path.join(d, f"strong{n}.pvtu"), a.levels)
             row("strong", n, cmd, wall, rep)
+        if a.no_weak:
+            return
         W, q = a.weak_side, a.weak_side // 4
         for n in ranks:
             boxes = [f"box:{q}-{W - q - 1},{q}-{W - q - 1},{k * W + q}-{k * W + W - q - 1}" for k in range(n)]
-            cmd, wall, rep = run(a.build, n, f"{W}x{W}x{n * W}", boxes, os.path.join(d, f"weak{n}.pvtu"))
+            cmd, wall, rep = run(a.build, n, f"{W}x{W}x{n * W}", boxes, os.path.join(d, f"weak{n}.pvtu"), a.levels)
             row("weak", n, cmd, wall, rep)
 
 
