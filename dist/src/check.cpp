@@ -43,10 +43,13 @@ PieceCheck check_pieces(MPI_Comm comm, const GridDims& dims, const HexMesh& piec
   return check_pieces(comm, dims, piece.cells(), keys, source_cell, partition, scale);
 }
 
-PieceCheck check_pieces(MPI_Comm comm, const GridDims& dims, std::span<const HexCell> cells, std::span<const std::uint64_t> keys,
-                        std::span<const std::int32_t> source_cell, const CellPartition& partition, std::uint64_t scale) {
-  if (scale < 2 || (scale & (scale - 1)) != 0)
-    throw Error("dist: check_pieces: key scale " + std::to_string(scale) + " is not a power of two >= 2");
+namespace {
+
+/// check_pieces on keys of `scale` points per cell and axis; kHalf: scale is 2 (one
+/// level's half lattice, the hot case: a node's offsets by two comparisons per axis).
+template <bool kHalf>
+PieceCheck check_cells(MPI_Comm comm, const GridDims& dims, std::span<const HexCell> cells, std::span<const std::uint64_t> keys,
+                       std::span<const std::int32_t> source_cell, const CellPartition& partition, std::uint64_t scale) {
   int rank = 0, ranks = 1;
   MPI_Comm_rank(comm, &rank);
   MPI_Comm_size(comm, &ranks);
@@ -83,14 +86,14 @@ PieceCheck check_pieces(MPI_Comm comm, const GridDims& dims, std::span<const Hex
   }
   run_at.push_back(cells.size());
   // Key strides of the lattice of `scale` points per cell and axis: key = x + sx (y + sy z).
-  const auto S = static_cast<std::int64_t>(scale);
+  const std::int64_t S = kHalf ? 2 : static_cast<std::int64_t>(scale);
   const auto sx = S * dims[0] + 1, sxy = sx * (S * dims[1] + 1);
   // A node's offset along an axis from the cell's corner 0, its key's part `d` there over
   // the stride: two comparisons on the half lattice (the one-level path's hot loop), a
   // division on finer lattices; clamped to 0..S, the rest left in d for the x test.
   auto along = [S](std::int64_t& d, std::int64_t stride) {
     std::int64_t q = 0;
-    if (S == 2) {
+    if constexpr (kHalf) {
       q = d >= 2 * stride ? 2 : d >= stride ? 1 : 0;
     } else if (d >= 0) {
       q = std::min(d / stride, S);
@@ -328,6 +331,16 @@ PieceCheck check_pieces(MPI_Comm comm, const GridDims& dims, std::span<const Hex
   MPI_Allreduce(&out.problem_count, &out.all_problems, 1, MPI_UINT64_T, MPI_SUM, comm);
   out.bytes_sent += sizeof(std::uint64_t);
   return out;
+}
+
+}  // namespace
+
+PieceCheck check_pieces(MPI_Comm comm, const GridDims& dims, std::span<const HexCell> cells, std::span<const std::uint64_t> keys,
+                        std::span<const std::int32_t> source_cell, const CellPartition& partition, std::uint64_t scale) {
+  if (scale < 2 || (scale & (scale - 1)) != 0)
+    throw Error("dist: check_pieces: key scale " + std::to_string(scale) + " is not a power of two >= 2");
+  return scale == 2 ? check_cells<true>(comm, dims, cells, keys, source_cell, partition, scale)
+                    : check_cells<false>(comm, dims, cells, keys, source_cell, partition, scale);
 }
 
 }  // namespace hexdual::dist
