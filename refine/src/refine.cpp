@@ -214,7 +214,10 @@ LastLevelPlan plan_last_level(HexMesh grid, const RefineOptions& options, const 
   const impl::LevelRun run(options, what);
   LastLevelPlan out;
   out.mesh = start_refinement(std::move(grid), what);
-  check_refinement_memory({out.mesh.base_dims[0], out.mesh.base_dims[1], out.mesh.base_dims[2]}, options.regions, options.levels);
+  // The memory budget of the levels it builds (not the last: the caller builds that, in
+  // pieces).
+  if (options.levels > 1)
+    check_refinement_memory({out.mesh.base_dims[0], out.mesh.base_dims[1], out.mesh.base_dims[2]}, options.regions, options.levels - 1);
   IterationReport first;
   first.quality.elements = out.mesh.mesh.n_hexes();
   out.iterations.push_back(std::move(first));

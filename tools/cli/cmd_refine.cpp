@@ -303,8 +303,9 @@ int run(int argc, char** argv) {
     const auto d = cli::parse_dims(*args.get("grid"), 3, "--grid");
     for (long v : d)
       if (v > 4096) throw cli::UsageError("--grid: cell counts must be at most 4096");
-    // The memory budget before the grid is built (a 216^3 grid is 3 GB by itself).
-    check_refinement_memory({int(d[0]), int(d[1]), int(d[2])}, o.regions, o.levels);
+    // The memory budget before the grid is built (a 216^3 grid is 3 GB by itself); -o .pvtu
+    // builds the levels before the last whole on every rank, the last in pieces.
+    check_refinement_memory({int(d[0]), int(d[1]), int(d[2])}, o.regions, by_points ? std::max(1, o.levels - 1) : o.levels);
     const GridDims dims{int(d[0]), int(d[1]), int(d[2])};
     const Vec3 extent{double(d[0]), double(d[1]), double(d[2])};
     if (by_points) {
@@ -328,7 +329,7 @@ int run(int argc, char** argv) {
       if (dv.size() != 1 || !(dv[0] > 0)) throw cli::UsageError("--depth: expected one positive number");
       t.depth = dv[0];
     }
-    check_refinement_memory({t.columns_x, t.columns_y, t.layers}, o.regions, o.levels);
+    check_refinement_memory({t.columns_x, t.columns_y, t.layers}, o.regions, by_points ? std::max(1, o.levels - 1) : o.levels);
     if (by_points) {
       TerrainGrid record;
       const TerrainColumns cols = terrain_columns(read_esri_ascii(*args.get("dem")), t, record);

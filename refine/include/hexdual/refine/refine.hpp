@@ -258,7 +258,8 @@ struct PlanOnly {
 /// and masks) but not instantiated. iterations: [0] the input, then each level before the
 /// last as refine_grid reports it, then the last level's closure and plan (masks kept).
 /// Preconditions as refine_grid, method 2-refinement (Error otherwise); throws as
-/// refine_grid for the levels before the last and for the last's closure and plan (a
+/// refine_grid for the levels before the last (the memory budget: of those levels only)
+/// and for the last's closure and plan (a
 /// plan with problems: RefineError). The concave fallback of the last level after its
 /// instantiation (closure step "valid", refine_grid's checks) is not run: a caller that
 /// cannot take the plan's block templates refuses them.
