@@ -172,3 +172,61 @@ TEST_CASE("window plan: bad input is refused naming the zone or the window", "[r
              Catch::Contains("window 0-4,0-0,0-0 is not a box of the grid's cells"));
   CHECK_THAT(message([&] { (void)window_masks(bz, CellBox{}); }), Catch::Contains("is not a box"));
 }
+
+TEST_CASE("plan_last_level: its mesh and plan, instantiated, are refine_grid's result at levels 1-3", "[refine][window]") {
+  // The truth is refine_grid itself: the last level's plan instantiated on the mesh before
+  // it (instantiate_plan) must give the same points bit for bit and the same hexes in the
+  // same order, and the same level attribute; the zones and orders as refine_grid reports.
+  std::mt19937 rng(2506);
+#ifdef HEXDUAL_TEST_SANITIZED
+  const int trials = 6;
+#else
+  const int trials = 24;
+#endif
+  int compared = 0;
+  for (int t = 0; t < trials; ++t) {
+    auto pick = [&](int lo, int hi) { return std::uniform_int_distribution<int>(lo, hi)(rng); };
+    const int levels = 1 + t % 3;
+    const int cap = levels == 1 ? 9 : levels == 2 ? 7 : 5;
+    const GridDims d{pick(2, cap), pick(2, cap), pick(2, cap)};
+    RefineOptions o;
+    for (const std::string& s : random_region(rng, d)) o.regions.push_back(parse_region(s));
+    o.levels = levels;
+    o.concave = false;
+    o.threads = 1;
+    const bool perturbed = t % 2 == 1;
+    const unsigned seed = static_cast<unsigned>(rng());
+    auto grid = [&] { return perturbed ? perturbed_grid(d, seed) : box_grid(d, {double(d[0]), double(d[1]), double(d[2])}); };
+    INFO(d[0] << "x" << d[1] << "x" << d[2] << " levels " << levels << (perturbed ? " perturbed" : ""));
+    std::optional<RefineResult> one;
+    try {
+      one = refine_grid(grid(), o);
+    } catch (const Error&) {
+      CHECK_THROWS(plan_last_level(grid(), o));  // refused alike
+      continue;
+    }
+    const LastLevelPlan last = plan_last_level(grid(), o);
+    REQUIRE(last.iterations.size() == one->iterations.size());
+    CHECK(last.mesh.resolution == levels - 1);
+    const RefinementPlan& want = one->iterations.back().plan;
+    REQUIRE(last.plan.zones.size() == want.zones.size());
+    for (std::size_t z = 0; z < want.zones.size(); ++z) {
+      CHECK(last.plan.zones[z].urz == want.zones[z].urz);
+      CHECK(last.plan.zones[z].order == want.zones[z].order);
+    }
+    const LatticeMesh got = instantiate_plan(last.mesh, last.plan, levels);
+    REQUIRE(got.mesh.n_hexes() == one->mesh.n_hexes());
+    REQUIRE(got.mesh.n_vertices() == one->mesh.n_vertices());
+    CHECK(std::equal(got.mesh.cells().begin(), got.mesh.cells().end(), one->mesh.cells().begin()));
+    bool same_points = true;
+    for (std::size_t v = 0; v < got.mesh.n_vertices(); ++v) {
+      const Vec3 a = got.mesh.points()[v], b = one->mesh.points()[v];
+      same_points = same_points && a.x == b.x && a.y == b.y && a.z == b.z;
+    }
+    CHECK(same_points);
+    const std::span<const std::int32_t> lv = got.mesh.hex_attributes().get(keys::level), lw = one->mesh.hex_attributes().get(keys::level);
+    CHECK(std::equal(lv.begin(), lv.end(), lw.begin()));
+    ++compared;
+  }
+  CHECK(compared >= trials / 2);
+}
