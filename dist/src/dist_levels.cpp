@@ -1,5 +1,6 @@
-// refine_levels (dist_levels.hpp): --levels > 1 distributed by running the one-process
-// levels on every rank and keeping each rank's owned cells' hexes, named by exact keys.
+// refine_levels (dist_levels.hpp): --levels > 1, the levels before the last run as one
+// process runs them on every rank, the last instantiated in each rank's owned cells only,
+// its nodes named by exact keys from their index-space positions.
 #include "dist_levels.hpp"
 
 #include <algorithm>
@@ -17,8 +18,8 @@ namespace hexdual::dist::impl {
 namespace {
 
 /// The vertex attribute carrying each node's position in the grid's index space through
-/// the levels (instantiate's trilinear interpolation of vertex attributes); removed from
-/// the result before anything is written.
+/// the levels (instantiate's trilinear interpolation of vertex attributes); the pieces'
+/// point data is global_node_id alone, so it is never written.
 constexpr const char* kIndexAttribute = "hexdual_dist_index_position";
 
 /// The binary digits after the point of x, a dyadic rational (61: more than 60).
@@ -33,14 +34,17 @@ int fraction_bits(double x) {
 
 /// The refusal of keys that Float64 would not hold exactly.
 refine::RefineError key_overflow(const GridDims& dims, int levels, int bits) {
-  return refine::RefineError("refine: -o .pvtu (distributed): the node keys of the " + std::to_string(dims[0]) + "x" + std::to_string(dims[1]) +
-                     "x" + std::to_string(dims[2]) + " grid at --levels " + std::to_string(levels) + " (2^" + std::to_string(bits) +
-                     " points per cell and axis) would pass 2^53, which global_node_id (Float64) holds exactly; refused");
+  return refine::RefineError("refine: -o .pvtu (distributed): the node keys of the " + std::to_string(dims[0]) + "x" +
+                             std::to_string(dims[1]) + "x" + std::to_string(dims[2]) + " grid at --levels " + std::to_string(levels) +
+                             " (2^" + std::to_string(bits) +
+                             " points per cell and axis) would pass 2^53, which global_node_id (Float64) holds exactly; refused");
 }
 
 }  // namespace
 
 void refuse_key_overflow(const GridDims& dims, int levels) {
+  // The last level's URZ children are cells of resolution `levels` (closure refuses a
+  // level with nothing to refine), so its nodes need 2^levels points per cell at least.
   if (levels > 60 || lattice_keys(dims, std::uint64_t{1} << std::max(levels, 1)) > kFloat64Keys)
     throw key_overflow(dims, levels, levels);
 }
