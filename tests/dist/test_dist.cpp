@@ -309,6 +309,10 @@ bool compare_with_one_process(const dfx::Case& c, int trial, const fs::path& dir
   } catch (const Error&) {
     dist_failed = true;
   }
+  // The distributed check's face counts over all ranks (a face shared by two ranks is
+  // counted by both), for the one-process mesh's face table below.
+  std::uint64_t counts[3] = {rep.check.interior_faces, rep.check.shared_faces, rep.check.boundary_faces}, sums[3] = {};
+  MPI_Allreduce(counts, sums, 3, MPI_UINT64_T, MPI_SUM, MPI_COMM_WORLD);
   if (mpi_rank() != 0) return false;
   bool one_failed = false;
   refine::RefineResult one;
@@ -352,6 +356,11 @@ bool compare_with_one_process(const dfx::Case& c, int trial, const fs::path& dir
   const auto& rank = glued.hex_attributes().get<std::int32_t>(keys::rank.name);
   for (int r = 0; r < mpi_size(); ++r)
     CHECK(std::uint64_t(std::count(rank.begin(), rank.end(), r)) == rep.hexes_per_rank[std::size_t(r)]);
+  // Every face of the result paired by the distributed check (on the half lattice, or
+  // the 2^D lattice of several levels) exactly as the one-process mesh's kernel has them.
+  CHECK(sums[0] + sums[1] / 2 + sums[2] == one.mesh.n_faces());
+  CHECK(sums[2] == one.mesh.n_boundary_faces());
+  CHECK(sums[1] % 2 == 0);
   const ConformityReport check = check_conformity(glued);
   CHECK(check.conforming);
   CHECK(check.dangling_chords == 0);
