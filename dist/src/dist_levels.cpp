@@ -149,24 +149,27 @@ DistRefineReport refine_levels(MPI_Comm comm, DistRefineReport rep, HexMesh grid
     }
     return nullptr;  // a hex's centre: its own node
   };
+  // fn(g, h, pc, corners) for each hex h of the owned cells g, in cell order (both passes).
+  auto for_owned_hexes = [&](auto&& fn) {
+    for (const std::uint32_t g : rep.partition.owned)
+      for (std::uint32_t i = first[g]; i < first[g + 1]; ++i) {
+        const std::uint32_t h = by_cell[i];
+        fn(g, HexId(h), placed(mask[h], h), before.cell(HexId(h)));
+      }
+  };
   std::uint32_t n_points = 0;
   std::size_t n_hexes = 0;
-  for (const std::uint32_t g : rep.partition.owned)
-    for (std::uint32_t i = first[g]; i < first[g + 1]; ++i) {
-      const std::uint32_t h = by_cell[i];
-      const HexId hid(h);
-      const PlacedCell& pc = placed(mask[h], h);
-      const HexCell& corners = before.cell(hid);
-      for (const refine::NodeRef r : pc.on) {
-        std::uint32_t* slot = slot_of(hid, corners, r);
-        if (!slot) {
-          ++n_points;
-        } else if (*slot == kInvalidIndex) {
-          *slot = n_points++;
-        }
+  for_owned_hexes([&](std::uint32_t, const HexId hid, const PlacedCell& pc, const HexCell& corners) {
+    for (const refine::NodeRef r : pc.on) {
+      std::uint32_t* slot = slot_of(hid, corners, r);
+      if (!slot) {
+        ++n_points;
+      } else if (*slot == kInvalidIndex) {
+        *slot = n_points++;
       }
-      n_hexes += pc.hexes.size();
     }
+    n_hexes += pc.hexes.size();
+  });
   piece.points.reserve(n_points);
   piece.keys.reserve(n_points);
   piece.cells.reserve(n_hexes);
@@ -176,44 +179,40 @@ DistRefineReport refine_levels(MPI_Comm comm, DistRefineReport rep, HexMesh grid
   const std::int32_t last_level = options.levels;
   const auto B = static_cast<double>(bound);
   int bits = 1;
-  for (const std::uint32_t g : rep.partition.owned)
-    for (std::uint32_t i = first[g]; i < first[g + 1]; ++i) {
-      const std::uint32_t h = by_cell[i];
-      const HexId hid(h);
-      const PlacedCell& pc = placed(mask[h], h);
-      const HexCell& corners = before.cell(hid);
-      ids.resize(pc.on.size());
-      HexPoints hp{}, ip{};
-      bool have_points = false;
-      for (std::size_t k = 0; k < pc.on.size(); ++k) {
-        const refine::NodeRef r = pc.on[k];
-        const std::uint32_t* slot = slot_of(hid, corners, r);
-        const std::uint32_t id = slot ? *slot : static_cast<std::uint32_t>(piece.points.size());
-        ids[k] = id;
-        if (id != piece.points.size()) continue;
-        if (!have_points) {
-          hp = before.hex_points(hid);
-          for (std::size_t c = 0; c < 8; ++c) {
-            const double* q = index.data() + 3 * std::size_t{corners[c]};
-            ip[c] = Vec3{q[0], q[1], q[2]};
-          }
-          have_points = true;
+  for_owned_hexes([&](std::uint32_t g, const HexId hid, const PlacedCell& pc, const HexCell& corners) {
+    const std::uint32_t h = hid.idx();
+    ids.resize(pc.on.size());
+    HexPoints hp{}, ip{};
+    bool have_points = false;
+    for (std::size_t k = 0; k < pc.on.size(); ++k) {
+      const refine::NodeRef r = pc.on[k];
+      const std::uint32_t* slot = slot_of(hid, corners, r);
+      const std::uint32_t id = slot ? *slot : static_cast<std::uint32_t>(piece.points.size());
+      ids[k] = id;
+      if (id != piece.points.size()) continue;
+      if (!have_points) {
+        hp = before.hex_points(hid);
+        for (std::size_t c = 0; c < 8; ++c) {
+          const double* q = index.data() + 3 * std::size_t{corners[c]};
+          ip[c] = Vec3{q[0], q[1], q[2]};
         }
-        piece.points.push_back(refine::node_position(hp, r));
-        const Vec3 x = refine::node_position(ip, r);
-        for (int a = 0; a < 3; ++a) bits = std::max(bits, fraction_bits(x[a]));
-        piece.keys.push_back(lattice_key(dims, bound, static_cast<std::int64_t>(x[0] * B), static_cast<std::int64_t>(x[1] * B),
-                                         static_cast<std::int64_t>(x[2] * B)));
+        have_points = true;
       }
-      for (const HexCell& tc : pc.hexes) {
-        HexCell out{};
-        for (std::size_t k = 0; k < 8; ++k) out[k] = ids[tc[k]];
-        piece.cells.push_back(out);
-        piece.level.push_back(mask[h] ? last_level : level[h]);
-        piece.template_id.push_back(mask[h] ? pc.template_id : tmpl[h]);
-        piece.source_cell.push_back(static_cast<std::int32_t>(g));
-      }
+      piece.points.push_back(refine::node_position(hp, r));
+      const Vec3 x = refine::node_position(ip, r);
+      for (int a = 0; a < 3; ++a) bits = std::max(bits, fraction_bits(x[a]));
+      piece.keys.push_back(lattice_key(dims, bound, static_cast<std::int64_t>(x[0] * B), static_cast<std::int64_t>(x[1] * B),
+                                       static_cast<std::int64_t>(x[2] * B)));
     }
+    for (const HexCell& tc : pc.hexes) {
+      HexCell out{};
+      for (std::size_t k = 0; k < 8; ++k) out[k] = ids[tc[k]];
+      piece.cells.push_back(out);
+      piece.level.push_back(mask[h] ? last_level : level[h]);
+      piece.template_id.push_back(mask[h] ? pc.template_id : tmpl[h]);
+      piece.source_cell.push_back(static_cast<std::int32_t>(g));
+    }
+  });
   last = LastLevelPlan{};  // (the replicated mesh and plan freed before the piece's data is made)
   std::vector<std::uint32_t>().swap(by_cell);
   int all_bits = bits;
