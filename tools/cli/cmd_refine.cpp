@@ -126,12 +126,13 @@ constexpr const char* kHelp =
     "with --smooth also \"smooth\":{\"before\",\"after\",\"iterations\",\"moved\",...} and \"smoothed_check\".\n"
     "Cell data of OUT: level, source_cell, template (1-6 = a-f, 0 = unchanged), scaled_jacobian,\n"
     "and the input's cell data carried to the children (ijk as source_ijk).\n"
-    "OUT.pvtu (a build with MPI and p4est): distributed over the ranks of mpirun, one level; p4est\n"
+    "OUT.pvtu (a build with MPI and p4est): distributed over the ranks of mpirun (--levels > 1:\n"
+    "every rank runs the levels on the whole grid and keeps its cells' hexes); p4est\n"
     "shares the input cells out by the hexes each makes, every rank writes its piece OUT_RANK.vtu\n"
     "(cell data level, template, source_cell, rank, scaled_jacobian; point data global_node_id,\n"
     "the node's exact key, by which `hexdual convert OUT.pvtu ONE.vtu`, info and check glue the\n"
-    "pieces) and rank 0 the index. Refused there: --levels > 1, --method other than\n"
-    "2-refinement, --smooth, --freeze-unrefined, a region closure keeps concave (--no-concave).\n"
+    "pieces) and rank 0 the index. Refused there: --method other than 2-refinement, --smooth,\n"
+    "--freeze-unrefined, a region some level keeps concave (--no-concave), node keys past 2^53.\n"
     "Exit 1 with a one-line reason and no OUT for: a region outside the grid, an empty region,\n"
     "a malformed SPEC (or cells file: FILE:LINE), box:/top: on a mesh that is not a grid, a\n"
     "region 2-refinement cannot close on such a mesh, a region --no-closure refuses, a\n"
@@ -302,8 +303,9 @@ int run(int argc, char** argv) {
     const auto d = cli::parse_dims(*args.get("grid"), 3, "--grid");
     for (long v : d)
       if (v > 4096) throw cli::UsageError("--grid: cell counts must be at most 4096");
-    // The memory budget before the grid is built (a 216^3 grid is 3 GB by itself).
-    check_refinement_memory({int(d[0]), int(d[1]), int(d[2])}, o.regions, o.levels);
+    // The memory budget before the grid is built (a 216^3 grid is 3 GB by itself); -o .pvtu
+    // builds the levels before the last whole on every rank, the last in pieces.
+    check_refinement_memory({int(d[0]), int(d[1]), int(d[2])}, o.regions, by_points ? std::max(1, o.levels - 1) : o.levels);
     const GridDims dims{int(d[0]), int(d[1]), int(d[2])};
     const Vec3 extent{double(d[0]), double(d[1]), double(d[2])};
     if (by_points) {
@@ -327,7 +329,7 @@ int run(int argc, char** argv) {
       if (dv.size() != 1 || !(dv[0] > 0)) throw cli::UsageError("--depth: expected one positive number");
       t.depth = dv[0];
     }
-    check_refinement_memory({t.columns_x, t.columns_y, t.layers}, o.regions, o.levels);
+    check_refinement_memory({t.columns_x, t.columns_y, t.layers}, o.regions, by_points ? std::max(1, o.levels - 1) : o.levels);
     if (by_points) {
       TerrainGrid record;
       const TerrainColumns cols = terrain_columns(read_esri_ascii(*args.get("dem")), t, record);

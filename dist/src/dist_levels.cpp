@@ -1,0 +1,236 @@
+// refine_levels (dist_levels.hpp): --levels > 1, the levels before the last run as one
+// process runs them on every rank, the last instantiated in each rank's owned cells only,
+// its nodes named by exact keys from their index-space positions.
+#include "dist_levels.hpp"
+
+#include <algorithm>
+#include <cmath>
+
+#include "hexdual/core/error.hpp"
+#include "hexdual/core/grid.hpp"
+#include "hexdual/core/hex_tables.hpp"
+#include "hexdual/refine/half_lattice.hpp"
+
+#include "placed_cells.hpp"
+
+namespace hexdual::dist::impl {
+
+namespace {
+
+/// The vertex attribute carrying each node's position in the grid's index space through
+/// the levels (instantiate's trilinear interpolation of vertex attributes); the pieces'
+/// point data is global_node_id alone, so it is never written.
+constexpr const char* kIndexAttribute = "hexdual_dist_index_position";
+
+/// The binary digits after the point of x, a dyadic rational (61: more than 60).
+int fraction_bits(double x) {
+  int d = 0;
+  while (d <= 60 && x != std::floor(x)) {
+    x *= 2;
+    ++d;
+  }
+  return d;
+}
+
+/// The refusal of keys that Float64 would not hold exactly.
+refine::RefineError key_overflow(const GridDims& dims, int levels, int bits) {
+  return refine::RefineError("refine: -o .pvtu (distributed): the node keys of the " + std::to_string(dims[0]) + "x" +
+                             std::to_string(dims[1]) + "x" + std::to_string(dims[2]) + " grid at --levels " + std::to_string(levels) +
+                             " (2^" + std::to_string(bits) +
+                             " points per cell and axis) would pass 2^53, which global_node_id (Float64) holds exactly; refused");
+}
+
+}  // namespace
+
+void refuse_key_overflow(const GridDims& dims, int levels) {
+  // The last level's URZ children are cells of resolution `levels` (closure refuses a
+  // level with nothing to refine), so its nodes need 2^levels points per cell at least.
+  if (levels > 60 || lattice_keys(dims, std::uint64_t{1} << std::max(levels, 1)) > kFloat64Keys)
+    throw key_overflow(dims, levels, levels);
+}
+
+DistRefineReport refine_levels(MPI_Comm comm, DistRefineReport rep, HexMesh grid, const GridDims& dims,
+                               std::span<const std::uint32_t> cell_of, const refine::RefineOptions& options,
+                               const std::string& out_pvtu, const WriteOptions& piece_options, const std::string& what,
+                               std::chrono::steady_clock::time_point t0) {
+  using namespace refine;
+  refuse_key_overflow(dims, options.levels);
+  if (cell_of.size() != grid.n_hexes())
+    throw Error("dist: refine_levels: " + std::to_string(cell_of.size()) + " cells for a grid of " + std::to_string(grid.n_hexes()) +
+                " hexes");
+  // Each grid vertex's lattice index, from the hexes that use it (every hex lists its
+  // corners along the grid's axes: corner k at its cell + kCornerCoords[k]).
+  {
+    if (grid.vertex_attributes().has(kIndexAttribute))
+      throw Error(what + ": vertex attribute '" + std::string(kIndexAttribute) + "' is the distributed refinement's own");
+    const auto nx = static_cast<std::uint32_t>(dims[0]), ny = static_cast<std::uint32_t>(dims[1]);
+    std::span<double> index = grid.vertex_attributes().add<double>(kIndexAttribute, 3);
+    for (std::uint32_t h = 0; h < grid.n_hexes(); ++h) {
+      const std::uint32_t g = cell_of[h];
+      const std::uint32_t c[3] = {g % nx, g / nx % ny, g / (nx * ny)};
+      const HexCell& cell = grid.cell(HexId(h));
+      for (std::size_t k = 0; k < 8; ++k)
+        for (std::size_t a = 0; a < 3; ++a)
+          index[3 * cell[k] + a] = static_cast<double>(c[a] + static_cast<std::uint32_t>(hex::kCornerCoords[k][a]));
+    }
+  }
+  // The levels before the last, as one process runs them (the same meshes on every rank),
+  // and the last level's plan.
+  RefineOptions one = options;
+  one.input_quality = false;  // (iteration 0's table: not reported here)
+  one.progress = nullptr;
+  LastLevelPlan last = plan_last_level(std::move(grid), one, what);
+  rep.template_uses.assign(templates::default_library().size(), 0);
+  for (std::size_t it = 1; it < last.iterations.size(); ++it) {
+    const IterationReport& level = last.iterations[it];
+    for (const Zone& z : level.plan.zones)
+      if (!z.parts.empty())
+        throw RefineError("refine: -o .pvtu (distributed) refines box zones only; level " + std::to_string(level.level) +
+                          " keeps the concave zone " + z.urz.str() + " (--no-concave grows it to its bounding box)");
+    for (std::size_t t = 0; t < level.plan.template_uses.size() && t < rep.template_uses.size(); ++t)
+      rep.template_uses[t] += level.plan.template_uses[t];
+  }
+  if (!last.plan.blocks.empty()) throw RefineError("refine: -o .pvtu (distributed) refines box zones only (block templates)");
+  rep.closure = last.iterations.back().closure;
+  const HexMesh& before = last.mesh.mesh;  // the mesh the last level refines
+  const std::span<const double> index = before.vertex_attributes().get<double>(kIndexAttribute);
+  const std::span<const std::int32_t> source = before.hex_attributes().get<std::int32_t>(keys::source_cell.name);
+  const std::span<const std::int32_t> level = before.hex_attributes().get<std::int32_t>(keys::level.name);
+  const std::span<const std::int32_t> tmpl = before.hex_attributes().get<std::int32_t>(keys::template_index.name);
+  const auto& mask = last.plan.mask;
+  // Each hex's grid cell, and the cells' weights for p4est: their output hexes.
+  PlacedCells placed;
+  const std::size_t n_cells = cell_of.size();
+  std::vector<std::uint32_t> first(n_cells + 1, 0);
+  for (std::uint32_t h = 0; h < before.n_hexes(); ++h)
+    first[cell_of[static_cast<std::size_t>(source[h])] + 1] += static_cast<std::uint32_t>(mask[h] ? placed(mask[h], h).hexes.size() : 1);
+  rep.seconds_plan = since(t0);
+  rep.peak_rss_plan = peak_rss();
+  {
+    auto t = std::chrono::steady_clock::now();
+    rep.partition = partition_cells(comm, dims, std::span<const std::uint32_t>(first).subspan(1));
+    rep.seconds_partition = since(t);
+    rep.peak_rss_partition = peak_rss();
+  }
+  const auto t = std::chrono::steady_clock::now();
+  // The mesh's hexes grouped by cell (ascending in each), for the owned cells only.
+  std::fill(first.begin(), first.end(), 0);
+  for (std::uint32_t h = 0; h < before.n_hexes(); ++h) ++first[cell_of[static_cast<std::size_t>(source[h])] + 1];
+  for (std::size_t g = 0; g < n_cells; ++g) first[g + 1] += first[g];
+  std::vector<std::uint32_t> by_cell(before.n_hexes());
+  {
+    std::vector<std::uint32_t> at(first.begin(), first.end() - 1);
+    for (std::uint32_t h = 0; h < before.n_hexes(); ++h) by_cell[at[cell_of[static_cast<std::size_t>(source[h])]]++] = h;
+  }
+  // The piece: the owned cells' hexes' templates in cell order, a node made once (by the
+  // first hex that uses it: its corner, edge or face, as instantiate welds them), placed
+  // by the same arithmetic on the same corners (half_lattice.hpp), its index-space
+  // position by the same on the corners' index positions (exact). Two passes, as
+  // make_piece: the nodes numbered in first-use order and the arrays sized exactly (no
+  // growth by doubling), then filled; a node is new when its id is the next point's.
+  // Its key first on the lattice of 2^B points per cell, B = the previous mesh's finest
+  // denominator + 3 (a level adds at most 3 binary digits: the mean of 8 corners), then
+  // on the finest lattice any rank's nodes need (MPI_Allreduce), which every rank agrees.
+  int before_bits = 1;
+  for (const double x : index) before_bits = std::max(before_bits, fraction_bits(x));
+  const int bound_bits = before_bits + 3;
+  if (bound_bits > 60 || lattice_keys(dims, std::uint64_t{1} << bound_bits) == UINT64_MAX)
+    throw key_overflow(dims, options.levels, bound_bits);
+  const std::uint64_t bound = std::uint64_t{1} << bound_bits;
+  Piece piece;
+  std::vector<std::uint32_t> node_of_vertex(before.n_vertices(), kInvalidIndex), node_of_edge(before.n_edges(), kInvalidIndex),
+      node_of_face(before.n_faces(), kInvalidIndex), ids;
+  auto slot_of = [&](const HexId hid, const HexCell& corners, refine::NodeRef r) -> std::uint32_t* {
+    switch (r.on) {
+      case refine::On::Corner: return &node_of_vertex[corners[static_cast<std::size_t>(r.local)]];
+      case refine::On::Edge: return &node_of_edge[before.edge(hid, r.local).idx()];
+      case refine::On::Face: return &node_of_face[before.face(hid, r.local).idx()];
+      case refine::On::Centre: break;
+    }
+    return nullptr;  // a hex's centre: its own node
+  };
+  // fn(g, h, pc, corners) for each hex h of the owned cells g, in cell order (both passes).
+  auto for_owned_hexes = [&](auto&& fn) {
+    for (const std::uint32_t g : rep.partition.owned)
+      for (std::uint32_t i = first[g]; i < first[g + 1]; ++i) {
+        const std::uint32_t h = by_cell[i];
+        fn(g, HexId(h), placed(mask[h], h), before.cell(HexId(h)));
+      }
+  };
+  std::uint32_t n_points = 0;
+  std::size_t n_hexes = 0;
+  for_owned_hexes([&](std::uint32_t, const HexId hid, const PlacedCell& pc, const HexCell& corners) {
+    for (const refine::NodeRef r : pc.on) {
+      std::uint32_t* slot = slot_of(hid, corners, r);
+      if (!slot) {
+        ++n_points;
+      } else if (*slot == kInvalidIndex) {
+        *slot = n_points++;
+      }
+    }
+    n_hexes += pc.hexes.size();
+  });
+  piece.points.reserve(n_points);
+  piece.keys.reserve(n_points);
+  piece.cells.reserve(n_hexes);
+  piece.level.reserve(n_hexes);
+  piece.template_id.reserve(n_hexes);
+  piece.source_cell.reserve(n_hexes);
+  const std::int32_t last_level = options.levels;
+  const auto B = static_cast<double>(bound);
+  int bits = 1;
+  for_owned_hexes([&](std::uint32_t g, const HexId hid, const PlacedCell& pc, const HexCell& corners) {
+    const std::uint32_t h = hid.idx();
+    ids.resize(pc.on.size());
+    HexPoints hp{}, ip{};
+    bool have_points = false;
+    for (std::size_t k = 0; k < pc.on.size(); ++k) {
+      const refine::NodeRef r = pc.on[k];
+      const std::uint32_t* slot = slot_of(hid, corners, r);
+      const std::uint32_t id = slot ? *slot : static_cast<std::uint32_t>(piece.points.size());
+      ids[k] = id;
+      if (id != piece.points.size()) continue;
+      if (!have_points) {
+        hp = before.hex_points(hid);
+        for (std::size_t c = 0; c < 8; ++c) {
+          const double* q = index.data() + 3 * std::size_t{corners[c]};
+          ip[c] = Vec3{q[0], q[1], q[2]};
+        }
+        have_points = true;
+      }
+      piece.points.push_back(refine::node_position(hp, r));
+      const Vec3 x = refine::node_position(ip, r);
+      for (int a = 0; a < 3; ++a) bits = std::max(bits, fraction_bits(x[a]));
+      piece.keys.push_back(lattice_key(dims, bound, static_cast<std::int64_t>(x[0] * B), static_cast<std::int64_t>(x[1] * B),
+                                       static_cast<std::int64_t>(x[2] * B)));
+    }
+    for (const HexCell& tc : pc.hexes) {
+      HexCell out{};
+      for (std::size_t k = 0; k < 8; ++k) out[k] = ids[tc[k]];
+      piece.cells.push_back(out);
+      piece.level.push_back(mask[h] ? last_level : level[h]);
+      piece.template_id.push_back(mask[h] ? pc.template_id : tmpl[h]);
+      piece.source_cell.push_back(static_cast<std::int32_t>(g));
+    }
+  });
+  last = LastLevelPlan{};  // (the replicated mesh and plan freed before the piece's data is made)
+  std::vector<std::uint32_t>().swap(by_cell);
+  int all_bits = bits;
+  MPI_Allreduce(&bits, &all_bits, 1, MPI_INT, MPI_MAX, comm);
+  rep.bytes_sent += sizeof bits;
+  if (all_bits > bound_bits) throw Error("dist: a node of the last level is finer than 2^" + std::to_string(bound_bits));  // (cannot be)
+  const std::uint64_t scale = std::uint64_t{1} << all_bits;
+  if (lattice_keys(dims, scale) > kFloat64Keys) throw key_overflow(dims, options.levels, all_bits);
+  if (scale != bound) {  // the keys from the bound's lattice to the finest one needed (exact: a shift)
+    const std::uint64_t bx = bound * static_cast<std::uint64_t>(dims[0]) + 1, bxy = bx * (bound * static_cast<std::uint64_t>(dims[1]) + 1);
+    const int shift = bound_bits - all_bits;
+    for (std::uint64_t& key : piece.keys) {
+      const std::uint64_t z = key / bxy, y = key % bxy / bx, x = key % bx;
+      key = lattice_key(dims, scale, static_cast<std::int64_t>(x >> shift), static_cast<std::int64_t>(y >> shift),
+                        static_cast<std::int64_t>(z >> shift));
+    }
+  }
+  return finish_piece(comm, std::move(rep), std::move(piece), dims, scale, options, out_pvtu, piece_options, t0, t);
+}
+
+}  // namespace hexdual::dist::impl
