@@ -35,6 +35,8 @@ if(HEXDUAL_BUILD_BENCH)
       add_executable(${name} ${src})
       target_link_libraries(${name} PRIVATE hexdual::core hexdual::dual hexdual::templates hexdual::refine
                             benchmark::benchmark hexdual_warnings)
+      # bench_smooth's curved case reads tests/data/published/rockerarm.mesh (smooth_cases.hpp).
+      target_compile_definitions(${name} PRIVATE HEXDUAL_PUBLISHED="${CMAKE_SOURCE_DIR}/tests/data/published")
     endforeach()
   else()
     message(STATUS "Google Benchmark not found: benchmarks are not built")

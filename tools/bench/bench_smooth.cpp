@@ -9,7 +9,11 @@
 //                     it, and the squashed hexes under the cube's corners), interior nodes
 //                     displaced by up to 0.1 of a cell;
 //   case 2  pillowed: the grid of case 0 at 0.1 of a cell, its central (n/2)^3 block of cells
-//                     pillowed (dual/: a sheet of new hexes around the block, as pillow does).
+//                     pillowed (dual/: a sheet of new hexes around the block, as pillow does);
+//   case 3  curved:   tests/data/published/rockerarm.mesh (cinolib's CAD part, curved
+//                     boundary: its nodes slide on the input's bilinear patches) split 1-to-8
+//                     once (size 0, 84,800 hexes) or twice (size 1, 678,400): the mesh the
+//                     issue's 22 us per hex-iteration came from (a refined published mesh).
 // size 0 is about 10^5 hexes (n = 46, ball 46, pillowed 44), size 1 about 2*10^6 (n = 126, 126,
 // 122). `rounds` is SmoothOptions::iterations: 1 (the first round, the most expensive: later
 // rounds skip the nodes whose hexes did not change) or 10 (the default, 10^5 only).
@@ -38,7 +42,8 @@ namespace {
 
 using namespace hexdual;
 
-constexpr int kSide[2][3] = {{46, 46, 44}, {126, 126, 122}};  // [size][case]
+// [size][case]: the grid's side, or (case 3) the number of 1-to-8 splits.
+constexpr int kSide[2][4] = {{46, 46, 44, 1}, {126, 126, 122, 2}};
 
 const HexMesh& input(int which, int size) {
   static std::map<std::pair<int, int>, HexMesh> cache;
@@ -110,11 +115,11 @@ void BM_Smooth(benchmark::State& state) {
 
 }  // namespace
 
-// case (0 grid, 1 ball, 2 pillowed), size (0: ~10^5, 1: ~2*10^6), threads, rounds.
+// case (0 grid, 1 ball, 2 pillowed, 3 curved), size (0: ~10^5, 1: ~2*10^6), threads, rounds.
 BENCHMARK(BM_Smooth)
     ->ArgNames({"case", "size", "threads", "rounds"})
-    ->ArgsProduct({{0, 1, 2}, {0}, {1, 2}, {1, 10}})
-    ->ArgsProduct({{0, 1, 2}, {1}, {1, 2}, {1}})
+    ->ArgsProduct({{0, 1, 2, 3}, {0}, {1, 2}, {1, 10}})
+    ->ArgsProduct({{0, 1, 2, 3}, {1}, {1, 2}, {1}})
     ->Unit(benchmark::kMillisecond)
     ->UseRealTime()
     ->Iterations(1);
