@@ -99,7 +99,7 @@ constexpr double kNearMin = 0.03;
 /// The closing phase (smooth.hpp): at most this many Laplacian passes, each trying steps of
 /// 1, 1/2, ..., 1/32 of the way to the mean.
 constexpr int kClosingLaplacianPasses = 10;
-constexpr int kClosingLaplacianSteps = 6;
+constexpr int kClosingLaplacianSteps = 6;  // <= Smoother::kMaxProjected
 
 /// A term's value for the smoother: sj::term_value with kDegenerateScore where a vector has
 /// zero length (Verdict's 1e30 for the whole hex) or the term is NaN. A hex's score is the
@@ -331,26 +331,106 @@ Vec3 bilinear(const std::array<Vec3, 4>& q, double u, double v) {
 }
 
 /// A point of the bilinear patch q (corners in face order) close to p: Gauss-Newton on
-/// (u, v), clamped to the unit square. The result is always a point of the patch.
+/// (u, v) from (1/2, 1/2), clamped to the unit square, at most 24 steps, until a step moves
+/// (u, v) by less than 1e-15 (or the normal matrix is singular). Returns (u, v); the point
+/// is bilinear(q, u, v), always a point of the patch. One step's operations, per lane of
+/// closest_on_bilinears (which must give the same bits: the same expressions, and no
+/// fused multiply-add in this file).
+struct PatchParam {
+  double u = 0.5, v = 0.5;
+  bool active = true;  // still iterating
+};
+[[gnu::always_inline]] inline void gauss_newton_step(const std::array<Vec3, 4>& q, Vec3 e10, Vec3 e23, Vec3 e30, Vec3 e21,
+                                                     Vec3 p, PatchParam& s) {
+  const double u = s.u, v = s.v;
+  const Vec3 r = bilinear(q, u, v) - p;
+  const Vec3 su = (1 - v) * e10 + v * e23;
+  const Vec3 sv = (1 - u) * e30 + u * e21;
+  const double a = dot(su, su), b = dot(su, sv), c = dot(sv, sv);
+  const double g1 = dot(su, r), g2 = dot(sv, r);
+  const double det = a * c - b * b;
+  const bool ok = det > 1e-300;
+  const double un = std::clamp(u - (c * g1 - b * g2) / det, 0.0, 1.0);
+  const double vn = std::clamp(v - (a * g2 - b * g1) / det, 0.0, 1.0);
+  const bool done = std::fabs(un - u) + std::fabs(vn - v) < 1e-15;
+  // Where det is not positive the step is not taken (the division's value is not used).
+  const bool take = s.active && ok;
+  s.u = take ? un : u;
+  s.v = take ? vn : v;
+  s.active = take && !done;
+}
+constexpr int kGaussNewtonSteps = 24;
+
+/// closest_on_bilinear's (u, v) for kPatchLanes (patch, point) pairs at once (q[l], p[l];
+/// the caller pads with copies and does not read their results): each lane runs gauss_newton_step's
+/// operations exactly, written out on coordinates (structure of arrays) so that the loop
+/// over the lanes vectorises (a lane that stopped keeps its values), so each result has
+/// closest_on_bilinear's bits. One patch's steps form a chain of dependent operations: the
+/// lanes run in that chain's time.
+constexpr std::size_t kPatchLanes = 4;
+#if defined(__GNUC__) && defined(__x86_64__) && !defined(__clang__) && !defined(HEXDUAL_NO_CLONES)
+__attribute__((target_clones("avx2", "default")))
+#endif
+void closest_on_bilinears(const std::array<const std::array<Vec3, 4>*, kPatchLanes>& q,
+                          const std::array<Vec3, kPatchLanes>& p, std::array<PatchParam, kPatchLanes>& out) {
+  // GCC's vector extensions: each operation is the IEEE operation lane by lane.
+  using V = double __attribute__((vector_size(8 * kPatchLanes)));
+  using M = std::int64_t __attribute__((vector_size(8 * kPatchLanes)));
+  // Per lane: the corners' coordinates, e10, e23, e30, e21 (as closest_on_bilinear).
+  V qc[4][3], e[4][3], px, py, pz;
+  for (std::size_t l = 0; l < kPatchLanes; ++l) {
+    px[l] = p[l].x;
+    py[l] = p[l].y;
+    pz[l] = p[l].z;
+    const auto& x = *q[l];
+    const Vec3 d[4] = {x[1] - x[0], x[2] - x[3], x[3] - x[0], x[2] - x[1]};
+    for (std::size_t k = 0; k < 4; ++k)
+      for (int a = 0; a < 3; ++a) {
+        qc[k][a][l] = x[k][a];
+        e[k][a][l] = d[k][a];
+      }
+  }
+  const V one = V{} + 1.0, zero = V{};
+  V u = V{} + 0.5, v = V{} + 0.5;
+  M active = M{} - 1;  // all lanes (a mask: -1 true)
+  for (int it = 0; it < kGaussNewtonSteps; ++it) {
+    // bilinear(q, u, v) - p: ((w0 q0 + w1 q1) + w2 q2) + w3 q3, per coordinate.
+    const V w0 = (one - u) * (one - v), w1 = u * (one - v), w2 = u * v, w3 = (one - u) * v;
+    const V rx = (((w0 * qc[0][0] + w1 * qc[1][0]) + w2 * qc[2][0]) + w3 * qc[3][0]) - px;
+    const V ry = (((w0 * qc[0][1] + w1 * qc[1][1]) + w2 * qc[2][1]) + w3 * qc[3][1]) - py;
+    const V rz = (((w0 * qc[0][2] + w1 * qc[1][2]) + w2 * qc[2][2]) + w3 * qc[3][2]) - pz;
+    const V sux = (one - v) * e[0][0] + v * e[1][0], suy = (one - v) * e[0][1] + v * e[1][1],
+            suz = (one - v) * e[0][2] + v * e[1][2];
+    const V svx = (one - u) * e[2][0] + u * e[3][0], svy = (one - u) * e[2][1] + u * e[3][1],
+            svz = (one - u) * e[2][2] + u * e[3][2];
+    const V a = sux * sux + suy * suy + suz * suz, b = sux * svx + suy * svy + suz * svz,
+            c = svx * svx + svy * svy + svz * svz;
+    const V g1 = sux * rx + suy * ry + suz * rz, g2 = svx * rx + svy * ry + svz * rz;
+    const V det = a * c - b * b;
+    const V tu = u - (c * g1 - b * g2) / det, tv = v - (a * g2 - b * g1) / det;
+    // std::clamp(t, 0.0, 1.0): (t < 0) ? 0 : (1 < t) ? 1 : t.
+    V un = tu < zero ? zero : tu, vn = tv < zero ? zero : tv;
+    un = one < un ? one : un;
+    vn = one < vn ? one : vn;
+    const V du = un - u, dv = vn - v;
+    const V moved = (du < zero ? -du : du) + (dv < zero ? -dv : dv);  // fabs: the same bits
+    const M take = active & (det > 1e-300);
+    u = take ? un : u;
+    v = take ? vn : v;
+    active = take & ~(moved < 1e-15);
+    bool any = false;
+    for (std::size_t l = 0; l < kPatchLanes; ++l) any = any || active[l] != 0;
+    if (!any) break;
+  }
+  for (std::size_t l = 0; l < kPatchLanes; ++l) out[l] = {u[l], v[l], active[l] != 0};
+}
+
+/// A point of the bilinear patch q close to p (closest_on_bilinears' steps, one lane).
 Vec3 closest_on_bilinear(const std::array<Vec3, 4>& q, Vec3 p) {
   const Vec3 e10 = q[1] - q[0], e23 = q[2] - q[3], e30 = q[3] - q[0], e21 = q[2] - q[1];
-  double u = 0.5, v = 0.5;
-  for (int it = 0; it < 24; ++it) {
-    const Vec3 r = bilinear(q, u, v) - p;
-    const Vec3 su = (1 - v) * e10 + v * e23;
-    const Vec3 sv = (1 - u) * e30 + u * e21;
-    const double a = dot(su, su), b = dot(su, sv), c = dot(sv, sv);
-    const double g1 = dot(su, r), g2 = dot(sv, r);
-    const double det = a * c - b * b;
-    if (!(det > 1e-300)) break;
-    const double un = std::clamp(u - (c * g1 - b * g2) / det, 0.0, 1.0);
-    const double vn = std::clamp(v - (a * g2 - b * g1) / det, 0.0, 1.0);
-    const bool done = std::fabs(un - u) + std::fabs(vn - v) < 1e-15;
-    u = un;
-    v = vn;
-    if (done) break;
-  }
-  return bilinear(q, u, v);
+  PatchParam s;
+  for (int it = 0; it < kGaussNewtonSteps && s.active; ++it) gauss_newton_step(q, e10, e23, e30, e21, p, s);
+  return bilinear(q, s.u, s.v);
 }
 
 /// A small deterministic generator (splitmix64) for the search's random rotations, seeded
@@ -577,7 +657,22 @@ class Smoother {
 
  private:
   struct Star;
-
+  // Per entry of patch_: the face's input corners and what the constraints use of them.
+  struct PatchQuad {
+    std::array<Vec3, 4> q;        // face order
+    Vec3 lo, hi;                  // the box of q
+    std::array<double, 4> len{};  // |q[e + 1] - q[e]| (plane nodes)
+    bool convex = false;          // in the node's plane, each corner turning left (plane nodes)
+    // A prism around the patch, for a lower bound of the distance to it (distance_below):
+    // the patch lies in the convex hull of its corners, so in the slab n_lo <= n.x <= n_hi
+    // and in the half-spaces side[k].x >= side_lo[k], side[k] normal to n (each edge's
+    // in-plane normal, its offset the least over the four corners: no convexity needed).
+    Vec3 n{};                          // unit normal (the diagonals' cross product); 0: no prism
+    double n_lo = 0, n_hi = 0;
+    std::array<Vec3, 4> side{};
+    std::array<double, 4> side_lo{};
+    double slack = 0;                  // rounding allowance of the bound (absolute)
+  };
   void parallel(std::size_t count, std::size_t chunk, const std::function<void(std::size_t, std::size_t, int)>& body) {
     if (workers_) {
       workers_->run(count, chunk, body);
@@ -942,34 +1037,142 @@ class Smoother {
             pq.len[k] = norm(edge);
             pq.convex = pq.convex && pq.len[k] > 0 && dot(s.n, cross(edge, q[(k + 2) % 4] - q[(k + 1) % 4])) > 0;
           }
+          make_prism(pq);
         }
       }
     }
   }
 
+  /// pq's prism (PatchQuad) from its corners.
+  static void make_prism(PatchQuad& pq) {
+    const auto& q = pq.q;
+    const Vec3 c = cross(q[2] - q[0], q[3] - q[1]);
+    double scale = 0;
+    for (int a = 0; a < 3; ++a) scale = std::max({scale, std::fabs(pq.lo[a]), std::fabs(pq.hi[a]), pq.hi[a] - pq.lo[a]});
+    // The bound's own rounding and that of a point bilinear() computes (a few units in the
+    // last place of the coordinates) lie far below this.
+    pq.slack = 1e-10 * scale;
+    pq.n = {};
+    if (!(norm(c) > 0) || !std::isfinite(norm(c))) return;
+    const Vec3 n = unit(c);
+    pq.n_lo = pq.n_hi = dot(n, q[0]);
+    for (std::size_t k = 1; k < 4; ++k) {
+      pq.n_lo = std::min(pq.n_lo, dot(n, q[k]));
+      pq.n_hi = std::max(pq.n_hi, dot(n, q[k]));
+    }
+    for (std::size_t k = 0; k < 4; ++k) {
+      const Vec3 m = unit(cross(n, q[(k + 1) % 4] - q[k]));
+      pq.side[k] = m;
+      pq.side_lo[k] = dot(m, q[0]);
+      for (std::size_t j = 1; j < 4; ++j) pq.side_lo[k] = std::min(pq.side_lo[k], dot(m, q[j]));
+    }
+    pq.n = n;
+  }
+
+  /// A lower bound of the squared distance from p to every point bilinear() gives on the
+  /// patch: its box's, and its prism's (the distance to a right prism is the root of the
+  /// sum of the squares of the distances to its slab and to its cross-section, this at least
+  /// the distance to each half-plane), less the rounding slack.
+  static double distance_below(const PatchQuad& pq, Vec3 p) {
+    double box = 0;
+    for (int a = 0; a < 3; ++a) {
+      const double out = std::max(std::max(pq.lo[a] - p[a], p[a] - pq.hi[a]), 0.0);
+      box += out * out;
+    }
+    if (pq.n == Vec3{}) return box;
+    const double h = dot(pq.n, p);
+    const double dn = std::max(std::max(pq.n_lo - h, h - pq.n_hi), 0.0);
+    double dt = 0;
+    for (std::size_t k = 0; k < 4; ++k) dt = std::max(dt, pq.side_lo[k] - dot(pq.side[k], p));
+    const double d = std::sqrt(dn * dn + dt * dt) - pq.slack;
+    return std::max(box, d > 0 ? d * d : 0.0);
+  }
+
   /// The closest point found on the node's input boundary faces.
   Vec3 project_on_patch(const Slide& s, Vec3 p) const {
-    // The first patch (in patch order) whose point is nearest: a patch lies in the box of
-    // its corners, so one whose box is farther than the nearest point found cannot win,
-    // nor one as far that comes later. The patches are tried nearest box first (more are
-    // then skipped); that picks the same patch as trying them in order.
+    Vec3 out;
+    project_on_patch(s, &p, 1, &out);
+    return out;
+  }
+
+  /// project_on_patch of points ps[0 .. n) (n <= kMaxProjected) into out, at once.
+  ///
+  /// Each point's: the first patch (in patch order) whose point (closest_on_bilinear's) is
+  /// nearest. A patch whose distance_below is above the nearest point found cannot win, nor
+  /// one level with it that comes later. Each patch's point takes up to 24 Gauss-Newton
+  /// steps, a chain of dependent divisions whose latency was the cost (a fifth of the time on
+  /// a curved mesh): they are computed kPatchLanes (patch, point) pairs at once, first each
+  /// point's patch of the lowest bound (it mostly wins), then every other that the point
+  /// found does not rule out. Every patch that could win is computed, each to
+  /// closest_on_bilinear's bits: each result is the point that trying the patches one by
+  /// one in order gives. The callers project the points they may try next together (a
+  /// Laplacian's step lengths, a poll's directions): the unused ones cost little in lanes.
+  static constexpr std::size_t kMaxProjected = 8;
+  void project_on_patch(const Slide& s, const Vec3* ps, std::size_t n, Vec3* out) const {
     const std::uint32_t count = s.patch_end - s.patch_begin;
-    constexpr std::uint32_t kMaxSorted = 16;
-    std::array<std::pair<double, std::uint32_t>, kMaxSorted> by_box;
-    const auto box_of = [&](std::uint32_t i) {
-      const PatchQuad& pq = patch_quads_[i];
-      double box = 0;
-      for (int a = 0; a < 3; ++a) {
-        const double out = std::max(std::max(pq.lo[a] - p[a], p[a] - pq.hi[a]), 0.0);
-        box += out * out;
+    constexpr std::uint32_t kMaxBatched = 16;
+    if (count > kMaxBatched || count == 0) {
+      for (std::size_t i = 0; i < n; ++i) out[i] = project_on_patch_each(s, ps[i]);
+      return;
+    }
+    std::array<std::array<double, kMaxBatched>, kMaxProjected> below;
+    std::array<std::uint32_t, kMaxProjected> first{}, best_i{};
+    std::array<double, kMaxProjected> best_d;
+    std::array<const std::array<Vec3, 4>*, kPatchLanes> lane_q{};
+    std::array<Vec3, kPatchLanes> lane_p{};
+    std::array<std::pair<std::size_t, std::uint32_t>, kPatchLanes> lane_job{};  // (point, patch)
+    std::size_t lanes = 0;
+    const auto flush = [&] {
+      for (std::size_t l = lanes; l < kPatchLanes; ++l) {
+        lane_q[l] = lane_q[0];
+        lane_p[l] = lane_p[0];
       }
-      return box;
+      std::array<PatchParam, kPatchLanes> uv;
+      closest_on_bilinears(lane_q, lane_p, uv);
+      for (std::size_t l = 0; l < lanes; ++l) {
+        const auto [i, k] = lane_job[l];
+        const Vec3 c = bilinear(*lane_q[l], uv[l].u, uv[l].v);
+        const double d = dot(c - ps[i], c - ps[i]);
+        if (d < best_d[i] || (d == best_d[i] && k < best_i[i])) {
+          best_d[i] = d;
+          out[i] = c;
+          best_i[i] = k;
+        }
+      }
+      lanes = 0;
     };
+    const auto add = [&](std::size_t i, std::uint32_t k) {
+      lane_q[lanes] = &patch_quads_[s.patch_begin + k].q;
+      lane_p[lanes] = ps[i];
+      lane_job[lanes++] = {i, k};
+      if (lanes == kPatchLanes) flush();
+    };
+    for (std::size_t i = 0; i < n; ++i) {
+      for (std::uint32_t k = 0; k < count; ++k) {
+        below[i][k] = distance_below(patch_quads_[s.patch_begin + k], ps[i]);
+        if (below[i][k] < below[i][first[i]]) first[i] = k;
+      }
+      best_d[i] = HUGE_VAL;
+      best_i[i] = 0;
+      out[i] = s.origin;
+      add(i, first[i]);
+    }
+    if (lanes > 0) flush();
+    for (std::size_t i = 0; i < n; ++i)
+      for (std::uint32_t k = 0; k < count; ++k)
+        if (k != first[i] && (below[i][k] < best_d[i] || (below[i][k] == best_d[i] && k < best_i[i]))) add(i, k);
+    if (lanes > 0) flush();
+  }
+
+  /// project_on_patch for a node with many patches: one by one, each skipped whose bound
+  /// says it cannot win.
+  Vec3 project_on_patch_each(const Slide& s, Vec3 p) const {
     Vec3 best = s.origin;
     double best_d = HUGE_VAL;
     std::uint32_t best_i = 0;
-    const auto consider = [&](double box, std::uint32_t i) {
-      if (box > best_d || (box == best_d && i > best_i)) return;
+    for (std::uint32_t i = s.patch_begin; i < s.patch_end; ++i) {
+      const double below = distance_below(patch_quads_[i], p);
+      if (below > best_d || (below == best_d && i > best_i)) continue;
       const Vec3 c = closest_on_bilinear(patch_quads_[i].q, p);
       const double d = dot(c - p, c - p);
       if (d < best_d || (d == best_d && i < best_i)) {
@@ -977,16 +1180,7 @@ class Smoother {
         best = c;
         best_i = i;
       }
-    };
-    if (count > kMaxSorted) {
-      for (std::uint32_t i = s.patch_begin; i < s.patch_end; ++i) consider(box_of(i), i);
-      return best;
     }
-    for (std::uint32_t k = 0; k < count; ++k) {
-      by_box[k] = {box_of(s.patch_begin + k), s.patch_begin + k};
-      for (std::uint32_t m = k; m > 0 && by_box[m] < by_box[m - 1]; --m) std::swap(by_box[m], by_box[m - 1]);
-    }
-    for (std::uint32_t k = 0; k < count && by_box[k].first <= best_d; ++k) consider(by_box[k].first, by_box[k].second);
     return best;
   }
 
@@ -1679,10 +1873,19 @@ class Smoother {
     // fails there again, and then the whole trial would fail: not computed).
     constexpr std::size_t kNone = SIZE_MAX;
     std::size_t failed = kNone;
+    // A surface node's steps are projected all at once (project_on_patch: in lanes).
+    const bool surface = kind_[v] == Kind::Surface;
+    std::array<Vec3, kMaxProjected> on_surface;
+    if (surface) {
+      std::array<Vec3, kMaxProjected> raw;
+      double r = 1;
+      for (int k = 0; k < laplacian_steps_; ++k, r *= 0.5) raw[static_cast<std::size_t>(k)] = p0 + r * (target - p0);
+      project_on_patch(slides_[slide_of_[v]], raw.data(), static_cast<std::size_t>(laplacian_steps_), on_surface.data());
+    }
     double t = 1;
     for (int k = 0; k < laplacian_steps_; ++k, t *= 0.5) {
-      Vec3 p = p0 + t * (target - p0);
-      if (!constrain(v, p) || p == p0 || !finite(p)) continue;
+      Vec3 p = surface ? on_surface[static_cast<std::size_t>(k)] : p0 + t * (target - p0);
+      if ((!surface && !constrain(v, p)) || p == p0 || !finite(p)) continue;
       if (!loaded) {
         load(s, v, false);
         loaded = true;
@@ -1808,12 +2011,26 @@ class Smoother {
     std::size_t first = 0;
     Random rng(v, moves_of_[v]);
     std::vector<Vec3>& dirs = s.dirs;
+    const bool surface = kind_[v] == Kind::Surface;
+    std::array<Vec3, kPatchLanes> ahead;
     while (evals < o_.search_evaluations && step > 1e-4) {
       bool improved = false;
       for (std::size_t i = 0; i < dirs.size() && evals < o_.search_evaluations; ++i) {
         const std::size_t d = (first + i) % dirs.size();
-        Vec3 c = p + step * dirs[d];
-        if (!constrain(v, c) || c == p) continue;
+        Vec3 c;
+        if (surface) {  // the poll's next kPatchLanes trials projected at once (the same points)
+          if (i % kPatchLanes == 0) {
+            std::array<Vec3, kPatchLanes> raw;
+            const std::size_t m = std::min(kPatchLanes, dirs.size() - i);
+            for (std::size_t j = 0; j < m; ++j) raw[j] = p + step * dirs[(first + i + j) % dirs.size()];
+            project_on_patch(slides_[slide_of_[v]], raw.data(), m, ahead.data());
+          }
+          c = ahead[i % kPatchLanes];
+        } else {
+          c = p + step * dirs[d];
+          if (!constrain(v, c)) continue;
+        }
+        if (c == p) continue;
         ++evals;
         if (!finite(c) || !try_position_ordered(s, c, f.min)) continue;
         const Objective fc = objective(s, s.trial_score, s.trial_terms);
@@ -1854,13 +2071,7 @@ class Smoother {
   std::size_t arena_used_ = 0;
   std::span<Slide> slides_;
   std::span<HalfFaceId> patch_;
-  // Per entry of patch_: the face's input corners and what the constraints use of them.
-  struct PatchQuad {
-    std::array<Vec3, 4> q;        // face order
-    Vec3 lo, hi;                  // the box of q
-    std::array<double, 4> len{};  // |q[e + 1] - q[e]| (plane nodes)
-    bool convex = false;          // in the node's plane, each corner turning left (plane nodes)
-  };
+
   std::span<PatchQuad> patch_quads_;
   // Per hex: the score (scaled Jacobian, degenerate -3) and the step at which it last changed.
   std::span<double> q_;
