@@ -34,7 +34,13 @@
 //    started) when no position can beat the current one: the minimum lies at a term the
 //    node does not move and none of its own terms is at it.
 //  - Boundary constraints from data made once: each sliding node's patch corners, boxes,
-//    edge lengths and convexity; a projection tries the patches nearest box first.
+//    edge lengths, convexity and a prism around each patch (a lower bound of the distance
+//    to it). A surface node's projection (the closest point of its patches, Gauss-Newton of
+//    up to 24 steps per patch: a chain of dependent divisions, a third of the time on curved
+//    meshes) runs up to 4 (patch, point) pairs at once in vector lanes, each lane with the
+//    scalar operations (the same bits); the points a pass may try next are projected
+//    together (a Laplacian's step lengths, four of a poll's directions), and the patches
+//    the nearest-box-first rule may reach but the prism rules out are not computed.
 //  - Colours: the movable nodes are coloured so that no two nodes of one colour share a
 //    hex (greedy, in id order: 8 colours on a grid). A pass visits the colours in turn; the
 //    nodes of one colour read and write disjoint hexes, so they are visited in parallel and
@@ -1069,23 +1075,31 @@ class Smoother {
     pq.n = n;
   }
 
-  /// A lower bound of the squared distance from p to every point bilinear() gives on the
-  /// patch: its box's, and its prism's (the distance to a right prism is the root of the
-  /// sum of the squares of the distances to its slab and to its cross-section, this at least
-  /// the distance to each half-plane), less the rounding slack.
-  static double distance_below(const PatchQuad& pq, Vec3 p) {
+  /// The squared distance from p to pq's box (the order of trial of project_on_patch, as
+  /// before the prism: at the rounding level it is not a lower bound of the distance to the
+  /// point closest_on_bilinear gives, so the order it sets is kept, for the same results).
+  static double box_distance(const PatchQuad& pq, Vec3 p) {
     double box = 0;
     for (int a = 0; a < 3; ++a) {
       const double out = std::max(std::max(pq.lo[a] - p[a], p[a] - pq.hi[a]), 0.0);
       box += out * out;
     }
-    if (pq.n == Vec3{}) return box;
+    return box;
+  }
+
+  /// A lower bound of the squared distance from p to every point bilinear() gives on the
+  /// patch, by its prism (the distance to a right prism is the root of the sum of the
+  /// squares of the distances to its slab and to its cross-section, this at least the
+  /// distance to each half-plane), less the rounding slack: a patch whose bound is above
+  /// the nearest point found cannot be nearer. 0 where the patch has no prism.
+  static double prism_below(const PatchQuad& pq, Vec3 p) {
+    if (pq.n == Vec3{}) return 0;
     const double h = dot(pq.n, p);
     const double dn = std::max(std::max(pq.n_lo - h, h - pq.n_hi), 0.0);
     double dt = 0;
     for (std::size_t k = 0; k < 4; ++k) dt = std::max(dt, pq.side_lo[k] - dot(pq.side[k], p));
     const double d = std::sqrt(dn * dn + dt * dt) - pq.slack;
-    return std::max(box, d > 0 ? d * d : 0.0);
+    return d > 0 ? d * d : 0.0;
   }
 
   /// The closest point found on the node's input boundary faces.
@@ -1097,27 +1111,33 @@ class Smoother {
 
   /// project_on_patch of points ps[0 .. n) (n <= kMaxProjected) into out, at once.
   ///
-  /// Each point's: the first patch (in patch order) whose point (closest_on_bilinear's) is
-  /// nearest. A patch whose distance_below is above the nearest point found cannot win, nor
-  /// one level with it that comes later. Each patch's point takes up to 24 Gauss-Newton
-  /// steps, a chain of dependent divisions whose latency was the cost (a fifth of the time on
-  /// a curved mesh): they are computed kPatchLanes (patch, point) pairs at once, first each
-  /// point's patch of the lowest bound (it mostly wins), then every other that the point
-  /// found does not rule out. Every patch that could win is computed, each to
-  /// closest_on_bilinear's bits: each result is the point that trying the patches one by
-  /// one in order gives. The callers project the points they may try next together (a
-  /// Laplacian's step lengths, a poll's directions): the unused ones cost little in lanes.
+  /// Each point's result is that of this rule: the patches in order of (box_distance,
+  /// index); stop at one whose box is farther than the nearest point found; skip one whose
+  /// box is as far and that comes after it; else compute its point (closest_on_bilinear)
+  /// and keep it if nearer, or as near and earlier. Each patch's point takes up to 24
+  /// Gauss-Newton steps, a chain of dependent divisions whose latency was the cost (a third
+  /// of the time on a curved mesh): they are computed kPatchLanes (patch, point) pairs at
+  /// once, first each point's first patch, then every other that the rule may reach (box
+  /// within the first one's distance) and that could be kept (prism_below within it too);
+  /// then the rule is replayed on the computed points (one it reaches that was not computed
+  /// would not have been kept). So each result has the bits the rule gives one patch at a
+  /// time. The callers project the points they may try next together (a Laplacian's step
+  /// lengths, a poll's directions): the unused ones cost little in lanes.
   static constexpr std::size_t kMaxProjected = 8;
+  static constexpr std::uint32_t kMaxSorted = 16;
+  static_assert(kClosingLaplacianSteps <= static_cast<int>(kMaxProjected), "laplacian_move projects every step at once");
   void project_on_patch(const Slide& s, const Vec3* ps, std::size_t n, Vec3* out) const {
     const std::uint32_t count = s.patch_end - s.patch_begin;
-    constexpr std::uint32_t kMaxBatched = 16;
-    if (count > kMaxBatched || count == 0) {
+    if (count > kMaxSorted || count == 0) {
       for (std::size_t i = 0; i < n; ++i) out[i] = project_on_patch_each(s, ps[i]);
       return;
     }
-    std::array<std::array<double, kMaxBatched>, kMaxProjected> below;
-    std::array<std::uint32_t, kMaxProjected> first{}, best_i{};
-    std::array<double, kMaxProjected> best_d;
+    // Per point: the patches in the rule's order (box, local index), and per patch its
+    // point and squared distance once computed.
+    std::array<std::array<std::pair<double, std::uint32_t>, kMaxSorted>, kMaxProjected> by_box;
+    std::array<std::array<Vec3, kMaxSorted>, kMaxProjected> point;
+    std::array<std::array<double, kMaxSorted>, kMaxProjected> dist;
+    std::array<std::array<bool, kMaxSorted>, kMaxProjected> computed{};
     std::array<const std::array<Vec3, 4>*, kPatchLanes> lane_q{};
     std::array<Vec3, kPatchLanes> lane_p{};
     std::array<std::pair<std::size_t, std::uint32_t>, kPatchLanes> lane_job{};  // (point, patch)
@@ -1132,12 +1152,9 @@ class Smoother {
       for (std::size_t l = 0; l < lanes; ++l) {
         const auto [i, k] = lane_job[l];
         const Vec3 c = bilinear(*lane_q[l], uv[l].u, uv[l].v);
-        const double d = dot(c - ps[i], c - ps[i]);
-        if (d < best_d[i] || (d == best_d[i] && k < best_i[i])) {
-          best_d[i] = d;
-          out[i] = c;
-          best_i[i] = k;
-        }
+        point[i][k] = c;
+        dist[i][k] = dot(c - ps[i], c - ps[i]);
+        computed[i][k] = true;
       }
       lanes = 0;
     };
@@ -1148,32 +1165,53 @@ class Smoother {
       if (lanes == kPatchLanes) flush();
     };
     for (std::size_t i = 0; i < n; ++i) {
+      auto& order = by_box[i];
       for (std::uint32_t k = 0; k < count; ++k) {
-        below[i][k] = distance_below(patch_quads_[s.patch_begin + k], ps[i]);
-        if (below[i][k] < below[i][first[i]]) first[i] = k;
+        order[k] = {box_distance(patch_quads_[s.patch_begin + k], ps[i]), k};
+        for (std::uint32_t m = k; m > 0 && order[m] < order[m - 1]; --m) std::swap(order[m], order[m - 1]);
       }
-      best_d[i] = HUGE_VAL;
-      best_i[i] = 0;
-      out[i] = s.origin;
-      add(i, first[i]);
+      add(i, order[0].second);
     }
     if (lanes > 0) flush();
-    for (std::size_t i = 0; i < n; ++i)
-      for (std::uint32_t k = 0; k < count; ++k)
-        if (k != first[i] && (below[i][k] < best_d[i] || (below[i][k] == best_d[i] && k < best_i[i]))) add(i, k);
+    for (std::size_t i = 0; i < n; ++i) {
+      const double reach = dist[i][by_box[i][0].second];
+      for (std::uint32_t r = 1; r < count; ++r) {
+        const auto [box, k] = by_box[i][r];
+        // (A NaN distance leaves the nearest at HUGE_VAL: then every patch may be reached.)
+        if (!(reach < HUGE_VAL) || (box <= reach && prism_below(patch_quads_[s.patch_begin + k], ps[i]) <= reach)) add(i, k);
+      }
+    }
     if (lanes > 0) flush();
+    for (std::size_t i = 0; i < n; ++i) {
+      Vec3 best = s.origin;
+      double best_d = HUGE_VAL;
+      std::uint32_t best_k = 0;
+      for (std::uint32_t r = 0; r < count && by_box[i][r].first <= best_d; ++r) {
+        const auto [box, k] = by_box[i][r];
+        if ((box == best_d && k > best_k) || !computed[i][k]) continue;
+        const double d = dist[i][k];
+        if (d < best_d || (d == best_d && k < best_k)) {
+          best_d = d;
+          best = point[i][k];
+          best_k = k;
+        }
+      }
+      out[i] = best;
+    }
   }
 
-  /// project_on_patch for a node with many patches: one by one, each skipped whose bound
-  /// says it cannot win.
+  /// project_on_patch for a node with more than kMaxSorted patches: the rule in patch
+  /// order (no sort), one patch at a time; a patch that prism_below says cannot be kept is
+  /// not computed.
   Vec3 project_on_patch_each(const Slide& s, Vec3 p) const {
     Vec3 best = s.origin;
     double best_d = HUGE_VAL;
     std::uint32_t best_i = 0;
     for (std::uint32_t i = s.patch_begin; i < s.patch_end; ++i) {
-      const double below = distance_below(patch_quads_[i], p);
-      if (below > best_d || (below == best_d && i > best_i)) continue;
-      const Vec3 c = closest_on_bilinear(patch_quads_[i].q, p);
+      const PatchQuad& pq = patch_quads_[i];
+      const double box = box_distance(pq, p);
+      if (box > best_d || (box == best_d && i > best_i) || prism_below(pq, p) > best_d) continue;
+      const Vec3 c = closest_on_bilinear(pq.q, p);
       const double d = dot(c - p, c - p);
       if (d < best_d || (d == best_d && i < best_i)) {
         best_d = d;

@@ -337,6 +337,96 @@ TEST_CASE("smooth: terrain nodes stay on the input terrain surface", "[core][smo
   CHECK(wall_moved > 20);
 }
 
+/// (u, v) in [0, 1]^2 with the bilinear patch q's point nearest p, found independently of
+/// the smoother's Gauss-Newton: p and q in the plane of q's diagonals (normal n), the 2-D
+/// inverse of the bilinear map in closed form (the quadratic in v), clamped to the square;
+/// returns the 3-D distance from p to that point of the patch. For a point of a nearly
+/// planar patch (all that the test below asks it about) this is the distance to the patch.
+double distance_to_patch(const std::array<Vec3, 4>& q, Vec3 p) {
+  const Vec3 n = cross(q[2] - q[0], q[3] - q[1]);
+  const double nn = std::sqrt(dot(n, n));
+  const Vec3 e3{n.x / nn, n.y / nn, n.z / nn};
+  const Vec3 a = q[1] - q[0];
+  const double la = std::sqrt(dot(a, a));
+  const Vec3 e1{a.x / la, a.y / la, a.z / la};
+  const Vec3 e2 = cross(e3, e1);
+  const auto flat = [&](Vec3 x) { return std::array<double, 2>{dot(x - q[0], e1), dot(x - q[0], e2)}; };
+  const auto c2 = [](std::array<double, 2> x, std::array<double, 2> y) { return x[0] * y[1] - x[1] * y[0]; };
+  const auto A = flat(q[0]), B = flat(q[1]), C = flat(q[2]), D = flat(q[3]), P = flat(p);
+  const std::array<double, 2> e{B[0] - A[0], B[1] - A[1]}, f{D[0] - A[0], D[1] - A[1]},
+      g{A[0] - B[0] + C[0] - D[0], A[1] - B[1] + C[1] - D[1]}, h{P[0] - A[0], P[1] - A[1]};
+  const double k2 = c2(g, f), k1 = c2(e, f) + c2(h, g), k0 = c2(h, e);
+  std::vector<double> vs;
+  if (std::fabs(k2) < 1e-14 * std::fabs(k1)) {
+    vs.push_back(-k0 / k1);
+  } else {
+    const double disc = std::sqrt(std::max(0.0, k1 * k1 - 4 * k0 * k2));
+    vs.push_back((-k1 + disc) / (2 * k2));
+    vs.push_back((-k1 - disc) / (2 * k2));
+  }
+  double best = HUGE_VAL;
+  for (double v : vs) {
+    const double den0 = e[0] + g[0] * v, den1 = e[1] + g[1] * v;
+    double u = std::fabs(den0) > std::fabs(den1) ? (h[0] - f[0] * v) / den0 : (h[1] - f[1] * v) / den1;
+    u = std::clamp(u, 0.0, 1.0);
+    v = std::clamp(v, 0.0, 1.0);
+    const Vec3 x = (1 - u) * (1 - v) * q[0] + u * (1 - v) * q[1] + u * v * q[2] + (1 - u) * v * q[3];
+    best = std::min(best, std::sqrt(dot(x - p, x - p)));
+  }
+  return best;
+}
+
+TEST_CASE("smooth: surface nodes of a curved boundary stay on their input faces; 1 and 2 threads agree bit for bit",
+          "[core][smooth]") {
+  // A 16x16x16 ball grid (a sphere of bilinear faces: its boundary nodes are surface
+  // nodes; 4,913 nodes, so that smooth() starts its second thread, from 4,096), interior
+  // nodes displaced by up to 0.1 of a cell, smoothed one round with 1 and with 2 threads. Every boundary node that moved lies on one of the input
+  // boundary faces at it (distance_to_patch, an independent inverse of the bilinear map,
+  // within 1e-9 of the ball's radius), and the two results are equal bit for bit.
+  const GridDims d{16, 16, 16};
+  HexMesh input = ball_grid(d);
+  std::mt19937 rng(11);
+  std::uniform_real_distribution<double> jitter(-0.1 / 16, 0.1 / 16);
+  for (int k = 1; k < d[2]; ++k)
+    for (int j = 1; j < d[1]; ++j)
+      for (int i = 1; i < d[0]; ++i) {
+        Vec3& p = input.points_mutable()[grid_vertex(d, i, j, k)];
+        p = p + Vec3{jitter(rng), jitter(rng), jitter(rng)};
+      }
+  // The input boundary faces at each node.
+  std::vector<std::vector<std::array<Vec3, 4>>> faces_at(input.n_vertices());
+  for (const HexId h : input.hexes())
+    for (int f = 0; f < 6; ++f) {
+      const HalfFaceId hf = half_face(h, f);
+      if (!input.is_boundary(hf)) continue;
+      const auto fv = input.face_vertices(hf);
+      const std::array<Vec3, 4> q{input.point(fv[0]), input.point(fv[1]), input.point(fv[2]), input.point(fv[3])};
+      for (const VertexId v : fv) faces_at[v.idx()].push_back(q);
+    }
+  std::vector<std::vector<Vec3>> results;
+  for (const int threads : {1, 2}) {
+    HexMesh m = input;
+    SmoothOptions o;
+    o.iterations = 1;
+    o.threads = threads;
+    const SmoothReport r = smooth(m, o);
+    CHECK(r.boundary.surface > 1000);
+    CHECK(r.min_score_after >= r.min_score_before);
+    std::size_t moved = 0;
+    for (const VertexId v : m.vertices()) {
+      if (faces_at[v.idx()].empty() || m.point(v) == input.point(v)) continue;
+      ++moved;
+      double nearest = HUGE_VAL;
+      for (const auto& q : faces_at[v.idx()]) nearest = std::min(nearest, distance_to_patch(q, m.point(v)));
+      INFO("boundary node " << v.idx());
+      CHECK(nearest <= 1e-9);
+    }
+    CHECK(moved > 500);
+    results.emplace_back(m.points().begin(), m.points().end());
+  }
+  CHECK(results[0] == results[1]);
+}
+
 TEST_CASE("property: smoothing never makes a valid hex invalid, over random tangled meshes",
           "[core][smooth][property]") {
   // 300 meshes, a third of each kind: box grids of 3..6 cells per axis with every interior

@@ -10,7 +10,7 @@ What it runs (each command is printed in the tables beside its numbers):
     filters and minimum times the performance page has always used: the kernel build,
     sheet and chord extraction (with and without classification, on grids and on a mesh
     refined by sheet insertion), the sheet union-find, the dual update against a rebuild,
-    smoothing (bench_smooth: its three cases at 10^5 and 2*10^6 hexes, one and two threads),
+    smoothing (bench_smooth: its four cases at their two sizes, one and two threads),
     2-refinement (refine_grid, and up to welded cells);
   * one-shot processes under /usr/bin/time: `hexdual refine` of the 64^3 and 128^3 grids
     with their centred blocks, and `hexdual smooth` of the quick start's pillowed terrain;
@@ -274,7 +274,7 @@ def main():
             cmd10, r10 = gbench(a.build, "bench_smooth", ["--benchmark_filter=BM_Smooth/.*size:0/.*rounds:10/"] + rep)
             cmd += "`, `" + cmd10
             r.update(r10)
-        names = {"0": "perturbed grid", "1": "ball", "2": "pillowed grid"}
+        names = {"0": "perturbed grid", "1": "ball", "2": "pillowed grid", "3": "rockerarm split"}
         rows = []
         for n, v in r.items():
             case = re.search(r"case:(\d)", n).group(1)
@@ -284,7 +284,8 @@ def main():
                          col(v, "ave0", 1, "%.4f") + " → " + col(v, "ave1", 1, "%.4f")])
         sections.append("### Smoothing\n\n`smooth()` (core/smooth.hpp) on `bench_smooth`'s cases (tools/bench/"
                         "bench_smooth.cpp: a perturbed grid, a ball, a grid with its central block pillowed) at "
-                        "about 10⁵ (size 0) and 2·10⁶ (size 1) hexes, one round and the closing phase (and the "
+                        "about 10⁵ (size 0) and 2·10⁶ (size 1) hexes, and a curved CAD part (the published "
+                        "rockerarm.mesh split 1-to-8 once, 84,800 hexes, size 0, or twice, 678,400, size 1), one round and the closing phase (and the "
                         "default 10 rounds at 10⁵); M hex-it/s is hexes times rounds over the wall time; CPU ms "
                         "is the calling thread's (with two threads, its share). `%s`\n\n" % cmd +
                         table(["row", "case", "hexes", "threads", "wall ms", "CPU ms", "M hex-it/s", "min", "ave"], rows))

@@ -7,7 +7,8 @@
 //   build/tools/smooth_digest            every case (about a minute on one core)
 //   build/tools/smooth_digest --quick    the small cases only (a few seconds)
 // Cases: the benchmark's three inputs (smooth_cases.hpp: a perturbed grid, a ball, a
-// pillowed grid) at 20^3 and at its 10^5-hex size, 1 and 10 rounds, 1 and 2 threads; 300
+// pillowed grid) at 20^3 and at its 10^5-hex size, 1 and 10 rounds, 1 and 2 threads, and its
+// curved case (rockerarm.mesh split 1-to-8 once: surface nodes on a CAD part), 1 round; 300
 // random tangled meshes with random options (frozen masks, fixed boundaries, no Laplacian,
 // few evaluations), one hash over all; every option of SmoothOptions away from its default
 // once. (Terrain, surface nodes on a DEM: the script's command-line cases.)
@@ -151,6 +152,15 @@ int main(int argc, char** argv) {
       o.iterations = rounds;
       o.threads = 1;
       run(std::string(names[which]) + " " + std::to_string(side[which]) + "^3 r" + std::to_string(rounds), in, o);
+    }
+  }
+  {  // the benchmark's curved case at size 0 (rockerarm.mesh split once, 84,800 hexes), 1 and 2 threads
+    const HexMesh in = bench::smoothing_case(3, 1);
+    for (const int threads : {1, 2}) {
+      SmoothOptions o;
+      o.iterations = 1;
+      o.threads = threads;
+      run("rockerarm split r1 t" + std::to_string(threads), in, o);
     }
   }
   return 0;
