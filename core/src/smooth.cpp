@@ -1133,14 +1133,22 @@ class Smoother {
       return;
     }
     // Per point: the patches in the rule's order (box, local index), and per patch its
-    // point and squared distance once computed.
-    std::array<std::array<std::pair<double, std::uint32_t>, kMaxSorted>, kMaxProjected> by_box;
-    std::array<std::array<Vec3, kMaxSorted>, kMaxProjected> point;
-    std::array<std::array<double, kMaxSorted>, kMaxProjected> dist;
-    std::array<std::array<bool, kMaxSorted>, kMaxProjected> computed{};
-    std::array<const std::array<Vec3, 4>*, kPatchLanes> lane_q{};
-    std::array<Vec3, kPatchLanes> lane_p{};
-    std::array<std::pair<std::size_t, std::uint32_t>, kPatchLanes> lane_job{};  // (point, patch)
+    // point and squared distance once computed. Plain arrays, not initialised (Vec3 and
+    // std::pair zero themselves: kilobytes per call); only entries of patches computed
+    // (computed[i] bit k) are read.
+    struct Coords {
+      double x, y, z;
+    };
+    double box[kMaxProjected][kMaxSorted];
+    std::uint8_t order[kMaxProjected][kMaxSorted];
+    Coords point[kMaxProjected][kMaxSorted];
+    double dist[kMaxProjected][kMaxSorted];
+    std::array<std::uint32_t, kMaxProjected> computed;
+    static_assert(kMaxSorted <= 32);
+    std::array<const std::array<Vec3, 4>*, kPatchLanes> lane_q;
+    std::array<Vec3, kPatchLanes> lane_p;
+    std::size_t lane_point[kPatchLanes];
+    std::uint32_t lane_patch[kPatchLanes];
     std::size_t lanes = 0;
     const auto flush = [&] {
       for (std::size_t l = lanes; l < kPatchLanes; ++l) {
@@ -1150,35 +1158,43 @@ class Smoother {
       std::array<PatchParam, kPatchLanes> uv;
       closest_on_bilinears(lane_q, lane_p, uv);
       for (std::size_t l = 0; l < lanes; ++l) {
-        const auto [i, k] = lane_job[l];
+        const std::size_t i = lane_point[l];
+        const std::uint32_t k = lane_patch[l];
         const Vec3 c = bilinear(*lane_q[l], uv[l].u, uv[l].v);
-        point[i][k] = c;
+        point[i][k] = {c.x, c.y, c.z};
         dist[i][k] = dot(c - ps[i], c - ps[i]);
-        computed[i][k] = true;
+        computed[i] |= 1u << k;
       }
       lanes = 0;
     };
     const auto add = [&](std::size_t i, std::uint32_t k) {
       lane_q[lanes] = &patch_quads_[s.patch_begin + k].q;
       lane_p[lanes] = ps[i];
-      lane_job[lanes++] = {i, k};
+      lane_point[lanes] = i;
+      lane_patch[lanes++] = k;
       if (lanes == kPatchLanes) flush();
     };
+    // The rule's order: (box, index) ascending, by insertion.
+    const auto before = [&](std::size_t i, std::uint8_t a, std::uint8_t b) {
+      return box[i][a] < box[i][b] || (box[i][a] == box[i][b] && a < b);
+    };
     for (std::size_t i = 0; i < n; ++i) {
-      auto& order = by_box[i];
+      computed[i] = 0;
       for (std::uint32_t k = 0; k < count; ++k) {
-        order[k] = {box_distance(patch_quads_[s.patch_begin + k], ps[i]), k};
-        for (std::uint32_t m = k; m > 0 && order[m] < order[m - 1]; --m) std::swap(order[m], order[m - 1]);
+        box[i][k] = box_distance(patch_quads_[s.patch_begin + k], ps[i]);
+        order[i][k] = static_cast<std::uint8_t>(k);
+        for (std::uint32_t m = k; m > 0 && before(i, order[i][m], order[i][m - 1]); --m) std::swap(order[i][m], order[i][m - 1]);
       }
-      add(i, order[0].second);
+      add(i, order[i][0]);
     }
     if (lanes > 0) flush();
     for (std::size_t i = 0; i < n; ++i) {
-      const double reach = dist[i][by_box[i][0].second];
+      const double reach = dist[i][order[i][0]];
       for (std::uint32_t r = 1; r < count; ++r) {
-        const auto [box, k] = by_box[i][r];
+        const std::uint32_t k = order[i][r];
         // (A NaN distance leaves the nearest at HUGE_VAL: then every patch may be reached.)
-        if (!(reach < HUGE_VAL) || (box <= reach && prism_below(patch_quads_[s.patch_begin + k], ps[i]) <= reach)) add(i, k);
+        if (!(reach < HUGE_VAL) || (box[i][k] <= reach && prism_below(patch_quads_[s.patch_begin + k], ps[i]) <= reach))
+          add(i, k);
       }
     }
     if (lanes > 0) flush();
@@ -1186,13 +1202,13 @@ class Smoother {
       Vec3 best = s.origin;
       double best_d = HUGE_VAL;
       std::uint32_t best_k = 0;
-      for (std::uint32_t r = 0; r < count && by_box[i][r].first <= best_d; ++r) {
-        const auto [box, k] = by_box[i][r];
-        if ((box == best_d && k > best_k) || !computed[i][k]) continue;
+      for (std::uint32_t r = 0; r < count && box[i][order[i][r]] <= best_d; ++r) {
+        const std::uint32_t k = order[i][r];
+        if ((box[i][k] == best_d && k > best_k) || (computed[i] >> k & 1u) == 0) continue;
         const double d = dist[i][k];
         if (d < best_d || (d == best_d && k < best_k)) {
           best_d = d;
-          best = point[i][k];
+          best = {point[i][k].x, point[i][k].y, point[i][k].z};
           best_k = k;
         }
       }
@@ -1472,6 +1488,7 @@ class Smoother {
     std::vector<Vec3> dirs;
     BigVec<std::uint32_t> neighbours;  // Laplacian neighbour lists being made (prepare)
     std::vector<std::uint32_t> reach;  // its part of reach_ (prepare, build_tiles)
+    std::array<Vec3, kMaxProjected> unprojected, projected;  // a surface node's trials (project_on_patch)
     double min = HUGE_VAL, sum = 0;    // current minimum and sum of the scores
   };
 
@@ -1913,12 +1930,12 @@ class Smoother {
     std::size_t failed = kNone;
     // A surface node's steps are projected all at once (project_on_patch: in lanes).
     const bool surface = kind_[v] == Kind::Surface;
-    std::array<Vec3, kMaxProjected> on_surface;
+    std::array<Vec3, kMaxProjected>& on_surface = s.projected;
     if (surface) {
-      std::array<Vec3, kMaxProjected> raw;
       double r = 1;
-      for (int k = 0; k < laplacian_steps_; ++k, r *= 0.5) raw[static_cast<std::size_t>(k)] = p0 + r * (target - p0);
-      project_on_patch(slides_[slide_of_[v]], raw.data(), static_cast<std::size_t>(laplacian_steps_), on_surface.data());
+      for (int k = 0; k < laplacian_steps_; ++k, r *= 0.5) s.unprojected[static_cast<std::size_t>(k)] = p0 + r * (target - p0);
+      project_on_patch(slides_[slide_of_[v]], s.unprojected.data(), static_cast<std::size_t>(laplacian_steps_),
+                       on_surface.data());
     }
     double t = 1;
     for (int k = 0; k < laplacian_steps_; ++k, t *= 0.5) {
@@ -2050,7 +2067,6 @@ class Smoother {
     Random rng(v, moves_of_[v]);
     std::vector<Vec3>& dirs = s.dirs;
     const bool surface = kind_[v] == Kind::Surface;
-    std::array<Vec3, kPatchLanes> ahead;
     while (evals < o_.search_evaluations && step > 1e-4) {
       bool improved = false;
       for (std::size_t i = 0; i < dirs.size() && evals < o_.search_evaluations; ++i) {
@@ -2058,12 +2074,11 @@ class Smoother {
         Vec3 c;
         if (surface) {  // the poll's next kPatchLanes trials projected at once (the same points)
           if (i % kPatchLanes == 0) {
-            std::array<Vec3, kPatchLanes> raw;
             const std::size_t m = std::min(kPatchLanes, dirs.size() - i);
-            for (std::size_t j = 0; j < m; ++j) raw[j] = p + step * dirs[(first + i + j) % dirs.size()];
-            project_on_patch(slides_[slide_of_[v]], raw.data(), m, ahead.data());
+            for (std::size_t j = 0; j < m; ++j) s.unprojected[j] = p + step * dirs[(first + i + j) % dirs.size()];
+            project_on_patch(slides_[slide_of_[v]], s.unprojected.data(), m, s.projected.data());
           }
-          c = ahead[i % kPatchLanes];
+          c = s.projected[i % kPatchLanes];
         } else {
           c = p + step * dirs[d];
           if (!constrain(v, c)) continue;
