@@ -376,7 +376,7 @@ double distance_to_patch(const std::array<Vec3, 4>& q, Vec3 p) {
   return best;
 }
 
-TEST_CASE("smooth: surface nodes of a curved boundary stay on their input faces; 1 and 2 threads agree bit for bit",
+TEST_CASE("smooth: surface nodes of a curved boundary stay on their input faces and 1 and 2 threads agree",
           "[core][smooth]") {
   // A 16x16x16 ball grid (a sphere of bilinear faces: its boundary nodes are surface
   // nodes; 4,913 nodes, so that smooth() starts its second thread, from 4,096), interior
