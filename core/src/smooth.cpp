@@ -34,13 +34,13 @@
 //    started) when no position can beat the current one: the minimum lies at a term the
 //    node does not move and none of its own terms is at it.
 //  - Boundary constraints from data made once: each sliding node's patch corners, boxes,
-//    edge lengths, convexity and a prism around each patch (a lower bound of the distance
-//    to it). A surface node's projection (the closest point of its patches, Gauss-Newton of
+//    edge lengths and convexity. A surface node's projection (the closest point of its patches, Gauss-Newton of
 //    up to 24 steps per patch: a chain of dependent divisions, a third of the time on curved
 //    meshes) runs up to 4 (patch, point) pairs at once in vector lanes, each lane with the
 //    scalar operations (the same bits); the points a pass may try next are projected
-//    together (a Laplacian's step lengths, four of a poll's directions), and the patches
-//    the nearest-box-first rule may reach but the prism rules out are not computed.
+//    together (a Laplacian's step lengths, four of a poll's directions); the rule that
+//    picks the patch (nearest box first) is replayed on the computed points. (A prism
+//    bound per patch, to compute fewer, cost more in fresh pages than it saved.)
 //  - Colours: the movable nodes are coloured so that no two nodes of one colour share a
 //    hex (greedy, in id order: 8 colours on a grid). A pass visits the colours in turn; the
 //    nodes of one colour read and write disjoint hexes, so they are visited in parallel and
@@ -669,15 +669,6 @@ class Smoother {
     Vec3 lo, hi;                  // the box of q
     std::array<double, 4> len{};  // |q[e + 1] - q[e]| (plane nodes)
     bool convex = false;          // in the node's plane, each corner turning left (plane nodes)
-    // A prism around the patch, for a lower bound of the distance to it (distance_below):
-    // the patch lies in the convex hull of its corners, so in the slab n_lo <= n.x <= n_hi
-    // and in the half-spaces side[k].x >= side_lo[k], side[k] normal to n (each edge's
-    // in-plane normal, its offset the least over the four corners: no convexity needed).
-    Vec3 n{};                          // unit normal (the diagonals' cross product); 0: no prism
-    double n_lo = 0, n_hi = 0;
-    std::array<Vec3, 4> side{};
-    std::array<double, 4> side_lo{};
-    double slack = 0;                  // rounding allowance of the bound (absolute)
   };
   void parallel(std::size_t count, std::size_t chunk, const std::function<void(std::size_t, std::size_t, int)>& body) {
     if (workers_) {
@@ -1043,41 +1034,14 @@ class Smoother {
             pq.len[k] = norm(edge);
             pq.convex = pq.convex && pq.len[k] > 0 && dot(s.n, cross(edge, q[(k + 2) % 4] - q[(k + 1) % 4])) > 0;
           }
-          make_prism(pq);
         }
       }
     }
   }
 
-  /// pq's prism (PatchQuad) from its corners.
-  static void make_prism(PatchQuad& pq) {
-    const auto& q = pq.q;
-    const Vec3 c = cross(q[2] - q[0], q[3] - q[1]);
-    double scale = 0;
-    for (int a = 0; a < 3; ++a) scale = std::max({scale, std::fabs(pq.lo[a]), std::fabs(pq.hi[a]), pq.hi[a] - pq.lo[a]});
-    // The bound's own rounding and that of a point bilinear() computes (a few units in the
-    // last place of the coordinates) lie far below this.
-    pq.slack = 1e-10 * scale;
-    pq.n = {};
-    if (!(norm(c) > 0) || !std::isfinite(norm(c))) return;
-    const Vec3 n = unit(c);
-    pq.n_lo = pq.n_hi = dot(n, q[0]);
-    for (std::size_t k = 1; k < 4; ++k) {
-      pq.n_lo = std::min(pq.n_lo, dot(n, q[k]));
-      pq.n_hi = std::max(pq.n_hi, dot(n, q[k]));
-    }
-    for (std::size_t k = 0; k < 4; ++k) {
-      const Vec3 m = unit(cross(n, q[(k + 1) % 4] - q[k]));
-      pq.side[k] = m;
-      pq.side_lo[k] = dot(m, q[0]);
-      for (std::size_t j = 1; j < 4; ++j) pq.side_lo[k] = std::min(pq.side_lo[k], dot(m, q[j]));
-    }
-    pq.n = n;
-  }
-
-  /// The squared distance from p to pq's box (the order of trial of project_on_patch, as
-  /// before the prism: at the rounding level it is not a lower bound of the distance to the
-  /// point closest_on_bilinear gives, so the order it sets is kept, for the same results).
+  /// The squared distance from p to pq's box: project_on_patch's order of trial and its
+  /// bound (at the rounding level not a lower bound of the distance to the point
+  /// closest_on_bilinear gives: the rule's order is kept as it is, for the same results).
   static double box_distance(const PatchQuad& pq, Vec3 p) {
     double box = 0;
     for (int a = 0; a < 3; ++a) {
@@ -1085,21 +1049,6 @@ class Smoother {
       box += out * out;
     }
     return box;
-  }
-
-  /// A lower bound of the squared distance from p to every point bilinear() gives on the
-  /// patch, by its prism (the distance to a right prism is the root of the sum of the
-  /// squares of the distances to its slab and to its cross-section, this at least the
-  /// distance to each half-plane), less the rounding slack: a patch whose bound is above
-  /// the nearest point found cannot be nearer. 0 where the patch has no prism.
-  static double prism_below(const PatchQuad& pq, Vec3 p) {
-    if (pq.n == Vec3{}) return 0;
-    const double h = dot(pq.n, p);
-    const double dn = std::max(std::max(pq.n_lo - h, h - pq.n_hi), 0.0);
-    double dt = 0;
-    for (std::size_t k = 0; k < 4; ++k) dt = std::max(dt, pq.side_lo[k] - dot(pq.side[k], p));
-    const double d = std::sqrt(dn * dn + dt * dt) - pq.slack;
-    return d > 0 ? d * d : 0.0;
   }
 
   /// The closest point found on the node's input boundary faces.
@@ -1118,11 +1067,10 @@ class Smoother {
   /// Gauss-Newton steps, a chain of dependent divisions whose latency was the cost (a third
   /// of the time on a curved mesh): they are computed kPatchLanes (patch, point) pairs at
   /// once, first each point's first patch, then every other that the rule may reach (box
-  /// within the first one's distance) and that could be kept (prism_below within it too);
-  /// then the rule is replayed on the computed points (one it reaches that was not computed
-  /// would not have been kept). So each result has the bits the rule gives one patch at a
-  /// time. The callers project the points they may try next together (a Laplacian's step
-  /// lengths, a poll's directions): the unused ones cost little in lanes.
+  /// within the first one's distance); then the rule is replayed on the computed points. So
+  /// each result has the bits the rule gives one patch at a time. The callers project the
+  /// points they may try next together (a Laplacian's step lengths, a poll's directions):
+  /// the unused ones cost little in lanes.
   static constexpr std::size_t kMaxProjected = 8;
   static constexpr std::uint32_t kMaxSorted = 16;
   static_assert(kClosingLaplacianSteps <= static_cast<int>(kMaxProjected), "laplacian_move projects every step at once");
@@ -1193,8 +1141,7 @@ class Smoother {
       for (std::uint32_t r = 1; r < count; ++r) {
         const std::uint32_t k = order[i][r];
         // (A NaN distance leaves the nearest at HUGE_VAL: then every patch may be reached.)
-        if (!(reach < HUGE_VAL) || (box[i][k] <= reach && prism_below(patch_quads_[s.patch_begin + k], ps[i]) <= reach))
-          add(i, k);
+        if (!(reach < HUGE_VAL) || box[i][k] <= reach) add(i, k);
       }
     }
     if (lanes > 0) flush();
@@ -1217,8 +1164,7 @@ class Smoother {
   }
 
   /// project_on_patch for a node with more than kMaxSorted patches: the rule in patch
-  /// order (no sort), one patch at a time; a patch that prism_below says cannot be kept is
-  /// not computed.
+  /// order (no sort), one patch at a time.
   Vec3 project_on_patch_each(const Slide& s, Vec3 p) const {
     Vec3 best = s.origin;
     double best_d = HUGE_VAL;
@@ -1226,7 +1172,7 @@ class Smoother {
     for (std::uint32_t i = s.patch_begin; i < s.patch_end; ++i) {
       const PatchQuad& pq = patch_quads_[i];
       const double box = box_distance(pq, p);
-      if (box > best_d || (box == best_d && i > best_i) || prism_below(pq, p) > best_d) continue;
+      if (box > best_d || (box == best_d && i > best_i)) continue;
       const Vec3 c = closest_on_bilinear(pq.q, p);
       const double d = dot(c - p, c - p);
       if (d < best_d || (d == best_d && i < best_i)) {
