@@ -663,12 +663,12 @@ class Smoother {
 
  private:
   struct Star;
-  // Per entry of patch_: the face's input corners and what the constraints use of them.
-  struct PatchQuad {
+  // Per boundary face in patch_ (once, however many of its nodes slide): its input corners
+  // and what the constraints use of them.
+  struct FaceQuad {
     std::array<Vec3, 4> q;        // face order
     Vec3 lo, hi;                  // the box of q
     std::array<double, 4> len{};  // |q[e + 1] - q[e]| (plane nodes)
-    bool convex = false;          // in the node's plane, each corner turning left (plane nodes)
   };
   void parallel(std::size_t count, std::size_t chunk, const std::function<void(std::size_t, std::size_t, int)>& body) {
     if (workers_) {
@@ -743,9 +743,11 @@ class Smoother {
     add(nv, 4);                            // slide_of_
     add(nv, 1);                            // on_boundary (classify)
     add(slides, sizeof(Slide));            // slides_
-    add(slides, 4);                        // their vertices (classify)
     add(3 * inc, 4);                       // patch_ (written with gaps, then packed)
-    add(bf4, sizeof(PatchQuad));           // patch_quads_
+    add(slides, 4);                        // slide_vertex_ (classify)
+    add(bf4, 4);                           // patch_face_
+    add(bf4, 1);                           // patch_convex_
+    add(bf4 / 4, sizeof(FaceQuad));        // face_quads_ (one per boundary face)
     add(nh, 8);                            // q_
     add(nh, 4);                            // hex_changed_at_
     add(inc, 1);                           // inc_corner_
@@ -1002,6 +1004,7 @@ class Smoother {
         sl.patch_begin = static_cast<std::uint32_t>(n_patch);
         n_patch = sl.patch_end;
         slide_of_[slide_vertex[c.slide_at + i]] = static_cast<std::uint32_t>(n_slides);
+        slide_vertex[n_slides] = slide_vertex[c.slide_at + i];
         slides[n_slides++] = sl;
       }
       rep.frozen += c.frozen;
@@ -1011,30 +1014,81 @@ class Smoother {
       rep.boundary.fixed += c.counts.fixed;
     }
     slides_ = slides.first(n_slides);
+    slide_vertex_ = slide_vertex.first(n_slides);
     patch_ = patch.first(n_patch);
+    number_patch_faces();
+  }
+
+  /// patch_face_ and face_quads_: each boundary face in patch_ (an entry per sliding node
+  /// of it: up to 4) gets one FaceQuad, numbered in the order of its owner's entry (the
+  /// entry of its lowest-id plane or surface node: a line node has no patches); also each
+  /// entry's owner flag, in patch_convex_ until build_patch_quads sets it. (Per entry, the
+  /// faces' data took 4 copies of each face: 184 bytes an entry, 48 MB of fresh pages on the
+  /// curved benchmark's 678,400 hexes.)
+  void number_patch_faces() {
+    const std::size_t np = patch_.size();
+    patch_face_ = take<std::uint32_t>(np);
+    patch_convex_ = take<char>(np);
+    const auto owner_of = [&](HalfFaceId hf) {
+      std::uint32_t o = kInvalidIndex;
+      for (const VertexId w : mesh_.face_vertices(hf))
+        if (kind_[w.idx()] == Kind::Plane || kind_[w.idx()] == Kind::Surface) o = std::min(o, w.idx());
+      return o;
+    };
+    constexpr std::size_t kSlideChunk = 256;
+    parallel(slides_.size(), kSlideChunk, [&](std::size_t b, std::size_t e, int) {
+      for (std::size_t si = b; si < e; ++si)
+        for (std::uint32_t i = slides_[si].patch_begin; i < slides_[si].patch_end; ++i) {
+          const bool owner = owner_of(patch_[i]) == slide_vertex_[si];
+          patch_convex_[i] = owner ? 1 : 0;
+          patch_face_[i] = owner ? 0 : kInvalidIndex;
+        }
+    });
+    std::uint32_t faces = 0;
+    for (std::size_t i = 0; i < np; ++i)
+      if (patch_convex_[i]) patch_face_[i] = faces++;
+    if (faces > mesh_.n_boundary_faces()) throw Error("smooth: internal error: patch faces");
+    face_quads_ = take<FaceQuad>(faces);
+    parallel(slides_.size(), kSlideChunk, [&](std::size_t b, std::size_t e, int) {
+      for (std::size_t si = b; si < e; ++si)
+        for (std::uint32_t i = slides_[si].patch_begin; i < slides_[si].patch_end; ++i) {
+          if (patch_convex_[i]) {  // the owner: the face's data
+            FaceQuad& fq = face_quads_[patch_face_[i]];
+            const auto& q = fq.q = input_quad(patch_[i]);
+            for (int a = 0; a < 3; ++a) {
+              fq.lo[a] = std::min(std::min(q[0][a], q[1][a]), std::min(q[2][a], q[3][a]));
+              fq.hi[a] = std::max(std::max(q[0][a], q[1][a]), std::max(q[2][a], q[3][a]));
+            }
+            for (std::size_t k = 0; k < 4; ++k) fq.len[k] = norm(q[(k + 1) % 4] - q[k]);
+            continue;
+          }
+          // Another node's entry: the owner's number (owners' entries are not written here).
+          const Slide& o = slides_[slide_of_[owner_of(patch_[i])]];
+          for (std::uint32_t j = o.patch_begin; j < o.patch_end; ++j)
+            if (patch_[j] == patch_[i]) {
+              patch_face_[i] = patch_face_[j];
+              break;
+            }
+        }
+    });
   }
 
   // ---------------------------------------------------------------- constraints
 
-  /// patch_quads_ (sized) from patch_, for slides [b, e).
+  /// patch_convex_ for slides [b, e): whether the entry's face, seen in its node's plane,
+  /// turns left at each corner (in_plane_patch).
   void build_patch_quads(std::size_t b, std::size_t e) {
-    {
-      for (std::size_t si = b; si < e; ++si) {
-        const Slide& s = slides_[si];
-        for (std::uint32_t i = s.patch_begin; i < s.patch_end; ++i) {
-          PatchQuad& pq = patch_quads_[i];
-          const auto& q = pq.q = input_quad(patch_[i]);
-          for (int a = 0; a < 3; ++a) {
-            pq.lo[a] = std::min(std::min(q[0][a], q[1][a]), std::min(q[2][a], q[3][a]));
-            pq.hi[a] = std::max(std::max(q[0][a], q[1][a]), std::max(q[2][a], q[3][a]));
-          }
-          pq.convex = true;
-          for (std::size_t k = 0; k < 4; ++k) {
-            const Vec3 edge = q[(k + 1) % 4] - q[k];
-            pq.len[k] = norm(edge);
-            pq.convex = pq.convex && pq.len[k] > 0 && dot(s.n, cross(edge, q[(k + 2) % 4] - q[(k + 1) % 4])) > 0;
-          }
+    for (std::size_t si = b; si < e; ++si) {
+      const Slide& s = slides_[si];
+      for (std::uint32_t i = s.patch_begin; i < s.patch_end; ++i) {
+        const FaceQuad& fq = face_quads_[patch_face_[i]];
+        const auto& q = fq.q;
+        bool convex = true;
+        for (std::size_t k = 0; k < 4; ++k) {
+          const Vec3 edge = q[(k + 1) % 4] - q[k];
+          convex = convex && fq.len[k] > 0 && dot(s.n, cross(edge, q[(k + 2) % 4] - q[(k + 1) % 4])) > 0;
         }
+        patch_convex_[i] = convex ? 1 : 0;
       }
     }
   }
@@ -1042,7 +1096,7 @@ class Smoother {
   /// The squared distance from p to pq's box: project_on_patch's order of trial and its
   /// bound (at the rounding level not a lower bound of the distance to the point
   /// closest_on_bilinear gives: the rule's order is kept as it is, for the same results).
-  static double box_distance(const PatchQuad& pq, Vec3 p) {
+  static double box_distance(const FaceQuad& pq, Vec3 p) {
     double box = 0;
     for (int a = 0; a < 3; ++a) {
       const double out = std::max(std::max(pq.lo[a] - p[a], p[a] - pq.hi[a]), 0.0);
@@ -1116,7 +1170,7 @@ class Smoother {
       lanes = 0;
     };
     const auto add = [&](std::size_t i, std::uint32_t k) {
-      lane_q[lanes] = &patch_quads_[s.patch_begin + k].q;
+      lane_q[lanes] = &patch_quad(s.patch_begin + k).q;
       lane_p[lanes] = ps[i];
       lane_point[lanes] = i;
       lane_patch[lanes++] = k;
@@ -1129,7 +1183,7 @@ class Smoother {
     for (std::size_t i = 0; i < n; ++i) {
       computed[i] = 0;
       for (std::uint32_t k = 0; k < count; ++k) {
-        box[i][k] = box_distance(patch_quads_[s.patch_begin + k], ps[i]);
+        box[i][k] = box_distance(patch_quad(s.patch_begin + k), ps[i]);
         order[i][k] = static_cast<std::uint8_t>(k);
         for (std::uint32_t m = k; m > 0 && before(i, order[i][m], order[i][m - 1]); --m) std::swap(order[i][m], order[i][m - 1]);
       }
@@ -1170,7 +1224,7 @@ class Smoother {
     double best_d = HUGE_VAL;
     std::uint32_t best_i = 0;
     for (std::uint32_t i = s.patch_begin; i < s.patch_end; ++i) {
-      const PatchQuad& pq = patch_quads_[i];
+      const FaceQuad& pq = patch_quad(i);
       const double box = box_distance(pq, p);
       if (box > best_d || (box == best_d && i > best_i)) continue;
       const Vec3 c = closest_on_bilinear(pq.q, p);
@@ -1195,8 +1249,8 @@ class Smoother {
     const double tol = 1e-9 * s.size;
     bool undecided = false;
     for (std::uint32_t i = s.patch_begin; i < s.patch_end; ++i) {
-      const PatchQuad& pq = patch_quads_[i];
-      if (!pq.convex) {
+      const FaceQuad& pq = patch_quad(i);
+      if (!patch_convex_[i]) {
         undecided = true;
         continue;
       }
@@ -1304,7 +1358,6 @@ class Smoother {
     search_failed_at_ = take<std::uint32_t>(nv);
     nb_begin_ = take<std::uint32_t>(nv + 1);
     nb_begin_[0] = 0;
-    patch_quads_ = take<PatchQuad>(patch_.size());
     // build_colours' (its item runs beside the others: taken here).
     colour_of_ = take<std::uint32_t>(nv);
     colour_nodes_ = take<std::uint32_t>(nv);
@@ -2071,7 +2124,13 @@ class Smoother {
   std::span<Slide> slides_;
   std::span<HalfFaceId> patch_;
 
-  std::span<PatchQuad> patch_quads_;
+  std::span<std::uint32_t> slide_vertex_;  // per slide: its node
+  // Per entry of patch_: its face's FaceQuad, and whether the face is convex in its node's
+  // plane (plane nodes: in_plane_patch).
+  std::span<std::uint32_t> patch_face_;
+  std::span<char> patch_convex_;
+  std::span<FaceQuad> face_quads_;  // per boundary face in patch_ (number_patch_faces)
+  [[nodiscard]] const FaceQuad& patch_quad(std::uint32_t entry) const { return face_quads_[patch_face_[entry]]; }
   // Per hex: the score (scaled Jacobian, degenerate -3) and the step at which it last changed.
   std::span<double> q_;
   // Per vertex-hex incidence (in the order of HexMesh::vertex_hexes, from inc_base_): the
