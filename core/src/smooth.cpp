@@ -33,8 +33,9 @@
 //    since, would find nothing again: it is skipped. A search also stops (or is not
 //    started) when no position can beat the current one: the minimum lies at a term the
 //    node does not move and none of its own terms is at it.
-//  - Boundary constraints from data made once: each sliding node's patch corners, boxes,
-//    edge lengths and convexity. A surface node's projection (the closest point of its patches, Gauss-Newton of
+//  - Boundary constraints from data made once: each boundary face's corners, box and edge
+//    lengths (once per face, however many of its nodes slide), and per sliding node and
+//    face the face's convexity in the node's plane. A surface node's projection (the closest point of its patches, Gauss-Newton of
 //    up to 24 steps per patch: a chain of dependent divisions, a third of the time on curved
 //    meshes) runs up to 4 (patch, point) pairs at once in vector lanes, each lane with the
 //    scalar operations (the same bits); the points a pass may try next are projected
