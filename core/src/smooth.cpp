@@ -33,8 +33,15 @@
 //    since, would find nothing again: it is skipped. A search also stops (or is not
 //    started) when no position can beat the current one: the minimum lies at a term the
 //    node does not move and none of its own terms is at it.
-//  - Boundary constraints from data made once: each sliding node's patch corners, boxes,
-//    edge lengths and convexity; a projection tries the patches nearest box first.
+//  - Boundary constraints from data made once: each boundary face's corners, box and edge
+//    lengths (once per face, however many of its nodes slide), and per sliding node and
+//    face the face's convexity in the node's plane. A surface node's projection (the closest point of its patches, Gauss-Newton of
+//    up to 24 steps per patch: a chain of dependent divisions, a third of the time on curved
+//    meshes) runs up to 4 (patch, point) pairs at once in vector lanes, each lane with the
+//    scalar operations (the same bits); the points a pass may try next are projected
+//    together (a Laplacian's step lengths, four of a poll's directions); the rule that
+//    picks the patch (nearest box first) is replayed on the computed points. (A prism
+//    bound per patch, to compute fewer, cost more in fresh pages than it saved.)
 //  - Colours: the movable nodes are coloured so that no two nodes of one colour share a
 //    hex (greedy, in id order: 8 colours on a grid). A pass visits the colours in turn; the
 //    nodes of one colour read and write disjoint hexes, so they are visited in parallel and
@@ -99,7 +106,7 @@ constexpr double kNearMin = 0.03;
 /// The closing phase (smooth.hpp): at most this many Laplacian passes, each trying steps of
 /// 1, 1/2, ..., 1/32 of the way to the mean.
 constexpr int kClosingLaplacianPasses = 10;
-constexpr int kClosingLaplacianSteps = 6;
+constexpr int kClosingLaplacianSteps = 6;  // <= Smoother::kMaxProjected
 
 /// A term's value for the smoother: sj::term_value with kDegenerateScore where a vector has
 /// zero length (Verdict's 1e30 for the whole hex) or the term is NaN. A hex's score is the
@@ -331,26 +338,106 @@ Vec3 bilinear(const std::array<Vec3, 4>& q, double u, double v) {
 }
 
 /// A point of the bilinear patch q (corners in face order) close to p: Gauss-Newton on
-/// (u, v), clamped to the unit square. The result is always a point of the patch.
+/// (u, v) from (1/2, 1/2), clamped to the unit square, at most 24 steps, until a step moves
+/// (u, v) by less than 1e-15 (or the normal matrix is singular). Returns (u, v); the point
+/// is bilinear(q, u, v), always a point of the patch. One step's operations, per lane of
+/// closest_on_bilinears (which must give the same bits: the same expressions, and no
+/// fused multiply-add in this file).
+struct PatchParam {
+  double u = 0.5, v = 0.5;
+  bool active = true;  // still iterating
+};
+[[gnu::always_inline]] inline void gauss_newton_step(const std::array<Vec3, 4>& q, Vec3 e10, Vec3 e23, Vec3 e30, Vec3 e21,
+                                                     Vec3 p, PatchParam& s) {
+  const double u = s.u, v = s.v;
+  const Vec3 r = bilinear(q, u, v) - p;
+  const Vec3 su = (1 - v) * e10 + v * e23;
+  const Vec3 sv = (1 - u) * e30 + u * e21;
+  const double a = dot(su, su), b = dot(su, sv), c = dot(sv, sv);
+  const double g1 = dot(su, r), g2 = dot(sv, r);
+  const double det = a * c - b * b;
+  const bool ok = det > 1e-300;
+  const double un = std::clamp(u - (c * g1 - b * g2) / det, 0.0, 1.0);
+  const double vn = std::clamp(v - (a * g2 - b * g1) / det, 0.0, 1.0);
+  const bool done = std::fabs(un - u) + std::fabs(vn - v) < 1e-15;
+  // Where det is not positive the step is not taken (the division's value is not used).
+  const bool take = s.active && ok;
+  s.u = take ? un : u;
+  s.v = take ? vn : v;
+  s.active = take && !done;
+}
+constexpr int kGaussNewtonSteps = 24;
+
+/// closest_on_bilinear's (u, v) for kPatchLanes (patch, point) pairs at once (q[l], p[l];
+/// the caller pads with copies and does not read their results): each lane runs gauss_newton_step's
+/// operations exactly, written out on coordinates (structure of arrays) so that the loop
+/// over the lanes vectorises (a lane that stopped keeps its values), so each result has
+/// closest_on_bilinear's bits. One patch's steps form a chain of dependent operations: the
+/// lanes run in that chain's time.
+constexpr std::size_t kPatchLanes = 4;
+#if defined(__GNUC__) && defined(__x86_64__) && !defined(__clang__) && !defined(HEXDUAL_NO_CLONES)
+__attribute__((target_clones("avx2", "default")))
+#endif
+void closest_on_bilinears(const std::array<const std::array<Vec3, 4>*, kPatchLanes>& q,
+                          const std::array<Vec3, kPatchLanes>& p, std::array<PatchParam, kPatchLanes>& out) {
+  // GCC's vector extensions: each operation is the IEEE operation lane by lane.
+  using V = double __attribute__((vector_size(8 * kPatchLanes)));
+  using M = std::int64_t __attribute__((vector_size(8 * kPatchLanes)));
+  // Per lane: the corners' coordinates, e10, e23, e30, e21 (as closest_on_bilinear).
+  V qc[4][3], e[4][3], px, py, pz;
+  for (std::size_t l = 0; l < kPatchLanes; ++l) {
+    px[l] = p[l].x;
+    py[l] = p[l].y;
+    pz[l] = p[l].z;
+    const auto& x = *q[l];
+    const Vec3 d[4] = {x[1] - x[0], x[2] - x[3], x[3] - x[0], x[2] - x[1]};
+    for (std::size_t k = 0; k < 4; ++k)
+      for (int a = 0; a < 3; ++a) {
+        qc[k][a][l] = x[k][a];
+        e[k][a][l] = d[k][a];
+      }
+  }
+  const V one = V{} + 1.0, zero = V{};
+  V u = V{} + 0.5, v = V{} + 0.5;
+  M active = M{} - 1;  // all lanes (a mask: -1 true)
+  for (int it = 0; it < kGaussNewtonSteps; ++it) {
+    // bilinear(q, u, v) - p: ((w0 q0 + w1 q1) + w2 q2) + w3 q3, per coordinate.
+    const V w0 = (one - u) * (one - v), w1 = u * (one - v), w2 = u * v, w3 = (one - u) * v;
+    const V rx = (((w0 * qc[0][0] + w1 * qc[1][0]) + w2 * qc[2][0]) + w3 * qc[3][0]) - px;
+    const V ry = (((w0 * qc[0][1] + w1 * qc[1][1]) + w2 * qc[2][1]) + w3 * qc[3][1]) - py;
+    const V rz = (((w0 * qc[0][2] + w1 * qc[1][2]) + w2 * qc[2][2]) + w3 * qc[3][2]) - pz;
+    const V sux = (one - v) * e[0][0] + v * e[1][0], suy = (one - v) * e[0][1] + v * e[1][1],
+            suz = (one - v) * e[0][2] + v * e[1][2];
+    const V svx = (one - u) * e[2][0] + u * e[3][0], svy = (one - u) * e[2][1] + u * e[3][1],
+            svz = (one - u) * e[2][2] + u * e[3][2];
+    const V a = sux * sux + suy * suy + suz * suz, b = sux * svx + suy * svy + suz * svz,
+            c = svx * svx + svy * svy + svz * svz;
+    const V g1 = sux * rx + suy * ry + suz * rz, g2 = svx * rx + svy * ry + svz * rz;
+    const V det = a * c - b * b;
+    const V tu = u - (c * g1 - b * g2) / det, tv = v - (a * g2 - b * g1) / det;
+    // std::clamp(t, 0.0, 1.0): (t < 0) ? 0 : (1 < t) ? 1 : t.
+    V un = tu < zero ? zero : tu, vn = tv < zero ? zero : tv;
+    un = one < un ? one : un;
+    vn = one < vn ? one : vn;
+    const V du = un - u, dv = vn - v;
+    const V moved = (du < zero ? -du : du) + (dv < zero ? -dv : dv);  // fabs: the same bits
+    const M take = active & (det > 1e-300);
+    u = take ? un : u;
+    v = take ? vn : v;
+    active = take & ~(moved < 1e-15);
+    bool any = false;
+    for (std::size_t l = 0; l < kPatchLanes; ++l) any = any || active[l] != 0;
+    if (!any) break;
+  }
+  for (std::size_t l = 0; l < kPatchLanes; ++l) out[l] = {u[l], v[l], active[l] != 0};
+}
+
+/// A point of the bilinear patch q close to p (closest_on_bilinears' steps, one lane).
 Vec3 closest_on_bilinear(const std::array<Vec3, 4>& q, Vec3 p) {
   const Vec3 e10 = q[1] - q[0], e23 = q[2] - q[3], e30 = q[3] - q[0], e21 = q[2] - q[1];
-  double u = 0.5, v = 0.5;
-  for (int it = 0; it < 24; ++it) {
-    const Vec3 r = bilinear(q, u, v) - p;
-    const Vec3 su = (1 - v) * e10 + v * e23;
-    const Vec3 sv = (1 - u) * e30 + u * e21;
-    const double a = dot(su, su), b = dot(su, sv), c = dot(sv, sv);
-    const double g1 = dot(su, r), g2 = dot(sv, r);
-    const double det = a * c - b * b;
-    if (!(det > 1e-300)) break;
-    const double un = std::clamp(u - (c * g1 - b * g2) / det, 0.0, 1.0);
-    const double vn = std::clamp(v - (a * g2 - b * g1) / det, 0.0, 1.0);
-    const bool done = std::fabs(un - u) + std::fabs(vn - v) < 1e-15;
-    u = un;
-    v = vn;
-    if (done) break;
-  }
-  return bilinear(q, u, v);
+  PatchParam s;
+  for (int it = 0; it < kGaussNewtonSteps && s.active; ++it) gauss_newton_step(q, e10, e23, e30, e21, p, s);
+  return bilinear(q, s.u, s.v);
 }
 
 /// A small deterministic generator (splitmix64) for the search's random rotations, seeded
@@ -577,7 +664,13 @@ class Smoother {
 
  private:
   struct Star;
-
+  // Per boundary face in patch_ (once, however many of its nodes slide): its input corners
+  // and what the constraints use of them.
+  struct FaceQuad {
+    std::array<Vec3, 4> q;        // face order
+    Vec3 lo, hi;                  // the box of q
+    std::array<double, 4> len{};  // |q[e + 1] - q[e]| (plane nodes)
+  };
   void parallel(std::size_t count, std::size_t chunk, const std::function<void(std::size_t, std::size_t, int)>& body) {
     if (workers_) {
       workers_->run(count, chunk, body);
@@ -651,9 +744,11 @@ class Smoother {
     add(nv, 4);                            // slide_of_
     add(nv, 1);                            // on_boundary (classify)
     add(slides, sizeof(Slide));            // slides_
-    add(slides, 4);                        // their vertices (classify)
     add(3 * inc, 4);                       // patch_ (written with gaps, then packed)
-    add(bf4, sizeof(PatchQuad));           // patch_quads_
+    add(slides, 4);                        // slide_vertex_ (classify)
+    add(bf4, 4);                           // patch_face_
+    add(bf4, 1);                           // patch_convex_
+    add(bf4 / 4, sizeof(FaceQuad));        // face_quads_ (one per boundary face)
     add(nh, 8);                            // q_
     add(nh, 4);                            // hex_changed_at_
     add(inc, 1);                           // inc_corner_
@@ -910,6 +1005,7 @@ class Smoother {
         sl.patch_begin = static_cast<std::uint32_t>(n_patch);
         n_patch = sl.patch_end;
         slide_of_[slide_vertex[c.slide_at + i]] = static_cast<std::uint32_t>(n_slides);
+        slide_vertex[n_slides] = slide_vertex[c.slide_at + i];
         slides[n_slides++] = sl;
       }
       rep.frozen += c.frozen;
@@ -919,74 +1015,227 @@ class Smoother {
       rep.boundary.fixed += c.counts.fixed;
     }
     slides_ = slides.first(n_slides);
+    slide_vertex_ = slide_vertex.first(n_slides);
     patch_ = patch.first(n_patch);
+    number_patch_faces();
+  }
+
+  /// patch_face_ and face_quads_: each boundary face in patch_ (an entry per sliding node
+  /// of it: up to 4) gets one FaceQuad, numbered in the order of its owner's entry (the
+  /// entry of its lowest-id plane or surface node: a line node has no patches); also each
+  /// entry's owner flag, in patch_convex_ until build_patch_quads sets it. (Per entry, the
+  /// faces' data took 4 copies of each face: 184 bytes an entry, 48 MB of fresh pages on the
+  /// curved benchmark's 678,400 hexes.)
+  void number_patch_faces() {
+    const std::size_t np = patch_.size();
+    patch_face_ = take<std::uint32_t>(np);
+    patch_convex_ = take<char>(np);
+    const auto owner_of = [&](HalfFaceId hf) {
+      std::uint32_t o = kInvalidIndex;
+      for (const VertexId w : mesh_.face_vertices(hf))
+        if (kind_[w.idx()] == Kind::Plane || kind_[w.idx()] == Kind::Surface) o = std::min(o, w.idx());
+      return o;
+    };
+    constexpr std::size_t kSlideChunk = 256;
+    parallel(slides_.size(), kSlideChunk, [&](std::size_t b, std::size_t e, int) {
+      for (std::size_t si = b; si < e; ++si)
+        for (std::uint32_t i = slides_[si].patch_begin; i < slides_[si].patch_end; ++i) {
+          const bool owner = owner_of(patch_[i]) == slide_vertex_[si];
+          patch_convex_[i] = owner ? 1 : 0;
+          patch_face_[i] = owner ? 0 : kInvalidIndex;
+        }
+    });
+    std::uint32_t faces = 0;
+    for (std::size_t i = 0; i < np; ++i)
+      if (patch_convex_[i]) patch_face_[i] = faces++;
+    if (faces > mesh_.n_boundary_faces()) throw Error("smooth: internal error: patch faces");
+    face_quads_ = take<FaceQuad>(faces);
+    parallel(slides_.size(), kSlideChunk, [&](std::size_t b, std::size_t e, int) {
+      for (std::size_t si = b; si < e; ++si)
+        for (std::uint32_t i = slides_[si].patch_begin; i < slides_[si].patch_end; ++i) {
+          if (patch_convex_[i]) {  // the owner: the face's data
+            FaceQuad& fq = face_quads_[patch_face_[i]];
+            const auto& q = fq.q = input_quad(patch_[i]);
+            for (int a = 0; a < 3; ++a) {
+              fq.lo[a] = std::min(std::min(q[0][a], q[1][a]), std::min(q[2][a], q[3][a]));
+              fq.hi[a] = std::max(std::max(q[0][a], q[1][a]), std::max(q[2][a], q[3][a]));
+            }
+            for (std::size_t k = 0; k < 4; ++k) fq.len[k] = norm(q[(k + 1) % 4] - q[k]);
+            continue;
+          }
+          // Another node's entry: the owner's number (owners' entries are not written here).
+          const Slide& o = slides_[slide_of_[owner_of(patch_[i])]];
+          for (std::uint32_t j = o.patch_begin; j < o.patch_end; ++j)
+            if (patch_[j] == patch_[i]) {
+              patch_face_[i] = patch_face_[j];
+              break;
+            }
+        }
+    });
   }
 
   // ---------------------------------------------------------------- constraints
 
-  /// patch_quads_ (sized) from patch_, for slides [b, e).
+  /// patch_convex_ for slides [b, e): whether the entry's face, seen in its node's plane,
+  /// turns left at each corner (in_plane_patch).
   void build_patch_quads(std::size_t b, std::size_t e) {
-    {
-      for (std::size_t si = b; si < e; ++si) {
-        const Slide& s = slides_[si];
-        for (std::uint32_t i = s.patch_begin; i < s.patch_end; ++i) {
-          PatchQuad& pq = patch_quads_[i];
-          const auto& q = pq.q = input_quad(patch_[i]);
-          for (int a = 0; a < 3; ++a) {
-            pq.lo[a] = std::min(std::min(q[0][a], q[1][a]), std::min(q[2][a], q[3][a]));
-            pq.hi[a] = std::max(std::max(q[0][a], q[1][a]), std::max(q[2][a], q[3][a]));
-          }
-          pq.convex = true;
-          for (std::size_t k = 0; k < 4; ++k) {
-            const Vec3 edge = q[(k + 1) % 4] - q[k];
-            pq.len[k] = norm(edge);
-            pq.convex = pq.convex && pq.len[k] > 0 && dot(s.n, cross(edge, q[(k + 2) % 4] - q[(k + 1) % 4])) > 0;
-          }
+    for (std::size_t si = b; si < e; ++si) {
+      const Slide& s = slides_[si];
+      for (std::uint32_t i = s.patch_begin; i < s.patch_end; ++i) {
+        const FaceQuad& fq = face_quads_[patch_face_[i]];
+        const auto& q = fq.q;
+        bool convex = true;
+        for (std::size_t k = 0; k < 4; ++k) {
+          const Vec3 edge = q[(k + 1) % 4] - q[k];
+          convex = convex && fq.len[k] > 0 && dot(s.n, cross(edge, q[(k + 2) % 4] - q[(k + 1) % 4])) > 0;
         }
+        patch_convex_[i] = convex ? 1 : 0;
       }
     }
   }
 
+  /// The squared distance from p to pq's box: project_on_patch's order of trial and its
+  /// bound (at the rounding level not a lower bound of the distance to the point
+  /// closest_on_bilinear gives: the rule's order is kept as it is, for the same results).
+  static double box_distance(const FaceQuad& pq, Vec3 p) {
+    double box = 0;
+    for (int a = 0; a < 3; ++a) {
+      const double out = std::max(std::max(pq.lo[a] - p[a], p[a] - pq.hi[a]), 0.0);
+      box += out * out;
+    }
+    return box;
+  }
+
   /// The closest point found on the node's input boundary faces.
   Vec3 project_on_patch(const Slide& s, Vec3 p) const {
-    // The first patch (in patch order) whose point is nearest: a patch lies in the box of
-    // its corners, so one whose box is farther than the nearest point found cannot win,
-    // nor one as far that comes later. The patches are tried nearest box first (more are
-    // then skipped); that picks the same patch as trying them in order.
+    Vec3 out;
+    project_on_patch(s, &p, 1, &out);
+    return out;
+  }
+
+  /// project_on_patch of points ps[0 .. n) (n <= kMaxProjected) into out, at once.
+  ///
+  /// Each point's result is that of this rule: the patches in order of (box_distance,
+  /// index); stop at one whose box is farther than the nearest point found; skip one whose
+  /// box is as far and that comes after it; else compute its point (closest_on_bilinear)
+  /// and keep it if nearer, or as near and earlier. Each patch's point takes up to 24
+  /// Gauss-Newton steps, a chain of dependent divisions whose latency was the cost (a third
+  /// of the time on a curved mesh): they are computed kPatchLanes (patch, point) pairs at
+  /// once, first each point's first patch, then every other that the rule may reach (box
+  /// within the first one's distance); then the rule is replayed on the computed points. So
+  /// each result has the bits the rule gives one patch at a time. The callers project the
+  /// points they may try next together (a Laplacian's step lengths, a poll's directions):
+  /// the unused ones cost little in lanes.
+  static constexpr std::size_t kMaxProjected = 8;
+  static constexpr std::uint32_t kMaxSorted = 16;
+  static_assert(kClosingLaplacianSteps <= static_cast<int>(kMaxProjected), "laplacian_move projects every step at once");
+  void project_on_patch(const Slide& s, const Vec3* ps, std::size_t n, Vec3* out) const {
     const std::uint32_t count = s.patch_end - s.patch_begin;
-    constexpr std::uint32_t kMaxSorted = 16;
-    std::array<std::pair<double, std::uint32_t>, kMaxSorted> by_box;
-    const auto box_of = [&](std::uint32_t i) {
-      const PatchQuad& pq = patch_quads_[i];
-      double box = 0;
-      for (int a = 0; a < 3; ++a) {
-        const double out = std::max(std::max(pq.lo[a] - p[a], p[a] - pq.hi[a]), 0.0);
-        box += out * out;
-      }
-      return box;
+    if (count > kMaxSorted || count == 0) {
+      for (std::size_t i = 0; i < n; ++i) out[i] = project_on_patch_each(s, ps[i]);
+      return;
+    }
+    // Per point: the patches in the rule's order (box, local index), and per patch its
+    // point and squared distance once computed. Plain arrays, not initialised (Vec3 and
+    // std::pair zero themselves: kilobytes per call); only entries of patches computed
+    // (computed[i] bit k) are read.
+    struct Coords {
+      double x, y, z;
     };
+    double box[kMaxProjected][kMaxSorted];
+    std::uint8_t order[kMaxProjected][kMaxSorted];
+    Coords point[kMaxProjected][kMaxSorted];
+    double dist[kMaxProjected][kMaxSorted];
+    std::array<std::uint32_t, kMaxProjected> computed;
+    static_assert(kMaxSorted <= 32);
+    std::array<const std::array<Vec3, 4>*, kPatchLanes> lane_q;
+    std::array<Vec3, kPatchLanes> lane_p;
+    std::size_t lane_point[kPatchLanes];
+    std::uint32_t lane_patch[kPatchLanes];
+    std::size_t lanes = 0;
+    const auto flush = [&] {
+      for (std::size_t l = lanes; l < kPatchLanes; ++l) {
+        lane_q[l] = lane_q[0];
+        lane_p[l] = lane_p[0];
+      }
+      std::array<PatchParam, kPatchLanes> uv;
+      closest_on_bilinears(lane_q, lane_p, uv);
+      for (std::size_t l = 0; l < lanes; ++l) {
+        const std::size_t i = lane_point[l];
+        const std::uint32_t k = lane_patch[l];
+        const Vec3 c = bilinear(*lane_q[l], uv[l].u, uv[l].v);
+        point[i][k] = {c.x, c.y, c.z};
+        dist[i][k] = dot(c - ps[i], c - ps[i]);
+        computed[i] |= 1u << k;
+      }
+      lanes = 0;
+    };
+    const auto add = [&](std::size_t i, std::uint32_t k) {
+      lane_q[lanes] = &patch_quad(s.patch_begin + k).q;
+      lane_p[lanes] = ps[i];
+      lane_point[lanes] = i;
+      lane_patch[lanes++] = k;
+      if (lanes == kPatchLanes) flush();
+    };
+    // The rule's order: (box, index) ascending, by insertion.
+    const auto before = [&](std::size_t i, std::uint8_t a, std::uint8_t b) {
+      return box[i][a] < box[i][b] || (box[i][a] == box[i][b] && a < b);
+    };
+    for (std::size_t i = 0; i < n; ++i) {
+      computed[i] = 0;
+      for (std::uint32_t k = 0; k < count; ++k) {
+        box[i][k] = box_distance(patch_quad(s.patch_begin + k), ps[i]);
+        order[i][k] = static_cast<std::uint8_t>(k);
+        for (std::uint32_t m = k; m > 0 && before(i, order[i][m], order[i][m - 1]); --m) std::swap(order[i][m], order[i][m - 1]);
+      }
+      add(i, order[i][0]);
+    }
+    if (lanes > 0) flush();
+    for (std::size_t i = 0; i < n; ++i) {
+      const double reach = dist[i][order[i][0]];
+      for (std::uint32_t r = 1; r < count; ++r) {
+        const std::uint32_t k = order[i][r];
+        // (A NaN distance leaves the nearest at HUGE_VAL: then every patch may be reached.)
+        if (!(reach < HUGE_VAL) || box[i][k] <= reach) add(i, k);
+      }
+    }
+    if (lanes > 0) flush();
+    for (std::size_t i = 0; i < n; ++i) {
+      Vec3 best = s.origin;
+      double best_d = HUGE_VAL;
+      std::uint32_t best_k = 0;
+      for (std::uint32_t r = 0; r < count && box[i][order[i][r]] <= best_d; ++r) {
+        const std::uint32_t k = order[i][r];
+        if ((box[i][k] == best_d && k > best_k) || (computed[i] >> k & 1u) == 0) continue;
+        const double d = dist[i][k];
+        if (d < best_d || (d == best_d && k < best_k)) {
+          best_d = d;
+          best = {point[i][k].x, point[i][k].y, point[i][k].z};
+          best_k = k;
+        }
+      }
+      out[i] = best;
+    }
+  }
+
+  /// project_on_patch for a node with more than kMaxSorted patches: the rule in patch
+  /// order (no sort), one patch at a time.
+  Vec3 project_on_patch_each(const Slide& s, Vec3 p) const {
     Vec3 best = s.origin;
     double best_d = HUGE_VAL;
     std::uint32_t best_i = 0;
-    const auto consider = [&](double box, std::uint32_t i) {
-      if (box > best_d || (box == best_d && i > best_i)) return;
-      const Vec3 c = closest_on_bilinear(patch_quads_[i].q, p);
+    for (std::uint32_t i = s.patch_begin; i < s.patch_end; ++i) {
+      const FaceQuad& pq = patch_quad(i);
+      const double box = box_distance(pq, p);
+      if (box > best_d || (box == best_d && i > best_i)) continue;
+      const Vec3 c = closest_on_bilinear(pq.q, p);
       const double d = dot(c - p, c - p);
       if (d < best_d || (d == best_d && i < best_i)) {
         best_d = d;
         best = c;
         best_i = i;
       }
-    };
-    if (count > kMaxSorted) {
-      for (std::uint32_t i = s.patch_begin; i < s.patch_end; ++i) consider(box_of(i), i);
-      return best;
     }
-    for (std::uint32_t k = 0; k < count; ++k) {
-      by_box[k] = {box_of(s.patch_begin + k), s.patch_begin + k};
-      for (std::uint32_t m = k; m > 0 && by_box[m] < by_box[m - 1]; --m) std::swap(by_box[m], by_box[m - 1]);
-    }
-    for (std::uint32_t k = 0; k < count && by_box[k].first <= best_d; ++k) consider(by_box[k].first, by_box[k].second);
     return best;
   }
 
@@ -1001,8 +1250,8 @@ class Smoother {
     const double tol = 1e-9 * s.size;
     bool undecided = false;
     for (std::uint32_t i = s.patch_begin; i < s.patch_end; ++i) {
-      const PatchQuad& pq = patch_quads_[i];
-      if (!pq.convex) {
+      const FaceQuad& pq = patch_quad(i);
+      if (!patch_convex_[i]) {
         undecided = true;
         continue;
       }
@@ -1110,7 +1359,6 @@ class Smoother {
     search_failed_at_ = take<std::uint32_t>(nv);
     nb_begin_ = take<std::uint32_t>(nv + 1);
     nb_begin_[0] = 0;
-    patch_quads_ = take<PatchQuad>(patch_.size());
     // build_colours' (its item runs beside the others: taken here).
     colour_of_ = take<std::uint32_t>(nv);
     colour_nodes_ = take<std::uint32_t>(nv);
@@ -1240,6 +1488,7 @@ class Smoother {
     std::vector<Vec3> dirs;
     BigVec<std::uint32_t> neighbours;  // Laplacian neighbour lists being made (prepare)
     std::vector<std::uint32_t> reach;  // its part of reach_ (prepare, build_tiles)
+    std::array<Vec3, kMaxProjected> unprojected, projected;  // a surface node's trials (project_on_patch)
     double min = HUGE_VAL, sum = 0;    // current minimum and sum of the scores
   };
 
@@ -1679,10 +1928,19 @@ class Smoother {
     // fails there again, and then the whole trial would fail: not computed).
     constexpr std::size_t kNone = SIZE_MAX;
     std::size_t failed = kNone;
+    // A surface node's steps are projected all at once (project_on_patch: in lanes).
+    const bool surface = kind_[v] == Kind::Surface;
+    std::array<Vec3, kMaxProjected>& on_surface = s.projected;
+    if (surface) {
+      double r = 1;
+      for (int k = 0; k < laplacian_steps_; ++k, r *= 0.5) s.unprojected[static_cast<std::size_t>(k)] = p0 + r * (target - p0);
+      project_on_patch(slides_[slide_of_[v]], s.unprojected.data(), static_cast<std::size_t>(laplacian_steps_),
+                       on_surface.data());
+    }
     double t = 1;
     for (int k = 0; k < laplacian_steps_; ++k, t *= 0.5) {
-      Vec3 p = p0 + t * (target - p0);
-      if (!constrain(v, p) || p == p0 || !finite(p)) continue;
+      Vec3 p = surface ? on_surface[static_cast<std::size_t>(k)] : p0 + t * (target - p0);
+      if ((!surface && !constrain(v, p)) || p == p0 || !finite(p)) continue;
       if (!loaded) {
         load(s, v, false);
         loaded = true;
@@ -1808,12 +2066,24 @@ class Smoother {
     std::size_t first = 0;
     Random rng(v, moves_of_[v]);
     std::vector<Vec3>& dirs = s.dirs;
+    const bool surface = kind_[v] == Kind::Surface;
     while (evals < o_.search_evaluations && step > 1e-4) {
       bool improved = false;
       for (std::size_t i = 0; i < dirs.size() && evals < o_.search_evaluations; ++i) {
         const std::size_t d = (first + i) % dirs.size();
-        Vec3 c = p + step * dirs[d];
-        if (!constrain(v, c) || c == p) continue;
+        Vec3 c;
+        if (surface) {  // the poll's next kPatchLanes trials projected at once (the same points)
+          if (i % kPatchLanes == 0) {
+            const std::size_t m = std::min(kPatchLanes, dirs.size() - i);
+            for (std::size_t j = 0; j < m; ++j) s.unprojected[j] = p + step * dirs[(first + i + j) % dirs.size()];
+            project_on_patch(slides_[slide_of_[v]], s.unprojected.data(), m, s.projected.data());
+          }
+          c = s.projected[i % kPatchLanes];
+        } else {
+          c = p + step * dirs[d];
+          if (!constrain(v, c)) continue;
+        }
+        if (c == p) continue;
         ++evals;
         if (!finite(c) || !try_position_ordered(s, c, f.min)) continue;
         const Objective fc = objective(s, s.trial_score, s.trial_terms);
@@ -1854,14 +2124,14 @@ class Smoother {
   std::size_t arena_used_ = 0;
   std::span<Slide> slides_;
   std::span<HalfFaceId> patch_;
-  // Per entry of patch_: the face's input corners and what the constraints use of them.
-  struct PatchQuad {
-    std::array<Vec3, 4> q;        // face order
-    Vec3 lo, hi;                  // the box of q
-    std::array<double, 4> len{};  // |q[e + 1] - q[e]| (plane nodes)
-    bool convex = false;          // in the node's plane, each corner turning left (plane nodes)
-  };
-  std::span<PatchQuad> patch_quads_;
+
+  std::span<std::uint32_t> slide_vertex_;  // per slide: its node
+  // Per entry of patch_: its face's FaceQuad, and whether the face is convex in its node's
+  // plane (plane nodes: in_plane_patch).
+  std::span<std::uint32_t> patch_face_;
+  std::span<char> patch_convex_;
+  std::span<FaceQuad> face_quads_;  // per boundary face in patch_ (number_patch_faces)
+  [[nodiscard]] const FaceQuad& patch_quad(std::uint32_t entry) const { return face_quads_[patch_face_[entry]]; }
   // Per hex: the score (scaled Jacobian, degenerate -3) and the step at which it last changed.
   std::span<double> q_;
   // Per vertex-hex incidence (in the order of HexMesh::vertex_hexes, from inc_base_): the
