@@ -4,7 +4,9 @@
 #include "dist_levels.hpp"
 
 #include <algorithm>
+#include <array>
 #include <cmath>
+#include <vector>
 
 #include "hexdual/core/error.hpp"
 #include "hexdual/core/grid.hpp"
@@ -40,6 +42,86 @@ refine::RefineError key_overflow(const GridDims& dims, int levels, int bits) {
                              " points per cell and axis) would pass 2^53, which global_node_id (Float64) holds exactly; refused");
 }
 
+
+/// The hexes of the owned cells of the mesh the last level refines, with what the piece
+/// needs of them, copied out of the replicated mesh and plan so that those are freed before
+/// the piece is made. Hexes in cell order (owned ascending), ascending in each cell, as
+/// the replicated mesh numbers them; vertex, edge and face ids renumbered compactly in
+/// first-use order (the welding needs only which hexes share one).
+struct OwnedHexes {
+  std::vector<std::uint32_t> cell;                       // per hex: its grid cell (grid_hex id)
+  std::vector<EdgeMask> mask;                            // per hex: its last-level split mask
+  std::vector<std::int32_t> level, tmpl;                 // per hex: its cell data (kept when unsplit)
+  std::vector<HexCell> corners;                          // per hex: its corners (compact vertex ids)
+  std::vector<std::array<std::uint32_t, 12>> edges;      // per split hex (mask != 0): its edges (compact)
+  std::vector<std::array<std::uint32_t, 6>> faces;       // per split hex: its faces (compact)
+  std::vector<Vec3> points, index;                       // per vertex: its point and index-space position
+  std::uint32_t n_edges = 0, n_faces = 0;
+};
+
+OwnedHexes take_owned(const HexMesh& mesh, std::span<const std::uint32_t> cell_of, std::span<const std::int32_t> source,
+                      std::span<const std::int32_t> level, std::span<const std::int32_t> tmpl, std::span<const EdgeMask> mask,
+                      std::span<const double> index, std::span<const std::uint32_t> owned) {
+  OwnedHexes out;
+  // Each owned cell's place in `owned` (+1; 0: not owned), its hexes counted, then listed.
+  std::vector<std::uint32_t> first(cell_of.size(), 0);
+  for (std::size_t j = 0; j < owned.size(); ++j) first[owned[j]] = static_cast<std::uint32_t>(j + 1);
+  std::vector<std::uint32_t> count(owned.size() + 1, 0);
+  for (std::uint32_t h = 0; h < mesh.n_hexes(); ++h)
+    if (const std::uint32_t j = first[cell_of[static_cast<std::size_t>(source[h])]]) ++count[j];
+  for (std::size_t j = 0; j < owned.size(); ++j) count[j + 1] += count[j];
+  std::vector<std::uint32_t> hexes(count.back());
+  for (std::uint32_t h = 0; h < mesh.n_hexes(); ++h)
+    if (const std::uint32_t j = first[cell_of[static_cast<std::size_t>(source[h])]]) hexes[count[j - 1]++] = h;
+  std::vector<std::uint32_t>().swap(first);
+  std::vector<std::uint32_t>().swap(count);
+  std::vector<std::uint32_t> vertex_of(mesh.n_vertices(), kInvalidIndex), edge_of(mesh.n_edges(), kInvalidIndex),
+      face_of(mesh.n_faces(), kInvalidIndex);
+  auto compact = [](std::vector<std::uint32_t>& map, std::uint32_t id, std::uint32_t& next) {
+    if (map[id] == kInvalidIndex) map[id] = next++;
+    return map[id];
+  };
+  std::size_t n_split = 0;
+  for (const std::uint32_t h : hexes) n_split += mask[h] != 0;
+  out.cell.reserve(hexes.size());
+  out.mask.reserve(hexes.size());
+  out.level.reserve(hexes.size());
+  out.tmpl.reserve(hexes.size());
+  out.corners.reserve(hexes.size());
+  out.edges.reserve(n_split);
+  out.faces.reserve(n_split);
+  std::uint32_t n_vertices = 0;
+  for (const std::uint32_t h : hexes) {
+    const HexId hid(h);
+    out.cell.push_back(cell_of[static_cast<std::size_t>(source[h])]);
+    out.mask.push_back(mask[h]);
+    out.level.push_back(level[h]);
+    out.tmpl.push_back(tmpl[h]);
+    const HexCell& c = mesh.cell(hid);
+    HexCell cc{};
+    for (std::size_t k = 0; k < 8; ++k) cc[k] = compact(vertex_of, c[k], n_vertices);
+    out.corners.push_back(cc);
+    if (!mask[h]) continue;
+    std::array<std::uint32_t, 12> e{};
+    for (int k = 0; k < 12; ++k) e[static_cast<std::size_t>(k)] = compact(edge_of, mesh.edge(hid, k).idx(), out.n_edges);
+    out.edges.push_back(e);
+    std::array<std::uint32_t, 6> f{};
+    for (int k = 0; k < 6; ++k) f[static_cast<std::size_t>(k)] = compact(face_of, mesh.face(hid, k).idx(), out.n_faces);
+    out.faces.push_back(f);
+  }
+  std::vector<std::uint32_t>().swap(edge_of);
+  std::vector<std::uint32_t>().swap(face_of);
+  out.points.resize(n_vertices);
+  out.index.resize(n_vertices);
+  for (std::uint32_t v = 0; v < mesh.n_vertices(); ++v) {
+    const std::uint32_t w = vertex_of[v];
+    if (w == kInvalidIndex) continue;
+    out.points[w] = mesh.point(VertexId(v));
+    const double* q = index.data() + 3 * std::size_t{v};
+    out.index[w] = Vec3{q[0], q[1], q[2]};
+  }
+  return out;
+}
 }  // namespace
 
 void refuse_key_overflow(const GridDims& dims, int levels) {
@@ -92,42 +174,28 @@ DistRefineReport refine_levels(MPI_Comm comm, DistRefineReport rep, HexMesh grid
   }
   if (!last.plan.blocks.empty()) throw RefineError("refine: -o .pvtu (distributed) refines box zones only (block templates)");
   rep.closure = last.iterations.back().closure;
+  std::vector<IterationReport>().swap(last.iterations);  // (their summaries are taken; the rest is not needed)
   const HexMesh& before = last.mesh.mesh;  // the mesh the last level refines
   const std::span<const double> index = before.vertex_attributes().get<double>(kIndexAttribute);
   const std::span<const std::int32_t> source = before.hex_attributes().get<std::int32_t>(keys::source_cell.name);
   const std::span<const std::int32_t> level = before.hex_attributes().get<std::int32_t>(keys::level.name);
   const std::span<const std::int32_t> tmpl = before.hex_attributes().get<std::int32_t>(keys::template_index.name);
   const auto& mask = last.plan.mask;
-  // Each hex's grid cell, and the cells' weights for p4est: their output hexes.
+  // The cells' weights for p4est: their output hexes.
   PlacedCells placed;
   const std::size_t n_cells = cell_of.size();
-  std::vector<std::uint32_t> first(n_cells + 1, 0);
-  for (std::uint32_t h = 0; h < before.n_hexes(); ++h)
-    first[cell_of[static_cast<std::size_t>(source[h])] + 1] += static_cast<std::uint32_t>(mask[h] ? placed(mask[h], h).hexes.size() : 1);
-  rep.seconds_plan = since(t0);
-  rep.peak_rss_plan = peak_rss();
   {
+    std::vector<std::uint32_t> weight(n_cells, 0);
+    for (std::uint32_t h = 0; h < before.n_hexes(); ++h)
+      weight[cell_of[static_cast<std::size_t>(source[h])]] += static_cast<std::uint32_t>(mask[h] ? placed(mask[h], h).hexes.size() : 1);
+    rep.seconds_plan = since(t0);
+    rep.peak_rss_plan = peak_rss();
     auto t = std::chrono::steady_clock::now();
-    rep.partition = partition_cells(comm, dims, std::span<const std::uint32_t>(first).subspan(1));
+    rep.partition = partition_cells(comm, dims, weight);
     rep.seconds_partition = since(t);
     rep.peak_rss_partition = peak_rss();
   }
   const auto t = std::chrono::steady_clock::now();
-  // The mesh's hexes grouped by cell (ascending in each), for the owned cells only.
-  std::fill(first.begin(), first.end(), 0);
-  for (std::uint32_t h = 0; h < before.n_hexes(); ++h) ++first[cell_of[static_cast<std::size_t>(source[h])] + 1];
-  for (std::size_t g = 0; g < n_cells; ++g) first[g + 1] += first[g];
-  std::vector<std::uint32_t> by_cell(before.n_hexes());
-  {
-    std::vector<std::uint32_t> at(first.begin(), first.end() - 1);
-    for (std::uint32_t h = 0; h < before.n_hexes(); ++h) by_cell[at[cell_of[static_cast<std::size_t>(source[h])]]++] = h;
-  }
-  // The piece: the owned cells' hexes' templates in cell order, a node made once (by the
-  // first hex that uses it: its corner, edge or face, as instantiate welds them), placed
-  // by the same arithmetic on the same corners (half_lattice.hpp), its index-space
-  // position by the same on the corners' index positions (exact). Two passes, as
-  // make_piece: the nodes numbered in first-use order and the arrays sized exactly (no
-  // growth by doubling), then filled; a node is new when its id is the next point's.
   // Its key first on the lattice of 2^B points per cell, B = the previous mesh's finest
   // denominator + 3 (a level adds at most 3 binary digits: the mean of 8 corners), then
   // on the finest lattice any rank's nodes need (MPI_Allreduce), which every rank agrees.
@@ -137,31 +205,42 @@ DistRefineReport refine_levels(MPI_Comm comm, DistRefineReport rep, HexMesh grid
   if (bound_bits > 60 || lattice_keys(dims, std::uint64_t{1} << bound_bits) == UINT64_MAX)
     throw key_overflow(dims, options.levels, bound_bits);
   const std::uint64_t bound = std::uint64_t{1} << bound_bits;
+  // What the owned cells' hexes need, out of the replicated mesh and plan, which are then
+  // freed: the peak is the larger of the replicated levels and the piece, not their sum.
+  OwnedHexes own = take_owned(before, cell_of, source, level, tmpl, mask, index, rep.partition.owned);
+  last = LastLevelPlan{};
+  // The piece: the owned cells' hexes' templates in cell order, a node made once (by the
+  // first hex that uses it: its corner, edge or face, as instantiate welds them), placed
+  // by the same arithmetic on the same corners (half_lattice.hpp), its index-space
+  // position by the same on the corners' index positions (exact). Two passes, as
+  // make_piece: the nodes numbered in first-use order and the arrays sized exactly (no
+  // growth by doubling), then filled; a node is new when its id is the next point's.
   Piece piece;
-  std::vector<std::uint32_t> node_of_vertex(before.n_vertices(), kInvalidIndex), node_of_edge(before.n_edges(), kInvalidIndex),
-      node_of_face(before.n_faces(), kInvalidIndex), ids;
-  auto slot_of = [&](const HexId hid, const HexCell& corners, refine::NodeRef r) -> std::uint32_t* {
+  std::vector<std::uint32_t> node_of_vertex(own.points.size(), kInvalidIndex), node_of_edge(own.n_edges, kInvalidIndex),
+      node_of_face(own.n_faces, kInvalidIndex), ids;
+  // fn(i, s, pc) for each owned hex i (cell order), s its index among the split ones.
+  auto for_owned_hexes = [&](auto&& fn) {
+    std::size_t s = 0;
+    for (std::size_t i = 0; i < own.cell.size(); ++i) {
+      fn(i, s, placed(own.mask[i], static_cast<std::uint32_t>(i)));
+      s += own.mask[i] != 0;
+    }
+  };
+  auto slot_of = [&](std::size_t i, std::size_t s, refine::NodeRef r) -> std::uint32_t* {
+    const auto local = static_cast<std::size_t>(r.local);
     switch (r.on) {
-      case refine::On::Corner: return &node_of_vertex[corners[static_cast<std::size_t>(r.local)]];
-      case refine::On::Edge: return &node_of_edge[before.edge(hid, r.local).idx()];
-      case refine::On::Face: return &node_of_face[before.face(hid, r.local).idx()];
+      case refine::On::Corner: return &node_of_vertex[own.corners[i][local]];
+      case refine::On::Edge: return &node_of_edge[own.edges[s][local]];
+      case refine::On::Face: return &node_of_face[own.faces[s][local]];
       case refine::On::Centre: break;
     }
     return nullptr;  // a hex's centre: its own node
   };
-  // fn(g, h, pc, corners) for each hex h of the owned cells g, in cell order (both passes).
-  auto for_owned_hexes = [&](auto&& fn) {
-    for (const std::uint32_t g : rep.partition.owned)
-      for (std::uint32_t i = first[g]; i < first[g + 1]; ++i) {
-        const std::uint32_t h = by_cell[i];
-        fn(g, HexId(h), placed(mask[h], h), before.cell(HexId(h)));
-      }
-  };
   std::uint32_t n_points = 0;
   std::size_t n_hexes = 0;
-  for_owned_hexes([&](std::uint32_t, const HexId hid, const PlacedCell& pc, const HexCell& corners) {
+  for_owned_hexes([&](std::size_t i, std::size_t s, const PlacedCell& pc) {
     for (const refine::NodeRef r : pc.on) {
-      std::uint32_t* slot = slot_of(hid, corners, r);
+      std::uint32_t* slot = slot_of(i, s, r);
       if (!slot) {
         ++n_points;
       } else if (*slot == kInvalidIndex) {
@@ -179,22 +258,20 @@ DistRefineReport refine_levels(MPI_Comm comm, DistRefineReport rep, HexMesh grid
   const std::int32_t last_level = options.levels;
   const auto B = static_cast<double>(bound);
   int bits = 1;
-  for_owned_hexes([&](std::uint32_t g, const HexId hid, const PlacedCell& pc, const HexCell& corners) {
-    const std::uint32_t h = hid.idx();
+  for_owned_hexes([&](std::size_t i, std::size_t s, const PlacedCell& pc) {
     ids.resize(pc.on.size());
     HexPoints hp{}, ip{};
     bool have_points = false;
     for (std::size_t k = 0; k < pc.on.size(); ++k) {
       const refine::NodeRef r = pc.on[k];
-      const std::uint32_t* slot = slot_of(hid, corners, r);
+      const std::uint32_t* slot = slot_of(i, s, r);
       const std::uint32_t id = slot ? *slot : static_cast<std::uint32_t>(piece.points.size());
       ids[k] = id;
       if (id != piece.points.size()) continue;
       if (!have_points) {
-        hp = before.hex_points(hid);
         for (std::size_t c = 0; c < 8; ++c) {
-          const double* q = index.data() + 3 * std::size_t{corners[c]};
-          ip[c] = Vec3{q[0], q[1], q[2]};
+          hp[c] = own.points[own.corners[i][c]];
+          ip[c] = own.index[own.corners[i][c]];
         }
         have_points = true;
       }
@@ -204,17 +281,20 @@ DistRefineReport refine_levels(MPI_Comm comm, DistRefineReport rep, HexMesh grid
       piece.keys.push_back(lattice_key(dims, bound, static_cast<std::int64_t>(x[0] * B), static_cast<std::int64_t>(x[1] * B),
                                        static_cast<std::int64_t>(x[2] * B)));
     }
+    const bool split = own.mask[i] != 0;
     for (const HexCell& tc : pc.hexes) {
       HexCell out{};
       for (std::size_t k = 0; k < 8; ++k) out[k] = ids[tc[k]];
       piece.cells.push_back(out);
-      piece.level.push_back(mask[h] ? last_level : level[h]);
-      piece.template_id.push_back(mask[h] ? pc.template_id : tmpl[h]);
-      piece.source_cell.push_back(static_cast<std::int32_t>(g));
+      piece.level.push_back(split ? last_level : own.level[i]);
+      piece.template_id.push_back(split ? pc.template_id : own.tmpl[i]);
+      piece.source_cell.push_back(static_cast<std::int32_t>(own.cell[i]));
     }
   });
-  last = LastLevelPlan{};  // (the replicated mesh and plan freed before the piece's data is made)
-  std::vector<std::uint32_t>().swap(by_cell);
+  own = OwnedHexes{};
+  std::vector<std::uint32_t>().swap(node_of_vertex);
+  std::vector<std::uint32_t>().swap(node_of_edge);
+  std::vector<std::uint32_t>().swap(node_of_face);
   int all_bits = bits;
   MPI_Allreduce(&bits, &all_bits, 1, MPI_INT, MPI_MAX, comm);
   rep.bytes_sent += sizeof bits;
