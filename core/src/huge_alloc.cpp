@@ -205,6 +205,14 @@ void retain_memory_up_to_peak(std::size_t floor_bytes) {
   c.make_room(0);  // what is kept beyond the new bound goes back
 }
 
+void release_retained_memory() {
+  detail::Cache& c = detail::cache();
+  std::lock_guard lock(c.mutex);
+  for (const auto& [p, len] : c.blocks) munmap(p, len);
+  c.blocks.clear();
+  c.bytes = 0;
+}
+
 bool memory_retention_follows_peak() {
   detail::Cache& c = detail::cache();
   std::lock_guard lock(c.mutex);

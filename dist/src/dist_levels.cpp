@@ -11,6 +11,7 @@
 #include "hexdual/core/error.hpp"
 #include "hexdual/core/grid.hpp"
 #include "hexdual/core/hex_tables.hpp"
+#include "hexdual/core/memory.hpp"
 #include "hexdual/refine/half_lattice.hpp"
 
 #include "placed_cells.hpp"
@@ -209,6 +210,9 @@ DistRefineReport refine_levels(MPI_Comm comm, DistRefineReport rep, HexMesh grid
   // freed: the peak is the larger of the replicated levels and the piece, not their sum.
   OwnedHexes own = take_owned(before, cell_of, source, level, tmpl, mask, index, rep.partition.owned);
   last = LastLevelPlan{};
+  // Their huge-page blocks are kept for reuse (core/memory.hpp), but the piece's arrays,
+  // of other sizes, would not fit most of them: back to the system, or they add to the peak.
+  release_retained_memory();
   // The piece: the owned cells' hexes' templates in cell order, a node made once (by the
   // first hex that uses it: its corner, edge or face, as instantiate welds them), placed
   // by the same arithmetic on the same corners (half_lattice.hpp), its index-space

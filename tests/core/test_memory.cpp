@@ -80,6 +80,32 @@ TEST_CASE("memory: lowering the limit returns the kept blocks, and nothing beyon
   CHECK(retained_memory_bytes() == 8 * kMiB);
 }
 
+TEST_CASE("memory: release_retained_memory returns every kept block and keeps the rule", "[core][memory]") {
+  LimitGuard guard;
+  for (const bool fixed : {true, false}) {
+    set_memory_retention_limit(0);  // start empty
+    if (fixed) {
+      set_memory_retention_limit(64 * kMiB);
+    } else {
+      retain_memory_up_to_peak(64 * kMiB);
+    }
+    { detail::BigVector<std::uint64_t> a(kMiB), b(2 * kMiB); }  // 8 + 16 MiB released
+    REQUIRE(retained_memory_bytes() == 24 * kMiB);
+    const std::size_t limit = memory_retention_limit();
+    release_retained_memory();
+    CHECK(retained_memory_bytes() == 0);
+    CHECK(big_array_memory().retained == 0);
+    // The rule is unchanged: the same limit, and the next release is kept again.
+    CHECK(memory_retention_follows_peak() == !fixed);
+    CHECK(memory_retention_limit() == limit);
+    { detail::BigVector<std::uint64_t> c(kMiB); }
+    CHECK(retained_memory_bytes() == 8 * kMiB);
+    release_retained_memory();
+    release_retained_memory();  // nothing kept: nothing to do
+    CHECK(retained_memory_bytes() == 0);
+  }
+}
+
 TEST_CASE("memory: by default no more is kept than the peak in use, or the floor if that is more", "[core][memory]") {
   LimitGuard guard;
   set_memory_retention_limit(0);  // start empty

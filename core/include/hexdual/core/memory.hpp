@@ -13,7 +13,7 @@
 // than before. A fixed limit replaces that rule: set_memory_retention_limit(bytes), or
 // the environment variable HEXDUAL_RETAIN_MIB (a whole number of MiB) when it is set at
 // the first big allocation. A program done with hexdual gives every kept block back with
-// set_memory_retention_limit(0).
+// set_memory_retention_limit(0); release_retained_memory() gives them back and keeps the rule.
 #pragma once
 
 #include <cstddef>
@@ -35,6 +35,12 @@ inline constexpr std::size_t kDefaultRetentionFloor = std::size_t{2} << 30;  ///
 /// memory follow that phase (kept blocks beyond the new bound go back at once).
 /// `floor_bytes`: what may be kept whatever the peak. Thread-safe.
 void retain_memory_up_to_peak(std::size_t floor_bytes = kDefaultRetentionFloor);
+
+/// Returns every kept block to the system now, the rule left as it is (blocks released
+/// afterwards are kept as before). For a program about to build arrays that the kept
+/// blocks do not fit (reuse takes a block at most twice the size): a phase that frees a
+/// large structure and then builds one of other sizes would otherwise hold both. Thread-safe.
+void release_retained_memory();
 
 /// True under the default rule, false under a fixed limit.
 [[nodiscard]] bool memory_retention_follows_peak();
