@@ -13,6 +13,7 @@
 #include <limits>
 #include <memory>
 
+#include "hexdual/core/detail/huge_alloc.hpp"
 #include "hexdual/core/error.hpp"
 #include "hexdual/core/grid.hpp"
 #include "hexdual/core/hex_tables.hpp"
@@ -53,7 +54,9 @@ Piece build_piece(const GridDims& dims, std::span<const std::uint32_t> owned, Ce
     n_hexes += placed(mask_of(h, c), h).hexes.size();
   }
   const std::array<std::int64_t, 3> ext{hi[0] - lo[0] + 1, hi[1] - lo[1] + 1, hi[2] - lo[2] + 1};
-  std::vector<std::uint32_t> local(static_cast<std::size_t>(ext[0] * ext[1] * ext[2]), kInvalidIndex);
+  // On huge pages (detail::BigVector: 1 fault per 2 MiB; 68 MB at 128^3 on one rank): its
+  // block, kept for reuse when freed, is for the caller to hand back (release_retained_memory).
+  detail::BigVector<std::uint32_t> local(static_cast<std::size_t>(ext[0] * ext[1] * ext[2]), kInvalidIndex);
   const auto sx = static_cast<std::size_t>(ext[0]), sxy = static_cast<std::size_t>(ext[0] * ext[1]);
   auto base_of = [&](const Cell& c) {  // the local slot of the cell's lowest half-lattice point
     return static_cast<std::size_t>(2 * std::int64_t{c[0]} - lo[0]) + sx * static_cast<std::size_t>(2 * std::int64_t{c[1]} - lo[1]) +

@@ -12,6 +12,7 @@
 #include "hexdual/core/error.hpp"
 #include "hexdual/core/grid.hpp"
 #include "hexdual/core/hex_tables.hpp"
+#include "hexdual/core/memory.hpp"
 #include "hexdual/core/quality.hpp"
 #include "hexdual/dist/check.hpp"
 #include "hexdual/dist/piece.hpp"
@@ -169,6 +170,10 @@ DistRefineReport refine_boxes(MPI_Comm comm, DistRefineReport rep, const GridDim
   if (!rep.partition.owned.empty()) {
     const CellBox window = owned_box(dims, rep.partition.owned);
     piece = make_piece(dims, corners, window_masks(zones, window), window, rep.partition.owned);
+    // make_piece's slot array, on huge pages, is kept for reuse when freed, but the
+    // check's and the writer's arrays do not fit it: back to the system, or it sits beside
+    // them at the peak.
+    release_retained_memory();
   }
   return impl::finish_piece(comm, std::move(rep), std::move(piece), dims, 2, options, out_pvtu, piece_options, t0, t);
 }
