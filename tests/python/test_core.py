@@ -448,6 +448,14 @@ def test_memory_retention_follows_the_peak_and_can_be_given_back():
     assert after["in_use"] == start["in_use"]
     assert after["retained"] >= held["in_use"] - start["in_use"]
     assert after["retained"] <= after["limit"] == min(after["cap"], max(after["floor"], after["peak"]))
+    # release_retained_memory: the kept blocks back, the rule (and its limit) unchanged.
+    limit = after["limit"]
+    hexdual.release_retained_memory()
+    released = hexdual.memory()
+    assert released["retained"] == 0 and released["follows_peak"] and released["limit"] == limit
+    m = hexdual.grid_box(120, 120, 120)
+    del m
+    assert hexdual.memory()["retained"] >= held["in_use"] - start["in_use"]  # kept again
     hexdual.set_memory_retention_limit(0)
     assert hexdual.memory()["retained"] == 0 and not hexdual.memory()["follows_peak"]
     hexdual.retain_memory_up_to_peak()

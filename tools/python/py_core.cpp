@@ -607,6 +607,10 @@ void register_memory(py::module_& m) {
         "kept up to the most in use at once, or `floor` bytes (default 2 GiB) if that is more, and never "
         "more than max(2 GiB, a quarter of physical memory).");
 
+  m.def("release_retained_memory", &release_retained_memory,
+        "Gives every kept block back to the system now and keeps the rule (blocks released afterwards "
+        "are kept as before): before building arrays that the kept blocks would not fit.");
+
   m.attr("FORMATS") = py::make_tuple("vtk", "vtu", "mesh", "msh2", "msh4", "ovm", "exodus");
 }
 
