@@ -163,6 +163,10 @@ DistRefineReport refine_levels(MPI_Comm comm, DistRefineReport rep, HexMesh grid
   one.input_quality = false;  // (iteration 0's table: not reported here)
   one.progress = nullptr;
   LastLevelPlan last = plan_last_level(std::move(grid), one, what);
+  // The blocks its temporaries left kept for reuse (core/memory.hpp) back to the system:
+  // the weights and the owned hexes' copy below would fit few of them, and would add to
+  // the peak beside them.
+  release_retained_memory();
   rep.template_uses.assign(templates::default_library().size(), 0);
   for (std::size_t it = 1; it < last.iterations.size(); ++it) {
     const IterationReport& level = last.iterations[it];
