@@ -49,7 +49,11 @@ void refuse_key_overflow(const GridDims& dims, int levels);
 /// refine's instantiation places it (half_lattice.hpp, from its parent's corners) and
 /// keyed by its index-space position times 2^D, D the finest denominator of any rank's
 /// nodes (MPI_Allreduce). Refuses (RefineError, every rank alike, nothing written) a
-/// level that keeps a concave zone and keys of 2^53 or more.
+/// level that keeps a concave zone and keys of 2^53 or more. Memory: what the owned
+/// cells' hexes need is copied out and the replicated mesh and plan freed, their kept
+/// huge-page blocks handed back (core/memory.hpp release_retained_memory), before the
+/// piece is made, so a rank's peak is the larger of the replicated levels' and its
+/// piece's, not their sum.
 [[nodiscard]] DistRefineReport refine_levels(MPI_Comm comm, DistRefineReport rep, HexMesh grid, const GridDims& dims,
                                              std::span<const std::uint32_t> cell_of, const refine::RefineOptions& options,
                                              const std::string& out_pvtu, const WriteOptions& piece_options,
