@@ -91,7 +91,7 @@ PieceCheck check_cells(MPI_Comm comm, const GridDims& dims, std::span<const HexC
   // A node's offset along an axis from the cell's corner 0, its key's part `d` there over
   // the stride: two comparisons on the half lattice (the one-level path's hot loop), a
   // division on finer lattices; clamped to 0..S, the rest left in d for the x test.
-  auto along = [S](std::int64_t& d, std::int64_t stride) {
+  auto along = [&](std::int64_t& d, std::int64_t stride) {
     std::int64_t q = 0;
     if constexpr (kHalf) {
       q = d >= 2 * stride ? 2 : d >= stride ? 1 : 0;
