@@ -257,12 +257,7 @@ DistRefineReport refine_levels(MPI_Comm comm, DistRefineReport rep, HexMesh grid
     }
     n_hexes += pc.hexes.size();
   });
-  piece.points.reserve(n_points);
-  piece.keys.reserve(n_points);
-  piece.cells.reserve(n_hexes);
-  piece.level.reserve(n_hexes);
-  piece.template_id.reserve(n_hexes);
-  piece.source_cell.reserve(n_hexes);
+  piece.reserve(n_points, n_hexes);
   const std::int32_t last_level = options.levels;
   const auto B = static_cast<double>(bound);
   int bits = 1;

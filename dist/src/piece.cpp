@@ -76,12 +76,7 @@ Piece build_piece(const GridDims& dims, std::span<const std::uint32_t> owned, Ce
       if (slot == kInvalidIndex) slot = n_points++;
     }
   }
-  out.points.reserve(n_points);
-  out.keys.reserve(n_points);
-  out.cells.reserve(n_hexes);
-  out.level.reserve(n_hexes);
-  out.template_id.reserve(n_hexes);
-  out.source_cell.reserve(n_hexes);
+  out.reserve(n_points, n_hexes);
   // Pass 2: the same order; a node is new when its id is the next point's.
   std::vector<std::uint32_t> ids;
   for (std::uint32_t h : owned) {

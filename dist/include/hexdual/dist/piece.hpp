@@ -10,6 +10,7 @@
 // written once, which two cells sharing that entity compute alike.
 #pragma once
 
+#include <cstddef>
 #include <cstdint>
 #include <span>
 #include <vector>
@@ -70,6 +71,17 @@ struct Piece {
   detail::BigVector<std::int32_t> level;        ///< 0 for a cell left unchanged, else the level
   detail::BigVector<std::int32_t> template_id;  ///< 0 unchanged, else 1 + the default_library() index
   detail::BigVector<std::int32_t> source_cell;  ///< the input hex (grid_hex order)
+
+  /// Room for `n_points` points (and keys) and `n_hexes` hexes (and their cell data), for
+  /// a piece built in two passes: counted first, then filled without growth by doubling.
+  void reserve(std::size_t n_points, std::size_t n_hexes) {
+    points.reserve(n_points);
+    keys.reserve(n_points);
+    cells.reserve(n_hexes);
+    level.reserve(n_hexes);
+    template_id.reserve(n_hexes);
+    source_cell.reserve(n_hexes);
+  }
 };
 
 /// The templates of the hexes `owned` (ids of lm.mesh, ascending) under `plan`, level 1.
