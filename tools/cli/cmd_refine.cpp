@@ -127,7 +127,7 @@ constexpr const char* kHelp =
     "Cell data of OUT: level, source_cell, template (1-6 = a-f, 0 = unchanged), scaled_jacobian,\n"
     "and the input's cell data carried to the children (ijk as source_ijk).\n"
     "OUT.pvtu (a build with MPI and p4est): distributed over the ranks of mpirun (--levels > 1:\n"
-    "every rank runs the levels on the whole grid and keeps its cells' hexes); p4est\n"
+    "every rank runs the levels before the last on the whole grid, the last in its cells); p4est\n"
     "shares the input cells out by the hexes each makes, every rank writes its piece OUT_RANK.vtu\n"
     "(cell data level, template, source_cell, rank, scaled_jacobian; point data global_node_id,\n"
     "the node's exact key, by which `hexdual convert OUT.pvtu ONE.vtu`, info and check glue the\n"
@@ -297,15 +297,17 @@ int run(int argc, char** argv) {
   // attributes, so it builds the grid.
   const bool by_points = !plan_mode && cli::is_pvtu_path(out) &&
                          std::ranges::none_of(o.regions, [](const RegionSpec& r) { return r.kind == RegionSpec::Kind::Field; });
+  // The levels the memory budget counts before the grid is built: -o .pvtu by points
+  // builds the levels before the last whole on every rank, the last in pieces.
+  const int budget_levels = by_points ? std::max(1, o.levels - 1) : o.levels;
   if (args.has("grid")) {
     for (const char* k : {"columns", "layers", "depth"})
       if (args.has(k)) throw cli::UsageError(std::string("--") + k + " belongs to --dem");
     const auto d = cli::parse_dims(*args.get("grid"), 3, "--grid");
     for (long v : d)
       if (v > 4096) throw cli::UsageError("--grid: cell counts must be at most 4096");
-    // The memory budget before the grid is built (a 216^3 grid is 3 GB by itself); -o .pvtu
-    // builds the levels before the last whole on every rank, the last in pieces.
-    check_refinement_memory({int(d[0]), int(d[1]), int(d[2])}, o.regions, by_points ? std::max(1, o.levels - 1) : o.levels);
+    // The memory budget before the grid is built (a 216^3 grid is 3 GB by itself).
+    check_refinement_memory({int(d[0]), int(d[1]), int(d[2])}, o.regions, budget_levels);
     const GridDims dims{int(d[0]), int(d[1]), int(d[2])};
     const Vec3 extent{double(d[0]), double(d[1]), double(d[2])};
     if (by_points) {
@@ -329,7 +331,7 @@ int run(int argc, char** argv) {
       if (dv.size() != 1 || !(dv[0] > 0)) throw cli::UsageError("--depth: expected one positive number");
       t.depth = dv[0];
     }
-    check_refinement_memory({t.columns_x, t.columns_y, t.layers}, o.regions, by_points ? std::max(1, o.levels - 1) : o.levels);
+    check_refinement_memory({t.columns_x, t.columns_y, t.layers}, o.regions, budget_levels);
     if (by_points) {
       TerrainGrid record;
       const TerrainColumns cols = terrain_columns(read_esri_ascii(*args.get("dem")), t, record);
